@@ -1,0 +1,88 @@
+"""The values that flow through one control tick.
+
+Every array has the drone axis first and SI units in the world frame (z up)
+unless its name says otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DroneState:
+    """Rigid-body state of N drones, read once per control tick.
+
+    Attributes:
+        pos: ``(N, 3)`` body-origin positions [m], world frame.
+        quat: ``(N, 4)`` wxyz orientations ``world_R_body``.
+        vel: ``(N, 3)`` linear velocities [m/s], world frame.
+        omega: ``(N, 3)`` angular velocities [rad/s], BODY frame.
+    """
+
+    pos: np.ndarray
+    quat: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+
+    @property
+    def n(self) -> int:
+        """Number of drones."""
+        return int(self.pos.shape[0])
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What each drone is asked to track, from the planner.
+
+    The MPC extends it over its horizon as ``pos + vel t + acc t^2 / 2``.
+
+    Attributes:
+        pos: ``(N, 3)`` reference positions [m].
+        vel: ``(N, 3)`` reference velocities [m/s].
+        acc: ``(N, 3)`` feed-forward accelerations [m/s^2].
+        yaw: ``(N,)`` reference headings [rad].
+        yaw_rate: ``(N,)`` reference heading rates [rad/s].
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    acc: np.ndarray
+    yaw: np.ndarray
+    yaw_rate: np.ndarray
+
+    @classmethod
+    def hold(cls, pos: np.ndarray, yaw: np.ndarray) -> Reference:
+        """A reference that holds ``pos`` ``(N, 3)`` and ``yaw`` ``(N,)`` still."""
+        pos = np.array(pos, dtype=np.float64)
+        n = pos.shape[0]
+        return cls(
+            pos=pos,
+            vel=np.zeros((n, 3)),
+            acc=np.zeros((n, 3)),
+            yaw=np.array(yaw, dtype=np.float64).reshape(n),
+            yaw_rate=np.zeros(n),
+        )
+
+
+@dataclass(frozen=True)
+class WorldState:
+    """What the planner may know of the world at one instant.
+
+    Attributes:
+        time: simulation time [s].
+        obstacle_pos: ``(M, 3)`` obstacle centres [m].
+        obstacle_vel: ``(M, 3)`` obstacle velocities [m/s] (from the motion scripts).
+        obstacle_radius: ``(M,)`` bounding-sphere radii [m].
+        target_pos: ``(3,)`` target position [m] (NaN when the mission has none).
+        target_vel: ``(3,)`` target velocity [m/s].
+    """
+
+    time: float
+    obstacle_pos: np.ndarray
+    obstacle_vel: np.ndarray
+    obstacle_radius: np.ndarray
+    target_pos: np.ndarray
+    target_vel: np.ndarray
