@@ -1,0 +1,301 @@
+"""The simulator: owns the MuJoCo model and data and runs the control loop.
+
+One control tick (every ``substeps`` physics steps):
+
+1. state view: ``qpos``/``qvel`` of the drones as ``(N, ...)`` arrays;
+2. world: obstacle and target positions/velocities from their scripts;
+3. planner: references ``(N, ...)``;
+4. controller: desired wrench ``(N, 4)``;
+5. mixer: rotor speeds within ``[0, w_max]``; the applied wrench goes back to
+   the controller;
+6. actuation + physics: the rotor wrench is re-evaluated at every physics
+   substep from the held rotor speeds and the current attitude, written to
+   ``qfrc_applied`` (free-joint force in the world frame, torque in the body
+   frame, so no rotation of the torque is needed), then ``mj_step``;
+7. hooks: recorder, video, progress. They read, never write.
+
+Only this module and the world scripts write ``MjData``.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from mjswarm.airframe import Airframe
+from mjswarm.controller import BaselineController, Controller
+from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.mission import Mission
+from mjswarm.mixer import Mixer
+from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.world import MotionSet
+
+log = logging.getLogger(__name__)
+
+
+class Planner(Protocol):
+    """Turns state and world into every drone's reference."""
+
+    def reset(self, state: DroneState, world: WorldState) -> None:
+        """Start over from ``state``."""
+
+    def plan(self, state: DroneState, world: WorldState) -> Reference:
+        """References for this tick."""
+
+
+class Hook(Protocol):
+    """Observer of a run; reads the simulation, never writes it."""
+
+    def start(self, sim: Simulation) -> None:
+        """Called once after reset, before the first tick (the initial state)."""
+
+    def after_tick(self, sim: Simulation) -> None:
+        """Called after every control tick."""
+
+    def close(self, sim: Simulation, ok: bool) -> None:
+        """Called once at the end; ``ok`` is False when the run raised."""
+
+
+@dataclass(frozen=True)
+class Tick:
+    """The data of the last control tick (for hooks).
+
+    Attributes:
+        state: drone state at the start of the tick.
+        world: world state used by the planner.
+        reference: planner output.
+        wrench: ``(N, 4)`` applied ``[U1, U2, U3, U4]`` after rotor limits.
+        rotor_speed: ``(N, 4)`` rotor speeds held over the tick [rad/s].
+    """
+
+    state: DroneState
+    world: WorldState
+    reference: Reference
+    wrench: np.ndarray
+    rotor_speed: np.ndarray
+
+
+class DivergedError(MjswarmError):
+    """The simulation produced NaN/inf or MuJoCo reported instability."""
+
+
+class Simulation:
+    """A mission's model and data, stepped under the control pipeline.
+
+    Args:
+        model: the compiled scene (see :mod:`mjswarm.scene` for its layout).
+        mission: its mission.
+        controller: a :class:`~mjswarm.controller.Controller`; by default the
+            mission's (``controller.type``).
+        planner: a :class:`Planner`; by default the mission's.
+        seed: recorded in outputs; the randomness of perturbations.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        mission: Mission,
+        *,
+        controller: Controller | None = None,
+        planner: Planner | None = None,
+        seed: int | None = None,
+    ) -> None:
+        self.model = model
+        self.mission = mission
+        self.seed = mission.seed if seed is None else seed
+        self.data = mujoco.MjData(model)
+        self.n = mission.drones.n
+        self.names = mission.drones.names
+        self.airframe = Airframe.from_model(model, prefix=f"{self.names[0]}/")
+        self.mixer = Mixer(self.airframe)
+        self.substeps = mission.timing.substeps
+        self.dt_control = mission.timing.dt_control
+        n = self.n
+        d = self.data
+        # zero-copy views of the drones' slices (layout guaranteed by the scene builder)
+        self._qpos = d.qpos[: 7 * n].reshape(n, 7)
+        self._qvel = d.qvel[: 6 * n].reshape(n, 6)
+        self._qfrc = d.qfrc_applied[: 6 * n].reshape(n, 6)
+        # world scripts
+        obs = mission.obstacles
+        self.obstacle_radius = np.array([o.radius for o in obs], dtype=np.float64)
+        self.obstacles = MotionSet(
+            np.array([o.pos for o in obs]).reshape(-1, 3), [o.motion for o in obs]
+        )
+        self._obstacle_mocap = np.array(
+            [model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, o.name)] for o in obs],
+            dtype=int,
+        )
+        tgt = mission.target
+        self.target = MotionSet(tgt.pos[None], [tgt.motion]) if tgt is not None else None
+        self._target_mocap = _mocap_id(model, "target")
+        self._swarm_mocap = _mocap_id(model, "swarm")
+        self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
+        self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        self.rotor_speed = np.zeros((n, 4))
+        self._u1 = np.zeros(n)
+        self._torque = np.zeros((n, 3))
+        self.tick_count = 0
+        self.last: Tick | None = None
+        self.reset()
+
+    # ------------------------------------------------------------ state views
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self.data.time)
+
+    def drone_state(self) -> DroneState:
+        """Copies of the drones' state (world position/velocity, body rates)."""
+        return DroneState(
+            pos=self._qpos[:, 0:3].copy(),
+            quat=self._qpos[:, 3:7].copy(),
+            vel=self._qvel[:, 0:3].copy(),
+            omega=self._qvel[:, 3:6].copy(),
+        )
+
+    def world_state(self) -> WorldState:
+        """Obstacles and target at the current time, from their scripts."""
+        t = self.time
+        pos, vel = self.obstacles.at(t)
+        if self.target is not None:
+            tp, tv = self.target.at(t)
+            target_pos, target_vel = tp[0].copy(), tv[0].copy()
+        else:
+            target_pos, target_vel = np.full(3, np.nan), np.zeros(3)
+        return WorldState(
+            time=t,
+            obstacle_pos=pos.copy(),
+            obstacle_vel=vel.copy(),
+            obstacle_radius=self.obstacle_radius,
+            target_pos=target_pos,
+            target_vel=target_vel,
+        )
+
+    # ------------------------------------------------------------------ loop
+    def reset(self) -> None:
+        """Back to the scene's initial state (drones at rest at their starts)."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.rotor_speed[:] = 0.0
+        self.tick_count = 0
+        world = self.world_state()
+        self._move_mocap(world)
+        mujoco.mj_forward(self.model, self.data)
+        state = self.drone_state()
+        self.controller.reset(state)
+        self.planner.reset(state, world)
+        self.last = None
+
+    def _move_mocap(self, world: WorldState) -> None:
+        d = self.data
+        if self._obstacle_mocap.size:
+            d.mocap_pos[self._obstacle_mocap] = world.obstacle_pos
+        if self._target_mocap >= 0 and self.target is not None:
+            d.mocap_pos[self._target_mocap] = world.target_pos
+        if self._swarm_mocap >= 0:
+            d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
+
+    def step(self) -> Tick:
+        """One control tick followed by ``substeps`` physics steps."""
+        state = self.drone_state()
+        world = self.world_state()
+        self._move_mocap(world)
+        ref = self.planner.plan(state, world)
+        wrench = self.controller.compute(state, ref)
+        speed, applied = self.mixer(wrench)
+        self.controller.applied(applied)
+        self.rotor_speed = speed
+        self._u1 = applied[:, 0]
+        self._torque = applied[:, 1:4]
+        self._physics()
+        self.tick_count += 1
+        tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
+        self.last = tick
+        return tick
+
+    def _physics(self) -> None:
+        m, d = self.model, self.data
+        q, qf, qv = self._qpos, self._qfrc, self._qvel
+        u1 = self._u1
+        jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
+        tx, ty, tz = self._torque[:, 0], self._torque[:, 1], self._torque[:, 2]
+        for _ in range(self.substeps):
+            w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+            qf[:, 0] = 2.0 * u1 * (x * z + w * y)
+            qf[:, 1] = 2.0 * u1 * (y * z - w * x)
+            qf[:, 2] = u1 * (1.0 - 2.0 * (x * x + y * y))
+            # body-frame torques: rotors' own + gyroscopic -omega x h, h = -J_tp Omega e_z
+            qf[:, 3] = tx + jt * qv[:, 4]
+            qf[:, 4] = ty - jt * qv[:, 3]
+            qf[:, 5] = tz
+            mujoco.mj_step(m, d)
+
+    def run(
+        self,
+        duration: float,
+        hooks: Sequence[Hook] = (),
+        *,
+        stop: Callable[[Simulation], bool] | None = None,
+    ) -> None:
+        """Run ``duration`` seconds of control ticks, calling the hooks.
+
+        Raises:
+            DivergedError: on NaN/inf state or a MuJoCo warning of instability.
+        """
+        if not np.isfinite(duration) or duration <= 0:
+            raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
+        ticks = int(round(duration / self.dt_control))
+        for h in hooks:
+            h.start(self)
+        ok = False
+        try:
+            for _ in range(ticks):
+                self.step()
+                self._check()
+                for h in hooks:
+                    h.after_tick(self)
+                if stop is not None and stop(self):
+                    break
+            ok = True
+        finally:
+            for h in hooks:
+                h.close(self, ok)
+
+    def _check(self) -> None:
+        bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        if bad or not np.all(np.isfinite(self._qpos)):
+            raise DivergedError(f"simulation diverged at t = {self.time:.3f} s (NaN or inf state)")
+
+
+def _mocap_id(model: mujoco.MjModel, name: str) -> int:
+    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    return int(model.body_mocapid[bid]) if bid >= 0 else -1
+
+
+def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controller:
+    """The controller a mission asks for (``controller.type``)."""
+    if mission.controller == "baseline":
+        from mjswarm.controller import BaselineGains
+
+        settings = dict(mission.controller_settings.get("baseline", {}) or {})
+        try:
+            gains = BaselineGains(**settings)
+        except TypeError as exc:
+            raise ConfigError(f"controller.baseline: {exc}") from None
+        return BaselineController(airframe, gains)
+    from mjswarm.mpc import MPCController, MPCSettings
+
+    settings = MPCSettings.from_dict(dict(mission.controller_settings.get("mpc", {}) or {}))
+    return MPCController(airframe, settings, dt=dt)
+
+
+def make_planner(mission: Mission, airframe: Airframe, dt: float) -> Planner:
+    """The planner a mission asks for (formation + leader path + APF)."""
+    from mjswarm.planner import MissionPlanner
+
+    return MissionPlanner(mission, airframe=airframe, dt=dt)
