@@ -1,0 +1,829 @@
+"""Leader-follower formation geometry and the consensus reference planner.
+
+A :class:`Formation` holds one offset per drone in the leader's *yaw frame* (x forward, y left,
+z up; the paper's eqs. 11-12 with lambda_x = lambda cos(phi), lambda_y = lambda sin(phi) plus a
+vertical offset). :func:`slot_states` turns it into world-frame slot positions, velocities and
+accelerations for a leader that moves and turns, with the exact derivatives of the rotating
+offset (on a turn the outer followers fly faster, v_L + lambda psi').
+
+:class:`ConsensusPlanner` implements the consensus laws of eqs. 22-23: for follower i,
+
+    M_i = -sum_j a_ij sum_{k=0..3} beta_k  ((f_i - d_i)^(k) - (f_j - d_j)^(k))   (horiz. snap)
+    T_i = -sum_j a_ij sum_{k=0..1} gamma_k ((h_i - d_i)^(k) - (h_j - d_j)^(k))   (vert. accel.)
+
+where j runs over the other followers and the leader, f and h are the horizontal and vertical
+reference positions, d_i is the world-frame offset of follower i's slot from the leader
+(R(psi_L) times its formation offset, rotating with the leader) and d_leader = 0; in the form
+f_i - f_j + d_ij of the paper, d_ij = d_j - d_i.  The paper lets M_i be the whole snap of the
+reference; we add the slot's own snap as a feedforward, so that the reference follows a
+turning, accelerating leader without lag:  f_i^(4) = s_i^(4) + M_i, with s_i = f_L + d_i the
+slot.  With the slot error xi_i = f_i - s_i this reads xi^(4) = -sum_k beta_k (H xi^(k)), where
+H = L_followers + diag(a_i,leader): exactly the closed loop of the paper, independent of how the
+leader moves.  The planner therefore integrates the slot errors exactly (matrix exponential) and
+returns reference = slot + error; the stability conditions are those of :func:`check_gains`.
+The leader's snap and the offset's fourth derivative are never needed.
+
+Shapes: drone axis first, ``(N, 3)``; time series ``(T, N, 3)``; float64; SI units (m, s, rad).
+No MuJoCo import here.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from collections.abc import Sequence
+from dataclasses import KW_ONLY, dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from mjswarm.errors import ConfigError
+
+__all__ = [
+    "SHAPES",
+    "ConsensusGains",
+    "ConsensusPlanner",
+    "Formation",
+    "check_gains",
+    "default_adjacency",
+    "leader_matrix",
+    "slot_error",
+    "slot_states",
+]
+
+#: Names accepted by :meth:`Formation.shape`.
+SHAPES = ("hexagon", "line", "square", "v")
+
+_DUPLICATE_TOL = 1e-9  # [m] two slots closer than this are "the same slot"
+
+
+def _fmt(vec: np.ndarray) -> str:
+    return "[" + ", ".join(f"{x:.6g}" for x in np.asarray(vec, dtype=float).ravel()) + "]"
+
+
+def _readonly(arr: np.ndarray) -> np.ndarray:
+    arr = np.array(arr, dtype=np.float64, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def _rot_z(yaw: np.ndarray, vec: np.ndarray) -> np.ndarray:
+    """Rotate yaw-frame vectors ``vec`` (N, 3) by ``yaw`` (...,) about z -> (..., N, 3)."""
+    c = np.cos(yaw)[..., None]
+    s = np.sin(yaw)[..., None]
+    x, y, z = vec[:, 0], vec[:, 1], vec[:, 2]
+    out = np.empty(np.shape(yaw) + vec.shape)
+    out[..., 0] = c * x - s * y
+    out[..., 1] = s * x + c * y
+    out[..., 2] = z
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Formation geometry
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Formation:
+    """Slots of N drones relative to the leader.
+
+    Attributes:
+        offsets: shape (N, 3) [m], one [dx, dy, dz] per drone in the leader's yaw frame
+            (x forward, y left, z up); the leader's own row is [0, 0, 0].
+        leader: index of the leader drone, 0 <= leader < N.
+        drone_radius: [m] radius of one drone; any two slots must be at least
+            2 * drone_radius apart.
+
+    Raises:
+        ConfigError: wrong shape, NaN/inf, leader out of range, non-zero leader offset,
+            duplicate slots, slots closer than 2 * drone_radius, bad drone_radius.
+    """
+
+    offsets: np.ndarray
+    leader: int = 0
+    _: KW_ONLY
+    drone_radius: float
+
+    def __post_init__(self) -> None:
+        off = np.asarray(self.offsets, dtype=np.float64)
+        if off.ndim != 2 or off.shape[1] != 3 or off.shape[0] < 1:
+            raise ConfigError(
+                f"formation offsets must have shape (N, 3) with N >= 1; got {off.shape}"
+            )
+        bad = ~np.isfinite(off).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ConfigError(f"formation offset of drone {i} is not finite: {_fmt(off[i])}")
+        n = off.shape[0]
+        if isinstance(self.leader, bool):
+            raise ConfigError(f"formation leader must be an integer index; got {self.leader!r}")
+        try:
+            leader = operator.index(self.leader)
+        except TypeError:
+            raise ConfigError(
+                f"formation leader must be an integer index; got {self.leader!r}"
+            ) from None
+        if not 0 <= leader < n:
+            raise ConfigError(f"formation leader index {leader} out of range; valid: 0..{n - 1}")
+        radius = float(self.drone_radius)
+        if not (math.isfinite(radius) and radius > 0.0):
+            raise ConfigError(f"drone_radius must be a finite value > 0 m; got {radius}")
+        if np.abs(off[leader]).max() > _DUPLICATE_TOL:
+            raise ConfigError(
+                f"the leader's (drone {leader}) offset must be [0, 0, 0]; got {_fmt(off[leader])}"
+            )
+        if n > 1:
+            diff = off[:, None, :] - off[None, :, :]
+            dist = np.linalg.norm(diff, axis=-1)
+            iu, ju = np.triu_indices(n, k=1)
+            pair_d = dist[iu, ju]
+            k = int(np.argmin(pair_d))
+            i, j, d = int(iu[k]), int(ju[k]), float(pair_d[k])
+            if d <= _DUPLICATE_TOL:
+                raise ConfigError(f"drones {i} and {j} have the same slot {_fmt(off[i])}")
+            if d < 2.0 * radius:
+                raise ConfigError(
+                    f"slots of drones {i} and {j} are {d:.4g} m apart, closer than "
+                    f"2 * drone_radius = {2.0 * radius:.4g} m"
+                )
+        object.__setattr__(self, "offsets", _readonly(off))
+        object.__setattr__(self, "leader", leader)
+        object.__setattr__(self, "drone_radius", radius)
+
+    # ---- derived values ----------------------------------------------------------------
+
+    @property
+    def n(self) -> int:
+        """Number of drones N, the leader included."""
+        return int(self.offsets.shape[0])
+
+    @property
+    def followers(self) -> np.ndarray:
+        """Indices of the followers, ascending, shape (N - 1,), int."""
+        return np.flatnonzero(np.arange(self.n) != self.leader)
+
+    @property
+    def polar(self) -> np.ndarray:
+        """Shape (N, 3): [lambda [m], phi [rad], dz [m]] per drone (eqs. 11-12)."""
+        lam = np.hypot(self.offsets[:, 0], self.offsets[:, 1])
+        phi = np.arctan2(self.offsets[:, 1], self.offsets[:, 0])
+        return np.stack([lam, phi, self.offsets[:, 2]], axis=1)
+
+    # ---- constructors ------------------------------------------------------------------
+
+    @classmethod
+    def from_offsets(
+        cls,
+        offsets: np.ndarray | Sequence[Sequence[float]],
+        *,
+        leader: int = 0,
+        drone_radius: float,
+    ) -> Formation:
+        """Formation from yaw-frame offsets, shape (N, 3) [m] (leader row zero)."""
+        return cls(np.asarray(offsets, dtype=np.float64), leader, drone_radius=drone_radius)
+
+    @classmethod
+    def from_polar(
+        cls, slots: Sequence[Sequence[float]], *, leader: int = 0, drone_radius: float
+    ) -> Formation:
+        """Formation from the paper's polar slots (eqs. 11-12).
+
+        Args:
+            slots: one (lambda [m], phi [rad], dz [m]) per follower, in drone-index order
+                (the leader's index is skipped); lambda_x = lambda cos(phi),
+                lambda_y = lambda sin(phi) in the leader's yaw frame.
+            leader: index the leader takes among the N = len(slots) + 1 drones.
+            drone_radius: [m], see :class:`Formation`.
+        """
+        arr = np.asarray(slots, dtype=np.float64)
+        if arr.size == 0:
+            arr = arr.reshape(0, 3)
+        if arr.ndim != 2 or arr.shape[1] != 3:
+            raise ConfigError(
+                f"polar slots must be a list of (lambda, phi, dz) triples; got shape {arr.shape}"
+            )
+        if not np.isfinite(arr).all():
+            raise ConfigError(f"polar slots must be finite; got {arr.tolist()}")
+        if (arr[:, 0] < 0).any():
+            i = int(np.flatnonzero(arr[:, 0] < 0)[0])
+            raise ConfigError(f"polar slot {i}: lambda must be >= 0 m; got {arr[i, 0]}")
+        n = arr.shape[0] + 1
+        if isinstance(leader, bool) or not isinstance(leader, int | np.integer):
+            raise ConfigError(f"formation leader must be an integer index; got {leader!r}")
+        if not 0 <= leader < n:
+            raise ConfigError(f"formation leader index {leader} out of range; valid: 0..{n - 1}")
+        fol = arr[:, 0:1] * np.stack([np.cos(arr[:, 1]), np.sin(arr[:, 1])], axis=1)
+        off = np.zeros((n, 3))
+        idx = np.flatnonzero(np.arange(n) != leader)
+        off[idx, :2] = fol
+        off[idx, 2] = arr[:, 2]
+        return cls(off, int(leader), drone_radius=drone_radius)
+
+    @classmethod
+    def shape(
+        cls, name: str, n: int, *, spacing: float, leader: int = 0, drone_radius: float
+    ) -> Formation:
+        """A named formation of n drones, neighbours ``spacing`` [m] apart, all at dz = 0.
+
+        Shapes (yaw frame, x forward, y left):
+
+        - ``"square"``: a grid of ceil(sqrt(n)) columns; the leader at the front-right
+          corner, rows extend backwards (-x) and columns to the left (+y); n = 4 is the
+          2 x 2 square of missions 1-2.
+        - ``"hexagon"``: the leader at the centre and up to 6 followers on a regular hexagon
+          of side ``spacing``, filled behind (phi = 180 deg), then 120, 240, 60, 300, 0 deg;
+          1 <= n <= 7.
+        - ``"line"``: abreast, the leader in the middle, followers alternately left and right.
+        - ``"v"``: a chevron opening behind the leader, arms at +-45 deg from straight back,
+          followers alternately on the left and right arm, ``spacing`` apart along each arm.
+
+        Followers take the remaining slots in drone-index order.
+        """
+        if name not in SHAPES:
+            raise ConfigError(
+                f"unknown formation shape {name!r}; valid: {', '.join(sorted(SHAPES))}"
+            )
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise ConfigError(f"formation size n must be an integer >= 1; got {n!r}")
+        spacing = float(spacing)
+        if not (math.isfinite(spacing) and spacing > 0.0):
+            raise ConfigError(f"formation spacing must be a finite value > 0 m; got {spacing}")
+        n = int(n)
+        k = np.arange(n, dtype=np.float64)
+        if name == "square":
+            cols = math.ceil(math.sqrt(n))
+            row, col = np.divmod(np.arange(n), cols)
+            cells = np.stack([-row * spacing, col * spacing, np.zeros(n)], axis=1)
+        elif name == "hexagon":
+            if n > 7:
+                raise ConfigError(f"a 'hexagon' formation has 1..7 drones; got n = {n}")
+            angles = np.deg2rad([180.0, 120.0, 240.0, 60.0, 300.0, 0.0])[: n - 1]
+            cells = np.zeros((n, 3))
+            cells[1:, 0] = spacing * np.cos(angles)
+            cells[1:, 1] = spacing * np.sin(angles)
+        elif name == "line":
+            side = np.where(k % 2 == 1, 1.0, -1.0)
+            cells = np.stack([np.zeros(n), side * np.ceil(k / 2) * spacing, np.zeros(n)], axis=1)
+        else:  # "v"
+            arm = np.ceil(k / 2) * spacing / math.sqrt(2.0)
+            side = np.where(k % 2 == 1, 1.0, -1.0)
+            cells = np.stack([-arm, side * arm, np.zeros(n)], axis=1)
+        if isinstance(leader, bool) or not isinstance(leader, int | np.integer):
+            raise ConfigError(f"formation leader must be an integer index; got {leader!r}")
+        if not 0 <= leader < n:
+            raise ConfigError(f"formation leader index {leader} out of range; valid: 0..{n - 1}")
+        order = np.concatenate([[leader], np.flatnonzero(np.arange(n) != leader)])
+        off = np.empty((n, 3))
+        off[order] = cells
+        return cls(off, int(leader), drone_radius=drone_radius)
+
+    @classmethod
+    def from_expected_final(
+        cls,
+        final_positions: np.ndarray | Sequence[Sequence[float]],
+        *,
+        leader: int,
+        leader_yaw: float = 0.0,
+        drone_radius: float,
+    ) -> Formation:
+        """Formation from expected end positions, shape (N, 3) [m], world frame.
+
+        offsets = R(-leader_yaw) (final - final[leader]): the missions' end positions minus
+        the leader's, expressed in the leader's yaw frame at the end (``leader_yaw`` [rad]).
+        With leader_yaw = 0 the offsets are the world-frame differences.
+        """
+        fin = np.asarray(final_positions, dtype=np.float64)
+        if fin.ndim != 2 or fin.shape[1] != 3 or fin.shape[0] < 1:
+            raise ConfigError(f"final positions must have shape (N, 3); got {fin.shape}")
+        if not np.isfinite(fin).all():
+            i = int(np.flatnonzero(~np.isfinite(fin).all(axis=1))[0])
+            raise ConfigError(f"final position of drone {i} is not finite: {_fmt(fin[i])}")
+        n = fin.shape[0]
+        if isinstance(leader, bool) or not isinstance(leader, int | np.integer):
+            raise ConfigError(f"formation leader must be an integer index; got {leader!r}")
+        if not 0 <= leader < n:
+            raise ConfigError(f"formation leader index {leader} out of range; valid: 0..{n - 1}")
+        yaw = float(leader_yaw)
+        if not math.isfinite(yaw):
+            raise ConfigError(f"leader_yaw must be finite; got {yaw}")
+        rel = fin - fin[leader]
+        off = _rot_z(np.asarray(-yaw), rel)
+        off[leader] = 0.0
+        return cls(off, int(leader), drone_radius=drone_radius)
+
+
+def _rotating_offset(
+    formation: Formation,
+    yaw: np.ndarray,
+    yaw_rate: float | np.ndarray,
+    yaw_acc: float | np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """World-frame offset r = R(psi) d and its first three time derivatives, (..., N, 3).
+
+    With q = e_z x r (horizontal) and r_h the horizontal part of r:
+    r' = psi' q,  r'' = psi'' q - psi'^2 r_h,  r''' = -psi'^3 q - 3 psi' psi'' r_h
+    (the yaw jerk psi''' is taken as zero).
+    """
+    r = _rot_z(yaw, formation.offsets)
+    q = np.zeros_like(r)
+    q[..., 0] = -r[..., 1]
+    q[..., 1] = r[..., 0]
+    rh = r.copy()
+    rh[..., 2] = 0.0
+    w = np.asarray(yaw_rate, dtype=np.float64)[..., None, None]
+    al = np.asarray(yaw_acc, dtype=np.float64)[..., None, None]
+    dr = w * q
+    ddr = al * q - w**2 * rh
+    dddr = -(w**3) * q - 3.0 * w * al * rh
+    return r, dr, ddr, dddr
+
+
+def slot_states(
+    formation: Formation,
+    leader_pos: np.ndarray,
+    *,
+    leader_vel: np.ndarray,
+    leader_acc: np.ndarray,
+    leader_yaw: float | np.ndarray,
+    leader_yaw_rate: float | np.ndarray,
+    leader_yaw_acc: float | np.ndarray = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World-frame slot states of every drone for a moving, turning leader.
+
+    pos = p_L + R(psi) d,  vel = v_L + psi' (e_z x R d),
+    acc = a_L + psi'' (e_z x R d) - psi'^2 (R d)_horizontal:  exact derivatives of the
+    rotating offset, so a follower at lateral distance lambda flies at v_L + lambda psi' on a
+    turn.  The leader's row equals the leader's own state.
+
+    Args:
+        formation: the slots.
+        leader_pos, leader_vel, leader_acc: shape (..., 3) [m, m/s, m/s^2], world frame.
+        leader_yaw, leader_yaw_rate, leader_yaw_acc: shape (...) [rad, rad/s, rad/s^2].
+            Leading batch axes (for instance time) broadcast together.
+
+    Returns:
+        (pos, vel, acc), each shape (..., N, 3).
+    """
+    yaw = np.asarray(leader_yaw, dtype=np.float64)
+    r, dr, ddr, _ = _rotating_offset(formation, yaw, leader_yaw_rate, leader_yaw_acc)
+    p = np.asarray(leader_pos, dtype=np.float64)[..., None, :]
+    v = np.asarray(leader_vel, dtype=np.float64)[..., None, :]
+    a = np.asarray(leader_acc, dtype=np.float64)[..., None, :]
+    return p + r, v + dr, a + ddr
+
+
+def slot_error(
+    pos: np.ndarray,
+    leader_pos: np.ndarray,
+    *,
+    leader_yaw: np.ndarray,
+    formation: Formation,
+) -> np.ndarray:
+    """Distance of each drone from its slot.
+
+    Args:
+        pos: shape (T, N, 3) [m], drone positions.
+        leader_pos: shape (T, 3) [m], normally ``pos[:, formation.leader]``.
+        leader_yaw: shape (T,) [rad].
+        formation: the slots.
+
+    Returns:
+        Shape (T, N) [m]; the leader's column is 0.
+    """
+    pos = np.asarray(pos, dtype=np.float64)
+    slots = np.asarray(leader_pos, dtype=np.float64)[..., None, :] + _rot_z(
+        np.asarray(leader_yaw, dtype=np.float64), formation.offsets
+    )
+    err = np.linalg.norm(pos - slots, axis=-1)
+    err[..., formation.leader] = 0.0
+    return err
+
+
+# --------------------------------------------------------------------------------------------
+# Consensus gains and the communication graph
+# --------------------------------------------------------------------------------------------
+
+
+def _default_beta() -> np.ndarray:
+    return np.array([16.0, 32.0, 24.0, 8.0])
+
+
+def _default_gamma() -> np.ndarray:
+    return np.array([4.0, 3.0])
+
+
+@dataclass(frozen=True, eq=False)
+class ConsensusGains:
+    """Gains of the consensus laws (eqs. 22-23).
+
+    Attributes:
+        beta: shape (4,), [beta0, beta1, beta2, beta3] of the horizontal law, units
+            [1/s^4, 1/s^3, 1/s^2, 1/s] (per unit edge weight).
+        gamma: shape (2,), [gamma0, gamma1] of the vertical law, [1/s^2, 1/s].
+
+    Defaults: beta = (16, 32, 24, 8), the coefficients of (s + 2)^4, and gamma = (4, 3).
+    With :func:`default_adjacency` the eigenvalues of H lie in [1, 5).  At lambda = 1 (the
+    mode in which all followers are off their slot by the same amount) the four horizontal
+    poles sit at -2 1/s: no overshoot, 1 % of an initial slot error left after about 5 s and
+    0.1 % after about 6.5 s; over the whole of [1, 5) the slowest pole stays left of
+    -1.02 1/s with damping ratio >= 0.72 (1 cm from 10 m within about 8 s).  Vertically
+    s^2 + 3 lambda s + 4 lambda has damping 0.75 at lambda = 1 and its slowest pole left of
+    -1.47 1/s on [1, 5) (1 % after about 3.3 s).  A 1 m initial error asks for at most about
+    0.5 m/s^2 horizontally.  They satisfy every condition of :func:`check_gains` with margin
+    (lambda_min = 1 > 0.2).
+
+    Only shape and finiteness are checked here; :func:`check_gains` checks stability.
+    """
+
+    beta: np.ndarray = field(default_factory=_default_beta)
+    gamma: np.ndarray = field(default_factory=_default_gamma)
+
+    def __post_init__(self) -> None:
+        for name, size in (("beta", 4), ("gamma", 2)):
+            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            if arr.shape != (size,):
+                raise ConfigError(
+                    f"consensus gain {name} must have shape ({size},); got {arr.shape}"
+                )
+            if not np.isfinite(arr).all():
+                raise ConfigError(f"consensus gain {name} must be finite; got {arr.tolist()}")
+            object.__setattr__(self, name, _readonly(arr))
+
+
+def default_adjacency(n: int, *, leader: int = 0) -> np.ndarray:
+    """The default communication graph, shape (N, N), weights 0 or 1.
+
+    Every follower sees the leader, and each follower sees the followers just before and
+    after it in drone-index order (an undirected chain).  H = L_chain + I then has its
+    eigenvalues in [1, 5) for any N, so the default gains work for any swarm size.
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ConfigError(f"number of drones must be an integer >= 1; got {n!r}")
+    if not 0 <= leader < n:
+        raise ConfigError(f"leader index {leader} out of range; valid: 0..{n - 1}")
+    adj = np.zeros((n, n))
+    fol = np.flatnonzero(np.arange(n) != leader)
+    adj[fol, leader] = 1.0
+    adj[fol[:-1], fol[1:]] = 1.0
+    adj[fol[1:], fol[:-1]] = 1.0
+    return adj
+
+
+def _check_adjacency(adjacency: np.ndarray, leader: int) -> np.ndarray:
+    adj = np.asarray(adjacency, dtype=np.float64)
+    if adj.ndim != 2 or adj.shape[0] != adj.shape[1] or adj.shape[0] < 1:
+        raise ConfigError(f"adjacency must be a square (N, N) matrix; got shape {adj.shape}")
+    n = adj.shape[0]
+    if isinstance(leader, bool) or not isinstance(leader, int | np.integer):
+        raise ConfigError(f"leader must be an integer index; got {leader!r}")
+    if not 0 <= leader < n:
+        raise ConfigError(f"leader index {leader} out of range; valid: 0..{n - 1}")
+    if not np.isfinite(adj).all():
+        raise ConfigError("adjacency must be finite")
+    if (adj < 0).any():
+        i, j = (int(x) for x in np.argwhere(adj < 0)[0])
+        raise ConfigError(f"adjacency weights must be >= 0; got a[{i}, {j}] = {adj[i, j]}")
+    return adj
+
+
+def leader_matrix(adjacency: np.ndarray, *, leader: int = 0) -> np.ndarray:
+    """H = L_followers + diag(a_i,leader), shape (N - 1, N - 1), followers in index order.
+
+    ``adjacency[i, j] > 0`` means drone i uses the state of drone j (weight a_ij); the
+    diagonal and the leader's row are ignored (the leader flies its own path).
+    """
+    adj = _check_adjacency(adjacency, leader)
+    n = adj.shape[0]
+    fol = np.flatnonzero(np.arange(n) != leader)
+    a = adj[np.ix_(fol, fol)].copy()
+    np.fill_diagonal(a, 0.0)
+    return np.diag(a.sum(axis=1) + adj[fol, leader]) - a
+
+
+def _unreached(adj: np.ndarray, leader: int) -> list[int]:
+    """Followers with no chain of links j -> ... -> i starting at the leader."""
+    n = adj.shape[0]
+    seen = np.zeros(n, dtype=bool)
+    seen[leader] = True
+    frontier = [leader]
+    while frontier:
+        j = frontier.pop()
+        for i in np.flatnonzero((adj[:, j] > 0) & ~seen):
+            if i == leader:
+                continue
+            seen[i] = True
+            frontier.append(int(i))
+    return [int(i) for i in np.flatnonzero(~seen)]
+
+
+def check_gains(gains: ConsensusGains, adjacency: np.ndarray, *, leader: int = 0) -> None:
+    """Raise :class:`ConfigError` unless the consensus laws are asymptotically stable.
+
+    For each eigenvalue lam of H (:func:`leader_matrix`) the horizontal slot error obeys
+    s^4 + lam (beta3 s^3 + beta2 s^2 + beta1 s + beta0) = 0.  For real lam > 0 the
+    Routh-Hurwitz conditions of this quartic (a3 > 0, ..., a0 > 0, a3 a2 > a1,
+    a3 a2 a1 > a1^2 + a3^2 a0 with a_k = lam beta_k) are, all necessary and together
+    sufficient:
+
+    1. beta_k > 0 for k = 0..3 (and lam > 0, which holds when every follower is linked to
+       the leader, directly or through other followers: checked as a graph condition);
+    2. beta1 beta2 > beta0 beta3;
+    3. lam > beta1 / (beta2 beta3) (from a3 a2 > a1; implied by 4 when 1 and 2 hold, but
+       checked for a clearer message);
+    4. lam > beta1^2 / (beta1 beta2 beta3 - beta0 beta3^2).
+
+    Conditions 1, 2 and 4 are the paper's eq. 22; 3 and 4 are checked at
+    lambda_min = the smallest real part of the eigenvalues of H.  Vertically
+    s^2 + lam (gamma1 s + gamma0) needs gamma0, gamma1 > 0 (eq. 23).  For an undirected
+    graph H is symmetric and these are exact; a directed graph can give complex lam, for
+    which the closed-form conditions are not sufficient, so every eigenvalue's polynomials
+    are also solved and all roots must lie in the open left half-plane.
+
+    Args:
+        gains: the gains.
+        adjacency: shape (N, N), a_ij >= 0, see :func:`leader_matrix`.
+        leader: the leader's index.
+    """
+    adj = _check_adjacency(adjacency, leader)
+    b0, b1, b2, b3 = (float(x) for x in gains.beta)
+    g0, g1 = (float(x) for x in gains.gamma)
+    for k, b in enumerate((b0, b1, b2, b3)):
+        if not b > 0.0:
+            raise ConfigError(f"consensus gain beta{k} must be > 0; got {b}")
+    for k, g in enumerate((g0, g1)):
+        if not g > 0.0:
+            raise ConfigError(f"consensus gain gamma{k} must be > 0; got {g}")
+    if not b1 * b2 > b0 * b3:
+        raise ConfigError(
+            f"consensus gains violate beta1*beta2 > beta0*beta3: {b1 * b2:.6g} <= {b0 * b3:.6g}"
+        )
+    unreached = _unreached(adj, leader)
+    if unreached:
+        raise ConfigError(
+            f"followers {unreached} are not linked to the leader {leader}, directly or through "
+            "other followers; every follower needs a chain of adjacency links from the leader"
+        )
+    if adj.shape[0] == 1:
+        return
+    lam = np.linalg.eigvals(leader_matrix(adj, leader=leader))
+    lam_min = float(lam.real.min())
+    bound3 = b1 / (b2 * b3)
+    if not lam_min > bound3:
+        raise ConfigError(
+            f"consensus gains need lambda_min(H) > beta1/(beta2*beta3) = {bound3:.6g}; "
+            f"got lambda_min = {lam_min:.6g}"
+        )
+    bound4 = b1**2 / (b1 * b2 * b3 - b0 * b3**2)
+    if not lam_min > bound4:
+        raise ConfigError(
+            f"consensus gains need lambda_min(H) > beta1^2/(beta1*beta2*beta3 - beta0*beta3^2)"
+            f" = {bound4:.6g}; got lambda_min = {lam_min:.6g}"
+        )
+    for lam_i in lam[np.abs(lam.imag) > 1e-12]:
+        horiz = np.roots([1.0, lam_i * b3, lam_i * b2, lam_i * b1, lam_i * b0])
+        vert = np.roots([1.0, lam_i * g1, lam_i * g0])
+        if horiz.real.max() >= 0.0 or vert.real.max() >= 0.0:
+            raise ConfigError(
+                f"the directed graph's eigenvalue lambda = {complex(lam_i):.4g} makes the "
+                "consensus unstable with these gains; use symmetric links or lower beta3"
+            )
+
+
+# --------------------------------------------------------------------------------------------
+# The consensus planner
+# --------------------------------------------------------------------------------------------
+
+
+def _vec3(name: str, value: np.ndarray | Sequence[float]) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,):
+        raise ConfigError(f"{name} must have shape (3,); got {arr.shape}")
+    return arr
+
+
+class ConsensusPlanner:
+    """Reference states of all drones from the consensus laws of eqs. 22-23.
+
+    Each follower keeps a reference: position, velocity, acceleration and jerk horizontally
+    (a 4th-order chain driven by the snap M_i), position and velocity vertically (driven by
+    the acceleration T_i).  The slot feedforward is added (see the module docstring), so the
+    state kept is the slot error xi = reference - slot, propagated exactly over each ``dt``
+    by the matrix exponential of the closed loop (cached per ``dt``).  The leader's row of
+    every output is the leader's own state.
+
+    Use: construct once, :meth:`reset` with the drones' actual positions (and velocities)
+    and the leader's state at the start, then call :meth:`step` once per control tick with
+    the leader's state at the new time and the time elapsed since the previous call.
+    Without :meth:`reset` the references start on their slots.
+
+    Args:
+        formation: the slots.
+        gains: the gains; default :class:`ConsensusGains` ().
+        adjacency: shape (N, N), see :func:`leader_matrix`; default
+            :func:`default_adjacency`.
+        check: run :func:`check_gains` (``False`` only to study unstable gains).
+    """
+
+    def __init__(
+        self,
+        formation: Formation,
+        gains: ConsensusGains | None = None,
+        *,
+        adjacency: np.ndarray | None = None,
+        check: bool = True,
+    ) -> None:
+        self.formation = formation
+        self.gains = ConsensusGains() if gains is None else gains
+        n = formation.n
+        adj = default_adjacency(n, leader=formation.leader) if adjacency is None else adjacency
+        adj = _check_adjacency(adj, formation.leader)
+        if adj.shape != (n, n):
+            raise ConfigError(f"adjacency must have shape ({n}, {n}); got {adj.shape}")
+        if check:
+            check_gains(self.gains, adj, leader=formation.leader)
+        self.adjacency = _readonly(adj)
+        self._fol = formation.followers
+        f = self._fol.size
+        h = leader_matrix(adj, leader=formation.leader)
+        self._h = h
+        b = self.gains.beta
+        g = self.gains.gamma
+        eye = np.eye(f)
+        a_h = np.zeros((4 * f, 4 * f))
+        for k in range(3):
+            a_h[k * f : (k + 1) * f, (k + 1) * f : (k + 2) * f] = eye
+        for k in range(4):
+            a_h[3 * f :, k * f : (k + 1) * f] = -b[k] * h
+        a_v = np.zeros((2 * f, 2 * f))
+        a_v[:f, f:] = eye
+        a_v[f:, :f] = -g[0] * h
+        a_v[f:, f:] = -g[1] * h
+        self._a_h = a_h
+        self._a_v = a_v
+        self._phi: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._xh = np.zeros((4 * f, 2))  # [xi, xi', xi'', xi'''] stacked, x-y columns
+        self._xv = np.zeros(2 * f)  # [xi_z, xi_z']
+        self._jerk = np.zeros((n, 3))
+
+    # ---- state ------------------------------------------------------------------------
+
+    @property
+    def errors(self) -> np.ndarray:
+        """Reference minus slot, shape (N, 3) [m]; the leader's row is 0."""
+        f = self._fol.size
+        out = np.zeros((self.formation.n, 3))
+        out[self._fol, :2] = self._xh[:f]
+        out[self._fol, 2] = self._xv[:f]
+        return out
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """Reference jerk of the last :meth:`step`, shape (N, 3) [m/s^3] (yaw jerk taken 0)."""
+        return self._jerk.copy()
+
+    def _transition(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ConfigError(f"planner time step dt must be a finite value > 0 s; got {dt}")
+        cached = self._phi.get(dt)
+        if cached is None:
+            if len(self._phi) >= 8:
+                self._phi.pop(next(iter(self._phi)))
+            cached = (scipy.linalg.expm(self._a_h * dt), scipy.linalg.expm(self._a_v * dt))
+            self._phi[dt] = cached
+        return cached
+
+    def _slots(
+        self,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        leader_acc: np.ndarray,
+        leader_jerk: np.ndarray,
+        yaw: float,
+        yaw_rate: float,
+        yaw_acc: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        r, dr, ddr, dddr = _rotating_offset(
+            self.formation,
+            np.asarray(float(yaw)),
+            np.asarray(float(yaw_rate)),
+            np.asarray(float(yaw_acc)),
+        )
+        return (
+            _vec3("leader_pos", leader_pos) + r,
+            _vec3("leader_vel", leader_vel) + dr,
+            _vec3("leader_acc", leader_acc) + ddr,
+            _vec3("leader_jerk", leader_jerk) + dddr,
+        )
+
+    def reset(
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray | None = None,
+        *,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        leader_acc: np.ndarray | None = None,
+        leader_jerk: np.ndarray | None = None,
+        leader_yaw: float,
+        leader_yaw_rate: float = 0.0,
+        leader_yaw_acc: float = 0.0,
+        accelerations: np.ndarray | None = None,
+    ) -> None:
+        """Start every follower's reference at its drone's actual state.
+
+        Args:
+            positions: shape (N, 3) [m], the drones' positions (the leader's row unused).
+            velocities: shape (N, 3) [m/s]; ``None`` means at rest.
+            leader_pos, leader_vel, leader_acc, leader_jerk: shape (3,), the leader's state
+                now [m, m/s, m/s^2, m/s^3]; acceleration and jerk default to zero.
+            leader_yaw, leader_yaw_rate, leader_yaw_acc: [rad, rad/s, rad/s^2].
+            accelerations: shape (N, 3) [m/s^2]; ``None`` means zero.  The reference jerk
+                starts at zero.
+
+        Horizontally the reference then leaves the drones smoothly (its acceleration and jerk
+        start at the given values; only the snap jumps).  Vertically the law is of second
+        order (eq. 23), so the reference acceleration jumps at the reset to about
+        -lam (gamma0 dz + gamma1 dvz) for an altitude error dz (lam in [1, 5) for the default
+        graph, 4 to 20 m/s^2 per metre with the default gains): reset with the drones near
+        their slot altitude, for instance once they have taken off.
+        """
+        n = self.formation.n
+        zeros = np.zeros(3)
+        pos = np.asarray(positions, dtype=np.float64)
+        vel = np.zeros((n, 3)) if velocities is None else np.asarray(velocities, float)
+        acc = np.zeros((n, 3)) if accelerations is None else np.asarray(accelerations, float)
+        for name, arr in (("positions", pos), ("velocities", vel), ("accelerations", acc)):
+            if arr.shape != (n, 3):
+                raise ConfigError(f"{name} must have shape ({n}, 3); got {arr.shape}")
+            if not np.isfinite(arr).all():
+                raise ConfigError(f"{name} must be finite")
+        sp, sv, sa, sj = self._slots(
+            leader_pos,
+            leader_vel,
+            zeros if leader_acc is None else leader_acc,
+            zeros if leader_jerk is None else leader_jerk,
+            leader_yaw,
+            leader_yaw_rate,
+            leader_yaw_acc,
+        )
+        fol = self._fol
+        f = fol.size
+        self._xh[:f] = (pos - sp)[fol, :2]
+        self._xh[f : 2 * f] = (vel - sv)[fol, :2]
+        self._xh[2 * f : 3 * f] = (acc - sa)[fol, :2]
+        self._xh[3 * f :] = -sj[fol, :2]
+        self._xv[:f] = (pos - sp)[fol, 2]
+        self._xv[f:] = (vel - sv)[fol, 2]
+        self._jerk = np.zeros((n, 3))
+
+    def step(
+        self,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        *,
+        leader_acc: np.ndarray,
+        leader_jerk: np.ndarray,
+        leader_yaw: float,
+        leader_yaw_rate: float,
+        leader_yaw_acc: float = 0.0,
+        dt: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance the references by ``dt`` and return them at the new time.
+
+        Args:
+            leader_pos, leader_vel, leader_acc, leader_jerk: shape (3,), the leader's state
+                at the new time [m, m/s, m/s^2, m/s^3], world frame.
+            leader_yaw, leader_yaw_rate, leader_yaw_acc: [rad, rad/s, rad/s^2] at that time.
+            dt: [s] time since the previous call (or since :meth:`reset`), > 0.
+
+        Returns:
+            (pos, vel, acc), each shape (N, 3), world frame; the leader's row is the
+            leader's own state.  The reference jerk is in :attr:`jerk`.
+        """
+        phi_h, phi_v = self._transition(dt)
+        sp, sv, sa, sj = self._slots(
+            leader_pos,
+            leader_vel,
+            leader_acc,
+            leader_jerk,
+            leader_yaw,
+            leader_yaw_rate,
+            leader_yaw_acc,
+        )
+        self._xh = phi_h @ self._xh
+        self._xv = phi_v @ self._xv
+        f = self._fol.size
+        g0, g1 = self.gains.gamma
+        ez, dez = self._xv[:f], self._xv[f:]
+        ddez = -(self._h @ (g0 * ez + g1 * dez))
+        dddez = -(self._h @ (g0 * dez + g1 * ddez))
+        err = np.zeros((4, self.formation.n, 3))
+        err[:, self._fol, :2] = self._xh.reshape(4, f, 2)
+        err[0, self._fol, 2] = ez
+        err[1, self._fol, 2] = dez
+        err[2, self._fol, 2] = ddez
+        err[3, self._fol, 2] = dddez
+        self._jerk = sj + err[3]
+        return sp + err[0], sv + err[1], sa + err[2]
