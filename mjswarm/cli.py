@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib
 import logging
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any, NoReturn
 
 from mjswarm import __version__
@@ -91,7 +91,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--apf", choices=("improved", "classic", "off"), help="override the potential field"
     )
     sim.add_argument(
-        "--record-hz", type=_positive_float, metavar="HZ", help="recording rate (default: control rate)"
+        "--record-hz",
+        type=_positive_float,
+        metavar="HZ",
+        help="recording rate (default: control rate)",
     )
     sim.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
@@ -105,7 +108,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     build.add_argument("mission", help="mission .yaml")
     build.add_argument("-o", "--output", required=True, metavar="SCENE", help="scene .xml to write")
+
+    for name, (module, summary) in PLUGINS.items():
+        mod = importlib.import_module(module)
+        mod.add_arguments(
+            sub.add_parser(name, help=summary, description=mod.__doc__.split("\n\n")[0])
+        )
     return parser
+
+
+#: Subcommands that live in their own module: name -> (module, one-line help). Each module
+#: provides ``add_arguments(parser)`` and ``run(args) -> int`` and imports heavy
+#: dependencies lazily, inside ``run``.
+PLUGINS: dict[str, tuple[str, str]] = {}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -121,6 +136,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_sim(args)
         if args.command == "build":
             return _cmd_build(args)
+        if args.command in PLUGINS:
+            return int(importlib.import_module(PLUGINS[args.command][0]).run(args))
     except KeyboardInterrupt:
         print("mjswarm: interrupted", file=sys.stderr)
         return 130
@@ -155,7 +172,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     from mjswarm.atomic import check_writable
 
     outputs = {k: getattr(args, k) for k in ("video", "out", "metrics") if getattr(args, k)}
-    for key, value in outputs.items():
+    for value in outputs.values():
         check_writable(value)
     if len(set(map(str, outputs.values()))) < len(outputs):
         raise ConfigError("--video, --out and --metrics must name different files")
@@ -231,7 +248,7 @@ def _write_metrics(args: argparse.Namespace, recorder: Any, sim: Any) -> bool:
     from mjswarm.metrics import compute_metrics, write_metrics
 
     assert recorder is not None
-    metrics = compute_metrics(recorder.arrays, recorder.meta(sim), mission=sim.mission)
+    metrics = compute_metrics(recorder.payload(), recorder.meta(sim))
     if args.metrics:
         write_metrics(metrics, args.metrics)
     return bool(metrics.get("success", True))

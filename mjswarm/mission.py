@@ -387,7 +387,7 @@ def _formation(s: Section, drones: Drones) -> FormationSpec:
         raise ConfigError("formation.gains: expected a mapping")
     s.done()
     if np.any(offsets[drones.leader] != 0.0):
-        raise ConfigError(f"formation.offsets: the leader's row must be [0, 0, 0]")
+        raise ConfigError("formation.offsets: the leader's row must be [0, 0, 0]")
     return FormationSpec(offsets=offsets, expected_final=expected, gains=dict(gains))
 
 
@@ -420,7 +420,9 @@ def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
         elif shape == "box":
             size = s.vector("half_size", 3)
         else:
-            size = np.array([s.number("radius", positive=True), s.number("half_height", positive=True)])
+            size = np.array(
+                [s.number("radius", positive=True), s.number("half_height", positive=True)]
+            )
         if np.any(size <= 0):
             raise ConfigError(f"obstacles[{j}]: sizes must be > 0, got {size.tolist()}")
         pos = s.vector("pos", 3)

@@ -3,8 +3,9 @@
 Priorities when the rotors cannot deliver the whole wrench: roll and pitch
 first (scaled down together, keeping their ratio, only when their spread alone
 exceeds the rotors' range), then collective thrust (shifted as little as
-possible to make room for them), yaw last (clipped to the room left). The wrench actually produced by the clipped rotor speeds is returned so
-that the controller can be told what was applied (no integrator wind-up).
+possible to make room for them), yaw last (clipped to the room left). The
+wrench actually produced by the clipped rotor speeds is returned so that the
+controller can be told what was applied (no integrator wind-up).
 """
 
 from __future__ import annotations
@@ -55,4 +56,3 @@ class Mixer:
         u4 = np.clip(u4, lo_lim.max(axis=1, keepdims=True), hi_lim.min(axis=1, keepdims=True))
         w2 = np.clip(base + u4 * yaw_col, 0.0, w2max)
         return np.sqrt(w2), w2 @ self._alloc.T
-

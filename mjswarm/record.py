@@ -89,7 +89,9 @@ class Recorder:
         scene: the scene's name or path, for ``meta``.
     """
 
-    def __init__(self, duration: float, *, every: int = 1, scene_xml: str = "", scene: str = "") -> None:
+    def __init__(
+        self, duration: float, *, every: int = 1, scene_xml: str = "", scene: str = ""
+    ) -> None:
         self.duration = duration
         self.every = max(1, int(every))
         self.scene_xml = scene_xml
@@ -217,14 +219,19 @@ class Recorder:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
         return out
 
-    def save(self, path: str | Path) -> None:
-        """Write the recording atomically (temporary file, then rename)."""
+    def payload(self) -> dict[str, np.ndarray]:
+        """Every array of the recording, as saved (time series plus constants)."""
         sim = self._sim
         payload = dict(self.arrays)
         payload["obstacle_radius"] = np.asarray(sim.obstacle_radius, dtype=np.float64)
-        payload["drone_radius"] = np.float64(sim.airframe.collision_radius)
+        payload["drone_radius"] = np.array(sim.airframe.collision_radius, dtype=np.float64)
         payload["scene_xml"] = np.array(self.scene_xml)
         payload["meta"] = np.array(json.dumps(self.meta(sim)))
+        return payload
+
+    def save(self, path: str | Path) -> None:
+        """Write the recording atomically (temporary file, then rename)."""
+        payload = self.payload()
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(fh, **payload)
@@ -275,7 +282,18 @@ def load_recording(path: str | Path) -> Recording:
                 f"expected kind {kind!r} with {ndim}"
             )
     t = arrays["time"].shape[0]
-    for key in ("pos", "quat", "vel", "omega", "rotor_speed", "ref_pos", "obstacle_pos", "target_pos"):
+    for key in (
+        "pos",
+        "quat",
+        "vel",
+        "omega",
+        "rotor_speed",
+        "ref_pos",
+        "obstacle_pos",
+        "target_pos",
+    ):
         if arrays[key].shape[0] != t:
-            raise RecordingError(f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}")
+            raise RecordingError(
+                f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"
+            )
     return Recording(arrays=arrays, meta=meta)

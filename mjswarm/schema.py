@@ -151,9 +151,13 @@ def check_array(value: Any, where: str, shape: tuple[int | None, ...]) -> np.nda
     try:
         out = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ConfigError(f"{where}: expected numbers of shape {_shape(shape)}, got {value!r}")
-    if isinstance(value, (str, bytes, bool)) or out.ndim != len(shape) or any(
-        want is not None and got != want for got, want in zip(out.shape, shape)
+        raise ConfigError(
+            f"{where}: expected numbers of shape {_shape(shape)}, got {value!r}"
+        ) from None
+    if (
+        isinstance(value, (str, bytes, bool))
+        or out.ndim != len(shape)
+        or any(want is not None and got != want for got, want in zip(out.shape, shape))
     ):
         raise ConfigError(f"{where}: expected shape {_shape(shape)}, got {value!r}")
     if not np.all(np.isfinite(out)):

@@ -128,7 +128,10 @@ class Simulation:
             np.array([o.pos for o in obs]).reshape(-1, 3), [o.motion for o in obs]
         )
         self._obstacle_mocap = np.array(
-            [model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, o.name)] for o in obs],
+            [
+                model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, o.name)]
+                for o in obs
+            ],
             dtype=int,
         )
         tgt = mission.target
@@ -255,8 +258,9 @@ class Simulation:
         ok = False
         try:
             for _ in range(ticks):
+                t_tick = self.time
                 self.step()
-                self._check()
+                self._check(t_tick)
                 for h in hooks:
                     h.after_tick(self)
                 if stop is not None and stop(self):
@@ -266,10 +270,14 @@ class Simulation:
             for h in hooks:
                 h.close(self, ok)
 
-    def _check(self) -> None:
+    def _check(self, t_tick: float) -> None:
+        # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
         bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
         if bad or not np.all(np.isfinite(self._qpos)):
-            raise DivergedError(f"simulation diverged at t = {self.time:.3f} s (NaN or inf state)")
+            raise DivergedError(
+                f"simulation diverged in the tick starting at t = {t_tick:.3f} s "
+                "(NaN, inf or huge acceleration)"
+            )
 
 
 def _mocap_id(model: mujoco.MjModel, name: str) -> int:

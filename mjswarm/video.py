@@ -22,7 +22,8 @@ from mjswarm.errors import ConfigError, MjswarmError
 
 _PROBE = (
     "import mujoco\n"
-    "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\"1\"/></worldbody></mujoco>')\n"
+    "m = mujoco.MjModel.from_xml_string(\n"
+    "    '<mujoco><worldbody><geom size=\"1\"/></worldbody></mujoco>')\n"
     "r = mujoco.Renderer(m, 16, 16)\n"
     "r.update_scene(mujoco.MjData(m))\n"
     "r.render()\n"

@@ -113,7 +113,9 @@ def _cumulative_times(points: np.ndarray, speed: float) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(seg / speed)])
 
 
-def _along(points: np.ndarray, cum: np.ndarray, t: float, loop: bool) -> tuple[np.ndarray, np.ndarray]:
+def _along(
+    points: np.ndarray, cum: np.ndarray, t: float, loop: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """Constant-speed travel along a polyline: position and velocity at ``t``.
 
     With ``loop`` the path runs back to its start and repeats; without, the
