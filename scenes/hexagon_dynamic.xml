@@ -1,0 +1,332 @@
+<mujoco model="hexagon_dynamic">
+  <compiler angle="radian"/>
+
+  <statistic extent="202.485" center="75 55 20"/>
+
+  <visual>
+    <global offwidth="1920" offheight="1080"/>
+    <headlight ambient="0.35 0.35 0.35"/>
+    <map zfar="2000"/>
+  </visual>
+
+  <default>
+    <default class="drone0/main">
+      <default class="drone0/quadrotor">
+        <default class="drone0/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone0/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+    <default class="drone1/main">
+      <default class="drone1/quadrotor">
+        <default class="drone1/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone1/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+    <default class="drone2/main">
+      <default class="drone2/quadrotor">
+        <default class="drone2/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone2/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+    <default class="drone3/main">
+      <default class="drone3/quadrotor">
+        <default class="drone3/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone3/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+    <default class="drone4/main">
+      <default class="drone4/quadrotor">
+        <default class="drone4/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone4/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+    <default class="drone5/main">
+      <default class="drone5/quadrotor">
+        <default class="drone5/visual">
+          <geom contype="0" conaffinity="0" group="2" density="0"/>
+        </default>
+        <default class="drone5/collision">
+          <geom conaffinity="3" group="3" rgba="0.3 0.6 1 0.15" density="0"/>
+        </default>
+      </default>
+    </default>
+  </default>
+
+  <asset>
+    <texture type="skybox" colorspace="auto" name="sky" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.95 0.97 1" width="256" height="1536"/>
+    <texture type="2d" colorspace="auto" name="grid" builtin="checker" rgb1="0.32 0.36 0.3" rgb2="0.4 0.44 0.37" width="256" height="256"/>
+    <material name="floor" texture="grid" texuniform="true"/>
+  </asset>
+
+  <worldbody>
+    <geom name="floor" size="125 125 1" pos="75 55 0" type="plane" contype="2" material="floor"/>
+    <camera name="overview" pos="75 55 208.226"/>
+    <light name="sun" castshadow="false" pos="75 55 100" dir="0.282216 0.188144 -0.940721" type="directional"/>
+    <frame pos="40 40 21">
+      <body name="drone0/body" childclass="drone0/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone0/root" type="free"/>
+        <geom name="drone0/hub" class="drone0/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone0/canopy" class="drone0/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone0/arm_x" class="drone0/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone0/arm_y" class="drone0/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone0/motor1" class="drone0/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone0/motor2" class="drone0/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone0/motor3" class="drone0/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone0/motor4" class="drone0/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone0/prop1" class="drone0/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone0/prop2" class="drone0/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone0/prop3" class="drone0/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone0/prop4" class="drone0/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone0/collision" class="drone0/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone0/imu" size="0.01"/>
+        <site name="drone0/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone0/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone0/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone0/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <frame pos="40 20 21">
+      <body name="drone1/body" childclass="drone1/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone1/root" type="free"/>
+        <geom name="drone1/hub" class="drone1/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone1/canopy" class="drone1/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone1/arm_x" class="drone1/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone1/arm_y" class="drone1/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone1/motor1" class="drone1/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone1/motor2" class="drone1/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone1/motor3" class="drone1/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone1/motor4" class="drone1/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone1/prop1" class="drone1/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone1/prop2" class="drone1/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone1/prop3" class="drone1/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone1/prop4" class="drone1/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone1/collision" class="drone1/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone1/imu" size="0.01"/>
+        <site name="drone1/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone1/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone1/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone1/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <frame pos="30 20 21">
+      <body name="drone2/body" childclass="drone2/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone2/root" type="free"/>
+        <geom name="drone2/hub" class="drone2/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone2/canopy" class="drone2/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone2/arm_x" class="drone2/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone2/arm_y" class="drone2/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone2/motor1" class="drone2/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone2/motor2" class="drone2/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone2/motor3" class="drone2/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone2/motor4" class="drone2/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone2/prop1" class="drone2/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone2/prop2" class="drone2/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone2/prop3" class="drone2/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone2/prop4" class="drone2/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone2/collision" class="drone2/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone2/imu" size="0.01"/>
+        <site name="drone2/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone2/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone2/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone2/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <frame pos="20 30 21">
+      <body name="drone3/body" childclass="drone3/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone3/root" type="free"/>
+        <geom name="drone3/hub" class="drone3/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone3/canopy" class="drone3/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone3/arm_x" class="drone3/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone3/arm_y" class="drone3/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone3/motor1" class="drone3/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone3/motor2" class="drone3/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone3/motor3" class="drone3/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone3/motor4" class="drone3/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone3/prop1" class="drone3/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone3/prop2" class="drone3/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone3/prop3" class="drone3/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone3/prop4" class="drone3/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone3/collision" class="drone3/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone3/imu" size="0.01"/>
+        <site name="drone3/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone3/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone3/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone3/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <frame pos="30 40 21">
+      <body name="drone4/body" childclass="drone4/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone4/root" type="free"/>
+        <geom name="drone4/hub" class="drone4/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone4/canopy" class="drone4/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone4/arm_x" class="drone4/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone4/arm_y" class="drone4/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone4/motor1" class="drone4/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone4/motor2" class="drone4/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone4/motor3" class="drone4/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone4/motor4" class="drone4/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone4/prop1" class="drone4/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone4/prop2" class="drone4/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone4/prop3" class="drone4/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone4/prop4" class="drone4/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone4/collision" class="drone4/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone4/imu" size="0.01"/>
+        <site name="drone4/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone4/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone4/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone4/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <frame pos="47 30 21">
+      <body name="drone5/body" childclass="drone5/quadrotor">
+        <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
+        <joint name="drone5/root" type="free"/>
+        <geom name="drone5/hub" class="drone5/visual" size="0.07 0.03" type="cylinder" rgba="0.15 0.15 0.18 1"/>
+        <geom name="drone5/canopy" class="drone5/visual" size="0.06 0.05 0.035" pos="0.02 0 0.03" type="ellipsoid" rgba="0.85 0.35 0.1 1"/>
+        <geom name="drone5/arm_x" class="drone5/visual" size="0.012 0.23" quat="0.707107 0 -0.707107 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone5/arm_y" class="drone5/visual" size="0.012 0.23" quat="0.707107 0.707107 0 0" type="capsule" rgba="0.2 0.2 0.22 1"/>
+        <geom name="drone5/motor1" class="drone5/visual" size="0.022 0.02" pos="0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone5/motor2" class="drone5/visual" size="0.022 0.02" pos="0 -0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone5/motor3" class="drone5/visual" size="0.022 0.02" pos="-0.23 0 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone5/motor4" class="drone5/visual" size="0.022 0.02" pos="0 0.23 0.01" type="cylinder" rgba="0.6 0.6 0.65 1"/>
+        <geom name="drone5/prop1" class="drone5/visual" size="0.12 0.002" pos="0.23 0 0.035" type="cylinder" rgba="0.9 0.2 0.2 0.45"/>
+        <geom name="drone5/prop2" class="drone5/visual" size="0.12 0.002" pos="0 -0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone5/prop3" class="drone5/visual" size="0.12 0.002" pos="-0.23 0 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone5/prop4" class="drone5/visual" size="0.12 0.002" pos="0 0.23 0.035" type="cylinder" rgba="0.2 0.2 0.2 0.45"/>
+        <geom name="drone5/collision" class="drone5/collision" size="0.35 0.04" type="cylinder"/>
+        <site name="drone5/imu" size="0.01"/>
+        <site name="drone5/rotor1" size="0.01" pos="0.23 0 0"/>
+        <site name="drone5/rotor2" size="0.01" pos="0 -0.23 0"/>
+        <site name="drone5/rotor3" size="0.01" pos="-0.23 0 0"/>
+        <site name="drone5/rotor4" size="0.01" pos="0 0.23 0"/>
+      </body>
+    </frame>
+    <body name="obstacle0" pos="50 5 20" mocap="true">
+      <geom name="obstacle0/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle1" pos="50 10 20" mocap="true">
+      <geom name="obstacle1/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle2" pos="50 15 20" mocap="true">
+      <geom name="obstacle2/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle3" pos="50 16 20" mocap="true">
+      <geom name="obstacle3/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle4" pos="50 50 22.5" mocap="true">
+      <geom name="obstacle4/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle5" pos="50 55 22.5" mocap="true">
+      <geom name="obstacle5/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle6" pos="50 60 22.5" mocap="true">
+      <geom name="obstacle6/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle7" pos="50 65 22.5" mocap="true">
+      <geom name="obstacle7/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle8" pos="50 70 22.5" mocap="true">
+      <geom name="obstacle8/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle9" pos="50 75 22.5" mocap="true">
+      <geom name="obstacle9/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle10" pos="60 40 22.5" mocap="true">
+      <geom name="obstacle10/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle11" pos="50 20 20" mocap="true">
+      <geom name="obstacle11/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle12" pos="60 50 22.5" mocap="true">
+      <geom name="obstacle12/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="obstacle13" pos="60 60 22.5" mocap="true">
+      <geom name="obstacle13/geom" size="2" contype="2" rgba="0.85 0.45 0.2 1"/>
+    </body>
+    <body name="target" pos="90 70 21" mocap="true">
+      <geom name="target/marker" size="0.5" contype="0" conaffinity="0" group="1" rgba="0.1 0.85 0.2 0.6"/>
+    </body>
+    <body name="swarm" pos="34.5 30 21" mocap="true">
+      <camera name="chase" quat="0.707885 0.377588 -0.280937 -0.526688" pos="-44.1566 -13.247 30.9188"/>
+      <camera name="top" pos="0 0 55.5091"/>
+    </body>
+  </worldbody>
+
+  <custom>
+    <numeric name="drone0/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone0/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone0/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone0/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone0/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone0/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone0/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone0/airframe/collision_radius" size="1" data="0.35"/>
+    <numeric name="drone1/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone1/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone1/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone1/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone1/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone1/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone1/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone1/airframe/collision_radius" size="1" data="0.35"/>
+    <numeric name="drone2/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone2/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone2/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone2/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone2/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone2/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone2/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone2/airframe/collision_radius" size="1" data="0.35"/>
+    <numeric name="drone3/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone3/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone3/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone3/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone3/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone3/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone3/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone3/airframe/collision_radius" size="1" data="0.35"/>
+    <numeric name="drone4/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone4/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone4/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone4/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone4/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone4/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone4/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone4/airframe/collision_radius" size="1" data="0.35"/>
+    <numeric name="drone5/airframe/c_T" size="1" data="3.13e-05"/>
+    <numeric name="drone5/airframe/c_d" size="1" data="7.5e-07"/>
+    <numeric name="drone5/airframe/J_tp" size="1" data="6e-05"/>
+    <numeric name="drone5/airframe/arm_length" size="1" data="0.23"/>
+    <numeric name="drone5/airframe/prop_radius" size="1" data="0.12"/>
+    <numeric name="drone5/airframe/w_max" size="1" data="711.3"/>
+    <numeric name="drone5/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
+    <numeric name="drone5/airframe/collision_radius" size="1" data="0.35"/>
+    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[0,-10,0],"upper":[150,120,40]},"controller":{"type":"baseline"},"description":"Mission 4: hexagon formation through moving obstacles to a static target (90, 70)","drones":{"leader":0,"start":[[40,40,21],[40,20,21],[30,20,21],[20,30,21],[30,40,21],[47,30,21]]},"formation":{"expected_final":[[90,70,21],[90,50,21],[80,50,21],[70,60,21],[80,70,21],[97,60,21]]},"leader":{"path":"target","speed":2.0},"name":"hexagon_dynamic","obstacles":[{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":0,"type":"periodic"},"pos":[50,5,20],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":90,"type":"periodic"},"pos":[50,10,20],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":180,"type":"periodic"},"pos":[50,15,20],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":270,"type":"periodic"},"pos":[50,16,20],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":45,"type":"periodic"},"pos":[50,50,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":135,"type":"periodic"},"pos":[50,55,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":225,"type":"periodic"},"pos":[50,60,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":315,"type":"periodic"},"pos":[50,65,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":0,"type":"periodic"},"pos":[50,70,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":90,"type":"periodic"},"pos":[50,75,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":180,"type":"periodic"},"pos":[60,40,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":270,"type":"periodic"},"pos":[50,20,20],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":45,"type":"periodic"},"pos":[60,50,22.5],"radius":2.0},{"motion":{"amplitude":[0,6,0],"period":24,"phase_deg":135,"type":"periodic"},"pos":[60,60,22.5],"radius":2.0}],"render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"target":{"pos":[90,70,21]},"timing":{"control_hz":100,"dt_physics":0.002,"duration":60.0}}]]></text>
+    <text name="mjswarm/version" data="0.1.0"/>
+  </custom>
+</mujoco>

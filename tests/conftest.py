@@ -1,0 +1,83 @@
+"""Shared fixtures of the test suite.
+
+The OpenGL backend must be chosen before MuJoCo is first imported, so it is
+settled here, at collection time: ``MUJOCO_GL`` when the caller set it, else
+whatever :func:`mjswarm.video.select_gl_backend` finds (EGL, then OSMesa).
+Tests that render skip through the ``renderer_available`` fixture when no
+backend works.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+if str(REPO) not in sys.path:  # the tests run from a checkout, installed or not
+    sys.path.insert(0, str(REPO))
+
+if not os.environ.get("MUJOCO_GL"):
+    from mjswarm.video import RenderError, select_gl_backend
+
+    try:
+        select_gl_backend()
+    except RenderError:
+        pass
+
+CliResult = tuple[int, str, str]
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    """The checkout's root folder."""
+    return REPO
+
+
+@pytest.fixture(scope="session")
+def tiny_yaml() -> Path:
+    """The three-drone, two-second fixture mission."""
+    return REPO / "tests" / "data" / "tiny.yaml"
+
+
+def call_cli(*argv: object) -> int:
+    """``mjswarm.cli.main`` in-process; argparse's ``SystemExit`` becomes its code."""
+    from mjswarm.cli import main
+
+    try:
+        return main([str(a) for a in argv])
+    except SystemExit as exc:
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., CliResult]:
+    """Run the CLI in-process: ``cli("sim", path, ...) -> (exit code, stdout, stderr)``."""
+    capsys.readouterr()
+
+    def run(*argv: object) -> CliResult:
+        rc = call_cli(*argv)
+        out, err = capsys.readouterr()
+        return rc, out, err
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def renderer_available() -> None:
+    """Skip the test when no offscreen OpenGL context can be made here."""
+    import mujoco
+
+    try:
+        model = mujoco.MjModel.from_xml_string(
+            '<mujoco><worldbody><geom size="1"/></worldbody></mujoco>'
+        )
+        renderer = mujoco.Renderer(model, 16, 16)
+        renderer.update_scene(mujoco.MjData(model))
+        renderer.render()
+        renderer.close()
+    except Exception as exc:  # any backend failure means: cannot render here
+        pytest.skip(f"no offscreen rendering on this machine ({exc})")
