@@ -8,7 +8,6 @@ stderr, no traceback, no partial output file); 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib
 import logging
 import sys
@@ -36,6 +35,16 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
+    return value
+
+
+def _nonnegative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
     return value
 
 
@@ -95,6 +104,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_float,
         metavar="HZ",
         help="recording rate (default: control rate)",
+    )
+    sim.add_argument(
+        "--perturb",
+        type=_nonnegative_float,
+        metavar="M",
+        help="move drone and obstacle starts by up to M metres (random, from --seed)",
     )
     sim.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
@@ -184,13 +199,19 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
     from mjswarm.atomic import atomic_path
     from mjswarm.record import Recorder
-    from mjswarm.scene import load_scene
+    from mjswarm.runs import prepare
     from mjswarm.sim import Simulation
 
-    model, mission, xml = load_scene(args.scene)
-    mission = _override(mission, args)
+    prep = prepare(
+        args.scene,
+        seed=args.seed,
+        perturb=args.perturb or 0.0,
+        controller=args.controller,
+        apf=args.apf,
+    )
+    mission, xml = prep.mission, prep.xml
     duration = args.duration or mission.timing.duration
-    sim = Simulation(model, mission, seed=args.seed)
+    sim = Simulation(prep.model, mission, seed=prep.seed)
     hooks: list[Any] = []
     recorder = None
     if args.out or args.metrics:
@@ -233,15 +254,6 @@ def _cmd_sim(args: argparse.Namespace) -> int:
         print("mjswarm: mission verdict: failure", file=sys.stderr)
         return 1
     return 0
-
-
-def _override(mission: Any, args: argparse.Namespace) -> Any:
-    changes: dict[str, Any] = {}
-    if args.controller:
-        changes["controller"] = args.controller
-    if args.apf:
-        changes["apf_settings"] = dict(mission.apf_settings, field=args.apf)
-    return dataclasses.replace(mission, **changes) if changes else mission
 
 
 def _write_metrics(args: argparse.Namespace, recorder: Any, sim: Any) -> bool:

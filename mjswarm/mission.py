@@ -495,3 +495,39 @@ def _plain(data: Any) -> Any:
     if isinstance(data, np.generic):
         return data.item()
     return data
+
+
+def perturbed(mission: Mission, *, seed: int, amount: float) -> Mission:
+    """The same mission with drone starts and obstacle starts moved by up to ``amount`` [m].
+
+    Each start moves horizontally by a uniform random offset in the disc of radius
+    ``amount`` (altitudes are kept: they were chosen to put the obstacles in the way).
+    Obstacles whose motion has a reflection box stay inside it. The result records
+    ``seed`` and is validated again (e.g. drones that now start too close are an error
+    when the scene is built).
+
+    Args:
+        mission: the mission to perturb.
+        seed: seed of the random generator (``numpy.random.default_rng``).
+        amount: largest horizontal displacement [m], >= 0.
+    """
+    if not np.isfinite(amount) or amount < 0:
+        raise ConfigError(f"perturbation must be a finite distance >= 0 m, got {amount}")
+    rng = np.random.default_rng(seed)
+    source = json.loads(json.dumps(mission.source))
+
+    def disc(k: int) -> np.ndarray:
+        r = amount * np.sqrt(rng.uniform(0.0, 1.0, k))
+        a = rng.uniform(0.0, 2.0 * np.pi, k)
+        return np.stack([r * np.cos(a), r * np.sin(a), np.zeros(k)], axis=1)
+
+    start = mission.drones.start + disc(mission.drones.n)
+    source["drones"]["start"] = start.tolist()
+    moved = disc(len(mission.obstacles))
+    for j, ob in enumerate(mission.obstacles):
+        pos = ob.pos + moved[j]
+        if ob.motion.lower is not None and ob.motion.upper is not None:
+            pos = np.clip(pos, ob.motion.lower, ob.motion.upper)
+        source["obstacles"][j]["pos"] = pos.tolist()
+    source["seed"] = int(seed)
+    return mission_from_dict(source, origin=f"{mission.name} (perturbed, seed {seed})")
