@@ -1,11 +1,19 @@
 """Mixer: desired wrench -> rotor speeds within [0, w_max] (pure NumPy).
 
-Priorities when the rotors cannot deliver the whole wrench: roll and pitch
-first (scaled down together, keeping their ratio, only when their spread alone
-exceeds the rotors' range), then collective thrust (shifted as little as
-possible to make room for them), yaw last (clipped to the room left). The
-wrench actually produced by the clipped rotor speeds is returned so that the
-controller can be told what was applied (no integrator wind-up).
+A wrench the rotors can deliver is delivered exactly. Otherwise, in order of
+priority: roll and pitch (scaled down together, keeping their ratio, only as
+far as the rotors' range forces), then collective thrust (as close to the
+demand as any yaw torque allows), then yaw (as close to the demand as is left).
+The wrench produced by the limited rotor speeds is returned so that the
+controller can be told what was applied (no wind-up).
+
+The priority solution uses the structure of a four-rotor airframe whose
+rotors share the thrust equally and whose yaw column is +-k (true of the "+"
+and "x" layouts): with ``s = w^2``, ``s_i = t + rp_i + sign_i v`` where ``t``
+is the thrust share, ``rp`` the roll/pitch part and ``v`` the yaw part. For
+each spin group the spread of ``rp`` must fit in ``[0, w_max^2]``; then
+``t`` has an interval in which some ``v`` is feasible, and ``v`` an interval
+given ``t``. All of it is closed form and batched over drones.
 """
 
 from __future__ import annotations
@@ -13,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from mjswarm.airframe import Airframe
+from mjswarm.errors import ConfigError
 
 
 class Mixer:
@@ -25,9 +34,19 @@ class Mixer:
     def __init__(self, airframe: Airframe) -> None:
         self.airframe = airframe
         self._alloc = airframe.allocation
-        # columns of the inverse allocation: w^2 = wrench @ inv.T, by solving, not inverting.
+        # w^2 = wrench @ inv_t, by solving, not inverting.
         self._inv_t = np.linalg.solve(self._alloc, np.eye(4)).T  # (4, 4)
         self._w2_max = airframe.max_rotor_speed**2
+        thrust_col, yaw_col = self._inv_t[0], self._inv_t[3]
+        k = np.abs(yaw_col)
+        if not (np.allclose(thrust_col, thrust_col[0]) and np.allclose(k, k[0])):
+            raise ConfigError("mixer needs four rotors sharing thrust equally with a +-k yaw column")
+        self._plus = yaw_col > 0
+        if self._plus.sum() != 2:
+            raise ConfigError("mixer needs two rotors of each spin direction")
+        self._share = float(thrust_col[0])  # w^2 per newton of thrust, per rotor
+        self._k = float(k[0])  # w^2 per newton metre of yaw
+        self._sign = np.where(self._plus, 1.0, -1.0)
 
     def __call__(self, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rotor speeds for a desired wrench.
@@ -39,20 +58,23 @@ class Mixer:
             ``(rotor_speed (N, 4) [rad/s], applied (N, 4))``: speeds within
             ``[0, w_max]`` and the wrench they produce.
         """
-        w2max = self._w2_max
+        big = self._w2_max
         inv_t = self._inv_t
-        rp = wrench[:, 1:2] * inv_t[1] + wrench[:, 2:3] * inv_t[2]  # (N, 4), zero-sum
-        lo, hi = rp.min(axis=1, keepdims=True), rp.max(axis=1, keepdims=True)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            spread = np.where(hi - lo > w2max, w2max / (hi - lo), 1.0)
-        rp, lo, hi = rp * spread, lo * spread, hi * spread
-        share = np.clip(wrench[:, 0:1] * inv_t[0, 0], -lo, w2max - hi)  # thrust per rotor
-        base = share + rp
-        yaw_col = inv_t[3]
-        u4 = wrench[:, 3:4]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            hi_lim = np.where(yaw_col > 0, (w2max - base) / yaw_col, -base / yaw_col)
-            lo_lim = np.where(yaw_col > 0, -base / yaw_col, (w2max - base) / yaw_col)
-        u4 = np.clip(u4, lo_lim.max(axis=1, keepdims=True), hi_lim.min(axis=1, keepdims=True))
-        w2 = np.clip(base + u4 * yaw_col, 0.0, w2max)
+        rp = wrench[:, 1:2] * inv_t[1] + wrench[:, 2:3] * inv_t[2]  # (N, 4)
+        plus, minus = self._plus, ~self._plus
+        p_lo, p_hi = rp[:, plus].min(axis=1), rp[:, plus].max(axis=1)
+        m_lo, m_hi = rp[:, minus].min(axis=1), rp[:, minus].max(axis=1)
+        spread = np.maximum(p_hi - p_lo, m_hi - m_lo)
+        scale = np.where(spread > big, big / np.where(spread > 0, spread, 1.0), 1.0)
+        rp = rp * scale[:, None]
+        p_lo, p_hi, m_lo, m_hi = p_lo * scale, p_hi * scale, m_lo * scale, m_hi * scale
+        # thrust share: the interval where some yaw part keeps every rotor in range
+        t_lo = -(p_lo + m_lo) / 2.0
+        t_hi = big - (p_hi + m_hi) / 2.0
+        t = np.clip(wrench[:, 0] * self._share, t_lo, np.maximum(t_lo, t_hi))
+        # yaw part: what is left for the given thrust share
+        v_lo = np.maximum(-t - p_lo, t + m_hi - big)
+        v_hi = np.minimum(big - t - p_hi, t + m_lo)
+        v = np.clip(wrench[:, 3] * self._k, v_lo, np.maximum(v_lo, v_hi))
+        w2 = np.clip(t[:, None] + rp + self._sign * v[:, None], 0.0, big)
         return np.sqrt(w2), w2 @ self._alloc.T

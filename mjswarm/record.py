@@ -276,7 +276,8 @@ def load_recording(path: str | Path) -> Recording:
         raise RecordingError(f"{p}: missing key {missing[0]!r}")
     for key, (kind, ndim) in REQUIRED.items():
         arr = arrays[key]
-        if arr.dtype.kind != kind or arr.ndim != ndim:
+        wrong_float = kind == "f" and arr.dtype != np.float64
+        if arr.dtype.kind != kind or wrong_float or arr.ndim != ndim:
             raise RecordingError(
                 f"{p}: key {key!r} has dtype {arr.dtype} and {arr.ndim} dims, "
                 f"expected kind {kind!r} with {ndim}"

@@ -121,6 +121,11 @@ class Simulation:
         self._qpos = d.qpos[: 7 * n].reshape(n, 7)
         self._qvel = d.qvel[: 6 * n].reshape(n, 6)
         self._qfrc = d.qfrc_applied[: 6 * n].reshape(n, 6)
+        self._force = self._qfrc[:, 0:3]
+        # third column of each drone's world_R_body (xmat rows are row-major 3x3): a view
+        self._z_axis = d.xmat[1 : n + 1, 2::3]
+        if mission.timing.substeps and model.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
+            raise ConfigError("the simulator's split step needs the Euler integrator")
         # world scripts
         obs = mission.obstacles
         self.obstacle_radius = np.array([o.radius for o in obs], dtype=np.float64)
@@ -222,21 +227,28 @@ class Simulation:
         return tick
 
     def _physics(self) -> None:
+        """``substeps`` physics steps under the held rotor speeds.
+
+        The body-frame torques (rotors' own, plus the gyroscopic ``-omega x h``
+        with ``h = -J_tp Omega e_z`` at the tick's angular velocity) go into the
+        free joints' rotational dofs, which MuJoCo expresses in the body frame,
+        so they turn with the body by themselves. The thrust is along the body's
+        z axis in the world frame: each substep is split into ``mj_step1``
+        (kinematics at the current pose) and ``mj_step2``, and the thrust is
+        written in between from the fresh rotation matrices (Euler integrator).
+        """
         m, d = self.model, self.data
-        q, qf, qv = self._qpos, self._qfrc, self._qvel
-        u1 = self._u1
+        qf = self._qfrc
+        omega = self._qvel[:, 3:6]
         jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
-        tx, ty, tz = self._torque[:, 0], self._torque[:, 1], self._torque[:, 2]
+        qf[:, 3] = self._torque[:, 0] + jt * omega[:, 1]
+        qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
+        qf[:, 5] = self._torque[:, 2]
+        force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
         for _ in range(self.substeps):
-            w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-            qf[:, 0] = 2.0 * u1 * (x * z + w * y)
-            qf[:, 1] = 2.0 * u1 * (y * z - w * x)
-            qf[:, 2] = u1 * (1.0 - 2.0 * (x * x + y * y))
-            # body-frame torques: rotors' own + gyroscopic -omega x h, h = -J_tp Omega e_z
-            qf[:, 3] = tx + jt * qv[:, 4]
-            qf[:, 4] = ty - jt * qv[:, 3]
-            qf[:, 5] = tz
-            mujoco.mj_step(m, d)
+            mujoco.mj_step1(m, d)
+            np.multiply(z_axis, u1, out=force)
+            mujoco.mj_step2(m, d)
 
     def run(
         self,
