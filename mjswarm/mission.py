@@ -342,6 +342,8 @@ def _arena(s: Section) -> Arena:
 
 
 def _drones(s: Section) -> Drones:
+    if s.raw("start") == []:
+        raise ConfigError("drones.start: a mission needs at least one drone")
     start = s.array("start", (None, 3))
     n = start.shape[0]
     if n == 0:

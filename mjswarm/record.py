@@ -55,6 +55,9 @@ from mjswarm.errors import RecordingError
 
 SCHEMA_VERSION = 1
 
+#: keys that are not time series
+_CONSTANT = ("obstacle_radius", "drone_radius", "scene_xml", "meta")
+
 #: keys and (dtype kind, number of dimensions) every recording has.
 REQUIRED: dict[str, tuple[str, int]] = {
     "time": ("f", 1),
@@ -283,16 +286,8 @@ def load_recording(path: str | Path) -> Recording:
                 f"expected kind {kind!r} with {ndim}"
             )
     t = arrays["time"].shape[0]
-    for key in (
-        "pos",
-        "quat",
-        "vel",
-        "omega",
-        "rotor_speed",
-        "ref_pos",
-        "obstacle_pos",
-        "target_pos",
-    ):
+    series = [k for k, (_, ndim) in REQUIRED.items() if ndim >= 1 and k not in _CONSTANT]
+    for key in series:
         if arrays[key].shape[0] != t:
             raise RecordingError(
                 f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"

@@ -125,8 +125,11 @@ def load_scene(path: str | Path) -> tuple[mujoco.MjModel, Mission, str]:
         raise SceneError(f"{p}: no such file")
     if p.suffix.lower() in (".yaml", ".yml"):
         mission = load_mission(p)
-        xml = build_xml(mission)
-        return build_model(mission), mission, xml
+        try:
+            xml = build_xml(mission)
+            return build_model(mission), mission, xml
+        except ConfigError as exc:
+            raise ConfigError(f"{p}: {exc}") from None
     if p.suffix.lower() != ".xml":
         raise SceneError(f"{p}: expected a scene .xml or a mission .yaml")
     try:

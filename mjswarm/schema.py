@@ -32,7 +32,8 @@ class Section:
         if data is None:
             data = {}
         if not isinstance(data, Mapping):
-            raise ConfigError(f"{path}: expected a mapping, got {type(data).__name__}")
+            where = path or "top level"
+            raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
         for key in data:
             if not isinstance(key, str):
                 raise ConfigError(f"{path}: keys must be strings, got {key!r}")

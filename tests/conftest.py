@@ -53,6 +53,12 @@ def call_cli(*argv: object) -> int:
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
 
 
+@pytest.fixture(scope="session")
+def cli_rc() -> Callable[..., int]:
+    """Run the CLI in-process, output not captured: ``cli_rc("sim", ...) -> exit code``."""
+    return call_cli
+
+
 @pytest.fixture
 def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., CliResult]:
     """Run the CLI in-process: ``cli("sim", path, ...) -> (exit code, stdout, stderr)``."""
