@@ -15,6 +15,7 @@ key                       shape, dtype    meaning
 ``wrench``                (T, N, 4) f8    applied [U1 N, U2, U3, U4 N m]
 ``ref_pos``               (T, N, 3) f8    position each drone was asked to track [m]
 ``ref_vel``               (T, N, 3) f8    velocity reference [m/s]
+``ref_acc``               (T, N, 3) f8    acceleration feed-forward [m/s^2]
 ``ref_yaw``               (T, N) f8       yaw reference [rad]
 ``obstacle_pos``          (T, M, 3) f8    obstacle centres [m]
 ``obstacle_vel``          (T, M, 3) f8    obstacle velocities [m/s]
@@ -69,6 +70,7 @@ REQUIRED: dict[str, tuple[str, int]] = {
     "wrench": ("f", 3),
     "ref_pos": ("f", 3),
     "ref_vel": ("f", 3),
+    "ref_acc": ("f", 3),
     "ref_yaw": ("f", 2),
     "obstacle_pos": ("f", 3),
     "obstacle_vel": ("f", 3),
@@ -119,6 +121,7 @@ class Recorder:
             "wrench": z((t, n, 4)),
             "ref_pos": z((t, n, 3)),
             "ref_vel": z((t, n, 3)),
+            "ref_acc": z((t, n, 3)),
             "ref_yaw": z((t, n)),
             "obstacle_pos": z((t, m, 3)),
             "obstacle_vel": z((t, m, 3)),
@@ -168,9 +171,11 @@ class Recorder:
             a["wrench"][k] = tick.wrench
             a["ref_pos"][k] = tick.reference.pos
             a["ref_vel"][k] = tick.reference.vel
+            a["ref_acc"][k] = tick.reference.acc
             a["ref_yaw"][k] = tick.reference.yaw
             if k == 1:
                 a["ref_pos"][0], a["ref_vel"][0] = tick.reference.pos, tick.reference.vel
+                a["ref_acc"][0] = tick.reference.acc
                 a["ref_yaw"][0] = tick.reference.yaw
         else:
             a["ref_pos"][k] = sim._qpos[:, 0:3]

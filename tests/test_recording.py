@@ -63,6 +63,7 @@ def test_shapes(arrays: dict) -> None:
         "wrench": (t, N, 4),
         "ref_pos": (t, N, 3),
         "ref_vel": (t, N, 3),
+        "ref_acc": (t, N, 3),
         "ref_yaw": (t, N),
         "obstacle_pos": (t, M, 3),
         "obstacle_vel": (t, M, 3),
