@@ -18,18 +18,30 @@ couple of matrix products for all drones at once.
 
 The cascade (:class:`MPCController`):
 
-- **Position loop** (every ``pos_every``-th tick): per world axis x, y, z a
-  double integrator from the commanded acceleration to the position at the
-  position-loop period. The input is the *absolute* commanded world
+- **Position loop** (every ``pos_every``-th tick, default every 2nd): per world
+  axis x, y, z a model from the commanded acceleration ``u`` to the position
+  at the position-loop period. The input is the *absolute* commanded world
   acceleration (gravity excluded); the planner's feed-forward enters through
   the reference over the horizon, ``w(t) = pos + vel t + acc t^2 / 2``, which
-  the MPC tracks without lag. The desired acceleration becomes collective
-  thrust and roll/pitch through :func:`mjswarm.controller.acceleration_to_attitude`
-  (tilt limit, positive thrust).
+  the MPC tracks without lag. Horizontally the realised acceleration ``a``
+  follows ``u`` through a first-order lag (``pos_lag``) that stands for the
+  closed attitude loop (the thrust must tilt first); vertically it follows at
+  once. The model state is ``[pos, vel, a]``: position and velocity are
+  measured, ``a`` is the model's own (the applied commands passed through the
+  lag), so that a mismatch of the lag shows up only in the measured velocity
+  increment. Measuring ``a`` instead (thrust along the body axis) made the
+  recovery from large tilts ring: the incremental model holds the last
+  one-step model error constant over the whole horizon. A far target is approached
+  through a carrot at most ``max_pos_error`` away, so that the unconstrained
+  plan stays within the tilt limit. The desired acceleration becomes
+  collective thrust and roll/pitch through
+  :func:`mjswarm.controller.acceleration_to_attitude` (tilt limit, positive thrust).
 - **Attitude loop** (every tick): per body axis roll, pitch, yaw a double
   integrator from body torque to the Z-Y-X Euler angle with gain ``1 / I``
-  (inertia from the airframe). The yaw error is wrapped to ``[-pi, pi)``; the
-  yaw reference is extended as ``yaw + yaw_rate t`` over the horizon.
+  (inertia from the airframe). Roll/pitch and yaw have their own horizons
+  (the yaw torque of a quadrotor is small, so its loop must look further
+  ahead). The yaw error is wrapped to ``[-pi, pi)``; the yaw reference is
+  extended as ``yaw + yaw_rate t`` over the horizon.
 
 Anti-windup by construction: an incremental controller adds its move to the
 previous input, and the previous input it uses is what was *applied* (the
@@ -53,6 +65,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import scipy.linalg
 
 from mjswarm.airframe import Airframe
@@ -116,7 +129,8 @@ def prediction_matrices(
 
     Block row ``i`` (1-based) of ``F`` is ``C_a A_a^i``; block ``(i, j)`` of
     ``Phi`` is ``C_a A_a^(i-j) B_a`` for ``i >= j`` (``j = 1..Nc``), zero above
-    the diagonal.
+    the diagonal. (The matrix printed in the paper has slips in its powers;
+    this is the construction that the step-by-step model gives.)
 
     Args:
         A: ``(n, n)``; B: ``(n, m)``; C: ``(q, n)`` model matrices.
@@ -184,8 +198,8 @@ class GPC:
         *,
         Np: int,
         Nc: int,
-        wy: Weight | np.ndarray = 1.0,
-        wu: Weight | np.ndarray = 1.0,
+        wy: npt.ArrayLike = 1.0,
+        wu: npt.ArrayLike = 1.0,
     ) -> None:
         self.F, self.Phi = prediction_matrices(A, B, C, Np=Np, Nc=Nc)
         self.Np, self.Nc = int(Np), int(Nc)
@@ -350,12 +364,17 @@ class MPCSettings:
             small, so its loop needs a longer look ahead).
         att_wy: ``(3,)`` roll, pitch, yaw angle-error weights [1/rad^2].
         att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2].
+        max_pos_error: the position error seen by the position loop is shortened
+            to at most this length [m] (``inf``: never). A far target is then
+            approached as a carrot that stays within reach, so the unconstrained
+            plan does not assume more acceleration than the tilt limit allows
+            (a 10 m step overshoots by about 10 % without it).
         max_tilt_deg: largest commanded roll/pitch [deg].
         min_thrust_ratio: collective thrust kept above this fraction of the weight.
     """
 
-    pos_np: int = 80
-    pos_nc: int = 4
+    pos_np: int = 250
+    pos_nc: int = 60
     pos_wy: Weight = 1.0
     pos_wu: Weight = 20.0
     pos_every: int = 2
@@ -363,9 +382,10 @@ class MPCSettings:
     att_np: int = 80
     att_nc: int = 16
     yaw_np: int = 200
-    yaw_nc: int = 16
+    yaw_nc: int = 32
     att_wy: Weight = (1.0, 1.0, 1.0)
-    att_wu: Weight = (0.5, 0.5, 0.5)
+    att_wu: Weight = (0.25, 0.083, 1.1)
+    max_pos_error: float = 5.0
     max_tilt_deg: float = 30.0
     min_thrust_ratio: float = 0.1
 
@@ -379,6 +399,8 @@ class MPCSettings:
         every = self.pos_every
         if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
             raise ConfigError(f"pos_every must be an integer >= 1, got {every!r}")
+        if not _number(self.max_pos_error) or not self.max_pos_error > 0:
+            raise ConfigError(f"max_pos_error must be > 0 m, got {self.max_pos_error!r}")
         if not _finite_number(self.max_tilt_deg) or not 0.0 < self.max_tilt_deg < 90.0:
             raise ConfigError(f"max_tilt_deg must be in (0, 90), got {self.max_tilt_deg!r}")
         if not _finite_number(self.pos_lag) or self.pos_lag < 0:
@@ -404,12 +426,17 @@ class MPCSettings:
         return cls(**d)
 
 
-def _finite_number(value: object) -> bool:
+def _number(value: object) -> bool:
+    """A real number (not bool), not NaN; infinity allowed."""
     return (
-        isinstance(value, int | float | np.floating)
+        isinstance(value, int | float | np.integer | np.floating)
         and not isinstance(value, bool)
-        and math.isfinite(value)
+        and not math.isnan(value)
     )
+
+
+def _finite_number(value: object) -> bool:
+    return _number(value) and math.isfinite(value)  # type: ignore[arg-type]
 
 
 # -------------------------------------------------------------------- controller
@@ -474,13 +501,11 @@ class MPCController:
             max_tilt=float(np.deg2rad(s.max_tilt_deg)), min_thrust_ratio=s.min_thrust_ratio
         )
         lag = np.array([s.pos_lag, s.pos_lag, 0.0])
-        self.pos_gpc = GPC(
-            *lagged_double_integrator(self.dt_pos, lag),
-            Np=s.pos_np,
-            Nc=s.pos_nc,
-            wy=s.pos_wy,
-            wu=s.pos_wu,
-        )
+        pos_model = lagged_double_integrator(self.dt_pos, lag)
+        self.pos_gpc = GPC(*pos_model, Np=s.pos_np, Nc=s.pos_nc, wy=s.pos_wy, wu=s.pos_wu)
+        # a(k+1) = keep a(k) + gain u(k): the lag rows of the model
+        self._lag_keep = np.diag(pos_model[0])[6:].copy()
+        self._lag_gain = pos_model[1][6:].sum(axis=1)
         inv_inertia = 1.0 / np.asarray(airframe.inertia, dtype=np.float64)
         att_wy = _weight_vector(s.att_wy, 3, "att_wy")
         att_wu = _weight_vector(s.att_wu, 3, "att_wu")
@@ -515,6 +540,7 @@ class MPCController:
             gain[:2, [0, 1, 3, 4]] = tilt
             gain[2, [2, 5]] = yaw[0]
         self._gz = np.array([0.0, 0.0, airframe.gravity])
+        self._max_err = float(s.max_pos_error)
         self._n: int | None = None
 
     # ----------------------------------------------------------------- protocol
@@ -524,8 +550,8 @@ class MPCController:
         euler = quat_to_euler(state.quat)
         self._n = n
         self._tick = 0
-        self._x_prev = np.concatenate([state.pos, state.vel, np.zeros((n, 3))], axis=1)
-        self._thrust_prev = np.full(n, self.airframe.weight)
+        self._acc_model = np.zeros((n, 3))  # the model's realised acceleration
+        self._x_prev = np.concatenate([state.pos, state.vel, self._acc_model], axis=1)
         self._euler_prev = euler
         self._rate_prev = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
         self._acc_cmd = np.zeros((n, 3))
@@ -537,10 +563,13 @@ class MPCController:
         """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick."""
         self._ensure(state)
         if self._tick % self.settings.pos_every == 0:
-            # realised acceleration: last applied thrust along today's body z
-            acc = (self._thrust_prev / self.airframe.mass)[:, None] * _body_z(state.quat) - self._gz
-            x = np.concatenate([state.pos, state.vel, acc], axis=1)
-            z = np.concatenate([ref.pos - state.pos, ref.vel, ref.acc], axis=1)
+            if self._tick > 0:  # the lag state follows the applied command, as in the model
+                self._acc_model = self._lag_keep * self._acc_model + self._lag_gain * self._acc_prev
+            x = np.concatenate([state.pos, state.vel, self._acc_model], axis=1)
+            err = ref.pos - state.pos
+            length = np.sqrt(np.einsum("ij,ij->i", err, err))[:, None]
+            err = err * np.minimum(1.0, self._max_err / np.maximum(length, 1e-12))
+            z = np.concatenate([err, ref.vel, ref.acc], axis=1)
             du = z @ self._pos_ref_gain.T - (x - self._x_prev) @ self._pos_dx_gain.T
             self._acc_cmd = self._acc_prev + du
             self._x_prev = x
@@ -552,9 +581,10 @@ class MPCController:
 
     def applied(self, wrench: np.ndarray) -> None:
         """Take the applied wrench ``(N, 4)`` as the previous inputs of both loops."""
+        if self._n is None:
+            raise RuntimeError("applied() called before compute() or reset()")
         wrench = np.asarray(wrench, dtype=np.float64)
         self._torque_prev = wrench[:, 1:4].copy()
-        self._thrust_prev = wrench[:, 0].copy()
         self._acc_prev = (wrench[:, 0:1] / self.airframe.mass) * self._thrust_dir - self._gz
 
     # -------------------------------------------------------------- inner loop
