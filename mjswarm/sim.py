@@ -145,6 +145,7 @@ class Simulation:
         self._swarm_mocap = _mocap_id(model, "swarm")
         self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        self._obstacle_step: np.ndarray | None = None
         self.rotor_speed = np.zeros((n, 4))
         self._u1 = np.zeros(n)
         self._torque = np.zeros((n, 3))
@@ -203,6 +204,10 @@ class Simulation:
         d = self.data
         if self._obstacle_mocap.size:
             d.mocap_pos[self._obstacle_mocap] = world.obstacle_pos
+            if self.obstacles.moving:
+                # within the tick: straight-line steps from the scripted velocity; the
+                # next tick starts again from the script (no drift)
+                self._obstacle_step = world.obstacle_vel * float(self.model.opt.timestep)
         if self._target_mocap >= 0 and self.target is not None:
             d.mocap_pos[self._target_mocap] = world.target_pos
         if self._swarm_mocap >= 0:
@@ -245,7 +250,16 @@ class Simulation:
         qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
         qf[:, 5] = self._torque[:, 2]
         force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
+        if self._obstacle_step is None:
+            for _ in range(self.substeps):
+                mujoco.mj_step1(m, d)
+                np.multiply(z_axis, u1, out=force)
+                mujoco.mj_step2(m, d)
+            return
+        # moving obstacles advance every substep, so a fast one never jumps into a drone
+        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
         for _ in range(self.substeps):
+            mocap[ids] += step
             mujoco.mj_step1(m, d)
             np.multiply(z_axis, u1, out=force)
             mujoco.mj_step2(m, d)

@@ -22,6 +22,6 @@ leader:
   length: 120.0
   amplitude: 15.0
   wavelength: 120.0
-controller: {type: baseline}
+controller: {type: mpc}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -22,6 +22,6 @@ leader:
   radius: 25.0
   climb_rate: 0.2
   start_angle: 0.0
-controller: {type: baseline}
+controller: {type: mpc}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

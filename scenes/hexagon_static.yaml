@@ -33,6 +33,6 @@ obstacles:
   - {radius: 2.0, pos: [50, 20, 20]}
   - {radius: 2.0, pos: [60, 50, 22.5]}
   - {radius: 2.0, pos: [60, 60, 22.5]}
-controller: {type: baseline}
+controller: {type: mpc}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -37,6 +37,6 @@ obstacles:
   - {radius: 2.0, pos: [10, 0, 15]}
   - {radius: 2.0, pos: [15, 0, 15]}
   - {radius: 2.0, pos: [20, 0, 20]}
-controller: {type: baseline}
+controller: {type: mpc}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}
