@@ -28,7 +28,7 @@ from mjswarm.schema import Section
 MOTION_TYPES = ("static", "linear", "periodic", "waypoints")
 SHAPES = ("sphere", "box", "cylinder")
 CONTROLLERS = ("mpc", "baseline")
-LEADER_PATHS = ("target", "hover", "waypoints", "s_path", "spiral")
+LEADER_PATHS = ("target", "hover", "waypoints", "s_path", "spiral", "steps")
 
 
 @dataclass(frozen=True)

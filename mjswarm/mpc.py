@@ -18,7 +18,7 @@ couple of matrix products for all drones at once.
 
 The cascade (:class:`MPCController`):
 
-- **Position loop** (every ``pos_every``-th tick, default every 2nd): per world
+- **Position loop** (every ``pos_period``, default 10 ms): per world
   axis x, y, z a model from the commanded acceleration ``u`` to the position
   at the position-loop period. The input is the *absolute* commanded world
   acceleration (gravity excluded); the planner's feed-forward enters through
@@ -350,18 +350,19 @@ class MPCSettings:
     """Horizons, weights and limits of the MPC cascade.
 
     Attributes:
-        pos_np, pos_nc: position-loop prediction and control horizons [position steps].
+        pos_horizon, pos_control_horizon: position-loop prediction and control
+            horizons [s] (Np, Nc are these over the loop's period, rounded).
         pos_wy: position-error weight [1/m^2], a number or ``(3,)`` for x, y, z.
         pos_wu: acceleration-move weight [s^4/m^2], a number or ``(3,)``.
-        pos_every: the position loop runs every ``pos_every``-th control tick
-            (its period is ``pos_every dt``); the attitude loop runs every tick.
+        pos_period: period of the position loop [s], a whole multiple of the
+            control period (the attitude loop runs every control tick).
         pos_lag: time constant [s] of the first-order lag from commanded to
             realised horizontal acceleration in the position model: it stands
             for the closed attitude loop that tilts the thrust (0: none). The
             vertical axis has no lag (thrust acts at once).
-        att_np, att_nc: roll/pitch-loop horizons [control ticks].
-        yaw_np, yaw_nc: yaw-loop horizons [control ticks] (the yaw torque is
-            small, so its loop needs a longer look ahead).
+        att_horizon, att_control_horizon: roll/pitch-loop horizons [s].
+        yaw_horizon, yaw_control_horizon: yaw-loop horizons [s] (the yaw torque
+            is small, so its loop needs a longer look ahead).
         att_wy: ``(3,)`` roll, pitch, yaw angle-error weights [1/rad^2].
         att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2].
         max_pos_error: the position error seen by the position loop is shortened
@@ -373,16 +374,16 @@ class MPCSettings:
         min_thrust_ratio: collective thrust kept above this fraction of the weight.
     """
 
-    pos_np: int = 250
-    pos_nc: int = 60
+    pos_horizon: float = 2.5
+    pos_control_horizon: float = 0.6
     pos_wy: Weight = 1.0
     pos_wu: Weight = 20.0
-    pos_every: int = 2
+    pos_period: float = 0.01
     pos_lag: float = 0.1
-    att_np: int = 80
-    att_nc: int = 16
-    yaw_np: int = 200
-    yaw_nc: int = 32
+    att_horizon: float = 0.4
+    att_control_horizon: float = 0.08
+    yaw_horizon: float = 1.0
+    yaw_control_horizon: float = 0.16
     att_wy: Weight = (1.0, 1.0, 1.0)
     att_wu: Weight = (0.25, 0.083, 1.1)
     max_pos_error: float = 5.0
@@ -393,12 +394,20 @@ class MPCSettings:
         for name in ("pos_wy", "pos_wu", "att_wy", "att_wu"):
             object.__setattr__(self, name, _as_weight(getattr(self, name)))
             _weight_vector(getattr(self, name), 3, name)
-        _check_horizons(self.pos_np, self.pos_nc, names=("pos_np", "pos_nc"))
-        _check_horizons(self.att_np, self.att_nc, names=("att_np", "att_nc"))
-        _check_horizons(self.yaw_np, self.yaw_nc, names=("yaw_np", "yaw_nc"))
-        every = self.pos_every
-        if isinstance(every, bool) or not isinstance(every, int | np.integer) or every < 1:
-            raise ConfigError(f"pos_every must be an integer >= 1, got {every!r}")
+        for loop in ("pos", "att", "yaw"):
+            horizon = getattr(self, f"{loop}_horizon")
+            control = getattr(self, f"{loop}_control_horizon")
+            for name, value in ((f"{loop}_horizon", horizon), (f"{loop}_control_horizon", control)):
+                if not _finite_number(value) or not value > 0:
+                    raise ConfigError(f"{name} must be a positive number of seconds, got {value!r}")
+            if control > horizon:
+                raise ConfigError(
+                    f"{loop}_control_horizon ({control} s) exceeds {loop}_horizon ({horizon} s)"
+                )
+        if not _finite_number(self.pos_period) or not self.pos_period > 0:
+            raise ConfigError(
+                f"pos_period must be a positive number of seconds, got {self.pos_period!r}"
+            )
         if not _number(self.max_pos_error) or not self.max_pos_error > 0:
             raise ConfigError(f"max_pos_error must be > 0 m, got {self.max_pos_error!r}")
         if not _finite_number(self.max_tilt_deg) or not 0.0 < self.max_tilt_deg < 90.0:
@@ -424,6 +433,12 @@ class MPCSettings:
                 f"unknown MPC setting(s) {', '.join(unknown)}; valid keys: {', '.join(valid)}"
             )
         return cls(**d)
+
+
+def _steps(horizon: float, control: float, dt: float) -> tuple[int, int]:
+    """Prediction and control horizons [s] as whole steps of ``dt`` (at least one)."""
+    np_ = max(1, int(round(horizon / dt)))
+    return np_, min(np_, max(1, int(round(control / dt))))
 
 
 def _number(value: object) -> bool:
@@ -484,7 +499,7 @@ class MPCController:
     Args:
         airframe: the drones' airframe (mass, inertia, gravity).
         settings: horizons and weights (defaults: :class:`MPCSettings`).
-        dt: control period [s]; the position loop's period is ``pos_every dt``.
+        dt: control period [s]; horizons [s] become steps of the loops' periods.
     """
 
     def __init__(
@@ -496,13 +511,24 @@ class MPCController:
         self.airframe = airframe
         self.settings = s
         self.dt = float(dt)
-        self.dt_pos = self.dt * s.pos_every
+        ratio = s.pos_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+            raise ConfigError(
+                f"pos_period {s.pos_period} s is not a whole multiple of the control period "
+                f"{self.dt} s"
+            )
+        self.pos_every = max(1, int(round(ratio)))
+        self.dt_pos = self.dt * self.pos_every
+        pos_np, pos_nc = _steps(s.pos_horizon, s.pos_control_horizon, self.dt_pos)
+        att_np, att_nc = _steps(s.att_horizon, s.att_control_horizon, self.dt)
+        yaw_np, yaw_nc = _steps(s.yaw_horizon, s.yaw_control_horizon, self.dt)
+        self.horizons = {"pos": (pos_np, pos_nc), "att": (att_np, att_nc), "yaw": (yaw_np, yaw_nc)}
         self.limit = TiltLimit(
             max_tilt=float(np.deg2rad(s.max_tilt_deg)), min_thrust_ratio=s.min_thrust_ratio
         )
         lag = np.array([s.pos_lag, s.pos_lag, 0.0])
         pos_model = lagged_double_integrator(self.dt_pos, lag)
-        self.pos_gpc = GPC(*pos_model, Np=s.pos_np, Nc=s.pos_nc, wy=s.pos_wy, wu=s.pos_wu)
+        self.pos_gpc = GPC(*pos_model, Np=pos_np, Nc=pos_nc, wy=s.pos_wy, wu=s.pos_wu)
         # a(k+1) = keep a(k) + gain u(k): the lag rows of the model
         self._lag_keep = np.diag(pos_model[0])[6:].copy()
         self._lag_gain = pos_model[1][6:].sum(axis=1)
@@ -511,25 +537,25 @@ class MPCController:
         att_wu = _weight_vector(s.att_wu, 3, "att_wu")
         self.tilt_gpc = GPC(
             *double_integrator(self.dt, inv_inertia[:2]),
-            Np=s.att_np,
-            Nc=s.att_nc,
+            Np=att_np,
+            Nc=att_nc,
             wy=att_wy[:2],
             wu=att_wu[:2],
         )
         self.yaw_gpc = GPC(
             *double_integrator(self.dt, inv_inertia[2:]),
-            Np=s.yaw_np,
-            Nc=s.yaw_nc,
+            Np=yaw_np,
+            Nc=yaw_nc,
             wy=att_wy[2:],
             wu=att_wu[2:],
         )
         # du = [e, vel_ref, acc_ref] @ G_ref.T - dx @ K_dx.T ; see the module docstring.
-        self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(s.pos_np, self.dt_pos, 3, 3)
+        self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(pos_np, self.dt_pos, 3, 3)
         self._pos_dx_gain = self.pos_gpc.K_x[:, :9].copy()
         # attitude: z = [err (3), rate_ref (3)], dx = [d_angle (3), d_rate (3)]; roll/pitch
         # and yaw are independent, so their gains are two blocks of one (3, 6) matrix.
-        tilt_ref = self.tilt_gpc.K_w @ polynomial_basis(s.att_np, self.dt, 2, 2)  # (2, 4)
-        yaw_ref = self.yaw_gpc.K_w @ polynomial_basis(s.yaw_np, self.dt, 1, 2)  # (1, 2)
+        tilt_ref = self.tilt_gpc.K_w @ polynomial_basis(att_np, self.dt, 2, 2)  # (2, 4)
+        yaw_ref = self.yaw_gpc.K_w @ polynomial_basis(yaw_np, self.dt, 1, 2)  # (1, 2)
         tilt_dx, yaw_dx = self.tilt_gpc.K_x[:, :4], self.yaw_gpc.K_x[:, :2]
         self._att_ref_gain = np.zeros((3, 6))
         self._att_dx_gain = np.zeros((3, 6))
@@ -562,7 +588,7 @@ class MPCController:
     def compute(self, state: DroneState, ref: Reference) -> np.ndarray:
         """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick."""
         self._ensure(state)
-        if self._tick % self.settings.pos_every == 0:
+        if self._tick % self.pos_every == 0:
             if self._tick > 0:  # the lag state follows the applied command, as in the model
                 self._acc_model = self._lag_keep * self._acc_model + self._lag_gain * self._acc_prev
             x = np.concatenate([state.pos, state.vel, self._acc_model], axis=1)

@@ -40,8 +40,11 @@ def apf_settings(raw: Mapping[str, Any]) -> APFSettings:
     for key in raw:
         if key not in valid:
             raise ConfigError(f"apf.{key}: unknown key; valid keys: {', '.join(sorted(valid))}")
+    values = dict(raw)
+    if values.get("field") is False:  # YAML 1.1 reads a bare `off` as false
+        values["field"] = "off"
     try:
-        return APFSettings(**dict(raw))
+        return APFSettings(**values)
     except TypeError as exc:
         raise ConfigError(f"apf: {exc}") from None
 
@@ -92,6 +95,8 @@ class MissionPlanner:
 
     def reset(self, state: DroneState, world: WorldState) -> None:
         """Reference points start at the drones, at rest; the consensus at their offsets."""
+        self.ref_start = state.pos.copy()
+        self.yaw_start = np.array(self.mission.drones.start_yaw, dtype=np.float64)
         self.ref_pos = state.pos.copy()
         self.ref_vel = np.zeros((self.n, 3))
         self.ref_acc = np.zeros((self.n, 3))
@@ -111,6 +116,8 @@ class MissionPlanner:
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
         del state  # the plan is kinematic; the controller closes the loop
+        if isinstance(self.path, StepSchedule):
+            return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
         dt = self.dt
         lead = self.leader
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
@@ -154,10 +161,56 @@ class MissionPlanner:
         )
 
 
+class StepSchedule:
+    """Step references for step-response experiments (the paper's Figs. 4-5).
+
+    Every drone is asked, from time ``times[k]`` on, to hold its start position
+    plus ``offsets[k]`` and its start heading plus ``yaw[k]``: raw steps, with
+    no formation, potential field or smoothing in between.
+
+    Args:
+        times: ``(K,)`` switching times [s], increasing.
+        offsets: ``(K, 3)`` position offsets from the start [m].
+        yaw: ``(K,)`` heading offsets [rad].
+    """
+
+    def __init__(self, times: np.ndarray, offsets: np.ndarray, yaw: np.ndarray) -> None:
+        self.times, self.offsets, self.yaw = times, offsets, yaw
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> StepSchedule:
+        """From ``leader.steps``: a list of ``[t, dx, dy, dz, dyaw_deg]`` rows."""
+        from mjswarm.schema import check_array
+
+        extra = [k for k in params if k not in ("steps", "yaw")]
+        if extra:
+            raise ConfigError(f"leader.{extra[0]}: unknown key for path 'steps'; valid: steps")
+        rows = check_array(params.get("steps", []), "leader.steps", (None, 5))
+        if rows.shape[0] == 0 or np.any(np.diff(rows[:, 0]) <= 0) or rows[0, 0] < 0:
+            raise ConfigError("leader.steps: need rows [t, dx, dy, dz, dyaw_deg] with t rising")
+        return cls(rows[:, 0], rows[:, 1:4], np.deg2rad(rows[:, 4]))
+
+    def reference(self, t: float, start: np.ndarray, yaw0: np.ndarray) -> Reference:
+        """The references at time ``t`` [s] for drones starting at ``start`` ``(N, 3)``."""
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        n = start.shape[0]
+        offset = self.offsets[k] if k >= 0 else np.zeros(3)
+        dyaw = self.yaw[k] if k >= 0 else 0.0
+        return Reference(
+            pos=start + offset,
+            vel=np.zeros((n, 3)),
+            acc=np.zeros((n, 3)),
+            yaw=yaw0 + dyaw,
+            yaw_rate=np.zeros(n),
+        )
+
+
 def _make_path(spec: Any, mission: Mission) -> Any:
     """The leader's scripted path, or None when it flies to the target."""
     if spec.path == "target":
         return None
+    if spec.path == "steps":
+        return StepSchedule.from_params(spec.params)
     from mjswarm import paths
 
     p = dict(spec.params)

@@ -200,11 +200,11 @@ def test_lagged_model_without_lag_is_the_double_integrator() -> None:
         ({"att_wy": (1.0, float("nan"), 1.0)}, "att_wy"),
         ({"att_wu": (1.0, 1.0)}, "att_wu"),
         ({"pos_wy": "heavy"}, "pos_wy"),
-        ({"pos_np": 10, "pos_nc": 11}, "pos_nc"),
-        ({"att_np": 0, "att_nc": 0}, "att_np"),
-        ({"yaw_np": 20.5}, "yaw_np"),
-        ({"pos_nc": True}, "pos_nc"),
-        ({"pos_every": 0}, "pos_every"),
+        ({"pos_horizon": 1.0, "pos_control_horizon": 1.1}, "pos_control_horizon"),
+        ({"att_horizon": 0.0}, "att_horizon"),
+        ({"yaw_horizon": float("nan")}, "yaw_horizon"),
+        ({"pos_control_horizon": True}, "pos_control_horizon"),
+        ({"pos_period": 0}, "pos_period"),
         ({"pos_lag": -0.1}, "pos_lag"),
         ({"max_tilt_deg": 95.0}, "max_tilt_deg"),
         ({"max_pos_error": 0.0}, "max_pos_error"),
@@ -218,10 +218,10 @@ def test_settings_reject_bad_values(kwargs: dict, match: str) -> None:
 
 
 def test_settings_from_dict() -> None:
-    s = MPCSettings.from_dict({"pos_wu": [10, 10, 5], "att_np": 60, "max_pos_error": 3})
+    s = MPCSettings.from_dict({"pos_wu": [10, 10, 5], "att_horizon": 0.3, "max_pos_error": 3})
     assert s.pos_wu == (10.0, 10.0, 5.0)
-    assert s.att_np == 60 and s.max_pos_error == 3
-    assert s.yaw_np == MPCSettings().yaw_np
+    assert s.att_horizon == 0.3 and s.max_pos_error == 3
+    assert s.yaw_horizon == MPCSettings().yaw_horizon
     hash(s)  # list values were made tuples
     assert MPCSettings.from_dict({}) == MPCSettings()
 
@@ -229,9 +229,9 @@ def test_settings_from_dict() -> None:
 def test_settings_from_dict_rejects_unknown_keys() -> None:
     with pytest.raises(ConfigError, match="pos_horizon") as info:
         MPCSettings.from_dict({"pos_horizon": 10, "pos_np": 20})
-    assert "valid keys" in str(info.value) and "pos_np" in str(info.value)
+    assert "valid keys" in str(info.value) and "pos_horizon" in str(info.value)
     with pytest.raises(ConfigError, match="mapping"):
-        MPCSettings.from_dict([("pos_np", 3)])  # type: ignore[arg-type]
+        MPCSettings.from_dict([("pos_horizon", 3)])  # type: ignore[arg-type]
 
 
 def test_module_does_not_import_mujoco() -> None:
