@@ -20,6 +20,7 @@ Only this module and the world scripts write ``MjData``.
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -151,6 +152,8 @@ class Simulation:
         self._torque = np.zeros((n, 3))
         self.tick_count = 0
         self.last: Tick | None = None
+        #: per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default
+        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
         self.reset()
 
     # ------------------------------------------------------------ state views
@@ -215,17 +218,25 @@ class Simulation:
 
     def step(self) -> Tick:
         """One control tick followed by ``substeps`` physics steps."""
+        lap = self.stopwatch.lap
+        lap(None)
         state = self.drone_state()
+        lap("state view")
         world = self.world_state()
         self._move_mocap(world)
+        lap("world")
         ref = self.planner.plan(state, world)
+        lap("planner")
         wrench = self.controller.compute(state, ref)
+        lap("controller")
         speed, applied = self.mixer(wrench)
         self.controller.applied(applied)
+        lap("mixer")
         self.rotor_speed = speed
         self._u1 = applied[:, 0]
         self._torque = applied[:, 1:4]
         self._physics()
+        lap("actuation + physics")
         self.tick_count += 1
         tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
         self.last = tick
@@ -289,6 +300,7 @@ class Simulation:
                 self._check(t_tick)
                 for h in hooks:
                     h.after_tick(self)
+                self.stopwatch.lap("hooks")
                 if stop is not None and stop(self):
                     break
             ok = True
@@ -304,6 +316,31 @@ class Simulation:
                 f"simulation diverged in the tick starting at t = {t_tick:.3f} s "
                 "(NaN, inf or huge acceleration)"
             )
+
+
+class Stopwatch:
+    """Accumulates wall time per stage of the control tick (for benchmarks).
+
+    ``lap(name)`` charges the time since the previous lap to ``name``;
+    ``lap(None)`` just restarts the clock.
+    """
+
+    def __init__(self) -> None:
+        self.totals: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def lap(self, name: str | None) -> None:
+        now = time.perf_counter()
+        if name is not None:
+            self.totals[name] = self.totals.get(name, 0.0) + (now - self._last)
+        self._last = now
+
+
+class _NoStopwatch:
+    """The default: laps cost one method call and record nothing."""
+
+    def lap(self, name: str | None) -> None:
+        del name
 
 
 def _mocap_id(model: mujoco.MjModel, name: str) -> int:

@@ -36,7 +36,7 @@ class StepResult:
         time: ``(T,)`` time since the step [s].
         value: ``(T,)`` the stepped quantity [m or deg].
         start, target: its value before the step and the commanded value.
-        settling_time: last time the value is outside the 2 % band of the step [s].
+        settling_time: time from which the value stays inside the 2 % band of the step [s].
         overshoot: largest excursion beyond the target, percent of the step.
         steady_state_error: mean absolute error over the last 0.5 s [m or deg].
     """
