@@ -135,7 +135,12 @@ def build_parser() -> argparse.ArgumentParser:
 #: Subcommands that live in their own module: name -> (module, one-line help). Each module
 #: provides ``add_arguments(parser)`` and ``run(args) -> int`` and imports heavy
 #: dependencies lazily, inside ``run``.
-PLUGINS: dict[str, tuple[str, str]] = {}
+PLUGINS: dict[str, tuple[str, str]] = {
+    "replay": ("mjswarm.replay", "replay a recording in the viewer, or re-render it to video"),
+    "plot": ("mjswarm.plot", "plot a recording's paths, errors and clearances to PNG files"),
+    "report": ("mjswarm.report", "print a recording's metrics and verdict as a table or JSON"),
+    "sweep": ("mjswarm.sweep", "fly a scene over many seeds in parallel, one metrics row each"),
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -176,7 +181,13 @@ def _cmd_build(args: argparse.Namespace) -> int:
     out = check_writable(args.output)
     if out.suffix.lower() != ".xml":
         raise ConfigError(f"{out}: a scene file must end in .xml")
-    xml = build_xml(load_mission(args.mission))
+    try:
+        xml = build_xml(load_mission(args.mission))
+    except ConfigError as exc:
+        msg = str(exc)
+        raise ConfigError(
+            msg if msg.startswith(str(args.mission)) else f"{args.mission}: {msg}"
+        ) from None
     with atomic_path(out) as tmp:
         tmp.write_text(xml, encoding="utf-8")
     return 0

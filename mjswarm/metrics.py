@@ -26,6 +26,62 @@ STUCK_SPEED = 0.1  # [m/s]
 STUCK_TIME = 3.0  # [s]
 STUCK_DISTANCE = 2.0  # [m]
 REFORM_TOLERANCE = 0.5  # [m] slot error that counts as re-formed
+ATTITUDE_TOLERANCE_DEG = 2.0  # [deg] attitude error that counts as settled
+
+
+def feedforward_attitude(
+    ref_acc: np.ndarray, ref_yaw: np.ndarray, gravity: float = 9.81
+) -> np.ndarray:
+    """Roll and pitch that realise the reference acceleration at the reference yaw.
+
+    The same Z-Y-X inversion as the controllers' (without the tilt limit).
+
+    Args:
+        ref_acc: ``(..., 3)`` reference accelerations [m/s^2].
+        ref_yaw: ``(...)`` reference headings [rad].
+
+    Returns:
+        ``(..., 3)`` ``[roll, pitch, yaw]`` [rad].
+    """
+    c, s = np.cos(ref_yaw), np.sin(ref_yaw)
+    fx, fy, fz = ref_acc[..., 0], ref_acc[..., 1], ref_acc[..., 2] + gravity
+    bx, by = c * fx + s * fy, -s * fx + c * fy
+    pitch = np.arctan2(bx, fz)
+    roll = np.arctan2(-by, np.hypot(bx, fz))
+    return np.stack([roll, pitch, ref_yaw], axis=-1)
+
+
+def settling_times(
+    time: np.ndarray, error: np.ndarray, tolerance: float, *, hold: float = 10.0
+) -> np.ndarray:
+    """When the initial transient of ``|error|`` has settled below ``tolerance``, per column.
+
+    Settled at the first sample from which the error stays inside for ``hold``
+    seconds (or to the end of the record, if that is sooner), so later
+    manoeuvres (a path that ends, an obstacle) do not count as the transient.
+
+    Args:
+        time: ``(T,)`` [s], uniformly sampled.
+        error: ``(T, ...)`` errors.
+        hold: how long the error must stay inside [s].
+
+    Returns:
+        ``error.shape[1:]`` settling times [s] since ``time[0]`` (inf: never settled).
+    """
+    inside = np.abs(error) <= tolerance
+    t_count = inside.shape[0]
+    dt = float(time[1] - time[0]) if t_count > 1 else 1.0
+    window = max(1, int(round(hold / dt)))
+    # run[k] = number of consecutive inside samples starting at k
+    run = np.zeros(inside.shape, dtype=np.int64)
+    acc = np.zeros(inside.shape[1:], dtype=np.int64)
+    for k in range(t_count - 1, -1, -1):
+        acc = np.where(inside[k], acc + 1, 0)
+        run[k] = acc
+    to_end = t_count - np.arange(t_count).reshape((-1,) + (1,) * (inside.ndim - 1))
+    ok = run >= np.minimum(window, to_end)
+    first = np.argmax(ok, axis=0)
+    return np.where(ok.any(axis=0), time[first] - time[0], np.inf)
 
 
 def slot_positions(
@@ -125,6 +181,18 @@ def compute_metrics(
         "per_follower": per,
         "rms": max((p["rms"] for p in per), default=0.0),
         "max": max((p["max"] for p in per), default=0.0),
+    }
+    # attitude against the attitude the reference acceleration implies
+    from mjswarm.rotations import wrap_angle
+
+    euler = quat_to_euler(np.asarray(arrays["quat"]))
+    ff = feedforward_attitude(np.asarray(arrays["ref_acc"]), ref_yaw)
+    att_err = np.rad2deg(wrap_angle(euler - ff))  # (T, N, 3)
+    settle = settling_times(time, att_err, ATTITUDE_TOLERANCE_DEG)  # (N, 3)
+    out["attitude_settling"] = {
+        "tolerance_deg": ATTITUDE_TOLERANCE_DEG,
+        "per_follower": {meta["drone_names"][i]: [float(x) for x in settle[i]] for i in followers},
+        "max": [float(settle[followers, k].max()) if followers else 0.0 for k in range(3)],
     }
     inter = _pairwise_min(pos)
     out["min_inter_agent_distance"] = float(inter.min()) if n > 1 else None

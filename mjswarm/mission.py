@@ -376,14 +376,39 @@ def _drones(s: Section) -> Drones:
 def _formation(s: Section, drones: Drones) -> FormationSpec:
     n = drones.n
     expected = s.array("expected_final", (n, 3)) if s.has("expected_final") else None
+    given = [k for k in ("offsets", "polar", "shape") if s.has(k)]
+    if len(given) > 1:
+        raise ConfigError(f"formation: give only one of offsets, polar, shape (got {given})")
     if s.has("offsets"):
         offsets = s.array("offsets", (n, 3))
+    elif s.has("polar"):
+        slots = s.array("polar", (n - 1, 3))
+        lam, phi, dz = slots[:, 0], np.deg2rad(slots[:, 1]), slots[:, 2]
+        if np.any(lam < 0):
+            raise ConfigError("formation.polar: distances (lambda) must be >= 0")
+        followers = np.stack([lam * np.cos(phi), lam * np.sin(phi), dz], axis=1)
+        offsets = np.insert(followers, drones.leader, np.zeros(3), axis=0)
+    elif s.has("shape"):
+        shape = s.section("shape")
+        from mjswarm.formation import SHAPES, Formation
+
+        name = shape.string("name", choices=SHAPES)
+        spacing = shape.number("spacing", positive=True)
+        shape.done()
+        offsets = np.array(
+            # geometry only here: slot spacing against the real radius is checked at build
+            Formation.shape(
+                name, n, spacing=spacing, leader=drones.leader, drone_radius=1e-9
+            ).offsets
+        )
     elif expected is not None:
         offsets = expected - expected[drones.leader]
     else:
         offsets = np.zeros((n, 3)) if n == 1 else None  # type: ignore[assignment]
         if offsets is None:
-            raise ConfigError("formation: give offsets or expected_final for every drone")
+            raise ConfigError(
+                "formation: give offsets, polar, shape or expected_final for every drone"
+            )
     gains = s.raw("gains", {})
     if not isinstance(gains, Mapping):
         raise ConfigError("formation.gains: expected a mapping")

@@ -59,6 +59,7 @@ def build_spec(mission: Mission, *, airframe_xml: Path = AIRFRAME_XML) -> mujoco
     airframe_text = _read_airframe(airframe_xml)
     radius = _collision_radius(_parse_airframe(airframe_text, airframe_xml))
     _check_starts(mission, radius)
+    _check_formation(mission, radius)
     for i, name in enumerate(mission.drones.names):
         yaw = float(mission.drones.start_yaw[i])
         frame = spec.worldbody.add_frame(
@@ -191,6 +192,17 @@ def _check_starts(mission: Mission, radius: float) -> None:
             f"drones.start: drones {min(i, j)} and {max(i, j)} start {d[i, j]:.3f} m apart, "
             f"closer than twice the collision radius ({2 * radius:.2f} m)"
         )
+
+
+def _check_formation(mission: Mission, radius: float) -> None:
+    """Slots and consensus gains are checked when the scene is built, not first in flight."""
+    from mjswarm.formation import ConsensusPlanner, Formation
+    from mjswarm.planner import consensus_gains
+
+    formation = Formation.from_offsets(
+        mission.formation.offsets, leader=mission.drones.leader, drone_radius=radius
+    )
+    ConsensusPlanner(formation, consensus_gains(mission.formation.gains))
 
 
 def _geom_size(shape: str, size: np.ndarray) -> list[float]:

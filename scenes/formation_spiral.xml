@@ -106,7 +106,7 @@
         <site name="drone0/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <frame pos="24 -6 8" quat="0.707107 0 0 0.707107">
+    <frame pos="30 -1.5 8" quat="0.707107 0 0 0.707107">
       <body name="drone1/body" childclass="drone1/quadrotor">
         <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
         <joint name="drone1/root" type="free"/>
@@ -130,7 +130,7 @@
         <site name="drone1/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <frame pos="20 -9 8" quat="0.707107 0 0 0.707107">
+    <frame pos="30.5 -8.5 8" quat="0.707107 0 0 0.707107">
       <body name="drone2/body" childclass="drone2/quadrotor">
         <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
         <joint name="drone2/root" type="free"/>
@@ -154,7 +154,7 @@
         <site name="drone2/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <frame pos="16 -6 8" quat="0.707107 0 0 0.707107">
+    <frame pos="25.5 -11.5 8" quat="0.707107 0 0 0.707107">
       <body name="drone3/body" childclass="drone3/quadrotor">
         <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
         <joint name="drone3/root" type="free"/>
@@ -178,7 +178,7 @@
         <site name="drone3/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <frame pos="16 -1 8" quat="0.707107 0 0 0.707107">
+    <frame pos="19.5 -8 8" quat="0.707107 0 0 0.707107">
       <body name="drone4/body" childclass="drone4/quadrotor">
         <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
         <joint name="drone4/root" type="free"/>
@@ -202,7 +202,7 @@
         <site name="drone4/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <frame pos="20 2 8" quat="0.707107 0 0 0.707107">
+    <frame pos="20 -1.5 8" quat="0.707107 0 0 0.707107">
       <body name="drone5/body" childclass="drone5/quadrotor">
         <inertial pos="0 0 0" mass="3.23" diaginertia="0.11 0.19 0.3"/>
         <joint name="drone5/root" type="free"/>
@@ -226,9 +226,9 @@
         <site name="drone5/rotor4" size="0.01" pos="0 0.23 0"/>
       </body>
     </frame>
-    <body name="swarm" pos="20.1667 -3.33333 8" mocap="true">
-      <camera name="chase" quat="0.707885 0.377588 -0.280937 -0.526688" pos="-19.2999 -5.78998 13.514"/>
-      <camera name="top" pos="0 0 24.2619"/>
+    <body name="swarm" pos="25.0833 -5.16667 8" mocap="true">
+      <camera name="chase" quat="0.707885 0.377588 -0.280937 -0.526688" pos="-20.7081 -6.21244 14.5"/>
+      <camera name="top" pos="0 0 26.0321"/>
     </body>
   </worldbody>
 
@@ -281,7 +281,7 @@
     <numeric name="drone5/airframe/w_max" size="1" data="711.3"/>
     <numeric name="drone5/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone5/airframe/collision_radius" size="1" data="0.35"/>
-    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-40,-40,0],"upper":[40,40,40]},"controller":{"type":"mpc"},"description":"Leader + five followers in a hexagon on a climbing spiral at 2 m/s","drones":{"leader":0,"start":[[25,0,8],[24,-6,8],[20,-9,8],[16,-6,8],[16,-1,8],[20,2,8]],"start_yaw_deg":90},"formation":{"offsets":[[0,0,0],[-2.5,-4.33,0],[-7.5,-4.33,0],[-10,0,0],[-7.5,4.33,0],[-2.5,4.33,0]]},"leader":{"climb_rate":0.2,"path":"spiral","radius":25.0,"speed":2.0,"start_angle":0.0,"yaw":"heading"},"name":"formation_spiral","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":75.0}}]]></text>
+    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-40,-40,0],"upper":[40,40,40]},"controller":{"type":"mpc"},"description":"Leader + five followers in a hexagon on a climbing spiral at 2 m/s","drones":{"leader":0,"start":[[25,0,8],[30,-1.5,8],[30.5,-8.5,8],[25.5,-11.5,8],[19.5,-8,8],[20,-1.5,8]],"start_yaw_deg":90},"formation":{"offsets":[[0,0,0],[-2.5,-4.33,0],[-7.5,-4.33,0],[-10,0,0],[-7.5,4.33,0],[-2.5,4.33,0]]},"leader":{"climb_rate":0.2,"path":"spiral","radius":25.0,"speed":2.0,"start_angle":0.0,"yaw":"heading"},"name":"formation_spiral","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":75.0}}]]></text>
     <text name="mjswarm/version" data="0.1.0"/>
   </custom>
 </mujoco>

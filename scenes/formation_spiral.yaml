@@ -3,7 +3,7 @@
 # 0.2 m/s. The slots turn with the leader: outer followers fly v_L + lambda psi'.
 #
 # Our choices: radius 25 m, hexagon of radius 5 m around a point 5 m behind the leader,
-# start altitude 8 m.
+# start altitude 8 m. The followers start 1-1.5 m off their slots.
 name: formation_spiral
 description: "Leader + five followers in a hexagon on a climbing spiral at 2 m/s"
 seed: 0
@@ -11,7 +11,7 @@ timing: {duration: 75.0, dt_physics: 0.002, control_hz: 100}
 arena: {lower: [-40, -40, 0], upper: [40, 40, 40]}
 drones:
   leader: 0
-  start: [[25, 0, 8], [24, -6, 8], [20, -9, 8], [16, -6, 8], [16, -1, 8], [20, 2, 8]]
+  start: [[25, 0, 8], [30, -1.5, 8], [30.5, -8.5, 8], [25.5, -11.5, 8], [19.5, -8, 8], [20, -1.5, 8]]
   start_yaw_deg: 90
 formation:
   offsets: [[0, 0, 0], [-2.5, -4.33, 0], [-7.5, -4.33, 0], [-10, 0, 0], [-7.5, 4.33, 0], [-2.5, 4.33, 0]]
