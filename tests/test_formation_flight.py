@@ -76,5 +76,5 @@ def test_settling_times_by_hand() -> None:
     np.testing.assert_allclose(settling_times(t, e, 2.0, hold=10.0), [4.0, 4.0])
     e[(t > 10.0) & (t < 11.0), 1] = 5.0  # now no 10 s hold before the end's 9 s tail
     assert settling_times(t, e, 2.0, hold=10.0)[1] == pytest.approx(21.0)
-    assert settling_times(t, e, 2.0, hold=5.0)[1] == pytest.approx(11.0)
+    assert settling_times(t, e, 2.0, hold=7.0)[1] == pytest.approx(11.0)  # 11-20 s: 9 s
     assert settling_times(t, np.full((t.size, 1), 3.0), 2.0)[0] == np.inf
