@@ -1,0 +1,211 @@
+"""Overlay: trails fade and fit the scene, markers scale, ellipsoids follow the APF, captions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjswarm.apf import APFSettings, inflated_radius
+from mjswarm.overlay import Overlay, apf_settings_from, drone_colors
+
+TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"
+LINE, SPHERE = mujoco.mjtGeom.mjGEOM_LINE, mujoco.mjtGeom.mjGEOM_SPHERE
+ELLIPSOID = mujoco.mjtGeom.mjGEOM_ELLIPSOID
+
+
+@pytest.fixture(scope="module")
+def model() -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>"
+    )
+
+
+def _scene(model: mujoco.MjModel, maxgeom: int = 10000) -> mujoco.MjvScene:
+    return mujoco.MjvScene(model, maxgeom=maxgeom)
+
+
+def _geoms(scene: mujoco.MjvScene, kind: int) -> list:
+    return [scene.geoms[i] for i in range(scene.ngeom) if scene.geoms[i].type == kind]
+
+
+def _fly(ov: Overlay, seconds: float, hz: float = 50.0) -> None:
+    """Drones on circles of different radii for ``seconds``."""
+    for t in np.arange(0.0, seconds, 1.0 / hz):
+        r = 5.0 + np.arange(ov.n)[:, None]
+        pos = np.hstack([r * np.cos([[0.2 * t]]), r * np.sin([[0.2 * t]]), np.full((ov.n, 1), 5.0)])
+        ov.update(t, pos)
+
+
+def test_colours_leader_red_and_all_distinct() -> None:
+    c = drone_colors(7, leader=2)
+    assert c.shape == (7, 4) and c.dtype == np.float32
+    assert c[2, 0] > 0.9 and c[2, 1] < 0.3 and c[2, 2] < 0.3
+    assert len({tuple(np.round(row, 3)) for row in c}) == 7
+    assert drone_colors(1).shape == (1, 4)
+
+
+def test_trails_fade_with_age_and_span_the_trail_time(model) -> None:
+    ov = Overlay(2, trail_seconds=15.0, trail_hz=10.0, markers=False, target=False)
+    _fly(ov, 30.0)
+    scene = _scene(model)
+    added = ov.draw(scene, camera_pos=np.zeros(3))
+    lines = _geoms(scene, LINE)
+    assert added == len(lines) == 2 * 150  # 15 s at 10 Hz per drone
+    alpha = np.array([g.rgba[3] for g in lines[:150]])
+    assert np.all(np.diff(alpha) >= 0) and alpha[-1] > 0.8 and alpha[0] < 0.1
+    np.testing.assert_allclose(lines[0].rgba[:3], ov.colors[0, :3])
+    np.testing.assert_allclose(lines[150].rgba[:3], ov.colors[1, :3])
+
+
+def test_never_more_geoms_than_the_scene_holds(model) -> None:
+    ov = Overlay(50, trail_seconds=15.0, ellipsoids=True)
+    _fly(ov, 20.0)
+    ov.update(
+        20.0,
+        ov.pos,
+        target_pos=np.array([0.0, 0.0, 5.0]),
+        obstacle_pos=np.array([[0.0, 0.0, 5.0]]),
+        obstacle_radius=np.array([1.0]),
+    )
+    for maxgeom in (0, 1, 30, 75, 200, 1000):
+        scene = _scene(model, maxgeom)
+        ov.draw(scene, camera_pos=np.zeros(3))
+        assert scene.ngeom <= maxgeom
+        if maxgeom >= 50:  # markers come first
+            assert len(_geoms(scene, SPHERE)) >= 50
+    scene = _scene(model, 1000)
+    ov.draw(scene, camera_pos=np.zeros(3))
+    assert scene.ngeom > 900  # the trails are thinned to fill what is left, not dropped
+
+
+def test_going_back_in_time_clears_the_trail(model) -> None:
+    ov = Overlay(1, markers=False, target=False)
+    _fly(ov, 10.0)
+    ov.update(2.0, np.array([[1.0, 2.0, 3.0]]))
+    scene = _scene(model)
+    ov.draw(scene)
+    assert scene.ngeom == 0  # a single point makes no segment
+
+
+def test_markers_grow_with_camera_distance(model) -> None:
+    ov = Overlay(2, trails=False, target=False, drone_radius=0.3)
+    ov.update(0.0, np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]]))
+    near, far = _scene(model), _scene(model)
+    ov.draw(near, camera_pos=np.array([0.0, 0.0, 2.0]))
+    ov.draw(far, camera_pos=np.array([0.0, 0.0, 500.0]))
+    r_near = [g.size[0] for g in _geoms(near, SPHERE)]
+    r_far = [g.size[0] for g in _geoms(far, SPHERE)]
+    assert r_near[1] == pytest.approx(0.39)  # the floor: 1.3 drone radii
+    assert r_far[1] == pytest.approx(ov.marker_scale * np.hypot(10.0, 500.0))
+    assert r_far[0] > r_far[1]  # the leader's marker is larger
+
+
+def test_target_ring_drawn_only_with_a_target(model) -> None:
+    ov = Overlay(1, trails=False, markers=False)
+    ov.update(0.0, np.zeros((1, 3)), target_pos=np.array([4.0, 0.0, 1.0]))
+    scene = _scene(model)
+    ov.draw(scene, camera_pos=np.array([4.0, 0.0, 50.0]))
+    ring = _geoms(scene, LINE)
+    assert len(ring) == 24 and len(_geoms(scene, mujoco.mjtGeom.mjGEOM_ARROW)) == 1
+    ov.update(0.0, np.zeros((1, 3)), target_pos=np.full(3, np.nan))
+    scene = _scene(model)
+    ov.draw(scene)
+    assert scene.ngeom == 0
+
+
+def test_ellipsoid_axes_follow_the_relative_velocity(model) -> None:
+    settings = APFSettings(k_v=0.5, c_max=3.0, margin=0.3)
+    ov = Overlay(
+        2,
+        trails=False,
+        markers=False,
+        target=False,
+        ellipsoids=True,
+        apf=settings,
+        drone_radius=0.35,
+    )
+    pos = np.array([[0.0, 0.0, 5.0], [20.0, 0.0, 5.0]])
+    vel = np.array([[2.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    obs = np.array([[5.0, 0.0, 5.0], [30.0, 0.0, 5.0]])
+    obs_vel = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    radius = np.array([1.0, 2.0])
+    ov.update(0.0, pos, vel=vel, obstacle_pos=obs, obstacle_vel=obs_vel, obstacle_radius=radius)
+    scene = _scene(model)
+    ov.draw(scene)
+    e0, e1 = _geoms(scene, ELLIPSOID)
+    b = inflated_radius(radius, drone_radius=0.35, settings=settings)
+    # drone 0: nearest obstacle 0, static; c = k_v |v| = 1
+    np.testing.assert_allclose(e0.size, [np.hypot(b[0], 1.0), b[0], b[0]])
+    np.testing.assert_allclose(e0.pos, pos[0])
+    np.testing.assert_allclose(np.asarray(e0.mat).reshape(3, 3)[:, 0], [1.0, 0.0, 0.0], atol=1e-12)
+    # drone 1: nearest is obstacle 1 (gap |30-20|-2 = 8 against |20-5|-1 = 14), which moves:
+    # relative velocity (0, -1, 0), c = 0.5
+    np.testing.assert_allclose(e1.size, [np.hypot(b[1], 0.5), b[1], b[1]])
+    mat = np.asarray(e1.mat).reshape(3, 3)
+    np.testing.assert_allclose(mat[:, 0], [0.0, -1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(mat.T @ mat, np.eye(3), atol=1e-12)
+
+    for field, count in (("classic", 2), ("off", 0)):
+        ov.apf = APFSettings(field=field)
+        scene = _scene(model)
+        ov.draw(scene)
+        ells = _geoms(scene, ELLIPSOID)
+        assert len(ells) == count
+        for g in ells:
+            assert g.size[0] == g.size[1] == g.size[2]  # the classic sphere
+
+
+def test_apf_settings_from_mission_mapping() -> None:
+    s = apf_settings_from({"k_v": 0.9, "not_a_setting": 1}, "classic")
+    assert s.k_v == 0.9 and s.field == "classic"
+    assert apf_settings_from(None) == APFSettings()
+    assert apf_settings_from({"k_v": -1.0}).k_v == APFSettings().k_v  # invalid: defaults
+
+
+def test_caption_drawn_top_left_only_when_asked() -> None:
+    ov = Overlay(3, text=True, title="tiny")
+    ov.update(
+        1.5,
+        np.array([[0.0, 0.0, 5.0], [3.0, 0.0, 5.0], [0.0, 3.0, 5.0]]),
+        obstacle_pos=np.array([[10.0, 0.0, 5.0]]),
+        obstacle_radius=np.array([1.0]),
+        slot_error=np.array([0.0, 0.25, 0.5]),
+    )
+    lines = ov.caption()
+    assert lines == ["tiny", "t =    1.50 s", "slot error max   0.50 m", "clearance min    5.70 m"]
+    frame = np.full((240, 320, 3), 200, dtype=np.uint8)
+    out = ov.annotate(frame)
+    assert out.shape == frame.shape and out.dtype == np.uint8
+    assert not np.array_equal(out[:40, :80], frame[:40, :80])
+    np.testing.assert_array_equal(out[200:, 200:], frame[200:, 200:])
+    ov.text = False
+    assert ov.annotate(frame) is frame
+
+
+def test_decorate_draws_into_live_video(tmp_path: Path) -> None:
+    from mjswarm.scene import load_scene
+    from mjswarm.sim import Simulation
+    from mjswarm.video import VideoHook
+
+    model, mission, _ = load_scene(TINY)
+    sim = Simulation(model, mission)
+    ov = Overlay.for_simulation(sim, ellipsoids=True)
+    counts: list[int] = []
+
+    def decorate(scene, s) -> None:
+        before = scene.ngeom
+        ov.decorate(scene, s)
+        counts.append(scene.ngeom - before)
+
+    hook = VideoHook(
+        tmp_path / "live.mp4", width=64, height=48, fps=10, camera="chase", decorate=decorate
+    )
+    sim.run(0.5, [hook])
+    assert hook.frames == 6 and len(counts) == 6
+    assert counts[0] == 3 + 25 + 3  # markers, target ring + arrow, ellipsoids: no trail yet
+    assert counts[-1] > counts[0]  # trails appeared
+    assert ov.time == pytest.approx(sim.time)
+    assert ov.slot_error is not None and ov.slot_error.shape == (3,)
