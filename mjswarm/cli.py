@@ -94,6 +94,18 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--width", type=_positive_int, metavar="W", help="video width [px]")
     sim.add_argument("--height", type=_positive_int, metavar="H", help="video height [px]")
     sim.add_argument(
+        "--trails",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="video: fading trails and markers on the drones (default on)",
+    )
+    sim.add_argument(
+        "--overlay", action="store_true", help="video: caption with time, slot error, clearance"
+    )
+    sim.add_argument(
+        "--ellipsoids", action="store_true", help="video: draw each drone's repulsion ellipsoid"
+    )
+    sim.add_argument(
         "--controller", choices=("mpc", "baseline"), help="override the mission's controller"
     )
     sim.add_argument(
@@ -243,7 +255,20 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
             check_video_size(width, height)
             tmp = stack.enter_context(atomic_path(args.video))
-            video = VideoHook(tmp, width=width, height=height, fps=fps, camera=camera)
+            from mjswarm.overlay import Overlay
+
+            overlay = Overlay.for_simulation(
+                sim, trails=args.trails, text=args.overlay, ellipsoids=args.ellipsoids
+            )
+            video = VideoHook(
+                tmp,
+                width=width,
+                height=height,
+                fps=fps,
+                camera=camera,
+                decorate=overlay.decorate,
+                annotate=overlay.annotate if args.overlay else None,
+            )
             hooks.append(video)
         if not args.quiet and sys.stderr.isatty():
             hooks.append(_Progress(duration))

@@ -40,7 +40,7 @@ class Mixer:
         thrust_col, yaw_col = self._inv_t[0], self._inv_t[3]
         k = np.abs(yaw_col)
         if not (np.allclose(thrust_col, thrust_col[0]) and np.allclose(k, k[0])):
-            raise ConfigError("mixer needs four rotors sharing thrust equally with a +-k yaw column")
+            raise ConfigError("mixer needs four rotors sharing thrust equally, yaw column +-k")
         self._plus = yaw_col > 0
         if self._plus.sum() != 2:
             raise ConfigError("mixer needs two rotors of each spin direction")

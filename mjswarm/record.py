@@ -220,8 +220,8 @@ class Recorder:
             "leader_index": int(mission.drones.leader),
             "formation_offsets": np.asarray(mission.formation.offsets).tolist(),
             "obstacle_names": [o.name for o in mission.obstacles],
-            "controller": getattr(sim, "controller_name", mission.controller),
-            "apf": getattr(sim, "apf_field", None),
+            "controller": mission.controller,
+            "apf": _plain_apf(mission.apf_settings),
         }
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
@@ -243,6 +243,15 @@ class Recorder:
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(fh, **payload)
+
+
+def _plain_apf(raw: Any) -> dict[str, Any]:
+    """The mission's field settings as JSON-ready values (YAML's bare ``off`` is false)."""
+    out = dict(raw)
+    if out.get("field") is False:
+        out["field"] = "off"
+    out.setdefault("field", "improved")
+    return out
 
 
 @dataclass(frozen=True)

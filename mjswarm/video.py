@@ -120,6 +120,7 @@ class VideoHook:
         fps: frames per second of simulated time.
         camera: a camera name of the scene (``chase``, ``top``, ``overview``...).
         decorate: optional ``f(renderer_scene, sim)`` adding geoms (trails, markers).
+        annotate: optional ``f(frame, sim) -> frame`` drawing on the rendered image (text).
     """
 
     def __init__(
@@ -131,12 +132,14 @@ class VideoHook:
         fps: int,
         camera: str,
         decorate: Callable[[Any, Any], None] | None = None,
+        annotate: Callable[[np.ndarray, Any], np.ndarray] | None = None,
     ) -> None:
         check_video_size(width, height)
         self.path = path
         self.width, self.height, self.fps = width, height, fps
         self.camera = camera
         self.decorate = decorate
+        self.annotate = annotate
         self.renderer: Any = None
         self.encoder: FrameEncoder | None = None
         self._next = 0.0
@@ -163,7 +166,10 @@ class VideoHook:
         self.renderer.update_scene(sim.data, camera=self.camera)
         if self.decorate is not None:
             self.decorate(self.renderer.scene, sim)
-        self.encoder.write(self.renderer.render())
+        frame = self.renderer.render()
+        if self.annotate is not None:
+            frame = self.annotate(frame, sim)
+        self.encoder.write(frame)
         self._next += 1.0 / self.fps
 
     def close(self, sim: Any, ok: bool) -> None:
