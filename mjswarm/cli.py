@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import Any, NoReturn
 
 from mjswarm import __version__
+from mjswarm.argtypes import nonnegative_float, positive_float, positive_int, seed
 from mjswarm.errors import ConfigError, MjswarmError
 
 log = logging.getLogger("mjswarm")
@@ -26,46 +27,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return value
-
-
-def _nonnegative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return value
-
-
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"seed must be >= 0, got {text!r}")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -87,12 +48,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--video", metavar="F", help="render an mp4 video to F")
     sim.add_argument("--out", metavar="F", help="record the trajectory to F (.npz)")
     sim.add_argument("--metrics", metavar="F", help="write the run's metrics to F (.json)")
-    sim.add_argument("--duration", type=_positive_float, metavar="S", help="seconds to simulate")
-    sim.add_argument("--seed", type=_seed, metavar="N", help="random seed (default: mission's)")
+    sim.add_argument("--duration", type=positive_float, metavar="S", help="seconds to simulate")
+    sim.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
     sim.add_argument("--camera", metavar="NAME", help="video camera: chase, top, overview")
-    sim.add_argument("--fps", type=_positive_int, metavar="N", help="video frames per second")
-    sim.add_argument("--width", type=_positive_int, metavar="W", help="video width [px]")
-    sim.add_argument("--height", type=_positive_int, metavar="H", help="video height [px]")
+    sim.add_argument("--fps", type=positive_int, metavar="N", help="video frames per second")
+    sim.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
+    sim.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
     sim.add_argument(
         "--trails",
         action=argparse.BooleanOptionalAction,
@@ -113,13 +74,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument(
         "--record-hz",
-        type=_positive_float,
+        type=positive_float,
         metavar="HZ",
         help="recording rate (default: control rate)",
     )
     sim.add_argument(
         "--perturb",
-        type=_nonnegative_float,
+        type=nonnegative_float,
         metavar="M",
         help="move drone and obstacle starts by up to M metres (random, from --seed)",
     )

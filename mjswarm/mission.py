@@ -524,19 +524,25 @@ def _plain(data: Any) -> Any:
     return data
 
 
-def perturbed(mission: Mission, *, seed: int, amount: float) -> Mission:
+def perturbed(
+    mission: Mission, *, seed: int, amount: float, clearance: float = 1.0, tries: int = 100
+) -> Mission:
     """The same mission with drone starts and obstacle starts moved by up to ``amount`` [m].
 
     Each start moves horizontally by a uniform random offset in the disc of radius
     ``amount`` (altitudes are kept: they were chosen to put the obstacles in the way).
-    Obstacles whose motion has a reflection box stay inside it. The result records
-    ``seed`` and is validated again (e.g. drones that now start too close are an error
-    when the scene is built).
+    Obstacles whose motion has a reflection box stay inside it. A draw that puts a drone
+    within ``clearance`` of an obstacle's (bounding-sphere) surface, or two drones
+    within ``2 clearance`` of each other, is drawn again: a run must not start in a
+    collision. The result records ``seed``.
 
     Args:
         mission: the mission to perturb.
         seed: seed of the random generator (``numpy.random.default_rng``).
         amount: largest horizontal displacement [m], >= 0.
+        clearance: smallest start distance from a drone's centre to an obstacle's
+            surface [m] (the airframe's collision radius is 0.35 m).
+        tries: draws before giving up with a ConfigError.
     """
     if not np.isfinite(amount) or amount < 0:
         raise ConfigError(f"perturbation must be a finite distance >= 0 m, got {amount}")
@@ -548,13 +554,29 @@ def perturbed(mission: Mission, *, seed: int, amount: float) -> Mission:
         a = rng.uniform(0.0, 2.0 * np.pi, k)
         return np.stack([r * np.cos(a), r * np.sin(a), np.zeros(k)], axis=1)
 
-    start = mission.drones.start + disc(mission.drones.n)
+    radius = np.array([ob.radius for ob in mission.obstacles]).reshape(-1)
+    for _ in range(tries):
+        start = mission.drones.start + disc(mission.drones.n)
+        moved = disc(len(mission.obstacles))
+        obs = []
+        for j, ob in enumerate(mission.obstacles):
+            pos = ob.pos + moved[j]
+            if ob.motion.lower is not None and ob.motion.upper is not None:
+                pos = np.clip(pos, ob.motion.lower, ob.motion.upper)
+            obs.append(pos)
+        obs_arr = np.array(obs).reshape(-1, 3)
+        gap = np.linalg.norm(start[:, None] - obs_arr[None], axis=-1) - radius[None]
+        pair = np.linalg.norm(start[:, None] - start[None], axis=-1)
+        np.fill_diagonal(pair, np.inf)
+        if (gap.size == 0 or gap.min() >= clearance) and pair.min(initial=np.inf) >= 2 * clearance:
+            break
+    else:
+        raise ConfigError(
+            f"{mission.name}: no start within {amount} m keeps {clearance} m from the obstacles "
+            f"after {tries} draws"
+        )
     source["drones"]["start"] = start.tolist()
-    moved = disc(len(mission.obstacles))
-    for j, ob in enumerate(mission.obstacles):
-        pos = ob.pos + moved[j]
-        if ob.motion.lower is not None and ob.motion.upper is not None:
-            pos = np.clip(pos, ob.motion.lower, ob.motion.upper)
+    for j, pos in enumerate(obs):
         source["obstacles"][j]["pos"] = pos.tolist()
     source["seed"] = int(seed)
     return mission_from_dict(source, origin=f"{mission.name} (perturbed, seed {seed})")

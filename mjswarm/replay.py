@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from mjswarm.argtypes import nonnegative_float, positive_float, positive_int
 from mjswarm.errors import ConfigError, MjswarmError, RecordingError
 
 #: GLFW key codes handled by the viewer (``key_callback`` receives these).
@@ -72,12 +73,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="camera (chase, top, overview); repeat for one video per camera "
         "(F_NAME.mp4); default: the mission's",
     )
-    parser.add_argument("--fps", type=_positive_int, metavar="N", help="video frames per second")
-    parser.add_argument("--width", type=_positive_int, metavar="W", help="video width [px]")
-    parser.add_argument("--height", type=_positive_int, metavar="H", help="video height [px]")
+    parser.add_argument("--fps", type=positive_int, metavar="N", help="video frames per second")
+    parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
+    parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
     parser.add_argument(
         "--speed",
-        type=_positive_float,
+        type=positive_float,
         default=1.0,
         metavar="X",
         help="playback speed, recorded seconds per wall (or video) second (default 1)",
@@ -85,14 +86,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--loop", action="store_true", help="viewer: start over at the end")
     parser.add_argument(
         "--start",
-        type=_non_negative_float,
+        type=nonnegative_float,
         default=0.0,
         metavar="S",
         help="start S seconds into the recording (default 0)",
     )
     parser.add_argument(
         "--max-frames",
-        type=_positive_int,
+        type=positive_int,
         metavar="N",
         help="stop after N rendered frames (viewer: then close; for tests and previews)",
     )
@@ -118,36 +119,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="caption with time, slot error and clearance (video: top left; viewer: bottom left)",
     )
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0 or math.isinf(value):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value >= 0 or math.isinf(value):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
-    return value
 
 
 def run(args: argparse.Namespace) -> int:
