@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from dataclasses import KW_ONLY, dataclass, field
 
 import numpy as np
+import scipy.fft
 import scipy.linalg
 
 from mjswarm.errors import ConfigError
@@ -566,7 +567,10 @@ def check_gains(gains: ConsensusGains, adjacency: np.ndarray, *, leader: int = 0
         )
     if adj.shape[0] == 1:
         return
-    lam = np.linalg.eigvals(leader_matrix(adj, leader=leader))
+    h = leader_matrix(adj, leader=leader)
+    # a symmetric H (undirected links) has real eigenvalues: the symmetric solver is
+    # several times faster, which matters for swarms of hundreds
+    lam = np.linalg.eigvalsh(h) if np.array_equal(h, h.T) else np.linalg.eigvals(h)
     lam_min = float(lam.real.min())
     bound3 = b1 / (b2 * b3)
     if not lam_min > bound3:
@@ -580,7 +584,7 @@ def check_gains(gains: ConsensusGains, adjacency: np.ndarray, *, leader: int = 0
             f"consensus gains need lambda_min(H) > beta1^2/(beta1*beta2*beta3 - beta0*beta3^2)"
             f" = {bound4:.6g}; got lambda_min = {lam_min:.6g}"
         )
-    for lam_i in lam[np.abs(lam.imag) > 1e-12]:
+    for lam_i in lam[np.abs(np.imag(lam)) > 1e-12]:
         horiz = np.roots([1.0, lam_i * b3, lam_i * b2, lam_i * b1, lam_i * b0])
         vert = np.roots([1.0, lam_i * g1, lam_i * g0])
         if horiz.real.max() >= 0.0 or vert.real.max() >= 0.0:
@@ -593,6 +597,90 @@ def check_gains(gains: ConsensusGains, adjacency: np.ndarray, *, leader: int = 0
 # --------------------------------------------------------------------------------------------
 # The consensus planner
 # --------------------------------------------------------------------------------------------
+
+
+#: From this many followers on, a symmetric H is propagated mode by mode (see
+#: :class:`_Modes`); below it one dense matrix exponential of the whole loop is cheaper.
+_MODAL_MIN_FOLLOWERS = 16
+
+
+class _Modes:
+    """Eigenbasis of a symmetric H = V diag(lam) V^T, shape (F, F), with products by V.
+
+    In the eigenbasis the closed loop xi^(4) = -sum_k beta_k H xi^(k) splits into F
+    independent scalar chains, mode k with lam_k in place of H: each is propagated exactly
+    by its own 4 x 4 (2 x 2 vertically) matrix exponential, O(F) per step instead of the
+    O(F^2) of the dense (4F x 4F) transition, and the set-up is F tiny exponentials
+    instead of one of size 4F.
+
+    For the default graph (and any H = w L_path + c I: a chain in index order with equal
+    weights w and every follower linked to the leader with the same weight c) the
+    eigenvectors are the orthonormal DCT-II basis and lam_k = c + 4 w sin^2(pi k / 2F),
+    so products by V and V^T are fast cosine transforms, O(F log F); otherwise V comes from
+    ``numpy.linalg.eigh`` and a product costs O(F^2) (still one per step).
+    """
+
+    def __init__(self, h: np.ndarray) -> None:
+        f = h.shape[0]
+        self.v: np.ndarray | None = None
+        path = _path_weights(h)
+        if path is not None:
+            w, c = path
+            self.lam = c + 4.0 * w * np.sin(np.pi * np.arange(f) / (2.0 * f)) ** 2
+        else:
+            self.lam, self.v = np.linalg.eigh(h)
+
+    def to_modes(self, x: np.ndarray) -> np.ndarray:
+        """V^T x for x of shape (F, k)."""
+        if self.v is None:
+            return np.asarray(scipy.fft.dct(x, type=2, norm="ortho", axis=0))
+        return self.v.T @ x
+
+    def to_nodes(self, z: np.ndarray) -> np.ndarray:
+        """V z for z of shape (F, k)."""
+        if self.v is None:
+            return np.asarray(scipy.fft.idct(z, type=2, norm="ortho", axis=0))
+        return self.v @ z
+
+
+def _expm_batch(a: np.ndarray) -> np.ndarray:
+    """Matrix exponentials of a stack of small matrices, shape (K, n, n).
+
+    Scaling and squaring with a degree-18 Taylor polynomial: each matrix is scaled by
+    2^-s to a 1-norm <= 1/2 (truncation error below 1e-19 of the norm), the polynomial is
+    evaluated by Horner's rule and squared back s times. All in batched products, so a
+    thousand 4 x 4 exponentials cost a few hundred microseconds (a loop over
+    ``scipy.linalg.expm`` costs a Python call and several BLAS calls per matrix).
+    """
+    norm = np.abs(a).sum(axis=-2).max(axis=-1)  # 1-norms, (K,)
+    s = np.maximum(0, np.ceil(np.log2(np.maximum(norm, 1e-300) / 0.5))).astype(int)
+    x = a / np.ldexp(1.0, s)[:, None, None]
+    eye = np.broadcast_to(np.eye(a.shape[-1]), a.shape)
+    out = eye + x / 18.0
+    for k in range(17, 0, -1):
+        out = eye + np.matmul(x, out) / k
+    for level in range(int(s.max(initial=0))):
+        squared = np.matmul(out, out)
+        more = s > level
+        out = np.where(more[:, None, None], squared, out)
+    return np.ascontiguousarray(out)
+
+
+def _path_weights(h: np.ndarray) -> tuple[float, float] | None:
+    """``(w, c)`` when H = w L_path + c I (chain in index order), else None."""
+    f = h.shape[0]
+    if f < 2:
+        return None
+    w = -float(h[0, 1])
+    c = float(h[0, 0]) - w
+    if not w > 0.0:
+        return None
+    ref = np.diag(np.full(f, 2.0 * w + c))
+    ref[0, 0] = ref[-1, -1] = w + c
+    idx = np.arange(f - 1)
+    ref[idx, idx + 1] = ref[idx + 1, idx] = -w
+    scale = float(np.abs(h).max())
+    return (w, c) if np.allclose(h, ref, rtol=0.0, atol=1e-14 * scale) else None
 
 
 def _vec3(name: str, value: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -611,6 +699,14 @@ class ConsensusPlanner:
     state kept is the slot error xi = reference - slot, propagated exactly over each ``dt``
     by the matrix exponential of the closed loop (cached per ``dt``).  The leader's row of
     every output is the leader's own state.
+
+    Cost: with fewer than 16 followers, or a directed graph, one dense exponential of the
+    whole loop (4F x 4F horizontally): O(F^2) per step, O(F^3) to set up.  From 16
+    followers on, a symmetric H (undirected links, the default) is diagonalised once and
+    each mode propagated by its own exact 4 x 4 / 2 x 2 exponential, the state kept in
+    modal coordinates (:class:`_Modes`): O(F) per step plus one product by the eigenvectors,
+    a fast cosine transform, O(F log F), for the default chain.  Both are exact; they
+    differ by rounding.
 
     Use: construct once, :meth:`reset` with the drones' actual positions (and velocities)
     and the leader's state at the start, then call :meth:`step` once per control tick with
@@ -647,6 +743,23 @@ class ConsensusPlanner:
         f = self._fol.size
         h = leader_matrix(adj, leader=formation.leader)
         self._h = h
+        self._phi: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self._jerk = np.zeros((n, 3))
+        self._err = np.zeros((4, n, 3))
+        self._offset_key: tuple[float, float, float] | None = None
+        self._offset: tuple[np.ndarray, ...] = ()
+        # the followers as a slice where they are contiguous (faster than an index array)
+        lead = formation.leader
+        self._rows: slice | np.ndarray = (
+            slice(1, n) if lead == 0 else slice(0, n - 1) if lead == n - 1 else self._fol
+        )
+        # symmetric H and many followers: mode by mode (O(F) per step, see _Modes)
+        self._modes = _Modes(h) if f >= _MODAL_MIN_FOLLOWERS and np.array_equal(h, h.T) else None
+        if self._modes is not None:
+            self._zh = np.zeros((f, 4, 2))  # modal [xi, xi', xi'', xi'''], x-y columns
+            self._zv = np.zeros((f, 2, 1))  # modal [xi_z, xi_z']
+            self._zbuf = np.empty((f, 12))
+            return
         b = self.gains.beta
         g = self.gains.gamma
         eye = np.eye(f)
@@ -661,10 +774,8 @@ class ConsensusPlanner:
         a_v[f:, f:] = -g[1] * h
         self._a_h = a_h
         self._a_v = a_v
-        self._phi: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self._xh = np.zeros((4 * f, 2))  # [xi, xi', xi'', xi'''] stacked, x-y columns
         self._xv = np.zeros(2 * f)  # [xi_z, xi_z']
-        self._jerk = np.zeros((n, 3))
 
     # ---- state ------------------------------------------------------------------------
 
@@ -673,6 +784,10 @@ class ConsensusPlanner:
         """Reference minus slot, shape (N, 3) [m]; the leader's row is 0."""
         f = self._fol.size
         out = np.zeros((self.formation.n, 3))
+        if self._modes is not None:
+            z = np.concatenate([self._zh[:, 0], self._zv[:, 0]], axis=1)  # (F, 3)
+            out[self._fol] = self._modes.to_nodes(z)
+            return out
         out[self._fol, :2] = self._xh[:f]
         out[self._fol, 2] = self._xv[:f]
         return out
@@ -690,9 +805,28 @@ class ConsensusPlanner:
         if cached is None:
             if len(self._phi) >= 8:
                 self._phi.pop(next(iter(self._phi)))
-            cached = (scipy.linalg.expm(self._a_h * dt), scipy.linalg.expm(self._a_v * dt))
+            if self._modes is not None:
+                cached = self._modal_transition(dt)
+            else:
+                cached = (scipy.linalg.expm(self._a_h * dt), scipy.linalg.expm(self._a_v * dt))
             self._phi[dt] = cached
         return cached
+
+    def _modal_transition(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per-mode exact transitions over ``dt``: shapes (F, 4, 4) and (F, 2, 2)."""
+        assert self._modes is not None
+        lam = self._modes.lam
+        f = lam.size
+        b = self.gains.beta
+        g = self.gains.gamma
+        a_h = np.zeros((f, 4, 4))
+        a_h[:, 0, 1] = a_h[:, 1, 2] = a_h[:, 2, 3] = 1.0
+        a_h[:, 3, :] = -lam[:, None] * b[None, :]
+        a_v = np.zeros((f, 2, 2))
+        a_v[:, 0, 1] = 1.0
+        a_v[:, 1, 0] = -g[0] * lam
+        a_v[:, 1, 1] = -g[1] * lam
+        return _expm_batch(a_h * dt), _expm_batch(a_v * dt)
 
     def _slots(
         self,
@@ -704,12 +838,13 @@ class ConsensusPlanner:
         yaw_rate: float,
         yaw_acc: float,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        r, dr, ddr, dddr = _rotating_offset(
-            self.formation,
-            np.asarray(float(yaw)),
-            np.asarray(float(yaw_rate)),
-            np.asarray(float(yaw_acc)),
-        )
+        key = (float(yaw), float(yaw_rate), float(yaw_acc))
+        if self._offset_key != key:  # a leader holding its heading: computed once
+            self._offset = _rotating_offset(
+                self.formation, np.asarray(key[0]), np.asarray(key[1]), np.asarray(key[2])
+            )
+            self._offset_key = key
+        r, dr, ddr, dddr = self._offset
         return (
             _vec3("leader_pos", leader_pos) + r,
             _vec3("leader_vel", leader_vel) + dr,
@@ -770,13 +905,25 @@ class ConsensusPlanner:
         )
         fol = self._fol
         f = fol.size
+        self._jerk = np.zeros((n, 3))
+        if self._modes is not None:
+            x = np.empty((f, 4, 3))
+            x[:, 0] = (pos - sp)[fol]
+            x[:, 1] = (vel - sv)[fol]
+            x[:, 2, :2] = (acc - sa)[fol, :2]
+            x[:, 3, :2] = -sj[fol, :2]
+            z = self._modes.to_modes(
+                np.concatenate([x[:, :, :2].reshape(f, 8), x[:, :2, 2]], axis=1)
+            )
+            self._zh = np.ascontiguousarray(z[:, :8].reshape(f, 4, 2))
+            self._zv = np.ascontiguousarray(z[:, 8:10].reshape(f, 2, 1))
+            return
         self._xh[:f] = (pos - sp)[fol, :2]
         self._xh[f : 2 * f] = (vel - sv)[fol, :2]
         self._xh[2 * f : 3 * f] = (acc - sa)[fol, :2]
         self._xh[3 * f :] = -sj[fol, :2]
         self._xv[:f] = (pos - sp)[fol, 2]
         self._xv[f:] = (vel - sv)[fol, 2]
-        self._jerk = np.zeros((n, 3))
 
     def step(
         self,
@@ -812,18 +959,34 @@ class ConsensusPlanner:
             leader_yaw_rate,
             leader_yaw_acc,
         )
-        self._xh = phi_h @ self._xh
-        self._xv = phi_v @ self._xv
         f = self._fol.size
         g0, g1 = self.gains.gamma
-        ez, dez = self._xv[:f], self._xv[f:]
-        ddez = -(self._h @ (g0 * ez + g1 * dez))
-        dddez = -(self._h @ (g0 * dez + g1 * ddez))
-        err = np.zeros((4, self.formation.n, 3))
-        err[:, self._fol, :2] = self._xh.reshape(4, f, 2)
-        err[0, self._fol, 2] = ez
-        err[1, self._fol, 2] = dez
-        err[2, self._fol, 2] = ddez
-        err[3, self._fol, 2] = dddez
+        err = self._err  # the leader's rows stay zero
+        rows = self._rows
+        if self._modes is not None:
+            self._zh = np.matmul(phi_h, self._zh)
+            self._zv = np.matmul(phi_v, self._zv)
+            lam = self._modes.lam
+            z = self._zbuf
+            z[:, :8] = self._zh.reshape(f, 8)
+            ez, dez = self._zv[:, 0, 0], self._zv[:, 1, 0]
+            z[:, 8] = ez
+            z[:, 9] = dez
+            z[:, 10] = -(lam * (g0 * ez + g1 * dez))
+            z[:, 11] = -(lam * (g0 * dez + g1 * z[:, 10]))
+            x = self._modes.to_nodes(z)
+            err[:, rows, :2] = x[:, :8].reshape(f, 4, 2).transpose(1, 0, 2)
+            err[:, rows, 2] = x[:, 8:].T
+        else:
+            self._xh = phi_h @ self._xh
+            self._xv = phi_v @ self._xv
+            ez, dez = self._xv[:f], self._xv[f:]
+            ddez = -(self._h @ (g0 * ez + g1 * dez))
+            dddez = -(self._h @ (g0 * dez + g1 * ddez))
+            err[:, rows, :2] = self._xh.reshape(4, f, 2)
+            err[0, rows, 2] = ez
+            err[1, rows, 2] = dez
+            err[2, rows, 2] = ddez
+            err[3, rows, 2] = dddez
         self._jerk = sj + err[3]
         return sp + err[0], sv + err[1], sa + err[2]

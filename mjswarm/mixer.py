@@ -47,6 +47,11 @@ class Mixer:
         self._share = float(thrust_col[0])  # w^2 per newton of thrust, per rotor
         self._k = float(k[0])  # w^2 per newton metre of yaw
         self._sign = np.where(self._plus, 1.0, -1.0)
+        # the two rotors of each spin group, as column numbers
+        (self._p0, self._p1), (self._m0, self._m1) = (
+            (int(a), int(b)) for a, b in (np.flatnonzero(self._plus), np.flatnonzero(~self._plus))
+        )
+        self._alloc_t = np.ascontiguousarray(self._alloc.T)
 
     def __call__(self, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rotor speeds for a desired wrench.
@@ -61,20 +66,23 @@ class Mixer:
         big = self._w2_max
         inv_t = self._inv_t
         rp = wrench[:, 1:2] * inv_t[1] + wrench[:, 2:3] * inv_t[2]  # (N, 4)
-        plus, minus = self._plus, ~self._plus
-        p_lo, p_hi = rp[:, plus].min(axis=1), rp[:, plus].max(axis=1)
-        m_lo, m_hi = rp[:, minus].min(axis=1), rp[:, minus].max(axis=1)
+        # min and max of each spin group's two rotors (np.clip is minimum(maximum()))
+        a, b = rp[:, self._p0], rp[:, self._p1]
+        p_lo, p_hi = np.minimum(a, b), np.maximum(a, b)
+        a, b = rp[:, self._m0], rp[:, self._m1]
+        m_lo, m_hi = np.minimum(a, b), np.maximum(a, b)
         spread = np.maximum(p_hi - p_lo, m_hi - m_lo)
-        scale = np.where(spread > big, big / np.where(spread > 0, spread, 1.0), 1.0)
-        rp = rp * scale[:, None]
-        p_lo, p_hi, m_lo, m_hi = p_lo * scale, p_hi * scale, m_lo * scale, m_hi * scale
+        if (spread > big).any():  # roll/pitch beyond the rotors' range: scale them down
+            scale = np.where(spread > big, big / np.where(spread > 0, spread, 1.0), 1.0)
+            rp = rp * scale[:, None]
+            p_lo, p_hi, m_lo, m_hi = p_lo * scale, p_hi * scale, m_lo * scale, m_hi * scale
         # thrust share: the interval where some yaw part keeps every rotor in range
         t_lo = -(p_lo + m_lo) / 2.0
         t_hi = big - (p_hi + m_hi) / 2.0
-        t = np.clip(wrench[:, 0] * self._share, t_lo, np.maximum(t_lo, t_hi))
+        t = np.minimum(np.maximum(wrench[:, 0] * self._share, t_lo), np.maximum(t_lo, t_hi))
         # yaw part: what is left for the given thrust share
         v_lo = np.maximum(-t - p_lo, t + m_hi - big)
         v_hi = np.minimum(big - t - p_hi, t + m_lo)
-        v = np.clip(wrench[:, 3] * self._k, v_lo, np.maximum(v_lo, v_hi))
-        w2 = np.clip(t[:, None] + rp + self._sign * v[:, None], 0.0, big)
-        return np.sqrt(w2), w2 @ self._alloc.T
+        v = np.minimum(np.maximum(wrench[:, 3] * self._k, v_lo), np.maximum(v_lo, v_hi))
+        w2 = np.minimum(np.maximum(t[:, None] + rp + self._sign * v[:, None], 0.0), big)
+        return np.sqrt(w2), w2 @ self._alloc_t

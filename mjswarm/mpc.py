@@ -465,13 +465,17 @@ def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
     Returns:
         ``(N, 3)`` ``[roll', pitch', yaw']`` [rad/s] (``cos(pitch)`` kept away from 0).
     """
-    sr, cr = np.sin(euler[:, 0]), np.cos(euler[:, 0])
-    cp = np.cos(euler[:, 1])
-    cp = np.where(cp < 1e-3, 1e-3, cp)
-    tp = np.sin(euler[:, 1]) / cp
+    sin, cos = np.sin(euler[:, :2]), np.cos(euler[:, :2])  # roll and pitch at once
+    sr, cr = sin[:, 0], cos[:, 0]
+    cp = np.maximum(cos[:, 1], 1e-3)  # where(cp < 1e-3, 1e-3, cp)
+    tp = sin[:, 1] / cp
     p, q, r = omega[:, 0], omega[:, 1], omega[:, 2]
     s = q * sr + r * cr
-    return np.stack([p + s * tp, q * cr - r * sr, s / cp], axis=1)
+    out = np.empty((euler.shape[0], 3))
+    out[:, 0] = p + s * tp
+    out[:, 1] = q * cr - r * sr
+    out[:, 2] = s / cp
+    return out
 
 
 def _body_z(quat: np.ndarray) -> np.ndarray:
@@ -485,10 +489,15 @@ def _body_z(quat: np.ndarray) -> np.ndarray:
 
 def _thrust_direction(euler: np.ndarray) -> np.ndarray:
     """``(N, 3)`` world direction of body +z at Z-Y-X Euler angles ``(N, 3)``."""
-    sr, cr = np.sin(euler[:, 0]), np.cos(euler[:, 0])
-    sp, cp = np.sin(euler[:, 1]), np.cos(euler[:, 1])
-    sy, cy = np.sin(euler[:, 2]), np.cos(euler[:, 2])
-    return np.stack([cr * sp * cy + sr * sy, cr * sp * sy - sr * cy, cr * cp], axis=1)
+    sin, cos = np.sin(euler), np.cos(euler)
+    sr, sp, sy = sin[:, 0], sin[:, 1], sin[:, 2]
+    cr, cp, cy = cos[:, 0], cos[:, 1], cos[:, 2]
+    crsp = cr * sp
+    out = np.empty((euler.shape[0], 3))
+    out[:, 0] = crsp * cy + sr * sy
+    out[:, 1] = crsp * sy - sr * cy
+    out[:, 2] = cr * cp
+    return out
 
 
 class MPCController:

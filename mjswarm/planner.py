@@ -33,6 +33,9 @@ from mjswarm.formation import ConsensusGains, ConsensusPlanner, Formation
 from mjswarm.mission import Mission
 from mjswarm.state import DroneState, Reference, WorldState
 
+_ZERO3 = np.zeros(3)
+_ZERO3.setflags(write=False)
+
 
 def apf_settings(raw: Mapping[str, Any]) -> APFSettings:
     """APFSettings from a mission's ``apf`` mapping (unknown keys are errors)."""
@@ -121,20 +124,17 @@ class MissionPlanner:
         dt = self.dt
         lead = self.leader
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
-        goals = np.empty((self.n, 3))
-        goal_vels = np.empty((self.n, 3))
         # followers: consensus references driven by the leader's reference point
-        cons_pos, cons_vel, _ = self.consensus.step(
+        goals, goal_vels, _ = self.consensus.step(
             self.ref_pos[lead],
             self.ref_vel[lead],
             leader_acc=self.ref_acc[lead],
-            leader_jerk=np.zeros(3),
+            leader_jerk=_ZERO3,
             leader_yaw=yaw,
             leader_yaw_rate=yaw_rate,
             dt=dt,
         )
-        goals[:], goal_vels[:] = cons_pos, cons_vel
-        goals[lead], goal_vels[lead] = goal_pos, goal_vel
+        goals[lead], goal_vels[lead] = goal_pos, goal_vel  # fresh arrays, ours to write
         v_des = apf_velocity(
             self.ref_pos,
             self.ref_vel,

@@ -129,6 +129,10 @@ class Recorder:
             "contact_obstacle": z((t, n), dtype=bool),
             "contact_drone": z((t, n), dtype=bool),
         }
+        for arr in self.arrays.values():
+            # write every page now: the first touch of fresh memory (a page fault each 4 KiB)
+            # would otherwise land in the samples, tens of microseconds per tick at N = 256
+            arr.fill(0)
         self._sim = sim
         self._drone_body = np.zeros(sim.model.nbody, dtype=bool)
         self._drone_body[1 : n + 1] = True

@@ -46,10 +46,13 @@ def quat_to_euler(quat: np.ndarray) -> np.ndarray:
     """
     q = np.asarray(quat, dtype=np.float64)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.stack([roll, pitch, yaw], axis=-1)
+    yy = y * y
+    out = np.empty(q.shape[:-1] + (3,))
+    out[..., 0] = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + yy))
+    # np.clip(v, -1, 1) is minimum(maximum(v, -1), 1), without np.clip's overhead
+    out[..., 1] = np.arcsin(np.minimum(np.maximum(2.0 * (w * y - z * x), -1.0), 1.0))
+    out[..., 2] = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (yy + z * z))
+    return out
 
 
 def euler_to_quat(euler: np.ndarray) -> np.ndarray:

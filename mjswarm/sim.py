@@ -147,6 +147,7 @@ class Simulation:
         self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
         self._obstacle_step: np.ndarray | None = None
+        self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
         self._u1 = np.zeros(n)
         self._torque = np.zeros((n, 3))
@@ -172,22 +173,34 @@ class Simulation:
         )
 
     def world_state(self) -> WorldState:
-        """Obstacles and target at the current time, from their scripts."""
+        """Obstacles and target at the current time, from their scripts.
+
+        The scripts are functions of time alone, so the state of one instant is
+        evaluated once: the recorder's sample at the end of a tick and the next
+        tick's planner share it. Its arrays are read-only.
+        """
         t = self.time
+        cached = self._world
+        if cached is not None and cached.time == t:
+            return cached
         pos, vel = self.obstacles.at(t)
         if self.target is not None:
             tp, tv = self.target.at(t)
             target_pos, target_vel = tp[0].copy(), tv[0].copy()
         else:
             target_pos, target_vel = np.full(3, np.nan), np.zeros(3)
-        return WorldState(
+        pos, vel = pos.copy(), vel.copy()
+        for arr in (pos, vel, target_pos, target_vel):
+            arr.setflags(write=False)
+        self._world = WorldState(
             time=t,
-            obstacle_pos=pos.copy(),
-            obstacle_vel=vel.copy(),
+            obstacle_pos=pos,
+            obstacle_vel=vel,
             obstacle_radius=self.obstacle_radius,
             target_pos=target_pos,
             target_vel=target_vel,
         )
+        return self._world
 
     # ------------------------------------------------------------------ loop
     def reset(self) -> None:
@@ -195,6 +208,7 @@ class Simulation:
         mujoco.mj_resetData(self.model, self.data)
         self.rotor_speed[:] = 0.0
         self.tick_count = 0
+        self._world = None
         world = self.world_state()
         self._move_mocap(world)
         mujoco.mj_forward(self.model, self.data)
@@ -323,14 +337,19 @@ class Stopwatch:
 
     ``lap(name)`` charges the time since the previous lap to ``name``;
     ``lap(None)`` just restarts the clock.
+
+    Args:
+        clock: the clock [s]; wall time by default, ``time.thread_time`` for the CPU
+            time of the simulating thread (steadier on a shared machine).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
         self.totals: dict[str, float] = {}
-        self._last = time.perf_counter()
+        self._clock = clock
+        self._last = clock()
 
     def lap(self, name: str | None) -> None:
-        now = time.perf_counter()
+        now = self._clock()
         if name is not None:
             self.totals[name] = self.totals.get(name, 0.0) + (now - self._last)
         self._last = now
