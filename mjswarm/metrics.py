@@ -181,6 +181,7 @@ def compute_metrics(
         "per_follower": per,
         "rms": max((p["rms"] for p in per), default=0.0),
         "max": max((p["max"] for p in per), default=0.0),
+        "series": _series(time, slot_err, followers, meta["drone_names"]),
     }
     # attitude against the attitude the reference acceleration implies
     from mjswarm.rotations import wrap_angle
@@ -295,6 +296,19 @@ def compute_metrics(
         reasons.append("stuck")
     out["success"] = not reasons
     out["failure_reasons"] = reasons
+    return out
+
+
+def _series(
+    time: np.ndarray, values: np.ndarray, columns: list[int], names: list[str], hz: float = 10.0
+) -> dict[str, list[float]]:
+    """Columns of ``values`` ``(T, N)`` over time, thinned to about ``hz`` samples per second."""
+    dt = float(np.median(np.diff(time))) if time.size > 1 else 1.0
+    every = max(1, int(round(1.0 / (hz * dt))))
+    keep = slice(0, None, every)
+    out = {"time": [round(float(t), 6) for t in time[keep]]}
+    for i in columns:
+        out[names[i]] = [round(float(v), 6) for v in values[keep, i]]
     return out
 
 

@@ -34,6 +34,14 @@ def test_slot_error_after_settling(metrics: dict) -> None:
     for row in metrics["slot_error"]["per_follower"]:
         assert row["rms"] <= 0.5, row
         assert row["max"] <= 1.0, row
+    series = metrics["slot_error"]["series"]
+    t = np.array(series["time"])
+    assert set(series) == {"time"} | {r["drone"] for r in metrics["slot_error"]["per_follower"]}
+    assert t.size > 100 and np.all(np.diff(t) > 0)
+    for row in metrics["slot_error"]["per_follower"]:
+        e = np.array(series[row["drone"]])
+        assert e.size == t.size
+        assert e[t >= 10.0].max() <= row["max"] + 1e-6  # a thinned copy of the same error
 
 
 def test_drones_keep_apart(metrics: dict) -> None:
