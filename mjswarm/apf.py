@@ -246,8 +246,11 @@ def inflated_radius(
     return (r + drone_radius) + settings.margin
 
 
-def limit_speed(v: ArrayLike, max_speed: float) -> FloatArray:
-    """Scale each row of ``v`` (N, 3) [m/s] down to at most ``max_speed``; direction kept."""
+def limit_speed(v: ArrayLike, max_speed: float | np.ndarray) -> FloatArray:
+    """Scale each row of ``v`` (N, 3) [m/s] down to at most ``max_speed``; direction kept.
+
+    ``max_speed`` is one cap [m/s] or one per row, shape (N,).
+    """
     arr = np.asarray(v, dtype=np.float64)
     n = _norm(arr)
     scale = np.where(n > max_speed, max_speed / np.where(n > 0.0, n, 1.0), 1.0)

@@ -100,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module, summary) in PLUGINS.items():
         mod = importlib.import_module(module)
         mod.add_arguments(
-            sub.add_parser(name, help=summary, description=mod.__doc__.split("\n\n")[0])
+            sub.add_parser(name, help=summary, description=(mod.__doc__ or "").split("\n\n")[0])
         )
     return parser
 

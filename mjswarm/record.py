@@ -246,7 +246,7 @@ class Recorder:
         payload = self.payload()
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
-                np.savez(fh, **payload)
+                np.savez(fh, **payload)  # type: ignore[arg-type]  # numpy's stub types kwargs as bool
 
 
 def _plain_apf(raw: Any) -> dict[str, Any]:

@@ -372,9 +372,9 @@ def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controll
     if mission.controller == "baseline":
         from mjswarm.controller import BaselineGains
 
-        settings = dict(mission.controller_settings.get("baseline", {}) or {})
+        raw = dict(mission.controller_settings.get("baseline", {}) or {})
         try:
-            gains = BaselineGains(**settings)
+            gains = BaselineGains(**raw)
         except TypeError as exc:
             raise ConfigError(f"controller.baseline: {exc}") from None
         return BaselineController(airframe, gains)
