@@ -62,9 +62,9 @@ def clutter_mission(*, density: int, moving: bool, seed: int) -> dict[str, Any]:
     }
 
 
-def run_case(args: tuple[int, bool, int, str]) -> dict[str, Any]:
+def run_case(args: tuple[int, bool, int, str, float]) -> dict[str, Any]:
     """One run; failures to build or fly are rows too."""
-    density, moving, seed, field = args
+    density, moving, seed, field, tangential = args
     from mjswarm.errors import ConfigError, MjswarmError
     from mjswarm.metrics import compute_metrics
     from mjswarm.mission import mission_from_dict
@@ -74,6 +74,7 @@ def run_case(args: tuple[int, bool, int, str]) -> dict[str, Any]:
 
     data = clutter_mission(density=density, moving=moving, seed=seed)
     data["apf"]["field"] = field
+    data["apf"]["tangential"] = tangential
     row: dict[str, Any] = {"density": density, "moving": moving, "seed": seed, "field": field}
     try:
         mission = mission_from_dict(data)
@@ -112,13 +113,18 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="seeds per case")
     parser.add_argument("--densities", default="10,20,40", help="obstacles per field")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--tangential", type=float, default=0.0, help="vortex gain of both fields (0: off)"
+    )
+    parser.add_argument("--static-only", action="store_true", help="skip the moving fields")
     parser.add_argument("--json", help="write all rows to this file")
     args = parser.parse_args()
     densities = [int(x) for x in args.densities.split(",")]
+    motions = (False,) if args.static_only else (False, True)
     cases = [
-        (dens, moving, seed, field)
+        (dens, moving, seed, field, args.tangential)
         for dens in densities
-        for moving in (False, True)
+        for moving in motions
         for seed in range(args.seeds)
         for field in ("classic", "improved")
     ]
@@ -129,7 +135,7 @@ def main() -> None:
         f"{'collide':>8} {'stuck':>6} {'t_goal p50 [s]':>15}"
     )
     for dens in densities:
-        for moving in (False, True):
+        for moving in motions:
             for field in ("classic", "improved"):
                 sel = [
                     r
