@@ -292,6 +292,8 @@ def _parse(data: Any) -> Mission:
     apf = root.section("apf")
     apf_settings = dict(apf.data)
     apf._used.update(apf_settings)
+    if apf_settings.get("field") is False:  # YAML 1.1 reads a bare `off` as false
+        apf_settings["field"] = "off"
     physics = root.section("physics")
     contacts = physics.boolean("contacts", True)
     physics.done()

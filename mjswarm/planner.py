@@ -43,11 +43,8 @@ def apf_settings(raw: Mapping[str, Any]) -> APFSettings:
     for key in raw:
         if key not in valid:
             raise ConfigError(f"apf.{key}: unknown key; valid keys: {', '.join(sorted(valid))}")
-    values = dict(raw)
-    if values.get("field") is False:  # YAML 1.1 reads a bare `off` as false
-        values["field"] = "off"
     try:
-        return APFSettings(**values)
+        return APFSettings(**dict(raw))
     except TypeError as exc:
         raise ConfigError(f"apf: {exc}") from None
 

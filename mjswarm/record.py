@@ -225,7 +225,7 @@ class Recorder:
             "formation_offsets": np.asarray(mission.formation.offsets).tolist(),
             "obstacle_names": [o.name for o in mission.obstacles],
             "controller": mission.controller,
-            "apf": _plain_apf(mission.apf_settings),
+            "apf": dict(mission.apf_settings),
         }
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
@@ -247,15 +247,6 @@ class Recorder:
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(fh, **payload)  # type: ignore[arg-type]  # numpy's stub types kwargs as bool
-
-
-def _plain_apf(raw: Any) -> dict[str, Any]:
-    """The mission's field settings as JSON-ready values (YAML's bare ``off`` is false)."""
-    out = dict(raw)
-    if out.get("field") is False:
-        out["field"] = "off"
-    out.setdefault("field", "improved")
-    return out
 
 
 @dataclass(frozen=True)
