@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mjswarm.airframe import Airframe
 from mjswarm.errors import ConfigError
 from mjswarm.record import Recorder
 from mjswarm.rotations import quat_to_euler
@@ -185,11 +186,13 @@ def attitude_step(
         raise ConfigError(f"unknown axis {axis!r}; valid: {', '.join(ANGLES)}")
     prep = prepare(scene)
     mission = dataclasses.replace(prep.mission, controller="mpc")
-    sim0 = Simulation(prep.model, mission)
+    # the airframe and control period the simulation will use, without building it twice
+    airframe = Airframe.from_model(prep.model, prefix=f"{mission.drones.names[0]}/")
+    dt = mission.timing.dt_control
     settings = MPCSettings.from_dict(dict(mission.controller_settings.get("mpc", {}) or {}))
-    inner = MPCController(sim0.airframe, settings, dt=sim0.dt_control)
+    inner = MPCController(airframe, settings, dt=dt)
     ctrl = _AttitudeStep(
-        inner, axis=ANGLES[axis], angle=np.deg2rad(angle_deg), t_step=t_step, dt=sim0.dt_control
+        inner, axis=ANGLES[axis], angle=np.deg2rad(angle_deg), t_step=t_step, dt=dt
     )
     sim = Simulation(prep.model, mission, controller=ctrl)
     rec = Recorder(t_step + hold)
