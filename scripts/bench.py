@@ -3,15 +3,15 @@
 For each swarm size N it builds a mission programmatically (a grid formation with 3 m
 spacing, the leader at the front, a static target 100 m ahead, M = max(4, N // 4)
 spheres in the swarm's corridor, two thirds of them moving; contacts on), compiles it
-with :func:`mjswarm.scene.build_model` and measures, in one process and on the same
+with :func:`mjswarm.scene.builder.build_model` and measures, in one process and on the same
 model and data:
 
 - ``physics``: the physics alone per control period, the simulator's own ``_physics``
   (``substeps`` times ``mj_step1`` / thrust / ``mj_step2``, moving obstacles advanced)
   under fixed hover rotor speeds; ``physics_nocon`` the same with MuJoCo's contacts
   disabled on the same model (the broadphase and narrowphase cost is the difference);
-- ``tick``: the full control tick with a :class:`~mjswarm.record.Recorder` attached,
-  broken down by the simulator's :class:`~mjswarm.sim.Stopwatch` stages, the planner
+- ``tick``: the full control tick with a :class:`~mjswarm.io.record.Recorder` attached,
+  broken down by the simulator's :class:`~mjswarm.sim.simulation.Stopwatch` stages, the planner
   split further into the consensus law and the potential field;
 - the real-time factor (control period / tick) and the ratio physics / tick.
 
@@ -138,8 +138,8 @@ def swarm_mission(n: int, *, duration: float = 60.0, seed: int = 0) -> dict[str,
 
 def build(n: int, *, duration: float = 60.0) -> tuple[Any, Any, float]:
     """``(model, mission, seconds)`` of the benchmark scene for ``n`` drones."""
-    from mjswarm.mission import mission_from_dict
-    from mjswarm.scene import build_model
+    from mjswarm.scene.builder import build_model
+    from mjswarm.scene.mission import mission_from_dict
 
     t0 = time.perf_counter()
     mission = mission_from_dict(swarm_mission(n, duration=duration), origin=f"bench_{n}")
@@ -192,9 +192,9 @@ def _physics_only(sim: Any, ticks: int, *, contacts: bool = True) -> float:
 
 def _full_loop(sim: Any, ticks: int) -> dict[str, float]:
     """Seconds per tick of each stage (and ``tick``) of ``ticks`` ticks with a Recorder."""
-    import mjswarm.planner as planner_mod
-    from mjswarm.record import Recorder
-    from mjswarm.sim import Stopwatch
+    import mjswarm.planning.planner as planner_mod
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.simulation import Stopwatch
 
     sim.reset()
     planner = sim.planner
@@ -220,7 +220,7 @@ def _full_loop(sim: Any, ticks: int) -> dict[str, float]:
     out["apf"] = apf.total / done
     out["planner other"] = out.get("planner", 0.0) - out["consensus"] - out["apf"]
     out["tick"] = wall / done
-    from mjswarm.sim import _NoStopwatch
+    from mjswarm.sim.simulation import _NoStopwatch
 
     sim.stopwatch = _NoStopwatch()
     return out
@@ -230,12 +230,12 @@ def bench_size(
     n: int, *, sim_seconds: float, repeats: int, scene: str | None = None
 ) -> dict[str, Any]:
     """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead."""
-    from mjswarm.sim import Simulation
+    from mjswarm.sim.simulation import Simulation
 
     if scene is None:
         model, mission, t_build = build(n)
     else:
-        from mjswarm.scene import load_scene
+        from mjswarm.scene.builder import load_scene
 
         t0 = time.perf_counter()
         model, mission, _ = load_scene(scene)
@@ -301,9 +301,9 @@ def bench_video(scene: str, *, width: int, height: int, frames: int, camera: str
     """Frames/s of the VideoHook against a bare Renderer + FrameEncoder loop."""
     import mujoco
 
-    from mjswarm.scene import load_scene
-    from mjswarm.sim import Simulation
-    from mjswarm.video import FrameEncoder, VideoHook
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
+    from mjswarm.viz.video import FrameEncoder, VideoHook
 
     model, mission, _ = load_scene(scene)
     sim = Simulation(model, mission)
@@ -354,8 +354,8 @@ def bench_video(scene: str, *, width: int, height: int, frames: int, camera: str
 # ----------------------------------------------------------------------------- memory
 def _memory_child(n: int, duration: float, every: int) -> None:
     """In a fresh process: a recorded run saved to .npz; prints JSON with max RSS."""
-    from mjswarm.record import Recorder
-    from mjswarm.sim import Simulation
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.simulation import Simulation
 
     def rss_mb() -> float:
         # the peak RSS of this process image: Linux keeps ru_maxrss across fork + exec (it
@@ -480,7 +480,7 @@ def main() -> int:
     if args.cpu:
         CLOCK = time.thread_time
     if not args.no_video:
-        from mjswarm.video import select_gl_backend
+        from mjswarm.viz.video import select_gl_backend
 
         select_gl_backend()  # before MuJoCo is imported
     import mujoco

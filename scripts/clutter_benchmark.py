@@ -66,11 +66,11 @@ def run_case(args: tuple[int, bool, int, str, float]) -> dict[str, Any]:
     """One run; failures to build or fly are rows too."""
     density, moving, seed, field, tangential = args
     from mjswarm.errors import ConfigError, MjswarmError
-    from mjswarm.metrics import compute_metrics
-    from mjswarm.mission import mission_from_dict
-    from mjswarm.record import Recorder
-    from mjswarm.scene import build_model
-    from mjswarm.sim import Simulation
+    from mjswarm.io.metrics import compute_metrics
+    from mjswarm.io.record import Recorder
+    from mjswarm.scene.builder import build_model
+    from mjswarm.scene.mission import mission_from_dict
+    from mjswarm.sim.simulation import Simulation
 
     data = clutter_mission(density=density, moving=moving, seed=seed)
     data["apf"]["field"] = field

@@ -21,7 +21,7 @@ MISSIONS = ("square_static", "square_dynamic", "hexagon_static", "hexagon_dynami
 def fly(job: tuple[str, int, float]) -> dict[str, Any]:
     """One perturbed run; an error is a row too."""
     from mjswarm.errors import MjswarmError
-    from mjswarm.runs import run_metrics
+    from mjswarm.experiments.runs import run_metrics
 
     name, seed, perturb = job
     try:

@@ -8,7 +8,7 @@ on the recorded MuJoCo trajectory: the paper's Figs. 4-5.
 
 from __future__ import annotations
 
-from mjswarm.steps import attitude_step, position_steps, report
+from mjswarm.experiments.steps import attitude_step, position_steps, report
 
 
 def main() -> None:

@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:  # runnable from a checkout, installed or not
     sys.path.insert(0, str(ROOT))
 
-from mjswarm.sweep import SweepResult, parse_seeds, ray_runtime_env, sweep  # noqa: E402
+from mjswarm.experiments.sweep import SweepResult, parse_seeds, ray_runtime_env, sweep  # noqa: E402
 
 
 def _cores() -> int:

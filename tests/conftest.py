@@ -2,7 +2,7 @@
 
 The OpenGL backend must be chosen before MuJoCo is first imported, so it is
 settled here, at collection time: ``MUJOCO_GL`` when the caller set it, else
-whatever :func:`mjswarm.video.select_gl_backend` finds (EGL, then OSMesa).
+whatever :func:`mjswarm.viz.video.select_gl_backend` finds (EGL, then OSMesa).
 Tests that render skip through the ``renderer_available`` fixture when no
 backend works.
 """
@@ -21,7 +21,7 @@ if str(REPO) not in sys.path:  # the tests run from a checkout, installed or not
     sys.path.insert(0, str(REPO))
 
 if not os.environ.get("MUJOCO_GL"):
-    from mjswarm.video import RenderError, select_gl_backend
+    from mjswarm.viz.video import RenderError, select_gl_backend
 
     try:
         select_gl_backend()
@@ -45,7 +45,7 @@ def tiny_yaml() -> Path:
 
 def call_cli(*argv: object) -> int:
     """``mjswarm.cli.main`` in-process; argparse's ``SystemExit`` becomes its code."""
-    from mjswarm.cli import main
+    from mjswarm.cli.main import main
 
     try:
         return main([str(a) for a in argv])

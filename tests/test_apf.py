@@ -1,4 +1,4 @@
-"""Tests of the potential-field planner (mjswarm.apf)."""
+"""Tests of the potential-field planner (mjswarm.planning.apf)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from mjswarm import apf
-from mjswarm.apf import APFSettings
 from mjswarm.errors import ConfigError
+from mjswarm.planning import apf, avoidance
+from mjswarm.planning.apf import APFSettings
 
 DRONE_R = 0.33
 SETTINGS = APFSettings()
@@ -344,7 +344,7 @@ def _velocity_inputs(seed: int, n: int = 30, m: int = 6):
 def test_speed_never_exceeds_max_speed(field: str, seed: int) -> None:
     settings = replace(SETTINGS, field=field, tangential=0.5, max_speed=2.5)
     args = _velocity_inputs(seed)
-    v = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
+    v = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
     assert v.shape == (30, 3)
     assert np.all(np.isfinite(v))
     assert np.all(np.linalg.norm(v, axis=1) <= settings.max_speed * (1 + 1e-12))
@@ -358,7 +358,7 @@ def test_field_off_is_clipped_attraction() -> None:
     pos[1] = pos[0]  # coincident drones: no inter-agent term when the field is off
     goal[2] = pos[2] + 0.1  # one drone close to its goal (not clipped)
     goal_vel[2] = 0.0
-    v = apf.apf_velocity(
+    v = avoidance.apf_velocity(
         pos,
         vel,
         goal,
@@ -382,7 +382,7 @@ def test_repulsion_pushes_away_from_obstacle() -> None:
     pos = np.array([[3.0, 0.0, 10.0]])  # clearance 3.0 - 2.13 = 0.87 m
     for field in ("classic", "improved"):
         settings = replace(SETTINGS, field=field)
-        rep = apf.repulsion_velocity(
+        rep = avoidance.repulsion_velocity(
             pos,
             np.zeros((1, 3)),
             obs_pos,
@@ -399,10 +399,10 @@ def test_tangential_term_is_repulsion_rotated_about_z() -> None:
     obs_radius = np.array([1.5])
     pos = np.array([[3.0, 0.0, 10.0]])
     kw: dict[str, Any] = {"drone_radius": DRONE_R}
-    base = apf.repulsion_velocity(
+    base = avoidance.repulsion_velocity(
         pos, np.zeros((1, 3)), obs_pos, np.zeros((1, 3)), obs_radius, settings=SETTINGS, **kw
     )
-    swirl = apf.repulsion_velocity(
+    swirl = avoidance.repulsion_velocity(
         pos,
         np.zeros((1, 3)),
         obs_pos,
@@ -422,7 +422,7 @@ def test_tangential_term_leaves_collinear_trap() -> None:
     goal = np.array([[6.0, 0.0, 10.0]])
     zero = np.zeros((1, 3))
     kw: dict[str, Any] = {"drone_radius": DRONE_R}
-    v0 = apf.apf_velocity(
+    v0 = avoidance.apf_velocity(
         pos,
         zero,
         goal,
@@ -433,7 +433,7 @@ def test_tangential_term_leaves_collinear_trap() -> None:
         settings=replace(SETTINGS, field="classic"),
         **kw,
     )
-    v1 = apf.apf_velocity(
+    v1 = avoidance.apf_velocity(
         pos,
         zero,
         goal,
@@ -466,7 +466,9 @@ def test_no_nan_at_singular_points(field: str) -> None:
     )
     goal = pos.copy()  # and exactly on their goals
     kw: dict[str, Any] = {"drone_radius": DRONE_R, "settings": settings}
-    v = apf.apf_velocity(pos, vel, goal, np.zeros_like(pos), obs_pos, obs_vel, obs_radius, **kw)
+    v = avoidance.apf_velocity(
+        pos, vel, goal, np.zeros_like(pos), obs_pos, obs_vel, obs_radius, **kw
+    )
     assert np.all(np.isfinite(v))
     assert np.all(
         np.isfinite(
@@ -496,7 +498,7 @@ def test_no_obstacles_and_single_drone(field: str) -> None:
         ([], [], []),
     ]
     for empty_pos, empty_vel, empty_r in empties:
-        v = apf.apf_velocity(
+        v = avoidance.apf_velocity(
             pos,
             zero,
             goal,
@@ -530,7 +532,7 @@ def test_large_swarm_is_batched() -> None:
     n, m = 300, 15
     pos = rng.uniform(-30.0, 30.0, size=(n, 3))
     obs_pos = rng.uniform(-30.0, 30.0, size=(m, 3))
-    v = apf.apf_velocity(
+    v = avoidance.apf_velocity(
         pos,
         np.zeros((n, 3)),
         np.zeros((n, 3)),

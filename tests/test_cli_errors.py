@@ -26,7 +26,7 @@ import pytest
 import yaml
 
 import mjswarm
-from mjswarm.cli import main
+from mjswarm.cli.main import main
 
 ERROR_LINE = re.compile(r"^mjswarm( sim| build)?: error: \S")
 

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjswarm.record import Recorder, load_recording
-from mjswarm.scene import load_scene
-from mjswarm.sim import Simulation
+from mjswarm.io.record import Recorder, load_recording
+from mjswarm.scene.builder import load_scene
+from mjswarm.sim.simulation import Simulation
 
 KEYS = ("time", "pos", "quat", "vel", "omega", "rotor_speed", "wrench", "ref_pos")
 
@@ -59,7 +59,15 @@ def test_separate_processes_are_bit_identical(tmp_path: Path, tiny_yaml: Path, r
     outs = [tmp_path / "first.npz", tmp_path / "second.npz"]
     for out in outs:
         proc = subprocess.run(
-            [sys.executable, "-m", "mjswarm.cli", "sim", str(tiny_yaml), "--out", str(out)]
+            [
+                sys.executable,
+                "-m",
+                "mjswarm.cli",
+                "sim",
+                str(tiny_yaml),
+                "--out",
+                str(out),
+            ]
             + ["--duration", "1", "--seed", "11", "-q"],
             capture_output=True,
             text=True,

@@ -1,9 +1,9 @@
 """The fast paths of the control tick against their plain references.
 
 Each optimisation keeps a reference beside it: the potential field's public per-term
-functions (:func:`~mjswarm.apf.repulsion_velocity`, all pairs), the dense matrix
+functions (:func:`~mjswarm.planning.avoidance.repulsion_velocity`, all pairs), the dense matrix
 exponential of the consensus loop, the per-body waypoint interpolation
-(``mjswarm.world._along``). Where the fast path does the same arithmetic on fewer
+(``mjswarm.world.motions._along``). Where the fast path does the same arithmetic on fewer
 elements the results are compared for exact equality; the modal consensus differs
 from the dense exponential by rounding only.
 """
@@ -19,11 +19,12 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from mjswarm import apf, formation
-from mjswarm.apf import APFSettings
-from mjswarm.formation import ConsensusPlanner, Formation, default_adjacency
-from mjswarm.mission import Motion
-from mjswarm.world import MotionSet, _along, _cumulative_times
+from mjswarm.planning import apf, avoidance, consensus
+from mjswarm.planning.apf import APFSettings
+from mjswarm.planning.consensus import ConsensusPlanner, default_adjacency
+from mjswarm.planning.formation import Formation
+from mjswarm.scene.mission import Motion
+from mjswarm.world.motions import MotionSet, _along, _cumulative_times
 
 DRONE_R = 0.35
 
@@ -37,7 +38,7 @@ def _reference_velocity(args: tuple, settings: APFSettings, pairs=None) -> np.nd
     n = np.asarray(pos).shape[0]
     attraction = np.broadcast_to(goal_vel, (n, 3)) + apf.attraction(pos, goal, settings=settings)
     v_goal = apf.limit_speed(attraction, settings.max_speed)
-    rep = apf.repulsion_velocity(
+    rep = avoidance.repulsion_velocity(
         pos,
         vel,
         obs_pos,
@@ -72,7 +73,7 @@ def test_apf_velocity_equals_the_all_pairs_reference(field: str, n: int, m: int,
     for tangential in (0.0, 0.4):
         settings = APFSettings(field=field, tangential=tangential)
         args = _swarm(n + m, n, m, side)
-        fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
+        fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
         ref = _reference_velocity(args, settings, None)
         np.testing.assert_array_equal(fast, ref)
 
@@ -82,10 +83,10 @@ def test_apf_velocity_far_from_everything_and_with_given_pairs():
     obs_pos = obs_pos + [1000.0, 0.0, 0.0]  # no drone within reach of any obstacle
     args = (pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius)
     for settings in (APFSettings(), APFSettings(field="classic")):
-        fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
+        fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
         np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
     pairs = apf.all_pairs(300)
-    fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings(), pairs=pairs)
+    fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings(), pairs=pairs)
     np.testing.assert_array_equal(fast, _reference_velocity(args, APFSettings(), pairs))
 
 
@@ -107,7 +108,7 @@ def test_apf_velocity_tree_path_keeps_pairs_at_the_edge_of_reach():
         np.zeros((m, 3)),
         np.full(m, 1.5),
     )
-    fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
+    fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
     np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
 
 
@@ -115,7 +116,7 @@ def test_apf_velocity_non_finite_input_takes_the_dense_path():
     pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius = _swarm(5, 100, 30, 20.0)
     pos[3] = np.nan
     args = (pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius)
-    fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings())
+    fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings())
     ref = _reference_velocity(args, APFSettings(), None)
     np.testing.assert_array_equal(fast, ref)  # NaN where the reference has NaN
 
@@ -124,7 +125,7 @@ def test_apf_velocity_shared_goal_and_infinite_focal_cap():
     pos, vel, _, _, obs_pos, obs_vel, obs_radius = _swarm(7, 200, 60, 30.0)
     settings = replace(APFSettings(), c_max=math.inf)
     args = (pos, vel, np.array([5.0, 5.0, 5.0]), np.zeros(3), obs_pos, obs_vel, obs_radius)
-    fast = apf.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
+    fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
     np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
 
 
@@ -165,7 +166,7 @@ def _run_planner(planner: ConsensusPlanner, steps: int, seed: int = 0) -> list[n
 
 def _dense(monkeypatch: pytest.MonkeyPatch, *args, **kwargs) -> ConsensusPlanner:
     with monkeypatch.context() as mp:
-        mp.setattr(formation, "_MODAL_MIN_FOLLOWERS", 10**9)
+        mp.setattr(consensus, "_MODAL_MIN_FOLLOWERS", 10**9)
         planner = ConsensusPlanner(*args, **kwargs)
     assert planner._modes is None
     return planner
@@ -216,9 +217,9 @@ def test_batched_exponential_matches_scipy():
     for scale in (1e-3, 0.3, 3.0):
         a = rng.normal(size=(20, 4, 4)) * scale
         ref = np.array([scipy.linalg.expm(x) for x in a])
-        np.testing.assert_allclose(formation._expm_batch(a), ref, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(consensus._expm_batch(a), ref, rtol=1e-12, atol=1e-14)
     np.testing.assert_array_equal(
-        formation._expm_batch(np.zeros((3, 2, 2))), np.tile(np.eye(2), (3, 1, 1))
+        consensus._expm_batch(np.zeros((3, 2, 2))), np.tile(np.eye(2), (3, 1, 1))
     )
 
 
@@ -251,8 +252,8 @@ def test_waypoint_batch_equals_the_per_body_interpolation():
 
 
 def test_world_state_is_evaluated_once_per_instant(tiny_yaml):
-    from mjswarm.scene import load_scene
-    from mjswarm.sim import Simulation
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
 
     model, mission, _ = load_scene(tiny_yaml)
     sim = Simulation(model, mission)
@@ -277,7 +278,7 @@ def test_benchmark_scene_builds_and_flies(repo_root: Path):
         import bench
     finally:
         sys.path.remove(str(repo_root / "scripts"))
-    from mjswarm.sim import Simulation
+    from mjswarm.sim.simulation import Simulation
 
     model, mission, _ = bench.build(30)
     assert mission.drones.n == 30 and len(mission.obstacles) == 7

@@ -1,4 +1,4 @@
-"""Tests of mjswarm.formation: slot geometry, gain conditions and the consensus planner."""
+"""Tests of mjswarm.planning.formation: slot geometry, gain conditions and the consensus planner."""
 
 from __future__ import annotations
 
@@ -8,17 +8,15 @@ import numpy as np
 import pytest
 
 from mjswarm.errors import ConfigError
-from mjswarm.formation import (
+from mjswarm.planning.consensus import (
     ConsensusGains,
     ConsensusPlanner,
-    Formation,
     check_gains,
     default_adjacency,
     leader_matrix,
-    slot_error,
-    slot_states,
 )
-from mjswarm.paths import PathSample, Spiral
+from mjswarm.planning.formation import Formation, slot_error, slot_states
+from mjswarm.planning.paths import PathSample, Spiral
 
 R = 0.3  # drone radius [m] used throughout
 

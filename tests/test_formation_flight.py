@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjswarm.cli import main
-from mjswarm.metrics import feedforward_attitude, settling_times, slot_positions
+from mjswarm.cli.main import main
+from mjswarm.io.metrics import feedforward_attitude, settling_times, slot_positions
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from mjswarm.cli import main
+from mjswarm.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 MISSIONS = ["square_static", "square_dynamic", "hexagon_static", "hexagon_dynamic"]

@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjswarm.airframe import Airframe
-from mjswarm.mixer import Mixer
+from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.mixer import Mixer
 
 C_T = 3.13e-5
 C_D = 7.5e-7

@@ -1,7 +1,8 @@
-"""Tests of the GPC cascade (mjswarm.mpc).
+"""Tests of the GPC cascade (mjswarm.control.mpc).
 
 The closed-loop tests fly the shipped airframe in a one-drone MuJoCo model compiled
-from ``assets/quadrotor.xml``, the way the simulator does: the controller runs every
+from ``mjswarm/vehicle/airframes/quadrotor.xml``, the way the simulator does: the controller
+runs every
 5 ms, the mixer turns its wrench into rotor speeds, and the rotor wrench
 (:meth:`Airframe.body_wrench`) is rotated to the world frame and applied through
 ``xfrc_applied`` at every 1 ms physics step.
@@ -19,21 +20,20 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from mjswarm.airframe import AIRFRAME_XML, Airframe
-from mjswarm.errors import ConfigError
-from mjswarm.mixer import Mixer
-from mjswarm.mpc import (
+from mjswarm.control.gpc import (
     GPC,
-    MPCController,
-    MPCSettings,
     augmented_model,
     double_integrator,
     lagged_double_integrator,
     polynomial_basis,
     prediction_matrices,
 )
+from mjswarm.control.mpc import MPCController, MPCSettings
+from mjswarm.errors import ConfigError
 from mjswarm.rotations import euler_to_quat, quat_to_euler, quat_to_mat
 from mjswarm.state import DroneState, Reference
+from mjswarm.vehicle.airframe import AIRFRAME_XML, Airframe
+from mjswarm.vehicle.mixer import Mixer
 
 CONTROL_DT = 0.005
 PHYSICS_DT = 0.001
@@ -235,7 +235,7 @@ def test_settings_from_dict_rejects_unknown_keys() -> None:
 
 
 def test_module_does_not_import_mujoco() -> None:
-    code = "import sys, mjswarm.mpc; assert 'mujoco' not in sys.modules"
+    code = "import sys, mjswarm.control.mpc; assert 'mujoco' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

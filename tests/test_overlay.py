@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjswarm.apf import APFSettings, inflated_radius
-from mjswarm.overlay import Overlay, apf_settings_from, drone_colors
+from mjswarm.planning.apf import APFSettings, inflated_radius
+from mjswarm.viz.overlay import Overlay, apf_settings_from, drone_colors
 
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"
 LINE, SPHERE = mujoco.mjtGeom.mjGEOM_LINE, mujoco.mjtGeom.mjGEOM_SPHERE
@@ -186,9 +186,9 @@ def test_caption_drawn_top_left_only_when_asked() -> None:
 
 
 def test_decorate_draws_into_live_video(tmp_path: Path) -> None:
-    from mjswarm.scene import load_scene
-    from mjswarm.sim import Simulation
-    from mjswarm.video import VideoHook
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
+    from mjswarm.viz.video import VideoHook
 
     model, mission, _ = load_scene(TINY)
     sim = Simulation(model, mission)

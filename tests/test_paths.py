@@ -1,4 +1,4 @@
-"""Tests of mjswarm.paths: analytic derivatives, geometry, speeds and validation."""
+"""Tests of mjswarm.planning.paths: analytic derivatives, geometry, speeds and validation."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mjswarm.errors import ConfigError
-from mjswarm.paths import GoTo, Hover, Path, SPath, Spiral, Waypoints
+from mjswarm.planning.paths import GoTo, Hover, Path, SPath, Spiral, Waypoints
 
 H = 1e-5  # finite-difference step [s]
 

@@ -20,11 +20,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjswarm.airframe import Airframe
-from mjswarm.mission import mission_from_dict
-from mjswarm.scene import build_model
-from mjswarm.sim import Simulation
+from mjswarm.scene.builder import build_model
+from mjswarm.scene.mission import mission_from_dict
+from mjswarm.sim.simulation import Simulation
 from mjswarm.state import DroneState, Reference
+from mjswarm.vehicle.airframe import Airframe
 
 MASS = 3.23
 G = 9.81

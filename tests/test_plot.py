@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mjswarm.cli import main
+from mjswarm.cli.main import main
 
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"
 FIGURES = [

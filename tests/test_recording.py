@@ -19,7 +19,7 @@ import pytest
 
 import mjswarm
 from mjswarm.errors import RecordingError
-from mjswarm.record import REQUIRED, SCHEMA_VERSION, load_recording
+from mjswarm.io.record import REQUIRED, SCHEMA_VERSION, load_recording
 
 T_FULL = 2 * 100 + 1  # duration * control_hz + 1 (sample 0 is the initial state)
 N, M = 3, 2

@@ -12,9 +12,9 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from mjswarm import replay
-from mjswarm.cli import main
-from mjswarm.replay import (
+from mjswarm.cli.main import main
+from mjswarm.viz import replay
+from mjswarm.viz.replay import (
     KEY_COMMA,
     KEY_DOWN,
     KEY_HOME,
@@ -230,10 +230,11 @@ def test_replay_runs_no_controller_code(recording: Path, tmp_path: Path) -> None
     out = tmp_path / "v.mp4"
     code = (
         "import sys\n"
-        "from mjswarm.cli import main\n"
+        "from mjswarm.cli.main import main\n"
         f"rc = main(['replay', {str(recording)!r}, '--video', {str(out)!r}, '--max-frames', '2',"
         " '--width', '32', '--height', '32', '--ellipsoids', '--overlay', '-q'])\n"
-        "bad = [m for m in ('mjswarm.mpc', 'mjswarm.planner', 'mjswarm.controller', 'mjswarm.sim')"
+        "bad = [m for m in ('mjswarm.control.mpc', 'mjswarm.planning.planner',"
+        " 'mjswarm.control.base', 'mjswarm.sim.simulation')"
         " if m in sys.modules]\n"
         "print(bad)\n"
         "sys.exit(3 if bad else rc)\n"
@@ -266,7 +267,7 @@ def test_a_scene_that_does_not_match_the_arrays_is_refused(
 
 
 def test_slot_errors_agree_with_the_metrics(recording: Path) -> None:
-    from mjswarm.metrics import compute_metrics
+    from mjswarm.io.metrics import compute_metrics
 
     rep = load_replay(recording)
     err = replay.slot_errors(rep.rec)

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjswarm.cli import main
-from mjswarm.metrics import compute_metrics
-from mjswarm.record import load_recording
-from mjswarm.report import json_ready
+from mjswarm.cli.main import main
+from mjswarm.io.metrics import compute_metrics
+from mjswarm.io.record import load_recording
+from mjswarm.io.report import json_ready
 
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"
 

@@ -13,9 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjswarm.mission import load_mission
-from mjswarm.scene import build_xml, load_scene
-from mjswarm.sim import Simulation
+from mjswarm.scene.builder import build_xml, load_scene
+from mjswarm.scene.mission import load_mission
+from mjswarm.sim.simulation import Simulation
 
 SCENES = Path(__file__).resolve().parent.parent / "scenes"
 SCENE_XMLS = sorted(SCENES.glob("*.xml"))

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mjswarm.steps import analyse, attitude_step, position_steps
+from mjswarm.experiments.steps import analyse, attitude_step, position_steps
 
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from mjswarm.errors import ConfigError
-from mjswarm.sweep import (
+from mjswarm.experiments.sweep import (
     COLUMNS,
     CRASH_SEED_VAR,
     FAIL_SEED_VAR,
@@ -173,7 +173,7 @@ def test_workers_that_cannot_start_are_one_error_not_a_row_each(
     script.write_text(
         "import sys\n"
         f"sys.path.insert(0, {str(repo_root)!r})\n"
-        "from mjswarm.sweep import sweep\n"
+        "from mjswarm.experiments.sweep import sweep\n"
         f"sweep({str(tiny_yaml)!r}, [0, 1, 2], workers=2, duration=0.5)\n",
         encoding="utf-8",
     )

@@ -1,6 +1,6 @@
 """``mjswarm sim --video``: a real mp4, read back frame by frame.
 
-Frame rule of :class:`mjswarm.video.VideoHook`: one frame of the initial state,
+Frame rule of :class:`mjswarm.viz.video.VideoHook`: one frame of the initial state,
 then one whenever simulated time reaches the next multiple of 1 / fps. With
 control ticks of 0.01 s and fps 10 over 1 s that is frames at 0, 0.1, ..., 1.0:
 duration * fps + 1 = 11 frames.

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from mjswarm.cli import main
+from mjswarm.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"

@@ -1,0 +1,87 @@
+"""The controller role, the cascade geometry it shares, and the baseline controller.
+
+A controller turns the drones' state and their references into the desired
+body wrench ``(N, 4)``: collective thrust U1 [N] and body torques U2, U3, U4
+[N m] about body x, y, z. The mixer then says what was actually applied, and
+the controller is told (:meth:`Controller.applied`) so that incremental or
+integrating controllers do not wind up when the rotors saturate.
+
+No MuJoCo import here: controllers are pure NumPy, batched over drones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.state import DroneState, Reference
+from mjswarm.vehicle.airframe import Airframe
+
+
+class Controller(Protocol):
+    """What the simulator needs of a controller."""
+
+    def reset(self, state: DroneState) -> None:
+        """Forget the past; the drones are now in ``state``."""
+
+    def compute(self, state: DroneState, ref: Reference) -> np.ndarray:
+        """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick."""
+
+    def applied(self, wrench: np.ndarray) -> None:
+        """The wrench ``(N, 4)`` the mixer actually applied after rotor limits."""
+
+
+@dataclass(frozen=True)
+class TiltLimit:
+    """Limits of the outer (position) loop.
+
+    Attributes:
+        max_tilt: largest commanded roll/pitch tilt [rad] (default 30 deg).
+        min_thrust_ratio: collective thrust kept above this fraction of the weight
+            when the commanded vertical acceleration would make it smaller.
+    """
+
+    max_tilt: float = float(np.deg2rad(30.0))
+    min_thrust_ratio: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.max_tilt < np.pi / 2):
+            raise ConfigError(f"max_tilt must be in (0, 90) deg, got {np.rad2deg(self.max_tilt)}")
+        if not (0.0 <= self.min_thrust_ratio < 1.0):
+            raise ConfigError(f"min_thrust_ratio must be in [0, 1), got {self.min_thrust_ratio}")
+
+
+def acceleration_to_attitude(
+    acc: np.ndarray, yaw: np.ndarray, airframe: Airframe, limit: TiltLimit
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Collective thrust and roll/pitch that produce a world acceleration.
+
+    Inverts the Z-Y-X relations ``m (a + g e_z) = U1 R(phi, theta, psi) e_z``
+    at the given heading, after limiting the tilt to ``limit.max_tilt`` and
+    keeping the thrust positive (vertical demand first: the horizontal part
+    is shortened, never the vertical).
+
+    Args:
+        acc: ``(N, 3)`` desired world acceleration [m/s^2].
+        yaw: ``(N,)`` heading [rad] at which to realise it.
+
+    Returns:
+        ``(thrust (N,) [N], roll (N,) [rad], pitch (N,) [rad])``.
+    """
+    g = airframe.gravity
+    fz = np.maximum(acc[:, 2] + g, limit.min_thrust_ratio * g)
+    fxy = acc[:, :2]
+    norm_xy = np.hypot(fxy[:, 0], fxy[:, 1])
+    cap = np.tan(limit.max_tilt) * fz
+    scale = np.where(norm_xy > cap, cap / np.maximum(norm_xy, 1e-12), 1.0)
+    fx, fy = fxy[:, 0] * scale, fxy[:, 1] * scale
+    c, s = np.cos(yaw), np.sin(yaw)
+    fb_x = c * fx + s * fy
+    fb_y = -s * fx + c * fy
+    norm = np.sqrt(fb_x**2 + fb_y**2 + fz**2)
+    pitch = np.arctan2(fb_x, fz)
+    roll = np.arctan2(-fb_y, np.hypot(fb_x, fz))
+    return airframe.mass * norm, roll, pitch

@@ -1,0 +1,410 @@
+"""The paper's predictive controller: a GPC cascade, batched over drones.
+
+Both loops are generalized predictive controllers (GPC) on the augmented
+incremental model of the paper's eqs. 6-10. For a discrete LTI model
+``x(k+1) = A x(k) + B u(k)``, ``y = C x``, the controller works with the
+state increment and the output,
+
+    x_a = [dx(k); y(k)],   dx(k) = x(k) - x(k-1),   du(k) = u(k) - u(k-1),
+    x_a(k+1) = A_a x_a(k) + B_a du(k),   y(k) = C_a x_a(k),
+    A_a = [[A, 0], [C A, I]],   B_a = [B; C B],   C_a = [0, I],
+
+and predicts ``Y = F x_a + Phi dU`` over ``Np`` steps with ``Nc`` moves. The
+cost ``(Y - w)' Wy (Y - w) + dU' Wu dU`` has the unconstrained minimiser
+``dU = (Phi' Wy Phi + Wu)^-1 Phi' Wy (w - F x_a)``; it depends only on the
+model and the weights, so it is solved once at construction (never by an
+explicit inverse) and only the first move is kept. A control tick is then a
+couple of matrix products for all drones at once.
+
+The cascade (:class:`MPCController`):
+
+- **Position loop** (every ``pos_period``, default 10 ms): per world
+  axis x, y, z a model from the commanded acceleration ``u`` to the position
+  at the position-loop period. The input is the *absolute* commanded world
+  acceleration (gravity excluded); the planner's feed-forward enters through
+  the reference over the horizon, ``w(t) = pos + vel t + acc t^2 / 2``, which
+  the MPC tracks without lag. Horizontally the realised acceleration ``a``
+  follows ``u`` through a first-order lag (``pos_lag``) that stands for the
+  closed attitude loop (the thrust must tilt first); vertically it follows at
+  once. The model state is ``[pos, vel, a]``: position and velocity are
+  measured, ``a`` is the model's own (the applied commands passed through the
+  lag), so that a mismatch of the lag shows up only in the measured velocity
+  increment. Measuring ``a`` instead (thrust along the body axis) made the
+  recovery from large tilts ring: the incremental model holds the last
+  one-step model error constant over the whole horizon. A far target is approached
+  through a carrot at most ``max_pos_error`` away, so that the unconstrained
+  plan stays within the tilt limit. The desired acceleration becomes
+  collective thrust and roll/pitch through
+  :func:`mjswarm.control.base.acceleration_to_attitude` (tilt limit, positive thrust).
+- **Attitude loop** (every tick): per body axis roll, pitch, yaw a double
+  integrator from body torque to the Z-Y-X Euler angle with gain ``1 / I``
+  (inertia from the airframe). Roll/pitch and yaw have their own horizons
+  (the yaw torque of a quadrotor is small, so its loop must look further
+  ahead). The yaw error is wrapped to ``[-pi, pi)``; the yaw reference is
+  extended as ``yaw + yaw_rate t`` over the horizon.
+
+Anti-windup by construction: an incremental controller adds its move to the
+previous input, and the previous input it uses is what was *applied* (the
+mixer's wrench after rotor limits, :meth:`MPCController.applied`): the applied
+torques for the attitude loop, and for the position loop the acceleration that
+the applied thrust produces along the commanded thrust direction (this also
+accounts for the tilt limit). The measured increments ``dx`` then agree with
+the input the model is told about, so a saturated demand does not accumulate.
+
+Because the reference over the horizon is a polynomial in time, the product
+``K_w w`` collapses to a gain on ``(pos_ref - pos, vel_ref, acc_ref)``, computed
+once; the per-tick cost does not grow with the horizon.
+
+No MuJoCo import here: pure NumPy/SciPy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from mjswarm.control.base import TiltLimit, acceleration_to_attitude
+from mjswarm.control.gpc import (
+    GPC,
+    _weight_vector,
+    double_integrator,
+    lagged_double_integrator,
+    polynomial_basis,
+)
+from mjswarm.errors import ConfigError
+from mjswarm.rotations import quat_to_euler, wrap_angle
+from mjswarm.state import DroneState, Reference
+from mjswarm.vehicle.airframe import Airframe
+
+Weight = float | tuple[float, ...]
+
+
+# ---------------------------------------------------------------------- settings
+def _as_weight(value: object) -> object:
+    if isinstance(value, list | tuple | np.ndarray):
+        return tuple(float(v) if isinstance(v, int | float) else v for v in value)
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class MPCSettings:
+    """Horizons, weights and limits of the MPC cascade.
+
+    Attributes:
+        pos_horizon, pos_control_horizon: position-loop prediction and control
+            horizons [s] (Np, Nc are these over the loop's period, rounded).
+        pos_wy: position-error weight [1/m^2], a number or ``(3,)`` for x, y, z.
+        pos_wu: acceleration-move weight [s^4/m^2], a number or ``(3,)``.
+        pos_period: period of the position loop [s], a whole multiple of the
+            control period (the attitude loop runs every control tick).
+        pos_lag: time constant [s] of the first-order lag from commanded to
+            realised horizontal acceleration in the position model: it stands
+            for the closed attitude loop that tilts the thrust (0: none). The
+            vertical axis has no lag (thrust acts at once).
+        att_horizon, att_control_horizon: roll/pitch-loop horizons [s].
+        yaw_horizon, yaw_control_horizon: yaw-loop horizons [s] (the yaw torque
+            is small, so its loop needs a longer look ahead).
+        att_wy: ``(3,)`` roll, pitch, yaw angle-error weights [1/rad^2].
+        att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2].
+        max_pos_error: the position error seen by the position loop is shortened
+            to at most this length [m] (``inf``: never). A far target is then
+            approached as a carrot that stays within reach, so the unconstrained
+            plan does not assume more acceleration than the tilt limit allows
+            (a 10 m step overshoots by about 10 % without it).
+        max_tilt_deg: largest commanded roll/pitch [deg].
+        min_thrust_ratio: collective thrust kept above this fraction of the weight.
+    """
+
+    pos_horizon: float = 2.5
+    pos_control_horizon: float = 0.6
+    pos_wy: Weight = 1.0
+    pos_wu: Weight = 20.0
+    pos_period: float = 0.01
+    pos_lag: float = 0.1
+    att_horizon: float = 0.4
+    att_control_horizon: float = 0.08
+    yaw_horizon: float = 1.0
+    yaw_control_horizon: float = 0.16
+    att_wy: Weight = (1.0, 1.0, 1.0)
+    att_wu: Weight = (0.25, 0.083, 1.1)
+    max_pos_error: float = 5.0
+    max_tilt_deg: float = 30.0
+    min_thrust_ratio: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("pos_wy", "pos_wu", "att_wy", "att_wu"):
+            object.__setattr__(self, name, _as_weight(getattr(self, name)))
+            _weight_vector(getattr(self, name), 3, name)
+        for loop in ("pos", "att", "yaw"):
+            horizon = getattr(self, f"{loop}_horizon")
+            control = getattr(self, f"{loop}_control_horizon")
+            for name, value in ((f"{loop}_horizon", horizon), (f"{loop}_control_horizon", control)):
+                if not _finite_number(value) or not value > 0:
+                    raise ConfigError(f"{name} must be a positive number of seconds, got {value!r}")
+            if control > horizon:
+                raise ConfigError(
+                    f"{loop}_control_horizon ({control} s) exceeds {loop}_horizon ({horizon} s)"
+                )
+        if not _finite_number(self.pos_period) or not self.pos_period > 0:
+            raise ConfigError(
+                f"pos_period must be a positive number of seconds, got {self.pos_period!r}"
+            )
+        if not _number(self.max_pos_error) or not self.max_pos_error > 0:
+            raise ConfigError(f"max_pos_error must be > 0 m, got {self.max_pos_error!r}")
+        if not _finite_number(self.max_tilt_deg) or not 0.0 < self.max_tilt_deg < 90.0:
+            raise ConfigError(f"max_tilt_deg must be in (0, 90), got {self.max_tilt_deg!r}")
+        if not _finite_number(self.pos_lag) or self.pos_lag < 0:
+            raise ConfigError(f"pos_lag must be a number of seconds >= 0, got {self.pos_lag!r}")
+        ratio = self.min_thrust_ratio
+        if not _finite_number(ratio) or not 0.0 <= ratio < 1.0:
+            raise ConfigError(f"min_thrust_ratio must be in [0, 1), got {ratio!r}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> MPCSettings:
+        """Settings from a mapping (a mission file's ``mpc:`` section).
+
+        Missing keys keep their defaults; unknown keys are an error.
+        """
+        if not isinstance(d, dict):
+            raise ConfigError(f"MPC settings must be a mapping, got {type(d).__name__}")
+        valid = [f.name for f in fields(cls)]
+        unknown = sorted(str(k) for k in d if k not in valid)
+        if unknown:
+            raise ConfigError(
+                f"unknown MPC setting(s) {', '.join(unknown)}; valid keys: {', '.join(valid)}"
+            )
+        return cls(**d)
+
+
+def _steps(horizon: float, control: float, dt: float) -> tuple[int, int]:
+    """Prediction and control horizons [s] as whole steps of ``dt`` (at least one)."""
+    np_ = max(1, int(round(horizon / dt)))
+    return np_, min(np_, max(1, int(round(control / dt))))
+
+
+def _number(value: object) -> bool:
+    """A real number (not bool), not NaN; infinity allowed."""
+    return (
+        isinstance(value, int | float | np.integer | np.floating)
+        and not isinstance(value, bool)
+        and not math.isnan(value)
+    )
+
+
+def _finite_number(value: object) -> bool:
+    return _number(value) and math.isfinite(value)  # type: ignore[arg-type]
+
+
+# -------------------------------------------------------------------- controller
+def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """Z-Y-X Euler-angle rates from body angular velocity.
+
+    Args:
+        euler: ``(N, 3)`` ``[roll, pitch, yaw]`` [rad].
+        omega: ``(N, 3)`` body angular velocity [rad/s].
+
+    Returns:
+        ``(N, 3)`` ``[roll', pitch', yaw']`` [rad/s] (``cos(pitch)`` kept away from 0).
+    """
+    sin, cos = np.sin(euler[:, :2]), np.cos(euler[:, :2])  # roll and pitch at once
+    sr, cr = sin[:, 0], cos[:, 0]
+    cp = np.maximum(cos[:, 1], 1e-3)  # where(cp < 1e-3, 1e-3, cp)
+    tp = sin[:, 1] / cp
+    p, q, r = omega[:, 0], omega[:, 1], omega[:, 2]
+    s = q * sr + r * cr
+    out = np.empty((euler.shape[0], 3))
+    out[:, 0] = p + s * tp
+    out[:, 1] = q * cr - r * sr
+    out[:, 2] = s / cp
+    return out
+
+
+def _body_z(quat: np.ndarray) -> np.ndarray:
+    """``(N, 3)`` world direction of body +z of wxyz quaternions ``(N, 4)``."""
+    q = np.asarray(quat, dtype=np.float64)
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack(
+        [2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], axis=1
+    )
+
+
+def _thrust_direction(euler: np.ndarray) -> np.ndarray:
+    """``(N, 3)`` world direction of body +z at Z-Y-X Euler angles ``(N, 3)``."""
+    sin, cos = np.sin(euler), np.cos(euler)
+    sr, sp, sy = sin[:, 0], sin[:, 1], sin[:, 2]
+    cr, cp, cy = cos[:, 0], cos[:, 1], cos[:, 2]
+    crsp = cr * sp
+    out = np.empty((euler.shape[0], 3))
+    out[:, 0] = crsp * cy + sr * sy
+    out[:, 1] = crsp * sy - sr * cy
+    out[:, 2] = cr * cp
+    return out
+
+
+class MPCController:
+    """The paper's MPC cascade for N drones (see the module docstring).
+
+    Implements :class:`mjswarm.control.base.Controller`.
+
+    Args:
+        airframe: the drones' airframe (mass, inertia, gravity).
+        settings: horizons and weights (defaults: :class:`MPCSettings`).
+        dt: control period [s]; horizons [s] become steps of the loops' periods.
+    """
+
+    def __init__(
+        self, airframe: Airframe, settings: MPCSettings | None = None, *, dt: float
+    ) -> None:
+        if not _finite_number(dt) or dt <= 0:
+            raise ConfigError(f"dt must be a positive number of seconds, got {dt!r}")
+        s = settings or MPCSettings()
+        self.airframe = airframe
+        self.settings = s
+        self.dt = float(dt)
+        ratio = s.pos_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-6 * max(1.0, ratio):
+            raise ConfigError(
+                f"pos_period {s.pos_period} s is not a whole multiple of the control period "
+                f"{self.dt} s"
+            )
+        self.pos_every = max(1, int(round(ratio)))
+        self.dt_pos = self.dt * self.pos_every
+        pos_np, pos_nc = _steps(s.pos_horizon, s.pos_control_horizon, self.dt_pos)
+        att_np, att_nc = _steps(s.att_horizon, s.att_control_horizon, self.dt)
+        yaw_np, yaw_nc = _steps(s.yaw_horizon, s.yaw_control_horizon, self.dt)
+        self.horizons = {"pos": (pos_np, pos_nc), "att": (att_np, att_nc), "yaw": (yaw_np, yaw_nc)}
+        self.limit = TiltLimit(
+            max_tilt=float(np.deg2rad(s.max_tilt_deg)), min_thrust_ratio=s.min_thrust_ratio
+        )
+        lag = np.array([s.pos_lag, s.pos_lag, 0.0])
+        pos_model = lagged_double_integrator(self.dt_pos, lag)
+        self.pos_gpc = GPC(*pos_model, Np=pos_np, Nc=pos_nc, wy=s.pos_wy, wu=s.pos_wu)
+        # a(k+1) = keep a(k) + gain u(k): the lag rows of the model
+        self._lag_keep = np.diag(pos_model[0])[6:].copy()
+        self._lag_gain = pos_model[1][6:].sum(axis=1)
+        inv_inertia = 1.0 / np.asarray(airframe.inertia, dtype=np.float64)
+        att_wy = _weight_vector(s.att_wy, 3, "att_wy")
+        att_wu = _weight_vector(s.att_wu, 3, "att_wu")
+        self.tilt_gpc = GPC(
+            *double_integrator(self.dt, inv_inertia[:2]),
+            Np=att_np,
+            Nc=att_nc,
+            wy=att_wy[:2],
+            wu=att_wu[:2],
+        )
+        self.yaw_gpc = GPC(
+            *double_integrator(self.dt, inv_inertia[2:]),
+            Np=yaw_np,
+            Nc=yaw_nc,
+            wy=att_wy[2:],
+            wu=att_wu[2:],
+        )
+        # du = [e, vel_ref, acc_ref] @ G_ref.T - dx @ K_dx.T ; see the module docstring.
+        self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(pos_np, self.dt_pos, 3, 3)
+        self._pos_dx_gain = self.pos_gpc.K_x[:, :9].copy()
+        # attitude: z = [err (3), rate_ref (3)], dx = [d_angle (3), d_rate (3)]; roll/pitch
+        # and yaw are independent, so their gains are two blocks of one (3, 6) matrix.
+        tilt_ref = self.tilt_gpc.K_w @ polynomial_basis(att_np, self.dt, 2, 2)  # (2, 4)
+        yaw_ref = self.yaw_gpc.K_w @ polynomial_basis(yaw_np, self.dt, 1, 2)  # (1, 2)
+        tilt_dx, yaw_dx = self.tilt_gpc.K_x[:, :4], self.yaw_gpc.K_x[:, :2]
+        self._att_ref_gain = np.zeros((3, 6))
+        self._att_dx_gain = np.zeros((3, 6))
+        for gain, tilt, yaw in (
+            (self._att_ref_gain, tilt_ref, yaw_ref),
+            (self._att_dx_gain, tilt_dx, yaw_dx),
+        ):
+            gain[:2, [0, 1, 3, 4]] = tilt
+            gain[2, [2, 5]] = yaw[0]
+        self._gz = np.array([0.0, 0.0, airframe.gravity])
+        self._max_err = float(s.max_pos_error)
+        self._n: int | None = None
+
+    # ----------------------------------------------------------------- protocol
+    def reset(self, state: DroneState) -> None:
+        """Forget the past: zero increments, hover inputs, at ``state``."""
+        n = state.n
+        euler = quat_to_euler(state.quat)
+        self._n = n
+        self._tick = 0
+        self._acc_model = np.zeros((n, 3))  # the model's realised acceleration
+        self._x_prev = np.concatenate([state.pos, state.vel, self._acc_model], axis=1)
+        self._euler_prev = euler
+        self._rate_prev = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
+        self._acc_cmd = np.zeros((n, 3))
+        self._acc_prev = np.zeros((n, 3))  # applied acceleration (gravity excluded)
+        self._torque_prev = np.zeros((n, 3))
+        self._thrust_dir = _body_z(state.quat)
+
+    def compute(self, state: DroneState, ref: Reference) -> np.ndarray:
+        """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick."""
+        self._ensure(state)
+        if self._tick % self.pos_every == 0:
+            if self._tick > 0:  # the lag state follows the applied command, as in the model
+                self._acc_model = self._lag_keep * self._acc_model + self._lag_gain * self._acc_prev
+            x = np.concatenate([state.pos, state.vel, self._acc_model], axis=1)
+            err = ref.pos - state.pos
+            length = np.sqrt(np.einsum("ij,ij->i", err, err))[:, None]
+            err = err * np.minimum(1.0, self._max_err / np.maximum(length, 1e-12))
+            z = np.concatenate([err, ref.vel, ref.acc], axis=1)
+            du = z @ self._pos_ref_gain.T - (x - self._x_prev) @ self._pos_dx_gain.T
+            self._acc_cmd = self._acc_prev + du
+            self._x_prev = x
+        thrust, roll, pitch = acceleration_to_attitude(
+            self._acc_cmd, ref.yaw, self.airframe, self.limit
+        )
+        euler_ref = np.stack([roll, pitch, np.asarray(ref.yaw, dtype=np.float64)], axis=1)
+        return self.attitude_wrench(state, thrust, euler_ref, yaw_rate=ref.yaw_rate)
+
+    def applied(self, wrench: np.ndarray) -> None:
+        """Take the applied wrench ``(N, 4)`` as the previous inputs of both loops."""
+        if self._n is None:
+            raise RuntimeError("applied() called before compute() or reset()")
+        wrench = np.asarray(wrench, dtype=np.float64)
+        self._torque_prev = wrench[:, 1:4].copy()
+        self._acc_prev = (wrench[:, 0:1] / self.airframe.mass) * self._thrust_dir - self._gz
+
+    # -------------------------------------------------------------- inner loop
+    def attitude_wrench(
+        self,
+        state: DroneState,
+        thrust: np.ndarray,
+        euler_ref: np.ndarray,
+        *,
+        yaw_rate: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """One tick of the attitude loop alone (the inner loop of :meth:`compute`).
+
+        Args:
+            state: the drones' state.
+            thrust: ``(N,)`` collective thrust to pass through [N].
+            euler_ref: ``(N, 3)`` ``[roll, pitch, yaw]`` references [rad].
+            yaw_rate: ``(N,)`` heading-rate reference [rad/s] (default 0).
+
+        Returns:
+            ``(N, 4)`` wrench ``[thrust, torque_x, torque_y, torque_z]``.
+        """
+        self._ensure(state)
+        euler_ref = np.asarray(euler_ref, dtype=np.float64)
+        euler = quat_to_euler(state.quat)
+        rate = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
+        err = euler_ref - euler
+        err[:, 2] = wrap_angle(err[:, 2])
+        rate_ref = np.zeros_like(err)
+        if yaw_rate is not None:
+            rate_ref[:, 2] = yaw_rate
+        z = np.concatenate([err, rate_ref], axis=1)
+        dx = np.concatenate([wrap_angle(euler - self._euler_prev), rate - self._rate_prev], axis=1)
+        torque = self._torque_prev + z @ self._att_ref_gain.T - dx @ self._att_dx_gain.T
+        self._euler_prev, self._rate_prev = euler, rate
+        self._thrust_dir = _thrust_direction(euler_ref)
+        self._tick += 1
+        return np.concatenate([np.asarray(thrust, dtype=np.float64)[:, None], torque], axis=1)
+
+    def _ensure(self, state: DroneState) -> None:
+        if self._n is None:
+            self.reset(state)
+        elif state.n != self._n:
+            raise ValueError(f"controller was reset for {self._n} drones, got {state.n}")

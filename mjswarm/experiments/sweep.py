@@ -1,0 +1,1032 @@
+"""Fly one scene over many seeds in parallel and tabulate each run's metrics.
+
+Every seed is one independent run of :func:`mjswarm.experiments.runs.run_metrics` (with
+``--perturb M`` the seed moves drone and obstacle starts by up to M metres).
+Runs go to worker processes (``--workers K``; 1 runs them here, one after the
+other) or, with ``--ray``, to Ray tasks. Each run becomes one row of
+:data:`COLUMNS`; a run that raises, diverges or whose worker process dies is a
+row with ``ok=False`` and its error, never a dead sweep. Rows are written
+sorted by seed, and are identical between backends except ``wall_time``
+(the simulation is deterministic).
+
+Worker processes are started with the ``spawn`` method: a forked child would
+share whatever OpenGL or MuJoCo state the parent holds. Each worker sets
+``OMP_NUM_THREADS=1`` (and the OpenBLAS / MKL / BLIS / Accelerate / numexpr
+equivalents) unless the caller's environment sets them, before NumPy is first
+imported there: K workers with one BLAS thread each use K cores, instead of
+K x cores threads fighting over them. Ray sets ``OMP_NUM_THREADS`` to a task's
+CPUs (1) itself, and a serial sweep holds this process's OpenBLAS at one thread
+while it runs. One thread everywhere is also what keeps the rows identical: the
+MPC's linear algebra rounds differently with another thread count.
+
+Ctrl-C stops the sweep: runs not started are cancelled, running ones are
+abandoned (their workers are terminated), the rows that finished are written
+and the command exits with code 130.
+
+Test hooks: ``MJSWARM_SWEEP_FAIL_SEED=S`` (a seed or a comma list) makes the run
+of each such seed raise ``RuntimeError`` inside the worker, and
+``MJSWARM_SWEEP_CRASH_SEED=S`` makes a worker *process* exit abruptly while
+running it (a serial sweep has no worker process, so it ignores this one).
+Both are read once by the sweep's own process, so they reach every backend.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import csv
+import json
+import logging
+import math
+import os
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
+from mjswarm.errors import ConfigError, MjswarmError
+
+log = logging.getLogger(__name__)
+
+#: Columns of a sweep's CSV, in order.
+COLUMNS: tuple[str, ...] = (
+    "seed",
+    "ok",
+    "error",
+    "success",
+    "collisions",
+    "min_clearance",
+    "min_inter_agent_distance",
+    "leader_to_target_final",
+    "final_position_error_max",
+    "slot_error_rms",
+    "slot_error_max",
+    "time_to_reform",
+    "stuck",
+    "failure_reasons",
+    "wall_time",
+)
+
+#: Environment variables that cap the threads of NumPy's BLAS (and friends) in a worker.
+THREAD_VARS: tuple[str, ...] = (
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "BLIS_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
+
+MAX_SEEDS = 1_000_000  # runs in one sweep at most
+
+FAIL_SEED_VAR = "MJSWARM_SWEEP_FAIL_SEED"
+CRASH_SEED_VAR = "MJSWARM_SWEEP_CRASH_SEED"
+
+_ERROR_CHARS = 500  # longest error text kept in a row
+_WORKER_DIED = "worker process died while running this seed (killed, out of memory or a crash)"
+
+
+# ------------------------------------------------------------------- values
+@dataclass(frozen=True)
+class RunSpec:
+    """What every run of a sweep shares (sent to each worker, so it must pickle).
+
+    Attributes:
+        scene: absolute path of the scene ``.xml`` or mission ``.yaml``.
+        perturb: largest start displacement [m] drawn from the seed (0: none).
+        duration: seconds to simulate (None: the mission's).
+        controller: ``"mpc"`` / ``"baseline"`` override, or None.
+        apf: ``"improved"`` / ``"classic"`` / ``"off"`` override, or None.
+        fail_seeds: test hook: seeds whose run raises inside the worker.
+        crash_seeds: test hook: seeds whose worker process exits abruptly.
+        sweep_pid: the sweeping process (the crash hook spares it: a serial sweep).
+    """
+
+    scene: str
+    perturb: float = 0.0
+    duration: float | None = None
+    controller: str | None = None
+    apf: str | None = None
+    fail_seeds: frozenset[int] = field(default_factory=frozenset)
+    crash_seeds: frozenset[int] = field(default_factory=frozenset)
+    sweep_pid: int = 0
+
+
+@dataclass(frozen=True)
+class RunRow:
+    """One run of a sweep: the flattened metrics of :func:`mjswarm.io.metrics.compute_metrics`.
+
+    Metric fields are None when the run failed (``ok`` False, ``error`` says why)
+    or when the metric does not apply (e.g. ``min_clearance`` without obstacles).
+    Distances in metres, times in seconds.
+    """
+
+    seed: int
+    ok: bool
+    error: str = ""
+    success: bool | None = None
+    collisions: int | None = None
+    min_clearance: float | None = None
+    min_inter_agent_distance: float | None = None
+    leader_to_target_final: float | None = None
+    final_position_error_max: float | None = None
+    slot_error_rms: float | None = None
+    slot_error_max: float | None = None
+    time_to_reform: float | None = None
+    stuck: bool | None = None
+    failure_reasons: str | None = None
+    wall_time: float = 0.0
+
+    def cells(self) -> dict[str, str]:
+        """The row as CSV text, one entry per :data:`COLUMNS` (floats round-trip exactly)."""
+        return {name: _cell(getattr(self, name)) for name in COLUMNS}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A finished (or interrupted) sweep.
+
+    Attributes:
+        rows: one row per finished run, sorted by seed.
+        planned: how many runs the sweep was asked for.
+        wall_time: seconds from the first submission to the last row [s].
+        workers: parallel runs at most.
+        backend: ``"serial"``, ``"process"``, ``"ray"`` or ``"ray:ADDRESS"``.
+    """
+
+    rows: tuple[RunRow, ...]
+    planned: int
+    wall_time: float
+    workers: int
+    backend: str
+
+
+class SweepError(MjswarmError):
+    """The sweep itself cannot run (not one of its runs: those fail as rows)."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep; ``result`` holds the rows that had finished."""
+
+    def __init__(self, result: SweepResult) -> None:
+        super().__init__(f"{len(result.rows)} of {result.planned} runs finished")
+        self.result = result
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _one_line(text: str) -> str:
+    line = " ".join(text.split())
+    return line if len(line) <= _ERROR_CHARS else line[: _ERROR_CHARS - 3] + "..."
+
+
+def _error_text(exc: BaseException) -> str:
+    return _one_line(f"{type(exc).__name__}: {exc}")
+
+
+# ------------------------------------------------------------------- seeds
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """Seeds from ``"A:B"`` (half-open, like ``range(A, B)``) or a comma list ``"1,5,9"``.
+
+    Raises:
+        ConfigError: bad syntax, a negative seed, an empty range or a repeated seed.
+    """
+    spec = text.strip()
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 2:
+            raise ConfigError(f"--seeds {text!r}: expected A:B (a half-open range) or 1,5,9")
+        lo, hi = (_seed_number(p, text) for p in parts)
+        if hi <= lo:
+            raise ConfigError(f"--seeds {text!r}: empty range ({lo}:{hi} holds no seed)")
+        if hi - lo > MAX_SEEDS:
+            raise ConfigError(f"--seeds {text!r}: {hi - lo} runs; at most {MAX_SEEDS} a sweep")
+        return tuple(range(lo, hi))
+    items = [p.strip() for p in spec.split(",")]
+    if items == [""]:
+        raise ConfigError(f"--seeds {text!r}: no seed given; expected A:B or 1,5,9")
+    seeds = tuple(_seed_number(p, text) for p in items)
+    seen: set[int] = set()
+    for s in seeds:
+        if s in seen:
+            raise ConfigError(f"--seeds {text!r}: seed {s} is given twice")
+        seen.add(s)
+    return seeds
+
+
+def _seed_number(part: str, text: str) -> int:
+    p = part.strip()
+    if not (p.isascii() and p.isdigit()):
+        what = "a negative seed" if p.startswith("-") and p[1:].isdigit() else repr(p)
+        raise ConfigError(
+            f"--seeds {text!r}: {what} is not a seed (whole numbers >= 0); "
+            "expected A:B (half-open range) or 1,5,9"
+        )
+    return int(p)
+
+
+# ------------------------------------------------------------------ worker
+def run_one(spec: RunSpec, seed: int) -> RunRow:
+    """Fly one seed and flatten its metrics into a row; never raises an ``Exception``.
+
+    This is the function every backend runs: in this process, in a pool worker or
+    as a Ray task.
+    """
+    t0 = time.perf_counter()
+    try:
+        if seed in spec.crash_seeds and os.getpid() != spec.sweep_pid:
+            os._exit(70)  # test hook: a worker that dies without a word
+        if seed in spec.fail_seeds:
+            raise RuntimeError(f"{FAIL_SEED_VAR} asked seed {seed} to fail")
+        from mjswarm.experiments.runs import (
+            run_metrics,  # the first run of a worker pays for MuJoCo
+        )
+
+        t0 = time.perf_counter()  # wall_time: the run itself
+        metrics = run_metrics(
+            spec.scene,
+            seed=seed,
+            perturb=spec.perturb,
+            duration=spec.duration,
+            controller=spec.controller,
+            apf=spec.apf,
+        )
+        return _row_from_metrics(seed, metrics, time.perf_counter() - t0)
+    except Exception as exc:  # any failure of one run is that run's row
+        wall = time.perf_counter() - t0
+        return RunRow(seed=seed, ok=False, error=_error_text(exc), wall_time=wall)
+
+
+def _row_from_metrics(seed: int, m: dict[str, Any], wall: float) -> RunRow:
+    slot = m.get("slot_error") or {}
+    collisions = (m.get("collisions") or {}).get("total")
+    return RunRow(
+        seed=seed,
+        ok=True,
+        success=_opt(bool, m.get("success")),
+        collisions=_opt(int, collisions),
+        min_clearance=_opt(float, m.get("min_clearance")),
+        min_inter_agent_distance=_opt(float, m.get("min_inter_agent_distance")),
+        leader_to_target_final=_opt(float, m.get("leader_to_target_final")),
+        final_position_error_max=_opt(float, m.get("final_position_error_max")),
+        slot_error_rms=_opt(float, slot.get("rms")),
+        slot_error_max=_opt(float, slot.get("max")),
+        time_to_reform=_opt(float, m.get("time_to_reform")),
+        stuck=_opt(bool, m.get("stuck")),
+        failure_reasons=";".join(m.get("failure_reasons") or ()),
+        wall_time=wall,
+    )
+
+
+def _opt(kind: Callable[[Any], Any], value: Any) -> Any:
+    return None if value is None else kind(value)
+
+
+def _init_worker() -> None:
+    """Pool worker start-up: one BLAS thread, and Ctrl-C is the parent's business."""
+    for var in THREAD_VARS:  # read when NumPy / SciPy load their BLAS
+        os.environ.setdefault(var, "1")
+    with contextlib.suppress(ValueError):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    with contextlib.suppress(Exception):  # while the pool starts, not in a run's wall time
+        _load_blas()
+    if os.environ.get("OMP_NUM_THREADS") == "1":  # not when the caller asked for more
+        # a main module that imported NumPy before this ran (the worker re-imports it)
+        # loaded a threaded BLAS already: set it to one thread directly
+        _limit_blas_threads(1)
+
+
+def _load_blas() -> None:
+    """Import what a run imports, NumPy's and SciPy's BLAS among it."""
+    import scipy.linalg  # noqa: F401  (the MPC's; SciPy ships a BLAS of its own)
+
+    import mjswarm.experiments.runs  # noqa: F401
+
+
+#: (get, set) thread-count functions of the OpenBLAS builds NumPy and SciPy ship.
+_OPENBLAS_SYMBOLS = (
+    ("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
+    ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
+    ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
+    ("openblas_get_num_threads", "openblas_set_num_threads"),
+)
+
+
+def _limit_blas_threads(n: int) -> list[tuple[Callable[[int], Any], int]]:
+    """Set every OpenBLAS loaded in this process to ``n`` threads.
+
+    Returns ``(set_threads, previous)`` pairs to restore them. Finds the libraries in
+    ``/proc/self/maps`` (Linux); elsewhere, or for another BLAS, it changes nothing
+    and the ``*_NUM_THREADS`` variables are what counts.
+    """
+    import ctypes
+
+    try:
+        maps = Path("/proc/self/maps").read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return []
+    paths = sorted(
+        {ln.split(maxsplit=5)[-1] for ln in maps.splitlines() if "openblas" in ln.lower()}
+    )
+    restore = []
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for get_name, set_name in _OPENBLAS_SYMBOLS:
+            get, put = getattr(lib, get_name, None), getattr(lib, set_name, None)
+            if get is None or put is None:
+                continue
+            get.restype, put.argtypes = ctypes.c_int, [ctypes.c_int]
+            old = int(get())
+            if old != n:
+                put(n)
+                restore.append((put, old))
+            break
+    return restore
+
+
+# ----------------------------------------------------------------- backends
+OnRow = Callable[[RunRow], None]
+
+
+def sweep(
+    scene: str | Path,
+    seeds: Sequence[int],
+    *,
+    workers: int = 1,
+    perturb: float = 0.0,
+    duration: float | None = None,
+    controller: str | None = None,
+    apf: str | None = None,
+    ray_address: str | None = None,
+    use_ray: bool = False,
+    on_row: OnRow | None = None,
+) -> SweepResult:
+    """Run ``scene`` once per seed and return the rows.
+
+    Args:
+        scene: scene ``.xml`` or mission ``.yaml``.
+        seeds: distinct seeds, one run each.
+        workers: parallel runs (1 without Ray: in this process, one after another).
+        perturb: largest start displacement [m] drawn from each seed.
+        duration: seconds to simulate (None: the mission's).
+        controller: controller override (``"mpc"``, ``"baseline"``) or None.
+        apf: potential-field override (``"improved"``, ``"classic"``, ``"off"``) or None.
+        use_ray: run the seeds as Ray tasks.
+        ray_address: with ``use_ray``, the cluster to join (None: start a local Ray
+            with ``workers`` CPUs).
+        on_row: called in this process with each row as it finishes.
+
+    Raises:
+        SweepInterrupted: on Ctrl-C, carrying the rows finished so far.
+        ConfigError: a bad argument, or Ray is wanted but not installed.
+        SweepError: the worker processes cannot start.
+    """
+    if workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {workers}")
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError("every seed of a sweep must be distinct")
+    spec = RunSpec(
+        scene=str(Path(scene).resolve()),
+        perturb=float(perturb),
+        duration=duration,
+        controller=controller,
+        apf=apf,
+        fail_seeds=_hook_seeds(FAIL_SEED_VAR),
+        crash_seeds=_hook_seeds(CRASH_SEED_VAR),
+        sweep_pid=os.getpid(),
+    )
+    rows: dict[int, RunRow] = {}
+
+    def collect(row: RunRow) -> None:
+        rows[row.seed] = row
+        if on_row is not None:
+            on_row(row)
+
+    if use_ray:
+        runner: _Runner = _RayRunner(ray_address, workers)
+    elif workers == 1:
+        runner = _SerialRunner()
+    else:
+        runner = _PoolRunner(min(workers, max(1, len(seeds))))
+    t0 = time.perf_counter()
+    try:
+        runner.run(spec, list(seeds), collect)
+    except KeyboardInterrupt:
+        result = _result(rows, seeds, t0, runner)
+        raise SweepInterrupted(result) from None
+    return _result(rows, seeds, t0, runner)
+
+
+def _result(
+    rows: dict[int, RunRow], seeds: Sequence[int], t0: float, runner: _Runner
+) -> SweepResult:
+    return SweepResult(
+        rows=tuple(rows[s] for s in sorted(rows)),
+        planned=len(seeds),
+        wall_time=time.perf_counter() - t0,
+        workers=runner.workers,
+        backend=runner.backend,
+    )
+
+
+def _hook_seeds(var: str) -> frozenset[int]:
+    text = os.environ.get(var, "").strip()
+    if not text:
+        return frozenset()
+    try:
+        return frozenset(parse_seeds(text))
+    except ConfigError:
+        log.warning("ignoring %s=%r: not a seed list", var, text)
+        return frozenset()
+
+
+class _Runner:
+    workers: int = 1
+    backend: str = "serial"
+
+    def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
+        raise NotImplementedError
+
+
+class _SerialRunner(_Runner):
+    """Runs here, one after another (``--workers 1``): no pool, no start-up cost.
+
+    NumPy's and SciPy's BLAS are held at one thread meanwhile (and set back after),
+    as in a worker: a different thread count changes the last digits of the MPC's
+    linear algebra, and the rows would differ from the other backends'.
+    """
+
+    def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
+        _load_blas()
+        restore = _limit_blas_threads(1)
+        try:
+            for seed in seeds:
+                collect(run_one(spec, seed))
+        finally:
+            for set_threads, old in restore:
+                set_threads(old)
+
+
+class _PoolRunner(_Runner):
+    """A ``ProcessPoolExecutor`` (spawn) with at most ``workers`` runs in flight.
+
+    Keeping the window at ``workers`` means that when a worker process dies, the
+    pool breaks with only those runs in flight; each of them is then run again on
+    its own in a fresh one-worker pool, which tells the culprit (a row with
+    ``ok=False``) from the bystanders (their real rows).
+    """
+
+    backend = "process"
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+
+    def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
+        pending = deque(seeds)
+        while pending:
+            suspects = self._run_until_broken(spec, pending, collect, self.workers)
+            for seed in suspects:  # the pool broke: find who broke it
+                self._run_until_broken(spec, deque([seed]), collect, 1, isolated=True)
+
+    def _run_until_broken(
+        self,
+        spec: RunSpec,
+        pending: deque[int],
+        collect: OnRow,
+        workers: int,
+        *,
+        isolated: bool = False,
+    ) -> list[int]:
+        """Run seeds off ``pending``; the seeds in flight when the pool broke, if it did."""
+        import multiprocessing
+        from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+        from concurrent.futures.process import BrokenProcessPool
+
+        pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_init_worker,
+        )
+        in_flight: dict[Future[RunRow], int] = {}
+        broken: list[int] = []
+        clean = False
+        try:
+            _start_workers(pool, workers)
+            while (pending or in_flight) and not broken:
+                while pending and len(in_flight) < workers:
+                    seed = pending.popleft()
+                    in_flight[pool.submit(run_one, spec, seed)] = seed
+                done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+                    wait(in_flight)  # a broken pool fails every future left, promptly
+                    done = set(in_flight)
+                for fut in sorted(done, key=in_flight.__getitem__):
+                    seed = in_flight.pop(fut)
+                    exc = fut.exception()
+                    if isinstance(exc, BrokenProcessPool):
+                        broken.append(seed)
+                    elif exc is not None:  # e.g. a row that cannot be unpickled
+                        collect(RunRow(seed=seed, ok=False, error=_error_text(exc)))
+                    else:
+                        collect(fut.result())
+            clean = True
+        finally:
+            if clean:
+                pool.shutdown(wait=True)
+            else:  # Ctrl-C (or a bug): drop what is queued, stop what runs
+                _terminate(pool)
+        if isolated and broken:
+            for seed in broken:
+                collect(RunRow(seed=seed, ok=False, error=_WORKER_DIED))
+            return []
+        if len(broken) == 1:  # alone in flight: no doubt who it was
+            collect(RunRow(seed=broken[0], ok=False, error=_WORKER_DIED))
+            return []
+        return broken
+
+
+def _ping() -> int:
+    return os.getpid()
+
+
+def _start_workers(pool: Any, workers: int) -> None:
+    """Start the ``workers`` processes of ``pool`` and wait for their first answers.
+
+    The processes are started with SIGINT ignored, so they are born ignoring it:
+    Ctrl-C is the sweep's to handle, even while a worker is still importing. A pool
+    whose workers die before running anything is no run's fault: :class:`SweepError`
+    (not a row per seed).
+    """
+    from concurrent.futures import wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    with _sigint_ignored():
+        pings = [pool.submit(_ping) for _ in range(workers)]
+    wait(pings)
+    for ping in pings:
+        if isinstance(ping.exception(), BrokenProcessPool):
+            raise SweepError(
+                "the sweep's worker processes exit before running anything; a script "
+                "that calls mjswarm.experiments.sweep.sweep must keep its top-level code under "
+                "if __name__ == '__main__': (they re-import it)"
+            )
+
+
+def _terminate(pool: Any) -> None:
+    """Shut ``pool`` down now: cancel queued runs, terminate its workers, reap them."""
+    stop = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    if stop is not None:
+        with contextlib.suppress(Exception):
+            stop()
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.terminate()
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.join(timeout=5.0)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout=5.0)
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ignore SIGINT for a moment (only possible in the main thread; else a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+class _RayRunner(_Runner):
+    """Ray tasks running :func:`run_one`, at most ``workers`` in flight.
+
+    Without an address a local Ray is started with ``num_cpus=workers`` and shut down
+    at the end; with one, the sweep joins that cluster and uses ``workers`` of its CPUs.
+    Tasks are not retried (``max_retries=0``): a task whose worker dies is a row.
+    """
+
+    def __init__(self, address: str | None, workers: int) -> None:
+        self.address = address
+        self.workers = workers
+        self.backend = "ray" if address is None else f"ray:{address}"
+
+    def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
+        ray = _import_ray()
+        started = not ray.is_initialized()
+        if started:
+            quiet = {"log_to_driver": False, "logging_level": logging.WARNING}
+            try:
+                if self.address is None:
+                    ray.init(
+                        num_cpus=self.workers,
+                        include_dashboard=False,
+                        runtime_env=ray_runtime_env(),
+                        **quiet,
+                    )
+                else:
+                    ray.init(address=self.address, **quiet)
+            except Exception as exc:  # e.g. no cluster at that address
+                where = "a local Ray" if self.address is None else f"Ray at {self.address!r}"
+                raise SweepError(f"cannot start {where}: {_error_text(exc)}") from None
+        remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
+        spec_ref = ray.put(spec)
+        pending = deque(seeds)
+        in_flight: dict[Any, int] = {}
+        try:
+            while pending or in_flight:
+                while pending and len(in_flight) < self.workers:
+                    seed = pending.popleft()
+                    in_flight[remote.remote(spec_ref, seed)] = seed
+                done, _ = ray.wait(list(in_flight), num_returns=1)
+                for ref in done:
+                    seed = in_flight.pop(ref)
+                    try:
+                        row = ray.get(ref)
+                    except Exception as exc:  # the task's worker died, or Ray failed it
+                        row = RunRow(seed=seed, ok=False, error=_ray_error(exc))
+                    collect(row)
+        finally:
+            for ref in in_flight:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
+            if started:
+                with contextlib.suppress(Exception):
+                    ray.shutdown()
+
+
+def _import_ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError(
+            "--ray needs Ray, which is not installed: pip install 'mjswarm[ray]'"
+        ) from None
+    return ray
+
+
+def _ray_error(exc: BaseException) -> str:
+    name = type(exc).__name__
+    if "WorkerCrashed" in name or "OutOfMemory" in name:  # same text as a dead pool worker
+        return _WORKER_DIED
+    return _error_text(exc)
+
+
+def ray_runtime_env() -> dict[str, Any]:
+    """The ``runtime_env`` a local Ray needs for mjswarm's tasks (often none).
+
+    Ray workers start in the driver's working folder and import from there and from
+    the installed packages; a checkout used from elsewhere without being installed
+    is put on their ``PYTHONPATH``. (A ``runtime_env`` costs about a second at the
+    first task, so none is passed when it is not needed.) BLAS threads need nothing:
+    Ray sets ``OMP_NUM_THREADS`` to a task's CPUs (1), which OpenBLAS and MKL honour.
+    """
+    root = Path(__file__).resolve().parent.parent
+    if _installed() or Path.cwd().resolve() == root:
+        return {}
+    path = os.pathsep.join(p for p in (str(root), os.environ.get("PYTHONPATH")) if p)
+    return {"env_vars": {"PYTHONPATH": path}}
+
+
+def _installed() -> bool:
+    from importlib import metadata
+
+    try:
+        metadata.distribution("mjswarm")
+    except metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+# ------------------------------------------------------------------ summary
+def summarize(result: SweepResult) -> dict[str, Any]:
+    """Aggregate a sweep's rows (JSON-ready; no NaN).
+
+    Rates are fractions of the runs that finished (``ok``): a failed run has no
+    metrics. ``collision_rate`` counts runs with at least one collision. The
+    clearance percentiles are over the ok runs' ``min_clearance`` [m].
+    """
+    rows = result.rows
+    good = [r for r in rows if r.ok]
+
+    def rate(pred: Callable[[RunRow], bool]) -> float | None:
+        return sum(1 for r in good if pred(r)) / len(good) if good else None
+
+    clear = sorted(
+        r.min_clearance
+        for r in good
+        if r.min_clearance is not None and math.isfinite(r.min_clearance)
+    )
+    walls = [r.wall_time for r in rows]
+    return {
+        "runs": len(rows),
+        "planned": result.planned,
+        "ok": len(good),
+        "failed": len(rows) - len(good),
+        "success_rate": rate(lambda r: bool(r.success)),
+        "collision_rate": rate(lambda r: (r.collisions or 0) >= 1),
+        "stuck_rate": rate(lambda r: bool(r.stuck)),
+        "min_clearance": {
+            "min": clear[0] if clear else None,
+            "p5": _percentile(clear, 5.0),
+            "p50": _percentile(clear, 50.0),
+            "p95": _percentile(clear, 95.0),
+        },
+        "mean_wall_time_per_run": sum(walls) / len(walls) if walls else None,
+        "total_wall_time": result.wall_time,
+        "runs_per_second": len(rows) / result.wall_time if result.wall_time > 0 else None,
+        "workers": result.workers,
+        "backend": result.backend,
+    }
+
+
+def _percentile(ordered: Sequence[float], q: float) -> float | None:
+    """Linear-interpolation percentile (NumPy's default) of sorted values."""
+    if not ordered:
+        return None
+    pos = (len(ordered) - 1) * q / 100.0
+    lo = math.floor(pos)
+    hi = min(lo + 1, len(ordered) - 1)
+    return ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)
+
+
+def summary_table(summary: dict[str, Any]) -> str:
+    """The summary as a few aligned lines of text."""
+
+    def pct(v: float | None) -> str:
+        return "-" if v is None else f"{100.0 * v:.1f} %"
+
+    def num(v: float | None, unit: str = "") -> str:
+        return "-" if v is None else f"{v:.3g}{unit}"
+
+    c = summary["min_clearance"]
+    lines = [
+        ("runs", f"{summary['runs']} ({summary['ok']} ok, {summary['failed']} failed)"),
+        ("success", pct(summary["success_rate"])),
+        ("collision", pct(summary["collision_rate"]) + " of runs with >= 1"),
+        ("stuck", pct(summary["stuck_rate"])),
+        (
+            "clearance",
+            f"min {num(c['min'])}  p5 {num(c['p5'])}  p50 {num(c['p50'])}  p95 {num(c['p95'])} m",
+        ),
+        (
+            "wall time",
+            f"{num(summary['mean_wall_time_per_run'], ' s')}/run, "
+            f"{summary['total_wall_time']:.2f} s total, "
+            f"{num(summary['runs_per_second'])} runs/s",
+        ),
+        ("backend", f"{summary['backend']}, {_plural(summary['workers'], 'worker')}"),
+    ]
+    return "\n".join(f"{k:<10} {v}" for k, v in lines)
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def write_rows(rows: Sequence[RunRow], path: str | Path) -> None:
+    """Write rows as CSV (header :data:`COLUMNS`, sorted by seed), atomically."""
+    from mjswarm.io.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(COLUMNS))
+            writer.writeheader()
+            for row in sorted(rows, key=lambda r: r.seed):
+                writer.writerow(row.cells())
+
+
+def write_summary(summary: dict[str, Any], path: str | Path) -> None:
+    """Write the summary as indented JSON, atomically."""
+    from mjswarm.io.atomic import atomic_path
+
+    text = json.dumps(summary, indent=2, allow_nan=False) + "\n"
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+# ---------------------------------------------------------------------- CLI
+def _cpu_count() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+_LOCAL_RAY = "local"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``sweep`` subcommand's options."""
+    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "--seeds",
+        required=True,
+        metavar="A:B|S,S,...",
+        help="seeds: a half-open range A:B (0:100 is 0..99) or a comma list (1,5,9)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        metavar="K",
+        help=f"parallel runs (default: the usable cores, here {_cpu_count()}); "
+        "1 runs them in this process",
+    )
+    parser.add_argument(
+        "--perturb",
+        type=nonnegative_float,
+        default=0.0,
+        metavar="M",
+        help="move drone and obstacle starts by up to M metres, drawn from each seed "
+        "(default 0: every seed flies the same run)",
+    )
+    parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds per run")
+    parser.add_argument(
+        "--controller", choices=("mpc", "baseline"), help="override the mission's controller"
+    )
+    parser.add_argument(
+        "--apf", choices=("improved", "classic", "off"), help="override the potential field"
+    )
+    parser.add_argument("-o", "--output", metavar="CSV", help="write one row per run to CSV")
+    parser.add_argument("--summary", metavar="JSON", help="write the aggregate to JSON")
+    parser.add_argument(
+        "--ray",
+        nargs="?",
+        const=_LOCAL_RAY,
+        default=None,
+        metavar="ADDRESS",
+        help="run on Ray: alone, a local Ray with K CPUs; with ADDRESS (e.g. auto or "
+        "ray://host:10001), that cluster. Needs pip install 'mjswarm[ray]'",
+    )
+    parser.add_argument(
+        "-v", "--verbose", action="store_true", help="one line on stderr per finished run"
+    )
+    parser.epilog = (
+        "example: mjswarm sweep scenes/hexagon_dynamic.xml --seeds 0:100 --perturb 0.5 "
+        "--workers 2 -o rows.csv --summary summary.json"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """``mjswarm sweep``: exit 0 when every planned run has a row, 130 on Ctrl-C."""
+    from mjswarm.io.atomic import check_writable
+
+    seeds = parse_seeds(args.seeds)
+    outputs = [p for p in (args.output, args.summary) if p]
+    for p in outputs:
+        check_writable(p)
+    if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
+        raise ConfigError("-o and --summary must name different files")
+    if args.ray is not None:
+        _import_ray()  # a missing Ray is a one-line error before anything runs
+    workers = args.workers or _cpu_count()
+
+    from mjswarm.experiments.runs import prepare
+
+    prep = prepare(args.scene, controller=args.controller, apf=args.apf)  # fail fast, once
+    if not args.perturb and len(seeds) > 1:
+        log.warning("without --perturb every seed flies the same run")
+    address = None if args.ray in (None, _LOCAL_RAY) else args.ray
+    progress = _Progress(len(seeds), bar=sys.stderr.isatty(), verbose=args.verbose)
+    label = f"{prep.mission.name} (seeds {args.seeds.strip()})"
+    try:
+        result = sweep(
+            args.scene,
+            seeds,
+            workers=workers,
+            perturb=args.perturb,
+            duration=args.duration,
+            controller=args.controller,
+            apf=args.apf,
+            use_ray=args.ray is not None,
+            ray_address=address,
+            on_row=progress.update,
+        )
+    except SweepInterrupted as stop:
+        _write_outputs(args, stop.result, interrupted=True)
+        where = f"; rows written to {args.output}" if args.output else ""
+        print(
+            f"mjswarm: interrupted: {len(stop.result.rows)} of {len(seeds)} runs finished{where}",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        progress.close()
+    summary = _write_outputs(args, result, interrupted=False)
+    print(summary_table(summary))
+    failed = summary["failed"]
+    rate = summary["success_rate"]
+    print(
+        f"swept {label}: {len(result.rows)} runs in {result.wall_time:.1f} s "
+        f"({result.backend}, {_plural(result.workers, 'worker')}), {failed} failed"
+        + ("" if rate is None else f", success {100 * rate:.0f} %"),
+        file=sys.stderr,
+    )
+    return 0
+
+
+def _write_outputs(args: argparse.Namespace, result: SweepResult, *, interrupted: bool) -> Any:
+    summary = summarize(result)
+    summary = {
+        "scene": str(args.scene),
+        "seeds": args.seeds.strip(),
+        "perturb": args.perturb,
+        "duration": args.duration,
+        "controller": args.controller,
+        "apf": args.apf,
+        "interrupted": interrupted,
+        **summary,
+    }
+    if args.output:
+        write_rows(result.rows, args.output)
+    if args.summary:
+        write_summary(summary, args.summary)
+    return summary
+
+
+class _Progress:
+    """Progress on stderr: a bar when it is a terminal, and/or a line per run (``-v``)."""
+
+    def __init__(self, total: int, *, bar: bool, verbose: bool) -> None:
+        self.total = total
+        self.bar = bar
+        self.verbose = verbose
+        self.done = 0
+        self.failed = 0
+        self._t0 = time.perf_counter()
+        self._drawn = False
+        if bar:
+            self._draw()
+
+    def update(self, row: RunRow) -> None:
+        self.done += 1
+        self.failed += not row.ok
+        if self.verbose:
+            if row.ok:
+                verdict = "success" if row.success else f"failure ({row.failure_reasons})"
+                text = f"seed {row.seed}: {verdict}, {row.wall_time:.2f} s"
+            else:
+                text = f"seed {row.seed}: FAILED: {row.error}"
+            self._clear()
+            print(f"sweep: {text}", file=sys.stderr, flush=True)
+        if self.bar:
+            self._draw()
+
+    def _draw(self) -> None:
+        elapsed = time.perf_counter() - self._t0
+        frac = self.done / self.total if self.total else 1.0
+        rate = self.done / elapsed if elapsed > 0 else 0.0
+        eta = (self.total - self.done) / rate if rate > 0 else float("nan")
+        bar = "#" * int(frac * 30)
+        sys.stderr.write(
+            f"\r[{bar:<30}] {self.done}/{self.total} runs  {self.failed} failed  "
+            f"{rate:5.2f} runs/s  eta {eta:5.0f} s "
+        )
+        sys.stderr.flush()
+        self._drawn = True
+
+    def _clear(self) -> None:
+        if self._drawn:
+            sys.stderr.write("\r" + " " * 79 + "\r")
+            sys.stderr.flush()
+            self._drawn = False
+
+    def close(self) -> None:
+        self._clear()
+
+
+__all__ = [
+    "COLUMNS",
+    "RunRow",
+    "RunSpec",
+    "SweepError",
+    "SweepInterrupted",
+    "SweepResult",
+    "parse_seeds",
+    "run_one",
+    "summarize",
+    "sweep",
+    "write_rows",
+]

@@ -1,0 +1,141 @@
+"""Print a recorded run's metrics and verdict, as an aligned text table or as JSON.
+
+The numbers are those of :func:`mjswarm.io.metrics.compute_metrics` on the recording alone
+(formation slot errors per follower after the settling time, collisions by distance and by
+contact, clearances, final errors, path length, re-forming time, verdict). Distances in metres,
+times in seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Mapping
+from typing import Any
+
+from mjswarm.errors import ConfigError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``mjswarm report``."""
+    parser.add_argument("recording", help="a run recorded with mjswarm sim --out (.npz)")
+    parser.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    parser.add_argument(
+        "--settle-time",
+        type=float,
+        metavar="S",
+        help="slot-error statistics start S seconds into the run (default: metrics' default)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """``mjswarm report``: print the metrics; 0 on success."""
+    from mjswarm.io.metrics import SETTLE_TIME, compute_metrics
+    from mjswarm.io.record import load_recording
+
+    settle = SETTLE_TIME if args.settle_time is None else args.settle_time
+    if not math.isfinite(settle) or settle < 0:
+        raise ConfigError(f"--settle-time must be a finite number >= 0, got {args.settle_time}")
+    rec = load_recording(args.recording)
+    if rec["time"].shape[0] == 0:
+        from mjswarm.errors import RecordingError
+
+        raise RecordingError(f"{args.recording}: the recording has no samples")
+    metrics = compute_metrics(rec.arrays, rec.meta, settle_time=settle)
+    if args.json:
+        print(json.dumps(json_ready(metrics), indent=2, sort_keys=True, allow_nan=False))
+    else:
+        sys.stdout.write(format_table(metrics, rec.meta, source=str(args.recording)))
+    return 0
+
+
+def json_ready(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by ``None`` (strict JSON)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value
+
+
+def _m(x: Any, unit: str = "m", digits: int = 3) -> str:
+    """A number with its unit, or a dash when absent."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.{digits}f} {unit}".rstrip()
+
+
+def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source: str = "") -> str:
+    """The metrics as a plain-text table, one ``label  value`` row per line.
+
+    Numbers carry three decimals (the same rounding as ``f"{x:.3f}"``) and their unit.
+    """
+    rows: list[tuple[str, str]] = []
+
+    def row(label: str, value: str) -> None:
+        rows.append((label, value))
+
+    def section(title: str) -> None:
+        rows.append(("", ""))
+        rows.append((title, ""))
+
+    if source:
+        row("recording", source)
+    row("mission", str(meta.get("mission", "-")))
+    row("controller", str(meta.get("controller", "-")))
+    apf = meta.get("apf")
+    row("apf", str(apf.get("field", "improved") if isinstance(apf, dict) else apf or "mission's"))
+    row("drones", str(metrics["drones"]))
+    row("duration", _m(metrics["duration"], "s", 2))
+
+    slot = metrics["slot_error"]
+    section(f"slot error after {slot['settle_time']:g} s")
+    row("  follower", "rms / max")
+    for p in slot["per_follower"]:
+        row(f"  {p['drone']}", f"{_m(p['rms'])} / {_m(p['max'])}")
+    row("  worst follower", f"{_m(slot['rms'])} / {_m(slot['max'])}")
+
+    section("safety")
+    row("  min inter-agent distance", _m(metrics["min_inter_agent_distance"]))
+    row("  2 x drone radius", _m(2.0 * metrics["drone_radius"]))
+    row("  min obstacle clearance", _m(metrics["min_clearance"]))
+    col = metrics["collisions"]
+    row(
+        "  collisions drone-obstacle",
+        f"{col['drone_obstacle_by_distance']} by distance, "
+        f"{col['drone_obstacle_by_contact']} by contact",
+    )
+    row(
+        "  collisions drone-drone",
+        f"{col['drone_drone_by_distance']} by distance, {col['drone_drone_by_contact']} by contact",
+    )
+    row("  collisions total", str(col["total"]))
+
+    section("goals")
+    row("  leader to target (final)", _m(metrics["leader_to_target_final"]))
+    final = metrics.get("final_position_error")
+    if final:
+        for name, err in final.items():
+            row(f"  {name} to expected (final)", _m(err))
+        row("  worst follower to expected", _m(metrics["final_position_error_max"]))
+    else:
+        row("  final position error", "- (no expected positions)")
+    ratio = metrics["path_length_ratio"]
+    row("  path length ratio mean / max", f"{_m(ratio['mean'], '')} / {_m(ratio['max'], '')}")
+    row("  last obstacle encounter", _m(metrics["last_obstacle_time"], "s", 2))
+    row("  time to re-form", _m(metrics["time_to_reform"], "s", 2))
+    stuck = metrics["stuck_drones"]
+    row("  stuck", ", ".join(stuck) if stuck else "no")
+
+    rows.append(("", ""))
+    verdict = "SUCCESS" if metrics["success"] else "FAILURE"
+    reasons = metrics.get("failure_reasons") or []
+    row("verdict", verdict + (f" ({', '.join(reasons)})" if reasons else ""))
+
+    width = max(len(label) for label, _ in rows) + 2
+    lines = [f"{label:<{width}}{value}".rstrip() if label else "" for label, value in rows]
+    return "\n".join(lines) + "\n"

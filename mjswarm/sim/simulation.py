@@ -1,0 +1,392 @@
+"""The simulator: owns the MuJoCo model and data and runs the control loop.
+
+One control tick (every ``substeps`` physics steps):
+
+1. state view: ``qpos``/``qvel`` of the drones as ``(N, ...)`` arrays;
+2. world: obstacle and target positions/velocities from their scripts;
+3. planner: references ``(N, ...)``;
+4. controller: desired wrench ``(N, 4)``;
+5. mixer: rotor speeds within ``[0, w_max]``; the applied wrench goes back to
+   the controller;
+6. actuation + physics: the rotor wrench is re-evaluated at every physics
+   substep from the held rotor speeds and the current attitude, written to
+   ``qfrc_applied`` (free-joint force in the world frame, torque in the body
+   frame, so no rotation of the torque is needed), then ``mj_step``;
+7. hooks: recorder, video, progress. They read, never write.
+
+Only this module and the world scripts write ``MjData``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from mjswarm.control.base import Controller
+from mjswarm.control.baseline import BaselineController
+from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.scene.mission import Mission
+from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.mixer import Mixer
+from mjswarm.world.motions import MotionSet
+
+log = logging.getLogger(__name__)
+
+
+class Planner(Protocol):
+    """Turns state and world into every drone's reference."""
+
+    def reset(self, state: DroneState, world: WorldState) -> None:
+        """Start over from ``state``."""
+
+    def plan(self, state: DroneState, world: WorldState) -> Reference:
+        """References for this tick."""
+
+
+class Hook(Protocol):
+    """Observer of a run; reads the simulation, never writes it."""
+
+    def start(self, sim: Simulation) -> None:
+        """Called once after reset, before the first tick (the initial state)."""
+
+    def after_tick(self, sim: Simulation) -> None:
+        """Called after every control tick."""
+
+    def close(self, sim: Simulation, ok: bool) -> None:
+        """Called once at the end; ``ok`` is False when the run raised."""
+
+
+@dataclass(frozen=True)
+class Tick:
+    """The data of the last control tick (for hooks).
+
+    Attributes:
+        state: drone state at the start of the tick.
+        world: world state used by the planner.
+        reference: planner output.
+        wrench: ``(N, 4)`` applied ``[U1, U2, U3, U4]`` after rotor limits.
+        rotor_speed: ``(N, 4)`` rotor speeds held over the tick [rad/s].
+    """
+
+    state: DroneState
+    world: WorldState
+    reference: Reference
+    wrench: np.ndarray
+    rotor_speed: np.ndarray
+
+
+class DivergedError(MjswarmError):
+    """The simulation produced NaN/inf or MuJoCo reported instability."""
+
+
+class Simulation:
+    """A mission's model and data, stepped under the control pipeline.
+
+    Args:
+        model: the compiled scene (see :mod:`mjswarm.scene.builder` for its layout).
+        mission: its mission.
+        controller: a :class:`~mjswarm.control.base.Controller`; by default the
+            mission's (``controller.type``).
+        planner: a :class:`Planner`; by default the mission's.
+        seed: recorded in outputs; the randomness of perturbations.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        mission: Mission,
+        *,
+        controller: Controller | None = None,
+        planner: Planner | None = None,
+        seed: int | None = None,
+    ) -> None:
+        self.model = model
+        self.mission = mission
+        self.seed = mission.seed if seed is None else seed
+        self.data = mujoco.MjData(model)
+        self.n = mission.drones.n
+        self.names = mission.drones.names
+        self.airframe = Airframe.from_model(model, prefix=f"{self.names[0]}/")
+        self.mixer = Mixer(self.airframe)
+        self.substeps = mission.timing.substeps
+        self.dt_control = mission.timing.dt_control
+        n = self.n
+        d = self.data
+        # zero-copy views of the drones' slices (layout guaranteed by the scene builder)
+        self._qpos = d.qpos[: 7 * n].reshape(n, 7)
+        self._qvel = d.qvel[: 6 * n].reshape(n, 6)
+        self._qfrc = d.qfrc_applied[: 6 * n].reshape(n, 6)
+        self._force = self._qfrc[:, 0:3]
+        # third column of each drone's world_R_body (xmat rows are row-major 3x3): a view
+        self._z_axis = d.xmat[1 : n + 1, 2::3]
+        if mission.timing.substeps and model.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
+            raise ConfigError("the simulator's split step needs the Euler integrator")
+        # world scripts
+        obs = mission.obstacles
+        self.obstacle_radius = np.array([o.radius for o in obs], dtype=np.float64)
+        self.obstacles = MotionSet(
+            np.array([o.pos for o in obs]).reshape(-1, 3), [o.motion for o in obs]
+        )
+        self._obstacle_mocap = np.array(
+            [
+                model.body_mocapid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, o.name)]
+                for o in obs
+            ],
+            dtype=int,
+        )
+        tgt = mission.target
+        self.target = MotionSet(tgt.pos[None], [tgt.motion]) if tgt is not None else None
+        self._target_mocap = _mocap_id(model, "target")
+        self._swarm_mocap = _mocap_id(model, "swarm")
+        self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
+        self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        self._obstacle_step: np.ndarray | None = None
+        self._world: WorldState | None = None
+        self.rotor_speed = np.zeros((n, 4))
+        self._u1 = np.zeros(n)
+        self._torque = np.zeros((n, 3))
+        self.tick_count = 0
+        self.last: Tick | None = None
+        #: per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default
+        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self.reset()
+
+    # ------------------------------------------------------------ state views
+    @property
+    def time(self) -> float:
+        """Simulation time [s]."""
+        return float(self.data.time)
+
+    def drone_state(self) -> DroneState:
+        """Copies of the drones' state (world position/velocity, body rates)."""
+        return DroneState(
+            pos=self._qpos[:, 0:3].copy(),
+            quat=self._qpos[:, 3:7].copy(),
+            vel=self._qvel[:, 0:3].copy(),
+            omega=self._qvel[:, 3:6].copy(),
+        )
+
+    def world_state(self) -> WorldState:
+        """Obstacles and target at the current time, from their scripts.
+
+        The scripts are functions of time alone, so the state of one instant is
+        evaluated once: the recorder's sample at the end of a tick and the next
+        tick's planner share it. Its arrays are read-only.
+        """
+        t = self.time
+        cached = self._world
+        if cached is not None and cached.time == t:
+            return cached
+        pos, vel = self.obstacles.at(t)
+        if self.target is not None:
+            tp, tv = self.target.at(t)
+            target_pos, target_vel = tp[0].copy(), tv[0].copy()
+        else:
+            target_pos, target_vel = np.full(3, np.nan), np.zeros(3)
+        pos, vel = pos.copy(), vel.copy()
+        for arr in (pos, vel, target_pos, target_vel):
+            arr.setflags(write=False)
+        self._world = WorldState(
+            time=t,
+            obstacle_pos=pos,
+            obstacle_vel=vel,
+            obstacle_radius=self.obstacle_radius,
+            target_pos=target_pos,
+            target_vel=target_vel,
+        )
+        return self._world
+
+    # ------------------------------------------------------------------ loop
+    def reset(self) -> None:
+        """Back to the scene's initial state (drones at rest at their starts)."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.rotor_speed[:] = 0.0
+        self.tick_count = 0
+        self._world = None
+        world = self.world_state()
+        self._move_mocap(world)
+        mujoco.mj_forward(self.model, self.data)
+        state = self.drone_state()
+        self.controller.reset(state)
+        self.planner.reset(state, world)
+        self.last = None
+
+    def _move_mocap(self, world: WorldState) -> None:
+        d = self.data
+        if self._obstacle_mocap.size:
+            d.mocap_pos[self._obstacle_mocap] = world.obstacle_pos
+            if self.obstacles.moving:
+                # within the tick: straight-line steps from the scripted velocity; the
+                # next tick starts again from the script (no drift)
+                self._obstacle_step = world.obstacle_vel * float(self.model.opt.timestep)
+        if self._target_mocap >= 0 and self.target is not None:
+            d.mocap_pos[self._target_mocap] = world.target_pos
+        if self._swarm_mocap >= 0:
+            d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
+
+    def step(self) -> Tick:
+        """One control tick followed by ``substeps`` physics steps."""
+        lap = self.stopwatch.lap
+        lap(None)
+        state = self.drone_state()
+        lap("state view")
+        world = self.world_state()
+        self._move_mocap(world)
+        lap("world")
+        ref = self.planner.plan(state, world)
+        lap("planner")
+        wrench = self.controller.compute(state, ref)
+        lap("controller")
+        speed, applied = self.mixer(wrench)
+        self.controller.applied(applied)
+        lap("mixer")
+        self.rotor_speed = speed
+        self._u1 = applied[:, 0]
+        self._torque = applied[:, 1:4]
+        self._physics()
+        lap("actuation + physics")
+        self.tick_count += 1
+        tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
+        self.last = tick
+        return tick
+
+    def _physics(self) -> None:
+        """``substeps`` physics steps under the held rotor speeds.
+
+        The body-frame torques (rotors' own, plus the gyroscopic ``-omega x h``
+        with ``h = -J_tp Omega e_z`` at the tick's angular velocity) go into the
+        free joints' rotational dofs, which MuJoCo expresses in the body frame,
+        so they turn with the body by themselves. The thrust is along the body's
+        z axis in the world frame: each substep is split into ``mj_step1``
+        (kinematics at the current pose) and ``mj_step2``, and the thrust is
+        written in between from the fresh rotation matrices (Euler integrator).
+        """
+        m, d = self.model, self.data
+        qf = self._qfrc
+        omega = self._qvel[:, 3:6]
+        jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
+        qf[:, 3] = self._torque[:, 0] + jt * omega[:, 1]
+        qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
+        qf[:, 5] = self._torque[:, 2]
+        force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
+        if self._obstacle_step is None:
+            for _ in range(self.substeps):
+                mujoco.mj_step1(m, d)
+                np.multiply(z_axis, u1, out=force)
+                mujoco.mj_step2(m, d)
+            return
+        # moving obstacles advance every substep, so a fast one never jumps into a drone
+        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
+        for _ in range(self.substeps):
+            mocap[ids] += step
+            mujoco.mj_step1(m, d)
+            np.multiply(z_axis, u1, out=force)
+            mujoco.mj_step2(m, d)
+
+    def run(
+        self,
+        duration: float,
+        hooks: Sequence[Hook] = (),
+        *,
+        stop: Callable[[Simulation], bool] | None = None,
+    ) -> None:
+        """Run ``duration`` seconds of control ticks, calling the hooks.
+
+        Raises:
+            DivergedError: on NaN/inf state or a MuJoCo warning of instability.
+        """
+        if not np.isfinite(duration) or duration <= 0:
+            raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
+        ticks = int(round(duration / self.dt_control))
+        for h in hooks:
+            h.start(self)
+        ok = False
+        try:
+            for _ in range(ticks):
+                t_tick = self.time
+                self.step()
+                self._check(t_tick)
+                for h in hooks:
+                    h.after_tick(self)
+                self.stopwatch.lap("hooks")
+                if stop is not None and stop(self):
+                    break
+            ok = True
+        finally:
+            for h in hooks:
+                h.close(self, ok)
+
+    def _check(self, t_tick: float) -> None:
+        # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
+        bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        if bad or not np.all(np.isfinite(self._qpos)):
+            raise DivergedError(
+                f"simulation diverged in the tick starting at t = {t_tick:.3f} s "
+                "(NaN, inf or huge acceleration)"
+            )
+
+
+class Stopwatch:
+    """Accumulates wall time per stage of the control tick (for benchmarks).
+
+    ``lap(name)`` charges the time since the previous lap to ``name``;
+    ``lap(None)`` just restarts the clock.
+
+    Args:
+        clock: the clock [s]; wall time by default, ``time.thread_time`` for the CPU
+            time of the simulating thread (steadier on a shared machine).
+    """
+
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+        self.totals: dict[str, float] = {}
+        self._clock = clock
+        self._last = clock()
+
+    def lap(self, name: str | None) -> None:
+        now = self._clock()
+        if name is not None:
+            self.totals[name] = self.totals.get(name, 0.0) + (now - self._last)
+        self._last = now
+
+
+class _NoStopwatch:
+    """The default: laps cost one method call and record nothing."""
+
+    def lap(self, name: str | None) -> None:
+        del name
+
+
+def _mocap_id(model: mujoco.MjModel, name: str) -> int:
+    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    return int(model.body_mocapid[bid]) if bid >= 0 else -1
+
+
+def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controller:
+    """The controller a mission asks for (``controller.type``)."""
+    if mission.controller == "baseline":
+        from mjswarm.control.baseline import BaselineGains
+
+        raw = dict(mission.controller_settings.get("baseline", {}) or {})
+        try:
+            gains = BaselineGains(**raw)
+        except TypeError as exc:
+            raise ConfigError(f"controller.baseline: {exc}") from None
+        return BaselineController(airframe, gains)
+    from mjswarm.control.mpc import MPCController, MPCSettings
+
+    settings = MPCSettings.from_dict(dict(mission.controller_settings.get("mpc", {}) or {}))
+    return MPCController(airframe, settings, dt=dt)
+
+
+def make_planner(mission: Mission, airframe: Airframe, dt: float) -> Planner:
+    """The planner a mission asks for (formation + leader path + APF)."""
+    from mjswarm.planning.planner import MissionPlanner
+
+    return MissionPlanner(mission, airframe=airframe, dt=dt)

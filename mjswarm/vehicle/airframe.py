@@ -1,0 +1,161 @@
+"""The quadrotor airframe: parameters, rotor allocation and body wrench.
+
+The numbers live in one place, the package data file ``vehicle/airframes/quadrotor.xml``;
+this module reads them back from a compiled MuJoCo model (:meth:`Airframe.from_model`) so that the
+controllers never carry copied literals. Everything below the loader is pure
+NumPy and batched over drones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from mjswarm.errors import SceneError
+
+#: The airframe MJCF shipped inside the package (package data, found wherever it is installed).
+AIRFRAME_XML = Path(str(resources.files("mjswarm.vehicle") / "airframes" / "quadrotor.xml"))
+
+#: Rotor site names inside one drone, in rotor order.
+ROTOR_SITES = ("rotor1", "rotor2", "rotor3", "rotor4")
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class Airframe:
+    """Physical parameters of one (every) quadrotor of a scene.
+
+    Attributes:
+        mass: total mass [kg].
+        inertia: ``(3,)`` principal moments ``[Ixx, Iyy, Izz]`` [kg m^2].
+        arm_length: hub-to-rotor distance [m].
+        thrust_coeff: c_T, thrust = c_T w^2 [N s^2].
+        drag_coeff: c_d, yaw reaction torque = c_d w^2 [N m s^2].
+        rotor_inertia: J_tp, rotor + propeller inertia about its axis [kg m^2].
+        max_rotor_speed: w_max [rad/s]; rotor speeds are limited to [0, w_max].
+        rotor_pos: ``(4, 3)`` rotor positions in the body frame [m].
+        rotor_spin: ``(4,)`` sign (+1/-1) of each rotor's yaw reaction on the body.
+        collision_radius: radius of the collision cylinder, rotors included [m].
+        gravity: magnitude of gravity [m/s^2].
+    """
+
+    mass: float
+    inertia: np.ndarray
+    arm_length: float
+    thrust_coeff: float
+    drag_coeff: float
+    rotor_inertia: float
+    max_rotor_speed: float
+    rotor_pos: np.ndarray
+    rotor_spin: np.ndarray
+    collision_radius: float
+    gravity: float = GRAVITY
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def from_model(cls, model: object, prefix: str = "drone0/") -> Airframe:
+        """Read the airframe of the drone whose MJCF names start with ``prefix``.
+
+        Args:
+            model: a compiled ``mujoco.MjModel``.
+            prefix: the drone's name prefix, e.g. ``"drone0/"`` ("" for the bare airframe).
+        """
+        import mujoco  # local: this module is otherwise MuJoCo-free
+
+        m = model
+        assert isinstance(m, mujoco.MjModel)
+
+        def numeric(name: str) -> np.ndarray:
+            full = f"{prefix}airframe/{name}"
+            nid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, full)
+            if nid < 0:
+                raise SceneError(f"model has no custom numeric {full!r}: not an mjswarm airframe")
+            adr, size = m.numeric_adr[nid], m.numeric_size[nid]
+            return np.array(m.numeric_data[adr : adr + size], dtype=np.float64)
+
+        bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{prefix}body")
+        if bid < 0:
+            raise SceneError(f"model has no body {prefix + 'body'!r}")
+        rotor_pos = []
+        for site in ROTOR_SITES:
+            sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{prefix}{site}")
+            if sid < 0:
+                raise SceneError(f"model has no rotor site {prefix + site!r}")
+            rotor_pos.append(np.array(m.site_pos[sid]))
+        return cls(
+            mass=float(m.body_mass[bid]),
+            inertia=np.array(m.body_inertia[bid], dtype=np.float64),
+            arm_length=float(numeric("arm_length")[0]),
+            thrust_coeff=float(numeric("c_T")[0]),
+            drag_coeff=float(numeric("c_d")[0]),
+            rotor_inertia=float(numeric("J_tp")[0]),
+            max_rotor_speed=float(numeric("w_max")[0]),
+            rotor_pos=np.array(rotor_pos),
+            rotor_spin=numeric("rotor_spin"),
+            collision_radius=float(numeric("collision_radius")[0]),
+            gravity=float(-m.opt.gravity[2]) if m.opt.gravity[2] < 0 else GRAVITY,
+        )
+
+    @classmethod
+    def default(cls) -> Airframe:
+        """The shipped airframe, compiled alone from :data:`AIRFRAME_XML`."""
+        import mujoco
+
+        return cls.from_model(mujoco.MjModel.from_xml_path(str(AIRFRAME_XML)), prefix="")
+
+    # ------------------------------------------------------------ derived values
+    @property
+    def weight(self) -> float:
+        """m g [N]."""
+        return self.mass * self.gravity
+
+    @property
+    def hover_rotor_speed(self) -> float:
+        """w_h = sqrt(m g / (4 c_T)) [rad/s]."""
+        return float(np.sqrt(self.weight / (4.0 * self.thrust_coeff)))
+
+    @property
+    def max_thrust(self) -> float:
+        """Collective thrust with every rotor at w_max [N]."""
+        return 4.0 * self.thrust_coeff * self.max_rotor_speed**2
+
+    @property
+    def allocation(self) -> np.ndarray:
+        """``(4, 4)`` map from squared rotor speeds to ``[U1, U2, U3, U4]``.
+
+        U1 collective thrust [N]; U2, U3, U4 body torques about x (roll),
+        y (pitch), z (yaw) [N m]. Derived from the rotor positions (thrust
+        along body +z), so for the "+" layout it is the paper's eq. 5.
+        """
+        ct, cd = self.thrust_coeff, self.drag_coeff
+        x, y = self.rotor_pos[:, 0], self.rotor_pos[:, 1]
+        return np.stack([ct * np.ones(4), ct * y, -ct * x, cd * self.rotor_spin])
+
+    def body_wrench(self, rotor_speed: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Body-frame force and torque produced by the rotors.
+
+        Thrust c_T w^2 along body +z at each rotor, yaw reaction c_d w^2 and the
+        rotors' gyroscopic torque ``-omega x h`` with the rotors' angular
+        momentum ``h = -J_tp (sum_i spin_i w_i) e_z`` (a rotor whose reaction
+        on the body is +z spins clockwise seen from above).
+
+        Args:
+            rotor_speed: ``(N, 4)`` rotor speeds [rad/s].
+            omega: ``(N, 3)`` body angular velocity [rad/s], body frame.
+
+        Returns:
+            ``(N, 6)``: ``[fx, fy, fz, tx, ty, tz]`` in the body frame [N, N m].
+        """
+        w2 = rotor_speed * rotor_speed
+        u = w2 @ self.allocation.T
+        big_omega = rotor_speed @ self.rotor_spin
+        out = np.zeros((rotor_speed.shape[0], 6))
+        out[:, 2] = u[:, 0]
+        out[:, 3] = u[:, 1] + self.rotor_inertia * big_omega * omega[:, 1]
+        out[:, 4] = u[:, 2] - self.rotor_inertia * big_omega * omega[:, 0]
+        out[:, 5] = u[:, 3]
+        return out

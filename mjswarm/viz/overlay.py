@@ -1,0 +1,517 @@
+"""Video overlays: fading trails, drone markers, the target, repulsion ellipsoids and a caption.
+
+One :class:`Overlay` serves both ways of making pictures of a run:
+
+- live video: pass :meth:`Overlay.decorate` as :class:`~mjswarm.viz.video.VideoHook`'s ``decorate``
+  callback; it reads the :class:`~mjswarm.sim.simulation.Simulation` (never writes it);
+- replay (:mod:`mjswarm.viz.replay`): call :meth:`Overlay.update` with the recorded sample, then
+  :meth:`Overlay.draw` on the renderer's (or the interactive viewer's) ``mjvScene``.
+
+What is drawn, as decorative geoms appended after the model's own (``scene.ngeom`` grows, never
+past ``scene.maxgeom``: when space runs short, trails are thinned first, then dropped, then the
+ellipsoids, the target and the markers, in that order):
+
+- **trails**: each drone's path over the last ``trail_seconds``, as line segments whose alpha
+  fades with age, one colour per drone (:func:`drone_colors`; the leader is red, followers take
+  evenly spaced hues away from red);
+- **markers**: a translucent sphere on each drone whose radius grows with the distance to the
+  camera, so drones a few pixels wide stay visible in wide shots;
+- **target**: a ring around the target and an arrow pointing down at it (sized like the markers);
+- **ellipsoids** (off by default): each drone's repulsion ellipsoid of the improved APF for its
+  nearest obstacle (see :mod:`mjswarm.planning.apf`): centred on the drone, long axis along
+  ``v_rel = v_drone - v_obstacle``, semi-axes ``(a, b, b)`` with ``b`` the inflated radius,
+  ``c = min(k_v |v_rel|, c_max)`` and ``a = sqrt(b^2 + c^2)``; with the classic field it is the
+  sphere of radius ``b``; with the field ``off`` nothing is drawn;
+- **caption** (off by default): time, largest follower slot error and smallest obstacle
+  clearance, drawn into the rendered RGB frame by :meth:`Overlay.annotate` (Pillow; MuJoCo's
+  offscreen renderer has no text API). It runs after rendering, so live video needs a
+  post-render callback in :class:`~mjswarm.viz.video.VideoHook` to call it.
+
+Pure NumPy apart from the geom writing (MuJoCo is imported there, lazily, so that importing this
+module does not choose an OpenGL backend). Units SI, world frame z up, drone axis first.
+"""
+
+from __future__ import annotations
+
+import colorsys
+import dataclasses
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from mjswarm.planning.apf import APFSettings, ellipse_foci, inflated_radius
+
+__all__ = ["Overlay", "apf_settings_from", "drone_colors"]
+
+LEADER_RGB = (0.95, 0.15, 0.1)
+TARGET_RGBA = (0.1, 0.85, 0.2, 0.9)
+
+
+def drone_colors(n: int, leader: int = 0) -> np.ndarray:
+    """One RGBA colour per drone, shape ``(n, 4)`` float32 in [0, 1].
+
+    The leader is red; the followers take evenly spaced hues from orange-yellow to purple,
+    so none of them is mistaken for the leader.
+    """
+    out = np.ones((n, 4), dtype=np.float32)
+    followers = [i for i in range(n) if i != leader]
+    hues = np.linspace(0.12, 0.8, max(len(followers), 1)) if len(followers) > 1 else [0.6]
+    for i, h in zip(followers, hues):
+        out[i, :3] = colorsys.hsv_to_rgb(float(h), 0.8, 0.95)
+    if 0 <= leader < n:
+        out[leader, :3] = LEADER_RGB
+    return out
+
+
+def apf_settings_from(raw: Mapping[str, Any] | None, field: str | None = None) -> APFSettings:
+    """APFSettings from a mission's ``apf`` mapping, keeping only the keys it knows.
+
+    Args:
+        raw: the mission's ``apf`` section (``None``: defaults).
+        field: overrides ``raw['field']`` when given (e.g. the run's ``--apf`` choice).
+
+    Invalid values fall back to the defaults: an overlay is a drawing aid, not a validator.
+    """
+    known = {f.name for f in dataclasses.fields(APFSettings)}
+    values = {k: v for k, v in dict(raw or {}).items() if k in known}
+    if field is not None:
+        values["field"] = field
+    try:
+        return APFSettings(**values)
+    except Exception:  # noqa: BLE001 - the mission was validated by the run that recorded it
+        return (
+            APFSettings(field=field) if field in ("improved", "classic", "off") else APFSettings()
+        )
+
+
+class _Trail:
+    """Ring buffer of ``(time, positions (N, 3))`` samples, oldest first on read."""
+
+    def __init__(self, n: int, capacity: int) -> None:
+        self.n = n
+        self.capacity = max(2, capacity)
+        self.t = np.zeros(self.capacity)
+        self.p = np.zeros((self.capacity, n, 3))
+        self.count = 0
+        self.head = 0  # next slot to write
+
+    def clear(self) -> None:
+        self.count = 0
+        self.head = 0
+
+    def push(self, t: float, p: np.ndarray) -> None:
+        self.t[self.head] = t
+        self.p[self.head] = p
+        self.head = (self.head + 1) % self.capacity
+        self.count = min(self.count + 1, self.capacity)
+
+    def last_time(self) -> float:
+        return float(self.t[(self.head - 1) % self.capacity]) if self.count else -math.inf
+
+    def ordered(self) -> tuple[np.ndarray, np.ndarray]:
+        idx = (self.head - self.count + np.arange(self.count)) % self.capacity
+        return self.t[idx], self.p[idx]
+
+
+class Overlay:
+    """Decorations of a swarm video (see the module docstring for what is drawn).
+
+    Args:
+        n_drones: number of drones ``N``.
+        leader: the leader's index (drawn in red).
+        drone_radius: collision radius of a drone [m] (clearances, smallest marker).
+        trail_seconds: length of the trails [s].
+        trail_hz: trail samples per second of simulated time.
+        trail_width_px: trail line width [px].
+        trails, markers, target, ellipsoids, text: which decorations to draw.
+        apf: the field whose ellipsoids are drawn (default:
+            :class:`~mjswarm.planning.apf.APFSettings`).
+        formation_offsets: ``(N, 3)`` slots in the leader's yaw frame [m], for the slot error
+            that :meth:`decorate` computes (replay passes ``slot_error`` itself).
+        marker_scale: marker radius per metre of camera distance [-].
+        title: an optional first caption line (e.g. the mission's name).
+    """
+
+    def __init__(
+        self,
+        n_drones: int,
+        *,
+        leader: int = 0,
+        drone_radius: float = 0.3,
+        trail_seconds: float = 15.0,
+        trail_hz: float = 10.0,
+        trail_width_px: float = 3.0,
+        trails: bool = True,
+        markers: bool = True,
+        target: bool = True,
+        ellipsoids: bool = False,
+        text: bool = False,
+        apf: APFSettings | None = None,
+        formation_offsets: np.ndarray | None = None,
+        marker_scale: float = 0.012,
+        title: str = "",
+    ) -> None:
+        if n_drones < 1:
+            raise ValueError(f"n_drones must be >= 1, got {n_drones}")
+        if not trail_seconds > 0 or not trail_hz > 0:
+            raise ValueError("trail_seconds and trail_hz must be > 0")
+        self.n = int(n_drones)
+        self.leader = int(leader)
+        self.drone_radius = float(drone_radius)
+        self.trail_seconds = float(trail_seconds)
+        self.trail_hz = float(trail_hz)
+        self.trail_width_px = float(trail_width_px)
+        self.trails, self.markers, self.target = trails, markers, target
+        self.ellipsoids, self.text = ellipsoids, text
+        self.apf = apf if apf is not None else APFSettings()
+        self.offsets = None if formation_offsets is None else np.asarray(formation_offsets, float)
+        self.marker_scale = float(marker_scale)
+        self.title = title
+        self.colors = drone_colors(self.n, self.leader)
+        self._trail = _Trail(self.n, int(math.ceil(self.trail_seconds * self.trail_hz)) + 2)
+        self.time = 0.0
+        self.pos = np.zeros((self.n, 3))
+        self.vel = np.zeros((self.n, 3))
+        self.target_pos = np.full(3, np.nan)
+        self.obstacle_pos = np.zeros((0, 3))
+        self.obstacle_vel = np.zeros((0, 3))
+        self.obstacle_radius = np.zeros(0)
+        self.slot_error: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ state
+    @classmethod
+    def for_simulation(cls, sim: Any, **options: Any) -> Overlay:
+        """An overlay set up from a :class:`~mjswarm.sim.simulation.Simulation` (for live video)."""
+        mission = sim.mission
+        options.setdefault("leader", int(mission.drones.leader))
+        options.setdefault("drone_radius", float(sim.airframe.collision_radius))
+        options.setdefault("formation_offsets", np.asarray(mission.formation.offsets, float))
+        options.setdefault("apf", apf_settings_from(mission.apf_settings))
+        options.setdefault("title", str(mission.name))
+        return cls(sim.n, **options)
+
+    def reset(self) -> None:
+        """Forget the trails (time jumped, e.g. the replay was scrubbed back)."""
+        self._trail.clear()
+
+    def set_history(self, times: np.ndarray, pos: np.ndarray) -> None:
+        """Replace the trails by recorded samples.
+
+        Args:
+            times: ``(K,)`` increasing sample times [s].
+            pos: ``(K, N, 3)`` positions [m]; only the last ``trail_seconds`` are kept,
+                thinned to ``trail_hz``.
+        """
+        self._trail.clear()
+        t = np.asarray(times, dtype=np.float64)
+        if t.size == 0:
+            return
+        keep = _thin(t, 1.0 / self.trail_hz)[-self._trail.capacity :]
+        for i in keep:
+            self._trail.push(float(t[i]), pos[i])
+
+    def update(
+        self,
+        time: float,
+        pos: np.ndarray,
+        *,
+        vel: np.ndarray | None = None,
+        target_pos: np.ndarray | None = None,
+        obstacle_pos: np.ndarray | None = None,
+        obstacle_vel: np.ndarray | None = None,
+        obstacle_radius: np.ndarray | None = None,
+        slot_error: np.ndarray | None = None,
+    ) -> None:
+        """Take the state of one instant.
+
+        Args:
+            time: simulation time [s]; a time earlier than the last one clears the trails.
+            pos: ``(N, 3)`` drone positions [m].
+            vel: ``(N, 3)`` drone velocities [m/s] (ellipsoids).
+            target_pos: ``(3,)`` target position [m] (NaN or ``None``: no target).
+            obstacle_pos, obstacle_vel: ``(M, 3)`` obstacle centres [m] and velocities [m/s].
+            obstacle_radius: ``(M,)`` bounding-sphere radii [m].
+            slot_error: ``(N,)`` distance of each drone to its formation slot [m] (caption).
+        """
+        p = np.asarray(pos, dtype=np.float64).reshape(self.n, 3)
+        time = float(time)
+        if time < self._trail.last_time() - 1e-9:
+            self._trail.clear()
+        if time - self._trail.last_time() >= 1.0 / self.trail_hz - 1e-9:
+            self._trail.push(time, p)
+        self.time = time
+        self.pos = p.copy()
+        self.vel = (
+            np.zeros((self.n, 3)) if vel is None else np.asarray(vel, float).reshape(self.n, 3)
+        )
+        self.target_pos = (
+            np.full(3, np.nan) if target_pos is None else np.asarray(target_pos, float)
+        )
+        if obstacle_pos is not None:
+            self.obstacle_pos = np.asarray(obstacle_pos, dtype=np.float64).reshape(-1, 3)
+            m = self.obstacle_pos.shape[0]
+            self.obstacle_vel = (
+                np.zeros((m, 3))
+                if obstacle_vel is None
+                else np.asarray(obstacle_vel, dtype=np.float64).reshape(m, 3)
+            )
+            if obstacle_radius is not None:
+                self.obstacle_radius = np.asarray(obstacle_radius, dtype=np.float64).reshape(m)
+            elif self.obstacle_radius.shape != (m,):
+                self.obstacle_radius = np.zeros(m)
+        self.slot_error = None if slot_error is None else np.asarray(slot_error, float)
+
+    def decorate(self, scene: Any, sim: Any) -> None:
+        """:class:`~mjswarm.viz.video.VideoHook` callback: read ``sim``, then :meth:`draw`."""
+        world = sim.world_state()
+        pos = np.asarray(sim._qpos[:, :3])
+        slot_error = None
+        if self.offsets is not None and sim.last is not None:
+            from mjswarm.io.metrics import slot_positions
+
+            yaw = np.asarray(sim.last.reference.yaw, dtype=np.float64)[self.leader]
+            slots = slot_positions(pos[None], np.array([yaw]), self.offsets, self.leader)[0]
+            slot_error = np.linalg.norm(pos - slots, axis=1)
+        self.update(
+            sim.time,
+            pos,
+            vel=np.asarray(sim._qvel[:, :3]),
+            target_pos=world.target_pos,
+            obstacle_pos=world.obstacle_pos,
+            obstacle_vel=world.obstacle_vel,
+            obstacle_radius=world.obstacle_radius,
+            slot_error=slot_error,
+        )
+        self.draw(scene)
+
+    # ---------------------------------------------------------------- drawing
+    def draw(self, scene: Any, *, camera_pos: np.ndarray | None = None) -> int:
+        """Append the decorations to ``scene`` (an ``mjvScene``); returns the geoms added.
+
+        Args:
+            scene: ``mujoco.Renderer.scene`` after ``update_scene``, or a viewer's ``user_scn``.
+            camera_pos: ``(3,)`` camera position [m] for sizing markers; by default the
+                scene's own camera (set by ``update_scene``).
+        """
+        import mujoco
+
+        start = int(scene.ngeom)
+        if camera_pos is None:
+            cam = np.array([scene.camera[0].pos, scene.camera[1].pos], dtype=np.float64)
+            camera_pos = cam.mean(axis=0)
+        eye = np.asarray(camera_pos, dtype=np.float64)
+        dist = np.linalg.norm(self.pos - eye, axis=1)  # (N,)
+        w = _Writer(scene, mujoco)
+        free = w.free()
+        n_mark = self.n if self.markers else 0
+        has_target = self.target and bool(np.all(np.isfinite(self.target_pos)))
+        n_target = _RING + 1 if has_target else 0
+        n_ell = self.n if self._ellipsoids_on() else 0
+        # what does not fit is left out, lowest priority first: trails, ellipsoids, target
+        if n_mark + n_target + n_ell > free:
+            n_ell = 0
+        if n_mark + n_target > free:
+            n_target = 0
+        n_mark = min(n_mark, free)
+        trail_budget = free - n_mark - n_target - n_ell
+        if self.trails and trail_budget > 0:
+            self._draw_trails(w, trail_budget)
+        if n_ell:
+            self._draw_ellipsoids(w)
+        if n_target:
+            d_t = float(np.linalg.norm(self.target_pos - eye))
+            self._draw_target(w, max(0.6, 1.6 * self.marker_scale * d_t))
+        if n_mark:
+            radius = np.maximum(1.3 * self.drone_radius, self.marker_scale * dist)
+            radius[self.leader] *= 1.25
+            for i in range(n_mark):
+                rgba = self.colors[i].copy()
+                rgba[3] = 0.45
+                w.sphere(self.pos[i], radius[i], rgba)
+        return int(scene.ngeom) - start
+
+    def _ellipsoids_on(self) -> bool:
+        return self.ellipsoids and self.apf.field != "off" and self.obstacle_pos.shape[0] > 0
+
+    def _draw_trails(self, w: _Writer, budget: int) -> None:
+        times, hist = self._trail.ordered()
+        if times.size and self.time - times[-1] > 1e-9:
+            times = np.append(times, self.time)
+            hist = np.concatenate([hist, self.pos[None]], axis=0)
+        keep = times >= self.time - self.trail_seconds - 1e-9
+        times, hist = times[keep], hist[keep]
+        segs = times.size - 1
+        if segs < 1:
+            return
+        per_drone = budget // self.n
+        if per_drone < 1:
+            return
+        if segs > per_drone:  # thin evenly, keep the newest point
+            stride = int(math.ceil(segs / per_drone))
+            idx = np.arange(times.size - 1, -1, -stride)[::-1]
+            if idx[0] != 0 and idx.size <= per_drone:
+                idx = np.insert(idx, 0, 0)
+            times, hist = times[idx], hist[idx]
+        age = self.time - 0.5 * (times[1:] + times[:-1])
+        alpha = np.clip(0.9 * (1.0 - age / self.trail_seconds), 0.05, 0.9)
+        for i in range(self.n):
+            rgba = self.colors[i].copy()
+            for s in range(times.size - 1):
+                a, b = hist[s, i], hist[s + 1, i]
+                if not np.any(a != b):
+                    continue
+                rgba[3] = alpha[s]
+                if not w.line(a, b, self.trail_width_px, rgba):
+                    return
+
+    def _draw_target(self, w: _Writer, radius: float) -> None:
+        c = self.target_pos
+        ang = np.linspace(0.0, 2.0 * np.pi, _RING + 1)
+        ring = c + radius * np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=1)
+        rgba = np.array(TARGET_RGBA, dtype=np.float32)
+        for s in range(_RING):
+            w.line(ring[s], ring[s + 1], self.trail_width_px + 1.0, rgba)
+        top = c + np.array([0.0, 0.0, 3.0 * radius])
+        w.arrow(top, c + np.array([0.0, 0.0, 0.6 * radius]), 0.25 * radius, rgba)
+
+    def _draw_ellipsoids(self, w: _Writer) -> None:
+        o = self.obstacle_pos
+        gap = np.linalg.norm(self.pos[:, None] - o[None], axis=-1) - self.obstacle_radius[None]
+        j = np.argmin(gap, axis=1)  # nearest obstacle of each drone, (N,)
+        b = inflated_radius(
+            self.obstacle_radius[j], drone_radius=self.drone_radius, settings=self.apf
+        )
+        if self.apf.field == "classic":
+            axis, a = np.zeros((self.n, 3)), b
+        else:
+            rel = (self.vel - self.obstacle_vel[j])[:, None, :]  # (N, 1, 3)
+            ell = ellipse_foci(self.pos, rel, b[:, None], settings=self.apf)
+            axis, a = ell.axis[:, 0], ell.a[:, 0]
+        mats = _frames_along(axis)
+        for i in range(self.n):
+            rgba = self.colors[i].copy()
+            rgba[3] = 0.15
+            w.ellipsoid(self.pos[i], np.array([a[i], b[i], b[i]]), mats[i], rgba)
+
+    # ----------------------------------------------------------------- caption
+    def caption(self) -> list[str]:
+        """The caption's lines for the current state."""
+        lines = [self.title] if self.title else []
+        lines.append(f"t = {self.time:7.2f} s")
+        followers = [i for i in range(self.n) if i != self.leader]
+        if self.slot_error is not None and followers:
+            lines.append(f"slot error max {np.max(self.slot_error[followers]):6.2f} m")
+        if self.obstacle_pos.shape[0]:
+            centre = np.linalg.norm(self.pos[:, None] - self.obstacle_pos[None], axis=-1)
+            clear = centre - self.obstacle_radius[None] - self.drone_radius
+            lines.append(f"clearance min  {clear.min():6.2f} m")
+        return lines
+
+    def annotate(self, frame: np.ndarray, sim: Any = None) -> np.ndarray:
+        """The RGB frame ``(H, W, 3)`` uint8 with the caption drawn top left (if ``text``).
+
+        ``sim`` is ignored (the state comes from the last :meth:`update`); it lets this method
+        serve as a post-render ``f(frame, sim)`` callback.
+        """
+        del sim
+        if not self.text:
+            return frame
+        from PIL import Image, ImageDraw, ImageFont
+
+        img = Image.fromarray(np.ascontiguousarray(frame))
+        h = img.height
+        size = max(9, h // 30)
+        try:
+            font: Any = ImageFont.load_default(size=size)
+        except TypeError:  # Pillow < 10.1
+            font = ImageFont.load_default()
+        lines = self.caption()
+        draw = ImageDraw.Draw(img, "RGBA")
+        pad = max(2, size // 3)
+        boxes = [draw.textbbox((0, 0), s, font=font) for s in lines]
+        width = max(bx[2] for bx in boxes) + 2 * pad
+        step = int(size * 1.25)
+        draw.rectangle((0, 0, width, step * len(lines) + 2 * pad), fill=(0, 0, 0, 140))
+        for row, s in enumerate(lines):
+            draw.text((pad, pad + row * step), s, font=font, fill=(255, 255, 255, 255))
+        return np.asarray(img)
+
+
+_RING = 24  # segments of the target ring
+
+
+class _Writer:
+    """Appends decorative geoms to an ``mjvScene`` without passing ``maxgeom``."""
+
+    def __init__(self, scene: Any, mujoco: Any) -> None:
+        self.scene = scene
+        self.mj = mujoco
+        self._eye = np.eye(3).ravel()
+        self._zero = np.zeros(3)
+
+    def free(self) -> int:
+        return int(self.scene.maxgeom) - int(self.scene.ngeom)
+
+    def _next(
+        self, kind: int, size: np.ndarray, pos: np.ndarray, mat: np.ndarray, rgba: Any
+    ) -> Any:
+        if self.scene.ngeom >= self.scene.maxgeom:
+            return None
+        g = self.scene.geoms[self.scene.ngeom]
+        self.mj.mjv_initGeom(g, kind, size, pos, mat, np.asarray(rgba, dtype=np.float32))
+        g.category = self.mj.mjtCatBit.mjCAT_DECOR
+        self.scene.ngeom += 1
+        return g
+
+    def sphere(self, pos: np.ndarray, radius: float, rgba: Any) -> bool:
+        size = np.array([radius, radius, radius])
+        return self._next(self.mj.mjtGeom.mjGEOM_SPHERE, size, pos, self._eye, rgba) is not None
+
+    def ellipsoid(self, pos: np.ndarray, size: np.ndarray, mat: np.ndarray, rgba: Any) -> bool:
+        return self._next(self.mj.mjtGeom.mjGEOM_ELLIPSOID, size, pos, mat, rgba) is not None
+
+    def line(self, a: np.ndarray, b: np.ndarray, width_px: float, rgba: Any) -> bool:
+        kind = self.mj.mjtGeom.mjGEOM_LINE
+        g = self._next(kind, self._zero, self._zero, self._eye, rgba)
+        if g is None:
+            return False
+        self.mj.mjv_connector(g, kind, width_px, a, b)
+        return True
+
+    def arrow(self, a: np.ndarray, b: np.ndarray, width: float, rgba: Any) -> bool:
+        kind = self.mj.mjtGeom.mjGEOM_ARROW
+        g = self._next(kind, self._zero, self._zero, self._eye, rgba)
+        if g is None:
+            return False
+        self.mj.mjv_connector(g, kind, width, a, b)
+        return True
+
+
+def _thin(t: np.ndarray, step: float) -> np.ndarray:
+    """Indices of samples of increasing ``t`` at least ``step`` apart, the last one included."""
+    if t.size == 0:
+        return np.zeros(0, dtype=int)
+    bins = np.floor((t - t[-1]) / step + 1e-9)  # the last sample opens its own bin
+    _, first = np.unique(bins[::-1], return_index=True)
+    return np.sort(t.size - 1 - first)
+
+
+def _frames_along(axis: np.ndarray) -> np.ndarray:
+    """Row-major rotation matrices ``(N, 9)`` whose x column is ``axis`` ``(N, 3)``.
+
+    Rows with a zero axis get the identity.
+    """
+    n = axis.shape[0]
+    x = np.asarray(axis, dtype=np.float64)
+    norm = np.linalg.norm(x, axis=1)
+    ok = norm > 1e-12
+    x = np.where(ok[:, None], x / np.where(ok, norm, 1.0)[:, None], [1.0, 0.0, 0.0])
+    helper = np.where((np.abs(x[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    y = np.cross(helper, x)
+    y /= np.linalg.norm(y, axis=1, keepdims=True)
+    z = np.cross(x, y)
+    mats = np.stack([x, y, z], axis=2)  # columns are the local axes
+    mats[~ok] = np.eye(3)
+    return mats.reshape(n, 9)

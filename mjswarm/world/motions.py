@@ -1,0 +1,202 @@
+"""The world's scripted motion: obstacles and the target (pure NumPy).
+
+Obstacles and the target are mocap bodies; only this module decides where
+they are, as closed-form functions of time, so any instant can be evaluated
+directly (no integration drift, deterministic, cheap to re-evaluate in replay).
+Bodies are grouped by motion kind and each group is evaluated in one batch.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from mjswarm.scene.mission import Motion
+
+
+def _reflect(u: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fold unbounded coordinates ``u`` into ``[lower, upper]`` like a bouncing ball.
+
+    Returns:
+        ``(position, sign)``: folded coordinates and the velocity sign (+1/-1).
+    """
+    span = upper - lower
+    s = np.mod(u - lower, 2.0 * span)
+    back = s > span
+    return lower + np.where(back, 2.0 * span - s, s), np.where(back, -1.0, 1.0)
+
+
+def _rows(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice where it is a contiguous run (cheaper to assign through)."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
+class _Linear:
+    """Constant velocity, reflected at the box ``[lower, upper]`` (see :func:`_reflect`)."""
+
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+        self.rows = _rows(index)
+        self.start = start
+        self.velocity = np.array([mo.velocity for mo in mos], dtype=np.float64)
+        self.back_velocity = -self.velocity
+        zero = np.zeros(3)
+        self.lower = np.array([mo.lower if mo.lower is not None else zero for mo in mos])
+        upper = np.array([mo.upper if mo.upper is not None else zero for mo in mos])
+        self.span = upper - self.lower
+        self.period = 2.0 * self.span
+
+    def fill(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
+        # _reflect, with its constants computed once
+        s = np.mod(self.start + self.velocity * t - self.lower, self.period)
+        back = s > self.span
+        pos[self.rows] = self.lower + np.where(back, self.period - s, s)
+        vel[self.rows] = np.where(back, self.back_velocity, self.velocity)
+
+
+class _Periodic:
+    """``start + amplitude (sin(omega t + phase) - sin(phase))`` per axis."""
+
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+        self.rows = _rows(index)
+        self.start = start
+        self.amplitude = np.array([mo.amplitude for mo in mos], dtype=np.float64)
+        self.omega = np.array([[2.0 * np.pi / mo.period] for mo in mos])  # (k, 1)
+        self.phase = np.array([[mo.phase] for mo in mos])  # (k, 1)
+        self.sin_phase = np.sin(self.phase)
+        self.amplitude_omega = self.amplitude * self.omega
+
+    def fill(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
+        arg = self.omega * t + self.phase
+        pos[self.rows] = self.start + self.amplitude * (np.sin(arg) - self.sin_phase)
+        vel[self.rows] = self.amplitude_omega * np.cos(arg)
+
+
+class _Waypoints:
+    """Constant-speed polylines, all bodies at once (the arithmetic of :func:`_along`).
+
+    Each body's polyline is padded to the longest one: the search over the cumulative
+    times sees ``+inf`` past a body's last point, and each segment's start, step,
+    duration and velocity are computed once here.
+    """
+
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+        del start  # a waypoint body starts at its first point
+        self.rows = _rows(index)
+        k = len(mos)
+        size = max(mo.points.shape[0] for mo in mos)
+        pts = np.empty((k, size, 3))
+        self.cum = np.full((k, size), np.inf)
+        self.last = np.empty(k, dtype=int)
+        for row, mo in enumerate(mos):  # set-up only
+            n = mo.points.shape[0]
+            pts[row, :n] = mo.points
+            pts[row, n:] = mo.points[-1]
+            self.cum[row, :n] = _cumulative_times(mo.points, mo.speed)
+            self.last[row] = n - 1
+        self.loop = np.array([bool(mo.loop) for mo in mos])
+        self.any_loop = bool(self.loop.any())
+        self.index = np.arange(k)
+        self.total = self.cum[self.index, self.last]
+        self.twice = 2.0 * self.total
+        self.twice_safe = np.where(self.total > 0, self.twice, 1.0)
+        self.end = pts[self.index, self.last]
+        seg_start = np.where(np.isfinite(self.cum[:, :-1]), self.cum[:, :-1], 0.0)
+        seg_dt = np.where(np.isfinite(self.cum[:, 1:]), self.cum[:, 1:], 0.0) - seg_start
+        self.seg_start = seg_start  # (k, K - 1)
+        self.seg_moving = seg_dt > 0
+        self.seg_dt = np.where(self.seg_moving, seg_dt, 1.0)
+        self.seg_p0 = pts[:, :-1]
+        self.seg_step = pts[:, 1:] - pts[:, :-1]
+        self.seg_vel = np.where(
+            self.seg_moving[..., None], self.seg_step / self.seg_dt[..., None], 0.0
+        )
+
+    def fill(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
+        tt = np.full(self.total.shape, float(t))
+        back = None
+        if self.any_loop:  # looped: the path runs back to its start and repeats
+            folded = np.where(self.total > 0, np.mod(tt, self.twice_safe), 0.0)
+            back = self.loop & (folded > self.total)
+            tt = np.where(self.loop, np.where(back, self.twice - folded, folded), tt)
+        done = tt >= self.total
+        k = np.minimum(np.maximum((self.cum <= tt[:, None]).sum(axis=1) - 1, 0), self.last - 1)
+        seg = (self.index, k)
+        frac = np.where(self.seg_moving[seg], (tt - self.seg_start[seg]) / self.seg_dt[seg], 1.0)
+        p = self.seg_p0[seg] + frac[:, None] * self.seg_step[seg]
+        v = self.seg_vel[seg]
+        pos[self.rows] = np.where(done[:, None], self.end, p)
+        v = np.where(done[:, None], 0.0, v)
+        vel[self.rows] = v if back is None else np.where(back[:, None], -v, v)
+
+
+_KINDS: dict[str, type[_Linear] | type[_Periodic] | type[_Waypoints]] = {
+    "linear": _Linear,
+    "periodic": _Periodic,
+    "waypoints": _Waypoints,
+}
+
+
+class MotionSet:
+    """Closed-form positions and velocities of M scripted bodies.
+
+    Args:
+        starts: ``(M, 3)`` start positions [m].
+        motions: one :class:`~mjswarm.scene.mission.Motion` per body.
+    """
+
+    def __init__(self, starts: np.ndarray, motions: Sequence[Motion]) -> None:
+        self.starts = np.array(starts, dtype=np.float64).reshape(-1, 3)
+        self.m = self.starts.shape[0]
+        self.moving = any(mo.kind != "static" for mo in motions)
+        groups: list[_Linear | _Periodic | _Waypoints] = []
+        for kind, group in _KINDS.items():
+            idx = np.array([j for j, mo in enumerate(motions) if mo.kind == kind], dtype=int)
+            if idx.size:
+                groups.append(group(idx, self.starts[idx], [motions[j] for j in idx]))
+        self._groups = tuple(groups)
+        self._pos = self.starts.copy()
+        self._vel = np.zeros_like(self.starts)
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at time ``t`` [s].
+
+        Returns:
+            ``(pos (M, 3) [m], vel (M, 3) [m/s])``; arrays are reused between calls.
+        """
+        pos, vel = self._pos, self._vel
+        for g in self._groups:  # one batch per kind of motion
+            g.fill(t, pos, vel)
+        return pos, vel
+
+
+def _cumulative_times(points: np.ndarray, speed: float) -> np.ndarray:
+    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return np.concatenate([[0.0], np.cumsum(seg / speed)])
+
+
+def _along(
+    points: np.ndarray, cum: np.ndarray, t: float, loop: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Constant-speed travel along a polyline: position and velocity at ``t``.
+
+    With ``loop`` the path runs back to its start and repeats; without, the
+    body stops at the last point.
+    """
+    total = cum[-1]
+    if loop:
+        t = t % (2.0 * total) if total > 0 else 0.0
+        if t > total:  # way back
+            t_back = 2.0 * total - t
+            p, v = _along(points, cum, t_back, False)
+            return p, -v
+    if t >= total:
+        return points[-1].copy(), np.zeros(3)
+    k = int(np.searchsorted(cum, t, side="right")) - 1
+    k = min(max(k, 0), len(points) - 2)
+    dt = cum[k + 1] - cum[k]
+    frac = (t - cum[k]) / dt if dt > 0 else 1.0
+    vel = (points[k + 1] - points[k]) / dt if dt > 0 else np.zeros(3)
+    return points[k] + frac * (points[k + 1] - points[k]), vel
