@@ -702,7 +702,7 @@ def ray_runtime_env() -> dict[str, Any]:
     first task, so none is passed when it is not needed.) BLAS threads need nothing:
     Ray sets ``OMP_NUM_THREADS`` to a task's CPUs (1), which OpenBLAS and MKL honour.
     """
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]  # the folder that holds the package
     if _installed() or Path.cwd().resolve() == root:
         return {}
     path = os.pathsep.join(p for p in (str(root), os.environ.get("PYTHONPATH")) if p)
