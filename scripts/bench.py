@@ -238,7 +238,8 @@ def bench_size(
         from mjswarm.scene.builder import load_scene
 
         t0 = time.perf_counter()
-        model, mission, _ = load_scene(scene)
+        _scene = load_scene(scene)
+        model, mission, _ = _scene.model, _scene.mission, _scene.xml
         t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
     sim = Simulation(model, mission)
@@ -305,7 +306,9 @@ def bench_video(scene: str, *, width: int, height: int, frames: int, camera: str
     from mjswarm.sim.simulation import Simulation
     from mjswarm.viz.video import FrameEncoder, VideoHook
 
-    model, mission, _ = load_scene(scene)
+    _scene = load_scene(scene)
+
+    model, mission, _ = _scene.model, _scene.mission, _scene.xml
     sim = Simulation(model, mission)
     out: dict[str, Any] = {"scene": scene, "width": width, "height": height, "frames": frames}
     # the first context of a process pays for loading the GL driver: not either's cost

@@ -19,7 +19,8 @@ KEYS = ("time", "pos", "quat", "vel", "omega", "rotor_speed", "wrench", "ref_pos
 
 
 def _run(path: Path, controller: str, seed: int, duration: float = 1.0) -> dict[str, np.ndarray]:
-    model, mission, xml = load_scene(path)
+    _scene = load_scene(path)
+    model, mission, xml = _scene.model, _scene.mission, _scene.xml
     mission = dataclasses.replace(mission, controller=controller)
     sim = Simulation(model, mission, seed=seed)
     rec = Recorder(duration, scene_xml=xml, scene=str(path))

@@ -255,7 +255,9 @@ def test_world_state_is_evaluated_once_per_instant(tiny_yaml):
     from mjswarm.scene.builder import load_scene
     from mjswarm.sim.simulation import Simulation
 
-    model, mission, _ = load_scene(tiny_yaml)
+    _scene = load_scene(tiny_yaml)
+
+    model, mission, _ = _scene.model, _scene.mission, _scene.xml
     sim = Simulation(model, mission)
     first = sim.world_state()
     assert sim.world_state() is first

@@ -190,7 +190,9 @@ def test_decorate_draws_into_live_video(tmp_path: Path) -> None:
     from mjswarm.sim.simulation import Simulation
     from mjswarm.viz.video import VideoHook
 
-    model, mission, _ = load_scene(TINY)
+    _scene = load_scene(TINY)
+
+    model, mission, _ = _scene.model, _scene.mission, _scene.xml
     sim = Simulation(model, mission)
     ov = Overlay.for_simulation(sim, ellipsoids=True)
     counts: list[int] = []

@@ -43,7 +43,8 @@ def test_loads_in_stock_mujoco(path: Path) -> None:
 
 @pytest.mark.parametrize("path", SCENE_XMLS, ids=_ids(SCENE_XMLS))
 def test_flies_one_second_without_warnings(path: Path) -> None:
-    model, mission, _ = load_scene(path)
+    _scene = load_scene(path)
+    model, mission, _ = _scene.model, _scene.mission, _scene.xml
     sim = Simulation(model, mission)
     sim.run(1.0)
     assert sim.time == pytest.approx(1.0)
@@ -71,7 +72,8 @@ def test_committed_xml_is_up_to_date(path: Path) -> None:
 
 @pytest.mark.parametrize("path", SCENE_XMLS, ids=_ids(SCENE_XMLS))
 def test_scene_layout(path: Path) -> None:
-    model, mission, _ = load_scene(path)
+    _scene = load_scene(path)
+    model, mission, _ = _scene.model, _scene.mission, _scene.xml
     cams = {model.camera(i).name for i in range(model.ncam)}
     assert {"chase", "top", "overview"} <= cams
     planes = [i for i in range(model.ngeom) if model.geom_type[i] == mujoco.mjtGeom.mjGEOM_PLANE]

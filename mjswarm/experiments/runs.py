@@ -8,31 +8,11 @@ metrics (what ``mjswarm sweep`` runs in each worker).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import mujoco
-
-from mjswarm.scene.builder import build_model, build_xml, load_scene
-from mjswarm.scene.mission import Mission, perturbed
-
-
-@dataclass(frozen=True)
-class Prepared:
-    """A scene ready to simulate.
-
-    Attributes:
-        model: compiled model.
-        mission: its mission, after perturbation and overrides.
-        xml: the scene's MJCF (what a recording stores).
-        seed: the run's seed.
-    """
-
-    model: mujoco.MjModel
-    mission: Mission
-    xml: str
-    seed: int
+from mjswarm.scene.builder import Scene, build_scene, load_scene
+from mjswarm.scene.mission import perturbed
 
 
 def prepare(
@@ -42,8 +22,8 @@ def prepare(
     perturb: float = 0.0,
     controller: str | None = None,
     apf: str | None = None,
-) -> Prepared:
-    """Load ``scene`` (``.xml`` or ``.yaml``) for one run.
+) -> Scene:
+    """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
 
     Args:
         scene: scene or mission file.
@@ -52,20 +32,18 @@ def prepare(
         controller: ``"mpc"`` or ``"baseline"`` to override the mission's.
         apf: ``"improved"``, ``"classic"`` or ``"off"`` to override the field.
     """
-    model, mission, xml = load_scene(scene)
+    loaded = load_scene(scene)
+    mission = loaded.mission
     run_seed = mission.seed if seed is None else int(seed)
     if perturb:
         mission = perturbed(mission, seed=run_seed, amount=perturb)
-        xml = build_xml(mission)
-        model = build_model(mission)
-    changes: dict[str, Any] = {}
+        loaded = build_scene(mission, source=loaded.source)
+    changes: dict[str, Any] = {"seed": run_seed}
     if controller:
         changes["controller"] = controller
     if apf:
         changes["apf_settings"] = dict(mission.apf_settings, field=apf)
-    if changes:
-        mission = dataclasses.replace(mission, **changes)
-    return Prepared(model=model, mission=mission, xml=xml, seed=run_seed)
+    return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
 
 
 def run_metrics(
@@ -84,7 +62,7 @@ def run_metrics(
 
     prep = prepare(scene, seed=seed, perturb=perturb, controller=controller, apf=apf)
     length = duration or prep.mission.timing.duration
-    sim = Simulation(prep.model, prep.mission, seed=prep.seed)
+    sim = Simulation(prep)
     rec = Recorder(length, scene_xml="", scene=str(scene))
     sim.run(length, [rec])
     return compute_metrics(rec.payload(), rec.meta(sim))

@@ -164,10 +164,10 @@ class Recorder:
         d = sim.data
         n = sim.n
         a["time"][k] = d.time
-        a["pos"][k] = sim._qpos[:, 0:3]
-        a["quat"][k] = sim._qpos[:, 3:7]
-        a["vel"][k] = sim._qvel[:, 0:3]
-        a["omega"][k] = sim._qvel[:, 3:6]
+        a["pos"][k] = sim.pos
+        a["quat"][k] = sim.quat
+        a["vel"][k] = sim.vel
+        a["omega"][k] = sim.omega
         a["rotor_speed"][k] = sim.rotor_speed
         tick = sim.last
         world = tick.world if tick is not None else sim.world_state()
@@ -182,7 +182,7 @@ class Recorder:
                 a["ref_acc"][0] = tick.reference.acc
                 a["ref_yaw"][0] = tick.reference.yaw
         else:
-            a["ref_pos"][k] = sim._qpos[:, 0:3]
+            a["ref_pos"][k] = sim.pos
         # world at the sample's instant
         now = sim.world_state() if tick is not None else world
         a["obstacle_pos"][k] = now.obstacle_pos

@@ -18,6 +18,7 @@ do not touch each other.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -96,39 +97,74 @@ def build_spec(mission: Mission, *, airframe_xml: Path = AIRFRAME_XML) -> mujoco
     return spec
 
 
+@dataclass(frozen=True)
+class Scene:
+    """A compiled scene and the mission it flies: what :class:`mjswarm.Simulation` runs.
+
+    Attributes:
+        model: the compiled MuJoCo model (drones first, then obstacles and target).
+        mission: its validated mission.
+        xml: the scene's MJCF text (a recording stores it so the run replays alone).
+        source: where it came from (a file path, or ``"<mission NAME>"``).
+    """
+
+    model: mujoco.MjModel
+    mission: Mission
+    xml: str
+    source: str = ""
+
+    @property
+    def n(self) -> int:
+        """Number of drones."""
+        return self.mission.drones.n
+
+    @property
+    def seed(self) -> int:
+        """The mission's seed (the default seed of a run)."""
+        return self.mission.seed
+
+
 def build_xml(mission: Mission) -> str:
     """The scene as an MJCF string (what ``mjswarm build`` writes)."""
-    spec = build_spec(mission)
-    try:
-        spec.compile()
-    except ValueError as exc:
-        raise SceneError(f"{mission.name}: scene does not compile: {exc}") from None
-    return spec.to_xml()
+    return build_scene(mission).xml
 
 
 def build_model(mission: Mission) -> mujoco.MjModel:
     """The compiled scene of a mission."""
+    return build_scene(mission).model
+
+
+def build_scene(mission: Mission, *, source: str = "") -> Scene:
+    """Compile a mission into a :class:`Scene` (model and MJCF from one spec)."""
+    spec = build_spec(mission)
     try:
-        return build_spec(mission).compile()
+        model = spec.compile()
     except ValueError as exc:
         raise SceneError(f"{mission.name}: scene does not compile: {exc}") from None
+    return Scene(
+        model=model,
+        mission=mission,
+        xml=spec.to_xml(),
+        source=source or f"<mission {mission.name}>",
+    )
 
 
-def load_scene(path: str | Path) -> tuple[mujoco.MjModel, Mission, str]:
-    """A scene ``.xml`` (with its embedded mission) or a mission ``.yaml``.
+def load_scene(path: str | Path) -> Scene:
+    """A scene ``.xml`` (with its embedded mission) or a mission ``.yaml``, compiled.
 
-    Returns:
-        ``(model, mission, xml)``: the compiled model, its mission and the
-        scene's MJCF text (which a recording stores so it can be replayed).
+    Raises:
+        SceneError, ConfigError: the file is missing, unreadable or invalid (the
+            message names the file and the problem).
     """
     p = Path(path)
     if not p.exists():
         raise SceneError(f"{p}: no such file")
+    if p.is_dir():
+        raise SceneError(f"{p}: is a folder, not a scene file")
     if p.suffix.lower() in (".yaml", ".yml"):
         mission = load_mission(p)
         try:
-            xml = build_xml(mission)
-            return build_model(mission), mission, xml
+            return build_scene(mission, source=str(p))
         except ConfigError as exc:
             raise ConfigError(f"{p}: {exc}") from None
     if p.suffix.lower() != ".xml":
@@ -138,7 +174,7 @@ def load_scene(path: str | Path) -> tuple[mujoco.MjModel, Mission, str]:
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(f"{p}: cannot read ({exc})") from None
     model, mission = model_from_xml(xml, origin=str(p))
-    return model, mission, xml
+    return Scene(model=model, mission=mission, xml=xml, source=str(p))
 
 
 def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:

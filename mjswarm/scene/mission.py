@@ -22,12 +22,15 @@ from typing import Any
 import numpy as np
 import yaml
 
+from mjswarm.control import CONTROLLERS
 from mjswarm.errors import ConfigError
+from mjswarm.planning import PLANNERS
 from mjswarm.scene.schema import Section
+from mjswarm.settings import settings_from_mapping
+from mjswarm.vehicle.forces import FORCES
 
 MOTION_TYPES = ("static", "linear", "periodic", "waypoints")
 SHAPES = ("sphere", "box", "cylinder")
-CONTROLLERS = ("mpc", "baseline")
 LEADER_PATHS = ("target", "hover", "waypoints", "s_path", "spiral", "steps")
 
 
@@ -224,6 +227,10 @@ class Mission:
     contacts: bool
     render: RenderSpec
     source: Mapping[str, Any]
+    #: the planner's registered name (``planner.type``)
+    planner: str = "paper"
+    #: force settings of ``physics.forces``, instances of registered force dataclasses
+    forces: tuple[Any, ...] = ()
 
     def to_json(self) -> str:
         """The source mapping as compact, key-sorted JSON (embedded in scenes)."""
@@ -286,7 +293,7 @@ def _parse(data: Any) -> Mission:
         raise ConfigError("leader.path: 'target' needs a target section")
     obstacles = _obstacles(root.raw("obstacles", []), arena)
     ctrl = root.section("controller")
-    controller = ctrl.string("type", "mpc", choices=CONTROLLERS)
+    controller = ctrl.string("type", "mpc", choices=CONTROLLERS.names())
     controller_settings = {k: v for k, v in ctrl.data.items() if k != "type"}
     ctrl._used.update(controller_settings)
     apf = root.section("apf")
@@ -296,7 +303,11 @@ def _parse(data: Any) -> Mission:
         apf_settings["field"] = "off"
     physics = root.section("physics")
     contacts = physics.boolean("contacts", True)
+    forces = _forces(physics.raw("forces", []))
     physics.done()
+    planner_section = root.section("planner")
+    planner = planner_section.string("type", "paper", choices=PLANNERS.names())
+    planner_section.done()
     render = _render(root.section("render"))
     root.done()
     return Mission(
@@ -316,7 +327,29 @@ def _parse(data: Any) -> Mission:
         contacts=contacts,
         render=render,
         source=_plain(data),
+        planner=planner,
+        forces=forces,
     )
+
+
+def _forces(raw: Any) -> tuple[Any, ...]:
+    if not isinstance(raw, list):
+        raise ConfigError("physics.forces: expected a list of {type: NAME, ...settings}")
+    out: list[Any] = []
+    for j, item in enumerate(raw):
+        where = f"physics.forces[{j}]"
+        if not isinstance(item, Mapping) or "type" not in item:
+            raise ConfigError(
+                f"{where}: expected a mapping with a 'type' (one of {', '.join(FORCES.names())})"
+            )
+        kind = item["type"]
+        if kind not in FORCES:
+            raise ConfigError(
+                f"{where}.type: unknown force {kind!r}; valid: {', '.join(FORCES.names())}"
+            )
+        settings = {k: v for k, v in item.items() if k != "type"}
+        out.append(settings_from_mapping(FORCES.get(kind), settings, where))
+    return tuple(out)
 
 
 def _timing(s: Section) -> Timing:

@@ -19,67 +19,29 @@ Only this module and the world scripts write ``MjData``.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Protocol
 
 import mujoco
 import numpy as np
 
+from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
-from mjswarm.control.baseline import BaselineController
 from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.planning import PLANNERS
+from mjswarm.planning.base import Planner
+from mjswarm.scene.builder import Scene
 from mjswarm.scene.mission import Mission
-from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.sim.hooks import Hook, SimView, Tick
+from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.forces import Force, ForceContext, SubstepState
 from mjswarm.vehicle.mixer import Mixer
 from mjswarm.world.motions import MotionSet
 
 log = logging.getLogger(__name__)
-
-
-class Planner(Protocol):
-    """Turns state and world into every drone's reference."""
-
-    def reset(self, state: DroneState, world: WorldState) -> None:
-        """Start over from ``state``."""
-
-    def plan(self, state: DroneState, world: WorldState) -> Reference:
-        """References for this tick."""
-
-
-class Hook(Protocol):
-    """Observer of a run; reads the simulation, never writes it."""
-
-    def start(self, sim: Simulation) -> None:
-        """Called once after reset, before the first tick (the initial state)."""
-
-    def after_tick(self, sim: Simulation) -> None:
-        """Called after every control tick."""
-
-    def close(self, sim: Simulation, ok: bool) -> None:
-        """Called once at the end; ``ok`` is False when the run raised."""
-
-
-@dataclass(frozen=True)
-class Tick:
-    """The data of the last control tick (for hooks).
-
-    Attributes:
-        state: drone state at the start of the tick.
-        world: world state used by the planner.
-        reference: planner output.
-        wrench: ``(N, 4)`` applied ``[U1, U2, U3, U4]`` after rotor limits.
-        rotor_speed: ``(N, 4)`` rotor speeds held over the tick [rad/s].
-    """
-
-    state: DroneState
-    world: WorldState
-    reference: Reference
-    wrench: np.ndarray
-    rotor_speed: np.ndarray
 
 
 class DivergedError(MjswarmError):
@@ -87,29 +49,46 @@ class DivergedError(MjswarmError):
 
 
 class Simulation:
-    """A mission's model and data, stepped under the control pipeline.
+    """A scene's model and data, stepped under the control pipeline.
+
+    ``Simulation(scene)`` flies a :class:`~mjswarm.scene.builder.Scene` (from
+    :func:`mjswarm.load_scene` or :func:`mjswarm.build_scene`);
+    ``Simulation(model, mission)`` a compiled model and its mission.
 
     Args:
-        model: the compiled scene (see :mod:`mjswarm.scene.builder` for its layout).
-        mission: its mission.
+        scene: the scene, or a compiled model (see :mod:`mjswarm.scene.builder` for
+            its layout) when ``mission`` is given.
+        mission: the model's mission (only with a bare model).
         controller: a :class:`~mjswarm.control.base.Controller`; by default the
-            mission's (``controller.type``).
-        planner: a :class:`Planner`; by default the mission's.
-        seed: recorded in outputs; the randomness of perturbations.
+            mission's (``controller.type``, from :data:`mjswarm.control.CONTROLLERS`).
+        planner: a :class:`~mjswarm.planning.base.Planner`; by default the
+            mission's (``planner.type``, from :data:`mjswarm.planning.PLANNERS`).
+        seed: the run's seed (default: the mission's); recorded in outputs.
+        forces: extra :class:`~mjswarm.vehicle.forces.Force` objects evaluated at
+            every physics substep, after the mission's own.
     """
 
     def __init__(
         self,
-        model: mujoco.MjModel,
-        mission: Mission,
+        scene: Scene | mujoco.MjModel,
+        mission: Mission | None = None,
         *,
         controller: Controller | None = None,
         planner: Planner | None = None,
         seed: int | None = None,
+        forces: Sequence[Force] = (),
     ) -> None:
+        if isinstance(scene, Scene):
+            if mission is not None:
+                raise ConfigError("Simulation(scene) takes its mission from the scene")
+            model, mission = scene.model, scene.mission
+        elif mission is None:
+            raise ConfigError("Simulation(model, mission): a bare model needs its mission")
+        else:
+            model = scene
         self.model = model
         self.mission = mission
-        self.seed = mission.seed if seed is None else seed
+        self.seed = mission.seed if seed is None else int(seed)
         self.data = mujoco.MjData(model)
         self.n = mission.drones.n
         self.names = mission.drones.names
@@ -147,6 +126,20 @@ class Simulation:
         self._swarm_mocap = _mocap_id(model, "swarm")
         self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        self.forces: tuple[Force, ...] = (*make_forces(mission), *forces)
+        # the substep state the forces read: read-only views, refreshed by MuJoCo itself
+        self._held_speed = np.zeros((n, 4))
+        self._substep = SubstepState(
+            pos=self._qpos[:, 0:3],
+            quat=self._qpos[:, 3:7],
+            rot=d.xmat[1 : n + 1].reshape(n, 3, 3),
+            vel=self._qvel[:, 0:3],
+            omega=self._qvel[:, 3:6],
+            rotor_speed=self._held_speed,
+        )
+        self._base_torque = np.zeros((n, 3))
+        #: what hooks see: a read-only view of this simulation
+        self.view = SimView(self)
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
@@ -207,7 +200,7 @@ class Simulation:
     def reset(self) -> None:
         """Back to the scene's initial state (drones at rest at their starts)."""
         mujoco.mj_resetData(self.model, self.data)
-        self.rotor_speed[:] = 0.0
+        self.rotor_speed = np.zeros((self.n, 4))
         self.tick_count = 0
         self._world = None
         world = self.world_state()
@@ -216,6 +209,14 @@ class Simulation:
         state = self.drone_state()
         self.controller.reset(state)
         self.planner.reset(state, world)
+        context = ForceContext(
+            n=self.n,
+            airframe=self.airframe,
+            dt_physics=float(self.model.opt.timestep),
+            seed=self.seed,
+        )
+        for force in self.forces:
+            force.reset(context)
         self.last = None
 
     def _move_mocap(self, world: WorldState) -> None:
@@ -276,19 +277,42 @@ class Simulation:
         qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
         qf[:, 5] = self._torque[:, 2]
         force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
-        if self._obstacle_step is None:
+        moving = self._obstacle_step is not None
+        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
+        if self.forces:
+            self._held_speed[:] = self.rotor_speed
+            self._base_torque[:] = qf[:, 3:6]
+            for _ in range(self.substeps):
+                if moving:
+                    mocap[ids] += step
+                mujoco.mj_step1(m, d)
+                np.multiply(z_axis, u1, out=force)
+                self._apply_forces()
+                mujoco.mj_step2(m, d)
+            return
+        if not moving:
             for _ in range(self.substeps):
                 mujoco.mj_step1(m, d)
                 np.multiply(z_axis, u1, out=force)
                 mujoco.mj_step2(m, d)
             return
         # moving obstacles advance every substep, so a fast one never jumps into a drone
-        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
         for _ in range(self.substeps):
             mocap[ids] += step
             mujoco.mj_step1(m, d)
             np.multiply(z_axis, u1, out=force)
             mujoco.mj_step2(m, d)
+
+    def _apply_forces(self) -> None:
+        """Add every registered force to the rotors' wrench of this substep."""
+        state = self._substep
+        state.time = float(self.data.time)
+        torque = self._qfrc[:, 3:6]
+        torque[:] = self._base_torque
+        for f in self.forces:
+            world_force, body_torque = f(state)
+            self._force += world_force
+            torque += body_torque
 
     def run(
         self,
@@ -305,8 +329,9 @@ class Simulation:
         if not np.isfinite(duration) or duration <= 0:
             raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
         ticks = int(round(duration / self.dt_control))
+        view = self.view
         for h in hooks:
-            h.start(self)
+            h.start(view)
         ok = False
         try:
             for _ in range(ticks):
@@ -314,14 +339,14 @@ class Simulation:
                 self.step()
                 self._check(t_tick)
                 for h in hooks:
-                    h.after_tick(self)
+                    h.after_tick(view)
                 self.stopwatch.lap("hooks")
                 if stop is not None and stop(self):
                     break
             ok = True
         finally:
             for h in hooks:
-                h.close(self, ok)
+                h.close(view, ok)
 
     def _check(self, t_tick: float) -> None:
         # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
@@ -369,24 +394,17 @@ def _mocap_id(model: mujoco.MjModel, name: str) -> int:
 
 
 def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controller:
-    """The controller a mission asks for (``controller.type``)."""
-    if mission.controller == "baseline":
-        from mjswarm.control.baseline import BaselineGains
-
-        raw = dict(mission.controller_settings.get("baseline", {}) or {})
-        try:
-            gains = BaselineGains(**raw)
-        except TypeError as exc:
-            raise ConfigError(f"controller.baseline: {exc}") from None
-        return BaselineController(airframe, gains)
-    from mjswarm.control.mpc import MPCController, MPCSettings
-
-    settings = MPCSettings.from_dict(dict(mission.controller_settings.get("mpc", {}) or {}))
-    return MPCController(airframe, settings, dt=dt)
+    """The controller a mission asks for (``controller.type``, from the registry)."""
+    kind = CONTROLLERS.get(mission.controller)
+    raw = mission.controller_settings.get(mission.controller)
+    return kind.build(airframe, kind.settings_from(raw, f"controller.{mission.controller}"), dt)
 
 
 def make_planner(mission: Mission, airframe: Airframe, dt: float) -> Planner:
-    """The planner a mission asks for (formation + leader path + APF)."""
-    from mjswarm.planning.planner import MissionPlanner
+    """The planner a mission asks for (``planner.type``, from the registry)."""
+    return PLANNERS.get(mission.planner).build(mission, airframe, dt)
 
-    return MissionPlanner(mission, airframe=airframe, dt=dt)
+
+def make_forces(mission: Mission) -> tuple[Force, ...]:
+    """The forces a mission lists under ``physics.forces`` (instances, not yet reset)."""
+    return tuple(dataclasses.replace(f) for f in mission.forces)

@@ -266,7 +266,7 @@ class Overlay:
     def decorate(self, scene: Any, sim: Any) -> None:
         """:class:`~mjswarm.viz.video.VideoHook` callback: read ``sim``, then :meth:`draw`."""
         world = sim.world_state()
-        pos = np.asarray(sim._qpos[:, :3])
+        pos = np.asarray(sim.pos)
         slot_error = None
         if self.offsets is not None and sim.last is not None:
             from mjswarm.io.metrics import slot_positions
@@ -277,7 +277,7 @@ class Overlay:
         self.update(
             sim.time,
             pos,
-            vel=np.asarray(sim._qvel[:, :3]),
+            vel=np.asarray(sim.vel),
             target_pos=world.target_pos,
             obstacle_pos=world.obstacle_pos,
             obstacle_vel=world.obstacle_vel,
