@@ -1,0 +1,229 @@
+"""The one geometry query: exact distances from every drone to every surface near it.
+
+For each drone, the signed distance from its collision geometry to each
+obstacle's surface, to the floor and to the other drones within a range, with
+the nearest points on both, all computed by MuJoCo's own collision pipeline
+(its broad and narrow phase, convex pairs by its native GJK/EPA). No shape is
+approximated: a 30 m trunk is a cylinder, a wall is a box, a mesh is its convex
+parts.
+
+How: MuJoCo 3.9 and later report a pair of geoms as a contact when their
+distance is below ``margin + gap`` and give it a force only when it is below
+``margin``. The query keeps a copy of the scene's model whose drone collision
+geoms have ``margin = 0`` and ``gap = range``, and its own ``MjData``. Each
+query copies the poses (``qpos`` and the mocap bodies) from the simulation,
+runs ``mj_kinematics`` and ``mj_collision`` on the copy, and reads the contact
+list: force-free by construction, and the simulation's own contacts are left
+as they are. (MuJoCo adds the gaps of a pair, so drone-drone pairs are
+detected to twice the range; the query keeps those within the range.)
+
+Everything is returned as flat pair lists (drone axis first, SI units), so the
+cost grows with the pairs in range, not with drones x obstacles.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mjswarm.errors import ConfigError
+
+__all__ = ["GeometryQuery", "PairDistances", "Proximity"]
+
+
+@dataclass(frozen=True)
+class PairDistances:
+    """Distances of pairs (one row per drone-thing pair in range, nearest contact only).
+
+    Attributes:
+        drone: ``(K,)`` drone index of each pair.
+        other: ``(K,)`` index of the other thing (obstacle index, or drone index).
+        dist: ``(K,)`` signed surface distance [m]; negative when they overlap.
+        point_drone: ``(K, 3)`` nearest point on the drone's collision geometry [m].
+        point_other: ``(K, 3)`` nearest point on the other surface [m].
+        direction: ``(K, 3)`` unit vector from ``point_drone`` towards ``point_other``
+            (the direction in which the drone would hit the surface; for overlapping
+            pairs, the direction the other surface pushes the drone away from).
+    """
+
+    drone: np.ndarray
+    other: np.ndarray
+    dist: np.ndarray
+    point_drone: np.ndarray
+    point_other: np.ndarray
+    direction: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.dist.shape[0])
+
+    def nearest(self, n: int) -> np.ndarray:
+        """``(n,)`` the smallest distance of each drone over its pairs (+inf when none) [m]."""
+        out = np.full(n, np.inf)
+        np.minimum.at(out, self.drone, self.dist)
+        return out
+
+
+class Proximity:
+    """The answer of one query, at one instant.
+
+    Every pair in range is listed once, the drone first. The other side is coded
+    as ``0 <= other < N`` another drone, ``N <= other < N + M`` obstacle ``other - N``,
+    ``other == N + M`` the floor; :attr:`obstacles`, :attr:`floor`, :attr:`drones`
+    and :attr:`surfaces` split them (each computed on first use).
+
+    Attributes:
+        time: the simulation time of the poses [s].
+        range: the query range [m]: pairs farther apart are not listed.
+        n, m: numbers of drones and obstacles.
+        pairs: all pairs, ``other`` coded as above.
+    """
+
+    def __init__(self, time: float, range: float, n: int, m: int, pairs: PairDistances) -> None:
+        self.time = time
+        self.range = range
+        self.n = n
+        self.m = m
+        self.pairs = pairs
+        self._cache: dict[str, PairDistances] = {}
+
+    def _select(self, name: str, lo: int, hi: int, offset: int) -> PairDistances:
+        got = self._cache.get(name)
+        if got is None:
+            p = self.pairs
+            sel = (p.other >= lo) & (p.other < hi)
+            got = PairDistances(
+                drone=p.drone[sel],
+                other=p.other[sel] - offset,
+                dist=p.dist[sel],
+                point_drone=p.point_drone[sel],
+                point_other=p.point_other[sel],
+                direction=p.direction[sel],
+            )
+            self._cache[name] = got
+        return got
+
+    @property
+    def drones(self) -> PairDistances:
+        """Drone-drone pairs, each unordered pair once with ``drone < other``."""
+        return self._select("drones", 0, self.n, 0)
+
+    @property
+    def obstacles(self) -> PairDistances:
+        """Drone-obstacle pairs, ``other`` the obstacle's index in the mission."""
+        return self._select("obstacles", self.n, self.n + self.m, self.n)
+
+    @property
+    def floor(self) -> PairDistances:
+        """Drone-floor pairs (``other`` is 0)."""
+        return self._select("floor", self.n + self.m, self.n + self.m + 1, self.n + self.m)
+
+    @property
+    def surfaces(self) -> PairDistances:
+        """Obstacles and the floor together: ``other`` is the obstacle index, ``M`` the floor."""
+        return self._select("surfaces", self.n, self.n + self.m + 1, self.n)
+
+
+_EMPTY_I = np.zeros(0, dtype=np.intp)
+_EMPTY_F = np.zeros(0)
+_EMPTY_3 = np.zeros((0, 3))
+_NO_PAIRS = PairDistances(_EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_3, _EMPTY_3, _EMPTY_3)
+
+
+class GeometryQuery:
+    """Exact surface distances around every drone, from MuJoCo's collision pipeline.
+
+    Args:
+        model: the simulation's compiled scene.
+        drone_geoms: ``(N,)`` the collision geom of each drone, in drone order.
+        obstacle_geoms: for each obstacle, its collision geoms (a mesh split into
+            convex parts has several).
+        floor_geom: the floor's geom id, or -1 when there is none.
+        range: query range [m] (> 0): pairs farther apart than this are not listed.
+
+    The model is copied once; :meth:`query` then costs one ``mj_kinematics`` and
+    one ``mj_collision`` of the copy plus a few array operations on the pairs.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        *,
+        drone_geoms: Sequence[int],
+        obstacle_geoms: Sequence[Sequence[int]],
+        floor_geom: int = -1,
+        range: float,
+    ) -> None:
+        if not np.isfinite(range) or range <= 0:
+            raise ConfigError(f"geometry query range must be a positive distance, got {range}")
+        self.range = float(range)
+        self.n = len(drone_geoms)
+        self.m = len(obstacle_geoms)
+        m = copy.deepcopy(model)
+        m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        drones = np.asarray(drone_geoms, dtype=np.intp)
+        m.geom_margin[drones] = 0.0
+        m.geom_gap[drones] = self.range
+        self.model = m
+        self.data = mujoco.MjData(m)
+        # geom id -> code: drone i -> i, obstacle j -> N + j, floor -> N + M, else a large
+        # number (never the smaller side of a pair, so never taken for a drone)
+        nothing = np.iinfo(np.intp).max // 4
+        code = np.full(m.ngeom, nothing, dtype=np.intp)
+        for j, geoms in enumerate(obstacle_geoms):
+            code[np.asarray(geoms, dtype=np.intp)] = self.n + j
+        if floor_geom >= 0:
+            code[floor_geom] = self.n + self.m
+        code[drones] = np.arange(self.n)
+        self._code = code
+        self._stride = self.n + self.m + 1
+
+    def query(self, data: mujoco.MjData) -> Proximity:
+        """Distances at the poses of ``data`` (the simulation's; it is only read)."""
+        q = self.data
+        q.qpos[:] = data.qpos
+        q.mocap_pos[:] = data.mocap_pos
+        q.mocap_quat[:] = data.mocap_quat
+        q.time = data.time
+        mujoco.mj_kinematics(self.model, q)
+        mujoco.mj_collision(self.model, q)
+        return self._read(float(data.time))
+
+    def _read(self, time: float) -> Proximity:
+        q = self.data
+        ncon = q.ncon
+        n, m = self.n, self.m
+        if ncon == 0:
+            return Proximity(time, self.range, n, m, _NO_PAIRS)
+        con = q.contact
+        code = self._code[con.geom[:ncon]]  # (K, 2)
+        lo, hi = code.min(axis=1), code.max(axis=1)
+        # MuJoCo adds the two geoms' gaps, so drone-drone pairs come out to twice the range
+        keep = np.flatnonzero((lo < n) & (hi < self._stride) & (con.dist[:ncon] < self.range))
+        if keep.size == 0:
+            return Proximity(time, self.range, n, m, _NO_PAIRS)
+        lo, hi = lo[keep], hi[keep]
+        dist = con.dist[keep]
+        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
+        # where the drone (the smaller code) is geom2, so every direction leaves the drone
+        normal = con.frame[keep, 0:3] * np.where(code[keep, 0] == lo, 1.0, -1.0)[:, None]
+        half = 0.5 * dist[:, None] * normal
+        pos = con.pos[keep]
+        # one row per pair: the nearest of its contacts
+        order = np.lexsort((dist, lo * self._stride + hi))
+        key = (lo * self._stride + hi)[order]
+        first = np.ones(key.shape[0], dtype=bool)
+        first[1:] = key[1:] != key[:-1]
+        rows = order[first]
+        pairs = PairDistances(
+            drone=lo[rows],
+            other=hi[rows],
+            dist=dist[rows],
+            point_drone=pos[rows] - half[rows],
+            point_other=pos[rows] + half[rows],
+            direction=normal[rows],
+        )
+        return Proximity(time, self.range, n, m, pairs)
