@@ -72,6 +72,7 @@ __all__ = [
     "inflated_radius",
     "limit_acceleration",
     "limit_speed",
+    "surface_gradient",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -480,6 +481,93 @@ def improved_gradient(
     )
     total: FloatArray = g.sum(axis=1)
     return total
+
+
+# --------------------------------------------------------------------------- surfaces
+
+
+def surface_gradient(
+    pos: ArrayLike,
+    vel: ArrayLike,
+    drone: ArrayLike,
+    dist: ArrayLike,
+    direction: ArrayLike,
+    point: ArrayLike,
+    surface_vel: ArrayLike,
+    inset: ArrayLike,
+    *,
+    drone_radius: float,
+    settings: APFSettings,
+) -> FloatArray:
+    """Gradient of the obstacle field on exact surface distances [m/s], shape (N, 3).
+
+    One row per drone-surface pair (from :class:`mjswarm.world.geometry.GeometryQuery`):
+    the distance ``dist`` from the drone's collision sphere to the surface, the unit
+    ``direction`` from the drone towards its nearest point ``point`` on the surface.
+
+    ``classic`` (and every pair with ``inset == 0``): the clearance is
+    ``s = dist - margin`` and the gradient ``dU/ds * (-direction)``.
+
+    ``improved``: the ellipsoid of the paper needs an obstacle centre and radius. For a
+    surface it is taken about the sphere of radius ``inset`` that touches the surface at
+    ``point`` from inside (centre ``point + inset * direction``, inflated radius
+    ``inset + drone_radius + margin``). For a sphere obstacle with ``inset`` its radius this
+    is the sphere itself, so the field is exactly :func:`improved_gradient`; at zero
+    relative speed it is exactly the classic field on the true surface distance, whatever
+    the inset. The distance is always the exact one; the inset only shapes how far ahead
+    along the relative velocity the field reaches.
+
+    Args:
+        pos: ``(N, 3)`` drone centres [m].
+        vel: ``(N, 3)`` drone velocities [m/s] (the improved field's ellipsoid axis).
+        drone: ``(K,)`` drone index of each pair.
+        dist: ``(K,)`` surface distance from the drone's collision sphere [m] (< 0: overlap).
+        direction: ``(K, 3)`` unit vectors from the drone towards the surface.
+        point: ``(K, 3)`` nearest points on the surfaces [m].
+        surface_vel: ``(K, 3)`` velocity of each surface [m/s] (its obstacle's).
+        inset: ``(K,)`` radius of the touching sphere [m] (0: the classic form).
+        drone_radius: radius of the drones' collision sphere [m].
+        settings: gains and limits (``field``, ``k_rep``, ``influence``, ``margin``,
+            ``epsilon``, ``k_v``, ``c_max``).
+    """
+    p = _points(pos, "pos")
+    n = p.shape[0]
+    out = np.zeros((n, 3))
+    i = np.asarray(drone, dtype=np.intp).reshape(-1)
+    if i.size == 0 or settings.field == "off":
+        return out
+    d = np.asarray(dist, dtype=np.float64).reshape(-1)
+    e = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
+    grad = np.empty((i.size, 3))
+    ell = np.asarray(inset, dtype=np.float64).reshape(-1)
+    curved = ell > 0.0 if settings.field == "improved" else np.zeros(i.size, dtype=bool)
+    flat = ~curved
+    if flat.any():
+        du = _khatib(
+            d[flat] - settings.margin, settings.k_rep, settings.influence, settings.epsilon
+        )[1]
+        grad[flat] = -du[:, None] * e[flat]
+    if curved.any():
+        k = np.flatnonzero(curved)
+        radius = ell[k]
+        centre = np.asarray(point, dtype=np.float64).reshape(-1, 3)[k] + radius[:, None] * e[k]
+        v_rel = (
+            _like(vel, n, "vel")[i[k]] - np.asarray(surface_vel, dtype=np.float64).reshape(-1, 3)[k]
+        )
+        axis, speed = _unit(v_rel)
+        c = np.minimum(settings.k_v * speed, settings.c_max)
+        b = (radius + drone_radius) + settings.margin
+        a = np.sqrt(b * b + c * c)
+        offset = c[:, None] * axis
+        e1, d1 = _unit(p[i[k]] + offset - centre)
+        e2, d2 = _unit(p[i[k]] - offset - centre)
+        du = _khatib(
+            0.5 * (d1 + d2 - 2.0 * a), settings.k_rep, settings.influence, settings.epsilon
+        )[1]
+        grad[k] = (0.5 * du)[:, None] * (e1 + e2)
+    for axis_k in range(3):
+        out[:, axis_k] = np.bincount(i, weights=grad[:, axis_k], minlength=n)
+    return out
 
 
 # --------------------------------------------------------------------------- inter-agent
