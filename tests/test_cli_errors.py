@@ -121,9 +121,10 @@ CASES: dict[str, Case] = {
         "overview",
         output="out.mp4",
     ),
-    "same_output_twice": Case(
-        ("sim", "{tiny}", "--out", "{dir}/out.npz", "--metrics", "{dir}/out.npz"),
-        "different files",
+    "same_camera_twice": Case(
+        ("sim", "{tiny}", "--video", "{dir}/out.mp4", "--camera", "top", "--camera", "top"),
+        "must differ",
+        output="out.mp4",
     ),
     "build_bad_mission": Case(
         ("build", "{in}", "-o", "{dir}/scene.xml"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 
 
 def _number(text: str) -> float:
@@ -50,3 +51,37 @@ def seed(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"seed must be >= 0, got {text!r}")
     return value
+
+
+def dpi(text: str) -> int:
+    """Dots per inch of a figure: a whole number from 10 to 1000."""
+    value = _whole(text)
+    if not 10 <= value <= 1000:
+        raise argparse.ArgumentTypeError(f"dpi must be between 10 and 1000, got {value}")
+    return value
+
+
+def figure_size(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` in pixels, each side 100 to 10000."""
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if not match:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT in pixels, e.g. 1200x800, got {text!r}"
+        )
+    w, h = int(match.group(1)), int(match.group(2))
+    if not (100 <= w <= 10000 and 100 <= h <= 10000):
+        raise argparse.ArgumentTypeError(f"each side must be 100 to 10000 px, got {w}x{h}")
+    return w, h
+
+
+def check_controller(name: str | None) -> None:
+    """``--controller NAME`` names a registered controller (imports the controllers)."""
+    if name is None:
+        return
+    from mjswarm.control import CONTROLLERS
+    from mjswarm.errors import ConfigError
+
+    try:
+        CONTROLLERS.get(name)
+    except ConfigError as exc:
+        raise ConfigError(f"--controller: {exc}") from None

@@ -20,8 +20,9 @@ while it runs. One thread everywhere is also what keeps the rows identical: the
 MPC's linear algebra rounds differently with another thread count.
 
 Ctrl-C stops the sweep: runs not started are cancelled, running ones are
-abandoned (their workers are terminated), the rows that finished are written
-and the command exits with code 130.
+abandoned (their workers are terminated), and :class:`SweepInterrupted` carries
+the rows that finished (``mjswarm sweep``, :mod:`mjswarm.cli.sweep`, writes them
+and exits with code 130).
 
 Test hooks: ``MJSWARM_SWEEP_FAIL_SEED=S`` (a seed or a comma list) makes the run
 of each such seed raise ``RuntimeError`` inside the worker, and
@@ -32,7 +33,6 @@ Both are read once by the sweep's own process, so they reach every backend.
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import csv
 import json
@@ -40,7 +40,6 @@ import logging
 import math
 import os
 import signal
-import sys
 import threading
 import time
 from collections import deque
@@ -49,7 +48,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
 from mjswarm.errors import ConfigError, MjswarmError
 
 log = logging.getLogger(__name__)
@@ -633,7 +631,7 @@ class _RayRunner(_Runner):
         self.backend = "ray" if address is None else f"ray:{address}"
 
     def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
-        ray = _import_ray()
+        ray = require_ray()
         started = not ray.is_initialized()
         if started:
             quiet = {"log_to_driver": False, "logging_level": logging.WARNING}
@@ -676,7 +674,8 @@ class _RayRunner(_Runner):
                     ray.shutdown()
 
 
-def _import_ray() -> Any:
+def require_ray() -> Any:
+    """The ``ray`` module; ConfigError saying how to install it when it is missing."""
     try:
         import ray
     except ImportError:
@@ -826,197 +825,6 @@ def write_summary(summary: dict[str, Any], path: str | Path) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-# ---------------------------------------------------------------------- CLI
-def _cpu_count() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-_LOCAL_RAY = "local"
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The ``sweep`` subcommand's options."""
-    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
-    parser.add_argument(
-        "--seeds",
-        required=True,
-        metavar="A:B|S,S,...",
-        help="seeds: a half-open range A:B (0:100 is 0..99) or a comma list (1,5,9)",
-    )
-    parser.add_argument(
-        "--workers",
-        type=positive_int,
-        default=None,
-        metavar="K",
-        help=f"parallel runs (default: the usable cores, here {_cpu_count()}); "
-        "1 runs them in this process",
-    )
-    parser.add_argument(
-        "--perturb",
-        type=nonnegative_float,
-        default=0.0,
-        metavar="M",
-        help="move drone and obstacle starts by up to M metres, drawn from each seed "
-        "(default 0: every seed flies the same run)",
-    )
-    parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds per run")
-    parser.add_argument(
-        "--controller", choices=("mpc", "baseline"), help="override the mission's controller"
-    )
-    parser.add_argument(
-        "--apf", choices=("improved", "classic", "off"), help="override the potential field"
-    )
-    parser.add_argument("-o", "--output", metavar="CSV", help="write one row per run to CSV")
-    parser.add_argument("--summary", metavar="JSON", help="write the aggregate to JSON")
-    parser.add_argument(
-        "--ray",
-        nargs="?",
-        const=_LOCAL_RAY,
-        default=None,
-        metavar="ADDRESS",
-        help="run on Ray: alone, a local Ray with K CPUs; with ADDRESS (e.g. auto or "
-        "ray://host:10001), that cluster. Needs pip install 'mjswarm[ray]'",
-    )
-    parser.add_argument(
-        "-v", "--verbose", action="store_true", help="one line on stderr per finished run"
-    )
-    parser.epilog = (
-        "example: mjswarm sweep scenes/hexagon_dynamic.xml --seeds 0:100 --perturb 0.5 "
-        "--workers 2 -o rows.csv --summary summary.json"
-    )
-
-
-def run(args: argparse.Namespace) -> int:
-    """``mjswarm sweep``: exit 0 when every planned run has a row, 130 on Ctrl-C."""
-    from mjswarm.io.atomic import check_writable
-
-    seeds = parse_seeds(args.seeds)
-    outputs = [p for p in (args.output, args.summary) if p]
-    for p in outputs:
-        check_writable(p)
-    if len(outputs) == 2 and Path(outputs[0]).resolve() == Path(outputs[1]).resolve():
-        raise ConfigError("-o and --summary must name different files")
-    if args.ray is not None:
-        _import_ray()  # a missing Ray is a one-line error before anything runs
-    workers = args.workers or _cpu_count()
-
-    from mjswarm.experiments.runs import prepare
-
-    prep = prepare(args.scene, controller=args.controller, apf=args.apf)  # fail fast, once
-    if not args.perturb and len(seeds) > 1:
-        log.warning("without --perturb every seed flies the same run")
-    address = None if args.ray in (None, _LOCAL_RAY) else args.ray
-    progress = _Progress(len(seeds), bar=sys.stderr.isatty(), verbose=args.verbose)
-    label = f"{prep.mission.name} (seeds {args.seeds.strip()})"
-    try:
-        result = sweep(
-            args.scene,
-            seeds,
-            workers=workers,
-            perturb=args.perturb,
-            duration=args.duration,
-            controller=args.controller,
-            apf=args.apf,
-            use_ray=args.ray is not None,
-            ray_address=address,
-            on_row=progress.update,
-        )
-    except SweepInterrupted as stop:
-        _write_outputs(args, stop.result, interrupted=True)
-        where = f"; rows written to {args.output}" if args.output else ""
-        print(
-            f"mjswarm: interrupted: {len(stop.result.rows)} of {len(seeds)} runs finished{where}",
-            file=sys.stderr,
-        )
-        return 130
-    finally:
-        progress.close()
-    summary = _write_outputs(args, result, interrupted=False)
-    print(summary_table(summary))
-    failed = summary["failed"]
-    rate = summary["success_rate"]
-    print(
-        f"swept {label}: {len(result.rows)} runs in {result.wall_time:.1f} s "
-        f"({result.backend}, {_plural(result.workers, 'worker')}), {failed} failed"
-        + ("" if rate is None else f", success {100 * rate:.0f} %"),
-        file=sys.stderr,
-    )
-    return 0
-
-
-def _write_outputs(args: argparse.Namespace, result: SweepResult, *, interrupted: bool) -> Any:
-    summary = summarize(result)
-    summary = {
-        "scene": str(args.scene),
-        "seeds": args.seeds.strip(),
-        "perturb": args.perturb,
-        "duration": args.duration,
-        "controller": args.controller,
-        "apf": args.apf,
-        "interrupted": interrupted,
-        **summary,
-    }
-    if args.output:
-        write_rows(result.rows, args.output)
-    if args.summary:
-        write_summary(summary, args.summary)
-    return summary
-
-
-class _Progress:
-    """Progress on stderr: a bar when it is a terminal, and/or a line per run (``-v``)."""
-
-    def __init__(self, total: int, *, bar: bool, verbose: bool) -> None:
-        self.total = total
-        self.bar = bar
-        self.verbose = verbose
-        self.done = 0
-        self.failed = 0
-        self._t0 = time.perf_counter()
-        self._drawn = False
-        if bar:
-            self._draw()
-
-    def update(self, row: RunRow) -> None:
-        self.done += 1
-        self.failed += not row.ok
-        if self.verbose:
-            if row.ok:
-                verdict = "success" if row.success else f"failure ({row.failure_reasons})"
-                text = f"seed {row.seed}: {verdict}, {row.wall_time:.2f} s"
-            else:
-                text = f"seed {row.seed}: FAILED: {row.error}"
-            self._clear()
-            print(f"sweep: {text}", file=sys.stderr, flush=True)
-        if self.bar:
-            self._draw()
-
-    def _draw(self) -> None:
-        elapsed = time.perf_counter() - self._t0
-        frac = self.done / self.total if self.total else 1.0
-        rate = self.done / elapsed if elapsed > 0 else 0.0
-        eta = (self.total - self.done) / rate if rate > 0 else float("nan")
-        bar = "#" * int(frac * 30)
-        sys.stderr.write(
-            f"\r[{bar:<30}] {self.done}/{self.total} runs  {self.failed} failed  "
-            f"{rate:5.2f} runs/s  eta {eta:5.0f} s "
-        )
-        sys.stderr.flush()
-        self._drawn = True
-
-    def _clear(self) -> None:
-        if self._drawn:
-            sys.stderr.write("\r" + " " * 79 + "\r")
-            sys.stderr.flush()
-            self._drawn = False
-
-    def close(self) -> None:
-        self._clear()
-
-
 __all__ = [
     "COLUMNS",
     "RunRow",
@@ -1025,6 +833,7 @@ __all__ = [
     "SweepInterrupted",
     "SweepResult",
     "parse_seeds",
+    "require_ray",
     "run_one",
     "summarize",
     "sweep",

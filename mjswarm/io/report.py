@@ -1,54 +1,52 @@
-"""Print a recorded run's metrics and verdict, as an aligned text table or as JSON.
+"""A recorded run's metrics and verdict, as an aligned text table or as JSON text.
 
 The numbers are those of :func:`mjswarm.io.metrics.compute_metrics` on the recording alone
 (formation slot errors per follower after the settling time, collisions by distance and by
 contact, clearances, final errors, path length, re-forming time, verdict). Distances in metres,
-times in seconds.
+times in seconds. The command that prints them is ``mjswarm report``
+(:mod:`mjswarm.cli.report`).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import sys
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
-from mjswarm.errors import ConfigError
+from mjswarm.errors import ConfigError, RecordingError
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``mjswarm report``."""
-    parser.add_argument("recording", help="a run recorded with mjswarm sim --out (.npz)")
-    parser.add_argument("--json", action="store_true", help="print the metrics as JSON")
-    parser.add_argument(
-        "--settle-time",
-        type=float,
-        metavar="S",
-        help="slot-error statistics start S seconds into the run (default: metrics' default)",
-    )
+def recording_metrics(
+    path: str | Path, *, settle_time: float | None = None
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(metrics, meta)`` of the recording at ``path``.
 
+    Args:
+        path: a recording (``.npz``).
+        settle_time: slot-error statistics start this many seconds into the run
+            (``None``: :data:`mjswarm.io.metrics.SETTLE_TIME`).
 
-def run(args: argparse.Namespace) -> int:
-    """``mjswarm report``: print the metrics; 0 on success."""
+    Raises:
+        ConfigError: ``settle_time`` is negative or not finite.
+        RecordingError: the file is missing, unreadable, foreign or has no samples.
+    """
     from mjswarm.io.metrics import SETTLE_TIME, compute_metrics
     from mjswarm.io.record import load_recording
 
-    settle = SETTLE_TIME if args.settle_time is None else args.settle_time
+    settle = SETTLE_TIME if settle_time is None else float(settle_time)
     if not math.isfinite(settle) or settle < 0:
-        raise ConfigError(f"--settle-time must be a finite number >= 0, got {args.settle_time}")
-    rec = load_recording(args.recording)
+        raise ConfigError(f"settle time must be a finite number >= 0, got {settle_time}")
+    rec = load_recording(path)
     if rec["time"].shape[0] == 0:
-        from mjswarm.errors import RecordingError
+        raise RecordingError(f"{path}: the recording has no samples")
+    return compute_metrics(rec.arrays, rec.meta, settle_time=settle), rec.meta
 
-        raise RecordingError(f"{args.recording}: the recording has no samples")
-    metrics = compute_metrics(rec.arrays, rec.meta, settle_time=settle)
-    if args.json:
-        print(json.dumps(json_ready(metrics), indent=2, sort_keys=True, allow_nan=False))
-    else:
-        sys.stdout.write(format_table(metrics, rec.meta, source=str(args.recording)))
-    return 0
+
+def format_json(metrics: Mapping[str, Any]) -> str:
+    """The metrics as indented, key-sorted strict JSON (non-finite numbers as ``null``)."""
+    return json.dumps(json_ready(metrics), indent=2, sort_keys=True, allow_nan=False) + "\n"
 
 
 def json_ready(value: Any) -> Any:
@@ -85,6 +83,8 @@ def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source:
 
     if source:
         row("recording", source)
+    if meta.get("truncated"):
+        row("truncated", "yes: the run was interrupted, these numbers cover its start only")
     row("mission", str(meta.get("mission", "-")))
     row("controller", str(meta.get("controller", "-")))
     apf = meta.get("apf")

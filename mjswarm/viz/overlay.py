@@ -65,16 +65,20 @@ def drone_colors(n: int, leader: int = 0) -> np.ndarray:
     return out
 
 
-def apf_settings_from(raw: Mapping[str, Any] | None, field: str | None = None) -> APFSettings:
-    """APFSettings from a mission's ``apf`` mapping, keeping only the keys it knows.
+def apf_settings_from(
+    raw: APFSettings | Mapping[str, Any] | None, field: str | None = None
+) -> APFSettings:
+    """APFSettings from a mission's typed ``apf`` settings or a raw mapping (known keys only).
 
     Args:
-        raw: the mission's ``apf`` section (``None``: defaults).
+        raw: the mission's ``apf`` settings or section (``None``: defaults).
         field: overrides ``raw['field']`` when given (e.g. the run's ``--apf`` choice).
 
     Invalid values fall back to the defaults: an overlay is a drawing aid, not a validator.
     """
     known = {f.name for f in dataclasses.fields(APFSettings)}
+    if isinstance(raw, APFSettings):
+        raw = dataclasses.asdict(raw)
     values = {k: v for k, v in dict(raw or {}).items() if k in known}
     if field is not None:
         values["field"] = field

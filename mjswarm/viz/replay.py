@@ -6,18 +6,18 @@ orientation and velocity into ``qpos``/``qvel``, the obstacles', target's and sw
 recorded positions into ``mocap_pos``, then runs ``mj_forward``. No controller or planner code
 runs, and no physics step is taken.
 
-Without ``--video`` the interactive viewer opens (``mujoco.viewer.launch_passive``; the playback
-loop is ours and needs a display). With ``--video F`` the run is re-rendered headless (EGL, else
+:func:`view` runs MuJoCo's interactive viewer (``mujoco.viewer.launch_passive``; the playback
+loop is ours and needs a display). :func:`render_video` re-renders the run headless (EGL, else
 OSMesa): frame ``f`` shows the recorded sample at or before ``start + f * speed / fps`` (the
-nearest earlier one), up to the end of the recording. One ``--camera`` writes ``F`` itself;
-several write one file per camera, the camera's name joined to ``F``'s stem with an underscore
-(``--video out.mp4 --camera top --camera chase`` writes ``out_top.mp4`` and ``out_chase.mp4``).
-Files are written atomically (a temporary sibling renamed on success).
+nearest earlier one, :func:`frame_samples`), up to the end of the recording. One camera writes
+the file itself; several write one file per camera, the camera's name joined to the file's stem
+with an underscore (:func:`video_paths`: ``out.mp4`` with cameras ``top`` and ``chase`` gives
+``out_top.mp4`` and ``out_chase.mp4``). Files are written atomically (a temporary sibling renamed
+on success). The command line (``mjswarm replay``) is :mod:`mjswarm.cli.replay`.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import sys
@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
 from mjswarm.errors import ConfigError, MjswarmError, RecordingError
 
 #: GLFW key codes handled by the viewer (``key_callback`` receives these).
@@ -40,92 +39,6 @@ KEY_L, KEY_COMMA, KEY_PERIOD = 76, 44, 46
 SCRUB_SECONDS = 5.0
 TIME_TOLERANCE = 1e-6  # [s] recorded times within this of a frame's time count as at it
 SPEED_LIMITS = (1.0 / 64.0, 64.0)
-VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov")
-
-KEYS_HELP = """\
-keys in the viewer:
-  space         play / pause
-  right, left   one recorded sample forward / back (when paused)
-  up, down      play faster / slower (x2, /2)
-  home          back to the start
-  L             toggle looping
-  , .           scrub 5 s back / forward
-
-examples:
-  mjswarm replay run.npz --speed 2 --loop
-  mjswarm replay run.npz --video out.mp4 --camera top --camera chase   # out_top.mp4, out_chase.mp4
-"""
-
-
-# --------------------------------------------------------------------- CLI
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``mjswarm replay``."""
-    parser.formatter_class = argparse.RawDescriptionHelpFormatter
-    parser.epilog = KEYS_HELP
-    parser.add_argument("recording", help="a run recorded with mjswarm sim --out (.npz)")
-    parser.add_argument(
-        "--video", metavar="F", help="render headless to F (.mp4) instead of viewing"
-    )
-    parser.add_argument(
-        "--camera",
-        action="append",
-        metavar="NAME",
-        help="camera (chase, top, overview); repeat for one video per camera "
-        "(F_NAME.mp4); default: the mission's",
-    )
-    parser.add_argument("--fps", type=positive_int, metavar="N", help="video frames per second")
-    parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
-    parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
-    parser.add_argument(
-        "--speed",
-        type=positive_float,
-        default=1.0,
-        metavar="X",
-        help="playback speed, recorded seconds per wall (or video) second (default 1)",
-    )
-    parser.add_argument("--loop", action="store_true", help="viewer: start over at the end")
-    parser.add_argument(
-        "--start",
-        type=nonnegative_float,
-        default=0.0,
-        metavar="S",
-        help="start S seconds into the recording (default 0)",
-    )
-    parser.add_argument(
-        "--max-frames",
-        type=positive_int,
-        metavar="N",
-        help="stop after N rendered frames (viewer: then close; for tests and previews)",
-    )
-    parser.add_argument(
-        "--trails",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="fading trail of each drone's last 15 s (default: on)",
-    )
-    parser.add_argument(
-        "--markers",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="a marker on each drone, sized to stay visible from afar, and the target ring "
-        "(default: on)",
-    )
-    parser.add_argument(
-        "--ellipsoids", action="store_true", help="draw each drone's APF repulsion ellipsoid"
-    )
-    parser.add_argument(
-        "--overlay",
-        action="store_true",
-        help="caption with time, slot error and clearance (video: top left; viewer: bottom left)",
-    )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-
-
-def run(args: argparse.Namespace) -> int:
-    """``mjswarm replay``: view or re-render a recording; 0 on success."""
-    if args.video:
-        return _run_video(args)
-    return _run_viewer(args)
 
 
 # ------------------------------------------------------------ pure helpers
@@ -388,9 +301,24 @@ def load_replay(path: str | Path) -> Replay:
     return Replay(rec=rec, model=model, mission=mission, layout=FrameLayout.from_model(model, rec))
 
 
-def make_overlay(rep: Replay, args: argparse.Namespace) -> Any:
-    """The :class:`~mjswarm.viz.overlay.Overlay` the options ask for, or ``None``."""
-    if not (args.trails or args.markers or args.ellipsoids or args.overlay):
+def make_overlay(
+    rep: Replay,
+    *,
+    trails: bool = True,
+    markers: bool = True,
+    ellipsoids: bool = False,
+    text: bool = False,
+) -> Any:
+    """The :class:`~mjswarm.viz.overlay.Overlay` drawing what is asked, or ``None`` for nothing.
+
+    Args:
+        rep: the loaded replay.
+        trails: each drone's fading trail.
+        markers: a marker on each drone and the target's ring.
+        ellipsoids: each drone's repulsion ellipsoid.
+        text: the caption (time, slot error, clearance).
+    """
+    if not (trails or markers or ellipsoids or text):
         return None
     from mjswarm.viz.overlay import Overlay, apf_settings_from
 
@@ -399,11 +327,11 @@ def make_overlay(rep: Replay, args: argparse.Namespace) -> Any:
         rep.rec["pos"].shape[1],
         leader=int(meta.get("leader_index", 0)),
         drone_radius=float(rep.rec["drone_radius"]),
-        trails=args.trails,
-        markers=args.markers,
-        target=args.markers,
-        ellipsoids=args.ellipsoids,
-        text=args.overlay,
+        trails=trails,
+        markers=markers,
+        target=markers,
+        ellipsoids=ellipsoids,
+        text=text,
         apf=apf_settings_from(rep.mission.apf_settings, _recorded_field(meta)),
         title=str(meta.get("mission", "")),
     )
@@ -415,17 +343,12 @@ def slot_errors(rec: Any) -> np.ndarray:
     The slot is the leader's position plus the drone's offset turned by the leader's recorded
     yaw reference (its attitude's yaw when the recording has no references).
     """
-    from mjswarm.io.metrics import slot_positions
-    from mjswarm.rotations import quat_to_euler
+    from mjswarm.io.metrics import formation_yaw, slot_positions
 
     a, meta = rec.arrays, rec.meta
     leader = int(meta.get("leader_index", 0))
     offsets = np.asarray(meta["formation_offsets"], dtype=np.float64)
-    ref_yaw = np.asarray(a["ref_yaw"])
-    if ref_yaw.size:
-        yaw = ref_yaw[:, leader]
-    else:
-        yaw = quat_to_euler(np.asarray(a["quat"])[:, leader])[:, 2]
+    yaw = formation_yaw(a, leader)  # the final row has no reference: the previous row's
     pos = np.asarray(a["pos"], dtype=np.float64)
     return np.linalg.norm(pos - slot_positions(pos, yaw, offsets, leader), axis=-1)
 
@@ -454,7 +377,8 @@ class _OverlayFeed:
         )
 
 
-def _check_cameras(model: Any, names: Sequence[str]) -> None:
+def check_cameras(model: Any, names: Sequence[str]) -> None:
+    """Every name is a camera of ``model``, and no name is given twice (else ConfigError)."""
     import mujoco
 
     valid = [model.camera(i).name for i in range(model.ncam)]
@@ -465,51 +389,14 @@ def _check_cameras(model: Any, names: Sequence[str]) -> None:
         raise ConfigError(f"--camera names must differ, got {', '.join(names)}")
 
 
-def _check_start(rep: Replay, start: float) -> None:
+def check_start(rep: Replay, start: float) -> None:
+    """``start`` [s] is within the recording (else ConfigError)."""
     length = float(rep.times[-1] - rep.times[0])
     if start > length + 1e-9:
         raise ConfigError(f"--start {start:g} s is past the end of the recording ({length:.2f} s)")
 
 
 # ------------------------------------------------------------------ video
-def _run_video(args: argparse.Namespace) -> int:
-    from mjswarm.io.atomic import check_writable
-
-    out = check_writable(args.video)
-    if out.suffix.lower() not in VIDEO_SUFFIXES:
-        raise ConfigError(f"{out}: a video file must end in {', '.join(VIDEO_SUFFIXES)}")
-    from mjswarm.viz.video import check_video_size, select_gl_backend
-
-    select_gl_backend()  # before MuJoCo is imported
-    rep = load_replay(args.recording)
-    render = rep.mission.render
-    cameras = list(args.camera or [render.camera])
-    width, height = args.width or render.width, args.height or render.height
-    fps = args.fps or render.fps
-    check_video_size(width, height)
-    _check_cameras(rep.model, cameras)
-    _check_start(rep, args.start)
-    paths = video_paths(out, cameras)
-    samples = frame_samples(rep.times, fps=fps, start=args.start, speed=args.speed)
-    if args.max_frames:
-        samples = samples[: args.max_frames]
-    overlay = make_overlay(rep, args)
-    wall = _time.perf_counter()
-    frames = render_video(
-        rep, paths, cameras, samples, width=width, height=height, fps=fps, overlay=overlay
-    )
-    wall = _time.perf_counter() - wall
-    if not args.quiet:
-        rate = frames / wall if wall > 0 else float("inf")
-        names = ", ".join(str(p) for p in paths)
-        print(
-            f"replayed {len(samples)} frames x {len(cameras)} camera(s) in {wall:.2f} s "
-            f"({rate:.1f} frames/s) -> {names}",
-            file=sys.stderr,
-        )
-    return 0
-
-
 def render_video(
     rep: Replay,
     paths: Sequence[Path],
@@ -530,7 +417,7 @@ def render_video(
     import mujoco
 
     from mjswarm.io.atomic import atomic_path
-    from mjswarm.viz.video import FrameEncoder
+    from mjswarm.viz.video import FrameEncoder, render_error
 
     model = rep.model
     data = mujoco.MjData(model)
@@ -538,7 +425,10 @@ def render_video(
     rendered = 0
     with contextlib.ExitStack() as stack:
         tmps = [stack.enter_context(atomic_path(p)) for p in paths]
-        renderer = mujoco.Renderer(model, height, width)
+        try:
+            renderer = mujoco.Renderer(model, height, width)
+        except Exception as exc:  # no display, no OpenGL library, a refused context...
+            raise render_error(exc) from None
         stack.callback(renderer.close)
         encoders = []
         for tmp in tmps:
@@ -562,8 +452,13 @@ def render_video(
 
 
 # ----------------------------------------------------------------- viewer
-def _run_viewer(args: argparse.Namespace) -> int:
-    rep = load_replay(args.recording)
+def viewer_module() -> Any:
+    """``mujoco.viewer``, once it is known that it can open a window.
+
+    Raises:
+        ConfigError: on Linux without ``DISPLAY`` or ``WAYLAND_DISPLAY``.
+        MjswarmError: the viewer cannot be imported.
+    """
     if sys.platform.startswith("linux") and not (
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
     ):
@@ -571,25 +466,50 @@ def _run_viewer(args: argparse.Namespace) -> int:
             "the interactive viewer needs a display (DISPLAY is not set); "
             "use --video F to render headless"
         )
-    cameras = list(args.camera or [])
-    _check_cameras(rep.model, cameras)
-    _check_start(rep, args.start)
-    overlay = make_overlay(rep, args)
     try:
         import mujoco.viewer
     except (ImportError, RuntimeError) as exc:
         raise MjswarmError(f"the interactive viewer is not available: {exc}") from None
-    return view(rep, args, overlay=overlay, viewer=mujoco.viewer)
+    return mujoco.viewer
 
 
-def view(rep: Replay, args: argparse.Namespace, *, overlay: Any, viewer: Any) -> int:
-    """The viewer loop: keys, clock, recorded frame, sync, at most ~60 frames/s."""
+@dataclass(frozen=True)
+class Viewed:
+    """What :func:`view` showed: ``frames`` synced to the window, up to recording time ``t``."""
+
+    frames: int
+    t: float
+
+
+def view(
+    rep: Replay,
+    *,
+    viewer: Any,
+    overlay: Any = None,
+    camera: str | None = None,
+    start: float = 0.0,
+    speed: float = 1.0,
+    loop: bool = False,
+    max_frames: int | None = None,
+) -> Viewed:
+    """The viewer loop: keys, clock, recorded frame, sync, at most ~60 frames/s.
+
+    Args:
+        rep: the loaded replay.
+        viewer: ``mujoco.viewer`` (:func:`viewer_module`) or a stand-in with ``launch_passive``.
+        overlay: decorations (:func:`make_overlay`), or ``None``.
+        camera: start on this camera (``None``: a free camera following the swarm).
+        start: playback starts (and restarts) this many seconds into the recording.
+        speed: recorded seconds per wall second.
+        loop: start over at the end instead of pausing.
+        max_frames: close after this many frames (``None``: when the window closes).
+    """
     import queue
 
     import mujoco
 
     model, data = rep.model, mujoco.MjData(rep.model)
-    clock = Playback(rep.times, start=args.start, speed=args.speed, loop=args.loop)
+    clock = Playback(rep.times, start=start, speed=speed, loop=loop)
     keys: queue.SimpleQueue[int] = queue.SimpleQueue()
     feed = _OverlayFeed(rep, overlay) if overlay is not None else None
     apply_frame(model, data, rep.rec, clock.index, layout=rep.layout)
@@ -607,25 +527,24 @@ def view(rep: Replay, args: argparse.Namespace, *, overlay: Any, viewer: Any) ->
     # segfaults): wait for it.
     gui_threads = [t for t in threading.enumerate() if t not in before]
     try:
-        frames = _play(handle, rep, data, args, clock, keys, feed, overlay)
+        frames = _play(handle, rep, data, clock, keys, feed, overlay, camera, max_frames)
     finally:
         handle.close()
         for thread in gui_threads:
             thread.join(timeout=10.0)
-    if not args.quiet:
-        print(f"viewer showed {frames} frames, up to t = {clock.t:.2f} s", file=sys.stderr)
-    return 0
+    return Viewed(frames=frames, t=clock.t)
 
 
 def _play(
     handle: Any,
     rep: Replay,
     data: Any,
-    args: argparse.Namespace,
     clock: Playback,
     keys: Any,
     feed: _OverlayFeed | None,
     overlay: Any,
+    camera: str | None,
+    max_frames: int | None,
 ) -> int:
     """The loop of :func:`view` until the window closes or ``--max-frames``; frames shown."""
     import mujoco
@@ -634,7 +553,7 @@ def _play(
     frames = 0
     with handle as v:
         with v.lock():
-            _initial_camera(v.cam, model, data, args.camera[0] if args.camera else None)
+            _initial_camera(v.cam, model, data, camera)
         followed = _centroid(data, model)
         last = _time.perf_counter()
         while v.is_running():
@@ -661,7 +580,7 @@ def _play(
             v.set_texts(texts)
             v.sync()
             frames += 1
-            if args.max_frames and frames >= args.max_frames:
+            if max_frames and frames >= max_frames:
                 break
             spare = 1.0 / 60.0 - (_time.perf_counter() - now)
             if spare > 0:

@@ -35,6 +35,24 @@ class RenderError(MjswarmError):
     """No offscreen OpenGL backend works on this machine."""
 
 
+def render_error(exc: BaseException, what: str = "") -> RenderError:
+    """A one-line :class:`RenderError` for a renderer's failure ``exc``.
+
+    MuJoCo reports a missing display or OpenGL library as ``mujoco.FatalError`` or
+    ``RuntimeError`` when a renderer is made; the message names the backend and, for GLFW
+    without a display, the headless ones.
+    """
+    backend = os.environ.get("MUJOCO_GL", "")
+    detail = " ".join(str(exc).split()) or type(exc).__name__
+    hint = ""
+    if backend.lower() in ("glfw", "glx") and not os.environ.get("DISPLAY"):
+        hint = f" (MUJOCO_GL={backend} needs a display; MUJOCO_GL=egl or osmesa render headless)"
+    target = f" {what}" if what else ""
+    return RenderError(
+        f"cannot render{target} with MUJOCO_GL={backend or '(unset)'}: {detail}{hint}"
+    )
+
+
 def select_gl_backend() -> str:
     """Choose and export ``MUJOCO_GL`` (and ``PYOPENGL_PLATFORM``) for offscreen rendering.
 

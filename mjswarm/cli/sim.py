@@ -1,0 +1,431 @@
+"""Simulate SCENE (a scene .xml or a mission .yaml, built on the fly).
+
+Outputs, each checked before anything is simulated (a wrong name is exit code 2 and costs
+nothing): ``--out F.npz`` the recording, ``--video F.mp4`` (or ``.mkv``, ``.mov``) a video per
+``--camera`` (one camera writes ``F`` itself, several write ``F_CAMERA.mp4`` each, as ``mjswarm
+replay`` does), ``--metrics F.json`` the run's metrics. Files are written atomically: a hidden
+temporary sibling renamed when complete.
+
+``--record-hz HZ`` records exactly HZ or refuses: the control rate must be a whole multiple of
+it (100 Hz control: 100, 50, 25, 20, 10... Hz). ``--assert-success`` measures the run in memory
+when neither ``--out`` nor ``--metrics`` asks for a file. A run too long to record in memory is
+refused before it starts.
+
+Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
+control tick. ``--out`` is then saved with the samples recorded so far and marked
+``"truncated": true`` in its meta; each video is closed and kept, a valid, shorter file up to the
+last rendered frame; ``--metrics`` is not written (metrics and verdict describe whole runs:
+``mjswarm report`` measures the truncated recording); ``--assert-success`` is not judged. One
+line on stderr says what was kept, and the exit code is 130 for SIGINT, 143 for SIGTERM. A
+second signal while stopping aborts at once: nothing more is written and no temporary file is
+left. A signal before the run starts (while loading) writes nothing, with the same exit codes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from mjswarm.cli.argtypes import (
+    check_controller,
+    nonnegative_float,
+    positive_float,
+    positive_int,
+    seed,
+)
+from mjswarm.cli.outputs import (
+    JSON_SUFFIXES,
+    RECORDING_SUFFIXES,
+    VIDEO_SUFFIXES,
+    distinct,
+    output_file,
+)
+from mjswarm.cli.signals import GracefulStop, exit_code, signal_name
+from mjswarm.errors import ConfigError, MjswarmError
+
+HELP = "simulate a scene, optionally recording, rendering and measuring it"
+
+#: Relative tolerance of "a whole multiple" between the control and recording rates.
+RATE_TOLERANCE = 1e-9
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``mjswarm sim``."""
+    parser.epilog = (
+        "examples: mjswarm sim scenes/hexagon_dynamic.xml --video out.mp4; "
+        "mjswarm sim scenes/square_static.yaml --out run.npz --metrics m.json --assert-success"
+    )
+    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "--video",
+        metavar="F",
+        help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
+    )
+    parser.add_argument("--out", metavar="F", help="record the trajectory to F (.npz)")
+    parser.add_argument("--metrics", metavar="F", help="write the run's metrics to F (.json)")
+    parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds to simulate")
+    parser.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
+    parser.add_argument(
+        "--camera",
+        action="append",
+        metavar="NAME",
+        help="video camera: chase, top, overview; repeat for one video per camera "
+        "(default: the mission's)",
+    )
+    parser.add_argument(
+        "--fps",
+        type=positive_int,
+        metavar="N",
+        help="video frames per second of simulated time (at most the control rate)",
+    )
+    parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
+    parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
+    parser.add_argument(
+        "--trails",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="video: a fading trail of each drone's last 15 s (default on)",
+    )
+    parser.add_argument(
+        "--markers",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="video: a marker on each drone, sized to stay visible from afar, and the target "
+        "ring (default on)",
+    )
+    parser.add_argument(
+        "--overlay", action="store_true", help="video: caption with time, slot error, clearance"
+    )
+    parser.add_argument(
+        "--ellipsoids", action="store_true", help="video: draw each drone's repulsion ellipsoid"
+    )
+    parser.add_argument(
+        "--controller",
+        metavar="NAME",
+        help="override the mission's controller: mpc, baseline (or one registered in "
+        "mjswarm.control.CONTROLLERS)",
+    )
+    parser.add_argument(
+        "--apf", choices=("improved", "classic", "off"), help="override the potential field"
+    )
+    parser.add_argument(
+        "--record-hz",
+        type=positive_float,
+        metavar="HZ",
+        help="recording rate; the control rate must be a whole multiple of it "
+        "(default: the control rate)",
+    )
+    parser.add_argument(
+        "--perturb",
+        type=nonnegative_float,
+        metavar="M",
+        help="move drone and obstacle starts by up to M metres (random, from --seed)",
+    )
+    parser.add_argument(
+        "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
+    )
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+
+
+# ----------------------------------------------------------------- checks
+def record_interval(record_hz: float | None, dt_control: float) -> int:
+    """Control ticks per recorded sample for ``record_hz`` (None: every tick).
+
+    Raises:
+        ConfigError: the rate is above the control rate, or the control rate is not a whole
+            multiple of it; the message lists the valid rates near it.
+    """
+    if record_hz is None:
+        return 1
+    control_hz = 1.0 / dt_control
+    ratio = control_hz / record_hz
+    every = round(ratio)
+    if every >= 1 and abs(ratio - every) <= RATE_TOLERANCE * ratio:
+        return int(every)
+    if record_hz > control_hz:
+        raise ConfigError(
+            f"--record-hz {record_hz:g}: above the control rate ({control_hz:g} Hz); "
+            f"at most {control_hz:g} Hz"
+        )
+    low = max(1, math.floor(ratio) - 1)
+    near = ", ".join(f"{control_hz / k:.6g}" for k in range(low, low + 4))
+    raise ConfigError(
+        f"--record-hz {record_hz:g}: the control rate ({control_hz:g} Hz) is not a whole "
+        f"multiple of it; valid rates near it: {near} Hz (the control rate / a whole number)"
+    )
+
+
+def _check_fps(fps: int, dt_control: float, given: bool) -> None:
+    control_hz = 1.0 / dt_control
+    if fps > control_hz * (1.0 + RATE_TOLERANCE):
+        what = f"--fps {fps}" if given else f"the mission's render.fps ({fps})"
+        raise ConfigError(
+            f"{what}: above the control rate ({control_hz:g} Hz); frames are taken at control "
+            "ticks, so at most one per tick"
+        )
+
+
+# ------------------------------------------------------------------- hooks
+class HookGroup:
+    """Several hooks as one: a hook that fails to start has the started ones closed first."""
+
+    def __init__(self, hooks: Sequence[Any]) -> None:
+        self.hooks = list(hooks)
+        self._started: list[Any] = []
+
+    def start(self, sim: Any) -> None:
+        for h in self.hooks:
+            try:
+                h.start(sim)
+            except BaseException:
+                self.close(sim, False)
+                raise
+            self._started.append(h)
+
+    def after_tick(self, sim: Any) -> None:
+        for h in self.hooks:
+            h.after_tick(sim)
+
+    def close(self, sim: Any, ok: bool) -> None:
+        started, self._started = self._started, []
+        error: BaseException | None = None
+        for h in started:
+            try:
+                h.close(sim, ok)
+            except BaseException as exc:  # close them all, then raise the first failure
+                error = error or exc
+        if error is not None:
+            raise error
+
+
+class RenderGuard:
+    """A video hook whose OpenGL or encoder failures become one-line :class:`RenderError`.
+
+    MuJoCo reports a missing display or OpenGL library as ``mujoco.FatalError`` or
+    ``RuntimeError`` when the renderer is made; ffmpeg failures surface as ``OSError`` or
+    ``RuntimeError``. The wrapped hook is rendering code only, so any such error is the
+    renderer's.
+    """
+
+    def __init__(self, hook: Any, label: str) -> None:
+        self.hook = hook
+        self.label = label
+
+    def _guarded(self, call: Any, *args: Any) -> None:
+        try:
+            call(*args)
+        except MjswarmError:
+            raise
+        except Exception as exc:
+            from mjswarm.viz.video import render_error
+
+            raise render_error(exc, self.label) from None
+
+    def start(self, sim: Any) -> None:
+        self._guarded(self.hook.start, sim)
+
+    def after_tick(self, sim: Any) -> None:
+        self._guarded(self.hook.after_tick, sim)
+
+    def close(self, sim: Any, ok: bool) -> None:
+        self._guarded(self.hook.close, sim, ok)
+
+    @property
+    def frames(self) -> int:
+        return int(self.hook.frames)
+
+
+class Progress:
+    """A one-line progress bar on stderr (shown when stderr is a terminal)."""
+
+    def __init__(self, duration: float) -> None:
+        self.duration = duration
+        self._last = 0.0
+        self._t0 = 0.0
+
+    def start(self, sim: Any) -> None:
+        self._t0 = time.perf_counter()
+
+    def after_tick(self, sim: Any) -> None:
+        now = time.perf_counter()
+        if now - self._last < 0.1:
+            return
+        self._last = now
+        frac = min(1.0, sim.time / self.duration)
+        bar = "#" * int(frac * 30)
+        rate = sim.time / max(now - self._t0, 1e-9)
+        sys.stderr.write(f"\r[{bar:<30}] {sim.time:6.1f}/{self.duration:.1f} s  {rate:6.1f}x ")
+        sys.stderr.flush()
+
+    def close(self, sim: Any, ok: bool) -> None:
+        sys.stderr.write("\r" + " " * 60 + "\r")
+        sys.stderr.flush()
+
+
+# --------------------------------------------------------------------- run
+def run(args: argparse.Namespace) -> int:
+    """``mjswarm sim``: 0 ok, 1 diverged or failed ``--assert-success``, 130/143 interrupted."""
+    out = output_file(args.out, "--out", "a recording", RECORDING_SUFFIXES) if args.out else None
+    metrics_path = (
+        output_file(args.metrics, "--metrics", "a metrics file", JSON_SUFFIXES)
+        if args.metrics
+        else None
+    )
+    video = output_file(args.video, "--video", "a video", VIDEO_SUFFIXES) if args.video else None
+    if video is not None:
+        from mjswarm.viz.video import select_gl_backend
+
+        select_gl_backend()  # before MuJoCo is imported
+    check_controller(args.controller)
+
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.sim.simulation import Simulation
+
+    scene = prepare(
+        args.scene,
+        seed=args.seed,
+        perturb=args.perturb or 0.0,
+        controller=args.controller,
+        apf=args.apf,
+    )
+    mission = scene.mission
+    duration = args.duration or mission.timing.duration
+    sim = Simulation(scene)
+    every = record_interval(args.record_hz, sim.dt_control)
+
+    render = mission.render
+    cameras = list(args.camera or [render.camera])
+    width, height = args.width or render.width, args.height or render.height
+    fps = args.fps or render.fps
+    videos: list[Path] = []
+    if video is not None:
+        from mjswarm.viz.replay import check_cameras, video_paths
+        from mjswarm.viz.video import check_video_size
+
+        check_cameras(scene.model, cameras)
+        check_video_size(width, height)
+        _check_fps(fps, sim.dt_control, args.fps is not None)
+        videos = video_paths(video, cameras)
+    distinct(
+        [p for p in (out, metrics_path, *videos) if p is not None],
+        "--video, --out and --metrics",
+    )
+
+    recorder = None
+    if out is not None or metrics_path is not None or args.assert_success:
+        from mjswarm.io.record import Recorder
+
+        # a run too long to record in memory is refused here, before anything runs
+        recorder = Recorder.for_scene(scene, every=every, duration=duration)
+
+    with contextlib.ExitStack() as stack:
+        from mjswarm.io.atomic import atomic_path
+
+        hooks: list[Any] = [] if recorder is None else [recorder]
+        video_hooks = _video_hooks(
+            args, sim, cameras, [stack.enter_context(atomic_path(p)) for p in videos],
+            width=width, height=height, fps=fps,
+        )  # fmt: skip
+        hooks += video_hooks
+        if not args.quiet and sys.stderr.isatty():
+            hooks.append(Progress(duration))
+        wall = time.perf_counter()
+        with GracefulStop() as stop:
+            sim.run(duration, [HookGroup(hooks)], stop=stop)
+        wall = time.perf_counter() - wall
+        if stop.signum is not None:
+            return _interrupted(stop.signum, sim.time, duration, recorder, out, videos)
+        if recorder is not None and out is not None:
+            recorder.save(out)
+
+    verdict_ok = True
+    if recorder is not None and (metrics_path is not None or args.assert_success):
+        from mjswarm.io.metrics import compute_metrics, write_metrics
+
+        metrics = compute_metrics(recorder.recording())
+        if metrics_path is not None:
+            write_metrics(metrics, metrics_path)
+        verdict_ok = bool(metrics.get("success", True))
+    if not args.quiet:
+        msg = f"simulated {sim.time:.2f} s of {mission.name} ({sim.n} drones) in {wall:.2f} s"
+        msg += f", {sim.time / wall:.1f}x real time"
+        if video_hooks:
+            frames = sum(v.frames for v in video_hooks)
+            msg += f", {frames} frames ({frames / wall:.1f} frames/s wall)"
+        print(msg, file=sys.stderr)
+    if args.assert_success and not verdict_ok:
+        print("mjswarm: mission verdict: failure", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _video_hooks(
+    args: argparse.Namespace,
+    sim: Any,
+    cameras: Sequence[str],
+    paths: Sequence[Path],
+    *,
+    width: int,
+    height: int,
+    fps: int,
+) -> list[RenderGuard]:
+    """One guarded :class:`~mjswarm.viz.video.VideoHook` per camera, sharing one overlay."""
+    if not paths:
+        return []
+    from mjswarm.viz.video import VideoHook
+
+    decorate = annotate = None
+    if args.trails or args.markers or args.overlay or args.ellipsoids:
+        from mjswarm.viz.overlay import Overlay
+
+        overlay = Overlay.for_simulation(
+            sim,
+            trails=args.trails,
+            markers=args.markers,
+            target=args.markers,
+            text=args.overlay,
+            ellipsoids=args.ellipsoids,
+        )
+        decorate = overlay.decorate
+        annotate = overlay.annotate if args.overlay else None
+    hooks = []
+    for camera, path in zip(cameras, paths):
+        hook = VideoHook(
+            path,
+            width=width,
+            height=height,
+            fps=fps,
+            camera=camera,
+            decorate=decorate,
+            annotate=annotate,
+        )
+        hooks.append(RenderGuard(hook, f"the {camera!r} video"))
+    return hooks
+
+
+def _interrupted(
+    signum: int,
+    t: float,
+    duration: float,
+    recorder: Any,
+    out: Path | None,
+    videos: Sequence[Path],
+) -> int:
+    """Save what was simulated (inside the caller's atomic video paths); the exit code."""
+    kept = []
+    if recorder is not None and out is not None:
+        recorder.save(out, truncated=True)
+        kept.append(f"{out} (truncated)")
+    kept += [str(p) for p in videos]
+    what = f"kept {', '.join(kept)}" if kept else "nothing to keep"
+    print(
+        f"mjswarm: interrupted by {signal_name(signum)} at t = {t:.2f} s of {duration:g} s; {what}",
+        file=sys.stderr,
+    )
+    return exit_code(signum)
