@@ -1,4 +1,4 @@
-"""``mjswarm sim --out``: the recording's schema, contents and validation on load.
+"""``mjswarm sim --out`` and the Recorder: schema, row convention, memory, truncation, loading.
 
 The fixture mission ``tests/data/tiny.yaml``: 3 drones starting at rest at
 (0, 0, 5), (-3, 0, 5), (0, -3, 5); 2 s at 100 Hz control with dt_physics
@@ -18,8 +18,17 @@ import numpy as np
 import pytest
 
 import mjswarm
-from mjswarm.errors import RecordingError
-from mjswarm.io.record import REQUIRED, SCHEMA_VERSION, load_recording
+from mjswarm.errors import ConfigError, RecordingError
+from mjswarm.io import record
+from mjswarm.io.record import (
+    COMMAND_KEYS,
+    REQUIRED,
+    SCHEMA_VERSION,
+    Recorder,
+    Recording,
+    load_recording,
+    sample_bytes,
+)
 
 T_FULL = 2 * 100 + 1  # duration * control_hz + 1 (sample 0 is the initial state)
 N, M = 3, 2
@@ -108,13 +117,15 @@ def test_sample_zero_is_the_initial_state(arrays: dict) -> None:
 
 
 def test_state_is_physical(arrays: dict) -> None:
-    for key in ("pos", "quat", "vel", "omega", "rotor_speed", "wrench"):
+    for key in ("pos", "quat", "vel", "omega"):
         assert np.all(np.isfinite(arrays[key])), key
+    for key in COMMAND_KEYS:  # every row but the final state has a command
+        assert np.all(np.isfinite(arrays[key][:-1])), key
     np.testing.assert_allclose(np.linalg.norm(arrays["quat"], axis=-1), 1.0, atol=1e-9)
-    speed = arrays["rotor_speed"]
+    speed = arrays["rotor_speed"][:-1]
     assert np.all((speed >= 0.0) & (speed <= 711.3 + 1e-9))
     # the recorded wrench is what the recorded rotor speeds produce (eq. 5)
-    w2 = speed[1:] ** 2
+    w2 = speed**2
     ct, cd, lct = 3.13e-5, 7.5e-7, 0.23 * 3.13e-5
     u = np.stack(
         [
@@ -125,7 +136,7 @@ def test_state_is_physical(arrays: dict) -> None:
         ],
         axis=-1,
     )
-    np.testing.assert_allclose(arrays["wrench"][1:], u, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(arrays["wrench"][:-1], u, rtol=1e-9, atol=1e-12)
     # the drones fly: they hold altitude roughly and do not tumble
     assert np.all(np.abs(arrays["pos"][..., 2] - 5.0) < 1.0)
 
@@ -152,7 +163,9 @@ def test_scene_xml_replays_alone(arrays: dict) -> None:
 
 
 def test_meta(meta: dict, recorded: Path, tiny_yaml: Path) -> None:
-    assert meta["schema_version"] == SCHEMA_VERSION == 1
+    assert meta["schema_version"] == SCHEMA_VERSION == 2
+    assert meta["truncated"] is False
+    assert "converted_from" not in meta
     assert meta["mjswarm_version"] == mjswarm.__version__
     assert meta["mujoco_version"] == mujoco.__version__
     assert meta["scene"] == str(tiny_yaml)
@@ -258,5 +271,246 @@ def test_record_hz_decimates(tmp_path: Path, tiny_yaml: Path, arrays: dict, cli_
     assert rec["time"].shape == (41,)
     np.testing.assert_allclose(np.diff(rec["time"]), 0.05, atol=1e-12)
     assert rec.meta["record_dt"] == pytest.approx(0.05)
-    for key in ("time", "pos", "quat", "vel", "omega", "rotor_speed", "obstacle_pos"):
+    # row k of both is the state at 0.05 k s and the command of the tick starting there
+    for key in ("time", "pos", "quat", "vel", "omega", "obstacle_pos", *COMMAND_KEYS):
         np.testing.assert_array_equal(rec[key], arrays[key][::5], err_msg=key)
+    assert np.isnan(rec["rotor_speed"][-1]).all()  # t = 2 s: the final state
+
+
+# ---------------------------------------------------------- row convention
+def test_row_zero_holds_the_first_ticks_command_and_the_final_row_none(arrays: dict) -> None:
+    # the first tick's rotor speeds are flown from t = 0: no zero sample at the start
+    assert np.all(arrays["rotor_speed"][0] > 100.0)
+    assert np.all(arrays["wrench"][0, :, 0] > 1.0)
+    # nothing is commanded after the final state: NaN, not a repeated or zero command
+    for key in COMMAND_KEYS:
+        assert np.isnan(arrays[key][-1]).all(), key
+        assert np.isfinite(arrays[key][-2]).all(), key
+    for key in ("time", "pos", "quat", "vel", "omega", "obstacle_pos", "target_pos"):
+        assert np.isfinite(arrays[key][-1]).all(), key
+
+
+class _Rigid:
+    """The recorded drones as free rigid bodies of ``scene_xml``, flown under given wrenches.
+
+    Thrust ``U1`` along the body z axis (the axis is re-read before every physics step),
+    body torques ``U2..U4`` plus the rotors' gyroscopic torque, as the paper's eq. 4.
+    """
+
+    def __init__(self, rec: Recording) -> None:
+        from mjswarm.vehicle.airframe import Airframe
+
+        self.model = mujoco.MjModel.from_xml_string(str(rec["scene_xml"]))
+        self.data = mujoco.MjData(self.model)
+        self.n = rec.n
+        self.airframe = Airframe.from_model(self.model, prefix="drone0/")
+        self.substeps = int(round(rec.meta["dt_control"] / rec.meta["dt_physics"]))
+
+    def fly(self, rec: Recording, k: int, wrench: np.ndarray, speed: np.ndarray) -> np.ndarray:
+        """Start from the state of row ``k``; one control period per row of ``wrench``."""
+        m, d, n = self.model, self.data, self.n
+        mujoco.mj_resetData(m, d)
+        q, v = d.qpos[: 7 * n].reshape(n, 7), d.qvel[: 6 * n].reshape(n, 6)
+        f = d.qfrc_applied[: 6 * n].reshape(n, 6)
+        q[:, :3], q[:, 3:], v[:, :3], v[:, 3:] = (
+            rec[x][k] for x in ("pos", "quat", "vel", "omega")
+        )
+        mujoco.mj_forward(m, d)
+        for w, s in zip(wrench, speed, strict=True):
+            spin = self.airframe.rotor_inertia * (s @ self.airframe.rotor_spin)
+            f[:, 3] = w[:, 1] + spin * v[:, 4]
+            f[:, 4] = w[:, 2] - spin * v[:, 3]
+            f[:, 5] = w[:, 3]
+            for _ in range(self.substeps):
+                mujoco.mj_step1(m, d)
+                f[:, :3] = d.xmat[1 : n + 1].reshape(n, 3, 3)[:, :, 2] * w[:, :1]
+                mujoco.mj_step2(m, d)
+        return d.qpos[: 7 * n].reshape(n, 7).copy()
+
+
+def _tilt_deg(q1: np.ndarray, q2: np.ndarray) -> float:
+    """Largest rotation angle between two sets of unit quaternions [deg]."""
+    # |q1 - q2| = 2 sin(angle / 4) for unit quaternions of the same sign (well conditioned)
+    sign = np.where(np.sum(q1 * q2, axis=-1) < 0, -1.0, 1.0)[..., None]
+    chord = np.linalg.norm(q1 - sign * q2, axis=-1)
+    return float(np.rad2deg(4 * np.arcsin(np.clip(chord / 2, 0.0, 1.0))).max())
+
+
+def test_row_k_state_under_row_k_command_integrates_to_row_k_plus_1(recorded: Path) -> None:
+    rec = load_recording(recorded)
+    body = _Rigid(rec)
+    w, s = rec["wrench"], rec["rotor_speed"]
+    t = rec["time"].shape[0]
+    # one control period from every row, under that row's command: row k + 1
+    for k in range(0, t - 1, 7):
+        q = body.fly(rec, k, w[k : k + 1], s[k : k + 1])
+        np.testing.assert_allclose(q[:, :3], rec["pos"][k + 1], rtol=0, atol=1e-9)
+        assert _tilt_deg(q[:, 3:], rec["quat"][k + 1]) < 1e-6
+    # one second open loop from the initial state under rows 0-99: row 100
+    q = body.fly(rec, 0, w[:100], s[:100])
+    np.testing.assert_allclose(q[:, :3], rec["pos"][100], rtol=0, atol=1e-8)
+    assert _tilt_deg(q[:, 3:], rec["quat"][100]) < 1e-6
+    # the neighbouring row's commands (the old, off-by-one reading) miss by degrees
+    q = body.fly(rec, 0, w[1:101], s[1:101])
+    assert _tilt_deg(q[:, 3:], rec["quat"][100]) > 2.0
+
+
+# ------------------------------------------------------------- version 1
+def _as_version_1(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """What mjswarm 0.1 wrote for the same run: row k's command is the tick ending at time[k]."""
+    v1 = dict(arrays)
+    for key in COMMAND_KEYS:
+        old = np.empty_like(arrays[key])
+        old[1:] = arrays[key][:-1]
+        # row 0: zero rotor speeds and wrench; references repeated from row 1
+        old[0] = 0.0 if key in ("rotor_speed", "wrench") else arrays[key][0]
+        v1[key] = old
+    meta = json.loads(str(arrays["meta"]))
+    del meta["truncated"]
+    v1["meta"] = np.array(json.dumps(dict(meta, schema_version=1)))
+    return v1
+
+
+@pytest.fixture(scope="module")
+def version_1(recorded: Path, arrays: dict) -> Path:
+    path = recorded.with_name("tiny_v1.npz")
+    _resave(path, _as_version_1(arrays))
+    return path
+
+
+def test_version_1_is_converted_to_version_2_rows(version_1: Path, arrays: dict) -> None:
+    rec = load_recording(version_1)
+    assert rec.meta["converted_from"] == 1
+    assert rec.meta["schema_version"] == 2 and rec.meta["truncated"] is False
+    assert json.loads(str(rec["meta"]))["converted_from"] == 1
+    for key in arrays:
+        if key != "meta":
+            np.testing.assert_array_equal(rec[key], arrays[key], err_msg=key)
+
+
+def test_version_1_replays_plots_and_reports(version_1: Path, tmp_path: Path, cli) -> None:
+    from mjswarm.viz.replay import load_replay
+
+    rep = load_replay(version_1)
+    assert rep.times.shape == (T_FULL,)
+    rc, out, err = cli("plot", version_1, "-o", tmp_path / "figs")
+    assert rc == 0, err
+    assert len(list((tmp_path / "figs").glob("*.png"))) == 8
+    rc, out, err = cli("report", version_1, "--json")
+    assert rc == 0, err
+    assert json.loads(out)["drones"] == N
+
+
+# ------------------------------------------------ Python API and truncation
+@pytest.fixture(scope="module")
+def tiny_scene(tiny_yaml: Path) -> mjswarm.Scene:
+    return mjswarm.load_scene(tiny_yaml)
+
+
+def test_in_memory_recording_equals_the_saved_file(tiny_scene, tmp_path: Path) -> None:
+    sim = mjswarm.Simulation(tiny_scene)
+    rec = Recorder.for_scene(tiny_scene)
+    sim.run(0.5, [rec])
+    mem = rec.recording()
+    assert isinstance(mem, Recording) and mem.n == N and mem["pos"].shape == (51, N, 3)
+    rec.save(tmp_path / "r.npz")
+    disk = load_recording(tmp_path / "r.npz")
+    assert mem.meta == disk.meta
+    assert mem.meta["scene"] == tiny_scene.source
+    assert set(mem.arrays) == set(disk.arrays) == set(REQUIRED)
+    for key in REQUIRED:
+        np.testing.assert_array_equal(mem[key], disk[key], err_msg=key)
+
+
+def test_an_interrupted_run_saves_a_valid_truncated_recording(tiny_scene, tmp_path: Path) -> None:
+    full = Recorder.for_scene(tiny_scene)
+    mjswarm.Simulation(tiny_scene).run(2.0, [full])
+    cut = Recorder.for_scene(tiny_scene)
+    mjswarm.Simulation(tiny_scene).run(2.0, [cut], stop=lambda sim: sim.tick_count >= 37)
+    cut.save(tmp_path / "cut.npz", truncated=True)
+    rec = load_recording(tmp_path / "cut.npz")
+    assert rec.truncated and rec.meta["truncated"] is True
+    # 37 ticks: the initial state and the 37 states they reached, up to t = 0.37 s
+    assert rec["time"].shape == (38,)
+    assert rec["time"][-1] == pytest.approx(0.37)
+    whole = full.arrays
+    for key in ("time", "pos", "quat", "vel", "omega", "obstacle_pos", "contact_drone"):
+        np.testing.assert_array_equal(rec[key], whole[key][:38], err_msg=key)
+    for key in COMMAND_KEYS:  # the commands of rows 0-36; none after the last state
+        np.testing.assert_array_equal(rec[key][:-1], whole[key][:37], err_msg=key)
+        assert np.isnan(rec[key][-1]).all()
+    cut.save(tmp_path / "whole.npz")
+    assert load_recording(tmp_path / "whole.npz").meta["truncated"] is False
+
+
+# ------------------------------------------------------------------ memory
+@pytest.mark.parametrize("touch_bytes", [1, record.TOUCH_BYTES])
+def test_small_chunks_record_the_same_rows(
+    tiny_scene, monkeypatch, tmp_path: Path, touch_bytes: int
+) -> None:
+    one = Recorder.for_scene(tiny_scene)
+    mjswarm.Simulation(tiny_scene).run(2.0, [one])
+    monkeypatch.setattr(record, "CHUNK_BYTES", 1)  # 16 rows a chunk: 13 chunks for 201 rows
+    # the next chunk written 2 rows per row recorded (1), or all at once when needed (default)
+    monkeypatch.setattr(record, "TOUCH_BYTES", touch_bytes)
+    many = Recorder(None)
+    mjswarm.Simulation(tiny_scene).run(2.0, [many])
+    many.save(tmp_path / "many.npz")  # streamed chunk by chunk
+    saved = load_recording(tmp_path / "many.npz")
+    joined = many.arrays
+    for key, value in one.arrays.items():
+        np.testing.assert_array_equal(joined[key], value, err_msg=key)
+        np.testing.assert_array_equal(saved[key], value, err_msg=key)
+
+
+def test_memory_grows_with_the_samples_not_the_duration(tiny_scene) -> None:
+    import tracemalloc
+
+    # 2000 s would be 200 001 rows, about 170 MiB; 0.2 s of it fit in one 8 MiB chunk (and
+    # the next one, allocated ahead)
+    assert 200_001 * sample_bytes(N, M) > 150 * 2**20
+    rec = Recorder.for_scene(tiny_scene, duration=2000.0)
+    sim = mjswarm.Simulation(tiny_scene)
+    tracemalloc.start()
+    try:
+        sim.run(0.2, [rec])
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 32 * 2**20
+    assert rec.samples == 21
+
+
+def test_a_recording_too_large_is_refused_before_any_tick(tiny_scene) -> None:
+    # 2 s: 201 rows of sample_bytes(3, 2) bytes, above a 100 kB limit
+    need = 201 * sample_bytes(N, M)
+    assert need > 100_000
+    with pytest.raises(ConfigError, match=r"would take about [\d.]+ KiB, more than the limit of "
+                       r"97\.7 KiB \(max_bytes\)"):  # fmt: skip
+        Recorder.for_scene(tiny_scene, max_bytes=100_000)
+    with pytest.raises(ConfigError, match=r"1e\+09 s .* TiB.*half the physical memory"):
+        Recorder.for_scene(tiny_scene, duration=1e9)
+    # without the scene up front: refused when the run starts, before its first tick
+    sim = mjswarm.Simulation(tiny_scene)
+    with pytest.raises(ConfigError, match="would take about"):
+        sim.run(1.0, [Recorder(1e9)])
+    assert sim.tick_count == 0
+
+
+def test_a_run_longer_than_announced_stops_at_the_limit(tiny_scene, tmp_path: Path) -> None:
+    rec = Recorder(None, max_bytes=50_000)
+    sim = mjswarm.Simulation(tiny_scene)
+    with pytest.raises(ConfigError, match=r"reached its limit of 48\.8 KiB \(max_bytes\)"):
+        sim.run(2.0, [rec])
+    # the samples kept fill the budget (57 would be 50 046 bytes)
+    assert 40 <= rec.samples and rec.samples * sample_bytes(N, M) <= 50_000
+    rec.save(tmp_path / "kept.npz", truncated=True)  # what was kept is still a recording
+    assert load_recording(tmp_path / "kept.npz")["time"].shape == (rec.samples,)
+
+
+def test_cli_refuses_a_recording_that_would_not_fit(tiny_yaml: Path, tmp_path: Path, cli) -> None:
+    out = tmp_path / "huge.npz"
+    rc, _, err = cli("sim", tiny_yaml, "--duration", "1e9", "--out", out, "-q")
+    assert rc == 2
+    assert "would take about" in err and "TiB" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []

@@ -110,3 +110,69 @@ def test_bad_recordings_are_one_line_errors(
     assert BAD[kind] in err and bad.name in err
     assert "Traceback" not in err + captured.out
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # no output left behind
+
+
+def _hand_made(path: Path, *, truncated: bool) -> None:
+    # one drone along y = 0 from x = -10 to 10 m in 20 s (rows 0.1 s apart) past a sphere of
+    # radius 1 m at (0, 3, 5); drone radius 0.25 m. Least clearance at x = 0: 3 - 1 - 0.25 =
+    # 1.75 m; within 5 m of clearance while sqrt(x^2 + 9) < 6.25: last at x = 5.4 m, t = 15.4 s
+    t = np.arange(201) / 10.0
+    pos = np.stack([t - 10.0, np.zeros_like(t), np.full_like(t, 5.0)], axis=-1)[:, None]
+    nan = np.full((201, 1, 4), np.nan)
+    arrays = {
+        "time": t,
+        "pos": pos,
+        "quat": np.tile([1.0, 0, 0, 0], (201, 1, 1)),
+        "vel": np.tile([1.0, 0, 0], (201, 1, 1)),
+        "omega": np.zeros((201, 1, 3)),
+        "rotor_speed": nan.copy(),
+        "wrench": nan.copy(),
+        "ref_pos": pos.copy(),
+        "ref_vel": np.zeros((201, 1, 3)),
+        "ref_acc": np.zeros((201, 1, 3)),
+        "ref_yaw": np.zeros((201, 1)),
+        "obstacle_pos": np.tile([0.0, 3.0, 5.0], (201, 1, 1)),
+        "obstacle_vel": np.zeros((201, 1, 3)),
+        "obstacle_radius": np.array([1.0]),
+        "target_pos": np.full((201, 3), np.nan),
+        "contact_obstacle": np.zeros((201, 1), bool),
+        "contact_drone": np.zeros((201, 1), bool),
+        "drone_radius": np.array(0.25),
+        "scene_xml": np.array(""),
+    }
+    for key in ("ref_pos", "ref_vel", "ref_acc", "ref_yaw"):
+        arrays[key][-1] = np.nan  # the final state: nothing commanded after it
+    meta = {
+        "schema_version": 2,
+        "mission": "by hand",
+        "drone_names": ["solo"],
+        "leader_index": 0,
+        "formation_offsets": [[0, 0, 0]],
+        "truncated": truncated,
+    }
+    np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
+
+
+def test_report_of_a_hand_made_recording_shows_the_known_numbers(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "by_hand.npz"
+    _hand_made(path, truncated=False)
+    assert main(["report", str(path), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["min_clearance"] == pytest.approx(1.75, abs=1e-12)
+    assert data["last_obstacle_time"] == pytest.approx(15.4, abs=1e-12)
+    assert data["collisions"]["total"] == 0 and data["min_inter_agent_distance"] is None
+    assert data["path_length_ratio"]["max"] == pytest.approx(1.0, abs=1e-12)
+    assert data["success"] is True
+    assert main(["report", str(path)]) == 0
+    table = capsys.readouterr().out
+    assert re.search(r"min obstacle clearance\s+1\.750 m", table)
+    assert re.search(r"last obstacle encounter\s+15\.40 s", table)
+    assert re.search(r"verdict\s+SUCCESS", table)
+    assert "truncated" not in table
+
+
+def test_report_says_when_a_recording_is_truncated(tmp_path: Path, capsys) -> None:
+    path = tmp_path / "cut.npz"
+    _hand_made(path, truncated=True)
+    assert main(["report", str(path)]) == 0
+    assert re.search(r"^truncated\s+yes", capsys.readouterr().out, flags=re.MULTILINE)

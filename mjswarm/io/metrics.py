@@ -5,6 +5,11 @@ Every number here comes from the arrays of :mod:`mjswarm.io.record` and its
 between body origins; clearances subtract the obstacle's (bounding-sphere)
 radius and the drone's collision radius, so a clearance below zero means
 the collision cylinder and the obstacle's sphere overlap.
+
+Rows follow the recording's schema (version 2): the references of row ``k``
+are those computed from the state of row ``k``; the final row has none (NaN),
+so the formation's heading holds the previous row's there and the attitude
+statistics use the rows that have references.
 """
 
 from __future__ import annotations
@@ -12,12 +17,15 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mjswarm.io.atomic import atomic_path
-from mjswarm.rotations import quat_to_euler
+from mjswarm.rotations import quat_to_euler, wrap_angle
+
+if TYPE_CHECKING:
+    from mjswarm.io.record import Recording
 
 #: Defaults of the verdict (SI units).
 SETTLE_TIME = 10.0  # [s] slot-error statistics start after this
@@ -107,6 +115,28 @@ def slot_positions(
     return out
 
 
+def formation_yaw(arrays: Mapping[str, np.ndarray], leader: int) -> np.ndarray:
+    """``(T,)`` heading of the formation's frame [rad]: the leader's yaw reference.
+
+    Rows without a reference (the final row of a recording, NaN) hold the previous
+    row's; a recording with no reference at all uses the leader's attitude yaw.
+    """
+    ref = np.asarray(arrays["ref_yaw"], dtype=np.float64)
+    quat = np.asarray(arrays["quat"], dtype=np.float64)
+    if ref.size == 0:
+        return quat_to_euler(quat[:, leader])[:, 2]
+    yaw = ref[:, leader].copy()
+    bad = ~np.isfinite(yaw)
+    if bad.all():
+        return quat_to_euler(quat[:, leader])[:, 2]
+    if bad.any():
+        rows = np.arange(yaw.shape[0])
+        last_good = np.maximum.accumulate(np.where(bad, -1, rows))
+        first = int(np.argmax(~bad))
+        yaw = yaw[np.where(last_good < 0, first, last_good)]
+    return yaw
+
+
 def _pairwise_min(pos: np.ndarray) -> np.ndarray:
     """``(T,)`` smallest distance between two drones at each sample (inf for N = 1)."""
     t, n, _ = pos.shape
@@ -132,21 +162,47 @@ def _runs_longer(mask: np.ndarray, n: int) -> np.ndarray:
 
 
 def compute_metrics(
-    arrays: Mapping[str, np.ndarray],
-    meta: Mapping[str, Any],
+    recording: Recording | Mapping[str, np.ndarray],
+    meta: Mapping[str, Any] | None = None,
     *,
     settle_time: float = SETTLE_TIME,
 ) -> dict[str, Any]:
     """Formation and mission metrics of a recording.
 
+    Called as ``compute_metrics(recording)`` with a :class:`~mjswarm.io.record.Recording`,
+    or as ``compute_metrics(arrays, meta)`` with its arrays and parsed ``meta``.
+
     Args:
-        arrays: the recording's arrays (see :mod:`mjswarm.io.record`).
-        meta: its parsed ``meta``.
+        recording: the recording, or its arrays (see :mod:`mjswarm.io.record`).
+        meta: the parsed ``meta`` (only with arrays).
         settle_time: slot-error statistics use samples after this time [s].
 
     Returns:
-        A JSON-ready mapping; ``success`` is the verdict.
+        A JSON-ready mapping; ``success`` is the verdict. Its keys: ``duration`` [s],
+        ``drones``; ``slot_error`` (``per_follower`` RMS and max after ``settle_time``,
+        ``rms`` and ``max`` of the worst follower, a thinned ``series``);
+        ``attitude_settling`` (per follower, [roll, pitch, yaw] settling times [s]
+        against the attitude the reference acceleration asks for);
+        ``min_inter_agent_distance`` [m] (body origins; None for one drone);
+        ``drone_radius``; ``min_clearance`` [m] (surface to surface; None without
+        obstacles); ``collisions`` (events: rising edges, by distance and by MuJoCo
+        contact, and ``total``); ``leader_to_target_final`` [m];
+        ``final_position_error`` and its follower ``_max`` [m]; ``last_obstacle_time``
+        (last sample with a clearance under 5 m) and ``time_to_reform`` [s] (from then
+        until every follower stays within 0.5 m of its slot to the end);
+        ``path_length_ratio`` (flown over straight-line distance); ``stuck`` and
+        ``stuck_drones`` (slower than 0.1 m/s for 3 s or more while over 2 m from its
+        goal); ``success`` and ``failure_reasons``.
     """
+    if meta is None:
+        if not hasattr(recording, "arrays") or not hasattr(recording, "meta"):
+            raise TypeError("compute_metrics(arrays, meta): meta is missing")
+        arrays: Mapping[str, np.ndarray] = recording.arrays
+        meta = recording.meta
+    else:
+        if hasattr(recording, "arrays"):
+            raise TypeError("compute_metrics(recording) takes its meta from the recording")
+        arrays = recording  # type: ignore[assignment]
     time = np.asarray(arrays["time"])
     pos = np.asarray(arrays["pos"])
     vel = np.asarray(arrays["vel"])
@@ -155,7 +211,7 @@ def compute_metrics(
     offsets = np.asarray(meta["formation_offsets"], dtype=np.float64)
     r_drone = float(arrays["drone_radius"])
     ref_yaw = np.asarray(arrays["ref_yaw"])
-    yaw = ref_yaw[:, leader] if ref_yaw.size else quat_to_euler(arrays["quat"][:, leader])[:, 2]
+    yaw = formation_yaw(arrays, leader)
     dt = float(np.median(np.diff(time))) if t_count > 1 else 0.0
 
     out: dict[str, Any] = {"duration": float(time[-1] - time[0]) if t_count else 0.0}
@@ -183,13 +239,16 @@ def compute_metrics(
         "max": max((p["max"] for p in per), default=0.0),
         "series": _series(time, slot_err, followers, meta["drone_names"]),
     }
-    # attitude against the attitude the reference acceleration implies
-    from mjswarm.rotations import wrap_angle
-
+    # attitude against the attitude the reference acceleration implies, on the rows that
+    # have references (not the final row)
     euler = quat_to_euler(np.asarray(arrays["quat"]))
     ff = feedforward_attitude(np.asarray(arrays["ref_acc"]), ref_yaw)
     att_err = np.rad2deg(wrap_angle(euler - ff))  # (T, N, 3)
-    settle = settling_times(time, att_err, ATTITUDE_TOLERANCE_DEG)  # (N, 3)
+    has_ref = np.isfinite(att_err).all(axis=(1, 2))
+    if has_ref.any():
+        settle = settling_times(time[has_ref], att_err[has_ref], ATTITUDE_TOLERANCE_DEG)
+    else:
+        settle = np.full((n, 3), np.inf)  # (N, 3)
     out["attitude_settling"] = {
         "tolerance_deg": ATTITUDE_TOLERANCE_DEG,
         "per_follower": {meta["drone_names"][i]: [float(x) for x in settle[i]] for i in followers},
@@ -221,7 +280,8 @@ def compute_metrics(
         "drone_obstacle_by_distance": dist_hits,
         "drone_obstacle_by_contact": _count_events(contact_o),
         "drone_drone_by_distance": drone_hits,
-        "drone_drone_by_contact": _count_events(contact_d),
+        # a contact between two drones marks both of them: two marked rising edges, one event
+        "drone_drone_by_contact": (_count_events(contact_d) + 1) // 2,
     }
     out["collisions"]["total"] = int(
         max(dist_hits, out["collisions"]["drone_obstacle_by_contact"])
@@ -274,7 +334,8 @@ def compute_metrics(
         goal[:, leader] = target
     far = np.linalg.norm(pos - goal, axis=-1) > STUCK_DISTANCE
     slow = np.linalg.norm(vel, axis=-1) < STUCK_SPEED
-    need = int(np.ceil(STUCK_TIME / dt)) + 1 if dt > 0 else t_count + 1
+    # samples spanning STUCK_TIME (the tolerance keeps 3 s / 0.01 s at 300 intervals)
+    need = int(np.ceil(STUCK_TIME / dt - 1e-6)) + 1 if dt > 0 else t_count + 1
     stuck = _runs_longer(slow & far, need)
     out["stuck"] = bool(stuck.any())
     out["stuck_drones"] = [meta["drone_names"][i] for i in np.nonzero(stuck)[0]]

@@ -1,7 +1,7 @@
 """Recording a run to ``.npz`` and reading it back.
 
-Schema (version 1), sampled at the control rate (or ``record_hz``), SI units,
-world frame z up; ``T`` samples, ``N`` drones, ``M`` obstacles:
+Schema (version 2), sampled at the control rate (or every ``every``-th tick),
+SI units, world frame z up; ``T`` samples, ``N`` drones, ``M`` obstacles:
 
 ========================  ==============  =============================================
 key                       shape, dtype    meaning
@@ -11,8 +11,8 @@ key                       shape, dtype    meaning
 ``quat``                  (T, N, 4) f8    orientation, wxyz
 ``vel``                   (T, N, 3) f8    linear velocity, world frame [m/s]
 ``omega``                 (T, N, 3) f8    angular velocity, body frame [rad/s]
-``rotor_speed``           (T, N, 4) f8    rotor speeds as applied after limits [rad/s]
-``wrench``                (T, N, 4) f8    applied [U1 N, U2, U3, U4 N m]
+``rotor_speed``           (T, N, 4) f8    rotor speeds commanded, after limits [rad/s]
+``wrench``                (T, N, 4) f8    commanded [U1 N, U2, U3, U4 N m], after limits
 ``ref_pos``               (T, N, 3) f8    position each drone was asked to track [m]
 ``ref_vel``               (T, N, 3) f8    velocity reference [m/s]
 ``ref_acc``               (T, N, 3) f8    acceleration feed-forward [m/s^2]
@@ -28,36 +28,72 @@ key                       shape, dtype    meaning
 ``meta``                  () str          JSON, see below
 ========================  ==============  =============================================
 
+Rows: row ``k`` holds the state at ``time[k]`` (drones, obstacles, target,
+contacts) and the command (``rotor_speed``, ``wrench``) and references
+(``ref_*``) the control tick starting at ``time[k]`` computed from that state;
+the command is held for one control period, so at the control rate it is what
+acts from ``time[k]`` until ``time[k + 1]``. Row 0 is the initial state with
+the first tick's command. A row from which no tick started (the final state of
+the run: the last row, unless decimation dropped it) has NaN in the six
+command and reference columns: nothing was commanded after it. Decimated
+(``every > 1``), row ``k`` holds the command of the tick starting at ``time[k]``;
+the ticks between two rows are not recorded.
+
 ``meta`` holds ``schema_version``, ``mjswarm_version``, ``mujoco_version``,
 ``scene``, ``mission``, ``seed``, ``dt_physics``, ``dt_control``, ``record_dt``,
 ``drone_names``, ``leader_index``, ``formation_offsets`` (one [dx, dy, dz] per
-drone in the leader's yaw frame), ``obstacle_names``, ``controller``, ``apf``
-and, where the mission has them, ``expected_final_pos``.
+drone in the leader's yaw frame), ``obstacle_names``, ``controller``, ``apf``,
+``truncated`` (true when the run was interrupted and the file holds the samples
+up to then) and, where the mission has them, ``expected_final_pos``.
 
-Sample 0 is the initial state (before the first tick); the references of
-sample ``k`` are those computed at that instant's tick (sample 0 repeats
-sample 1's).
+Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
+tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
+of row 1). :func:`load_recording` converts such a file to version-2 rows by
+moving those six columns up one row (the last row becomes NaN) and says so
+with ``meta["converted_from"] = 1``. At the control rate the conversion is
+exact; decimated version-1 files never held the command of the row's own
+instant, so there row ``k`` gets the tick that ended at ``time[k + 1]``.
+
+Memory: the :class:`Recorder` grows in chunks of about 8 MiB as samples arrive,
+never the whole duration up front. The next chunk is allocated ahead and written
+a slice at a time while the current one fills, so no tick pays for a whole
+chunk's page faults (the per-tick cost stays flat). A run whose recording would
+exceed ``max_bytes`` (default: half the machine's physical memory) is refused
+with a :class:`~mjswarm.errors.ConfigError` naming the estimated size, before its
+first tick; one that outgrows it unannounced stops with the same error, its rows
+so far still saveable. Saving streams the chunks into the archive without
+joining them; :attr:`Recorder.arrays` joins them once after the run, key by key.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
+import os
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
 
 from mjswarm import __version__
-from mjswarm.errors import RecordingError
+from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.io.atomic import atomic_path
 
-SCHEMA_VERSION = 1
+if TYPE_CHECKING:
+    from mjswarm.scene.builder import Scene
+    from mjswarm.sim.hooks import SimView
+
+SCHEMA_VERSION = 2
 
 #: keys that are not time series
 _CONSTANT = ("obstacle_radius", "drone_radius", "scene_xml", "meta")
+
+#: columns computed by the tick that starts at a row (NaN where no tick started)
+COMMAND_KEYS = ("rotor_speed", "wrench", "ref_pos", "ref_vel", "ref_acc", "ref_yaw")
 
 #: keys and (dtype kind, number of dimensions) every recording has.
 REQUIRED: dict[str, tuple[str, int]] = {
@@ -83,113 +119,306 @@ REQUIRED: dict[str, tuple[str, int]] = {
     "meta": ("U", 0),
 }
 
+#: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
+CHUNK_BYTES = 8 * 2**20
+#: the spare chunk is written a slice of about this many bytes at a time (every row at
+#: N = 256, every few dozen rows for a handful of drones: few calls, no long stall)
+TOUCH_BYTES = 64 * 2**10
+_PADDING = 4096  # bytes of allocator slack counted per chunk against max_bytes
+_FALLBACK_MAX_BYTES = 8 * 2**30
+
+
+def series_layout(n: int, m: int) -> dict[str, tuple[tuple[int, ...], type, Any]]:
+    """Per time-series key: the shape of one sample, its dtype and the value a new row holds."""
+    nan = math.nan
+    f8 = np.float64
+    return {
+        "time": ((), f8, 0.0),
+        "pos": ((n, 3), f8, 0.0),
+        "quat": ((n, 4), f8, 0.0),
+        "vel": ((n, 3), f8, 0.0),
+        "omega": ((n, 3), f8, 0.0),
+        "rotor_speed": ((n, 4), f8, nan),
+        "wrench": ((n, 4), f8, nan),
+        "ref_pos": ((n, 3), f8, nan),
+        "ref_vel": ((n, 3), f8, nan),
+        "ref_acc": ((n, 3), f8, nan),
+        "ref_yaw": ((n,), f8, nan),
+        "obstacle_pos": ((m, 3), f8, 0.0),
+        "obstacle_vel": ((m, 3), f8, 0.0),
+        "target_pos": ((3,), f8, 0.0),
+        "contact_obstacle": ((n,), np.bool_, False),
+        "contact_drone": ((n,), np.bool_, False),
+    }
+
+
+def sample_bytes(n: int, m: int) -> int:
+    """Bytes of one recorded sample of ``n`` drones and ``m`` obstacles."""
+    total = 0
+    for shape, dtype, _ in series_layout(n, m).values():
+        total += int(np.prod(shape, dtype=np.int64)) * np.dtype(dtype).itemsize
+    return total
+
+
+def estimate_bytes(n: int, m: int, samples: int, scene_xml: str = "") -> int:
+    """Bytes a recording of ``samples`` samples takes in memory and on disk (about)."""
+    return samples * sample_bytes(n, m) + 4 * len(scene_xml) + 8 * (m + 1) + 4096
+
+
+def default_max_bytes() -> int:
+    """Half of this machine's physical memory (8 GiB where the system does not say)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return _FALLBACK_MAX_BYTES
+    return int(total) // 2 if total > 0 else _FALLBACK_MAX_BYTES
+
+
+def _size_text(nbytes: float) -> str:
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.1f} {unit}"
+    return f"{int(nbytes)} B"
+
 
 class Recorder:
-    """Hook that stores every ``every``-th tick in preallocated arrays.
+    """Hook that stores every ``every``-th control tick, in memory that grows in chunks.
+
+    Row ``k`` holds the state at ``time[k]`` and the command and references of
+    the tick that starts there (see the module's schema).
 
     Args:
-        duration: the run's length [s] (sizes the buffers; no growth during the run).
+        duration: the run's expected length [s], or None when unknown. It sizes the
+            first chunks and is checked against ``max_bytes`` before the first tick;
+            a longer run still records (the buffers grow, up to ``max_bytes``).
         every: keep one sample every ``every`` control ticks (decimation).
         scene_xml: the scene's MJCF, stored so the run replays on its own.
         scene: the scene's name or path, for ``meta``.
+        max_bytes: the most memory the recording may take [bytes] (default:
+            :func:`default_max_bytes`, half of the physical memory). A run whose
+            recording would exceed it is refused with a ConfigError naming the size.
     """
 
     def __init__(
-        self, duration: float, *, every: int = 1, scene_xml: str = "", scene: str = ""
+        self,
+        duration: float | None = None,
+        *,
+        every: int = 1,
+        scene_xml: str = "",
+        scene: str = "",
+        max_bytes: int | None = None,
     ) -> None:
+        if duration is not None and not (math.isfinite(duration) and duration > 0):
+            raise ConfigError(
+                f"recording duration must be a positive number of seconds, got {duration}"
+            )
+        if int(every) < 1:
+            raise ConfigError(f"every must be a whole number of ticks >= 1, got {every}")
         self.duration = duration
-        self.every = max(1, int(every))
+        self.every = int(every)
         self.scene_xml = scene_xml
         self.scene = scene
-        self.k = 0
-        self.arrays: dict[str, np.ndarray] = {}
+        self._limit_text = "max_bytes" if max_bytes is not None else "half the physical memory"
+        self.max_bytes = default_max_bytes() if max_bytes is None else int(max_bytes)
+        if self.max_bytes <= 0:
+            raise ConfigError(f"max_bytes must be positive, got {max_bytes}")
+        self._sim: SimView | None = None
+        self._layout: dict[str, tuple[tuple[int, ...], type, Any]] = {}
+        self._chunks: dict[str, list[np.ndarray]] = {}
+        self._cur: dict[str, np.ndarray] = {}
+        # the next chunk, allocated ahead and written a slice every few rows (_pretouch)
+        self._spare: dict[str, np.ndarray] | None = None
+        self._spare_rows = self._spare_touched = self._spare_step = 0
+        self._touch_batch = 1  # rows written between two slices of the spare
+        self._base = 0  # row index of the current chunk's first row
+        self._cap = 0  # rows allocated, all chunks together
+        self._allocated = 0  # bytes allocated
+        self._row_bytes = 0
+        self._expected = 0  # rows the duration asks for (0: unknown)
+        self._k = 0  # rows written
+        self._ticks = 0
+        self._closed = False
+
+    @classmethod
+    def for_scene(
+        cls,
+        scene: Scene,
+        *,
+        every: int = 1,
+        duration: float | None = None,
+        max_bytes: int | None = None,
+    ) -> Recorder:
+        """A recorder for a run of ``scene``, refused here if the recording would not fit.
+
+        Args:
+            scene: the :class:`~mjswarm.scene.builder.Scene` to be flown (its MJCF is stored).
+            every: keep one sample every ``every`` control ticks.
+            duration: the run's length [s] (default: the mission's ``timing.duration``).
+            max_bytes: memory limit [bytes] (default: half of the physical memory).
+
+        Raises:
+            ConfigError: the recording of ``duration`` seconds would exceed ``max_bytes``.
+        """
+        mission = scene.mission
+        length = mission.timing.duration if duration is None else duration
+        rec = cls(length, every=every, scene_xml=scene.xml, scene=scene.source, max_bytes=max_bytes)
+        rec.check_size(mission.drones.n, len(mission.obstacles), mission.timing.dt_control)
+        return rec
+
+    def expected_samples(self, dt_control: float) -> int:
+        """Samples a run of ``duration`` at control period ``dt_control`` records (0: unknown)."""
+        if self.duration is None:
+            return 0
+        ticks = int(round(self.duration / dt_control))
+        return ticks // self.every + 1
+
+    def check_size(self, n: int, m: int, dt_control: float) -> None:
+        """Refuse (ConfigError) a recording of ``duration`` that would exceed ``max_bytes``."""
+        samples = self.expected_samples(dt_control)
+        need = estimate_bytes(n, m, samples, self.scene_xml)
+        if samples and need > self.max_bytes:
+            raise ConfigError(
+                f"recording {self.duration:g} s ({samples} samples of {n} drones and {m} "
+                f"obstacles) would take about {_size_text(need)}, more than the limit of "
+                f"{_size_text(self.max_bytes)} ({self._limit_text}): record fewer samples "
+                "(a lower rate) or a shorter run"
+            )
 
     # --------------------------------------------------------------- hook API
-    def start(self, sim: Any) -> None:
-        """Allocate the buffers and store the initial state as sample 0."""
-        n, m = sim.n, sim.obstacle_radius.shape[0]
-        ticks = int(round(self.duration / sim.dt_control))
-        t = ticks // self.every + 1
-        z = np.zeros
-        self.arrays = {
-            "time": z(t),
-            "pos": z((t, n, 3)),
-            "quat": z((t, n, 4)),
-            "vel": z((t, n, 3)),
-            "omega": z((t, n, 3)),
-            "rotor_speed": z((t, n, 4)),
-            "wrench": z((t, n, 4)),
-            "ref_pos": z((t, n, 3)),
-            "ref_vel": z((t, n, 3)),
-            "ref_acc": z((t, n, 3)),
-            "ref_yaw": z((t, n)),
-            "obstacle_pos": z((t, m, 3)),
-            "obstacle_vel": z((t, m, 3)),
-            "target_pos": z((t, 3)),
-            "contact_obstacle": z((t, n), dtype=bool),
-            "contact_drone": z((t, n), dtype=bool),
-        }
-        for arr in self.arrays.values():
-            # write every page now: the first touch of fresh memory (a page fault each 4 KiB)
-            # would otherwise land in the samples, tens of microseconds per tick at N = 256
-            arr.fill(0)
+    def start(self, sim: SimView) -> None:
+        """Check the size, allocate the first chunk and store the initial state as row 0."""
+        n, m = sim.n, int(sim.obstacle_radius.shape[0])
+        self.check_size(n, m, sim.dt_control)
         self._sim = sim
+        self._layout = series_layout(n, m)
+        self._row_bytes = sample_bytes(n, m)
+        self._touch_batch = max(1, TOUCH_BYTES // (2 * self._row_bytes))
+        self._expected = self.expected_samples(sim.dt_control)
+        self._chunks = {key: [] for key in self._layout}
+        self._cur = {}
+        self._spare = None
+        self._base = self._cap = self._allocated = 0
+        self._k = 0
+        self._ticks = 0
+        self._closed = False
         self._drone_body = np.zeros(sim.model.nbody, dtype=bool)
         self._drone_body[1 : n + 1] = True
         self._obstacle_body = np.zeros(sim.model.nbody, dtype=bool)
         for name in (o.name for o in sim.mission.obstacles):
             self._obstacle_body[mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, name)] = True
-        self.k = 0
-        self._ticks = 0
-        self._sample(sim)
+        self._state_row(sim)
 
-    def after_tick(self, sim: Any) -> None:
-        """Store the state reached by this tick and the tick's references."""
+    def after_tick(self, sim: SimView) -> None:
+        """Store the tick's command in the row it started from, then the state it reached."""
+        if (self._ticks % self.every) == 0:
+            self._command_row(sim)
         self._ticks += 1
         if self._ticks % self.every == 0:
-            self._sample(sim)
+            self._state_row(sim)
 
-    def close(self, sim: Any, ok: bool) -> None:
-        """Trim unused rows (a run stopped early)."""
+    def close(self, sim: SimView, ok: bool) -> None:
+        """End of the run: the rows written so far are the recording."""
         del sim, ok
-        for key, arr in self.arrays.items():
-            self.arrays[key] = arr[: self.k]
+        self._closed = True
+        self._drop_spare()
 
     # -------------------------------------------------------------- internals
-    def _sample(self, sim: Any) -> None:
-        k = self.k
-        a = self.arrays
-        if k >= a["time"].shape[0]:
+    def _next_rows(self) -> int:
+        """Rows of the next chunk: a chunk's worth, what the duration still needs, what fits."""
+        rows = max(16, CHUNK_BYTES // max(self._row_bytes, 1))
+        if self._expected > self._cap:
+            rows = min(rows, self._expected - self._cap)
+        room = (self.max_bytes - self._allocated - _PADDING) // max(self._row_bytes, 1)
+        return max(0, min(rows, room))
+
+    def _allocate(self, rows: int) -> dict[str, np.ndarray]:
+        """Fresh, untouched buffers of ``rows`` samples (the system maps their pages lazily)."""
+        self._allocated += rows * self._row_bytes
+        return {
+            key: np.empty((rows, *shape), dtype=dtype)
+            for key, (shape, dtype, _) in self._layout.items()
+        }
+
+    def _touch(self, chunk: dict[str, np.ndarray], start: int, stop: int) -> None:
+        """Write rows ``start:stop`` of every buffer of ``chunk`` with their initial values."""
+        for key, (_, _, fill) in self._layout.items():
+            chunk[key][start:stop].fill(fill)
+
+    def _pretouch(self) -> None:
+        """Write the next slice of the spare chunk.
+
+        The first write of fresh memory costs a page fault each 4 KiB (tens of microseconds
+        per tick at N = 256); done for a whole chunk at once it stalls one tick by
+        milliseconds. Spread over the rows of the current chunk in slices of about
+        :data:`TOUCH_BYTES`, at twice the rate the rows are used, it is done before the
+        spare is needed and the per-tick cost stays flat.
+        """
+        spare = self._spare
+        if spare is None or self._spare_touched >= self._spare_rows:
             return
-        d = sim.data
-        n = sim.n
-        a["time"][k] = d.time
-        a["pos"][k] = sim.pos
-        a["quat"][k] = sim.quat
-        a["vel"][k] = sim.vel
-        a["omega"][k] = sim.omega
-        a["rotor_speed"][k] = sim.rotor_speed
-        tick = sim.last
-        world = tick.world if tick is not None else sim.world_state()
-        if tick is not None:
-            a["wrench"][k] = tick.wrench
-            a["ref_pos"][k] = tick.reference.pos
-            a["ref_vel"][k] = tick.reference.vel
-            a["ref_acc"][k] = tick.reference.acc
-            a["ref_yaw"][k] = tick.reference.yaw
-            if k == 1:
-                a["ref_pos"][0], a["ref_vel"][0] = tick.reference.pos, tick.reference.vel
-                a["ref_acc"][0] = tick.reference.acc
-                a["ref_yaw"][0] = tick.reference.yaw
+        stop = min(self._spare_rows, self._spare_touched + self._spare_step)
+        self._touch(spare, self._spare_touched, stop)
+        self._spare_touched = stop
+
+    def _drop_spare(self) -> None:
+        if self._spare is not None:
+            self._allocated -= self._spare_rows * self._row_bytes
+            self._spare = None
+
+    def _grow(self) -> None:
+        """Make the spare chunk current (or allocate one now) and prepare the next spare."""
+        if self._spare is not None:
+            cur, rows = self._spare, self._spare_rows
+            self._touch(cur, self._spare_touched, rows)  # normally nothing left to write
+            self._spare = None
         else:
-            a["ref_pos"][k] = sim.pos
-        # world at the sample's instant
-        now = sim.world_state() if tick is not None else world
-        a["obstacle_pos"][k] = now.obstacle_pos
-        a["obstacle_vel"][k] = now.obstacle_vel
-        a["target_pos"][k] = now.target_pos
+            if self._expected and self._cap >= self._expected:
+                self._expected = 0  # a run longer than announced: grow from now on
+            rows = self._next_rows()
+            if rows <= 0:
+                t = float(self._cur["time"][self._k - 1 - self._base]) if self._k else 0.0
+                raise ConfigError(
+                    f"the recording reached its limit of {_size_text(self.max_bytes)} "
+                    f"({self._limit_text}) at t = {t:.2f} s ({self._k} samples): record "
+                    "fewer samples or a shorter run"
+                )
+            cur = self._allocate(rows)
+            self._touch(cur, 0, rows)
+        for key, arr in cur.items():
+            self._chunks[key].append(arr)
+        self._cur = cur
+        self._base = self._cap
+        self._cap += rows
+        more = self._expected == 0 or self._cap < self._expected
+        spare_rows = self._next_rows() if more else 0
+        if spare_rows > 0:
+            self._spare = self._allocate(spare_rows)
+            self._spare_rows, self._spare_touched = spare_rows, 0
+            # spare rows per batch, so that it is written by half of the current chunk
+            batches = max(1, rows // (2 * self._touch_batch))
+            self._spare_step = -(-spare_rows // batches)
+
+    def _state_row(self, sim: SimView) -> None:
+        k = self._k
+        if k >= self._cap:
+            self._grow()
+        a = self._cur
+        r = k - self._base
+        if r % self._touch_batch == self._touch_batch - 1:
+            self._pretouch()
+        d = sim.data
+        a["time"][r] = d.time
+        a["pos"][r] = sim.pos
+        a["quat"][r] = sim.quat
+        a["vel"][r] = sim.vel
+        a["omega"][r] = sim.omega
+        now = sim.world_state()
+        a["obstacle_pos"][r] = now.obstacle_pos
+        a["obstacle_vel"][r] = now.obstacle_vel
+        a["target_pos"][r] = now.target_pos
         ncon = d.ncon
         if ncon:
+            n = sim.n
             geoms = d.contact.geom[:ncon]
             b1 = sim.model.geom_bodyid[geoms[:, 0]]
             b2 = sim.model.geom_bodyid[geoms[:, 1]]
@@ -202,13 +431,80 @@ class Recorder:
             both = dr1 & dr2
             hit_d[np.where(both, b1, 0)] = True
             hit_d[np.where(both, b2, 0)] = True
-            a["contact_obstacle"][k] = hit_o[1:]
-            a["contact_drone"][k] = hit_d[1:]
-        self.k += 1
+            a["contact_obstacle"][r] = hit_o[1:]
+            a["contact_drone"][r] = hit_d[1:]
+        self._k = k + 1
+
+    def _command_row(self, sim: SimView) -> None:
+        """The tick just run started at the last written row: its command goes there."""
+        tick = sim.last
+        if tick is None or self._k == 0:
+            return
+        a = self._cur
+        r = self._k - 1 - self._base
+        a["rotor_speed"][r] = tick.rotor_speed
+        a["wrench"][r] = tick.wrench
+        ref = tick.reference
+        a["ref_pos"][r] = ref.pos
+        a["ref_vel"][r] = ref.vel
+        a["ref_acc"][r] = ref.acc
+        a["ref_yaw"][r] = ref.yaw
+
+    def _series(self, key: str) -> list[np.ndarray]:
+        """The filled parts of ``key``'s chunks, in order (views, no copy)."""
+        out, left = [], self._k
+        for chunk in self._chunks.get(key, []):
+            if left <= 0:
+                break
+            take = min(left, chunk.shape[0])
+            out.append(chunk[:take])
+            left -= take
+        return out
 
     # ------------------------------------------------------------------ output
-    def meta(self, sim: Any) -> dict[str, Any]:
-        """The ``meta`` mapping of this run."""
+    @property
+    def samples(self) -> int:
+        """Rows recorded so far."""
+        return self._k
+
+    @property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The time series recorded so far, one array per key (``{}`` before the run).
+
+        After the run the chunks are joined once, in place (key by key, so the peak is
+        the recording plus its largest key); during a run the arrays are copies.
+        """
+        out: dict[str, np.ndarray] = {}
+        for key in self._layout:
+            parts = self._series(key)
+            if not self._closed:
+                out[key] = np.concatenate(parts) if parts else self._empty(key)
+                continue
+            if len(parts) > 1:
+                joined = np.concatenate(parts)
+                self._chunks[key] = [joined]
+                parts = [joined]
+            out[key] = parts[0] if parts else self._empty(key)
+        return out
+
+    def _empty(self, key: str) -> np.ndarray:
+        shape, dtype, _ = self._layout[key]
+        return np.empty((0, *shape), dtype=dtype)
+
+    def _view(self) -> SimView:
+        if self._sim is None:
+            raise RecordingError("nothing recorded yet: the recorder was not started by a run")
+        return self._sim
+
+    def meta(self, sim: Any = None, *, truncated: bool = False) -> dict[str, Any]:
+        """The ``meta`` mapping of this run.
+
+        Args:
+            sim: the run's :class:`~mjswarm.sim.hooks.SimView` or simulation (default: the
+                view the recorder was started with).
+            truncated: the value of ``meta["truncated"]``.
+        """
+        sim = self._view() if sim is None else sim
         mission = sim.mission
         out: dict[str, Any] = {
             "schema_version": SCHEMA_VERSION,
@@ -225,33 +521,96 @@ class Recorder:
             "formation_offsets": np.asarray(mission.formation.offsets).tolist(),
             "obstacle_names": [o.name for o in mission.obstacles],
             "controller": mission.controller,
-            "apf": dict(mission.apf_settings),
+            "apf": dataclasses.asdict(mission.apf_settings),
+            "truncated": bool(truncated),
         }
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
         return out
 
-    def payload(self) -> dict[str, np.ndarray]:
-        """Every array of the recording, as saved (time series plus constants)."""
-        sim = self._sim
-        payload = dict(self.arrays)
-        payload["obstacle_radius"] = np.asarray(sim.obstacle_radius, dtype=np.float64)
-        payload["drone_radius"] = np.array(sim.airframe.collision_radius, dtype=np.float64)
-        payload["scene_xml"] = np.array(self.scene_xml)
-        payload["meta"] = np.array(json.dumps(self.meta(sim)))
-        return payload
+    def _constants(self, truncated: bool) -> dict[str, np.ndarray]:
+        sim = self._view()
+        return {
+            "obstacle_radius": np.array(sim.obstacle_radius, dtype=np.float64),
+            "drone_radius": np.array(sim.airframe.collision_radius, dtype=np.float64),
+            "scene_xml": np.array(self.scene_xml),
+            "meta": np.array(json.dumps(self.meta(sim, truncated=truncated))),
+        }
 
-    def save(self, path: str | Path) -> None:
-        """Write the recording atomically (temporary file, then rename)."""
-        payload = self.payload()
+    def payload(self, *, truncated: bool = False) -> dict[str, np.ndarray]:
+        """Every array of the recording, as saved (time series plus constants)."""
+        return {**self.arrays, **self._constants(truncated)}
+
+    def recording(self, *, truncated: bool = False) -> Recording:
+        """The run as an in-memory :class:`Recording` (what :func:`load_recording` would read)."""
+        payload = self.payload(truncated=truncated)
+        meta = json.loads(str(payload["meta"]))
+        return Recording(arrays=payload, meta=meta)
+
+    def save(self, path: str | Path, *, truncated: bool = False) -> None:
+        """Write the samples recorded so far, atomically (temporary file, then rename).
+
+        Args:
+            path: the ``.npz`` to write.
+            truncated: the run was interrupted; ``meta["truncated"]`` says so. The file is
+                a valid recording of the samples up to then either way.
+        """
+        constants = self._constants(truncated)
         with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **payload)  # type: ignore[arg-type]  # numpy's stub types kwargs as bool
+            with (
+                open(tmp, "wb") as fh,
+                zipfile.ZipFile(
+                    fh, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True
+                ) as zf,
+            ):
+                for key in self._layout:
+                    _write_npy(zf, key, self._series(key), self._empty(key))
+                for key, value in constants.items():
+                    with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
+                        np.lib.format.write_array(f, value, allow_pickle=False)
+
+
+def _write_npy(zf: zipfile.ZipFile, key: str, parts: list[np.ndarray], empty: np.ndarray) -> None:
+    """One ``.npy`` member from consecutive chunks, written chunk by chunk (no joined copy)."""
+    rows = sum(p.shape[0] for p in parts)
+    header = {
+        "descr": np.lib.format.dtype_to_descr(empty.dtype),
+        "fortran_order": False,
+        "shape": (rows, *empty.shape[1:]),
+    }
+    with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
+        np.lib.format.write_array_header_1_0(f, header)
+        for part in parts:
+            f.write(np.ascontiguousarray(part).view(np.uint8).reshape(-1).data)
 
 
 @dataclass(frozen=True)
 class Recording:
-    """A loaded recording: its arrays and parsed ``meta``."""
+    """A recorded run: its arrays and parsed ``meta`` (what :func:`load_recording` returns).
+
+    ``T`` samples, ``N`` drones, ``M`` obstacles; SI units, world frame z up.
+    Row ``k`` is the state at ``time[k]`` with the command and references of the
+    control tick starting there; the command columns of the final row are NaN.
+
+    Attributes:
+        arrays: key -> array, ``rec["pos"]`` for short:
+
+            * ``time`` (T,) [s];
+            * ``pos`` (T, N, 3) [m], ``vel`` (T, N, 3) [m/s] world frame;
+              ``quat`` (T, N, 4) wxyz; ``omega`` (T, N, 3) [rad/s] body frame;
+            * ``rotor_speed`` (T, N, 4) [rad/s]; ``wrench`` (T, N, 4): thrust [N]
+              and body torques [N m];
+            * ``ref_pos`` (T, N, 3) [m], ``ref_vel`` (T, N, 3) [m/s],
+              ``ref_acc`` (T, N, 3) [m/s^2], ``ref_yaw`` (T, N) [rad];
+            * ``obstacle_pos``, ``obstacle_vel`` (T, M, 3) [m], [m/s];
+              ``obstacle_radius`` (M,) [m]; ``target_pos`` (T, 3) [m] (NaN: none);
+            * ``contact_obstacle``, ``contact_drone`` (T, N) bool;
+            * ``drone_radius`` () [m]; ``scene_xml`` () str; ``meta`` () str (JSON).
+        meta: the parsed ``meta`` (see :mod:`mjswarm.io.record`): ``drone_names``,
+            ``leader_index``, ``formation_offsets``, ``dt_control``, ``record_dt``,
+            ``truncated``, ``schema_version`` and ``converted_from`` (1 for a
+            converted version-1 file) among others.
+    """
 
     arrays: dict[str, np.ndarray]
     meta: dict[str, Any]
@@ -259,9 +618,33 @@ class Recording:
     def __getitem__(self, key: str) -> np.ndarray:
         return self.arrays[key]
 
+    @property
+    def n(self) -> int:
+        """Number of drones."""
+        return int(self.arrays["pos"].shape[1])
+
+    @property
+    def truncated(self) -> bool:
+        """Whether the run was interrupted before its end."""
+        return bool(self.meta.get("truncated", False))
+
+
+def _from_v1(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Version-1 rows to version 2: the command columns move up one row, the last is NaN."""
+    out = dict(arrays)
+    for key in COMMAND_KEYS:
+        old = arrays[key]
+        new = np.full_like(old, np.nan)
+        new[:-1] = old[1:]
+        out[key] = new
+    return out
+
 
 def load_recording(path: str | Path) -> Recording:
-    """Read and validate a recording; RecordingError names what is wrong."""
+    """Read and validate a recording; RecordingError names what is wrong.
+
+    A version-1 file is converted to version-2 rows (``meta["converted_from"] = 1``).
+    """
     p = Path(path)
     if not p.exists():
         raise RecordingError(f"{p}: no such recording")
@@ -277,9 +660,11 @@ def load_recording(path: str | Path) -> Recording:
         meta = json.loads(str(arrays["meta"]))
     except json.JSONDecodeError:
         raise RecordingError(f"{p}: 'meta' is not valid JSON") from None
+    if not isinstance(meta, dict):
+        raise RecordingError(f"{p}: 'meta' is not a JSON object")
     version = meta.get("schema_version")
-    if not isinstance(version, int):
-        raise RecordingError(f"{p}: meta has no integer schema_version")
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        raise RecordingError(f"{p}: meta has no valid schema_version")
     if version > SCHEMA_VERSION:
         raise RecordingError(
             f"{p}: schema version {version} is newer than this mjswarm reads ({SCHEMA_VERSION})"
@@ -301,4 +686,9 @@ def load_recording(path: str | Path) -> Recording:
             raise RecordingError(
                 f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"
             )
+    meta.setdefault("truncated", False)
+    if version == 1:
+        arrays = _from_v1(arrays)
+        meta = dict(meta, schema_version=SCHEMA_VERSION, converted_from=1)
+        arrays["meta"] = np.array(json.dumps(meta))
     return Recording(arrays=arrays, meta=meta)

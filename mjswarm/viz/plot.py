@@ -2,7 +2,7 @@
 
 Headless (matplotlib's Agg canvas, no pyplot state), from the ``.npz`` alone: the scene is
 rebuilt from the recording's ``scene_xml`` for the obstacles' shapes and the rotor limit. The
-figures, each ``--size`` pixels at ``--dpi``:
+figures, each ``size`` pixels at ``dpi`` (:func:`plot_recording`; the command is ``mjswarm plot``):
 
 ``top_view.png``
     paths seen from above; obstacles at their sizes (moving ones as the band they swept, with
@@ -11,17 +11,22 @@ figures, each ``--size`` pixels at ``--dpi``:
 ``paths_3d.png``
     the same paths in 3-D.
 ``position.png``, ``attitude.png``
-    x, y, z and roll, pitch, yaw against time, one line per drone.
+    x, y, z and roll, pitch, yaw against time, one solid line per drone, with the recorded
+    reference dashed in the drone's colour (position: ``ref_pos``, so the step-response scene
+    shows its commanded steps; yaw: ``ref_yaw``; roll and pitch: the tilt that ``ref_acc``
+    asks for at that yaw).
 ``slot_error.png``
-    distance of each follower to its formation slot.
+    distance of each follower to its formation slot, with the 0.5 m re-form tolerance.
 ``clearance.png``
-    each drone's smallest obstacle clearance (surface to surface), with the zero line
-    (only with obstacles).
+    each drone's smallest obstacle clearance (surface to surface), with the zero line and
+    the minimum marked (only with obstacles): the main panel is cut to the 0-3 m that
+    decide safety (lower if a drone overlapped), a small panel above shows the full range.
 ``inter_agent.png``
-    each drone's distance to its nearest neighbour and the swarm minimum, with the
-    2 x drone radius line (only with two drones or more).
+    each drone's distance to its nearest neighbour, the swarm minimum as a grey band
+    under them, and the 2 x drone radius line (only with two drones or more).
 ``rotor_speed.png``
-    the four rotor speeds of every drone, with the 0 and w_max limits.
+    the four rotor speeds of every drone as held over each control period (steps), with
+    the 0 and w_max limits.
 
 The leader is drawn in red, followers in the same colours as the video overlay. The output
 folder is created if missing; each file is written atomically.
@@ -29,8 +34,7 @@ folder is created if missing; each file is written atomically.
 
 from __future__ import annotations
 
-import argparse
-import re
+import logging
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -42,68 +46,40 @@ from mjswarm.errors import ConfigError
 DEFAULT_SIZE = (1200, 800)
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``mjswarm plot``."""
-    parser.add_argument("recording", help="a run recorded with mjswarm sim --out (.npz)")
-    parser.add_argument(
-        "-o",
-        "--output",
-        metavar="DIR",
-        help="folder for the PNG files (created if missing; default: RECORDING's name + '_plots')",
-    )
-    parser.add_argument(
-        "--dpi", type=_dpi, default=100, metavar="N", help="dots per inch (default 100)"
-    )
-    parser.add_argument(
-        "--size",
-        type=_size,
-        default=DEFAULT_SIZE,
-        metavar="WxH",
-        help="figure size in pixels (default 1200x800)",
-    )
+log = logging.getLogger(__name__)
 
 
-def _dpi(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if not 10 <= value <= 1000:
-        raise argparse.ArgumentTypeError(f"dpi must be between 10 and 1000, got {value}")
-    return value
+def plot_recording(
+    recording: str | Path,
+    folder: str | Path,
+    *,
+    size: tuple[int, int] = DEFAULT_SIZE,
+    dpi: int = 100,
+) -> list[Path]:
+    """Write every figure of ``recording`` into ``folder`` (created if missing); their paths.
 
+    Args:
+        recording: a run recorded with :class:`~mjswarm.io.record.Recorder` (``.npz``).
+        folder: where the PNG files go.
+        size: ``(width, height)`` of each figure [px].
+        dpi: dots per inch.
 
-def _size(text: str) -> tuple[int, int]:
-    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
-    if not match:
-        raise argparse.ArgumentTypeError(
-            f"expected WIDTHxHEIGHT in pixels, e.g. 1200x800, got {text!r}"
-        )
-    w, h = int(match.group(1)), int(match.group(2))
-    if not (100 <= w <= 10000 and 100 <= h <= 10000):
-        raise argparse.ArgumentTypeError(f"each side must be 100 to 10000 px, got {w}x{h}")
-    return w, h
-
-
-def run(args: argparse.Namespace) -> int:
-    """``mjswarm plot``: write the figures and print their paths; 0 on success."""
-    out = Path(args.output) if args.output else _default_folder(args.recording)
+    Raises:
+        ConfigError: ``folder`` exists and is not a folder, or cannot be created.
+        RecordingError, SceneError: the recording is missing, unreadable or inconsistent
+            (checked before the folder is created).
+    """
+    out = Path(folder)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out}: exists and is not a folder")
-    data = PlotData.load(args.recording)
+    data = PlotData.load(recording)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ConfigError(f"{out}: cannot create the folder ({exc.strerror})") from None
-    written = plot_all(data, out, size=args.size, dpi=args.dpi)
-    for path in written:
-        print(path)
-    return 0
-
-
-def _default_folder(recording: str) -> Path:
-    p = Path(recording)
-    return p.with_name(f"{p.stem}_plots")
+    written = plot_all(data, out, size=size, dpi=dpi)
+    log.info("wrote %d figures of %s into %s", len(written), recording, out)
+    return written
 
 
 # ------------------------------------------------------------------- data
@@ -114,14 +90,12 @@ class PlotData:
         rec: the :class:`~mjswarm.io.record.Recording`.
         time: ``(T,)`` [s]; pos ``(T, N, 3)`` [m]; the other arrays as recorded.
         names: drone names; leader: the leader's index; colors ``(N, 4)``.
-        shapes: per obstacle ``(shape, size)`` from the mission (``None``: spheres of the
-            recorded radius).
+        shapes: per obstacle its outline from above, ``(K, 2)`` [m] about its centre, from
+            the mission's shapes (``None``: circles of the recorded radius).
         w_max: rotor speed limit [rad/s] (``None`` when the scene has no airframe numbers).
     """
 
-    def __init__(
-        self, rec: Any, *, shapes: list[tuple[str, np.ndarray]] | None, w_max: float | None
-    ) -> None:
+    def __init__(self, rec: Any, *, shapes: list[np.ndarray] | None, w_max: float | None) -> None:
         from mjswarm.viz.overlay import drone_colors
 
         self.rec = rec
@@ -148,9 +122,9 @@ class PlotData:
         model, mission = rebuild_scene(rec, path)
         names = list(rec.meta.get("obstacle_names") or [])
         by_name = {o.name: o for o in mission.obstacles}
-        shapes: list[tuple[str, np.ndarray]] | None = None
+        shapes: list[np.ndarray] | None = None
         if names and all(n in by_name for n in names):
-            shapes = [(by_name[n].shape, np.asarray(by_name[n].size, float)) for n in names]
+            shapes = [np.asarray(by_name[n].geometry.outline(), float) for n in names]
         drones = rec.meta.get("drone_names") or ["drone0"]
         try:
             w_max: float | None = Airframe.from_model(model, prefix=f"{drones[0]}/").max_rotor_speed
@@ -228,7 +202,9 @@ def _formation_polygon(points: np.ndarray) -> np.ndarray:
 
 def top_view(fig: Any, data: PlotData) -> None:
     """Paths from above with obstacles, formations, expected end positions and target."""
-    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.patches import Polygon
+
+    from mjswarm.world.shapes import circle
 
     ax = fig.add_subplot()
     a = data.rec.arrays
@@ -265,7 +241,7 @@ def top_view(fig: Any, data: PlotData) -> None:
     for j in range(obs.shape[1]):
         track = obs[:, j, :2]
         moving = bool(np.ptp(track, axis=0).max() > 1e-6)
-        shape, size = data.shapes[j] if data.shapes else ("sphere", np.array([radius[j]]))
+        outline = data.shapes[j] if data.shapes else circle(float(radius[j]))
         face = moving_face if moving else static_face
         if moving:
             ax.plot(
@@ -289,11 +265,7 @@ def top_view(fig: Any, data: PlotData) -> None:
                 "zorder": 2,
                 "linestyle": "--" if when == "start" else "-",
             }
-            if shape == "box":
-                hx, hy = float(size[0]), float(size[1])
-                ax.add_patch(Rectangle((centre[0] - hx, centre[1] - hy), 2 * hx, 2 * hy, **style))
-            else:
-                ax.add_patch(Circle((centre[0], centre[1]), float(size[0]), **style))
+            ax.add_patch(Polygon(centre + outline, closed=True, **style))
 
     if finite.any():
         tp = target[finite]
@@ -363,9 +335,42 @@ def top_view(fig: Any, data: PlotData) -> None:
         )
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"{data.rec.meta.get('mission', '')}: top view (o start, \u25a0 end)")
+    ax.set_title(f"{data.rec.meta.get('mission', '')}: top view")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small", ncols=2)
+    handles, _ = ax.get_legend_handles_labels()
+    handles += _marker_keys()
+    if obs.shape[1]:
+        handles += _obstacle_keys(obs, static_face, moving_face)
+    ax.legend(handles=handles, loc="best", fontsize="small", ncols=2)
+
+
+def _marker_keys() -> list[Any]:
+    """Legend entries of the start and end markers."""
+    from matplotlib.lines import Line2D
+
+    common: dict[str, Any] = {"linestyle": "none", "markerfacecolor": "0.8", "color": "black"}
+    return [
+        Line2D([], [], marker="o", markersize=6, label="start", **common),
+        Line2D([], [], marker="s", markersize=6, label="end", **common),
+    ]
+
+
+def _obstacle_keys(obs: np.ndarray, static_face: Any, moving_face: Any) -> list[Any]:
+    """Legend entries of the obstacles' static and moving styles (those present)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    moving = np.ptp(obs[:, :, :2], axis=0).max(axis=1) > 1e-6
+    keys: list[Any] = []
+    if (~moving).any():
+        keys.append(Patch(facecolor=static_face, edgecolor=static_face, label="obstacle"))
+    if moving.any():
+        keys += [
+            Patch(facecolor=moving_face, edgecolor=moving_face, label="moving obstacle, end"),
+            Patch(facecolor="none", edgecolor=moving_face, linestyle="--", label="its start"),
+            Line2D([], [], color=moving_face, alpha=0.25, linewidth=8, label="swept by it"),
+        ]
+    return keys
 
 
 def paths_3d(fig: Any, data: PlotData) -> None:
@@ -375,7 +380,15 @@ def paths_3d(fig: Any, data: PlotData) -> None:
     pos = data.pos
     obs = np.asarray(a["obstacle_pos"])
     for j in range(obs.shape[1]):
-        ax.plot(obs[:, j, 0], obs[:, j, 1], obs[:, j, 2], color="0.5", linewidth=0.8, alpha=0.6)
+        ax.plot(
+            obs[:, j, 0],
+            obs[:, j, 1],
+            obs[:, j, 2],
+            color="0.5",
+            linewidth=0.8,
+            alpha=0.6,
+            label="obstacle centres (dot: end)" if j == 0 else None,
+        )
         ax.scatter(*obs[-1, j], color="0.5", s=20, alpha=0.6)
     for i in range(data.n):
         c = _rgb(data, i)
@@ -393,13 +406,17 @@ def paths_3d(fig: Any, data: PlotData) -> None:
     finite = np.all(np.isfinite(target), axis=1)
     if finite.any():
         tp = target[finite]
-        ax.plot(tp[:, 0], tp[:, 1], tp[:, 2], color="green", linestyle="--")
+        if np.ptp(tp, axis=0).max() > 1e-6:
+            ax.plot(
+                tp[:, 0], tp[:, 1], tp[:, 2], color="green", linestyle="--", label="target path"
+            )
         ax.scatter(*tp[-1], color="green", marker="*", s=120, label="target")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.set_title("paths (grey: obstacle centres)")
-    ax.legend(loc="upper left", fontsize="small")
+    ax.set_title("paths")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + _marker_keys(), loc="upper left", fontsize="small")
 
 
 def _per_drone(
@@ -409,30 +426,81 @@ def _per_drone(
     labels: list[str],
     title: str,
     drones: list[int] | None = None,
+    *,
+    refs: np.ndarray | None = None,
+    ref_label: str = "reference",
+    axes: list[Any] | None = None,
+    drawstyle: str = "default",
+    keys: list[Any] | None = None,
 ) -> list[Any]:
-    """One subplot per column of ``values`` ``(T, N, K)``, one line per drone."""
+    """One subplot per column of ``values`` ``(T, N, K)``, one solid line per drone.
+
+    ``refs`` (same shape) are drawn dashed in each drone's colour, above the flown line (the
+    gaps of the dashes keep it visible). The legend names the drones by colour, then each
+    line style (``ref_label`` for the dashes, and the extra ``keys``).
+    """
+    from matplotlib.lines import Line2D
+
     k = values.shape[2]
-    axes = fig.subplots(k, 1, sharex=True, squeeze=False)[:, 0]
+    if axes is None:
+        axes = list(fig.subplots(k, 1, sharex=True, squeeze=False)[:, 0])
+    which = drones if drones is not None else list(range(data.n))
     for col, ax in enumerate(axes):
-        for i in drones if drones is not None else range(data.n):
+        for i in which:
             ax.plot(
                 data.time,
                 values[:, i, col],
                 color=_rgb(data, i),
                 label=data.label(i),
                 linewidth=1.6 if i == data.leader else 1.1,
+                drawstyle=drawstyle,
             )
+            if refs is not None:
+                ax.plot(
+                    data.time,
+                    refs[:, i, col],
+                    color=_rgb(data, i),
+                    linestyle=(0, (4, 3)),
+                    linewidth=1.0,
+                    zorder=3,
+                    gid="reference",
+                )
         ax.set_ylabel(labels[col])
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     axes[0].set_title(title)
-    axes[0].legend(loc="best", fontsize="small", ncols=min(data.n, 4))
+    handles = [
+        Line2D([], [], color=_rgb(data, i), linewidth=1.6 if i == data.leader else 1.1,
+               label=data.label(i))
+        for i in which
+    ]  # fmt: skip
+    if refs is not None:
+        handles.append(Line2D([], [], color="black", linewidth=1.1, label="flown"))
+        handles.append(
+            Line2D([], [], color="black", linestyle=(0, (4, 3)), linewidth=1.0, label=ref_label)
+        )
+    handles += keys or []
+    axes[0].legend(handles=handles, loc="best", fontsize="small", ncols=min(len(handles), 4))
     return list(axes)
 
 
+def _reference(data: PlotData, key: str) -> np.ndarray | None:
+    """The recorded reference ``key``, or None when no row has one (nothing to draw)."""
+    ref = np.asarray(data.rec[key], dtype=np.float64)
+    return ref if np.isfinite(ref).any() else None
+
+
 def position(fig: Any, data: PlotData) -> None:
-    """x, y and z of every drone against time."""
-    _per_drone(fig, data, data.pos, ["x [m]", "y [m]", "z [m]"], "position")
+    """x, y and z of every drone against time, with the recorded position reference."""
+    _per_drone(
+        fig,
+        data,
+        data.pos,
+        ["x [m]", "y [m]", "z [m]"],
+        "position",
+        refs=_reference(data, "ref_pos"),
+        ref_label="reference (ref_pos)",
+    )
 
 
 def attitude(fig: Any, data: PlotData) -> None:
@@ -442,23 +510,61 @@ def attitude(fig: Any, data: PlotData) -> None:
     euler = quat_to_euler(np.asarray(data.rec["quat"]))
     euler[..., 2] = np.unwrap(euler[..., 2], axis=0)
     _per_drone(
-        fig, data, np.rad2deg(euler), ["roll [deg]", "pitch [deg]", "yaw [deg]"], "attitude (Z-Y-X)"
+        fig,
+        data,
+        np.rad2deg(euler),
+        ["roll [deg]", "pitch [deg]", "yaw [deg]"],
+        "attitude (Z-Y-X)",
+        refs=attitude_reference(data, euler[..., 2]),
+        ref_label="reference (yaw: ref_yaw; roll, pitch: the tilt ref_acc asks for)",
     )
+
+
+def attitude_reference(data: PlotData, yaw: np.ndarray) -> np.ndarray | None:
+    """``(T, N, 3)`` reference roll, pitch and yaw [deg], yaw on the same turn as ``yaw`` [rad].
+
+    Roll and pitch are the feed-forward tilt of the reference acceleration at the reference
+    yaw (what the metrics' attitude settling compares with); None without references.
+    """
+    from mjswarm.io.metrics import feedforward_attitude
+
+    acc, ref_yaw = _reference(data, "ref_acc"), _reference(data, "ref_yaw")
+    if acc is None or ref_yaw is None:
+        return None
+    ref = feedforward_attitude(acc, ref_yaw)
+    good = np.isfinite(ref_yaw)
+    unwrapped = np.full_like(ref_yaw, np.nan)
+    for i in range(ref_yaw.shape[1]):
+        rows = np.nonzero(good[:, i])[0]
+        if rows.size:
+            turn = np.unwrap(ref_yaw[rows, i])
+            # the same multiple of 2 pi as the flown yaw at the first row with a reference
+            turn += 2 * np.pi * np.round((yaw[rows[0], i] - turn[0]) / (2 * np.pi))
+            unwrapped[rows, i] = turn
+    ref[..., 2] = unwrapped
+    return np.rad2deg(ref)
 
 
 def slot_error(fig: Any, data: PlotData) -> None:
     """Distance of each follower to its slot against time."""
+    from matplotlib.lines import Line2D
+
+    from mjswarm.io.metrics import REFORM_TOLERANCE
     from mjswarm.viz.replay import slot_errors
 
     err = slot_errors(data.rec)
-    _per_drone(
+    style: dict[str, Any] = {"color": "0.3", "linestyle": ":", "linewidth": 1.2}
+    axes = _per_drone(
         fig,
         data,
         err[:, :, None],
         ["slot error [m]"],
         "formation slot error per follower",
         drones=data.followers,
+        keys=[Line2D([], [], label=f"re-form tolerance ({REFORM_TOLERANCE:g} m)", **style)],
     )
+    axes[0].axhline(REFORM_TOLERANCE, **style)
+    axes[0].set_ylim(bottom=0.0)
 
 
 def clearances(data: PlotData) -> np.ndarray:
@@ -473,17 +579,51 @@ def clearances(data: PlotData) -> np.ndarray:
     return out
 
 
+#: upper end of the clearance panel [m]: the distances at which avoidance matters
+CLEARANCE_VIEW = 3.0
+
+
 def clearance(fig: Any, data: PlotData) -> None:
-    """Each drone's smallest obstacle clearance against time, with the zero line."""
-    axes = _per_drone(
+    """Each drone's smallest obstacle clearance against time, zoomed to the 0-3 m that matter.
+
+    The main panel's y axis runs from just below 0 (further down if a drone overlapped) to
+    :data:`CLEARANCE_VIEW` (or 1 m above the minimum, if that is higher); the small panel
+    above it shows the whole range, with the zoomed band shaded.
+    """
+    from matplotlib.lines import Line2D
+
+    clear = clearances(data)
+    k_min, i_min = np.unravel_index(int(np.argmin(clear)), clear.shape)
+    lowest = float(clear[k_min, i_min])
+    zero: dict[str, Any] = {"color": "black", "linewidth": 1.2, "linestyle": "--"}
+    mark: dict[str, Any] = {"marker": "v", "color": "black", "markersize": 8, "linestyle": "none"}
+    overview, main = fig.subplots(2, 1, sharex=True, height_ratios=[1, 3])
+    _per_drone(
         fig,
         data,
-        clearances(data)[:, :, None],
+        clear[:, :, None],
         ["clearance [m]"],
         "smallest obstacle clearance (below 0: overlap)",
+        axes=[main],
+        keys=[
+            Line2D([], [], label="0 (contact)", **zero),
+            Line2D([], [], label=f"minimum {lowest:.2f} m", **mark),
+        ],
     )
-    axes[0].axhline(0.0, color="black", linewidth=1.2, linestyle="--", label="0 (contact)")
-    axes[0].legend(loc="best", fontsize="small", ncols=min(data.n + 1, 4))
+    main.axhline(0.0, **zero)
+    main.plot(data.time[k_min], lowest, zorder=5, **mark)
+    bottom = min(-0.2, lowest - 0.2)
+    top = max(CLEARANCE_VIEW, lowest + 1.0)
+    main.set_ylim(bottom, top)
+    main.axhspan(bottom, 0.0, color="red", alpha=0.08, zorder=0)
+    main.set_title(f"smallest obstacle clearance, {bottom:.1f} to {top:.1f} m (below 0: overlap)")
+    for i in range(data.n):
+        overview.plot(data.time, clear[:, i], color=_rgb(data, i), linewidth=0.8)
+    overview.axhline(0.0, **zero)
+    overview.axhspan(bottom, top, color="0.5", alpha=0.15, zorder=0)
+    overview.set_ylabel("all [m]")
+    overview.set_title("whole range (shaded: the panel below)", fontsize="small")
+    overview.grid(True, alpha=0.3)
 
 
 def nearest_neighbour(pos: np.ndarray) -> np.ndarray:
@@ -499,27 +639,51 @@ def nearest_neighbour(pos: np.ndarray) -> np.ndarray:
 
 def inter_agent(fig: Any, data: PlotData) -> None:
     """Nearest-neighbour distance of each drone and the swarm minimum, with 2 x drone radius."""
+    from matplotlib.lines import Line2D
+
     nn = nearest_neighbour(data.pos)
-    axes = _per_drone(fig, data, nn[:, :, None], ["distance [m]"], "inter-agent distance")
-    ax = axes[0]
-    ax.plot(data.time, nn.min(axis=1), color="black", linewidth=2.0, label="minimum")
     limit = 2.0 * float(data.rec["drone_radius"])
-    ax.axhline(
-        limit, color="red", linestyle="--", linewidth=1.2, label=f"2 x drone radius ({limit:.2f} m)"
+    band: dict[str, Any] = {"color": "0.55", "alpha": 0.35, "linewidth": 7.0}
+    red: dict[str, Any] = {"color": "red", "linestyle": "--", "linewidth": 1.2}
+    axes = _per_drone(
+        fig,
+        data,
+        nn[:, :, None],
+        ["distance to nearest drone [m]"],
+        "inter-agent distance",
+        keys=[
+            Line2D([], [], label="swarm minimum", **band),
+            Line2D([], [], label=f"2 x drone radius ({limit:.2f} m)", **red),
+        ],
     )
+    ax = axes[0]
+    # under the drones' lines, so that the closest pair's curves stay visible on it
+    ax.plot(data.time, nn.min(axis=1), zorder=1, solid_capstyle="butt", gid="minimum", **band)
+    ax.axhline(limit, **red)
     ax.set_ylim(bottom=0.0)
-    ax.legend(loc="best", fontsize="small", ncols=min(data.n + 2, 4))
 
 
 def rotor_speed(fig: Any, data: PlotData) -> None:
     """The four rotor speeds of every drone against time, with 0 and w_max."""
+    from matplotlib.lines import Line2D
+
     w = np.asarray(data.rec["rotor_speed"])
+    zero: dict[str, Any] = {"color": "black", "linewidth": 1.0, "linestyle": "--"}
+    top: dict[str, Any] = {"color": "red", "linewidth": 1.0, "linestyle": "--"}
+    keys = [Line2D([], [], label="0 rad/s", **zero)]
+    if data.w_max is not None:
+        keys.append(Line2D([], [], label=f"w_max = {data.w_max:.1f} rad/s", **top))
+    # each command is held from its row to the next: steps, starting at the first tick's
     axes = _per_drone(
-        fig, data, w, [f"rotor {r + 1} [rad/s]" for r in range(w.shape[2])], "rotor speeds"
+        fig,
+        data,
+        w,
+        [f"rotor {r + 1} [rad/s]" for r in range(w.shape[2])],
+        "rotor speeds, as held over each control period",
+        drawstyle="steps-post",
+        keys=keys,
     )
     for ax in axes:
-        ax.axhline(0.0, color="black", linewidth=1.0, linestyle="--")
+        ax.axhline(0.0, **zero)
         if data.w_max is not None:
-            ax.axhline(data.w_max, color="red", linewidth=1.0, linestyle="--")
-    if data.w_max is not None:
-        axes[0].set_title(f"rotor speeds (dashed: 0 and w_max = {data.w_max:.1f} rad/s)")
+            ax.axhline(data.w_max, **top)

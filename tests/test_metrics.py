@@ -1,0 +1,371 @@
+"""Metrics on hand-made recordings whose answers are worked out by hand in each test.
+
+Every recording here is built in NumPy, not simulated: drones on straight lines
+and circles, obstacles at known distances, scripted contacts, a drone that stops,
+a follower off its slot by a known distance. Samples are 0.1 s apart (``time =
+k / 10``), the drone radius is 0.25 m (so 2 r = 0.5 m), and, as in a version-2
+recording, the final row has no command or reference (NaN).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mjswarm.io.metrics import compute_metrics, formation_yaw
+from mjswarm.io.record import Recording
+
+R_DRONE = 0.25
+
+
+def _recording(
+    pos: np.ndarray,
+    *,
+    vel: np.ndarray | None = None,
+    quat: np.ndarray | None = None,
+    ref_yaw: float = 0.0,
+    obstacles: list[tuple[tuple[float, float, float], float]] = (),  # type: ignore[assignment]
+    target: tuple[float, float, float] | None = None,
+    contact_obstacle: np.ndarray | None = None,
+    contact_drone: np.ndarray | None = None,
+    offsets: np.ndarray | None = None,
+    expected: list[list[float]] | None = None,
+) -> Recording:
+    """A version-2 recording of ``pos`` ``(T, N, 3)``; drone 0 leads."""
+    t, n, _ = pos.shape
+    time = np.arange(t) / 10.0
+    if vel is None:
+        vel = np.gradient(pos, time, axis=0)
+    if quat is None:
+        quat = np.tile([1.0, 0.0, 0.0, 0.0], (t, n, 1))
+    if offsets is None:
+        offsets = pos[0] - pos[0, 0]
+
+    def command(shape: tuple[int, ...], value: float = 0.0) -> np.ndarray:
+        arr = np.full((t, *shape), value)
+        arr[-1] = np.nan  # the final state: nothing was commanded after it
+        return arr
+
+    m = len(obstacles)
+    obs = np.array([c for c, _ in obstacles], dtype=np.float64).reshape(1, m, 3)
+    arrays = {
+        "time": time,
+        "pos": pos,
+        "quat": quat,
+        "vel": vel,
+        "omega": np.zeros((t, n, 3)),
+        "rotor_speed": command((n, 4), 500.0),
+        "wrench": command((n, 4)),
+        "ref_pos": command((n, 3)),
+        "ref_vel": command((n, 3)),
+        "ref_acc": command((n, 3)),
+        "ref_yaw": command((n,), ref_yaw),
+        "obstacle_pos": np.repeat(obs, t, axis=0),
+        "obstacle_vel": np.zeros((t, m, 3)),
+        "obstacle_radius": np.array([r for _, r in obstacles], dtype=np.float64),
+        "target_pos": np.tile(target if target is not None else [np.nan] * 3, (t, 1)),
+        "contact_obstacle": np.zeros((t, n), bool)
+        if contact_obstacle is None
+        else contact_obstacle,
+        "contact_drone": np.zeros((t, n), bool) if contact_drone is None else contact_drone,
+        "drone_radius": np.array(R_DRONE),
+    }
+    meta = {
+        "schema_version": 2,
+        "drone_names": [f"d{i}" for i in range(n)],
+        "leader_index": 0,
+        "formation_offsets": np.asarray(offsets).tolist(),
+        "dt_control": 0.1,
+        "record_dt": 0.1,
+        "truncated": False,
+    }
+    if expected is not None:
+        meta["expected_final_pos"] = expected
+    return Recording(arrays=arrays, meta=meta)
+
+
+def _line(t: np.ndarray, start: tuple[float, float, float], velocity: tuple[float, float, float]):
+    """``(T, 3)`` positions of a straight line at constant velocity."""
+    return np.asarray(start) + t[:, None] * np.asarray(velocity)
+
+
+T20 = np.arange(201) / 10.0  # 0 to 20 s
+
+
+# ------------------------------------------------------------------ formation
+def test_slot_error_counts_only_the_samples_after_the_settle_time() -> None:
+    # leader along x at 1 m/s; follower's slot 2 m behind it (offset (-2, 0, 0), heading 0).
+    # The follower is beside its slot by y: 2.0 m for rows 0-99 (t < 10 s, excluded),
+    # 0.3 m for rows 100-149 (50 rows) and 0.5 m for rows 150-200 (51 rows).
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    follower = _line(T20, (-2, 0, 5), (1, 0, 0))
+    follower[:100, 1], follower[100:150, 1], follower[150:, 1] = 2.0, 0.3, 0.5
+    rec = _recording(np.stack([leader, follower], axis=1), offsets=[[0, 0, 0], [-2, 0, 0]])
+    m = compute_metrics(rec)
+
+    # RMS over rows 100-200: sqrt((50 * 0.3^2 + 51 * 0.5^2) / 101) = sqrt(17.25 / 101)
+    (row,) = m["slot_error"]["per_follower"]
+    assert row["drone"] == "d1"
+    assert row["rms"] == pytest.approx(math.sqrt(17.25 / 101), abs=1e-12)
+    assert row["max"] == pytest.approx(0.5, abs=1e-12)
+    assert m["slot_error"]["rms"] == row["rms"] and m["slot_error"]["max"] == row["max"]
+    # the closest the two come: 2 m apart in x, 0.3 m in y -> sqrt(4.09)
+    assert m["min_inter_agent_distance"] == pytest.approx(math.sqrt(4.09), abs=1e-12)
+    assert m["min_clearance"] is None and m["time_to_reform"] is None
+    assert m["duration"] == pytest.approx(20.0) and m["drones"] == 2
+    # with no settling time the 2 m of the first ten seconds count
+    assert compute_metrics(rec, settle_time=0.0)["slot_error"]["max"] == pytest.approx(2.0)
+
+
+def test_slots_turn_with_the_leaders_yaw_reference_through_the_final_row() -> None:
+    # heading 90 deg: the offset (-2, 0, 0) "behind" the leader is (0, -2, 0) in the world.
+    # A follower flying 2 m to the leader's -y side is exactly in its slot at every row,
+    # the final row too (it has no reference: the previous row's heading holds).
+    leader = _line(T20, (0, 0, 5), (0, 1, 0))
+    in_slot = _line(T20, (0, -2, 5), (0, 1, 0))
+    rec = _recording(
+        np.stack([leader, in_slot], axis=1), ref_yaw=math.pi / 2, offsets=[[0, 0, 0], [-2, 0, 0]]
+    )
+    m = compute_metrics(rec, settle_time=0.0)
+    assert m["slot_error"]["max"] == pytest.approx(0.0, abs=1e-12)
+    # the unturned slot, 2 m behind in world x, is |(-2, 0) - (0, -2)| = 2 sqrt(2) off
+    unturned = _line(T20, (-2, 0, 5), (0, 1, 0))
+    rec = _recording(
+        np.stack([leader, unturned], axis=1), ref_yaw=math.pi / 2, offsets=[[0, 0, 0], [-2, 0, 0]]
+    )
+    m = compute_metrics(rec, settle_time=0.0)
+    assert m["slot_error"]["rms"] == pytest.approx(2 * math.sqrt(2), abs=1e-12)
+    assert m["slot_error"]["max"] == pytest.approx(2 * math.sqrt(2), abs=1e-12)
+
+
+def test_formation_yaw_holds_the_last_reference_over_rows_without_one() -> None:
+    ref = np.array([[np.nan], [0.5], [0.7], [np.nan], [np.nan]])
+    quat = np.tile([1.0, 0, 0, 0], (5, 1, 1))
+    np.testing.assert_array_equal(
+        formation_yaw({"ref_yaw": ref, "quat": quat}, 0), [0.5, 0.5, 0.7, 0.7, 0.7]
+    )
+    # no reference at all: the attitude's yaw (here 0)
+    none = np.full((5, 1), np.nan)
+    np.testing.assert_array_equal(formation_yaw({"ref_yaw": none, "quat": quat}, 0), 0.0)
+
+
+def test_attitude_settling_time_of_a_follower_that_levels_out() -> None:
+    # two drones hovering in their slots, level reference (ref_acc = 0, yaw 0). The follower
+    # is rolled 5 deg (outside the 2 deg tolerance) for rows 0-19 and level from row 20
+    # (t = 2.0 s) on, for longer than the 10 s hold: it settles at 2.0 s.
+    pos = np.stack([_line(T20, (0, 0, 5), (0, 0, 0)), _line(T20, (-3, 0, 5), (0, 0, 0))], axis=1)
+    quat = np.tile([1.0, 0, 0, 0], (201, 2, 1))
+    half = math.radians(5.0) / 2
+    quat[:20, 1] = [math.cos(half), math.sin(half), 0, 0]
+    m = compute_metrics(_recording(pos, quat=quat))
+    att = m["attitude_settling"]
+    assert att["tolerance_deg"] == 2.0
+    assert att["per_follower"]["d1"] == pytest.approx([2.0, 0.0, 0.0], abs=1e-12)
+    assert att["max"] == pytest.approx([2.0, 0.0, 0.0], abs=1e-12)
+
+
+# ------------------------------------------------------------------ obstacles
+def test_clearance_to_a_sphere_passed_at_a_known_distance() -> None:
+    # one drone along y = 0 from x = -10 to 10; a sphere of radius 1 centred at (0, 3, 5).
+    # Centre distance sqrt(x^2 + 9), least at x = 0 (row 100): 3 - 1 - 0.25 = 1.75 m.
+    # Within 5 m of clearance while sqrt(x^2 + 9) < 6.25, |x| < 5.48: last at x = 5.4, t = 15.4.
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    m = compute_metrics(_recording(pos, obstacles=[((0, 3, 5), 1.0)]))
+    assert m["min_clearance"] == pytest.approx(1.75, abs=1e-12)
+    assert m["last_obstacle_time"] == pytest.approx(15.4, abs=1e-12)
+    assert m["time_to_reform"] is None  # no followers
+    assert m["collisions"] == {
+        "drone_obstacle_by_distance": 0,
+        "drone_obstacle_by_contact": 0,
+        "drone_drone_by_distance": 0,
+        "drone_drone_by_contact": 0,
+        "total": 0,
+    }
+    assert m["min_inter_agent_distance"] is None
+    assert m["path_length_ratio"] == pytest.approx({"mean": 1.0, "max": 1.0})
+    assert m["success"] is True and m["failure_reasons"] == []
+
+
+def test_time_to_reform_after_the_last_obstacle_encounter() -> None:
+    # leader along x (y = 0); follower's slot (-2, 0, 0); sphere of radius 1 at (5, 4, 5).
+    # The follower flies 1 m to the -y side of its slot until row 119 and 0.2 m to the +y
+    # side from row 120 (t = 12.0 s) on.
+    # Leader within 5 m of clearance while (t - 5)^2 + 16 < 6.25^2: up to t = 9.8 s.
+    # Follower (y = -1): (t - 7)^2 + 25 < 39.0625 -> |t - 7| < 3.75: up to t = 10.7 s;
+    # at y = 0.2 from 12 s: (t - 7)^2 + 14.44 > 39.0625 -> never near again.
+    # Last encounter 10.7 s; all followers within 0.5 m of their slots from 12.0 s to the
+    # end: re-formed 1.3 s after it.
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    follower = _line(T20, (-2, 0, 5), (1, 0, 0))
+    follower[:120, 1], follower[120:, 1] = -1.0, 0.2
+    rec = _recording(
+        np.stack([leader, follower], axis=1),
+        obstacles=[((5, 4, 5), 1.0)],
+        offsets=[[0, 0, 0], [-2, 0, 0]],
+    )
+    m = compute_metrics(rec)
+    assert m["last_obstacle_time"] == pytest.approx(10.7, abs=1e-12)
+    assert m["time_to_reform"] == pytest.approx(1.3, abs=1e-12)
+    # leader passes 4 m from the centre: 4 - 1.25; the follower 5 m: 3.75
+    assert m["min_clearance"] == pytest.approx(2.75, abs=1e-12)
+    # after 10 s: rows 100-119 at 1.0 m (20), rows 120-200 at 0.2 m (81)
+    assert m["slot_error"]["rms"] == pytest.approx(math.sqrt((20 + 81 * 0.04) / 101), abs=1e-12)
+    assert m["slot_error"]["max"] == pytest.approx(1.0, abs=1e-12)
+    # nearest: 2 m in x and 0.2 m in y
+    assert m["min_inter_agent_distance"] == pytest.approx(math.sqrt(4.04), abs=1e-12)
+    assert m["success"] is True
+
+
+def test_never_reforming_has_no_reform_time() -> None:
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    follower = _line(T20, (-2, -1, 5), (1, 0, 0))  # 1 m off its slot throughout
+    rec = _recording(
+        np.stack([leader, follower], axis=1),
+        obstacles=[((5, 4, 5), 1.0)],
+        offsets=[[0, 0, 0], [-2, 0, 0]],
+    )
+    m = compute_metrics(rec)
+    assert m["last_obstacle_time"] == pytest.approx(10.7, abs=1e-12)
+    assert m["time_to_reform"] is None
+
+
+def test_collision_with_an_obstacle_by_distance_and_by_scripted_contact() -> None:
+    # one drone along y = 0; a sphere of radius 0.5 at (0, 0.5, 5): least clearance
+    # 0.5 - 0.5 - 0.25 = -0.25 m; overlapping while x^2 + 0.25 < 0.75^2, |x| < 0.56: one event.
+    # Contacts scripted on rows 95-105 and 150-152: two events.
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    contact = np.zeros((201, 1), bool)
+    contact[95:106, 0] = contact[150:153, 0] = True
+    m = compute_metrics(_recording(pos, obstacles=[((0, 0.5, 5), 0.5)], contact_obstacle=contact))
+    assert m["min_clearance"] == pytest.approx(-0.25, abs=1e-12)
+    col = m["collisions"]
+    assert col["drone_obstacle_by_distance"] == 1
+    assert col["drone_obstacle_by_contact"] == 2
+    assert col["total"] == 2  # the larger of the two ways of counting
+    assert m["success"] is False and m["failure_reasons"] == ["collision"]
+
+
+def test_two_drones_passing_too_close_and_touching() -> None:
+    # A along x at z = 5, B along y at z = 5.4, both through (0, 0) at t = 10 s: distance
+    # sqrt(2 (t - 10)^2 + 0.16), least 0.4 m; under 2 r = 0.5 m while 2 (t - 10)^2 < 0.09,
+    # |t - 10| < 0.21: rows 98-102, one event. MuJoCo marks a drone-drone contact on both
+    # drones (rows 100-101): one contact, not two.
+    a = _line(T20, (-10, 0, 5), (1, 0, 0))
+    b = _line(T20, (0, -10, 5.4), (0, 1, 0))
+    contact = np.zeros((201, 2), bool)
+    contact[100:102] = True
+    rec = _recording(np.stack([a, b], axis=1), contact_drone=contact)
+    m = compute_metrics(rec)
+    assert m["min_inter_agent_distance"] == pytest.approx(0.4, abs=1e-12)
+    col = m["collisions"]
+    assert col["drone_drone_by_distance"] == 1
+    assert col["drone_drone_by_contact"] == 1
+    assert col["total"] == 1
+    assert m["failure_reasons"] == ["collision", "drones too close"]
+
+
+# -------------------------------------------------------------------- stuck
+def _stopping(stop_rows: int) -> Recording:
+    # a leader flying +x at 1 m/s towards a target at (30, 0, 5), stopped at x = 5 from
+    # row 50 for ``stop_rows`` rows (at rest: velocity 0), then flying on
+    t = np.arange(301) / 10.0
+    x = np.empty(301)
+    resume = 50 + stop_rows
+    x[:50] = t[:50]
+    x[50:resume] = 5.0
+    x[resume:] = 5.0 + (t[resume:] - t[resume - 1])
+    pos = np.stack([x, np.zeros(301), np.full(301, 5.0)], axis=-1)[:, None]
+    vel = np.zeros_like(pos)
+    vel[:50, 0, 0] = vel[resume:, 0, 0] = 1.0
+    return _recording(pos, vel=vel, target=(30, 0, 5))
+
+
+def test_a_drone_at_rest_for_three_seconds_far_from_its_goal_is_stuck() -> None:
+    # rows 50-80 at rest: 31 samples spanning 3.0 s, 25 m from the target (> 2 m)
+    m = compute_metrics(_stopping(31))
+    assert m["stuck"] is True and m["stuck_drones"] == ["d0"]
+    assert "stuck" in m["failure_reasons"]
+    # rows 50-79: 2.9 s, not yet
+    m = compute_metrics(_stopping(30))
+    assert m["stuck"] is False and m["stuck_drones"] == []
+    # flying on from t = 7.9 s, it ends at x = 5 + (30.0 - 7.9) = 27.1 m: 2.9 m short
+    assert m["leader_to_target_final"] == pytest.approx(2.9, abs=1e-9)
+    assert m["failure_reasons"] == ["leader not at target"]
+
+
+def test_a_drone_hovering_at_its_goal_is_not_stuck() -> None:
+    # flies to the target at (10, 0, 5) in 10 s, then hovers there for 10 s
+    x = np.minimum(T20, 10.0)
+    pos = np.stack([x, np.zeros(201), np.full(201, 5.0)], axis=-1)[:, None]
+    vel = np.zeros_like(pos)
+    vel[:100, 0, 0] = 1.0
+    m = compute_metrics(_recording(pos, vel=vel, target=(10, 0, 5)))
+    assert m["stuck"] is False
+    assert m["leader_to_target_final"] == pytest.approx(0.0, abs=1e-12)
+    assert m["success"] is True
+
+
+# ------------------------------------------------------------------ verdict
+def _arrival(target_x: float, d2_end_y: float) -> Recording:
+    # leader (0, 0, 5) -> (10, 0, 5) in 10 s, then hovers; followers exactly in their slots
+    # (-3, 0, 0) and (0, -3, 0); expected ends (10, 0, 5), (7, 0, 5), (10, d2_end_y, 5)
+    x = np.minimum(T20, 10.0)
+    leader = np.stack([x, np.zeros(201), np.full(201, 5.0)], axis=-1)
+    pos = np.stack([leader, leader + [-3, 0, 0], leader + [0, -3, 0]], axis=1)
+    vel = np.zeros_like(pos)
+    vel[:100, :, 0] = 1.0
+    return _recording(
+        pos,
+        vel=vel,
+        target=(target_x, 0, 5),
+        expected=[[10, 0, 5], [7, 0, 5], [10, d2_end_y, 5]],
+    )
+
+
+def test_verdict_success_when_every_goal_is_met() -> None:
+    m = compute_metrics(_arrival(10.3, -3.4))
+    assert m["leader_to_target_final"] == pytest.approx(0.3, abs=1e-12)
+    assert m["final_position_error"] == pytest.approx({"d0": 0.0, "d1": 0.0, "d2": 0.4})
+    assert m["final_position_error_max"] == pytest.approx(0.4, abs=1e-12)
+    assert m["min_inter_agent_distance"] == pytest.approx(3.0, abs=1e-12)
+    assert m["slot_error"]["max"] == pytest.approx(0.0, abs=1e-12)
+    assert m["stuck"] is False
+    assert m["success"] is True and m["failure_reasons"] == []
+
+
+def test_verdict_names_each_missed_goal() -> None:
+    # the leader ends 1.5 m from the target, drone 2 1.2 m from its expected end (> 1 m)
+    m = compute_metrics(_arrival(11.5, -4.2))
+    assert m["leader_to_target_final"] == pytest.approx(1.5, abs=1e-12)
+    assert m["final_position_error_max"] == pytest.approx(1.2, abs=1e-12)
+    assert m["success"] is False
+    assert m["failure_reasons"] == ["leader not at target", "follower not at expected position"]
+
+
+# -------------------------------------------------------------------- paths
+def test_drones_on_a_circle_path_length_ratio_and_spacing() -> None:
+    # four drones a quarter turn apart on a circle of radius 3 m, turning half a turn in
+    # K = 100 steps. Neighbours are 3 sqrt(2) m apart throughout. Each path is K chords of
+    # 2 R sin(pi / (2 K)), the straight line between its ends 2 R: ratio K sin(pi / (2 K)).
+    k_steps, radius = 100, 3.0
+    theta = np.pi * np.arange(k_steps + 1) / k_steps
+    phase = np.pi / 2 * np.arange(4)
+    ang = theta[:, None] + phase[None, :]
+    pos = np.stack([radius * np.cos(ang), radius * np.sin(ang), np.full(ang.shape, 5.0)], -1)
+    m = compute_metrics(_recording(pos))
+    ratio = k_steps * math.sin(math.pi / (2 * k_steps))
+    assert m["path_length_ratio"]["mean"] == pytest.approx(ratio, abs=1e-12)
+    assert m["path_length_ratio"]["max"] == pytest.approx(ratio, abs=1e-12)
+    assert m["min_inter_agent_distance"] == pytest.approx(3 * math.sqrt(2), abs=1e-12)
+
+
+# -------------------------------------------------------------------- forms
+def test_the_recording_and_the_arrays_meta_forms_agree() -> None:
+    rec = _arrival(10.3, -3.4)
+    assert compute_metrics(rec) == compute_metrics(rec.arrays, rec.meta)
+    with pytest.raises(TypeError, match="meta is missing"):
+        compute_metrics(rec.arrays)
+    with pytest.raises(TypeError, match="takes its meta from the recording"):
+        compute_metrics(rec, rec.meta)
