@@ -55,6 +55,10 @@ _LAZY: dict[str, str] = {
     "SubstepState": "mjswarm.vehicle.forces",
     "FORCES": "mjswarm.vehicle.forces",
     "Airframe": "mjswarm.vehicle.airframe",
+    "AIRFRAMES": "mjswarm.vehicle.airframe",
+    "LEADER_PATHS": "mjswarm.planning.paths",
+    "MOTIONS": "mjswarm.world.motions",
+    "SHAPES": "mjswarm.world.shapes",
     "Registry": "mjswarm.registry",
     # recordings and metrics
     "Recorder": "mjswarm.io.record",
@@ -95,6 +99,10 @@ __all__ = [
     "SubstepState",
     "FORCES",
     "Airframe",
+    "AIRFRAMES",
+    "LEADER_PATHS",
+    "MOTIONS",
+    "SHAPES",
     "Registry",
     "Recorder",
     "Recording",
@@ -123,11 +131,14 @@ if TYPE_CHECKING:
     from mjswarm.io.record import Recorder, Recording, load_recording
     from mjswarm.planning import PLANNERS, PlannerType
     from mjswarm.planning.base import Planner
+    from mjswarm.planning.paths import LEADER_PATHS
     from mjswarm.registry import Registry
     from mjswarm.scene.builder import Scene, build_scene, load_scene
     from mjswarm.scene.mission import Mission, load_mission, mission_from_dict, perturbed
     from mjswarm.sim.hooks import Hook, SimView, Tick
     from mjswarm.sim.simulation import DivergedError, Simulation
     from mjswarm.state import DroneState, Reference, WorldState
-    from mjswarm.vehicle.airframe import Airframe
+    from mjswarm.vehicle.airframe import AIRFRAMES, Airframe
     from mjswarm.vehicle.forces import FORCES, Force, ForceContext, SubstepState
+    from mjswarm.world.motions import MOTIONS
+    from mjswarm.world.shapes import SHAPES

@@ -282,6 +282,6 @@
     <numeric name="drone5/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone5/airframe/collision_radius" size="1" data="0.35"/>
     <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-40,-40,0],"upper":[40,40,40]},"controller":{"type":"mpc"},"description":"Leader + five followers in a hexagon on a climbing spiral at 2 m/s","drones":{"leader":0,"start":[[25,0,8],[30,-1.5,8],[30.5,-8.5,8],[25.5,-11.5,8],[19.5,-8,8],[20,-1.5,8]],"start_yaw_deg":90},"formation":{"offsets":[[0,0,0],[-2.5,-4.33,0],[-7.5,-4.33,0],[-10,0,0],[-7.5,4.33,0],[-2.5,4.33,0]]},"leader":{"climb_rate":0.2,"path":"spiral","radius":25.0,"speed":2.0,"start_angle":0.0,"yaw":"heading"},"name":"formation_spiral","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":75.0}}]]></text>
-    <text name="mjswarm/version" data="0.1.0"/>
+    <text name="mjswarm/version" data="0.2.0"/>
   </custom>
 </mujoco>

@@ -327,6 +327,6 @@
     <numeric name="drone5/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone5/airframe/collision_radius" size="1" data="0.35"/>
     <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[0,0,0],"upper":[160,130,40]},"controller":{"type":"mpc"},"description":"Mission 3: hexagon formation through static obstacles, tracking a moving target","drones":{"leader":0,"start":[[40,32,21],[40,15,21],[30,15,21],[22,22,21],[30,32,21],[47,22,21]]},"formation":{"expected_final":[[130,107,21],[130,90,21],[120,90,21],[112,97,21],[120,107,21],[140,97,21]]},"leader":{"path":"target","speed":2.0},"name":"hexagon_static","obstacles":[{"pos":[50,5,20],"radius":2.0},{"pos":[50,10,20],"radius":2.0},{"pos":[50,15,20],"radius":2.0},{"pos":[50,16,20],"radius":2.0},{"pos":[50,50,22.5],"radius":2.0},{"pos":[50,55,22.5],"radius":2.0},{"pos":[50,60,22.5],"radius":2.0},{"pos":[50,65,22.5],"radius":2.0},{"pos":[50,70,22.5],"radius":2.0},{"pos":[50,75,22.5],"radius":2.0},{"pos":[60,40,22.5],"radius":2.0},{"pos":[50,20,20],"radius":2.0},{"pos":[60,50,22.5],"radius":2.0},{"pos":[60,60,22.5],"radius":2.0}],"render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"target":{"motion":{"points":[[130,107,21]],"speed":1.0,"type":"waypoints"},"pos":[90,65,21]},"timing":{"control_hz":100,"dt_physics":0.002,"duration":100.0}}]]></text>
-    <text name="mjswarm/version" data="0.1.0"/>
+    <text name="mjswarm/version" data="0.2.0"/>
   </custom>
 </mujoco>

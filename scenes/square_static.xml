@@ -261,6 +261,6 @@
     <numeric name="drone3/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone3/airframe/collision_radius" size="1" data="0.35"/>
     <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-40,-60,0],"upper":[40,45,40]},"controller":{"type":"mpc"},"description":"Mission 1: square formation through static obstacles to a static target (7, 20)","drones":{"leader":0,"start":[[-3,-43,15],[-10,-50,15],[-3,-50,15],[-10,-43,15]]},"formation":{"expected_final":[[7,20,15],[-3,10,15],[7,10,15],[-3,20,15]]},"leader":{"path":"target","speed":2.0},"name":"square_static","obstacles":[{"pos":[-10,-40,15],"radius":2.0},{"pos":[-10,-35,14],"radius":2.0},{"pos":[-10,-30,12],"radius":2.0},{"pos":[-10,-20,15],"radius":2.0},{"pos":[-10,-10,12],"radius":2.0},{"pos":[-10,-5,12],"radius":2.0},{"pos":[-10,0,15],"radius":2.0},{"pos":[-15,0,20],"radius":2.0},{"pos":[-20,0,20],"radius":2.0},{"pos":[-20,-5,18],"radius":2.0},{"pos":[0,-40,25],"radius":2.0},{"pos":[0,-35,15],"radius":2.0},{"pos":[0,-30,15],"radius":2.0},{"pos":[0,-20,20],"radius":2.0},{"pos":[0,-10,20],"radius":2.0},{"pos":[0,0,18],"radius":2.0},{"pos":[5,0,18],"radius":2.0},{"pos":[10,0,15],"radius":2.0},{"pos":[15,0,15],"radius":2.0},{"pos":[20,0,20],"radius":2.0}],"render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"target":{"pos":[7,20,15]},"timing":{"control_hz":100,"dt_physics":0.002,"duration":60.0}}]]></text>
-    <text name="mjswarm/version" data="0.1.0"/>
+    <text name="mjswarm/version" data="0.2.0"/>
   </custom>
 </mujoco>

@@ -23,8 +23,7 @@ from mjswarm.planning import apf, avoidance, consensus
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.consensus import ConsensusPlanner, default_adjacency
 from mjswarm.planning.formation import Formation
-from mjswarm.scene.mission import Motion
-from mjswarm.world.motions import MotionSet, _along, _cumulative_times
+from mjswarm.world.motions import MotionSet, WaypointMotion, _along, _cumulative_times
 
 DRONE_R = 0.35
 
@@ -235,12 +234,10 @@ def test_waypoint_batch_equals_the_per_body_interpolation():
         if j % 7 == 0:
             pts[min(2, k - 1)] = pts[1]  # a zero-length segment
         motions.append(
-            Motion(
-                kind="waypoints", points=pts, speed=float(rng.uniform(0.3, 2.0)), loop=j % 2 == 1
-            )
+            WaypointMotion(points=pts, speed=float(rng.uniform(0.3, 2.0)), loop=j % 2 == 1)
         )
         starts.append(pts[0])
-    motions.append(Motion(kind="waypoints", points=np.zeros((2, 3)), speed=1.0, loop=True))
+    motions.append(WaypointMotion(points=np.zeros((2, 3)), speed=1.0, loop=True))
     starts.append(np.zeros(3))
     world = MotionSet(np.array(starts), motions)
     for t in np.concatenate([[0.0, 1e-12], rng.uniform(0.0, 200.0, 300)]):

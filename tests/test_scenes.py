@@ -97,3 +97,15 @@ def test_scene_layout(path: Path) -> None:
         assert model.jnt_type[jid] == mujoco.mjtJoint.mjJNT_FREE
         assert model.jnt_qposadr[jid] == 7 * i
         assert model.jnt_dofadr[jid] == 6 * i
+
+
+@pytest.mark.parametrize("path", MISSION_YAMLS, ids=_ids(MISSION_YAMLS))
+def test_the_embedded_mission_reads_as_the_yaml(path: Path) -> None:
+    from_yaml = load_mission(path)
+    from_xml = load_scene(path.with_suffix(".xml")).mission
+    assert from_xml.source == from_yaml.source
+    assert dict(from_xml.controller_settings) == dict(from_yaml.controller_settings)
+    assert from_xml.apf_settings == from_yaml.apf_settings
+    assert from_xml.leader.path == from_yaml.leader.path
+    assert from_xml.leader.params.keys() == from_yaml.leader.params.keys()
+    assert [o.geometry for o in from_xml.obstacles] == [o.geometry for o in from_yaml.obstacles]

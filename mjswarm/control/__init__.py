@@ -14,16 +14,17 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from mjswarm.control.base import Controller
-from mjswarm.control.baseline import BaselineController, BaselineGains
-from mjswarm.control.mpc import MPCController, MPCSettings
+from mjswarm.control.settings import BaselineGains, MPCSettings
 from mjswarm.registry import Registry
 from mjswarm.settings import settings_from_mapping
-from mjswarm.vehicle.airframe import Airframe
 
-__all__ = ["CONTROLLERS", "Controller", "ControllerType"]
+if TYPE_CHECKING:
+    from mjswarm.control.base import Controller
+    from mjswarm.vehicle.airframe import Airframe
+
+__all__ = ["CONTROLLERS", "ControllerType"]
 
 
 @dataclass(frozen=True)
@@ -43,10 +44,20 @@ class ControllerType:
         return settings_from_mapping(self.settings, value, where)
 
 
+def _mpc(airframe: Airframe, settings: MPCSettings, dt: float) -> Controller:
+    from mjswarm.control.mpc import MPCController
+
+    return MPCController(airframe, settings, dt=dt)
+
+
+def _baseline(airframe: Airframe, settings: BaselineGains, dt: float) -> Controller:
+    from mjswarm.control.baseline import BaselineController
+
+    return BaselineController(airframe, settings)
+
+
+#: Controllers by name. The shipped ones import their code only when built, so that
+#: reading a mission (which fills their settings) runs no controller code.
 CONTROLLERS: Registry[ControllerType] = Registry("controller")
-CONTROLLERS.register(
-    "mpc", ControllerType(MPCSettings, lambda af, s, dt: MPCController(af, s, dt=dt))
-)
-CONTROLLERS.register(
-    "baseline", ControllerType(BaselineGains, lambda af, s, dt: BaselineController(af, s))
-)
+CONTROLLERS.register("mpc", ControllerType(MPCSettings, _mpc))
+CONTROLLERS.register("baseline", ControllerType(BaselineGains, _baseline))

@@ -2,35 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from mjswarm.control.base import TiltLimit, acceleration_to_attitude
-from mjswarm.errors import ConfigError
+from mjswarm.control.settings import BaselineGains
 from mjswarm.rotations import quat_to_euler, wrap_angle
 from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import Airframe
-
-
-@dataclass(frozen=True)
-class BaselineGains:
-    """Gains of the baseline PD cascade.
-
-    Attributes:
-        kp_pos, kd_pos: position loop [1/s^2], [1/s].
-        kp_att, kd_att: ``(3,)`` attitude loop for roll, pitch, yaw [1/s^2], [1/s].
-    """
-
-    kp_pos: float = 2.0
-    kd_pos: float = 2.8
-    kp_att: tuple[float, float, float] = (60.0, 60.0, 20.0)
-    kd_att: tuple[float, float, float] = (14.0, 14.0, 8.0)
-
-    def __post_init__(self) -> None:
-        values = [self.kp_pos, self.kd_pos, *self.kp_att, *self.kd_att]
-        if not all(np.isfinite(v) and v >= 0 for v in values):
-            raise ConfigError(f"baseline gains must be finite and >= 0, got {values}")
 
 
 class BaselineController:

@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from mjswarm.control.settings import _weight_vector
 from mjswarm.errors import ConfigError
 
 Weight = float | tuple[float, ...]
@@ -95,20 +96,6 @@ def prediction_matrices(
     for j in range(Nc):
         Phi[j * q :, j * m : (j + 1) * m] = markov[: Np - j].reshape((Np - j) * q, m)
     return F, Phi
-
-
-def _weight_vector(value: object, size: int, name: str) -> np.ndarray:
-    try:
-        w = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a number or {size} numbers, got {value!r}") from None
-    if w.ndim == 0:
-        w = np.full(size, float(w))
-    if w.shape != (size,):
-        raise ConfigError(f"{name} must be a number or {size} numbers, got {value!r}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
-        raise ConfigError(f"{name} must be finite and >= 0, got {value!r}")
-    return w
 
 
 class GPC:

@@ -60,10 +60,6 @@ No MuJoCo import here: pure NumPy/SciPy.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
-from typing import Any
-
 import numpy as np
 
 from mjswarm.control.base import TiltLimit, acceleration_to_attitude
@@ -74,128 +70,13 @@ from mjswarm.control.gpc import (
     lagged_double_integrator,
     polynomial_basis,
 )
+from mjswarm.control.settings import MPCSettings, _finite_number, _steps
 from mjswarm.errors import ConfigError
 from mjswarm.rotations import quat_to_euler, wrap_angle
 from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import Airframe
 
 Weight = float | tuple[float, ...]
-
-
-# ---------------------------------------------------------------------- settings
-def _as_weight(value: object) -> object:
-    if isinstance(value, list | tuple | np.ndarray):
-        return tuple(float(v) if isinstance(v, int | float) else v for v in value)
-    return value
-
-
-@dataclass(frozen=True, kw_only=True)
-class MPCSettings:
-    """Horizons, weights and limits of the MPC cascade.
-
-    Attributes:
-        pos_horizon, pos_control_horizon: position-loop prediction and control
-            horizons [s] (Np, Nc are these over the loop's period, rounded).
-        pos_wy: position-error weight [1/m^2], a number or ``(3,)`` for x, y, z.
-        pos_wu: acceleration-move weight [s^4/m^2], a number or ``(3,)``.
-        pos_period: period of the position loop [s], a whole multiple of the
-            control period (the attitude loop runs every control tick).
-        pos_lag: time constant [s] of the first-order lag from commanded to
-            realised horizontal acceleration in the position model: it stands
-            for the closed attitude loop that tilts the thrust (0: none). The
-            vertical axis has no lag (thrust acts at once).
-        att_horizon, att_control_horizon: roll/pitch-loop horizons [s].
-        yaw_horizon, yaw_control_horizon: yaw-loop horizons [s] (the yaw torque
-            is small, so its loop needs a longer look ahead).
-        att_wy: ``(3,)`` roll, pitch, yaw angle-error weights [1/rad^2].
-        att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2].
-        max_pos_error: the position error seen by the position loop is shortened
-            to at most this length [m] (``inf``: never). A far target is then
-            approached as a carrot that stays within reach, so the unconstrained
-            plan does not assume more acceleration than the tilt limit allows
-            (a 10 m step overshoots by about 10 % without it).
-        max_tilt_deg: largest commanded roll/pitch [deg].
-        min_thrust_ratio: collective thrust kept above this fraction of the weight.
-    """
-
-    pos_horizon: float = 2.5
-    pos_control_horizon: float = 0.6
-    pos_wy: Weight = 1.0
-    pos_wu: Weight = 20.0
-    pos_period: float = 0.01
-    pos_lag: float = 0.1
-    att_horizon: float = 0.4
-    att_control_horizon: float = 0.08
-    yaw_horizon: float = 1.0
-    yaw_control_horizon: float = 0.16
-    att_wy: Weight = (1.0, 1.0, 1.0)
-    att_wu: Weight = (0.25, 0.083, 1.1)
-    max_pos_error: float = 5.0
-    max_tilt_deg: float = 30.0
-    min_thrust_ratio: float = 0.1
-
-    def __post_init__(self) -> None:
-        for name in ("pos_wy", "pos_wu", "att_wy", "att_wu"):
-            object.__setattr__(self, name, _as_weight(getattr(self, name)))
-            _weight_vector(getattr(self, name), 3, name)
-        for loop in ("pos", "att", "yaw"):
-            horizon = getattr(self, f"{loop}_horizon")
-            control = getattr(self, f"{loop}_control_horizon")
-            for name, value in ((f"{loop}_horizon", horizon), (f"{loop}_control_horizon", control)):
-                if not _finite_number(value) or not value > 0:
-                    raise ConfigError(f"{name} must be a positive number of seconds, got {value!r}")
-            if control > horizon:
-                raise ConfigError(
-                    f"{loop}_control_horizon ({control} s) exceeds {loop}_horizon ({horizon} s)"
-                )
-        if not _finite_number(self.pos_period) or not self.pos_period > 0:
-            raise ConfigError(
-                f"pos_period must be a positive number of seconds, got {self.pos_period!r}"
-            )
-        if not _number(self.max_pos_error) or not self.max_pos_error > 0:
-            raise ConfigError(f"max_pos_error must be > 0 m, got {self.max_pos_error!r}")
-        if not _finite_number(self.max_tilt_deg) or not 0.0 < self.max_tilt_deg < 90.0:
-            raise ConfigError(f"max_tilt_deg must be in (0, 90), got {self.max_tilt_deg!r}")
-        if not _finite_number(self.pos_lag) or self.pos_lag < 0:
-            raise ConfigError(f"pos_lag must be a number of seconds >= 0, got {self.pos_lag!r}")
-        ratio = self.min_thrust_ratio
-        if not _finite_number(ratio) or not 0.0 <= ratio < 1.0:
-            raise ConfigError(f"min_thrust_ratio must be in [0, 1), got {ratio!r}")
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> MPCSettings:
-        """Settings from a mapping (a mission file's ``mpc:`` section).
-
-        Missing keys keep their defaults; unknown keys are an error.
-        """
-        if not isinstance(d, dict):
-            raise ConfigError(f"MPC settings must be a mapping, got {type(d).__name__}")
-        valid = [f.name for f in fields(cls)]
-        unknown = sorted(str(k) for k in d if k not in valid)
-        if unknown:
-            raise ConfigError(
-                f"unknown MPC setting(s) {', '.join(unknown)}; valid keys: {', '.join(valid)}"
-            )
-        return cls(**d)
-
-
-def _steps(horizon: float, control: float, dt: float) -> tuple[int, int]:
-    """Prediction and control horizons [s] as whole steps of ``dt`` (at least one)."""
-    np_ = max(1, int(round(horizon / dt)))
-    return np_, min(np_, max(1, int(round(control / dt))))
-
-
-def _number(value: object) -> bool:
-    """A real number (not bool), not NaN; infinity allowed."""
-    return (
-        isinstance(value, int | float | np.integer | np.floating)
-        and not isinstance(value, bool)
-        and not math.isnan(value)
-    )
-
-
-def _finite_number(value: object) -> bool:
-    return _number(value) and math.isfinite(value)  # type: ignore[arg-type]
 
 
 # -------------------------------------------------------------------- controller

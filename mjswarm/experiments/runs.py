@@ -42,7 +42,7 @@ def prepare(
     if controller:
         changes["controller"] = controller
     if apf:
-        changes["apf_settings"] = dict(mission.apf_settings, field=apf)
+        changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
     return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
 
 
@@ -63,6 +63,6 @@ def run_metrics(
     prep = prepare(scene, seed=seed, perturb=perturb, controller=controller, apf=apf)
     length = duration or prep.mission.timing.duration
     sim = Simulation(prep)
-    rec = Recorder(length, scene_xml="", scene=str(scene))
+    rec = Recorder.for_scene(prep, duration=length)
     sim.run(length, [rec])
-    return compute_metrics(rec.payload(), rec.meta(sim))
+    return compute_metrics(rec.recording())

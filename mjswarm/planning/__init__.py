@@ -20,13 +20,16 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from mjswarm.planning.base import Planner
 from mjswarm.registry import Registry
 
 if TYPE_CHECKING:
+    from mjswarm.planning.planner import PaperSettings
     from mjswarm.vehicle.airframe import Airframe
 
-__all__ = ["PLANNERS", "Planner", "PlannerType"]
+__all__ = ["PLANNERS", "Planner", "PlannerType", "paper_settings"]
 
 
 @dataclass(frozen=True)
@@ -40,23 +43,42 @@ class PlannerType:
     build: Callable[[Any, Airframe, float], Planner]
 
 
+def paper_settings(mission: Any) -> PaperSettings:
+    """The paper planner's settings from a mission (its formation, leader and ``apf``)."""
+    from mjswarm.planning.paths import LEADER_PATHS, PathContext
+    from mjswarm.planning.planner import PaperSettings
+
+    leader = mission.drones.leader
+    spec = mission.leader
+    context = PathContext(
+        start=np.asarray(mission.drones.start[leader], dtype=np.float64),
+        yaw=float(mission.drones.start_yaw[leader]),
+        speed=float(spec.speed),
+    )
+    return PaperSettings(
+        offsets=np.asarray(mission.formation.offsets, dtype=np.float64),
+        leader=int(leader),
+        start_yaw=np.asarray(mission.drones.start_yaw, dtype=np.float64),
+        gains=mission.formation.gains,
+        apf=mission.apf_settings,
+        path=LEADER_PATHS.get(spec.path).build(spec.settings, context),
+        leader_speed=float(spec.speed),
+        yaw=spec.yaw,
+    )
+
+
 def _paper(mission: Any, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.planner import MissionPlanner
 
-    return MissionPlanner(mission, airframe=airframe, dt=dt)
+    return MissionPlanner(paper_settings(mission), airframe=airframe, dt=dt)
 
 
 def _none(mission: Any, airframe: Airframe, dt: float) -> Planner:
-    from mjswarm.planning.apf import APFSettings
     from mjswarm.planning.planner import MissionPlanner
 
-    apf = mission.apf_settings
-    off: Any = (
-        dataclasses.replace(apf, field="off")
-        if isinstance(apf, APFSettings)
-        else {**dict(apf), "field": "off"}
-    )
-    return MissionPlanner(dataclasses.replace(mission, apf_settings=off), airframe=airframe, dt=dt)
+    settings = paper_settings(mission)
+    off = dataclasses.replace(settings, apf=dataclasses.replace(settings.apf, field="off"))
+    return MissionPlanner(off, airframe=airframe, dt=dt)
 
 
 PLANNERS: Registry[PlannerType] = Registry("planner")

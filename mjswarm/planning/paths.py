@@ -8,22 +8,47 @@ where the horizontal speed is zero the previous heading is held (the start headi
 start).  Before t = 0 a path holds its start and after ``duration`` its end, at rest.
 
 Paths: :class:`SPath` (the paper's S-shaped path, Figs. 6-8), :class:`Spiral`,
-:class:`Waypoints`, :class:`Hover` and :class:`GoTo`.  No MuJoCo import here.
+:class:`Waypoints`, :class:`Hover` and :class:`GoTo`; :class:`StepSchedule` gives raw step
+references for step-response experiments.  No MuJoCo import here.
+
+:data:`LEADER_PATHS` names every path a mission's ``leader.path`` can choose.  An entry
+(:class:`PathType`) has a frozen settings dataclass, whose fields are the path's own keys
+of the ``leader`` section, and a factory ``build(settings, context)`` that returns the
+:class:`Path` for a leader starting as :class:`PathContext` says (``None``: the leader flies
+to the mission's target).  Add a path in one place::
+
+    LEADER_PATHS.register("figure8", PathType(Figure8Settings, build_figure8))
 """
 
 from __future__ import annotations
 
 import abc
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.special import ellipeinc
 
 from mjswarm.errors import ConfigError
+from mjswarm.registry import Registry
+from mjswarm.settings import check_array, check_boolean, check_number
+from mjswarm.state import Reference
 
-__all__ = ["GoTo", "Hover", "Path", "PathSample", "SPath", "Spiral", "Waypoints"]
+__all__ = [
+    "LEADER_PATHS",
+    "GoTo",
+    "Hover",
+    "Path",
+    "PathContext",
+    "PathSample",
+    "PathType",
+    "SPath",
+    "Spiral",
+    "StepSchedule",
+    "Waypoints",
+]
 
 _EPS_SPEED = 1e-9  # [m/s] below this horizontal speed the heading is held
 
@@ -682,3 +707,222 @@ class Waypoints(Path):
         rate, racc = _heading_rates(vel, acc, jerk)
         at_rest = tt < 0.0 if self.loop else (tt < 0.0) | (tt > self._period)
         return _finish(tt, pos, vel, acc, jerk, yaw, rate, racc, at_rest=at_rest)
+
+
+class StepSchedule:
+    """Step references for step-response experiments (the paper's Figs. 4-5).
+
+    Every drone is asked, from time ``times[k]`` on, to hold its start position
+    plus ``offsets[k]`` and its start heading plus ``yaw[k]``: raw steps, with
+    no formation, potential field or smoothing in between.
+
+    Args:
+        times: ``(K,)`` switching times [s], increasing.
+        offsets: ``(K, 3)`` position offsets from the start [m].
+        yaw: ``(K,)`` heading offsets [rad].
+    """
+
+    def __init__(self, times: np.ndarray, offsets: np.ndarray, yaw: np.ndarray) -> None:
+        self.times, self.offsets, self.yaw = times, offsets, yaw
+
+    @classmethod
+    def from_rows(cls, rows: np.ndarray) -> StepSchedule:
+        """From ``(K, 5)`` rows ``[t, dx, dy, dz, dyaw_deg]`` (``leader.steps``)."""
+        return cls(rows[:, 0], rows[:, 1:4], np.deg2rad(rows[:, 4]))
+
+    def reference(self, t: float, start: np.ndarray, yaw0: np.ndarray) -> Reference:
+        """The references at time ``t`` [s] for drones starting at ``start`` ``(N, 3)``."""
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        n = start.shape[0]
+        offset = self.offsets[k] if k >= 0 else np.zeros(3)
+        dyaw = self.yaw[k] if k >= 0 else 0.0
+        return Reference(
+            pos=start + offset,
+            vel=np.zeros((n, 3)),
+            acc=np.zeros((n, 3)),
+            yaw=yaw0 + dyaw,
+            yaw_rate=np.zeros(n),
+        )
+
+
+# --------------------------------------------------------------------------------------------
+# the registry of leader paths
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class PathContext:
+    """Where the leader starts, for a path's factory.
+
+    Attributes:
+        start: ``(3,)`` the leader's start position [m].
+        yaw: the leader's start heading [rad].
+        speed: ``leader.speed``, the cruise speed [m/s].
+    """
+
+    start: np.ndarray
+    yaw: float
+    speed: float
+
+
+@dataclass(frozen=True)
+class PathType:
+    """A registered leader path.
+
+    Attributes:
+        settings: its settings dataclass (the ``leader`` keys besides ``path``, ``speed``
+            and ``yaw``).
+        build: ``(settings, context) -> Path | StepSchedule | None``; None: fly to the target.
+        needs_target: the mission must have a ``target`` section.
+    """
+
+    settings: type
+    build: Callable[[Any, PathContext], Path | StepSchedule | None]
+    needs_target: bool = False
+
+
+#: Leader paths by mission name (``leader.path``).
+LEADER_PATHS: Registry[PathType] = Registry("leader path")
+
+
+@dataclass(frozen=True)
+class TargetSettings:
+    """``path: target``: the leader flies to the target (no keys of its own)."""
+
+
+@dataclass(frozen=True)
+class HoverSettings:
+    """``path: hover``: the leader holds its start (no keys of its own)."""
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class WaypointSettings:
+    """``path: waypoints`` (see :class:`Waypoints`).
+
+    Attributes:
+        points: ``(K, 3)`` [m]; the path starts at the leader's start (prepended unless
+            ``points`` starts there).
+        loop: fly back to the first point and repeat forever.
+        max_accel: corner blends' acceleration [m/s^2] > 0.
+    """
+
+    points: np.ndarray
+    loop: bool = False
+    max_accel: float = 3.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "points", check_array(self.points, "points", (None, 3)))
+        object.__setattr__(self, "loop", check_boolean(self.loop, "loop"))
+        object.__setattr__(
+            self, "max_accel", check_number(self.max_accel, "max_accel", positive=True)
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class SPathSettings:
+    """``path: s_path`` (see :class:`SPath`): the S starts at the leader's start.
+
+    Attributes:
+        length: along-track extent [m] > 0.
+        amplitude: cross-track amplitude [m].
+        wavelength: [m] > 0 (one wavelength gives an S).
+        heading: direction of the along-track axis [rad].
+    """
+
+    length: float
+    amplitude: float
+    wavelength: float
+    heading: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "length", check_number(self.length, "length", positive=True))
+        object.__setattr__(self, "amplitude", check_number(self.amplitude, "amplitude"))
+        wavelength = check_number(self.wavelength, "wavelength", positive=True)
+        object.__setattr__(self, "wavelength", wavelength)
+        object.__setattr__(self, "heading", check_number(self.heading, "heading"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpiralSettings:
+    """``path: spiral`` (see :class:`Spiral`), flown counter-clockwise at ``leader.speed``.
+
+    Attributes:
+        radius: [m] > 0; the leader starts on the circle at ``start_angle``.
+        climb_rate: [m/s] (0: a circle).
+        start_angle: [rad] the leader's angle about the centre at the start.
+        duration: [s] > 0 when the path ends (``inf``: never).
+    """
+
+    radius: float
+    climb_rate: float = 0.0
+    start_angle: float = 0.0
+    duration: float = math.inf
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "radius", check_number(self.radius, "radius", positive=True))
+        object.__setattr__(self, "climb_rate", check_number(self.climb_rate, "climb_rate"))
+        object.__setattr__(self, "start_angle", check_number(self.start_angle, "start_angle"))
+        if not (isinstance(self.duration, float) and self.duration == math.inf):
+            dur = check_number(self.duration, "duration", positive=True)
+            object.__setattr__(self, "duration", dur)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class StepSettings:
+    """``path: steps``: raw step references (see :class:`StepSchedule`).
+
+    Attributes:
+        steps: ``(K, 5)`` rows ``[t, dx, dy, dz, dyaw_deg]``: from time t [s] on, hold the
+            start plus (dx, dy, dz) [m] and the start heading plus dyaw_deg [deg]; t >= 0,
+            rising.
+    """
+
+    steps: np.ndarray
+
+    def __post_init__(self) -> None:
+        rows = check_array(self.steps, "steps", (None, 5))
+        if rows.shape[0] == 0 or np.any(np.diff(rows[:, 0]) <= 0) or rows[0, 0] < 0:
+            raise ConfigError("steps: need rows [t, dx, dy, dz, dyaw_deg] with t >= 0 rising")
+        object.__setattr__(self, "steps", rows)
+
+
+def _waypoints(s: WaypointSettings, ctx: PathContext) -> Path:
+    pts = s.points
+    if pts.shape[0] == 0 or not np.allclose(pts[0], ctx.start):
+        pts = np.vstack([ctx.start, pts])  # the path starts where the leader is
+    return Waypoints(pts, speed=ctx.speed, loop=s.loop, max_accel=s.max_accel)
+
+
+def _spiral(s: SpiralSettings, ctx: PathContext) -> Path:
+    # the leader starts on the circle at start_angle, not at its centre
+    a = s.start_angle
+    center = ctx.start - s.radius * np.array([math.cos(a), math.sin(a), 0.0])
+    return Spiral(
+        center,
+        radius=s.radius,
+        speed=ctx.speed,
+        climb_rate=s.climb_rate,
+        start_angle=a,
+        duration=s.duration,
+    )
+
+
+LEADER_PATHS.register("target", PathType(TargetSettings, lambda s, c: None, needs_target=True))
+LEADER_PATHS.register("hover", PathType(HoverSettings, lambda s, c: Hover(c.start, yaw=c.yaw)))
+LEADER_PATHS.register("waypoints", PathType(WaypointSettings, _waypoints))
+LEADER_PATHS.register(
+    "s_path",
+    PathType(
+        SPathSettings,
+        lambda s, c: SPath(
+            c.start,
+            speed=c.speed,
+            length=s.length,
+            amplitude=s.amplitude,
+            wavelength=s.wavelength,
+            heading=s.heading,
+        ),
+    ),
+)
+LEADER_PATHS.register("spiral", PathType(SpiralSettings, _spiral))
+LEADER_PATHS.register("steps", PathType(StepSettings, lambda s, c: StepSchedule.from_rows(s.steps)))

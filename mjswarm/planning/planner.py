@@ -21,8 +21,7 @@ of the field covers the tracking error.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,74 +30,89 @@ from mjswarm.planning.apf import APFSettings, limit_speed
 from mjswarm.planning.avoidance import apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
-from mjswarm.scene.mission import Mission
+from mjswarm.planning.paths import Path, StepSchedule
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
+
+__all__ = ["MissionPlanner", "PaperSettings", "StepSchedule"]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
 
-
-def apf_settings(raw: Mapping[str, Any]) -> APFSettings:
-    """APFSettings from a mission's ``apf`` mapping (unknown keys are errors)."""
-    valid = APFSettings.__dataclass_fields__
-    for key in raw:
-        if key not in valid:
-            raise ConfigError(f"apf.{key}: unknown key; valid keys: {', '.join(sorted(valid))}")
-    try:
-        return APFSettings(**dict(raw))
-    except TypeError as exc:
-        raise ConfigError(f"apf: {exc}") from None
+YAW_MODES = ("fixed", "heading")
 
 
-def consensus_gains(raw: Mapping[str, Any]) -> ConsensusGains:
-    """ConsensusGains from a mission's ``formation.gains`` mapping."""
-    for key in raw:
-        if key not in ("beta", "gamma"):
-            raise ConfigError(f"formation.gains.{key}: unknown key; valid keys: beta, gamma")
-    kwargs = {k: np.asarray(v, dtype=np.float64) for k, v in raw.items()}
-    return ConsensusGains(**kwargs)
+@dataclass(frozen=True, eq=False)
+class PaperSettings:
+    """Everything the paper's planner needs (built from a mission by the ``paper`` factory).
+
+    Attributes:
+        offsets: ``(N, 3)`` formation slots in the leader's yaw frame [m], the leader's zero.
+        leader: index of the leader.
+        start_yaw: ``(N,)`` the drones' start headings [rad].
+        gains: consensus gains.
+        apf: potential-field settings (``field: off`` for no avoidance).
+        path: the leader's path (a :class:`~mjswarm.planning.paths.Path`), a
+            :class:`~mjswarm.planning.paths.StepSchedule`, or None to fly to the target.
+        leader_speed: the leader's cruise speed [m/s] (capped by ``apf.max_speed``).
+        yaw: ``"fixed"`` (the leader's start heading) or ``"heading"`` (along the path).
+    """
+
+    offsets: np.ndarray
+    leader: int
+    start_yaw: np.ndarray
+    gains: ConsensusGains
+    apf: APFSettings
+    path: Path | StepSchedule | None
+    leader_speed: float
+    yaw: str = "fixed"
+
+    def __post_init__(self) -> None:
+        if self.yaw not in YAW_MODES:
+            raise ConfigError(f"leader.yaw: unknown value {self.yaw!r}; valid: fixed, heading")
+
+    @property
+    def n(self) -> int:
+        """Number of drones."""
+        return int(np.asarray(self.offsets).shape[0])
 
 
 class MissionPlanner:
-    """Reference for every drone from the mission's leader path, formation and field.
+    """Reference for every drone from the leader path, formation and field.
 
     Args:
-        mission: the mission (leader path, formation, apf settings).
+        settings: the planner's settings (formation, gains, field, leader path).
         airframe: gives the collision radius.
         dt: control period [s].
     """
 
-    def __init__(self, mission: Mission, *, airframe: Airframe, dt: float) -> None:
-        self.mission = mission
+    def __init__(self, settings: PaperSettings, *, airframe: Airframe, dt: float) -> None:
+        self.config = settings
         self.dt = dt
-        self.n = mission.drones.n
-        self.leader = mission.drones.leader
+        self.n = settings.n
+        self.leader = settings.leader
         self.drone_radius = airframe.collision_radius
-        self.settings = apf_settings(mission.apf_settings)
+        #: the potential field's settings
+        self.settings = settings.apf
         self.formation = Formation.from_offsets(
-            mission.formation.offsets, leader=self.leader, drone_radius=self.drone_radius
+            settings.offsets, leader=self.leader, drone_radius=self.drone_radius
         )
-        self.consensus = ConsensusPlanner(self.formation, consensus_gains(mission.formation.gains))
-        spec = mission.leader
-        self.leader_speed = min(spec.speed, self.settings.max_speed)
-        self.path = _make_path(spec, mission)
-        yaw_mode = spec.params.get("yaw", "fixed" if self.path is None else "heading")
-        if yaw_mode not in ("fixed", "heading"):
-            raise ConfigError(f"leader.yaw: unknown value {yaw_mode!r}; valid: fixed, heading")
-        self.yaw_mode = yaw_mode
+        self.consensus = ConsensusPlanner(self.formation, settings.gains)
+        self.leader_speed = min(settings.leader_speed, self.settings.max_speed)
+        self.path = settings.path
+        self.yaw_mode = settings.yaw
         self._speed_cap = np.full(self.n, self.settings.max_speed)
         self._speed_cap[self.leader] = self.leader_speed
         self.ref_pos = np.zeros((self.n, 3))
         self.ref_vel = np.zeros((self.n, 3))
         self.ref_acc = np.zeros((self.n, 3))
-        self.yaw0 = float(mission.drones.start_yaw[self.leader])
+        self.yaw0 = float(settings.start_yaw[self.leader])
         self._t0 = 0.0
 
     def reset(self, state: DroneState, world: WorldState) -> None:
         """Reference points start at the drones, at rest; the consensus at their offsets."""
         self.ref_start = state.pos.copy()
-        self.yaw_start = np.array(self.mission.drones.start_yaw, dtype=np.float64)
+        self.yaw_start = np.array(self.config.start_yaw, dtype=np.float64)
         self.ref_pos = state.pos.copy()
         self.ref_vel = np.zeros((self.n, 3))
         self.ref_acc = np.zeros((self.n, 3))
@@ -108,7 +122,7 @@ class MissionPlanner:
 
     def _leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Leader's goal position, velocity, and heading/heading rate."""
-        if self.path is None:
+        if not isinstance(self.path, Path):
             return world.target_pos, world.target_vel, self.yaw0, 0.0
         s = self.path.sample(world.time - self._t0)
         yaw = float(s.yaw) if self.yaw_mode == "heading" else self.yaw0
@@ -158,79 +172,3 @@ class MissionPlanner:
             yaw=np.full(self.n, yaw),
             yaw_rate=np.full(self.n, yaw_rate),
         )
-
-
-class StepSchedule:
-    """Step references for step-response experiments (the paper's Figs. 4-5).
-
-    Every drone is asked, from time ``times[k]`` on, to hold its start position
-    plus ``offsets[k]`` and its start heading plus ``yaw[k]``: raw steps, with
-    no formation, potential field or smoothing in between.
-
-    Args:
-        times: ``(K,)`` switching times [s], increasing.
-        offsets: ``(K, 3)`` position offsets from the start [m].
-        yaw: ``(K,)`` heading offsets [rad].
-    """
-
-    def __init__(self, times: np.ndarray, offsets: np.ndarray, yaw: np.ndarray) -> None:
-        self.times, self.offsets, self.yaw = times, offsets, yaw
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> StepSchedule:
-        """From ``leader.steps``: a list of ``[t, dx, dy, dz, dyaw_deg]`` rows."""
-        from mjswarm.scene.schema import check_array
-
-        extra = [k for k in params if k not in ("steps", "yaw")]
-        if extra:
-            raise ConfigError(f"leader.{extra[0]}: unknown key for path 'steps'; valid: steps")
-        rows = check_array(params.get("steps", []), "leader.steps", (None, 5))
-        if rows.shape[0] == 0 or np.any(np.diff(rows[:, 0]) <= 0) or rows[0, 0] < 0:
-            raise ConfigError("leader.steps: need rows [t, dx, dy, dz, dyaw_deg] with t rising")
-        return cls(rows[:, 0], rows[:, 1:4], np.deg2rad(rows[:, 4]))
-
-    def reference(self, t: float, start: np.ndarray, yaw0: np.ndarray) -> Reference:
-        """The references at time ``t`` [s] for drones starting at ``start`` ``(N, 3)``."""
-        k = int(np.searchsorted(self.times, t, side="right")) - 1
-        n = start.shape[0]
-        offset = self.offsets[k] if k >= 0 else np.zeros(3)
-        dyaw = self.yaw[k] if k >= 0 else 0.0
-        return Reference(
-            pos=start + offset,
-            vel=np.zeros((n, 3)),
-            acc=np.zeros((n, 3)),
-            yaw=yaw0 + dyaw,
-            yaw_rate=np.zeros(n),
-        )
-
-
-def _make_path(spec: Any, mission: Mission) -> Any:
-    """The leader's scripted path, or None when it flies to the target."""
-    if spec.path == "target":
-        return None
-    if spec.path == "steps":
-        return StepSchedule.from_params(spec.params)
-    from mjswarm.planning import paths
-
-    p = dict(spec.params)
-    p.pop("yaw", None)
-    start = mission.drones.start[mission.drones.leader]
-    try:
-        if spec.path == "hover":
-            return paths.Hover(start, yaw=float(mission.drones.start_yaw[mission.drones.leader]))
-        if spec.path == "waypoints":
-            pts = np.asarray(p.pop("points"), dtype=np.float64).reshape(-1, 3)
-            if not np.allclose(pts[0], start):
-                pts = np.vstack([start, pts])  # the path starts where the leader is
-            return paths.Waypoints(pts, speed=spec.speed, **p)
-        if spec.path == "s_path":
-            return paths.SPath(start, speed=spec.speed, **p)
-        if spec.path == "spiral":
-            # the leader starts on the circle at start_angle, not at its centre
-            radius = float(p["radius"])
-            angle = float(p.get("start_angle", 0.0))
-            center = start - radius * np.array([np.cos(angle), np.sin(angle), 0.0])
-            return paths.Spiral(center, speed=spec.speed, **p)
-    except (TypeError, KeyError) as exc:
-        raise ConfigError(f"leader: bad parameters for path {spec.path!r}: {exc}") from None
-    raise ConfigError(f"leader.path: unknown path {spec.path!r}")

@@ -11,6 +11,14 @@ Layout of every generated model (the simulator relies on it):
   ``mjswarm sim scene.xml`` needs nothing else; the scene is self-contained
   (no includes, no mesh files) and loads in stock MuJoCo.
 
+The mission is the one source of truth: a scene ``.xml`` whose bodies disagree
+with its embedded mission (a drone, an obstacle or the target moved, an
+obstacle's geom changed, the physics step edited by hand) is refused with the
+body, both values and the fix named, and so is a model with a non-finite
+number anywhere. Impossible starts (a drone below the floor, inside or
+touching an obstacle, or overlapping another drone) are refused when a scene
+is built or loaded.
+
 Collision filtering: drones (contype 1, conaffinity 3) touch each other,
 obstacles and the floor; obstacles and the floor (contype 2, conaffinity 1)
 do not touch each other.
@@ -18,8 +26,11 @@ do not touch each other.
 
 from __future__ import annotations
 
+import math
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -28,21 +39,33 @@ from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
 from mjswarm.rotations import euler_to_quat
 from mjswarm.scene.mission import Mission, load_mission, mission_from_json
-from mjswarm.vehicle.airframe import AIRFRAME_XML
+from mjswarm.vehicle.airframe import AIRFRAMES
 
 MISSION_TEXT = "mjswarm/mission"
 VERSION_TEXT = "mjswarm/version"
 CAMERAS = ("chase", "top", "overview")
 
-_SHAPE = {
-    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
-    "box": mujoco.mjtGeom.mjGEOM_BOX,
-    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
-}
+#: what to do about a scene .xml that disagrees with its mission
+FIX = "edit the mission .yaml and run `mjswarm build` (the scene .xml is generated from it)"
 
 
-def build_spec(mission: Mission, *, airframe_xml: Path = AIRFRAME_XML) -> mujoco.MjSpec:
-    """The MjSpec of a mission's scene (see the module docstring for its layout)."""
+def _geom_type(name: str) -> mujoco.mjtGeom:
+    value = getattr(mujoco.mjtGeom, f"mjGEOM_{name.upper()}", None)
+    if not isinstance(name, str) or value is None:
+        raise SceneError(f"unknown MJCF geom type {name!r}")
+    return value
+
+
+def build_spec(mission: Mission, *, airframe_xml: Path | None = None) -> mujoco.MjSpec:
+    """The MjSpec of a mission's scene (see the module docstring for its layout).
+
+    Args:
+        mission: the mission.
+        airframe_xml: the airframe MJCF (default: the mission's ``drones.airframe``, looked
+            up in :data:`~mjswarm.vehicle.airframe.AIRFRAMES`).
+    """
+    if airframe_xml is None:
+        airframe_xml = AIRFRAMES.get(mission.drones.airframe)
     spec = mujoco.MjSpec()
     spec.modelname = mission.name
     spec.compiler.degree = False
@@ -74,9 +97,9 @@ def build_spec(mission: Mission, *, airframe_xml: Path = AIRFRAME_XML) -> mujoco
         body = spec.worldbody.add_body(name=ob.name, pos=ob.pos.tolist(), mocap=True)
         body.add_geom(
             name=f"{ob.name}/geom",
-            type=_SHAPE[ob.shape],
-            size=_geom_size(ob.shape, ob.size),
-            rgba=[0.55, 0.57, 0.6, 1.0] if ob.motion.kind == "static" else [0.85, 0.45, 0.2, 1.0],
+            type=_geom_type(ob.geometry.geom_type),
+            size=_geom_size(ob.geometry.geom_size),
+            rgba=[0.85, 0.45, 0.2, 1.0] if ob.moving else [0.55, 0.57, 0.6, 1.0],
             contype=2,
             conaffinity=1,
         )
@@ -174,16 +197,28 @@ def load_scene(path: str | Path) -> Scene:
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(f"{p}: cannot read ({exc})") from None
     model, mission = model_from_xml(xml, origin=str(p))
+    try:
+        _check_starts(mission, _model_collision_radius(model, mission))
+    except ConfigError as exc:
+        raise ConfigError(f"{p}: {exc}") from None
     return Scene(model=model, mission=mission, xml=xml, source=str(p))
 
 
 def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
-    """Compile scene MJCF text and read the mission it carries."""
+    """Compile scene MJCF text and read the mission it carries.
+
+    Raises:
+        SceneError: the text is not MJCF, holds a non-finite number, carries no mission,
+            or its bodies disagree with the mission (the message names the body, both
+            values and the fix).
+    """
+    _check_finite_text(xml, origin)
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:
         msg = " ".join(str(exc).split())
         raise SceneError(f"{origin}: not a valid MJCF scene: {msg}") from None
+    _check_finite_model(model, origin)
     tid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, MISSION_TEXT)
     if tid < 0:
         raise SceneError(f"{origin}: not an mjswarm scene (no custom text {MISSION_TEXT!r})")
@@ -191,6 +226,7 @@ def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
     raw = bytes(model.text_data[adr : adr + size - 1]).decode("utf-8")
     mission = mission_from_json(raw, origin=origin)
     _check_layout(model, mission, origin)
+    _check_agrees(model, mission, origin)
     return model, mission
 
 
@@ -216,17 +252,50 @@ def _collision_radius(airframe: mujoco.MjSpec) -> float:
     raise SceneError("airframe has no numeric airframe/collision_radius")
 
 
+def _model_collision_radius(model: mujoco.MjModel, mission: Mission) -> float:
+    name = f"{mission.drones.names[0]}/airframe/collision_radius"
+    nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+    if nid < 0:
+        raise SceneError(f"model has no custom numeric {name!r}: not an mjswarm airframe")
+    return float(model.numeric_data[model.numeric_adr[nid]])
+
+
 def _check_starts(mission: Mission, radius: float) -> None:
+    """Refuse starts no drone can fly from, naming the drone.
+
+    A drone (a sphere of the airframe's collision ``radius`` [m] about its centre) must
+    start above the floor (z >= radius), clear of every obstacle's exact shape, and
+    clear of every other drone (centres at least ``2 radius`` apart).
+    """
     start = mission.drones.start
+    names = mission.drones.names
+    low = np.flatnonzero(start[:, 2] < radius)
+    if low.size:
+        i = int(low[0])
+        raise ConfigError(
+            f"drones.start: {names[i]} starts at z = {start[i, 2]:g} m, below the floor "
+            f"(its centre must be at least its collision radius, {radius:g} m, above z = 0)"
+        )
+    for ob in mission.obstacles:
+        gap = ob.distance(start)
+        hit = np.flatnonzero(gap <= radius)
+        if hit.size:
+            i = int(hit[np.argmin(gap[hit])])
+            where = "inside" if gap[i] < 0 else "touching"
+            raise ConfigError(
+                f"drones.start: {names[i]} starts {where} obstacle {ob.name!r} (its centre is "
+                f"{gap[i]:.3f} m from the {ob.shape}'s surface, within its collision radius "
+                f"{radius:g} m)"
+            )
     if start.shape[0] < 2:
         return
     d = np.linalg.norm(start[:, None] - start[None], axis=-1)
     np.fill_diagonal(d, np.inf)
-    i, j = np.unravel_index(np.argmin(d), d.shape)
+    i, j = sorted(int(k) for k in np.unravel_index(np.argmin(d), d.shape))
     if d[i, j] < 2.0 * radius:
         raise ConfigError(
-            f"drones.start: drones {min(i, j)} and {max(i, j)} start {d[i, j]:.3f} m apart, "
-            f"closer than twice the collision radius ({2 * radius:.2f} m)"
+            f"drones.start: {names[i]} and {names[j]} overlap: they start {d[i, j]:.3f} m "
+            f"apart, closer than twice the collision radius ({2 * radius:.2f} m)"
         )
 
 
@@ -234,15 +303,20 @@ def _check_formation(mission: Mission, radius: float) -> None:
     """Slots and consensus gains are checked when the scene is built, not first in flight."""
     from mjswarm.planning.consensus import ConsensusPlanner
     from mjswarm.planning.formation import Formation
-    from mjswarm.planning.planner import consensus_gains
 
-    formation = Formation.from_offsets(
-        mission.formation.offsets, leader=mission.drones.leader, drone_radius=radius
-    )
-    ConsensusPlanner(formation, consensus_gains(mission.formation.gains))
+    try:
+        formation = Formation.from_offsets(
+            mission.formation.offsets, leader=mission.drones.leader, drone_radius=radius
+        )
+    except ConfigError as exc:
+        raise ConfigError(f"formation.offsets: {exc}") from None
+    try:
+        ConsensusPlanner(formation, mission.formation.gains)
+    except ConfigError as exc:
+        raise ConfigError(f"formation.gains: {exc}") from None
 
 
-def _geom_size(shape: str, size: np.ndarray) -> list[float]:
+def _geom_size(size: tuple[float, ...]) -> list[float]:
     out = list(size) + [0.0] * (3 - len(size))
     return [float(x) for x in out]
 
@@ -331,10 +405,228 @@ def _check_layout(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
     for i, name in enumerate(mission.drones.names):
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{name}/body")
         if bid != i + 1:
-            raise SceneError(f"{origin}: body {name}/body must be body {i + 1}, found {bid}")
-    if model.nq < 7 * n or model.nv < 6 * n:
-        raise SceneError(f"{origin}: drones must carry the first {n} free joints")
+            found = "none" if bid < 0 else f"body {bid}"
+            raise SceneError(
+                f"{origin}: body {name}/body must be body {i + 1} (drone {i} of the embedded "
+                f"mission), found {found}; {FIX}"
+            )
+    if model.nq != 7 * n or model.nv != 6 * n:
+        raise SceneError(
+            f"{origin}: the model has {model.nv // 6} free bodies, its embedded mission {n} "
+            f"drones; {FIX}"
+        )
     for ob in mission.obstacles:
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ob.name)
         if bid < 0 or model.body_mocapid[bid] < 0:
             raise SceneError(f"{origin}: obstacle {ob.name!r} is not a mocap body of the scene")
+
+
+# ------------------------------------------------------- one source of truth
+def _fmt(value: Any) -> str:
+    arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
+    text = ", ".join(f"{x:g}" for x in arr)
+    return f"[{text}]" if arr.size > 1 else text
+
+
+def _same(xml_value: Any, mission_value: Any) -> bool:
+    # MJCF text holds 6 significant digits: a generated scene agrees to that precision
+    a = np.asarray(xml_value, dtype=np.float64)
+    b = np.asarray(mission_value, dtype=np.float64)
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=1e-5, atol=1e-6))
+
+
+def _disagree(origin: str, body: str, what: str, xml_value: Any, mission_value: Any) -> SceneError:
+    return SceneError(
+        f"{origin}: body {body!r}: {what} is {_fmt(xml_value)} in the XML but "
+        f"{_fmt(mission_value)} in its embedded mission; {FIX}"
+    )
+
+
+def _check_agrees(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
+    """The model's drones, obstacles, target and physics step are the mission's."""
+    from mjswarm.rotations import euler_to_quat
+
+    body = mujoco.mjtObj.mjOBJ_BODY
+    if not _same(model.opt.timestep, mission.timing.dt_physics):
+        raise SceneError(
+            f"{origin}: option timestep is {model.opt.timestep:g} s in the XML but "
+            f"timing.dt_physics {mission.timing.dt_physics:g} s in its embedded mission; {FIX}"
+        )
+    contacts = not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    if bool(contacts) != mission.contacts:
+        raise SceneError(
+            f"{origin}: contacts are {'on' if contacts else 'off'} in the XML but "
+            f"physics.contacts is {str(mission.contacts).lower()} in its embedded mission; {FIX}"
+        )
+    for i, name in enumerate(mission.drones.names):
+        bid = i + 1  # checked by _check_layout
+        label = f"{name}/body"
+        if not _same(model.body_pos[bid], mission.drones.start[i]):
+            raise _disagree(origin, label, "start", model.body_pos[bid], mission.drones.start[i])
+        quat = euler_to_quat(np.array([0.0, 0.0, float(mission.drones.start_yaw[i])]))
+        if abs(abs(float(np.dot(model.body_quat[bid], quat))) - 1.0) > 1e-5:
+            raise _disagree(origin, label, "start orientation (wxyz)", model.body_quat[bid], quat)
+    known = {ob.name for ob in mission.obstacles} | {"swarm"}
+    if mission.target is not None:
+        known.add("target")
+    for bid in range(model.nbody):
+        if model.body_mocapid[bid] >= 0:
+            name = mujoco.mj_id2name(model, body, bid) or f"#{bid}"
+            if name not in known:
+                raise SceneError(
+                    f"{origin}: body {name!r} is in the XML but not in its embedded mission; {FIX}"
+                )
+    for ob in mission.obstacles:
+        bid = mujoco.mj_name2id(model, body, ob.name)
+        if not _same(model.body_pos[bid], ob.pos):
+            raise _disagree(origin, ob.name, "pos", model.body_pos[bid], ob.pos)
+        if model.body_geomnum[bid] != 1:
+            raise SceneError(
+                f"{origin}: body {ob.name!r} has {model.body_geomnum[bid]} geoms in the XML but "
+                f"one {ob.shape} in its embedded mission; {FIX}"
+            )
+        gid = int(model.body_geomadr[bid])
+        want_type = _geom_type(ob.geometry.geom_type)
+        if int(model.geom_type[gid]) != int(want_type):
+            got = mujoco.mjtGeom(int(model.geom_type[gid])).name.removeprefix("mjGEOM_").lower()
+            raise SceneError(
+                f"{origin}: body {ob.name!r}: geom type is {got} in the XML but "
+                f"{ob.geometry.geom_type} in its embedded mission; {FIX}"
+            )
+        want_size = _geom_size(ob.geometry.geom_size)
+        if not _same(model.geom_size[gid], want_size):
+            raise _disagree(origin, ob.name, "geom size", model.geom_size[gid], want_size)
+        if not _same(model.geom_pos[gid], np.zeros(3)) or not _same(
+            np.abs(model.geom_quat[gid]), [1.0, 0.0, 0.0, 0.0]
+        ):
+            raise SceneError(
+                f"{origin}: body {ob.name!r}: its geom is moved or turned in the XML (pos "
+                f"{_fmt(model.geom_pos[gid])}, quat {_fmt(model.geom_quat[gid])}), not in its "
+                f"embedded mission; {FIX}"
+            )
+    tgt = mission.target
+    if tgt is not None:
+        bid = mujoco.mj_name2id(model, body, "target")
+        if bid < 0 or model.body_mocapid[bid] < 0:
+            raise SceneError(
+                f"{origin}: body 'target' is in its embedded mission but not a mocap body of "
+                f"the XML; {FIX}"
+            )
+        if not _same(model.body_pos[bid], tgt.pos):
+            raise _disagree(origin, "target", "pos", model.body_pos[bid], tgt.pos)
+
+
+# ---------------------------------------------------------- finite numbers
+#: attributes that hold names or words, not numbers
+_WORD_ATTRIBUTES = frozenset(
+    "name class childclass material texture mesh hfield body body1 body2 joint joint1 joint2 "
+    "site target tendon geom geom1 geom2 objname refname file prefix content_type model "
+    "modelname plugin instance actuator sensor".split()
+)
+
+
+def _check_finite_text(xml: str, origin: str) -> None:
+    """Every number in the MJCF text is finite (before MuJoCo reads it)."""
+    try:
+        root = ET.fromstring(xml)
+    except ET.ParseError:
+        return  # MuJoCo's own parser names the syntax error
+
+    def visit(elem: ET.Element, owner: str) -> None:
+        name = elem.get("name")
+        child = next((c for c in elem if c.get("name")), None)
+        if name:
+            here = f"<{elem.tag} name={name!r}>"
+        elif child is not None:
+            here = f"<{elem.tag}> of <{child.tag} name={child.get('name')!r}>"
+        else:
+            here = f"<{elem.tag}> in {owner}"
+        if elem.tag != "text":
+            for key, value in elem.attrib.items():
+                if key in _WORD_ATTRIBUTES:
+                    continue
+                for token in value.split():
+                    try:
+                        number = float(token)
+                    except ValueError:
+                        continue
+                    if not math.isfinite(number):
+                        raise SceneError(
+                            f"{origin}: {here}: {key}={value!r} holds a non-finite number "
+                            f"({token}); every number in a scene must be finite"
+                        )
+        for child in elem:
+            visit(child, f"<{elem.tag} name={name!r}>" if name else owner)
+
+    visit(root, "<mujoco>")
+
+
+#: model array prefix -> the kind of element its rows belong to
+_OBJECTS = {
+    "body": mujoco.mjtObj.mjOBJ_BODY,
+    "jnt": mujoco.mjtObj.mjOBJ_JOINT,
+    "geom": mujoco.mjtObj.mjOBJ_GEOM,
+    "site": mujoco.mjtObj.mjOBJ_SITE,
+    "cam": mujoco.mjtObj.mjOBJ_CAMERA,
+    "light": mujoco.mjtObj.mjOBJ_LIGHT,
+    "mat": mujoco.mjtObj.mjOBJ_MATERIAL,
+    "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR,
+    "sensor": mujoco.mjtObj.mjOBJ_SENSOR,
+    "tendon": mujoco.mjtObj.mjOBJ_TENDON,
+    "eq": mujoco.mjtObj.mjOBJ_EQUALITY,
+    "pair": mujoco.mjtObj.mjOBJ_PAIR,
+}
+_COUNTS = {
+    "body": "nbody",
+    "jnt": "njnt",
+    "geom": "ngeom",
+    "site": "nsite",
+    "cam": "ncam",
+    "light": "nlight",
+    "mat": "nmat",
+    "actuator": "nu",
+    "sensor": "nsensor",
+    "tendon": "ntendon",
+    "eq": "neq",
+    "pair": "npair",
+}
+
+
+def _check_finite_model(model: mujoco.MjModel, origin: str) -> None:
+    """Every real number of the compiled model is finite, or the element is named."""
+    for attr in dir(model):
+        if attr.startswith("_"):
+            continue
+        try:
+            value = getattr(model, attr)
+        except Exception:  # noqa: BLE001 - some properties refuse to be read on some models
+            continue
+        if not isinstance(value, np.ndarray) or value.dtype.kind != "f" or value.size == 0:
+            continue
+        bad = ~np.isfinite(value)
+        if not bad.any():
+            continue
+        row = int(np.argwhere(bad)[0][0]) if value.ndim else 0
+        prefix = attr.split("_", 1)[0]
+        kind = _OBJECTS.get(prefix)
+        if kind is not None and value.shape[0] == getattr(model, _COUNTS[prefix]):
+            name = mujoco.mj_id2name(model, kind, row) or f"#{row}"
+            element = f"{prefix} {name!r}"
+        else:
+            element = f"entry {row}"
+        raise SceneError(
+            f"{origin}: {element}: {attr} is not finite; every number in a scene must be finite"
+        )
+    for group in ("opt", "stat"):
+        struct = getattr(model, group)
+        for attr in dir(struct):
+            if attr.startswith("_"):
+                continue
+            value = getattr(struct, attr)
+            if isinstance(value, (float, np.ndarray)) and not np.all(
+                np.isfinite(np.asarray(value, dtype=np.float64))
+            ):
+                raise SceneError(
+                    f"{origin}: {group}.{attr} is not finite; every number in a scene must be "
+                    "finite"
+                )

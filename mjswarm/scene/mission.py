@@ -3,9 +3,17 @@
 A mission is a YAML mapping (see ``docs/missions.md`` and ``scenes/*.yaml``)
 with the sections ``name``, ``description``, ``seed``, ``timing``, ``arena``,
 ``drones``, ``formation``, ``leader``, ``target``, ``obstacles``,
-``controller``, ``apf``, ``physics`` and ``render``. :func:`load_mission`
-reads and validates it strictly (unknown keys, wrong types, NaN, negative
-sizes are errors that name the entry) into frozen dataclasses.
+``controller``, ``apf``, ``planner``, ``physics`` and ``render``.
+:func:`load_mission` reads and validates all of it strictly, when it is loaded:
+an unknown key, a wrong type, a NaN or a negative size is an error that names
+the file, the section and the key. Every section becomes a typed value: the
+controllers' settings (:data:`~mjswarm.control.CONTROLLERS`), the field's
+:class:`~mjswarm.planning.apf.APFSettings`, the consensus gains, the leader
+path's settings (:data:`~mjswarm.planning.paths.LEADER_PATHS`), obstacle
+shapes (:data:`~mjswarm.world.shapes.SHAPES`) and motions
+(:data:`~mjswarm.world.motions.MOTIONS`), forces
+(:data:`~mjswarm.vehicle.forces.FORCES`) and the airframe
+(:data:`~mjswarm.vehicle.airframe.AIRFRAMES`), each looked up in its registry.
 
 The same mapping, as JSON, is embedded in every generated scene XML, so a
 scene carries its mission: :func:`mission_from_json`.
@@ -13,10 +21,12 @@ scene carries its mission: :func:`mission_from_json`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -25,13 +35,35 @@ import yaml
 from mjswarm.control import CONTROLLERS
 from mjswarm.errors import ConfigError
 from mjswarm.planning import PLANNERS
+from mjswarm.planning.apf import APFSettings
+from mjswarm.planning.consensus import ConsensusGains
+from mjswarm.planning.paths import LEADER_PATHS, PathContext
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
+from mjswarm.vehicle.airframe import AIRFRAMES
 from mjswarm.vehicle.forces import FORCES
+from mjswarm.world.motions import MOTIONS, Motion, MotionContext, StaticMotion
+from mjswarm.world.shapes import SHAPES, Shape
 
-MOTION_TYPES = ("static", "linear", "periodic", "waypoints")
-SHAPES = ("sphere", "box", "cylinder")
-LEADER_PATHS = ("target", "hover", "waypoints", "s_path", "spiral", "steps")
+__all__ = [
+    "Arena",
+    "Drones",
+    "FormationSpec",
+    "LeaderSpec",
+    "Mission",
+    "Motion",
+    "Obstacle",
+    "RenderSpec",
+    "Target",
+    "Timing",
+    "load_mission",
+    "mission_from_dict",
+    "mission_from_json",
+    "perturbed",
+]
+
+#: ``leader.yaw``: hold the start heading, or turn along the path
+YAW_MODES = ("fixed", "heading")
 
 
 @dataclass(frozen=True)
@@ -78,66 +110,52 @@ class Arena:
         return self.upper - self.lower
 
 
-@dataclass(frozen=True)
-class Motion:
-    """How a mocap body (obstacle or target) moves; evaluated by :mod:`mjswarm.world.motions`.
-
-    Attributes:
-        kind: one of :data:`MOTION_TYPES`.
-        velocity: ``(3,)`` [m/s] for ``linear`` (reflected at ``lower``/``upper``).
-        lower, upper: ``(3,)`` reflection box [m] for ``linear`` (the arena by default).
-        amplitude: ``(3,)`` [m] and ``period`` [s], ``phase`` [rad] for ``periodic``.
-        points: ``(K, 3)`` [m], ``speed`` [m/s], ``loop`` for ``waypoints``
-            (the body starts at the first point).
-    """
-
-    kind: str = "static"
-    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    lower: np.ndarray | None = None
-    upper: np.ndarray | None = None
-    amplitude: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    period: float = 1.0
-    phase: float = 0.0
-    points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    speed: float = 0.0
-    loop: bool = False
-
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Obstacle:
     """One obstacle: a mocap body with one collision geom.
 
     Attributes:
         name: body name (``obstacle{j}`` by default).
-        shape: one of :data:`SHAPES`.
-        size: MuJoCo geom size [m]: ``[r]`` sphere, ``[hx, hy, hz]`` box
-            half-sizes, ``[r, half_height]`` cylinder.
+        shape: the shape's registered name (:data:`~mjswarm.world.shapes.SHAPES`).
+        geometry: the shape itself (geom type and size, distances, outline).
         pos: ``(3,)`` start position [m].
-        motion: how it moves.
+        motion: how it moves (a :data:`~mjswarm.world.motions.MOTIONS` settings instance).
     """
 
     name: str
     shape: str
-    size: np.ndarray
+    geometry: Shape
     pos: np.ndarray
     motion: Motion
 
     @property
+    def size(self) -> np.ndarray:
+        """The MJCF geom size [m]: ``[r]`` sphere, ``[hx, hy, hz]`` box, ``[r, hh]`` cylinder."""
+        return np.array(self.geometry.geom_size, dtype=np.float64)
+
+    @property
     def radius(self) -> float:
         """Radius of the bounding sphere [m] (the sphere's own radius for spheres)."""
-        if self.shape == "sphere":
-            return float(self.size[0])
-        if self.shape == "box":
-            return float(np.linalg.norm(self.size))
-        return float(np.hypot(self.size[0], self.size[1]))
+        return float(self.geometry.bounding_radius)
+
+    @property
+    def moving(self) -> bool:
+        """Whether it has a motion other than ``static``."""
+        return not isinstance(self.motion, StaticMotion)
+
+    def distance(self, points: np.ndarray) -> np.ndarray:
+        """``(P,)`` signed distance [m] from world ``points`` ``(P, 3)`` to its surface at start."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        return np.asarray(self.geometry.distance(pts - self.pos), dtype=np.float64)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Target:
     """The leader's goal: a visual-only mocap body.
 
     Attributes:
         pos: ``(3,)`` start position [m]; motion as for obstacles.
+        radius: radius of its marker sphere [m] (drawing only).
     """
 
     pos: np.ndarray
@@ -145,7 +163,7 @@ class Target:
     radius: float = 0.5
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Drones:
     """The fleet.
 
@@ -154,12 +172,14 @@ class Drones:
         start_yaw: ``(N,)`` start headings [rad].
         leader: index of the leader.
         names: MJCF prefixes without the slash, ``drone{i}`` by default.
+        airframe: the airframe's registered name (:data:`~mjswarm.vehicle.airframe.AIRFRAMES`).
     """
 
     start: np.ndarray
     start_yaw: np.ndarray
     leader: int
     names: tuple[str, ...]
+    airframe: str = "paper"
 
     @property
     def n(self) -> int:
@@ -167,34 +187,43 @@ class Drones:
         return int(self.start.shape[0])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FormationSpec:
     """The formation as written in the mission.
 
     Attributes:
         offsets: ``(N, 3)`` slots in the leader's yaw frame [m], leader's zero.
         expected_final: ``(N, 3)`` expected end positions [m] or ``None``.
-        gains: raw consensus gain mapping (``beta``, ``gamma``), validated by the planner.
+        gains: the consensus gains (their stability is checked when the scene is built).
     """
 
     offsets: np.ndarray
     expected_final: np.ndarray | None
-    gains: Mapping[str, Any]
+    gains: ConsensusGains
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class LeaderSpec:
-    """How the leader moves: ``path`` is one of :data:`LEADER_PATHS`.
+    """How the leader moves.
 
     Attributes:
-        path: the kind of path.
+        path: the path's registered name (:data:`~mjswarm.planning.paths.LEADER_PATHS`).
         speed: cruise speed [m/s].
-        params: the remaining path parameters, validated by the planner.
+        yaw: ``"fixed"`` (hold the start heading) or ``"heading"`` (along the path).
+        settings: the path's own settings (an instance of its entry's settings class).
     """
 
     path: str
     speed: float
-    params: Mapping[str, Any]
+    yaw: str
+    settings: Any
+
+    @property
+    def params(self) -> Mapping[str, Any]:
+        """The path's own settings as a read-only mapping (key -> parsed value)."""
+        return MappingProxyType(
+            {f.name: getattr(self.settings, f.name) for f in dataclasses.fields(self.settings)}
+        )
 
 
 @dataclass(frozen=True)
@@ -207,9 +236,21 @@ class RenderSpec:
     height: int = 480
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Mission:
-    """A whole validated mission; ``source`` is the mapping it was read from."""
+    """A whole validated mission; ``source`` is the mapping it was read from.
+
+    Attributes:
+        controller: the controller's registered name (``controller.type``).
+        controller_settings: controller name -> its settings instance, one for every
+            controller registered when the mission was read (defaults where the mission
+            gives none).
+        apf_settings: the potential field's settings (``apf``).
+        contacts: MuJoCo contacts on (``physics.contacts``).
+        source: the mission mapping as written (embedded in scenes as JSON).
+        planner: the planner's registered name (``planner.type``).
+        forces: ``physics.forces``, instances of registered force dataclasses.
+    """
 
     name: str
     description: str
@@ -223,13 +264,11 @@ class Mission:
     obstacles: tuple[Obstacle, ...]
     controller: str
     controller_settings: Mapping[str, Any]
-    apf_settings: Mapping[str, Any]
+    apf_settings: APFSettings
     contacts: bool
     render: RenderSpec
     source: Mapping[str, Any]
-    #: the planner's registered name (``planner.type``)
     planner: str = "paper"
-    #: force settings of ``physics.forces``, instances of registered force dataclasses
     forces: tuple[Any, ...] = ()
 
     def to_json(self) -> str:
@@ -245,6 +284,8 @@ def load_mission(path: str | Path) -> Mission:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such mission file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{p}: is a folder, not a mission file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: cannot read mission file ({exc})") from None
     try:
@@ -285,22 +326,13 @@ def _parse(data: Any) -> Mission:
     arena = _arena(root.section("arena", required=True))
     drones = _drones(root.section("drones", required=True))
     formation = _formation(root.section("formation"), drones)
-    leader = _leader(root.section("leader"))
     target = _target(root.section("target"), arena) if root.has("target") else None
     if target is None:
         root.raw("target", None)
-    if leader.path == "target" and target is None:
-        raise ConfigError("leader.path: 'target' needs a target section")
+    leader = _leader(root.section("leader"), drones, has_target=target is not None)
     obstacles = _obstacles(root.raw("obstacles", []), arena)
-    ctrl = root.section("controller")
-    controller = ctrl.string("type", "mpc", choices=CONTROLLERS.names())
-    controller_settings = {k: v for k, v in ctrl.data.items() if k != "type"}
-    ctrl._used.update(controller_settings)
-    apf = root.section("apf")
-    apf_settings = dict(apf.data)
-    apf._used.update(apf_settings)
-    if apf_settings.get("field") is False:  # YAML 1.1 reads a bare `off` as false
-        apf_settings["field"] = "off"
+    controller, controller_settings = _controller(root.section("controller"))
+    apf_settings = _apf(root.raw("apf", None))
     physics = root.section("physics")
     contacts = physics.boolean("contacts", True)
     forces = _forces(physics.raw("forces", []))
@@ -330,6 +362,23 @@ def _parse(data: Any) -> Mission:
         planner=planner,
         forces=forces,
     )
+
+
+def _controller(s: Section) -> tuple[str, Mapping[str, Any]]:
+    """``controller.type`` and every registered controller's settings (``controller.NAME``)."""
+    controller = s.string("type", "mpc", choices=CONTROLLERS.names())
+    settings = {
+        name: CONTROLLERS.get(name).settings_from(s.raw(name, None), f"controller.{name}")
+        for name in CONTROLLERS
+    }
+    s.done()
+    return controller, MappingProxyType(settings)
+
+
+def _apf(raw: Any) -> APFSettings:
+    if isinstance(raw, Mapping) and raw.get("field") is False:
+        raw = {**raw, "field": "off"}  # YAML 1.1 reads a bare `off` as false
+    return settings_from_mapping(APFSettings, raw, "apf")
 
 
 def _forces(raw: Any) -> tuple[Any, ...]:
@@ -404,8 +453,11 @@ def _drones(s: Section) -> Drones:
         dup = sorted({x for x in names if names.count(x) > 1})
         if dup:
             raise ConfigError(f"drones.names: duplicate name {dup[0]!r}")
+    airframe = s.string("airframe", "paper", choices=AIRFRAMES.names())
     s.done()
-    return Drones(start=start, start_yaw=np.deg2rad(yaw), leader=leader, names=names)
+    return Drones(
+        start=start, start_yaw=np.deg2rad(yaw), leader=leader, names=names, airframe=airframe
+    )
 
 
 def _formation(s: Section, drones: Drones) -> FormationSpec:
@@ -425,9 +477,10 @@ def _formation(s: Section, drones: Drones) -> FormationSpec:
         offsets = np.insert(followers, drones.leader, np.zeros(3), axis=0)
     elif s.has("shape"):
         shape = s.section("shape")
-        from mjswarm.planning.formation import SHAPES, Formation
+        from mjswarm.planning.formation import SHAPES as FORMATION_SHAPES
+        from mjswarm.planning.formation import Formation
 
-        name = shape.string("name", choices=SHAPES)
+        name = shape.string("name", choices=FORMATION_SHAPES)
         spacing = shape.number("spacing", positive=True)
         shape.done()
         offsets = np.array(
@@ -444,29 +497,49 @@ def _formation(s: Section, drones: Drones) -> FormationSpec:
             raise ConfigError(
                 "formation: give offsets, polar, shape or expected_final for every drone"
             )
-    gains = s.raw("gains", {})
-    if not isinstance(gains, Mapping):
-        raise ConfigError("formation.gains: expected a mapping")
+    gains = settings_from_mapping(ConsensusGains, s.raw("gains", None), "formation.gains")
     s.done()
     if np.any(offsets[drones.leader] != 0.0):
         raise ConfigError("formation.offsets: the leader's row must be [0, 0, 0]")
-    return FormationSpec(offsets=offsets, expected_final=expected, gains=dict(gains))
+    return FormationSpec(offsets=offsets, expected_final=expected, gains=gains)
 
 
-def _leader(s: Section) -> LeaderSpec:
-    path = s.string("path", "target", choices=LEADER_PATHS)
+def _leader(s: Section, drones: Drones, *, has_target: bool) -> LeaderSpec:
+    path = s.string("path", "target", choices=LEADER_PATHS.names())
     speed = s.number("speed", 2.0, positive=True)
-    params = {k: v for k, v in s.data.items() if k not in ("path", "speed")}
-    s._used.update(params)
-    return LeaderSpec(path=path, speed=speed, params=params)
+    entry = LEADER_PATHS.get(path)
+    own = [f.name for f in dataclasses.fields(entry.settings) if f.init]
+    for key in s.data:
+        if key not in ("path", "speed", "yaw", *own):
+            valid = ", ".join(["path", "speed", "yaw", *own])
+            raise ConfigError(
+                f"leader.{key}: unknown key for path {path!r}; valid keys here: {valid}"
+            )
+    settings: Any = settings_from_mapping(
+        entry.settings, {k: v for k, v in s.data.items() if k in own}, "leader"
+    )
+    if entry.needs_target and not has_target:
+        raise ConfigError(f"leader.path: {path!r} needs a target section")
+    i = drones.leader
+    context = PathContext(start=drones.start[i], yaw=float(drones.start_yaw[i]), speed=speed)
+    try:  # built once here so that a path that cannot be flown fails when it is loaded
+        built = entry.build(settings, context)
+    except ConfigError as exc:
+        raise ConfigError(f"leader: path {path!r}: {exc}") from None
+    yaw = s.string("yaw", "fixed" if built is None else "heading", choices=YAW_MODES)
+    return LeaderSpec(path=path, speed=speed, yaw=yaw, settings=settings)
 
 
 def _target(s: Section, arena: Arena) -> Target:
     pos = s.vector("pos", 3)
     radius = s.number("radius", 0.5, positive=True)
-    motion = _motion(s.section("motion"), pos, 0.0, arena)
+    motion = _motion(s.raw("motion", None), "target.motion", MotionContext(pos, 0.0, *_box(arena)))
     s.done()
     return Target(pos=pos, motion=motion, radius=radius)
+
+
+def _box(arena: Arena) -> tuple[np.ndarray, np.ndarray]:
+    return arena.lower, arena.upper
 
 
 def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
@@ -474,24 +547,20 @@ def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
         raise ConfigError("obstacles: expected a list")
     out = []
     for j, item in enumerate(raw):
-        s = Section(item, f"obstacles[{j}]")
+        where = f"obstacles[{j}]"
+        s = Section(item, where)
         name = s.string("name", f"obstacle{j}")
-        shape = s.string("shape", "sphere", choices=SHAPES)
-        if shape == "sphere":
-            size = np.array([s.number("radius", positive=True)])
-        elif shape == "box":
-            size = s.vector("half_size", 3)
-        else:
-            size = np.array(
-                [s.number("radius", positive=True), s.number("half_height", positive=True)]
-            )
-        if np.any(size <= 0):
-            raise ConfigError(f"obstacles[{j}]: sizes must be > 0, got {size.tolist()}")
+        if not name or any(c in name for c in "/ \t\n"):
+            raise ConfigError(f"{where}.name: must be a word without spaces or slashes")
+        shape = s.string("shape", "sphere", choices=SHAPES.names())
+        cls = SHAPES.get(shape)
+        keys = [f.name for f in dataclasses.fields(cls) if f.init]
+        geometry: Any = settings_from_mapping(cls, {k: s.raw(k) for k in keys if s.has(k)}, where)
         pos = s.vector("pos", 3)
-        obstacle = Obstacle(name=name, shape=shape, size=size, pos=pos, motion=Motion())
-        motion = _motion(s.section("motion"), pos, obstacle.radius, arena)
+        context = MotionContext(pos, float(geometry.bounding_radius), *_box(arena))
+        motion = _motion(s.raw("motion", None), f"{where}.motion", context)
         s.done()
-        out.append(Obstacle(name=name, shape=shape, size=size, pos=pos, motion=motion))
+        out.append(Obstacle(name=name, shape=shape, geometry=geometry, pos=pos, motion=motion))
     names = [o.name for o in out]
     dup = sorted({x for x in names if names.count(x) > 1})
     if dup:
@@ -499,42 +568,10 @@ def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
     return tuple(out)
 
 
-def _motion(s: Section, pos: np.ndarray, radius: float, arena: Arena) -> Motion:
-    kind = s.string("type", "static", choices=MOTION_TYPES)
-    where = s.path
-    if kind == "static":
-        s.done()
-        return Motion()
-    if kind == "linear":
-        velocity = s.vector("velocity", 3)
-        if s.has("speed"):
-            speed = s.number("speed", minimum=0.0)
-            norm = float(np.linalg.norm(velocity))
-            if norm == 0:
-                raise ConfigError(f"{where}.velocity: a direction is needed with speed")
-            velocity = velocity / norm * speed
-        lower = s.vector("lower", 3, arena.lower + radius)
-        upper = s.vector("upper", 3, arena.upper - radius)
-        s.done()
-        if np.any(upper <= lower):
-            raise ConfigError(f"{where}: reflection box is empty (upper <= lower)")
-        if np.any(pos < lower) or np.any(pos > upper):
-            raise ConfigError(f"{where}: start {pos.tolist()} is outside its reflection box")
-        return Motion(kind="linear", velocity=velocity, lower=lower, upper=upper)
-    if kind == "periodic":
-        amplitude = s.vector("amplitude", 3)
-        period = s.number("period", positive=True)
-        phase = np.deg2rad(s.number("phase_deg", 0.0))
-        s.done()
-        return Motion(kind="periodic", amplitude=amplitude, period=period, phase=float(phase))
-    points = s.array("points", (None, 3))
-    speed = s.number("speed", positive=True)
-    loop = s.boolean("loop", False)
-    s.done()
-    points = np.concatenate([pos[None], points], axis=0)
-    if points.shape[0] < 2:
-        raise ConfigError(f"{where}.points: need at least one waypoint after the start")
-    return Motion(kind="waypoints", points=points, speed=speed, loop=loop)
+def _motion(raw: Any, where: str, context: MotionContext) -> Motion:
+    s = Section(raw, where)
+    kind = s.string("type", "static", choices=MOTIONS.names())
+    return MOTIONS.get(kind).parse({k: v for k, v in s.data.items() if k != "type"}, context, where)
 
 
 def _render(s: Section) -> RenderSpec:
@@ -596,8 +633,9 @@ def perturbed(
         obs = []
         for j, ob in enumerate(mission.obstacles):
             pos = ob.pos + moved[j]
-            if ob.motion.lower is not None and ob.motion.upper is not None:
-                pos = np.clip(pos, ob.motion.lower, ob.motion.upper)
+            lower, upper = getattr(ob.motion, "lower", None), getattr(ob.motion, "upper", None)
+            if lower is not None and upper is not None:
+                pos = np.clip(pos, lower, upper)
             obs.append(pos)
         obs_arr = np.array(obs).reshape(-1, 3)
         gap = np.linalg.norm(start[:, None] - obs_arr[None], axis=-1) - radius[None]

@@ -9,13 +9,15 @@ offending entry.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.settings import check_array, check_number
+
+__all__ = ["Section", "check_array", "check_number"]
 
 _MISSING = object()
 
@@ -122,49 +124,3 @@ class Section:
         if unknown:
             valid = ", ".join(sorted(self._used)) or "(none)"
             raise ConfigError(f"{self._where(unknown[0])}: unknown key; valid keys here: {valid}")
-
-
-def check_number(
-    value: Any,
-    where: str,
-    *,
-    minimum: float | None = None,
-    maximum: float | None = None,
-    positive: bool = False,
-) -> float:
-    """``value`` as a finite float, or a ConfigError naming ``where``."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(f"{where}: expected a number, got {value!r}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise ConfigError(f"{where}: must be finite, got {out}")
-    if positive and out <= 0:
-        raise ConfigError(f"{where}: must be > 0, got {out:g}")
-    if minimum is not None and out < minimum:
-        raise ConfigError(f"{where}: must be >= {minimum:g}, got {out:g}")
-    if maximum is not None and out > maximum:
-        raise ConfigError(f"{where}: must be <= {maximum:g}, got {out:g}")
-    return out
-
-
-def check_array(value: Any, where: str, shape: tuple[int | None, ...]) -> np.ndarray:
-    """``value`` as a float array of ``shape`` with finite entries."""
-    try:
-        out = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ConfigError(
-            f"{where}: expected numbers of shape {_shape(shape)}, got {value!r}"
-        ) from None
-    if (
-        isinstance(value, (str, bytes, bool))
-        or out.ndim != len(shape)
-        or any(want is not None and got != want for got, want in zip(out.shape, shape))
-    ):
-        raise ConfigError(f"{where}: expected shape {_shape(shape)}, got {value!r}")
-    if not np.all(np.isfinite(out)):
-        raise ConfigError(f"{where}: entries must be finite, got {value!r}")
-    return out
-
-
-def _shape(shape: tuple[int | None, ...]) -> str:
-    return "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"

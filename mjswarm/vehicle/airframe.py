@@ -15,9 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from mjswarm.errors import SceneError
+from mjswarm.registry import Registry
 
 #: The airframe MJCF shipped inside the package (package data, found wherever it is installed).
 AIRFRAME_XML = Path(str(resources.files("mjswarm.vehicle") / "airframes" / "quadrotor.xml"))
+
+#: Airframes a mission's ``drones.airframe`` can name: name -> path of its MJCF file (a
+#: ``body`` named ``body`` with the rotor sites and the ``airframe/...`` numerics).
+AIRFRAMES: Registry[Path] = Registry("airframe")
+AIRFRAMES.register("paper", AIRFRAME_XML)
 
 #: Rotor site names inside one drone, in rotor order.
 ROTOR_SITES = ("rotor1", "rotor2", "rotor3", "rotor4")

@@ -4,15 +4,226 @@ Obstacles and the target are mocap bodies; only this module decides where
 they are, as closed-form functions of time, so any instant can be evaluated
 directly (no integration drift, deterministic, cheap to re-evaluate in replay).
 Bodies are grouped by motion kind and each group is evaluated in one batch.
+
+:data:`MOTIONS` names every motion a mission's ``motion.type`` can choose. An
+entry (:class:`MotionType`) has
+
+- ``settings``: a frozen dataclass whose fields are the motion's mission keys
+  (filled strictly by :func:`~mjswarm.settings.settings_from_mapping`);
+- ``resolve``: optional, ``(settings, context) -> settings``: fills the
+  defaults that depend on the body and the arena (:class:`MotionContext`) and
+  checks the motion against the body's start;
+- ``evaluator``: ``(rows, starts, motions) -> group``, where the group's
+  ``fill(t, pos, vel)`` writes the positions [m] and velocities [m/s] of its
+  bodies (``pos[rows]``, ``vel[rows]``) at time ``t`` [s], all at once;
+  ``None`` for a body that never moves.
+
+Add a motion in one place::
+
+    MOTIONS.register("ring", MotionType(Ring, RingGroup))
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any, Protocol
 
 import numpy as np
 
-from mjswarm.scene.mission import Motion
+from mjswarm.errors import ConfigError
+from mjswarm.registry import Registry
+from mjswarm.settings import check_array, check_boolean, check_number, settings_from_mapping
+
+__all__ = [
+    "MOTIONS",
+    "LinearMotion",
+    "Motion",
+    "MotionContext",
+    "MotionGroup",
+    "MotionSet",
+    "MotionType",
+    "PeriodicMotion",
+    "StaticMotion",
+    "WaypointMotion",
+    "motion_kind",
+]
+
+#: A parsed motion: an instance of a registered :class:`MotionType`'s settings class.
+Motion = Any
+
+
+@dataclass(frozen=True, eq=False)
+class MotionContext:
+    """What a motion's defaults and checks may depend on.
+
+    Attributes:
+        start: ``(3,)`` the body's start position [m].
+        radius: the body's bounding radius [m] (0 for the target).
+        lower, upper: ``(3,)`` the mission's arena [m].
+    """
+
+    start: np.ndarray
+    radius: float
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+class MotionGroup(Protocol):
+    """The bodies of one motion kind, evaluated together."""
+
+    def fill(self, t: float, pos: np.ndarray, vel: np.ndarray) -> None:
+        """Write its rows of ``pos`` ``(M, 3)`` [m] and ``vel`` ``(M, 3)`` [m/s] at ``t`` [s]."""
+
+
+@dataclass(frozen=True)
+class MotionType:
+    """A registered motion (see the module docstring).
+
+    Attributes:
+        settings: its settings dataclass (the mission's keys besides ``type``).
+        evaluator: ``(rows (k,), starts (k, 3), motions) -> MotionGroup``; None: static.
+        resolve: ``(settings, context) -> settings`` (defaults from the body and arena).
+    """
+
+    settings: type
+    evaluator: Callable[[np.ndarray, np.ndarray, Sequence[Any]], MotionGroup] | None
+    resolve: Callable[[Any, MotionContext], Any] | None = None
+
+    def parse(self, data: Any, context: MotionContext, where: str) -> Any:
+        """The motion from a mission mapping (without ``type``), checked strictly."""
+        value: Any = settings_from_mapping(self.settings, data, where)
+        if self.resolve is None:
+            return value
+        try:
+            return self.resolve(value, context)
+        except ConfigError as exc:
+            msg = str(exc)
+            keys = {f for f in getattr(self.settings, "__dataclass_fields__", {})}
+            sep = "." if msg.split(":", 1)[0] in keys else ": "
+            raise ConfigError(f"{where}{sep}{msg}") from None
+
+
+#: Motions by mission name (``motion.type``).
+MOTIONS: Registry[MotionType] = Registry("motion")
+
+
+def motion_kind(motion: Motion) -> str:
+    """The registered name of a parsed motion (a ConfigError for an unregistered type)."""
+    for name in MOTIONS:
+        if type(motion) is MOTIONS.get(name).settings:
+            return name
+    raise ConfigError(
+        f"{type(motion).__name__} is not a registered motion; valid: {', '.join(MOTIONS.names())}"
+    )
+
+
+# ------------------------------------------------------------- the motions
+@dataclass(frozen=True)
+class StaticMotion:
+    """The body stays at its start (no keys)."""
+
+
+def _vec3(value: Any, where: str) -> np.ndarray:
+    out = check_array(value, where, (3,))
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class LinearMotion:
+    """Constant velocity, reflected at the box ``[lower, upper]`` like a bouncing ball.
+
+    Attributes:
+        velocity: ``(3,)`` [m/s]; with ``speed`` only its direction counts.
+        speed: [m/s] >= 0, the speed along ``velocity``'s direction (optional).
+        lower, upper: ``(3,)`` reflection box [m] of the body's origin (default:
+            the arena shrunk by the body's bounding radius).
+    """
+
+    velocity: np.ndarray
+    speed: float | None = None
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "velocity", _vec3(self.velocity, "velocity"))
+        if self.speed is not None:
+            object.__setattr__(self, "speed", check_number(self.speed, "speed", minimum=0.0))
+        for name in ("lower", "upper"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _vec3(getattr(self, name), name))
+
+
+def _resolve_linear(mo: LinearMotion, ctx: MotionContext) -> LinearMotion:
+    velocity = mo.velocity
+    if mo.speed is not None:
+        norm = float(np.linalg.norm(velocity))
+        if norm == 0:
+            raise ConfigError("velocity: a direction is needed with speed")
+        velocity = velocity / norm * mo.speed
+    lower = mo.lower if mo.lower is not None else ctx.lower + ctx.radius
+    upper = mo.upper if mo.upper is not None else ctx.upper - ctx.radius
+    if np.any(upper <= lower):
+        raise ConfigError("reflection box is empty (upper <= lower)")
+    if np.any(ctx.start < lower) or np.any(ctx.start > upper):
+        raise ConfigError(f"start {ctx.start.tolist()} is outside its reflection box")
+    return replace(mo, velocity=velocity, lower=lower, upper=upper)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PeriodicMotion:
+    """``start + amplitude (sin(2 pi t / period + phase) - sin(phase))`` per axis.
+
+    Attributes:
+        amplitude: ``(3,)`` [m].
+        period: [s] > 0.
+        phase_deg: [deg].
+    """
+
+    amplitude: np.ndarray
+    period: float
+    phase_deg: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "amplitude", _vec3(self.amplitude, "amplitude"))
+        object.__setattr__(self, "period", check_number(self.period, "period", positive=True))
+        object.__setattr__(self, "phase_deg", check_number(self.phase_deg, "phase_deg"))
+
+    @property
+    def phase(self) -> float:
+        """The phase [rad]."""
+        return float(np.deg2rad(self.phase_deg))
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class WaypointMotion:
+    """Constant-speed travel along a polyline.
+
+    Attributes:
+        points: ``(K, 3)`` [m]. In a mission, the waypoints after the start;
+            once parsed, the whole polyline, starting at the body's start.
+        speed: [m/s] > 0.
+        loop: run back along the polyline to the start and repeat; otherwise
+            stop at the last point.
+    """
+
+    points: np.ndarray
+    speed: float
+    loop: bool = False
+
+    def __post_init__(self) -> None:
+        pts = check_array(self.points, "points", (None, 3))
+        pts.setflags(write=False)
+        object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "speed", check_number(self.speed, "speed", positive=True))
+        object.__setattr__(self, "loop", check_boolean(self.loop, "loop"))
+
+
+def _resolve_waypoints(mo: WaypointMotion, ctx: MotionContext) -> WaypointMotion:
+    if mo.points.shape[0] < 1:
+        raise ConfigError("points: need at least one waypoint after the start")
+    return replace(mo, points=np.concatenate([ctx.start[None], mo.points], axis=0))
 
 
 def _reflect(u: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -37,7 +248,7 @@ def _rows(index: np.ndarray) -> slice | np.ndarray:
 class _Linear:
     """Constant velocity, reflected at the box ``[lower, upper]`` (see :func:`_reflect`)."""
 
-    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Any]) -> None:
         self.rows = _rows(index)
         self.start = start
         self.velocity = np.array([mo.velocity for mo in mos], dtype=np.float64)
@@ -59,7 +270,7 @@ class _Linear:
 class _Periodic:
     """``start + amplitude (sin(omega t + phase) - sin(phase))`` per axis."""
 
-    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Any]) -> None:
         self.rows = _rows(index)
         self.start = start
         self.amplitude = np.array([mo.amplitude for mo in mos], dtype=np.float64)
@@ -82,7 +293,7 @@ class _Waypoints:
     duration and velocity are computed once here.
     """
 
-    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Motion]) -> None:
+    def __init__(self, index: np.ndarray, start: np.ndarray, mos: Sequence[Any]) -> None:
         del start  # a waypoint body starts at its first point
         self.rows = _rows(index)
         k = len(mos)
@@ -132,11 +343,10 @@ class _Waypoints:
         vel[self.rows] = v if back is None else np.where(back[:, None], -v, v)
 
 
-_KINDS: dict[str, type[_Linear] | type[_Periodic] | type[_Waypoints]] = {
-    "linear": _Linear,
-    "periodic": _Periodic,
-    "waypoints": _Waypoints,
-}
+MOTIONS.register("static", MotionType(StaticMotion, None))
+MOTIONS.register("linear", MotionType(LinearMotion, _Linear, _resolve_linear))
+MOTIONS.register("periodic", MotionType(PeriodicMotion, _Periodic))
+MOTIONS.register("waypoints", MotionType(WaypointMotion, _Waypoints, _resolve_waypoints))
 
 
 class MotionSet:
@@ -144,18 +354,21 @@ class MotionSet:
 
     Args:
         starts: ``(M, 3)`` start positions [m].
-        motions: one :class:`~mjswarm.scene.mission.Motion` per body.
+        motions: one parsed motion per body (instances of :data:`MOTIONS` settings).
     """
 
     def __init__(self, starts: np.ndarray, motions: Sequence[Motion]) -> None:
         self.starts = np.array(starts, dtype=np.float64).reshape(-1, 3)
         self.m = self.starts.shape[0]
-        self.moving = any(mo.kind != "static" for mo in motions)
-        groups: list[_Linear | _Periodic | _Waypoints] = []
-        for kind, group in _KINDS.items():
-            idx = np.array([j for j, mo in enumerate(motions) if mo.kind == kind], dtype=int)
-            if idx.size:
-                groups.append(group(idx, self.starts[idx], [motions[j] for j in idx]))
+        kinds = [motion_kind(mo) for mo in motions]
+        groups: list[MotionGroup] = []
+        for kind in dict.fromkeys(kinds):  # one batch per kind, in order of appearance
+            evaluator = MOTIONS.get(kind).evaluator
+            if evaluator is None:
+                continue
+            idx = np.array([j for j, k in enumerate(kinds) if k == kind], dtype=int)
+            groups.append(evaluator(idx, self.starts[idx], [motions[j] for j in idx]))
+        self.moving = bool(groups)
         self._groups = tuple(groups)
         self._pos = self.starts.copy()
         self._vel = np.zeros_like(self.starts)
