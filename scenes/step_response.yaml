@@ -1,7 +1,7 @@
 # Step responses of the MPC cascade from hover (the paper's Figs. 4-5): one drone, 1 m
 # steps in x, then y, then z, then a 30 degree yaw step, each held for 5 s. The roll and
 # pitch steps of Fig. 4 act on the attitude loop alone: scripts/step_response.py runs them
-# on this same scene (mjswarm.steps.attitude_step).
+# on this same scene (mjswarm.experiments.steps.attitude_step).
 name: step_response
 description: "One drone: 1 m steps in x, y, z and a 30 degree yaw step from hover"
 seed: 0

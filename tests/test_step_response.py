@@ -7,15 +7,19 @@ and z settle within 3 s with at most 10 % overshoot and less than 1 cm steady-st
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from mjswarm.experiments.steps import analyse, attitude_step, position_steps
 
+STEP_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "step_response.xml"
+
 
 @pytest.fixture(scope="module")
 def position_results() -> dict:
-    return {r.name: r for r in position_steps()}
+    return {r.name: r for r in position_steps(STEP_SCENE)}
 
 
 @pytest.mark.parametrize("axis", ["x", "y", "z"])
@@ -37,14 +41,14 @@ def test_yaw_step_in_flight(position_results: dict) -> None:
     ("axis", "angle", "limit"), [("roll", 10, 1.0), ("pitch", 10, 0.9), ("yaw", 30, 2.0)]
 )
 def test_attitude_step(axis: str, angle: float, limit: float) -> None:
-    r = attitude_step(axis, angle)
+    r = attitude_step(STEP_SCENE, axis, angle)
     assert r.target - r.start == pytest.approx(angle, abs=0.05)
     assert r.settling_time <= limit
     assert r.overshoot <= 10.0
 
 
 def test_baseline_is_slower_than_mpc(position_results: dict) -> None:
-    baseline = {r.name: r for r in position_steps(controller="baseline")}
+    baseline = {r.name: r for r in position_steps(STEP_SCENE, controller="baseline")}
     assert baseline["x"].settling_time > position_results["x"].settling_time
 
 

@@ -1,10 +1,14 @@
 """Step-response experiments of the controllers (the paper's Figs. 4-5).
 
-Position and yaw steps fly ``scenes/step_response.xml`` as any scene (its
-leader path is a schedule of raw steps); roll and pitch steps drive the
+Position and yaw steps fly a one-drone scene whose leader path is a schedule
+of raw steps (``leader.path: steps``; the repository's
+``scenes/step_response.xml``) as any scene; roll and pitch steps drive the
 attitude loop alone on the same scene, with the thrust that holds the
 altitude at the commanded tilt. Every number is measured on the recorded
 MuJoCo trajectory.
+
+The scene file is always passed in: the package ships no scene files, and
+``scripts/step_response.py`` passes the repository's.
 """
 
 from __future__ import annotations
@@ -23,7 +27,6 @@ from mjswarm.sim.simulation import Simulation
 from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import Airframe
 
-STEP_SCENE = Path(__file__).resolve().parents[2] / "scenes" / "step_response.xml"
 AXES = {"x": 0, "y": 1, "z": 2}
 ANGLES = {"roll": 0, "pitch": 1, "yaw": 2}
 
@@ -88,18 +91,23 @@ def analyse(
     )
 
 
-def position_steps(
-    scene: str | Path = STEP_SCENE, *, controller: str | None = None
-) -> list[StepResult]:
-    """Fly the step-response scene and analyse each of its steps.
+def position_steps(scene: str | Path, *, controller: str | None = None) -> list[StepResult]:
+    """Fly a step-response scene and analyse each of its steps.
 
     Every row of the scene's ``leader.steps`` changes one quantity (x, y, z or
     yaw); its response is analysed from the row's time to the next row's.
+
+    Args:
+        scene: a one-drone scene or mission file with ``leader.path: steps``
+            (the repository's ``scenes/step_response.xml``).
+        controller: a registered controller name to fly instead of the mission's.
     """
     prep = prepare(scene, controller=controller)
-    rows = np.asarray(prep.mission.leader.params["steps"], dtype=np.float64)
+    if prep.mission.leader.path != "steps":
+        raise ConfigError(f"{scene}: a step response needs leader.path: steps")
+    rows = np.asarray(prep.mission.leader.settings.steps, dtype=np.float64)
     duration = prep.mission.timing.duration
-    sim = Simulation(prep.model, prep.mission, seed=prep.seed)
+    sim = Simulation(prep)
     rec = Recorder(duration)
     sim.run(duration, [rec])
     t = rec.arrays["time"]
@@ -164,23 +172,25 @@ class _AttitudeStep:
 
 
 def attitude_step(
+    scene: str | Path,
     axis: str,
     angle_deg: float,
     *,
-    scene: str | Path = STEP_SCENE,
     t_step: float = 0.5,
     hold: float = 3.0,
 ) -> StepResult:
     """Step one Euler angle of the MPC's attitude loop from hover.
 
     Args:
+        scene: a one-drone scene or mission file (the repository's
+            ``scenes/step_response.xml``); its drone starts in hover.
         axis: ``"roll"``, ``"pitch"`` or ``"yaw"``.
         angle_deg: the step [deg].
-        scene: a one-drone scene (the step-response scene by default).
         t_step: when the step is commanded [s].
         hold: how long it is held and measured [s].
     """
-    from mjswarm.control.mpc import MPCController, MPCSettings
+    from mjswarm.control import CONTROLLERS
+    from mjswarm.control.mpc import MPCController
 
     if axis not in ANGLES:
         raise ConfigError(f"unknown axis {axis!r}; valid: {', '.join(ANGLES)}")
@@ -189,7 +199,8 @@ def attitude_step(
     # the airframe and control period the simulation will use, without building it twice
     airframe = Airframe.from_model(prep.model, prefix=f"{mission.drones.names[0]}/")
     dt = mission.timing.dt_control
-    settings = MPCSettings.from_dict(dict(mission.controller_settings.get("mpc", {}) or {}))
+    raw = mission.controller_settings.get("mpc")
+    settings = CONTROLLERS.get("mpc").settings_from(raw, "controller.mpc")
     inner = MPCController(airframe, settings, dt=dt)
     ctrl = _AttitudeStep(
         inner, axis=ANGLES[axis], angle=np.deg2rad(angle_deg), t_step=t_step, dt=dt

@@ -1,0 +1,230 @@
+"""The package as a user gets it: a wheel, installed into a fresh virtual environment.
+
+The rest of the suite imports the checkout; this test builds a wheel of it, installs the
+wheel into a new virtual environment and, from a temporary folder outside the repository,
+flies every committed scene and mission with that environment's ``mjswarm`` console script.
+A file the package reads at run time but the wheel lacks (the airframe, say) fails here.
+
+To stay fast and work offline, the environment sees the system's site-packages for the heavy
+dependencies (MuJoCo, NumPy, ...) and the wheel is installed with ``--no-index``. The checkout
+may be installed editable in that same system site, so the test asserts that the
+environment's interpreter imports its own copy of mjswarm, not the checkout. The wheel is
+built with the installed setuptools when it meets the build requirement (offline), else in
+pip's isolated build environment (which fetches setuptools, as ``pip install`` does).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import site
+import subprocess
+import sys
+import zipfile
+from importlib import metadata
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DURATION = 0.3  # [s] of flight per scene: enough to build, step and record every one
+
+#: what the wheel's build needs of the checkout (the metadata reads README.md)
+SOURCES = ("pyproject.toml", "README.md", "mjswarm")
+
+#: package data the library reads at run time
+PACKAGE_DATA = ("mjswarm/py.typed", "mjswarm/vehicle/airframes/quadrotor.xml")
+
+
+def _version(dist: str) -> tuple[int, ...]:
+    try:
+        text = metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return ()
+    parts = []
+    for piece in text.split(".")[:2]:
+        digits = "".join(c for c in piece if c.isdigit())
+        parts.append(int(digits or 0))
+    return tuple(parts)
+
+
+def _can_build_without_isolation() -> bool:
+    """The installed setuptools meets pyproject.toml's build requirement (>= 77)."""
+    return _version("setuptools") >= (77,)
+
+
+def _committed_scenes() -> list[Path]:
+    """``scenes/*.xml`` and ``scenes/*.yaml`` as git tracks them (the folder without git)."""
+    try:
+        out = subprocess.run(
+            ["git", "ls-files", "scenes"], cwd=ROOT, capture_output=True, text=True, timeout=60
+        )
+        names = out.stdout.split() if out.returncode == 0 else []
+    except OSError:
+        names = []
+    files = [ROOT / n for n in names] or list((ROOT / "scenes").iterdir())
+    return sorted(p for p in files if p.suffix in (".xml", ".yaml") and p.parent.name == "scenes")
+
+
+def _clean_env(venv: Path) -> dict[str, str]:
+    """The environment of a user of the venv: no path into the checkout."""
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("PYTHONPATH", "PYTHONHOME", "PYTHONSTARTUP", "PYTHONSAFEPATH")
+    }
+    env["VIRTUAL_ENV"] = str(venv)
+    env["PATH"] = os.pathsep.join([str(_bin(venv)), env.get("PATH", "")])
+    return env
+
+
+def _bin(venv: Path) -> Path:
+    return venv / ("Scripts" if os.name == "nt" else "bin")
+
+
+def _check(result: subprocess.CompletedProcess[str], what: str) -> None:
+    assert result.returncode == 0, (
+        f"{what} failed ({result.returncode}):\n{result.stdout}\n{result.stderr}"
+    )
+
+
+def _build_wheel(tmp: Path) -> Path:
+    """A wheel of the checkout, built from a copy (no build/ or egg-info in the checkout)."""
+    src = tmp / "src"
+    src.mkdir()
+    for name in SOURCES:
+        path = ROOT / name
+        if path.is_dir():
+            shutil.copytree(path, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        else:
+            shutil.copy2(path, src / name)
+    dist = tmp / "dist"
+    cmd = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist), str(src)]
+    if _can_build_without_isolation():
+        cmd.insert(4, "--no-build-isolation")
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    _check(result, " ".join(cmd))
+    (built,) = dist.glob("mjswarm-*.whl")
+    return built
+
+
+def _install(wheel: Path, venv: Path) -> None:
+    """A fresh virtual environment with the wheel installed (dependencies from the system)."""
+    result = subprocess.run(
+        [sys.executable, "-m", "venv", "--system-site-packages", "--without-pip", str(venv)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    _check(result, "python -m venv")
+    python = _bin(venv) / "python"
+    if sys.prefix != sys.base_prefix:
+        # the tests run in a virtual environment themselves: "system" above means the base
+        # interpreter's, so hand the new one this environment's packages too, after its own
+        purelib = subprocess.run(
+            [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        ).stdout.strip()
+        parent = "\n".join(site.getsitepackages())
+        (Path(purelib) / "_test_parent_site.pth").write_text(parent + "\n")
+    # the system's pip, run by the venv's interpreter, installs into the venv; --no-index:
+    # offline, and every dependency the wheel declares must already be there
+    install = [str(python), "-m", "pip", "install", "--no-index", "-q", str(wheel)]
+    result = subprocess.run(
+        install, capture_output=True, text=True, timeout=600, env=_clean_env(venv)
+    )
+    _check(result, "pip install wheel")
+
+
+def _check_contents(wheel: Path) -> None:
+    names = set(zipfile.ZipFile(wheel).namelist())
+    modules = {
+        p.relative_to(ROOT).as_posix()
+        for p in (ROOT / "mjswarm").rglob("*.py")
+        if "__pycache__" not in p.parts
+    }
+    assert modules - names == set()
+    assert set(PACKAGE_DATA) - names == set()
+    # the package and its metadata only: no tests, scenes or scripts at the top level
+    tops = {n.split("/")[0] for n in names}
+    assert {t for t in tops if not t.endswith(".dist-info")} == {"mjswarm"}
+    entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
+    assert "mjswarm = mjswarm.cli:main" in zipfile.ZipFile(wheel).read(entry_points).decode()
+
+
+def _check_imports_its_own_copy(venv: Path, cwd: Path) -> None:
+    code = (
+        "import json, mjswarm\n"
+        "from mjswarm.vehicle.airframe import AIRFRAME_XML\n"
+        "print(json.dumps({'file': mjswarm.__file__, 'airframe': str(AIRFRAME_XML),"
+        " 'airframe_exists': AIRFRAME_XML.is_file(), 'version': mjswarm.__version__}))\n"
+    )
+    result = subprocess.run(
+        [str(_bin(venv) / "python"), "-c", code],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=_clean_env(venv),
+    )
+    _check(result, "import mjswarm in the venv")
+    seen = json.loads(result.stdout.strip().splitlines()[-1])
+    where = Path(seen["file"]).resolve()
+    assert where.is_relative_to(venv.resolve()), f"imported {where}, not the venv's copy"
+    assert not where.is_relative_to(ROOT)
+    assert Path(seen["airframe"]).resolve().is_relative_to(venv.resolve())
+    assert seen["airframe_exists"] is True
+    import mjswarm
+
+    assert seen["version"] == mjswarm.__version__
+
+
+def _check_flies_every_scene(venv: Path, work: Path) -> None:
+    scenes = _committed_scenes()
+    assert len(scenes) >= 2 and {p.suffix for p in scenes} == {".xml", ".yaml"}
+    for scene in scenes:
+        shutil.copy2(scene, work / scene.name)  # the user's own copy, not the checkout's
+    script = _bin(venv) / "mjswarm"
+    assert script.is_file()
+    failures = []
+    for scene in scenes:
+        metrics = work / f"{scene.name}.json"
+        result = subprocess.run(
+            [
+                str(script),
+                "sim",
+                scene.name,
+                "--duration",
+                str(DURATION),
+                "--metrics",
+                metrics.name,
+            ],
+            cwd=work,
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env=_clean_env(venv),
+        )
+        if result.returncode != 0 or not metrics.is_file():
+            failures.append(f"{scene.name}: exit {result.returncode}: {result.stderr.strip()}")
+            continue
+        flown = json.loads(metrics.read_text())["duration"]
+        if abs(flown - DURATION) > 1e-6:
+            failures.append(f"{scene.name}: flew {flown} s, asked {DURATION} s")
+    assert not failures, "\n".join(failures)
+
+
+def test_a_wheel_in_a_fresh_venv_imports_its_own_copy_and_flies_every_scene(
+    tmp_path: Path,
+) -> None:
+    # one test, so that parallel workers never build the wheel twice
+    wheel = _build_wheel(tmp_path)
+    _check_contents(wheel)
+    venv = tmp_path / "venv"
+    _install(wheel, venv)
+    work = tmp_path / "work"
+    work.mkdir()
+    assert not work.resolve().is_relative_to(ROOT), "the flights must run outside the checkout"
+    _check_imports_its_own_copy(venv, work)
+    _check_flies_every_scene(venv, work)
