@@ -7,6 +7,7 @@ unless its name says otherwise.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -78,6 +79,12 @@ class WorldState:
         obstacle_radius: ``(M,)`` bounding-sphere radii [m].
         target_pos: ``(3,)`` target position [m] (NaN when the mission has none).
         target_vel: ``(3,)`` target velocity [m/s].
+        proximity: the exact surface distances around every drone at this instant
+            (a :class:`mjswarm.world.geometry.Proximity`), or None when nothing measured
+            them. Bounding radii are for drawing and broad checks; distances come from here.
+        obstacle_inset: ``(M,)`` radius of the sphere that fits each obstacle's surface
+            from inside where it is most curved [m] (the improved field's ellipsoid is
+            taken about it; a sphere's own radius).
     """
 
     time: float
@@ -86,3 +93,5 @@ class WorldState:
     obstacle_radius: np.ndarray
     target_pos: np.ndarray
     target_vel: np.ndarray
+    proximity: Any = None
+    obstacle_inset: np.ndarray | None = None

@@ -411,6 +411,10 @@ class _Capsule:
     def bounding_radius(self) -> float:
         return self.radius + self.half_height
 
+    @property
+    def inset(self) -> float:
+        return self.radius
+
     def distance(self, points: np.ndarray) -> np.ndarray:
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         axis = np.clip(p[:, 2], -self.half_height, self.half_height)

@@ -82,7 +82,7 @@ FIELDS: tuple[str, ...] = ("improved", "classic", "off")
 """Valid values of :attr:`APFSettings.field`."""
 
 # Settings that may be +inf ("no limit"); every other numeric setting must be finite.
-_MAY_BE_INFINITE = frozenset({"c_max", "max_acc"})
+_MAY_BE_INFINITE = frozenset({"c_max", "max_acc", "max_lead"})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -114,6 +114,11 @@ class APFSettings:
         max_speed: limit on the desired speed [m/s] (> 0).
         max_acc: limit on the change of the desired velocity [m/s^2] used by
             :func:`limit_acceleration` (> 0); ``inf`` = no limit.
+        max_lead: longest distance a drone's reference point may run ahead of the drone
+            [m] (> 0): a drone held back (pinned against a wall, on the floor) has its
+            reference wait for it at this distance, moving with it.
+        min_altitude: lowest height of a reference point above the floor [m] (>= 0); the
+            floor also repels through the field like any other surface.
     """
 
     field: str = "improved"
@@ -129,6 +134,8 @@ class APFSettings:
     tangential: float = 0.0
     max_speed: float = 3.0
     max_acc: float = 4.0
+    max_lead: float = 1.5
+    min_altitude: float = 0.5
 
     def __post_init__(self) -> None:
         if not isinstance(self.field, str) or self.field not in FIELDS:
@@ -150,7 +157,7 @@ class APFSettings:
             if value < 0.0:
                 raise ConfigError(f"APFSettings.{f.name} must be >= 0, got {value}")
             object.__setattr__(self, f.name, value)
-        for name in ("epsilon", "max_speed", "max_acc"):
+        for name in ("epsilon", "max_speed", "max_acc", "max_lead"):
             if getattr(self, name) <= 0.0:
                 raise ConfigError(f"APFSettings.{name} must be > 0, got {getattr(self, name)}")
         for name in ("influence", "agent_influence"):
@@ -498,37 +505,42 @@ def surface_gradient(
     *,
     drone_radius: float,
     settings: APFSettings,
+    measured_at: ArrayLike | None = None,
 ) -> FloatArray:
     """Gradient of the obstacle field on exact surface distances [m/s], shape (N, 3).
 
-    One row per drone-surface pair (from :class:`mjswarm.world.geometry.GeometryQuery`):
-    the distance ``dist`` from the drone's collision sphere to the surface, the unit
-    ``direction`` from the drone towards its nearest point ``point`` on the surface.
+    One row per drone-surface pair (from :class:`mjswarm.world.geometry.GeometryQuery`),
+    measured with the drones at ``measured_at`` (default ``pos``): the distance ``dist``
+    from the drone's collision sphere to the surface and the unit ``direction`` towards
+    its nearest point ``point``. The field is evaluated at ``pos`` (the reference points,
+    which stay within a bounded lead of the drones).
 
-    ``classic`` (and every pair with ``inset == 0``): the clearance is
-    ``s = dist - margin`` and the gradient ``dU/ds * (-direction)``.
-
-    ``improved``: the ellipsoid of the paper needs an obstacle centre and radius. For a
-    surface it is taken about the sphere of radius ``inset`` that touches the surface at
-    ``point`` from inside (centre ``point + inset * direction``, inflated radius
-    ``inset + drone_radius + margin``). For a sphere obstacle with ``inset`` its radius this
-    is the sphere itself, so the field is exactly :func:`improved_gradient`; at zero
-    relative speed it is exactly the classic field on the true surface distance, whatever
-    the inset. The distance is always the exact one; the inset only shapes how far ahead
-    along the relative velocity the field reaches.
+    Each surface with ``inset > 0`` is seen, near its nearest point, as the sphere of
+    radius ``inset`` that touches it there from inside (centre ``point + inset *
+    direction``): the field at ``pos`` is then the paper's sphere field of that sphere,
+    ``classic`` on the clearance ``|pos - centre| - inset - drone_radius - margin``,
+    ``improved`` on its ellipsoid (inflated radius ``inset + drone_radius + margin``). For
+    a sphere obstacle with ``inset`` its radius this *is* the obstacle, so both fields are
+    exactly :func:`classic_gradient` and :func:`improved_gradient`. Where ``pos`` is the
+    drone, the clearance is the exact one (``dist - margin``) whatever the inset, and at
+    zero relative speed the improved field is the classic one. A surface with
+    ``inset == 0`` (the floor, a plane) is moved with the point: its clearance at ``pos``
+    is ``dist - direction . (pos - measured_at) - margin``, exact for a plane, with the
+    classic field.
 
     Args:
-        pos: ``(N, 3)`` drone centres [m].
-        vel: ``(N, 3)`` drone velocities [m/s] (the improved field's ellipsoid axis).
+        pos: ``(N, 3)`` where the field is evaluated [m] (reference points).
+        vel: ``(N, 3)`` their velocities [m/s] (the improved field's ellipsoid axis).
         drone: ``(K,)`` drone index of each pair.
         dist: ``(K,)`` surface distance from the drone's collision sphere [m] (< 0: overlap).
         direction: ``(K, 3)`` unit vectors from the drone towards the surface.
         point: ``(K, 3)`` nearest points on the surfaces [m].
         surface_vel: ``(K, 3)`` velocity of each surface [m/s] (its obstacle's).
-        inset: ``(K,)`` radius of the touching sphere [m] (0: the classic form).
+        inset: ``(K,)`` radius of the touching sphere [m] (0: a plane, classic field).
         drone_radius: radius of the drones' collision sphere [m].
         settings: gains and limits (``field``, ``k_rep``, ``influence``, ``margin``,
             ``epsilon``, ``k_v``, ``c_max``).
+        measured_at: ``(N, 3)`` the drones' positions when the pairs were measured [m].
     """
     p = _points(pos, "pos")
     n = p.shape[0]
@@ -536,35 +548,41 @@ def surface_gradient(
     i = np.asarray(drone, dtype=np.intp).reshape(-1)
     if i.size == 0 or settings.field == "off":
         return out
+    at = p if measured_at is None else _points(measured_at, "measured_at")
     d = np.asarray(dist, dtype=np.float64).reshape(-1)
     e = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
-    grad = np.empty((i.size, 3))
     ell = np.asarray(inset, dtype=np.float64).reshape(-1)
-    curved = ell > 0.0 if settings.field == "improved" else np.zeros(i.size, dtype=bool)
-    flat = ~curved
-    if flat.any():
+    grad = np.empty((i.size, 3))
+    plane = ell <= 0.0
+    if plane.any():
+        k = np.flatnonzero(plane)
+        moved = np.einsum("ij,ij->i", e[k], p[i[k]] - at[i[k]])
         du = _khatib(
-            d[flat] - settings.margin, settings.k_rep, settings.influence, settings.epsilon
+            d[k] - moved - settings.margin, settings.k_rep, settings.influence, settings.epsilon
         )[1]
-        grad[flat] = -du[:, None] * e[flat]
-    if curved.any():
-        k = np.flatnonzero(curved)
+        grad[k] = -du[:, None] * e[k]
+    if not plane.all():
+        k = np.flatnonzero(~plane)
         radius = ell[k]
         centre = np.asarray(point, dtype=np.float64).reshape(-1, 3)[k] + radius[:, None] * e[k]
-        v_rel = (
-            _like(vel, n, "vel")[i[k]] - np.asarray(surface_vel, dtype=np.float64).reshape(-1, 3)[k]
-        )
-        axis, speed = _unit(v_rel)
-        c = np.minimum(settings.k_v * speed, settings.c_max)
         b = (radius + drone_radius) + settings.margin
-        a = np.sqrt(b * b + c * c)
-        offset = c[:, None] * axis
-        e1, d1 = _unit(p[i[k]] + offset - centre)
-        e2, d2 = _unit(p[i[k]] - offset - centre)
-        du = _khatib(
-            0.5 * (d1 + d2 - 2.0 * a), settings.k_rep, settings.influence, settings.epsilon
-        )[1]
-        grad[k] = (0.5 * du)[:, None] * (e1 + e2)
+        x = p[i[k]]
+        if settings.field == "improved":
+            v = _like(vel, n, "vel")[i[k]]
+            v_rel = v - np.asarray(surface_vel, dtype=np.float64).reshape(-1, 3)[k]
+            axis, speed = _unit(v_rel)
+            c = np.minimum(settings.k_v * speed, settings.c_max)
+            a = np.sqrt(b * b + c * c)
+            offset = c[:, None] * axis
+            e1, d1 = _unit(x + offset - centre)
+            e2, d2 = _unit(x - offset - centre)
+            s = 0.5 * (d1 + d2 - 2.0 * a)
+            du = _khatib(s, settings.k_rep, settings.influence, settings.epsilon)[1]
+            grad[k] = (0.5 * du)[:, None] * (e1 + e2)
+        else:
+            away, r = _unit(x - centre)
+            du = _khatib(r - b, settings.k_rep, settings.influence, settings.epsilon)[1]
+            grad[k] = du[:, None] * away
     for axis_k in range(3):
         out[:, axis_k] = np.bincount(i, weights=grad[:, axis_k], minlength=n)
     return out

@@ -82,6 +82,7 @@ def apf_velocity(
     drone_radius: float,
     settings: APFSettings,
     pairs: tuple[ArrayLike, ArrayLike] | None = None,
+    surface_gradient: ArrayLike | None = None,
 ) -> FloatArray:
     """Desired velocity of every drone from the potential fields [m/s], shape (N, 3).
 
@@ -100,6 +101,9 @@ def apf_velocity(
         drone_radius: collision radius of a drone [m].
         settings: gains and limits.
         pairs: optional inter-agent candidate pairs, see :func:`agent_potential`.
+        surface_gradient: ``(N, 3)`` gradient of the obstacle field on exact surface
+            distances (:func:`~mjswarm.planning.apf.surface_gradient`), added to that of
+            the sphere obstacles given (if any) before the vortex and the speed limit.
 
     Cost: the result equals the composition of :func:`attraction`, :func:`limit_speed` and
     :func:`repulsion_velocity` exactly, but only gradients are evaluated, and from about
@@ -140,6 +144,8 @@ def apf_velocity(
         i, j = _agent_candidates(p, drone_radius, settings, tree)
         agents = _agent_gradient_of_pairs(p, i, j, drone_radius, settings)
     force = -grad - agents
+    if surface_gradient is not None:
+        force = force - np.asarray(surface_gradient, dtype=np.float64)
     if settings.tangential > 0.0:
         swirl = np.stack([-force[:, 1], force[:, 0], np.zeros(n)], axis=1)
         force = force + settings.tangential * swirl

@@ -8,15 +8,19 @@ Per control tick, for all drones at once (pure NumPy, no MuJoCo):
    :class:`~mjswarm.planning.consensus.ConsensusPlanner`) driven by the leader's
    reference, converging onto the slots in the leader's yaw frame;
 3. the potential field (:func:`~mjswarm.planning.avoidance.apf_velocity`): attraction to each
-   goal with its velocity fed forward, repulsion from obstacles (improved
-   ellipsoidal or classic) and from the other drones, speed-limited;
+   goal with its velocity fed forward, repulsion from the other drones and from
+   every obstacle surface and the floor (improved ellipsoidal or classic,
+   :func:`~mjswarm.planning.apf.surface_gradient`), at the reference points, on
+   the exact distances that the world's geometry query measured at the drones;
+   speed-limited;
 4. each drone's reference point integrates that desired velocity with an
    acceleration limit: reference position, velocity and acceleration go to
    the controller.
 
-The field acts on the reference points (a kinematic plan that the MPC
-tracks closely), which keeps the plan smooth and deterministic; the margin
-of the field covers the tracking error.
+References are tied to the drones: a reference never runs more than
+``apf.max_lead`` ahead of its drone (a drone held back has its reference wait
+for it, moving at the drone's velocity, within the speed limit), and never
+below ``apf.min_altitude``. No commanded speed exceeds ``apf.max_speed``.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.planning.apf import APFSettings, limit_speed
+from mjswarm.planning.apf import APFSettings, limit_speed, surface_gradient
 from mjswarm.planning.avoidance import apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
@@ -38,6 +42,10 @@ __all__ = ["MissionPlanner", "PaperSettings", "StepSchedule"]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
+_NO_POINTS = np.zeros((0, 3))
+_NO_POINTS.setflags(write=False)
+_NO_RADII = np.zeros(0)
+_NO_RADII.setflags(write=False)
 
 YAW_MODES = ("fixed", "heading")
 
@@ -98,7 +106,12 @@ class MissionPlanner:
             settings.offsets, leader=self.leader, drone_radius=self.drone_radius
         )
         self.consensus = ConsensusPlanner(self.formation, settings.gains)
-        self.leader_speed = min(settings.leader_speed, self.settings.max_speed)
+        if settings.leader_speed > self.settings.max_speed:
+            raise ConfigError(
+                f"leader.speed {settings.leader_speed:g} m/s exceeds apf.max_speed "
+                f"{self.settings.max_speed:g} m/s: raise apf.max_speed or slow the leader"
+            )
+        self.leader_speed = settings.leader_speed
         self.path = settings.path
         self.yaw_mode = settings.yaw
         self._speed_cap = np.full(self.n, self.settings.max_speed)
@@ -129,9 +142,49 @@ class MissionPlanner:
         rate = float(s.yaw_rate) if self.yaw_mode == "heading" else 0.0
         return np.asarray(s.pos, float), np.asarray(s.vel, float), yaw, rate
 
+    @property
+    def sensing_range(self) -> float:
+        """How far from a drone the obstacle field can be felt [m] (what the query must see)."""
+        s = self.settings
+        if s.field == "off":
+            return 0.0
+        # the field reaches influence + margin beyond a surface, farther ahead by the focal
+        # half-distance (improved), and is felt at a reference up to max_lead ahead
+        reach = s.influence + s.margin + (min(s.max_lead, 3.0) if np.isfinite(s.max_lead) else 3.0)
+        return reach + (min(s.c_max, 5.0) if s.field == "improved" else 0.0)
+
+    def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:
+        """The obstacle and floor field at the drones, from the exact distances."""
+        if self.settings.field == "off":
+            return None
+        prox = world.proximity
+        if prox is None:
+            if world.obstacle_pos.shape[0]:
+                raise ConfigError(
+                    "the planner needs the exact distances of the world (WorldState.proximity)"
+                )
+            return None
+        surf = prox.surfaces
+        m = world.obstacle_pos.shape[0]
+        solid = surf.other < m
+        j = np.where(solid, surf.other, 0)
+        inset = world.obstacle_inset if world.obstacle_inset is not None else np.zeros(m)
+        return surface_gradient(
+            self.ref_pos,
+            self.ref_vel,
+            surf.drone,
+            surf.dist,
+            surf.direction,
+            surf.point_other,
+            np.where(solid[:, None], world.obstacle_vel[j] if m else 0.0, 0.0),
+            np.where(solid, inset[j] if m else 0.0, 0.0),
+            drone_radius=self.drone_radius,
+            settings=self.settings,
+            measured_at=state.pos,
+        )
+
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
-        del state  # the plan is kinematic; the controller closes the loop
         if isinstance(self.path, StepSchedule):
             return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
         dt = self.dt
@@ -153,18 +206,35 @@ class MissionPlanner:
             self.ref_vel,
             goals,
             goal_vels,
-            world.obstacle_pos,
-            world.obstacle_vel,
-            world.obstacle_radius,
+            _NO_POINTS,
+            _NO_POINTS,
+            _NO_RADII,
             drone_radius=self.drone_radius,
             settings=self.settings,
+            surface_gradient=self._surface_gradient(state, world),
         )
         v_des = limit_speed(v_des, self._speed_cap)  # per-drone caps broadcast
         dv = limit_speed(v_des - self.ref_vel, self.settings.max_acc * dt)
         acc = dv / dt
+        ref_vel = self.ref_vel + dv
+        ref_pos = self.ref_pos + ref_vel * dt
+        # tied to the drones: at most max_lead ahead, moving with a drone held back
+        lead = ref_pos - state.pos
+        dist = np.sqrt(np.einsum("ij,ij->i", lead, lead))
+        held = dist > self.settings.max_lead
+        if held.any():
+            scale = self.settings.max_lead / dist[held]
+            ref_pos[held] = state.pos[held] + lead[held] * scale[:, None]
+            ref_vel[held] = limit_speed(state.vel[held], self._speed_cap[held])
+            acc[held] = 0.0
+        low = ref_pos[:, 2] < self.settings.min_altitude
+        if low.any():
+            ref_pos[low, 2] = self.settings.min_altitude
+            ref_vel[low, 2] = np.maximum(ref_vel[low, 2], 0.0)
+            acc[low, 2] = np.maximum(acc[low, 2], 0.0)
         self.ref_acc = acc
-        self.ref_vel = self.ref_vel + dv
-        self.ref_pos = self.ref_pos + self.ref_vel * dt
+        self.ref_vel = ref_vel
+        self.ref_pos = ref_pos
         return Reference(
             pos=self.ref_pos.copy(),
             vel=self.ref_vel.copy(),

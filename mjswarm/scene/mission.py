@@ -41,6 +41,7 @@ from mjswarm.planning.paths import LEADER_PATHS, PathContext
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
 from mjswarm.vehicle.airframe import AIRFRAMES
+from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
 from mjswarm.world.motions import MOTIONS, Motion, MotionContext, StaticMotion
 from mjswarm.world.shapes import SHAPES, Shape
@@ -250,6 +251,7 @@ class Mission:
         source: the mission mapping as written (embedded in scenes as JSON).
         planner: the planner's registered name (``planner.type``).
         forces: ``physics.forces``, instances of registered force dataclasses.
+        crash: when a drone counts as crashed and what happens then (``crash``).
     """
 
     name: str
@@ -270,6 +272,7 @@ class Mission:
     source: Mapping[str, Any]
     planner: str = "paper"
     forces: tuple[Any, ...] = ()
+    crash: CrashSettings = CrashSettings()
 
     def to_json(self) -> str:
         """The source mapping as compact, key-sorted JSON (embedded in scenes)."""
@@ -333,6 +336,12 @@ def _parse(data: Any) -> Mission:
     obstacles = _obstacles(root.raw("obstacles", []), arena)
     controller, controller_settings = _controller(root.section("controller"))
     apf_settings = _apf(root.raw("apf", None))
+    if leader.speed > apf_settings.max_speed:
+        raise ConfigError(
+            f"leader.speed: {leader.speed:g} m/s is faster than apf.max_speed "
+            f"({apf_settings.max_speed:g} m/s), the limit on every reference: raise "
+            "apf.max_speed or slow the leader"
+        )
     physics = root.section("physics")
     contacts = physics.boolean("contacts", True)
     forces = _forces(physics.raw("forces", []))
@@ -341,6 +350,7 @@ def _parse(data: Any) -> Mission:
     planner = planner_section.string("type", "paper", choices=PLANNERS.names())
     planner_section.done()
     render = _render(root.section("render"))
+    crash = settings_from_mapping(CrashSettings, root.raw("crash", None), "crash")
     root.done()
     return Mission(
         name=name,
@@ -361,6 +371,7 @@ def _parse(data: Any) -> Mission:
         source=_plain(data),
         planner=planner,
         forces=forces,
+        crash=crash,
     )
 
 

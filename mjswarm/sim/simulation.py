@@ -23,6 +23,7 @@ import dataclasses
 import logging
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -37,11 +38,17 @@ from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.crash import CrashMonitor
 from mjswarm.vehicle.forces import Force, ForceContext, SubstepState
 from mjswarm.vehicle.mixer import Mixer
+from mjswarm.world.geometry import GeometryQuery
 from mjswarm.world.motions import MotionSet
 
 log = logging.getLogger(__name__)
+
+#: The geometry query always reaches at least this far [m], so that clearances are
+#: measured exactly whatever the planner needs.
+MIN_QUERY_RANGE = 3.0
 
 
 class DivergedError(MjswarmError):
@@ -126,6 +133,28 @@ class Simulation:
         self._swarm_mocap = _mocap_id(model, "swarm")
         self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        # what the drones can meet: their collision geoms, each obstacle's geoms, the floor
+        geoms = scene_geoms(model, mission)
+        self.obstacle_inset = np.array([o.geometry.inset for o in obs], dtype=np.float64)
+        self.obstacle_inset.setflags(write=False)
+        sensing = float(getattr(self.planner, "sensing_range", 0.0) or 0.0)
+        #: the exact distances around every drone, once per tick (see world.geometry)
+        self.geometry = GeometryQuery(
+            model,
+            drone_geoms=geoms.drones,
+            obstacle_geoms=geoms.obstacles,
+            floor_geom=geoms.floor,
+            range=max(sensing, MIN_QUERY_RANGE),
+        )
+        #: crashes as events: touches at every substep, tip-overs and spin-outs every tick
+        self.crash = CrashMonitor(
+            model.ngeom,
+            drone_geoms=geoms.drones,
+            obstacle_geoms=geoms.obstacles,
+            floor_geom=geoms.floor,
+            settings=mission.crash,
+        )
+        self._drop = mission.crash.on_crash == "drop"
         self.forces: tuple[Force, ...] = (*make_forces(mission), *forces)
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
@@ -167,11 +196,14 @@ class Simulation:
         )
 
     def world_state(self) -> WorldState:
-        """Obstacles and target at the current time, from their scripts.
+        """Obstacles and target at the current time, and the exact distances around the drones.
 
         The scripts are functions of time alone, so the state of one instant is
         evaluated once: the recorder's sample at the end of a tick and the next
-        tick's planner share it. Its arrays are read-only.
+        tick's planner share it. Evaluating it puts the obstacles' and the target's
+        mocap bodies where their scripts say (what the next tick does anyway) and
+        measures the distances from every drone to every surface in range
+        (:class:`~mjswarm.world.geometry.GeometryQuery`). Its arrays are read-only.
         """
         t = self.time
         cached = self._world
@@ -186,6 +218,7 @@ class Simulation:
         pos, vel = pos.copy(), vel.copy()
         for arr in (pos, vel, target_pos, target_vel):
             arr.setflags(write=False)
+        self._move_mocap(pos, vel, target_pos)
         self._world = WorldState(
             time=t,
             obstacle_pos=pos,
@@ -193,6 +226,8 @@ class Simulation:
             obstacle_radius=self.obstacle_radius,
             target_pos=target_pos,
             target_vel=target_vel,
+            proximity=self.geometry.query(self.data),
+            obstacle_inset=self.obstacle_inset,
         )
         return self._world
 
@@ -203,8 +238,9 @@ class Simulation:
         self.rotor_speed = np.zeros((self.n, 4))
         self.tick_count = 0
         self._world = None
+        self.crash.reset()
+        mujoco.mj_forward(self.model, self.data)
         world = self.world_state()
-        self._move_mocap(world)
         mujoco.mj_forward(self.model, self.data)
         state = self.drone_state()
         self.controller.reset(state)
@@ -219,16 +255,16 @@ class Simulation:
             force.reset(context)
         self.last = None
 
-    def _move_mocap(self, world: WorldState) -> None:
+    def _move_mocap(self, pos: np.ndarray, vel: np.ndarray, target_pos: np.ndarray) -> None:
         d = self.data
         if self._obstacle_mocap.size:
-            d.mocap_pos[self._obstacle_mocap] = world.obstacle_pos
+            d.mocap_pos[self._obstacle_mocap] = pos
             if self.obstacles.moving:
                 # within the tick: straight-line steps from the scripted velocity; the
                 # next tick starts again from the script (no drift)
-                self._obstacle_step = world.obstacle_vel * float(self.model.opt.timestep)
+                self._obstacle_step = vel * float(self.model.opt.timestep)
         if self._target_mocap >= 0 and self.target is not None:
-            d.mocap_pos[self._target_mocap] = world.target_pos
+            d.mocap_pos[self._target_mocap] = target_pos
         if self._swarm_mocap >= 0:
             d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
 
@@ -239,19 +275,24 @@ class Simulation:
         state = self.drone_state()
         lap("state view")
         world = self.world_state()
-        self._move_mocap(world)
         lap("world")
         ref = self.planner.plan(state, world)
         lap("planner")
         wrench = self.controller.compute(state, ref)
         lap("controller")
         speed, applied = self.mixer(wrench)
+        if self._drop and self.crash.crashed.any():
+            # dropped out: rotors stopped for the rest of the run
+            speed[self.crash.crashed] = 0.0
+            applied[self.crash.crashed] = 0.0
         self.controller.applied(applied)
         lap("mixer")
         self.rotor_speed = speed
         self._u1 = applied[:, 0]
         self._torque = applied[:, 1:4]
+        self.crash.start_tick()
         self._physics()
+        self._end_tick()
         lap("actuation + physics")
         self.tick_count += 1
         tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
@@ -279,29 +320,46 @@ class Simulation:
         force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
         moving = self._obstacle_step is not None
         mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
-        if self.forces:
+        forces = bool(self.forces)
+        if forces:
             self._held_speed[:] = self.rotor_speed
             self._base_torque[:] = qf[:, 3:6]
-            for _ in range(self.substeps):
-                if moving:
-                    mocap[ids] += step
-                mujoco.mj_step1(m, d)
-                np.multiply(z_axis, u1, out=force)
-                self._apply_forces()
-                mujoco.mj_step2(m, d)
-            return
-        if not moving:
-            for _ in range(self.substeps):
-                mujoco.mj_step1(m, d)
-                np.multiply(z_axis, u1, out=force)
-                mujoco.mj_step2(m, d)
-            return
-        # moving obstacles advance every substep, so a fast one never jumps into a drone
+        crash = self.crash
         for _ in range(self.substeps):
-            mocap[ids] += step
+            if moving:
+                # moving obstacles advance every substep, so a fast one never jumps into
+                # a drone
+                mocap[ids] += step
             mujoco.mj_step1(m, d)
             np.multiply(z_axis, u1, out=force)
+            if forces:
+                self._apply_forces()
             mujoco.mj_step2(m, d)
+            if d.ncon:
+                crash.contacts(d.contact.geom[: d.ncon])
+
+    def _end_tick(self) -> None:
+        """Overlaps the physics cannot see (contacts off) and tip-overs, spin-outs."""
+        if self.model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_CONTACT):
+            # no physics contacts: an overlap measured by the geometry query is the touch
+            prox = self.world_state().proximity
+            hit = prox.surfaces.drone[prox.surfaces.dist < 0.0]
+            if hit.size:
+                other = prox.surfaces.other[prox.surfaces.dist < 0.0]
+                self.crash.touch_obstacle[hit[other < self.obstacle_radius.shape[0]]] = True
+                self.crash.touch_floor[hit[other >= self.obstacle_radius.shape[0]]] = True
+            close = prox.drones.dist < 0.0
+            if close.any():
+                self.crash.touch_drone[prox.drones.drone[close]] = True
+                self.crash.touch_drone[prox.drones.other[close]] = True
+        new = self.crash.end_tick(self.time, self._z_axis[:, 2], self._qvel[:, 3:6])
+        for i in new:
+            log.info(
+                "%s crashed at t = %.3f s (%s)",
+                self.names[i],
+                self.crash.crash_time[i],
+                self.crash.crash_reason[i],
+            )
 
     def _apply_forces(self) -> None:
         """Add every registered force to the rotors' wrench of this substep."""
@@ -391,6 +449,39 @@ class _NoStopwatch:
 def _mocap_id(model: mujoco.MjModel, name: str) -> int:
     bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     return int(model.body_mocapid[bid]) if bid >= 0 else -1
+
+
+@dataclass(frozen=True)
+class SceneGeoms:
+    """The geoms a drone can meet, found by the scene builder's names.
+
+    Attributes:
+        drones: ``(N,)`` each drone's collision geom.
+        obstacles: each obstacle's geoms (a shape made of parts has several).
+        floor: the floor's geom, or -1.
+    """
+
+    drones: tuple[int, ...]
+    obstacles: tuple[tuple[int, ...], ...]
+    floor: int
+
+
+def scene_geoms(model: mujoco.MjModel, mission: Mission) -> SceneGeoms:
+    """The collision geoms of the drones and obstacles of a built scene, and its floor."""
+    geom = mujoco.mjtObj.mjOBJ_GEOM
+    drones = []
+    for name in mission.drones.names:
+        gid = mujoco.mj_name2id(model, geom, f"{name}/collision")
+        if gid < 0:
+            raise ConfigError(f"scene has no collision geom {name}/collision for drone {name}")
+        drones.append(int(gid))
+    obstacles = []
+    for ob in mission.obstacles:
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ob.name)
+        start, count = int(model.body_geomadr[bid]), int(model.body_geomnum[bid])
+        obstacles.append(tuple(range(start, start + count)))
+    floor = int(mujoco.mj_name2id(model, geom, "floor"))
+    return SceneGeoms(drones=tuple(drones), obstacles=tuple(obstacles), floor=floor)
 
 
 def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controller:

@@ -10,6 +10,9 @@ rest of the package asks of a shape:
 - ``bounding_radius``: the radius of the smallest sphere about the body's
   origin that holds the shape [m] (what the potential field treats as the
   obstacle's radius);
+- ``inset``: the radius of the largest sphere that touches the surface from
+  inside where it is most curved [m]: the improved field takes its ellipsoid
+  about that sphere (for a sphere, the sphere itself);
 - ``distance(points)``: the exact signed distance [m] from points in the
   shape's frame to its surface (negative inside), used to refuse impossible
   drone starts;
@@ -63,6 +66,11 @@ class Shape(Protocol):
         """Radius of the smallest origin-centred sphere that holds the shape [m]."""
         ...
 
+    @property
+    def inset(self) -> float:
+        """Radius of the largest sphere touching the surface from inside where most curved [m]."""
+        ...
+
     def distance(self, points: np.ndarray) -> np.ndarray:
         """``(P,)`` signed distance [m] from ``points`` ``(P, 3)`` (shape frame) to the surface."""
         ...
@@ -105,6 +113,10 @@ class Sphere:
     def bounding_radius(self) -> float:
         return self.radius
 
+    @property
+    def inset(self) -> float:
+        return self.radius
+
     def distance(self, points: np.ndarray) -> np.ndarray:
         return np.linalg.norm(_points(points), axis=1) - self.radius
 
@@ -133,6 +145,10 @@ class Box:
     @property
     def bounding_radius(self) -> float:
         return float(np.linalg.norm(self.half_size))
+
+    @property
+    def inset(self) -> float:
+        return float(min(self.half_size))
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         q = np.abs(_points(points)) - np.asarray(self.half_size)
@@ -166,6 +182,10 @@ class Cylinder:
     @property
     def bounding_radius(self) -> float:
         return float(math.hypot(self.radius, self.half_height))
+
+    @property
+    def inset(self) -> float:
+        return float(min(self.radius, self.half_height))
 
     def distance(self, points: np.ndarray) -> np.ndarray:
         p = _points(points)
