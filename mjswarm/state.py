@@ -95,3 +95,10 @@ class WorldState:
     target_vel: np.ndarray
     proximity: Any = None
     obstacle_inset: np.ndarray | None = None
+
+
+def readonly_view(arr: np.ndarray) -> np.ndarray:
+    """A view of ``arr`` that cannot be written through (``arr`` itself stays writable)."""
+    view = arr.view()
+    view.setflags(write=False)
+    return view

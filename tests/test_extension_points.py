@@ -266,3 +266,57 @@ def test_import_mjswarm_does_not_import_mujoco() -> None:
     assert out == ["False", "True"]
     with pytest.raises(AttributeError, match="no attribute 'nothing'"):
         mjswarm.nothing  # type: ignore[attr-defined]  # noqa: B018
+
+
+class _Meddler:
+    """A hook that tries to change the run through everything the view hands out."""
+
+    def start(self, sim: mjswarm.SimView) -> None:
+        pass
+
+    def after_tick(self, sim: mjswarm.SimView) -> None:
+        sim.data.qpos[2] += 1.0  # a copy: the run must not see it
+        sim.model.opt.gravity[2] = 0.0
+        with pytest.raises(ValueError):
+            sim.crashed[0] = True
+
+    def close(self, sim: mjswarm.SimView, ok: bool) -> None:
+        pass
+
+
+def test_nothing_a_hook_does_through_the_view_changes_the_run() -> None:
+    scene = _scene()
+    clean = mjswarm.Simulation(scene, controller=_RotorsOff())
+    clean.run(0.2)
+    meddled = mjswarm.Simulation(scene, controller=_RotorsOff())
+    meddled.run(0.2, [_Meddler()])
+    np.testing.assert_array_equal(meddled.data.qpos, clean.data.qpos)
+    assert meddled.model.opt.gravity[2] == clean.model.opt.gravity[2] < 0
+    # the copy is renewed at the next instant: it shows the state then
+    view = meddled.view
+    meddled.step()
+    np.testing.assert_array_equal(view.data.qpos, meddled.data.qpos)
+
+
+class _WrongShape:
+    def reset(self, context: ForceContext) -> None:
+        self.n = context.n
+
+    def __call__(self, state: SubstepState) -> tuple[np.ndarray, np.ndarray]:
+        return np.zeros((self.n + 1, 3)), np.zeros((self.n, 3))
+
+
+def test_a_force_of_the_wrong_shape_is_named() -> None:
+    sim = mjswarm.Simulation(_scene(), forces=[_WrongShape()])
+    with pytest.raises(ConfigError, match=r"force _WrongShape must return .* shape \(1, 3\)"):
+        sim.step()
+
+
+def test_stop_gets_the_view_and_a_hook_base_does_nothing() -> None:
+    from mjswarm.sim.hooks import HookBase
+
+    seen: list[object] = []
+    sim = mjswarm.Simulation(_scene(), controller=_RotorsOff())
+    sim.run(1.0, [HookBase()], stop=lambda v: seen.append(v) or v.tick_count >= 5)
+    assert sim.tick_count == 5
+    assert all(isinstance(v, mjswarm.SimView) for v in seen)

@@ -18,11 +18,11 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mjswarm.planning.base import Planner
+from mjswarm.planning.base import MissionInputs, Planner
 from mjswarm.registry import Registry
 
 if TYPE_CHECKING:
@@ -37,13 +37,14 @@ class PlannerType:
     """A registered planner.
 
     Attributes:
-        build: ``(mission, airframe, dt_control) -> Planner``.
+        build: ``(mission, airframe, dt_control) -> Planner``; the mission is read through
+            :class:`~mjswarm.planning.base.MissionInputs`.
     """
 
-    build: Callable[[Any, Airframe, float], Planner]
+    build: Callable[[MissionInputs, Airframe, float], Planner]
 
 
-def paper_settings(mission: Any) -> PaperSettings:
+def paper_settings(mission: MissionInputs) -> PaperSettings:
     """The paper planner's settings from a mission (its formation, leader and ``apf``)."""
     from mjswarm.planning.paths import LEADER_PATHS, PathContext
     from mjswarm.planning.planner import PaperSettings
@@ -67,13 +68,13 @@ def paper_settings(mission: Any) -> PaperSettings:
     )
 
 
-def _paper(mission: Any, airframe: Airframe, dt: float) -> Planner:
+def _paper(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.planner import MissionPlanner
 
     return MissionPlanner(paper_settings(mission), airframe=airframe, dt=dt)
 
 
-def _none(mission: Any, airframe: Airframe, dt: float) -> Planner:
+def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.planner import MissionPlanner
 
     settings = paper_settings(mission)

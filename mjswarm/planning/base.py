@@ -2,11 +2,60 @@
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Any, Protocol
+
+import numpy as np
 
 from mjswarm.state import DroneState, Reference, WorldState
 
-__all__ = ["Planner"]
+__all__ = ["MissionInputs", "Planner"]
+
+
+class _Drones(Protocol):
+    @property
+    def leader(self) -> int: ...
+    @property
+    def start(self) -> np.ndarray: ...
+    @property
+    def start_yaw(self) -> np.ndarray: ...
+
+
+class _Leader(Protocol):
+    @property
+    def path(self) -> str: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def settings(self) -> Any: ...
+    @property
+    def yaw(self) -> str: ...
+
+
+class _Formation(Protocol):
+    @property
+    def offsets(self) -> np.ndarray: ...
+    @property
+    def gains(self) -> Any: ...
+
+
+class MissionInputs(Protocol):
+    """What a planner factory reads of a mission (a :class:`mjswarm.scene.mission.Mission`).
+
+    Structural, so that planning never imports the mission format: the fleet's starts and
+    leader, the leader's path and speed, the formation's slots and gains, the field.
+    """
+
+    @property
+    def drones(self) -> _Drones: ...
+
+    @property
+    def leader(self) -> _Leader: ...
+
+    @property
+    def formation(self) -> _Formation: ...
+
+    @property
+    def apf_settings(self) -> Any: ...
 
 
 class Planner(Protocol):

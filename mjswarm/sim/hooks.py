@@ -7,12 +7,13 @@ simulation itself: they read, they never write.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.state import DroneState, Reference, WorldState, readonly_view
 
 if TYPE_CHECKING:
     import mujoco
@@ -20,8 +21,9 @@ if TYPE_CHECKING:
     from mjswarm.scene.mission import Mission
     from mjswarm.sim.simulation import Simulation
     from mjswarm.vehicle.airframe import Airframe
+    from mjswarm.world.geometry import Proximity
 
-__all__ = ["Hook", "SimView", "Tick"]
+__all__ = ["Hook", "HookBase", "SimView", "Tick"]
 
 
 @dataclass(frozen=True)
@@ -43,30 +45,28 @@ class Tick:
     rotor_speed: np.ndarray
 
 
-def _readonly(arr: np.ndarray) -> np.ndarray:
-    view = arr.view()
-    view.setflags(write=False)
-    return view
-
-
 class SimView:
     """A read-only window on a :class:`~mjswarm.sim.Simulation`, for hooks.
 
     Arrays are read-only views of the live simulation (copy what must be kept
-    past the call). ``model`` and ``data`` are MuJoCo's own objects, given for
-    rendering and contact queries; a hook must not write them (it would change
-    the run, and runs are deterministic).
+    past the call). ``model`` and ``data`` are copies (for rendering and MuJoCo
+    queries): the model copied once, the data copied from the simulation's at
+    most once per instant, when asked for. Nothing a hook does through the view
+    can change the run.
     """
 
-    __slots__ = ("_omega", "_pos", "_quat", "_sim", "_vel")
+    __slots__ = ("_data", "_data_key", "_model", "_omega", "_pos", "_quat", "_sim", "_vel")
 
     def __init__(self, sim: Simulation) -> None:
         self._sim = sim
+        self._model: mujoco.MjModel | None = None
+        self._data: mujoco.MjData | None = None
+        self._data_key = -1
         qpos, qvel = sim._qpos, sim._qvel
-        self._pos = _readonly(qpos[:, 0:3])
-        self._quat = _readonly(qpos[:, 3:7])
-        self._vel = _readonly(qvel[:, 0:3])
-        self._omega = _readonly(qvel[:, 3:6])
+        self._pos = readonly_view(qpos[:, 0:3])
+        self._quat = readonly_view(qpos[:, 3:7])
+        self._vel = readonly_view(qvel[:, 0:3])
+        self._omega = readonly_view(qvel[:, 3:6])
 
     # -------------------------------------------------------------- the run
     @property
@@ -101,13 +101,23 @@ class SimView:
 
     @property
     def model(self) -> mujoco.MjModel:
-        """The compiled scene (do not modify)."""
-        return self._sim.model
+        """A copy of the compiled scene (made on first use)."""
+        if self._model is None:
+            self._model = copy.deepcopy(self._sim.model)
+        return self._model
 
     @property
     def data(self) -> mujoco.MjData:
-        """MuJoCo's live data (do not modify)."""
-        return self._sim.data
+        """A copy of MuJoCo's data as it is now (copied at most once per instant)."""
+        import mujoco
+
+        key = self._sim.version
+        if self._data is None:
+            self._data = mujoco.MjData(self.model)
+        if self._data_key != key:
+            mujoco.mj_copyData(self._data, self._sim.model, self._sim.data)
+            self._data_key = key
+        return self._data
 
     # ------------------------------------------------------------ the fleet
     @property
@@ -153,7 +163,7 @@ class SimView:
     @property
     def rotor_speed(self) -> np.ndarray:
         """``(N, 4)`` rotor speeds held over the last tick [rad/s] (read-only)."""
-        return _readonly(self._sim.rotor_speed)
+        return readonly_view(self._sim.rotor_speed)
 
     def drone_state(self) -> DroneState:
         """A copy of the drones' state now."""
@@ -163,7 +173,7 @@ class SimView:
     @property
     def obstacle_radius(self) -> np.ndarray:
         """``(M,)`` bounding-sphere radii of the obstacles [m] (read-only)."""
-        return _readonly(self._sim.obstacle_radius)
+        return readonly_view(self._sim.obstacle_radius)
 
     def world_state(self) -> WorldState:
         """Obstacles and target now (read-only arrays)."""
@@ -173,6 +183,55 @@ class SimView:
     def last(self) -> Tick | None:
         """The last control tick, or None before the first."""
         return self._sim.last
+
+    @property
+    def proximity(self) -> Proximity:
+        """The exact distances around every drone now (a ``world.geometry.Proximity``)."""
+        return self._sim.world_state().proximity  # type: ignore[no-any-return]
+
+    # -------------------------------------------------------------- crashes
+    @property
+    def crashed(self) -> np.ndarray:
+        """``(N,)`` bool: the drone has crashed (latched; see :mod:`mjswarm.vehicle.crash`)."""
+        return readonly_view(self._sim.crash.crashed)
+
+    @property
+    def crash_time(self) -> np.ndarray:
+        """``(N,)`` when each drone first crashed [s] (NaN while it has not)."""
+        return readonly_view(self._sim.crash.crash_time)
+
+    @property
+    def crash_reason(self) -> np.ndarray:
+        """``(N,)`` why: ``obstacle``, ``drone``, ``floor``, ``tilt``, ``spin`` (``""``: none)."""
+        return readonly_view(self._sim.crash.crash_reason)
+
+    @property
+    def touch_obstacle(self) -> np.ndarray:
+        """``(N,)`` bool: the drone touched an obstacle during the last tick (any substep)."""
+        return readonly_view(self._sim.crash.touch_obstacle)
+
+    @property
+    def touch_drone(self) -> np.ndarray:
+        """``(N,)`` bool: the drone touched another drone during the last tick."""
+        return readonly_view(self._sim.crash.touch_drone)
+
+    @property
+    def touch_floor(self) -> np.ndarray:
+        """``(N,)`` bool: the drone touched the floor during the last tick."""
+        return readonly_view(self._sim.crash.touch_floor)
+
+
+class HookBase:
+    """A hook that does nothing: subclass it and override only what you need."""
+
+    def start(self, sim: SimView) -> None:
+        """Called once after reset, before the first tick (the initial state)."""
+
+    def after_tick(self, sim: SimView) -> None:
+        """Called after every control tick."""
+
+    def close(self, sim: SimView, ok: bool) -> None:
+        """Called once at the end; ``ok`` is False when the run raised or was stopped."""
 
 
 class Hook(Protocol):

@@ -175,6 +175,8 @@ class Simulation:
         self._u1 = np.zeros(n)
         self._torque = np.zeros((n, 3))
         self.tick_count = 0
+        #: changes whenever the state may have changed (each tick, each reset)
+        self.version = 0
         self.last: Tick | None = None
         #: per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default
         self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
@@ -237,6 +239,7 @@ class Simulation:
         mujoco.mj_resetData(self.model, self.data)
         self.rotor_speed = np.zeros((self.n, 4))
         self.tick_count = 0
+        self.version += 1
         self._world = None
         self.crash.reset()
         mujoco.mj_forward(self.model, self.data)
@@ -295,6 +298,7 @@ class Simulation:
         self._end_tick()
         lap("actuation + physics")
         self.tick_count += 1
+        self.version += 1
         tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
         self.last = tick
         return tick
@@ -368,16 +372,22 @@ class Simulation:
         torque = self._qfrc[:, 3:6]
         torque[:] = self._base_torque
         for f in self.forces:
-            world_force, body_torque = f(state)
-            self._force += world_force
-            torque += body_torque
+            try:
+                world_force, body_torque = f(state)
+                self._force += world_force
+                torque += body_torque
+            except (TypeError, ValueError) as exc:
+                raise ConfigError(
+                    f"force {type(f).__name__} must return a world force and a body torque of "
+                    f"shape ({self.n}, 3) each: {' '.join(str(exc).split())}"
+                ) from None
 
     def run(
         self,
         duration: float,
         hooks: Sequence[Hook] = (),
         *,
-        stop: Callable[[Simulation], bool] | None = None,
+        stop: Callable[[SimView], bool] | None = None,
     ) -> None:
         """Run ``duration`` seconds of control ticks, calling the hooks.
 
@@ -399,7 +409,7 @@ class Simulation:
                 for h in hooks:
                     h.after_tick(view)
                 self.stopwatch.lap("hooks")
-                if stop is not None and stop(self):
+                if stop is not None and stop(view):
                     break
             ok = True
         finally:

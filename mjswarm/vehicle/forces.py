@@ -28,6 +28,7 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.registry import Registry
+from mjswarm.state import readonly_view
 from mjswarm.vehicle.airframe import Airframe
 
 __all__ = [
@@ -86,18 +87,12 @@ class SubstepState:
         time: float = 0.0,
     ) -> None:
         self.time = time
-        self.pos = _readonly(pos)
-        self.quat = _readonly(quat)
-        self.rot = _readonly(rot)
-        self.vel = _readonly(vel)
-        self.omega = _readonly(omega)
-        self.rotor_speed = _readonly(rotor_speed)
-
-
-def _readonly(arr: np.ndarray) -> np.ndarray:
-    view = arr.view()
-    view.setflags(write=False)
-    return view
+        self.pos = readonly_view(pos)
+        self.quat = readonly_view(quat)
+        self.rot = readonly_view(rot)
+        self.vel = readonly_view(vel)
+        self.omega = readonly_view(omega)
+        self.rotor_speed = readonly_view(rotor_speed)
 
 
 class Force(Protocol):
