@@ -39,6 +39,8 @@ __all__ = ["GeometryQuery", "PairDistances", "Proximity"]
 class PairDistances:
     """Distances of pairs (one row per drone-thing pair in range, nearest contact only).
 
+    Rows come in MuJoCo's contact order (deterministic for a given scene and state).
+
     Attributes:
         drone: ``(K,)`` drone index of each pair.
         other: ``(K,)`` index of the other thing (obstacle index, or drone index).
@@ -199,31 +201,42 @@ class GeometryQuery:
         if ncon == 0:
             return Proximity(time, self.range, n, m, _NO_PAIRS)
         con = q.contact
-        code = self._code[con.geom[:ncon]]  # (K, 2)
+        geom = con.geom[:ncon]
+        code = self._code[geom]  # (K, 2)
         lo, hi = code.min(axis=1), code.max(axis=1)
+        dist = con.dist[:ncon]
         # MuJoCo adds the two geoms' gaps, so drone-drone pairs come out to twice the range
-        keep = np.flatnonzero((lo < n) & (hi < self._stride) & (con.dist[:ncon] < self.range))
+        keep = np.flatnonzero((lo < n) & (hi < self._stride) & (dist < self.range))
         if keep.size == 0:
             return Proximity(time, self.range, n, m, _NO_PAIRS)
-        lo, hi = lo[keep], hi[keep]
-        dist = con.dist[keep]
-        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
-        # where the drone (the smaller code) is geom2, so every direction leaves the drone
-        normal = con.frame[keep, 0:3] * np.where(code[keep, 0] == lo, 1.0, -1.0)[:, None]
-        half = 0.5 * dist[:, None] * normal
-        pos = con.pos[keep]
-        # one row per pair: the nearest of its contacts
-        order = np.lexsort((dist, lo * self._stride + hi))
-        key = (lo * self._stride + hi)[order]
+        key = lo[keep] * self._stride + hi[keep]
+        # MuJoCo lists the contacts of one geom pair together: a pair with several (a
+        # multi-point manifold) keeps its nearest
         first = np.ones(key.shape[0], dtype=bool)
         first[1:] = key[1:] != key[:-1]
-        rows = order[first]
+        if not first.all():
+            starts = np.flatnonzero(first)
+            d = dist[keep]
+            best = np.minimum.reduceat(d, starts)
+            group = np.cumsum(first) - 1
+            at_best = np.flatnonzero(d == best[group])
+            _, pick = np.unique(group[at_best], return_index=True)
+            keep = keep[at_best[pick]]
+        lo, hi, dist = lo[keep], hi[keep], dist[keep]
+        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
+        # where the drone (the smaller code) is geom2, so every direction leaves the drone
+        normal = con.frame[keep, 0:3]
+        flip = code[keep, 0] != lo
+        if flip.any():
+            normal[flip] = -normal[flip]
+        half = (0.5 * dist)[:, None] * normal
+        pos = con.pos[keep]
         pairs = PairDistances(
-            drone=lo[rows],
-            other=hi[rows],
-            dist=dist[rows],
-            point_drone=pos[rows] - half[rows],
-            point_other=pos[rows] + half[rows],
-            direction=normal[rows],
+            drone=lo,
+            other=hi,
+            dist=dist,
+            point_drone=pos - half,
+            point_other=pos + half,
+            direction=normal,
         )
         return Proximity(time, self.range, n, m, pairs)
