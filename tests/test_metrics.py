@@ -32,8 +32,15 @@ def _recording(
     contact_drone: np.ndarray | None = None,
     offsets: np.ndarray | None = None,
     expected: list[list[float]] | None = None,
+    columns: dict[str, np.ndarray] | None = None,
+    **meta_extra: object,
 ) -> Recording:
-    """A version-2 recording of ``pos`` ``(T, N, 3)``; drone 0 leads."""
+    """A version-2 recording of ``pos`` ``(T, N, 3)``; drone 0 leads.
+
+    Without ``columns`` it is a file of mjswarm 0.2.0 (no clearance, floor or crash
+    columns); ``columns`` gives them (the missing ones filled: no contact, no crash,
+    nothing within range). ``meta_extra`` goes into meta as given.
+    """
     t, n, _ = pos.shape
     time = np.arange(t) / 10.0
     if vel is None:
@@ -83,6 +90,12 @@ def _recording(
     }
     if expected is not None:
         meta["expected_final_pos"] = expected
+    if columns is not None:
+        arrays["contact_floor"] = columns.get("contact_floor", np.zeros((t, n), bool))
+        arrays["crashed"] = columns.get("crashed", np.zeros((t, n), bool))
+        arrays["clearance"] = columns.get("clearance", np.full((t, n), np.inf))
+        arrays["floor_clearance"] = columns.get("floor_clearance", np.full((t, n), np.inf))
+    meta.update(meta_extra)
     return Recording(arrays=arrays, meta=meta)
 
 
@@ -181,8 +194,13 @@ def test_clearance_to_a_sphere_passed_at_a_known_distance() -> None:
         "drone_obstacle_by_contact": 0,
         "drone_drone_by_distance": 0,
         "drone_drone_by_contact": 0,
+        "drone_floor_by_distance": 0,
+        "drone_floor_by_contact": 0,
         "total": 0,
     }
+    # a hand-made file without scene or clearance column: its obstacles are spheres
+    assert m["clearance"] == {"source": "spheres", "range": math.inf}
+    assert m["min_floor_clearance"] is None and m["crashes"] == []
     assert m["min_inter_agent_distance"] is None
     assert m["path_length_ratio"] == pytest.approx({"mean": 1.0, "max": 1.0})
     assert m["success"] is True and m["failure_reasons"] == []
@@ -369,3 +387,298 @@ def test_the_recording_and_the_arrays_meta_forms_agree() -> None:
         compute_metrics(rec.arrays)
     with pytest.raises(TypeError, match="takes its meta from the recording"):
         compute_metrics(rec, rec.meta)
+
+
+# ------------------------------------------------- exact clearance, recorded
+def _past_a_trunk(reach: float) -> np.ndarray:
+    """``(201, 1)`` clearance of a drone along x (1 m/s, y = 0) past a trunk at (0, 1).
+
+    As the recorder writes it: ``sqrt(x^2 + 1) - 0.75`` (trunk radius 0.5 m plus the
+    drone's 0.25 m), ``inf`` where that is beyond the query range ``reach``.
+    """
+    x = T20 - 10.0
+    clear = np.sqrt(x**2 + 1.0) - 0.75
+    return np.where(clear < reach, clear, np.inf)[:, None]
+
+
+def test_the_recorded_exact_clearance_is_used_not_the_bounding_sphere() -> None:
+    # the trunk is 30 m tall: its bounding sphere (radius 15 m, centre at mid-height 15 m)
+    # would put the drone 10.05 - 15 - 0.25 = -5.2 m "inside" it. The recorded exact
+    # clearance is least at x = 0: 1 - 0.75 = 0.25 m.
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    rec = _recording(
+        pos,
+        obstacles=[((0, 1, 15), 15.0)],
+        columns={"clearance": _past_a_trunk(8.3)},
+        clearance_range=8.3,
+    )
+    m = compute_metrics(rec)
+    assert m["clearance"] == {"source": "recorded", "range": 8.3}
+    assert m["min_clearance"] == pytest.approx(0.25, abs=1e-12)
+    assert m["collisions"]["drone_obstacle_by_distance"] == 0 and m["collisions"]["total"] == 0
+    # near (under 5 m) while sqrt(x^2 + 1) < 5.75: |x| < 5.662, last at x = 5.6, t = 15.6 s
+    assert m["last_obstacle_time"] == pytest.approx(15.6, abs=1e-12)
+    # the floor column is inf throughout (never within range): never touched
+    assert m["min_floor_clearance"] == math.inf
+    assert m["success"] is True and m["failure_reasons"] == []
+
+
+def test_an_encounter_is_judged_within_the_range_the_clearance_was_measured() -> None:
+    # measured only to 3 m (the query range without a field): near is under 3 m there,
+    # sqrt(x^2 + 1) < 3.75: |x| < 3.614, last at x = 3.6, t = 13.6 s
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    rec = _recording(
+        pos,
+        obstacles=[((0, 1, 15), 15.0)],
+        columns={"clearance": _past_a_trunk(3.0)},
+        clearance_range=3.0,
+    )
+    m = compute_metrics(rec)
+    assert m["last_obstacle_time"] == pytest.approx(13.6, abs=1e-12)
+    assert m["min_clearance"] == pytest.approx(0.25, abs=1e-12)
+
+
+def test_nothing_within_range_is_an_infinite_clearance_written_as_null(tmp_path) -> None:
+    import json
+
+    from mjswarm.io.metrics import write_metrics
+
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    rec = _recording(pos, obstacles=[((0, 40, 5), 1.0)], columns={}, clearance_range=8.3)
+    m = compute_metrics(rec)
+    # the sphere 40 m off the path never came within the 8.3 m measured: inf, not a number
+    assert m["min_clearance"] == math.inf and m["last_obstacle_time"] is None
+    path = tmp_path / "m.json"
+    write_metrics(m, path)
+    text = path.read_text()
+    assert "Infinity" not in text and "NaN" not in text
+
+    def refuse(name: str) -> None:
+        raise AssertionError(f"non-JSON constant {name}")
+
+    data = json.loads(text, parse_constant=refuse)
+    assert data["min_clearance"] is None and data["min_floor_clearance"] is None
+    assert data["clearance"] == {"source": "recorded", "range": 8.3}
+    assert data["success"] is True
+
+
+def test_collisions_by_exact_distance_and_by_contact_and_the_crash_they_caused() -> None:
+    # recorded clearance 1 m except two dips: rows 50-54 at -0.1 m and rows 120-121 at
+    # -0.02 m (two events by distance); contacts scripted on rows 50-53 only (one event by
+    # contact): total max(2, 1) = 2
+    pos = _line(T20, (-10, 0, 5), (1, 0, 0))[:, None]
+    clear = np.full((201, 1), 1.0)
+    clear[50:55], clear[120:122] = -0.1, -0.02
+    contact = np.zeros((201, 1), bool)
+    contact[50:54] = True
+    crashed = np.zeros((201, 1), bool)
+    crashed[50:] = True
+    kwargs = {
+        "obstacles": [((0, 1.5, 5), 0.5)],
+        "contact_obstacle": contact,
+        "clearance_range": 8.3,
+    }
+    m = compute_metrics(_recording(pos, columns={"clearance": clear}, **kwargs))
+    col = m["collisions"]
+    assert col["drone_obstacle_by_distance"] == 2 and col["drone_obstacle_by_contact"] == 1
+    assert col["total"] == 2
+    assert m["min_clearance"] == pytest.approx(-0.1, abs=1e-12)
+    assert m["crashes"] == [] and m["failure_reasons"] == ["collision"]
+    # the crash monitor marked it at t = 4.996 s: a crash, a failure reason of its own
+    rec = _recording(
+        pos,
+        columns={"clearance": clear, "crashed": crashed},
+        crash_time=[4.996],
+        crash_reason=["obstacle"],
+        **kwargs,
+    )
+    m = compute_metrics(rec)
+    assert m["crashes"] == [{"drone": "d0", "time": 4.996, "reason": "obstacle"}]
+    assert m["success"] is False and m["failure_reasons"] == ["collision", "crash"]
+
+
+def test_a_drone_sinking_to_the_floor_is_a_floor_collision_and_a_crash() -> None:
+    # one drone sinking at 0.5 m/s from z = 5 m, resting on the floor (z = 0.03 m, its
+    # 0.04 m half-height pressed 1 cm in) from t = 10 s. Floor clearance z - 0.04: below
+    # zero from row 100 on (at t = 9.9 s z = 0.05 m): one event; the floor contact
+    # scripted on rows 100-200: one event. No obstacles.
+    z = np.maximum(5.0 - 0.5 * T20, 0.03)
+    pos = np.stack([np.zeros(201), np.zeros(201), z], axis=-1)[:, None]
+    touch = np.zeros((201, 1), bool)
+    touch[100:] = True
+    rec = _recording(
+        pos,
+        columns={"floor_clearance": z[:, None] - 0.04, "contact_floor": touch, "crashed": touch},
+        crash_time=[10.0],
+        crash_reason=["floor"],
+        clearance_range=3.0,
+    )
+    m = compute_metrics(rec)
+    assert m["min_clearance"] is None  # no obstacles
+    assert m["min_floor_clearance"] == pytest.approx(-0.01, abs=1e-12)
+    col = m["collisions"]
+    assert col["drone_floor_by_distance"] == 1 and col["drone_floor_by_contact"] == 1
+    assert col["total"] == 1
+    assert m["crashes"] == [{"drone": "d0", "time": 10.0, "reason": "floor"}]
+    assert m["failure_reasons"] == ["collision", "crash"]
+
+
+def test_a_spin_out_without_any_touch_fails_the_verdict() -> None:
+    # two drones hovering in their slots; the follower spun out at t = 3.25 s (no contact)
+    pos = np.stack([_line(T20, (0, 0, 5), (0, 0, 0)), _line(T20, (-3, 0, 5), (0, 0, 0))], axis=1)
+    crashed = np.zeros((201, 2), bool)
+    crashed[33:, 1] = True  # first marked at the row of t = 3.3 s
+    rec = _recording(
+        pos,
+        columns={"crashed": crashed},
+        crash_time=[None, 3.25],
+        crash_reason=["", "spin"],
+    )
+    m = compute_metrics(rec)
+    assert m["collisions"]["total"] == 0
+    assert m["crashes"] == [{"drone": "d1", "time": 3.25, "reason": "spin"}]
+    assert m["success"] is False and m["failure_reasons"] == ["crash"]
+    # a file whose meta does not name the crash: from the first marked row, no reason
+    rec = _recording(pos, columns={"crashed": crashed})
+    assert compute_metrics(rec)["crashes"] == [{"drone": "d1", "time": 3.3, "reason": ""}]
+
+
+def test_a_dropped_drone_on_the_floor_far_from_its_goal_is_crashed_and_stuck() -> None:
+    # flies +x at 1 m/s towards a target at (30, 0, 5), crashes at t = 5 s and lies on the
+    # floor at (5, 0, 0.04) from row 50 on, at rest, 25 m from the target: stuck from then
+    pos = _line(T20, (0, 0, 5), (1, 0, 0))[:, None]
+    pos[50:, 0] = [5.0, 0.0, 0.04]
+    vel = np.zeros_like(pos)
+    vel[:50, 0, 0] = 1.0
+    down = np.zeros((201, 1), bool)
+    down[50:] = True
+    rec = _recording(
+        pos,
+        vel=vel,
+        target=(30, 0, 5),
+        columns={"crashed": down},
+        crash_time=[5.0],
+        crash_reason=["tilt"],
+    )
+    m = compute_metrics(rec)
+    assert m["stuck"] is True and m["stuck_drones"] == ["d0"]
+    assert m["failure_reasons"] == ["crash", "leader not at target", "stuck"]
+
+
+def test_time_to_reform_from_the_recorded_clearance() -> None:
+    # leader along x, follower's slot (-2, 0, 0): 1 m off it until row 119, 0.2 m from row
+    # 120 (t = 12.0 s) on. Recorded clearance 2 m (an encounter) on rows 50-107, 9 m (not
+    # near) elsewhere: last encounter t = 10.7 s, re-formed 1.3 s after it.
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    follower = _line(T20, (-2, 0, 5), (1, 0, 0))
+    follower[:120, 1], follower[120:, 1] = -1.0, 0.2
+    clear = np.full((201, 2), 9.0)
+    clear[50:108, 1] = 2.0
+    rec = _recording(
+        np.stack([leader, follower], axis=1),
+        obstacles=[((50, 50, 5), 1.0)],
+        offsets=[[0, 0, 0], [-2, 0, 0]],
+        columns={"clearance": clear},
+        clearance_range=10.0,
+    )
+    m = compute_metrics(rec)
+    assert m["last_obstacle_time"] == pytest.approx(10.7, abs=1e-12)
+    assert m["time_to_reform"] == pytest.approx(1.3, abs=1e-12)
+    assert m["min_clearance"] == pytest.approx(2.0, abs=1e-12)
+
+
+# ---------------------------------------------------------- formation bound
+def _follower_off_by(error_after_settle: np.ndarray, path: str | None) -> Recording:
+    # leader along x at 1 m/s; follower's slot (-2, 0, 0); it flies 2 m beside its slot
+    # for t < 10 s (not counted) and ``error_after_settle`` beside it on rows 100-200
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    follower = _line(T20, (-2, 0, 5), (1, 0, 0))
+    follower[:100, 1] = 2.0
+    follower[100:, 1] = error_after_settle
+    extra = {} if path is None else {"leader_path": path}
+    return _recording(
+        np.stack([leader, follower], axis=1), offsets=[[0, 0, 0], [-2, 0, 0]], **extra
+    )
+
+
+@pytest.mark.parametrize("path", ["s_path", "spiral"])
+def test_a_path_mission_fails_when_its_formation_bound_is_exceeded(path: str) -> None:
+    # 0.6 m throughout: RMS 0.6 > 0.5 m
+    m = compute_metrics(_follower_off_by(np.full(101, 0.6), path))
+    assert m["formation_bound"] == {"applies": True, "rms": 0.5, "max": 1.0, "ok": False}
+    assert m["failure_reasons"] == ["formation bound exceeded"]
+    # 0.3 m with one row at 1.2 m: RMS sqrt((100 * 0.09 + 1.44) / 101) = 0.32 m, max 1.2 > 1
+    spike = np.full(101, 0.3)
+    spike[50] = 1.2
+    m = compute_metrics(_follower_off_by(spike, path))
+    assert m["slot_error"]["rms"] == pytest.approx(math.sqrt(10.44 / 101), abs=1e-12)
+    assert m["formation_bound"]["ok"] is False and m["success"] is False
+    # 0.45 m throughout (the 2 m before the settle time do not count): within the bound
+    m = compute_metrics(_follower_off_by(np.full(101, 0.45), path))
+    assert m["formation_bound"]["ok"] is True
+    assert m["success"] is True and m["failure_reasons"] == []
+
+
+@pytest.mark.parametrize("path", ["target", None])
+def test_the_formation_bound_applies_to_path_missions_only(path: str | None) -> None:
+    # the same 0.6 m error on a target mission, or a file that does not say its path (and
+    # carries no scene to read it from): no bound
+    m = compute_metrics(_follower_off_by(np.full(101, 0.6), path))
+    assert m["formation_bound"]["applies"] is False and m["formation_bound"]["ok"] is None
+    assert m["success"] is True
+
+
+# -------------------------------------------- files without the clearance column
+@pytest.fixture(scope="module")
+def wall_scene():
+    import mjswarm
+
+    # one drone by a wall 1 m thick, 10 m wide and 10 m tall: box of half sizes
+    # (0.5, 5, 5) centred at (0, 0, 5); its bounding sphere has radius sqrt(50.25) = 7.09 m
+    mission = mjswarm.mission_from_dict(
+        {
+            "name": "wall",
+            "timing": {"duration": 2.0, "dt_physics": 0.002, "control_hz": 100},
+            "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 20]},
+            "drones": {"start": [[2, -8, 5]]},
+            "formation": {"offsets": [[0, 0, 0]]},
+            "leader": {"path": "hover"},
+            "obstacles": [{"shape": "box", "half_size": [0.5, 5, 5], "pos": [0, 0, 5]}],
+        }
+    )
+    return mjswarm.build_scene(mission)
+
+
+def _along_the_wall(scene) -> Recording:
+    # level, along y from -8 to 8 m at x = 2 m, z = 5 m (0.8 m/s): a file of mjswarm 0.2.0
+    pos = _line(T20, (2, -8, 5), (0, 0.8, 0))[:, None]
+    rec = _recording(pos, obstacles=[((0, 0, 5), math.sqrt(50.25))])
+    rec.arrays["scene_xml"] = np.array(scene.xml)
+    rec.arrays["drone_radius"] = np.array(0.35)
+    return rec
+
+
+def test_a_file_without_clearance_is_measured_exactly_from_its_scene(wall_scene) -> None:
+    from mjswarm.io.metrics import evaluate_clearance, sphere_clearance
+
+    rec = _along_the_wall(wall_scene)
+    # the drone's collision disc (radius 0.35 m) beside the face x = 0.5 m while |y| <= 5:
+    # 2 - 0.5 - 0.35 = 1.15 m; beyond, the wall's vertical edge at (0.5, +-5):
+    # sqrt(1.5^2 + (|y| - 5)^2) - 0.35
+    y = -8.0 + 0.8 * T20
+    known = np.sqrt(1.5**2 + np.maximum(np.abs(y) - 5.0, 0.0) ** 2) - 0.35
+    exact = evaluate_clearance(rec)
+    assert exact.source == "exact" and exact.range == math.inf
+    np.testing.assert_allclose(exact.obstacle[:, 0], known, atol=1e-6)
+    # the floor (z = 0) under the disc's lower face (0.04 m below its centre): 4.96 m
+    np.testing.assert_allclose(exact.floor[:, 0], 4.96, atol=1e-6)
+    # the metrics use it: the bounding sphere would have said 2 - 7.09 - 0.35 = -5.44 m
+    assert sphere_clearance(rec.arrays).min() == pytest.approx(2 - math.sqrt(50.25) - 0.35)
+    m = compute_metrics(rec)
+    assert m["clearance"] == {"source": "exact", "range": math.inf}
+    assert m["min_clearance"] == pytest.approx(1.15, abs=1e-6)
+    assert m["min_floor_clearance"] == pytest.approx(4.96, abs=1e-6)
+    assert m["collisions"]["total"] == 0 and m["success"] is True
+    # measured to 1.5 m only: the samples farther than that (|y| > 5.87 m) read inf
+    near = evaluate_clearance(rec, max_distance=1.5)
+    np.testing.assert_array_equal(np.isinf(near.obstacle[:, 0]), known >= 1.5)

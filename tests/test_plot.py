@@ -184,18 +184,21 @@ def test_rotor_speeds_start_at_the_first_command_and_are_held(loaded) -> None:
 
 def _with_clearance(loaded: Recording, low: float) -> Recording:
     # one sphere of radius 1 on drone 0's path so that its clearance dips to ``low``; the
-    # others are far (tens of metres) from it
+    # others are far (tens of metres) from it. Its recorded exact clearance, as the recorder
+    # writes it for a sphere: |p - c| - 1 - drone radius, inf beyond the 8.3 m range
     t = loaded["time"].shape[0]
     r_drone = float(loaded["drone_radius"])
     centre = loaded["pos"][:, 0].copy()
     centre[:, 1] += np.linspace(30.0, 1.0 + r_drone + low, t)
+    clear = np.linalg.norm(loaded["pos"] - centre[:, None], axis=-1) - 1.0 - r_drone
     arrays = dict(
         loaded.arrays,
         obstacle_pos=centre[:, None],
         obstacle_vel=np.zeros((t, 1, 3)),
         obstacle_radius=np.array([1.0]),
+        clearance=np.where(clear < 8.3, clear, np.inf),
     )
-    return Recording(arrays=arrays, meta=loaded.meta)
+    return Recording(arrays=arrays, meta=dict(loaded.meta, clearance_range=8.3))
 
 
 def test_clearance_zooms_on_the_metres_that_matter(loaded) -> None:
@@ -204,15 +207,37 @@ def test_clearance_zooms_on_the_metres_that_matter(loaded) -> None:
     overview, main = fig.axes
     lo, hi = main.get_ylim()
     assert hi == pytest.approx(3.0) and -0.5 < lo < 0.0  # 0 to 3 m, and just below contact
-    assert overview.get_ylim()[1] > 25.0  # the whole range, above
+    assert 7.0 < overview.get_ylim()[1] < 10.0  # the whole range measured, above
     drones = [ln for ln in _lines(main) if ln.get_label().startswith("drone")]
     assert len(drones) == loaded.n
     (marker,) = [ln for ln in _lines(main) if ln.get_marker() == "v"]
     assert marker.get_ydata()[0] == pytest.approx(0.7, abs=1e-9)
-    assert {"0 (contact)", "minimum 0.70 m"} <= set(_legend(main))
+    assert {"0 (contact)", "minimum 0.70 m", "gaps: nothing within 8.3 m"} <= set(_legend(main))
+    # farther than the range: a gap in the line (NaN), not a number
+    y = drones[0].get_ydata()
+    far = ~np.isfinite(rec["clearance"][:, 0])
+    assert far.any() and np.isnan(y[far]).all() and np.isfinite(y[~far]).all()
     # an overlap is kept in view
     fig = _figure(clearance, _data(_with_clearance(loaded, -0.6)))
     assert fig.axes[1].get_ylim()[0] < -0.6
+
+
+def test_clearance_of_an_older_file_is_measured_on_the_exact_shapes(loaded) -> None:
+    from mjswarm.io.metrics import evaluate_clearance
+    from mjswarm.io.record import OPTIONAL
+
+    # a file of mjswarm 0.2.0 (no clearance column) of tiny.yaml, which has a box: the
+    # figure draws the clearance recomputed from scene_xml, which is the recorded one
+    old = Recording(
+        arrays={k: v for k, v in loaded.arrays.items() if k not in OPTIONAL}, meta=loaded.meta
+    )
+    exact = evaluate_clearance(old).obstacle
+    fig = _figure(clearance, _data(old))
+    drones = [ln for ln in _lines(fig.axes[1]) if ln.get_label().startswith("drone")]
+    for i, ln in enumerate(drones):
+        np.testing.assert_allclose(ln.get_ydata(), exact[:, i], atol=1e-9)
+        seen = np.isfinite(loaded["clearance"][:, i])
+        np.testing.assert_allclose(exact[seen, i], loaded["clearance"][seen, i], atol=1e-6)
 
 
 def test_inter_agent_minimum_lies_under_the_drones_curves(loaded) -> None:

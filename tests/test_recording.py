@@ -22,6 +22,7 @@ from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.io import record
 from mjswarm.io.record import (
     COMMAND_KEYS,
+    OPTIONAL,
     REQUIRED,
     SCHEMA_VERSION,
     Recorder,
@@ -80,17 +81,21 @@ def test_shapes(arrays: dict) -> None:
         "target_pos": (t, 3),
         "contact_obstacle": (t, N),
         "contact_drone": (t, N),
+        "contact_floor": (t, N),
+        "crashed": (t, N),
+        "clearance": (t, N),
+        "floor_clearance": (t, N),
         "drone_radius": (),
         "scene_xml": (),
         "meta": (),
     }
-    assert set(expected) == set(REQUIRED)
+    assert set(expected) == set(REQUIRED) | set(OPTIONAL)
     for key, shape in expected.items():
         assert arrays[key].shape == shape, key
 
 
 def test_dtypes(arrays: dict) -> None:
-    for key, (kind, ndim) in REQUIRED.items():
+    for key, (kind, ndim) in {**REQUIRED, **OPTIONAL}.items():
         arr = arrays[key]
         assert arr.ndim == ndim, key
         if kind == "f":
@@ -154,6 +159,17 @@ def test_world_is_recorded(arrays: dict) -> None:
     np.testing.assert_allclose(arrays["target_pos"], [[8.0, 8.0, 5.0]] * len(time))
     assert not arrays["contact_obstacle"].any()
     assert not arrays["contact_drone"].any()
+    assert not arrays["contact_floor"].any() and not arrays["crashed"].any()
+    # every obstacle within the 8.3 m the query reaches at every row (tiny's drones fly
+    # within 7 m of the sphere)
+    assert np.isfinite(arrays["clearance"]).all() and (arrays["clearance"] > 0.5).all()
+    # the floor (z = 0) from the collision disc (radius 0.35 m, half-height 0.04 m) tilted
+    # so that its axis has world z component c: its lowest point is 0.04 c + 0.35 sqrt(1 - c^2)
+    # below the centre
+    q = arrays["quat"]
+    c = 1.0 - 2.0 * (q[..., 1] ** 2 + q[..., 2] ** 2)
+    lowest = arrays["pos"][..., 2] - 0.04 * c - 0.35 * np.sqrt(np.maximum(1.0 - c**2, 0.0))
+    np.testing.assert_allclose(arrays["floor_clearance"], lowest, atol=1e-6)
 
 
 def test_scene_xml_replays_alone(arrays: dict) -> None:
@@ -177,6 +193,11 @@ def test_meta(meta: dict, recorded: Path, tiny_yaml: Path) -> None:
     offsets = meta["formation_offsets"]
     assert offsets == [[0, 0, 0], [-3, 0, 0], [0, -3, 0]]
     assert offsets[meta["leader_index"]] == [0, 0, 0]
+    assert meta["leader_path"] == "target"
+    # the improved field's reach: influence 3.5 + margin 0.3 + lead 1.5 + focal 3.0
+    assert meta["clearance_range"] == pytest.approx(8.3)
+    assert meta["crash"] == {"max_tilt_deg": 90.0, "max_rate": 10.0, "on_crash": "continue"}
+    assert meta["crash_time"] == [None] * N and meta["crash_reason"] == [""] * N
 
 
 def test_load_recording_accepts_the_file(recorded: Path, arrays: dict) -> None:
@@ -246,6 +267,10 @@ SERIES = [
     "obstacle_vel",
     "contact_obstacle",
     "contact_drone",
+    "contact_floor",
+    "crashed",
+    "clearance",
+    "floor_clearance",
 ]
 
 
@@ -255,6 +280,50 @@ def test_rejects_series_of_unequal_length(arrays: dict, tmp_path: Path, key: str
     _resave(bad, dict(arrays, **{key: arrays[key][:-1]}))
     with pytest.raises(RecordingError, match=rf"'{key}' has {T_FULL - 1} samples"):
         load_recording(bad)
+
+
+def test_a_file_from_before_the_crash_columns_still_loads(arrays: dict, tmp_path: Path) -> None:
+    old = tmp_path / "v020.npz"
+    _resave(old, {k: v for k, v in arrays.items() if k not in OPTIONAL})
+    rec = load_recording(old)
+    assert not set(OPTIONAL) & set(rec.arrays)
+    np.testing.assert_array_equal(rec["pos"], arrays["pos"])
+    # one of them without the others is not a recording this project wrote
+    _resave(old, {k: v for k, v in arrays.items() if k != "crashed"})
+    with pytest.raises(RecordingError, match="has 'contact_floor' but not 'crashed'"):
+        load_recording(old)
+    _resave(old, dict(arrays, clearance=arrays["clearance"].astype(np.float32)))
+    with pytest.raises(RecordingError, match="'clearance' has dtype float32"):
+        load_recording(old)
+
+
+@pytest.mark.parametrize("kind", ["text", "npy", "pickle", "empty"])
+def test_a_file_that_is_not_an_npz_archive_is_named_so(tmp_path: Path, kind: str) -> None:
+    import pickle
+
+    bad = tmp_path / f"{kind}.npz"
+    if kind == "text":
+        bad.write_text("time,x\n0,1\n")
+    elif kind == "npy":
+        with open(bad, "wb") as fh:
+            np.save(fh, np.arange(3.0))
+    elif kind == "pickle":
+        bad.write_bytes(pickle.dumps({"pos": [1, 2, 3]}))
+    else:
+        bad.write_bytes(b"")
+    with pytest.raises(RecordingError) as err:
+        load_recording(bad)
+    msg = str(err.value)
+    assert msg == f"{bad}: not an .npz archive (an mjswarm recording is one)"
+    assert "allow_pickle" not in msg
+
+
+def test_an_npz_holding_python_objects_is_refused_without_unpickling(tmp_path: Path) -> None:
+    bad = tmp_path / "objects.npz"
+    np.savez(bad, meta=np.array([{"schema_version": 2}], dtype=object))
+    with pytest.raises(RecordingError, match="holds pickled Python objects") as err:
+        load_recording(bad)
+    assert "allow_pickle" not in str(err.value)
 
 
 def test_rejects_a_missing_file(tmp_path: Path) -> None:
@@ -417,8 +486,8 @@ def test_in_memory_recording_equals_the_saved_file(tiny_scene, tmp_path: Path) -
     disk = load_recording(tmp_path / "r.npz")
     assert mem.meta == disk.meta
     assert mem.meta["scene"] == tiny_scene.source
-    assert set(mem.arrays) == set(disk.arrays) == set(REQUIRED)
-    for key in REQUIRED:
+    assert set(mem.arrays) == set(disk.arrays) == set(REQUIRED) | set(OPTIONAL)
+    for key in (*REQUIRED, *OPTIONAL):
         np.testing.assert_array_equal(mem[key], disk[key], err_msg=key)
 
 
@@ -514,3 +583,77 @@ def test_cli_refuses_a_recording_that_would_not_fit(tiny_yaml: Path, tmp_path: P
     assert rc == 2
     assert "would take about" in err and "TiB" in err and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
+
+
+# -------------------------------------------------------- exact clearance
+@pytest.fixture(scope="module")
+def box_and_cylinder() -> Recording:
+    # two drones fly 10 s towards (16, 0, 3) past a box (half sizes 1, 1, 3) at (7, 2.6, 3)
+    # and a full-height cylinder (radius 0.6 m) at (11, -2.2, 3), about 1.4 m from each
+    mission = mjswarm.mission_from_dict(
+        {
+            "name": "box_and_cylinder",
+            "timing": {"duration": 10.0, "dt_physics": 0.002, "control_hz": 100},
+            "arena": {"lower": [-20, -20, 0], "upper": [30, 20, 20]},
+            "drones": {"start": [[0, 0, 3], [-3, 0, 3]]},
+            "formation": {"offsets": [[0, 0, 0], [-3, 0, 0]]},
+            "leader": {"path": "target", "speed": 2.0},
+            "target": {"pos": [16, 0, 3]},
+            "obstacles": [
+                {"shape": "box", "half_size": [1, 1, 3], "pos": [7, 2.6, 3]},
+                {"shape": "cylinder", "radius": 0.6, "half_height": 3, "pos": [11, -2.2, 3]},
+            ],
+            "controller": {"type": "baseline"},
+        }
+    )
+    scene = mjswarm.build_scene(mission)
+    rec = Recorder.for_scene(scene)
+    mjswarm.Simulation(scene).run(10.0, [rec])
+    return rec.recording()
+
+
+def test_metrics_clearance_agrees_with_an_offline_evaluation_of_the_poses(
+    box_and_cylinder: Recording,
+) -> None:
+    from mjswarm.io.metrics import compute_metrics, evaluate_clearance
+
+    rec = box_and_cylinder
+    reach = rec.meta["clearance_range"]
+    recorded = rec["clearance"]
+    # the scene rebuilt from scene_xml alone, the recorded poses put in, measured again
+    offline = evaluate_clearance(rec)
+    assert offline.source == "exact" and np.isfinite(offline.obstacle).all()
+    seen = np.isfinite(recorded)
+    assert seen.mean() > 0.5  # most rows have an obstacle within the 8.3 m
+    np.testing.assert_array_equal(seen, offline.obstacle < reach)
+    assert np.abs(recorded[seen] - offline.obstacle[seen]).max() < 0.01
+    assert np.abs(rec["floor_clearance"] - offline.floor).max() < 0.01
+    m = compute_metrics(rec)
+    assert m["clearance"]["source"] == "recorded"
+    assert m["min_clearance"] == pytest.approx(offline.obstacle.min(), abs=0.01)
+    assert 0.5 < m["min_clearance"] < 3.0  # it came close to a surface, without touching
+    assert m["min_floor_clearance"] == pytest.approx(offline.floor.min(), abs=0.01)
+    assert m["collisions"]["total"] == 0 and m["crashes"] == [] and m["success"] is True
+
+
+def test_recorded_clearance_agrees_with_mujoco_pair_distances(box_and_cylinder) -> None:
+    # a third way: MuJoCo's pair distance (mj_geomDistance) from each drone's collision
+    # geom to each obstacle's geom, on a plain model compiled from scene_xml
+    rec = box_and_cylinder
+    model = mujoco.MjModel.from_xml_string(str(rec["scene_xml"]))
+    data = mujoco.MjData(model)
+    geom, body = mujoco.mjtObj.mjOBJ_GEOM, mujoco.mjtObj.mjOBJ_BODY
+    drones = [mujoco.mj_name2id(model, geom, f"drone{i}/collision") for i in range(2)]
+    obstacles = [
+        int(model.body_geomadr[mujoco.mj_name2id(model, body, f"obstacle{j}")]) for j in range(2)
+    ]
+    reach = rec.meta["clearance_range"]
+    for k in range(0, rec["time"].shape[0], 25):
+        data.qpos[:14] = np.concatenate([rec["pos"][k], rec["quat"][k]], axis=1).ravel()
+        mujoco.mj_kinematics(model, data)
+        for i, g in enumerate(drones):
+            dist = min(mujoco.mj_geomDistance(model, data, g, o, 50.0, None) for o in obstacles)
+            if np.isfinite(rec["clearance"][k, i]):
+                assert rec["clearance"][k, i] == pytest.approx(dist, abs=1e-6)
+            else:
+                assert dist >= reach

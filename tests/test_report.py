@@ -70,6 +70,14 @@ def _bad(kind: str, good: Path, folder: Path) -> Path:
     if kind == "foreign":
         np.savez(path, weights=np.arange(4.0), labels=np.array(["a", "b"]))
         return path
+    if kind == "not_npz":  # a pickle under an .npz name: refused by its first bytes
+        import pickle
+
+        path.write_bytes(pickle.dumps({"pos": [0.0, 0.0, 5.0]}))
+        return path
+    if kind == "objects":  # an archive holding a Python object: never unpickled
+        np.savez(path, meta=np.array([{"schema_version": 2}], dtype=object))
+        return path
     with np.load(good, allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
     if kind == "future":
@@ -88,6 +96,8 @@ BAD = {
     "foreign": "not an mjswarm recording (no 'meta')",
     "future": "schema version 99 is newer",
     "missing_key": "missing key 'pos'",
+    "not_npz": "not an .npz archive",
+    "objects": "not an mjswarm recording (it holds pickled Python objects)",
 }
 
 
@@ -109,6 +119,7 @@ def test_bad_recordings_are_one_line_errors(
     assert err.startswith("mjswarm: error: ") and err.count("\n") == 1, err
     assert BAD[kind] in err and bad.name in err
     assert "Traceback" not in err + captured.out
+    assert "allow_pickle" not in err  # no advice to unpickle a stranger's file
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # no output left behind
 
 
@@ -176,3 +187,58 @@ def test_report_says_when_a_recording_is_truncated(tmp_path: Path, capsys) -> No
     _hand_made(path, truncated=True)
     assert main(["report", str(path)]) == 0
     assert re.search(r"^truncated\s+yes", capsys.readouterr().out, flags=re.MULTILINE)
+
+
+def test_report_shows_floor_clearance_crashes_and_the_formation_bound(tmp_path: Path, capsys):
+    # the hand-made run above, with the columns of a current recording: the exact
+    # clearance to the sphere (least 1.75 m) is recorded as measured within 8.3 m; the
+    # drone sinks onto the floor at t = 12 s (floor clearance -0.01 m from then) and is
+    # marked crashed there
+    path = tmp_path / "by_hand.npz"
+    _hand_made(path, truncated=False)
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    t = arrays["time"]
+    x = t - 10.0
+    clear = np.sqrt(x**2 + 9.0) - 1.25
+    floor = np.where(t < 12.0, 4.96, -0.01)[:, None]
+    down = (t >= 12.0)[:, None]
+    arrays.update(
+        clearance=np.where(clear < 8.3, clear, np.inf)[:, None],
+        floor_clearance=floor,
+        contact_floor=down.copy(),
+        crashed=down.copy(),
+    )
+    meta = json.loads(str(arrays["meta"]))
+    meta.update(clearance_range=8.3, crash_time=[12.0], crash_reason=["floor"], leader_path="hover")
+    arrays["meta"] = np.array(json.dumps(meta))
+    np.savez(path, **arrays)
+    assert main(["report", str(path)]) == 0
+    table = capsys.readouterr().out
+    assert re.search(r"min obstacle clearance\s+1\.750 m$", table, flags=re.MULTILINE)
+    assert re.search(r"min floor clearance\s+-0\.010 m$", table, flags=re.MULTILINE)
+    assert re.search(r"collisions drone-floor\s+1 by distance, 1 by contact", table)
+    assert re.search(r"crashes\s+1$", table, flags=re.MULTILINE)
+    assert re.search(r"solo crashed\s+t = 12\.000 s \(floor\)", table)
+    assert re.search(r"verdict\s+FAILURE \(collision, crash\)", table)
+    assert "formation bound" not in table  # a hover mission of one drone: no bound
+    assert main(["report", str(path), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["crashes"] == [{"drone": "solo", "time": 12.0, "reason": "floor"}]
+    assert data["clearance"] == {"source": "recorded", "range": 8.3}
+
+
+def test_crash_lines_name_each_crashed_drone_in_the_order_they_crashed() -> None:
+    from mjswarm.io.report import crash_lines
+
+    lines = crash_lines(
+        ["drone0", "drone1", "drone2", "drone3"],
+        np.array([2.5, np.nan, 0.75, 1.0]),
+        np.array(["spin", "", "obstacle", "tilt"]),
+    )
+    assert lines == [
+        "drone2 crashed at t = 0.750 s (touched an obstacle)",
+        "drone3 crashed at t = 1.000 s (tipped over)",
+        "drone0 crashed at t = 2.500 s (spun out)",
+    ]
+    assert crash_lines(["a"], [None], [""]) == []

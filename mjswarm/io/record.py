@@ -21,8 +21,12 @@ key                       shape, dtype    meaning
 ``obstacle_vel``          (T, M, 3) f8    obstacle velocities [m/s]
 ``obstacle_radius``       (M,) f8         sphere radius, or bounding sphere's [m]
 ``target_pos``            (T, 3) f8       target position [m] (NaN without target)
-``contact_obstacle``      (T, N) bool     drone touches an obstacle (MuJoCo contact)
-``contact_drone``         (T, N) bool     drone touches another drone
+``contact_obstacle``      (T, N) bool     drone touched an obstacle (MuJoCo contact)
+``contact_drone``         (T, N) bool     drone touched another drone
+``contact_floor``         (T, N) bool     drone touched the floor
+``crashed``               (T, N) bool     drone has crashed (latched: stays True)
+``clearance``             (T, N) f8       exact distance to the nearest obstacle surface [m]
+``floor_clearance``       (T, N) f8       exact distance to the floor [m]
 ``drone_radius``          () f8           airframe collision radius, rotors included [m]
 ``scene_xml``             () str          the scene MJCF (the run replays from it alone)
 ``meta``                  () str          JSON, see below
@@ -39,12 +43,39 @@ command and reference columns: nothing was commanded after it. Decimated
 (``every > 1``), row ``k`` holds the command of the tick starting at ``time[k]``;
 the ticks between two rows are not recorded.
 
+Contacts and crashes come from the run's crash monitor
+(:class:`~mjswarm.vehicle.crash.CrashMonitor`), which looks at MuJoCo's contacts
+after every physics substep: ``contact_*`` of row ``k`` is True when the drone
+touched that kind of thing at any substep since the previous row (the whole tick
+that ended at ``time[k]``; decimated, every tick since the previous row), not only
+at the instant ``time[k]``; row 0 (no tick yet) is False. ``crashed`` is the
+monitor's latched mark at ``time[k]`` (a touch, a tilt past ``max_tilt_deg`` or a
+spin above ``max_rate``: see :mod:`mjswarm.vehicle.crash`).
+
+``clearance`` and ``floor_clearance`` are the signed distances from the drone's
+collision geometry (the rotor-disc cylinder) to the nearest obstacle surface and to
+the floor at ``time[k]``, measured by MuJoCo's collision pipeline on the exact
+shapes (:class:`~mjswarm.world.geometry.GeometryQuery`, the same query the planner
+reads): negative when they overlap. The query only reaches ``meta["clearance_range"]``
+metres: a drone with nothing within that range has ``+inf`` there (``inf`` means
+"farther than the range", not "no obstacle").
+
+These four keys were added within schema version 2: a version-2 file written by
+mjswarm 0.2.0 or earlier has none of them and still loads (the metrics then measure the
+clearance from ``scene_xml``, see :mod:`mjswarm.io.metrics`); a file that has one
+of them has all four, checked like the others (:data:`OPTIONAL`).
+
 ``meta`` holds ``schema_version``, ``mjswarm_version``, ``mujoco_version``,
 ``scene``, ``mission``, ``seed``, ``dt_physics``, ``dt_control``, ``record_dt``,
 ``drone_names``, ``leader_index``, ``formation_offsets`` (one [dx, dy, dz] per
 drone in the leader's yaw frame), ``obstacle_names``, ``controller``, ``apf``,
 ``truncated`` (true when the run was interrupted and the file holds the samples
-up to then) and, where the mission has them, ``expected_final_pos``.
+up to then) and, where the mission has them, ``expected_final_pos``. Since the
+crash keys: ``leader_path`` (the mission's ``leader.path``), ``clearance_range``
+(the query range of ``clearance`` [m]), ``crash`` (the mission's crash settings:
+``max_tilt_deg``, ``max_rate``, ``on_crash``), ``crash_time`` (per drone, when it
+crashed [s], null if it did not) and ``crash_reason`` (per drone: ``obstacle``,
+``drone``, ``floor``, ``tilt``, ``spin``, or ``""``).
 
 Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
 tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
@@ -119,6 +150,15 @@ REQUIRED: dict[str, tuple[str, int]] = {
     "meta": ("U", 0),
 }
 
+#: keys added within version 2 (all or none), checked like REQUIRED when present; a file
+#: written by mjswarm 0.2.0 or earlier has none of them.
+OPTIONAL: dict[str, tuple[str, int]] = {
+    "contact_floor": ("b", 2),
+    "crashed": ("b", 2),
+    "clearance": ("f", 2),
+    "floor_clearance": ("f", 2),
+}
+
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
 #: the spare chunk is written a slice of about this many bytes at a time (every row at
@@ -149,6 +189,10 @@ def series_layout(n: int, m: int) -> dict[str, tuple[tuple[int, ...], type, Any]
         "target_pos": ((3,), f8, 0.0),
         "contact_obstacle": ((n,), np.bool_, False),
         "contact_drone": ((n,), np.bool_, False),
+        "contact_floor": ((n,), np.bool_, False),
+        "crashed": ((n,), np.bool_, False),
+        "clearance": ((n,), f8, math.inf),
+        "floor_clearance": ((n,), f8, math.inf),
     }
 
 
@@ -238,6 +282,9 @@ class Recorder:
         self._k = 0  # rows written
         self._ticks = 0
         self._closed = False
+        self._touched = np.zeros((3, 0), dtype=bool)
+        self._m = 0
+        self._clearance_range = math.inf
 
     @classmethod
     def for_scene(
@@ -301,11 +348,10 @@ class Recorder:
         self._k = 0
         self._ticks = 0
         self._closed = False
-        self._drone_body = np.zeros(sim.model.nbody, dtype=bool)
-        self._drone_body[1 : n + 1] = True
-        self._obstacle_body = np.zeros(sim.model.nbody, dtype=bool)
-        for name in (o.name for o in sim.mission.obstacles):
-            self._obstacle_body[mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, name)] = True
+        # touches since the last row (decimated: the ticks between two rows add up here)
+        self._touched = np.zeros((3, n), dtype=bool)
+        self._m = m
+        self._clearance_range = float(sim.proximity.range)
         self._state_row(sim)
 
     def after_tick(self, sim: SimView) -> None:
@@ -313,6 +359,10 @@ class Recorder:
         if (self._ticks % self.every) == 0:
             self._command_row(sim)
         self._ticks += 1
+        touched = self._touched
+        touched[0] |= sim.touch_obstacle
+        touched[1] |= sim.touch_drone
+        touched[2] |= sim.touch_floor
         if self._ticks % self.every == 0:
             self._state_row(sim)
 
@@ -406,8 +456,7 @@ class Recorder:
         r = k - self._base
         if r % self._touch_batch == self._touch_batch - 1:
             self._pretouch()
-        d = sim.data
-        a["time"][r] = d.time
+        a["time"][r] = sim.time
         a["pos"][r] = sim.pos
         a["quat"][r] = sim.quat
         a["vel"][r] = sim.vel
@@ -416,23 +465,22 @@ class Recorder:
         a["obstacle_pos"][r] = now.obstacle_pos
         a["obstacle_vel"][r] = now.obstacle_vel
         a["target_pos"][r] = now.target_pos
-        ncon = d.ncon
-        if ncon:
-            n = sim.n
-            geoms = d.contact.geom[:ncon]
-            b1 = sim.model.geom_bodyid[geoms[:, 0]]
-            b2 = sim.model.geom_bodyid[geoms[:, 1]]
-            dr1, dr2 = self._drone_body[b1], self._drone_body[b2]
-            ob1, ob2 = self._obstacle_body[b1], self._obstacle_body[b2]
-            hit_o = np.zeros(n + 1, dtype=bool)
-            hit_o[np.where(dr1 & ob2, b1, 0)] = True
-            hit_o[np.where(dr2 & ob1, b2, 0)] = True
-            hit_d = np.zeros(n + 1, dtype=bool)
-            both = dr1 & dr2
-            hit_d[np.where(both, b1, 0)] = True
-            hit_d[np.where(both, b2, 0)] = True
-            a["contact_obstacle"][r] = hit_o[1:]
-            a["contact_drone"][r] = hit_d[1:]
+        touched = self._touched
+        a["contact_obstacle"][r] = touched[0]
+        a["contact_drone"][r] = touched[1]
+        a["contact_floor"][r] = touched[2]
+        touched[:] = False
+        a["crashed"][r] = sim.crashed
+        # nearest surface of each kind, from the pairs the planner reads (cached on the
+        # instant's Proximity): obstacles are ``other < M``, the floor ``other == M``
+        surf = now.proximity.surfaces
+        clear, floor = a["clearance"][r], a["floor_clearance"][r]
+        clear.fill(math.inf)
+        floor.fill(math.inf)
+        if len(surf):
+            solid = surf.other < self._m
+            np.minimum.at(clear, surf.drone[solid], surf.dist[solid])
+            np.minimum.at(floor, surf.drone[~solid], surf.dist[~solid])
         self._k = k + 1
 
     def _command_row(self, sim: SimView) -> None:
@@ -513,7 +561,7 @@ class Recorder:
             "scene": self.scene,
             "mission": mission.name,
             "seed": int(sim.seed),
-            "dt_physics": float(sim.model.opt.timestep),
+            "dt_physics": float(getattr(sim, "dt_physics", None) or sim.model.opt.timestep),
             "dt_control": float(sim.dt_control),
             "record_dt": float(sim.dt_control * self.every),
             "drone_names": list(mission.drones.names),
@@ -523,7 +571,11 @@ class Recorder:
             "controller": mission.controller,
             "apf": dataclasses.asdict(mission.apf_settings),
             "truncated": bool(truncated),
+            "leader_path": mission.leader.path,
+            "clearance_range": self._clearance_range,
+            "crash": dataclasses.asdict(mission.crash),
         }
+        out.update(_crash_meta(sim))
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
         return out
@@ -570,6 +622,17 @@ class Recorder:
                         np.lib.format.write_array(f, value, allow_pickle=False)
 
 
+def _crash_meta(sim: Any) -> dict[str, list[Any]]:
+    """``crash_time`` (null where none) and ``crash_reason`` per drone, of a view or simulation."""
+    monitor = sim if hasattr(sim, "crash_time") else sim.crash
+    times = np.asarray(monitor.crash_time, dtype=np.float64)
+    reasons = [str(r) for r in np.asarray(monitor.crash_reason)]
+    return {
+        "crash_time": [float(t) if math.isfinite(t) else None for t in times],
+        "crash_reason": reasons,
+    }
+
+
 def _write_npy(zf: zipfile.ZipFile, key: str, parts: list[np.ndarray], empty: np.ndarray) -> None:
     """One ``.npy`` member from consecutive chunks, written chunk by chunk (no joined copy)."""
     rows = sum(p.shape[0] for p in parts)
@@ -605,11 +668,14 @@ class Recording:
             * ``obstacle_pos``, ``obstacle_vel`` (T, M, 3) [m], [m/s];
               ``obstacle_radius`` (M,) [m]; ``target_pos`` (T, 3) [m] (NaN: none);
             * ``contact_obstacle``, ``contact_drone`` (T, N) bool;
-            * ``drone_radius`` () [m]; ``scene_xml`` () str; ``meta`` () str (JSON).
+            * ``drone_radius`` () [m]; ``scene_xml`` () str; ``meta`` () str (JSON);
+            * in files written after mjswarm 0.2.0 (:data:`OPTIONAL`): ``contact_floor``,
+              ``crashed`` (T, N) bool; ``clearance``, ``floor_clearance`` (T, N) [m]
+              (``inf``: nothing within ``meta["clearance_range"]``).
         meta: the parsed ``meta`` (see :mod:`mjswarm.io.record`): ``drone_names``,
             ``leader_index``, ``formation_offsets``, ``dt_control``, ``record_dt``,
-            ``truncated``, ``schema_version`` and ``converted_from`` (1 for a
-            converted version-1 file) among others.
+            ``truncated``, ``schema_version``, ``converted_from`` (1 for a
+            converted version-1 file), ``crash_time`` and ``crash_reason`` among others.
     """
 
     arrays: dict[str, np.ndarray]
@@ -640,6 +706,21 @@ def _from_v1(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return out
 
 
+#: how a zip archive (hence an ``.npz``) starts: a local file header, or an empty archive's end
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
+
+
+def _check_zip_header(p: Path) -> None:
+    """RecordingError unless ``p`` starts like a zip archive (an ``.npz`` is one)."""
+    try:
+        with open(p, "rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:
+        raise RecordingError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+    if head not in _ZIP_MAGIC:
+        raise RecordingError(f"{p}: not an .npz archive (an mjswarm recording is one)")
+
+
 def load_recording(path: str | Path) -> Recording:
     """Read and validate a recording; RecordingError names what is wrong.
 
@@ -648,10 +729,17 @@ def load_recording(path: str | Path) -> Recording:
     p = Path(path)
     if not p.exists():
         raise RecordingError(f"{p}: no such recording")
+    _check_zip_header(p)
     try:
         with np.load(p, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+    except ValueError as exc:
+        if "allow_pickle" in str(exc):  # a member holds Python objects: never unpickled
+            raise RecordingError(
+                f"{p}: not an mjswarm recording (it holds pickled Python objects)"
+            ) from None
+        raise RecordingError(f"{p}: not a readable .npz recording ({exc})") from None
+    except (zipfile.BadZipFile, OSError, EOFError) as exc:
         raise RecordingError(f"{p}: not a readable .npz recording ({exc})") from None
     missing = [k for k in REQUIRED if k not in arrays]
     if "meta" in missing:
@@ -671,7 +759,12 @@ def load_recording(path: str | Path) -> Recording:
         )
     if missing:
         raise RecordingError(f"{p}: missing key {missing[0]!r}")
-    for key, (kind, ndim) in REQUIRED.items():
+    present = [k for k in OPTIONAL if k in arrays]
+    if present and len(present) != len(OPTIONAL):
+        lacking = next(k for k in OPTIONAL if k not in arrays)
+        raise RecordingError(f"{p}: has {present[0]!r} but not {lacking!r}")
+    expected = {**REQUIRED, **{k: OPTIONAL[k] for k in present}}
+    for key, (kind, ndim) in expected.items():
         arr = arrays[key]
         wrong_float = kind == "f" and arr.dtype != np.float64
         if arr.dtype.kind != kind or wrong_float or arr.ndim != ndim:
@@ -681,6 +774,7 @@ def load_recording(path: str | Path) -> Recording:
             )
     t = arrays["time"].shape[0]
     series = [k for k, (_, ndim) in REQUIRED.items() if ndim >= 1 and k not in _CONSTANT]
+    series += present
     for key in series:
         if arrays[key].shape[0] != t:
             raise RecordingError(

@@ -9,13 +9,15 @@ times in seconds. The command that prints them is ``mjswarm report``
 
 from __future__ import annotations
 
-import json
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 from mjswarm.errors import ConfigError, RecordingError
+from mjswarm.io.metrics import json_ready, metrics_json
+
+__all__ = ["crash_lines", "format_json", "format_table", "json_ready", "recording_metrics"]
 
 
 def recording_metrics(
@@ -45,19 +47,42 @@ def recording_metrics(
 
 
 def format_json(metrics: Mapping[str, Any]) -> str:
-    """The metrics as indented, key-sorted strict JSON (non-finite numbers as ``null``)."""
-    return json.dumps(json_ready(metrics), indent=2, sort_keys=True, allow_nan=False) + "\n"
+    """The metrics as indented, key-sorted strict JSON (non-finite numbers as ``null``).
+
+    The same text :func:`mjswarm.io.metrics.write_metrics` writes.
+    """
+    return metrics_json(metrics)
 
 
-def json_ready(value: Any) -> Any:
-    """``value`` with every non-finite float replaced by ``None`` (strict JSON)."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Mapping):
-        return {k: json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
-    return value
+def crash_lines(
+    names: Iterable[str], times: Iterable[float | None], reasons: Iterable[str]
+) -> list[str]:
+    """One line per crashed drone, in the order they crashed: ``drone1 crashed at t = ...``.
+
+    Args:
+        names: the drones' names.
+        times: when each crashed [s] (NaN or None: it did not), e.g. ``SimView.crash_time``.
+        reasons: why (``obstacle``, ``drone``, ``floor``, ``tilt``, ``spin``).
+    """
+    crashed = [
+        (float(t), name, str(why))
+        for name, t, why in zip(names, times, reasons, strict=True)
+        if t is not None and math.isfinite(float(t))
+    ]
+    return [
+        f"{name} crashed at t = {t:.3f} s ({_REASON_TEXT.get(why, why or 'unknown')})"
+        for t, name, why in sorted(crashed)
+    ]
+
+
+#: how each crash reason reads in a sentence
+_REASON_TEXT = {
+    "obstacle": "touched an obstacle",
+    "drone": "touched another drone",
+    "floor": "touched the floor",
+    "tilt": "tipped over",
+    "spin": "spun out",
+}
 
 
 def _m(x: Any, unit: str = "m", digits: int = 3) -> str:
@@ -65,6 +90,16 @@ def _m(x: Any, unit: str = "m", digits: int = 3) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
     return f"{x:.{digits}f} {unit}".rstrip()
+
+
+def _clearance_text(x: Any, reach: Any, source: Any) -> str:
+    """A clearance with its unit; beyond the measured range, ``> range``; unknown, a dash."""
+    if x is None:
+        return "-"
+    if isinstance(x, float) and math.isinf(x) and x > 0:
+        return f"> {reach:.3f} m (nothing nearer)" if isinstance(reach, (int, float)) else "-"
+    text = _m(x)
+    return f"{text} ({source})" if source and source != "recorded" else text
 
 
 def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source: str = "") -> str:
@@ -99,21 +134,33 @@ def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source:
         row(f"  {p['drone']}", f"{_m(p['rms'])} / {_m(p['max'])}")
     row("  worst follower", f"{_m(slot['rms'])} / {_m(slot['max'])}")
 
+    bound = metrics.get("formation_bound") or {}
+    if bound.get("applies"):
+        ok = bound.get("ok")
+        state = "within" if ok else ("exceeded" if ok is False else "- (no samples)")
+        row("  formation bound", f"rms <= {bound['rms']:g} m, max <= {bound['max']:g} m: {state}")
+
     section("safety")
     row("  min inter-agent distance", _m(metrics["min_inter_agent_distance"]))
     row("  2 x drone radius", _m(2.0 * metrics["drone_radius"]))
-    row("  min obstacle clearance", _m(metrics["min_clearance"]))
+    how = (metrics.get("clearance") or {}).get("source")
+    reach = (metrics.get("clearance") or {}).get("range")
+    row("  min obstacle clearance", _clearance_text(metrics["min_clearance"], reach, how))
+    row("  min floor clearance", _clearance_text(metrics.get("min_floor_clearance"), reach, how))
     col = metrics["collisions"]
-    row(
-        "  collisions drone-obstacle",
-        f"{col['drone_obstacle_by_distance']} by distance, "
-        f"{col['drone_obstacle_by_contact']} by contact",
-    )
-    row(
-        "  collisions drone-drone",
-        f"{col['drone_drone_by_distance']} by distance, {col['drone_drone_by_contact']} by contact",
-    )
+    for kind, label in (("obstacle", "drone-obstacle"), ("drone", "drone-drone"),
+                        ("floor", "drone-floor")):  # fmt: skip
+        if f"drone_{kind}_by_distance" in col:
+            row(
+                f"  collisions {label}",
+                f"{col[f'drone_{kind}_by_distance']} by distance, "
+                f"{col[f'drone_{kind}_by_contact']} by contact",
+            )
     row("  collisions total", str(col["total"]))
+    crashed = metrics.get("crashes") or []
+    row("  crashes", str(len(crashed)) if crashed else "none")
+    for c in crashed:
+        row(f"  {c['drone']} crashed", f"t = {c['time']:.3f} s ({c['reason'] or 'unknown'})")
 
     section("goals")
     row("  leader to target (final)", _m(metrics["leader_to_target_final"]))

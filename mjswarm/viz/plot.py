@@ -18,9 +18,11 @@ figures, each ``size`` pixels at ``dpi`` (:func:`plot_recording`; the command is
 ``slot_error.png``
     distance of each follower to its formation slot, with the 0.5 m re-form tolerance.
 ``clearance.png``
-    each drone's smallest obstacle clearance (surface to surface), with the zero line and
-    the minimum marked (only with obstacles): the main panel is cut to the 0-3 m that
-    decide safety (lower if a drone overlapped), a small panel above shows the full range.
+    each drone's exact clearance to the nearest obstacle surface (from its collision
+    geometry, as the metrics measure it: :func:`mjswarm.io.metrics.clearances`), with the
+    zero line and the minimum marked (only with obstacles): the main panel is cut to the
+    0-3 m that decide safety (lower if a drone overlapped), a small panel above shows the
+    full range. Where nothing was within the recorded query range the line has a gap.
 ``inter_agent.png``
     each drone's distance to its nearest neighbour, the swarm minimum as a grey band
     under them, and the 2 x drone radius line (only with two drones or more).
@@ -124,7 +126,7 @@ class PlotData:
         by_name = {o.name: o for o in mission.obstacles}
         shapes: list[np.ndarray] | None = None
         if names and all(n in by_name for n in names):
-            shapes = [np.asarray(by_name[n].geometry.outline(), float) for n in names]
+            shapes = [by_name[n].outline() for n in names]  # as turned
         drones = rec.meta.get("drone_names") or ["drone0"]
         try:
             w_max: float | None = Airframe.from_model(model, prefix=f"{drones[0]}/").max_rotor_speed
@@ -567,16 +569,19 @@ def slot_error(fig: Any, data: PlotData) -> None:
     axes[0].set_ylim(bottom=0.0)
 
 
-def clearances(data: PlotData) -> np.ndarray:
-    """``(T, N)`` smallest clearance over the obstacles [m], surface to surface."""
-    a = data.rec.arrays
-    obs = np.asarray(a["obstacle_pos"])
-    r = np.asarray(a["obstacle_radius"])
-    rd = float(a["drone_radius"])
-    out = np.empty(data.pos.shape[:2])
-    for i in range(data.n):  # (T, M) per drone keeps memory at T x M
-        out[:, i] = (np.linalg.norm(data.pos[:, i, None] - obs, axis=-1) - r[None] - rd).min(axis=1)
-    return out
+def clearances(data: PlotData) -> tuple[np.ndarray, float]:
+    """``(T, N)`` exact clearance to the nearest obstacle surface [m], and the range measured.
+
+    The metrics' own (:func:`mjswarm.io.metrics.clearances`): the recorded column, or for
+    an older file the sphere formula (all spheres) or the offline exact evaluation.
+    ``inf`` where nothing was within the range (``inf`` when everything was measured).
+    """
+    from mjswarm.io.metrics import clearances as measured
+
+    clear = measured(data.rec)
+    if clear.obstacle is None:
+        return np.full(data.pos.shape[:2], np.inf), clear.range
+    return clear.obstacle, clear.range
 
 
 #: upper end of the clearance panel [m]: the distances at which avoidance matters
@@ -584,19 +589,28 @@ CLEARANCE_VIEW = 3.0
 
 
 def clearance(fig: Any, data: PlotData) -> None:
-    """Each drone's smallest obstacle clearance against time, zoomed to the 0-3 m that matter.
+    """Each drone's exact obstacle clearance against time, zoomed to the 0-3 m that matter.
 
-    The main panel's y axis runs from just below 0 (further down if a drone overlapped) to
+    The clearance is the distance from the drone's collision geometry to the nearest
+    obstacle surface (:func:`clearances`), not to a bounding sphere. The main panel's y
+    axis runs from just below 0 (further down if a drone overlapped) to
     :data:`CLEARANCE_VIEW` (or 1 m above the minimum, if that is higher); the small panel
     above it shows the whole range, with the zoomed band shaded.
     """
     from matplotlib.lines import Line2D
 
-    clear = clearances(data)
-    k_min, i_min = np.unravel_index(int(np.argmin(clear)), clear.shape)
+    exact, reach = clearances(data)
+    clear = np.where(np.isfinite(exact), exact, np.nan)  # beyond the range: a gap
+    measured = bool(np.isfinite(clear).any())
+    k_min, i_min = np.unravel_index(int(np.nanargmin(clear)) if measured else 0, clear.shape)
     lowest = float(clear[k_min, i_min])
     zero: dict[str, Any] = {"color": "black", "linewidth": 1.2, "linestyle": "--"}
     mark: dict[str, Any] = {"marker": "v", "color": "black", "markersize": 8, "linestyle": "none"}
+    keys = [Line2D([], [], label="0 (contact)", **zero)]
+    if measured:
+        keys.append(Line2D([], [], label=f"minimum {lowest:.2f} m", **mark))
+    if np.isfinite(reach):
+        keys.append(Line2D([], [], label=f"gaps: nothing within {reach:g} m", color="none"))
     overview, main = fig.subplots(2, 1, sharex=True, height_ratios=[1, 3])
     _per_drone(
         fig,
@@ -605,15 +619,13 @@ def clearance(fig: Any, data: PlotData) -> None:
         ["clearance [m]"],
         "smallest obstacle clearance (below 0: overlap)",
         axes=[main],
-        keys=[
-            Line2D([], [], label="0 (contact)", **zero),
-            Line2D([], [], label=f"minimum {lowest:.2f} m", **mark),
-        ],
+        keys=keys,
     )
     main.axhline(0.0, **zero)
-    main.plot(data.time[k_min], lowest, zorder=5, **mark)
-    bottom = min(-0.2, lowest - 0.2)
-    top = max(CLEARANCE_VIEW, lowest + 1.0)
+    bottom, top = -0.2, CLEARANCE_VIEW
+    if measured:
+        main.plot(data.time[k_min], lowest, zorder=5, **mark)
+        bottom, top = min(bottom, lowest - 0.2), max(top, lowest + 1.0)
     main.set_ylim(bottom, top)
     main.axhspan(bottom, 0.0, color="red", alpha=0.08, zorder=0)
     main.set_title(f"smallest obstacle clearance, {bottom:.1f} to {top:.1f} m (below 0: overlap)")
