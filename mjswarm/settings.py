@@ -56,7 +56,7 @@ def settings_from_mapping(cls: type[T], data: Any, where: str) -> T:
     except MjswarmError as exc:
         # a message that starts with the field's name ("radius: must be > 0") names the key
         msg = str(exc)
-        sep = "." if msg.split(":", 1)[0] in valid else ": "
+        sep = "." if msg.split(":", 1)[0].split("[", 1)[0] in valid else ": "
         raise ConfigError(f"{where}{sep}{msg}") from None
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{where}: {' '.join(str(exc).split())}") from None

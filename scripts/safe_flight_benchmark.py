@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-FAMILIES = ("forest", "city", "wall")
+FAMILIES = ("forest", "city", "wall", "capsules", "rocks")
 FIELDS = ("classic", "improved")
 
 

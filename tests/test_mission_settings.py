@@ -195,8 +195,11 @@ BAD: dict[str, tuple[Callable[[dict[str, Any]], None], str]] = {
         "controller.pid: unknown key; valid keys here: baseline, mpc, type",
     ),
     "apf_typo": (_set("apf", {"k_vv": 1}), "apf.k_vv: unknown key; valid keys here: field"),
-    "apf_value": (_set("apf", {"k_v": -1.0}), "apf: APFSettings.k_v must be >= 0"),
-    "apf_field": (_set("apf", {"field": "strong"}), "apf: APFSettings.field"),
+    "apf_value": (_set("apf", {"k_v": -1.0}), "apf.k_v: must be >= 0, got -1"),
+    "apf_rep": (_set("apf", {"k_rep": -1}), "apf.k_rep: must be >= 0, got -1"),
+    "apf_field": (_set("apf", {"field": "strong"}), "apf.field: must be one of 'improved'"),
+    "apf_word": (_set("apf", {"k_att": "x"}), "apf.k_att: expected a number, got 'x'"),
+    "apf_epsilon": (_set("apf", {"influence": 0.01}), "apf.influence: must be > epsilon (0.05)"),
     "gains_typo": (_set("formation.gains", {"betta": [1, 2, 3, 4]}), "formation.gains.betta"),
     "gains_shape": (_set("formation.gains", {"gamma": [1, 2, 3]}), "formation.gains: "),
     "gains_unstable": (_set("formation.gains", {"gamma": [4, -3]}), "formation.gains: "),
@@ -398,7 +401,9 @@ def test_a_registered_motion_is_evaluated_and_flown(registered, tiny_yaml: Path)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class _Capsule:
+class _Pill:
+    """A plug-in shape (a capsule under another name), defined outside the package."""
+
     radius: float
     half_height: float
     geom_type: ClassVar[str] = "capsule"
@@ -422,15 +427,15 @@ class _Capsule:
             np.linalg.norm(p - np.stack([0 * axis, 0 * axis, axis], axis=1), axis=1) - self.radius
         )
 
-    def outline(self) -> np.ndarray:
+    def outline(self, rot: np.ndarray | None = None) -> np.ndarray:
         a = np.linspace(0, 2 * math.pi, 32, endpoint=False)
         return self.radius * np.stack([np.cos(a), np.sin(a)], axis=1)
 
 
 def test_a_registered_shape_builds_checks_starts_and_round_trips(registered, tiny_yaml) -> None:
-    registered(SHAPES, "capsule", _Capsule)
+    registered(SHAPES, "pill", _Pill)
     m = _tiny(tiny_yaml)
-    m["obstacles"][1] = {"shape": "capsule", "radius": 0.5, "half_height": 2.0, "pos": [-6, 6, 5]}
+    m["obstacles"][1] = {"shape": "pill", "radius": 0.5, "half_height": 2.0, "pos": [-6, 6, 5]}
     scene = build_scene(_load(m))
     gid = mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_GEOM, "obstacle1/geom")
     assert scene.model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_CAPSULE
@@ -440,7 +445,7 @@ def test_a_registered_shape_builds_checks_starts_and_round_trips(registered, tin
     assert sim.obstacle_radius[1] == 2.5
     # the scene's own XML agrees with its mission; a start on the capsule's axis does not
     model, mission = model_from_xml(scene.xml, origin="capsule.xml")
-    assert mission.obstacles[1].shape == "capsule"
+    assert mission.obstacles[1].shape == "pill"
     m["drones"]["start"][2] = [-6.0, 6.7, 6.9]  # 0.2 m from the side, within 0.35 m
     with pytest.raises(ConfigError, match=r"drone2 starts touching obstacle 'obstacle1'"):
         build_xml(_load(m))
@@ -482,6 +487,22 @@ def _keys_the_parser_reads(monkeypatch: pytest.MonkeyPatch, tiny_yaml: Path) -> 
     m["formation"] = {"polar": [[3, 180, 0], [3, 270, 0]], "gains": {}}
     m["target"]["motion"] = {"type": "waypoints", "points": [[9, 9, 5]], "speed": 1.0}
     m["obstacles"].append({"shape": "cylinder", "radius": 1, "half_height": 2, "pos": [9, -9, 5]})
+    m["obstacles"].append(
+        {
+            "shape": "capsule",
+            "radius": 1,
+            "half_height": 2,
+            "pos": [9, 9, 15],
+            "euler_deg": [0, 0, 9],
+        }
+    )
+    m["obstacles"].append(
+        {"shape": "ellipsoid", "radii": [1, 2, 1], "pos": [-9, -9, 15], "quat": [1, 0, 0, 0]}
+    )
+    cube = [[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    m["obstacles"].append(
+        {"shape": "mesh", "parts": [cube], "scale": 2, "hull": False, "pos": [-9, 9, 15]}
+    )
     m["physics"] = {"contacts": True, "forces": []}
     m["planner"] = {"type": "paper"}
     m["render"] = {"camera": "top", "fps": 10, "width": 64, "height": 48}

@@ -237,6 +237,54 @@ HAND_EDITS: dict[str, tuple[str, str, list[str]]] = {
         '    <body name="target"',
         ["body 'rock' is in the XML but not in its embedded mission"],
     ),
+    "obstacle_turned": (
+        OBSTACLE0,
+        OBSTACLE0.replace('mocap="true"', 'quat="0.9 0.1 0 0" mocap="true"'),
+        ["body 'obstacle0'", "orientation (wxyz) is [0.993884, 0.110432, 0, 0] in the XML"],
+    ),
+    # the review's three: each was accepted and flown as edited
+    "floor_moved": (
+        '<geom name="floor" size="102.5 102.5 1" pos="0 -7.5 0"',
+        '<geom name="floor" size="102.5 102.5 1" pos="0 -7.5 20"',
+        ["geom 'floor'", "pos is [0, -7.5, 20] in the XML but [0, -7.5, 0] in the scene its"],
+    ),
+    "drone1_mass": (
+        '<body name="drone1/body" childclass="drone1/quadrotor">\n'
+        '        <inertial pos="0 0 0" mass="3.23"',
+        '<body name="drone1/body" childclass="drone1/quadrotor">\n'
+        '        <inertial pos="0 0 0" mass="4.5"',
+        ["body 'drone1/body'", "mass is 4.5 in the XML but 3.23 in the scene its embedded"],
+    ),
+    "drone0_collision_size": (
+        '<geom name="drone0/collision" class="drone0/collision" size="0.35 0.04"',
+        '<geom name="drone0/collision" class="drone0/collision" size="0.5 0.04"',
+        ["geom 'drone0/collision'", "size is [0.5, 0.04, 0] in the XML but [0.35, 0.04, 0]"],
+    ),
+    "drone0_collision_margin": (
+        '<geom name="drone0/collision" class="drone0/collision" size="0.35 0.04"',
+        '<geom name="drone0/collision" class="drone0/collision" size="0.35 0.04" margin="0.1"',
+        ["geom 'drone0/collision'", "margin is 0.1 in the XML but 0 in the scene"],
+    ),
+    "gravity_changed": (
+        '<compiler angle="radian"/>',
+        '<compiler angle="radian"/>\n  <option gravity="0 0 -5"/>',
+        ["option gravity is [0, 0, -5] in the XML but [0, 0, -9.81]"],
+    ),
+    "integrator_changed": (
+        '<compiler angle="radian"/>',
+        '<compiler angle="radian"/>\n  <option integrator="RK4"/>',
+        ["option integrator is 1 in the XML but 0 in the scene"],
+    ),
+    "thrust_coefficient_changed": (
+        '<numeric name="drone1/airframe/c_T" size="1" data="3.13e-05"/>',
+        '<numeric name="drone1/airframe/c_T" size="1" data="4e-05"/>',
+        ["numeric 'drone1/airframe/c_T': data is 4e-05 in the XML but 3.13e-05"],
+    ),
+    "rotor_moved": (
+        '<site name="drone0/rotor1" size="0.01" pos="0.23 0 0"/>',
+        '<site name="drone0/rotor1" size="0.01" pos="0.3 0 0"/>',
+        ["site 'drone0/rotor1': pos is [0.3, 0, 0] in the XML but [0.23, 0, 0]"],
+    ),
 }
 
 
@@ -259,6 +307,25 @@ def test_the_cli_refuses_a_hand_edited_scene(tmp_path: Path, cli) -> None:
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert "obstacle0" in err and "2.5" in err and "mjswarm build" in err
     assert not (tmp_path / "run.npz").exists()
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        (GEOM0, GEOM0.replace('rgba="0.55 0.57 0.6 1"', 'rgba="1 0 0 1"')),  # colour
+        ('castshadow="false"', 'castshadow="true" diffuse="1 1 0.8"'),  # the light
+        ('<camera name="top" pos="0 0 28.6066"/>', '<camera name="top" pos="0 0 40" fovy="60"/>'),
+        (  # a drawing: it collides with nothing
+            '<geom name="drone0/hub" class="drone0/visual" size="0.07 0.03"',
+            '<geom name="drone0/hub" class="drone0/visual" size="0.1 0.05"',
+        ),
+        ('<material name="floor" texture="grid"', '<material name="floor" rgba="0.5 0.5 0.5 1"'),
+    ],
+)
+def test_cosmetic_edits_are_honoured(old: str, new: str, tmp_path: Path) -> None:
+    path = _edited(tmp_path, "square_static.xml", old, new)
+    scene = load_scene(path)
+    assert scene.xml == path.read_text(encoding="utf-8") and new in scene.xml
 
 
 def test_an_unedited_copy_loads(tmp_path: Path) -> None:
@@ -304,3 +371,175 @@ def test_a_non_finite_compiled_value_is_named() -> None:
     model.opt.timestep = np.inf
     with pytest.raises(SceneError, match=r"opt\.timestep is not finite"):
         _check_finite_model(model, "x.xml")
+
+
+# ------------------------------------------------------------ the arena, the target
+def test_a_start_outside_the_arena_is_refused_naming_the_drone(tiny_yaml: Path) -> None:
+    m = _tiny(tiny_yaml)
+    m["drones"]["start"][2] = [500, 0, 5]  # the arena is +-20 m
+    with pytest.raises(ConfigError) as err:
+        _build(m)
+    msg = str(err.value)
+    assert "drone2 starts at [500, 0, 5], outside the arena [-20, -20, 0] to [20, 20, 20]" in msg
+    m["drones"]["start"][2] = [0, -3, 25]  # above the arena's top
+    with pytest.raises(ConfigError, match="drone2 starts at .0, -3, 25., outside the arena"):
+        _build(m)
+
+
+@pytest.mark.parametrize(
+    ("pos", "text"),
+    [
+        ([-6, 6, 5], "target.pos: [-6, 6, 5] is inside obstacle 'obstacle1'"),  # the box
+        ([-6, 6.7, 5], "target.pos: [-6, 6.7, 5] is too close to obstacle 'obstacle1'"),
+    ],
+)
+def test_a_target_inside_an_obstacle_is_refused_naming_it(
+    pos: list[float], text: str, tiny_yaml: Path
+) -> None:
+    m = _tiny(tiny_yaml)
+    m["target"]["pos"] = pos
+    with pytest.raises(ConfigError) as err:
+        _build(m)
+    assert text in str(err.value) and "\n" not in str(err.value)
+    m["target"]["pos"] = [-6, 6.9, 5]  # 0.4 m off the box's face: reachable
+    assert "target" in _build(m)
+
+
+# ------------------------------------------------------------------ orientation
+def _turned_box(m: dict[str, Any], **orientation: Any) -> None:
+    # a long thin wall, 4 m along x, 0.2 m thick, at (10, 0, 5)
+    m["obstacles"].append(
+        {"name": "slab", "shape": "box", "half_size": [2, 0.1, 2], "pos": [10, 0, 5]} | orientation
+    )
+
+
+def test_orientation_is_written_to_the_mocap_body_and_checked(tiny_yaml: Path) -> None:
+    m = _tiny(tiny_yaml)
+    _turned_box(m, euler_deg=[0, 0, 90])
+    mission = mission_from_dict(copy.deepcopy(m))
+    slab = mission.obstacles[2]
+    np.testing.assert_allclose(slab.quat, [math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)])
+    xml = _build(m)
+    model, _ = _from_xml(xml)
+    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "slab")
+    np.testing.assert_allclose(model.body_quat[bid], slab.quat, atol=1e-6)
+    # the same orientation as a quaternion reads the same; both at once do not
+    q = dict(quat=[2 * float(x) for x in slab.quat])  # normalised when read
+    m2 = _tiny(tiny_yaml)
+    _turned_box(m2, **q)
+    np.testing.assert_allclose(mission_from_dict(m2).obstacles[2].quat, slab.quat, atol=1e-12)
+    m3 = _tiny(tiny_yaml)
+    _turned_box(m3, euler_deg=[0, 0, 90], quat=[1, 0, 0, 0])
+    with pytest.raises(ConfigError, match=r"obstacles\[2\]: give euler_deg or quat, not both"):
+        mission_from_dict(m3)
+    m3["obstacles"][2].pop("euler_deg")
+    m3["obstacles"][2]["quat"] = [0, 0, 0, 0]
+    with pytest.raises(ConfigError, match=r"obstacles\[2\]\.quat: must not be zero"):
+        mission_from_dict(m3)
+
+
+def _from_xml(xml: str) -> tuple[mujoco.MjModel, Any]:
+    from mjswarm.scene.builder import model_from_xml
+
+    return model_from_xml(xml, origin="x.xml")
+
+
+def test_start_checks_honour_the_orientation(tiny_yaml: Path) -> None:
+    m = _tiny(tiny_yaml)
+    m["drones"]["start"][2] = [10, 1.5, 5]  # 1.4 m off the slab's face as not turned
+    _turned_box(m)
+    assert "slab" in _build(m)
+    m = _tiny(tiny_yaml)
+    m["drones"]["start"][2] = [10, 1.5, 5]  # turned 90 deg: the slab reaches y = 2
+    _turned_box(m, euler_deg=[0, 0, 90])
+    with pytest.raises(ConfigError, match="drone2 starts inside obstacle 'slab'"):
+        _build(m)
+
+
+def test_a_moving_turned_obstacle_keeps_its_orientation(tiny_yaml: Path) -> None:
+    from mjswarm.scene.builder import build_scene
+    from mjswarm.sim.simulation import Simulation
+
+    m = _tiny(tiny_yaml)
+    _turned_box(m, euler_deg=[10, 20, 30])
+    m["obstacles"][2]["motion"] = {"type": "linear", "velocity": [0, 1, 0]}
+    sim = Simulation(build_scene(mission_from_dict(m)))
+    slab = sim.mission.obstacles[2]
+    mocap = int(sim.model.body_mocapid[mujoco.mj_name2id(sim.model, 1, "slab")])
+    sim.run(0.5)
+    assert sim.data.mocap_pos[mocap][1] == pytest.approx(0.5, abs=0.02)  # it moved ...
+    np.testing.assert_allclose(sim.data.mocap_quat[mocap], slab.quat, atol=1e-12)  # not turned
+
+
+def test_a_turned_scene_round_trips_and_a_turn_edited_by_hand_is_refused(
+    tiny_yaml: Path,
+) -> None:
+    m = _tiny(tiny_yaml)
+    _turned_box(m, euler_deg=[0, 0, 90])
+    xml = _build(m)
+    _, mission = _from_xml(xml)
+    np.testing.assert_allclose(mission.obstacles[2].outline().max(axis=0), [0.1, 2.0], atol=1e-9)
+    line = next(x for x in xml.splitlines() if 'name="slab"' in x and "<body" in x)
+    turned = line.replace('quat="0.707107 0 0 0.707107"', 'quat="1 0 0 0"')
+    assert turned != line
+    with pytest.raises(SceneError, match="body 'slab': orientation .wxyz. is .1, 0, 0, 0. in the"):
+        _from_xml(xml.replace(line, turned))
+
+
+# ----------------------------------------------------------------------- meshes
+def test_a_mesh_scene_is_self_contained_and_its_points_are_checked(
+    tiny_yaml: Path, tmp_path: Path
+) -> None:
+    import trimesh
+
+    from mjswarm.sim.simulation import scene_geoms
+
+    folder = tmp_path / "mission"
+    folder.mkdir()
+    a = trimesh.creation.box(extents=[1, 1, 2])
+    b = trimesh.creation.icosphere(subdivisions=1, radius=0.8)
+    b.apply_translation([3, 0, 0])
+    trimesh.util.concatenate([a, b]).export(folder / "pair.stl")
+    m = _tiny(tiny_yaml)
+    m["obstacles"].append(
+        {
+            "name": "pair",
+            "shape": "mesh",
+            "file": "pair.stl",
+            "pos": [9, -9, 5],
+            "euler_deg": [0, 0, 30],
+        }
+    )
+    src = folder / "m.yaml"
+    src.write_text(yaml.safe_dump(m), encoding="utf-8")
+    scene = load_scene(src)
+    model = scene.model
+    bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pair")
+    assert model.body_geomnum[bid] == 2  # one mesh geom per piece
+    assert {
+        mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
+        for g in range(model.body_geomadr[bid], model.body_geomadr[bid] + 2)
+    } == {"pair/part0", "pair/part1"}
+    # the scene loads with no mesh file anywhere near it
+    out = tmp_path / "elsewhere" / "scene.xml"
+    out.parent.mkdir()
+    out.write_text(scene.xml, encoding="utf-8")
+    (folder / "pair.stl").unlink()
+    loaded = load_scene(out)
+    np.testing.assert_allclose(
+        loaded.mission.obstacles[2].geometry.vertices,
+        scene.mission.obstacles[2].geometry.vertices,
+    )
+    # the simulation takes both parts as the obstacle's geoms
+    geoms = scene_geoms(loaded.model, loaded.mission)
+    assert len(geoms.obstacles[2]) == 2
+    # a point of a mesh edited by hand is refused
+    text = out.read_text(encoding="utf-8")
+    mesh_line = next(x for x in text.splitlines() if '<mesh name="pair/mesh0"' in x)
+    first = mesh_line.split('vertex="', 1)[1].split(" ", 1)[0]
+    edited = mesh_line.replace(f'vertex="{first} ', f'vertex="{float(first) + 0.3:g} ', 1)
+    out.write_text(text.replace(mesh_line, edited), encoding="utf-8")
+    with pytest.raises(
+        SceneError, match=r"geom 'pair/part0': mesh point 0 \(body frame\) is \[-0\.2, "
+    ):
+        load_scene(out)

@@ -189,7 +189,6 @@ def attitude_step(
         t_step: when the step is commanded [s].
         hold: how long it is held and measured [s].
     """
-    from mjswarm.control import CONTROLLERS
     from mjswarm.control.mpc import MPCController
 
     if axis not in ANGLES:
@@ -199,9 +198,8 @@ def attitude_step(
     # the airframe and control period the simulation will use, without building it twice
     airframe = Airframe.from_model(prep.model, prefix=f"{mission.drones.names[0]}/")
     dt = mission.timing.dt_control
-    raw = mission.controller_settings.get("mpc")
-    settings = CONTROLLERS.get("mpc").settings_from(raw, "controller.mpc")
-    inner = MPCController(airframe, settings, dt=dt)
+    # typed when the mission was loaded: every registered controller's settings are there
+    inner = MPCController(airframe, mission.controller_settings["mpc"], dt=dt)
     ctrl = _AttitudeStep(
         inner, axis=ANGLES[axis], angle=np.deg2rad(angle_deg), t_step=t_step, dt=dt
     )

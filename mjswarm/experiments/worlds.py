@@ -1,4 +1,4 @@
-"""Seeded worlds to fly through: forests, city blocks, walls with gaps, random spheres.
+"""Seeded worlds to fly through: forests, city blocks, walls, poles, rocks, random spheres.
 
 Each family is a function ``family(seed, **options) -> mission mapping`` (the
 mapping a mission ``.yaml`` holds; :func:`mjswarm.mission_from_dict` validates it),
@@ -10,11 +10,17 @@ from south of an obstacle band to a target north of it:
   forests), placed by rejection sampling;
 - ``city``: box buildings on a grid of blocks separated by streets of random width;
 - ``wall``: one wall across the band with a single gap of a given width;
+- ``capsules``: tilted poles (capsules planted in the ground, each leaning its own way
+  by a random tilt), at least ``min_gap`` metres apart seen from above;
+- ``rocks``: convex boulders (``mesh`` obstacles, each the hull of random points about
+  an ellipsoid, randomly turned), their points inline in the mission (``parts``), so
+  the mission needs no mesh file;
 - ``spheres``: random spheres at the flight altitude, static or moving.
 
 :func:`as_spheres` turns any world into "the same layout made of spheres": every
-obstacle becomes a sphere at the flight altitude centred where the obstacle crosses
-it, of the obstacle's horizontal half-extent, the kind of world the paper flew.
+obstacle becomes a sphere at the flight altitude above the obstacle's centre, of the
+obstacle's horizontal half-extent (half the smallest width of its silhouette from
+above, as turned, from the shape's own ``outline``), the kind of world the paper flew.
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ import numpy as np
 
 from mjswarm.registry import Registry
 
-__all__ = ["WORLDS", "as_spheres", "city", "forest", "spheres", "wall"]
+__all__ = ["WORLDS", "as_spheres", "capsules", "city", "forest", "rocks", "spheres", "wall"]
 
 Mission = dict[str, Any]
 
@@ -268,25 +274,176 @@ def spheres(
     return mission
 
 
+@WORLDS.register("capsules")
+def capsules(
+    seed: int,
+    *,
+    count: int = 25,
+    radius: tuple[float, float] = (0.2, 0.5),
+    length: tuple[float, float] = (8.0, 16.0),
+    tilt_deg: tuple[float, float] = (10.0, 40.0),
+    min_gap: float = 1.2,
+    **options: Any,
+) -> Mission:
+    """Tilted poles: capsules planted in the ground, each leaning its own way.
+
+    Each pole is a capsule of a random radius and length (end to end of its axis),
+    tilted from the vertical by a random angle towards a random heading
+    (``euler_deg: [0, tilt, heading]``), its lower axis end on the ground. Seen from
+    above, the shadows of any two poles' axes keep ``min_gap`` metres of free air
+    between their surfaces (a bound on the free distance in space too).
+
+    Args:
+        seed: the world's seed.
+        count: how many poles to place (fewer when the spacing rule cannot fit them).
+        radius: range of pole radii [m].
+        length: range of axis lengths [m].
+        tilt_deg: range of tilts from the vertical [deg].
+        min_gap: least free distance between two poles [m].
+        options: formation and flight, as for :func:`forest`.
+    """
+    o = _common(options)
+    rng = np.random.default_rng(seed)
+    mission = _base(f"capsules_{count}_{seed}", seed, **o)
+    placed: list[dict[str, Any]] = []
+    shadows: list[tuple[np.ndarray, np.ndarray, float]] = []
+    for _ in range(200 * count):
+        if len(placed) == count:
+            break
+        r = float(rng.uniform(*radius))
+        half = 0.5 * float(rng.uniform(*length))
+        tilt = float(rng.uniform(*tilt_deg))
+        heading = float(rng.uniform(-180.0, 180.0))
+        axis = _pole_axis(tilt, heading)
+        foot = np.array([rng.uniform(*BAND_X), rng.uniform(*BAND_Y), 0.0])
+        centre = foot + half * axis
+        a, b = foot[:2], (foot + 2 * half * axis)[:2]
+        if all(_segment_gap(a, b, p, q) - r - pr >= min_gap for p, q, pr in shadows):
+            shadows.append((a, b, r))
+            placed.append(
+                {
+                    "shape": "capsule",
+                    "radius": round(r, 4),
+                    "half_height": round(half, 4),
+                    "euler_deg": [0.0, round(tilt, 3), round(heading, 3)],
+                    "pos": [round(float(x), 4) for x in centre],
+                }
+            )
+    mission["obstacles"] = placed
+    mission["description"] = (
+        f"{len(placed)} poles tilted {tilt_deg[0]:g}-{tilt_deg[1]:g} deg, >= {min_gap} m apart"
+    )
+    return mission
+
+
+def _pole_axis(tilt_deg: float, heading_deg: float) -> np.ndarray:
+    """The unit axis of a capsule turned by ``euler_deg: [0, tilt, heading]``."""
+    t, h = math.radians(tilt_deg), math.radians(heading_deg)
+    return np.array([math.sin(t) * math.cos(h), math.sin(t) * math.sin(h), math.cos(t)])
+
+
+def _segment_gap(a: np.ndarray, b: np.ndarray, p: np.ndarray, q: np.ndarray) -> float:
+    """Distance [m] between the 2-D segments ``ab`` and ``pq`` (0 when they cross)."""
+
+    def point_segment(x: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> float:
+        d = s1 - s0
+        t = float(np.clip(np.dot(x - s0, d) / max(float(np.dot(d, d)), 1e-300), 0.0, 1.0))
+        return float(np.linalg.norm(x - (s0 + t * d)))
+
+    def cross(o: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
+        return float((u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0]))
+
+    d1, d2 = cross(p, q, a), cross(p, q, b)
+    d3, d4 = cross(a, b, p), cross(a, b, q)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return 0.0
+    return min(
+        point_segment(a, p, q),
+        point_segment(b, p, q),
+        point_segment(p, a, b),
+        point_segment(q, a, b),
+    )
+
+
+@WORLDS.register("rocks")
+def rocks(
+    seed: int,
+    *,
+    count: int = 20,
+    size: tuple[float, float] = (1.0, 3.0),
+    points: int = 24,
+    min_gap: float = 1.5,
+    **options: Any,
+) -> Mission:
+    """Convex boulders: ``mesh`` obstacles, each the hull of random points, randomly turned.
+
+    A rock's points lie on an ellipsoid of random semi-axes in ``size``, pushed in or out
+    by up to 15 %; its hull is the rock (one convex part, given inline as ``parts``, so
+    the mission needs no file). Centres lie in the band at heights from the ground to
+    the flight altitude; any two rocks' bounding spheres keep ``min_gap`` metres apart.
+
+    Args:
+        seed: the world's seed.
+        count: how many rocks to place (fewer when the spacing rule cannot fit them).
+        size: range of the semi-axes [m].
+        points: points per rock (>= 8).
+        min_gap: least distance between two rocks' bounding spheres [m].
+        options: formation and flight, as for :func:`forest`.
+    """
+    if points < 8:
+        raise TypeError(f"rocks: points must be >= 8, got {points}")
+    o = _common(options)
+    rng = np.random.default_rng(seed)
+    mission = _base(f"rocks_{count}_{seed}", seed, **o)
+    placed: list[tuple[np.ndarray, float]] = []
+    obstacles: list[dict[str, Any]] = []
+    for _ in range(200 * count):
+        if len(obstacles) == count:
+            break
+        axes = rng.uniform(*size, size=3)
+        u = rng.normal(size=(points, 3))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        pts = np.round(u * axes * rng.uniform(0.85, 1.15, size=(points, 1)), 4)
+        bound = float(np.linalg.norm(pts, axis=1).max())
+        centre = np.array(
+            [rng.uniform(*BAND_X), rng.uniform(*BAND_Y), rng.uniform(0.0, o["altitude"])]
+        )
+        euler = rng.uniform(-180.0, 180.0, size=3) * np.array([1.0, 0.5, 1.0])
+        if all(np.linalg.norm(centre - c) - bound - b >= min_gap for c, b in placed):
+            placed.append((centre, bound))
+            obstacles.append(
+                {
+                    "shape": "mesh",
+                    "parts": [pts.tolist()],
+                    "euler_deg": [round(float(x), 3) for x in euler],
+                    "pos": [round(float(x), 4) for x in centre],
+                }
+            )
+    mission["obstacles"] = obstacles
+    mission["description"] = f"{len(obstacles)} convex rocks of {size[0]:g}-{size[1]:g} m"
+    return mission
+
+
 def as_spheres(mission: Mission) -> Mission:
     """The same layout made of spheres at the flight altitude (the paper's kind of world).
 
     Each obstacle becomes a sphere centred at the leader's start altitude above the
-    obstacle's centre, of radius its horizontal half-extent (a trunk's radius, half the
-    shorter side of a box).
+    obstacle's centre, of radius its horizontal half-extent: half the smallest width of
+    its silhouette from above, as turned (a trunk's radius, half the shorter side of a
+    box, a tilted pole's radius), from its shape's own ``outline``.
     """
+    from mjswarm.scene.mission import mission_from_dict
+    from mjswarm.world.shapes import half_width
+
+    parsed = mission_from_dict(copy.deepcopy(mission), origin=str(mission.get("name")))
     out = copy.deepcopy(mission)
     z = float(out["drones"]["start"][0][2])
-    balls = []
-    for ob in out["obstacles"]:
-        shape = ob.get("shape", "sphere")
-        if shape == "sphere":
-            r = float(ob["radius"])
-        elif shape == "box":
-            r = float(min(ob["half_size"][0], ob["half_size"][1]))
-        else:
-            r = float(ob["radius"])
-        balls.append({"radius": r, "pos": [ob["pos"][0], ob["pos"][1], z]})
-    out["obstacles"] = balls
+    out["obstacles"] = [
+        {
+            "radius": half_width(ob.outline()),
+            "pos": [float(ob.pos[0]), float(ob.pos[1]), z],
+        }
+        for ob in parsed.obstacles
+    ]
     out["name"] = f"{mission['name']}_as_spheres"
     return out

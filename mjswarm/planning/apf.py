@@ -140,7 +140,7 @@ class APFSettings:
     def __post_init__(self) -> None:
         if not isinstance(self.field, str) or self.field not in FIELDS:
             valid = ", ".join(repr(f) for f in FIELDS)
-            raise ConfigError(f"APFSettings.field must be one of {valid}, got {self.field!r}")
+            raise ConfigError(f"field: must be one of {valid}, got {self.field!r}")
         for f in fields(self):
             if f.name == "field":
                 continue
@@ -148,23 +148,22 @@ class APFSettings:
             if isinstance(value, bool) or not isinstance(
                 value, (int, float, np.integer, np.floating)
             ):
-                raise ConfigError(f"APFSettings.{f.name} must be a number, got {value!r}")
+                raise ConfigError(f"{f.name}: expected a number, got {value!r}")
             value = float(value)
             if math.isnan(value):
-                raise ConfigError(f"APFSettings.{f.name} must be a number >= 0, got NaN")
+                raise ConfigError(f"{f.name}: must be a number >= 0, got NaN")
             if math.isinf(value) and f.name not in _MAY_BE_INFINITE:
-                raise ConfigError(f"APFSettings.{f.name} must be finite, got {value}")
+                raise ConfigError(f"{f.name}: must be finite, got {value}")
             if value < 0.0:
-                raise ConfigError(f"APFSettings.{f.name} must be >= 0, got {value}")
+                raise ConfigError(f"{f.name}: must be >= 0, got {value:g}")
             object.__setattr__(self, f.name, value)
         for name in ("epsilon", "max_speed", "max_acc", "max_lead"):
             if getattr(self, name) <= 0.0:
-                raise ConfigError(f"APFSettings.{name} must be > 0, got {getattr(self, name)}")
+                raise ConfigError(f"{name}: must be > 0, got {getattr(self, name):g}")
         for name in ("influence", "agent_influence"):
             if getattr(self, name) <= self.epsilon:
                 raise ConfigError(
-                    f"APFSettings.{name} must be > epsilon ({self.epsilon}), "
-                    f"got {getattr(self, name)}"
+                    f"{name}: must be > epsilon ({self.epsilon:g}), got {getattr(self, name):g}"
                 )
 
 

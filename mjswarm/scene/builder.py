@@ -4,20 +4,27 @@ Layout of every generated model (the simulator relies on it):
 
 - drones first: body ``drone{i}/body`` (body id ``i + 1``) with free joint
   ``drone{i}/root``, so ``qpos[:7N]`` and ``qvel[:6N]`` hold the drones in order;
-- then mocap bodies ``obstacle{j}`` (one collision geom each), ``target``
-  (visual only) and ``swarm`` (follows the swarm's centroid and carries the
-  ``chase`` and ``top`` cameras); a fixed ``overview`` camera looks at the arena;
+- then mocap bodies ``obstacle{j}``, turned by the obstacle's orientation, with
+  one collision geom ``obstacle{j}/geom`` (a primitive) or one mesh geom
+  ``obstacle{j}/part{k}`` per convex part of a ``mesh`` (its points in the mesh
+  asset ``obstacle{j}/mesh{k}``); then ``target`` (visual only) and ``swarm``
+  (follows the swarm's centroid and carries the ``chase`` and ``top`` cameras);
+  a fixed ``overview`` camera looks at the arena;
 - the mission itself, as JSON, in the custom text ``mjswarm/mission``, so that
   ``mjswarm sim scene.xml`` needs nothing else; the scene is self-contained
-  (no includes, no mesh files) and loads in stock MuJoCo.
+  (no includes, no mesh files: mesh points are inline) and loads in stock MuJoCo.
 
-The mission is the one source of truth: a scene ``.xml`` whose bodies disagree
-with its embedded mission (a drone, an obstacle or the target moved, an
-obstacle's geom changed, the physics step edited by hand) is refused with the
-body, both values and the fix named, and so is a model with a non-finite
-number anywhere. Impossible starts (a drone below the floor, inside or
-touching an obstacle, or overlapping another drone) are refused when a scene
-is built or loaded.
+The mission is the one source of truth: a scene ``.xml`` is compared with a
+scene rebuilt from its embedded mission, number by number where physics reads
+it (bodies' mass, inertia, pose and centre of mass; joints; geoms' type, size,
+pose, mesh points and contact settings, the floor's included; sites; the
+physics options; the custom numerics the controllers read), and a difference
+is refused with the element, both values and the fix named. Colours,
+materials, textures, lights and cameras may be edited freely. A model with a
+non-finite number anywhere is refused with the element named. Impossible
+starts (a drone outside the arena, below the floor, inside or touching an
+obstacle, or overlapping another drone) and a target inside an obstacle are
+refused when a scene is built or loaded.
 
 Collision filtering: drones (contype 1, conaffinity 3) touch each other,
 obstacles and the floor; obstacles and the floor (contype 2, conaffinity 1)
@@ -28,6 +35,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,8 +45,8 @@ import numpy as np
 
 from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
-from mjswarm.rotations import euler_to_quat
-from mjswarm.scene.mission import Mission, load_mission, mission_from_json
+from mjswarm.rotations import euler_to_quat, quat_to_mat
+from mjswarm.scene.mission import Mission, Obstacle, load_mission, mission_from_json
 from mjswarm.vehicle.airframe import AIRFRAMES
 
 MISSION_TEXT = "mjswarm/mission"
@@ -95,14 +103,11 @@ def build_spec(mission: Mission, *, airframe_xml: Path | None = None) -> mujoco.
         frame.attach_body(child.body("body"), f"{name}/", "")
     for ob in mission.obstacles:
         body = spec.worldbody.add_body(name=ob.name, pos=ob.pos.tolist(), mocap=True)
-        body.add_geom(
-            name=f"{ob.name}/geom",
-            type=_geom_type(ob.geometry.geom_type),
-            size=_geom_size(ob.geometry.geom_size),
-            rgba=[0.85, 0.45, 0.2, 1.0] if ob.moving else [0.55, 0.57, 0.6, 1.0],
-            contype=2,
-            conaffinity=1,
-        )
+        if ob.turned:
+            body.quat = ob.quat.tolist()
+        rgba = [0.85, 0.45, 0.2, 1.0] if ob.moving else [0.55, 0.57, 0.6, 1.0]
+        for name, geom in _obstacle_geoms(spec, ob):
+            body.add_geom(name=name, rgba=rgba, contype=2, conaffinity=1, **geom)
     if mission.target is not None:
         body = spec.worldbody.add_body(name="target", pos=mission.target.pos.tolist(), mocap=True)
         body.add_geom(
@@ -227,6 +232,7 @@ def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
     mission = mission_from_json(raw, origin=origin)
     _check_layout(model, mission, origin)
     _check_agrees(model, mission, origin)
+    _check_rebuild(model, mission, origin)
     return model, mission
 
 
@@ -261,11 +267,13 @@ def _model_collision_radius(model: mujoco.MjModel, mission: Mission) -> float:
 
 
 def _check_starts(mission: Mission, radius: float) -> None:
-    """Refuse starts no drone can fly from, naming the drone.
+    """Refuse starts no drone can fly from, naming the drone, and unreachable targets.
 
     A drone (a sphere of the airframe's collision ``radius`` [m] about its centre) must
-    start above the floor (z >= radius), clear of every obstacle's exact shape, and
-    clear of every other drone (centres at least ``2 radius`` apart).
+    start above the floor (z >= radius), clear of every obstacle's exact shape (as
+    turned), and clear of every other drone (centres at least ``2 radius`` apart). The
+    target's start must be farther than ``radius`` from every obstacle's surface, and
+    every drone must start inside the arena.
     """
     start = mission.drones.start
     names = mission.drones.names
@@ -275,6 +283,15 @@ def _check_starts(mission: Mission, radius: float) -> None:
         raise ConfigError(
             f"drones.start: {names[i]} starts at z = {start[i, 2]:g} m, below the floor "
             f"(its centre must be at least its collision radius, {radius:g} m, above z = 0)"
+        )
+    arena = mission.arena
+    out = np.flatnonzero(np.any((start < arena.lower) | (start > arena.upper), axis=1))
+    if out.size:
+        i = int(out[0])
+        raise ConfigError(
+            f"drones.start: {names[i]} starts at {_vec(start[i])}, outside the arena "
+            f"{_vec(arena.lower)} to {_vec(arena.upper)}: move the drone or widen "
+            "arena.lower/arena.upper"
         )
     for ob in mission.obstacles:
         gap = ob.distance(start)
@@ -287,6 +304,18 @@ def _check_starts(mission: Mission, radius: float) -> None:
                 f"{gap[i]:.3f} m from the {ob.shape}'s surface, within its collision radius "
                 f"{radius:g} m)"
             )
+    target = mission.target
+    if target is not None:
+        for ob in mission.obstacles:
+            clear = float(ob.distance(target.pos)[0])
+            if clear <= radius:
+                where = "inside" if clear < 0 else "too close to"
+                raise ConfigError(
+                    f"target.pos: {_vec(target.pos)} is {where} obstacle {ob.name!r} (the point "
+                    f"is {clear:.3f} m from the {ob.shape}'s surface, within a drone's collision "
+                    f"radius {radius:g} m: the leader cannot reach it); move the target or "
+                    "the obstacle"
+                )
     if start.shape[0] < 2:
         return
     d = np.linalg.norm(start[:, None] - start[None], axis=-1)
@@ -314,6 +343,33 @@ def _check_formation(mission: Mission, radius: float) -> None:
         ConsensusPlanner(formation, mission.formation.gains)
     except ConfigError as exc:
         raise ConfigError(f"formation.gains: {exc}") from None
+
+
+def _obstacle_geoms(spec: mujoco.MjSpec, ob: Obstacle) -> list[tuple[str, dict[str, Any]]]:
+    """The geoms of an obstacle: its primitive, or one mesh geom per convex part.
+
+    A mesh part's points go into the spec as a mesh asset, so the scene needs no file.
+    """
+    geometry = ob.geometry
+    if geometry.geom_type != "mesh":
+        return [
+            (
+                f"{ob.name}/geom",
+                {"type": _geom_type(geometry.geom_type), "size": _geom_size(geometry.geom_size)},
+            )
+        ]
+    out = []
+    for k, part in enumerate(getattr(geometry, "hulls", ())):
+        mesh = f"{ob.name}/mesh{k}"
+        spec.add_mesh(
+            name=mesh,
+            uservert=np.asarray(part.vertices, dtype=np.float64).ravel().tolist(),
+            userface=np.asarray(part.faces, dtype=np.int64).ravel().tolist(),
+        )
+        out.append((f"{ob.name}/part{k}", {"type": mujoco.mjtGeom.mjGEOM_MESH, "meshname": mesh}))
+    if not out:
+        raise SceneError(f"obstacle {ob.name!r}: a mesh shape without convex parts")
+    return out
 
 
 def _geom_size(size: tuple[float, ...]) -> list[float]:
@@ -422,6 +478,10 @@ def _check_layout(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
 
 
 # ------------------------------------------------------- one source of truth
+def _vec(value: Any) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in np.asarray(value, dtype=np.float64).ravel()) + "]"
+
+
 def _fmt(value: Any) -> str:
     arr = np.atleast_1d(np.asarray(value, dtype=np.float64))
     text = ", ".join(f"{x:g}" for x in arr)
@@ -440,6 +500,15 @@ def _disagree(origin: str, body: str, what: str, xml_value: Any, mission_value: 
         f"{origin}: body {body!r}: {what} is {_fmt(xml_value)} in the XML but "
         f"{_fmt(mission_value)} in its embedded mission; {FIX}"
     )
+
+
+def _same_quat(a: Any, b: Any) -> bool:
+    qa, qb = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    return bool(min(np.abs(qa - qb).max(), np.abs(qa + qb).max()) <= 1e-5)
+
+
+def _type_name(value: Any) -> str:
+    return mujoco.mjtGeom(int(value)).name.removeprefix("mjGEOM_").lower()
 
 
 def _check_agrees(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
@@ -480,19 +549,27 @@ def _check_agrees(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
         bid = mujoco.mj_name2id(model, body, ob.name)
         if not _same(model.body_pos[bid], ob.pos):
             raise _disagree(origin, ob.name, "pos", model.body_pos[bid], ob.pos)
-        if model.body_geomnum[bid] != 1:
+        if not _same_quat(model.body_quat[bid], ob.quat):
+            raise _disagree(origin, ob.name, "orientation (wxyz)", model.body_quat[bid], ob.quat)
+        mesh = ob.geometry.geom_type == "mesh"
+        want = len(getattr(ob.geometry, "hulls", ())) if mesh else 1
+        if model.body_geomnum[bid] != want:
+            what = f"{want} convex parts of a mesh" if mesh else f"one {ob.shape}"
             raise SceneError(
                 f"{origin}: body {ob.name!r} has {model.body_geomnum[bid]} geoms in the XML but "
-                f"one {ob.shape} in its embedded mission; {FIX}"
+                f"{what} in its embedded mission; {FIX}"
             )
         gid = int(model.body_geomadr[bid])
         want_type = _geom_type(ob.geometry.geom_type)
-        if int(model.geom_type[gid]) != int(want_type):
-            got = mujoco.mjtGeom(int(model.geom_type[gid])).name.removeprefix("mjGEOM_").lower()
-            raise SceneError(
-                f"{origin}: body {ob.name!r}: geom type is {got} in the XML but "
-                f"{ob.geometry.geom_type} in its embedded mission; {FIX}"
-            )
+        for g in range(gid, gid + want):
+            if int(model.geom_type[g]) != int(want_type):
+                got = _type_name(model.geom_type[g])
+                raise SceneError(
+                    f"{origin}: body {ob.name!r}: geom type is {got} in the XML but "
+                    f"{ob.geometry.geom_type} in its embedded mission; {FIX}"
+                )
+        if mesh:
+            continue  # MuJoCo places a mesh geom at its mesh's centroid: see _check_rebuild
         want_size = _geom_size(ob.geometry.geom_size)
         if not _same(model.geom_size[gid], want_size):
             raise _disagree(origin, ob.name, "geom size", model.geom_size[gid], want_size)
@@ -514,6 +591,267 @@ def _check_agrees(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
             )
         if not _same(model.body_pos[bid], tgt.pos):
             raise _disagree(origin, "target", "pos", model.body_pos[bid], tgt.pos)
+
+
+REBUILT = "in the scene its embedded mission builds"
+
+
+def _check_rebuild(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
+    """Every physics-relevant number of ``model`` is that of a rebuild from ``mission``.
+
+    Compared (elements matched by name; unnamed ones by their body and rank in it):
+    bodies' parent, pos, quat, centre of mass, mass, inertia tensor, mocap flag and
+    gravity compensation; joints' type, body, pos, axis, range, stiffness and their
+    dofs' damping, armature and friction loss; geoms' type, body, size, pos, quat (for
+    a mesh geom: its points in the body's frame instead), contact filter, condim,
+    margin, gap, friction, solref, solimp, solmix and priority; sites' body, pos and
+    quat; the custom numerics; every physics option; and the number of actuators,
+    tendons, equality constraints, contact pairs and exclusions. Colours, materials,
+    textures, lights, cameras, the visual options and geoms that collide with nothing
+    (the drawings) are not compared.
+    """
+    try:
+        ref = build_spec(mission).compile()
+    except ConfigError as exc:
+        raise ConfigError(f"{origin}: {exc}") from None
+    except ValueError as exc:
+        msg = " ".join(str(exc).split())
+        raise SceneError(f"{origin}: its embedded mission does not compile: {msg}") from None
+    for group in _COUNTED:
+        count, ref_count = int(getattr(model, group)), int(getattr(ref, group))
+        if count != ref_count:
+            raise SceneError(
+                f"{origin}: the XML has {count} {_COUNTED[group]} but the scene its embedded "
+                f"mission builds {ref_count}; {FIX}"
+            )
+    _compare_opt(model, ref, origin)
+    for kind in ("geom", "body", "joint", "site", "numeric"):  # geoms first: an edited geom
+        mine, theirs = _elements(model, kind), _elements(ref, kind)  # changes its body too
+        for key in mine:
+            if key not in theirs:
+                raise SceneError(f"{origin}: {kind} {key!r} is in the XML but not {REBUILT}; {FIX}")
+        for key in theirs:
+            if key not in mine:
+                raise SceneError(f"{origin}: {kind} {key!r} is {REBUILT} but not in the XML; {FIX}")
+        keys = list(mine)
+        a = np.array([mine[k] for k in keys], dtype=np.intp)
+        b = np.array([theirs[k] for k in keys], dtype=np.intp)
+        for what, get, how in _FIELDS[kind]:
+            got, want = get(model, a), get(ref, b)
+            bad = _disagreeing(got, want, how)
+            if bad >= 0:
+                raise SceneError(
+                    f"{origin}: {kind} {keys[bad]!r}: {what} is {_show(got[bad])} in the XML but "
+                    f"{_show(want[bad])} {REBUILT}; {FIX}"
+                )
+        if kind == "geom":  # mesh points, in the body's frame (MuJoCo picks the mesh's frame)
+            for k in np.flatnonzero(model.geom_type[a] == mujoco.mjtGeom.mjGEOM_MESH):
+                got, want = _mesh_points(model, int(a[k])), _mesh_points(ref, int(b[k]))
+                if got.shape != want.shape:
+                    raise SceneError(
+                        f"{origin}: geom {keys[k]!r}: its mesh has {len(got)} points in the XML "
+                        f"but {len(want)} {REBUILT}; {FIX}"
+                    )
+                if _disagreeing(got[None], want[None], "points") >= 0:
+                    v = int(np.argmax(np.abs(got - want).max(axis=1)))
+                    raise SceneError(
+                        f"{origin}: geom {keys[k]!r}: mesh point {v} (body frame) is "
+                        f"{_fmt(got[v])} in the XML but {_fmt(want[v])} {REBUILT}; {FIX}"
+                    )
+
+
+#: counts of elements compared as counts
+_COUNTED = {
+    "nu": "actuators",
+    "ntendon": "tendons",
+    "neq": "equality constraints",
+    "npair": "contact pairs",
+    "nexclude": "contact exclusions",
+    "nflex": "flexes",
+}
+
+_KINDS = {
+    "body": (mujoco.mjtObj.mjOBJ_BODY, "nbody", None),
+    "joint": (mujoco.mjtObj.mjOBJ_JOINT, "njnt", "jnt_bodyid"),
+    "geom": (mujoco.mjtObj.mjOBJ_GEOM, "ngeom", "geom_bodyid"),
+    "site": (mujoco.mjtObj.mjOBJ_SITE, "nsite", "site_bodyid"),
+    "numeric": (mujoco.mjtObj.mjOBJ_NUMERIC, "nnumeric", None),
+}
+
+
+def _elements(model: mujoco.MjModel, kind: str) -> dict[str, int]:
+    """Element key -> id: its name, or ``#k of body 'B'`` (its rank among its body's).
+
+    Geoms that collide with nothing (contype and conaffinity 0: drawings) are left out:
+    what they look like is not physics (their bodies' mass and inertia are compared).
+    """
+    obj, count, owner = _KINDS[kind]
+    out: dict[str, int] = {}
+    rank: dict[int, int] = {}
+    for i in range(int(getattr(model, count))):
+        if kind == "geom" and not (model.geom_contype[i] or model.geom_conaffinity[i]):
+            continue
+        name = mujoco.mj_id2name(model, obj, i)
+        if not name:
+            parent = int(getattr(model, owner)[i]) if owner else 0
+            k = rank.get(parent, 0)
+            rank[parent] = k + 1
+            body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, parent) or f"#{parent}"
+            name = f"#{k} of body {body!r}" if owner else f"#{i}"
+        out[name] = i
+    return out
+
+
+def _body_names(m: mujoco.MjModel, ids: np.ndarray) -> np.ndarray:
+    return np.array(
+        [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(i)) or f"#{i}" for i in ids],
+        dtype=object,
+    )
+
+
+def _inertia_tensor(m: mujoco.MjModel, ids: np.ndarray) -> np.ndarray:
+    """``(K, 3, 3)`` each body's inertia tensor in its frame (whatever principal axes)."""
+    rot = quat_to_mat(m.body_iquat[ids])
+    return (rot * m.body_inertia[ids][:, None, :]) @ np.swapaxes(rot, 1, 2)
+
+
+def _dofs(m: mujoco.MjModel, ids: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``(K, 6)`` a per-dof value of each joint, zero-padded (a free joint has 6 dofs)."""
+    out = np.zeros((ids.size, 6))
+    for k, j in enumerate(ids):
+        n = {0: 6, 1: 3}.get(int(m.jnt_type[j]), 1)
+        adr = int(m.jnt_dofadr[j])
+        out[k, :n] = values[adr : adr + n]
+    return out
+
+
+def _shape_part(m: mujoco.MjModel, ids: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """A geom's size or pose, zero for mesh geoms (their points are compared instead)."""
+    out = np.array(values[ids], dtype=np.float64)
+    out[m.geom_type[ids] == mujoco.mjtGeom.mjGEOM_MESH] = 0.0
+    return out
+
+
+def _numeric_data(m: mujoco.MjModel, ids: np.ndarray) -> np.ndarray:
+    return np.array(
+        [m.numeric_data[m.numeric_adr[i] : m.numeric_adr[i] + m.numeric_size[i]] for i in ids],
+        dtype=object,
+    )
+
+
+_Getter = Callable[[mujoco.MjModel, np.ndarray], np.ndarray]
+
+#: per kind: (what, values of the elements ``ids``, how to compare)
+_FIELDS: dict[str, list[tuple[str, _Getter, str]]] = {
+    "geom": [
+        ("type", lambda m, i: np.array([_type_name(t) for t in m.geom_type[i]]), "exact"),
+        ("body", lambda m, i: _body_names(m, m.geom_bodyid[i]), "exact"),
+        ("size", lambda m, i: _shape_part(m, i, m.geom_size), "num"),
+        ("pos", lambda m, i: _shape_part(m, i, m.geom_pos), "num"),
+        (
+            "quat",
+            lambda m, i: np.where(
+                (m.geom_type[i] == mujoco.mjtGeom.mjGEOM_MESH)[:, None],
+                [1.0, 0, 0, 0],
+                m.geom_quat[i],
+            ),
+            "quat",
+        ),
+        ("contype", lambda m, i: m.geom_contype[i], "exact"),
+        ("conaffinity", lambda m, i: m.geom_conaffinity[i], "exact"),
+        ("condim", lambda m, i: m.geom_condim[i], "exact"),
+        ("margin", lambda m, i: m.geom_margin[i], "num"),
+        ("gap", lambda m, i: m.geom_gap[i], "num"),
+        ("friction", lambda m, i: m.geom_friction[i], "num"),
+        ("solref", lambda m, i: m.geom_solref[i], "num"),
+        ("solimp", lambda m, i: m.geom_solimp[i], "num"),
+        ("solmix", lambda m, i: m.geom_solmix[i], "num"),
+        ("priority", lambda m, i: m.geom_priority[i], "exact"),
+    ],
+    "body": [
+        ("parent", lambda m, i: _body_names(m, m.body_parentid[i]), "exact"),
+        ("pos", lambda m, i: m.body_pos[i], "num"),
+        ("quat", lambda m, i: m.body_quat[i], "quat"),
+        ("mocap", lambda m, i: m.body_mocapid[i] >= 0, "exact"),
+        ("centre of mass (ipos)", lambda m, i: m.body_ipos[i], "num"),
+        ("mass", lambda m, i: m.body_mass[i], "num"),
+        ("inertia tensor", _inertia_tensor, "tensor"),
+        ("gravcomp", lambda m, i: m.body_gravcomp[i], "num"),
+    ],
+    "joint": [
+        ("type", lambda m, i: m.jnt_type[i], "exact"),
+        ("body", lambda m, i: _body_names(m, m.jnt_bodyid[i]), "exact"),
+        ("pos", lambda m, i: m.jnt_pos[i], "num"),
+        ("axis", lambda m, i: m.jnt_axis[i], "num"),
+        ("range", lambda m, i: m.jnt_range[i] * m.jnt_limited[i][:, None], "num"),
+        ("stiffness", lambda m, i: m.jnt_stiffness[i], "num"),
+        ("damping", lambda m, i: _dofs(m, i, m.dof_damping), "num"),
+        ("armature", lambda m, i: _dofs(m, i, m.dof_armature), "num"),
+        ("frictionloss", lambda m, i: _dofs(m, i, m.dof_frictionloss), "num"),
+    ],
+    "site": [
+        ("body", lambda m, i: _body_names(m, m.site_bodyid[i]), "exact"),
+        ("pos", lambda m, i: m.site_pos[i], "num"),
+        ("quat", lambda m, i: m.site_quat[i], "quat"),
+    ],
+    "numeric": [("data", _numeric_data, "ragged")],
+}
+
+
+def _mesh_points(m: mujoco.MjModel, gid: int) -> np.ndarray:
+    """``(V, 3)`` the points of a mesh geom in its body's frame (whatever frame MuJoCo chose)."""
+    mid = int(m.geom_dataid[gid])
+    adr, num = int(m.mesh_vertadr[mid]), int(m.mesh_vertnum[mid])
+    return m.mesh_vert[adr : adr + num] @ quat_to_mat(m.geom_quat[gid]).T + m.geom_pos[gid]
+
+
+def _disagreeing(a: np.ndarray, b: np.ndarray, how: str) -> int:
+    """The first row where ``a`` and ``b`` disagree (to MJCF's 6 digits), or -1."""
+    if len(a) != len(b):
+        return 0
+    if how == "exact":
+        bad = np.asarray(a != b).reshape(len(a), -1).any(axis=1)
+    elif how == "ragged":
+        bad = np.array([x.shape != y.shape or not _same(x, y) for x, y in zip(a, b)], dtype=bool)
+    else:
+        x = np.asarray(a, dtype=np.float64).reshape(len(a), -1)
+        y = np.asarray(b, dtype=np.float64).reshape(len(b), -1)
+        if x.shape != y.shape:
+            return 0
+        if how == "quat":
+            err = np.minimum(np.abs(x - y).max(axis=1), np.abs(x + y).max(axis=1))
+            bad = err > 1e-5
+        elif how in ("tensor", "points"):
+            scale = np.maximum(np.abs(x).max(axis=1), np.abs(y).max(axis=1))
+            bad = (np.abs(x - y) > 1e-6 + 1e-5 * scale[:, None]).any(axis=1)
+        else:
+            bad = (np.abs(x - y) > 1e-6 + 1e-5 * np.abs(y)).any(axis=1)
+    rows = np.flatnonzero(bad)
+    return int(rows[0]) if rows.size else -1
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, (str, bool, int, np.bool_, np.integer)):
+        return str(bool(value)).lower() if isinstance(value, (bool, np.bool_)) else str(value)
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 2 and arr.shape[0] > 3:
+        return f"({arr.shape[0]} points, first {_fmt(arr[0])})"
+    return _fmt(arr.ravel())
+
+
+def _compare_opt(model: mujoco.MjModel, ref: mujoco.MjModel, origin: str) -> None:
+    """Every number of ``model.opt`` (time step, gravity, integrator, flags, ...)."""
+    for attr in dir(ref.opt):
+        if attr.startswith("_"):
+            continue
+        b = getattr(ref.opt, attr)
+        if callable(b) or not isinstance(b, (int, float, np.ndarray, np.number)):
+            continue
+        a = getattr(model.opt, attr)
+        if not _same(a, b):
+            raise SceneError(
+                f"{origin}: option {attr} is {_fmt(a)} in the XML but {_fmt(b)} {REBUILT}; {FIX}"
+            )
 
 
 # ---------------------------------------------------------- finite numbers

@@ -38,6 +38,7 @@ from mjswarm.planning import PLANNERS
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.consensus import ConsensusGains
 from mjswarm.planning.paths import LEADER_PATHS, PathContext
+from mjswarm.rotations import euler_to_quat, quat_to_mat
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
 from mjswarm.vehicle.airframe import AIRFRAMES
@@ -111,16 +112,24 @@ class Arena:
         return self.upper - self.lower
 
 
+#: the identity orientation (wxyz)
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+IDENTITY.setflags(write=False)
+
+
 @dataclass(frozen=True, eq=False)
 class Obstacle:
-    """One obstacle: a mocap body with one collision geom.
+    """One obstacle: a mocap body with its collision geoms (one, or one per convex part).
 
     Attributes:
         name: body name (``obstacle{j}`` by default).
         shape: the shape's registered name (:data:`~mjswarm.world.shapes.SHAPES`).
         geometry: the shape itself (geom type and size, distances, outline).
         pos: ``(3,)`` start position [m].
-        motion: how it moves (a :data:`~mjswarm.world.motions.MOTIONS` settings instance).
+        motion: how it moves (a :data:`~mjswarm.world.motions.MOTIONS` settings instance);
+            motions move the position only, the orientation stays.
+        quat: ``(4,)`` orientation, wxyz unit quaternion ``world_R_shape`` (``euler_deg`` or
+            ``quat`` in the mission; identity by default).
     """
 
     name: str
@@ -128,11 +137,27 @@ class Obstacle:
     geometry: Shape
     pos: np.ndarray
     motion: Motion
+    quat: np.ndarray = dataclasses.field(default_factory=IDENTITY.copy)
 
     @property
     def size(self) -> np.ndarray:
-        """The MJCF geom size [m]: ``[r]`` sphere, ``[hx, hy, hz]`` box, ``[r, hh]`` cylinder."""
+        """The MJCF geom size [m]: ``[r]`` sphere, ``[hx, hy, hz]`` box, ``[r, hh]`` cylinder
+        and capsule, ``[a, b, c]`` ellipsoid; a mesh's half-extents about its origin."""
         return np.array(self.geometry.geom_size, dtype=np.float64)
+
+    @property
+    def turned(self) -> bool:
+        """Whether the obstacle is turned from the world's axes."""
+        return not np.allclose(np.abs(self.quat[0]), 1.0, rtol=0.0, atol=1e-12)
+
+    @property
+    def rot(self) -> np.ndarray:
+        """``(3, 3)`` ``world_R_shape``, the rotation of its orientation."""
+        return quat_to_mat(self.quat)
+
+    def outline(self) -> np.ndarray:
+        """``(K, 2)`` its silhouette from above [m] about its centre, as turned (CCW)."""
+        return np.asarray(self.geometry.outline(self.rot if self.turned else None), float)
 
     @property
     def radius(self) -> float:
@@ -147,7 +172,8 @@ class Obstacle:
     def distance(self, points: np.ndarray) -> np.ndarray:
         """``(P,)`` signed distance [m] from world ``points`` ``(P, 3)`` to its surface at start."""
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
-        return np.asarray(self.geometry.distance(pts - self.pos), dtype=np.float64)
+        local = (pts - self.pos) @ self.rot  # shape frame: rot^T (p - pos), row-wise
+        return np.asarray(self.geometry.distance(local), dtype=np.float64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,7 +274,9 @@ class Mission:
             gives none).
         apf_settings: the potential field's settings (``apf``).
         contacts: MuJoCo contacts on (``physics.contacts``).
-        source: the mission mapping as written (embedded in scenes as JSON).
+        source: the mission mapping as written (embedded in scenes as JSON), except that
+            a mesh obstacle that reads files carries their points instead (``parts``), so
+            that a scene needs no file.
         planner: the planner's registered name (``planner.type``).
         forces: ``physics.forces``, instances of registered force dataclasses.
         crash: when a drone counts as crashed and what happens then (``crash``).
@@ -298,7 +326,7 @@ def load_mission(path: str | Path) -> Mission:
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or "syntax error"
         raise ConfigError(f"{p}: invalid YAML{where}: {problem}") from None
-    return mission_from_dict(data, origin=str(p))
+    return mission_from_dict(data, origin=str(p), base=p.parent)
 
 
 def mission_from_json(text: str, *, origin: str = "scene") -> Mission:
@@ -310,15 +338,24 @@ def mission_from_json(text: str, *, origin: str = "scene") -> Mission:
     return mission_from_dict(data, origin=origin)
 
 
-def mission_from_dict(data: Any, *, origin: str = "mission") -> Mission:
-    """Validate a mission mapping (as loaded from YAML or JSON)."""
+def mission_from_dict(
+    data: Any, *, origin: str = "mission", base: str | Path | None = None
+) -> Mission:
+    """Validate a mission mapping (as loaded from YAML or JSON).
+
+    Args:
+        data: the mapping.
+        origin: where it came from, for messages.
+        base: the folder relative file paths (mesh files) are read from (default: the
+            working folder).
+    """
     try:
-        return _parse(data)
+        return _parse(data, Path(base) if base is not None else None)
     except ConfigError as exc:
         raise ConfigError(f"{origin}: {exc}") from None
 
 
-def _parse(data: Any) -> Mission:
+def _parse(data: Any, base: Path | None = None) -> Mission:
     root = Section(data, "")
     name = root.string("name")
     if not name or any(c in name for c in "/\\ \t\n"):
@@ -333,7 +370,7 @@ def _parse(data: Any) -> Mission:
     if target is None:
         root.raw("target", None)
     leader = _leader(root.section("leader"), drones, has_target=target is not None)
-    obstacles = _obstacles(root.raw("obstacles", []), arena)
+    obstacles, inline = _obstacles(root.raw("obstacles", []), arena, base)
     controller, controller_settings = _controller(root.section("controller"))
     apf_settings = _apf(root.raw("apf", None))
     if leader.speed > apf_settings.max_speed:
@@ -368,7 +405,7 @@ def _parse(data: Any) -> Mission:
         apf_settings=apf_settings,
         contacts=contacts,
         render=render,
-        source=_plain(data),
+        source=_with_inline(_plain(data), inline),
         planner=planner,
         forces=forces,
         crash=crash,
@@ -553,10 +590,53 @@ def _box(arena: Arena) -> tuple[np.ndarray, np.ndarray]:
     return arena.lower, arena.upper
 
 
-def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
+#: the orientation keys of an obstacle (give at most one)
+ORIENTATION_KEYS = ("euler_deg", "quat")
+
+
+def _orientation(s: Section) -> np.ndarray:
+    """``obstacles[j].euler_deg`` ([roll, pitch, yaw] [deg], Z-Y-X) or ``.quat`` (wxyz)."""
+    given = [k for k in ORIENTATION_KEYS if s.has(k)]
+    if len(given) > 1:
+        raise ConfigError(f"{s.path}: give euler_deg or quat, not both")
+    if not given:
+        return IDENTITY
+    if given[0] == "euler_deg":
+        q = euler_to_quat(np.deg2rad(s.vector("euler_deg", 3)))
+    else:
+        q = s.vector("quat", 4)
+        norm = float(np.linalg.norm(q))
+        if norm < 1e-9:
+            raise ConfigError(f"{s.path}.quat: must not be zero, got {q.tolist()}")
+        q = q / norm
+    q = q if q[0] >= 0 else -q
+    q.setflags(write=False)
+    return q
+
+
+def _resolve(value: Any, base: Path | None) -> Any:
+    """File paths (strings, alone or in a list) read relative to ``base``."""
+    if isinstance(value, str):
+        return value if base is None or Path(value).is_absolute() else str(base / value)
+    if isinstance(value, list):
+        return [_resolve(v, base) if isinstance(v, str) else v for v in value]
+    return value
+
+
+def _reads_files(value: Any) -> bool:
+    return isinstance(value, str) or (
+        isinstance(value, list) and any(isinstance(v, str) for v in value)
+    )
+
+
+def _obstacles(
+    raw: Any, arena: Arena, base: Path | None
+) -> tuple[tuple[Obstacle, ...], dict[int, dict[str, Any]]]:
+    """The obstacles, and for those whose shape read files, its keys without files."""
     if not isinstance(raw, list):
         raise ConfigError("obstacles: expected a list")
     out = []
+    inline: dict[int, dict[str, Any]] = {}
     for j, item in enumerate(raw):
         where = f"obstacles[{j}]"
         s = Section(item, where)
@@ -566,17 +646,39 @@ def _obstacles(raw: Any, arena: Arena) -> tuple[Obstacle, ...]:
         shape = s.string("shape", "sphere", choices=SHAPES.names())
         cls = SHAPES.get(shape)
         keys = [f.name for f in dataclasses.fields(cls) if f.init]
-        geometry: Any = settings_from_mapping(cls, {k: s.raw(k) for k in keys if s.has(k)}, where)
+        file_keys = tuple(getattr(cls, "file_keys", ()))
+        given = {k: s.raw(k) for k in keys if s.has(k)}
+        files = any(_reads_files(given.get(k)) for k in file_keys)
+        given = {k: _resolve(v, base) if k in file_keys else v for k, v in given.items()}
+        geometry: Any = settings_from_mapping(cls, given, where)
+        if files and hasattr(geometry, "inline"):
+            inline[j] = {"keys": keys, "inline": geometry.inline()}
+        quat = _orientation(s)
         pos = s.vector("pos", 3)
         context = MotionContext(pos, float(geometry.bounding_radius), *_box(arena))
         motion = _motion(s.raw("motion", None), f"{where}.motion", context)
         s.done()
-        out.append(Obstacle(name=name, shape=shape, geometry=geometry, pos=pos, motion=motion))
+        out.append(
+            Obstacle(name=name, shape=shape, geometry=geometry, pos=pos, motion=motion, quat=quat)
+        )
     names = [o.name for o in out]
     dup = sorted({x for x in names if names.count(x) > 1})
     if dup:
         raise ConfigError(f"obstacles: duplicate name {dup[0]!r}")
-    return tuple(out)
+    return tuple(out), inline
+
+
+def _with_inline(source: Any, inline: dict[int, dict[str, Any]]) -> Any:
+    """The source with each file-reading shape's keys replaced by its file-free form.
+
+    A scene embeds its mission: with the mesh files read into the mission's points, the
+    scene needs no file to load.
+    """
+    for j, entry in inline.items():
+        item = source["obstacles"][j]
+        kept = {k: v for k, v in item.items() if k not in entry["keys"]}
+        source["obstacles"][j] = {**kept, **entry["inline"]}
+    return source
 
 
 def _motion(raw: Any, where: str, context: MotionContext) -> Motion:

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from mjswarm.planning.apf import APFSettings, ellipse_foci, inflated_radius
+from mjswarm.planning.apf import FIELDS, APFSettings, ellipse_foci, inflated_radius
 
 __all__ = ["Overlay", "apf_settings_from", "drone_colors"]
 
@@ -85,9 +85,7 @@ def apf_settings_from(
     try:
         return APFSettings(**values)
     except Exception:  # noqa: BLE001 - the mission was validated by the run that recorded it
-        return (
-            APFSettings(field=field) if field in ("improved", "classic", "off") else APFSettings()
-        )
+        return APFSettings(field=field) if field in FIELDS else APFSettings()
 
 
 class _Trail:
