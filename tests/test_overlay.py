@@ -173,9 +173,12 @@ def test_caption_drawn_top_left_only_when_asked() -> None:
         obstacle_pos=np.array([[10.0, 0.0, 5.0]]),
         obstacle_radius=np.array([1.0]),
         slot_error=np.array([0.0, 0.25, 0.5]),
+        clearance=np.array([np.inf, 5.7, 6.2]),  # exact distances, as the query gives them
     )
     lines = ov.caption()
     assert lines == ["tiny", "t =    1.50 s", "slot error max   0.50 m", "clearance min    5.70 m"]
+    ov.update(1.6, np.zeros((3, 3)), obstacle_pos=np.array([[10.0, 0.0, 5.0]]))
+    assert not any("clearance" in line for line in ov.caption())  # unknown: not shown
     frame = np.full((240, 320, 3), 200, dtype=np.uint8)
     out = ov.annotate(frame)
     assert out.shape == frame.shape and out.dtype == np.uint8

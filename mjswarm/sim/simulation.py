@@ -48,7 +48,7 @@ log = logging.getLogger(__name__)
 
 #: The geometry query always reaches at least this far [m], so that clearances are
 #: measured exactly whatever the planner needs.
-MIN_QUERY_RANGE = 3.0
+MIN_QUERY_RANGE = 5.0
 
 
 class DivergedError(MjswarmError):

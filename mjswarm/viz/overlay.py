@@ -180,6 +180,7 @@ class Overlay:
         self.obstacle_pos = np.zeros((0, 3))
         self.obstacle_vel = np.zeros((0, 3))
         self.obstacle_radius = np.zeros(0)
+        self.clearance: np.ndarray | None = None
         self.slot_error: np.ndarray | None = None
 
     # ------------------------------------------------------------------ state
@@ -225,6 +226,7 @@ class Overlay:
         obstacle_vel: np.ndarray | None = None,
         obstacle_radius: np.ndarray | None = None,
         slot_error: np.ndarray | None = None,
+        clearance: np.ndarray | None = None,
     ) -> None:
         """Take the state of one instant.
 
@@ -236,6 +238,8 @@ class Overlay:
             obstacle_pos, obstacle_vel: ``(M, 3)`` obstacle centres [m] and velocities [m/s].
             obstacle_radius: ``(M,)`` bounding-sphere radii [m].
             slot_error: ``(N,)`` distance of each drone to its formation slot [m] (caption).
+            clearance: ``(N,)`` exact distance of each drone to its nearest obstacle surface
+                [m] (caption; +inf beyond the measured range; ``None``: not shown).
         """
         p = np.asarray(pos, dtype=np.float64).reshape(self.n, 3)
         time = float(time)
@@ -264,6 +268,7 @@ class Overlay:
             elif self.obstacle_radius.shape != (m,):
                 self.obstacle_radius = np.zeros(m)
         self.slot_error = None if slot_error is None else np.asarray(slot_error, float)
+        self.clearance = None if clearance is None else np.asarray(clearance, float)
 
     def decorate(self, scene: Any, sim: Any) -> None:
         """:class:`~mjswarm.viz.video.VideoHook` callback: read ``sim``, then :meth:`draw`."""
@@ -285,6 +290,9 @@ class Overlay:
             obstacle_vel=world.obstacle_vel,
             obstacle_radius=world.obstacle_radius,
             slot_error=slot_error,
+            clearance=None
+            if world.proximity is None
+            else world.proximity.obstacles.nearest(self.n),
         )
         self.draw(scene)
 
@@ -405,10 +413,11 @@ class Overlay:
         followers = [i for i in range(self.n) if i != self.leader]
         if self.slot_error is not None and followers:
             lines.append(f"slot error max {np.max(self.slot_error[followers]):6.2f} m")
-        if self.obstacle_pos.shape[0]:
-            centre = np.linalg.norm(self.pos[:, None] - self.obstacle_pos[None], axis=-1)
-            clear = centre - self.obstacle_radius[None] - self.drone_radius
-            lines.append(f"clearance min  {clear.min():6.2f} m")
+        if self.obstacle_pos.shape[0] and self.clearance is not None:
+            # the exact surface distance (the geometry query's), never a bounding sphere's
+            clear = float(np.min(self.clearance))
+            text = f"{clear:6.2f} m" if np.isfinite(clear) else "  far"
+            lines.append(f"clearance min  {text}")
         return lines
 
     def annotate(self, frame: np.ndarray, sim: Any = None) -> np.ndarray:

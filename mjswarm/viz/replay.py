@@ -374,6 +374,7 @@ class _OverlayFeed:
             obstacle_vel=a["obstacle_vel"][k],
             obstacle_radius=a["obstacle_radius"],
             slot_error=None if self.slot_error is None else self.slot_error[k],
+            clearance=a["clearance"][k] if "clearance" in a else None,
         )
 
 
