@@ -10,18 +10,38 @@ SCENE defaults to the repository's ``scenes/step_response.xml``.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
-
-from mjswarm.experiments.steps import attitude_step, position_steps, report
 
 STEP_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "step_response.xml"
 
 
-def main(argv: list[str]) -> None:
-    scene = Path(argv[0]) if argv else STEP_SCENE
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
+    parser.add_argument(
+        "scene",
+        nargs="?",
+        type=Path,
+        default=STEP_SCENE,
+        help="the step-response scene .xml or mission .yaml (default: %(default)s)",
+    )
+    args = parser.parse_args(argv)
+    from mjswarm.errors import MjswarmError
+
+    try:
+        _print_steps(args.scene)
+    except MjswarmError as exc:  # a missing or malformed scene: one line, exit code 2
+        parser.exit(2, f"{parser.prog}: error: {' '.join(str(exc).split())}\n")
+    return 0
+
+
+def _print_steps(scene: Path) -> None:
+    from mjswarm.experiments.steps import attitude_step, position_steps, report
+
+    steps = report(position_steps(scene))  # a bad scene fails here, before any output
     print(f"MPC, position and yaw steps ({scene}):")
-    print(report(position_steps(scene)))
+    print(steps)
     print("\nMPC attitude loop alone, from hover:")
     print(
         report(
@@ -37,4 +57,4 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

@@ -4,7 +4,8 @@ The OpenGL backend must be chosen before MuJoCo is first imported, so it is
 settled here, at collection time: ``MUJOCO_GL`` when the caller set it, else
 whatever :func:`mjswarm.viz.video.select_gl_backend` finds (EGL, then OSMesa).
 Tests that render skip through the ``renderer_available`` fixture when no
-backend works.
+backend works, unless ``MJSWARM_REQUIRE_RENDERER=1`` (set by ``.ci/run``): then
+they fail, so that a CI machine without offscreen OpenGL cannot pass by skipping.
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ if not os.environ.get("MUJOCO_GL"):
         pass
 
 CliResult = tuple[int, str, str]
+
+#: Set to 1, rendering tests fail instead of skipping when no offscreen OpenGL works.
+REQUIRE_RENDERER_VAR = "MJSWARM_REQUIRE_RENDERER"
 
 
 @pytest.fixture(scope="session")
@@ -74,10 +78,11 @@ def cli(capsys: pytest.CaptureFixture[str]) -> Callable[..., CliResult]:
 
 @pytest.fixture(scope="session")
 def renderer_available() -> None:
-    """Skip the test when no offscreen OpenGL context can be made here."""
-    import mujoco
-
+    """Skip the test when no offscreen OpenGL context can be made here (fail instead when
+    ``MJSWARM_REQUIRE_RENDERER=1``)."""
     try:
+        import mujoco
+
         model = mujoco.MjModel.from_xml_string(
             '<mujoco><worldbody><geom size="1"/></worldbody></mujoco>'
         )
@@ -86,4 +91,7 @@ def renderer_available() -> None:
         renderer.render()
         renderer.close()
     except Exception as exc:  # any backend failure means: cannot render here
-        pytest.skip(f"no offscreen rendering on this machine ({exc})")
+        why = f"no offscreen rendering on this machine ({' '.join(str(exc).split())})"
+        if os.environ.get(REQUIRE_RENDERER_VAR) == "1":
+            pytest.fail(f"{why}, and {REQUIRE_RENDERER_VAR}=1 requires it", pytrace=False)
+        pytest.skip(why)

@@ -1,8 +1,10 @@
 """The command line's contract, case by case: exit codes, one-line errors, no stray files.
 
-A battery of malformed inputs (:data:`BATTERY`) runs ``mjswarm.cli.main`` in-process, each case
-in a fresh folder: the documented exit code, exactly one line on stderr naming the problem, no
-``Traceback``, nothing on stdout and no new file in the folder (listed before and after). Then
+A battery of malformed inputs and of runs that fail (:data:`BATTERY`) runs ``mjswarm.cli.main``
+in-process, each case in a fresh folder that is also the current one: the documented exit code
+(2, or 1 for a run that diverges), exactly one line on stderr naming the problem, no
+``Traceback``, nothing on stdout and no new file in the folder (listed before and after; a
+``MUJOCO_LOG.TXT`` would be one). Then
 the promises kept by runs that work: ``--assert-success`` without output files, ``--record-hz``
 recording exactly the rate asked, one video per ``--camera``, ``--no-markers`` and
 ``--no-trails`` each removing only their own decorations, the exit-2 line of a renderer that
@@ -110,6 +112,11 @@ def _recording_variant(kind: str) -> Setup:
     return make
 
 
+def _diverging(m: dict[str, Any]) -> None:
+    """A force of 1e300 N on every drone: MuJoCo's acceleration overflows at the first step."""
+    m.setdefault("physics", {})["forces"] = [{"type": "constant", "force": [0, 0, 1e300]}]
+
+
 def _folder_named(name: str) -> Setup:
     def make(folder: Path, good: Path) -> None:
         (folder / name).mkdir()
@@ -182,7 +189,7 @@ BATTERY: dict[str, Case] = {
     ),
     # ---------------------------------------------------------------------- --record-hz
     "record_hz_not_a_divisor": Case(
-        (*TINY_SIM, "--record-hz", "30"), r"valid rates near it: 50, 33\.3333, 25, 20"
+        (*TINY_SIM, "--record-hz", "30"), r"valid rates near it: 50, 33\.33333, 25, 20 Hz"
     ),
     "record_hz_above_control": Case((*TINY_SIM, "--record-hz", "1000"), r"above the control"),
     "record_hz_zero": Case((*TINY_SIM, "--record-hz", "0"), r"--record-hz.*positive"),
@@ -210,10 +217,16 @@ BATTERY: dict[str, Case] = {
     "sweep_negative_seed": Case((*SWEEP, "--seeds=-3,2"), r"negative seed"),
     "sweep_seed_words": Case((*SWEEP, "--seeds", "all"), r"'all' is not a seed"),
     "sweep_zero_workers": Case((*SWEEP, "--seeds", "0:2", "--workers", "0"), r"--workers"),
+    "sweep_too_long_to_record": Case(
+        (*SWEEP, "--seeds", "0:2", "--perturb", "0.1", "--duration", "1e9"),
+        r"recording 1e\+09 s .*TiB",
+    ),
     # ------------------------------------------------------------------ bad recordings
     "report_missing_recording": Case(("report", "{dir}/none.npz"), r"no such recording"),
     "report_empty_recording": Case(
-        ("report", "{dir}/bad.npz"), r"not a readable", setup=_recording_variant("empty")
+        ("report", "{dir}/bad.npz"),
+        r"not a readable|not an \.npz archive",
+        setup=_recording_variant("empty"),
     ),
     "plot_garbage_recording": Case(
         ("plot", "{dir}/bad.npz", "-o", "{dir}/figs"),
@@ -253,12 +266,28 @@ BATTERY: dict[str, Case] = {
     "replay_start_past_end": Case(
         ("replay", "{rec}", "--video", "{dir}/r.mp4", "--start", "99"), r"past the end"
     ),
-    "unknown_controller": Case((*TINY_SIM, "--controller", "pid"), r"unknown controller 'pid'"),
+    "unknown_controller": Case(
+        (*TINY_SIM, "--controller", "pid"), r"--controller.*invalid choice: 'pid'.*'mpc'"
+    ),
+    "unknown_planner": Case(
+        (*TINY_SIM, "--planner", "astar"), r"--planner.*invalid choice: 'astar'.*'paper', 'none'"
+    ),
+    "sweep_unknown_planner": Case((*SWEEP, "--seeds", "0:2", "--planner", "rrt"), r"'rrt'"),
     "unknown_field": Case((*TINY_SIM, "--apf", "wobbly"), r"--apf.*invalid choice"),
     "negative_perturb": Case((*TINY_SIM, "--perturb", "-1"), r"--perturb"),
     "unknown_subcommand": Case(("fly", "{tiny}"), r"invalid choice: 'fly'"),
     "build_output_missing_folder": Case(
         ("build", "{tiny}", "-o", "{dir}/no/such/scene.xml"), r"does not exist"
+    ),
+    # ---------------------------------------------------- runs that fail: exit code 1
+    "sim_diverges": Case(
+        SIM, r"simulation diverged in the tick starting at t = 0\.000 s", _diverging, code=1
+    ),
+    "sweep_every_run_diverges": Case(
+        ("sweep", "{in}", "--seeds", "0:2", "--perturb", "0.1", "--workers", "1"),
+        r"every run failed \(2 runs\); seed 0: DivergedError: simulation diverged",
+        _diverging,
+        code=1,
     ),
 }
 
@@ -312,6 +341,7 @@ def test_battery(
     for key, value in case.env.items():
         monkeypatch.setenv(key, value)
     argv = _prepare(case, tmp_path, good_recording)
+    monkeypatch.chdir(tmp_path)  # a stray file in the current folder (MUJOCO_LOG.TXT) is seen
     before = _listing(tmp_path)
     capsys.readouterr()
     try:
@@ -365,6 +395,189 @@ def test_record_hz_records_exactly_the_rate_asked(
     assert rec.meta["record_dt"] == pytest.approx(1.0 / hz, rel=1e-12)
     np.testing.assert_allclose(np.diff(rec["time"]), 1.0 / hz, rtol=0, atol=1e-9)
     assert rec["time"].shape[0] == 100 // every + 1  # 1 s, both ends
+
+
+def test_every_rate_a_refusal_lists_is_accepted_as_printed(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from mjswarm.cli.sim import record_interval
+    from mjswarm.errors import ConfigError
+
+    listed = []
+    for control_hz, asked in ((100.0, 30.0), (100.0, 7.0), (60.0, 8.0), (240.0, 71.0)):
+        with pytest.raises(ConfigError) as info:
+            record_interval(asked, 1.0 / control_hz)
+        text = re.search(r"valid rates near it: ([0-9., ]+) Hz", str(info.value))
+        assert text, info.value
+        rates = [r.strip() for r in text.group(1).split(",")]
+        assert len(rates) == 4
+        every = [record_interval(float(r), 1.0 / control_hz) for r in rates]
+        assert every == list(range(every[0], every[0] + 4))  # control rate / k, k in a row
+        listed += rates
+    assert "33.33333" in listed and "8.571429" in listed
+    out = tmp_path / "r.npz"
+    rc, _, err = _run(capsys, "sim", TINY, "--duration", "0.3", "--record-hz", "33.33333",
+                      "--out", out, "-q")  # fmt: skip
+    assert rc == 0, err
+    from mjswarm.io.record import load_recording
+
+    rec = load_recording(out)
+    assert rec.meta["record_dt"] == pytest.approx(0.03, rel=1e-12)  # exactly every third tick
+    np.testing.assert_allclose(rec["time"], [0.0, 0.03, 0.06, 0.09, 0.12, 0.15, 0.18, 0.21, 0.24,
+                                             0.27, 0.3], atol=1e-9)  # fmt: skip
+
+
+def test_planner_none_flies_the_references_without_any_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--planner none`` is the paper planner with the field off: ``--apf off``'s run exactly."""
+    metrics = {}
+    for name, flags in (("paper", ()), ("none", ("--planner", "none")), ("off", ("--apf", "off"))):
+        path = tmp_path / f"{name}.json"
+        rc, _, err = _run(capsys, "sim", TINY, "--metrics", path, "-q", *flags)
+        assert rc == 0, err
+        metrics[name] = json.loads(path.read_text())
+    assert metrics["none"] == metrics["off"]
+    assert metrics["none"]["min_clearance"] != metrics["paper"]["min_clearance"]
+    rows, summary = tmp_path / "rows.csv", tmp_path / "s.json"
+    sweep = ("sweep", TINY, "--seeds", "3", "--duration", "1", "--workers", "1")
+    rc, _, err = _run(capsys, *sweep, "--planner", "none", "-o", rows, "--summary", summary)
+    assert rc == 0, err
+    assert json.loads(summary.read_text())["planner"] == "none"
+    rc, _, err = _run(capsys, *sweep, "--apf", "off", "-o", tmp_path / "off.csv")
+    assert rc == 0, err
+    from mjswarm.experiments.runs import prepare
+
+    def cells(path: Path) -> list[dict[str, str]]:
+        text = path.read_text(encoding="utf-8").splitlines()
+        return [dict(zip(text[0].split(","), line.split(","))) for line in text[1:]]
+
+    drop = {"wall_time"}
+    ours = [{k: v for k, v in r.items() if k not in drop} for r in cells(rows)]
+    theirs = [{k: v for k, v in r.items() if k not in drop} for r in cells(tmp_path / "off.csv")]
+    assert ours == theirs and ours[0]["ok"] == "True"
+    assert prepare(TINY, planner="none").mission.planner == "none"
+    with pytest.raises(Exception, match=r"unknown planner 'astar'; valid: paper, none"):
+        prepare(TINY, planner="astar")
+
+
+def test_a_diverging_run_prints_one_line_and_leaves_no_mujoco_log(tmp_path: Path) -> None:
+    """Real processes (sim, and a sweep's pool workers): MuJoCo's own warning would be a second
+    line on the terminal and a MUJOCO_LOG.TXT in the current folder."""
+    mission = yaml.safe_load(TINY.read_text(encoding="utf-8"))
+    _diverging(mission)
+    source = tmp_path / "diverges.yaml"
+    source.write_text(yaml.safe_dump(mission), encoding="utf-8")
+    commands = {
+        "sim": ["sim", source.name, "--duration", "1"],
+        "sweep": ["sweep", source.name, "--seeds", "0:2", "--perturb", "0.1", "--workers", "2"],
+    }
+    for name, argv in commands.items():
+        proc = subprocess.run(
+            [sys.executable, "-m", "mjswarm", *argv],
+            cwd=tmp_path,
+            env=_env(),
+            capture_output=True,
+            text=True,
+            timeout=180,
+        )
+        assert proc.returncode == 1, (name, proc.stderr)
+        lines = proc.stderr.splitlines()
+        assert len(lines) == 1, (name, proc.stderr)
+        assert lines[0].startswith("mjswarm: error: ") and "diverged" in lines[0], lines
+        assert proc.stdout == "", (name, proc.stdout)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["diverges.yaml"], name
+
+
+def test_mujoco_warnings_are_one_line_log_records_while_a_command_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import logging
+
+    import mujoco
+
+    from mjswarm.cli import logs
+
+    monkeypatch.chdir(tmp_path)
+    balls = "".join(f'<body pos="0 0 {0.1 * i}"><freejoint/><geom size="0.2"/></body>'
+                    for i in range(30))  # fmt: skip
+    model = mujoco.MjModel.from_xml_string(
+        f'<mujoco><size memory="30K"/><worldbody><geom type="plane" size="5 5 .1"/>{balls}'
+        "</worldbody></mujoco>"
+    )
+    records: list[logging.LogRecord] = []
+    spy = logging.Handler(logging.DEBUG)
+    spy.emit = records.append  # type: ignore[method-assign]
+    mujoco_logger = logging.getLogger("mujoco")
+    before = mujoco.get_mju_user_warning()
+    logs.setup()
+    mujoco_logger.addHandler(spy)
+    old_level = mujoco_logger.level
+    try:
+        logs.route_mujoco_warnings()
+        logs.route_mujoco_warnings()  # twice: still one handler to restore
+        capsys.readouterr()
+        mujoco.mj_step(model, mujoco.MjData(model))  # the arena is too small: two warnings
+        unstable = "Nan, Inf or huge value in QACC at DOF 2. The simulation is unstable."
+        logs.mujoco_warning(unstable)  # below the command's level: the DivergedError says it
+        err = capsys.readouterr().err.splitlines()
+        mujoco_logger.setLevel(logging.DEBUG)
+        logs.mujoco_warning(unstable)
+    finally:
+        logs.restore_mujoco_warnings()
+        mujoco_logger.removeHandler(spy)
+        mujoco_logger.setLevel(old_level)
+    assert len(err) == 2, err
+    assert err[0].startswith("mjswarm: warning: Too many contacts.")
+    assert err[1].startswith("mjswarm: warning: Insufficient arena memory")
+    assert [r.levelno for r in records] == [logging.WARNING, logging.WARNING, logging.DEBUG]
+    assert records[-1].getMessage() == unstable
+    assert mujoco.get_mju_user_warning() is before  # MuJoCo's own handler is back
+    assert list(tmp_path.iterdir()) == []
+    rc, _, _ = _run(capsys, "sim", TINY, "--duration", "0.1", "-q")
+    assert rc == 0 and mujoco.get_mju_user_warning() is before  # and after every command
+
+
+def test_shared_options_are_defined_once_and_follow_the_registries(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import argparse
+
+    from mjswarm.cli.main import build_parser
+    from mjswarm.control import CONTROLLERS
+    from mjswarm.planning import PLANNERS
+    from mjswarm.planning.apf import FIELDS
+
+    def actions(parser: argparse.ArgumentParser) -> dict[str, dict[str, argparse.Action]]:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        return {name: {a.dest: a for a in p._actions} for name, p in sub.choices.items()}
+
+    def same(a: argparse.Action, b: argparse.Action) -> bool:
+        keys = ("option_strings", "default", "help", "type", "choices", "metavar", "nargs")
+        return all(getattr(a, k) == getattr(b, k) for k in keys)
+
+    cmds = actions(build_parser())
+    for dest in ("camera", "width", "height", "trails", "markers", "overlay", "ellipsoids"):
+        assert same(cmds["sim"][dest], cmds["replay"][dest]), dest
+    for dest, names in (
+        ("controller", CONTROLLERS.names()),
+        ("planner", PLANNERS.names()),
+        ("apf", FIELDS),
+    ):
+        assert same(cmds["sim"][dest], cmds["sweep"][dest]), dest
+        assert tuple(cmds["sim"][dest].choices) == tuple(names)
+        assert all(n in str(cmds["sim"][dest].help) for n in names), dest
+    # a controller registered before the command runs is one of its choices, named in the help
+    CONTROLLERS.register("gentle", CONTROLLERS.get("baseline"))
+    try:
+        assert "gentle" in str(actions(build_parser())["sim"]["controller"].help)
+        rc, _, err = _run(capsys, "sim", TINY, "--controller", "gentle", "--duration", "0.1", "-q")
+        assert rc == 0, err
+    finally:
+        CONTROLLERS.unregister("gentle")
+    with pytest.raises(SystemExit) as refused:
+        main(["sim", str(TINY), "--controller", "gentle", "--duration", "0.1", "-q"])
+    assert refused.value.code == 2 and "invalid choice: 'gentle'" in capsys.readouterr().err
 
 
 def test_sigterm_handler_is_only_installed_while_a_command_runs(
@@ -557,6 +770,46 @@ def test_no_decoration_at_all_draws_nothing(
     rc, _, err = _run(capsys, "sim", TINY, "--video", tmp_path / "v.mp4", *size, *flags, "-q")
     assert rc == 0, err
     assert calls == []
+
+
+@pytest.mark.parametrize(("required", "outcome"), [("0", "1 skipped"), ("1", "1 error")])
+def test_rendering_tests_fail_instead_of_skipping_when_a_renderer_is_required(
+    tmp_path: Path, required: str, outcome: str
+) -> None:
+    """``MJSWARM_REQUIRE_RENDERER=1`` (set by .ci/run): no renderer is an error, not a skip."""
+    (tmp_path / "test_probe.py").write_text(
+        "import pytest\n\n\n"
+        "@pytest.mark.usefixtures('renderer_available')\n"
+        "def test_renders():\n"
+        "    pass\n",
+        encoding="utf-8",
+    )
+    env = _env(MUJOCO_GL="bogus", MJSWARM_REQUIRE_RENDERER=required, PYTEST_ADDOPTS="")
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "tests"), env["PYTHONPATH"]])
+    cmd = [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "conftest", "-p", "no:cacheprovider",
+           "-p", "no:xdist", "test_probe.py"]  # fmt: skip
+    proc = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert outcome in proc.stdout, proc.stdout + proc.stderr
+    assert "no offscreen rendering on this machine" in proc.stdout
+    assert (proc.returncode == 0) == (required == "0")
+    assert ("MJSWARM_REQUIRE_RENDERER=1 requires it" in proc.stdout) == (required == "1")
+
+
+@pytest.mark.parametrize("script", sorted(p.name for p in (ROOT / "scripts").glob("*.py")))
+def test_every_script_answers_help(script: str, tmp_path: Path) -> None:
+    """``python scripts/X.py --help`` prints its usage: no run, no traceback, no file."""
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / script), "--help"],
+        cwd=tmp_path,
+        env=_env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("usage: "), proc.stdout
+    assert "Traceback" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
 
 
 def _env(**extra: str) -> dict[str, str]:

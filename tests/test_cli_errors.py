@@ -1,9 +1,9 @@
 """Bad input to the CLI: exit code 2, one line on stderr naming the problem, no output.
 
 Each case writes its input into a fresh folder, runs ``mjswarm.cli.main``
-in-process with an output file (``--out``, ``--video`` or ``-o``) in that
-folder, and checks that neither the output nor a temporary ``.*.part*`` file
-is left there. One case runs as a real subprocess to prove that no traceback
+in-process from that folder with an output file (``--out``, ``--video`` or
+``-o``) in it, and checks that neither the output nor a temporary ``.*.part*``
+file nor anything else is left there. One case runs as a real subprocess to prove that no traceback
 reaches the terminal.
 """
 
@@ -160,9 +160,12 @@ def _leftovers(folder: Path) -> list[Path]:
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_bad_input_is_one_line_and_exit_2(name: str, tmp_path: Path, tiny_yaml: Path, cli):
+def test_bad_input_is_one_line_and_exit_2(
+    name: str, tmp_path: Path, tiny_yaml: Path, cli, monkeypatch: pytest.MonkeyPatch
+):
     case = CASES[name]
     argv = _prepare(case, tmp_path, tiny_yaml)
+    monkeypatch.chdir(tmp_path)  # whatever the command leaves in the current folder is seen
     before = set(tmp_path.iterdir())
     rc, out, err = cli(*argv)
     assert rc == 2, err

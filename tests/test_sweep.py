@@ -7,6 +7,7 @@ handful of seeds with ``--perturb`` so that the seeds really differ.
 from __future__ import annotations
 
 import csv
+import functools
 import json
 import os
 import re
@@ -18,12 +19,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sweep_faults
 
 from mjswarm.errors import ConfigError
 from mjswarm.experiments.sweep import (
     COLUMNS,
-    CRASH_SEED_VAR,
-    FAIL_SEED_VAR,
     RunRow,
     SweepResult,
     parse_seeds,
@@ -126,13 +126,14 @@ def test_pool_rows_match_serial_rows_sorted_by_seed(
     assert "\r" not in err  # no progress bar when stderr is not a terminal
 
 
-def test_a_run_that_raises_is_a_row(tiny_yaml: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv(FAIL_SEED_VAR, "1")  # the documented test hook
-    result = sweep(tiny_yaml, [0, 1, 2], workers=2, duration=1.0, perturb=0.5)
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_run_that_raises_is_a_row(tiny_yaml: Path, workers: int) -> None:
+    fail = functools.partial(sweep_faults.raise_on, {1})
+    result = sweep(tiny_yaml, [0, 1, 2], workers=workers, duration=1.0, perturb=0.5, run=fail)
     rows = {r.seed: r for r in result.rows}
     assert sorted(rows) == [0, 1, 2]
     assert not rows[1].ok
-    assert rows[1].error == f"RuntimeError: {FAIL_SEED_VAR} asked seed 1 to fail"
+    assert rows[1].error == "RuntimeError: seed 1 asked to fail"
     assert rows[1].success is None and rows[1].min_clearance is None
     assert rows[0].ok and rows[2].ok and rows[0].error == rows[2].error == ""
 
@@ -154,10 +155,11 @@ def test_a_real_error_inside_the_worker_is_a_row(
     assert rc == 2 and "bogus_key" in err and err.strip().count("\n") == 0
 
 
-def test_a_dying_worker_process_is_a_row(tiny_yaml: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_dying_worker_process_is_a_row(tiny_yaml: Path) -> None:
+    """Seed 1's worker process exits abruptly: its row says so, the bystanders' rows are real."""
     serial = sweep(tiny_yaml, [0, 2, 3], workers=1, duration=1.0, perturb=0.5)
-    monkeypatch.setenv(CRASH_SEED_VAR, "1")
-    result = sweep(tiny_yaml, [0, 1, 2, 3], workers=2, duration=1.0, perturb=0.5)
+    die = functools.partial(sweep_faults.die_on, {1})
+    result = sweep(tiny_yaml, [0, 1, 2, 3], workers=2, duration=1.0, perturb=0.5, run=die)
     rows = {r.seed: r for r in result.rows}
     assert sorted(rows) == [0, 1, 2, 3]
     assert not rows[1].ok and "worker process died" in rows[1].error
@@ -266,17 +268,29 @@ def test_ray_rows_match_the_process_pool(
     ray = pytest.importorskip("ray")
     if ray.is_initialized():
         ray.shutdown()
-    monkeypatch.setenv(FAIL_SEED_VAR, "2")
-    pool = sweep(tiny_yaml, [0, 1, 2, 3], workers=2, duration=1.0, perturb=0.5, controller="mpc")
+    import mjswarm.experiments.sweep as sweep_module
+
+    fail = functools.partial(sweep_faults.raise_on, {2})
+    pool = sweep(
+        tiny_yaml, [0, 1, 2, 3], workers=2, duration=1.0, perturb=0.5, controller="mpc", run=fail
+    )
+    # the command line's sweep runs run_one: the same failing seed there, sent to Ray's
+    # workers by value (they cannot import the tests' modules)
+    monkeypatch.setattr(sweep_module, "run_one", fail)
+    ray.cloudpickle.register_pickle_by_value(sweep_faults)
     out, summary = tmp_path / "ray.csv", tmp_path / "ray.json"
-    rc, _, err = cli(
-        "sweep", tiny_yaml, "--seeds", "0:4", *RUN, *MPC, "--workers", "2", "-o", out,
-        "--summary", summary, "--ray",
-    )  # fmt: skip
+    try:
+        rc, _, err = cli(
+            "sweep", tiny_yaml, "--seeds", "0:4", *RUN, *MPC, "--workers", "2", "-o", out,
+            "--summary", summary, "--ray",
+        )  # fmt: skip
+    finally:
+        ray.cloudpickle.unregister_pickle_by_value(sweep_faults)
     assert rc == 0, err
     rows = _read(out)
     assert _sans_wall(rows) == _cells(pool)
-    assert rows[2]["ok"] == "False" and "asked seed 2 to fail" in rows[2]["error"]
+    assert rows[2]["ok"] == "False" and rows[2]["error"] == "RuntimeError: seed 2 asked to fail"
+    assert all(r["ok"] == "True" for i, r in enumerate(rows) if i != 2)
     data = json.loads(summary.read_text())
     assert (data["backend"], data["workers"], data["runs"], data["ok"]) == ("ray", 2, 4, 3)
     assert not ray.is_initialized()  # the sweep shut down the Ray it started

@@ -72,16 +72,3 @@ def figure_size(text: str) -> tuple[int, int]:
     if not (100 <= w <= 10000 and 100 <= h <= 10000):
         raise argparse.ArgumentTypeError(f"each side must be 100 to 10000 px, got {w}x{h}")
     return w, h
-
-
-def check_controller(name: str | None) -> None:
-    """``--controller NAME`` names a registered controller (imports the controllers)."""
-    if name is None:
-        return
-    from mjswarm.control import CONTROLLERS
-    from mjswarm.errors import ConfigError
-
-    try:
-        CONTROLLERS.get(name)
-    except ConfigError as exc:
-        raise ConfigError(f"--controller: {exc}") from None

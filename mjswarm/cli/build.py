@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 
+from mjswarm.cli import logs
 from mjswarm.cli.outputs import SCENE_SUFFIXES, output_file
 from mjswarm.errors import ConfigError
 
@@ -31,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from mjswarm.scene.mission import load_mission
 
     out = output_file(args.output, "-o", "a scene file", SCENE_SUFFIXES)
+    logs.route_mujoco_warnings()
     try:
         xml = build_xml(load_mission(args.mission))
     except ConfigError as exc:

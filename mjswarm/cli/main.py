@@ -18,7 +18,9 @@ Exit codes (the same for every subcommand):
 143  terminated by SIGTERM
 ===  =====================================================================================
 
-No user-caused problem prints a traceback. An exception that is not one of mjswarm's own
+Log records of the library and MuJoCo's warnings are printed as one line each on stderr
+(:mod:`mjswarm.cli.logs`; MuJoCo writes no ``MUJOCO_LOG.TXT`` while a command runs). No
+user-caused problem prints a traceback. An exception that is not one of mjswarm's own
 (:class:`~mjswarm.errors.MjswarmError`) is a bug: it is reported in one line, ``mjswarm:
 internal error: ...``, with exit code 1; set ``MJSWARM_TRACEBACK=1`` to see the traceback.
 """
@@ -27,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import logging
 import os
 import sys
 import warnings
@@ -35,6 +36,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from mjswarm import __version__
+from mjswarm.cli import logs
 from mjswarm.cli.signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, sigterm_raises
 from mjswarm.errors import MjswarmError
 
@@ -53,8 +55,6 @@ SUBCOMMANDS: dict[str, str] = {
 }
 
 TRACEBACK_VAR = "MJSWARM_TRACEBACK"
-
-log = logging.getLogger("mjswarm")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -80,33 +80,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _StderrHandler(logging.Handler):
-    """Writes each record as one line to whatever ``sys.stderr`` is at the time."""
-
-    def emit(self, record: logging.LogRecord) -> None:
-        try:
-            print(self.format(record), file=sys.stderr, flush=True)
-        except Exception:  # logging must never take the command down
-            self.handleError(record)
-
-
-class _Formatter(logging.Formatter):
-    def format(self, record: logging.LogRecord) -> str:
-        return f"mjswarm: {record.levelname.lower()}: {' '.join(record.getMessage().split())}"
-
-
-_HANDLER = _StderrHandler()
-_HANDLER.setFormatter(_Formatter())
-
-
-def _setup_logging(quiet: bool) -> None:
-    """The library's log records (``mjswarm.*``) go to stderr, warnings and worse."""
-    if _HANDLER not in log.handlers:
-        log.addHandler(_HANDLER)
-    log.propagate = False
-    log.setLevel(logging.ERROR if quiet else logging.WARNING)
-
-
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split())
 
@@ -120,7 +93,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mjswarm`` console script; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    _setup_logging(bool(getattr(args, "quiet", False)))
+    logs.setup(bool(getattr(args, "quiet", False)))
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
@@ -154,6 +127,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"(a bug; {TRACEBACK_VAR}=1 shows the traceback)",
             EXIT_FAILED,
         )
+    finally:
+        logs.restore_mujoco_warnings()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,7 +13,9 @@ import sys
 import time
 from typing import Any
 
+from mjswarm.cli import logs
 from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
+from mjswarm.cli.options import add_video_options
 from mjswarm.cli.outputs import VIDEO_SUFFIXES, distinct, output_file
 
 HELP = "replay a recording in the viewer, or re-render it to video"
@@ -38,21 +40,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.epilog = KEYS_HELP
     parser.add_argument("recording", help="a run recorded with mjswarm sim --out (.npz)")
-    parser.add_argument(
-        "--video",
-        metavar="F",
-        help="render headless to F (.mp4, .mkv or .mov) instead of viewing",
+    add_video_options(
+        parser,
+        video_help="render headless to F (.mp4, .mkv or .mov) instead of viewing",
+        fps_help="video frames per second",
     )
-    parser.add_argument(
-        "--camera",
-        action="append",
-        metavar="NAME",
-        help="camera (chase, top, overview); repeat for one video per camera "
-        "(F_NAME.mp4); default: the mission's",
-    )
-    parser.add_argument("--fps", type=positive_int, metavar="N", help="video frames per second")
-    parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
-    parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
     parser.add_argument(
         "--speed",
         type=positive_float,
@@ -73,27 +65,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=positive_int,
         metavar="N",
         help="stop after N rendered frames (viewer: then close; for tests and previews)",
-    )
-    parser.add_argument(
-        "--trails",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="fading trail of each drone's last 15 s (default: on)",
-    )
-    parser.add_argument(
-        "--markers",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="a marker on each drone, sized to stay visible from afar, and the target ring "
-        "(default: on)",
-    )
-    parser.add_argument(
-        "--ellipsoids", action="store_true", help="draw each drone's APF repulsion ellipsoid"
-    )
-    parser.add_argument(
-        "--overlay",
-        action="store_true",
-        help="caption with time, slot error and clearance (video: top left; viewer: bottom left)",
     )
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
 
@@ -122,6 +93,7 @@ def _run_video(args: argparse.Namespace) -> int:
     from mjswarm.viz.video import check_video_size, select_gl_backend
 
     select_gl_backend()  # before MuJoCo is imported
+    logs.route_mujoco_warnings()
     from mjswarm.viz.replay import (
         check_cameras,
         check_start,
@@ -162,6 +134,7 @@ def _run_video(args: argparse.Namespace) -> int:
 
 
 def _run_viewer(args: argparse.Namespace) -> int:
+    logs.route_mujoco_warnings()
     from mjswarm.viz.replay import check_cameras, check_start, load_replay, view, viewer_module
 
     rep = load_replay(args.recording)

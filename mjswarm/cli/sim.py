@@ -7,8 +7,10 @@ replay`` does), ``--metrics F.json`` the run's metrics. Files are written atomic
 temporary sibling renamed when complete.
 
 ``--record-hz HZ`` records exactly HZ or refuses: the control rate must be a whole multiple of
-it (100 Hz control: 100, 50, 25, 20, 10... Hz). ``--assert-success`` measures the run in memory
-when neither ``--out`` nor ``--metrics`` asks for a file. A run too long to record in memory is
+it (100 Hz control: 100, 50, 33.33333, 25, 20, 10... Hz; a rate within a millionth of one
+records at exactly that one, so a refusal's list of valid rates can be typed as printed).
+``--assert-success`` measures the run in memory when neither ``--out`` nor ``--metrics`` asks
+for a file. A run too long to record in memory is
 refused before it starts.
 
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
@@ -32,13 +34,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from mjswarm.cli.argtypes import (
-    check_controller,
-    nonnegative_float,
-    positive_float,
-    positive_int,
-    seed,
-)
+from mjswarm.cli import logs
+from mjswarm.cli.argtypes import nonnegative_float, positive_float, seed
+from mjswarm.cli.options import add_override_options, add_video_options
 from mjswarm.cli.outputs import (
     JSON_SUFFIXES,
     RECORDING_SUFFIXES,
@@ -51,8 +49,12 @@ from mjswarm.errors import ConfigError, MjswarmError
 
 HELP = "simulate a scene, optionally recording, rendering and measuring it"
 
-#: Relative tolerance of "a whole multiple" between the control and recording rates.
-RATE_TOLERANCE = 1e-9
+#: Relative tolerance of "a whole multiple" between the control and recording rates: a rate
+#: within it of the control rate / a whole number records at exactly that rate.
+RATE_TOLERANCE = 1e-6
+#: Significant digits of the valid rates a refusal lists: rounded to them, a rate is still
+#: within :data:`RATE_TOLERANCE`, so any rate listed is accepted as typed.
+RATE_DIGITS = 7
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -62,58 +64,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "mjswarm sim scenes/square_static.yaml --out run.npz --metrics m.json --assert-success"
     )
     parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
-    parser.add_argument(
-        "--video",
-        metavar="F",
-        help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
+    add_video_options(
+        parser,
+        video_help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
+        fps_help="video frames per second of simulated time (at most the control rate)",
     )
     parser.add_argument("--out", metavar="F", help="record the trajectory to F (.npz)")
     parser.add_argument("--metrics", metavar="F", help="write the run's metrics to F (.json)")
     parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds to simulate")
     parser.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
-    parser.add_argument(
-        "--camera",
-        action="append",
-        metavar="NAME",
-        help="video camera: chase, top, overview; repeat for one video per camera "
-        "(default: the mission's)",
-    )
-    parser.add_argument(
-        "--fps",
-        type=positive_int,
-        metavar="N",
-        help="video frames per second of simulated time (at most the control rate)",
-    )
-    parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
-    parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
-    parser.add_argument(
-        "--trails",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="video: a fading trail of each drone's last 15 s (default on)",
-    )
-    parser.add_argument(
-        "--markers",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="video: a marker on each drone, sized to stay visible from afar, and the target "
-        "ring (default on)",
-    )
-    parser.add_argument(
-        "--overlay", action="store_true", help="video: caption with time, slot error, clearance"
-    )
-    parser.add_argument(
-        "--ellipsoids", action="store_true", help="video: draw each drone's repulsion ellipsoid"
-    )
-    parser.add_argument(
-        "--controller",
-        metavar="NAME",
-        help="override the mission's controller: mpc, baseline (or one registered in "
-        "mjswarm.control.CONTROLLERS)",
-    )
-    parser.add_argument(
-        "--apf", choices=("improved", "classic", "off"), help="override the potential field"
-    )
+    add_override_options(parser)
     parser.add_argument(
         "--record-hz",
         type=positive_float,
@@ -137,9 +97,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def record_interval(record_hz: float | None, dt_control: float) -> int:
     """Control ticks per recorded sample for ``record_hz`` (None: every tick).
 
+    ``record_hz`` within :data:`RATE_TOLERANCE` (relative) of ``control rate / k`` records
+    every ``k`` ticks.
+
     Raises:
         ConfigError: the rate is above the control rate, or the control rate is not a whole
-            multiple of it; the message lists the valid rates near it.
+            multiple of it; the message lists the valid rates near it (to
+            :data:`RATE_DIGITS` digits, each of them accepted as printed).
     """
     if record_hz is None:
         return 1
@@ -154,7 +118,7 @@ def record_interval(record_hz: float | None, dt_control: float) -> int:
             f"at most {control_hz:g} Hz"
         )
     low = max(1, math.floor(ratio) - 1)
-    near = ", ".join(f"{control_hz / k:.6g}" for k in range(low, low + 4))
+    near = ", ".join(f"{control_hz / k:.{RATE_DIGITS}g}" for k in range(low, low + 4))
     raise ConfigError(
         f"--record-hz {record_hz:g}: the control rate ({control_hz:g} Hz) is not a whole "
         f"multiple of it; valid rates near it: {near} Hz (the control rate / a whole number)"
@@ -282,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
         from mjswarm.viz.video import select_gl_backend
 
         select_gl_backend()  # before MuJoCo is imported
-    check_controller(args.controller)
+    logs.route_mujoco_warnings()
 
     from mjswarm.experiments.runs import prepare
     from mjswarm.sim.simulation import Simulation
@@ -292,6 +256,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         perturb=args.perturb or 0.0,
         controller=args.controller,
+        planner=args.planner,
         apf=args.apf,
     )
     mission = scene.mission
@@ -359,6 +324,10 @@ def run(args: argparse.Namespace) -> int:
             frames = sum(v.frames for v in video_hooks)
             msg += f", {frames} frames ({frames / wall:.1f} frames/s wall)"
         print(msg, file=sys.stderr)
+        from mjswarm.io.report import crash_lines
+
+        for line in crash_lines(sim.names, sim.view.crash_time, sim.view.crash_reason):
+            print(f"mjswarm: {line}", file=sys.stderr)
     if args.assert_success and not verdict_ok:
         print("mjswarm: mission verdict: failure", file=sys.stderr)
         return 1

@@ -6,6 +6,11 @@ as Ray tasks (see :mod:`mjswarm.experiments.sweep`). A run that fails is a row w
 never a dead sweep. ``-o`` writes one CSV row per run, ``--summary`` the aggregate as JSON; the
 summary table goes to stdout. Ctrl-C stops the sweep: the rows that finished are written and
 the exit code is 130.
+
+Exit codes: 0 every run has a row (some may have failed: ``failed`` in the summary); 1 every
+run failed (the rows and summary are still written; one line names the first error); 2 bad
+input, found before anything runs: the scene, the options, or a run too long to record in
+memory (the check each run would fail).
 """
 
 from __future__ import annotations
@@ -17,12 +22,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from mjswarm.cli.argtypes import (
-    check_controller,
-    nonnegative_float,
-    positive_float,
-    positive_int,
-)
+from mjswarm.cli import logs
+from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
+from mjswarm.cli.options import add_override_options
 from mjswarm.cli.outputs import CSV_SUFFIXES, JSON_SUFFIXES, distinct, output_file
 from mjswarm.cli.signals import EXIT_SIGINT
 
@@ -69,15 +71,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "(default 0: every seed flies the same run)",
     )
     parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds per run")
-    parser.add_argument(
-        "--controller",
-        metavar="NAME",
-        help="override the mission's controller: mpc, baseline (or one registered in "
-        "mjswarm.control.CONTROLLERS)",
-    )
-    parser.add_argument(
-        "--apf", choices=("improved", "classic", "off"), help="override the potential field"
-    )
+    add_override_options(parser)
     parser.add_argument("-o", "--output", metavar="CSV", help="write one row per run to CSV")
     parser.add_argument("--summary", metavar="JSON", help="write the aggregate to JSON")
     parser.add_argument(
@@ -99,7 +93,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """``mjswarm sweep``: exit 0 when every planned run has a row, 130 on Ctrl-C."""
+    """``mjswarm sweep``: 0 when every planned run has a row, 1 when every run failed, 130 on
+    Ctrl-C; 2 (before anything runs) for a bad scene or a run too long to record."""
     from mjswarm.experiments.sweep import (
         SweepInterrupted,
         parse_seeds,
@@ -119,10 +114,13 @@ def run(args: argparse.Namespace) -> int:
         require_ray()  # a missing Ray is a one-line error before anything runs
     workers = args.workers or cpu_count()
 
+    logs.route_mujoco_warnings()
     from mjswarm.experiments.runs import prepare
+    from mjswarm.io.record import Recorder
 
-    check_controller(args.controller)
-    scene = prepare(args.scene, controller=args.controller, apf=args.apf)  # fail fast, once
+    # fail fast, once: a bad scene or a run too long to record is one error, not a row each
+    scene = prepare(args.scene, controller=args.controller, planner=args.planner, apf=args.apf)
+    Recorder.for_scene(scene, duration=args.duration)
     if not args.perturb and len(seeds) > 1:
         print("mjswarm: warning: without --perturb every seed flies the same run", file=sys.stderr)
     address = None if args.ray in (None, _LOCAL_RAY) else args.ray
@@ -136,10 +134,12 @@ def run(args: argparse.Namespace) -> int:
             perturb=args.perturb,
             duration=args.duration,
             controller=args.controller,
+            planner=args.planner,
             apf=args.apf,
             use_ray=args.ray is not None,
             ray_address=address,
             on_row=progress.update,
+            worker_setup=logs.worker_setup,
         )
     except SweepInterrupted as stop:
         progress.close()
@@ -153,8 +153,17 @@ def run(args: argparse.Namespace) -> int:
     finally:
         progress.close()
     summary = _write_outputs(args, result, interrupted=False)
-    print(summary_table(summary))
     failed = summary["failed"]
+    if result.rows and failed == len(result.rows):
+        first = result.rows[0]
+        where = f"; rows written to {args.output}" if args.output else ""
+        print(
+            f"mjswarm: error: every run failed ({_plural(failed, 'run')}{where}); "
+            f"seed {first.seed}: {first.error}",
+            file=sys.stderr,
+        )
+        return 1
+    print(summary_table(summary))
     rate = summary["success_rate"]
     print(
         f"swept {label}: {len(result.rows)} runs in {result.wall_time:.1f} s "
@@ -174,6 +183,7 @@ def _write_outputs(args: argparse.Namespace, result: Any, *, interrupted: bool) 
         "perturb": args.perturb,
         "duration": args.duration,
         "controller": args.controller,
+        "planner": args.planner,
         "apf": args.apf,
         "interrupted": interrupted,
         **summarize(result),

@@ -1,7 +1,7 @@
 """Running a scene from Python: the steps the CLI takes, as library functions.
 
 :func:`prepare` loads a scene or mission, applies a seeded perturbation and the
-controller / field overrides; :func:`run_metrics` flies it and returns its
+controller / planner / field overrides; :func:`run_metrics` flies it and returns its
 metrics (what ``mjswarm sweep`` runs in each worker).
 """
 
@@ -21,6 +21,7 @@ def prepare(
     seed: int | None = None,
     perturb: float = 0.0,
     controller: str | None = None,
+    planner: str | None = None,
     apf: str | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
@@ -30,7 +31,12 @@ def prepare(
         seed: the run's seed (default: the mission's).
         perturb: move drone and obstacle starts by up to this many metres (0: none).
         controller: ``"mpc"`` or ``"baseline"`` to override the mission's.
+        planner: a name in :data:`mjswarm.planning.PLANNERS` (``"paper"``, ``"none"``) to
+            override the mission's ``planner.type``.
         apf: ``"improved"``, ``"classic"`` or ``"off"`` to override the field.
+
+    Raises:
+        ConfigError: ``planner`` is not a registered planner.
     """
     loaded = load_scene(scene)
     mission = loaded.mission
@@ -41,6 +47,11 @@ def prepare(
     changes: dict[str, Any] = {"seed": run_seed}
     if controller:
         changes["controller"] = controller
+    if planner:
+        from mjswarm.planning import PLANNERS
+
+        PLANNERS.get(planner)  # unknown: a ConfigError listing the valid names
+        changes["planner"] = planner
     if apf:
         changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
     return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
@@ -53,6 +64,7 @@ def run_metrics(
     perturb: float = 0.0,
     duration: float | None = None,
     controller: str | None = None,
+    planner: str | None = None,
     apf: str | None = None,
 ) -> dict[str, Any]:
     """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`."""
@@ -60,7 +72,9 @@ def run_metrics(
     from mjswarm.io.record import Recorder
     from mjswarm.sim.simulation import Simulation
 
-    prep = prepare(scene, seed=seed, perturb=perturb, controller=controller, apf=apf)
+    prep = prepare(
+        scene, seed=seed, perturb=perturb, controller=controller, planner=planner, apf=apf
+    )
     length = duration or prep.mission.timing.duration
     sim = Simulation(prep)
     rec = Recorder.for_scene(prep, duration=length)

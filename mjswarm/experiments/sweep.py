@@ -24,11 +24,11 @@ abandoned (their workers are terminated), and :class:`SweepInterrupted` carries
 the rows that finished (``mjswarm sweep``, :mod:`mjswarm.cli.sweep`, writes them
 and exits with code 130).
 
-Test hooks: ``MJSWARM_SWEEP_FAIL_SEED=S`` (a seed or a comma list) makes the run
-of each such seed raise ``RuntimeError`` inside the worker, and
-``MJSWARM_SWEEP_CRASH_SEED=S`` makes a worker *process* exit abruptly while
-running it (a serial sweep has no worker process, so it ignores this one).
-Both are read once by the sweep's own process, so they reach every backend.
+What a run does is :func:`run_one` unless ``sweep(run=...)`` says otherwise: any
+``(RunSpec, seed) -> RunRow`` that pickles by name (a module-level function, or a
+``functools.partial`` of one: the process pool's workers import it).
+``sweep(worker_setup=...)`` is called once in each worker process before its first
+run (``mjswarm sweep`` routes MuJoCo's warnings to its log there).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -83,9 +83,6 @@ THREAD_VARS: tuple[str, ...] = (
 
 MAX_SEEDS = 1_000_000  # runs in one sweep at most
 
-FAIL_SEED_VAR = "MJSWARM_SWEEP_FAIL_SEED"
-CRASH_SEED_VAR = "MJSWARM_SWEEP_CRASH_SEED"
-
 _ERROR_CHARS = 500  # longest error text kept in a row
 _WORKER_DIED = "worker process died while running this seed (killed, out of memory or a crash)"
 
@@ -100,20 +97,16 @@ class RunSpec:
         perturb: largest start displacement [m] drawn from the seed (0: none).
         duration: seconds to simulate (None: the mission's).
         controller: ``"mpc"`` / ``"baseline"`` override, or None.
+        planner: ``"paper"`` / ``"none"`` override (:data:`mjswarm.planning.PLANNERS`), or None.
         apf: ``"improved"`` / ``"classic"`` / ``"off"`` override, or None.
-        fail_seeds: test hook: seeds whose run raises inside the worker.
-        crash_seeds: test hook: seeds whose worker process exits abruptly.
-        sweep_pid: the sweeping process (the crash hook spares it: a serial sweep).
     """
 
     scene: str
     perturb: float = 0.0
     duration: float | None = None
     controller: str | None = None
+    planner: str | None = None
     apf: str | None = None
-    fail_seeds: frozenset[int] = field(default_factory=frozenset)
-    crash_seeds: frozenset[int] = field(default_factory=frozenset)
-    sweep_pid: int = 0
 
 
 @dataclass(frozen=True)
@@ -244,10 +237,6 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
     """
     t0 = time.perf_counter()
     try:
-        if seed in spec.crash_seeds and os.getpid() != spec.sweep_pid:
-            os._exit(70)  # test hook: a worker that dies without a word
-        if seed in spec.fail_seeds:
-            raise RuntimeError(f"{FAIL_SEED_VAR} asked seed {seed} to fail")
         from mjswarm.experiments.runs import (
             run_metrics,  # the first run of a worker pays for MuJoCo
         )
@@ -259,6 +248,7 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
             perturb=spec.perturb,
             duration=spec.duration,
             controller=spec.controller,
+            planner=spec.planner,
             apf=spec.apf,
         )
         return _row_from_metrics(seed, metrics, time.perf_counter() - t0)
@@ -292,8 +282,8 @@ def _opt(kind: Callable[[Any], Any], value: Any) -> Any:
     return None if value is None else kind(value)
 
 
-def _init_worker() -> None:
-    """Pool worker start-up: one BLAS thread, and Ctrl-C is the parent's business."""
+def _init_worker(setup: Callable[[], None] | None = None) -> None:
+    """Pool worker start-up: one BLAS thread, Ctrl-C is the parent's business, then ``setup``."""
     for var in THREAD_VARS:  # read when NumPy / SciPy load their BLAS
         os.environ.setdefault(var, "1")
     with contextlib.suppress(ValueError):
@@ -304,6 +294,8 @@ def _init_worker() -> None:
         # a main module that imported NumPy before this ran (the worker re-imports it)
         # loaded a threaded BLAS already: set it to one thread directly
         _limit_blas_threads(1)
+    if setup is not None:
+        setup()
 
 
 def _load_blas() -> None:
@@ -359,6 +351,8 @@ def _limit_blas_threads(n: int) -> list[tuple[Callable[[int], Any], int]]:
 
 # ----------------------------------------------------------------- backends
 OnRow = Callable[[RunRow], None]
+#: What a run does: ``(spec, seed) -> row``; :func:`run_one` unless a sweep is given another.
+RunFn = Callable[[RunSpec, int], RunRow]
 
 
 def sweep(
@@ -369,10 +363,13 @@ def sweep(
     perturb: float = 0.0,
     duration: float | None = None,
     controller: str | None = None,
+    planner: str | None = None,
     apf: str | None = None,
     ray_address: str | None = None,
     use_ray: bool = False,
     on_row: OnRow | None = None,
+    run: RunFn | None = None,
+    worker_setup: Callable[[], None] | None = None,
 ) -> SweepResult:
     """Run ``scene`` once per seed and return the rows.
 
@@ -383,11 +380,18 @@ def sweep(
         perturb: largest start displacement [m] drawn from each seed.
         duration: seconds to simulate (None: the mission's).
         controller: controller override (``"mpc"``, ``"baseline"``) or None.
+        planner: planner override (``"paper"``, ``"none"``) or None.
         apf: potential-field override (``"improved"``, ``"classic"``, ``"off"``) or None.
         use_ray: run the seeds as Ray tasks.
         ray_address: with ``use_ray``, the cluster to join (None: start a local Ray
             with ``workers`` CPUs).
         on_row: called in this process with each row as it finishes.
+        run: what each run does (default :func:`run_one`): ``(RunSpec, seed) -> RunRow``,
+            a module-level function or a ``functools.partial`` of one (sent to the workers
+            by name). An exception it raises is that seed's row (``ok=False``), on every
+            backend alike.
+        worker_setup: called once in each worker process (pool or Ray) before its first
+            run; a module-level function too. A serial sweep has no worker: not called.
 
     Raises:
         SweepInterrupted: on Ctrl-C, carrying the rows finished so far.
@@ -403,11 +407,10 @@ def sweep(
         perturb=float(perturb),
         duration=duration,
         controller=controller,
+        planner=planner,
         apf=apf,
-        fail_seeds=_hook_seeds(FAIL_SEED_VAR),
-        crash_seeds=_hook_seeds(CRASH_SEED_VAR),
-        sweep_pid=os.getpid(),
     )
+    task = run_one if run is None else run
     rows: dict[int, RunRow] = {}
 
     def collect(row: RunRow) -> None:
@@ -416,11 +419,11 @@ def sweep(
             on_row(row)
 
     if use_ray:
-        runner: _Runner = _RayRunner(ray_address, workers)
+        runner: _Runner = _RayRunner(ray_address, workers, task, worker_setup)
     elif workers == 1:
-        runner = _SerialRunner()
+        runner = _SerialRunner(task)
     else:
-        runner = _PoolRunner(min(workers, max(1, len(seeds))))
+        runner = _PoolRunner(min(workers, max(1, len(seeds))), task, worker_setup)
     t0 = time.perf_counter()
     try:
         runner.run(spec, list(seeds), collect)
@@ -442,20 +445,13 @@ def _result(
     )
 
 
-def _hook_seeds(var: str) -> frozenset[int]:
-    text = os.environ.get(var, "").strip()
-    if not text:
-        return frozenset()
-    try:
-        return frozenset(parse_seeds(text))
-    except ConfigError:
-        log.warning("ignoring %s=%r: not a seed list", var, text)
-        return frozenset()
-
-
 class _Runner:
     workers: int = 1
     backend: str = "serial"
+
+    def __init__(self, task: RunFn, setup: Callable[[], None] | None = None) -> None:
+        self.task = task
+        self.setup = setup
 
     def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
         raise NotImplementedError
@@ -474,7 +470,7 @@ class _SerialRunner(_Runner):
         restore = _limit_blas_threads(1)
         try:
             for seed in seeds:
-                collect(run_one(spec, seed))
+                collect(_guarded(self.task, spec, seed))
         finally:
             for set_threads, old in restore:
                 set_threads(old)
@@ -491,7 +487,8 @@ class _PoolRunner(_Runner):
 
     backend = "process"
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, task: RunFn, setup: Callable[[], None] | None = None) -> None:
+        super().__init__(task, setup)
         self.workers = workers
 
     def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
@@ -519,6 +516,7 @@ class _PoolRunner(_Runner):
             max_workers=workers,
             mp_context=multiprocessing.get_context("spawn"),
             initializer=_init_worker,
+            initargs=(self.setup,),
         )
         in_flight: dict[Future[RunRow], int] = {}
         broken: list[int] = []
@@ -528,7 +526,7 @@ class _PoolRunner(_Runner):
             while (pending or in_flight) and not broken:
                 while pending and len(in_flight) < workers:
                     seed = pending.popleft()
-                    in_flight[pool.submit(run_one, spec, seed)] = seed
+                    in_flight[pool.submit(_guarded, self.task, spec, seed)] = seed
                 done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
                 if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
                     wait(in_flight)  # a broken pool fails every future left, promptly
@@ -618,14 +616,21 @@ def _sigint_ignored() -> Iterator[None]:
 
 
 class _RayRunner(_Runner):
-    """Ray tasks running :func:`run_one`, at most ``workers`` in flight.
+    """Ray tasks running the sweep's run function, at most ``workers`` in flight.
 
     Without an address a local Ray is started with ``num_cpus=workers`` and shut down
     at the end; with one, the sweep joins that cluster and uses ``workers`` of its CPUs.
     Tasks are not retried (``max_retries=0``): a task whose worker dies is a row.
     """
 
-    def __init__(self, address: str | None, workers: int) -> None:
+    def __init__(
+        self,
+        address: str | None,
+        workers: int,
+        task: RunFn,
+        setup: Callable[[], None] | None = None,
+    ) -> None:
+        super().__init__(task, setup)
         self.address = address
         self.workers = workers
         self.backend = "ray" if address is None else f"ray:{address}"
@@ -648,7 +653,7 @@ class _RayRunner(_Runner):
             except Exception as exc:  # e.g. no cluster at that address
                 where = "a local Ray" if self.address is None else f"Ray at {self.address!r}"
                 raise SweepError(f"cannot start {where}: {_error_text(exc)}") from None
-        remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
         spec_ref = ray.put(spec)
         pending = deque(seeds)
         in_flight: dict[Any, int] = {}
@@ -656,7 +661,7 @@ class _RayRunner(_Runner):
             while pending or in_flight:
                 while pending and len(in_flight) < self.workers:
                     seed = pending.popleft()
-                    in_flight[remote.remote(spec_ref, seed)] = seed
+                    in_flight[remote.remote(self.task, self.setup, spec_ref, seed)] = seed
                 done, _ = ray.wait(list(in_flight), num_returns=1)
                 for ref in done:
                     seed = in_flight.pop(ref)
@@ -672,6 +677,25 @@ class _RayRunner(_Runner):
             if started:
                 with contextlib.suppress(Exception):
                     ray.shutdown()
+
+
+_SET_UP: set[Any] = set()  # worker_setup functions a Ray worker process has called
+
+
+def _ray_task(task: RunFn, setup: Callable[[], None] | None, spec: RunSpec, seed: int) -> RunRow:
+    """One Ray task: the worker's setup on its first task, then the run."""
+    if setup is not None and setup not in _SET_UP:
+        setup()
+        _SET_UP.add(setup)
+    return _guarded(task, spec, seed)
+
+
+def _guarded(task: RunFn, spec: RunSpec, seed: int) -> RunRow:
+    """``task(spec, seed)``, an exception it raises made that seed's row."""
+    try:
+        return task(spec, seed)
+    except Exception as exc:
+        return RunRow(seed=seed, ok=False, error=_error_text(exc))
 
 
 def require_ray() -> Any:
