@@ -343,19 +343,26 @@ class Simulation:
                 crash.contacts(d.contact.geom[: d.ncon])
 
     def _end_tick(self) -> None:
-        """Overlaps the physics cannot see (contacts off) and tip-overs, spin-outs."""
-        if self.model.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_CONTACT):
-            # no physics contacts: an overlap measured by the geometry query is the touch
-            prox = self.world_state().proximity
-            hit = prox.surfaces.drone[prox.surfaces.dist < 0.0]
-            if hit.size:
-                other = prox.surfaces.other[prox.surfaces.dist < 0.0]
-                self.crash.touch_obstacle[hit[other < self.obstacle_radius.shape[0]]] = True
-                self.crash.touch_floor[hit[other >= self.obstacle_radius.shape[0]]] = True
-            close = prox.drones.dist < 0.0
-            if close.any():
-                self.crash.touch_drone[prox.drones.drone[close]] = True
-                self.crash.touch_drone[prox.drones.other[close]] = True
+        """Overlaps at the tick's end, tip-overs and spin-outs: mark the crashes now.
+
+        Contacts are seen at every substep, from the pose before its integration; the
+        last substep's integration may end in an overlap that only the next tick's
+        physics would see. The exact distances at the tick's end (the next tick's world,
+        measured now) catch it at the instant it exists, and with contacts off they are
+        the only touches there are.
+        """
+        prox = self.world_state().proximity
+        surf, pairs = prox.surfaces, prox.drones
+        inside = surf.dist < 0.0
+        close = pairs.dist < 0.0
+        if inside.any() or close.any():
+            m = self.obstacle_radius.shape[0]
+            hit, other = surf.drone[inside], surf.other[inside]
+            self.crash.overlaps(
+                obstacle=hit[other < m],
+                floor=hit[other >= m],
+                drone=np.concatenate([pairs.drone[close], pairs.other[close]]),
+            )
         new = self.crash.end_tick(self.time, self._z_axis[:, 2], self._qvel[:, 3:6])
         for i in new:
             log.info(

@@ -127,6 +127,19 @@ class CrashMonitor:
             self.touch_floor[drone[mine & (other == 2)]] = True
         self._touched = True
 
+    def overlaps(self, *, obstacle: np.ndarray, floor: np.ndarray, drone: np.ndarray) -> None:
+        """Record drones whose geometry overlaps something at the tick's end.
+
+        Args:
+            obstacle, floor: indices of drones overlapping an obstacle, the floor.
+            drone: indices of drones overlapping another drone (both of each pair).
+        """
+        if obstacle.size or floor.size or drone.size:
+            self.touch_obstacle[obstacle] = True
+            self.touch_floor[floor] = True
+            self.touch_drone[drone] = True
+            self._touched = True
+
     def end_tick(self, time: float, z_up: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Mark new crashes at ``time``; returns the indices of the drones that crashed now.
 
