@@ -395,14 +395,45 @@ def ellipse_foci(
     vr = np.asarray(vel_rel, dtype=np.float64)
     if vr.ndim != 3 or vr.shape[0] != p.shape[0] or vr.shape[2] != 3:
         raise ValueError(f"vel_rel must have shape ({p.shape[0]}, M, 3), got {vr.shape}")
-    axis, speed = _unit(vr)
-    c = np.minimum(settings.k_v * speed, settings.c_max)
+    axis, c, a = _focal(vr, semi_minor, settings)
     offset = c[..., None] * axis
     f1 = p[:, None, :] + offset
     f2 = p[:, None, :] - offset
-    b = np.broadcast_to(np.asarray(semi_minor, dtype=np.float64), c.shape)
-    a = np.sqrt(b * b + c * c)
     return Ellipse(f1=f1, f2=f2, a=a, c=c, axis=axis)
+
+
+def _focal(
+    vel_rel: FloatArray, semi_minor: ArrayLike, settings: APFSettings
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Axis ``u``, focal half-distance ``c`` and semi-major axis ``a`` along ``vel_rel``.
+
+    Any leading shape: ``vel_rel`` ``(..., 3)``, ``semi_minor`` broadcast to ``(...)``.
+    """
+    axis, speed = _unit(vel_rel)
+    c = np.minimum(settings.k_v * speed, settings.c_max)
+    b = np.broadcast_to(np.asarray(semi_minor, dtype=np.float64), c.shape)
+    return axis, c, np.sqrt(b * b + c * c)
+
+
+def _ellipse_clearance(
+    x: FloatArray,
+    vel_rel: FloatArray,
+    centre: FloatArray,
+    semi_minor: ArrayLike,
+    settings: APFSettings,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The improved field's clearance ``s = (d1 + d2 - 2 a) / 2`` of a sphere at ``centre``.
+
+    ``x`` is the ellipsoid's centre (the drone), ``vel_rel`` its velocity relative to the
+    sphere, ``semi_minor`` the inflated radius; any shapes that broadcast to ``(..., 3)``.
+    Returns ``s`` and the unit vectors from the sphere's centre towards each focus, whose
+    mean is ``ds/dx`` (the foci move with ``x``).
+    """
+    axis, c, a = _focal(vel_rel, semi_minor, settings)
+    offset = c[..., None] * axis
+    e1, d1 = _unit(x + offset - centre)  # from the obstacle toward each focus
+    e2, d2 = _unit(x - offset - centre)
+    return 0.5 * (d1 + d2 - 2.0 * a), e1, e2
 
 
 def _improved_terms(
@@ -423,10 +454,9 @@ def _improved_terms(
     m = o.shape[0]
     ov = _like(obs_vel, m, "obs_vel") if m else np.zeros((0, 3))
     b = inflated_radius(_radii(obs_radius, m), drone_radius=drone_radius, settings=settings)
-    ell = ellipse_foci(p, v[:, None, :] - ov[None, :, :], b, settings=settings)
-    e1, d1 = _unit(ell.f1 - o[None, :, :])  # from the obstacle toward each focus
-    e2, d2 = _unit(ell.f2 - o[None, :, :])
-    s = 0.5 * (d1 + d2 - 2.0 * ell.a)
+    s, e1, e2 = _ellipse_clearance(
+        p[:, None, :], v[:, None, :] - ov[None, :, :], o[None, :, :], b, settings
+    )
     u, du = _khatib(s, settings.k_rep, settings.influence, settings.epsilon)
     # ds/dp = 1/2 (e1 + e2): the foci move with p, c and u are held fixed.
     return u, (0.5 * du)[..., None] * (e1 + e2)
@@ -569,13 +599,7 @@ def surface_gradient(
         if settings.field == "improved":
             v = _like(vel, n, "vel")[i[k]]
             v_rel = v - np.asarray(surface_vel, dtype=np.float64).reshape(-1, 3)[k]
-            axis, speed = _unit(v_rel)
-            c = np.minimum(settings.k_v * speed, settings.c_max)
-            a = np.sqrt(b * b + c * c)
-            offset = c[:, None] * axis
-            e1, d1 = _unit(x + offset - centre)
-            e2, d2 = _unit(x - offset - centre)
-            s = 0.5 * (d1 + d2 - 2.0 * a)
+            s, e1, e2 = _ellipse_clearance(x, v_rel, centre, b, settings)
             du = _khatib(s, settings.k_rep, settings.influence, settings.epsilon)[1]
             grad[k] = (0.5 * du)[:, None] * (e1 + e2)
         else:

@@ -150,7 +150,7 @@ class MissionPlanner:
             return 0.0
         # the field reaches influence + margin beyond a surface, farther ahead by the focal
         # half-distance (improved), and is felt at a reference up to max_lead ahead
-        reach = s.influence + s.margin + (min(s.max_lead, 3.0) if np.isfinite(s.max_lead) else 3.0)
+        reach = s.influence + s.margin + min(s.max_lead, 3.0)
         return reach + (min(s.c_max, 5.0) if s.field == "improved" else 0.0)
 
     def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:

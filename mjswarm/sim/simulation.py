@@ -242,7 +242,8 @@ class Simulation:
         self.version += 1
         self._world = None
         self.crash.reset()
-        mujoco.mj_forward(self.model, self.data)
+        # the world puts the mocap bodies where their scripts say (and measures its
+        # distances on its own copy); then the kinematics of the whole start
         world = self.world_state()
         mujoco.mj_forward(self.model, self.data)
         state = self.drone_state()

@@ -149,6 +149,14 @@ def half_width(outline: np.ndarray) -> float:
     return 0.5 * float(np.min(np.max(np.abs(depth), axis=1)))
 
 
+def _positive3(value: object, name: str, what: str) -> tuple[float, float, float]:
+    """Three finite numbers > 0 (a ConfigError naming ``name`` and ``what`` otherwise)."""
+    v = check_array(value, name, (3,))
+    if np.any(v <= 0):
+        raise ConfigError(f"{name}: {what} must be > 0, got {v.tolist()}")
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
 def _points(points: np.ndarray) -> np.ndarray:
     return np.asarray(points, dtype=np.float64).reshape(-1, 3)
 
@@ -203,10 +211,7 @@ class Box:
     geom_type: ClassVar[str] = "box"
 
     def __post_init__(self) -> None:
-        h = check_array(self.half_size, "half_size", (3,))
-        if np.any(h <= 0):
-            raise ConfigError(f"half_size: sizes must be > 0, got {h.tolist()}")
-        object.__setattr__(self, "half_size", (float(h[0]), float(h[1]), float(h[2])))
+        object.__setattr__(self, "half_size", _positive3(self.half_size, "half_size", "sizes"))
 
     @property
     def geom_size(self) -> tuple[float, ...]:
@@ -331,10 +336,7 @@ class Ellipsoid:
     geom_type: ClassVar[str] = "ellipsoid"
 
     def __post_init__(self) -> None:
-        r = check_array(self.radii, "radii", (3,))
-        if np.any(r <= 0):
-            raise ConfigError(f"radii: semi-axes must be > 0, got {r.tolist()}")
-        object.__setattr__(self, "radii", (float(r[0]), float(r[1]), float(r[2])))
+        object.__setattr__(self, "radii", _positive3(self.radii, "radii", "semi-axes"))
 
     @property
     def geom_size(self) -> tuple[float, ...]:
