@@ -35,6 +35,26 @@ class DroneState:
 
 
 @dataclass(frozen=True)
+class AccelerationConstraints:
+    """Linear constraints ``normals[i, k] . a_i >= bounds[i, k]`` on commanded accelerations.
+
+    What the safety filter (:mod:`mjswarm.planning.safety`) asks of each drone's
+    commanded world acceleration ``a_i`` [m/s^2] (gravity excluded); a controller meets
+    them with :func:`mjswarm.control.filter.apply_constraints`.
+
+    Attributes:
+        normals: ``(N, K, 3)`` constraint normals (unit length; zero in unused rows).
+        bounds: ``(N, K)`` bounds [m/s^2]; ``-inf`` in unused rows (padding).
+        limit: ``(N,)`` the size a filtered command is kept within [m/s^2] (the command
+            is never made larger than the larger of this and its nominal size).
+    """
+
+    normals: np.ndarray
+    bounds: np.ndarray
+    limit: np.ndarray
+
+
+@dataclass(frozen=True)
 class Reference:
     """What each drone is asked to track, from the planner.
 
@@ -46,6 +66,9 @@ class Reference:
         acc: ``(N, 3)`` feed-forward accelerations [m/s^2].
         yaw: ``(N,)`` reference headings [rad].
         yaw_rate: ``(N,)`` reference heading rates [rad/s].
+        constraints: linear constraints on each drone's commanded acceleration from the
+            safety filter (:class:`AccelerationConstraints`), which the controller meets
+            after its position loop; None: none.
     """
 
     pos: np.ndarray
@@ -53,6 +76,7 @@ class Reference:
     acc: np.ndarray
     yaw: np.ndarray
     yaw_rate: np.ndarray
+    constraints: AccelerationConstraints | None = None
 
     @classmethod
     def hold(cls, pos: np.ndarray, yaw: np.ndarray) -> Reference:

@@ -281,7 +281,7 @@
     <numeric name="drone5/airframe/w_max" size="1" data="711.3"/>
     <numeric name="drone5/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone5/airframe/collision_radius" size="1" data="0.35"/>
-    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-20,-40,0],"upper":[140,40,30]},"controller":{"type":"mpc"},"description":"Leader + five followers in a V on the paper's S-shaped path at 2 m/s","drones":{"leader":0,"start":[[0,0,10],[-4.5,3,10],[-4,-4.5,10],[-8,7,10],[-7.5,-6.5,10],[-11,0,11]]},"formation":{"offsets":[[0,0,0],[-4,4,0],[-4,-4,0],[-8,8,0],[-8,-8,0],[-10,0,0]]},"leader":{"amplitude":15.0,"length":120.0,"path":"s_path","speed":2.0,"wavelength":120.0,"yaw":"heading"},"name":"formation_s_path","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":75.0}}]]></text>
+    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":"improved"},"arena":{"lower":[-20,-40,0],"upper":[140,40,30]},"controller":{"mpc":{"max_speed":Infinity},"type":"mpc"},"description":"Leader + five followers in a V on the paper's S-shaped path at 2 m/s","drones":{"leader":0,"start":[[0,0,10],[-4.5,3,10],[-4,-4.5,10],[-8,7,10],[-7.5,-6.5,10],[-11,0,11]]},"formation":{"offsets":[[0,0,0],[-4,4,0],[-4,-4,0],[-8,8,0],[-8,-8,0],[-10,0,0]]},"leader":{"amplitude":15.0,"length":120.0,"path":"s_path","speed":2.0,"wavelength":120.0,"yaw":"heading"},"name":"formation_s_path","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":75.0}}]]></text>
     <text name="mjswarm/version" data="0.2.0"/>
   </custom>
 </mujoco>

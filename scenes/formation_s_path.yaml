@@ -22,6 +22,7 @@ leader:
   length: 120.0
   amplitude: 15.0
   wavelength: 120.0
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -22,6 +22,7 @@ leader:
   radius: 25.0
   climb_rate: 0.2
   start_angle: 0.0
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

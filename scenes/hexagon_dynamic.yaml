@@ -35,6 +35,7 @@ obstacles:
   - {radius: 2.0, pos: [50, 20, 20],   motion: {type: periodic, amplitude: [0, 6, 0], period: 24, phase_deg: 270}}
   - {radius: 2.0, pos: [60, 50, 22.5], motion: {type: periodic, amplitude: [0, 6, 0], period: 24, phase_deg: 45}}
   - {radius: 2.0, pos: [60, 60, 22.5], motion: {type: periodic, amplitude: [0, 6, 0], period: 24, phase_deg: 135}}
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -39,6 +39,7 @@ obstacles:
   - {radius: 2.0, pos: [10, 0, 15], motion: {type: linear, velocity: [-3, 9, 12], speed: 15.3, lower: [-38, -58, 10], upper: [38, 43, 27]}}
   - {radius: 2.0, pos: [15, 0, 15], motion: {type: linear, velocity: [-3, 9, 12], speed: 15.3, lower: [-38, -58, 10], upper: [38, 43, 27]}}
   - {radius: 2.0, pos: [20, 0, 20], motion: {type: linear, velocity: [-3, 9, 12], speed: 15.3, lower: [-38, -58, 10], upper: [38, 43, 27]}}
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -37,6 +37,7 @@ obstacles:
   - {radius: 2.0, pos: [10, 0, 15]}
   - {radius: 2.0, pos: [15, 0, 15]}
   - {radius: 2.0, pos: [20, 0, 20]}
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: improved}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -71,7 +71,7 @@
     <numeric name="drone0/airframe/w_max" size="1" data="711.3"/>
     <numeric name="drone0/airframe/rotor_spin" size="4" data="-1 1 -1 1"/>
     <numeric name="drone0/airframe/collision_radius" size="1" data="0.35"/>
-    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":false},"arena":{"lower":[-10,-10,0],"upper":[10,10,15]},"controller":{"type":"mpc"},"description":"One drone: 1 m steps in x, y, z and a 30 degree yaw step from hover","drones":{"start":[[0,0,5]]},"formation":{"offsets":[[0,0,0]]},"leader":{"path":"steps","steps":[[1,1,0,0,0],[6,1,1,0,0],[11,1,1,1,0],[16,1,1,1,30]]},"name":"step_response","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":21.0}}]]></text>
+    <text name="mjswarm/mission"><![CDATA[{"apf":{"field":false},"arena":{"lower":[-10,-10,0],"upper":[10,10,15]},"controller":{"mpc":{"max_speed":Infinity},"type":"mpc"},"description":"One drone: 1 m steps in x, y, z and a 30 degree yaw step from hover","drones":{"start":[[0,0,5]]},"formation":{"offsets":[[0,0,0]]},"leader":{"path":"steps","steps":[[1,1,0,0,0],[6,1,1,0,0],[11,1,1,1,0],[16,1,1,1,30]]},"name":"step_response","render":{"camera":"chase","fps":30,"height":480,"width":640},"seed":0,"timing":{"control_hz":100,"dt_physics":0.002,"duration":21.0}}]]></text>
     <text name="mjswarm/version" data="0.2.0"/>
   </custom>
 </mujoco>

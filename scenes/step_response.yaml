@@ -14,6 +14,7 @@ formation:
 leader:
   path: steps
   steps: [[1, 1, 0, 0, 0], [6, 1, 1, 0, 0], [11, 1, 1, 1, 0], [16, 1, 1, 1, 30]]
-controller: {type: mpc}
+# the paper's cascade has no speed governor (the default keeps apf.max_speed)
+controller: {type: mpc, mpc: {max_speed: .inf}}
 apf: {field: off}
 render: {camera: chase, fps: 30, width: 640, height: 480}

@@ -11,7 +11,8 @@ the counterfactual. Everything below is measured from the recordings:
   exact clearance or floor clearance below zero, a tilt past 90 degrees or a spin above
   the crash rate, at a sample where the drone is not yet marked crashed);
 - ref below floor: the lowest reference altitude against ``apf.min_altitude``;
-- too fast: the highest drone speed against ``apf.max_speed`` + 10 %;
+- too fast: the highest drone speed against ``apf.max_speed`` + 10 %; ``flying``: the
+  highest speed of any drone before it is marked crashed (a fall is not flown);
 - clearance: the least exact clearance to any obstacle surface.
 
     python scripts/safe_flight_benchmark.py --seeds 20 --workers 2 --json rows.json
@@ -99,6 +100,8 @@ def run_case(case: tuple[str, int, str, str, str]) -> dict[str, Any]:
         "ref_below_floor": bool(np.nanmin(ref_z) < apf.min_altitude - 1e-9),
         "max_speed": float(np.nanmax(speed)),
         "too_fast": bool(np.nanmax(speed) > 1.1 * apf.max_speed),
+        # the same before each drone's crash: what the controller flew, not a fall
+        "max_speed_flying": float(np.nanmax(np.where(np.cumsum(crashed, axis=0) > 0, 0.0, speed))),
         "min_clearance": float(np.nanmin(clearance)) if np.isfinite(clearance).any() else None,
         "wall": wall,
         "sim_time": float(a["time"][-1]),
@@ -129,7 +132,7 @@ def main() -> None:
     print(
         f"{'family':>7} {'layout':>8} {'planner':>8} {'field':>9} {'runs':>5} {'success':>8} "
         f"{'crashed':>8} {'unflagged':>9} {'ref<floor':>9} {'too fast':>8} "
-        f"{'min clear [m]':>13} {'max v [m/s]':>11}"
+        f"{'min clear [m]':>13} {'max v [m/s]':>11} {'flying':>7}"
     )
     groups = [(layout, "paper", field) for layout in ("world", "spheres") for field in FIELDS]
     groups.append(("world", "none", "improved"))
@@ -151,7 +154,8 @@ def main() -> None:
                 f"{sum(r['unflagged'] for r in ok):>9} {_rate(ok, 'ref_below_floor'):>9.2f} "
                 f"{_rate(ok, 'too_fast'):>8.2f} "
                 f"{(min(clear) if clear else float('nan')):>13.2f} "
-                f"{(max(r['max_speed'] for r in ok) if ok else float('nan')):>11.2f}"
+                f"{(max(r['max_speed'] for r in ok) if ok else float('nan')):>11.2f} "
+                f"{(max(r['max_speed_flying'] for r in ok) if ok else float('nan')):>7.2f}"
             )
     skipped = [r for r in rows if not r["ok"]]
     if skipped:

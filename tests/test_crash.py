@@ -246,7 +246,8 @@ def test_a_fast_tight_s_path_raises_no_crash() -> None:
                 "wavelength": 40.0,
             },
             "controller": {"type": "mpc"},
-            "apf": {"field": "improved"},
+            # a limit above the leader's speed, so the outer follower may fly faster
+            "apf": {"field": "improved", "max_speed": 4.5},
         }
     )
     _clean(rec)

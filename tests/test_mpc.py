@@ -265,7 +265,7 @@ def random_refs(rng: np.random.Generator, n: int) -> Reference:
 
 
 def pick(value, i: int):
-    return type(value)(**{k: v[i : i + 1] for k, v in vars(value).items()})
+    return type(value)(**{k: None if v is None else v[i : i + 1] for k, v in vars(value).items()})
 
 
 def test_batched_compute_equals_single_drone_computes() -> None:

@@ -85,3 +85,34 @@ def acceleration_to_attitude(
     pitch = np.arctan2(fb_x, fz)
     roll = np.arctan2(-fb_y, np.hypot(fb_x, fz))
     return airframe.mass * norm, roll, pitch
+
+
+def govern_speed(acc: np.ndarray, vel: np.ndarray, max_speed: float, rate: float) -> np.ndarray:
+    """The commanded acceleration with its speed-raising part bounded (a speed governor).
+
+    With ``h = max_speed - |v|`` the condition ``dh/dt >= -rate h`` (a control
+    barrier function on the speed) reads ``v_hat . a <= rate h``. Where the
+    command asks for more, its component along the velocity is reduced to
+    that bound (the smallest change that meets it); the rest of the command,
+    turning and braking, is kept. Below the limit the drone may still speed up,
+    less and less as it nears the limit; above it (after a push) it is made to
+    slow down at ``rate`` times the excess. With the command realised at once
+    the speed never exceeds ``max_speed``; a lag in realising it (the tilt
+    must change first) lets it overshoot by about ``lag * rate * h0``.
+
+    Args:
+        acc: ``(N, 3)`` commanded world acceleration [m/s^2] (gravity excluded).
+        vel: ``(N, 3)`` world velocity [m/s].
+        max_speed: the speed limit [m/s] (``inf``: none, ``acc`` is returned).
+        rate: ``rate`` [1/s] of the barrier (larger: closer to the limit, harder braking).
+
+    Returns:
+        ``(N, 3)`` the governed acceleration (a new array; ``acc`` is not changed).
+    """
+    if not np.isfinite(max_speed):
+        return acc
+    speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
+    along = np.einsum("ij,ij->i", acc, vel) / np.maximum(speed, 1e-9)
+    excess = along - rate * (max_speed - speed)
+    cut = np.where((excess > 0.0) & (speed > 1e-9), excess / np.maximum(speed, 1e-9), 0.0)
+    return acc - cut[:, None] * vel

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjswarm.control.base import TiltLimit, acceleration_to_attitude
+from mjswarm.control.base import TiltLimit, acceleration_to_attitude, govern_speed
+from mjswarm.control.filter import apply_constraints
 from mjswarm.control.settings import BaselineGains
 from mjswarm.rotations import quat_to_euler, wrap_angle
 from mjswarm.state import DroneState, Reference
@@ -46,6 +47,9 @@ class BaselineController:
         """Desired wrench ``(N, 4)``; see the class docstring."""
         g = self.gains
         acc = ref.acc + g.kp_pos * (ref.pos - state.pos) + g.kd_pos * (ref.vel - state.vel)
+        if g.max_speed is not None:
+            acc = govern_speed(acc, state.vel, g.max_speed, g.speed_rate)
+        acc = apply_constraints(acc, ref.constraints)  # the safety filter's, if any
         thrust, roll, pitch = acceleration_to_attitude(acc, ref.yaw, self.airframe, self.limit)
         euler = quat_to_euler(state.quat)
         err = np.stack([roll, pitch, ref.yaw], axis=1) - euler

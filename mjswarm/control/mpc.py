@@ -33,7 +33,15 @@ The cascade (:class:`MPCController`):
   recovery from large tilts ring: the incremental model holds the last
   one-step model error constant over the whole horizon. A far target is approached
   through a carrot at most ``max_pos_error`` away, so that the unconstrained
-  plan stays within the tilt limit. The desired acceleration becomes
+  plan stays within the tilt limit. A speed governor
+  (:func:`mjswarm.control.base.govern_speed`, ``max_speed``) then bounds the part
+  of the command that speeds the drone up, on the velocity it will have once
+  the model's realised acceleration has acted (``speed_lead``), so that a drone
+  catching up its reference does not fly faster than the limit; the governed
+  command is the one applied, so the incremental loop does not wind up
+  against it. The safety filter's constraints (``Reference.constraints``,
+  :func:`mjswarm.control.filter.apply_constraints`) come last, and likewise
+  the filtered command is what the loop is told it applied. The desired acceleration becomes
   collective thrust and roll/pitch through
   :func:`mjswarm.control.base.acceleration_to_attitude` (tilt limit, positive thrust).
 - **Attitude loop** (every tick): per body axis roll, pitch, yaw a double
@@ -62,7 +70,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjswarm.control.base import TiltLimit, acceleration_to_attitude
+from mjswarm.control.base import TiltLimit, acceleration_to_attitude, govern_speed
+from mjswarm.control.filter import apply_constraints
 from mjswarm.control.gpc import (
     GPC,
     _weight_vector,
@@ -201,6 +210,7 @@ class MPCController:
             gain[2, [2, 5]] = yaw[0]
         self._gz = np.array([0.0, 0.0, airframe.gravity])
         self._max_err = float(s.max_pos_error)
+        self._max_speed = float("inf") if s.max_speed is None else float(s.max_speed)
         self._n: int | None = None
 
     # ----------------------------------------------------------------- protocol
@@ -231,7 +241,12 @@ class MPCController:
             err = err * np.minimum(1.0, self._max_err / np.maximum(length, 1e-12))
             z = np.concatenate([err, ref.vel, ref.acc], axis=1)
             du = z @ self._pos_ref_gain.T - (x - self._x_prev) @ self._pos_dx_gain.T
-            self._acc_cmd = self._acc_prev + du
+            # the speed the drone will have once its realised acceleration has acted
+            ahead = state.vel + self.settings.speed_lead * self._acc_model
+            self._acc_cmd = apply_constraints(  # the safety filter's constraints, if any
+                govern_speed(self._acc_prev + du, ahead, self._max_speed, self.settings.speed_rate),
+                ref.constraints,
+            )
             self._x_prev = x
         thrust, roll, pitch = acceleration_to_attitude(
             self._acc_cmd, ref.yaw, self.airframe, self.limit

@@ -68,6 +68,20 @@ class MPCSettings:
             (a 10 m step overshoots by about 10 % without it).
         max_tilt_deg: largest commanded roll/pitch [deg].
         min_thrust_ratio: collective thrust kept above this fraction of the weight.
+        max_speed: the drones' speed limit [m/s], kept by a speed governor on the
+            commanded acceleration (:func:`mjswarm.control.base.govern_speed`).
+            ``None`` (the default): the mission's ``apf.max_speed``, the limit on
+            every reference, so that a drone catching up its reference does not fly
+            faster than the reference may; ``inf``: no limit.
+        speed_rate: the governor's rate [1/s]: the commanded speed-up along the
+            velocity is at most ``speed_rate * (max_speed - speed)``.
+        speed_lead: the governor's look-ahead [s]: it bounds the velocity the drone
+            will have once the model's realised (lagged) acceleration has acted this
+            long, ``vel + speed_lead * a``, so that the attitude lag does not carry
+            the drone past the limit (0: the measured velocity alone). The default
+            is what kept swerving avoidance manoeuvres within 10 % of the limit
+            (0.4 s did not: the realised acceleration lags a swinging command by
+            about 0.3 s more than the model's lag).
     """
 
     pos_horizon: float = 2.5
@@ -85,8 +99,19 @@ class MPCSettings:
     max_pos_error: float = 5.0
     max_tilt_deg: float = 30.0
     min_thrust_ratio: float = 0.1
+    max_speed: float | None = None
+    speed_rate: float = 2.0
+    speed_lead: float = 0.6
 
     def __post_init__(self) -> None:
+        if self.max_speed is not None and (not _number(self.max_speed) or self.max_speed <= 0):
+            raise ConfigError(f"max_speed must be > 0 m/s, got {self.max_speed!r}")
+        if not _finite_number(self.speed_rate) or not self.speed_rate > 0:
+            raise ConfigError(f"speed_rate must be > 0 1/s, got {self.speed_rate!r}")
+        if not _finite_number(self.speed_lead) or self.speed_lead < 0:
+            raise ConfigError(
+                f"speed_lead must be a number of seconds >= 0, got {self.speed_lead!r}"
+            )
         for name in ("pos_wy", "pos_wu", "att_wy", "att_wu"):
             object.__setattr__(self, name, _as_weight(getattr(self, name)))
             _weight_vector(getattr(self, name), 3, name)
@@ -157,14 +182,20 @@ class BaselineGains:
     Attributes:
         kp_pos, kd_pos: position loop [1/s^2], [1/s].
         kp_att, kd_att: ``(3,)`` attitude loop for roll, pitch, yaw [1/s^2], [1/s].
+        max_speed, speed_rate: the speed governor, as in :class:`MPCSettings`.
     """
 
     kp_pos: float = 2.0
     kd_pos: float = 2.8
     kp_att: tuple[float, float, float] = (60.0, 60.0, 20.0)
     kd_att: tuple[float, float, float] = (14.0, 14.0, 8.0)
+    max_speed: float | None = None
+    speed_rate: float = 2.0
 
     def __post_init__(self) -> None:
+        if self.max_speed is not None and (not _number(self.max_speed) or self.max_speed <= 0):
+            raise ConfigError(f"max_speed must be > 0 m/s, got {self.max_speed!r}")
+        check_number(self.speed_rate, "speed_rate", positive=True)
         for name in ("kp_pos", "kd_pos"):
             object.__setattr__(self, name, check_number(getattr(self, name), name, minimum=0.0))
         for name in ("kp_att", "kd_att"):

@@ -1,0 +1,280 @@
+"""The safety filter's projection: the smallest change of a command that meets its constraints.
+
+Each drone ``i`` has ``K`` linear constraints on its commanded world acceleration
+``a`` (gravity excluded), ``n_ik . a >= b_ik``, and a bound ``|a| <= R_i`` on its
+size. :func:`project_acceleration` solves, for every drone at once,
+
+    minimise |a - a0|^2   subject to   n_k . a >= b_k (k = 1..K),   |a| <= R,
+
+exactly: the problem is a strictly convex quadratic programme in three unknowns,
+so its solution is the closest point to ``a0`` on the face of the feasible set
+that its active constraints define, and at most three constraints are active
+(two when the ball is). Every candidate active set of up to three planes (two
+with the sphere) gives one point in closed form; the answer is the feasible
+candidate nearest ``a0``. The number of candidates grows as ``K^3``, so the
+glue :func:`apply_constraints` first drops the planes the ball already implies
+and keeps the ``max_rows`` most critical ones, then checks the result against
+all of them (and repeats with the ones it missed).
+
+Rows with a bound of ``-inf`` are padding and never active. Where the
+constraints and the ball have no common point (two neighbours closing in from
+both sides faster than the assumed braking), the ball is given up first; if the
+planes alone have no common point either, the command that minimises the sum of
+the squared violations is taken (the least-violating candidate refined by
+Cimmino's averaged projections). Either way the drone is reported as infeasible.
+
+Pure NumPy, batched over drones; see ``docs/safety.md`` for where the
+constraints come from (:mod:`mjswarm.planning.safety`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from functools import lru_cache
+
+import numpy as np
+
+from mjswarm.state import AccelerationConstraints
+
+__all__ = ["apply_constraints", "project_acceleration"]
+
+#: feasibility tolerance of a candidate, relative to the problem's scale
+_TOL = 1e-9
+#: most rows solved for at once in the last resort of :func:`apply_constraints`
+_MAX_ALL = 12
+
+
+@lru_cache(maxsize=32)
+def _combinations(k: int, r: int) -> np.ndarray:
+    """``(C(k, r), r)`` index combinations (cached per size)."""
+    out = np.array(list(itertools.combinations(range(k), r)), dtype=np.intp)
+    return out.reshape(-1, r)
+
+
+def project_acceleration(
+    acc: np.ndarray, normals: np.ndarray, bounds: np.ndarray, limit: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The nearest acceleration to ``acc`` meeting ``normals . a >= bounds`` and ``|a| <= limit``.
+
+    Args:
+        acc: ``(N, 3)`` nominal commands ``a0`` [m/s^2].
+        normals: ``(N, K, 3)`` constraint normals (any length; zero rows must have a
+            ``-inf`` bound).
+        bounds: ``(N, K)`` constraint bounds [m/s^2 times the normal's length]; ``-inf``
+            marks an unused row.
+        limit: ``(N,)`` or scalar, the largest size of the result [m/s^2] (``inf``: none).
+
+    Returns:
+        ``(a (N, 3), feasible (N,) bool)``: the exact projection where the set is not
+        empty; otherwise the fallback of the module docstring with ``feasible`` False.
+    """
+    a0 = np.asarray(acc, dtype=np.float64)
+    nrm = np.asarray(normals, dtype=np.float64)
+    b = np.asarray(bounds, dtype=np.float64)
+    n, k = b.shape
+    radius = np.broadcast_to(np.asarray(limit, dtype=np.float64), (n,))
+    if n == 0:
+        return a0.copy(), np.ones(0, dtype=bool)
+    valid = np.isfinite(b)
+    bv = np.where(valid, b, 0.0)
+    nv = np.where(valid[..., None], nrm, 0.0)
+    length = np.sqrt(np.einsum("nkj,nkj->nk", nv, nv))
+    valid &= length > 1e-12
+    safe_len = np.where(valid, length, 1.0)
+    unit = nv / safe_len[..., None]  # unit normals, zero where unused
+    bu = np.where(valid, bv / safe_len, 0.0)  # bounds for unit normals
+    scale = 1.0 + np.abs(a0).max(axis=1) + np.where(valid, np.abs(bu), 0.0).max(axis=1, initial=0)
+    finite_r = np.isfinite(radius)
+    r = np.where(finite_r, radius, 0.0)
+
+    d0 = np.einsum("nkj,nj->nk", unit, a0)  # n_k . a0
+    gram = unit @ unit.transpose(0, 2, 1)  # (N, K, K)
+    cross = np.cross(unit[:, :, None, :], unit[:, None, :, :])  # (N, K, K, 3) n_i x n_j
+    pair = _combinations(k, 2)
+    tri = _combinations(k, 3)
+    p0_, p1_ = pair[:, 0], pair[:, 1]
+    pair_ok = valid[:, p0_] & valid[:, p1_]
+    g12 = gram[:, p0_, p1_]  # (N, C2)
+    pdet = 1.0 - g12 * g12
+    pair_ok &= pdet > 1e-10
+    pdet = np.where(pair_ok, pdet, 1.0)
+    pb0, pb1 = bu[:, p0_], bu[:, p1_]
+    pn0, pn1 = unit[:, p0_], unit[:, p1_]  # (N, C2, 3)
+
+    cands: list[np.ndarray] = [a0[:, None, :]]  # (N, C, 3) blocks; halfspace-only first
+    ok: list[np.ndarray] = [np.ones((n, 1), dtype=bool)]
+    # one plane: a0 moved onto it
+    cands.append(a0[:, None, :] + (bu - d0)[..., None] * unit)
+    ok.append(valid)
+    # two planes: a0 + l0 n0 + l1 n1 on both
+    r0, r1 = pb0 - d0[:, p0_], pb1 - d0[:, p1_]
+    lam0 = (r0 - g12 * r1) / pdet
+    lam1 = (r1 - g12 * r0) / pdet
+    cands.append(a0[:, None, :] + lam0[..., None] * pn0 + lam1[..., None] * pn1)
+    ok.append(pair_ok)
+    # three planes: their common point (Cramer's rule with cross products)
+    if tri.shape[0]:
+        i_, j_, l_ = tri[:, 0], tri[:, 1], tri[:, 2]
+        x_jl, x_li, x_ij = cross[:, j_, l_], cross[:, l_, i_], cross[:, i_, j_]
+        tdet = np.einsum("ncj,ncj->nc", unit[:, i_], x_jl)
+        tri_ok = valid[:, i_] & valid[:, j_] & valid[:, l_] & (np.abs(tdet) > 1e-9)
+        tdet = np.where(tri_ok, tdet, 1.0)
+        num = bu[:, i_, None] * x_jl + bu[:, j_, None] * x_li + bu[:, l_, None] * x_ij
+        cands.append(num / tdet[..., None])
+        ok.append(tri_ok)
+    n_free = sum(c.shape[1] for c in cands)
+
+    # the sphere |a| = R active, with 0, 1 or 2 planes
+    a0_len = np.sqrt(np.einsum("nj,nj->n", a0, a0))
+    cands.append((r / np.maximum(a0_len, 1e-300))[:, None, None] * a0[:, None, :])
+    ok.append((finite_r & (a0_len > 1e-300))[:, None])
+    # one plane: the circle where it cuts the sphere, nearest a0's projection onto it
+    centre = bu[..., None] * unit  # the plane's point nearest the origin
+    rho2 = r[:, None] ** 2 - bu * bu
+    u = a0[:, None, :] - d0[..., None] * unit  # a0's projection onto the plane, less centre
+    u_len = np.sqrt(np.einsum("nkj,nkj->nk", u, u))
+    u_dir = u / np.maximum(u_len, 1e-300)[..., None]
+    cands.append(centre + np.sqrt(np.maximum(rho2, 0.0))[..., None] * u_dir)
+    ok.append(valid & finite_r[:, None] & (rho2 >= 0.0) & (u_len > 1e-300))
+    # two planes: where their line pierces the sphere, on a0's side
+    m0 = (pb0 - g12 * pb1) / pdet
+    m1 = (pb1 - g12 * pb0) / pdet
+    foot = m0[..., None] * pn0 + m1[..., None] * pn1  # the line's point nearest the origin
+    w = cross[:, p0_, p1_]
+    w = w / np.sqrt(np.maximum(np.einsum("ncj,ncj->nc", w, w), 1e-300))[..., None]
+    t2 = r[:, None] ** 2 - np.einsum("ncj,ncj->nc", foot, foot)
+    side = np.where(np.einsum("ncj,nj->nc", w, a0) >= 0.0, 1.0, -1.0)  # w . foot = 0
+    cands.append(foot + (side * np.sqrt(np.maximum(t2, 0.0)))[..., None] * w)
+    ok.append(pair_ok & finite_r[:, None] & (t2 >= 0.0))
+
+    cand = np.concatenate(cands, axis=1)  # (N, C, 3)
+    cand_ok = np.concatenate(ok, axis=1)  # (N, C)
+    tol = _TOL * scale
+    ut = unit.transpose(0, 2, 1)[:, :, None, :]  # (N, 3, 1, K)
+    slack = cand[..., 0, None] * ut[:, 0] + cand[..., 1, None] * ut[:, 1]
+    slack += cand[..., 2, None] * ut[:, 2]
+    slack -= np.where(valid, bu, -np.inf)[:, None, :]  # unused rows: +inf slack
+    worst = slack.min(axis=2, initial=np.inf)  # (N, C) the largest violation, negated
+    planes_ok = cand_ok & (worst >= -tol[:, None])
+    size = np.sqrt(np.einsum("ncj,ncj->nc", cand, cand))
+    ball_ok = ~finite_r[:, None] | (size <= r[:, None] * (1.0 + 1e-9) + tol[:, None])
+    dist = np.einsum("ncj,ncj->nc", cand - a0[:, None, :], cand - a0[:, None, :])
+    feasible = (planes_ok & ball_ok).any(axis=1)
+    best = np.argmin(np.where(planes_ok & ball_ok, dist, np.inf), axis=1)
+    # no common point: give up the ball, then take the least-violating candidate
+    planes_only = planes_ok[:, :n_free]
+    relaxed = np.argmin(np.where(planes_only, dist[:, :n_free], np.inf), axis=1)
+    least = np.argmax(np.where(cand_ok[:, :n_free], worst[:, :n_free], -np.inf), axis=1)
+    fallback = np.where(planes_only.any(axis=1), relaxed, least)
+    pick = np.where(feasible, best, fallback)
+    out = np.take_along_axis(cand, pick[:, None, None], axis=1)[:, 0]
+    clash = np.flatnonzero(~planes_only.any(axis=1))
+    if clash.size:
+        out[clash] = _least_squares(out[clash], unit[clash], bu[clash], valid[clash])
+    return out, feasible
+
+
+def _least_squares(
+    a: np.ndarray, unit: np.ndarray, bu: np.ndarray, valid: np.ndarray, iterations: int = 60
+) -> np.ndarray:
+    """The command that least violates planes with no common point (Cimmino's method).
+
+    Each step moves ``a`` by the mean of its projections onto the violated half-spaces;
+    for an inconsistent system the iteration converges to a minimiser of the sum of the
+    squared violations (Censor and Elfving, 1982). ``a`` ``(M, 3)``, ``unit`` ``(M, K, 3)``
+    unit normals, ``bu`` ``(M, K)`` bounds, ``valid`` ``(M, K)`` the rows in use.
+    """
+    count = np.maximum(valid.sum(axis=1), 1)[:, None]
+    for _ in range(iterations):
+        short = np.maximum(0.0, bu - np.einsum("mkj,mj->mk", unit, a))
+        a = a + np.einsum("mk,mkj->mj", np.where(valid, short, 0.0), unit) / count
+    return a
+
+
+def apply_constraints(
+    acc: np.ndarray, constraints: AccelerationConstraints | None, *, max_rows: int = 6
+) -> np.ndarray:
+    """The commanded accelerations ``(N, 3)`` after the safety filter's constraints.
+
+    Drones whose command already meets every constraint keep it unchanged (even
+    when it is larger than the limit). The others get :func:`project_acceleration`
+    of their command, within ``max(limit, |a0|)``: the filter never asks for more
+    than the larger of the limit and the nominal command. Where moving the command onto
+    its most violated plane meets every other row and the ball, that is the answer (the
+    optimum of a relaxation that is feasible). Otherwise rows the ball implies
+    (``b <= -R``) are dropped; of the rest, the ``max_rows`` with the least slack at
+    the command are solved for, and the answer is checked against all of them: a
+    drone whose answer violates one is solved again with the rows active at its
+    answer and the most violated ones (an active-set step), and, should that not
+    settle within a few rounds, with all of its rows (at most the 12 most critical).
+    A drone whose chosen rows already have no common point stops there (more rows
+    cannot have one either) with the fallback of :func:`project_acceleration`.
+
+    Args:
+        acc: ``(N, 3)`` commanded world accelerations [m/s^2] (gravity excluded).
+        constraints: the reference's constraints, or None (``acc`` is returned).
+        max_rows: most constraints solved for at once per drone.
+
+    Returns:
+        ``(N, 3)`` the filtered command (``acc`` itself when nothing changes).
+    """
+    if constraints is None:
+        return acc
+    nrm, b = constraints.normals, constraints.bounds
+    if b.shape[1] == 0:
+        return acc
+    a0 = np.asarray(acc, dtype=np.float64)
+    slack0 = np.einsum("nkj,nj->nk", nrm, a0) - b
+    tol = 1e-12 * (1.0 + np.abs(b[np.isfinite(b)]).max(initial=0.0))
+    bad = np.flatnonzero((slack0 < -tol).any(axis=1))
+    if bad.size == 0:
+        return acc
+    a0b = a0[bad]
+    nb, bb = nrm[bad], b[bad]
+    radius = np.maximum(
+        np.broadcast_to(np.asarray(constraints.limit, float), (a0.shape[0],))[bad],
+        np.sqrt(np.einsum("nj,nj->n", a0b, a0b)),
+    )
+    length = np.sqrt(np.einsum("nkj,nkj->nk", nb, nb))
+    implied = bb <= -radius[:, None] * length  # n . a >= -|n| R holds in the ball
+    bb = np.where(implied, -np.inf, bb)
+    rows_max = int(np.isfinite(bb).sum(axis=1).max())
+    k = max(1, min(max_rows, rows_max))
+    unit_slack = slack0[bad] / np.maximum(length, 1e-300)
+    score = np.where(np.isfinite(bb), unit_slack, np.inf)
+    eps = 1e-9 * (1.0 + np.abs(a0b).max() + np.abs(np.where(np.isfinite(bb), bb, 0.0)).max())
+    # the common case first: the command moved onto its most violated plane meets every
+    # other row and the ball; the optimum of that relaxation is then the answer
+    first = np.argmin(score, axis=1)
+    pick = np.arange(bad.size)
+    step = (unit_slack[pick, first] / length[pick, first])[:, None] * nb[pick, first]
+    out = a0b - step
+    slack = np.einsum("nkj,nj->nk", nb, out) - bb  # unused and implied rows: +inf
+    inside = np.einsum("nj,nj->n", out, out) <= (radius * (1.0 + 1e-12)) ** 2
+    todo = np.flatnonzero(~((slack >= -eps * length).all(axis=1) & inside))
+    for attempt in range(8 if todo.size else 0):
+        # the rows active at the last answer first, then the most violated, then the nearest
+        width = k if attempt < 7 else max(k, min(rows_max, _MAX_ALL))
+        rows = np.argsort(score[todo], axis=1, kind="stable")[:, :width]
+        sel_n = np.take_along_axis(nb[todo], rows[..., None], axis=1)
+        sel_b = np.take_along_axis(bb[todo], rows, axis=1)
+        got, feasible = project_acceleration(a0b[todo], sel_n, sel_b, radius[todo])
+        out[todo] = got
+        if width >= rows_max:
+            break
+        slack = np.einsum("nkj,nj->nk", nb[todo], got) - bb[todo]
+        unit_slack = np.where(
+            np.isfinite(bb[todo]), slack / np.maximum(length[todo], 1e-300), np.inf
+        )
+        chosen = np.zeros(unit_slack.shape, dtype=bool)
+        np.put_along_axis(chosen, rows, True, axis=1)
+        # a subset of the rows with no common point: neither have all of them (done)
+        missed = (unit_slack < -eps).any(axis=1) & feasible
+        if not missed.any():
+            break
+        active = chosen & (unit_slack <= eps)
+        score[todo] = np.where(active, -np.inf, unit_slack)
+        todo = todo[missed]
+    result = a0.copy()
+    result[bad] = out
+    return result

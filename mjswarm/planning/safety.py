@@ -1,0 +1,233 @@
+"""The safety filter: control barrier functions on the exact distances around every drone.
+
+For every pair of a drone and something near it (an obstacle's surface, the floor,
+another drone), with ``d`` the exact surface distance from the geometry query
+(:class:`mjswarm.world.geometry.Proximity`), ``n`` the unit direction from the
+drone towards the other surface and ``d' = n . (v_other - v_drone)`` the rate at
+which the gap changes, the barrier is the safety barrier certificate of Wang,
+Ames and Egerstedt (IEEE T-RO 33(3), 2017, eq. 12) for double integrators with
+bounded acceleration,
+
+    h = sqrt(2 A (d_p - D)) + d',        d_p = d + tau d',
+
+where ``D`` is the margin, ``A`` the relative braking acceleration the pair can
+count on (``max_acc`` against an obstacle, twice that between two drones that
+both brake) and ``tau`` (``lead``) a look-ahead that stands for the lag between
+a commanded and a realised acceleration (``tau = 0`` is the paper's barrier).
+``h >= 0`` says that braking at ``A`` from ``tau`` seconds ahead stops the
+approach before the gap closes to ``D``. Asking ``h' >= -gain h`` at every
+instant keeps ``h >= 0`` (hence ``d >= D``) for all time; with ``dd'' = n .
+(a_other - a_drone)`` (the curvature term that the exact second derivative adds
+is never negative for convex shapes, so leaving it out is on the safe side) it
+is linear in the drone's acceleration:
+
+    n . (a_other - a_drone) (|r| + tau A) >= -gain h |r| - A d',   r = sqrt(2 A (d_p - D)),
+
+(``r`` taken with the sign of ``d_p - D``, so the same row pushes a drone that is
+already too close back out). Obstacles' accelerations are taken as zero.
+Between two drones the bound is split, each taking half (Wang et al.'s
+decentralised form): each drone needs only the distances and velocities of what
+is within ``sensing_range`` of it. The rows are the
+:class:`mjswarm.state.AccelerationConstraints` the controller meets after its
+position loop (:func:`mjswarm.control.filter.apply_constraints`). The
+guarantee's assumptions are in ``docs/safety.md``.
+
+Pure NumPy, no MuJoCo import.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.settings import check_boolean, check_number
+from mjswarm.state import AccelerationConstraints, DroneState, Reference, WorldState
+
+__all__ = ["SAFE_BY_DEFAULT", "SafetyFilter", "SafetySettings", "barrier_rows"]
+
+#: planners under which the filter is on unless the mission says otherwise
+SAFE_BY_DEFAULT = ("guided",)
+
+
+@dataclass(frozen=True)
+class SafetySettings:
+    """The safety filter's settings (a mission's ``safety:`` section).
+
+    Attributes:
+        enabled: filter on (true), off (false), or None: on for the planners in
+            :data:`SAFE_BY_DEFAULT` (``guided``), off for the others (``paper``, ``none``).
+        margin: clearance kept between a drone's collision geometry and every obstacle
+            surface and the floor [m] (>= 0).
+        drone_margin: clearance kept between two drones' collision geometries [m] (>= 0).
+        max_acc: braking acceleration each drone is assumed to have available [m/s^2]
+            (> 0); a filtered command is kept within the larger of this and the
+            nominal command's size.
+        gain: the barrier's rate ``h' >= -gain h`` [1/s] (> 0; larger: the filter acts
+            later and harder).
+        sensing_range: each drone sees the surfaces and drones within this distance of
+            its collision geometry [m] (> 0); it must exceed the stopping distance at
+            the largest closing speed (``docs/safety.md``).
+        lead: look-ahead ``tau`` [s] (>= 0) for the lag between the commanded and the
+            realised acceleration: the barrier is taken at the gap ``tau`` seconds ahead.
+    """
+
+    enabled: bool | None = None
+    margin: float = 0.3
+    drone_margin: float = 0.3
+    max_acc: float = 3.0
+    gain: float = 2.0
+    sensing_range: float = 5.0
+    lead: float = 0.3
+
+    def __post_init__(self) -> None:
+        if self.enabled is not None:
+            object.__setattr__(self, "enabled", check_boolean(self.enabled, "enabled"))
+        for name, positive in (
+            ("margin", False),
+            ("drone_margin", False),
+            ("max_acc", True),
+            ("gain", True),
+            ("sensing_range", True),
+            ("lead", False),
+        ):
+            value = check_number(getattr(self, name), name, minimum=0.0, positive=positive)
+            object.__setattr__(self, name, value)
+        if self.sensing_range <= max(self.margin, self.drone_margin):
+            raise ConfigError(
+                f"sensing_range: {self.sensing_range:g} m must exceed the margins "
+                f"({self.margin:g} m, {self.drone_margin:g} m)"
+            )
+
+    def active(self, planner: str) -> bool:
+        """Whether the filter runs under ``planner`` (``enabled``, or the planner's default)."""
+        return bool(self.enabled) if self.enabled is not None else planner in SAFE_BY_DEFAULT
+
+
+def barrier_rows(
+    dist: np.ndarray,
+    rate: np.ndarray,
+    *,
+    margin: np.ndarray | float,
+    braking: np.ndarray | float,
+    gain: float,
+    lead: float,
+) -> np.ndarray:
+    """The bound ``beta`` of each pair's barrier row ``n . (a_other - a_drone) >= beta``.
+
+    Args:
+        dist: ``(P,)`` surface distances ``d`` [m].
+        rate: ``(P,)`` their rates ``d'`` [m/s] (negative: closing).
+        margin: ``D`` [m], scalar or ``(P,)``.
+        braking: ``A``, the relative braking acceleration [m/s^2], scalar or ``(P,)``.
+        gain: ``gain`` [1/s].
+        lead: ``tau`` [s].
+
+    Returns:
+        ``(P,)`` ``beta`` [m/s^2], at most ``A`` (more cannot be had: a state that
+        asks more is past saving at the assumed braking, and full braking is the best
+        it can do).
+    """
+    a = np.asarray(braking, dtype=np.float64)
+    gap = dist + lead * rate - margin
+    r = np.sign(gap) * np.sqrt(2.0 * a * np.abs(gap))
+    h = r + rate
+    mag = np.abs(r)
+    den = np.maximum(mag + lead * a, 1e-12)
+    beta = (-gain * h * mag - a * rate) / den
+    return np.asarray(np.minimum(beta, a), dtype=np.float64)
+
+
+class SafetyFilter:
+    """Per-drone barrier constraints on the commanded accelerations, each tick.
+
+    Args:
+        settings: margins, braking, gain, sensing range.
+        n: number of drones.
+    """
+
+    def __init__(self, settings: SafetySettings, n: int) -> None:
+        self.settings = settings
+        self.n = int(n)
+        self._limit = np.full(self.n, settings.max_acc)
+        self._limit.setflags(write=False)
+
+    def constraints(self, state: DroneState, world: WorldState) -> AccelerationConstraints:
+        """The constraints of this instant, ``K`` rows per drone (padded with unused rows).
+
+        Raises:
+            ConfigError: the world carries no exact distances (``world.proximity``).
+        """
+        prox: Any = world.proximity
+        if prox is None:
+            raise ConfigError("the safety filter needs the world's exact distances (proximity)")
+        s = self.settings
+        n = self.n
+        vel = np.asarray(state.vel, dtype=np.float64)
+        # obstacles and the floor: the obstacle's velocity, the floor's zero
+        surf = prox.surfaces
+        near = surf.dist <= s.sensing_range
+        drone_s = surf.drone[near]
+        other = surf.other[near]
+        dirs = surf.direction[near]
+        ob_vel = np.asarray(world.obstacle_vel, dtype=np.float64).reshape(-1, 3)
+        v_other = np.zeros((other.shape[0], 3))
+        moving = other < ob_vel.shape[0]
+        v_other[moving] = ob_vel[other[moving]]
+        rate = np.einsum("pj,pj->p", dirs, v_other - vel[drone_s])
+        beta_s = barrier_rows(
+            surf.dist[near], rate, margin=s.margin, braking=s.max_acc, gain=s.gain, lead=s.lead
+        )
+        # drones: both sides, each half of the pair's bound (n from ``drone`` to ``other``)
+        pairs = prox.drones
+        close = pairs.dist <= s.sensing_range
+        i, j = pairs.drone[close], pairs.other[close]
+        dij = pairs.direction[close]
+        rate_d = np.einsum("pj,pj->p", dij, vel[j] - vel[i])
+        beta_d = 0.5 * barrier_rows(
+            pairs.dist[close],
+            rate_d,
+            margin=s.drone_margin,
+            braking=2.0 * s.max_acc,
+            gain=s.gain,
+            lead=s.lead,
+        )
+        # n . (a_o - a_i) >= beta  ->  (-n) . a_i >= beta (a_o = 0);  pairs: both ends
+        owner = np.concatenate([drone_s, i, j])
+        normals = np.concatenate([-dirs, -dij, dij])
+        bounds = np.concatenate([beta_s, beta_d, beta_d])
+        return _padded(owner, normals, bounds, n, self._limit)
+
+    def apply(self, ref: Reference, state: DroneState, world: WorldState) -> Reference:
+        """``ref`` with this instant's constraints added (to any it already has)."""
+        cons = self.constraints(state, world)
+        if ref.constraints is not None:
+            old = ref.constraints
+            cons = AccelerationConstraints(
+                normals=np.concatenate([old.normals, cons.normals], axis=1),
+                bounds=np.concatenate([old.bounds, cons.bounds], axis=1),
+                limit=np.minimum(old.limit, cons.limit),
+            )
+        return dataclasses.replace(ref, constraints=cons)
+
+
+def _padded(
+    owner: np.ndarray, normals: np.ndarray, bounds: np.ndarray, n: int, limit: np.ndarray
+) -> AccelerationConstraints:
+    """Flat rows (owner drone, normal, bound) as ``(N, K, 3)`` / ``(N, K)``, ``-inf`` padded."""
+    if owner.size == 0:
+        return AccelerationConstraints(np.zeros((n, 0, 3)), np.zeros((n, 0)), limit)
+    order = np.argsort(owner, kind="stable")
+    owner = owner[order]
+    count = np.bincount(owner, minlength=n)
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    slot = np.arange(owner.shape[0]) - start[owner]
+    k = int(count.max())
+    out_n = np.zeros((n, k, 3))
+    out_b = np.full((n, k), -np.inf)
+    out_n[owner, slot] = normals[order]
+    out_b[owner, slot] = bounds[order]
+    return AccelerationConstraints(out_n, out_b, limit)
