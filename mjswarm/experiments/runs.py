@@ -23,6 +23,8 @@ def prepare(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    physics: str | None = None,
+    safety: bool | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
 
@@ -34,6 +36,9 @@ def prepare(
         planner: a name in :data:`mjswarm.planning.PLANNERS` (``"paper"``, ``"none"``) to
             override the mission's ``planner.type``.
         apf: ``"improved"``, ``"classic"`` or ``"off"`` to override the field.
+        physics: ``"ideal"`` or ``"realistic"`` to override ``physics.preset``.
+        safety: True or False to turn the safety filter on or off (``safety.enabled``;
+            None: the mission's).
 
     Raises:
         ConfigError: ``planner`` is not a registered planner.
@@ -54,6 +59,12 @@ def prepare(
         changes["planner"] = planner
     if apf:
         changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
+    if physics:
+        from mjswarm.scene.mission import with_physics
+
+        mission = with_physics(mission, physics)
+    if safety is not None:
+        changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
     return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
 
 

@@ -23,6 +23,8 @@ key                       shape, dtype    meaning
 ``target_pos``            (T, 3) f8       target position [m] (NaN without target)
 ``contact_obstacle``      (T, N) bool     drone touched an obstacle (MuJoCo contact)
 ``contact_drone``         (T, N) bool     drone touched another drone
+``rotor_speed_actual``    (T, N, 4) f8    actual rotor speeds at ``time[k]`` [rad/s]
+                                          (only with rotor dynamics, ``physics.motors``)
 ``contact_floor``         (T, N) bool     drone touched the floor
 ``crashed``               (T, N) bool     drone has crashed (latched: stays True)
 ``clearance``             (T, N) f8       exact distance to the nearest obstacle surface [m]
@@ -75,7 +77,8 @@ crash keys: ``leader_path`` (the mission's ``leader.path``), ``clearance_range``
 (the query range of ``clearance`` [m]), ``crash`` (the mission's crash settings:
 ``max_tilt_deg``, ``max_rate``, ``on_crash``), ``crash_time`` (per drone, when it
 crashed [s], null if it did not) and ``crash_reason`` (per drone: ``obstacle``,
-``drone``, ``floor``, ``tilt``, ``spin``, or ``""``).
+``drone``, ``floor``, ``tilt``, ``spin``, or ``""``). Since the physics presets:
+``physics`` (the mission's ``physics`` section as flown, ``preset`` always set).
 
 Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
 tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
@@ -158,6 +161,11 @@ OPTIONAL: dict[str, tuple[str, int]] = {
     "clearance": ("f", 2),
     "floor_clearance": ("f", 2),
 }
+
+#: keys of runs with rotor dynamics (``physics.motors``), checked like REQUIRED when present:
+#: ``rotor_speed_actual`` (T, N, 4), the rotors' actual speeds at ``time[k]`` [rad/s] (the
+#: commanded ones are ``rotor_speed``).
+MOTOR_KEYS: dict[str, tuple[str, int]] = {"rotor_speed_actual": ("f", 3)}
 
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
@@ -338,7 +346,11 @@ class Recorder:
         self.check_size(n, m, sim.dt_control)
         self._sim = sim
         self._layout = series_layout(n, m)
-        self._row_bytes = sample_bytes(n, m)
+        if getattr(sim, "rotor_speed_actual", None) is not None:
+            self._layout["rotor_speed_actual"] = ((n, 4), np.float64, math.nan)
+        self._row_bytes = sample_bytes(n, m) + (
+            32 * n if "rotor_speed_actual" in self._layout else 0
+        )
         self._touch_batch = max(1, TOUCH_BYTES // (2 * self._row_bytes))
         self._expected = self.expected_samples(sim.dt_control)
         self._chunks = {key: [] for key in self._layout}
@@ -471,6 +483,8 @@ class Recorder:
         a["contact_floor"][r] = touched[2]
         touched[:] = False
         a["crashed"][r] = sim.crashed
+        if "rotor_speed_actual" in a:
+            a["rotor_speed_actual"][r] = sim.rotor_speed_actual
         # nearest surface of each kind, from the pairs the planner reads (cached on the
         # instant's Proximity): obstacles are ``other < M``, the floor ``other == M``
         surf = now.proximity.surfaces
@@ -574,6 +588,10 @@ class Recorder:
             "leader_path": mission.leader.path,
             "clearance_range": self._clearance_range,
             "crash": dataclasses.asdict(mission.crash),
+            "physics": {
+                **dict(mission.source.get("physics") or {}),
+                "preset": mission.physics.preset,
+            },
         }
         out.update(_crash_meta(sim))
         if mission.formation.expected_final is not None:
@@ -763,7 +781,9 @@ def load_recording(path: str | Path) -> Recording:
     if present and len(present) != len(OPTIONAL):
         lacking = next(k for k in OPTIONAL if k not in arrays)
         raise RecordingError(f"{p}: has {present[0]!r} but not {lacking!r}")
+    motor_keys = [k for k in MOTOR_KEYS if k in arrays]
     expected = {**REQUIRED, **{k: OPTIONAL[k] for k in present}}
+    expected.update({k: MOTOR_KEYS[k] for k in motor_keys})
     for key, (kind, ndim) in expected.items():
         arr = arrays[key]
         wrong_float = kind == "f" and arr.dtype != np.float64
@@ -774,7 +794,7 @@ def load_recording(path: str | Path) -> Recording:
             )
     t = arrays["time"].shape[0]
     series = [k for k, (_, ndim) in REQUIRED.items() if ndim >= 1 and k not in _CONSTANT]
-    series += present
+    series += present + motor_keys
     for key in series:
         if arrays[key].shape[0] != t:
             raise RecordingError(

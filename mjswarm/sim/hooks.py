@@ -165,6 +165,13 @@ class SimView:
         """``(N, 4)`` rotor speeds held over the last tick [rad/s] (read-only)."""
         return readonly_view(self._sim.rotor_speed)
 
+    @property
+    def rotor_speed_actual(self) -> np.ndarray | None:
+        """``(N, 4)`` the rotors' actual speeds now [rad/s] (read-only; None without
+        rotor dynamics, where they are :attr:`rotor_speed`)."""
+        actual = self._sim.rotor_speed_actual
+        return None if actual is None else readonly_view(actual)
+
     def drone_state(self) -> DroneState:
         """A copy of the drones' state now."""
         return self._sim.drone_state()

@@ -33,6 +33,7 @@ from mjswarm.control.base import Controller
 from mjswarm.errors import ConfigError, MjswarmError
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
+from mjswarm.planning.safety import SafetyFilter
 from mjswarm.scene.builder import Scene
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
@@ -41,6 +42,7 @@ from mjswarm.vehicle.airframe import Airframe
 from mjswarm.vehicle.crash import CrashMonitor
 from mjswarm.vehicle.forces import Force, ForceContext, SubstepState
 from mjswarm.vehicle.mixer import Mixer
+from mjswarm.vehicle.motors import Motors
 from mjswarm.world.geometry import GeometryQuery
 from mjswarm.world.motions import MotionSet
 
@@ -101,6 +103,7 @@ class Simulation:
         self.names = mission.drones.names
         self.airframe = Airframe.from_model(model, prefix=f"{self.names[0]}/")
         self.mixer = Mixer(self.airframe)
+        self._alloc_t = np.ascontiguousarray(self.airframe.allocation.T)
         self.substeps = mission.timing.substeps
         self.dt_control = mission.timing.dt_control
         n = self.n
@@ -138,6 +141,12 @@ class Simulation:
         self.obstacle_inset = np.array([o.geometry.inset for o in obs], dtype=np.float64)
         self.obstacle_inset.setflags(write=False)
         sensing = float(getattr(self.planner, "sensing_range", 0.0) or 0.0)
+        #: the safety filter (``safety:``; on by default for ``guided``), or None
+        self.safety = (
+            SafetyFilter(mission.safety, n) if mission.safety.active(mission.planner) else None
+        )
+        if self.safety is not None:
+            sensing = max(sensing, mission.safety.sensing_range)
         #: the exact distances around every drone, once per tick (see world.geometry)
         self.geometry = GeometryQuery(
             model,
@@ -155,7 +164,21 @@ class Simulation:
             settings=mission.crash,
         )
         self._drop = mission.crash.on_crash == "drop"
-        self.forces: tuple[Force, ...] = (*make_forces(mission), *forces)
+        physics = mission.physics
+        #: rotor dynamics (``physics.motors``), or None: rotor speeds change at once
+        self.motors: Motors | None = (
+            Motors(
+                self.airframe,
+                n,
+                float(model.opt.timestep),
+                tau_up=physics.motors.time_constant_up,
+                tau_down=physics.motors.time_constant_down,
+            )
+            if physics.motors.enabled
+            else None
+        )
+        aero = () if physics.aero is None else (dataclasses.replace(physics.aero),)
+        self.forces: tuple[Force, ...] = (*aero, *make_forces(mission), *forces)
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
         self._substep = SubstepState(
@@ -234,10 +257,26 @@ class Simulation:
         return self._world
 
     # ------------------------------------------------------------------ loop
-    def reset(self) -> None:
-        """Back to the scene's initial state (drones at rest at their starts)."""
+    def reset(
+        self,
+        *,
+        starts: np.ndarray | None = None,
+        start_yaw: np.ndarray | None = None,
+        obstacle_starts: np.ndarray | None = None,
+    ) -> None:
+        """Back to the scene's initial state (drones at rest at their starts).
+
+        The starts can be moved without rebuilding the model (fast restarts, as
+        :mod:`mjswarm.envs` uses): ``starts`` ``(N, 3)`` [m] and ``start_yaw`` ``(N,)``
+        [rad] put the drones there, at rest and level; ``obstacle_starts`` ``(M, 3)`` [m]
+        are the obstacles' start positions, their scripted motions run from there. Each
+        applies to this reset only: ``reset()`` goes back to the scene's starts.
+        """
         mujoco.mj_resetData(self.model, self.data)
+        self._place(starts, start_yaw, obstacle_starts)
         self.rotor_speed = np.zeros((self.n, 4))
+        if self.motors is not None:
+            self.motors.reset(0.0)
         self.tick_count = 0
         self.version += 1
         self._world = None
@@ -258,6 +297,31 @@ class Simulation:
         for force in self.forces:
             force.reset(context)
         self.last = None
+
+    def _place(
+        self,
+        starts: np.ndarray | None,
+        start_yaw: np.ndarray | None,
+        obstacle_starts: np.ndarray | None,
+    ) -> None:
+        """Put the drones and the obstacles' scripts at other starts (see :meth:`reset`)."""
+        n, obs = self.n, self.mission.obstacles
+        if starts is not None:
+            self._qpos[:, 0:3] = _shaped(starts, (n, 3), "starts")
+        if start_yaw is not None:
+            half = 0.5 * _shaped(start_yaw, (n,), "start_yaw")
+            self._qpos[:, 3:7] = 0.0
+            self._qpos[:, 3] = np.cos(half)
+            self._qpos[:, 6] = np.sin(half)
+        if obstacle_starts is not None:
+            moved = _shaped(obstacle_starts, (len(obs), 3), "obstacle_starts")
+            self.obstacles = MotionSet(moved, [o.motion for o in obs])
+            self._moved_obstacles = True
+        elif getattr(self, "_moved_obstacles", False):
+            self.obstacles = MotionSet(
+                np.array([o.pos for o in obs]).reshape(-1, 3), [o.motion for o in obs]
+            )
+            self._moved_obstacles = False
 
     def _move_mocap(self, pos: np.ndarray, vel: np.ndarray, target_pos: np.ndarray) -> None:
         d = self.data
@@ -281,6 +345,8 @@ class Simulation:
         world = self.world_state()
         lap("world")
         ref = self.planner.plan(state, world)
+        if self.safety is not None:  # constraints the controller meets after its loop
+            ref = self.safety.apply(ref, state, world)
         lap("planner")
         wrench = self.controller.compute(state, ref)
         lap("controller")
@@ -315,6 +381,9 @@ class Simulation:
         (kinematics at the current pose) and ``mj_step2``, and the thrust is
         written in between from the fresh rotation matrices (Euler integrator).
         """
+        if self.motors is not None:
+            self._physics_motors()
+            return
         m, d = self.model, self.data
         qf = self._qfrc
         omega = self._qvel[:, 3:6]
@@ -342,6 +411,52 @@ class Simulation:
             mujoco.mj_step2(m, d)
             if d.ncon:
                 crash.contacts(d.contact.geom[: d.ncon])
+
+    def _physics_motors(self) -> None:
+        """``substeps`` physics steps with rotor dynamics: the rotor wrench every substep.
+
+        Each substep applies the rotors' actual speeds at its start (thrust, torques
+        and the gyroscopic term at the current angular velocity), then the motors
+        advance one step towards the held command (:class:`~mjswarm.vehicle.motors.Motors`).
+        """
+        m, d = self.model, self.data
+        motors = self.motors
+        assert motors is not None
+        qf = self._qfrc
+        omega = self._qvel[:, 3:6]
+        af = self.airframe
+        alloc_t = self._alloc_t
+        j_tp, spin = af.rotor_inertia, af.rotor_spin
+        force, z_axis = self._force, self._z_axis
+        moving = self._obstacle_step is not None
+        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
+        forces = bool(self.forces)
+        command = self.rotor_speed
+        crash = self.crash
+        for _ in range(self.substeps):
+            if moving:
+                mocap[ids] += step
+            mujoco.mj_step1(m, d)
+            w = motors.speed
+            u = (w * w) @ alloc_t
+            jt = j_tp * (w @ spin)
+            qf[:, 3] = u[:, 1] + jt * omega[:, 1]
+            qf[:, 4] = u[:, 2] - jt * omega[:, 0]
+            qf[:, 5] = u[:, 3]
+            np.multiply(z_axis, u[:, 0:1], out=force)
+            if forces:
+                self._held_speed[:] = w
+                self._base_torque[:] = qf[:, 3:6]
+                self._apply_forces()
+            mujoco.mj_step2(m, d)
+            motors.step(command)
+            if d.ncon:
+                crash.contacts(d.contact.geom[: d.ncon])
+
+    @property
+    def rotor_speed_actual(self) -> np.ndarray | None:
+        """``(N, 4)`` the rotors' actual speeds now [rad/s] (None without rotor dynamics)."""
+        return None if self.motors is None else self.motors.speed
 
     def _end_tick(self) -> None:
         """Overlaps at the tick's end, tip-overs and spin-outs: mark the crashes now.
@@ -464,6 +579,13 @@ class _NoStopwatch:
         del name
 
 
+def _shaped(value: np.ndarray, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != shape or not np.all(np.isfinite(arr)):
+        raise ConfigError(f"reset: {name} must be finite, of shape {shape}, got {arr.shape}")
+    return arr
+
+
 def _mocap_id(model: mujoco.MjModel, name: str) -> int:
     bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     return int(model.body_mocapid[bid]) if bid >= 0 else -1
@@ -503,10 +625,17 @@ def scene_geoms(model: mujoco.MjModel, mission: Mission) -> SceneGeoms:
 
 
 def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controller:
-    """The controller a mission asks for (``controller.type``, from the registry)."""
+    """The controller a mission asks for (``controller.type``, from the registry).
+
+    A controller whose settings have a ``max_speed`` left at ``None`` gets the
+    mission's speed limit, ``apf.max_speed`` (the limit on every reference).
+    """
     kind = CONTROLLERS.get(mission.controller)
     raw = mission.controller_settings.get(mission.controller)
-    return kind.build(airframe, kind.settings_from(raw, f"controller.{mission.controller}"), dt)
+    settings = kind.settings_from(raw, f"controller.{mission.controller}")
+    if getattr(settings, "max_speed", 0.0) is None:  # a settings dataclass with the field
+        settings = dataclasses.replace(settings, max_speed=mission.apf_settings.max_speed)
+    return kind.build(airframe, settings, dt)
 
 
 def make_planner(mission: Mission, airframe: Airframe, dt: float) -> Planner:

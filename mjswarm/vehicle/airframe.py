@@ -8,7 +8,7 @@ NumPy and batched over drones.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -30,6 +30,18 @@ ROTOR_SITES = ("rotor1", "rotor2", "rotor3", "rotor4")
 
 GRAVITY = 9.81
 
+# Aerodynamic coefficients of the paper's airframe (docs/physics.md derives them).
+#: Parasitic drag ``0.5 rho C_D A`` along body x, y, z [N/(m/s)^2]: C_D = 1.0 (bluff
+#: cylinders in cross-flow, Hoerner, *Fluid-Dynamic Drag*, 1965, ch. 3) times the areas
+#: the airframe's visual geoms project (side 0.022 m^2, top 0.037 m^2), rho = 1.225.
+PAPER_BODY_DRAG = np.array([0.0135, 0.0135, 0.0227])
+#: ``[k_d, k_z]`` [N/((rad/s)(m/s))]: RotorPy's AscTec Hummingbird values (k_d 1.19e-4,
+#: k_z 2.32e-4 at c_T 5.57e-6, R 0.10 m) carried over at equal dimensionless ratios
+#: ``k R / c_T`` (2.14 and 4.17) to c_T 3.13e-5, R 0.12 m.
+PAPER_ROTOR_DRAG = np.array([5.57e-4, 1.087e-3])
+#: k_h [N/(m/s)^2]: RotorPy's Hummingbird k_h 3.39e-3 at equal ``k_h R^2 / c_T`` (6.09).
+PAPER_TRANSLATIONAL_LIFT = 0.01323
+
 
 @dataclass(frozen=True)
 class Airframe:
@@ -47,6 +59,21 @@ class Airframe:
         rotor_spin: ``(4,)`` sign (+1/-1) of each rotor's yaw reaction on the body.
         collision_radius: radius of the collision cylinder, rotors included [m].
         gravity: magnitude of gravity [m/s^2].
+        prop_radius: propeller radius R [m] (``airframe/prop_radius``).
+        motor_tau_up: first-order time constant of a rotor speeding up [s]
+            (``airframe/motor_tau``, first entry). Default 0.0125 s, with
+            ``motor_tau_down`` 0.025 s: the motor model of the PX4 SITL Gazebo
+            ``iris`` (10-inch propellers, ``timeConstantUp``/``timeConstantDown``
+            of its ``gazebo_motor_model``), the nearest published propulsion
+            of the paper's 9.4-inch-propeller airframe, for which the paper gives none.
+        motor_tau_down: time constant of a rotor slowing down [s] (second entry).
+        body_drag: ``(3,)`` parasitic drag coefficients along body x, y, z,
+            ``F = -c |v| v`` [N/(m/s)^2] (``airframe/body_drag``); see docs/physics.md.
+        rotor_drag: ``(2,)`` ``[k_d, k_z]`` [N/((rad/s)(m/s))] (``airframe/rotor_drag``):
+            the rotor drag (H-force) ``F = -w_i k_d v_i,xy`` per rotor and the
+            blade-element slope of thrust against axial inflow; see docs/physics.md.
+        translational_lift: k_h, extra thrust ``k_h |v_xy|^2`` per rotor
+            [N/(m/s)^2] (``airframe/translational_lift``); see docs/physics.md.
     """
 
     mass: float
@@ -60,6 +87,12 @@ class Airframe:
     rotor_spin: np.ndarray
     collision_radius: float
     gravity: float = GRAVITY
+    prop_radius: float = 0.12
+    motor_tau_up: float = 0.0125
+    motor_tau_down: float = 0.025
+    body_drag: np.ndarray = field(default_factory=lambda: PAPER_BODY_DRAG.copy())
+    rotor_drag: np.ndarray = field(default_factory=lambda: PAPER_ROTOR_DRAG.copy())
+    translational_lift: float = PAPER_TRANSLATIONAL_LIFT
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -92,7 +125,32 @@ class Airframe:
             if sid < 0:
                 raise SceneError(f"model has no rotor site {prefix + site!r}")
             rotor_pos.append(np.array(m.site_pos[sid]))
+
+        def optional(name: str, default: np.ndarray) -> np.ndarray:
+            full = f"{prefix}airframe/{name}"
+            if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, full) < 0:
+                return np.array(default, dtype=np.float64)
+            value = numeric(name)
+            if (
+                value.shape != np.shape(default)
+                or not np.all(np.isfinite(value))
+                or (value < 0).any()
+            ):
+                raise SceneError(
+                    f"custom numeric {full!r}: expected {np.size(default)} finite numbers >= 0"
+                )
+            return value
+
+        tau = optional("motor_tau", np.array([cls.motor_tau_up, cls.motor_tau_down]))
         return cls(
+            prop_radius=float(optional("prop_radius", np.array([cls.prop_radius]))[0]),
+            motor_tau_up=float(tau[0]),
+            motor_tau_down=float(tau[1]),
+            body_drag=optional("body_drag", PAPER_BODY_DRAG),
+            rotor_drag=optional("rotor_drag", PAPER_ROTOR_DRAG),
+            translational_lift=float(
+                optional("translational_lift", np.array([PAPER_TRANSLATIONAL_LIFT]))[0]
+            ),
             mass=float(m.body_mass[bid]),
             inertia=np.array(m.body_inertia[bid], dtype=np.float64),
             arm_length=float(numeric("arm_length")[0]),

@@ -1,0 +1,129 @@
+"""Wind: Dryden turbulence's spectrum and variance, gusts, seeding, per-drone streams.
+
+Dryden (MIL-F-8785C) one-sided spectra with T = L / V, integrating to sigma^2:
+Phi_u = sigma^2 (2T/pi) / (1 + (T w)^2); Phi_v = Phi_w = sigma^2 (T/pi)(1 + 3 (T w)^2) /
+(1 + (T w)^2)^2. Test case: sigma = 1 m/s, L = 10 m, V = 5 m/s (T = 2 s), a decade of
+frequency from 0.5 to 5 rad/s, 10 ms steps (Nyquist 314 rad/s, aliasing below 0.1 %).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import trapezoid
+from scipy.signal import welch
+
+from mjswarm.errors import ConfigError
+from mjswarm.vehicle.wind import Wind, WindSettings, dryden_psd, mil_length_scales
+
+DT = 0.01
+
+
+def _series(wind: Wind, steps: int) -> np.ndarray:
+    out = np.empty((steps, wind.n, 3))
+    for k in range(steps):
+        out[k] = wind.step(k * DT)
+    return out
+
+
+def test_dryden_power_spectrum_matches_the_analytic_over_a_decade() -> None:
+    s = WindSettings(turbulence={"sigma": 1.0, "length_scales": [10, 10, 10], "airspeed": 5.0})
+    wind = Wind(s, 64, DT, seed=3)
+    out = _series(wind, 2**14)
+    freq, psd = welch(out, fs=1 / DT, nperseg=2048, axis=0)
+    psd = psd.mean(axis=1) / (2 * math.pi)  # per rad/s, averaged over 64 drones
+    omega = 2 * math.pi * freq
+    band = (omega >= 0.5) & (omega <= 5.0)
+    assert band.sum() >= 10
+    for j, axis in enumerate("uvw"):
+        want = dryden_psd(omega[band], 1.0, 10.0, 5.0, axis)
+        ratio = psd[band, j] / want
+        assert np.all(np.abs(ratio - 1.0) < 0.2), (axis, ratio.min(), ratio.max())
+    # and the variance is sigma^2
+    assert out.var(axis=(0, 1)) == pytest.approx([1.0, 1.0, 1.0], rel=0.05)
+
+
+def test_the_analytic_spectra_integrate_to_sigma_squared() -> None:
+    omega = np.linspace(0, 2000, 2_000_001)
+    for axis in "uvw":
+        area = trapezoid(dryden_psd(omega, 2.0, 10.0, 5.0, axis), omega)
+        assert area == pytest.approx(4.0, rel=2e-3)
+
+
+def test_turbulence_is_seeded_and_independent_per_drone() -> None:
+    s = WindSettings(mean=(2.0, 0, 0), turbulence={"sigma": [1.0, 0.5, 0.25]})
+    a = _series(Wind(s, 4, DT, seed=7), 3000)
+    b = _series(Wind(s, 4, DT, seed=7), 3000)
+    c = _series(Wind(s, 4, DT, seed=8), 3000)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    # drones decorrelated from each other
+    corr = np.corrcoef(a[:, 0, 2], a[:, 1, 2])[0, 1]
+    assert abs(corr) < 0.2
+    # reset replays the same stream
+    w = Wind(s, 4, DT, seed=7)
+    first = _series(w, 10)
+    w.reset()
+    np.testing.assert_array_equal(_series(w, 10), first)
+
+
+def test_mean_and_one_minus_cosine_gust() -> None:
+    s = WindSettings(
+        mean=(1.0, 0.0, 0.0), gusts=({"start": 2.0, "duration": 4.0, "amplitude": [0, 6, 0]},)
+    )
+    w = Wind(s, 2, DT, seed=0)
+    assert w.step(1.0) == pytest.approx(np.array([[1.0, 0, 0]] * 2))
+    assert w.step(4.0) == pytest.approx(np.array([[1.0, 6.0, 0]] * 2))  # peak mid-gust
+    assert w.step(3.0)[0, 1] == pytest.approx(3.0)  # 6/2 (1 - cos(pi/2))
+    assert w.step(6.5)[0, 1] == 0.0
+
+
+def test_mil_length_scales() -> None:
+    """At 20 m (65.6 ft): L_w = 20 m, L_u = 65.6 / (0.177 + 0.000823 * 65.6)^1.2 ft = 116.1 m."""
+    lu, lv, lw = mil_length_scales(20.0)
+    assert lw == pytest.approx(20.0)
+    assert lu == lv == pytest.approx(116.1, rel=2e-3)
+
+
+def test_wind_keys_are_checked() -> None:
+    with pytest.raises(ConfigError, match="sigma"):
+        WindSettings(turbulence={"sigma": -1.0})
+    with pytest.raises(ConfigError, match="turbulence.scale: unknown key"):
+        WindSettings(turbulence={"scale": 3})
+    with pytest.raises(ConfigError, match=r"gusts\[0\]"):
+        WindSettings(gusts=({"start": 1.0},))
+    with pytest.raises(ConfigError, match="duration"):
+        WindSettings(gusts=({"start": 1.0, "duration": 0, "amplitude": [1, 0, 0]},))
+    with pytest.raises(ConfigError, match="finite"):
+        WindSettings(mean=(float("nan"), 0, 0))
+
+
+def test_a_turbulent_flight_replays_from_its_seed() -> None:
+    from mjswarm.scene.builder import build_scene
+    from mjswarm.scene.mission import mission_from_dict
+    from mjswarm.sim.simulation import Simulation
+
+    mission = mission_from_dict(
+        {
+            "name": "gusty",
+            "seed": 4,
+            "timing": {"duration": 1.0, "dt_physics": 0.002, "control_hz": 100},
+            "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 40]},
+            "drones": {"start": [[0, 0, 20], [3, 0, 20]]},
+            "formation": {"offsets": [[0, 0, 0], [3, 0, 0]]},
+            "target": {"pos": [0, 0, 20]},
+            "physics": {"preset": "realistic", "wind": {"turbulence": {"sigma": 2.0}}},
+        }
+    )
+    scene = build_scene(mission)
+    runs = []
+    for seed in (None, None, 5):
+        sim = Simulation(scene, seed=seed)
+        sim.run(0.3)
+        runs.append(sim.drone_state().pos)
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(runs[0], runs[2])
+    # and the turbulence moved the drones off their hover
+    assert np.abs(runs[0] - [[0, 0, 20], [3, 0, 20]]).max() > 1e-4
