@@ -49,9 +49,18 @@ def _mass_and_kp() -> tuple[float, float]:
     return Airframe.default().mass, BaselineGains().kp_pos
 
 
+#: examples not run here, each with the reason
+NOT_RUN = {
+    # trains a policy for minutes and needs torch and stable-baselines3 (not in the test
+    # extra); the environment it trains on is tested in tests/test_envs.py
+    "train_hover.py": "trains for minutes; needs torch and stable-baselines3",
+}
+
+
 def test_every_example_is_tested_here() -> None:
-    tested = set(re.findall(r'"(\w+\.py)"', Path(__file__).read_text()))
-    assert {p.name for p in EXAMPLES.glob("*.py")} <= tested
+    tested = set(re.findall(r'"(\w+\.py)"', Path(__file__).read_text())) - set(NOT_RUN)
+    assert {p.name for p in EXAMPLES.glob("*.py")} - set(NOT_RUN) <= tested
+    assert set(NOT_RUN) <= {p.name for p in EXAMPLES.glob("*.py")}  # no stale entry
 
 
 def test_custom_controller_removes_the_offset_a_pd_loop_keeps(tmp_path: Path) -> None:

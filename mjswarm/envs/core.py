@@ -1,0 +1,442 @@
+"""The engine under both environment APIs: one simulation, its policy drones, its task.
+
+:class:`SwarmCore` holds a :class:`mjswarm.Simulation` whose controller is a
+:class:`~mjswarm.envs.actions.PolicyController` (the policy's drones by their actions,
+the others by the mission's controller) and whose planner is a :class:`GoalPlanner`
+(the mission's planner for the other drones, the task's goals as the policy drones'
+references, so that a recording shows them). It knows nothing of Gymnasium or
+PettingZoo: :mod:`mjswarm.envs.parallel` and :mod:`mjswarm.envs.gym` wrap it.
+
+One environment step holds the action for ``control_hz / action_hz`` control ticks.
+:meth:`SwarmCore.reset` draws new starts (drones, headings, obstacles, goals) from the
+caller's random generator and restarts the same compiled model
+(:meth:`mjswarm.Simulation.reset` with ``starts=``, ``obstacle_starts=``): nothing is
+rebuilt, and the same draws give the same episode bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjswarm.envs.actions import ACTION_MODES, PolicyController
+from mjswarm.envs.observe import obs_layout, observe
+from mjswarm.envs.tasks import Task, task_from
+from mjswarm.errors import ConfigError
+from mjswarm.io.record import Recorder, Recording
+from mjswarm.planning.base import Planner
+from mjswarm.rotations import quat_to_euler
+from mjswarm.scene.builder import Scene, build_scene, load_scene
+from mjswarm.scene.mission import Mission
+from mjswarm.sim.simulation import DivergedError, Simulation, make_controller, make_planner
+from mjswarm.state import DroneState, Reference, WorldState
+
+__all__ = ["GoalPlanner", "SwarmCore", "as_scene"]
+
+#: smallest gap kept at a randomised start between a drone's collision geometry and an
+#: obstacle's surface, the floor, or another drone's geometry [m]
+START_GAP = 0.3
+
+
+def as_scene(scene: Any) -> Scene:
+    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either."""
+    if isinstance(scene, Scene):
+        return scene
+    if isinstance(scene, Mission):
+        return build_scene(scene)
+    if isinstance(scene, (str, Path)):
+        return load_scene(scene)
+    raise ConfigError(
+        f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
+        f"got {type(scene).__name__}"
+    )
+
+
+class GoalPlanner:
+    """References: the mission's planner for the other drones, the goals for the policy's.
+
+    Implements :class:`mjswarm.planning.base.Planner`. ``goal_pos`` / ``goal_vel``
+    ``(N, 3)`` are set by :class:`SwarmCore` at every step.
+    """
+
+    def __init__(self, inner: Planner | None, policy: np.ndarray, yaw: np.ndarray) -> None:
+        self.inner = inner
+        self.policy = policy
+        self.yaw = yaw
+        n = yaw.shape[0]
+        self.goal_pos = np.zeros((n, 3))
+        self.goal_vel = np.zeros((n, 3))
+
+    def reset(self, state: DroneState, world: WorldState) -> None:
+        if self.inner is not None:
+            self.inner.reset(state, world)
+
+    def plan(self, state: DroneState, world: WorldState) -> Reference:
+        n = state.n
+        if self.inner is not None:
+            ref = self.inner.plan(state, world)
+            pos, vel, acc = ref.pos.copy(), ref.vel.copy(), ref.acc.copy()
+            yaw, rate = np.array(ref.yaw, dtype=np.float64), np.array(ref.yaw_rate, float)
+        else:
+            pos, vel, acc = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+            yaw, rate = self.yaw.copy(), np.zeros(n)
+        i = self.policy
+        pos[i], vel[i], acc[i], yaw[i], rate[i] = self.goal_pos[i], self.goal_vel[i], 0.0, 0.0, 0.0
+        yaw[i] = self.yaw[i]
+        return Reference(pos=pos, vel=vel, acc=acc, yaw=yaw, yaw_rate=rate)
+
+
+class SwarmCore:
+    """A scene flown step by step: some drones by a policy, the others by the project.
+
+    Args:
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        task: a :class:`~mjswarm.envs.tasks.Task`, a preset's name or a mapping.
+        action: the action mode, one of :data:`~mjswarm.envs.actions.ACTION_MODES`.
+        policy_drones: indices (or MJCF names) of the drones the policy flies
+            (default: all).
+        action_hz: actions per simulated second [Hz]; must divide the control rate.
+        neighbours: nearest other drones in each observation.
+        surfaces: nearest obstacle surfaces (and floor) in each observation.
+        max_rate, max_speed, max_offset: scales of the action modes
+            (see :mod:`mjswarm.envs.actions`).
+        record: record every episode in the project's schema (:meth:`recording`).
+    """
+
+    def __init__(
+        self,
+        scene: Any,
+        *,
+        task: Any = "hover",
+        action: str = "rotor",
+        policy_drones: Sequence[int | str] | None = None,
+        action_hz: float = 50.0,
+        neighbours: int = 3,
+        surfaces: int = 3,
+        max_rate: float = 3.0,
+        max_speed: float = 2.0,
+        max_offset: float = 1.0,
+        record: bool = False,
+    ) -> None:
+        self.scene = as_scene(scene)
+        self.task: Task = task_from(task)
+        mission = self.scene.mission
+        self.mission = mission
+        n = mission.drones.n
+        self.n = n
+        self.policy = _policy_indices(policy_drones, mission.drones.names)
+        if action not in ACTION_MODES:
+            raise ConfigError(f"action: unknown mode {action!r}; valid: {', '.join(ACTION_MODES)}")
+        for name, value in (("neighbours", neighbours), ("surfaces", surfaces)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+                raise ConfigError(f"{name} must be a whole number >= 0, got {value!r}")
+        self.neighbours, self.surfaces = int(neighbours), int(surfaces)
+        control_hz = 1.0 / mission.timing.dt_control
+        if not (isinstance(action_hz, (int, float)) and math.isfinite(action_hz) and action_hz > 0):
+            raise ConfigError(f"action_hz must be a positive rate [Hz], got {action_hz!r}")
+        ratio = control_hz / float(action_hz)
+        if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ConfigError(
+                f"action_hz {action_hz:g} must divide the control rate {control_hz:g} Hz "
+                f"(e.g. {control_hz:g}, {control_hz / 2:g}, {control_hz / 4:g})"
+            )
+        self.ticks_per_action = int(round(ratio))
+        self.dt = self.ticks_per_action * mission.timing.dt_control
+        self.max_steps = max(1, int(round(self.task.episode_s / self.dt)))
+        others = np.setdiff1d(np.arange(n), self.policy)
+        self.sim = Simulation(self.scene)
+        sim = self.sim
+        project = inner = None
+        if others.size:
+            project = make_controller(mission, sim.airframe, sim.dt_control)
+            inner = make_planner(mission, sim.airframe, sim.dt_control)
+        self.controller = PolicyController(
+            action,
+            sim.airframe,
+            sim.dt_control,
+            n=n,
+            policy=self.policy,
+            project=project,
+            crashed=sim.crash.crashed,
+            max_rate=max_rate,
+            max_speed=max_speed,
+            max_offset=max_offset,
+        )
+        self.planner = GoalPlanner(inner, self.policy, np.array(mission.drones.start_yaw, float))
+        sim.controller = self.controller
+        sim.planner = self.planner
+        self.action_size = self.controller.size
+        self.layout = obs_layout(self.neighbours, self.surfaces, self.action_size)
+        self.obs_size = self.layout["action"].stop
+        self.state_size = 17 * n + 6 * len(mission.obstacles) + 1
+        self._radius = float(sim.airframe.collision_radius)
+        self._obstacle_start = np.array([o.pos for o in mission.obstacles]).reshape(-1, 3)
+        self._bounding = np.array([o.radius for o in mission.obstacles], dtype=np.float64)
+        self._goal_offset = np.zeros((n, 3))
+        self._dist = np.zeros(n)
+        self.steps = 0
+        self.done = np.zeros(n, dtype=bool)
+        self.record = bool(record)
+        self._recorder: Recorder | None = None
+        self._last_recorder: Recorder | None = None
+
+    # --------------------------------------------------------------- episode
+    def reset(self, rng: np.random.Generator, *, seed: int | None = None) -> np.ndarray:
+        """New starts drawn from ``rng``, the model restarted; the first observations."""
+        self._finish_recording()
+        starts, yaw, obstacles = self._draw_starts(rng)
+        if self.task.kind == "goal" and self.task.goal_spread > 0:
+            self._goal_offset = _ball(rng, self.n, self.task.goal_spread)
+        if seed is not None:
+            self.sim.seed = int(seed)
+        self.sim.reset(starts=starts, start_yaw=yaw, obstacle_starts=obstacles)
+        self.steps = 0
+        self.done = np.zeros(self.n, dtype=bool)
+        state = self.sim.drone_state()
+        world = self.sim.world_state()
+        self._goals(state, world)
+        self._dist = np.linalg.norm(self.planner.goal_pos - state.pos, axis=1)
+        if self.record:
+            self._recorder = Recorder.for_scene(self.scene, duration=self.task.episode_s)
+            self._recorder.start(self.sim.view)
+        return self._observe(state, world)
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """Hold ``action`` ``(P, A)`` for one step.
+
+        Returns:
+            ``(obs (P, D), reward (P,), terminated (P,), truncated)``: ``terminated`` marks
+            the drones that crashed or strayed in this step (latched in :attr:`done`).
+        """
+        sim = self.sim
+        self.controller.set_action(action, sim.drone_state())
+        for _ in range(self.ticks_per_action):
+            t = sim.time
+            sim.step()
+            if not np.all(np.isfinite(sim.data.qpos)):
+                raise DivergedError(f"simulation diverged in the tick starting at t = {t:.3f} s")
+            if self._recorder is not None:
+                self._recorder.after_tick(sim.view)
+        self.steps += 1
+        state = sim.drone_state()
+        world = sim.world_state()
+        self._goals(state, world)
+        reward, terminated = self._reward(state, world)
+        truncated = self.steps >= self.max_steps
+        return self._observe(state, world), reward, terminated, truncated
+
+    # ----------------------------------------------------------------- views
+    def state(self) -> np.ndarray:
+        """The whole scene as one vector ``(state_size,)``: every drone's position,
+        quaternion, velocity, body rate, goal and crash mark (17 each), every obstacle's
+        position and velocity (6 each), the time."""
+        sim = self.sim
+        s = sim.drone_state()
+        w = sim.world_state()
+        drones = np.concatenate(
+            [
+                s.pos,
+                s.quat,
+                s.vel,
+                s.omega,
+                self.planner.goal_pos,
+                sim.crash.crashed[:, None].astype(np.float64),
+            ],
+            axis=1,
+        )
+        obstacles = np.concatenate([w.obstacle_pos, w.obstacle_vel], axis=1)
+        return np.concatenate([drones.ravel(), obstacles.ravel(), [sim.time]])
+
+    def recording(self) -> Recording:
+        """The current episode's recording so far (after a reset, the last one's), in the
+        project's schema: :func:`mjswarm.load_recording`, ``mjswarm replay`` and ``plot``
+        read it."""
+        return self._recorder_now().recording()
+
+    def save_recording(self, path: str | Path) -> None:
+        """Write :meth:`recording` to ``path`` (an ``.npz``, written atomically)."""
+        self._recorder_now().save(path)
+
+    def _recorder_now(self) -> Recorder:
+        rec = self._recorder or self._last_recorder
+        if rec is None:
+            raise ConfigError("no episode recorded: make the environment with record=True")
+        return rec
+
+    def close(self) -> None:
+        """Close the episode's recording."""
+        self._finish_recording()
+
+    # ------------------------------------------------------------- internals
+    def _finish_recording(self) -> None:
+        if self._recorder is not None:
+            self._recorder.close(self.sim.view, True)
+            self._last_recorder = self._recorder
+            self._recorder = None
+
+    def _draw_starts(
+        self, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Drone starts, headings and obstacle starts, redrawn until nothing touches."""
+        task, mission = self.task, self.mission
+        start0 = np.asarray(mission.drones.start, dtype=np.float64)
+        yaw0 = np.asarray(mission.drones.start_yaw, dtype=np.float64)
+        obs = mission.obstacles
+        r = self._radius
+        for _ in range(100):
+            starts = start0 + _ball(rng, self.n, task.start_spread)
+            spread = math.radians(task.yaw_spread_deg)
+            yaw = yaw0 + rng.uniform(-spread, spread, self.n) if spread > 0 else yaw0.copy()
+            moved = None
+            if task.obstacle_spread > 0 and obs:
+                moved = self._obstacle_start + _disc(rng, len(obs), task.obstacle_spread)
+                for j, ob in enumerate(obs):
+                    lower = getattr(ob.motion, "lower", None)
+                    upper = getattr(ob.motion, "upper", None)
+                    if lower is not None and upper is not None:
+                        moved[j] = np.clip(moved[j], lower, upper)
+            if self._clear(starts, moved, r):
+                return starts, yaw, moved
+        raise ConfigError(
+            f"{mission.name}: no start within {task.start_spread} m (obstacles "
+            f"{task.obstacle_spread} m) keeps {START_GAP} m from everything after 100 draws"
+        )
+
+    def _clear(self, starts: np.ndarray, moved: np.ndarray | None, r: float) -> bool:
+        if np.any(starts[:, 2] < r + START_GAP):
+            return False
+        if self.n > 1:
+            gap = np.linalg.norm(starts[:, None] - starts[None], axis=-1)
+            np.fill_diagonal(gap, np.inf)
+            if gap.min() < 2.0 * r + START_GAP:
+                return False
+        obs = self.mission.obstacles
+        if not obs:
+            return True
+        # bounding spheres first (each holds its shape): only the obstacles whose sphere
+        # comes near a drone get the exact distance
+        centres = self._obstacle_start if moved is None else moved
+        gap = np.linalg.norm(starts[:, None] - centres[None], axis=-1) - self._bounding[None]
+        for j in np.flatnonzero(gap.min(axis=0) < r + START_GAP):
+            ob = obs[j]
+            shift = centres[j] - ob.pos
+            if np.min(ob.distance(starts - shift)) < r + START_GAP:
+                return False
+        return True
+
+    def _goals(self, state: DroneState, world: WorldState) -> None:
+        """Every drone's goal now (see :mod:`mjswarm.envs.tasks`)."""
+        kind, mission = self.task.kind, self.mission
+        gp, gv = self.planner.goal_pos, self.planner.goal_vel
+        start = np.asarray(mission.drones.start, dtype=np.float64)
+        if kind == "hover":
+            gp[:] = start
+            gv[:] = 0.0
+        elif kind == "goal":
+            gp[:] = start + self._goal_offset
+            gv[:] = 0.0
+        elif kind == "formation":
+            lead = mission.drones.leader
+            yaw = quat_to_euler(state.quat[lead])[2]
+            offsets = np.asarray(mission.formation.offsets, dtype=np.float64)
+            gp[:] = state.pos[lead] + offsets @ _rot_z(yaw).T
+            gv[:] = state.vel[lead]
+            target = world.target_pos
+            gp[lead] = target if np.all(np.isfinite(target)) else start[lead]
+            gv[lead] = world.target_vel if np.all(np.isfinite(target)) else 0.0
+        else:  # clutter
+            final = mission.formation.expected_final
+            if final is not None:
+                gp[:] = final
+                gv[:] = 0.0
+            elif np.all(np.isfinite(world.target_pos)):
+                lead = mission.drones.leader
+                offsets = np.asarray(mission.formation.offsets, dtype=np.float64)
+                yaw0 = float(mission.drones.start_yaw[lead])
+                gp[:] = world.target_pos + offsets @ _rot_z(yaw0).T
+                gv[:] = world.target_vel
+            else:
+                raise ConfigError(
+                    f"{mission.name}: task clutter needs a target or formation.expected_final"
+                )
+
+    def _reward(self, state: DroneState, world: WorldState) -> tuple[np.ndarray, np.ndarray]:
+        task = self.task
+        gp, gv = self.planner.goal_pos, self.planner.goal_vel
+        dist = np.linalg.norm(gp - state.pos, axis=1)
+        dvel = np.linalg.norm(gv - state.vel, axis=1)
+        rate = np.linalg.norm(state.omega, axis=1)
+        clear = world.proximity.surfaces.nearest(self.n)
+        short = np.maximum(0.0, task.margin - clear)
+        shaped = task.w_alive - task.w_pos * dist - task.w_vel * dvel - task.w_rate * rate
+        shaped = np.maximum(0.0, shaped - task.w_clear * short)
+        reward = shaped + task.w_progress * (self._dist - dist)
+        self._dist = dist
+        failed = self.sim.crash.crashed | (dist > task.max_goal_distance)
+        new = failed & ~self.done
+        reward = reward - task.w_crash * new
+        reward[self.done] = 0.0
+        self.done |= failed
+        i = self.policy
+        return reward[i], new[i]
+
+    def _observe(self, state: DroneState, world: WorldState) -> np.ndarray:
+        i = self.policy
+        return observe(
+            state,
+            i,
+            self.planner.goal_pos[i],
+            self.planner.goal_vel[i],
+            world.proximity.surfaces,
+            self.controller.action,
+            neighbours=self.neighbours,
+            nearest_surfaces=self.surfaces,
+        )
+
+
+def _policy_indices(value: Sequence[int | str] | None, names: Sequence[str]) -> np.ndarray:
+    n = len(names)
+    if value is None:
+        return np.arange(n)
+    if isinstance(value, (str, int)):
+        value = [value]
+    out = []
+    for v in value:
+        if isinstance(v, str):
+            if v not in names:
+                raise ConfigError(f"policy_drones: no drone {v!r}; drones: {', '.join(names)}")
+            out.append(list(names).index(v))
+        elif isinstance(v, (int, np.integer)) and not isinstance(v, bool) and 0 <= v < n:
+            out.append(int(v))
+        else:
+            raise ConfigError(f"policy_drones: {v!r} is not a drone index in [0, {n}) or name")
+    if not out:
+        raise ConfigError("policy_drones: give at least one drone")
+    if len(set(out)) != len(out):
+        raise ConfigError(f"policy_drones: a drone is named twice in {list(value)}")
+    return np.array(sorted(out), dtype=np.intp)
+
+
+def _ball(rng: np.random.Generator, k: int, radius: float) -> np.ndarray:
+    """``(k, 3)`` points uniform in the ball of ``radius`` about 0 (zeros for radius 0)."""
+    if radius <= 0:
+        return np.zeros((k, 3))
+    v = rng.normal(size=(k, 3))
+    v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+    return v * (radius * rng.uniform(0.0, 1.0, (k, 1)) ** (1.0 / 3.0))
+
+
+def _disc(rng: np.random.Generator, k: int, radius: float) -> np.ndarray:
+    """``(k, 3)`` horizontal points uniform in the disc of ``radius`` about 0."""
+    r = radius * np.sqrt(rng.uniform(0.0, 1.0, k))
+    a = rng.uniform(0.0, 2.0 * np.pi, k)
+    return np.stack([r * np.cos(a), r * np.sin(a), np.zeros(k)], axis=1)
+
+
+def _rot_z(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
