@@ -528,9 +528,13 @@ def test_every_key_the_parser_accepts_is_documented(monkeypatch, tiny_yaml) -> N
     classes += [MOTIONS.get(n).settings for n in MOTIONS]
     classes += [SHAPES.get(n) for n in SHAPES]
     classes += [FORCES.get(n) for n in FORCES]
+    from mjswarm.planning import PLANNERS
+
+    classes += [k.settings for n in PLANNERS if (k := PLANNERS.get(n)).settings is not None]
     for cls in classes:
         keys |= {f.name for f in dataclasses.fields(cls) if f.init}
     names = set(CONTROLLERS) | set(LEADER_PATHS) | set(MOTIONS) | set(SHAPES) | set(FORCES)
+    names |= set(PLANNERS)
     assert {"steps", "spiral", "s_path", "pos_horizon", "k_agent", "beta"} <= keys | names
     docs = DOCS.read_text(encoding="utf-8")
     missing = sorted(

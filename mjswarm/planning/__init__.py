@@ -6,11 +6,16 @@ command line (``--planner``) can choose:
 - ``paper``: the paper's method, the leader's path or target, consensus
   formation references and the potential field (``apf``) on each reference;
 - ``none``: the same references with no avoidance at all (no obstacle or
-  inter-agent repulsion): the counterfactual run for any world.
+  inter-agent repulsion): the counterfactual run for any world;
+- ``guided``: a global guide around the obstacles as they are, a formation that
+  shrinks or files into a line where it does not fit, deadlock handling, and the
+  paper's field on each reference (:mod:`mjswarm.planning.guided`).
 
 Add one with ``PLANNERS.register("mine", PlannerType(build_mine))`` where
 ``build_mine(mission, airframe, dt_control)`` returns a
-:class:`~mjswarm.planning.base.Planner`.
+:class:`~mjswarm.planning.base.Planner`; a planner with settings of its own
+names their dataclass (``PlannerType(build_mine, MySettings)``), which the
+mission's ``planner.mine`` section fills.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mjswarm.planning.base import MissionInputs, Planner
+from mjswarm.planning.settings import GuidedSettings
 from mjswarm.registry import Registry
 
 if TYPE_CHECKING:
@@ -39,9 +45,11 @@ class PlannerType:
     Attributes:
         build: ``(mission, airframe, dt_control) -> Planner``; the mission is read through
             :class:`~mjswarm.planning.base.MissionInputs`.
+        settings: the dataclass of the planner's own settings (``planner.NAME``), if any.
     """
 
     build: Callable[[MissionInputs, Airframe, float], Planner]
+    settings: type | None = None
 
 
 def paper_settings(mission: MissionInputs) -> PaperSettings:
@@ -82,6 +90,22 @@ def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     return MissionPlanner(off, airframe=airframe, dt=dt)
 
 
+def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.guided import GuidedPlanner
+
+    settings = mission.planner_settings.get("guided") or GuidedSettings()
+    return GuidedPlanner(
+        paper_settings(mission),
+        settings,
+        obstacles=mission.obstacles,
+        lower=np.asarray(mission.arena.lower, dtype=np.float64),
+        upper=np.asarray(mission.arena.upper, dtype=np.float64),
+        airframe=airframe,
+        dt=dt,
+    )
+
+
 PLANNERS: Registry[PlannerType] = Registry("planner")
 PLANNERS.register("paper", PlannerType(_paper))
 PLANNERS.register("none", PlannerType(_none))
+PLANNERS.register("guided", PlannerType(_guided, GuidedSettings))

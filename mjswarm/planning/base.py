@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -38,12 +39,29 @@ class _Formation(Protocol):
     def gains(self) -> Any: ...
 
 
+class _Arena(Protocol):
+    @property
+    def lower(self) -> np.ndarray: ...
+    @property
+    def upper(self) -> np.ndarray: ...
+
+
 class MissionInputs(Protocol):
     """What a planner factory reads of a mission (a :class:`mjswarm.scene.mission.Mission`).
 
     Structural, so that planning never imports the mission format: the fleet's starts and
-    leader, the leader's path and speed, the formation's slots and gains, the field.
+    leader, the leader's path and speed, the formation's slots and gains, the field, the
+    arena, the obstacles (shape, orientation, motion) and the planners' own settings.
     """
+
+    @property
+    def arena(self) -> _Arena: ...
+
+    @property
+    def obstacles(self) -> Sequence[Any]: ...
+
+    @property
+    def planner_settings(self) -> Mapping[str, Any]: ...
 
     @property
     def drones(self) -> _Drones: ...

@@ -183,14 +183,16 @@ class MissionPlanner:
             measured_at=state.pos,
         )
 
-    def plan(self, state: DroneState, world: WorldState) -> Reference:
-        """References for this tick (see the module docstring)."""
-        if isinstance(self.path, StepSchedule):
-            return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
-        dt = self.dt
+    def _goals(
+        self, state: DroneState, world: WorldState
+    ) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Every drone's goal and goal velocity ``(N, 3)``, the heading and its rate.
+
+        The leader's goal is its path or target; the followers' are the consensus
+        references driven by the leader's reference point. Other planners change this.
+        """
         lead = self.leader
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
-        # followers: consensus references driven by the leader's reference point
         goals, goal_vels, _ = self.consensus.step(
             self.ref_pos[lead],
             self.ref_vel[lead],
@@ -198,9 +200,17 @@ class MissionPlanner:
             leader_jerk=_ZERO3,
             leader_yaw=yaw,
             leader_yaw_rate=yaw_rate,
-            dt=dt,
+            dt=self.dt,
         )
         goals[lead], goal_vels[lead] = goal_pos, goal_vel  # fresh arrays, ours to write
+        return goals, goal_vels, yaw, yaw_rate
+
+    def plan(self, state: DroneState, world: WorldState) -> Reference:
+        """References for this tick (see the module docstring)."""
+        if isinstance(self.path, StepSchedule):
+            return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
+        dt = self.dt
+        goals, goal_vels, yaw, yaw_rate = self._goals(state, world)
         v_des = apf_velocity(
             self.ref_pos,
             self.ref_vel,

@@ -38,12 +38,14 @@ from mjswarm.planning import PLANNERS
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.consensus import ConsensusGains
 from mjswarm.planning.paths import LEADER_PATHS, PathContext
+from mjswarm.planning.safety import SafetySettings
 from mjswarm.rotations import euler_to_quat, quat_to_mat
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
 from mjswarm.vehicle.airframe import AIRFRAMES
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
+from mjswarm.vehicle.physics import PRESETS, PhysicsSettings, physics_settings
 from mjswarm.world.motions import MOTIONS, Motion, MotionContext, StaticMotion
 from mjswarm.world.shapes import SHAPES, Shape
 
@@ -261,6 +263,7 @@ class RenderSpec:
     fps: int = 30
     width: int = 640
     height: int = 480
+    quality: str = "normal"  # draft | normal | high (mjswarm.viz.quality.QUALITIES)
 
 
 @dataclass(frozen=True, eq=False)
@@ -278,8 +281,13 @@ class Mission:
             a mesh obstacle that reads files carries their points instead (``parts``), so
             that a scene needs no file.
         planner: the planner's registered name (``planner.type``).
+        planner_settings: the settings of every planner that has its own
+            (``planner.NAME``, e.g. ``planner.guided``), by name.
         forces: ``physics.forces``, instances of registered force dataclasses.
         crash: when a drone counts as crashed and what happens then (``crash``).
+        safety: the safety filter's settings (``safety``; on by default for ``guided``).
+        physics: motors, aerodynamics and wind (``physics.preset``, ``physics.motors``,
+            ``physics.aero``, ``physics.wind``; see :mod:`mjswarm.vehicle.physics`).
     """
 
     name: str
@@ -299,8 +307,13 @@ class Mission:
     render: RenderSpec
     source: Mapping[str, Any]
     planner: str = "paper"
+    planner_settings: Mapping[str, Any] = dataclasses.field(
+        default_factory=lambda: MappingProxyType({})
+    )
     forces: tuple[Any, ...] = ()
     crash: CrashSettings = CrashSettings()
+    physics: PhysicsSettings = PhysicsSettings()
+    safety: SafetySettings = SafetySettings()
 
     def to_json(self) -> str:
         """The source mapping as compact, key-sorted JSON (embedded in scenes)."""
@@ -382,12 +395,22 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     physics = root.section("physics")
     contacts = physics.boolean("contacts", True)
     forces = _forces(physics.raw("forces", []))
+    physics_settings = _physics(physics)
     physics.done()
     planner_section = root.section("planner")
     planner = planner_section.string("type", "paper", choices=PLANNERS.names())
+    planner_settings: Mapping[str, Any] = MappingProxyType(
+        {
+            name: settings_from_mapping(kind.settings, planner_section.raw(name, None),
+                                        f"planner.{name}")
+            for name in PLANNERS
+            if (kind := PLANNERS.get(name)).settings is not None
+        }
+    )  # fmt: skip
     planner_section.done()
     render = _render(root.section("render"))
     crash = settings_from_mapping(CrashSettings, root.raw("crash", None), "crash")
+    safety = settings_from_mapping(SafetySettings, root.raw("safety", None), "safety")
     root.done()
     return Mission(
         name=name,
@@ -407,8 +430,11 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         render=render,
         source=_with_inline(_plain(data), inline),
         planner=planner,
+        planner_settings=planner_settings,
         forces=forces,
         crash=crash,
+        physics=physics_settings,
+        safety=safety,
     )
 
 
@@ -427,6 +453,23 @@ def _apf(raw: Any) -> APFSettings:
     if isinstance(raw, Mapping) and raw.get("field") is False:
         raw = {**raw, "field": "off"}  # YAML 1.1 reads a bare `off` as false
     return settings_from_mapping(APFSettings, raw, "apf")
+
+
+def _physics(s: Section) -> PhysicsSettings:
+    """``physics.preset`` and its parts (``motors``, ``aero``, ``wind``)."""
+    preset = s.string("preset", "ideal", choices=PRESETS)
+    return physics_settings(preset, s.raw("motors", None), s.raw("aero", None), s.raw("wind", None))
+
+
+def with_physics(mission: Mission, preset: str) -> Mission:
+    """``mission`` under another ``physics.preset`` (its own ``physics`` keys kept)."""
+    source = dict(mission.source)
+    section = dict(source.get("physics") or {})
+    section["preset"] = preset
+    source["physics"] = section
+    raw = section
+    settings = physics_settings(preset, raw.get("motors"), raw.get("aero"), raw.get("wind"))
+    return dataclasses.replace(mission, physics=settings, source=source)
 
 
 def _forces(raw: Any) -> tuple[Any, ...]:
@@ -693,6 +736,7 @@ def _render(s: Section) -> RenderSpec:
         fps=s.integer("fps", RenderSpec.fps, minimum=1),
         width=s.integer("width", RenderSpec.width, minimum=16),
         height=s.integer("height", RenderSpec.height, minimum=16),
+        quality=s.string("quality", RenderSpec.quality, choices=("draft", "normal", "high")),
     )
     s.done()
     return r

@@ -1,0 +1,377 @@
+"""The global guide: a path around the obstacles as they are, on a grid at flight altitude.
+
+The guide sees every obstacle by its exact signed distance (each shape's own
+``distance`` in its frame, :mod:`mjswarm.world.shapes`), never by a bounding
+sphere. On a square grid over the arena's floor plan, at the formation's flight
+altitude, a cell is free when its centre is at least ``inflation`` (the drone's
+collision radius plus a clearance) from every surface, sampled at the altitude
+and half an inflation above and below it. A moving obstacle is inflated further
+by the distance it covers in ``moving_horizon`` seconds at its current speed.
+
+A Dijkstra search from the goal over the free cells (8-connected, each step's
+length weighted up where the clearance is small, so that paths keep to the middle
+of corridors) gives the cost-to-go of every cell: a navigation function with no
+local minimum, from which the path of any start follows by descending it. The
+path is shortened by line-of-sight checks on the same grid (string pulling).
+
+Pure NumPy and SciPy; no MuJoCo. A 30 m x 60 m arena at 0.5 m is 7,200 cells:
+one plan costs a few milliseconds, so the planner can re-plan at a few hertz
+for moving obstacles without stalling the control loop.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from mjswarm.errors import ConfigError
+from mjswarm.rotations import quat_to_mat
+from mjswarm.settings import check_number
+
+__all__ = ["GuideGrid", "GuidePath", "ObstacleShape"]
+
+# 8-connected moves: (di, dj) and their lengths in cells
+_MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)])
+_STEP = np.hypot(_MOVES[:, 0], _MOVES[:, 1])
+
+
+class ObstacleShape(Protocol):
+    """What the guide needs of an obstacle (a mission's ``Obstacle``)."""
+
+    @property
+    def geometry(self) -> Any: ...  # a Shape: distance(points in its frame) -> (P,)
+    @property
+    def quat(self) -> np.ndarray: ...
+    @property
+    def radius(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class GuidePath:
+    """A path from a start to the goal.
+
+    Attributes:
+        points: ``(K, 2)`` corners of the shortened path [m], start first, goal last.
+        found: whether the goal was reached from the start over free cells (False: the
+            path leads to the free cell nearest the goal that the start can reach).
+        cost: the start's cost-to-go [m of weighted length] (``inf`` when not found).
+    """
+
+    points: np.ndarray
+    found: bool
+    cost: float
+
+    @property
+    def length(self) -> float:
+        """Length of the path [m]."""
+        return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
+
+    def carrot(self, pos: np.ndarray, lookahead: float) -> tuple[np.ndarray, np.ndarray]:
+        """The point ``lookahead`` [m] along the path beyond the point nearest ``pos`` (2,).
+
+        Returns:
+            ``(point (2,), unit tangent (2,))`` there; at the end, the goal and the last
+            segment's direction.
+        """
+        pts = self.points
+        if len(pts) < 2:
+            return pts[-1].copy(), np.zeros(2)
+        seg = np.diff(pts, axis=0)
+        seg_len = np.linalg.norm(seg, axis=1)
+        safe = np.maximum(seg_len, 1e-12)
+        rel = np.asarray(pos[:2], dtype=np.float64) - pts[:-1]
+        u = np.clip(np.einsum("ij,ij->i", rel, seg) / safe**2, 0.0, 1.0)
+        near = pts[:-1] + u[:, None] * seg
+        k = int(np.argmin(np.linalg.norm(near - pos[:2], axis=1)))
+        # arc length of the nearest point, then walk lookahead further
+        s = float(np.sum(seg_len[:k]) + u[k] * seg_len[k]) + lookahead
+        cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+        if s >= cum[-1]:
+            return pts[-1].copy(), seg[-1] / safe[-1]
+        i = int(np.searchsorted(cum, s, side="right") - 1)
+        frac = (s - cum[i]) / safe[i]
+        return pts[i] + frac * seg[i], seg[i] / safe[i]
+
+
+class GuideGrid:
+    """Free space of a world at one altitude, and the searches on it.
+
+    Args:
+        obstacles: the world's obstacles (shape, orientation, bounding radius).
+        lower, upper: ``(3,)`` the arena's corners [m]; the grid covers their x-y box.
+        inflation: a cell is free at least this far [m] from every surface.
+        resolution: the cell size [m].
+        corridor_weight: a step's length is multiplied by ``1 + corridor_weight *
+            max(0, 1 - clearance / corridor)``: paths keep to the middle of narrow ways.
+        corridor: the clearance [m] beyond which a cell costs its length alone.
+        moving_horizon: a moving obstacle is inflated by its speed times this [s].
+    """
+
+    def __init__(
+        self,
+        obstacles: Sequence[ObstacleShape],
+        lower: np.ndarray,
+        upper: np.ndarray,
+        *,
+        inflation: float,
+        resolution: float = 0.5,
+        corridor_weight: float = 2.0,
+        corridor: float = 2.0,
+        moving_horizon: float = 1.0,
+    ) -> None:
+        self.resolution = check_number(resolution, "guide resolution", positive=True)
+        self.inflation = check_number(inflation, "guide inflation", minimum=0.0)
+        self.corridor_weight = check_number(corridor_weight, "corridor_weight", minimum=0.0)
+        self.corridor = check_number(corridor, "corridor", positive=True)
+        self.moving_horizon = check_number(moving_horizon, "moving_horizon", minimum=0.0)
+        lo = np.asarray(lower, dtype=np.float64)[:2]
+        hi = np.asarray(upper, dtype=np.float64)[:2]
+        h = self.resolution
+        self.shape = (
+            max(2, int(np.ceil((hi[0] - lo[0]) / h))),
+            max(2, int(np.ceil((hi[1] - lo[1]) / h))),
+        )
+        if self.shape[0] * self.shape[1] > 4_000_000:
+            raise ConfigError(
+                f"guide grid of {self.shape[0]} x {self.shape[1]} cells is too large: "
+                "raise planner.guided.resolution"
+            )
+        self.origin = lo + 0.5 * h  # centre of cell (0, 0)
+        ii, jj = np.meshgrid(np.arange(self.shape[0]), np.arange(self.shape[1]), indexing="ij")
+        self.centres = np.stack([self.origin[0] + ii * h, self.origin[1] + jj * h], axis=-1)
+        self.obstacles = tuple(obstacles)
+        self._rot = [quat_to_mat(np.asarray(o.quat, dtype=np.float64)) for o in self.obstacles]
+        self._graph = self._edges()
+        src, dst, _ = self._graph
+        n = self.shape[0] * self.shape[1]
+        # the graph's structure is built once; a plan only writes its weights (blocked
+        # moves cost inf): ``data[k]`` is the weight of move ``_order[k]``
+        order = np.arange(1, src.size + 1, dtype=np.float64)
+        self._csr = csr_matrix((order, (src, dst)), shape=(n, n))
+        self._order = self._csr.data.astype(np.int64) - 1
+        ny = self.shape[1]
+        si, sj = np.divmod(src, ny)
+        ti, tj = np.divmod(dst, ny)
+        diag = (si != ti) & (sj != tj)
+        self._corner = (np.where(diag, si * ny + tj, src), np.where(diag, ti * ny + sj, dst))
+        self.clearance = np.full(self.shape, np.inf)
+        self.free = np.ones(self.shape, dtype=bool)
+        self._static: np.ndarray | None = None
+        self.altitude = float("nan")
+
+    # ---------------------------------------------------------------- free space
+    def update(
+        self,
+        centres: np.ndarray,
+        velocities: np.ndarray,
+        altitude: float,
+        *,
+        moving: np.ndarray | None = None,
+    ) -> None:
+        """Measure the free space with the obstacles at ``centres`` ``(M, 3)`` [m].
+
+        Static obstacles (``moving[j]`` false) are measured once per altitude and kept;
+        moving ones every call, inflated by ``|velocity| * moving_horizon``.
+        """
+        m = len(self.obstacles)
+        centres = np.asarray(centres, dtype=np.float64).reshape(m, 3)
+        velocities = np.asarray(velocities, dtype=np.float64).reshape(m, 3)
+        if moving is None:
+            moving = np.linalg.norm(velocities, axis=1) > 0.0
+        moving = np.asarray(moving, dtype=bool)
+        if self._static is None or altitude != self.altitude:
+            static = np.full(self.shape, np.inf)
+            for j in np.flatnonzero(~moving):
+                self._lower_clearance(static, int(j), centres[j], altitude, 0.0)
+            self._static = static
+            self.altitude = float(altitude)
+        clearance = self._static.copy()
+        speed = np.linalg.norm(velocities, axis=1)
+        for j in np.flatnonzero(moving):
+            self._lower_clearance(
+                clearance, int(j), centres[j], altitude, float(speed[j]) * self.moving_horizon
+            )
+        self.clearance = clearance
+        self.free = clearance >= 0.0
+
+    def _lower_clearance(
+        self, out: np.ndarray, j: int, centre: np.ndarray, altitude: float, extra: float
+    ) -> None:
+        """``out = min(out, distance to obstacle j - inflation - extra)`` near the obstacle."""
+        ob = self.obstacles[j]
+        reach = float(ob.radius) + self.inflation + extra + self.corridor + self.resolution
+        lo = np.floor((centre[:2] - reach - self.origin) / self.resolution).astype(int)
+        hi = np.ceil((centre[:2] + reach - self.origin) / self.resolution).astype(int) + 1
+        lo = np.clip(lo, 0, self.shape)
+        hi = np.clip(hi, 0, self.shape)
+        if np.any(hi <= lo):
+            return
+        if abs(altitude - centre[2]) > reach:
+            return
+        block = self.centres[lo[0] : hi[0], lo[1] : hi[1]].reshape(-1, 2)
+        rot = self._rot[j]
+        best = np.full(block.shape[0], np.inf)
+        for dz in (-0.5 * self.inflation, 0.0, 0.5 * self.inflation):
+            pts = np.column_stack([block, np.full(block.shape[0], altitude + dz)])
+            local = (pts - centre) @ rot  # rot^T (p - c), row-wise
+            best = np.minimum(best, np.asarray(ob.geometry.distance(local), dtype=np.float64))
+        view = out[lo[0] : hi[0], lo[1] : hi[1]]
+        np.minimum(view, (best - self.inflation - extra).reshape(view.shape), out=view)
+
+    # -------------------------------------------------------------------- cells
+    def cell(self, xy: np.ndarray) -> tuple[int, int]:
+        """The cell holding the point ``xy`` (2,), clipped to the grid."""
+        ij = np.round((np.asarray(xy, dtype=np.float64)[:2] - self.origin) / self.resolution)
+        i = int(np.clip(ij[0], 0, self.shape[0] - 1))
+        j = int(np.clip(ij[1], 0, self.shape[1] - 1))
+        return i, j
+
+    def clearance_at(self, points: np.ndarray) -> np.ndarray:
+        """Clearance [m] of the cells holding ``points`` ``(P, 2+)`` (outside the grid: -inf)."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, np.shape(points)[-1])[:, :2]
+        ij = np.round((pts - self.origin) / self.resolution).astype(int)
+        inside = (ij >= 0).all(axis=1) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
+        out = np.full(pts.shape[0], -np.inf)
+        out[inside] = self.clearance[ij[inside, 0], ij[inside, 1]]
+        return out
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether every cell along the segment ``a`` -> ``b`` (2,) is free."""
+        return bool(self.segments_free(np.asarray(a)[None, :2], np.asarray(b)[None, :2])[0])
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """``(S,)`` whether each segment ``a[s]`` -> ``b[s]`` (``(S, 2)``) is free throughout.
+
+        Each segment is sampled every quarter cell (the same samples whatever else is
+        asked in the same call), and each sample is looked up in the cell it falls in;
+        with ``margin`` [m], every sample's clearance must be at least that.
+        """
+        a = np.asarray(a, dtype=np.float64)[:, :2]
+        b = np.asarray(b, dtype=np.float64)[:, :2]
+        if a.shape[0] == 0:
+            return np.zeros(0, dtype=bool)
+        length = np.linalg.norm(b - a, axis=1)
+        count = np.ceil(length / (0.25 * self.resolution)).astype(int) + 1
+        t = np.minimum(np.arange(count.max())[None, :] / np.maximum(count - 1, 1)[:, None], 1.0)
+        pts = a[:, None, :] + t[:, :, None] * (b - a)[:, None, :]
+        clear = self.clearance_at(pts.reshape(-1, 2)).reshape(a.shape[0], -1)
+        return np.asarray((clear >= margin).all(axis=1))
+
+    def nearest_free(self, xy: np.ndarray) -> tuple[int, int] | None:
+        """The free cell nearest ``xy`` (None if no cell is free)."""
+        if not self.free.any():
+            return None
+        i, j = self.cell(xy)
+        if self.free[i, j]:
+            return i, j
+        fi, fj = np.nonzero(self.free)
+        k = int(np.argmin((fi - i) ** 2 + (fj - j) ** 2))
+        return int(fi[k]), int(fj[k])
+
+    # ------------------------------------------------------------------ search
+    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every 8-connected move between cells: (from, to, length in cells)."""
+        nx, ny = self.shape
+        idx = np.arange(nx * ny).reshape(nx, ny)
+        src, dst, length = [], [], []
+        for (di, dj), step in zip(_MOVES, _STEP, strict=True):
+            a = idx[max(0, -di) : nx - max(0, di), max(0, -dj) : ny - max(0, dj)]
+            b = idx[max(0, di) : nx + min(0, di), max(0, dj) : ny + min(0, dj)]
+            src.append(a.ravel())
+            dst.append(b.ravel())
+            length.append(np.full(a.size, step))
+        return np.concatenate(src), np.concatenate(dst), np.concatenate(length)
+
+    def cost_to_go(self, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
+        """Cost-to-go [m] of every cell to the free cell nearest ``goal``, and predecessors.
+
+        Returns:
+            ``(cost (nx, ny), predecessor (nx*ny,), goal cell)``; blocked or unreachable
+            cells cost ``inf``.
+        """
+        g = self.nearest_free(goal)
+        if g is None:
+            raise ConfigError("the guide found no free cell: the world leaves no room to fly")
+        src, dst, steps = self._graph
+        free = self.free.ravel()
+        # a diagonal move may not cut the corner of a blocked cell
+        ok = free[src] & free[dst] & free[self._corner[0]] & free[self._corner[1]]
+        clearance = self.clearance.ravel()
+        clear = np.minimum(clearance[src], clearance[dst])
+        weight = 1.0 + self.corridor_weight * np.clip(1.0 - clear / self.corridor, 0.0, 1.0)
+        w = np.where(ok, steps * self.resolution * weight, np.inf)
+        self._csr.data[:] = w[self._order]
+        ny = self.shape[1]
+        goal_index = g[0] * ny + g[1]
+        # every move has its reverse at the same weight: the distances from the goal
+        # are the costs to go
+        cost, pred = dijkstra(
+            self._csr, directed=True, indices=goal_index, return_predecessors=True
+        )
+        return cost.reshape(self.shape), pred, g
+
+    def path(self, start: np.ndarray, goal: np.ndarray) -> GuidePath:
+        """The shortened path from ``start`` to ``goal`` (each ``(2+,)`` [m])."""
+        cost, pred, g = self.cost_to_go(goal)
+        s = self.nearest_free(start)
+        assert s is not None  # cost_to_go found a free cell
+        ny = self.shape[1]
+        found = bool(np.isfinite(cost[s]))
+        if not found:
+            # the part of the world the start can reach: aim at its cell nearest the goal
+            reach = self._reachable(s)
+            ri, rj = np.nonzero(reach)
+            k = int(np.argmin((ri - g[0]) ** 2 + (rj - g[1]) ** 2))
+            sub = self._sub_goal(s, (int(ri[k]), int(rj[k])))
+            return GuidePath(sub, False, float("inf"))
+        cells = [s]
+        node = s[0] * ny + s[1]
+        goal_index = g[0] * ny + g[1]
+        while node != goal_index:
+            node = int(pred[node])
+            if node < 0:  # pragma: no cover - a finite cost always has predecessors
+                break
+            cells.append((node // ny, node % ny))
+        pts = np.array([self.centres[i, j] for i, j in cells])
+        pts[0] = np.asarray(start, dtype=np.float64)[:2]
+        if self.free[self.cell(goal)]:
+            pts[-1] = np.asarray(goal, dtype=np.float64)[:2]
+        return GuidePath(self.shorten(pts), True, float(cost[s]))
+
+    def _reachable(self, s: tuple[int, int]) -> np.ndarray:
+        from scipy.ndimage import label
+
+        labels, _ = label(self.free, structure=np.ones((3, 3), dtype=int))
+        return labels == labels[s]
+
+    def _sub_goal(self, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
+        cost, pred, _ = self.cost_to_go(self.centres[g])
+        ny = self.shape[1]
+        cells = [s]
+        node = s[0] * ny + s[1]
+        target = g[0] * ny + g[1]
+        while node != target and node >= 0:
+            node = int(pred[node])
+            if node >= 0:
+                cells.append((node // ny, node % ny))
+        return self.shorten(np.array([self.centres[i, j] for i, j in cells]))
+
+    def shorten(self, pts: np.ndarray) -> np.ndarray:
+        """Drop the corners of a path ``(K, 2)`` that line of sight can skip (string pulling)."""
+        if len(pts) <= 2:
+            return np.asarray(pts, dtype=np.float64)
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            # the farthest corner visible from pts[i] (binary search would miss gaps)
+            cand = np.arange(len(pts) - 1, i, -1)
+            vis = self.segments_free(np.repeat(pts[i][None], cand.size, axis=0), pts[cand])
+            j = int(cand[np.argmax(vis)]) if vis.any() else i + 1
+            out.append(pts[j])
+            i = j
+        return np.array(out)

@@ -1,0 +1,289 @@
+"""The guided planner: a global guide, a formation that adapts, deadlock handling.
+
+Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
+
+1. **Guide** (:class:`~mjswarm.planning.guide.GuideGrid`): a path for the
+   leader from where its reference is to its goal (the target, or the current
+   point of its path), around the obstacles as they are, on a grid at the
+   formation's altitude. Planned at the start; re-planned at ``replan_hz`` while
+   obstacles move, the goal moves, or the leader makes no progress. The leader is
+   drawn to the point ``lookahead`` along the path, at the leader's speed.
+2. **Formation that adapts**: the followers' slots are the formation's offsets in
+   the leader's yaw frame about the leader's reference, scaled down (to
+   ``min_scale`` at least) until every slot is in free space and in line of sight
+   of the leader. Where no scale fits, the followers file in a line along the
+   track the leader flew, ``file_spacing`` apart, the most forward slot first. The
+   formation grows back at ``grow_rate`` in the open.
+3. **Deadlock handling**: a drone far from its goal that gets no closer for
+   ``stuck_time`` side-steps: its goal moves ``side_step`` to its right for a
+   while. Every drone turns the same way, so symmetric crossings unlock.
+4. Then as the paper's planner: the field on every reference (the other drones;
+   the obstacle surfaces only with ``obstacle_field``), speed and acceleration
+   limits, references tied to the drones
+   (:class:`~mjswarm.planning.planner.MissionPlanner`). The distance to the
+   obstacles is kept by the safety filter (:mod:`mjswarm.planning.safety`, on by
+   default under this planner).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from mjswarm.planning.guide import GuideGrid, GuidePath
+from mjswarm.planning.paths import Path
+from mjswarm.planning.planner import MissionPlanner, PaperSettings
+from mjswarm.planning.settings import GuidedSettings
+from mjswarm.state import DroneState, WorldState
+from mjswarm.vehicle.airframe import Airframe
+
+__all__ = ["GuidedPlanner"]
+
+_SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
+
+
+class GuidedPlanner(MissionPlanner):
+    """References from a global guide, an adaptive formation and the paper's field.
+
+    Args:
+        settings: the paper planner's settings (formation, gains, field, leader path).
+        guided: the guide's, the formation's and the deadlock handling's settings.
+        obstacles: the world's obstacles (shape, orientation, motion), as the mission has them.
+        lower, upper: ``(3,)`` the arena's corners [m].
+        airframe: gives the collision radius.
+        dt: control period [s].
+    """
+
+    def __init__(
+        self,
+        settings: PaperSettings,
+        guided: GuidedSettings,
+        *,
+        obstacles: Sequence[Any],
+        lower: np.ndarray,
+        upper: np.ndarray,
+        airframe: Airframe,
+        dt: float,
+    ) -> None:
+        super().__init__(settings, airframe=airframe, dt=dt)
+        self.guided = guided
+        self.obstacles = tuple(obstacles)
+        self._moving = np.array([bool(getattr(o, "moving", False)) for o in self.obstacles])
+        self.lower = np.asarray(lower, dtype=np.float64)
+        self.upper = np.asarray(upper, dtype=np.float64)
+        offsets = np.asarray(settings.offsets, dtype=np.float64)
+        self._offsets = offsets - offsets[self.leader]
+        # filing order: the most forward slot first, then the nearest to the axis
+        followers = [i for i in range(self.n) if i != self.leader]
+        followers.sort(key=lambda i: (-self._offsets[i, 0], abs(self._offsets[i, 1]), i))
+        self._rank = np.zeros(self.n)
+        for k, i in enumerate(followers):
+            self._rank[i] = k + 1
+        spacing = _min_spacing(self._offsets)
+        floor = (2.0 * self.drone_radius + self.settings.margin) / spacing if spacing else 0.0
+        self._scales = tuple(s for s in _SCALES if s >= max(guided.min_scale, floor))
+        self.grid: GuideGrid | None = None
+        self.path_: GuidePath | None = None
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, state: DroneState, world: WorldState) -> None:
+        super().reset(state, world)
+        g = self.guided
+        goal, _, _, _ = self._leader_goal(world)
+        pts = [state.pos[:, :2], np.asarray(goal, dtype=np.float64)[None, :2]]
+        if isinstance(self.path, Path):
+            end = self.path.duration if np.isfinite(self.path.duration) else 600.0
+            times = np.linspace(0.0, max(end, 1.0), 200)
+            pts.append(np.array([np.asarray(self.path.sample(t).pos)[:2] for t in times]))
+        pts_all = np.concatenate(pts)
+        lo = np.maximum(self.lower[:2], pts_all.min(axis=0) - g.crop)
+        hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + g.crop)
+        self.grid = GuideGrid(
+            self.obstacles,
+            np.array([lo[0], lo[1], self.lower[2]]),
+            np.array([hi[0], hi[1], self.upper[2]]),
+            inflation=self.drone_radius + g.clearance,
+            resolution=g.resolution,
+            corridor=g.corridor,
+            corridor_weight=g.corridor_weight,
+            moving_horizon=g.moving_horizon,
+        )
+        self.scale = 1.0
+        self.filing = False
+        self.on_track = np.zeros(self.n, dtype=bool)
+        self._file_until = -np.inf
+        self._trail = [state.pos[self.leader].copy()]
+        self._last_plan = -np.inf
+        self._plan_goal = np.full(3, np.nan)
+        self._anchor = state.pos.copy()
+        self._anchor_t = np.full(self.n, world.time)
+        self._last_goals = state.pos.copy()
+        self._side_until = np.full(self.n, -np.inf)
+        self.deadlocks = 0
+        self.replans = 0
+        self._replan(world, goal)
+
+    # ------------------------------------------------------------------ guide
+    def _replan(self, world: WorldState, goal: np.ndarray) -> None:
+        assert self.grid is not None
+        altitude = float(np.clip(goal[2], self.settings.min_altitude, self.upper[2]))
+        self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self._moving)
+        self.path_ = self.grid.path(self.ref_pos[self.leader], goal)
+        self._last_plan = world.time
+        self._plan_goal = np.asarray(goal, dtype=np.float64).copy()
+        self.replans += 1
+
+    def _needs_plan(self, world: WorldState, goal: np.ndarray, stuck: bool) -> bool:
+        if world.time - self._last_plan < 1.0 / self.guided.replan_hz:
+            return False
+        moved = np.linalg.norm(goal[:2] - self._plan_goal[:2]) > self.guided.resolution
+        return bool(self._moving.any() or moved or stuck or not self.path_.found)  # type: ignore[union-attr]
+
+    def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:
+        if not self.guided.obstacle_field:
+            return None
+        return super()._surface_gradient(state, world)
+
+    # ------------------------------------------------------------------ goals
+    def _goals(
+        self, state: DroneState, world: WorldState
+    ) -> tuple[np.ndarray, np.ndarray, float, float]:
+        g = self.guided
+        lead = self.leader
+        goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
+        goal_pos = np.asarray(goal_pos, dtype=np.float64)
+        stuck = self._stuck(state, world)
+        if self._needs_plan(world, goal_pos, bool(stuck[lead])):
+            self._replan(world, goal_pos)
+        assert self.path_ is not None and self.grid is not None
+        ref = self.ref_pos
+        # the leader: the carrot on the guide's path, at the leader's speed
+        point, tangent = self.path_.carrot(ref[lead], g.lookahead)
+        to_goal = float(np.linalg.norm(goal_pos[:2] - ref[lead, :2]))
+        goals = np.empty((self.n, 3))
+        vels = np.empty((self.n, 3))
+        if self.path_.found and to_goal <= g.lookahead:
+            goals[lead], vels[lead] = goal_pos, goal_vel
+        else:
+            goals[lead, :2] = point
+            goals[lead, 2] = goal_pos[2]
+            vels[lead, :2] = tangent * self.leader_speed
+            vels[lead, 2] = 0.0
+        self._record_trail(ref[lead])
+        # the followers: slots scaled to fit, or a file along the leader's track
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        turned = self._offsets @ rot.T
+        fit = self._fitting_scale(ref[lead], turned)
+        if fit is None:
+            self._file_until = world.time + 1.0
+        self.filing = world.time < self._file_until
+        if fit is not None:
+            self.scale = min(fit, self.scale + g.grow_rate * self.dt)
+        slots = ref[lead] + self.scale * turned
+        followers = np.flatnonzero(np.arange(self.n) != lead)
+        # a follower that cannot fly straight to its slot with room to spare (all of
+        # them while the formation does not fit) follows the leader's track instead
+        blocked = ~self.grid.segments_free(
+            state.pos[followers], slots[followers], margin=g.clearance
+        )
+        if self.filing:
+            blocked[:] = True
+        self.on_track = np.zeros(self.n, dtype=bool)
+        self.on_track[followers[blocked]] = True
+        goals[followers] = slots[followers]
+        if blocked.any():
+            goals[followers[blocked]] = self._track_goals(state, ref[lead], followers[blocked])
+        vels[followers] = self.ref_vel[lead]
+        # deadlocks: a stuck drone's goal steps to its right for a while
+        side = world.time < self._side_until
+        if side.any():
+            away = goals[side] - ref[side]
+            right = np.column_stack([away[:, 1], -away[:, 0], np.zeros(int(side.sum()))])
+            norm = np.linalg.norm(right, axis=1, keepdims=True)
+            goals[side] += g.side_step * right / np.maximum(norm, 1e-9)
+        self._last_goals = goals
+        return goals, vels, yaw, yaw_rate
+
+    def _fitting_scale(self, centre: np.ndarray, turned: np.ndarray) -> float | None:
+        """The largest formation scale whose slots are free and seen from ``centre``."""
+        assert self.grid is not None
+        followers = np.arange(self.n) != self.leader
+        if not followers.any():
+            return 1.0
+        off = turned[followers]
+        for scale in self._scales:
+            slots = centre + scale * off
+            if (self.grid.clearance_at(slots) >= 0.0).all() and self.grid.segments_free(
+                np.repeat(centre[None, :2], len(slots), axis=0), slots[:, :2]
+            ).all():
+                return scale
+        return None
+
+    def _record_trail(self, pos: np.ndarray) -> None:
+        if np.linalg.norm(pos - self._trail[-1]) >= 0.25 * self.guided.file_spacing:
+            self._trail.append(pos.copy())
+            keep = int(400 / self.guided.file_spacing) + 4 * self.n
+            if len(self._trail) > keep:
+                del self._trail[: len(self._trail) - keep]
+
+    def _track_goals(self, state: DroneState, leader: np.ndarray, who: np.ndarray) -> np.ndarray:
+        """Goals on the leader's track for the followers ``who`` (indices).
+
+        Each follower is drawn to the point of the track nearest the leader that it can
+        see, but at least its rank times ``file_spacing`` behind the leader (the file's
+        order); one that sees none goes to the track point nearest it.
+        """
+        assert self.grid is not None
+        trail = np.array([leader, *self._trail[::-1]])  # the leader first, then back
+        seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
+        behind = np.concatenate([[0.0], np.cumsum(seg)])  # track length behind the leader
+        out = np.empty((who.size, 3))
+        for k, i in enumerate(who):
+            want = self._rank[i] * self.guided.file_spacing
+            cand = np.flatnonzero(behind >= want)
+            if cand.size == 0:
+                out[k] = trail[-1]
+                continue
+            seen = self.grid.segments_free(
+                np.repeat(state.pos[i][None, :2], cand.size, axis=0), trail[cand, :2]
+            )
+            if seen.any():
+                j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
+                # on the file's spacing: between the track points about it
+                out[k] = trail[j]
+                if j > 0 and behind[j] > want:
+                    f = (behind[j] - want) / max(seg[j - 1], 1e-9)
+                    if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
+                        out[k] = trail[j] + f * (trail[j - 1] - trail[j])
+            else:
+                out[k] = trail[cand[np.argmin(np.linalg.norm(trail[cand] - state.pos[i], axis=1))]]
+        return out
+
+    def _stuck(self, state: DroneState, world: WorldState) -> np.ndarray:
+        """Drones that moved less than ``stuck_progress`` in ``stuck_time``, far from their goals.
+
+        A stuck drone side-steps for ``stuck_time`` (see the module docstring).
+        """
+        g = self.guided
+        moved = np.linalg.norm(state.pos - self._anchor, axis=1) > g.stuck_progress
+        self._anchor[moved] = state.pos[moved]
+        self._anchor_t[moved] = world.time
+        far = np.linalg.norm(self._last_goals - state.pos, axis=1) > 1.0
+        stuck = far & (world.time - self._anchor_t > g.stuck_time)
+        if stuck.any():
+            self._side_until[stuck] = world.time + g.stuck_time
+            self._anchor_t[stuck] = world.time
+            self.deadlocks += int(stuck.sum())
+        return stuck
+
+
+def _min_spacing(offsets: np.ndarray) -> float:
+    """The least distance between two slots [m] (0 with fewer than two)."""
+    if len(offsets) < 2:
+        return 0.0
+    d = np.linalg.norm(offsets[:, None] - offsets[None], axis=-1)
+    d[np.diag_indices(len(offsets))] = np.inf
+    return float(d.min())

@@ -1,0 +1,138 @@
+"""The global guide: free space from exact shapes, paths wherever a brute-force search finds one."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from mjswarm.planning.guide import GuideGrid
+from mjswarm.world.shapes import Box, Cylinder, Sphere
+
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Ob:
+    geometry: object
+    quat: np.ndarray
+    radius: float
+
+
+def _yaw(deg: float) -> np.ndarray:
+    h = np.deg2rad(deg) / 2
+    return np.array([np.cos(h), 0.0, 0.0, np.sin(h)])
+
+
+def test_free_space_is_the_exact_inflated_shape_not_a_sphere() -> None:
+    # a long thin wall along x: its bounding sphere (radius ~10 m) would block (0, 5)
+    wall = Box(half_size=(10.0, 0.2, 3.0))
+    grid = GuideGrid(
+        [Ob(wall, IDENTITY, wall.bounding_radius)], np.array([-15, -8, 0]),
+        np.array([15, 8, 10]), inflation=0.6, resolution=0.25,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, 0.0, 3.0]]), np.zeros((1, 3)), 3.0)
+    # clearance of a cell centre = its distance to the box minus the inflation
+    for x, y in [(0.125, 1.375), (0.125, 5.125), (12.125, 0.125), (-11.125, 2.125)]:
+        d = np.hypot(max(abs(x) - 10.0, 0.0), max(abs(y) - 0.2, 0.0))
+        assert grid.clearance_at(np.array([[x, y]]))[0] == pytest.approx(d - 0.6, abs=1e-9)
+    assert grid.clearance_at(np.array([[0.125, 0.125]]))[0] < 0.0
+    # turned by 90 degrees it blocks the other way
+    grid = GuideGrid(
+        [Ob(wall, _yaw(90.0), wall.bounding_radius)], np.array([-15, -15, 0]),
+        np.array([15, 15, 10]), inflation=0.6, resolution=0.25,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, 0.0, 3.0]]), np.zeros((1, 3)), 3.0)
+    assert grid.clearance_at(np.array([[0.125, 5.125]]))[0] < 0.0
+    assert grid.clearance_at(np.array([[5.125, 0.125]]))[0] > 0.0
+
+
+def test_a_sphere_below_the_flight_altitude_leaves_the_cells_free() -> None:
+    ball = Sphere(radius=1.0)
+    grid = GuideGrid(
+        [Ob(ball, IDENTITY, 1.0)], np.array([-5, -5, 0]), np.array([5, 5, 10]),
+        inflation=0.5, resolution=0.25,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), 4.0)  # 2 m above its top
+    assert grid.free.all()
+    grid.update(np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), 1.5)
+    assert not grid.free.all()
+
+
+def _bfs_reachable(free: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> bool:
+    """Brute force: flood fill over 8-connected free cells, no corner cutting."""
+    nx, ny = free.shape
+    seen = np.zeros_like(free)
+    todo = deque([start])
+    seen[start] = True
+    while todo:
+        i, j = todo.popleft()
+        if (i, j) == goal:
+            return True
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                a, b = i + di, j + dj
+                if (di or dj) and 0 <= a < nx and 0 <= b < ny and free[a, b] and not seen[a, b]:
+                    if di and dj and not (free[i + di, j] and free[i, j + dj]):
+                        continue
+                    seen[a, b] = True
+                    todo.append((a, b))
+    return False
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_guide_finds_a_path_wherever_brute_force_does(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    obstacles, centres = [], []
+    for _ in range(int(rng.integers(10, 40))):
+        kind = rng.integers(3)
+        if kind == 0:
+            g = Cylinder(radius=float(rng.uniform(0.2, 1.5)), half_height=5.0)
+        elif kind == 1:
+            g = Box(half_size=(float(rng.uniform(0.2, 3)), float(rng.uniform(0.2, 3)), 5.0))
+        else:
+            g = Sphere(radius=float(rng.uniform(0.5, 2.0)))
+        obstacles.append(Ob(g, _yaw(float(rng.uniform(0, 180))), g.bounding_radius))
+        centres.append([rng.uniform(-10, 10), rng.uniform(-10, 10), 3.0])
+    grid = GuideGrid(
+        obstacles, np.array([-12, -12, 0]), np.array([12, 12, 10]), inflation=0.5,
+        resolution=0.5,
+    )  # fmt: skip
+    grid.update(np.array(centres), np.zeros((len(centres), 3)), 3.0)
+    start, goal = np.array([-11.0, -11.0, 3.0]), np.array([11.0, 11.0, 3.0])
+    s, g_cell = grid.nearest_free(start), grid.nearest_free(goal)
+    assert s is not None and g_cell is not None
+    path = grid.path(start, goal)
+    assert path.found == _bfs_reachable(grid.free, s, g_cell)
+    if path.found:
+        # every leg of the shortened path keeps to free cells (the first leg starts at
+        # the start itself, which may lie in a blocked cell)
+        assert grid.segments_free(path.points[1:-1], path.points[2:]).all()
+        assert np.allclose(path.points[-1], grid.centres[g_cell] if not grid.free[
+            grid.cell(goal)] else goal[:2])  # fmt: skip
+
+
+def test_a_moving_obstacle_blocks_what_it_can_reach_in_the_horizon() -> None:
+    ball = Sphere(radius=0.5)
+    grid = GuideGrid(
+        [Ob(ball, IDENTITY, 0.5)], np.array([-10, -10, 0]), np.array([10, 10, 10]),
+        inflation=0.5, resolution=0.25, moving_horizon=2.0,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, 0.0, 3.0]]), np.array([[1.5, 0.0, 0.0]]), 3.0)
+    # 1.5 m/s for 2 s: 3 m more than the static inflation, in every direction
+    assert grid.clearance_at(np.array([[3.875, 0.125]]))[0] < 0.0
+    assert grid.clearance_at(np.array([[4.375, 0.125]]))[0] > 0.0
+
+
+def test_the_carrot_walks_along_the_path() -> None:
+    grid = GuideGrid([], np.array([-10, -10, 0]), np.array([10, 10, 10]), inflation=0.5)
+    grid.update(np.zeros((0, 3)), np.zeros((0, 3)), 3.0)
+    path = grid.path(np.array([-8.0, 0.0]), np.array([8.0, 0.0]))
+    assert path.found and len(path.points) == 2  # open space: one straight leg
+    point, tangent = path.carrot(np.array([-8.0, 1.0]), 3.0)
+    np.testing.assert_allclose(point, [-5.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(tangent, [1.0, 0.0], atol=1e-9)
+    point, _ = path.carrot(np.array([7.0, 0.0]), 3.0)
+    np.testing.assert_allclose(point, [8.0, 0.0])  # the goal at the end

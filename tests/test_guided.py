@@ -1,0 +1,117 @@
+"""The guided planner: through a gap narrower than the formation, and out of a deadlock."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mjswarm
+from mjswarm.errors import ConfigError
+
+
+def _fly(mission: dict) -> tuple[mjswarm.Simulation, mjswarm.Recording]:
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
+    sim = mjswarm.Simulation(scene)
+    rec = mjswarm.Recorder.for_scene(scene)
+    sim.run(scene.mission.timing.duration, [rec])
+    return sim, rec.recording()
+
+
+OFFSETS = [[0, 0, 0], [3, 0, 0], [0, -3, 0], [3, -3, 0]]
+
+
+def _gap_mission(planner: str, gap: float = 2.0) -> dict:
+    """A 4-drone square 3 m wide (3.7 m with the drones) before a wall with a 2 m gap."""
+    half = 20.0
+    w = (half - gap / 2) / 2
+    return {
+        "name": "gap",
+        "timing": {"duration": 45.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-30, -15, 0], "upper": [30, 50, 20]},
+        "drones": {"start": [[x, y, 3.0] for x, y, _ in OFFSETS], "leader": 0},
+        "formation": {"offsets": OFFSETS},
+        "leader": {"path": "target", "speed": 1.5},
+        "target": {"pos": [0.0, 35.0, 3.0]},
+        "obstacles": [
+            {"shape": "box", "half_size": [w, 0.25, 6.0], "pos": [-(gap / 2 + w), 15.0, 6.0]},
+            {"shape": "box", "half_size": [w, 0.25, 6.0], "pos": [gap / 2 + w, 15.0, 6.0]},
+        ],
+        "planner": {"type": planner, "guided": {"resolution": 0.25, "clearance": 0.25}},
+    }
+
+
+def test_a_formation_wider_than_a_gap_files_through_and_reforms() -> None:
+    sim, rec = _fly(_gap_mission("guided"))
+    a = rec.arrays
+    assert not a["crashed"].any() and not a["contact_obstacle"].any()
+    assert np.nanmin(a["clearance"]) > 0.0
+    # every drone ends up beyond the wall (y = 15 +- 0.25), the formation re-formed
+    past = np.all(a["pos"][:, :, 1] > 15.25 + 0.35, axis=1)
+    assert past.any(), "not every drone got through the gap"
+    first = int(np.argmax(past))
+    slot = a["pos"] - a["pos"][:, :1] - np.array(OFFSETS, dtype=float)[None]
+    formed = np.linalg.norm(slot, axis=-1).max(axis=1) < 0.5
+    after = np.flatnonzero(formed[first:])
+    assert after.size, "the formation never re-formed after the gap"
+    # the stated bound: re-formed within 12 s of the last drone clearing the wall
+    assert a["time"][first + after[0]] - a["time"][first] <= 12.0
+    assert np.linalg.norm(a["pos"][-1, 0] - [0.0, 35.0, 3.0]) < 0.3
+
+
+def test_the_paper_field_does_not_get_the_same_formation_through() -> None:
+    # the counterfactual of the test above: the gap is narrower than the field's balance
+    _, rec = _fly(_gap_mission("paper"))
+    a = rec.arrays
+    assert not np.all(a["pos"][-1, :, 1] > 15.6)
+
+
+CENTRE = np.array([0.0, 0.0, 3.0])
+LEADER = np.array([0.0, -12.0, 3.0])
+CORNERS = np.array([[3.0, 0, 0], [0, 3.0, 0], [-3.0, 0, 0], [0, -3.0, 0]])
+
+
+def _crossing(guided: dict) -> dict:
+    """Four drones each flying to the point opposite it through a common centre."""
+    finals = CENTRE - CORNERS
+    return {
+        "name": "crossing",
+        "timing": {"duration": 25.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 15]},
+        "drones": {"start": [LEADER.tolist(), *(CENTRE + CORNERS).tolist()], "leader": 0},
+        "formation": {"offsets": [[0.0, 0.0, 0.0], *(finals - LEADER).tolist()]},
+        "leader": {"path": "target", "speed": 1.5},
+        "target": {"pos": LEADER.tolist()},
+        "planner": {"type": "guided", "guided": guided},
+    }
+
+
+def _crossed_at(rec: mjswarm.Recording) -> float | None:
+    a = rec.arrays
+    err = np.linalg.norm(a["pos"][:, 1:] - (CENTRE - CORNERS)[None], axis=-1).max(axis=1)
+    done = np.flatnonzero(err < 0.3)
+    return float(a["time"][done[0]]) if done.size else None
+
+
+def test_a_symmetric_four_drone_crossing_resolves() -> None:
+    sim, rec = _fly(_crossing({}))
+    assert not rec.arrays["crashed"].any() and not rec.arrays["contact_drone"].any()
+    crossed = _crossed_at(rec)
+    assert crossed is not None and crossed <= 15.0  # the stated bound
+    assert sim.planner.deadlocks > 0  # type: ignore[attr-defined]
+
+
+def test_without_the_side_step_the_same_crossing_stays_deadlocked() -> None:
+    sim, rec = _fly(_crossing({"side_step": 0.0}))
+    assert _crossed_at(rec) is None
+    assert sim.planner.deadlocks > 0  # type: ignore[attr-defined]  # detected, not resolved
+
+
+@pytest.mark.parametrize(
+    ("guided", "match"),
+    [({"resolution": 0.0}, "resolution"), ({"lookahead": -1.0}, "lookahead"),
+     ({"min_scale": 1.5}, "min_scale"), ({"obstacle_field": "yes"}, "obstacle_field"),
+     ({"bogus": 1}, "bogus")],
+)  # fmt: skip
+def test_bad_guided_settings_are_refused_at_load(guided: dict, match: str) -> None:
+    with pytest.raises(ConfigError, match=match):
+        mjswarm.mission_from_dict(_crossing(guided))
