@@ -746,7 +746,7 @@ def test_trails_and_markers_are_separate_switches(
     arrows: int,
     trail_lines: bool,
 ) -> None:
-    from mjswarm.viz.overlay import _RING
+    from mjswarm.viz.overlay import _LEADER_RING, _RING
 
     calls = _geom_census(monkeypatch)
     size = ("--width", 32, "--height", 32, "--fps", 10, "--duration", 1.0)
@@ -754,7 +754,7 @@ def test_trails_and_markers_are_separate_switches(
     assert rc == 0, err
     assert len(calls) == 11
     assert all(c["sphere"] == spheres and c["arrow"] == arrows for c in calls)
-    target_ring = _RING if arrows else 0
+    target_ring = _RING + _LEADER_RING if arrows else 0  # the target's and the leader's
     extra = max(c["line"] for c in calls) - target_ring
     assert (extra > 0) == trail_lines
     assert min(c["line"] for c in calls) >= target_ring

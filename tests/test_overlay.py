@@ -39,16 +39,29 @@ def _fly(ov: Overlay, seconds: float, hz: float = 50.0) -> None:
         ov.update(t, pos)
 
 
-def test_colours_leader_red_and_all_distinct() -> None:
+def test_colours_leader_magenta_far_from_orange_and_all_distinct() -> None:
+    import colorsys
+
     c = drone_colors(7, leader=2)
     assert c.shape == (7, 4) and c.dtype == np.float32
-    assert c[2, 0] > 0.9 and c[2, 1] < 0.3 and c[2, 2] < 0.3
+    assert c[2, 0] > 0.9 and c[2, 1] < 0.3 and c[2, 2] > 0.8  # magenta
+    orange = colorsys.rgb_to_hsv(0.85, 0.45, 0.2)[0]  # the scene's moving obstacles
+
+    def hue_gap(rgb: np.ndarray) -> float:
+        h = colorsys.rgb_to_hsv(*map(float, rgb[:3]))[0]
+        d = abs(h - orange) % 1.0
+        return min(d, 1.0 - d)
+
+    assert all(hue_gap(row) > 0.09 for row in c)  # no drone reads as an obstacle
+    assert hue_gap(c[2]) > 0.15
     assert len({tuple(np.round(row, 3)) for row in c}) == 7
     assert drone_colors(1).shape == (1, 4)
 
 
 def test_trails_fade_with_age_and_span_the_trail_time(model) -> None:
-    ov = Overlay(2, trail_seconds=15.0, trail_hz=10.0, markers=False, target=False)
+    ov = Overlay(
+        2, trail_seconds=15.0, trail_hz=10.0, trail_segments=200, markers=False, target=False
+    )
     _fly(ov, 30.0)
     scene = _scene(model)
     added = ov.draw(scene, camera_pos=np.zeros(3))
@@ -58,6 +71,42 @@ def test_trails_fade_with_age_and_span_the_trail_time(model) -> None:
     assert np.all(np.diff(alpha) >= 0) and alpha[-1] > 0.8 and alpha[0] < 0.1
     np.testing.assert_allclose(lines[0].rgba[:3], ov.colors[0, :3])
     np.testing.assert_allclose(lines[150].rgba[:3], ov.colors[1, :3])
+
+
+def test_trail_segments_bounded_whatever_the_run_length(model) -> None:
+    for seconds in (20.0, 120.0):
+        ov = Overlay(3, trail_seconds=15.0, trail_hz=10.0, markers=False, target=False)
+        _fly(ov, seconds, hz=10.0)
+        scene = _scene(model)
+        ov.draw(scene, camera_pos=np.zeros(3))
+        lines = _geoms(scene, LINE)
+        assert len(lines) == 3 * 30  # the default cap, not 150 samples per drone
+        alpha = np.array([g.rgba[3] for g in lines[:30]])
+        assert np.all(np.diff(alpha) >= 0) and alpha[-1] > 0.8  # still oldest first, fading
+    big = Overlay(200, trail_total=1000, markers=False, target=False)
+    _fly(big, 20.0, hz=10.0)
+    scene = _scene(model, 5000)
+    big.draw(scene, camera_pos=np.zeros(3))
+    assert len(_geoms(scene, LINE)) == 200 * (1000 // 200)  # the total shared evenly
+    with pytest.raises(ValueError, match="trail_segments"):
+        Overlay(1, trail_segments=0)
+
+
+def test_leader_ringed_only_with_markers(model) -> None:
+    ov = Overlay(3, leader=1, trails=False, target=False)
+    ov.update(0.0, np.array([[0.0, 0.0, 5.0], [4.0, 0.0, 5.0], [8.0, 0.0, 5.0]]))
+    scene = _scene(model)
+    ov.draw(scene, camera_pos=np.array([4.0, -20.0, 5.0]))
+    lines = _geoms(scene, LINE)
+    assert len(lines) == 16 and len(_geoms(scene, SPHERE)) == 3
+    ends = np.array([g.pos for g in lines])  # connector centres lie on the ring about the leader
+    r = np.linalg.norm(ends[:, :2] - [4.0, 0.0], axis=1)
+    assert np.ptp(r) < 1e-6 * max(r.max(), 1.0) + 1e-9 and r.min() > 0.3
+    np.testing.assert_allclose(ends[:, 2], 5.0, atol=1e-9)
+    ov.markers = False
+    scene = _scene(model)
+    ov.draw(scene, camera_pos=np.zeros(3))
+    assert scene.ngeom == 0
 
 
 def test_never_more_geoms_than_the_scene_holds(model) -> None:
@@ -210,7 +259,7 @@ def test_decorate_draws_into_live_video(tmp_path: Path) -> None:
     )
     sim.run(0.5, [hook])
     assert hook.frames == 6 and len(counts) == 6
-    assert counts[0] == 3 + 25 + 3  # markers, target ring + arrow, ellipsoids: no trail yet
+    assert counts[0] == 3 + 16 + 25 + 3  # markers, leader ring, target ring + arrow, ellipsoids
     assert counts[-1] > counts[0]  # trails appeared
     assert ov.time == pytest.approx(sim.time)
     assert ov.slot_error is not None and ov.slot_error.shape == (3,)

@@ -32,10 +32,16 @@ def add_video_options(parser: argparse.ArgumentParser, *, video_help: str, fps_h
         "--camera",
         action="append",
         metavar="NAME",
-        help="video camera: chase, top, overview; repeat for one video per camera, "
-        "F_CAMERA.mp4 each (default: the mission's)",
+        help="video camera: chase, top, overview, follow (close, behind the leader); repeat "
+        "for one video per camera, F_CAMERA.mp4 each (default: the mission's)",
     )
     parser.add_argument("--fps", type=positive_int, metavar="N", help=fps_help)
+    parser.add_argument(
+        "--quality",
+        choices=("draft", "normal", "high"),
+        help="render preset: draft (fastest), normal (default), high; see docs/performance.md "
+        "(default: the mission's render.quality)",
+    )
     parser.add_argument("--width", type=positive_int, metavar="W", help="video width [px]")
     parser.add_argument("--height", type=positive_int, metavar="H", help="video height [px]")
     parser.add_argument(

@@ -118,8 +118,17 @@ def _run_video(args: argparse.Namespace) -> int:
         samples = samples[: args.max_frames]
     overlay = _overlay(rep, args)
     wall = time.perf_counter()
+    quality = args.quality or render.quality
     frames = render_video(
-        rep, paths, cameras, samples, width=width, height=height, fps=fps, overlay=overlay
+        rep,
+        paths,
+        cameras,
+        samples,
+        width=width,
+        height=height,
+        fps=fps,
+        overlay=overlay,
+        quality=quality,
     )
     wall = time.perf_counter() - wall
     if not args.quiet:
@@ -127,7 +136,7 @@ def _run_video(args: argparse.Namespace) -> int:
         names = ", ".join(str(p) for p in paths)
         print(
             f"replayed {len(samples)} frames x {len(cameras)} camera(s) in {wall:.2f} s "
-            f"({rate:.1f} frames/s) -> {names}",
+            f"({rate:.1f} frames/s, quality {quality}) -> {names}",
             file=sys.stderr,
         )
     return 0

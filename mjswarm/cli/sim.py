@@ -75,6 +75,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
     add_override_options(parser)
     parser.add_argument(
+        "--physics",
+        choices=("ideal", "realistic"),
+        metavar="PRESET",
+        help="override the mission's physics.preset: ideal (the paper's rigid body) or "
+        "realistic (motor lag, drag, ground effect, downwash; see docs/physics.md)",
+    )
+    parser.add_argument(
+        "--safety",
+        choices=("on", "off"),
+        help="turn the safety filter on or off (default: the mission's safety.enabled, else "
+        "on for the guided planner only; see docs/safety.md)",
+    )
+    parser.add_argument(
         "--record-hz",
         type=positive_float,
         metavar="HZ",
@@ -258,6 +271,8 @@ def run(args: argparse.Namespace) -> int:
         controller=args.controller,
         planner=args.planner,
         apf=args.apf,
+        physics=args.physics,
+        safety=None if args.safety is None else args.safety == "on",
     )
     mission = scene.mission
     duration = args.duration or mission.timing.duration
@@ -268,6 +283,7 @@ def run(args: argparse.Namespace) -> int:
     cameras = list(args.camera or [render.camera])
     width, height = args.width or render.width, args.height or render.height
     fps = args.fps or render.fps
+    quality = args.quality or render.quality
     videos: list[Path] = []
     if video is not None:
         from mjswarm.viz.replay import check_cameras, video_paths
@@ -295,7 +311,7 @@ def run(args: argparse.Namespace) -> int:
         hooks: list[Any] = [] if recorder is None else [recorder]
         video_hooks = _video_hooks(
             args, sim, cameras, [stack.enter_context(atomic_path(p)) for p in videos],
-            width=width, height=height, fps=fps,
+            width=width, height=height, fps=fps, quality=quality,
         )  # fmt: skip
         hooks += video_hooks
         if not args.quiet and sys.stderr.isatty():
@@ -322,7 +338,7 @@ def run(args: argparse.Namespace) -> int:
         msg += f", {sim.time / wall:.1f}x real time"
         if video_hooks:
             frames = sum(v.frames for v in video_hooks)
-            msg += f", {frames} frames ({frames / wall:.1f} frames/s wall)"
+            msg += f", {frames} frames ({frames / wall:.1f} frames/s wall, quality {quality})"
         print(msg, file=sys.stderr)
         from mjswarm.io.report import crash_lines
 
@@ -343,13 +359,16 @@ def _video_hooks(
     width: int,
     height: int,
     fps: int,
+    quality: str,
 ) -> list[RenderGuard]:
     """One guarded :class:`~mjswarm.viz.video.VideoHook` per camera, sharing one overlay."""
     if not paths:
         return []
+    from mjswarm.viz.overlay import drone_colors
     from mjswarm.viz.video import VideoHook
 
-    decorate = annotate = None
+    decorate = annotate = caption = None
+    colors = drone_colors(sim.n, sim.mission.drones.leader)
     if args.trails or args.markers or args.overlay or args.ellipsoids:
         from mjswarm.viz.overlay import Overlay
 
@@ -362,7 +381,13 @@ def _video_hooks(
             ellipsoids=args.ellipsoids,
         )
         decorate = overlay.decorate
-        annotate = overlay.annotate if args.overlay else None
+        colors = overlay.colors
+        if args.overlay:
+            annotate = overlay.annotate
+
+            def caption(_sim: Any, ov: Any = overlay) -> list[str]:
+                return list(ov.caption())
+
     hooks = []
     for camera, path in zip(cameras, paths):
         hook = VideoHook(
@@ -373,6 +398,9 @@ def _video_hooks(
             camera=camera,
             decorate=decorate,
             annotate=annotate,
+            caption=caption,
+            quality=quality,
+            colors=colors,
         )
         hooks.append(RenderGuard(hook, f"the {camera!r} video"))
     return hooks

@@ -11,11 +11,14 @@ What is drawn, as decorative geoms appended after the model's own (``scene.ngeom
 past ``scene.maxgeom``: when space runs short, trails are thinned first, then dropped, then the
 ellipsoids, the target and the markers, in that order):
 
-- **trails**: each drone's path over the last ``trail_seconds``, as line segments whose alpha
-  fades with age, one colour per drone (:func:`drone_colors`; the leader is red, followers take
-  evenly spaced hues away from red);
+- **trails**: each drone's path over the last ``trail_seconds``, as at most ``trail_segments``
+  line segments per drone and ``trail_total`` in all (thinned evenly, whatever the run's
+  length) whose alpha fades with age, one colour per drone (:func:`drone_colors`; the leader is
+  magenta and ringed, followers take evenly spaced hues from yellow to blue, away from the
+  orange of moving obstacles);
 - **markers**: a translucent sphere on each drone whose radius grows with the distance to the
-  camera, so drones a few pixels wide stay visible in wide shots;
+  camera, so drones a few pixels wide stay visible in wide shots; the leader's is ringed in
+  white (a horizontal ring of line segments), so it reads at once whatever the colours;
 - **target**: a ring around the target and an arrow pointing down at it (sized like the markers);
 - **ellipsoids** (off by default): each drone's repulsion ellipsoid of the improved APF for its
   nearest obstacle (see :mod:`mjswarm.planning.apf`): centred on the drone, long axis along
@@ -45,19 +48,24 @@ from mjswarm.planning.apf import FIELDS, APFSettings, ellipse_foci, inflated_rad
 
 __all__ = ["Overlay", "apf_settings_from", "drone_colors"]
 
-LEADER_RGB = (0.95, 0.15, 0.1)
+LEADER_RGB = (0.95, 0.1, 0.85)  # magenta: far in hue from the orange of moving obstacles
+LEADER_RING_RGBA = (1.0, 1.0, 1.0, 0.95)
 TARGET_RGBA = (0.1, 0.85, 0.2, 0.9)
+#: follower hues (HSV), yellow to blue: away from orange obstacles (hue 0.05) and the leader
+FOLLOWER_HUES = (0.17, 0.66)
 
 
 def drone_colors(n: int, leader: int = 0) -> np.ndarray:
     """One RGBA colour per drone, shape ``(n, 4)`` float32 in [0, 1].
 
-    The leader is red; the followers take evenly spaced hues from orange-yellow to purple,
-    so none of them is mistaken for the leader.
+    The leader is magenta (:data:`LEADER_RGB`, hue 0.85); the followers take evenly spaced
+    hues from yellow to blue (:data:`FOLLOWER_HUES`), so none of them is mistaken for the
+    leader or for an orange (moving) obstacle.
     """
     out = np.ones((n, 4), dtype=np.float32)
     followers = [i for i in range(n) if i != leader]
-    hues = np.linspace(0.12, 0.8, max(len(followers), 1)) if len(followers) > 1 else [0.6]
+    lo, hi = FOLLOWER_HUES
+    hues = np.linspace(lo, hi, max(len(followers), 1)) if len(followers) > 1 else [0.5]
     for i, h in zip(followers, hues):
         out[i, :3] = colorsys.hsv_to_rgb(float(h), 0.8, 0.95)
     if 0 <= leader < n:
@@ -127,6 +135,10 @@ class Overlay:
         trail_seconds: length of the trails [s].
         trail_hz: trail samples per second of simulated time.
         trail_width_px: trail line width [px].
+        trail_segments: at most this many line segments per drone's trail, however long the
+            run (older samples are thinned evenly, the newest kept) [-].
+        trail_total: at most this many trail segments in all, shared evenly by the drones
+            (a large swarm gets shorter-stepped trails, not a slower video) [-].
         trails, markers, target, ellipsoids, text: which decorations to draw.
         apf: the field whose ellipsoids are drawn (default:
             :class:`~mjswarm.planning.apf.APFSettings`).
@@ -145,6 +157,8 @@ class Overlay:
         trail_seconds: float = 15.0,
         trail_hz: float = 10.0,
         trail_width_px: float = 3.0,
+        trail_segments: int = 30,
+        trail_total: int = 3000,
         trails: bool = True,
         markers: bool = True,
         target: bool = True,
@@ -159,12 +173,16 @@ class Overlay:
             raise ValueError(f"n_drones must be >= 1, got {n_drones}")
         if not trail_seconds > 0 or not trail_hz > 0:
             raise ValueError("trail_seconds and trail_hz must be > 0")
+        if int(trail_segments) < 1:
+            raise ValueError(f"trail_segments must be >= 1, got {trail_segments}")
         self.n = int(n_drones)
         self.leader = int(leader)
         self.drone_radius = float(drone_radius)
         self.trail_seconds = float(trail_seconds)
         self.trail_hz = float(trail_hz)
         self.trail_width_px = float(trail_width_px)
+        self.trail_segments = int(trail_segments)
+        self.trail_total = int(trail_total)
         self.trails, self.markers, self.target = trails, markers, target
         self.ellipsoids, self.text = ellipsoids, text
         self.apf = apf if apf is not None else APFSettings()
@@ -315,7 +333,7 @@ class Overlay:
         dist = np.linalg.norm(self.pos - eye, axis=1)  # (N,)
         w = _Writer(scene, mujoco)
         free = w.free()
-        n_mark = self.n if self.markers else 0
+        n_mark = self.n + _LEADER_RING if self.markers else 0
         has_target = self.target and bool(np.all(np.isfinite(self.target_pos)))
         n_target = _RING + 1 if has_target else 0
         n_ell = self.n if self._ellipsoids_on() else 0
@@ -336,10 +354,15 @@ class Overlay:
         if n_mark:
             radius = np.maximum(1.3 * self.drone_radius, self.marker_scale * dist)
             radius[self.leader] *= 1.25
-            for i in range(n_mark):
+            for i in range(min(n_mark, self.n)):
                 rgba = self.colors[i].copy()
                 rgba[3] = 0.45
                 w.sphere(self.pos[i], radius[i], rgba)
+            if 0 <= self.leader < self.n and n_mark > self.n:
+                ring = _ring(self.pos[self.leader], 1.35 * radius[self.leader], _LEADER_RING)
+                rgba = np.array(LEADER_RING_RGBA, dtype=np.float32)
+                for s in range(_LEADER_RING):
+                    w.line(ring[s], ring[s + 1], self.trail_width_px + 1.0, rgba)
         return int(scene.ngeom) - start
 
     def _ellipsoids_on(self) -> bool:
@@ -355,7 +378,8 @@ class Overlay:
         segs = times.size - 1
         if segs < 1:
             return
-        per_drone = budget // self.n
+        per_drone = min(budget, self.trail_total) // self.n
+        per_drone = min(per_drone, self.trail_segments)
         if per_drone < 1:
             return
         if segs > per_drone:  # thin evenly, keep the newest point
@@ -366,20 +390,17 @@ class Overlay:
             times, hist = times[idx], hist[idx]
         age = self.time - 0.5 * (times[1:] + times[:-1])
         alpha = np.clip(0.9 * (1.0 - age / self.trail_seconds), 0.05, 0.9)
+        moved = np.any(hist[1:] != hist[:-1], axis=2)  # (S, N): zero-length segments skipped
         for i in range(self.n):
             rgba = self.colors[i].copy()
-            for s in range(times.size - 1):
-                a, b = hist[s, i], hist[s + 1, i]
-                if not np.any(a != b):
-                    continue
+            for s in np.flatnonzero(moved[:, i]).tolist():
                 rgba[3] = alpha[s]
-                if not w.line(a, b, self.trail_width_px, rgba):
+                if not w.line(hist[s, i], hist[s + 1, i], self.trail_width_px, rgba):
                     return
 
     def _draw_target(self, w: _Writer, radius: float) -> None:
         c = self.target_pos
-        ang = np.linspace(0.0, 2.0 * np.pi, _RING + 1)
-        ring = c + radius * np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=1)
+        ring = _ring(c, radius, _RING)
         rgba = np.array(TARGET_RGBA, dtype=np.float32)
         for s in range(_RING):
             w.line(ring[s], ring[s + 1], self.trail_width_px + 1.0, rgba)
@@ -420,15 +441,22 @@ class Overlay:
             lines.append(f"clearance min  {text}")
         return lines
 
-    def annotate(self, frame: np.ndarray, sim: Any = None) -> np.ndarray:
+    def annotate(self, frame: np.ndarray, caption: Any = None) -> np.ndarray:
         """The RGB frame ``(H, W, 3)`` uint8 with the caption drawn top left (if ``text``).
 
-        ``sim`` is ignored (the state comes from the last :meth:`update`); it lets this method
-        serve as a post-render ``f(frame, sim)`` callback.
+        Args:
+            frame: the rendered frame (top row first).
+            caption: the lines to draw, as :meth:`caption` returned them at the frame's
+                instant (a video's render thread draws after the state moved on); anything
+                else (e.g. a simulation) means the current :meth:`caption`.
         """
-        del sim
         if not self.text:
             return frame
+        lines = (
+            list(caption)
+            if isinstance(caption, (list, tuple)) and all(isinstance(c, str) for c in caption)
+            else self.caption()
+        )
         from PIL import Image, ImageDraw, ImageFont
 
         img = Image.fromarray(np.ascontiguousarray(frame))
@@ -438,7 +466,6 @@ class Overlay:
             font: Any = ImageFont.load_default(size=size)
         except TypeError:  # Pillow < 10.1
             font = ImageFont.load_default()
-        lines = self.caption()
         draw = ImageDraw.Draw(img, "RGBA")
         pad = max(2, size // 3)
         boxes = [draw.textbbox((0, 0), s, font=font) for s in lines]
@@ -451,6 +478,15 @@ class Overlay:
 
 
 _RING = 24  # segments of the target ring
+_LEADER_RING = 16  # segments of the leader's ring
+
+
+def _ring(centre: np.ndarray, radius: float, segments: int) -> np.ndarray:
+    """``(segments + 1, 3)`` points of a horizontal circle (the first repeated at the end)."""
+    ang = np.linspace(0.0, 2.0 * np.pi, segments + 1)
+    return np.asarray(centre, float) + radius * np.stack(
+        [np.cos(ang), np.sin(ang), np.zeros_like(ang)], axis=1
+    )
 
 
 class _Writer:

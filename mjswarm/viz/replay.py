@@ -379,13 +379,11 @@ class _OverlayFeed:
 
 
 def check_cameras(model: Any, names: Sequence[str]) -> None:
-    """Every name is a camera of ``model``, and no name is given twice (else ConfigError)."""
-    import mujoco
+    """Every name is a camera of ``model`` or ``follow``, no name twice (else ConfigError)."""
+    from mjswarm.viz.video import check_camera
 
-    valid = [model.camera(i).name for i in range(model.ncam)]
     for name in names:
-        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name) < 0:
-            raise ConfigError(f"unknown camera {name!r}; valid: {', '.join(valid)}")
+        check_camera(model, name)
     if len(set(names)) < len(names):
         raise ConfigError(f"--camera names must differ, got {', '.join(names)}")
 
@@ -408,47 +406,72 @@ def render_video(
     height: int,
     fps: int,
     overlay: Any = None,
+    quality: Any = None,
+    stats: dict[str, Any] | None = None,
 ) -> int:
     """Render recorded ``samples`` from each camera into its file; returns frames rendered.
 
     Each file is written to a temporary sibling and renamed when every file is complete.
+    Applying a sample and filling its scene overlap with drawing the previous frame and
+    encoding (:class:`~mjswarm.viz.video.FramePipeline`). ``quality`` is the render preset
+    (name; default ``normal``); ``stats``, when given, receives the renderer's name and the
+    render thread's busy seconds.
     """
     import contextlib
 
     import mujoco
 
     from mjswarm.io.atomic import atomic_path
-    from mjswarm.viz.video import FrameEncoder, render_error
+    from mjswarm.viz.video import FramePipeline, render_error
 
     model = rep.model
     data = mujoco.MjData(model)
     feed = _OverlayFeed(rep, overlay) if overlay is not None else None
+    n = int(rep.rec["pos"].shape[1])
+    leader = int(rep.mission.drones.leader)
+    radius = float(rep.rec["drone_radius"])
+    colors = overlay.colors if overlay is not None else None
+    if colors is None:
+        from mjswarm.viz.overlay import drone_colors
+
+        colors = drone_colors(n, leader)
+    annotate = overlay.annotate if overlay is not None and overlay.text else None
     rendered = 0
     with contextlib.ExitStack() as stack:
         tmps = [stack.enter_context(atomic_path(p)) for p in paths]
         try:
-            renderer = mujoco.Renderer(model, height, width)
+            pipe = FramePipeline(
+                model,
+                tmps,
+                width=width,
+                height=height,
+                fps=fps,
+                quality=quality,
+                n_drones=n,
+                leader=leader,
+                span=2.0 * radius,
+                colors=colors,
+                annotate=annotate,
+            )
+        except MjswarmError:
+            raise
         except Exception as exc:  # no display, no OpenGL library, a refused context...
             raise render_error(exc) from None
-        stack.callback(renderer.close)
-        encoders = []
-        for tmp in tmps:
-            enc = FrameEncoder(tmp, width, height, fps)
-            stack.callback(enc.close)  # runs before the renames (LIFO)
-            encoders.append(enc)
-        for k in samples:
-            apply_frame(model, data, rep.rec, int(k), layout=rep.layout)
-            if feed is not None:
-                feed(int(k))
-            for cam, enc in zip(cameras, encoders):
-                renderer.update_scene(data, camera=cam)
-                if overlay is not None:
-                    overlay.draw(renderer.scene)
-                frame = renderer.render()
-                if overlay is not None:
-                    frame = overlay.annotate(frame)
-                enc.write(frame)
-                rendered += 1
+        try:
+            for k in samples:
+                apply_frame(model, data, rep.rec, int(k), layout=rep.layout)
+                if feed is not None:
+                    feed(int(k))
+                for out, cam in enumerate(cameras):
+                    scn = pipe.scene(data, cam, drone_pos=rep.rec["pos"][int(k)])
+                    if overlay is not None:
+                        overlay.draw(scn)
+                    pipe.submit(out, overlay.caption() if annotate is not None else None)
+                    rendered += 1
+        finally:
+            pipe.close()  # before the renames (the ExitStack's, on the way out)
+        if stats is not None:
+            stats.update(renderer=pipe.renderer_name, render_s=pipe.render_s)
     return rendered
 
 
@@ -554,7 +577,14 @@ def _play(
     frames = 0
     with handle as v:
         with v.lock():
-            _initial_camera(v.cam, model, data, camera)
+            _initial_camera(
+                v.cam,
+                model,
+                data,
+                camera,
+                leader=int(rep.mission.drones.leader),
+                leader_span=2.0 * float(rep.rec["drone_radius"]),
+            )
         followed = _centroid(data, model)
         last = _time.perf_counter()
         while v.is_running():
@@ -589,7 +619,9 @@ def _play(
     return frames
 
 
-def _initial_camera(cam: Any, model: Any, data: Any, name: str | None) -> None:
+def _initial_camera(
+    cam: Any, model: Any, data: Any, name: str | None, leader: int = 0, leader_span: float = 0.0
+) -> None:
     """Start on the named camera, else follow the swarm from the ``chase`` camera's angle.
 
     The free camera starts on the swarm's centroid; the loop then moves its ``lookat`` with the
@@ -597,9 +629,16 @@ def _initial_camera(cam: Any, model: Any, data: Any, name: str | None) -> None:
     """
     import mujoco
 
-    if name is not None:
+    cid = -1 if name is None else mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    if cid >= 0:
         cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
-        cam.fixedcamid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        cam.fixedcamid = cid
+        return
+    if name is not None:  # ``follow``: track the leader (drone i is body i + 1), close by
+        cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        cam.trackbodyid = leader + 1
+        cam.distance = 3.0 * leader_span if leader_span > 0 else 2.0
+        cam.elevation = -30.0
         return
     chase = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, "chase")
     offset = np.array(model.cam_pos[chase]) if chase >= 0 else np.array([-1.0, -0.3, 0.7])

@@ -1,18 +1,37 @@
 """Headless video: offscreen MuJoCo rendering streamed to an mp4 encoder.
 
-Frames go straight from :class:`mujoco.Renderer` to ffmpeg (the binary that
-ships with ``imageio-ffmpeg``), one at a time: the video is never held in
-memory. The OpenGL backend is chosen before MuJoCo is imported
-(:func:`select_gl_backend`): ``MUJOCO_GL`` if the user set it, else EGL, else
-OSMesa.
+The pipeline (:class:`FramePipeline`) has three stages that run at the same time:
+
+1. the caller's thread (the simulation, or the replay loop) fills an ``mjvScene`` from the
+   current ``MjData`` (``mjv_updateScene``, the level of detail and the overlay's geoms): a
+   fraction of a millisecond;
+2. a render thread, which owns the OpenGL context, draws that scene (``mjr_render``, which
+   releases the GIL) and reads the pixels back into one preallocated buffer;
+3. ffmpeg (the binary that ships with ``imageio-ffmpeg``), a separate process, encodes: the
+   buffer is written to its pipe as is (bottom-up, as OpenGL reads it; ffmpeg flips it), so no
+   frame is copied in Python unless a caption is drawn on it.
+
+Two scenes alternate, so the simulation fills one while the other is drawn: the wall time of
+a filmed run is about the larger of simulating and rendering, not their sum. The video is never
+held in memory. The OpenGL backend is chosen before MuJoCo is imported
+(:func:`select_gl_backend`): ``MUJOCO_GL`` if the user set it, else EGL, else OSMesa. On a
+machine with a GPU and its vendor's EGL library, EGL renders on the GPU;
+:func:`gl_renderer_name` says which renderer a context got.
+
+Besides the scene's cameras, :data:`FOLLOW_CAMERA` (``follow``) is a close camera that tracks
+the leader from behind (a MuJoCo tracking camera, three drone spans away, 30 deg above).
 """
 
 from __future__ import annotations
 
+import math
 import os
+import queue
 import subprocess
 import sys
-from collections.abc import Callable
+import threading
+import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -93,40 +112,367 @@ def check_video_size(width: int, height: int) -> None:
         raise ConfigError(f"video size {width}x{height}: at most 1920x1080")
 
 
+FOLLOW_CAMERA = "follow"
+#: blob shadows are drawn for at most this many drones per frame, the nearest to the camera
+MAX_BLOB_SHADOWS = 64
+
+
+def camera_names(model: Any) -> list[str]:
+    """The camera names a video may use: the model's and :data:`FOLLOW_CAMERA`."""
+    names = [model.camera(i).name for i in range(model.ncam)]
+    return names if FOLLOW_CAMERA in names else [*names, FOLLOW_CAMERA]
+
+
+def check_camera(model: Any, name: str) -> None:
+    """``name`` is a camera a video may use (else a one-line ConfigError listing them)."""
+    valid = camera_names(model)
+    if name not in valid:
+        raise ConfigError(f"unknown camera {name!r}; valid: {', '.join(valid)}")
+
+
 class FrameEncoder:
-    """Streams RGB frames into an mp4 file through ffmpeg.
+    """Streams RGB frames into a video file through an ffmpeg process.
 
     Args:
         path: the file ffmpeg writes (the caller handles atomic renaming).
         width, height: frame size [px].
         fps: frames per second.
+        bottom_up: frames come with their first row at the bottom (as OpenGL reads pixels);
+            ffmpeg flips them, so the caller copies nothing.
     """
 
-    def __init__(self, path: Path, width: int, height: int, fps: int) -> None:
+    def __init__(
+        self, path: Path, width: int, height: int, fps: int, *, bottom_up: bool = False
+    ) -> None:
         import imageio_ffmpeg
 
         self.frames = 0
-        self._gen = imageio_ffmpeg.write_frames(
+        self.shape = (height, width, 3)
+        cmd = [
+            imageio_ffmpeg.get_ffmpeg_exe(),
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-vcodec",
+            "rawvideo",
+            "-s",
+            f"{width}x{height}",
+            "-pix_fmt",
+            "rgb24",
+            "-r",
+            str(fps),
+            "-i",
+            "-",
+            "-an",
+            *(["-vf", "vflip"] if bottom_up else []),
+            "-vcodec",
+            "libx264",
+            "-pix_fmt",
+            "yuv420p",
+            "-preset",
+            "veryfast",
+            "-crf",
+            "23",
             str(path),
-            (width, height),
-            fps=fps,
-            codec="libx264",
-            pix_fmt_in="rgb24",
-            pix_fmt_out="yuv420p",
-            macro_block_size=1,
-            output_params=["-preset", "veryfast", "-crf", "23"],
-            ffmpeg_log_level="error",
+        ]
+        self._proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, bufsize=0
         )
-        self._gen.send(None)
 
     def write(self, frame: np.ndarray) -> None:
-        """Encode one ``(H, W, 3)`` uint8 frame."""
-        self._gen.send(np.ascontiguousarray(frame))
+        """Encode one ``(H, W, 3)`` uint8 frame (written to the pipe without a copy)."""
+        if frame.shape != self.shape or frame.dtype != np.uint8:
+            raise ValueError(f"frame of shape {frame.shape} {frame.dtype}, expected {self.shape}")
+        assert self._proc.stdin is not None
+        try:
+            self._proc.stdin.write(np.ascontiguousarray(frame).data.cast("B"))
+        except BrokenPipeError:
+            raise OSError(f"ffmpeg stopped: {self._error()}") from None
         self.frames += 1
+
+    def _error(self) -> str:
+        self._proc.wait()
+        err = self._proc.stderr.read().decode(errors="replace") if self._proc.stderr else ""
+        return " ".join(err.split()) or f"exit code {self._proc.returncode}"
 
     def close(self) -> None:
         """Flush and finish the file."""
-        self._gen.close()
+        if self._proc.stdin is not None and not self._proc.stdin.closed:
+            try:
+                self._proc.stdin.close()
+            except BrokenPipeError:
+                pass
+        if self._proc.wait() != 0:
+            raise OSError(f"ffmpeg failed: {self._error()}")
+
+
+class _Follow:
+    """The follow camera: a tracking camera behind the leader, turning with its heading."""
+
+    def __init__(self, model: Any, leader_body: int, span: float) -> None:
+        import mujoco
+
+        self.cam = mujoco.MjvCamera()
+        self.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        self.cam.trackbodyid = leader_body
+        self.cam.distance = 3.0 * max(span, 0.05)
+        self.cam.elevation = -30.0
+        self.body = leader_body
+        self.azimuth: float | None = None
+
+    def update(self, data: Any) -> Any:
+        v = np.asarray(data.cvel[self.body, 3:5]) if self.body < len(data.cvel) else np.zeros(2)
+        q = np.asarray(data.xquat[self.body])
+        yaw = math.degrees(
+            math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+        )
+        heading = math.degrees(math.atan2(v[1], v[0])) if np.hypot(*v) > 0.3 else yaw
+        if self.azimuth is None:
+            self.azimuth = heading
+        else:  # turn smoothly toward the heading (shortest way round)
+            delta = (heading - self.azimuth + 180.0) % 360.0 - 180.0
+            self.azimuth += 0.15 * delta
+        self.cam.azimuth = self.azimuth
+        return self.cam
+
+
+class FramePipeline:
+    """Scene filling, rendering and encoding, overlapped (see the module docstring).
+
+    Args:
+        model: the simulated ``MjModel`` (not modified: a render copy is made).
+        paths: one output file per encoder (``submit``'s ``out`` indexes them).
+        width, height, fps: frame size [px] and rate.
+        quality: a render preset or its name (:data:`~mjswarm.viz.quality.QUALITIES`).
+        n_drones: number of drones (bodies ``1..N``; level of detail and colours).
+        leader: the leader's index (the follow camera, its colour).
+        span: a drone's size [m] (level of detail, follow distance).
+        colors: ``(N, 4)`` drone colours for the canopies (``None``: the airframe's).
+        annotate: optional ``f(frame, caption) -> frame`` run on each rendered (top-down)
+            frame with the ``caption`` given to :meth:`submit`.
+    """
+
+    SLOTS = 2
+
+    def __init__(
+        self,
+        model: Any,
+        paths: Sequence[Path],
+        *,
+        width: int,
+        height: int,
+        fps: int,
+        quality: Any = None,
+        n_drones: int = 0,
+        leader: int = 0,
+        span: float = 0.7,
+        colors: np.ndarray | None = None,
+        annotate: Callable[[np.ndarray, Any], np.ndarray] | None = None,
+        max_geom: int = 10000,
+    ) -> None:
+        import mujoco
+
+        from mjswarm.viz.quality import DroneLOD, render_model
+        from mjswarm.viz.quality import quality as get_quality
+
+        check_video_size(width, height)
+        self.preset = get_quality(quality)
+        self.width, self.height, self.fps = width, height, fps
+        self.model = render_model(model, self.preset, colors=colors)
+        self.n = int(n_drones)
+        self.span = float(span)
+        self.lod = DroneLOD(self.model, self.n, span=span, lod_px=self.preset.lod_px)
+        self.annotate = annotate
+        self.scenes = [mujoco.MjvScene(self.model, maxgeom=max_geom) for _ in range(self.SLOTS)]
+        self.option = mujoco.MjvOption()
+        self.option.sitegroup[:] = 0  # sites (IMU, rotor frames) are not for videos
+        self._follow = _Follow(self.model, leader + 1, span) if self.n else None
+        self._cams: dict[str, Any] = {}
+        self._free: queue.Queue[int] = queue.Queue()
+        for k in range(self.SLOTS):
+            self._free.put(k)
+        self._jobs: queue.Queue[Any] = queue.Queue()
+        self._error: BaseException | None = None
+        self._ready = threading.Event()
+        self.frames = 0
+        self.render_s = 0.0  # render thread busy time [s]
+        self.renderer_name = ""
+        self._t0 = time.perf_counter()
+        self._slot = -1
+        self.encoders: list[FrameEncoder] = []
+        try:
+            for p in paths:
+                self.encoders.append(
+                    FrameEncoder(p, width, height, fps, bottom_up=annotate is None)
+                )
+        except BaseException:
+            self._close_encoders()
+            raise
+        self._thread = threading.Thread(target=self._run, name="mjswarm-render", daemon=True)
+        self._thread.start()
+        self._ready.wait()
+        if self._error is not None:  # no OpenGL context: the caller names what it renders
+            exc, self._error = self._error, None
+            self._close_encoders()
+            raise exc
+
+    # --------------------------------------------------------- caller's thread
+    def camera(self, name: str) -> Any:
+        """The ``MjvCamera`` for a camera name (a scene camera or ``follow``)."""
+        import mujoco
+
+        if name not in self._cams:
+            cid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+            if cid < 0 and not (name == FOLLOW_CAMERA and self._follow is not None):
+                raise ConfigError(
+                    f"unknown camera {name!r}; valid: {', '.join(camera_names(self.model))}"
+                )
+            if cid < 0:
+                self._cams[name] = None
+            else:
+                cam = mujoco.MjvCamera()
+                cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+                cam.fixedcamid = cid
+                self._cams[name] = cam
+        return self._cams[name]
+
+    def scene(self, data: Any, camera: str, *, drone_pos: np.ndarray | None = None) -> Any:
+        """Wait for a free scene, fill it from ``data`` seen from ``camera`` and return it.
+
+        The caller may append geoms (overlay) before :meth:`submit`.
+        """
+        import mujoco
+
+        self._raise()
+        cam = self.camera(camera)
+        if cam is None:
+            assert self._follow is not None
+            cam = self._follow.update(data)
+        slot = self._free.get()
+        self._raise()
+        scn = self.scenes[slot]
+        if self.lod.lod_px > 0 and self.n:
+            mujoco.mjv_updateCamera(self.model, data, cam, scn)
+            eye = 0.5 * (np.asarray(scn.camera[0].pos) + np.asarray(scn.camera[1].pos))
+            fovy = (
+                float(self.model.cam_fovy[cam.fixedcamid])
+                if cam.type == mujoco.mjtCamera.mjCAMERA_FIXED
+                else float(self.model.vis.global_.fovy)
+            )
+            pos = data.xpos[1 : self.n + 1] if drone_pos is None else drone_pos
+            self.lod.apply(pos, eye, fovy, self.height)
+        mujoco.mjv_updateScene(
+            self.model, data, self.option, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn
+        )
+        from mjswarm.viz.quality import add_blob_shadows, apply_flags
+
+        apply_flags(scn, self.preset)
+        if self.preset.blob_shadows and self.n:
+            pos = np.asarray(data.xpos[1 : self.n + 1] if drone_pos is None else drone_pos)
+            if pos.shape[0] > MAX_BLOB_SHADOWS:  # the nearest to the camera only
+                eye = 0.5 * (np.asarray(scn.camera[0].pos) + np.asarray(scn.camera[1].pos))
+                dist = np.linalg.norm(pos - eye, axis=1)
+                pos = pos[np.argpartition(dist, MAX_BLOB_SHADOWS)[:MAX_BLOB_SHADOWS]]
+            add_blob_shadows(scn, pos, 0.5 * self.span)
+        self._slot = slot
+        return scn
+
+    def submit(self, out: int = 0, caption: Any = None) -> None:
+        """Hand the scene last returned by :meth:`scene` to the renderer, for encoder ``out``."""
+        slot, self._slot = self._slot, -1
+        if slot < 0:
+            raise RuntimeError("submit() without scene()")
+        self._jobs.put((slot, out, caption))
+        self.frames += 1
+
+    def close(self) -> None:
+        """Render what is queued, finish every file and free the OpenGL context."""
+        if self._thread.is_alive():
+            self._jobs.put(None)
+            self._thread.join()
+        self._close_encoders()
+        self._raise()
+
+    @property
+    def fps_wall(self) -> float:
+        """Frames per wall second since the pipeline opened."""
+        wall = time.perf_counter() - self._t0
+        return self.frames / wall if wall > 0 else float("inf")
+
+    def _close_encoders(self) -> None:
+        errors = []
+        for enc in self.encoders:
+            try:
+                enc.close()
+            except OSError as exc:
+                errors.append(exc)
+        self.encoders = []
+        if errors and self._error is None:
+            self._error = errors[0]
+
+    def _raise(self) -> None:
+        if self._error is not None:
+            exc, self._error = self._error, None
+            if isinstance(exc, (MjswarmError, OSError)):
+                raise exc
+            raise render_error(exc)
+
+    # ------------------------------------------------------------ render thread
+    def _run(self) -> None:
+        import mujoco
+
+        try:
+            gl = mujoco.GLContext(self.width, self.height)
+            gl.make_current()
+            ctx = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100)
+            mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, ctx)
+            self.renderer_name = gl_renderer_name()
+        except BaseException as exc:  # noqa: BLE001 - reported in the caller's thread
+            self._error = exc
+            self._ready.set()
+            return
+        self._ready.set()
+        rect = mujoco.MjrRect(0, 0, self.width, self.height)
+        buf = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        try:
+            while True:
+                job = self._jobs.get()
+                if job is None:
+                    break
+                slot, out, caption = job
+                if self._error is not None:
+                    self._free.put(slot)
+                    continue
+                try:
+                    t0 = time.perf_counter()
+                    mujoco.mjr_render(rect, self.scenes[slot], ctx)
+                    mujoco.mjr_readPixels(buf, None, rect, ctx)
+                    self.render_s += time.perf_counter() - t0
+                    self._free.put(slot)
+                    if self.annotate is not None:
+                        frame = self.annotate(np.flipud(buf), caption)
+                    else:
+                        frame = buf
+                    self.encoders[out].write(frame)
+                except BaseException as exc:  # noqa: BLE001 - reported in the caller's thread
+                    self._error = exc
+                    self._free.put(slot)
+        finally:
+            ctx.free()
+            gl.free()
+
+
+def gl_renderer_name() -> str:
+    """The current OpenGL context's renderer string (e.g. ``llvmpipe`` or a GPU's name)."""
+    try:
+        from OpenGL import GL
+
+        raw = GL.glGetString(GL.GL_RENDERER)
+        return raw.decode() if isinstance(raw, bytes) else str(raw or "")
+    except Exception:  # noqa: BLE001 - informational only
+        return ""
 
 
 class VideoHook:
@@ -136,9 +482,14 @@ class VideoHook:
         path: the temporary mp4 path being written.
         width, height: frame size [px].
         fps: frames per second of simulated time.
-        camera: a camera name of the scene (``chase``, ``top``, ``overview``...).
+        camera: a camera name of the scene (``chase``, ``top``, ``overview``...) or ``follow``.
         decorate: optional ``f(renderer_scene, sim)`` adding geoms (trails, markers).
-        annotate: optional ``f(frame, sim) -> frame`` drawing on the rendered image (text).
+        annotate: optional ``f(frame, caption) -> frame`` drawing on the rendered image (text);
+            it runs in the render thread, so it reads only ``caption``.
+        caption: optional ``f(sim) -> caption``, run at the frame's instant in the
+            simulation's thread, whose value ``annotate`` receives (default: ``None``).
+        quality: the render preset (name or :class:`~mjswarm.viz.quality.RenderQuality`).
+        colors: ``(N, 4)`` drone colours for the canopies (``None``: the airframe's).
     """
 
     def __init__(
@@ -151,26 +502,43 @@ class VideoHook:
         camera: str,
         decorate: Callable[[Any, Any], None] | None = None,
         annotate: Callable[[np.ndarray, Any], np.ndarray] | None = None,
+        caption: Callable[[Any], Any] | None = None,
+        quality: Any = None,
+        colors: np.ndarray | None = None,
     ) -> None:
         check_video_size(width, height)
+        from mjswarm.viz.quality import quality as get_quality
+
         self.path = path
         self.width, self.height, self.fps = width, height, fps
         self.camera = camera
         self.decorate = decorate
         self.annotate = annotate
-        self.renderer: Any = None
-        self.encoder: FrameEncoder | None = None
+        self.caption = caption
+        self.quality = get_quality(quality)
+        self.colors = colors
+        self.pipeline: FramePipeline | None = None
         self._next = 0.0
+        self._frames = 0
+        self.fps_wall = 0.0  # frames per wall second, once closed
+        self.renderer_name = ""
 
     def start(self, sim: Any) -> None:
         """Open renderer and encoder; render the initial frame."""
-        import mujoco
-
-        if mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_CAMERA, self.camera) < 0:
-            names = [sim.model.camera(i).name for i in range(sim.model.ncam)]
-            raise ConfigError(f"unknown camera {self.camera!r}; valid: {', '.join(names)}")
-        self.renderer = mujoco.Renderer(sim.model, self.height, self.width)
-        self.encoder = FrameEncoder(self.path, self.width, self.height, self.fps)
+        check_camera(sim.model, self.camera)
+        self.pipeline = FramePipeline(
+            sim.model,
+            [self.path],
+            width=self.width,
+            height=self.height,
+            fps=self.fps,
+            quality=self.quality,
+            n_drones=sim.n,
+            leader=int(sim.mission.drones.leader),
+            span=2.0 * float(sim.airframe.collision_radius),
+            colors=self.colors,
+            annotate=self.annotate,
+        )
         self._next = 0.0
         self._frame(sim)
 
@@ -180,26 +548,30 @@ class VideoHook:
             self._frame(sim)
 
     def _frame(self, sim: Any) -> None:
-        assert self.renderer is not None and self.encoder is not None
-        self.renderer.update_scene(sim.data, camera=self.camera)
+        assert self.pipeline is not None
+        pos = getattr(sim, "pos", None)  # a hook's view has it; a bare Simulation does not
+        scn = self.pipeline.scene(
+            sim.data, self.camera, drone_pos=None if pos is None else np.asarray(pos)
+        )
         if self.decorate is not None:
-            self.decorate(self.renderer.scene, sim)
-        frame = self.renderer.render()
-        if self.annotate is not None:
-            frame = self.annotate(frame, sim)
-        self.encoder.write(frame)
+            self.decorate(scn, sim)
+        caption = self.caption(sim) if self.caption is not None else None
+        self.pipeline.submit(0, caption)
         self._next += 1.0 / self.fps
 
     def close(self, sim: Any, ok: bool) -> None:
         """Finish the file and free the OpenGL context."""
         del sim, ok
-        if self.encoder is not None:
-            self.encoder.close()
-        if self.renderer is not None:
-            self.renderer.close()
-            self.renderer = None
+        if self.pipeline is not None:
+            pipeline, self.pipeline = self.pipeline, None
+            self._frames = pipeline.frames
+            self.fps_wall = pipeline.fps_wall
+            self.renderer_name = pipeline.renderer_name
+            pipeline.close()
 
     @property
     def frames(self) -> int:
-        """Frames written so far."""
-        return self.encoder.frames if self.encoder is not None else 0
+        """Frames rendered so far."""
+        if self.pipeline is not None:
+            return self.pipeline.frames
+        return self._frames

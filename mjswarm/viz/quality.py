@@ -1,0 +1,278 @@
+"""Render presets, the render-only model copy, drone colours on the airframe and level of detail.
+
+Three presets (:data:`QUALITIES`; ``--quality`` on ``sim`` and ``replay``, mission key
+``render.quality``, default ``normal``) set MuJoCo's own visual quality:
+
+- ``numslices`` / ``numstacks``: the tessellation of MuJoCo's built-in primitives (spheres,
+  cylinders, capsules, ellipsoids), made once when the OpenGL context is created;
+- ``offsamples``: multisampling of the offscreen buffer (anti-aliasing; on software OpenGL it
+  is the largest single cost);
+- ``shadowsize``: the shadow map's side [texels]; ``shadows`` turns the sun's shadow map on
+  (``mjRND_SHADOW``); no preset does: on software OpenGL it cost 1.4x (1024 map) to 2.3x (2048)
+  the frame time of ``normal``, so the presets use blob shadows; a custom
+  :class:`RenderQuality` may turn it on;
+- ``reflection``: the reflection pass (``mjRND_REFLECTION``; the project's floor reflects
+  nothing, so every preset has it off);
+- ``blob_shadows``: a soft dark disc on the floor under each drone, fading with height (one
+  geom per drone, far cheaper than a shadow map on software OpenGL), so that height reads;
+- ``lod_px``: level of detail: a drone whose span (twice the collision radius) covers fewer
+  pixels than this at the frame's camera loses its small parts (motors, propeller discs,
+  canopy) and keeps hub and arms, the parts that show at that size (0: always full detail).
+
+Everything here acts on a *copy* of the model (:func:`render_model`): the simulated model is
+never touched, so physics, recordings and scene files are the same whatever the preset.
+In that copy the sun casts shadows (when the preset has them), each drone's canopy takes the
+drone's overlay colour (:func:`mjswarm.viz.overlay.drone_colors`; the leader magenta), so a
+drone reads as itself in the video even without markers, and the propeller discs are drawn
+light (the front one red) so that they show against the dark floor.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+
+__all__ = [
+    "QUALITIES",
+    "DroneLOD",
+    "RenderQuality",
+    "add_blob_shadows",
+    "apply_flags",
+    "quality",
+    "render_model",
+]
+
+
+@dataclass(frozen=True)
+class RenderQuality:
+    """One render preset (see the module docstring for each field)."""
+
+    name: str
+    numslices: int
+    numstacks: int
+    offsamples: int
+    shadowsize: int
+    shadows: bool
+    reflection: bool
+    lod_px: float
+    blob_shadows: bool
+
+
+#: the presets, cheapest first; ``normal`` is the default
+QUALITIES: dict[str, RenderQuality] = {
+    "draft": RenderQuality("draft", 10, 5, 0, 1024, False, False, 24.0, False),
+    "normal": RenderQuality("normal", 20, 10, 0, 1024, False, False, 16.0, True),
+    "high": RenderQuality("high", 28, 16, 4, 1024, False, False, 8.0, True),
+}
+DEFAULT_QUALITY = "normal"
+
+
+def quality(name: str | RenderQuality | None) -> RenderQuality:
+    """The preset called ``name`` (``None``: the default).
+
+    Raises:
+        ConfigError: an unknown name, listing the valid ones.
+    """
+    if isinstance(name, RenderQuality):
+        return name
+    key = DEFAULT_QUALITY if name is None else str(name)
+    if key not in QUALITIES:
+        raise ConfigError(f"unknown render quality {key!r}; valid: {', '.join(QUALITIES)}")
+    return QUALITIES[key]
+
+
+def render_model(
+    model: Any,
+    preset: RenderQuality,
+    *,
+    colors: np.ndarray | None = None,
+) -> Any:
+    """A copy of ``model`` with the preset's visual settings, for rendering only.
+
+    Args:
+        model: the simulated ``MjModel`` (not modified).
+        preset: the render preset.
+        colors: ``(N, 4)`` drone colours; each drone's canopy takes its colour (drones are
+            bodies ``1..N``; airframes without a ``canopy`` geom keep their colours).
+    """
+    m = copy.copy(model)  # mj_copyModel: same layout, so the simulation's MjData fits it
+    q = m.vis.quality
+    q.numslices, q.numstacks = preset.numslices, preset.numstacks
+    q.offsamples = preset.offsamples
+    q.shadowsize = preset.shadowsize
+    # near clipping plane at most NEAR_CLIP metres (MuJoCo scales it by the extent, which for
+    # a large arena puts it metres away and cuts a close camera's view of the drone)
+    extent = max(float(m.stat.extent), 1e-9)
+    m.vis.map.znear = min(float(m.vis.map.znear), NEAR_CLIP / extent)
+    if preset.shadows and m.nlight:
+        m.light_castshadow[:] = 0
+        m.light_castshadow[_sun(m)] = 1
+    else:
+        m.light_castshadow[:] = 0
+    if colors is not None:
+        for i, gid in _canopies(m, len(colors)):
+            m.geom_rgba[gid] = colors[i]
+        for gid, front in _props(m, len(colors)):
+            m.geom_rgba[gid] = PROP_FRONT_RGBA if front else PROP_RGBA
+    return m
+
+
+def apply_flags(scene: Any, preset: RenderQuality) -> None:
+    """Set an ``mjvScene``'s shadow and reflection flags from the preset."""
+    import mujoco
+
+    flags = mujoco.mjtRndFlag
+    scene.flags[flags.mjRND_SHADOW] = int(preset.shadows)
+    scene.flags[flags.mjRND_REFLECTION] = int(preset.reflection)
+
+
+#: the render copy's near clipping distance, at most [m]
+NEAR_CLIP = 0.2
+
+#: blob shadow colour (alpha at the floor) and the height [m] over which it fades to half
+SHADOW_RGBA = (0.0, 0.0, 0.0, 0.45)
+SHADOW_FADE = 20.0
+
+
+def add_blob_shadows(scene: Any, pos: np.ndarray, radius: float, floor_z: float = 0.0) -> int:
+    """Append one flat dark disc per drone on the floor below it; returns the discs added.
+
+    Disc radius ``radius`` [m]; alpha ``0.45 / (1 + h / 20 m)`` at height ``h`` above the floor
+    (a drone on the floor casts the darkest one). Drones below the floor get none.
+    """
+    import mujoco
+
+    p = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
+    h = p[:, 2] - floor_z
+    added = 0
+    mat = np.eye(3).ravel()
+    size = np.array([radius, radius, 0.002])
+    for i in range(p.shape[0]):
+        if h[i] < 0 or scene.ngeom >= scene.maxgeom:
+            continue
+        g = scene.geoms[scene.ngeom]
+        rgba = np.array(SHADOW_RGBA, dtype=np.float32)
+        rgba[3] = SHADOW_RGBA[3] / (1.0 + h[i] / SHADOW_FADE)
+        centre = np.array([p[i, 0], p[i, 1], floor_z + 0.02])
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, size, centre, mat, rgba)
+        g.category = mujoco.mjtCatBit.mjCAT_DECOR
+        g.emission = 0.0
+        g.specular = 0.0
+        g.shininess = 0.0
+        scene.ngeom += 1
+        added += 1
+    return added
+
+
+def _sun(m: Any) -> int:
+    import mujoco
+
+    lid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_LIGHT, "sun")
+    return lid if lid >= 0 else 0
+
+
+def _drone_bodies(m: Any, n: int) -> range:
+    return range(1, min(n, m.nbody - 1) + 1)
+
+
+#: propeller discs in a video: light, so that they show against the dark floor; the front
+#: one (``prop1``, on body +x) red, so that the heading reads
+PROP_RGBA = (0.85, 0.86, 0.9, 0.6)
+PROP_FRONT_RGBA = (0.95, 0.25, 0.2, 0.7)
+
+
+def _props(m: Any, n: int) -> list[tuple[int, bool]]:
+    out = []
+    for body in _drone_bodies(m, n):
+        for gid in range(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body]):
+            name = m.geom(gid).name
+            tail = name.rsplit("/", 1)[-1]
+            if tail.startswith("prop") and tail[4:].isdigit():
+                out.append((gid, tail == "prop1"))
+    return out
+
+
+def _canopies(m: Any, n: int) -> list[tuple[int, int]]:
+    out = []
+    for i, body in enumerate(_drone_bodies(m, n)):
+        for gid in range(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body]):
+            if m.geom(gid).name.endswith("canopy"):
+                out.append((i, gid))
+    return out
+
+
+#: airframe parts that stay when a drone is drawn coarse (name suffixes)
+CORE_PARTS = ("hub", "arm_x", "arm_y")
+
+
+class DroneLOD:
+    """Per-frame level of detail of the drones of a render model.
+
+    The detail geoms of drone ``i`` (visual geoms of its body other than :data:`CORE_PARTS`)
+    are hidden, by setting their alpha to 0 in the render model (MuJoCo then leaves them out
+    of the scene), when the drone's span covers fewer than ``lod_px`` pixels.
+
+    Args:
+        model: the render model (from :func:`render_model`; modified per frame).
+        n: number of drones (bodies ``1..n``).
+        span: a drone's size [m] (twice the collision radius).
+        lod_px: the threshold [px] (0: always full detail).
+    """
+
+    def __init__(self, model: Any, n: int, *, span: float, lod_px: float) -> None:
+        self.model = model
+        self.span = float(span)
+        self.lod_px = float(lod_px)
+        rows: list[list[int]] = []
+        for body in _drone_bodies(model, n):
+            ids = []
+            for gid in range(
+                model.body_geomadr[body], model.body_geomadr[body] + model.body_geomnum[body]
+            ):
+                visual = model.geom_contype[gid] == 0 and model.geom_conaffinity[gid] == 0
+                core = model.geom(gid).name.endswith(CORE_PARTS)
+                if visual and not core:
+                    ids.append(gid)
+            rows.append(ids)
+        width = max((len(r) for r in rows), default=0)
+        # pad ragged rows with the row's first id (harmless repeats)
+        self.ids = np.array(
+            [r + [r[0]] * (width - len(r)) if r else [] for r in rows if r], dtype=np.intp
+        )
+        self.has = np.array([bool(r) for r in rows])
+        self.alpha = model.geom_rgba[self.ids, 3].copy() if self.ids.size else np.zeros((0, 0))
+        self.coarse = np.zeros(self.ids.shape[0], dtype=bool)
+
+    def pixels(self, pos: np.ndarray, eye: np.ndarray, fovy_deg: float, height: int) -> np.ndarray:
+        """Span of each drone on screen [px] for drones at ``pos`` ``(N, 3)``."""
+        dist = np.maximum(np.linalg.norm(np.asarray(pos) - eye, axis=1), 1e-6)
+        focal = 0.5 * height / math.tan(math.radians(0.5 * fovy_deg))
+        return self.span * focal / dist
+
+    def apply(self, pos: np.ndarray, eye: np.ndarray, fovy_deg: float, height: int) -> int:
+        """Hide or show detail by distance; returns the number of drones drawn coarse."""
+        if self.lod_px <= 0 or not self.ids.size:
+            return 0
+        px = self.pixels(np.asarray(pos)[self.has], eye, fovy_deg, height)
+        coarse = px < self.lod_px
+        if np.array_equal(coarse, self.coarse):
+            return int(coarse.sum())
+        rgba = self.model.geom_rgba
+        rgba[self.ids, 3] = np.where(coarse[:, None], 0.0, self.alpha)
+        self.coarse = coarse
+        return int(coarse.sum())
+
+
+def check_quality_name(name: Any, where: str) -> str:
+    """``name`` if it is a preset's name, else a :class:`ConfigError` naming ``where``."""
+    if not isinstance(name, str) or name not in QUALITIES:
+        raise ConfigError(
+            f"{where}: unknown render quality {name!r}; valid: {', '.join(QUALITIES)}"
+        )
+    return name

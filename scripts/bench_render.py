@@ -1,0 +1,268 @@
+"""Rendering benchmark: the render presets beside MuJoCo's bare renderer, in one process.
+
+For one scene, camera and frame size it measures, frames per second (median of ``--repeats``):
+
+- ``bare``: ``mujoco.Renderer`` on the scene's model at MuJoCo's default visual settings
+  (``numslices`` 28, ``numstacks`` 16, ``offsamples`` 4), ``update_scene`` + ``render`` only:
+  no overlay, no encoding, no simulation; the baseline every ratio divides by;
+- each preset (``draft``, ``normal``, ``high``): :class:`mjswarm.viz.video.FramePipeline`
+  filling the scene, drawing the overlay (trails and markers, as ``sim --video`` does by
+  default), rendering and encoding to an mp4, the file closed.
+
+The repeats interleave bare and presets, so a machine whose load changes affects all alike.
+With ``--e2e`` it also times the command line end to end (subprocesses, wall clock):
+``mjswarm sim SCENE --out`` (simulation only), ``mjswarm sim SCENE --video`` and
+``mjswarm replay REC --video`` per preset, and reports frames/s and the ratio to ``bare``.
+
+Examples::
+
+    MUJOCO_GL=egl python scripts/bench_render.py scenes/hexagon_dynamic.xml
+    MUJOCO_GL=egl python scripts/bench_render.py scenes/hexagon_dynamic.xml --e2e --seconds 60
+    MUJOCO_GL=egl python scripts/bench_render.py --drones 256 --e2e --seconds 10
+
+``--drones N`` films the grid scene of ``scripts/bench.py`` with N drones instead of a file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+PRESETS = ("draft", "normal", "high")
+
+
+def _scene_file(args: argparse.Namespace, tmp: Path) -> Path:
+    if args.drones:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from bench import swarm_mission  # type: ignore[import-not-found]
+
+        mission = swarm_mission(args.drones, duration=max(args.seconds, 1.0))
+        path = tmp / f"bench_{args.drones}.yaml"
+        path.write_text(json.dumps(mission))  # JSON is YAML
+        return path
+    return Path(args.scene)
+
+
+def bench_frames(scene_path: Path, args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
+    """In-process frames/s of bare and of each preset (see the module docstring)."""
+    import mujoco
+    import numpy as np
+
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
+    from mjswarm.viz.overlay import Overlay
+    from mjswarm.viz.video import FramePipeline
+
+    scene = load_scene(scene_path)
+    sim = Simulation(scene)
+    ticks = int(round(args.settle / sim.dt_control))
+    ov = Overlay.for_simulation(sim)
+    for k in range(ticks):
+        sim.step()
+        if k % 3 == 0:
+            ov.update(sim.time, np.asarray(sim.view.pos))
+    w, h, cam, n = args.width, args.height, args.camera, args.frames
+    bare_model = scene.model  # the scene as compiled: MuJoCo's default visual settings
+    out: dict[str, list[float]] = {"bare": [], **{p: [] for p in PRESETS}}
+    info: dict[str, Any] = {}
+    for _ in range(args.repeats):
+        r = mujoco.Renderer(bare_model, h, w)
+        r.update_scene(sim.data, camera=cam)
+        r.render()  # warm
+        t0 = time.perf_counter()
+        for _ in range(n):
+            r.update_scene(sim.data, camera=cam)
+            r.render()
+        out["bare"].append(n / (time.perf_counter() - t0))
+        info["bare_ngeom"] = int(r.scene.ngeom)
+        r.close()
+        for preset in PRESETS:
+            pipe = FramePipeline(
+                scene.model,
+                [tmp / f"{preset}.mp4"],
+                width=w,
+                height=h,
+                fps=30,
+                quality=preset,
+                n_drones=sim.n,
+                leader=int(sim.mission.drones.leader),
+                span=2.0 * float(sim.airframe.collision_radius),
+                colors=ov.colors,
+            )
+            t0 = time.perf_counter()  # the context's creation is paid once per video
+            for _ in range(n):
+                scn = pipe.scene(sim.data, cam, drone_pos=np.asarray(sim.view.pos))
+                if not args.no_overlay:
+                    ov.draw(scn)
+                info[f"{preset}_ngeom"] = int(scn.ngeom)
+                pipe.submit()
+            pipe.close()
+            out[preset].append(n / (time.perf_counter() - t0))
+            info["renderer"] = pipe.renderer_name
+    fps = {k: statistics.median(v) for k, v in out.items()}
+    return {"fps": fps, "runs": out, **info}
+
+
+def pictures(scene_path: Path, args: argparse.Namespace, tmp: Path, out_dir: Path) -> list[Path]:
+    """One PNG per preset and camera (``chase`` with the default overlay, ``follow``)."""
+    import numpy as np
+    from PIL import Image
+
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
+    from mjswarm.viz.overlay import Overlay
+    from mjswarm.viz.video import FramePipeline
+
+    scene = load_scene(scene_path)
+    sim = Simulation(scene)
+    ov = Overlay.for_simulation(sim)
+    for k in range(int(round(args.settle / sim.dt_control))):
+        sim.step()
+        if k % 3 == 0:
+            ov.update(sim.time, np.asarray(sim.view.pos))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for preset in PRESETS:
+        for cam in ("chase", "follow"):
+            got: list[np.ndarray] = []
+
+            def grab(frame: np.ndarray, _cap: Any, got: list[np.ndarray] = got) -> np.ndarray:
+                got.append(frame.copy())
+                return frame
+
+            pipe = FramePipeline(
+                scene.model,
+                [tmp / "pic.mp4"],
+                width=args.width,
+                height=args.height,
+                fps=30,
+                quality=preset,
+                n_drones=sim.n,
+                leader=int(sim.mission.drones.leader),
+                span=2.0 * float(sim.airframe.collision_radius),
+                colors=ov.colors,
+                annotate=grab,
+            )
+            scn = pipe.scene(sim.data, cam, drone_pos=np.asarray(sim.view.pos))
+            if cam == "chase":
+                ov.draw(scn)
+            pipe.submit()
+            pipe.close()
+            img = Image.fromarray(got[0]).quantize(colors=96, method=Image.Quantize.FASTOCTREE)
+            path = out_dir / f"render_{preset}_{cam}.png"
+            img.save(path, optimize=True)
+            written.append(path)
+    return written
+
+
+def _timed(cmd: list[str]) -> tuple[float | str, float]:
+    """``(wall seconds or the error line when it fails, CPU seconds)`` of ``cmd``.
+
+    The CPU seconds (user + system, the command and its children: render threads, ffmpeg)
+    say what the run costs apart from other jobs sharing the machine.
+    """
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    if proc.returncode != 0:
+        return f"failed: {proc.stderr.strip()[-300:]}", cpu
+    return wall, cpu
+
+
+def bench_e2e(
+    scene_path: Path, args: argparse.Namespace, tmp: Path, bare_fps: float
+) -> list[dict[str, Any]]:
+    """Wall time of ``sim --out``, ``sim --video`` and ``replay --video`` per preset."""
+    exe = [sys.executable, "-m", "mjswarm.cli"]
+    dur = ["--duration", str(args.seconds)]
+    size = ["--width", str(args.width), "--height", str(args.height), "--camera", args.camera]
+    rec = tmp / "rec.npz"
+    frames = int(args.seconds * 30) + 1
+    runs: list[tuple[str, list[str]]] = [
+        ("sim --out (no video)", [*exe, "sim", str(scene_path), "--out", str(rec), *dur])
+    ]
+    for preset in args.e2e_presets:
+        q = ["--quality", preset]
+        vid = str(tmp / f"e2e_{preset}.mp4")
+        sim = [*exe, "sim", str(scene_path), "--video", vid, *dur, *size, *q]
+        runs.append((f"sim --video {preset}", sim))
+        replay = [*exe, "replay", str(rec), "--video", vid, *size, *q]
+        runs.append((f"replay --video {preset}", replay))
+    rows: list[dict[str, Any]] = []
+    for what, cmd in runs:
+        wall, cpu = _timed([*cmd, "-q"])
+        row: dict[str, Any] = {"what": what, "wall_s": wall, "cpu_s": cpu}
+        if isinstance(wall, float) and "--video" in cmd:
+            row["fps"] = frames / wall
+            row["ratio_to_bare"] = row["fps"] / bare_fps
+        rows.append(row)
+    return rows
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scene", nargs="?", default="scenes/hexagon_dynamic.xml")
+    ap.add_argument("--drones", type=int, default=0, help="film scripts/bench.py's N-drone grid")
+    ap.add_argument("--width", type=int, default=640)
+    ap.add_argument("--height", type=int, default=480)
+    ap.add_argument("--camera", default="chase")
+    ap.add_argument("--frames", type=int, default=30, help="frames per measurement")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--settle", type=float, default=10.0, help="simulated seconds before filming")
+    ap.add_argument("--e2e", action="store_true", help="also time the command line end to end")
+    ap.add_argument("--seconds", type=float, default=60.0, help="--e2e: simulated seconds")
+    ap.add_argument("--e2e-presets", nargs="+", default=["normal"], choices=PRESETS)
+    ap.add_argument("--no-overlay", action="store_true", help="presets without trails/markers")
+    ap.add_argument("--pictures", metavar="DIR", help="write one PNG per preset and camera")
+    ap.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = ap.parse_args()
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        scene_path = _scene_file(args, tmp)
+        if args.pictures:
+            for p in pictures(scene_path, args, tmp, Path(args.pictures)):
+                print(f"{p} {p.stat().st_size // 1024} KB")
+            return 0
+        res = bench_frames(scene_path, args, tmp)
+        if args.e2e:
+            res["e2e"] = bench_e2e(scene_path, args, tmp, res["fps"]["bare"])
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    fps = res["fps"]
+    print(
+        f"{scene_path.name} {args.width}x{args.height} camera {args.camera}, "
+        f"renderer {res.get('renderer') or '?'}, median of {args.repeats} x {args.frames} frames"
+    )
+    print(f"{'':8s} {'frames/s':>9s} {'x bare':>7s} {'geoms':>6s}")
+    for k in ("bare", *PRESETS):
+        print(f"{k:8s} {fps[k]:9.1f} {fps[k] / fps['bare']:7.2f} {res.get(k + '_ngeom', 0):6d}")
+    for row in res.get("e2e", []):
+        if isinstance(row["wall_s"], str):
+            print(f"{row['what']:26s} {row['wall_s']}")
+            continue
+        extra = (
+            f" {row['fps']:6.1f} frames/s, {row['ratio_to_bare']:.2f} x bare"
+            if "fps" in row
+            else ""
+        )
+        print(f"{row['what']:26s} {row['wall_s']:7.1f} s ({row['cpu_s']:6.1f} s CPU){extra}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

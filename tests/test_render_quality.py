@@ -1,0 +1,272 @@
+"""Render presets, the render-only model copy, drone level of detail, blob shadows, the
+threaded frame pipeline (orientation, both readback paths) and the follow camera.
+
+Hand numbers: a drone of span 0.7 m seen from 10 m with a 45 deg vertical field of view
+on a 480 px high frame covers 0.7 * (240 / tan 22.5 deg) / 10 = 40.56 px.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from mjswarm.errors import ConfigError
+from mjswarm.scene.mission import mission_from_dict
+from mjswarm.viz.quality import (
+    QUALITIES,
+    SHADOW_FADE,
+    SHADOW_RGBA,
+    DroneLOD,
+    add_blob_shadows,
+    quality,
+    render_model,
+)
+
+TINY = Path(__file__).parent / "data" / "tiny.yaml"
+
+
+@pytest.fixture(scope="module")
+def scene():
+    from mjswarm.scene.builder import load_scene
+
+    return load_scene(TINY)
+
+
+def test_presets_cheapest_first_and_default_normal() -> None:
+    assert list(QUALITIES) == ["draft", "normal", "high"]
+    assert quality(None) is QUALITIES["normal"]
+    assert quality("high").numslices == 28 and quality("high").offsamples == 4  # today's
+    slices = [QUALITIES[k].numslices for k in QUALITIES]
+    assert slices == sorted(slices)
+    with pytest.raises(ConfigError, match="unknown render quality 'ultra'; valid: draft"):
+        quality("ultra")
+
+
+def test_mission_render_quality_key() -> None:
+    import yaml
+
+    raw = yaml.safe_load(TINY.read_text())
+    assert mission_from_dict(raw, origin="t").render.quality == "normal"
+    raw["render"] = {"quality": "draft"}
+    assert mission_from_dict(raw, origin="t").render.quality == "draft"
+    for bad in ("ultra", 3, None):
+        raw["render"] = {"quality": bad}
+        with pytest.raises(ConfigError, match="render.quality"):
+            mission_from_dict(raw, origin="t")
+
+
+def test_render_model_is_a_copy_with_the_preset(scene) -> None:
+    from mjswarm.viz.overlay import drone_colors
+
+    m = scene.model
+    before = (m.vis.quality.numslices, m.geom_rgba.copy(), m.light_castshadow.copy())
+    colors = drone_colors(scene.n, 0)
+    r = render_model(m, QUALITIES["draft"], colors=colors)
+    assert r is not m
+    assert (r.vis.quality.numslices, r.vis.quality.numstacks) == (10, 5)
+    assert r.vis.quality.offsamples == 0
+    assert m.vis.quality.numslices == before[0]  # the simulated model is untouched
+    np.testing.assert_array_equal(m.geom_rgba, before[1])
+    np.testing.assert_array_equal(m.light_castshadow, before[2])
+    for i, name in enumerate(scene.mission.drones.names):
+        gid = r.geom(f"{name}/canopy").id
+        np.testing.assert_array_equal(r.geom_rgba[gid], colors[i])  # canopy in the drone's colour
+    # physics arrays are bit-identical in the copy
+    for field in ("body_mass", "body_inertia", "geom_size", "geom_contype", "geom_conaffinity"):
+        np.testing.assert_array_equal(getattr(r, field), getattr(m, field))
+
+
+def test_lod_hides_small_parts_of_far_drones_only(scene) -> None:
+    import mujoco
+
+    r = render_model(scene.model, QUALITIES["normal"])
+    lod = DroneLOD(r, scene.n, span=0.7, lod_px=30.0)
+    eye = np.zeros(3)
+    pos = np.array([[10.0, 0.0, 0.0], [0.0, 30.0, 0.0], [0.0, 0.0, 5.0]])
+    px = lod.pixels(pos, eye, 45.0, 480)
+    focal = 240.0 / math.tan(math.radians(22.5))
+    np.testing.assert_allclose(px, 0.7 * focal / np.array([10.0, 30.0, 5.0]))
+    assert px[0] == pytest.approx(40.56, abs=0.01)
+    assert lod.apply(pos, eye, 45.0, 480) == 1  # only the drone 30 m away is coarse
+    names = scene.mission.drones.names
+    for i, name in enumerate(names):
+        for part in ("canopy", "motor1", "prop3"):
+            alpha = r.geom_rgba[r.geom(f"{name}/{part}").id, 3]
+            assert (alpha == 0) == (i == 1), (name, part)
+        for part in ("hub", "arm_x", "arm_y"):  # the shape that shows at a few pixels
+            assert r.geom_rgba[r.geom(f"{name}/{part}").id, 3] > 0
+    # MuJoCo leaves the hidden parts out of the scene: 9 fewer geoms for the coarse drone
+    data = mujoco.MjData(r)
+    mujoco.mj_forward(r, data)
+    scn = mujoco.MjvScene(r, 2000)
+    opt, cam = mujoco.MjvOption(), mujoco.MjvCamera()
+    mujoco.mjv_updateScene(r, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
+    coarse = scn.ngeom
+    lod.apply(pos * 0.1, eye, 45.0, 480)  # all near: full detail back
+    mujoco.mjv_updateScene(r, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
+    assert scn.ngeom - coarse == 9
+    assert DroneLOD(r, scene.n, span=0.7, lod_px=0.0).apply(pos, eye, 45.0, 480) == 0
+
+
+def test_blob_shadows_fade_with_height(scene) -> None:
+    import mujoco
+
+    scn = mujoco.MjvScene(scene.model, 10)
+    pos = np.array([[1.0, 2.0, 0.0], [0.0, 0.0, SHADOW_FADE], [5.0, 5.0, -1.0]])
+    assert add_blob_shadows(scn, pos, 0.35) == 2  # none for the drone below the floor
+    g0, g1 = scn.geoms[0], scn.geoms[1]
+    assert g0.rgba[3] == pytest.approx(SHADOW_RGBA[3])
+    assert g1.rgba[3] == pytest.approx(SHADOW_RGBA[3] / 2)  # half at SHADOW_FADE
+    np.testing.assert_allclose(g0.pos, [1.0, 2.0, 0.02])
+    np.testing.assert_allclose(g0.size[:2], [0.35, 0.35])
+    full = mujoco.MjvScene(scene.model, 1)
+    assert add_blob_shadows(full, pos, 0.35) == 1  # never past maxgeom
+
+
+@pytest.mark.usefixtures("renderer_available")
+@pytest.mark.parametrize("caption", [False, True])
+def test_pipeline_frames_match_the_bare_renderer(scene, tmp_path: Path, caption: bool) -> None:
+    """Both readback paths (ffmpeg flips, or a top-down frame for a caption) come out upright."""
+    import mujoco
+
+    from mjswarm.viz.video import FramePipeline
+
+    w, h = 96, 72
+    data = mujoco.MjData(scene.model)
+    mujoco.mj_forward(scene.model, data)
+    preset = QUALITIES["draft"]
+    seen: list[object] = []
+
+    def annotate(frame: np.ndarray, cap: object) -> np.ndarray:
+        seen.append(cap)
+        return frame
+
+    out = tmp_path / "p.mp4"
+    pipe = FramePipeline(
+        scene.model, [out], width=w, height=h, fps=10, quality=preset,
+        annotate=annotate if caption else None,
+    )  # fmt: skip
+    for k in range(3):
+        pipe.scene(data, "chase")
+        pipe.submit(0, f"frame {k}")
+    pipe.close()
+    assert pipe.frames == 3 and pipe.renderer_name
+    assert seen == (["frame 0", "frame 1", "frame 2"] if caption else [])
+    frames = iio.imread(out, index=None)
+    assert frames.shape == (3, h, w, 3)
+    ref_model = render_model(scene.model, preset)
+    with mujoco.Renderer(ref_model, h, w) as r:
+        r.update_scene(data, camera="chase")
+        ref = r.render().astype(float)
+    got = frames[1].astype(float)
+    assert np.abs(got - ref).mean() < 8.0  # the same picture, up to H.264
+    assert np.abs(got[::-1] - ref).mean() > 2 * np.abs(got - ref).mean()  # and not upside down
+
+
+@pytest.mark.usefixtures("renderer_available")
+def test_video_leaves_the_flight_bit_identical_and_follow_camera(
+    tmp_path: Path, tiny_yaml: Path, cli
+) -> None:
+    from mjswarm.io.record import load_recording
+
+    plain, filmed = tmp_path / "a.npz", tmp_path / "b.npz"
+    size = ("--width", "64", "--height", "48", "--fps", "10", "--duration", "1", "-q")
+    assert cli("sim", tiny_yaml, "--out", plain, "--duration", "1", "-q")[0] == 0
+    rc, _, err = cli(
+        "sim", tiny_yaml, "--out", filmed, "--video", tmp_path / "f.mp4",
+        "--camera", "follow", "--quality", "high", *size,
+    )  # fmt: skip
+    assert rc == 0, err
+    a, b = load_recording(plain), load_recording(filmed)
+    for key in ("pos", "quat", "vel", "omega", "rotor_speed"):
+        np.testing.assert_array_equal(a[key], b[key])
+    frames = iio.imread(tmp_path / "f.mp4", index=None)
+    assert frames.shape == (11, 48, 64, 3) and frames.std() > 5.0
+
+
+@pytest.mark.usefixtures("renderer_available")
+def test_bad_quality_and_camera_are_one_line_errors(tmp_path: Path, tiny_yaml: Path, cli) -> None:
+    rc, _, err = cli("sim", tiny_yaml, "--video", tmp_path / "x.mp4", "--quality", "ultra")
+    assert rc == 2 and "--quality" in err and "Traceback" not in err
+    rc, _, err = cli("sim", tiny_yaml, "--video", tmp_path / "x.mp4", "--camera", "nope", "-q")
+    assert rc == 2 and "follow" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.usefixtures("renderer_available")
+def test_mission_quality_is_the_default_and_the_flag_overrides_it(
+    tmp_path: Path, tiny_yaml: Path, cli
+) -> None:
+    import yaml
+
+    raw = yaml.safe_load(tiny_yaml.read_text())
+    raw["render"] = {"quality": "draft"}
+    mission = tmp_path / "draft.yaml"
+    mission.write_text(yaml.safe_dump(raw))
+    size = ("--width", "32", "--height", "32", "--fps", "5", "--duration", "0.4")
+    rc, _, err = cli("sim", mission, "--video", tmp_path / "a.mp4", *size)
+    assert rc == 0 and "quality draft" in err
+    rc, _, err = cli("sim", mission, "--video", tmp_path / "b.mp4", *size, "--quality", "high")
+    assert rc == 0 and "quality high" in err
+
+
+@pytest.mark.usefixtures("renderer_available")
+def test_blob_shadows_only_for_the_drones_nearest_the_camera(
+    scene, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import mujoco
+
+    from mjswarm.viz import video
+
+    data = mujoco.MjData(scene.model)
+    mujoco.mj_forward(scene.model, data)
+
+    def shadows(scn) -> list[np.ndarray]:
+        return [
+            np.array(g.pos)
+            for g in scn.geoms[: scn.ngeom]
+            if g.type == mujoco.mjtGeom.mjGEOM_CYLINDER and g.category == 4 and g.rgba[0] == 0
+        ]
+
+    pipe = video.FramePipeline(
+        scene.model, [tmp_path / "s.mp4"], width=32, height=32, fps=5, quality="normal",
+        n_drones=scene.n, span=0.7,
+    )  # fmt: skip
+    try:
+        assert len(shadows(pipe.scene(data, "chase"))) == scene.n
+        pipe.submit()
+        monkeypatch.setattr(video, "MAX_BLOB_SHADOWS", 1)
+        scn = pipe.scene(data, "chase")
+        got = shadows(scn)
+        eye = 0.5 * (np.asarray(scn.camera[0].pos) + np.asarray(scn.camera[1].pos))
+        pos = data.xpos[1 : scene.n + 1]
+        nearest = pos[np.argmin(np.linalg.norm(pos - eye, axis=1))]
+        assert len(got) == 1
+        np.testing.assert_allclose(got[0][:2], nearest[:2])
+        pipe.submit()
+    finally:
+        pipe.close()
+
+
+def test_drone_visual_parts_are_massless_and_never_collide(scene) -> None:
+    """The quadrotor's look costs the physics nothing: one collision cylinder, Table 1 inertia."""
+    import mujoco
+
+    m = scene.model
+    for i, name in enumerate(scene.mission.drones.names):
+        body = i + 1
+        assert m.body(body).name == f"{name}/body"
+        assert m.body_mass[body] == pytest.approx(3.23, abs=1e-12)
+        np.testing.assert_allclose(m.body_inertia[body], [0.11, 0.19, 0.30], atol=1e-12)
+        geoms = range(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body])
+        colliding = [g for g in geoms if m.geom_contype[g] or m.geom_conaffinity[g]]
+        assert [m.geom(g).name for g in colliding] == [f"{name}/collision"]
+        g = colliding[0]
+        assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+        np.testing.assert_allclose(m.geom_size[g][:2], [0.35, 0.04])
+        parts = {m.geom(g).name.split("/")[-1] for g in geoms} - {"collision"}
+        assert {"hub", "arm_x", "arm_y", "prop1", "prop4", "motor2"} <= parts
