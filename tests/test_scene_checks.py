@@ -543,3 +543,24 @@ def test_a_mesh_scene_is_self_contained_and_its_points_are_checked(
         SceneError, match=r"geom 'pair/part0': mesh point 0 \(body frame\) is \[-0\.2, "
     ):
         load_scene(out)
+
+
+def test_a_generated_scene_with_long_numbers_loads_back(tmp_path: Path) -> None:
+    # sizes with more digits than MJCF text keeps (6): the masses derived from them (r^3)
+    # differ by about 1.5e-5 between the XML and the rebuilt scene, which is no edit
+    data = yaml.safe_load((SCENES / "square_static.yaml").read_text(encoding="utf-8"))
+    for k, ob in enumerate(data["obstacles"]):
+        ob["radius"] = 1.2345678 + 0.1111117 * k
+    path = tmp_path / "long.xml"
+    path.write_text(build_xml(mission_from_dict(data)), encoding="utf-8")
+    scene = load_scene(path)
+    assert scene.mission.obstacles[0].radius == pytest.approx(1.2345678)
+    # a real edit of one of those sizes is still refused
+    text = path.read_text(encoding="utf-8")
+    first = scene.mission.obstacles[0]
+    shown = f'size="{first.radius:.6g}"'
+    assert shown in text
+    edited = tmp_path / "edited.xml"
+    edited.write_text(text.replace(shown, f'size="{first.radius * 1.001:.6g}"', 1), "utf-8")
+    with pytest.raises(SceneError, match="obstacle0"):
+        load_scene(edited)

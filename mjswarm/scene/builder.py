@@ -488,11 +488,17 @@ def _fmt(value: Any) -> str:
     return f"[{text}]" if arr.size > 1 else text
 
 
+#: MJCF text holds 6 significant digits (a relative rounding of up to 5e-6), and what is
+#: derived from sizes compounds it: a sphere's mass goes as r^3, its inertia as r^5, so a
+#: generated scene agrees with its rebuild to about 2.5e-5. This tolerance leaves room and
+#: still refuses a real edit (a size changed by 0.1 % moves its mass by 3e-3).
+_REL = 1e-4
+
+
 def _same(xml_value: Any, mission_value: Any) -> bool:
-    # MJCF text holds 6 significant digits: a generated scene agrees to that precision
     a = np.asarray(xml_value, dtype=np.float64)
     b = np.asarray(mission_value, dtype=np.float64)
-    return a.shape == b.shape and bool(np.allclose(a, b, rtol=1e-5, atol=1e-6))
+    return a.shape == b.shape and bool(np.allclose(a, b, rtol=_REL, atol=1e-6))
 
 
 def _disagree(origin: str, body: str, what: str, xml_value: Any, mission_value: Any) -> SceneError:
@@ -823,9 +829,9 @@ def _disagreeing(a: np.ndarray, b: np.ndarray, how: str) -> int:
             bad = err > 1e-5
         elif how in ("tensor", "points"):
             scale = np.maximum(np.abs(x).max(axis=1), np.abs(y).max(axis=1))
-            bad = (np.abs(x - y) > 1e-6 + 1e-5 * scale[:, None]).any(axis=1)
+            bad = (np.abs(x - y) > 1e-6 + _REL * scale[:, None]).any(axis=1)
         else:
-            bad = (np.abs(x - y) > 1e-6 + 1e-5 * np.abs(y)).any(axis=1)
+            bad = (np.abs(x - y) > 1e-6 + _REL * np.abs(y)).any(axis=1)
     rows = np.flatnonzero(bad)
     return int(rows[0]) if rows.size else -1
 
