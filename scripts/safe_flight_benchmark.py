@@ -118,15 +118,23 @@ def main() -> None:
     parser.add_argument("--families", default=",".join(FAMILIES))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", help="write every row to this file")
+    parser.add_argument("--fields", default=",".join(FIELDS), help="the paper planner's fields")
+    parser.add_argument("--layouts", default="world,spheres")
+    parser.add_argument("--no-none", action="store_true", help="leave out the counterfactual")
     args = parser.parse_args()
     families = args.families.split(",")
+    fields_, layouts = args.fields.split(","), args.layouts.split(",")
     cases = [
         (fam, seed, layout, field, "paper")
         for fam in families
         for seed in range(args.seeds)
-        for layout in ("world", "spheres")
-        for field in FIELDS
-    ] + [(fam, seed, "world", "improved", "none") for fam in families for seed in range(args.seeds)]
+        for layout in layouts
+        for field in fields_
+    ]
+    if not args.no_none:
+        cases += [
+            (fam, s, "world", "improved", "none") for fam in families for s in range(args.seeds)
+        ]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(run_case, cases))
     print(
@@ -134,8 +142,9 @@ def main() -> None:
         f"{'crashed':>8} {'unflagged':>9} {'ref<floor':>9} {'too fast':>8} "
         f"{'min clear [m]':>13} {'max v [m/s]':>11} {'flying':>7}"
     )
-    groups = [(layout, "paper", field) for layout in ("world", "spheres") for field in FIELDS]
-    groups.append(("world", "none", "improved"))
+    groups = [(layout, "paper", field) for layout in layouts for field in fields_]
+    if not args.no_none:
+        groups.append(("world", "none", "improved"))
     for fam in families:
         for layout, planner, field in groups:
             sel = [

@@ -71,6 +71,14 @@ class GuidePath:
         """Length of the path [m]."""
         return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
 
+    def __post_init__(self) -> None:
+        pts = np.asarray(self.points, dtype=np.float64)
+        seg = np.diff(pts, axis=0)
+        seg_len = np.linalg.norm(seg, axis=1)
+        object.__setattr__(self, "_seg", seg)
+        object.__setattr__(self, "_len", seg_len)
+        object.__setattr__(self, "_cum", np.concatenate([[0.0], np.cumsum(seg_len)]))
+
     def carrot(self, pos: np.ndarray, lookahead: float) -> tuple[np.ndarray, np.ndarray]:
         """The point ``lookahead`` [m] along the path beyond the point nearest ``pos`` (2,).
 
@@ -81,16 +89,15 @@ class GuidePath:
         pts = self.points
         if len(pts) < 2:
             return pts[-1].copy(), np.zeros(2)
-        seg = np.diff(pts, axis=0)
-        seg_len = np.linalg.norm(seg, axis=1)
+        seg, seg_len, cum = self._seg, self._len, self._cum  # type: ignore[attr-defined]
         safe = np.maximum(seg_len, 1e-12)
         rel = np.asarray(pos[:2], dtype=np.float64) - pts[:-1]
         u = np.clip(np.einsum("ij,ij->i", rel, seg) / safe**2, 0.0, 1.0)
         near = pts[:-1] + u[:, None] * seg
-        k = int(np.argmin(np.linalg.norm(near - pos[:2], axis=1)))
+        gap = near - pos[:2]
+        k = int(np.argmin(np.einsum("ij,ij->i", gap, gap)))
         # arc length of the nearest point, then walk lookahead further
-        s = float(np.sum(seg_len[:k]) + u[k] * seg_len[k]) + lookahead
-        cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+        s = float(cum[k] + u[k] * seg_len[k]) + lookahead
         if s >= cum[-1]:
             return pts[-1].copy(), seg[-1] / safe[-1]
         i = int(np.searchsorted(cum, s, side="right") - 1)

@@ -42,6 +42,8 @@ from mjswarm.vehicle.airframe import Airframe
 __all__ = ["GuidedPlanner"]
 
 _SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
+#: how often [s] the planner looks again at which slots fit and which followers see theirs
+CHECK_PERIOD = 0.05
 
 
 class GuidedPlanner(MissionPlanner):
@@ -123,6 +125,10 @@ class GuidedPlanner(MissionPlanner):
         self._side_until = np.full(self.n, -np.inf)
         self.deadlocks = 0
         self.replans = 0
+        self._tick = 0
+        self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
+        self._fit: float | None = 1.0
+        self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._replan(world, goal)
 
     # ------------------------------------------------------------------ guide
@@ -176,19 +182,26 @@ class GuidedPlanner(MissionPlanner):
         c, s = np.cos(yaw), np.sin(yaw)
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         turned = self._offsets @ rot.T
-        fit = self._fitting_scale(ref[lead], turned)
-        if fit is None:
+        # what fits is looked at every CHECK_PERIOD seconds (the free space changes
+        # slowly at flight speeds); the scale and the slots move every tick
+        check = self._tick % self._check_every == 0
+        self._tick += 1
+        if check:
+            self._fit = self._fitting_scale(ref[lead], turned)
+        if self._fit is None:
             self._file_until = world.time + 1.0
         self.filing = world.time < self._file_until
-        if fit is not None:
-            self.scale = min(fit, self.scale + g.grow_rate * self.dt)
+        if self._fit is not None:
+            self.scale = min(self._fit, self.scale + g.grow_rate * self.dt)
         slots = ref[lead] + self.scale * turned
         followers = np.flatnonzero(np.arange(self.n) != lead)
         # a follower that cannot fly straight to its slot with room to spare (all of
         # them while the formation does not fit) follows the leader's track instead
-        blocked = ~self.grid.segments_free(
-            state.pos[followers], slots[followers], margin=g.clearance
-        )
+        if check:
+            self._blocked = ~self.grid.segments_free(
+                state.pos[followers], slots[followers], margin=g.clearance
+            )
+        blocked = self._blocked.copy()
         if self.filing:
             blocked[:] = True
         self.on_track = np.zeros(self.n, dtype=bool)

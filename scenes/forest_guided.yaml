@@ -1,0 +1,766 @@
+# A forest of full-height trunks at 0.12 per m^2 (Swarm-Formation's density), made by
+# mjswarm.experiments.worlds.forest(0, trunks=180, drones=7, shape='hexagon', speed=1.5).
+# The guided planner threads it: mjswarm sim scenes/forest_guided.xml --video out.mp4
+# The paper's field: --planner paper; no avoidance: --planner none.
+name: forest_guided
+seed: 0
+timing:
+  duration: 120.0
+  dt_physics: 0.002
+  control_hz: 100
+arena:
+  lower: [-40.0, -15.0, 0.0]
+  upper: [40.0, 95.0, 40.0]
+drones:
+  start:
+  - [0.0, 5.0, 4.0]
+  - [-3.0, 5.0, 4.0]
+  - [-1.4999999999999993, 7.598076211353316, 4.0]
+  - [-1.5000000000000013, 2.401923788646685, 4.0]
+  - [1.5000000000000004, 7.598076211353316, 4.0]
+  - [1.5000000000000004, 2.401923788646684, 4.0]
+  - [3.0, 5.0, 4.0]
+  leader: 0
+formation:
+  shape:
+    name: hexagon
+    spacing: 3.0
+leader:
+  path: target
+  speed: 1.5
+target:
+  pos: [0.0, 80.0, 4.0]
+obstacles:
+- shape: cylinder
+  radius: 0.3092404218303636
+  half_height: 15.0
+  pos: [-6.90639858708389, 17.048676196809733, 15.0]
+- shape: cylinder
+  radius: 0.15413190888213227
+  half_height: 15.0
+  pos: [9.398107176008171, 60.63777886388608, 15.0]
+- shape: cylinder
+  radius: 0.30165894394179493
+  half_height: 15.0
+  pos: [6.884896829519953, 42.181249573271145, 15.0]
+- shape: cylinder
+  radius: 0.38376810594694205
+  half_height: 15.0
+  pos: [9.475606623645966, 15.136925008507404, 15.0]
+- shape: cylinder
+  radius: 0.3643510691468923
+  half_height: 15.0
+  pos: [-13.992432740836069, 51.4827723214972, 15.0]
+- shape: cylinder
+  radius: 0.19391390515063975
+  half_height: 15.0
+  pos: [10.895367670496597, 42.07306101245459, 15.0]
+- shape: cylinder
+  radius: 0.2249279726343462
+  half_height: 15.0
+  pos: [-2.319383364070246, 16.415983557273147, 15.0]
+- shape: cylinder
+  radius: 0.18107081912489098
+  half_height: 15.0
+  pos: [5.118732440808909, 47.359475578712505, 15.0]
+- shape: cylinder
+  radius: 0.3038462778703135
+  half_height: 15.0
+  pos: [-3.4896733721434963, 64.86049678946054, 15.0]
+- shape: cylinder
+  radius: 0.32211168264273504
+  half_height: 15.0
+  pos: [-3.332357280626887, 21.75482525112056, 15.0]
+- shape: cylinder
+  radius: 0.33037208504852045
+  half_height: 15.0
+  pos: [0.760629674271776, 30.512093777947783, 15.0]
+- shape: cylinder
+  radius: 0.27145883970794726
+  half_height: 15.0
+  pos: [11.684635030470009, 61.70217579781249, 15.0]
+- shape: cylinder
+  radius: 0.29857500754992417
+  half_height: 15.0
+  pos: [-4.862663234786002, 34.58095002640806, 15.0]
+- shape: cylinder
+  radius: 0.3725685880011981
+  half_height: 15.0
+  pos: [-8.185272193998609, 46.15935723430212, 15.0]
+- shape: cylinder
+  radius: 0.1710038358955962
+  half_height: 15.0
+  pos: [9.979324429601935, 54.35491537443417, 15.0]
+- shape: cylinder
+  radius: 0.20984236074823803
+  half_height: 15.0
+  pos: [11.294526924321115, 17.928401740259716, 15.0]
+- shape: cylinder
+  radius: 0.2340292651364151
+  half_height: 15.0
+  pos: [-10.491615993154827, 37.516968332464344, 15.0]
+- shape: cylinder
+  radius: 0.251137959955382
+  half_height: 15.0
+  pos: [-9.04460866472234, 19.537652280956095, 15.0]
+- shape: cylinder
+  radius: 0.29508309649671266
+  half_height: 15.0
+  pos: [-6.039116015432322, 48.599743897817966, 15.0]
+- shape: cylinder
+  radius: 0.19987886099205332
+  half_height: 15.0
+  pos: [13.263393315194936, 33.255508412241426, 15.0]
+- shape: cylinder
+  radius: 0.17637381989255738
+  half_height: 15.0
+  pos: [3.873244546191277, 61.35772765339337, 15.0]
+- shape: cylinder
+  radius: 0.260094288678946
+  half_height: 15.0
+  pos: [13.637714810722116, 39.99479068438235, 15.0]
+- shape: cylinder
+  radius: 0.25630715621226885
+  half_height: 15.0
+  pos: [3.6064035604613345, 64.7548252617662, 15.0]
+- shape: cylinder
+  radius: 0.3872359187344413
+  half_height: 15.0
+  pos: [-1.1986458207271173, 52.88644226541457, 15.0]
+- shape: cylinder
+  radius: 0.27435567387190474
+  half_height: 15.0
+  pos: [0.8793648059031121, 54.289285035690376, 15.0]
+- shape: cylinder
+  radius: 0.2536639623389177
+  half_height: 15.0
+  pos: [7.034507153661881, 50.55714389948749, 15.0]
+- shape: cylinder
+  radius: 0.38301492165334455
+  half_height: 15.0
+  pos: [-11.552021001572843, 51.45075585381547, 15.0]
+- shape: cylinder
+  radius: 0.38185598215614
+  half_height: 15.0
+  pos: [14.037785697739391, 15.735315248268464, 15.0]
+- shape: cylinder
+  radius: 0.36591002256139393
+  half_height: 15.0
+  pos: [14.435851201990328, 62.860508980548175, 15.0]
+- shape: cylinder
+  radius: 0.18719100305812447
+  half_height: 15.0
+  pos: [14.17886441468865, 59.49677778602603, 15.0]
+- shape: cylinder
+  radius: 0.3555934568857676
+  half_height: 15.0
+  pos: [-0.6003622857650353, 26.618645981965194, 15.0]
+- shape: cylinder
+  radius: 0.35047014467957693
+  half_height: 15.0
+  pos: [12.705904793504086, 28.30651361461463, 15.0]
+- shape: cylinder
+  radius: 0.28473360190554675
+  half_height: 15.0
+  pos: [-1.7174151307640546, 61.55086579905775, 15.0]
+- shape: cylinder
+  radius: 0.16012767779710865
+  half_height: 15.0
+  pos: [6.960185869696822, 45.718662347449836, 15.0]
+- shape: cylinder
+  radius: 0.15709134127838026
+  half_height: 15.0
+  pos: [6.57659318480221, 15.799586476178598, 15.0]
+- shape: cylinder
+  radius: 0.339487750589107
+  half_height: 15.0
+  pos: [0.3827616978623425, 61.45521103985031, 15.0]
+- shape: cylinder
+  radius: 0.2360774947010313
+  half_height: 15.0
+  pos: [-2.0910380415650014, 63.30310403920351, 15.0]
+- shape: cylinder
+  radius: 0.29055796055711425
+  half_height: 15.0
+  pos: [-7.234062204872033, 27.08378570471725, 15.0]
+- shape: cylinder
+  radius: 0.3720295801647949
+  half_height: 15.0
+  pos: [-8.223917147480268, 21.227735291764176, 15.0]
+- shape: cylinder
+  radius: 0.2220826892518944
+  half_height: 15.0
+  pos: [2.5836919443819824, 42.70452510866339, 15.0]
+- shape: cylinder
+  radius: 0.25322408567022314
+  half_height: 15.0
+  pos: [9.54362912912731, 46.325323120987676, 15.0]
+- shape: cylinder
+  radius: 0.38976941067436055
+  half_height: 15.0
+  pos: [-3.917867667249574, 42.63057552606436, 15.0]
+- shape: cylinder
+  radius: 0.2984810504032921
+  half_height: 15.0
+  pos: [10.448736248251798, 22.27367690932659, 15.0]
+- shape: cylinder
+  radius: 0.35567657004537545
+  half_height: 15.0
+  pos: [-2.538478878863261, 56.49019926390514, 15.0]
+- shape: cylinder
+  radius: 0.15248864020182298
+  half_height: 15.0
+  pos: [-4.048615267251881, 18.931501858281994, 15.0]
+- shape: cylinder
+  radius: 0.3859503567355227
+  half_height: 15.0
+  pos: [-11.195486932162567, 58.238914770038704, 15.0]
+- shape: cylinder
+  radius: 0.1648660379000846
+  half_height: 15.0
+  pos: [-3.576884750673317, 36.488703058928834, 15.0]
+- shape: cylinder
+  radius: 0.27221238670836606
+  half_height: 15.0
+  pos: [14.293869658081338, 53.784559405091414, 15.0]
+- shape: cylinder
+  radius: 0.22721434067981525
+  half_height: 15.0
+  pos: [-6.904896434975996, 58.15601020946589, 15.0]
+- shape: cylinder
+  radius: 0.39872933704022945
+  half_height: 15.0
+  pos: [-5.521693638968994, 24.135618946328123, 15.0]
+- shape: cylinder
+  radius: 0.37002453032601745
+  half_height: 15.0
+  pos: [9.370061943337621, 48.39447027856756, 15.0]
+- shape: cylinder
+  radius: 0.389603407944488
+  half_height: 15.0
+  pos: [12.77143731643256, 52.412425165087704, 15.0]
+- shape: cylinder
+  radius: 0.31751546232873396
+  half_height: 15.0
+  pos: [6.438556099642582, 23.35264643911361, 15.0]
+- shape: cylinder
+  radius: 0.248889318276219
+  half_height: 15.0
+  pos: [12.307672986481641, 43.070038377511146, 15.0]
+- shape: cylinder
+  radius: 0.29458397873156816
+  half_height: 15.0
+  pos: [-9.176106813276192, 41.30111243089376, 15.0]
+- shape: cylinder
+  radius: 0.28085868184873
+  half_height: 15.0
+  pos: [-12.33193079261184, 64.09713465633531, 15.0]
+- shape: cylinder
+  radius: 0.2928489001139436
+  half_height: 15.0
+  pos: [-14.807733520070695, 53.63246006126943, 15.0]
+- shape: cylinder
+  radius: 0.3945664284600364
+  half_height: 15.0
+  pos: [2.6961008496285146, 30.984081814133248, 15.0]
+- shape: cylinder
+  radius: 0.19687692893194622
+  half_height: 15.0
+  pos: [5.17579901750608, 24.755369922840252, 15.0]
+- shape: cylinder
+  radius: 0.3314702159439442
+  half_height: 15.0
+  pos: [-12.366963397215397, 34.75458541789838, 15.0]
+- shape: cylinder
+  radius: 0.3414792794347181
+  half_height: 15.0
+  pos: [12.459718803352978, 21.370150452445316, 15.0]
+- shape: cylinder
+  radius: 0.3085174948368608
+  half_height: 15.0
+  pos: [-0.10284918603441007, 23.177170809824013, 15.0]
+- shape: cylinder
+  radius: 0.3184333594318184
+  half_height: 15.0
+  pos: [-5.45947836462606, 50.543993163297245, 15.0]
+- shape: cylinder
+  radius: 0.17318636888084518
+  half_height: 15.0
+  pos: [2.362755099705076, 24.861747364793427, 15.0]
+- shape: cylinder
+  radius: 0.35203418795339203
+  half_height: 15.0
+  pos: [-0.33461891612220285, 64.43476666839098, 15.0]
+- shape: cylinder
+  radius: 0.35874705098960014
+  half_height: 15.0
+  pos: [-3.5455566010128354, 31.277280805035222, 15.0]
+- shape: cylinder
+  radius: 0.39850669280249607
+  half_height: 15.0
+  pos: [8.435715062291347, 39.27675693897939, 15.0]
+- shape: cylinder
+  radius: 0.23057168118495794
+  half_height: 15.0
+  pos: [8.899175482381636, 26.266422093783255, 15.0]
+- shape: cylinder
+  radius: 0.32594644231669945
+  half_height: 15.0
+  pos: [9.633092651839164, 64.0914161435897, 15.0]
+- shape: cylinder
+  radius: 0.3784594169182907
+  half_height: 15.0
+  pos: [-0.7155878409374079, 58.18931205485425, 15.0]
+- shape: cylinder
+  radius: 0.3253921415154682
+  half_height: 15.0
+  pos: [-6.182272320763271, 53.38261349917368, 15.0]
+- shape: cylinder
+  radius: 0.16843525334945147
+  half_height: 15.0
+  pos: [-0.7149911034901315, 36.42698040714619, 15.0]
+- shape: cylinder
+  radius: 0.25593436074261183
+  half_height: 15.0
+  pos: [2.58901060772353, 21.134533008803672, 15.0]
+- shape: cylinder
+  radius: 0.38344222748921064
+  half_height: 15.0
+  pos: [5.521513442250992, 56.18906791963858, 15.0]
+- shape: cylinder
+  radius: 0.37420030806593996
+  half_height: 15.0
+  pos: [2.4996014077042794, 17.010911045230035, 15.0]
+- shape: cylinder
+  radius: 0.3278717060294395
+  half_height: 15.0
+  pos: [2.070775627900744, 56.29786110851996, 15.0]
+- shape: cylinder
+  radius: 0.23763870284197203
+  half_height: 15.0
+  pos: [-9.869356799379776, 34.58373997269514, 15.0]
+- shape: cylinder
+  radius: 0.3382624974664191
+  half_height: 15.0
+  pos: [-1.823132044250805, 44.419005471460736, 15.0]
+- shape: cylinder
+  radius: 0.18183961798041776
+  half_height: 15.0
+  pos: [6.783705328019408, 29.00412009332497, 15.0]
+- shape: cylinder
+  radius: 0.32918767014093203
+  half_height: 15.0
+  pos: [4.381350706990645, 45.566934213760064, 15.0]
+- shape: cylinder
+  radius: 0.16842910815613438
+  half_height: 15.0
+  pos: [-7.607820928470733, 43.718902404896596, 15.0]
+- shape: cylinder
+  radius: 0.18800197563063425
+  half_height: 15.0
+  pos: [2.698817779485921, 49.81075530517283, 15.0]
+- shape: cylinder
+  radius: 0.3752770233557091
+  half_height: 15.0
+  pos: [-4.747720493815942, 26.947185584564032, 15.0]
+- shape: cylinder
+  radius: 0.35544800068255367
+  half_height: 15.0
+  pos: [2.54948040677035, 38.82942108528852, 15.0]
+- shape: cylinder
+  radius: 0.21403750535697308
+  half_height: 15.0
+  pos: [-12.820249540550371, 15.894571044848764, 15.0]
+- shape: cylinder
+  radius: 0.2949925451410237
+  half_height: 15.0
+  pos: [-9.266691796197755, 63.77664892134102, 15.0]
+- shape: cylinder
+  radius: 0.1768693070965368
+  half_height: 15.0
+  pos: [-1.4373363501867473, 34.732989853548, 15.0]
+- shape: cylinder
+  radius: 0.33143942126296744
+  half_height: 15.0
+  pos: [-12.51574272310516, 32.637170784820256, 15.0]
+- shape: cylinder
+  radius: 0.1985068637251983
+  half_height: 15.0
+  pos: [13.350739449138796, 23.12848623766591, 15.0]
+- shape: cylinder
+  radius: 0.3630130831156938
+  half_height: 15.0
+  pos: [9.664114771933203, 34.5646878539054, 15.0]
+- shape: cylinder
+  radius: 0.2491879717883563
+  half_height: 15.0
+  pos: [-8.934957180735461, 61.89525543179946, 15.0]
+- shape: cylinder
+  radius: 0.17369416959029174
+  half_height: 15.0
+  pos: [-14.853017550342733, 31.146040183198917, 15.0]
+- shape: cylinder
+  radius: 0.19327840925511636
+  half_height: 15.0
+  pos: [2.5913506439513334, 62.920466758969596, 15.0]
+- shape: cylinder
+  radius: 0.32912830864145176
+  half_height: 15.0
+  pos: [14.415239255354589, 43.727832454451985, 15.0]
+- shape: cylinder
+  radius: 0.37212247172787505
+  half_height: 15.0
+  pos: [3.9447455178484994, 32.818227318828576, 15.0]
+- shape: cylinder
+  radius: 0.28207061001424827
+  half_height: 15.0
+  pos: [-8.204988129529092, 53.87720619408527, 15.0]
+- shape: cylinder
+  radius: 0.3179757008694226
+  half_height: 15.0
+  pos: [7.814597959957503, 20.491394303195445, 15.0]
+- shape: cylinder
+  radius: 0.32349613578662384
+  half_height: 15.0
+  pos: [2.5643875728186565, 51.64430384293576, 15.0]
+- shape: cylinder
+  radius: 0.28000631430116196
+  half_height: 15.0
+  pos: [-1.1139657261218474, 29.33844327242676, 15.0]
+- shape: cylinder
+  radius: 0.19887062824414908
+  half_height: 15.0
+  pos: [14.155122498333363, 48.5575390144698, 15.0]
+- shape: cylinder
+  radius: 0.2689862175250817
+  half_height: 15.0
+  pos: [-7.251767997673894, 22.80677406953462, 15.0]
+- shape: cylinder
+  radius: 0.1995560077098706
+  half_height: 15.0
+  pos: [4.088509607983795, 54.442257781741894, 15.0]
+- shape: cylinder
+  radius: 0.1668559301210674
+  half_height: 15.0
+  pos: [8.197937941238045, 56.06133030389612, 15.0]
+- shape: cylinder
+  radius: 0.24958388777455884
+  half_height: 15.0
+  pos: [-6.177709194951467, 28.856044471847888, 15.0]
+- shape: cylinder
+  radius: 0.23883729529317407
+  half_height: 15.0
+  pos: [4.122629377145444, 48.788372097373, 15.0]
+- shape: cylinder
+  radius: 0.28956973699375854
+  half_height: 15.0
+  pos: [-3.381152548443781, 46.195139096956716, 15.0]
+- shape: cylinder
+  radius: 0.18575052106607012
+  half_height: 15.0
+  pos: [-14.587864241505642, 36.69456121749657, 15.0]
+- shape: cylinder
+  radius: 0.34400791311119516
+  half_height: 15.0
+  pos: [9.918943238152771, 27.977445306938904, 15.0]
+- shape: cylinder
+  radius: 0.18807374071220348
+  half_height: 15.0
+  pos: [-9.02088272679, 36.6132482173133, 15.0]
+- shape: cylinder
+  radius: 0.3671077886043074
+  half_height: 15.0
+  pos: [-5.519850427192775, 40.4032098378145, 15.0]
+- shape: cylinder
+  radius: 0.31833990780628696
+  half_height: 15.0
+  pos: [2.0455242570519587, 46.42293989394542, 15.0]
+- shape: cylinder
+  radius: 0.3738541939079595
+  half_height: 15.0
+  pos: [-9.900346455917617, 22.490777293773103, 15.0]
+- shape: cylinder
+  radius: 0.18047555533382656
+  half_height: 15.0
+  pos: [-12.706829372453491, 41.71155118018703, 15.0]
+- shape: cylinder
+  radius: 0.23897655487932262
+  half_height: 15.0
+  pos: [-8.316256934146436, 29.09140531673629, 15.0]
+- shape: cylinder
+  radius: 0.17093508097419474
+  half_height: 15.0
+  pos: [-5.3083892068254634, 61.37794047329813, 15.0]
+- shape: cylinder
+  radius: 0.2681543822083706
+  half_height: 15.0
+  pos: [11.864217214429441, 37.98374766385125, 15.0]
+- shape: cylinder
+  radius: 0.33877952664003175
+  half_height: 15.0
+  pos: [-0.44618472931078834, 50.43511307161919, 15.0]
+- shape: cylinder
+  radius: 0.15154420719606954
+  half_height: 15.0
+  pos: [6.634973583505261, 48.830223162228975, 15.0]
+- shape: cylinder
+  radius: 0.1788197382696286
+  half_height: 15.0
+  pos: [5.0761116714015415, 15.32992618903524, 15.0]
+- shape: cylinder
+  radius: 0.2443658578831085
+  half_height: 15.0
+  pos: [6.254984498601274, 26.54610476891385, 15.0]
+- shape: cylinder
+  radius: 0.25734267332369065
+  half_height: 15.0
+  pos: [-10.896981455468609, 48.184186966448856, 15.0]
+- shape: cylinder
+  radius: 0.19620600361959956
+  half_height: 15.0
+  pos: [-7.74291086558595, 51.604004168494214, 15.0]
+- shape: cylinder
+  radius: 0.3391167775899028
+  half_height: 15.0
+  pos: [-11.486807758452214, 27.367061020242794, 15.0]
+- shape: cylinder
+  radius: 0.300416026058064
+  half_height: 15.0
+  pos: [8.686339408751461, 24.370163646456053, 15.0]
+- shape: cylinder
+  radius: 0.22905546691911668
+  half_height: 15.0
+  pos: [-3.698818445979521, 39.709960294101734, 15.0]
+- shape: cylinder
+  radius: 0.39261235168712677
+  half_height: 15.0
+  pos: [-12.857742088395517, 54.06526326141507, 15.0]
+- shape: cylinder
+  radius: 0.2549797078006437
+  half_height: 15.0
+  pos: [13.867841847442627, 37.94302844907915, 15.0]
+- shape: cylinder
+  radius: 0.38753375302807935
+  half_height: 15.0
+  pos: [-14.084037852493335, 18.305512928660974, 15.0]
+- shape: cylinder
+  radius: 0.2941050453232621
+  half_height: 15.0
+  pos: [8.860984068162736, 31.590695932925186, 15.0]
+- shape: cylinder
+  radius: 0.3651030837197312
+  half_height: 15.0
+  pos: [11.710862348505387, 40.504450374235184, 15.0]
+- shape: cylinder
+  radius: 0.3629643434014034
+  half_height: 15.0
+  pos: [4.505922565058061, 28.71034784766621, 15.0]
+- shape: cylinder
+  radius: 0.1997064500913947
+  half_height: 15.0
+  pos: [12.885345411809666, 24.982250669059372, 15.0]
+- shape: cylinder
+  radius: 0.2903966760187858
+  half_height: 15.0
+  pos: [2.9203687073040925, 57.92217136497558, 15.0]
+- shape: cylinder
+  radius: 0.3890836648556547
+  half_height: 15.0
+  pos: [6.49823501196806, 60.60526304920076, 15.0]
+- shape: cylinder
+  radius: 0.2462880810565681
+  half_height: 15.0
+  pos: [-9.785154701291178, 53.10858315301938, 15.0]
+- shape: cylinder
+  radius: 0.3636244259113868
+  half_height: 15.0
+  pos: [-11.015861188071355, 40.841746838201736, 15.0]
+- shape: cylinder
+  radius: 0.25490826898698676
+  half_height: 15.0
+  pos: [14.630126089802182, 35.77192916465674, 15.0]
+- shape: cylinder
+  radius: 0.15860173391950613
+  half_height: 15.0
+  pos: [14.611000306798726, 55.86950715389532, 15.0]
+- shape: cylinder
+  radius: 0.2118211850970815
+  half_height: 15.0
+  pos: [8.178490511494875, 52.8681006178561, 15.0]
+- shape: cylinder
+  radius: 0.3536035769999163
+  half_height: 15.0
+  pos: [-12.309203333508403, 60.62729537268274, 15.0]
+- shape: cylinder
+  radius: 0.15351477128722796
+  half_height: 15.0
+  pos: [-11.647565540908673, 23.060390855332585, 15.0]
+- shape: cylinder
+  radius: 0.23841942800485347
+  half_height: 15.0
+  pos: [-14.642707849769465, 61.495376183183915, 15.0]
+- shape: cylinder
+  radius: 0.20987723886806534
+  half_height: 15.0
+  pos: [-6.8808434866482955, 33.7821162852627, 15.0]
+- shape: cylinder
+  radius: 0.17088435524740794
+  half_height: 15.0
+  pos: [4.739471827172299, 50.83024603577382, 15.0]
+- shape: cylinder
+  radius: 0.25976705262809097
+  half_height: 15.0
+  pos: [14.858994101635833, 57.92176627770936, 15.0]
+- shape: cylinder
+  radius: 0.30522722460498786
+  half_height: 15.0
+  pos: [-9.18246156395236, 49.3957260694517, 15.0]
+- shape: cylinder
+  radius: 0.3707695003739994
+  half_height: 15.0
+  pos: [2.2661952909071594, 36.230884746731675, 15.0]
+- shape: cylinder
+  radius: 0.3609460873610067
+  half_height: 15.0
+  pos: [-14.885373726025293, 48.297870349410545, 15.0]
+- shape: cylinder
+  radius: 0.15612211504949577
+  half_height: 15.0
+  pos: [4.747592348739321, 35.562884724171404, 15.0]
+- shape: cylinder
+  radius: 0.3205707232845036
+  half_height: 15.0
+  pos: [10.272721630210068, 43.86592926224134, 15.0]
+- shape: cylinder
+  radius: 0.2688061560730059
+  half_height: 15.0
+  pos: [2.4750675520557337, 53.491015575040954, 15.0]
+- shape: cylinder
+  radius: 0.3772594591904979
+  half_height: 15.0
+  pos: [-6.115206910968382, 36.447002929289425, 15.0]
+- shape: cylinder
+  radius: 0.3849521595357769
+  half_height: 15.0
+  pos: [3.8724236862453125, 26.25815487273855, 15.0]
+- shape: cylinder
+  radius: 0.3569060481820432
+  half_height: 15.0
+  pos: [10.655512808015033, 20.34206883466508, 15.0]
+- shape: cylinder
+  radius: 0.24500197415831412
+  half_height: 15.0
+  pos: [-14.609769798753442, 56.388145991557266, 15.0]
+- shape: cylinder
+  radius: 0.21414317564510693
+  half_height: 15.0
+  pos: [-5.794600726352257, 43.04035266795171, 15.0]
+- shape: cylinder
+  radius: 0.2636487827301148
+  half_height: 15.0
+  pos: [-11.706583891466789, 29.812797751967146, 15.0]
+- shape: cylinder
+  radius: 0.3422956226286889
+  half_height: 15.0
+  pos: [-14.39440640970842, 26.816033177075553, 15.0]
+- shape: cylinder
+  radius: 0.3645671258589943
+  half_height: 15.0
+  pos: [-1.2868698921354191, 21.30860975428139, 15.0]
+- shape: cylinder
+  radius: 0.21704400519991485
+  half_height: 15.0
+  pos: [-8.53615548535051, 57.415640745383904, 15.0]
+- shape: cylinder
+  radius: 0.3647589545553655
+  half_height: 15.0
+  pos: [-0.9514925485756045, 31.84264478061967, 15.0]
+- shape: cylinder
+  radius: 0.23523846622100772
+  half_height: 15.0
+  pos: [9.739326067019032, 37.7149513769895, 15.0]
+- shape: cylinder
+  radius: 0.30045622005881917
+  half_height: 15.0
+  pos: [-10.604995319379604, 17.640836187189976, 15.0]
+- shape: cylinder
+  radius: 0.3579955107922659
+  half_height: 15.0
+  pos: [-0.9227747083927245, 42.73748502219114, 15.0]
+- shape: cylinder
+  radius: 0.3766714327828139
+  half_height: 15.0
+  pos: [-14.599351540965358, 45.18587349267101, 15.0]
+- shape: cylinder
+  radius: 0.2985475186311418
+  half_height: 15.0
+  pos: [1.1772976111967601, 15.493367985375775, 15.0]
+- shape: cylinder
+  radius: 0.3024768540559938
+  half_height: 15.0
+  pos: [-12.53357522181524, 46.81889377224709, 15.0]
+- shape: cylinder
+  radius: 0.39162316874962594
+  half_height: 15.0
+  pos: [-4.73774868112859, 56.210122041446475, 15.0]
+- shape: cylinder
+  radius: 0.31158830601789356
+  half_height: 15.0
+  pos: [7.445433607258476, 17.516814159777077, 15.0]
+- shape: cylinder
+  radius: 0.15047933938194252
+  half_height: 15.0
+  pos: [11.699867404261472, 31.73652792341472, 15.0]
+- shape: cylinder
+  radius: 0.30414338843571065
+  half_height: 15.0
+  pos: [13.072823616850446, 18.07992724486964, 15.0]
+- shape: cylinder
+  radius: 0.2268791768042658
+  half_height: 15.0
+  pos: [-3.7761933618652535, 49.76334575202939, 15.0]
+- shape: cylinder
+  radius: 0.20926301921855187
+  half_height: 15.0
+  pos: [1.3784093141503035, 58.88386288821383, 15.0]
+- shape: cylinder
+  radius: 0.27450920479900376
+  half_height: 15.0
+  pos: [-5.072946058094521, 32.37082133248711, 15.0]
+- shape: cylinder
+  radius: 0.32645521510499065
+  half_height: 15.0
+  pos: [5.85275608665188, 36.909703803115235, 15.0]
+- shape: cylinder
+  radius: 0.3586748232017371
+  half_height: 15.0
+  pos: [-5.286493736416922, 46.15968967852869, 15.0]
+- shape: cylinder
+  radius: 0.29865346266516835
+  half_height: 15.0
+  pos: [-11.83462737603718, 44.610114589999476, 15.0]
+- shape: cylinder
+  radius: 0.339461765818337
+  half_height: 15.0
+  pos: [1.0797587465007012, 48.63802753078692, 15.0]
+- shape: cylinder
+  radius: 0.15093368250659556
+  half_height: 15.0
+  pos: [0.5059055306773192, 33.648888821104315, 15.0]
+- shape: cylinder
+  radius: 0.29201959510708103
+  half_height: 15.0
+  pos: [-6.010001695855214, 38.38060282129999, 15.0]
+controller:
+  type: mpc
+apf:
+  field: improved
+description: 'A 7-drone hexagon at 1.5 m/s through 180 trunks, 0.120 per m^2, >= 1.2 m between surfaces
+  (scripts: mjswarm.experiments.worlds.forest, seed 0), by the guided planner'
+planner:
+  type: guided
+render:
+  camera: chase
+  fps: 30
+  width: 640
+  height: 480

@@ -1,0 +1,72 @@
+"""Cost per control tick of the planners, side by side in one process.
+
+For each scene and planner (``paper``; ``guided`` with its safety filter, as by default;
+``guided`` without it), the same mission is stepped for a while and the thread CPU time of
+whole ticks is taken; the planners alternate in blocks so that a load on the machine falls
+on all of them alike. Prints the median and the mean tick [us] (the mean holds the guide's
+re-plans, a few per second), the mean's ratio to ``paper`` and how fast the run goes
+against real time on the mean.
+
+    python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
+    python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+VARIANTS = (("paper", None), ("guided", True), ("guided", False))
+
+
+def _hundred() -> dict:
+    from mjswarm.experiments.worlds import WORLDS
+
+    return WORLDS.get("spheres")(0, count=20, drones=100, shape="square")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenes", default="scenes/hexagon_dynamic.xml,spheres100")
+    parser.add_argument("--seconds", type=float, default=4.0, help="simulated per block")
+    parser.add_argument("--blocks", type=int, default=3)
+    args = parser.parse_args()
+    import mjswarm
+
+    for name in args.scenes.split(","):
+        sims = {}
+        for planner, safety in VARIANTS:
+            if name == "spheres100":
+                mission = _hundred()
+            else:
+                mission = dict(mjswarm.load_scene(name).mission.source)
+            mission["planner"] = {**mission.get("planner", {}), "type": planner}
+            if safety is not None:
+                mission["safety"] = {**mission.get("safety", {}), "enabled": safety}
+            scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
+            sims[(planner, safety)] = mjswarm.Simulation(scene)
+        times: dict[tuple, list[float]] = {k: [] for k in sims}
+        ticks = int(round(args.seconds * sims[VARIANTS[0]].mission.timing.control_hz))
+        for _ in range(args.blocks):
+            for key, sim in sims.items():
+                for _ in range(ticks):
+                    t0 = time.thread_time()
+                    sim.step()
+                    times[key].append(time.thread_time() - t0)
+        n = sims[VARIANTS[0]].n
+        base = float(np.mean(times[VARIANTS[0]]))
+        dt = 1.0 / sims[VARIANTS[0]].mission.timing.control_hz
+        print(f"{name}: {n} drones, {args.blocks} x {ticks} ticks each")
+        for key, ts in times.items():
+            med, mean = float(np.median(ts)), float(np.mean(ts))
+            label = key[0] if key[1] is None else f"{key[0]}, safety {'on' if key[1] else 'off'}"
+            print(
+                f"  {label:>20}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
+                f"tick, x{mean / base:4.2f} of paper, {dt / mean:5.1f}x real time"
+            )
+
+
+if __name__ == "__main__":
+    main()
