@@ -44,6 +44,8 @@ __all__ = ["GuidedPlanner"]
 _SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
 #: how often [s] the planner looks again at which slots fit and which followers see theirs
 CHECK_PERIOD = 0.05
+#: how far [m] a follower looks for the leader's track before it plans its own way back
+SIGHT = 12.0
 
 
 class GuidedPlanner(MissionPlanner):
@@ -129,6 +131,8 @@ class GuidedPlanner(MissionPlanner):
         self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
         self._fit: float | None = 1.0
         self._blocked = np.zeros(self.n - 1, dtype=bool)
+        self._own_paths: dict[int, tuple[GuidePath, float]] = {}
+        self._track: tuple[np.ndarray, np.ndarray] | None = None
         self._replan(world, goal)
 
     # ------------------------------------------------------------------ guide
@@ -208,7 +212,17 @@ class GuidedPlanner(MissionPlanner):
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
         if blocked.any():
-            goals[followers[blocked]] = self._track_goals(state, ref[lead], followers[blocked])
+            who = followers[blocked]
+            if (
+                check
+                or self._track is None
+                or self._track[0].shape != who.shape
+                or (self._track[0] != who).any()
+            ):
+                self._track = (who, self._track_goals(state, ref[lead], who, world.time))
+            goals[who] = self._track[1]
+        else:
+            self._track = None
         vels[followers] = self.ref_vel[lead]
         # deadlocks: a stuck drone's goal steps to its right for a while
         side = world.time < self._side_until
@@ -242,12 +256,14 @@ class GuidedPlanner(MissionPlanner):
             if len(self._trail) > keep:
                 del self._trail[: len(self._trail) - keep]
 
-    def _track_goals(self, state: DroneState, leader: np.ndarray, who: np.ndarray) -> np.ndarray:
+    def _track_goals(
+        self, state: DroneState, leader: np.ndarray, who: np.ndarray, world_time: float
+    ) -> np.ndarray:
         """Goals on the leader's track for the followers ``who`` (indices).
 
         Each follower is drawn to the point of the track nearest the leader that it can
         see, but at least its rank times ``file_spacing`` behind the leader (the file's
-        order); one that sees none goes to the track point nearest it.
+        order); one that sees none follows a guide path of its own back to the track.
         """
         assert self.grid is not None
         trail = np.array([leader, *self._trail[::-1]])  # the leader first, then back
@@ -260,20 +276,39 @@ class GuidedPlanner(MissionPlanner):
             if cand.size == 0:
                 out[k] = trail[-1]
                 continue
+            # only the track within sight's reach is looked at (a few metres of it)
+            gap = trail[cand, :2] - state.pos[i, :2]
+            near = cand[np.einsum("ij,ij->i", gap, gap) <= SIGHT**2]
+            if near.size == 0:
+                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                continue
+            cand = near
             seen = self.grid.segments_free(
                 np.repeat(state.pos[i][None, :2], cand.size, axis=0), trail[cand, :2]
             )
-            if seen.any():
-                j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
-                # on the file's spacing: between the track points about it
-                out[k] = trail[j]
-                if j > 0 and behind[j] > want:
-                    f = (behind[j] - want) / max(seg[j - 1], 1e-9)
-                    if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
-                        out[k] = trail[j] + f * (trail[j - 1] - trail[j])
-            else:
-                out[k] = trail[cand[np.argmin(np.linalg.norm(trail[cand] - state.pos[i], axis=1))]]
+            if not seen.any():
+                # lost the track (pushed aside, or behind a trunk): a path of its own
+                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                continue
+            j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
+            # on the file's spacing: between the track points about it
+            out[k] = trail[j]
+            if j > 0 and behind[j] > want:
+                f = (behind[j] - want) / max(seg[j - 1], 1e-9)
+                if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
+                    out[k] = trail[j] + f * (trail[j - 1] - trail[j])
         return out
+
+    def _own_way(self, i: int, pos: np.ndarray, goal: np.ndarray, now: float) -> np.ndarray:
+        """The carrot of follower ``i``'s own guide path to ``goal``, re-planned each second."""
+        assert self.grid is not None
+        path, when = self._own_paths.get(i, (None, -np.inf))
+        if path is None or now - when >= 1.0:
+            path = self.grid.path(pos, goal)
+            self._own_paths[i] = (path, now)
+            self.replans += 1
+        point, _ = path.carrot(pos, self.guided.lookahead)
+        return np.array([point[0], point[1], goal[2]])
 
     def _stuck(self, state: DroneState, world: WorldState) -> np.ndarray:
         """Drones that moved less than ``stuck_progress`` in ``stuck_time``, far from their goals.
