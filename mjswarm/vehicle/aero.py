@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.settings import check_boolean, check_number
+from mjswarm.settings import check_boolean, check_number, settings_from_mapping
 from mjswarm.vehicle.downwash import downwash_velocity
 from mjswarm.vehicle.forces import FORCES, ForceContext, SubstepState
 from mjswarm.vehicle.wind import Wind, WindSettings
@@ -125,22 +125,7 @@ class Aerodynamics:
             check_boolean(getattr(self, name), name)
         check_number(self.air_density, "air_density", positive=True)
         check_number(self.downwash_floor, "downwash_floor", minimum=0.001)
-        wind = self.wind
-        if wind is None:
-            wind = WindSettings()
-        elif isinstance(wind, dict) or hasattr(wind, "keys"):
-            valid = ("mean", "gusts", "turbulence")
-            for key in wind:
-                if key not in valid:
-                    raise ConfigError(
-                        f"wind.{key}: unknown key; valid keys here: {', '.join(valid)}"
-                    )
-            try:
-                wind = WindSettings(**dict(wind))
-            except ConfigError as exc:
-                raise ConfigError(f"wind.{exc}") from None
-        elif not isinstance(wind, WindSettings):
-            raise ConfigError("wind: expected a mapping {mean, gusts, turbulence}")
+        wind = settings_from_mapping(WindSettings, self.wind, "wind")
         object.__setattr__(self, "wind", wind)
 
     @property

@@ -41,7 +41,7 @@ import numpy as np
 import scipy.linalg
 
 from mjswarm.errors import ConfigError
-from mjswarm.settings import check_array, check_number
+from mjswarm.settings import check_array, check_number, settings_from_mapping
 
 __all__ = ["Gust", "Turbulence", "Wind", "WindSettings", "dryden_psd", "mil_length_scales"]
 
@@ -149,22 +149,7 @@ class WindSettings:
                 )
             )
         object.__setattr__(self, "gusts", tuple(gusts))
-        turb = self.turbulence
-        if turb is None:
-            turb = Turbulence()
-        elif isinstance(turb, Mapping):
-            valid = ("sigma", "length_scales", "altitude", "airspeed")
-            for key in turb:
-                if key not in valid:
-                    raise ConfigError(
-                        f"turbulence.{key}: unknown key; valid keys here: {', '.join(valid)}"
-                    )
-            try:
-                turb = Turbulence(**dict(turb))
-            except ConfigError as exc:
-                raise ConfigError(f"turbulence.{exc}") from None
-        elif not isinstance(turb, Turbulence):
-            raise ConfigError("turbulence: expected a mapping {sigma, length_scales, ...}")
+        turb = settings_from_mapping(Turbulence, self.turbulence, "turbulence")
         object.__setattr__(self, "turbulence", turb)
 
     @property
