@@ -133,6 +133,7 @@ class GuidedPlanner(MissionPlanner):
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._own_paths: dict[int, tuple[GuidePath, float]] = {}
         self._track: tuple[np.ndarray, np.ndarray] | None = None
+        self._tight_grid: GuideGrid | None = None
         self._replan(world, goal)
 
     # ------------------------------------------------------------------ guide
@@ -140,6 +141,9 @@ class GuidedPlanner(MissionPlanner):
         assert self.grid is not None
         altitude = float(np.clip(goal[2], self.settings.min_altitude, self.upper[2]))
         self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self._moving)
+        self._world_pos, self._world_vel = world.obstacle_pos, world.obstacle_vel
+        if self._tight_grid is not None and self._moving.any():
+            self._tight_grid = None  # measured again when next needed
         self.path_ = self.grid.path(self.ref_pos[self.leader], goal)
         self._last_plan = world.time
         self._plan_goal = np.asarray(goal, dtype=np.float64).copy()
@@ -291,6 +295,13 @@ class GuidedPlanner(MissionPlanner):
                 out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
                 continue
             j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
+            far_back = behind[j] > want + self.guided.file_spacing
+            if far_back and np.linalg.norm(trail[j, :2] - state.pos[i, :2]) < 0.5 * (
+                self.guided.file_spacing
+            ):
+                # the only track point it sees is where it is: it would wait there
+                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                continue
             # on the file's spacing: between the track points about it
             out[k] = trail[j]
             if j > 0 and behind[j] > want:
@@ -299,12 +310,39 @@ class GuidedPlanner(MissionPlanner):
                     out[k] = trail[j] + f * (trail[j - 1] - trail[j])
         return out
 
+    def _tight(self) -> GuideGrid:
+        """The guide's grid with a tenth of its clearance, made when first needed."""
+        assert self.grid is not None
+        if self._tight_grid is None or self._tight_grid.altitude != self.grid.altitude:
+            g = self.guided
+            grid = self.grid
+            lo = grid.origin - 0.5 * grid.resolution
+            hi = lo + np.array(grid.shape) * grid.resolution
+            self._tight_grid = GuideGrid(
+                self.obstacles,
+                np.array([lo[0], lo[1], self.lower[2]]),
+                np.array([hi[0], hi[1], self.upper[2]]),
+                inflation=self.drone_radius + 0.1 * g.clearance,
+                resolution=g.resolution,
+                corridor=g.corridor,
+                corridor_weight=g.corridor_weight,
+                moving_horizon=g.moving_horizon,
+            )
+            self._tight_grid.update(
+                self._world_pos, self._world_vel, grid.altitude, moving=self._moving
+            )
+        return self._tight_grid
+
     def _own_way(self, i: int, pos: np.ndarray, goal: np.ndarray, now: float) -> np.ndarray:
         """The carrot of follower ``i``'s own guide path to ``goal``, re-planned each second."""
         assert self.grid is not None
         path, when = self._own_paths.get(i, (None, -np.inf))
         if path is None or now - when >= 1.0:
             path = self.grid.path(pos, goal)
+            if not path.found:
+                # pushed into a pocket whose ways out are narrower than the guide's
+                # clearance: look again with the drone's own size and a little room
+                path = self._tight().path(pos, goal)
             self._own_paths[i] = (path, now)
             self.replans += 1
         point, _ = path.carrot(pos, self.guided.lookahead)
