@@ -102,8 +102,12 @@ class GuidedPlanner(MissionPlanner):
             times = np.linspace(0.0, max(end, 1.0), 200)
             pts.append(np.array([np.asarray(self.path.sample(t).pos)[:2] for t in times]))
         pts_all = np.concatenate(pts)
-        lo = np.maximum(self.lower[:2], pts_all.min(axis=0) - g.crop)
-        hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + g.crop)
+        # the crop holds the whole formation about any point of the way, too
+        margin = g.crop + float(np.linalg.norm(self._offsets[:, :2], axis=1).max(initial=0.0))
+        lo = np.maximum(self.lower[:2], pts_all.min(axis=0) - margin)
+        hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + margin)
+        if not isinstance(self.path, Path) and np.any(np.asarray(world.target_vel) != 0.0):
+            lo, hi = self.lower[:2], self.upper[:2]  # a moving target: the whole arena
         self.grid = GuideGrid(
             self.obstacles,
             np.array([lo[0], lo[1], self.lower[2]]),

@@ -31,7 +31,7 @@ class GuidedSettings:
             corridor_weight`` times its length).
         moving_horizon: a moving obstacle blocks the cells it could reach in this time [s].
         crop: the guide's grid covers the drones' starts and the goal with this margin
-            [m], within the arena.
+            [m] plus the formation's extent, within the arena.
         min_scale: the formation shrinks down to this fraction of its size where the slots
             do not fit; below it the followers file in a line behind the leader.
         file_spacing: distance [m] between drones filing along the leader's track.
