@@ -3,15 +3,17 @@
 Prints settling time (2 % band), overshoot and steady-state error of each step, measured
 on the recorded MuJoCo trajectory: the paper's Figs. 4-5.
 
-    python scripts/step_response.py [SCENE]
+    python scripts/step_response.py [SCENE] [--airframe NAME]
 
-SCENE defaults to the repository's ``scenes/step_response.xml``.
+SCENE defaults to the repository's ``scenes/step_response.xml``; ``--airframe`` flies
+it with another registered airframe (``drones.airframe``: ``paper``, ``cf2``, ``x2``).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 
 STEP_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "step_response.xml"
@@ -26,21 +28,54 @@ def main(argv: list[str]) -> int:
         default=STEP_SCENE,
         help="the step-response scene .xml or mission .yaml (default: %(default)s)",
     )
+    parser.add_argument(
+        "--airframe",
+        default=None,
+        help="fly the scene with this registered airframe (default: the scene's)",
+    )
     args = parser.parse_args(argv)
     from mjswarm.errors import MjswarmError
 
     try:
-        _print_steps(args.scene)
+        if args.airframe is None:
+            _print_steps(args.scene)
+        else:
+            with tempfile.TemporaryDirectory() as tmp:
+                scene = _with_airframe(args.scene, args.airframe, Path(tmp))
+                _print_steps(scene, f"{args.scene}, airframe {args.airframe}")
     except MjswarmError as exc:  # a missing or malformed scene: one line, exit code 2
         parser.exit(2, f"{parser.prog}: error: {' '.join(str(exc).split())}\n")
     return 0
 
 
-def _print_steps(scene: Path) -> None:
+def _with_airframe(scene: Path, airframe: str, tmp: Path) -> Path:
+    """A copy of the scene's mission (``.yaml``) that flies ``airframe``."""
+    import yaml
+
+    from mjswarm.errors import ConfigError
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.vehicle.airframe import AIRFRAMES
+
+    if airframe not in AIRFRAMES.names():
+        valid = ", ".join(AIRFRAMES.names())
+        raise ConfigError(f"--airframe: unknown airframe {airframe!r}; valid: {valid}")
+    mission = scene.with_suffix(".yaml") if scene.suffix == ".xml" else scene
+    load_scene(scene)  # a missing or malformed scene fails here, naming the file
+    try:
+        data = yaml.safe_load(mission.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"{mission}: cannot read the scene's mission: {exc}") from None
+    data.setdefault("drones", {})["airframe"] = airframe
+    out = tmp / f"{mission.stem}_{airframe}.yaml"
+    out.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return out
+
+
+def _print_steps(scene: Path, label: str | None = None) -> None:
     from mjswarm.experiments.steps import attitude_step, position_steps, report
 
     steps = report(position_steps(scene))  # a bad scene fails here, before any output
-    print(f"MPC, position and yaw steps ({scene}):")
+    print(f"MPC, position and yaw steps ({label or scene}):")
     print(steps)
     print("\nMPC attitude loop alone, from hover:")
     print(

@@ -46,9 +46,13 @@ The cascade (:class:`MPCController`):
   :func:`mjswarm.control.base.acceleration_to_attitude` (tilt limit, positive thrust).
 - **Attitude loop** (every tick): per body axis roll, pitch, yaw a double
   integrator from body torque to the Z-Y-X Euler angle with gain ``1 / I``
-  (inertia from the airframe). Roll/pitch and yaw have their own horizons
-  (the yaw torque of a quadrotor is small, so its loop must look further
-  ahead). The yaw error is wrapped to ``[-pi, pi)``; the yaw reference is
+  (inertia from the airframe). The torque-move weights ``att_wu`` are set for the
+  paper's airframe and scaled by ``(I_paper / I)^2`` per axis, so that every
+  airframe gets the same closed loop in angular acceleration (the torques scale
+  with its inertia): a Crazyflie with the paper's weights in N m drifted in yaw
+  and diverged, its torques being four orders of magnitude smaller. Roll/pitch
+  and yaw have their own horizons (the yaw torque of a quadrotor is small, so its
+  loop must look further ahead). The yaw error is wrapped to ``[-pi, pi)``; the yaw reference is
   extended as ``yaw + yaw_rate t`` over the horizon.
 
 Anti-windup by construction: an incremental controller adds its move to the
@@ -83,7 +87,7 @@ from mjswarm.control.settings import MPCSettings, _finite_number, _steps
 from mjswarm.errors import ConfigError
 from mjswarm.rotations import quat_to_euler, wrap_angle
 from mjswarm.state import DroneState, Reference
-from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.airframe import PAPER_INERTIA, Airframe
 
 Weight = float | tuple[float, ...]
 
@@ -177,7 +181,10 @@ class MPCController:
         self._lag_gain = pos_model[1][6:].sum(axis=1)
         inv_inertia = 1.0 / np.asarray(airframe.inertia, dtype=np.float64)
         att_wy = _weight_vector(s.att_wy, 3, "att_wy")
-        att_wu = _weight_vector(s.att_wu, 3, "att_wu")
+        # the torque-move weights are the paper airframe's; scaled by (I_paper / I)^2 they
+        # price the same angular-acceleration moves on any airframe (x1.0 on the paper's)
+        inertia_ratio = PAPER_INERTIA / np.asarray(airframe.inertia, dtype=np.float64)
+        att_wu = _weight_vector(s.att_wu, 3, "att_wu") * (inertia_ratio * inertia_ratio)
         self.tilt_gpc = GPC(
             *double_integrator(self.dt, inv_inertia[:2]),
             Np=att_np,

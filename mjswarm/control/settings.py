@@ -60,7 +60,9 @@ class MPCSettings:
         yaw_horizon, yaw_control_horizon: yaw-loop horizons [s] (the yaw torque
             is small, so its loop needs a longer look ahead).
         att_wy: ``(3,)`` roll, pitch, yaw angle-error weights [1/rad^2].
-        att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2].
+        att_wu: ``(3,)`` roll, pitch, yaw torque-move weights [1/(N m)^2] for the
+            paper's airframe; the controller scales them by ``(I_paper / I)^2`` per axis
+            for an airframe of inertia ``I`` (the same loop in angular acceleration).
         max_pos_error: the position error seen by the position loop is shortened
             to at most this length [m] (``inf``: never). A far target is then
             approached as a carrot that stays within reach, so the unconstrained

@@ -42,7 +42,7 @@ from mjswarm.planning.safety import SafetySettings
 from mjswarm.rotations import euler_to_quat, quat_to_mat
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
-from mjswarm.vehicle.airframe import AIRFRAMES
+from mjswarm.vehicle.airframe import AIRFRAMES, apf_defaults
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
 from mjswarm.vehicle.physics import PRESETS, PhysicsSettings, physics_settings
@@ -385,7 +385,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     leader = _leader(root.section("leader"), drones, has_target=target is not None)
     obstacles, inline = _obstacles(root.raw("obstacles", []), arena, base)
     controller, controller_settings = _controller(root.section("controller"))
-    apf_settings = _apf(root.raw("apf", None))
+    apf_settings = _apf(root.raw("apf", None), apf_defaults(drones.airframe))
     if leader.speed > apf_settings.max_speed:
         raise ConfigError(
             f"leader.speed: {leader.speed:g} m/s is faster than apf.max_speed "
@@ -449,9 +449,11 @@ def _controller(s: Section) -> tuple[str, Mapping[str, Any]]:
     return controller, MappingProxyType(settings)
 
 
-def _apf(raw: Any) -> APFSettings:
+def _apf(raw: Any, defaults: Mapping[str, float] | None = None) -> APFSettings:
     if isinstance(raw, Mapping) and raw.get("field") is False:
         raw = {**raw, "field": "off"}  # YAML 1.1 reads a bare `off` as false
+    if defaults and (raw is None or isinstance(raw, Mapping)):
+        raw = {**defaults, **(raw or {})}  # the airframe's defaults; the mission's keys win
     return settings_from_mapping(APFSettings, raw, "apf")
 
 

@@ -1,6 +1,7 @@
 """The quadrotor airframe: parameters, rotor allocation and body wrench.
 
-The numbers live in one place, the package data file ``vehicle/airframes/quadrotor.xml``;
+The numbers of each airframe live in one place, its package data file in
+``vehicle/airframes/`` (``quadrotor.xml``, the paper's; ``cf2.xml``; ``x2.xml``);
 this module reads them back from a compiled MuJoCo model (:meth:`Airframe.from_model`) so that the
 controllers never carry copied literals. Everything below the loader is pure
 NumPy and batched over drones.
@@ -8,9 +9,11 @@ NumPy and batched over drones.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -24,11 +27,55 @@ AIRFRAME_XML = Path(str(resources.files("mjswarm.vehicle") / "airframes" / "quad
 #: ``body`` named ``body`` with the rotor sites and the ``airframe/...`` numerics).
 AIRFRAMES: Registry[Path] = Registry("airframe")
 AIRFRAMES.register("paper", AIRFRAME_XML)
+_AIRFRAME_DIR = Path(str(resources.files("mjswarm.vehicle") / "airframes"))
+#: Bitcraze Crazyflie 2.x (Menagerie's mass and inertia, Foerster 2015's coefficients).
+AIRFRAMES.register("cf2", _AIRFRAME_DIR / "cf2.xml")
+#: Skydio X2 (Menagerie's ``skydio_x2``); each file's header gives its sources.
+AIRFRAMES.register("x2", _AIRFRAME_DIR / "x2.xml")
+
+#: ``apf`` settings an airframe file may default (custom numeric ``airframe/apf_<key>``):
+#: the field's distances between drones are set for the paper's 0.35 m airframe.
+APF_DEFAULT_KEYS = ("margin", "agent_influence")
+
+
+@functools.lru_cache(maxsize=32)
+def _apf_defaults(path: Path) -> tuple[tuple[str, float], ...]:
+    try:
+        root = ElementTree.parse(path).getroot()
+    except (OSError, ElementTree.ParseError) as exc:
+        raise SceneError(f"{path}: cannot read airframe: {exc}") from None
+    out = []
+    for num in root.iter("numeric"):
+        name = num.get("name", "")
+        key = name.removeprefix("airframe/apf_")
+        if key != name and key in APF_DEFAULT_KEYS:
+            try:
+                value = float(num.get("data", ""))
+            except ValueError:
+                value = float("nan")
+            if not np.isfinite(value) or value < 0:
+                raise SceneError(f"{path}: custom numeric {name!r}: expected a number >= 0")
+            out.append((key, value))
+    return tuple(out)
+
+
+def apf_defaults(name: str) -> dict[str, float]:
+    """The ``apf`` settings the registered airframe ``name`` gives when a mission gives none.
+
+    Read from the airframe file's custom numerics ``airframe/apf_margin`` and
+    ``airframe/apf_agent_influence`` (none in the paper's: its defaults are the paper's).
+    """
+    return dict(_apf_defaults(AIRFRAMES.get(name)))
+
 
 #: Rotor site names inside one drone, in rotor order.
 ROTOR_SITES = ("rotor1", "rotor2", "rotor3", "rotor4")
 
 GRAVITY = 9.81
+
+#: Principal inertia of the paper's airframe [kg m^2] (``quadrotor.xml``): the controllers'
+#: default gains were tuned for it, and scale with an airframe's inertia relative to it.
+PAPER_INERTIA = np.array([0.11, 0.19, 0.30])
 
 # Aerodynamic coefficients of the paper's airframe (docs/physics.md derives them).
 #: Parasitic drag ``0.5 rho C_D A`` along body x, y, z [N/(m/s)^2]: C_D = 1.0 (bluff
