@@ -26,6 +26,14 @@ starts (a drone outside the arena, below the floor, inside or touching an
 obstacle, or overlapping another drone) and a target inside an obstacle are
 refused when a scene is built or loaded.
 
+Speed: attaching a drone with ``MjsFrame.attach_body`` rescans the whole spec, so
+attaching N drones costs time quadratic in N (15-30 s at 1,000). The drones are written
+as MJCF text instead, named and classed as attaching names them, and parsed at once
+(:func:`build_spec`) or, for :func:`build_scene`, in parts of 125 attached whole; the
+scene's MJCF is written from a stand-in drone repeated. The MJCF is ``to_xml()`` of the
+attached build byte for byte and the compiled model the attached one number for number
+(``tests/test_fast_build.py``); an airframe the text cannot reproduce is attached.
+
 Collision filtering: drones (contype 1, conaffinity 3) touch each other,
 obstacles and the floor; obstacles and the floor (contype 2, conaffinity 1)
 do not touch each other.
@@ -33,9 +41,13 @@ do not touch each other.
 
 from __future__ import annotations
 
+import contextlib
+import copy
 import math
+import re
+import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -64,17 +76,68 @@ def _geom_type(name: str) -> mujoco.mjtGeom:
     return value
 
 
-def build_spec(mission: Mission, *, airframe_xml: Path | None = None) -> mujoco.MjSpec:
+def build_spec(
+    mission: Mission, *, airframe_xml: Path | None = None, reference: bool = False
+) -> mujoco.MjSpec:
     """The MjSpec of a mission's scene (see the module docstring for its layout).
+
+    The drones are written as MJCF text in one piece (the airframe's elements renamed
+    with each drone's prefix, as :meth:`mujoco.MjsFrame.attach_body` names them) and
+    parsed once, so a build costs time linear in the number of drones. The airframe's
+    text is checked once per process against the attached reference (the MJCF and
+    every number of the compiled model identical); an airframe the text path cannot
+    reproduce is attached drone by drone instead.
 
     Args:
         mission: the mission.
         airframe_xml: the airframe MJCF (default: the mission's ``drones.airframe``, looked
             up in :data:`~mjswarm.vehicle.airframe.AIRFRAMES`).
+        reference: attach every drone with ``attach_body`` (time quadratic in the
+            number of drones: the reference the text path is tested against).
     """
+    return _build(mission, airframe_xml, reference=reference, chunk=None)
+
+
+def _build(
+    mission: Mission, airframe_xml: Path | None, *, reference: bool, chunk: int | None
+) -> mujoco.MjSpec:
+    """:func:`build_spec`; with ``chunk``, a spec to compile only (see :meth:`_DroneText.spec`)."""
     if airframe_xml is None:
         airframe_xml = AIRFRAMES.get(mission.drones.airframe)
-    spec = mujoco.MjSpec()
+    airframe_text = _read_airframe(airframe_xml)
+    radius = _collision_radius(_parse_airframe(airframe_text, airframe_xml))
+    _check_starts(mission, radius)
+    _check_formation(mission, radius)
+    quats = [euler_to_quat(np.array([0.0, 0.0, float(yaw)])) for yaw in mission.drones.start_yaw]
+    drones = _DroneText.of(airframe_text, airframe_xml) if not reference else None
+    return _scene_spec(
+        mission,
+        mission.drones.names,
+        mission.drones.start,
+        quats,
+        drones,
+        airframe_text,
+        airframe_xml,
+        chunk=chunk,
+    )
+
+
+def _scene_spec(
+    mission: Mission,
+    names: tuple[str, ...],
+    start: np.ndarray,
+    quats: list[np.ndarray],
+    drones: _DroneText | None,
+    airframe_text: str,
+    airframe_xml: Path,
+    *,
+    chunk: int | None = None,
+) -> mujoco.MjSpec:
+    """The scene's spec with the drones ``names`` (text when ``drones`` is given)."""
+    if drones is not None:
+        spec = drones.spec(names, start, quats, chunk=chunk)
+    else:
+        spec = mujoco.MjSpec()
     spec.modelname = mission.name
     spec.compiler.degree = False
     spec.option.timestep = mission.timing.dt_physics
@@ -88,19 +151,8 @@ def build_spec(mission: Mission, *, airframe_xml: Path | None = None) -> mujoco.
     spec.stat.center = mission.arena.center.tolist()
 
     _add_world(spec, mission)
-    airframe_text = _read_airframe(airframe_xml)
-    radius = _collision_radius(_parse_airframe(airframe_text, airframe_xml))
-    _check_starts(mission, radius)
-    _check_formation(mission, radius)
-    for i, name in enumerate(mission.drones.names):
-        yaw = float(mission.drones.start_yaw[i])
-        frame = spec.worldbody.add_frame(
-            pos=mission.drones.start[i].tolist(),
-            quat=euler_to_quat(np.array([0.0, 0.0, yaw])).tolist(),
-        )
-        # attaching consumes the child spec's body, so each drone gets a fresh parse
-        child = _parse_airframe(airframe_text, airframe_xml)
-        frame.attach_body(child.body("body"), f"{name}/", "")
+    if drones is None:
+        _attach_drones(spec, names, start, quats, airframe_text, airframe_xml)
     for ob in mission.obstacles:
         body = spec.worldbody.add_body(name=ob.name, pos=ob.pos.tolist(), mocap=True)
         if ob.turned:
@@ -163,18 +215,107 @@ def build_model(mission: Mission) -> mujoco.MjModel:
 
 
 def build_scene(mission: Mission, *, source: str = "") -> Scene:
-    """Compile a mission into a :class:`Scene` (model and MJCF from one spec)."""
-    spec = build_spec(mission)
+    """Compile a mission into a :class:`Scene`.
+
+    The model is :func:`build_spec`'s compiled, number for number, and the MJCF its
+    ``to_xml()`` byte for byte; both are made without the cost that grows with the square
+    of the number of drones where the airframe allows (see :meth:`_DroneText.spec` and
+    :func:`_scene_xml`).
+    """
+    spec = _build(mission, None, reference=False, chunk=_CHUNK)
     try:
-        model = spec.compile()
+        model = _compile_quietly(spec)
     except ValueError as exc:
         raise SceneError(f"{mission.name}: scene does not compile: {exc}") from None
+    xml = _scene_xml(mission)
+    if xml is None:  # MuJoCo writes it all, from the spec of one piece
+        in_parts = _drone_text(mission) is not None and mission.drones.n > _CHUNK
+        xml = (build_spec(mission) if in_parts else spec).to_xml()
     return Scene(
         model=model,
         mission=mission,
-        xml=spec.to_xml(),
+        xml=xml,
         source=source or f"<mission {mission.name}>",
     )
+
+
+def _drone_text(mission: Mission) -> _DroneText | None:
+    """The drones' text of the mission's airframe, or None where it is attached."""
+    airframe_xml = AIRFRAMES.get(mission.drones.airframe)
+    return _DroneText.of(_read_airframe(airframe_xml), airframe_xml)
+
+
+def _scene_xml(mission: Mission) -> str | None:
+    """The scene's MJCF as ``spec.to_xml()`` writes it, without writing every drone.
+
+    MuJoCo writes the scene with one stand-in drone and, in a spec of bare frames, the
+    drones' frames; the stand-in's lines (its default classes, numerics and body) are
+    then repeated once per drone under its name and frame. None where that cannot be
+    done exactly (an airframe that is attached, a name MJCF would escape).
+    """
+    airframe_xml = AIRFRAMES.get(mission.drones.airframe)
+    airframe_text = _read_airframe(airframe_xml)
+    drones = _DroneText.of(airframe_text, airframe_xml)
+    names = mission.drones.names
+    if drones is None or not all(_PLAIN_NAME.fullmatch(name) for name in names):
+        return None
+    start = mission.drones.start
+    quats = [euler_to_quat(np.array([0.0, 0.0, float(yaw)])) for yaw in mission.drones.start_yaw]
+    one = _scene_spec(mission, (_MARK,), start[:1], quats[:1], drones, airframe_text, airframe_xml)
+    return _repeat_drone(one.to_xml(), names, _frame_tags(start, quats))
+
+
+#: drone names written into MJCF as they are
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9_.\-]+")
+
+
+def _frame_tags(start: np.ndarray, quats: list[np.ndarray]) -> list[str]:
+    """Each drone's opening ``<frame ...>`` tag as MuJoCo writes it."""
+    spec = mujoco.MjSpec()
+    for pos, quat in zip(start, quats):
+        spec.worldbody.add_frame(pos=pos.tolist(), quat=quat.tolist())
+    tags = [
+        line.strip() for line in spec.to_xml().splitlines() if line.strip().startswith("<frame")
+    ]
+    return [tag[:-2].rstrip() + ">" if tag.endswith("/>") else tag for tag in tags]
+
+
+def _repeat_drone(xml: str, names: tuple[str, ...], frames: list[str]) -> str | None:
+    """``xml`` (one stand-in drone named :data:`_MARK`) with its lines once per drone."""
+    lines = xml.split("\n")
+    mark = f'"{_MARK}/'
+    out: list[str] = []
+    k = 0
+    while k < len(lines):
+        line = lines[k]
+        opens_frame = line.strip().startswith("<frame") and not line.endswith("/>")
+        if opens_frame and k + 1 < len(lines) and mark in lines[k + 1]:
+            indent = line[: len(line) - len(line.lstrip())]
+            end = lines.index(indent + "</frame>", k)
+            if line.strip() != frames[0]:
+                return None  # MuJoCo wrote the stand-in's frame otherwise than its own
+            body = "\n".join(lines[k + 1 : end + 1])
+            for name, frame in zip(names, frames):
+                out.append(indent + frame)
+                out.append(body.replace(mark, f'"{name}/'))
+            k = end + 1
+        elif mark in line:
+            indent = line[: len(line) - len(line.lstrip())]
+            if line.endswith("/>"):  # a run of one-line elements (the numerics)
+                end = k
+                while end + 1 < len(lines) and mark in lines[end + 1]:
+                    end += 1
+            else:  # an element and what it holds (the default classes)
+                tag = line.strip()[1:].split(" ", 1)[0]
+                end = lines.index(f"{indent}</{tag}>", k)
+            block = "\n".join(lines[k : end + 1])
+            out.extend(block.replace(mark, f'"{name}/') for name in names)
+            k = end + 1
+        else:
+            out.append(line)
+            k += 1
+    text = "\n".join(out)
+    return None if _MARK in text else text
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -249,6 +390,274 @@ def _parse_airframe(text: str, path: Path) -> mujoco.MjSpec:
         return mujoco.MjSpec.from_string(text)
     except ValueError as exc:
         raise SceneError(f"{path}: invalid airframe MJCF: {exc}") from None
+
+
+def _attach_drones(
+    spec: mujoco.MjSpec,
+    names: tuple[str, ...],
+    start: np.ndarray,
+    quats: list[np.ndarray],
+    airframe_text: str,
+    airframe_xml: Path,
+) -> None:
+    """The reference: one frame per drone, the airframe attached into it (renamed)."""
+    for i, name in enumerate(names):
+        frame = spec.worldbody.add_frame(pos=start[i].tolist(), quat=quats[i].tolist())
+        # attaching consumes the child spec's body, so each drone gets a fresh parse
+        child = _parse_airframe(airframe_text, airframe_xml)
+        frame.attach_body(child.body("body"), f"{name}/", "")
+
+
+#: a stand-in for a drone's prefix in the text of one drone (a private-use character)
+_MARK = "\ue000"
+#: attributes that name an element of the airframe (renamed with the drone's prefix)
+_NAMING = frozenset(
+    "name class childclass material texture mesh hfield joint site body target".split()
+)
+#: what an airframe file may hold for the text path (anything else: attached instead)
+_SECTIONS = frozenset("compiler custom default worldbody".split())
+_CUSTOM = frozenset(("numeric", "text"))
+_BODY_TAGS = frozenset("body inertial joint freejoint geom site camera light".split())
+
+
+class _DroneText:
+    """The MJCF text of the drones of a scene, from one airframe file.
+
+    Holds, per section of the airframe (custom numerics, default classes, the body),
+    the text of one drone with every name it gives or refers to prefixed by
+    :data:`_MARK`; a scene's drones are that text once per drone with the mark
+    replaced by the drone's prefix, the body inside a ``<frame>`` at the drone's start.
+    The numbers are the airframe file's own text, the frames' written with all 17
+    digits, so the compiled model is the attached one number for number.
+    """
+
+    _cache: dict[str, _DroneText | None] = {}
+
+    def __init__(self, custom: str, default: str, body: str) -> None:
+        self.custom, self.default, self.body = custom, default, body
+
+    @classmethod
+    def of(cls, airframe_text: str, airframe_xml: Path) -> _DroneText | None:
+        """The text of an airframe's drones, or None where only attaching reproduces it."""
+        if airframe_text not in cls._cache:
+            found = cls._from_airframe(airframe_text)
+            if found is not None and not found._reproduces(airframe_text, airframe_xml):
+                found = None
+            cls._cache[airframe_text] = found
+        return cls._cache[airframe_text]
+
+    @classmethod
+    def _from_airframe(cls, text: str) -> _DroneText | None:
+        try:
+            root = ET.fromstring(text)
+        except ET.ParseError:
+            return None
+        sections = {child.tag for child in root}
+        if root.tag != "mujoco" or not sections <= _SECTIONS:
+            return None
+        if [child.tag for child in root].count("default") > 1:
+            return None
+        compiler = root.find("compiler")
+        if compiler is not None and dict(compiler.attrib) != {"angle": "radian"}:
+            return None
+        custom = root.find("custom")
+        if custom is not None and any(c.tag not in _CUSTOM for c in custom):
+            return None
+        world = root.find("worldbody")
+        bodies = list(world) if world is not None else []
+        if len(bodies) != 1 or bodies[0].tag != "body" or bodies[0].get("name") != "body":
+            return None
+        body = bodies[0]
+        if any(e.tag not in _BODY_TAGS or "file" in e.attrib for e in body.iter()):
+            return None
+        default = root.find("default")
+        if default is not None:
+            default = copy.deepcopy(default)
+            default.set("class", "main")
+        else:
+            default = ET.Element("default", {"class": "main"})
+        for elem in (custom, default, body):
+            if elem is None:
+                continue
+            for e in elem.iter():
+                for key, value in e.attrib.items():
+                    if key in _NAMING:
+                        e.set(key, _MARK + value)
+        if body.get("childclass") is None:
+            return None  # attached elements outside a class fall back on the drone's main
+
+        def text_of(elem: ET.Element | None) -> str:
+            if elem is None:
+                return ""
+            elem.tail = None
+            return ET.tostring(elem, encoding="unicode")
+
+        numerics = "".join(text_of(c) for c in custom) if custom is not None else ""
+        return cls(numerics, text_of(default), text_of(body))
+
+    def text(self, names: tuple[str, ...], start: np.ndarray, quats: list[np.ndarray]) -> str:
+        """The MJCF of ``len(names)`` drones (the scene's drones, nothing else)."""
+        prefixes = [_attr(f"{name}/") for name in names]
+        custom = "".join(self.custom.replace(_MARK, p) for p in prefixes)
+        default = "".join(self.default.replace(_MARK, p) for p in prefixes)
+        frames = "".join(
+            f'<frame pos="{_exact(start[i])}" quat="{_exact(quats[i])}">'
+            f"{self.body.replace(_MARK, p)}</frame>"
+            for i, p in enumerate(prefixes)
+        )
+        return (
+            '<mujoco><compiler angle="radian"/>'
+            f"<custom>{custom}</custom><default>{default}</default>"
+            f"<worldbody>{frames}</worldbody></mujoco>"
+        )
+
+    def spec(
+        self,
+        names: tuple[str, ...],
+        start: np.ndarray,
+        quats: list[np.ndarray],
+        *,
+        chunk: int | None = None,
+    ) -> mujoco.MjSpec:
+        """A spec holding the drones only, as attaching them one by one leaves it.
+
+        With ``chunk``, the drones are parsed ``chunk`` at a time and each part attached
+        whole (MuJoCo's parser slows as a spec grows: every element it adds rescans the
+        tree, so parts of ``chunk`` drones cost less than one of all). The compiled model
+        is the same; the spec's MJCF is not (each part sits in a frame of its own), so
+        it is only compiled.
+        """
+        n = len(names)
+        if chunk is None or n <= chunk:
+            return mujoco.MjSpec.from_string(self.text(names, start, quats))
+        spec = mujoco.MjSpec()
+        with _quiet_empty_prefix():
+            for lo in range(0, n, chunk):
+                part = mujoco.MjSpec.from_string(
+                    self.text(
+                        names[lo : lo + chunk], start[lo : lo + chunk], quats[lo : lo + chunk]
+                    )
+                )
+                spec.attach(part, prefix="", frame=spec.worldbody.add_frame())
+        return spec
+
+    def _reproduces(self, airframe_text: str, airframe_xml: Path) -> bool:
+        """Two drones (one turned) come out of the text as out of attaching.
+
+        Checked: the MJCF of the text's spec, and that of one stand-in drone repeated
+        (:func:`_repeat_drone`), against the attached spec's, byte for byte; the compiled
+        models, of two drones in one piece and of three in parts of two, number for number.
+        """
+        names = ("a", "b")
+        start = np.array([[0.0, 0.0, 1.0], [1.0 / 3.0, -2.0, 1.5]])
+        quats = [np.array([1.0, 0.0, 0.0, 0.0]), euler_to_quat(np.array([0.0, 0.0, 1.0]))]
+        try:
+            mine = self.spec(names, start, quats)
+        except ValueError:
+            return False
+        ref = mujoco.MjSpec()
+        ref.compiler.degree = False
+        _attach_drones(ref, names, start, quats, airframe_text, airframe_xml)
+        mine.compiler.degree = False
+        three = ("a", "b", "c")
+        start3 = np.vstack([start, [[-1.0, 0.25, 2.0]]])
+        quats3 = [*quats, euler_to_quat(np.array([0.0, 0.0, -2.5]))]
+        ref3 = mujoco.MjSpec()
+        ref3.compiler.degree = False
+        _attach_drones(ref3, three, start3, quats3, airframe_text, airframe_xml)
+        try:
+            parts = self.spec(three, start3, quats3, chunk=2)
+            parts.compiler.degree = False
+            stand_in = self.spec((_MARK,), start[:1], quats[:1])
+            stand_in.compiler.degree = False
+            ref_xml = ref.to_xml()
+            repeated = _repeat_drone(stand_in.to_xml(), names, _frame_tags(start, quats))
+            return (
+                mine.to_xml() == ref_xml
+                and repeated == ref_xml
+                and models_equal(mine.compile(), ref.compile())
+                and models_equal(_compile_quietly(parts), ref3.compile())
+            )
+        except ValueError:
+            return False
+
+
+#: drones parsed at a time when a scene is compiled (see :meth:`_DroneText.spec`)
+_CHUNK = 125
+_EMPTY_PREFIX = "Attaching a spec with an empty prefix"
+
+
+@contextlib.contextmanager
+def _quiet_empty_prefix() -> Iterator[None]:
+    """MuJoCo's warning that a spec attached without prefix may not save, silenced.
+
+    Parts of drones attached whole keep the names they were given (no prefix), and such
+    a spec is only compiled, never saved. Any other warning goes where it went.
+    """
+    previous = mujoco.get_mju_user_warning()
+
+    def handler(text: str) -> None:
+        if _EMPTY_PREFIX in text:
+            return
+        if previous is not None:
+            previous(text)
+        else:
+            warnings.warn(f"MuJoCo: {text}", stacklevel=2)
+
+    mujoco.set_mju_user_warning(handler)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=_EMPTY_PREFIX)
+            yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _compile_quietly(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    with _quiet_empty_prefix():
+        return spec.compile()
+
+
+def _attr(value: str) -> str:
+    """``value`` as it may stand inside a double-quoted XML attribute."""
+    return value.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
+
+
+def _exact(values: np.ndarray) -> str:
+    """Numbers in MJCF text that read back as the same doubles."""
+    return " ".join(repr(float(x)) for x in np.asarray(values, dtype=np.float64).ravel())
+
+
+def models_equal(a: mujoco.MjModel, b: mujoco.MjModel) -> bool:
+    """Whether two compiled models hold the same counts, names and numbers, bit for bit."""
+    return not model_differences(a, b)
+
+
+def model_differences(a: mujoco.MjModel, b: mujoco.MjModel) -> list[str]:
+    """The model fields (counts, arrays, options, names) in which ``a`` and ``b`` differ."""
+    out = []
+    for attr in dir(b):
+        if attr.startswith("_"):
+            continue
+        try:
+            x, y = getattr(a, attr), getattr(b, attr)
+        except Exception:  # noqa: BLE001 - some properties refuse to be read on some models
+            continue
+        if isinstance(y, np.ndarray):
+            if not (x.shape == y.shape and np.array_equal(x, y, equal_nan=x.dtype.kind == "f")):
+                out.append(attr)
+        elif isinstance(y, (int, float)) and not isinstance(y, bool):
+            if x != y:
+                out.append(attr)
+    for group in ("opt", "stat", "vis"):
+        sa, sb = getattr(a, group), getattr(b, group)
+        for attr in dir(sb):
+            if attr.startswith("_"):
+                continue
+            y = getattr(sb, attr)
+            if isinstance(y, (int, float, np.ndarray)) and not np.array_equal(getattr(sa, attr), y):
+                out.append(f"{group}.{attr}")
+    return out
 
 
 def _collision_radius(airframe: mujoco.MjSpec) -> float:
@@ -533,14 +942,21 @@ def _check_agrees(model: mujoco.MjModel, mission: Mission, origin: str) -> None:
             f"{origin}: contacts are {'on' if contacts else 'off'} in the XML but "
             f"physics.contacts is {str(mission.contacts).lower()} in its embedded mission; {FIX}"
         )
-    for i, name in enumerate(mission.drones.names):
-        bid = i + 1  # checked by _check_layout
-        label = f"{name}/body"
-        if not _same(model.body_pos[bid], mission.drones.start[i]):
-            raise _disagree(origin, label, "start", model.body_pos[bid], mission.drones.start[i])
-        quat = euler_to_quat(np.array([0.0, 0.0, float(mission.drones.start_yaw[i])]))
-        if abs(abs(float(np.dot(model.body_quat[bid], quat))) - 1.0) > 1e-5:
-            raise _disagree(origin, label, "start orientation (wxyz)", model.body_quat[bid], quat)
+    n = mission.drones.n  # drone i is body i + 1: checked by _check_layout
+    start = mission.drones.start
+    yaw = np.zeros((n, 3))
+    yaw[:, 2] = mission.drones.start_yaw
+    quats = euler_to_quat(yaw)
+    pos_bad = ~np.isclose(model.body_pos[1 : n + 1], start, rtol=_REL, atol=1e-6).all(axis=1)
+    dots = np.abs(np.einsum("ij,ij->i", model.body_quat[1 : n + 1], quats))
+    quat_bad = np.abs(dots - 1.0) > 1e-5
+    bad = np.flatnonzero(pos_bad | quat_bad)
+    if bad.size:  # the first drone that disagrees, its position checked first
+        i = int(bad[0])
+        label = f"{mission.drones.names[i]}/body"
+        if pos_bad[i]:
+            raise _disagree(origin, label, "start", model.body_pos[i + 1], start[i])
+        raise _disagree(origin, label, "start orientation (wxyz)", model.body_quat[i + 1], quats[i])
     known = {ob.name for ob in mission.obstacles} | {"swarm"}
     if mission.target is not None:
         known.add("target")
@@ -617,7 +1033,7 @@ def _check_rebuild(model: mujoco.MjModel, mission: Mission, origin: str) -> None
     (the drawings) are not compared.
     """
     try:
-        ref = build_spec(mission).compile()
+        ref = _compile_quietly(_build(mission, None, reference=False, chunk=_CHUNK))
     except ConfigError as exc:
         raise ConfigError(f"{origin}: {exc}") from None
     except ValueError as exc:
