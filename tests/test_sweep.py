@@ -216,8 +216,10 @@ def test_ctrl_c_writes_the_finished_rows_and_exits_130(
     env = dict(
         os.environ, PYTHONPATH=os.pathsep.join([str(repo_root), os.environ.get("PYTHONPATH", "")])
     )
+    # far more runs than the interrupt needs (0.2 s each): a loaded machine may be slow
+    # to read the first row and send the signal, and the sweep must still be running
     cmd = [
-        sys.executable, "-m", "mjswarm.cli", "sweep", str(tiny_yaml), "--seeds", "0:40",
+        sys.executable, "-m", "mjswarm.cli", "sweep", str(tiny_yaml), "--seeds", "0:400",
         "--duration", "2", "--perturb", "0.5", "--workers", workers, "-v", "-o", str(out),
     ]  # fmt: skip
     proc = subprocess.Popen(
@@ -238,14 +240,14 @@ def test_ctrl_c_writes_the_finished_rows_and_exits_130(
             proc.wait()
     err = "".join(seen) + err
     assert proc.returncode == 130, err
-    match = re.search(r"interrupted: (\d+) of 40 runs finished; rows written to", err)
+    match = re.search(r"interrupted: (\d+) of 400 runs finished; rows written to", err)
     assert match, err
     finished = int(match.group(1))
-    assert 1 <= finished < 40
+    assert 1 <= finished < 400
     rows = _read(out)
     assert len(rows) == finished
     seeds = [int(r["seed"]) for r in rows]
-    assert seeds == sorted(seeds) and set(seeds) <= set(range(40))
+    assert seeds == sorted(seeds) and set(seeds) <= set(range(400))
     assert all(r["ok"] == "True" for r in rows)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rows.csv"]  # no temporary left
     assert "Traceback" not in err

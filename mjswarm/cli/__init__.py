@@ -8,6 +8,15 @@ dispatches. Exit codes: 0 the command ran; 1 the run itself failed (diverged, or
 interrupted by SIGINT; 143 terminated by SIGTERM (see :mod:`mjswarm.cli.main`).
 """
 
-from mjswarm.cli.main import main
+import os
+
+# One BLAS thread unless the user asks for more, set before NumPy loads its BLAS: every
+# matrix of a control tick is small, and on a busy machine BLAS threads waiting for
+# cores cost more than they save (a factorisation at start-up took 0.43 s instead of
+# 0.03 s under load). Sweep workers do the same (mjswarm.experiments.sweep).
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+from mjswarm.cli.main import main  # noqa: E402
 
 __all__ = ["main"]
