@@ -208,10 +208,12 @@ def test_summary_rates_and_percentiles() -> None:
 
 
 # ------------------------------------------------------------------- Ctrl-C
-@pytest.mark.parametrize("workers", ["1", "2"])
+@pytest.mark.parametrize(("workers", "started_ignoring"), [("1", False), ("2", False), ("2", True)])
 def test_ctrl_c_writes_the_finished_rows_and_exits_130(
-    tiny_yaml: Path, tmp_path: Path, repo_root: Path, workers: str
+    tiny_yaml: Path, tmp_path: Path, repo_root: Path, workers: str, started_ignoring: bool
 ) -> None:
+    # started_ignoring: the process inherits SIGINT ignored (a background job of a script
+    # does, and so does a test suite run that way): the sweep must still take the signal
     out = tmp_path / "rows.csv"
     env = dict(
         os.environ, PYTHONPATH=os.pathsep.join([str(repo_root), os.environ.get("PYTHONPATH", "")])
@@ -222,9 +224,11 @@ def test_ctrl_c_writes_the_finished_rows_and_exits_130(
         sys.executable, "-m", "mjswarm.cli", "sweep", str(tiny_yaml), "--seeds", "0:400",
         "--duration", "2", "--perturb", "0.5", "--workers", workers, "-v", "-o", str(out),
     ]  # fmt: skip
+    disposition = signal.SIG_IGN if started_ignoring else signal.SIG_DFL
     proc = subprocess.Popen(
-        cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+        cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, disposition),
+    )  # fmt: skip
     try:
         assert proc.stderr is not None
         seen = []

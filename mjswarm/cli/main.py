@@ -37,7 +37,7 @@ from typing import NoReturn
 
 from mjswarm import __version__
 from mjswarm.cli import logs
-from mjswarm.cli.signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, sigterm_raises
+from mjswarm.cli.signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, signals_raise
 from mjswarm.errors import MjswarmError
 
 EXIT_OK = 0
@@ -99,7 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     try:
         module = importlib.import_module(SUBCOMMANDS[args.command])
-        with sigterm_raises(), warnings.catch_warnings():
+        with signals_raise(), warnings.catch_warnings():
             # GLFW warns on stderr before MuJoCo raises (no display): the error says it all
             warnings.filterwarnings("ignore", module=r"glfw(\.|$)")
             return int(module.run(args))

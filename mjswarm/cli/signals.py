@@ -2,7 +2,7 @@
 
 Two ways of taking a signal, each installed only while it is needed and set back after:
 
-- :func:`sigterm_raises`, around every command: SIGTERM raises :class:`Terminated` (as Ctrl-C
+- :func:`signals_raise`, around every command: SIGTERM raises :class:`Terminated` (as Ctrl-C
   raises ``KeyboardInterrupt``), so that ``finally`` blocks run and a half-written output's
   temporary file is removed (:func:`mjswarm.io.atomic.atomic_path`); the command exits 143.
 - :class:`GracefulStop`, around a simulation: the first SIGINT or SIGTERM only asks the run to
@@ -55,8 +55,13 @@ def _in_main_thread() -> bool:
 
 
 @contextlib.contextmanager
-def sigterm_raises() -> Iterator[None]:
-    """While inside, SIGTERM raises :class:`Terminated` (main thread only; else a no-op)."""
+def signals_raise() -> Iterator[None]:
+    """While inside, SIGTERM raises :class:`Terminated` and SIGINT ``KeyboardInterrupt``.
+
+    SIGINT too: a process started with SIGINT ignored (a background job of a script
+    inherits that) would otherwise never see the Ctrl-C the exit code 130 promises.
+    Main thread only; else a no-op.
+    """
     if not _in_main_thread():
         yield
         return
@@ -65,11 +70,13 @@ def sigterm_raises() -> Iterator[None]:
         del frame
         _raise_for(signum)
 
-    old = signal.signal(signal.SIGTERM, handler)
+    old_term = signal.signal(signal.SIGTERM, handler)
+    old_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old if old is not None else signal.SIG_DFL)
+        signal.signal(signal.SIGTERM, old_term if old_term is not None else signal.SIG_DFL)
+        signal.signal(signal.SIGINT, old_int if old_int is not None else signal.SIG_DFL)
 
 
 class GracefulStop:
