@@ -248,12 +248,13 @@ class MPCController:
             err = err * np.minimum(1.0, self._max_err / np.maximum(length, 1e-12))
             z = np.concatenate([err, ref.vel, ref.acc], axis=1)
             du = z @ self._pos_ref_gain.T - (x - self._x_prev) @ self._pos_dx_gain.T
-            # the speed the drone will have once its realised acceleration has acted
-            ahead = state.vel + self.settings.speed_lead * self._acc_model
-            self._acc_cmd = apply_constraints(  # the safety filter's constraints, if any
-                govern_speed(self._acc_prev + du, ahead, self._max_speed, self.settings.speed_rate),
-                ref.constraints,
-            )
+            acc = self._acc_prev + du
+            if self._max_speed < np.inf:
+                # on the speed the drone will have once its realised acceleration has acted
+                ahead = state.vel + self.settings.speed_lead * self._acc_model
+                acc = govern_speed(acc, ahead, self._max_speed, self.settings.speed_rate)
+            # the safety filter's constraints, if any
+            self._acc_cmd = apply_constraints(acc, ref.constraints)
             self._x_prev = x
         thrust, roll, pitch = acceleration_to_attitude(
             self._acc_cmd, ref.yaw, self.airframe, self.limit

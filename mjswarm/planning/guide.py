@@ -327,7 +327,6 @@ class GuideGrid:
         cost, pred, g = self.cost_to_go(goal)
         s = self.nearest_free(start)
         assert s is not None  # cost_to_go found a free cell
-        ny = self.shape[1]
         found = bool(np.isfinite(cost[s]))
         if not found:
             # the part of the world the start can reach: aim at its cell nearest the goal
@@ -336,15 +335,7 @@ class GuideGrid:
             k = int(np.argmin((ri - g[0]) ** 2 + (rj - g[1]) ** 2))
             sub = self._sub_goal(s, (int(ri[k]), int(rj[k])))
             return GuidePath(sub, False, float("inf"))
-        cells = [s]
-        node = s[0] * ny + s[1]
-        goal_index = g[0] * ny + g[1]
-        while node != goal_index:
-            node = int(pred[node])
-            if node < 0:  # pragma: no cover - a finite cost always has predecessors
-                break
-            cells.append((node // ny, node % ny))
-        pts = np.array([self.centres[i, j] for i, j in cells])
+        pts = self._walk(pred, s, g)
         pts[0] = np.asarray(start, dtype=np.float64)[:2]
         if self.free[self.cell(goal)]:
             pts[-1] = np.asarray(goal, dtype=np.float64)[:2]
@@ -357,16 +348,21 @@ class GuideGrid:
         return labels == labels[s]
 
     def _sub_goal(self, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
-        cost, pred, _ = self.cost_to_go(self.centres[g])
+        _, pred, _ = self.cost_to_go(self.centres[g])
+        return self.shorten(self._walk(pred, s, g))
+
+    def _walk(self, pred: np.ndarray, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
+        """``(K, 2)`` centres of the cells from ``s`` to ``g`` along the predecessors of a
+        search from ``g`` (up to where they end, if ``g`` cannot be reached)."""
         ny = self.shape[1]
         cells = [s]
-        node = s[0] * ny + s[1]
-        target = g[0] * ny + g[1]
-        while node != target and node >= 0:
+        node, target = s[0] * ny + s[1], g[0] * ny + g[1]
+        while node != target:
             node = int(pred[node])
-            if node >= 0:
-                cells.append((node // ny, node % ny))
-        return self.shorten(np.array([self.centres[i, j] for i, j in cells]))
+            if node < 0:
+                break
+            cells.append((node // ny, node % ny))
+        return np.array([self.centres[i, j] for i, j in cells])
 
     def shorten(self, pts: np.ndarray) -> np.ndarray:
         """Drop the corners of a path ``(K, 2)`` that line of sight can skip (string pulling)."""

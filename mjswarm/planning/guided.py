@@ -108,16 +108,7 @@ class GuidedPlanner(MissionPlanner):
         hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + margin)
         if not isinstance(self.path, Path) and np.any(np.asarray(world.target_vel) != 0.0):
             lo, hi = self.lower[:2], self.upper[:2]  # a moving target: the whole arena
-        self.grid = GuideGrid(
-            self.obstacles,
-            np.array([lo[0], lo[1], self.lower[2]]),
-            np.array([hi[0], hi[1], self.upper[2]]),
-            inflation=self.drone_radius + g.clearance,
-            resolution=g.resolution,
-            corridor=g.corridor,
-            corridor_weight=g.corridor_weight,
-            moving_horizon=g.moving_horizon,
-        )
+        self.grid = self._make_grid(lo, hi, g.clearance)
         self.scale = 1.0
         self.filing = False
         self.on_track = np.zeros(self.n, dtype=bool)
@@ -139,6 +130,20 @@ class GuidedPlanner(MissionPlanner):
         self._track: tuple[np.ndarray, np.ndarray] | None = None
         self._tight_grid: GuideGrid | None = None
         self._replan(world, goal)
+
+    def _make_grid(self, lo: np.ndarray, hi: np.ndarray, clearance: float) -> GuideGrid:
+        """The guide's grid over the floor plan ``lo`` .. ``hi`` ``(2,)`` [m]."""
+        g = self.guided
+        return GuideGrid(
+            self.obstacles,
+            np.array([lo[0], lo[1], self.lower[2]]),
+            np.array([hi[0], hi[1], self.upper[2]]),
+            inflation=self.drone_radius + clearance,
+            resolution=g.resolution,
+            corridor=g.corridor,
+            corridor_weight=g.corridor_weight,
+            moving_horizon=g.moving_horizon,
+        )
 
     # ------------------------------------------------------------------ guide
     def _replan(self, world: WorldState, goal: np.ndarray) -> None:
@@ -221,12 +226,7 @@ class GuidedPlanner(MissionPlanner):
         goals[followers] = slots[followers]
         if blocked.any():
             who = followers[blocked]
-            if (
-                check
-                or self._track is None
-                or self._track[0].shape != who.shape
-                or (self._track[0] != who).any()
-            ):
+            if check or self._track is None or not np.array_equal(self._track[0], who):
                 self._track = (who, self._track_goals(state, ref[lead], who, world.time))
             goals[who] = self._track[1]
         else:
@@ -318,20 +318,10 @@ class GuidedPlanner(MissionPlanner):
         """The guide's grid with a tenth of its clearance, made when first needed."""
         assert self.grid is not None
         if self._tight_grid is None or self._tight_grid.altitude != self.grid.altitude:
-            g = self.guided
             grid = self.grid
             lo = grid.origin - 0.5 * grid.resolution
             hi = lo + np.array(grid.shape) * grid.resolution
-            self._tight_grid = GuideGrid(
-                self.obstacles,
-                np.array([lo[0], lo[1], self.lower[2]]),
-                np.array([hi[0], hi[1], self.upper[2]]),
-                inflation=self.drone_radius + 0.1 * g.clearance,
-                resolution=g.resolution,
-                corridor=g.corridor,
-                corridor_weight=g.corridor_weight,
-                moving_horizon=g.moving_horizon,
-            )
+            self._tight_grid = self._make_grid(lo, hi, 0.1 * self.guided.clearance)
             self._tight_grid.update(
                 self._world_pos, self._world_vel, grid.altitude, moving=self._moving
             )
