@@ -58,6 +58,26 @@ def test_a_formation_wider_than_a_gap_files_through_and_reforms() -> None:
     assert np.linalg.norm(a["pos"][-1, 0] - [0.0, 35.0, 3.0]) < 0.3
 
 
+def test_followers_still_behind_the_gap_when_the_leader_arrives_reach_their_slots() -> None:
+    # the target just beyond the wall: the leader is there while the file behind it is
+    # still on the near side, and the file stops where the leader stops; the followers
+    # that cannot fly straight to their slots must find their own ways through the gap
+    mission = _gap_mission("guided")
+    mission["target"]["pos"] = [0.0, 19.0, 3.0]
+    mission["timing"]["duration"] = 40.0
+    sim, rec = _fly(mission)
+    a = rec.arrays
+    assert not a["crashed"].any() and not a["contact_obstacle"].any()
+    slots = np.array([0.0, 19.0, 3.0]) + np.array(OFFSETS, dtype=float)
+    assert np.all(slots[:, 1] > 15.25 + 0.6)  # every slot beyond the wall
+    err = np.linalg.norm(a["pos"][-1] - slots, axis=1)
+    assert err.max() < 0.3, err
+    # and none of them waits on the near side (slower than 0.1 m/s for 3 s, 2 m away)
+    metrics = mjswarm.compute_metrics(rec)
+    assert not metrics["stuck"], metrics["stuck_drones"]
+    assert metrics["success"]
+
+
 def test_the_paper_field_does_not_get_the_same_formation_through() -> None:
     # the counterfactual of the test above: the gap is narrower than the field's balance
     _, rec = _fly(_gap_mission("paper"))

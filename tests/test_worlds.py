@@ -135,3 +135,27 @@ def test_as_spheres_takes_each_shapes_own_half_width() -> None:
     np.testing.assert_allclose(radii, [1.0, 0.4, 0.3, 1.0], rtol=2e-3)
     assert all(b["pos"][2] == m["drones"]["start"][0][2] for b in balls)
     assert [b["pos"][:2] for b in balls] == [o["pos"][:2] for o in m["obstacles"]]
+
+
+@pytest.mark.parametrize("drones", [4, 25, 49, 100])
+def test_large_formations_start_and_end_clear_of_every_sphere(drones: int) -> None:
+    # a 10 x 10 square reaches 27 m ahead of its leader: it must start behind the band and
+    # its slots at the target must lie beyond it, inside the arena
+    from mjswarm.planning.formation import Formation
+
+    for seed in range(5):
+        m = WORLDS.get("spheres")(seed, count=60, drones=drones, shape="square")
+        start = np.array(m["drones"]["start"])
+        offsets = Formation.shape(
+            "square", drones, spacing=3.0, leader=0, drone_radius=1e-9
+        ).offsets
+        slots = np.array(m["target"]["pos"]) + offsets
+        lo, hi = np.array(m["arena"]["lower"]), np.array(m["arena"]["upper"])
+        for points in (start, slots):
+            xy = points[:, :2]
+            assert np.all(xy > lo[:2] + 5.0) and np.all(xy < hi[:2] - 5.0)
+            for o in m["obstacles"]:
+                gap = np.linalg.norm(points - np.array(o["pos"]), axis=1) - o["radius"]
+                assert gap.min() > 3.0, (seed, o)
+        if drones == 4:  # the small formations start where they always did
+            assert start[0].tolist() == [0.0, BAND_Y[0] - 10.0, 4.0]

@@ -61,15 +61,19 @@ def _base(
     from mjswarm.planning.formation import Formation
 
     offsets = Formation.shape(shape, drones, spacing=spacing, leader=0, drone_radius=1e-9).offsets
-    start_leader = np.array([0.0, BAND_Y[0] - 10.0, altitude])
+    # the formation keeps its world orientation; one that reaches more than 3 m ahead of its
+    # leader starts that much further back, so that every drone starts, and ends, clear of
+    # the band (the small formations start where they always did)
+    ahead = max(0.0, float(np.max(offsets[:, 1])) - 3.0)
+    start_leader = np.array([0.0, BAND_Y[0] - 10.0 - ahead, altitude])
     start = [(start_leader + np.asarray(o)).tolist() for o in offsets]
     return {
         "name": name,
         "seed": int(seed),
         "timing": {"duration": duration, "dt_physics": 0.002, "control_hz": 100},
         "arena": {
-            "lower": [BAND_X[0] - 25.0, BAND_Y[0] - 30.0, 0.0],
-            "upper": [BAND_X[1] + 25.0, BAND_Y[1] + 30.0, 40.0],
+            "lower": [BAND_X[0] - 25.0, BAND_Y[0] - 30.0 - ahead, 0.0],
+            "upper": [BAND_X[1] + 25.0, BAND_Y[1] + 30.0 + ahead, 40.0],
         },
         "drones": {"start": start, "leader": 0},
         "formation": {"shape": {"name": shape, "spacing": spacing}},

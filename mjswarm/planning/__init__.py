@@ -94,9 +94,12 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.guided import GuidedPlanner
 
     settings = mission.planner_settings.get("guided") or GuidedSettings()
+    safety = getattr(mission, "safety", None)
+    margin = float(safety.margin) if safety is not None and safety.active("guided") else None
     return GuidedPlanner(
         paper_settings(mission),
         settings,
+        filter_margin=margin,
         obstacles=mission.obstacles,
         lower=np.asarray(mission.arena.lower, dtype=np.float64),
         upper=np.asarray(mission.arena.upper, dtype=np.float64),

@@ -13,7 +13,9 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
    ``min_scale`` at least) until every slot is in free space and in line of sight
    of the leader. Where no scale fits, the followers file in a line along the
    track the leader flew, ``file_spacing`` apart, the most forward slot first. The
-   formation grows back at ``grow_rate`` in the open.
+   formation grows back at ``grow_rate`` in the open. Once the leader is at its goal
+   the file stops moving: a follower that cannot fly straight to its slot then takes
+   a guide path of its own to it.
 3. **Deadlock handling**: a drone far from its goal that gets no closer for
    ``stuck_time`` side-steps: its goal moves ``side_step`` to its right for a
    while. Every drone turns the same way, so symmetric crossings unlock.
@@ -46,6 +48,10 @@ _SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
 CHECK_PERIOD = 0.05
 #: how far [m] a follower looks for the leader's track before it plans its own way back
 SIGHT = 12.0
+#: room [m] beyond the safety filter's margin on the ways out of pockets
+TIGHT_SLACK = 0.05
+#: a follower on a path of its own aims this far along it, in lookaheads: the farthest seen
+OWN_WAY_CARROTS = np.array([1.0, 0.5, 0.25])
 
 
 class GuidedPlanner(MissionPlanner):
@@ -58,6 +64,9 @@ class GuidedPlanner(MissionPlanner):
         lower, upper: ``(3,)`` the arena's corners [m].
         airframe: gives the collision radius.
         dt: control period [s].
+        filter_margin: the safety filter's obstacle margin [m] when it runs (None when
+            not): the way out of a pocket is looked for with this clearance, so that
+            the filter lets the drone fly it.
     """
 
     def __init__(
@@ -70,9 +79,11 @@ class GuidedPlanner(MissionPlanner):
         upper: np.ndarray,
         airframe: Airframe,
         dt: float,
+        filter_margin: float | None = None,
     ) -> None:
         super().__init__(settings, airframe=airframe, dt=dt)
         self.guided = guided
+        self.filter_margin = filter_margin
         self.obstacles = tuple(obstacles)
         self._moving = np.array([bool(getattr(o, "moving", False)) for o in self.obstacles])
         self.lower = np.asarray(lower, dtype=np.float64)
@@ -126,12 +137,14 @@ class GuidedPlanner(MissionPlanner):
         self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
         self._fit: float | None = 1.0
         self._blocked = np.zeros(self.n - 1, dtype=bool)
-        self._own_paths: dict[int, tuple[GuidePath, float]] = {}
+        self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
         self._track: tuple[np.ndarray, np.ndarray] | None = None
         self._tight_grid: GuideGrid | None = None
         self._replan(world, goal)
 
-    def _make_grid(self, lo: np.ndarray, hi: np.ndarray, clearance: float) -> GuideGrid:
+    def _make_grid(
+        self, lo: np.ndarray, hi: np.ndarray, clearance: float, resolution: float | None = None
+    ) -> GuideGrid:
         """The guide's grid over the floor plan ``lo`` .. ``hi`` ``(2,)`` [m]."""
         g = self.guided
         return GuideGrid(
@@ -139,7 +152,7 @@ class GuidedPlanner(MissionPlanner):
             np.array([lo[0], lo[1], self.lower[2]]),
             np.array([hi[0], hi[1], self.upper[2]]),
             inflation=self.drone_radius + clearance,
-            resolution=g.resolution,
+            resolution=g.resolution if resolution is None else resolution,
             corridor=g.corridor,
             corridor_weight=g.corridor_weight,
             moving_horizon=g.moving_horizon,
@@ -224,7 +237,14 @@ class GuidedPlanner(MissionPlanner):
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
-        if blocked.any():
+        arrived = bool(self.path_.found and to_goal <= g.lookahead)
+        if blocked.any() and arrived and not self.filing:
+            # the leader is at its goal, so the file behind it no longer moves: each
+            # follower that cannot fly straight to its slot takes a guide path to it
+            self._track = None
+            for i in followers[blocked]:
+                goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+        elif blocked.any():
             who = followers[blocked]
             if check or self._track is None or not np.array_equal(self._track[0], who):
                 self._track = (who, self._track_goals(state, ref[lead], who, world.time))
@@ -315,31 +335,55 @@ class GuidedPlanner(MissionPlanner):
         return out
 
     def _tight(self) -> GuideGrid:
-        """The guide's grid with a tenth of its clearance, made when first needed."""
+        """The guide's grid for the ways out of pockets, made when first needed.
+
+        Without the safety filter: a tenth of the guide's clearance. With it: the
+        filter's margin and a little more (a narrower way is one the filter would
+        not let the drone fly), on cells half the guide's size, so that gaps only a
+        little wider than that are found.
+        """
         assert self.grid is not None
         if self._tight_grid is None or self._tight_grid.altitude != self.grid.altitude:
             grid = self.grid
             lo = grid.origin - 0.5 * grid.resolution
             hi = lo + np.array(grid.shape) * grid.resolution
-            self._tight_grid = self._make_grid(lo, hi, 0.1 * self.guided.clearance)
+            if self.filter_margin is None:
+                clearance, res = 0.1 * self.guided.clearance, None
+            else:
+                clearance = min(self.guided.clearance, self.filter_margin + TIGHT_SLACK)
+                res = 0.5 * self.guided.resolution
+            self._tight_grid = self._make_grid(lo, hi, clearance, res)
             self._tight_grid.update(
                 self._world_pos, self._world_vel, grid.altitude, moving=self._moving
             )
         return self._tight_grid
 
-    def _own_way(self, i: int, pos: np.ndarray, goal: np.ndarray, now: float) -> np.ndarray:
-        """The carrot of follower ``i``'s own guide path to ``goal``, re-planned each second."""
+    def _own_way(
+        self, i: int, pos: np.ndarray, goal: np.ndarray, now: float, to: str = "track"
+    ) -> np.ndarray:
+        """The carrot of follower ``i``'s own guide path to ``goal``, re-planned each second.
+
+        ``to`` names what the goal is (``track`` or ``slot``): each has its own path.
+        """
         assert self.grid is not None
-        path, when = self._own_paths.get(i, (None, -np.inf))
+        key = (i, to)
+        path, when, grid = self._own_paths.get(key, (None, -np.inf, self.grid))
         if path is None or now - when >= 1.0:
-            path = self.grid.path(pos, goal)
+            grid = self.grid
+            path = grid.path(pos, goal)
             if not path.found:
                 # pushed into a pocket whose ways out are narrower than the guide's
                 # clearance: look again with the drone's own size and a little room
-                path = self._tight().path(pos, goal)
-            self._own_paths[i] = (path, now)
+                grid = self._tight()
+                path = grid.path(pos, goal)
+            self._own_paths[key] = (path, now, grid)
             self.replans += 1
-        point, _ = path.carrot(pos, self.guided.lookahead)
+        # the farthest of a few carrots that the drone sees: one beyond a corner would
+        # pull it straight at the obstacle the path goes round
+        ahead = self.guided.lookahead * OWN_WAY_CARROTS
+        points = np.array([path.carrot(pos, a)[0] for a in ahead])
+        seen = grid.segments_free(np.repeat(pos[None, :2], len(points), axis=0), points)
+        point = points[int(np.argmax(seen))] if seen.any() else points[-1]
         return np.array([point[0], point[1], goal[2]])
 
     def _stuck(self, state: DroneState, world: WorldState) -> np.ndarray:
