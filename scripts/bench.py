@@ -227,9 +227,19 @@ def _full_loop(sim: Any, ticks: int) -> dict[str, float]:
 
 
 def bench_size(
-    n: int, *, sim_seconds: float, repeats: int, scene: str | None = None
-) -> dict[str, Any]:
-    """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead."""
+    n: int,
+    *,
+    sim_seconds: float,
+    repeats: int,
+    scene: str | None = None,
+    paths: tuple[bool | None, ...] = (None,),
+) -> list[dict[str, Any]]:
+    """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead.
+
+    One row per entry of ``paths``: the compiled kernels on (True), the NumPy reference
+    (False) or as the environment says (None), their repeats interleaved on one model.
+    """
+    from mjswarm import kernels
     from mjswarm.sim.simulation import Simulation
 
     if scene is None:
@@ -248,11 +258,39 @@ def bench_size(
     sim.step()  # first tick: caches (transition matrices, ...)
     t_first = time.perf_counter() - t0
     ticks = max(1, int(round(sim_seconds / sim.dt_control)))
-    phys, phys_nocon, loops = [], [], []
+    phys, phys_nocon = [], []
+    runs: dict[bool | None, list[dict[str, float]]] = {path: [] for path in paths}
     for _ in range(repeats):
         phys.append(_physics_only(sim, ticks))
-        loops.append(_full_loop(sim, ticks))
+        for path in paths:
+            kernels.use_compiled(path)
+            sim.reset()
+            sim.step()  # the path's first tick (a compilation or a cache load) untimed
+            runs[path].append(_full_loop(sim, ticks))
         phys_nocon.append(_physics_only(sim, ticks, contacts=False))
+    kernels.use_compiled(None)
+    return [
+        _row(sim, mission, scene, n, t_build, t_sim, t_first, ticks, repeats, phys, phys_nocon,
+             loops, path)
+        for path, loops in runs.items()
+    ]  # fmt: skip
+
+
+def _row(
+    sim: Any,
+    mission: Any,
+    scene: str | None,
+    n: int,
+    t_build: float,
+    t_sim: float,
+    t_first: float,
+    ticks: int,
+    repeats: int,
+    phys: list[float],
+    phys_nocon: list[float],
+    loops: list[dict[str, float]],
+    path: bool | None,
+) -> dict[str, Any]:
     med = {k: statistics.median(d[k] for d in loops) for k in loops[0]}
     row: dict[str, Any] = {
         "n": mission.drones.n,
@@ -269,6 +307,7 @@ def bench_size(
         "stages_us": {k: 1e6 * med.get(k, 0.0) for k in STAGES},
         "consensus_us": 1e6 * med["consensus"],
         "apf_us": 1e6 * med["apf"],
+        "compiled": {True: "on", False: "off", None: "auto"}[path],
     }
     row["planner_other_us"] = 1e6 * med["planner other"]
     row["realtime"] = sim.dt_control / med["tick"]
@@ -281,6 +320,8 @@ def fit_slope(rows: list[dict[str, Any]], lo: int = 100, hi: int = 1000) -> dict
     import numpy as np
 
     rows = [r for r in rows if r.get("scene", "").startswith("bench_")]
+    last = rows[-1].get("compiled") if rows else None  # one path's rows (the last one's)
+    rows = [r for r in rows if r.get("compiled") == last]
     pts = [(r["n"], r["tick_us"]) for r in rows if lo <= r["n"] <= hi]
     if len(pts) < 2:
         return {}
@@ -428,6 +469,7 @@ def print_table(rows: list[dict[str, Any]]) -> None:
     for r in rows:
         s = r["stages_us"]
         mark = "" if r.get("scene", "bench_").startswith("bench_") else "*"
+        mark += {"on": "c", "off": "r"}.get(r.get("compiled", "auto"), "")
         print(
             f"{mark}{r['n']:>{5 - len(mark)}} {r['m']:>4} | "
             f"{s['state view']:6.1f} {s['world']:6.1f} "
@@ -453,6 +495,13 @@ def main() -> int:
         default=[],
         metavar="F",
         help="also measure this scene file (repeatable; its row is marked *)",
+    )
+    parser.add_argument(
+        "--compiled",
+        choices=("auto", "on", "off", "both"),
+        default="auto",
+        help="the compiled kernels (mjswarm.kernels): as MJSWARM_COMPILED says (auto), on, "
+        "off (the NumPy reference), or both side by side (rows marked c and r)",
     )
     parser.add_argument("--no-video", action="store_true", help="skip the video benchmark")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory runs")
@@ -524,23 +573,35 @@ def main() -> int:
         flush=True,
     )
     rows = []
+    paths: tuple[bool | None, ...] = {
+        "auto": (None,),
+        "on": (True,),
+        "off": (False,),
+        "both": (False, True),
+    }[args.compiled]
     for n in sizes:
         big = n >= 1000
-        r = bench_size(
+        for r in bench_size(
             n,
             sim_seconds=min(seconds, 0.5) if big else seconds,
             repeats=min(repeats, 3) if big else repeats,
-        )
-        rows.append(r)
-        print(
-            f"  N={n}: tick {r['tick_us']:.0f} us, physics {r['physics_us']:.0f} us, "
-            f"{r['realtime']:.2f}x real time, ratio {r['ratio']:.2f}",
-            flush=True,
-        )
+            paths=paths,
+        ):
+            rows.append(r)
+            print(
+                f"  N={n} (compiled {r['compiled']}): tick {r['tick_us']:.0f} us, physics "
+                f"{r['physics_us']:.0f} us, {r['realtime']:.2f}x real time, ratio "
+                f"{r['ratio']:.2f}",
+                flush=True,
+            )
     for scene in args.scene:
-        r = bench_size(0, sim_seconds=seconds, repeats=repeats, scene=scene)
-        rows.append(r)
-        print(f"  {scene}: tick {r['tick_us']:.0f} us, {r['realtime']:.2f}x real time", flush=True)
+        for r in bench_size(0, sim_seconds=seconds, repeats=repeats, scene=scene, paths=paths):
+            rows.append(r)
+            print(
+                f"  {scene} (compiled {r['compiled']}): tick {r['tick_us']:.0f} us, "
+                f"{r['realtime']:.2f}x real time",
+                flush=True,
+            )
     if rows:
         print()
         print_table(rows)

@@ -54,6 +54,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mjswarm import kernels
 from mjswarm.errors import ConfigError
 
 __all__ = [
@@ -581,6 +582,25 @@ def surface_gradient(
     d = np.asarray(dist, dtype=np.float64).reshape(-1)
     e = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
     ell = np.asarray(inset, dtype=np.float64).reshape(-1)
+    compiled = kernels.active()
+    if compiled is not None:  # the same arithmetic in one compiled call (mjswarm.kernels)
+        count = i.size
+        pt = np.asarray(point, dtype=np.float64)
+        sv = np.asarray(surface_vel, dtype=np.float64)
+        v = np.asarray(vel, dtype=np.float64)
+        shapes = d.shape == ell.shape == (count,) and at.shape == p.shape
+        if sv.size != 3 * count and (ell <= 0.0).all():  # read for spheres only
+            sv = np.zeros((count, 3))
+        # (point and surface_vel are read for spheres only: other shapes, the reference)
+        if shapes and e.shape == (count, 3) and pt.size == sv.size == 3 * count:
+            pt, sv = pt.reshape(-1, 3), sv.reshape(-1, 3)
+            st = settings
+            result: FloatArray = compiled.surface_gradient(
+                p, v if v.shape == (n, 3) else _like(v, n, "vel"), at, i, d, e, pt, sv, ell,
+                st.field == "improved", float(drone_radius), st.k_rep, st.influence,
+                1.0 / st.influence, st.epsilon, st.margin, st.k_v, st.c_max,
+            )  # fmt: skip
+            return result
     grad = np.empty((i.size, 3))
     plane = ell <= 0.0
     if plane.any():

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from mjswarm import kernels
 from mjswarm.planning.apf import (
     APFSettings,
     FloatArray,
@@ -116,6 +117,14 @@ def apf_velocity(
     # can be within reach (see _obstacle_candidates, _agent_candidates).
     p = _points(pos, "pos")
     n = p.shape[0]
+    compiled = kernels.active()
+    if compiled is not None and pairs is None and settings.field != "off":
+        out = _apf_compiled(
+            compiled, p, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius,
+            drone_radius, settings, surface_gradient,
+        )  # fmt: skip
+        if out is not None:
+            return out
     v_goal = limit_speed(
         _like(goal_vel, n, "goal_vel") + settings.k_att * (_like(goal, n, "goal") - p),
         settings.max_speed,
@@ -153,6 +162,61 @@ def apf_velocity(
 
 
 # --------------------------------------------------------------------------- fast path
+
+
+def _apf_compiled(
+    compiled: Any,
+    p: FloatArray,
+    vel: ArrayLike,
+    goal: ArrayLike,
+    goal_vel: ArrayLike,
+    obs_pos: ArrayLike,
+    obs_vel: ArrayLike,
+    obs_radius: ArrayLike,
+    drone_radius: float,
+    settings: APFSettings,
+    surface_gradient: ArrayLike | None,
+) -> FloatArray | None:
+    """The all-pairs path in one compiled call (:mod:`mjswarm.kernels`); None: not here.
+
+    Used where the reference takes all pairs (fewer than the k-d tree's thresholds of
+    pairs); inputs are checked as the reference checks them.
+    """
+    n = p.shape[0]
+    o = _points(obs_pos, "obs_pos")
+    m = o.shape[0]
+    if n * (n - 1) // 2 >= _TREE_MIN_AGENT_PAIRS or n * m >= _TREE_MIN_OBSTACLE_PAIRS:
+        return None
+    improved = settings.field != "classic"
+    if surface_gradient is None:
+        surf = _NO_SURFACE
+    else:
+        surf = np.asarray(surface_gradient, dtype=np.float64)
+        if surf.shape != (n, 3):
+            return None
+    g = _rows(goal, n, "goal")
+    gv = _rows(goal_vel, n, "goal_vel")
+    v = _rows(vel, n, "vel") if improved else p
+    ov = (_rows(obs_vel, m, "obs_vel") if m else _NO_SURFACE) if improved else o
+    r = _radii(obs_radius, m)
+    s = settings
+    out: FloatArray = compiled.apf_dense(
+        p, v, g, gv, o, ov, r, surf, improved, surface_gradient is not None,
+        float(drone_radius), 2.0 * drone_radius, s.k_att, s.max_speed, s.k_rep, s.influence,
+        1.0 / s.influence, s.epsilon, s.margin, s.k_v, s.c_max, s.k_agent, s.agent_influence,
+        1.0 / s.agent_influence, s.tangential,
+    )  # fmt: skip
+    return out
+
+
+def _rows(x: ArrayLike, n: int, name: str) -> FloatArray:
+    """:func:`_like` without a broadcast view when ``x`` already has shape (n, 3)."""
+    arr = np.asarray(x, dtype=np.float64)
+    return arr if arr.shape == (n, 3) else _like(arr, n, name)
+
+
+_NO_SURFACE = np.zeros((0, 3))
+_NO_SURFACE.setflags(write=False)
 
 #: From this many drone pairs (drone-obstacle pairs) on, candidate pairs come from a
 #: k-d tree instead of all N (N - 1) / 2 (N M) pairs.

@@ -9,11 +9,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.fft
 import scipy.linalg
 
+from mjswarm import kernels
 from mjswarm.errors import ConfigError
 from mjswarm.planning.formation import (
     Formation,
@@ -377,6 +379,7 @@ class ConsensusPlanner:
         self._err = np.zeros((4, n, 3))
         self._offset_key: tuple[float, float, float] | None = None
         self._offset: tuple[np.ndarray, ...] = ()
+        self._offset_stack: np.ndarray | None = None  # the offsets stacked, (4, N, 3)
         # the followers as a slice where they are contiguous (faster than an index array)
         lead = formation.leader
         self._rows: slice | np.ndarray = (
@@ -457,6 +460,17 @@ class ConsensusPlanner:
         a_v[:, 1, 1] = -g[1] * lam
         return _expm_batch(a_h * dt), _expm_batch(a_v * dt)
 
+    def _offsets(self, yaw: float, yaw_rate: float, yaw_acc: float) -> tuple[np.ndarray, ...]:
+        """The slots' offsets from the leader and their first three derivatives, (N, 3)."""
+        key = (float(yaw), float(yaw_rate), float(yaw_acc))
+        if self._offset_key != key:  # a leader holding its heading: computed once
+            self._offset = _rotating_offset(
+                self.formation, np.asarray(key[0]), np.asarray(key[1]), np.asarray(key[2])
+            )
+            self._offset_key = key
+            self._offset_stack = None
+        return self._offset
+
     def _slots(
         self,
         leader_pos: np.ndarray,
@@ -467,13 +481,7 @@ class ConsensusPlanner:
         yaw_rate: float,
         yaw_acc: float,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        key = (float(yaw), float(yaw_rate), float(yaw_acc))
-        if self._offset_key != key:  # a leader holding its heading: computed once
-            self._offset = _rotating_offset(
-                self.formation, np.asarray(key[0]), np.asarray(key[1]), np.asarray(key[2])
-            )
-            self._offset_key = key
-        r, dr, ddr, dddr = self._offset
+        r, dr, ddr, dddr = self._offsets(yaw, yaw_rate, yaw_acc)
         return (
             _vec3("leader_pos", leader_pos) + r,
             _vec3("leader_vel", leader_vel) + dr,
@@ -579,6 +587,12 @@ class ConsensusPlanner:
             leader's own state.  The reference jerk is in :attr:`jerk`.
         """
         phi_h, phi_v = self._transition(dt)
+        compiled = kernels.active() if self._modes is None else None
+        if compiled is not None:
+            return self._step_compiled(
+                compiled, phi_h, phi_v, leader_pos, leader_vel, leader_acc, leader_jerk,
+                leader_yaw, leader_yaw_rate, leader_yaw_acc,
+            )  # fmt: skip
         sp, sv, sa, sj = self._slots(
             leader_pos,
             leader_vel,
@@ -619,3 +633,44 @@ class ConsensusPlanner:
             err[3, rows, 2] = dddez
         self._jerk = sj + err[3]
         return sp + err[0], sv + err[1], sa + err[2]
+
+    def _step_compiled(
+        self,
+        compiled: Any,
+        phi_h: np.ndarray,
+        phi_v: np.ndarray,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        leader_acc: np.ndarray,
+        leader_jerk: np.ndarray,
+        yaw: float,
+        yaw_rate: float,
+        yaw_acc: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The dense :meth:`step` with its element-wise part compiled (:mod:`mjswarm.kernels`).
+
+        The products stay NumPy's (their order is the BLAS library's), so the result is
+        the reference's bit for bit.
+        """
+        lead = (
+            _vec3("leader_pos", leader_pos),
+            _vec3("leader_vel", leader_vel),
+            _vec3("leader_acc", leader_acc),
+            _vec3("leader_jerk", leader_jerk),
+        )  # checked before the state moves, as in the reference
+        offset = self._offsets(yaw, yaw_rate, yaw_acc)
+        stack = self._offset_stack
+        if stack is None:
+            stack = self._offset_stack = np.stack(offset)
+        f = self._fol.size
+        g0, g1 = self.gains.gamma
+        self._xh = phi_h @ self._xh
+        self._xv = phi_v @ self._xv
+        ez, dez = self._xv[:f], self._xv[f:]
+        ddez = -(self._h @ (g0 * ez + g1 * dez))
+        dddez = -(self._h @ (g0 * dez + g1 * ddez))
+        pos, vel, acc, jerk = compiled.consensus_outputs(
+            self._err, self._fol, self._xh, self._xv, ddez, dddez, *lead, stack
+        )
+        self._jerk = jerk
+        return pos, vel, acc

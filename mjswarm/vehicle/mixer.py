@@ -1,4 +1,4 @@
-"""Mixer: desired wrench -> rotor speeds within [0, w_max] (pure NumPy).
+"""Mixer: desired wrench -> rotor speeds within [0, w_max] (NumPy; compiled: mjswarm.kernels).
 
 A wrench the rotors can deliver is delivered exactly. Otherwise, in order of
 priority: roll and pitch (scaled down together, keeping their ratio, only as
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mjswarm import kernels
 from mjswarm.errors import ConfigError
 from mjswarm.vehicle.airframe import Airframe
 
@@ -65,6 +66,13 @@ class Mixer:
         """
         big = self._w2_max
         inv_t = self._inv_t
+        compiled = kernels.active()
+        if compiled is not None and wrench.dtype == np.float64 and wrench.shape[1:] == (4,):
+            speed, w2 = compiled.mix(
+                wrench, inv_t, self._sign, self._p0, self._p1, self._m0, self._m1,
+                big, self._share, self._k,
+            )  # fmt: skip
+            return speed, w2 @ self._alloc_t
         rp = wrench[:, 1:2] * inv_t[1] + wrench[:, 2:3] * inv_t[2]  # (N, 4)
         # min and max of each spin group's two rotors (np.clip is minimum(maximum()))
         a, b = rp[:, self._p0], rp[:, self._p1]

@@ -1,0 +1,91 @@
+"""Compiled versions of the tick's small-array arithmetic, with the NumPy code as reference.
+
+A control tick of a small swarm is bound by the number of NumPy calls (0.3-1.5 us each on
+arrays of a few rows), not by arithmetic. The functions of :mod:`mjswarm.kernels._numba`
+do the same arithmetic, in the same order, as one compiled loop each (Numba, ``cache=True``):
+the potential field's all-pairs path (:func:`mjswarm.planning.avoidance.apf_velocity`), the
+mixer (:class:`mjswarm.vehicle.mixer.Mixer`). The NumPy code stays the reference; the
+compiled result equals it to floating-point tolerance (``tests/test_kernels.py``; on the
+project's x86-64 machines bit for bit).
+
+The switch, read at the first use:
+
+* ``MJSWARM_COMPILED=1``: compiled; a :class:`~mjswarm.errors.ConfigError` if Numba cannot
+  be imported.
+* ``MJSWARM_COMPILED=0``: the NumPy reference.
+* unset or empty: compiled when Numba imports, the reference otherwise.
+
+:func:`use_compiled` overrides the variable within the process (tests, benchmarks).
+Compilation is cached by Numba next to this package (or, where that is not writable, in
+Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs a few
+seconds once, a warm one a few tenths of a second at the first tick.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from types import ModuleType
+
+from mjswarm.errors import ConfigError
+
+__all__ = ["ENV_VAR", "active", "available", "enabled", "use_compiled"]
+
+#: The environment variable of the switch.
+ENV_VAR = "MJSWARM_COMPILED"
+
+_UNSET = object()
+_override: bool | None = None
+_module: object = _UNSET  # the compiled module, None for the reference, _UNSET: not decided
+
+
+def _import() -> ModuleType | None:
+    try:
+        return importlib.import_module("mjswarm.kernels._numba")
+    except Exception:  # numba missing or unusable on this platform: the reference
+        return None
+
+
+def _wanted() -> bool | None:
+    """True / False as asked, None for "when available"."""
+    if _override is not None:
+        return _override
+    raw = os.environ.get(ENV_VAR, "").strip()
+    if raw == "":
+        return None
+    if raw in ("0", "1"):
+        return raw == "1"
+    raise ConfigError(f"{ENV_VAR} must be 0 or 1 (or unset); got {raw!r}")
+
+
+def active() -> ModuleType | None:
+    """The compiled kernels' module, or None where the NumPy reference runs."""
+    global _module
+    if _module is _UNSET:
+        want = _wanted()
+        mod = None if want is False else _import()
+        if want is True and mod is None:
+            raise ConfigError(f"{ENV_VAR}=1 but numba cannot be imported (pip install numba)")
+        _module = mod
+    return _module  # type: ignore[return-value]
+
+
+def enabled() -> bool:
+    """Whether the compiled kernels run (decided at the first call)."""
+    return active() is not None
+
+
+def available() -> bool:
+    """Whether Numba imports here (the compiled kernels could run)."""
+    return _import() is not None
+
+
+def use_compiled(flag: bool | None) -> None:
+    """Force the compiled path (True), the reference (False), or follow the variable (None).
+
+    ``use_compiled(True)`` without Numba raises :class:`~mjswarm.errors.ConfigError` at
+    the next :func:`active`.
+    """
+    global _override, _module
+    _override = flag
+    _module = _UNSET
