@@ -21,6 +21,10 @@ Examples::
     MUJOCO_GL=egl python scripts/bench_render.py --drones 256 --e2e --seconds 10
 
 ``--drones N`` films the grid scene of ``scripts/bench.py`` with N drones instead of a file.
+``--breakdown`` prints the CPU milliseconds of each stage of one ``normal`` frame (simulation,
+scene filling, drawing with and without trails and markers, writing the overlay)::
+
+    MUJOCO_GL=egl python scripts/bench_render.py swarm100.yaml --breakdown --settle 15 --frames 9
 """
 
 from __future__ import annotations
@@ -101,14 +105,94 @@ def bench_frames(scene_path: Path, args: argparse.Namespace, tmp: Path) -> dict[
             for _ in range(n):
                 scn = pipe.scene(sim.data, cam, drone_pos=np.asarray(sim.view.pos))
                 if not args.no_overlay:
-                    ov.draw(scn)
+                    ov.draw(scn, frame_height=h)
                 info[f"{preset}_ngeom"] = int(scn.ngeom)
+                info[f"{preset}_culled"] = int(pipe.culled)
                 pipe.submit()
             pipe.close()
             out[preset].append(n / (time.perf_counter() - t0))
             info["renderer"] = pipe.renderer_name
     fps = {k: statistics.median(v) for k, v in out.items()}
     return {"fps": fps, "runs": out, **info}
+
+
+def breakdown(scene_path: Path, args: argparse.Namespace, tmp: Path) -> list[tuple[str, float]]:
+    """CPU milliseconds per frame of each stage of one ``normal`` frame (process CPU time).
+
+    ``time.process_time`` counts every thread of the process (llvmpipe's too), so the numbers
+    hold while other jobs share the machine; medians of ``--frames`` repeats.
+    """
+    import mujoco
+    import numpy as np
+
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.simulation import Simulation
+    from mjswarm.viz.overlay import Overlay
+    from mjswarm.viz.video import FramePipeline
+
+    scene = load_scene(scene_path)
+    sim = Simulation(scene)
+    ov = Overlay.for_simulation(sim)
+    t0 = time.process_time()
+    ticks = int(round(args.settle / sim.dt_control))
+    for k in range(ticks):
+        sim.step()
+        if k % 3 == 0:
+            ov.update(sim.time, np.asarray(sim.view.pos))
+    rows = [("simulation, per 1/30 s of flight", (time.process_time() - t0) / (args.settle * 30))]
+    w, h = args.width, args.height
+    pipe = FramePipeline(
+        scene.model, [tmp / "b.mp4"], width=w, height=h, fps=30, quality="normal",
+        n_drones=sim.n, leader=int(sim.mission.drones.leader),
+        span=2.0 * float(sim.airframe.collision_radius), colors=ov.colors,
+    )  # fmt: skip
+    gl = mujoco.GLContext(w, h)
+    gl.make_current()
+    ctx = mujoco.MjrContext(pipe.model, mujoco.mjtFontScale.mjFONTSCALE_100)
+    mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, ctx)
+    rect, buf = mujoco.MjrRect(0, 0, w, h), np.empty((h, w, 3), np.uint8)
+    pos = np.asarray(sim.view.pos)
+
+    def med(f: Any) -> float:
+        ts = []
+        for _ in range(args.frames):
+            t = time.process_time()
+            f()
+            ts.append(time.process_time() - t)
+        return statistics.median(ts)
+
+    def render() -> None:
+        mujoco.mjr_render(rect, scn, ctx)
+        mujoco.mjr_readPixels(buf, None, rect, ctx)
+
+    def fill() -> Any:  # a scene filled but not submitted: its slot goes back at once
+        s = pipe.scene(sim.data, args.camera, drone_pos=pos)
+        pipe._free.put(pipe._slot)  # noqa: SLF001 - a benchmark reusing one slot
+        pipe._slot = -1  # noqa: SLF001
+        return s
+
+    rows.append(("fill the scene (mjv_updateScene, LOD, culling)", med(fill)))
+    scn = fill()
+    base = int(scn.ngeom)
+    rows.append((f"draw: the scene alone, {base} geoms", med(render)))
+    for label, trails, markers in (
+        ("trails and markers", True, True),
+        ("trails only", True, False),
+        ("markers only", False, True),
+    ):
+        ov.trails, ov.markers = trails, markers
+        rows.append((f"write the overlay: {label}", med(lambda: _redraw(ov, scn, base, h))))
+        _redraw(ov, scn, base, h)
+        rows.append((f"draw: scene + {label}, {int(scn.ngeom)} geoms", med(render)))
+    pipe.close()
+    ctx.free()
+    gl.free()
+    return rows
+
+
+def _redraw(ov: Any, scn: Any, base: int, height: int) -> None:
+    scn.ngeom = base
+    ov.draw(scn, frame_height=height)
 
 
 def pictures(scene_path: Path, args: argparse.Namespace, tmp: Path, out_dir: Path) -> list[Path]:
@@ -153,7 +237,7 @@ def pictures(scene_path: Path, args: argparse.Namespace, tmp: Path, out_dir: Pat
             )
             scn = pipe.scene(sim.data, cam, drone_pos=np.asarray(sim.view.pos))
             if cam == "chase":
-                ov.draw(scn)
+                ov.draw(scn, frame_height=args.height)
             pipe.submit()
             pipe.close()
             img = Image.fromarray(got[0]).quantize(colors=96, method=Image.Quantize.FASTOCTREE)
@@ -228,11 +312,16 @@ def main() -> int:
     ap.add_argument("--no-overlay", action="store_true", help="presets without trails/markers")
     ap.add_argument("--pictures", metavar="DIR", help="write one PNG per preset and camera")
     ap.add_argument("--json", action="store_true", help="print the results as JSON")
+    ap.add_argument("--breakdown", action="store_true", help="CPU ms per stage of one normal frame")
     args = ap.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         scene_path = _scene_file(args, tmp)
+        if args.breakdown:
+            for what, sec in breakdown(scene_path, args, tmp):
+                print(f"{what:58s} {1e3 * sec:7.1f} ms CPU")
+            return 0
         if args.pictures:
             for p in pictures(scene_path, args, tmp, Path(args.pictures)):
                 print(f"{p} {p.stat().st_size // 1024} KB")

@@ -263,3 +263,68 @@ def test_decorate_draws_into_live_video(tmp_path: Path) -> None:
     assert counts[-1] > counts[0]  # trails appeared
     assert ov.time == pytest.approx(sim.time)
     assert ov.slot_error is not None and ov.slot_error.shape == (3,)
+
+
+def _with_camera(scene: mujoco.MjvScene) -> mujoco.MjvScene:
+    """Give the scene a 45 deg perspective frustum (near plane 1 m), as update_scene does."""
+    t = float(np.tan(np.radians(22.5)))
+    cam = scene.camera[0]
+    cam.frustum_near, cam.frustum_far, cam.frustum_top, cam.frustum_bottom = 1.0, 500.0, t, -t
+    return scene
+
+
+def test_trail_spans_and_straightness_by_hand() -> None:
+    from mjswarm.viz.overlay import trail_spans, trail_straight
+
+    times = np.arange(7) * 0.5  # 0, 0.5, ... 3 s in 1 s bins: bounds where the bin changes
+    np.testing.assert_array_equal(trail_spans(times, 1.0), [0, 2, 4, 6])
+    # two drones on y = 10 m; the second's sample 1 (inside span 0) lifted by d
+    hist = np.zeros((7, 2, 3))
+    hist[:, :, 0] = np.arange(7)[:, None]
+    hist[:, :, 1] = 10.0
+    bounds = trail_spans(times, 1.0)
+    # tolerance 0.01 rad at sample 1, sqrt(1 + 100) = 10.05 m away: 0.1005 m
+    for d, ok in ((0.09, True), (0.11, False)):
+        hist[1, 1, 2] = d
+        got = trail_straight(hist, bounds, np.zeros(3), 0.01)
+        assert got.shape == (3, 2)
+        assert got[:, 0].all() and got[1:, 1].all() and got[0, 1] == ok
+
+
+def test_straight_trails_drawn_as_chords_curved_ones_in_full(model) -> None:
+    n = 120
+    ov = Overlay(n, trail_total=30 * n, markers=False, target=False, frame_height=480)
+    for t in np.arange(0.0, 20.0, 0.1):  # straight lines at 2 m/s, 40 to 60 m from the eye
+        pos = np.stack([np.full(n, 2.0 * t), 40.0 + np.arange(n) / 6.0, np.full(n, 5.0)], 1)
+        ov.update(t, pos)
+    full = _scene(model)
+    ov.draw(full, camera_pos=np.zeros(3), frame_height=0)  # nothing merged
+    assert len(_geoms(full, LINE)) == 30 * n
+    scene = _with_camera(_scene(model))
+    ov.draw(scene, camera_pos=np.zeros(3))
+    lines = _geoms(scene, LINE)
+    per = len(lines) // n
+    assert len(lines) == per * n and per in (10, 11)  # one chord per 1.5 s bin of 15 s
+    first = lines[:per]  # drone 0: its chords join end to end along its path, oldest first
+    ends = [np.array(g.pos) for g in first]
+    assert np.all(np.abs(np.array([e[1] for e in ends]) - 40.0) < 1e-4)
+    alpha = np.array([g.rgba[3] for g in first])
+    assert np.all(np.diff(alpha) > 0) and alpha[-1] > 0.8  # the fade keeps its steps
+    # curved (circles of 5 to 7 m radius seen from 20 m): nothing merges at 1 px
+    c = Overlay(3, markers=False, target=False, frame_height=480)
+    _fly(c, 20.0, hz=10.0)
+    a, b = _scene(model), _with_camera(_scene(model))
+    c.draw(a, camera_pos=np.array([0.0, -20.0, 5.0]), frame_height=0)
+    c.draw(b, camera_pos=np.array([0.0, -20.0, 5.0]))
+    assert len(_geoms(b, LINE)) == len(_geoms(a, LINE)) == 3 * 30
+
+
+def test_trail_total_caps_large_swarms(model) -> None:
+    from mjswarm.viz.overlay import TRAIL_TOTAL
+
+    for n in (100, 150, 256):
+        ov = Overlay(n, markers=False, target=False)
+        _fly(ov, 20.0, hz=10.0)
+        scene = _scene(model)
+        ov.draw(scene, camera_pos=np.zeros(3))
+        assert len(_geoms(scene, LINE)) == n * min(30, TRAIL_TOTAL // n) <= TRAIL_TOTAL

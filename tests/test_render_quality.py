@@ -110,6 +110,16 @@ def test_lod_hides_small_parts_of_far_drones_only(scene) -> None:
     mujoco.mjv_updateScene(r, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
     assert scn.ngeom - coarse == 9
     assert DroneLOD(r, scene.n, span=0.7, lod_px=0.0).apply(pos, eye, 45.0, 480) == 0
+    # a drone out of view loses every visual geom, core parts too, and gets them back
+    lod.apply(pos * 0.1, eye, 45.0, 480, out=np.array([False, False, True]))
+    mujoco.mjv_updateScene(r, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
+    assert scn.ngeom == coarse + 9 - 12  # 12 visual geoms, the collision one never drawn
+    # the farthest visual part, a propeller disc (radius 0.12 m) at (0.23, 0, 0.035) m:
+    # |(0.23, 0, 0.035)| + 0.12 = 0.3527 m, beyond the collision radius (0.3523 m)
+    assert lod.bound[0] == pytest.approx(math.hypot(0.23, 0.035) + 0.12, abs=1e-4)
+    lod.apply(pos * 0.1, eye, 45.0, 480)
+    mujoco.mjv_updateScene(r, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
+    assert scn.ngeom == coarse + 9
 
 
 def test_blob_shadows_fade_with_height(scene) -> None:
@@ -270,3 +280,104 @@ def test_drone_visual_parts_are_massless_and_never_collide(scene) -> None:
         np.testing.assert_allclose(m.geom_size[g][:2], [0.35, 0.04])
         parts = {m.geom(g).name.split("/")[-1] for g in geoms} - {"collision"}
         assert {"hub", "arm_x", "arm_y", "prop1", "prop4", "motor2"} <= parts
+
+
+def _camera(far: float = 100.0):
+    """A camera at the origin looking along +y (up +z), 45 deg vertical field, near plane 1 m."""
+    from types import SimpleNamespace
+
+    t = math.tan(math.radians(22.5))
+    return SimpleNamespace(
+        pos=np.zeros(3), forward=np.array([0.0, 1.0, 0.0]), up=np.array([0.0, 0.0, 1.0]),
+        frustum_near=1.0, frustum_far=far, frustum_top=t, frustum_bottom=-t,
+        frustum_width=0.0, frustum_center=0.0, orthographic=0,
+    )  # fmt: skip
+
+
+def test_view_cull_hides_exactly_what_cannot_show(scene) -> None:
+    """Hand numbers, spheres of radius 1 m, 640x480, 45 deg vertical field, near plane 1 m.
+
+    Right plane x = k z with k = (4/3) tan 22.5 deg = 0.55228 (half-width from the aspect
+    ratio), unit normal (1, 0, -k) / 1.14236: at depth 10 m a sphere is out when
+    x > 5.5228 + 1.14236 = 6.665. Top plane y = tan 22.5 deg z: out when y > 4.1421 + 1.0824 =
+    5.2245 at 10 m. Size: focal 240 / tan 22.5 deg = 579.4 px, a 2 m sphere covers under
+    1 px beyond 1158.8 m.
+    """
+    from mjswarm.viz.quality import ViewCull
+
+    r = render_model(scene.model, QUALITIES["normal"])
+    cull = ViewCull(r, scene.n, width=640, height=480, min_px=1.0)
+    # the fixture's candidates: its two obstacles and the target, never the drones or floor
+    bodies = {r.body(int(r.geom_bodyid[g])).name for g in cull.ids}
+    assert {"obstacle0", "obstacle1"} <= bodies and all(
+        int(r.geom_bodyid[g]) > scene.n for g in cull.ids
+    )
+    centres = np.array(
+        [
+            [0.0, 10.0, 0.0],  # in view
+            [0.0, -5.0, 0.0],  # behind the camera
+            [0.0, 0.5, 0.0],  # straddles the near plane: kept
+            [6.6, 10.0, 0.0],  # just inside the right plane
+            [6.7, 10.0, 0.0],  # just outside it
+            [-6.7, 10.0, 0.0],  # just outside the left plane
+            [0.0, 10.0, 5.1],  # inside the top plane
+            [0.0, 10.0, 5.3],  # outside it
+            [0.0, 10.0, -5.3],  # outside the bottom plane
+            [0.0, 1100.0, 0.0],  # 1.05 px
+            [0.0, 1200.0, 0.0],  # 0.97 px
+        ]
+    )
+    cull.radius = np.ones(len(centres))
+    got = cull.cull(centres, _camera(far=5000.0))
+    want = [False, True, False, False, True, True, False, True, True, False, True]
+    assert got.tolist() == want
+    cull.frustum = False  # a shadow map or reflections: only the size rule
+    assert cull.cull(centres, _camera(far=5000.0)).tolist() == [False] * 10 + [True]
+    cull.min_px = 0.0
+    assert not cull.cull(centres, _camera(far=5000.0)).any()
+
+
+@pytest.mark.usefixtures("renderer_available")
+def test_culled_obstacles_leave_the_frame_pixel_identical(scene, tmp_path: Path) -> None:
+    """The follow camera at t = 0 looks along +x from (-1.82, 0, 6.05), 2.1 m behind the leader
+    at (0, 0, 5) and 30 deg above: the box at (-6, 6, 5) and the drone at (-3, 0, 5) are behind
+    it, the drone at (0, -3, 5) is atan(3 / 1.82) = 59 deg aside of a view 29 deg half-wide
+    (4:3, 45 deg high); all are culled, and the frame is the same pixel for pixel."""
+    import mujoco
+
+    from mjswarm.viz.video import FramePipeline
+
+    data = mujoco.MjData(scene.model)
+    mujoco.mj_forward(scene.model, data)
+    rgba = scene.model.geom_rgba.copy()
+    frames: dict[bool, np.ndarray] = {}
+    culled: dict[bool, int] = {}
+    hidden: set[int] = set()
+    for on in (True, False):
+        got: list[np.ndarray] = []
+
+        def grab(frame: np.ndarray, _cap: object, got: list[np.ndarray] = got) -> np.ndarray:
+            got.append(frame.copy())
+            return frame
+
+        pipe = FramePipeline(
+            scene.model, [tmp_path / f"c{on}.mp4"], width=96, height=72, fps=10,
+            quality="normal", n_drones=scene.n, span=0.7, annotate=grab,
+        )  # fmt: skip
+        if not on:
+            pipe.cull.frustum, pipe.cull.min_px = False, 0.0
+        try:
+            pipe.scene(data, "follow")
+            culled[on] = pipe.culled + int(pipe.lod.out.sum())
+            if on:
+                hidden = {int(pipe.model.geom_bodyid[g]) for g in pipe.cull.ids[pipe.cull.hidden]}
+                drones_out = pipe.lod.out.copy()
+            pipe.submit()
+        finally:
+            pipe.close()
+        frames[on] = got[0]
+    assert culled[False] == 0 and culled[True] >= 2
+    assert scene.model.body("obstacle1").id in hidden
+    assert drones_out.tolist() == [False, True, True]  # behind; 59 deg aside (half-width 29)
+    np.testing.assert_array_equal(scene.model.geom_rgba, rgba)  # the render copy's alpha only
+    np.testing.assert_array_equal(frames[True], frames[False])

@@ -379,6 +379,7 @@ def _video_hooks(
             target=args.markers,
             text=args.overlay,
             ellipsoids=args.ellipsoids,
+            frame_height=height,
         )
         decorate = overlay.decorate
         colors = overlay.colors

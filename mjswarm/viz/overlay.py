@@ -15,7 +15,10 @@ ellipsoids, the target and the markers, in that order):
   line segments per drone and ``trail_total`` in all (thinned evenly, whatever the run's
   length) whose alpha fades with age, one colour per drone (:func:`drone_colors`; the leader is
   magenta and ringed, followers take evenly spaced hues from yellow to blue, away from the
-  orange of moving obstacles);
+  orange of moving obstacles); when the frame's height is known (``frame_height``, as in a
+  video), a run of segments that lies within ``trail_tolerance_px`` pixels of one straight
+  chord is drawn as that chord (see :meth:`Overlay.draw`), at most ``trail_seconds /
+  trail_fade_steps`` of the trail in one chord so the fade keeps its steps;
 - **markers**: a translucent sphere on each drone whose radius grows with the distance to the
   camera, so drones a few pixels wide stay visible in wide shots; the leader's is ringed in
   white (a horizontal ring of line segments), so it reads at once whatever the colours;
@@ -47,6 +50,14 @@ import numpy as np
 from mjswarm.planning.apf import FIELDS, APFSettings, ellipse_foci, inflated_radius
 
 __all__ = ["Overlay", "apf_settings_from", "drone_colors"]
+
+#: trail segments in all, shared by the drones (a 100-drone frame: 15 each) [-]
+TRAIL_TOTAL = 1500
+#: a trail's pixel tolerance: segments within this of one chord are drawn as the chord [px]
+TRAIL_TOLERANCE_PX = 1.0
+#: a merged trail chord covers at most 1/TRAIL_FADE_STEPS of the trail's time [-]
+TRAIL_FADE_STEPS = 10
+
 
 LEADER_RGB = (0.95, 0.1, 0.85)  # magenta: far in hue from the orange of moving obstacles
 LEADER_RING_RGBA = (1.0, 1.0, 1.0, 0.95)
@@ -139,6 +150,12 @@ class Overlay:
             run (older samples are thinned evenly, the newest kept) [-].
         trail_total: at most this many trail segments in all, shared evenly by the drones
             (a large swarm gets shorter-stepped trails, not a slower video) [-].
+        trail_tolerance_px: segments that lie within this many pixels of one chord are drawn
+            as the chord (0: never merged) [px].
+        trail_fade_steps: a merged chord covers at most ``trail_seconds / trail_fade_steps``
+            of the trail, so the fade keeps at least this many steps [-].
+        frame_height: the frame's height [px], for the pixel tolerance (0: unknown, nothing
+            merged; :meth:`draw` may pass it per call).
         trails, markers, target, ellipsoids, text: which decorations to draw.
         apf: the field whose ellipsoids are drawn (default:
             :class:`~mjswarm.planning.apf.APFSettings`).
@@ -158,7 +175,10 @@ class Overlay:
         trail_hz: float = 10.0,
         trail_width_px: float = 3.0,
         trail_segments: int = 30,
-        trail_total: int = 3000,
+        trail_total: int = TRAIL_TOTAL,
+        trail_tolerance_px: float = TRAIL_TOLERANCE_PX,
+        trail_fade_steps: int = TRAIL_FADE_STEPS,
+        frame_height: int = 0,
         trails: bool = True,
         markers: bool = True,
         target: bool = True,
@@ -175,6 +195,8 @@ class Overlay:
             raise ValueError("trail_seconds and trail_hz must be > 0")
         if int(trail_segments) < 1:
             raise ValueError(f"trail_segments must be >= 1, got {trail_segments}")
+        if int(trail_fade_steps) < 1 or not trail_tolerance_px >= 0:
+            raise ValueError("trail_fade_steps must be >= 1 and trail_tolerance_px >= 0")
         self.n = int(n_drones)
         self.leader = int(leader)
         self.drone_radius = float(drone_radius)
@@ -183,6 +205,9 @@ class Overlay:
         self.trail_width_px = float(trail_width_px)
         self.trail_segments = int(trail_segments)
         self.trail_total = int(trail_total)
+        self.trail_tolerance_px = float(trail_tolerance_px)
+        self.trail_fade_steps = int(trail_fade_steps)
+        self.frame_height = int(frame_height)
         self.trails, self.markers, self.target = trails, markers, target
         self.ellipsoids, self.text = ellipsoids, text
         self.apf = apf if apf is not None else APFSettings()
@@ -315,13 +340,24 @@ class Overlay:
         self.draw(scene)
 
     # ---------------------------------------------------------------- drawing
-    def draw(self, scene: Any, *, camera_pos: np.ndarray | None = None) -> int:
+    def draw(
+        self,
+        scene: Any,
+        *,
+        camera_pos: np.ndarray | None = None,
+        frame_height: int | None = None,
+    ) -> int:
         """Append the decorations to ``scene`` (an ``mjvScene``); returns the geoms added.
 
         Args:
             scene: ``mujoco.Renderer.scene`` after ``update_scene``, or a viewer's ``user_scn``.
             camera_pos: ``(3,)`` camera position [m] for sizing markers; by default the
                 scene's own camera (set by ``update_scene``).
+            frame_height: the frame's height [px] (default :attr:`frame_height`). With it and
+                the scene's camera frustum, the trails are drawn to ``trail_tolerance_px``:
+                each span of a trail (one ``trail_seconds / trail_fade_steps`` time bin,
+                :func:`trail_spans`) whose inner points all lie within that many pixels of
+                the span's chord (:func:`trail_straight`) is drawn as that one chord.
         """
         import mujoco
 
@@ -330,6 +366,8 @@ class Overlay:
             cam = np.array([scene.camera[0].pos, scene.camera[1].pos], dtype=np.float64)
             camera_pos = cam.mean(axis=0)
         eye = np.asarray(camera_pos, dtype=np.float64)
+        height = self.frame_height if frame_height is None else int(frame_height)
+        px_per_rad = _focal_px(scene, height) if height > 0 else 0.0
         dist = np.linalg.norm(self.pos - eye, axis=1)  # (N,)
         w = _Writer(scene, mujoco)
         free = w.free()
@@ -345,7 +383,7 @@ class Overlay:
         n_mark = min(n_mark, free)
         trail_budget = free - n_mark - n_target - n_ell
         if self.trails and trail_budget > 0:
-            self._draw_trails(w, trail_budget)
+            self._draw_trails(w, trail_budget, eye, px_per_rad)
         if n_ell:
             self._draw_ellipsoids(w)
         if n_target:
@@ -368,7 +406,7 @@ class Overlay:
     def _ellipsoids_on(self) -> bool:
         return self.ellipsoids and self.apf.field != "off" and self.obstacle_pos.shape[0] > 0
 
-    def _draw_trails(self, w: _Writer, budget: int) -> None:
+    def _draw_trails(self, w: _Writer, budget: int, eye: np.ndarray, px_per_rad: float) -> None:
         times, hist = self._trail.ordered()
         if times.size and self.time - times[-1] > 1e-9:
             times = np.append(times, self.time)
@@ -391,12 +429,36 @@ class Overlay:
         age = self.time - 0.5 * (times[1:] + times[:-1])
         alpha = np.clip(0.9 * (1.0 - age / self.trail_seconds), 0.05, 0.9)
         moved = np.any(hist[1:] != hist[:-1], axis=2)  # (S, N): zero-length segments skipped
-        for i in range(self.n):
-            rgba = self.colors[i].copy()
-            for s in np.flatnonzero(moved[:, i]).tolist():
-                rgba[3] = alpha[s]
-                if not w.line(hist[s, i], hist[s + 1, i], self.trail_width_px, rgba):
-                    return
+        nseg = times.size - 1
+        single = moved  # (S, N): segments drawn one by one
+        chords = np.zeros((0, self.n), dtype=bool)
+        bounds, chord_alpha = np.zeros(1, dtype=np.intp), np.zeros(0)
+        if px_per_rad > 0 and self.trail_tolerance_px > 0 and times.size > 2:
+            step = self.trail_seconds / self.trail_fade_steps
+            bounds = trail_spans(times, step)
+            straight = trail_straight(hist, bounds, eye, self.trail_tolerance_px / px_per_rad)
+            span_of = np.searchsorted(bounds, np.arange(nseg), side="right") - 1  # (S,)
+            moved_span = np.zeros_like(straight)
+            np.logical_or.at(moved_span, span_of, moved)
+            chords = straight & moved_span  # (spans, N): drawn as one chord each
+            single = moved & ~straight[span_of]
+            mid = 0.5 * (times[bounds[:-1]] + times[bounds[1:]])
+            chord_alpha = np.clip(0.9 * (1.0 - (self.time - mid) / self.trail_seconds), 0.05, 0.9)
+        # every line as (drone, start sample, end sample, alpha), drone by drone, oldest first
+        di, si = np.nonzero(single.T)
+        start, end, alphas, drones = [si], [si + 1], [alpha[si]], [di]
+        if chords.size:
+            dc, kc = np.nonzero(chords.T)
+            start.append(bounds[kc])
+            end.append(bounds[kc + 1])
+            alphas.append(chord_alpha[kc])
+            drones.append(dc)
+        d, a, b = np.concatenate(drones), np.concatenate(start), np.concatenate(end)
+        order = np.lexsort((a, d))
+        d, a, b, al = d[order], a[order], b[order], np.concatenate(alphas)[order]
+        rgba = self.colors[d].copy()
+        rgba[:, 3] = al
+        w.lines(hist[a, d], hist[b, d], self.trail_width_px, rgba)
 
     def _draw_target(self, w: _Writer, radius: float) -> None:
         c = self.target_pos
@@ -527,6 +589,25 @@ class _Writer:
         self.mj.mjv_connector(g, kind, width_px, a, b)
         return True
 
+    def lines(self, a: np.ndarray, b: np.ndarray, width_px: float, rgba: np.ndarray) -> int:
+        """Line segments ``a[k] -> b[k]`` (``(M, 3)``) coloured ``rgba[k]``, as many as fit."""
+        mj, scene = self.mj, self.scene
+        kind = mj.mjtGeom.mjGEOM_LINE
+        decor = mj.mjtCatBit.mjCAT_DECOR
+        start = int(scene.ngeom)
+        m = min(a.shape[0], int(scene.maxgeom) - start)
+        geoms = scene.geoms
+        colours = np.asarray(rgba, dtype=np.float32)
+        zero, eye = self._zero, self._eye
+        init, connect = mj.mjv_initGeom, mj.mjv_connector
+        for k in range(m):
+            g = geoms[start + k]
+            init(g, kind, zero, zero, eye, colours[k])
+            g.category = decor
+            connect(g, kind, width_px, a[k], b[k])
+        scene.ngeom = start + m
+        return m
+
     def arrow(self, a: np.ndarray, b: np.ndarray, width: float, rgba: Any) -> bool:
         kind = self.mj.mjtGeom.mjGEOM_ARROW
         g = self._next(kind, self._zero, self._zero, self._eye, rgba)
@@ -534,6 +615,69 @@ class _Writer:
             return False
         self.mj.mjv_connector(g, kind, width, a, b)
         return True
+
+
+def _focal_px(scene: Any, height: int) -> float:
+    """Pixels per radian at the image centre of ``scene``'s camera for a ``height`` px frame.
+
+    0 when the scene has no perspective camera frustum (e.g. a viewer's user scene).
+    """
+    cam = scene.camera[0]
+    span = float(cam.frustum_top) - float(cam.frustum_bottom)
+    if cam.orthographic or not span > 0 or not float(cam.frustum_near) > 0:
+        return 0.0
+    return float(height) * float(cam.frustum_near) / span
+
+
+def trail_spans(times: np.ndarray, step: float) -> np.ndarray:
+    """Indices splitting trail samples ``times`` into spans of one ``step``-long time bin each.
+
+    The bins are fixed in time (``floor(t / step)``), so a span keeps its samples while the
+    trail ages; the spans share their end points: span ``k`` runs from ``bounds[k]`` to
+    ``bounds[k + 1]``. The first and last samples are always bounds.
+    """
+    t = np.asarray(times, dtype=np.float64)
+    bins = np.floor(t / step + 1e-9)
+    inner = np.flatnonzero(bins[1:] != bins[:-1]) + 1
+    bounds = np.concatenate([[0], inner, [t.size - 1]])
+    return np.unique(bounds)
+
+
+def trail_straight(
+    hist: np.ndarray, bounds: np.ndarray, eye: np.ndarray, tol_rad: float
+) -> np.ndarray:
+    """``(spans, N)``: which spans of each drone's trail are straight to ``tol_rad``.
+
+    A span is straight when every one of its inner samples lies within ``tol_rad`` times its
+    own distance from the camera ``eye`` (that is, within ``tol_rad`` radians of view, the
+    pixel tolerance over the focal length) of the span's chord (the segment from its first
+    to its last sample). Spans without inner samples are straight.
+
+    Args:
+        hist: ``(K, N, 3)`` trail samples [m], oldest first.
+        bounds: span bounds from :func:`trail_spans`.
+        eye: ``(3,)`` camera position [m].
+        tol_rad: angular tolerance [rad].
+    """
+    k = hist.shape[0]
+    span_of = np.searchsorted(bounds, np.arange(k), side="right") - 1  # span of each sample
+    inner = np.ones(k, dtype=bool)
+    inner[bounds] = False
+    j = np.flatnonzero(inner)
+    nspan = bounds.size - 1
+    if j.size == 0:
+        return np.ones((nspan, hist.shape[1]), dtype=bool)
+    sj = span_of[j]
+    a, b = hist[bounds[sj]], hist[bounds[sj + 1]]  # (J, N, 3) chord ends
+    p = hist[j]
+    ab = b - a
+    ll = np.einsum("jnc,jnc->jn", ab, ab)
+    u = np.clip(np.einsum("jnc,jnc->jn", p - a, ab) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    off = np.linalg.norm(p - (a + u[..., None] * ab), axis=2)  # (J, N) distance to chord
+    reach = tol_rad * np.linalg.norm(p - np.asarray(eye, dtype=np.float64), axis=2)
+    bad = np.zeros((nspan, hist.shape[1]), dtype=bool)
+    np.logical_or.at(bad, sj, off > reach)
+    return ~bad
 
 
 def _thin(t: np.ndarray, step: float) -> np.ndarray:

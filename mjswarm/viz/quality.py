@@ -17,7 +17,14 @@ Three presets (:data:`QUALITIES`; ``--quality`` on ``sim`` and ``replay``, missi
   geom per drone, far cheaper than a shadow map on software OpenGL), so that height reads;
 - ``lod_px``: level of detail: a drone whose span (twice the collision radius) covers fewer
   pixels than this at the frame's camera loses its small parts (motors, propeller discs,
-  canopy) and keeps hub and arms, the parts that show at that size (0: always full detail).
+  canopy) and keeps hub and arms, the parts that show at that size (0: always full detail);
+- ``cull_px``: obstacles (and the target) are left out of a frame where they cannot show
+  (:class:`ViewCull`): wholly outside the camera's view (when the preset casts no shadow map
+  and has no reflections, whose off-screen objects could show), or covering fewer pixels
+  than this (their bounding sphere's diameter; 0: never for size). MuJoCo tessellates every
+  primitive of a context alike (``numslices``/``numstacks``), so a far obstacle cannot be
+  drawn with fewer triangles than a near one without meshes; an obstacle is one primitive
+  (or one mesh per convex part) already.
 
 Everything here acts on a *copy* of the model (:func:`render_model`): the simulated model is
 never touched, so physics, recordings and scene files are the same whatever the preset.
@@ -42,6 +49,8 @@ __all__ = [
     "QUALITIES",
     "DroneLOD",
     "RenderQuality",
+    "ViewCull",
+    "outside_view",
     "add_blob_shadows",
     "apply_flags",
     "quality",
@@ -62,13 +71,14 @@ class RenderQuality:
     reflection: bool
     lod_px: float
     blob_shadows: bool
+    cull_px: float = 1.0
 
 
 #: the presets, cheapest first; ``normal`` is the default
 QUALITIES: dict[str, RenderQuality] = {
-    "draft": RenderQuality("draft", 10, 5, 0, 1024, False, False, 24.0, False),
-    "normal": RenderQuality("normal", 20, 10, 0, 1024, False, False, 16.0, True),
-    "high": RenderQuality("high", 28, 16, 4, 1024, False, False, 8.0, True),
+    "draft": RenderQuality("draft", 10, 5, 0, 1024, False, False, 24.0, False, 2.0),
+    "normal": RenderQuality("normal", 20, 10, 0, 1024, False, False, 16.0, True, 1.0),
+    "high": RenderQuality("high", 28, 16, 4, 1024, False, False, 8.0, True, 0.5),
 }
 DEFAULT_QUALITY = "normal"
 
@@ -216,7 +226,8 @@ class DroneLOD:
 
     The detail geoms of drone ``i`` (visual geoms of its body other than :data:`CORE_PARTS`)
     are hidden, by setting their alpha to 0 in the render model (MuJoCo then leaves them out
-    of the scene), when the drone's span covers fewer than ``lod_px`` pixels.
+    of the scene), when the drone's span covers fewer than ``lod_px`` pixels; all its visual
+    geoms are hidden when :meth:`apply` is told the drone is out of view.
 
     Args:
         model: the render model (from :func:`render_model`; modified per frame).
@@ -229,25 +240,41 @@ class DroneLOD:
         self.model = model
         self.span = float(span)
         self.lod_px = float(lod_px)
-        rows: list[list[int]] = []
+        detail: list[list[int]] = []
+        core: list[list[int]] = []
         for body in _drone_bodies(model, n):
-            ids = []
+            d: list[int] = []
+            c: list[int] = []
             for gid in range(
                 model.body_geomadr[body], model.body_geomadr[body] + model.body_geomnum[body]
             ):
-                visual = model.geom_contype[gid] == 0 and model.geom_conaffinity[gid] == 0
-                core = model.geom(gid).name.endswith(CORE_PARTS)
-                if visual and not core:
-                    ids.append(gid)
-            rows.append(ids)
-        width = max((len(r) for r in rows), default=0)
-        # pad ragged rows with the row's first id (harmless repeats)
-        self.ids = np.array(
-            [r + [r[0]] * (width - len(r)) if r else [] for r in rows if r], dtype=np.intp
+                if model.geom_contype[gid] != 0 or model.geom_conaffinity[gid] != 0:
+                    continue  # the collision geom: never drawn in a video (its group is off)
+                (c if model.geom(gid).name.endswith(CORE_PARTS) else d).append(gid)
+            detail.append(d)
+            core.append(c)
+        self.n = len(detail)
+        #: (N,) radius about the body's origin that holds every visual geom of the drone [m]
+        self.bound = np.array(
+            [
+                max(
+                    (float(np.linalg.norm(model.geom_pos[g])) + float(model.geom_rbound[g]))
+                    for g in d + c
+                )
+                if d + c
+                else 0.0
+                for d, c in zip(detail, core)
+            ]
         )
-        self.has = np.array([bool(r) for r in rows])
+        self.ids, self.has = _padded(detail)
+        self.core_ids, self.has_core = _padded(core)
         self.alpha = model.geom_rgba[self.ids, 3].copy() if self.ids.size else np.zeros((0, 0))
+        self.core_alpha = (
+            model.geom_rgba[self.core_ids, 3].copy() if self.core_ids.size else np.zeros((0, 0))
+        )
         self.coarse = np.zeros(self.ids.shape[0], dtype=bool)
+        self._detail_off = np.zeros(self.ids.shape[0], dtype=bool)
+        self.out = np.zeros(self.n, dtype=bool)
 
     def pixels(self, pos: np.ndarray, eye: np.ndarray, fovy_deg: float, height: int) -> np.ndarray:
         """Span of each drone on screen [px] for drones at ``pos`` ``(N, 3)``."""
@@ -255,18 +282,165 @@ class DroneLOD:
         focal = 0.5 * height / math.tan(math.radians(0.5 * fovy_deg))
         return self.span * focal / dist
 
-    def apply(self, pos: np.ndarray, eye: np.ndarray, fovy_deg: float, height: int) -> int:
-        """Hide or show detail by distance; returns the number of drones drawn coarse."""
-        if self.lod_px <= 0 or not self.ids.size:
-            return 0
-        px = self.pixels(np.asarray(pos)[self.has], eye, fovy_deg, height)
-        coarse = px < self.lod_px
-        if np.array_equal(coarse, self.coarse):
-            return int(coarse.sum())
+    def apply(
+        self,
+        pos: np.ndarray,
+        eye: np.ndarray,
+        fovy_deg: float,
+        height: int,
+        out: np.ndarray | None = None,
+    ) -> int:
+        """Hide or show detail by distance; returns the number of drones drawn coarse.
+
+        Args:
+            pos: ``(N, 3)`` drone positions [m].
+            eye: ``(3,)`` camera position [m].
+            fovy_deg: the camera's vertical field of view [deg].
+            height: the frame's height [px].
+            out: ``(N,)`` drones wholly out of view (all their geoms hidden; default none).
+        """
+        out = np.zeros(self.n, dtype=bool) if out is None else np.asarray(out, dtype=bool)
         rgba = self.model.geom_rgba
-        rgba[self.ids, 3] = np.where(coarse[:, None], 0.0, self.alpha)
+        if self.core_ids.size and not np.array_equal(out, self.out):
+            rgba[self.core_ids, 3] = np.where(out[self.has_core][:, None], 0.0, self.core_alpha)
+        self.out = out.copy()
+        if not self.ids.size:
+            return 0
+        if self.lod_px > 0:
+            coarse = self.pixels(np.asarray(pos)[self.has], eye, fovy_deg, height) < self.lod_px
+        else:
+            coarse = np.zeros(self.ids.shape[0], dtype=bool)
+        off = coarse | out[self.has]
+        if not np.array_equal(off, self._detail_off):
+            rgba[self.ids, 3] = np.where(off[:, None], 0.0, self.alpha)
+            self._detail_off = off
         self.coarse = coarse
         return int(coarse.sum())
+
+
+def _padded(rows: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
+    """The non-empty ``rows`` as one ``(R, W)`` array (each padded with its first id, a
+    harmless repeat) and which rows were non-empty."""
+    width = max((len(r) for r in rows), default=0)
+    ids = np.array([r + [r[0]] * (width - len(r)) for r in rows if r], dtype=np.intp)
+    return ids.reshape(-1, width) if ids.size else np.zeros((0, 0), dtype=np.intp), np.array(
+        [bool(r) for r in rows], dtype=bool
+    )
+
+
+def outside_view(
+    centres: np.ndarray, radius: np.ndarray | float, cam: Any, aspect: float
+) -> np.ndarray:
+    """``(M,)`` which spheres lie wholly outside one of the six planes of ``cam``'s frustum.
+
+    Args:
+        centres: ``(M, 3)`` sphere centres [m].
+        radius: their radii [m] (one or ``(M,)``).
+        cam: an ``mjvGLCamera`` (``scene.camera[0]`` after ``mjv_updateCamera``): eye, axes
+            and frustum at the near plane.
+        aspect: the frame's width over its height (the frustum's half-width follows from it
+            when the camera leaves it 0, as ``mjr_render`` does).
+
+    All false for an orthographic or degenerate camera.
+    """
+    rel = np.asarray(centres, dtype=np.float64).reshape(-1, 3) - np.asarray(cam.pos, float)
+    fwd = np.asarray(cam.forward, dtype=np.float64)
+    up = np.asarray(cam.up, dtype=np.float64)
+    x, y, z = rel @ np.cross(fwd, up), rel @ up, rel @ fwd
+    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), z.shape)
+    near, far = float(cam.frustum_near), float(cam.frustum_far)
+    bottom, top = float(cam.frustum_bottom), float(cam.frustum_top)
+    out = np.zeros(z.shape, dtype=bool)
+    if cam.orthographic or not top > bottom or not near > 0:
+        return out
+    half = float(cam.frustum_width) or 0.5 * aspect * (top - bottom)
+    centre = float(cam.frustum_center)
+    out |= (z < near - r) | (z > far + r)
+    for k, side in (((centre + half) / near, 1.0), ((centre - half) / near, -1.0)):
+        out |= side * (x - k * z) / math.sqrt(1.0 + k * k) > r
+    for k, side in ((top / near, 1.0), (bottom / near, -1.0)):
+        out |= side * (y - k * z) / math.sqrt(1.0 + k * k) > r
+    return out
+
+
+class ViewCull:
+    """Per-frame culling of the obstacles (and the target) of a render model.
+
+    The candidates are the visible geoms of the bodies after the drones (bodies ``n + 1``
+    on; the world body's floor is never culled), each with its bounding sphere (centre
+    ``geom_xpos``, radius ``geom_rbound``). A geom is hidden, by setting its alpha to 0 in
+    the render model (MuJoCo then leaves it out of the scene), when
+
+    - its bounding sphere lies wholly outside one of the six planes of the camera's view
+      frustum (only when ``frustum`` is true: with a shadow map or reflections an object
+      out of view can still show), or
+    - the sphere's diameter covers fewer than ``min_px`` pixels at its depth.
+
+    Args:
+        model: the render model (from :func:`render_model`; modified per frame).
+        n: number of drones (bodies ``1..n``).
+        width, height: the frame's size [px] (the horizontal extent of the view follows
+            from the aspect ratio, as in ``mjr_render``).
+        min_px: the size threshold [px] (0: never culled for size).
+        frustum: whether geoms out of view are culled.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        n: int,
+        *,
+        width: int,
+        height: int,
+        min_px: float,
+        frustum: bool = True,
+    ) -> None:
+        self.model = model
+        body = np.asarray(model.geom_bodyid)
+        rgba = np.asarray(model.geom_rgba)
+        self.ids = np.flatnonzero(
+            (body > n) & (np.asarray(model.geom_rbound) > 0) & (rgba[:, 3] > 0)
+        )
+        self.radius = np.asarray(model.geom_rbound, dtype=np.float64)[self.ids]
+        self.alpha = rgba[self.ids, 3].copy()
+        self.width, self.height = int(width), int(height)
+        self.min_px = float(min_px)
+        self.frustum = bool(frustum)
+        self.hidden = np.zeros(self.ids.size, dtype=bool)
+
+    def cull(self, centres: np.ndarray, cam: Any) -> np.ndarray:
+        """``(M,)`` which candidates are hidden for bounding spheres at ``centres`` ``(M, 3)``.
+
+        Args:
+            centres: the candidates' centres [m] (``geom_xpos`` rows of :attr:`ids`).
+            cam: the scene's ``mjvGLCamera`` (``scene.camera[0]`` after
+                ``mjv_updateCamera``): eye, axes and frustum at the near plane.
+        """
+        rel = np.asarray(centres, dtype=np.float64).reshape(-1, 3) - np.asarray(cam.pos, float)
+        z = rel @ np.asarray(cam.forward, dtype=np.float64)
+        r = self.radius
+        near = float(cam.frustum_near)
+        bottom, top = float(cam.frustum_bottom), float(cam.frustum_top)
+        hidden = np.zeros(rel.shape[0], dtype=bool)
+        if cam.orthographic or not top > bottom or not near > 0:
+            return hidden
+        if self.frustum:
+            hidden |= outside_view(centres, r, cam, self.width / self.height)
+        if self.min_px > 0:
+            focal = self.height * near / (top - bottom)  # px per unit of x/z at the centre
+            depth = np.maximum(z, 1e-9)
+            hidden |= (z > r) & (2.0 * r * focal / depth < self.min_px)
+        return hidden
+
+    def apply(self, data: Any, cam: Any) -> int:
+        """Hide or show the candidates for the frame; returns the number hidden."""
+        if not self.ids.size:
+            return 0
+        hidden = self.cull(np.asarray(data.geom_xpos)[self.ids], cam)
+        if not np.array_equal(hidden, self.hidden):
+            self.model.geom_rgba[self.ids, 3] = np.where(hidden, 0.0, self.alpha)
+            self.hidden = hidden
+        return int(hidden.sum())
 
 
 def check_quality_name(name: Any, where: str) -> str:

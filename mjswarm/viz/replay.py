@@ -465,7 +465,7 @@ def render_video(
                 for out, cam in enumerate(cameras):
                     scn = pipe.scene(data, cam, drone_pos=rep.rec["pos"][int(k)])
                     if overlay is not None:
-                        overlay.draw(scn)
+                        overlay.draw(scn, frame_height=height)
                     pipe.submit(out, overlay.caption() if annotate is not None else None)
                     rendered += 1
         finally:

@@ -3,8 +3,9 @@
 The pipeline (:class:`FramePipeline`) has three stages that run at the same time:
 
 1. the caller's thread (the simulation, or the replay loop) fills an ``mjvScene`` from the
-   current ``MjData`` (``mjv_updateScene``, the level of detail and the overlay's geoms): a
-   fraction of a millisecond;
+   current ``MjData`` (``mjv_updateScene``, the level of detail, the culling of what is out
+   of view or under a pixel, :class:`~mjswarm.viz.quality.ViewCull`, and the overlay's
+   geoms): a fraction of a millisecond at six drones;
 2. a render thread, which owns the OpenGL context, draws that scene (``mjr_render``, which
    releases the GIL) and reads the pixels back into one preallocated buffer;
 3. ffmpeg (the binary that ships with ``imageio-ffmpeg``), a separate process, encodes: the
@@ -274,7 +275,7 @@ class FramePipeline:
     ) -> None:
         import mujoco
 
-        from mjswarm.viz.quality import DroneLOD, render_model
+        from mjswarm.viz.quality import DroneLOD, ViewCull, render_model
         from mjswarm.viz.quality import quality as get_quality
 
         check_video_size(width, height)
@@ -284,6 +285,15 @@ class FramePipeline:
         self.n = int(n_drones)
         self.span = float(span)
         self.lod = DroneLOD(self.model, self.n, span=span, lod_px=self.preset.lod_px)
+        self.cull = ViewCull(
+            self.model,
+            self.n,
+            width=width,
+            height=height,
+            min_px=self.preset.cull_px,
+            frustum=not (self.preset.shadows or self.preset.reflection),
+        )
+        self.culled = 0  # obstacle geoms left out of the last frame
         self.annotate = annotate
         self.scenes = [mujoco.MjvScene(self.model, maxgeom=max_geom) for _ in range(self.SLOTS)]
         self.option = mujoco.MjvOption()
@@ -345,6 +355,8 @@ class FramePipeline:
         """
         import mujoco
 
+        from mjswarm.viz.quality import outside_view
+
         self._raise()
         cam = self.camera(camera)
         if cam is None:
@@ -353,8 +365,10 @@ class FramePipeline:
         slot = self._free.get()
         self._raise()
         scn = self.scenes[slot]
-        if self.lod.lod_px > 0 and self.n:
+        if self.cull.ids.size or (self.n and (self.lod.lod_px > 0 or self.cull.frustum)):
             mujoco.mjv_updateCamera(self.model, data, cam, scn)
+            self.culled = self.cull.apply(data, scn.camera[0])
+        if self.n and (self.lod.lod_px > 0 or self.cull.frustum):
             eye = 0.5 * (np.asarray(scn.camera[0].pos) + np.asarray(scn.camera[1].pos))
             fovy = (
                 float(self.model.cam_fovy[cam.fixedcamid])
@@ -362,7 +376,15 @@ class FramePipeline:
                 else float(self.model.vis.global_.fovy)
             )
             pos = data.xpos[1 : self.n + 1] if drone_pos is None else drone_pos
-            self.lod.apply(pos, eye, fovy, self.height)
+            out = None
+            if self.cull.frustum:  # drones wholly out of view: left out
+                out = outside_view(
+                    np.asarray(pos)[: self.lod.n],
+                    self.lod.bound,
+                    scn.camera[0],
+                    self.width / self.height,
+                )
+            self.lod.apply(pos, eye, fovy, self.height, out)
         mujoco.mjv_updateScene(
             self.model, data, self.option, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn
         )
