@@ -1,7 +1,8 @@
 """The paper's four missions under the ideal and the realistic physics, side by side.
 
 For each of ``square_static``, ``square_dynamic``, ``hexagon_static`` and
-``hexagon_dynamic`` (``scenes/*.xml``) it flies four variants with the same seed:
+``hexagon_dynamic`` (``scenes/*.xml``) and the formation scenes ``formation_s_path``
+and ``formation_spiral`` it flies four variants with the same seed:
 
 - ``ideal``: the paper's physics (``physics.preset: ideal``);
 - ``realistic``: ``physics.preset: realistic`` in still air;
@@ -12,9 +13,12 @@ For each of ``square_static``, ``square_dynamic``, ``hexagon_static`` and
 and prints the verdict (``success``), the slot error (RMS and max over followers, after
 settling, as :mod:`mjswarm.io.metrics` measures it), the closest approach to an obstacle
 surface (``min_clearance``) and between drones (``min_inter_agent_distance``).
+``--airframe`` flies every scene with another registered airframe (``drones.airframe``);
+``--duration`` shortens every run.
 
-    python scripts/realistic_missions.py                      # all four, about 3 minutes
+    python scripts/realistic_missions.py                      # all six, about 5 minutes
     python scripts/realistic_missions.py --missions hexagon_dynamic --sigma 2 --json out.json
+    python scripts/realistic_missions.py --airframe cf2 --duration 20
 
 It prints numbers; it is not a test.
 """
@@ -33,7 +37,15 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-MISSIONS = ("square_static", "square_dynamic", "hexagon_static", "hexagon_dynamic")
+MISSIONS = (
+    "square_static",
+    "square_dynamic",
+    "hexagon_static",
+    "hexagon_dynamic",
+    "formation_s_path",
+    "formation_spiral",
+)
+VARIANTS = ("ideal", "realistic", "realistic+turb", "realistic+turb-dw")
 
 
 def _variant(scene: Any, name: str, sigma: float) -> Any:
@@ -52,14 +64,39 @@ def _variant(scene: Any, name: str, sigma: float) -> Any:
     return dataclasses.replace(scene, mission=mission)
 
 
-def fly(path: Path, name: str, sigma: float) -> dict[str, Any]:
+def _load(path: Path, airframe: str | None) -> Any:
+    """The scene, or its mission (``.yaml``) flown with ``airframe``."""
+    import tempfile
+
+    import yaml
+
+    from mjswarm.scene.builder import load_scene
+
+    if airframe is None:
+        return load_scene(path)
+    data = yaml.safe_load(path.with_suffix(".yaml").read_text(encoding="utf-8"))
+    data.setdefault("drones", {})["airframe"] = airframe
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / f"{path.stem}_{airframe}.yaml"
+        out.write_text(yaml.safe_dump(data), encoding="utf-8")
+        return load_scene(out)
+
+
+def fly(
+    path: Path,
+    name: str,
+    sigma: float,
+    *,
+    airframe: str | None = None,
+    duration: float | None = None,
+) -> dict[str, Any]:
     from mjswarm.io.metrics import compute_metrics
     from mjswarm.io.record import Recorder
-    from mjswarm.scene.builder import load_scene
     from mjswarm.sim.simulation import DivergedError, Simulation
 
-    scene = _variant(load_scene(path), name, sigma)
-    duration = scene.mission.timing.duration
+    scene = _variant(_load(path, airframe), name, sigma)
+    if duration is None:
+        duration = scene.mission.timing.duration
     sim = Simulation(scene)
     rec = Recorder.for_scene(scene, duration=duration)
     t0 = time.perf_counter()
@@ -90,6 +127,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument("--missions", default=",".join(MISSIONS))
     parser.add_argument("--sigma", type=float, default=1.0, help="turbulence sigma [m/s]")
+    parser.add_argument("--airframe", help="fly every scene with this registered airframe")
+    parser.add_argument("--duration", type=float, help="seconds of flight (default: each's)")
+    parser.add_argument("--variants", default=",".join(VARIANTS))
     parser.add_argument("--json", help="also write the rows to this file")
     args = parser.parse_args()
     rows = []
@@ -98,11 +138,10 @@ def main() -> int:
         f"{'min clear':>9} {'min pair':>9} {'final max':>9} {'crashes':>7}"
     )
     for mission in args.missions.split(","):
-        for variant in ("ideal", "realistic", "realistic+turb", "realistic+turb-dw"):
-            row = {
-                "mission": mission,
-                **fly(ROOT / "scenes" / f"{mission}.xml", variant, args.sigma),
-            }
+        for variant in args.variants.split(","):
+            path = ROOT / "scenes" / f"{mission}.xml"
+            result = fly(path, variant, args.sigma, airframe=args.airframe, duration=args.duration)
+            row = {"mission": mission, "airframe": args.airframe or "paper", **result}
             rows.append(row)
             if "error" in row:
                 print(f"{mission:<16} {variant:<18} diverged: {row['error']}")

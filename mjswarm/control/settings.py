@@ -6,14 +6,19 @@ never imports controller code: a replay loads missions and runs no controller.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.settings import check_array, check_number
+
+if TYPE_CHECKING:
+    from mjswarm.vehicle.airframe import Airframe
+    from mjswarm.vehicle.physics import PhysicsSettings
 
 __all__ = ["BaselineGains", "MPCSettings", "Weight"]
 
@@ -84,6 +89,17 @@ class MPCSettings:
             is what kept swerving avoidance manoeuvres within 10 % of the limit
             (0.4 s did not: the realised acceleration lags a swinging command by
             about 0.3 s more than the model's lag).
+        motor_lag: time constant [s] of the first-order lag from commanded to
+            realised thrust and torques (the rotors' speed dynamics), put into both
+            loops' models: the attitude model becomes ``angle'' = alpha``,
+            ``alpha' = (torque / I - alpha) / motor_lag``, the vertical axis of the
+            position model gets this lag and the horizontal ones two lags in series
+            of ``pos_lag / 2 + 0.6 motor_lag`` each (the closed attitude loop, with the
+            lag inside), and the attitude and yaw horizons grow by ``3 motor_lag``
+            (:mod:`mjswarm.control.mpc`).
+            ``None`` (the default): the physics' own, the mean of the rotors'
+            ``time_constant_up`` and ``time_constant_down`` when ``physics.motors`` is
+            on, else 0; 0: no lag modelled (the paper's cascade).
     """
 
     pos_horizon: float = 2.5
@@ -104,8 +120,15 @@ class MPCSettings:
     max_speed: float | None = None
     speed_rate: float = 2.0
     speed_lead: float = 0.6
+    motor_lag: float | None = None
 
     def __post_init__(self) -> None:
+        if self.motor_lag is not None and (
+            not _finite_number(self.motor_lag) or self.motor_lag < 0
+        ):
+            raise ConfigError(
+                f"motor_lag must be a number of seconds >= 0 or null, got {self.motor_lag!r}"
+            )
         if self.max_speed is not None and (not _number(self.max_speed) or self.max_speed <= 0):
             raise ConfigError(f"max_speed must be > 0 m/s, got {self.max_speed!r}")
         if not _finite_number(self.speed_rate) or not self.speed_rate > 0:
@@ -140,6 +163,30 @@ class MPCSettings:
         ratio = self.min_thrust_ratio
         if not _finite_number(ratio) or not 0.0 <= ratio < 1.0:
             raise ConfigError(f"min_thrust_ratio must be in [0, 1), got {ratio!r}")
+
+    def for_physics(self, physics: PhysicsSettings, airframe: Airframe) -> MPCSettings:
+        """These settings with a ``motor_lag`` left at ``None`` taken from the physics.
+
+        The rotors' mean time constant where ``physics.motors`` is on, else 0; an explicit
+        value is kept. In the paper's (ideal) physics it resolves to 0, so its cascade is
+        unchanged.
+
+        Args:
+            physics: the mission's physics.
+            airframe: the drones' airframe, whose rotor time constants apply where
+                ``physics.motors`` does not override them.
+        """
+        lag = self.motor_lag
+        if lag is None:
+            motors = physics.motors
+            if motors.enabled:
+                up, down = motors.time_constant_up, motors.time_constant_down
+                up = airframe.motor_tau_up if up is None else up
+                down = airframe.motor_tau_down if down is None else down
+                lag = 0.5 * (float(up) + float(down))
+            else:
+                lag = 0.0
+        return dataclasses.replace(self, motor_lag=lag)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MPCSettings:
