@@ -374,3 +374,49 @@ def test_simulation_reset_refuses_starts_of_the_wrong_shape() -> None:
         sim.reset(starts=np.zeros((3, 3)))
     with pytest.raises(ConfigError, match="obstacle_starts"):
         sim.reset(obstacle_starts=np.full((len(sim.mission.obstacles), 3), np.nan))
+
+
+def test_a_mission_that_mixes_airframes_is_refused_with_its_airframes_named() -> None:
+    # the action maps and the observation's scales read one airframe
+    mission = mjswarm.mission_from_dict(
+        {
+            "name": "mixed",
+            "timing": {"duration": 5.0, "dt_physics": 0.002, "control_hz": 100},
+            "arena": {"lower": [-10, -10, 0], "upper": [10, 10, 10]},
+            "drones": {"start": [[0, 0, 2], [0, 4, 2]], "airframe": ["paper", "cf2"]},
+            "formation": {"offsets": [[0, 0, 0], [0, 4, 0]]},
+            "leader": {"path": "hover"},
+            "apf": {"field": "off"},
+        }
+    )
+    with pytest.raises(ConfigError, match="one airframe.*cf2, paper"):
+        gymnasium.make("mjswarm/Formation-v0", scene=mjswarm.build_scene(mission))
+
+
+def test_velocity_action_on_a_crazyflie_with_rotor_lag_models_the_lag_and_settles() -> None:
+    # the cf2's rotors lag 0.145 s: the paper's cascade without that in its model diverges
+    # (tests/test_mpc_realistic.py); the actions' MPC must take it from the physics
+    mission = mjswarm.mission_from_dict(
+        {
+            "name": "cf2",
+            "timing": {"duration": 5.0, "dt_physics": 0.002, "control_hz": 100},
+            "arena": {"lower": [-5, -5, 0], "upper": [5, 5, 6]},
+            "drones": {"start": [[0, 0, 2]], "airframe": "cf2"},
+            "formation": {"offsets": [[0, 0, 0]]},
+            "leader": {"path": "hover"},
+            "physics": {"preset": "ideal", "motors": {"enabled": True}},
+            "apf": {"field": "off"},
+        }
+    )
+    core = envs.SwarmCore(
+        mjswarm.build_scene(mission), task=still(), action="velocity", max_speed=1.0,
+        action_hz=0.25,
+    )  # fmt: skip
+    af = core.sim.airframe
+    assert core.controller.mpc.settings.motor_lag == pytest.approx(
+        0.5 * (af.motor_tau_up + af.motor_tau_down)
+    )
+    _fly(core, np.array([[0.3, 0.0, 0.0]]), 1)  # 0.3 m/s along x, held 4 s
+    vel = core.sim.drone_state().vel[0]
+    assert vel[0] == pytest.approx(0.3, abs=0.05)
+    assert abs(vel[1]) < 0.03 and abs(vel[2]) < 0.03

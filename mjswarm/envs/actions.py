@@ -29,6 +29,7 @@ import numpy as np
 
 from mjswarm.control.base import Controller
 from mjswarm.control.mpc import MPCController, euler_rates
+from mjswarm.control.settings import MPCSettings
 from mjswarm.errors import ConfigError
 from mjswarm.rotations import quat_to_euler, wrap_angle
 from mjswarm.state import DroneState, Reference
@@ -55,6 +56,8 @@ class PolicyController:
         max_rate: ``rates``: body rate at ``|a| = 1`` [rad/s].
         max_speed: ``velocity``: speed at ``|a| = 1`` [m/s].
         max_offset: ``position``: setpoint distance at ``|a| = 1`` [m].
+        mpc: the MPC's settings for ``rates``, ``velocity`` and ``position`` (default:
+            :class:`~mjswarm.control.settings.MPCSettings` as they are).
     """
 
     def __init__(
@@ -70,6 +73,7 @@ class PolicyController:
         max_rate: float = 3.0,
         max_speed: float = 2.0,
         max_offset: float = 1.0,
+        mpc: MPCSettings | None = None,
     ) -> None:
         if mode not in ACTION_MODES:
             raise ConfigError(f"action: unknown mode {mode!r}; valid: {', '.join(ACTION_MODES)}")
@@ -92,7 +96,7 @@ class PolicyController:
         w_h2 = airframe.hover_rotor_speed**2
         self._w_h2, self._w_up2 = w_h2, airframe.max_rotor_speed**2 - w_h2
         self.mpc = (
-            MPCController(airframe, dt=self.dt)
+            MPCController(airframe, mpc, dt=self.dt)
             if mode in ("rates", "velocity", "position")
             else None
         )

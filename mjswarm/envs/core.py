@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from mjswarm.control.settings import MPCSettings
 from mjswarm.envs.actions import ACTION_MODES, PolicyController
 from mjswarm.envs.observe import obs_layout, observe
 from mjswarm.envs.tasks import Task, task_from
@@ -150,6 +151,13 @@ class SwarmCore:
         others = np.setdiff1d(np.arange(n), self.policy)
         self.sim = Simulation(self.scene)
         sim = self.sim
+        if getattr(sim, "fleet", None) is not None:
+            # the action maps and the observation's scales read one airframe
+            labels = sorted({s.label for s in mission.drones.sources})
+            raise ConfigError(
+                f"the environments fly one airframe; this mission mixes {', '.join(labels)} "
+                "(drones.airframe)"
+            )
         project = inner = None
         if others.size:
             project = make_controller(mission, sim.airframe, sim.dt_control)
@@ -165,6 +173,9 @@ class SwarmCore:
             max_rate=max_rate,
             max_speed=max_speed,
             max_offset=max_offset,
+            # the MPC behind the rate, velocity and position actions models the rotors'
+            # lag where the physics has one, as the mission's own MPC does
+            mpc=MPCSettings().for_physics(mission.physics, sim.airframe),
         )
         self.planner = GoalPlanner(inner, self.policy, np.array(mission.drones.start_yaw, float))
         sim.controller = self.controller

@@ -25,6 +25,11 @@ key                       shape, dtype    meaning
 ``contact_drone``         (T, N) bool     drone touched another drone
 ``rotor_speed_actual``    (T, N, 4) f8    actual rotor speeds at ``time[k]`` [rad/s]
                                           (only with rotor dynamics, ``physics.motors``)
+``est_pos``               (T, N, 3) f8    estimated position at ``time[k]`` [m] (only with
+                                          ``physics.sensors``: what the controllers saw)
+``est_quat``              (T, N, 4) f8    estimated orientation, wxyz (same)
+``est_vel``               (T, N, 3) f8    estimated world velocity [m/s] (same)
+``est_omega``             (T, N, 3) f8    estimated body rate [rad/s] (same)
 ``contact_floor``         (T, N) bool     drone touched the floor
 ``crashed``               (T, N) bool     drone has crashed (latched: stays True)
 ``clearance``             (T, N) f8       exact distance to the nearest obstacle surface [m]
@@ -166,6 +171,17 @@ OPTIONAL: dict[str, tuple[str, int]] = {
 #: ``rotor_speed_actual`` (T, N, 4), the rotors' actual speeds at ``time[k]`` [rad/s] (the
 #: commanded ones are ``rotor_speed``).
 MOTOR_KEYS: dict[str, tuple[str, int]] = {"rotor_speed_actual": ("f", 3)}
+
+#: keys of runs with sensors (``physics.sensors``), all or none, checked like REQUIRED when
+#: present: the estimate at ``time[k]`` (what the planner and the controller of the tick
+#: starting there flew on) beside the truth (``pos``, ``quat``, ``vel``, ``omega``).
+ESTIMATE_KEYS: dict[str, tuple[str, int]] = {
+    "est_pos": ("f", 3),
+    "est_quat": ("f", 3),
+    "est_vel": ("f", 3),
+    "est_omega": ("f", 3),
+}
+_ESTIMATE_WIDTH = {"est_pos": 3, "est_quat": 4, "est_vel": 3, "est_omega": 3}
 
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
@@ -348,8 +364,14 @@ class Recorder:
         self._layout = series_layout(n, m)
         if getattr(sim, "rotor_speed_actual", None) is not None:
             self._layout["rotor_speed_actual"] = ((n, 4), np.float64, math.nan)
-        self._row_bytes = sample_bytes(n, m) + (
-            32 * n if "rotor_speed_actual" in self._layout else 0
+        estimate = getattr(sim, "estimate", None)
+        if estimate is not None and estimate() is not None:
+            for key, width in _ESTIMATE_WIDTH.items():
+                self._layout[key] = ((n, width), np.float64, math.nan)
+        self._row_bytes = (
+            sample_bytes(n, m)
+            + (32 * n if "rotor_speed_actual" in self._layout else 0)
+            + (104 * n if "est_pos" in self._layout else 0)
         )
         self._touch_batch = max(1, TOUCH_BYTES // (2 * self._row_bytes))
         self._expected = self.expected_samples(sim.dt_control)
@@ -485,6 +507,13 @@ class Recorder:
         a["crashed"][r] = sim.crashed
         if "rotor_speed_actual" in a:
             a["rotor_speed_actual"][r] = sim.rotor_speed_actual
+        if "est_pos" in a:
+            est = sim.estimate()
+            assert est is not None  # the layout has the keys only with sensors on
+            a["est_pos"][r] = est.pos
+            a["est_quat"][r] = est.quat
+            a["est_vel"][r] = est.vel
+            a["est_omega"][r] = est.omega
         # nearest surface of each kind, from the pairs the planner reads (cached on the
         # instant's Proximity): obstacles are ``other < M``, the floor ``other == M``
         surf = now.proximity.surfaces
@@ -689,7 +718,10 @@ class Recording:
             * ``drone_radius`` () [m]; ``scene_xml`` () str; ``meta`` () str (JSON);
             * in files written after mjswarm 0.2.0 (:data:`OPTIONAL`): ``contact_floor``,
               ``crashed`` (T, N) bool; ``clearance``, ``floor_clearance`` (T, N) [m]
-              (``inf``: nothing within ``meta["clearance_range"]``).
+              (``inf``: nothing within ``meta["clearance_range"]``);
+            * with rotor dynamics, ``rotor_speed_actual`` (T, N, 4) [rad/s]; with sensors
+              (:data:`ESTIMATE_KEYS`), the estimate ``est_pos``, ``est_quat``, ``est_vel``,
+              ``est_omega`` beside the truth.
         meta: the parsed ``meta`` (see :mod:`mjswarm.io.record`): ``drone_names``,
             ``leader_index``, ``formation_offsets``, ``dt_control``, ``record_dt``,
             ``truncated``, ``schema_version``, ``converted_from`` (1 for a
@@ -782,8 +814,13 @@ def load_recording(path: str | Path) -> Recording:
         lacking = next(k for k in OPTIONAL if k not in arrays)
         raise RecordingError(f"{p}: has {present[0]!r} but not {lacking!r}")
     motor_keys = [k for k in MOTOR_KEYS if k in arrays]
+    estimate_keys = [k for k in ESTIMATE_KEYS if k in arrays]
+    if estimate_keys and len(estimate_keys) != len(ESTIMATE_KEYS):
+        lacking = next(k for k in ESTIMATE_KEYS if k not in arrays)
+        raise RecordingError(f"{p}: has {estimate_keys[0]!r} but not {lacking!r}")
     expected = {**REQUIRED, **{k: OPTIONAL[k] for k in present}}
     expected.update({k: MOTOR_KEYS[k] for k in motor_keys})
+    expected.update({k: ESTIMATE_KEYS[k] for k in estimate_keys})
     for key, (kind, ndim) in expected.items():
         arr = arrays[key]
         wrong_float = kind == "f" and arr.dtype != np.float64
@@ -794,7 +831,7 @@ def load_recording(path: str | Path) -> Recording:
             )
     t = arrays["time"].shape[0]
     series = [k for k, (_, ndim) in REQUIRED.items() if ndim >= 1 and k not in _CONSTANT]
-    series += present + motor_keys
+    series += present + motor_keys + estimate_keys
     for key in series:
         if arrays[key].shape[0] != t:
             raise RecordingError(

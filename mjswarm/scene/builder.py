@@ -59,7 +59,7 @@ from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
 from mjswarm.rotations import euler_to_quat, quat_to_mat
 from mjswarm.scene.mission import Mission, Obstacle, load_mission, mission_from_json
-from mjswarm.vehicle.airframe import AIRFRAMES
+from mjswarm.vehicle.airframe import AirframeSource
 
 MISSION_TEXT = "mjswarm/mission"
 VERSION_TEXT = "mjswarm/version"
@@ -90,8 +90,8 @@ def build_spec(
 
     Args:
         mission: the mission.
-        airframe_xml: the airframe MJCF (default: the mission's ``drones.airframe``, looked
-            up in :data:`~mjswarm.vehicle.airframe.AIRFRAMES`).
+        airframe_xml: the airframe MJCF of every drone (default: the mission's
+            ``drones.airframe``, each drone's own).
         reference: attach every drone with ``attach_body`` (time quadratic in the
             number of drones: the reference the text path is tested against).
     """
@@ -102,13 +102,17 @@ def _build(
     mission: Mission, airframe_xml: Path | None, *, reference: bool, chunk: int | None
 ) -> mujoco.MjSpec:
     """:func:`build_spec`; with ``chunk``, a spec to compile only (see :meth:`_DroneText.spec`)."""
+    quats = [euler_to_quat(np.array([0.0, 0.0, float(yaw)])) for yaw in mission.drones.start_yaw]
+    if airframe_xml is None and mission.drones.mixed:
+        return _mixed_spec(mission, quats, reference=reference)
     if airframe_xml is None:
-        airframe_xml = AIRFRAMES.get(mission.drones.airframe)
-    airframe_text = _read_airframe(airframe_xml)
+        source = mission.drones.groups[0][0]
+        airframe_text, airframe_xml = source.text, source.path
+    else:
+        airframe_text = _read_airframe(airframe_xml)
     radius = _collision_radius(_parse_airframe(airframe_text, airframe_xml))
     _check_starts(mission, radius)
     _check_formation(mission, radius)
-    quats = [euler_to_quat(np.array([0.0, 0.0, float(yaw)])) for yaw in mission.drones.start_yaw]
     drones = _DroneText.of(airframe_text, airframe_xml) if not reference else None
     return _scene_spec(
         mission,
@@ -122,18 +126,79 @@ def _build(
     )
 
 
+def _mixed_spec(mission: Mission, quats: list[np.ndarray], *, reference: bool) -> mujoco.MjSpec:
+    """:func:`_build` for drones of several airframes (``drones.airframe`` a list or mapping).
+
+    Each drone is its airframe's text (:class:`_DroneText`) in drone order, parsed in one
+    piece; where an airframe's text cannot reproduce it (or with ``reference``) every drone
+    is attached instead.
+    """
+    sources = mission.drones.sources
+    radii = {
+        src.text: _collision_radius(_parse_airframe(src.text, src.path))
+        for src, _ in mission.drones.groups
+    }
+    radius = np.array([radii[src.text] for src in sources])
+    _check_starts(mission, radius)
+    _check_formation(mission, float(radius.max()))
+    texts = [] if reference else [_DroneText.of(src.text, src.path) for src in sources]
+    fleet = _FleetText(texts) if texts and all(t is not None for t in texts) else None
+    names = mission.drones.names
+    first = sources[0]
+    return _scene_spec(
+        mission, names, mission.drones.start, quats, fleet, first.text, first.path, fleet=sources
+    )
+
+
+class _FleetText:
+    """The MJCF text of drones of several airframes: each drone its airframe's text."""
+
+    def __init__(self, texts: list[_DroneText | None]) -> None:
+        self.texts = [t for t in texts if t is not None]
+
+    def spec(
+        self,
+        names: tuple[str, ...],
+        start: np.ndarray,
+        quats: list[np.ndarray],
+        *,
+        chunk: int | None = None,
+    ) -> mujoco.MjSpec:
+        """A spec holding the drones only, parsed in one piece (``chunk`` is not used)."""
+        del chunk
+        prefixes = [_attr(f"{name}/") for name in names]
+        items = list(zip(self.texts, prefixes))
+        custom = "".join(t.custom.replace(_MARK, p) for t, p in items)
+        default = "".join(t.default.replace(_MARK, p) for t, p in items)
+        frames = "".join(
+            f'<frame pos="{_exact(start[i])}" quat="{_exact(quats[i])}">'
+            f"{t.body.replace(_MARK, p)}</frame>"
+            for i, (t, p) in enumerate(items)
+        )
+        return mujoco.MjSpec.from_string(
+            '<mujoco><compiler angle="radian"/>'
+            f"<custom>{custom}</custom><default>{default}</default>"
+            f"<worldbody>{frames}</worldbody></mujoco>"
+        )
+
+
 def _scene_spec(
     mission: Mission,
     names: tuple[str, ...],
     start: np.ndarray,
     quats: list[np.ndarray],
-    drones: _DroneText | None,
+    drones: _DroneText | _FleetText | None,
     airframe_text: str,
     airframe_xml: Path,
     *,
     chunk: int | None = None,
+    fleet: tuple[AirframeSource, ...] | None = None,
 ) -> mujoco.MjSpec:
-    """The scene's spec with the drones ``names`` (text when ``drones`` is given)."""
+    """The scene's spec with the drones ``names`` (text when ``drones`` is given).
+
+    ``fleet``: each drone's airframe, where they differ (attached one by one when
+    ``drones`` is None).
+    """
     if drones is not None:
         spec = drones.spec(names, start, quats, chunk=chunk)
     else:
@@ -151,7 +216,11 @@ def _scene_spec(
     spec.stat.center = mission.arena.center.tolist()
 
     _add_world(spec, mission)
-    if drones is None:
+    if drones is None and fleet is not None:
+        for i, src in enumerate(fleet):
+            _attach_drones(spec, names[i : i + 1], start[i : i + 1], quats[i : i + 1], src.text,
+                           src.path)  # fmt: skip
+    elif drones is None:
         _attach_drones(spec, names, start, quats, airframe_text, airframe_xml)
     for ob in mission.obstacles:
         body = spec.worldbody.add_body(name=ob.name, pos=ob.pos.tolist(), mocap=True)
@@ -240,9 +309,11 @@ def build_scene(mission: Mission, *, source: str = "") -> Scene:
 
 
 def _drone_text(mission: Mission) -> _DroneText | None:
-    """The drones' text of the mission's airframe, or None where it is attached."""
-    airframe_xml = AIRFRAMES.get(mission.drones.airframe)
-    return _DroneText.of(_read_airframe(airframe_xml), airframe_xml)
+    """The drones' text of the mission's airframe, or None where it is attached or mixed."""
+    if mission.drones.mixed:
+        return None
+    source = mission.drones.groups[0][0]
+    return _DroneText.of(source.text, source.path)
 
 
 def _scene_xml(mission: Mission) -> str | None:
@@ -251,10 +322,13 @@ def _scene_xml(mission: Mission) -> str | None:
     MuJoCo writes the scene with one stand-in drone and, in a spec of bare frames, the
     drones' frames; the stand-in's lines (its default classes, numerics and body) are
     then repeated once per drone under its name and frame. None where that cannot be
-    done exactly (an airframe that is attached, a name MJCF would escape).
+    done exactly (an airframe that is attached, drones of several airframes, a name MJCF
+    would escape).
     """
-    airframe_xml = AIRFRAMES.get(mission.drones.airframe)
-    airframe_text = _read_airframe(airframe_xml)
+    if mission.drones.mixed:
+        return None
+    source = mission.drones.groups[0][0]
+    airframe_text, airframe_xml = source.text, source.path
     drones = _DroneText.of(airframe_text, airframe_xml)
     names = mission.drones.names
     if drones is None or not all(_PLAIN_NAME.fullmatch(name) for name in names):
@@ -667,31 +741,38 @@ def _collision_radius(airframe: mujoco.MjSpec) -> float:
     raise SceneError("airframe has no numeric airframe/collision_radius")
 
 
-def _model_collision_radius(model: mujoco.MjModel, mission: Mission) -> float:
-    name = f"{mission.drones.names[0]}/airframe/collision_radius"
-    nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
-    if nid < 0:
-        raise SceneError(f"model has no custom numeric {name!r}: not an mjswarm airframe")
-    return float(model.numeric_data[model.numeric_adr[nid]])
+def _model_collision_radius(model: mujoco.MjModel, mission: Mission) -> float | np.ndarray:
+    """The drones' collision radius [m]: one number, or ``(N,)`` for mixed airframes."""
+    names = mission.drones.names if mission.drones.mixed else mission.drones.names[:1]
+    out = []
+    for drone in names:
+        name = f"{drone}/airframe/collision_radius"
+        nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+        if nid < 0:
+            raise SceneError(f"model has no custom numeric {name!r}: not an mjswarm airframe")
+        out.append(float(model.numeric_data[model.numeric_adr[nid]]))
+    return out[0] if len(out) == 1 else np.array(out)
 
 
-def _check_starts(mission: Mission, radius: float) -> None:
+def _check_starts(mission: Mission, radius: float | np.ndarray) -> None:
     """Refuse starts no drone can fly from, naming the drone, and unreachable targets.
 
-    A drone (a sphere of the airframe's collision ``radius`` [m] about its centre) must
-    start above the floor (z >= radius), clear of every obstacle's exact shape (as
-    turned), and clear of every other drone (centres at least ``2 radius`` apart). The
-    target's start must be farther than ``radius`` from every obstacle's surface, and
-    every drone must start inside the arena.
+    A drone (a sphere of its airframe's collision ``radius`` [m] about its centre; one
+    number, or ``(N,)`` one per drone) must start above the floor (z >= radius), clear of
+    every obstacle's exact shape (as turned), and clear of every other drone (centres at
+    least the sum of their radii apart). The target's start must be farther than the
+    leader's radius from every obstacle's surface, and every drone must start inside the
+    arena.
     """
     start = mission.drones.start
     names = mission.drones.names
-    low = np.flatnonzero(start[:, 2] < radius)
+    each = np.broadcast_to(np.asarray(radius, dtype=np.float64), (start.shape[0],))
+    low = np.flatnonzero(start[:, 2] < each)
     if low.size:
         i = int(low[0])
         raise ConfigError(
             f"drones.start: {names[i]} starts at z = {start[i, 2]:g} m, below the floor "
-            f"(its centre must be at least its collision radius, {radius:g} m, above z = 0)"
+            f"(its centre must be at least its collision radius, {each[i]:g} m, above z = 0)"
         )
     arena = mission.arena
     out = np.flatnonzero(np.any((start < arena.lower) | (start > arena.upper), axis=1))
@@ -704,36 +785,46 @@ def _check_starts(mission: Mission, radius: float) -> None:
         )
     for ob in mission.obstacles:
         gap = ob.distance(start)
-        hit = np.flatnonzero(gap <= radius)
+        hit = np.flatnonzero(gap <= each)
         if hit.size:
             i = int(hit[np.argmin(gap[hit])])
             where = "inside" if gap[i] < 0 else "touching"
             raise ConfigError(
                 f"drones.start: {names[i]} starts {where} obstacle {ob.name!r} (its centre is "
                 f"{gap[i]:.3f} m from the {ob.shape}'s surface, within its collision radius "
-                f"{radius:g} m)"
+                f"{each[i]:g} m)"
             )
     target = mission.target
     if target is not None:
+        reach = float(each[mission.drones.leader])
         for ob in mission.obstacles:
             clear = float(ob.distance(target.pos)[0])
-            if clear <= radius:
+            if clear <= reach:
                 where = "inside" if clear < 0 else "too close to"
                 raise ConfigError(
                     f"target.pos: {_vec(target.pos)} is {where} obstacle {ob.name!r} (the point "
                     f"is {clear:.3f} m from the {ob.shape}'s surface, within a drone's collision "
-                    f"radius {radius:g} m: the leader cannot reach it); move the target or "
+                    f"radius {reach:g} m: the leader cannot reach it); move the target or "
                     "the obstacle"
                 )
     if start.shape[0] < 2:
         return
     d = np.linalg.norm(start[:, None] - start[None], axis=-1)
     np.fill_diagonal(d, np.inf)
-    i, j = sorted(int(k) for k in np.unravel_index(np.argmin(d), d.shape))
-    if d[i, j] < 2.0 * radius:
+    if np.ndim(radius) == 0:
+        i, j = sorted(int(k) for k in np.unravel_index(np.argmin(d), d.shape))
+        if d[i, j] < 2.0 * float(radius):
+            raise ConfigError(
+                f"drones.start: {names[i]} and {names[j]} overlap: they start {d[i, j]:.3f} m "
+                f"apart, closer than twice the collision radius ({2 * float(radius):.2f} m)"
+            )
+        return
+    gap = d - (each[:, None] + each[None, :])
+    i, j = sorted(int(k) for k in np.unravel_index(np.argmin(gap), gap.shape))
+    if gap[i, j] < 0.0:
         raise ConfigError(
             f"drones.start: {names[i]} and {names[j]} overlap: they start {d[i, j]:.3f} m "
-            f"apart, closer than twice the collision radius ({2 * radius:.2f} m)"
+            f"apart, closer than the sum of their collision radii ({each[i] + each[j]:.2f} m)"
         )
 
 

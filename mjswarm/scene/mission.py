@@ -42,7 +42,15 @@ from mjswarm.planning.safety import SafetySettings
 from mjswarm.rotations import euler_to_quat, quat_to_mat
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
-from mjswarm.vehicle.airframe import AIRFRAMES, apf_defaults
+from mjswarm.vehicle.airframe import (
+    AIRFRAMES,
+    APF_DEFAULT_KEYS,
+    AirframeSource,
+    airframe_file,
+    apf_defaults_of,
+    embedded_airframe,
+    registered_airframe,
+)
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
 from mjswarm.vehicle.physics import PRESETS, PhysicsSettings, physics_settings
@@ -201,7 +209,11 @@ class Drones:
         start_yaw: ``(N,)`` start headings [rad].
         leader: index of the leader.
         names: MJCF prefixes without the slash, ``drone{i}`` by default.
-        airframe: the airframe's registered name (:data:`~mjswarm.vehicle.airframe.AIRFRAMES`).
+        airframe: the leader's airframe: a registered name
+            (:data:`~mjswarm.vehicle.airframe.AIRFRAMES`) or the file as the mission names it
+            (every drone's when they share one).
+        airframes: ``(N,)`` each drone's airframe (empty: every drone flies ``airframe``,
+            which must then be a registered name).
     """
 
     start: np.ndarray
@@ -209,11 +221,37 @@ class Drones:
     leader: int
     names: tuple[str, ...]
     airframe: str = "paper"
+    airframes: tuple[AirframeSource, ...] = ()
 
     @property
     def n(self) -> int:
         """Number of drones."""
         return int(self.start.shape[0])
+
+    @property
+    def sources(self) -> tuple[AirframeSource, ...]:
+        """``(N,)`` each drone's airframe (:class:`~mjswarm.vehicle.airframe.AirframeSource`)."""
+        if self.airframes:
+            return self.airframes
+        return (registered_airframe(self.airframe),) * self.n
+
+    @property
+    def groups(self) -> tuple[tuple[AirframeSource, np.ndarray], ...]:
+        """The drones by airframe: ``(airframe, indices (K,))`` in order of first drone.
+
+        Drones whose airframes have the same MJCF text share a group.
+        """
+        order: dict[str, list[int]] = {}
+        first: dict[str, AirframeSource] = {}
+        for i, src in enumerate(self.sources):
+            order.setdefault(src.text, []).append(i)
+            first.setdefault(src.text, src)
+        return tuple((first[t], np.array(ix, dtype=np.intp)) for t, ix in order.items())
+
+    @property
+    def mixed(self) -> bool:
+        """Whether the drones fly more than one airframe."""
+        return len({src.text for src in self.sources}) > 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -377,7 +415,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     seed = root.integer("seed", 0, minimum=0)
     timing = _timing(root.section("timing"))
     arena = _arena(root.section("arena", required=True))
-    drones = _drones(root.section("drones", required=True))
+    drones, airframe_source = _drones(root.section("drones", required=True), base)
     formation = _formation(root.section("formation"), drones)
     target = _target(root.section("target"), arena) if root.has("target") else None
     if target is None:
@@ -385,7 +423,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     leader = _leader(root.section("leader"), drones, has_target=target is not None)
     obstacles, inline = _obstacles(root.raw("obstacles", []), arena, base)
     controller, controller_settings = _controller(root.section("controller"))
-    apf_settings = _apf(root.raw("apf", None), apf_defaults(drones.airframe))
+    apf_settings = _apf(root.raw("apf", None), _swarm_apf_defaults(drones))
     if leader.speed > apf_settings.max_speed:
         raise ConfigError(
             f"leader.speed: {leader.speed:g} m/s is faster than apf.max_speed "
@@ -428,7 +466,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         apf_settings=apf_settings,
         contacts=contacts,
         render=render,
-        source=_with_inline(_plain(data), inline),
+        source=_with_airframes(_with_inline(_plain(data), inline), airframe_source),
         planner=planner,
         planner_settings=planner_settings,
         forces=forces,
@@ -458,9 +496,15 @@ def _apf(raw: Any, defaults: Mapping[str, float] | None = None) -> APFSettings:
 
 
 def _physics(s: Section) -> PhysicsSettings:
-    """``physics.preset`` and its parts (``motors``, ``aero``, ``wind``)."""
+    """``physics.preset`` and its parts (``motors``, ``aero``, ``wind``, ``sensors``)."""
     preset = s.string("preset", "ideal", choices=PRESETS)
-    return physics_settings(preset, s.raw("motors", None), s.raw("aero", None), s.raw("wind", None))
+    return physics_settings(
+        preset,
+        s.raw("motors", None),
+        s.raw("aero", None),
+        s.raw("wind", None),
+        s.raw("sensors", None),
+    )
 
 
 def with_physics(mission: Mission, preset: str) -> Mission:
@@ -470,7 +514,9 @@ def with_physics(mission: Mission, preset: str) -> Mission:
     section["preset"] = preset
     source["physics"] = section
     raw = section
-    settings = physics_settings(preset, raw.get("motors"), raw.get("aero"), raw.get("wind"))
+    settings = physics_settings(
+        preset, raw.get("motors"), raw.get("aero"), raw.get("wind"), raw.get("sensors")
+    )
     return dataclasses.replace(mission, physics=settings, source=source)
 
 
@@ -518,7 +564,7 @@ def _arena(s: Section) -> Arena:
     return Arena(lower=lower, upper=upper)
 
 
-def _drones(s: Section) -> Drones:
+def _drones(s: Section, base: Path | None = None) -> tuple[Drones, Any]:
     if s.raw("start") == []:
         raise ConfigError("drones.start: a mission needs at least one drone")
     start = s.array("start", (None, 3))
@@ -546,11 +592,132 @@ def _drones(s: Section) -> Drones:
         dup = sorted({x for x in names if names.count(x) > 1})
         if dup:
             raise ConfigError(f"drones.names: duplicate name {dup[0]!r}")
-    airframe = s.string("airframe", "paper", choices=AIRFRAMES.names())
+    raw = s.raw("airframe", "paper")
+    sources, embedded = _airframes(raw, names, base)
     s.done()
-    return Drones(
-        start=start, start_yaw=np.deg2rad(yaw), leader=leader, names=names, airframe=airframe
+    leader_af = sources[leader]
+    shared = all(src.text == leader_af.text for src in sources)
+    drones = Drones(
+        start=start,
+        start_yaw=np.deg2rad(yaw),
+        leader=leader,
+        names=names,
+        airframe=leader_af.label,
+        # one registered airframe for all: as before (the sources follow from the name)
+        airframes=() if shared and leader_af.registered else sources,
     )
+    return drones, embedded
+
+
+#: ``drones.airframe`` mapping key that gives the airframe of the drones it does not name
+AIRFRAME_DEFAULT = "default"
+#: key of an airframe given as MJCF text (how a scene embeds an airframe file)
+AIRFRAME_MJCF = "mjcf"
+
+
+def _airframe_entry(value: Any, where: str, base: Path | None) -> tuple[AirframeSource, Any]:
+    """One airframe: a registered name, a file, or embedded MJCF; and its embedded form.
+
+    The embedded form is what the scene's copy of the mission holds: a file becomes
+    ``{file: <as written>, mjcf: <its text>}`` so that the scene needs no file to load.
+    """
+    if isinstance(value, Mapping):
+        e = Section(value, where)
+        text = e.string(AIRFRAME_MJCF)
+        label = e.string("file", "embedded")
+        e.done()
+        try:
+            return embedded_airframe(text, label=label), value
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+    if not isinstance(value, str):
+        raise ConfigError(
+            f"{where}: expected an airframe name, a file path or {{mjcf: ...}}, got {value!r}"
+        )
+    if value in AIRFRAMES:
+        return registered_airframe(value), value
+    if value.lower().endswith(".xml") or "/" in value or "\\" in value:
+        path = Path(_resolve(value, base))
+        try:
+            found = airframe_file(path, label=value)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        return found, {"file": value, AIRFRAME_MJCF: found.text}
+    raise ConfigError(
+        f"{where}: unknown value {value!r}; valid: {', '.join(AIRFRAMES.names())}, or the "
+        "path of an airframe .xml file"
+    )
+
+
+def _airframes(
+    raw: Any, names: tuple[str, ...], base: Path | None
+) -> tuple[tuple[AirframeSource, ...], Any]:
+    """``drones.airframe``: one airframe for all, a list (one per drone) or a mapping.
+
+    A mapping's keys are drone names or indices and :data:`AIRFRAME_DEFAULT` (the airframe
+    of the drones it does not name; default ``paper``). Returns each drone's airframe and
+    ``raw`` with every file replaced by its embedded form.
+    """
+    where = "drones.airframe"
+    n = len(names)
+    if isinstance(raw, list):
+        if len(raw) != n:
+            raise ConfigError(f"{where}: a list needs one airframe per drone ({n}), got {len(raw)}")
+        pairs = [_airframe_entry(v, f"{where}[{i}]", base) for i, v in enumerate(raw)]
+        return tuple(p[0] for p in pairs), [p[1] for p in pairs]
+    if isinstance(raw, Mapping) and AIRFRAME_MJCF not in raw:
+        index = {name: i for i, name in enumerate(names)}
+        default, embedded = registered_airframe("paper"), dict(raw)
+        given: dict[int, AirframeSource] = {}
+        for key, value in raw.items():
+            key_text = str(key)
+            src, embedded[key] = _airframe_entry(value, f"{where}.{key_text}", base)
+            if key_text == AIRFRAME_DEFAULT:
+                default = src
+                continue
+            if key_text in index:
+                i = index[key_text]
+            elif not isinstance(key, bool) and key_text.isdigit() and int(key_text) < n:
+                i = int(key_text)
+            else:
+                raise ConfigError(
+                    f"{where}.{key_text}: not a drone: the keys are drone names "
+                    f"({', '.join(names[:4])}{', ...' if n > 4 else ''}), indices 0 to {n - 1} "
+                    f"and {AIRFRAME_DEFAULT!r}"
+                )
+            if i in given:
+                raise ConfigError(f"{where}.{key_text}: drone {names[i]} is given twice")
+            given[i] = src
+        return tuple(given.get(i, default) for i in range(n)), embedded
+    src, embedded_one = _airframe_entry(raw, where, base)
+    return (src,) * n, embedded_one
+
+
+def _with_airframes(source: Any, embedded: Any) -> Any:
+    """The source with ``drones.airframe``'s files as embedded MJCF (a scene needs no file)."""
+    drones = source.get("drones") if isinstance(source, dict) else None
+    if isinstance(drones, dict) and "airframe" in drones:
+        drones["airframe"] = _plain(embedded)
+    return source
+
+
+def _swarm_apf_defaults(drones: Drones) -> dict[str, float]:
+    """The ``apf`` defaults of the drones' airframes; for mixed airframes, the largest.
+
+    Each key an airframe gives (e.g. ``cf2``'s margin 0.06 m) is its default; an airframe
+    that gives none has the field's own (the paper's). A swarm of several airframes takes,
+    key by key, the largest over them (distances the largest airframe needs keep every
+    pair apart); a key no airframe gives stays the field's own.
+    """
+    per = [apf_defaults_of(src) for src, _ in drones.groups]
+    if len(per) == 1:
+        return per[0]
+    out = {}
+    for key in APF_DEFAULT_KEYS:
+        if any(key in d for d in per):
+            own = float(getattr(APFSettings(), key))
+            out[key] = max(d.get(key, own) for d in per)
+    return out
 
 
 def _formation(s: Section, drones: Drones) -> FormationSpec:

@@ -31,7 +31,8 @@ class Tick:
     """The data of one control tick.
 
     Attributes:
-        state: drone state at the start of the tick (what the planner and controller saw).
+        state: drone state at the start of the tick (what the planner and controller saw:
+            with ``physics.sensors`` on, the estimate).
         world: world state used by the planner.
         reference: planner output.
         wrench: ``(N, 4)`` applied ``[U1, U2, U3, U4]`` after rotor limits.
@@ -175,6 +176,10 @@ class SimView:
     def drone_state(self) -> DroneState:
         """A copy of the drones' state now."""
         return self._sim.drone_state()
+
+    def estimate(self) -> DroneState | None:
+        """A copy of the estimate the controllers fly on now (``physics.sensors``), or None."""
+        return self._sim.estimate()
 
     # ------------------------------------------------------------ the world
     @property

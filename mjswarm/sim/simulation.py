@@ -2,7 +2,10 @@
 
 One control tick (every ``substeps`` physics steps):
 
-1. state view: ``qpos``/``qvel`` of the drones as ``(N, ...)`` arrays;
+1. state view: ``qpos``/``qvel`` of the drones as ``(N, ...)`` arrays; with
+   ``physics.sensors`` on, the planner and the controller get the estimate instead
+   (:class:`~mjswarm.vehicle.estimator.Onboard`, fed with the truth after every
+   physics step), and everything else keeps the truth;
 2. world: obstacle and target positions/velocities from their scripts;
 3. planner: references ``(N, ...)``;
 4. controller: desired wrench ``(N, 4)``;
@@ -30,6 +33,7 @@ import numpy as np
 
 from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
+from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, MjswarmError
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
@@ -40,6 +44,8 @@ from mjswarm.sim.hooks import Hook, SimView, Tick
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
 from mjswarm.vehicle.crash import CrashMonitor
+from mjswarm.vehicle.estimator import Onboard
+from mjswarm.vehicle.fleet import Fleet, FleetMixer, FleetMotors
 from mjswarm.vehicle.forces import Force, ForceContext, SubstepState
 from mjswarm.vehicle.mixer import Mixer
 from mjswarm.vehicle.motors import Motors
@@ -101,8 +107,29 @@ class Simulation:
         self.data = mujoco.MjData(model)
         self.n = mission.drones.n
         self.names = mission.drones.names
-        self.airframe = Airframe.from_model(model, prefix=f"{self.names[0]}/")
-        self.mixer = Mixer(self.airframe)
+        groups = mission.drones.groups
+        #: the drones grouped by airframe where they fly several (else None: one airframe)
+        self.fleet: Fleet | None = None
+        self.mixer: Mixer | FleetMixer
+        if len(groups) == 1:
+            #: the drones' airframe; with several, the one of the largest collision radius
+            #: (what the planner, the forces' context and the recorded radius get)
+            self.airframe = Airframe.from_model(model, prefix=f"{self.names[0]}/")
+            self.mixer = Mixer(self.airframe)
+        else:
+            self.fleet = Fleet(
+                [
+                    (Airframe.from_model(model, prefix=f"{self.names[int(ix[0])]}/"), ix)
+                    for _, ix in groups
+                ],
+                self.n,
+            )
+            self.airframe = self.fleet.largest
+            self.mixer = FleetMixer(self.fleet)
+        #: ``(N,)`` each drone's airframe
+        self.airframes: tuple[Airframe, ...] = (
+            (self.airframe,) * self.n if self.fleet is None else self.fleet.airframes
+        )
         self._alloc_t = np.ascontiguousarray(self.airframe.allocation.T)
         self.substeps = mission.timing.substeps
         self.dt_control = mission.timing.dt_control
@@ -134,7 +161,7 @@ class Simulation:
         self.target = MotionSet(tgt.pos[None], [tgt.motion]) if tgt is not None else None
         self._target_mocap = _mocap_id(model, "target")
         self._swarm_mocap = _mocap_id(model, "swarm")
-        self.controller = controller or make_controller(mission, self.airframe, self.dt_control)
+        self.controller = controller or self._make_controller()
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
         # what the drones can meet: their collision geoms, each obstacle's geoms, the floor
         geoms = scene_geoms(model, mission)
@@ -166,17 +193,28 @@ class Simulation:
         self._drop = mission.crash.on_crash == "drop"
         physics = mission.physics
         #: rotor dynamics (``physics.motors``), or None: rotor speeds change at once
-        self.motors: Motors | None = (
-            Motors(
+        self.motors: Motors | FleetMotors | None = None
+        if physics.motors.enabled and self.fleet is not None:
+            self.motors = FleetMotors(
+                self.fleet,
+                float(model.opt.timestep),
+                tau_up=physics.motors.time_constant_up,
+                tau_down=physics.motors.time_constant_down,
+            )
+        elif physics.motors.enabled:
+            self.motors = Motors(
                 self.airframe,
                 n,
                 float(model.opt.timestep),
                 tau_up=physics.motors.time_constant_up,
                 tau_down=physics.motors.time_constant_down,
             )
-            if physics.motors.enabled
-            else None
-        )
+        if self.fleet is not None and physics.aero is not None:
+            raise ConfigError(
+                "physics.aero: the aerodynamic model reads one airframe's coefficients, and "
+                "these drones fly several (drones.airframe); use physics.preset: ideal "
+                "(with physics.motors if wanted) or one airframe"
+            )
         aero = () if physics.aero is None else (dataclasses.replace(physics.aero),)
         self.forces: tuple[Force, ...] = (*aero, *make_forces(mission), *forces)
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
@@ -190,6 +228,20 @@ class Simulation:
             rotor_speed=self._held_speed,
         )
         self._base_torque = np.zeros((n, 3))
+        #: the sensors and the estimator (``physics.sensors``), or None: the planner and
+        #: the controller read the true state
+        self.onboard: Onboard | None = (
+            Onboard(
+                physics.sensors,
+                n,
+                float(model.opt.timestep),
+                self.seed,
+                gravity=np.array(model.opt.gravity),
+            )
+            if physics.sensors.enabled
+            else None
+        )
+        self._vel_before = np.zeros((n, 3))
         #: what hooks see: a read-only view of this simulation
         self.view = SimView(self)
         self._obstacle_step: np.ndarray | None = None
@@ -219,6 +271,10 @@ class Simulation:
             vel=self._qvel[:, 0:3].copy(),
             omega=self._qvel[:, 3:6].copy(),
         )
+
+    def estimate(self) -> DroneState | None:
+        """The estimate the planner and the controller fly on (``physics.sensors``), or None."""
+        return None if self.onboard is None else self.onboard.estimate()
 
     def world_state(self) -> WorldState:
         """Obstacles and target at the current time, and the exact distances around the drones.
@@ -286,6 +342,9 @@ class Simulation:
         world = self.world_state()
         mujoco.mj_forward(self.model, self.data)
         state = self.drone_state()
+        if self.onboard is not None:
+            self.onboard.reset(state)
+            state = self.onboard.estimate()
         self.controller.reset(state)
         self.planner.reset(state, world)
         context = ForceContext(
@@ -340,13 +399,16 @@ class Simulation:
         """One control tick followed by ``substeps`` physics steps."""
         lap = self.stopwatch.lap
         lap(None)
-        state = self.drone_state()
+        truth = self.drone_state()
+        # with sensors on, the planner and the controller fly on the estimate; the safety
+        # filter pairs the exact distances with the true velocity, like everything else
+        state = truth if self.onboard is None else self.onboard.estimate()
         lap("state view")
         world = self.world_state()
         lap("world")
         ref = self.planner.plan(state, world)
         if self.safety is not None:  # constraints the controller meets after its loop
-            ref = self.safety.apply(ref, state, world)
+            ref = self.safety.apply(ref, truth, world)
         lap("planner")
         wrench = self.controller.compute(state, ref)
         lap("controller")
@@ -362,6 +424,8 @@ class Simulation:
         self._torque = applied[:, 1:4]
         self.crash.start_tick()
         self._physics()
+        if self.onboard is not None:
+            self.onboard.flush()  # the tick's IMU samples and fixes, in order
         self._end_tick()
         lap("actuation + physics")
         self.tick_count += 1
@@ -387,7 +451,10 @@ class Simulation:
         m, d = self.model, self.data
         qf = self._qfrc
         omega = self._qvel[:, 3:6]
-        jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
+        if self.fleet is None:
+            jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
+        else:  # several airframes: each group's rotor inertia and spins
+            jt = self.fleet.rotor_wrench(self.rotor_speed)[1]
         qf[:, 3] = self._torque[:, 0] + jt * omega[:, 1]
         qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
         qf[:, 5] = self._torque[:, 2]
@@ -399,6 +466,9 @@ class Simulation:
             self._held_speed[:] = self.rotor_speed
             self._base_torque[:] = qf[:, 3:6]
         crash = self.crash
+        onboard, vel_before = self.onboard, self._vel_before
+        sub = self._substep
+        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
         for _ in range(self.substeps):
             if moving:
                 # moving obstacles advance every substep, so a fast one never jumps into
@@ -408,7 +478,11 @@ class Simulation:
             np.multiply(z_axis, u1, out=force)
             if forces:
                 self._apply_forces()
+            if onboard is not None:
+                np.copyto(vel_before, vel)
             mujoco.mj_step2(m, d)
+            if onboard is not None:
+                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
             if d.ncon:
                 crash.contacts(d.contact.geom[: d.ncon])
 
@@ -433,13 +507,20 @@ class Simulation:
         forces = bool(self.forces)
         command = self.rotor_speed
         crash = self.crash
+        onboard, vel_before = self.onboard, self._vel_before
+        sub = self._substep
+        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
+        fleet = self.fleet
         for _ in range(self.substeps):
             if moving:
                 mocap[ids] += step
             mujoco.mj_step1(m, d)
             w = motors.speed
-            u = (w * w) @ alloc_t
-            jt = j_tp * (w @ spin)
+            if fleet is None:
+                u = (w * w) @ alloc_t
+                jt = j_tp * (w @ spin)
+            else:  # several airframes: each group's allocation and rotor inertia
+                u, jt = fleet.rotor_wrench(w)
             qf[:, 3] = u[:, 1] + jt * omega[:, 1]
             qf[:, 4] = u[:, 2] - jt * omega[:, 0]
             qf[:, 5] = u[:, 3]
@@ -448,10 +529,23 @@ class Simulation:
                 self._held_speed[:] = w
                 self._base_torque[:] = qf[:, 3:6]
                 self._apply_forces()
+            if onboard is not None:
+                np.copyto(vel_before, vel)
             mujoco.mj_step2(m, d)
+            if onboard is not None:
+                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
             motors.step(command)
             if d.ncon:
                 crash.contacts(d.contact.geom[: d.ncon])
+
+    def _make_controller(self) -> Controller:
+        """The mission's controller; with several airframes, one per airframe group."""
+        if self.fleet is None:
+            return make_controller(self.mission, self.airframe, self.dt_control)
+        parts = [
+            (make_controller(self.mission, af, self.dt_control), ix) for af, ix in self.fleet.groups
+        ]
+        return FleetController(parts, self.n)
 
     @property
     def rotor_speed_actual(self) -> np.ndarray | None:
@@ -635,6 +729,8 @@ def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controll
     settings = kind.settings_from(raw, f"controller.{mission.controller}")
     if getattr(settings, "max_speed", 0.0) is None:  # a settings dataclass with the field
         settings = dataclasses.replace(settings, max_speed=mission.apf_settings.max_speed)
+    if hasattr(settings, "for_physics"):  # settings that follow the physics flown (MPC)
+        settings = settings.for_physics(mission.physics, airframe)
     return kind.build(airframe, settings, dt)
 
 

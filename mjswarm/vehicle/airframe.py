@@ -3,8 +3,10 @@
 The numbers of each airframe live in one place, its package data file in
 ``vehicle/airframes/`` (``quadrotor.xml``, the paper's; ``cf2.xml``; ``x2.xml``);
 this module reads them back from a compiled MuJoCo model (:meth:`Airframe.from_model`) so that the
-controllers never carry copied literals. Everything below the loader is pure
-NumPy and batched over drones.
+controllers never carry copied literals. A mission may also name an airframe file of
+its own (``drones.airframe: FILE``): :func:`airframe_file` reads it and
+:func:`check_airframe` checks it completely, once, when the mission is loaded.
+Everything below the loader is pure NumPy and batched over drones.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from mjswarm.errors import SceneError
+from mjswarm.errors import ConfigError, SceneError
 from mjswarm.registry import Registry
 
 #: The airframe MJCF shipped inside the package (package data, found wherever it is installed).
@@ -66,6 +68,220 @@ def apf_defaults(name: str) -> dict[str, float]:
     ``airframe/apf_agent_influence`` (none in the paper's: its defaults are the paper's).
     """
     return dict(_apf_defaults(AIRFRAMES.get(name)))
+
+
+def apf_defaults_of(source: AirframeSource) -> dict[str, float]:
+    """:func:`apf_defaults` of any airframe (registered, a file or embedded MJCF)."""
+    if source.registered:
+        return apf_defaults(source.label)
+    return dict(_apf_defaults_text(source.text, source.where))
+
+
+@functools.lru_cache(maxsize=32)
+def _apf_defaults_text(text: str, where: str) -> tuple[tuple[str, float], ...]:
+    out = []
+    for num in _parse_xml(text, where).iter("numeric"):
+        name = num.get("name", "")
+        key = name.removeprefix("airframe/apf_")
+        if key != name and key in APF_DEFAULT_KEYS:
+            try:
+                value = float(num.get("data", ""))
+            except ValueError:
+                value = float("nan")
+            if not np.isfinite(value) or value < 0:
+                raise ConfigError(f"{where}: custom numeric {name!r}: expected a number >= 0")
+            out.append((key, value))
+    return tuple(out)
+
+
+# ------------------------------------------------------------ airframe files
+@dataclass(frozen=True)
+class AirframeSource:
+    """One airframe's MJCF: a registered name's file, a mission's file, or embedded text.
+
+    Attributes:
+        label: the registered name, or the file as the mission names it.
+        text: the MJCF text (for a file: as read when the mission was loaded).
+        where: where it was read, for messages (the file's path).
+        registered: whether ``label`` is a name of :data:`AIRFRAMES`.
+    """
+
+    label: str
+    text: str
+    where: str
+    registered: bool = False
+
+    @property
+    def path(self) -> Path:
+        """The file's path (for a registered name, its package file)."""
+        return Path(self.where)
+
+
+@functools.lru_cache(maxsize=16)
+def registered_airframe(name: str) -> AirframeSource:
+    """The :class:`AirframeSource` of the registered airframe ``name``."""
+    path = AIRFRAMES.get(name)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"{path}: cannot read airframe: {exc}") from None
+    return AirframeSource(label=name, text=text, where=str(path), registered=True)
+
+
+def airframe_file(path: str | Path, *, label: str | None = None) -> AirframeSource:
+    """An airframe MJCF file, read and checked (:func:`check_airframe`).
+
+    Args:
+        path: the file (``.xml``), in the format of ``vehicle/airframes/*.xml``.
+        label: how the mission names it (default: the path).
+
+    Raises:
+        ConfigError: one line naming the file and what is wrong with it.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise ConfigError(f"{p}: no such airframe file")
+    if p.is_dir():
+        raise ConfigError(f"{p}: is a folder, not an airframe file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{p}: cannot read airframe file ({exc})") from None
+    source = AirframeSource(label=str(path) if label is None else label, text=text, where=str(p))
+    check_airframe(text, str(p))
+    return source
+
+
+def embedded_airframe(text: str, *, label: str) -> AirframeSource:
+    """Airframe MJCF text as a scene embeds it (checked like a file)."""
+    where = f"airframe {label!r} (embedded)"
+    check_airframe(text, where)
+    return AirframeSource(label=label, text=text, where=where)
+
+
+def _parse_xml(text: str, where: str) -> ElementTree.Element:
+    try:
+        return ElementTree.fromstring(text)
+    except ElementTree.ParseError as exc:
+        raise ConfigError(f"{where}: not valid XML: {exc}") from None
+
+
+#: elements of an airframe file that would read other files (a scene carries none)
+_FILE_ATTRIBUTES = ("file", "meshdir", "texturedir", "assetdir")
+
+
+def _positive(value: float, what: str, where: str, *, zero: bool = False) -> None:
+    if not np.isfinite(value) or value < 0 or (value == 0 and not zero):
+        bound = ">= 0" if zero else "> 0"
+        raise ConfigError(f"{where}: {what} must be {bound}, got {value:g}")
+
+
+@functools.lru_cache(maxsize=32)
+def check_airframe(text: str, where: str) -> Airframe:
+    """Check that MJCF ``text`` is a complete mjswarm airframe; its :class:`Airframe`.
+
+    An airframe is the format of ``vehicle/airframes/*.xml``: one body named ``body``
+    (the only body) with one free joint, a colliding geom named ``collision``, the rotor
+    sites ``rotor1`` .. ``rotor4``, the custom numerics ``airframe/c_T``, ``c_d``,
+    ``J_tp``, ``arm_length``, ``w_max``, ``rotor_spin`` and ``collision_radius`` (and
+    the optional ones :meth:`Airframe.from_model` reads). Checked: a positive mass and
+    principal inertia, ``c_T``, ``c_d``, ``arm_length``, ``w_max`` and ``collision_radius``
+    > 0, ``J_tp`` >= 0, rotor spins of +-1 (two of each), a full-rank rotor allocation the
+    mixer can invert, enough thrust to hover (``4 c_T w_max^2 > m g``), and no reference to
+    another file (a scene embeds the airframe's text, so everything must be in it).
+
+    Raises:
+        ConfigError: one line, ``where`` first, naming the problem.
+    """
+    import mujoco
+
+    root = _parse_xml(text, where)
+    if root.tag != "mujoco":
+        raise ConfigError(f"{where}: not MJCF: the root element is <{root.tag}>, not <mujoco>")
+    for elem in root.iter():
+        if elem.tag == "include":
+            raise ConfigError(
+                f"{where}: <include> reads another file; an airframe file must hold "
+                "everything itself (a scene embeds its text)"
+            )
+        for key in _FILE_ATTRIBUTES:
+            if key in elem.attrib:
+                raise ConfigError(
+                    f"{where}: <{elem.tag} {key}={elem.get(key)!r}> reads another file; an "
+                    "airframe file must hold everything itself (mesh vertices inline), since a "
+                    "scene embeds its text"
+                )
+    for inertial in root.iter("inertial"):
+        for key in ("mass", "diaginertia"):
+            for token in inertial.get(key, "1").split():
+                try:
+                    value = float(token)
+                except ValueError:
+                    continue  # MuJoCo names the bad number below
+                if not np.isfinite(value) or value <= 0:
+                    raise ConfigError(
+                        f"{where}: <inertial {key}={inertial.get(key)!r}>: the "
+                        f"{'mass' if key == 'mass' else 'principal inertia'} must be > 0"
+                    )
+    try:
+        model = mujoco.MjModel.from_xml_string(text)
+    except ValueError as exc:
+        raise ConfigError(
+            f"{where}: MuJoCo cannot compile it: {' '.join(str(exc).split())}"
+        ) from None
+    if model.nbody != 2 or mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, 1) != "body":
+        raise ConfigError(
+            f"{where}: an airframe is one body named 'body' (a child of the worldbody), "
+            f"found {model.nbody - 1} bodies"
+        )
+    if model.njnt != 1 or model.jnt_type[0] != mujoco.mjtJoint.mjJNT_FREE:
+        raise ConfigError(f"{where}: body 'body' needs exactly one joint, a free joint")
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "collision")
+    if gid < 0 or not (model.geom_contype[gid] or model.geom_conaffinity[gid]):
+        raise ConfigError(
+            f"{where}: needs a geom named 'collision' that collides (contype or "
+            "conaffinity not 0): the drone's collision shape"
+        )
+    try:
+        af = Airframe.from_model(model, prefix="")
+    except SceneError as exc:
+        raise ConfigError(f"{where}: {str(exc).removeprefix('model has ')}") from None
+    _positive(af.mass, "the mass [kg]", where)
+    for k, value in enumerate(af.inertia):
+        _positive(float(value), f"principal inertia {'xyz'[k]} [kg m^2]", where)
+    _positive(af.thrust_coeff, "airframe/c_T [N s^2]", where)
+    _positive(af.drag_coeff, "airframe/c_d [N m s^2]", where)
+    _positive(af.rotor_inertia, "airframe/J_tp [kg m^2]", where, zero=True)
+    _positive(af.arm_length, "airframe/arm_length [m]", where)
+    _positive(af.max_rotor_speed, "airframe/w_max [rad/s]", where)
+    _positive(af.collision_radius, "airframe/collision_radius [m]", where)
+    spin = af.rotor_spin
+    if spin.shape != (4,) or not np.all(np.abs(spin) == 1.0) or spin.sum() != 0:
+        raise ConfigError(
+            f"{where}: airframe/rotor_spin must be four numbers +1 or -1, two of each, got "
+            f"{np.asarray(spin).tolist()}"
+        )
+    if not np.all(np.isfinite(af.rotor_pos)):
+        raise ConfigError(f"{where}: the rotor sites' positions must be finite")
+    scaled = af.allocation / np.abs(af.allocation).max(axis=1, keepdims=True).clip(1e-300)
+    if np.linalg.matrix_rank(scaled) < 4:
+        raise ConfigError(
+            f"{where}: the rotor sites give no independent roll, pitch and yaw (the rotor "
+            "allocation is singular): place rotor1..rotor4 around the centre of mass"
+        )
+    if af.max_thrust <= af.weight:
+        raise ConfigError(
+            f"{where}: cannot hover: 4 c_T w_max^2 = {af.max_thrust:.4g} N of thrust is not "
+            f"more than its weight m g = {af.weight:.4g} N (raise airframe/w_max)"
+        )
+    from mjswarm.vehicle.mixer import Mixer  # local: the mixer imports this module
+
+    try:
+        Mixer(af)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    _apf_defaults_text(text, where)
+    return af
 
 
 #: Rotor site names inside one drone, in rotor order.

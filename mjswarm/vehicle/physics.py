@@ -12,6 +12,11 @@
 aerodynamics, no wind. ``realistic``: all of them on, the airframe's coefficients;
 the air stays calm unless ``physics.wind`` says otherwise. Keys given under
 ``physics.motors`` and ``physics.aero`` override the preset's defaults one by one.
+
+``physics.sensors`` (:class:`~mjswarm.vehicle.sensors.SensorSettings`) is independent of
+the preset and off unless given: an IMU and position fixes with noise, bias and latency,
+and the estimator the planner and the controller then fly on
+(:mod:`mjswarm.vehicle.estimator`).
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from typing import Any
 from mjswarm.errors import ConfigError
 from mjswarm.settings import check_boolean, check_number, settings_from_mapping
 from mjswarm.vehicle.aero import Aerodynamics
+from mjswarm.vehicle.sensors import SensorSettings, sensor_settings
 from mjswarm.vehicle.wind import WindSettings
 
 __all__ = ["PRESETS", "MotorSettings", "PhysicsSettings", "physics_settings"]
@@ -64,11 +70,13 @@ class PhysicsSettings:
         preset: ``ideal`` or ``realistic``.
         motors: rotor dynamics.
         aero: the aerodynamics force, or None when none of its terms is on.
+        sensors: the sensors and the estimator (``physics.sensors``; off by default).
     """
 
     preset: str = "ideal"
     motors: MotorSettings = MotorSettings()
     aero: Aerodynamics | None = None
+    sensors: SensorSettings = SensorSettings()
 
     @property
     def ideal(self) -> bool:
@@ -81,12 +89,15 @@ def physics_settings(
     motors: Any = None,
     aero: Any = None,
     wind: Any = None,
+    sensors: Any = None,
     *,
     where: str = "physics",
 ) -> PhysicsSettings:
-    """Physics settings from a preset and the mission's ``motors``, ``aero``, ``wind`` mappings."""
+    """Physics settings from a preset and the mission's ``motors``, ``aero``, ``wind`` and
+    ``sensors`` mappings."""
     if preset not in PRESETS:
         raise ConfigError(f"{where}.preset: unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+    sensing = sensor_settings(sensors, f"{where}.sensors")
     on = preset == "realistic"
     if motors is not None and not isinstance(motors, Mapping):
         raise ConfigError(f"{where}.motors: expected a mapping, got {type(motors).__name__}")
@@ -111,10 +122,10 @@ def physics_settings(
                 f"{where}.wind: the wind acts through the aerodynamics, and every term is off: "
                 "set physics.preset: realistic or turn on a term of physics.aero"
             )
-        return PhysicsSettings(preset=preset, motors=motor, aero=None)
+        return PhysicsSettings(preset=preset, motors=motor, aero=None, sensors=sensing)
     if not force.any_term and not wind_settings.calm:
         raise ConfigError(
             f"{where}.wind: only ground_effect is on and it does not feel the wind: turn on "
             "body_drag, rotor_drag, translational_lift or downwash"
         )
-    return PhysicsSettings(preset=preset, motors=motor, aero=force)
+    return PhysicsSettings(preset=preset, motors=motor, aero=force, sensors=sensing)
