@@ -127,3 +127,33 @@ def test_a_turbulent_flight_replays_from_its_seed() -> None:
     assert not np.array_equal(runs[0], runs[2])
     # and the turbulence moved the drones off their hover
     assert np.abs(runs[0] - [[0, 0, 20], [3, 0, 20]]).max() > 1e-4
+
+
+def test_the_turbulence_option_sets_sigma_and_keeps_the_rest_of_the_wind(tmp_path, cli_rc) -> None:
+    import json
+
+    from mjswarm.experiments.runs import prepare
+
+    mission = tmp_path / "windy.yaml"
+    mission.write_text(
+        "name: windy\ntiming: {duration: 1.0, dt_physics: 0.002, control_hz: 100}\n"
+        "arena: {lower: [-20, -20, 0], upper: [20, 20, 40]}\n"
+        "drones: {start: [[0, 0, 20]]}\nformation: {offsets: [[0, 0, 0]]}\n"
+        "target: {pos: [0, 0, 20]}\n"
+        "physics: {preset: realistic, wind: {mean: [1.0, 0.0, 0.0]}}\n",
+        encoding="utf-8",
+    )
+    wind = prepare(mission, physics="realistic", turbulence=1.5).mission.physics.aero.wind
+    assert wind.turbulence.sigma == (1.5, 1.5, 1.5)
+    assert wind.mean == (1.0, 0.0, 0.0)
+    # from the command line, flown: the turbulence moves the drone off the calm run's path
+    paths = {}
+    for sigma in ("0", "1.5"):
+        out, met = tmp_path / f"run{sigma}.npz", tmp_path / f"m{sigma}.json"
+        argv = ["sim", mission, "--physics", "realistic", "--turbulence", sigma]
+        assert cli_rc(*argv, "--out", out, "--metrics", met, "-q") == 0
+        paths[sigma] = np.load(out)["pos"][:, 0]
+        assert json.loads(met.read_text())["duration"] == pytest.approx(1.0)
+    assert np.abs(paths["1.5"] - paths["0"]).max() > 5e-3
+    # the wind acts through the aerodynamics: refused in the ideal physics, exit code 2
+    assert cli_rc("sim", mission, "--physics", "ideal", "--turbulence", "1", "-q") == 2

@@ -82,6 +82,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "realistic (motor lag, drag, ground effect, downwash; see docs/physics.md)",
     )
     parser.add_argument(
+        "--turbulence",
+        type=nonnegative_float,
+        metavar="SIGMA",
+        help="Dryden turbulence of this intensity [m/s] on every axis "
+        "(physics.wind.turbulence.sigma; the wind acts through the realistic preset's "
+        "aerodynamics: --physics realistic --turbulence 1)",
+    )
+    parser.add_argument(
         "--safety",
         choices=("on", "off"),
         help="turn the safety filter on or off (default: the mission's safety.enabled, else "
@@ -272,6 +280,7 @@ def run(args: argparse.Namespace) -> int:
         planner=args.planner,
         apf=args.apf,
         physics=args.physics,
+        turbulence=args.turbulence,
         safety=None if args.safety is None else args.safety == "on",
     )
     mission = scene.mission

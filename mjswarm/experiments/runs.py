@@ -25,6 +25,7 @@ def prepare(
     apf: str | None = None,
     physics: str | None = None,
     safety: bool | None = None,
+    turbulence: float | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
 
@@ -37,6 +38,8 @@ def prepare(
             override the mission's ``planner.type``.
         apf: ``"improved"``, ``"classic"`` or ``"off"`` to override the field.
         physics: ``"ideal"`` or ``"realistic"`` to override ``physics.preset``.
+        turbulence: Dryden turbulence of this intensity [m/s] on every axis, to override
+            ``physics.wind.turbulence.sigma`` (the rest of the mission's wind kept).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
 
@@ -59,10 +62,10 @@ def prepare(
         changes["planner"] = planner
     if apf:
         changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
-    if physics:
+    if physics or turbulence is not None:
         from mjswarm.scene.mission import with_physics
 
-        mission = with_physics(mission, physics)
+        mission = with_physics(mission, physics, turbulence=turbulence)
     if safety is not None:
         changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
     return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))

@@ -507,15 +507,35 @@ def _physics(s: Section) -> PhysicsSettings:
     )
 
 
-def with_physics(mission: Mission, preset: str) -> Mission:
-    """``mission`` under another ``physics.preset`` (its own ``physics`` keys kept)."""
+def with_physics(
+    mission: Mission, preset: str | None = None, *, turbulence: float | None = None
+) -> Mission:
+    """``mission`` under another ``physics.preset`` (its own ``physics`` keys kept).
+
+    Args:
+        mission: the mission.
+        preset: ``ideal`` or ``realistic``; None: the mission's.
+        turbulence: Dryden turbulence of this intensity [m/s] on every axis
+            (``physics.wind.turbulence.sigma``, the rest of the mission's wind kept); None:
+            the mission's.
+    """
     source = dict(mission.source)
     section = dict(source.get("physics") or {})
-    section["preset"] = preset
+    if preset is not None:
+        section["preset"] = preset
+    if turbulence is not None:
+        wind = dict(section.get("wind") or {})
+        turb = wind.get("turbulence")
+        wind["turbulence"] = {**(turb if isinstance(turb, Mapping) else {}), "sigma": turbulence}
+        section["wind"] = wind
     source["physics"] = section
     raw = section
     settings = physics_settings(
-        preset, raw.get("motors"), raw.get("aero"), raw.get("wind"), raw.get("sensors")
+        str(section.get("preset", mission.physics.preset)),
+        raw.get("motors"),
+        raw.get("aero"),
+        raw.get("wind"),
+        raw.get("sensors"),
     )
     return dataclasses.replace(mission, physics=settings, source=source)
 
