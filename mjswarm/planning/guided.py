@@ -200,7 +200,8 @@ class GuidedPlanner(MissionPlanner):
         to_goal = float(np.linalg.norm(goal_pos[:2] - ref[lead, :2]))
         goals = np.empty((self.n, 3))
         vels = np.empty((self.n, 3))
-        if self.path_.found and to_goal <= g.lookahead:
+        arrived = bool(self.path_.found and to_goal <= g.lookahead)
+        if arrived:
             goals[lead], vels[lead] = goal_pos, goal_vel
         else:
             goals[lead, :2] = point
@@ -237,7 +238,6 @@ class GuidedPlanner(MissionPlanner):
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
-        arrived = bool(self.path_.found and to_goal <= g.lookahead)
         if blocked.any() and arrived and not self.filing:
             # the leader is at its goal, so the file behind it no longer moves: each
             # follower that cannot fly straight to its slot takes a guide path to it

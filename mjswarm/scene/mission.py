@@ -529,13 +529,12 @@ def with_physics(
         wind["turbulence"] = {**(turb if isinstance(turb, Mapping) else {}), "sigma": turbulence}
         section["wind"] = wind
     source["physics"] = section
-    raw = section
     settings = physics_settings(
         str(section.get("preset", mission.physics.preset)),
-        raw.get("motors"),
-        raw.get("aero"),
-        raw.get("wind"),
-        raw.get("sensors"),
+        section.get("motors"),
+        section.get("aero"),
+        section.get("wind"),
+        section.get("sensors"),
     )
     return dataclasses.replace(mission, physics=settings, source=source)
 

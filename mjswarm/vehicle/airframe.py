@@ -46,6 +46,13 @@ def _apf_defaults(path: Path) -> tuple[tuple[str, float], ...]:
         root = ElementTree.parse(path).getroot()
     except (OSError, ElementTree.ParseError) as exc:
         raise SceneError(f"{path}: cannot read airframe: {exc}") from None
+    return _apf_numerics(root, str(path), SceneError)
+
+
+def _apf_numerics(
+    root: ElementTree.Element, where: str, error: type[Exception]
+) -> tuple[tuple[str, float], ...]:
+    """The ``airframe/apf_<key>`` custom numerics of an airframe's MJCF, checked."""
     out = []
     for num in root.iter("numeric"):
         name = num.get("name", "")
@@ -56,7 +63,7 @@ def _apf_defaults(path: Path) -> tuple[tuple[str, float], ...]:
             except ValueError:
                 value = float("nan")
             if not np.isfinite(value) or value < 0:
-                raise SceneError(f"{path}: custom numeric {name!r}: expected a number >= 0")
+                raise error(f"{where}: custom numeric {name!r}: expected a number >= 0")
             out.append((key, value))
     return tuple(out)
 
@@ -79,19 +86,7 @@ def apf_defaults_of(source: AirframeSource) -> dict[str, float]:
 
 @functools.lru_cache(maxsize=32)
 def _apf_defaults_text(text: str, where: str) -> tuple[tuple[str, float], ...]:
-    out = []
-    for num in _parse_xml(text, where).iter("numeric"):
-        name = num.get("name", "")
-        key = name.removeprefix("airframe/apf_")
-        if key != name and key in APF_DEFAULT_KEYS:
-            try:
-                value = float(num.get("data", ""))
-            except ValueError:
-                value = float("nan")
-            if not np.isfinite(value) or value < 0:
-                raise ConfigError(f"{where}: custom numeric {name!r}: expected a number >= 0")
-            out.append((key, value))
-    return tuple(out)
+    return _apf_numerics(_parse_xml(text, where), where, ConfigError)
 
 
 # ------------------------------------------------------------ airframe files
