@@ -14,7 +14,8 @@ recording:
 - tick: wall time per control tick [ms] (the machine's load included: compare methods
   within one run of this script, not across runs).
 
-    python scripts/guided_benchmark.py --seeds 20 --workers 2 --json rows.json
+    python scripts/guided_benchmark.py --seeds 20 --workers 2 --json rows.jsonl
+    python scripts/guided_benchmark.py --seeds 20 --json rows.jsonl --resume   # after a stop
     python scripts/guided_benchmark.py --families forest012,wall15 --seeds 3
 """
 
@@ -22,8 +23,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 import numpy as np
@@ -119,7 +121,14 @@ def main() -> None:
     parser.add_argument("--methods", default=",".join(f"{p}:{f}" for p, f in METHODS),
                         help="planner:field pairs")  # fmt: skip
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--json", help="write every row to this file")
+    parser.add_argument(
+        "--json",
+        help="write every row to this file, one JSON object per line, as each run ends "
+        "(an interrupted benchmark keeps the runs it finished)",
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="with --json: keep its rows and fly only the rest"
+    )
     args = parser.parse_args()
     families = args.families.split(",")
     unknown = sorted(set(families) - set(FAMILIES))
@@ -129,8 +138,21 @@ def main() -> None:
     cases = [
         (fam, seed, p, f) for fam in families for seed in range(args.seeds) for p, f in methods
     ]
+    rows: list[dict[str, Any]] = []
+    if args.resume and args.json and os.path.exists(args.json):
+        with open(args.json, encoding="utf-8") as fh:
+            rows = [json.loads(line) for line in fh if line.strip()]
+        done = {(r["family"], r["seed"], r["planner"], r["field"]) for r in rows}
+        cases = [c for c in cases if c not in done]
+    elif args.json:
+        open(args.json, "w", encoding="utf-8").close()
     with ProcessPoolExecutor(args.workers) as pool:
-        rows = list(pool.map(run_case, cases))
+        for future in as_completed([pool.submit(run_case, c) for c in cases]):
+            row = future.result()
+            rows.append(row)
+            if args.json:
+                with open(args.json, "a", encoding="utf-8") as fh:
+                    fh.write(json.dumps(row) + "\n")
     head = (
         f"{'family':>10} {'planner':>7} {'field':>8} {'runs':>4} {'success':>7} {'contact':>7} "
         f"{'stuck':>5} {'t goal':>7} {'path':>5} {'min clear':>9} {'tick ms':>7} {'x real':>6}"
@@ -154,9 +176,6 @@ def main() -> None:
     skipped = [r for r in rows if not r["ok"]]
     if skipped:
         print(f"{len(skipped)} runs not flown, e.g. {skipped[0]['error']}")
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(rows, fh, indent=1)
 
 
 if __name__ == "__main__":
