@@ -63,6 +63,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "1 runs them in this process",
     )
     parser.add_argument(
+        "--batch",
+        type=positive_int,
+        default=1,
+        metavar="K",
+        help="fly K seeds at a time in this process as one batch of worlds, their "
+        "controllers and mixers in one call (needs --workers 1, the default with --batch; "
+        "rows as the single runs', but wall_time)",
+    )
+    parser.add_argument(
         "--perturb",
         type=nonnegative_float,
         default=0.0,
@@ -112,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     distinct(outputs, "-o and --summary")
     if args.ray is not None:
         require_ray()  # a missing Ray is a one-line error before anything runs
-    workers = args.workers or cpu_count()
+    workers = args.workers or (1 if args.batch > 1 else cpu_count())
 
     logs.route_mujoco_warnings()
     from mjswarm.experiments.runs import prepare
@@ -140,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
             ray_address=address,
             on_row=progress.update,
             worker_setup=logs.worker_setup,
+            batch=args.batch,
         )
     except SweepInterrupted as stop:
         progress.close()

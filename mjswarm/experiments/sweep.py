@@ -148,7 +148,7 @@ class SweepResult:
         planned: how many runs the sweep was asked for.
         wall_time: seconds from the first submission to the last row [s].
         workers: parallel runs at most.
-        backend: ``"serial"``, ``"process"``, ``"ray"`` or ``"ray:ADDRESS"``.
+        backend: ``"serial"``, ``"batch"``, ``"process"``, ``"ray"`` or ``"ray:ADDRESS"``.
     """
 
     rows: tuple[RunRow, ...]
@@ -255,6 +255,68 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
     except Exception as exc:  # any failure of one run is that run's row
         wall = time.perf_counter() - t0
         return RunRow(seed=seed, ok=False, error=_error_text(exc), wall_time=wall)
+
+
+def run_batch(spec: RunSpec, seeds: Sequence[int]) -> list[RunRow]:
+    """Fly ``seeds`` as one :class:`~mjswarm.sim.batch.Batch` of worlds; a row each.
+
+    Each row is the row :func:`run_one` makes of that seed (the worlds' runs are their
+    single runs) but ``wall_time``, which is the batch's wall time divided among its
+    worlds. A seed whose set-up fails is that seed's row; worlds that cannot share a
+    batch (:func:`~mjswarm.sim.batch.batchable`) are flown one by one instead.
+    """
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.io.metrics import compute_metrics
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.batch import Batch, batchable
+    from mjswarm.sim.simulation import Simulation
+
+    t0 = time.perf_counter()
+    rows: dict[int, RunRow] = {}
+    flying: list[tuple[int, Any, Any, Any, int]] = []  # seed, sim, recorder, dt, ticks
+    for seed in seeds:
+        try:
+            prep = prepare(
+                spec.scene,
+                seed=seed,
+                perturb=spec.perturb,
+                controller=spec.controller,
+                planner=spec.planner,
+                apf=spec.apf,
+            )
+            length = spec.duration or prep.mission.timing.duration
+            sim = Simulation(prep)
+            rec = Recorder.for_scene(prep, duration=length)
+            flying.append((seed, sim, rec, length, int(round(length / sim.dt_control))))
+        except Exception as exc:  # that seed's row, as in run_one
+            rows[seed] = RunRow(seed=seed, ok=False, error=_error_text(exc))
+    if flying and batchable([f[1] for f in flying]) is not None:
+        for seed, *_ in flying:  # worlds of different shapes: one at a time
+            rows[seed] = run_one(spec, seed)
+        return [rows[s] for s in seeds]
+    if flying:
+        sims = [f[1] for f in flying]
+        ticks = [f[4] for f in flying]
+        try:
+            batch = Batch(sims)
+            batch.run(
+                max(f[3] for f in flying),
+                [[f[2]] for f in flying],
+                stop=lambda k, view: sims[k].tick_count >= ticks[k],
+            )
+            errors: list[BaseException | None] = list(batch.errors)
+        except Exception as exc:  # a failure of the batch itself: every world's row
+            errors = [exc] * len(flying)
+        wall = (time.perf_counter() - t0) / len(flying)
+        for (seed, _sim, rec, _length, _ticks), err in zip(flying, errors):
+            if err is not None:
+                rows[seed] = RunRow(seed=seed, ok=False, error=_error_text(err), wall_time=wall)
+                continue
+            try:
+                rows[seed] = _row_from_metrics(seed, compute_metrics(rec.recording()), wall)
+            except Exception as exc:
+                rows[seed] = RunRow(seed=seed, ok=False, error=_error_text(exc), wall_time=wall)
+    return [rows[s] for s in seeds]
 
 
 def _row_from_metrics(seed: int, m: dict[str, Any], wall: float) -> RunRow:
@@ -370,6 +432,7 @@ def sweep(
     on_row: OnRow | None = None,
     run: RunFn | None = None,
     worker_setup: Callable[[], None] | None = None,
+    batch: int = 1,
 ) -> SweepResult:
     """Run ``scene`` once per seed and return the rows.
 
@@ -392,6 +455,9 @@ def sweep(
             backend alike.
         worker_setup: called once in each worker process (pool or Ray) before its first
             run; a module-level function too. A serial sweep has no worker: not called.
+        batch: worlds flown together in this process (:func:`run_batch`, seeds taken
+            ``batch`` at a time, in order); 1: one run at a time. Needs ``workers`` 1, no
+            Ray and the default ``run``.
 
     Raises:
         SweepInterrupted: on Ctrl-C, carrying the rows finished so far.
@@ -400,6 +466,13 @@ def sweep(
     """
     if workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {workers}")
+    if batch < 1:
+        raise ConfigError(f"--batch must be >= 1, got {batch}")
+    if batch > 1 and (workers > 1 or use_ray or run is not None):
+        raise ConfigError(
+            "--batch flies its worlds in this process: it takes --workers 1, no --ray "
+            "and the default run"
+        )
     if len(set(seeds)) != len(seeds):
         raise ConfigError("every seed of a sweep must be distinct")
     spec = RunSpec(
@@ -420,6 +493,8 @@ def sweep(
 
     if use_ray:
         runner: _Runner = _RayRunner(ray_address, workers, task, worker_setup)
+    elif batch > 1:
+        runner = _BatchRunner(task, batch=batch)
     elif workers == 1:
         runner = _SerialRunner(task)
     else:
@@ -471,6 +546,27 @@ class _SerialRunner(_Runner):
         try:
             for seed in seeds:
                 collect(_guarded(self.task, spec, seed))
+        finally:
+            for set_threads, old in restore:
+                set_threads(old)
+
+
+class _BatchRunner(_SerialRunner):
+    """Runs here, ``batch`` seeds at a time as one batch of worlds (:func:`run_batch`)."""
+
+    backend = "batch"
+
+    def __init__(self, task: RunFn, *, batch: int) -> None:
+        super().__init__(task)
+        self.batch = batch
+
+    def run(self, spec: RunSpec, seeds: list[int], collect: OnRow) -> None:
+        _load_blas()
+        restore = _limit_blas_threads(1)
+        try:
+            for i in range(0, len(seeds), self.batch):
+                for row in run_batch(spec, seeds[i : i + self.batch]):
+                    collect(row)
         finally:
             for set_threads, old in restore:
                 set_threads(old)

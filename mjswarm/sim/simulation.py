@@ -41,7 +41,7 @@ from mjswarm.planning.safety import SafetyFilter
 from mjswarm.scene.builder import Scene
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
-from mjswarm.state import DroneState, WorldState
+from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 from mjswarm.vehicle.crash import CrashMonitor
 from mjswarm.vehicle.estimator import Onboard
@@ -397,6 +397,20 @@ class Simulation:
 
     def step(self) -> Tick:
         """One control tick followed by ``substeps`` physics steps."""
+        state, world, ref = self.begin_tick()
+        lap = self.stopwatch.lap
+        wrench = self.controller.compute(state, ref)
+        lap("controller")
+        speed, applied = self.mixer(wrench)
+        self.drop_crashed(speed, applied)
+        self.controller.applied(applied)
+        lap("mixer")
+        return self.finish_tick(state, world, ref, speed, applied)
+
+    # A tick in three parts, so that a batch of worlds (:mod:`mjswarm.sim.batch`) can run
+    # the controller and the mixer of all its worlds in one call between the other two.
+    def begin_tick(self) -> tuple[DroneState, WorldState, Reference]:
+        """The tick up to the controller: the state flown on, the world, the reference."""
         lap = self.stopwatch.lap
         lap(None)
         truth = self.drone_state()
@@ -410,15 +424,25 @@ class Simulation:
         if self.safety is not None:  # constraints the controller meets after its loop
             ref = self.safety.apply(ref, truth, world)
         lap("planner")
-        wrench = self.controller.compute(state, ref)
-        lap("controller")
-        speed, applied = self.mixer(wrench)
+        return state, world, ref
+
+    def drop_crashed(self, speed: np.ndarray, applied: np.ndarray) -> None:
+        """With ``crash.on_crash: drop``, stop a crashed drone's rotors (in place)."""
         if self._drop and self.crash.crashed.any():
             # dropped out: rotors stopped for the rest of the run
             speed[self.crash.crashed] = 0.0
             applied[self.crash.crashed] = 0.0
-        self.controller.applied(applied)
-        lap("mixer")
+
+    def finish_tick(
+        self,
+        state: DroneState,
+        world: WorldState,
+        ref: Reference,
+        speed: np.ndarray,
+        applied: np.ndarray,
+    ) -> Tick:
+        """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
+        lap = self.stopwatch.lap
         self.rotor_speed = speed
         self._u1 = applied[:, 0]
         self._torque = applied[:, 1:4]
@@ -622,7 +646,7 @@ class Simulation:
             for _ in range(ticks):
                 t_tick = self.time
                 self.step()
-                self._check(t_tick)
+                self.check_diverged(t_tick)
                 for h in hooks:
                     h.after_tick(view)
                 self.stopwatch.lap("hooks")
@@ -633,7 +657,8 @@ class Simulation:
             for h in hooks:
                 h.close(view, ok)
 
-    def _check(self, t_tick: float) -> None:
+    def check_diverged(self, t_tick: float) -> None:
+        """Raise :class:`DivergedError` if the tick that started at ``t_tick`` diverged."""
         # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
         bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
         if bad or not np.all(np.isfinite(self._qpos)):
@@ -725,13 +750,19 @@ def make_controller(mission: Mission, airframe: Airframe, dt: float) -> Controll
     mission's speed limit, ``apf.max_speed`` (the limit on every reference).
     """
     kind = CONTROLLERS.get(mission.controller)
+    return kind.build(airframe, controller_settings(mission, airframe), dt)
+
+
+def controller_settings(mission: Mission, airframe: Airframe) -> object:
+    """The settings the mission's controller is built with (see :func:`make_controller`)."""
+    kind = CONTROLLERS.get(mission.controller)
     raw = mission.controller_settings.get(mission.controller)
     settings = kind.settings_from(raw, f"controller.{mission.controller}")
     if getattr(settings, "max_speed", 0.0) is None:  # a settings dataclass with the field
         settings = dataclasses.replace(settings, max_speed=mission.apf_settings.max_speed)
     if hasattr(settings, "for_physics"):  # settings that follow the physics flown (MPC)
         settings = settings.for_physics(mission.physics, airframe)
-    return kind.build(airframe, settings, dt)
+    return settings
 
 
 def make_planner(mission: Mission, airframe: Airframe, dt: float) -> Planner:

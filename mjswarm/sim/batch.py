@@ -1,0 +1,294 @@
+"""Many independent worlds stepped together, their controllers and mixers in one call.
+
+A :class:`Batch` holds K :class:`~mjswarm.sim.simulation.Simulation` objects of one shape
+(the same number of drones, one airframe, the same controller settings and control
+period): seeds of one scene, perturbations of it, or different worlds flown by the same
+swarm. Each control tick runs, world by world, what belongs to a world (its state, its
+world scripts and exact distances, its planner and safety filter, its physics, crash
+checks and hooks), and once for all K x N drones the stages that are the same function
+of every drone's row: the controller (:mod:`mjswarm.control`) and the mixer. The batch
+controller keeps the memory of all K x N drones; world ``k`` owns rows
+``k N .. (k + 1) N - 1``.
+
+Each world's run is its single run: the controller's and the mixer's arithmetic acts on
+every row alone (the MPC's gain products are row by row), so a world's rows come out
+as they would alone; :mod:`tests.test_batch` compares recordings of batched and single
+runs. A world that diverges, or whose ``stop`` says so, leaves the batch: its rows go on
+being fed its last state and reference (finite numbers, so that no NaN ever reaches the
+shared arrays) and their outputs are dropped.
+
+Used by ``mjswarm sweep --batch K`` (:func:`mjswarm.experiments.sweep.sweep`) and from
+Python::
+
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.sim.batch import Batch
+
+    sims = [Simulation(prepare("scenes/hexagon_dynamic.xml", seed=s)) for s in range(8)]
+    batch = Batch(sims)
+    batch.run(10.0, hooks=[[Recorder.for_scene(...)] for _ in sims])
+
+What it saves is the per-call cost of the controller and the mixer, paid once per tick
+instead of K times (at six drones most of a stage's cost: see docs/performance.md,
+"Batched worlds"); the stages left per world bound the gain.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from mjswarm.control.base import Controller
+from mjswarm.errors import ConfigError
+from mjswarm.sim.hooks import Hook, SimView
+from mjswarm.sim.simulation import (
+    DivergedError,
+    Simulation,
+    Stopwatch,
+    _NoStopwatch,
+    controller_settings,
+    make_controller,
+)
+from mjswarm.state import AccelerationConstraints, DroneState, Reference, WorldState
+from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.mixer import Mixer
+
+__all__ = ["Batch", "batchable"]
+
+
+def _same_airframe(a: Airframe, b: Airframe) -> bool:
+    for f in dataclasses.fields(a):
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+            if not np.array_equal(np.asarray(x), np.asarray(y)):
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+def _controller_key(sim: Simulation) -> tuple[object, ...]:
+    """What a world's controller is made of: two worlds with equal keys fly equal controllers."""
+    m = sim.mission
+    return (
+        m.controller,
+        repr(controller_settings(m, sim.airframe)),
+        sim.dt_control,
+        sim.substeps,
+    )
+
+
+def batchable(sims: Sequence[Simulation]) -> str | None:
+    """Why ``sims`` cannot fly as one batch (None: they can)."""
+    if not sims:
+        return "a batch needs at least one world"
+    first = sims[0]
+    for k, sim in enumerate(sims):
+        if sim.fleet is not None:
+            return f"world {k} flies several airframes (drones.airframe): not batched"
+        if sim.n != first.n:
+            return f"world {k} has {sim.n} drones, world 0 {first.n}"
+        if not _same_airframe(sim.airframe, first.airframe):
+            return f"world {k} flies another airframe than world 0"
+        if _controller_key(sim) != _controller_key(first):
+            return f"world {k}'s controller settings or timing differ from world 0's"
+    return None
+
+
+def _stack_states(states: Sequence[DroneState]) -> DroneState:
+    return DroneState(
+        pos=np.concatenate([s.pos for s in states]),
+        quat=np.concatenate([s.quat for s in states]),
+        vel=np.concatenate([s.vel for s in states]),
+        omega=np.concatenate([s.omega for s in states]),
+    )
+
+
+def _stack_constraints(refs: Sequence[Reference], n: int) -> AccelerationConstraints | None:
+    cons = [r.constraints for r in refs]
+    if all(c is None for c in cons):
+        return None
+    width = max(c.bounds.shape[1] for c in cons if c is not None)
+    normals = np.zeros((len(refs) * n, width, 3))
+    bounds = np.full((len(refs) * n, width), -np.inf)
+    limit = np.full(len(refs) * n, np.inf)
+    for k, c in enumerate(cons):
+        if c is None:
+            continue
+        rows = slice(k * n, (k + 1) * n)
+        kk = c.bounds.shape[1]
+        normals[rows, :kk] = c.normals
+        bounds[rows, :kk] = c.bounds
+        limit[rows] = c.limit
+    return AccelerationConstraints(normals=normals, bounds=bounds, limit=limit)
+
+
+def _stack_refs(refs: Sequence[Reference], n: int) -> Reference:
+    return Reference(
+        pos=np.concatenate([r.pos for r in refs]),
+        vel=np.concatenate([r.vel for r in refs]),
+        acc=np.concatenate([r.acc for r in refs]),
+        yaw=np.concatenate([np.asarray(r.yaw, dtype=np.float64).reshape(n) for r in refs]),
+        yaw_rate=np.concatenate(
+            [np.asarray(r.yaw_rate, dtype=np.float64).reshape(n) for r in refs]
+        ),
+        constraints=_stack_constraints(refs, n),
+    )
+
+
+class Batch:
+    """K simulations of one shape, stepped together (see the module docstring).
+
+    Args:
+        sims: the worlds, each freshly made or reset (the batch resets its controller
+            from their current states).
+        controller: the controller of all K x N drones (default: the first world's
+            mission's controller, as :func:`~mjswarm.sim.simulation.make_controller`
+            builds it).
+
+    Raises:
+        ConfigError: the worlds cannot fly as one batch (:func:`batchable` says why).
+    """
+
+    def __init__(self, sims: Sequence[Simulation], controller: Controller | None = None) -> None:
+        why = batchable(sims)
+        if why is not None:
+            raise ConfigError(f"batch: {why}")
+        self.sims: tuple[Simulation, ...] = tuple(sims)
+        first = self.sims[0]
+        self.n = first.n
+        self.k = len(self.sims)
+        self.dt_control = first.dt_control
+        self.controller = controller or make_controller(
+            first.mission, first.airframe, first.dt_control
+        )
+        self.mixer = Mixer(first.airframe)
+        #: per world: still flying (not stopped, not diverged)
+        self.alive = np.ones(self.k, dtype=bool)
+        #: per world: the error that ended it (a diverged world), else None
+        self.errors: list[BaseException | None] = [None] * self.k
+        self._last: list[tuple[DroneState, Reference] | None] = [None] * self.k
+        #: the shared stages' wall time (``Stopwatch()`` to measure; the worlds' own
+        #: stages are on each world's ``stopwatch``)
+        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self.reset_controller()
+
+    def reset_controller(self) -> None:
+        """Reset the batch controller from every world's current state (what it flies on)."""
+        states = []
+        for sim in self.sims:
+            est = sim.estimate()
+            states.append(sim.drone_state() if est is None else est)
+        self.controller.reset(_stack_states(states))
+
+    def step(self) -> list[WorldState | None]:
+        """One control tick of every live world; the worlds' ticks (None where not flown)."""
+        n = self.n
+        parts: list[tuple[DroneState, WorldState, Reference] | None] = []
+        states: list[DroneState] = []
+        refs: list[Reference] = []
+        for k, sim in enumerate(self.sims):
+            if self.alive[k]:
+                state, world, ref = sim.begin_tick()
+                parts.append((state, world, ref))
+                self._last[k] = (state, ref)
+            else:
+                parts.append(None)
+                last = self._last[k]
+                if last is None:  # left before its first tick: hold where it is
+                    st = sim.drone_state()
+                    last = (st, Reference.hold(st.pos, np.zeros(n)))
+                    self._last[k] = last
+                state, ref = last
+            states.append(state)
+            refs.append(ref)
+        lap = self.stopwatch.lap
+        lap(None)
+        wrench = self.controller.compute(_stack_states(states), _stack_refs(refs, n))
+        lap("controller")
+        speed, applied = self.mixer(wrench)
+        for k, sim in enumerate(self.sims):
+            if parts[k] is not None:
+                rows = slice(k * n, (k + 1) * n)
+                sim.drop_crashed(speed[rows], applied[rows])
+        self.controller.applied(applied)
+        lap("mixer")
+        worlds: list[WorldState | None] = []
+        for k, sim in enumerate(self.sims):
+            part = parts[k]
+            if part is None:
+                worlds.append(None)
+                continue
+            rows = slice(k * n, (k + 1) * n)
+            state, world, ref = part
+            sim.stopwatch.lap(None)
+            sim.finish_tick(state, world, ref, speed[rows].copy(), applied[rows].copy())
+            worlds.append(world)
+        return worlds
+
+    def run(
+        self,
+        duration: float,
+        hooks: Sequence[Sequence[Hook]] | None = None,
+        *,
+        stop: Callable[[int, SimView], bool] | None = None,
+    ) -> None:
+        """Run every world ``duration`` seconds (or until ``stop(k, view)`` is true for it).
+
+        Args:
+            duration: simulated seconds.
+            hooks: per world, its hooks (as :meth:`Simulation.run` takes them).
+            stop: called after each tick of each live world; true ends that world.
+
+        A world that diverges (:class:`~mjswarm.sim.simulation.DivergedError`) leaves the
+        batch with the error in :attr:`errors`; its hooks are closed with ``ok`` False
+        and the other worlds fly on.
+        """
+        if not np.isfinite(duration) or duration <= 0:
+            raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
+        per_world: list[Sequence[Hook]] = (
+            [() for _ in self.sims] if hooks is None else [tuple(h) for h in hooks]
+        )
+        if len(per_world) != self.k:
+            raise ConfigError(f"batch.run: {len(per_world)} hook lists for {self.k} worlds")
+        ticks = int(round(duration / self.dt_control))
+        for sim, hs in zip(self.sims, per_world):
+            for h in hs:
+                h.start(sim.view)
+        closed = [False] * self.k
+
+        def close(k: int, ok: bool) -> None:
+            if not closed[k]:
+                closed[k] = True
+                for h in per_world[k]:
+                    h.close(self.sims[k].view, ok)
+
+        try:
+            for _ in range(ticks):
+                if not self.alive.any():
+                    break
+                t_ticks = [sim.time for sim in self.sims]
+                self.step()
+                for k, sim in enumerate(self.sims):
+                    if not self.alive[k]:
+                        continue
+                    try:
+                        sim.check_diverged(t_ticks[k])
+                    except DivergedError as exc:
+                        self.alive[k] = False
+                        self.errors[k] = exc
+                        close(k, False)
+                        continue
+                    sim.stopwatch.lap(None)
+                    for h in per_world[k]:
+                        h.after_tick(sim.view)
+                    sim.stopwatch.lap("hooks")
+                    if stop is not None and stop(k, sim.view):
+                        self.alive[k] = False
+                        close(k, True)
+            for k in range(self.k):
+                close(k, self.errors[k] is None)
+        finally:
+            for k in range(self.k):
+                close(k, False)
