@@ -19,6 +19,9 @@ Every action is a vector in ``[-1, 1]`` per drone (values outside are clipped):
 :class:`PolicyController` flies the policy's drones this way and every other drone by
 the mission's own controller, in one batch: it is a
 :class:`~mjswarm.control.base.Controller` that the simulator runs as it runs any other.
+With sensors on (``physics.sensors``) the simulator hands it the estimate, so the
+``rates``, ``velocity`` and ``position`` modes and the mission's controller fly on what
+the drones know, and a ``position`` setpoint is taken from where a drone estimates it is.
 """
 
 from __future__ import annotations

@@ -12,6 +12,11 @@ One environment step holds the action for ``control_hz / action_hz`` control tic
 caller's random generator and restarts the same compiled model
 (:meth:`mjswarm.Simulation.reset` with ``starts=``, ``obstacle_starts=``): nothing is
 rebuilt, and the same draws give the same episode bit for bit.
+
+With sensors on (``physics.sensors``) the observations are made from the estimate
+(:meth:`mjswarm.Simulation.estimate`: what the drones know), like the planner's and the
+controllers' inputs; the rewards, the terminations and :meth:`SwarmCore.state` keep the
+truth.
 """
 
 from __future__ import annotations
@@ -204,6 +209,12 @@ class SwarmCore:
             self._goal_offset = _ball(rng, self.n, self.task.goal_spread)
         if seed is not None:
             self.sim.seed = int(seed)
+        onboard = self.sim.onboard
+        if onboard is not None:
+            # each episode its own sensor noise: the seed's streams (as a Simulation of
+            # that seed draws them), else a draw from the episode's generator
+            streams = int(seed) if seed is not None else int(rng.integers(2**63))
+            onboard.imu.seed = onboard.fixes.seed = streams
         self.sim.reset(starts=starts, start_yaw=yaw, obstacle_starts=obstacles)
         self.steps = 0
         self.done = np.zeros(self.n, dtype=bool)
@@ -224,7 +235,9 @@ class SwarmCore:
             the drones that crashed or strayed in this step (latched in :attr:`done`).
         """
         sim = self.sim
-        self.controller.set_action(action, sim.drone_state())
+        # the position action's setpoint is relative to where the drone knows it is
+        known = sim.estimate()
+        self.controller.set_action(action, sim.drone_state() if known is None else known)
         for _ in range(self.ticks_per_action):
             t = sim.time
             sim.step()
@@ -244,7 +257,7 @@ class SwarmCore:
     def state(self) -> np.ndarray:
         """The whole scene as one vector ``(state_size,)``: every drone's position,
         quaternion, velocity, body rate, goal and crash mark (17 each), every obstacle's
-        position and velocity (6 each), the time."""
+        position and velocity (6 each), the time; the truth, sensors on or off."""
         sim = self.sim
         s = sim.drone_state()
         w = sim.world_state()
@@ -339,10 +352,19 @@ class SwarmCore:
                 return False
         return True
 
-    def _goals(self, state: DroneState, world: WorldState) -> None:
-        """Every drone's goal now (see :mod:`mjswarm.envs.tasks`)."""
+    def _goals(
+        self,
+        state: DroneState,
+        world: WorldState,
+        out: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
+        """Every drone's goal now (see :mod:`mjswarm.envs.tasks`), from ``state``.
+
+        Written into ``out`` ``(goal_pos, goal_vel)``, by default the planner's (the true
+        goals: the rewards' and the recording's).
+        """
         kind, mission = self.task.kind, self.mission
-        gp, gv = self.planner.goal_pos, self.planner.goal_vel
+        gp, gv = (self.planner.goal_pos, self.planner.goal_vel) if out is None else out
         start = np.asarray(mission.drones.start, dtype=np.float64)
         if kind == "hover":
             gp[:] = start
@@ -396,16 +418,36 @@ class SwarmCore:
         return reward[i], new[i]
 
     def _observe(self, state: DroneState, world: WorldState) -> np.ndarray:
+        """The policy drones' observations; ``state`` is the truth.
+
+        With sensors on, what the drones know: the estimates (the goals too, a formation
+        slot from the leader's estimate); the surfaces as a range sensor measures them.
+        """
         i = self.policy
+        known = self.sim.estimate()
+        if known is None:
+            return observe(
+                state,
+                i,
+                self.planner.goal_pos[i],
+                self.planner.goal_vel[i],
+                world.proximity.surfaces,
+                self.controller.action,
+                neighbours=self.neighbours,
+                nearest_surfaces=self.surfaces,
+            )
+        goal_pos, goal_vel = np.zeros((self.n, 3)), np.zeros((self.n, 3))
+        self._goals(known, world, (goal_pos, goal_vel))
         return observe(
-            state,
+            known,
             i,
-            self.planner.goal_pos[i],
-            self.planner.goal_vel[i],
+            goal_pos[i],
+            goal_vel[i],
             world.proximity.surfaces,
             self.controller.action,
             neighbours=self.neighbours,
             nearest_surfaces=self.surfaces,
+            truth=state,
         )
 
 

@@ -22,6 +22,10 @@ slice           size   meaning
                        (1), then 1 (0 and zeros for none within the query range)
 ``action``      A      the action being held (the last one given)
 ==============  =====  ==========================================================
+
+With sensors on (``physics.sensors``) the state is what the drones know: each drone's own
+estimate, and the other drones' estimates as they would communicate them; only the
+surfaces stay true, as a body-mounted range sensor measures them (``truth``).
 """
 
 from __future__ import annotations
@@ -113,11 +117,13 @@ def observe(
     *,
     neighbours: int,
     nearest_surfaces: int,
+    truth: DroneState | None = None,
 ) -> np.ndarray:
     """Observation rows ``(P, D)`` of the drones ``drones`` ``(P,)``.
 
     Args:
-        state: every drone's state.
+        state: every drone's state as the observing drones know it: the truth, or with
+            sensors on the estimates (each drone's own, and the others' as communicated).
         drones: indices of the observed drones.
         goal_pos, goal_vel: ``(P, 3)`` their goals [m], [m/s].
         surfaces: the query's drone-surface pairs
@@ -125,6 +131,9 @@ def observe(
         action: ``(P, A)`` the actions being held.
         neighbours: ``k`` neighbours per row.
         nearest_surfaces: ``s`` surfaces per row.
+        truth: the true state where ``state`` is an estimate (None: ``state`` is the
+            truth). The surfaces are then what a body-mounted range sensor measures: the
+            true vector from the drone to the surface in the true body frame.
     """
     p = drones.size
     n = state.pos.shape[0]
@@ -153,6 +162,11 @@ def observe(
         extra[row, rank, 1] = 1.0
     rot = rotation(state.quat[drones])  # (P, 3, 3) world_R_body
     body = world @ rot  # row vectors: v^T R = (R^T v)^T
+    if truth is not None and s > 0 and len(surfaces):
+        # a range sensor measures from where the drone is, along its true axes
+        sensed = np.zeros((p, s, 3))
+        sensed[row, rank] = surfaces.point_other[pick] - truth.pos[drones][row]
+        body[:, 3 + 2 * k :] = sensed @ rotation(truth.quat[drones])
     out = np.empty((p, 15 + 7 * neighbours + 5 * s + action.shape[1]))
     out[:, 0:3] = rot[:, 2, :]
     out[:, 3:6] = body[:, 0]
