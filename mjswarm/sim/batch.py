@@ -182,19 +182,23 @@ class Batch:
             states.append(sim.drone_state() if est is None else est)
         self.controller.reset(_stack_states(states))
 
-    def step(self) -> list[WorldState | None]:
-        """One control tick of every live world; the worlds' ticks (None where not flown)."""
+    Part = tuple[DroneState, WorldState, Reference]
+
+    def _begin(self, k: int) -> Part:
+        part = self.sims[k].begin_tick()
+        self._last[k] = (part[0], part[2])
+        return part
+
+    def _control(self, parts: Sequence[Part | None]) -> tuple[np.ndarray, np.ndarray]:
+        """The batch's controller and mixer on every world's rows (a left world: its last)."""
         n = self.n
-        parts: list[tuple[DroneState, WorldState, Reference] | None] = []
         states: list[DroneState] = []
         refs: list[Reference] = []
         for k, sim in enumerate(self.sims):
-            if self.alive[k]:
-                state, world, ref = sim.begin_tick()
-                parts.append((state, world, ref))
-                self._last[k] = (state, ref)
+            part = parts[k]
+            if part is not None:
+                state, ref = part[0], part[2]
             else:
-                parts.append(None)
                 last = self._last[k]
                 if last is None:  # left before its first tick: hold where it is
                     st = sim.drone_state()
@@ -214,18 +218,22 @@ class Batch:
                 sim.drop_crashed(speed[rows], applied[rows])
         self.controller.applied(applied)
         lap("mixer")
-        worlds: list[WorldState | None] = []
-        for k, sim in enumerate(self.sims):
-            part = parts[k]
-            if part is None:
-                worlds.append(None)
-                continue
-            rows = slice(k * n, (k + 1) * n)
-            state, world, ref = part
-            sim.stopwatch.lap(None)
-            sim.finish_tick(state, world, ref, speed[rows].copy(), applied[rows].copy())
-            worlds.append(world)
-        return worlds
+        return speed, applied
+
+    def _finish(self, k: int, part: Part, speed: np.ndarray, applied: np.ndarray) -> None:
+        rows = slice(k * self.n, (k + 1) * self.n)
+        sim = self.sims[k]
+        sim.stopwatch.lap(None)
+        sim.finish_tick(*part, speed[rows].copy(), applied[rows].copy())
+
+    def step(self) -> list[WorldState | None]:
+        """One control tick of every live world; the worlds' ticks (None where not flown)."""
+        parts = [self._begin(k) if self.alive[k] else None for k in range(self.k)]
+        speed, applied = self._control(parts)
+        for k, part in enumerate(parts):
+            if part is not None:
+                self._finish(k, part, speed, applied)
+        return [None if p is None else p[1] for p in parts]
 
     def run(
         self,
@@ -243,7 +251,9 @@ class Batch:
 
         A world that diverges (:class:`~mjswarm.sim.simulation.DivergedError`) leaves the
         batch with the error in :attr:`errors`; its hooks are closed with ``ok`` False
-        and the other worlds fly on.
+        and the other worlds fly on. Each world's tick ends (physics, checks, hooks) and
+        its next one begins (state, world, planner) back to back, while its data is in
+        the cache; then the batch's controller runs for all.
         """
         if not np.isfinite(duration) or duration <= 0:
             raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
@@ -265,16 +275,22 @@ class Batch:
                     h.close(self.sims[k].view, ok)
 
         try:
-            for _ in range(ticks):
-                if not self.alive.any():
+            parts: list[Batch.Part | None] = [
+                self._begin(k) if self.alive[k] and ticks > 0 else None for k in range(self.k)
+            ]
+            for tick in range(ticks):
+                if not any(p is not None for p in parts):
                     break
-                t_ticks = [sim.time for sim in self.sims]
-                self.step()
+                speed, applied = self._control(parts)
                 for k, sim in enumerate(self.sims):
-                    if not self.alive[k]:
+                    part = parts[k]
+                    if part is None:
                         continue
+                    parts[k] = None
+                    t_tick = part[1].time
+                    self._finish(k, part, speed, applied)
                     try:
-                        sim.check_diverged(t_ticks[k])
+                        sim.check_diverged(t_tick)
                     except DivergedError as exc:
                         self.alive[k] = False
                         self.errors[k] = exc
@@ -287,6 +303,8 @@ class Batch:
                     if stop is not None and stop(k, sim.view):
                         self.alive[k] = False
                         close(k, True)
+                    elif tick + 1 < ticks:
+                        parts[k] = self._begin(k)
             for k in range(self.k):
                 close(k, self.errors[k] is None)
         finally:
