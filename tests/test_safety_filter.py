@@ -235,6 +235,7 @@ def _fly(
     floor: bool,
     t_end: float,
     dt: float = 0.004,
+    flip_at: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Point drones (spheres of radius DRONE_R) under ``a = PD(goal)``, filtered or not.
 
@@ -242,7 +243,8 @@ def _fly(
     ``(P, 2)`` are the drone pairs that see each other; ``spheres`` ``(M, 8)`` rows
     ``[owner, cx, cy, cz, radius, vx, vy, vz]`` the moving spheres, each seen by its
     owner only; with ``floor`` every drone sees the ground ``z = 0``. Exact
-    double-integrator steps of ``dt``; the command is held over each.
+    double-integrator steps of ``dt``; the command is held over each. With ``flip_at``
+    every sphere reverses its velocity at that time (a reflection off its box).
 
     Returns:
         the smallest surface distance over the flight of each pair ``(P,)`` and of
@@ -251,12 +253,14 @@ def _fly(
     n, m = pos.shape[0], spheres.shape[0]
     pos, vel = pos.copy(), np.zeros_like(pos)
     owner = spheres[:, 0].astype(np.intp)
-    centres, radii, svel = spheres[:, 1:4].copy(), spheres[:, 4], spheres[:, 5:8]
+    centres, radii, svel = spheres[:, 1:4].copy(), spheres[:, 4], spheres[:, 5:8].copy()
     filt = SafetyFilter(settings, n) if settings is not None else None
     pair_min, surf_min = np.full(len(pairs), np.inf), np.full(n, np.inf)
     i, j = pairs[:, 0], pairs[:, 1]
     down = np.tile([0.0, 0.0, -1.0], (n, 1))
-    for _ in range(int(round(t_end / dt))):
+    for step in range(int(round(t_end / dt))):
+        if flip_at is not None and step == int(round(flip_at / dt)):
+            svel = -svel
         g = pos[j] - pos[i]
         gap = np.linalg.norm(g, axis=1)
         d_pair = gap - 2 * DRONE_R
@@ -351,6 +355,31 @@ def test_drone_and_moving_obstacle_never_come_closer_than_the_margin(lead: float
         assert (free < 0.0).all()
         _, safe = _fly(s, start, goal, pairs=no_pairs, spheres=spheres, floor=False, t_end=6.0)
         assert safe.min() >= s.margin - SAMPLING_TOLERANCE, (safe.min(), s)
+
+
+def test_a_sphere_that_reflects_towards_a_drone_keeps_the_margin() -> None:
+    """The drone follows a sphere that moves away; the sphere reflects and comes back.
+
+    Taking the sphere's velocity as kept, the drone closes up behind it (closing speed
+    near zero) and the reflection leaves it inside its stopping distance: the margin is
+    broken. With ``any_heading`` (the default) it never is.
+    """
+    rng = np.random.default_rng(21)
+    e = 16
+    start = np.column_stack([20.0 * np.arange(e), np.zeros(e), np.full(e, 5.0)])
+    radius = rng.uniform(0.5, 1.5, e)
+    centre = start + np.column_stack([np.zeros(e), rng.uniform(3.0, 4.0, e), np.zeros(e)])
+    speed = np.column_stack([np.zeros(e), rng.uniform(0.8, 1.5, e), np.zeros(e)])  # away
+    goal = start + np.column_stack([np.zeros(e), np.full(e, 30.0), np.zeros(e)])
+    spheres = np.column_stack([np.arange(e), centre, radius, speed])
+    no_pairs = np.zeros((0, 2), dtype=np.intp)
+    kw = dict(pairs=no_pairs, spheres=spheres, floor=False, t_end=10.0, flip_at=6.0)
+    for lead in (0.0, 0.3):
+        s = SafetySettings(enabled=True, lead=lead, sensing_range=12.0)
+        _, kept = _fly(dataclasses.replace(s, any_heading=False), start, goal, **kw)
+        assert (kept < s.margin - 0.05).any(), kept.min()  # the old barrier is broken
+        _, safe = _fly(s, start, goal, **kw)
+        assert safe.min() >= s.margin - SAMPLING_TOLERANCE, (safe.min(), lead)
 
 
 def test_the_floor_is_an_obstacle_too() -> None:
@@ -450,18 +479,41 @@ def _moving_sphere(safety: bool) -> dict:
     return m
 
 
+def _reflecting_sphere(safety: bool, any_heading: bool = True) -> dict:
+    """A sphere ahead of the drone moves away from it, reflects off its box at y = 9 m and
+    comes back at the drone (which flies at 1.5 m/s to a target behind the sphere)."""
+    m = _wall_mission(safety)
+    m["timing"]["duration"] = 10.0
+    m["leader"] = {"path": "target", "speed": 1.5}
+    box = {"lower": [-5, -5, 0], "upper": [5, 9, 10]}
+    m["obstacles"] = [
+        {"radius": 1.0, "pos": [0.0, 4.0, 3.0],
+         "motion": {"type": "linear", "velocity": [0, 1.0, 0], **box}}
+    ]  # fmt: skip
+    if safety:
+        m["safety"] = {"enabled": True, "any_heading": any_heading}
+    return m
+
+
 #: measured smallest distances with the filter (margin 0.3 m): wall 0.302, head-on 0.632,
-#: sphere 0.302 (at the ticks' ends; between them a drone may come a few mm closer)
+#: sphere 0.302, reflecting sphere 0.374 (at the ticks' ends; between them a drone may come
+#: a few mm closer)
 CLOSED_LOOP_TOLERANCE = 0.01
 
 
-@pytest.mark.parametrize("build", [_wall_mission, _head_on, _moving_sphere])
+@pytest.mark.parametrize("build", [_wall_mission, _head_on, _moving_sphere, _reflecting_sphere])
 def test_closed_loop_the_filter_prevents_the_contact(build) -> None:
     without, touched = _closed_loop(build(False))
     assert touched and without < 0.01  # planner none flies straight into it
     with_filter, touched = _closed_loop(build(True))
     assert not touched
     assert with_filter >= SafetySettings().margin - CLOSED_LOOP_TOLERANCE, with_filter
+
+
+def test_a_reflecting_sphere_breaks_the_barrier_that_takes_its_velocity_as_kept() -> None:
+    """The case for ``any_heading``: the barrier as written lets the sphere touch."""
+    _, touched = _closed_loop(_reflecting_sphere(True, any_heading=False))
+    assert touched
 
 
 def test_mpc_is_told_the_filtered_command_and_does_not_wind_up() -> None:

@@ -24,7 +24,11 @@ is linear in the drone's acceleration:
     n . (a_other - a_drone) (|r| + tau A) >= -gain h |r| - A d',   r = sqrt(2 A (d_p - D)),
 
 (``r`` taken with the sign of ``d_p - D``, so the same row pushes a drone that is
-already too close back out). Obstacles' accelerations are taken as zero.
+already too close back out). Obstacles' accelerations are taken as zero, and, with
+``any_heading`` (the default), a moving obstacle's part of ``d'`` as ``-|v_other|``: the
+rate it would have turned straight at the drone at its present speed. That rate is
+continuous through a reflection or a turn (the speed is kept, the direction jumps), so
+a sphere that bounces off its box towards a drone cannot jump the barrier below zero.
 Between two drones the bound is split, each taking half (Wang et al.'s
 decentralised form): each drone needs only the distances and velocities of what
 is within ``sensing_range`` of it. The rows are the
@@ -73,6 +77,10 @@ class SafetySettings:
             the largest closing speed (``docs/safety.md``).
         lead: look-ahead ``tau`` [s] (>= 0) for the lag between the commanded and the
             realised acceleration: the barrier is taken at the gap ``tau`` seconds ahead.
+        any_heading: a moving obstacle may turn any way at its present speed (true: its
+            rows take the closing speed it would have heading straight at the drone, so
+            a reflection or a turn cannot break the guarantee); false: it keeps its
+            velocity (the barrier of Wang et al. as written).
     """
 
     enabled: bool | None = None
@@ -82,10 +90,12 @@ class SafetySettings:
     gain: float = 2.0
     sensing_range: float = 5.0
     lead: float = 0.3
+    any_heading: bool = True
 
     def __post_init__(self) -> None:
         if self.enabled is not None:
             object.__setattr__(self, "enabled", check_boolean(self.enabled, "enabled"))
+        object.__setattr__(self, "any_heading", check_boolean(self.any_heading, "any_heading"))
         for name, positive in (
             ("margin", False),
             ("drone_margin", False),
@@ -178,6 +188,13 @@ class SafetyFilter:
         moving = other < ob_vel.shape[0]
         v_other[moving] = ob_vel[other[moving]]
         rate = np.einsum("pj,pj->p", dirs, v_other - vel[drone_s])
+        if s.any_heading and moving.any():
+            # the obstacle turned straight at the drone: its part of the rate becomes
+            # -|v_o| (exactly 0 for a still obstacle, whose rows are left as they are)
+            rate = rate - (
+                np.sqrt(np.einsum("pj,pj->p", v_other, v_other))
+                + np.einsum("pj,pj->p", dirs, v_other)
+            )
         beta_s = barrier_rows(
             surf.dist[near], rate, margin=s.margin, braking=s.max_acc, gain=s.gain, lead=s.lead
         )
