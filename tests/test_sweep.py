@@ -126,16 +126,37 @@ def test_pool_rows_match_serial_rows_sorted_by_seed(
     assert "\r" not in err  # no progress bar when stderr is not a terminal
 
 
+#: Seed 2's run raises; the others fly.
+RAISE_ON_2 = functools.partial(sweep_faults.raise_on, {2})
+
+
+def _raising_sweep(tiny_yaml: Path, workers: int) -> SweepResult:
+    """Seeds 0-3, seed 2's run raising; the MPC, as the Ray comparison below flies."""
+    return sweep(
+        tiny_yaml, [0, 1, 2, 3], workers=workers, duration=1.0, perturb=0.5, controller="mpc",
+        run=RAISE_ON_2,
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def raising_pool(tiny_yaml: Path) -> SweepResult:
+    """Seeds 0-3 in two worker processes, seed 2's run raising (shared: a pool's start-up is
+    most of its cost)."""
+    return _raising_sweep(tiny_yaml, 2)
+
+
 @pytest.mark.parametrize("workers", [1, 2])
-def test_a_run_that_raises_is_a_row(tiny_yaml: Path, workers: int) -> None:
-    fail = functools.partial(sweep_faults.raise_on, {1})
-    result = sweep(tiny_yaml, [0, 1, 2], workers=workers, duration=1.0, perturb=0.5, run=fail)
+def test_a_run_that_raises_is_a_row(
+    tiny_yaml: Path, workers: int, request: pytest.FixtureRequest
+) -> None:
+    pooled = workers == 2
+    result = request.getfixturevalue("raising_pool") if pooled else _raising_sweep(tiny_yaml, 1)
     rows = {r.seed: r for r in result.rows}
-    assert sorted(rows) == [0, 1, 2]
-    assert not rows[1].ok
-    assert rows[1].error == "RuntimeError: seed 1 asked to fail"
-    assert rows[1].success is None and rows[1].min_clearance is None
-    assert rows[0].ok and rows[2].ok and rows[0].error == rows[2].error == ""
+    assert sorted(rows) == [0, 1, 2, 3]
+    assert not rows[2].ok
+    assert rows[2].error == "RuntimeError: seed 2 asked to fail"
+    assert rows[2].success is None and rows[2].min_clearance is None
+    assert all(rows[s].ok and rows[s].error == "" for s in (0, 1, 3))
 
 
 def test_a_real_error_inside_the_worker_is_a_row(
@@ -269,20 +290,21 @@ def test_missing_ray_is_a_one_line_error(
 
 
 def test_ray_rows_match_the_process_pool(
-    cli: Callable[..., CliResult], tiny_yaml: Path, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+    cli: Callable[..., CliResult],
+    tiny_yaml: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    raising_pool: SweepResult,
 ) -> None:
     ray = pytest.importorskip("ray")
     if ray.is_initialized():
         ray.shutdown()
     import mjswarm.experiments.sweep as sweep_module
 
-    fail = functools.partial(sweep_faults.raise_on, {2})
-    pool = sweep(
-        tiny_yaml, [0, 1, 2, 3], workers=2, duration=1.0, perturb=0.5, controller="mpc", run=fail
-    )
+    pool = raising_pool  # seeds 0-3, seed 2 raising, the MPC, as the command below
     # the command line's sweep runs run_one: the same failing seed there, sent to Ray's
     # workers by value (they cannot import the tests' modules)
-    monkeypatch.setattr(sweep_module, "run_one", fail)
+    monkeypatch.setattr(sweep_module, "run_one", RAISE_ON_2)
     ray.cloudpickle.register_pickle_by_value(sweep_faults)
     out, summary = tmp_path / "ray.csv", tmp_path / "ray.json"
     try:

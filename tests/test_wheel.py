@@ -2,8 +2,10 @@
 
 The rest of the suite imports the checkout; this test builds a wheel of it, installs the
 wheel into a new virtual environment and, from a temporary folder outside the repository,
-flies every committed scene and mission with that environment's ``mjswarm`` console script.
-A file the package reads at run time but the wheel lacks (the airframe, say) fails here.
+flies every committed scene and mission with that environment's ``mjswarm``: the console
+script flies one, and the venv's interpreter flies them all through the script's entry point
+(``mjswarm.cli.main``) in one process, which saves an interpreter start-up per scene. A file
+the package reads at run time but the wheel lacks (the airframe, say) fails here.
 
 To stay fast and work offline, the environment sees the system's site-packages for the heavy
 dependencies (MuJoCo, NumPy, ...) and the wheel is installed with ``--no-index``. The checkout
@@ -180,39 +182,73 @@ def _check_imports_its_own_copy(venv: Path, cwd: Path) -> None:
     assert seen["version"] == mjswarm.__version__
 
 
+#: Flies each scene named on its command line with the venv's ``mjswarm.cli.main`` (the
+#: console script's entry point), in one interpreter; prints one JSON line per scene.
+FLY_ALL = """
+import contextlib, io, json, sys
+from mjswarm.cli import main
+for name in sys.argv[2:]:
+    err, crash = io.StringIO(), ""
+    with contextlib.redirect_stderr(err):
+        try:
+            rc = main(["sim", name, "--duration", sys.argv[1], "--metrics", name + ".json"])
+        except SystemExit as exc:
+            rc = exc.code if isinstance(exc.code, int) else 2
+        except Exception as exc:
+            rc, crash = 1, f"{type(exc).__name__}: {exc}"
+    row = {"scene": name, "rc": rc, "stderr": (err.getvalue() + crash).strip()}
+    print(json.dumps(row), flush=True)
+"""
+
+
+def _check_flown(work: Path, name: str, rc: int, stderr: str) -> str | None:
+    """Why the run of ``name`` (exit code ``rc``) did not fly DURATION seconds, or None."""
+    metrics = work / f"{name}.json"
+    if rc != 0 or not metrics.is_file():
+        return f"{name}: exit {rc}: {stderr}"
+    flown = json.loads(metrics.read_text())["duration"]
+    if abs(flown - DURATION) > 1e-6:
+        return f"{name}: flew {flown} s, asked {DURATION} s"
+    return None
+
+
 def _check_flies_every_scene(venv: Path, work: Path) -> None:
+    """The console script flies one scene; the venv's interpreter, through the same entry
+    point in one process, flies every scene (one start-up instead of one per scene)."""
     scenes = _committed_scenes()
     assert len(scenes) >= 2 and {p.suffix for p in scenes} == {".xml", ".yaml"}
     for scene in scenes:
         shutil.copy2(scene, work / scene.name)  # the user's own copy, not the checkout's
     script = _bin(venv) / "mjswarm"
     assert script.is_file()
-    failures = []
-    for scene in scenes:
-        metrics = work / f"{scene.name}.json"
-        result = subprocess.run(
-            [
-                str(script),
-                "sim",
-                scene.name,
-                "--duration",
-                str(DURATION),
-                "--metrics",
-                metrics.name,
-            ],
-            cwd=work,
-            capture_output=True,
-            text=True,
-            timeout=300,
-            env=_clean_env(venv),
-        )
-        if result.returncode != 0 or not metrics.is_file():
-            failures.append(f"{scene.name}: exit {result.returncode}: {result.stderr.strip()}")
-            continue
-        flown = json.loads(metrics.read_text())["duration"]
-        if abs(flown - DURATION) > 1e-6:
-            failures.append(f"{scene.name}: flew {flown} s, asked {DURATION} s")
-    assert not failures, "\n".join(failures)
+    failures: list[str | None] = []
+    first = scenes[-1].name  # the last in name order: a small mission
+    result = subprocess.run(
+        [str(script), "sim", first, "--duration", str(DURATION), "--metrics", f"{first}.json"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=_clean_env(venv),
+    )
+    failures.append(_check_flown(work, first, result.returncode, result.stderr.strip()))
+    (work / f"{first}.json").unlink(missing_ok=True)  # flown again below
+    names = [scene.name for scene in scenes]
+    result = subprocess.run(
+        [str(_bin(venv) / "python"), "-c", FLY_ALL, str(DURATION), *names],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env=_clean_env(venv),
+    )
+    rows = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
+    assert result.returncode == 0 and [r["scene"] for r in rows] == names, (
+        f"flying every scene failed ({result.returncode}):\n{result.stdout}\n{result.stderr}"
+    )
+    failures += [_check_flown(work, r["scene"], r["rc"], r["stderr"]) for r in rows]
+    problems = [f for f in failures if f is not None]
+    assert not problems, "\n".join(problems)
 
 
 def test_a_wheel_in_a_fresh_venv_imports_its_own_copy_and_flies_every_scene(
