@@ -3,14 +3,15 @@
 For each swarm size N it builds the grid mission of ``scripts/bench.py`` (N drones, 3 m
 spacing, M = max(4, N // 4) obstacles, 100 Hz control, five 2 ms physics steps) twice in
 one process, once with ``physics.preset: ideal`` and once ``realistic`` (motor lag, body
-and rotor drag, translational lift, ground effect, downwash; optionally Dryden
-turbulence with ``--sigma``), and measures, interleaved over the repeats, the medians of:
+and rotor drag, translational lift, ground effect, downwash, the preset's Dryden
+turbulence of 1 m/s, or ``--sigma``: 0 for still air), and measures, interleaved over the
+repeats, the medians of:
 
 - ``tick``: the whole control tick (planner, controller, mixer, physics), stopwatch on;
 - ``physics``: the simulator's "actuation + physics" stage (where the effects run).
 
     python scripts/bench_physics.py                   # N = 100, 2 s of flight, 5 repeats
-    python scripts/bench_physics.py --sizes 6,100,256 --sigma 1 --seconds 1 --repeats 3
+    python scripts/bench_physics.py --sizes 6,100,256 --sigma 0 --seconds 1 --repeats 3
 
 It prints numbers and the ratio realistic / ideal; it is not a test.
 """
@@ -31,7 +32,7 @@ for path in (ROOT, ROOT / "scripts"):
         sys.path.insert(0, str(path))
 
 
-def _sim(n: int, preset: str, sigma: float) -> Any:
+def _sim(n: int, preset: str, sigma: float | None) -> Any:
     from bench import swarm_mission
 
     from mjswarm.scene.builder import build_model
@@ -40,7 +41,7 @@ def _sim(n: int, preset: str, sigma: float) -> Any:
 
     raw = copy.deepcopy(swarm_mission(n))
     raw["physics"]["preset"] = preset
-    if preset == "realistic" and sigma > 0:
+    if preset == "realistic" and sigma is not None:  # None: the preset's turbulence
         raw["physics"]["wind"] = {"turbulence": {"sigma": sigma}}
     mission = mission_from_dict(raw, origin=f"bench_{n}_{preset}")
     return Simulation(build_model(mission), mission)
@@ -67,7 +68,12 @@ def main() -> int:
     parser.add_argument("--sizes", default="100", help="comma-separated swarm sizes")
     parser.add_argument("--seconds", type=float, default=2.0, help="flight per repeat [s]")
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--sigma", type=float, default=0.0, help="turbulence sigma [m/s]")
+    parser.add_argument(
+        "--sigma",
+        type=float,
+        default=None,
+        help="turbulence sigma [m/s] of the realistic runs (default: the preset's, 1; 0: calm)",
+    )
     args = parser.parse_args()
     print(f"{'N':>5} {'ideal tick us':>14} {'realistic tick us':>18} {'ratio':>6} "
           f"{'ideal phys us':>14} {'real phys us':>13}")  # fmt: skip

@@ -5,9 +5,10 @@ For each of ``square_static``, ``square_dynamic``, ``hexagon_static`` and
 and ``formation_spiral`` it flies four variants with the same seed:
 
 - ``ideal``: the paper's physics (``physics.preset: ideal``);
-- ``realistic``: ``physics.preset: realistic`` in still air;
-- ``realistic+turb``: the same with Dryden turbulence of sigma = 1 m/s on every axis
-  (``--sigma``), MIL-F-8785C scale lengths at 20 m;
+- ``realistic``: ``physics.preset: realistic`` in still air (its turbulence off,
+  ``--turbulence 0``);
+- ``realistic+turb``: the preset as it is, in Dryden turbulence of sigma = 1 m/s on every
+  axis (or ``--sigma``), MIL-F-8785C scale lengths at 20 m;
 - ``realistic+turb-dw``: the same without downwash (``physics.aero.downwash: false``);
 
 and prints the verdict (``success``), the slot error (RMS and max over followers, after
@@ -55,7 +56,7 @@ def _variant(scene: Any, name: str, sigma: float) -> Any:
     mission = scene.mission
     if name == "ideal":
         return scene
-    mission = with_physics(mission, "realistic")
+    mission = with_physics(mission, "realistic", turbulence=0.0)  # still air
     if name != "realistic":
         aero = {"downwash": False} if name.endswith("-dw") else None
         wind = {"turbulence": {"sigma": sigma}}

@@ -1,6 +1,7 @@
 """A mission flown on the true state and on the estimate (``physics.sensors``), side by side.
 
-For each mission (default ``hexagon_dynamic``) and physics (``ideal``, ``realistic``) it
+For each mission (default ``hexagon_dynamic``) and physics (``ideal``, ``realistic`` in
+still air) it
 flies the mission with the sensors off and on (the defaults of
 :class:`mjswarm.vehicle.sensors.SensorSettings`, or ``--sensors JSON``), same seed, and
 prints the verdict, the slot error (RMS and max over followers, as
@@ -40,7 +41,9 @@ def _scene(path: Path, physics: str, sensors: Any) -> Any:
     from mjswarm.vehicle.physics import physics_settings
 
     scene = load_scene(path)
-    mission = with_physics(scene.mission, physics) if physics != "ideal" else scene.mission
+    mission = scene.mission
+    if physics != "ideal":  # in still air: the realistic preset's turbulence off
+        mission = with_physics(mission, physics, turbulence=0.0)
     if sensors is not None:
         raw = dict(mission.source.get("physics") or {})
         settings = physics_settings(

@@ -3,10 +3,14 @@
 Prints settling time (2 % band), overshoot and steady-state error of each step, measured
 on the recorded MuJoCo trajectory: the paper's Figs. 4-5.
 
-    python scripts/step_response.py [SCENE] [--airframe NAME]
+    python scripts/step_response.py [SCENE] [--airframe NAME] [--physics PRESET]
+        [--turbulence SIGMA]
 
 SCENE defaults to the repository's ``scenes/step_response.xml``; ``--airframe`` flies
-it with another registered airframe (``drones.airframe``: ``paper``, ``cf2``, ``x2``).
+it with another registered airframe (``drones.airframe``: ``paper``, ``cf2``, ``x2``),
+``--physics`` in another preset (``physics.preset``: ``ideal``, ``realistic``). Step
+responses are measured in still air: ``--turbulence`` (sigma [m/s], default 0) gives the
+realistic preset's turbulence its intensity.
 """
 
 from __future__ import annotations
@@ -33,30 +37,61 @@ def main(argv: list[str]) -> int:
         default=None,
         help="fly the scene with this registered airframe (default: the scene's)",
     )
+    parser.add_argument(
+        "--physics",
+        choices=("ideal", "realistic"),
+        default=None,
+        help="fly the scene in this physics preset (default: the scene's)",
+    )
+    parser.add_argument(
+        "--turbulence",
+        type=float,
+        default=0.0,
+        metavar="SIGMA",
+        help="turbulence sigma [m/s] in the realistic preset (default: 0, still air)",
+    )
     args = parser.parse_args(argv)
     from mjswarm.errors import MjswarmError
 
     try:
-        if args.airframe is None:
+        if args.airframe is None and args.physics is None:
             _print_steps(args.scene)
         else:
             with tempfile.TemporaryDirectory() as tmp:
-                scene = _with_airframe(args.scene, args.airframe, Path(tmp))
-                _print_steps(scene, f"{args.scene}, airframe {args.airframe}")
+                scene = _with_airframe(
+                    args.scene, args.airframe, Path(tmp), args.physics, args.turbulence
+                )
+                label = ", ".join(
+                    [str(args.scene)]
+                    + ([f"airframe {args.airframe}"] if args.airframe else [])
+                    + (
+                        [f"{args.physics} physics, sigma {args.turbulence:g}"]
+                        if args.physics
+                        else []
+                    )
+                )
+                _print_steps(scene, label)
     except MjswarmError as exc:  # a missing or malformed scene: one line, exit code 2
         parser.exit(2, f"{parser.prog}: error: {' '.join(str(exc).split())}\n")
     return 0
 
 
-def _with_airframe(scene: Path, airframe: str, tmp: Path) -> Path:
-    """A copy of the scene's mission (``.yaml``) that flies ``airframe``."""
+def _with_airframe(
+    scene: Path,
+    airframe: str | None,
+    tmp: Path,
+    physics: str | None = None,
+    turbulence: float = 0.0,
+) -> Path:
+    """A copy of the scene's mission (``.yaml``) that flies ``airframe`` (None: its own)
+    in ``physics`` (None: its own; ``realistic``: turbulence of ``turbulence`` m/s)."""
     import yaml
 
     from mjswarm.errors import ConfigError
     from mjswarm.scene.builder import load_scene
     from mjswarm.vehicle.airframe import AIRFRAMES
 
-    if airframe not in AIRFRAMES.names():
+    if airframe is not None and airframe not in AIRFRAMES.names():
         valid = ", ".join(AIRFRAMES.names())
         raise ConfigError(f"--airframe: unknown airframe {airframe!r}; valid: {valid}")
     mission = scene.with_suffix(".yaml") if scene.suffix == ".xml" else scene
@@ -65,8 +100,14 @@ def _with_airframe(scene: Path, airframe: str, tmp: Path) -> Path:
         data = yaml.safe_load(mission.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f"{mission}: cannot read the scene's mission: {exc}") from None
-    data.setdefault("drones", {})["airframe"] = airframe
-    out = tmp / f"{mission.stem}_{airframe}.yaml"
+    if airframe is not None:
+        data.setdefault("drones", {})["airframe"] = airframe
+    if physics is not None:
+        section = data.setdefault("physics", {})
+        section["preset"] = physics
+        if physics == "realistic":
+            section.setdefault("wind", {}).setdefault("turbulence", {})["sigma"] = turbulence
+    out = tmp / f"{mission.stem}_{airframe or 'own'}_{physics or 'own'}.yaml"
     out.write_text(yaml.safe_dump(data), encoding="utf-8")
     return out
 

@@ -246,7 +246,7 @@ def test_mixed_swarm_hovers_each_at_its_own_rotor_speed(case: str, motors: bool)
 
 @pytest.mark.parametrize("motors", [False, True], ids=["ideal", "motors"])
 def test_each_group_flies_as_a_swarm_of_its_airframe_alone(motors: bool) -> None:
-    """Hover from rest: the paper leader and the cf2 followers of a mixed swarm follow the
+    """Hover: the paper leader and the cf2 followers of a mixed swarm follow the
     same trajectories as in swarms of one airframe (each group's own controller, mixer,
     motors and physics)."""
 
@@ -259,13 +259,14 @@ def test_each_group_flies_as_a_swarm_of_its_airframe_alone(motors: bool) -> None
         return rec
 
     mixed, paper, cf2 = run(["paper", "cf2", "cf2"]), run("paper"), run("cf2")
-    for key in ("pos", "rotor_speed"):
+    for key in ("pos", "rotor_speed", *(("rotor_speed_actual",) if motors else ())):
         np.testing.assert_allclose(mixed.arrays[key][:, :1], paper.arrays[key][:, :1], rtol=1e-9,
                                    atol=1e-9)  # fmt: skip
         np.testing.assert_allclose(mixed.arrays[key][:, 1:], cf2.arrays[key][:, 1:], rtol=1e-9,
                                    atol=1e-9)  # fmt: skip
-    if motors:  # and the two differ: the cf2 sinks further before its slow rotors catch up
-        assert not np.allclose(paper.arrays["pos"][:, 1:], cf2.arrays["pos"][:, 1:], atol=1e-4)
+    if motors:  # and the two differ: each airframe's rotors start at its own hover speed
+        a = "rotor_speed_actual"
+        assert not np.allclose(paper.arrays[a][:, 1:], cf2.arrays[a][:, 1:], rtol=0.1)
 
 
 def test_one_airframe_per_drone_list_is_the_single_path() -> None:

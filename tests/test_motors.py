@@ -73,21 +73,30 @@ def _one_drone(physics: dict) -> dict:
 
 
 def test_in_flight_actual_speeds_lag_and_are_recorded() -> None:
-    """A hovering drone's rotors start at rest: the recorded actual speed after one tick
-    (5 substeps of 2 ms = 10 ms) is ``w_c (1 - exp(-0.01 / 0.0125))`` of the first command."""
+    """A run starts in flight, its rotors at hover speed ``w_h = sqrt(m g / (4 c_T))``; over
+    each tick (5 substeps of 2 ms = 10 ms) a rotor goes from ``w`` to
+    ``w_c + (w - w_c) exp(-0.01 / tau)`` under the tick's command ``w_c`` (``tau`` 0.0125 s
+    up, 0.025 s down: the approach is monotonic, so one ``tau`` holds for the tick)."""
     from mjswarm.io.record import Recorder
     from mjswarm.scene.builder import build_scene
     from mjswarm.sim.simulation import Simulation
 
-    scene = build_scene(mission_from_dict(_one_drone({"motors": {"enabled": True}})))
+    mission = _one_drone({"motors": {"enabled": True}})
+    mission["target"] = {"pos": [2.0, 0.0, 21.0]}  # a move, so that the commands change
+    scene = build_scene(mission_from_dict(mission))
     sim = Simulation(scene)
     rec = Recorder(1.0)
-    sim.run(0.05, [rec])
+    sim.run(0.3, [rec])
     a = rec.arrays
-    assert a["rotor_speed_actual"][0] == pytest.approx(np.zeros((1, 4)))
-    first = a["rotor_speed"][0]
-    want = first * (1.0 - math.exp(-0.01 / 0.0125))
-    assert a["rotor_speed_actual"][1] == pytest.approx(want, rel=1e-9)
+    af = sim.airframe
+    hover = math.sqrt(af.mass * af.gravity / (4.0 * af.thrust_coeff))
+    actual, cmd = a["rotor_speed_actual"], a["rotor_speed"]
+    assert actual[0] == pytest.approx(np.full((1, 4), hover), rel=1e-12)
+    w, c = actual[:-1], cmd[:-1]
+    tau = np.where(c > w, 0.0125, 0.025)
+    want = c + (w - c) * np.exp(-0.01 / tau)
+    assert actual[1:] == pytest.approx(want, rel=1e-9)
+    assert np.abs(c - w).max() > 5.0  # the rotors really lagged their commands [rad/s]
     # the ideal physics records no actual speeds (they are the commanded ones)
     ideal = Simulation(build_scene(mission_from_dict(_one_drone({}))))
     rec2 = Recorder(1.0)
@@ -136,7 +145,8 @@ def test_cli_physics_flag_records_actual_speeds(tmp_path, monkeypatch) -> None:
     rec = load_recording("r.npz")
     actual, command = rec["rotor_speed_actual"], rec["rotor_speed"]
     assert actual.shape == command.shape == (11, 4, 4)
-    assert np.all(actual[0] == 0.0) and np.all(actual[1:] > 0.0)
+    hover = 503.0760014737196  # sqrt(3.23 * 9.81 / (4 * 3.13e-5)): the paper airframe [rad/s]
+    assert actual[0] == pytest.approx(np.full((4, 4), hover), rel=1e-12)  # starts in flight
     assert np.all(actual <= 711.3)
     assert rec.meta["physics"]["preset"] == "realistic"
     assert main(["sim", str(scene), "--duration", "0.1", "--out", "i.npz", "-q"]) == 0

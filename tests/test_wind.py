@@ -8,6 +8,7 @@ frequency from 0.5 to 5 rad/s, 10 ms steps (Nyquist 314 rad/s, aliasing below 0.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -147,13 +148,87 @@ def test_the_turbulence_option_sets_sigma_and_keeps_the_rest_of_the_wind(tmp_pat
     assert wind.turbulence.sigma == (1.5, 1.5, 1.5)
     assert wind.mean == (1.0, 0.0, 0.0)
     # from the command line, flown: the turbulence moves the drone off the calm run's path
+    # (no --turbulence: the preset's 1 m/s); the recording's meta holds the wind flown
+    from mjswarm.io.record import load_recording
+
     paths = {}
-    for sigma in ("0", "1.5"):
+    for sigma in ("0", "1.5", None):
         out, met = tmp_path / f"run{sigma}.npz", tmp_path / f"m{sigma}.json"
-        argv = ["sim", mission, "--physics", "realistic", "--turbulence", sigma]
+        argv = ["sim", mission, "--physics", "realistic"]
+        argv += [] if sigma is None else ["--turbulence", sigma]
         assert cli_rc(*argv, "--out", out, "--metrics", met, "-q") == 0
-        paths[sigma] = np.load(out)["pos"][:, 0]
+        rec = load_recording(out)
+        paths[sigma] = rec["pos"][:, 0]
+        flown = rec.meta["physics"]["wind"]
+        assert flown["turbulence"]["sigma"] == [float(sigma or 1.0)] * 3
+        assert flown["mean"] == [1.0, 0.0, 0.0]
         assert json.loads(met.read_text())["duration"] == pytest.approx(1.0)
     assert np.abs(paths["1.5"] - paths["0"]).max() > 5e-3
+    assert np.abs(paths[None] - paths["0"]).max() > 1e-3
     # the wind acts through the aerodynamics: refused in the ideal physics, exit code 2
     assert cli_rc("sim", mission, "--physics", "ideal", "--turbulence", "1", "-q") == 2
+
+
+# ------------------------------------------------------------- the presets' wind
+def test_the_realistic_preset_flies_in_dryden_turbulence_of_1_m_s() -> None:
+    """``realistic``: sigma 1 m/s on every axis, MIL-F-8785C scales at 20 m (h = 65.6 ft:
+    L_u = L_v = h / (0.177 + 0.000823 h)^1.2 = 380.6 ft = 116.0 m, L_w = 20 m), carried at
+    1 m/s in still air; ``ideal``: no aerodynamics, no wind."""
+    from mjswarm.vehicle.physics import PRESET_TURBULENCE, physics_settings
+
+    assert PRESET_TURBULENCE == {"ideal": 0.0, "realistic": 1.0}
+    assert physics_settings("ideal").aero is None
+    aero = physics_settings("realistic").aero
+    assert aero is not None
+    assert aero.wind.turbulence.sigma == (1.0, 1.0, 1.0)
+    assert aero.wind.mean == (0.0, 0.0, 0.0) and aero.wind.gusts == ()
+    wind = Wind(aero.wind, n=200, dt=0.002, seed=3)
+    np.testing.assert_allclose(wind.length_scales, [116.0, 116.0, 20.0], rtol=1e-3)
+    assert wind.airspeed == 1.0
+    # started from the stationary distribution: 200 drones x 3 axes of N(0, 1) (the
+    # sample std of 600 draws is within 0.2 of 1 with probability 1 - 1e-12)
+    v = wind.step(0.0)
+    assert np.std(v) == pytest.approx(1.0, abs=0.2)
+
+
+def test_the_missions_wind_and_the_command_line_win_over_the_preset() -> None:
+    """Key by key: the mission's turbulence.sigma (0: calm) wins over the preset's, its
+    mean, gusts and other turbulence keys are kept; ``--turbulence`` wins over both."""
+    from mjswarm.scene.mission import mission_from_dict, with_physics
+    from mjswarm.vehicle.physics import physics_settings
+
+    def wind(**raw: object) -> WindSettings:
+        aero = physics_settings("realistic", wind=raw).aero
+        assert aero is not None
+        return aero.wind
+
+    assert wind(turbulence={"sigma": 0.5}).turbulence.sigma == (0.5, 0.5, 0.5)
+    assert wind(turbulence={"sigma": 0}).calm
+    gust = {"start": 1.0, "duration": 2.0, "amplitude": [0, 3, 0]}
+    kept = wind(mean=[2, 0, 0], gusts=[gust], turbulence={"altitude": 50.0})
+    assert kept.mean == (2.0, 0.0, 0.0) and len(kept.gusts) == 1
+    assert kept.turbulence.sigma == (1.0, 1.0, 1.0) and kept.turbulence.altitude == 50.0
+    # no term feels the air: the preset's turbulence is dropped, the mission's refused
+    off = dict.fromkeys(("body_drag", "rotor_drag", "translational_lift", "downwash"), False)
+    assert physics_settings("realistic", aero={**off, "ground_effect": False}).aero is None
+    assert physics_settings("realistic", aero=off).aero.wind.calm  # type: ignore[union-attr]
+    with pytest.raises(ConfigError, match="physics.wind: only ground_effect"):
+        physics_settings("realistic", aero=off, wind={"turbulence": {"sigma": 1.0}})
+    # the command line's --turbulence over the mission's and the preset's; ideal is calm
+    mission = mission_from_dict(
+        {
+            "name": "windy",
+            "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 40]},
+            "drones": {"start": [[0, 0, 20]]},
+            "formation": {"offsets": [[0, 0, 0]]},
+            "target": {"pos": [0, 0, 20]},
+            "physics": {"preset": "realistic", "wind": {"turbulence": {"sigma": 0.5}}},
+        }
+    )
+    for sigma, expected in ((None, 0.5), (2.0, 2.0), (0.0, 0.0)):
+        aero = with_physics(mission, turbulence=sigma).physics.aero
+        assert aero is not None and aero.wind.turbulence.sigma == (expected,) * 3
+    plain = dataclasses.replace(mission, source={**mission.source, "physics": {}})
+    preset = with_physics(plain, "realistic").physics.aero
+    assert preset is not None and preset.wind.turbulence.sigma == (1.0,) * 3
+    assert with_physics(plain, "ideal").physics.aero is None

@@ -59,10 +59,15 @@ The rotors' lag (``motor_lag`` ``T``, :class:`MPCSettings`; 0 in the paper's phy
 this cascade is the paper's): the roll/pitch and yaw models become
 :func:`lagged_rotation`, ``angle'' = alpha``, ``alpha' = (torque / I - alpha) / T``, with
 ``alpha`` the model's own state driven by the applied torques (as ``a`` is in the position
-loop), and their horizons grow by ``3 T``; the position model becomes
-:func:`lagged_chain`: the lag ``T`` on the vertical axis, and horizontally two lags in
-series of ``pos_lag / 2 + 0.6 T`` each for the closed attitude loop. Without it the paper's
-attitude loop is unstable for rotor lags above about 0.06 s (the Crazyflie's is 0.145 s).
+loop), and their horizons grow by ``3 T``. The position model's vertical axis becomes
+:func:`lagged_vertical` (the lag ``T``), its horizontal axes :func:`closed_tilt_loop`: the
+attitude loop above, closed around the lagged plant and linearised at hover, so that the
+model's realised acceleration is the one this cascade makes, not a stand-in lag; each axis
+gets the linear drag ``drag`` (the rotors' drag, :func:`mjswarm.control.settings.linear_drag`,
+where the physics has it), and its horizon grows by three times the delay its realised
+acceleration has beyond the paper's model (``pos_lag`` horizontally, none vertically;
+:func:`mean_delay`). Without the lag in the models the paper's attitude loop is unstable
+for rotor lags above about 0.06 s (the Crazyflie's is 0.145 s).
 
 Anti-windup by construction: an incremental controller adds its move to the
 previous input, and the previous input it uses is what was *applied* (the
@@ -100,9 +105,6 @@ from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import PAPER_INERTIA, Airframe
 
 Weight = float | tuple[float, ...]
-
-#: with a motor lag ``T``, each of the two lags of the tilt is ``pos_lag / 2 + share T``
-TILT_LAG_SHARE = 0.6
 
 
 # -------------------------------------------------------------------- controller
@@ -175,49 +177,112 @@ def lagged_rotation(
     return A, B * gain[None, :], C
 
 
-def lagged_chain(
-    dt: float, first: np.ndarray, second: np.ndarray
+def lagged_vertical(
+    dt: float, lag: float, drag: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Zero-order-hold model of ``k`` axes whose input acts through two lags in series.
+    """Zero-order-hold model of the vertical axis with the rotors' lag and a linear drag.
 
-    ``y'' = a``, ``a' = (b - a) / second``, ``b' = (u - b) / first``: the commanded
-    acceleration ``u`` becomes ``b`` after the first lag and the realised acceleration
-    ``a`` after the second (``second = 0``: ``a = b`` at once). State ``[y (k); y' (k);
-    a (k); b (k)]``, input ``u (k)``, output ``y (k)``.
+    ``z'' = a - drag z'``, ``a' = (u - a) / lag``: ``u`` the commanded acceleration, ``a``
+    the realised one. State ``[z, z', a]``, input ``u``, output ``z``.
 
     Args:
         dt: sample period [s].
-        first: ``(k,)`` time constants of the first lag [s], ``> 0``.
-        second: ``(k,)`` time constants of the second lag [s], ``>= 0``.
+        lag: the rotors' time constant [s], ``> 0``.
+        drag: the linear drag rate [1/s], ``>= 0``.
 
     Returns:
-        ``A (4k, 4k)``, ``B (4k, k)``, ``C (k, 4k)``.
+        ``A (3, 3)``, ``B (3, 1)``, ``C (1, 3)``.
     """
-    first = np.atleast_1d(np.asarray(first, dtype=np.float64))
-    second = np.atleast_1d(np.asarray(second, dtype=np.float64))
-    k = first.shape[0]
-    A, B, C = np.zeros((4 * k, 4 * k)), np.zeros((4 * k, k)), np.zeros((k, 4 * k))
-    for i, (t1, t2) in enumerate(zip(first, second, strict=True)):
-        if not t1 > 0 or t2 < 0:
-            raise ConfigError(f"lagged_chain: need first > 0 and second >= 0, got {t1}, {t2}")
-        if t2 > 0:
-            cont = np.zeros((5, 5))  # [[A_c, B_c], [0, 0]] of (y, y', a, b; u)
-            cont[0, 1] = cont[1, 2] = 1.0
-            cont[2, 2], cont[2, 3] = -1.0 / t2, 1.0 / t2
-            cont[3, 3], cont[3, 4] = -1.0 / t1, 1.0 / t1
-            disc = scipy.linalg.expm(cont * dt)
-            a_i, b_i = disc[:4, :4], disc[:4, 4]
-        else:  # a = b: the one-lag model, its lag state twice
-            a3, b3, _ = lagged_double_integrator(dt, np.array([t1]))
-            a_i, b_i = np.zeros((4, 4)), np.zeros(4)
-            a_i[:3, :3], b_i[:3] = a3, b3[:, 0]
-            a_i[3, :3], b_i[3] = a3[2], b3[2, 0]
-            a_i[:, 2], a_i[:, 3] = 0.0, a_i[:, 2] + a_i[:, 3]  # the state a is the state b
-        idx = [i, k + i, 2 * k + i, 3 * k + i]
-        A[np.ix_(idx, idx)] = a_i
-        B[idx, i] = b_i
-        C[i, i] = 1.0
-    return A, B, C
+    if not lag > 0 or not drag >= 0:
+        raise ConfigError(f"lagged_vertical: need lag > 0 and drag >= 0, got {lag}, {drag}")
+    cont = np.zeros((4, 4))  # [[A_c, B_c], [0, 0]] of (z, z', a; u)
+    cont[0, 1], cont[1, 1], cont[1, 2] = 1.0, -drag, 1.0
+    cont[2, 2], cont[2, 3] = -1.0 / lag, 1.0 / lag
+    disc = scipy.linalg.expm(cont * dt)
+    return disc[:3, :3], disc[:3, 3:], np.array([[1.0, 0.0, 0.0]])
+
+
+def closed_tilt_loop(
+    dt: float,
+    steps: int,
+    *,
+    inertia: float,
+    lag: float,
+    ref_gain: float,
+    dx_gain: np.ndarray,
+    drag: float = 0.0,
+    gravity: float = 9.81,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One horizontal axis under the lagged attitude loop, closed, linearised at hover.
+
+    The plant: ``y'' = g theta - drag y'``, ``theta'' = alpha``, ``alpha' = (tau / I -
+    alpha) / lag`` (held over each control tick ``dt``); the loop: the attitude law of
+    :meth:`MPCController.attitude_wrench` on the lagged model,
+    ``tau(k) = tau(k-1) + G (theta_ref(k) - theta(k)) - K . (x(k) - x(k-1))``,
+    ``x = [theta, theta', alpha]`` (the model's ``alpha`` is the plant's: the same lag, the
+    same hold), with ``theta_ref = u / g`` (a small tilt realises ``g theta``). State
+    ``[y, y', theta, theta', alpha, tau(k-1), theta(k-1), theta'(k-1), alpha(k-1)]``, input
+    ``u`` [m/s^2] held over ``steps`` ticks (one position-loop period), output ``y``.
+
+    Args:
+        dt: the control tick [s].
+        steps: control ticks per position-loop period.
+        inertia: the axis' moment of inertia [kg m^2].
+        lag: the rotors' time constant [s], ``> 0``.
+        ref_gain: ``G``, the attitude law's gain on the angle error [N m/rad].
+        dx_gain: ``(3,)`` ``K``, its gains on the increments of angle, rate and alpha.
+        drag: the linear drag rate [1/s].
+        gravity: ``g`` [m/s^2].
+
+    Returns:
+        ``A (9, 9)``, ``B (9, 1)``, ``C (1, 9)``.
+    """
+    cont = np.zeros((6, 6))  # (y, y', theta, theta', alpha; tau)
+    cont[0, 1], cont[1, 1], cont[1, 2] = 1.0, -drag, gravity
+    cont[2, 3], cont[3, 4] = 1.0, 1.0
+    cont[4, 4], cont[4, 5] = -1.0 / lag, 1.0 / (lag * inertia)
+    disc = scipy.linalg.expm(cont * dt)
+    ad, bd = disc[:5, :5], disc[:5, 5]
+    k_a, k_r, k_al = (float(v) for v in dx_gain)
+    # tau(k) = law . s(k) + G theta_ref(k)
+    law = np.array([0.0, 0.0, -ref_gain - k_a, -k_r, -k_al, 1.0, k_a, k_r, k_al])
+    a = np.zeros((9, 9))
+    a[:5, :5] = ad
+    a[:5] += np.outer(bd, law)
+    a[5] = law
+    a[6, 2] = a[7, 3] = a[8, 4] = 1.0
+    b = np.zeros(9)
+    b[:5], b[5] = bd * ref_gain, ref_gain
+    b /= gravity
+    a_p, b_p = np.eye(9), np.zeros(9)  # the input held over the period's ticks
+    for _ in range(int(steps)):
+        a_p, b_p = a @ a_p, a @ b_p + b
+    c = np.zeros((1, 9))
+    c[0, 0] = 1.0
+    return a_p, b_p[:, None], c
+
+
+def _unit(n: int, i: int) -> np.ndarray:
+    out = np.zeros((1, n))
+    out[0, i] = 1.0
+    return out
+
+
+def mean_delay(A: np.ndarray, B: np.ndarray, C: np.ndarray, dt: float) -> float:
+    """Mean delay [s] of a stable model's output behind a held step of its input.
+
+    The area between the step and the response, normalised by the gain:
+    ``dt C (I - A)^-2 B / C (I - A)^-1 B``, less the half period of the hold, so that a
+    first-order lag ``T`` sampled at ``dt`` gives ``T`` (to ``O(dt^2)``).
+
+    Args:
+        A: ``(n, n)``, B: ``(n, 1)``, C: ``(1, n)`` the discrete model, ``A`` stable.
+        dt: its period [s].
+    """
+    resolvent = np.linalg.solve(np.eye(A.shape[0]) - A, B)
+    gain = float((C @ resolvent)[0, 0])
+    area = float((C @ np.linalg.solve(np.eye(A.shape[0]) - A, resolvent))[0, 0])
+    return dt * area / gain - 0.5 * dt
 
 
 class MPCController:
@@ -248,34 +313,16 @@ class MPCController:
             )
         self.pos_every = max(1, int(round(ratio)))
         self.dt_pos = self.dt * self.pos_every
-        pos_np, pos_nc = _steps(s.pos_horizon, s.pos_control_horizon, self.dt_pos)
         motor_lag = 0.0 if s.motor_lag is None else float(s.motor_lag)
         self.motor_lag = motor_lag
-        # a lagged torque acts later: the attitude loops look that much further ahead (3 lags,
-        # 95 % of its response), else they over-drive it and ring
+        # a lagged thrust and torque act later: every loop looks that much further ahead
+        # (3 lags, 95 % of its response), else it over-drives them and rings
         ahead = 3.0 * motor_lag
         att_np, att_nc = _steps(s.att_horizon + ahead, s.att_control_horizon, self.dt)
         yaw_np, yaw_nc = _steps(s.yaw_horizon + ahead, s.yaw_control_horizon, self.dt)
-        self.horizons = {"pos": (pos_np, pos_nc), "att": (att_np, att_nc), "yaw": (yaw_np, yaw_nc)}
         self.limit = TiltLimit(
             max_tilt=float(np.deg2rad(s.max_tilt_deg)), min_thrust_ratio=s.min_thrust_ratio
         )
-        if motor_lag > 0:
-            # the rotors' lag on the thrust; the tilt follows through the attitude loop,
-            # two lags in series (its response to a turning command is about that)
-            tilt_lag = 0.5 * s.pos_lag + TILT_LAG_SHARE * motor_lag
-            first = np.array([tilt_lag, tilt_lag, motor_lag])
-            pos_model = lagged_chain(self.dt_pos, first, np.array([tilt_lag, tilt_lag, 0.0]))
-            # [a, b](k+1) = [a, b](k) @ L' + u(k) @ M': the lag rows of the model
-            self._chain_A = pos_model[0][6:12, 6:12].T.copy()
-            self._chain_B = pos_model[1][6:12].T.copy()
-        else:
-            pos_model = lagged_double_integrator(self.dt_pos, np.array([s.pos_lag, s.pos_lag, 0]))
-        self._n_pos = pos_model[0].shape[0]
-        self.pos_gpc = GPC(*pos_model, Np=pos_np, Nc=pos_nc, wy=s.pos_wy, wu=s.pos_wu)
-        # a(k+1) = keep a(k) + gain u(k): the lag rows of the model
-        self._lag_keep = np.diag(pos_model[0])[6:9].copy()
-        self._lag_gain = pos_model[1][6:9].sum(axis=1)
         inv_inertia = 1.0 / np.asarray(airframe.inertia, dtype=np.float64)
         att_wy = _weight_vector(s.att_wy, 3, "att_wy")
         # the torque-move weights are the paper airframe's; scaled by (I_paper / I)^2 they
@@ -302,9 +349,6 @@ class MPCController:
             if motor_lag > 0
             else [0.0, 0.0, 0.0]
         )
-        # du = [e, vel_ref, acc_ref] @ G_ref.T - dx @ K_dx.T ; see the module docstring.
-        self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(pos_np, self.dt_pos, 3, 3)
-        self._pos_dx_gain = self.pos_gpc.K_x[:, : self._n_pos].copy()
         # attitude: z = [err (3), rate_ref (3)], dx = [d_angle (3), d_rate (3)] (and d_alpha
         # (3) with the lag); roll/pitch and yaw are independent, so their gains are two
         # blocks of one (3, 6) (or (3, 9)) matrix.
@@ -322,6 +366,23 @@ class MPCController:
             self._att_dx_gain[:2, [0, 1, 3, 4]] = self.tilt_gpc.K_x[:, :4]
             self._att_dx_gain[2, [2, 5]] = self.yaw_gpc.K_x[0, :2]
 
+        if motor_lag > 0:
+            pos_np, pos_nc, pos_np_z = self._lagged_position_loop(s, airframe, motor_lag)
+            self.horizons = {"pos": (pos_np, pos_nc), "pos_z": (pos_np_z, pos_nc)}
+        else:
+            pos_np, pos_nc = _steps(s.pos_horizon, s.pos_control_horizon, self.dt_pos)
+            pos_model = lagged_double_integrator(self.dt_pos, np.array([s.pos_lag, s.pos_lag, 0]))
+            self._n_pos = pos_model[0].shape[0]
+            self.pos_gpc = GPC(*pos_model, Np=pos_np, Nc=pos_nc, wy=s.pos_wy, wu=s.pos_wu)
+            # a(k+1) = keep a(k) + gain u(k): the lag rows of the model
+            self._lag_keep = np.diag(pos_model[0])[6:9].copy()
+            self._lag_gain = pos_model[1][6:9].sum(axis=1)
+            # du = [e, vel_ref, acc_ref] @ G_ref.T - dx @ K_dx.T ; see the module docstring.
+            self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(pos_np, self.dt_pos, 3, 3)
+            self._pos_dx_gain = self.pos_gpc.K_x[:, : self._n_pos].copy()
+            self.horizons = {"pos": (pos_np, pos_nc)}
+        self.horizons.update(att=(att_np, att_nc), yaw=(yaw_np, yaw_nc))
+
         self._gz = np.array([0.0, 0.0, airframe.gravity])
         self._max_err = float(s.max_pos_error)
         self._max_speed = float("inf") if s.max_speed is None else float(s.max_speed)
@@ -335,7 +396,9 @@ class MPCController:
         self._n = n
         self._tick = 0
         self._acc_model = np.zeros((n, 3))  # the model's realised acceleration
-        self._chain = np.zeros((n, 6))  # with the motor lag: [a, b] of the lag chain
+        # with the motor lag: the position model's own states (the closed attitude loops
+        # and the vertical lag), driven by the applied commands
+        self._chain = np.zeros((n, self._n_pos - 6))
         self._x_prev = self._pos_state(state)
         self._euler_prev = euler
         self._rate_prev = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
@@ -354,7 +417,7 @@ class MPCController:
                 # the lag state follows the applied command, as in the model
                 if self.motor_lag > 0:
                     self._chain = self._chain @ self._chain_A + self._acc_prev @ self._chain_B
-                    self._acc_model = self._chain[:, :3]
+                    self._acc_model = self._chain @ self._chain_acc
                 else:
                     self._acc_model = (
                         self._lag_keep * self._acc_model + self._lag_gain * self._acc_prev
@@ -379,8 +442,101 @@ class MPCController:
         euler_ref = np.stack([roll, pitch, np.asarray(ref.yaw, dtype=np.float64)], axis=1)
         return self.attitude_wrench(state, thrust, euler_ref, yaw_rate=ref.yaw_rate)
 
+    def _lagged_position_loop(
+        self, s: MPCSettings, airframe: Airframe, lag: float
+    ) -> tuple[int, int, int]:
+        """The position loop with the rotors' lag; its horizons ``(Np_xy, Nc, Np_z)``.
+
+        The model: x and y under the closed lagged attitude loop (:func:`closed_tilt_loop`,
+        x by pitch, y by roll), z under the lag (:func:`lagged_vertical`), each with its
+        linear drag (``drag``). State ``[pos (3), vel (3), own (15)]``: ``own`` the seven
+        attitude states of x's loop, then y's, then z's realised acceleration, the model's
+        own (driven by the applied commands). The paper's horizon is for realised
+        accelerations ``pos_lag`` (x, y) and 0 (z) behind the command; these come later
+        (by the tilt loops' :func:`mean_delay` and the lag ``T``): each axis looks three
+        times its extra delay further ahead (as the attitude loops look ``3 T``). The axes
+        are independent (a block-diagonal model, a separable cost), so x and y are one
+        GPC and z another, and their gains are blocks of the whole loop's.
+        """
+        A, B, C, own_of = self._lagged_position_model(s, airframe, lag)
+        n = A.shape[0]
+        self._n_pos = n
+        # the lag rows: own(k+1) = own(k) @ L' + u(k) @ M' (independent of pos, vel)
+        self._chain_A = A[6:, 6:].T.copy()
+        self._chain_B = B[6:].T.copy()
+        extra_xy = max(d - s.pos_lag for d in self.tilt_delay)
+        np_xy, nc = _steps(
+            s.pos_horizon + 3.0 * max(extra_xy, 0.0), s.pos_control_horizon, self.dt_pos
+        )
+        np_z, _ = _steps(s.pos_horizon + 3.0 * lag, s.pos_control_horizon, self.dt_pos)
+        wy = _weight_vector(s.pos_wy, 3, "pos_wy")
+        wu = _weight_vector(s.pos_wu, 3, "pos_wu")
+        self._pos_ref_gain = np.zeros((3, 9))  # on [err (3), vel_ref (3), acc_ref (3)]
+        self._pos_dx_gain = np.zeros((3, n))
+        for axes, horizon in (([0, 1], np_xy), ([2], np_z)):
+            own = [j for a in axes for j in own_of[a]]
+            idx = [*axes, *(3 + a for a in axes), *own]
+            gpc = GPC(
+                A[np.ix_(idx, idx)],
+                B[np.ix_(idx, axes)],
+                C[np.ix_(axes, idx)],
+                Np=horizon,
+                Nc=nc,
+                wy=wy[axes],
+                wu=wu[axes],
+            )
+            q = len(axes)
+            ref = gpc.K_w @ polynomial_basis(horizon, self.dt_pos, q, 3)  # (q, 3 q)
+            self._pos_ref_gain[
+                np.ix_(axes, [*axes, *(3 + a for a in axes), *(6 + a for a in axes)])
+            ] = ref
+            self._pos_dx_gain[np.ix_(axes, idx)] = gpc.K_x[:, : len(idx)]
+        return np_xy, nc, np_z
+
+    def _lagged_position_model(
+        self, s: MPCSettings, airframe: Airframe, lag: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[list[int]]]:
+        """The whole position model with the rotors' lag (see :meth:`_lagged_position_loop`):
+        ``A``, ``B``, ``C`` and the indices of each axis' own states; sets ``_chain_acc``
+        ``(15, 3)`` (own states to realised acceleration) and ``tilt_delay``."""
+        drag = np.zeros(3) if s.drag is None else np.asarray(s.drag, dtype=np.float64)
+        blocks = [
+            closed_tilt_loop(
+                self.dt,
+                self.pos_every,
+                inertia=float(airframe.inertia[tilt]),
+                lag=lag,
+                ref_gain=float(self._att_ref_gain[tilt, tilt]),
+                dx_gain=self._att_dx_gain[tilt, [tilt, 3 + tilt, 6 + tilt]],
+                drag=float(drag[axis]),
+                gravity=float(airframe.gravity),
+            )
+            for axis, tilt in ((0, 1), (1, 0))
+        ]
+        #: (2,) mean delays [s] of the realised x and y accelerations behind the command
+        self.tilt_delay = tuple(
+            mean_delay(a[2:, 2:], b[2:], _unit(7, 0), self.dt_pos) for a, b, _ in blocks
+        )
+        blocks.append(lagged_vertical(self.dt_pos, lag, float(drag[2])))
+        n = 6 + sum(b[0].shape[0] - 2 for b in blocks)
+        A, B, C = np.zeros((n, n)), np.zeros((n, 3)), np.zeros((3, n))
+        self._chain_acc = np.zeros((n - 6, 3))
+        start = 6
+        own_of = []
+        for axis, (a_i, b_i, _) in enumerate(blocks):
+            own = list(range(start, start + a_i.shape[0] - 2))
+            own_of.append(own)
+            idx = [axis, 3 + axis, *own]
+            A[np.ix_(idx, idx)] = a_i
+            B[idx, axis] = b_i[:, 0]
+            C[axis, axis] = 1.0
+            # realised acceleration: g theta (the tilt loops), a (the vertical lag)
+            self._chain_acc[own[0] - 6, axis] = airframe.gravity if axis < 2 else 1.0
+            start += len(own)
+        return A, B, C, own_of
+
     def _pos_state(self, state: DroneState) -> np.ndarray:
-        """``(N, 9)`` (``(N, 12)`` with the motor lag) state of the position model."""
+        """``(N, 9)`` (``(N, 21)`` with the motor lag) state of the position model."""
         if self.motor_lag > 0:
             return np.concatenate([state.pos, state.vel, self._chain], axis=1)
         return np.concatenate([state.pos, state.vel, self._acc_model], axis=1)

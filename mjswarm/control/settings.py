@@ -20,9 +20,33 @@ if TYPE_CHECKING:
     from mjswarm.vehicle.airframe import Airframe
     from mjswarm.vehicle.physics import PhysicsSettings
 
-__all__ = ["BaselineGains", "MPCSettings", "Weight"]
+__all__ = ["BaselineGains", "MPCSettings", "Weight", "linear_drag"]
 
 Weight = float | tuple[float, ...]
+
+
+def linear_drag(airframe: Airframe, air_density: float = 1.225) -> tuple[float, float, float]:
+    """The rotors' drag on a hovering drone, linear in its velocity: rates [1/s] (x, y, z).
+
+    Horizontally the rotor drag (H-force) ``-w k_d v`` of each of the four rotors at the
+    hover speed ``w_h``: ``4 w_h k_d / m``. Vertically the axial inflow's thrust loss,
+    whose slope at hover is ``k_z w_h / (2 (1 + k_z / (4 rho A kappa)))`` per rotor
+    (``kappa = sqrt(c_T / (2 rho A))``, ``A = pi R^2``;
+    :func:`mjswarm.vehicle.aero.axial_thrust_change`): four of them over ``m``. The body
+    drag is quadratic in the speed and has no linear part at hover.
+
+    Args:
+        airframe: its mass, thrust coefficient, ``rotor_drag`` ``[k_d, k_z]`` and
+            propeller radius.
+        air_density: ``rho`` [kg/m^3].
+    """
+    w = airframe.hover_rotor_speed
+    k_d, k_z = (float(v) for v in airframe.rotor_drag)
+    area = math.pi * airframe.prop_radius**2
+    kappa = math.sqrt(airframe.thrust_coeff / (2.0 * air_density * area))
+    slope = k_z * w / (2.0 * (1.0 + k_z / (4.0 * air_density * area * kappa)))
+    horizontal = 4.0 * w * k_d / airframe.mass
+    return (horizontal, horizontal, 4.0 * slope / airframe.mass)
 
 
 def _weight_vector(value: object, size: int, name: str) -> np.ndarray:
@@ -93,13 +117,19 @@ class MPCSettings:
             realised thrust and torques (the rotors' speed dynamics), put into both
             loops' models: the attitude model becomes ``angle'' = alpha``,
             ``alpha' = (torque / I - alpha) / motor_lag``, the vertical axis of the
-            position model gets this lag and the horizontal ones two lags in series
-            of ``pos_lag / 2 + 0.6 motor_lag`` each (the closed attitude loop, with the
-            lag inside), and the attitude and yaw horizons grow by ``3 motor_lag``
+            position model gets this lag and the horizontal ones the closed lagged
+            attitude loop itself (linearised at hover), the attitude and yaw horizons grow
+            by ``3 motor_lag`` and the position horizons by three times the delay the lag
+            adds to each axis' realised acceleration beyond the paper's model
             (:mod:`mjswarm.control.mpc`).
             ``None`` (the default): the physics' own, the mean of the rotors'
             ``time_constant_up`` and ``time_constant_down`` when ``physics.motors`` is
             on, else 0; 0: no lag modelled (the paper's cascade).
+        drag: ``(3,)`` linear drag rates [1/s] along world x, y, z (or one number for all
+            three) in the position model with the rotors' lag, ``vel' = a - drag vel``
+            (unused where ``motor_lag`` is 0). ``None`` (the default): the physics' own,
+            :func:`linear_drag` of the airframe where ``physics.aero.rotor_drag`` is on,
+            else 0.
     """
 
     pos_horizon: float = 2.5
@@ -121,8 +151,17 @@ class MPCSettings:
     speed_rate: float = 2.0
     speed_lead: float = 0.6
     motor_lag: float | None = None
+    drag: Any = None
 
     def __post_init__(self) -> None:
+        if self.drag is not None:
+            values = self.drag if np.ndim(self.drag) else [self.drag] * 3
+            if any(isinstance(v, bool) for v in np.asarray(values, dtype=object).ravel()):
+                raise ConfigError(f"drag must be numbers of 1/s, got {self.drag!r}")
+            drag = check_array(values, "drag", (3,))
+            if (drag < 0).any():
+                raise ConfigError(f"drag must be >= 0 1/s on every axis, got {self.drag!r}")
+            object.__setattr__(self, "drag", tuple(float(v) for v in drag))
         if self.motor_lag is not None and (
             not _finite_number(self.motor_lag) or self.motor_lag < 0
         ):
@@ -165,11 +204,13 @@ class MPCSettings:
             raise ConfigError(f"min_thrust_ratio must be in [0, 1), got {ratio!r}")
 
     def for_physics(self, physics: PhysicsSettings, airframe: Airframe) -> MPCSettings:
-        """These settings with a ``motor_lag`` left at ``None`` taken from the physics.
+        """These settings with a ``motor_lag`` and a ``drag`` left at ``None`` taken from the
+        physics.
 
-        The rotors' mean time constant where ``physics.motors`` is on, else 0; an explicit
-        value is kept. In the paper's (ideal) physics it resolves to 0, so its cascade is
-        unchanged.
+        ``motor_lag``: the rotors' mean time constant where ``physics.motors`` is on, else 0;
+        ``drag``: :func:`linear_drag` where ``physics.aero.rotor_drag`` is on, else 0. An
+        explicit value is kept. In the paper's (ideal) physics both resolve to 0, so its
+        cascade is unchanged.
 
         Args:
             physics: the mission's physics.
@@ -186,7 +227,13 @@ class MPCSettings:
                 lag = 0.5 * (float(up) + float(down))
             else:
                 lag = 0.0
-        return dataclasses.replace(self, motor_lag=lag)
+        drag = self.drag
+        if drag is None:
+            aero = physics.aero
+            drag = (0.0, 0.0, 0.0)
+            if aero is not None and aero.rotor_drag:
+                drag = linear_drag(airframe, aero.air_density)
+        return dataclasses.replace(self, motor_lag=lag, drag=drag)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> MPCSettings:

@@ -39,7 +39,8 @@ def prepare(
         apf: ``"improved"``, ``"classic"`` or ``"off"`` to override the field.
         physics: ``"ideal"`` or ``"realistic"`` to override ``physics.preset``.
         turbulence: Dryden turbulence of this intensity [m/s] on every axis, to override
-            ``physics.wind.turbulence.sigma`` (the rest of the mission's wind kept).
+            ``physics.wind.turbulence.sigma`` and the preset's (the rest of the mission's
+            wind kept; 0: calm air).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
 

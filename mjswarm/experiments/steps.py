@@ -198,8 +198,10 @@ def attitude_step(
     # the airframe and control period the simulation will use, without building it twice
     airframe = Airframe.from_model(prep.model, prefix=f"{mission.drones.names[0]}/")
     dt = mission.timing.dt_control
-    # typed when the mission was loaded: every registered controller's settings are there
-    inner = MPCController(airframe, mission.controller_settings["mpc"], dt=dt)
+    # typed when the mission was loaded: every registered controller's settings are there;
+    # the rotors' lag and drag taken from the physics flown, as the simulator's MPC does
+    settings = mission.controller_settings["mpc"].for_physics(mission.physics, airframe)
+    inner = MPCController(airframe, settings, dt=dt)
     ctrl = _AttitudeStep(
         inner, axis=ANGLES[axis], angle=np.deg2rad(angle_deg), t_step=t_step, dt=dt
     )

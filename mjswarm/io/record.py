@@ -83,7 +83,9 @@ crash keys: ``leader_path`` (the mission's ``leader.path``), ``clearance_range``
 ``max_tilt_deg``, ``max_rate``, ``on_crash``), ``crash_time`` (per drone, when it
 crashed [s], null if it did not) and ``crash_reason`` (per drone: ``obstacle``,
 ``drone``, ``floor``, ``tilt``, ``spin``, or ``""``). Since the physics presets:
-``physics`` (the mission's ``physics`` section as flown, ``preset`` always set).
+``physics`` (the mission's ``physics`` section as flown, ``preset`` always set; where the
+aerodynamics is on, ``wind`` is the wind resolved from the mission's keys and the preset's
+defaults: ``mean``, ``gusts``, ``turbulence`` with its ``sigma`` per axis).
 
 Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
 tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
@@ -620,6 +622,7 @@ class Recorder:
             "physics": {
                 **dict(mission.source.get("physics") or {}),
                 "preset": mission.physics.preset,
+                **_wind_meta(mission.physics),
             },
         }
         out.update(_crash_meta(sim))
@@ -667,6 +670,15 @@ class Recorder:
                 for key, value in constants.items():
                     with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
                         np.lib.format.write_array(f, value, allow_pickle=False)
+
+
+def _wind_meta(physics: Any) -> dict[str, Any]:
+    """``{"wind": ...}``, the wind the run flew in (the mission's keys and the preset's
+    defaults resolved), where the aerodynamics is on; nothing in the ideal physics."""
+    aero = getattr(physics, "aero", None)
+    if aero is None:
+        return {}
+    return {"wind": dataclasses.asdict(aero.wind)}
 
 
 def _crash_meta(sim: Any) -> dict[str, list[Any]]:

@@ -516,8 +516,9 @@ def with_physics(
         mission: the mission.
         preset: ``ideal`` or ``realistic``; None: the mission's.
         turbulence: Dryden turbulence of this intensity [m/s] on every axis
-            (``physics.wind.turbulence.sigma``, the rest of the mission's wind kept); None:
-            the mission's.
+            (``physics.wind.turbulence.sigma``, the rest of the mission's wind kept; 0: calm
+            air); None: the mission's, else the preset's
+            (:data:`~mjswarm.vehicle.physics.PRESET_TURBULENCE`: 1 m/s in ``realistic``).
     """
     source = dict(mission.source)
     section = dict(source.get("physics") or {})

@@ -241,6 +241,10 @@ class Simulation:
             if physics.sensors.enabled
             else None
         )
+        #: ``(N, 4)`` each drone's hover rotor speed [rad/s]: the rotors' start with dynamics
+        self._hover_speed = np.repeat(
+            np.array([af.hover_rotor_speed for af in self.airframes])[:, None], 4, axis=1
+        )
         self._vel_before = np.zeros((n, 3))
         #: what hooks see: a read-only view of this simulation
         self.view = SimView(self)
@@ -332,7 +336,9 @@ class Simulation:
         self._place(starts, start_yaw, obstacle_starts)
         self.rotor_speed = np.zeros((self.n, 4))
         if self.motors is not None:
-            self.motors.reset(0.0)
+            # a run starts in flight: each drone's rotors at its hover speed (from rest, a
+            # slow rotor would drop the drone while it spins up)
+            self.motors.reset(self._hover_speed)
         self.tick_count = 0
         self.version += 1
         self._world = None

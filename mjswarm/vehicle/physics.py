@@ -9,9 +9,12 @@
   (:class:`~mjswarm.vehicle.wind.WindSettings`).
 
 ``ideal`` (the default, the paper's physics): rotor speeds change at once, no
-aerodynamics, no wind. ``realistic``: all of them on, the airframe's coefficients;
-the air stays calm unless ``physics.wind`` says otherwise. Keys given under
-``physics.motors`` and ``physics.aero`` override the preset's defaults one by one.
+aerodynamics, no wind. ``realistic``: all of them on, the airframe's coefficients, in
+Dryden turbulence (:data:`PRESET_TURBULENCE`: sigma 1 m/s on every axis,
+MIL-F-8785C low-altitude scales, each drone's stream drawn from the run's seed). Keys
+given under ``physics.motors``, ``physics.aero`` and ``physics.wind`` override the
+preset's defaults one by one: a mission's ``physics.wind.turbulence.sigma`` (0: calm air)
+wins over the preset's, and its mean wind and gusts are kept.
 
 ``physics.sensors`` (:class:`~mjswarm.vehicle.sensors.SensorSettings`) is independent of
 the preset and off unless given: an IMU and position fixes with noise, bias and latency,
@@ -32,10 +35,16 @@ from mjswarm.vehicle.aero import Aerodynamics
 from mjswarm.vehicle.sensors import SensorSettings, sensor_settings
 from mjswarm.vehicle.wind import WindSettings
 
-__all__ = ["PRESETS", "MotorSettings", "PhysicsSettings", "physics_settings"]
+__all__ = ["PRESETS", "PRESET_TURBULENCE", "MotorSettings", "PhysicsSettings", "physics_settings"]
 
 #: the presets ``physics.preset`` names
 PRESETS = ("ideal", "realistic")
+
+#: each preset's Dryden turbulence intensity [m/s] on every axis, where the mission's
+#: ``physics.wind.turbulence.sigma`` does not give one. ``realistic``: 1 m/s, between
+#: MIL-F-8785C's low-altitude light and moderate turbulence (``sigma_w = 0.1 W_20``, the
+#: wind at 20 ft 15 knots for light, 30 for moderate: 0.77 and 1.54 m/s); ``ideal``: none
+PRESET_TURBULENCE = {"ideal": 0.0, "realistic": 1.0}
 
 _AERO_TERMS = ("body_drag", "rotor_drag", "translational_lift", "ground_effect", "downwash")
 
@@ -109,13 +118,21 @@ def physics_settings(
     raw_aero = dict(aero or {})
     if "wind" in raw_aero:
         raise ConfigError(f"{where}.aero.wind: the wind is physics.wind, not a key of aero")
-    wind_settings = settings_from_mapping(WindSettings, wind, f"{where}.wind")
+    # the mission's own wind (checked as given), and the same with the preset's turbulence
+    # where the mission gives no sigma
+    own_wind = settings_from_mapping(WindSettings, wind, f"{where}.wind")
+    wind_settings = _with_preset_turbulence(own_wind, wind, PRESET_TURBULENCE[preset])
     force = settings_from_mapping(
         Aerodynamics,
         {**dict.fromkeys(_AERO_TERMS, on), **raw_aero},
         f"{where}.aero",
     )
     force = dataclasses.replace(force, wind=wind_settings)
+    if not force.any_term:
+        # no term feels the air: the preset's turbulence has nothing to act through and is
+        # dropped; the mission's own wind is refused below
+        force = dataclasses.replace(force, wind=own_wind)
+        wind_settings = own_wind
     if not force.any_term and not force.ground_effect:
         if not wind_settings.calm:
             raise ConfigError(
@@ -129,3 +146,14 @@ def physics_settings(
             "body_drag, rotor_drag, translational_lift or downwash"
         )
     return PhysicsSettings(preset=preset, motors=motor, aero=force, sensors=sensing)
+
+
+def _with_preset_turbulence(own: WindSettings, raw: Any, sigma: float) -> WindSettings:
+    """``own`` with the preset's turbulence ``sigma`` where the mission's ``raw``
+    ``physics.wind`` gives no ``turbulence.sigma`` (its other turbulence keys kept)."""
+    turb = raw.get("turbulence") if isinstance(raw, Mapping) else None
+    if not sigma or (isinstance(turb, Mapping) and "sigma" in turb):
+        return own
+    return dataclasses.replace(
+        own, turbulence=dataclasses.replace(own.turbulence, sigma=(sigma, sigma, sigma))
+    )
