@@ -196,7 +196,7 @@ def _redraw(ov: Any, scn: Any, base: int, height: int) -> None:
 
 
 def pictures(scene_path: Path, args: argparse.Namespace, tmp: Path, out_dir: Path) -> list[Path]:
-    """One PNG per preset and camera (``chase`` with the default overlay, ``follow``)."""
+    """One PNG per preset and camera (``chase`` and ``follow``, with the default overlay)."""
     import numpy as np
     from PIL import Image
 
@@ -236,8 +236,9 @@ def pictures(scene_path: Path, args: argparse.Namespace, tmp: Path, out_dir: Pat
                 annotate=grab,
             )
             scn = pipe.scene(sim.data, cam, drone_pos=np.asarray(sim.view.pos))
-            if cam == "chase":
-                ov.draw(scn, frame_height=args.height)
+            # as sim --video draws them: the follow camera's drone without its marker
+            hide = (int(sim.mission.drones.leader),) if cam == "follow" else ()
+            ov.draw(scn, frame_height=args.height, hide_markers=hide)
             pipe.submit()
             pipe.close()
             img = Image.fromarray(got[0]).quantize(colors=96, method=Image.Quantize.FASTOCTREE)

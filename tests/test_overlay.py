@@ -109,6 +109,20 @@ def test_leader_ringed_only_with_markers(model) -> None:
     assert scene.ngeom == 0
 
 
+def test_hidden_markers_leave_out_the_followed_drone_only(model) -> None:
+    ov = Overlay(3, leader=1, trails=False, target=False)
+    pos = np.array([[0.0, 0.0, 5.0], [4.0, 0.0, 5.0], [8.0, 0.0, 5.0]])
+    ov.update(0.0, pos)
+    scene = _scene(model)
+    ov.draw(scene, camera_pos=np.array([4.0, -2.0, 6.0]), hide_markers=(1,))
+    spheres = _geoms(scene, SPHERE)
+    assert len(spheres) == 2 and not _geoms(scene, LINE)  # no leader marker, no ring
+    np.testing.assert_allclose([g.pos for g in spheres], pos[[0, 2]])
+    scene = _scene(model)
+    ov.draw(scene, camera_pos=np.array([4.0, -2.0, 6.0]), hide_markers=(2,))
+    assert len(_geoms(scene, SPHERE)) == 2 and len(_geoms(scene, LINE)) == 16  # ring kept
+
+
 def test_never_more_geoms_than_the_scene_holds(model) -> None:
     ov = Overlay(50, trail_seconds=15.0, ellipsoids=True)
     _fly(ov, 20.0)

@@ -76,8 +76,16 @@ def test_render_model_is_a_copy_with_the_preset(scene) -> None:
         gid = r.geom(f"{name}/canopy").id
         np.testing.assert_array_equal(r.geom_rgba[gid], colors[i])  # canopy in the drone's colour
     # physics arrays are bit-identical in the copy
-    for field in ("body_mass", "body_inertia", "geom_size", "geom_contype", "geom_conaffinity"):
+    for field in ("body_mass", "body_inertia", "geom_contype", "geom_conaffinity"):
         np.testing.assert_array_equal(getattr(r, field), getattr(m, field))
+    # geom sizes too, but a plane's third one: its rendering grid spacing, which no physics
+    # reads (MuJoCo's XML reference), raised to a quarter of its larger half-size
+    plane = np.asarray(m.geom_type) == 0
+    np.testing.assert_array_equal(r.geom_size[~plane], m.geom_size[~plane])
+    np.testing.assert_array_equal(r.geom_size[plane, :2], m.geom_size[plane, :2])
+    assert plane.sum() == 1 and m.geom_size[plane, 2] == 1.0
+    assert r.geom_size[plane, 2] == pytest.approx(m.geom_size[plane, :2].max() / 4)
+    assert (m.vis.quality.numquads, r.vis.quality.numquads) == (4, 1)
 
 
 def test_lod_hides_small_parts_of_far_drones_only(scene) -> None:
@@ -132,7 +140,9 @@ def test_blob_shadows_fade_with_height(scene) -> None:
     assert g0.rgba[3] == pytest.approx(SHADOW_RGBA[3])
     assert g1.rgba[3] == pytest.approx(SHADOW_RGBA[3] / 2)  # half at SHADOW_FADE
     np.testing.assert_allclose(g0.pos, [1.0, 2.0, 0.02])
-    np.testing.assert_allclose(g0.size[:2], [0.35, 0.35])
+    # a flat disc: 4 mm thick (a cylinder from mjv_initGeom would be as tall as it is wide)
+    assert g0.type == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+    np.testing.assert_allclose(g0.size, [0.35, 0.35, 0.002])
     full = mujoco.MjvScene(scene.model, 1)
     assert add_blob_shadows(full, pos, 0.35) == 1  # never past maxgeom
 
@@ -239,7 +249,7 @@ def test_blob_shadows_only_for_the_drones_nearest_the_camera(
         return [
             np.array(g.pos)
             for g in scn.geoms[: scn.ngeom]
-            if g.type == mujoco.mjtGeom.mjGEOM_CYLINDER and g.category == 4 and g.rgba[0] == 0
+            if g.type == mujoco.mjtGeom.mjGEOM_ELLIPSOID and g.category == 4 and g.rgba[0] == 0
         ]
 
     pipe = video.FramePipeline(
@@ -381,3 +391,70 @@ def test_culled_obstacles_leave_the_frame_pixel_identical(scene, tmp_path: Path)
     assert drones_out.tolist() == [False, True, True]  # behind; 59 deg aside (half-width 29)
     np.testing.assert_array_equal(scene.model.geom_rgba, rgba)  # the render copy's alpha only
     np.testing.assert_array_equal(frames[True], frames[False])
+
+
+def test_coarse_drones_draw_their_core_parts_as_cheaper_shapes(scene) -> None:
+    import mujoco
+
+    g = mujoco.mjtGeom
+    r = render_model(scene.model, QUALITIES["normal"])
+    lod = DroneLOD(r, scene.n, span=0.7, lod_px=30.0)
+    eye = np.zeros(3)
+    pos = np.array([[10.0, 0.0, 0.0], [0.0, 30.0, 0.0], [0.0, 0.0, 5.0]])
+    assert lod.apply(pos, eye, 45.0, 480) == 1  # 40.6, 13.5 and 81.1 px: the second is coarse
+    m = scene.model
+    for i, name in enumerate(scene.mission.drones.names):
+        arm, hub = r.geom(f"{name}/arm_x").id, r.geom(f"{name}/hub").id
+        assert (m.geom_type[arm], m.geom_type[hub]) == (g.mjGEOM_CAPSULE, g.mjGEOM_CYLINDER)
+        if i == 1:
+            # capsule radius 0.012 m, half-length 0.23 m: the box holding it, 0.242 m long
+            assert r.geom_type[arm] == g.mjGEOM_BOX
+            np.testing.assert_allclose(r.geom_size[arm], [0.012, 0.012, 0.242])
+            # cylinder radius 0.07 m, half-height 0.03 m: the ellipsoid with its outline
+            assert r.geom_type[hub] == g.mjGEOM_ELLIPSOID
+            np.testing.assert_allclose(r.geom_size[hub], [0.07, 0.07, 0.03])
+        else:
+            for gid in (arm, hub):
+                assert r.geom_type[gid] == m.geom_type[gid]
+                np.testing.assert_array_equal(r.geom_size[gid], m.geom_size[gid])
+    lod.apply(pos * 0.1, eye, 45.0, 480)  # all near: the true shapes back
+    np.testing.assert_array_equal(r.geom_type, m.geom_type)
+    plane = np.asarray(m.geom_type) == g.mjGEOM_PLANE
+    np.testing.assert_array_equal(r.geom_size[~plane], m.geom_size[~plane])
+
+
+@pytest.mark.usefixtures("renderer_available")
+@pytest.mark.parametrize("camera", ["chase", "top"])
+def test_coarse_floor_grid_and_box_faces_draw_the_same_picture(scene, camera: str) -> None:
+    """Under directional light a flat face looks the same drawn as one quad or many."""
+    import mujoco
+
+    data = mujoco.MjData(scene.model)
+    mujoco.mj_forward(scene.model, data)
+    coarse = render_model(scene.model, QUALITIES["normal"])
+    fine = render_model(scene.model, QUALITIES["normal"])
+    fine.vis.quality.numquads = scene.model.vis.quality.numquads
+    fine.geom_size[:] = scene.model.geom_size
+    assert (coarse.vis.quality.numquads, fine.vis.quality.numquads) == (1, 4)
+    frames = []
+    for model in (coarse, fine):
+        with mujoco.Renderer(model, 120, 160) as rnd:
+            rnd.update_scene(data, camera=camera)
+            frames.append(rnd.render().astype(int))
+    assert frames[0].std() > 5.0  # a picture, not a blank
+    assert np.abs(frames[0] - frames[1]).max() <= 2
+
+
+def test_render_copy_keeps_fine_grids_under_a_spot_light() -> None:
+    import mujoco
+
+    xml = """<mujoco><worldbody><light type="spot" pos="0 0 5"/>
+      <geom name="floor" type="plane" size="50 50 1"/>
+      <geom type="box" size="1 1 1" pos="0 0 1"/></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    r = render_model(m, QUALITIES["normal"])
+    assert r.vis.quality.numquads == m.vis.quality.numquads == 4  # a spot light varies
+    np.testing.assert_array_equal(r.geom_size, m.geom_size)  # across a face: kept
+    m.light_type[:] = mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    r = render_model(m, QUALITIES["normal"])
+    assert r.vis.quality.numquads == 1 and r.geom_size[0, 2] == 12.5

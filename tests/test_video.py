@@ -87,3 +87,20 @@ def test_unknown_camera(tmp_path: Path, tiny_yaml: Path, cli) -> None:
         assert name in lines[0]
     assert not out.exists()
     assert not list(tmp_path.glob(".*.part*"))
+
+
+def test_follow_camera_decorates_without_the_leaders_marker() -> None:
+    from types import SimpleNamespace
+
+    from mjswarm.cli.sim import _follow_decorate
+
+    seen: list[dict] = []
+
+    def decorate(scene: object, sim: object, **kw: object) -> None:
+        seen.append(kw)
+
+    sim = SimpleNamespace(mission=SimpleNamespace(drones=SimpleNamespace(leader=2)))
+    follow = _follow_decorate(decorate, sim)
+    follow("scene", sim)
+    assert seen == [{"hide_markers": (2,)}]
+    assert _follow_decorate(None, sim) is None

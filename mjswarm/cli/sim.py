@@ -79,15 +79,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=("ideal", "realistic"),
         metavar="PRESET",
         help="override the mission's physics.preset: ideal (the paper's rigid body) or "
-        "realistic (motor lag, drag, ground effect, downwash; see docs/physics.md)",
+        "realistic (motor lag, drag, ground effect, downwash, Dryden turbulence of 1 m/s; "
+        "see docs/physics.md)",
     )
     parser.add_argument(
         "--turbulence",
         type=nonnegative_float,
         metavar="SIGMA",
-        help="Dryden turbulence of this intensity [m/s] on every axis "
-        "(physics.wind.turbulence.sigma; the wind acts through the realistic preset's "
-        "aerodynamics: --physics realistic --turbulence 1)",
+        help="Dryden turbulence of this intensity [m/s] on every axis, over the mission's "
+        "physics.wind.turbulence.sigma and the preset's (1 in realistic); 0: calm air. The "
+        "wind acts through the realistic preset's aerodynamics: refused in ideal physics",
     )
     parser.add_argument(
         "--safety",
@@ -374,7 +375,7 @@ def _video_hooks(
     if not paths:
         return []
     from mjswarm.viz.overlay import drone_colors
-    from mjswarm.viz.video import VideoHook
+    from mjswarm.viz.video import FOLLOW_CAMERA, VideoHook
 
     decorate = annotate = caption = None
     colors = drone_colors(sim.n, sim.mission.drones.leader)
@@ -406,7 +407,7 @@ def _video_hooks(
             height=height,
             fps=fps,
             camera=camera,
-            decorate=decorate,
+            decorate=_follow_decorate(decorate, sim) if camera == FOLLOW_CAMERA else decorate,
             annotate=annotate,
             caption=caption,
             quality=quality,
@@ -414,6 +415,16 @@ def _video_hooks(
         )
         hooks.append(RenderGuard(hook, f"the {camera!r} video"))
     return hooks
+
+
+def _follow_decorate(decorate: Any, sim: Any) -> Any:
+    """The overlay's callback for the follow camera: the leader without its marker, which
+    would hide the drone that camera films from close by."""
+    if decorate is None:
+        return None
+    import functools
+
+    return functools.partial(decorate, hide_markers=(int(sim.mission.drones.leader),))
 
 
 def _interrupted(

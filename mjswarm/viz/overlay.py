@@ -313,8 +313,9 @@ class Overlay:
         self.slot_error = None if slot_error is None else np.asarray(slot_error, float)
         self.clearance = None if clearance is None else np.asarray(clearance, float)
 
-    def decorate(self, scene: Any, sim: Any) -> None:
-        """:class:`~mjswarm.viz.video.VideoHook` callback: read ``sim``, then :meth:`draw`."""
+    def decorate(self, scene: Any, sim: Any, *, hide_markers: tuple[int, ...] = ()) -> None:
+        """:class:`~mjswarm.viz.video.VideoHook` callback: read ``sim``, then :meth:`draw`
+        (``hide_markers`` as there)."""
         world = sim.world_state()
         pos = np.asarray(sim.pos)
         slot_error = None
@@ -337,7 +338,7 @@ class Overlay:
             if world.proximity is None
             else world.proximity.obstacles.nearest(self.n),
         )
-        self.draw(scene)
+        self.draw(scene, hide_markers=hide_markers)
 
     # ---------------------------------------------------------------- drawing
     def draw(
@@ -346,6 +347,7 @@ class Overlay:
         *,
         camera_pos: np.ndarray | None = None,
         frame_height: int | None = None,
+        hide_markers: tuple[int, ...] = (),
     ) -> int:
         """Append the decorations to ``scene`` (an ``mjvScene``); returns the geoms added.
 
@@ -358,6 +360,8 @@ class Overlay:
                 each span of a trail (one ``trail_seconds / trail_fade_steps`` time bin,
                 :func:`trail_spans`) whose inner points all lie within that many pixels of
                 the span's chord (:func:`trail_straight`) is drawn as that one chord.
+            hide_markers: drones drawn without their marker (and the leader without its ring):
+                the drone a close camera follows, which its own marker would hide.
         """
         import mujoco
 
@@ -392,11 +396,14 @@ class Overlay:
         if n_mark:
             radius = np.maximum(1.3 * self.drone_radius, self.marker_scale * dist)
             radius[self.leader] *= 1.25
+            hidden = set(int(i) for i in hide_markers)
             for i in range(min(n_mark, self.n)):
+                if i in hidden:
+                    continue
                 rgba = self.colors[i].copy()
                 rgba[3] = 0.45
                 w.sphere(self.pos[i], radius[i], rgba)
-            if 0 <= self.leader < self.n and n_mark > self.n:
+            if 0 <= self.leader < self.n and n_mark > self.n and self.leader not in hidden:
                 ring = _ring(self.pos[self.leader], 1.35 * radius[self.leader], _LEADER_RING)
                 rgba = np.array(LEADER_RING_RGBA, dtype=np.float32)
                 for s in range(_LEADER_RING):

@@ -17,7 +17,8 @@ Three presets (:data:`QUALITIES`; ``--quality`` on ``sim`` and ``replay``, missi
   geom per drone, far cheaper than a shadow map on software OpenGL), so that height reads;
 - ``lod_px``: level of detail: a drone whose span (twice the collision radius) covers fewer
   pixels than this at the frame's camera loses its small parts (motors, propeller discs,
-  canopy) and keeps hub and arms, the parts that show at that size (0: always full detail);
+  canopy) and keeps hub and arms, the parts that show at that size, drawn as cheaper shapes
+  (the arms as boxes, the hub as an ellipsoid: :func:`cheap_shapes`) (0: always full detail);
 - ``cull_px``: obstacles (and the target) are left out of a frame where they cannot show
   (:class:`ViewCull`): wholly outside the camera's view (when the preset casts no shadow map
   and has no reflections, whose off-screen objects could show), or covering fewer pixels
@@ -105,6 +106,9 @@ def render_model(
 ) -> Any:
     """A copy of ``model`` with the preset's visual settings, for rendering only.
 
+    Under directional light only (every scene the builder writes), flat faces are drawn with
+    few quads (:func:`_coarsen_flat_surfaces`): the same picture, far fewer triangles.
+
     Args:
         model: the simulated ``MjModel`` (not modified).
         preset: the render preset.
@@ -120,6 +124,8 @@ def render_model(
     # a large arena puts it metres away and cuts a close camera's view of the drone)
     extent = max(float(m.stat.extent), 1e-9)
     m.vis.map.znear = min(float(m.vis.map.znear), NEAR_CLIP / extent)
+    if _directional_only(m):
+        _coarsen_flat_surfaces(m)
     if preset.shadows and m.nlight:
         m.light_castshadow[:] = 0
         m.light_castshadow[_sun(m)] = 1
@@ -131,6 +137,42 @@ def render_model(
         for gid, front in _props(m, len(colors)):
             m.geom_rgba[gid] = PROP_FRONT_RGBA if front else PROP_RGBA
     return m
+
+
+#: a plane of the render copy is drawn as at most (PLANE_GRID + 2)^2 quads (MuJoCo pads the
+#: grid with one row each side); its grid spacing (``size[2]``) is raised to match
+PLANE_GRID = 4
+
+
+def _directional_only(m: Any) -> bool:
+    """Every light of ``m`` is directional (the headlight always is).
+
+    Then OpenGL's per-vertex lighting is the same at every vertex of a flat face (direction
+    and normal are fixed) but for the specular term, which MuJoCo lights for a local viewer;
+    on the floor's material it is too faint to show, so a flat face looks the same drawn as
+    one quad or as many (a test renders both and compares).
+    """
+    import mujoco
+
+    return bool(np.all(np.asarray(m.light_type) == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL))
+
+
+def _coarsen_flat_surfaces(m: Any) -> None:
+    """Draw flat faces with few quads: boxes with one per face, planes on a coarse grid.
+
+    MuJoCo subdivides a box face into ``numquads`` x ``numquads`` quads (4 x 4 by default)
+    and a plane into squares of side ``2 size[2]`` (the floor's ``size[2] = 1``: 126 x 126
+    quads, 32,000 triangles a frame on a 250 m floor, the largest single vertex load of the
+    hexagon frame). Under directional light only, the picture is the same either way (within
+    a level or two of 255, :func:`_directional_only`).
+    """
+    import mujoco
+
+    m.vis.quality.numquads = 1
+    for g in np.flatnonzero(np.asarray(m.geom_type) == mujoco.mjtGeom.mjGEOM_PLANE):
+        half = float(max(m.geom_size[g, 0], m.geom_size[g, 1]))
+        if half > 0:  # an infinite plane's grid follows zfar and the texture instead
+            m.geom_size[g, 2] = max(float(m.geom_size[g, 2]), half / PLANE_GRID)
 
 
 def apply_flags(scene: Any, preset: RenderQuality) -> None:
@@ -154,7 +196,10 @@ def add_blob_shadows(scene: Any, pos: np.ndarray, radius: float, floor_z: float 
     """Append one flat dark disc per drone on the floor below it; returns the discs added.
 
     Disc radius ``radius`` [m]; alpha ``0.45 / (1 + h / 20 m)`` at height ``h`` above the floor
-    (a drone on the floor casts the darkest one). Drones below the floor get none.
+    (a drone on the floor casts the darkest one). Drones below the floor get none. Each disc is
+    an ellipsoid 4 mm thick: black, so unlit and unshaded, it looks like a flat cylinder with
+    half the triangles (a closed cylinder is its side and two capped disks), drawn twice as
+    every translucent geom is.
     """
     import mujoco
 
@@ -170,7 +215,7 @@ def add_blob_shadows(scene: Any, pos: np.ndarray, radius: float, floor_z: float 
         rgba = np.array(SHADOW_RGBA, dtype=np.float32)
         rgba[3] = SHADOW_RGBA[3] / (1.0 + h[i] / SHADOW_FADE)
         centre = np.array([p[i, 0], p[i, 1], floor_z + 0.02])
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, size, centre, mat, rgba)
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_ELLIPSOID, size, centre, mat, rgba)
         g.category = mujoco.mjtCatBit.mjCAT_DECOR
         g.emission = 0.0
         g.specular = 0.0
@@ -275,6 +320,15 @@ class DroneLOD:
         self.coarse = np.zeros(self.ids.shape[0], dtype=bool)
         self._detail_off = np.zeros(self.ids.shape[0], dtype=bool)
         self.out = np.zeros(self.n, dtype=bool)
+        # the core parts of a coarse drone as cheaper primitives (see :func:`cheap_shapes`)
+        if self.core_ids.size:
+            self.core_type = np.asarray(model.geom_type)[self.core_ids].copy()
+            self.core_size = np.asarray(model.geom_size)[self.core_ids].copy()
+        else:
+            self.core_type = np.zeros((0, 0), dtype=np.int32)
+            self.core_size = np.zeros((0, 0, 3))
+        self.cheap_type, self.cheap_size = cheap_shapes(self.core_type, self.core_size)
+        self._cheap = np.zeros(self.core_ids.shape[0], dtype=bool)
 
     def pixels(self, pos: np.ndarray, eye: np.ndarray, fovy_deg: float, height: int) -> np.ndarray:
         """Span of each drone on screen [px] for drones at ``pos`` ``(N, 3)``."""
@@ -304,18 +358,58 @@ class DroneLOD:
         if self.core_ids.size and not np.array_equal(out, self.out):
             rgba[self.core_ids, 3] = np.where(out[self.has_core][:, None], 0.0, self.core_alpha)
         self.out = out.copy()
+        if self.lod_px > 0:
+            small = self.pixels(np.asarray(pos)[: self.n], eye, fovy_deg, height) < self.lod_px
+        else:
+            small = np.zeros(self.n, dtype=bool)
+        cheap = small[self.has_core]
+        if self.core_ids.size and not np.array_equal(cheap, self._cheap):
+            self.model.geom_type[self.core_ids] = np.where(
+                cheap[:, None], self.cheap_type, self.core_type
+            )
+            self.model.geom_size[self.core_ids] = np.where(
+                cheap[:, None, None], self.cheap_size, self.core_size
+            )
+            self._cheap = cheap
         if not self.ids.size:
             return 0
-        if self.lod_px > 0:
-            coarse = self.pixels(np.asarray(pos)[self.has], eye, fovy_deg, height) < self.lod_px
-        else:
-            coarse = np.zeros(self.ids.shape[0], dtype=bool)
+        coarse = small[self.has]
         off = coarse | out[self.has]
         if not np.array_equal(off, self._detail_off):
             rgba[self.ids, 3] = np.where(off[:, None], 0.0, self.alpha)
             self._detail_off = off
         self.coarse = coarse
         return int(coarse.sum())
+
+
+def cheap_shapes(types: np.ndarray, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The primitives a coarse drone's core parts are drawn as, and their sizes.
+
+    A capsule (radius ``r``, half-length ``l``) becomes the box ``(r, r, l + r)`` that holds
+    it, a cylinder (radius ``r``, half-height ``h``) the ellipsoid ``(r, r, h)``, with its
+    silhouette from above; other types stay. At the size of a coarse drone (its span under
+    ``lod_px``: an arm under a pixel wide, the hub a few pixels) they look the same, and MuJoCo
+    draws a box with 12 triangles (one quad a face, :func:`render_model` under directional
+    light; 192 otherwise) and an ellipsoid with ``2 numslices (numstacks - 1)`` (360 at
+    ``normal``), where a capsule or a closed cylinder takes ``4 numslices numstacks - 2
+    numslices`` (760 at ``normal``).
+
+    Args:
+        types: model geom types (any shape).
+        sizes: the matching ``geom_size`` rows (``types.shape + (3,)``).
+    """
+    import mujoco
+
+    g = mujoco.mjtGeom
+    t = np.asarray(types)
+    z = np.asarray(sizes, dtype=np.float64)
+    cap, cyl = t == int(g.mjGEOM_CAPSULE), t == int(g.mjGEOM_CYLINDER)
+    new_t = np.where(cap, int(g.mjGEOM_BOX), np.where(cyl, int(g.mjGEOM_ELLIPSOID), t))
+    r, half = z[..., 0], z[..., 1]
+    box = np.stack([r, r, half + r], axis=-1)
+    ell = np.stack([r, r, half], axis=-1)
+    new_z = np.where(cap[..., None], box, np.where(cyl[..., None], ell, z))
+    return new_t.astype(t.dtype), new_z
 
 
 def _padded(rows: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:

@@ -422,7 +422,7 @@ def render_video(
     import mujoco
 
     from mjswarm.io.atomic import atomic_path
-    from mjswarm.viz.video import FramePipeline, render_error
+    from mjswarm.viz.video import FOLLOW_CAMERA, FramePipeline, render_error
 
     model = rep.model
     data = mujoco.MjData(model)
@@ -464,8 +464,9 @@ def render_video(
                     feed(int(k))
                 for out, cam in enumerate(cameras):
                     scn = pipe.scene(data, cam, drone_pos=rep.rec["pos"][int(k)])
-                    if overlay is not None:
-                        overlay.draw(scn, frame_height=height)
+                    if overlay is not None:  # the follow camera's drone without its marker
+                        hide = (leader,) if cam == FOLLOW_CAMERA else ()
+                        overlay.draw(scn, frame_height=height, hide_markers=hide)
                     pipe.submit(out, overlay.caption() if annotate is not None else None)
                     rendered += 1
         finally:
