@@ -46,6 +46,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         fps_help="video frames per second",
     )
     parser.add_argument(
+        "--inset",
+        choices=("follow", "none"),
+        help="video: follow puts the follow camera's view of the leader in the bottom-right "
+        "corner of each video not filmed by it; none: no inset (default: the recording's "
+        "render.inset, follow)",
+    )
+    parser.add_argument(
         "--speed",
         type=positive_float,
         default=1.0,
@@ -129,6 +136,7 @@ def _run_video(args: argparse.Namespace) -> int:
         fps=fps,
         overlay=overlay,
         quality=quality,
+        inset=args.inset or render.inset,
     )
     wall = time.perf_counter() - wall
     if not args.quiet:

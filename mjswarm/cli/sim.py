@@ -69,6 +69,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         video_help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
         fps_help="video frames per second of simulated time (at most the control rate)",
     )
+    parser.add_argument(
+        "--inset",
+        choices=("follow", "none"),
+        help="follow: the follow camera's view of the leader in the bottom-right corner of "
+        "each video not filmed by it; none: no inset (default: the mission's render.inset, "
+        "follow)",
+    )
     parser.add_argument("--out", metavar="F", help="record the trajectory to F (.npz)")
     parser.add_argument("--metrics", metavar="F", help="write the run's metrics to F (.json)")
     parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds to simulate")
@@ -294,6 +301,7 @@ def run(args: argparse.Namespace) -> int:
     width, height = args.width or render.width, args.height or render.height
     fps = args.fps or render.fps
     quality = args.quality or render.quality
+    inset = args.inset or render.inset
     videos: list[Path] = []
     if video is not None:
         from mjswarm.viz.replay import check_cameras, video_paths
@@ -321,7 +329,7 @@ def run(args: argparse.Namespace) -> int:
         hooks: list[Any] = [] if recorder is None else [recorder]
         video_hooks = _video_hooks(
             args, sim, cameras, [stack.enter_context(atomic_path(p)) for p in videos],
-            width=width, height=height, fps=fps, quality=quality,
+            width=width, height=height, fps=fps, quality=quality, inset=inset,
         )  # fmt: skip
         hooks += video_hooks
         if not args.quiet and sys.stderr.isatty():
@@ -370,6 +378,7 @@ def _video_hooks(
     height: int,
     fps: int,
     quality: str,
+    inset: str = "none",
 ) -> list[RenderGuard]:
     """One guarded :class:`~mjswarm.viz.video.VideoHook` per camera, sharing one overlay."""
     if not paths:
@@ -412,6 +421,7 @@ def _video_hooks(
             caption=caption,
             quality=quality,
             colors=colors,
+            inset=inset,
         )
         hooks.append(RenderGuard(hook, f"the {camera!r} video"))
     return hooks

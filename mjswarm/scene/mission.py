@@ -302,6 +302,7 @@ class RenderSpec:
     width: int = 640
     height: int = 480
     quality: str = "normal"  # draft | normal | high (mjswarm.viz.quality.QUALITIES)
+    inset: str = "follow"  # follow | none: the follow camera in a corner of other cameras' videos
 
 
 @dataclass(frozen=True, eq=False)
@@ -926,6 +927,7 @@ def _render(s: Section) -> RenderSpec:
         width=s.integer("width", RenderSpec.width, minimum=16),
         height=s.integer("height", RenderSpec.height, minimum=16),
         quality=s.string("quality", RenderSpec.quality, choices=("draft", "normal", "high")),
+        inset=s.string("inset", RenderSpec.inset, choices=("follow", "none")),
     )
     s.done()
     return r

@@ -408,14 +408,16 @@ def render_video(
     overlay: Any = None,
     quality: Any = None,
     stats: dict[str, Any] | None = None,
+    inset: str = "none",
 ) -> int:
     """Render recorded ``samples`` from each camera into its file; returns frames rendered.
 
     Each file is written to a temporary sibling and renamed when every file is complete.
     Applying a sample and filling its scene overlap with drawing the previous frame and
     encoding (:class:`~mjswarm.viz.video.FramePipeline`). ``quality`` is the render preset
-    (name; default ``normal``); ``stats``, when given, receives the renderer's name and the
-    render thread's busy seconds.
+    (name; default ``normal``); ``inset`` ``"follow"`` draws the follow camera's view in a
+    corner of every other camera's frames (``"none"``: no inset); ``stats``, when given,
+    receives the renderer's name and the render thread's busy seconds.
     """
     import contextlib
 
@@ -452,6 +454,7 @@ def render_video(
                 span=2.0 * radius,
                 colors=colors,
                 annotate=annotate,
+                inset=inset,
             )
         except MjswarmError:
             raise

@@ -21,6 +21,10 @@ machine with a GPU and its vendor's EGL library, EGL renders on the GPU;
 
 Besides the scene's cameras, :data:`FOLLOW_CAMERA` (``follow``) is a close camera that tracks
 the leader from behind (a MuJoCo tracking camera, three drone spans away, 30 deg above).
+From any other camera a frame may carry an *inset* (``inset="follow"``): the follow camera's
+view drawn by the render thread into a bordered corner of the same offscreen buffer
+(:func:`inset_rect`) before the pixels are read back, so the swarm's video also shows the
+leader as a quadrotor at no cost of an extra frame copy.
 """
 
 from __future__ import annotations
@@ -114,6 +118,8 @@ def check_video_size(width: int, height: int) -> None:
 
 
 FOLLOW_CAMERA = "follow"
+#: what a video's inset shows: the follow camera, or nothing (``render.inset``, ``--inset``)
+INSETS = ("follow", "none")
 #: blob shadows are drawn for at most this many drones per frame, the nearest to the camera
 MAX_BLOB_SHADOWS = 64
 
@@ -129,6 +135,24 @@ def check_camera(model: Any, name: str) -> None:
     valid = camera_names(model)
     if name not in valid:
         raise ConfigError(f"unknown camera {name!r}; valid: {', '.join(valid)}")
+
+
+def inset_rect(width: int, height: int) -> tuple[tuple[int, int, int, int], int]:
+    """The inset's viewport in a ``width`` x ``height`` frame, and its border [px].
+
+    The inset is a quarter of the frame's width and height (the same aspect ratio), in the
+    bottom-right corner, ``width / 80`` pixels (at least 2) from the edges, with a border of
+    ``width / 320`` pixels (at least 1) around it. Returns ``((left, bottom, w, h), border)``
+    in OpenGL's window coordinates (origin at the bottom-left corner), the border outside
+    that rectangle.
+    """
+    w, h = max(width // 4, 8), max(height // 4, 6)
+    margin, border = max(2, width // 80), max(1, width // 320)
+    return (width - margin - border - w, margin + border, w, h), border
+
+
+#: the inset border's colour (RGB, 0..1): light grey, readable on sky and floor
+INSET_BORDER = (0.92, 0.92, 0.92)
 
 
 #: libx264's preset: ``superfast`` takes about 30 % less CPU than ``veryfast`` at the same
@@ -229,8 +253,14 @@ class _Follow:
         self.cam.elevation = -30.0
         self.body = leader_body
         self.azimuth: float | None = None
+        self.once_per_time = False  # turn at most once per simulated instant (the inset's)
+        self._time: float | None = None
 
     def update(self, data: Any) -> Any:
+        if self.once_per_time:
+            if self._time == float(data.time):
+                return self.cam
+            self._time = float(data.time)
         v = np.asarray(data.cvel[self.body, 3:5]) if self.body < len(data.cvel) else np.zeros(2)
         q = np.asarray(data.xquat[self.body])
         yaw = math.degrees(
@@ -260,6 +290,9 @@ class FramePipeline:
         colors: ``(N, 4)`` drone colours for the canopies (``None``: the airframe's).
         annotate: optional ``f(frame, caption) -> frame`` run on each rendered (top-down)
             frame with the ``caption`` given to :meth:`submit`.
+        inset: ``"follow"``: a frame from any camera but ``follow`` carries the follow
+            camera's view in its corner (:func:`inset_rect`; drones and scene, no overlay);
+            ``"none"`` (default): none.
     """
 
     SLOTS = 2
@@ -279,6 +312,7 @@ class FramePipeline:
         colors: np.ndarray | None = None,
         annotate: Callable[[np.ndarray, Any], np.ndarray] | None = None,
         max_geom: int = 10000,
+        inset: str = "none",
     ) -> None:
         import mujoco
 
@@ -286,6 +320,8 @@ class FramePipeline:
         from mjswarm.viz.quality import quality as get_quality
 
         check_video_size(width, height)
+        if inset not in INSETS:
+            raise ConfigError(f"unknown inset {inset!r}; valid: {', '.join(INSETS)}")
         self.preset = get_quality(quality)
         self.width, self.height, self.fps = width, height, fps
         self.model = render_model(model, self.preset, colors=colors)
@@ -306,6 +342,19 @@ class FramePipeline:
         self.option = mujoco.MjvOption()
         self.option.sitegroup[:] = 0  # sites (IMU, rotor frames) are not for videos
         self._follow = _Follow(self.model, leader + 1, span) if self.n else None
+        # the inset: its own follow camera (turning once per instant, however many cameras
+        # a replay films it from) and scenes, one per slot, drawn with the slot's frame
+        self.inset = inset == "follow" and self.n > 0
+        self.inset_rect, self.inset_border = inset_rect(width, height)
+        self._inset_follow: _Follow | None = None
+        self.inset_scenes: list[Any] = []
+        if self.inset:
+            self._inset_follow = _Follow(self.model, leader + 1, span)
+            self._inset_follow.once_per_time = True
+            self.inset_scenes = [
+                mujoco.MjvScene(self.model, maxgeom=max_geom) for _ in range(self.SLOTS)
+            ]
+        self._inset_slot = False
         self._cams: dict[str, Any] = {}
         self._free: queue.Queue[int] = queue.Queue()
         for k in range(self.SLOTS):
@@ -358,12 +407,10 @@ class FramePipeline:
     def scene(self, data: Any, camera: str, *, drone_pos: np.ndarray | None = None) -> Any:
         """Wait for a free scene, fill it from ``data`` seen from ``camera`` and return it.
 
-        The caller may append geoms (overlay) before :meth:`submit`.
+        The caller may append geoms (overlay) before :meth:`submit`. With an inset and a
+        camera other than ``follow``, the slot's inset scene is filled too (from the follow
+        camera, with its own level of detail and culling, and no overlay).
         """
-        import mujoco
-
-        from mjswarm.viz.quality import outside_view
-
         self._raise()
         cam = self.camera(camera)
         if cam is None:
@@ -372,9 +419,47 @@ class FramePipeline:
         slot = self._free.get()
         self._raise()
         scn = self.scenes[slot]
+        self._inset_slot = self.inset and camera != FOLLOW_CAMERA
+        if self._inset_slot:
+            assert self._inset_follow is not None
+            _, _, w, h = self.inset_rect
+            self._fill(
+                self.inset_scenes[slot], data, self._inset_follow.update(data), w, h, drone_pos
+            )
+        self.culled = self._fill(scn, data, cam, self.width, self.height, drone_pos)
+        self._slot = slot
+        return scn
+
+    def _fill(
+        self,
+        scn: Any,
+        data: Any,
+        cam: Any,
+        width: int,
+        height: int,
+        drone_pos: np.ndarray | None,
+    ) -> int:
+        """Fill ``scn`` from ``cam`` for a view of ``width`` x ``height`` pixels: level of
+        detail, culling, ``mjv_updateScene``, the preset's flags and blob shadows. Returns
+        the number of obstacle geoms culled.
+
+        Level of detail and culling set the render model's geoms for this view just before
+        ``mjv_updateScene`` copies them into the scene, so the main view and the inset each
+        get their own (the same :class:`DroneLOD` and :class:`ViewCull`, whose caches then
+        follow the model).
+        """
+        import mujoco
+
+        from mjswarm.viz.quality import add_blob_shadows, apply_flags, outside_view
+
+        culled = 0
         if self.cull.ids.size or (self.n and (self.lod.lod_px > 0 or self.cull.frustum)):
             mujoco.mjv_updateCamera(self.model, data, cam, scn)
-            self.culled = self.cull.apply(data, scn.camera[0])
+            self.cull.width, self.cull.height = width, height
+            try:
+                culled = self.cull.apply(data, scn.camera[0])
+            finally:
+                self.cull.width, self.cull.height = self.width, self.height
         if self.n and (self.lod.lod_px > 0 or self.cull.frustum):
             eye = 0.5 * (np.asarray(scn.camera[0].pos) + np.asarray(scn.camera[1].pos))
             fovy = (
@@ -389,14 +474,12 @@ class FramePipeline:
                     np.asarray(pos)[: self.lod.n],
                     self.lod.bound,
                     scn.camera[0],
-                    self.width / self.height,
+                    width / height,
                 )
-            self.lod.apply(pos, eye, fovy, self.height, out)
+            self.lod.apply(pos, eye, fovy, height, out)
         mujoco.mjv_updateScene(
             self.model, data, self.option, None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn
         )
-        from mjswarm.viz.quality import add_blob_shadows, apply_flags
-
         apply_flags(scn, self.preset)
         if self.preset.blob_shadows and self.n:
             pos = np.asarray(data.xpos[1 : self.n + 1] if drone_pos is None else drone_pos)
@@ -405,15 +488,14 @@ class FramePipeline:
                 dist = np.linalg.norm(pos - eye, axis=1)
                 pos = pos[np.argpartition(dist, MAX_BLOB_SHADOWS)[:MAX_BLOB_SHADOWS]]
             add_blob_shadows(scn, pos, 0.5 * self.span)
-        self._slot = slot
-        return scn
+        return culled
 
     def submit(self, out: int = 0, caption: Any = None) -> None:
         """Hand the scene last returned by :meth:`scene` to the renderer, for encoder ``out``."""
         slot, self._slot = self._slot, -1
         if slot < 0:
             raise RuntimeError("submit() without scene()")
-        self._jobs.put((slot, out, caption))
+        self._jobs.put((slot, out, caption, self._inset_slot))
         self.frames += 1
 
     def close(self) -> None:
@@ -464,19 +546,26 @@ class FramePipeline:
             return
         self._ready.set()
         rect = mujoco.MjrRect(0, 0, self.width, self.height)
+        left, bottom, w, h = self.inset_rect
+        b = self.inset_border
+        inner = mujoco.MjrRect(left, bottom, w, h)
+        outer = mujoco.MjrRect(left - b, bottom - b, w + 2 * b, h + 2 * b)
         buf = np.empty((self.height, self.width, 3), dtype=np.uint8)
         try:
             while True:
                 job = self._jobs.get()
                 if job is None:
                     break
-                slot, out, caption = job
+                slot, out, caption, with_inset = job
                 if self._error is not None:
                     self._free.put(slot)
                     continue
                 try:
                     t0 = time.perf_counter()
                     mujoco.mjr_render(rect, self.scenes[slot], ctx)
+                    if with_inset:  # into a corner of the same buffer, before the read-back
+                        mujoco.mjr_rectangle(outer, *INSET_BORDER, 1.0)
+                        mujoco.mjr_render(inner, self.inset_scenes[slot], ctx)
                     mujoco.mjr_readPixels(buf, None, rect, ctx)
                     self.render_s += time.perf_counter() - t0
                     self._free.put(slot)
@@ -519,6 +608,8 @@ class VideoHook:
             simulation's thread, whose value ``annotate`` receives (default: ``None``).
         quality: the render preset (name or :class:`~mjswarm.viz.quality.RenderQuality`).
         colors: ``(N, 4)`` drone colours for the canopies (``None``: the airframe's).
+        inset: ``"follow"``: the follow camera's view in a corner of each frame (unless
+            ``camera`` is ``follow``); ``"none"`` (default): no inset.
     """
 
     def __init__(
@@ -534,9 +625,13 @@ class VideoHook:
         caption: Callable[[Any], Any] | None = None,
         quality: Any = None,
         colors: np.ndarray | None = None,
+        inset: str = "none",
     ) -> None:
         check_video_size(width, height)
         from mjswarm.viz.quality import quality as get_quality
+
+        if inset not in INSETS:
+            raise ConfigError(f"unknown inset {inset!r}; valid: {', '.join(INSETS)}")
 
         self.path = path
         self.width, self.height, self.fps = width, height, fps
@@ -546,6 +641,7 @@ class VideoHook:
         self.caption = caption
         self.quality = get_quality(quality)
         self.colors = colors
+        self.inset = inset
         self.pipeline: FramePipeline | None = None
         self._next = 0.0
         self._frames = 0
@@ -567,6 +663,7 @@ class VideoHook:
             span=2.0 * float(sim.airframe.collision_radius),
             colors=self.colors,
             annotate=self.annotate,
+            inset=self.inset,
         )
         self._next = 0.0
         self._frame(sim)
