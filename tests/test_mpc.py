@@ -508,3 +508,49 @@ def test_recovers_from_45_degree_tilt(model, airframe, euler0) -> None:
     assert flight.rotor_speed.max() <= airframe.max_rotor_speed * (1 + 1e-12)
     assert np.abs(flight.euler[-1]).max() < np.deg2rad(1.0)
     assert np.linalg.norm(flight.pos[-1]) < 0.02
+
+
+def _heading_run(tilt_heading: str | None, safety: bool) -> tuple[np.ndarray, np.ndarray]:
+    """One drone turned 90 deg from its reference heading (yaw 0) is asked to fly +x.
+
+    Returns the displacement after 0.4 s and the yaw then [rad]."""
+    from mjswarm.scene.builder import build_scene
+    from mjswarm.scene.mission import mission_from_dict
+    from mjswarm.sim.simulation import Simulation
+
+    mpc: dict = {} if tilt_heading is None else {"tilt_heading": tilt_heading}
+    mission = {
+        "name": "heading",
+        "timing": {"duration": 1.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 20]},
+        "drones": {"start": [[0.0, 0.0, 5.0]]},
+        "planner": {"type": "none"},
+        "leader": {"path": "target", "speed": 2.0},
+        "target": {"pos": [10.0, 0.0, 5.0]},
+        "controller": {"type": "mpc", "mpc": mpc},
+        "safety": {"enabled": safety},
+    }
+    sim = Simulation(build_scene(mission_from_dict(mission)))
+    sim.reset(start_yaw=np.array([np.pi / 2]))
+    sim.run(0.4)
+    from mjswarm.rotations import quat_to_euler
+
+    state = sim.drone_state()
+    yaw = quat_to_euler(state.quat)[0, 2]
+    return state.pos[0] - np.array([0.0, 0.0, 5.0]), np.array(yaw)
+
+
+def test_the_tilt_at_the_measured_heading_flies_where_the_command_asks() -> None:
+    """With the yaw 90 deg off its reference, the paper's cascade (the tilt computed at the
+    reference's heading) accelerates the drone sideways; at the measured heading it goes
+    where it is asked (+x). The paper airframe's yaw torque is small: after 0.4 s the yaw
+    is still far from 0, so the two differ."""
+    moved_ref, yaw = _heading_run("reference", safety=False)
+    moved_meas, _ = _heading_run("measured", safety=False)
+    assert abs(float(yaw)) > np.deg2rad(45)  # still turned
+    assert abs(moved_ref[1]) > 2.0 * abs(moved_ref[0]) and abs(moved_ref[1]) > 0.05  # sideways
+    assert moved_meas[0] > 0.05 and abs(moved_meas[1]) < 0.2 * moved_meas[0]  # straight on
+    # the default follows the safety filter: on -> measured, off -> reference
+    np.testing.assert_array_equal(_heading_run(None, safety=False)[0], moved_ref)
+    on, _ = _heading_run(None, safety=True)
+    assert on[0] > 0.05 and abs(on[1]) < 0.2 * on[0]

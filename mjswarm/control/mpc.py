@@ -436,6 +436,17 @@ class MPCController:
             # the safety filter's constraints, if any
             self._acc_cmd = apply_constraints(acc, ref.constraints)
             self._x_prev = x
+        if self.settings.tilt_heading == "measured":
+            # the tilt at the drone's own heading: the thrust points where the command
+            # asks even while the yaw lags its reference
+            heading = quat_to_euler(state.quat)[:, 2]
+            thrust, roll, pitch = acceleration_to_attitude(
+                self._acc_cmd, heading, self.airframe, self.limit
+            )
+            euler_ref = np.stack([roll, pitch, np.asarray(ref.yaw, dtype=np.float64)], axis=1)
+            wrench = self.attitude_wrench(state, thrust, euler_ref, yaw_rate=ref.yaw_rate)
+            self._thrust_dir = _thrust_direction(np.stack([roll, pitch, heading], axis=1))
+            return wrench
         thrust, roll, pitch = acceleration_to_attitude(
             self._acc_cmd, ref.yaw, self.airframe, self.limit
         )

@@ -130,6 +130,12 @@ class MPCSettings:
             (unused where ``motor_lag`` is 0). ``None`` (the default): the physics' own,
             :func:`linear_drag` of the airframe where ``physics.aero.rotor_drag`` is on,
             else 0.
+        tilt_heading: the heading at which the commanded world acceleration becomes roll
+            and pitch: ``"reference"`` (the reference's yaw, the paper's cascade) or
+            ``"measured"`` (the drone's own yaw, so that the thrust points where the
+            command asks even while the yaw lags its reference). ``None`` (the default):
+            ``"measured"`` where the safety filter runs (its guarantee is about the
+            world-frame acceleration), else ``"reference"``.
     """
 
     pos_horizon: float = 2.5
@@ -152,8 +158,13 @@ class MPCSettings:
     speed_lead: float = 0.6
     motor_lag: float | None = None
     drag: Any = None
+    tilt_heading: str | None = None
 
     def __post_init__(self) -> None:
+        if self.tilt_heading not in (None, "reference", "measured"):
+            raise ConfigError(
+                f"tilt_heading must be reference, measured or null, got {self.tilt_heading!r}"
+            )
         if self.drag is not None:
             values = self.drag if np.ndim(self.drag) else [self.drag] * 3
             if any(isinstance(v, bool) for v in np.asarray(values, dtype=object).ravel()):

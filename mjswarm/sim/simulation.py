@@ -768,6 +768,11 @@ def controller_settings(mission: Mission, airframe: Airframe) -> object:
         settings = dataclasses.replace(settings, max_speed=mission.apf_settings.max_speed)
     if hasattr(settings, "for_physics"):  # settings that follow the physics flown (MPC)
         settings = settings.for_physics(mission.physics, airframe)
+    if getattr(settings, "tilt_heading", "") is None:  # the MPC: see MPCSettings.tilt_heading
+        filtered = mission.safety.active(mission.planner)
+        settings = dataclasses.replace(
+            settings, tilt_heading="measured" if filtered else "reference"
+        )
     return settings
 
 
