@@ -221,6 +221,36 @@ def test_rows_are_decentralised_and_pairs_share_the_bound() -> None:
     np.testing.assert_allclose(cons.normals[2][used[2]], [[0.0, 0.0, 1.0]])  # the floor: push up
 
 
+def test_stacked_drones_are_kept_apart_by_their_collision_radius() -> None:
+    # flat rotor disks (radius 0.35 m, 2 cm thick): one hovers, the other comes straight
+    # down onto it at 2 m/s. Their exact distance is the vertical gap less 4 cm, so the
+    # shapes alone let them stack 0.34 m apart, centre to centre (less than two collision
+    # radii: the verdict's "drones too close"); with the radius the centres keep
+    # 2 r + margin.
+    r, half, dt = 0.35, 0.02, 0.004
+    s = SafetySettings(enabled=True, lead=0.3, sensing_range=6.0)
+    least = {}
+    for radius in (None, r):
+        filt = SafetyFilter(s, 2, radius)
+        pos = np.array([[0.0, 0.0, 5.0], [0.0, 0.0, 8.0]])
+        vel = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -2.0]])
+        low = np.inf
+        for _ in range(int(6.0 / dt)):
+            gap = pos[1, 2] - pos[0, 2]
+            low = min(low, gap)
+            up = np.array([0.0, 0.0, 1.0])
+            prox = _proximity(2, 0, [(0, 1, gap - 2 * half, up)])
+            acc = 1.5 * (np.array([[0.0, 0, 5.0], [0.0, 0, 5.0]]) - pos) - 2.0 * vel
+            acc = apply_constraints(
+                acc, filt.constraints(_state(pos, vel), _world(prox, np.zeros((0, 3))))
+            )
+            pos = pos + vel * dt + 0.5 * acc * dt * dt
+            vel = vel + acc * dt
+        least[radius] = low
+    assert least[None] < 2 * r  # the shapes alone: stacked too close
+    assert least[r] >= 2 * r + s.drone_margin - SAMPLING_TOLERANCE, least
+
+
 # ------------------------------------------------- the guarantee, double integrators
 DRONE_R = 0.35
 
@@ -254,7 +284,7 @@ def _fly(
     pos, vel = pos.copy(), np.zeros_like(pos)
     owner = spheres[:, 0].astype(np.intp)
     centres, radii, svel = spheres[:, 1:4].copy(), spheres[:, 4], spheres[:, 5:8].copy()
-    filt = SafetyFilter(settings, n) if settings is not None else None
+    filt = SafetyFilter(settings, n, DRONE_R) if settings is not None else None
     pair_min, surf_min = np.full(len(pairs), np.inf), np.full(n, np.inf)
     i, j = pairs[:, 0], pairs[:, 1]
     down = np.tile([0.0, 0.0, -1.0], (n, 1))

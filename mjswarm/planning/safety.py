@@ -154,16 +154,30 @@ def barrier_rows(
 class SafetyFilter:
     """Per-drone barrier constraints on the commanded accelerations, each tick.
 
+    Between two drones the gap is the lesser of their collision geometries' exact
+    distance and their centres' distance less both ``radius``: the keep-out of each drone
+    is the sphere of its collision radius as well as its own shape, so that two drones
+    are kept ``2 r + drone_margin`` apart centre to centre, as the mission's verdict
+    counts them (a flat rotor disk stacked 0.4 m under another is clear of it, and in
+    its downwash).
+
     Args:
         settings: margins, braking, gain, sensing range.
         n: number of drones.
+        radius: each drone's collision radius [m], scalar or ``(N,)``; None: the drones'
+            exact distances alone.
     """
 
-    def __init__(self, settings: SafetySettings, n: int) -> None:
+    def __init__(
+        self, settings: SafetySettings, n: int, radius: np.ndarray | float | None = None
+    ) -> None:
         self.settings = settings
         self.n = int(n)
         self._limit = np.full(self.n, settings.max_acc)
         self._limit.setflags(write=False)
+        self._radius = (
+            None if radius is None else np.broadcast_to(np.asarray(radius, float), (self.n,))
+        )
 
     def constraints(self, state: DroneState, world: WorldState) -> AccelerationConstraints:
         """The constraints of this instant, ``K`` rows per drone (padded with unused rows).
@@ -200,12 +214,22 @@ class SafetyFilter:
         )
         # drones: both sides, each half of the pair's bound (n from ``drone`` to ``other``)
         pairs = prox.drones
-        close = pairs.dist <= s.sensing_range
+        dist_d, dir_d = pairs.dist, pairs.direction
+        if self._radius is not None and dist_d.size:
+            # the centres' spheres where they are nearer than the shapes
+            pos = np.asarray(state.pos, dtype=np.float64)
+            g = pos[pairs.other] - pos[pairs.drone]
+            centre = np.sqrt(np.einsum("pj,pj->p", g, g))
+            sphere = centre - self._radius[pairs.drone] - self._radius[pairs.other]
+            use = (sphere < dist_d) & (centre > 1e-9)
+            dist_d = np.where(use, sphere, dist_d)
+            dir_d = np.where(use[:, None], g / np.maximum(centre, 1e-9)[:, None], dir_d)
+        close = dist_d <= s.sensing_range
         i, j = pairs.drone[close], pairs.other[close]
-        dij = pairs.direction[close]
+        dij = dir_d[close]
         rate_d = np.einsum("pj,pj->p", dij, vel[j] - vel[i])
         beta_d = 0.5 * barrier_rows(
-            pairs.dist[close],
+            dist_d[close],
             rate_d,
             margin=s.drone_margin,
             braking=2.0 * s.max_acc,

@@ -170,7 +170,11 @@ class Simulation:
         sensing = float(getattr(self.planner, "sensing_range", 0.0) or 0.0)
         #: the safety filter (``safety:``; on by default for ``guided``), or None
         self.safety = (
-            SafetyFilter(mission.safety, n) if mission.safety.active(mission.planner) else None
+            SafetyFilter(
+                mission.safety, n, np.array([af.collision_radius for af in self.airframes])
+            )
+            if mission.safety.active(mission.planner)
+            else None
         )
         if self.safety is not None:
             sensing = max(sensing, mission.safety.sensing_range)
