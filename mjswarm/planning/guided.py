@@ -12,13 +12,18 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
    the leader's yaw frame about the leader's reference, scaled down (to
    ``min_scale`` at least) until every slot is in free space and in line of sight
    of the leader. Where no scale fits, the followers file in a line along the
-   track the leader flew, ``file_spacing`` apart, the most forward slot first. The
-   formation grows back at ``grow_rate`` in the open. Once the leader is at its goal
-   the file stops moving: a follower that cannot fly straight to its slot then takes
-   a guide path of its own to it.
-3. **Deadlock handling**: a drone far from its goal that gets no closer for
-   ``stuck_time`` side-steps: its goal moves ``side_step`` to its right for a
-   while. Every drone turns the same way, so symmetric crossings unlock.
+   track the leader flew (its positions, which the safety filter let it reach),
+   ``file_spacing`` apart, the most forward slot first; a follower whose goal is a
+   track point that stays put (further back than its place in the file) is not
+   given the leader's velocity. The formation grows back at ``grow_rate`` in the
+   open. Once the leader is at its goal the file stops moving: a follower that
+   cannot fly straight to its slot then takes a guide path of its own to it.
+3. **Deadlock handling**: a drone far from where it flies to (its goal; on a way of
+   its own, its slot) that gets no closer for ``stuck_time`` side-steps: its goal
+   moves ``side_step`` to its right for a while. Every drone turns the same way, so
+   symmetric crossings unlock. A drone parked at its goal within ``YIELD_REACH`` of
+   a side-stepping one gives way: its goal steps ``side_step`` away from it (a
+   follower parked in a gap's mouth otherwise holds the next one in the gap).
 4. Then as the paper's planner: the field on every reference (the other drones;
    the obstacle surfaces only with ``obstacle_field``), speed and acceleration
    limits, references tied to the drones
@@ -50,6 +55,8 @@ CHECK_PERIOD = 0.05
 SIGHT = 12.0
 #: room [m] beyond the safety filter's margin on the ways out of pockets
 TIGHT_SLACK = 0.05
+#: a drone parked at its goal within this distance [m] of a stuck one gives way
+YIELD_REACH = 2.0
 #: a follower on a path of its own aims this far along it, in lookaheads: the farthest seen
 OWN_WAY_CARROTS = np.array([1.0, 0.5, 0.25])
 
@@ -130,6 +137,7 @@ class GuidedPlanner(MissionPlanner):
         self._anchor = state.pos.copy()
         self._anchor_t = np.full(self.n, world.time)
         self._last_goals = state.pos.copy()
+        self._dest = state.pos.copy()  # what each drone flies to (its slot on a way of its own)
         self._side_until = np.full(self.n, -np.inf)
         self.deadlocks = 0
         self.replans = 0
@@ -138,7 +146,7 @@ class GuidedPlanner(MissionPlanner):
         self._fit: float | None = 1.0
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
-        self._track: tuple[np.ndarray, np.ndarray] | None = None
+        self._track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._tight_grid: GuideGrid | None = None
         self._replan(world, goal)
 
@@ -208,7 +216,7 @@ class GuidedPlanner(MissionPlanner):
             goals[lead, 2] = goal_pos[2]
             vels[lead, :2] = tangent * self.leader_speed
             vels[lead, 2] = 0.0
-        self._record_trail(ref[lead])
+        self._record_trail(state.pos[lead])  # where the leader flew (the filter let it)
         # the followers: slots scaled to fit, or a file along the leader's track
         c, s = np.cos(yaw), np.sin(yaw)
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -238,20 +246,26 @@ class GuidedPlanner(MissionPlanner):
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
+        vels[followers] = self.ref_vel[lead]
+        own: dict[int, np.ndarray] = {}
         if blocked.any() and arrived and not self.filing:
             # the leader is at its goal, so the file behind it no longer moves: each
             # follower that cannot fly straight to its slot takes a guide path to it
             self._track = None
             for i in followers[blocked]:
                 goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+                own[int(i)] = slots[i]
         elif blocked.any():
             who = followers[blocked]
             if check or self._track is None or not np.array_equal(self._track[0], who):
-                self._track = (who, self._track_goals(state, ref[lead], who, world.time))
+                self._track = (who, *self._track_goals(state, ref[lead], who, world.time))
             goals[who] = self._track[1]
+            # a goal that stays put (a track point further back, the carrot of a way of
+            # its own) has no velocity: the leader's would draw the reference past it,
+            # held a lead away beyond a trunk while the drone waits at the trunk
+            vels[who[~self._track[2]]] = 0.0
         else:
             self._track = None
-        vels[followers] = self.ref_vel[lead]
         # deadlocks: a stuck drone's goal steps to its right for a while
         side = world.time < self._side_until
         if side.any():
@@ -259,7 +273,23 @@ class GuidedPlanner(MissionPlanner):
             right = np.column_stack([away[:, 1], -away[:, 0], np.zeros(int(side.sum()))])
             norm = np.linalg.norm(right, axis=1, keepdims=True)
             goals[side] += g.side_step * right / np.maximum(norm, 1e-9)
+            # and a drone parked at its goal beside a stuck one gives way: its goal steps
+            # away from the stuck drone (one in a gap's mouth holds the next one in the gap)
+            gap = state.pos[:, None, :2] - state.pos[None, side, :2]  # (N, S, 2)
+            dist = np.linalg.norm(gap, axis=2)
+            parked = np.linalg.norm(goals - state.pos, axis=1) < 1.0
+            near = (dist < YIELD_REACH) & (dist > 1e-9) & (parked & ~side)[:, None]
+            if near.any():
+                push = np.where(near[..., None], gap / np.maximum(dist, 1e-9)[..., None], 0.0)
+                step = push.sum(axis=1)
+                size = np.linalg.norm(step, axis=1, keepdims=True)
+                goals[:, :2] += g.side_step * step / np.maximum(size, 1e-9) * (size > 0)
         self._last_goals = goals
+        # stuck or not is judged by where a drone flies to: on a way of its own, its slot
+        # (not the carrot just ahead of it)
+        self._dest = goals.copy()
+        for i, slot in own.items():
+            self._dest[i] = slot
         return goals, vels, yaw, yaw_rate
 
     def _fitting_scale(self, centre: np.ndarray, turned: np.ndarray) -> float | None:
@@ -286,18 +316,24 @@ class GuidedPlanner(MissionPlanner):
 
     def _track_goals(
         self, state: DroneState, leader: np.ndarray, who: np.ndarray, world_time: float
-    ) -> np.ndarray:
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Goals on the leader's track for the followers ``who`` (indices).
 
         Each follower is drawn to the point of the track nearest the leader that it can
         see, but at least its rank times ``file_spacing`` behind the leader (the file's
         order); one that sees none follows a guide path of its own back to the track.
+
+        Returns:
+            the goals ``(len(who), 3)``, and which of them keep their distance behind
+            the leader (moving with it, the others stay where they are on the track or
+            are a carrot of the follower's own way).
         """
         assert self.grid is not None
         trail = np.array([leader, *self._trail[::-1]])  # the leader first, then back
         seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
         behind = np.concatenate([[0.0], np.cumsum(seg)])  # track length behind the leader
         out = np.empty((who.size, 3))
+        moving = np.zeros(who.size, dtype=bool)
         for k, i in enumerate(who):
             want = self._rank[i] * self.guided.file_spacing
             cand = np.flatnonzero(behind >= want)
@@ -328,11 +364,13 @@ class GuidedPlanner(MissionPlanner):
                 continue
             # on the file's spacing: between the track points about it
             out[k] = trail[j]
+            moving[k] = j == 0 or behind[j] <= want
             if j > 0 and behind[j] > want:
                 f = (behind[j] - want) / max(seg[j - 1], 1e-9)
                 if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
                     out[k] = trail[j] + f * (trail[j - 1] - trail[j])
-        return out
+                    moving[k] = True
+        return out, moving
 
     def _tight(self) -> GuideGrid:
         """The guide's grid for the ways out of pockets, made when first needed.
@@ -395,7 +433,7 @@ class GuidedPlanner(MissionPlanner):
         moved = np.linalg.norm(state.pos - self._anchor, axis=1) > g.stuck_progress
         self._anchor[moved] = state.pos[moved]
         self._anchor_t[moved] = world.time
-        far = np.linalg.norm(self._last_goals - state.pos, axis=1) > 1.0
+        far = np.linalg.norm(self._dest - state.pos, axis=1) > 1.0
         stuck = far & (world.time - self._anchor_t > g.stuck_time)
         if stuck.any():
             self._side_until[stuck] = world.time + g.stuck_time
