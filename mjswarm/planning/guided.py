@@ -216,6 +216,11 @@ class GuidedPlanner(MissionPlanner):
             goals[lead, 2] = goal_pos[2]
             vels[lead, :2] = tangent * self.leader_speed
             vels[lead, 2] = 0.0
+            if np.array_equal(point, self.path_.points[-1]):
+                # the carrot is the path's end, the goal: it moves as the goal does (the
+                # path's tangent there would hold a leader that overshot it speed / k_att
+                # beyond it, 4 m in the city's seed 0)
+                vels[lead] = goal_vel
         self._record_trail(state.pos[lead])  # where the leader flew (the filter let it)
         # the followers: slots scaled to fit, or a file along the leader's track
         c, s = np.cos(yaw), np.sin(yaw)
