@@ -252,14 +252,14 @@ class GuidedPlanner(MissionPlanner):
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
         vels[followers] = self.ref_vel[lead]
-        own: dict[int, np.ndarray] = {}
+        own = followers[:0]  # the followers on ways of their own to their slots
         if blocked.any() and arrived and not self.filing:
             # the leader is at its goal, so the file behind it no longer moves: each
             # follower that cannot fly straight to its slot takes a guide path to it
             self._track = None
-            for i in followers[blocked]:
+            own = followers[blocked]
+            for i in own:
                 goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
-                own[int(i)] = slots[i]
         elif blocked.any():
             who = followers[blocked]
             if check or self._track is None or not np.array_equal(self._track[0], who):
@@ -293,8 +293,7 @@ class GuidedPlanner(MissionPlanner):
         # stuck or not is judged by where a drone flies to: on a way of its own, its slot
         # (not the carrot just ahead of it)
         self._dest = goals.copy()
-        for i, slot in own.items():
-            self._dest[i] = slot
+        self._dest[own] = slots[own]
         return goals, vels, yaw, yaw_rate
 
     def _fitting_scale(self, centre: np.ndarray, turned: np.ndarray) -> float | None:
@@ -369,7 +368,7 @@ class GuidedPlanner(MissionPlanner):
                 continue
             # on the file's spacing: between the track points about it
             out[k] = trail[j]
-            moving[k] = j == 0 or behind[j] <= want
+            moving[k] = behind[j] <= want  # exactly at its place in the file
             if j > 0 and behind[j] > want:
                 f = (behind[j] - want) / max(seg[j - 1], 1e-9)
                 if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
