@@ -138,6 +138,25 @@ def _frames(path: Path) -> np.ndarray:
     return iio.imread(path, index=None)
 
 
+def _same_video(x: np.ndarray, y: np.ndarray) -> None:
+    """Two encodes of the same run without an inset agree: in the inset's rectangle and its
+    border within half a level on average, and in all but 0.5 % of the pixels exactly.
+
+    (An inset changes its rectangle by over 5 levels on average and 6.5 % of each frame's
+    pixels. Two renders of one run are bit-equal in a fresh process; once, late in a long
+    test process, one frame of two such videos differed in about 80 pixels of one
+    macroblock at the leader while the recorded trajectories were bit-equal: renderer
+    noise, not the inset, so these video-level checks allow it. The raw-frame test
+    :func:`test_pipeline_inset_in_its_corner_only` stays exact.)
+    """
+    assert x.shape == y.shape
+    _, h, w, _ = x.shape
+    _, _, rows_b, cols_b = _rows_cols(w, h)
+    diff = np.abs(x.astype(int) - y.astype(int))
+    assert diff[:, rows_b, cols_b].mean() < 0.5
+    assert (diff.max(axis=-1) > 0).mean() <= 0.005
+
+
 def _compare_videos(with_inset: np.ndarray, plain: np.ndarray) -> None:
     """Decoded H.264 frames: the inset differs and shows magenta; away from it (by a
     macroblock, 16 px), the frames agree within encoding noise (the raw frames are equal,
@@ -176,7 +195,7 @@ def test_sim_video_inset_default_and_none(tmp_path: Path, cli) -> None:
     default, plain = _frames(paths["default"]), _frames(paths["none"])
     assert default.shape == (6, 240, 320, 3)
     _compare_videos(default, plain)
-    np.testing.assert_array_equal(_frames(paths["key"]), plain)  # render.inset: none
+    _same_video(_frames(paths["key"]), plain)  # render.inset: none
 
 
 @pytest.mark.usefixtures("renderer_available")
@@ -185,7 +204,7 @@ def test_sim_follow_camera_has_no_inset(tmp_path: Path, cli) -> None:
     assert cli("sim", TINY, "--video", a, "--camera", "follow", *SIZE)[0] == 0
     rc, _, err = cli("sim", TINY, "--video", b, "--camera", "follow", "--inset", "none", *SIZE)
     assert rc == 0, err
-    np.testing.assert_array_equal(_frames(a), _frames(b))
+    _same_video(_frames(a), _frames(b))
 
 
 @pytest.mark.usefixtures("renderer_available")

@@ -241,14 +241,19 @@ class FrameEncoder:
 
 
 class _Follow:
-    """The follow camera: a tracking camera behind the leader, turning with its heading."""
+    """The follow camera: a camera behind the leader, looking at it, turning with its heading.
+
+    It is a free camera whose look-at point is set to the leader's centre of mass at every
+    frame. (MuJoCo's tracking camera moves its look-at point a fifth of the way to the body
+    at every ``mjv_updateCamera`` call, so what it shows would depend on how often it is
+    updated: the frame rate, and whether culling updated it once more before the scene.)
+    """
 
     def __init__(self, model: Any, leader_body: int, span: float) -> None:
         import mujoco
 
         self.cam = mujoco.MjvCamera()
-        self.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        self.cam.trackbodyid = leader_body
+        self.cam.type = mujoco.mjtCamera.mjCAMERA_FREE
         self.cam.distance = 3.0 * max(span, 0.05)
         self.cam.elevation = -30.0
         self.body = leader_body
@@ -261,6 +266,7 @@ class _Follow:
             if self._time == float(data.time):
                 return self.cam
             self._time = float(data.time)
+        self.cam.lookat[:] = data.subtree_com[self.body]
         v = np.asarray(data.cvel[self.body, 3:5]) if self.body < len(data.cvel) else np.zeros(2)
         q = np.asarray(data.xquat[self.body])
         yaw = math.degrees(
