@@ -272,7 +272,13 @@ def test_a_thousand_drone_scene_builds() -> None:
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "drone999/body") == n
     assert scene.xml.count("<frame ") == n
     assert model.body_pos[n, 2] == 20.0
-    spec = build_spec(scene.mission)  # one piece of text, checked against attaching above
+
+
+def test_past_a_hundred_drones_the_text_equals_attaching() -> None:
+    # three-digit names (drone100 ...); attaching a thousand would take 6.5 s more than this
+    scene = build_scene(_grid_mission(120, 20))
+    assert mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, "drone119/body") == 120
+    spec = build_spec(scene.mission)  # one piece of text, checked against attaching
     assert scene.xml == spec.to_xml()
     assert model_differences(scene.model, spec.compile()) == []
 

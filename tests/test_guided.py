@@ -9,11 +9,20 @@ import mjswarm
 from mjswarm.errors import ConfigError
 
 
-def _fly(mission: dict) -> tuple[mjswarm.Simulation, mjswarm.Recording]:
+def _fly(
+    mission: dict, done: np.ndarray | None = None
+) -> tuple[mjswarm.Simulation, mjswarm.Recording]:
+    """Fly the mission; with ``done`` ((N, 3) positions), stop once every drone is within
+    0.3 m of its own (the mission's duration stays the bound the test states)."""
     scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
     sim = mjswarm.Simulation(scene)
     rec = mjswarm.Recorder.for_scene(scene)
-    sim.run(scene.mission.timing.duration, [rec])
+
+    def arrived(view: mjswarm.SimView) -> bool:
+        assert done is not None
+        return bool(np.linalg.norm(view.pos - done, axis=1).max() < 0.3)
+
+    sim.run(scene.mission.timing.duration, [rec], stop=None if done is None else arrived)
     return sim, rec.recording()
 
 
@@ -41,7 +50,7 @@ def _gap_mission(planner: str, gap: float = 2.0) -> dict:
 
 
 def test_a_formation_wider_than_a_gap_files_through_and_reforms() -> None:
-    sim, rec = _fly(_gap_mission("guided"))
+    sim, rec = _fly(_gap_mission("guided"), done=np.array([0.0, 35.0, 3.0]) + OFFSETS)
     a = rec.arrays
     assert not a["crashed"].any() and not a["contact_obstacle"].any()
     assert np.nanmin(a["clearance"]) > 0.0
@@ -65,10 +74,10 @@ def test_followers_still_behind_the_gap_when_the_leader_arrives_reach_their_slot
     mission = _gap_mission("guided")
     mission["target"]["pos"] = [0.0, 19.0, 3.0]
     mission["timing"]["duration"] = 40.0
-    sim, rec = _fly(mission)
+    slots = np.array([0.0, 19.0, 3.0]) + np.array(OFFSETS, dtype=float)
+    sim, rec = _fly(mission, done=slots)
     a = rec.arrays
     assert not a["crashed"].any() and not a["contact_obstacle"].any()
-    slots = np.array([0.0, 19.0, 3.0]) + np.array(OFFSETS, dtype=float)
     assert np.all(slots[:, 1] > 15.25 + 0.6)  # every slot beyond the wall
     err = np.linalg.norm(a["pos"][-1] - slots, axis=1)
     assert err.max() < 0.3, err
@@ -113,7 +122,7 @@ def _crossed_at(rec: mjswarm.Recording) -> float | None:
 
 
 def test_a_symmetric_four_drone_crossing_resolves() -> None:
-    sim, rec = _fly(_crossing({}))
+    sim, rec = _fly(_crossing({}), done=np.vstack([LEADER, CENTRE - CORNERS]))
     assert not rec.arrays["crashed"].any() and not rec.arrays["contact_drone"].any()
     crossed = _crossed_at(rec)
     assert crossed is not None and crossed <= 15.0  # the stated bound

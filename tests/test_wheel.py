@@ -234,13 +234,16 @@ def _check_flies_every_scene(venv: Path, work: Path) -> None:
     failures.append(_check_flown(work, first, result.returncode, result.stderr.strip()))
     (work / f"{first}.json").unlink(missing_ok=True)  # flown again below
     names = [scene.name for scene in scenes]
+    # the console script above ran the compiled kernels, compiling them into the installed
+    # copy's cache; here the NumPy reference flies the rest, which saves compiling the
+    # kernels that run only in other scenes (8 s of 15; the two agree: test_kernels.py)
     result = subprocess.run(
         [str(_bin(venv) / "python"), "-c", FLY_ALL, str(DURATION), *names],
         cwd=work,
         capture_output=True,
         text=True,
         timeout=900,
-        env=_clean_env(venv),
+        env={**_clean_env(venv), "MJSWARM_COMPILED": "0"},
     )
     rows = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
     assert result.returncode == 0 and [r["scene"] for r in rows] == names, (
