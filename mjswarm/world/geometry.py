@@ -9,13 +9,16 @@ parts.
 
 How: MuJoCo 3.9 and later report a pair of geoms as a contact when their
 distance is below ``margin + gap`` and give it a force only when it is below
-``margin``. The query keeps a copy of the scene's model whose drone collision
-geoms have ``margin = 0`` and ``gap = range``, and its own ``MjData``. Each
-query copies the poses (``qpos`` and the mocap bodies) from the simulation,
-runs ``mj_kinematics`` and ``mj_collision`` on the copy, and reads the contact
-list: force-free by construction, and the simulation's own contacts are left
-as they are. (MuJoCo adds the gaps of a pair, so drone-drone pairs are
-detected to twice the range; the query keeps those within the range.)
+``margin``; a pair's gap is the sum of its two geoms'. The query keeps a copy of
+the scene's model whose drone, obstacle and floor geoms have ``margin = 0`` and
+``gap = range / 2``, so that every pair of them is reported out to the range, and
+its own ``MjData``. Each query copies the poses (``qpos`` and the mocap bodies)
+from the simulation, runs ``mj_kinematics`` and ``mj_collision`` on the copy, and
+reads the contact list: force-free by construction, and the simulation's own
+contacts are left as they are. (A gap of the whole range on the drones alone
+would reach obstacles as far, but drone pairs to twice the range: at 100 drones
+2,840 drone-pair contacts of which 1,057 are in range, and a query 2.2 times
+slower.)
 
 Everything is returned as flat pair lists (drone axis first, SI units), so the
 cost grows with the pairs in range, not with drones x obstacles.
@@ -167,8 +170,12 @@ class GeometryQuery:
         m = copy.deepcopy(model)
         m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         drones = np.asarray(drone_geoms, dtype=np.intp)
-        m.geom_margin[drones] = 0.0
-        m.geom_gap[drones] = self.range
+        surfaces = [g for geoms in obstacle_geoms for g in geoms]
+        if floor_geom >= 0:
+            surfaces.append(floor_geom)
+        near = np.concatenate([drones, np.asarray(surfaces, dtype=np.intp)])
+        m.geom_margin[near] = 0.0
+        m.geom_gap[near] = 0.5 * self.range
         self.model = m
         self.data = mujoco.MjData(m)
         # geom id -> code: drone i -> i, obstacle j -> N + j, floor -> N + M, else a large
@@ -205,7 +212,8 @@ class GeometryQuery:
         code = self._code[geom]  # (K, 2)
         lo, hi = code.min(axis=1), code.max(axis=1)
         dist = con.dist[:ncon]
-        # MuJoCo adds the two geoms' gaps, so drone-drone pairs come out to twice the range
+        # a drone and something coded, within the range (two half gaps reach it; pairs
+        # without a drone, such as two obstacles, are dropped here)
         keep = np.flatnonzero((lo < n) & (hi < self._stride) & (dist < self.range))
         if keep.size == 0:
             return Proximity(time, self.range, n, m, _NO_PAIRS)
