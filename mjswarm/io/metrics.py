@@ -44,6 +44,23 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from mjswarm.io.atomic import atomic_path
+from mjswarm.io.measures import (
+    algebraic_connectivity,
+    bottleneck_range,
+    components,
+    count_stops,
+    hausdorff_formation,
+    jerk_integral,
+    laplacian_distance,
+    order,
+    path_length,
+    procrustes_disparity,
+    rotor_energy,
+    sample_interval,
+    snap_integral,
+    time_below,
+    time_to_goal,
+)
 from mjswarm.rotations import quat_to_euler, wrap_angle
 
 if TYPE_CHECKING:
@@ -66,6 +83,15 @@ FORMATION_RMS = 0.5
 FORMATION_MAX = 1.0
 #: Leader paths whose verdict includes the formation bound (``meta["leader_path"]``).
 FORMATION_PATHS = ("s_path", "spiral")
+#: Defaults of the standard measures (:mod:`mjswarm.io.measures`, docs/metrics.md).
+#: [m] surface to surface: nearer counts as time in danger (EGO-Swarm's swarm clearance)
+DANGER_DISTANCE = 0.5
+STOP_SPEED = STUCK_SPEED  # [m/s] a moving drone slower than this has stopped
+MOVE_SPEED = 0.2  # [m/s] a stopped drone this fast moves again; slower drones have no heading
+#: [Hz] the shape and graph measures are taken on rows this far apart (and the last row)
+GRAPH_HZ = 10.0
+#: the default link range over the shortest that connects the designed formation [1]
+LINK_SLACK = 1.2
 
 
 def feedforward_attitude(
@@ -168,18 +194,31 @@ def formation_yaw(arrays: Mapping[str, np.ndarray], leader: int) -> np.ndarray:
     return yaw
 
 
-def _pairwise_min(pos: np.ndarray) -> np.ndarray:
-    """``(T,)`` smallest distance between two drones at each sample (inf for N = 1)."""
+def _pair_scan(pos: np.ndarray, within: float) -> tuple[np.ndarray, ...]:
+    """Centre distances of every drone pair, scanned in bounded memory.
+
+    Returns:
+        ``(best, sample, first, second, dist)``: ``best`` ``(T,)`` the smallest centre
+        distance at each sample (inf for N = 1) [m]; the other four ``(K,)`` list every
+        sample and pair (``first < second``) whose centres are closer than ``within``, with
+        that distance [m].
+    """
     t, n, _ = pos.shape
-    if n < 2:
-        return np.full(t, np.inf)
-    i, j = np.triu_indices(n, 1)
     best = np.full(t, np.inf)
-    for start in range(0, i.size, 4096):  # bounded memory for large swarms
-        a, b = i[start : start + 4096], j[start : start + 4096]
-        d = np.linalg.norm(pos[:, a] - pos[:, b], axis=-1)
+    found: list[tuple[np.ndarray, ...]] = []
+    if n < 2:
+        empty = np.zeros(0, dtype=np.intp)
+        return best, empty, empty, empty, np.zeros(0)
+    i, j = np.triu_indices(n, 1)
+    chunk = max(1, min(4096, 2**22 // (3 * max(t, 1))))  # pairs per pass
+    for start in range(0, i.size, chunk):
+        a, b = i[start : start + chunk], j[start : start + chunk]
+        d = np.linalg.norm(pos[:, a] - pos[:, b], axis=-1)  # (T, chunk)
         best = np.minimum(best, d.min(axis=1))
-    return best
+        k, p = np.nonzero(d < within)
+        found.append((k, a[p], b[p], d[k, p]))
+    sample, first, second, dist = (np.concatenate(c) for c in zip(*found, strict=True))
+    return best, sample, first, second, dist
 
 
 def _runs_longer(mask: np.ndarray, n: int) -> np.ndarray:
@@ -442,11 +481,116 @@ def crashes(
     return sorted(out, key=lambda c: c["time"])
 
 
+# ---------------------------------------------------------- drone-drone pairs
+@dataclass(frozen=True)
+class DronePairs:
+    """Surface distances between drones that came near each other (a sparse list).
+
+    Attributes:
+        sample: ``(K,)`` the row of each entry.
+        first, second: ``(K,)`` the two drones (``first < second``).
+        dist: ``(K,)`` signed distance between their collision geometries [m]
+            (negative: they overlap).
+        reach: pairs farther apart than this are not listed [m].
+        source: ``"exact"`` (MuJoCo's ``mj_geomDistance`` on the recording's scene, the
+            shapes the crash monitor watches) or ``"spheres"`` (``|p_i - p_j| - 2 r``, a
+            file without a scene: each drone the sphere of its collision radius).
+    """
+
+    sample: np.ndarray
+    first: np.ndarray
+    second: np.ndarray
+    dist: np.ndarray
+    reach: float
+    source: str
+
+    def nearest(self, t_count: int, n: int) -> np.ndarray:
+        """``(T, N)`` each drone's distance to its nearest other drone (inf beyond reach) [m]."""
+        out = np.full((t_count, n), np.inf)
+        np.minimum.at(out, (self.sample, self.first), self.dist)
+        np.minimum.at(out, (self.sample, self.second), self.dist)
+        return out
+
+    def overlap_events(self) -> int:
+        """Separate overlaps: runs of consecutive rows in which one pair overlaps, summed."""
+        hit = self.dist < 0.0
+        if not hit.any():
+            return 0
+        pair = self.first[hit] * (int(self.second.max()) + 1) + self.second[hit]
+        row = self.sample[hit]
+        by = np.lexsort((row, pair))
+        pair, row = pair[by], row[by]
+        starts = np.ones(pair.shape[0], dtype=bool)
+        starts[1:] = (pair[1:] != pair[:-1]) | (row[1:] != row[:-1] + 1)
+        return int(starts.sum())
+
+
+def drone_pairs(
+    recording: Recording | Mapping[str, np.ndarray],
+    meta: Mapping[str, Any] | None = None,
+    *,
+    reach: float = DANGER_DISTANCE,
+) -> DronePairs:
+    """Distances between the drones' collision geometries wherever two came within ``reach``.
+
+    With a scene (``scene_xml``): the recorded poses are put into the rebuilt model and
+    MuJoCo measures each pair whose bounding spheres come within ``reach`` of each other
+    (``mj_geomDistance``, exact on the rotor-disc cylinders: what the crash monitor's
+    contacts and end-of-tick overlaps see). Without one (arrays made by hand): each drone
+    is the sphere of ``drone_radius``.
+
+    Raises:
+        SceneError: the recording's ``scene_xml`` is not a valid scene.
+        RecordingError: its drones are not the recorded ones.
+    """
+    arrays, meta = _split(recording, meta)
+    return _drone_pairs(arrays, _SceneOf(arrays), reach)
+
+
+def _drone_pairs(arrays: Mapping[str, np.ndarray], scene: _SceneOf, reach: float) -> DronePairs:
+    import mujoco
+
+    pos = np.asarray(arrays["pos"], dtype=np.float64)
+    n = pos.shape[1]
+    r_drone = float(arrays["drone_radius"])
+    if not scene.present or n < 2:
+        _, k, i, j, d = _pair_scan(pos, 2.0 * r_drone + reach)
+        return DronePairs(k, i, j, d - 2.0 * r_drone, reach, "spheres")
+    model, mission = scene.build()
+    if mission.drones.n != n:
+        from mjswarm.errors import RecordingError
+
+        raise RecordingError(f"scene_xml has {mission.drones.n} drones, the recorded arrays {n}")
+    geom = mujoco.mjtObj.mjOBJ_GEOM
+    names = mission.drones.names
+    geoms = np.array([mujoco.mj_name2id(model, geom, f"{d}/collision") for d in names])
+    bound = np.asarray(model.geom_rbound[geoms], dtype=np.float64)  # bounding spheres [m]
+    _, k, i, j, d = _pair_scan(pos, 2.0 * float(bound.max()) + reach)
+    near = d < bound[i] + bound[j] + reach
+    k, i, j = k[near], i[near], j[near]
+    quat = np.asarray(arrays["quat"], dtype=np.float64)
+    data = mujoco.MjData(model)
+    drones = data.qpos[: 7 * n].reshape(n, 7)
+    dist = np.empty(k.shape[0])
+    starts = np.flatnonzero(np.r_[True, k[1:] != k[:-1]]) if k.size else np.zeros(0, int)
+    stops = np.r_[starts[1:], k.size].astype(int) if k.size else starts
+    for start, stop in zip(starts, stops, strict=True):  # the pairs of one row at a time
+        drones[:, 0:3] = pos[k[start]]
+        drones[:, 3:7] = quat[k[start]]
+        mujoco.mj_kinematics(model, data)
+        for e in range(start, stop):
+            dist[e] = mujoco.mj_geomDistance(model, data, geoms[i[e]], geoms[j[e]], reach, None)
+    keep = dist < reach
+    return DronePairs(k[keep], i[keep], j[keep], dist[keep], reach, "exact")
+
+
+# ------------------------------------------------------------------ metrics
 def compute_metrics(
     recording: Recording | Mapping[str, np.ndarray],
     meta: Mapping[str, Any] | None = None,
     *,
     settle_time: float = SETTLE_TIME,
+    link_range: float | None = None,
 ) -> dict[str, Any]:
     """Formation and mission metrics of a recording, and its verdict.
 
@@ -457,6 +601,10 @@ def compute_metrics(
         recording: the recording, or its arrays (see :mod:`mjswarm.io.record`).
         meta: the parsed ``meta`` (only with arrays).
         settle_time: slot-error statistics use samples after this time [s].
+        link_range: the reach of a link of the swarm's proximity graph (``swarm``) [m];
+            None: the shortest at which the formation as designed is connected
+            (:func:`~mjswarm.io.measures.bottleneck_range` of its offsets), times
+            :data:`LINK_SLACK`.
 
     Returns:
         A JSON-ready mapping (non-finite numbers stay floats here; :func:`write_metrics`
@@ -476,7 +624,8 @@ def compute_metrics(
         within the range); ``min_floor_clearance`` [m] (None when not known);
         ``collisions`` (events: rising edges, drone-obstacle, drone-drone and
         drone-floor, each by distance and by contact, and ``total``, the larger count
-        of each kind summed); ``crashes`` (``{"drone", "time", "reason"}`` per crashed
+        of each kind summed; drone-drone by distance from :func:`drone_pairs`, the
+        exact shapes); ``crashes`` (``{"drone", "time", "reason"}`` per crashed
         drone, see :func:`crashes`); ``leader_to_target_final`` [m];
         ``final_position_error`` and its follower ``_max`` [m]; ``last_obstacle_time``
         (last sample with a clearance under 5 m, :data:`NEAR_CLEARANCE`, or under the
@@ -488,193 +637,400 @@ def compute_metrics(
         the floor included), ``crash`` (any crash, whatever its reason), ``drones too
         close`` (body origins within twice the drone radius), ``leader not at target``
         and ``follower not at expected position`` (over 1 m at the end), ``formation
-        bound exceeded`` and ``stuck``.
+        bound exceeded`` and ``stuck``. The field's standard measures (docs/metrics.md,
+        :mod:`mjswarm.io.measures`): ``jerk_integral``, ``snap_integral``,
+        ``rotor_energy``, ``rotor_power``, ``stops``, ``path_length``, ``time_to_goal``,
+        ``danger_time``, ``min_drone_clearance``, ``formation_shape`` and ``swarm``.
     """
     arrays, meta = _split(recording, meta)
+    run = _Run.of(arrays, meta)
     scene = _SceneOf(arrays)
-    time = np.asarray(arrays["time"])
-    pos = np.asarray(arrays["pos"])
-    vel = np.asarray(arrays["vel"])
-    t_count, n, _ = pos.shape
-    leader = int(meta["leader_index"])
-    offsets = np.asarray(meta["formation_offsets"], dtype=np.float64)
-    r_drone = float(arrays["drone_radius"])
-    ref_yaw = np.asarray(arrays["ref_yaw"])
-    yaw = formation_yaw(arrays, leader)
-    dt = float(np.median(np.diff(time))) if t_count > 1 else 0.0
+    out: dict[str, Any] = {"duration": float(run.time[-1] - run.time[0]) if run.t_count else 0.0}
+    out["drones"] = run.n
 
-    out: dict[str, Any] = {"duration": float(time[-1] - time[0]) if t_count else 0.0}
-    out["drones"] = n
+    out["slot_error"] = _slot_error(run, settle_time)
+    path = meta.get("leader_path")
+    if path is None and scene.present:
+        path = scene.build()[1].leader.path
+    out["formation_bound"] = _formation_bound(run, out["slot_error"], path, settle_time)
+    out["attitude_settling"] = _attitude_settling(run, arrays)
+    inter = _pair_scan(run.pos, 0.0)[0]
+    out["min_inter_agent_distance"] = float(inter.min()) if run.n > 1 else None
+    out["drone_radius"] = run.r_drone
 
-    # ---- formation
-    slots = slot_positions(pos, yaw, offsets, leader)
-    slot_err = np.linalg.norm(pos - slots, axis=-1)  # (T, N)
-    followers = [i for i in range(n) if i != leader]
-    after = time >= time[0] + settle_time
-    per = []
-    for i in followers:
-        e = slot_err[after, i] if after.any() else np.array([np.nan])
-        per.append(
-            {
-                "drone": meta["drone_names"][i],
-                "rms": float(np.sqrt(np.mean(e**2))),
-                "max": float(np.max(e)),
-            }
+    clear = _clearances(arrays, meta, scene)
+    pairs = _drone_pairs(arrays, scene, DANGER_DISTANCE)
+    out["clearance"] = {"source": clear.source, "range": clear.range}
+    out["min_clearance"] = None if clear.obstacle is None else float(clear.obstacle.min())
+    out["min_floor_clearance"] = None if clear.floor is None else float(clear.floor.min())
+    out["collisions"] = _collisions(arrays, clear, pairs)
+    out["crashes"] = crashes(arrays, meta)
+
+    target = np.asarray(arrays["target_pos"], dtype=np.float64)
+    has_target = bool(np.all(np.isfinite(target[-1])))
+    out["leader_to_target_final"] = (
+        float(np.linalg.norm(run.pos[-1, run.leader] - target[-1])) if has_target else None
+    )
+    out["final_position_error"], out["final_position_error_max"] = _final_errors(run, meta)
+    last_near = _last_encounter(run.time, clear)
+    out["time_to_reform"] = _time_to_reform(run, last_near)
+    out["last_obstacle_time"] = last_near
+    out["path_length_ratio"] = _path_length_ratio(run.pos)
+    stuck = _stuck(run, target if has_target else None)
+    out["stuck"] = bool(stuck.any())
+    out["stuck_drones"] = [run.names[i] for i in np.flatnonzero(stuck)]
+
+    out.update(_standard(run, arrays, meta, scene, clear, pairs, settle_time, link_range))
+    out["failure_reasons"] = verdict(out, has_target=has_target)
+    out["success"] = not out["failure_reasons"]
+    return out
+
+
+@dataclass(frozen=True)
+class _Run:
+    """The parts of a recording every metric reads, parsed once (SI units)."""
+
+    time: np.ndarray  # (T,) [s]
+    pos: np.ndarray  # (T, N, 3) [m]
+    vel: np.ndarray  # (T, N, 3) [m/s]
+    names: list[str]
+    leader: int
+    followers: list[int]
+    offsets: np.ndarray  # (N, 3) slots in the leader's yaw frame [m]
+    slots: np.ndarray  # (T, N, 3) [m]
+    slot_err: np.ndarray  # (T, N) [m]
+    r_drone: float  # [m]
+    dt: float  # [s]
+
+    @property
+    def t_count(self) -> int:
+        return int(self.time.shape[0])
+
+    @property
+    def n(self) -> int:
+        return int(self.pos.shape[1])
+
+    @classmethod
+    def of(cls, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> _Run:
+        time = np.asarray(arrays["time"])
+        pos = np.asarray(arrays["pos"])
+        leader = int(meta["leader_index"])
+        offsets = np.asarray(meta["formation_offsets"], dtype=np.float64)
+        slots = slot_positions(pos, formation_yaw(arrays, leader), offsets, leader)
+        return cls(
+            time=time,
+            pos=pos,
+            vel=np.asarray(arrays["vel"]),
+            names=list(meta["drone_names"]),
+            leader=leader,
+            followers=[i for i in range(pos.shape[1]) if i != leader],
+            offsets=offsets,
+            slots=slots,
+            slot_err=np.linalg.norm(pos - slots, axis=-1),
+            r_drone=float(arrays["drone_radius"]),
+            dt=sample_interval(time),
         )
-    out["slot_error"] = {
+
+
+def _slot_error(run: _Run, settle_time: float) -> dict[str, Any]:
+    """Each follower's slot-error RMS and max after ``settle_time`` [m], the worst, a series."""
+    after = run.time >= run.time[0] + settle_time
+    per: list[dict[str, Any]] = []
+    for i in run.followers:
+        e = run.slot_err[after, i] if after.any() else np.array([np.nan])
+        per.append(
+            {"drone": run.names[i], "rms": float(np.sqrt(np.mean(e**2))), "max": float(np.max(e))}
+        )
+    return {
         "settle_time": settle_time,
         "per_follower": per,
         "rms": max((p["rms"] for p in per), default=0.0),
         "max": max((p["max"] for p in per), default=0.0),
-        "series": _series(time, slot_err, followers, meta["drone_names"]),
+        "series": _series(run.time, run.slot_err, run.followers, run.names),
     }
-    path = meta.get("leader_path")
-    if path is None and scene.present:
-        path = scene.build()[1].leader.path
-    applies = path in FORMATION_PATHS and bool(followers)
-    bound_ok: bool | None = None
-    if applies and after.any():
-        worst_rms, worst_max = out["slot_error"]["rms"], out["slot_error"]["max"]
-        bound_ok = bool(worst_rms <= FORMATION_RMS and worst_max <= FORMATION_MAX)
-    out["formation_bound"] = {
-        "applies": applies,
-        "rms": FORMATION_RMS,
-        "max": FORMATION_MAX,
-        "ok": bound_ok,
-    }
-    # attitude against the attitude the reference acceleration implies, on the rows that
-    # have references (not the final row)
+
+
+def _formation_bound(
+    run: _Run, slot: Mapping[str, Any], path: Any, settle_time: float
+) -> dict[str, Any]:
+    """Whether the worst follower kept within the formation bound (path missions only)."""
+    applies = path in FORMATION_PATHS and bool(run.followers)
+    ok: bool | None = None
+    if applies and (run.time >= run.time[0] + settle_time).any():
+        ok = bool(slot["rms"] <= FORMATION_RMS and slot["max"] <= FORMATION_MAX)
+    return {"applies": applies, "rms": FORMATION_RMS, "max": FORMATION_MAX, "ok": ok}
+
+
+def _attitude_settling(run: _Run, arrays: Mapping[str, np.ndarray]) -> dict[str, Any]:
+    """Per follower, [roll, pitch, yaw] settling times [s] against the feed-forward attitude.
+
+    On the rows that have references (not the final row).
+    """
     euler = quat_to_euler(np.asarray(arrays["quat"]))
-    ff = feedforward_attitude(np.asarray(arrays["ref_acc"]), ref_yaw)
+    ff = feedforward_attitude(np.asarray(arrays["ref_acc"]), np.asarray(arrays["ref_yaw"]))
     att_err = np.rad2deg(wrap_angle(euler - ff))  # (T, N, 3)
     has_ref = np.isfinite(att_err).all(axis=(1, 2))
     if has_ref.any():
-        settle = settling_times(time[has_ref], att_err[has_ref], ATTITUDE_TOLERANCE_DEG)
+        settle = settling_times(run.time[has_ref], att_err[has_ref], ATTITUDE_TOLERANCE_DEG)
     else:
-        settle = np.full((n, 3), np.inf)  # (N, 3)
-    out["attitude_settling"] = {
+        settle = np.full((run.n, 3), np.inf)  # (N, 3)
+    f = run.followers
+    return {
         "tolerance_deg": ATTITUDE_TOLERANCE_DEG,
-        "per_follower": {meta["drone_names"][i]: [float(x) for x in settle[i]] for i in followers},
-        "max": [float(settle[followers, k].max()) if followers else 0.0 for k in range(3)],
+        "per_follower": {run.names[i]: [float(x) for x in settle[i]] for i in f},
+        "max": [float(settle[f, k].max()) if f else 0.0 for k in range(3)],
     }
-    inter = _pairwise_min(pos)
-    out["min_inter_agent_distance"] = float(inter.min()) if n > 1 else None
-    out["drone_radius"] = r_drone
 
-    # ---- obstacles and the floor
-    clear = _clearances(arrays, meta, scene)
-    out["clearance"] = {"source": clear.source, "range": clear.range}
-    contact_o = np.asarray(arrays["contact_obstacle"])
-    contact_d = np.asarray(arrays["contact_drone"])
-    contact_f = np.asarray(arrays["contact_floor"]) if "contact_floor" in arrays else None
-    if clear.obstacle is not None:
-        min_clear = clear.obstacle  # (T, N)
-        out["min_clearance"] = float(min_clear.min())
-        dist_hits = _count_events(min_clear < 0.0)
-        near = (min_clear < min(NEAR_CLEARANCE, clear.range)).any(axis=1)
-        last_near = float(time[np.nonzero(near)[0][-1]]) if near.any() else None
-    else:
-        out["min_clearance"] = None
-        dist_hits = 0
-        last_near = None
-    if clear.floor is not None:
-        out["min_floor_clearance"] = float(clear.floor.min())
-        floor_hits = _count_events(clear.floor < 0.0)
-    else:
-        out["min_floor_clearance"] = None
-        floor_hits = 0
-    drone_hits = _count_events(_pair_close(pos, 2.0 * r_drone))
+
+def _collisions(
+    arrays: Mapping[str, np.ndarray], clear: Clearances, pairs: DronePairs
+) -> dict[str, int]:
+    """Collision events of each kind, by distance and by contact, and their ``total``."""
+    by_obstacle = _count_events(clear.obstacle < 0.0) if clear.obstacle is not None else 0
+    by_floor = _count_events(clear.floor < 0.0) if clear.floor is not None else 0
+    contact_f = arrays.get("contact_floor")
     col = {
-        "drone_obstacle_by_distance": dist_hits,
-        "drone_obstacle_by_contact": _count_events(contact_o),
-        "drone_drone_by_distance": drone_hits,
+        "drone_obstacle_by_distance": by_obstacle,
+        "drone_obstacle_by_contact": _count_events(np.asarray(arrays["contact_obstacle"])),
+        "drone_drone_by_distance": pairs.overlap_events(),
         # a contact between two drones marks both of them: two marked rising edges, one event
-        "drone_drone_by_contact": (_count_events(contact_d) + 1) // 2,
-        "drone_floor_by_distance": floor_hits,
-        "drone_floor_by_contact": _count_events(contact_f) if contact_f is not None else 0,
+        "drone_drone_by_contact": (_count_events(np.asarray(arrays["contact_drone"])) + 1) // 2,
+        "drone_floor_by_distance": by_floor,
+        "drone_floor_by_contact": _count_events(np.asarray(contact_f))
+        if contact_f is not None
+        else 0,
     }
     col["total"] = int(
-        max(dist_hits, col["drone_obstacle_by_contact"])
-        + max(drone_hits, col["drone_drone_by_contact"])
-        + max(floor_hits, col["drone_floor_by_contact"])
+        max(by_obstacle, col["drone_obstacle_by_contact"])
+        + max(col["drone_drone_by_distance"], col["drone_drone_by_contact"])
+        + max(by_floor, col["drone_floor_by_contact"])
     )
-    out["collisions"] = col
-    out["crashes"] = crashes(arrays, meta)
+    return col
 
-    # ---- goals
-    target = np.asarray(arrays["target_pos"])
-    has_target = bool(np.all(np.isfinite(target[-1])))
-    out["leader_to_target_final"] = (
-        float(np.linalg.norm(pos[-1, leader] - target[-1])) if has_target else None
-    )
+
+def _last_encounter(time: np.ndarray, clear: Clearances) -> float | None:
+    """Last sample with an obstacle nearer than :data:`NEAR_CLEARANCE` (or the range) [s]."""
+    if clear.obstacle is None:
+        return None
+    near = (clear.obstacle < min(NEAR_CLEARANCE, clear.range)).any(axis=1)
+    return float(time[np.flatnonzero(near)[-1]]) if near.any() else None
+
+
+def _final_errors(
+    run: _Run, meta: Mapping[str, Any]
+) -> tuple[dict[str, float] | None, float | None]:
+    """Each drone's final distance to its expected position, and the worst follower's [m]."""
+    expected = meta.get("expected_final_pos")
+    if expected is None:
+        return None, None
+    dev = np.linalg.norm(run.pos[-1] - np.asarray(expected, dtype=np.float64), axis=1)
+    worst = float(max(dev[i] for i in run.followers)) if run.followers else 0.0
+    return {run.names[i]: float(dev[i]) for i in range(run.n)}, worst
+
+
+def _time_to_reform(run: _Run, last_near: float | None) -> float | None:
+    """From the last encounter until every follower stays within :data:`REFORM_TOLERANCE` [s]."""
+    if last_near is None or not run.followers:
+        return None
+    ok = (run.slot_err[:, run.followers] < REFORM_TOLERANCE).all(axis=1) & (run.time >= last_near)
+    idx = np.flatnonzero(np.flip(np.logical_and.accumulate(np.flip(ok))))
+    return float(run.time[idx[0]] - last_near) if idx.size else None
+
+
+def _path_length_ratio(pos: np.ndarray) -> dict[str, float | None]:
+    """Mean and max over the drones of flown path over straight-line distance [1]."""
+    direct = np.linalg.norm(pos[-1] - pos[0], axis=1)
+    ratio = np.where(direct > 1e-6, path_length(pos) / np.maximum(direct, 1e-6), np.nan)
+    some = bool(np.isfinite(ratio).any())
+    return {
+        "mean": float(np.nanmean(ratio)) if some else None,
+        "max": float(np.nanmax(ratio)) if some else None,
+    }
+
+
+def _goals(run: _Run, target: np.ndarray | None) -> np.ndarray:
+    """``(T, N, 3)`` where each drone is going: its slot, the leader the target (if any) [m]."""
+    goal = run.slots.copy()
+    if target is not None:
+        goal[:, run.leader] = target
+    return goal
+
+
+def _stuck(run: _Run, target: np.ndarray | None) -> np.ndarray:
+    """``(N,)`` slower than :data:`STUCK_SPEED` for :data:`STUCK_TIME` while far from its goal."""
+    far = np.linalg.norm(run.pos - _goals(run, target), axis=-1) > STUCK_DISTANCE
+    slow = np.linalg.norm(run.vel, axis=-1) < STUCK_SPEED
+    # samples spanning STUCK_TIME (the tolerance keeps 3 s / 0.01 s at 300 intervals)
+    need = int(np.ceil(STUCK_TIME / run.dt - 1e-6)) + 1 if run.dt > 0 else run.t_count + 1
+    return _runs_longer(slow & far, need)
+
+
+def verdict(metrics: Mapping[str, Any], *, has_target: bool) -> list[str]:
+    """Why a run failed (empty: it succeeded), from its metrics.
+
+    Any collision event, any crash (whatever its reason), two body origins within twice
+    the drone radius, the leader or a follower over :data:`GOAL_TOLERANCE` from where it
+    should end, the formation bound exceeded, a drone stuck.
+    """
+    reasons = []
+    if metrics["collisions"]["total"]:
+        reasons.append("collision")
+    if metrics["crashes"]:
+        reasons.append("crash")
+    inter = metrics["min_inter_agent_distance"]
+    if inter is not None and inter <= 2.0 * metrics["drone_radius"]:
+        reasons.append("drones too close")
+    if has_target and metrics["leader_to_target_final"] > GOAL_TOLERANCE:
+        reasons.append("leader not at target")
+    worst = metrics["final_position_error_max"]
+    if worst is not None and worst > GOAL_TOLERANCE:
+        reasons.append("follower not at expected position")
+    if metrics["formation_bound"]["ok"] is False:
+        reasons.append("formation bound exceeded")
+    if metrics["stuck"]:
+        reasons.append("stuck")
+    return reasons
+
+
+# ------------------------------------------------------- the field's measures
+def _summary(values: np.ndarray, names: list[str]) -> dict[str, Any]:
+    """``{"per_drone": {name: value}, "mean", "max"}`` of ``(N,)`` values (NaN left out)."""
+    some = bool(np.isfinite(values).any()) or bool(np.isinf(values).any())
+    return {
+        "per_drone": {name: float(v) for name, v in zip(names, values, strict=True)},
+        "mean": float(np.nanmean(values)) if some else None,
+        "max": float(np.nanmax(values)) if some else None,
+    }
+
+
+def _over_time(values: np.ndarray) -> dict[str, float | None]:
+    """Mean, min and max of a ``(T,)`` series over its finite samples."""
+    v = values[np.isfinite(values)]
+    if not v.size:
+        return {"mean": None, "min": None, "max": None}
+    return {"mean": float(v.mean()), "min": float(v.min()), "max": float(v.max())}
+
+
+def _rotor_energy(
+    run: _Run, arrays: Mapping[str, np.ndarray], scene: _SceneOf
+) -> tuple[np.ndarray | None, str]:
+    """``(N,)`` rotor energy [J] (airframes' ``c_d`` from the scene; None without one).
+
+    Also which speeds it used: the rotors' actual ones where recorded, else the commanded.
+    """
+    if not scene.present:
+        return None, ""
+    from mjswarm.vehicle.airframe import Airframe
+
+    model, mission = scene.build()
+    c_d = np.array([Airframe.from_model(model, f"{d}/").drag_coeff for d in mission.drones.names])
+    source = "actual" if "rotor_speed_actual" in arrays else "commanded"
+    speed = np.asarray(arrays["rotor_speed_actual" if source == "actual" else "rotor_speed"])
+    return rotor_energy(run.time, speed, c_d), source
+
+
+def _time_goals(run: _Run, meta: Mapping[str, Any], target: np.ndarray) -> np.ndarray:
+    """``(T, N, 3)`` the goals of time to goal [m]: the leader's the target, the others'
+    their expected final positions (NaN where there is none)."""
+    goal = np.full(run.pos.shape, np.nan)
+    goal[:, run.leader] = target
     expected = meta.get("expected_final_pos")
     if expected is not None:
         exp = np.asarray(expected, dtype=np.float64)
-        dev = np.linalg.norm(pos[-1] - exp, axis=1)
-        out["final_position_error"] = {meta["drone_names"][i]: float(dev[i]) for i in range(n)}
-        out["final_position_error_max"] = (
-            float(max(dev[i] for i in followers)) if followers else 0.0
-        )
-    else:
-        out["final_position_error"] = None
-        out["final_position_error_max"] = None
+        goal[:, run.followers] = exp[run.followers]
+    return goal
 
-    # re-forming after the last obstacle encounter
-    if last_near is not None and followers:
-        ok = (slot_err[:, followers] < REFORM_TOLERANCE).all(axis=1) & (time >= last_near)
-        stays = np.flip(np.logical_and.accumulate(np.flip(ok)))
-        idx = np.nonzero(stays)[0]
-        out["time_to_reform"] = float(time[idx[0]] - last_near) if idx.size else None
-        out["last_obstacle_time"] = last_near
-    else:
-        out["time_to_reform"] = None
-        out["last_obstacle_time"] = last_near
 
-    # path length ratio
-    steps = (
-        np.linalg.norm(np.diff(pos, axis=0), axis=-1).sum(axis=0) if t_count > 1 else np.zeros(n)
+def _standard(
+    run: _Run,
+    arrays: Mapping[str, np.ndarray],
+    meta: Mapping[str, Any],
+    scene: _SceneOf,
+    clear: Clearances,
+    pairs: DronePairs,
+    settle_time: float,
+    link_range: float | None,
+) -> dict[str, Any]:
+    """The field's standard measures (:mod:`mjswarm.io.measures`), as JSON-ready values."""
+    names, time = run.names, run.time
+    out: dict[str, Any] = {
+        "jerk_integral": _summary(jerk_integral(time, run.vel), names),
+        "snap_integral": _summary(snap_integral(time, run.vel), names),
+    }
+    energy, source = _rotor_energy(run, arrays, scene)
+    duration = float(time[-1] - time[0]) if run.t_count > 1 else 0.0
+    out["rotor_energy"] = None if energy is None else {**_summary(energy, names), "speeds": source}
+    out["rotor_power"] = (
+        None if energy is None or duration <= 0 else _summary(energy / duration, names)
     )
-    direct = np.linalg.norm(pos[-1] - pos[0], axis=1)
-    ratio = np.where(direct > 1e-6, steps / np.maximum(direct, 1e-6), np.nan)
-    out["path_length_ratio"] = {
-        "mean": float(np.nanmean(ratio)) if np.isfinite(ratio).any() else None,
-        "max": float(np.nanmax(ratio)) if np.isfinite(ratio).any() else None,
+    speed = np.linalg.norm(run.vel, axis=-1)
+    stops = count_stops(speed, stop_speed=STOP_SPEED, move_speed=MOVE_SPEED)
+    out["stops"] = {
+        "per_drone": {name: int(s) for name, s in zip(names, stops, strict=True)},
+        "total": int(stops.sum()),
+    }
+    out["path_length"] = _summary(path_length(run.pos), names)
+    target = np.asarray(arrays["target_pos"], dtype=np.float64)
+    arrive = time_to_goal(time, run.pos, _time_goals(run, meta, target), tolerance=GOAL_TOLERANCE)
+    has_goal = ~np.isnan(arrive)
+    out["time_to_goal"] = {
+        "per_drone": {n: (float(a) if g else None) for n, a, g in zip(names, arrive, has_goal)},
+        "all": float(arrive[has_goal].max()) if has_goal.any() else None,
+    }
+    near_drone = pairs.nearest(run.t_count, run.n)
+    out["danger_time"] = {
+        "distance": DANGER_DISTANCE,
+        "obstacle": None
+        if clear.obstacle is None
+        else _summary(time_below(time, clear.obstacle, DANGER_DISTANCE), names),
+        "drone": None
+        if run.n < 2
+        else _summary(time_below(time, near_drone, DANGER_DISTANCE), names),
+    }
+    out["min_drone_clearance"] = (
+        None
+        if run.n < 2
+        else {"value": float(near_drone.min()), "source": pairs.source, "range": pairs.reach}
+    )
+    out["formation_shape"] = _formation_shape(run, settle_time)
+    out["swarm"] = _swarm(run, link_range)
+    return out
+
+
+def _thinned(run: _Run, hz: float = GRAPH_HZ) -> np.ndarray:
+    """Row indices about ``1 / hz`` seconds apart."""
+    every = max(1, int(round(1.0 / (hz * run.dt)))) if run.dt > 0 else 1
+    rows = np.arange(0, run.t_count, every)
+    return rows if rows[-1] == run.t_count - 1 else np.r_[rows, run.t_count - 1]
+
+
+def _formation_shape(run: _Run, settle_time: float) -> dict[str, Any] | None:
+    """Shape measures after ``settle_time`` on the :data:`GRAPH_HZ` rows (None for one drone)."""
+    if run.n < 2:
+        return None
+    rows = _thinned(run)
+    rows = rows[run.time[rows] >= run.time[0] + settle_time]
+    pos, slots = run.pos[rows], run.slots[rows]
+    return {
+        "settle_time": settle_time,
+        "procrustes": _over_time(procrustes_disparity(pos, run.offsets)),
+        "laplacian": _over_time(laplacian_distance(pos, run.offsets)),
+        "hausdorff": _over_time(hausdorff_formation(pos, slots)),
     }
 
-    # stuck: slow for more than STUCK_TIME while far from the goal
-    goal = slots.copy()
-    if has_target:
-        goal[:, leader] = target
-    far = np.linalg.norm(pos - goal, axis=-1) > STUCK_DISTANCE
-    slow = np.linalg.norm(vel, axis=-1) < STUCK_SPEED
-    # samples spanning STUCK_TIME (the tolerance keeps 3 s / 0.01 s at 300 intervals)
-    need = int(np.ceil(STUCK_TIME / dt - 1e-6)) + 1 if dt > 0 else t_count + 1
-    stuck = _runs_longer(slow & far, need)
-    out["stuck"] = bool(stuck.any())
-    out["stuck_drones"] = [meta["drone_names"][i] for i in np.nonzero(stuck)[0]]
 
-    # verdict
-    reasons = []
-    if col["total"]:
-        reasons.append("collision")
-    if out["crashes"]:
-        reasons.append("crash")
-    if n > 1 and out["min_inter_agent_distance"] <= 2.0 * r_drone:
-        reasons.append("drones too close")
-    if has_target and out["leader_to_target_final"] > GOAL_TOLERANCE:
-        reasons.append("leader not at target")
-    if (
-        out["final_position_error_max"] is not None
-        and out["final_position_error_max"] > GOAL_TOLERANCE
-    ):
-        reasons.append("follower not at expected position")
-    if bound_ok is False:
-        reasons.append("formation bound exceeded")
-    if out["stuck"]:
-        reasons.append("stuck")
-    out["success"] = not reasons
-    out["failure_reasons"] = reasons
-    return out
+def _swarm(run: _Run, link_range: float | None) -> dict[str, Any]:
+    """Order, union and connectivity on the :data:`GRAPH_HZ` rows."""
+    reach = bottleneck_range(run.offsets) * LINK_SLACK if link_range is None else link_range
+    rows = _thinned(run)
+    pos = run.pos[rows]
+    union = components(pos, reach)
+    return {
+        "link_range": float(reach),
+        "order": _over_time(order(run.vel[rows], min_speed=MOVE_SPEED)),
+        "union": {"max": int(union.max()), "final": int(union[-1])},
+        "connectivity": _over_time(algebraic_connectivity(pos, reach)) if run.n > 1 else None,
+    }
 
 
 def _series(
@@ -697,19 +1053,6 @@ def _count_events(mask: np.ndarray) -> int:
         return 0
     rising = m[1:] & ~m[:-1]
     return int(m[0].sum() + rising.sum())
-
-
-def _pair_close(pos: np.ndarray, limit: float) -> np.ndarray:
-    """``(T, P)`` whether each drone pair is closer than ``limit`` [m]."""
-    t, n, _ = pos.shape
-    if n < 2:
-        return np.zeros((t, 0), dtype=bool)
-    i, j = np.triu_indices(n, 1)
-    out = np.zeros((t, i.size), dtype=bool)
-    for start in range(0, i.size, 4096):
-        a, b = i[start : start + 4096], j[start : start + 4096]
-        out[:, start : start + 4096] = np.linalg.norm(pos[:, a] - pos[:, b], axis=-1) < limit
-    return out
 
 
 def json_ready(value: Any) -> Any:
