@@ -367,3 +367,29 @@ def test_the_standard_measures_of_a_formation_flying_in_its_slots() -> None:
     assert swarm["order"]["min"] == pytest.approx(1.0, abs=1e-12)
     # a shorter range given: 3.5 m links 0-1 only, two groups
     assert compute_metrics(rec, link_range=3.5)["swarm"]["union"]["max"] == 2
+
+
+def test_the_report_shows_the_standard_measures(pair_scene) -> None:
+    import json
+
+    from mjswarm.io.metrics import metrics_json
+    from mjswarm.io.report import format_table
+
+    rec = _pair(pair_scene, (0, 0, 0.5))
+    m = compute_metrics(rec)
+    rows = {}
+    for line in format_table(m, rec.meta).splitlines():
+        label, _, value = line.strip().partition("  ")
+        rows[label] = value.strip()
+    assert rows["stops"] == str(m["stops"]["total"])
+    assert rows["min drone clearance"] == "0.420 m (exact)"
+    assert rows["time within 0.5 m, drone"] == "1.00 / 1.00 s"
+    energy = m["rotor_energy"]
+    assert rows["rotor energy"] == (
+        f"{energy['mean']:.4g} / {energy['max']:.4g} J (commanded speeds)"
+    )
+    assert rows["planning time per tick"] == "- (not recorded)"
+    # strict JSON: a follower without a goal reads null
+    data = json.loads(metrics_json(m))
+    assert data["time_to_goal"]["per_drone"]["d1"] is None
+    assert data["stops"]["total"] == 0

@@ -19,6 +19,8 @@ gathers them into the metrics JSON, and docs/metrics.md defines each one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 __all__ = [
@@ -164,6 +166,20 @@ def time_to_goal(
     return np.where(np.isfinite(goal[-1]).all(axis=-1), out, np.nan)
 
 
+def _blocks(t_count: int, n: int) -> list[slice]:
+    """Slices of rows whose ``(rows, n, n, 3)`` pair arrays stay within :data:`_GRAPH_FLOATS`."""
+    step = max(1, _GRAPH_FLOATS // max(1, 3 * n * n))
+    return [slice(k, min(k + step, t_count)) for k in range(0, t_count, step)]
+
+
+def _by_rows(fn: Callable[..., np.ndarray], first: np.ndarray, *rest: np.ndarray) -> np.ndarray:
+    """``fn`` over blocks of the rows of ``(T, N, 3)`` arrays (one sample ``(N, 3)``: at once)."""
+    if first.ndim < 3:
+        return fn(first, *rest)
+    parts = [fn(first[b], *(r[b] for r in rest)) for b in _blocks(first.shape[0], first.shape[1])]
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
 # ----------------------------------------------------------- formation shape
 def _centred(points: np.ndarray) -> np.ndarray:
     return points - points.mean(axis=-2, keepdims=True)
@@ -222,8 +238,13 @@ def laplacian_distance(points: np.ndarray, shape: np.ndarray) -> np.ndarray:
     Returns:
         ``(...)`` the distance.
     """
-    diff = _normalised_laplacian(points) - _normalised_laplacian(np.asarray(shape))
-    return np.einsum("...ij,...ij->...", diff, diff)
+    desired = _normalised_laplacian(np.asarray(shape))
+
+    def one(p: np.ndarray) -> np.ndarray:
+        diff = _normalised_laplacian(p) - desired
+        return np.einsum("...ij,...ij->...", diff, diff)
+
+    return _by_rows(one, points)
 
 
 def hausdorff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -246,7 +267,7 @@ def hausdorff_formation(pos: np.ndarray, slots: np.ndarray) -> np.ndarray:
         pos: ``(T, N, 3)`` positions [m].
         slots: ``(T, N, 3)`` slot positions [m] (:func:`mjswarm.io.metrics.slot_positions`).
     """
-    return hausdorff(_centred(pos), _centred(slots))
+    return _by_rows(lambda p, q: hausdorff(_centred(p), _centred(q)), pos, slots)
 
 
 # ---------------------------------------------------------------- the swarm
@@ -281,29 +302,29 @@ def proximity_graph(pos: np.ndarray, link_range: float) -> np.ndarray:
     return adj
 
 
-def _blocks(t_count: int, n: int) -> list[slice]:
-    step = max(1, _GRAPH_FLOATS // max(1, n * n))
-    return [slice(k, min(k + step, t_count)) for k in range(0, t_count, step)]
-
-
 def components(pos: np.ndarray, link_range: float) -> np.ndarray:
     """``(T,)`` SwarmLab's union: connected components of the proximity graph.
 
     1 when every drone can reach every other through drones within ``link_range`` [m]
-    of each other; N when no two are in range. (Reachability by repeated squaring of the
-    adjacency, then ``sum_i 1 / |component of i|``.)
+    of each other; N when no two are in range. (SciPy's ``connected_components`` on the
+    graphs of a block of samples at once, as one block-diagonal graph.)
 
     Args:
         pos: ``(T, N, 3)`` positions [m].
         link_range: the reach of a link [m].
     """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     t_count, n, _ = pos.shape
     out = np.empty(t_count, dtype=np.int64)
     for rows in _blocks(t_count, n):
-        reach = (proximity_graph(pos[rows], link_range) | np.eye(n, dtype=bool)).astype(np.float64)
-        for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
-            reach = np.minimum(reach @ reach, 1.0)
-        out[rows] = np.rint((1.0 / reach.sum(axis=-1)).sum(axis=-1)).astype(np.int64)
+        t, i, j = np.nonzero(proximity_graph(pos[rows], link_range))
+        size = (rows.stop - rows.start) * n
+        graph = coo_matrix((np.ones(t.size), (t * n + i, t * n + j)), shape=(size, size))
+        _, labels = connected_components(graph, directed=False)
+        per = np.sort(labels.reshape(-1, n), axis=1)
+        out[rows] = 1 + (per[:, 1:] != per[:, :-1]).sum(axis=1)
     return out
 
 

@@ -544,18 +544,21 @@ def drone_pairs(
         RecordingError: its drones are not the recorded ones.
     """
     arrays, meta = _split(recording, meta)
-    return _drone_pairs(arrays, _SceneOf(arrays), reach)
+    return _drone_pairs(arrays, _SceneOf(arrays), reach)[0]
 
 
-def _drone_pairs(arrays: Mapping[str, np.ndarray], scene: _SceneOf, reach: float) -> DronePairs:
+def _drone_pairs(
+    arrays: Mapping[str, np.ndarray], scene: _SceneOf, reach: float
+) -> tuple[DronePairs, np.ndarray]:
+    """The pairs, and ``(T,)`` the least centre distance at each sample [m] (one scan)."""
     import mujoco
 
     pos = np.asarray(arrays["pos"], dtype=np.float64)
     n = pos.shape[1]
     r_drone = float(arrays["drone_radius"])
     if not scene.present or n < 2:
-        _, k, i, j, d = _pair_scan(pos, 2.0 * r_drone + reach)
-        return DronePairs(k, i, j, d - 2.0 * r_drone, reach, "spheres")
+        best, k, i, j, d = _pair_scan(pos, 2.0 * r_drone + reach)
+        return DronePairs(k, i, j, d - 2.0 * r_drone, reach, "spheres"), best
     model, mission = scene.build()
     if mission.drones.n != n:
         from mjswarm.errors import RecordingError
@@ -565,7 +568,7 @@ def _drone_pairs(arrays: Mapping[str, np.ndarray], scene: _SceneOf, reach: float
     names = mission.drones.names
     geoms = np.array([mujoco.mj_name2id(model, geom, f"{d}/collision") for d in names])
     bound = np.asarray(model.geom_rbound[geoms], dtype=np.float64)  # bounding spheres [m]
-    _, k, i, j, d = _pair_scan(pos, 2.0 * float(bound.max()) + reach)
+    best, k, i, j, d = _pair_scan(pos, 2.0 * float(bound.max()) + reach)
     near = d < bound[i] + bound[j] + reach
     k, i, j = k[near], i[near], j[near]
     quat = np.asarray(arrays["quat"], dtype=np.float64)
@@ -581,7 +584,7 @@ def _drone_pairs(arrays: Mapping[str, np.ndarray], scene: _SceneOf, reach: float
         for e in range(start, stop):
             dist[e] = mujoco.mj_geomDistance(model, data, geoms[i[e]], geoms[j[e]], reach, None)
     keep = dist < reach
-    return DronePairs(k[keep], i[keep], j[keep], dist[keep], reach, "exact")
+    return DronePairs(k[keep], i[keep], j[keep], dist[keep], reach, "exact"), best
 
 
 # ------------------------------------------------------------------ metrics
@@ -654,12 +657,11 @@ def compute_metrics(
         path = scene.build()[1].leader.path
     out["formation_bound"] = _formation_bound(run, out["slot_error"], path, settle_time)
     out["attitude_settling"] = _attitude_settling(run, arrays)
-    inter = _pair_scan(run.pos, 0.0)[0]
+    pairs, inter = _drone_pairs(arrays, scene, DANGER_DISTANCE)
     out["min_inter_agent_distance"] = float(inter.min()) if run.n > 1 else None
     out["drone_radius"] = run.r_drone
 
     clear = _clearances(arrays, meta, scene)
-    pairs = _drone_pairs(arrays, scene, DANGER_DISTANCE)
     out["clearance"] = {"source": clear.source, "range": clear.range}
     out["min_clearance"] = None if clear.obstacle is None else float(clear.obstacle.min())
     out["min_floor_clearance"] = None if clear.floor is None else float(clear.floor.min())

@@ -102,6 +102,59 @@ def _clearance_text(x: Any, reach: Any, source: Any) -> str:
     return f"{text} ({source})" if source and source != "recorded" else text
 
 
+def _g(x: Any, unit: str = "") -> str:
+    """A number to four significant digits with its unit, or a dash when absent."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    return f"{x:.4g} {unit}".rstrip()
+
+
+def _pair(summary: Any, unit: str, fmt: Any = _m) -> str:
+    """``mean / max unit`` of a ``{"mean", "max"}`` summary, or a dash."""
+    if not summary:
+        return "-"
+    return f"{fmt(summary['mean'], '')} / {fmt(summary['max'], unit)}"
+
+
+def _standard_rows(metrics: Mapping[str, Any], row: Any, section: Any) -> None:
+    """The field's standard measures (docs/metrics.md), a line each; pairs are mean / max."""
+    section("standard measures (mean / max)")
+    row("  jerk integral", _pair(metrics["jerk_integral"], "m^2/s^5", _g))
+    row("  snap integral", _pair(metrics["snap_integral"], "m^2/s^7", _g))
+    energy = metrics.get("rotor_energy")
+    text = f"{_pair(energy, 'J', _g)} ({energy['speeds']} speeds)" if energy else "- (no scene)"
+    row("  rotor energy", text)
+    row("  rotor power", _pair(metrics.get("rotor_power"), "W", _g))
+    row("  stops", str(metrics["stops"]["total"]))
+    row("  path length", _pair(metrics["path_length"], "m"))
+    row("  time to goal (all)", _m(metrics["time_to_goal"]["all"], "s", 2))
+    danger = metrics["danger_time"]
+    for kind in ("obstacle", "drone"):
+        if danger[kind]:
+            times = danger[kind]
+            row(f"  time within {danger['distance']:g} m, {kind}",
+                f"{_m(times['mean'], '', 2)} / {_m(times['max'], 's', 2)}")  # fmt: skip
+    near = metrics.get("min_drone_clearance")
+    if near:
+        value = near["value"]
+        text = f"> {near['range']:.3f} m" if value is None or math.isinf(value) else _m(value)
+        row("  min drone clearance", f"{text} ({near['source']})")
+    shape = metrics.get("formation_shape")
+    if shape:
+        after = f"after {shape['settle_time']:g} s"
+        row(f"  procrustes disparity {after}", _pair(shape["procrustes"], "", _g))
+        row(f"  laplacian distance {after}", _pair(shape["laplacian"], "", _g))
+        row(f"  hausdorff to slots {after}", _pair(shape["hausdorff"], "m"))
+    swarm = metrics["swarm"]
+    lam = swarm["connectivity"]
+    row(
+        f"  swarm, links {swarm['link_range']:.2f} m",
+        f"order {_g(swarm['order']['mean'])}, union max {swarm['union']['max']} "
+        f"(final {swarm['union']['final']}), lambda_2 min {_g(lam and lam['min'])}",
+    )
+    row("  planning time per tick", "- (not recorded)")
+
+
 def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source: str = "") -> str:
     """The metrics as a plain-text table, one ``label  value`` row per line.
 
@@ -177,6 +230,9 @@ def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source:
     row("  time to re-form", _m(metrics["time_to_reform"], "s", 2))
     stuck = metrics["stuck_drones"]
     row("  stuck", ", ".join(stuck) if stuck else "no")
+
+    if "jerk_integral" in metrics:
+        _standard_rows(metrics, row, section)
 
     rows.append(("", ""))
     verdict = "SUCCESS" if metrics["success"] else "FAILURE"
