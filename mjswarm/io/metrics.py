@@ -569,7 +569,8 @@ def _drone_pairs(
     geoms = np.array([mujoco.mj_name2id(model, geom, f"{d}/collision") for d in names])
     bound = np.asarray(model.geom_rbound[geoms], dtype=np.float64)  # bounding spheres [m]
     best, k, i, j, d = _pair_scan(pos, 2.0 * float(bound.max()) + reach)
-    near = d < bound[i] + bound[j] + reach
+    near = np.flatnonzero(d < bound[i] + bound[j] + reach)
+    near = near[np.argsort(k[near], kind="stable")]  # by row: one pose per row
     k, i, j = k[near], i[near], j[near]
     quat = np.asarray(arrays["quat"], dtype=np.float64)
     data = mujoco.MjData(model)
