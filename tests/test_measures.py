@@ -316,6 +316,20 @@ def test_drone_contact_is_counted_on_the_exact_shapes(pair_scene) -> None:
     assert m["failure_reasons"] == ["collision", "drones too close"]
 
 
+@pytest.mark.parametrize(("gap", "known"), [(0.40, 0.01), (0.38, -0.01)])
+def test_a_tilted_drone_is_measured_on_its_tilted_disc(pair_scene, gap, known) -> None:
+    # drone 1 pitched 90 deg: its disc stands upright, faces 0.04 m either side of its
+    # centre along x. Centred ``gap`` m behind drone 0 (level), its near face is at
+    # -(gap - 0.04) while drone 0's rim reaches -0.35: 0.40 leaves 0.01 m between them;
+    # 0.38 overlaps by 0.01 m along x, the shortest way apart (up would take 0.35 + 0.04)
+    rec = _pair(pair_scene, (-gap, 0, 0))
+    half = math.sqrt(0.5)
+    rec.arrays["quat"][100:110, 1] = [half, 0.0, half, 0.0]
+    pairs = drone_pairs(rec)
+    assert pairs.dist.min() == pytest.approx(known, abs=1e-6)
+    assert pairs.overlap_events() == (1 if known < 0 else 0)
+
+
 def test_without_a_scene_drones_are_spheres() -> None:
     # the same stacked pair without scene_xml: spheres of 0.25 m, 0.5 - 0.5 = 0 apart:
     # not an overlap; at 0.4 m, -0.1 m: one event
