@@ -17,6 +17,7 @@ import scipy.linalg
 
 from mjswarm import kernels
 from mjswarm.errors import ConfigError
+from mjswarm.network.graphs import chain
 from mjswarm.planning.formation import (
     Formation,
     _readonly,
@@ -79,18 +80,10 @@ def default_adjacency(n: int, *, leader: int = 0) -> np.ndarray:
 
     Every follower sees the leader, and each follower sees the followers just before and
     after it in drone-index order (an undirected chain).  H = L_chain + I then has its
-    eigenvalues in [1, 5) for any N, so the default gains work for any swarm size.
+    eigenvalues in [1, 5) for any N, so the default gains work for any swarm size.  It is
+    the network's graph ``chain`` (:func:`mjswarm.network.graphs.chain`).
     """
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-        raise ConfigError(f"number of drones must be an integer >= 1; got {n!r}")
-    if not 0 <= leader < n:
-        raise ConfigError(f"leader index {leader} out of range; valid: 0..{n - 1}")
-    adj = np.zeros((n, n))
-    fol = np.flatnonzero(np.arange(n) != leader)
-    adj[fol, leader] = 1.0
-    adj[fol[:-1], fol[1:]] = 1.0
-    adj[fol[1:], fol[:-1]] = 1.0
-    return adj
+    return chain(n, leader=leader)
 
 
 def _check_adjacency(adjacency: np.ndarray, leader: int) -> np.ndarray:

@@ -1,0 +1,271 @@
+"""The network: who sends, which graph holds, what each link does, what arrives.
+
+:class:`Network` is the one object a loop calls: once per control tick,
+:meth:`Network.exchange` with the time and every drone's state; it returns the
+:class:`~mjswarm.network.bus.Inbox`, what each drone has received of the others and how old
+it is.  Inside, in this order, every stage batched over all links:
+
+1. who sends: each drone on its own clock (``rate_hz``), at most once per exchange, if it
+   is in the swarm (:class:`~mjswarm.network.graphs.Membership`);
+2. the graph in force (switching, range-induced from the positions) gives each message's
+   receivers: the drones in the swarm that listen to its sender;
+3. the sender's radio (``bandwidth_bps``): queueing and transmission time, drops when its
+   queue is full;
+4. per link (receiver, sender): range, line of sight, loss, delay, duplication;
+5. the bus hands over everything whose arrival time has come.
+
+Seeded: the generator of each model is spawned from ``seed``, so the same seed and the
+same calls give the same messages, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.network.bus import TIME_TOLERANCE, Delivery, Inbox, MessageBus
+from mjswarm.network.graphs import (
+    MarkovGraphs,
+    Membership,
+    ScheduledGraphs,
+    algebraic_connectivity,
+)
+from mjswarm.network.settings import NetworkSettings
+
+if TYPE_CHECKING:
+    from mjswarm.network.sight import LineOfSight
+
+__all__ = ["LinkCounts", "Network"]
+
+
+@dataclass(frozen=True)
+class LinkCounts:
+    """What the links did so far, per link ``[receiver, sender]``, each shape (N, N), int.
+
+    Attributes:
+        attempts: messages a sender addressed to a receiver (its neighbour then).
+        delivered: those not lost (some may still be in flight).
+        duplicates: extra copies posted.
+        out_of_range, blocked, lost: lost to range, to an obstacle in the line of sight, to
+            the loss model (a message is counted under the first of these that applies).
+        dropped: per sender, shape (N,): messages its radio's full queue dropped.
+    """
+
+    attempts: np.ndarray
+    delivered: np.ndarray
+    duplicates: np.ndarray
+    out_of_range: np.ndarray
+    blocked: np.ndarray
+    lost: np.ndarray
+    dropped: np.ndarray
+
+    def delivery_ratio(self) -> np.ndarray:
+        """(N, N) delivered / attempts, NaN where nothing was attempted."""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.delivered / np.where(self.attempts > 0, self.attempts, np.nan)
+
+
+class Network:
+    """Drones' states over the network of ``settings``.
+
+    Args:
+        settings: the network.
+        n: number of drones.
+        dim: D, the length of the state each drone sends (for instance 6: position and
+            velocity [m, m/s]).
+        leader: the leader's index (for the paper's chain).
+        seed: seeds every draw of the network.
+        sight: the obstacles' line-of-sight test; required when
+            ``settings.line_of_sight`` is on (the caller keeps it up to date with
+            :meth:`LineOfSight.update`).
+    """
+
+    def __init__(
+        self,
+        settings: NetworkSettings,
+        n: int,
+        *,
+        dim: int,
+        leader: int = 0,
+        seed: int = 0,
+        sight: LineOfSight | None = None,
+    ) -> None:
+        if settings.line_of_sight and sight is None:
+            raise ConfigError("network.line_of_sight is on but the scene gave no obstacles' rays")
+        self.settings = settings
+        self.n = n
+        self.dim = dim
+        self.leader = leader
+        self.sight = sight if settings.line_of_sight else None
+        rng = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)]
+        self._rng_delay, self._rng_loss, self._rng_range, self._rng_dup, rng_switch, rng_start = rng
+        links = n * n
+        self._delay_state = settings.delay.start(rng_start, links)
+        self._loss_state = settings.loss.start(rng_start, links)
+        sw = settings.switching
+        self._graphs = sw.graphs if sw.type != "none" else (settings.graph,)
+        self._switch: ScheduledGraphs | MarkovGraphs | None = None
+        if sw.type == "scheduled":
+            self._switch = ScheduledGraphs(sw.times)
+        elif sw.type == "markov":
+            self._switch = MarkovGraphs(np.asarray(sw.transition), period=sw.period, rng=rng_switch)
+        self._fixed = {
+            k: g.build(n, leader=leader) for k, g in enumerate(self._graphs) if g.type != "range"
+        }
+        self._needs_positions = (
+            settings.range.limited
+            or settings.line_of_sight
+            or any(g.type == "range" for g in self._graphs)
+        )
+        self.membership = Membership(n, settings.events)
+        self._rates = settings.rates(n)
+        self._next = np.zeros(n, dtype=np.int64)  # index of each drone's next message
+        bw = settings.bandwidth_bps
+        self._tx_time = 0.0 if bw is None else 8.0 * settings.message_bytes / bw
+        self._radio_free = np.zeros(n)  # when each drone's radio is next free [s]
+        self.bus = MessageBus(n, dim)
+        self._count = {
+            k: np.zeros(links, dtype=np.int64)
+            for k in ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
+        }
+        self._dropped = np.zeros(n, dtype=np.int64)
+        self._time = -math.inf
+        self.adjacency = np.zeros((n, n))
+        self._active = np.ones(n, dtype=bool)
+        self.last_delivery: Delivery | None = None
+
+    @property
+    def inbox(self) -> Inbox:
+        """What each drone holds of the others (see :class:`~mjswarm.network.bus.Inbox`)."""
+        return self.bus.inbox
+
+    def counts(self) -> LinkCounts:
+        """The links' counters so far."""
+        n = self.n
+        c = {k: v.reshape(n, n).copy() for k, v in self._count.items()}
+        return LinkCounts(dropped=self._dropped.copy(), **c)
+
+    def algebraic_connectivity(self) -> float:
+        """lambda_2 of the last exchange's graph among the drones then in the swarm [1]."""
+        return algebraic_connectivity(self.adjacency[np.ix_(self._active, self._active)])
+
+    def graph(self, time: float, positions: np.ndarray | None = None) -> np.ndarray:
+        """The graph in force at ``time`` [s], shape (N, N) (membership not applied)."""
+        k = 0 if self._switch is None else self._switch.index(time)
+        fixed = self._fixed.get(k)
+        if fixed is not None:
+            return fixed
+        return self._graphs[k].build(self.n, leader=self.leader, positions=positions)
+
+    def exchange(
+        self, time: float, states: np.ndarray, positions: np.ndarray | None = None
+    ) -> Inbox:
+        """Send what is due at ``time`` [s], hand over what has arrived; the inbox.
+
+        Args:
+            time: [s], not earlier than the previous call's.
+            states: (N, D), every drone's state at ``time`` (what it would send).
+            positions: (N, 3) [m], needed for range, line of sight and the range graph.
+        """
+        n = self.n
+        time = float(time)
+        if not math.isfinite(time) or time < self._time - TIME_TOLERANCE:
+            raise ConfigError(f"network time must not go back: {time} s after {self._time} s")
+        states = np.asarray(states, dtype=np.float64)
+        if states.shape != (n, self.dim):
+            raise ConfigError(
+                f"network states must have shape ({n}, {self.dim}); got {states.shape}"
+            )
+        pos = None
+        if self._needs_positions:
+            if positions is None:
+                raise ConfigError("this network needs the drones' positions at each exchange")
+            pos = np.asarray(positions, dtype=np.float64)
+            if pos.shape != (n, 3):
+                raise ConfigError(f"positions must have shape ({n}, 3); got {pos.shape}")
+        members = self.membership
+        active = members.active(time)
+        gone = members.left(self._time, time)
+        if gone.any():
+            self.inbox.forget(gone)
+        self._time = time
+        adj = self.graph(time, pos)
+        self.adjacency = adj * (active[:, None] & active[None, :])
+        self._active = active
+
+        # 1. who sends
+        due = active.copy()
+        if self._rates is not None:
+            due &= self._next <= (time + TIME_TOLERANCE) * self._rates
+            self._next[due] = (
+                np.floor((time + TIME_TOLERANCE) * self._rates[due]).astype(np.int64) + 1
+            )
+        senders = np.flatnonzero(due)
+        # 3. the radio (before the links: one transmission reaches every receiver)
+        wait = np.zeros(senders.size)
+        if self._tx_time > 0.0 and senders.size:
+            start = np.maximum(self._radio_free[senders], time)
+            # messages ahead, the one on the air counted whole; the queue holds ``queue``
+            ahead = np.ceil((start - time) / self._tx_time - 1e-9)
+            full = ahead > self.settings.queue
+            self._dropped[senders[full]] += 1
+            senders, start = senders[~full], start[~full]
+            self._radio_free[senders] = start + self._tx_time
+            wait = start + self._tx_time - time
+        # 2. receivers: the members that listen to each sender
+        recv, col = np.nonzero((self.adjacency[:, senders] > 0) & active[:, None])
+        sender = senders[col]
+        link = recv * n + sender
+        m = link.size
+        ok = np.ones(m, dtype=bool)
+        out_of_range = np.zeros(m, dtype=bool)
+        blocked = np.zeros(m, dtype=bool)
+        # 4. the links
+        if self.settings.range.limited and m:
+            assert pos is not None
+            d = pos[recv] - pos[sender]
+            dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+            out_of_range = ~self.settings.range.reached(self._rng_range, dist)
+            ok &= ~out_of_range
+        if self.sight is not None and ok.any():
+            assert pos is not None
+            try_ = np.flatnonzero(ok)
+            blocked[try_] = self.sight.blocked(pos, sender[try_], recv[try_])
+            ok &= ~blocked
+        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, link) & ok
+        ok &= ~lost
+        arrival = (
+            time + wait[col] + self.settings.delay.sample(self._rng_delay, self._delay_state, link)
+        )
+        dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
+        keep = np.flatnonzero(ok)
+        copies = np.flatnonzero(dup)
+        both = np.concatenate([keep, copies])
+        self.bus.post(
+            stamp=np.full(both.size, time),
+            sender=sender[both],
+            receiver=recv[both],
+            arrival=np.concatenate(
+                [arrival[keep], arrival[copies] + self.settings.duplicate_delay]
+            ),
+            state=states[sender[both]],
+        )
+        size = n * n
+        for key, mask in (
+            ("attempts", None),
+            ("delivered", ok),
+            ("duplicates", dup),
+            ("out_of_range", out_of_range),
+            ("blocked", blocked),
+            ("lost", lost),
+        ):
+            sel = link if mask is None else link[mask]
+            if sel.size:
+                self._count[key] += np.bincount(sel, minlength=size)
+        # 5. what has arrived
+        self.last_delivery = self.bus.deliver(time)
+        return self.inbox
