@@ -551,3 +551,78 @@ def test_settings_parser_rejects_bad_input_in_one_line(data: dict, message: str)
     with pytest.raises(ConfigError, match=message) as err:
         network_settings(data)
     assert "\n" not in str(err.value)
+
+
+# ---------------------------------------------------------------------------- delay margin
+
+#: Forward-Euler steps per delay in the delay-margin test.  The recursion
+#: x[k+1] = x[k] - h lam x[k-d] of a mode lam is stable up to lam tau = 0.99501 pi / 2 for
+#: d = 100 (roots of z^(d+1) - z^d + h lam; the continuous margin is pi / 2): the
+#: discretisation moves the margin by 0.5 %, against the test's 10 %.
+_STEPS_PER_DELAY = 100
+
+
+def _euler_spectral_radius(lam_tau: float, d: int) -> float:
+    """Largest root modulus of z^(d+1) - z^d + (lam tau / d): the Euler recursion's growth."""
+    coeffs = np.zeros(d + 2)
+    coeffs[0], coeffs[1], coeffs[-1] = 1.0, -1.0, lam_tau / d
+    return float(np.abs(np.roots(coeffs)).max())
+
+
+def test_euler_step_keeps_the_delay_margin() -> None:
+    d = _STEPS_PER_DELAY
+    assert _euler_spectral_radius(0.99 * math.pi / 2, d) < 1.0
+    assert _euler_spectral_radius(1.0 * math.pi / 2, d) > 1.0
+
+
+def _delayed_consensus(graph: str, n: int, tau: float, *, delays: float) -> np.ndarray:
+    """Spread max x - min x over time of x' = -L x(t - tau), neighbours' states only received.
+
+    Point agents, one scalar state each; each agent sends its state every step through a
+    network with constant delay tau, and uses, for each neighbour j it has heard from,
+    a_ij (x_i(s) - x_j(s)) with s the stamp of j's message (so s = t - tau: its own state
+    at that time, from its own memory).  Forward Euler, tau / h = _STEPS_PER_DELAY.
+    Returns the spread at each step, shape (steps + 1,).
+    """
+    d = _STEPS_PER_DELAY
+    h = tau / d
+    steps = int(round(delays * d))
+    settings = NetworkSettings(delay=ConstantDelay(delay=tau), graph=GraphSettings(type=graph))
+    net = Network(settings, n, dim=1)
+    adj = chain(n) if graph == "chain" else complete(n)
+    hist = np.empty((steps + 1, n))
+    hist[0] = (-1.0) ** np.arange(n) + 0.1 * np.arange(n)  # every mode excited
+    rows = np.arange(n)[:, None]
+    for k in range(steps):
+        t = k * h
+        inbox = net.exchange(t, hist[k][:, None])
+        heard = inbox.received & (adj > 0)
+        lag = np.where(heard, np.rint(inbox.age(t) / h), 0).astype(np.intp)
+        own = hist[k - lag, rows.repeat(n, axis=1)]
+        other = np.where(heard, inbox.state[:, :, 0], 0.0)
+        u = -np.sum(np.where(heard, adj * (own - other), 0.0), axis=1)
+        hist[k + 1] = hist[k] + h * u
+    return np.ptp(hist, axis=1)
+
+
+@pytest.mark.parametrize("graph", ["chain", "complete"])
+def test_consensus_over_the_network_has_the_delay_margin(graph: str) -> None:
+    # Olfati-Saber & Murray 2004: x' = -L x(t - tau) converges iff tau < pi / (2 lam_max).
+    # Chain of 6 (leader 0): lam_max of H = L_chain + I = 3 + 2 cos(pi / 5) = 4.618;
+    # complete graph of 6: lam_max = 6.  At 0.9 tau* the slowest mode decays as
+    # exp(-0.0748 t / tau), at 1.1 tau* the fastest grows as exp(+0.0680 t / tau) (the
+    # rightmost root of s tau = W0(-lam tau)): over 120 delays, factors 1.3e-4 and 3.5e3.
+    n = 6
+    lam = 3 + 2 * math.cos(math.pi / 5) if graph == "chain" else 6.0
+    adj = chain(n) if graph == "chain" else complete(n)
+    assert spectral_radius(adj) == pytest.approx(lam)
+    tau_star = math.pi / (2 * lam)
+    start = None
+    for factor, converges in ((0.9, True), (1.1, False)):
+        spread = _delayed_consensus(graph, n, factor * tau_star, delays=120)
+        start = spread[0]
+        tail = spread[-10 * _STEPS_PER_DELAY :]
+        if converges:
+            assert tail.max() < 1e-2 * start, (factor, tail.max() / start)
+        else:
+            assert tail.max() > 1e2 * start, (factor, tail.max() / start)
