@@ -104,6 +104,23 @@ def _probability(value: float, where: str) -> float:
     return check_number(value, where, minimum=0.0, maximum=1.0)
 
 
+def _ordered(model: object, low: str, high: str) -> None:
+    """Check and store two delays [s] >= 0 of a frozen ``model`` with ``high >= low``."""
+    lo = check_number(getattr(model, low), low, minimum=0.0)
+    hi = check_number(getattr(model, high), high, minimum=0.0)
+    if hi < lo:
+        raise ConfigError(f"{high}: must be >= {low} ({lo:g} s), got {hi:g}")
+    object.__setattr__(model, low, lo)
+    object.__setattr__(model, high, hi)
+
+
+class _Stateless:
+    """A model without per-link state."""
+
+    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
+        return _NO_STATE
+
+
 def _chain_start(rng: np.random.Generator, links: int, p_gb: float, p_bg: float) -> np.ndarray:
     """Per-link Gilbert-Elliott state (True = bad), drawn from the stationary distribution."""
     total = p_gb + p_bg
@@ -126,7 +143,7 @@ def _chain_step(
 
 @DELAYS.register("constant")
 @dataclass(frozen=True, kw_only=True)
-class ConstantDelay:
+class ConstantDelay(_Stateless):
     """Every message takes ``delay`` [s] (default 0: delivered at once)."""
 
     delay: float = 0.0
@@ -138,35 +155,24 @@ class ConstantDelay:
     def mean(self) -> float:
         return self.delay
 
-    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
-        return _NO_STATE
-
     def sample(self, rng: np.random.Generator, state: np.ndarray, links: np.ndarray) -> np.ndarray:
         return np.full(links.size, self.delay)
 
 
 @DELAYS.register("uniform")
 @dataclass(frozen=True, kw_only=True)
-class UniformDelay:
+class UniformDelay(_Stateless):
     """Delays uniform on [``low``, ``high``] [s], independent per message."""
 
     low: float = 0.0
     high: float = 0.0
 
     def __post_init__(self) -> None:
-        low = check_number(self.low, "low", minimum=0.0)
-        high = check_number(self.high, "high", minimum=0.0)
-        if high < low:
-            raise ConfigError(f"high: must be >= low ({low:g} s), got {high:g}")
-        object.__setattr__(self, "low", low)
-        object.__setattr__(self, "high", high)
+        _ordered(self, "low", "high")
 
     @property
     def mean(self) -> float:
         return 0.5 * (self.low + self.high)
-
-    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
-        return _NO_STATE
 
     def sample(self, rng: np.random.Generator, state: np.ndarray, links: np.ndarray) -> np.ndarray:
         return self.low + (self.high - self.low) * rng.random(links.size)
@@ -174,22 +180,14 @@ class UniformDelay:
 
 @DELAYS.register("exponential")
 @dataclass(frozen=True, kw_only=True)
-class ExponentialDelay:
+class ExponentialDelay(_Stateless):
     """``minimum`` [s] plus an exponential delay, mean ``mean`` [s] in all (>= minimum)."""
 
     minimum: float = 0.0
     mean: float = 0.0
 
     def __post_init__(self) -> None:
-        low = check_number(self.minimum, "minimum", minimum=0.0)
-        mean = check_number(self.mean, "mean", minimum=0.0)
-        if mean < low:
-            raise ConfigError(f"mean: must be >= minimum ({low:g} s), got {mean:g}")
-        object.__setattr__(self, "minimum", low)
-        object.__setattr__(self, "mean", mean)
-
-    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
-        return _NO_STATE
+        _ordered(self, "minimum", "mean")
 
     def sample(self, rng: np.random.Generator, state: np.ndarray, links: np.ndarray) -> np.ndarray:
         return self.minimum + (self.mean - self.minimum) * rng.standard_exponential(links.size)
@@ -234,11 +232,8 @@ class GilbertElliottDelay:
 
 @LOSSES.register("none")
 @dataclass(frozen=True, kw_only=True)
-class NoLoss:
+class NoLoss(_Stateless):
     """No message is lost."""
-
-    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
-        return _NO_STATE
 
     def lost(self, rng: np.random.Generator, state: np.ndarray, links: np.ndarray) -> np.ndarray:
         return np.zeros(links.size, dtype=bool)
@@ -246,16 +241,13 @@ class NoLoss:
 
 @LOSSES.register("bernoulli")
 @dataclass(frozen=True, kw_only=True)
-class BernoulliLoss:
+class BernoulliLoss(_Stateless):
     """Each message lost independently with ``probability`` (0-1)."""
 
     probability: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "probability", _probability(self.probability, "probability"))
-
-    def start(self, rng: np.random.Generator, links: int) -> np.ndarray:
-        return _NO_STATE
 
     def lost(self, rng: np.random.Generator, state: np.ndarray, links: np.ndarray) -> np.ndarray:
         return rng.random(links.size) < self.probability

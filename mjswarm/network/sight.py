@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.world.geometry import copy_poses
 
 __all__ = ["LineOfSight"]
 
@@ -57,12 +58,7 @@ class LineOfSight:
 
     def update(self, data: mujoco.MjData) -> None:
         """Take the poses of ``data`` (the simulation's; it is only read)."""
-        q = self.data
-        q.qpos[:] = data.qpos
-        q.mocap_pos[:] = data.mocap_pos
-        q.mocap_quat[:] = data.mocap_quat
-        q.time = data.time
-        mujoco.mj_kinematics(self.model, q)
+        copy_poses(self.model, data, self.data)
 
     def blocked(
         self, positions: np.ndarray, sender: np.ndarray, receiver: np.ndarray

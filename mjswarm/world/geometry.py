@@ -35,7 +35,7 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 
-__all__ = ["GeometryQuery", "PairDistances", "Proximity"]
+__all__ = ["GeometryQuery", "PairDistances", "Proximity", "copy_poses"]
 
 
 @dataclass(frozen=True)
@@ -138,6 +138,18 @@ _EMPTY_3 = np.zeros((0, 3))
 _NO_PAIRS = PairDistances(_EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_3, _EMPTY_3, _EMPTY_3)
 
 
+def copy_poses(model: mujoco.MjModel, source: mujoco.MjData, target: mujoco.MjData) -> None:
+    """Give ``target`` (a copy's data) the poses and time of ``source``, then its kinematics.
+
+    ``model`` is ``target``'s model, a copy of ``source``'s (same bodies and joints).
+    """
+    target.qpos[:] = source.qpos
+    target.mocap_pos[:] = source.mocap_pos
+    target.mocap_quat[:] = source.mocap_quat
+    target.time = source.time
+    mujoco.mj_kinematics(model, target)
+
+
 class GeometryQuery:
     """Exact surface distances around every drone, from MuJoCo's collision pipeline.
 
@@ -192,13 +204,8 @@ class GeometryQuery:
 
     def query(self, data: mujoco.MjData) -> Proximity:
         """Distances at the poses of ``data`` (the simulation's; it is only read)."""
-        q = self.data
-        q.qpos[:] = data.qpos
-        q.mocap_pos[:] = data.mocap_pos
-        q.mocap_quat[:] = data.mocap_quat
-        q.time = data.time
-        mujoco.mj_kinematics(self.model, q)
-        mujoco.mj_collision(self.model, q)
+        copy_poses(self.model, data, self.data)
+        mujoco.mj_collision(self.model, self.data)
         return self._read(float(data.time))
 
     def _read(self, time: float) -> Proximity:
