@@ -15,6 +15,7 @@ overtaken, or it is a duplicate) is delivered and counted, and changes nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -67,6 +68,7 @@ class Inbox:
         self.dim = dim
         self.state = np.full((n, n, dim), np.nan)
         self.stamp = np.full((n, n), -np.inf)
+        self._mark = np.zeros(n * n, dtype=np.intp)  # scratch for update
 
     @property
     def received(self) -> np.ndarray:
@@ -82,22 +84,27 @@ class Inbox:
     ) -> np.ndarray:
         """Keep each message that is newer than what its receiver holds; (M,) bool kept.
 
-        Several messages of one pair in one call: the newest wins.
+        Several messages of one pair in one call: the newest wins (of copies of one
+        message, the first is the one kept).
         """
-        if stamp.size == 0:
+        m = stamp.size
+        if m == 0:
             return np.zeros(0, dtype=bool)
         pair = receiver * self.n + sender
-        # newest per pair: sort by (pair, stamp), take the last of each pair
-        order = np.lexsort((stamp, pair))
-        last = np.ones(order.size, dtype=bool)
-        last[:-1] = pair[order[1:]] != pair[order[:-1]]
-        best = order[last]
-        newer = stamp[best] > self.stamp.reshape(-1)[pair[best]]
-        best = best[newer]
-        self.stamp.reshape(-1)[pair[best]] = stamp[best]
-        self.state.reshape(-1, self.dim)[pair[best]] = state[best]
-        kept = np.zeros(stamp.size, dtype=bool)
-        kept[best] = True
+        held = self.stamp.reshape(-1)
+        before = held[pair]
+        np.maximum.at(held, pair, stamp)  # each pair's newest stamp
+        win = np.flatnonzero((stamp == held[pair]) & (stamp > before))
+        # messages of one pair with one stamp are copies of one message: the first counts
+        mark = self._mark
+        mark[pair[win]] = win
+        first = mark[pair[win]] == win
+        if not first.all():
+            _, at = np.unique(pair[win], return_index=True)
+            win = win[at]
+        self.state.reshape(-1, self.dim)[pair[win]] = state[win]
+        kept = np.zeros(m, dtype=bool)
+        kept[win] = True
         return kept
 
     def forget(self, senders: np.ndarray) -> None:
@@ -112,24 +119,27 @@ class MessageBus:
     Args:
         n: number of drones.
         dim: D, the length of a state.
+
+    Each :meth:`post` is kept as one batch sorted by arrival time, so a delivery takes
+    from each batch a prefix (a view, no copy) and skips, by one comparison, every batch
+    whose earliest message is not due yet: its cost grows with the messages delivered
+    and the batches in flight (the longest delay over the exchange period), not with
+    the messages in flight.
     """
 
     def __init__(self, n: int, dim: int) -> None:
         self.n = n
         self.dim = dim
         self.inbox = Inbox(n, dim)
-        self._stamp = np.zeros(0)
-        self._sender = np.zeros(0, dtype=np.intp)
-        self._receiver = np.zeros(0, dtype=np.intp)
-        self._arrival = np.zeros(0)
-        self._state = np.zeros((0, dim))
-        self._order = np.zeros(0, dtype=np.int64)  # post order, to break arrival ties
-        self._posted = 0
+        # per batch: [first not yet delivered, arrival, stamp, pair, state], pair the
+        # index receiver * N + sender
+        self._batches: list[list[Any]] = []
+        self._pending = 0
 
     @property
     def pending(self) -> int:
         """Messages still on their way."""
-        return int(self._arrival.size)
+        return self._pending
 
     def post(
         self,
@@ -141,34 +151,54 @@ class MessageBus:
         state: np.ndarray,
     ) -> None:
         """Put M messages on their way: shapes (M,) each and ``state`` (M, D)."""
-        m = int(np.shape(stamp)[0])
+        arrival = np.asarray(arrival, dtype=np.float64)
+        m = arrival.size
         if m == 0:
             return
-        self._stamp = np.concatenate([self._stamp, stamp])
-        self._sender = np.concatenate([self._sender, sender])
-        self._receiver = np.concatenate([self._receiver, receiver])
-        self._arrival = np.concatenate([self._arrival, arrival])
-        self._state = np.concatenate([self._state, np.reshape(state, (m, self.dim))])
-        self._order = np.concatenate([self._order, self._posted + np.arange(m)])
-        self._posted += m
+        pair = np.asarray(receiver) * self.n + np.asarray(sender)
+        stamp = np.broadcast_to(np.asarray(stamp, dtype=np.float64), (m,))
+        state = np.reshape(state, (m, self.dim))
+        if m > 1 and np.any(arrival[1:] < arrival[:-1]):
+            srt = np.argsort(arrival)
+            arrival, stamp, pair, state = arrival[srt], stamp[srt], pair[srt], state[srt]
+        self._batches.append([0, arrival, stamp, pair, state, float(arrival[0])])
+        self._pending += m
 
     def deliver(self, time: float) -> Delivery:
-        """Hand over every message arrived by ``time`` [s], update :attr:`inbox`."""
-        due = self._arrival <= time + TIME_TOLERANCE
-        idx = np.flatnonzero(due)
-        idx = idx[np.lexsort((self._order[idx], self._arrival[idx]))]
-        out_stamp = self._stamp[idx]
-        out_sender = self._sender[idx]
-        out_receiver = self._receiver[idx]
-        out_arrival = self._arrival[idx]
-        out_state = self._state[idx]
-        if idx.size:
-            keep = ~due
-            self._stamp = self._stamp[keep]
-            self._sender = self._sender[keep]
-            self._receiver = self._receiver[keep]
-            self._arrival = self._arrival[keep]
-            self._state = self._state[keep]
-            self._order = self._order[keep]
-        fresh = self.inbox.update(out_receiver, out_sender, out_stamp, out_state)
-        return Delivery(out_stamp, out_sender, out_receiver, out_arrival, out_state, fresh)
+        """Hand over every message arrived by ``time`` [s], update :attr:`inbox`.
+
+        They come in arrival order (messages with the same arrival time in an order fixed
+        by the calls so far, so the same calls give the same order).
+        """
+        limit = time + TIME_TOLERANCE
+        parts = []
+        left = []
+        for batch in self._batches:
+            if batch[5] > limit:  # its earliest message is not due
+                left.append(batch)
+                continue
+            a, arrival = batch[0], batch[1]
+            b = int(np.searchsorted(arrival, limit, side="right"))
+            parts.append((arrival[a:b], batch[2][a:b], batch[3][a:b], batch[4][a:b]))
+            if b < arrival.size:
+                batch[0] = b
+                batch[5] = float(arrival[b])
+                left.append(batch)
+        self._batches = left
+        if not parts:
+            return self._empty()
+        if len(parts) == 1:
+            arrival, stamp, pair, state = parts[0]
+        else:
+            arrival, stamp, pair, state = (np.concatenate(c) for c in zip(*parts))
+            srt = np.argsort(arrival)
+            arrival, stamp, pair, state = arrival[srt], stamp[srt], pair[srt], state[srt]
+        self._pending -= arrival.size
+        receiver, sender = np.divmod(pair, self.n)
+        fresh = self.inbox.update(receiver, sender, stamp, state)
+        return Delivery(stamp, sender, receiver, arrival, state, fresh)
+
+    def _empty(self) -> Delivery:
+        none = np.zeros(0)
+        idx = np.zeros(0, dtype=np.intp)
+        return Delivery(none, idx, idx, none, np.zeros((0, self.dim)), np.zeros(0, dtype=bool))

@@ -116,12 +116,15 @@ class Network:
         self._fixed = {
             k: g.build(n, leader=leader) for k, g in enumerate(self._graphs) if g.type != "range"
         }
+        # each fixed graph's links (receiver, sender), receiver-major
+        self._links = {k: np.nonzero(a > 0) for k, a in self._fixed.items()}
         self._needs_positions = (
             settings.range.limited
             or settings.line_of_sight
             or any(g.type == "range" for g in self._graphs)
         )
         self.membership = Membership(n, settings.events)
+        self._everyone = np.ones(n, dtype=bool)
         self._rates = settings.rates(n)
         self._next = np.zeros(n, dtype=np.int64)  # index of each drone's next message
         bw = settings.bandwidth_bps
@@ -134,9 +137,15 @@ class Network:
         }
         self._dropped = np.zeros(n, dtype=np.int64)
         self._time = -math.inf
-        self.adjacency = np.zeros((n, n))
-        self._active = np.ones(n, dtype=bool)
+        self._adj = np.zeros((n, n))
+        self._active = self._everyone
         self.last_delivery: Delivery | None = None
+
+    @property
+    def adjacency(self) -> np.ndarray:
+        """The last exchange's graph among the drones then in the swarm, shape (N, N)."""
+        act = self._active
+        return self._adj * (act[:, None] & act[None, :])
 
     @property
     def inbox(self) -> Inbox:
@@ -187,44 +196,54 @@ class Network:
             pos = np.asarray(positions, dtype=np.float64)
             if pos.shape != (n, 3):
                 raise ConfigError(f"positions must have shape ({n}, 3); got {pos.shape}")
-        members = self.membership
-        active = members.active(time)
-        gone = members.left(self._time, time)
-        if gone.any():
-            self.inbox.forget(gone)
+        active = self._everyone
+        if self.membership.events:
+            active = self.membership.active(time)
+            gone = self.membership.left(self._time, time)
+            if gone.any():
+                self.inbox.forget(gone)
         self._time = time
-        adj = self.graph(time, pos)
-        self.adjacency = adj * (active[:, None] & active[None, :])
         self._active = active
-
+        # 2. the graph's links
+        k = 0 if self._switch is None else self._switch.index(time)
+        links = self._links.get(k)
+        if links is None:
+            self._adj = self._graphs[k].build(n, leader=self.leader, positions=pos)
+            links = np.nonzero(self._adj > 0)
+        else:
+            self._adj = self._fixed[k]
+        recv, sender = links
         # 1. who sends
-        due = active.copy()
+        due = active
         if self._rates is not None:
-            due &= self._next <= (time + TIME_TOLERANCE) * self._rates
+            due = active & (self._next <= (time + TIME_TOLERANCE) * self._rates)
             self._next[due] = (
                 np.floor((time + TIME_TOLERANCE) * self._rates[due]).astype(np.int64) + 1
             )
-        senders = np.flatnonzero(due)
         # 3. the radio (before the links: one transmission reaches every receiver)
-        wait = np.zeros(senders.size)
-        if self._tx_time > 0.0 and senders.size:
-            start = np.maximum(self._radio_free[senders], time)
+        wait = None
+        if self._tx_time > 0.0:
+            who = np.flatnonzero(due)
+            start = np.maximum(self._radio_free[who], time)
             # messages ahead, the one on the air counted whole; the queue holds ``queue``
-            ahead = np.ceil((start - time) / self._tx_time - 1e-9)
-            full = ahead > self.settings.queue
-            self._dropped[senders[full]] += 1
-            senders, start = senders[~full], start[~full]
-            self._radio_free[senders] = start + self._tx_time
-            wait = start + self._tx_time - time
-        # 2. receivers: the members that listen to each sender
-        recv, col = np.nonzero((self.adjacency[:, senders] > 0) & active[:, None])
-        sender = senders[col]
+            full = np.ceil((start - time) / self._tx_time - 1e-9) > self.settings.queue
+            self._dropped[who[full]] += 1
+            due = due.copy()
+            due[who[full]] = False
+            who, start = who[~full], start[~full]
+            self._radio_free[who] = start + self._tx_time
+            wait = np.zeros(n)
+            wait[who] = start + self._tx_time - time
+        if due is not self._everyone:
+            keep = due[sender] & active[recv]
+            recv, sender = recv[keep], sender[keep]
+        if self.settings.ideal:
+            return self._deliver_at_once(time, states, recv, sender)
         link = recv * n + sender
         m = link.size
-        ok = np.ones(m, dtype=bool)
-        out_of_range = np.zeros(m, dtype=bool)
-        blocked = np.zeros(m, dtype=bool)
         # 4. the links
+        ok = np.ones(m, dtype=bool)
+        out_of_range = blocked = None
         if self.settings.range.limited and m:
             assert pos is not None
             d = pos[recv] - pos[sender]
@@ -233,39 +252,61 @@ class Network:
             ok &= ~out_of_range
         if self.sight is not None and ok.any():
             assert pos is not None
-            try_ = np.flatnonzero(ok)
-            blocked[try_] = self.sight.blocked(pos, sender[try_], recv[try_])
+            blocked = np.zeros(m, dtype=bool)
+            tried = np.flatnonzero(ok)
+            blocked[tried] = self.sight.blocked(pos, sender[tried], recv[tried])
             ok &= ~blocked
         lost = self.settings.loss.lost(self._rng_loss, self._loss_state, link) & ok
         ok &= ~lost
-        arrival = (
-            time + wait[col] + self.settings.delay.sample(self._rng_delay, self._delay_state, link)
-        )
-        dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
-        keep = np.flatnonzero(ok)
-        copies = np.flatnonzero(dup)
-        both = np.concatenate([keep, copies])
+        arrival = time + self.settings.delay.sample(self._rng_delay, self._delay_state, link)
+        if wait is not None:
+            arrival += wait[sender]
+        dup = None
+        post = np.flatnonzero(ok)
+        post_arrival = arrival[post]
+        if self.settings.duplicate > 0.0:
+            dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
+            copies = np.flatnonzero(dup)
+            post = np.concatenate([post, copies])
+            post_arrival = np.concatenate(
+                [post_arrival, arrival[copies] + self.settings.duplicate_delay]
+            )
         self.bus.post(
-            stamp=np.full(both.size, time),
-            sender=sender[both],
-            receiver=recv[both],
-            arrival=np.concatenate(
-                [arrival[keep], arrival[copies] + self.settings.duplicate_delay]
-            ),
-            state=states[sender[both]],
+            stamp=np.full(post.size, time),
+            sender=sender[post],
+            receiver=recv[post],
+            arrival=post_arrival,
+            state=states[sender[post]],
         )
-        size = n * n
+        # each link carries at most one message per exchange: plain increments count
+        count = self._count
+        count["attempts"][link] += 1
         for key, mask in (
-            ("attempts", None),
             ("delivered", ok),
             ("duplicates", dup),
             ("out_of_range", out_of_range),
             ("blocked", blocked),
             ("lost", lost),
         ):
-            sel = link if mask is None else link[mask]
-            if sel.size:
-                self._count[key] += np.bincount(sel, minlength=size)
+            if mask is not None:
+                count[key][link[mask]] += 1
         # 5. what has arrived
         self.last_delivery = self.bus.deliver(time)
         return self.inbox
+
+    def _deliver_at_once(
+        self, time: float, states: np.ndarray, recv: np.ndarray, sender: np.ndarray
+    ) -> Inbox:
+        """The ideal network: every message of this exchange arrives now (no draws)."""
+        inbox = self.inbox
+        sent = states[sender]
+        inbox.stamp[recv, sender] = time
+        inbox.state[recv, sender] = sent
+        link = recv * self.n + sender
+        self._count["attempts"][link] += 1
+        self._count["delivered"][link] += 1
+        stamp = np.full(link.size, time)
+        self.last_delivery = Delivery(
+            stamp, sender, recv, stamp, sent, np.ones(link.size, dtype=bool)
+        )
+        return inbox
