@@ -626,3 +626,19 @@ def test_consensus_over_the_network_has_the_delay_margin(graph: str) -> None:
             assert tail.max() < 1e-2 * start, (factor, tail.max() / start)
         else:
             assert tail.max() > 1e2 * start, (factor, tail.max() / start)
+
+
+# ---------------------------------------------------------------------------- docs
+
+
+def test_the_example_of_docs_network_runs_and_prints_what_it_says(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "docs" / "network.md").read_text()
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "docs/network.md", "exec"), {})
+    printed = capsys.readouterr().out.splitlines()
+    said = [line.split("# ")[1] for line in code.splitlines() if line.startswith("print(")]
+    assert [p.strip() for p in printed] == [s.split(":")[0].strip() for s in said]
