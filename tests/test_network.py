@@ -73,6 +73,28 @@ def test_ideal_network_delivers_everything_at_once(graph: str) -> None:
     assert_array_equal(c.delivered, 5 * listens)
 
 
+def test_ideal_shortcut_equals_the_general_path() -> None:
+    # the ideal network writes the inbox without the bus; zero-width uniform delays take
+    # the general path (draws, bus) to the same inbox and the same deliveries
+    n = 6
+    rng = np.random.default_rng(0)
+    fast = Network(NetworkSettings(), n, dim=3)
+    slow = Network(NetworkSettings(delay=UniformDelay(low=0.0, high=0.0)), n, dim=3)
+    assert fast.settings.ideal and not slow.settings.ideal
+    for k in range(5):
+        x = rng.normal(size=(n, 3))
+        a, b = fast.exchange(0.01 * k, x), slow.exchange(0.01 * k, x)
+        assert_array_equal(a.state, b.state)
+        assert_array_equal(a.stamp, b.stamp)
+        da, db = fast.last_delivery, slow.last_delivery
+        assert da is not None and db is not None
+        order_a = np.lexsort((da.sender, da.receiver))
+        order_b = np.lexsort((db.sender, db.receiver))
+        for f in ("stamp", "sender", "receiver", "arrival", "state", "fresh"):
+            assert_array_equal(getattr(da, f)[order_a], getattr(db, f)[order_b])
+    assert_array_equal(fast.counts().delivered, slow.counts().delivered)
+
+
 def test_chain_is_the_planners_default_graph() -> None:
     # hand-written: 4 drones, leader 1: followers 0, 2, 3 each see 1; chain 0-2-3
     want = np.zeros((4, 4))
@@ -148,6 +170,18 @@ def _markov_se(pi: float, p_gb: float, p_bg: float, m: int) -> float:
     return math.sqrt(pi * (1 - pi) / m * (1 + rho) / (1 - rho))
 
 
+def _runs(flags: np.ndarray) -> np.ndarray:
+    """Lengths of the runs of True in each row of ``flags`` (links, steps), those cut by
+    the window's ends left out."""
+    lengths = []
+    for row in np.diff(flags.astype(np.int8), axis=1):
+        starts, ends = np.flatnonzero(row == 1), np.flatnonzero(row == -1)
+        ends = ends[ends > starts[0]] if starts.size else ends[:0]
+        k = min(starts.size, ends.size)
+        lengths.append(ends[:k] - starts[:k])
+    return np.concatenate(lengths)
+
+
 def test_gilbert_elliott_delivery_ratio_and_burst_length() -> None:
     # Gilbert's model: lost exactly in the bad state.  pi_bad = 0.05 / 0.3 = 1/6, so the
     # delivery ratio is 5/6; a burst of losses is a bad spell, geometric with mean
@@ -173,16 +207,7 @@ def test_gilbert_elliott_delivery_ratio_and_burst_length() -> None:
     pi_bad = p_gb / (p_gb + p_bg)
     assert abs(seq.mean() - (1 - pi_bad)) < 4 * _markov_se(pi_bad, p_gb, p_bg, m)
     # bursts: runs of losses, those cut by the window's ends left out
-    lost = ~seq.T  # (links, steps)
-    edge = np.diff(lost.astype(np.int8), axis=1)
-    lengths = []
-    for row in edge:
-        starts = np.flatnonzero(row == 1) + 1
-        ends = np.flatnonzero(row == -1) + 1
-        ends = ends[ends > starts[0]] if starts.size else ends[:0]
-        k = min(starts.size, ends.size)
-        lengths.append(ends[:k] - starts[:k])
-    runs = np.concatenate(lengths)
+    runs = _runs(~seq.T)  # bursts of losses on each link
     se = math.sqrt((1 - p_bg) / p_bg**2 / runs.size)
     assert runs.size > 20_000  # expected M pi_good p_good_bad = 21,750
     assert abs(runs.mean() - 1 / p_bg) < 4 * se
@@ -368,6 +393,22 @@ def test_bursty_delay_delivers_out_of_order_and_duplicates() -> None:
     newest = np.maximum.accumulate(stamps)
     assert_array_equal(fresh, np.r_[True, stamps[1:] > newest[:-1]])
     assert net.inbox.stamp[1, 0] == newest[-1]
+
+
+def test_gilbert_elliott_delay_mean_and_spell_length() -> None:
+    # good 10 ms, bad 200 ms; pi_bad = 0.1 / (0.1 + 0.4) = 0.2: mean 0.8 * 0.01 + 0.2 * 0.2
+    # = 0.048 s; a late spell lasts 1 / 0.4 = 2.5 messages (variance 0.6 / 0.16 = 3.75)
+    model = GilbertElliottDelay(good=0.01, bad=0.2, p_good_bad=0.1, p_bad_good=0.4)
+    assert model.mean == pytest.approx(0.048)
+    links, steps = 1000, 500
+    rng = np.random.default_rng(8)
+    state = model.start(rng, links)
+    idx = np.arange(links)
+    late = np.stack([model.sample(rng, state, idx) for _ in range(steps)]).T == 0.2
+    se = _markov_se(0.2, 0.1, 0.4, late.size)  # of the late fraction; delay = 0.01 + 0.19 late
+    assert abs(late.mean() - 0.2) < 4 * se
+    spells = _runs(late)
+    assert abs(spells.mean() - 2.5) < 4 * math.sqrt(3.75 / spells.size)
 
 
 def test_random_delays_have_their_means() -> None:
@@ -605,6 +646,7 @@ def _delayed_consensus(graph: str, n: int, tau: float, *, delays: float) -> np.n
     return np.ptp(hist, axis=1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("graph", ["chain", "complete"])
 def test_consensus_over_the_network_has_the_delay_margin(graph: str) -> None:
     # Olfati-Saber & Murray 2004: x' = -L x(t - tau) converges iff tau < pi / (2 lam_max).
