@@ -530,6 +530,21 @@ def test_join_leave_fail() -> None:
     assert net.algebraic_connectivity() == pytest.approx(2.0)
 
 
+def test_what_a_departed_drone_had_in_flight_is_not_kept() -> None:
+    # 0.1 s delay; at 0.05 s drone 1 fails and drone 2 leaves, their messages of 0 s still
+    # flying: at 0.1 s the failed drone's arrives and stays, the departed one's is dropped
+    events = (MemberEvent(time=0.05, drone=1, kind="fail"), MemberEvent(0.05, 2, "leave"))
+    settings = NetworkSettings(
+        delay=ConstantDelay(delay=0.1), events=events, graph=GraphSettings(type="complete")
+    )
+    net = Network(settings, 3, dim=2)
+    for t in (0.0, 0.05, 0.1):
+        inbox = net.exchange(t, _states(3, 0))
+    assert inbox.received[0, 1] and inbox.age(0.1)[0, 1] == pytest.approx(0.1)
+    assert not inbox.received[:, 2].any()
+    assert net.last_delivery is not None and 2 in net.last_delivery.sender
+
+
 # ---------------------------------------------------------------------------- settings
 
 

@@ -69,6 +69,12 @@ class LinkCounts:
             return self.delivered / np.where(self.attempts > 0, self.attempts, np.nan)
 
 
+def _links(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The graph's links: receivers (L,) and senders (L,), receiver-major."""
+    recv, sender = np.nonzero(adjacency > 0)
+    return recv, sender
+
+
 class Network:
     """Drones' states over the network of ``settings``.
 
@@ -117,13 +123,14 @@ class Network:
             k: g.build(n, leader=leader) for k, g in enumerate(self._graphs) if g.type != "range"
         }
         # each fixed graph's links (receiver, sender), receiver-major
-        self._links = {k: np.nonzero(a > 0) for k, a in self._fixed.items()}
+        self._links = {k: _links(a) for k, a in self._fixed.items()}
         self._needs_positions = (
             settings.range.limited
             or settings.line_of_sight
             or any(g.type == "range" for g in self._graphs)
         )
         self.membership = Membership(n, settings.events)
+        self._ideal = settings.ideal
         self._everyone = np.ones(n, dtype=bool)
         self._rates = settings.rates(n)
         self._next = np.zeros(n, dtype=np.int64)  # index of each drone's next message
@@ -164,11 +171,18 @@ class Network:
 
     def graph(self, time: float, positions: np.ndarray | None = None) -> np.ndarray:
         """The graph in force at ``time`` [s], shape (N, N) (membership not applied)."""
+        return self._graph_links(time, positions)[0]
+
+    def _graph_links(
+        self, time: float, positions: np.ndarray | None
+    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """The graph at ``time`` and its links (receivers, senders), receiver-major."""
         k = 0 if self._switch is None else self._switch.index(time)
-        fixed = self._fixed.get(k)
-        if fixed is not None:
-            return fixed
-        return self._graphs[k].build(self.n, leader=self.leader, positions=positions)
+        links = self._links.get(k)
+        if links is not None:
+            return self._fixed[k], links
+        adj = self._graphs[k].build(self.n, leader=self.leader, positions=positions)
+        return adj, _links(adj)
 
     def exchange(
         self, time: float, states: np.ndarray, positions: np.ndarray | None = None
@@ -199,20 +213,10 @@ class Network:
         active = self._everyone
         if self.membership.events:
             active = self.membership.active(time)
-            gone = self.membership.left(self._time, time)
-            if gone.any():
-                self.inbox.forget(gone)
         self._time = time
         self._active = active
         # 2. the graph's links
-        k = 0 if self._switch is None else self._switch.index(time)
-        links = self._links.get(k)
-        if links is None:
-            self._adj = self._graphs[k].build(n, leader=self.leader, positions=pos)
-            links = np.nonzero(self._adj > 0)
-        else:
-            self._adj = self._fixed[k]
-        recv, sender = links
+        self._adj, (recv, sender) = self._graph_links(time, pos)
         # 1. who sends
         due = active
         if self._rates is not None:
@@ -237,7 +241,7 @@ class Network:
         if due is not self._everyone:
             keep = due[sender] & active[recv]
             recv, sender = recv[keep], sender[keep]
-        if self.settings.ideal:
+        if self._ideal:
             return self._deliver_at_once(time, states, recv, sender)
         link = recv * n + sender
         m = link.size
@@ -290,8 +294,12 @@ class Network:
         ):
             if mask is not None:
                 count[key][link[mask]] += 1
-        # 5. what has arrived
+        # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
         self.last_delivery = self.bus.deliver(time)
+        if self.membership.events:
+            gone = self.membership.departed(time)
+            if gone.any():
+                self.inbox.forget(gone)
         return self.inbox
 
     def _deliver_at_once(

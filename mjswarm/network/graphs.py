@@ -303,10 +303,9 @@ class Membership:
             out[e.drone] = e.kind == "join"
         return out
 
-    def left(self, start: float, end: float) -> np.ndarray:
-        """Shape (N,) bool: the drones that announced their leaving in (start, end] [s]."""
+    def departed(self, time: float) -> np.ndarray:
+        """Shape (N,) bool: the drones whose latest event by ``time`` [s] is ``leave``."""
         out = np.zeros(self.n, dtype=bool)
-        for e in self.events:
-            if e.kind == "leave" and start < e.time <= end:
-                out[e.drone] = True
+        for e in self.events[: int(np.searchsorted(self._times, time, side="right"))]:
+            out[e.drone] = e.kind == "leave"
         return out
