@@ -450,6 +450,25 @@ def test_bandwidth_queues_and_drops() -> None:
     assert sent <= 19 + 3
 
 
+def test_bandwidth_per_drone() -> None:
+    # 64-byte messages: 0.1 s on the air at 5,120 bit/s, 0.05 s at 10,240 bit/s
+    settings = NetworkSettings(
+        bandwidth_bps=(5120.0, 10240.0, 5120.0),
+        graph=GraphSettings(type="edges", edges=((2, 0), (2, 1))),
+    )
+    net = Network(settings, 3, dim=2)
+    first: dict[int, float] = {}
+    for k in range(20):
+        net.exchange(0.01 * k, _states(3, k))
+        d = net.last_delivery
+        assert d is not None
+        for j, a in zip(d.sender.tolist(), d.arrival.tolist()):
+            first.setdefault(j, a)
+    assert first[0] == pytest.approx(0.1) and first[1] == pytest.approx(0.05)
+    with pytest.raises(ConfigError, match=r"bandwidth_bps: one value per drone \(4\); got 3"):
+        Network(settings, 4, dim=2)
+
+
 def test_each_drone_broadcasts_at_its_own_rate() -> None:
     settings = NetworkSettings(rate_hz=(10.0, 25.0, 100.0), graph=GraphSettings(type="complete"))
     net = Network(settings, 3, dim=1)

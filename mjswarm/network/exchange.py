@@ -134,8 +134,7 @@ class Network:
         self._everyone = np.ones(n, dtype=bool)
         self._rates = settings.rates(n)
         self._next = np.zeros(n, dtype=np.int64)  # index of each drone's next message
-        bw = settings.bandwidth_bps
-        self._tx_time = 0.0 if bw is None else 8.0 * settings.message_bytes / bw
+        self._tx_time = settings.transmit_times(n)  # (N,) [s] or None
         self._radio_free = np.zeros(n)  # when each drone's radio is next free [s]
         self.bus = MessageBus(n, dim)
         self._count = {
@@ -226,18 +225,19 @@ class Network:
             )
         # 3. the radio (before the links: one transmission reaches every receiver)
         wait = None
-        if self._tx_time > 0.0:
+        if self._tx_time is not None:
             who = np.flatnonzero(due)
+            tx = self._tx_time[who]
             start = np.maximum(self._radio_free[who], time)
             # messages ahead, the one on the air counted whole; the queue holds ``queue``
-            full = np.ceil((start - time) / self._tx_time - 1e-9) > self.settings.queue
+            full = np.ceil((start - time) / tx - 1e-9) > self.settings.queue
             self._dropped[who[full]] += 1
             due = due.copy()
             due[who[full]] = False
-            who, start = who[~full], start[~full]
-            self._radio_free[who] = start + self._tx_time
+            who, start, tx = who[~full], start[~full], tx[~full]
+            self._radio_free[who] = start + tx
             wait = np.zeros(n)
-            wait[who] = start + self._tx_time - time
+            wait[who] = start + tx - time
         if due is not self._everyone:
             keep = due[sender] & active[recv]
             recv, sender = recv[keep], sender[keep]

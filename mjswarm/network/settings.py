@@ -137,8 +137,9 @@ class NetworkSettings:
         duplicate: probability (0-1) that a delivered message arrives a second time (a
             retransmission whose acknowledgement was lost), ``duplicate_delay`` later.
         duplicate_delay: [s] >= 0.
-        bandwidth_bps: each drone's radio rate [bit/s], or None (default): unlimited.  A
-            message occupies the radio for ``8 message_bytes / bandwidth_bps`` seconds;
+        bandwidth_bps: each drone's radio rate [bit/s]: one number for all, a tuple of N,
+            or None (default): unlimited.  A message occupies its sender's radio for
+            ``8 message_bytes / bandwidth_bps`` seconds;
             messages wait in a queue of ``queue`` places and are dropped when it is full.
         message_bytes: the size of one message [byte] (64: a timestamped 13-number state
             in float32 plus a header).
@@ -155,7 +156,7 @@ class NetworkSettings:
     line_of_sight: bool = False
     duplicate: float = 0.0
     duplicate_delay: float = 0.0
-    bandwidth_bps: float | None = None
+    bandwidth_bps: float | tuple[float, ...] | None = None
     message_bytes: int = 64
     queue: int = 16
     graph: GraphSettings = field(default_factory=GraphSettings)
@@ -163,11 +164,14 @@ class NetworkSettings:
     events: tuple[MemberEvent, ...] = ()
 
     def __post_init__(self) -> None:
-        if self.rate_hz is not None:
-            rates = self.rate_hz if isinstance(self.rate_hz, tuple) else (self.rate_hz,)
-            checked = tuple(check_number(r, "rate_hz", positive=True) for r in rates)
-            value = checked if isinstance(self.rate_hz, tuple) else checked[0]
-            object.__setattr__(self, "rate_hz", value)
+        for name in ("rate_hz", "bandwidth_bps"):
+            value = getattr(self, name)
+            if value is not None:
+                several = isinstance(value, tuple)
+                checked = tuple(
+                    check_number(v, name, positive=True) for v in (value if several else (value,))
+                )
+                object.__setattr__(self, name, checked if several else checked[0])
         object.__setattr__(
             self, "line_of_sight", check_boolean(self.line_of_sight, "line_of_sight")
         )
@@ -179,12 +183,6 @@ class NetworkSettings:
             "duplicate_delay",
             check_number(self.duplicate_delay, "duplicate_delay", minimum=0.0),
         )
-        if self.bandwidth_bps is not None:
-            object.__setattr__(
-                self,
-                "bandwidth_bps",
-                check_number(self.bandwidth_bps, "bandwidth_bps", positive=True),
-            )
         for name in ("message_bytes", "queue"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -214,15 +212,23 @@ class NetworkSettings:
 
     def rates(self, n: int) -> np.ndarray | None:
         """Shape (N,) broadcast rates [Hz], or None (every exchange)."""
-        if self.rate_hz is None:
-            return None
-        if isinstance(self.rate_hz, tuple):
-            if len(self.rate_hz) != n:
-                raise ConfigError(
-                    f"network.rate_hz: one rate per drone ({n}); got {len(self.rate_hz)}"
-                )
-            return np.asarray(self.rate_hz, dtype=np.float64)
-        return np.full(n, float(self.rate_hz))
+        return _per_drone(self.rate_hz, n, "rate_hz")
+
+    def transmit_times(self, n: int) -> np.ndarray | None:
+        """Shape (N,) time one message holds each drone's radio [s], or None (unlimited)."""
+        bandwidth = _per_drone(self.bandwidth_bps, n, "bandwidth_bps")
+        return None if bandwidth is None else 8.0 * self.message_bytes / bandwidth
+
+
+def _per_drone(value: float | tuple[float, ...] | None, n: int, name: str) -> np.ndarray | None:
+    """A setting given for all drones or per drone, as shape (N,); None stays None."""
+    if value is None:
+        return None
+    if isinstance(value, tuple):
+        if len(value) != n:
+            raise ConfigError(f"network.{name}: one value per drone ({n}); got {len(value)}")
+        return np.asarray(value, dtype=np.float64)
+    return np.full(n, float(value))
 
 
 # ------------------------------------------------------------------------------ parser
