@@ -618,6 +618,24 @@ def test_settings_parser() -> None:
             r"network\.switching\.times",
         ),
         ({"events": [{"time": 1, "drone": 0, "kind": "explode"}]}, r"kind: unknown member event"),
+        (
+            {"graph": {"type": "edges", "edges": [["a", 1]]}},
+            r"network\.graph\.edges: expected pairs",
+        ),
+        (
+            {"switching": {"type": "scheduled", "graphs": [{}, {}], "times": [0, 0]}},
+            r"network\.switching\.times: must increase from 0 s",
+        ),
+        (
+            {
+                "switching": {
+                    "type": "markov",
+                    "graphs": [{}, {}],
+                    "transition": [[0.5, 0.6], [1, 0]],
+                }
+            },
+            r"network\.switching\.transition: rows must be probabilities summing to 1",
+        ),
         ({"rate_hz": -5}, r"network\.rate_hz: must be > 0"),
         ({"queue": 0}, r"network\.queue: must be an integer >= 1"),
     ],

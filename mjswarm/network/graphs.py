@@ -168,6 +168,24 @@ def spectral_radius(adjacency: np.ndarray) -> float:
     return float(np.abs(np.linalg.eigvals(laplacian(adjacency))).max())
 
 
+def check_times(times: Sequence[float]) -> np.ndarray:
+    """Switching times, shape (K,) [s]: increasing from 0, or a ConfigError."""
+    out = np.asarray(times, dtype=np.float64).reshape(-1)
+    if out.size == 0 or out[0] != 0.0 or np.any(np.diff(out) <= 0):
+        raise ConfigError(f"times: must increase from 0 s; got {out.tolist()}")
+    return out
+
+
+def check_transition(transition: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray:
+    """A Markov chain's matrix, shape (K, K), rows of probabilities summing to 1."""
+    p = np.asarray(transition, dtype=np.float64)
+    if p.ndim != 2 or p.shape[0] != p.shape[1] or p.shape[0] == 0:
+        raise ConfigError(f"transition: must be a square matrix; got shape {p.shape}")
+    if not np.all(np.isfinite(p)) or np.any(p < 0) or not np.allclose(p.sum(axis=1), 1.0):
+        raise ConfigError(f"transition: rows must be probabilities summing to 1; got {p.tolist()}")
+    return p
+
+
 class ScheduledGraphs:
     """Graph k of K from ``times[k]`` on (``times[0]`` must be 0).
 
@@ -176,11 +194,7 @@ class ScheduledGraphs:
     """
 
     def __init__(self, times: Sequence[float]) -> None:
-        self.times = np.asarray(times, dtype=np.float64).reshape(-1)
-        if self.times.size == 0 or self.times[0] != 0.0 or np.any(np.diff(self.times) <= 0):
-            raise ConfigError(
-                f"scheduled graphs: times must increase from 0 s; got {self.times.tolist()}"
-            )
+        self.times = check_times(times)
 
     def index(self, time: float) -> int:
         """Which graph holds at ``time`` [s]."""
@@ -209,15 +223,8 @@ class MarkovGraphs:
         rng: np.random.Generator,
         start: int = 0,
     ) -> None:
-        p = np.asarray(transition, dtype=np.float64)
-        k = p.shape[0] if p.ndim == 2 else 0
-        if k == 0 or p.shape != (k, k):
-            raise ConfigError(f"markov graphs: transition must be a square matrix; got {p.shape}")
-        if not np.all(np.isfinite(p)) or np.any(p < 0) or not np.allclose(p.sum(axis=1), 1.0):
-            raise ConfigError(
-                "markov graphs: transition rows must be probabilities summing to 1; "
-                f"got {p.tolist()}"
-            )
+        p = check_transition(transition)
+        k = p.shape[0]
         if not (np.isfinite(period) and period > 0):
             raise ConfigError(f"markov graphs: period must be > 0 s; got {period}")
         if not 0 <= start < k:

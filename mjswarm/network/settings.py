@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network.graphs import GRAPHS, MemberEvent
+from mjswarm.network.graphs import GRAPHS, MemberEvent, check_times, check_transition
 from mjswarm.network.links import (
     DELAYS,
     LOSSES,
@@ -72,14 +72,16 @@ class GraphSettings:
     def __post_init__(self) -> None:
         GRAPHS.get(self.type)
         object.__setattr__(self, "radius", check_number(self.radius, "radius", positive=True))
-        try:
-            edges = tuple((int(i), int(j)) for i, j in self.edges)
-            ok = all(float(a) == int(a) for pair in self.edges for a in pair)
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise ConfigError(f"edges: expected pairs of drone indices, got {self.edges!r}")
-        object.__setattr__(self, "edges", edges)
+
+        def index(a: object) -> bool:
+            return isinstance(a, int | np.integer) and not isinstance(a, bool) and bool(a >= 0)
+
+        edges = self.edges
+        if not all(
+            isinstance(e, tuple | list) and len(e) == 2 and all(index(a) for a in e) for e in edges
+        ):
+            raise ConfigError(f"edges: expected pairs of drone indices [i, j], got {edges!r}")
+        object.__setattr__(self, "edges", tuple((int(i), int(j)) for i, j in edges))
 
     def build(self, n: int, *, leader: int = 0, positions: np.ndarray | None = None) -> np.ndarray:
         """The adjacency matrix, shape (N, N); ``positions`` (N, 3) [m] for ``range``."""
@@ -114,10 +116,12 @@ class SwitchingSettings:
             return
         if k == 0:
             raise ConfigError(f"graphs: switching {self.type} needs at least one graph")
-        if self.type == "scheduled" and len(self.times) != k:
-            raise ConfigError(f"times: one start time per graph ({k}); got {len(self.times)}")
+        if self.type == "scheduled":
+            if len(self.times) != k:
+                raise ConfigError(f"times: one start time per graph ({k}); got {len(self.times)}")
+            check_times(self.times)
         if self.type == "markov":
-            p = np.asarray(self.transition, dtype=np.float64)
+            p = check_transition(self.transition)
             if p.shape != (k, k):
                 raise ConfigError(f"transition: expected shape ({k}, {k}), got {p.shape}")
 
