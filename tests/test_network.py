@@ -478,6 +478,65 @@ def test_each_drone_broadcasts_at_its_own_rate() -> None:
     assert_array_equal(sent, [11, 26, 101])
 
 
+# ---------------------------------------------------------------------------- worlds
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        {},
+        {"delay": ConstantDelay(delay=0.02), "range": DiskRange(radius=6.0)},
+        {"bandwidth_bps": (5120.0, 10240.0, 20480.0, 5120.0, 5120.0), "queue": 1},
+        {"graph": GraphSettings(type="range", radius=6.0)},
+    ],
+    ids=["ideal", "delay-disk", "radio", "range-graph"],
+)
+def test_a_batch_of_worlds_is_each_world_alone(extra: dict) -> None:
+    # deterministic settings: three worlds in one network give, world by world, what three
+    # networks give; the states carry their world, so a message that crossed would show
+    n, w = 5, 3
+    settings = NetworkSettings(**{"graph": GraphSettings(type="complete"), **extra})
+    batch = Network(settings, n, dim=3, worlds=w)
+    alone = [Network(settings, n, dim=3) for _ in range(w)]
+    rng = np.random.default_rng(4)
+    for k in range(12):
+        pos = rng.uniform(-5, 5, size=(w, n, 3))
+        x = np.concatenate(
+            [rng.normal(size=(w, n, 2)), np.repeat(np.arange(w)[:, None, None], n, axis=1)], axis=2
+        )
+        inbox = batch.exchange(0.01 * k, x, pos)
+        for i, net in enumerate(alone):
+            one = net.exchange(0.01 * k, x[i], pos[i])
+            assert_array_equal(inbox.state[i], one.state)
+            assert_array_equal(inbox.stamp[i], one.stamp)
+            assert_array_equal(batch.counts().attempts[i], net.counts().attempts)
+            assert_array_equal(batch.adjacency[i], net.adjacency)
+        held = inbox.state[..., 2]
+        worlds = np.arange(w)[:, None, None] * np.ones((w, n, n))
+        assert_array_equal(held[inbox.received], worlds[inbox.received])
+    assert batch.counts().attempts.shape == (w, n, n)
+    assert batch.counts().dropped.shape == (w, n)
+
+
+def test_line_of_sight_per_world() -> None:
+    xml = _WALL.replace(
+        '<body name="obstacle0" pos="0 0 1">', '<body name="obstacle0" mocap="true" pos="0 0 1">'
+    )
+    model = mujoco.MjModel.from_xml_string(xml)
+    wall = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wall")
+    sights = [LineOfSight(model, obstacle_geoms=[wall]) for _ in range(2)]
+    data = mujoco.MjData(model)
+    data.mocap_pos[0] = [0.0, 4.0, 1.0]  # in world 1 the wall stands aside
+    sights[1].update(data)
+    settings = NetworkSettings(line_of_sight=True, graph=GraphSettings(type="complete"))
+    net = Network(settings, 2, dim=1, sight=sights, worlds=2)
+    pos = np.array([[[-2.0, 0.0, 1.0], [2.0, 0.0, 1.0]]] * 2)
+    inbox = net.exchange(0.0, np.zeros((2, 2, 1)), pos)
+    assert_array_equal(inbox.received, [[[0, 0], [0, 0]], [[0, 1], [1, 0]]])
+    with pytest.raises(ConfigError, match="one per world"):
+        Network(settings, 2, dim=1, sight=sights[:1], worlds=2)
+
+
 # ---------------------------------------------------------------------------- graphs
 
 

@@ -32,11 +32,12 @@ class Delivery:
 
     Attributes:
         stamp: (M,) [s] the time of the state each carries.
-        sender, receiver: (M,) drone indices.
+        sender, receiver: (M,) drone indices (within their world).
         arrival: (M,) [s] when each arrived.
         state: (M, D) the states.
         fresh: (M,) bool, True where the message was newer than what its receiver held
             (False: overtaken or a duplicate).
+        world: (M,) the world of each (0 for a single world).
     """
 
     stamp: np.ndarray
@@ -45,6 +46,7 @@ class Delivery:
     arrival: np.ndarray
     state: np.ndarray
     fresh: np.ndarray
+    world: np.ndarray
 
     def __len__(self) -> int:
         return int(self.stamp.shape[0])
@@ -54,44 +56,46 @@ class Inbox:
     """Per receiver, the newest received state of each sender.
 
     Args:
-        n: number of drones.
+        n: number of drones (per world).
         dim: D, the length of a state.
+        worlds: W for a batch of worlds, or None for one world.
 
     Attributes:
-        state: (N, N, D): ``state[i, j]`` is the newest state drone i received from drone j
-            (NaN where none).
-        stamp: (N, N) [s]: its timestamp (-inf where none).
+        state: (N, N, D), or (W, N, N, D) for a batch: ``state[i, j]`` is the newest state
+            drone i received from drone j (NaN where none).
+        stamp: (N, N) or (W, N, N) [s]: its timestamp (-inf where none).
     """
 
-    def __init__(self, n: int, dim: int) -> None:
+    def __init__(self, n: int, dim: int, worlds: int | None = None) -> None:
         self.n = n
         self.dim = dim
-        self.state = np.full((n, n, dim), np.nan)
-        self.stamp = np.full((n, n), -np.inf)
-        self._mark = np.zeros(n * n, dtype=np.intp)  # scratch for update
+        w = 1 if worlds is None else worlds
+        self._state = np.full((w, n, n, dim), np.nan)
+        self._stamp = np.full((w, n, n), -np.inf)
+        self.state = self._state[0] if worlds is None else self._state
+        self.stamp = self._stamp[0] if worlds is None else self._stamp
+        self._mark = np.zeros(w * n * n, dtype=np.intp)  # scratch for update
 
     @property
     def received(self) -> np.ndarray:
-        """(N, N) bool: whether receiver i holds any state of sender j."""
+        """(N, N) (or (W, N, N)) bool: whether receiver i holds any state of sender j."""
         return np.isfinite(self.stamp)
 
     def age(self, time: float) -> np.ndarray:
-        """(N, N) [s]: ``time`` minus the stamp of what i holds of j (+inf where nothing)."""
+        """(N, N) (or (W, N, N)) [s]: ``time`` minus the stamp of what i holds of j (+inf
+        where nothing)."""
         return time - self.stamp
 
-    def update(
-        self, receiver: np.ndarray, sender: np.ndarray, stamp: np.ndarray, state: np.ndarray
-    ) -> np.ndarray:
+    def update(self, pair: np.ndarray, stamp: np.ndarray, state: np.ndarray) -> np.ndarray:
         """Keep each message that is newer than what its receiver holds; (M,) bool kept.
 
-        Several messages of one pair in one call: the newest wins (of copies of one
-        message, the first is the one kept).
+        ``pair`` (M,) is ``(world * N + receiver) * N + sender``.  Several messages of one
+        pair in one call: the newest wins (of copies of one message, the first is kept).
         """
         m = stamp.size
         if m == 0:
             return np.zeros(0, dtype=bool)
-        pair = receiver * self.n + sender
-        held = self.stamp.reshape(-1)
+        held = self._stamp.reshape(-1)
         before = held[pair]
         np.maximum.at(held, pair, stamp)  # each pair's newest stamp
         win = np.flatnonzero((stamp == held[pair]) & (stamp > before))
@@ -102,23 +106,30 @@ class Inbox:
         if not first.all():
             _, at = np.unique(pair[win], return_index=True)
             win = win[at]
-        self.state.reshape(-1, self.dim)[pair[win]] = state[win]
+        self._state.reshape(-1, self.dim)[pair[win]] = state[win]
         kept = np.zeros(m, dtype=bool)
         kept[win] = True
         return kept
 
+    def put(self, pair: np.ndarray, time: float, state: np.ndarray) -> None:
+        """Write ``state`` (M, D) stamped ``time`` [s] at ``pair`` (M,), each pair once, as
+        the newest (the ideal network, whose messages of now are newer than any held)."""
+        self._stamp.reshape(-1)[pair] = time
+        self._state.reshape(-1, self.dim)[pair] = state
+
     def forget(self, senders: np.ndarray) -> None:
-        """Drop everything held of ``senders`` ((N,) bool), at every receiver."""
-        self.stamp[:, senders] = -np.inf
-        self.state[:, senders] = np.nan
+        """Drop everything held of ``senders`` ((N,) bool), at every receiver, every world."""
+        self._stamp[..., senders] = -np.inf
+        self._state[..., senders, :] = np.nan
 
 
 class MessageBus:
     """Messages on their way, handed over at their arrival time.
 
     Args:
-        n: number of drones.
+        n: number of drones (per world).
         dim: D, the length of a state.
+        worlds: W for a batch of worlds, or None for one world.
 
     Each :meth:`post` is kept as one batch sorted by arrival time, so a delivery takes
     from each batch a prefix (a view, no copy) and skips, by one comparison, every batch
@@ -127,10 +138,10 @@ class MessageBus:
     the messages in flight.
     """
 
-    def __init__(self, n: int, dim: int) -> None:
+    def __init__(self, n: int, dim: int, worlds: int | None = None) -> None:
         self.n = n
         self.dim = dim
-        self.inbox = Inbox(n, dim)
+        self.inbox = Inbox(n, dim, worlds)
         # per batch: [first not yet delivered, arrival, stamp, pair, state], pair the
         # index receiver * N + sender
         self._batches: list[list[Any]] = []
@@ -149,13 +160,17 @@ class MessageBus:
         receiver: np.ndarray,
         arrival: np.ndarray,
         state: np.ndarray,
+        world: np.ndarray | int = 0,
     ) -> None:
-        """Put M messages on their way: shapes (M,) each and ``state`` (M, D)."""
+        """Put M messages on their way: shapes (M,) each and ``state`` (M, D).
+
+        ``world`` (M,), for a batch of worlds, is each message's world (default 0).
+        """
         arrival = np.asarray(arrival, dtype=np.float64)
         m = arrival.size
         if m == 0:
             return
-        pair = np.asarray(receiver) * self.n + np.asarray(sender)
+        pair = (np.asarray(world) * self.n + np.asarray(receiver)) * self.n + np.asarray(sender)
         stamp = np.broadcast_to(np.asarray(stamp, dtype=np.float64), (m,))
         state = np.reshape(state, (m, self.dim))
         if m > 1 and np.any(arrival[1:] < arrival[:-1]):
@@ -194,11 +209,13 @@ class MessageBus:
             srt = np.argsort(arrival)
             arrival, stamp, pair, state = arrival[srt], stamp[srt], pair[srt], state[srt]
         self._pending -= arrival.size
-        receiver, sender = np.divmod(pair, self.n)
-        fresh = self.inbox.update(receiver, sender, stamp, state)
-        return Delivery(stamp, sender, receiver, arrival, state, fresh)
+        fresh = self.inbox.update(pair, stamp, state)
+        rest, sender = np.divmod(pair, self.n)
+        world, receiver = np.divmod(rest, self.n)
+        return Delivery(stamp, sender, receiver, arrival, state, fresh, world)
 
     def _empty(self) -> Delivery:
         none = np.zeros(0)
         idx = np.zeros(0, dtype=np.intp)
-        return Delivery(none, idx, idx, none, np.zeros((0, self.dim)), np.zeros(0, dtype=bool))
+        empty = np.zeros((0, self.dim))
+        return Delivery(none, idx, idx, none, empty, np.zeros(0, dtype=bool), idx)

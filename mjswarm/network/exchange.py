@@ -16,11 +16,17 @@ it is.  Inside, in this order, every stage batched over all links:
 
 Seeded: the generator of each model is spawned from ``seed``, so the same seed and the
 same calls give the same messages, bit for bit.
+
+A batch of W worlds (``worlds=W``) runs in the same calls: states (W, N, D), positions
+(W, N, 3), the inbox (W, N, N, D); every world has the same settings, graph schedule and
+membership, its own links, draws and radios, and no message crosses from one world to
+another.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -44,7 +50,8 @@ __all__ = ["LinkCounts", "Network"]
 
 @dataclass(frozen=True)
 class LinkCounts:
-    """What the links did so far, per link ``[receiver, sender]``, each shape (N, N), int.
+    """What the links did so far, per link ``[receiver, sender]``, each shape (N, N) (a
+    batch: (W, N, N)), int.
 
     Attributes:
         attempts: messages a sender addressed to a receiver (its neighbour then).
@@ -52,7 +59,8 @@ class LinkCounts:
         duplicates: extra copies posted.
         out_of_range, blocked, lost: lost to range, to an obstacle in the line of sight, to
             the loss model (a message is counted under the first of these that applies).
-        dropped: per sender, shape (N,): messages its radio's full queue dropped.
+        dropped: per sender, shape (N,) (a batch: (W, N)): messages its radio's full queue
+            dropped.
     """
 
     attempts: np.ndarray
@@ -64,15 +72,22 @@ class LinkCounts:
     dropped: np.ndarray
 
     def delivery_ratio(self) -> np.ndarray:
-        """(N, N) delivered / attempts, NaN where nothing was attempted."""
+        """delivered / attempts per link, NaN where nothing was attempted."""
         with np.errstate(invalid="ignore", divide="ignore"):
             return self.delivered / np.where(self.attempts > 0, self.attempts, np.nan)
 
 
-def _links(adjacency: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The graph's links: receivers (L,) and senders (L,), receiver-major."""
-    recv, sender = np.nonzero(adjacency > 0)
-    return recv, sender
+class _Links:
+    """A graph's links over every world: global receiver and sender indices (w N + i),
+    sender within its world, and the link's index ``receiver_global * N + sender``."""
+
+    def __init__(self, adjacency: np.ndarray, n: int, worlds: int) -> None:
+        adj = np.broadcast_to(adjacency, (worlds, n, n))
+        w, recv, sender = np.nonzero(adj > 0)
+        self.recv = w * n + recv
+        self.sender = w * n + sender
+        self.local = sender
+        self.pair = self.recv * n + sender
 
 
 class Network:
@@ -80,14 +95,15 @@ class Network:
 
     Args:
         settings: the network.
-        n: number of drones.
+        n: number of drones (per world).
         dim: D, the length of the state each drone sends (for instance 6: position and
             velocity [m, m/s]).
         leader: the leader's index (for the paper's chain).
         seed: seeds every draw of the network.
         sight: the obstacles' line-of-sight test; required when
             ``settings.line_of_sight`` is on (the caller keeps it up to date with
-            :meth:`LineOfSight.update`).
+            :meth:`LineOfSight.update`); for a batch, one per world.
+        worlds: W for a batch of worlds (arrays gain a leading world axis), or None.
     """
 
     def __init__(
@@ -98,18 +114,32 @@ class Network:
         dim: int,
         leader: int = 0,
         seed: int = 0,
-        sight: LineOfSight | None = None,
+        sight: LineOfSight | Sequence[LineOfSight] | None = None,
+        worlds: int | None = None,
     ) -> None:
-        if settings.line_of_sight and sight is None:
-            raise ConfigError("network.line_of_sight is on but the scene gave no obstacles' rays")
+        if worlds is not None and (
+            isinstance(worlds, bool) or not isinstance(worlds, int) or worlds < 1
+        ):
+            raise ConfigError(f"worlds must be an integer >= 1 or None; got {worlds!r}")
+        w = 1 if worlds is None else worlds
         self.settings = settings
         self.n = n
         self.dim = dim
         self.leader = leader
-        self.sight = sight if settings.line_of_sight else None
+        self.worlds = worlds
+        self._w = w
+        self._sights: list[LineOfSight] = []
+        if settings.line_of_sight:
+            if sight is None:
+                raise ConfigError(
+                    "network.line_of_sight is on but the scene gave no obstacles' rays"
+                )
+            self._sights = [sight] if not isinstance(sight, Sequence) else list(sight)
+            if len(self._sights) != w:
+                raise ConfigError(f"line of sight: one per world ({w}); got {len(self._sights)}")
         rng = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)]
         self._rng_delay, self._rng_loss, self._rng_range, self._rng_dup, rng_switch, rng_start = rng
-        links = n * n
+        links = w * n * n
         self._delay_state = settings.delay.start(rng_start, links)
         self._loss_state = settings.loss.start(rng_start, links)
         sw = settings.switching
@@ -122,8 +152,7 @@ class Network:
         self._fixed = {
             k: g.build(n, leader=leader) for k, g in enumerate(self._graphs) if g.type != "range"
         }
-        # each fixed graph's links (receiver, sender), receiver-major
-        self._links = {k: _links(a) for k, a in self._fixed.items()}
+        self._links = {k: _Links(a, n, w) for k, a in self._fixed.items()}
         self._needs_positions = (
             settings.range.limited
             or settings.line_of_sight
@@ -131,27 +160,35 @@ class Network:
         )
         self.membership = Membership(n, settings.events)
         self._ideal = settings.ideal
-        self._everyone = np.ones(n, dtype=bool)
-        self._rates = settings.rates(n)
-        self._next = np.zeros(n, dtype=np.int64)  # index of each drone's next message
-        self._tx_time = settings.transmit_times(n)  # (N,) [s] or None
-        self._radio_free = np.zeros(n)  # when each drone's radio is next free [s]
-        self.bus = MessageBus(n, dim)
+        g = w * n  # drones over all worlds
+        self._everyone = np.ones(g, dtype=bool)
+        rates = settings.rates(n)
+        self._rates = None if rates is None else np.tile(rates, w)
+        self._next = np.zeros(g, dtype=np.int64)  # index of each drone's next message
+        tx = settings.transmit_times(n)  # (N,) [s] or None
+        self._tx_time = None if tx is None else np.tile(tx, w)
+        self._radio_free = np.zeros(g)  # when each drone's radio is next free [s]
+        self.bus = MessageBus(n, dim, worlds)
         self._count = {
             k: np.zeros(links, dtype=np.int64)
             for k in ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
         }
-        self._dropped = np.zeros(n, dtype=np.int64)
+        self._dropped = np.zeros(g, dtype=np.int64)
         self._time = -math.inf
         self._adj = np.zeros((n, n))
-        self._active = self._everyone
+        self._active = np.ones(n, dtype=bool)
         self.last_delivery: Delivery | None = None
+
+    def _shape(self, *tail: int) -> tuple[int, ...]:
+        return tail if self.worlds is None else (self._w, *tail)
 
     @property
     def adjacency(self) -> np.ndarray:
-        """The last exchange's graph among the drones then in the swarm, shape (N, N)."""
+        """The last exchange's graph among the drones then in the swarm, shape (N, N) (a
+        batch: (W, N, N))."""
         act = self._active
-        return self._adj * (act[:, None] & act[None, :])
+        adj = self._adj * (act[:, None] & act[None, :])
+        return np.array(np.broadcast_to(adj, self._shape(self.n, self.n)))
 
     @property
     def inbox(self) -> Inbox:
@@ -161,27 +198,30 @@ class Network:
     def counts(self) -> LinkCounts:
         """The links' counters so far."""
         n = self.n
-        c = {k: v.reshape(n, n).copy() for k, v in self._count.items()}
-        return LinkCounts(dropped=self._dropped.copy(), **c)
+        c = {k: v.reshape(self._shape(n, n)).copy() for k, v in self._count.items()}
+        return LinkCounts(dropped=self._dropped.reshape(self._shape(n)).copy(), **c)
 
-    def algebraic_connectivity(self) -> float:
-        """lambda_2 of the last exchange's graph among the drones then in the swarm [1]."""
-        return algebraic_connectivity(self.adjacency[np.ix_(self._active, self._active)])
+    def algebraic_connectivity(self) -> float | np.ndarray:
+        """lambda_2 of the last exchange's graph among the drones then in the swarm [1]; for
+        a batch, shape (W,)."""
+        act = self._active
+        adj = self.adjacency
+        if self.worlds is None:
+            return algebraic_connectivity(adj[np.ix_(act, act)])
+        return np.array([algebraic_connectivity(a[np.ix_(act, act)]) for a in adj])
 
     def graph(self, time: float, positions: np.ndarray | None = None) -> np.ndarray:
-        """The graph in force at ``time`` [s], shape (N, N) (membership not applied)."""
+        """The graph in force at ``time`` [s], shape (N, N) (a range graph of a batch:
+        (W, N, N)); membership not applied."""
         return self._graph_links(time, positions)[0]
 
-    def _graph_links(
-        self, time: float, positions: np.ndarray | None
-    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
-        """The graph at ``time`` and its links (receivers, senders), receiver-major."""
+    def _graph_links(self, time: float, positions: np.ndarray | None) -> tuple[np.ndarray, _Links]:
         k = 0 if self._switch is None else self._switch.index(time)
         links = self._links.get(k)
         if links is not None:
             return self._fixed[k], links
         adj = self._graphs[k].build(self.n, leader=self.leader, positions=positions)
-        return adj, _links(adj)
+        return adj, _Links(adj, self.n, self._w)
 
     def exchange(
         self, time: float, states: np.ndarray, positions: np.ndarray | None = None
@@ -190,32 +230,38 @@ class Network:
 
         Args:
             time: [s], not earlier than the previous call's.
-            states: (N, D), every drone's state at ``time`` (what it would send).
-            positions: (N, 3) [m], needed for range, line of sight and the range graph.
+            states: (N, D) (a batch: (W, N, D)), every drone's state at ``time`` (what it
+                would send).
+            positions: (N, 3) (a batch: (W, N, 3)) [m], needed for range, line of sight and
+                the range graph.
         """
-        n = self.n
+        n, w = self.n, self._w
         time = float(time)
         if not math.isfinite(time) or time < self._time - TIME_TOLERANCE:
             raise ConfigError(f"network time must not go back: {time} s after {self._time} s")
         states = np.asarray(states, dtype=np.float64)
-        if states.shape != (n, self.dim):
+        if states.shape != self._shape(n, self.dim):
             raise ConfigError(
-                f"network states must have shape ({n}, {self.dim}); got {states.shape}"
+                f"network states must have shape {self._shape(n, self.dim)}; got {states.shape}"
             )
+        states = states.reshape(w * n, self.dim)
         pos = None
+        flat = None
         if self._needs_positions:
             if positions is None:
                 raise ConfigError("this network needs the drones' positions at each exchange")
             pos = np.asarray(positions, dtype=np.float64)
-            if pos.shape != (n, 3):
-                raise ConfigError(f"positions must have shape ({n}, 3); got {pos.shape}")
+            if pos.shape != self._shape(n, 3):
+                raise ConfigError(f"positions must have shape {self._shape(n, 3)}; got {pos.shape}")
+            flat = pos.reshape(w * n, 3)
         active = self._everyone
         if self.membership.events:
-            active = self.membership.active(time)
+            self._active = self.membership.active(time)
+            active = np.tile(self._active, w)
         self._time = time
-        self._active = active
         # 2. the graph's links
-        self._adj, (recv, sender) = self._graph_links(time, pos)
+        self._adj, links = self._graph_links(time, pos)
+        recv, sender, local, pair = links.recv, links.sender, links.local, links.pair
         # 1. who sends
         due = active
         if self._rates is not None:
@@ -236,33 +282,36 @@ class Network:
             due[who[full]] = False
             who, start, tx = who[~full], start[~full], tx[~full]
             self._radio_free[who] = start + tx
-            wait = np.zeros(n)
+            wait = np.zeros(w * n)
             wait[who] = start + tx - time
         if due is not self._everyone:
             keep = due[sender] & active[recv]
-            recv, sender = recv[keep], sender[keep]
+            recv, sender, local, pair = recv[keep], sender[keep], local[keep], pair[keep]
         if self._ideal:
-            return self._deliver_at_once(time, states, recv, sender)
-        link = recv * n + sender
-        m = link.size
+            return self._deliver_at_once(time, states, sender, pair)
+        m = pair.size
         # 4. the links
         ok = np.ones(m, dtype=bool)
         out_of_range = blocked = None
         if self.settings.range.limited and m:
-            assert pos is not None
-            d = pos[recv] - pos[sender]
+            assert flat is not None
+            d = flat[recv] - flat[sender]
             dist = np.sqrt(np.einsum("ij,ij->i", d, d))
             out_of_range = ~self.settings.range.reached(self._rng_range, dist)
             ok &= ~out_of_range
-        if self.sight is not None and ok.any():
+        if self._sights and ok.any():
             assert pos is not None
             blocked = np.zeros(m, dtype=bool)
-            tried = np.flatnonzero(ok)
-            blocked[tried] = self.sight.blocked(pos, sender[tried], recv[tried])
+            world = recv // n
+            for k, sight in enumerate(self._sights):  # rays: one call per sender anyway
+                tried = np.flatnonzero(ok & (world == k))
+                blocked[tried] = sight.blocked(
+                    pos.reshape(w, n, 3)[k], local[tried], recv[tried] - k * n
+                )
             ok &= ~blocked
-        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, link) & ok
+        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, pair) & ok
         ok &= ~lost
-        arrival = time + self.settings.delay.sample(self._rng_delay, self._delay_state, link)
+        arrival = time + self.settings.delay.sample(self._rng_delay, self._delay_state, pair)
         if wait is not None:
             arrival += wait[sender]
         dup = None
@@ -277,14 +326,14 @@ class Network:
             )
         self.bus.post(
             stamp=np.full(post.size, time),
-            sender=sender[post],
-            receiver=recv[post],
+            sender=local[post],
+            receiver=recv[post],  # the global index: (world N + receiver)
             arrival=post_arrival,
             state=states[sender[post]],
         )
         # each link carries at most one message per exchange: plain increments count
         count = self._count
-        count["attempts"][link] += 1
+        count["attempts"][pair] += 1
         for key, mask in (
             ("delivered", ok),
             ("duplicates", dup),
@@ -293,7 +342,7 @@ class Network:
             ("lost", lost),
         ):
             if mask is not None:
-                count[key][link[mask]] += 1
+                count[key][pair[mask]] += 1
         # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
         self.last_delivery = self.bus.deliver(time)
         if self.membership.events:
@@ -303,18 +352,17 @@ class Network:
         return self.inbox
 
     def _deliver_at_once(
-        self, time: float, states: np.ndarray, recv: np.ndarray, sender: np.ndarray
+        self, time: float, states: np.ndarray, sender: np.ndarray, pair: np.ndarray
     ) -> Inbox:
         """The ideal network: every message of this exchange arrives now (no draws)."""
         inbox = self.inbox
         sent = states[sender]
-        inbox.stamp[recv, sender] = time
-        inbox.state[recv, sender] = sent
-        link = recv * self.n + sender
-        self._count["attempts"][link] += 1
-        self._count["delivered"][link] += 1
-        stamp = np.full(link.size, time)
-        self.last_delivery = Delivery(
-            stamp, sender, recv, stamp, sent, np.ones(link.size, dtype=bool)
-        )
+        inbox.put(pair, time, sent)
+        self._count["attempts"][pair] += 1
+        self._count["delivered"][pair] += 1
+        stamp = np.full(pair.size, time)
+        rest, local = np.divmod(pair, self.n)
+        world, recv = np.divmod(rest, self.n)
+        fresh = np.ones(pair.size, dtype=bool)
+        self.last_delivery = Delivery(stamp, local, recv, stamp, sent, fresh, world)
         return inbox

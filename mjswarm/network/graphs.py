@@ -92,17 +92,18 @@ def from_edges(n: int, edges: Sequence[Sequence[int]]) -> np.ndarray:
 
 
 def range_graph(positions: np.ndarray, radius: float) -> np.ndarray:
-    """Every pair closer than ``radius`` [m] (inclusive), both ways; shape (N, N), 0 or 1.
+    """Every pair closer than ``radius`` [m] (inclusive), both ways; shape (..., N, N), 0 or 1.
 
     Args:
-        positions: shape (N, 3) [m].
+        positions: shape (..., N, 3) [m] (a leading axis: one graph per world).
         radius: [m] > 0.
     """
     pos = np.asarray(positions, dtype=np.float64)
-    diff = pos[:, None, :] - pos[None, :, :]
-    dist = np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+    diff = pos[..., :, None, :] - pos[..., None, :, :]
+    dist = np.sqrt(np.einsum("...ijk,...ijk->...ij", diff, diff))
     adj = (dist <= radius).astype(np.float64)
-    np.fill_diagonal(adj, 0.0)
+    i = np.arange(pos.shape[-2])
+    adj[..., i, i] = 0.0
     return adj
 
 
@@ -110,7 +111,8 @@ GraphBuilder = Callable[..., np.ndarray]
 
 #: Graphs a mission can name under ``network.graph.type``: name -> ``build(n, *, leader,
 #: edges, radius, positions)`` returning the adjacency, shape (N, N).  ``positions`` (N, 3)
-#: [m] is None where the caller has none (only ``range`` needs them).
+#: [m] is None where the caller has none (only ``range`` needs them; given (W, N, 3), one
+#: graph per world, (W, N, N)).
 GRAPHS: Registry[GraphBuilder] = Registry("graph")
 
 
@@ -134,8 +136,8 @@ def _range(n: int, *, radius: float, positions: np.ndarray | None, **_: object) 
     if positions is None:
         raise ConfigError("graph type range needs the drones' positions")
     pos = np.asarray(positions, dtype=np.float64)
-    if pos.shape != (n, 3):
-        raise ConfigError(f"positions must have shape ({n}, 3); got {pos.shape}")
+    if pos.shape[-2:] != (n, 3):
+        raise ConfigError(f"positions must have shape (..., {n}, 3); got {pos.shape}")
     return range_graph(pos, radius)
 
 
