@@ -6,7 +6,8 @@ drone's 6-number state.  Link models timed: ``ideal`` (the defaults: everything 
 ``delay`` (constant 50 ms), ``bursty`` (exponential delay, 5 ms + mean 50 ms; Gilbert-
 Elliott loss, 5 % good -> bad, 30 % bad -> good; log-distance range, exponent 2.7).  Each is
 warmed up for 200 exchanges (so messages are in flight), then timed over repeats of
-``--ticks`` exchanges, alternating models; thread CPU time, medians.
+``--ticks`` exchanges, alternating models; thread CPU time, medians.  A second table times
+a batch of ``--worlds`` worlds in one network beside as many networks called one by one.
 
     python scripts/bench_network.py
     python scripts/bench_network.py --drones 6,100 --graphs chain,complete --repeats 9
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -55,6 +57,7 @@ def main() -> None:
     parser.add_argument("--radius", type=float, default=5.0, help="range graph radius [m]")
     parser.add_argument("--ticks", type=int, default=200, help="exchanges per repeat")
     parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--worlds", type=int, default=16, help="worlds in the batch table")
     args = parser.parse_args()
     dt = 0.01
     print("us per exchange (thread CPU, median); ratio to ideal in brackets")
@@ -84,6 +87,46 @@ def main() -> None:
             links = int((nets["ideal"].adjacency > 0).sum())
             cells = " ".join(f"{med[m]:>8.0f} ({med[m] / med['ideal']:>4.1f}x)" for m in MODELS)
             print(f"{n:>5} {graph:>9} {links:>6} {cells}")
+    _batch(args, dt)
+
+
+def _timed(calls: list[Any], ticks: int, clock: list[int], dt: float) -> float:
+    """Thread CPU time of ``ticks`` rounds of ``calls`` (each ``call(time)``), us per round."""
+    t0 = time.thread_time()
+    for _ in range(ticks):
+        for call in calls:
+            call(clock[0] * dt)
+        clock[0] += 1
+    return (time.thread_time() - t0) / ticks * 1e6
+
+
+def _call(net: Network, states: np.ndarray, pos: np.ndarray, t: float) -> None:
+    net.exchange(t, states, pos)
+
+
+def _batch(args: argparse.Namespace, dt: float) -> None:
+    w = args.worlds
+    print(f"\n{w} worlds, chain: us per tick, one batched network / {w} networks one by one")
+    for n in (int(v) for v in args.drones.split(",")):
+        pos = np.broadcast_to(_grid(n), (w, n, 3))
+        states = np.zeros((w, n, 6))
+        row = []
+        for name, extra in MODELS.items():
+            settings = NetworkSettings(**extra)
+            batch = Network(settings, n, dim=6, worlds=w)
+            alone = [Network(settings, n, dim=6, seed=i) for i in range(w)]
+            one = [partial(_call, batch, states, pos)]
+            many = [partial(_call, net, states[i], pos[i]) for i, net in enumerate(alone)]
+            clocks = [[0], [0]]
+            _timed(one, 100, clocks[0], dt)
+            _timed(many, 100, clocks[1], dt)
+            a, b = [], []
+            for _ in range(args.repeats):
+                a.append(_timed(one, args.ticks, clocks[0], dt))
+                b.append(_timed(many, args.ticks, clocks[1], dt))
+            ma, mb = statistics.median(a), statistics.median(b)
+            row.append(f"{name} {ma:.0f} / {mb:.0f} ({mb / ma:.1f}x)")
+        print(f"{n:>5}  " + "   ".join(row))
 
 
 if __name__ == "__main__":
