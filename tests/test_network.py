@@ -319,6 +319,10 @@ def test_a_wall_blocks_the_message() -> None:
     receiver = np.array([1, 0, 3, 4, 0, 6, 7, 0])
     want = np.array([True, True, False, False, False, False, False, False])
     assert_array_equal(sight.blocked(pos, sender, receiver), want)
+    nested = LineOfSight(model, obstacle_geoms=[[wall], []])  # per obstacle, as GeometryQuery
+    assert_array_equal(nested.blocked(pos, sender, receiver), want)
+    with pytest.raises(ConfigError, match=r"obstacle geom ids must be in 0\.\.2; got \[7\]"):
+        LineOfSight(model, obstacle_geoms=[7])
     # through the network: the blocked pair never hears each other, the others do
     edges = tuple(zip(receiver.tolist(), sender.tolist()))
     settings = NetworkSettings(line_of_sight=True, graph=GraphSettings(type="edges", edges=edges))

@@ -29,15 +29,18 @@ class LineOfSight:
         model: the simulation's compiled scene (copied: the copy puts the obstacle geoms,
             made visible to rays, alone in one geom group; the simulation's model is left as
             it is).
-        obstacle_geoms: the geom ids that block, for instance every obstacle's collision
-            geoms.
+        obstacle_geoms: the geom ids that block: a flat list, or one list per obstacle (as
+            :class:`~mjswarm.world.geometry.GeometryQuery` takes them).
 
     Use: :meth:`update` with the simulation's ``MjData`` when the obstacles have moved
     (their poses are copied, then ``mj_kinematics``), then :meth:`blocked`.
     """
 
-    def __init__(self, model: mujoco.MjModel, *, obstacle_geoms: Sequence[int]) -> None:
-        geoms = np.asarray(obstacle_geoms, dtype=np.intp).reshape(-1)
+    def __init__(
+        self, model: mujoco.MjModel, *, obstacle_geoms: Sequence[int] | Sequence[Sequence[int]]
+    ) -> None:
+        flat = [g for item in obstacle_geoms for g in np.atleast_1d(np.asarray(item)).tolist()]
+        geoms = np.asarray(flat, dtype=np.intp)
         if geoms.size and (geoms.min() < 0 or geoms.max() >= model.ngeom):
             raise ConfigError(
                 f"line of sight: obstacle geom ids must be in 0..{model.ngeom - 1}; got "
