@@ -179,8 +179,8 @@ def _physics_only(sim: Any, ticks: int, *, contacts: bool = True) -> float:
         sim.reset()
         af = sim.airframe
         sim.rotor_speed = np.full((sim.n, 4), af.hover_rotor_speed)
-        sim._u1 = np.full(sim.n, af.weight)
-        sim._torque = np.zeros((sim.n, 3))
+        sim._applied = np.zeros((sim.n, 4))
+        sim._applied[:, 0] = af.weight
         sim._physics()  # warm
         t0 = CLOCK()
         for _ in range(ticks):

@@ -157,6 +157,99 @@ def test_worlds_of_different_shapes_are_refused(tiny_yaml: Path) -> None:
         Batch([])
 
 
+def test_a_single_run_is_a_batch_of_one() -> None:
+    """``Batch([sim])`` flies the world's own controller and mixer: its run is the single run."""
+    prep = prepare(HEXAGON, seed=1, perturb=0.5)
+    alone = _single(prep, 0.5)
+    sim = Simulation(prep)
+    batch = Batch([sim])
+    assert batch.controller is sim.controller and batch.mixer is sim.mixer
+    rec = Recorder.for_scene(prep, duration=0.5)
+    batch.run(0.5, [[rec]])
+    _assert_same(alone, rec.recording().arrays)
+
+
+def test_a_run_goes_on_from_the_ticks_stepped_before_it() -> None:
+    """``step()`` then ``run()`` flies on where the world stands (no controller reset)."""
+    prep = prepare(HEXAGON, seed=2, perturb=0.5)
+    straight = Simulation(prep)
+    straight.run(0.6)
+    split = Simulation(prep)
+    for _ in range(23):
+        split.step()
+    split.run(0.37)
+    assert split.tick_count == straight.tick_count == 60
+    for key in ("pos", "quat", "vel", "omega"):
+        a, b = getattr(straight.drone_state(), key), getattr(split.drone_state(), key)
+        assert np.array_equal(a, b), key
+    assert np.array_equal(straight.rotor_speed, split.rotor_speed)
+
+
+@dataclasses.dataclass
+class _Closes:
+    """A hook that notes its ticks and how it was closed."""
+
+    ticks: int = 0
+    ok: bool | None = None
+
+    def start(self, view: object) -> None:
+        del view
+
+    def after_tick(self, view: object) -> None:
+        del view
+        self.ticks += 1
+
+    def close(self, view: object, ok: bool) -> None:
+        del view
+        self.ok = ok
+
+
+def test_a_diverging_single_run_raises_after_closing_its_hooks() -> None:
+    prep = prepare(HEXAGON)
+    sim = Simulation(prep, forces=[_BlowUp(0.3)])  # type: ignore[list-item]
+    hook = _Closes()
+    with pytest.raises(DivergedError, match="diverged in the tick starting at t = 0.3"):
+        sim.run(1.0, [hook])  # type: ignore[list-item]
+    assert hook.ok is False and 29 <= hook.ticks <= 31
+    done = _Closes()
+    Simulation(prep).run(0.2, [done], stop=lambda view: view.time >= 0.1)  # type: ignore[list-item]
+    assert done.ok is True and done.ticks == 10
+
+
+def _mixed_scene(motors: bool) -> Scene:
+    from mjswarm.scene.builder import build_scene
+    from mjswarm.scene.mission import mission_from_dict
+
+    start = [[0.0, 0.0, 5.0], [-2.0, 2.0, 5.0], [-2.0, -2.0, 5.0]]
+    return build_scene(
+        mission_from_dict(
+            {
+                "name": "mixed",
+                "timing": {"duration": 1.0, "dt_physics": 0.002, "control_hz": 100},
+                "arena": {"lower": [-10, -10, 0], "upper": [10, 10, 15]},
+                "drones": {"start": start, "airframe": ["paper", "cf2", "x2"]},
+                "formation": {"offsets": [[0, 0, 0], [-2, 2, 0], [-2, -2, 0]]},
+                "leader": {"path": "hover"},
+                "apf": {"field": "off"},
+                "physics": {"motors": {"enabled": motors}},
+            }
+        )
+    )
+
+
+@pytest.mark.parametrize("motors", [False, True], ids=["ideal", "motors"])
+def test_a_world_of_several_airframes_flies_as_a_batch_of_one(motors: bool) -> None:
+    scene = _mixed_scene(motors)
+    alone = _single(scene, 0.5)
+    sim = Simulation(scene)
+    assert sim.fleet is not None
+    rec = Recorder.for_scene(scene, duration=0.5)
+    Batch([sim]).run(0.5, [[rec]])
+    _assert_same(alone, rec.recording().arrays)
+    why = batchable([Simulation(scene), Simulation(scene)])
+    assert why is not None and "several airframes" in why
+
+
 def test_run_batch_rows_equal_run_one_rows(tiny_yaml: Path) -> None:
     spec = RunSpec(scene=str(tiny_yaml), perturb=0.5, duration=1.0, controller="mpc")
     seeds = [0, 1, 2]

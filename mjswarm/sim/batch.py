@@ -1,14 +1,20 @@
-"""Many independent worlds stepped together, their controllers and mixers in one call.
+"""The run loop: worlds stepped together, their controllers and mixers in one call.
 
-A :class:`Batch` holds K :class:`~mjswarm.sim.simulation.Simulation` objects of one shape
-(the same number of drones, one airframe, the same controller settings and control
-period): seeds of one scene, perturbations of it, or different worlds flown by the same
-swarm. Each control tick runs, world by world, what belongs to a world (its state, its
-world scripts and exact distances, its planner and safety filter, its physics, crash
-checks and hooks), and once for all K x N drones the stages that are the same function
-of every drone's row: the controller (:mod:`mjswarm.control`) and the mixer. The batch
-controller keeps the memory of all K x N drones; world ``k`` owns rows
-``k N .. (k + 1) N - 1``.
+This is the simulator's only run loop: :meth:`Simulation.run
+<mjswarm.sim.simulation.Simulation.run>` and :meth:`~mjswarm.sim.simulation.Simulation.step`
+fly their world as a batch of one, which flies the world's own controller and mixer
+(several airframes included). The substep loop is the world's own
+(:meth:`~mjswarm.sim.simulation.Simulation.finish_tick`), the same in both.
+
+A :class:`Batch` of several worlds holds K :class:`~mjswarm.sim.simulation.Simulation`
+objects of one shape (the same number of drones, one airframe, the same controller
+settings and control period): seeds of one scene, perturbations of it, or different
+worlds flown by the same swarm. Each control tick runs, world by world, what belongs to
+a world (its state, its world scripts and exact distances, its planner and safety
+filter, its physics, crash checks and hooks), and once for all K x N drones the stages
+that are the same function of every drone's row: the controller (:mod:`mjswarm.control`)
+and the mixer. The batch controller keeps the memory of all K x N drones; world ``k``
+owns rows ``k N .. (k + 1) N - 1``.
 
 Each world's run is its single run: the controller's and the mixer's arithmetic acts on
 every row alone (the MPC's gain products are row by row), so a world's rows come out
@@ -52,6 +58,7 @@ from mjswarm.sim.simulation import (
 )
 from mjswarm.state import AccelerationConstraints, DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
+from mjswarm.vehicle.fleet import FleetMixer
 from mjswarm.vehicle.mixer import Mixer
 
 __all__ = ["Batch", "batchable"]
@@ -83,6 +90,8 @@ def batchable(sims: Sequence[Simulation]) -> str | None:
     """Why ``sims`` cannot fly as one batch (None: they can)."""
     if not sims:
         return "a batch needs at least one world"
+    if len(sims) == 1:  # one world flies its own controller and mixer
+        return None
     first = sims[0]
     for k, sim in enumerate(sims):
         if sim.fleet is not None:
@@ -140,18 +149,32 @@ def _stack_refs(refs: Sequence[Reference], n: int) -> Reference:
 class Batch:
     """K simulations of one shape, stepped together (see the module docstring).
 
+    The one run loop: :meth:`Simulation.run <mjswarm.sim.simulation.Simulation.run>` and
+    :meth:`Simulation.step <mjswarm.sim.simulation.Simulation.step>` fly their world as a
+    batch of one. A batch of one world flies that world's own controller, mixer and
+    stopwatch (several airframes included); a batch of several, one controller and one
+    mixer for all K x N drones.
+
     Args:
         sims: the worlds, each freshly made or reset (the batch resets its controller
             from their current states).
         controller: the controller of all K x N drones (default: the first world's
             mission's controller, as :func:`~mjswarm.sim.simulation.make_controller`
-            builds it).
+            builds it; for one world, that world's own).
+        reset: reset the controller from the worlds' current states (False: a batch of
+            one world goes on with its world's run where it stands).
 
     Raises:
         ConfigError: the worlds cannot fly as one batch (:func:`batchable` says why).
     """
 
-    def __init__(self, sims: Sequence[Simulation], controller: Controller | None = None) -> None:
+    def __init__(
+        self,
+        sims: Sequence[Simulation],
+        controller: Controller | None = None,
+        *,
+        reset: bool = True,
+    ) -> None:
         why = batchable(sims)
         if why is not None:
             raise ConfigError(f"batch: {why}")
@@ -160,19 +183,50 @@ class Batch:
         self.n = first.n
         self.k = len(self.sims)
         self.dt_control = first.dt_control
-        self.controller = controller or make_controller(
-            first.mission, first.airframe, first.dt_control
-        )
-        self.mixer = Mixer(first.airframe)
+        #: the world's own controller, mixer and stopwatch fly a batch of one
+        self._solo = self.k == 1 and controller is None
+        self._controller: Controller | None = None
+        self._mixer: Mixer | FleetMixer | None = None
+        self._stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        if not self._solo:
+            self._controller = controller or make_controller(
+                first.mission, first.airframe, first.dt_control
+            )
+            self._mixer = Mixer(first.airframe)
         #: per world: still flying (not stopped, not diverged)
         self.alive = np.ones(self.k, dtype=bool)
         #: per world: the error that ended it (a diverged world), else None
         self.errors: list[BaseException | None] = [None] * self.k
         self._last: list[tuple[DroneState, Reference] | None] = [None] * self.k
-        #: the shared stages' wall time (``Stopwatch()`` to measure; the worlds' own
-        #: stages are on each world's ``stopwatch``)
-        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
-        self.reset_controller()
+        if reset:
+            self.reset_controller()
+
+    @property
+    def controller(self) -> Controller:
+        """The controller of every world's drones (a batch of one: its world's, now)."""
+        if self._controller is None:
+            return self.sims[0].controller
+        return self._controller
+
+    @property
+    def mixer(self) -> Mixer | FleetMixer:
+        """The mixer of every world's drones (a batch of one: its world's)."""
+        if self._mixer is None:
+            return self.sims[0].mixer
+        return self._mixer
+
+    @property
+    def stopwatch(self) -> Stopwatch | _NoStopwatch:
+        """The shared stages' wall time (``Stopwatch()`` to measure; the worlds' own stages
+        are on each world's ``stopwatch``; a batch of one: its world's)."""
+        return self.sims[0].stopwatch if self._solo else self._stopwatch
+
+    @stopwatch.setter
+    def stopwatch(self, value: Stopwatch | _NoStopwatch) -> None:
+        if self._solo:
+            self.sims[0].stopwatch = value
+        else:
+            self._stopwatch = value
 
     def reset_controller(self) -> None:
         """Reset the batch controller from every world's current state (what it flies on)."""
@@ -180,7 +234,7 @@ class Batch:
         for sim in self.sims:
             est = sim.estimate()
             states.append(sim.drone_state() if est is None else est)
-        self.controller.reset(_stack_states(states))
+        self.controller.reset(states[0] if self.k == 1 else _stack_states(states))
 
     Part = tuple[DroneState, WorldState, Reference]
 
@@ -192,37 +246,48 @@ class Batch:
     def _control(self, parts: Sequence[Part | None]) -> tuple[np.ndarray, np.ndarray]:
         """The batch's controller and mixer on every world's rows (a left world: its last)."""
         n = self.n
-        states: list[DroneState] = []
-        refs: list[Reference] = []
-        for k, sim in enumerate(self.sims):
-            part = parts[k]
-            if part is not None:
-                state, ref = part[0], part[2]
-            else:
-                last = self._last[k]
-                if last is None:  # left before its first tick: hold where it is
-                    st = sim.drone_state()
-                    last = (st, Reference.hold(st.pos, np.zeros(n)))
-                    self._last[k] = last
-                state, ref = last
-            states.append(state)
-            refs.append(ref)
+        if self.k == 1 and parts[0] is not None:  # one world: its own rows, unstacked
+            state, ref = parts[0][0], parts[0][2]
+        else:
+            states: list[DroneState] = []
+            refs: list[Reference] = []
+            for k, sim in enumerate(self.sims):
+                part = parts[k]
+                if part is not None:
+                    st, rf = part[0], part[2]
+                else:
+                    last = self._last[k]
+                    if last is None:  # left before its first tick: hold where it is
+                        held = sim.drone_state()
+                        last = (held, Reference.hold(held.pos, np.zeros(n)))
+                        self._last[k] = last
+                    st, rf = last
+                states.append(st)
+                refs.append(rf)
+            state, ref = _stack_states(states), _stack_refs(refs, n)
         lap = self.stopwatch.lap
         lap(None)
-        wrench = self.controller.compute(_stack_states(states), _stack_refs(refs, n))
+        controller = self.controller
+        wrench = controller.compute(state, ref)
         lap("controller")
         speed, applied = self.mixer(wrench)
-        for k, sim in enumerate(self.sims):
-            if parts[k] is not None:
-                rows = slice(k * n, (k + 1) * n)
-                sim.drop_crashed(speed[rows], applied[rows])
-        self.controller.applied(applied)
+        if self.k == 1:
+            self.sims[0].drop_crashed(speed, applied)
+        else:
+            for k, sim in enumerate(self.sims):
+                if parts[k] is not None:
+                    rows = slice(k * n, (k + 1) * n)
+                    sim.drop_crashed(speed[rows], applied[rows])
+        controller.applied(applied)
         lap("mixer")
         return speed, applied
 
     def _finish(self, k: int, part: Part, speed: np.ndarray, applied: np.ndarray) -> None:
-        rows = slice(k * self.n, (k + 1) * self.n)
         sim = self.sims[k]
+        if self.k == 1:  # the mixer's own arrays, as the world's
+            sim.finish_tick(*part, speed, applied)
+            return
+        rows = slice(k * self.n, (k + 1) * self.n)
         sim.stopwatch.lap(None)
         sim.finish_tick(*part, speed[rows].copy(), applied[rows].copy())
 
@@ -296,11 +361,12 @@ class Batch:
                         self.errors[k] = exc
                         close(k, False)
                         continue
-                    sim.stopwatch.lap(None)
+                    view, lap = sim.view, sim.stopwatch.lap
+                    lap(None)
                     for h in per_world[k]:
-                        h.after_tick(sim.view)
-                    sim.stopwatch.lap("hooks")
-                    if stop is not None and stop(k, sim.view):
+                        h.after_tick(view)
+                    lap("hooks")
+                    if stop is not None and stop(k, view):
                         self.alive[k] = False
                         close(k, True)
                     elif tick + 1 < ticks:

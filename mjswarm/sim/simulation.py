@@ -27,6 +27,7 @@ import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -51,6 +52,9 @@ from mjswarm.vehicle.mixer import Mixer
 from mjswarm.vehicle.motors import Motors
 from mjswarm.world.geometry import GeometryQuery
 from mjswarm.world.motions import MotionSet
+
+if TYPE_CHECKING:
+    from mjswarm.sim.batch import Batch
 
 log = logging.getLogger(__name__)
 
@@ -255,8 +259,9 @@ class Simulation:
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
-        self._u1 = np.zeros(n)
-        self._torque = np.zeros((n, 3))
+        #: ``(N, 4)`` the mixer's applied wrench, held for the tick's physics
+        self._applied = np.zeros((n, 4))
+        self._batch: Batch | None = None
         self.tick_count = 0
         #: changes whenever the state may have changed (each tick, each reset)
         self.version = 0
@@ -406,19 +411,21 @@ class Simulation:
             d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
 
     def step(self) -> Tick:
-        """One control tick followed by ``substeps`` physics steps."""
-        state, world, ref = self.begin_tick()
-        lap = self.stopwatch.lap
-        wrench = self.controller.compute(state, ref)
-        lap("controller")
-        speed, applied = self.mixer(wrench)
-        self.drop_crashed(speed, applied)
-        self.controller.applied(applied)
-        lap("mixer")
-        return self.finish_tick(state, world, ref, speed, applied)
+        """One control tick followed by ``substeps`` physics steps (a batch of one world)."""
+        self._one().step()
+        assert self.last is not None
+        return self.last
 
-    # A tick in three parts, so that a batch of worlds (:mod:`mjswarm.sim.batch`) can run
-    # the controller and the mixer of all its worlds in one call between the other two.
+    def _one(self) -> Batch:
+        """This world as a batch of one: the loop :meth:`step` and :meth:`run` fly."""
+        if self._batch is None:
+            from mjswarm.sim.batch import Batch  # the loop's module builds on this one
+
+            self._batch = Batch([self], reset=False)
+        return self._batch
+
+    # A tick in three parts, so that the loop (:mod:`mjswarm.sim.batch`) runs the controller
+    # and the mixer of all its worlds in one call between the other two.
     def begin_tick(self) -> tuple[DroneState, WorldState, Reference]:
         """The tick up to the controller: the state flown on, the world, the reference."""
         lap = self.stopwatch.lap
@@ -454,8 +461,7 @@ class Simulation:
         """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
         lap = self.stopwatch.lap
         self.rotor_speed = speed
-        self._u1 = applied[:, 0]
-        self._torque = applied[:, 1:4]
+        self._applied = applied
         self.crash.start_tick()
         self._physics()
         if self.onboard is not None:
@@ -472,69 +478,21 @@ class Simulation:
         """``substeps`` physics steps under the held rotor speeds.
 
         The body-frame torques (rotors' own, plus the gyroscopic ``-omega x h``
-        with ``h = -J_tp Omega e_z`` at the tick's angular velocity) go into the
-        free joints' rotational dofs, which MuJoCo expresses in the body frame,
-        so they turn with the body by themselves. The thrust is along the body's
-        z axis in the world frame: each substep is split into ``mj_step1``
-        (kinematics at the current pose) and ``mj_step2``, and the thrust is
-        written in between from the fresh rotation matrices (Euler integrator).
-        """
-        if self.motors is not None:
-            self._physics_motors()
-            return
-        m, d = self.model, self.data
-        qf = self._qfrc
-        omega = self._qvel[:, 3:6]
-        if self.fleet is None:
-            jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
-        else:  # several airframes: each group's rotor inertia and spins
-            jt = self.fleet.rotor_wrench(self.rotor_speed)[1]
-        qf[:, 3] = self._torque[:, 0] + jt * omega[:, 1]
-        qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
-        qf[:, 5] = self._torque[:, 2]
-        force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
-        moving = self._obstacle_step is not None
-        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
-        forces = bool(self.forces)
-        if forces:
-            self._held_speed[:] = self.rotor_speed
-            self._base_torque[:] = qf[:, 3:6]
-        crash = self.crash
-        onboard, vel_before = self.onboard, self._vel_before
-        sub = self._substep
-        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
-        for _ in range(self.substeps):
-            if moving:
-                # moving obstacles advance every substep, so a fast one never jumps into
-                # a drone
-                mocap[ids] += step
-            mujoco.mj_step1(m, d)
-            np.multiply(z_axis, u1, out=force)
-            if forces:
-                self._apply_forces()
-            if onboard is not None:
-                np.copyto(vel_before, vel)
-            mujoco.mj_step2(m, d)
-            if onboard is not None:
-                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            if d.ncon:
-                crash.contacts(d.contact.geom[: d.ncon])
+        with ``h = -J_tp Omega e_z``) go into the free joints' rotational dofs, which
+        MuJoCo expresses in the body frame, so they turn with the body by themselves.
+        The thrust is along the body's z axis in the world frame: each substep is split
+        into ``mj_step1`` (kinematics at the current pose) and ``mj_step2``, and the
+        thrust is written in between from the fresh rotation matrices (Euler
+        integrator).
 
-    def _physics_motors(self) -> None:
-        """``substeps`` physics steps with rotor dynamics: the rotor wrench every substep.
-
-        Each substep applies the rotors' actual speeds at its start (thrust, torques
-        and the gyroscopic term at the current angular velocity), then the motors
-        advance one step towards the held command (:class:`~mjswarm.vehicle.motors.Motors`).
+        Without rotor dynamics the rotors' wrench is the mixer's applied one, the
+        gyroscopic term taken at the tick's angular velocity, all held for the tick. With
+        them (:class:`~mjswarm.vehicle.motors.Motors`) each substep applies the rotors'
+        actual speeds at its start (thrust, torques, the gyroscopic term at the current
+        angular velocity), then the motors advance one step towards the held command.
         """
         m, d = self.model, self.data
         motors = self.motors
-        assert motors is not None
-        qf = self._qfrc
-        omega = self._qvel[:, 3:6]
-        af = self.airframe
-        alloc_t = self._alloc_t
-        j_tp, spin = af.rotor_inertia, af.rotor_spin
         force, z_axis = self._force, self._z_axis
         moving = self._obstacle_step is not None
         mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
@@ -543,34 +501,61 @@ class Simulation:
         crash = self.crash
         onboard, vel_before = self.onboard, self._vel_before
         sub = self._substep
-        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
-        fleet = self.fleet
+        rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
+        # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
+        thrust = self._applied[:, 0:1]
+        if motors is None:
+            thrust = self._rotor_wrench(command, self._applied)
         for _ in range(self.substeps):
             if moving:
+                # moving obstacles advance every substep, so a fast one never jumps into
+                # a drone
                 mocap[ids] += step
             mujoco.mj_step1(m, d)
-            w = motors.speed
-            if fleet is None:
-                u = (w * w) @ alloc_t
-                jt = j_tp * (w @ spin)
-            else:  # several airframes: each group's allocation and rotor inertia
-                u, jt = fleet.rotor_wrench(w)
-            qf[:, 3] = u[:, 1] + jt * omega[:, 1]
-            qf[:, 4] = u[:, 2] - jt * omega[:, 0]
-            qf[:, 5] = u[:, 3]
-            np.multiply(z_axis, u[:, 0:1], out=force)
+            if motors is not None:
+                thrust = self._rotor_wrench(motors.speed, None)
+            np.multiply(z_axis, thrust, out=force)
             if forces:
-                self._held_speed[:] = w
-                self._base_torque[:] = qf[:, 3:6]
                 self._apply_forces()
             if onboard is not None:
                 np.copyto(vel_before, vel)
             mujoco.mj_step2(m, d)
             if onboard is not None:
                 onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            motors.step(command)
+            if motors is not None:
+                motors.step(command)
             if d.ncon:
                 crash.contacts(d.contact.geom[: d.ncon])
+
+    def _rotor_wrench(self, speed: np.ndarray, wrench: np.ndarray | None) -> np.ndarray:
+        """Write the rotors' body torques at ``speed`` into ``qfrc_applied``; their thrust.
+
+        Args:
+            speed: ``(N, 4)`` the rotors' speeds [rad/s].
+            wrench: ``(N, 4)`` collective thrust [N] and body torques [N m] they make (the
+                mixer's applied wrench), or None: computed from ``speed``.
+
+        Returns:
+            ``(N, 1)`` the collective thrust [N], to multiply the body z axes with.
+        """
+        qf, omega = self._qfrc, self._qvel[:, 3:6]
+        fleet = self.fleet
+        af = self.airframe
+        if fleet is not None:  # several airframes: each group's allocation and inertia
+            u, jt = fleet.rotor_wrench(speed)
+        else:
+            jt = af.rotor_inertia * (speed @ af.rotor_spin)
+            if wrench is None:
+                u = (speed * speed) @ self._alloc_t
+        if wrench is not None:
+            u = wrench
+        qf[:, 3] = u[:, 1] + jt * omega[:, 1]
+        qf[:, 4] = u[:, 2] - jt * omega[:, 0]
+        qf[:, 5] = u[:, 3]
+        if self.forces:
+            self._held_speed[:] = speed
+            self._base_torque[:] = qf[:, 3:6]
+        return u[:, 0:1]
 
     def _make_controller(self) -> Controller:
         """The mission's controller; with several airframes, one per airframe group."""
@@ -642,30 +627,24 @@ class Simulation:
     ) -> None:
         """Run ``duration`` seconds of control ticks, calling the hooks.
 
+        The loop is the batch's (:meth:`mjswarm.sim.batch.Batch.run`), over this one
+        world; ``stop(view)`` true ends the run after that tick.
+
         Raises:
-            DivergedError: on NaN/inf state or a MuJoCo warning of instability.
+            DivergedError: on NaN/inf state or a MuJoCo warning of instability (the
+                hooks are closed first, with ``ok`` False).
         """
-        if not np.isfinite(duration) or duration <= 0:
-            raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
-        ticks = int(round(duration / self.dt_control))
-        view = self.view
-        for h in hooks:
-            h.start(view)
-        ok = False
-        try:
-            for _ in range(ticks):
-                t_tick = self.time
-                self.step()
-                self.check_diverged(t_tick)
-                for h in hooks:
-                    h.after_tick(view)
-                self.stopwatch.lap("hooks")
-                if stop is not None and stop(view):
-                    break
-            ok = True
-        finally:
-            for h in hooks:
-                h.close(view, ok)
+        from mjswarm.sim.batch import Batch  # the loop's module builds on this one
+
+        batch = Batch([self], reset=False)
+        batch.run(
+            duration,
+            [hooks],
+            stop=None if stop is None else (lambda _k, view: stop(view)),
+        )
+        error = batch.errors[0]
+        if error is not None:
+            raise error
 
     def check_diverged(self, t_tick: float) -> None:
         """Raise :class:`DivergedError` if the tick that started at ``t_tick`` diverged."""

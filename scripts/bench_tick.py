@@ -1,0 +1,172 @@
+"""Benchmark: the full control loop beside bare ``mj_step`` of the same model, and calls per tick.
+
+For one scene (default ``scenes/hexagon_dynamic.xml``, its paper planner, ideal physics,
+headless with a :class:`~mjswarm.io.record.Recorder` as ``mjswarm sim --headless`` runs it)
+it measures, in one process:
+
+- ``full``: :meth:`Simulation.run` over a block of control ticks, per tick [us];
+- ``bare``: ``mujoco.mj_step`` of the same model, ``substeps`` times per tick, on a copy of
+  the run's data taken at the block's start (the rotors' last wrench held in
+  ``qfrc_applied``), per tick [us];
+- ``ratio``: bare / full of each block (1.0: the loop costs nothing beyond MuJoCo's step),
+  and the real-time factors; medians over the blocks, full and bare blocks interleaved;
+- ``calls/tick``: cProfile's count of function calls per control tick (every call it sees:
+  Python functions and built-ins), the difference of a run of ``2 T`` and of ``T`` ticks
+  over ``T`` (so that the run's set-up cancels), and the top entries by count.
+
+``--tree PATH`` runs the same measurement in a subprocess on another checkout (for
+example ``--tree /work/main``) first, so both are printed by one command; each process's
+ratio is against its own bare step.
+
+    python scripts/bench_tick.py                         # 5 blocks of 200 ticks
+    python scripts/bench_tick.py --blocks 7 --ticks 300 --tree ../main
+    MJSWARM_COMPILED=0 python scripts/bench_tick.py      # the NumPy reference kernels
+
+This prints numbers; it is not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import os
+import pstats
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:  # runnable from a checkout, installed or not
+    sys.path.insert(0, str(ROOT))
+
+
+def _sim(scene: str, physics: str, planner: str) -> tuple[Any, Any]:
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.sim.simulation import Simulation
+
+    prep = prepare(scene, physics=physics, planner=planner)
+    return prep, Simulation(prep)
+
+
+def _run(prep: Any, sim: Any, ticks: int) -> float:
+    """Wall time of ``ticks`` control ticks with a recorder attached [s]."""
+    from mjswarm.io.record import Recorder
+
+    rec = Recorder.for_scene(prep, duration=ticks * sim.dt_control)
+    t0 = time.perf_counter()
+    sim.run(ticks * sim.dt_control, [rec])
+    return time.perf_counter() - t0
+
+
+def _bare(sim: Any, ticks: int) -> float:
+    """Wall time of ``ticks * substeps`` bare ``mj_step`` from a copy of the run's data [s]."""
+    import mujoco
+
+    m = sim.model
+    d = mujoco.MjData(m)
+    mujoco.mj_copyData(d, m, sim.data)
+    steps = ticks * sim.substeps
+    step = mujoco.mj_step
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        step(m, d)
+    return time.perf_counter() - t0
+
+
+def _calls(prep: Any, sim: Any, ticks: int) -> tuple[float, float, list[tuple[int, str]]]:
+    """cProfile's calls per tick (all; Python-level only) and the top entries of a 2T run."""
+
+    def count(t: int) -> tuple[int, int, pstats.Stats]:
+        sim.reset()
+        prof = cProfile.Profile()
+        prof.enable()
+        _run(prep, sim, t)
+        prof.disable()
+        st = pstats.Stats(prof)
+        raw = st.stats  # type: ignore[attr-defined]
+        total = sum(v[1] for v in raw.values())
+        python = sum(v[1] for k, v in raw.items() if k[0] != "~")
+        return total, python, st
+
+    one, one_py, _ = count(ticks)
+    two, two_py, st = count(2 * ticks)
+    raw = st.stats  # type: ignore[attr-defined]
+    top = sorted(raw.items(), key=lambda kv: -kv[1][1])[:15]
+    rows = [
+        (v[1], f"{Path(k[0]).name if k[0] != '~' else ''}:{k[1]}({k[2]})" if k[0] != "~" else k[2])
+        for k, v in top
+    ]
+    return (two - one) / ticks, (two_py - one_py) / ticks, rows
+
+
+def measure(args: argparse.Namespace) -> None:
+    from mjswarm import kernels
+
+    prep, sim = _sim(args.scene, args.physics, args.planner)
+    dt = sim.dt_control
+    _run(prep, sim, 20)  # warm: caches, compiled kernels
+    full, bare, ratio = [], [], []
+    for _ in range(args.blocks):
+        sim.reset()
+        _run(prep, sim, args.ticks // 4)  # into the flight, so the bare copy is airborne
+        b = _bare(sim, args.ticks)
+        f = _run(prep, sim, args.ticks)
+        full.append(f / args.ticks)
+        bare.append(b / args.ticks)
+        ratio.append(b / f)
+    per_tick, per_tick_py, top = _calls(prep, sim, args.calls_ticks)
+    med_f, med_b = statistics.median(full), statistics.median(bare)
+    print(f"tree      {ROOT}")
+    print(
+        f"scene     {Path(args.scene).name}  planner {args.planner}  physics {args.physics}  "
+        f"compiled kernels {'on' if kernels.enabled() else 'off'}  "
+        f"{args.blocks} blocks x {args.ticks} ticks"
+    )
+    print(
+        f"full      {med_f * 1e6:8.1f} us/tick  {dt / med_f:7.1f}x real time  "
+        f"(blocks {min(full) * 1e6:.0f}-{max(full) * 1e6:.0f} us)"
+    )
+    print(f"bare      {med_b * 1e6:8.1f} us/tick  {dt / med_b:7.1f}x real time  (mj_step only)")
+    print(
+        f"ratio     {statistics.median(ratio):8.3f}  bare/full, median of blocks "
+        f"({min(ratio):.3f}-{max(ratio):.3f})"
+    )
+    print(f"calls     {per_tick:8.1f} per tick (cProfile, all)  {per_tick_py:.1f} Python-level")
+    if args.top:
+        print("top calls per tick:")
+        for n, name in top:
+            print(f"  {n / (2 * args.calls_ticks):7.2f}  {name}")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    p.add_argument("--scene", default=str(ROOT / "scenes" / "hexagon_dynamic.xml"))
+    p.add_argument("--physics", default="ideal")
+    p.add_argument("--planner", default="paper")
+    p.add_argument("--blocks", type=int, default=5)
+    p.add_argument("--ticks", type=int, default=200, help="control ticks per timed block")
+    p.add_argument("--calls-ticks", type=int, default=50, help="ticks of the profiled runs")
+    p.add_argument("--no-top", dest="top", action="store_false", help="omit the top calls")
+    p.add_argument("--tree", action="append", default=[], help="also measure this checkout")
+    args = p.parse_args()
+    for tree in args.tree:
+        env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve()))
+        cmd = [sys.executable, str(Path(tree) / "scripts" / "bench_tick.py")]
+        if not (Path(tree) / "scripts" / "bench_tick.py").exists():
+            cmd = [sys.executable, __file__, "--as-tree", str(Path(tree).resolve())]
+        rest = [a for a in sys.argv[1:] if a not in args.tree and a != "--tree"]
+        subprocess.run([*cmd, *rest], env=env, check=True)
+        print()
+    measure(args)
+
+
+if __name__ == "__main__":
+    if "--as-tree" in sys.argv:  # this script on another checkout's package
+        i = sys.argv.index("--as-tree")
+        ROOT = Path(sys.argv[i + 1])
+        sys.path.insert(0, str(ROOT))
+        del sys.argv[i : i + 2]
+    main()
