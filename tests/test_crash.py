@@ -164,6 +164,54 @@ def test_a_drone_rolled_over_crashes_when_it_passes_the_tilt_limit() -> None:
     assert not rec["contact_floor"][: k + 1].any()
 
 
+# ------------------------------------------------------------ the monitor alone
+def _monitor(n: int = 3) -> Any:
+    from mjswarm.vehicle.crash import CrashMonitor, CrashSettings
+
+    # geoms: 0 floor, 1 an obstacle, 2.. the drones
+    return CrashMonitor(
+        2 + n,
+        drone_geoms=list(range(2, 2 + n)),
+        obstacle_geoms=[[1]],
+        floor_geom=0,
+        settings=CrashSettings(max_tilt_deg=90.0, max_rate=10.0),
+    )
+
+
+def test_the_rate_limit_is_strict_at_its_edge() -> None:
+    """|omega| = 10 rad/s exactly is not past the 10 rad/s limit; 1e-9 rad/s more is."""
+    mon = _monitor()
+    up = np.ones(3)
+    edge = np.array([[6.0, 8.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # 36 + 64 = 100
+    assert mon.end_tick(0.01, up, edge).size == 0
+    past = edge.copy()
+    past[2] = [0.0, 0.0, 10.0 + 1e-9]
+    assert mon.end_tick(0.02, up, past).tolist() == [2]
+    assert mon.crash_reason.tolist() == ["", "", "spin"]
+    assert mon.crash_time[2] == 0.02
+
+
+def test_a_reset_clears_the_marks_that_views_and_holders_see() -> None:
+    mon = _monitor()
+    held, view = mon.crashed, mon.readonly.crashed
+    mon.start_tick()
+    mon.contacts(np.array([[3, 1]]))  # drone 1 touches the obstacle
+    tilted = np.array([1.0, 1.0, -0.5])  # drone 2 upside down
+    assert mon.end_tick(0.5, tilted, np.zeros((3, 3))).tolist() == [1, 2]
+    assert view.tolist() == [False, True, True]
+    assert mon.readonly.crash_reason.tolist() == ["", "obstacle", "tilt"]
+    with pytest.raises(ValueError, match="read-only"):
+        view[0] = True
+    mon.reset()
+    assert mon.crashed is held and mon.readonly.crashed is view
+    assert not view.any() and not mon.readonly.touch_obstacle.any()
+    assert (
+        np.isnan(mon.readonly.crash_time).all() and mon.readonly.crash_reason.tolist() == [""] * 3
+    )
+    # a calm tick after the reset: nothing new
+    assert mon.end_tick(0.01, np.ones(3), np.zeros((3, 3))).size == 0
+
+
 # ------------------------------------------------------------------ the CLI
 def _yaml(tmp_path: Path, mission: dict) -> Path:
     path = tmp_path / "mission.yaml"

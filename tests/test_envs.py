@@ -19,6 +19,7 @@ pytest.importorskip("pettingzoo")
 import mjswarm  # noqa: E402
 import mjswarm.envs as envs  # noqa: E402
 from mjswarm.errors import ConfigError  # noqa: E402
+from mjswarm.state import Reference  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SQUARE = ROOT / "scenes" / "square_static.xml"
@@ -210,6 +211,26 @@ def test_crash_terminates_and_the_time_limit_truncates() -> None:
     # falling 2 m less the disc's half height takes sqrt(2 h / g); contact within a step
     t_fall = math.sqrt(2 * (2.0 - 0.04) / G)
     assert abs(env.core.steps * 0.02 - t_fall) <= 0.02 + 1e-9
+
+
+def test_a_crash_of_a_later_episode_stops_the_policy_drones_rotors() -> None:
+    """The policy's controller reads the crash marks of the episode being flown."""
+    env = envs.SwarmEnv(envs.hover_scene(), task=still(episode_s=1.0))
+    env.reset(seed=0)
+    env.reset(seed=1)  # a second episode: the monitor was reset
+    for _ in range(50):  # rotors off: onto the floor
+        *_, term, _, _ = env.step(-np.ones(4, dtype=np.float32))
+        if term:
+            break
+    assert term
+    sim, ctrl = env.core.sim, env.core.controller
+    assert sim.crash.crashed[0]
+    state = sim.drone_state()
+    hold = Reference.hold(state.pos, np.zeros(1))
+    ctrl.set_action(np.ones((1, 4)), state)  # full throttle asked
+    assert np.array_equal(ctrl.compute(state, hold)[0], np.zeros(4))  # the rotors stay off
+    sim.crash.crashed[0] = False  # (not crashed, the same action flies)
+    assert np.any(ctrl.compute(state, hold)[0] != 0.0)
 
 
 def test_parallel_agents_leave_when_they_crash() -> None:

@@ -188,6 +188,7 @@ class Batch:
         self._controller: Controller | None = None
         self._mixer: Mixer | FleetMixer | None = None
         self._stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self._timed = False
         if not self._solo:
             self._controller = controller or make_controller(
                 first.mission, first.airframe, first.dt_control
@@ -227,6 +228,7 @@ class Batch:
             self.sims[0].stopwatch = value
         else:
             self._stopwatch = value
+            self._timed = not isinstance(value, _NoStopwatch)
 
     def reset_controller(self) -> None:
         """Reset the batch controller from every world's current state (what it flies on)."""
@@ -265,11 +267,14 @@ class Batch:
                 states.append(st)
                 refs.append(rf)
             state, ref = _stack_states(states), _stack_refs(refs, n)
+        timed = self.sims[0]._timed if self._solo else self._timed
         lap = self.stopwatch.lap
-        lap(None)
+        if timed:
+            lap(None)
         controller = self.controller
         wrench = controller.compute(state, ref)
-        lap("controller")
+        if timed:
+            lap("controller")
         speed, applied = self.mixer(wrench)
         if self.k == 1:
             self.sims[0].drop_crashed(speed, applied)
@@ -279,7 +284,8 @@ class Batch:
                     rows = slice(k * n, (k + 1) * n)
                     sim.drop_crashed(speed[rows], applied[rows])
         controller.applied(applied)
-        lap("mixer")
+        if timed:
+            lap("mixer")
         return speed, applied
 
     def _finish(self, k: int, part: Part, speed: np.ndarray, applied: np.ndarray) -> None:
@@ -288,7 +294,8 @@ class Batch:
             sim.finish_tick(*part, speed, applied)
             return
         rows = slice(k * self.n, (k + 1) * self.n)
-        sim.stopwatch.lap(None)
+        if sim._timed:
+            sim.stopwatch.lap(None)
         sim.finish_tick(*part, speed[rows].copy(), applied[rows].copy())
 
     def step(self) -> list[WorldState | None]:
@@ -343,8 +350,9 @@ class Batch:
             parts: list[Batch.Part | None] = [
                 self._begin(k) if self.alive[k] and ticks > 0 else None for k in range(self.k)
             ]
+            flying = sum(p is not None for p in parts)
             for tick in range(ticks):
-                if not any(p is not None for p in parts):
+                if not flying:
                     break
                 speed, applied = self._control(parts)
                 for k, sim in enumerate(self.sims):
@@ -352,6 +360,7 @@ class Batch:
                     if part is None:
                         continue
                     parts[k] = None
+                    flying -= 1
                     t_tick = part[1].time
                     self._finish(k, part, speed, applied)
                     try:
@@ -361,16 +370,19 @@ class Batch:
                         self.errors[k] = exc
                         close(k, False)
                         continue
-                    view, lap = sim.view, sim.stopwatch.lap
-                    lap(None)
+                    view, timed = sim.view, sim._timed
+                    if timed:
+                        sim.stopwatch.lap(None)
                     for h in per_world[k]:
                         h.after_tick(view)
-                    lap("hooks")
+                    if timed:
+                        sim.stopwatch.lap("hooks")
                     if stop is not None and stop(k, view):
                         self.alive[k] = False
                         close(k, True)
                     elif tick + 1 < ticks:
                         parts[k] = self._begin(k)
+                        flying += 1
             for k in range(self.k):
                 close(k, self.errors[k] is None)
         finally:

@@ -199,38 +199,38 @@ class SimView:
     @property
     def proximity(self) -> Proximity:
         """The exact distances around every drone now (a ``world.geometry.Proximity``)."""
-        return self._sim.world_state().proximity  # type: ignore[no-any-return]
+        return self._sim.world_state().proximity
 
     # -------------------------------------------------------------- crashes
     @property
     def crashed(self) -> np.ndarray:
         """``(N,)`` bool: the drone has crashed (latched; see :mod:`mjswarm.vehicle.crash`)."""
-        return readonly_view(self._sim.crash.crashed)
+        return self._sim.crash.readonly.crashed
 
     @property
     def crash_time(self) -> np.ndarray:
         """``(N,)`` when each drone first crashed [s] (NaN while it has not)."""
-        return readonly_view(self._sim.crash.crash_time)
+        return self._sim.crash.readonly.crash_time
 
     @property
     def crash_reason(self) -> np.ndarray:
         """``(N,)`` why: ``obstacle``, ``drone``, ``floor``, ``tilt``, ``spin`` (``""``: none)."""
-        return readonly_view(self._sim.crash.crash_reason)
+        return self._sim.crash.readonly.crash_reason
 
     @property
     def touch_obstacle(self) -> np.ndarray:
         """``(N,)`` bool: the drone touched an obstacle during the last tick (any substep)."""
-        return readonly_view(self._sim.crash.touch_obstacle)
+        return self._sim.crash.readonly.touch_obstacle
 
     @property
     def touch_drone(self) -> np.ndarray:
         """``(N,)`` bool: the drone touched another drone during the last tick."""
-        return readonly_view(self._sim.crash.touch_drone)
+        return self._sim.crash.readonly.touch_drone
 
     @property
     def touch_floor(self) -> np.ndarray:
         """``(N,)`` bool: the drone touched the floor during the last tick."""
-        return readonly_view(self._sim.crash.touch_floor)
+        return self._sim.crash.readonly.touch_floor
 
 
 class HookBase:

@@ -259,6 +259,10 @@ class Simulation:
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
+        #: no target: its position NaN, its velocity zero (rows of ``(1, 3)``)
+        self._no_target = (np.full((1, 3), np.nan), np.zeros((1, 3)))
+        self._dt_physics = float(model.opt.timestep)
+        self._qpos_flat = d.qpos[: 7 * n]
         #: ``(N, 4)`` the mixer's applied wrench, held for the tick's physics
         self._applied = np.zeros((n, 4))
         self._batch: Batch | None = None
@@ -266,9 +270,19 @@ class Simulation:
         #: changes whenever the state may have changed (each tick, each reset)
         self.version = 0
         self.last: Tick | None = None
-        #: per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default
-        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self._stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self._timed = False
         self.reset()
+
+    @property
+    def stopwatch(self) -> Stopwatch | _NoStopwatch:
+        """Per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default."""
+        return self._stopwatch
+
+    @stopwatch.setter
+    def stopwatch(self, value: Stopwatch | _NoStopwatch) -> None:
+        self._stopwatch = value
+        self._timed = not isinstance(value, _NoStopwatch)
 
     # ------------------------------------------------------------ state views
     @property
@@ -299,19 +313,20 @@ class Simulation:
         measures the distances from every drone to every surface in range
         (:class:`~mjswarm.world.geometry.GeometryQuery`). Its arrays are read-only.
         """
-        t = self.time
+        t = self.data.time
         cached = self._world
         if cached is not None and cached.time == t:
             return cached
         pos, vel = self.obstacles.at(t)
         if self.target is not None:
             tp, tv = self.target.at(t)
-            target_pos, target_vel = tp[0].copy(), tv[0].copy()
         else:
-            target_pos, target_vel = np.full(3, np.nan), np.zeros(3)
-        pos, vel = pos.copy(), vel.copy()
-        for arr in (pos, vel, target_pos, target_vel):
-            arr.setflags(write=False)
+            tp, tv = self._no_target
+        # one read-only copy of the instant's obstacles and target, viewed by part
+        m = pos.shape[0]
+        both = np.concatenate((pos, vel, tp, tv))
+        both.setflags(write=False)
+        pos, vel, target_pos = both[:m], both[m : 2 * m], both[2 * m]
         self._move_mocap(pos, vel, target_pos)
         self._world = WorldState(
             time=t,
@@ -319,7 +334,7 @@ class Simulation:
             obstacle_vel=vel,
             obstacle_radius=self.obstacle_radius,
             target_pos=target_pos,
-            target_vel=target_vel,
+            target_vel=both[2 * m + 1],
             proximity=self.geometry.query(self.data),
             obstacle_inset=self.obstacle_inset,
         )
@@ -404,11 +419,12 @@ class Simulation:
             if self.obstacles.moving:
                 # within the tick: straight-line steps from the scripted velocity; the
                 # next tick starts again from the script (no drift)
-                self._obstacle_step = vel * float(self.model.opt.timestep)
+                self._obstacle_step = vel * self._dt_physics
         if self._target_mocap >= 0 and self.target is not None:
             d.mocap_pos[self._target_mocap] = target_pos
         if self._swarm_mocap >= 0:
-            d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
+            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
+            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
 
     def step(self) -> Tick:
         """One control tick followed by ``substeps`` physics steps (a batch of one world)."""
@@ -428,19 +444,23 @@ class Simulation:
     # and the mixer of all its worlds in one call between the other two.
     def begin_tick(self) -> tuple[DroneState, WorldState, Reference]:
         """The tick up to the controller: the state flown on, the world, the reference."""
-        lap = self.stopwatch.lap
-        lap(None)
+        timed, lap = self._timed, self._stopwatch.lap
+        if timed:
+            lap(None)
         truth = self.drone_state()
         # with sensors on, the planner and the controller fly on the estimate; the safety
         # filter pairs the exact distances with the true velocity, like everything else
         state = truth if self.onboard is None else self.onboard.estimate()
-        lap("state view")
+        if timed:
+            lap("state view")
         world = self.world_state()
-        lap("world")
+        if timed:
+            lap("world")
         ref = self.planner.plan(state, world)
         if self.safety is not None:  # constraints the controller meets after its loop
             ref = self.safety.apply(ref, truth, world)
-        lap("planner")
+        if timed:
+            lap("planner")
         return state, world, ref
 
     def drop_crashed(self, speed: np.ndarray, applied: np.ndarray) -> None:
@@ -459,7 +479,6 @@ class Simulation:
         applied: np.ndarray,
     ) -> Tick:
         """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
-        lap = self.stopwatch.lap
         self.rotor_speed = speed
         self._applied = applied
         self.crash.start_tick()
@@ -467,7 +486,8 @@ class Simulation:
         if self.onboard is not None:
             self.onboard.flush()  # the tick's IMU samples and fixes, in order
         self._end_tick()
-        lap("actuation + physics")
+        if self._timed:
+            self._stopwatch.lap("actuation + physics")
         self.tick_count += 1
         self.version += 1
         tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
@@ -581,10 +601,11 @@ class Simulation:
         the only touches there are.
         """
         prox = self.world_state().proximity
-        surf, pairs = prox.surfaces, prox.drones
-        inside = surf.dist < 0.0
-        close = pairs.dist < 0.0
-        if inside.any() or close.any():
+        dist = prox.pairs.dist
+        if dist.shape[0] and np.minimum.reduce(dist) < 0.0:  # something overlaps
+            surf, pairs = prox.surfaces, prox.drones
+            inside = surf.dist < 0.0
+            close = pairs.dist < 0.0
             m = self.obstacle_radius.shape[0]
             hit, other = surf.drone[inside], surf.other[inside]
             self.crash.overlaps(
@@ -592,14 +613,15 @@ class Simulation:
                 floor=hit[other >= m],
                 drone=np.concatenate([pairs.drone[close], pairs.other[close]]),
             )
-        new = self.crash.end_tick(self.time, self._z_axis[:, 2], self._qvel[:, 3:6])
-        for i in new:
-            log.info(
-                "%s crashed at t = %.3f s (%s)",
-                self.names[i],
-                self.crash.crash_time[i],
-                self.crash.crash_reason[i],
-            )
+        new = self.crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
+        if new.shape[0]:
+            for i in new:
+                log.info(
+                    "%s crashed at t = %.3f s (%s)",
+                    self.names[i],
+                    self.crash.crash_time[i],
+                    self.crash.crash_reason[i],
+                )
 
     def _apply_forces(self) -> None:
         """Add every registered force to the rotors' wrench of this substep."""
@@ -650,7 +672,10 @@ class Simulation:
         """Raise :class:`DivergedError` if the tick that started at ``t_tick`` diverged."""
         # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
         bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if bad or not np.all(np.isfinite(self._qpos)):
+        # the drones' qpos is finite where its sum of squares is (an operator, no call; a
+        # coordinate beyond 1e150 counts as diverged too)
+        square = self._qpos_flat @ self._qpos_flat
+        if bad or not square < np.inf:
             raise DivergedError(
                 f"simulation diverged in the tick starting at t = {t_tick:.3f} s "
                 "(NaN, inf or huge acceleration)"

@@ -21,8 +21,9 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.settings import check_number
+from mjswarm.state import readonly_view
 
-__all__ = ["REASONS", "CrashMonitor", "CrashSettings"]
+__all__ = ["REASONS", "CrashMonitor", "CrashSettings", "CrashViews"]
 
 #: Crash reasons, in the order they are checked within one tick.
 REASONS = ("obstacle", "drone", "floor", "tilt", "spin")
@@ -96,14 +97,34 @@ class CrashMonitor:
         self.reset()
 
     def reset(self) -> None:
-        """No crash, no touch."""
+        """No crash, no touch.
+
+        The arrays are cleared in place: whoever holds them (the hooks' read-only views in
+        :attr:`readonly`, an environment's controller) sees the new run's marks.
+        """
         n = self.n
-        self.touch_obstacle = np.zeros(n, dtype=bool)
-        self.touch_drone = np.zeros(n, dtype=bool)
-        self.touch_floor = np.zeros(n, dtype=bool)
-        self.crashed = np.zeros(n, dtype=bool)
-        self.crash_time = np.full(n, np.nan)
-        self.crash_reason = np.full(n, "", dtype="<U8")
+        if not hasattr(self, "crashed"):
+            self.touch_obstacle = np.zeros(n, dtype=bool)
+            self.touch_drone = np.zeros(n, dtype=bool)
+            self.touch_floor = np.zeros(n, dtype=bool)
+            self.crashed = np.zeros(n, dtype=bool)
+            self.crash_time = np.full(n, np.nan)
+            self.crash_reason = np.full(n, "", dtype="<U8")
+            #: read-only views of the marks (what :class:`~mjswarm.sim.hooks.SimView` hands out)
+            self.readonly = CrashViews(
+                touch_obstacle=readonly_view(self.touch_obstacle),
+                touch_drone=readonly_view(self.touch_drone),
+                touch_floor=readonly_view(self.touch_floor),
+                crashed=readonly_view(self.crashed),
+                crash_time=readonly_view(self.crash_time),
+                crash_reason=readonly_view(self.crash_reason),
+            )
+        self.touch_obstacle[:] = False
+        self.touch_drone[:] = False
+        self.touch_floor[:] = False
+        self.crashed[:] = False
+        self.crash_time[:] = np.nan
+        self.crash_reason[:] = ""
         self._touched = False
 
     def start_tick(self) -> None:
@@ -149,7 +170,18 @@ class CrashMonitor:
             omega: ``(N, 3)`` body angular velocities [rad/s].
         """
         tilted = z_up < self._cos_tilt
-        spinning = np.einsum("ij,ij->i", omega, omega) > self.settings.max_rate**2
+        limit = self.settings.max_rate**2
+        # the squared rates summed in the operators' order (no call), which may differ from
+        # einsum's in the last bits: einsum decides wherever one comes near the limit
+        near = (
+            omega[:, 0] * omega[:, 0] + omega[:, 1] * omega[:, 1] + omega[:, 2] * omega[:, 2]
+        ) > limit * (1.0 - 1e-9)
+        if _any(near):
+            spinning = np.einsum("ij,ij->i", omega, omega) > limit
+        elif not self._touched and not _any(tilted):
+            return _NONE  # the common tick: no touch, no tilt, no spin-out, so no new crash
+        else:
+            spinning = near
         causes = (self.touch_obstacle, self.touch_drone, self.touch_floor, tilted, spinning)
         new = np.zeros(self.n, dtype=bool)
         for reason, cause in zip(REASONS, causes, strict=True):
@@ -161,3 +193,20 @@ class CrashMonitor:
             self.crashed |= new
             self.crash_time[new] = time
         return np.flatnonzero(new)
+
+
+_any = np.logical_or.reduce
+_NONE = np.zeros(0, dtype=np.intp)
+_NONE.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class CrashViews:
+    """Read-only views of a :class:`CrashMonitor`'s ``(N,)`` marks (its attributes' names)."""
+
+    touch_obstacle: np.ndarray
+    touch_drone: np.ndarray
+    touch_floor: np.ndarray
+    crashed: np.ndarray
+    crash_time: np.ndarray
+    crash_reason: np.ndarray
