@@ -520,9 +520,9 @@ class Recorder:
         # instant's Proximity): obstacles are ``other < M``, the floor ``other == M``
         surf = now.proximity.surfaces
         clear, floor = a["clearance"][r], a["floor_clearance"][r]
-        clear.fill(math.inf)
-        floor.fill(math.inf)
-        if len(surf):
+        clear[:] = math.inf
+        floor[:] = math.inf
+        if surf.dist.shape[0]:
             solid = surf.other < self._m
             np.minimum.at(clear, surf.drone[solid], surf.dist[solid])
             np.minimum.at(floor, surf.drone[~solid], surf.dist[~solid])

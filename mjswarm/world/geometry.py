@@ -132,6 +132,7 @@ class Proximity:
         return self._select("surfaces", self.n, self.n + self.m + 1, self.n)
 
 
+_min, _max, _any = np.minimum.reduce, np.maximum.reduce, np.logical_or.reduce
 _EMPTY_I = np.zeros(0, dtype=np.intp)
 _EMPTY_F = np.zeros(0)
 _EMPTY_3 = np.zeros((0, 3))
@@ -210,19 +211,21 @@ class GeometryQuery:
         con = q.contact
         geom = con.geom[:ncon]
         code = self._code[geom]  # (K, 2)
-        lo, hi = code.min(axis=1), code.max(axis=1)
+        # (the reductions and ``nonzero`` called as ufunc and array methods: one call each,
+        # where ``min``, ``any`` and ``flatnonzero`` go through a few Python layers)
+        lo, hi = _min(code, axis=1), _max(code, axis=1)
         dist = con.dist[:ncon]
         # a drone and something coded, within the range (two half gaps reach it; pairs
         # without a drone, such as two obstacles, are dropped here)
-        keep = np.flatnonzero((lo < n) & (hi < self._stride) & (dist < self.range))
+        keep = ((lo < n) & (hi < self._stride) & (dist < self.range)).nonzero()[0]
         if keep.size == 0:
             return Proximity(time, self.range, n, m, _NO_PAIRS)
         key = lo[keep] * self._stride + hi[keep]
         # MuJoCo lists the contacts of one geom pair together: a pair with several (a
         # multi-point manifold) keeps its nearest
-        first = np.ones(key.shape[0], dtype=bool)
-        first[1:] = key[1:] != key[:-1]
-        if not first.all():
+        if _any(key[1:] == key[:-1]):
+            first = np.ones(key.shape[0], dtype=bool)
+            first[1:] = key[1:] != key[:-1]
             starts = np.flatnonzero(first)
             d = dist[keep]
             best = np.minimum.reduceat(d, starts)
@@ -235,7 +238,7 @@ class GeometryQuery:
         # where the drone (the smaller code) is geom2, so every direction leaves the drone
         normal = con.frame[keep, 0:3]
         flip = code[keep, 0] != lo
-        if flip.any():
+        if _any(flip):
             normal[flip] = -normal[flip]
         half = (0.5 * dist)[:, None] * normal
         pos = con.pos[keep]
