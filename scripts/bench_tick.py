@@ -4,7 +4,9 @@ For one scene (default ``scenes/hexagon_dynamic.xml``, its paper planner, ideal 
 headless with a :class:`~mjswarm.io.record.Recorder` as ``mjswarm sim --headless`` runs it)
 it measures, in one process:
 
-- ``full``: :meth:`Simulation.run` over a block of control ticks, per tick [us];
+- ``full``: :meth:`Simulation.run` over a block of control ticks, per tick [us] (the
+  simulating thread's CPU time, steadier than wall time on a shared machine; ``--clock
+  wall`` for wall time);
 - ``bare``: ``mujoco.mj_step`` of the same model, ``substeps`` times per tick, on a copy of
   the run's data taken at the block's start (the rotors' last wrench held in
   ``qfrc_applied``), per tick [us];
@@ -14,12 +16,13 @@ it measures, in one process:
   Python functions and built-ins), the difference of a run of ``2 T`` and of ``T`` ticks
   over ``T`` (so that the run's set-up cancels), and the top entries by count.
 
-``--tree PATH`` runs the same measurement in a subprocess on another checkout (for
-example ``--tree /work/main``) first, so both are printed by one command; each process's
-ratio is against its own bare step.
+``--tree PATH`` measures another checkout too (for example ``--tree ../main``): this
+script runs on each checkout's package in its own process, the checkouts alternating over
+``--rounds`` rounds, and a summary prints the medians side by side; each process's ratio
+is against its own bare step.
 
     python scripts/bench_tick.py                         # 5 blocks of 200 ticks
-    python scripts/bench_tick.py --blocks 7 --ticks 300 --tree ../main
+    python scripts/bench_tick.py --tree ../main --rounds 5   # against main, alternating
     MJSWARM_COMPILED=0 python scripts/bench_tick.py      # the NumPy reference kernels
 
 This prints numbers; it is not a test.
@@ -29,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import json
 import os
 import pstats
 import statistics
@@ -51,18 +55,23 @@ def _sim(scene: str, physics: str, planner: str) -> tuple[Any, Any]:
     return prep, Simulation(prep)
 
 
+#: the clock of the timed blocks (``--clock``)
+CLOCKS = {"cpu": time.thread_time, "wall": time.perf_counter}
+clock = time.thread_time
+
+
 def _run(prep: Any, sim: Any, ticks: int) -> float:
-    """Wall time of ``ticks`` control ticks with a recorder attached [s]."""
+    """Time of ``ticks`` control ticks with a recorder attached [s]."""
     from mjswarm.io.record import Recorder
 
     rec = Recorder.for_scene(prep, duration=ticks * sim.dt_control)
-    t0 = time.perf_counter()
+    t0 = clock()
     sim.run(ticks * sim.dt_control, [rec])
-    return time.perf_counter() - t0
+    return clock() - t0
 
 
 def _bare(sim: Any, ticks: int) -> float:
-    """Wall time of ``ticks * substeps`` bare ``mj_step`` from a copy of the run's data [s]."""
+    """Time of ``ticks * substeps`` bare ``mj_step`` from a copy of the run's data [s]."""
     import mujoco
 
     m = sim.model
@@ -70,10 +79,10 @@ def _bare(sim: Any, ticks: int) -> float:
     mujoco.mj_copyData(d, m, sim.data)
     steps = ticks * sim.substeps
     step = mujoco.mj_step
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(steps):
         step(m, d)
-    return time.perf_counter() - t0
+    return clock() - t0
 
 
 def _calls(prep: Any, sim: Any, ticks: int) -> tuple[float, float, list[tuple[int, str]]]:
@@ -102,7 +111,8 @@ def _calls(prep: Any, sim: Any, ticks: int) -> tuple[float, float, list[tuple[in
     return (two - one) / ticks, (two_py - one_py) / ticks, rows
 
 
-def measure(args: argparse.Namespace) -> None:
+def measure(args: argparse.Namespace) -> dict[str, Any]:
+    """Time the blocks and count the calls; print them; the figures as a dict."""
     from mjswarm import kernels
 
     prep, sim = _sim(args.scene, args.physics, args.planner)
@@ -123,7 +133,7 @@ def measure(args: argparse.Namespace) -> None:
     print(
         f"scene     {Path(args.scene).name}  planner {args.planner}  physics {args.physics}  "
         f"compiled kernels {'on' if kernels.enabled() else 'off'}  "
-        f"{args.blocks} blocks x {args.ticks} ticks"
+        f"{args.blocks} blocks x {args.ticks} ticks, {args.clock} time"
     )
     print(
         f"full      {med_f * 1e6:8.1f} us/tick  {dt / med_f:7.1f}x real time  "
@@ -139,6 +149,14 @@ def measure(args: argparse.Namespace) -> None:
         print("top calls per tick:")
         for n, name in top:
             print(f"  {n / (2 * args.calls_ticks):7.2f}  {name}")
+    return {
+        "tree": str(ROOT),
+        "full_us": med_f * 1e6,
+        "bare_us": med_b * 1e6,
+        "ratio": statistics.median(ratio),
+        "calls": per_tick,
+        "calls_python": per_tick_py,
+    }
 
 
 def main() -> None:
@@ -148,19 +166,56 @@ def main() -> None:
     p.add_argument("--planner", default="paper")
     p.add_argument("--blocks", type=int, default=5)
     p.add_argument("--ticks", type=int, default=200, help="control ticks per timed block")
+    p.add_argument(
+        "--clock",
+        choices=sorted(CLOCKS),
+        default="cpu",
+        help="cpu: this thread's CPU time (steadier on a shared machine); wall: wall time",
+    )
     p.add_argument("--calls-ticks", type=int, default=50, help="ticks of the profiled runs")
     p.add_argument("--no-top", dest="top", action="store_false", help="omit the top calls")
     p.add_argument("--tree", action="append", default=[], help="also measure this checkout")
+    p.add_argument("--rounds", type=int, default=3, help="with --tree: alternating rounds")
+    p.add_argument("--result", action="store_true", help=argparse.SUPPRESS)
     args = p.parse_args()
-    for tree in args.tree:
-        env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve()))
-        cmd = [sys.executable, str(Path(tree) / "scripts" / "bench_tick.py")]
-        if not (Path(tree) / "scripts" / "bench_tick.py").exists():
-            cmd = [sys.executable, __file__, "--as-tree", str(Path(tree).resolve())]
-        rest = [a for a in sys.argv[1:] if a not in args.tree and a != "--tree"]
-        subprocess.run([*cmd, *rest], env=env, check=True)
-        print()
-    measure(args)
+    global clock
+    clock = CLOCKS[args.clock]
+    if not args.tree:
+        got = measure(args)
+        if args.result:
+            print("RESULT " + json.dumps(got))
+        return
+    # each checkout in its own process, this script on its package, in alternating rounds
+    trees = [*(str(Path(t).resolve()) for t in args.tree), str(ROOT)]
+    rest = [
+        f"--{k.replace('_', '-')}={v}"
+        for k, v in vars(args).items()
+        if k in ("scene", "physics", "planner", "blocks", "ticks", "clock", "calls_ticks")
+    ]
+    results: dict[str, list[dict[str, Any]]] = {t: [] for t in trees}
+    for r in range(args.rounds):
+        for tree in trees:
+            cmd = [sys.executable, __file__, "--as-tree", tree, *rest, "--result"]
+            if not (args.top and r == args.rounds - 1):
+                cmd.append("--no-top")
+            env = dict(os.environ, PYTHONPATH=tree)
+            out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+            for line in out.stdout.splitlines():
+                if line.startswith("RESULT "):
+                    results[tree].append(json.loads(line[7:]))
+                else:
+                    print(line)
+            print()
+    print(f"summary: medians of {args.rounds} alternating rounds ({args.clock} time)")
+    print(
+        f"  {'tree':32s} {'full us':>9s} {'bare us':>9s} {'ratio':>7s} {'calls':>7s} {'python':>7s}"
+    )
+    for tree, rows in results.items():
+        med = {k: statistics.median(row[k] for row in rows) for k in rows[0] if k != "tree"}
+        print(
+            f"  {tree[-32:]:32s} {med['full_us']:9.1f} {med['bare_us']:9.1f} "
+            f"{med['ratio']:7.3f} {med['calls']:7.1f} {med['calls_python']:7.1f}"
+        )
 
 
 if __name__ == "__main__":
