@@ -14,7 +14,9 @@ it measures, in one process:
   and the real-time factors; medians over the blocks, full and bare blocks interleaved;
 - ``calls/tick``: cProfile's count of function calls per control tick (every call it sees:
   Python functions and built-ins), the difference of a run of ``2 T`` and of ``T`` ticks
-  over ``T`` (so that the run's set-up cancels), and the top entries by count.
+  over ``T`` (so that the run's set-up cancels), the same count by stage (state view,
+  world, planner, controller, mixer, physics, crash checks, recorder, the loop), and the
+  top entries by count.
 
 ``--tree PATH`` measures another checkout too (for example ``--tree ../main``): this
 script runs on each checkout's package in its own process, the checkouts alternating over
@@ -111,6 +113,68 @@ def _calls(prep: Any, sim: Any, ticks: int) -> tuple[float, float, list[tuple[in
     return (two - one) / ticks, (two_py - one_py) / ticks, rows
 
 
+def _stage_calls(prep: Any, sim: Any, ticks: int) -> dict[str, float]:
+    """Calls per tick by stage: each call (Python or built-in) is charged to the innermost
+    stage function running (``sys.setprofile``, the events cProfile counts), else the loop."""
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.simulation import Simulation
+
+    def code(f: Any) -> Any:
+        return getattr(f, "__code__", None)
+
+    stages = {
+        code(Simulation.drone_state): "state view",
+        code(Simulation.world_state): "world (scripts, geometry query)",
+        code(type(sim.planner).plan): "planner",
+        code(type(sim.controller).compute): "controller",
+        code(type(sim.controller).applied): "controller",
+        code(type(sim.mixer).__call__): "mixer",
+        code(Simulation._physics): "actuation + physics",
+        code(Simulation._end_tick): "crash checks",
+        code(Recorder.after_tick): "recorder",
+    }
+    if sim.safety is not None:
+        stages[code(type(sim.safety).apply)] = "safety filter"
+    stages.pop(None, None)
+    counts: dict[str, int] = {}
+    stack: list[str | None] = []
+
+    def owner() -> str:
+        for name in reversed(stack):
+            if name is not None:
+                return name
+        return "loop (run, tick parts, divergence)"
+
+    def prof(frame: Any, event: str, arg: Any) -> None:
+        del arg
+        if event == "call":
+            who = owner()
+            counts[who] = counts.get(who, 0) + 1
+            stack.append(stages.get(frame.f_code))
+        elif event == "c_call":
+            who = owner()
+            counts[who] = counts.get(who, 0) + 1
+        elif event == "return" and stack:
+            stack.pop()
+
+    def count(t: int) -> dict[str, int]:
+        counts.clear()
+        stack.clear()
+        sim.reset()
+        rec = Recorder.for_scene(prep, duration=t * sim.dt_control)
+        run = sim.run
+        sys.setprofile(prof)
+        try:
+            run(t * sim.dt_control, [rec])
+        finally:
+            sys.setprofile(None)
+        return dict(counts)
+
+    one, two = count(ticks), count(2 * ticks)
+    per = {k: (two.get(k, 0) - one.get(k, 0)) / ticks for k in two}
+    return dict(sorted(per.items(), key=lambda kv: -kv[1]))
+
+
 def measure(args: argparse.Namespace) -> dict[str, Any]:
     """Time the blocks and count the calls; print them; the figures as a dict."""
     from mjswarm import kernels
@@ -128,6 +192,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         bare.append(b / args.ticks)
         ratio.append(b / f)
     per_tick, per_tick_py, top = _calls(prep, sim, args.calls_ticks)
+    by_stage = _stage_calls(prep, sim, args.calls_ticks)
     med_f, med_b = statistics.median(full), statistics.median(bare)
     print(f"tree      {ROOT}")
     print(
@@ -145,6 +210,10 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         f"({min(ratio):.3f}-{max(ratio):.3f})"
     )
     print(f"calls     {per_tick:8.1f} per tick (cProfile, all)  {per_tick_py:.1f} Python-level")
+    print("calls per tick by stage (each charged to the innermost stage running):")
+    for name, n in by_stage.items():
+        if n >= 0.05:
+            print(f"  {n:7.1f}  {name}")
     if args.top:
         print("top calls per tick:")
         for n, name in top:
@@ -156,6 +225,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         "ratio": statistics.median(ratio),
         "calls": per_tick,
         "calls_python": per_tick_py,
+        "stages": by_stage,
     }
 
 

@@ -267,15 +267,19 @@ class Batch:
                 states.append(st)
                 refs.append(rf)
             state, ref = _stack_states(states), _stack_refs(refs, n)
-        timed = self.sims[0]._timed if self._solo else self._timed
-        lap = self.stopwatch.lap
+        if self._controller is None or self._mixer is None:  # one world: its own, now
+            one = self.sims[0]
+            controller, mixer, timed = one.controller, one.mixer, one._timed
+            lap = one._stopwatch.lap
+        else:
+            controller, mixer = self._controller, self._mixer
+            timed, lap = self._timed, self._stopwatch.lap
         if timed:
             lap(None)
-        controller = self.controller
         wrench = controller.compute(state, ref)
         if timed:
             lap("controller")
-        speed, applied = self.mixer(wrench)
+        speed, applied = mixer(wrench)
         if self.k == 1:
             self.sims[0].drop_crashed(speed, applied)
         else:
