@@ -281,7 +281,11 @@ def main() -> None:
         f"  {'tree':32s} {'full us':>9s} {'bare us':>9s} {'ratio':>7s} {'calls':>7s} {'python':>7s}"
     )
     for tree, rows in results.items():
-        med = {k: statistics.median(row[k] for row in rows) for k in rows[0] if k != "tree"}
+        med = {
+            k: statistics.median(row[k] for row in rows)
+            for k, v in rows[0].items()
+            if isinstance(v, float)
+        }
         print(
             f"  {tree[-32:]:32s} {med['full_us']:9.1f} {med['bare_us']:9.1f} "
             f"{med['ratio']:7.3f} {med['calls']:7.1f} {med['calls_python']:7.1f}"
