@@ -77,6 +77,30 @@ def test_guided_worlds_with_the_safety_filter_batch_bit_for_bit(tiny_yaml: Path)
         _assert_same(one, rec.recording().arrays)
 
 
+def test_worlds_with_rotor_dynamics_aero_and_sensors_batch_bit_for_bit() -> None:
+    """Motors, the aerodynamic forces and the sensors' estimate fly the same in a batch."""
+    from mjswarm.vehicle.physics import physics_settings
+
+    seconds = 0.6
+    physics = physics_settings("realistic", sensors={"enabled": True})
+    preps = []
+    for s in range(2):
+        prep = prepare(HEXAGON, seed=s, perturb=0.5)
+        preps.append(
+            dataclasses.replace(prep, mission=dataclasses.replace(prep.mission, physics=physics))
+        )
+    sims = [Simulation(p) for p in preps]
+    assert all(s.motors is not None and s.onboard is not None and s.forces for s in sims)
+    alone = [_single(p, seconds) for p in preps]
+    recs = [Recorder.for_scene(p, duration=seconds) for p in preps]
+    Batch(sims).run(seconds, [[r] for r in recs])
+    for one, rec in zip(alone, recs, strict=True):
+        arrays = rec.recording().arrays
+        assert "rotor_speed_actual" in arrays and "est_pos" in arrays
+        _assert_same(one, arrays)
+    assert not np.array_equal(alone[0]["est_pos"], alone[1]["est_pos"])
+
+
 def test_padded_constraints_act_as_each_worlds_own() -> None:
     """The stacked constraints of worlds with different widths (and none) change nothing."""
     rng = np.random.default_rng(3)
