@@ -27,6 +27,7 @@ import logging
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -51,6 +52,9 @@ from mjswarm.vehicle.mixer import Mixer
 from mjswarm.vehicle.motors import Motors
 from mjswarm.world.geometry import GeometryQuery
 from mjswarm.world.motions import MotionSet
+
+if TYPE_CHECKING:
+    from mjswarm.sim.batch import Batch
 
 log = logging.getLogger(__name__)
 
@@ -255,15 +259,30 @@ class Simulation:
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
-        self._u1 = np.zeros(n)
-        self._torque = np.zeros((n, 3))
+        #: no target: its position NaN, its velocity zero (rows of ``(1, 3)``)
+        self._no_target = (np.full((1, 3), np.nan), np.zeros((1, 3)))
+        self._dt_physics = float(model.opt.timestep)
+        self._qpos_flat = d.qpos[: 7 * n]
+        #: ``(N, 4)`` the mixer's applied wrench, held for the tick's physics
+        self._applied = np.zeros((n, 4))
+        self._batch: Batch | None = None
         self.tick_count = 0
         #: changes whenever the state may have changed (each tick, each reset)
         self.version = 0
         self.last: Tick | None = None
-        #: per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default
-        self.stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self._stopwatch: Stopwatch | _NoStopwatch = _NoStopwatch()
+        self._timed = False
         self.reset()
+
+    @property
+    def stopwatch(self) -> Stopwatch | _NoStopwatch:
+        """Per-stage wall time of the tick; ``Stopwatch()`` to measure, off by default."""
+        return self._stopwatch
+
+    @stopwatch.setter
+    def stopwatch(self, value: Stopwatch | _NoStopwatch) -> None:
+        self._stopwatch = value
+        self._timed = not isinstance(value, _NoStopwatch)
 
     # ------------------------------------------------------------ state views
     @property
@@ -294,19 +313,20 @@ class Simulation:
         measures the distances from every drone to every surface in range
         (:class:`~mjswarm.world.geometry.GeometryQuery`). Its arrays are read-only.
         """
-        t = self.time
+        t = self.data.time
         cached = self._world
         if cached is not None and cached.time == t:
             return cached
         pos, vel = self.obstacles.at(t)
         if self.target is not None:
             tp, tv = self.target.at(t)
-            target_pos, target_vel = tp[0].copy(), tv[0].copy()
         else:
-            target_pos, target_vel = np.full(3, np.nan), np.zeros(3)
-        pos, vel = pos.copy(), vel.copy()
-        for arr in (pos, vel, target_pos, target_vel):
-            arr.setflags(write=False)
+            tp, tv = self._no_target
+        # one read-only copy of the instant's obstacles and target, viewed by part
+        m = pos.shape[0]
+        both = np.concatenate((pos, vel, tp, tv))
+        both.setflags(write=False)
+        pos, vel, target_pos = both[:m], both[m : 2 * m], both[2 * m]
         self._move_mocap(pos, vel, target_pos)
         self._world = WorldState(
             time=t,
@@ -314,7 +334,7 @@ class Simulation:
             obstacle_vel=vel,
             obstacle_radius=self.obstacle_radius,
             target_pos=target_pos,
-            target_vel=target_vel,
+            target_vel=both[2 * m + 1],
             proximity=self.geometry.query(self.data),
             obstacle_inset=self.obstacle_inset,
         )
@@ -399,41 +419,48 @@ class Simulation:
             if self.obstacles.moving:
                 # within the tick: straight-line steps from the scripted velocity; the
                 # next tick starts again from the script (no drift)
-                self._obstacle_step = vel * float(self.model.opt.timestep)
+                self._obstacle_step = vel * self._dt_physics
         if self._target_mocap >= 0 and self.target is not None:
             d.mocap_pos[self._target_mocap] = target_pos
         if self._swarm_mocap >= 0:
-            d.mocap_pos[self._swarm_mocap] = self._qpos[:, 0:3].mean(axis=0)
+            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
+            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
 
     def step(self) -> Tick:
-        """One control tick followed by ``substeps`` physics steps."""
-        state, world, ref = self.begin_tick()
-        lap = self.stopwatch.lap
-        wrench = self.controller.compute(state, ref)
-        lap("controller")
-        speed, applied = self.mixer(wrench)
-        self.drop_crashed(speed, applied)
-        self.controller.applied(applied)
-        lap("mixer")
-        return self.finish_tick(state, world, ref, speed, applied)
+        """One control tick followed by ``substeps`` physics steps (a batch of one world)."""
+        self._one().step()
+        assert self.last is not None
+        return self.last
 
-    # A tick in three parts, so that a batch of worlds (:mod:`mjswarm.sim.batch`) can run
-    # the controller and the mixer of all its worlds in one call between the other two.
+    def _one(self) -> Batch:
+        """This world as a batch of one: the loop :meth:`step` and :meth:`run` fly."""
+        if self._batch is None:
+            from mjswarm.sim.batch import Batch  # the loop's module builds on this one
+
+            self._batch = Batch([self], reset=False)
+        return self._batch
+
+    # A tick in three parts, so that the loop (:mod:`mjswarm.sim.batch`) runs the controller
+    # and the mixer of all its worlds in one call between the other two.
     def begin_tick(self) -> tuple[DroneState, WorldState, Reference]:
         """The tick up to the controller: the state flown on, the world, the reference."""
-        lap = self.stopwatch.lap
-        lap(None)
+        timed, lap = self._timed, self._stopwatch.lap
+        if timed:
+            lap(None)
         truth = self.drone_state()
         # with sensors on, the planner and the controller fly on the estimate; the safety
         # filter pairs the exact distances with the true velocity, like everything else
         state = truth if self.onboard is None else self.onboard.estimate()
-        lap("state view")
+        if timed:
+            lap("state view")
         world = self.world_state()
-        lap("world")
+        if timed:
+            lap("world")
         ref = self.planner.plan(state, world)
         if self.safety is not None:  # constraints the controller meets after its loop
             ref = self.safety.apply(ref, truth, world)
-        lap("planner")
+        if timed:
+            lap("planner")
         return state, world, ref
 
     def drop_crashed(self, speed: np.ndarray, applied: np.ndarray) -> None:
@@ -452,16 +479,15 @@ class Simulation:
         applied: np.ndarray,
     ) -> Tick:
         """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
-        lap = self.stopwatch.lap
         self.rotor_speed = speed
-        self._u1 = applied[:, 0]
-        self._torque = applied[:, 1:4]
+        self._applied = applied
         self.crash.start_tick()
         self._physics()
         if self.onboard is not None:
             self.onboard.flush()  # the tick's IMU samples and fixes, in order
         self._end_tick()
-        lap("actuation + physics")
+        if self._timed:
+            self._stopwatch.lap("actuation + physics")
         self.tick_count += 1
         self.version += 1
         tick = Tick(state=state, world=world, reference=ref, wrench=applied, rotor_speed=speed)
@@ -472,69 +498,21 @@ class Simulation:
         """``substeps`` physics steps under the held rotor speeds.
 
         The body-frame torques (rotors' own, plus the gyroscopic ``-omega x h``
-        with ``h = -J_tp Omega e_z`` at the tick's angular velocity) go into the
-        free joints' rotational dofs, which MuJoCo expresses in the body frame,
-        so they turn with the body by themselves. The thrust is along the body's
-        z axis in the world frame: each substep is split into ``mj_step1``
-        (kinematics at the current pose) and ``mj_step2``, and the thrust is
-        written in between from the fresh rotation matrices (Euler integrator).
-        """
-        if self.motors is not None:
-            self._physics_motors()
-            return
-        m, d = self.model, self.data
-        qf = self._qfrc
-        omega = self._qvel[:, 3:6]
-        if self.fleet is None:
-            jt = self.airframe.rotor_inertia * (self.rotor_speed @ self.airframe.rotor_spin)
-        else:  # several airframes: each group's rotor inertia and spins
-            jt = self.fleet.rotor_wrench(self.rotor_speed)[1]
-        qf[:, 3] = self._torque[:, 0] + jt * omega[:, 1]
-        qf[:, 4] = self._torque[:, 1] - jt * omega[:, 0]
-        qf[:, 5] = self._torque[:, 2]
-        force, z_axis, u1 = self._force, self._z_axis, self._u1[:, None]
-        moving = self._obstacle_step is not None
-        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
-        forces = bool(self.forces)
-        if forces:
-            self._held_speed[:] = self.rotor_speed
-            self._base_torque[:] = qf[:, 3:6]
-        crash = self.crash
-        onboard, vel_before = self.onboard, self._vel_before
-        sub = self._substep
-        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
-        for _ in range(self.substeps):
-            if moving:
-                # moving obstacles advance every substep, so a fast one never jumps into
-                # a drone
-                mocap[ids] += step
-            mujoco.mj_step1(m, d)
-            np.multiply(z_axis, u1, out=force)
-            if forces:
-                self._apply_forces()
-            if onboard is not None:
-                np.copyto(vel_before, vel)
-            mujoco.mj_step2(m, d)
-            if onboard is not None:
-                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            if d.ncon:
-                crash.contacts(d.contact.geom[: d.ncon])
+        with ``h = -J_tp Omega e_z``) go into the free joints' rotational dofs, which
+        MuJoCo expresses in the body frame, so they turn with the body by themselves.
+        The thrust is along the body's z axis in the world frame: each substep is split
+        into ``mj_step1`` (kinematics at the current pose) and ``mj_step2``, and the
+        thrust is written in between from the fresh rotation matrices (Euler
+        integrator).
 
-    def _physics_motors(self) -> None:
-        """``substeps`` physics steps with rotor dynamics: the rotor wrench every substep.
-
-        Each substep applies the rotors' actual speeds at its start (thrust, torques
-        and the gyroscopic term at the current angular velocity), then the motors
-        advance one step towards the held command (:class:`~mjswarm.vehicle.motors.Motors`).
+        Without rotor dynamics the rotors' wrench is the mixer's applied one, the
+        gyroscopic term taken at the tick's angular velocity, all held for the tick. With
+        them (:class:`~mjswarm.vehicle.motors.Motors`) each substep applies the rotors'
+        actual speeds at its start (thrust, torques, the gyroscopic term at the current
+        angular velocity), then the motors advance one step towards the held command.
         """
         m, d = self.model, self.data
         motors = self.motors
-        assert motors is not None
-        qf = self._qfrc
-        omega = self._qvel[:, 3:6]
-        af = self.airframe
-        alloc_t = self._alloc_t
-        j_tp, spin = af.rotor_inertia, af.rotor_spin
         force, z_axis = self._force, self._z_axis
         moving = self._obstacle_step is not None
         mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
@@ -543,34 +521,61 @@ class Simulation:
         crash = self.crash
         onboard, vel_before = self.onboard, self._vel_before
         sub = self._substep
-        rot, pos, quat, vel = sub.rot, sub.pos, sub.quat, sub.vel
-        fleet = self.fleet
+        rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
+        # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
+        thrust = self._applied[:, 0:1]
+        if motors is None:
+            thrust = self._rotor_wrench(command, self._applied)
         for _ in range(self.substeps):
             if moving:
+                # moving obstacles advance every substep, so a fast one never jumps into
+                # a drone
                 mocap[ids] += step
             mujoco.mj_step1(m, d)
-            w = motors.speed
-            if fleet is None:
-                u = (w * w) @ alloc_t
-                jt = j_tp * (w @ spin)
-            else:  # several airframes: each group's allocation and rotor inertia
-                u, jt = fleet.rotor_wrench(w)
-            qf[:, 3] = u[:, 1] + jt * omega[:, 1]
-            qf[:, 4] = u[:, 2] - jt * omega[:, 0]
-            qf[:, 5] = u[:, 3]
-            np.multiply(z_axis, u[:, 0:1], out=force)
+            if motors is not None:
+                thrust = self._rotor_wrench(motors.speed, None)
+            np.multiply(z_axis, thrust, out=force)
             if forces:
-                self._held_speed[:] = w
-                self._base_torque[:] = qf[:, 3:6]
                 self._apply_forces()
             if onboard is not None:
                 np.copyto(vel_before, vel)
             mujoco.mj_step2(m, d)
             if onboard is not None:
                 onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            motors.step(command)
+            if motors is not None:
+                motors.step(command)
             if d.ncon:
                 crash.contacts(d.contact.geom[: d.ncon])
+
+    def _rotor_wrench(self, speed: np.ndarray, wrench: np.ndarray | None) -> np.ndarray:
+        """Write the rotors' body torques at ``speed`` into ``qfrc_applied``; their thrust.
+
+        Args:
+            speed: ``(N, 4)`` the rotors' speeds [rad/s].
+            wrench: ``(N, 4)`` collective thrust [N] and body torques [N m] they make (the
+                mixer's applied wrench), or None: computed from ``speed``.
+
+        Returns:
+            ``(N, 1)`` the collective thrust [N], to multiply the body z axes with.
+        """
+        qf, omega = self._qfrc, self._qvel[:, 3:6]
+        fleet = self.fleet
+        af = self.airframe
+        if fleet is not None:  # several airframes: each group's allocation and inertia
+            u, jt = fleet.rotor_wrench(speed)
+        else:
+            jt = af.rotor_inertia * (speed @ af.rotor_spin)
+            if wrench is None:
+                u = (speed * speed) @ self._alloc_t
+        if wrench is not None:
+            u = wrench
+        qf[:, 3] = u[:, 1] + jt * omega[:, 1]
+        qf[:, 4] = u[:, 2] - jt * omega[:, 0]
+        qf[:, 5] = u[:, 3]
+        if self.forces:
+            self._held_speed[:] = speed
+            self._base_torque[:] = qf[:, 3:6]
+        return u[:, 0:1]
 
     def _make_controller(self) -> Controller:
         """The mission's controller; with several airframes, one per airframe group."""
@@ -596,10 +601,11 @@ class Simulation:
         the only touches there are.
         """
         prox = self.world_state().proximity
-        surf, pairs = prox.surfaces, prox.drones
-        inside = surf.dist < 0.0
-        close = pairs.dist < 0.0
-        if inside.any() or close.any():
+        dist = prox.pairs.dist
+        if dist.shape[0] and np.minimum.reduce(dist) < 0.0:  # something overlaps
+            surf, pairs = prox.surfaces, prox.drones
+            inside = surf.dist < 0.0
+            close = pairs.dist < 0.0
             m = self.obstacle_radius.shape[0]
             hit, other = surf.drone[inside], surf.other[inside]
             self.crash.overlaps(
@@ -607,14 +613,15 @@ class Simulation:
                 floor=hit[other >= m],
                 drone=np.concatenate([pairs.drone[close], pairs.other[close]]),
             )
-        new = self.crash.end_tick(self.time, self._z_axis[:, 2], self._qvel[:, 3:6])
-        for i in new:
-            log.info(
-                "%s crashed at t = %.3f s (%s)",
-                self.names[i],
-                self.crash.crash_time[i],
-                self.crash.crash_reason[i],
-            )
+        new = self.crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
+        if new.shape[0]:
+            for i in new:
+                log.info(
+                    "%s crashed at t = %.3f s (%s)",
+                    self.names[i],
+                    self.crash.crash_time[i],
+                    self.crash.crash_reason[i],
+                )
 
     def _apply_forces(self) -> None:
         """Add every registered force to the rotors' wrench of this substep."""
@@ -642,36 +649,33 @@ class Simulation:
     ) -> None:
         """Run ``duration`` seconds of control ticks, calling the hooks.
 
+        The loop is the batch's (:meth:`mjswarm.sim.batch.Batch.run`), over this one
+        world; ``stop(view)`` true ends the run after that tick.
+
         Raises:
-            DivergedError: on NaN/inf state or a MuJoCo warning of instability.
+            DivergedError: on NaN/inf state or a MuJoCo warning of instability (the
+                hooks are closed first, with ``ok`` False).
         """
-        if not np.isfinite(duration) or duration <= 0:
-            raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
-        ticks = int(round(duration / self.dt_control))
-        view = self.view
-        for h in hooks:
-            h.start(view)
-        ok = False
-        try:
-            for _ in range(ticks):
-                t_tick = self.time
-                self.step()
-                self.check_diverged(t_tick)
-                for h in hooks:
-                    h.after_tick(view)
-                self.stopwatch.lap("hooks")
-                if stop is not None and stop(view):
-                    break
-            ok = True
-        finally:
-            for h in hooks:
-                h.close(view, ok)
+        from mjswarm.sim.batch import Batch  # the loop's module builds on this one
+
+        batch = Batch([self], reset=False)
+        batch.run(
+            duration,
+            [hooks],
+            stop=None if stop is None else (lambda _k, view: stop(view)),
+        )
+        error = batch.errors[0]
+        if error is not None:
+            raise error
 
     def check_diverged(self, t_tick: float) -> None:
         """Raise :class:`DivergedError` if the tick that started at ``t_tick`` diverged."""
         # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
         bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
-        if bad or not np.all(np.isfinite(self._qpos)):
+        # the drones' qpos is finite where its sum of squares is (an operator, no call; a
+        # coordinate beyond 1e150 counts as diverged too)
+        square = self._qpos_flat @ self._qpos_flat
+        if bad or not square < np.inf:
             raise DivergedError(
                 f"simulation diverged in the tick starting at t = {t_tick:.3f} s "
                 "(NaN, inf or huge acceleration)"
