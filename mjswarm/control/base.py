@@ -6,7 +6,8 @@ body wrench ``(N, 4)``: collective thrust U1 [N] and body torques U2, U3, U4
 the controller is told (:meth:`Controller.applied`) so that incremental or
 integrating controllers do not wind up when the rotors saturate.
 
-No MuJoCo import here: controllers are pure NumPy, batched over drones.
+No MuJoCo import here: controllers are NumPy and compiled kernels
+(:mod:`mjswarm.kernels.mpc`), batched over drones.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Protocol
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels import mpc as _k
 from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import Airframe
 
@@ -71,20 +73,16 @@ def acceleration_to_attitude(
     Returns:
         ``(thrust (N,) [N], roll (N,) [rad], pitch (N,) [rad])``.
     """
-    g = airframe.gravity
-    fz = np.maximum(acc[:, 2] + g, limit.min_thrust_ratio * g)
-    fxy = acc[:, :2]
-    norm_xy = np.hypot(fxy[:, 0], fxy[:, 1])
-    cap = np.tan(limit.max_tilt) * fz
-    scale = np.where(norm_xy > cap, cap / np.maximum(norm_xy, 1e-12), 1.0)
-    fx, fy = fxy[:, 0] * scale, fxy[:, 1] * scale
-    c, s = np.cos(yaw), np.sin(yaw)
-    fb_x = c * fx + s * fy
-    fb_y = -s * fx + c * fy
-    norm = np.sqrt(fb_x**2 + fb_y**2 + fz**2)
-    pitch = np.arctan2(fb_x, fz)
-    roll = np.arctan2(-fb_y, np.hypot(fb_x, fz))
-    return airframe.mass * norm, roll, pitch
+    acc = np.asarray(acc, dtype=np.float64)
+    n = acc.shape[0]
+    heading = np.broadcast_to(np.asarray(yaw, dtype=np.float64), (n,))
+    thrust, num, den = np.empty(n), np.empty((2, n)), np.empty((2, n))
+    _k.tilt_arguments(
+        acc, heading, thrust, num, den, airframe.gravity, limit.min_thrust_ratio,
+        float(np.tan(limit.max_tilt)), airframe.mass,
+    )  # fmt: skip
+    pitch, roll = np.arctan2(num, den)
+    return thrust, roll, pitch
 
 
 def govern_speed(acc: np.ndarray, vel: np.ndarray, max_speed: float, rate: float) -> np.ndarray:
@@ -111,8 +109,6 @@ def govern_speed(acc: np.ndarray, vel: np.ndarray, max_speed: float, rate: float
     """
     if not np.isfinite(max_speed):
         return acc
-    speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))
-    along = np.einsum("ij,ij->i", acc, vel) / np.maximum(speed, 1e-9)
-    excess = along - rate * (max_speed - speed)
-    cut = np.where((excess > 0.0) & (speed > 1e-9), excess / np.maximum(speed, 1e-9), 0.0)
-    return acc - cut[:, None] * vel
+    return _k.govern_speed(
+        np.asarray(acc, dtype=np.float64), np.asarray(vel, dtype=np.float64), max_speed, rate
+    )

@@ -89,7 +89,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from mjswarm.control.base import TiltLimit, acceleration_to_attitude, govern_speed
+from mjswarm.control.base import TiltLimit
 from mjswarm.control.filter import apply_constraints
 from mjswarm.control.gpc import (
     GPC,
@@ -100,7 +100,8 @@ from mjswarm.control.gpc import (
 )
 from mjswarm.control.settings import MPCSettings, _finite_number, _steps
 from mjswarm.errors import ConfigError
-from mjswarm.rotations import quat_to_euler, wrap_angle
+from mjswarm.kernels import mpc as _k
+from mjswarm.rotations import quat_to_euler
 from mjswarm.state import DroneState, Reference
 from mjswarm.vehicle.airframe import PAPER_INERTIA, Airframe
 
@@ -109,7 +110,7 @@ Weight = float | tuple[float, ...]
 
 # -------------------------------------------------------------------- controller
 def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Z-Y-X Euler-angle rates from body angular velocity.
+    """Z-Y-X Euler-angle rates from body angular velocity (:mod:`mjswarm.kernels.mpc`).
 
     Args:
         euler: ``(N, 3)`` ``[roll, pitch, yaw]`` [rad].
@@ -118,17 +119,7 @@ def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
     Returns:
         ``(N, 3)`` ``[roll', pitch', yaw']`` [rad/s] (``cos(pitch)`` kept away from 0).
     """
-    sin, cos = np.sin(euler[:, :2]), np.cos(euler[:, :2])  # roll and pitch at once
-    sr, cr = sin[:, 0], cos[:, 0]
-    cp = np.maximum(cos[:, 1], 1e-3)  # where(cp < 1e-3, 1e-3, cp)
-    tp = sin[:, 1] / cp
-    p, q, r = omega[:, 0], omega[:, 1], omega[:, 2]
-    s = q * sr + r * cr
-    out = np.empty((euler.shape[0], 3))
-    out[:, 0] = p + s * tp
-    out[:, 1] = q * cr - r * sr
-    out[:, 2] = s / cp
-    return out
+    return _k.euler_rates(np.asarray(euler, dtype=np.float64), np.asarray(omega, dtype=np.float64))
 
 
 def _body_z(quat: np.ndarray) -> np.ndarray:
@@ -138,19 +129,6 @@ def _body_z(quat: np.ndarray) -> np.ndarray:
     return np.stack(
         [2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], axis=1
     )
-
-
-def _thrust_direction(euler: np.ndarray) -> np.ndarray:
-    """``(N, 3)`` world direction of body +z at Z-Y-X Euler angles ``(N, 3)``."""
-    sin, cos = np.sin(euler), np.cos(euler)
-    sr, sp, sy = sin[:, 0], sin[:, 1], sin[:, 2]
-    cr, cp, cy = cos[:, 0], cos[:, 1], cos[:, 2]
-    crsp = cr * sp
-    out = np.empty((euler.shape[0], 3))
-    out[:, 0] = crsp * cy + sr * sy
-    out[:, 1] = crsp * sy - sr * cy
-    out[:, 2] = cr * cp
-    return out
 
 
 def lagged_rotation(
@@ -369,6 +347,7 @@ class MPCController:
         if motor_lag > 0:
             pos_np, pos_nc, pos_np_z = self._lagged_position_loop(s, airframe, motor_lag)
             self.horizons = {"pos": (pos_np, pos_nc), "pos_z": (pos_np_z, pos_nc)}
+            self._lag_keep = self._lag_gain = np.zeros(3)  # the kernel's, unused here
         else:
             pos_np, pos_nc = _steps(s.pos_horizon, s.pos_control_horizon, self.dt_pos)
             pos_model = lagged_double_integrator(self.dt_pos, np.array([s.pos_lag, s.pos_lag, 0]))
@@ -381,11 +360,13 @@ class MPCController:
             self._pos_ref_gain = self.pos_gpc.K_w @ polynomial_basis(pos_np, self.dt_pos, 3, 3)
             self._pos_dx_gain = self.pos_gpc.K_x[:, : self._n_pos].copy()
             self.horizons = {"pos": (pos_np, pos_nc)}
+            self._chain_A = self._chain_B = self._chain_acc = np.zeros((3, 3))  # unused
         self.horizons.update(att=(att_np, att_nc), yaw=(yaw_np, yaw_nc))
 
-        self._gz = np.array([0.0, 0.0, airframe.gravity])
+        self._tan_max_tilt = float(np.tan(self.limit.max_tilt))
         self._max_err = float(s.max_pos_error)
         self._max_speed = float("inf") if s.max_speed is None else float(s.max_speed)
+        self._measured = s.tilt_heading == "measured"
         self._n: int | None = None
 
     # ----------------------------------------------------------------- protocol
@@ -397,61 +378,85 @@ class MPCController:
         self._tick = 0
         self._acc_model = np.zeros((n, 3))  # the model's realised acceleration
         # with the motor lag: the position model's own states (the closed attitude loops
-        # and the vertical lag), driven by the applied commands
-        self._chain = np.zeros((n, self._n_pos - 6))
-        self._x_prev = self._pos_state(state)
+        # and the vertical lag), driven by the applied commands; without: the lag's own
+        self._own = np.zeros((n, self._n_pos - 6)) if self.motor_lag > 0 else self._acc_model
+        self._x_prev = np.concatenate([state.pos, state.vel, self._own], axis=1)
         self._euler_prev = euler
-        self._rate_prev = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
+        self._rate_prev = euler_rates(euler, state.omega)
         self._acc_cmd = np.zeros((n, 3))
         self._acc_prev = np.zeros((n, 3))  # applied acceleration (gravity excluded)
         self._torque_prev = np.zeros((n, 3))
         self._thrust_dir = _body_z(state.quat)
         self._alpha = np.zeros((n, 3))  # the attitude model's angular acceleration (lag)
         self._alpha_prev = np.zeros((n, 3))
+        # the angles' arguments and the angles: rows roll, yaw (atan2), then pitch (asin)
+        self._num, self._den = np.empty((3, n)), np.empty((2, n))
+        self._angles = np.empty((3, n))
+        # the tilt's: rows pitch, roll (atan2); the thrust
+        self._tilt_num, self._tilt_den = np.empty((2, n)), np.empty((2, n))
+        self._tilt = np.empty((2, n))
+        self._thrust = np.empty(n)
 
     def compute(self, state: DroneState, ref: Reference) -> np.ndarray:
-        """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick."""
-        self._ensure(state)
+        """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick.
+
+        The state's and the reference's arrays are float64, drones first.
+        """
+        if state.pos.shape[0] != self._n:
+            self._ensure(state)
         if self._tick % self.pos_every == 0:
-            if self._tick > 0:
-                # the lag state follows the applied command, as in the model
-                if self.motor_lag > 0:
-                    self._chain = self._chain @ self._chain_A + self._acc_prev @ self._chain_B
-                    self._acc_model = self._chain @ self._chain_acc
-                else:
-                    self._acc_model = (
-                        self._lag_keep * self._acc_model + self._lag_gain * self._acc_prev
-                    )
-            x = self._pos_state(state)
-            err = ref.pos - state.pos
-            length = np.sqrt(np.einsum("ij,ij->i", err, err))[:, None]
-            err = err * np.minimum(1.0, self._max_err / np.maximum(length, 1e-12))
-            z = np.concatenate([err, ref.vel, ref.acc], axis=1)
-            du = z @ self._pos_ref_gain.T - (x - self._x_prev) @ self._pos_dx_gain.T
-            acc = self._acc_prev + du
-            if self._max_speed < np.inf:
-                # on the speed the drone will have once its realised acceleration has acted
-                ahead = state.vel + self.settings.speed_lead * self._acc_model
-                acc = govern_speed(acc, ahead, self._max_speed, self.settings.speed_rate)
-            # the safety filter's constraints, if any
-            self._acc_cmd = apply_constraints(acc, ref.constraints)
-            self._x_prev = x
-        if self.settings.tilt_heading == "measured":
-            # the tilt at the drone's own heading: the thrust points where the command
-            # asks even while the yaw lags its reference
-            heading = quat_to_euler(state.quat)[:, 2]
-            thrust, roll, pitch = acceleration_to_attitude(
-                self._acc_cmd, heading, self.airframe, self.limit
-            )
-            euler_ref = np.stack([roll, pitch, np.asarray(ref.yaw, dtype=np.float64)], axis=1)
-            wrench = self.attitude_wrench(state, thrust, euler_ref, yaw_rate=ref.yaw_rate)
-            self._thrust_dir = _thrust_direction(np.stack([roll, pitch, heading], axis=1))
-            return wrench
-        thrust, roll, pitch = acceleration_to_attitude(
-            self._acc_cmd, ref.yaw, self.airframe, self.limit
-        )
-        euler_ref = np.stack([roll, pitch, np.asarray(ref.yaw, dtype=np.float64)], axis=1)
-        return self.attitude_wrench(state, thrust, euler_ref, yaw_rate=ref.yaw_rate)
+            _k.position_loop(
+                state.pos, state.vel, ref.pos, ref.vel, ref.acc, self._acc_prev, self._x_prev,
+                self._own, self._acc_model, self._acc_cmd, self._pos_ref_gain,
+                self._pos_dx_gain, self._lag_keep, self._lag_gain, self._chain_A,
+                self._chain_B, self._chain_acc, self._tick > 0, self.motor_lag > 0,
+                self._max_err, self._max_speed, self.settings.speed_lead,
+                self.settings.speed_rate,
+            )  # fmt: skip
+            if ref.constraints is not None:  # the safety filter's constraints
+                self._acc_cmd[:] = apply_constraints(self._acc_cmd, ref.constraints)
+        angles = self._measure(state.quat)
+        # the tilt at the drone's own heading ("measured": the thrust points where the
+        # command asks even while the yaw lags its reference) or at the reference's
+        heading = angles[1] if self._measured else ref.yaw
+        tilt = self._tilt
+        _k.tilt_arguments(
+            self._acc_cmd, heading, self._thrust, self._tilt_num, self._tilt_den,
+            self.airframe.gravity, self.limit.min_thrust_ratio, self._tan_max_tilt,
+            self.airframe.mass,
+        )  # fmt: skip
+        np.arctan2(self._tilt_num, self._tilt_den, out=tilt)
+        return self._attitude(state, angles, self._thrust, tilt[1], tilt[0], ref.yaw,
+                              ref.yaw_rate, heading)  # fmt: skip
+
+    def _measure(self, quat: np.ndarray) -> np.ndarray:
+        """``(3, N)`` the measured roll, yaw, pitch [rad] (NumPy's ``atan2``, ``asin``)."""
+        angles = self._angles
+        _k.euler_arguments(quat, self._num, self._den, self._num[2])
+        np.arctan2(self._num[:2], self._den, out=angles[:2])
+        np.arcsin(self._num[2], out=angles[2])
+        return angles
+
+    def _attitude(
+        self,
+        state: DroneState,
+        angles: np.ndarray,
+        thrust: np.ndarray,
+        roll_ref: np.ndarray,
+        pitch_ref: np.ndarray,
+        yaw_ref: np.ndarray,
+        yaw_rate: np.ndarray,
+        dir_yaw: np.ndarray,
+    ) -> np.ndarray:
+        """The attitude loop's tick (:func:`mjswarm.kernels.mpc.attitude_loop`)."""
+        wrench = _k.attitude_loop(
+            angles, state.omega, thrust, roll_ref, pitch_ref, yaw_ref, yaw_rate, dir_yaw,
+            self._euler_prev, self._rate_prev, self._torque_prev, self._alpha,
+            self._alpha_prev, self._thrust_dir, self._att_ref_gain, self._att_dx_gain,
+            self._alpha_keep, self._alpha_gain, self.motor_lag > 0, self._tick > 0,
+        )  # fmt: skip
+        self._tick += 1
+        return wrench
 
     def _lagged_position_loop(
         self, s: MPCSettings, airframe: Airframe, lag: float
@@ -546,19 +551,14 @@ class MPCController:
             start += len(own)
         return A, B, C, own_of
 
-    def _pos_state(self, state: DroneState) -> np.ndarray:
-        """``(N, 9)`` (``(N, 21)`` with the motor lag) state of the position model."""
-        if self.motor_lag > 0:
-            return np.concatenate([state.pos, state.vel, self._chain], axis=1)
-        return np.concatenate([state.pos, state.vel, self._acc_model], axis=1)
-
     def applied(self, wrench: np.ndarray) -> None:
-        """Take the applied wrench ``(N, 4)`` as the previous inputs of both loops."""
+        """Take the applied wrench ``(N, 4)`` (float64) as the previous inputs of both loops."""
         if self._n is None:
             raise RuntimeError("applied() called before compute() or reset()")
-        wrench = np.asarray(wrench, dtype=np.float64)
-        self._torque_prev = wrench[:, 1:4].copy()
-        self._acc_prev = (wrench[:, 0:1] / self.airframe.mass) * self._thrust_dir - self._gz
+        _k.applied(
+            wrench, self._thrust_dir, self._torque_prev, self._acc_prev, self.airframe.mass,
+            self.airframe.gravity,
+        )  # fmt: skip
 
     # -------------------------------------------------------------- inner loop
     def attitude_wrench(
@@ -582,27 +582,12 @@ class MPCController:
         """
         self._ensure(state)
         euler_ref = np.asarray(euler_ref, dtype=np.float64)
-        euler = quat_to_euler(state.quat)
-        rate = euler_rates(euler, np.asarray(state.omega, dtype=np.float64))
-        err = euler_ref - euler
-        err[:, 2] = wrap_angle(err[:, 2])
-        rate_ref = np.zeros_like(err)
-        if yaw_rate is not None:
-            rate_ref[:, 2] = yaw_rate
-        z = np.concatenate([err, rate_ref], axis=1)
-        d_angle, d_rate = wrap_angle(euler - self._euler_prev), rate - self._rate_prev
-        if self.motor_lag > 0:  # the model's lagged angular acceleration, one tick on
-            if self._tick > 0:
-                self._alpha = self._alpha_keep * self._alpha + self._alpha_gain * self._torque_prev
-            dx = np.concatenate([d_angle, d_rate, self._alpha - self._alpha_prev], axis=1)
-            self._alpha_prev = self._alpha
-        else:
-            dx = np.concatenate([d_angle, d_rate], axis=1)
-        torque = self._torque_prev + z @ self._att_ref_gain.T - dx @ self._att_dx_gain.T
-        self._euler_prev, self._rate_prev = euler, rate
-        self._thrust_dir = _thrust_direction(euler_ref)
-        self._tick += 1
-        return np.concatenate([np.asarray(thrust, dtype=np.float64)[:, None], torque], axis=1)
+        rate = np.zeros(state.n) if yaw_rate is None else np.asarray(yaw_rate, dtype=np.float64)
+        angles = self._measure(state.quat)
+        return self._attitude(
+            state, angles, np.asarray(thrust, dtype=np.float64), euler_ref[:, 0],
+            euler_ref[:, 1], euler_ref[:, 2], rate, euler_ref[:, 2],
+        )  # fmt: skip
 
     def _ensure(self, state: DroneState) -> None:
         if self._n is None:
