@@ -335,7 +335,8 @@ def test_without_numba_the_reference_runs(monkeypatch: pytest.MonkeyPatch) -> No
 
 
 def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_root: Path):
-    """``mjswarm sim`` in a fresh process where numba cannot be imported at all."""
+    """``mjswarm sim`` in a fresh process where numba cannot be imported at all: the MPC's
+    tick needs it, so the run stops with one line naming it (exit code 2), no traceback."""
     blocker = tmp_path / "block"
     blocker.mkdir()
     (blocker / "numba.py").write_text("raise ImportError('numba blocked by the test')\n")
@@ -347,7 +348,10 @@ def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_
     proc = subprocess.run(
         [*argv, "--duration", "0.3", "-q"], capture_output=True, text=True, env=env, timeout=120
     )
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 2, proc.stderr
+    assert "numba cannot be imported" in proc.stderr and "required" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
     code = "import mjswarm.kernels as k; print(k.available(), k.enabled())"
     probe = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60

@@ -81,7 +81,9 @@ Because the reference over the horizon is a polynomial in time, the product
 ``K_w w`` collapses to a gain on ``(pos_ref - pos, vel_ref, acc_ref)``, computed
 once; the per-tick cost does not grow with the horizon.
 
-No MuJoCo import here: pure NumPy/SciPy.
+The gains are solved here (NumPy/SciPy, once); the tick is compiled
+(:mod:`mjswarm.kernels.mpc`): two kernel calls over all drones, with NumPy's ``atan2`` and
+``asin`` between them. No MuJoCo import here.
 """
 
 from __future__ import annotations
@@ -389,71 +391,68 @@ class MPCController:
         self._thrust_dir = _body_z(state.quat)
         self._alpha = np.zeros((n, 3))  # the attitude model's angular acceleration (lag)
         self._alpha_prev = np.zeros((n, 3))
-        # the angles' arguments and the angles: rows roll, yaw (atan2), then pitch (asin)
-        self._num, self._den = np.empty((3, n)), np.empty((2, n))
-        self._angles = np.empty((3, n))
-        # the tilt's: rows pitch, roll (atan2); the thrust
-        self._tilt_num, self._tilt_den = np.empty((2, n)), np.empty((2, n))
-        self._tilt = np.empty((2, n))
+        # the angles' arguments, then the angles: rows roll, yaw (the measured, atan2),
+        # pitch, roll (the tilt's, atan2), pitch (the measured, asin)
+        self._num, self._den, self._angles = np.empty((5, n)), np.empty((4, n)), np.empty((5, n))
         self._thrust = np.empty(n)
+        # the kernels' arguments after the tick's own, in their order; the arrays are
+        # updated in place, never rebound
+        lagged = self.motor_lag > 0
+        self._tick_args = (
+            self._num, self._den, self._thrust, self.airframe.gravity,
+            self.limit.min_thrust_ratio, self._tan_max_tilt, self.airframe.mass,
+        )  # fmt: skip
+        self._pos_args = (
+            self._acc_prev, self._x_prev, self._own, self._acc_model, self._acc_cmd,
+            self._pos_ref_gain, self._pos_dx_gain, self._lag_keep, self._lag_gain,
+            self._chain_A, self._chain_B, self._chain_acc, lagged, self._max_err,
+            self._max_speed, self.settings.speed_lead, self.settings.speed_rate,
+        )  # fmt: skip
+        self._att_args = (
+            self._euler_prev, self._rate_prev, self._torque_prev, self._alpha,
+            self._alpha_prev, self._thrust_dir, self._att_ref_gain, self._att_dx_gain,
+            self._alpha_keep, self._alpha_gain, lagged,
+        )  # fmt: skip
+        self._applied_args = (
+            self._thrust_dir, self._torque_prev, self._acc_prev, self.airframe.mass,
+            self.airframe.gravity,
+        )  # fmt: skip
 
     def compute(self, state: DroneState, ref: Reference) -> np.ndarray:
         """Desired wrench ``(N, 4)`` ``[U1, U2, U3, U4]`` for this tick.
 
-        The state's and the reference's arrays are float64, drones first.
+        The state's and the reference's arrays are float64, drones first. One compiled
+        call before the angles (:func:`mjswarm.kernels.mpc.tick_arguments`: the position
+        loop when due, the angles' arguments), NumPy's ``atan2`` and ``asin`` over all of
+        them, one compiled call after (the attitude loop); the safety filter's
+        constraints and the measured heading (``tilt_heading``) each add a step between.
         """
         if state.pos.shape[0] != self._n:
             self._ensure(state)
-        if self._tick % self.pos_every == 0:
-            _k.position_loop(
-                state.pos, state.vel, ref.pos, ref.vel, ref.acc, self._acc_prev, self._x_prev,
-                self._own, self._acc_model, self._acc_cmd, self._pos_ref_gain,
-                self._pos_dx_gain, self._lag_keep, self._lag_gain, self._chain_A,
-                self._chain_B, self._chain_acc, self._tick > 0, self.motor_lag > 0,
-                self._max_err, self._max_speed, self.settings.speed_lead,
-                self.settings.speed_rate,
-            )  # fmt: skip
-            if ref.constraints is not None:  # the safety filter's constraints
-                self._acc_cmd[:] = apply_constraints(self._acc_cmd, ref.constraints)
-        angles = self._measure(state.quat)
+        position = self._tick % self.pos_every == 0
         # the tilt at the drone's own heading ("measured": the thrust points where the
         # command asks even while the yaw lags its reference) or at the reference's
-        heading = angles[1] if self._measured else ref.yaw
-        tilt = self._tilt
-        _k.tilt_arguments(
-            self._acc_cmd, heading, self._thrust, self._tilt_num, self._tilt_den,
-            self.airframe.gravity, self.limit.min_thrust_ratio, self._tan_max_tilt,
-            self.airframe.mass,
-        )  # fmt: skip
-        np.arctan2(self._tilt_num, self._tilt_den, out=tilt)
-        return self._attitude(state, angles, self._thrust, tilt[1], tilt[0], ref.yaw,
-                              ref.yaw_rate, heading)  # fmt: skip
-
-    def _measure(self, quat: np.ndarray) -> np.ndarray:
-        """``(3, N)`` the measured roll, yaw, pitch [rad] (NumPy's ``atan2``, ``asin``)."""
-        angles = self._angles
-        _k.euler_arguments(quat, self._num, self._den, self._num[2])
-        np.arctan2(self._num[:2], self._den, out=angles[:2])
-        np.arcsin(self._num[2], out=angles[2])
-        return angles
-
-    def _attitude(
-        self,
-        state: DroneState,
-        angles: np.ndarray,
-        thrust: np.ndarray,
-        roll_ref: np.ndarray,
-        pitch_ref: np.ndarray,
-        yaw_ref: np.ndarray,
-        yaw_rate: np.ndarray,
-        dir_yaw: np.ndarray,
-    ) -> np.ndarray:
-        """The attitude loop's tick (:func:`mjswarm.kernels.mpc.attitude_loop`)."""
+        measured = self._measured
+        num, den, angles = self._num, self._den, self._angles
+        args = (state.pos, state.vel, ref.pos, ref.vel, ref.acc, self._tick > 0, *self._tick_args,
+                *self._pos_args)  # fmt: skip
+        if position and ref.constraints is not None:  # the safety filter's constraints
+            _k.tick_arguments(state.quat, ref.yaw, True, False, *args)
+            self._acc_cmd[:] = apply_constraints(self._acc_cmd, ref.constraints)
+            position = False
+        _k.tick_arguments(state.quat, ref.yaw, position, not measured, *args)
+        rows = 2 if measured else 4
+        np.arctan2(num[:rows], den[:rows], out=angles[:rows])
+        np.arcsin(num[4], out=angles[4])
+        heading = ref.yaw
+        if measured:
+            heading = angles[1]
+            _k.tilt_arguments(self._acc_cmd, heading, self._thrust, num[2:4], den[2:4],
+                              *self._tick_args[3:])  # fmt: skip
+            np.arctan2(num[2:4], den[2:4], out=angles[2:4])
         wrench = _k.attitude_loop(
-            angles, state.omega, thrust, roll_ref, pitch_ref, yaw_ref, yaw_rate, dir_yaw,
-            self._euler_prev, self._rate_prev, self._torque_prev, self._alpha,
-            self._alpha_prev, self._thrust_dir, self._att_ref_gain, self._att_dx_gain,
-            self._alpha_keep, self._alpha_gain, self.motor_lag > 0, self._tick > 0,
+            angles[0], angles[4], angles[1], state.omega, self._thrust, angles[3], angles[2],
+            ref.yaw, ref.yaw_rate, heading, self._tick > 0, *self._att_args,
         )  # fmt: skip
         self._tick += 1
         return wrench
@@ -555,10 +554,7 @@ class MPCController:
         """Take the applied wrench ``(N, 4)`` (float64) as the previous inputs of both loops."""
         if self._n is None:
             raise RuntimeError("applied() called before compute() or reset()")
-        _k.applied(
-            wrench, self._thrust_dir, self._torque_prev, self._acc_prev, self.airframe.mass,
-            self.airframe.gravity,
-        )  # fmt: skip
+        _k.applied(wrench, *self._applied_args)
 
     # -------------------------------------------------------------- inner loop
     def attitude_wrench(
@@ -583,11 +579,17 @@ class MPCController:
         self._ensure(state)
         euler_ref = np.asarray(euler_ref, dtype=np.float64)
         rate = np.zeros(state.n) if yaw_rate is None else np.asarray(yaw_rate, dtype=np.float64)
-        angles = self._measure(state.quat)
-        return self._attitude(
-            state, angles, np.asarray(thrust, dtype=np.float64), euler_ref[:, 0],
-            euler_ref[:, 1], euler_ref[:, 2], rate, euler_ref[:, 2],
+        num, den, angles = self._num, self._den, self._angles
+        _k.euler_arguments(state.quat, num, den, num[4])
+        np.arctan2(num[:2], den[:2], out=angles[:2])
+        np.arcsin(num[4], out=angles[4])
+        wrench = _k.attitude_loop(
+            angles[0], angles[4], angles[1], state.omega, np.asarray(thrust, dtype=np.float64),
+            euler_ref[:, 0], euler_ref[:, 1], euler_ref[:, 2], rate, euler_ref[:, 2],
+            self._tick > 0, *self._att_args,
         )  # fmt: skip
+        self._tick += 1
+        return wrench
 
     def _ensure(self, state: DroneState) -> None:
         if self._n is None:

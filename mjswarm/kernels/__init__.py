@@ -1,5 +1,9 @@
 """Compiled versions of the tick's small-array arithmetic, with the NumPy code as reference.
 
+:mod:`mjswarm.kernels.mpc` is the MPC cascade's tick and its speed governor: always
+compiled, called by :mod:`mjswarm.control.mpc` and :mod:`mjswarm.control.base` (Numba is a
+dependency); the switch below does not apply to it.
+
 A control tick of a small swarm is bound by the number of NumPy calls (0.3-1.5 us each on
 arrays of a few rows), not by arithmetic. The functions of :mod:`mjswarm.kernels._numba`
 do the same arithmetic, in the same order, as one compiled loop each (Numba, ``cache=True``):

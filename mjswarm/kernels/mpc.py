@@ -42,6 +42,8 @@ try:
     from llvmlite import ir
     from numba import njit, types
     from numba.extending import intrinsic
+
+    from mjswarm.kernels._numba import _max, _min  # np.maximum, np.minimum (NaN wins)
 except ImportError as _exc:  # a dependency: without it, every kernel says so when called
     _MISSING = f"numba cannot be imported ({_exc}); it is required: pip install numba"
 
@@ -81,23 +83,12 @@ def _fma(typingctx: object, a: Any, b: Any, c: Any) -> Any:
 
 
 @_inline
-def _min(a: float, b: float) -> float:
-    """``np.minimum`` of two floats (NaN wins)."""
-    if a != a:
-        return a
-    if b != b:
-        return b
-    return a if a <= b else b
-
-
-@_inline
-def _max(a: float, b: float) -> float:
-    """``np.maximum`` of two floats (NaN wins)."""
-    if a != a:
-        return a
-    if b != b:
-        return b
-    return a if a >= b else b
+def _gain(x: np.ndarray, g: np.ndarray, k: int) -> float:
+    """Entry ``k`` of ``x @ g.T`` for one row ``x`` (``g`` (K, len(x))): fused, in order."""
+    s = 0.0
+    for q in range(x.shape[0]):
+        s = _fma(x[q], g[k, q], s)
+    return s
 
 
 @_inline
@@ -209,12 +200,24 @@ def euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
 
 
 @_jit
-def position_loop(
+def tick_arguments(
+    quat: np.ndarray,
+    heading: np.ndarray,
+    position: bool,
+    tilt: bool,
     pos: np.ndarray,
     vel: np.ndarray,
     ref_pos: np.ndarray,
     ref_vel: np.ndarray,
     ref_acc: np.ndarray,
+    advance: bool,
+    num: np.ndarray,
+    den: np.ndarray,
+    thrust: np.ndarray,
+    gravity: float,
+    min_thrust_ratio: float,
+    tan_max_tilt: float,
+    mass: float,
     acc_prev: np.ndarray,
     x_prev: np.ndarray,
     own: np.ndarray,
@@ -227,91 +230,100 @@ def position_loop(
     chain_a: np.ndarray,
     chain_b: np.ndarray,
     chain_acc: np.ndarray,
-    advance: bool,
     lagged: bool,
     max_err: float,
     max_speed: float,
     speed_lead: float,
     speed_rate: float,
 ) -> None:
-    """One period of the position loop: writes ``acc_cmd (N, 3)``, before any constraints.
+    """A tick's compiled part before its angles, in one call.
 
-    The memory, updated in place: ``x_prev (N, 6 + m)`` the last state ``[pos, vel,
-    own]``; ``own (N, m)`` the model's own states, ``acc_model (N, 3)`` its realised
-    acceleration (without the lag ``own`` is ``acc_model``). With ``advance`` the own
-    states first take one period of the applied command ``acc_prev (N, 3)``: ``own @
-    chain_a + acc_prev @ chain_b`` and ``acc_model = own @ chain_acc`` when ``lagged``,
-    else ``keep * acc_model + gain * acc_prev`` (``keep``, ``gain`` (3,)). Then ``du =
-    [err, ref_vel, ref_acc] @ ref_gain.T - (x - x_prev) @ dx_gain.T`` (``err`` the
-    position error within ``max_err``), ``acc = acc_prev + du``, and, where ``max_speed``
-    is finite, the governor on ``vel + speed_lead * acc_model``.
+    With ``position``, one period of the position loop: writes ``acc_cmd (N, 3)``,
+    before any constraints. The memory, updated in place: ``x_prev (N, 6 + m)`` the last
+    state ``[pos, vel, own]``; ``own (N, m)`` the model's own states, ``acc_model (N,
+    3)`` its realised acceleration (without the lag ``own`` is ``acc_model``). With
+    ``advance`` the own states first take one period of the applied command ``acc_prev
+    (N, 3)``: ``own @ chain_a + acc_prev @ chain_b`` and ``acc_model = own @ chain_acc``
+    when ``lagged``, else ``keep * acc_model + gain * acc_prev`` (``keep``, ``gain``
+    (3,)). Then ``du = [err, ref_vel, ref_acc] @ ref_gain.T - (x - x_prev) @
+    dx_gain.T`` (``err`` the position error within ``max_err``), ``acc = acc_prev +
+    du``, and, where ``max_speed`` is finite, the governor on ``vel + speed_lead *
+    acc_model``.
+
+    Then :func:`euler_arguments` of ``quat`` into rows 0 (roll) and 1 (yaw) of ``num``,
+    ``den`` (5, N), (4, N) and row 4 of ``num`` (pitch's sine); with ``tilt``,
+    :func:`tilt_arguments` of ``acc_cmd`` at ``heading`` into ``thrust`` and rows 2
+    (pitch) and 3 (roll) of ``num``, ``den``.
     """
-    n, m = own.shape
-    nx = 6 + m
-    if advance:
-        if lagged:
-            nxt = np.empty(m)
-            for i in range(n):
-                for j in range(m):
-                    s1 = 0.0
-                    for q in range(m):
-                        s1 = _fma(own[i, q], chain_a[q, j], s1)
-                    s2 = 0.0
-                    for q in range(3):
-                        s2 = _fma(acc_prev[i, q], chain_b[q, j], s2)
-                    nxt[j] = s1 + s2
-                for j in range(m):
-                    own[i, j] = nxt[j]
-                for k in range(3):
-                    s = 0.0
-                    for q in range(m):
-                        s = _fma(own[i, q], chain_acc[q, k], s)
-                    acc_model[i, k] = s
-        else:
-            for i in range(n):
-                for k in range(3):
-                    acc_model[i, k] = keep[k] * acc_model[i, k] + gain[k] * acc_prev[i, k]
-    z = np.empty(9)
-    dx = np.empty(nx)
-    x = np.empty(nx)
-    a = np.empty(3)
-    for i in range(n):
-        e0 = ref_pos[i, 0] - pos[i, 0]
-        e1 = ref_pos[i, 1] - pos[i, 1]
-        e2 = ref_pos[i, 2] - pos[i, 2]
-        length = math.sqrt(_dot3(e0, e1, e2, e0, e1, e2))
-        scale = _min(1.0, max_err / _max(length, 1e-12))
-        z[0], z[1], z[2] = e0 * scale, e1 * scale, e2 * scale
-        for k in range(3):
-            z[3 + k] = ref_vel[i, k]
-            z[6 + k] = ref_acc[i, k]
-            x[k] = pos[i, k]
-            x[3 + k] = vel[i, k]
-        for j in range(m):
-            x[6 + j] = own[i, j]
-        for j in range(nx):
-            dx[j] = x[j] - x_prev[i, j]
-            x_prev[i, j] = x[j]
-        for k in range(3):
-            s1 = 0.0
-            for q in range(9):
-                s1 = _fma(z[q], ref_gain[k, q], s1)
-            s2 = 0.0
-            for q in range(nx):
-                s2 = _fma(dx[q], dx_gain[k, q], s2)
-            a[k] = acc_prev[i, k] + (s1 - s2)
-        if max_speed < np.inf:
-            v0 = vel[i, 0] + speed_lead * acc_model[i, 0]
-            v1 = vel[i, 1] + speed_lead * acc_model[i, 1]
-            v2 = vel[i, 2] + speed_lead * acc_model[i, 2]
-            a[0], a[1], a[2] = _govern(a[0], a[1], a[2], v0, v1, v2, max_speed, speed_rate)
-        for k in range(3):
-            acc_cmd[i, k] = a[k]
+    if position:
+        n, m = own.shape
+        nx = 6 + m
+        if advance:
+            if lagged:
+                nxt = np.empty(m)
+                for i in range(n):
+                    for j in range(m):
+                        s1 = 0.0
+                        for q in range(m):
+                            s1 = _fma(own[i, q], chain_a[q, j], s1)
+                        s2 = 0.0
+                        for q in range(3):
+                            s2 = _fma(acc_prev[i, q], chain_b[q, j], s2)
+                        nxt[j] = s1 + s2
+                    for j in range(m):
+                        own[i, j] = nxt[j]
+                    for k in range(3):
+                        s = 0.0
+                        for q in range(m):
+                            s = _fma(own[i, q], chain_acc[q, k], s)
+                        acc_model[i, k] = s
+            else:
+                for i in range(n):
+                    for k in range(3):
+                        acc_model[i, k] = keep[k] * acc_model[i, k] + gain[k] * acc_prev[i, k]
+        z = np.empty(9)
+        dx = np.empty(nx)
+        x = np.empty(nx)
+        a = np.empty(3)
+        for i in range(n):
+            e0 = ref_pos[i, 0] - pos[i, 0]
+            e1 = ref_pos[i, 1] - pos[i, 1]
+            e2 = ref_pos[i, 2] - pos[i, 2]
+            length = math.sqrt(_dot3(e0, e1, e2, e0, e1, e2))
+            scale = _min(1.0, max_err / _max(length, 1e-12))
+            z[0], z[1], z[2] = e0 * scale, e1 * scale, e2 * scale
+            for k in range(3):
+                z[3 + k] = ref_vel[i, k]
+                z[6 + k] = ref_acc[i, k]
+                x[k] = pos[i, k]
+                x[3 + k] = vel[i, k]
+            for j in range(m):
+                x[6 + j] = own[i, j]
+            for j in range(nx):
+                dx[j] = x[j] - x_prev[i, j]
+                x_prev[i, j] = x[j]
+            for k in range(3):
+                a[k] = acc_prev[i, k] + (_gain(z, ref_gain, k) - _gain(dx, dx_gain, k))
+            if max_speed < np.inf:
+                v0 = vel[i, 0] + speed_lead * acc_model[i, 0]
+                v1 = vel[i, 1] + speed_lead * acc_model[i, 1]
+                v2 = vel[i, 2] + speed_lead * acc_model[i, 2]
+                a[0], a[1], a[2] = _govern(a[0], a[1], a[2], v0, v1, v2, max_speed, speed_rate)
+            for k in range(3):
+                acc_cmd[i, k] = a[k]
+    euler_arguments(quat, num, den, num[4])
+    if tilt:
+        tilt_arguments(
+            acc_cmd, heading, thrust, num[2:4], den[2:4], gravity, min_thrust_ratio,
+            tan_max_tilt, mass,
+        )  # fmt: skip
 
 
 @_jit
 def attitude_loop(
-    angles: np.ndarray,
+    roll: np.ndarray,
+    pitch: np.ndarray,
+    yaw: np.ndarray,
     omega: np.ndarray,
     thrust: np.ndarray,
     roll_ref: np.ndarray,
@@ -319,6 +331,7 @@ def attitude_loop(
     yaw_ref: np.ndarray,
     yaw_rate: np.ndarray,
     dir_yaw: np.ndarray,
+    advance: bool,
     euler_prev: np.ndarray,
     rate_prev: np.ndarray,
     torque_prev: np.ndarray,
@@ -330,12 +343,10 @@ def attitude_loop(
     keep: np.ndarray,
     gain: np.ndarray,
     lagged: bool,
-    advance: bool,
 ) -> np.ndarray:
     """One tick of the attitude loop: the wrench ``(N, 4)`` ``[thrust, torque (3)]``.
 
-    ``angles (3, N)``: the measured roll, yaw, pitch [rad] (in that order, as
-    :func:`euler_arguments` leaves them to NumPy). ``torque = torque_prev + [err,
+    ``roll``, ``pitch``, ``yaw`` (N,): the measured angles [rad]. ``torque = torque_prev + [err,
     rate_ref] @ ref_gain.T - dx @ dx_gain.T`` with ``err`` the reference less the angles
     (yaw wrapped), ``rate_ref = [0, 0, yaw_rate]``, ``dx`` the wrapped angle and rate
     increments (and with ``lagged`` the model's angular-acceleration increment: ``alpha
@@ -349,15 +360,15 @@ def attitude_loop(
     z = np.zeros(6)
     dx = np.empty(nd)
     for i in range(n):
-        roll, yaw, pitch = angles[0, i], angles[1, i], angles[2, i]
-        r0, r1, r2 = _rates(roll, pitch, omega[i, 0], omega[i, 1], omega[i, 2])
-        z[0] = roll_ref[i] - roll
-        z[1] = pitch_ref[i] - pitch
-        z[2] = _wrap(yaw_ref[i] - yaw)
+        phi, theta, psi = roll[i], pitch[i], yaw[i]
+        r0, r1, r2 = _rates(phi, theta, omega[i, 0], omega[i, 1], omega[i, 2])
+        z[0] = roll_ref[i] - phi
+        z[1] = pitch_ref[i] - theta
+        z[2] = _wrap(yaw_ref[i] - psi)
         z[5] = yaw_rate[i]
-        dx[0] = _wrap(roll - euler_prev[i, 0])
-        dx[1] = _wrap(pitch - euler_prev[i, 1])
-        dx[2] = _wrap(yaw - euler_prev[i, 2])
+        dx[0] = _wrap(phi - euler_prev[i, 0])
+        dx[1] = _wrap(theta - euler_prev[i, 1])
+        dx[2] = _wrap(psi - euler_prev[i, 2])
         dx[3] = r0 - rate_prev[i, 0]
         dx[4] = r1 - rate_prev[i, 1]
         dx[5] = r2 - rate_prev[i, 2]
@@ -369,14 +380,8 @@ def attitude_loop(
                 alpha_prev[i, k] = alpha[i, k]
         out[i, 0] = thrust[i]
         for k in range(3):
-            s1 = 0.0
-            for q in range(6):
-                s1 = _fma(z[q], ref_gain[k, q], s1)
-            s2 = 0.0
-            for q in range(nd):
-                s2 = _fma(dx[q], dx_gain[k, q], s2)
-            out[i, 1 + k] = (torque_prev[i, k] + s1) - s2
-        euler_prev[i, 0], euler_prev[i, 1], euler_prev[i, 2] = roll, pitch, yaw
+            out[i, 1 + k] = (torque_prev[i, k] + _gain(z, ref_gain, k)) - _gain(dx, dx_gain, k)
+        euler_prev[i, 0], euler_prev[i, 1], euler_prev[i, 2] = phi, theta, psi
         rate_prev[i, 0], rate_prev[i, 1], rate_prev[i, 2] = r0, r1, r2
         sr, cr = math.sin(roll_ref[i]), math.cos(roll_ref[i])
         sp, cp = math.sin(pitch_ref[i]), math.cos(pitch_ref[i])
