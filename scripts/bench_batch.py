@@ -91,10 +91,11 @@ def main() -> None:
     parser.add_argument("--stages", action="store_true", help="also the per-stage breakdown")
     args = parser.parse_args()
 
+    from mjswarm.experiments.overrides import Overrides
     from mjswarm.experiments.sweep import RunSpec, run_batch, run_one
 
-    spec = RunSpec(scene=str(Path(args.scene).resolve()), perturb=args.perturb,
-                   duration=args.seconds)  # fmt: skip
+    spec = RunSpec(scene=str(Path(args.scene).resolve()), duration=args.seconds,
+                   overrides=Overrides(perturb=args.perturb))  # fmt: skip
     run_one(spec, 0)  # imports and first-call costs out of the measurement
     print(f"{Path(args.scene).name}, {args.seconds:g} s per run, perturb {args.perturb:g} m, "
           f"medians of {args.repeats} (wall s, CPU s of this thread)")  # fmt: skip

@@ -16,6 +16,7 @@ import pytest
 
 from mjswarm.control.filter import apply_constraints
 from mjswarm.errors import ConfigError
+from mjswarm.experiments.overrides import Overrides
 from mjswarm.experiments.runs import prepare
 from mjswarm.experiments.sweep import RunSpec, run_batch, run_one
 from mjswarm.io.record import Recorder
@@ -158,7 +159,9 @@ def test_worlds_of_different_shapes_are_refused(tiny_yaml: Path) -> None:
 
 
 def test_run_batch_rows_equal_run_one_rows(tiny_yaml: Path) -> None:
-    spec = RunSpec(scene=str(tiny_yaml), perturb=0.5, duration=1.0, controller="mpc")
+    spec = RunSpec(
+        scene=str(tiny_yaml), duration=1.0, overrides=Overrides(perturb=0.5, controller="mpc")
+    )
     seeds = [0, 1, 2]
     one = [run_one(spec, s).cells() for s in seeds]
     many = [r.cells() for r in run_batch(spec, seeds)]

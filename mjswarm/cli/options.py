@@ -1,18 +1,25 @@
 """Options shared by several subcommands, each defined once.
 
 :func:`add_video_options` (``sim`` and ``replay``) and :func:`add_override_options` (``sim``
-and ``sweep``). The choices of ``--controller``, ``--planner`` and ``--apf`` are the names in
-the library's registries (:data:`mjswarm.control.CONTROLLERS`,
-:data:`mjswarm.planning.PLANNERS`, :data:`mjswarm.planning.apf.FIELDS`) when the parser is
-built, so a registered plug-in is a valid choice and an unknown name is argparse's one-line
-``invalid choice`` (exit code 2).
+and ``sweep``). The overrides are generated from the fields of
+:class:`mjswarm.experiments.overrides.Overrides`, so every subcommand that flies takes the
+same ones, and :func:`overrides_from_args` reads them back. The choices of
+``--controller``, ``--planner``, ``--apf`` and ``--physics`` are the names in the library's
+registries (:data:`mjswarm.control.CONTROLLERS`, :data:`mjswarm.planning.PLANNERS`,
+:data:`mjswarm.planning.apf.FIELDS`) when the parser is built, so a registered plug-in is a
+valid choice and an unknown name is argparse's one-line ``invalid choice`` (exit code 2).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+from typing import TYPE_CHECKING, Any
 
-from mjswarm.cli.argtypes import positive_int
+from mjswarm.cli.argtypes import nonnegative_float, positive_int, seed
+
+if TYPE_CHECKING:
+    from mjswarm.experiments.overrides import Option, Overrides
 
 
 def _names(names: tuple[str, ...]) -> str:
@@ -68,30 +75,60 @@ def add_video_options(parser: argparse.ArgumentParser, *, video_help: str, fps_h
     )
 
 
-def add_override_options(parser: argparse.ArgumentParser) -> None:
-    """``--controller``, ``--planner`` and ``--apf``: override the mission's choices."""
-    from mjswarm.control import CONTROLLERS
-    from mjswarm.planning import PLANNERS
-    from mjswarm.planning.apf import FIELDS
+#: how each :attr:`Option.kind <mjswarm.experiments.overrides.Option.kind>` reads its text
+_KINDS: dict[str, dict[str, Any]] = {
+    "name": {},
+    "text": {},
+    "number>=0": {"type": nonnegative_float},
+    "seed": {"type": seed},
+    "on/off": {"choices": ("on", "off")},
+}
 
-    controllers, planners = CONTROLLERS.names(), PLANNERS.names()
-    parser.add_argument(
-        "--controller",
-        choices=controllers,
-        metavar="NAME",
-        help=f"override the mission's controller: {_names(controllers)} "
-        "(those registered in mjswarm.control.CONTROLLERS)",
-    )
-    parser.add_argument(
-        "--planner",
-        choices=planners,
-        metavar="NAME",
-        help=f"override the mission's planner: {_names(planners)} "
-        "(those registered in mjswarm.planning.PLANNERS; none: no avoidance at all)",
-    )
-    parser.add_argument(
-        "--apf",
-        choices=FIELDS,
-        metavar="FIELD",
-        help=f"override the potential field: {_names(FIELDS)}",
-    )
+
+def override_fields() -> list[tuple[str, Option]]:
+    """The overrides every flying subcommand takes: ``(field name, its Option)``."""
+    from mjswarm.experiments.overrides import Overrides
+
+    out = []
+    for f in dataclasses.fields(Overrides):
+        opt = f.metadata["option"]
+        if opt.cli:
+            out.append((f.name, opt))
+    return out
+
+
+def add_override_options(parser: argparse.ArgumentParser) -> None:
+    """One option per field of :class:`~mjswarm.experiments.overrides.Overrides` (``--controller``,
+    ``--planner``, ``--apf``, ``--physics``, ``--turbulence``, ``--safety``, ``--airframe``,
+    ``--world``, ``--perturb``): each overrides the mission's choice."""
+    for name, opt in override_fields():
+        names = opt.choices() if opt.choices is not None else ()
+        kwargs: dict[str, Any] = dict(_KINDS[opt.kind])
+        if opt.kind == "name":
+            kwargs["choices"] = names
+        parser.add_argument(
+            "--" + name.replace("_", "-"),
+            metavar=opt.metavar,
+            help=opt.help.format(choices=_names(names)),
+            **kwargs,
+        )
+
+
+def overrides_from_args(args: argparse.Namespace) -> Overrides:
+    """The :class:`~mjswarm.experiments.overrides.Overrides` of parsed options (``--seed``
+    too, where the subcommand has it).
+
+    Raises:
+        ConfigError: a ``--world`` that is not ``FAMILY:KEY=VALUE,...``.
+    """
+    from mjswarm.experiments.overrides import Overrides
+
+    values: dict[str, Any] = {}
+    for name, opt in override_fields():
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        values[name] = value == "on" if opt.kind == "on/off" else value
+    if getattr(args, "seed", None) is not None:
+        values["seed"] = args.seed
+    return Overrides(**values)

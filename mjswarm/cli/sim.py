@@ -35,8 +35,8 @@ from pathlib import Path
 from typing import Any
 
 from mjswarm.cli import logs
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, seed
-from mjswarm.cli.options import add_override_options, add_video_options
+from mjswarm.cli.argtypes import positive_float, seed
+from mjswarm.cli.options import add_override_options, add_video_options, overrides_from_args
 from mjswarm.cli.outputs import (
     JSON_SUFFIXES,
     RECORDING_SUFFIXES,
@@ -82,39 +82,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
     add_override_options(parser)
     parser.add_argument(
-        "--physics",
-        choices=("ideal", "realistic"),
-        metavar="PRESET",
-        help="override the mission's physics.preset: ideal (the paper's rigid body) or "
-        "realistic (motor lag, drag, ground effect, downwash, Dryden turbulence of 1 m/s; "
-        "see docs/physics.md)",
-    )
-    parser.add_argument(
-        "--turbulence",
-        type=nonnegative_float,
-        metavar="SIGMA",
-        help="Dryden turbulence of this intensity [m/s] on every axis, over the mission's "
-        "physics.wind.turbulence.sigma and the preset's (1 in realistic); 0: calm air. The "
-        "wind acts through the realistic preset's aerodynamics: refused in ideal physics",
-    )
-    parser.add_argument(
-        "--safety",
-        choices=("on", "off"),
-        help="turn the safety filter on or off (default: the mission's safety.enabled, else "
-        "on for the guided planner only; see docs/safety.md)",
-    )
-    parser.add_argument(
         "--record-hz",
         type=positive_float,
         metavar="HZ",
         help="recording rate; the control rate must be a whole multiple of it "
         "(default: the control rate)",
-    )
-    parser.add_argument(
-        "--perturb",
-        type=nonnegative_float,
-        metavar="M",
-        help="move drone and obstacle starts by up to M metres (random, from --seed)",
     )
     parser.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
@@ -280,17 +252,7 @@ def run(args: argparse.Namespace) -> int:
     from mjswarm.experiments.runs import prepare
     from mjswarm.sim.simulation import Simulation
 
-    scene = prepare(
-        args.scene,
-        seed=args.seed,
-        perturb=args.perturb or 0.0,
-        controller=args.controller,
-        planner=args.planner,
-        apf=args.apf,
-        physics=args.physics,
-        turbulence=args.turbulence,
-        safety=None if args.safety is None else args.safety == "on",
-    )
+    scene = prepare(args.scene, overrides=overrides_from_args(args))
     mission = scene.mission
     duration = args.duration or mission.timing.duration
     sim = Simulation(scene)

@@ -16,6 +16,7 @@ memory (the check each run would fail).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 import time
@@ -23,8 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from mjswarm.cli import logs
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
-from mjswarm.cli.options import add_override_options
+from mjswarm.cli.argtypes import positive_float, positive_int
+from mjswarm.cli.options import add_override_options, overrides_from_args
 from mjswarm.cli.outputs import CSV_SUFFIXES, JSON_SUFFIXES, distinct, output_file
 from mjswarm.cli.signals import EXIT_SIGINT
 
@@ -71,14 +72,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "controllers and mixers in one call (needs --workers 1, the default with --batch; "
         "rows as the single runs', but wall_time)",
     )
-    parser.add_argument(
-        "--perturb",
-        type=nonnegative_float,
-        default=0.0,
-        metavar="M",
-        help="move drone and obstacle starts by up to M metres, drawn from each seed "
-        "(default 0: every seed flies the same run)",
-    )
     parser.add_argument("--duration", type=positive_float, metavar="S", help="seconds per run")
     add_override_options(parser)
     parser.add_argument("-o", "--output", metavar="CSV", help="write one row per run to CSV")
@@ -123,14 +116,19 @@ def run(args: argparse.Namespace) -> int:
         require_ray()  # a missing Ray is a one-line error before anything runs
     workers = args.workers or (1 if args.batch > 1 else cpu_count())
 
+    overrides = overrides_from_args(args)
     logs.route_mujoco_warnings()
     from mjswarm.experiments.runs import prepare
     from mjswarm.io.record import Recorder
 
-    # fail fast, once: a bad scene or a run too long to record is one error, not a row each
-    scene = prepare(args.scene, controller=args.controller, planner=args.planner, apf=args.apf)
+    # fail fast, once: a bad scene or override, or a run too long to record, is one error,
+    # not a row each (the perturbation is drawn per seed: a seed that cannot be perturbed
+    # is that seed's row)
+    scene = prepare(args.scene, overrides=dataclasses.replace(overrides, perturb=0.0))
     Recorder.for_scene(scene, duration=args.duration)
-    if not args.perturb and len(seeds) > 1:
+    world = scene.mission.source.get("world")
+    follows = isinstance(world, dict) and "seed" not in world  # a world drawn from each seed
+    if not overrides.perturb and not follows and len(seeds) > 1:
         print("mjswarm: warning: without --perturb every seed flies the same run", file=sys.stderr)
     address = None if args.ray in (None, _LOCAL_RAY) else args.ray
     progress = _Progress(len(seeds), bar=sys.stderr.isatty(), verbose=args.verbose)
@@ -140,11 +138,8 @@ def run(args: argparse.Namespace) -> int:
             args.scene,
             seeds,
             workers=workers,
-            perturb=args.perturb,
             duration=args.duration,
-            controller=args.controller,
-            planner=args.planner,
-            apf=args.apf,
+            overrides=overrides,
             use_ray=args.ray is not None,
             ray_address=address,
             on_row=progress.update,
@@ -153,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
         )
     except SweepInterrupted as stop:
         progress.close()
-        _write_outputs(args, stop.result, interrupted=True)
+        _write_outputs(args, overrides, stop.result, interrupted=True)
         where = f"; rows written to {args.output}" if args.output else ""
         print(
             f"mjswarm: interrupted: {len(stop.result.rows)} of {len(seeds)} runs finished{where}",
@@ -162,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_SIGINT
     finally:
         progress.close()
-    summary = _write_outputs(args, result, interrupted=False)
+    summary = _write_outputs(args, overrides, result, interrupted=False)
     failed = summary["failed"]
     if result.rows and failed == len(result.rows):
         first = result.rows[0]
@@ -184,17 +179,20 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_outputs(args: argparse.Namespace, result: Any, *, interrupted: bool) -> Any:
+def _write_outputs(
+    args: argparse.Namespace, overrides: Any, result: Any, *, interrupted: bool
+) -> Any:
     from mjswarm.experiments.sweep import summarize, write_rows, write_summary
 
     summary = {
         "scene": str(args.scene),
         "seeds": args.seeds.strip(),
-        "perturb": args.perturb,
+        "perturb": overrides.perturb,
         "duration": args.duration,
-        "controller": args.controller,
-        "planner": args.planner,
-        "apf": args.apf,
+        "controller": overrides.controller,
+        "planner": overrides.planner,
+        "apf": overrides.apf,
+        "overrides": overrides.given(),
         "interrupted": interrupted,
         **summarize(result),
     }

@@ -33,6 +33,7 @@ from mjswarm.envs.actions import ACTION_MODES, PolicyController
 from mjswarm.envs.observe import obs_layout, observe
 from mjswarm.envs.tasks import Task, task_from
 from mjswarm.errors import ConfigError
+from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.io.record import Recorder, Recording
 from mjswarm.planning.base import Planner
 from mjswarm.rotations import quat_to_euler
@@ -48,18 +49,28 @@ __all__ = ["GoalPlanner", "SwarmCore", "as_scene"]
 START_GAP = 0.3
 
 
-def as_scene(scene: Any) -> Scene:
-    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either."""
+def as_scene(scene: Any, overrides: Overrides | None = None) -> Scene:
+    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either,
+    with ``overrides`` (:class:`~mjswarm.experiments.overrides.Overrides`) applied."""
     if isinstance(scene, Scene):
-        return scene
-    if isinstance(scene, Mission):
-        return build_scene(scene)
-    if isinstance(scene, (str, Path)):
-        return load_scene(scene)
-    raise ConfigError(
-        f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
-        f"got {type(scene).__name__}"
-    )
+        out = scene
+    elif isinstance(scene, Mission):
+        out = build_scene(scene)
+    elif isinstance(scene, (str, Path)):
+        out = load_scene(scene)
+    else:
+        raise ConfigError(
+            f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
+            f"got {type(scene).__name__}"
+        )
+    if overrides is None:
+        return out
+    if not isinstance(overrides, Overrides):
+        raise ConfigError(
+            f"overrides: expected mjswarm.experiments.overrides.Overrides, got "
+            f"{type(overrides).__name__}"
+        )
+    return apply_overrides(out, overrides)
 
 
 class GoalPlanner:
@@ -111,12 +122,15 @@ class SwarmCore:
         max_rate, max_speed, max_offset: scales of the action modes
             (see :mod:`mjswarm.envs.actions`).
         record: record every episode in the project's schema (:meth:`recording`).
+        overrides: the run overrides of ``mjswarm sim`` (planner, physics, world, ...) applied
+            to ``scene`` (:class:`~mjswarm.experiments.overrides.Overrides`).
     """
 
     def __init__(
         self,
         scene: Any,
         *,
+        overrides: Overrides | None = None,
         task: Any = "hover",
         action: str = "rotor",
         policy_drones: Sequence[int | str] | None = None,
@@ -128,7 +142,7 @@ class SwarmCore:
         max_offset: float = 1.0,
         record: bool = False,
     ) -> None:
-        self.scene = as_scene(scene)
+        self.scene = as_scene(scene, overrides)
         self.task: Task = task_from(task)
         mission = self.scene.mission
         self.mission = mission

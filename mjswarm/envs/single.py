@@ -118,7 +118,7 @@ def formation_env(scene: Any = None, **options: Any) -> SwarmEnv:
         raise ConfigError(
             "mjswarm/Formation-v0 needs scene=: a scene .xml, a mission .yaml, a Scene or a Mission"
         )
-    scene = as_scene(scene)
+    scene = as_scene(scene, options.pop("overrides", None))
     options.setdefault("task", "formation")
     if "policy_drones" not in options:
         lead = scene.mission.drones.leader

@@ -1,18 +1,18 @@
 """Running a scene from Python: the steps the CLI takes, as library functions.
 
-:func:`prepare` loads a scene or mission, applies a seeded perturbation and the
-controller / planner / field overrides; :func:`run_metrics` flies it and returns its
+:func:`prepare` loads a scene or mission and applies a run's
+:class:`~mjswarm.experiments.overrides.Overrides` (a seeded perturbation, the controller,
+planner, field, physics, safety, airframe and world); :func:`run_metrics` flies it and returns its
 metrics (what ``mjswarm sweep`` runs in each worker).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 from typing import Any
 
-from mjswarm.scene.builder import Scene, build_scene, load_scene
-from mjswarm.scene.mission import perturbed
+from mjswarm.experiments.overrides import Overrides, apply_overrides
+from mjswarm.scene.builder import Scene, load_scene
 
 
 def prepare(
@@ -26,8 +26,13 @@ def prepare(
     physics: str | None = None,
     safety: bool | None = None,
     turbulence: float | None = None,
+    overrides: Overrides | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
+
+    ``overrides`` (:class:`~mjswarm.experiments.overrides.Overrides`) holds every override,
+    the world and the airframe included; the other keywords are its fields by name
+    (a keyword given wins over the same field of ``overrides``).
 
     Args:
         scene: scene or mission file.
@@ -43,33 +48,23 @@ def prepare(
             wind kept; 0: calm air).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
+        overrides: all of them, and ``world`` and ``airframe``.
 
     Raises:
-        ConfigError: ``planner`` is not a registered planner.
+        ConfigError: ``planner`` is not a registered planner, or another override does not
+            fit the mission.
     """
-    loaded = load_scene(scene)
-    mission = loaded.mission
-    run_seed = mission.seed if seed is None else int(seed)
-    if perturb:
-        mission = perturbed(mission, seed=run_seed, amount=perturb)
-        loaded = build_scene(mission, source=loaded.source)
-    changes: dict[str, Any] = {"seed": run_seed}
-    if controller:
-        changes["controller"] = controller
-    if planner:
-        from mjswarm.planning import PLANNERS
-
-        PLANNERS.get(planner)  # unknown: a ConfigError listing the valid names
-        changes["planner"] = planner
-    if apf:
-        changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
-    if physics or turbulence is not None:
-        from mjswarm.scene.mission import with_physics
-
-        mission = with_physics(mission, physics, turbulence=turbulence)
-    if safety is not None:
-        changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
-    return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
+    ov = (overrides or Overrides()).merged(
+        seed=seed,
+        perturb=perturb,
+        controller=controller,
+        planner=planner,
+        apf=apf,
+        physics=physics,
+        safety=safety,
+        turbulence=turbulence,
+    )
+    return apply_overrides(load_scene(scene), ov)
 
 
 def run_metrics(
@@ -81,14 +76,24 @@ def run_metrics(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    overrides: Overrides | None = None,
 ) -> dict[str, Any]:
-    """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`."""
+    """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`.
+
+    The overrides as for :func:`prepare`.
+    """
     from mjswarm.io.metrics import compute_metrics
     from mjswarm.io.record import Recorder
     from mjswarm.sim.simulation import Simulation
 
     prep = prepare(
-        scene, seed=seed, perturb=perturb, controller=controller, planner=planner, apf=apf
+        scene,
+        seed=seed,
+        perturb=perturb,
+        controller=controller,
+        planner=planner,
+        apf=apf,
+        overrides=overrides,
     )
     length = duration or prep.mission.timing.duration
     sim = Simulation(prep)

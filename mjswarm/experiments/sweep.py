@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import json
 import logging
 import math
@@ -49,6 +50,7 @@ from pathlib import Path
 from typing import Any
 
 from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.experiments.overrides import Overrides
 
 log = logging.getLogger(__name__)
 
@@ -94,19 +96,13 @@ class RunSpec:
 
     Attributes:
         scene: absolute path of the scene ``.xml`` or mission ``.yaml``.
-        perturb: largest start displacement [m] drawn from the seed (0: none).
         duration: seconds to simulate (None: the mission's).
-        controller: ``"mpc"`` / ``"baseline"`` override, or None.
-        planner: ``"paper"`` / ``"none"`` override (:data:`mjswarm.planning.PLANNERS`), or None.
-        apf: ``"improved"`` / ``"classic"`` / ``"off"`` override, or None.
+        overrides: every run's overrides (its ``seed`` replaced by each run's).
     """
 
     scene: str
-    perturb: float = 0.0
     duration: float | None = None
-    controller: str | None = None
-    planner: str | None = None
-    apf: str | None = None
+    overrides: Overrides = Overrides()
 
 
 @dataclass(frozen=True)
@@ -244,12 +240,8 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
         t0 = time.perf_counter()  # wall_time: the run itself
         metrics = run_metrics(
             spec.scene,
-            seed=seed,
-            perturb=spec.perturb,
             duration=spec.duration,
-            controller=spec.controller,
-            planner=spec.planner,
-            apf=spec.apf,
+            overrides=dataclasses.replace(spec.overrides, seed=seed),
         )
         return _row_from_metrics(seed, metrics, time.perf_counter() - t0)
     except Exception as exc:  # any failure of one run is that run's row
@@ -276,14 +268,7 @@ def run_batch(spec: RunSpec, seeds: Sequence[int]) -> list[RunRow]:
     flying: list[tuple[int, Any, Any, Any, int]] = []  # seed, sim, recorder, dt, ticks
     for seed in seeds:
         try:
-            prep = prepare(
-                spec.scene,
-                seed=seed,
-                perturb=spec.perturb,
-                controller=spec.controller,
-                planner=spec.planner,
-                apf=spec.apf,
-            )
+            prep = prepare(spec.scene, overrides=dataclasses.replace(spec.overrides, seed=seed))
             length = spec.duration or prep.mission.timing.duration
             sim = Simulation(prep)
             rec = Recorder.for_scene(prep, duration=length)
@@ -427,6 +412,7 @@ def sweep(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    overrides: Overrides | None = None,
     ray_address: str | None = None,
     use_ray: bool = False,
     on_row: OnRow | None = None,
@@ -445,6 +431,9 @@ def sweep(
         controller: controller override (``"mpc"``, ``"baseline"``) or None.
         planner: planner override (``"paper"``, ``"none"``) or None.
         apf: potential-field override (``"improved"``, ``"classic"``, ``"off"``) or None.
+        overrides: every override (:class:`~mjswarm.experiments.overrides.Overrides`; its
+            seed is each run's); ``perturb``, ``controller``, ``planner`` and ``apf``, when
+            given, win over its fields.
         use_ray: run the seeds as Ray tasks.
         ray_address: with ``use_ray``, the cluster to join (None: start a local Ray
             with ``workers`` CPUs).
@@ -477,11 +466,10 @@ def sweep(
         raise ConfigError("every seed of a sweep must be distinct")
     spec = RunSpec(
         scene=str(Path(scene).resolve()),
-        perturb=float(perturb),
         duration=duration,
-        controller=controller,
-        planner=planner,
-        apf=apf,
+        overrides=(overrides or Overrides()).merged(
+            perturb=float(perturb), controller=controller, planner=planner, apf=apf
+        ),
     )
     task = run_one if run is None else run
     rows: dict[int, RunRow] = {}

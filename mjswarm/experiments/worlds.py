@@ -1,21 +1,16 @@
-"""Seeded worlds to fly through: forests, city blocks, walls, poles, rocks, random spheres.
+"""Seeded benchmark worlds: a formation flies through a band of forest, city, wall, poles,
+rocks or spheres to a target beyond it.
 
-Each family is a function ``family(seed, **options) -> mission mapping`` (the
-mapping a mission ``.yaml`` holds; :func:`mjswarm.mission_from_dict` validates it),
-registered in :data:`WORLDS`. The same seed gives the same world. A formation flies
-from south of an obstacle band to a target north of it:
-
-- ``forest``: full-height cylindrical trunks, at least ``min_gap`` metres of free air
-  between trunk surfaces (the spacing rule of EGO-Swarm's and Swarm-Formation's
-  forests), placed by rejection sampling;
-- ``city``: box buildings on a grid of blocks separated by streets of random width;
-- ``wall``: one wall across the band with a single gap of a given width;
-- ``capsules``: tilted poles (capsules planted in the ground, each leaning its own way
-  by a random tilt), at least ``min_gap`` metres apart seen from above;
-- ``rocks``: convex boulders (``mesh`` obstacles, each the hull of random points about
-  an ellipsoid, randomly turned), their points inline in the mission (``parts``), so
-  the mission needs no mesh file;
-- ``spheres``: random spheres at the flight altitude, static or moving.
+The families themselves (what each places, its parameters) are
+:mod:`mjswarm.world.families`, registered in
+:data:`~mjswarm.world.families.WORLD_FAMILIES`; this module puts one in a benchmark mission:
+``family(seed, **options) -> mission mapping`` (the mapping a mission ``.yaml`` holds;
+:func:`mjswarm.mission_from_dict` validates it), the band :data:`BAND_X` by :data:`BAND_Y`
+with 25 m of open arena beside it, the formation 10 m south of it and the target 15 m
+north. The same seed gives the same world. :data:`WORLDS` holds every registered family
+as such a maker, a user's own included. A mission names a family itself in its
+``world:`` section (docs/missions.md), which fills the space between its own starts and
+its target.
 
 :func:`as_spheres` turns any world into "the same layout made of spheres": every
 obstacle becomes a sphere at the flight altitude above the obstacle's centre, of the
@@ -26,20 +21,33 @@ above, as turned, from the shape's own ``outline``), the kind of world the paper
 from __future__ import annotations
 
 import copy
-import math
-from collections.abc import Callable
+import dataclasses
+import functools
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
 
-from mjswarm.registry import Registry
+from mjswarm.settings import settings_from_mapping
+from mjswarm.world.families import WORLD_FAMILIES, Band
+from mjswarm.world.families import segment_gap as _segment_gap  # noqa: F401 (the old name)
 
-__all__ = ["WORLDS", "as_spheres", "capsules", "city", "forest", "rocks", "spheres", "wall"]
+__all__ = [
+    "BAND_X",
+    "BAND_Y",
+    "CLASSIC",
+    "WORLDS",
+    "as_spheres",
+    "capsules",
+    "city",
+    "forest",
+    "rocks",
+    "spheres",
+    "wall",
+    "world_mission",
+]
 
 Mission = dict[str, Any]
-
-#: World families by name: ``WORLDS.get("forest")(seed, trunks=40)``.
-WORLDS: Registry[Callable[..., Mission]] = Registry("world family")
 
 BAND_Y = (15.0, 65.0)  # the obstacle band [m] along the flight direction (y)
 BAND_X = (-15.0, 15.0)  # and across it
@@ -85,347 +93,131 @@ def _base(
     }
 
 
-def _common(options: dict[str, Any]) -> dict[str, Any]:
-    out = {
-        "drones": 4,
-        "spacing": 3.0,
-        "altitude": 4.0,
-        "speed": 2.0,
-        "duration": 90.0,
-        "shape": "square",
-    }
-    unknown = sorted(set(options) - set(out))
-    if unknown:
-        raise TypeError(f"unknown world option(s): {', '.join(unknown)}")
-    out.update(options)
-    return out
+_FORMATION = {
+    "drones": 4,
+    "spacing": 3.0,
+    "altitude": 4.0,
+    "speed": 2.0,
+    "duration": 90.0,
+    "shape": "square",
+}
+
+#: Each family's parameters in these benchmark worlds, where they differ from the
+#: family's own defaults (:mod:`mjswarm.world.families`): counts, not densities, and the
+#: heights the tables of docs/results.md were flown with.
+CLASSIC: dict[str, dict[str, Any]] = {
+    "forest": {"trunks": 30, "height": 30.0},
+    "wall": {"height": 20.0, "overhang": 20.0},
+    "spheres": {"count": 20},
+    "capsules": {"count": 25},
+    "rocks": {"count": 20},
+}
 
 
-@WORLDS.register("forest")
-def forest(
-    seed: int,
-    *,
-    trunks: int = 30,
-    radius: tuple[float, float] = (0.15, 0.4),
-    min_gap: float = 1.2,
-    height: float = 30.0,
-    **options: Any,
-) -> Mission:
-    """Full-height trunks (cylinders from the ground to ``height``) in the band.
+def world_mission(family: str, seed: int, **options: Any) -> Mission:
+    """The benchmark mission of ``family``: a formation south of the band, a target north.
 
     Args:
-        seed: the world's seed.
-        trunks: how many trunks to place (fewer when the spacing rule cannot fit them;
-            the mission's ``description`` says how many were placed).
-        radius: range of trunk radii [m].
-        min_gap: least free distance between two trunk surfaces [m].
-        height: trunk height [m].
-        options: formation and flight (``drones``, ``spacing``, ``altitude``, ``speed``,
+        family: a name in :data:`~mjswarm.world.families.WORLD_FAMILIES`.
+        seed: the world's seed (the same seed, the same world).
+        options: the family's parameters (its ``params`` dataclass's fields) and the
+            formation and flight (``drones``, ``spacing``, ``altitude``, ``speed``,
             ``duration``, ``shape``).
+
+    Raises:
+        TypeError: an option that is neither.
     """
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"forest_{trunks}_{seed}", seed, **o)
-    placed: list[tuple[float, float, float]] = []
-    for _ in range(200 * trunks):
-        if len(placed) == trunks:
-            break
-        r = float(rng.uniform(*radius))
-        x, y = float(rng.uniform(*BAND_X)), float(rng.uniform(*BAND_Y))
-        if all(math.hypot(x - px, y - py) - r - pr >= min_gap for px, py, pr in placed):
-            placed.append((x, y, r))
-    mission["obstacles"] = [
-        {"shape": "cylinder", "radius": r, "half_height": height / 2, "pos": [x, y, height / 2]}
-        for x, y, r in placed
-    ]
-    area = (BAND_X[1] - BAND_X[0]) * (BAND_Y[1] - BAND_Y[0])
-    mission["description"] = (
-        f"{len(placed)} trunks, {len(placed) / area:.3f} per m^2, >= {min_gap} m between surfaces"
-    )
-    return mission
-
-
-@WORLDS.register("city")
-def city(
-    seed: int,
-    *,
-    street: tuple[float, float] = (6.0, 10.0),
-    block: tuple[float, float] = (4.0, 10.0),
-    height: tuple[float, float] = (8.0, 30.0),
-    **options: Any,
-) -> Mission:
-    """Box buildings on a grid of blocks, streets of random width between them.
-
-    Args:
-        seed: the world's seed.
-        street: range of street widths [m] (each street its own).
-        block: range of building footprints' edge lengths [m].
-        height: range of building heights [m].
-        options: formation and flight, as for :func:`forest`.
-    """
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"city_{seed}", seed, **o)
-
-    def cuts(lo: float, hi: float) -> list[tuple[float, float]]:
-        """Blocks along one axis, separated by streets; the first street is at ``lo``."""
-        out: list[tuple[float, float]] = []
-        at = lo + float(rng.uniform(*street)) / 2
-        while True:
-            size = float(rng.uniform(*block))
-            if at + size > hi:
-                return out
-            out.append((at, at + size))
-            at += size + float(rng.uniform(*street))
-
-    obstacles = []
-    for x0, x1 in cuts(*BAND_X):
-        for y0, y1 in cuts(*BAND_Y):
-            h = float(rng.uniform(*height))
-            obstacles.append(
-                {
-                    "shape": "box",
-                    "half_size": [(x1 - x0) / 2, (y1 - y0) / 2, h / 2],
-                    "pos": [(x0 + x1) / 2, (y0 + y1) / 2, h / 2],
-                }
-            )
-    mission["obstacles"] = obstacles
-    mission["description"] = f"{len(obstacles)} buildings, streets {street[0]}-{street[1]} m"
-    return mission
-
-
-@WORLDS.register("wall")
-def wall(
-    seed: int,
-    *,
-    gap: float = 5.0,
-    thickness: float = 0.5,
-    height: float = 20.0,
-    **options: Any,
-) -> Mission:
-    """One wall across the band at mid-band, with one gap of ``gap`` metres.
-
-    The gap's position across the band is drawn from the seed.
-
-    Args:
-        seed: the world's seed.
-        gap: width of the opening [m].
-        thickness: wall thickness [m].
-        height: wall height [m].
-        options: formation and flight, as for :func:`forest`.
-    """
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"wall_{gap:g}_{seed}", seed, **o)
-    y = 0.5 * (BAND_Y[0] + BAND_Y[1])
-    left, right = BAND_X[0] - 20.0, BAND_X[1] + 20.0
-    centre = float(rng.uniform(BAND_X[0] / 2, BAND_X[1] / 2))
-    pieces = [(left, centre - gap / 2), (centre + gap / 2, right)]
-    mission["obstacles"] = [
-        {
-            "shape": "box",
-            "half_size": [(x1 - x0) / 2, thickness / 2, height / 2],
-            "pos": [(x0 + x1) / 2, y, height / 2],
-        }
-        for x0, x1 in pieces
-    ]
-    mission["description"] = f"a wall with one {gap:g} m gap centred at x = {centre:.2f} m"
-    return mission
-
-
-@WORLDS.register("spheres")
-def spheres(
-    seed: int,
-    *,
-    count: int = 20,
-    radius: tuple[float, float] = (1.0, 2.0),
-    moving: bool = False,
-    speed_range: tuple[float, float] = (0.5, 1.5),
-    **options: Any,
-) -> Mission:
-    """Random spheres at the flight altitude, static or moving (reflected in the band).
-
-    Args:
-        seed: the world's seed.
-        count: number of spheres.
-        radius: range of radii [m].
-        moving: constant-velocity spheres, reflected at the band's edges.
-        speed_range: range of their speeds [m/s].
-        options: formation and flight, as for :func:`forest`.
-    """
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"spheres_{count}_{'moving' if moving else 'static'}_{seed}", seed, **o)
-    z = o["altitude"]
-    obstacles = []
-    for _ in range(count):
-        r = float(rng.uniform(*radius))
-        ob: dict[str, Any] = {
-            "radius": r,
-            "pos": [float(rng.uniform(*BAND_X)), float(rng.uniform(*BAND_Y)), z],
-        }
-        if moving:
-            v = float(rng.uniform(*speed_range))
-            heading = float(rng.uniform(0.0, 2.0 * np.pi))
-            ob["motion"] = {
-                "type": "linear",
-                "velocity": [v * math.cos(heading), v * math.sin(heading), 0.0],
-                "lower": [BAND_X[0], BAND_Y[0], z - 0.5],
-                "upper": [BAND_X[1], BAND_Y[1], z + 0.5],
-            }
-        obstacles.append(ob)
-    mission["obstacles"] = obstacles
-    return mission
-
-
-@WORLDS.register("capsules")
-def capsules(
-    seed: int,
-    *,
-    count: int = 25,
-    radius: tuple[float, float] = (0.2, 0.5),
-    length: tuple[float, float] = (8.0, 16.0),
-    tilt_deg: tuple[float, float] = (10.0, 40.0),
-    min_gap: float = 1.2,
-    **options: Any,
-) -> Mission:
-    """Tilted poles: capsules planted in the ground, each leaning its own way.
-
-    Each pole is a capsule of a random radius and length (end to end of its axis),
-    tilted from the vertical by a random angle towards a random heading
-    (``euler_deg: [0, tilt, heading]``), its lower axis end on the ground. Seen from
-    above, the shadows of any two poles' axes keep ``min_gap`` metres of free air
-    between their surfaces (a bound on the free distance in space too).
-
-    Args:
-        seed: the world's seed.
-        count: how many poles to place (fewer when the spacing rule cannot fit them).
-        radius: range of pole radii [m].
-        length: range of axis lengths [m].
-        tilt_deg: range of tilts from the vertical [deg].
-        min_gap: least free distance between two poles [m].
-        options: formation and flight, as for :func:`forest`.
-    """
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"capsules_{count}_{seed}", seed, **o)
-    placed: list[dict[str, Any]] = []
-    shadows: list[tuple[np.ndarray, np.ndarray, float]] = []
-    for _ in range(200 * count):
-        if len(placed) == count:
-            break
-        r = float(rng.uniform(*radius))
-        half = 0.5 * float(rng.uniform(*length))
-        tilt = float(rng.uniform(*tilt_deg))
-        heading = float(rng.uniform(-180.0, 180.0))
-        axis = _pole_axis(tilt, heading)
-        foot = np.array([rng.uniform(*BAND_X), rng.uniform(*BAND_Y), 0.0])
-        centre = foot + half * axis
-        a, b = foot[:2], (foot + 2 * half * axis)[:2]
-        if all(_segment_gap(a, b, p, q) - r - pr >= min_gap for p, q, pr in shadows):
-            shadows.append((a, b, r))
-            placed.append(
-                {
-                    "shape": "capsule",
-                    "radius": round(r, 4),
-                    "half_height": round(half, 4),
-                    "euler_deg": [0.0, round(tilt, 3), round(heading, 3)],
-                    "pos": [round(float(x), 4) for x in centre],
-                }
-            )
-    mission["obstacles"] = placed
-    mission["description"] = (
-        f"{len(placed)} poles tilted {tilt_deg[0]:g}-{tilt_deg[1]:g} deg, >= {min_gap} m apart"
-    )
-    return mission
-
-
-def _pole_axis(tilt_deg: float, heading_deg: float) -> np.ndarray:
-    """The unit axis of a capsule turned by ``euler_deg: [0, tilt, heading]``."""
-    t, h = math.radians(tilt_deg), math.radians(heading_deg)
-    return np.array([math.sin(t) * math.cos(h), math.sin(t) * math.sin(h), math.cos(t)])
-
-
-def _segment_gap(a: np.ndarray, b: np.ndarray, p: np.ndarray, q: np.ndarray) -> float:
-    """Distance [m] between the 2-D segments ``ab`` and ``pq`` (0 when they cross)."""
-
-    def point_segment(x: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> float:
-        d = s1 - s0
-        t = float(np.clip(np.dot(x - s0, d) / max(float(np.dot(d, d)), 1e-300), 0.0, 1.0))
-        return float(np.linalg.norm(x - (s0 + t * d)))
-
-    def cross(o: np.ndarray, u: np.ndarray, v: np.ndarray) -> float:
-        return float((u[0] - o[0]) * (v[1] - o[1]) - (u[1] - o[1]) * (v[0] - o[0]))
-
-    d1, d2 = cross(p, q, a), cross(p, q, b)
-    d3, d4 = cross(a, b, p), cross(a, b, q)
-    if d1 * d2 < 0 and d3 * d4 < 0:
-        return 0.0
-    return min(
-        point_segment(a, p, q),
-        point_segment(b, p, q),
-        point_segment(p, a, b),
-        point_segment(q, a, b),
-    )
-
-
-@WORLDS.register("rocks")
-def rocks(
-    seed: int,
-    *,
-    count: int = 20,
-    size: tuple[float, float] = (1.0, 3.0),
-    points: int = 24,
-    min_gap: float = 1.5,
-    **options: Any,
-) -> Mission:
-    """Convex boulders: ``mesh`` obstacles, each the hull of random points, randomly turned.
-
-    A rock's points lie on an ellipsoid of random semi-axes in ``size``, pushed in or out
-    by up to 15 %; its hull is the rock (one convex part, given inline as ``parts``, so
-    the mission needs no file). Centres lie in the band at heights from the ground to
-    the flight altitude; any two rocks' bounding spheres keep ``min_gap`` metres apart.
-
-    Args:
-        seed: the world's seed.
-        count: how many rocks to place (fewer when the spacing rule cannot fit them).
-        size: range of the semi-axes [m].
-        points: points per rock (>= 8).
-        min_gap: least distance between two rocks' bounding spheres [m].
-        options: formation and flight, as for :func:`forest`.
-    """
-    if points < 8:
-        raise TypeError(f"rocks: points must be >= 8, got {points}")
-    o = _common(options)
-    rng = np.random.default_rng(seed)
-    mission = _base(f"rocks_{count}_{seed}", seed, **o)
-    placed: list[tuple[np.ndarray, float]] = []
-    obstacles: list[dict[str, Any]] = []
-    for _ in range(200 * count):
-        if len(obstacles) == count:
-            break
-        axes = rng.uniform(*size, size=3)
-        u = rng.normal(size=(points, 3))
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        pts = np.round(u * axes * rng.uniform(0.85, 1.15, size=(points, 1)), 4)
-        bound = float(np.linalg.norm(pts, axis=1).max())
-        centre = np.array(
-            [rng.uniform(*BAND_X), rng.uniform(*BAND_Y), rng.uniform(0.0, o["altitude"])]
+    kind = WORLD_FAMILIES.get(family)
+    own = [f.name for f in dataclasses.fields(kind.params)]
+    unknown = sorted(set(options) - set(own) - set(_FORMATION))
+    if unknown:
+        raise TypeError(
+            f"unknown world option(s): {', '.join(unknown)}; valid: "
+            f"{', '.join([*own, *_FORMATION])}"
         )
-        euler = rng.uniform(-180.0, 180.0, size=3) * np.array([1.0, 0.5, 1.0])
-        if all(np.linalg.norm(centre - c) - bound - b >= min_gap for c, b in placed):
-            placed.append((centre, bound))
-            obstacles.append(
-                {
-                    "shape": "mesh",
-                    "parts": [pts.tolist()],
-                    "euler_deg": [round(float(x), 3) for x in euler],
-                    "pos": [round(float(x), 4) for x in centre],
-                }
-            )
-    mission["obstacles"] = obstacles
-    mission["description"] = f"{len(obstacles)} convex rocks of {size[0]:g}-{size[1]:g} m"
+    o = {**_FORMATION, **{k: v for k, v in options.items() if k in _FORMATION}}
+    given = {k: v for k, v in options.items() if k in own}
+    classic = dict(CLASSIC.get(family, {}))
+    if "density" in given:  # a density asked for: no classic count
+        classic = {k: v for k, v in classic.items() if k not in ("trunks", "count")}
+    params: Any = settings_from_mapping(kind.params, {**classic, **given}, family)
+    rng = np.random.default_rng(seed)
+    band = Band(across=BAND_X, along=BAND_Y, altitude=float(o["altitude"]), ceiling=40.0)
+    filled = kind.fill(rng, band, params)
+    mission = _base(_name(family, seed, params), seed, **o)
+    mission["obstacles"] = filled.obstacles
+    if filled.description:
+        mission["description"] = filled.description
     return mission
+
+
+def _name(family: str, seed: int, params: Any) -> str:
+    """The mission's name: the family, its count (or gap, or motion) and the seed."""
+    count = getattr(params, "trunks" if family == "forest" else "count", None)
+    count = f"d{params.density:g}" if count is None and hasattr(params, "density") else count
+    if family == "forest":
+        return f"forest_{count}_{seed}"
+    if family == "wall":
+        return f"wall_{params.gap:g}_{seed}"
+    if family == "spheres":
+        return f"spheres_{count}_{'moving' if params.moving else 'static'}_{seed}"
+    if family in ("capsules", "rocks"):
+        return f"{family}_{count}_{seed}"
+    return f"{family}_{seed}"
+
+
+class _Missions:
+    """:data:`~mjswarm.world.families.WORLD_FAMILIES` as benchmark-mission makers, by name."""
+
+    def get(self, name: str) -> Callable[..., Mission]:
+        """``(seed, **options) -> mission mapping`` of family ``name`` (:func:`world_mission`)."""
+        WORLD_FAMILIES.get(name)  # unknown: a ConfigError listing the valid names
+        return functools.partial(world_mission, name)
+
+    def names(self) -> tuple[str, ...]:
+        return WORLD_FAMILIES.names()
+
+    def __contains__(self, name: object) -> bool:
+        return name in WORLD_FAMILIES
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(WORLD_FAMILIES.names())
+
+
+#: World families by name as benchmark missions: ``WORLDS.get("forest")(seed, trunks=40)``
+#: (the names are those of :data:`~mjswarm.world.families.WORLD_FAMILIES`, where a family is
+#: registered).
+WORLDS = _Missions()
+
+
+def forest(seed: int, **options: Any) -> Mission:
+    """The ``forest`` benchmark mission (:class:`~mjswarm.world.families.ForestParams`)."""
+    return world_mission("forest", seed, **options)
+
+
+def city(seed: int, **options: Any) -> Mission:
+    """The ``city`` benchmark mission (:class:`~mjswarm.world.families.CityParams`)."""
+    return world_mission("city", seed, **options)
+
+
+def wall(seed: int, **options: Any) -> Mission:
+    """The ``wall`` benchmark mission (:class:`~mjswarm.world.families.WallParams`)."""
+    return world_mission("wall", seed, **options)
+
+
+def spheres(seed: int, **options: Any) -> Mission:
+    """The ``spheres`` benchmark mission (:class:`~mjswarm.world.families.SpheresParams`)."""
+    return world_mission("spheres", seed, **options)
+
+
+def capsules(seed: int, **options: Any) -> Mission:
+    """The ``capsules`` benchmark mission (:class:`~mjswarm.world.families.CapsulesParams`)."""
+    return world_mission("capsules", seed, **options)
+
+
+def rocks(seed: int, **options: Any) -> Mission:
+    """The ``rocks`` benchmark mission (:class:`~mjswarm.world.families.RocksParams`)."""
+    return world_mission("rocks", seed, **options)
 
 
 def as_spheres(mission: Mission) -> Mission:

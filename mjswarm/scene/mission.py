@@ -3,7 +3,9 @@
 A mission is a YAML mapping (see ``docs/missions.md`` and ``scenes/*.yaml``)
 with the sections ``name``, ``description``, ``seed``, ``timing``, ``arena``,
 ``drones``, ``formation``, ``leader``, ``target``, ``obstacles``,
-``controller``, ``apf``, ``planner``, ``physics`` and ``render``.
+``controller``, ``apf``, ``planner``, ``physics``, ``render`` and ``world`` (a seeded
+world family, :data:`~mjswarm.world.families.WORLD_FAMILIES`, filling the space between the
+starts and the target).
 :func:`load_mission` reads and validates all of it strictly, when it is loaded:
 an unknown key, a wrong type, a NaN or a negative size is an error that names
 the file, the section and the key. Every section becomes a typed value: the
@@ -48,12 +50,14 @@ from mjswarm.vehicle.airframe import (
     AirframeSource,
     airframe_file,
     apf_defaults_of,
+    check_airframe,
     embedded_airframe,
     registered_airframe,
 )
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
 from mjswarm.vehicle.physics import PRESETS, PhysicsSettings, physics_settings
+from mjswarm.world.families import WORLD_FAMILIES, Band
 from mjswarm.world.motions import MOTIONS, Motion, MotionContext, StaticMotion
 from mjswarm.world.shapes import SHAPES, Shape
 
@@ -68,6 +72,7 @@ __all__ = [
     "RenderSpec",
     "Target",
     "Timing",
+    "World",
     "load_mission",
     "mission_from_dict",
     "mission_from_json",
@@ -306,6 +311,37 @@ class RenderSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class World:
+    """A mission's ``world:``: a seeded family's obstacles between the starts and the target.
+
+    Attributes:
+        family: the family's registered name (:data:`~mjswarm.world.families.WORLD_FAMILIES`).
+        seed: the world's seed (``world.seed``, default the mission's).
+        clear: free air kept between an obstacle's surface and a drone's collision sphere
+            at every start and at the goal [m] (``world.clear``).
+        params: the family's parameters (an instance of its ``params`` dataclass).
+        band: where the family placed them.
+        obstacles: the mappings it placed, appended to the mission's own ``obstacles``.
+        shapes: the same, parsed (named ``obstacle0`` ... here: see :meth:`parsed`).
+    """
+
+    family: str
+    seed: int
+    clear: float
+    params: Any
+    band: Band
+    obstacles: tuple[Mapping[str, Any], ...]
+    shapes: tuple[Obstacle, ...] = ()
+
+    def parsed(self, first: int) -> tuple[Obstacle, ...]:
+        """The world's obstacles named on from ``obstacle{first}`` (their own names kept)."""
+        return tuple(
+            dataclasses.replace(ob, name=str(item.get("name", f"obstacle{first + k}")))
+            for k, (ob, item) in enumerate(zip(self.shapes, self.obstacles))
+        )
+
+
+@dataclass(frozen=True, eq=False)
 class Mission:
     """A whole validated mission; ``source`` is the mapping it was read from.
 
@@ -327,6 +363,7 @@ class Mission:
         safety: the safety filter's settings (``safety``; on by default for ``guided``).
         physics: motors, aerodynamics and wind (``physics.preset``, ``physics.motors``,
             ``physics.aero``, ``physics.wind``; see :mod:`mjswarm.vehicle.physics`).
+        world: the ``world:`` section, its obstacles the last of ``obstacles`` (None: none).
     """
 
     name: str
@@ -353,6 +390,7 @@ class Mission:
     crash: CrashSettings = CrashSettings()
     physics: PhysicsSettings = PhysicsSettings()
     safety: SafetySettings = SafetySettings()
+    world: World | None = None
 
     def to_json(self) -> str:
         """The source mapping as compact, key-sorted JSON (embedded in scenes)."""
@@ -422,7 +460,12 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     if target is None:
         root.raw("target", None)
     leader = _leader(root.section("leader"), drones, has_target=target is not None)
-    obstacles, inline = _obstacles(root.raw("obstacles", []), arena, base)
+    own = root.raw("obstacles", [])
+    obstacles, inline = _obstacles(own, arena, base)
+    world = None
+    if root.has("world"):
+        world = _world(root.section("world"), seed, arena, drones, formation, target)
+        obstacles = _unique_names(obstacles + world.parsed(len(obstacles)))
     controller, controller_settings = _controller(root.section("controller"))
     apf_settings = _apf(root.raw("apf", None), _swarm_apf_defaults(drones))
     if leader.speed > apf_settings.max_speed:
@@ -474,6 +517,112 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         crash=crash,
         physics=physics_settings,
         safety=safety,
+        world=world,
+    )
+
+
+#: ``world:`` keys of every family (the rest are the family's parameters)
+WORLD_KEYS = ("family", "seed", "clear")
+
+
+def _world(
+    s: Section,
+    seed: int,
+    arena: Arena,
+    drones: Drones,
+    formation: FormationSpec,
+    target: Target | None,
+) -> World:
+    """``world:``: the family's obstacles in the slab of the arena between starts and goal.
+
+    The band runs along the world axis nearest the leader's line to the target, across the
+    whole arena, from the starts' front to the goal's back, ``clear`` plus the drones'
+    collision radius short of each (the goal: the formation's slots about the target in
+    any heading, a sphere of its largest offset). An obstacle whose exact surface is closer
+    than that to any start, to that goal sphere or to a ``formation.expected_final``
+    position is drawn again (or, in a family that does not draw again, left out).
+    """
+    family = s.string("family", choices=WORLD_FAMILIES.names())
+    kind = WORLD_FAMILIES.get(family)
+    own = [f.name for f in dataclasses.fields(kind.params) if f.init]
+    for key in s.data:
+        if key not in (*WORLD_KEYS, *own):
+            raise ConfigError(
+                f"world.{key}: unknown key for family {family!r}; valid keys here: "
+                f"{', '.join([*WORLD_KEYS, *own])}"
+            )
+    world_seed = s.integer("seed", seed, minimum=0)
+    clear = s.number("clear", 1.0, minimum=0.0)
+    params: Any = settings_from_mapping(
+        kind.params, {k: s.raw(k) for k in own if s.has(k)}, "world"
+    )
+    s.done()
+    if target is None:
+        raise ConfigError(
+            "world: a world fills the space between the starts and the target: give a target"
+        )
+    radius = max(check_airframe(src.text, src.where).collision_radius for src, _ in drones.groups)
+    margin = float(radius) + clear
+    start, goal = drones.start, target.pos
+    reach = float(np.max(np.linalg.norm(formation.offsets, axis=1)))
+    line = goal[:2] - start[drones.leader, :2]
+    axis = int(np.argmax(np.abs(line)))
+    if line[axis] == 0.0:
+        raise ConfigError("world: the target is above the leader's start: no space between")
+    yaw = {(1, 1): 0, (1, -1): 180, (0, 1): -90, (0, -1): 90}[(axis, int(np.sign(line[axis])))]
+    probe = Band(across=(0.0, 1.0), along=(0.0, 1.0), yaw_deg=yaw)
+
+    def local(xy: np.ndarray) -> np.ndarray:
+        """``(P, 2)`` band coordinates ``(u, v)`` of world ``(P, 2)`` points."""
+        e_u, e_v = np.array(probe.xy(1.0, 0.0)), np.array(probe.xy(0.0, 1.0))
+        return np.stack([xy @ e_u, xy @ e_v], axis=1)
+
+    lo, hi = arena.lower, arena.upper
+    u = local(np.array([[lo[0], lo[1]], [lo[0], hi[1]], [hi[0], lo[1]], [hi[0], hi[1]]]))[:, 0]
+    begin = float(np.max(local(start[:, :2])[:, 1])) + margin
+    end = float(local(goal[None, :2])[0, 1]) - reach - margin
+    if end <= begin:
+        raise ConfigError(
+            f"world: the starts and the target leave no room for a world: the band from "
+            f"{margin:g} m past the starts to {margin:g} m before the goal's slots is empty "
+            "(lower world.clear or move the target away)"
+        )
+    expected = formation.expected_final
+    points = start if expected is None else np.concatenate([start, expected])
+
+    # id of a mapping asked about -> (the mapping, held so that its id stays its own; its
+    # obstacle): each is parsed once
+    parsed: dict[int, tuple[Mapping[str, Any], Obstacle]] = {}
+
+    def obstacle(item: Mapping[str, Any]) -> Obstacle:
+        if id(item) not in parsed:
+            parsed[id(item)] = (item, _obstacles([dict(item)], arena, None)[0][0])
+        return parsed[id(item)][1]
+
+    def keeps(item: Mapping[str, Any]) -> bool:
+        ob = obstacle(item)
+        return bool(
+            ob.distance(points).min() >= margin and ob.distance(goal[None])[0] >= margin + reach
+        )
+
+    band = Band(
+        across=(float(u.min()), float(u.max())),
+        along=(begin, end),
+        yaw_deg=yaw,
+        altitude=float(start[drones.leader, 2]),
+        floor=float(arena.lower[2]),
+        ceiling=float(arena.upper[2]),
+        clear=keeps,
+    )
+    filled = kind.fill(np.random.default_rng(world_seed), band, params)
+    return World(
+        family=family,
+        seed=world_seed,
+        clear=clear,
+        params=params,
+        band=band,
+        obstacles=tuple(_plain(ob) for ob in filled.obstacles),
+        shapes=tuple(obstacle(ob) for ob in filled.obstacles),
     )
 
 
@@ -894,11 +1043,17 @@ def _obstacles(
         out.append(
             Obstacle(name=name, shape=shape, geometry=geometry, pos=pos, motion=motion, quat=quat)
         )
-    names = [o.name for o in out]
-    dup = sorted({x for x in names if names.count(x) > 1})
-    if dup:
-        raise ConfigError(f"obstacles: duplicate name {dup[0]!r}")
-    return tuple(out), inline
+    return _unique_names(tuple(out)), inline
+
+
+def _unique_names(obstacles: tuple[Obstacle, ...]) -> tuple[Obstacle, ...]:
+    """``obstacles``, refused when two share a name."""
+    seen: set[str] = set()
+    for ob in obstacles:
+        if ob.name in seen:
+            raise ConfigError(f"obstacles: duplicate name {ob.name!r}")
+        seen.add(ob.name)
+    return obstacles
 
 
 def _with_inline(source: Any, inline: dict[int, dict[str, Any]]) -> Any:
@@ -968,6 +1123,9 @@ def perturbed(
         raise ConfigError(f"perturbation must be a finite distance >= 0 m, got {amount}")
     rng = np.random.default_rng(seed)
     source = json.loads(json.dumps(mission.source))
+    if mission.world is not None:  # its obstacles move like the others: written out
+        source["obstacles"] = [*source.get("obstacles", []), *_plain(mission.world.obstacles)]
+        del source["world"]
 
     def disc(k: int) -> np.ndarray:
         r = amount * np.sqrt(rng.uniform(0.0, 1.0, k))
