@@ -59,12 +59,15 @@ _LAZY: dict[str, str] = {
     "LEADER_PATHS": "mjswarm.planning.paths",
     "MOTIONS": "mjswarm.world.motions",
     "SHAPES": "mjswarm.world.shapes",
+    "WORLD_FAMILIES": "mjswarm.world.families",
     "Registry": "mjswarm.registry",
     # recordings and metrics
     "Recorder": "mjswarm.io.record",
     "Recording": "mjswarm.io.record",
     "load_recording": "mjswarm.io.record",
     "compute_metrics": "mjswarm.io.metrics",
+    # runs
+    "Overrides": "mjswarm.experiments.overrides",
 }
 
 __all__ = [
@@ -103,11 +106,13 @@ __all__ = [
     "LEADER_PATHS",
     "MOTIONS",
     "SHAPES",
+    "WORLD_FAMILIES",
     "Registry",
     "Recorder",
     "Recording",
     "load_recording",
     "compute_metrics",
+    "Overrides",
 ]
 
 
@@ -127,6 +132,7 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:
     from mjswarm.control import CONTROLLERS, ControllerType
     from mjswarm.control.base import Controller
+    from mjswarm.experiments.overrides import Overrides
     from mjswarm.io.metrics import compute_metrics
     from mjswarm.io.record import Recorder, Recording, load_recording
     from mjswarm.planning import PLANNERS, PlannerType
@@ -140,5 +146,6 @@ if TYPE_CHECKING:
     from mjswarm.state import DroneState, Reference, WorldState
     from mjswarm.vehicle.airframe import AIRFRAMES, Airframe
     from mjswarm.vehicle.forces import FORCES, Force, ForceContext, SubstepState
+    from mjswarm.world.families import WORLD_FAMILIES
     from mjswarm.world.motions import MOTIONS
     from mjswarm.world.shapes import SHAPES

@@ -168,3 +168,17 @@ def test_the_envs_take_the_same_overrides(tiny_yaml: Path) -> None:
     gym = mjswarm.envs.formation_env(tiny_yaml, overrides=Overrides(apf="off"))
     assert gym.core.mission.apf_settings.field == "off"
     gym.close()
+
+
+def test_world_text_reads_numbers_words_and_ranges() -> None:
+    got = world_from_text(" forest : density=1e-3, moving=off ,radius=0.2:0.5,trunks=4,seed=3")
+    assert got == {
+        "family": "forest",
+        "density": 0.001,
+        "moving": False,
+        "radius": [0.2, 0.5],
+        "trunks": 4,
+        "seed": 3,
+    }
+    assert isinstance(got["trunks"], int) and isinstance(got["density"], float)
+    assert world_from_text("wall") == {"family": "wall"}

@@ -264,3 +264,19 @@ def test_a_world_needs_a_target() -> None:
     data["leader"] = {"path": "hover"}
     with pytest.raises(ConfigError, match="give a target"):
         mission_from_dict(data)
+
+
+def test_a_perturbed_forest_keeps_its_starts_clear_of_the_trunks(tmp_path: Path) -> None:
+    # full-height trunks: their bounding spheres (20 m) would cover every start; the
+    # perturbation keeps 1 m from their exact surfaces instead, checked here by hand
+    path = tmp_path / "m.yaml"
+    data = _square({"family": "forest", "density": 0.1, "clear": 0.0})
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    for seed in range(3):
+        m = prepare(path, perturb=1.0, seed=seed).mission
+        trunks = [o for o in m.obstacles if o.shape == "cylinder"]
+        assert len(trunks) > 100
+        for ob in trunks:
+            r = ob.size[0]  # a cylinder's [radius, half-height]
+            gap = np.hypot(*(m.drones.start[:, :2] - ob.pos[:2]).T) - r
+            assert gap.min() >= 1.0

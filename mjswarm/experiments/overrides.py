@@ -242,15 +242,15 @@ class Overrides:
 def world_from_text(text: str) -> dict[str, Any]:
     """A ``world:`` mapping from ``FAMILY`` or ``FAMILY:KEY=VALUE,KEY=VALUE``.
 
-    A value is read as YAML reads it (``0.12``, ``3``, ``true``); ``LOW:HIGH`` is a range
-    (``radius=0.2:0.5``). Whether the family and its keys exist is checked with the mission.
+    A value is a whole number, a number (``0.12``, ``1e-3``), ``true``/``false`` (or
+    ``on``/``off``), ``null``, or else text; ``LOW:HIGH`` is a range (``radius=0.2:0.5``).
+    Whether the family and its keys exist is checked with the mission.
 
     Raises:
         ConfigError: text that is not of that form (one line, naming it).
     """
-    import yaml
-
-    family, _, rest = str(text).strip().partition(":")
+    family, _, rest = str(text).partition(":")
+    family = family.strip()
     if not family or any(c.isspace() or c in "=," for c in family):
         raise ConfigError(f"--world {text!r}: expected FAMILY or FAMILY:KEY=VALUE,...")
     out: dict[str, Any] = {"family": family}
@@ -260,13 +260,23 @@ def world_from_text(text: str) -> dict[str, Any]:
         if not eq or not key or key == "family" or key in out:
             what = "repeated" if key in out else "expected KEY=VALUE"
             raise ConfigError(f"--world {text!r}: {item!r}: {what}")
-        parts = value.split(":")
-        try:
-            read = [yaml.safe_load(p) for p in parts]
-        except yaml.YAMLError:
-            raise ConfigError(f"--world {text!r}: {key}: cannot read {value!r}") from None
+        read = [_value(p) for p in value.split(":")]
         out[key] = read[0] if len(read) == 1 else read
     return out
+
+
+_WORDS = {"true": True, "on": True, "false": False, "off": False, "null": None, "none": None}
+
+
+def _value(text: str) -> Any:
+    """One value of ``--world``: a whole number, a number, a word of :data:`_WORDS`, or text."""
+    word = text.strip()
+    for kind in (int, float):
+        try:
+            return kind(word)
+        except ValueError:
+            pass
+    return _WORDS.get(word.lower(), word)
 
 
 def apply_overrides(scene: Any, overrides: Overrides) -> Any:

@@ -1107,7 +1107,7 @@ def perturbed(
     Each start moves horizontally by a uniform random offset in the disc of radius
     ``amount`` (altitudes are kept: they were chosen to put the obstacles in the way).
     Obstacles whose motion has a reflection box stay inside it. A draw that puts a drone
-    within ``clearance`` of an obstacle's (bounding-sphere) surface, or two drones
+    within ``clearance`` of an obstacle's exact surface (as turned), or two drones
     within ``2 clearance`` of each other, is drawn again: a run must not start in a
     collision. The result records ``seed``.
 
@@ -1132,7 +1132,6 @@ def perturbed(
         a = rng.uniform(0.0, 2.0 * np.pi, k)
         return np.stack([r * np.cos(a), r * np.sin(a), np.zeros(k)], axis=1)
 
-    radius = np.array([ob.radius for ob in mission.obstacles]).reshape(-1)
     for _ in range(tries):
         start = mission.drones.start + disc(mission.drones.n)
         moved = disc(len(mission.obstacles))
@@ -1143,8 +1142,12 @@ def perturbed(
             if lower is not None and upper is not None:
                 pos = np.clip(pos, lower, upper)
             obs.append(pos)
-        obs_arr = np.array(obs).reshape(-1, 3)
-        gap = np.linalg.norm(start[:, None] - obs_arr[None], axis=-1) - radius[None]
+        gap = np.array(
+            [
+                dataclasses.replace(ob, pos=p).distance(start)
+                for ob, p in zip(mission.obstacles, obs)
+            ]
+        )  # (M, N): each moved obstacle's exact surface to each drone
         pair = np.linalg.norm(start[:, None] - start[None], axis=-1)
         np.fill_diagonal(pair, np.inf)
         if (gap.size == 0 or gap.min() >= clearance) and pair.min(initial=np.inf) >= 2 * clearance:
