@@ -320,7 +320,7 @@ class World:
         clear: free air kept between an obstacle's surface and a drone's collision sphere
             at every start and at the goal [m] (``world.clear``).
         params: the family's parameters (an instance of its ``params`` dataclass).
-        band: where the family placed them.
+        band: where the family placed them (without its ``clear`` test).
         obstacles: the mappings it placed, appended to the mission's own ``obstacles``.
         shapes: the same, parsed (named ``obstacle0`` ... here: see :meth:`parsed`).
     """
@@ -620,7 +620,7 @@ def _world(
         seed=world_seed,
         clear=clear,
         params=params,
-        band=band,
+        band=dataclasses.replace(band, clear=None),  # a value: the test stays here
         obstacles=tuple(_plain(ob) for ob in filled.obstacles),
         shapes=tuple(obstacle(ob) for ob in filled.obstacles),
     )
