@@ -182,3 +182,22 @@ def test_world_text_reads_numbers_words_and_ranges() -> None:
     }
     assert isinstance(got["trunks"], int) and isinstance(got["density"], float)
     assert world_from_text("wall") == {"family": "wall"}
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (("--airframe", "brick"), r"--airframe: drones\.airframe: unknown value 'brick'; valid: "),
+        (("--world", "forest:density=-1"), r"--world: world\.density: must be >= 0"),
+        (("--physics", "ideal", "--turbulence", "1"), r"physics\.wind: the wind acts through"),
+    ],
+)
+def test_a_bad_override_is_one_line_and_exit_2_on_sim_and_sweep(
+    argv: tuple[str, ...], message: str, tiny_yaml: Path, cli: Any
+) -> None:
+    import re
+
+    for command in (("sim", tiny_yaml), ("sweep", tiny_yaml, "--seeds", "0:2", "--workers", "1")):
+        rc, out, err = cli(*command, *argv, "--duration", "0.1")
+        assert rc == 2 and out == "", (command, err)
+        assert len(err.strip().splitlines()) == 1 and re.search(message, err), err
