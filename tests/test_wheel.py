@@ -4,8 +4,10 @@ The rest of the suite imports the checkout; this test builds a wheel of it, inst
 wheel into a new virtual environment and, from a temporary folder outside the repository,
 flies every committed scene and mission with that environment's ``mjswarm``: the console
 script flies one, and the venv's interpreter flies them all through the script's entry point
-(``mjswarm.cli.main``) in one process, which saves an interpreter start-up per scene. A file
-the package reads at run time but the wheel lacks (the airframe, say) fails here.
+(``mjswarm.cli.main``) in one process, which saves an interpreter start-up per scene. From
+an empty folder, ``mjswarm scenes`` lists every shipped mission and one flies by name (the
+wheel's own copy). A file the package reads at run time but the wheel lacks (the airframe,
+a shipped mission) fails here.
 
 To stay fast and work offline, the environment sees the system's site-packages for the heavy
 dependencies (MuJoCo, NumPy, ...) and the wheel is installed with ``--no-index``. The checkout
@@ -33,8 +35,11 @@ DURATION = 0.3  # [s] of flight per scene: enough to build, step and record ever
 #: what the wheel's build needs of the checkout (the metadata reads README.md)
 SOURCES = ("pyproject.toml", "README.md", "mjswarm")
 
-#: package data the library reads at run time
+#: package data the library reads at run time (and every shipped mission: _committed_scenes)
 PACKAGE_DATA = ("mjswarm/py.typed", "mjswarm/vehicle/airframes/quadrotor.xml")
+
+#: the shipped missions, in the package (the repository's scenes/ links to this folder)
+MISSIONS = "mjswarm/scene/missions"
 
 
 def _version(dist: str) -> tuple[int, ...]:
@@ -55,16 +60,16 @@ def _can_build_without_isolation() -> bool:
 
 
 def _committed_scenes() -> list[Path]:
-    """``scenes/*.xml`` and ``scenes/*.yaml`` as git tracks them (the folder without git)."""
+    """The shipped ``*.xml`` and ``*.yaml`` as git tracks them (the folder without git)."""
     try:
         out = subprocess.run(
-            ["git", "ls-files", "scenes"], cwd=ROOT, capture_output=True, text=True, timeout=60
+            ["git", "ls-files", MISSIONS], cwd=ROOT, capture_output=True, text=True, timeout=60
         )
         names = out.stdout.split() if out.returncode == 0 else []
     except OSError:
         names = []
-    files = [ROOT / n for n in names] or list((ROOT / "scenes").iterdir())
-    return sorted(p for p in files if p.suffix in (".xml", ".yaml") and p.parent.name == "scenes")
+    files = [ROOT / n for n in names] or list((ROOT / MISSIONS).iterdir())
+    return sorted(p for p in files if p.suffix in (".xml", ".yaml") and p.parent == ROOT / MISSIONS)
 
 
 def _clean_env(venv: Path) -> dict[str, str]:
@@ -148,6 +153,8 @@ def _check_contents(wheel: Path) -> None:
     }
     assert modules - names == set()
     assert set(PACKAGE_DATA) - names == set()
+    missions = {p.relative_to(ROOT).as_posix() for p in _committed_scenes()}
+    assert len(missions) >= 2 and missions - names == set()
     # the package and its metadata only: no tests, scenes or scripts at the top level
     tops = {n.split("/")[0] for n in names}
     assert {t for t in tops if not t.endswith(".dist-info")} == {"mjswarm"}
@@ -254,6 +261,36 @@ def _check_flies_every_scene(venv: Path, work: Path) -> None:
     assert not problems, "\n".join(problems)
 
 
+def _check_flies_by_name(venv: Path, work: Path) -> None:
+    """From a folder without scene files: ``mjswarm scenes`` lists every shipped mission, and
+    ``mjswarm sim NAME`` flies the wheel's copy of one."""
+    script, env = str(_bin(venv) / "mjswarm"), _clean_env(venv)
+    listed = subprocess.run(
+        [script, "scenes"], cwd=work, capture_output=True, text=True, timeout=120, env=env
+    )
+    _check(listed, "mjswarm scenes")
+    shipped = sorted({p.stem for p in _committed_scenes()})
+    assert [line.split()[0] for line in listed.stdout.splitlines()] == shipped
+    name = "step_response"  # one drone: the smallest
+    assert name in shipped
+    out = work / "run.npz"
+    cmd = [script, "sim", name, "--duration", str(DURATION), "--metrics", f"{name}.json"]
+    result = subprocess.run(
+        [*cmd, "--out", str(out)], cwd=work, capture_output=True, text=True, timeout=300, env=env
+    )
+    assert _check_flown(work, name, result.returncode, result.stderr.strip()) is None
+    import numpy as np
+
+    with np.load(out) as rec:  # flown from the wheel's copy of the scene
+        source = Path(json.loads(str(rec["meta"]))["scene"])
+    assert source.name == f"{name}.xml" and source.resolve().is_relative_to(venv.resolve())
+    unknown = subprocess.run(
+        [script, "sim", "no_such_mission"], cwd=work, capture_output=True, text=True, env=env
+    )
+    assert unknown.returncode == 2 and len(unknown.stderr.strip().splitlines()) == 1
+    assert all(n in unknown.stderr for n in shipped)
+
+
 def test_a_wheel_in_a_fresh_venv_imports_its_own_copy_and_flies_every_scene(
     tmp_path: Path,
 ) -> None:
@@ -267,3 +304,6 @@ def test_a_wheel_in_a_fresh_venv_imports_its_own_copy_and_flies_every_scene(
     assert not work.resolve().is_relative_to(ROOT), "the flights must run outside the checkout"
     _check_imports_its_own_copy(venv, work)
     _check_flies_every_scene(venv, work)
+    empty = tmp_path / "elsewhere"
+    empty.mkdir()
+    _check_flies_by_name(venv, empty)

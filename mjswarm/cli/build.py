@@ -18,7 +18,7 @@ HELP = "build a scene .xml from a mission .yaml"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``mjswarm build``."""
-    parser.add_argument("mission", help="mission .yaml")
+    parser.add_argument("mission", help="mission .yaml or a shipped name (mjswarm scenes)")
     parser.add_argument(
         "-o", "--output", required=True, metavar="SCENE", help="scene .xml to write"
     )

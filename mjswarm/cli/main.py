@@ -52,6 +52,7 @@ SUBCOMMANDS: dict[str, str] = {
     "plot": "mjswarm.cli.plot",
     "report": "mjswarm.cli.report",
     "sweep": "mjswarm.cli.sweep",
+    "scenes": "mjswarm.cli.scenes",
 }
 
 TRACEBACK_VAR = "MJSWARM_TRACEBACK"

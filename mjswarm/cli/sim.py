@@ -63,7 +63,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "examples: mjswarm sim scenes/hexagon_dynamic.xml --video out.mp4; "
         "mjswarm sim scenes/square_static.yaml --out run.npz --metrics m.json --assert-success"
     )
-    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "scene",
+        help="scene .xml (from mjswarm build), mission .yaml or a shipped name (mjswarm scenes)",
+    )
     add_video_options(
         parser,
         video_help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",

@@ -47,7 +47,10 @@ def _plural(n: int, word: str) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The ``sweep`` subcommand's options."""
-    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "scene",
+        help="scene .xml (from mjswarm build), mission .yaml or a shipped name (mjswarm scenes)",
+    )
     parser.add_argument(
         "--seeds",
         required=True,

@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Any
 
 from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.scene.catalog import scene_path
 
 log = logging.getLogger(__name__)
 
@@ -476,7 +477,7 @@ def sweep(
     if len(set(seeds)) != len(seeds):
         raise ConfigError("every seed of a sweep must be distinct")
     spec = RunSpec(
-        scene=str(Path(scene).resolve()),
+        scene=str(scene_path(scene).resolve()),
         perturb=float(perturb),
         duration=duration,
         controller=controller,

@@ -58,6 +58,7 @@ import numpy as np
 from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
 from mjswarm.rotations import euler_to_quat, quat_to_mat
+from mjswarm.scene.catalog import scene_path
 from mjswarm.scene.mission import Mission, Obstacle, load_mission, mission_from_json
 from mjswarm.vehicle.airframe import AirframeSource
 
@@ -395,11 +396,15 @@ def _repeat_drone(xml: str, names: tuple[str, ...], frames: list[str]) -> str | 
 def load_scene(path: str | Path) -> Scene:
     """A scene ``.xml`` (with its embedded mission) or a mission ``.yaml``, compiled.
 
+    Args:
+        path: the file, or the name of a shipped mission (``"hexagon_dynamic"``: its scene
+            ``.xml``, see :mod:`mjswarm.scene.catalog`); an existing path wins.
+
     Raises:
-        SceneError, ConfigError: the file is missing, unreadable or invalid (the
-            message names the file and the problem).
+        SceneError, ConfigError: the file is missing, unreadable or invalid, or the name is
+            no shipped mission (the message names the file and the problem).
     """
-    p = Path(path)
+    p = scene_path(path)
     if not p.exists():
         raise SceneError(f"{p}: no such file")
     if p.is_dir():

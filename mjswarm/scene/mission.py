@@ -40,6 +40,7 @@ from mjswarm.planning.consensus import ConsensusGains
 from mjswarm.planning.paths import LEADER_PATHS, PathContext
 from mjswarm.planning.safety import SafetySettings
 from mjswarm.rotations import euler_to_quat, quat_to_mat
+from mjswarm.scene.catalog import scene_path
 from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
 from mjswarm.vehicle.airframe import (
@@ -361,8 +362,13 @@ class Mission:
 
 # ---------------------------------------------------------------------- loading
 def load_mission(path: str | Path) -> Mission:
-    """Read and validate a mission YAML file."""
-    p = Path(path)
+    """Read and validate a mission YAML file.
+
+    Args:
+        path: the file, or the name of a shipped mission (``"hexagon_dynamic"``, see
+            :mod:`mjswarm.scene.catalog`); an existing path wins.
+    """
+    p = scene_path(path, suffixes=(".yaml",))
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
