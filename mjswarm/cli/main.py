@@ -53,6 +53,7 @@ SUBCOMMANDS: dict[str, str] = {
     "report": "mjswarm.cli.report",
     "sweep": "mjswarm.cli.sweep",
     "scenes": "mjswarm.cli.scenes",
+    "export": "mjswarm.cli.export",
 }
 
 TRACEBACK_VAR = "MJSWARM_TRACEBACK"
