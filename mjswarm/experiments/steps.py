@@ -99,7 +99,7 @@ def position_steps(scene: str | Path, *, controller: str | None = None) -> list[
 
     Args:
         scene: a one-drone scene or mission file with ``leader.path: steps``
-            (the repository's ``scenes/step_response.xml``).
+            (the shipped ``step_response``).
         controller: a registered controller name to fly instead of the mission's.
     """
     prep = prepare(scene, controller=controller)
@@ -182,8 +182,8 @@ def attitude_step(
     """Step one Euler angle of the MPC's attitude loop from hover.
 
     Args:
-        scene: a one-drone scene or mission file (the repository's
-            ``scenes/step_response.xml``); its drone starts in hover.
+        scene: a one-drone scene or mission file (the shipped
+            ``step_response``); its drone starts in hover.
         axis: ``"roll"``, ``"pitch"`` or ``"yaw"``.
         angle_deg: the step [deg].
         t_step: when the step is commanded [s].

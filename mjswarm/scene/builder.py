@@ -1122,9 +1122,9 @@ def _check_rebuild(model: mujoco.MjModel, mission: Mission, origin: str) -> None
     gravity compensation; joints' type, body, pos, axis, range, stiffness and their
     dofs' damping, armature and friction loss; geoms' type, body, size, pos, quat (for
     a mesh geom: its points in the body's frame instead), contact filter, condim,
-    margin, gap, friction, solref, solimp, solmix and priority; sites' body, pos and
-    quat; the custom numerics; every physics option; and the number of actuators,
-    tendons, equality constraints, contact pairs and exclusions. Colours, materials,
+    margin, gap, friction, solref, solimp, solmix (where MuJoCo has it) and priority;
+    sites' body, pos and quat; the custom numerics; every physics option; and the number of
+    actuators, tendons, equality constraints, contact pairs and exclusions. Colours, materials,
     textures, lights, cameras, the visual options and geoms that collide with nothing
     (the drawings) are not compared.
     """
@@ -1283,7 +1283,12 @@ _FIELDS: dict[str, list[tuple[str, _Getter, str]]] = {
         ("friction", lambda m, i: m.geom_friction[i], "num"),
         ("solref", lambda m, i: m.geom_solref[i], "num"),
         ("solimp", lambda m, i: m.geom_solimp[i], "num"),
-        ("solmix", lambda m, i: m.geom_solmix[i], "num"),
+        # MuJoCo 4.2 has no solmix (contacts mix by priority alone): compared where it exists
+        *(
+            [("solmix", lambda m, i: m.geom_solmix[i], "num")]
+            if hasattr(mujoco.MjModel, "geom_solmix")
+            else []
+        ),
         ("priority", lambda m, i: m.geom_priority[i], "exact"),
     ],
     "body": [
