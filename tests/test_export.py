@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from mjswarm.io.record import Recorder, load_recording
+from mjswarm.rotations import quat_to_mat
 from mjswarm.scene.builder import build_scene
 from mjswarm.scene.mission import mission_from_dict
 from mjswarm.sim.simulation import Simulation
@@ -22,11 +23,13 @@ reader = pytest.importorskip("mcap.reader", reason="mcap is in the test extra")
 ROOT = Path(__file__).resolve().parent.parent
 CliResult = tuple[int, str, str]
 DURATION = 0.2  # [s]: 21 samples at 100 Hz
+TETRAHEDRON = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _mission() -> dict[str, Any]:
     """tests/data/tiny.yaml (a moving sphere of radius 1, a still 1 m cube), plus a still
-    capsule of radius 0.25 and half height 0.5 turned 90 degrees about x (axis along -y)."""
+    capsule of radius 0.25 and half height 0.5 turned 90 degrees about x (axis along -y)
+    and a still tetrahedron (a mesh of one part, TETRAHEDRON about its position)."""
     data = yaml.safe_load((ROOT / "tests" / "data" / "tiny.yaml").read_text(encoding="utf-8"))
     data["obstacles"].append(
         {
@@ -36,6 +39,9 @@ def _mission() -> dict[str, Any]:
             "pos": [6.0, -6.0, 5.0],
             "euler_deg": [90, 0, 0],
         }
+    )
+    data["obstacles"].append(
+        {"shape": "mesh", "parts": [TETRAHEDRON.tolist()], "pos": [-6.0, -6.0, 5.0]}
     )
     return data
 
@@ -157,7 +163,7 @@ def test_obstacles_are_their_exact_shapes_in_frames_that_move_with_them(
     assert cli("export", recording, out)[0] == 0
     rec = load_recording(recording)
     ((_, update),) = _messages(out, "/obstacles")
-    sphere, cube, capsule = update["entities"]
+    sphere, cube, capsule, mesh = update["entities"]
     names = rec.meta["obstacle_names"]
     assert [e["frame_id"] for e in update["entities"]] == names
     assert all(e["frame_locked"] for e in update["entities"])
@@ -171,6 +177,16 @@ def test_obstacles_are_their_exact_shapes_in_frames_that_move_with_them(
     assert cyl["size"] == {"x": 0.5, "y": 0.5, "z": 1.0}
     ends = sorted(tuple(s["pose"]["position"][a] for a in "xyz") for s in capsule["spheres"])
     assert ends == [pytest.approx((0, 0, -0.5)), pytest.approx((0, 0, 0.5))]
+    # the mesh: its points, placed by the primitive's pose, are the tetrahedron's corners
+    # (MuJoCo keeps mesh points in float32), and its four faces index them
+    (tri,) = mesh["triangles"]
+    pose = tri["pose"]
+    wxyz = np.array([pose["orientation"][a] for a in "wxyz"])
+    points = np.array([[v[a] for a in "xyz"] for v in tri["points"]])
+    placed = points @ quat_to_mat(wxyz).T + [pose["position"][a] for a in "xyz"]
+    corners = sorted(tuple(p) for p in np.round(placed, 6) + 0.0)
+    assert corners == sorted(tuple(p) for p in TETRAHEDRON)
+    assert len(tri["indices"]) == 12 and set(tri["indices"]) == {0, 1, 2, 3}
     transforms = [m["transforms"] for _, m in _messages(out, "/tf")]
     frames = [{f["child_frame_id"]: f for f in tf} for tf in transforms]
     turn = frames[0][names[2]]["rotation"]
@@ -178,7 +194,9 @@ def test_obstacles_are_their_exact_shapes_in_frames_that_move_with_them(
     assert turn == pytest.approx({"x": s, "y": 0, "z": 0, "w": s})
     # the moving sphere's frame in every sample, the still ones' in the first only
     assert [names[0] in f for f in frames] == [True] * len(frames)
-    assert [names[1] in f or names[2] in f for f in frames[1:]] == [False] * (len(frames) - 1)
+    still = names[1:]
+    assert [any(n in f for n in still) for f in frames[1:]] == [False] * (len(frames) - 1)
+    assert all(n in frames[0] for n in still)
     k = 17
     where = frames[k][names[0]]["translation"]
     np.testing.assert_array_equal([where[a] for a in "xyz"], rec["obstacle_pos"][k, 0])
