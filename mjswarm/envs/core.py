@@ -49,7 +49,8 @@ START_GAP = 0.3
 
 
 def as_scene(scene: Any) -> Scene:
-    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either."""
+    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, a path to either or
+    a shipped mission's name."""
     if isinstance(scene, Scene):
         return scene
     if isinstance(scene, Mission):
@@ -57,8 +58,8 @@ def as_scene(scene: Any) -> Scene:
     if isinstance(scene, (str, Path)):
         return load_scene(scene)
     raise ConfigError(
-        f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
-        f"got {type(scene).__name__}"
+        "scene: expected a path to a scene .xml or mission .yaml, a shipped name, a Scene "
+        f"or a Mission, got {type(scene).__name__}"
     )
 
 
@@ -100,7 +101,8 @@ class SwarmCore:
     """A scene flown step by step: some drones by a policy, the others by the project.
 
     Args:
-        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a shipped mission's name
+            (``"hexagon_dynamic"``), a Scene or a Mission.
         task: a :class:`~mjswarm.envs.tasks.Task`, a preset's name or a mapping.
         action: the action mode, one of :data:`~mjswarm.envs.actions.ACTION_MODES`.
         policy_drones: indices (or MJCF names) of the drones the policy flies

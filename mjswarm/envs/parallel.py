@@ -26,7 +26,8 @@ class SwarmParallelEnv(ParallelEnv):  # type: ignore[misc]
     """PettingZoo parallel environment over any scene (see the module docstring).
 
     Args:
-        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a shipped mission's name
+            (``"hexagon_dynamic"``), a Scene or a Mission.
         **options: :class:`~mjswarm.envs.core.SwarmCore`'s keyword arguments.
     """
 

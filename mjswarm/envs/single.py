@@ -58,7 +58,8 @@ class SwarmEnv(gymnasium.Env):  # type: ignore[misc]
     """Gymnasium environment over any scene (see the module docstring).
 
     Args:
-        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a shipped mission's name
+            (``"hexagon_dynamic"``), a Scene or a Mission.
         **options: :class:`~mjswarm.envs.core.SwarmCore`'s keyword arguments.
     """
 
@@ -116,7 +117,8 @@ def formation_env(scene: Any = None, **options: Any) -> SwarmEnv:
     """``mjswarm/Formation-v0``: the followers of ``scene`` keep their slots about the leader."""
     if scene is None:
         raise ConfigError(
-            "mjswarm/Formation-v0 needs scene=: a scene .xml, a mission .yaml, a Scene or a Mission"
+            "mjswarm/Formation-v0 needs scene=: a scene .xml, a mission .yaml, a shipped name, "
+            "a Scene or a Mission"
         )
     scene = as_scene(scene)
     options.setdefault("task", "formation")
