@@ -112,3 +112,22 @@ def test_sweep_and_build_take_a_name(
     assert rc == 0, err
     shipped = (MISSIONS_DIR / "step_response.xml").read_text(encoding="utf-8")
     assert Path("step.xml").read_text(encoding="utf-8") == shipped
+
+
+def test_a_shipped_scene_without_its_mission_file_lists_its_embedded_description(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from mjswarm.scene import catalog
+
+    (tmp_path / "steps.xml").write_bytes((MISSIONS_DIR / "step_response.xml").read_bytes())
+    (tmp_path / "notes.txt").write_text("not a mission\n", encoding="utf-8")
+    monkeypatch.setattr(catalog, "MISSIONS_DIR", tmp_path)
+    (only,) = catalog.shipped_scenes()
+    data = yaml.safe_load((MISSIONS_DIR / "step_response.yaml").read_text(encoding="utf-8"))
+    assert (only.name, only.files) == ("steps", (tmp_path / "steps.xml",))
+    assert only.description == data["description"]
+    assert catalog.scene_path("steps") == tmp_path / "steps.xml"
+    with pytest.raises(
+        SceneError, match=r"^steps: no such file, nor a shipped scene \(shipped: steps\)$"
+    ):
+        catalog.scene_path("steps", suffixes=(".yaml",))

@@ -23,7 +23,7 @@ from mjswarm.errors import SceneError
 MISSIONS_DIR = Path(str(resources.files("mjswarm.scene") / "missions"))
 
 #: the suffixes a shipped mission's files have, in the order a name picks them
-SCENE_SUFFIXES = (".xml", ".yaml")
+SHIPPED_SUFFIXES = (".xml", ".yaml")
 
 
 @dataclass(frozen=True)
@@ -51,12 +51,12 @@ def shipped_scenes() -> tuple[ShippedScene, ...]:
     files = _files()
     out = []
     for name in shipped_names():
-        mine = tuple(p for suffix in SCENE_SUFFIXES for p in files if p.name == name + suffix)
+        mine = tuple(p for suffix in SHIPPED_SUFFIXES for p in files if p.name == name + suffix)
         out.append(ShippedScene(name=name, files=mine, description=_description(mine)))
     return tuple(out)
 
 
-def scene_path(scene: str | Path, *, suffixes: tuple[str, ...] = SCENE_SUFFIXES) -> Path:
+def scene_path(scene: str | Path, *, suffixes: tuple[str, ...] = SHIPPED_SUFFIXES) -> Path:
     """The file ``scene`` names: an existing path as given, else a shipped mission's file.
 
     Args:
@@ -95,7 +95,7 @@ def _bare(scene: str | Path) -> bool:
 def _files() -> list[Path]:
     if not MISSIONS_DIR.is_dir():
         return []
-    return sorted(p for p in MISSIONS_DIR.iterdir() if p.suffix in SCENE_SUFFIXES and p.is_file())
+    return sorted(p for p in MISSIONS_DIR.iterdir() if p.suffix in SHIPPED_SUFFIXES and p.is_file())
 
 
 def _description(files: tuple[Path, ...]) -> str:
