@@ -52,6 +52,8 @@ SUBCOMMANDS: dict[str, str] = {
     "plot": "mjswarm.cli.plot",
     "report": "mjswarm.cli.report",
     "sweep": "mjswarm.cli.sweep",
+    "scenes": "mjswarm.cli.scenes",
+    "export": "mjswarm.cli.export",
 }
 
 TRACEBACK_VAR = "MJSWARM_TRACEBACK"

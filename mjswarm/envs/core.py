@@ -50,8 +50,9 @@ START_GAP = 0.3
 
 
 def as_scene(scene: Any, overrides: Overrides | None = None) -> Scene:
-    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either,
-    with ``overrides`` (:class:`~mjswarm.experiments.overrides.Overrides`) applied."""
+    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, a path to either or a
+    shipped mission's name, with ``overrides``
+    (:class:`~mjswarm.experiments.overrides.Overrides`) applied."""
     if isinstance(scene, Scene):
         out = scene
     elif isinstance(scene, Mission):
@@ -60,8 +61,8 @@ def as_scene(scene: Any, overrides: Overrides | None = None) -> Scene:
         out = load_scene(scene)
     else:
         raise ConfigError(
-            f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
-            f"got {type(scene).__name__}"
+            "scene: expected a path to a scene .xml or mission .yaml, a shipped name, a Scene or "
+            f"a Mission, got {type(scene).__name__}"
         )
     if overrides is None:
         return out
@@ -111,7 +112,8 @@ class SwarmCore:
     """A scene flown step by step: some drones by a policy, the others by the project.
 
     Args:
-        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a shipped mission's name
+            (``"hexagon_dynamic"``), a Scene or a Mission.
         task: a :class:`~mjswarm.envs.tasks.Task`, a preset's name or a mapping.
         action: the action mode, one of :data:`~mjswarm.envs.actions.ACTION_MODES`.
         policy_drones: indices (or MJCF names) of the drones the policy flies

@@ -51,6 +51,7 @@ from typing import Any
 
 from mjswarm.errors import ConfigError, MjswarmError
 from mjswarm.experiments.overrides import Overrides
+from mjswarm.scene.catalog import scene_path
 
 log = logging.getLogger(__name__)
 
@@ -465,7 +466,7 @@ def sweep(
     if len(set(seeds)) != len(seeds):
         raise ConfigError("every seed of a sweep must be distinct")
     spec = RunSpec(
-        scene=str(Path(scene).resolve()),
+        scene=str(scene_path(scene).resolve()),
         duration=duration,
         overrides=(overrides or Overrides()).merged(
             perturb=float(perturb), controller=controller, planner=planner, apf=apf

@@ -58,6 +58,7 @@ import numpy as np
 from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
 from mjswarm.rotations import euler_to_quat, quat_to_mat
+from mjswarm.scene.catalog import scene_path
 from mjswarm.scene.mission import Mission, Obstacle, load_mission, mission_from_json
 from mjswarm.vehicle.airframe import AirframeSource
 
@@ -395,11 +396,15 @@ def _repeat_drone(xml: str, names: tuple[str, ...], frames: list[str]) -> str | 
 def load_scene(path: str | Path) -> Scene:
     """A scene ``.xml`` (with its embedded mission) or a mission ``.yaml``, compiled.
 
+    Args:
+        path: the file, or the name of a shipped mission (``"hexagon_dynamic"``: its scene
+            ``.xml``, see :mod:`mjswarm.scene.catalog`); an existing path wins.
+
     Raises:
-        SceneError, ConfigError: the file is missing, unreadable or invalid (the
-            message names the file and the problem).
+        SceneError, ConfigError: the file is missing, unreadable or invalid, or the name is
+            no shipped mission (the message names the file and the problem).
     """
-    p = Path(path)
+    p = scene_path(path)
     if not p.exists():
         raise SceneError(f"{p}: no such file")
     if p.is_dir():
@@ -1117,9 +1122,9 @@ def _check_rebuild(model: mujoco.MjModel, mission: Mission, origin: str) -> None
     gravity compensation; joints' type, body, pos, axis, range, stiffness and their
     dofs' damping, armature and friction loss; geoms' type, body, size, pos, quat (for
     a mesh geom: its points in the body's frame instead), contact filter, condim,
-    margin, gap, friction, solref, solimp, solmix and priority; sites' body, pos and
-    quat; the custom numerics; every physics option; and the number of actuators,
-    tendons, equality constraints, contact pairs and exclusions. Colours, materials,
+    margin, gap, friction, solref, solimp, solmix (where MuJoCo has it) and priority;
+    sites' body, pos and quat; the custom numerics; every physics option; and the number of
+    actuators, tendons, equality constraints, contact pairs and exclusions. Colours, materials,
     textures, lights, cameras, the visual options and geoms that collide with nothing
     (the drawings) are not compared.
     """
@@ -1278,7 +1283,12 @@ _FIELDS: dict[str, list[tuple[str, _Getter, str]]] = {
         ("friction", lambda m, i: m.geom_friction[i], "num"),
         ("solref", lambda m, i: m.geom_solref[i], "num"),
         ("solimp", lambda m, i: m.geom_solimp[i], "num"),
-        ("solmix", lambda m, i: m.geom_solmix[i], "num"),
+        # MuJoCo 4.2 has no solmix (contacts mix by priority alone): compared where it exists
+        *(
+            [("solmix", lambda m, i: m.geom_solmix[i], "num")]
+            if hasattr(mujoco.MjModel, "geom_solmix")
+            else []
+        ),
         ("priority", lambda m, i: m.geom_priority[i], "exact"),
     ],
     "body": [
