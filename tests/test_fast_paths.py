@@ -1,11 +1,11 @@
 """The fast paths of the control tick against their plain references.
 
-Each optimisation keeps a reference beside it: the potential field's public per-term
-functions (:func:`~mjswarm.planning.avoidance.repulsion_velocity`, all pairs), the dense matrix
-exponential of the consensus loop, the per-body waypoint interpolation
-(``mjswarm.world.motions._along``). Where the fast path does the same arithmetic on fewer
-elements the results are compared for exact equality; the modal consensus differs
-from the dense exponential by rounding only.
+The potential field (one compiled implementation, :mod:`mjswarm.kernels.field`) against
+a NumPy reference of the paper's fields written in this file, and its k-d tree path
+against all pairs (the same arithmetic on fewer pairs: equal bit for bit); the dense
+matrix exponential of the consensus loop; the per-body waypoint interpolation
+(``mjswarm.world.motions._along``). The modal consensus differs from the dense
+exponential by rounding only.
 """
 
 from __future__ import annotations
@@ -31,23 +31,64 @@ DRONE_R = 0.35
 # --------------------------------------------------------------------------- potential field
 
 
+def _slope(s: np.ndarray, gain: float, x0: float, eps: float) -> np.ndarray:
+    """Khatib's ``dU/ds`` with the tangent continuation below ``eps``, zero beyond ``x0``."""
+    sc = np.maximum(s, eps)
+    return np.where(s < x0, -gain * (1.0 / sc - 1.0 / x0) / sc**2, 0.0)
+
+
+def _unit(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    n = np.linalg.norm(x, axis=-1)
+    return x / np.where(n > 0.0, n, 1.0)[..., None], n
+
+
+def _sat(x: np.ndarray, cap: float) -> np.ndarray:
+    n = np.linalg.norm(x, axis=-1, keepdims=True)
+    return x * np.where(n > cap, cap / np.where(n > 0.0, n, 1.0), 1.0)
+
+
 def _reference_velocity(args: tuple, settings: APFSettings, pairs=None) -> np.ndarray:
-    """apf_velocity composed from the public per-term functions (all pairs)."""
-    pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius = args
-    n = np.asarray(pos).shape[0]
-    attraction = np.broadcast_to(goal_vel, (n, 3)) + apf.attraction(pos, goal, settings=settings)
-    v_goal = apf.limit_speed(attraction, settings.max_speed)
-    rep = avoidance.repulsion_velocity(
-        pos,
-        vel,
-        obs_pos,
-        obs_vel,
-        obs_radius,
-        drone_radius=DRONE_R,
-        settings=settings,
-        pairs=pairs,
-    )
-    return apf.limit_speed(v_goal + rep, settings.max_speed)
+    """The desired velocity of the paper's fields, all pairs, written out here in NumPy."""
+    pos, vel, goal, goal_vel, o, ov, r = (np.asarray(a, dtype=float) for a in args)
+    n, s = len(pos), settings
+    v_goal = _sat(np.broadcast_to(goal_vel, (n, 3)) + s.k_att * (goal - pos), s.max_speed)
+    if s.field == "off":
+        return _sat(v_goal, s.max_speed)
+    b = r.reshape(-1) + DRONE_R + s.margin
+    o = o.reshape(-1, 3)
+    if s.field == "classic":
+        away, d = _unit(pos[:, None] - o[None])
+        grad = (_slope(d - b, s.k_rep, s.influence, s.epsilon)[..., None] * away).sum(axis=1)
+    else:
+        axis, speed = _unit(vel[:, None] - ov.reshape(-1, 3)[None])
+        c = np.minimum(s.k_v * speed, s.c_max)
+        e1, d1 = _unit(pos[:, None] + c[..., None] * axis - o[None])
+        e2, d2 = _unit(pos[:, None] - c[..., None] * axis - o[None])
+        clearance = 0.5 * (d1 + d2) - np.sqrt(b**2 + c**2)
+        du = _slope(clearance, s.k_rep, s.influence, s.epsilon)
+        grad = (0.5 * du[..., None] * (e1 + e2)).sum(axis=1)
+    i, j = np.triu_indices(n, k=1) if pairs is None else pairs
+    away, d = _unit(pos[i] - pos[j])
+    term = _slope(d - 2 * DRONE_R - s.margin, s.k_agent, s.agent_influence, s.epsilon)
+    agents = np.zeros((n, 3))
+    np.add.at(agents, i, term[:, None] * away)
+    np.subtract.at(agents, j, term[:, None] * away)
+    force = -grad - agents
+    force = force + s.tangential * np.stack([-force[:, 1], force[:, 0], np.zeros(n)], axis=1)
+    return _sat(v_goal + force, s.max_speed)
+
+
+def _close(fast: np.ndarray, ref: np.ndarray) -> None:
+    np.testing.assert_array_equal(np.isnan(fast), np.isnan(ref))
+    np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-9)
+
+
+def _every_pair(monkeypatch: pytest.MonkeyPatch, fn, *args, **kwargs) -> np.ndarray:
+    """``fn`` with every pair evaluated (the k-d tree's thresholds out of reach)."""
+    with monkeypatch.context() as mp:
+        mp.setattr(avoidance, "_TREE_MIN_AGENT_PAIRS", 10**12)
+        mp.setattr(avoidance, "_TREE_MIN_OBSTACLE_PAIRS", 10**12)
+        return fn(*args, **kwargs)
 
 
 def _swarm(seed: int, n: int, m: int, side: float):
@@ -67,14 +108,25 @@ def _swarm(seed: int, n: int, m: int, side: float):
     ("n", "m", "side"),
     [(1, 4, 5.0), (6, 14, 10.0), (40, 10, 12.0), (150, 40, 25.0), (400, 100, 40.0), (200, 0, 10.0)],
 )
-def test_apf_velocity_equals_the_all_pairs_reference(field: str, n: int, m: int, side: float):
-    # small swarms take the dense batch, large ones the k-d tree candidates: both exact
+def test_apf_velocity_equals_the_all_pairs_reference(
+    monkeypatch: pytest.MonkeyPatch, field: str, n: int, m: int, side: float
+):
+    # small swarms take all pairs, large ones the k-d tree's candidates: the pairs left
+    # out add exactly zero, so both give the same bits
     for tangential in (0.0, 0.4):
         settings = APFSettings(field=field, tangential=tangential)
         args = _swarm(n + m, n, m, side)
-        fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
-        ref = _reference_velocity(args, settings, None)
-        np.testing.assert_array_equal(fast, ref)
+        kw = {"drone_radius": DRONE_R, "settings": settings}
+        fast = avoidance.apf_velocity(*args, **kw)
+        _close(fast, _reference_velocity(args, settings, None))
+        np.testing.assert_array_equal(
+            fast, _every_pair(monkeypatch, avoidance.apf_velocity, *args, **kw)
+        )
+        if field != "off" and n > 1:  # the field is felt: the comparison means something
+            off = avoidance.apf_velocity(
+                *args, drone_radius=DRONE_R, settings=APFSettings(field="off")
+            )
+            assert np.abs(fast - off).max() > 1e-3
 
 
 def test_apf_velocity_far_from_everything_and_with_given_pairs():
@@ -83,13 +135,13 @@ def test_apf_velocity_far_from_everything_and_with_given_pairs():
     args = (pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius)
     for settings in (APFSettings(), APFSettings(field="classic")):
         fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
-        np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
+        _close(fast, _reference_velocity(args, settings, None))
     pairs = apf.all_pairs(300)
     fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings(), pairs=pairs)
-    np.testing.assert_array_equal(fast, _reference_velocity(args, APFSettings(), pairs))
+    _close(fast, _reference_velocity(args, APFSettings(), pairs))
 
 
-def test_apf_velocity_tree_path_keeps_pairs_at_the_edge_of_reach():
+def test_apf_velocity_tree_path_keeps_pairs_at_the_edge_of_reach(monkeypatch: pytest.MonkeyPatch):
     # drones and obstacles at exactly the distances where the fields end, and closer
     settings = APFSettings()
     n = 120
@@ -107,8 +159,12 @@ def test_apf_velocity_tree_path_keeps_pairs_at_the_edge_of_reach():
         np.zeros((m, 3)),
         np.full(m, 1.5),
     )
-    fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
-    np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
+    kw = {"drone_radius": DRONE_R, "settings": settings}
+    fast = avoidance.apf_velocity(*args, **kw)
+    _close(fast, _reference_velocity(args, settings, None))
+    np.testing.assert_array_equal(
+        fast, _every_pair(monkeypatch, avoidance.apf_velocity, *args, **kw)
+    )
 
 
 def test_apf_velocity_non_finite_input_takes_the_dense_path():
@@ -116,8 +172,10 @@ def test_apf_velocity_non_finite_input_takes_the_dense_path():
     pos[3] = np.nan
     args = (pos, vel, goal, goal_vel, obs_pos, obs_vel, obs_radius)
     fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=APFSettings())
-    ref = _reference_velocity(args, APFSettings(), None)
-    np.testing.assert_array_equal(fast, ref)  # NaN where the reference has NaN
+    with np.errstate(invalid="ignore"):
+        ref = _reference_velocity(args, APFSettings(), None)
+    assert np.isnan(fast[3]).all()
+    _close(fast, ref)  # NaN where the reference has NaN
 
 
 def test_apf_velocity_shared_goal_and_infinite_focal_cap():
@@ -125,7 +183,7 @@ def test_apf_velocity_shared_goal_and_infinite_focal_cap():
     settings = replace(APFSettings(), c_max=math.inf)
     args = (pos, vel, np.array([5.0, 5.0, 5.0]), np.zeros(3), obs_pos, obs_vel, obs_radius)
     fast = avoidance.apf_velocity(*args, drone_radius=DRONE_R, settings=settings)
-    np.testing.assert_array_equal(fast, _reference_velocity(args, settings, None))
+    _close(fast, _reference_velocity(args, settings, None))
 
 
 # --------------------------------------------------------------------------- consensus

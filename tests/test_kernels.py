@@ -1,9 +1,12 @@
-"""The compiled kernels (mjswarm.kernels) against the NumPy reference they replace.
+"""The compiled mixer and consensus (mjswarm.kernels) against their NumPy references.
 
 Each compiled function repeats its reference's operations in the reference's order, so on
 the project's machines the results are equal bit for bit; the tests ask for equality to
 floating-point tolerance (1e-12 relative), which holds wherever the compiler and NumPy
-round alike, with the same NaN and infinity pattern.
+round alike, with the same NaN and infinity pattern. The potential field has no NumPy
+twin (mjswarm.kernels.field is its one implementation): tests/test_apf.py,
+tests/test_surface_field.py and tests/test_fast_paths.py hold it to hand-derived values,
+finite differences, brute force and a small reference written in the test.
 """
 
 from __future__ import annotations
@@ -20,8 +23,6 @@ import pytest
 
 from mjswarm import kernels
 from mjswarm.errors import ConfigError
-from mjswarm.planning.apf import APFSettings, surface_gradient
-from mjswarm.planning.avoidance import apf_velocity
 from mjswarm.planning.consensus import ConsensusPlanner
 from mjswarm.planning.formation import Formation
 from mjswarm.vehicle.airframe import Airframe
@@ -50,153 +51,6 @@ def _both(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
 def _close(ref: np.ndarray, out: np.ndarray) -> None:
     np.testing.assert_array_equal(np.isnan(out), np.isnan(ref))
     np.testing.assert_allclose(out, ref, rtol=RTOL, atol=1e-300)
-
-
-# ----------------------------------------------------------------------------- the field
-
-
-def _field_case(
-    rng: np.random.Generator,
-    n: int,
-    m: int,
-    *,
-    field: str,
-    tangential: float = 0.0,
-    surface: bool = True,
-    shared_goal: bool = False,
-) -> tuple[tuple[np.ndarray, ...], dict[str, object]]:
-    settings = APFSettings(field=field, tangential=tangential)
-    # drones and obstacles close together: most pairs within reach, some overlapping
-    p = rng.uniform(-1.5, 1.5, (n, 3))
-    v = rng.normal(size=(n, 3)) * 2.0
-    goal = rng.uniform(-5.0, 5.0, 3) if shared_goal else p + rng.normal(size=(n, 3)) * 4.0
-    goal_vel = rng.normal(size=(n, 3))
-    o = rng.uniform(-2.5, 2.5, (m, 3))
-    ov = rng.normal(size=(m, 3))
-    r = rng.uniform(0.2, 1.5, m)
-    kw: dict[str, object] = {
-        "drone_radius": 0.25,
-        "settings": settings,
-        "surface_gradient": rng.normal(size=(n, 3)) if surface else None,
-    }
-    return (p, v, goal, goal_vel, o, ov, r), kw
-
-
-@needs_numba
-@pytest.mark.parametrize("field", ["improved", "classic"])
-@pytest.mark.parametrize("n", [1, 2, 6, 20, 45])
-@pytest.mark.parametrize("m", [0, 1, 14])
-def test_field_equals_the_reference(field: str, n: int, m: int) -> None:
-    rng = np.random.default_rng(1000 * n + m)
-    for tangential, surface, shared in ((0.0, True, False), (0.6, False, True)):
-        args, kw = _field_case(
-            rng, n, m, field=field, tangential=tangential, surface=surface, shared_goal=shared
-        )
-        ref, out = _both(apf_velocity, *args, **kw)
-        assert out.shape == (n, 3)
-        _close(ref, out)
-        # not trivial: without the surface term, the field still moves the result off the
-        # attraction alone
-        if not surface and (n > 1 or m):
-            kernels.use_compiled(False)
-            off = apf_velocity(*args, **{**kw, "settings": APFSettings(field="off")})
-            assert np.abs(ref - off).max() > 1e-3
-
-
-@needs_numba
-def test_field_at_the_edges() -> None:
-    rng = np.random.default_rng(7)
-    args, kw = _field_case(rng, 6, 4, field="improved")
-    p, v, goal, goal_vel, o, ov, r = args
-    # two drones at the same point, a drone at an obstacle's centre, a resting pair
-    p[1] = p[0]
-    p[2] = o[0]
-    v[3] = ov[1]
-    p[3] = o[1] + [0.0, 0.0, 1.0]
-    ref, out = _both(apf_velocity, p, v, goal, goal_vel, o, ov, r, **kw)
-    assert np.isfinite(ref).all()
-    _close(ref, out)
-    # at the speed limit: every row of the result is capped at max_speed
-    far = goal + 100.0
-    ref, out = _both(apf_velocity, p, v, far, goal_vel, o, ov, r, **kw)
-    assert np.allclose(np.linalg.norm(ref, axis=1), APFSettings().max_speed)
-    _close(ref, out)
-
-
-@needs_numba
-def test_field_with_non_finite_input_follows_the_reference() -> None:
-    rng = np.random.default_rng(8)
-    args, kw = _field_case(rng, 6, 5, field="improved")
-    p, v, goal, goal_vel, o, ov, r = args
-    with np.errstate(all="ignore"):
-        for arr, where in ((p, (2, 1)), (v, (4, 0)), (o, (3, 2)), (ov, (0, 0))):
-            bad = arr.copy()
-            bad[where] = np.nan
-            case = [p, v, goal, goal_vel, o, ov, r]
-            case[[id(x) for x in case].index(id(arr))] = bad
-            ref, out = _both(apf_velocity, *case, **kw)
-            assert np.isnan(ref).any()
-            _close(ref, out)
-        ref, out = _both(apf_velocity, p, v, goal, goal_vel, o, ov, r * np.inf, **kw)
-        _close(ref, out)
-
-
-@needs_numba
-def test_large_swarms_keep_the_tree_path() -> None:
-    """Beyond the k-d tree's thresholds the reference path runs, compiled on or off."""
-    rng = np.random.default_rng(9)
-    args, kw = _field_case(rng, 50, 30, field="improved")
-    ref, out = _both(apf_velocity, *args, **kw)
-    np.testing.assert_array_equal(out, ref)
-
-
-@needs_numba
-@pytest.mark.parametrize("field", ["improved", "classic"])
-@pytest.mark.parametrize("n", [1, 6, 30])
-def test_surface_field_equals_the_reference(field: str, n: int) -> None:
-    rng = np.random.default_rng(n)
-    settings = APFSettings(field=field)
-    k = 5 * n
-    pos = rng.uniform(-2.0, 2.0, (n, 3))
-    measured = pos + rng.normal(size=(n, 3)) * 0.5
-    drone = rng.integers(0, n, k)
-    direction = rng.normal(size=(k, 3))
-    direction /= np.linalg.norm(direction, axis=1)[:, None]
-    dist = rng.uniform(-0.2, 4.0, k)
-    point = measured[drone] + direction * (dist + 0.25)[:, None]
-    inset = np.where(rng.random(k) < 0.3, 0.0, rng.uniform(0.1, 3.0, k))  # planes, spheres
-    args = (pos, rng.normal(size=(n, 3)), drone, dist, direction, point)
-    rest = (rng.normal(size=(k, 3)), inset)
-    kw = {"drone_radius": 0.25, "settings": settings, "measured_at": measured}
-    ref, out = _both(surface_gradient, *args, *rest, **kw)
-    assert np.abs(ref).max() > 0.1  # pairs within reach
-    _close(ref, out)
-    # without measured_at (the field where the pairs were measured), and no pairs at all
-    ref, out = _both(surface_gradient, *args, *rest, drone_radius=0.25, settings=settings)
-    _close(ref, out)
-    empty = (np.zeros(0, int), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)))
-    ref, out = _both(surface_gradient, pos, pos, *empty, np.zeros((0, 3)), np.zeros(0), **kw)
-    np.testing.assert_array_equal(out, np.zeros((n, 3)))
-    # planes only, with the surface velocities as a planner without obstacles passes them
-    planes = (np.zeros((k, 1)), np.zeros(k))
-    ref, out = _both(surface_gradient, *args, *planes, **kw)
-    _close(ref, out)
-    # a non-finite distance and a non-finite inset spread as in the reference
-    dist[0], inset[min(1, k - 1)] = np.nan, np.inf
-    with np.errstate(all="ignore"):
-        ref, out = _both(surface_gradient, *args, *rest, **kw)
-    _close(ref, out)
-
-
-@needs_numba
-def test_surface_field_with_a_bad_index_raises() -> None:
-    kernels.use_compiled(True)
-    with pytest.raises(IndexError):
-        surface_gradient(
-            np.zeros((2, 3)), np.zeros((2, 3)), np.array([0, 2]), np.ones(2),
-            np.tile([1.0, 0.0, 0.0], (2, 1)), np.ones((2, 3)), np.zeros((2, 3)), np.ones(2),
-            drone_radius=0.25, settings=APFSettings(),
-        )  # fmt: skip
 
 
 # ----------------------------------------------------------------------------- the mixer
@@ -326,6 +180,7 @@ def test_the_variable_decides(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_without_numba_the_reference_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "numba", None)  # import numba fails
     monkeypatch.delitem(sys.modules, "mjswarm.kernels._numba", raising=False)
+    monkeypatch.delitem(sys.modules, "mjswarm.kernels.field", raising=False)
     monkeypatch.delenv(kernels.ENV_VAR, raising=False)
     kernels.use_compiled(None)
     assert not kernels.available() and kernels.active() is None
@@ -335,7 +190,8 @@ def test_without_numba_the_reference_runs(monkeypatch: pytest.MonkeyPatch) -> No
 
 
 def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_root: Path):
-    """``mjswarm sim`` in a fresh process where numba cannot be imported at all."""
+    """``mjswarm sim`` in a fresh process where numba cannot be imported at all: the field
+    needs it, so the run stops with one line naming it (exit code 2), no traceback."""
     blocker = tmp_path / "block"
     blocker.mkdir()
     (blocker / "numba.py").write_text("raise ImportError('numba blocked by the test')\n")
@@ -347,15 +203,12 @@ def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_
     proc = subprocess.run(
         [*argv, "--duration", "0.3", "-q"], capture_output=True, text=True, env=env, timeout=120
     )
-    assert proc.returncode == 0, proc.stderr
+    assert proc.returncode == 2, proc.stderr
+    assert "numba cannot be imported" in proc.stderr and "required" in proc.stderr
+    assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+    assert not out.exists()
     code = "import mjswarm.kernels as k; print(k.available(), k.enabled())"
     probe = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
     )
     assert probe.stdout.split() == ["False", "False"], probe.stderr
-    env[kernels.ENV_VAR] = "1"
-    proc = subprocess.run(
-        [*argv, "--duration", "0.3", "-q"], capture_output=True, text=True, env=env, timeout=120
-    )
-    assert proc.returncode == 2
-    assert "numba cannot be imported" in proc.stderr

@@ -5,6 +5,10 @@ Each must succeed (no collision, leader within 1 m of its target, every follower
 beyond the collision radius; and each must collide when flown with ``--apf off``, or its
 obstacles would prove nothing. The counterfactual runs stop well after their first contact
 (:data:`APF_OFF_DURATION`): the flight up to then is the full mission's, whatever the duration.
+
+Each full flight is also held to the trajectory recorded before the potential field became
+one compiled implementation (:data:`TRAJECTORIES`): the drones' positions every 0.5 s within
+:data:`TRAJECTORY_TOL` and the end positions within :data:`END_TOL`.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mjswarm.cli.main import main
@@ -29,6 +34,15 @@ APF_OFF_DURATION = {
 }
 
 
+#: positions [m] every 0.5 s of the four missions flown to the end, recorded by
+#: ``mjswarm sim scenes/NAME.xml --out NAME.npz -q --record-hz 2`` on commit 818bfad (the
+#: field in NumPy and a Numba copy of it): keys ``NAME/time`` (T,) and ``NAME/pos`` (T, N, 3)
+TRAJECTORIES = ROOT / "tests" / "data" / "mission_trajectories.npz"
+TRAJECTORY_TOL = 1e-4  # [m] at every sample
+END_TOL = 1e-6  # [m] at the end
+EVERY = 50  # control ticks (100 Hz) per 0.5 s sample
+
+
 def _fly(name: str, tmp: Path, *extra: str) -> tuple[int, dict]:
     out = tmp / f"{name}.json"
     scene = ROOT / "scenes" / f"{name}.xml"
@@ -39,8 +53,14 @@ def _fly(name: str, tmp: Path, *extra: str) -> tuple[int, dict]:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", MISSIONS)
 def test_mission_succeeds(name: str, tmp_path: Path) -> None:
-    rc, m = _fly(name, tmp_path)
+    rc, m = _fly(name, tmp_path, "--out", str(tmp_path / f"{name}.npz"))
     assert rc == 0, m["failure_reasons"]
+    with np.load(tmp_path / f"{name}.npz") as rec, np.load(TRAJECTORIES) as ref:
+        time, pos = rec["time"][::EVERY], rec["pos"][::EVERY]
+        np.testing.assert_array_equal(time, ref[f"{name}/time"])
+        gap = np.abs(pos - ref[f"{name}/pos"])
+        assert gap.max() <= TRAJECTORY_TOL, f"{gap.max():.3g} m off the recorded trajectory"
+        assert gap[-1].max() <= END_TOL, f"end positions {gap[-1].max():.3g} m off"
     assert m["success"] and m["collisions"]["total"] == 0
     assert m["collisions"]["drone_obstacle_by_contact"] == 0
     assert m["min_clearance"] >= 0.3

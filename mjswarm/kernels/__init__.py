@@ -1,14 +1,13 @@
-"""Compiled versions of the tick's small-array arithmetic, with the NumPy code as reference.
+"""Compiled kernels (Numba) of the control tick.
 
-A control tick of a small swarm is bound by the number of NumPy calls (0.3-1.5 us each on
-arrays of a few rows), not by arithmetic. The functions of :mod:`mjswarm.kernels._numba`
-do the same arithmetic, in the same order, as one compiled loop each (Numba, ``cache=True``):
-the potential field's all-pairs path (:func:`mjswarm.planning.avoidance.apf_velocity`), the
-mixer (:class:`mjswarm.vehicle.mixer.Mixer`). The NumPy code stays the reference; the
-compiled result equals it to floating-point tolerance (``tests/test_kernels.py``; on the
-project's x86-64 machines bit for bit).
+:mod:`mjswarm.kernels.field` is the potential field's one implementation: always
+compiled, imported by :mod:`mjswarm.planning.apf` (Numba is a dependency).
 
-The switch, read at the first use:
+The mixer (:class:`mjswarm.vehicle.mixer.Mixer`) and the dense consensus step still have
+a NumPy reference beside their compiled version (:mod:`mjswarm.kernels._numba`), which
+repeats its arithmetic in the same order: the results are equal to floating-point
+tolerance (``tests/test_kernels.py``; on the project's x86-64 machines bit for bit).
+For those two, the switch, read at the first use:
 
 * ``MJSWARM_COMPILED=1``: compiled; a :class:`~mjswarm.errors.ConfigError` if Numba cannot
   be imported.
@@ -18,7 +17,8 @@ The switch, read at the first use:
 :func:`use_compiled` overrides the variable within the process (tests, benchmarks).
 Compilation is cached by Numba next to this package (or, where that is not writable, in
 Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs a few
-seconds once, a warm one a few tenths of a second at the first tick.
+seconds once, a warm one a few tenths of a second at the first tick
+(``scripts/bench_apf.py --startup`` measures both).
 """
 
 from __future__ import annotations

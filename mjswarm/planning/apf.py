@@ -1,8 +1,9 @@
 """Artificial potential fields (APF): attraction, obstacle and inter-agent repulsion.
 
-Pure NumPy, no MuJoCo. Every function is batched over ``N`` drones and ``M`` obstacles by
-broadcasting; there is no Python loop over either. Positions are in metres, velocities in m/s,
-world frame z-up, drone axis first, float64.
+No MuJoCo. The functions here check their inputs and call the compiled kernels of
+:mod:`mjswarm.kernels.field`, the field's one implementation: one call over all ``N``
+drones and ``M`` obstacles, no Python loop over either. Positions are in metres,
+velocities in m/s, world frame z-up, drone axis first, float64.
 
 Two repulsive fields are provided (Ghaderi et al. 2024, eqs. 24-34):
 
@@ -54,8 +55,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mjswarm import kernels
 from mjswarm.errors import ConfigError
+from mjswarm.kernels import field as _field
 
 __all__ = [
     "FIELDS",
@@ -64,7 +65,6 @@ __all__ = [
     "agent_gradient",
     "agent_potential",
     "all_pairs",
-    "attraction",
     "classic_gradient",
     "classic_potential",
     "ellipse_foci",
@@ -190,58 +190,56 @@ class Ellipse(NamedTuple):
 # --------------------------------------------------------------------------- helpers
 
 
+def _ready(x: object, shape: tuple[int, ...]) -> bool:
+    """Whether ``x`` is already a C-contiguous float64 array of ``shape`` (used as is)."""
+    return (
+        type(x) is np.ndarray
+        and x.shape == shape
+        and x.dtype == np.float64
+        and x.flags.c_contiguous
+    )
+
+
 def _points(x: ArrayLike, name: str) -> FloatArray:
-    """``x`` as a float64 array of shape (K, 3); an empty input becomes (0, 3)."""
+    """``x`` as a C-contiguous float64 array of shape (K, 3); an empty input becomes (0, 3)."""
+    if type(x) is np.ndarray and x.ndim == 2 and _ready(x, (x.shape[0], 3)) and x.size:
+        return x
     arr = np.asarray(x, dtype=np.float64)
     if arr.size == 0:
         return np.zeros((0, 3))
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise ValueError(f"{name} must have shape (K, 3), got {arr.shape}")
-    return arr
+    return np.ascontiguousarray(arr)
 
 
-def _radii(x: ArrayLike, m: int) -> FloatArray:
-    arr = np.asarray(x, dtype=np.float64).reshape(-1)
+def _radii(x: ArrayLike, m: int, name: str = "obs_radius") -> FloatArray:
+    """``x`` as a C-contiguous float64 array of shape (m,)."""
+    arr = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1))
     if arr.shape != (m,):
-        raise ValueError(f"obs_radius must have shape ({m},), got {np.shape(x)}")
+        raise ValueError(f"{name} must have shape ({m},), got {np.shape(x)}")
     return arr
 
 
 def _like(x: ArrayLike, n: int, name: str) -> FloatArray:
-    """``x`` broadcast to (n, 3) as float64 (a single (3,) vector is shared by all rows)."""
+    """``x`` as a C-contiguous (n, 3) float64 array (a single (3,) vector is shared)."""
+    if _ready(x, (n, 3)):
+        return x  # type: ignore[return-value]
     arr = np.asarray(x, dtype=np.float64)
+    if arr.shape == (n, 3):
+        return np.ascontiguousarray(arr)
     try:
-        return np.broadcast_to(arr, (n, 3))
+        return np.ascontiguousarray(np.broadcast_to(arr, (n, 3)))
     except ValueError:
         raise ValueError(f"{name} must have shape ({n}, 3) or (3,), got {arr.shape}") from None
 
 
-def _norm(x: FloatArray) -> FloatArray:
-    """Euclidean norm over the last axis."""
-    out: FloatArray = np.sqrt(np.einsum("...k,...k->...", x, x))
-    return out
+def _indices(x: ArrayLike) -> IntArray:
+    return np.ascontiguousarray(np.asarray(x).reshape(-1), dtype=np.intp)
 
 
-def _unit(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``(x / |x|, |x|)`` over the last axis; the unit vector is zero where ``|x| == 0``."""
-    n = _norm(x)
-    safe = np.where(n > 0.0, n, 1.0)
-    return x / safe[..., None], n
-
-
-def _khatib(s: FloatArray, gain: float, x0: float, eps: float) -> tuple[FloatArray, FloatArray]:
-    """Khatib's potential ``1/2 gain (1/s - 1/x0)^2`` and its derivative ``dU/ds``.
-
-    Zero for ``s >= x0``; for ``s < eps`` continued by the tangent line at ``eps`` (finite
-    potential, constant slope). Requires ``x0 > eps > 0``. Elementwise, any shape.
-    """
-    sc = np.maximum(s, eps)
-    inv = 1.0 / sc - 1.0 / x0
-    u = 0.5 * gain * inv * inv
-    du = -gain * inv / (sc * sc)
-    u = u + np.where(s < eps, du * (s - eps), 0.0)
-    inside = s < x0
-    return np.where(inside, u, 0.0), np.where(inside, du, 0.0)
+_NONE = np.zeros(0, dtype=np.intp)  # "all pairs": the kernels ignore the index arrays
+_NO_ROWS = np.zeros((0, 3))
+_NO_RADII = np.zeros(0)
 
 
 def inflated_radius(
@@ -249,18 +247,21 @@ def inflated_radius(
 ) -> FloatArray:
     """Lateral safety semi-axis ``b = r + drone_radius + margin`` [m], shape (M,)."""
     r = np.asarray(obs_radius, dtype=np.float64).reshape(-1)
-    return (r + drone_radius) + settings.margin
+    return np.ascontiguousarray((r + drone_radius) + settings.margin)
 
 
 def limit_speed(v: ArrayLike, max_speed: float | np.ndarray) -> FloatArray:
-    """Scale each row of ``v`` (N, 3) [m/s] down to at most ``max_speed``; direction kept.
+    """Scale each row of ``v`` (..., 3) [m/s] down to at most ``max_speed``; direction kept.
 
     ``max_speed`` is one cap [m/s] or one per row, shape (N,).
     """
     arr = np.asarray(v, dtype=np.float64)
-    n = _norm(arr)
-    scale = np.where(n > max_speed, max_speed / np.where(n > 0.0, n, 1.0), 1.0)
-    return arr * scale[..., None]
+    rows = np.ascontiguousarray(arr.reshape(-1, 3))
+    cap = np.ascontiguousarray(np.asarray(max_speed, dtype=np.float64).reshape(-1))
+    if cap.shape[0] not in (1, rows.shape[0]):
+        raise ValueError(f"max_speed must be one value or one per row, got shape {cap.shape}")
+    out: FloatArray = _field.limit_rows(rows, cap).reshape(arr.shape)
+    return out
 
 
 def limit_acceleration(
@@ -285,44 +286,34 @@ def limit_acceleration(
     return prev + limit_speed(dv, settings.max_acc * dt)
 
 
-# --------------------------------------------------------------------------- attraction
+# --------------------------------------------------------------------------- sphere obstacles
 
 
-def attraction(pos: ArrayLike, goal: ArrayLike, *, settings: APFSettings) -> FloatArray:
-    """Attractive velocity ``k_att (goal - pos)`` [m/s], shape (N, 3).
-
-    This is minus the gradient of ``U_att = 1/2 k_att |goal - pos|^2``.
-
-    Args:
-        pos: drone positions [m], shape (N, 3).
-        goal: goal positions [m], shape (N, 3) (or (3,), shared).
-        settings: supplies ``k_att`` [1/s].
-    """
-    p = _points(pos, "pos")
-    return settings.k_att * (_like(goal, p.shape[0], "goal") - p)
-
-
-# --------------------------------------------------------------------------- classic field
-
-
-def _classic_terms(
+def _obstacle_terms(
     pos: ArrayLike,
+    vel: ArrayLike | None,
     obs_pos: ArrayLike,
+    obs_vel: ArrayLike | None,
     obs_radius: ArrayLike,
     *,
     drone_radius: float,
     settings: APFSettings,
 ) -> tuple[FloatArray, FloatArray]:
-    """Per-pair classic potential (N, M) and its gradient w.r.t. ``pos`` (N, M, 3)."""
+    """Potential (N,) and gradient (N, 3) of the sphere obstacles, improved if ``vel``."""
     p = _points(pos, "pos")
+    n = p.shape[0]
     o = _points(obs_pos, "obs_pos")
-    b = inflated_radius(
-        _radii(obs_radius, o.shape[0]), drone_radius=drone_radius, settings=settings
-    )
-    away, dist = _unit(p[:, None, :] - o[None, :, :])  # (N, M, 3), (N, M)
-    clearance = dist - b[None, :]
-    u, du = _khatib(clearance, settings.k_rep, settings.influence, settings.epsilon)
-    return u, du[..., None] * away
+    m = o.shape[0]
+    b = inflated_radius(_radii(obs_radius, m), drone_radius=drone_radius, settings=settings)
+    improved = vel is not None
+    v = _like(vel, n, "vel") if vel is not None else p
+    ov = _like(obs_vel, m, "obs_vel") if (obs_vel is not None and m) else o
+    s = settings
+    u, g = _field.obstacle_field(
+        p, v, o, ov, b, _NONE, _NONE, True, improved,
+        s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.k_v, s.c_max,
+    )  # fmt: skip
+    return u, g
 
 
 def classic_potential(
@@ -346,9 +337,8 @@ def classic_potential(
         ``sum_j 1/2 k_rep (1/R_ij - 1/X0)^2`` over obstacles with clearance
         ``R_ij = |p_i - o_j| - r_j - drone_radius - margin < X0`` [m^2/s], shape (N,).
     """
-    u, _ = _classic_terms(pos, obs_pos, obs_radius, drone_radius=drone_radius, settings=settings)
-    total: FloatArray = u.sum(axis=1)
-    return total
+    kw = {"drone_radius": drone_radius, "settings": settings}
+    return _obstacle_terms(pos, None, obs_pos, None, obs_radius, **kw)[0]  # type: ignore[arg-type]
 
 
 def classic_gradient(
@@ -363,12 +353,8 @@ def classic_gradient(
 
     Minus this is the repulsive velocity. Arguments as in :func:`classic_potential`.
     """
-    _, g = _classic_terms(pos, obs_pos, obs_radius, drone_radius=drone_radius, settings=settings)
-    total: FloatArray = g.sum(axis=1)
-    return total
-
-
-# --------------------------------------------------------------------------- improved field
+    kw = {"drone_radius": drone_radius, "settings": settings}
+    return _obstacle_terms(pos, None, obs_pos, None, obs_radius, **kw)[1]  # type: ignore[arg-type]
 
 
 def ellipse_foci(
@@ -396,71 +382,23 @@ def ellipse_foci(
     vr = np.asarray(vel_rel, dtype=np.float64)
     if vr.ndim != 3 or vr.shape[0] != p.shape[0] or vr.shape[2] != 3:
         raise ValueError(f"vel_rel must have shape ({p.shape[0]}, M, 3), got {vr.shape}")
-    axis, c, a = _focal(vr, semi_minor, settings)
-    offset = c[..., None] * axis
-    f1 = p[:, None, :] + offset
-    f2 = p[:, None, :] - offset
-    return Ellipse(f1=f1, f2=f2, a=a, c=c, axis=axis)
-
-
-def _focal(
-    vel_rel: FloatArray, semi_minor: ArrayLike, settings: APFSettings
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Axis ``u``, focal half-distance ``c`` and semi-major axis ``a`` along ``vel_rel``.
-
-    Any leading shape: ``vel_rel`` ``(..., 3)``, ``semi_minor`` broadcast to ``(...)``.
-    """
-    axis, speed = _unit(vel_rel)
-    c = np.minimum(settings.k_v * speed, settings.c_max)
-    b = np.broadcast_to(np.asarray(semi_minor, dtype=np.float64), c.shape)
-    return axis, c, np.sqrt(b * b + c * c)
-
-
-def _ellipse_clearance(
-    x: FloatArray,
-    vel_rel: FloatArray,
-    centre: FloatArray,
-    semi_minor: ArrayLike,
-    settings: APFSettings,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The improved field's clearance ``s = (d1 + d2 - 2 a) / 2`` of a sphere at ``centre``.
-
-    ``x`` is the ellipsoid's centre (the drone), ``vel_rel`` its velocity relative to the
-    sphere, ``semi_minor`` the inflated radius; any shapes that broadcast to ``(..., 3)``.
-    Returns ``s`` and the unit vectors from the sphere's centre towards each focus, whose
-    mean is ``ds/dx`` (the foci move with ``x``).
-    """
-    axis, c, a = _focal(vel_rel, semi_minor, settings)
-    offset = c[..., None] * axis
-    e1, d1 = _unit(x + offset - centre)  # from the obstacle toward each focus
-    e2, d2 = _unit(x - offset - centre)
-    return 0.5 * (d1 + d2 - 2.0 * a), e1, e2
-
-
-def _improved_terms(
-    pos: ArrayLike,
-    vel: ArrayLike,
-    obs_pos: ArrayLike,
-    obs_vel: ArrayLike,
-    obs_radius: ArrayLike,
-    *,
-    drone_radius: float,
-    settings: APFSettings,
-) -> tuple[FloatArray, FloatArray]:
-    """Per-pair improved potential (N, M) and its gradient w.r.t. ``pos`` (N, M, 3)."""
-    p = _points(pos, "pos")
-    n = p.shape[0]
-    v = _like(vel, n, "vel")
-    o = _points(obs_pos, "obs_pos")
-    m = o.shape[0]
-    ov = _like(obs_vel, m, "obs_vel") if m else np.zeros((0, 3))
-    b = inflated_radius(_radii(obs_radius, m), drone_radius=drone_radius, settings=settings)
-    s, e1, e2 = _ellipse_clearance(
-        p[:, None, :], v[:, None, :] - ov[None, :, :], o[None, :, :], b, settings
+    n, m = vr.shape[:2]
+    b = np.broadcast_to(np.asarray(semi_minor, dtype=np.float64), (n, m))
+    rows = np.broadcast_to(p[:, None, :], (n, m, 3))
+    f1, f2, a, c, axis = _field.ellipse(
+        np.ascontiguousarray(rows.reshape(-1, 3)),
+        np.ascontiguousarray(vr.reshape(-1, 3)),
+        np.ascontiguousarray(b.reshape(-1)),
+        settings.k_v,
+        settings.c_max,
     )
-    u, du = _khatib(s, settings.k_rep, settings.influence, settings.epsilon)
-    # ds/dp = 1/2 (e1 + e2): the foci move with p, c and u are held fixed.
-    return u, (0.5 * du)[..., None] * (e1 + e2)
+    return Ellipse(
+        f1=f1.reshape(n, m, 3),
+        f2=f2.reshape(n, m, 3),
+        a=a.reshape(n, m),
+        c=c.reshape(n, m),
+        axis=axis.reshape(n, m, 3),
+    )
 
 
 def improved_potential(
@@ -490,11 +428,8 @@ def improved_potential(
         ``s_ij = (d1 + d2 - 2 a) / 2 < X0`` [m^2/s], shape (N,). Equal to
         :func:`classic_potential` where the relative velocity is zero.
     """
-    u, _ = _improved_terms(
-        pos, vel, obs_pos, obs_vel, obs_radius, drone_radius=drone_radius, settings=settings
-    )
-    total: FloatArray = u.sum(axis=1)
-    return total
+    kw = {"drone_radius": drone_radius, "settings": settings}
+    return _obstacle_terms(pos, vel, obs_pos, obs_vel, obs_radius, **kw)[0]  # type: ignore[arg-type]
 
 
 def improved_gradient(
@@ -513,11 +448,8 @@ def improved_gradient(
     with the drone: ``d rho/dp = -(unit f1->o) - (unit f2->o)``. Minus this is the repulsive
     velocity. Arguments as in :func:`improved_potential`.
     """
-    _, g = _improved_terms(
-        pos, vel, obs_pos, obs_vel, obs_radius, drone_radius=drone_radius, settings=settings
-    )
-    total: FloatArray = g.sum(axis=1)
-    return total
+    kw = {"drone_radius": drone_radius, "settings": settings}
+    return _obstacle_terms(pos, vel, obs_pos, obs_vel, obs_radius, **kw)[1]  # type: ignore[arg-type]
 
 
 # --------------------------------------------------------------------------- surfaces
@@ -564,70 +496,37 @@ def surface_gradient(
         drone: ``(K,)`` drone index of each pair.
         dist: ``(K,)`` surface distance from the drone's collision sphere [m] (< 0: overlap).
         direction: ``(K, 3)`` unit vectors from the drone towards the surface.
-        point: ``(K, 3)`` nearest points on the surfaces [m].
-        surface_vel: ``(K, 3)`` velocity of each surface [m/s] (its obstacle's).
+        point: ``(K, 3)`` nearest points on the surfaces [m] (read where ``inset > 0``).
+        surface_vel: ``(K, 3)`` velocity of each surface [m/s] (its obstacle's; read
+            where ``inset > 0``), or anything that broadcasts to it.
         inset: ``(K,)`` radius of the touching sphere [m] (0: a plane, classic field).
         drone_radius: radius of the drones' collision sphere [m].
         settings: gains and limits (``field``, ``k_rep``, ``influence``, ``margin``,
             ``epsilon``, ``k_v``, ``c_max``).
         measured_at: ``(N, 3)`` the drones' positions when the pairs were measured [m].
+
+    Raises:
+        IndexError: a drone index out of range.
     """
     p = _points(pos, "pos")
     n = p.shape[0]
-    out = np.zeros((n, 3))
-    i = np.asarray(drone, dtype=np.intp).reshape(-1)
-    if i.size == 0 or settings.field == "off":
-        return out
-    at = p if measured_at is None else _points(measured_at, "measured_at")
-    d = np.asarray(dist, dtype=np.float64).reshape(-1)
-    e = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
-    ell = np.asarray(inset, dtype=np.float64).reshape(-1)
-    compiled = kernels.active()
-    if compiled is not None:  # the same arithmetic in one compiled call (mjswarm.kernels)
-        count = i.size
-        pt = np.asarray(point, dtype=np.float64)
-        sv = np.asarray(surface_vel, dtype=np.float64)
-        v = np.asarray(vel, dtype=np.float64)
-        shapes = d.shape == ell.shape == (count,) and at.shape == p.shape
-        if sv.size != 3 * count and (ell <= 0.0).all():  # read for spheres only
-            sv = np.zeros((count, 3))
-        # (point and surface_vel are read for spheres only: other shapes, the reference)
-        if shapes and e.shape == (count, 3) and pt.size == sv.size == 3 * count:
-            pt, sv = pt.reshape(-1, 3), sv.reshape(-1, 3)
-            st = settings
-            result: FloatArray = compiled.surface_gradient(
-                p, v if v.shape == (n, 3) else _like(v, n, "vel"), at, i, d, e, pt, sv, ell,
-                st.field == "improved", float(drone_radius), st.k_rep, st.influence,
-                1.0 / st.influence, st.epsilon, st.margin, st.k_v, st.c_max,
-            )  # fmt: skip
-            return result
-    grad = np.empty((i.size, 3))
-    plane = ell <= 0.0
-    if plane.any():
-        k = np.flatnonzero(plane)
-        moved = np.einsum("ij,ij->i", e[k], p[i[k]] - at[i[k]])
-        du = _khatib(
-            d[k] - moved - settings.margin, settings.k_rep, settings.influence, settings.epsilon
-        )[1]
-        grad[k] = -du[:, None] * e[k]
-    if not plane.all():
-        k = np.flatnonzero(~plane)
-        radius = ell[k]
-        centre = np.asarray(point, dtype=np.float64).reshape(-1, 3)[k] + radius[:, None] * e[k]
-        b = (radius + drone_radius) + settings.margin
-        x = p[i[k]]
-        if settings.field == "improved":
-            v = _like(vel, n, "vel")[i[k]]
-            v_rel = v - np.asarray(surface_vel, dtype=np.float64).reshape(-1, 3)[k]
-            s, e1, e2 = _ellipse_clearance(x, v_rel, centre, b, settings)
-            du = _khatib(s, settings.k_rep, settings.influence, settings.epsilon)[1]
-            grad[k] = (0.5 * du)[:, None] * (e1 + e2)
-        else:
-            away, r = _unit(x - centre)
-            du = _khatib(r - b, settings.k_rep, settings.influence, settings.epsilon)[1]
-            grad[k] = du[:, None] * away
-    for axis_k in range(3):
-        out[:, axis_k] = np.bincount(i, weights=grad[:, axis_k], minlength=n)
+    i = _indices(drone)
+    count = i.size
+    if count == 0 or settings.field == "off":
+        return np.zeros((n, 3))
+    at = p if measured_at is None else _like(measured_at, n, "measured_at")
+    d = _radii(dist, count, "dist")
+    e = _like(np.asarray(direction, dtype=np.float64).reshape(-1, 3), count, "direction")
+    ell = _radii(inset, count, "inset")
+    pt = _like(point, count, "point")
+    sv = _like(surface_vel, count, "surface_vel")
+    s = settings
+    _, grad = _field.surface_field(
+        p, _like(vel, n, "vel"), at, i, d, e, pt, sv, ell, s.field == "improved",
+        float(drone_radius), s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.margin,
+        s.k_v, s.c_max,
+    )  # fmt: skip
+    out: FloatArray = grad
     return out
 
 
@@ -654,7 +553,7 @@ def _pairs(pairs: tuple[ArrayLike, ArrayLike] | None, n: int) -> tuple[IntArray,
     if min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n:
         raise ValueError(f"pairs index out of range for {n} drones")
     keep = i != j  # a drone does not repel itself
-    return i[keep].astype(np.intp), j[keep].astype(np.intp)
+    return _indices(i[keep]), _indices(j[keep])
 
 
 def _agent_terms(
@@ -663,14 +562,15 @@ def _agent_terms(
     drone_radius: float,
     settings: APFSettings,
     pairs: tuple[ArrayLike, ArrayLike] | None,
-) -> tuple[IntArray, IntArray, FloatArray, FloatArray, int]:
+) -> tuple[FloatArray, FloatArray]:
     p = _points(pos, "pos")
-    n = p.shape[0]
-    i, j = _pairs(pairs, n)
-    away, dist = _unit(p[i] - p[j])  # from j toward i, (P, 3)
-    clearance = dist - 2.0 * drone_radius - settings.margin
-    u, du = _khatib(clearance, settings.k_agent, settings.agent_influence, settings.epsilon)
-    return i, j, u, du[:, None] * away, n
+    i, j = (_NONE, _NONE) if pairs is None else _pairs(pairs, p.shape[0])
+    s = settings
+    u, g = _field.agent_field(
+        p, i, j, pairs is None, 2.0 * drone_radius, s.margin, s.k_agent, s.agent_influence,
+        1.0 / s.agent_influence, s.epsilon,
+    )  # fmt: skip
+    return u, g
 
 
 def agent_potential(
@@ -694,9 +594,7 @@ def agent_potential(
             output_type="ndarray").T`` gives them); both drones of a pair feel it. Pairs with
             ``i == j`` are ignored. ``None`` (default) means all pairs.
     """
-    i, j, u, _, n = _agent_terms(pos, drone_radius=drone_radius, settings=settings, pairs=pairs)
-    out = np.bincount(i, weights=u, minlength=n) + np.bincount(j, weights=u, minlength=n)
-    return out.astype(np.float64, copy=False)
+    return _agent_terms(pos, drone_radius=drone_radius, settings=settings, pairs=pairs)[0]
 
 
 def agent_gradient(
@@ -711,10 +609,4 @@ def agent_gradient(
     The other drones are held fixed. Minus this is the inter-agent repulsive velocity [m/s].
     Arguments as in :func:`agent_potential`.
     """
-    i, j, _, g, n = _agent_terms(pos, drone_radius=drone_radius, settings=settings, pairs=pairs)
-    out = np.empty((n, 3))
-    for k in range(3):  # three coordinates, not a loop over drones
-        out[:, k] = np.bincount(i, weights=g[:, k], minlength=n) - np.bincount(
-            j, weights=g[:, k], minlength=n
-        )
-    return out
+    return _agent_terms(pos, drone_radius=drone_radius, settings=settings, pairs=pairs)[1]

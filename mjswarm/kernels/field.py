@@ -1,0 +1,609 @@
+"""The potential field's arithmetic, compiled (Numba): its one implementation.
+
+:mod:`mjswarm.planning.apf` and :mod:`mjswarm.planning.avoidance` check their inputs,
+choose the pairs (all, or a k-d tree's candidates) and call these functions; nothing
+else computes the field. The maths is described in :mod:`mjswarm.planning.apf`.
+
+Arrays are float64 and C-contiguous, positions (N, 3) [m], velocities (N, 3) [m/s].
+A pair's term is one scalar function (:func:`_khatib`, :func:`_sphere_pair`,
+:func:`_improved_pair`, :func:`_plane_pair`); the public kernels sum the terms per drone
+in pair order from zero, and the inter-agent field as the sum over the pairs where a
+drone comes first minus the sum over those where it comes second. A 3-vector's squared
+norm is ``(x0^2 + x2^2) + x1^2``, ``_min``/``_max`` propagate NaN as ``np.minimum`` and
+``np.maximum`` do, and there is no ``fastmath``: the compiler neither reassociates nor
+fuses a product and a sum, so a rerun gives the same bits.
+
+Compilation is cached on disk (``cache=True``, next to this file or in Numba's per-user
+folder; ``NUMBA_CACHE_DIR`` moves it). Numba's cache follows this file only: a helper
+imported from another module and changed there keeps the old compiled code here.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+
+try:
+    from numba import njit
+except ImportError as _exc:  # a dependency: without it, every kernel says so when called
+    _MISSING = f"numba cannot be imported ({_exc}); it is required: pip install numba"
+
+    def njit(**_options: object) -> Any:  # type: ignore[no-redef]
+        def wrap(_fn: object) -> Any:
+            def missing(*_args: object) -> None:
+                raise ConfigError(_MISSING)
+
+            return missing
+
+        return wrap
+
+
+#: compiled once per signature and cached on disk; no bounds checks (the callers check)
+_jit = njit(cache=True, nogil=True, boundscheck=False)
+
+#: field modes of :func:`desired_velocity` and :func:`repulsion`
+OFF, CLASSIC, IMPROVED = 0, 1, 2
+
+
+@_jit
+def _min(a: float, b: float) -> float:
+    """``np.minimum`` of two floats (NaN wins)."""
+    if a != a:
+        return a
+    if b != b:
+        return b
+    return a if a <= b else b
+
+
+@_jit
+def _max(a: float, b: float) -> float:
+    """``np.maximum`` of two floats (NaN wins)."""
+    if a != a:
+        return a
+    if b != b:
+        return b
+    return a if a >= b else b
+
+
+@_jit
+def _norm3(x0: float, x1: float, x2: float) -> float:
+    """Euclidean norm of one 3-vector."""
+    return math.sqrt((x0 * x0 + x2 * x2) + x1 * x1)
+
+
+@_jit
+def _khatib(s: float, gain: float, x0: float, inv_x0: float, eps: float) -> tuple[float, float]:
+    """Khatib's potential ``1/2 gain (1/s - 1/x0)^2`` at clearance ``s`` and ``dU/ds``.
+
+    Zero for ``s >= x0`` (and NaN ``s``); below ``eps`` continued by the tangent line at
+    ``eps``. ``inv_x0`` is ``1 / x0``.
+    """
+    sc = _max(s, eps)
+    inv = 1.0 / sc - inv_x0
+    u = 0.5 * gain * inv * inv
+    du = (-gain) * inv / (sc * sc)
+    if s < eps:
+        u = u + du * (s - eps)
+    if s < x0:
+        return u, du
+    return 0.0, 0.0
+
+
+@_jit
+def _sphere_pair(
+    q0: float,
+    q1: float,
+    q2: float,
+    off1: float,
+    off2: float,
+    gain: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> tuple[float, float, float, float]:
+    """Classic field of a sphere seen along ``q`` (from its centre to the drone).
+
+    Clearance ``(|q| - off1) - off2``; returns the potential and its gradient w.r.t. the
+    drone (``dU/ds`` times the unit vector of ``q``, zero where ``q`` is zero).
+    """
+    dist = _norm3(q0, q1, q2)
+    safe = dist if dist > 0.0 else 1.0
+    u, du = _khatib(dist - off1 - off2, gain, x0, inv_x0, eps)
+    return u, du * (q0 / safe), du * (q1 / safe), du * (q2 / safe)
+
+
+@_jit
+def _focus(r0: float, r1: float, r2: float, k_v: float, c_max: float) -> tuple[float, ...]:
+    """Focal offset ``c u`` along the relative velocity ``r``, its length ``c`` and ``u``."""
+    speed = _norm3(r0, r1, r2)
+    safe = speed if speed > 0.0 else 1.0
+    c = _min(k_v * speed, c_max)
+    u0, u1, u2 = r0 / safe, r1 / safe, r2 / safe
+    return c * u0, c * u1, c * u2, c, u0, u1, u2
+
+
+@_jit
+def _improved_pair(
+    p0: float,
+    p1: float,
+    p2: float,
+    r0: float,
+    r1: float,
+    r2: float,
+    o0: float,
+    o1: float,
+    o2: float,
+    b: float,
+    k_v: float,
+    c_max: float,
+    gain: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> tuple[float, float, float, float]:
+    """Improved field at ``p`` of a sphere at ``o``, inflated radius ``b``, rel. velocity ``r``.
+
+    The clearance ``s = (d1 + d2 - 2 a) / 2`` of the ellipsoid with foci ``p +- c u``;
+    returns the potential and its gradient w.r.t. ``p`` (the foci move with ``p``).
+    """
+    f0, f1, f2, c, _, _, _ = _focus(r0, r1, r2, k_v, c_max)
+    q0, q1, q2 = (p0 + f0) - o0, (p1 + f1) - o1, (p2 + f2) - o2
+    w0, w1, w2 = (p0 + -f0) - o0, (p1 + -f1) - o1, (p2 + -f2) - o2
+    d0 = _norm3(q0, q1, q2)
+    d1 = _norm3(w0, w1, w2)
+    s0 = d0 if d0 > 0.0 else 1.0
+    s1 = d1 if d1 > 0.0 else 1.0
+    a = math.sqrt(b * b + c * c)
+    u, du = _khatib(0.5 * (d0 + d1 - 2.0 * a), gain, x0, inv_x0, eps)
+    half = 0.5 * du
+    return u, half * (q0 / s0 + w0 / s1), half * (q1 / s0 + w1 / s1), half * (q2 / s0 + w2 / s1)
+
+
+@_jit
+def _obstacles_into(
+    u: np.ndarray,
+    g: np.ndarray,
+    p: np.ndarray,
+    v: np.ndarray,
+    o: np.ndarray,
+    ov: np.ndarray,
+    b: np.ndarray,
+    ii: np.ndarray,
+    jj: np.ndarray,
+    dense: bool,
+    improved: bool,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    k_v: float,
+    c_max: float,
+) -> None:
+    """Add every drone-obstacle pair's potential to ``u`` (N,) and gradient to ``g`` (N, 3)."""
+    n = p.shape[0]
+    m = o.shape[0]
+    count = n * m if dense else ii.shape[0]
+    for q in range(count):
+        i = q // m if dense else ii[q]
+        j = q % m if dense else jj[q]
+        if improved:
+            t, t0, t1, t2 = _improved_pair(
+                p[i, 0], p[i, 1], p[i, 2],
+                v[i, 0] - ov[j, 0], v[i, 1] - ov[j, 1], v[i, 2] - ov[j, 2],
+                o[j, 0], o[j, 1], o[j, 2],
+                b[j], k_v, c_max, k_rep, x0, inv_x0, eps,
+            )  # fmt: skip
+        else:
+            t, t0, t1, t2 = _sphere_pair(
+                p[i, 0] - o[j, 0], p[i, 1] - o[j, 1], p[i, 2] - o[j, 2],
+                b[j], 0.0, k_rep, x0, inv_x0, eps,
+            )  # fmt: skip
+        u[i] += t
+        g[i, 0] += t0
+        g[i, 1] += t1
+        g[i, 2] += t2
+
+
+@_jit
+def _agent_pair_into(
+    u_first: np.ndarray,
+    u_second: np.ndarray,
+    first: np.ndarray,
+    second: np.ndarray,
+    p: np.ndarray,
+    i: int,
+    j: int,
+    two_r: float,
+    margin: float,
+    k_agent: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> None:
+    """Add pair ``(i, j)``'s term to the first drone's and to the second drone's sums."""
+    t, t0, t1, t2 = _sphere_pair(
+        p[i, 0] - p[j, 0], p[i, 1] - p[j, 1], p[i, 2] - p[j, 2],
+        two_r, margin, k_agent, x0, inv_x0, eps,
+    )  # fmt: skip
+    u_first[i] += t
+    u_second[j] += t
+    first[i, 0] += t0
+    first[i, 1] += t1
+    first[i, 2] += t2
+    second[j, 0] += t0
+    second[j, 1] += t1
+    second[j, 2] += t2
+
+
+@_jit
+def _agents_into(
+    u: np.ndarray,
+    g: np.ndarray,
+    p: np.ndarray,
+    ii: np.ndarray,
+    jj: np.ndarray,
+    dense: bool,
+    two_r: float,
+    margin: float,
+    k_agent: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> None:
+    """Add the inter-agent potential to ``u`` (N,) and its gradient to ``g`` (N, 3).
+
+    Pairs ``(i, j)``: all ``i < j`` in row order when ``dense``, else ``ii``/``jj``. Both
+    drones of a pair feel the potential; the gradient w.r.t. each drone's own position is
+    the sum over the pairs where it is first minus the sum where it is second.
+    """
+    n = p.shape[0]
+    first = np.zeros((n, 3))
+    second = np.zeros((n, 3))
+    u_first = np.zeros(n)
+    u_second = np.zeros(n)
+    if dense:
+        for i in range(n):
+            for j in range(i + 1, n):
+                _agent_pair_into(
+                    u_first,
+                    u_second,
+                    first,
+                    second,
+                    p,
+                    i,
+                    j,
+                    two_r,
+                    margin,
+                    k_agent,
+                    x0,
+                    inv_x0,
+                    eps,
+                )
+    else:
+        for q in range(ii.shape[0]):
+            _agent_pair_into(
+                u_first,
+                u_second,
+                first,
+                second,
+                p,
+                ii[q],
+                jj[q],
+                two_r,
+                margin,
+                k_agent,
+                x0,
+                inv_x0,
+                eps,
+            )
+    for i in range(n):
+        u[i] += u_first[i] + u_second[i]
+        for k in range(3):
+            g[i, k] += first[i, k] - second[i, k]
+
+
+@_jit
+def obstacle_field(
+    p: np.ndarray,
+    v: np.ndarray,
+    o: np.ndarray,
+    ov: np.ndarray,
+    b: np.ndarray,
+    ii: np.ndarray,
+    jj: np.ndarray,
+    dense: bool,
+    improved: bool,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    k_v: float,
+    c_max: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sphere obstacles' potential (N,) and its gradient (N, 3) at every drone.
+
+    ``o`` (M, 3) centres, ``ov`` (M, 3) velocities (read when ``improved``), ``b`` (M,)
+    inflated radii; pairs: all when ``dense``, else ``(ii[q], jj[q])`` (drone, obstacle).
+    """
+    n = p.shape[0]
+    u = np.zeros(n)
+    g = np.zeros((n, 3))
+    _obstacles_into(
+        u, g, p, v, o, ov, b, ii, jj, dense, improved, k_rep, x0, inv_x0, eps, k_v, c_max
+    )
+    return u, g
+
+
+@_jit
+def agent_field(
+    p: np.ndarray,
+    ii: np.ndarray,
+    jj: np.ndarray,
+    dense: bool,
+    two_r: float,
+    margin: float,
+    k_agent: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Inter-agent potential (N,) and its gradient (N, 3) (see :func:`_agents_into`)."""
+    n = p.shape[0]
+    u = np.zeros(n)
+    g = np.zeros((n, 3))
+    _agents_into(u, g, p, ii, jj, dense, two_r, margin, k_agent, x0, inv_x0, eps)
+    return u, g
+
+
+@_jit
+def _plane_pair(
+    dist: float,
+    moved: float,
+    e0: float,
+    e1: float,
+    e2: float,
+    margin: float,
+    gain: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+) -> tuple[float, float, float, float]:
+    """Classic field of a plane at ``dist`` along ``e``, the drone moved ``moved`` towards it."""
+    u, du = _khatib(dist - moved - margin, gain, x0, inv_x0, eps)
+    return u, -du * e0, -du * e1, -du * e2
+
+
+@_jit
+def surface_field(
+    p: np.ndarray,
+    vel: np.ndarray,
+    at: np.ndarray,
+    drone: np.ndarray,
+    dist: np.ndarray,
+    direction: np.ndarray,
+    point: np.ndarray,
+    surface_vel: np.ndarray,
+    inset: np.ndarray,
+    improved: bool,
+    drone_radius: float,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    margin: float,
+    k_v: float,
+    c_max: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The obstacle field on exact surface distances: potential (N,), gradient (N, 3).
+
+    Pair ``q`` acts on drone ``drone[q]``; ``inset[q] <= 0`` is a plane moved with the
+    drone from ``at`` to ``p`` (classic field), otherwise the sphere of radius
+    ``inset[q]`` touching the surface at ``point[q]`` (improved when ``improved``, else
+    classic). A drone index out of range raises ``IndexError``.
+    """
+    n = p.shape[0]
+    u = np.zeros(n)
+    g = np.zeros((n, 3))
+    for q in range(drone.shape[0]):
+        i = drone[q]
+        if i < 0 or i >= n:
+            raise IndexError("surface pair's drone index out of range")
+        e0, e1, e2 = direction[q, 0], direction[q, 1], direction[q, 2]
+        ell = inset[q]
+        if ell <= 0.0:
+            y0 = p[i, 0] - at[i, 0]
+            y1 = p[i, 1] - at[i, 1]
+            y2 = p[i, 2] - at[i, 2]
+            moved = (e0 * y0 + e2 * y2) + e1 * y1
+            t, t0, t1, t2 = _plane_pair(dist[q], moved, e0, e1, e2, margin, k_rep, x0, inv_x0, eps)
+        else:
+            c0 = point[q, 0] + ell * e0
+            c1 = point[q, 1] + ell * e1
+            c2 = point[q, 2] + ell * e2
+            b = (ell + drone_radius) + margin
+            if improved:
+                t, t0, t1, t2 = _improved_pair(
+                    p[i, 0], p[i, 1], p[i, 2],
+                    vel[i, 0] - surface_vel[q, 0], vel[i, 1] - surface_vel[q, 1],
+                    vel[i, 2] - surface_vel[q, 2],
+                    c0, c1, c2, b, k_v, c_max, k_rep, x0, inv_x0, eps,
+                )  # fmt: skip
+            else:
+                t, t0, t1, t2 = _sphere_pair(
+                    p[i, 0] - c0, p[i, 1] - c1, p[i, 2] - c2, b, 0.0, k_rep, x0, inv_x0, eps
+                )
+        u[i] += t
+        g[i, 0] += t0
+        g[i, 1] += t1
+        g[i, 2] += t2
+    return u, g
+
+
+@_jit
+def _limit_row(x0: float, x1: float, x2: float, cap: float) -> tuple[float, float, float]:
+    """One vector scaled down to norm ``cap`` if longer (direction kept)."""
+    n = _norm3(x0, x1, x2)
+    scale = 1.0
+    if n > cap:
+        scale = cap / (n if n > 0.0 else 1.0)
+    return x0 * scale, x1 * scale, x2 * scale
+
+
+@_jit
+def limit_rows(x: np.ndarray, cap: np.ndarray) -> np.ndarray:
+    """Each row of ``x`` (K, 3) limited to norm ``cap[k]`` (``cap`` (K,), or (1,) for all)."""
+    out = np.empty_like(x)
+    one = cap.shape[0] == 1
+    for k in range(x.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2] = _limit_row(
+            x[k, 0], x[k, 1], x[k, 2], cap[0] if one else cap[k]
+        )
+    return out
+
+
+@_jit
+def ellipse(
+    p: np.ndarray, vel_rel: np.ndarray, b: np.ndarray, k_v: float, c_max: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Safety ellipsoids of K drone-obstacle rows: ``f1, f2`` (K, 3), ``a, c`` (K,), axis (K, 3).
+
+    Row ``k``: the drone at ``p[k]``, its velocity relative to the obstacle ``vel_rel[k]``,
+    lateral semi-axis ``b[k]``; the same focal arithmetic as :func:`_improved_pair`.
+    """
+    count = p.shape[0]
+    f1 = np.empty((count, 3))
+    f2 = np.empty((count, 3))
+    axis = np.empty((count, 3))
+    a = np.empty(count)
+    c = np.empty(count)
+    for k in range(count):
+        o0, o1, o2, ck, a0, a1, a2 = _focus(vel_rel[k, 0], vel_rel[k, 1], vel_rel[k, 2], k_v, c_max)
+        f1[k, 0], f1[k, 1], f1[k, 2] = p[k, 0] + o0, p[k, 1] + o1, p[k, 2] + o2
+        f2[k, 0], f2[k, 1], f2[k, 2] = p[k, 0] + -o0, p[k, 1] + -o1, p[k, 2] + -o2
+        axis[k, 0], axis[k, 1], axis[k, 2] = a0, a1, a2
+        c[k] = ck
+        a[k] = math.sqrt(b[k] * b[k] + ck * ck)
+    return f1, f2, a, c, axis
+
+
+@_jit
+def repulsion(
+    p: np.ndarray,
+    v: np.ndarray,
+    o: np.ndarray,
+    ov: np.ndarray,
+    b: np.ndarray,
+    oi: np.ndarray,
+    oj: np.ndarray,
+    o_dense: bool,
+    ai: np.ndarray,
+    aj: np.ndarray,
+    a_dense: bool,
+    surf: np.ndarray,
+    has_surf: bool,
+    mode: int,
+    two_r: float,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    margin: float,
+    k_v: float,
+    c_max: float,
+    k_agent: float,
+    x0a: float,
+    inv_x0a: float,
+    tangential: float,
+) -> np.ndarray:
+    """Repulsive velocity ``-grad U_obs - grad U_agent - surf`` (+ vortex), (N, 3).
+
+    Zero for ``mode == OFF``. The vortex adds ``tangential`` times the force rotated +90
+    degrees about world z. Obstacle pairs ``oi``/``oj`` (all when ``o_dense``), drone
+    pairs ``ai``/``aj`` (all ``i < j`` when ``a_dense``), ``surf`` (N, 3) when
+    ``has_surf``.
+    """
+    n = p.shape[0]
+    out = np.zeros((n, 3))
+    if mode == OFF:
+        return out
+    u = np.zeros(n)
+    grad = np.zeros((n, 3))
+    _obstacles_into(
+        u, grad, p, v, o, ov, b, oi, oj, o_dense, mode == IMPROVED,
+        k_rep, x0, inv_x0, eps, k_v, c_max,
+    )  # fmt: skip
+    agents = np.zeros((n, 3))
+    _agents_into(u, agents, p, ai, aj, a_dense, two_r, margin, k_agent, x0a, inv_x0a, eps)
+    for i in range(n):
+        f0 = -grad[i, 0] - agents[i, 0]
+        f1 = -grad[i, 1] - agents[i, 1]
+        f2 = -grad[i, 2] - agents[i, 2]
+        if has_surf:
+            f0 = f0 - surf[i, 0]
+            f1 = f1 - surf[i, 1]
+            f2 = f2 - surf[i, 2]
+        if tangential > 0.0:
+            f0, f1, f2 = f0 + tangential * -f1, f1 + tangential * f0, f2 + tangential * 0.0
+        out[i, 0] = f0
+        out[i, 1] = f1
+        out[i, 2] = f2
+    return out
+
+
+@_jit
+def desired_velocity(
+    p: np.ndarray,
+    v: np.ndarray,
+    goal: np.ndarray,
+    goal_vel: np.ndarray,
+    o: np.ndarray,
+    ov: np.ndarray,
+    b: np.ndarray,
+    oi: np.ndarray,
+    oj: np.ndarray,
+    o_dense: bool,
+    ai: np.ndarray,
+    aj: np.ndarray,
+    a_dense: bool,
+    surf: np.ndarray,
+    has_surf: bool,
+    mode: int,
+    two_r: float,
+    k_att: float,
+    max_speed: float,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    margin: float,
+    k_v: float,
+    c_max: float,
+    k_agent: float,
+    x0a: float,
+    inv_x0a: float,
+    tangential: float,
+) -> np.ndarray:
+    """``sat(sat(goal_vel + k_att (goal - p)) + repulsion(...))``, (N, 3) [m/s].
+
+    ``sat`` limits a row's norm to ``max_speed``; the arguments as in :func:`repulsion`.
+    """
+    force = repulsion(
+        p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
+        k_rep, x0, inv_x0, eps, margin, k_v, c_max, k_agent, x0a, inv_x0a, tangential,
+    )  # fmt: skip
+    out = np.empty((p.shape[0], 3))
+    for i in range(p.shape[0]):
+        g0, g1, g2 = _limit_row(
+            goal_vel[i, 0] + k_att * (goal[i, 0] - p[i, 0]),
+            goal_vel[i, 1] + k_att * (goal[i, 1] - p[i, 1]),
+            goal_vel[i, 2] + k_att * (goal[i, 2] - p[i, 2]),
+            max_speed,
+        )
+        out[i, 0], out[i, 1], out[i, 2] = _limit_row(
+            g0 + force[i, 0], g1 + force[i, 1], g2 + force[i, 2], max_speed
+        )
+    return out
