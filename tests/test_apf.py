@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import Any
 
@@ -127,6 +128,161 @@ def test_agent_gradient_matches_finite_differences(seed: int) -> None:
                 apf.agent_potential(plus, **kw)[i] - apf.agent_potential(minus, **kw)[i]
             ) / (2 * h)
     _assert_grad_close(apf.agent_gradient(pos, **kw), grad)
+
+
+# --------------------------------------------------------------------------- by hand
+
+
+def _khatib_by_hand(s: float, gain: float, x0: float, eps: float) -> tuple[float, float]:
+    """Khatib's U and dU/ds at clearance ``s``, with the tangent line below ``eps``."""
+    if s >= x0:
+        return 0.0, 0.0
+    sc = max(s, eps)
+    u = 0.5 * gain * (1.0 / sc - 1.0 / x0) ** 2
+    du = -gain * (1.0 / sc - 1.0 / x0) / sc**2
+    return (u + du * (s - eps) if s < eps else u), du
+
+
+def test_classic_field_of_one_sphere_by_hand() -> None:
+    # a drone 3 m from the centre of a 1.5 m sphere: clearance 3 - 1.5 - 0.33 - 0.3 = 0.87 m
+    kw: dict[str, Any] = {"drone_radius": DRONE_R, "settings": SETTINGS}
+    pos, obs, r = np.array([[3.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 10.0]]), np.array([1.5])
+    inv = 1.0 / 0.87 - 1.0 / 3.5
+    assert apf.classic_potential(pos, obs, r, **kw)[0] == pytest.approx(2.0 * inv**2, rel=1e-12)
+    want = [-4.0 * inv / 0.87**2, 0.0, 0.0]
+    np.testing.assert_allclose(apf.classic_gradient(pos, obs, r, **kw)[0], want, rtol=1e-12)
+    # 0.02 m deep inside epsilon (0.05 m): the tangent line at epsilon
+    pos = np.array([[2.13 + 0.02, 0.0, 10.0]])
+    inv = 1.0 / 0.05 - 1.0 / 3.5
+    u = 2.0 * inv**2 + (-4.0 * inv / 0.05**2) * (0.02 - 0.05)
+    assert apf.classic_potential(pos, obs, r, **kw)[0] == pytest.approx(u, rel=1e-9)
+    # beyond the influence distance: nothing
+    far = np.array([[2.13 + 3.5 + 1e-9, 0.0, 10.0]])
+    assert apf.classic_potential(far, obs, r, **kw)[0] == 0.0
+    np.testing.assert_array_equal(apf.classic_gradient(far, obs, r, **kw), 0.0)
+
+
+@pytest.mark.parametrize("where", ["ahead", "beside"])
+def test_improved_field_of_one_sphere_by_hand(where: str) -> None:
+    # a drone at the origin flying +x at 2 m/s, a resting 1.5 m sphere 4 m ahead or beside:
+    # c = k_v |v| = 1 m, foci at (+-1, 0, 0), b = 2.13 m, a = sqrt(b^2 + c^2)
+    kw: dict[str, Any] = {"drone_radius": DRONE_R, "settings": SETTINGS}
+    pos, vel = np.zeros((1, 3)), np.array([[2.0, 0.0, 0.0]])
+    a = math.sqrt(2.13**2 + 1.0)
+    if where == "ahead":
+        obs = np.array([[4.0, 0.0, 0.0]])
+        s = (3.0 + 5.0) / 2.0 - a  # focal distances 3 and 5
+    else:
+        obs = np.array([[0.0, 4.0, 0.0]])
+        s = math.sqrt(17.0) - a  # both foci sqrt(1 + 16) from the centre
+    u, du = _khatib_by_hand(s, SETTINGS.k_rep, SETTINGS.influence, SETTINGS.epsilon)
+    assert u > 0.0
+    # d s / d p: the mean of the unit vectors from the centre to the foci
+    mean_unit = [-1.0, 0.0, 0.0] if where == "ahead" else [0.0, -4.0 / math.sqrt(17.0), 0.0]
+    args = (pos, vel, obs, np.zeros((1, 3)), np.array([1.5]))
+    assert apf.improved_potential(*args, **kw)[0] == pytest.approx(u, rel=1e-12)
+    np.testing.assert_allclose(
+        apf.improved_gradient(*args, **kw)[0], du * np.array(mean_unit), rtol=1e-12, atol=1e-15
+    )
+
+
+def test_agent_field_of_two_drones_by_hand() -> None:
+    # 1.5 m apart along x: clearance 1.5 - 2 * 0.33 - 0.3 = 0.54 m, both feel it
+    kw: dict[str, Any] = {"drone_radius": DRONE_R, "settings": SETTINGS}
+    pos = np.array([[0.0, 0.0, 2.0], [1.5, 0.0, 2.0]])
+    u, du = _khatib_by_hand(0.54, SETTINGS.k_agent, SETTINGS.agent_influence, SETTINGS.epsilon)
+    np.testing.assert_allclose(apf.agent_potential(pos, **kw), [u, u], rtol=1e-12)
+    want = [[-du, 0.0, 0.0], [du, 0.0, 0.0]]  # dU/ds times the unit vector away from the other
+    np.testing.assert_allclose(apf.agent_gradient(pos, **kw), want, rtol=1e-12, atol=1e-15)
+
+
+def test_desired_velocity_by_hand() -> None:
+    # one drone 0.87 m clear of a sphere, its goal 10 m beyond it: the attraction saturates
+    # at max_speed (3 m/s) towards the goal, the repulsion is added, and the sum saturates
+    kw: dict[str, Any] = {"drone_radius": DRONE_R}
+    pos, obs, r = np.array([[3.0, 0.0, 10.0]]), np.array([[0.0, 0.0, 10.0]]), np.array([1.5])
+    goal = np.array([[3.0, 10.0, 10.0]])
+    zero = np.zeros((1, 3))
+    settings = replace(SETTINGS, field="classic")
+    inv = 1.0 / 0.87 - 1.0 / 3.5
+    push = 4.0 * inv / 0.87**2  # -dU/ds along +x
+    raw = np.array([push, 3.0, 0.0])  # sat(k_att * 10 m along +y) + push along +x
+    want = raw * min(1.0, 3.0 / np.linalg.norm(raw))
+    got = avoidance.apf_velocity(pos, zero, goal, zero, obs, zero, r, settings=settings, **kw)
+    np.testing.assert_allclose(got[0], want, rtol=1e-12)
+    assert np.linalg.norm(got[0]) == pytest.approx(3.0, rel=1e-12)
+
+
+def _semi_major_by_bisection(
+    x: np.ndarray, centre: np.ndarray, axis: np.ndarray, c: float
+) -> float:
+    """The semi-major axis of the prolate spheroid with foci ``centre +- c axis`` through ``x``.
+
+    Solves ``x_par^2 / A^2 + x_perp^2 / (A^2 - c^2) = 1`` for ``A > c`` by bisection (the
+    left side falls as ``A`` grows): no focal distances involved.
+    """
+    rel = x - centre
+    par = float(rel @ axis)
+    perp2 = float(rel @ rel) - par * par
+    lo, hi = c * (1.0 + 1e-15) + 1e-300, 1e6
+
+    def excess(big_a: float) -> float:
+        return par**2 / big_a**2 + perp2 / (big_a**2 - c**2) - 1.0
+
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if excess(mid) > 0.0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_ellipsoidal_clearance_against_brute_force(seed: int) -> None:
+    """The improved field's clearance is how far the safety spheroid's semi-major axis must
+    grow (confocally) to reach the obstacle's centre: found here by bisection on the
+    spheroid's equation, read back from the potential (U = k/2 (1/s - 1/X0)^2)."""
+    rng = np.random.default_rng(seed)
+    kw: dict[str, Any] = {"drone_radius": DRONE_R, "settings": SETTINGS}
+    checked = 0
+    for _ in range(40):
+        pos = rng.normal(size=(1, 3))
+        vel = rng.normal(scale=2.5, size=(1, 3))
+        radius = rng.uniform(0.5, 2.0)
+        b = radius + DRONE_R + SETTINGS.margin
+        obs = pos + _random_unit(rng, 1) * rng.uniform(b + 0.3, b + 4.0)
+        speed = float(np.linalg.norm(vel))
+        c = min(SETTINGS.k_v * speed, SETTINGS.c_max)
+        axis = vel[0] / speed
+        s_brute = _semi_major_by_bisection(obs[0], pos[0], axis, c) - math.sqrt(b * b + c * c)
+        if not SETTINGS.epsilon < s_brute < 0.95 * SETTINGS.influence:
+            continue
+        u = apf.improved_potential(pos, vel, obs, np.zeros((1, 3)), [radius], **kw)[0]
+        s_field = 1.0 / (math.sqrt(2.0 * u / SETTINGS.k_rep) + 1.0 / SETTINGS.influence)
+        assert s_field == pytest.approx(s_brute, rel=1e-7, abs=1e-9)
+        checked += 1
+    assert checked >= 15
+
+
+def test_foci_of_the_safety_spheroid_against_its_surface() -> None:
+    # every point of the spheroid with semi-axes (a, b, b) along u has focal distances
+    # summing to 2 a: the foci ellipse_foci places are the spheroid's
+    rng = np.random.default_rng(3)
+    pos = rng.normal(size=(1, 3))
+    vel_rel = np.array([[[1.2, -0.4, 2.0]]])
+    b = 2.4
+    f1, f2, a, _, axis = apf.ellipse_foci(pos, vel_rel, np.array([b]), settings=SETTINGS)
+    u = axis[0, 0]
+    e1 = np.cross(u, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
+    theta, phi = rng.uniform(0, np.pi, 200), rng.uniform(0, 2 * np.pi, 200)
+    surface = (
+        pos[0]
+        + a[0, 0] * np.cos(theta)[:, None] * u
+        + b * np.sin(theta)[:, None] * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
+    )
+    total = np.linalg.norm(surface - f1[0, 0], axis=1) + np.linalg.norm(surface - f2[0, 0], axis=1)
+    np.testing.assert_allclose(total, 2.0 * a[0, 0], rtol=1e-12)
+    assert a[0, 0] > b  # a moving spheroid: the foci apart
 
 
 # --------------------------------------------------------------------------- improved vs classic

@@ -137,3 +137,26 @@ def test_the_field_pushes_away_from_a_wall_and_ahead_grows_with_approach_speed()
     assert still[0, 0] > 0 and abs(still[0, 1]) < 1e-12
     assert towards[0, 0] > still[0, 0]  # flying at the wall: felt more strongly
     np.testing.assert_array_equal(off, 0.0)
+
+
+@pytest.mark.parametrize("field", ["classic", "improved"])
+def test_the_touching_sphere_of_a_wall_by_hand(field: str) -> None:
+    # the wall x = 1 + r seen from the origin (1 m of clearance), inset 2 m: the sphere
+    # of radius 2 centred at (3 + r, 0, 0); the drone flies at it at 2 m/s (c = 1 m)
+    settings = APFSettings(field=field)
+    pos, vel = np.zeros((1, 3)), np.array([[2.0, 0.0, 0.0]])
+    got = apf.surface_gradient(
+        pos, vel, [0], [1.0], [[1.0, 0.0, 0.0]], [[1.0 + R_DRONE, 0.0, 0.0]], [[0.0, 0.0, 0.0]],
+        [2.0], drone_radius=R_DRONE, settings=settings,
+    )  # fmt: skip
+    centre = 3.0 + R_DRONE
+    b = 2.0 + R_DRONE + settings.margin
+    if field == "classic":
+        s = centre - b  # the exact clearance, 1 m - margin
+    else:
+        s = ((centre - 1.0) + (centre + 1.0)) / 2.0 - np.sqrt(b**2 + 1.0)
+    x0 = settings.influence
+    du = -settings.k_rep * (1.0 / s - 1.0 / x0) / s**2  # eps < s < X0 here
+    assert settings.epsilon < s < x0
+    # the gradient points along -x times dU/ds (< 0): towards the wall
+    np.testing.assert_allclose(got, [[-du, 0.0, 0.0]], rtol=1e-12, atol=1e-15)
