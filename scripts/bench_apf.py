@@ -29,6 +29,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -142,13 +143,22 @@ def _measure(
 
 
 def _startup(runs: int) -> None:
+    import mjswarm
+
+    # the children import the mjswarm this process imports, whatever their folder
+    root = str(Path(mjswarm.__file__).resolve().parents[1])
     env = dict(os.environ)
-    print("fresh process: import of the field, its first call [s]")
+    env["PYTHONPATH"] = os.pathsep.join([root, env.get("PYTHONPATH", "")])
+    print(f"fresh process: import of the field, its first call [s] ({root})")
     with tempfile.TemporaryDirectory() as cache:
         env["NUMBA_CACHE_DIR"] = cache
         for k in range(runs):
             out = subprocess.run(
-                [sys.executable, "-c", FIRST_CALL], env=env, capture_output=True, text=True
+                [sys.executable, "-c", FIRST_CALL],
+                env=env,
+                capture_output=True,
+                text=True,
+                cwd=cache,
             )
             if out.returncode != 0:
                 raise SystemExit(out.stderr)

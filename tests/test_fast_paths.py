@@ -344,3 +344,13 @@ def test_benchmark_scene_builds_and_flies(repo_root: Path):
     sim = Simulation(model, mission)
     sim.run(0.2)
     assert sim.tick_count == 20 and np.all(np.isfinite(sim.data.qpos))
+
+
+def test_the_field_modes_are_the_kernels():
+    from mjswarm.kernels import field
+
+    assert avoidance._MODE == {
+        "off": field.OFF,
+        "classic": field.CLASSIC,
+        "improved": field.IMPROVED,
+    }

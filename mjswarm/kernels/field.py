@@ -44,12 +44,14 @@ except ImportError as _exc:  # a dependency: without it, every kernel says so wh
 
 #: compiled once per signature and cached on disk; no bounds checks (the callers check)
 _jit = njit(cache=True, nogil=True, boundscheck=False)
+#: the same, inlined into its callers by Numba (the pair terms of the loops)
+_inline = njit(cache=True, nogil=True, boundscheck=False, inline="always")
 
 #: field modes of :func:`desired_velocity` and :func:`repulsion`
 OFF, CLASSIC, IMPROVED = 0, 1, 2
 
 
-@_jit
+@_inline
 def _min(a: float, b: float) -> float:
     """``np.minimum`` of two floats (NaN wins)."""
     if a != a:
@@ -59,7 +61,7 @@ def _min(a: float, b: float) -> float:
     return a if a <= b else b
 
 
-@_jit
+@_inline
 def _max(a: float, b: float) -> float:
     """``np.maximum`` of two floats (NaN wins)."""
     if a != a:
@@ -69,13 +71,13 @@ def _max(a: float, b: float) -> float:
     return a if a >= b else b
 
 
-@_jit
+@_inline
 def _norm3(x0: float, x1: float, x2: float) -> float:
     """Euclidean norm of one 3-vector."""
     return math.sqrt((x0 * x0 + x2 * x2) + x1 * x1)
 
 
-@_jit
+@_inline
 def _khatib(s: float, gain: float, x0: float, inv_x0: float, eps: float) -> tuple[float, float]:
     """Khatib's potential ``1/2 gain (1/s - 1/x0)^2`` at clearance ``s`` and ``dU/ds``.
 
@@ -93,7 +95,7 @@ def _khatib(s: float, gain: float, x0: float, inv_x0: float, eps: float) -> tupl
     return 0.0, 0.0
 
 
-@_jit
+@_inline
 def _sphere_pair(
     q0: float,
     q1: float,
@@ -116,7 +118,7 @@ def _sphere_pair(
     return u, du * (q0 / safe), du * (q1 / safe), du * (q2 / safe)
 
 
-@_jit
+@_inline
 def _focus(r0: float, r1: float, r2: float, k_v: float, c_max: float) -> tuple[float, ...]:
     """Focal offset ``c u`` along the relative velocity ``r``, its length ``c`` and ``u``."""
     speed = _norm3(r0, r1, r2)
@@ -126,7 +128,7 @@ def _focus(r0: float, r1: float, r2: float, k_v: float, c_max: float) -> tuple[f
     return c * u0, c * u1, c * u2, c, u0, u1, u2
 
 
-@_jit
+@_inline
 def _improved_pair(
     p0: float,
     p1: float,
@@ -167,6 +169,7 @@ def _improved_pair(
 def _obstacles_into(
     u: np.ndarray,
     g: np.ndarray,
+    want_u: bool,
     p: np.ndarray,
     v: np.ndarray,
     o: np.ndarray,
@@ -183,7 +186,8 @@ def _obstacles_into(
     k_v: float,
     c_max: float,
 ) -> None:
-    """Add every drone-obstacle pair's potential to ``u`` (N,) and gradient to ``g`` (N, 3)."""
+    """Add every drone-obstacle pair's gradient to ``g`` (N, 3), its potential to ``u`` (N,)
+    when ``want_u``."""
     n = p.shape[0]
     m = o.shape[0]
     count = n * m if dense else ii.shape[0]
@@ -202,13 +206,14 @@ def _obstacles_into(
                 p[i, 0] - o[j, 0], p[i, 1] - o[j, 1], p[i, 2] - o[j, 2],
                 b[j], 0.0, k_rep, x0, inv_x0, eps,
             )  # fmt: skip
-        u[i] += t
+        if want_u:
+            u[i] += t
         g[i, 0] += t0
         g[i, 1] += t1
         g[i, 2] += t2
 
 
-@_jit
+@_inline
 def _agent_pair_into(
     u_first: np.ndarray,
     u_second: np.ndarray,
@@ -229,8 +234,9 @@ def _agent_pair_into(
         p[i, 0] - p[j, 0], p[i, 1] - p[j, 1], p[i, 2] - p[j, 2],
         two_r, margin, k_agent, x0, inv_x0, eps,
     )  # fmt: skip
-    u_first[i] += t
-    u_second[j] += t
+    if u_first.shape[0]:
+        u_first[i] += t
+        u_second[j] += t
     first[i, 0] += t0
     first[i, 1] += t1
     first[i, 2] += t2
@@ -243,6 +249,7 @@ def _agent_pair_into(
 def _agents_into(
     u: np.ndarray,
     g: np.ndarray,
+    want_u: bool,
     p: np.ndarray,
     ii: np.ndarray,
     jj: np.ndarray,
@@ -254,7 +261,7 @@ def _agents_into(
     inv_x0: float,
     eps: float,
 ) -> None:
-    """Add the inter-agent potential to ``u`` (N,) and its gradient to ``g`` (N, 3).
+    """Add the inter-agent gradient to ``g`` (N, 3), the potential to ``u`` (N,) if ``want_u``.
 
     Pairs ``(i, j)``: all ``i < j`` in row order when ``dense``, else ``ii``/``jj``. Both
     drones of a pair feel the potential; the gradient w.r.t. each drone's own position is
@@ -263,8 +270,8 @@ def _agents_into(
     n = p.shape[0]
     first = np.zeros((n, 3))
     second = np.zeros((n, 3))
-    u_first = np.zeros(n)
-    u_second = np.zeros(n)
+    u_first = np.zeros(n if want_u else 0)
+    u_second = np.zeros(n if want_u else 0)
     if dense:
         for i in range(n):
             for j in range(i + 1, n):
@@ -301,7 +308,8 @@ def _agents_into(
                 eps,
             )
     for i in range(n):
-        u[i] += u_first[i] + u_second[i]
+        if want_u:
+            u[i] += u_first[i] + u_second[i]
         for k in range(3):
             g[i, k] += first[i, k] - second[i, k]
 
@@ -333,7 +341,7 @@ def obstacle_field(
     u = np.zeros(n)
     g = np.zeros((n, 3))
     _obstacles_into(
-        u, g, p, v, o, ov, b, ii, jj, dense, improved, k_rep, x0, inv_x0, eps, k_v, c_max
+        u, g, True, p, v, o, ov, b, ii, jj, dense, improved, k_rep, x0, inv_x0, eps, k_v, c_max
     )
     return u, g
 
@@ -355,11 +363,11 @@ def agent_field(
     n = p.shape[0]
     u = np.zeros(n)
     g = np.zeros((n, 3))
-    _agents_into(u, g, p, ii, jj, dense, two_r, margin, k_agent, x0, inv_x0, eps)
+    _agents_into(u, g, True, p, ii, jj, dense, two_r, margin, k_agent, x0, inv_x0, eps)
     return u, g
 
 
-@_jit
+@_inline
 def _plane_pair(
     dist: float,
     moved: float,
@@ -443,7 +451,7 @@ def surface_field(
     return u, g
 
 
-@_jit
+@_inline
 def _limit_row(x0: float, x1: float, x2: float, cap: float) -> tuple[float, float, float]:
     """One vector scaled down to norm ``cap`` if longer (direction kept)."""
     n = _norm3(x0, x1, x2)
@@ -491,6 +499,70 @@ def ellipse(
 
 
 @_jit
+def _repulsion_into(
+    out: np.ndarray,
+    p: np.ndarray,
+    v: np.ndarray,
+    o: np.ndarray,
+    ov: np.ndarray,
+    b: np.ndarray,
+    oi: np.ndarray,
+    oj: np.ndarray,
+    o_dense: bool,
+    ai: np.ndarray,
+    aj: np.ndarray,
+    a_dense: bool,
+    surf: np.ndarray,
+    has_surf: bool,
+    mode: int,
+    two_r: float,
+    k_rep: float,
+    x0: float,
+    inv_x0: float,
+    eps: float,
+    margin: float,
+    k_v: float,
+    c_max: float,
+    k_agent: float,
+    x0a: float,
+    inv_x0a: float,
+    tangential: float,
+) -> None:
+    """Write the repulsive velocity ``-grad U_obs - grad U_agent - surf`` (+ vortex), (N, 3).
+
+    Zero for ``mode == OFF``. The vortex adds ``tangential`` times the force rotated +90
+    degrees about world z. Obstacle pairs ``oi``/``oj`` (all when ``o_dense``), drone
+    pairs ``ai``/``aj`` (all ``i < j`` when ``a_dense``), ``surf`` (N, 3) when
+    ``has_surf``.
+    """
+    n = p.shape[0]
+    if mode == OFF:
+        out[:] = 0.0
+        return
+    none = np.empty(0)
+    grad = np.zeros((n, 3))
+    _obstacles_into(
+        none, grad, False, p, v, o, ov, b, oi, oj, o_dense, mode == IMPROVED,
+        k_rep, x0, inv_x0, eps, k_v, c_max,
+    )  # fmt: skip
+    agents = np.zeros((n, 3))
+    _agents_into(none, agents, False, p, ai, aj, a_dense, two_r, margin, k_agent, x0a, inv_x0a, eps)
+    for i in range(n):
+        f0 = -grad[i, 0] - agents[i, 0]
+        f1 = -grad[i, 1] - agents[i, 1]
+        f2 = -grad[i, 2] - agents[i, 2]
+        if has_surf:
+            f0 = f0 - surf[i, 0]
+            f1 = f1 - surf[i, 1]
+            f2 = f2 - surf[i, 2]
+        if tangential > 0.0:
+            f0, f1, f2 = f0 + tangential * -f1, f1 + tangential * f0, f2 + tangential * 0.0
+        out[i, 0] = f0
+        out[i, 1] = f1
+        out[i, 2] = f2
+
+
+@_jit
 def repulsion(
     p: np.ndarray,
     v: np.ndarray,
@@ -519,38 +591,12 @@ def repulsion(
     inv_x0a: float,
     tangential: float,
 ) -> np.ndarray:
-    """Repulsive velocity ``-grad U_obs - grad U_agent - surf`` (+ vortex), (N, 3).
-
-    Zero for ``mode == OFF``. The vortex adds ``tangential`` times the force rotated +90
-    degrees about world z. Obstacle pairs ``oi``/``oj`` (all when ``o_dense``), drone
-    pairs ``ai``/``aj`` (all ``i < j`` when ``a_dense``), ``surf`` (N, 3) when
-    ``has_surf``.
-    """
-    n = p.shape[0]
-    out = np.zeros((n, 3))
-    if mode == OFF:
-        return out
-    u = np.zeros(n)
-    grad = np.zeros((n, 3))
-    _obstacles_into(
-        u, grad, p, v, o, ov, b, oi, oj, o_dense, mode == IMPROVED,
-        k_rep, x0, inv_x0, eps, k_v, c_max,
+    """The repulsive velocity (N, 3) of :func:`_repulsion_into`."""
+    out = np.empty((p.shape[0], 3))
+    _repulsion_into(
+        out, p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
+        k_rep, x0, inv_x0, eps, margin, k_v, c_max, k_agent, x0a, inv_x0a, tangential,
     )  # fmt: skip
-    agents = np.zeros((n, 3))
-    _agents_into(u, agents, p, ai, aj, a_dense, two_r, margin, k_agent, x0a, inv_x0a, eps)
-    for i in range(n):
-        f0 = -grad[i, 0] - agents[i, 0]
-        f1 = -grad[i, 1] - agents[i, 1]
-        f2 = -grad[i, 2] - agents[i, 2]
-        if has_surf:
-            f0 = f0 - surf[i, 0]
-            f1 = f1 - surf[i, 1]
-            f2 = f2 - surf[i, 2]
-        if tangential > 0.0:
-            f0, f1, f2 = f0 + tangential * -f1, f1 + tangential * f0, f2 + tangential * 0.0
-        out[i, 0] = f0
-        out[i, 1] = f1
-        out[i, 2] = f2
     return out
 
 
@@ -591,11 +637,11 @@ def desired_velocity(
 
     ``sat`` limits a row's norm to ``max_speed``; the arguments as in :func:`repulsion`.
     """
-    force = repulsion(
-        p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
+    out = np.empty((p.shape[0], 3))
+    _repulsion_into(
+        out, p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
         k_rep, x0, inv_x0, eps, margin, k_v, c_max, k_agent, x0a, inv_x0a, tangential,
     )  # fmt: skip
-    out = np.empty((p.shape[0], 3))
     for i in range(p.shape[0]):
         g0, g1, g2 = _limit_row(
             goal_vel[i, 0] + k_att * (goal[i, 0] - p[i, 0]),
@@ -604,6 +650,6 @@ def desired_velocity(
             max_speed,
         )
         out[i, 0], out[i, 1], out[i, 2] = _limit_row(
-            g0 + force[i, 0], g1 + force[i, 1], g2 + force[i, 2], max_speed
+            g0 + out[i, 0], g1 + out[i, 1], g2 + out[i, 2], max_speed
         )
     return out

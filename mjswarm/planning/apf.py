@@ -50,13 +50,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mjswarm.errors import ConfigError
-from mjswarm.kernels import field as _field
 
 __all__ = [
     "FIELDS",
@@ -190,20 +189,27 @@ class Ellipse(NamedTuple):
 # --------------------------------------------------------------------------- helpers
 
 
-def _ready(x: object, shape: tuple[int, ...]) -> bool:
-    """Whether ``x`` is already a C-contiguous float64 array of ``shape`` (used as is)."""
-    return (
-        type(x) is np.ndarray
-        and x.shape == shape
-        and x.dtype == np.float64
-        and x.flags.c_contiguous
-    )
+_F64 = np.dtype(np.float64)
+
+#: :mod:`mjswarm.kernels.field`, imported at the first call that needs it (importing Numba
+#: costs a few tenths of a second, which the commands that never evaluate a field skip)
+_field: Any = None
+
+
+def _kernels() -> Any:
+    """:mod:`mjswarm.kernels.field` (imported now if not yet)."""
+    global _field
+    from mjswarm.kernels import field
+
+    _field = field
+    return field
 
 
 def _points(x: ArrayLike, name: str) -> FloatArray:
     """``x`` as a C-contiguous float64 array of shape (K, 3); an empty input becomes (0, 3)."""
-    if type(x) is np.ndarray and x.ndim == 2 and _ready(x, (x.shape[0], 3)) and x.size:
-        return x
+    if type(x) is np.ndarray and x.dtype is _F64 and x.ndim == 2 and x.shape[1] == 3:
+        if x.flags.c_contiguous:  # already as the kernels take it
+            return x
     arr = np.asarray(x, dtype=np.float64)
     if arr.size == 0:
         return np.zeros((0, 3))
@@ -214,6 +220,8 @@ def _points(x: ArrayLike, name: str) -> FloatArray:
 
 def _radii(x: ArrayLike, m: int, name: str = "obs_radius") -> FloatArray:
     """``x`` as a C-contiguous float64 array of shape (m,)."""
+    if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (m,) and x.flags.c_contiguous:
+        return x  # already as the kernels take it
     arr = np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1))
     if arr.shape != (m,):
         raise ValueError(f"{name} must have shape ({m},), got {np.shape(x)}")
@@ -222,8 +230,8 @@ def _radii(x: ArrayLike, m: int, name: str = "obs_radius") -> FloatArray:
 
 def _like(x: ArrayLike, n: int, name: str) -> FloatArray:
     """``x`` as a C-contiguous (n, 3) float64 array (a single (3,) vector is shared)."""
-    if _ready(x, (n, 3)):
-        return x  # type: ignore[return-value]
+    if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (n, 3) and x.flags.c_contiguous:
+        return x  # already as the kernels take it
     arr = np.asarray(x, dtype=np.float64)
     if arr.shape == (n, 3):
         return np.ascontiguousarray(arr)
@@ -260,7 +268,7 @@ def limit_speed(v: ArrayLike, max_speed: float | np.ndarray) -> FloatArray:
     cap = np.ascontiguousarray(np.asarray(max_speed, dtype=np.float64).reshape(-1))
     if cap.shape[0] not in (1, rows.shape[0]):
         raise ValueError(f"max_speed must be one value or one per row, got shape {cap.shape}")
-    out: FloatArray = _field.limit_rows(rows, cap).reshape(arr.shape)
+    out: FloatArray = (_field or _kernels()).limit_rows(rows, cap).reshape(arr.shape)
     return out
 
 
@@ -309,7 +317,7 @@ def _obstacle_terms(
     v = _like(vel, n, "vel") if vel is not None else p
     ov = _like(obs_vel, m, "obs_vel") if (obs_vel is not None and m) else o
     s = settings
-    u, g = _field.obstacle_field(
+    u, g = (_field or _kernels()).obstacle_field(
         p, v, o, ov, b, _NONE, _NONE, True, improved,
         s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.k_v, s.c_max,
     )  # fmt: skip
@@ -385,7 +393,7 @@ def ellipse_foci(
     n, m = vr.shape[:2]
     b = np.broadcast_to(np.asarray(semi_minor, dtype=np.float64), (n, m))
     rows = np.broadcast_to(p[:, None, :], (n, m, 3))
-    f1, f2, a, c, axis = _field.ellipse(
+    f1, f2, a, c, axis = (_field or _kernels()).ellipse(
         np.ascontiguousarray(rows.reshape(-1, 3)),
         np.ascontiguousarray(vr.reshape(-1, 3)),
         np.ascontiguousarray(b.reshape(-1)),
@@ -521,7 +529,7 @@ def surface_gradient(
     pt = _like(point, count, "point")
     sv = _like(surface_vel, count, "surface_vel")
     s = settings
-    _, grad = _field.surface_field(
+    _, grad = (_field or _kernels()).surface_field(
         p, _like(vel, n, "vel"), at, i, d, e, pt, sv, ell, s.field == "improved",
         float(drone_radius), s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.margin,
         s.k_v, s.c_max,
@@ -566,7 +574,7 @@ def _agent_terms(
     p = _points(pos, "pos")
     i, j = (_NONE, _NONE) if pairs is None else _pairs(pairs, p.shape[0])
     s = settings
-    u, g = _field.agent_field(
+    u, g = (_field or _kernels()).agent_field(
         p, i, j, pairs is None, 2.0 * drone_radius, s.margin, s.k_agent, s.agent_influence,
         1.0 / s.agent_influence, s.epsilon,
     )  # fmt: skip

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mjswarm.kernels import field as _field
+from mjswarm.planning import apf as _apf
 from mjswarm.planning.apf import (
     _NO_RADII,
     _NO_ROWS,
@@ -28,7 +28,9 @@ from mjswarm.planning.apf import (
     inflated_radius,
 )
 
-_MODE = {"off": _field.OFF, "classic": _field.CLASSIC, "improved": _field.IMPROVED}
+#: the kernels' field modes (mjswarm.kernels.field.OFF, CLASSIC, IMPROVED)
+_OFF, _CLASSIC, _IMPROVED = 0, 1, 2
+_MODE = {"off": _OFF, "classic": _CLASSIC, "improved": _IMPROVED}
 
 
 def _inputs(
@@ -46,7 +48,7 @@ def _inputs(
     p = _points(pos, "pos")
     n = p.shape[0]
     mode = _MODE[settings.field]
-    improved = mode == _field.IMPROVED
+    improved = mode == _IMPROVED
     o = _points(obs_pos, "obs_pos")
     m = o.shape[0]
     v = _like(vel, n, "vel") if improved else p
@@ -54,12 +56,12 @@ def _inputs(
         ov = _like(obs_vel, m, "obs_vel") if improved else o
         b = inflated_radius(_radii(obs_radius, m), drone_radius=drone_radius, settings=settings)
     else:
-        _radii(obs_radius, 0)
+        _radii(obs_radius, 0)  # checked all the same
         ov, b = _NO_ROWS, _NO_RADII
     surf = _NO_ROWS if surface_gradient is None else _like(surface_gradient, n, "surface_gradient")
     cand: tuple[IntArray, IntArray] | None = None
     agents: tuple[IntArray, IntArray] | None = None
-    if mode != _field.OFF:
+    if mode != _OFF:
         big = n * m >= _TREE_MIN_OBSTACLE_PAIRS or n * (n - 1) // 2 >= _TREE_MIN_AGENT_PAIRS
         tree = _DroneTree(p) if big else None
         if tree is not None and n * m >= _TREE_MIN_OBSTACLE_PAIRS:
@@ -117,7 +119,7 @@ def repulsion_velocity(
     head, gains, p, v = _inputs(
         pos, vel, obs_pos, obs_vel, obs_radius, drone_radius, settings, pairs, surface_gradient
     )
-    out: FloatArray = _field.repulsion(p, v, *head, *gains)
+    out: FloatArray = (_apf._field or _apf._kernels()).repulsion(p, v, *head, *gains)
     return out
 
 
@@ -157,8 +159,8 @@ def apf_velocity(
             distances (:func:`~mjswarm.planning.apf.surface_gradient`), added to that of
             the sphere obstacles given (if any) before the vortex and the speed limit.
 
-    Cost: one compiled call. From 1,024 candidate pairs on (drone-drone or drone-obstacle)
-    only the pairs within reach of a field come from a k-d tree
+    Cost: one compiled call. From 2,500 drone pairs or 1,024 drone-obstacle pairs on, only
+    the pairs within reach of a field come from a k-d tree
     (``scipy.spatial.cKDTree``): the others' terms are exactly zero. A tick then costs
     O((N + M) log N + pairs in reach) instead of O(N^2 + N M).
     """
@@ -168,7 +170,7 @@ def apf_velocity(
     n = p.shape[0]
     g = _like(goal, n, "goal")
     gv = _like(goal_vel, n, "goal_vel")
-    out: FloatArray = _field.desired_velocity(
+    out: FloatArray = (_apf._field or _apf._kernels()).desired_velocity(
         p, v, g, gv, *head, settings.k_att, settings.max_speed, *gains
     )
     return out
@@ -178,8 +180,10 @@ def apf_velocity(
 
 
 #: From this many drone pairs (drone-obstacle pairs) on, candidate pairs come from a
-#: k-d tree instead of all N (N - 1) / 2 (N M) pairs.
-_TREE_MIN_AGENT_PAIRS = 1024
+#: k-d tree instead of all N (N - 1) / 2 (N M) pairs. Both give the same bits; the drone
+#: pairs' threshold is where the tree became the quicker (about 75 drones, measured on
+#: the planner's call: 50 drones 16 us all pairs / 25 us tree, 100 drones 48 / 36 us).
+_TREE_MIN_AGENT_PAIRS = 2500
 _TREE_MIN_OBSTACLE_PAIRS = 1024
 #: Relative and absolute slack on the reach of a candidate search: a pair whose field is
 #: not exactly zero is never left out by rounding in the tree's distances.
