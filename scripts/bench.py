@@ -236,8 +236,9 @@ def bench_size(
 ) -> list[dict[str, Any]]:
     """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead.
 
-    One row per entry of ``paths``: the compiled kernels on (True), the NumPy reference
-    (False) or as the environment says (None), their repeats interleaved on one model.
+    One row per entry of ``paths``: the compiled mixer and consensus on (True), their NumPy
+    references (False) or as the environment says (None), their repeats interleaved on one
+    model (the potential field is compiled in every row).
     """
     from mjswarm import kernels
     from mjswarm.sim.simulation import Simulation
@@ -500,8 +501,9 @@ def main() -> int:
         "--compiled",
         choices=("auto", "on", "off", "both"),
         default="auto",
-        help="the compiled kernels (mjswarm.kernels): as MJSWARM_COMPILED says (auto), on, "
-        "off (the NumPy reference), or both side by side (rows marked c and r)",
+        help="the compiled mixer and consensus (mjswarm.kernels): as MJSWARM_COMPILED says "
+        "(auto), on, off (their NumPy references), or both side by side (rows marked c and r); "
+        "the potential field is compiled in every row",
     )
     parser.add_argument("--no-video", action="store_true", help="skip the video benchmark")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory runs")

@@ -234,9 +234,10 @@ def _check_flies_every_scene(venv: Path, work: Path) -> None:
     failures.append(_check_flown(work, first, result.returncode, result.stderr.strip()))
     (work / f"{first}.json").unlink(missing_ok=True)  # flown again below
     names = [scene.name for scene in scenes]
-    # the console script above ran the compiled kernels, compiling them into the installed
-    # copy's cache; here the NumPy reference flies the rest, which saves compiling the
-    # kernels that run only in other scenes (8 s of 15; the two agree: test_kernels.py)
+    # the console script above compiled the kernels into the installed copy's cache; here
+    # the mixer and the consensus step fly the rest on their NumPy references, which saves
+    # compiling what runs only in other scenes (the two agree: test_kernels.py; the field
+    # is compiled either way)
     result = subprocess.run(
         [str(_bin(venv) / "python"), "-c", FLY_ALL, str(DURATION), *names],
         cwd=work,

@@ -14,8 +14,9 @@ norm is ``(x0^2 + x2^2) + x1^2``, ``_min``/``_max`` propagate NaN as ``np.minimu
 fuses a product and a sum, so a rerun gives the same bits.
 
 Compilation is cached on disk (``cache=True``, next to this file or in Numba's per-user
-folder; ``NUMBA_CACHE_DIR`` moves it). Numba's cache follows this file only: a helper
-imported from another module and changed there keeps the old compiled code here.
+folder; ``NUMBA_CACHE_DIR`` moves it). Numba's cache follows each function's own file:
+:mod:`mjswarm.kernels._numba` inlines ``_min`` and ``_max`` from here and keeps its
+cached code when they change here (delete its ``__pycache__`` then).
 """
 
 from __future__ import annotations
@@ -47,8 +48,12 @@ _jit = njit(cache=True, nogil=True, boundscheck=False)
 #: the same, inlined into its callers by Numba (the pair terms of the loops)
 _inline = njit(cache=True, nogil=True, boundscheck=False, inline="always")
 
-#: field modes of :func:`desired_velocity` and :func:`repulsion`
+#: field modes of :func:`field_velocity`
 OFF, CLASSIC, IMPROVED = 0, 1, 2
+
+#: the gains array's layout (:func:`gains`)
+(K_REP, X0, INV_X0, EPS, MARGIN, K_V, C_MAX, K_AGENT, X0A, INV_X0A, TANGENTIAL, K_ATT,
+ MAX_SPEED, DRONE_RADIUS, TWO_R) = range(15)  # fmt: skip
 
 
 @_inline
@@ -165,8 +170,37 @@ def _improved_pair(
     return u, half * (q0 / s0 + w0 / s1), half * (q1 / s0 + w1 / s1), half * (q2 / s0 + w2 / s1)
 
 
+def gains(
+    *,
+    k_rep: float,
+    influence: float,
+    epsilon: float,
+    margin: float,
+    k_v: float,
+    c_max: float,
+    k_agent: float,
+    agent_influence: float,
+    tangential: float,
+    k_att: float,
+    max_speed: float,
+    drone_radius: float,
+) -> np.ndarray:
+    """The field's settings as the kernels take them: a float64 array, shape (15,).
+
+    Units as in :class:`mjswarm.planning.apf.APFSettings`; ``1 / influence``,
+    ``1 / agent_influence`` and ``2 drone_radius`` are computed here, once.
+    """
+    out = np.empty(15)
+    out[K_REP], out[X0], out[INV_X0], out[EPS] = k_rep, influence, 1.0 / influence, epsilon
+    out[MARGIN], out[K_V], out[C_MAX], out[K_AGENT] = margin, k_v, c_max, k_agent
+    out[X0A], out[INV_X0A] = agent_influence, 1.0 / agent_influence
+    out[TANGENTIAL], out[K_ATT], out[MAX_SPEED] = tangential, k_att, max_speed
+    out[DRONE_RADIUS], out[TWO_R] = drone_radius, 2.0 * drone_radius
+    return out
+
+
 @_jit
-def _obstacles_into(
+def obstacles_into(
     u: np.ndarray,
     g: np.ndarray,
     want_u: bool,
@@ -179,17 +213,13 @@ def _obstacles_into(
     jj: np.ndarray,
     dense: bool,
     improved: bool,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    k_v: float,
-    c_max: float,
+    k: np.ndarray,
 ) -> None:
     """Add every drone-obstacle pair's gradient to ``g`` (N, 3), its potential to ``u`` (N,)
-    when ``want_u``."""
+    when ``want_u``; ``k`` the :func:`gains`."""
     n = p.shape[0]
     m = o.shape[0]
+    k_rep, x0, inv_x0, eps, k_v, c_max = k[K_REP], k[X0], k[INV_X0], k[EPS], k[K_V], k[C_MAX]
     count = n * m if dense else ii.shape[0]
     for q in range(count):
         i = q // m if dense else ii[q]
@@ -246,7 +276,7 @@ def _agent_pair_into(
 
 
 @_jit
-def _agents_into(
+def agents_into(
     u: np.ndarray,
     g: np.ndarray,
     want_u: bool,
@@ -254,12 +284,7 @@ def _agents_into(
     ii: np.ndarray,
     jj: np.ndarray,
     dense: bool,
-    two_r: float,
-    margin: float,
-    k_agent: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
+    k: np.ndarray,
 ) -> None:
     """Add the inter-agent gradient to ``g`` (N, 3), the potential to ``u`` (N,) if ``want_u``.
 
@@ -268,103 +293,29 @@ def _agents_into(
     the sum over the pairs where it is first minus the sum where it is second.
     """
     n = p.shape[0]
+    two_r, margin, k_agent, x0, inv_x0 = k[TWO_R], k[MARGIN], k[K_AGENT], k[X0A], k[INV_X0A]
+    eps = k[EPS]
     first = np.zeros((n, 3))
     second = np.zeros((n, 3))
     u_first = np.zeros(n if want_u else 0)
     u_second = np.zeros(n if want_u else 0)
-    if dense:
-        for i in range(n):
-            for j in range(i + 1, n):
-                _agent_pair_into(
-                    u_first,
-                    u_second,
-                    first,
-                    second,
-                    p,
-                    i,
-                    j,
-                    two_r,
-                    margin,
-                    k_agent,
-                    x0,
-                    inv_x0,
-                    eps,
-                )
-    else:
-        for q in range(ii.shape[0]):
-            _agent_pair_into(
-                u_first,
-                u_second,
-                first,
-                second,
-                p,
-                ii[q],
-                jj[q],
-                two_r,
-                margin,
-                k_agent,
-                x0,
-                inv_x0,
-                eps,
-            )
+    count = n * (n - 1) // 2 if dense else ii.shape[0]
+    i, j = 0, 0
+    for q in range(count):
+        if dense:  # the next pair of the upper triangle, row by row
+            j += 1
+            if q == 0 or j >= n:
+                i, j = (0, 1) if q == 0 else (i + 1, i + 2)
+        else:
+            i, j = ii[q], jj[q]
+        _agent_pair_into(
+            u_first, u_second, first, second, p, i, j, two_r, margin, k_agent, x0, inv_x0, eps
+        )
     for i in range(n):
         if want_u:
             u[i] += u_first[i] + u_second[i]
-        for k in range(3):
-            g[i, k] += first[i, k] - second[i, k]
-
-
-@_jit
-def obstacle_field(
-    p: np.ndarray,
-    v: np.ndarray,
-    o: np.ndarray,
-    ov: np.ndarray,
-    b: np.ndarray,
-    ii: np.ndarray,
-    jj: np.ndarray,
-    dense: bool,
-    improved: bool,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    k_v: float,
-    c_max: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Sphere obstacles' potential (N,) and its gradient (N, 3) at every drone.
-
-    ``o`` (M, 3) centres, ``ov`` (M, 3) velocities (read when ``improved``), ``b`` (M,)
-    inflated radii; pairs: all when ``dense``, else ``(ii[q], jj[q])`` (drone, obstacle).
-    """
-    n = p.shape[0]
-    u = np.zeros(n)
-    g = np.zeros((n, 3))
-    _obstacles_into(
-        u, g, True, p, v, o, ov, b, ii, jj, dense, improved, k_rep, x0, inv_x0, eps, k_v, c_max
-    )
-    return u, g
-
-
-@_jit
-def agent_field(
-    p: np.ndarray,
-    ii: np.ndarray,
-    jj: np.ndarray,
-    dense: bool,
-    two_r: float,
-    margin: float,
-    k_agent: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Inter-agent potential (N,) and its gradient (N, 3) (see :func:`_agents_into`)."""
-    n = p.shape[0]
-    u = np.zeros(n)
-    g = np.zeros((n, 3))
-    _agents_into(u, g, True, p, ii, jj, dense, two_r, margin, k_agent, x0, inv_x0, eps)
-    return u, g
+        for c in range(3):
+            g[i, c] += first[i, c] - second[i, c]
 
 
 @_inline
@@ -397,23 +348,18 @@ def surface_field(
     surface_vel: np.ndarray,
     inset: np.ndarray,
     improved: bool,
-    drone_radius: float,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    margin: float,
-    k_v: float,
-    c_max: float,
+    k: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The obstacle field on exact surface distances: potential (N,), gradient (N, 3).
 
     Pair ``q`` acts on drone ``drone[q]``; ``inset[q] <= 0`` is a plane moved with the
     drone from ``at`` to ``p`` (classic field), otherwise the sphere of radius
     ``inset[q]`` touching the surface at ``point[q]`` (improved when ``improved``, else
-    classic). A drone index out of range raises ``IndexError``.
+    classic); ``k`` the :func:`gains`. A drone index out of range raises ``IndexError``.
     """
     n = p.shape[0]
+    k_rep, x0, inv_x0, eps, k_v, c_max = k[K_REP], k[X0], k[INV_X0], k[EPS], k[K_V], k[C_MAX]
+    margin, drone_radius = k[MARGIN], k[DRONE_RADIUS]
     u = np.zeros(n)
     g = np.zeros((n, 3))
     for q in range(drone.shape[0]):
@@ -499,109 +445,7 @@ def ellipse(
 
 
 @_jit
-def _repulsion_into(
-    out: np.ndarray,
-    p: np.ndarray,
-    v: np.ndarray,
-    o: np.ndarray,
-    ov: np.ndarray,
-    b: np.ndarray,
-    oi: np.ndarray,
-    oj: np.ndarray,
-    o_dense: bool,
-    ai: np.ndarray,
-    aj: np.ndarray,
-    a_dense: bool,
-    surf: np.ndarray,
-    has_surf: bool,
-    mode: int,
-    two_r: float,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    margin: float,
-    k_v: float,
-    c_max: float,
-    k_agent: float,
-    x0a: float,
-    inv_x0a: float,
-    tangential: float,
-) -> None:
-    """Write the repulsive velocity ``-grad U_obs - grad U_agent - surf`` (+ vortex), (N, 3).
-
-    Zero for ``mode == OFF``. The vortex adds ``tangential`` times the force rotated +90
-    degrees about world z. Obstacle pairs ``oi``/``oj`` (all when ``o_dense``), drone
-    pairs ``ai``/``aj`` (all ``i < j`` when ``a_dense``), ``surf`` (N, 3) when
-    ``has_surf``.
-    """
-    n = p.shape[0]
-    if mode == OFF:
-        out[:] = 0.0
-        return
-    none = np.empty(0)
-    grad = np.zeros((n, 3))
-    _obstacles_into(
-        none, grad, False, p, v, o, ov, b, oi, oj, o_dense, mode == IMPROVED,
-        k_rep, x0, inv_x0, eps, k_v, c_max,
-    )  # fmt: skip
-    agents = np.zeros((n, 3))
-    _agents_into(none, agents, False, p, ai, aj, a_dense, two_r, margin, k_agent, x0a, inv_x0a, eps)
-    for i in range(n):
-        f0 = -grad[i, 0] - agents[i, 0]
-        f1 = -grad[i, 1] - agents[i, 1]
-        f2 = -grad[i, 2] - agents[i, 2]
-        if has_surf:
-            f0 = f0 - surf[i, 0]
-            f1 = f1 - surf[i, 1]
-            f2 = f2 - surf[i, 2]
-        if tangential > 0.0:
-            f0, f1, f2 = f0 + tangential * -f1, f1 + tangential * f0, f2 + tangential * 0.0
-        out[i, 0] = f0
-        out[i, 1] = f1
-        out[i, 2] = f2
-
-
-@_jit
-def repulsion(
-    p: np.ndarray,
-    v: np.ndarray,
-    o: np.ndarray,
-    ov: np.ndarray,
-    b: np.ndarray,
-    oi: np.ndarray,
-    oj: np.ndarray,
-    o_dense: bool,
-    ai: np.ndarray,
-    aj: np.ndarray,
-    a_dense: bool,
-    surf: np.ndarray,
-    has_surf: bool,
-    mode: int,
-    two_r: float,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    margin: float,
-    k_v: float,
-    c_max: float,
-    k_agent: float,
-    x0a: float,
-    inv_x0a: float,
-    tangential: float,
-) -> np.ndarray:
-    """The repulsive velocity (N, 3) of :func:`_repulsion_into`."""
-    out = np.empty((p.shape[0], 3))
-    _repulsion_into(
-        out, p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
-        k_rep, x0, inv_x0, eps, margin, k_v, c_max, k_agent, x0a, inv_x0a, tangential,
-    )  # fmt: skip
-    return out
-
-
-@_jit
-def desired_velocity(
+def field_velocity(
     p: np.ndarray,
     v: np.ndarray,
     goal: np.ndarray,
@@ -618,38 +462,49 @@ def desired_velocity(
     surf: np.ndarray,
     has_surf: bool,
     mode: int,
-    two_r: float,
-    k_att: float,
-    max_speed: float,
-    k_rep: float,
-    x0: float,
-    inv_x0: float,
-    eps: float,
-    margin: float,
-    k_v: float,
-    c_max: float,
-    k_agent: float,
-    x0a: float,
-    inv_x0a: float,
-    tangential: float,
+    attract: bool,
+    k: np.ndarray,
 ) -> np.ndarray:
-    """``sat(sat(goal_vel + k_att (goal - p)) + repulsion(...))``, (N, 3) [m/s].
+    """The desired velocity ``sat(sat(goal_vel + k_att (goal - p)) + F)`` (N, 3) [m/s], or
+    the repulsion ``F`` alone when not ``attract`` (``goal``, ``goal_vel`` unread).
 
-    ``sat`` limits a row's norm to ``max_speed``; the arguments as in :func:`repulsion`.
+    ``F = -grad U_obs - grad U_agent - surf`` plus, with ``tangential > 0``, ``tangential``
+    times ``F`` rotated +90 degrees about world z; zero for ``mode == OFF``. ``sat``
+    limits a row's norm to ``max_speed``. Sphere obstacles ``o`` (M, 3), ``ov`` (M, 3),
+    ``b`` (M,) over the pairs ``oi``/``oj`` (all when ``o_dense``), drone pairs
+    ``ai``/``aj`` (all ``i < j`` when ``a_dense``), ``surf`` (N, 3) when ``has_surf``;
+    ``k`` the :func:`gains`.
     """
-    out = np.empty((p.shape[0], 3))
-    _repulsion_into(
-        out, p, v, o, ov, b, oi, oj, o_dense, ai, aj, a_dense, surf, has_surf, mode, two_r,
-        k_rep, x0, inv_x0, eps, margin, k_v, c_max, k_agent, x0a, inv_x0a, tangential,
-    )  # fmt: skip
-    for i in range(p.shape[0]):
+    n = p.shape[0]
+    out = np.zeros((n, 3))
+    if mode != OFF:
+        none = np.empty(0)
+        obstacles_into(none, out, False, p, v, o, ov, b, oi, oj, o_dense, mode == IMPROVED, k)
+        agents = np.zeros((n, 3))
+        agents_into(none, agents, False, p, ai, aj, a_dense, k)
+        tangential = k[TANGENTIAL]
+        for i in range(n):
+            f0 = -out[i, 0] - agents[i, 0]
+            f1 = -out[i, 1] - agents[i, 1]
+            f2 = -out[i, 2] - agents[i, 2]
+            if has_surf:
+                f0 = f0 - surf[i, 0]
+                f1 = f1 - surf[i, 1]
+                f2 = f2 - surf[i, 2]
+            if tangential > 0.0:
+                f0, f1, f2 = f0 + tangential * -f1, f1 + tangential * f0, f2 + tangential * 0.0
+            out[i, 0], out[i, 1], out[i, 2] = f0, f1, f2
+    if not attract:
+        return out
+    k_att, cap = k[K_ATT], k[MAX_SPEED]
+    for i in range(n):
         g0, g1, g2 = _limit_row(
             goal_vel[i, 0] + k_att * (goal[i, 0] - p[i, 0]),
             goal_vel[i, 1] + k_att * (goal[i, 1] - p[i, 1]),
             goal_vel[i, 2] + k_att * (goal[i, 2] - p[i, 2]),
-            max_speed,
+            cap,
         )
         out[i, 0], out[i, 1], out[i, 2] = _limit_row(
-            g0 + out[i, 0], g1 + out[i, 1], g2 + out[i, 2], max_speed
+            g0 + out[i, 0], g1 + out[i, 1], g2 + out[i, 2], cap
         )
     return out

@@ -205,6 +205,28 @@ def _kernels() -> Any:
     return field
 
 
+_GAINS: dict[tuple[int, float], tuple[APFSettings, FloatArray]] = {}
+
+
+def _gains(s: APFSettings, drone_radius: float) -> FloatArray:
+    """The kernels' gains array of ``s`` and ``drone_radius`` (cached: settings are frozen)."""
+    key = (id(s), drone_radius)
+    hit = _GAINS.get(key)
+    if hit is not None and hit[0] is s:
+        return hit[1]
+    gains: FloatArray = (_field or _kernels()).gains(
+        k_rep=s.k_rep, influence=s.influence, epsilon=s.epsilon, margin=s.margin, k_v=s.k_v,
+        c_max=s.c_max, k_agent=s.k_agent, agent_influence=s.agent_influence,
+        tangential=s.tangential, k_att=s.k_att, max_speed=s.max_speed,
+        drone_radius=float(drone_radius),
+    )  # fmt: skip
+    gains.setflags(write=False)
+    if len(_GAINS) > 64:
+        _GAINS.clear()
+    _GAINS[key] = (s, gains)
+    return gains
+
+
 def _points(x: ArrayLike, name: str) -> FloatArray:
     """``x`` as a C-contiguous float64 array of shape (K, 3); an empty input becomes (0, 3)."""
     if type(x) is np.ndarray and x.dtype is _F64 and x.ndim == 2 and x.shape[1] == 3:
@@ -316,11 +338,11 @@ def _obstacle_terms(
     improved = vel is not None
     v = _like(vel, n, "vel") if vel is not None else p
     ov = _like(obs_vel, m, "obs_vel") if (obs_vel is not None and m) else o
-    s = settings
-    u, g = (_field or _kernels()).obstacle_field(
-        p, v, o, ov, b, _NONE, _NONE, True, improved,
-        s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.k_v, s.c_max,
-    )  # fmt: skip
+    k = _gains(settings, drone_radius)
+    u, g = np.zeros(n), np.zeros((n, 3))
+    (_field or _kernels()).obstacles_into(
+        u, g, True, p, v, o, ov, b, _NONE, _NONE, True, improved, k
+    )
     return u, g
 
 
@@ -528,11 +550,9 @@ def surface_gradient(
     ell = _radii(inset, count, "inset")
     pt = _like(point, count, "point")
     sv = _like(surface_vel, count, "surface_vel")
-    s = settings
     _, grad = (_field or _kernels()).surface_field(
-        p, _like(vel, n, "vel"), at, i, d, e, pt, sv, ell, s.field == "improved",
-        float(drone_radius), s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.margin,
-        s.k_v, s.c_max,
+        p, _like(vel, n, "vel"), at, i, d, e, pt, sv, ell, settings.field == "improved",
+        _gains(settings, drone_radius),
     )  # fmt: skip
     out: FloatArray = grad
     return out
@@ -573,11 +593,10 @@ def _agent_terms(
 ) -> tuple[FloatArray, FloatArray]:
     p = _points(pos, "pos")
     i, j = (_NONE, _NONE) if pairs is None else _pairs(pairs, p.shape[0])
-    s = settings
-    u, g = (_field or _kernels()).agent_field(
-        p, i, j, pairs is None, 2.0 * drone_radius, s.margin, s.k_agent, s.agent_influence,
-        1.0 / s.agent_influence, s.epsilon,
-    )  # fmt: skip
+    k = _gains(settings, drone_radius)
+    n = p.shape[0]
+    u, g = np.zeros(n), np.zeros((n, 3))
+    (_field or _kernels()).agents_into(u, g, True, p, i, j, pairs is None, k)
     return u, g
 
 

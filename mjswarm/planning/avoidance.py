@@ -74,27 +74,9 @@ def _inputs(
     ai, aj = (_NONE, _NONE) if agents is None else agents
     head = (
         o, ov, b, oi, oj, cand is None, ai, aj, agents is None, surf, surface_gradient is not None,
-        mode, 2.0 * drone_radius,
+        mode,
     )  # fmt: skip
-    return head, _gains(settings), p, v
-
-
-_GAINS: dict[int, tuple[APFSettings, tuple[float, ...]]] = {}
-
-
-def _gains(s: APFSettings) -> tuple[float, ...]:
-    """The kernels' gains of ``s`` (cached per settings object; settings are frozen)."""
-    hit = _GAINS.get(id(s))
-    if hit is not None and hit[0] is s:
-        return hit[1]
-    gains = (
-        s.k_rep, s.influence, 1.0 / s.influence, s.epsilon, s.margin, s.k_v, s.c_max,
-        s.k_agent, s.agent_influence, 1.0 / s.agent_influence, s.tangential,
-    )  # fmt: skip
-    if len(_GAINS) > 64:
-        _GAINS.clear()
-    _GAINS[id(s)] = (s, gains)
-    return gains
+    return head, _apf._gains(settings, drone_radius), p, v
 
 
 def repulsion_velocity(
@@ -119,7 +101,9 @@ def repulsion_velocity(
     head, gains, p, v = _inputs(
         pos, vel, obs_pos, obs_vel, obs_radius, drone_radius, settings, pairs, surface_gradient
     )
-    out: FloatArray = (_apf._field or _apf._kernels()).repulsion(p, v, *head, *gains)
+    out: FloatArray = (_apf._field or _apf._kernels()).field_velocity(
+        p, v, p, p, *head, False, gains
+    )
     return out
 
 
@@ -170,8 +154,8 @@ def apf_velocity(
     n = p.shape[0]
     g = _like(goal, n, "goal")
     gv = _like(goal_vel, n, "goal_vel")
-    out: FloatArray = (_apf._field or _apf._kernels()).desired_velocity(
-        p, v, g, gv, *head, settings.k_att, settings.max_speed, *gains
+    out: FloatArray = (_apf._field or _apf._kernels()).field_velocity(
+        p, v, g, gv, *head, True, gains
     )
     return out
 
