@@ -13,11 +13,17 @@ at each swarm size:
 - ``jax.jit floor`` (with ``--jax``, where JAX imports): a jitted ``x * y`` on two (N, 3)
   arrays on the CPU, ``block_until_ready`` included (JAX's dispatch floor).
 
+``--plan SCENE`` times the paper planner's whole tick (``MissionPlanner.plan``, which calls
+the field, the surface field and the speed limits) after 5 s of SCENE, beside the same
+``np.multiply``.
+
 ``--startup`` times fresh processes instead: ``import`` of the field and its first call,
 with an empty compilation cache (``NUMBA_CACHE_DIR`` a new folder) and again with that
 cache filled by the first.
 
-    python scripts/bench_apf.py [--sizes 6,100] [--repeats 3000] [--jax] [--startup]
+    python scripts/bench_apf.py [--sizes 6,100] [--repeats 3000] [--jax]
+    python scripts/bench_apf.py --plan scenes/hexagon_dynamic.xml
+    python scripts/bench_apf.py --startup
 """
 
 from __future__ import annotations
@@ -142,6 +148,32 @@ def _measure(
     return {k: float(np.median(t)) / 1e3 for k, t in times.items()}
 
 
+def _plan(scene_path: str, repeats: int) -> None:
+    import mjswarm
+
+    sim = mjswarm.Simulation(mjswarm.load_scene(scene_path))
+    sim.run(5.0)
+    planner = sim.planner
+    state, world = sim.drone_state(), sim.world_state()
+    a = np.zeros((state.n, 3))
+    fns: dict[str, Callable[[], Any]] = {
+        "plan": lambda: planner.plan(state, world),  # moves the planner's references on
+        "mul": lambda: np.multiply(a, a),
+    }
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            t0 = time.thread_time_ns()
+            for _ in range(BATCH):
+                fn()
+            times[k].append((time.thread_time_ns() - t0) / BATCH)
+    med = {k: float(np.median(t)) / 1e3 for k, t in times.items()}
+    print(
+        f"{scene_path}: plan {med['plan']:.1f} us, np.multiply {med['mul']:.2f} us "
+        f"(plan / np.multiply {med['plan'] / med['mul']:.0f}), medians of {repeats} batches"
+    )
+
+
 def _startup(runs: int) -> None:
     import mjswarm
 
@@ -173,10 +205,13 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3000)
     parser.add_argument("--jax", action="store_true", help="add JAX's dispatch floor")
     parser.add_argument("--startup", action="store_true", help="time fresh processes instead")
+    parser.add_argument("--plan", metavar="SCENE", help="time the planner's tick in SCENE instead")
     parser.add_argument("--runs", type=int, default=4, help="--startup: processes (first cold)")
     args = parser.parse_args()
     if args.startup:
         _startup(args.runs)
+    elif args.plan:
+        _plan(args.plan, args.repeats)
     else:
         _per_call([int(s) for s in args.sizes.split(",")], args.repeats, args.jax)
 

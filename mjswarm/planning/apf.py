@@ -230,11 +230,13 @@ def _gains(s: APFSettings, drone_radius: float) -> FloatArray:
 def _points(x: ArrayLike, name: str) -> FloatArray:
     """``x`` as a C-contiguous float64 array of shape (K, 3); an empty input becomes (0, 3)."""
     if type(x) is np.ndarray and x.dtype is _F64 and x.ndim == 2 and x.shape[1] == 3:
+        if x.shape[0] == 0:
+            return _NO_ROWS  # one empty array: one compiled signature, read-only or not
         if x.flags.c_contiguous:  # already as the kernels take it
             return x
     arr = np.asarray(x, dtype=np.float64)
     if arr.size == 0:
-        return np.zeros((0, 3))
+        return _NO_ROWS
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise ValueError(f"{name} must have shape (K, 3), got {arr.shape}")
     return np.ascontiguousarray(arr)
