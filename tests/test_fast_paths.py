@@ -354,3 +354,40 @@ def test_the_field_modes_are_the_kernels():
         "classic": field.CLASSIC,
         "improved": field.IMPROVED,
     }
+
+
+def test_worlds_stacked_in_one_call_equal_each_world_alone():
+    """Drones of several worlds in one call, pairs listed within each world: the same bits
+    as each world alone (no pair crosses worlds, each drone's terms add in the same order)."""
+    settings = APFSettings(tangential=0.3)
+    worlds = [_swarm(seed, n, 0, 6.0) for seed, n in ((1, 6), (2, 9), (3, 6))]
+    rng = np.random.default_rng(4)
+    alone, offset, pairs, stacked = [], 0, ([], []), []
+    for pos, vel, goal, goal_vel, *_ in worlds:
+        n = len(pos)
+        surf = rng.normal(size=(n, 3))
+        args = (pos, vel, goal, goal_vel, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+        alone.append(
+            avoidance.apf_velocity(
+                *args, drone_radius=DRONE_R, settings=settings, surface_gradient=surf
+            )
+        )
+        i, j = apf.all_pairs(n)
+        pairs[0].append(i + offset)
+        pairs[1].append(j + offset)
+        stacked.append((pos, vel, goal, goal_vel, surf))
+        offset += n
+    pos, vel, goal, goal_vel, surf = (np.concatenate(x) for x in zip(*stacked))
+    together = avoidance.apf_velocity(
+        pos, vel, goal, goal_vel, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
+        drone_radius=DRONE_R, settings=settings, surface_gradient=surf,
+        pairs=(np.concatenate(pairs[0]), np.concatenate(pairs[1])),
+    )  # fmt: skip
+    np.testing.assert_array_equal(together, np.concatenate(alone))
+    # and the drones do feel each other: without the pairs, another result
+    apart = avoidance.apf_velocity(
+        pos, vel, goal, goal_vel, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0),
+        drone_radius=DRONE_R, settings=settings, surface_gradient=surf,
+        pairs=(np.zeros(0, dtype=int), np.zeros(0, dtype=int)),
+    )  # fmt: skip
+    assert np.abs(together - apart).max() > 1e-3
