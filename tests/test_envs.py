@@ -296,6 +296,11 @@ def test_recorded_episode_loads_and_plots(tmp_path: Path) -> None:
 
     assert main(["plot", str(path), "-o", str(tmp_path / "figs")]) == 0  # as `mjswarm plot`
     assert (tmp_path / "figs" / "position.png").is_file()
+    # the policy's actions flew it: the file says so, and it cannot be flown again alone
+    assert run.meta["commands_from"] == "actions"
+    again = tmp_path / "again.npz"
+    assert main(["sim", "--rerun", str(path), "--out", str(again), "-q"]) == 2
+    assert not again.exists()
 
 
 # ------------------------------------------------------------------ rewards

@@ -179,7 +179,7 @@ def test_scene_xml_replays_alone(arrays: dict) -> None:
 
 
 def test_meta(meta: dict, recorded: Path, tiny_yaml: Path) -> None:
-    assert meta["schema_version"] == SCHEMA_VERSION == 2
+    assert meta["schema_version"] == SCHEMA_VERSION == 3
     assert meta["truncated"] is False
     assert "converted_from" not in meta
     assert meta["mjswarm_version"] == mjswarm.__version__
@@ -198,6 +198,15 @@ def test_meta(meta: dict, recorded: Path, tiny_yaml: Path) -> None:
     assert meta["clearance_range"] == pytest.approx(8.3)
     assert meta["crash"] == {"max_tilt_deg": 90.0, "max_rate": 10.0, "on_crash": "continue"}
     assert meta["crash_time"] == [None] * N and meta["crash_reason"] == [""] * N
+    # how it was flown: the mission file's choices, the one override given, the command
+    assert meta["overrides"] == {"seed": SEED} and meta["perturb"] == 0.0
+    assert meta["command"][:2] == ["mjswarm", "sim"] and "--seed" in meta["command"]
+    assert meta["planner"] == "paper" and meta["controller"] == "baseline"  # the file's
+    assert meta["safety"]["active"] is False and meta["commands_from"] == "mission"
+    assert meta["duration"] == 2.0 and meta["record_every"] == 1
+    assert meta["model_from"] == "mission"  # a .yaml is built, not read from MJCF
+    assert set(meta["versions"]) == {"mjswarm", "mujoco", "numpy", "python"}
+    assert meta["versions"]["numpy"] == np.__version__
 
 
 def test_load_recording_accepts_the_file(recorded: Path, arrays: dict) -> None:

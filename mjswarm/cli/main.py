@@ -93,6 +93,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``mjswarm`` console script; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    # what was given, as given (a recording keeps it: mjswarm.io.record, meta "command")
+    args.argv = [str(a) for a in (sys.argv[1:] if argv is None else argv)]
     logs.setup(bool(getattr(args, "quiet", False)))
     if args.command is None:
         parser.print_help(sys.stderr)

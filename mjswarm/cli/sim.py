@@ -63,7 +63,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "examples: mjswarm sim scenes/hexagon_dynamic.xml --video out.mp4; "
         "mjswarm sim scenes/square_static.yaml --out run.npz --metrics m.json --assert-success"
     )
-    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument("scene", nargs="?", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "--rerun",
+        metavar="REC",
+        help="fly the recording REC (.npz, schema 3) again as it was flown, from the file "
+        "alone: its mission, seed, overrides, duration and recording rate (no SCENE, and "
+        "none of the options that change the flight)",
+    )
     add_video_options(
         parser,
         video_help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
@@ -162,6 +169,33 @@ def _check_fps(fps: int, dt_control: float, given: bool) -> None:
             f"{what}: above the control rate ({control_hz:g} Hz); frames are taken at control "
             "ticks, so at most one per tick"
         )
+
+
+#: the options that change how a run is flown: a rerun takes them from its recording
+FLIGHT_OPTIONS = (
+    "scene", "seed", "perturb", "controller", "planner", "apf", "physics", "turbulence",
+    "safety", "duration", "record_hz",
+)  # fmt: skip
+
+
+def _rerun(args: argparse.Namespace) -> Any:
+    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun`; no flight option."""
+    given = [k for k in FLIGHT_OPTIONS if getattr(args, k, None) is not None]
+    if given:
+        name = given[0] if given[0] == "scene" else "--" + given[0].replace("_", "-")
+        what = "SCENE" if name == "scene" else name
+        raise ConfigError(
+            f"--rerun flies the recording as it was flown: {what} cannot be given with it"
+        )
+    from mjswarm.io.record import load_recording, rerun_scene
+
+    return rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+
+
+def _command_line(args: argparse.Namespace) -> list[str] | None:
+    """``mjswarm`` and the arguments it was given (None where not run from the command line)."""
+    argv = getattr(args, "argv", None)
+    return None if argv is None else ["mjswarm", *argv]
 
 
 # ------------------------------------------------------------------- hooks
@@ -277,24 +311,32 @@ def run(args: argparse.Namespace) -> int:
         select_gl_backend()  # before MuJoCo is imported
     logs.route_mujoco_warnings()
 
-    from mjswarm.experiments.runs import prepare
     from mjswarm.sim.simulation import Simulation
 
-    scene = prepare(
-        args.scene,
-        seed=args.seed,
-        perturb=args.perturb or 0.0,
-        controller=args.controller,
-        planner=args.planner,
-        apf=args.apf,
-        physics=args.physics,
-        turbulence=args.turbulence,
-        safety=None if args.safety is None else args.safety == "on",
-    )
+    if args.rerun is not None:
+        again = _rerun(args)
+        scene, duration, every = again.scene, again.duration, again.every
+        sim = Simulation(scene, seed=again.seed)
+    else:
+        if args.scene is None:
+            raise ConfigError("a SCENE to fly, or --rerun REC")
+        from mjswarm.experiments.runs import prepare
+
+        scene = prepare(
+            args.scene,
+            seed=args.seed,
+            perturb=args.perturb or 0.0,
+            controller=args.controller,
+            planner=args.planner,
+            apf=args.apf,
+            physics=args.physics,
+            turbulence=args.turbulence,
+            safety=None if args.safety is None else args.safety == "on",
+        )
+        duration = args.duration or scene.mission.timing.duration
+        sim = Simulation(scene)
+        every = record_interval(args.record_hz, sim.dt_control)
     mission = scene.mission
-    duration = args.duration or mission.timing.duration
-    sim = Simulation(scene)
-    every = record_interval(args.record_hz, sim.dt_control)
 
     render = mission.render
     cameras = list(args.camera or [render.camera])
@@ -321,7 +363,9 @@ def run(args: argparse.Namespace) -> int:
         from mjswarm.io.record import Recorder
 
         # a run too long to record in memory is refused here, before anything runs
-        recorder = Recorder.for_scene(scene, every=every, duration=duration)
+        recorder = Recorder.for_scene(
+            scene, every=every, duration=duration, command=_command_line(args)
+        )
 
     with contextlib.ExitStack() as stack:
         from mjswarm.io.atomic import atomic_path

@@ -223,7 +223,9 @@ class SwarmCore:
         self._goals(state, world)
         self._dist = np.linalg.norm(self.planner.goal_pos - state.pos, axis=1)
         if self.record:
-            self._recorder = Recorder.for_scene(self.scene, duration=self.task.episode_s)
+            self._recorder = Recorder.for_scene(
+                self.scene, duration=self.task.episode_s, commands_from="actions"
+            )
             self._recorder.start(self.sim.view)
         return self._observe(state, world)
 

@@ -3,16 +3,24 @@
 :func:`prepare` loads a scene or mission, applies a seeded perturbation and the
 controller / planner / field overrides; :func:`run_metrics` flies it and returns its
 metrics (what ``mjswarm sweep`` runs in each worker).
+
+The scene :func:`prepare` returns flies what it says: its mission's ``source`` (embedded
+in its ``xml``, hence in a recording's ``scene_xml``) has every override written in
+(:func:`flown_scene`), so a recording names the planner, the field, the safety filter and
+the physics it flew, and flies again from ``scene_xml`` alone.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from mjswarm.errors import ConfigError
 from mjswarm.scene.builder import Scene, build_scene, load_scene
-from mjswarm.scene.mission import perturbed
+from mjswarm.scene.mission import Mission, mission_from_dict, perturbed
 
 
 def prepare(
@@ -69,7 +77,86 @@ def prepare(
         mission = with_physics(mission, physics, turbulence=turbulence)
     if safety is not None:
         changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
-    return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
+    given = {
+        "seed": seed,
+        "perturb": perturb or None,
+        "controller": controller,
+        "planner": planner,
+        "apf": apf,
+        "physics": physics,
+        "turbulence": turbulence,
+        "safety": safety,
+    }
+    overrides = {k: v for k, v in given.items() if v is not None}
+    return flown_scene(loaded, dataclasses.replace(mission, **changes), overrides=overrides)
+
+
+#: the Mission fields an override may change outside ``source``, each a key of ``source``
+_SECTIONS = {"apf_settings": "apf", "safety": "safety", "crash": "crash"}
+#: the Mission fields a recording's mission must fly as prepared (compared after reparsing)
+_FLOWN = (
+    "seed", "controller", "planner", "apf_settings", "safety", "crash", "physics", "forces",
+    "contacts", "timing", "controller_settings", "planner_settings",
+)  # fmt: skip
+
+
+def flown_scene(
+    scene: Scene, mission: Mission, *, overrides: Mapping[str, Any] | None = None
+) -> Scene:
+    """``scene`` flying ``mission``: its ``source`` and the scene's MJCF say so.
+
+    ``mission`` is ``scene.mission`` with overrides applied to its fields (``seed``,
+    ``controller``, ``planner``, ``apf_settings``, ``safety``, ``crash``) or to its
+    ``source`` (``physics`` by :func:`~mjswarm.scene.mission.with_physics`, starts by
+    :func:`~mjswarm.scene.mission.perturbed`). The fields that differ from the source's
+    are written into it and the scene is built again from it, so that its embedded
+    mission is the one flown; the mission read back from that source must fly as
+    ``mission`` does (else an error: an override this function cannot write down).
+
+    Args:
+        scene: the scene as loaded (or perturbed).
+        mission: the mission to fly.
+        overrides: what was set, as given (:attr:`Scene.overrides`).
+
+    Raises:
+        ConfigError: an override that the mission's source cannot hold.
+    """
+    source = json.loads(json.dumps(mission.source))
+    parsed = scene.mission
+    if mission.seed != parsed.seed:
+        source["seed"] = int(mission.seed)
+    for field, key in (("controller", "controller"), ("planner", "planner")):
+        if getattr(mission, field) != getattr(parsed, field):
+            section = source.get(key)
+            source[key] = {
+                **(section if isinstance(section, dict) else {}),
+                "type": getattr(mission, field),
+            }
+    for field, key in _SECTIONS.items():
+        now, was = getattr(mission, field), getattr(parsed, field)
+        if now == was:
+            continue
+        changed = {
+            f.name: getattr(now, f.name)
+            for f in dataclasses.fields(now)
+            if getattr(now, f.name) != getattr(was, f.name)
+        }
+        section = source.get(key)
+        source[key] = json.loads(
+            json.dumps({**(section if isinstance(section, dict) else {}), **changed})
+        )
+    kept = dict(overrides or {})
+    if source == json.loads(mission.to_json()) and mission.source == parsed.source:
+        return dataclasses.replace(scene, mission=mission, overrides=kept)
+    again = mission_from_dict(source, origin=f"{mission.name} (as flown)")
+    for field in _FLOWN:
+        if getattr(again, field) != getattr(mission, field):
+            raise ConfigError(
+                f"{mission.name}: the override of {field!r} cannot be written into the "
+                "mission (a recording would not say how the run was flown)"
+            )
+    built = build_scene(again, source=scene.source)
+    return dataclasses.replace(built, overrides=kept)
 
 
 def run_metrics(

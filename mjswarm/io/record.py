@@ -1,43 +1,10 @@
 """Recording a run to ``.npz`` and reading it back.
 
-Schema (version 2), sampled at the control rate (or every ``every``-th tick),
-SI units, world frame z up; ``T`` samples, ``N`` drones, ``M`` obstacles:
-
-========================  ==============  =============================================
-key                       shape, dtype    meaning
-========================  ==============  =============================================
-``time``                  (T,) f8         simulation time [s]
-``pos``                   (T, N, 3) f8    body-origin position [m]
-``quat``                  (T, N, 4) f8    orientation, wxyz
-``vel``                   (T, N, 3) f8    linear velocity, world frame [m/s]
-``omega``                 (T, N, 3) f8    angular velocity, body frame [rad/s]
-``rotor_speed``           (T, N, 4) f8    rotor speeds commanded, after limits [rad/s]
-``wrench``                (T, N, 4) f8    commanded [U1 N, U2, U3, U4 N m], after limits
-``ref_pos``               (T, N, 3) f8    position each drone was asked to track [m]
-``ref_vel``               (T, N, 3) f8    velocity reference [m/s]
-``ref_acc``               (T, N, 3) f8    acceleration feed-forward [m/s^2]
-``ref_yaw``               (T, N) f8       yaw reference [rad]
-``obstacle_pos``          (T, M, 3) f8    obstacle centres [m]
-``obstacle_vel``          (T, M, 3) f8    obstacle velocities [m/s]
-``obstacle_radius``       (M,) f8         sphere radius, or bounding sphere's [m]
-``target_pos``            (T, 3) f8       target position [m] (NaN without target)
-``contact_obstacle``      (T, N) bool     drone touched an obstacle (MuJoCo contact)
-``contact_drone``         (T, N) bool     drone touched another drone
-``rotor_speed_actual``    (T, N, 4) f8    actual rotor speeds at ``time[k]`` [rad/s]
-                                          (only with rotor dynamics, ``physics.motors``)
-``est_pos``               (T, N, 3) f8    estimated position at ``time[k]`` [m] (only with
-                                          ``physics.sensors``: what the controllers saw)
-``est_quat``              (T, N, 4) f8    estimated orientation, wxyz (same)
-``est_vel``               (T, N, 3) f8    estimated world velocity [m/s] (same)
-``est_omega``             (T, N, 3) f8    estimated body rate [rad/s] (same)
-``contact_floor``         (T, N) bool     drone touched the floor
-``crashed``               (T, N) bool     drone has crashed (latched: stays True)
-``clearance``             (T, N) f8       exact distance to the nearest obstacle surface [m]
-``floor_clearance``       (T, N) f8       exact distance to the floor [m]
-``drone_radius``          () f8           airframe collision radius, rotors included [m]
-``scene_xml``             () str          the scene MJCF (the run replays from it alone)
-``meta``                  () str          JSON, see below
-========================  ==============  =============================================
+The columns and ``meta`` keys are declared once, in :mod:`mjswarm.io.schema`
+(:data:`~mjswarm.io.schema.COLUMNS`, :data:`~mjswarm.io.schema.META`; README.md's
+"Recording schema" tables are generated from them). Sampled at the control rate (or every
+``every``-th tick), SI units, world frame z up; ``T`` samples, ``N`` drones, ``M``
+obstacles.
 
 Rows: row ``k`` holds the state at ``time[k]`` (drones, obstacles, target,
 contacts) and the command (``rotor_speed``, ``wrench``) and references
@@ -67,25 +34,18 @@ reads): negative when they overlap. The query only reaches ``meta["clearance_ran
 metres: a drone with nothing within that range has ``+inf`` there (``inf`` means
 "farther than the range", not "no obstacle").
 
-These four keys were added within schema version 2: a version-2 file written by
+The ``crash`` group of columns (``contact_floor``, ``crashed``, ``clearance``,
+``floor_clearance``) was added within schema version 2: a version-2 file written by
 mjswarm 0.2.0 or earlier has none of them and still loads (the metrics then measure the
-clearance from ``scene_xml``, see :mod:`mjswarm.io.metrics`); a file that has one
-of them has all four, checked like the others (:data:`OPTIONAL`).
+clearance from ``scene_xml``, see :mod:`mjswarm.io.metrics`); a file that has one of them
+has all four, checked like the others (:data:`OPTIONAL`).
 
-``meta`` holds ``schema_version``, ``mjswarm_version``, ``mujoco_version``,
-``scene``, ``mission``, ``seed``, ``dt_physics``, ``dt_control``, ``record_dt``,
-``drone_names``, ``leader_index``, ``formation_offsets`` (one [dx, dy, dz] per
-drone in the leader's yaw frame), ``obstacle_names``, ``controller``, ``apf``,
-``truncated`` (true when the run was interrupted and the file holds the samples
-up to then) and, where the mission has them, ``expected_final_pos``. Since the
-crash keys: ``leader_path`` (the mission's ``leader.path``), ``clearance_range``
-(the query range of ``clearance`` [m]), ``crash`` (the mission's crash settings:
-``max_tilt_deg``, ``max_rate``, ``on_crash``), ``crash_time`` (per drone, when it
-crashed [s], null if it did not) and ``crash_reason`` (per drone: ``obstacle``,
-``drone``, ``floor``, ``tilt``, ``spin``, or ``""``). Since the physics presets:
-``physics`` (the mission's ``physics`` section as flown, ``preset`` always set; where the
-aerodynamics is on, ``wind`` is the wind resolved from the mission's keys and the preset's
-defaults: ``mean``, ``gusts``, ``turbulence`` with its ``sigma`` per axis).
+Provenance (version 3): ``scene_xml`` embeds the mission as flown, every override applied
+(by :func:`mjswarm.experiments.runs.prepare`: seed, perturbed starts, controller, planner,
+field, safety filter, physics), and ``meta`` says how it was flown (the overrides as given,
+the command line, the planner, safety and physics settings, the duration asked, the
+versions): ``mjswarm sim --rerun`` flies the file again from these alone
+(:func:`rerun_scene`). Versions 1 and 2 still load.
 
 Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
 tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
@@ -112,7 +72,9 @@ import dataclasses
 import json
 import math
 import os
+import platform
 import zipfile
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -123,67 +85,40 @@ import numpy as np
 from mjswarm import __version__
 from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.io.atomic import atomic_path
+from mjswarm.io.schema import BY_NAME, COLUMNS, GROUPS, SCHEMA_VERSION, group, series_layout
 
 if TYPE_CHECKING:
     from mjswarm.scene.builder import Scene
     from mjswarm.sim.hooks import SimView
 
-SCHEMA_VERSION = 2
-
 #: keys that are not time series
-_CONSTANT = ("obstacle_radius", "drone_radius", "scene_xml", "meta")
+_CONSTANT = tuple(c.name for c in COLUMNS if not c.series)
 
 #: columns computed by the tick that starts at a row (NaN where no tick started)
-COMMAND_KEYS = ("rotor_speed", "wrench", "ref_pos", "ref_vel", "ref_acc", "ref_yaw")
+COMMAND_KEYS = tuple(c.name for c in COLUMNS if c.command)
+
+
+def _checks(name: str) -> dict[str, tuple[str, int]]:
+    """Key -> (dtype kind, number of dimensions) of a column group of the schema."""
+    return {c.name: (c.kind, len(c.shape)) for c in group(name)}
+
 
 #: keys and (dtype kind, number of dimensions) every recording has.
-REQUIRED: dict[str, tuple[str, int]] = {
-    "time": ("f", 1),
-    "pos": ("f", 3),
-    "quat": ("f", 3),
-    "vel": ("f", 3),
-    "omega": ("f", 3),
-    "rotor_speed": ("f", 3),
-    "wrench": ("f", 3),
-    "ref_pos": ("f", 3),
-    "ref_vel": ("f", 3),
-    "ref_acc": ("f", 3),
-    "ref_yaw": ("f", 2),
-    "obstacle_pos": ("f", 3),
-    "obstacle_vel": ("f", 3),
-    "obstacle_radius": ("f", 1),
-    "target_pos": ("f", 2),
-    "contact_obstacle": ("b", 2),
-    "contact_drone": ("b", 2),
-    "drone_radius": ("f", 0),
-    "scene_xml": ("U", 0),
-    "meta": ("U", 0),
-}
+REQUIRED: dict[str, tuple[str, int]] = _checks("")
 
 #: keys added within version 2 (all or none), checked like REQUIRED when present; a file
 #: written by mjswarm 0.2.0 or earlier has none of them.
-OPTIONAL: dict[str, tuple[str, int]] = {
-    "contact_floor": ("b", 2),
-    "crashed": ("b", 2),
-    "clearance": ("f", 2),
-    "floor_clearance": ("f", 2),
-}
+OPTIONAL: dict[str, tuple[str, int]] = _checks("crash")
 
-#: keys of runs with rotor dynamics (``physics.motors``), checked like REQUIRED when present:
-#: ``rotor_speed_actual`` (T, N, 4), the rotors' actual speeds at ``time[k]`` [rad/s] (the
-#: commanded ones are ``rotor_speed``).
-MOTOR_KEYS: dict[str, tuple[str, int]] = {"rotor_speed_actual": ("f", 3)}
+#: keys of runs with rotor dynamics (``physics.motors``), checked like REQUIRED when present.
+MOTOR_KEYS: dict[str, tuple[str, int]] = _checks("motors")
 
 #: keys of runs with sensors (``physics.sensors``), all or none, checked like REQUIRED when
-#: present: the estimate at ``time[k]`` (what the planner and the controller of the tick
-#: starting there flew on) beside the truth (``pos``, ``quat``, ``vel``, ``omega``).
-ESTIMATE_KEYS: dict[str, tuple[str, int]] = {
-    "est_pos": ("f", 3),
-    "est_quat": ("f", 3),
-    "est_vel": ("f", 3),
-    "est_omega": ("f", 3),
-}
-_ESTIMATE_WIDTH = {"est_pos": 3, "est_quat": 4, "est_vel": 3, "est_omega": 3}
+#: present: the estimate at ``time[k]`` beside the truth.
+ESTIMATE_KEYS: dict[str, tuple[str, int]] = _checks("estimate")
+
+#: groups whose columns a file holds all or none of
+_ALL_OR_NONE = ("crash", "estimate")
 
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
@@ -194,40 +129,17 @@ _PADDING = 4096  # bytes of allocator slack counted per chunk against max_bytes
 _FALLBACK_MAX_BYTES = 8 * 2**30
 
 
-def series_layout(n: int, m: int) -> dict[str, tuple[tuple[int, ...], type, Any]]:
-    """Per time-series key: the shape of one sample, its dtype and the value a new row holds."""
-    nan = math.nan
-    f8 = np.float64
-    return {
-        "time": ((), f8, 0.0),
-        "pos": ((n, 3), f8, 0.0),
-        "quat": ((n, 4), f8, 0.0),
-        "vel": ((n, 3), f8, 0.0),
-        "omega": ((n, 3), f8, 0.0),
-        "rotor_speed": ((n, 4), f8, nan),
-        "wrench": ((n, 4), f8, nan),
-        "ref_pos": ((n, 3), f8, nan),
-        "ref_vel": ((n, 3), f8, nan),
-        "ref_acc": ((n, 3), f8, nan),
-        "ref_yaw": ((n,), f8, nan),
-        "obstacle_pos": ((m, 3), f8, 0.0),
-        "obstacle_vel": ((m, 3), f8, 0.0),
-        "target_pos": ((3,), f8, 0.0),
-        "contact_obstacle": ((n,), np.bool_, False),
-        "contact_drone": ((n,), np.bool_, False),
-        "contact_floor": ((n,), np.bool_, False),
-        "crashed": ((n,), np.bool_, False),
-        "clearance": ((n,), f8, math.inf),
-        "floor_clearance": ((n,), f8, math.inf),
-    }
+def _row_bytes(layout: dict[str, tuple[tuple[int, ...], Any, Any]]) -> int:
+    return sum(
+        int(np.prod(shape, dtype=np.int64)) * np.dtype(dtype).itemsize
+        for shape, dtype, _ in layout.values()
+    )
 
 
 def sample_bytes(n: int, m: int) -> int:
-    """Bytes of one recorded sample of ``n`` drones and ``m`` obstacles."""
-    total = 0
-    for shape, dtype, _ in series_layout(n, m).values():
-        total += int(np.prod(shape, dtype=np.int64)) * np.dtype(dtype).itemsize
-    return total
+    """Bytes of one recorded sample of ``n`` drones and ``m`` obstacles (without the
+    columns of rotor dynamics and sensors)."""
+    return _row_bytes(series_layout(n, m))
 
 
 def estimate_bytes(n: int, m: int, samples: int, scene_xml: str = "") -> int:
@@ -267,6 +179,11 @@ class Recorder:
         max_bytes: the most memory the recording may take [bytes] (default:
             :func:`default_max_bytes`, half of the physical memory). A run whose
             recording would exceed it is refused with a ConfigError naming the size.
+        overrides: what was set over the mission file's choices, as given
+            (``meta["overrides"]``; :attr:`Scene.overrides` of a prepared scene).
+        command: the command line that flew it (``meta["command"]``; None from Python).
+        commands_from: ``"mission"`` (its planner and controller fly it) or ``"actions"``
+            (an environment's actions do: the file cannot be flown again alone).
     """
 
     def __init__(
@@ -277,7 +194,14 @@ class Recorder:
         scene_xml: str = "",
         scene: str = "",
         max_bytes: int | None = None,
+        overrides: Mapping[str, Any] | None = None,
+        command: Sequence[str] | None = None,
+        commands_from: str = "mission",
     ) -> None:
+        if commands_from not in ("mission", "actions"):
+            raise ConfigError(
+                f"commands_from must be 'mission' or 'actions', got {commands_from!r}"
+            )
         if duration is not None and not (math.isfinite(duration) and duration > 0):
             raise ConfigError(
                 f"recording duration must be a positive number of seconds, got {duration}"
@@ -288,6 +212,10 @@ class Recorder:
         self.every = int(every)
         self.scene_xml = scene_xml
         self.scene = scene
+        self.overrides = dict(overrides or {})
+        self.command = None if command is None else [str(a) for a in command]
+        self.commands_from = commands_from
+        self.from_xml = False
         self._limit_text = "max_bytes" if max_bytes is not None else "half the physical memory"
         self.max_bytes = default_max_bytes() if max_bytes is None else int(max_bytes)
         if self.max_bytes <= 0:
@@ -320,6 +248,8 @@ class Recorder:
         every: int = 1,
         duration: float | None = None,
         max_bytes: int | None = None,
+        command: Sequence[str] | None = None,
+        commands_from: str = "mission",
     ) -> Recorder:
         """A recorder for a run of ``scene``, refused here if the recording would not fit.
 
@@ -328,13 +258,25 @@ class Recorder:
             every: keep one sample every ``every`` control ticks.
             duration: the run's length [s] (default: the mission's ``timing.duration``).
             max_bytes: memory limit [bytes] (default: half of the physical memory).
+            command, commands_from: see :class:`Recorder` (the overrides are the scene's,
+                :attr:`~mjswarm.scene.builder.Scene.overrides`).
 
         Raises:
             ConfigError: the recording of ``duration`` seconds would exceed ``max_bytes``.
         """
         mission = scene.mission
         length = mission.timing.duration if duration is None else duration
-        rec = cls(length, every=every, scene_xml=scene.xml, scene=scene.source, max_bytes=max_bytes)
+        rec = cls(
+            length,
+            every=every,
+            scene_xml=scene.xml,
+            scene=scene.source,
+            max_bytes=max_bytes,
+            overrides=scene.overrides,
+            command=command,
+            commands_from=commands_from,
+        )
+        rec.from_xml = bool(scene.from_xml)
         rec.check_size(mission.drones.n, len(mission.obstacles), mission.timing.dt_control)
         return rec
 
@@ -363,18 +305,14 @@ class Recorder:
         n, m = sim.n, int(sim.obstacle_radius.shape[0])
         self.check_size(n, m, sim.dt_control)
         self._sim = sim
-        self._layout = series_layout(n, m)
+        groups = ["", "crash"]
         if getattr(sim, "rotor_speed_actual", None) is not None:
-            self._layout["rotor_speed_actual"] = ((n, 4), np.float64, math.nan)
+            groups.append("motors")
         estimate = getattr(sim, "estimate", None)
         if estimate is not None and estimate() is not None:
-            for key, width in _ESTIMATE_WIDTH.items():
-                self._layout[key] = ((n, width), np.float64, math.nan)
-        self._row_bytes = (
-            sample_bytes(n, m)
-            + (32 * n if "rotor_speed_actual" in self._layout else 0)
-            + (104 * n if "est_pos" in self._layout else 0)
-        )
+            groups.append("estimate")
+        self._layout = series_layout(n, m, tuple(groups))
+        self._row_bytes = _row_bytes(self._layout)
         self._touch_batch = max(1, TOUCH_BYTES // (2 * self._row_bytes))
         self._expected = self.expected_samples(sim.dt_control)
         self._chunks = {key: [] for key in self._layout}
@@ -603,9 +541,17 @@ class Recorder:
             "schema_version": SCHEMA_VERSION,
             "mjswarm_version": __version__,
             "mujoco_version": mujoco.__version__,
+            "versions": versions(),
             "scene": self.scene,
             "mission": mission.name,
             "seed": int(sim.seed),
+            "perturb": float(self.overrides.get("perturb") or 0.0),
+            "overrides": _plain(self.overrides),
+            "command": self.command,
+            "commands_from": self.commands_from,
+            "duration": self.duration,
+            "record_every": self.every,
+            "model_from": "scene_xml" if self.from_xml else "mission",
             "dt_physics": float(getattr(sim, "dt_physics", None) or sim.model.opt.timestep),
             "dt_control": float(sim.dt_control),
             "record_dt": float(sim.dt_control * self.every),
@@ -614,7 +560,12 @@ class Recorder:
             "formation_offsets": np.asarray(mission.formation.offsets).tolist(),
             "obstacle_names": [o.name for o in mission.obstacles],
             "controller": mission.controller,
+            "planner": mission.planner,
             "apf": dataclasses.asdict(mission.apf_settings),
+            "safety": {
+                **dataclasses.asdict(mission.safety),
+                "active": bool(mission.safety.active(mission.planner)),
+            },
             "truncated": bool(truncated),
             "leader_path": mission.leader.path,
             "clearance_range": self._clearance_range,
@@ -640,8 +591,9 @@ class Recorder:
         }
 
     def payload(self, *, truncated: bool = False) -> dict[str, np.ndarray]:
-        """Every array of the recording, as saved (time series plus constants)."""
-        return {**self.arrays, **self._constants(truncated)}
+        """Every array of the recording, as saved, in the schema's order."""
+        every = {**self.arrays, **self._constants(truncated)}
+        return {c.name: every[c.name] for c in COLUMNS if c.name in every}
 
     def recording(self, *, truncated: bool = False) -> Recording:
         """The run as an in-memory :class:`Recording` (what :func:`load_recording` would read)."""
@@ -665,11 +617,30 @@ class Recorder:
                     fh, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True
                 ) as zf,
             ):
-                for key in self._layout:
-                    _write_npy(zf, key, self._series(key), self._empty(key))
-                for key, value in constants.items():
-                    with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
-                        np.lib.format.write_array(f, value, allow_pickle=False)
+                for column in COLUMNS:  # in the schema's order
+                    key = column.name
+                    if key in self._layout:
+                        _write_npy(zf, key, self._series(key), self._empty(key))
+                    elif key in constants:
+                        with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
+                            np.lib.format.write_array(f, constants[key], allow_pickle=False)
+
+
+def versions() -> dict[str, str]:
+    """The versions a run depends on: mjswarm, MuJoCo, NumPy, Python."""
+    return {
+        "mjswarm": __version__,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as JSON types (tuples as lists, NumPy scalars as numbers)."""
+    return json.loads(
+        json.dumps(value, default=lambda v: v.tolist() if hasattr(v, "tolist") else str(v))
+    )
 
 
 def _wind_meta(physics: Any) -> dict[str, Any]:
@@ -715,26 +686,10 @@ class Recording:
     control tick starting there; the command columns of the final row are NaN.
 
     Attributes:
-        arrays: key -> array, ``rec["pos"]`` for short:
-
-            * ``time`` (T,) [s];
-            * ``pos`` (T, N, 3) [m], ``vel`` (T, N, 3) [m/s] world frame;
-              ``quat`` (T, N, 4) wxyz; ``omega`` (T, N, 3) [rad/s] body frame;
-            * ``rotor_speed`` (T, N, 4) [rad/s]; ``wrench`` (T, N, 4): thrust [N]
-              and body torques [N m];
-            * ``ref_pos`` (T, N, 3) [m], ``ref_vel`` (T, N, 3) [m/s],
-              ``ref_acc`` (T, N, 3) [m/s^2], ``ref_yaw`` (T, N) [rad];
-            * ``obstacle_pos``, ``obstacle_vel`` (T, M, 3) [m], [m/s];
-              ``obstacle_radius`` (M,) [m]; ``target_pos`` (T, 3) [m] (NaN: none);
-            * ``contact_obstacle``, ``contact_drone`` (T, N) bool;
-            * ``drone_radius`` () [m]; ``scene_xml`` () str; ``meta`` () str (JSON);
-            * in files written after mjswarm 0.2.0 (:data:`OPTIONAL`): ``contact_floor``,
-              ``crashed`` (T, N) bool; ``clearance``, ``floor_clearance`` (T, N) [m]
-              (``inf``: nothing within ``meta["clearance_range"]``);
-            * with rotor dynamics, ``rotor_speed_actual`` (T, N, 4) [rad/s]; with sensors
-              (:data:`ESTIMATE_KEYS`), the estimate ``est_pos``, ``est_quat``, ``est_vel``,
-              ``est_omega`` beside the truth.
-        meta: the parsed ``meta`` (see :mod:`mjswarm.io.record`): ``drone_names``,
+        arrays: key -> array, ``rec["pos"]`` for short: the columns of
+            :data:`mjswarm.io.schema.COLUMNS` the file holds (shapes, dtypes and units
+            there).
+        meta: the parsed ``meta`` (:data:`mjswarm.io.schema.META`): ``drone_names``,
             ``leader_index``, ``formation_offsets``, ``dt_control``, ``record_dt``,
             ``truncated``, ``schema_version``, ``converted_from`` (1 for a
             converted version-1 file), ``crash_time`` and ``crash_reason`` among others.
@@ -755,6 +710,84 @@ class Recording:
     def truncated(self) -> bool:
         """Whether the run was interrupted before its end."""
         return bool(self.meta.get("truncated", False))
+
+
+@dataclass(frozen=True)
+class Rerun:
+    """What a recording needs to be flown again: :func:`rerun_scene`'s answer.
+
+    Attributes:
+        scene: the scene of ``scene_xml``, its mission the one flown.
+        seed: the run's seed.
+        duration: the length of run asked for [s].
+        every: control ticks per recorded row.
+        command: the command line that flew it (None from Python).
+    """
+
+    scene: Scene
+    seed: int
+    duration: float
+    every: int
+    command: list[str] | None
+
+
+def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
+    """How to fly ``recording`` again, from the file alone (its ``scene_xml`` and ``meta``).
+
+    ``Simulation(rerun.scene, seed=rerun.seed).run(rerun.duration, [recorder])`` with a
+    ``Recorder.for_scene(rerun.scene, every=rerun.every)`` records the same arrays.
+
+    Raises:
+        RecordingError: the file is older than schema version 3 (it does not hold how it
+            was flown), its commands came from an environment's actions, or its
+            ``scene_xml`` is not a valid scene.
+    """
+    from mjswarm.errors import SceneError
+    from mjswarm.scene.builder import Scene, build_scene, model_from_xml
+
+    meta = recording.meta
+    version = meta.get("converted_from", meta.get("schema_version"))
+    if not isinstance(version, int) or version < 3:
+        raise RecordingError(
+            f"{origin}: schema version {version} does not hold how the run was flown "
+            "(recorded before mjswarm kept its overrides): it cannot be flown again"
+        )
+    if meta.get("commands_from") != "mission":
+        raise RecordingError(
+            f"{origin}: flown by an environment's actions, not by its mission's planner "
+            "and controller: it cannot be flown again from the file"
+        )
+    try:
+        duration = float(meta["duration"])
+        every, seed = int(meta["record_every"]), int(meta["seed"])
+    except (KeyError, TypeError, ValueError):
+        raise RecordingError(
+            f"{origin}: meta lacks the run's duration, record_every or seed"
+        ) from None
+    xml = str(recording.arrays["scene_xml"])
+    from_xml = meta.get("model_from") == "scene_xml"
+    try:
+        model, mission = model_from_xml(xml, origin=f"{origin}: scene_xml")
+        if not from_xml:  # built from the mission's exact numbers, as the run was
+            model = build_scene(mission).model
+    except (SceneError, ConfigError) as exc:
+        raise RecordingError(str(exc)) from None
+    scene = Scene(
+        model=model,
+        mission=mission,
+        xml=xml,
+        source=str(meta.get("scene", "")),
+        overrides=dict(meta.get("overrides") or {}),
+        from_xml=from_xml,
+    )
+    command = meta.get("command")
+    return Rerun(
+        scene=scene,
+        seed=seed,
+        duration=duration,
+        every=every,
+        command=None if command is None else [str(a) for a in command],
+    )
 
 
 def _from_v1(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -821,18 +854,14 @@ def load_recording(path: str | Path) -> Recording:
         )
     if missing:
         raise RecordingError(f"{p}: missing key {missing[0]!r}")
-    present = [k for k in OPTIONAL if k in arrays]
-    if present and len(present) != len(OPTIONAL):
-        lacking = next(k for k in OPTIONAL if k not in arrays)
-        raise RecordingError(f"{p}: has {present[0]!r} but not {lacking!r}")
-    motor_keys = [k for k in MOTOR_KEYS if k in arrays]
-    estimate_keys = [k for k in ESTIMATE_KEYS if k in arrays]
-    if estimate_keys and len(estimate_keys) != len(ESTIMATE_KEYS):
-        lacking = next(k for k in ESTIMATE_KEYS if k not in arrays)
-        raise RecordingError(f"{p}: has {estimate_keys[0]!r} but not {lacking!r}")
-    expected = {**REQUIRED, **{k: OPTIONAL[k] for k in present}}
-    expected.update({k: MOTOR_KEYS[k] for k in motor_keys})
-    expected.update({k: ESTIMATE_KEYS[k] for k in estimate_keys})
+    expected = dict(REQUIRED)
+    for name in GROUPS:
+        cols = group(name) if name else ()
+        have = [c.name for c in cols if c.name in arrays]
+        if have and name in _ALL_OR_NONE and len(have) != len(cols):
+            lacking = next(c.name for c in cols if c.name not in arrays)
+            raise RecordingError(f"{p}: has {have[0]!r} but not {lacking!r}")
+        expected.update({k: _checks(name)[k] for k in have})
     for key, (kind, ndim) in expected.items():
         arr = arrays[key]
         wrong_float = kind == "f" and arr.dtype != np.float64
@@ -842,16 +871,15 @@ def load_recording(path: str | Path) -> Recording:
                 f"expected kind {kind!r} with {ndim}"
             )
     t = arrays["time"].shape[0]
-    series = [k for k, (_, ndim) in REQUIRED.items() if ndim >= 1 and k not in _CONSTANT]
-    series += present + motor_keys + estimate_keys
-    for key in series:
-        if arrays[key].shape[0] != t:
+    for key in expected:
+        if BY_NAME[key].series and arrays[key].shape[0] != t:
             raise RecordingError(
                 f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"
             )
     meta.setdefault("truncated", False)
     if version == 1:
         arrays = _from_v1(arrays)
-        meta = dict(meta, schema_version=SCHEMA_VERSION, converted_from=1)
+        # the rows of version 2 (and 3); its meta keys those of version 1
+        meta = dict(meta, schema_version=2, converted_from=1)
         arrays["meta"] = np.array(json.dumps(meta))
     return Recording(arrays=arrays, meta=meta)

@@ -10,6 +10,7 @@ times in seconds. The command that prints them is ``mjswarm report``
 from __future__ import annotations
 
 import math
+import shlex
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,14 @@ from typing import Any
 from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.io.metrics import json_ready, metrics_json
 
-__all__ = ["crash_lines", "format_json", "format_table", "json_ready", "recording_metrics"]
+__all__ = [
+    "crash_lines",
+    "flown_rows",
+    "format_json",
+    "format_table",
+    "json_ready",
+    "recording_metrics",
+]
 
 
 def recording_metrics(
@@ -85,6 +93,63 @@ _REASON_TEXT = {
 }
 
 
+def flown_rows(meta: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """How a recording was flown, as ``(label, value)`` rows: controller, planner, field,
+    safety filter, physics, seed, perturbation, the overrides and the command, versions.
+
+    A file older than schema version 3 holds only some of them: the rest read ``-``.
+    """
+    rows = [
+        ("controller", str(meta.get("controller", "-"))),
+        ("planner", str(meta.get("planner", "-"))),
+    ]
+    apf = meta.get("apf")
+    rows.append(("apf", str(apf.get("field", "improved") if isinstance(apf, dict) else apf or "-")))
+    safety = meta.get("safety")
+    if isinstance(safety, dict):
+        on = "on" if safety.get("active") else "off"
+        rows.append(("safety", f"{on} (margin {_m(safety.get('margin'))})" if on == "on" else on))
+    else:
+        rows.append(("safety", "-"))
+    physics = meta.get("physics")
+    if isinstance(physics, dict):
+        text = str(physics.get("preset", "-"))
+        turbulence = (physics.get("wind") or {}).get("turbulence") or {}
+        sigma = turbulence.get("sigma")
+        if isinstance(sigma, list) and sigma:
+            text += f", turbulence sigma {' '.join(f'{x:g}' for x in sigma)} m/s"
+        rows.append(("physics", text))
+    else:
+        rows.append(("physics", "-"))
+    rows.append(("seed", str(meta.get("seed", "-"))))
+    perturb = meta.get("perturb")
+    rows.append(("perturb", _m(perturb) if isinstance(perturb, (int, float)) else "-"))
+    overrides = meta.get("overrides")
+    if isinstance(overrides, dict):
+        given = ", ".join(f"{k}={_value(v)}" for k, v in overrides.items())
+        rows.append(("overrides", given or "none"))
+    else:
+        rows.append(("overrides", "- (not recorded before schema 3)"))
+    command = meta.get("command")
+    if isinstance(command, list):
+        rows.append(("command", " ".join(shlex.quote(str(a)) for a in command)))
+    elif "command" in meta:
+        rows.append(("command", "- (flown from Python)"))
+    versions = meta.get("versions")
+    if isinstance(versions, dict):
+        rows.append(("versions", ", ".join(f"{k} {v}" for k, v in versions.items())))
+    else:
+        rows.append(("versions", f"mjswarm {meta.get('mjswarm_version', '-')}, "
+                                 f"mujoco {meta.get('mujoco_version', '-')}"))  # fmt: skip
+    return rows
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "on" if v else "off"
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
 def _m(x: Any, unit: str = "m", digits: int = 3) -> str:
     """A number with its unit, or a dash when absent."""
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
@@ -121,9 +186,8 @@ def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source:
     if meta.get("truncated"):
         row("truncated", "yes: the run was interrupted, these numbers cover its start only")
     row("mission", str(meta.get("mission", "-")))
-    row("controller", str(meta.get("controller", "-")))
-    apf = meta.get("apf")
-    row("apf", str(apf.get("field", "improved") if isinstance(apf, dict) else apf or "mission's"))
+    for label, value in flown_rows(meta):
+        row(label, value)
     row("drones", str(metrics["drones"]))
     row("duration", _m(metrics["duration"], "s", 2))
 

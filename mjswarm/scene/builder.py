@@ -47,9 +47,10 @@ import math
 import re
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import mujoco
@@ -255,12 +256,20 @@ class Scene:
         mission: its validated mission.
         xml: the scene's MJCF text (a recording stores it so the run replays alone).
         source: where it came from (a file path, or ``"<mission NAME>"``).
+        overrides: what :func:`~mjswarm.experiments.runs.prepare` set over the file's own
+            mission, as given (a recording's ``meta["overrides"]``); the mission and
+            ``xml`` already fly them.
+        from_xml: the model was compiled from ``xml`` (a scene file), not built from the
+            mission (MuJoCo writes MJCF numbers to 6 digits: the two agree to that, and a
+            run flies again bit for bit only on the same one).
     """
 
     model: mujoco.MjModel
     mission: Mission
     xml: str
     source: str = ""
+    overrides: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    from_xml: bool = False
 
     @property
     def n(self) -> int:
@@ -421,7 +430,7 @@ def load_scene(path: str | Path) -> Scene:
         _check_starts(mission, _model_collision_radius(model, mission))
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
-    return Scene(model=model, mission=mission, xml=xml, source=str(p))
+    return Scene(model=model, mission=mission, xml=xml, source=str(p), from_xml=True)
 
 
 def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:

@@ -1,0 +1,149 @@
+"""A recording says how it was flown, and ``mjswarm sim --rerun`` flies it again bit for bit.
+
+The flown mission (every override applied) is the one embedded in ``scene_xml``; ``meta``
+holds the overrides as given, the command line, the planner, safety and physics settings,
+the duration asked and the versions. A rerun reads the file alone: the scene it came from
+may be gone.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mjswarm.errors import RecordingError
+from mjswarm.experiments.runs import prepare
+from mjswarm.io.record import load_recording, rerun_scene
+from mjswarm.scene.builder import MISSION_TEXT, load_scene
+from mjswarm.scene.mission import mission_from_json
+
+ROOT = Path(__file__).resolve().parent.parent
+SQUARE = ROOT / "scenes" / "square_static.xml"
+SCHEMA_2 = ROOT / "tests" / "data" / "schema2_tiny.npz"
+
+#: a short run far from the mission file's own choices
+FLIGHT = ("--planner", "guided", "--perturb", "0.5", "--seed", "3", "--physics", "realistic",
+          "--duration", "1.5")  # fmt: skip
+
+
+def embedded(xml: str) -> dict:
+    """The mission a scene's MJCF carries, as its source mapping."""
+    node = ET.fromstring(xml).find(f".//text[@name='{MISSION_TEXT}']")
+    assert node is not None
+    return json.loads(node.attrib.get("data") or node.text or "")
+
+
+@pytest.fixture(scope="module")
+def flown(tmp_path_factory: pytest.TempPathFactory, cli_rc) -> tuple[Path, Path]:
+    """A guided, perturbed, realistic run of a copy of the square, and its rerun (the copy
+    deleted in between: the rerun has the recording alone)."""
+    tmp = tmp_path_factory.mktemp("prov")
+    scene = tmp / "square.xml"
+    shutil.copy(SQUARE, scene)
+    first, again = tmp / "first.npz", tmp / "again.npz"
+    assert cli_rc("sim", scene, *FLIGHT, "--out", first, "-q") == 0
+    scene.unlink()
+    assert cli_rc("sim", "--rerun", first, "--out", again, "-q") == 0
+    return first, again
+
+
+def test_a_rerun_records_the_same_arrays_bit_for_bit(flown: tuple[Path, Path]) -> None:
+    first, again = (load_recording(p) for p in flown)
+    assert set(first.arrays) == set(again.arrays)
+    assert "rotor_speed_actual" in first.arrays  # the realistic preset's motors were flown
+    for key in first.arrays:
+        if key != "meta":
+            np.testing.assert_array_equal(again[key], first[key], err_msg=key)
+    # meta too, but for the command line that asked for it
+    assert first.meta["command"] != again.meta["command"]
+    assert {k: v for k, v in again.meta.items() if k != "command"} == {
+        k: v for k, v in first.meta.items() if k != "command"
+    }
+
+
+def test_the_recording_says_how_it_was_flown(flown: tuple[Path, Path]) -> None:
+    rec = load_recording(flown[0])
+    meta = rec.meta
+    assert meta["schema_version"] == 3
+    assert meta["planner"] == "guided" and meta["controller"] == "mpc"
+    assert meta["safety"]["active"] is True  # on by default for the guided planner
+    assert meta["physics"]["preset"] == "realistic"
+    assert meta["seed"] == 3 and meta["perturb"] == 0.5 and meta["duration"] == 1.5
+    assert meta["overrides"] == {
+        "seed": 3, "perturb": 0.5, "planner": "guided", "physics": "realistic"
+    }  # fmt: skip
+    assert meta["command"][:2] == ["mjswarm", "sim"]
+    assert meta["command"][3:-3] == list(FLIGHT)
+    assert meta["model_from"] == "mission"  # rebuilt from the mission the overrides made
+    # the embedded mission is the one flown: its starts are the recording's row 0
+    source = embedded(str(rec["scene_xml"]))
+    assert source["planner"]["type"] == "guided"
+    assert source["physics"]["preset"] == "realistic" and source["seed"] == 3
+    mission = mission_from_json(json.dumps(source))
+    np.testing.assert_array_equal(rec["pos"][0], mission.drones.start)
+
+
+def test_overrides_are_written_into_the_embedded_mission() -> None:
+    scene = prepare(SQUARE, controller="baseline", apf="classic", safety=False, turbulence=0.0)
+    source = embedded(scene.xml)
+    assert source["controller"]["type"] == "baseline"
+    assert source["apf"]["field"] == "classic"
+    assert source["safety"] == {"enabled": False}
+    assert source["physics"]["wind"]["turbulence"]["sigma"] == 0.0
+    again = mission_from_json(json.dumps(source))
+    assert again.controller == "baseline" and again.apf_settings.field == "classic"
+    assert again.safety.enabled is False
+    assert dict(scene.overrides) == {
+        "controller": "baseline", "apf": "classic", "safety": False, "turbulence": 0.0
+    }  # fmt: skip
+
+
+def test_a_plain_run_keeps_the_scene_file_as_it_is() -> None:
+    """No override: the scene file's own MJCF and model fly (the paper's runs unchanged)."""
+    scene = prepare(SQUARE)
+    assert scene.xml == SQUARE.read_text(encoding="utf-8")
+    assert scene.from_xml and dict(scene.overrides) == {}
+    assert scene.mission.seed == load_scene(SQUARE).mission.seed
+
+
+def test_a_schema_2_file_still_loads_but_cannot_be_rerun(tmp_path: Path, cli) -> None:
+    rec = load_recording(SCHEMA_2)
+    assert rec.meta["schema_version"] == 2 and "overrides" not in rec.meta
+    assert rec["pos"].shape == (11, 3, 3)  # 0.5 s at 20 Hz, three drones
+    with pytest.raises(RecordingError, match="schema version 2 does not hold how"):
+        rerun_scene(rec)
+    out = tmp_path / "again.npz"
+    rc, _, err = cli("sim", "--rerun", SCHEMA_2, "--out", out, "-q")
+    assert rc == 2 and "cannot be flown again" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+    rc, text, _ = cli("report", SCHEMA_2)
+    assert rc == 0 and "tiny" in text
+
+
+@pytest.mark.parametrize(
+    "extra, named",
+    [(("--planner", "paper"), "--planner"), (("--duration", "1"), "--duration"),
+     (("--record-hz", "10"), "--record-hz"), ((str(SQUARE),), "SCENE")],
+)  # fmt: skip
+def test_a_rerun_takes_no_flight_option(
+    flown: tuple[Path, Path], tmp_path: Path, cli, extra: tuple[str, ...], named: str
+) -> None:
+    out = tmp_path / "again.npz"
+    rc, _, err = cli("sim", "--rerun", flown[0], *extra, "--out", out, "-q")
+    assert rc == 2 and f"{named} cannot be given with it" in err
+    assert not out.exists()
+
+
+def test_sim_needs_a_scene_or_a_rerun(cli) -> None:
+    rc, _, err = cli("sim", "-q")
+    assert rc == 2 and "a SCENE to fly, or --rerun REC" in err
+
+
+def test_a_rerun_of_a_missing_file_is_one_line(tmp_path: Path, cli) -> None:
+    rc, _, err = cli("sim", "--rerun", tmp_path / "none.npz", "-q")
+    assert rc == 2 and "no such recording" in err and len(err.strip().splitlines()) == 1
