@@ -21,7 +21,7 @@ Crashes are the run's crash monitor's (``crashed`` and ``meta["crash_time"]``,
 ``meta["crash_reason"]``): every crash, whatever its reason (an obstacle, another
 drone, the floor, a tip-over, a spin-out), fails the verdict.
 
-Rows follow the recording's schema (version 2): the references of row ``k``
+Rows follow the recording's schema (versions 2 and 3): the references of row ``k``
 are those computed from the state of row ``k``; the final row has none (NaN),
 so the formation's heading holds the previous row's there and the attitude
 statistics use the rows that have references.
