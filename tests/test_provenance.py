@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import mjswarm
 from mjswarm.errors import RecordingError
 from mjswarm.experiments.runs import prepare
 from mjswarm.io.record import load_recording, rerun_scene
@@ -147,3 +148,38 @@ def test_sim_needs_a_scene_or_a_rerun(cli) -> None:
 def test_a_rerun_of_a_missing_file_is_one_line(tmp_path: Path, cli) -> None:
     rc, _, err = cli("sim", "--rerun", tmp_path / "none.npz", "-q")
     assert rc == 2 and "no such recording" in err and len(err.strip().splitlines()) == 1
+
+
+def rows(text: str) -> dict[str, str]:
+    """``label  value`` rows of ``mjswarm report``'s table (the first of each label)."""
+    out: dict[str, str] = {}
+    for line in text.splitlines():
+        label, _, value = line.partition("  ")
+        if label and value.strip():
+            out.setdefault(label, value.strip())
+    return out
+
+
+def test_report_says_how_it_was_flown(flown: tuple[Path, Path], cli) -> None:
+    rc, text, _ = cli("report", flown[0])
+    assert rc == 0
+    got = rows(text)
+    assert got["controller"] == "mpc" and got["planner"] == "guided"
+    assert got["apf"] == "improved"
+    assert got["safety"] == "on (margin 0.300 m)"
+    assert got["physics"] == "realistic, turbulence sigma 1 1 1 m/s"
+    assert got["seed"] == "3" and got["perturb"] == "0.500 m"
+    assert got["overrides"] == "seed=3, perturb=0.5, planner=guided, physics=realistic"
+    assert got["command"].startswith("mjswarm sim ") and "--planner guided" in got["command"]
+    assert got["versions"].startswith(f"mjswarm {mjswarm.__version__}, mujoco ")
+    assert f"numpy {np.__version__}" in got["versions"]
+
+
+def test_report_of_a_schema_2_file_marks_what_it_lacks(cli) -> None:
+    rc, text, _ = cli("report", SCHEMA_2)
+    assert rc == 0
+    got = rows(text)
+    assert got["controller"] == "baseline"  # tiny.yaml's, recorded in schema 2 already
+    assert got["planner"] == "-" and got["safety"] == "-" and got["perturb"] == "-"
+    assert got["overrides"] == "- (not recorded before schema 3)"
+    assert "command" not in got
