@@ -29,7 +29,7 @@ SCHEMA_2 = ROOT / "tests" / "data" / "schema2_tiny.npz"
 
 #: a short run far from the mission file's own choices
 FLIGHT = ("--planner", "guided", "--perturb", "0.5", "--seed", "3", "--physics", "realistic",
-          "--duration", "1.5")  # fmt: skip
+          "--duration", "1.5", "--record-hz", "50")  # fmt: skip
 
 
 def embedded(xml: str) -> dict:
@@ -75,6 +75,7 @@ def test_the_recording_says_how_it_was_flown(flown: tuple[Path, Path]) -> None:
     assert meta["safety"]["active"] is True  # on by default for the guided planner
     assert meta["physics"]["preset"] == "realistic"
     assert meta["seed"] == 3 and meta["perturb"] == 0.5 and meta["duration"] == 1.5
+    assert meta["record_every"] == 2 and rec["time"].shape == (76,)  # 50 Hz of 100 Hz control
     assert meta["overrides"] == {
         "seed": 3, "perturb": 0.5, "planner": "guided", "physics": "realistic"
     }  # fmt: skip
