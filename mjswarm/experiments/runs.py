@@ -59,8 +59,7 @@ def prepare(
     mission = loaded.mission
     run_seed = mission.seed if seed is None else int(seed)
     if perturb:
-        mission = perturbed(mission, seed=run_seed, amount=perturb)
-        loaded = build_scene(mission, source=loaded.source)
+        mission = perturbed(mission, seed=run_seed, amount=perturb)  # built by flown_scene
     changes: dict[str, Any] = {"seed": run_seed}
     if controller:
         changes["controller"] = controller
