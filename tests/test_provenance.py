@@ -184,3 +184,16 @@ def test_report_of_a_schema_2_file_marks_what_it_lacks(cli) -> None:
     assert got["planner"] == "-" and got["safety"] == "-" and got["perturb"] == "-"
     assert got["overrides"] == "- (not recorded before schema 3)"
     assert "command" not in got
+
+
+def test_a_scene_file_flown_as_it_is_reruns_on_its_own_mjcf(tmp_path: Path, cli_rc) -> None:
+    """No override: the model compiled from the file's MJCF flew, and flies the rerun."""
+    first, again = tmp_path / "first.npz", tmp_path / "again.npz"
+    assert cli_rc("sim", SQUARE, "--duration", "0.5", "--out", first, "-q") == 0
+    assert cli_rc("sim", "--rerun", first, "--out", again, "-q") == 0
+    a, b = load_recording(first), load_recording(again)
+    assert a.meta["model_from"] == "scene_xml" and a.meta["overrides"] == {}
+    assert str(a["scene_xml"]) == SQUARE.read_text(encoding="utf-8")
+    for key in a.arrays:
+        if key != "meta":
+            np.testing.assert_array_equal(b[key], a[key], err_msg=key)

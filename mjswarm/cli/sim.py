@@ -13,6 +13,12 @@ records at exactly that one, so a refusal's list of valid rates can be typed as 
 for a file. A run too long to record in memory is
 refused before it starts.
 
+``--rerun REC`` flies a recording (schema 3) again from the file alone: the mission embedded in
+its ``scene_xml`` (every override of the first run written in), its seed, duration and
+recording interval; the arrays it records are the first run's, bit for bit. SCENE and the
+options that change the flight (:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are
+any run's.
+
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
 control tick. ``--out`` is then saved with the samples recorded so far and marked
 ``"truncated": true`` in its meta; each video is closed and kept, a valid, shorter file up to the
