@@ -197,3 +197,17 @@ def test_a_scene_file_flown_as_it_is_reruns_on_its_own_mjcf(tmp_path: Path, cli_
     for key in a.arrays:
         if key != "meta":
             np.testing.assert_array_equal(b[key], a[key], err_msg=key)
+
+
+def test_an_override_that_the_source_cannot_hold_is_refused() -> None:
+    """A mission changed outside its source (here its arena) would record another flight."""
+    import dataclasses
+
+    from mjswarm.errors import ConfigError
+    from mjswarm.experiments.runs import flown_scene
+
+    scene = load_scene(SQUARE)
+    arena = dataclasses.replace(scene.mission.arena, upper=scene.mission.arena.upper + 1.0)
+    moved = dataclasses.replace(scene.mission, arena=arena, planner="guided")
+    with pytest.raises(ConfigError, match=r"override of arena\.upper is not written"):
+        flown_scene(scene, moved)

@@ -18,6 +18,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mjswarm.errors import ConfigError
 from mjswarm.scene.builder import Scene, build_scene, load_scene
 from mjswarm.scene.mission import Mission, mission_from_dict, perturbed
@@ -92,11 +94,36 @@ def prepare(
 
 #: the Mission fields an override may change outside ``source``, each a key of ``source``
 _SECTIONS = {"apf_settings": "apf", "safety": "safety", "crash": "crash"}
-#: the Mission fields a recording's mission must fly as prepared (compared after reparsing)
-_FLOWN = (
-    "seed", "controller", "planner", "apf_settings", "safety", "crash", "physics", "forces",
-    "contacts", "timing", "controller_settings", "planner_settings",
-)  # fmt: skip
+
+
+def _differences(a: Any, b: Any, where: str) -> list[str]:
+    """Where two values differ (dataclasses, mappings and sequences field by field, arrays
+    element by element, exactly)."""
+    if a is b:
+        return []
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        same = np.shape(a) == np.shape(b) and np.array_equal(a, b, equal_nan=True)
+        return [] if same else [where]
+    if dataclasses.is_dataclass(a) and not isinstance(a, type) and type(a) is type(b):
+        return [
+            d
+            for f in dataclasses.fields(a)
+            for d in _differences(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+        ]
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        if a.keys() != b.keys():
+            return [where]
+        return [d for k in a for d in _differences(a[k], b[k], f"{where}.{k}")]
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        if len(a) != len(b):
+            return [where]
+        return [
+            d for i, (x, y) in enumerate(zip(a, b)) for d in _differences(x, y, f"{where}[{i}]")
+        ]
+    try:
+        return [] if bool(a == b) else [where]
+    except (TypeError, ValueError):
+        return [where]
 
 
 def flown_scene(
@@ -109,8 +136,8 @@ def flown_scene(
     ``source`` (``physics`` by :func:`~mjswarm.scene.mission.with_physics`, starts by
     :func:`~mjswarm.scene.mission.perturbed`). The fields that differ from the source's
     are written into it and the scene is built again from it, so that its embedded
-    mission is the one flown; the mission read back from that source must fly as
-    ``mission`` does (else an error: an override this function cannot write down).
+    mission is the one flown; the mission read back from that source must equal
+    ``mission`` in every field (else an error: an override this function cannot write down).
 
     Args:
         scene: the scene as loaded (or perturbed).
@@ -148,11 +175,14 @@ def flown_scene(
     if source == json.loads(mission.to_json()) and mission.source == parsed.source:
         return dataclasses.replace(scene, mission=mission, overrides=kept)
     again = mission_from_dict(source, origin=f"{mission.name} (as flown)")
-    for field in _FLOWN:
-        if getattr(again, field) != getattr(mission, field):
+    for f in dataclasses.fields(mission):
+        if f.name == "source":
+            continue
+        wrong = _differences(getattr(again, f.name), getattr(mission, f.name), f.name)
+        if wrong:
             raise ConfigError(
-                f"{mission.name}: the override of {field!r} cannot be written into the "
-                "mission (a recording would not say how the run was flown)"
+                f"{mission.name}: the override of {wrong[0]} is not written into the "
+                "mission's source (a recording would not say how the run was flown)"
             )
     built = build_scene(again, source=scene.source)
     return dataclasses.replace(built, overrides=kept)
