@@ -26,12 +26,8 @@ import numpy as np
 SCHEMA_VERSION = 3
 
 #: when a file holds a column of each group (the tables' "in" column)
-GROUPS: dict[str, str] = {
-    "": "always",
-    "crash": "files after 0.2.0",
-    "motors": "`physics.motors`",
-    "estimate": "`physics.sensors`",
-}
+GROUPS: dict[str, str] = {"": "always", "crash": "files after 0.2.0"}
+GROUPS.update(motors="`physics.motors`", estimate="`physics.sensors`")
 
 #: numpy dtype of each dtype name of the declaration
 DTYPES: dict[str, Any] = {"f8": np.float64, "bool": np.bool_, "str": np.str_}
