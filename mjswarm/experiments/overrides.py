@@ -283,8 +283,10 @@ def apply_overrides(scene: Any, overrides: Overrides) -> Any:
     """``scene`` (a :class:`~mjswarm.scene.builder.Scene`) with ``overrides`` applied.
 
     What changes the model (``world``, ``airframe``, a seed a world follows, ``perturb``)
-    rebuilds the scene from its mission's source; the rest replaces the mission's values
-    (the model is the same). The run's seed is the mission's ``seed`` afterwards.
+    rebuilds the scene from its mission's source; the rest replaces the mission's values.
+    Every override is then written into the mission's source
+    (:func:`~mjswarm.experiments.runs.flown_scene`), so the scene's MJCF says how it flies.
+    The run's seed is the mission's ``seed`` afterwards.
 
     Raises:
         ConfigError: an override the mission rejects (an unknown name, a world that does
@@ -313,8 +315,7 @@ def apply_overrides(scene: Any, overrides: Overrides) -> Any:
         mission = mission_from_dict(source, origin=origin)
         scene = build_scene(mission, source=scene.source)
     if ov.perturb:
-        mission = perturbed(mission, seed=run_seed, amount=ov.perturb)
-        scene = build_scene(mission, source=scene.source)
+        mission = perturbed(mission, seed=run_seed, amount=ov.perturb)  # built by flown_scene
     changes: dict[str, Any] = {"seed": run_seed}
     if ov.controller:
         changes["controller"] = ov.controller
@@ -329,4 +330,6 @@ def apply_overrides(scene: Any, overrides: Overrides) -> Any:
         mission = with_physics(mission, ov.physics, turbulence=ov.turbulence)
     if ov.safety is not None:
         changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(ov.safety))
-    return dataclasses.replace(scene, mission=dataclasses.replace(mission, **changes))
+    from mjswarm.experiments.runs import flown_scene
+
+    return flown_scene(scene, dataclasses.replace(mission, **changes), overrides=ov.given())
