@@ -170,7 +170,7 @@ def test_report_says_how_it_was_flown(flown: tuple[Path, Path], cli) -> None:
     assert got["safety"] == "on (margin 0.300 m)"
     assert got["physics"] == "realistic, turbulence sigma 1 1 1 m/s"
     assert got["seed"] == "3" and got["perturb"] == "0.500 m"
-    assert got["overrides"] == "seed=3, perturb=0.5, planner=guided, physics=realistic"
+    assert got["overrides"] == "planner=guided, physics=realistic, perturb=0.5, seed=3"
     assert got["command"].startswith("mjswarm sim ") and "--planner guided" in got["command"]
     assert got["versions"].startswith(f"mjswarm {mjswarm.__version__}, mujoco ")
     assert f"numpy {np.__version__}" in got["versions"]
