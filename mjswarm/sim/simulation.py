@@ -161,6 +161,14 @@ class Simulation:
             ],
             dtype=int,
         )
+        ids = self._obstacle_mocap
+        #: the obstacles' mocap rows as one view of ``mocap_pos`` where their ids are
+        #: consecutive (the scene builder's order): moved in place, without an index array
+        self._obstacle_rows: np.ndarray | None = (
+            d.mocap_pos[ids[0] : ids[0] + ids.size]
+            if ids.size and np.array_equal(ids, np.arange(ids[0], ids[0] + ids.size))
+            else None
+        )
         tgt = mission.target
         self.target = MotionSet(tgt.pos[None], [tgt.motion]) if tgt is not None else None
         self._target_mocap = _mocap_id(model, "target")
@@ -263,6 +271,7 @@ class Simulation:
         self._no_target = (np.full((1, 3), np.nan), np.zeros((1, 3)))
         self._dt_physics = float(model.opt.timestep)
         self._qpos_flat = d.qpos[: 7 * n]
+        self._bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         #: ``(N, 4)`` the mixer's applied wrench, held for the tick's physics
         self._applied = np.zeros((n, 4))
         self._batch: Batch | None = None
@@ -414,8 +423,12 @@ class Simulation:
 
     def _move_mocap(self, pos: np.ndarray, vel: np.ndarray, target_pos: np.ndarray) -> None:
         d = self.data
-        if self._obstacle_mocap.size:
+        rows = self._obstacle_rows
+        if rows is not None:
+            rows[:] = pos
+        elif self._obstacle_mocap.size:
             d.mocap_pos[self._obstacle_mocap] = pos
+        if self._obstacle_mocap.size:
             if self.obstacles.moving:
                 # within the tick: straight-line steps from the scripted velocity; the
                 # next tick starts again from the script (no drift)
@@ -516,6 +529,7 @@ class Simulation:
         force, z_axis = self._force, self._z_axis
         moving = self._obstacle_step is not None
         mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
+        rows = self._obstacle_rows
         forces = bool(self.forces)
         command = self.rotor_speed
         crash = self.crash
@@ -529,8 +543,11 @@ class Simulation:
         for _ in range(self.substeps):
             if moving:
                 # moving obstacles advance every substep, so a fast one never jumps into
-                # a drone
-                mocap[ids] += step
+                # a drone (in place on their rows' view where there is one: the same sums)
+                if rows is not None:
+                    rows += step
+                else:
+                    mocap[ids] += step
             mujoco.mj_step1(m, d)
             if motors is not None:
                 thrust = self._rotor_wrench(motors.speed, None)
@@ -670,8 +687,9 @@ class Simulation:
 
     def check_diverged(self, t_tick: float) -> None:
         """Raise :class:`DivergedError` if the tick that started at ``t_tick`` diverged."""
-        # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning.
-        bad = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number
+        # On a NaN/inf acceleration MuJoCo resets the data (time too) and counts a warning
+        # (the warning's record is a live view of the data, taken once).
+        bad = self._bad_qacc.number
         # the drones' qpos is finite where its sum of squares is (an operator, no call; a
         # coordinate beyond 1e150 counts as diverged too)
         square = self._qpos_flat @ self._qpos_flat
