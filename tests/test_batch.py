@@ -308,3 +308,29 @@ def test_sweep_batch_with_workers_is_a_one_line_error(
     assert rc == 2
     assert "--batch" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) <= 2  # the warning about --perturb, the error
+
+
+def test_moving_obstacles_step_their_mocap_rows_in_place_as_through_their_ids() -> None:
+    """The substep loop moves consecutive obstacle rows through one view of ``mocap_pos``:
+    after a tick's substeps each row is the script's position plus ``substeps`` steps of
+    ``vel * dt`` (added one at a time), as the index-array path leaves it, bit for bit."""
+    prep = prepare(HEXAGON, seed=1, perturb=0.5)
+    fast, indexed = Simulation(prep), Simulation(prep)
+    assert fast._obstacle_rows is not None  # the builder's obstacles are consecutive
+    indexed._obstacle_rows = None
+    ids = fast._obstacle_mocap
+    for sim in (fast, indexed):
+        world = sim.world_state()
+        assert np.any(world.obstacle_vel != 0.0)
+        expected = np.array(world.obstacle_pos)
+        for _ in range(sim.substeps):
+            expected = expected + world.obstacle_vel * sim._dt_physics
+        sim._physics()  # the substeps alone (the tick's end puts the scripts' next poses)
+        np.testing.assert_array_equal(sim.data.mocap_pos[ids], expected)
+        sim.reset()
+    for _ in range(50):
+        fast.step()
+        indexed.step()
+    np.testing.assert_array_equal(fast.data.mocap_pos, indexed.data.mocap_pos)
+    np.testing.assert_array_equal(fast.data.qpos, indexed.data.qpos)
+    np.testing.assert_array_equal(fast.data.qvel, indexed.data.qvel)
