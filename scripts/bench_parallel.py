@@ -13,6 +13,9 @@ state first, so every option steps the same states):
 - ``split bare``: ``mj_step1`` + ``mj_step2`` only, ``substeps`` of each per world (the
   floor of the split step, one core);
 - ``split bare xT``: the same on T threads;
+- ``query bare``: the MuJoCo part of each world's exact-distance query at the tick's end
+  (``copy_poses``: the poses and ``mj_kinematics`` of the query's copy, then
+  ``mj_collision``), without its read-back; ``query bare xT`` on T threads;
 - ``nstep``: ``mj_step(m, d, nstep=substeps)`` per world, the world-frame thrust held
   for the tick (NOT the simulator's physics: the thrust does not turn with the body
   during the tick, and only the last substep's contacts are seen);
@@ -85,6 +88,8 @@ def main() -> None:
     import mujoco.rollout
     import numpy as np
 
+    from mjswarm.world.geometry import copy_poses
+
     sims = _worlds(args.scene, args.worlds, args.perturb, args.warm)
     k, sub = len(sims), sims[0].substeps
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -110,6 +115,13 @@ def main() -> None:
             for _ in range(sub):
                 step1(m, d)
                 step2(m, d)
+
+    def query_bare(ws: list[Any]) -> None:
+        collide = mujoco.mj_collision
+        for s in ws:
+            g = s.geometry
+            copy_poses(g.model, s.data, g.data)
+            collide(g.model, g.data)
 
     def nstep(ws: list[Any]) -> None:
         step = mujoco.mj_step
@@ -153,11 +165,13 @@ def main() -> None:
     options: dict[str, Callable[[], None]] = {
         "loop": lambda: loop(sims),
         "split bare": lambda: split_bare(sims),
+        "query bare": lambda: query_bare(sims),
         "nstep": lambda: nstep(sims),
     }
     for t in threads:
         options[f"loop x{t}"] = threaded(loop, t)
         options[f"split bare x{t}"] = threaded(split_bare, t)
+        options[f"query bare x{t}"] = threaded(query_bare, t)
         options[f"nstep x{t}"] = threaded(nstep, t)
         options[f"rollout x{t}"] = roll(t)
 
@@ -199,7 +213,7 @@ def main() -> None:
     for name, ts in times.items():
         med = statistics.median(ts)
         cpu = statistics.median(cpus[name])
-        kind = "simulator's" if name.startswith("loop") else "bare" if "split" in name else "other"
+        kind = "simulator's" if name.startswith("loop") else "bare" if "bare" in name else "other"
         print(
             f"{name:>16} {med * 1e3:>16.3f} {med / k * 1e6:>9.1f} {base / med:>7.2f} "
             f"{cpu / med:>8.2f}  {kind}"
