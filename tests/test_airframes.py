@@ -207,7 +207,8 @@ def test_four_drone_formation_flies(name: str, scale: float, tmp_path: Path) -> 
 
 def test_cf2_apf_defaults_and_mission_overrides(tmp_path: Path) -> None:
     assert apf_defaults("paper") == {}
-    assert apf_defaults("cf2") == {"margin": 0.06, "agent_influence": 0.3}
+    # cf2.xml gives the floor's reach; the rest is the paper's scaled to its radius
+    assert apf_defaults("cf2") == {"floor_influence": 0.3}
     plain = load_mission(_mission(tmp_path, "step_response.yaml", "cf2"))
     assert plain.apf_settings.margin == 0.06 and plain.apf_settings.agent_influence == 0.3
     given = load_mission(

@@ -119,6 +119,8 @@ class APFSettings:
             reference wait for it at this distance, moving with it.
         min_altitude: lowest height of a reference point above the floor [m] (>= 0); the
             floor also repels through the field like any other surface.
+        floor_influence: influence distance [m] of the floor's repulsion (> ``epsilon``);
+            None (default): ``influence``, the floor repels like any other surface.
     """
 
     field: str = "improved"
@@ -136,15 +138,16 @@ class APFSettings:
     max_acc: float = 4.0
     max_lead: float = 1.5
     min_altitude: float = 0.5
+    floor_influence: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.field, str) or self.field not in FIELDS:
             valid = ", ".join(repr(f) for f in FIELDS)
             raise ConfigError(f"field: must be one of {valid}, got {self.field!r}")
         for f in fields(self):
-            if f.name == "field":
-                continue
             value = getattr(self, f.name)
+            if f.name == "field" or (f.name == "floor_influence" and value is None):
+                continue
             if isinstance(value, bool) or not isinstance(
                 value, (int, float, np.integer, np.floating)
             ):
@@ -160,11 +163,16 @@ class APFSettings:
         for name in ("epsilon", "max_speed", "max_acc", "max_lead"):
             if getattr(self, name) <= 0.0:
                 raise ConfigError(f"{name}: must be > 0, got {getattr(self, name):g}")
-        for name in ("influence", "agent_influence"):
-            if getattr(self, name) <= self.epsilon:
+        for name in ("influence", "agent_influence", "floor_influence"):
+            if getattr(self, name) is not None and getattr(self, name) <= self.epsilon:
                 raise ConfigError(
                     f"{name}: must be > epsilon ({self.epsilon:g}), got {getattr(self, name):g}"
                 )
+
+    @property
+    def floor_reach(self) -> float:
+        """The floor's influence distance [m]: ``floor_influence``, else ``influence``."""
+        return self.influence if self.floor_influence is None else self.floor_influence
 
 
 class Ellipse(NamedTuple):

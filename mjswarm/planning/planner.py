@@ -25,6 +25,7 @@ below ``apf.min_altitude``. No commanded speed exceeds ``apf.max_speed``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,6 +103,12 @@ class MissionPlanner:
         self.drone_radius = airframe.collision_radius
         #: the potential field's settings
         self.settings = settings.apf
+        floor = self.settings.floor_influence
+        self._floor_settings = (
+            None
+            if floor is None or floor == self.settings.influence
+            else dataclasses.replace(self.settings, influence=floor, floor_influence=None)
+        )
         self.formation = Formation.from_offsets(
             settings.offsets, leader=self.leader, drone_radius=self.drone_radius
         )
@@ -150,7 +157,7 @@ class MissionPlanner:
             return 0.0
         # the field reaches influence + margin beyond a surface, farther ahead by the focal
         # half-distance (improved), and is felt at a reference up to max_lead ahead
-        reach = s.influence + s.margin + min(s.max_lead, 3.0)
+        reach = max(s.influence, s.floor_reach) + s.margin + min(s.max_lead, 3.0)
         return reach + (min(s.c_max, 5.0) if s.field == "improved" else 0.0)
 
     def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:
@@ -169,19 +176,27 @@ class MissionPlanner:
         solid = surf.other < m
         j = np.where(solid, surf.other, 0)
         inset = world.obstacle_inset if world.obstacle_inset is not None else np.zeros(m)
-        return surface_gradient(
-            self.ref_pos,
-            self.ref_vel,
+        rows = (
             surf.drone,
             surf.dist,
             surf.direction,
             surf.point_other,
             np.where(solid[:, None], world.obstacle_vel[j] if m else 0.0, 0.0),
             np.where(solid, inset[j] if m else 0.0, 0.0),
-            drone_radius=self.drone_radius,
-            settings=self.settings,
-            measured_at=state.pos,
         )
+        if self._floor_settings is None:  # the floor repels like any other surface
+            return self._field(state, rows, self.settings)
+        # the floor with its own influence distance (apf.floor_influence)
+        return self._field(state, tuple(r[solid] for r in rows), self.settings) + self._field(
+            state, tuple(r[~solid] for r in rows), self._floor_settings
+        )
+
+    def _field(self, state: DroneState, rows: tuple, settings: APFSettings) -> np.ndarray:
+        """:func:`surface_gradient` at the reference points of the pairs ``rows``."""
+        return surface_gradient(
+            self.ref_pos, self.ref_vel, *rows, drone_radius=self.drone_radius,
+            settings=settings, measured_at=state.pos,
+        )  # fmt: skip
 
     def _goals(
         self, state: DroneState, world: WorldState

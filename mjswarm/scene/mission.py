@@ -47,13 +47,17 @@ from mjswarm.scene.schema import Section
 from mjswarm.settings import settings_from_mapping
 from mjswarm.vehicle.airframe import (
     AIRFRAMES,
-    APF_DEFAULT_KEYS,
+    APF_GAIN_KEYS,
+    APF_LENGTH_KEYS,
+    SAFETY_LENGTH_KEYS,
     AirframeSource,
     airframe_file,
+    airframe_radius,
     apf_defaults_of,
     check_airframe,
     embedded_airframe,
     registered_airframe,
+    scaled_defaults,
 )
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
@@ -498,7 +502,10 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     planner_section.done()
     render = _render(root.section("render"))
     crash = settings_from_mapping(CrashSettings, root.raw("crash", None), "crash")
-    safety = settings_from_mapping(SafetySettings, root.raw("safety", None), "safety")
+    safety = settings_from_mapping(
+        SafetySettings, _with_defaults(root.raw("safety", None), _swarm_safety_defaults(drones)),
+        "safety",
+    )  # fmt: skip
     root.done()
     return Mission(
         name=name,
@@ -646,9 +653,8 @@ def _controller(s: Section) -> tuple[str, Mapping[str, Any]]:
 def _apf(raw: Any, defaults: Mapping[str, float] | None = None) -> APFSettings:
     if isinstance(raw, Mapping) and raw.get("field") is False:
         raw = {**raw, "field": "off"}  # YAML 1.1 reads a bare `off` as false
-    if defaults and (raw is None or isinstance(raw, Mapping)):
-        raw = {**defaults, **(raw or {})}  # the airframe's defaults; the mission's keys win
-    return settings_from_mapping(APFSettings, raw, "apf")
+    # the airframe's defaults; the mission's keys win
+    return settings_from_mapping(APFSettings, _with_defaults(raw, defaults or {}), "apf")
 
 
 def _physics(s: Section) -> PhysicsSettings:
@@ -880,20 +886,40 @@ def _with_airframes(source: Any, embedded: Any) -> Any:
 def _swarm_apf_defaults(drones: Drones) -> dict[str, float]:
     """The ``apf`` defaults of the drones' airframes; for mixed airframes, the largest.
 
-    Each key an airframe gives (e.g. ``cf2``'s margin 0.06 m) is its default; an airframe
-    that gives none has the field's own (the paper's). A swarm of several airframes takes,
-    key by key, the largest over them (distances the largest airframe needs keep every
-    pair apart); a key no airframe gives stays the field's own.
+    Each airframe's are the paper's scaled to its collision radius
+    (:func:`~mjswarm.vehicle.airframe.scaled_defaults`: lengths with the radius, gains with
+    its cube; the paper airframe's are the field's own), over which the keys its file gives
+    (``airframe/apf_<key>``, e.g. ``cf2``'s ``floor_influence`` 0.3 m) win. A swarm of
+    several airframes takes, key by key, the largest over them (distances the largest
+    airframe needs keep every pair apart); ``floor_influence`` counts as ``influence``
+    for an airframe that gives none.
     """
-    per = [apf_defaults_of(src) for src, _ in drones.groups]
+    paper = {f.name: getattr(APFSettings(), f.name) for f in dataclasses.fields(APFSettings)}
+    per = []
+    for src, _ in drones.groups:
+        own = scaled_defaults(airframe_radius(src), paper, (APF_LENGTH_KEYS, APF_GAIN_KEYS))
+        per.append({**own, **apf_defaults_of(src)})
     if len(per) == 1:
         return per[0]
-    out = {}
-    for key in APF_DEFAULT_KEYS:
-        if any(key in d for d in per):
-            own = float(getattr(APFSettings(), key))
-            out[key] = max(d.get(key, own) for d in per)
+    out = {key: max(d[key] for d in per) for key in (*APF_LENGTH_KEYS, *APF_GAIN_KEYS)}
+    floor = max(d.get("floor_influence", d["influence"]) for d in per)
+    if floor != out["influence"]:
+        out["floor_influence"] = floor
     return out
+
+
+def _swarm_safety_defaults(drones: Drones) -> dict[str, float]:
+    """The ``safety`` margins of the swarm's largest airframe, scaled to its radius."""
+    radius = max(airframe_radius(src) for src, _ in drones.groups)
+    paper = {key: getattr(SafetySettings(), key) for key in SAFETY_LENGTH_KEYS}
+    return scaled_defaults(radius, paper, (SAFETY_LENGTH_KEYS,))
+
+
+def _with_defaults(raw: Any, defaults: Mapping[str, float]) -> Any:
+    """A section's mapping over ``defaults`` (the mission's keys win); other values as given."""
+    if raw is None or isinstance(raw, Mapping):
+        return {**defaults, **(raw or {})}
+    return raw
 
 
 def _formation(s: Section, drones: Drones) -> FormationSpec:

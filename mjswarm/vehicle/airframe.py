@@ -12,6 +12,7 @@ Everything below the loader is pure NumPy and batched over drones.
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -35,9 +36,21 @@ AIRFRAMES.register("cf2", _AIRFRAME_DIR / "cf2.xml")
 #: Skydio X2 (Menagerie's ``skydio_x2``); each file's header gives its sources.
 AIRFRAMES.register("x2", _AIRFRAME_DIR / "x2.xml")
 
-#: ``apf`` settings an airframe file may default (custom numeric ``airframe/apf_<key>``):
-#: the field's distances between drones are set for the paper's 0.35 m airframe.
-APF_DEFAULT_KEYS = ("margin", "agent_influence")
+#: Collision radius of the paper's airframe [m] (``quadrotor.xml``): the field's and the
+#: safety filter's defaults are set for it, and scale with an airframe's radius over it.
+PAPER_RADIUS = 0.35
+
+#: ``apf`` lengths [m] that scale with the collision radius (``r / PAPER_RADIUS``).
+APF_LENGTH_KEYS = ("influence", "margin", "epsilon", "c_max", "agent_influence", "min_altitude")
+#: ``apf`` gains [m^3/s] that scale with the radius cubed: the repulsive velocity
+#: ``k (1/s - 1/X0) / s^2`` is then the same at the same fraction of the scaled distances.
+APF_GAIN_KEYS = ("k_rep", "k_agent")
+#: ``safety`` margins [m] that scale with the collision radius.
+SAFETY_LENGTH_KEYS = ("margin", "drone_margin")
+
+#: ``apf`` settings an airframe file may default (custom numeric ``airframe/apf_<key>``),
+#: over the scaled ones of :func:`scaled_defaults`.
+APF_DEFAULT_KEYS = (*APF_LENGTH_KEYS, *APF_GAIN_KEYS, "floor_influence")
 
 
 @functools.lru_cache(maxsize=32)
@@ -66,6 +79,32 @@ def _apf_numerics(
                 raise error(f"{where}: custom numeric {name!r}: expected a number >= 0")
             out.append((key, value))
     return tuple(out)
+
+
+def _scaled(value: float, factor: float) -> float:
+    """``value * factor`` to 6 significant digits (0.3 m at 0.07 / 0.35 is 0.06 m)."""
+    return value if factor == 1.0 else float(f"{value * factor:.6g}")
+
+
+def scaled_defaults(
+    collision_radius: float, paper: Mapping[str, float], keys: tuple[tuple[str, ...], ...]
+) -> dict[str, float]:
+    """The paper airframe's defaults ``paper`` scaled to an airframe of ``collision_radius``.
+
+    With ``s = collision_radius / PAPER_RADIUS``: the keys of ``keys[0]`` (lengths) times
+    ``s``, those of ``keys[1]`` (gains, if given) times ``s^3``, each to 6 significant
+    digits; for the paper's radius, exactly ``paper``.
+    """
+    factor = float(collision_radius) / PAPER_RADIUS
+    out = {k: _scaled(paper[k], factor) for k in keys[0]}
+    for k in keys[1] if len(keys) > 1 else ():
+        out[k] = _scaled(paper[k], factor**3)
+    return out
+
+
+def airframe_radius(source: AirframeSource) -> float:
+    """The collision radius [m] of any airframe (registered, a file or embedded MJCF)."""
+    return check_airframe(source.text, source.where).collision_radius
 
 
 def apf_defaults(name: str) -> dict[str, float]:

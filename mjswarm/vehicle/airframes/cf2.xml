@@ -50,10 +50,11 @@
     <numeric name="airframe/body_drag" data="8.6e-4 8.6e-4 1.35e-3"/>
     <numeric name="airframe/rotor_drag" data="9.1785e-7 5.113e-6"/>
     <numeric name="airframe/translational_lift" data="3.178e-4"/>
-    <!-- apf defaults for missions that give none: the paper's 0.3 m and 1.5 m
-         scaled by the collision radii, 0.07 / 0.35 = 0.2 -->
-    <numeric name="airframe/apf_margin" data="0.06"/>
-    <numeric name="airframe/apf_agent_influence" data="0.3"/>
+    <!-- the floor's reach for missions that give none: the drones' own (apf.agent_influence,
+         the paper's 1.5 m scaled by the collision radii, 0.07 / 0.35), not the obstacles'
+         scaled 0.7 m: indoor flight holds 0.5-2 m above the floor, which then lifts no one
+         above 0.43 m -->
+    <numeric name="airframe/apf_floor_influence" data="0.3"/>
   </custom>
   <default>
     <default class="quadrotor">
