@@ -118,8 +118,9 @@ def test_bad_floor_influence_is_a_config_error(value: float) -> None:
 
 # ------------------------------------------------------------------ flown
 #: [s] steady window of the S flight: from 3 s (the leader sets off at 1 m/s from rest at
-#: t = 0; the drones' altitude settles within 2 cm by 1 s and 1 mm by 3 s) to 11 s, before
-#: the path's end at about 12.5 s (its sudden stop dips the drones again, as the start does)
+#: t = 0: the drones dip up to 2 cm in the first second, less than 1 mm from 3 s on) to
+#: 11 s, before the path's end at 13.7 s (the S is 13.7 m long; its sudden stop dips them
+#: again, as the start does)
 WINDOW = (3.0, 11.0)
 
 
