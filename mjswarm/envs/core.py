@@ -33,6 +33,7 @@ from mjswarm.envs.actions import ACTION_MODES, PolicyController
 from mjswarm.envs.observe import obs_layout, observe
 from mjswarm.envs.tasks import Task, task_from
 from mjswarm.errors import ConfigError
+from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.io.record import Recorder, Recording
 from mjswarm.planning.base import Planner
 from mjswarm.rotations import quat_to_euler
@@ -48,18 +49,29 @@ __all__ = ["GoalPlanner", "SwarmCore", "as_scene"]
 START_GAP = 0.3
 
 
-def as_scene(scene: Any) -> Scene:
-    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, or a path to either."""
+def as_scene(scene: Any, overrides: Overrides | None = None) -> Scene:
+    """A :class:`~mjswarm.scene.builder.Scene` from a scene, a mission, a path to either or a
+    shipped mission's name, with ``overrides``
+    (:class:`~mjswarm.experiments.overrides.Overrides`) applied."""
     if isinstance(scene, Scene):
-        return scene
-    if isinstance(scene, Mission):
-        return build_scene(scene)
-    if isinstance(scene, (str, Path)):
-        return load_scene(scene)
-    raise ConfigError(
-        f"scene: expected a path to a scene .xml or mission .yaml, a Scene or a Mission, "
-        f"got {type(scene).__name__}"
-    )
+        out = scene
+    elif isinstance(scene, Mission):
+        out = build_scene(scene)
+    elif isinstance(scene, (str, Path)):
+        out = load_scene(scene)
+    else:
+        raise ConfigError(
+            "scene: expected a path to a scene .xml or mission .yaml, a shipped name, a Scene or "
+            f"a Mission, got {type(scene).__name__}"
+        )
+    if overrides is None:
+        return out
+    if not isinstance(overrides, Overrides):
+        raise ConfigError(
+            f"overrides: expected mjswarm.experiments.overrides.Overrides, got "
+            f"{type(overrides).__name__}"
+        )
+    return apply_overrides(out, overrides)
 
 
 class GoalPlanner:
@@ -100,7 +112,8 @@ class SwarmCore:
     """A scene flown step by step: some drones by a policy, the others by the project.
 
     Args:
-        scene: a path to a scene ``.xml`` or mission ``.yaml``, a Scene or a Mission.
+        scene: a path to a scene ``.xml`` or mission ``.yaml``, a shipped mission's name
+            (``"hexagon_dynamic"``), a Scene or a Mission.
         task: a :class:`~mjswarm.envs.tasks.Task`, a preset's name or a mapping.
         action: the action mode, one of :data:`~mjswarm.envs.actions.ACTION_MODES`.
         policy_drones: indices (or MJCF names) of the drones the policy flies
@@ -111,12 +124,15 @@ class SwarmCore:
         max_rate, max_speed, max_offset: scales of the action modes
             (see :mod:`mjswarm.envs.actions`).
         record: record every episode in the project's schema (:meth:`recording`).
+        overrides: the run overrides of ``mjswarm sim`` (planner, physics, world, ...) applied
+            to ``scene`` (:class:`~mjswarm.experiments.overrides.Overrides`).
     """
 
     def __init__(
         self,
         scene: Any,
         *,
+        overrides: Overrides | None = None,
         task: Any = "hover",
         action: str = "rotor",
         policy_drones: Sequence[int | str] | None = None,
@@ -128,7 +144,7 @@ class SwarmCore:
         max_offset: float = 1.0,
         record: bool = False,
     ) -> None:
-        self.scene = as_scene(scene)
+        self.scene = as_scene(scene, overrides)
         self.task: Task = task_from(task)
         mission = self.scene.mission
         self.mission = mission
@@ -223,7 +239,9 @@ class SwarmCore:
         self._goals(state, world)
         self._dist = np.linalg.norm(self.planner.goal_pos - state.pos, axis=1)
         if self.record:
-            self._recorder = Recorder.for_scene(self.scene, duration=self.task.episode_s)
+            self._recorder = Recorder.for_scene(
+                self.scene, duration=self.task.episode_s, commands_from="actions"
+            )
             self._recorder.start(self.sim.view)
         return self._observe(state, world)
 

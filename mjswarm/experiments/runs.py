@@ -1,18 +1,30 @@
 """Running a scene from Python: the steps the CLI takes, as library functions.
 
-:func:`prepare` loads a scene or mission, applies a seeded perturbation and the
-controller / planner / field overrides; :func:`run_metrics` flies it and returns its
+:func:`prepare` loads a scene or mission and applies a run's
+:class:`~mjswarm.experiments.overrides.Overrides` (a seeded perturbation, the controller,
+planner, field, physics, safety, airframe and world); :func:`run_metrics` flies it and returns its
 metrics (what ``mjswarm sweep`` runs in each worker).
+
+The scene :func:`prepare` returns flies what it says: its mission's ``source`` (embedded
+in its ``xml``, hence in a recording's ``scene_xml``) has every override written in
+(:func:`flown_scene`), so a recording names the planner, the field, the safety filter and
+the physics it flew, and flies again from ``scene_xml`` alone.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.scene.builder import Scene, build_scene, load_scene
-from mjswarm.scene.mission import perturbed
+from mjswarm.scene.mission import Mission, mission_from_dict
 
 
 def prepare(
@@ -26,8 +38,13 @@ def prepare(
     physics: str | None = None,
     safety: bool | None = None,
     turbulence: float | None = None,
+    overrides: Overrides | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
+
+    ``overrides`` (:class:`~mjswarm.experiments.overrides.Overrides`) holds every override,
+    the world and the airframe included; the other keywords are its fields by name
+    (a keyword given wins over the same field of ``overrides``).
 
     Args:
         scene: scene or mission file.
@@ -43,33 +60,119 @@ def prepare(
             wind kept; 0: calm air).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
+        overrides: all of them, and ``world`` and ``airframe``.
 
     Raises:
-        ConfigError: ``planner`` is not a registered planner.
+        ConfigError: ``planner`` is not a registered planner, or another override does not
+            fit the mission.
     """
-    loaded = load_scene(scene)
-    mission = loaded.mission
-    run_seed = mission.seed if seed is None else int(seed)
-    if perturb:
-        mission = perturbed(mission, seed=run_seed, amount=perturb)
-        loaded = build_scene(mission, source=loaded.source)
-    changes: dict[str, Any] = {"seed": run_seed}
-    if controller:
-        changes["controller"] = controller
-    if planner:
-        from mjswarm.planning import PLANNERS
+    ov = (overrides or Overrides()).merged(
+        seed=seed,
+        perturb=perturb,
+        controller=controller,
+        planner=planner,
+        apf=apf,
+        physics=physics,
+        safety=safety,
+        turbulence=turbulence,
+    )
+    return apply_overrides(load_scene(scene), ov)
 
-        PLANNERS.get(planner)  # unknown: a ConfigError listing the valid names
-        changes["planner"] = planner
-    if apf:
-        changes["apf_settings"] = dataclasses.replace(mission.apf_settings, field=apf)
-    if physics or turbulence is not None:
-        from mjswarm.scene.mission import with_physics
 
-        mission = with_physics(mission, physics, turbulence=turbulence)
-    if safety is not None:
-        changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
-    return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
+#: the Mission fields an override may change outside ``source``, each a key of ``source``
+_SECTIONS = {"apf_settings": "apf", "safety": "safety", "crash": "crash"}
+
+
+def _differences(a: Any, b: Any, where: str) -> list[str]:
+    """Where two values differ (dataclasses, mappings and sequences field by field, arrays
+    element by element, exactly)."""
+    if a is b:
+        return []
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        same = np.shape(a) == np.shape(b) and np.array_equal(a, b, equal_nan=True)
+        return [] if same else [where]
+    if dataclasses.is_dataclass(a) and not isinstance(a, type) and type(a) is type(b):
+        return [
+            d
+            for f in dataclasses.fields(a)
+            for d in _differences(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+        ]
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
+        if a.keys() != b.keys():
+            return [where]
+        return [d for k in a for d in _differences(a[k], b[k], f"{where}.{k}")]
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        if len(a) != len(b):
+            return [where]
+        return [
+            d for i, (x, y) in enumerate(zip(a, b)) for d in _differences(x, y, f"{where}[{i}]")
+        ]
+    try:
+        return [] if bool(a == b) else [where]
+    except (TypeError, ValueError):
+        return [where]
+
+
+def flown_scene(
+    scene: Scene, mission: Mission, *, overrides: Mapping[str, Any] | None = None
+) -> Scene:
+    """``scene`` flying ``mission``: its ``source`` and the scene's MJCF say so.
+
+    ``mission`` is ``scene.mission`` with overrides applied to its fields (``seed``,
+    ``controller``, ``planner``, ``apf_settings``, ``safety``, ``crash``) or to its
+    ``source`` (``physics`` by :func:`~mjswarm.scene.mission.with_physics`, starts by
+    :func:`~mjswarm.scene.mission.perturbed`). The fields that differ from the source's
+    are written into it and the scene is built again from it, so that its embedded
+    mission is the one flown; the mission read back from that source must equal
+    ``mission`` in every field (else an error: an override this function cannot write down).
+
+    Args:
+        scene: the scene as loaded (or perturbed).
+        mission: the mission to fly.
+        overrides: what was set, as given (:attr:`Scene.overrides`).
+
+    Raises:
+        ConfigError: an override that the mission's source cannot hold.
+    """
+    source = json.loads(json.dumps(mission.source))
+    parsed = scene.mission
+    if mission.seed != parsed.seed:
+        source["seed"] = int(mission.seed)
+    for field, key in (("controller", "controller"), ("planner", "planner")):
+        if getattr(mission, field) != getattr(parsed, field):
+            section = source.get(key)
+            source[key] = {
+                **(section if isinstance(section, dict) else {}),
+                "type": getattr(mission, field),
+            }
+    for field, key in _SECTIONS.items():
+        now, was = getattr(mission, field), getattr(parsed, field)
+        if now == was:
+            continue
+        changed = {
+            f.name: getattr(now, f.name)
+            for f in dataclasses.fields(now)
+            if getattr(now, f.name) != getattr(was, f.name)
+        }
+        section = source.get(key)
+        source[key] = json.loads(
+            json.dumps({**(section if isinstance(section, dict) else {}), **changed})
+        )
+    kept = dict(overrides or {})
+    if source == json.loads(mission.to_json()) and mission.source == parsed.source:
+        return dataclasses.replace(scene, mission=mission, overrides=kept)
+    again = mission_from_dict(source, origin=f"{mission.name} (as flown)")
+    for f in dataclasses.fields(mission):
+        if f.name == "source":
+            continue
+        wrong = _differences(getattr(again, f.name), getattr(mission, f.name), f.name)
+        if wrong:
+            raise ConfigError(
+                f"{mission.name}: the override of {wrong[0]} is not written into the "
+                "mission's source (a recording would not say how the run was flown)"
+            )
+    built = build_scene(again, source=scene.source)
+    return dataclasses.replace(built, overrides=kept)
 
 
 def run_metrics(
@@ -81,14 +184,24 @@ def run_metrics(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    overrides: Overrides | None = None,
 ) -> dict[str, Any]:
-    """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`."""
+    """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`.
+
+    The overrides as for :func:`prepare`.
+    """
     from mjswarm.io.metrics import compute_metrics
     from mjswarm.io.record import Recorder
     from mjswarm.sim.simulation import Simulation
 
     prep = prepare(
-        scene, seed=seed, perturb=perturb, controller=controller, planner=planner, apf=apf
+        scene,
+        seed=seed,
+        perturb=perturb,
+        controller=controller,
+        planner=planner,
+        apf=apf,
+        overrides=overrides,
     )
     length = duration or prep.mission.timing.duration
     sim = Simulation(prep)

@@ -43,7 +43,7 @@ try:
     from numba import njit, types
     from numba.extending import intrinsic
 
-    from mjswarm.kernels._numba import _max, _min  # np.maximum, np.minimum (NaN wins)
+    from mjswarm.kernels.field import _max, _min  # np.maximum, np.minimum (NaN wins)
 except ImportError as _exc:  # a dependency: without it, every kernel says so when called
     _MISSING = f"numba cannot be imported ({_exc}); it is required: pip install numba"
 
