@@ -9,7 +9,11 @@ command line (``--planner``) can choose:
   inter-agent repulsion): the counterfactual run for any world;
 - ``guided``: a global guide around the obstacles as they are, a formation that
   shrinks or files into a line where it does not fit, deadlock handling, and the
-  paper's field on each reference (:mod:`mjswarm.planning.guided`).
+  paper's field on each reference (:mod:`mjswarm.planning.guided`);
+- ``orca``: 3-D optimal reciprocal collision avoidance towards the formation's slots
+  (:mod:`mjswarm.planning.orca`), a baseline;
+- ``flocking``: Olfati-Saber's flocking to the leader's goal
+  (:mod:`mjswarm.planning.flocking`), a baseline.
 
 Add one with ``PLANNERS.register("mine", PlannerType(build_mine))`` where
 ``build_mine(mission, airframe, dt_control)`` returns a
@@ -28,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mjswarm.planning.base import MissionInputs, Planner
+from mjswarm.planning.baseline_settings import FlockingSettings, OrcaSettings
 from mjswarm.planning.settings import GuidedSettings
 from mjswarm.registry import Registry
 
@@ -108,7 +113,23 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     )
 
 
+def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.orca import OrcaPlanner
+
+    settings = mission.planner_settings.get("orca") or OrcaSettings()
+    return OrcaPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
+
+
+def _flocking(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.flocking import FlockingPlanner
+
+    settings = mission.planner_settings.get("flocking") or FlockingSettings()
+    return FlockingPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
+
+
 PLANNERS: Registry[PlannerType] = Registry("planner")
 PLANNERS.register("paper", PlannerType(_paper))
 PLANNERS.register("none", PlannerType(_none))
 PLANNERS.register("guided", PlannerType(_guided, GuidedSettings))
+PLANNERS.register("orca", PlannerType(_orca, OrcaSettings))
+PLANNERS.register("flocking", PlannerType(_flocking, FlockingSettings))

@@ -1,0 +1,192 @@
+"""What the baseline planners (ORCA, flocking) share: goals, surfaces, tied references.
+
+A baseline computes every drone's velocity (or acceleration) from its own rule; this
+module gives it the leader's goal (the target, or the current point of the leader's
+path), the formation's slots about the leader's reference point, the surfaces seen by
+the exact geometry query (moved to the reference points), and turns the result into
+references: each reference point moves at the commanded velocity, at most
+``apf.max_speed`` (the leader at its ``leader.speed``), at most ``apf.max_lead`` ahead of
+its drone (a drone held back has its reference wait for it, moving at the drone's
+velocity) and never below ``apf.min_altitude``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.planning.apf import limit_speed
+from mjswarm.planning.paths import Path, StepSchedule
+from mjswarm.planning.planner import PaperSettings
+from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.vehicle.airframe import Airframe
+
+__all__ = ["BaselinePlanner", "Surfaces"]
+
+
+@dataclass(frozen=True)
+class Surfaces:
+    """Obstacle and floor surfaces near the reference points (one row per drone-surface pair).
+
+    Attributes:
+        drone: ``(K,)`` the drone of each row.
+        gap: ``(K,)`` distance [m] from the drone's collision geometry, moved to its
+            reference point, to the surface (along ``direction``).
+        direction: ``(K, 3)`` unit vector from the drone towards the surface.
+        velocity: ``(K, 3)`` the surface's velocity [m/s] (zero for the floor).
+    """
+
+    drone: np.ndarray
+    gap: np.ndarray
+    direction: np.ndarray
+    velocity: np.ndarray
+
+
+def _yaw_matrix(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class BaselinePlanner:
+    """The shared part of the baseline planners (see the module docstring).
+
+    Args:
+        settings: the paper planner's settings (formation slots, leader, its path and
+            speed, the speed limits of ``apf``); its field and gains are not used.
+        airframe: gives the collision radius.
+        dt: control period [s].
+        name: the planner's name, for messages.
+    """
+
+    def __init__(
+        self, settings: PaperSettings, *, airframe: Airframe, dt: float, name: str
+    ) -> None:
+        if isinstance(settings.path, StepSchedule):
+            raise ConfigError(
+                f"planner {name}: flies a target or a leader path, not a step schedule"
+            )
+        limits = settings.apf
+        if settings.leader_speed > limits.max_speed:
+            raise ConfigError(
+                f"leader.speed {settings.leader_speed:g} m/s exceeds apf.max_speed "
+                f"{limits.max_speed:g} m/s: raise apf.max_speed or slow the leader"
+            )
+        self.config = settings
+        self.limits = limits
+        self.dt = float(dt)
+        self.n = settings.n
+        self.leader = settings.leader
+        self.drone_radius = float(airframe.collision_radius)
+        offsets = np.asarray(settings.offsets, dtype=np.float64)
+        self.offsets = offsets - offsets[self.leader]
+        self.path = settings.path
+        self.yaw0 = float(settings.start_yaw[self.leader])
+        self.speed_cap = np.full(self.n, limits.max_speed)
+        self.speed_cap[self.leader] = settings.leader_speed
+        self.ref_pos = np.zeros((self.n, 3))
+        self.ref_vel = np.zeros((self.n, 3))
+        self._t0 = 0.0
+
+    def reset(self, state: DroneState, world: WorldState) -> None:
+        """Reference points start at the drones, at rest."""
+        self.ref_pos = np.array(state.pos, dtype=np.float64)
+        self.ref_vel = np.zeros((self.n, 3))
+        self._t0 = world.time
+
+    def leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """The leader's goal position and velocity ``(3,)``, its heading and heading rate."""
+        if not isinstance(self.path, Path):
+            return (np.asarray(world.target_pos, dtype=np.float64),
+                    np.asarray(world.target_vel, dtype=np.float64), self.yaw0, 0.0)  # fmt: skip
+        s = self.path.sample(world.time - self._t0)
+        if self.config.yaw == "heading":
+            return (
+                np.asarray(s.pos, float),
+                np.asarray(s.vel, float),
+                float(s.yaw),
+                float(s.yaw_rate),
+            )
+        return np.asarray(s.pos, float), np.asarray(s.vel, float), self.yaw0, 0.0
+
+    def slot_goals(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Every drone's goal and its velocity ``(N, 3)``: the leader's goal for the leader,
+        each follower's slot (its offset in the leader's yaw frame) about the leader's
+        reference point, moving with it; the heading and its rate."""
+        goal, goal_vel, yaw, rate = self.leader_goal(world)
+        rot = _yaw_matrix(yaw)
+        lead = self.leader
+        goals = self.ref_pos[lead] + self.offsets @ rot.T
+        spin = np.cross(np.array([0.0, 0.0, rate]), self.offsets @ rot.T)
+        vels = self.ref_vel[lead] + spin
+        goals[lead], vels[lead] = goal, goal_vel
+        return goals, vels, yaw, rate
+
+    def surfaces(
+        self, state: DroneState, world: WorldState, *, limit: int | None = None
+    ) -> Surfaces:
+        """The surfaces the geometry query saw (at most ``limit``, the nearest, per drone).
+
+        Raises:
+            ConfigError: the world has obstacles and nothing measured their distances.
+        """
+        prox = world.proximity
+        if prox is None:
+            if world.obstacle_pos.shape[0]:
+                raise ConfigError(
+                    "the planner needs the exact distances of the world (WorldState.proximity)"
+                )
+            empty = np.zeros((0, 3))
+            return Surfaces(np.zeros(0, dtype=np.intp), np.zeros(0), empty, empty)
+        surf = prox.surfaces
+        m = world.obstacle_pos.shape[0]
+        solid = surf.other < m
+        j = np.where(solid, surf.other, 0)
+        vel = np.where(solid[:, None], world.obstacle_vel[j] if m else 0.0, 0.0)
+        # measured at the drone, felt at its reference point
+        shift = np.einsum(
+            "kj,kj->k", self.ref_pos[surf.drone] - state.pos[surf.drone], surf.direction
+        )
+        gap = surf.dist - shift
+        if limit is None:
+            return Surfaces(np.asarray(surf.drone, dtype=np.intp), gap, surf.direction, vel)
+        # the nearest ``limit`` rows of each drone
+        order = np.lexsort((gap, surf.drone))
+        drone = surf.drone[order]
+        first = np.searchsorted(drone, drone, side="left")
+        keep = order[np.arange(order.size) - first < limit]
+        return Surfaces(
+            np.asarray(surf.drone[keep], dtype=np.intp),
+            gap[keep],
+            np.asarray(surf.direction[keep], dtype=np.float64),
+            np.asarray(vel[keep], dtype=np.float64),
+        )
+
+    def advance(
+        self, state: DroneState, vel: np.ndarray, acc: np.ndarray, yaw: float, yaw_rate: float
+    ) -> Reference:
+        """Move the reference points at ``vel`` ``(N, 3)`` [m/s] (speed-limited) for one tick,
+        tied to the drones; ``acc`` ``(N, 3)`` [m/s^2] is fed forward."""
+        vel = limit_speed(vel, self.speed_cap)
+        acc = np.array(acc, dtype=np.float64)
+        pos = self.ref_pos + vel * self.dt
+        ahead = pos - state.pos
+        far = np.sqrt(np.einsum("ij,ij->i", ahead, ahead)) > self.limits.max_lead
+        if far.any():
+            size = np.linalg.norm(ahead[far], axis=1, keepdims=True)
+            pos[far] = state.pos[far] + ahead[far] * (self.limits.max_lead / size)
+            vel[far] = limit_speed(state.vel[far], self.speed_cap[far])
+            acc[far] = 0.0
+        low = pos[:, 2] < self.limits.min_altitude
+        pos[low, 2] = self.limits.min_altitude
+        vel[low, 2] = np.maximum(vel[low, 2], 0.0)
+        acc[low, 2] = np.maximum(acc[low, 2], 0.0)
+        self.ref_pos, self.ref_vel = pos, vel
+        return Reference(
+            pos=pos.copy(),
+            vel=vel.copy(),
+            acc=acc,
+            yaw=np.full(self.n, yaw),
+            yaw_rate=np.full(self.n, yaw_rate),
+        )
