@@ -183,3 +183,29 @@ def test_bad_orca_settings_are_refused_at_load(orca: dict, match: str) -> None:
     mission["planner"]["orca"] = orca
     with pytest.raises(ConfigError, match=match):
         mjswarm.mission_from_dict(mission)
+
+
+def _pillar(planner: str) -> dict:
+    """One drone flying at a 1 m cylinder 0.3 m off its straight line."""
+    return {
+        "name": "pillar",
+        "timing": {"duration": 14.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-20, -20, 0], "upper": [20, 30, 20]},
+        "planner": {"type": planner},
+        "drones": {"start": [[0.0, 0.0, 3.0]]},
+        "leader": {"path": "target", "speed": 2.0},
+        "target": {"pos": [0.0, 20.0, 3.0]},
+        "obstacles": [
+            {"shape": "cylinder", "radius": 1.0, "half_height": 5.0, "pos": [0.3, 10.0, 5.0]}
+        ],
+    }
+
+
+def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
+    _, a = _fly(_pillar("none"))
+    assert a["contact_obstacle"].any()  # the counterfactual hits it
+    sim, a = _fly(_pillar("orca"))
+    assert not a["crashed"].any() and not a["contact_obstacle"].any()
+    # the surface half-spaces keep about obstacle_margin (0.3 m) from the exact cylinder
+    assert np.nanmin(a["clearance"]) > 0.2
+    np.testing.assert_allclose(a["pos"][-1, 0], [0.0, 20.0, 3.0], atol=0.3)
