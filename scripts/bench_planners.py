@@ -1,11 +1,11 @@
 """Cost per control tick of the planners, side by side in one process.
 
 For each scene and planner (``paper``; ``guided`` with its safety filter, as by default;
-``guided`` without it), the same mission is stepped for a while and the thread CPU time of
-whole ticks is taken; the planners alternate in blocks so that a load on the machine falls
-on all of them alike. Prints the median and the mean tick [us] (the mean holds the guide's
-re-plans, a few per second), the mean's ratio to ``paper`` and how fast the run goes
-against real time on the mean.
+``guided`` without it; the baselines ``orca`` and ``flocking``), the same mission is stepped
+for a while and the thread CPU time of whole ticks is taken; the planners alternate in
+blocks so that a load on the machine falls on all of them alike. Prints the median and the
+mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean's ratio to
+``paper`` and how fast the run goes against real time on the mean.
 
     python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
     python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
@@ -18,7 +18,13 @@ import time
 
 import numpy as np
 
-VARIANTS = (("paper", None), ("guided", True), ("guided", False))
+VARIANTS = (
+    ("paper", None),
+    ("guided", True),
+    ("guided", False),
+    ("orca", None),
+    ("flocking", None),
+)
 
 
 def _hundred() -> dict:

@@ -209,3 +209,42 @@ def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
     # the surface half-spaces keep about obstacle_margin (0.3 m) from the exact cylinder
     assert np.nanmin(a["clearance"]) > 0.2
     np.testing.assert_allclose(a["pos"][-1, 0], [0.0, 20.0, 3.0], atol=0.3)
+
+
+def test_surfaces_are_moved_to_the_reference_points_and_the_nearest_kept() -> None:
+    from mjswarm.planning import paper_settings
+    from mjswarm.planning.baseline_settings import OrcaSettings
+    from mjswarm.planning.orca import OrcaPlanner
+    from mjswarm.state import DroneState, WorldState
+    from mjswarm.vehicle.airframe import Airframe
+    from mjswarm.world.geometry import PairDistances, Proximity
+
+    mission = mjswarm.mission_from_dict(_swap("orca"))
+    planner = OrcaPlanner(
+        paper_settings(mission), OrcaSettings(), airframe=Airframe.default(), dt=0.01
+    )
+    pos = np.array([[0.0, 0.0, 3.0], [5.0, 0.0, 3.0]])
+    state = DroneState(pos, np.tile([1.0, 0, 0, 0], (2, 1)), np.zeros((2, 3)), np.zeros((2, 3)))
+    # drone 0: obstacle 0 at 3 m in +x, obstacle 1 at 1 m in +y, the floor 2 m below;
+    # drone 1: obstacle 0 at 0.5 m in -x. Codes: obstacles N + j, the floor N + M.
+    rows = [(0, 2, 3.0, [1, 0, 0]), (0, 3, 1.0, [0, 1, 0]), (0, 4, 2.0, [0, 0, -1]),
+            (1, 2, 0.5, [-1, 0, 0])]  # fmt: skip
+    d = np.array([r[3] for r in rows], dtype=float)
+    pts = np.zeros((4, 3))
+    pairs = PairDistances(
+        np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+        np.array([r[2] for r in rows]), pts, pts, d,
+    )  # fmt: skip
+    world = WorldState(
+        time=0.0, obstacle_pos=np.zeros((2, 3)),
+        obstacle_vel=np.array([[0.0, 0.0, 1.0], [2.0, 0.0, 0.0]]), obstacle_radius=np.ones(2),
+        target_pos=np.zeros(3), target_vel=np.zeros(3),
+        proximity=Proximity(0.0, 10.0, 2, 2, pairs),
+    )  # fmt: skip
+    planner.reset(state, world)
+    planner.ref_pos = pos + [[0.2, 0.5, 0.0], [0.0, 0.0, 0.0]]  # drone 0's reference ahead
+    s = planner.surfaces(state, world, limit=2)
+    got = sorted(zip(s.drone.tolist(), s.gap.tolist(), map(tuple, s.velocity.tolist())))
+    # gaps less the reference's lead along each direction; the nearest two of drone 0
+    assert got == [(0, 0.5, (2.0, 0.0, 0.0)), (0, 2.0, (0.0, 0.0, 0.0)),
+                   (1, 0.5, (0.0, 0.0, 1.0))]  # fmt: skip

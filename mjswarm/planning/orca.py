@@ -51,6 +51,15 @@ def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum("...j,...j->...", a, b)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of ``(..., 3)`` arrays (``np.cross`` costs more on small ones)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 # ------------------------------------------------------------------------ the programme
 def _on_line(
     normals: np.ndarray, bounds: np.ndarray, pref: np.ndarray, vmax: np.ndarray, k: int, j: int
@@ -59,7 +68,7 @@ def _on_line(
     ball and the half-spaces before ``j``; ``(P, 3)`` points and ``(P,)`` feasible."""
     nk, nj = normals[:, k], normals[:, j]
     bk, bj = bounds[:, k], bounds[:, j]
-    d = np.cross(nk, nj)
+    d = _cross(nk, nj)
     d2 = _dot(d, d)
     ok = d2 > EPS  # parallel planes: plane k violates j everywhere
     d2 = np.where(ok, d2, 1.0)
@@ -187,11 +196,11 @@ def _perpendicular(a: np.ndarray) -> np.ndarray:
     (``-a`` gets the opposite one: two drones head-on side-step the same way)."""
     up = np.zeros_like(a)
     up[..., 2] = 1.0
-    e = np.cross(a, up)
+    e = _cross(a, up)
     flat = _dot(e, e) < 1e-12
     side = np.zeros_like(a)
     side[..., 0] = 1.0
-    e = np.where(flat[..., None], np.cross(a, side), e)
+    e = np.where(flat[..., None], _cross(a, side), e)
     return e / np.sqrt(_dot(e, e))[..., None]
 
 
