@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from baseline_missions import fly, pillar
 
 import mjswarm
 from mjswarm.errors import ConfigError
@@ -54,13 +55,15 @@ def test_the_bump_function_by_hand() -> None:
 
 
 def test_a_surface_repels_and_damps_only_the_approach() -> None:
-    # a wall 0.5 m ahead in +x (d' = 1 m), the drone flying at (1, 1, 0)
+    # a wall 0.5 m ahead in +x (d' = 2 m), the drone flying at (1, 1, 0); none 2.5 m ahead
     surf = Surfaces(np.array([0]), np.array([0.5]), np.array([[1.0, 0, 0]]), np.zeros((1, 3)))
-    u = surface_term(surf, np.array([[1.0, 1.0, 0.0]]), F)
+    u = surface_term(surf, np.array([[1.0, 1.0, 0.0]]), F, radius=0.35)
     assert u[0, 0] < 0.0  # away from the wall
     np.testing.assert_allclose(u[0, 1:], 0.0, atol=1e-12)  # the slide along it is left alone
-    far = Surfaces(np.array([0]), np.array([1.5]), np.array([[1.0, 0, 0]]), np.zeros((1, 3)))
-    np.testing.assert_array_equal(surface_term(far, np.array([[1.0, 1.0, 0.0]]), F), 0.0)
+    far = Surfaces(np.array([0]), np.array([2.5]), np.array([[1.0, 0, 0]]), np.zeros((1, 3)))
+    np.testing.assert_array_equal(
+        surface_term(far, np.array([[1.0, 1.0, 0.0]]), F, radius=0.35), 0.0
+    )
 
 
 def test_navigation_is_zero_on_the_moving_goal_and_bounded_far_from_it() -> None:
@@ -106,6 +109,17 @@ def test_a_flock_reaches_the_goal_keeping_the_lattice_spacing() -> None:
     g = np.linalg.norm(p[:, :, None] - p[:, None], axis=-1)
     g[:, np.arange(6), np.arange(6)] = np.inf
     np.testing.assert_allclose(g.min(axis=2), F.distance, rtol=0.05)
+
+
+def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
+    _, a = fly(pillar("none"))
+    assert a["contact_obstacle"].any()  # the counterfactual hits it
+    mission = pillar("flocking")
+    mission["timing"]["duration"] = 20.0
+    _, a = fly(mission)
+    assert not a["crashed"].any() and not a["contact_obstacle"].any()
+    assert np.nanmin(a["clearance"]) > 0.5
+    assert a["pos"][-1, 0, 1] > 11.5  # past the cylinder (y = 10 +- 1)
 
 
 @pytest.mark.parametrize(

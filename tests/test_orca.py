@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from baseline_missions import fly, pillar, swap
 
 import mjswarm
 from mjswarm.errors import ConfigError
@@ -137,33 +138,10 @@ def test_a_surface_lets_the_gap_close_by_the_gap_less_the_margin_per_horizon() -
     np.testing.assert_allclose(v, [[1.5, 1.0, 0.0], [0.5, 1.0, 0.0]], atol=1e-12)
 
 
-def _swap(planner: str) -> dict:
-    """Two drones trading places head-on along y (the follower's slot 16 m behind)."""
-    return {
-        "name": "swap",
-        "timing": {"duration": 12.0, "dt_physics": 0.002, "control_hz": 100},
-        "arena": {"lower": [-20, -20, 0], "upper": [20, 30, 20]},
-        "planner": {"type": planner},
-        "apf": {"max_speed": 3.0},
-        "drones": {"start": [[0.0, 0.0, 3.0], [0.0, 16.0, 3.0]]},
-        "formation": {"offsets": [[0, 0, 0], [0.0, -16.0, 0]]},
-        "leader": {"path": "target", "speed": 2.0},
-        "target": {"pos": [0.0, 16.0, 3.0]},
-    }
-
-
-def _fly(mission: dict) -> tuple[mjswarm.Simulation, dict]:
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
-    sim = mjswarm.Simulation(scene)
-    rec = mjswarm.Recorder.for_scene(scene)
-    sim.run(scene.mission.timing.duration, [rec])
-    return sim, rec.recording().arrays
-
-
 def test_two_drones_swapping_collide_without_avoidance_and_not_with_orca() -> None:
-    _, a = _fly(_swap("none"))
+    _, a = fly(swap("none"))
     assert a["crashed"].any() and a["contact_drone"].any()  # the counterfactual collides
-    sim, a = _fly(_swap("orca"))
+    sim, a = fly(swap("orca"))
     assert not a["crashed"].any() and not a["contact_drone"].any()
     gap = np.linalg.norm(a["pos"][:, 0] - a["pos"][:, 1], axis=1)
     assert gap.min() > 2.0 * sim.planner.drone_radius  # type: ignore[attr-defined]
@@ -179,32 +157,16 @@ def test_two_drones_swapping_collide_without_avoidance_and_not_with_orca() -> No
      ({"horizon": 1.0}, r"planner\.orca\.horizon: unknown key")],
 )  # fmt: skip
 def test_bad_orca_settings_are_refused_at_load(orca: dict, match: str) -> None:
-    mission = _swap("orca")
+    mission = swap("orca")
     mission["planner"]["orca"] = orca
     with pytest.raises(ConfigError, match=match):
         mjswarm.mission_from_dict(mission)
 
 
-def _pillar(planner: str) -> dict:
-    """One drone flying at a 1 m cylinder 0.3 m off its straight line."""
-    return {
-        "name": "pillar",
-        "timing": {"duration": 14.0, "dt_physics": 0.002, "control_hz": 100},
-        "arena": {"lower": [-20, -20, 0], "upper": [20, 30, 20]},
-        "planner": {"type": planner},
-        "drones": {"start": [[0.0, 0.0, 3.0]]},
-        "leader": {"path": "target", "speed": 2.0},
-        "target": {"pos": [0.0, 20.0, 3.0]},
-        "obstacles": [
-            {"shape": "cylinder", "radius": 1.0, "half_height": 5.0, "pos": [0.3, 10.0, 5.0]}
-        ],
-    }
-
-
 def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
-    _, a = _fly(_pillar("none"))
+    _, a = fly(pillar("none"))
     assert a["contact_obstacle"].any()  # the counterfactual hits it
-    sim, a = _fly(_pillar("orca"))
+    sim, a = fly(pillar("orca"))
     assert not a["crashed"].any() and not a["contact_obstacle"].any()
     # the surface half-spaces keep about obstacle_margin (0.3 m) from the exact cylinder
     assert np.nanmin(a["clearance"]) > 0.2
@@ -219,7 +181,7 @@ def test_surfaces_are_moved_to_the_reference_points_and_the_nearest_kept() -> No
     from mjswarm.vehicle.airframe import Airframe
     from mjswarm.world.geometry import PairDistances, Proximity
 
-    mission = mjswarm.mission_from_dict(_swap("orca"))
+    mission = mjswarm.mission_from_dict(swap("orca"))
     planner = OrcaPlanner(
         paper_settings(mission), OrcaSettings(), airframe=Airframe.default(), dt=0.01
     )

@@ -75,7 +75,9 @@ class FlockingSettings:
     Attributes:
         distance: the lattice's spacing ``d`` [m] between neighbouring drones' centres.
         range_ratio: ``kappa`` [1], > 1: neighbours are the drones within ``kappa d``.
-        obstacle_distance: ``d'``: surfaces nearer than this gap [m] repel (beta-agents).
+        obstacle_distance: ``d'``: surfaces nearer than this gap [m] repel (beta-agents), the
+            floor too; room to brake in from ``apf.max_speed`` at ``apf.max_acc`` with the
+            drone's tracking lag.
         epsilon: the sigma-norm's parameter [1/m].
         a, b: the action function's shape, ``0 < a <= b`` [m/s^2]; ``c = |a - b| / sqrt(4ab)``.
         h_alpha: bump function's flat part for the lattice, in [0, 1).
@@ -86,14 +88,14 @@ class FlockingSettings:
 
     distance: float = 2.0
     range_ratio: float = 1.2
-    obstacle_distance: float = 1.0
+    obstacle_distance: float = 2.0
     epsilon: float = 0.1
     a: float = 5.0
     b: float = 5.0
     h_alpha: float = 0.2
     h_beta: float = 0.9
     c1_alpha: float = 1.0
-    c1_beta: float = 4.0
+    c1_beta: float = 10.0
     c1_gamma: float = 0.3
 
     def __post_init__(self) -> None:

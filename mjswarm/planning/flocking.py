@@ -97,23 +97,26 @@ def lattice_term(pos: np.ndarray, vel: np.ndarray, settings: FlockingSettings) -
     return f.c1_alpha * gradient + 2.0 * np.sqrt(f.c1_alpha) * consensus
 
 
-def surface_term(surfaces: Surfaces, vel: np.ndarray, settings: FlockingSettings) -> np.ndarray:
+def surface_term(
+    surfaces: Surfaces, vel: np.ndarray, settings: FlockingSettings, *, radius: float
+) -> np.ndarray:
     """``u_beta`` ``(N, 3)`` [m/s^2]: the beta-agents on the surfaces, for drones moving at
-    ``vel`` ``(N, 3)``. A surface's beta-agent is ``gap`` along ``direction`` from the drone
-    (the drone's geometry to the surface), moving at the drone's velocity less its normal
-    part, plus the surface's normal velocity."""
+    ``vel`` ``(N, 3)``. A surface's beta-agent is at its nearest point, ``gap + radius`` [m]
+    along ``direction`` from the drone's centre (``radius``: the drone's collision radius,
+    so that the agent is a point, as in the paper), moving at the drone's velocity less its
+    normal part, plus the surface's normal velocity. It acts within ``obstacle_distance`` of
+    the gap."""
     f = settings
     out = np.zeros_like(vel, dtype=np.float64)
     if surfaces.drone.size == 0:
         return out
     a = surfaces.direction
-    z = a * np.maximum(surfaces.gap, 0.0)[:, None]
+    z = a * (np.maximum(surfaces.gap, 0.0) + radius)[:, None]
     s = sigma_norm(z, f.epsilon)
-    d_b = float(sigma_norm(np.array([f.obstacle_distance, 0.0, 0.0]), f.epsilon))
+    d_b = float(sigma_norm(np.array([f.obstacle_distance + radius, 0.0, 0.0]), f.epsilon))
     rho = bump(s / d_b, f.h_beta)
     phi = rho * (_sigma_1(s - d_b) - 1.0)
-    # a gap at zero (or overlap) has no sigma-gradient: push straight away from the surface
-    n_hat = np.where((surfaces.gap > 0.0)[:, None], _sigma_gradient(z, f.epsilon), a)
+    n_hat = _sigma_gradient(z, f.epsilon)
     own = vel[surfaces.drone]
     beta_vel = own - (_dot(own, a) - _dot(surfaces.velocity, a))[:, None] * a
     each = f.c1_beta * phi[:, None] * n_hat + 2.0 * np.sqrt(f.c1_beta) * rho[:, None] * (
@@ -188,7 +191,7 @@ class FlockingPlanner(BaselinePlanner):
         yaw = self._move_gamma(world)
         f = self.flocking
         u = lattice_term(self.ref_pos, self.ref_vel, f)
-        u += surface_term(self.surfaces(state, world), self.ref_vel, f)
+        u += surface_term(self.surfaces(state, world), self.ref_vel, f, radius=self.drone_radius)
         u += navigation_term(self.ref_pos, self.ref_vel, self.gamma_pos, self.gamma_vel, f)
         u = limit_speed(u, self.limits.max_acc)
         return self.advance(state, self.ref_vel + u * self.dt, u, yaw, 0.0)
