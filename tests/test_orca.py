@@ -119,6 +119,14 @@ def test_a_pair_inside_the_truncation_is_moved_onto_its_sphere() -> None:
     assert np.linalg.norm(rel - [4.0, 0.0, 0.0]) == pytest.approx(1.0, abs=1e-12)
 
 
+def test_an_overlapping_pair_separates_within_one_tick() -> None:
+    # centres 0.5 m apart, R = 1, at rest, dt = 0.01 s: the relative velocity must reach
+    # (R - 0.5) / dt = 50 m/s apart, 25 m/s each
+    dva, dvb, _ = _pair([0.5, 0, 0], [0.0, 0, 0], [0.0, 0, 0], radius=1.0, horizon=2.0)
+    np.testing.assert_allclose(dva, [-25.0, 0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(dvb, [25.0, 0.0, 0.0], atol=1e-9)
+
+
 def test_a_pair_already_apart_in_velocity_keeps_its_velocities() -> None:
     dva, dvb, _ = _pair([4.0, 0, 0], [-1.0, 0, 0], [1.0, 0, 0], radius=1.0, horizon=2.0)
     np.testing.assert_allclose(dva, 0.0, atol=1e-12)
