@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 import mjswarm
 
 
@@ -42,3 +44,22 @@ def fly(mission: dict) -> tuple[mjswarm.Simulation, dict]:
     rec = mjswarm.Recorder.for_scene(scene)
     sim.run(scene.mission.timing.duration, [rec])
     return sim, rec.recording().arrays
+
+
+def circle(planner: str, n: int = 8, radius: float = 6.0) -> tuple[dict, np.ndarray]:
+    """``n`` drones on a circle, each flying to the point opposite (the leader to its target,
+    each follower to its slot: the antipodes about the leader's); the antipodes ``(n, 3)``."""
+    ang = 2.0 * np.pi * np.arange(n) / n
+    start = np.stack([radius * np.cos(ang), radius * np.sin(ang), np.full(n, 3.0)], axis=1)
+    final = start * [-1.0, -1.0, 1.0]
+    mission = {
+        "name": "circle",
+        "timing": {"duration": 22.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 15]},
+        "planner": {"type": planner},
+        "drones": {"start": start.tolist(), "leader": 0},
+        "formation": {"offsets": (final - final[0]).tolist()},
+        "leader": {"path": "target", "speed": 1.5},
+        "target": {"pos": final[0].tolist()},
+    }
+    return mission, final

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from baseline_missions import fly, pillar, swap
+from baseline_missions import circle, fly, pillar, swap
 
 import mjswarm
 from mjswarm.errors import ConfigError
@@ -169,6 +169,19 @@ def test_bad_orca_settings_are_refused_at_load(orca: dict, match: str) -> None:
     mission["planner"]["orca"] = orca
     with pytest.raises(ConfigError, match=match):
         mjswarm.mission_from_dict(mission)
+
+
+def test_eight_drones_swapping_through_the_centre_collide_without_avoidance_not_with_orca() -> None:
+    mission, _ = circle("none")
+    _, a = fly(mission)
+    assert a["contact_drone"].any()  # the counterfactual collides
+    mission, final = circle("orca")
+    sim, a = fly(mission)
+    assert not a["crashed"].any() and not a["contact_drone"].any()
+    np.testing.assert_allclose(a["pos"][-1], final, atol=0.3)
+    # eight at once leave some drones no velocity in every half-space: the least-violation
+    # programme flew them
+    assert sim.planner.infeasible > 0  # type: ignore[attr-defined]
 
 
 def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
