@@ -54,6 +54,7 @@ SUBCOMMANDS: dict[str, str] = {
     "sweep": "mjswarm.cli.sweep",
     "scenes": "mjswarm.cli.scenes",
     "export": "mjswarm.cli.export",
+    "bench": "mjswarm.cli.bench",
 }
 
 TRACEBACK_VAR = "MJSWARM_TRACEBACK"

@@ -85,6 +85,28 @@ _KINDS: dict[str, dict[str, Any]] = {
 }
 
 
+#: ``--ray`` given alone: a local Ray
+LOCAL_RAY = "local"
+
+
+def add_ray_option(parser: argparse.ArgumentParser) -> None:
+    """``--ray [ADDRESS]`` (``sweep`` and ``bench``): the runs as Ray tasks."""
+    parser.add_argument(
+        "--ray",
+        nargs="?",
+        const=LOCAL_RAY,
+        default=None,
+        metavar="ADDRESS",
+        help="run on Ray: alone, a local Ray with K CPUs; with ADDRESS (e.g. auto or "
+        "ray://host:10001), that cluster. Needs pip install 'mjswarm[ray]'",
+    )
+
+
+def ray_address(args: argparse.Namespace) -> str | None:
+    """The cluster ``--ray`` names (None: none, or a local Ray)."""
+    return None if args.ray in (None, LOCAL_RAY) else str(args.ray)
+
+
 def override_fields() -> list[tuple[str, Option]]:
     """The overrides every flying subcommand takes: ``(field name, its Option)``."""
     from mjswarm.experiments.overrides import Overrides

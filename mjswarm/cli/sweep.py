@@ -25,13 +25,16 @@ from typing import Any
 
 from mjswarm.cli import logs
 from mjswarm.cli.argtypes import positive_float, positive_int
-from mjswarm.cli.options import add_override_options, overrides_from_args
+from mjswarm.cli.options import (
+    add_override_options,
+    add_ray_option,
+    overrides_from_args,
+    ray_address,
+)
 from mjswarm.cli.outputs import CSV_SUFFIXES, JSON_SUFFIXES, distinct, output_file
 from mjswarm.cli.signals import EXIT_SIGINT
 
 HELP = "fly a scene over many seeds in parallel, one metrics row each"
-
-_LOCAL_RAY = "local"
 
 
 def cpu_count() -> int:
@@ -79,15 +82,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_override_options(parser)
     parser.add_argument("-o", "--output", metavar="CSV", help="write one row per run to CSV")
     parser.add_argument("--summary", metavar="JSON", help="write the aggregate to JSON")
-    parser.add_argument(
-        "--ray",
-        nargs="?",
-        const=_LOCAL_RAY,
-        default=None,
-        metavar="ADDRESS",
-        help="run on Ray: alone, a local Ray with K CPUs; with ADDRESS (e.g. auto or "
-        "ray://host:10001), that cluster. Needs pip install 'mjswarm[ray]'",
-    )
+    add_ray_option(parser)
     parser.add_argument(
         "-v", "--verbose", action="store_true", help="one line on stderr per finished run"
     )
@@ -133,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     follows = isinstance(world, dict) and "seed" not in world  # a world drawn from each seed
     if not overrides.perturb and not follows and len(seeds) > 1:
         print("mjswarm: warning: without --perturb every seed flies the same run", file=sys.stderr)
-    address = None if args.ray in (None, _LOCAL_RAY) else args.ray
+    address = ray_address(args)
     progress = _Progress(len(seeds), bar=sys.stderr.isatty(), verbose=args.verbose)
     label = f"{scene.mission.name} (seeds {args.seeds.strip()})"
     try:

@@ -190,10 +190,6 @@ def run_metrics(
 
     The overrides as for :func:`prepare`.
     """
-    from mjswarm.io.metrics import compute_metrics
-    from mjswarm.io.record import Recorder
-    from mjswarm.sim.simulation import Simulation
-
     prep = prepare(
         scene,
         seed=seed,
@@ -203,8 +199,18 @@ def run_metrics(
         apf=apf,
         overrides=overrides,
     )
-    length = duration or prep.mission.timing.duration
-    sim = Simulation(prep)
-    rec = Recorder.for_scene(prep, duration=length)
+    return fly_metrics(prep, duration=duration)
+
+
+def fly_metrics(scene: Scene, *, duration: float | None = None) -> dict[str, Any]:
+    """Fly a prepared ``scene`` once (no video) for ``duration`` [s] (None: its mission's)
+    and return :func:`mjswarm.io.metrics.compute_metrics`."""
+    from mjswarm.io.metrics import compute_metrics
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.simulation import Simulation
+
+    length = duration or scene.mission.timing.duration
+    sim = Simulation(scene)
+    rec = Recorder.for_scene(scene, duration=length)
     sim.run(length, [rec])
     return compute_metrics(rec.recording())

@@ -244,7 +244,7 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
             duration=spec.duration,
             overrides=dataclasses.replace(spec.overrides, seed=seed),
         )
-        return _row_from_metrics(seed, metrics, time.perf_counter() - t0)
+        return row_from_metrics(seed, metrics, time.perf_counter() - t0)
     except Exception as exc:  # any failure of one run is that run's row
         wall = time.perf_counter() - t0
         return RunRow(seed=seed, ok=False, error=_error_text(exc), wall_time=wall)
@@ -299,13 +299,13 @@ def run_batch(spec: RunSpec, seeds: Sequence[int]) -> list[RunRow]:
                 rows[seed] = RunRow(seed=seed, ok=False, error=_error_text(err), wall_time=wall)
                 continue
             try:
-                rows[seed] = _row_from_metrics(seed, compute_metrics(rec.recording()), wall)
+                rows[seed] = row_from_metrics(seed, compute_metrics(rec.recording()), wall)
             except Exception as exc:
                 rows[seed] = RunRow(seed=seed, ok=False, error=_error_text(exc), wall_time=wall)
     return [rows[s] for s in seeds]
 
 
-def _row_from_metrics(seed: int, m: dict[str, Any], wall: float) -> RunRow:
+def row_from_metrics(seed: int, m: dict[str, Any], wall: float) -> RunRow:
     slot = m.get("slot_error") or {}
     collisions = (m.get("collisions") or {}).get("total")
     return RunRow(
@@ -472,7 +472,37 @@ def sweep(
             perturb=float(perturb), controller=controller, planner=planner, apf=apf
         ),
     )
-    task = run_one if run is None else run
+    return run_tasks(
+        spec,
+        seeds,
+        run=run_one if run is None else run,
+        workers=workers,
+        use_ray=use_ray,
+        ray_address=ray_address,
+        on_row=on_row,
+        worker_setup=worker_setup,
+        batch=batch,
+    )
+
+
+def run_tasks(
+    spec: RunSpec,
+    seeds: Sequence[int],
+    *,
+    run: RunFn,
+    workers: int = 1,
+    use_ray: bool = False,
+    ray_address: str | None = None,
+    on_row: OnRow | None = None,
+    worker_setup: Callable[[], None] | None = None,
+    batch: int = 1,
+) -> SweepResult:
+    """``run(spec, seed)`` for every seed on the backend :func:`sweep` picks (its arguments).
+
+    A seed is whatever whole number ``run`` reads it as (:mod:`mjswarm.experiments.bench`
+    numbers its cases). What :func:`sweep` does once the scene is resolved.
+    """
+    task = run
     rows: dict[int, RunRow] = {}
 
     def collect(row: RunRow) -> None:
@@ -943,7 +973,9 @@ __all__ = [
     "SweepResult",
     "parse_seeds",
     "require_ray",
+    "row_from_metrics",
     "run_one",
+    "run_tasks",
     "summarize",
     "sweep",
     "write_rows",
