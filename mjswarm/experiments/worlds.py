@@ -111,6 +111,7 @@ CLASSIC: dict[str, dict[str, Any]] = {
     "spheres": {"count": 20},
     "capsules": {"count": 25},
     "rocks": {"count": 20},
+    "swap": {"static": 10},
 }
 
 
@@ -146,9 +147,19 @@ def world_mission(family: str, seed: int, **options: Any) -> Mission:
     filled = kind.fill(rng, band, params)
     mission = _base(_name(family, seed, params), seed, **o)
     mission["obstacles"] = filled.obstacles
+    if filled.starts is not None and filled.goals is not None:  # the family places the drones
+        _place_drones(mission, filled.starts, filled.goals)
     if filled.description:
         mission["description"] = filled.description
     return mission
+
+
+def _place_drones(mission: Mission, starts: np.ndarray, goals: np.ndarray) -> None:
+    """The drones at ``starts`` (``(N, 3)`` [m]), each to end at its goal: the formation is
+    the goals' shape (``expected_final``), the leader's target its own goal."""
+    mission["drones"] = {"start": np.asarray(starts).tolist(), "leader": 0}
+    mission["formation"] = {"expected_final": np.asarray(goals).tolist()}
+    mission["target"] = {"pos": np.asarray(goals[0]).tolist()}
 
 
 def _name(family: str, seed: int, params: Any) -> str:

@@ -621,6 +621,12 @@ def _world(
         clear=keeps,
     )
     filled = kind.fill(np.random.default_rng(world_seed), band, params)
+    if filled.starts is not None:
+        raise ConfigError(
+            f"world: family {family!r} places the drones itself, which a mission's world: "
+            f"does not do (it keeps the mission's drones): fly it with mjswarm bench "
+            f"--families {family}"
+        )
     return World(
         family=family,
         seed=world_seed,

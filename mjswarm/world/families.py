@@ -16,6 +16,11 @@ The families:
   between trunk surfaces, placed by rejection sampling;
 - ``city``: box buildings on a grid of blocks separated by streets of random width;
 - ``wall``: one wall across the band at mid-band, with one gap of ``gap`` metres;
+- ``doorway``: one full-height wall across the band, longer than it, with one door of
+  ``width`` by ``height`` metres from the floor;
+- ``swap``: the antipodal circle swap: ``drones`` starts on a circle, each drone's goal the
+  opposite point, with optional static and moving spheres inside the circle (the family
+  places the drones: :attr:`Filled.starts`, :attr:`Filled.goals`);
 - ``spheres``: random spheres at the flight altitude, static or moving;
 - ``capsules``: tilted poles planted in the ground, at least ``min_gap`` metres apart seen
   from above;
@@ -46,10 +51,12 @@ __all__ = [
     "Band",
     "CapsulesParams",
     "CityParams",
+    "DoorwayParams",
     "Filled",
     "ForestParams",
     "RocksParams",
     "SpheresParams",
+    "SwapParams",
     "WallParams",
     "WorldFamily",
     "segment_gap",
@@ -124,10 +131,20 @@ class Band:
 
 @dataclass(frozen=True)
 class Filled:
-    """What a family placed: the obstacle mappings and a one-line description."""
+    """What a family placed: the obstacle mappings and a one-line description; a family
+    that places the drones too (``swap``) gives their starts and each drone's own goal.
+
+    Attributes:
+        obstacles: the obstacle mappings.
+        description: one line.
+        starts: ``(N, 3)`` the drones' starts [m] (None: the mission's).
+        goals: ``(N, 3)`` each drone's goal [m] (None: the mission's target and formation).
+    """
 
     obstacles: list[Obstacle]
     description: str = ""
+    starts: np.ndarray | None = None
+    goals: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -354,6 +371,60 @@ def wall(rng: np.random.Generator, band: Band, p: WallParams) -> Filled:
     return Filled(obstacles, f"a wall with one {p.gap:g} m gap centred at {where} = {at:.2f} m")
 
 
+# ----------------------------------------------------------------- doorway
+@dataclass(frozen=True)
+class DoorwayParams:
+    """``doorway``: a full-height wall across the band with one door; the door's place is drawn.
+
+    Attributes:
+        width: the door's width [m].
+        height: the door's height from the floor [m] (above the flight altitude to fly
+            through level).
+        thickness: the wall's thickness [m].
+        overhang: how far the wall reaches beyond each side of the band [m] (longer than
+            the benchmark missions' arena by default: no way around).
+    """
+
+    width: float = 2.0
+    height: float = 6.0
+    thickness: float = 0.5
+    overhang: float = 30.0
+
+    def __post_init__(self) -> None:
+        _positive(self.width, "width")
+        _positive(self.height, "height")
+        _positive(self.thickness, "thickness")
+        _nonnegative(self.overhang, "overhang")
+
+
+@_family("doorway", DoorwayParams)
+def doorway(rng: np.random.Generator, band: Band, p: DoorwayParams) -> Filled:
+    """Three boxes at mid-band: left of the door, right of it, and the lintel above it (none
+    when the door reaches the ceiling); the door's centre in the middle half of the band."""
+    lo, hi = band.across
+    v = 0.5 * (band.along[0] + band.along[1])
+    quarter = (hi - lo) / 4
+    centre = _uniform(rng, (lo + quarter, hi - quarter))
+    top = min(band.floor + p.height, band.ceiling)
+    d0, d1 = centre - p.width / 2, centre + p.width / 2
+    # (u0, u1, z0, z1) of each piece
+    pieces = [
+        (lo - p.overhang, d0, band.floor, band.ceiling),
+        (d1, hi + p.overhang, band.floor, band.ceiling),
+        (d0, d1, top, band.ceiling),
+    ]
+    obstacles = []
+    for u0, u1, z0, z1 in pieces:
+        if u1 <= u0 or z1 <= z0:
+            continue
+        hx, hy = band.extent((u1 - u0) / 2, p.thickness / 2)
+        x, y = band.xy((u0 + u1) / 2, v)
+        ob = {"shape": "box", "half_size": [hx, hy, (z1 - z0) / 2], "pos": [x, y, (z0 + z1) / 2]}
+        if band.keeps(ob):
+            obstacles.append(ob)
+    return Filled(obstacles, f"a wall with one {p.width:g} m x {p.height:g} m door")
+
+
 # ----------------------------------------------------------------- spheres
 @dataclass(frozen=True)
 class SpheresParams:
@@ -577,3 +648,95 @@ def rocks(rng: np.random.Generator, band: Band, p: RocksParams) -> Filled:
             placed.append((centre, bound))
             obstacles.append(ob)
     return Filled(obstacles, f"{len(obstacles)} convex rocks of {p.size[0]:g}-{p.size[1]:g} m")
+
+
+# -------------------------------------------------------------------- swap
+@dataclass(frozen=True)
+class SwapParams:
+    """``swap``: the antipodal circle swap (each drone's own goal, no formation).
+
+    Attributes:
+        drones: how many drones, evenly spaced on the circle (>= 2).
+        radius: the circle's radius [m].
+        static: static spheres inside the circle.
+        moving: moving spheres inside the circle (constant velocity, reflected in a box
+            that keeps them ``clear`` of every start and goal).
+        obstacle_radius: range of the spheres' radii [m].
+        speed_range: range of the moving spheres' speeds [m/s].
+        clear: least free air between a sphere's surface and any start or goal [m].
+    """
+
+    drones: int = 8
+    radius: float = 10.0
+    static: int = 0
+    moving: int = 0
+    obstacle_radius: tuple[float, float] = (0.5, 1.0)
+    speed_range: tuple[float, float] = (0.5, 1.5)
+    clear: float = 1.5
+
+    def __post_init__(self) -> None:
+        _count(self.drones, "drones")
+        if self.drones < 2:
+            raise ConfigError(f"drones: a swap needs at least 2, got {self.drones}")
+        _positive(self.radius, "radius")
+        _count(self.static, "static")
+        _count(self.moving, "moving")
+        _range(self.obstacle_radius, "obstacle_radius")
+        _range(self.speed_range, "speed_range", positive=False)
+        _nonnegative(self.clear, "clear")
+        if self.obstacle_radius[1] + self.clear >= self.radius:
+            raise ConfigError(
+                f"obstacle_radius, clear: a sphere of {self.obstacle_radius[1]:g} m kept "
+                f"{self.clear:g} m from the circle does not fit in a radius of {self.radius:g} m"
+            )
+
+
+@_family("swap", SwapParams)
+def swap(rng: np.random.Generator, band: Band, p: SwapParams) -> Filled:
+    """Starts evenly on a circle about the band's centre at the flight altitude, each goal
+    the antipode; spheres drawn in the disc, any whose surface comes within ``clear`` of a
+    start or goal drawn again; a moving sphere's reflection box stays inside the circle by
+    its radius plus ``clear`` (so it never comes nearer either)."""
+    cu, cv = 0.5 * sum(band.across), 0.5 * sum(band.along)
+    cx, cy = band.xy(cu, cv)
+    z = band.altitude
+    angle = 2.0 * np.pi * np.arange(p.drones) / p.drones
+    starts = np.stack(
+        [cx + p.radius * np.cos(angle), cy + p.radius * np.sin(angle), np.full(p.drones, z)], 1
+    )
+    goals = np.stack([2 * cx - starts[:, 0], 2 * cy - starts[:, 1], starts[:, 2]], 1)
+    points = np.concatenate([starts, goals])
+    obstacles: list[Obstacle] = []
+    wanted = p.static + p.moving
+    for _ in range(200 * max(wanted, 1)):
+        if len(obstacles) == wanted:
+            break
+        r = _uniform(rng, p.obstacle_radius)
+        reach = p.radius - r - p.clear  # the centre's distance from the circle's centre at most
+        rho, phi = reach * math.sqrt(float(rng.uniform())), float(rng.uniform(0.0, 2 * np.pi))
+        x, y = cx + rho * math.cos(phi), cy + rho * math.sin(phi)
+        if np.min(np.linalg.norm(points - [x, y, z], axis=1)) - r < p.clear:
+            continue
+        ob: Obstacle = {"radius": r, "pos": [x, y, z]}
+        if len(obstacles) >= p.static:
+            speed = _uniform(rng, p.speed_range)
+            heading = float(rng.uniform(0.0, 2.0 * np.pi))
+            half = reach / math.sqrt(2.0)  # the box's corners within ``reach`` of the centre
+            if abs(x - cx) > half or abs(y - cy) > half:
+                continue
+            ob["motion"] = {
+                "type": "linear",
+                "velocity": [speed * math.cos(heading), speed * math.sin(heading), 0.0],
+                "lower": [cx - half, cy - half, z - 0.5],
+                "upper": [cx + half, cy + half, z + 0.5],
+            }
+        if band.keeps(ob):
+            obstacles.append(ob)
+    return Filled(
+        obstacles,
+        f"{p.drones} drones swap across a {p.radius:g} m circle, "
+        f"{sum('motion' not in o for o in obstacles)} static and "
+        f"{sum('motion' in o for o in obstacles)} moving spheres",
+        starts=starts,
+        goals=goals,
+    )
