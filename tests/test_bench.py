@@ -173,3 +173,10 @@ def test_families_carry_no_planner_settings() -> None:
 def test_world_override_refused(tmp_path: Path, cli: Callable) -> None:
     rc, _, err = cli("bench", "--seeds", "0", "--world", "forest", "-o", tmp_path / "o")
     assert rc == 2 and "--world" in err
+
+
+def test_swap_families_bare_and_cluttered() -> None:
+    bare, busy = bench_mission("swap32", 0), bench_mission("swap32_cluttered", 0)
+    assert bare["obstacles"] == [] and len(bare["drones"]["start"]) == 32
+    assert len(busy["obstacles"]) == 50
+    assert sum("motion" in o for o in busy["obstacles"]) == 25

@@ -105,9 +105,10 @@ BENCH_FAMILIES: dict[str, BenchFamily] = {
                                         "duration": 120.0},
                             "100 drones through 20 spheres"),
     "doorway": BenchFamily("doorway", {}, "a closed wall with one 2 m x 6 m door"),
-    "swap8": BenchFamily("swap", {"drones": 8}, "antipodal swap of 8 drones on a 10 m circle"),
-    "swap10": BenchFamily("swap", {"drones": 10}, "antipodal swap of 10 drones"),
-    "swap32": BenchFamily("swap", {"drones": 32}, "antipodal swap of 32 drones"),
+    "swap8": BenchFamily("swap", {"drones": 8, "static": 0},
+                         "antipodal swap of 8 drones on a 10 m circle, bare"),
+    "swap10": BenchFamily("swap", {"drones": 10, "static": 0}, "antipodal swap of 10 drones, bare"),
+    "swap32": BenchFamily("swap", {"drones": 32, "static": 0}, "antipodal swap of 32 drones, bare"),
     "swap32_cluttered": BenchFamily("swap", {"drones": 32, "static": 25, "moving": 25},
                                     "32 drones swap among 25 static and 25 moving spheres"),
 }  # fmt: skip
