@@ -78,6 +78,7 @@ def test_gymnasium_envs_pass_check_env(env_id: str, kwargs: dict[str, Any]) -> N
 
 def test_vector_env_steps_copies_that_differ_by_seed() -> None:
     vec = envs.vector_env("mjswarm/Hover-v0", 3)
+    assert isinstance(vec, envs.SwarmVectorEnv)
     obs, _ = vec.reset(seed=[0, 1, 2])
     assert obs.shape == (3, vec.single_observation_space.shape[0])
     assert not np.array_equal(obs[0], obs[1])  # each copy drew its own start
@@ -85,6 +86,73 @@ def test_vector_env_steps_copies_that_differ_by_seed() -> None:
         obs, reward, term, trunc, _ = vec.step(np.zeros((3, 4), dtype=np.float32))
     assert reward.shape == (3,) and np.all(np.isfinite(obs))
     vec.close()
+
+
+@pytest.mark.parametrize("action", ["rotor", "velocity"])
+def test_vector_env_worlds_are_the_env_alone_bit_for_bit(action: str) -> None:
+    """Each world of the batch gives what the same env seeded alike gives alone, through
+    crashes, time limits and next-step autoresets."""
+    k, steps = 3, 240
+    task = dataclasses.replace(
+        envs.TASKS["formation"], start_spread=0.3, episode_s=0.8, max_goal_distance=4.5
+    )
+    options = {"scene": SQUARE, "task": task, "action": action}
+    vec = envs.vector_env("mjswarm/Formation-v0", k, **options)
+    alone = [envs.formation_env(**options) for _ in range(k)]
+    rng = np.random.default_rng(7)
+    actions = rng.uniform(-0.6, 0.6, (steps, *vec.action_space.shape)).astype(np.float32)
+    obs, _ = vec.reset(seed=11)
+    for i, env in enumerate(alone):
+        np.testing.assert_array_equal(obs[i], env.reset(seed=11 + i)[0])
+    again = [False] * k
+    ended = {"terminated": 0, "truncated": 0}
+    for t in range(steps):
+        obs, reward, term, trunc, _ = vec.step(actions[t])
+        for i, env in enumerate(alone):
+            if again[i]:  # next-step autoreset: the action is ignored
+                o, r, te, tr = env.reset()[0], 0.0, False, False
+            else:
+                o, r, te, tr, _ = env.step(actions[t, i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert (reward[i], term[i], trunc[i]) == (r, te, tr)
+            again[i] = te or tr
+            ended["terminated"] += te
+            ended["truncated"] += tr
+    assert ended["terminated"] > 0 and ended["truncated"] > 0  # both kinds of autoreset flown
+
+
+def test_vector_env_passes_gymnasium_vector_checks() -> None:
+    from gymnasium.utils.env_checker import data_equivalence
+    from gymnasium.vector.utils import batch_space
+
+    vec = gymnasium.make_vec(
+        "mjswarm/Formation-v0", 2, vectorization_mode="vector_entry_point", scene=str(SQUARE)
+    )
+    assert isinstance(vec, envs.SwarmVectorEnv)
+    assert vec.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+    assert vec.observation_space == batch_space(vec.single_observation_space, 2)
+    assert vec.action_space == batch_space(vec.single_action_space, 2)
+    first, _ = vec.reset(seed=3)
+    assert vec.observation_space.contains(first)
+    vec.action_space.seed(0)
+    for _ in range(3):
+        obs, reward, term, trunc, info = vec.step(vec.action_space.sample())
+        assert vec.observation_space.contains(obs)
+        assert reward.dtype == np.float64 and term.dtype == trunc.dtype == np.bool_
+        assert info["crashed"].shape == (2, 3) and info["_crashed"].all()
+    again, _ = vec.reset(seed=3)
+    assert data_equivalence(first, again)  # reset is deterministic under a seed
+    vec.close()
+
+
+def test_vector_env_bad_arguments_say_so() -> None:
+    with pytest.raises(ConfigError, match="unknown id 'mjswarm/Nope-v0'; valid: mjswarm/Hover"):
+        envs.vector_env("mjswarm/Nope-v0", 2)
+    with pytest.raises(ConfigError, match="num_envs must be a whole number >= 1"):
+        envs.vector_env("mjswarm/Hover-v0", 0)
+    vec = envs.vector_env("mjswarm/Hover-v0", 2)
+    with pytest.raises(ConfigError, match="3 seeds for 2 worlds"):
+        vec.reset(seed=[0, 1, 2])
 
 
 def test_formation_env_without_scene_says_so() -> None:

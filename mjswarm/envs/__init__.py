@@ -7,7 +7,7 @@ Needs the ``rl`` extra (``pip install 'mjswarm[rl]'``: Gymnasium and PettingZoo)
     env = mjswarm.envs.parallel_env("scenes/hexagon_dynamic.xml", task="formation")
     hover = gymnasium.make("mjswarm/Hover-v0")
     formation = gymnasium.make("mjswarm/Formation-v0", scene="scenes/square_static.xml")
-    many = mjswarm.envs.vector_env("mjswarm/Hover-v0", 8)
+    many = mjswarm.envs.vector_env("mjswarm/Formation-v0", 8, scene="square_static")
 
 Importing this package registers ``mjswarm/Hover-v0`` and ``mjswarm/Formation-v0``.
 Observations, actions, tasks and rewards: ``docs/rl.md``.
@@ -15,10 +15,8 @@ Observations, actions, tasks and rewards: ``docs/rl.md``.
 
 from __future__ import annotations
 
-from typing import Any
-
 try:
-    import gymnasium
+    import gymnasium  # noqa: F401
     import pettingzoo  # noqa: F401
 except ImportError as exc:  # pragma: no cover - depends on the installation
     raise ImportError(
@@ -32,6 +30,7 @@ from mjswarm.envs.observe import obs_layout
 from mjswarm.envs.parallel import SwarmParallelEnv, parallel_env
 from mjswarm.envs.single import SwarmEnv, formation_env, hover_env, hover_scene, register_envs
 from mjswarm.envs.tasks import TASK_KINDS, TASKS, Task, task_from
+from mjswarm.envs.vector import SwarmVectorEnv, vector_env
 
 __all__ = [
     "ACTION_MODES",
@@ -41,6 +40,7 @@ __all__ = [
     "SwarmCore",
     "SwarmEnv",
     "SwarmParallelEnv",
+    "SwarmVectorEnv",
     "Task",
     "formation_env",
     "hover_env",
@@ -53,12 +53,3 @@ __all__ = [
 ]
 
 register_envs()
-
-
-def vector_env(env_id: str, num_envs: int, **options: Any) -> gymnasium.vector.VectorEnv:
-    """``num_envs`` copies of a registered environment stepped in this process.
-
-    A :class:`gymnasium.vector.SyncVectorEnv` (copies reset themselves when an episode
-    ends); ``options`` go to each copy (``scene=`` for ``mjswarm/Formation-v0``).
-    """
-    return gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", **options)

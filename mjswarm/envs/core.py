@@ -254,15 +254,31 @@ class SwarmCore:
         """
         sim = self.sim
         # the position action's setpoint is relative to where the drone knows it is
-        known = sim.estimate()
-        self.controller.set_action(action, sim.drone_state() if known is None else known)
+        self.controller.set_action(action, self.known_state())
         for _ in range(self.ticks_per_action):
             t = sim.time
             sim.step()
-            if not np.all(np.isfinite(sim.data.qpos)):
-                raise DivergedError(f"simulation diverged in the tick starting at t = {t:.3f} s")
-            if self._recorder is not None:
-                self._recorder.after_tick(sim.view)
+            self.after_tick(t)
+        return self.end_step()
+
+    # A step in parts, so that :class:`mjswarm.envs.vector.SwarmVectorEnv` flies the ticks of
+    # all its worlds in one batch between them.
+    def known_state(self) -> DroneState:
+        """What the drones know of themselves now (the estimate, else the truth)."""
+        known = self.sim.estimate()
+        return self.sim.drone_state() if known is None else known
+
+    def after_tick(self, t: float) -> None:
+        """After the tick that started at ``t`` [s]: the divergence check, the recording."""
+        sim = self.sim
+        if not np.all(np.isfinite(sim.data.qpos)):
+            raise DivergedError(f"simulation diverged in the tick starting at t = {t:.3f} s")
+        if self._recorder is not None:
+            self._recorder.after_tick(sim.view)
+
+    def end_step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """After the step's ticks: what :meth:`step` returns."""
+        sim = self.sim
         self.steps += 1
         state = sim.drone_state()
         world = sim.world_state()

@@ -133,8 +133,14 @@ def register_envs() -> None:
     """Register ``mjswarm/Hover-v0`` and ``mjswarm/Formation-v0`` (once)."""
     registry = gymnasium.envs.registration.registry
     if "mjswarm/Hover-v0" not in registry:
-        gymnasium.register(id="mjswarm/Hover-v0", entry_point="mjswarm.envs.single:hover_env")
+        gymnasium.register(
+            id="mjswarm/Hover-v0",
+            entry_point="mjswarm.envs.single:hover_env",
+            vector_entry_point="mjswarm.envs.vector:hover_vector_env",
+        )
     if "mjswarm/Formation-v0" not in registry:
         gymnasium.register(
-            id="mjswarm/Formation-v0", entry_point="mjswarm.envs.single:formation_env"
+            id="mjswarm/Formation-v0",
+            entry_point="mjswarm.envs.single:formation_env",
+            vector_entry_point="mjswarm.envs.vector:formation_vector_env",
         )

@@ -230,13 +230,18 @@ class Batch:
             self._stopwatch = value
             self._timed = not isinstance(value, _NoStopwatch)
 
-    def reset_controller(self) -> None:
-        """Reset the batch controller from every world's current state (what it flies on)."""
+    def flown_state(self) -> DroneState:
+        """What the controller flies every world's drones on now (the estimate, else the
+        truth), world by world: ``(K N, ...)`` rows (a batch of one: its world's)."""
         states = []
         for sim in self.sims:
             est = sim.estimate()
             states.append(sim.drone_state() if est is None else est)
-        self.controller.reset(states[0] if self.k == 1 else _stack_states(states))
+        return states[0] if self.k == 1 else _stack_states(states)
+
+    def reset_controller(self) -> None:
+        """Reset the batch controller from every world's current state (what it flies on)."""
+        self.controller.reset(self.flown_state())
 
     Part = tuple[DroneState, WorldState, Reference]
 
