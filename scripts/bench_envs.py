@@ -9,10 +9,15 @@ ticks per step, five 2 ms physics steps each):
 - ``single``: ``SwarmEnv`` (the Gymnasium API: action in, observation, reward, flags out),
   every drone flown by the policy with rotor-speed actions at hover (action 0: the same
   flight as the baseline's, so the difference is the environment's own work);
-- ``vector``: ``mjswarm.envs.vector_env`` (Gymnasium's SyncVectorEnv, copies stepped in
-  this process), total env steps/s over the copies;
-- ``reset``: ``reset(seed=...)`` with random starts, headings and obstacles, beside
-  rebuilding the scene and the simulation (what a reset cost before);
+- ``vector``: ``mjswarm.envs.SwarmVectorEnv`` (what ``mjswarm.envs.vector_env`` makes: the
+  copies stepped as one :class:`~mjswarm.sim.batch.Batch`), total env steps/s over the
+  copies; ``sync``: the baseline, Gymnasium's SyncVectorEnv over the same envs (copies
+  stepped one after another, what ``vector_env`` was before);
+- ``Formation-v0``: ``mjswarm/Formation-v0`` on the paper's mission 4 (six drones, the
+  leader flown by the mission's MPC and planner, the five followers by rotor actions at
+  hover): one env, and the vector env at ``--worlds`` (1, 16, 64) beside SyncVectorEnv;
+  then ``reset(seed=...)`` of one env (median and worst of 200), beside rebuilding the
+  scene and the simulation; ``--profile K``: cProfile's top entries of a K-world vector env;
 - ``pybullet`` (with ``--gym-pybullet-drones PATH``, a checkout of that project, with
   PyBullet installed): its HoverAviary and MultiHoverAviary at the same rates (50 Hz
   actions, 10 physics steps of 2 ms each), RPM actions at hover. They have no obstacles
@@ -22,7 +27,8 @@ The 1-drone case is ``mjswarm/Hover-v0``'s scene, 6 drones the paper's mission 4
 (``scenes/hexagon_dynamic.xml``, 14 moving obstacles), 100 drones the grid of
 ``scripts/bench.py`` (25 obstacles). Each number is the best of ``--repeat`` runs
 (the machine is shared); each run starts from a reset, and 500 steps are 10 s of
-flight. Usage: ``python scripts/bench_envs.py [--steps 500] [--cpu]``.
+flight (at least 20 vector steps). Usage:
+``python scripts/bench_envs.py [--steps 500] [--cpu] [--worlds 1 16 64] [--profile 64]``.
 """
 
 from __future__ import annotations
@@ -112,10 +118,9 @@ def task() -> Any:
     )
 
 
-def single_rate(scene: Any, steps: int, repeat: int) -> float:
-    import mjswarm.envs as envs
-
-    env = envs.SwarmEnv(scene, task=task())
+def single_rate(make: Any, steps: int, repeat: int) -> float:
+    """Env steps/s of one env ``make()`` (rotor actions at hover)."""
+    env = make()
     actions = np.zeros((64, *env.action_space.shape), dtype=np.float32)
 
     def run(k: int) -> None:
@@ -126,14 +131,19 @@ def single_rate(scene: Any, steps: int, repeat: int) -> float:
     return best_rate(run, steps, repeat)
 
 
-def vector_rate(scene: Any, copies: int, steps: int, repeat: int) -> float:
+def vector_rate(make: Any, copies: int, steps: int, repeat: int, *, sync: bool = False) -> float:
+    """Total env steps/s of ``copies`` worlds made by ``make()``: ``mjswarm.envs``' vector
+    env (one batch), or with ``sync`` Gymnasium's SyncVectorEnv over the same envs (the
+    baseline: what ``vector_env`` was before)."""
     import gymnasium
 
     import mjswarm.envs as envs
 
-    vec = gymnasium.vector.SyncVectorEnv(
-        [lambda: envs.SwarmEnv(scene, task=task()) for _ in range(copies)]
-    )
+    vec: Any
+    if sync:
+        vec = gymnasium.vector.SyncVectorEnv([make for _ in range(copies)])
+    else:
+        vec = envs.SwarmVectorEnv([make() for _ in range(copies)])
     actions = np.zeros((64, *vec.action_space.shape), dtype=np.float32)
 
     def run(k: int) -> None:
@@ -141,15 +151,46 @@ def vector_rate(scene: Any, copies: int, steps: int, repeat: int) -> float:
         for i in range(k):
             vec.step(actions[i % 64])
 
-    return copies * best_rate(run, max(1, steps // copies), repeat)
+    rate = copies * best_rate(run, max(10, steps // copies), repeat)
+    vec.close()
+    return rate
 
 
-def reset_times(scene: Any, resets: int) -> tuple[float, float, float]:
-    """``(mean, max, rebuild)`` [ms]: env resets, and one rebuild of scene and simulation."""
-    import mjswarm
+def formation_maker(scene: Any) -> Any:
+    """``mjswarm/Formation-v0`` on ``scene`` (its own task, rotor actions at hover)."""
     import mjswarm.envs as envs
 
-    env = envs.SwarmEnv(scene, task=task())
+    return lambda: envs.formation_env(scene)
+
+
+def profile_top(make: Any, copies: int, steps: int, top: int) -> None:
+    """cProfile of ``steps`` vector steps of ``copies`` worlds: the ``top`` entries by own
+    time, and the calls per env step."""
+    import cProfile
+    import pstats
+
+    import mjswarm.envs as envs
+
+    vec: Any = envs.SwarmVectorEnv([make() for _ in range(copies)])
+    action = np.zeros(vec.action_space.shape, dtype=np.float32)
+    vec.reset(seed=0)
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(steps):
+        vec.step(action)
+    prof.disable()
+    stats = pstats.Stats(prof)
+    calls = stats.total_calls  # type: ignore[attr-defined]
+    print(
+        f"cProfile, vector env of {copies} worlds, {steps} steps: "
+        f"{calls / (steps * copies):.0f} calls per env step"
+    )
+    stats.sort_stats("tottime").print_stats(top)
+
+
+def reset_times(make: Any, resets: int) -> tuple[float, float]:
+    """``(median, max)`` [ms] of ``reset(seed=...)`` of the env ``make()`` after a step."""
+    env = make()
     env.reset(seed=0)
     times = []
     for seed in range(resets):
@@ -157,10 +198,16 @@ def reset_times(scene: Any, resets: int) -> tuple[float, float, float]:
         t = CLOCK()
         env.reset(seed=seed)
         times.append(CLOCK() - t)
+    return 1e3 * float(np.median(times)), 1e3 * float(np.max(times))
+
+
+def rebuild_time(scene: Any) -> float:
+    """One rebuild of scene and simulation [ms] (what a reset cost before fast restarts)."""
+    import mjswarm
+
     t = CLOCK()
     mjswarm.Simulation(mjswarm.build_scene(scene.mission))
-    rebuild = CLOCK() - t
-    return 1e3 * float(np.mean(times)), 1e3 * float(np.max(times)), 1e3 * rebuild
+    return 1e3 * (CLOCK() - t)
 
 
 def pybullet_rates(path: str, steps: int, repeat: int) -> dict[int, float]:
@@ -193,7 +240,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument("--steps", type=int, default=500, help="env steps per measurement")
     parser.add_argument("--repeat", type=int, default=3, help="runs per number (best kept)")
-    parser.add_argument("--copies", type=int, default=8, help="copies in the vector env")
+    parser.add_argument("--copies", type=int, default=8, help="copies in the hover vector env")
+    parser.add_argument(
+        "--worlds",
+        type=int,
+        nargs="+",
+        default=[1, 16, 64],
+        help="worlds of the Formation-v0 vector env",
+    )
+    parser.add_argument(
+        "--profile", type=int, default=0, metavar="K", help="cProfile a vector env of K worlds"
+    )
+    parser.add_argument(
+        "--only-formation", action="store_true", help="skip the hover table (1, 6, 100 drones)"
+    )
     parser.add_argument(
         "--cpu", action="store_true", help="thread CPU time instead of wall time (steadier)"
     )
@@ -219,22 +279,44 @@ def main() -> None:
             theirs = pybullet_rates(args.gym_pybullet_drones, args.steps, args.repeat)
         except ImportError as exc:
             print(f"gym-pybullet-drones not measured: {exc}")
-    head = f"{'drones':>6} {'sim tick':>10} {'single':>10} {'vector':>10}"
+    head = f"{'drones':>6} {'sim tick':>10} {'single':>10} {'vector':>10} {'sync':>10}"
     print(head + (f" {'pybullet':>10}" if theirs else ""))
-    for n, scene in all_scenes.items():
+    for n, scene in () if args.only_formation else all_scenes.items():
         scale = 1 if n < 100 else 10
         steps = max(20, args.steps // scale)
         base = sim_tick_rate(scene, 2 * steps, args.repeat) / 2.0
-        single = single_rate(scene, steps, args.repeat)
         copies = args.copies if n < 100 else 2
-        vector = vector_rate(scene, copies, steps, args.repeat)
-        row = f"{n:>6} {base:>10.0f} {single:>10.0f} {vector:>10.0f}"
+
+        def hover(scene: Any = scene) -> Any:
+            import mjswarm.envs as envs
+
+            return envs.SwarmEnv(scene, task=task())
+
+        single = single_rate(hover, steps, args.repeat)
+        vector = vector_rate(hover, copies, steps, args.repeat)
+        sync = vector_rate(hover, copies, steps, args.repeat, sync=True)
+        row = f"{n:>6} {base:>10.0f} {single:>10.0f} {vector:>10.0f} {sync:>10.0f}"
         print(row + (f" {theirs[n]:>10.0f}" if n in theirs else ""))
-    mean, worst, rebuild = reset_times(all_scenes[6], 200)
+    formation = formation_maker(all_scenes[6])
     print(
-        f"reset(seed=...) at 6 drones: mean {mean:.2f} ms, max {worst:.2f} ms "
-        f"(rebuilding scene and simulation: {rebuild:.0f} ms)"
+        "mjswarm/Formation-v0, hexagon_dynamic (6 drones, the leader flown by the mission), "
+        "total env steps/s:"
     )
+    single = single_rate(formation, args.steps, args.repeat)
+    print(f"one env (SwarmEnv): {single:.0f}")
+    print(f"{'worlds':>6} {'vector':>10} {'sync':>10} {'ratio':>6}")
+    for k in args.worlds:
+        steps = max(args.steps, 20 * k)
+        vector = vector_rate(formation, k, steps, args.repeat)
+        sync = vector_rate(formation, k, steps, args.repeat, sync=True)
+        print(f"{k:>6} {vector:>10.0f} {sync:>10.0f} {vector / sync:>6.2f}")
+    median, worst = reset_times(formation, 200)
+    print(
+        f"Formation-v0 reset(seed=...): median {median:.2f} ms, max {worst:.2f} ms "
+        f"(rebuilding scene and simulation: {rebuild_time(all_scenes[6]):.0f} ms)"
+    )
+    if args.profile:
+        profile_top(formation, args.profile, 50, 25)
 
 
 if __name__ == "__main__":
