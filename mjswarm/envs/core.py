@@ -39,7 +39,7 @@ from mjswarm.planning.base import Planner
 from mjswarm.rotations import quat_to_euler
 from mjswarm.scene.builder import Scene, build_scene, load_scene
 from mjswarm.scene.mission import Mission
-from mjswarm.sim.simulation import DivergedError, Simulation, make_controller, make_planner
+from mjswarm.sim.simulation import Simulation, make_controller, make_planner
 from mjswarm.state import DroneState, Reference, WorldState
 
 __all__ = ["GoalPlanner", "SwarmCore", "as_scene"]
@@ -271,8 +271,7 @@ class SwarmCore:
     def after_tick(self, t: float) -> None:
         """After the tick that started at ``t`` [s]: the divergence check, the recording."""
         sim = self.sim
-        if not np.all(np.isfinite(sim.data.qpos)):
-            raise DivergedError(f"simulation diverged in the tick starting at t = {t:.3f} s")
+        sim.check_diverged(t)  # the simulator's own check, as its run loop makes it
         if self._recorder is not None:
             self._recorder.after_tick(sim.view)
 

@@ -67,7 +67,7 @@ class SwarmVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = None
         k, n, p = self.num_envs, first.n, first.policy.size
-        self._n, self._p = n, p
+        self._p = p
         solo = first.controller
         others = np.setdiff1d(np.arange(n), first.policy)
         project = None
@@ -139,10 +139,10 @@ class SwarmVectorEnv(gymnasium.vector.VectorEnv):  # type: ignore[misc]
             core.controller.action = held[i * p : (i + 1) * p]  # what its observation shows
         again = self._autoreset
         batch.alive[:] = ~again  # a world reset in this step is not flown
-        crashed, n = self._crashed, self._n
+        crashed = self._crashed
+        marks = [c.sim.crash.crashed for c in cores]  # latched in place by each world
         for _ in range(self._ticks):
-            for i, core in enumerate(cores):
-                crashed[i * n : (i + 1) * n] = core.sim.crash.crashed
+            np.concatenate(marks, out=crashed)
             t = [c.sim.time for c in cores]
             batch.step()
             for i, core in enumerate(cores):
