@@ -88,15 +88,25 @@ def test_vector_env_steps_copies_that_differ_by_seed() -> None:
     vec.close()
 
 
-@pytest.mark.parametrize("action", ["rotor", "velocity"])
-def test_vector_env_worlds_are_the_env_alone_bit_for_bit(action: str) -> None:
+@pytest.mark.parametrize(
+    ("action", "sensors"), [("rotor", False), ("velocity", False), ("position", True)]
+)
+def test_vector_env_worlds_are_the_env_alone_bit_for_bit(action: str, sensors: bool) -> None:
     """Each world of the batch gives what the same env seeded alike gives alone, through
-    crashes, time limits and next-step autoresets."""
+    crashes, time limits and next-step autoresets (with sensors: each episode's noise)."""
+    from mjswarm.vehicle.physics import physics_settings
+
     k, steps = 3, 240
     task = dataclasses.replace(
         envs.TASKS["formation"], start_spread=0.3, episode_s=0.8, max_goal_distance=4.5
     )
-    options = {"scene": SQUARE, "task": task, "action": action}
+    scene = mjswarm.load_scene(SQUARE)
+    if sensors:  # the default (noisy) IMU and fixes
+        physics = physics_settings("ideal", sensors={})
+        scene = dataclasses.replace(
+            scene, mission=dataclasses.replace(scene.mission, physics=physics)
+        )
+    options = {"scene": scene, "task": task, "action": action}
     vec = envs.vector_env("mjswarm/Formation-v0", k, **options)
     alone = [envs.formation_env(**options) for _ in range(k)]
     rng = np.random.default_rng(7)
