@@ -191,7 +191,8 @@ def test_without_numba_the_reference_runs(monkeypatch: pytest.MonkeyPatch) -> No
 
 def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_root: Path):
     """``mjswarm sim`` in a fresh process where numba cannot be imported at all: the field
-    needs it, so the run stops with one line naming it (exit code 2), no traceback."""
+    and the MPC's tick need it, so the run stops with one line naming it (exit code 2), no
+    traceback."""
     blocker = tmp_path / "block"
     blocker.mkdir()
     (blocker / "numba.py").write_text("raise ImportError('numba blocked by the test')\n")

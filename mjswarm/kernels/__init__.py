@@ -1,7 +1,9 @@
 """Compiled kernels (Numba) of the control tick.
 
-:mod:`mjswarm.kernels.field` is the potential field's one implementation: always
-compiled, imported by :mod:`mjswarm.planning.apf` (Numba is a dependency).
+:mod:`mjswarm.kernels.field` is the potential field's one implementation and
+:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor: always compiled,
+imported by :mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc` and
+:mod:`mjswarm.control.base` (Numba is a dependency).
 
 The mixer (:class:`mjswarm.vehicle.mixer.Mixer`) and the dense consensus step still have
 a NumPy reference beside their compiled version (:mod:`mjswarm.kernels._numba`), which
