@@ -109,6 +109,10 @@ CASES: dict[str, Case] = {
         SIM, "closer than twice", _set("drones", start=[[0, 0, 5], [0.5, 0, 5], [0, -3, 5]])
     ),
     "unknown_controller": Case(SIM, "controller.type", _set("controller", type="pid")),
+    "network_unknown_key": Case(SIM, "network.dealy", _set("network", dealy=0.1)),
+    "network_unknown_loss": Case(SIM, "network.loss.type", _set("network", loss={"type": "x"})),
+    "loss_above_one": Case((*TINY, "--loss", "1.5"), "--loss"),
+    "negative_delay": Case((*TINY, "--delay", "-5"), "--delay"),
     "negative_duration": Case((*TINY, "--duration", "-1"), "--duration"),
     "nan_duration": Case((*TINY, "--duration", "nan"), "--duration"),
     "odd_width": Case(

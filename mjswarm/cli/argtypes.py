@@ -37,6 +37,14 @@ def nonnegative_float(text: str) -> float:
     return value
 
 
+def probability(text: str) -> float:
+    """A number from 0 to 1."""
+    value = _number(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a probability from 0 to 1, got {text!r}")
+    return value
+
+
 def positive_int(text: str) -> int:
     """A whole number > 0."""
     value = _whole(text)

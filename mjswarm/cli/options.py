@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from mjswarm.cli.argtypes import positive_int
+from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int, probability
 
 
 def _names(names: tuple[str, ...]) -> str:
@@ -69,7 +69,8 @@ def add_video_options(parser: argparse.ArgumentParser, *, video_help: str, fps_h
 
 
 def add_override_options(parser: argparse.ArgumentParser) -> None:
-    """``--controller``, ``--planner`` and ``--apf``: override the mission's choices."""
+    """``--controller``, ``--planner``, ``--apf``, ``--delay``, ``--loss``, ``--comm-range``:
+    override the mission's choices."""
     from mjswarm.control import CONTROLLERS
     from mjswarm.planning import PLANNERS
     from mjswarm.planning.apf import FIELDS
@@ -94,4 +95,23 @@ def add_override_options(parser: argparse.ArgumentParser) -> None:
         choices=FIELDS,
         metavar="FIELD",
         help=f"override the potential field: {_names(FIELDS)}",
+    )
+    # the network (mission's network: section): mjswarm.network.settings.with_overrides
+    parser.add_argument(
+        "--delay",
+        type=nonnegative_float,
+        metavar="MS",
+        help="every link's delay [ms], constant (over the mission's network)",
+    )
+    parser.add_argument(
+        "--loss",
+        type=probability,
+        metavar="P",
+        help="independent loss of each message, 0-1 (over the mission's network)",
+    )
+    parser.add_argument(
+        "--comm-range",
+        type=positive_float,
+        metavar="M",
+        help="radio range [m]: no message farther (over the mission's network)",
     )

@@ -290,6 +290,9 @@ def run(args: argparse.Namespace) -> int:
         physics=args.physics,
         turbulence=args.turbulence,
         safety=None if args.safety is None else args.safety == "on",
+        delay=args.delay,
+        loss=args.loss,
+        comm_range=args.comm_range,
     )
     mission = scene.mission
     duration = args.duration or mission.timing.duration

@@ -128,7 +128,10 @@ def run(args: argparse.Namespace) -> int:
     from mjswarm.io.record import Recorder
 
     # fail fast, once: a bad scene or a run too long to record is one error, not a row each
-    scene = prepare(args.scene, controller=args.controller, planner=args.planner, apf=args.apf)
+    network = {"delay": args.delay, "loss": args.loss, "comm_range": args.comm_range}
+    scene = prepare(
+        args.scene, controller=args.controller, planner=args.planner, apf=args.apf, **network
+    )
     Recorder.for_scene(scene, duration=args.duration)
     if not args.perturb and len(seeds) > 1:
         print("mjswarm: warning: without --perturb every seed flies the same run", file=sys.stderr)
@@ -145,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
             controller=args.controller,
             planner=args.planner,
             apf=args.apf,
+            **network,
             use_ray=args.ray is not None,
             ray_address=address,
             on_row=progress.update,
@@ -195,6 +199,9 @@ def _write_outputs(args: argparse.Namespace, result: Any, *, interrupted: bool) 
         "controller": args.controller,
         "planner": args.planner,
         "apf": args.apf,
+        "delay_ms": args.delay,
+        "loss": args.loss,
+        "comm_range": args.comm_range,
         "interrupted": interrupted,
         **summarize(result),
     }

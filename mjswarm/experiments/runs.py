@@ -26,6 +26,9 @@ def prepare(
     physics: str | None = None,
     safety: bool | None = None,
     turbulence: float | None = None,
+    delay: float | None = None,
+    loss: float | None = None,
+    comm_range: float | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
 
@@ -43,6 +46,9 @@ def prepare(
             wind kept; 0: calm air).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
+        delay, loss, comm_range: over the mission's ``network``: every link's delay [ms]
+            (constant), independent loss probability (0-1), disk range [m]; None: the
+            mission's (:func:`mjswarm.network.settings.with_overrides`).
 
     Raises:
         ConfigError: ``planner`` is not a registered planner.
@@ -69,6 +75,11 @@ def prepare(
         mission = with_physics(mission, physics, turbulence=turbulence)
     if safety is not None:
         changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(safety))
+    if delay is not None or loss is not None or comm_range is not None:
+        from mjswarm.network.settings import with_overrides
+
+        net = with_overrides(mission.network, delay_ms=delay, loss=loss, comm_range=comm_range)
+        changes["network"] = net
     return dataclasses.replace(loaded, mission=dataclasses.replace(mission, **changes))
 
 
@@ -81,6 +92,9 @@ def run_metrics(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    delay: float | None = None,
+    loss: float | None = None,
+    comm_range: float | None = None,
 ) -> dict[str, Any]:
     """Fly ``scene`` once (no video) and return :func:`mjswarm.io.metrics.compute_metrics`."""
     from mjswarm.io.metrics import compute_metrics
@@ -88,8 +102,9 @@ def run_metrics(
     from mjswarm.sim.simulation import Simulation
 
     prep = prepare(
-        scene, seed=seed, perturb=perturb, controller=controller, planner=planner, apf=apf
-    )
+        scene, seed=seed, perturb=perturb, controller=controller, planner=planner, apf=apf,
+        delay=delay, loss=loss, comm_range=comm_range,
+    )  # fmt: skip
     length = duration or prep.mission.timing.duration
     sim = Simulation(prep)
     rec = Recorder.for_scene(prep, duration=length)

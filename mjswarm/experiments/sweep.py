@@ -99,6 +99,8 @@ class RunSpec:
         controller: ``"mpc"`` / ``"baseline"`` override, or None.
         planner: ``"paper"`` / ``"none"`` override (:data:`mjswarm.planning.PLANNERS`), or None.
         apf: ``"improved"`` / ``"classic"`` / ``"off"`` override, or None.
+        delay, loss, comm_range: the network's overrides (``--delay`` [ms], ``--loss``,
+            ``--comm-range`` [m]), or None.
     """
 
     scene: str
@@ -107,6 +109,9 @@ class RunSpec:
     controller: str | None = None
     planner: str | None = None
     apf: str | None = None
+    delay: float | None = None
+    loss: float | None = None
+    comm_range: float | None = None
 
 
 @dataclass(frozen=True)
@@ -250,6 +255,9 @@ def run_one(spec: RunSpec, seed: int) -> RunRow:
             controller=spec.controller,
             planner=spec.planner,
             apf=spec.apf,
+            delay=spec.delay,
+            loss=spec.loss,
+            comm_range=spec.comm_range,
         )
         return _row_from_metrics(seed, metrics, time.perf_counter() - t0)
     except Exception as exc:  # any failure of one run is that run's row
@@ -283,6 +291,9 @@ def run_batch(spec: RunSpec, seeds: Sequence[int]) -> list[RunRow]:
                 controller=spec.controller,
                 planner=spec.planner,
                 apf=spec.apf,
+                delay=spec.delay,
+                loss=spec.loss,
+                comm_range=spec.comm_range,
             )
             length = spec.duration or prep.mission.timing.duration
             sim = Simulation(prep)
@@ -427,6 +438,9 @@ def sweep(
     controller: str | None = None,
     planner: str | None = None,
     apf: str | None = None,
+    delay: float | None = None,
+    loss: float | None = None,
+    comm_range: float | None = None,
     ray_address: str | None = None,
     use_ray: bool = False,
     on_row: OnRow | None = None,
@@ -445,6 +459,7 @@ def sweep(
         controller: controller override (``"mpc"``, ``"baseline"``) or None.
         planner: planner override (``"paper"``, ``"none"``) or None.
         apf: potential-field override (``"improved"``, ``"classic"``, ``"off"``) or None.
+        delay, loss, comm_range: the network's overrides (:class:`RunSpec`) or None.
         use_ray: run the seeds as Ray tasks.
         ray_address: with ``use_ray``, the cluster to join (None: start a local Ray
             with ``workers`` CPUs).
@@ -482,6 +497,9 @@ def sweep(
         controller=controller,
         planner=planner,
         apf=apf,
+        delay=delay,
+        loss=loss,
+        comm_range=comm_range,
     )
     task = run_one if run is None else run
     rows: dict[int, RunRow] = {}

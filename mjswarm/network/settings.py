@@ -33,8 +33,10 @@ from mjswarm.network.links import (
     DELAYS,
     LOSSES,
     RANGES,
+    BernoulliLoss,
     ConstantDelay,
     DelayModel,
+    DiskRange,
     LossModel,
     NoLoss,
     RangeModel,
@@ -43,7 +45,14 @@ from mjswarm.network.links import (
 from mjswarm.registry import Registry
 from mjswarm.settings import check_boolean, check_number, settings_from_mapping
 
-__all__ = ["SWITCHING", "GraphSettings", "NetworkSettings", "SwitchingSettings", "network_settings"]
+__all__ = [
+    "SWITCHING",
+    "GraphSettings",
+    "NetworkSettings",
+    "SwitchingSettings",
+    "network_settings",
+    "with_overrides",
+]
 
 #: How the graph may switch (``network.switching.type``): ``none`` (``graph`` holds
 #: throughout), ``scheduled`` (``graphs[k]`` from ``times[k]`` on), ``markov`` (a Markov
@@ -321,3 +330,33 @@ def network_settings(data: Any, where: str = "network") -> NetworkSettings:
     out["switching"] = _switching(data.get("switching"), f"{where}.switching")
     out["events"] = _events(data.get("events"), f"{where}.events")
     return settings_from_mapping(NetworkSettings, out, where)
+
+
+def with_overrides(
+    settings: NetworkSettings,
+    *,
+    delay_ms: float | None = None,
+    loss: float | None = None,
+    comm_range: float | None = None,
+) -> NetworkSettings:
+    """``settings`` with the command line's ``--delay``, ``--loss``, ``--comm-range``.
+
+    Args:
+        settings: the mission's network.
+        delay_ms: every link's delay [ms], constant (the delay model replaced); None: kept.
+        loss: each message lost independently with this probability (the loss model
+            replaced; 0: no loss); None: kept.
+        comm_range: [m] a disk range of this radius (the range model replaced); None: kept.
+
+    ``delay_ms=0, loss=0`` on a mission without a ``network`` section is the ideal network.
+    """
+    changes: dict[str, Any] = {}
+    if delay_ms is not None:
+        ms = check_number(delay_ms, "--delay", minimum=0.0)
+        changes["delay"] = ConstantDelay(delay=ms / 1000.0)
+    if loss is not None:
+        p = check_number(loss, "--loss", minimum=0.0, maximum=1.0)
+        changes["loss"] = BernoulliLoss(probability=p) if p > 0.0 else NoLoss()
+    if comm_range is not None:
+        changes["range"] = DiskRange(radius=check_number(comm_range, "--comm-range", positive=True))
+    return dataclasses.replace(settings, **changes) if changes else settings

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mjswarm.errors import ConfigError
 from mjswarm.planning.base import MissionInputs, Planner
 from mjswarm.planning.settings import GuidedSettings
 from mjswarm.registry import Registry
@@ -54,6 +55,7 @@ class PlannerType:
 
 def paper_settings(mission: MissionInputs) -> PaperSettings:
     """The paper planner's settings from a mission (its formation, leader and ``apf``)."""
+    from mjswarm.network import NetworkSettings
     from mjswarm.planning.paths import LEADER_PATHS, PathContext
     from mjswarm.planning.planner import PaperSettings
 
@@ -73,6 +75,8 @@ def paper_settings(mission: MissionInputs) -> PaperSettings:
         path=LEADER_PATHS.get(spec.path).build(spec.settings, context),
         leader_speed=float(spec.speed),
         yaw=spec.yaw,
+        network=getattr(mission, "network", None) or NetworkSettings(),
+        seed=int(getattr(mission, "seed", 0)),
     )
 
 
@@ -93,6 +97,12 @@ def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
 def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.guided import GuidedPlanner
 
+    network = getattr(mission, "network", None)
+    if network is not None and not network.ideal:
+        raise ConfigError(
+            "network: the guided planner does not read the network yet (paper and none do); "
+            "fly it with the ideal network (no network section, or --delay 0 --loss 0)"
+        )
     settings = mission.planner_settings.get("guided") or GuidedSettings()
     safety = getattr(mission, "safety", None)
     margin = float(safety.margin) if safety is not None and safety.active("guided") else None

@@ -6,7 +6,9 @@ Per control tick, for all drones at once (pure NumPy, no MuJoCo):
    forward), or the current point of a scripted path (S, spiral, waypoints);
 2. followers' goals: the consensus law of the paper (eqs. 22-23,
    :class:`~mjswarm.planning.consensus.ConsensusPlanner`) driven by the leader's
-   reference, converging onto the slots in the leader's yaw frame;
+   reference, converging onto the slots in the leader's yaw frame; over a network that is
+   not ideal, each follower's own copy of the law from what it received
+   (:class:`~mjswarm.planning.networked.NetworkedConsensus`);
 3. the potential field (:func:`~mjswarm.planning.avoidance.apf_velocity`): attraction to each
    goal with its velocity fed forward, repulsion from the other drones and from
    every obstacle surface and the floor (improved ellipsoidal or classic,
@@ -30,15 +32,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.network import Network, NetworkSettings
 from mjswarm.planning.apf import APFSettings, limit_speed, surface_gradient
 from mjswarm.planning.avoidance import apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
+from mjswarm.planning.networked import MESSAGE_DIM, NetworkedConsensus
 from mjswarm.planning.paths import Path, StepSchedule
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
-__all__ = ["MissionPlanner", "PaperSettings", "StepSchedule"]
+__all__ = ["CONSENSUS_MODES", "MissionPlanner", "PaperSettings", "StepSchedule"]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
@@ -48,6 +52,11 @@ _NO_RADII = np.zeros(0)
 _NO_RADII.setflags(write=False)
 
 YAW_MODES = ("fixed", "heading")
+
+#: How the followers' consensus runs: ``central`` (one exact law for all, the ideal
+#: network's), ``networked`` (each follower's own law from its inbox), ``auto`` (central
+#: when the network is ideal and its graph fixed, networked otherwise).
+CONSENSUS_MODES = ("auto", "central", "networked")
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +73,9 @@ class PaperSettings:
             :class:`~mjswarm.planning.paths.StepSchedule`, or None to fly to the target.
         leader_speed: the leader's cruise speed [m/s] (capped by ``apf.max_speed``).
         yaw: ``"fixed"`` (the leader's start heading) or ``"heading"`` (along the path).
+        network: the network between the drones (``network``; default: the ideal one).
+        seed: seeds the network's draws.
+        consensus: one of :data:`CONSENSUS_MODES`.
     """
 
     offsets: np.ndarray
@@ -74,10 +86,26 @@ class PaperSettings:
     path: Path | StepSchedule | None
     leader_speed: float
     yaw: str = "fixed"
+    network: NetworkSettings = NetworkSettings()
+    seed: int = 0
+    consensus: str = "auto"
 
     def __post_init__(self) -> None:
         if self.yaw not in YAW_MODES:
             raise ConfigError(f"leader.yaw: unknown value {self.yaw!r}; valid: fixed, heading")
+        if self.consensus not in CONSENSUS_MODES:
+            raise ConfigError(
+                f"consensus: unknown value {self.consensus!r}; valid: {', '.join(CONSENSUS_MODES)}"
+            )
+
+    @property
+    def networked(self) -> bool:
+        """Whether the followers run their own laws on the network (see ``consensus``)."""
+        if self.consensus != "auto":
+            return self.consensus == "networked"
+        net = self.network
+        fixed = net.switching.type == "none" and net.graph.type != "range"
+        return not (net.ideal and fixed)
 
     @property
     def n(self) -> int:
@@ -105,7 +133,24 @@ class MissionPlanner:
         self.formation = Formation.from_offsets(
             settings.offsets, leader=self.leader, drone_radius=self.drone_radius
         )
-        self.consensus = ConsensusPlanner(self.formation, settings.gains)
+        #: the network the followers' consensus runs on (None: the central law)
+        self.network: Network | None = None
+        self.consensus: ConsensusPlanner | NetworkedConsensus
+        if settings.networked:
+            if settings.network.line_of_sight:
+                raise ConfigError(
+                    "network.line_of_sight: not available in flight yet (the obstacles' rays "
+                    "are not wired into the tick); set it to false"
+                )
+            self.network = Network(
+                settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
+            )
+            self.consensus = NetworkedConsensus(
+                self.formation, settings.gains, network=self.network
+            )
+        else:
+            adjacency = settings.network.graph.build(self.n, leader=self.leader)
+            self.consensus = ConsensusPlanner(self.formation, settings.gains, adjacency=adjacency)
         if settings.leader_speed > self.settings.max_speed:
             raise ConfigError(
                 f"leader.speed {settings.leader_speed:g} m/s exceeds apf.max_speed "
@@ -131,6 +176,12 @@ class MissionPlanner:
         self.ref_acc = np.zeros((self.n, 3))
         self._t0 = world.time
         lp = state.pos[self.leader]
+        if isinstance(self.consensus, NetworkedConsensus):
+            self.consensus.reset(
+                state.pos, leader_pos=lp, leader_vel=np.zeros(3), leader_yaw=self.yaw0,
+                time=world.time, dt=self.dt,
+            )  # fmt: skip
+            return
         self.consensus.reset(state.pos, leader_pos=lp, leader_vel=np.zeros(3), leader_yaw=self.yaw0)
 
     def _leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -193,15 +244,22 @@ class MissionPlanner:
         """
         lead = self.leader
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
-        goals, goal_vels, _ = self.consensus.step(
-            self.ref_pos[lead],
-            self.ref_vel[lead],
-            leader_acc=self.ref_acc[lead],
-            leader_jerk=_ZERO3,
-            leader_yaw=yaw,
-            leader_yaw_rate=yaw_rate,
-            dt=self.dt,
-        )
+        if isinstance(self.consensus, NetworkedConsensus):
+            goals, goal_vels, _ = self.consensus.step(
+                self.ref_pos[lead], self.ref_vel[lead], leader_acc=self.ref_acc[lead],
+                leader_jerk=_ZERO3, leader_yaw=yaw, leader_yaw_rate=yaw_rate, dt=self.dt,
+                time=world.time, positions=state.pos,
+            )  # fmt: skip
+        else:
+            goals, goal_vels, _ = self.consensus.step(
+                self.ref_pos[lead],
+                self.ref_vel[lead],
+                leader_acc=self.ref_acc[lead],
+                leader_jerk=_ZERO3,
+                leader_yaw=yaw,
+                leader_yaw_rate=yaw_rate,
+                dt=self.dt,
+            )
         goals[lead], goal_vels[lead] = goal_pos, goal_vel  # fresh arrays, ours to write
         return goals, goal_vels, yaw, yaw_rate
 

@@ -34,6 +34,7 @@ import yaml
 
 from mjswarm.control import CONTROLLERS
 from mjswarm.errors import ConfigError
+from mjswarm.network.settings import NetworkSettings, network_settings
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.consensus import ConsensusGains
@@ -327,6 +328,8 @@ class Mission:
         safety: the safety filter's settings (``safety``; on by default for ``guided``).
         physics: motors, aerodynamics and wind (``physics.preset``, ``physics.motors``,
             ``physics.aero``, ``physics.wind``; see :mod:`mjswarm.vehicle.physics`).
+        network: the network between the drones (``network``; default: the ideal one; see
+            docs/network.md).
     """
 
     name: str
@@ -353,6 +356,7 @@ class Mission:
     crash: CrashSettings = CrashSettings()
     physics: PhysicsSettings = PhysicsSettings()
     safety: SafetySettings = SafetySettings()
+    network: NetworkSettings = NetworkSettings()
 
     def to_json(self) -> str:
         """The source mapping as compact, key-sorted JSON (embedded in scenes)."""
@@ -450,6 +454,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
     render = _render(root.section("render"))
     crash = settings_from_mapping(CrashSettings, root.raw("crash", None), "crash")
     safety = settings_from_mapping(SafetySettings, root.raw("safety", None), "safety")
+    network = network_settings(root.raw("network", None), "network")
     root.done()
     return Mission(
         name=name,
@@ -474,6 +479,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         crash=crash,
         physics=physics_settings,
         safety=safety,
+        network=network,
     )
 
 

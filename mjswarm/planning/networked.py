@@ -1,0 +1,283 @@
+"""The paper's consensus laws (eqs. 22-23) run by each follower from what it received.
+
+:class:`~mjswarm.planning.consensus.ConsensusPlanner` computes every follower's reference
+centrally, from the exact state of all of them.  :class:`NetworkedConsensus` runs one copy of
+the same law per follower, fed only by the messages that follower holds
+(:class:`~mjswarm.network.Network`):
+
+- the leader broadcasts its reference state (position, velocity, acceleration, jerk, yaw,
+  yaw rate, yaw acceleration) at the new time;
+- each follower broadcasts its slot error xi = reference - slot and its first three
+  derivatives, as of its last step;
+- a follower predicts every message it holds to the time it needs by its age (a Taylor
+  polynomial of the derivatives the message carries: cubic in position, constant in jerk),
+  steps its own error over ``dt`` by its own law, the neighbours' part held over the step
+  (zero-order hold, exact in the follower's own dynamics), and adds its slot computed from
+  the leader's state as it predicts it.
+
+The weights are the network's graph in force, among the drones a follower holds a state of;
+a follower holds, before its first message of a drone, the state that drone had at
+:meth:`NetworkedConsensus.reset` (the mission's start, known to all).
+
+With the ideal network every message is of the same tick and 0 s old: the slots are the
+central ones bit for bit, so followers that start on their slots (every mission whose
+offsets are its starts, the paper's four) fly the central references exactly; followers
+that start off their slots follow the central law to O(dt) (the hold of the neighbours'
+part over one tick).  No MuJoCo import here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.network import Network
+from mjswarm.planning.consensus import ConsensusGains, _expm_batch, _vec3, check_gains
+from mjswarm.planning.formation import Formation, _rotating_offset
+
+__all__ = ["MESSAGE_DIM", "NetworkedConsensus"]
+
+#: Numbers in one message: [content time, 3 x 5 position, velocity, acceleration, jerk,
+#: snap (the leader's state or a follower's slot error), yaw, yaw rate, yaw acceleration].
+MESSAGE_DIM = 19
+
+
+def _predict(m: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """Messages ``m`` (..., 19) carried forward by ``age`` (...,) [s] (Taylor polynomials).
+
+    Position, velocity, acceleration and jerk by their derivatives up to the snap (held);
+    yaw by its rate and acceleration.  At age 0 each value is returned unchanged.
+    """
+    a = age[..., None]
+    a2, a3, a4 = a * a / 2.0, a * a * a / 6.0, a * a * a * a / 24.0
+    p, v, acc, j, s = (m[..., 1 + 3 * k : 4 + 3 * k] for k in range(5))
+    yaw, rate, yacc = m[..., 16:17], m[..., 17:18], m[..., 18:19]
+    out = np.empty_like(m)
+    out[..., 0] = m[..., 0] + age
+    out[..., 1:4] = p + v * a + acc * a2 + j * a3 + s * a4
+    out[..., 4:7] = v + acc * a + j * a2 + s * a3
+    out[..., 7:10] = acc + j * a + s * a2
+    out[..., 10:13] = j + s * a
+    out[..., 13:16] = s
+    out[..., 16:17] = yaw + rate * a + yacc * a2
+    out[..., 17:18] = rate + yacc * a
+    out[..., 18:19] = yacc
+    return out
+
+
+class NetworkedConsensus:
+    """Every follower's reference from its own copy of eqs. 22-23 and its inbox.
+
+    Same calls as :class:`~mjswarm.planning.consensus.ConsensusPlanner`, with the time and
+    the drones' positions added to :meth:`step` (the network's clock and its range).
+
+    Args:
+        formation: the slots.
+        gains: the gains; default :class:`ConsensusGains` ().
+        network: the network, ``dim`` = :data:`MESSAGE_DIM`, one world; its graph gives the
+            weights (its graph at time 0 is checked by
+            :func:`~mjswarm.planning.consensus.check_gains` unless ``check`` is False).
+        check: check the gains on the network's first graph (a range graph is not checked).
+    """
+
+    def __init__(
+        self,
+        formation: Formation,
+        gains: ConsensusGains | None = None,
+        *,
+        network: Network,
+        check: bool = True,
+    ) -> None:
+        n = formation.n
+        if network.n != n or network.dim != MESSAGE_DIM or network.worlds is not None:
+            raise ConfigError(
+                f"the networked consensus needs a one-world network of {n} drones and "
+                f"{MESSAGE_DIM}-number messages; got {network.n} drones, dim {network.dim}"
+            )
+        self.formation = formation
+        self.gains = ConsensusGains() if gains is None else gains
+        self.network = network
+        graphs = network.settings.switching.graphs or (network.settings.graph,)
+        if check:
+            for g in graphs:
+                if g.type != "range":
+                    check_gains(self.gains, g.build(n, leader=formation.leader),
+                                leader=formation.leader)  # fmt: skip
+        self._fol = formation.followers
+        f = self._fol.size
+        #: each follower's [xi, xi', xi'', xi''', xi''''] (of its last step), (F, 5, 3)
+        self._err = np.zeros((f, 5, 3))
+        self._held = np.full((n, n, MESSAGE_DIM), np.nan)  # what each drone last held
+        self._phi: dict[tuple[float, bytes], tuple[np.ndarray, ...]] = {}
+        self._jerk = np.zeros((n, 3))
+        self._time = 0.0
+
+    @property
+    def errors(self) -> np.ndarray:
+        """Each follower's reference minus its slot (as it computes the slot), (N, 3) [m]."""
+        out = np.zeros((self.formation.n, 3))
+        out[self._fol] = self._err[:, 0]
+        return out
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """Reference jerk of the last :meth:`step`, shape (N, 3) [m/s^3]."""
+        return self._jerk.copy()
+
+    def reset(
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray | None = None,
+        *,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        leader_yaw: float,
+        time: float = 0.0,
+        dt: float,
+    ) -> None:
+        """Start every follower's error at its drone's state (as the central reset does).
+
+        Args:
+            positions: (N, 3) [m]; velocities: (N, 3) [m/s] or None (at rest).
+            leader_pos, leader_vel: (3,) the leader's state [m, m/s]; leader_yaw [rad].
+            time: [s] the time of the reset; dt: [s] the control period (the followers'
+                first messages are of ``time - dt``, the state their first step starts from).
+        """
+        n = self.formation.n
+        pos = np.asarray(positions, dtype=np.float64)
+        vel = np.zeros((n, 3)) if velocities is None else np.asarray(velocities, float)
+        for name, arr in (("positions", pos), ("velocities", vel)):
+            if arr.shape != (n, 3) or not np.isfinite(arr).all():
+                raise ConfigError(f"{name} must be finite, shape ({n}, 3); got {arr.shape}")
+        lead = self.formation.leader
+        lp, lv = _vec3("leader_pos", leader_pos), _vec3("leader_vel", leader_vel)
+        yaw = float(leader_yaw)
+        r, dr, ddr, dddr = _rotating_offset(self.formation, np.asarray(yaw), 0.0, 0.0)
+        fol = self._fol
+        self._err[:] = 0.0
+        self._err[:, 0] = (pos - (lp + r))[fol]
+        self._err[:, 1] = (vel - (lv + dr))[fol]
+        self._err[:, 2] = -ddr[fol]
+        self._err[:, 3] = -dddr[fol]
+        self._time = float(time)
+        held = np.zeros((n, MESSAGE_DIM))
+        held[:, 0] = self._time - dt
+        held[fol, 1:16] = self._err.reshape(-1, 15)
+        held[lead, 0] = self._time
+        held[lead, 1:4], held[lead, 4:7], held[lead, 16] = lp, lv, yaw
+        self._held[:] = held[None, :, :]
+        self._jerk = np.zeros((n, 3))
+
+    def _transition(self, d: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
+        """Per follower, the exact step of its own law over ``dt`` with a held input.
+
+        Horizontally [xi, xi', xi'', xi''']' = A(d) x + e_4 w, xi'''' = -d sum_k beta_k
+        xi^(k) + w; vertically [z, z']' with z'' = -d (gamma0 z + gamma1 z') + u; ``d`` (F,)
+        the follower's total weight.  Returns (Phi_h (F, 4, 4), Gamma_h (F, 4), Phi_v
+        (F, 2, 2), Gamma_v (F, 2)).
+        """
+        key = (dt, d.tobytes())
+        cached = self._phi.get(key)
+        if cached is not None:
+            return cached
+        if len(self._phi) >= 64:
+            self._phi.pop(next(iter(self._phi)))
+        f = d.size
+        b, g = self.gains.beta, self.gains.gamma
+        a_h = np.zeros((f, 5, 5))
+        a_h[:, 0, 1] = a_h[:, 1, 2] = a_h[:, 2, 3] = a_h[:, 3, 4] = 1.0
+        a_h[:, 3, :4] = -d[:, None] * b[None, :]
+        a_v = np.zeros((f, 3, 3))
+        a_v[:, 0, 1] = a_v[:, 1, 2] = 1.0
+        a_v[:, 1, 0] = -g[0] * d
+        a_v[:, 1, 1] = -g[1] * d
+        e_h, e_v = _expm_batch(a_h * dt), _expm_batch(a_v * dt)
+        cached = (e_h[:, :4, :4], e_h[:, :4, 4], e_v[:, :2, :2], e_v[:, :2, 2])
+        self._phi[key] = cached
+        return cached
+
+    def step(
+        self,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        *,
+        leader_acc: np.ndarray,
+        leader_jerk: np.ndarray,
+        leader_yaw: float,
+        leader_yaw_rate: float,
+        leader_yaw_acc: float = 0.0,
+        dt: float,
+        time: float,
+        positions: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One exchange on the network, then every follower's step; references at ``time``.
+
+        Args:
+            leader_pos, leader_vel, leader_acc, leader_jerk: (3,) the leader's reference state
+                at the new time [m, m/s, m/s^2, m/s^3] (what the leader broadcasts).
+            leader_yaw, leader_yaw_rate, leader_yaw_acc: [rad, rad/s, rad/s^2].
+            dt: [s] time since the previous step (> 0).
+            time: [s] the network's clock now.
+            positions: (N, 3) [m] the drones' positions (range and range graph).
+
+        Returns:
+            (pos, vel, acc), each (N, 3): the leader's row its own state, each follower's
+            row its reference from its own law.
+        """
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise ConfigError(f"planner time step dt must be a finite value > 0 s; got {dt}")
+        n, lead, fol = self.formation.n, self.formation.leader, self._fol
+        time = float(time)
+        sent = np.zeros((n, MESSAGE_DIM))
+        sent[:, 0] = time - dt  # the followers' errors are of their last step
+        sent[fol, 1:16] = self._err.reshape(-1, 15)
+        sent[lead, 0] = time
+        sent[lead, 1:4] = _vec3("leader_pos", leader_pos)
+        sent[lead, 4:7] = _vec3("leader_vel", leader_vel)
+        sent[lead, 7:10] = _vec3("leader_acc", leader_acc)
+        sent[lead, 10:13] = _vec3("leader_jerk", leader_jerk)
+        sent[lead, 16:] = (leader_yaw, leader_yaw_rate, leader_yaw_acc)
+        inbox = self.network.exchange(time, sent, positions)
+        got = inbox.received
+        held = self._held
+        np.copyto(held, inbox.state, where=got[:, :, None])
+        held[np.arange(n), np.arange(n)] = sent  # a drone knows its own state
+        mine = held[fol]  # (F, N, 19): what each follower holds
+        f, rows = fol.size, np.arange(fol.size)
+        # weights: the graph in force, among the drones it holds a state of; the leader's
+        # error is zero by definition, so the leader enters through the total weight alone
+        others = np.arange(n) != lead
+        w = self.network.adjacency[fol]
+        w[:, others] *= got[fol][:, others]
+        w[rows, fol] = 0.0
+        d = w.sum(axis=1)
+        w[:, lead] = 0.0
+        # the neighbours' errors mid-step and at the step's end, predicted by their ages
+        # but at most one period ahead (farther, the extrapolation destabilises the loop)
+        age = time - mine[..., 0]
+        mid = _predict(mine, np.minimum(age - 0.5 * dt, dt))[..., 1:16].reshape(f, n, 5, 3)
+        end = _predict(mine, np.minimum(age, dt))[..., 1:16].reshape(f, n, 5, 3)
+        b, g = self.gains.beta, self.gains.gamma
+        w_h = np.einsum("fn,k,fnkc->fc", w, b, mid[:, :, :4, :2])  # (F, 2) held snap input
+        u_v = np.einsum("fn,k,fnk->f", w, g, mid[:, :, :2, 2])  # (F,) held vertical input
+        phi_h, gam_h, phi_v, gam_v = self._transition(d, float(dt))
+        err = self._err
+        err[:, :4, :2] = np.matmul(phi_h, err[:, :4, :2]) + gam_h[:, :, None] * w_h[:, None, :]
+        err[:, :2, 2] = np.einsum("fij,fj->fi", phi_v, err[:, :2, 2]) + gam_v * u_v[:, None]
+        # the law's outputs at the step's end: horizontal snap, vertical acceleration to snap
+        w_end = np.einsum("fn,k,fnkc->fc", w, b, end[:, :, :4, :2])
+        err[:, 4, :2] = -d[:, None] * np.einsum("k,fkc->fc", b, err[:, :4, :2]) + w_end
+        for k in (2, 3, 4):  # xi_z^(k) = -d (g0 xi_z^(k-2) + g1 xi_z^(k-1)) + u^(k-2)
+            u_k = np.einsum("fn,k,fnk->f", w, g, end[:, :, k - 2 : k, 2])
+            err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + u_k
+        # each follower's slot from the leader's state as it predicts it now
+        lm = _predict(mine[:, lead], time - mine[:, lead, 0])  # (F, 19)
+        offs = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
+        out = []
+        for k, o in enumerate(offs):
+            full = np.broadcast_to(sent[lead, 1 + 3 * k : 4 + 3 * k], (n, 3)).copy()
+            full[fol] = lm[:, 1 + 3 * k : 4 + 3 * k] + o[rows, fol] + err[:, k]
+            out.append(full)
+        self._jerk = out[3]
+        self._time = time
+        return out[0], out[1], out[2]
