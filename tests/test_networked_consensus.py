@@ -180,3 +180,15 @@ def test_mission_network_section_is_read_and_checked(tmp_path: Path, capsys) -> 
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "network.dealy: unknown key; valid keys here: rate_hz, delay, loss" in err[0]
+
+
+def test_sweep_runs_take_the_network_overrides(tiny_yaml: Path) -> None:
+    from mjswarm.experiments.sweep import RunSpec, run_batch, run_one
+
+    plain = run_one(RunSpec(scene=str(tiny_yaml), perturb=0.3), 0)
+    spec = RunSpec(scene=str(tiny_yaml), perturb=0.3, delay=50.0, loss=0.1)
+    lossy = run_one(spec, 0)
+    assert plain.ok and lossy.ok
+    assert lossy.min_inter_agent_distance != plain.min_inter_agent_distance
+    (batched,) = run_batch(spec, [0])
+    assert batched.min_inter_agent_distance == lossy.min_inter_agent_distance

@@ -215,6 +215,7 @@ __all__ = [
     "check_gains",
     "default_adjacency",
     "leader_matrix",
+    "scalar_loops",
 ]
 
 
@@ -305,6 +306,25 @@ def _path_weights(h: np.ndarray) -> tuple[float, float] | None:
     ref[idx, idx + 1] = ref[idx + 1, idx] = -w
     scale = float(np.abs(h).max())
     return (w, c) if np.allclose(h, ref, rtol=0.0, atol=1e-14 * scale) else None
+
+
+def scalar_loops(lam: np.ndarray, gains: ConsensusGains) -> tuple[np.ndarray, np.ndarray]:
+    """The laws' scalar closed loops for weights ``lam`` (K,): (K, 4, 4) and (K, 2, 2).
+
+    Horizontally [xi, xi', xi'', xi''']' with xi'''' = -lam sum_k beta_k xi^(k), vertically
+    [z, z']' with z'' = -lam (gamma0 z + gamma1 z'): one mode of H (lam an eigenvalue), or
+    one follower's own part of its law (lam its total weight).
+    """
+    k = lam.size
+    b, g = gains.beta, gains.gamma
+    a_h = np.zeros((k, 4, 4))
+    a_h[:, 0, 1] = a_h[:, 1, 2] = a_h[:, 2, 3] = 1.0
+    a_h[:, 3, :] = -lam[:, None] * b[None, :]
+    a_v = np.zeros((k, 2, 2))
+    a_v[:, 0, 1] = 1.0
+    a_v[:, 1, 0] = -g[0] * lam
+    a_v[:, 1, 1] = -g[1] * lam
+    return a_h, a_v
 
 
 def _vec3(name: str, value: np.ndarray | Sequence[float]) -> np.ndarray:
@@ -440,17 +460,7 @@ class ConsensusPlanner:
     def _modal_transition(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Per-mode exact transitions over ``dt``: shapes (F, 4, 4) and (F, 2, 2)."""
         assert self._modes is not None
-        lam = self._modes.lam
-        f = lam.size
-        b = self.gains.beta
-        g = self.gains.gamma
-        a_h = np.zeros((f, 4, 4))
-        a_h[:, 0, 1] = a_h[:, 1, 2] = a_h[:, 2, 3] = 1.0
-        a_h[:, 3, :] = -lam[:, None] * b[None, :]
-        a_v = np.zeros((f, 2, 2))
-        a_v[:, 0, 1] = 1.0
-        a_v[:, 1, 0] = -g[0] * lam
-        a_v[:, 1, 1] = -g[1] * lam
+        a_h, a_v = scalar_loops(self._modes.lam, self.gains)
         return _expm_batch(a_h * dt), _expm_batch(a_v * dt)
 
     def _offsets(self, yaw: float, yaw_rate: float, yaw_acc: float) -> tuple[np.ndarray, ...]:

@@ -32,7 +32,13 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.network import Network
-from mjswarm.planning.consensus import ConsensusGains, _expm_batch, _vec3, check_gains
+from mjswarm.planning.consensus import (
+    ConsensusGains,
+    _expm_batch,
+    _vec3,
+    check_gains,
+    scalar_loops,
+)
 from mjswarm.planning.formation import Formation, _rotating_offset
 
 __all__ = ["MESSAGE_DIM", "NetworkedConsensus"]
@@ -182,15 +188,13 @@ class NetworkedConsensus:
             return cached
         if len(self._phi) >= 64:
             self._phi.pop(next(iter(self._phi)))
-        f = d.size
-        b, g = self.gains.beta, self.gains.gamma
-        a_h = np.zeros((f, 5, 5))
-        a_h[:, 0, 1] = a_h[:, 1, 2] = a_h[:, 2, 3] = a_h[:, 3, 4] = 1.0
-        a_h[:, 3, :4] = -d[:, None] * b[None, :]
-        a_v = np.zeros((f, 3, 3))
-        a_v[:, 0, 1] = a_v[:, 1, 2] = 1.0
-        a_v[:, 1, 0] = -g[0] * d
-        a_v[:, 1, 1] = -g[1] * d
+        own_h, own_v = scalar_loops(d, self.gains)
+        a_h = np.zeros((d.size, 5, 5))  # the state and the held input
+        a_h[:, :4, :4] = own_h
+        a_h[:, 3, 4] = 1.0
+        a_v = np.zeros((d.size, 3, 3))
+        a_v[:, :2, :2] = own_v
+        a_v[:, 1, 2] = 1.0
         e_h, e_v = _expm_batch(a_h * dt), _expm_batch(a_v * dt)
         cached = (e_h[:, :4, :4], e_h[:, :4, 4], e_v[:, :2, :2], e_v[:, :2, 2])
         self._phi[key] = cached
