@@ -192,3 +192,48 @@ def test_sweep_runs_take_the_network_overrides(tiny_yaml: Path) -> None:
     assert lossy.min_inter_agent_distance != plain.min_inter_agent_distance
     (batched,) = run_batch(spec, [0])
     assert batched.min_inter_agent_distance == lossy.min_inter_agent_distance
+
+
+def test_a_silent_leader_is_dead_reckoned_at_its_velocity_beyond_the_horizon() -> None:
+    """The leader accelerates at 0.2 m/s^2 along x from rest and fails at 1 s: its last
+    message, of t0 = 0.99 s (out from 1 s on), says x = 0.1 t0^2, v = 0.2 t0; it is
+    extrapolated by its acceleration for LEADER_HORIZON = 0.5 s (v1 = v + 0.1 m/s), at v1
+    after: 10 s later every follower's reference moves at v1 with no acceleration, its
+    slot where that leader would be (the offsets added)."""
+    from mjswarm.planning.networked import LEADER_HORIZON
+
+    assert LEADER_HORIZON == 0.5
+    form = Formation.from_offsets(OFFSETS, leader=0, drone_radius=0.2)
+    settings = network_settings({"events": [{"time": 1.0, "drone": 0, "kind": "fail"}]})
+    law = NetworkedConsensus(form, network=Network(settings, 6, dim=MESSAGE_DIM))
+    dt, acc = 0.01, np.array([0.2, 0.0, 0.0])
+    law.reset(OFFSETS, leader_pos=np.zeros(3), leader_vel=np.zeros(3), leader_yaw=0.0, dt=dt)
+    for k in range(1, 1101):
+        t = k * dt
+        pos, vel, a = law.step(
+            np.array([0.1 * t * t, 0, 0]), t * acc, leader_acc=acc, leader_jerk=np.zeros(3),
+            leader_yaw=0.0, leader_yaw_rate=0.0, dt=dt, time=t,
+        )  # fmt: skip
+    t, t0 = 11.0, 0.99
+    v1 = 0.2 * t0 + 0.2 * 0.5
+    x_slot = 0.1 * t0**2 + 0.2 * t0 * 0.5 + 0.5 * 0.2 * 0.5**2 + v1 * (t - t0 - 0.5)
+    np.testing.assert_allclose(vel[1:], np.tile([v1, 0.0, 0.0], (5, 1)), atol=1e-9)
+    np.testing.assert_allclose(a[1:], 0.0, atol=1e-9)
+    np.testing.assert_allclose(pos[1:], OFFSETS[1:] + [x_slot, 0.0, 0.0], atol=1e-9)
+
+
+def test_a_reset_starts_the_network_over(tiny_yaml: Path) -> None:
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.simulation import Simulation
+
+    prep = prepare(tiny_yaml, delay=50.0, loss=0.3)
+    sim = Simulation(prep)
+    assert isinstance(sim.planner.consensus, NetworkedConsensus)  # type: ignore[attr-defined]
+    runs = []
+    for _ in range(2):
+        rec = Recorder.for_scene(prep, duration=1.0)
+        sim.run(1.0, [rec])
+        runs.append(rec.recording().arrays["ref_pos"])
+        sim.reset()
+    np.testing.assert_array_equal(runs[0], runs[1])

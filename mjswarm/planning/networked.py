@@ -7,13 +7,14 @@ the same law per follower, fed only by the messages that follower holds
 
 - the leader broadcasts its reference state (position, velocity, acceleration, jerk, yaw,
   yaw rate, yaw acceleration) at the new time;
-- each follower broadcasts its slot error xi = reference - slot and its first three
+- each follower broadcasts its slot error xi = reference - slot and its first four
   derivatives, as of its last step;
-- a follower predicts every message it holds to the time it needs by its age (a Taylor
-  polynomial of the derivatives the message carries: cubic in position, constant in jerk),
-  steps its own error over ``dt`` by its own law, the neighbours' part held over the step
-  (zero-order hold, exact in the follower's own dynamics), and adds its slot computed from
-  the leader's state as it predicts it.
+- a follower predicts the leader's last message to now by its age (a Taylor polynomial
+  of the derivatives it carries, up to :data:`LEADER_HORIZON`, at constant velocity
+  beyond), and each neighbour's error by its age but at most one control period ahead (a
+  longer extrapolation of stale errors destabilises the loop); it steps its own error over
+  ``dt`` by its own law, the neighbours' part held at its mid-step value (exact in the
+  follower's own dynamics), and adds its slot computed from the leader's predicted state.
 
 The weights are the network's graph in force, among the drones a follower holds a state of;
 a follower holds, before its first message of a drone, the state that drone had at
@@ -22,8 +23,8 @@ a follower holds, before its first message of a drone, the state that drone had 
 With the ideal network every message is of the same tick and 0 s old: the slots are the
 central ones bit for bit, so followers that start on their slots (every mission whose
 offsets are its starts, the paper's four) fly the central references exactly; followers
-that start off their slots follow the central law to O(dt) (the hold of the neighbours'
-part over one tick).  No MuJoCo import here.
+that start off their slots follow the central law to O(dt^2) (the neighbours' part held
+at its mid-step value over each tick).  No MuJoCo import here.
 """
 
 from __future__ import annotations
@@ -41,11 +42,15 @@ from mjswarm.planning.consensus import (
 )
 from mjswarm.planning.formation import Formation, _rotating_offset
 
-__all__ = ["MESSAGE_DIM", "NetworkedConsensus"]
+__all__ = ["LEADER_HORIZON", "MESSAGE_DIM", "NetworkedConsensus"]
 
 #: Numbers in one message: [content time, 3 x 5 position, velocity, acceleration, jerk,
 #: snap (the leader's state or a follower's slot error), yaw, yaw rate, yaw acceleration].
 MESSAGE_DIM = 19
+
+#: [s] how far ahead a follower extrapolates the leader's last message by its derivatives;
+#: beyond, at the velocity and yaw rate it predicted then (a long silence, a failed leader).
+LEADER_HORIZON = 0.5
 
 
 def _predict(m: np.ndarray, age: np.ndarray) -> np.ndarray:
@@ -68,6 +73,22 @@ def _predict(m: np.ndarray, age: np.ndarray) -> np.ndarray:
     out[..., 16:17] = yaw + rate * a + yacc * a2
     out[..., 17:18] = rate + yacc * a
     out[..., 18:19] = yacc
+    return out
+
+
+def _dead_reckon(m: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """The leader's messages (F, 19) carried forward by ``age`` (F,) [s]: by
+    :func:`_predict` up to :data:`LEADER_HORIZON`, at the velocity and yaw rate then beyond
+    it (acceleration, jerk, snap and yaw acceleration zero)."""
+    out = _predict(m, np.minimum(age, LEADER_HORIZON))
+    extra = age - LEADER_HORIZON
+    late = extra > 0.0
+    if late.any():
+        out[late, 0] += extra[late]
+        out[late, 1:4] += out[late, 4:7] * extra[late, None]
+        out[late, 7:16] = 0.0
+        out[late, 16] += out[late, 17] * extra[late]
+        out[late, 18] = 0.0
     return out
 
 
@@ -275,7 +296,7 @@ class NetworkedConsensus:
             u_k = np.einsum("fn,k,fnk->f", w, g, end[:, :, k - 2 : k, 2])
             err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + u_k
         # each follower's slot from the leader's state as it predicts it now
-        lm = _predict(mine[:, lead], time - mine[:, lead, 0])  # (F, 19)
+        lm = _dead_reckon(mine[:, lead], time - mine[:, lead, 0])  # (F, 19)
         offs = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
         out = []
         for k, o in enumerate(offs):

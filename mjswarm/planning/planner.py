@@ -142,9 +142,7 @@ class MissionPlanner:
                     "network.line_of_sight: not available in flight yet (the obstacles' rays "
                     "are not wired into the tick); set it to false"
                 )
-            self.network = Network(
-                settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
-            )
+            self.network = self._new_network()
             self.consensus = NetworkedConsensus(
                 self.formation, settings.gains, network=self.network
             )
@@ -167,8 +165,16 @@ class MissionPlanner:
         self.yaw0 = float(settings.start_yaw[self.leader])
         self._t0 = 0.0
 
+    def _new_network(self) -> Network:
+        """The network as it starts (nothing sent yet), seeded by the mission's seed."""
+        settings = self.config
+        return Network(
+            settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
+        )
+
     def reset(self, state: DroneState, world: WorldState) -> None:
-        """Reference points start at the drones, at rest; the consensus at their offsets."""
+        """Reference points start at the drones, at rest; the consensus at their offsets
+        (over the network: a network that starts over, the same messages again)."""
         self.ref_start = state.pos.copy()
         self.yaw_start = np.array(self.config.start_yaw, dtype=np.float64)
         self.ref_pos = state.pos.copy()
@@ -177,6 +183,7 @@ class MissionPlanner:
         self._t0 = world.time
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
+            self.network = self.consensus.network = self._new_network()
             self.consensus.reset(
                 state.pos, leader_pos=lp, leader_vel=np.zeros(3), leader_yaw=self.yaw0,
                 time=world.time, dt=self.dt,
