@@ -16,9 +16,11 @@ the same law per follower, fed only by the messages that follower holds
   ``dt`` by its own law, the neighbours' part held at its mid-step value (exact in the
   follower's own dynamics), and adds its slot computed from the leader's predicted state.
 
-The weights are the network's graph in force, among the drones a follower holds a state of;
-a follower holds, before its first message of a drone, the state that drone had at
-:meth:`NetworkedConsensus.reset` (the mission's start, known to all).
+The weights are the network's graph in force (the drones in the swarm); a follower holds,
+before its first message of a drone, the state that drone had at
+:meth:`NetworkedConsensus.reset` (the mission's start, known to all), and keeps the
+leader's last message when the leader is gone.  Cost: the neighbours' part runs over the
+graph's links only (a few per follower on the chain), O(links) per step.
 
 With the ideal network every message is of the same tick and 0 s old: the slots are the
 central ones bit for bit, so followers that start on their slots (every mission whose
@@ -134,7 +136,8 @@ class NetworkedConsensus:
         f = self._fol.size
         #: each follower's [xi, xi', xi'', xi''', xi''''] (of its last step), (F, 5, 3)
         self._err = np.zeros((f, 5, 3))
-        self._held = np.full((n, n, MESSAGE_DIM), np.nan)  # what each drone last held
+        self._start = np.zeros((n, MESSAGE_DIM))  # every drone's message at the reset
+        self._lead = np.zeros((f, MESSAGE_DIM))  # the leader's newest message each holds
         self._phi: dict[tuple[float, bytes], tuple[np.ndarray, ...]] = {}
         self._jerk = np.zeros((n, 3))
         self._time = 0.0
@@ -192,7 +195,8 @@ class NetworkedConsensus:
         held[fol, 1:16] = self._err.reshape(-1, 15)
         held[lead, 0] = self._time
         held[lead, 1:4], held[lead, 4:7], held[lead, 16] = lp, lv, yaw
-        self._held[:] = held[None, :, :]
+        self._start = held
+        self._lead = np.tile(held[lead], (fol.size, 1))
         self._jerk = np.zeros((n, 3))
 
     def _transition(self, d: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
@@ -263,45 +267,67 @@ class NetworkedConsensus:
         sent[lead, 10:13] = _vec3("leader_jerk", leader_jerk)
         sent[lead, 16:] = (leader_yaw, leader_yaw_rate, leader_yaw_acc)
         inbox = self.network.exchange(time, sent, positions)
-        got = inbox.received
-        held = self._held
-        np.copyto(held, inbox.state, where=got[:, :, None])
-        held[np.arange(n), np.arange(n)] = sent  # a drone knows its own state
-        mine = held[fol]  # (F, N, 19): what each follower holds
+        got = inbox.received[fol]  # (F, N)
         f, rows = fol.size, np.arange(fol.size)
-        # weights: the graph in force, among the drones it holds a state of; the leader's
-        # error is zero by definition, so the leader enters through the total weight alone
-        others = np.arange(n) != lead
-        w = self.network.adjacency[fol]
-        w[:, others] *= got[fol][:, others]
-        w[rows, fol] = 0.0
-        d = w.sum(axis=1)
-        w[:, lead] = 0.0
-        # the neighbours' errors mid-step and at the step's end, predicted by their ages
-        # but at most one period ahead (farther, the extrapolation destabilises the loop)
-        age = time - mine[..., 0]
-        mid = _predict(mine, np.minimum(age - 0.5 * dt, dt))[..., 1:16].reshape(f, n, 5, 3)
-        end = _predict(mine, np.minimum(age, dt))[..., 1:16].reshape(f, n, 5, 3)
+        # the leader's newest message each follower holds (kept when the leader is gone)
+        fresh = got[:, lead]
+        if fresh.any():
+            self._lead[fresh] = inbox.state[fol[fresh], lead]
+        # weights: the graph in force; the leader's error is zero by definition, so the
+        # leader enters through the total weight alone
+        adj = self.network.adjacency[fol]  # (F, N), a fresh array
+        adj[rows, fol] = 0.0
+        d = adj.sum(axis=1)
+        adj[:, lead] = 0.0
+        fi, j = np.nonzero(adj)  # the (follower, neighbour) pairs
+        if fi.size:
+            w = adj[fi, j]
+            # what it holds of each neighbour (the start's state before a first message),
+            # predicted by its age mid-step and at the end, at most one period ahead
+            held = np.where(got[fi, j][:, None], inbox.state[fol[fi], j], self._start[j])
+            age = time - held[:, 0]
+            both = _predict(
+                np.concatenate([held, held]),
+                np.minimum(np.concatenate([age - 0.5 * dt, age]), dt),
+            )[:, 1:16].reshape(2, fi.size, 5, 3)
+            mid, end = both[0], both[1]
+            b, g = self.gains.beta, self.gains.gamma
+            q = np.empty((fi.size, 8))  # per pair, weighted: the terms each law sums
+            q[:, 0:2] = np.einsum("k,pkc->pc", b, mid[:, :4, :2])  # held snap input
+            q[:, 2] = mid[:, 0, 2] * g[0] + mid[:, 1, 2] * g[1]  # held vertical input
+            q[:, 3:5] = np.einsum("k,pkc->pc", b, end[:, :4, :2])  # snap input at the end
+            q[:, 5:8] = end[:, 0:3, 2] * g[0] + end[:, 1:4, 2] * g[1]  # u, u', u''
+            q *= w[:, None]
+            sums = np.zeros((f, 8))
+            np.add.at(sums, fi, q)
+        else:
+            sums = np.zeros((f, 8))
         b, g = self.gains.beta, self.gains.gamma
-        w_h = np.einsum("fn,k,fnkc->fc", w, b, mid[:, :, :4, :2])  # (F, 2) held snap input
-        u_v = np.einsum("fn,k,fnk->f", w, g, mid[:, :, :2, 2])  # (F,) held vertical input
         phi_h, gam_h, phi_v, gam_v = self._transition(d, float(dt))
         err = self._err
-        err[:, :4, :2] = np.matmul(phi_h, err[:, :4, :2]) + gam_h[:, :, None] * w_h[:, None, :]
-        err[:, :2, 2] = np.einsum("fij,fj->fi", phi_v, err[:, :2, 2]) + gam_v * u_v[:, None]
+        err[:, :4, :2] = np.matmul(phi_h, err[:, :4, :2]) + gam_h[:, :, None] * sums[:, None, 0:2]
+        err[:, :2, 2] = np.einsum("fij,fj->fi", phi_v, err[:, :2, 2]) + gam_v * sums[:, 2:3]
         # the law's outputs at the step's end: horizontal snap, vertical acceleration to snap
-        w_end = np.einsum("fn,k,fnkc->fc", w, b, end[:, :, :4, :2])
-        err[:, 4, :2] = -d[:, None] * np.einsum("k,fkc->fc", b, err[:, :4, :2]) + w_end
+        err[:, 4, :2] = -d[:, None] * np.einsum("k,fkc->fc", b, err[:, :4, :2]) + sums[:, 3:5]
         for k in (2, 3, 4):  # xi_z^(k) = -d (g0 xi_z^(k-2) + g1 xi_z^(k-1)) + u^(k-2)
-            u_k = np.einsum("fn,k,fnk->f", w, g, end[:, :, k - 2 : k, 2])
-            err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + u_k
+            err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + sums[:, 3 + k]
         # each follower's slot from the leader's state as it predicts it now
-        lm = _dead_reckon(mine[:, lead], time - mine[:, lead, 0])  # (F, 19)
-        offs = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
+        lm = _dead_reckon(self._lead, time - self._lead[:, 0])  # (F, 19)
+        yaws = lm[:, 16:19]
+        if (yaws == yaws[0]).all():  # one heading for all: the central slots' own call
+            y = yaws[0]
+            one = _rotating_offset(
+                self.formation, np.asarray(y[0]), np.asarray(y[1]), np.asarray(y[2])
+            )
+            offs = tuple(o[fol] for o in one)
+        else:
+            every = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
+            offs = tuple(o[rows, fol] for o in every)
         out = []
         for k, o in enumerate(offs):
-            full = np.broadcast_to(sent[lead, 1 + 3 * k : 4 + 3 * k], (n, 3)).copy()
-            full[fol] = lm[:, 1 + 3 * k : 4 + 3 * k] + o[rows, fol] + err[:, k]
+            full = np.empty((n, 3))
+            full[lead] = sent[lead, 1 + 3 * k : 4 + 3 * k]
+            full[fol] = lm[:, 1 + 3 * k : 4 + 3 * k] + o + err[:, k]
             out.append(full)
         self._jerk = out[3]
         self._time = time
