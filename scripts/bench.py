@@ -179,8 +179,8 @@ def _physics_only(sim: Any, ticks: int, *, contacts: bool = True) -> float:
         sim.reset()
         af = sim.airframe
         sim.rotor_speed = np.full((sim.n, 4), af.hover_rotor_speed)
-        sim._u1 = np.full(sim.n, af.weight)
-        sim._torque = np.zeros((sim.n, 3))
+        sim._applied = np.zeros((sim.n, 4))
+        sim._applied[:, 0] = af.weight
         sim._physics()  # warm
         t0 = CLOCK()
         for _ in range(ticks):
@@ -236,8 +236,9 @@ def bench_size(
 ) -> list[dict[str, Any]]:
     """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead.
 
-    One row per entry of ``paths``: the compiled kernels on (True), the NumPy reference
-    (False) or as the environment says (None), their repeats interleaved on one model.
+    One row per entry of ``paths``: the compiled mixer and consensus on (True), their NumPy
+    references (False) or as the environment says (None), their repeats interleaved on one
+    model (the potential field is compiled in every row).
     """
     from mjswarm import kernels
     from mjswarm.sim.simulation import Simulation
@@ -500,8 +501,9 @@ def main() -> int:
         "--compiled",
         choices=("auto", "on", "off", "both"),
         default="auto",
-        help="the compiled kernels (mjswarm.kernels): as MJSWARM_COMPILED says (auto), on, "
-        "off (the NumPy reference), or both side by side (rows marked c and r)",
+        help="the compiled mixer and consensus (mjswarm.kernels): as MJSWARM_COMPILED says "
+        "(auto), on, off (their NumPy references), or both side by side (rows marked c and r); "
+        "the potential field is compiled in every row",
     )
     parser.add_argument("--no-video", action="store_true", help="skip the video benchmark")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory runs")

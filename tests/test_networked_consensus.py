@@ -183,10 +183,12 @@ def test_mission_network_section_is_read_and_checked(tmp_path: Path, capsys) -> 
 
 
 def test_sweep_runs_take_the_network_overrides(tiny_yaml: Path) -> None:
+    from mjswarm.experiments.overrides import Overrides
     from mjswarm.experiments.sweep import RunSpec, run_batch, run_one
 
-    plain = run_one(RunSpec(scene=str(tiny_yaml), perturb=0.3), 0)
-    spec = RunSpec(scene=str(tiny_yaml), perturb=0.3, delay=50.0, loss=0.1)
+    plain = run_one(RunSpec(scene=str(tiny_yaml), overrides=Overrides(perturb=0.3)), 0)
+    lossy_overrides = Overrides(perturb=0.3, delay=50.0, loss=0.1)
+    spec = RunSpec(scene=str(tiny_yaml), overrides=lossy_overrides)
     lossy = run_one(spec, 0)
     assert plain.ok and lossy.ok
     assert lossy.min_inter_agent_distance != plain.min_inter_agent_distance

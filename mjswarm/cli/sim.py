@@ -13,6 +13,12 @@ records at exactly that one, so a refusal's list of valid rates can be typed as 
 for a file. A run too long to record in memory is
 refused before it starts.
 
+``--rerun REC`` flies a recording (schema 3) again from the file alone: the mission embedded in
+its ``scene_xml`` (every override of the first run written in), its seed, duration and
+recording interval; the arrays it records are the first run's, bit for bit. SCENE and the
+options that change the flight (:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are
+any run's.
+
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
 control tick. ``--out`` is then saved with the samples recorded so far and marked
 ``"truncated": true`` in its meta; each video is closed and kept, a valid, shorter file up to the
@@ -35,8 +41,13 @@ from pathlib import Path
 from typing import Any
 
 from mjswarm.cli import logs
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, seed
-from mjswarm.cli.options import add_override_options, add_video_options
+from mjswarm.cli.argtypes import positive_float, seed
+from mjswarm.cli.options import (
+    add_override_options,
+    add_video_options,
+    override_fields,
+    overrides_from_args,
+)
 from mjswarm.cli.outputs import (
     JSON_SUFFIXES,
     RECORDING_SUFFIXES,
@@ -63,7 +74,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "examples: mjswarm sim scenes/hexagon_dynamic.xml --video out.mp4; "
         "mjswarm sim scenes/square_static.yaml --out run.npz --metrics m.json --assert-success"
     )
-    parser.add_argument("scene", help="scene .xml (from mjswarm build) or mission .yaml")
+    parser.add_argument(
+        "scene",
+        nargs="?",
+        help="scene .xml (from mjswarm build), mission .yaml or a shipped name (mjswarm scenes)",
+    )
+    parser.add_argument(
+        "--rerun",
+        metavar="REC",
+        help="fly the recording REC (.npz, schema 3) again as it was flown, from the file "
+        "alone: its mission, seed, overrides, duration and recording rate (no SCENE, and "
+        "none of the options that change the flight)",
+    )
     add_video_options(
         parser,
         video_help="render a video to F (.mp4, .mkv or .mov); several --camera: F_CAMERA.mp4 each",
@@ -82,39 +104,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=seed, metavar="N", help="random seed (default: mission's)")
     add_override_options(parser)
     parser.add_argument(
-        "--physics",
-        choices=("ideal", "realistic"),
-        metavar="PRESET",
-        help="override the mission's physics.preset: ideal (the paper's rigid body) or "
-        "realistic (motor lag, drag, ground effect, downwash, Dryden turbulence of 1 m/s; "
-        "see docs/physics.md)",
-    )
-    parser.add_argument(
-        "--turbulence",
-        type=nonnegative_float,
-        metavar="SIGMA",
-        help="Dryden turbulence of this intensity [m/s] on every axis, over the mission's "
-        "physics.wind.turbulence.sigma and the preset's (1 in realistic); 0: calm air. The "
-        "wind acts through the realistic preset's aerodynamics: refused in ideal physics",
-    )
-    parser.add_argument(
-        "--safety",
-        choices=("on", "off"),
-        help="turn the safety filter on or off (default: the mission's safety.enabled, else "
-        "on for the guided planner only; see docs/safety.md)",
-    )
-    parser.add_argument(
         "--record-hz",
         type=positive_float,
         metavar="HZ",
         help="recording rate; the control rate must be a whole multiple of it "
         "(default: the control rate)",
-    )
-    parser.add_argument(
-        "--perturb",
-        type=nonnegative_float,
-        metavar="M",
-        help="move drone and obstacle starts by up to M metres (random, from --seed)",
     )
     parser.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
@@ -162,6 +156,32 @@ def _check_fps(fps: int, dt_control: float, given: bool) -> None:
             f"{what}: above the control rate ({control_hz:g} Hz); frames are taken at control "
             "ticks, so at most one per tick"
         )
+
+
+#: the options beside the overrides (:func:`~mjswarm.cli.options.override_fields`) that
+#: change how a run is flown: a rerun takes them from its recording
+FLIGHT_OPTIONS = ("scene", "seed", "duration", "record_hz")
+
+
+def _rerun(args: argparse.Namespace) -> Any:
+    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun`; no flight option."""
+    flight = [*FLIGHT_OPTIONS, *(name for name, _ in override_fields())]
+    given = [k for k in flight if getattr(args, k, None) is not None]
+    if given:
+        name = given[0] if given[0] == "scene" else "--" + given[0].replace("_", "-")
+        what = "SCENE" if name == "scene" else name
+        raise ConfigError(
+            f"--rerun flies the recording as it was flown: {what} cannot be given with it"
+        )
+    from mjswarm.io.record import load_recording, rerun_scene
+
+    return rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+
+
+def _command_line(args: argparse.Namespace) -> list[str] | None:
+    """``mjswarm`` and the arguments it was given (None where not run from the command line)."""
+    argv = getattr(args, "argv", None)
+    return None if argv is None else ["mjswarm", *argv]
 
 
 # ------------------------------------------------------------------- hooks
@@ -277,27 +297,22 @@ def run(args: argparse.Namespace) -> int:
         select_gl_backend()  # before MuJoCo is imported
     logs.route_mujoco_warnings()
 
-    from mjswarm.experiments.runs import prepare
     from mjswarm.sim.simulation import Simulation
 
-    scene = prepare(
-        args.scene,
-        seed=args.seed,
-        perturb=args.perturb or 0.0,
-        controller=args.controller,
-        planner=args.planner,
-        apf=args.apf,
-        physics=args.physics,
-        turbulence=args.turbulence,
-        safety=None if args.safety is None else args.safety == "on",
-        delay=args.delay,
-        loss=args.loss,
-        comm_range=args.comm_range,
-    )
+    if args.rerun is not None:
+        again = _rerun(args)
+        scene, duration, every = again.scene, again.duration, again.every
+        sim = Simulation(scene, seed=again.seed)
+    else:
+        if args.scene is None:
+            raise ConfigError("a SCENE to fly, or --rerun REC")
+        from mjswarm.experiments.runs import prepare
+
+        scene = prepare(args.scene, overrides=overrides_from_args(args))
+        duration = args.duration or scene.mission.timing.duration
+        sim = Simulation(scene)
+        every = record_interval(args.record_hz, sim.dt_control)
     mission = scene.mission
-    duration = args.duration or mission.timing.duration
-    sim = Simulation(scene)
-    every = record_interval(args.record_hz, sim.dt_control)
 
     render = mission.render
     cameras = list(args.camera or [render.camera])
@@ -324,7 +339,9 @@ def run(args: argparse.Namespace) -> int:
         from mjswarm.io.record import Recorder
 
         # a run too long to record in memory is refused here, before anything runs
-        recorder = Recorder.for_scene(scene, every=every, duration=duration)
+        recorder = Recorder.for_scene(
+            scene, every=every, duration=duration, command=_command_line(args)
+        )
 
     with contextlib.ExitStack() as stack:
         from mjswarm.io.atomic import atomic_path

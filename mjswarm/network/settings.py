@@ -50,6 +50,7 @@ __all__ = [
     "GraphSettings",
     "NetworkSettings",
     "SwitchingSettings",
+    "changed_models",
     "network_settings",
     "with_overrides",
 ]
@@ -360,3 +361,15 @@ def with_overrides(
     if comm_range is not None:
         changes["range"] = DiskRange(radius=check_number(comm_range, "--comm-range", positive=True))
     return dataclasses.replace(settings, **changes) if changes else settings
+
+
+def changed_models(now: NetworkSettings, was: NetworkSettings) -> dict[str, Any]:
+    """The link models (``delay``, ``loss``, ``range``) of ``now`` that differ from ``was``,
+    as a mission's ``network:`` section writes them (``{type: NAME, ...settings}``)."""
+    out: dict[str, Any] = {}
+    for key, registry in (("delay", DELAYS), ("loss", LOSSES), ("range", RANGES)):
+        model = getattr(now, key)
+        if model != getattr(was, key):
+            name = next(k for k in registry.names() if registry.get(k) is type(model))
+            out[key] = {"type": name, **dataclasses.asdict(model)}
+    return out

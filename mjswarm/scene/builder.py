@@ -47,9 +47,10 @@ import math
 import re
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import mujoco
@@ -58,6 +59,7 @@ import numpy as np
 from mjswarm import __version__
 from mjswarm.errors import ConfigError, SceneError
 from mjswarm.rotations import euler_to_quat, quat_to_mat
+from mjswarm.scene.catalog import scene_path
 from mjswarm.scene.mission import Mission, Obstacle, load_mission, mission_from_json
 from mjswarm.vehicle.airframe import AirframeSource
 
@@ -255,12 +257,20 @@ class Scene:
         mission: its validated mission.
         xml: the scene's MJCF text (a recording stores it so the run replays alone).
         source: where it came from (a file path, or ``"<mission NAME>"``).
+        overrides: what :func:`~mjswarm.experiments.runs.prepare` set over the file's own
+            mission, as given (a recording's ``meta["overrides"]``); the mission and
+            ``xml`` already fly them.
+        from_xml: the model was compiled from ``xml`` (a scene file), not built from the
+            mission (MuJoCo writes MJCF numbers to 6 digits: the two agree to that, and a
+            run flies again bit for bit only on the same one).
     """
 
     model: mujoco.MjModel
     mission: Mission
     xml: str
     source: str = ""
+    overrides: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    from_xml: bool = False
 
     @property
     def n(self) -> int:
@@ -395,11 +405,15 @@ def _repeat_drone(xml: str, names: tuple[str, ...], frames: list[str]) -> str | 
 def load_scene(path: str | Path) -> Scene:
     """A scene ``.xml`` (with its embedded mission) or a mission ``.yaml``, compiled.
 
+    Args:
+        path: the file, or the name of a shipped mission (``"hexagon_dynamic"``: its scene
+            ``.xml``, see :mod:`mjswarm.scene.catalog`); an existing path wins.
+
     Raises:
-        SceneError, ConfigError: the file is missing, unreadable or invalid (the
-            message names the file and the problem).
+        SceneError, ConfigError: the file is missing, unreadable or invalid, or the name is
+            no shipped mission (the message names the file and the problem).
     """
-    p = Path(path)
+    p = scene_path(path)
     if not p.exists():
         raise SceneError(f"{p}: no such file")
     if p.is_dir():
@@ -421,7 +435,7 @@ def load_scene(path: str | Path) -> Scene:
         _check_starts(mission, _model_collision_radius(model, mission))
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
-    return Scene(model=model, mission=mission, xml=xml, source=str(p))
+    return Scene(model=model, mission=mission, xml=xml, source=str(p), from_xml=True)
 
 
 def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
@@ -1117,9 +1131,9 @@ def _check_rebuild(model: mujoco.MjModel, mission: Mission, origin: str) -> None
     gravity compensation; joints' type, body, pos, axis, range, stiffness and their
     dofs' damping, armature and friction loss; geoms' type, body, size, pos, quat (for
     a mesh geom: its points in the body's frame instead), contact filter, condim,
-    margin, gap, friction, solref, solimp, solmix and priority; sites' body, pos and
-    quat; the custom numerics; every physics option; and the number of actuators,
-    tendons, equality constraints, contact pairs and exclusions. Colours, materials,
+    margin, gap, friction, solref, solimp, solmix (where MuJoCo has it) and priority;
+    sites' body, pos and quat; the custom numerics; every physics option; and the number of
+    actuators, tendons, equality constraints, contact pairs and exclusions. Colours, materials,
     textures, lights, cameras, the visual options and geoms that collide with nothing
     (the drawings) are not compared.
     """
@@ -1278,7 +1292,12 @@ _FIELDS: dict[str, list[tuple[str, _Getter, str]]] = {
         ("friction", lambda m, i: m.geom_friction[i], "num"),
         ("solref", lambda m, i: m.geom_solref[i], "num"),
         ("solimp", lambda m, i: m.geom_solimp[i], "num"),
-        ("solmix", lambda m, i: m.geom_solmix[i], "num"),
+        # MuJoCo 4.2 has no solmix (contacts mix by priority alone): compared where it exists
+        *(
+            [("solmix", lambda m, i: m.geom_solmix[i], "num")]
+            if hasattr(mujoco.MjModel, "geom_solmix")
+            else []
+        ),
         ("priority", lambda m, i: m.geom_priority[i], "exact"),
     ],
     "body": [
