@@ -9,7 +9,11 @@ command line (``--planner``) can choose:
   inter-agent repulsion): the counterfactual run for any world;
 - ``guided``: a global guide around the obstacles as they are, a formation that
   shrinks or files into a line where it does not fit, deadlock handling, and the
-  paper's field on each reference (:mod:`mjswarm.planning.guided`).
+  paper's field on each reference (:mod:`mjswarm.planning.guided`);
+- ``orca``: 3-D optimal reciprocal collision avoidance towards the formation's slots
+  (:mod:`mjswarm.planning.orca`), a baseline;
+- ``flocking``: Olfati-Saber's flocking to the leader's goal
+  (:mod:`mjswarm.planning.flocking`), a baseline.
 
 Add one with ``PLANNERS.register("mine", PlannerType(build_mine))`` where
 ``build_mine(mission, airframe, dt_control)`` returns a
@@ -29,6 +33,7 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.planning.base import MissionInputs, Planner
+from mjswarm.planning.baseline_settings import FlockingSettings, OrcaSettings
 from mjswarm.planning.settings import GuidedSettings
 from mjswarm.registry import Registry
 
@@ -94,15 +99,20 @@ def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     return MissionPlanner(off, airframe=airframe, dt=dt)
 
 
-def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
-    from mjswarm.planning.guided import GuidedPlanner
-
+def _ideal_network_only(mission: MissionInputs, planner: str) -> None:
+    """Refuse a network that is not ideal for a planner that does not read it yet."""
     network = getattr(mission, "network", None)
     if network is not None and not network.ideal:
         raise ConfigError(
-            "network: the guided planner does not read the network yet (paper and none do); "
-            "fly it with the ideal network (no network section, or --delay 0 --loss 0)"
+            f"network: the {planner} planner does not read the network yet (paper and none "
+            "do); fly it with the ideal network (no network section, or --delay 0 --loss 0)"
         )
+
+
+def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.guided import GuidedPlanner
+
+    _ideal_network_only(mission, "guided")
     settings = mission.planner_settings.get("guided") or GuidedSettings()
     safety = getattr(mission, "safety", None)
     margin = float(safety.margin) if safety is not None and safety.active("guided") else None
@@ -118,7 +128,25 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     )
 
 
+def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.orca import OrcaPlanner
+
+    _ideal_network_only(mission, "orca")
+    settings = mission.planner_settings.get("orca") or OrcaSettings()
+    return OrcaPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
+
+
+def _flocking(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
+    from mjswarm.planning.flocking import FlockingPlanner
+
+    _ideal_network_only(mission, "flocking")
+    settings = mission.planner_settings.get("flocking") or FlockingSettings()
+    return FlockingPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
+
+
 PLANNERS: Registry[PlannerType] = Registry("planner")
 PLANNERS.register("paper", PlannerType(_paper))
 PLANNERS.register("none", PlannerType(_none))
 PLANNERS.register("guided", PlannerType(_guided, GuidedSettings))
+PLANNERS.register("orca", PlannerType(_orca, OrcaSettings))
+PLANNERS.register("flocking", PlannerType(_flocking, FlockingSettings))
