@@ -113,6 +113,8 @@ CASES: dict[str, Case] = {
     "network_unknown_loss": Case(SIM, "network.loss.type", _set("network", loss={"type": "x"})),
     "loss_above_one": Case((*TINY, "--loss", "1.5"), "--loss"),
     "negative_delay": Case((*TINY, "--delay", "-5"), "--delay"),
+    "network_on_orca": Case((*TINY, "--planner", "orca", "--delay", "50"), "orca planner"),
+    "network_on_guided": Case((*TINY, "--planner", "guided", "--loss", "0.1"), "guided planner"),
     "negative_duration": Case((*TINY, "--duration", "-1"), "--duration"),
     "nan_duration": Case((*TINY, "--duration", "nan"), "--duration"),
     "odd_width": Case(
