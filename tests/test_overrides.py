@@ -17,13 +17,15 @@ from mjswarm.cli.options import overrides_from_args
 from mjswarm.errors import ConfigError
 from mjswarm.experiments.overrides import Overrides, world_from_text
 from mjswarm.experiments.runs import prepare
+from mjswarm.network.links import BernoulliLoss, DiskRange
 from mjswarm.scene.builder import load_scene
 
 #: one non-default value of every override on the command line
 ARGV = (
     "--controller", "mpc", "--planner", "none", "--apf", "classic", "--physics", "realistic",
     "--turbulence", "0.5", "--safety", "on", "--airframe", "cf2",
-    "--world", "spheres:count=3,seed=4,radius=0.5:0.75", "--perturb", "0.25",
+    "--world", "spheres:count=3,seed=4,radius=0.5:0.75", "--delay", "50", "--loss", "0.1",
+    "--comm-range", "30", "--perturb", "0.25",
 )  # fmt: skip
 
 
@@ -43,7 +45,7 @@ def _options(parser: argparse.ArgumentParser) -> dict[str, tuple[Any, ...]]:
 
 def test_sim_and_sweep_take_the_same_overrides() -> None:
     fields = [f.name for f in dataclasses.fields(Overrides) if f.metadata["option"].cli]
-    wanted = {"--" + name for name in fields}
+    wanted = {"--" + name.replace("_", "-") for name in fields}
     assert {"--physics", "--safety", "--turbulence", "--world", "--airframe"} <= wanted
     sim, sweep = _options(_subparser("sim")), _options(_subparser("sweep"))
     assert wanted <= sim.keys() and wanted <= sweep.keys()
@@ -70,6 +72,10 @@ def test_each_override_reaches_the_flown_mission(tiny_yaml: Path) -> None:
     assert m.safety.enabled is True
     assert m.drones.airframe == "cf2" and plain.drones.airframe == "paper"
     assert m.seed == 7
+    assert (m.network.delay.mean, m.network.loss, m.network.range) == (
+        0.05, BernoulliLoss(probability=0.1), DiskRange(radius=30.0)
+    )  # fmt: skip
+    assert plain.network.ideal
     # the world's spheres, written out among the obstacles by the perturbation
     assert m.world is None and "world" not in m.source
     own = len(plain.obstacles)

@@ -16,7 +16,7 @@ import argparse
 import dataclasses
 from typing import TYPE_CHECKING, Any
 
-from mjswarm.cli.argtypes import nonnegative_float, positive_int, seed
+from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int, probability, seed
 
 if TYPE_CHECKING:
     from mjswarm.experiments.overrides import Option, Overrides
@@ -80,6 +80,8 @@ _KINDS: dict[str, dict[str, Any]] = {
     "name": {},
     "text": {},
     "number>=0": {"type": nonnegative_float},
+    "number>0": {"type": positive_float},
+    "probability": {"type": probability},
     "seed": {"type": seed},
     "on/off": {"choices": ("on", "off")},
 }

@@ -32,7 +32,8 @@ class Option:
     Attributes:
         help: the option's help text.
         metavar: its value's placeholder.
-        kind: how the text is read: ``"name"`` (one of ``choices``), ``"number>=0"``, ``"seed"``,
+        kind: how the text is read: ``"name"`` (one of ``choices``), ``"number>=0"``,
+            ``"number>0"``, ``"probability"`` (0 to 1), ``"seed"``,
             ``"on/off"`` (a boolean) or ``"text"`` (read by the field itself).
         choices: the valid names, asked for when the parser is built (so that a name
             registered before then is valid).
@@ -183,6 +184,31 @@ class Overrides:
             choices=_families,
         ),
     )
+    delay: float | None = field(
+        default=None,
+        metadata=option(
+            "every link's delay [ms], constant, over the mission's network (0 with --loss 0: "
+            "the ideal network; see docs/network.md)",
+            metavar="MS",
+            kind="number>=0",
+        ),
+    )
+    loss: float | None = field(
+        default=None,
+        metadata=option(
+            "each message lost independently with probability P (0-1), over the mission's network",
+            metavar="P",
+            kind="probability",
+        ),
+    )
+    comm_range: float | None = field(
+        default=None,
+        metadata=option(
+            "radio range [m]: no message farther, over the mission's network",
+            metavar="M",
+            kind="number>0",
+        ),
+    )
     perturb: float = field(
         default=0.0,
         metadata=option(
@@ -208,7 +234,7 @@ class Overrides:
                     f"world: expected a mapping or FAMILY:KEY=VALUE,..., got {self.world!r}"
                 )
             object.__setattr__(self, "world", dict(self.world))
-        for name in ("perturb", "turbulence"):
+        for name in ("perturb", "turbulence", "delay"):
             value = getattr(self, name)
             if value is not None and not (
                 isinstance(value, (int, float)) and not isinstance(value, bool)
@@ -219,6 +245,14 @@ class Overrides:
             isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0
         ):
             raise ConfigError(f"seed: expected a whole number >= 0, got {self.seed!r}")
+        for name, low, high in (("loss", 0.0, 1.0), ("comm_range", 0.0, math.inf)):
+            value = getattr(self, name)
+            if value is not None and not (
+                isinstance(value, (int, float)) and not isinstance(value, bool)
+                and (low <= value <= high if name == "loss" else low < value < high)
+            ):  # fmt: skip
+                want = "a probability from 0 to 1" if name == "loss" else "a finite number > 0"
+                raise ConfigError(f"{name}: expected {want}, got {value!r}")
         if self.safety is not None and not isinstance(self.safety, bool):
             raise ConfigError(f"safety: expected true or false, got {self.safety!r}")
 
@@ -330,6 +364,12 @@ def apply_overrides(scene: Any, overrides: Overrides) -> Any:
         mission = with_physics(mission, ov.physics, turbulence=ov.turbulence)
     if ov.safety is not None:
         changes["safety"] = dataclasses.replace(mission.safety, enabled=bool(ov.safety))
+    if ov.delay is not None or ov.loss is not None or ov.comm_range is not None:
+        from mjswarm.network.settings import with_overrides
+
+        changes["network"] = with_overrides(
+            mission.network, delay_ms=ov.delay, loss=ov.loss, comm_range=ov.comm_range
+        )
     from mjswarm.experiments.runs import flown_scene
 
     return flown_scene(scene, dataclasses.replace(mission, **changes), overrides=ov.given())

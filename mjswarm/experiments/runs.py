@@ -38,6 +38,9 @@ def prepare(
     physics: str | None = None,
     safety: bool | None = None,
     turbulence: float | None = None,
+    delay: float | None = None,
+    loss: float | None = None,
+    comm_range: float | None = None,
     overrides: Overrides | None = None,
 ) -> Scene:
     """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
@@ -60,6 +63,9 @@ def prepare(
             wind kept; 0: calm air).
         safety: True or False to turn the safety filter on or off (``safety.enabled``;
             None: the mission's).
+        delay, loss, comm_range: over the mission's ``network``: every link's delay [ms]
+            (constant), independent loss probability (0-1), disk range [m]
+            (:func:`mjswarm.network.settings.with_overrides`).
         overrides: all of them, and ``world`` and ``airframe``.
 
     Raises:
@@ -75,6 +81,9 @@ def prepare(
         physics=physics,
         safety=safety,
         turbulence=turbulence,
+        delay=delay,
+        loss=loss,
+        comm_range=comm_range,
     )
     return apply_overrides(load_scene(scene), ov)
 
@@ -145,6 +154,14 @@ def flown_scene(
                 **(section if isinstance(section, dict) else {}),
                 "type": getattr(mission, field),
             }
+    if mission.network != parsed.network:
+        from mjswarm.network.settings import changed_models
+
+        section = source.get("network")
+        source["network"] = {
+            **(section if isinstance(section, dict) else {}),
+            **changed_models(mission.network, parsed.network),
+        }
     for field, key in _SECTIONS.items():
         now, was = getattr(mission, field), getattr(parsed, field)
         if now == was:

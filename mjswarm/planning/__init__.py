@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from mjswarm.errors import ConfigError
 from mjswarm.planning.base import MissionInputs, Planner
 from mjswarm.planning.baseline_settings import FlockingSettings, OrcaSettings
 from mjswarm.planning.settings import GuidedSettings
@@ -59,6 +60,7 @@ class PlannerType:
 
 def paper_settings(mission: MissionInputs) -> PaperSettings:
     """The paper planner's settings from a mission (its formation, leader and ``apf``)."""
+    from mjswarm.network import NetworkSettings
     from mjswarm.planning.paths import LEADER_PATHS, PathContext
     from mjswarm.planning.planner import PaperSettings
 
@@ -78,6 +80,8 @@ def paper_settings(mission: MissionInputs) -> PaperSettings:
         path=LEADER_PATHS.get(spec.path).build(spec.settings, context),
         leader_speed=float(spec.speed),
         yaw=spec.yaw,
+        network=getattr(mission, "network", None) or NetworkSettings(),
+        seed=int(getattr(mission, "seed", 0)),
     )
 
 
@@ -95,9 +99,20 @@ def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     return MissionPlanner(off, airframe=airframe, dt=dt)
 
 
+def _ideal_network_only(mission: MissionInputs, planner: str) -> None:
+    """Refuse a network that is not ideal for a planner that does not read it yet."""
+    network = getattr(mission, "network", None)
+    if network is not None and not network.ideal:
+        raise ConfigError(
+            f"network: the {planner} planner does not read the network yet (paper and none "
+            "do); fly it with the ideal network (no network section, or --delay 0 --loss 0)"
+        )
+
+
 def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.guided import GuidedPlanner
 
+    _ideal_network_only(mission, "guided")
     settings = mission.planner_settings.get("guided") or GuidedSettings()
     safety = getattr(mission, "safety", None)
     margin = float(safety.margin) if safety is not None and safety.active("guided") else None
@@ -116,6 +131,7 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
 def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.orca import OrcaPlanner
 
+    _ideal_network_only(mission, "orca")
     settings = mission.planner_settings.get("orca") or OrcaSettings()
     return OrcaPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
 
@@ -123,6 +139,7 @@ def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
 def _flocking(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.flocking import FlockingPlanner
 
+    _ideal_network_only(mission, "flocking")
     settings = mission.planner_settings.get("flocking") or FlockingSettings()
     return FlockingPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
 

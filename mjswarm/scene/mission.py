@@ -36,6 +36,7 @@ import yaml
 
 from mjswarm.control import CONTROLLERS
 from mjswarm.errors import ConfigError
+from mjswarm.network.settings import NetworkSettings, network_settings
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.consensus import ConsensusGains
@@ -368,6 +369,8 @@ class Mission:
         safety: the safety filter's settings (``safety``; on by default for ``guided``).
         physics: motors, aerodynamics and wind (``physics.preset``, ``physics.motors``,
             ``physics.aero``, ``physics.wind``; see :mod:`mjswarm.vehicle.physics`).
+        network: the network between the drones (``network``; default: the ideal one; see
+            docs/network.md).
         world: the ``world:`` section, its obstacles the last of ``obstacles`` (None: none).
     """
 
@@ -395,6 +398,7 @@ class Mission:
     crash: CrashSettings = CrashSettings()
     physics: PhysicsSettings = PhysicsSettings()
     safety: SafetySettings = SafetySettings()
+    network: NetworkSettings = NetworkSettings()
     world: World | None = None
 
     def to_json(self) -> str:
@@ -506,6 +510,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         SafetySettings, _with_defaults(root.raw("safety", None), _swarm_safety_defaults(drones)),
         "safety",
     )  # fmt: skip
+    network = network_settings(root.raw("network", None), "network")
     root.done()
     return Mission(
         name=name,
@@ -530,6 +535,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
         crash=crash,
         physics=physics_settings,
         safety=safety,
+        network=network,
         world=world,
     )
 

@@ -1,0 +1,334 @@
+"""The paper's consensus laws (eqs. 22-23) run by each follower from what it received.
+
+:class:`~mjswarm.planning.consensus.ConsensusPlanner` computes every follower's reference
+centrally, from the exact state of all of them.  :class:`NetworkedConsensus` runs one copy of
+the same law per follower, fed only by the messages that follower holds
+(:class:`~mjswarm.network.Network`):
+
+- the leader broadcasts its reference state (position, velocity, acceleration, jerk, yaw,
+  yaw rate, yaw acceleration) at the new time;
+- each follower broadcasts its slot error xi = reference - slot and its first four
+  derivatives, as of its last step;
+- a follower predicts the leader's last message to now by its age (a Taylor polynomial
+  of the derivatives it carries, up to :data:`LEADER_HORIZON`, at constant velocity
+  beyond), and each neighbour's error by its age but at most one control period ahead (a
+  longer extrapolation of stale errors destabilises the loop); it steps its own error over
+  ``dt`` by its own law, the neighbours' part held at its mid-step value (exact in the
+  follower's own dynamics), and adds its slot computed from the leader's predicted state.
+
+The weights are the network's graph in force (the drones in the swarm); a follower holds,
+before its first message of a drone, the state that drone had at
+:meth:`NetworkedConsensus.reset` (the mission's start, known to all), and keeps the
+leader's last message when the leader is gone.  Cost: the neighbours' part runs over the
+graph's links only (a few per follower on the chain), O(links) per step.
+
+With the ideal network every message is of the same tick and 0 s old: the slots are the
+central ones bit for bit, so followers that start on their slots (every mission whose
+offsets are its starts, the paper's four) fly the central references exactly; followers
+that start off their slots follow the central law to O(dt^2) (the neighbours' part held
+at its mid-step value over each tick).  No MuJoCo import here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.network import Network
+from mjswarm.planning.consensus import (
+    ConsensusGains,
+    _expm_batch,
+    _vec3,
+    check_gains,
+    scalar_loops,
+)
+from mjswarm.planning.formation import Formation, _rotating_offset
+
+__all__ = ["LEADER_HORIZON", "MESSAGE_DIM", "NetworkedConsensus"]
+
+#: Numbers in one message: [content time, 3 x 5 position, velocity, acceleration, jerk,
+#: snap (the leader's state or a follower's slot error), yaw, yaw rate, yaw acceleration].
+MESSAGE_DIM = 19
+
+#: [s] how far ahead a follower extrapolates the leader's last message by its derivatives;
+#: beyond, at the velocity and yaw rate it predicted then (a long silence, a failed leader).
+LEADER_HORIZON = 0.5
+
+
+def _predict(m: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """Messages ``m`` (..., 19) carried forward by ``age`` (...,) [s] (Taylor polynomials).
+
+    Position, velocity, acceleration and jerk by their derivatives up to the snap (held);
+    yaw by its rate and acceleration.  At age 0 each value is returned unchanged.
+    """
+    a = age[..., None]
+    a2, a3, a4 = a * a / 2.0, a * a * a / 6.0, a * a * a * a / 24.0
+    p, v, acc, j, s = (m[..., 1 + 3 * k : 4 + 3 * k] for k in range(5))
+    yaw, rate, yacc = m[..., 16:17], m[..., 17:18], m[..., 18:19]
+    out = np.empty_like(m)
+    out[..., 0] = m[..., 0] + age
+    out[..., 1:4] = p + v * a + acc * a2 + j * a3 + s * a4
+    out[..., 4:7] = v + acc * a + j * a2 + s * a3
+    out[..., 7:10] = acc + j * a + s * a2
+    out[..., 10:13] = j + s * a
+    out[..., 13:16] = s
+    out[..., 16:17] = yaw + rate * a + yacc * a2
+    out[..., 17:18] = rate + yacc * a
+    out[..., 18:19] = yacc
+    return out
+
+
+def _dead_reckon(m: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """The leader's messages (F, 19) carried forward by ``age`` (F,) [s]: by
+    :func:`_predict` up to :data:`LEADER_HORIZON`, at the velocity and yaw rate then beyond
+    it (acceleration, jerk, snap and yaw acceleration zero)."""
+    out = _predict(m, np.minimum(age, LEADER_HORIZON))
+    extra = age - LEADER_HORIZON
+    late = extra > 0.0
+    if late.any():
+        out[late, 0] += extra[late]
+        out[late, 1:4] += out[late, 4:7] * extra[late, None]
+        out[late, 7:16] = 0.0
+        out[late, 16] += out[late, 17] * extra[late]
+        out[late, 18] = 0.0
+    return out
+
+
+class NetworkedConsensus:
+    """Every follower's reference from its own copy of eqs. 22-23 and its inbox.
+
+    Same calls as :class:`~mjswarm.planning.consensus.ConsensusPlanner`, with the time and
+    the drones' positions added to :meth:`step` (the network's clock and its range).
+
+    Args:
+        formation: the slots.
+        gains: the gains; default :class:`ConsensusGains` ().
+        network: the network, ``dim`` = :data:`MESSAGE_DIM`, one world; its graph gives the
+            weights (its graph at time 0 is checked by
+            :func:`~mjswarm.planning.consensus.check_gains` unless ``check`` is False).
+        check: check the gains on the network's first graph (a range graph is not checked).
+    """
+
+    def __init__(
+        self,
+        formation: Formation,
+        gains: ConsensusGains | None = None,
+        *,
+        network: Network,
+        check: bool = True,
+    ) -> None:
+        n = formation.n
+        if network.n != n or network.dim != MESSAGE_DIM or network.worlds is not None:
+            raise ConfigError(
+                f"the networked consensus needs a one-world network of {n} drones and "
+                f"{MESSAGE_DIM}-number messages; got {network.n} drones, dim {network.dim}"
+            )
+        self.formation = formation
+        self.gains = ConsensusGains() if gains is None else gains
+        self.network = network
+        graphs = network.settings.switching.graphs or (network.settings.graph,)
+        if check:
+            for g in graphs:
+                if g.type != "range":
+                    check_gains(self.gains, g.build(n, leader=formation.leader),
+                                leader=formation.leader)  # fmt: skip
+        self._fol = formation.followers
+        f = self._fol.size
+        #: each follower's [xi, xi', xi'', xi''', xi''''] (of its last step), (F, 5, 3)
+        self._err = np.zeros((f, 5, 3))
+        self._start = np.zeros((n, MESSAGE_DIM))  # every drone's message at the reset
+        self._lead = np.zeros((f, MESSAGE_DIM))  # the leader's newest message each holds
+        self._phi: dict[tuple[float, bytes], tuple[np.ndarray, ...]] = {}
+        self._jerk = np.zeros((n, 3))
+        self._time = 0.0
+
+    @property
+    def errors(self) -> np.ndarray:
+        """Each follower's reference minus its slot (as it computes the slot), (N, 3) [m]."""
+        out = np.zeros((self.formation.n, 3))
+        out[self._fol] = self._err[:, 0]
+        return out
+
+    @property
+    def jerk(self) -> np.ndarray:
+        """Reference jerk of the last :meth:`step`, shape (N, 3) [m/s^3]."""
+        return self._jerk.copy()
+
+    def reset(
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray | None = None,
+        *,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        leader_yaw: float,
+        time: float = 0.0,
+        dt: float,
+    ) -> None:
+        """Start every follower's error at its drone's state (as the central reset does).
+
+        Args:
+            positions: (N, 3) [m]; velocities: (N, 3) [m/s] or None (at rest).
+            leader_pos, leader_vel: (3,) the leader's state [m, m/s]; leader_yaw [rad].
+            time: [s] the time of the reset; dt: [s] the control period (the followers'
+                first messages are of ``time - dt``, the state their first step starts from).
+        """
+        n = self.formation.n
+        pos = np.asarray(positions, dtype=np.float64)
+        vel = np.zeros((n, 3)) if velocities is None else np.asarray(velocities, float)
+        for name, arr in (("positions", pos), ("velocities", vel)):
+            if arr.shape != (n, 3) or not np.isfinite(arr).all():
+                raise ConfigError(f"{name} must be finite, shape ({n}, 3); got {arr.shape}")
+        lead = self.formation.leader
+        lp, lv = _vec3("leader_pos", leader_pos), _vec3("leader_vel", leader_vel)
+        yaw = float(leader_yaw)
+        r, dr, ddr, dddr = _rotating_offset(self.formation, np.asarray(yaw), 0.0, 0.0)
+        fol = self._fol
+        self._err[:] = 0.0
+        self._err[:, 0] = (pos - (lp + r))[fol]
+        self._err[:, 1] = (vel - (lv + dr))[fol]
+        self._err[:, 2] = -ddr[fol]
+        self._err[:, 3] = -dddr[fol]
+        self._time = float(time)
+        held = np.zeros((n, MESSAGE_DIM))
+        held[:, 0] = self._time - dt
+        held[fol, 1:16] = self._err.reshape(-1, 15)
+        held[lead, 0] = self._time
+        held[lead, 1:4], held[lead, 4:7], held[lead, 16] = lp, lv, yaw
+        self._start = held
+        self._lead = np.tile(held[lead], (fol.size, 1))
+        self._jerk = np.zeros((n, 3))
+
+    def _transition(self, d: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
+        """Per follower, the exact step of its own law over ``dt`` with a held input.
+
+        Horizontally [xi, xi', xi'', xi''']' = A(d) x + e_4 w, xi'''' = -d sum_k beta_k
+        xi^(k) + w; vertically [z, z']' with z'' = -d (gamma0 z + gamma1 z') + u; ``d`` (F,)
+        the follower's total weight.  Returns (Phi_h (F, 4, 4), Gamma_h (F, 4), Phi_v
+        (F, 2, 2), Gamma_v (F, 2)).
+        """
+        key = (dt, d.tobytes())
+        cached = self._phi.get(key)
+        if cached is not None:
+            return cached
+        if len(self._phi) >= 64:
+            self._phi.pop(next(iter(self._phi)))
+        own_h, own_v = scalar_loops(d, self.gains)
+        a_h = np.zeros((d.size, 5, 5))  # the state and the held input
+        a_h[:, :4, :4] = own_h
+        a_h[:, 3, 4] = 1.0
+        a_v = np.zeros((d.size, 3, 3))
+        a_v[:, :2, :2] = own_v
+        a_v[:, 1, 2] = 1.0
+        e_h, e_v = _expm_batch(a_h * dt), _expm_batch(a_v * dt)
+        cached = (e_h[:, :4, :4], e_h[:, :4, 4], e_v[:, :2, :2], e_v[:, :2, 2])
+        self._phi[key] = cached
+        return cached
+
+    def step(
+        self,
+        leader_pos: np.ndarray,
+        leader_vel: np.ndarray,
+        *,
+        leader_acc: np.ndarray,
+        leader_jerk: np.ndarray,
+        leader_yaw: float,
+        leader_yaw_rate: float,
+        leader_yaw_acc: float = 0.0,
+        dt: float,
+        time: float,
+        positions: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One exchange on the network, then every follower's step; references at ``time``.
+
+        Args:
+            leader_pos, leader_vel, leader_acc, leader_jerk: (3,) the leader's reference state
+                at the new time [m, m/s, m/s^2, m/s^3] (what the leader broadcasts).
+            leader_yaw, leader_yaw_rate, leader_yaw_acc: [rad, rad/s, rad/s^2].
+            dt: [s] time since the previous step (> 0).
+            time: [s] the network's clock now.
+            positions: (N, 3) [m] the drones' positions (range and range graph).
+
+        Returns:
+            (pos, vel, acc), each (N, 3): the leader's row its own state, each follower's
+            row its reference from its own law.
+        """
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise ConfigError(f"planner time step dt must be a finite value > 0 s; got {dt}")
+        n, lead, fol = self.formation.n, self.formation.leader, self._fol
+        time = float(time)
+        sent = np.zeros((n, MESSAGE_DIM))
+        sent[:, 0] = time - dt  # the followers' errors are of their last step
+        sent[fol, 1:16] = self._err.reshape(-1, 15)
+        sent[lead, 0] = time
+        sent[lead, 1:4] = _vec3("leader_pos", leader_pos)
+        sent[lead, 4:7] = _vec3("leader_vel", leader_vel)
+        sent[lead, 7:10] = _vec3("leader_acc", leader_acc)
+        sent[lead, 10:13] = _vec3("leader_jerk", leader_jerk)
+        sent[lead, 16:] = (leader_yaw, leader_yaw_rate, leader_yaw_acc)
+        inbox = self.network.exchange(time, sent, positions)
+        got = inbox.received[fol]  # (F, N)
+        f, rows = fol.size, np.arange(fol.size)
+        # the leader's newest message each follower holds (kept when the leader is gone)
+        fresh = got[:, lead]
+        if fresh.any():
+            self._lead[fresh] = inbox.state[fol[fresh], lead]
+        # weights: the graph in force; the leader's error is zero by definition, so the
+        # leader enters through the total weight alone
+        adj = self.network.adjacency[fol]  # (F, N), a fresh array
+        adj[rows, fol] = 0.0
+        d = adj.sum(axis=1)
+        adj[:, lead] = 0.0
+        fi, j = np.nonzero(adj)  # the (follower, neighbour) pairs
+        if fi.size:
+            w = adj[fi, j]
+            # what it holds of each neighbour (the start's state before a first message),
+            # predicted by its age mid-step and at the end, at most one period ahead
+            held = np.where(got[fi, j][:, None], inbox.state[fol[fi], j], self._start[j])
+            age = time - held[:, 0]
+            both = _predict(
+                np.concatenate([held, held]),
+                np.minimum(np.concatenate([age - 0.5 * dt, age]), dt),
+            )[:, 1:16].reshape(2, fi.size, 5, 3)
+            mid, end = both[0], both[1]
+            b, g = self.gains.beta, self.gains.gamma
+            q = np.empty((fi.size, 8))  # per pair, weighted: the terms each law sums
+            q[:, 0:2] = np.einsum("k,pkc->pc", b, mid[:, :4, :2])  # held snap input
+            q[:, 2] = mid[:, 0, 2] * g[0] + mid[:, 1, 2] * g[1]  # held vertical input
+            q[:, 3:5] = np.einsum("k,pkc->pc", b, end[:, :4, :2])  # snap input at the end
+            q[:, 5:8] = end[:, 0:3, 2] * g[0] + end[:, 1:4, 2] * g[1]  # u, u', u''
+            q *= w[:, None]
+            sums = np.zeros((f, 8))
+            np.add.at(sums, fi, q)
+        else:
+            sums = np.zeros((f, 8))
+        b, g = self.gains.beta, self.gains.gamma
+        phi_h, gam_h, phi_v, gam_v = self._transition(d, float(dt))
+        err = self._err
+        err[:, :4, :2] = np.matmul(phi_h, err[:, :4, :2]) + gam_h[:, :, None] * sums[:, None, 0:2]
+        err[:, :2, 2] = np.einsum("fij,fj->fi", phi_v, err[:, :2, 2]) + gam_v * sums[:, 2:3]
+        # the law's outputs at the step's end: horizontal snap, vertical acceleration to snap
+        err[:, 4, :2] = -d[:, None] * np.einsum("k,fkc->fc", b, err[:, :4, :2]) + sums[:, 3:5]
+        for k in (2, 3, 4):  # xi_z^(k) = -d (g0 xi_z^(k-2) + g1 xi_z^(k-1)) + u^(k-2)
+            err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + sums[:, 3 + k]
+        # each follower's slot from the leader's state as it predicts it now
+        lm = _dead_reckon(self._lead, time - self._lead[:, 0])  # (F, 19)
+        yaws = lm[:, 16:19]
+        if (yaws == yaws[0]).all():  # one heading for all: the central slots' own call
+            y = yaws[0]
+            one = _rotating_offset(
+                self.formation, np.asarray(y[0]), np.asarray(y[1]), np.asarray(y[2])
+            )
+            offs = tuple(o[fol] for o in one)
+        else:
+            every = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
+            offs = tuple(o[rows, fol] for o in every)
+        out = []
+        for k, o in enumerate(offs):
+            full = np.empty((n, 3))
+            full[lead] = sent[lead, 1 + 3 * k : 4 + 3 * k]
+            full[fol] = lm[:, 1 + 3 * k : 4 + 3 * k] + o + err[:, k]
+            out.append(full)
+        self._jerk = out[3]
+        self._time = time
+        return out[0], out[1], out[2]
