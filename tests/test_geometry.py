@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from mjswarm.rotations import quat_to_mat
-from mjswarm.world.geometry import GeometryQuery
+from mjswarm.world.geometry import GeometryQuery, Proximity
 
 RP = 0.2  # probe radius [m]
 RANGE = 6.0
@@ -212,3 +212,105 @@ def test_a_mesh_matches_trimesh_closest_point() -> None:
     assert prox.obstacles.drone[order].tolist() == [0, 1, 2]
     np.testing.assert_allclose(prox.obstacles.dist[order], distance - RP, atol=1e-6)
     np.testing.assert_allclose(prox.obstacles.point_other[order], closest, atol=1e-5)
+
+
+# The drone's own shape, a flat disc: these pairs go through MuJoCo's general convex
+# narrow phase, whose depth estimate on gap-inflated shapes was wrong by up to metres.
+DISC_R, DISC_H = 0.2, 0.03  # disc radius and half thickness [m]
+RANGES = [0.5, 2.0, 5.0, 8.0, 10.0, 20.0]
+
+
+def _disc_scene(other: str, *, pos: list[float], euler_deg: list[float]) -> mujoco.MjModel:
+    """A disc ``d0`` at the origin (axis up, pitched by ``euler_deg``) and ``other`` fixed."""
+    e = " ".join(f"{v:.17g}" for v in euler_deg)
+    p = " ".join(f"{v:.17g}" for v in pos)
+    return mujoco.MjModel.from_xml_string(
+        "<mujoco><compiler angle='degree'/><worldbody>"
+        f"<body name='d0' euler='{e}'><freejoint/>"
+        f"<geom name='disc0' type='cylinder' size='{DISC_R} {DISC_H}'/></body>"
+        f"<body name='o' pos='{p}'>{other}</body>"
+        "</worldbody></mujoco>"
+    )
+
+
+def _disc_query(model: mujoco.MjModel, range_: float, *, drones: int) -> Proximity:
+    gid = lambda name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)  # noqa: E731
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    if drones == 2:
+        q = GeometryQuery(
+            model, drone_geoms=[gid("disc0"), gid("disc1")], obstacle_geoms=[], range=range_
+        )
+    else:
+        q = GeometryQuery(
+            model, drone_geoms=[gid("disc0")], obstacle_geoms=[[gid("shape")]], range=range_
+        )
+    return q.query(data)
+
+
+@pytest.mark.parametrize("range_", RANGES)
+@pytest.mark.parametrize("gap", [-0.01, 0.0005, 0.3])
+def test_two_discs_read_their_overlap_or_gap_at_any_range(range_: float, gap: float) -> None:
+    # the second disc stands upright (axis along x) beside the first's rim: its near face
+    # is at x = 0.22 - DISC_H + ..., so the surfaces are ``gap`` apart along x
+    x = DISC_R + DISC_H + gap
+    other = (
+        f"<freejoint/><geom name='disc1' type='cylinder' size='{DISC_R} {DISC_H}' euler='0 90 0'/>"
+    )
+    model = _disc_scene(other, pos=[x, 0.0, 0.0], euler_deg=[0.0, 0.0, 0.0])
+    prox = _disc_query(model, range_, drones=2)
+    pairs = prox.drones
+    assert pairs.drone.tolist() == [0] and pairs.other.tolist() == [1]
+    assert pairs.dist[0] == pytest.approx(gap, abs=1e-6)
+    np.testing.assert_allclose(pairs.direction[0], [1.0, 0.0, 0.0], atol=1e-6)
+    assert pairs.point_drone[0][0] == pytest.approx(DISC_R, abs=1e-6)
+    assert pairs.point_other[0][0] == pytest.approx(DISC_R + gap, abs=1e-6)
+
+
+@pytest.mark.parametrize("range_", RANGES)
+@pytest.mark.parametrize("gap", [-0.004, 0.3, 1.5])
+def test_a_tilted_disc_against_a_wall_reads_its_distance_at_any_range(
+    range_: float, gap: float
+) -> None:
+    # the disc pitched 25 deg about y reaches r cos + h sin along x; the wall's face is
+    # the plane x = reach + gap
+    tilt = np.radians(25.0)
+    reach = DISC_R * np.cos(tilt) + DISC_H * np.sin(tilt)
+    wall = "<geom name='shape' type='box' size='0.5 3 3'/>"
+    model = _disc_scene(wall, pos=[reach + gap + 0.5, 0.0, 0.0], euler_deg=[0.0, 25.0, 0.0])
+    prox = _disc_query(model, range_, drones=1)
+    obs = prox.obstacles
+    if gap >= range_:
+        assert len(obs) == 0
+        return
+    assert obs.drone.tolist() == [0] and obs.other.tolist() == [0]
+    assert obs.dist[0] == pytest.approx(gap, abs=1e-6)
+    np.testing.assert_allclose(obs.direction[0], [1.0, 0.0, 0.0], atol=1e-6)
+    assert obs.point_other[0][0] == pytest.approx(reach + gap, abs=1e-6)
+
+
+@pytest.mark.parametrize("range_", RANGES)
+@pytest.mark.parametrize("gap", [0.1, 0.3, 2.0])
+def test_a_tilted_disc_beside_a_bar_reads_its_distance_at_any_range(
+    range_: float, gap: float
+) -> None:
+    # a horizontal capsule (radius 0.3, along y through x = x0, z = 0) is the set within
+    # 0.3 of its axis; the disc (pitched 60 deg about y) spans y = +-0.2, inside the bar's
+    # length, so the distance is the xz-plane distance from (x0, 0) to the disc's
+    # rectangular section (half sides DISC_R along x' = (cos, -sin), DISC_H along
+    # z' = (sin, cos)), minus 0.3
+    tilt = np.radians(60.0)
+    x0 = DISC_R * np.cos(tilt) + DISC_H * np.sin(tilt) + gap + 0.3
+    u, w = x0 * np.cos(tilt), x0 * np.sin(tilt)
+    expected = float(np.hypot(max(abs(u) - DISC_R, 0.0), max(abs(w) - DISC_H, 0.0))) - 0.3
+    bar = "<geom name='shape' type='capsule' size='0.3 2' euler='90 0 0'/>"
+    model = _disc_scene(bar, pos=[x0, 0.0, 0.0], euler_deg=[0.0, 60.0, 0.0])
+    obs = _disc_query(model, range_, drones=1).obstacles
+    if expected >= range_:
+        assert len(obs) == 0
+        return
+    assert obs.dist[0] == pytest.approx(expected, abs=1e-6)
+    # the nearest point on the bar lies on the line from the axis towards the disc
+    to_axis = np.array([x0, 0.0, 0.0]) - obs.point_other[0]
+    assert np.linalg.norm(to_axis) == pytest.approx(0.3, abs=1e-6)
+    np.testing.assert_allclose(obs.direction[0], to_axis / 0.3, atol=1e-5)

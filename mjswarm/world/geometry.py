@@ -20,6 +20,19 @@ would reach obstacles as far, but drone pairs to twice the range: at 100 drones
 2,840 drone-pair contacts of which 1,057 are in range, and a query 2.2 times
 slower.)
 
+The contact list gives each pair's distance exactly only where MuJoCo has a closed
+form for it (a plane and anything; sphere with sphere, capsule, cylinder or box;
+capsule with capsule or box). Every other pair (the drone's cylinder with another
+cylinder, a box, a capsule or a mesh; meshes; ellipsoids) goes through the general
+convex narrow phase, which inflates both shapes by their gap and reads the depth of
+the inflated overlap by EPA: with a gap of metres the inflated shapes are nearly
+round, EPA stops short of the depth, and the distance comes out wrong by up to 0.8 m,
+at any separation and by an amount that depends on the range (mostly too large: two
+discs overlapping by 4 mm read +0.13 m at a 5 m range; two overlapping by 0.01 m
+read -0.45 m, normal reversed). The query recomputes those pairs
+with ``mj_geomDistance`` (the shapes as they are, no gap: GJK for the distance, EPA
+only on the true overlap), so every listed distance is exact.
+
 Everything is returned as flat pair lists (drone axis first, SI units), so the
 cost grows with the pairs in range, not with drones x obstacles.
 """
@@ -138,6 +151,25 @@ _EMPTY_F = np.zeros(0)
 _EMPTY_3 = np.zeros((0, 3))
 _NO_PAIRS = PairDistances(_EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_3, _EMPTY_3, _EMPTY_3)
 
+_G = mujoco.mjtGeom
+#: geom type pairs whose contact distance MuJoCo computes in closed form, exact at any gap
+#: (measured against ``mj_geomDistance`` over random poses); every other pair is recomputed
+_CLOSED_FORM = (
+    [(_G.mjGEOM_PLANE, t) for t in range(int(_G.mjNGEOMTYPES))]
+    + [(_G.mjGEOM_SPHERE, t) for t in (_G.mjGEOM_SPHERE, _G.mjGEOM_CAPSULE)]
+    + [(_G.mjGEOM_SPHERE, t) for t in (_G.mjGEOM_CYLINDER, _G.mjGEOM_BOX)]
+    + [(_G.mjGEOM_CAPSULE, t) for t in (_G.mjGEOM_CAPSULE, _G.mjGEOM_BOX)]
+)
+
+
+def _recompute_table() -> np.ndarray:
+    """``(T, T)`` bool by geom type: True where the contact distance must be recomputed."""
+    n = int(_G.mjNGEOMTYPES)
+    table = np.ones((n, n), dtype=bool)
+    for a, b in _CLOSED_FORM:
+        table[int(a), int(b)] = table[int(b), int(a)] = False
+    return table
+
 
 def copy_poses(model: mujoco.MjModel, source: mujoco.MjData, target: mujoco.MjData) -> None:
     """Give ``target`` (a copy's data) the poses and time of ``source``, then its kinematics.
@@ -163,7 +195,8 @@ class GeometryQuery:
         range: query range [m] (> 0): pairs farther apart than this are not listed.
 
     The model is copied once; :meth:`query` then costs one ``mj_kinematics`` and
-    one ``mj_collision`` of the copy plus a few array operations on the pairs.
+    one ``mj_collision`` of the copy, one ``mj_geomDistance`` for each pair in range
+    without a closed form (see the module's notes), and a few array operations.
     """
 
     def __init__(
@@ -202,6 +235,9 @@ class GeometryQuery:
         code[drones] = np.arange(self.n)
         self._code = code
         self._stride = self.n + self.m + 1
+        self._types = np.asarray(m.geom_type, dtype=np.intp)
+        self._recompute = _recompute_table()
+        self._fromto = np.zeros(6)
 
     def query(self, data: mujoco.MjData) -> Proximity:
         """Distances at the poses of ``data`` (the simulation's; it is only read)."""
@@ -227,6 +263,26 @@ class GeometryQuery:
         keep = ((lo < n) & (hi < self._stride) & (dist < self.range)).nonzero()[0]
         if keep.size == 0:
             return Proximity(time, self.range, n, m, _NO_PAIRS)
+        dist = dist[keep]
+        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
+        # where the drone (the smaller code) is geom2, so every direction leaves the drone
+        normal = con.frame[keep, 0:3]
+        flip = code[keep, 0] != lo[keep]
+        if _any(flip):
+            normal[flip] = -normal[flip]
+        half = (0.5 * dist)[:, None] * normal
+        pos = con.pos[keep]
+        point_drone, point_other = pos - half, pos + half
+        g = geom[keep]
+        redo = self._recompute[self._types[g[:, 0]], self._types[g[:, 1]]].nonzero()[0]
+        if redo.size:
+            self._exact(redo, g, flip, dist, point_drone, point_other, normal)
+            near = (dist < self.range).nonzero()[0]
+            if near.size < keep.size:
+                keep, dist, normal = keep[near], dist[near], normal[near]
+                point_drone, point_other = point_drone[near], point_other[near]
+                if keep.size == 0:
+                    return Proximity(time, self.range, n, m, _NO_PAIRS)
         key = lo[keep] * self._stride + hi[keep]
         # MuJoCo lists the contacts of one geom pair together: a pair with several (a
         # multi-point manifold) keeps its nearest
@@ -234,27 +290,54 @@ class GeometryQuery:
             first = np.ones(key.shape[0], dtype=bool)
             first[1:] = key[1:] != key[:-1]
             starts = np.flatnonzero(first)
-            d = dist[keep]
-            best = np.minimum.reduceat(d, starts)
+            best = np.minimum.reduceat(dist, starts)
             group = np.cumsum(first) - 1
-            at_best = np.flatnonzero(d == best[group])
+            at_best = np.flatnonzero(dist == best[group])
             _, pick = np.unique(group[at_best], return_index=True)
-            keep = keep[at_best[pick]]
-        lo, hi, dist = lo[keep], hi[keep], dist[keep]
-        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
-        # where the drone (the smaller code) is geom2, so every direction leaves the drone
-        normal = con.frame[keep, 0:3]
-        flip = code[keep, 0] != lo
-        if _any(flip):
-            normal[flip] = -normal[flip]
-        half = (0.5 * dist)[:, None] * normal
-        pos = con.pos[keep]
+            rows = at_best[pick]
+            keep, dist, normal = keep[rows], dist[rows], normal[rows]
+            point_drone, point_other = point_drone[rows], point_other[rows]
         pairs = PairDistances(
-            drone=lo,
-            other=hi,
+            drone=lo[keep],
+            other=hi[keep],
             dist=dist,
-            point_drone=pos - half,
-            point_other=pos + half,
+            point_drone=point_drone,
+            point_other=point_other,
             direction=normal,
         )
         return Proximity(time, self.range, n, m, pairs)
+
+    def _exact(
+        self,
+        rows: np.ndarray,
+        geom: np.ndarray,
+        flip: np.ndarray,
+        dist: np.ndarray,
+        point_drone: np.ndarray,
+        point_other: np.ndarray,
+        normal: np.ndarray,
+    ) -> None:
+        """Overwrite ``rows`` of the pair arrays with ``mj_geomDistance`` (in place).
+
+        ``geom`` is ``(K, 2)`` the contacts' geoms, ``flip`` where the drone is the second.
+        A distance at or beyond the range comes back as the range (the caller drops it).
+        """
+        m, d, ft, reach = self.model, self.data, self._fromto, self.range
+        for r in rows.tolist():
+            a, b = (
+                (int(geom[r, 1]), int(geom[r, 0]))
+                if flip[r]
+                else (int(geom[r, 0]), int(geom[r, 1]))
+            )
+            dr = mujoco.mj_geomDistance(m, d, a, b, reach, ft)
+            dist[r] = dr
+            if dr >= reach:
+                continue
+            point_drone[r] = ft[0:3]
+            point_other[r] = ft[3:6]
+            v = ft[3:6] - ft[0:3]
+            length = float(np.sqrt(v @ v))
+            # from the drone towards the other surface; where they overlap the nearest
+            # points have crossed, so the vector between them points back
+            if length > 1e-12:
+                normal[r] = v / length if dr >= 0 else -v / length
