@@ -6,7 +6,10 @@ drone, obstacle and floor geoms half the range of gap each (a pair's gap is the 
 layout before gave the drones the whole range and the rest none, which reached obstacles as
 far but drone pairs to twice the range (all computed by MuJoCo, then dropped). For each
 scene the script flies a second, then times both layouts on that state, alternating, and
-checks they list the same pairs at the same distances.
+checks they list the same pairs at the same distances. A third query reads the contact list
+as MuJoCo gives it, without recomputing by ``mj_geomDistance`` the pairs that have no closed
+form (the query before that fix): the script times it too and prints how far its distances
+were off.
 
     python scripts/bench_query.py                       # six drones and 100 drones
     python scripts/bench_query.py --scenes scenes/forest_guided.xml --repeats 200
@@ -44,6 +47,11 @@ def _old_layout(query, geoms) -> None:  # noqa: ANN001
     m.geom_gap[np.asarray(geoms.drones, dtype=np.intp)] = query.range
 
 
+def _contacts_only(query) -> None:  # noqa: ANN001
+    """The reading before the exact recompute: every pair's distance from the contact list."""
+    query._recompute = np.zeros_like(query._recompute)
+
+
 def _pairs(prox) -> np.ndarray:  # noqa: ANN001
     p = prox.pairs
     rows = np.c_[p.drone, p.other, p.dist]
@@ -71,13 +79,20 @@ def main() -> None:
             "range": sim.geometry.range,
         }
         new, old = GeometryQuery(scene.model, **kw), GeometryQuery(scene.model, **kw)
+        raw = GeometryQuery(scene.model, **kw)
         _old_layout(old, geoms)
+        _contacts_only(raw)
         a, b = _pairs(new.query(sim.data)), _pairs(old.query(sim.data))
         same = a.shape == b.shape and np.array_equal(a[:, :2], b[:, :2])
         err = float(np.abs(a[:, 2] - b[:, 2]).max()) if same and a.size else 0.0
-        times: dict[str, list[float]] = {"now": [], "before": []}
+        c = _pairs(raw.query(sim.data))
+        # pairs listed by both (a pair the contact list misread past the range is not)
+        ka, kc = a[:, 0] * 1e6 + a[:, 1], c[:, 0] * 1e6 + c[:, 1]
+        both_a, both_c = np.isin(ka, kc), np.isin(kc, ka)
+        off = np.abs(a[both_a, 2] - c[both_c, 2])
+        times: dict[str, list[float]] = {"now": [], "before": [], "contacts only": []}
         for _ in range(args.repeats):
-            for key, q in (("now", new), ("before", old)):
+            for key, q in (("now", new), ("before", old), ("contacts only", raw)):
                 t0 = time.thread_time()
                 q.query(sim.data)
                 times[key].append(time.thread_time() - t0)
@@ -86,9 +101,14 @@ def main() -> None:
             f"{name}: {sim.n} drones, range {sim.geometry.range:.1f} m, {len(a)} pairs in range"
             f" (same pairs: {same}, largest distance difference {err:.1e} m)"
         )
-        for key, q in (("before", old), ("now", new)):
-            print(f"  {key:>6}: {med[key]:8.0f} us per query, {q.data.ncon:5d} contacts computed")
+        for key, q in (("before", old), ("contacts only", raw), ("now", new)):
+            print(f"  {key:>13}: {med[key]:8.0f} us per query, {q.data.ncon:5d} contacts computed")
         print(f"  ratio before / now: {med['before'] / med['now']:.2f}")
+        print(
+            f"  ratio contacts only / now: {med['contacts only'] / med['now']:.2f};"
+            f" contacts only misread {int((off > 1e-6).sum())} of {len(off)} pairs,"
+            f" by up to {float(off.max()) if off.size else 0.0:.1e} m"
+        )
 
 
 if __name__ == "__main__":
