@@ -322,22 +322,25 @@ class GeometryQuery:
         ``geom`` is ``(K, 2)`` the contacts' geoms, ``flip`` where the drone is the second.
         A distance at or beyond the range comes back as the range (the caller drops it).
         """
-        m, d, ft, reach = self.model, self.data, self._fromto, self.range
-        for r in rows.tolist():
-            a, b = (
-                (int(geom[r, 1]), int(geom[r, 0]))
-                if flip[r]
-                else (int(geom[r, 0]), int(geom[r, 1]))
-            )
-            dr = mujoco.mj_geomDistance(m, d, a, b, reach, ft)
-            dist[r] = dr
-            if dr >= reach:
-                continue
-            point_drone[r] = ft[0:3]
-            point_other[r] = ft[3:6]
-            v = ft[3:6] - ft[0:3]
-            length = float(np.sqrt(v @ v))
-            # from the drone towards the other surface; where they overlap the nearest
-            # points have crossed, so the vector between them points back
-            if length > 1e-12:
-                normal[r] = v / length if dr >= 0 else -v / length
+        m, d, reach, gd = self.model, self.data, self.range, mujoco.mj_geomDistance
+        g = geom[rows]
+        f = flip[rows]
+        drone = np.where(f, g[:, 1], g[:, 0]).tolist()
+        other = np.where(f, g[:, 0], g[:, 1]).tolist()
+        fromto = np.zeros((rows.shape[0], 6))
+        got = np.array([gd(m, d, a, b, reach, ft) for a, b, ft in zip(drone, other, fromto)])
+        dist[rows] = got
+        inside = (got < reach).nonzero()[0]
+        if inside.size == 0:
+            return
+        r, ft, dr = rows[inside], fromto[inside], got[inside]
+        point_drone[r] = ft[:, 0:3]
+        point_other[r] = ft[:, 3:6]
+        v = ft[:, 3:6] - ft[:, 0:3]
+        length = np.sqrt(np.einsum("ij,ij->i", v, v))
+        # from the drone towards the other surface; where they overlap the nearest points
+        # have crossed, so the vector between them points back; where they touch (no
+        # vector) the contact normal stays
+        ok = (length > 1e-12).nonzero()[0]
+        signed = np.where(dr[ok] >= 0, length[ok], -length[ok])
+        normal[r[ok]] = v[ok] / signed[:, None]
