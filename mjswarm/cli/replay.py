@@ -1,8 +1,10 @@
-"""Replay a recorded run from its .npz alone: in MuJoCo's interactive viewer, or as a video.
+"""Replay a recorded run from its .npz alone: in MuJoCo's viewer, in a web browser, as a video.
 
 The model is rebuilt from the recording's scene; no controller or planner code runs and no
-physics step is taken (:mod:`mjswarm.viz.replay`). Without ``--video`` the interactive viewer
-opens (it needs a display). With ``--video F`` (``.mp4``, ``.mkv`` or ``.mov``) the run is
+physics step is taken (:mod:`mjswarm.viz.replay`). Without ``--video`` or ``--web`` the
+interactive viewer opens (it needs a display). With ``--web`` a web server shows the replay
+in a browser (:mod:`mjswarm.viz.web`; no display or OpenGL on this machine): the page's address
+is printed, Ctrl-C stops it. With ``--video F`` (``.mp4``, ``.mkv`` or ``.mov``) the run is
 re-rendered headless; one ``--camera`` writes ``F`` itself, several write ``F_CAMERA.mp4`` each.
 """
 
@@ -17,8 +19,9 @@ from mjswarm.cli import logs
 from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
 from mjswarm.cli.options import add_video_options
 from mjswarm.cli.outputs import VIDEO_SUFFIXES, distinct, output_file
+from mjswarm.errors import ConfigError
 
-HELP = "replay a recording in the viewer, or re-render it to video"
+HELP = "replay a recording in the viewer or a web browser, or re-render it to video"
 
 KEYS_HELP = """\
 keys in the viewer:
@@ -29,8 +32,12 @@ keys in the viewer:
   L             toggle looping
   , .           scrub 5 s back / forward
 
+in the browser (--web): the timeline's slider scrubs the whole recording; space plays and
+pauses; left / right step one recorded sample (when paused); the speed field sets the speed
+
 examples:
   mjswarm replay run.npz --speed 2 --loop
+  mjswarm replay run.npz --web                # then open the printed http://127.0.0.1:8080/
   mjswarm replay run.npz --video out.mp4 --camera top --camera chase   # out_top.mp4, out_chase.mp4
 """
 
@@ -59,6 +66,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="X",
         help="playback speed, recorded seconds per wall (or video) second (default 1)",
     )
+    parser.add_argument(
+        "--web",
+        action="store_true",
+        help="serve the replay to a web browser instead (no display needed here); prints the "
+        "page's address, Ctrl-C stops",
+    )
+    parser.add_argument(
+        "--host",
+        default=None,
+        metavar="ADDR",
+        help="--web: listen on ADDR (default 127.0.0.1, this machine only; the page has no "
+        "authentication, another address shows it to anyone who reaches it)",
+    )
+    parser.add_argument(
+        "--port",
+        type=_port,
+        default=None,
+        metavar="N",
+        help="--web: listen on port N (default: the first free of 8080-8099; 0: any free)",
+    )
     parser.add_argument("--loop", action="store_true", help="viewer: start over at the end")
     parser.add_argument(
         "--start",
@@ -76,8 +103,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
 
 
+def _port(text: str) -> int:
+    """A TCP port number, 0-65535 (argparse type)."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0-65535, got {port}")
+    return port
+
+
 def run(args: argparse.Namespace) -> int:
     """``mjswarm replay``: view or re-render a recording; 0 on success."""
+    if args.web:
+        return _run_web(args)
+    if args.host is not None or args.port is not None:
+        raise ConfigError("--host and --port apply to --web")
     if args.video:
         return _run_video(args)
     return _run_viewer(args)
@@ -171,4 +213,48 @@ def _run_viewer(args: argparse.Namespace) -> int:
     )
     if not args.quiet:
         print(f"viewer showed {shown.frames} frames, up to t = {shown.t:.2f} s", file=sys.stderr)
+    return 0
+
+
+def _run_web(args: argparse.Namespace) -> int:
+    if args.video:
+        raise ConfigError("--web and --video are exclusive (a browser view or a video file)")
+    if args.max_frames:
+        raise ConfigError("--max-frames applies to the viewer and --video, not --web")
+    cameras = list(args.camera or [])
+    if len(cameras) > 1:
+        raise ConfigError("--web starts on one --camera (the page switches between them)")
+    logs.route_mujoco_warnings()
+    from mjswarm.viz.replay import check_cameras, check_start, load_replay
+    from mjswarm.viz.web import DEFAULT_HOST, WebReplay, is_loopback
+
+    rep = load_replay(args.recording)
+    check_cameras(rep.model, cameras)
+    check_start(rep, args.start)
+    host = args.host or DEFAULT_HOST
+    if not is_loopback(host):
+        print(
+            f"mjswarm: warning: --host {host}: the page has no authentication; anyone who "
+            "reaches this address and port can watch the replay",
+            file=sys.stderr,
+            flush=True,
+        )
+    web = WebReplay(
+        rep,
+        host=host,
+        port=args.port,
+        camera=cameras[0] if cameras else None,
+        overlay=_overlay(rep, args),
+        start=args.start,
+        speed=args.speed,
+        loop=args.loop,
+    )
+    with web:
+        print(f"replay of {rep.mission.name} at {web.url} (Ctrl-C stops)", flush=True)
+        try:
+            web.serve()
+        except KeyboardInterrupt:
+            pass
+    if not args.quiet:
+        print(f"web replay stopped at sample {web.sample}", file=sys.stderr)
     return 0

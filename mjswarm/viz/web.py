@@ -1,0 +1,488 @@
+"""Replay a recorded run in a web browser: MuJoCo Studio's web viewer fed from the recording.
+
+The server (:class:`WebReplay`) runs MuJoCo Studio's web viewer (``mujoco.studio``) with a
+replay source in place of its physics: the browser renders the scene (WebAssembly and WebGL 2),
+the server sends it the recorded state of one sample at a time and needs no display, GPU or
+OpenGL. No physics step is taken and no controller or planner code runs: each shown state is
+exactly a recorded sample, written by :func:`~mjswarm.viz.replay.apply_frame`.
+
+- **Timeline**: the recording's samples are the viewer's history (its scrubber, the left and
+  right arrow keys while paused), however long the run (Studio's own history keeps about 2,000
+  physics frames): :class:`ReplaySource` announces them and answers the scrubber's requests.
+- **Playback**: play, pause (space) and speed (the speed control; ``speed`` sets the start) run
+  the :class:`~mjswarm.viz.replay.Playback` clock over the recorded times; a single step moves
+  one sample forward; a reset goes back to ``start``; at the end playback pauses, or starts over
+  with ``loop``. Edits of the state from the page (joint sliders, perturbations) are ignored.
+- **Cameras**: the model's cameras (``chase`` and ``top`` follow the swarm, ``overview``) are
+  in the page's camera list; the view starts on ``camera`` (default ``chase``).
+- **Decorations**: the trails, drone markers and the target's ring of
+  :class:`~mjswarm.viz.overlay.Overlay` (:func:`~mjswarm.viz.replay.make_overlay`), drawn for
+  the shown sample as the page's extra shapes, within its budget of
+  :data:`MAX_SHAPES` shapes a frame (trails are thinned first, as in a video).
+- **Network**: the server listens on ``host`` (default 127.0.0.1, this machine only; the page
+  has no authentication, so another address opens the replay to whoever reaches it) and
+  ``port`` (``None``: the first free one of 8080-8099; 0: any free port). Page, model and state
+  go through that one port, so an SSH tunnel (``ssh -L 8080:localhost:8080 host``) suffices.
+
+Threads: Studio's viewer and web server run on daemon threads; :meth:`WebReplay.serve` runs
+the replay on the calling thread until :meth:`WebReplay.close`, a ``stop`` event, or (on the
+main thread) Ctrl-C. The command line (``mjswarm replay --web``) is :mod:`mjswarm.cli.replay`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import errno
+import logging
+import socket
+import threading
+import time as _time
+from collections.abc import Iterator
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from mjswarm.errors import ConfigError, MjswarmError
+
+try:  # MuJoCo Studio: mujoco-studio, with mujoco-studio-wasm and websockets
+    from mujoco.studio import app as studio_app
+    from mujoco.studio import (
+        launch_web,
+        messages,
+        plugin,
+        sim,
+        sim_history,
+        viewer_protocol,
+        web_viewer,
+    )
+    from mujoco.studio.web import web_server
+except ImportError as _exc:  # pragma: no cover - part of MuJoCo's own install
+    raise MjswarmError(f"the web viewer needs MuJoCo Studio (mujoco-studio): {_exc}") from None
+
+from mjswarm.viz.replay import (
+    Playback,
+    Replay,
+    _initial_camera,
+    _OverlayFeed,
+    _viewer_eye,
+    apply_frame,
+    sample_at,
+)
+
+__all__ = ["DEFAULT_HOST", "MAX_SHAPES", "ReplaySource", "WebReplay", "is_loopback", "web_url"]
+
+log = logging.getLogger(__name__)
+
+#: where the server listens unless told otherwise: this machine only
+DEFAULT_HOST = "127.0.0.1"
+#: ports tried in turn when none is given (Studio's own range)
+DEFAULT_PORTS = range(8080, 8100)
+#: extra shapes the page draws per frame (``state_payload.MAX_EXTRA_GEOMS``)
+MAX_SHAPES = 1024
+#: the replay's frame period on the server [s] (the page's state stream runs at 60 Hz)
+FRAME_PERIOD = 1.0 / 60.0
+#: the camera the view starts on when none is named (it follows the swarm)
+DEFAULT_CAMERA = "chase"
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` is an address (or name) of this machine only."""
+    if host == "localhost":
+        return True
+    try:
+        infos = socket.getaddrinfo(host, None)
+    except OSError:
+        return False
+    import ipaddress
+
+    return all(ipaddress.ip_address(info[4][0]).is_loopback for info in infos)
+
+
+def web_url(host: str, port: int) -> str:
+    """The page's address for a server on ``host``:``port`` (any-address hosts: localhost)."""
+    if host in ("", "0.0.0.0", "::"):
+        host = "localhost"
+    if ":" in host:
+        host = f"[{host}]"
+    return f"http://{host}:{port}/"
+
+
+def bind_socket(host: str, port: int | None) -> socket.socket:
+    """A TCP socket bound (not yet listening) to ``host``:``port``.
+
+    Args:
+        host: an address or host name of this machine.
+        port: the port; ``None`` tries :data:`DEFAULT_PORTS` in turn; 0 takes any free port.
+
+    Raises:
+        ConfigError: the host does not resolve, or no port could be bound (one line).
+    """
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)
+    except OSError as exc:
+        raise ConfigError(f"--host {host!r} does not resolve: {exc.strerror or exc}") from None
+    family, _, _, _, address = infos[0]
+    candidates = list(DEFAULT_PORTS) if port is None else [int(port)]
+    last: OSError | None = None
+    for candidate in candidates:
+        sock = socket.socket(family, socket.SOCK_STREAM)
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        if family == socket.AF_INET6 and address[0] == "::":
+            sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 0)
+        try:
+            sock.bind((address[0], candidate, *address[2:]))
+            return sock
+        except OSError as exc:
+            sock.close()
+            last = exc
+    reason = last.strerror if last is not None and last.strerror else str(last)
+    if port is None:
+        raise ConfigError(
+            f"ports {candidates[0]}-{candidates[-1]} on {host} are all taken; "
+            "pass --port N (0: any free port)"
+        )
+    if last is not None and last.errno == errno.EADDRINUSE:
+        reason = "in use"
+    raise ConfigError(f"cannot listen on {host} port {port}: {reason}")
+
+
+# ------------------------------------------------------------------ plugins
+UNPAUSED, PAUSED = sim.PauseState.UNPAUSED, sim.PauseState.NORMAL_PAUSED
+#: above the handle's own (INTERNAL) handlers, which would step, reset or edit the state
+FIRST = messages.Priority.LIBRARY
+handler = messages.handler
+
+
+class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
+    """Sim-side plugin: the recording stands in for physics (see the module docstring)."""
+
+    def __init__(
+        self,
+        rep: Replay,
+        *,
+        model: Any,
+        start: float = 0.0,
+        speed: float = 1.0,
+        loop: bool = False,
+        playing: bool = True,
+    ) -> None:
+        import mujoco
+
+        self.rep, self.model = rep, model
+        self.data = mujoco.MjData(model)
+        self.times = rep.times
+        self.clock = Playback(self.times, start=start, speed=speed, loop=loop)
+        self.clock.playing = playing
+        self.sample = -1  # the sample in ``data`` (-1: none yet)
+        self._wall = _time.perf_counter()
+        self._sent: tuple[Any, Any] = (None, None)
+        self._show(self.clock.index)
+
+    # -- what is shown
+    def _show(self, k: int) -> None:
+        if k != self.sample:
+            apply_frame(self.model, self.data, self.rep.rec, k, layout=self.rep.layout)
+            self.sample = k
+
+    def _seek(self, k: int) -> None:
+        k = int(np.clip(k, 0, self.times.shape[0] - 1))
+        self.clock.t = float(self.times[k])
+        self._show(k)
+
+    def _report(self, *, force: bool = False) -> None:
+        """Tell the page the timeline position and the play state, when they changed."""
+        size = int(self.times.shape[0])
+        timeline = sim_history.SimHistorySnapshot(
+            size=size,
+            index=self.sample - (size - 1),
+            head_time=float(self.times[-1]),
+            tail_time=float(self.times[0]),
+        )
+        control = messages.StepControlSnapshot(
+            pause_state=UNPAUSED if self.clock.playing else PAUSED,
+            speed=100.0 * self.clock.speed,
+        )
+        last_timeline, last_control = (None, None) if force else self._sent
+        if timeline != last_timeline:
+            self.handle.send_to_viewer(timeline)
+        if control != last_control:
+            self.handle.send_to_viewer(control)
+        self._sent = (timeline, control)
+
+    # -- the page's requests
+    @handler(priority=FIRST)
+    def _on_load_model(self, _: messages.LoadModelEvent) -> bool:
+        self.handle.set_model(self.model, data=self.data)  # never a dropped file
+        self._report(force=True)
+        return True
+
+    @handler(priority=FIRST)
+    def _on_step_control(self, event: messages.StepControlSnapshot) -> bool:
+        playing = event.pause_state == UNPAUSED
+        if playing and not self.clock.playing and self.clock.t >= self.clock.end:
+            self.clock.t = self.clock.t_start  # play at the end: from the start again
+        self.clock.playing = playing
+        self.clock.speed = float(np.clip(event.speed / 100.0, 1.0 / 64.0, 64.0))
+        return True
+
+    @handler(priority=FIRST)
+    def _on_pause(self, event: messages.RequestPauseEvent) -> bool:
+        self.clock.playing = event.pause_state == UNPAUSED
+        return True
+
+    @handler(priority=FIRST)
+    def _on_single_step(self, _: messages.SingleStepEvent) -> bool:
+        self.clock.playing = False
+        self._seek(self.sample + 1)
+        return True
+
+    @handler(priority=FIRST)
+    def _on_reset(self, _: messages.ResetEvent) -> bool:
+        self.clock.t = self.clock.t_start
+        self.sample = -1
+        self._show(self.clock.index)
+        self._sent = (None, None)  # the page forgot the timeline
+        return True
+
+    @handler(priority=FIRST)
+    def _on_scrub(self, snapshot: sim_history.SimHistorySnapshot) -> bool:
+        self.clock.playing = False
+        self._seek(self.times.shape[0] - 1 + int(snapshot.index))
+        return True
+
+    @handler(priority=FIRST)
+    def _on_state_edit(self, _: messages.StateEvent) -> bool:
+        return True  # the recording is not edited
+
+    @handler(priority=FIRST)
+    def _on_perturb(self, _: messages.PerturbSnapshot) -> bool:
+        return True
+
+    # -- the loop: the clock instead of a physics step
+    @handler(priority=FIRST)
+    def _on_step(self, _: messages.StepEvent) -> bool:
+        now = _time.perf_counter()
+        self.clock.advance(now - self._wall)
+        self._wall = now
+        self._show(self.clock.index)
+        self._report()
+        spare = FRAME_PERIOD - (_time.perf_counter() - now)
+        if spare > 0:
+            _time.sleep(spare)
+        return True
+
+
+class ReplayDecor(plugin.ViewerPlugin):  # type: ignore[misc]
+    """Viewer-side plugin: the start camera and the overlay as the page's extra shapes."""
+
+    def __init__(self, rep: Replay, *, overlay: Any = None, camera: str | None = None) -> None:
+        import mujoco
+
+        self.rep, self.overlay, self.camera = rep, overlay, camera
+        self.feed = _OverlayFeed(rep, overlay) if overlay is not None else None
+        self.scene = mujoco.MjvScene(rep.model, maxgeom=MAX_SHAPES)
+        self.shown = -1
+
+    @handler(priority=messages.Priority.INTERNAL - 1)  # after the app has aligned its camera
+    def _on_post_model(self, event: messages.PostModelEvent) -> None:
+        if self.camera is not None:
+            import mujoco
+
+            cid = mujoco.mj_name2id(event.model, mujoco.mjtObj.mjOBJ_CAMERA, self.camera)
+            if cid < 0:  # ``follow``: track the leader
+                _initial_camera(
+                    self.viewer.camera,
+                    event.model,
+                    event.data,
+                    self.camera,
+                    leader=int(self.rep.mission.drones.leader),
+                    leader_span=2.0 * float(self.rep.rec["drone_radius"]),
+                )
+        self.shown = -1
+
+    @handler
+    def _on_update(self, _: messages.UpdateEvent) -> None:
+        if self.feed is None:
+            return
+        viewer = self.viewer
+        k = int(sample_at(self.times, float(viewer.data.time)))
+        self.feed(k)
+        self.scene.ngeom = 0
+        eye = _viewer_eye(SimpleNamespace(cam=viewer.camera), viewer.data)
+        n = self.overlay.draw(self.scene, camera_pos=eye)
+        viewer.extra_geoms[:] = [copy.copy(self.scene.geoms[i]) for i in range(n)]
+        self.shown = k
+
+    @property
+    def times(self) -> np.ndarray:
+        return self.rep.times
+
+
+# ------------------------------------------------------------------- server
+class WebReplay:
+    """A replay served to web browsers (see the module docstring).
+
+    Args:
+        rep: the loaded replay (:func:`~mjswarm.viz.replay.load_replay`).
+        host: the address to listen on (default :data:`DEFAULT_HOST`).
+        port: the port (``None``: the first free one of :data:`DEFAULT_PORTS`; 0: any).
+        camera: the camera the view starts on (a model camera or ``follow``; default
+            ``chase`` where the model has it).
+        overlay: decorations (:func:`~mjswarm.viz.replay.make_overlay`), or ``None``.
+        start: playback starts (and resets to) this many seconds into the recording.
+        speed: recorded seconds per wall second.
+        loop: start over at the end instead of pausing.
+        playing: start playing (else paused on ``start``).
+        title: the page's title.
+
+    Use as a context manager: entering starts the server (and raises ConfigError when it
+    cannot listen), leaving stops it.
+    """
+
+    def __init__(
+        self,
+        rep: Replay,
+        *,
+        host: str = DEFAULT_HOST,
+        port: int | None = None,
+        camera: str | None = None,
+        overlay: Any = None,
+        start: float = 0.0,
+        speed: float = 1.0,
+        loop: bool = False,
+        playing: bool = True,
+        title: str = "",
+    ) -> None:
+        import mujoco
+
+        self.rep = rep
+        self.host, self.port = host, port
+        model = copy.deepcopy(rep.model)
+        if camera is None and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, "chase") >= 0:
+            camera = DEFAULT_CAMERA
+        cid = -1 if camera is None else mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        model.vis.global_.cameraid = cid  # the page's home camera
+        self.model = model
+        self.camera = camera
+        self.title = title or f"mjswarm replay: {rep.mission.name}"
+        self._options: dict[str, Any] = dict(start=start, speed=speed, loop=loop, playing=playing)
+        self._overlay = overlay
+        self._handle: Any = None
+        self._socket: socket.socket | None = None
+        self.source: Any = None  # the plugins, from start(): the replay, its decorations,
+        self.decor: Any = None  # Studio's app (its UI state mirrors the page's controls)
+        self.app: Any = None
+
+    # -- lifecycle
+    def __enter__(self) -> WebReplay:
+        self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def address(self) -> tuple[str, int]:
+        """``(host, port)`` the server listens on (after :meth:`start`)."""
+        if self._socket is None:
+            raise RuntimeError("the server has not started")
+        name = self._socket.getsockname()
+        return str(name[0]), int(name[1])
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        return web_url(self.host, self.address[1])
+
+    def start(self, *, timeout: float = 30.0) -> None:
+        """Bind, start Studio's viewer and web server, publish the model; returns at once.
+
+        Raises:
+            ConfigError: the host or port cannot be bound.
+            MjswarmError: Studio is missing or its viewer failed to start.
+        """
+        self.source = ReplaySource(self.rep, model=self.model, **self._options)
+        self.decor = ReplayDecor(self.rep, overlay=self._overlay, camera=self.camera)
+        self._socket = bind_socket(self.host, self.port)  # here: errors on this thread
+        config = viewer_protocol.ViewerConfig(gfx="web", title=self.title, open_browser=False)
+        self.app = studio_app.App(studio_app.Config(show_inspector=False))
+        with _studio_patched(self._socket):
+            handle = launch_web.launch(config, plugins=[self.app, self.source, self.decor])
+            deadline = _time.monotonic() + timeout
+            try:
+                while self.decor._viewer is None:  # the viewer is up once it has its plugins
+                    if not handle.is_running() or _time.monotonic() > deadline:
+                        raise MjswarmError("the web viewer did not start")
+                    _time.sleep(0.01)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    handle.close()
+                raise
+        self._handle = handle
+        handle.dispatch(messages.LoadModelEvent())
+        log.info("web replay of %s at %s", self.rep.mission.name, self.url)
+
+    def serve(self, stop: threading.Event | None = None) -> None:
+        """Run the replay on this thread until the viewer closes or ``stop`` is set."""
+        if self._handle is None:
+            raise RuntimeError("start() the server first")
+        handle = self._handle
+        while handle.is_running() and not (stop is not None and stop.is_set()):
+            handle.sync()
+
+    def close(self) -> None:
+        """Stop the server and its threads (idempotent)."""
+        handle, self._handle = self._handle, None
+        if handle is not None:
+            handle.close()
+            # Studio's viewer holds an ImGui context; collect it here, not (by chance) while a
+            # later viewer of this process sets up its own, which crashes
+            import gc
+
+            del handle
+            for owner in (self.app, self.decor):
+                owner.viewer = None
+            gc.collect()
+        if self._socket is not None:
+            self._socket.close()
+
+    # -- what is shown (for tests and callers that watch)
+    @property
+    def sample(self) -> int:
+        """The recorded sample the server shows now."""
+        return int(self.source.sample)
+
+    def viewer_state(self) -> tuple[float, np.ndarray]:
+        """``(time, qpos)`` of the viewer's state, what the page is sent (copies)."""
+        viewer = self.decor.viewer
+        return float(viewer.data.time), np.array(viewer.data.qpos)
+
+
+@contextlib.contextmanager
+def _studio_patched(sock: socket.socket) -> Iterator[None]:
+    """Studio's viewer takes ``sock``: it would bind every interface itself.
+
+    ``WebViewer`` calls ``web_server.bind_public_socket('::', port)``; while this is active,
+    the call returns ``sock`` (bound by :func:`bind_socket`).
+    """
+    bind = web_server.bind_public_socket
+
+    def take(host: str, port: int = 0) -> socket.socket:
+        return sock
+
+    web_server.bind_public_socket = take
+    try:
+        yield
+    finally:
+        web_server.bind_public_socket = bind
+
+
+def _studio_print(*args: object, **_: object) -> None:
+    """Studio's viewer prints (its banner, "Model changed"): to this module's log instead."""
+    log.debug(" ".join(str(a) for a in args))
+
+
+# the command line owns the terminal: the viewer module's own prints go to the log
+setattr(web_viewer, "print", _studio_print)  # noqa: B010

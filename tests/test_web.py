@@ -1,0 +1,416 @@
+"""The browser replay (``mjswarm replay --web``): the timeline, the page in a real browser, the CLI.
+
+The page is loaded in headless Chromium (Debian's ``chromium-headless-shell`` or ``chromium``,
+software WebGL through SwiftShader) driven over the Chrome DevTools protocol; without a browser
+those tests are skipped, unless ``MJSWARM_REQUIRE_BROWSER=1`` (CI), where they fail. The other
+tests drive the server the way the page's controls do (the messages its scrubber, play button
+and step buttons send) and need no browser.
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import io
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from collections.abc import Callable, Iterator
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from mjswarm.cli.main import main
+
+ROOT = Path(__file__).resolve().parent.parent
+TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"
+BROWSERS = ("chromium-headless-shell", "chromium", "chromium-browser", "google-chrome")
+#: a recording longer than the 2,000 frames Studio's own history keeps
+LONG_SECONDS = 25.0
+
+
+# ------------------------------------------------------------------ fixtures
+def _record(path: Path, seconds: float) -> Path:
+    assert main(["sim", str(TINY), "--duration", str(seconds), "--out", str(path), "-q"]) == 0
+    return path
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _record(tmp_path_factory.mktemp("web") / "tiny.npz", 1.0)
+
+
+@pytest.fixture(scope="module")
+def replay(recording: Path) -> Any:
+    from mjswarm.viz.replay import load_replay
+
+    return load_replay(recording)
+
+
+@contextlib.contextmanager
+def served(rep: Any, **options: Any) -> Iterator[Any]:
+    """A :class:`WebReplay` of ``rep`` on a free port, its loop on a thread."""
+    from mjswarm.viz.web import WebReplay
+
+    web = WebReplay(rep, port=0, **options)
+    web.start()
+    stop = threading.Event()
+    loop = threading.Thread(target=web.serve, args=(stop,), daemon=True)
+    loop.start()
+    try:
+        yield web
+    finally:
+        stop.set()
+        loop.join(timeout=30)
+        web.close()
+    assert not loop.is_alive()
+
+
+def wait_for(check: Callable[[], bool], timeout: float = 30.0, what: str = "") -> None:
+    deadline = time.monotonic() + timeout
+    while not check():
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out waiting for {what or check}")
+        time.sleep(0.02)
+
+
+def recorded_qpos(rep: Any, k: int) -> np.ndarray:
+    """The drones' free-joint ``qpos`` ``(N, 7)`` (position, wxyz) of recorded sample ``k``."""
+    a = rep.rec.arrays
+    return np.concatenate([a["pos"][k], a["quat"][k]], axis=1)
+
+
+def drones_qpos(rep: Any, qpos: np.ndarray) -> np.ndarray:
+    """The drones' free-joint ``qpos`` ``(N, 7)`` out of a model's full ``qpos``."""
+    return qpos[rep.layout.qpos_adr[:, None] + np.arange(7)]
+
+
+def shows_sample(web: Any, rep: Any, k: int) -> bool:
+    """The viewer's state (what the page is sent) is recorded sample ``k``, exactly."""
+    t, qpos = web.viewer_state()
+    if qpos.shape != (web.model.nq,):  # the viewer has not got the model yet
+        return False
+    return t == float(rep.times[k]) and np.array_equal(
+        drones_qpos(rep, qpos), recorded_qpos(rep, k)
+    )
+
+
+def timeline_at(web: Any, index: int) -> bool:
+    """The page's timeline (Studio's app, which draws it) is at ``index`` (0: the last sample)."""
+    return bool(web.app.ux_state.history_index == index)
+
+
+def to_server(web: Any, message: Any) -> None:
+    """Send ``message`` from the viewer to the replay, as the page's controls do."""
+    web.decor.viewer.send_to_sim(message)
+
+
+# ------------------------------------------------------- the timeline, no browser
+def test_scrub_shows_the_recorded_sample(replay: Any) -> None:
+    from mujoco.studio.sim_history import SimHistorySnapshot
+
+    size = replay.times.shape[0]
+    with served(replay, playing=False, start=0.5) as web:
+        start = int(round(0.5 / float(replay.times[1] - replay.times[0])))
+        wait_for(lambda: shows_sample(web, replay, start), what="the start sample")
+        # the page's timeline is the recording's: one entry per sample, at the start one
+        wait_for(lambda: web.app.ux_state.history_size == size, what="the timeline")
+        assert web.app.ux_state.history_index == start - (size - 1)
+        for k in (7, size - 1, 0, 63):
+            to_server(web, SimHistorySnapshot(index=k - (size - 1)))
+            wait_for(partial(shows_sample, web, replay, k), what=f"sample {k}")
+            assert web.sample == k
+            wait_for(partial(timeline_at, web, k - (size - 1)), what="the timeline")
+
+
+def test_the_whole_of_a_long_recording_scrubs(tmp_path: Path) -> None:
+    from mujoco.studio.sim_history import SimHistorySnapshot
+
+    from mjswarm.viz.replay import load_replay
+
+    rep = load_replay(_record(tmp_path / "long.npz", LONG_SECONDS))
+    size = rep.times.shape[0]
+    assert size > 2000  # more than Studio's own history holds
+    with served(rep, playing=False) as web:
+        wait_for(lambda: web.app.ux_state.history_size == size, what="the timeline")
+        for k in (3, size - 2, 1500):
+            to_server(web, SimHistorySnapshot(index=k - (size - 1)))
+            wait_for(partial(shows_sample, web, rep, k), what=f"sample {k}")
+
+
+def test_play_pause_step_and_reset_move_through_recorded_samples(replay: Any) -> None:
+    from mujoco.studio import messages, sim
+
+    times = replay.times
+    with served(replay, playing=True, speed=0.25) as web:
+        wait_for(lambda: web.sample >= 5, what="playback")
+        paused = messages.StepControlSnapshot(pause_state=sim.PauseState.NORMAL_PAUSED)
+        to_server(web, paused)
+        wait_for(lambda: web.source.clock.playing is False, what="the pause")
+        k = web.sample
+        time.sleep(0.3)
+        assert web.sample == k  # paused: nothing moves
+        wait_for(lambda: shows_sample(web, replay, k), what="the paused sample")
+        to_server(web, messages.SingleStepEvent())
+        wait_for(lambda: shows_sample(web, replay, k + 1), what="one step")
+        to_server(web, messages.ResetEvent())
+        wait_for(lambda: shows_sample(web, replay, 0), what="the reset")
+        # the speed control: x64 plays the rest of the 1 s recording within a wall second
+        fast = messages.StepControlSnapshot(pause_state=sim.PauseState.UNPAUSED, speed=6400.0)
+        to_server(web, fast)
+        wait_for(lambda: web.sample == times.shape[0] - 1, timeout=10.0, what="the end")
+        wait_for(lambda: web.source.clock.playing is False, what="pause at the end")
+        wait_for(lambda: shows_sample(web, replay, times.shape[0] - 1), what="the last sample")
+
+
+def test_state_edits_from_the_page_are_ignored(replay: Any) -> None:
+    import mujoco
+    from mujoco.studio import messages
+
+    with served(replay, playing=False) as web:
+        wait_for(lambda: shows_sample(web, replay, 0), what="the first sample")
+        model = web.model
+        data = mujoco.MjData(model)
+        sig = int(mujoco.mjtState.mjSTATE_QPOS)
+        edit = messages.StateEvent.from_data(model, data, sig)  # every drone at the origin
+        to_server(web, edit)
+        to_server(web, messages.SingleStepEvent())  # a later message: the edit came first
+        wait_for(lambda: shows_sample(web, replay, 1), what="the step")
+
+
+def test_listens_on_loopback_and_serves_the_page(replay: Any) -> None:
+    with served(replay, playing=False) as web:
+        host, port = web.address
+        assert host == "127.0.0.1"
+        assert web.url == f"http://127.0.0.1:{port}/"
+        with urllib.request.urlopen(web.url, timeout=30) as page:
+            assert page.status == 200
+            assert b"<html" in page.read().lower()
+
+
+def test_a_taken_port_is_a_config_error(replay: Any) -> None:
+    from mjswarm.errors import ConfigError
+    from mjswarm.viz.web import WebReplay
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        port = taken.getsockname()[1]
+        with pytest.raises(ConfigError, match=f"port {port}: in use"):
+            WebReplay(replay, port=port).start()
+
+
+# ------------------------------------------------------------------- the CLI
+def _cli(*argv: str, **kwargs: Any) -> subprocess.Popen[str]:
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])),
+    )
+    return subprocess.Popen(
+        [sys.executable, "-m", "mjswarm.cli", *argv],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kwargs,
+    )
+
+
+def test_cli_prints_the_url_and_stops_on_ctrl_c(recording: Path) -> None:
+    proc = _cli("replay", str(recording), "--web", "--port", "0")
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        match = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+        assert match, line
+        with urllib.request.urlopen(match.group(0), timeout=30) as page:
+            assert page.status == 200
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--video", "x.mp4"], "--web and --video"),
+        (["--camera", "nowhere"], "unknown camera 'nowhere'"),
+        (["--start", "99"], "past the end"),
+    ],
+)
+def test_cli_bad_input_is_one_line(recording: Path, extra: list[str], message: str) -> None:
+    proc = _cli("replay", str(recording), "--web", "--port", "0", *extra)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, out + err
+    assert err.count("\n") == 1 and message in err, err
+
+
+def test_cli_other_hosts_warn(recording: Path) -> None:
+    with socket.socket() as taken:  # the port is taken: the warning, then the error, exit 2
+        taken.bind(("0.0.0.0", 0))
+        port = taken.getsockname()[1]
+        proc = _cli("replay", str(recording), "--web", "--host", "0.0.0.0", "--port", str(port))
+        out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, out + err
+    lines = err.splitlines()
+    assert len(lines) == 2 and "warning" in lines[0] and "no authentication" in lines[0], err
+    assert f"port {port}: in use" in lines[1]
+
+
+# --------------------------------------------------------------- the browser
+def _browser() -> str:
+    for name in BROWSERS:
+        path = shutil.which(name)
+        if path:
+            return path
+    message = (
+        f"no headless browser on PATH ({', '.join(BROWSERS)}; Debian: chromium-headless-shell)"
+    )
+    if os.environ.get("MJSWARM_REQUIRE_BROWSER") == "1":
+        pytest.fail(f"MJSWARM_REQUIRE_BROWSER=1 but {message}")
+    pytest.skip(message)
+
+
+class DevTools:
+    """A page of a headless Chromium, driven over the DevTools protocol (its websocket)."""
+
+    def __init__(self, browser: str, profile: Path, width: int = 640, height: int = 400) -> None:
+        self.proc = subprocess.Popen(
+            [
+                browser,
+                "--headless",
+                "--no-sandbox",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--remote-debugging-port=0",
+                f"--user-data-dir={profile}",
+                f"--window-size={width},{height}",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert self.proc.stderr is not None
+        port = None
+        for line in self.proc.stderr:  # "DevTools listening on ws://127.0.0.1:PORT/..."
+            match = re.search(r"ws://[^:/]+:(\d+)/", line)
+            if match:
+                port = match.group(1)
+                break
+        assert port, "the browser printed no DevTools address"
+        threading.Thread(target=self.proc.stderr.read, daemon=True).start()  # drain
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json", timeout=30) as r:
+            page = next(t for t in json.load(r) if t["type"] == "page")
+        from websockets.sync.client import connect
+
+        self._stack = contextlib.ExitStack()
+        self.ws = self._stack.enter_context(
+            connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=30)
+        )
+        self._id = 0
+
+    def call(self, method: str, **params: Any) -> dict[str, Any]:
+        self._id += 1
+        self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
+        while True:
+            reply = json.loads(self.ws.recv(timeout=300))
+            if reply.get("id") == self._id:
+                assert "error" not in reply, reply
+                return dict(reply["result"])
+
+    def screenshot(self) -> np.ndarray:
+        """The page as an ``(H, W, 3)`` uint8 RGB array."""
+        from PIL import Image
+
+        png = base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+    def key(self, name: str, code: int) -> None:
+        """Press and release a key (DOM ``key``/``code`` ``name``, Windows key code ``code``)."""
+        for kind in ("rawKeyDown", "keyUp"):
+            self.call(
+                "Input.dispatchKeyEvent",
+                type=kind,
+                key=name,
+                code=name,
+                windowsVirtualKeyCode=code,
+                nativeVirtualKeyCode=code,
+            )
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            self._stack.close()
+        self.proc.terminate()
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def floor_pixels(rgb: np.ndarray) -> np.ndarray:
+    """Pixels of the floor's colour: its checker texture's order of channels, green > red >
+    blue (0.36 > 0.32 > 0.30 and 0.44 > 0.40 > 0.37), a greyish green, neither dark nor white."""
+    r, g, b = (rgb[..., c].astype(int) for c in range(3))
+    return (g > r) & (r > b) & (g - b < 40) & (g > 60) & (g < 250)
+
+
+def magenta_pixels(rgb: np.ndarray) -> np.ndarray:
+    """Pixels of the leader's colour (``LEADER_RGB``, magenta): red and blue well above green."""
+    r, g, b = (rgb[..., c].astype(int) for c in range(3))
+    return (r - g > 80) & (b - g > 60)
+
+
+@pytest.mark.slow
+def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path: Path) -> None:
+    from mjswarm.viz.replay import make_overlay
+
+    browser = _browser()
+    start = 50  # paused on sample 50 (0.5 s)
+    dt = float(replay.times[1] - replay.times[0])
+    overlay = make_overlay(replay)  # trails, markers (the leader's magenta), the target ring
+    with served(replay, playing=False, start=start * dt, overlay=overlay) as web:
+        page = DevTools(browser, tmp_path / "profile")
+        try:
+            page.call("Page.enable")
+            page.call("Page.navigate", url=web.url)
+            deadline = time.monotonic() + 300
+            while True:  # the WebAssembly client loads, then draws
+                time.sleep(5.0)
+                shot = page.screenshot()
+                if floor_pixels(shot).mean() > 0.2 or time.monotonic() > deadline:
+                    break
+            from PIL import Image
+
+            Image.fromarray(shot).save(tmp_path / "page.png")  # for a look when this fails
+            h, w, _ = shot.shape
+            view = shot[h // 10 : 9 * h // 10, w // 5 :]  # the 3-D view, right of the panel
+            assert view.std() > 10.0, "the page is uniform"
+            assert floor_pixels(view).mean() > 0.2, "no floor in the view"
+            assert magenta_pixels(view).sum() > 50, "no leader (magenta marker) in the view"
+            assert shows_sample(web, replay, start)
+            # scrub as the page's keys do: left arrow, paused, one recorded sample back each
+            page.call("Input.dispatchMouseEvent", type="mouseMoved", x=w * 0.6, y=h * 0.5)
+            for _ in range(3):
+                page.key("ArrowLeft", 37)
+            wait_for(lambda: web.sample == start - 3, timeout=120, what="the scrub")
+            wait_for(lambda: shows_sample(web, replay, start - 3), timeout=60, what="its state")
+            assert web.app.ux_state.history_index == start - 3 - (replay.times.shape[0] - 1)
+        finally:
+            page.close()
