@@ -26,6 +26,7 @@ import urllib.request
 from collections.abc import Callable, Iterator
 from functools import partial
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -187,6 +188,43 @@ def test_state_edits_from_the_page_are_ignored(replay: Any) -> None:
         to_server(web, edit)
         to_server(web, messages.SingleStepEvent())  # a later message: the edit came first
         wait_for(lambda: shows_sample(web, replay, 1), what="the step")
+
+
+def test_decorations_are_the_recorded_samples(tmp_path: Path) -> None:
+    import mujoco
+    from mujoco.studio import messages
+
+    from mjswarm.viz.replay import apply_frame, load_replay, make_overlay
+    from mjswarm.viz.web import MAX_SHAPES, ReplayDecor
+
+    rep = load_replay(_record(tmp_path / "ten.npz", 10.0))
+    k = rep.times.shape[0] - 1
+    data = mujoco.MjData(rep.model)
+    apply_frame(rep.model, data, rep.rec, k, layout=rep.layout)
+    overlay = make_overlay(rep)
+    colours = overlay.colors[:, :3]  # the drones'; the target's and leader's rings differ
+    decor = ReplayDecor(rep, overlay=overlay)
+    viewer = SimpleNamespace(data=data, camera=mujoco.MjvCamera(), extra_geoms=[])
+    decor.viewer = viewer
+    decor._on_update(messages.UpdateEvent())
+    geoms = viewer.extra_geoms
+    assert 0 < len(geoms) <= MAX_SHAPES
+    spheres = [g for g in geoms if g.type == mujoco.mjtGeom.mjGEOM_SPHERE]
+    tubes = [g for g in geoms if g.type == mujoco.mjtGeom.mjGEOM_CAPSULE]  # trails, rings
+    pos = rep.rec["pos"][k]
+    assert len(spheres) == pos.shape[0]  # one marker a drone, on the recorded position
+    np.testing.assert_allclose([g.pos for g in spheres], pos, atol=1e-5)  # float32 geoms
+    assert not any(g.type == mujoco.mjtGeom.mjGEOM_LINE for g in geoms)
+    # a capsule is centred on its segment: each drone's trail ends half a segment behind it,
+    # the trail's points (10 a second) on recorded positions of the last 15 s
+    a = rep.rec.arrays
+    past = a["pos"][(a["time"] >= a["time"][k] - 15.0 - 1e-9)].reshape(-1, 3)
+    trails = [g for g in tubes if np.any(np.all(np.abs(colours - g.rgba[:3]) < 1e-6, axis=1))]
+    assert len(trails) >= 3 * 10
+    for g in trails:
+        axis = np.asarray(g.mat).reshape(3, 3)[:, 2] * g.size[2]  # half-length
+        for end in (g.pos - axis, g.pos + axis):
+            assert np.min(np.linalg.norm(past - end, axis=1)) < 1e-4
 
 
 def test_listens_on_loopback_and_serves_the_page(replay: Any) -> None:

@@ -42,6 +42,7 @@ from collections.abc import Iterator
 from types import SimpleNamespace
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from mjswarm.errors import ConfigError, MjswarmError
@@ -71,7 +72,15 @@ from mjswarm.viz.replay import (
     sample_at,
 )
 
-__all__ = ["DEFAULT_HOST", "MAX_SHAPES", "ReplaySource", "WebReplay", "is_loopback", "web_url"]
+__all__ = [
+    "DEFAULT_HOST",
+    "MAX_SHAPES",
+    "ReplayDecor",
+    "ReplaySource",
+    "WebReplay",
+    "is_loopback",
+    "web_url",
+]
 
 log = logging.getLogger(__name__)
 
@@ -83,6 +92,9 @@ DEFAULT_PORTS = range(8080, 8100)
 MAX_SHAPES = 1024
 #: the replay's frame period on the server [s] (the page's state stream runs at 60 Hz)
 FRAME_PERIOD = 1.0 / 60.0
+#: radius of a trail's tube per metre of distance to the camera [m/m]: about 3 px wide in an
+#: 800 px high view with a 45 degree field of view (the video's trail_width_px)
+TUBE_RADIUS = 0.0016
 #: the camera the view starts on when none is named (it follows the swarm)
 DEFAULT_CAMERA = "chase"
 
@@ -168,8 +180,6 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
         loop: bool = False,
         playing: bool = True,
     ) -> None:
-        import mujoco
-
         self.rep, self.model = rep, model
         self.data = mujoco.MjData(model)
         self.times = rep.times
@@ -274,12 +284,24 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
         return True
 
 
+def _line_to_tube(g: Any, eye: np.ndarray) -> None:
+    """Turn a line geom (a trail's or a ring's segment) into a tube of the same colour.
+
+    The page draws lines thin and without their colour; a capsule of radius
+    :data:`TUBE_RADIUS` per metre of distance to ``eye`` [m] looks about as wide as the
+    video's 3 px lines. A line from ``mjv_connector`` starts at ``pos`` and runs ``size[2]``
+    along its frame's z axis.
+    """
+    start = np.array(g.pos, dtype=np.float64)
+    end = start + np.asarray(g.mat, dtype=np.float64).reshape(3, 3)[:, 2] * float(g.size[2])
+    radius = TUBE_RADIUS * float(np.linalg.norm(0.5 * (start + end) - eye))
+    mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, max(radius, 1e-4), start, end)
+
+
 class ReplayDecor(plugin.ViewerPlugin):  # type: ignore[misc]
     """Viewer-side plugin: the start camera and the overlay as the page's extra shapes."""
 
     def __init__(self, rep: Replay, *, overlay: Any = None, camera: str | None = None) -> None:
-        import mujoco
-
         self.rep, self.overlay, self.camera = rep, overlay, camera
         self.feed = _OverlayFeed(rep, overlay) if overlay is not None else None
         self.scene = mujoco.MjvScene(rep.model, maxgeom=MAX_SHAPES)
@@ -288,8 +310,6 @@ class ReplayDecor(plugin.ViewerPlugin):  # type: ignore[misc]
     @handler(priority=messages.Priority.INTERNAL - 1)  # after the app has aligned its camera
     def _on_post_model(self, event: messages.PostModelEvent) -> None:
         if self.camera is not None:
-            import mujoco
-
             cid = mujoco.mj_name2id(event.model, mujoco.mjtObj.mjOBJ_CAMERA, self.camera)
             if cid < 0:  # ``follow``: track the leader
                 _initial_camera(
@@ -312,7 +332,11 @@ class ReplayDecor(plugin.ViewerPlugin):  # type: ignore[misc]
         self.scene.ngeom = 0
         eye = _viewer_eye(SimpleNamespace(cam=viewer.camera), viewer.data)
         n = self.overlay.draw(self.scene, camera_pos=eye)
-        viewer.extra_geoms[:] = [copy.copy(self.scene.geoms[i]) for i in range(n)]
+        geoms = [copy.copy(self.scene.geoms[i]) for i in range(n)]
+        for g in geoms:
+            if g.type == mujoco.mjtGeom.mjGEOM_LINE:
+                _line_to_tube(g, eye)
+        viewer.extra_geoms[:] = geoms
         self.shown = k
 
     @property
@@ -355,8 +379,6 @@ class WebReplay:
         playing: bool = True,
         title: str = "",
     ) -> None:
-        import mujoco
-
         self.rep = rep
         self.host, self.port = host, port
         model = copy.deepcopy(rep.model)
