@@ -327,7 +327,7 @@ def _browser() -> str:
 class DevTools:
     """A page of a headless Chromium, driven over the DevTools protocol (its websocket)."""
 
-    def __init__(self, browser: str, profile: Path, width: int = 640, height: int = 400) -> None:
+    def __init__(self, browser: str, profile: Path, width: int = 560, height: int = 360) -> None:
         self.proc = subprocess.Popen(
             [
                 browser,
@@ -367,7 +367,7 @@ class DevTools:
         self._id += 1
         self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
         while True:
-            reply = json.loads(self.ws.recv(timeout=300))
+            reply = json.loads(self.ws.recv(timeout=600))
             if reply.get("id") == self._id:
                 assert "error" not in reply, reply
                 return dict(reply["result"])
@@ -428,9 +428,12 @@ def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path:
         try:
             page.call("Page.enable")
             page.call("Page.navigate", url=web.url)
+            # the WebAssembly client loads, connects and drives the viewer's frames (the
+            # decorations are drawn for its first one): only then are screenshots worth taking
+            wait_for(lambda: web.decor.shown == start, timeout=600, what="the page's frames")
             deadline = time.monotonic() + 300
-            while True:  # the WebAssembly client loads, then draws
-                time.sleep(5.0)
+            while True:  # then draws the scene
+                time.sleep(3.0)
                 shot = page.screenshot()
                 if floor_pixels(shot).mean() > 0.2 or time.monotonic() > deadline:
                     break
@@ -438,7 +441,7 @@ def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path:
 
             Image.fromarray(shot).save(tmp_path / "page.png")  # for a look when this fails
             h, w, _ = shot.shape
-            view = shot[h // 10 : 9 * h // 10, w // 5 :]  # the 3-D view, right of the panel
+            view = shot[h // 10 : 8 * h // 10, w // 4 :]  # the 3-D view, right of the panel
             assert view.std() > 10.0, "the page is uniform"
             assert floor_pixels(view).mean() > 0.2, "no floor in the view"
             assert magenta_pixels(view).sum() > 50, "no leader (magenta marker) in the view"

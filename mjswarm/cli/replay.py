@@ -86,7 +86,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="--web: listen on port N (default: the first free of 8080-8099; 0: any free)",
     )
-    parser.add_argument("--loop", action="store_true", help="viewer: start over at the end")
+    parser.add_argument(
+        "--loop", action="store_true", help="viewer and --web: start over at the end"
+    )
     parser.add_argument(
         "--start",
         type=nonnegative_float,

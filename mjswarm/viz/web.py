@@ -63,6 +63,7 @@ except ImportError as _exc:  # pragma: no cover - part of MuJoCo's own install
     raise MjswarmError(f"the web viewer needs MuJoCo Studio (mujoco-studio): {_exc}") from None
 
 from mjswarm.viz.replay import (
+    SPEED_LIMITS,
     Playback,
     Replay,
     _initial_camera,
@@ -100,13 +101,17 @@ DEFAULT_CAMERA = "chase"
 
 
 def is_loopback(host: str) -> bool:
-    """Whether ``host`` is an address (or name) of this machine only."""
+    """Whether ``host`` is an address (or name) of this machine only.
+
+    Raises:
+        ConfigError: ``host`` does not resolve.
+    """
     if host == "localhost":
         return True
     try:
         infos = socket.getaddrinfo(host, None)
-    except OSError:
-        return False
+    except OSError as exc:
+        raise ConfigError(f"--host {host!r} does not resolve: {exc.strerror or exc}") from None
     import ipaddress
 
     return all(ipaddress.ip_address(info[4][0]).is_loopback for info in infos)
@@ -234,7 +239,7 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
         if playing and not self.clock.playing and self.clock.t >= self.clock.end:
             self.clock.t = self.clock.t_start  # play at the end: from the start again
         self.clock.playing = playing
-        self.clock.speed = float(np.clip(event.speed / 100.0, 1.0 / 64.0, 64.0))
+        self.clock.speed = float(np.clip(event.speed / 100.0, *SPEED_LIMITS))
         return True
 
     @handler(priority=FIRST)
