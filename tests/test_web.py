@@ -432,16 +432,17 @@ def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path:
             # decorations are drawn for its first one): only then are screenshots worth taking
             wait_for(lambda: web.decor.shown == start, timeout=600, what="the page's frames")
             deadline = time.monotonic() + 300
-            while True:  # then draws the scene
+            while True:  # then draws the scene, its user interface and the decorations
                 time.sleep(3.0)
                 shot = page.screenshot()
-                if floor_pixels(shot).mean() > 0.2 or time.monotonic() > deadline:
+                h, w, _ = shot.shape
+                view = shot[h // 10 : 8 * h // 10, w // 4 :]  # the 3-D view, right of the panel
+                drawn = floor_pixels(view).mean() > 0.2 and magenta_pixels(view).sum() > 50
+                if drawn or time.monotonic() > deadline:
                     break
             from PIL import Image
 
             Image.fromarray(shot).save(tmp_path / "page.png")  # for a look when this fails
-            h, w, _ = shot.shape
-            view = shot[h // 10 : 8 * h // 10, w // 4 :]  # the 3-D view, right of the panel
             assert view.std() > 10.0, "the page is uniform"
             assert floor_pixels(view).mean() > 0.2, "no floor in the view"
             assert magenta_pixels(view).sum() > 50, "no leader (magenta marker) in the view"
