@@ -204,6 +204,7 @@ def test_the_code_of_docs_api_runs_in_order_and_prints_what_it_says(tmp_path: Pa
     assert lines[1] == "(2, 4) 0.01"  # one tick of the two-drone mission
     assert re.fullmatch(r"lowest altitude \d+\.\d+ m after 100 ticks, ok=True", lines[2])
     assert lines[3] == "(301, 2, 3) 0.01"  # 3 s at 100 Hz plus the start
+    assert "True" in lines  # the web replay served on 127.0.0.1
     full, half = (float(x) for x in re.findall(rf"fell {NUMBER} m", out))
     assert full == pytest.approx(0.5 * 9.81 * 0.5**2, rel=0.01)  # free fall for 0.5 s
     assert half == pytest.approx(full / 2, rel=0.01)  # half the weight carried

@@ -167,9 +167,9 @@ META: tuple[MetaKey, ...] = (
     MetaKey("seed", "the run's seed"),
     MetaKey("perturb", "starts moved by up to this much [m] (0: none; the moved starts are "
             "the embedded mission's)", since=3),
-    MetaKey("overrides", "what was set over the mission file's own choices (`seed`, "
-            "`perturb`, `controller`, `planner`, `apf`, `physics`, `turbulence`, `safety`), "
-            "as given", since=3),
+    MetaKey("overrides", "what was set over the mission file's own choices, by the name of "
+            "its field of `mjswarm.experiments.overrides.Overrides` (`seed`, `perturb`, "
+            "`planner`, `physics`, `world`, `delay`, ...), as given", since=3),
     MetaKey("command", "the command line (`mjswarm` and its arguments), null from Python",
             since=3),
     MetaKey("commands_from", "`mission`: its planner and controller flew it (a rerun flies "
