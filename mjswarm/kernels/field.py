@@ -22,26 +22,10 @@ cached code when they change here (delete its ``__pycache__`` then).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
-from mjswarm.errors import ConfigError
-
-try:
-    from numba import njit
-except ImportError as _exc:  # a dependency: without it, every kernel says so when called
-    _MISSING = f"numba cannot be imported ({_exc}); it is required: pip install numba"
-
-    def njit(**_options: object) -> Any:  # type: ignore[no-redef]
-        def wrap(_fn: object) -> Any:
-            def missing(*_args: object) -> None:
-                raise ConfigError(_MISSING)
-
-            return missing
-
-        return wrap
-
+from mjswarm.kernels._jit import njit  # numba's, or one whose kernels say it is missing
 
 #: compiled once per signature and cached on disk; no bounds checks (the callers check)
 _jit = njit(cache=True, nogil=True, boundscheck=False)

@@ -36,25 +36,15 @@ from typing import Any
 
 import numpy as np
 
-from mjswarm.errors import ConfigError
+from mjswarm.kernels._jit import njit  # numba's, or one whose kernels say it is missing
 
 try:
     from llvmlite import ir
-    from numba import njit, types
+    from numba import types
     from numba.extending import intrinsic
 
     from mjswarm.kernels.field import _max, _min  # np.maximum, np.minimum (NaN wins)
-except ImportError as _exc:  # a dependency: without it, every kernel says so when called
-    _MISSING = f"numba cannot be imported ({_exc}); it is required: pip install numba"
-
-    def njit(**_options: object) -> Any:  # type: ignore[no-redef]
-        def wrap(_fn: object) -> Any:
-            def missing(*_args: object) -> None:
-                raise ConfigError(_MISSING)
-
-            return missing
-
-        return wrap
+except ImportError:  # a dependency: without it, every kernel says so when called (_jit)
 
     def intrinsic(fn: object) -> Any:  # type: ignore[no-redef]
         return fn
