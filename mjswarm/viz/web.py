@@ -127,7 +127,8 @@ def web_url(host: str, port: int) -> str:
 
 
 def bind_socket(host: str, port: int | None) -> socket.socket:
-    """A TCP socket bound (not yet listening) to ``host``:``port``.
+    """A TCP socket bound and listening on ``host``:``port`` (as Studio's own: a connection
+    that comes before the server thread accepts waits in the queue instead of being refused).
 
     Args:
         host: an address or host name of this machine.
@@ -150,6 +151,7 @@ def bind_socket(host: str, port: int | None) -> socket.socket:
             sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 0)
         try:
             sock.bind((address[0], candidate, *address[2:]))
+            sock.listen()
             return sock
         except OSError as exc:
             sock.close()
