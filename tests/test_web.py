@@ -343,6 +343,9 @@ class DevTools:
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,
             text=True,
+            # a group of its own: Debian's chromium-headless-shell is a shell script that runs
+            # the browser as its child, which outlives a signal to the script alone
+            start_new_session=True,
         )
         assert self.proc.stderr is not None
         port = None
@@ -394,12 +397,15 @@ class DevTools:
     def close(self) -> None:
         with contextlib.suppress(Exception):
             self._stack.close()
-        self.proc.terminate()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.proc.pid, signal.SIGTERM)  # the script, the browser and its helpers
         try:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.proc.pid, signal.SIGKILL)
 
 
 def floor_pixels(rgb: np.ndarray) -> np.ndarray:
