@@ -18,8 +18,8 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.planning.apf import limit_speed
-from mjswarm.planning.paths import Path, StepSchedule
-from mjswarm.planning.planner import PaperSettings
+from mjswarm.planning.paths import StepSchedule
+from mjswarm.planning.planner import PaperSettings, leader_goal
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
@@ -97,18 +97,9 @@ class BaselinePlanner:
 
     def leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """The leader's goal position and velocity ``(3,)``, its heading and heading rate."""
-        if not isinstance(self.path, Path):
-            return (np.asarray(world.target_pos, dtype=np.float64),
-                    np.asarray(world.target_vel, dtype=np.float64), self.yaw0, 0.0)  # fmt: skip
-        s = self.path.sample(world.time - self._t0)
-        if self.config.yaw == "heading":
-            return (
-                np.asarray(s.pos, float),
-                np.asarray(s.vel, float),
-                float(s.yaw),
-                float(s.yaw_rate),
-            )
-        return np.asarray(s.pos, float), np.asarray(s.vel, float), self.yaw0, 0.0
+        return leader_goal(
+            self.path, world, t0=self._t0, heading=self.config.yaw == "heading", yaw0=self.yaw0
+        )
 
     def slot_goals(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Every drone's goal and its velocity ``(N, 3)``: the leader's goal for the leader,

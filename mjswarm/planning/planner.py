@@ -200,12 +200,9 @@ class MissionPlanner:
 
     def _leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Leader's goal position, velocity, and heading/heading rate."""
-        if not isinstance(self.path, Path):
-            return world.target_pos, world.target_vel, self.yaw0, 0.0
-        s = self.path.sample(world.time - self._t0)
-        yaw = float(s.yaw) if self.yaw_mode == "heading" else self.yaw0
-        rate = float(s.yaw_rate) if self.yaw_mode == "heading" else 0.0
-        return np.asarray(s.pos, float), np.asarray(s.vel, float), yaw, rate
+        return leader_goal(
+            self.path, world, t0=self._t0, heading=self.yaw_mode == "heading", yaw0=self.yaw0
+        )
 
     @property
     def sensing_range(self) -> float:
@@ -332,3 +329,18 @@ class MissionPlanner:
             yaw=np.full(self.n, yaw),
             yaw_rate=np.full(self.n, yaw_rate),
         )
+
+
+def leader_goal(
+    path: object, world: WorldState, *, t0: float, heading: bool, yaw0: float
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The leader's goal: the target (``world.target_pos``, ``target_vel``, ``(3,)``) unless
+    ``path`` is a :class:`~mjswarm.planning.paths.Path`, then its sample at ``world.time -
+    t0`` [s]; the heading [rad] and its rate [rad/s]: the path's where ``heading``, else
+    ``yaw0`` and 0."""
+    if not isinstance(path, Path):
+        return world.target_pos, world.target_vel, yaw0, 0.0
+    s = path.sample(world.time - t0)
+    yaw = float(s.yaw) if heading else yaw0
+    rate = float(s.yaw_rate) if heading else 0.0
+    return np.asarray(s.pos, float), np.asarray(s.vel, float), yaw, rate
