@@ -19,6 +19,7 @@ from mjswarm.cli import logs
 from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
 from mjswarm.cli.options import add_video_options
 from mjswarm.cli.outputs import VIDEO_SUFFIXES, distinct, output_file
+from mjswarm.cli.signals import GracefulStop
 from mjswarm.errors import ConfigError
 
 HELP = "replay a recording in the viewer or a web browser, or re-render it to video"
@@ -251,12 +252,11 @@ def _run_web(args: argparse.Namespace) -> int:
         speed=args.speed,
         loop=args.loop,
     )
-    with web:
+    # Ctrl-C only asks the loop to stop, wherever it lands: a signal taken while the URL is
+    # printed, or while the server shuts down, stops the replay as cleanly as one while it serves
+    with GracefulStop() as stop, web:
         print(f"replay of {rep.mission.name} at {web.url} (Ctrl-C stops)", flush=True)
-        try:
-            web.serve()
-        except KeyboardInterrupt:
-            pass
+        web.serve(stop=stop)
     if not args.quiet:
         print(f"web replay stopped at sample {web.sample}", file=sys.stderr)
     return 0

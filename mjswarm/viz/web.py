@@ -38,7 +38,7 @@ import logging
 import socket
 import threading
 import time as _time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from types import SimpleNamespace
 from typing import Any
 
@@ -453,12 +453,17 @@ class WebReplay:
         handle.dispatch(messages.LoadModelEvent())
         log.info("web replay of %s at %s", self.rep.mission.name, self.url)
 
-    def serve(self, stop: threading.Event | None = None) -> None:
-        """Run the replay on this thread until the viewer closes or ``stop`` is set."""
+    def serve(self, stop: threading.Event | Callable[[], bool] | None = None) -> None:
+        """Run the replay on this thread until the viewer closes or ``stop`` is set.
+
+        ``stop`` is an event or a callable asked after every frame (a
+        :class:`~mjswarm.cli.signals.GracefulStop`, say).
+        """
         if self._handle is None:
             raise RuntimeError("start() the server first")
         handle = self._handle
-        while handle.is_running() and not (stop is not None and stop.is_set()):
+        stopped = stop.is_set if isinstance(stop, threading.Event) else stop
+        while handle.is_running() and not (stopped is not None and stopped()):
             handle.sync()
 
     def close(self) -> None:
