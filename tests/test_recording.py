@@ -541,6 +541,29 @@ def test_small_chunks_record_the_same_rows(
         np.testing.assert_array_equal(saved[key], value, err_msg=key)
 
 
+def test_rows_read_across_chunks_while_recording(tiny_scene, monkeypatch) -> None:
+    from mjswarm.sim.hooks import HookBase
+
+    monkeypatch.setattr(record, "CHUNK_BYTES", 1)  # 16 rows a chunk
+    rec = Recorder(None)
+    read: list[dict[str, np.ndarray]] = []
+
+    class Reader(HookBase):  # reads what was recorded up to each tick, as a viewer would
+        def after_tick(self, sim: object) -> None:
+            had = sum(r["time"].shape[0] for r in read)
+            read.append(rec.rows(had, rec.samples))
+
+    mjswarm.Simulation(tiny_scene).run(0.5, [rec, Reader()])
+    assert rec.samples == 51 and len(rec._chunks["time"]) == 4
+    whole = rec.arrays
+    assert [r["time"].shape[0] for r in read[:3]] == [2, 1, 1]  # the first: rows 0 and 1
+    for key in ("time", "pos", "quat", "obstacle_pos", "clearance", "contact_drone"):
+        got = np.concatenate([r[key] for r in read])
+        np.testing.assert_array_equal(got, whole[key], err_msg=key)
+    np.testing.assert_array_equal(rec.rows(10, 40)["pos"], whole["pos"][10:40])
+    assert rec.rows(49, 99)["time"].shape == (2,)  # no further than recorded
+
+
 def test_memory_grows_with_the_samples_not_the_duration(tiny_scene) -> None:
     import tracemalloc
 

@@ -226,6 +226,26 @@ def test_playback_keys() -> None:
     assert "x0.015625" in p.status()
 
 
+def test_a_live_clock_follows_the_newest_sample_until_the_run_ends() -> None:
+    times = np.arange(3) * 0.1
+    p = Playback(times)
+    p.grow(times, live=True)
+    p.advance(5.0)  # past the end of a run still flown: on its newest sample, still playing
+    assert p.playing and p.t == times[-1]
+    times = np.arange(50) * 0.1
+    p.grow(times, live=True)
+    p.advance(0.01)  # it showed the newest: it shows the newest again, however far ahead
+    assert p.playing and p.t == times[-1]
+    p.t = 1.0  # scrubbed back: it plays on at its speed from there
+    p.grow(np.arange(60) * 0.1, live=True)
+    p.advance(0.5)
+    assert p.playing and p.t == 1.5
+    times = np.arange(61) * 0.1
+    p.grow(times, live=False)  # the run has ended
+    p.advance(100.0)  # the end, as a recording's: paused on the last sample
+    assert not p.playing and p.t == times[-1]
+
+
 def test_replay_runs_no_controller_code(recording: Path, tmp_path: Path) -> None:
     out = tmp_path / "v.mp4"
     code = (

@@ -421,6 +421,28 @@ def magenta_pixels(rgb: np.ndarray) -> np.ndarray:
     return (r - g > 80) & (b - g > 60)
 
 
+def assert_shows_the_scene(page: DevTools, path: Path) -> tuple[int, int]:
+    """Wait until the page has drawn the scene, its user interface and the decorations, then
+    check its 3-D view: the floor and the leader's magenta marker. Returns its ``(H, W)``;
+    the last screenshot is saved to ``path`` (for a look when this fails)."""
+    deadline = time.monotonic() + 300
+    while True:
+        time.sleep(3.0)
+        shot = page.screenshot()
+        h, w, _ = shot.shape
+        view = shot[h // 10 : 8 * h // 10, w // 4 :]  # the 3-D view, right of the panel
+        drawn = floor_pixels(view).mean() > 0.2 and magenta_pixels(view).sum() > 50
+        if drawn or time.monotonic() > deadline:
+            break
+    from PIL import Image
+
+    Image.fromarray(shot).save(path)
+    assert view.std() > 10.0, "the page is uniform"
+    assert floor_pixels(view).mean() > 0.2, "no floor in the view"
+    assert magenta_pixels(view).sum() > 50, "no leader (magenta marker) in the view"
+    return h, w
+
+
 @pytest.mark.slow
 def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path: Path) -> None:
     from mjswarm.viz.replay import make_overlay
@@ -437,21 +459,7 @@ def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path:
             # the WebAssembly client loads, connects and drives the viewer's frames (the
             # decorations are drawn for its first one): only then are screenshots worth taking
             wait_for(lambda: web.decor.shown == start, timeout=600, what="the page's frames")
-            deadline = time.monotonic() + 300
-            while True:  # then draws the scene, its user interface and the decorations
-                time.sleep(3.0)
-                shot = page.screenshot()
-                h, w, _ = shot.shape
-                view = shot[h // 10 : 8 * h // 10, w // 4 :]  # the 3-D view, right of the panel
-                drawn = floor_pixels(view).mean() > 0.2 and magenta_pixels(view).sum() > 50
-                if drawn or time.monotonic() > deadline:
-                    break
-            from PIL import Image
-
-            Image.fromarray(shot).save(tmp_path / "page.png")  # for a look when this fails
-            assert view.std() > 10.0, "the page is uniform"
-            assert floor_pixels(view).mean() > 0.2, "no floor in the view"
-            assert magenta_pixels(view).sum() > 50, "no leader (magenta marker) in the view"
+            h, w = assert_shows_the_scene(page, tmp_path / "page.png")
             assert shows_sample(web, replay, start)
             # scrub as the page's keys do: left arrow, paused, one recorded sample back each
             page.call("Input.dispatchMouseEvent", type="mouseMoved", x=w * 0.6, y=h * 0.5)
@@ -462,3 +470,203 @@ def test_the_page_shows_the_scene_and_scrubs_in_a_browser(replay: Any, tmp_path:
             assert web.app.ux_state.history_index == start - 3 - (replay.times.shape[0] - 1)
         finally:
             page.close()
+
+
+# ------------------------------------------------------------ a run watched live
+def test_a_live_recording_grows_without_moving_what_was_read() -> None:
+    from mjswarm.viz.web import LiveRecording
+
+    n = 2
+    pos = np.arange(200 * n * 3, dtype=np.float64).reshape(200, n, 3)
+    first = SimpleNamespace(
+        arrays={
+            "time": np.array([0.0]),
+            "pos": pos[:1],
+            "ref_pos": np.full((1, n, 3), np.nan),  # a command column: the next tick writes it
+            "drone_radius": np.array(0.1),
+        },
+        meta={"drone_names": ["a", "b"]},
+    )
+    live = LiveRecording(first)
+    assert live.growing and live.size == 1 and "ref_pos" not in live.arrays
+    early = live["pos"]
+    for start in range(1, 200, 7):  # past the first buffer's 64 rows, twice
+        stop = min(start + 7, 200)
+        live.extend({"time": np.arange(start, stop) * 0.01, "pos": pos[start:stop]})
+    assert live.size == 200
+    np.testing.assert_array_equal(live["pos"], pos)
+    np.testing.assert_array_equal(live.arrays["time"], np.arange(200) * 0.01)
+    np.testing.assert_array_equal(early, pos[:1])  # a reader's view of before is unchanged
+    assert float(live["drone_radius"]) == 0.1 and live.meta["drone_names"] == ["a", "b"]
+    live.finish()
+    assert not live.growing
+
+
+def shows_row(web: Any, run: Any, layout: Any, k: int) -> bool:
+    """The viewer's state is sample ``k`` of the recording ``run``, exactly."""
+    return shows_sample(web, SimpleNamespace(rec=run, times=run["time"], layout=layout), k)
+
+
+def test_a_live_run_grows_the_timeline_then_scrubs_as_a_recording() -> None:
+    from mujoco.studio.sim_history import SimHistorySnapshot
+
+    import mjswarm
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.hooks import HookBase
+    from mjswarm.viz.replay import FrameLayout
+    from mjswarm.viz.web import LiveView
+
+    scene = mjswarm.load_scene(TINY)
+    rec = Recorder.for_scene(scene, duration=1.0)
+    urls: list[str] = []
+    during: list[int] = []
+
+    class Watch(HookBase):  # mid-run, the simulation held: what does the page show?
+        def after_tick(self, sim: Any) -> None:
+            if sim.tick_count != 40:
+                return
+            web = live.web
+            k = rec.samples - 1
+            assert k == 40
+            # the timeline holds every sample so far and the view follows the newest
+            wait_for(lambda: web.app.ux_state.history_size == k + 1, what="the timeline")
+            so_far = rec.recording()
+            layout = FrameLayout.from_model(scene.model, so_far)
+            wait_for(lambda: shows_row(web, so_far, layout, k), what="the newest sample")
+            with urllib.request.urlopen(live.url, timeout=30) as page:
+                during.append(page.status)
+
+    with LiveView(rec, port=0, speed=None, on_start=urls.append) as live:
+        mjswarm.Simulation(scene).run(1.0, [rec, live, Watch()])
+        assert during == [200] and urls == [live.url]
+        assert re.fullmatch(r"http://127\.0\.0\.1:\d+/", live.url)
+        run = rec.recording()
+        size = run["time"].shape[0]
+        layout = FrameLayout.from_model(scene.model, run)
+        web = live.web
+        assert web is not None
+        # the run has ended: its whole timeline, paused on its last sample
+        wait_for(lambda: web.app.ux_state.history_size == size, what="the whole timeline")
+        wait_for(lambda: not web.source.clock.playing, what="the pause at the end")
+        wait_for(lambda: shows_row(web, run, layout, size - 1), what="the last sample")
+        for k in (3, 57, 0):
+            to_server(web, SimHistorySnapshot(index=k - (size - 1)))
+            wait_for(partial(shows_row, web, run, layout, k), what=f"sample {k}")
+            assert web.sample == k
+    assert not live.serving()
+
+
+def _live_cli(tmp_path: Path, *extra: str) -> subprocess.Popen[str]:
+    return _cli(
+        "sim", str(TINY), "--web", "--port", "0", "--out", str(tmp_path / "run.npz"), *extra
+    )
+
+
+def _stop(proc: subprocess.Popen[str]) -> tuple[str, str]:
+    """Ctrl-C, then what it printed after (killed if it does not end)."""
+    try:
+        proc.send_signal(signal.SIGINT)
+        return proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+
+
+def test_cli_serves_the_run_then_the_finished_run_until_ctrl_c(tmp_path: Path) -> None:
+    from mjswarm.io.record import load_recording
+
+    proc = _live_cli(tmp_path, "--duration", "0.5", "--speed", "max")
+    assert proc.stdout is not None
+    first = proc.stdout.readline()
+    match = re.fullmatch(r"run of tiny at (http://127\.0\.0\.1:\d+/) \(Ctrl-C stops\)\n", first)
+    assert match, first
+    ended = proc.stdout.readline()  # the run is over; the page is still served
+    assert ended.startswith("run of tiny ended at t = 0.50 s;") and match.group(1) in ended
+    with urllib.request.urlopen(match.group(1), timeout=30) as page:
+        assert page.status == 200
+    rec = load_recording(tmp_path / "run.npz")  # written when the run ended
+    assert not rec.truncated and rec["time"].shape == (51,)
+    out, err = _stop(proc)
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err and "simulated 0.50 s of tiny" in err
+
+
+def test_cli_ctrl_c_during_the_run_keeps_a_truncated_recording(tmp_path: Path) -> None:
+    from mjswarm.io.record import load_recording
+
+    proc = _live_cli(tmp_path, "--duration", "60")  # real time: a minute
+    assert proc.stdout is not None
+    match = re.search(r"http://127\.0\.0\.1:\d+/", proc.stdout.readline())
+    assert match
+    with urllib.request.urlopen(match.group(0), timeout=30) as page:  # while it flies
+        assert page.status == 200
+    out, err = _stop(proc)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "ended" not in out
+    assert re.search(
+        r"interrupted by SIGINT at t = [\d.]+ s of 60 s; kept .*run\.npz \(truncated\)", err
+    )
+    rec = load_recording(tmp_path / "run.npz")
+    assert rec.truncated and 1 < rec["time"].shape[0] < 6001
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--web", "--video", "x.mp4"], "--web and --video are exclusive"),
+        (["--web", "--camera", "nowhere"], "unknown camera 'nowhere'"),
+        (["--web", "--camera", "top", "--camera", "chase"], "one --camera"),
+        (["--port", "0"], "--port applies only to --web"),
+        (["--speed", "max", "--host", "::1"], "--host and --speed apply only to --web"),
+        (["--web", "--speed", "0"], "expected a positive finite number"),
+    ],
+)
+def test_cli_sim_web_bad_input_is_one_line(tmp_path: Path, extra: list[str], message: str) -> None:
+    proc = _cli("sim", str(TINY), "--duration", "0.1", *extra, cwd=tmp_path)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, out + err
+    assert err.count("\n") == 1 and message in err, err
+    assert out == "" and not list(tmp_path.iterdir())
+
+
+@pytest.mark.slow
+def test_a_live_run_shows_in_a_browser_and_scrubs_when_done(tmp_path: Path) -> None:
+    import mjswarm
+    from mjswarm.io.record import Recorder
+    from mjswarm.sim.hooks import HookBase
+    from mjswarm.viz.replay import FrameLayout
+    from mjswarm.viz.web import LiveView
+
+    browser = _browser()
+    scene = mjswarm.load_scene(TINY)
+    rec = Recorder.for_scene(scene, duration=1.0)
+    hold = 50  # the run waits at this tick until the page has shown it
+    page = DevTools(browser, tmp_path / "profile")
+
+    class Watch(HookBase):
+        def after_tick(self, sim: Any) -> None:
+            if sim.tick_count != hold:
+                return
+            web = live.web
+            page.call("Page.enable")
+            page.call("Page.navigate", url=live.url)
+            wait_for(lambda: web.decor.shown == hold, timeout=600, what="the newest sample")
+            assert_shows_the_scene(page, tmp_path / "live.png")
+
+    try:
+        with LiveView(rec, port=0, speed=None) as live:
+            mjswarm.Simulation(scene).run(1.0, [rec, live, Watch()])
+            run = rec.recording()
+            last = run["time"].shape[0] - 1
+            layout = FrameLayout.from_model(scene.model, run)
+            web = live.web
+            wait_for(lambda: web.sample == last and not web.source.clock.playing, what="the end")
+            h, w = page.screenshot().shape[:2]
+            page.call("Input.dispatchMouseEvent", type="mouseMoved", x=w * 0.6, y=h * 0.5)
+            for _ in range(3):  # the page's left arrow, paused: one recorded sample back each
+                page.key("ArrowLeft", 37)
+            wait_for(lambda: web.sample == last - 3, timeout=120, what="the scrub")
+            wait_for(lambda: shows_row(web, run, layout, last - 3), timeout=60, what="its state")
+    finally:
+        page.close()

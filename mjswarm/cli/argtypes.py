@@ -80,3 +80,14 @@ def figure_size(text: str) -> tuple[int, int]:
     if not (100 <= w <= 10000 and 100 <= h <= 10000):
         raise argparse.ArgumentTypeError(f"each side must be 100 to 10000 px, got {w}x{h}")
     return w, h
+
+
+def port(text: str) -> int:
+    """A TCP port number, 0-65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0-65535, got {value}")
+    return value

@@ -1,7 +1,7 @@
 """Options shared by several subcommands, each defined once.
 
-:func:`add_video_options` (``sim`` and ``replay``) and :func:`add_override_options` (``sim``
-and ``sweep``). The overrides are generated from the fields of
+:func:`add_video_options` and :func:`add_web_options` (``sim`` and ``replay``) and
+:func:`add_override_options` (``sim`` and ``sweep``). The overrides are generated from the fields of
 :class:`mjswarm.experiments.overrides.Overrides`, so every subcommand that flies takes the
 same ones, and :func:`overrides_from_args` reads them back. The choices of
 ``--controller``, ``--planner``, ``--apf`` and ``--physics`` are the names in the library's
@@ -14,9 +14,17 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from typing import TYPE_CHECKING, Any
 
-from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int, probability, seed
+from mjswarm.cli.argtypes import (
+    nonnegative_float,
+    port,
+    positive_float,
+    positive_int,
+    probability,
+    seed,
+)
 
 if TYPE_CHECKING:
     from mjswarm.experiments.overrides import Option, Overrides
@@ -73,6 +81,53 @@ def add_video_options(parser: argparse.ArgumentParser, *, video_help: str, fps_h
     parser.add_argument(
         "--ellipsoids", action="store_true", help="draw each drone's APF repulsion ellipsoid"
     )
+
+
+def add_web_options(parser: argparse.ArgumentParser, *, web_help: str) -> None:
+    """``--web``, ``--host`` and ``--port``: the page of :mod:`mjswarm.viz.web`.
+
+    Args:
+        parser: the subcommand's parser.
+        web_help: what ``--web`` does in this subcommand.
+    """
+    parser.add_argument("--web", action="store_true", help=web_help)
+    parser.add_argument(
+        "--host",
+        default=None,
+        metavar="ADDR",
+        help="--web: listen on ADDR (default 127.0.0.1, this machine only; the page has no "
+        "authentication, another address shows it to anyone who reaches it)",
+    )
+    parser.add_argument(
+        "--port",
+        type=port,
+        default=None,
+        metavar="N",
+        help="--web: listen on port N (default: the first free of 8080-8099; 0: any free)",
+    )
+
+
+def web_host(args: argparse.Namespace, *, what: str) -> str:
+    """The address ``--web`` listens on; another than this machine's is warned of on stderr.
+
+    Args:
+        args: the parsed options (``--host``).
+        what: what the page shows, for the warning ("the replay", "the run").
+
+    Raises:
+        ConfigError: ``--host`` does not resolve.
+    """
+    from mjswarm.viz.web import DEFAULT_HOST, is_loopback
+
+    host = str(args.host or DEFAULT_HOST)
+    if not is_loopback(host):
+        print(
+            f"mjswarm: warning: --host {host}: the page has no authentication; anyone who "
+            f"reaches this address and port can watch {what}",
+            file=sys.stderr,
+            flush=True,
+        )
+    return host
 
 
 #: how each :attr:`Option.kind <mjswarm.experiments.overrides.Option.kind>` reads its text

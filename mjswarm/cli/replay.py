@@ -17,7 +17,7 @@ from typing import Any
 
 from mjswarm.cli import logs
 from mjswarm.cli.argtypes import nonnegative_float, positive_float, positive_int
-from mjswarm.cli.options import add_video_options
+from mjswarm.cli.options import add_video_options, add_web_options, web_host
 from mjswarm.cli.outputs import VIDEO_SUFFIXES, distinct, output_file
 from mjswarm.cli.signals import GracefulStop
 from mjswarm.errors import ConfigError
@@ -67,25 +67,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="X",
         help="playback speed, recorded seconds per wall (or video) second (default 1)",
     )
-    parser.add_argument(
-        "--web",
-        action="store_true",
-        help="serve the replay to a web browser instead (no display needed here); prints the "
-        "page's address, Ctrl-C stops",
-    )
-    parser.add_argument(
-        "--host",
-        default=None,
-        metavar="ADDR",
-        help="--web: listen on ADDR (default 127.0.0.1, this machine only; the page has no "
-        "authentication, another address shows it to anyone who reaches it)",
-    )
-    parser.add_argument(
-        "--port",
-        type=_port,
-        default=None,
-        metavar="N",
-        help="--web: listen on port N (default: the first free of 8080-8099; 0: any free)",
+    add_web_options(
+        parser,
+        web_help="serve the replay to a web browser instead (no display needed here); prints "
+        "the page's address, Ctrl-C stops",
     )
     parser.add_argument(
         "--loop", action="store_true", help="viewer and --web: start over at the end"
@@ -104,17 +89,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="stop after N rendered frames (viewer: then close; for tests and previews)",
     )
     parser.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
-
-
-def _port(text: str) -> int:
-    """A TCP port number, 0-65535 (argparse type)."""
-    try:
-        port = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a port number: {text!r}") from None
-    if not 0 <= port <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is 0-65535, got {port}")
-    return port
 
 
 def run(args: argparse.Namespace) -> int:
@@ -229,19 +203,12 @@ def _run_web(args: argparse.Namespace) -> int:
         raise ConfigError("--web starts on one --camera (the page switches between them)")
     logs.route_mujoco_warnings()
     from mjswarm.viz.replay import check_cameras, check_start, load_replay
-    from mjswarm.viz.web import DEFAULT_HOST, WebReplay, is_loopback
+    from mjswarm.viz.web import WebReplay
 
     rep = load_replay(args.recording)
     check_cameras(rep.model, cameras)
     check_start(rep, args.start)
-    host = args.host or DEFAULT_HOST
-    if not is_loopback(host):
-        print(
-            f"mjswarm: warning: --host {host}: the page has no authentication; anyone who "
-            "reaches this address and port can watch the replay",
-            file=sys.stderr,
-            flush=True,
-        )
+    host = web_host(args, what="the replay")
     web = WebReplay(
         rep,
         host=host,

@@ -45,8 +45,10 @@ from mjswarm.cli.argtypes import positive_float, seed
 from mjswarm.cli.options import (
     add_override_options,
     add_video_options,
+    add_web_options,
     override_fields,
     overrides_from_args,
+    web_host,
 )
 from mjswarm.cli.outputs import (
     JSON_SUFFIXES,
@@ -112,6 +114,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
+    )
+    add_web_options(
+        parser,
+        web_help="watch the run in a web browser as it is flown (no display needed here): "
+        "prints the page's address; when the run ends the page shows it until Ctrl-C",
+    )
+    parser.add_argument(
+        "--speed",
+        type=_watch_speed,
+        default=None,
+        metavar="X",
+        help="--web: simulated seconds per wall second (default 1, real time); max: as fast "
+        "as it can, the page showing the newest state",
     )
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
 
@@ -284,6 +299,7 @@ class Progress:
 # --------------------------------------------------------------------- run
 def run(args: argparse.Namespace) -> int:
     """``mjswarm sim``: 0 ok, 1 diverged or failed ``--assert-success``, 130/143 interrupted."""
+    _check_web(args)
     out = output_file(args.out, "--out", "a recording", RECORDING_SUFFIXES) if args.out else None
     metrics_path = (
         output_file(args.metrics, "--metrics", "a metrics file", JSON_SUFFIXES)
@@ -335,7 +351,7 @@ def run(args: argparse.Namespace) -> int:
     )
 
     recorder = None
-    if out is not None or metrics_path is not None or args.assert_success:
+    if out is not None or metrics_path is not None or args.assert_success or args.web:
         from mjswarm.io.record import Recorder
 
         # a run too long to record in memory is refused here, before anything runs
@@ -352,6 +368,9 @@ def run(args: argparse.Namespace) -> int:
             width=width, height=height, fps=fps, quality=quality, inset=inset,
         )  # fmt: skip
         hooks += video_hooks
+        live = _live_view(args, stack, recorder, scene) if args.web else None
+        if live is not None:
+            hooks.append(live[0])
         if not args.quiet and sys.stderr.isatty():
             hooks.append(Progress(duration))
         wall = time.perf_counter()
@@ -362,6 +381,8 @@ def run(args: argparse.Namespace) -> int:
             return _interrupted(stop.signum, sim.time, duration, recorder, out, videos)
         if recorder is not None and out is not None:
             recorder.save(out)
+        if live is not None:
+            _watch_finished(*live, mission.name, sim.time)
 
     verdict_ok = True
     if recorder is not None and (metrics_path is not None or args.assert_success):
@@ -386,6 +407,68 @@ def run(args: argparse.Namespace) -> int:
         print("mjswarm: mission verdict: failure", file=sys.stderr)
         return 1
     return 0
+
+
+# -------------------------------------------------------------------- --web
+def _watch_speed(text: str) -> float:
+    """``--speed``: a positive number, or ``max`` (infinity: not held to the wall clock)."""
+    return math.inf if text == "max" else positive_float(text)
+
+
+def _check_web(args: argparse.Namespace) -> None:
+    """``--host``, ``--port`` and ``--speed`` only with ``--web``, which films nothing (else
+    ConfigError)."""
+    if args.web and args.video:
+        raise ConfigError(
+            "--web and --video are exclusive (watch the run or film it; mjswarm replay "
+            "--video films a recording)"
+        )
+    if not args.web:
+        given = [f"--{k}" for k in ("host", "port", "speed") if getattr(args, k) is not None]
+        if given:
+            verb = "applies" if len(given) == 1 else "apply"
+            raise ConfigError(f"{' and '.join(given)} {verb} only to --web")
+
+
+def _live_view(
+    args: argparse.Namespace, stack: contextlib.ExitStack, recorder: Any, scene: Any
+) -> tuple[Any, GracefulStop]:
+    """``--web``: the hook serving the run, and the Ctrl-C that ends the serving after it.
+
+    Both are held by ``stack``; the server stops first and a signal while it stops, or
+    after the run at any moment, only ends the serving (exit as without ``--web``).
+    """
+    from mjswarm.viz.replay import check_cameras
+    from mjswarm.viz.web import LiveView
+
+    cameras = list(args.camera or [])
+    if len(cameras) > 1:
+        raise ConfigError("--web starts on one --camera (the page switches between them)")
+    check_cameras(scene.model, cameras)
+    host = web_host(args, what="the run")
+    name = scene.mission.name
+    speed = 1.0 if args.speed is None else args.speed
+
+    def announce(url: str) -> None:
+        print(f"run of {name} at {url} (Ctrl-C stops)", flush=True)
+
+    serving = stack.enter_context(GracefulStop())
+    live = LiveView(
+        recorder,
+        host=host,
+        port=args.port,
+        camera=cameras[0] if cameras else None,
+        overlay=dict(trails=args.trails, markers=args.markers, ellipsoids=args.ellipsoids),
+        speed=None if math.isinf(speed) else speed,
+        on_start=announce,
+    )
+    return stack.enter_context(live), serving
+
+
+def _watch_finished(live: Any, serving: GracefulStop, name: str, t: float) -> None:
+    """After the run: the page shows it until Ctrl-C (or the viewer closes)."""
+    print(f"run of {name} ended at t = {t:.2f} s; {live.url} shows it (Ctrl-C stops)", flush=True)
+    live.wait(serving)
 
 
 def _video_hooks(

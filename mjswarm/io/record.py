@@ -518,6 +518,25 @@ class Recorder:
             out[key] = parts[0] if parts else self._empty(key)
         return out
 
+    def rows(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """Rows ``start:stop`` of every time series recorded so far, as copies.
+
+        For a reader that follows a run (:class:`~mjswarm.viz.web.LiveView`): a row is
+        complete once :attr:`samples` counts it, but for its command columns, which the next
+        tick writes.
+        """
+        stop = min(stop, self._k)
+        out: dict[str, np.ndarray] = {}
+        for key in self._layout:
+            parts, base = [], 0
+            for chunk in self._chunks[key]:
+                lo, hi = max(start - base, 0), min(stop - base, chunk.shape[0])
+                if lo < hi:
+                    parts.append(chunk[lo:hi])
+                base += chunk.shape[0]
+            out[key] = np.concatenate(parts) if parts else self._empty(key)
+        return out
+
     def _empty(self, key: str) -> np.ndarray:
         shape, dtype, _ = self._layout[key]
         return np.empty((0, *shape), dtype=dtype)

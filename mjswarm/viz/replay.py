@@ -200,6 +200,15 @@ class Playback:
         self.speed = float(np.clip(speed, *SPEED_LIMITS))
         self.loop = loop
         self.playing = True
+        #: samples are still coming (a run watched as it is flown): the end moves on, and a
+        #: clock that reached it follows the newest sample instead of pausing
+        self.live = False
+        self._end_seen = self.end  # the end at the last advance
+
+    def grow(self, times: np.ndarray, *, live: bool) -> None:
+        """The recorded times now (``times`` extends the previous ones) and whether more come."""
+        self.times = np.asarray(times, dtype=np.float64)
+        self.live = live
 
     @property
     def end(self) -> float:
@@ -212,12 +221,24 @@ class Playback:
         return int(sample_at(self.times, self.t))
 
     def advance(self, wall_dt: float) -> None:
-        """Move the clock by ``wall_dt`` wall seconds (when playing)."""
+        """Move the clock by ``wall_dt`` wall seconds (when playing).
+
+        :attr:`live`: a clock that showed the newest sample at the last advance shows the
+        newest one again (however fast the samples come); one behind it plays on at
+        :attr:`speed` and stops at the end, still playing.
+        """
+        at_head = self.t >= self._end_seen
+        self._end_seen = self.end
         if not self.playing:
+            return
+        if self.live and at_head:
+            self.t = self.end
             return
         self.t += wall_dt * self.speed
         if self.t > self.end:
-            if self.loop:
+            if self.live:
+                self.t = self.end
+            elif self.loop:
                 self.t = self.t_start
             else:
                 self.t = self.end
@@ -358,7 +379,9 @@ class _OverlayFeed:
 
     def __init__(self, rep: Replay, overlay: Any) -> None:
         self.rep, self.overlay = rep, overlay
-        self.slot_error = slot_errors(rep.rec) if "formation_offsets" in rep.rec.meta else None
+        # the caption's (its only reader); a recording that still grows has no caption
+        caption = bool(overlay.text) and "formation_offsets" in rep.rec.meta
+        self.slot_error = slot_errors(rep.rec) if caption else None
 
     def __call__(self, k: int) -> None:
         a, ov = self.rep.rec.arrays, self.overlay

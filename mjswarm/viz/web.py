@@ -64,18 +64,22 @@ except ImportError as _exc:  # pragma: no cover - part of MuJoCo's own install
 
 from mjswarm.viz.replay import (
     SPEED_LIMITS,
+    FrameLayout,
     Playback,
     Replay,
     _initial_camera,
     _OverlayFeed,
     _viewer_eye,
     apply_frame,
+    make_overlay,
     sample_at,
 )
 
 __all__ = [
     "DEFAULT_HOST",
     "MAX_SHAPES",
+    "LiveRecording",
+    "LiveView",
     "ReplayDecor",
     "ReplaySource",
     "WebReplay",
@@ -167,6 +171,75 @@ def bind_socket(host: str, port: int | None) -> socket.socket:
     raise ConfigError(f"cannot listen on {host} port {port}: {reason}")
 
 
+# ---------------------------------------------------------------- timeline
+class LiveRecording:
+    """A run's recording as it grows: what the page shows of a run being flown.
+
+    It reads like a :class:`~mjswarm.io.record.Recording` (``rec[key]``, ``arrays``,
+    ``meta``) of the samples so far: the state columns (not the command columns, which the
+    next tick writes) and the constants. One thread appends (:meth:`extend`, the
+    simulation's), others read (the viewer's). The columns live in buffers that only grow
+    (a full one is replaced by a copy of twice its size) and whose rows below :attr:`size`
+    are never written again; buffers and size are published as one reference, so a reader
+    sees whole rows only.
+
+    Args:
+        first: the recording of the run's first samples (``Recorder.recording()`` once the
+            run has started): its meta, constants and first rows.
+    """
+
+    def __init__(self, first: Any) -> None:
+        from mjswarm.io.schema import BY_NAME
+
+        arrays = first.arrays
+        self.meta: dict[str, Any] = dict(first.meta)
+        series = [k for k in arrays if k in BY_NAME and BY_NAME[k].series]
+        self._keys = tuple(k for k in series if not BY_NAME[k].command)
+        self._constants = {k: v for k, v in arrays.items() if k not in series}
+        size = int(arrays["time"].shape[0])
+        self._state = (self._buffers({k: arrays[k] for k in self._keys}, size, 64), size)
+        #: more samples are coming (until :meth:`finish`)
+        self.growing = True
+
+    @staticmethod
+    def _buffers(rows: dict[str, np.ndarray], size: int, capacity: int) -> dict[str, np.ndarray]:
+        out = {}
+        for key, arr in rows.items():
+            buf = np.empty((max(capacity, size), *arr.shape[1:]), dtype=arr.dtype)
+            buf[:size] = arr[:size]
+            out[key] = buf
+        return out
+
+    @property
+    def size(self) -> int:
+        """Samples so far."""
+        return self._state[1]
+
+    @property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Every column of the samples so far (views) and the constants."""
+        buffers, size = self._state
+        return {**{k: b[:size] for k, b in buffers.items()}, **self._constants}
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        buffers, size = self._state
+        return buffers[key][:size] if key in buffers else self._constants[key]
+
+    def extend(self, rows: dict[str, np.ndarray]) -> None:
+        """Append samples: ``rows[key]`` ``(K, ...)`` for every state column."""
+        buffers, size = self._state
+        stop = size + int(rows["time"].shape[0])
+        if stop > buffers["time"].shape[0]:
+            buffers = self._buffers(buffers, size, 2 * stop)
+        for key, buf in buffers.items():
+            buf[size:stop] = rows[key]
+        self._state = (buffers, stop)
+
+    def finish(self) -> None:
+        """No more samples: the run has ended."""
+        self.growing = False
+
+
 # ------------------------------------------------------------------ plugins
 UNPAUSED, PAUSED = sim.PauseState.UNPAUSED, sim.PauseState.NORMAL_PAUSED
 #: above the handle's own (INTERNAL) handlers, which would step, reset or edit the state
@@ -189,13 +262,23 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
     ) -> None:
         self.rep, self.model = rep, model
         self.data = mujoco.MjData(model)
-        self.times = rep.times
         self.clock = Playback(self.times, start=start, speed=speed, loop=loop)
         self.clock.playing = playing
         self.sample = -1  # the sample in ``data`` (-1: none yet)
         self._wall = _time.perf_counter()
         self._sent: tuple[Any, Any] = (None, None)
         self._show(self.clock.index)
+
+    @property
+    def times(self) -> np.ndarray:
+        """``(T,)`` the recorded times so far (a :class:`LiveRecording` grows)."""
+        return self.rep.times
+
+    @property
+    def growing(self) -> bool:
+        """Whether more samples are coming (the run is being flown)."""
+        rec = self.rep.rec
+        return isinstance(rec, LiveRecording) and rec.growing
 
     # -- what is shown
     def _show(self, k: int) -> None:
@@ -210,12 +293,13 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
 
     def _report(self, *, force: bool = False) -> None:
         """Tell the page the timeline position and the play state, when they changed."""
-        size = int(self.times.shape[0])
+        times = self.times
+        size = int(times.shape[0])
         timeline = sim_history.SimHistorySnapshot(
             size=size,
             index=self.sample - (size - 1),
-            head_time=float(self.times[-1]),
-            tail_time=float(self.times[0]),
+            head_time=float(times[-1]),
+            tail_time=float(times[0]),
         )
         control = messages.StepControlSnapshot(
             pause_state=UNPAUSED if self.clock.playing else PAUSED,
@@ -238,7 +322,8 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
     @handler(priority=FIRST)
     def _on_step_control(self, event: messages.StepControlSnapshot) -> bool:
         playing = event.pause_state == UNPAUSED
-        if playing and not self.clock.playing and self.clock.t >= self.clock.end:
+        at_end = self.clock.t >= self.clock.end and not self.growing
+        if playing and not self.clock.playing and at_end:
             self.clock.t = self.clock.t_start  # play at the end: from the start again
         self.clock.playing = playing
         self.clock.speed = float(np.clip(event.speed / 100.0, *SPEED_LIMITS))
@@ -266,7 +351,10 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
     @handler(priority=FIRST)
     def _on_scrub(self, snapshot: sim_history.SimHistorySnapshot) -> bool:
         self.clock.playing = False
-        self._seek(self.times.shape[0] - 1 + int(snapshot.index))
+        # the index counts back from the newest sample the page was told of
+        shown = self._sent[0]
+        size = int(shown.size) if shown is not None else int(self.times.shape[0])
+        self._seek(size - 1 + int(snapshot.index))
         return True
 
     @handler(priority=FIRST)
@@ -281,6 +369,9 @@ class ReplaySource(plugin.SimPlugin):  # type: ignore[misc]
     @handler(priority=FIRST)
     def _on_step(self, _: messages.StepEvent) -> bool:
         now = _time.perf_counter()
+        if isinstance(self.rep.rec, LiveRecording):
+            live = self.growing  # first: once it is false, every sample is in ``times``
+            self.clock.grow(self.times, live=live)
         self.clock.advance(now - self._wall)
         self._wall = now
         self._show(self.clock.index)
@@ -492,6 +583,130 @@ class WebReplay:
         """``(time, qpos)`` of the viewer's state, what the page is sent (copies)."""
         viewer = self.decor.viewer
         return float(viewer.data.time), np.array(viewer.data.qpos)
+
+
+class LiveView:
+    """Simulation hook: the run served to web browsers as it is flown (see the module docstring).
+
+    Put it after the run's :class:`~mjswarm.io.record.Recorder` in the same hook list. When
+    the run starts it starts a :class:`WebReplay` of a :class:`LiveRecording` (served on a
+    thread of its own) and calls ``on_start`` with the page's address; after every tick it
+    hands the recorder's new samples to that recording and, with ``speed``, waits until the
+    wall clock has caught up with the simulation. When the run ends the page shows the whole
+    run: serve it on with :meth:`wait`; leaving the context (or :meth:`shutdown`) stops the
+    server.
+
+    Args:
+        recorder: the run's recorder (started before this hook).
+        host, port, camera: as :class:`WebReplay`'s.
+        overlay: :func:`~mjswarm.viz.replay.make_overlay`'s options (``trails``,
+            ``markers``, ``ellipsoids``); the page draws no caption.
+        speed: simulated seconds per wall second the run is held to (1: real time), also
+            the page's playback speed; ``None``: as fast as it can, the page following the
+            newest sample.
+        on_start: called with the page's address once it is served.
+    """
+
+    def __init__(
+        self,
+        recorder: Any,
+        *,
+        host: str = DEFAULT_HOST,
+        port: int | None = None,
+        camera: str | None = None,
+        overlay: dict[str, bool] | None = None,
+        speed: float | None = 1.0,
+        on_start: Callable[[str], None] | None = None,
+    ) -> None:
+        self.recorder = recorder
+        self.speed = speed
+        self.on_start = on_start
+        self._options: dict[str, Any] = dict(host=host, port=port, camera=camera)
+        self._overlay = dict(overlay or {})
+        self.rec: LiveRecording | None = None
+        self.web: WebReplay | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._clock = (0.0, 0.0)  # (wall, simulated) times the pace counts from [s]
+
+    def __enter__(self) -> LiveView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.shutdown()
+
+    # -- the hook
+    def start(self, sim: Any) -> None:
+        """Serve the page of the run's first sample (the recorder has written it)."""
+        self.rec = LiveRecording(self.recorder.recording())
+        layout = FrameLayout.from_model(sim.model, self.rec)
+        rep = Replay(rec=self.rec, model=sim.model, mission=sim.mission, layout=layout)
+        web = WebReplay(
+            rep,
+            overlay=make_overlay(rep, **self._overlay, text=False),
+            speed=1.0 if self.speed is None else self.speed,
+            title=f"mjswarm sim: {sim.mission.name}",
+            **self._options,
+        )
+        web.start()
+        self.web = web
+        self._thread = threading.Thread(
+            target=web.serve, args=(self._stop,), name="mjswarm-web", daemon=True
+        )
+        self._thread.start()
+        if self.on_start is not None:
+            self.on_start(web.url)
+        self._clock = (_time.perf_counter(), float(sim.time))
+
+    def after_tick(self, sim: Any) -> None:
+        """The new samples to the page; then, with ``speed``, keep to the wall clock."""
+        self._feed()
+        if self.speed is not None:
+            wall, t0 = self._clock
+            ahead = (float(sim.time) - t0) / self.speed - (_time.perf_counter() - wall)
+            if ahead > 0:
+                _time.sleep(ahead)
+
+    def close(self, sim: Any, ok: bool) -> None:
+        """The run has ended: the page shows all of it (and is still served)."""
+        if self.rec is not None:
+            self._feed()
+            self.rec.finish()
+
+    def _feed(self) -> None:
+        """Hand the recorder's samples not yet shown to the page."""
+        assert self.rec is not None, "start() first"
+        k = self.recorder.samples
+        if k > self.rec.size:
+            self.rec.extend(self.recorder.rows(self.rec.size, k))
+
+    # -- after the run
+    @property
+    def url(self) -> str:
+        """The page's address (once started)."""
+        if self.web is None:
+            raise RuntimeError("the run has not started")
+        return self.web.url
+
+    def serving(self) -> bool:
+        """Whether the page is still served."""
+        return self._thread is not None and self._thread.is_alive()
+
+    def wait(self, stop: threading.Event | Callable[[], bool]) -> None:
+        """Serve the page until ``stop`` (an event or a callable, a
+        :class:`~mjswarm.cli.signals.GracefulStop` say) is set or the viewer closes."""
+        stopped = stop.is_set if isinstance(stop, threading.Event) else stop
+        while self.serving() and not stopped():
+            _time.sleep(0.05)
+
+    def shutdown(self) -> None:
+        """Stop the server and its threads (idempotent)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+            self._thread = None
+        if self.web is not None:
+            self.web.close()
 
 
 @contextlib.contextmanager
