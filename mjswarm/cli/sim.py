@@ -19,6 +19,13 @@ recording interval; the arrays it records are the first run's, bit for bit. SCEN
 options that change the flight (:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are
 any run's.
 
+``--web`` serves the run to a web browser as it is flown (:class:`~mjswarm.viz.web.LiveView`;
+no display or OpenGL here): the page's address is printed on stdout when the run starts, the
+run is held to ``--speed`` simulated seconds per wall second (default 1; ``max``: not held),
+and when it ends ``--out`` is written, a second line says so and the page shows the finished
+run until Ctrl-C, after which ``--metrics``, the summary and the verdict come as without
+``--web``. ``--video`` is refused beside it.
+
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
 control tick. ``--out`` is then saved with the samples recorded so far and marked
 ``"truncated": true`` in its meta; each video is closed and kept, a valid, shorter file up to the
@@ -27,6 +34,7 @@ last rendered frame; ``--metrics`` is not written (metrics and verdict describe 
 line on stderr says what was kept, and the exit code is 130 for SIGINT, 143 for SIGTERM. A
 second signal while stopping aborts at once: nothing more is written and no temporary file is
 left. A signal before the run starts (while loading) writes nothing, with the same exit codes.
+With ``--web``, a signal after the run has ended only stops the page.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Replay a recorded run in a web browser: MuJoCo Studio's web viewer fed from the recording.
+"""Replay a recorded run, or watch one being flown, in a web browser: MuJoCo Studio's web
+viewer fed from the recording.
 
 The server (:class:`WebReplay`) runs MuJoCo Studio's web viewer (``mujoco.studio``) with a
 replay source in place of its physics: the browser renders the scene (WebAssembly and WebGL 2),
@@ -23,6 +24,14 @@ exactly a recorded sample, written by :func:`~mjswarm.viz.replay.apply_frame`.
   has no authentication, so another address opens the replay to whoever reaches it) and
   ``port`` (``None``: the first free one of 8080-8099; 0: any free port). Page, model and state
   go through that one port, so an SSH tunnel (``ssh -L 8080:localhost:8080 host``) suffices.
+
+- **Live**: :class:`LiveView` serves a run as it is flown (``mjswarm sim --web``): a
+  simulation hook after the run's :class:`~mjswarm.io.record.Recorder` hands its new rows to
+  a :class:`LiveRecording`, the timeline :class:`ReplaySource` reads (the same source as a
+  replay's: the timeline grows); the view follows the newest sample (a scrub or a pause stops
+  it there; played again, it plays on and follows again once it catches up); the hook holds the
+  run to the wall clock at ``speed``. When the run ends the page shows all of it, paused on
+  its last sample, as a replay.
 
 Threads: Studio's viewer and web server run on daemon threads; :meth:`WebReplay.serve` runs
 the replay on the calling thread until :meth:`WebReplay.close`, a ``stop`` event, or (on the
