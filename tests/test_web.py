@@ -298,16 +298,19 @@ def test_cli_bad_input_is_one_line(recording: Path, extra: list[str], message: s
     assert err.count("\n") == 1 and message in err, err
 
 
-def test_cli_other_hosts_warn(recording: Path) -> None:
+@pytest.mark.parametrize("command", ["replay", "sim"])
+def test_cli_other_hosts_warn(command: str, request: pytest.FixtureRequest) -> None:
+    what = str(request.getfixturevalue("recording")) if command == "replay" else str(TINY)
     with socket.socket() as taken:  # the port is taken: the warning, then the error, exit 2
         taken.bind(("0.0.0.0", 0))
         port = taken.getsockname()[1]
-        proc = _cli("replay", str(recording), "--web", "--host", "0.0.0.0", "--port", str(port))
+        proc = _cli(command, what, "--web", "--host", "0.0.0.0", "--port", str(port))
         out, err = proc.communicate(timeout=120)
     assert proc.returncode == 2, out + err
     lines = err.splitlines()
     assert len(lines) == 2 and "warning" in lines[0] and "no authentication" in lines[0], err
-    assert f"port {port}: in use" in lines[1]
+    assert f"can watch the {'replay' if command == 'replay' else 'run'}" in lines[0]
+    assert f"port {port}: in use" in lines[1] and out == ""
 
 
 # --------------------------------------------------------------- the browser
@@ -670,15 +673,3 @@ def test_a_live_run_shows_in_a_browser_and_scrubs_when_done(tmp_path: Path) -> N
             wait_for(lambda: shows_row(web, run, layout, last - 3), timeout=60, what="its state")
     finally:
         page.close()
-
-
-def test_cli_sim_web_other_hosts_warn() -> None:
-    with socket.socket() as taken:  # the port is taken: the warning, then the error, exit 2
-        taken.bind(("0.0.0.0", 0))
-        port = taken.getsockname()[1]
-        proc = _cli("sim", str(TINY), "--web", "--host", "0.0.0.0", "--port", str(port))
-        out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 2, out + err
-    lines = err.splitlines()
-    assert len(lines) == 2 and "no authentication" in lines[0] and "watch the run" in lines[0]
-    assert f"port {port}: in use" in lines[1] and out == ""
