@@ -42,12 +42,13 @@ def test_the_tables_have_a_row_per_declared_name() -> None:
 
 @pytest.fixture(scope="module")
 def full(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """0.2 s of the tiny mission with rotor dynamics and sensors: every column group."""
-    scene = prepare(TINY, physics="realistic")
+    """0.3 s of the tiny mission with rotor dynamics, sensors and a delayed network (its
+    record sampled once, at 0.25 s): every column group."""
+    scene = prepare(TINY, physics="realistic", delay=20)
     physics = physics_settings("realistic", sensors={"enabled": True})
     scene = dataclasses.replace(scene, mission=dataclasses.replace(scene.mission, physics=physics))
-    rec = Recorder.for_scene(scene, duration=0.2)
-    Simulation(scene).run(0.2, [rec])
+    rec = Recorder.for_scene(scene, duration=0.3)
+    Simulation(scene).run(0.3, [rec])
     path = tmp_path_factory.mktemp("schema") / "full.npz"
     rec.save(path)
     return path
@@ -57,12 +58,13 @@ def test_the_recorder_writes_every_declared_column_as_declared(full: Path) -> No
     with np.load(full, allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
     assert list(arrays) == [c.name for c in schema.COLUMNS]  # all of them, in order
-    t, n, m = 21, 3, 2  # 0.2 s at 100 Hz plus the start; tiny.yaml's drones and obstacles
-    sizes = {"T": t, "N": n, "M": m}
+    t, n, m = 31, 3, 2  # 0.3 s at 100 Hz plus the start; tiny.yaml's drones and obstacles
+    sizes = {"T": t, "N": n, "M": m, "K": 1}
     for c in schema.COLUMNS:
         want = tuple(sizes[d] if d in sizes else int(d) for d in c.shape)
         assert arrays[c.name].shape == want, c.name
-        assert arrays[c.name].dtype.kind == {"f8": "f", "bool": "b", "str": "U"}[c.dtype], c.name
+        kind = {"f8": "f", "i8": "i", "bool": "b", "str": "U"}[c.dtype]
+        assert arrays[c.name].dtype.kind == kind, c.name
         if c.dtype == "f8":
             assert arrays[c.name].dtype == np.float64, c.name
 
@@ -76,7 +78,7 @@ def test_meta_holds_the_declared_keys(full: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    "name", [c.name for c in schema.COLUMNS if c.group in ("crash", "estimate")]
+    "name", [c.name for c in schema.COLUMNS if c.group in ("crash", "estimate", "network")]
 )
 def test_a_group_is_all_or_none(full: Path, tmp_path: Path, name: str) -> None:
     with np.load(full, allow_pickle=False) as z:
@@ -88,8 +90,9 @@ def test_a_group_is_all_or_none(full: Path, tmp_path: Path, name: str) -> None:
 
 
 def test_a_group_left_out_whole_loads(full: Path, tmp_path: Path) -> None:
-    """The motors and sensors columns belong to runs that had them: none at all loads."""
-    gone = {c.name for c in schema.COLUMNS if c.group in ("motors", "estimate")}
+    """The motors, sensors and network columns belong to runs that had them: none at all
+    loads."""
+    gone = {c.name for c in schema.COLUMNS if c.group in ("motors", "estimate", "network")}
     with np.load(full, allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files if k not in gone}
     ok = tmp_path / "ok.npz"

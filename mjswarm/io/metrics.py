@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -645,6 +645,8 @@ def compute_metrics(
         :mod:`mjswarm.io.measures`): ``jerk_integral``, ``snap_integral``,
         ``rotor_energy``, ``rotor_power``, ``stops``, ``path_length``, ``time_to_goal``,
         ``danger_time``, ``min_drone_clearance``, ``formation_shape`` and ``swarm``.
+        Where the recording holds the network's record (``net_*``): ``network``, see
+        :func:`network_summary`.
     """
     arrays, meta = _split(recording, meta)
     run = _Run.of(arrays, meta)
@@ -684,9 +686,63 @@ def compute_metrics(
     out["stuck_drones"] = [run.names[i] for i in np.flatnonzero(stuck)]
 
     out.update(_standard(run, arrays, meta, scene, clear, pairs, settle_time, link_range))
+    if "net_time" in arrays:
+        out["network"] = network_summary(arrays, run.names, window=meta.get("network_window"))
     out["failure_reasons"] = verdict(out, has_target=has_target)
     out["success"] = not out["failure_reasons"]
     return out
+
+
+def network_summary(
+    arrays: Mapping[str, np.ndarray], names: Sequence[str], *, window: float | None = None
+) -> dict[str, Any]:
+    """What happened on the network, from a recording's ``net_*`` columns.
+
+    Returns:
+        ``delivery_ratio`` (delivered over sent, every link together; None where nothing
+        was sent); ``worst_link`` (``receiver``, ``sender``, ``ratio``, ``attempts`` of the
+        link with the lowest ratio among those that carried messages; None if none);
+        ``age`` (``median`` and ``p95`` [s] of the message ages of the samples on the links
+        in force, :func:`~mjswarm.network.log.age_quantiles`; ``max`` [s], the largest
+        over every exchange); ``lambda2`` (``min``, ``median``, ``final`` of the delivering
+        graph's algebraic connectivity over the samples); ``samples``; ``window`` [s].
+    """
+    from mjswarm.network.log import age_quantiles, delivery_ratio
+
+    overall, per_link = delivery_ratio(arrays["net_attempts"], arrays["net_delivered"])
+    attempts = np.asarray(arrays["net_attempts"])
+    worst = None
+    if np.isfinite(per_link).any():
+        i, j = np.unravel_index(np.nanargmin(per_link), per_link.shape)
+        worst = {
+            "receiver": names[int(i)],
+            "sender": names[int(j)],
+            "ratio": float(per_link[i, j]),
+            "attempts": int(attempts[i, j]),
+        }
+    median, p95 = age_quantiles(arrays["net_age"])
+    top = np.asarray(arrays["net_age_max"], dtype=np.float64)
+    lam = np.asarray(arrays["net_lambda2"], dtype=np.float64)
+
+    def number(x: float) -> float | None:
+        return float(x) if math.isfinite(x) else None
+
+    return {
+        "delivery_ratio": number(overall),
+        "worst_link": worst,
+        "age": {
+            "median": number(median),
+            "p95": number(p95),
+            "max": float(np.nanmax(top)) if np.isfinite(top).any() else None,
+        },
+        "lambda2": {
+            "min": float(lam.min()) if lam.size else None,
+            "median": float(np.median(lam)) if lam.size else None,
+            "final": float(lam[-1]) if lam.size else None,
+        },
+        "samples": int(lam.size),
+        "window": None if window is None else float(window),
+    }
 
 
 @dataclass(frozen=True)

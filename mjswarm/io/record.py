@@ -88,6 +88,7 @@ from mjswarm.io.atomic import atomic_path
 from mjswarm.io.schema import BY_NAME, COLUMNS, GROUPS, SCHEMA_VERSION, group, series_layout
 
 if TYPE_CHECKING:
+    from mjswarm.network.log import NetworkRecord
     from mjswarm.scene.builder import Scene
     from mjswarm.sim.hooks import SimView
 
@@ -117,8 +118,12 @@ MOTOR_KEYS: dict[str, tuple[str, int]] = _checks("motors")
 #: present: the estimate at ``time[k]`` beside the truth.
 ESTIMATE_KEYS: dict[str, tuple[str, int]] = _checks("estimate")
 
+#: keys of runs whose followers' consensus ran over the network, all or none, checked like
+#: REQUIRED when present (``K`` samples of the network's record, :mod:`mjswarm.network.log`)
+NETWORK_KEYS: dict[str, tuple[str, int]] = _checks("network")
+
 #: groups whose columns a file holds all or none of
-_ALL_OR_NONE = ("crash", "estimate")
+_ALL_OR_NONE = ("crash", "estimate", "network")
 
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
@@ -239,6 +244,7 @@ class Recorder:
         self._touched = np.zeros((3, 0), dtype=bool)
         self._m = 0
         self._clearance_range = math.inf
+        self._network: NetworkRecord | None = None
 
     @classmethod
     def for_scene(
@@ -326,6 +332,7 @@ class Recorder:
         self._touched = np.zeros((3, n), dtype=bool)
         self._m = m
         self._clearance_range = float(sim.proximity.range)
+        self._network = None
         self._state_row(sim)
 
     def after_tick(self, sim: SimView) -> None:
@@ -342,9 +349,10 @@ class Recorder:
 
     def close(self, sim: SimView, ok: bool) -> None:
         """End of the run: the rows written so far are the recording."""
-        del sim, ok
+        del ok
         self._closed = True
         self._drop_spare()
+        self._network = sim.network_record()
 
     # -------------------------------------------------------------- internals
     def _next_rows(self) -> int:
@@ -579,11 +587,22 @@ class Recorder:
         out.update(_crash_meta(sim))
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
+        network = self._network_record(sim)
+        if network is not None:
+            out["network_window"] = network.window
         return out
+
+    def _network_record(self, sim: Any) -> NetworkRecord | None:
+        """The network's record: as the run ended, or (during a run) as it is now."""
+        view = self._sim
+        if self._closed or view is None or sim is not view:
+            return self._network
+        return view.network_record()
 
     def _constants(self, truncated: bool) -> dict[str, np.ndarray]:
         sim = self._view()
         return {
+            **network_columns(self._network_record(sim)),
             "obstacle_radius": np.array(sim.obstacle_radius, dtype=np.float64),
             "drone_radius": np.array(sim.airframe.collision_radius, dtype=np.float64),
             "scene_xml": np.array(self.scene_xml),
@@ -624,6 +643,23 @@ class Recorder:
                     elif key in constants:
                         with zf.open(f"{key}.npy", mode="w", force_zip64=True) as f:
                             np.lib.format.write_array(f, constants[key], allow_pickle=False)
+
+
+def network_columns(record: NetworkRecord | None) -> dict[str, np.ndarray]:
+    """The ``net_*`` columns of a network's record (none without one)."""
+    if record is None:
+        return {}
+    return {
+        "net_time": record.time,
+        "net_active": record.active,
+        "net_delivering": record.delivering,
+        "net_age": record.age,
+        "net_lambda2": record.lambda2,
+        "net_attempts": record.attempts,
+        "net_delivered": record.delivered,
+        "net_age_mean": record.age_mean,
+        "net_age_max": record.age_max,
+    }
 
 
 def versions() -> dict[str, str]:
@@ -876,6 +912,13 @@ def load_recording(path: str | Path) -> Recording:
             raise RecordingError(
                 f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"
             )
+    if "net_time" in arrays:  # the network's record has its own clock, K samples
+        k = arrays["net_time"].shape[0]
+        for key in NETWORK_KEYS:
+            if BY_NAME[key].shape[0] == "K" and arrays[key].shape[0] != k:
+                raise RecordingError(
+                    f"{p}: key {key!r} has {arrays[key].shape[0]} samples, net_time has {k}"
+                )
     meta.setdefault("truncated", False)
     if version == 1:
         arrays = _from_v1(arrays)

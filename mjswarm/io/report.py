@@ -220,6 +220,25 @@ def _standard_rows(metrics: Mapping[str, Any], row: Any, section: Any) -> None:
     row("  planning time per tick", "- (not recorded)")
 
 
+def _network_rows(net: Mapping[str, Any], row: Any, section: Any) -> None:
+    """What happened on the network (docs/network.md, "The record")."""
+    window = net.get("window")
+    section("network" + (f" (window {window:g} s)" if isinstance(window, (int, float)) else ""))
+    worst = net.get("worst_link")
+    ratio = net.get("delivery_ratio")
+    row("  delivery ratio", "-" if ratio is None else f"{ratio:.3f}")
+    if worst:
+        row("  worst link",
+            f"{worst['receiver']} <- {worst['sender']}: {worst['ratio']:.3f} "
+            f"of {worst['attempts']} messages")  # fmt: skip
+    age = net["age"]
+    row("  message age median / 95th",
+        f"{_m(age['median'], '', 3)} / {_m(age['p95'], 's', 3)}")  # fmt: skip
+    row("  message age max", _m(age["max"], "s", 3))
+    lam = net["lambda2"]
+    row("  lambda_2 min / median", f"{_g(lam['min'])} / {_g(lam['median'])}")
+
+
 def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source: str = "") -> str:
     """The metrics as a plain-text table, one ``label  value`` row per line.
 
@@ -294,6 +313,9 @@ def format_table(metrics: Mapping[str, Any], meta: Mapping[str, Any], *, source:
     row("  time to re-form", _m(metrics["time_to_reform"], "s", 2))
     stuck = metrics["stuck_drones"]
     row("  stuck", ", ".join(stuck) if stuck else "no")
+
+    if metrics.get("network"):
+        _network_rows(metrics["network"], row, section)
 
     if "jerk_integral" in metrics:
         _standard_rows(metrics, row, section)

@@ -1,17 +1,18 @@
 """The recording schema, declared once: every column and every ``meta`` key of a recording.
 
 :data:`COLUMNS` lists each array of a recording (name, shape in the symbols ``T`` samples,
-``N`` drones, ``M`` obstacles, dtype, unit, meaning, the schema version it appeared in and
-when a file holds it); :data:`META` lists the keys of its ``meta`` JSON. The recorder
-(:mod:`mjswarm.io.record`) allocates and writes the columns from this declaration, the
-reader checks a file against it, and the tables of README.md's "Recording schema" section
-are :func:`columns_table` and :func:`meta_table` (``tests/test_schema.py`` keeps them
-equal). Nothing else names a column's shape or dtype.
+``N`` drones, ``M`` obstacles, ``K`` samples of the network's record, dtype, unit, meaning,
+the schema version it appeared in and when a file holds it); :data:`META` lists the keys
+of its ``meta`` JSON. The recorder (:mod:`mjswarm.io.record`) allocates and writes the
+columns from this declaration, the reader checks a file against it, and the tables of
+README.md's "Recording schema" section are :func:`columns_table` and :func:`meta_table`
+(``tests/test_schema.py`` keeps them equal). Nothing else names a column's shape or dtype.
 
 Groups (``Column.group``): ``""`` every file has the column; ``"crash"`` all or none
 (files written by mjswarm 0.2.0 or earlier have none); ``"motors"`` only with rotor
 dynamics (``physics.motors``); ``"estimate"`` all or none, only with sensors
-(``physics.sensors``).
+(``physics.sensors``); ``"network"`` all or none, only where the followers' consensus ran
+over the network (:mod:`mjswarm.network.log`: one sample every ``network.window`` seconds).
 """
 
 from __future__ import annotations
@@ -28,9 +29,10 @@ SCHEMA_VERSION = 3
 #: when a file holds a column of each group (the tables' "in" column)
 GROUPS: dict[str, str] = {"": "always", "crash": "files after 0.2.0"}
 GROUPS.update(motors="`physics.motors`", estimate="`physics.sensors`")
+GROUPS.update(network="a networked consensus")
 
 #: numpy dtype of each dtype name of the declaration
-DTYPES: dict[str, Any] = {"f8": np.float64, "bool": np.bool_, "str": np.str_}
+DTYPES: dict[str, Any] = {"f8": np.float64, "i8": np.int64, "bool": np.bool_, "str": np.str_}
 
 
 @dataclass(frozen=True)
@@ -39,9 +41,11 @@ class Column:
 
     Attributes:
         name: the key in the ``.npz``.
-        shape: the array's shape in symbols: ``T``, ``N``, ``M`` or a whole number;
-            a time series starts with ``T``.
-        dtype: ``f8`` (float64), ``bool`` or ``str`` (a 0-d unicode string).
+        shape: the array's shape in symbols: ``T``, ``N``, ``M``, ``K`` or a whole
+            number; a time series starts with ``T`` (the network's record, sampled on its
+            own clock, with ``K``).
+        dtype: ``f8`` (float64), ``i8`` (int64), ``bool`` or ``str`` (a 0-d unicode
+            string).
         unit: the SI unit (``""`` where none).
         meaning: one line.
         since: the schema version the column appeared in.
@@ -129,6 +133,28 @@ COLUMNS: tuple[Column, ...] = (
            group="estimate", fill=_NAN),
     Column("est_omega", ("T", "N", "3"), "f8", "rad/s", "estimated body rate", since=2,
            group="estimate", fill=_NAN),
+    Column("net_time", ("K",), "f8", "s",
+           "the network's record: a sample every `network.window` seconds", since=3,
+           group="network"),
+    Column("net_active", ("K", "N"), "bool", "", "the drone is in the swarm", since=3,
+           group="network"),
+    Column("net_delivering", ("K", "N", "N"), "bool", "",
+           "`[i, j]`: a message of drone j reached drone i within the window ending at the "
+           "sample", since=3, group="network"),
+    Column("net_age", ("K", "N", "N"), "f8", "s",
+           "age of the newest state i holds of j, on the links in force (`inf`: none yet; "
+           "NaN: no link)", since=3, group="network"),
+    Column("net_lambda2", ("K",), "f8", "",
+           "algebraic connectivity of the delivering graph, symmetrised, among the drones "
+           "in the swarm", since=3, group="network"),
+    Column("net_attempts", ("N", "N"), "i8", "", "messages j sent to i over the run",
+           since=3, group="network"),
+    Column("net_delivered", ("N", "N"), "i8", "", "of those, not lost", since=3,
+           group="network"),
+    Column("net_age_mean", ("N", "N"), "f8", "s",
+           "mean age on the link over every exchange it was in force (NaN: never held)",
+           since=3, group="network"),
+    Column("net_age_max", ("N", "N"), "f8", "s", "the largest", since=3, group="network"),
     Column("drone_radius", (), "f8", "m", "collision radius of the airframe, rotors included"),
     Column("scene_xml", (), "str", "",
            "the scene's MJCF, its embedded mission the one flown (every override applied)"),
@@ -199,6 +225,8 @@ META: tuple[MetaKey, ...] = (
     MetaKey("physics", "the `physics` section flown, `preset` always set, `wind` resolved "
             "where the aerodynamics is on", since=2),
     MetaKey("expected_final_pos", "where the mission has it", always=False),
+    MetaKey("network_window", "the period of the `net_*` samples and the window of "
+            "`net_delivering` [s]", since=3, always=False),
     MetaKey("converted_from", "1: read from a version-1 file (rows converted)",
             always=False),
 )  # fmt: skip

@@ -40,6 +40,7 @@ from mjswarm.network.graphs import (
     ScheduledGraphs,
     algebraic_connectivity,
 )
+from mjswarm.network.log import NetworkLog, NetworkRecord
 from mjswarm.network.settings import NetworkSettings
 
 if TYPE_CHECKING:
@@ -178,6 +179,8 @@ class Network:
         self._adj = np.zeros((n, n))
         self._active = np.ones(n, dtype=bool)
         self.last_delivery: Delivery | None = None
+        #: what happened on the network (:mod:`~mjswarm.network.log`)
+        self.log = NetworkLog(n, worlds=w, window=settings.window)
 
     def _shape(self, *tail: int) -> tuple[int, ...]:
         return tail if self.worlds is None else (self._w, *tail)
@@ -262,6 +265,9 @@ class Network:
         # 2. the graph's links
         self._adj, links = self._graph_links(time, pos)
         recv, sender, local, pair = links.recv, links.sender, links.local, links.pair
+        inforce = pair
+        if active is not self._everyone:
+            inforce = pair[active[recv] & active[sender]]
         # 1. who sends
         due = active
         if self._rates is not None:
@@ -288,7 +294,9 @@ class Network:
             keep = due[sender] & active[recv]
             recv, sender, local, pair = recv[keep], sender[keep], local[keep], pair[keep]
         if self._ideal:
-            return self._deliver_at_once(time, states, sender, pair)
+            inbox = self._deliver_at_once(time, states, sender, pair)
+            self.log.exchange(time, inforce, pair, self.bus.inbox.stamp.reshape(-1), self._active)
+            return inbox
         m = pair.size
         # 4. the links
         ok = np.ones(m, dtype=bool)
@@ -344,12 +352,22 @@ class Network:
             if mask is not None:
                 count[key][pair[mask]] += 1
         # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
-        self.last_delivery = self.bus.deliver(time)
+        got = self.last_delivery = self.bus.deliver(time)
         if self.membership.events:
             gone = self.membership.departed(time)
             if gone.any():
                 self.inbox.forget(gone)
+        arrived = (got.world * n + got.receiver) * n + got.sender
+        self.log.exchange(time, inforce, arrived, self.inbox.stamp.reshape(-1), self._active)
         return self.inbox
+
+    def record(self, world: int = 0) -> NetworkRecord:
+        """What happened on the network so far, of world ``world``
+        (:class:`~mjswarm.network.log.NetworkRecord`)."""
+        c = self.counts()
+        if self.worlds is None:
+            return self.log.record(c.attempts, c.delivered)
+        return self.log.record(c.attempts[world], c.delivered[world], world)
 
     def _deliver_at_once(
         self, time: float, states: np.ndarray, sender: np.ndarray, pair: np.ndarray

@@ -14,6 +14,8 @@ neighbours in the paper's chain, and every message arrives at once.  The parser
     switching: {type: markov, graphs: [{type: chain}, {type: complete}],
                 transition: [[0.9, 0.1], [0.5, 0.5]], period: 1.0}
     events: [{time: 10.0, drone: 0, kind: fail}]
+    leader_loss: {policy: elect, timeout: 0.5}
+    window: 0.25                      # the record's delivering graph [s]
 
 and rejects an unknown key in one line that lists the valid ones.
 """
@@ -42,12 +44,15 @@ from mjswarm.network.links import (
     RangeModel,
     UnlimitedRange,
 )
+from mjswarm.network.log import DEFAULT_WINDOW
 from mjswarm.registry import Registry
 from mjswarm.settings import check_boolean, check_number, settings_from_mapping
 
 __all__ = [
+    "LEADER_LOSS",
     "SWITCHING",
     "GraphSettings",
+    "LeaderLossSettings",
     "NetworkSettings",
     "SwitchingSettings",
     "changed_models",
@@ -136,6 +141,40 @@ class SwitchingSettings:
                 raise ConfigError(f"transition: expected shape ({k}, {k}), got {p.shape}")
 
 
+#: What the followers do when they lose the leader (``network.leader_loss.policy``):
+#: ``dead_reckon`` (fly on, on slots dead-reckoned from its last message), ``hold`` (hover
+#: at the last reference), ``land`` (descend to the floor where they are), ``elect`` (the
+#: lowest-index follower still heard from leads to the target; the formation re-forms
+#: around it).
+LEADER_LOSS = ("dead_reckon", "hold", "land", "elect")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LeaderLossSettings:
+    """What the followers do when the leader falls silent.
+
+    Attributes:
+        policy: one of :data:`LEADER_LOSS`.
+        timeout: [s] > 0, a follower takes the leader for lost when the newest message it
+            holds of it is older than this (it must exceed the links' delay).
+        land_speed: [m/s] > 0, the descent speed of ``land``.
+    """
+
+    policy: str = "dead_reckon"
+    timeout: float = 0.5
+    land_speed: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.policy not in LEADER_LOSS:
+            raise ConfigError(
+                f"policy: unknown leader-loss policy {self.policy!r}; valid: "
+                f"{', '.join(LEADER_LOSS)}"
+            )
+        for name in ("timeout", "land_speed"):
+            value = check_number(getattr(self, name), name, positive=True)
+            object.__setattr__(self, name, value)
+
+
 @dataclass(frozen=True, kw_only=True)
 class NetworkSettings:
     """Everything about the network; the defaults are today's ideal network.
@@ -161,6 +200,9 @@ class NetworkSettings:
         graph: the communication graph (default: the paper's chain).
         switching: how the graph switches (default: it does not).
         events: drones joining, leaving or failing.
+        leader_loss: what the followers do when the leader is lost.
+        window: [s] > 0, the record's sampling period and the window of its delivering
+            graph (:mod:`~mjswarm.network.log`).
     """
 
     rate_hz: float | tuple[float, ...] | None = None
@@ -176,8 +218,11 @@ class NetworkSettings:
     graph: GraphSettings = field(default_factory=GraphSettings)
     switching: SwitchingSettings = field(default_factory=SwitchingSettings)
     events: tuple[MemberEvent, ...] = ()
+    leader_loss: LeaderLossSettings = field(default_factory=LeaderLossSettings)
+    window: float = DEFAULT_WINDOW
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "window", check_number(self.window, "window", positive=True))
         for name in ("rate_hz", "bandwidth_bps"):
             value = getattr(self, name)
             if value is not None:
@@ -330,6 +375,9 @@ def network_settings(data: Any, where: str = "network") -> NetworkSettings:
     out["graph"] = _graph(data.get("graph"), f"{where}.graph")
     out["switching"] = _switching(data.get("switching"), f"{where}.switching")
     out["events"] = _events(data.get("events"), f"{where}.events")
+    out["leader_loss"] = settings_from_mapping(
+        LeaderLossSettings, data.get("leader_loss"), f"{where}.leader_loss"
+    )
     return settings_from_mapping(NetworkSettings, out, where)
 
 

@@ -18,6 +18,7 @@ from mjswarm.state import DroneState, Reference, WorldState, readonly_view
 if TYPE_CHECKING:
     import mujoco
 
+    from mjswarm.network.log import NetworkRecord
     from mjswarm.scene.mission import Mission
     from mjswarm.sim.simulation import Simulation
     from mjswarm.vehicle.airframe import Airframe
@@ -200,6 +201,12 @@ class SimView:
     def proximity(self) -> Proximity:
         """The exact distances around every drone now (a ``world.geometry.Proximity``)."""
         return self._sim.world_state().proximity
+
+    def network_record(self) -> NetworkRecord | None:
+        """What happened on the planner's network so far (a copy), or None where the
+        planner runs none (see :mod:`mjswarm.network.log`)."""
+        network = getattr(self._sim.planner, "network", None)
+        return None if network is None else network.record()
 
     # -------------------------------------------------------------- crashes
     @property

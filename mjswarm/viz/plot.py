@@ -29,6 +29,14 @@ figures, each ``size`` pixels at ``dpi`` (:func:`plot_recording`; the command is
 ``rotor_speed.png``
     the four rotor speeds of every drone as held over each control period (steps), with
     the 0 and w_max limits.
+``network_graph.png``
+    (with the network's record, ``net_*``) the drones from above at the sample where the
+    delivering graph's lambda_2 was lowest (its first, if several), each link of the run
+    drawn from sender to receiver coloured by its delivery ratio over the run, dashed
+    where it delivered nothing in that window; drones out of the swarm hollow.
+``network.png``
+    (the same) lambda_2 of the delivering graph against time, and the median and largest
+    message age on the links in force at each sample.
 
 The leader is drawn in red, followers in the same colours as the video overlay. The output
 folder is created if missing; each file is written atomically.
@@ -160,6 +168,8 @@ def plot_all(data: PlotData, folder: Path, *, size: tuple[int, int], dpi: int) -
     if data.n > 1:
         figures.append(("inter_agent.png", inter_agent))
     figures.append(("rotor_speed.png", rotor_speed))
+    if "net_time" in data.rec.arrays and data.rec["net_time"].shape[0]:
+        figures += [("network_graph.png", network_graph), ("network.png", network_series)]
     written = []
     for name, draw in figures:
         path = folder / name
@@ -699,3 +709,95 @@ def rotor_speed(fig: Any, data: PlotData) -> None:
         ax.axhline(0.0, **zero)
         if data.w_max is not None:
             ax.axhline(data.w_max, **top)
+
+
+def network_moment(data: PlotData) -> tuple[int, int]:
+    """The network sample drawn by :func:`network_graph`, the lowest lambda_2 (the first of
+    equals), and the recording's row nearest to it."""
+    a = data.rec.arrays
+    k = int(np.argmin(np.asarray(a["net_lambda2"])))
+    row = int(np.argmin(np.abs(data.time - float(a["net_time"][k]))))
+    return k, row
+
+
+def network_graph(fig: Any, data: PlotData) -> None:
+    """The drones from above at the worst moment of the network, links by delivery ratio."""
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
+    from mjswarm.network.log import delivery_ratio
+
+    a = data.rec.arrays
+    k, row = network_moment(data)
+    _, ratio = delivery_ratio(a["net_attempts"], a["net_delivered"])
+    delivering = np.asarray(a["net_delivering"][k])
+    active = np.asarray(a["net_active"][k])
+    xy = data.pos[row, :, :2]
+    ax = fig.add_subplot()
+    cmap, norm = colormaps["viridis"], Normalize(0.0, 1.0)
+    for i, j in zip(*np.nonzero(np.isfinite(ratio)), strict=True):
+        ax.annotate(
+            "",
+            xy=xy[i],
+            xytext=xy[j],
+            arrowprops={
+                "arrowstyle": "->",
+                "color": cmap(norm(ratio[i, j])),
+                "linewidth": 1.6,
+                "linestyle": "-" if delivering[i, j] else "--",
+                "shrinkA": 6,
+                "shrinkB": 6,
+            },
+        )
+    for i in range(data.n):
+        face = _rgb(data, i) if active[i] else "none"
+        ax.scatter(*xy[i], s=80, color=face, edgecolors=[_rgb(data, i)], zorder=3,
+                   label=data.label(i))  # fmt: skip
+    pad = 0.1 * max(float(np.ptp(xy, axis=0).max()), 1.0)
+    ax.set_xlim(xy[:, 0].min() - pad, xy[:, 0].max() + pad)
+    ax.set_ylim(xy[:, 1].min() - pad, xy[:, 1].max() + pad)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    lam = float(a["net_lambda2"][k])
+    ax.set_title(
+        f"network at t = {float(a['net_time'][k]):.2f} s (lowest lambda_2 = {lam:.3g}); "
+        "links sender -> receiver by delivery ratio over the run"
+    )
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="delivery ratio")
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color="black", linestyle="--", label="nothing delivered"))
+    ax.legend(handles=handles, loc="best", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+
+def network_series(fig: Any, data: PlotData) -> None:
+    """lambda_2 of the delivering graph and the links' message ages against time."""
+    a = data.rec.arrays
+    t = np.asarray(a["net_time"])
+    window = data.rec.meta.get("network_window")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    top.step(t, np.asarray(a["net_lambda2"]), where="pre", color="tab:blue")
+    top.axhline(0.0, color="black", linewidth=0.8)
+    top.set_ylabel("lambda_2 of the delivering graph")
+    title = "the network"
+    if isinstance(window, (int, float)):
+        title += f": links that delivered within each {window:g} s window"
+    top.set_title(title)
+    age = np.asarray(a["net_age"], dtype=np.float64).reshape(t.size, -1)
+    held = np.where(np.isfinite(age), age, np.nan)
+    some = np.isfinite(held).any(axis=1)
+    med = np.full(t.size, np.nan)
+    big = np.full(t.size, np.nan)
+    med[some] = np.nanmedian(held[some], axis=1)
+    big[some] = np.nanmax(held[some], axis=1)
+    bottom.plot(t, med, color="tab:green", label="median over the links")
+    bottom.plot(t, big, color="tab:red", label="largest")
+    bottom.set_ylabel("message age [s]")
+    bottom.set_xlabel("time [s]")
+    bottom.set_ylim(bottom=0.0)
+    bottom.legend(loc="best", fontsize="small")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
