@@ -7,7 +7,9 @@ drone's 6-number state.  Link models timed: ``ideal`` (the defaults: everything 
 Elliott loss, 5 % good -> bad, 30 % bad -> good; log-distance range, exponent 2.7).  Each is
 warmed up for 200 exchanges (so messages are in flight), then timed over repeats of
 ``--ticks`` exchanges, alternating models; thread CPU time, medians.  A second table times
-a batch of ``--worlds`` worlds in one network beside as many networks called one by one.
+a batch of ``--worlds`` worlds in one network beside as many networks called one by one; a
+third, the network's record (:mod:`mjswarm.network.log`): each exchange with it beside the
+same network with the record's per-exchange step a no-op.
 
     python scripts/bench_network.py
     python scripts/bench_network.py --drones 6,100 --graphs chain,complete --repeats 9
@@ -88,6 +90,35 @@ def main() -> None:
             cells = " ".join(f"{med[m]:>8.0f} ({med[m] / med['ideal']:>4.1f}x)" for m in MODELS)
             print(f"{n:>5} {graph:>9} {links:>6} {cells}")
     _batch(args, dt)
+    _record(args, dt)
+
+
+def _no_record(*_: Any) -> None:
+    return None
+
+
+def _record(args: argparse.Namespace, dt: float) -> None:
+    print("\nthe record: us per exchange with it / without it (its step a no-op)")
+    for n in (int(v) for v in args.drones.split(",")):
+        pos = _grid(n)
+        states = np.zeros((n, 6))
+        for graph in ("chain", "complete"):
+            row = []
+            for name, extra in MODELS.items():
+                settings = NetworkSettings(graph=GraphSettings(type=graph), **extra)
+                kept, bare = (Network(settings, n, dim=6, seed=0) for _ in range(2))
+                setattr(bare.log, "exchange", _no_record)  # noqa: B010 (a no-op step)
+                calls = ([partial(_call, kept, states, pos)], [partial(_call, bare, states, pos)])
+                clocks = [[0], [0]]
+                _timed(calls[0], 200, clocks[0], dt)
+                _timed(calls[1], 200, clocks[1], dt)
+                a, b = [], []
+                for _ in range(args.repeats):
+                    a.append(_timed(calls[0], args.ticks, clocks[0], dt))
+                    b.append(_timed(calls[1], args.ticks, clocks[1], dt))
+                ma, mb = statistics.median(a), statistics.median(b)
+                row.append(f"{name} {ma:.0f} / {mb:.0f} ({ma / mb:.2f}x)")
+            print(f"{n:>5} {graph:>9}  " + "   ".join(row))
 
 
 def _timed(calls: list[Any], ticks: int, clock: list[int], dt: float) -> float:

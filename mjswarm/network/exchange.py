@@ -150,10 +150,9 @@ class Network:
             self._switch = ScheduledGraphs(sw.times)
         elif sw.type == "markov":
             self._switch = MarkovGraphs(np.asarray(sw.transition), period=sw.period, rng=rng_switch)
-        self._fixed = {
-            k: g.build(n, leader=leader) for k, g in enumerate(self._graphs) if g.type != "range"
-        }
-        self._links = {k: _Links(a, n, w) for k, a in self._fixed.items()}
+        self._fixed: dict[int, np.ndarray] = {}
+        self._links: dict[int, _Links] = {}
+        self.set_leader(leader)
         self._needs_positions = (
             settings.range.limited
             or settings.line_of_sight
@@ -181,6 +180,17 @@ class Network:
         self.last_delivery: Delivery | None = None
         #: what happened on the network (:mod:`~mjswarm.network.log`)
         self.log = NetworkLog(n, worlds=w, window=settings.window)
+
+    def set_leader(self, leader: int) -> None:
+        """Make ``leader`` the leader of the graphs built around one (the paper's chain),
+        from the next exchange on (a new leader elected)."""
+        self.leader = int(leader)
+        self._fixed = {
+            k: g.build(self.n, leader=self.leader)
+            for k, g in enumerate(self._graphs)
+            if g.type != "range"
+        }
+        self._links = {k: _Links(a, self.n, self._w) for k, a in self._fixed.items()}
 
     def _shape(self, *tail: int) -> tuple[int, ...]:
         return tail if self.worlds is None else (self._w, *tail)

@@ -261,11 +261,14 @@ class MemberEvent:
         time: [s] >= 0.
         drone: the drone's index.
         kind: one of :data:`MEMBER_EVENTS`.
+        falls: for ``fail``: the drone's rotors stop too (it falls), where the simulation
+            flies the planner that reads the events; otherwise its radio alone fails.
     """
 
     time: float
     drone: int
     kind: str
+    falls: bool = False
 
     def __post_init__(self) -> None:
         if not (isinstance(self.time, int | float) and np.isfinite(self.time) and self.time >= 0):
@@ -276,6 +279,10 @@ class MemberEvent:
             raise ConfigError(
                 f"kind: unknown member event {self.kind!r}; valid: {', '.join(MEMBER_EVENTS)}"
             )
+        if not isinstance(self.falls, bool):
+            raise ConfigError(f"falls: must be true or false, got {self.falls!r}")
+        if self.falls and self.kind != "fail":
+            raise ConfigError(f"falls: only a fail event falls, not a {self.kind}")
 
 
 class Membership:
@@ -314,7 +321,19 @@ class Membership:
 
     def departed(self, time: float) -> np.ndarray:
         """Shape (N,) bool: the drones whose latest event by ``time`` [s] is ``leave``."""
+        return self._latest(time, "leave")
+
+    def failed(self, time: float) -> np.ndarray:
+        """Shape (N,) bool: the drones whose latest event by ``time`` [s] is ``fail``."""
+        return self._latest(time, "fail")
+
+    def fallen(self, time: float) -> np.ndarray:
+        """Shape (N,) bool: the drones whose latest event by ``time`` [s] is a ``fail`` that
+        ``falls``."""
+        return self._latest(time, "fail", falls=True)
+
+    def _latest(self, time: float, kind: str, *, falls: bool = False) -> np.ndarray:
         out = np.zeros(self.n, dtype=bool)
         for e in self.events[: int(np.searchsorted(self._times, time, side="right"))]:
-            out[e.drone] = e.kind == "leave"
+            out[e.drone] = e.kind == kind and (e.falls or not falls)
         return out

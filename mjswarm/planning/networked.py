@@ -31,10 +31,13 @@ at its mid-step value over each tick).  No MuJoCo import here.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Network
+from mjswarm.network import Membership, Network
+from mjswarm.network.settings import LeaderLossSettings
 from mjswarm.planning.consensus import (
     ConsensusGains,
     _expm_batch,
@@ -44,7 +47,7 @@ from mjswarm.planning.consensus import (
 )
 from mjswarm.planning.formation import Formation, _rotating_offset
 
-__all__ = ["LEADER_HORIZON", "MESSAGE_DIM", "NetworkedConsensus"]
+__all__ = ["LEADER_HORIZON", "MESSAGE_DIM", "LeaderLoss", "NetworkedConsensus"]
 
 #: Numbers in one message: [content time, 3 x 5 position, velocity, acceleration, jerk,
 #: snap (the leader's state or a follower's slot error), yaw, yaw rate, yaw acceleration].
@@ -141,6 +144,54 @@ class NetworkedConsensus:
         self._phi: dict[tuple[float, bytes], tuple[np.ndarray, ...]] = {}
         self._jerk = np.zeros((n, 3))
         self._time = 0.0
+        self._epoch = -math.inf  # messages stamped at or before it are of an older formation
+
+    @property
+    def leader(self) -> int:
+        """The leader's index (another after :meth:`elect`)."""
+        return self.formation.leader
+
+    def leader_age(self, time: float) -> np.ndarray:
+        """(F,) [s] per follower, how old at ``time`` the newest message of the leader it
+        holds is (from the reset's state before its first)."""
+        return float(time) - self._lead[:, 0]
+
+    def held_slots(self) -> np.ndarray:
+        """(N, 3) [m] each follower's reference as of the leader's newest message it holds,
+        not carried forward: its slot from that message's position and yaw, plus its own
+        error (the leader's row NaN)."""
+        fol = self._fol
+        lm = self._lead
+        every = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])[0]
+        out = np.full((self.formation.n, 3), np.nan)
+        out[fol] = lm[:, 1:4] + every[np.arange(fol.size), fol] + self._err[:, 0]
+        return out
+
+    def elect(
+        self,
+        leader: int,
+        *,
+        time: float,
+        positions: np.ndarray,
+        velocities: np.ndarray,
+        yaw: float,
+        dt: float,
+    ) -> None:
+        """Make follower ``leader`` the leader: the slots become the formation's offsets
+        relative to its own, the network's chain is rebuilt around it (from the next
+        exchange on), and every follower's error restarts from ``positions`` and
+        ``velocities`` (N, 3) [m, m/s] (the references of now, so that no reference
+        jumps), the new leader's rows its own.  Messages of before are ignored."""
+        form = self.formation
+        self.formation = Formation.from_offsets(
+            form.offsets - form.offsets[leader], leader=leader, drone_radius=form.drone_radius
+        )
+        self._fol = self.formation.followers
+        self.network.set_leader(leader)
+        p, v = np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64)
+        self.reset(p, v, leader_pos=p[leader], leader_vel=v[leader], leader_yaw=yaw,
+                   time=time, dt=dt)  # fmt: skip
+        self._epoch = float(time)
 
     @property
     def errors(self) -> np.ndarray:
@@ -198,6 +249,7 @@ class NetworkedConsensus:
         self._start = held
         self._lead = np.tile(held[lead], (fol.size, 1))
         self._jerk = np.zeros((n, 3))
+        self._epoch = -math.inf
 
     def _transition(self, d: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
         """Per follower, the exact step of its own law over ``dt`` with a held input.
@@ -267,7 +319,7 @@ class NetworkedConsensus:
         sent[lead, 10:13] = _vec3("leader_jerk", leader_jerk)
         sent[lead, 16:] = (leader_yaw, leader_yaw_rate, leader_yaw_acc)
         inbox = self.network.exchange(time, sent, positions)
-        got = inbox.received[fol]  # (F, N)
+        got = inbox.stamp[fol] > self._epoch  # (F, N) held, and of this formation
         f, rows = fol.size, np.arange(fol.size)
         # the leader's newest message each follower holds (kept when the leader is gone)
         fresh = got[:, lead]
@@ -332,3 +384,110 @@ class NetworkedConsensus:
         self._jerk = out[3]
         self._time = time
         return out[0], out[1], out[2]
+
+
+class LeaderLoss:
+    """What a drone that fails does, and what the followers do when the leader is lost.
+
+    A drone fails at its ``fail`` event (``network.events``): its radio falls silent (the
+    network drops it) and it hovers at the reference it had then (its own fail-safe), or,
+    where the event ``falls``, its rotors stop (:attr:`fallen`, which the simulation reads
+    through the planner's ``motors_off``).  A follower takes the leader for lost when the
+    newest message it holds of it is older than ``settings.timeout``; then, by
+    ``settings.policy``:
+
+    - ``dead_reckon``: it flies on, on slots dead-reckoned from that message;
+    - ``hold``: it goes back to, and hovers at, its reference as of that message
+      (:meth:`NetworkedConsensus.held_slots`), through the potential field;
+    - ``land``: it descends from where its reference was, straight down at
+      ``settings.land_speed`` to the floor (z = 0), outside the field;
+    - ``elect``: when the lowest-index follower in the swarm takes the leader for lost, it
+      becomes the leader (:meth:`NetworkedConsensus.elect`) and flies to the leader's goal.
+
+    Args:
+        settings: the policy.
+        membership: the network's membership (who failed, who is in the swarm).
+    """
+
+    def __init__(self, settings: LeaderLossSettings, membership: Membership) -> None:
+        self.settings = settings
+        self.membership = membership
+        self._fails = any(e.kind == "fail" for e in membership.events)
+        self.reset()
+
+    def reset(self) -> None:
+        """Nothing failed, nothing lost."""
+        n = self.membership.n
+        #: (N,) bool: the drones that failed
+        self.failed = np.zeros(n, dtype=bool)
+        #: (N,) bool: those of them that fell (rotors stopped)
+        self.fallen = np.zeros(n, dtype=bool)
+        #: (N,) bool: the followers that took the leader for lost
+        self.lost = np.zeros(n, dtype=bool)
+        #: (N,) [s] when each did (NaN: not yet)
+        self.detected = np.full(n, np.nan)
+        self._hover = np.zeros((n, 3))
+        self._hold = np.zeros((n, 3))
+
+    def goals(
+        self,
+        time: float,
+        consensus: NetworkedConsensus,
+        goals: np.ndarray,
+        goal_vels: np.ndarray,
+        ref_pos: np.ndarray,
+    ) -> int | None:
+        """Change ``goals`` and ``goal_vels`` (N, 3) in place for the failed drones and the
+        followers that lost the leader; the drone to elect now, or None.
+
+        Args:
+            time: [s] now.
+            consensus: the followers' laws (their leader's ages and slots).
+            goals, goal_vels: the goals of this tick [m, m/s].
+            ref_pos: (N, 3) [m] the references of the previous tick.
+        """
+        if not self._fails:
+            return None
+        failed = self.membership.failed(time)
+        self.fallen = self.membership.fallen(time)
+        new = failed & ~self.failed
+        self._hover[new] = ref_pos[new]
+        self.failed = failed
+        goals[failed] = self._hover[failed]
+        goal_vels[failed] = 0.0
+        policy = self.settings.policy
+        if policy == "dead_reckon":
+            return None
+        fol = consensus.formation.followers
+        lost = np.zeros(self.failed.size, dtype=bool)
+        lost[fol] = consensus.leader_age(time) > self.settings.timeout + 1e-9
+        fresh = lost & ~failed & ~self.lost
+        if fresh.any():
+            self.detected[fresh] = time
+            slots = consensus.held_slots() if policy == "hold" else ref_pos
+            self._hold[fresh] = slots[fresh]
+            self.lost |= fresh
+        if policy == "hold":
+            goals[self.lost] = self._hold[self.lost]
+            goal_vels[self.lost] = 0.0
+        elif policy == "elect":
+            live = fol[self.membership.active(time)[fol]]
+            if live.size and self.lost[live[0]]:
+                self.lost[:] = False  # a leader again
+                return int(live[0])
+        return None
+
+    def land(self, time: float, ref_pos: np.ndarray, ref_vel: np.ndarray, acc: np.ndarray) -> None:
+        """With ``land``: the references (N, 3) of the followers that lost the leader, in
+        place, straight down from where they were at ``settings.land_speed`` to z = 0."""
+        if self.settings.policy != "land" or not self.lost.any():
+            return
+        down = self.lost
+        speed = self.settings.land_speed
+        start = self._hold[down]
+        z = start[:, 2] - speed * (time - self.detected[down])
+        ref_pos[down, :2] = start[:, :2]
+        ref_pos[down, 2] = np.maximum(z, 0.0)
+        ref_vel[down] = 0.0
+        ref_vel[down, 2] = np.where(z > 0.0, -speed, 0.0)
+        acc[down] = 0.0

@@ -33,12 +33,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Network, NetworkSettings
+from mjswarm.network import Membership, Network, NetworkSettings
 from mjswarm.planning.apf import APFSettings, limit_speed, surface_gradient
 from mjswarm.planning.avoidance import apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
-from mjswarm.planning.networked import MESSAGE_DIM, NetworkedConsensus
+from mjswarm.planning.networked import MESSAGE_DIM, LeaderLoss, NetworkedConsensus
 from mjswarm.planning.paths import Path, StepSchedule
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -143,6 +143,8 @@ class MissionPlanner:
         #: the network the followers' consensus runs on (None: the central law)
         self.network: Network | None = None
         self.consensus: ConsensusPlanner | NetworkedConsensus
+        #: failed drones and the followers' leader-loss policy (over the network)
+        self.loss: LeaderLoss | None = None
         if settings.networked:
             if settings.network.line_of_sight:
                 raise ConfigError(
@@ -153,6 +155,8 @@ class MissionPlanner:
             self.consensus = NetworkedConsensus(
                 self.formation, settings.gains, network=self.network
             )
+            net = settings.network
+            self.loss = LeaderLoss(net.leader_loss, Membership(self.n, net.events))
         else:
             adjacency = settings.network.graph.build(self.n, leader=self.leader)
             self.consensus = ConsensusPlanner(self.formation, settings.gains, adjacency=adjacency)
@@ -172,6 +176,13 @@ class MissionPlanner:
         self.yaw0 = float(settings.start_yaw[self.leader])
         self._t0 = 0.0
 
+    @property
+    def motors_off(self) -> np.ndarray | None:
+        """(N,) bool: the drones whose rotors must stop (a ``fail`` event that ``falls``),
+        or None where none."""
+        loss = self.loss
+        return None if loss is None or not loss.fallen.any() else loss.fallen
+
     def _new_network(self) -> Network:
         """The network as it starts (nothing sent yet), seeded by the mission's seed."""
         settings = self.config
@@ -188,6 +199,13 @@ class MissionPlanner:
         self.ref_vel = np.zeros((self.n, 3))
         self.ref_acc = np.zeros((self.n, 3))
         self._t0 = world.time
+        if self.loss is not None:
+            self.loss.reset()
+            if self.leader != self.config.leader:  # one was elected: the mission's again
+                self._new_leader(self.config.leader)
+                self.consensus = NetworkedConsensus(
+                    self.formation, self.config.gains, network=self._new_network()
+                )
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
             self.network = self.consensus.network = self._new_network()
@@ -280,7 +298,20 @@ class MissionPlanner:
                 dt=self.dt,
             )
         goals[lead], goal_vels[lead] = goal_pos, goal_vel  # fresh arrays, ours to write
+        if self.loss is not None and isinstance(self.consensus, NetworkedConsensus):
+            new = self.loss.goals(world.time, self.consensus, goals, goal_vels, self.ref_pos)
+            if new is not None:  # the followers' consensus re-forms around the new leader
+                self.consensus.elect(new, time=world.time, positions=goals,
+                                     velocities=goal_vels, yaw=yaw, dt=self.dt)  # fmt: skip
+                self._new_leader(new)
+                goals[new], goal_vels[new] = goal_pos, goal_vel
         return goals, goal_vels, yaw, yaw_rate
+
+    def _new_leader(self, leader: int) -> None:
+        """``leader`` leads (an election, or the mission's leader again at a reset)."""
+        self._speed_cap[self.leader] = self.settings.max_speed
+        self._speed_cap[leader] = self.leader_speed
+        self.leader = leader
 
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
@@ -319,6 +350,8 @@ class MissionPlanner:
             ref_pos[low, 2] = self.settings.min_altitude
             ref_vel[low, 2] = np.maximum(ref_vel[low, 2], 0.0)
             acc[low, 2] = np.maximum(acc[low, 2], 0.0)
+        if self.loss is not None:
+            self.loss.land(world.time, ref_pos, ref_vel, acc)
         self.ref_acc = acc
         self.ref_vel = ref_vel
         self.ref_pos = ref_pos

@@ -477,11 +477,16 @@ class Simulation:
         return state, world, ref
 
     def drop_crashed(self, speed: np.ndarray, applied: np.ndarray) -> None:
-        """With ``crash.on_crash: drop``, stop a crashed drone's rotors (in place)."""
+        """With ``crash.on_crash: drop``, stop a crashed drone's rotors (in place); and those
+        of a drone the planner says fell (``motors_off``: a ``network`` fail that falls)."""
         if self._drop and self.crash.crashed.any():
             # dropped out: rotors stopped for the rest of the run
             speed[self.crash.crashed] = 0.0
             applied[self.crash.crashed] = 0.0
+        off = getattr(self.planner, "motors_off", None)
+        if off is not None:
+            speed[off] = 0.0
+            applied[off] = 0.0
 
     def finish_tick(
         self,
