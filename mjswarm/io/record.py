@@ -352,7 +352,8 @@ class Recorder:
         del ok
         self._closed = True
         self._drop_spare()
-        self._network = sim.network_record()
+        record = getattr(sim, "network_record", None)  # a view of a simulation has it
+        self._network = None if record is None else record()
 
     # -------------------------------------------------------------- internals
     def _next_rows(self) -> int:
@@ -597,7 +598,8 @@ class Recorder:
         view = self._sim
         if self._closed or view is None or sim is not view:
             return self._network
-        return view.network_record()
+        record = getattr(view, "network_record", None)
+        return None if record is None else record()
 
     def _constants(self, truncated: bool) -> dict[str, np.ndarray]:
         sim = self._view()
