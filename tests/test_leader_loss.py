@@ -173,3 +173,30 @@ def test_a_bad_policy_in_a_mission_is_exit_2(
     assert main(["sim", str(path), "--duration", "0.1", "-q"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown leader-loss policy 'panic'" in err[0]
+
+
+def test_elect_over_a_delayed_lossy_network(tmp_path: Path) -> None:
+    """100 ms delay, 30 % loss: the age runs from the last message's stamp, so the loss is
+    noticed as soon (or, its last messages lost, sooner); drone 1 still takes the swarm to
+    the target.  The record: the leader out of the swarm from 3 s; the followers' chain
+    1 - 2 - 3 alone (P_3, lambda_2 = 2 (1 - cos(pi / 3)) = 1) until the election, then the
+    chain around drone 1 (2 <- 1 and 3 <- 1 one way, 2 - 3 both: lambda_2 = 3/2)."""
+    path = tmp_path / "lossy.yaml"
+    path.write_text(yaml.safe_dump(_mission("elect", 20.0)), encoding="utf-8")
+    scene = prepare(path, delay=100, loss=0.3)
+    sim = Simulation(scene)
+    rec = Recorder.for_scene(scene)
+    sim.run(20.0, [rec])
+    loss = _planner(sim).loss
+    assert loss is not None
+    late = loss.detected[1:] - FAIL
+    assert np.all(late > TIMEOUT - 0.1) and np.all(late <= TIMEOUT + 2 * DT), late
+    a = rec.recording().arrays
+    assert np.linalg.norm(a["pos"][-1, 1] - TARGET) < 0.1
+    assert not (a["contact_drone"].any() or a["contact_obstacle"].any())
+    t, lam = a["net_time"], a["net_lambda2"]
+    assert not a["net_active"][t > FAIL + 1e-6, 0].any() and a["net_active"][t < FAIL, 0].all()
+    between = (t > FAIL + 0.1) & (t < FAIL + TIMEOUT + 1e-6)  # 3.25 and 3.5 s
+    assert between.sum() == 2
+    np.testing.assert_allclose(lam[between], 1.0, rtol=1e-12)
+    np.testing.assert_allclose(lam[t > FAIL + 0.99], 1.5, rtol=1e-12)
