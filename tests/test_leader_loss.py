@@ -200,3 +200,24 @@ def test_elect_over_a_delayed_lossy_network(tmp_path: Path) -> None:
     assert between.sum() == 2
     np.testing.assert_allclose(lam[between], 1.0, rtol=1e-12)
     np.testing.assert_allclose(lam[t > FAIL + 0.99], 1.5, rtol=1e-12)
+
+
+def test_a_leader_heard_too_late_counts_as_lost(tmp_path: Path) -> None:
+    """No failure, but every message 0.6 s late with a 0.5 s timeout: the leader's newest
+    state, the start's (of t = 0), is too old from 0.5 s on; ``hold`` keeps the followers at
+    their references as of it, their starts, while the leader flies on to the target."""
+    mission = _mission("hold", 8.0)
+    mission["network"]["events"] = []
+    path = tmp_path / "late.yaml"
+    path.write_text(yaml.safe_dump(mission), encoding="utf-8")
+    scene = prepare(path, delay=600)
+    sim = Simulation(scene)
+    rec = Recorder.for_scene(scene)
+    sim.run(8.0, [rec])
+    loss = _planner(sim).loss
+    assert loss is not None and not loss.failed.any()
+    assert np.all((loss.detected[1:] > TIMEOUT) & (loss.detected[1:] <= TIMEOUT + 2 * DT))
+    a = rec.arrays
+    start = np.asarray(OFFSETS, dtype=float) + [0.0, 0.0, 3.0]
+    assert np.linalg.norm(a["pos"][-1, 1:] - start[1:], axis=1).max() < 0.1
+    assert a["pos"][-1, 0, 0] > 10.0  # the leader flew on

@@ -404,6 +404,10 @@ class LeaderLoss:
     - ``elect``: when the lowest-index follower in the swarm takes the leader for lost, it
       becomes the leader (:meth:`NetworkedConsensus.elect`) and flies to the leader's goal.
 
+    The loss is noticed from the silence alone (a leader out of range, or behind a delay
+    longer than the timeout, counts as lost too), and it is latched: a leader heard again
+    is not followed again.
+
     Args:
         settings: the policy.
         membership: the network's membership (who failed, who is in the swarm).
@@ -446,15 +450,15 @@ class LeaderLoss:
             goals, goal_vels: the goals of this tick [m, m/s].
             ref_pos: (N, 3) [m] the references of the previous tick.
         """
-        if not self._fails:
-            return None
-        failed = self.membership.failed(time)
-        self.fallen = self.membership.fallen(time)
-        new = failed & ~self.failed
-        self._hover[new] = ref_pos[new]
-        self.failed = failed
-        goals[failed] = self._hover[failed]
-        goal_vels[failed] = 0.0
+        failed = self.failed
+        if self._fails:
+            failed = self.membership.failed(time)
+            self.fallen = self.membership.fallen(time)
+            new = failed & ~self.failed
+            self._hover[new] = ref_pos[new]
+            self.failed = failed
+            goals[failed] = self._hover[failed]
+            goal_vels[failed] = 0.0
         policy = self.settings.policy
         if policy == "dead_reckon":
             return None
