@@ -13,6 +13,8 @@ drones.  The defaults are the ideal network (everything delivered at once).
 - :mod:`~mjswarm.network.sight`: line of sight by MuJoCo's ray casts (the package's only
   MuJoCo import);
 - :mod:`~mjswarm.network.bus`: messages in flight and each drone's inbox;
+- :mod:`~mjswarm.network.log`: what happened on the network (delivery, message ages,
+  lambda_2 of the links that delivered, over time);
 - :mod:`~mjswarm.network.exchange`: :class:`Network`, the stages together.
 
 No import of planning, control or the simulation loop.
@@ -39,9 +41,12 @@ from mjswarm.network.graphs import (
     spectral_radius,
 )
 from mjswarm.network.links import DELAYS, LOSSES, RANGES
+from mjswarm.network.log import NetworkLog, NetworkRecord
 from mjswarm.network.settings import (
+    LEADER_LOSS,
     SWITCHING,
     GraphSettings,
+    LeaderLossSettings,
     NetworkSettings,
     SwitchingSettings,
     network_settings,
@@ -63,12 +68,14 @@ def __getattr__(name: str) -> object:
 __all__ = [
     "DELAYS",
     "GRAPHS",
+    "LEADER_LOSS",
     "LOSSES",
     "RANGES",
     "SWITCHING",
     "Delivery",
     "GraphSettings",
     "Inbox",
+    "LeaderLossSettings",
     "LineOfSight",
     "LinkCounts",
     "MarkovGraphs",
@@ -76,6 +83,8 @@ __all__ = [
     "Membership",
     "MessageBus",
     "Network",
+    "NetworkLog",
+    "NetworkRecord",
     "NetworkSettings",
     "ScheduledGraphs",
     "SwitchingSettings",

@@ -19,8 +19,10 @@ the same law per follower, fed only by the messages that follower holds
 The weights are the network's graph in force (the drones in the swarm); a follower holds,
 before its first message of a drone, the state that drone had at
 :meth:`NetworkedConsensus.reset` (the mission's start, known to all), and keeps the
-leader's last message when the leader is gone.  Cost: the neighbours' part runs over the
-graph's links only (a few per follower on the chain), O(links) per step.
+leader's last message when the leader is gone; what the followers then do is
+:class:`LeaderLoss`'s (hold, land, elect a new leader: :meth:`NetworkedConsensus.elect`).
+Cost: the neighbours' part runs over the graph's links only (a few per follower on the
+chain), O(links) per step.
 
 With the ideal network every message is of the same tick and 0 s old: the slots are the
 central ones bit for bit, so followers that start on their slots (every mission whose
