@@ -395,11 +395,14 @@ def test_recorded_episode_loads_and_plots(tmp_path: Path) -> None:
 
     assert main(["plot", str(path), "-o", str(tmp_path / "figs")]) == 0  # as `mjswarm plot`
     assert (tmp_path / "figs" / "position.png").is_file()
-    # the policy's actions flew it: the file says so, and it cannot be flown again alone
+    # the policy's actions flew it: the file says so, and holds them to fly it again
+    # (tests/test_env_rerun.py)
     assert run.meta["commands_from"] == "actions"
+    assert run["actions"].shape == (40, 1, 4)
+    np.testing.assert_array_equal(run["actions"], 0.0)
     again = tmp_path / "again.npz"
-    assert main(["sim", "--rerun", str(path), "--out", str(again), "-q"]) == 2
-    assert not again.exists()
+    assert main(["sim", "--rerun", str(path), "--out", str(again), "-q"]) == 0
+    np.testing.assert_array_equal(mjswarm.load_recording(again)["pos"], run["pos"])
 
 
 # ------------------------------------------------------------------ rewards

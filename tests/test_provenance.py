@@ -70,7 +70,7 @@ def test_a_rerun_records_the_same_arrays_bit_for_bit(flown: tuple[Path, Path]) -
 def test_the_recording_says_how_it_was_flown(flown: tuple[Path, Path]) -> None:
     rec = load_recording(flown[0])
     meta = rec.meta
-    assert meta["schema_version"] == 3
+    assert meta["schema_version"] == 4
     assert meta["planner"] == "guided" and meta["controller"] == "mpc"
     assert meta["safety"]["active"] is True  # on by default for the guided planner
     assert meta["physics"]["preset"] == "realistic"

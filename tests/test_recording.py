@@ -179,7 +179,7 @@ def test_scene_xml_replays_alone(arrays: dict) -> None:
 
 
 def test_meta(meta: dict, recorded: Path, tiny_yaml: Path) -> None:
-    assert meta["schema_version"] == SCHEMA_VERSION == 3
+    assert meta["schema_version"] == SCHEMA_VERSION == 4
     assert meta["truncated"] is False
     assert "converted_from" not in meta
     assert meta["mjswarm_version"] == mjswarm.__version__

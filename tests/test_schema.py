@@ -54,12 +54,14 @@ def full(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_the_recorder_writes_every_declared_column_as_declared(full: Path) -> None:
+    """Every column but an environment's episode's (tests/test_env_rerun.py checks those)."""
     with np.load(full, allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
-    assert list(arrays) == [c.name for c in schema.COLUMNS]  # all of them, in order
+    flown = [c for c in schema.COLUMNS if c.group != "episode"]
+    assert list(arrays) == [c.name for c in flown]  # all of them, in order
     t, n, m = 21, 3, 2  # 0.2 s at 100 Hz plus the start; tiny.yaml's drones and obstacles
     sizes = {"T": t, "N": n, "M": m}
-    for c in schema.COLUMNS:
+    for c in flown:
         want = tuple(sizes[d] if d in sizes else int(d) for d in c.shape)
         assert arrays[c.name].shape == want, c.name
         assert arrays[c.name].dtype.kind == {"f8": "f", "bool": "b", "str": "U"}[c.dtype], c.name

@@ -15,9 +15,10 @@ refused before it starts.
 
 ``--rerun REC`` flies a recording (schema 3) again from the file alone: the mission embedded in
 its ``scene_xml`` (every override of the first run written in), its seed, duration and
-recording interval; the arrays it records are the first run's, bit for bit. SCENE and the
-options that change the flight (:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are
-any run's.
+recording interval; an environment's episode (schema 4) by its recorded actions, reset
+draws and environment options (:class:`~mjswarm.envs.core.EpisodeRerun`); the arrays it
+records are the first run's, bit for bit. SCENE and the options that change the flight
+(:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are any run's.
 
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
 control tick. ``--out`` is then saved with the samples recorded so far and marked
@@ -82,9 +83,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--rerun",
         metavar="REC",
-        help="fly the recording REC (.npz, schema 3) again as it was flown, from the file "
-        "alone: its mission, seed, overrides, duration and recording rate (no SCENE, and "
-        "none of the options that change the flight)",
+        help="fly the recording REC (.npz, schema 3; an environment's episode: 4) again as "
+        "it was flown, from the file alone: its mission, seed, overrides, duration and "
+        "recording rate, an episode's actions (no SCENE, and none of the options that "
+        "change the flight)",
     )
     add_video_options(
         parser,
@@ -163,8 +165,10 @@ def _check_fps(fps: int, dt_control: float, given: bool) -> None:
 FLIGHT_OPTIONS = ("scene", "seed", "duration", "record_hz")
 
 
-def _rerun(args: argparse.Namespace) -> Any:
-    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun`; no flight option."""
+def _rerun(args: argparse.Namespace) -> tuple[Any, Any]:
+    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun` and what flies it (a
+    Simulation, or an :class:`~mjswarm.envs.core.EpisodeRerun` for an environment's
+    episode); no flight option."""
     flight = [*FLIGHT_OPTIONS, *(name for name, _ in override_fields())]
     given = [k for k in flight if getattr(args, k, None) is not None]
     if given:
@@ -174,8 +178,16 @@ def _rerun(args: argparse.Namespace) -> Any:
             f"--rerun flies the recording as it was flown: {what} cannot be given with it"
         )
     from mjswarm.io.record import load_recording, rerun_scene
+    from mjswarm.sim.simulation import Simulation
 
-    return rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+    again = rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+    if again.episode is None:
+        return again, Simulation(again.scene, seed=again.seed)
+    try:
+        from mjswarm.envs.core import EpisodeRerun
+    except ImportError as exc:  # the rl extra is not installed
+        raise ConfigError(f"{args.rerun}: an environment's episode: {exc}") from None
+    return again, EpisodeRerun(again, origin=str(args.rerun))
 
 
 def _command_line(args: argparse.Namespace) -> list[str] | None:
@@ -300,9 +312,8 @@ def run(args: argparse.Namespace) -> int:
     from mjswarm.sim.simulation import Simulation
 
     if args.rerun is not None:
-        again = _rerun(args)
+        again, sim = _rerun(args)
         scene, duration, every = again.scene, again.duration, again.every
-        sim = Simulation(scene, seed=again.seed)
     else:
         if args.scene is None:
             raise ConfigError("a SCENE to fly, or --rerun REC")
@@ -340,7 +351,11 @@ def run(args: argparse.Namespace) -> int:
 
         # a run too long to record in memory is refused here, before anything runs
         recorder = Recorder.for_scene(
-            scene, every=every, duration=duration, command=_command_line(args)
+            scene,
+            every=every,
+            duration=duration,
+            command=_command_line(args),
+            episode=getattr(sim, "episode", None),  # an environment's, flown again
         )
 
     with contextlib.ExitStack() as stack:

@@ -25,7 +25,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installation
     ) from None
 
 from mjswarm.envs.actions import ACTION_MODES, PolicyController
-from mjswarm.envs.core import SwarmCore
+from mjswarm.envs.core import EpisodeRerun, SwarmCore, rerun_episode
 from mjswarm.envs.observe import obs_layout
 from mjswarm.envs.parallel import SwarmParallelEnv, parallel_env
 from mjswarm.envs.single import SwarmEnv, formation_env, hover_env, hover_scene, register_envs
@@ -34,6 +34,7 @@ from mjswarm.envs.vector import SwarmVectorEnv, vector_env
 
 __all__ = [
     "ACTION_MODES",
+    "EpisodeRerun",
     "TASKS",
     "TASK_KINDS",
     "PolicyController",
@@ -48,6 +49,7 @@ __all__ = [
     "obs_layout",
     "parallel_env",
     "register_envs",
+    "rerun_episode",
     "task_from",
     "vector_env",
 ]

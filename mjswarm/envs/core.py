@@ -17,12 +17,18 @@ With sensors on (``physics.sensors``) the observations are made from the estimat
 (:meth:`mjswarm.Simulation.estimate`: what the drones know), like the planner's and the
 controllers' inputs; the rewards, the terminations and :meth:`SwarmCore.state` keep the
 truth.
+
+A recorded episode (``record=True``) holds what flew it beside its rows: the action held
+through every control tick, the draws of its reset, the seeds and the options that shape
+the flight (:class:`~mjswarm.io.record.Episode`). :class:`EpisodeRerun` (``mjswarm sim
+--rerun``, :func:`rerun_episode`) flies it again from the file alone, bit for bit.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,9 +38,9 @@ from mjswarm.control.settings import MPCSettings
 from mjswarm.envs.actions import ACTION_MODES, PolicyController
 from mjswarm.envs.observe import obs_layout, observe
 from mjswarm.envs.tasks import Task, task_from
-from mjswarm.errors import ConfigError
+from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.experiments.overrides import Overrides, apply_overrides
-from mjswarm.io.record import Recorder, Recording
+from mjswarm.io.record import Episode, Recorder, Recording, Rerun, rerun_scene
 from mjswarm.planning.base import Planner
 from mjswarm.rotations import quat_to_euler
 from mjswarm.scene.builder import Scene, build_scene, load_scene
@@ -42,7 +48,7 @@ from mjswarm.scene.mission import Mission
 from mjswarm.sim.simulation import Simulation, make_controller, make_planner
 from mjswarm.state import DroneState, Reference, WorldState
 
-__all__ = ["GoalPlanner", "SwarmCore", "as_scene"]
+__all__ = ["EpisodeRerun", "GoalPlanner", "SwarmCore", "as_scene", "rerun_episode"]
 
 #: smallest gap kept at a randomised start between a drone's collision geometry and an
 #: obstacle's surface, the floor, or another drone's geometry [m]
@@ -123,7 +129,9 @@ class SwarmCore:
         surfaces: nearest obstacle surfaces (and floor) in each observation.
         max_rate, max_speed, max_offset: scales of the action modes
             (see :mod:`mjswarm.envs.actions`).
-        record: record every episode in the project's schema (:meth:`recording`).
+        record: record every episode in the project's schema (:meth:`recording`), with
+            what flew it (``mjswarm sim --rerun`` flies it again).
+        record_every: control ticks per recorded row (the actions are kept for every tick).
         overrides: the run overrides of ``mjswarm sim`` (planner, physics, world, ...) applied
             to ``scene`` (:class:`~mjswarm.experiments.overrides.Overrides`).
     """
@@ -143,6 +151,7 @@ class SwarmCore:
         max_speed: float = 2.0,
         max_offset: float = 1.0,
         record: bool = False,
+        record_every: int = 1,
     ) -> None:
         self.scene = as_scene(scene, overrides)
         self.task: Task = task_from(task)
@@ -157,6 +166,13 @@ class SwarmCore:
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
                 raise ConfigError(f"{name} must be a whole number >= 0, got {value!r}")
         self.neighbours, self.surfaces = int(neighbours), int(surfaces)
+        if (
+            isinstance(record_every, bool)
+            or not isinstance(record_every, (int, np.integer))
+            or record_every < 1
+        ):
+            raise ConfigError(f"record_every must be a whole number >= 1, got {record_every!r}")
+        self.record_every = int(record_every)
         control_hz = 1.0 / mission.timing.dt_control
         if not (isinstance(action_hz, (int, float)) and math.isfinite(action_hz) and action_hz > 0):
             raise ConfigError(f"action_hz must be a positive rate [Hz], got {action_hz!r}")
@@ -167,6 +183,7 @@ class SwarmCore:
                 f"(e.g. {control_hz:g}, {control_hz / 2:g}, {control_hz / 4:g})"
             )
         self.ticks_per_action = int(round(ratio))
+        self.action_hz = float(action_hz)
         self.dt = self.ticks_per_action * mission.timing.dt_control
         self.max_steps = max(1, int(round(self.task.episode_s / self.dt)))
         others = np.setdiff1d(np.arange(n), self.policy)
@@ -213,34 +230,83 @@ class SwarmCore:
         self.steps = 0
         self.done = np.zeros(n, dtype=bool)
         self.record = bool(record)
+        #: the registered id it was made as (``meta.env.id`` of its recordings), else None
+        self.env_id: str | None = None
+        #: the current episode as recorded (its draws and actions so far), else None
+        self.episode: Episode | None = None
+        self._log_actions = self.record
         self._recorder: Recorder | None = None
         self._last_recorder: Recorder | None = None
 
     # --------------------------------------------------------------- episode
     def reset(self, rng: np.random.Generator, *, seed: int | None = None) -> np.ndarray:
         """New starts drawn from ``rng``, the model restarted; the first observations."""
-        self._finish_recording()
         starts, yaw, obstacles = self._draw_starts(rng)
         if self.task.kind == "goal" and self.task.goal_spread > 0:
             self._goal_offset = _ball(rng, self.n, self.task.goal_spread)
-        if seed is not None:
-            self.sim.seed = int(seed)
+        # each episode its own sensor noise: the seed's streams (as a Simulation of that
+        # seed draws them), else a draw from the episode's generator
+        streams = None
+        if self.sim.onboard is not None:
+            streams = int(seed) if seed is not None else int(rng.integers(2**63))
+        draws = Episode(
+            env=self._env_meta(reset_seed=seed, sensor_seed=streams, moved=obstacles is not None),
+            start_pos=starts,
+            start_yaw=yaw,
+            obstacle_start=self._obstacle_start.copy() if obstacles is None else obstacles,
+            goal_offset=self._goal_offset.copy(),
+        )
+        sim_seed = self.sim.seed if seed is None else int(seed)
+        return self._start(draws, sim_seed)
+
+    def _env_meta(
+        self, *, reset_seed: int | None, sensor_seed: int | None, moved: bool
+    ) -> dict[str, Any]:
+        """``meta["env"]`` of an episode (see :data:`mjswarm.io.schema.META`)."""
+        ctrl = self.controller
+        return {
+            "id": self.env_id,
+            "action": ctrl.mode,
+            "action_size": int(ctrl.size),
+            "action_hz": self.action_hz,
+            "ticks_per_action": self.ticks_per_action,
+            "policy_drones": [int(i) for i in self.policy],
+            "max_rate": float(ctrl.max_rate),
+            "max_speed": float(ctrl.max_speed),
+            "max_offset": float(ctrl.max_offset),
+            "neighbours": self.neighbours,
+            "surfaces": self.surfaces,
+            "task": dataclasses.asdict(self.task),
+            "reset_seed": None if reset_seed is None else int(reset_seed),
+            "sensor_seed": sensor_seed,
+            "obstacles_moved": bool(moved),
+        }
+
+    def _start(self, draws: Episode, sim_seed: int) -> np.ndarray:
+        """The episode of ``draws`` (its starts, goal offsets and sensor seed) and the
+        simulation's ``sim_seed`` begun; the first observations."""
+        self._finish_recording()
+        env = draws.env
+        self.sim.seed = int(sim_seed)
         onboard = self.sim.onboard
         if onboard is not None:
-            # each episode its own sensor noise: the seed's streams (as a Simulation of
-            # that seed draws them), else a draw from the episode's generator
-            streams = int(seed) if seed is not None else int(rng.integers(2**63))
-            onboard.imu.seed = onboard.fixes.seed = streams
-        self.sim.reset(starts=starts, start_yaw=yaw, obstacle_starts=obstacles)
+            onboard.imu.seed = onboard.fixes.seed = int(env["sensor_seed"])
+        self._goal_offset = np.array(draws.goal_offset, dtype=np.float64)
+        moved = np.array(draws.obstacle_start) if env["obstacles_moved"] else None
+        self.sim.reset(starts=draws.start_pos, start_yaw=draws.start_yaw, obstacle_starts=moved)
         self.steps = 0
         self.done = np.zeros(self.n, dtype=bool)
         state = self.sim.drone_state()
         world = self.sim.world_state()
         self._goals(state, world)
         self._dist = np.linalg.norm(self.planner.goal_pos - state.pos, axis=1)
+        self.episode = draws.fresh() if self._log_actions else None
         if self.record:
             self._recorder = Recorder.for_scene(
-                self.scene, duration=self.task.episode_s, commands_from="actions"
+                self.scene,
+                duration=self.task.episode_s,
+                every=self.record_every,
+                episode=self.episode,
             )
             self._recorder.start(self.sim.view)
         return self._observe(state, world)
@@ -252,17 +318,24 @@ class SwarmCore:
             ``(obs (P, D), reward (P,), terminated (P,), truncated)``: ``terminated`` marks
             the drones that crashed or strayed in this step (latched in :attr:`done`).
         """
-        sim = self.sim
-        # the position action's setpoint is relative to where the drone knows it is
-        self.controller.set_action(action, self.known_state())
+        self.begin_step(action)
         for _ in range(self.ticks_per_action):
-            t = sim.time
-            sim.step()
-            self.after_tick(t)
+            self.tick()
         return self.end_step()
 
     # A step in parts, so that :class:`mjswarm.envs.vector.SwarmVectorEnv` flies the ticks of
     # all its worlds in one batch between them.
+    def begin_step(self, action: np.ndarray) -> None:
+        """Hold ``action`` ``(P, A)`` from now on."""
+        # the position action's setpoint is relative to where the drone knows it is
+        self.controller.set_action(action, self.known_state())
+
+    def tick(self) -> None:
+        """One control tick of this world alone, then :meth:`after_tick`."""
+        t = self.sim.time
+        self.sim.step()
+        self.after_tick(t)
+
     def known_state(self) -> DroneState:
         """What the drones know of themselves now (the estimate, else the truth)."""
         known = self.sim.estimate()
@@ -272,6 +345,8 @@ class SwarmCore:
         """After the tick that started at ``t`` [s]: the divergence check, the recording."""
         sim = self.sim
         sim.check_diverged(t)  # the simulator's own check, as its run loop makes it
+        if self.episode is not None:
+            self.episode.log(self.controller.action)
         if self._recorder is not None:
             self._recorder.after_tick(sim.view)
 
@@ -482,6 +557,149 @@ class SwarmCore:
             nearest_surfaces=self.surfaces,
             truth=state,
         )
+
+
+class EpisodeRerun:
+    """An environment's recorded episode, ready to be flown again from its file alone.
+
+    Made from :func:`~mjswarm.io.record.rerun_scene`'s answer for the recording of an
+    episode (``commands_from: actions``): the environment as it was made (``meta.env``:
+    the action mode and its scales, the task, the policy drones, the action rate) over the
+    embedded scene, reset to the recorded draws and seeds. :meth:`run` flies the recorded
+    actions through it as :meth:`mjswarm.Simulation.run` flies a mission, so that a
+    :class:`~mjswarm.io.record.Recorder` made with ``episode=`` :attr:`episode` records
+    the first flight's arrays bit for bit. It stands in for a simulation where a run is
+    flown (``mjswarm sim --rerun``): its other attributes are :attr:`sim`'s.
+
+    Args:
+        rerun: ``rerun_scene(recording)``, its ``episode`` not None.
+        origin: the file's name, for errors.
+
+    Raises:
+        RecordingError: not an episode, or its environment cannot be made as recorded.
+    """
+
+    def __init__(self, rerun: Rerun, *, origin: str = "recording") -> None:
+        recorded = rerun.episode
+        if recorded is None:
+            raise RecordingError(
+                f"{origin}: flown by its mission's planner and controller, not by an "
+                "environment's actions: Simulation flies it again"
+            )
+        env = recorded.env
+        try:
+            core = SwarmCore(
+                rerun.scene,
+                task=env["task"],
+                action=env["action"],
+                policy_drones=env["policy_drones"],
+                action_hz=env["action_hz"],
+                neighbours=env["neighbours"],
+                surfaces=env["surfaces"],
+                max_rate=env["max_rate"],
+                max_speed=env["max_speed"],
+                max_offset=env["max_offset"],
+                record_every=rerun.every,
+            )
+            if (core.action_size, core.ticks_per_action) != (
+                env["action_size"],
+                env["ticks_per_action"],
+            ):
+                raise ConfigError(
+                    f"action {env['action']!r} at {env['action_hz']} Hz holds "
+                    f"{core.action_size} numbers for {core.ticks_per_action} ticks, not "
+                    f"{env['action_size']} for {env['ticks_per_action']}"
+                )
+            core.env_id = env.get("id")
+            core._log_actions = True
+            core._start(recorded, rerun.seed)
+        except KeyError as exc:
+            raise RecordingError(f"{origin}: meta env lacks {exc.args[0]!r}") from None
+        except (ConfigError, TypeError, ValueError) as exc:
+            raise RecordingError(f"{origin}: meta env: {exc}") from None
+        self.core = core
+        self.sim = core.sim
+        #: ``(K, P, A)`` the recorded actions, one per control tick
+        self.actions = (
+            np.stack(recorded.actions)
+            if recorded.actions
+            else np.zeros((0,) + core.controller.action.shape)
+        )
+        self._flown = False
+
+    @property
+    def episode(self) -> Episode:
+        """The episode as flown again (its draws, and the actions flown so far)."""
+        assert self.core.episode is not None  # logged from the start
+        return self.core.episode
+
+    def run(
+        self,
+        duration: float | None = None,
+        hooks: Sequence[Any] = (),
+        *,
+        stop: Callable[[Any], bool] | None = None,
+    ) -> None:
+        """Fly the recorded actions, once: every recorded tick (at most ``duration`` [s]).
+
+        The hooks are started on the episode's first state, called after every tick and
+        closed at the end (``ok`` False where it raised); ``stop(view)`` true ends the run
+        after that tick.
+
+        Raises:
+            DivergedError: the simulation diverged (the hooks closed first).
+        """
+        if self._flown:
+            raise ConfigError("the recorded episode was flown already: make another EpisodeRerun")
+        core, sim = self.core, self.sim
+        ticks = self.actions.shape[0]
+        if duration is not None:
+            if not (math.isfinite(duration) and duration > 0):
+                raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
+            ticks = min(ticks, int(round(duration / sim.dt_control)))
+        self._flown = True
+        per, view = core.ticks_per_action, sim.view
+        for h in hooks:
+            h.start(view)
+        ok = False
+        try:
+            for k in range(ticks):
+                if k % per == 0:
+                    core.begin_step(self.actions[k])
+                core.tick()
+                for h in hooks:
+                    h.after_tick(view)
+                if stop is not None and stop(view):
+                    break
+                if (k + 1) % per == 0:
+                    core.end_step()
+            ok = True
+        finally:
+            for h in hooks:
+                h.close(view, ok)
+
+    def __getattr__(self, name: str) -> Any:
+        if name in ("core", "sim"):  # not made yet
+            raise AttributeError(name)
+        return getattr(self.sim, name)
+
+
+def rerun_episode(recording: Recording, *, origin: str = "recording") -> Recording:
+    """Fly an environment's recorded episode again from the recording alone.
+
+    Returns:
+        The new flight's recording: its arrays are ``recording``'s, bit for bit.
+
+    Raises:
+        RecordingError: see :func:`~mjswarm.io.record.rerun_scene` and :class:`EpisodeRerun`.
+    """
+    again = rerun_scene(recording, origin=origin)
+    flight = EpisodeRerun(again, origin=origin)
+    rec = Recorder.for_scene(
+        again.scene, every=again.every, duration=again.duration, episode=flight.episode
+    )
+    flight.run(again.duration, [rec])
+    return rec.recording()
 
 
 def _policy_indices(value: Sequence[int | str] | None, names: Sequence[str]) -> np.ndarray:

@@ -110,7 +110,9 @@ def hover_env(**options: Any) -> SwarmEnv:
     if "scene" in options:
         raise ConfigError("mjswarm/Hover-v0 flies its own scene; use Formation-v0 for yours")
     options.setdefault("task", "hover")
-    return SwarmEnv(hover_scene(), **options)
+    env = SwarmEnv(hover_scene(), **options)
+    env.core.env_id = "mjswarm/Hover-v0"
+    return env
 
 
 def formation_env(scene: Any = None, **options: Any) -> SwarmEnv:
@@ -126,7 +128,9 @@ def formation_env(scene: Any = None, **options: Any) -> SwarmEnv:
         lead = scene.mission.drones.leader
         followers = [i for i in range(scene.n) if i != lead]
         options["policy_drones"] = followers or None
-    return SwarmEnv(scene, **options)
+    env = SwarmEnv(scene, **options)
+    env.core.env_id = "mjswarm/Formation-v0"
+    return env
 
 
 def register_envs() -> None:

@@ -45,7 +45,15 @@ Provenance (version 3): ``scene_xml`` embeds the mission as flown, every overrid
 field, safety filter, physics), and ``meta`` says how it was flown (the overrides as given,
 the command line, the planner, safety and physics settings, the duration asked, the
 versions): ``mjswarm sim --rerun`` flies the file again from these alone
-(:func:`rerun_scene`). Versions 1 and 2 still load.
+(:func:`rerun_scene`). Versions 1 and 2 still load, but cannot be flown again.
+
+An environment's episode (version 4, ``commands_from: actions``, :class:`Episode`) holds
+beside its rows what flew it: the policy's action at every control tick (``actions``, every
+tick whatever ``every``), the draws of its reset (``start_pos``, ``start_yaw``,
+``obstacle_start``, ``goal_offset``) and how the environment was made and seeded
+(``meta["env"]``); :func:`rerun_scene` reads them back, and
+:class:`mjswarm.envs.core.EpisodeRerun` flies them again. A version-3 episode holds no
+actions and cannot be flown again.
 
 Version 1 (mjswarm 0.1) stored in row ``k`` the command and references of the
 tick that *ended* at ``time[k]`` (row 0: zero rotor speeds, and the references
@@ -75,7 +83,7 @@ import os
 import platform
 import zipfile
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -117,8 +125,12 @@ MOTOR_KEYS: dict[str, tuple[str, int]] = _checks("motors")
 #: present: the estimate at ``time[k]`` beside the truth.
 ESTIMATE_KEYS: dict[str, tuple[str, int]] = _checks("estimate")
 
+#: keys of an environment's episode (``commands_from: actions``), all or none, checked like
+#: REQUIRED when present.
+EPISODE_KEYS: dict[str, tuple[str, int]] = _checks("episode")
+
 #: groups whose columns a file holds all or none of
-_ALL_OR_NONE = ("crash", "estimate")
+_ALL_OR_NONE = ("crash", "estimate", "episode")
 
 #: bytes per chunk the recorder aims at (a chunk holds at least 16 samples)
 CHUNK_BYTES = 8 * 2**20
@@ -182,8 +194,9 @@ class Recorder:
         overrides: what was set over the mission file's choices, as given
             (``meta["overrides"]``; :attr:`Scene.overrides` of a prepared scene).
         command: the command line that flew it (``meta["command"]``; None from Python).
-        commands_from: ``"mission"`` (its planner and controller fly it) or ``"actions"``
-            (an environment's actions do: the file cannot be flown again alone).
+        episode: an environment's episode (:class:`Episode`: its actions fly it,
+            ``meta["commands_from"]`` is ``"actions"`` and the file holds the episode's
+            columns); None: the mission's planner and controller fly it.
     """
 
     def __init__(
@@ -196,12 +209,8 @@ class Recorder:
         max_bytes: int | None = None,
         overrides: Mapping[str, Any] | None = None,
         command: Sequence[str] | None = None,
-        commands_from: str = "mission",
+        episode: Episode | None = None,
     ) -> None:
-        if commands_from not in ("mission", "actions"):
-            raise ConfigError(
-                f"commands_from must be 'mission' or 'actions', got {commands_from!r}"
-            )
         if duration is not None and not (math.isfinite(duration) and duration > 0):
             raise ConfigError(
                 f"recording duration must be a positive number of seconds, got {duration}"
@@ -214,7 +223,7 @@ class Recorder:
         self.scene = scene
         self.overrides = dict(overrides or {})
         self.command = None if command is None else [str(a) for a in command]
-        self.commands_from = commands_from
+        self.episode = episode
         self.from_xml = False
         self._limit_text = "max_bytes" if max_bytes is not None else "half the physical memory"
         self.max_bytes = default_max_bytes() if max_bytes is None else int(max_bytes)
@@ -249,7 +258,7 @@ class Recorder:
         duration: float | None = None,
         max_bytes: int | None = None,
         command: Sequence[str] | None = None,
-        commands_from: str = "mission",
+        episode: Episode | None = None,
     ) -> Recorder:
         """A recorder for a run of ``scene``, refused here if the recording would not fit.
 
@@ -258,7 +267,7 @@ class Recorder:
             every: keep one sample every ``every`` control ticks.
             duration: the run's length [s] (default: the mission's ``timing.duration``).
             max_bytes: memory limit [bytes] (default: half of the physical memory).
-            command, commands_from: see :class:`Recorder` (the overrides are the scene's,
+            command, episode: see :class:`Recorder` (the overrides are the scene's,
                 :attr:`~mjswarm.scene.builder.Scene.overrides`).
 
         Raises:
@@ -274,7 +283,7 @@ class Recorder:
             max_bytes=max_bytes,
             overrides=scene.overrides,
             command=command,
-            commands_from=commands_from,
+            episode=episode,
         )
         rec.from_xml = bool(scene.from_xml)
         rec.check_size(mission.drones.n, len(mission.obstacles), mission.timing.dt_control)
@@ -548,7 +557,8 @@ class Recorder:
             "perturb": float(self.overrides.get("perturb") or 0.0),
             "overrides": _plain(self.overrides),
             "command": self.command,
-            "commands_from": self.commands_from,
+            "commands_from": "mission" if self.episode is None else "actions",
+            **({} if self.episode is None else {"env": _plain(self.episode.env)}),
             "duration": self.duration,
             "record_every": self.every,
             "model_from": "scene_xml" if self.from_xml else "mission",
@@ -588,6 +598,7 @@ class Recorder:
             "drone_radius": np.array(sim.airframe.collision_radius, dtype=np.float64),
             "scene_xml": np.array(self.scene_xml),
             "meta": np.array(json.dumps(self.meta(sim, truncated=truncated))),
+            **({} if self.episode is None else self.episode.columns()),
         }
 
     def payload(self, *, truncated: bool = False) -> dict[str, np.ndarray]:
@@ -713,6 +724,54 @@ class Recording:
 
 
 @dataclass(frozen=True)
+class Episode:
+    """An environment's episode as its recording holds it beside the rows.
+
+    What :class:`mjswarm.envs.core.SwarmCore` drew at the reset and applied at every
+    control tick; with the scene (``scene_xml``) and the seed it is all that flew the
+    episode, and what :class:`mjswarm.envs.core.EpisodeRerun` flies again.
+
+    Attributes:
+        env: ``meta["env"]``: how the environment was made and seeded (JSON types; the
+            keys in :data:`mjswarm.io.schema.META`).
+        start_pos: ``(N, 3)`` the drones' starts drawn at the reset [m].
+        start_yaw: ``(N,)`` their headings [rad].
+        obstacle_start: ``(M, 3)`` the obstacles' starts [m] (the mission's unless
+            ``env["obstacles_moved"]``).
+        goal_offset: ``(N, 3)`` each goal's offset from its start [m].
+        actions: one ``(P, A)`` action per control tick flown, the one held through it
+            (:meth:`log`; read from a file: the recorded ones).
+    """
+
+    env: dict[str, Any]
+    start_pos: np.ndarray
+    start_yaw: np.ndarray
+    obstacle_start: np.ndarray
+    goal_offset: np.ndarray
+    actions: list[np.ndarray] = field(default_factory=list)
+
+    def log(self, action: np.ndarray) -> None:
+        """Add (a copy of) the action ``(P, A)`` held through the control tick just flown."""
+        self.actions.append(np.array(action, dtype=np.float64))
+
+    def fresh(self) -> Episode:
+        """The same episode with nothing logged yet (to fly it again)."""
+        return dataclasses.replace(self, actions=[])
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The schema's ``episode`` columns; ``actions`` ``(K, P, A)``: the ticks logged."""
+        p, a = len(self.env["policy_drones"]), int(self.env["action_size"])
+        actions = np.stack(self.actions) if self.actions else np.zeros((0, p, a))
+        return {
+            "actions": actions,
+            "start_pos": np.array(self.start_pos, dtype=np.float64),
+            "start_yaw": np.array(self.start_yaw, dtype=np.float64),
+            "obstacle_start": np.array(self.obstacle_start, dtype=np.float64).reshape(-1, 3),
+            "goal_offset": np.array(self.goal_offset, dtype=np.float64),
+        }
+
+
+@dataclass(frozen=True)
 class Rerun:
     """What a recording needs to be flown again: :func:`rerun_scene`'s answer.
 
@@ -722,6 +781,9 @@ class Rerun:
         duration: the length of run asked for [s].
         every: control ticks per recorded row.
         command: the command line that flew it (None from Python).
+        episode: an environment's episode (``commands_from: actions``), its recorded
+            actions in :attr:`Episode.actions`: :class:`mjswarm.envs.core.EpisodeRerun`
+            flies it; None: the mission's planner and controller fly it.
     """
 
     scene: Scene
@@ -729,18 +791,22 @@ class Rerun:
     duration: float
     every: int
     command: list[str] | None
+    episode: Episode | None = None
 
 
 def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
     """How to fly ``recording`` again, from the file alone (its ``scene_xml`` and ``meta``).
 
     ``Simulation(rerun.scene, seed=rerun.seed).run(rerun.duration, [recorder])`` with a
-    ``Recorder.for_scene(rerun.scene, every=rerun.every)`` records the same arrays.
+    ``Recorder.for_scene(rerun.scene, every=rerun.every)`` records the same arrays. An
+    environment's episode (``rerun.episode`` not None) is flown by
+    :class:`mjswarm.envs.core.EpisodeRerun` instead (``mjswarm.envs.rerun_episode``).
 
     Raises:
         RecordingError: the file is older than schema version 3 (it does not hold how it
-            was flown), its commands came from an environment's actions, or its
-            ``scene_xml`` is not a valid scene.
+            was flown), an environment's episode older than version 4 (no actions) or
+            without its actions, actions that an environment cannot have applied, or a
+            ``scene_xml`` that is not a valid scene.
     """
     from mjswarm.errors import SceneError
     from mjswarm.scene.builder import Scene, build_scene, model_from_xml
@@ -750,13 +816,14 @@ def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
     if not isinstance(version, int) or version < 3:
         raise RecordingError(
             f"{origin}: schema version {version} does not hold how the run was flown "
-            "(recorded before mjswarm kept its overrides): it cannot be flown again"
+            "(recorded before mjswarm kept its overrides, schema 3): it cannot be flown again"
         )
-    if meta.get("commands_from") != "mission":
+    commands_from = meta.get("commands_from")
+    if commands_from not in ("mission", "actions"):
         raise RecordingError(
-            f"{origin}: flown by an environment's actions, not by its mission's planner "
-            "and controller: it cannot be flown again from the file"
+            f"{origin}: meta commands_from is {commands_from!r}, expected 'mission' or 'actions'"
         )
+    episode = None if commands_from == "mission" else _episode(recording, version, origin)
     try:
         duration = float(meta["duration"])
         every, seed = int(meta["record_every"]), int(meta["seed"])
@@ -781,12 +848,74 @@ def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
         from_xml=from_xml,
     )
     command = meta.get("command")
+    if episode is not None:  # an episode may outlast its task's episode_s: all of it flies
+        duration = max(duration, len(episode.actions) * float(meta["dt_control"]))
     return Rerun(
         scene=scene,
         seed=seed,
         duration=duration,
         every=every,
         command=None if command is None else [str(a) for a in command],
+        episode=episode,
+    )
+
+
+def _whole(value: Any, minimum: int) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= minimum
+
+
+def _episode(recording: Recording, version: int, origin: str) -> Episode:
+    """The environment's episode of ``recording`` (``commands_from: actions``), checked:
+    RecordingError where it cannot be flown again."""
+    if version < 4:
+        raise RecordingError(
+            f"{origin}: an environment's episode in schema version {version}, which does not "
+            "hold its actions (recorded before mjswarm kept them, schema 4): it cannot be "
+            "flown again"
+        )
+    arrays, env = recording.arrays, recording.meta.get("env")
+    if "actions" not in arrays or not isinstance(env, dict):
+        lacks = "'actions'" if "actions" not in arrays else "meta 'env'"
+        raise RecordingError(
+            f"{origin}: an environment's episode without its {lacks}: it cannot be flown again"
+        )
+    policy, size, ticks = (
+        env.get("policy_drones"),
+        env.get("action_size"),
+        env.get("ticks_per_action"),
+    )
+    if not (
+        isinstance(policy, list)
+        and policy
+        and all(_whole(i, 0) for i in policy)
+        and _whole(size, 1)
+        and _whole(ticks, 1)
+    ):
+        raise RecordingError(
+            f"{origin}: meta env lacks valid policy_drones, action_size or ticks_per_action"
+        )
+    actions = arrays["actions"]
+    want = (len(policy), size)
+    if actions.shape[1:] != want:
+        raise RecordingError(
+            f"{origin}: 'actions' has shape {actions.shape}, expected (K, {want[0]}, {want[1]}) "
+            "for its environment's policy drones and action mode"
+        )
+    if not np.all(np.abs(actions) <= 1.0):  # NaN fails too
+        raise RecordingError(f"{origin}: 'actions' holds values outside [-1, 1] or NaN")
+    per = int(env["ticks_per_action"])  # a whole number >= 1 (checked above)
+    step_start = (np.arange(actions.shape[0]) // per) * per
+    if not np.array_equal(actions, actions[step_start]):
+        raise RecordingError(
+            f"{origin}: 'actions' changes within an environment step of {per} ticks"
+        )
+    return Episode(
+        env=dict(env),
+        start_pos=arrays["start_pos"],
+        start_yaw=arrays["start_yaw"],
+        obstacle_start=arrays["obstacle_start"],
+        goal_offset=arrays["goal_offset"],
+        actions=list(actions),
     )
 
 
@@ -875,6 +1004,16 @@ def load_recording(path: str | Path) -> Recording:
         if BY_NAME[key].series and arrays[key].shape[0] != t:
             raise RecordingError(
                 f"{p}: key {key!r} has {arrays[key].shape[0]} samples, time has {t}"
+            )
+    sizes = {"T": t, "N": arrays["pos"].shape[1], "M": arrays["obstacle_radius"].shape[0]}
+    for key in expected:
+        column, got = BY_NAME[key], arrays[key].shape
+        want = column.expected_shape(sizes)
+        if any(w is not None and w != g for w, g in zip(want, got)):
+            symbols = ", ".join(column.shape)
+            raise RecordingError(
+                f"{p}: key {key!r} has shape {got}, expected ({symbols}) with N = "
+                f"{sizes['N']} drones and M = {sizes['M']} obstacles"
             )
     meta.setdefault("truncated", False)
     if version == 1:

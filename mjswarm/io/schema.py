@@ -1,8 +1,9 @@
 """The recording schema, declared once: every column and every ``meta`` key of a recording.
 
 :data:`COLUMNS` lists each array of a recording (name, shape in the symbols ``T`` samples,
-``N`` drones, ``M`` obstacles, dtype, unit, meaning, the schema version it appeared in and
-when a file holds it); :data:`META` lists the keys of its ``meta`` JSON. The recorder
+``N`` drones, ``M`` obstacles, ``K`` control ticks flown, ``P`` policy drones, ``A`` the
+action's length, dtype, unit, meaning, the schema version it appeared in and when a file
+holds it); :data:`META` lists the keys of its ``meta`` JSON. The recorder
 (:mod:`mjswarm.io.record`) allocates and writes the columns from this declaration, the
 reader checks a file against it, and the tables of README.md's "Recording schema" section
 are :func:`columns_table` and :func:`meta_table` (``tests/test_schema.py`` keeps them
@@ -11,7 +12,9 @@ equal). Nothing else names a column's shape or dtype.
 Groups (``Column.group``): ``""`` every file has the column; ``"crash"`` all or none
 (files written by mjswarm 0.2.0 or earlier have none); ``"motors"`` only with rotor
 dynamics (``physics.motors``); ``"estimate"`` all or none, only with sensors
-(``physics.sensors``).
+(``physics.sensors``); ``"episode"`` all or none, only in the recording of an
+environment's episode (``commands_from: actions``): its actions at every control tick and
+the draws of its reset, what ``mjswarm sim --rerun`` flies it again from.
 """
 
 from __future__ import annotations
@@ -23,11 +26,12 @@ from typing import Any
 import numpy as np
 
 #: the version this mjswarm writes; it reads every version from 1 up to it
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 #: when a file holds a column of each group (the tables' "in" column)
 GROUPS: dict[str, str] = {"": "always", "crash": "files after 0.2.0"}
 GROUPS.update(motors="`physics.motors`", estimate="`physics.sensors`")
+GROUPS.update(episode="an environment's episode")
 
 #: numpy dtype of each dtype name of the declaration
 DTYPES: dict[str, Any] = {"f8": np.float64, "bool": np.bool_, "str": np.str_}
@@ -39,8 +43,8 @@ class Column:
 
     Attributes:
         name: the key in the ``.npz``.
-        shape: the array's shape in symbols: ``T``, ``N``, ``M`` or a whole number;
-            a time series starts with ``T``.
+        shape: the array's shape in symbols: ``T``, ``N``, ``M``, ``K``, ``P``, ``A`` or
+            a whole number; a time series starts with ``T``.
         dtype: ``f8`` (float64), ``bool`` or ``str`` (a 0-d unicode string).
         unit: the SI unit (``""`` where none).
         meaning: one line.
@@ -70,6 +74,11 @@ class Column:
     def kind(self) -> str:
         """numpy's dtype kind (``f``, ``b``, ``U``)."""
         return np.dtype(DTYPES[self.dtype]).kind
+
+    def expected_shape(self, sizes: dict[str, int]) -> tuple[int | None, ...]:
+        """The whole array's shape with ``sizes`` (symbol -> size) put in; None where a
+        symbol is not in ``sizes``."""
+        return tuple(int(d) if d.isdigit() else sizes.get(d) for d in self.shape)
 
     def sample_shape(self, n: int, m: int) -> tuple[int, ...]:
         """The shape of one row (a time series) or of the whole array (a constant)."""
@@ -129,6 +138,20 @@ COLUMNS: tuple[Column, ...] = (
            group="estimate", fill=_NAN),
     Column("est_omega", ("T", "N", "3"), "f8", "rad/s", "estimated body rate", since=2,
            group="estimate", fill=_NAN),
+    Column("actions", ("K", "P", "A"), "f8", "",
+           "the policy's action held through each control tick flown, clipped to [-1, 1] "
+           "(`K` ticks, `P` = `meta.env.policy_drones`, `A` = `meta.env.action_size`)",
+           since=4, group="episode"),
+    Column("start_pos", ("N", "3"), "f8", "m", "the drones' starts drawn at the episode's reset",
+           since=4, group="episode"),
+    Column("start_yaw", ("N",), "f8", "rad", "their headings drawn at the reset", since=4,
+           group="episode"),
+    Column("obstacle_start", ("M", "3"), "f8", "m",
+           "the obstacles' starts at the reset (the mission's unless `meta.env.obstacles_moved`)",
+           since=4, group="episode"),
+    Column("goal_offset", ("N", "3"), "f8", "m",
+           "each goal's offset from its start, drawn at the reset (`goal` task)", since=4,
+           group="episode"),
     Column("drone_radius", (), "f8", "m", "collision radius of the airframe, rotors included"),
     Column("scene_xml", (), "str", "",
            "the scene's MJCF, its embedded mission the one flown (every override applied)"),
@@ -172,8 +195,14 @@ META: tuple[MetaKey, ...] = (
             "`planner`, `physics`, `world`, `delay`, ...), as given", since=3),
     MetaKey("command", "the command line (`mjswarm` and its arguments), null from Python",
             since=3),
-    MetaKey("commands_from", "`mission`: its planner and controller flew it (a rerun flies "
-            "it again); `actions`: an environment's actions did", since=3),
+    MetaKey("commands_from", "`mission`: its planner and controller flew it; `actions`: an "
+            "environment's actions did (the `episode` columns, from schema 4); a rerun flies "
+            "either again", since=3),
+    MetaKey("env", "an environment's episode: `id` (null: made directly), `action`, "
+            "`action_size`, `action_hz`, `ticks_per_action`, `policy_drones`, `max_rate`, "
+            "`max_speed`, `max_offset`, `neighbours`, `surfaces`, `task` (every field), "
+            "`reset_seed` (null: none given), `sensor_seed` (null: no sensors), "
+            "`obstacles_moved`", since=4, always=False),
     MetaKey("duration", "the length of run asked for [s]", since=3),
     MetaKey("record_every", "control ticks per recorded row", since=3),
     MetaKey("model_from", "`scene_xml`: the model flown was compiled from it (a scene "
