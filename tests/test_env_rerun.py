@@ -93,7 +93,29 @@ def formation_realistic() -> tuple[Any, np.ndarray]:
     return env, fly(env, 20, seed=5)
 
 
+class _Agents:
+    """A PettingZoo env stepped by :func:`fly`: its agents' actions side by side."""
+
+    def __init__(self, env: Any) -> None:
+        self.env, self.core = env, env.core
+        self.action_space = type("Space", (), {"shape": (env.core.policy.size, 4)})
+
+    def step(self, a: np.ndarray) -> None:
+        names = self.env.possible_agents
+        self.env.step({n: a[k] for k, n in enumerate(names) if n in self.env.agents})
+
+
+def parallel_rates() -> tuple[Any, np.ndarray]:
+    """PettingZoo, body-rate actions (the attitude they integrate is the controller's
+    memory), two agents beside a ball, with sensors."""
+    env = envs.parallel_env(ball_with_sensors(), task="hover", action="rates", record=True)
+    env.reset(seed=2)
+    agents = _Agents(env)
+    return agents, fly(agents, 15, seed=7)
+
+
 CASES: dict[str, Callable[[], tuple[Any, np.ndarray]]] = {
+    "parallel-rates": parallel_rates,
     "hover": hover_two_episodes,
     "sensors-position-goal": ball_position_goal,
     "formation-realistic": formation_realistic,
