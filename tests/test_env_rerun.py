@@ -353,3 +353,29 @@ def test_an_episode_writes_the_declared_columns_in_order(saved: Path) -> None:
     for c in schema.group("episode"):
         want = tuple(sizes[d] if d in sizes else int(d) for d in c.shape)
         assert arrays[c.name].shape == want and arrays[c.name].dtype == np.float64, c.name
+
+
+def test_an_episode_flown_with_two_blas_threads_flies_again_from_the_command_line(
+    tmp_path: Path,
+) -> None:
+    """A training script's NumPy has its default BLAS threads, ``mjswarm`` one: the file
+    flies again in a fresh ``python -m mjswarm.cli`` all the same (tests/test_blas.py)."""
+    import os
+    import subprocess
+    import sys
+
+    from mjswarm import blas
+
+    restore = blas.limit_threads(2)
+    try:
+        env, _ = formation_realistic()
+    finally:
+        for put, old in restore:
+            put(old)
+    path, again = tmp_path / "episode.npz", tmp_path / "again.npz"
+    env.core.save_recording(path)
+    cmd = [sys.executable, "-m", "mjswarm.cli", "sim", "--rerun", str(path), "--out", str(again)]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    assert_same(load_recording(again), load_recording(path))

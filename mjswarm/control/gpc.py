@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 import scipy.linalg
 
+from mjswarm.blas import one_thread
 from mjswarm.control.settings import _weight_vector
 from mjswarm.errors import ConfigError
 
@@ -136,16 +137,20 @@ class GPC:
         self.wy = np.tile(_weight_vector(wy, self.q, "wy"), self.Np)  # diag of Wy
         self.wu = np.tile(_weight_vector(wu, self.m, "wu"), self.Nc)  # diag of Wu
         rhs = self.Phi.T * self.wy  # Phi' Wy, (Nc m, Np q)
-        hess = rhs @ self.Phi + np.diag(self.wu)
-        try:
-            factor = scipy.linalg.cho_factor(hess)
-        except np.linalg.LinAlgError:
-            raise ConfigError(
-                "GPC cost is not positive definite (Phi' Wy Phi + Wu singular): use wu > 0"
-            ) from None
-        gain = scipy.linalg.cho_solve(factor, rhs)  # (Nc m, Np q)
+        # one BLAS thread: the gains, and every flight on them, whatever this process's
+        # thread count (mjswarm.blas)
+        with one_thread():
+            hess = rhs @ self.Phi + np.diag(self.wu)
+            try:
+                factor = scipy.linalg.cho_factor(hess)
+            except np.linalg.LinAlgError:
+                raise ConfigError(
+                    "GPC cost is not positive definite (Phi' Wy Phi + Wu singular): use wu > 0"
+                ) from None
+            gain = scipy.linalg.cho_solve(factor, rhs)  # (Nc m, Np q)
+            gain_x = gain @ self.F
         self._gain = gain
-        self._gain_x = gain @ self.F
+        self._gain_x = gain_x
         self.K_w = gain[: self.m].copy()
         self.K_x = self._gain_x[: self.m].copy()
 

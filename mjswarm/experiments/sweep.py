@@ -49,6 +49,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mjswarm.blas import limit_threads as _limit_blas_threads
 from mjswarm.errors import ConfigError, MjswarmError
 from mjswarm.experiments.overrides import Overrides
 from mjswarm.scene.catalog import scene_path
@@ -351,50 +352,6 @@ def _load_blas() -> None:
     import scipy.linalg  # noqa: F401  (the MPC's; SciPy ships a BLAS of its own)
 
     import mjswarm.experiments.runs  # noqa: F401
-
-
-#: (get, set) thread-count functions of the OpenBLAS builds NumPy and SciPy ship.
-_OPENBLAS_SYMBOLS = (
-    ("scipy_openblas_get_num_threads64_", "scipy_openblas_set_num_threads64_"),
-    ("scipy_openblas_get_num_threads", "scipy_openblas_set_num_threads"),
-    ("openblas_get_num_threads64_", "openblas_set_num_threads64_"),
-    ("openblas_get_num_threads", "openblas_set_num_threads"),
-)
-
-
-def _limit_blas_threads(n: int) -> list[tuple[Callable[[int], Any], int]]:
-    """Set every OpenBLAS loaded in this process to ``n`` threads.
-
-    Returns ``(set_threads, previous)`` pairs to restore them. Finds the libraries in
-    ``/proc/self/maps`` (Linux); elsewhere, or for another BLAS, it changes nothing
-    and the ``*_NUM_THREADS`` variables are what counts.
-    """
-    import ctypes
-
-    try:
-        maps = Path("/proc/self/maps").read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        return []
-    paths = sorted(
-        {ln.split(maxsplit=5)[-1] for ln in maps.splitlines() if "openblas" in ln.lower()}
-    )
-    restore = []
-    for path in paths:
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for get_name, set_name in _OPENBLAS_SYMBOLS:
-            get, put = getattr(lib, get_name, None), getattr(lib, set_name, None)
-            if get is None or put is None:
-                continue
-            get.restype, put.argtypes = ctypes.c_int, [ctypes.c_int]
-            old = int(get())
-            if old != n:
-                put(n)
-                restore.append((put, old))
-            break
-    return restore
 
 
 # ----------------------------------------------------------------- backends
