@@ -310,6 +310,14 @@ BAD = {
         "key 'start_pos' has shape (2, 3), expected (N, 3) with N = 1 drones",
     ),
     "schema 3": (_schema_3, "schema version 3, which does not hold its actions"),
+    "schema 2": (
+        lambda arrays, meta: meta.update(schema_version=2),
+        "schema version 2 does not hold how the run was flown",
+    ),
+    "schema 1": (
+        lambda arrays, meta: meta.update(schema_version=1),
+        "schema version 1 does not hold how the run was flown",
+    ),
     "meta env without the action mode": (_no_env_key, "meta env lacks 'action'"),
 }
 
