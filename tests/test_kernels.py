@@ -213,3 +213,50 @@ def test_a_command_line_run_without_numba(tmp_path: Path, tiny_yaml: Path, repo_
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=60
     )
     assert probe.stdout.split() == ["False", "False"], probe.stderr
+
+
+_NOTICE_CHILD = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from mjswarm.cli import logs
+logs.tell_compiling()
+import cached_kernel
+cached_kernel.double(1.5)
+print("loaded", file=sys.stderr, flush=True)
+if sys.argv[2] == "more":
+    from numba import njit
+
+    @njit
+    def one(x):
+        return x + 1.0
+
+    @njit
+    def two(x):
+        return x + 2.0
+
+    one(1.0), two(1.0)
+"""
+
+
+@needs_numba
+def test_the_compiling_notice_shows_while_numba_compiles(tmp_path: Path, repo_root: Path):
+    """The command line's one line (``logs.tell_compiling``) comes when a kernel is compiled
+    (an empty cache, or a function the cache lacks), once per process, and never when the
+    kernels load from the cache."""
+    from mjswarm.cli import logs
+
+    (tmp_path / "cached_kernel.py").write_text(
+        "from numba import njit\n\n\n@njit(cache=True)\ndef double(x):\n    return 2.0 * x\n"
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    env["PYTHONPATH"] = os.pathsep.join([str(repo_root), env.get("PYTHONPATH", "")])
+
+    def run(mode: str) -> list[str]:
+        argv = [sys.executable, "-c", _NOTICE_CHILD, str(tmp_path), mode]
+        proc = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        return proc.stderr.splitlines()
+
+    assert run("cached") == [logs.COMPILING, "loaded"]  # the cache empty: compiled
+    assert run("cached") == ["loaded"]  # loaded from the cache: nothing said
+    assert run("more") == ["loaded", logs.COMPILING]  # two new functions: one line

@@ -97,3 +97,15 @@ def worker_setup() -> None:
     """The same in a worker process of ``mjswarm sweep`` (it writes to the sweep's stderr)."""
     setup()
     route_mujoco_warnings()
+
+
+#: What the command line says while Numba compiles the kernels (a cold cache).
+COMPILING = "mjswarm: compiling the kernels (once after an install or an upgrade)..."
+
+
+def tell_compiling() -> None:
+    """Say :data:`COMPILING` on stderr if and when Numba compiles a kernel in this run (a
+    kernel its cache already holds is loaded silently; see :func:`mjswarm.kernels.on_compile`)."""
+    from mjswarm.kernels import on_compile
+
+    on_compile(lambda: print(COMPILING, file=sys.stderr, flush=True))

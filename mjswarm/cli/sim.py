@@ -296,6 +296,8 @@ def run(args: argparse.Namespace) -> int:
 
         select_gl_backend()  # before MuJoCo is imported
     logs.route_mujoco_warnings()
+    if not args.quiet:
+        logs.tell_compiling()
 
     from mjswarm.sim.simulation import Simulation
 

@@ -116,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
 
     overrides = overrides_from_args(args)
     logs.route_mujoco_warnings()
+    logs.tell_compiling()  # where this process flies the runs (one worker, or batched)
     from mjswarm.experiments.runs import prepare
     from mjswarm.io.record import Recorder
 

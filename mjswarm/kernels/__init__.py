@@ -20,18 +20,21 @@ For those two, the switch, read at the first use:
 Compilation is cached by Numba next to this package (or, where that is not writable, in
 Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs a few
 seconds once, a warm one a few tenths of a second at the first tick
-(``scripts/bench_apf.py --startup`` measures both).
+(``scripts/bench_startup.py`` measures both). :func:`on_compile` tells when a cold cache
+makes Numba compile (the command line's one-line notice).
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+from collections.abc import Callable
 from types import ModuleType
+from typing import Any
 
 from mjswarm.errors import ConfigError
 
-__all__ = ["ENV_VAR", "active", "available", "enabled", "use_compiled"]
+__all__ = ["ENV_VAR", "active", "available", "enabled", "on_compile", "use_compiled"]
 
 #: The environment variable of the switch.
 ENV_VAR = "MJSWARM_COMPILED"
@@ -91,3 +94,31 @@ def use_compiled(flag: bool | None) -> None:
     global _override, _module
     _override = flag
     _module = _UNSET
+
+
+def on_compile(callback: Callable[[], None]) -> None:
+    """Call ``callback()`` once, when Numba next compiles a kernel in this process.
+
+    Numba compiles only what its cache lacks (the first run after an install, an upgrade
+    of Numba or Python, or an edit of a kernel's source); a kernel loaded from the cache
+    is no compilation. Nothing happens where Numba cannot be imported.
+    """
+    try:
+        from numba.core import event
+    except ImportError:
+        return
+
+    class _First(event.Listener):  # type: ignore[misc]
+        def __init__(self) -> None:
+            self.told = False
+
+        def on_start(self, ev: Any) -> None:
+            del ev
+            if not self.told:
+                self.told = True
+                callback()
+
+        def on_end(self, ev: Any) -> None:
+            del ev
+
+    event.register("numba:compile", _First())
