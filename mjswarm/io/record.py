@@ -89,13 +89,17 @@ from mjswarm.io.schema import BY_NAME, COLUMNS, GROUPS, SCHEMA_VERSION, group, s
 
 if TYPE_CHECKING:
     from mjswarm.scene.builder import Scene
-    from mjswarm.sim.hooks import SimView
+    from mjswarm.sim.hooks import SimView, Tick
 
 #: keys that are not time series
 _CONSTANT = tuple(c.name for c in COLUMNS if not c.series)
 
 #: columns computed by the tick that starts at a row (NaN where no tick started)
 COMMAND_KEYS = tuple(c.name for c in COLUMNS if c.command)
+
+#: the columns every run records (the base and crash groups), in the order the compiled
+#: sample takes them (:func:`mjswarm.kernels.tick.record_tick`)
+FAST_KEYS = tuple(c.name for c in (*group(""), *group("crash")) if c.series)
 
 
 def _checks(name: str) -> dict[str, tuple[str, int]]:
@@ -238,6 +242,11 @@ class Recorder:
         self._closed = False
         self._touched = np.zeros((3, 0), dtype=bool)
         self._m = 0
+        self._fast: tuple[np.ndarray, ...] = ()
+        self._live: tuple[np.ndarray, ...] = ()
+        self._extra = False
+        self._record: Any = None
+        self._no_command: tuple[np.ndarray, ...] = ()
         self._clearance_range = math.inf
 
     @classmethod
@@ -326,19 +335,33 @@ class Recorder:
         self._touched = np.zeros((3, n), dtype=bool)
         self._m = m
         self._clearance_range = float(sim.proximity.range)
-        self._state_row(sim)
+        from mjswarm.kernels.tick import record_tick  # Numba, imported where a run records
+
+        self._record = record_tick
+        # the live views the kernel reads at every tick (stable objects: reset in place)
+        self._live = (
+            sim.pos,
+            sim.quat,
+            sim.vel,
+            sim.omega,
+            sim.touch_obstacle,
+            sim.touch_drone,
+            sim.touch_floor,
+            sim.crashed,
+        )
+        self._extra = any(key not in FAST_KEYS for key in self._layout)
+        self._no_command = (np.zeros((n, 4)), np.zeros((n, 3)), np.zeros(n))
+        live, none = self._live, np.zeros(n, dtype=bool)
+        self._live = (*live[:4], none, none, none, live[7])  # row 0: no tick, no touch yet
+        self._write(sim, None, True)
+        self._live = live
 
     def after_tick(self, sim: SimView) -> None:
         """Store the tick's command in the row it started from, then the state it reached."""
-        if (self._ticks % self.every) == 0:
-            self._command_row(sim)
+        every = self.every
+        command = self._ticks % every == 0
         self._ticks += 1
-        touched = self._touched
-        touched[0] |= sim.touch_obstacle
-        touched[1] |= sim.touch_drone
-        touched[2] |= sim.touch_floor
-        if self._ticks % self.every == 0:
-            self._state_row(sim)
+        self._write(sim, sim.last if command else None, self._ticks % every == 0)
 
     def close(self, sim: SimView, ok: bool) -> None:
         """End of the run: the rows written so far are the recording."""
@@ -411,6 +434,7 @@ class Recorder:
         for key, arr in cur.items():
             self._chunks[key].append(arr)
         self._cur = cur
+        self._fast = tuple(cur[key] for key in FAST_KEYS)
         self._base = self._cap
         self._cap += rows
         more = self._expected == 0 or self._cap < self._expected
@@ -422,29 +446,62 @@ class Recorder:
             batches = max(1, rows // (2 * self._touch_batch))
             self._spare_step = -(-spare_rows // batches)
 
-    def _state_row(self, sim: SimView) -> None:
+    def _write(self, sim: SimView, tick: Tick | None, state: bool) -> None:
+        """The tick's command (``tick``, None: none) into the row it started from, its
+        touches into those since the last row, and (``state``) the state it reached as the
+        next row: one compiled call (:func:`mjswarm.kernels.tick.record_tick`)."""
         k = self._k
-        if k >= self._cap:
-            self._grow()
-        a = self._cur
-        r = k - self._base
-        if r % self._touch_batch == self._touch_batch - 1:
-            self._pretouch()
-        a["time"][r] = sim.time
-        a["pos"][r] = sim.pos
-        a["quat"][r] = sim.quat
-        a["vel"][r] = sim.vel
-        a["omega"][r] = sim.omega
+        command_row = k - 1 - self._base if tick is not None and k else -1
+        state_row = -1
+        if state:
+            if k >= self._cap:
+                if command_row >= 0:  # the command's row is in the chunk before
+                    self._write(sim, tick, False)
+                    tick, command_row = None, -1
+                self._grow()
+            state_row = k - self._base
+            if state_row % self._touch_batch == self._touch_batch - 1:
+                self._pretouch()
+        if tick is None:
+            rotor = wrench = self._no_command[0]
+            ref_pos = ref_vel = ref_acc = self._no_command[1]
+            ref_yaw = self._no_command[2]
+        else:
+            rotor, wrench, ref = tick.rotor_speed, tick.wrench, tick.reference
+            ref_pos, ref_vel, ref_acc, ref_yaw = ref.pos, ref.vel, ref.acc, ref.yaw
+            if ref_yaw.__class__ is not np.ndarray or ref_yaw.shape != self._touched.shape[1:]:
+                n = self._touched.shape[1]  # a yaw for all: every drone's
+                ref_yaw = np.broadcast_to(np.asarray(ref_yaw, dtype=np.float64), (n,))
         now = sim.world_state()
-        a["obstacle_pos"][r] = now.obstacle_pos
-        a["obstacle_vel"][r] = now.obstacle_vel
-        a["target_pos"][r] = now.target_pos
-        touched = self._touched
-        a["contact_obstacle"][r] = touched[0]
-        a["contact_drone"][r] = touched[1]
-        a["contact_floor"][r] = touched[2]
-        touched[:] = False
-        a["crashed"][r] = sim.crashed
+        pairs = now.proximity.pairs
+        self._record(
+            self._fast,
+            command_row,
+            state_row,
+            rotor,
+            wrench,
+            ref_pos,
+            ref_vel,
+            ref_acc,
+            ref_yaw,
+            self._live,
+            now.time,
+            now.obstacle_pos,
+            now.obstacle_vel,
+            now.target_pos,
+            self._touched,
+            pairs.drone,
+            pairs.other,
+            pairs.dist,
+        )
+        if state:
+            if self._extra:
+                self._extra_row(sim, state_row)
+            self._k = k + 1
+
+    def _extra_row(self, sim: SimView, r: int) -> None:
+        """The columns of rotor dynamics and sensors, where the run has them."""
+        a = self._cur
         if "rotor_speed_actual" in a:
             a["rotor_speed_actual"][r] = sim.rotor_speed_actual
         if "est_pos" in a:
@@ -454,32 +511,6 @@ class Recorder:
             a["est_quat"][r] = est.quat
             a["est_vel"][r] = est.vel
             a["est_omega"][r] = est.omega
-        # nearest surface of each kind, from the pairs the planner reads (cached on the
-        # instant's Proximity): obstacles are ``other < M``, the floor ``other == M``
-        surf = now.proximity.surfaces
-        clear, floor = a["clearance"][r], a["floor_clearance"][r]
-        clear[:] = math.inf
-        floor[:] = math.inf
-        if surf.dist.shape[0]:
-            solid = surf.other < self._m
-            np.minimum.at(clear, surf.drone[solid], surf.dist[solid])
-            np.minimum.at(floor, surf.drone[~solid], surf.dist[~solid])
-        self._k = k + 1
-
-    def _command_row(self, sim: SimView) -> None:
-        """The tick just run started at the last written row: its command goes there."""
-        tick = sim.last
-        if tick is None or self._k == 0:
-            return
-        a = self._cur
-        r = self._k - 1 - self._base
-        a["rotor_speed"][r] = tick.rotor_speed
-        a["wrench"][r] = tick.wrench
-        ref = tick.reference
-        a["ref_pos"][r] = ref.pos
-        a["ref_vel"][r] = ref.vel
-        a["ref_acc"][r] = ref.acc
-        a["ref_yaw"][r] = ref.yaw
 
     def _series(self, key: str) -> list[np.ndarray]:
         """The filled parts of ``key``'s chunks, in order (views, no copy)."""

@@ -286,10 +286,11 @@ class Batch:
             lap("controller")
         speed, applied = mixer(wrench)
         if self.k == 1:
-            self.sims[0].drop_crashed(speed, applied)
+            if self.sims[0]._drop:
+                self.sims[0].drop_crashed(speed, applied)
         else:
             for k, sim in enumerate(self.sims):
-                if parts[k] is not None:
+                if parts[k] is not None and sim._drop:
                     rows = slice(k * n, (k + 1) * n)
                     sim.drop_crashed(speed[rows], applied[rows])
         controller.applied(applied)
@@ -360,6 +361,7 @@ class Batch:
                 self._begin(k) if self.alive[k] and ticks > 0 else None for k in range(self.k)
             ]
             flying = sum(p is not None for p in parts)
+            solo = self.k == 1
             for tick in range(ticks):
                 if not flying:
                     break
@@ -371,7 +373,10 @@ class Batch:
                     parts[k] = None
                     flying -= 1
                     t_tick = part[1].time
-                    self._finish(k, part, speed, applied)
+                    if solo:  # the mixer's own arrays, as the world's (see _finish)
+                        sim.finish_tick(*part, speed, applied)
+                    else:
+                        self._finish(k, part, speed, applied)
                     try:
                         sim.check_diverged(t_tick)
                     except DivergedError as exc:
@@ -390,7 +395,9 @@ class Batch:
                         self.alive[k] = False
                         close(k, True)
                     elif tick + 1 < ticks:
-                        parts[k] = self._begin(k)
+                        part = sim.begin_tick()  # what _begin does, without its call
+                        self._last[k] = (part[0], part[2])
+                        parts[k] = part
                         flying += 1
             for k in range(self.k):
                 close(k, self.errors[k] is None)

@@ -8,6 +8,7 @@ simulation itself: they read, they never write.
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
@@ -56,10 +57,23 @@ class SimView:
     can change the run.
     """
 
-    __slots__ = ("_data", "_data_key", "_model", "_omega", "_pos", "_quat", "_sim", "_vel")
+    __slots__ = (
+        "_data",
+        "_data_key",
+        "_model",
+        "_omega",
+        "_pos",
+        "_quat",
+        "_sim",
+        "_vel",
+        "world_state",
+    )
 
     def __init__(self, sim: Simulation) -> None:
         self._sim = sim
+        #: ``world_state()``: obstacles and target now, and the exact distances (read-only
+        #: arrays; the simulation's own method, so that a hook's call is one call)
+        self.world_state: Callable[[], WorldState] = sim.world_state
         self._model: mujoco.MjModel | None = None
         self._data: mujoco.MjData | None = None
         self._data_key = -1
@@ -186,10 +200,6 @@ class SimView:
     def obstacle_radius(self) -> np.ndarray:
         """``(M,)`` bounding-sphere radii of the obstacles [m] (read-only)."""
         return readonly_view(self._sim.obstacle_radius)
-
-    def world_state(self) -> WorldState:
-        """Obstacles and target now (read-only arrays)."""
-        return self._sim.world_state()
 
     @property
     def last(self) -> Tick | None:

@@ -36,6 +36,7 @@ from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
 from mjswarm.planning.safety import SafetyFilter
@@ -466,7 +467,9 @@ class Simulation:
         state = truth if self.onboard is None else self.onboard.estimate()
         if timed:
             lap("state view")
-        world = self.world_state()
+        world = self._world  # measured at the last tick's end (the same instant)
+        if world is None or world.time != self.data.time:
+            world = self.world_state()
         if timed:
             lap("world")
         ref = self.planner.plan(state, world)
@@ -494,7 +497,8 @@ class Simulation:
         """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
         self.rotor_speed = speed
         self._applied = applied
-        self.crash.start_tick()
+        if self.crash.touched:  # the last tick's touches forgotten
+            self.crash.start_tick()
         self._physics()
         if self.onboard is not None:
             self.onboard.flush()  # the tick's IMU samples and fixes, in order
@@ -618,19 +622,29 @@ class Simulation:
         the only touches there are.
         """
         prox = self.world_state().proximity
-        dist = prox.pairs.dist
-        if dist.shape[0] and np.minimum.reduce(dist) < 0.0:  # something overlaps
+        crash = self.crash
+        # the common tick in one compiled call: no overlap, no tilt, no spin near its limit
+        flags = end_flags(
+            prox.pairs.dist,
+            self._z_axis[:, 2],
+            self._qvel[:, 3:6],
+            crash.cos_tilt,
+            crash.near_rate2,
+        )
+        if flags & OVERLAP:  # something overlaps
             surf, pairs = prox.surfaces, prox.drones
             inside = surf.dist < 0.0
             close = pairs.dist < 0.0
             m = self.obstacle_radius.shape[0]
             hit, other = surf.drone[inside], surf.other[inside]
-            self.crash.overlaps(
+            crash.overlaps(
                 obstacle=hit[other < m],
                 floor=hit[other >= m],
                 drone=np.concatenate([pairs.drone[close], pairs.other[close]]),
             )
-        new = self.crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
+        if not (flags or crash.touched):
+            return  # nothing touched, tilted or spun: no new crash
+        new = crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
         if new.shape[0]:
             for i in new:
                 log.info(

@@ -72,6 +72,7 @@ class CrashMonitor:
         crashed: latched crash mark.
         crash_time: when it was first marked [s] (NaN while not crashed).
         crash_reason: why, one of :data:`REASONS` (``""`` while not crashed).
+        touched: whether any drone touched something during the tick (a bool).
     """
 
     def __init__(
@@ -93,7 +94,11 @@ class CrashMonitor:
             self._kind[np.asarray(geoms, dtype=np.intp)] = 1
         if floor_geom >= 0:
             self._kind[floor_geom] = 2
-        self._cos_tilt = float(np.cos(np.deg2rad(settings.max_tilt_deg)))
+        #: below this world z of its body z axis a drone has tipped over
+        self.cos_tilt = float(np.cos(np.deg2rad(settings.max_tilt_deg)))
+        limit = settings.max_rate**2
+        #: a squared body rate above this one is near the spin-out limit: decided exactly
+        self.near_rate2 = limit * (1.0 - 1e-9)
         self.reset()
 
     def reset(self) -> None:
@@ -125,15 +130,15 @@ class CrashMonitor:
         self.crashed[:] = False
         self.crash_time[:] = np.nan
         self.crash_reason[:] = ""
-        self._touched = False
+        self.touched = False
 
     def start_tick(self) -> None:
         """Forget the last tick's touches."""
-        if self._touched:
+        if self.touched:
             self.touch_obstacle[:] = False
             self.touch_drone[:] = False
             self.touch_floor[:] = False
-            self._touched = False
+            self.touched = False
 
     def contacts(self, geom: np.ndarray) -> None:
         """Record the contacts of one substep: ``geom`` the ``(K, 2)`` geom pairs."""
@@ -146,7 +151,7 @@ class CrashMonitor:
             mine = drone >= 0
             self.touch_obstacle[drone[mine & (other == 1)]] = True
             self.touch_floor[drone[mine & (other == 2)]] = True
-        self._touched = True
+        self.touched = True
 
     def overlaps(self, *, obstacle: np.ndarray, floor: np.ndarray, drone: np.ndarray) -> None:
         """Record drones whose geometry overlaps something at the tick's end.
@@ -159,7 +164,7 @@ class CrashMonitor:
             self.touch_obstacle[obstacle] = True
             self.touch_floor[floor] = True
             self.touch_drone[drone] = True
-            self._touched = True
+            self.touched = True
 
     def end_tick(self, time: float, z_up: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """Mark new crashes at ``time``; returns the indices of the drones that crashed now.
@@ -169,16 +174,16 @@ class CrashMonitor:
             z_up: ``(N,)`` world z component of each drone's body z axis.
             omega: ``(N, 3)`` body angular velocities [rad/s].
         """
-        tilted = z_up < self._cos_tilt
+        tilted = z_up < self.cos_tilt
         limit = self.settings.max_rate**2
         # the squared rates summed in the operators' order (no call), which may differ from
         # einsum's in the last bits: einsum decides wherever one comes near the limit
         near = (
             omega[:, 0] * omega[:, 0] + omega[:, 1] * omega[:, 1] + omega[:, 2] * omega[:, 2]
-        ) > limit * (1.0 - 1e-9)
+        ) > self.near_rate2
         if _any(near):
             spinning = np.einsum("ij,ij->i", omega, omega) > limit
-        elif not self._touched and not _any(tilted):
+        elif not self.touched and not _any(tilted):
             return _NONE  # the common tick: no touch, no tilt, no spin-out, so no new crash
         else:
             spinning = near

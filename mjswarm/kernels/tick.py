@@ -1,0 +1,144 @@
+"""Compiled parts of the tick's end: the crash checks' common case and the recorder's sample.
+
+Each kernel does in one call what the tick's end did in a handful of NumPy calls, with the
+same arithmetic in the same order (copies, comparisons, ``np.minimum`` with NaN winning:
+:func:`~mjswarm.kernels.field._min`), so the recordings and the crash verdicts are the same
+bits. The rare cases (an overlap, a tilt, a spin near its limit, a touch) go on in
+NumPy: :meth:`mjswarm.vehicle.crash.CrashMonitor.end_tick`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mjswarm.kernels.field import _jit, _min
+
+#: :func:`end_flags`' bits
+OVERLAP, TILTED, NEAR_SPIN = 1, 2, 4
+
+
+@_jit
+def end_flags(
+    dist: np.ndarray, z_up: np.ndarray, omega: np.ndarray, cos_tilt: float, near_rate2: float
+) -> int:
+    """What the tick's end must look at: :data:`OVERLAP` (the smallest of ``dist``, NaN
+    winning, is negative), :data:`TILTED` (a ``z_up`` below ``cos_tilt``), :data:`NEAR_SPIN`
+    (a squared rate ``(w0 w0 + w1 w1) + w2 w2`` above ``near_rate2``); 0: nothing.
+
+    Args:
+        dist: ``(K,)`` the exact distances' pairs [m].
+        z_up: ``(N,)`` world z of each body z axis.
+        omega: ``(N, 3)`` body rates [rad/s].
+    """
+    flags = 0
+    if dist.shape[0]:
+        low = dist[0]
+        for j in range(1, dist.shape[0]):
+            low = _min(low, dist[j])
+        if low < 0.0:
+            flags |= OVERLAP
+    for i in range(z_up.shape[0]):
+        if z_up[i] < cos_tilt:
+            flags |= TILTED
+        w0, w1, w2 = omega[i, 0], omega[i, 1], omega[i, 2]
+        if w0 * w0 + w1 * w1 + w2 * w2 > near_rate2:
+            flags |= NEAR_SPIN
+    return flags
+
+
+@_jit
+def record_tick(
+    chunk: tuple,  # type: ignore[type-arg]
+    command_row: int,
+    state_row: int,
+    rotor_speed: np.ndarray,
+    wrench: np.ndarray,
+    ref_pos: np.ndarray,
+    ref_vel: np.ndarray,
+    ref_acc: np.ndarray,
+    ref_yaw: np.ndarray,
+    live: tuple,  # type: ignore[type-arg]
+    time: float,
+    obstacle_pos: np.ndarray,
+    obstacle_vel: np.ndarray,
+    target_pos: np.ndarray,
+    touched: np.ndarray,
+    pair_drone: np.ndarray,
+    pair_other: np.ndarray,
+    pair_dist: np.ndarray,
+) -> None:
+    """One tick of the :class:`~mjswarm.io.record.Recorder`, written into its chunk.
+
+    Args:
+        chunk: the current chunk's arrays of the base and crash columns, in
+            :data:`mjswarm.io.record.FAST_KEYS`' order.
+        command_row: the row the tick started from (its command and references go there),
+            or -1.
+        state_row: the row of the state the tick reached, or -1 (decimated).
+        rotor_speed, wrench, ref_pos, ref_vel, ref_acc, ref_yaw: the tick's command and
+            references, ``(N, 4)``, ``(N, 4)``, ``(N, 3)`` x 3 and ``(N,)``.
+        live: the live read-only views ``pos, quat, vel, omega`` ``(N, 3|4)``, the tick's
+            touches ``obstacle, drone, floor`` and ``crashed`` ``(N,)`` bool.
+        time, obstacle_pos, obstacle_vel, target_pos: the instant's world.
+        touched: ``(3, N)`` bool, the touches since the last state row (or'ed in, cleared
+            where a state row is written).
+        pair_drone, pair_other, pair_dist: the instant's exact distances (``other`` coded
+            as :class:`~mjswarm.world.geometry.Proximity` codes it).
+    """
+    (t_, pos_, quat_, vel_, omega_, rs_, wr_, rp_, rv_, ra_, ry_) = chunk[:11]
+    (op_, ov_, tp_, co_, cd_, cf_, cr_, cl_, fl_) = chunk[11:]
+    pos, quat, vel, omega, t_obs, t_drone, t_floor, crashed = live
+    n = pos.shape[0]
+    if command_row >= 0:
+        r = command_row
+        for i in range(n):
+            for c in range(4):
+                rs_[r, i, c] = rotor_speed[i, c]
+                wr_[r, i, c] = wrench[i, c]
+            for c in range(3):
+                rp_[r, i, c] = ref_pos[i, c]
+                rv_[r, i, c] = ref_vel[i, c]
+                ra_[r, i, c] = ref_acc[i, c]
+            ry_[r, i] = ref_yaw[i]
+    for i in range(n):
+        touched[0, i] |= t_obs[i]
+        touched[1, i] |= t_drone[i]
+        touched[2, i] |= t_floor[i]
+    if state_row < 0:
+        return
+    r = state_row
+    t_[r] = time
+    for i in range(n):
+        for c in range(3):
+            pos_[r, i, c] = pos[i, c]
+            vel_[r, i, c] = vel[i, c]
+            omega_[r, i, c] = omega[i, c]
+        for c in range(4):
+            quat_[r, i, c] = quat[i, c]
+    m = obstacle_pos.shape[0]
+    for j in range(m):
+        for c in range(3):
+            op_[r, j, c] = obstacle_pos[j, c]
+            ov_[r, j, c] = obstacle_vel[j, c]
+    for c in range(3):
+        tp_[r, c] = target_pos[c]
+    for i in range(n):
+        co_[r, i] = touched[0, i]
+        cd_[r, i] = touched[1, i]
+        cf_[r, i] = touched[2, i]
+        touched[0, i] = touched[1, i] = touched[2, i] = False
+        cr_[r, i] = crashed[i]
+        cl_[r, i] = math.inf
+        fl_[r, i] = math.inf
+    # the nearest obstacle surface and the floor of each drone (``other``: N + j, N + M)
+    for k in range(pair_dist.shape[0]):
+        o = pair_other[k] - n
+        if o < 0:
+            continue
+        i = pair_drone[k]
+        if o < m:
+            cl_[r, i] = _min(cl_[r, i], pair_dist[k])
+        else:
+            fl_[r, i] = _min(fl_[r, i], pair_dist[k])
