@@ -1,10 +1,13 @@
-"""Compiled parts of the tick's end: the crash checks' common case and the recorder's sample.
+"""Compiled parts of the tick's end: the geometry query's read-back, the crash checks'
+common case and the recorder's sample.
 
-Each kernel does in one call what the tick's end did in a handful of NumPy calls, with the
-same arithmetic in the same order (copies, comparisons, ``np.minimum`` with NaN winning:
-:func:`~mjswarm.kernels.field._min`), so the recordings and the crash verdicts are the same
-bits. The rare cases (an overlap, a tilt, a spin near its limit, a touch) go on in
-NumPy: :meth:`mjswarm.vehicle.crash.CrashMonitor.end_tick`.
+Each kernel does in one call what the tick did in a handful of NumPy calls, with the same
+arithmetic in the same order (copies, products and sums as the operators did them, ``np.minimum``
+with NaN winning: :func:`~mjswarm.kernels.field._min`), so the exact distances, the
+recordings and the crash verdicts are the same bits. The rare cases go on in Python: the
+pairs MuJoCo has no closed form for (``mj_geomDistance``, one call per pair:
+:meth:`mjswarm.world.geometry.GeometryQuery._exact`), and an overlap, a tilt, a spin near its
+limit or a touch (:meth:`mjswarm.vehicle.crash.CrashMonitor.end_tick`).
 """
 
 from __future__ import annotations
@@ -17,6 +20,123 @@ from mjswarm.kernels.field import _jit, _min
 
 #: :func:`end_flags`' bits
 OVERLAP, TILTED, NEAR_SPIN = 1, 2, 4
+
+
+@_jit
+def contact_pairs(
+    geom: np.ndarray,
+    cdist: np.ndarray,
+    frame: np.ndarray,
+    cpos: np.ndarray,
+    code: np.ndarray,
+    types: np.ndarray,
+    redo_table: np.ndarray,
+    n: int,
+    stride: int,
+    reach: float,
+    drone: np.ndarray,
+    other: np.ndarray,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+    kept_geom: np.ndarray,
+    flip: np.ndarray,
+    redo: np.ndarray,
+) -> tuple[int, int]:
+    """The drone-thing pairs of a contact list (:meth:`GeometryQuery.query
+    <mjswarm.world.geometry.GeometryQuery.query>`), written from row 0 of the outputs.
+
+    A contact is kept where its smaller code is a drone's (``< n``), its larger one coded
+    (``< stride``) and its distance below ``reach``; its normal is turned to leave the drone
+    (negated where the drone is the second geom) and the nearest points are the midpoint
+    ``cpos`` minus and plus ``(0.5 dist) normal``.
+
+    Args:
+        geom, cdist, frame, cpos: the contacts' ``(K, 2)`` geoms, distances, frames and
+            midpoints (MuJoCo's contact list).
+        code: ``(ngeom,)`` each geom's code; types: ``(ngeom,)`` its type; redo_table:
+            ``(T, T)`` by type pair, True where the distance must be recomputed.
+        drone, other, dist, point_drone, point_other, direction: the outputs (rows >= K).
+        kept_geom, flip: ``(>= K, 2)`` and ``(>= K,)`` each kept row's geoms and whether
+            the drone is the second.
+        redo: ``(>= K,)`` the kept rows to recompute, in order.
+
+    Returns:
+        ``(rows, recompute)``: with no row to recompute the pairs are final
+        (:func:`pair_rows` done); else ``rows`` kept rows of which the first ``recompute``
+        of ``redo`` are to be recomputed, and then :func:`pair_rows` called.
+    """
+    k = 0
+    r = 0
+    for c in range(geom.shape[0]):
+        g0, g1 = geom[c, 0], geom[c, 1]
+        c0, c1 = code[g0], code[g1]
+        lo = c0 if c0 < c1 else c1
+        hi = c1 if c0 < c1 else c0
+        d = cdist[c]
+        if not (lo < n and hi < stride and d < reach):
+            continue
+        turn = c0 != lo
+        h = 0.5 * d
+        drone[k], other[k], dist[k] = lo, hi, d
+        for a in range(3):
+            v = -frame[c, a] if turn else frame[c, a]
+            direction[k, a] = v
+            half = h * v
+            point_drone[k, a] = cpos[c, a] - half
+            point_other[k, a] = cpos[c, a] + half
+        kept_geom[k, 0], kept_geom[k, 1] = g0, g1
+        flip[k] = turn
+        if redo_table[types[g0], types[g1]]:
+            redo[r] = k
+            r += 1
+        k += 1
+    if r == 0:
+        k = pair_rows(drone, other, dist, point_drone, point_other, direction, k, stride, reach)
+    return k, r
+
+
+@_jit
+def pair_rows(
+    drone: np.ndarray,
+    other: np.ndarray,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+    k: int,
+    stride: int,
+    reach: float,
+) -> int:
+    """The first ``k`` rows of the pair arrays, compacted in place: rows at or beyond
+    ``reach`` dropped (a recomputed distance), and of consecutive rows of one drone-thing
+    pair (a multi-point manifold) the first at their smallest distance kept (none where it
+    is NaN). Returns the rows left."""
+    out = 0
+    j = 0
+    while j < k:
+        if not dist[j] < reach:
+            j += 1
+            continue
+        key = drone[j] * stride + other[j]
+        end = j + 1  # the run of this pair's rows (those beyond the reach left out)
+        best = dist[j]
+        while end < k and (not dist[end] < reach or drone[end] * stride + other[end] == key):
+            if dist[end] < reach:
+                best = _min(best, dist[end])
+            end += 1
+        for i in range(j, end):
+            if dist[i] < reach and dist[i] == best:
+                drone[out], other[out], dist[out] = drone[i], other[i], dist[i]
+                for a in range(3):
+                    point_drone[out, a] = point_drone[i, a]
+                    point_other[out, a] = point_other[i, a]
+                    direction[out, a] = direction[i, a]
+                out += 1
+                break
+        j = end
+    return out
 
 
 @_jit

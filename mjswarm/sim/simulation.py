@@ -63,6 +63,9 @@ log = logging.getLogger(__name__)
 #: measured exactly whatever the planner needs.
 MIN_QUERY_RANGE = 5.0
 
+#: about how many bytes of the instants' obstacles and targets are made at a time
+_WORLD_BYTES = 2**18
+
 
 class DivergedError(MjswarmError):
     """The simulation produced NaN/inf or MuJoCo reported instability."""
@@ -87,6 +90,11 @@ class Simulation:
         forces: extra :class:`~mjswarm.vehicle.forces.Force` objects evaluated at
             every physics substep, after the mission's own.
     """
+
+    # the instants' obstacles and targets (see _new_world_rows)
+    _world_rw: np.ndarray
+    _world_ro: np.ndarray
+    _world_used: int
 
     def __init__(
         self,
@@ -268,8 +276,8 @@ class Simulation:
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
-        #: no target: its position NaN, its velocity zero (rows of ``(1, 3)``)
-        self._no_target = (np.full((1, 3), np.nan), np.zeros((1, 3)))
+        self._target_moving = self.target is not None and self.target.moving
+        self._world_of: MotionSet | None = None  # the obstacles the world's rows were made for
         self._dt_physics = float(model.opt.timestep)
         self._qpos_flat = d.qpos[: 7 * n]
         self._bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
@@ -327,17 +335,39 @@ class Simulation:
         cached = self._world
         if cached is not None and cached.time == t:
             return cached
-        pos, vel = self.obstacles.at(t)
-        if self.target is not None:
-            tp, tv = self.target.at(t)
-        else:
-            tp, tv = self._no_target
-        # one read-only copy of the instant's obstacles and target, viewed by part
-        m = pos.shape[0]
-        both = np.concatenate((pos, vel, tp, tv))
-        both.setflags(write=False)
+        o = self._world_used
+        if o == self._world_rw.shape[0]:
+            self._new_world_rows()
+            o = 0
+        self._world_used = o + 1
+        # the instant's obstacles and target, in a row of their own that no later instant
+        # writes (the static bodies' rows filled when the rows were made), viewed read-only
+        m = self.obstacle_radius.shape[0]
+        if self.obstacles.moving:
+            slot = self._world_rw[o]
+            self.obstacles.at(t, slot[:m], slot[m : 2 * m])
+        if self._target_moving:
+            assert self.target is not None
+            slot = self._world_rw[o]
+            self.target.at(t, slot[2 * m : 2 * m + 1], slot[2 * m + 1 :])
+        both = self._world_ro[o]
         pos, vel, target_pos = both[:m], both[m : 2 * m], both[2 * m]
-        self._move_mocap(pos, vel, target_pos)
+        # the mocap bodies where the scripts say
+        d = self.data
+        rows = self._obstacle_rows
+        if rows is not None:
+            rows[:] = pos
+        elif self._obstacle_mocap.size:
+            d.mocap_pos[self._obstacle_mocap] = pos
+        if self._obstacle_mocap.size and self.obstacles.moving:
+            # within the tick: straight-line steps from the scripted velocity; the next
+            # tick starts again from the script (no drift)
+            self._obstacle_step = vel * self._dt_physics
+        if self._target_mocap >= 0 and self.target is not None:
+            d.mocap_pos[self._target_mocap] = target_pos
+        if self._swarm_mocap >= 0:
+            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
+            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
         self._world = WorldState(
             time=t,
             obstacle_pos=pos,
@@ -368,6 +398,8 @@ class Simulation:
         """
         mujoco.mj_resetData(self.model, self.data)
         self._place(starts, start_yaw, obstacle_starts)
+        if self._world_of is not self.obstacles:  # other obstacle starts: rows of their own
+            self._new_world_rows()
         self.rotor_speed = np.zeros((self.n, 4))
         if self.motors is not None:
             # a run starts in flight: each drone's rotors at its hover speed (from rest, a
@@ -422,23 +454,23 @@ class Simulation:
             )
             self._moved_obstacles = False
 
-    def _move_mocap(self, pos: np.ndarray, vel: np.ndarray, target_pos: np.ndarray) -> None:
-        d = self.data
-        rows = self._obstacle_rows
-        if rows is not None:
-            rows[:] = pos
-        elif self._obstacle_mocap.size:
-            d.mocap_pos[self._obstacle_mocap] = pos
-        if self._obstacle_mocap.size:
-            if self.obstacles.moving:
-                # within the tick: straight-line steps from the scripted velocity; the
-                # next tick starts again from the script (no drift)
-                self._obstacle_step = vel * self._dt_physics
-        if self._target_mocap >= 0 and self.target is not None:
-            d.mocap_pos[self._target_mocap] = target_pos
-        if self._swarm_mocap >= 0:
-            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
-            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
+    def _new_world_rows(self) -> None:
+        """Fresh rows for the next instants' obstacles and targets (see :meth:`world_state`):
+        ``(K, 2 M + 2, 3)``, each row the obstacles' positions and velocities, the target's
+        position and velocity; the static bodies' values written once, here."""
+        m = self.obstacle_radius.shape[0]
+        rows = max(16, _WORLD_BYTES // (8 * 3 * (2 * m + 2)))
+        rw = np.empty((rows, 2 * m + 2, 3))
+        rw[:, :m] = self.obstacles.starts
+        rw[:, m : 2 * m] = 0.0
+        # no target: its position NaN, its velocity zero
+        rw[:, 2 * m] = self.target.starts[0] if self.target is not None else np.nan
+        rw[:, 2 * m + 1] = 0.0
+        self._world_of = self.obstacles
+        self._world_rw = rw
+        self._world_ro = rw.view()
+        self._world_ro.setflags(write=False)
+        self._world_used = 0
 
     def step(self) -> Tick:
         """One control tick followed by ``substeps`` physics steps (a batch of one world)."""

@@ -145,11 +145,12 @@ class Proximity:
         return self._select("surfaces", self.n, self.n + self.m + 1, self.n)
 
 
-_min, _max, _any = np.minimum.reduce, np.maximum.reduce, np.logical_or.reduce
 _EMPTY_I = np.zeros(0, dtype=np.intp)
 _EMPTY_F = np.zeros(0)
 _EMPTY_3 = np.zeros((0, 3))
 _NO_PAIRS = PairDistances(_EMPTY_I, _EMPTY_I, _EMPTY_F, _EMPTY_3, _EMPTY_3, _EMPTY_3)
+#: the least rows of pair arrays a query allocates at a time (about 0.8 MB)
+_ROWS = 8192
 
 _G = mujoco.mjtGeom
 #: geom type pairs whose contact distance MuJoCo computes in closed form, exact at any gap
@@ -199,6 +200,19 @@ class GeometryQuery:
     without a closed form (see the module's notes), and a few array operations.
     """
 
+    # the answers' rows and one query's scratch (see _new_rows)
+    _rows: int
+    _used: int
+    _drone: np.ndarray
+    _other: np.ndarray
+    _dist: np.ndarray
+    _pd: np.ndarray
+    _po: np.ndarray
+    _dir: np.ndarray
+    _kept: np.ndarray
+    _flip: np.ndarray
+    _redo: np.ndarray
+
     def __init__(
         self,
         model: mujoco.MjModel,
@@ -238,74 +252,94 @@ class GeometryQuery:
         self._types = np.asarray(m.geom_type, dtype=np.intp)
         self._recompute = _recompute_table()
         self._fromto = np.zeros(6)
+        from mjswarm.kernels.tick import contact_pairs, pair_rows  # Numba, where it is queried
+
+        self._pairs, self._compact = contact_pairs, pair_rows
+        self._new_rows(0)
 
     def query(self, data: mujoco.MjData) -> Proximity:
         """Distances at the poses of ``data`` (the simulation's; it is only read)."""
-        copy_poses(self.model, data, self.data)
-        mujoco.mj_collision(self.model, self.data)
-        return self._read(float(data.time))
-
-    def _read(self, time: float) -> Proximity:
         q = self.data
+        # the poses and time of ``data``, then the copy's kinematics (copy_poses, inlined)
+        q.qpos[:] = data.qpos
+        q.mocap_pos[:] = data.mocap_pos
+        q.mocap_quat[:] = data.mocap_quat
+        q.time = data.time
+        mujoco.mj_kinematics(self.model, q)
+        mujoco.mj_collision(self.model, q)
         ncon = q.ncon
-        n, m = self.n, self.m
         if ncon == 0:
-            return Proximity(time, self.range, n, m, _NO_PAIRS)
+            return Proximity(data.time, self.range, self.n, self.m, _NO_PAIRS)
+        if self._used + ncon > self._rows:
+            self._new_rows(ncon)
+        o = self._used
+        drone, other, dist = self._drone[o:], self._other[o:], self._dist[o:]
+        point_drone, point_other, normal = self._pd[o:], self._po[o:], self._dir[o:]
         con = q.contact
-        geom = con.geom[:ncon]
-        code = self._code[geom]  # (K, 2)
-        # (the reductions and ``nonzero`` called as ufunc and array methods: one call each,
-        # where ``min``, ``any`` and ``flatnonzero`` go through a few Python layers)
-        lo, hi = _min(code, axis=1), _max(code, axis=1)
-        dist = con.dist[:ncon]
-        # a drone and something coded, within the range (two half gaps reach it; pairs
-        # without a drone, such as two obstacles, are dropped here)
-        keep = ((lo < n) & (hi < self._stride) & (dist < self.range)).nonzero()[0]
-        if keep.size == 0:
-            return Proximity(time, self.range, n, m, _NO_PAIRS)
-        dist = dist[keep]
-        # the contact normal points from geom1 to geom2, ``pos`` is the midpoint: flip
-        # where the drone (the smaller code) is geom2, so every direction leaves the drone
-        normal = con.frame[keep, 0:3]
-        flip = code[keep, 0] != lo[keep]
-        if _any(flip):
-            normal[flip] = -normal[flip]
-        half = (0.5 * dist)[:, None] * normal
-        pos = con.pos[keep]
-        point_drone, point_other = pos - half, pos + half
-        g = geom[keep]
-        redo = self._recompute[self._types[g[:, 0]], self._types[g[:, 1]]].nonzero()[0]
-        if redo.size:
-            self._exact(redo, g, flip, dist, point_drone, point_other, normal)
-            near = (dist < self.range).nonzero()[0]
-            if near.size < keep.size:
-                keep, dist, normal = keep[near], dist[near], normal[near]
-                point_drone, point_other = point_drone[near], point_other[near]
-                if keep.size == 0:
-                    return Proximity(time, self.range, n, m, _NO_PAIRS)
-        key = lo[keep] * self._stride + hi[keep]
-        # MuJoCo lists the contacts of one geom pair together: a pair with several (a
-        # multi-point manifold) keeps its nearest
-        if _any(key[1:] == key[:-1]):
-            first = np.ones(key.shape[0], dtype=bool)
-            first[1:] = key[1:] != key[:-1]
-            starts = np.flatnonzero(first)
-            best = np.minimum.reduceat(dist, starts)
-            group = np.cumsum(first) - 1
-            at_best = np.flatnonzero(dist == best[group])
-            _, pick = np.unique(group[at_best], return_index=True)
-            rows = at_best[pick]
-            keep, dist, normal = keep[rows], dist[rows], normal[rows]
-            point_drone, point_other = point_drone[rows], point_other[rows]
-        pairs = PairDistances(
-            drone=lo[keep],
-            other=hi[keep],
-            dist=dist,
-            point_drone=point_drone,
-            point_other=point_other,
-            direction=normal,
+        # the drone-thing pairs in range, their normals leaving the drone, their nearest
+        # points; consecutive rows of one pair (a multi-point manifold) give their nearest
+        k, r = self._pairs(
+            con.geom[:ncon],
+            con.dist[:ncon],
+            con.frame[:ncon],
+            con.pos[:ncon],
+            self._code,
+            self._types,
+            self._recompute,
+            self.n,
+            self._stride,
+            self.range,
+            drone,
+            other,
+            dist,
+            point_drone,
+            point_other,
+            normal,
+            self._kept,
+            self._flip,
+            self._redo,
         )
-        return Proximity(time, self.range, n, m, pairs)
+        if r:  # pairs without a closed form, recomputed, then compacted
+            self._exact(
+                self._redo[:r], self._kept, self._flip, dist, point_drone, point_other, normal
+            )
+            k = self._compact(
+                drone, other, dist, point_drone, point_other, normal, k, self._stride, self.range
+            )
+        if k == 0:
+            return Proximity(data.time, self.range, self.n, self.m, _NO_PAIRS)
+        self._used = o + k  # these rows are this answer's, never written again
+        pairs = PairDistances(
+            drone=drone[:k],
+            other=other[:k],
+            dist=dist[:k],
+            point_drone=point_drone[:k],
+            point_other=point_other[:k],
+            direction=normal[:k],
+        )
+        return Proximity(data.time, self.range, self.n, self.m, pairs)
+
+    def _new_rows(self, ncon: int) -> None:
+        """Fresh arrays for the answers of the next queries (at least ``ncon`` rows).
+
+        Each answer's pairs are rows of these arrays that no later query writes (the next
+        answers take the rows after them), so an answer a hook keeps stays as it was; the
+        arrays are freed when no answer holds them any more.
+        """
+        rows = max(_ROWS, 64 * ncon)
+        self._rows, self._used = rows, 0
+        self._drone = np.empty(rows, dtype=np.intp)
+        self._other = np.empty(rows, dtype=np.intp)
+        self._dist = np.empty(rows)
+        self._pd, self._po, self._dir = (
+            np.empty((rows, 3)),
+            np.empty((rows, 3)),
+            np.empty((rows, 3)),
+        )
+        # the scratch of one query (as many rows: at least its contacts)
+        self._kept = np.empty((rows, 2), dtype=np.intp)
+        self._flip = np.empty(rows, dtype=bool)
+        self._redo = np.empty(rows, dtype=np.intp)
 
     def _exact(
         self,

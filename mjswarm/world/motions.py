@@ -373,13 +373,23 @@ class MotionSet:
         self._pos = self.starts.copy()
         self._vel = np.zeros_like(self.starts)
 
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+    def at(
+        self, t: float, pos: np.ndarray | None = None, vel: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities at time ``t`` [s].
 
+        Args:
+            t: the time [s].
+            pos, vel: ``(M, 3)`` arrays to write them into, whose rows of the static bodies
+                hold their starts and zeros already (only the moving rows are written);
+                None: arrays of the set's own.
+
         Returns:
-            ``(pos (M, 3) [m], vel (M, 3) [m/s])``; arrays are reused between calls.
+            ``(pos (M, 3) [m], vel (M, 3) [m/s])``; the set's own arrays are reused between
+            calls.
         """
-        pos, vel = self._pos, self._vel
+        if pos is None or vel is None:
+            pos, vel = self._pos, self._vel
         for g in self._groups:  # one batch per kind of motion
             g.fill(t, pos, vel)
         return pos, vel
