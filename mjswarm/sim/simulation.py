@@ -63,7 +63,8 @@ log = logging.getLogger(__name__)
 #: measured exactly whatever the planner needs.
 MIN_QUERY_RANGE = 5.0
 
-#: about how many bytes of the instants' obstacles and targets are made at a time
+#: about how many bytes of the instants' obstacles and targets, or of the drones' state
+#: copies, are made at a time
 _WORLD_BYTES = 2**18
 
 
@@ -95,6 +96,9 @@ class Simulation:
     _world_rw: np.ndarray
     _world_ro: np.ndarray
     _world_used: int
+    # the copies of the drones' state (see _new_state_rows)
+    _state_rows: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    _state_used: int
 
     def __init__(
         self,
@@ -277,6 +281,7 @@ class Simulation:
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
         self._target_moving = self.target is not None and self.target.moving
+        self._new_state_rows()
         self._world_of: MotionSet | None = None  # the obstacles the world's rows were made for
         self._dt_physics = float(model.opt.timestep)
         self._qpos_flat = d.qpos[: 7 * n]
@@ -309,13 +314,35 @@ class Simulation:
         return float(self.data.time)
 
     def drone_state(self) -> DroneState:
-        """Copies of the drones' state (world position/velocity, body rates)."""
-        return DroneState(
-            pos=self._qpos[:, 0:3].copy(),
-            quat=self._qpos[:, 3:7].copy(),
-            vel=self._qvel[:, 0:3].copy(),
-            omega=self._qvel[:, 3:6].copy(),
+        """Copies of the drones' state (world position/velocity, body rates).
+
+        Each copy is a row of arrays made a few hundred instants at a time, which no later
+        copy writes (so a copy kept stays as it was).
+        """
+        o = self._state_used
+        if o == self._state_rows[0].shape[0]:
+            self._new_state_rows()
+            o = 0
+        self._state_used = o + 1
+        rows = self._state_rows
+        pos, quat, vel, omega = rows[0][o], rows[1][o], rows[2][o], rows[3][o]
+        pos[:] = self._qpos[:, 0:3]
+        quat[:] = self._qpos[:, 3:7]
+        vel[:] = self._qvel[:, 0:3]
+        omega[:] = self._qvel[:, 3:6]
+        return DroneState(pos=pos, quat=quat, vel=vel, omega=omega)
+
+    def _new_state_rows(self) -> None:
+        """Fresh rows for the next copies of the drones' state (see :meth:`drone_state`)."""
+        n = self.n
+        rows = max(16, _WORLD_BYTES // (8 * 13 * n))
+        self._state_rows = (
+            np.empty((rows, n, 3)),
+            np.empty((rows, n, 4)),
+            np.empty((rows, n, 3)),
+            np.empty((rows, n, 3)),
         )
+        self._state_used = 0
 
     def estimate(self) -> DroneState | None:
         """The estimate the planner and the controller fly on (``physics.sensors``), or None."""
