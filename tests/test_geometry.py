@@ -314,3 +314,34 @@ def test_a_tilted_disc_beside_a_bar_reads_its_distance_at_any_range(
     to_axis = np.array([x0, 0.0, 0.0]) - obs.point_other[0]
     assert np.linalg.norm(to_axis) == pytest.approx(0.3, abs=1e-6)
     np.testing.assert_allclose(obs.direction[0], to_axis / 0.3, atol=1e-5)
+
+
+def test_what_a_hook_keeps_stays_as_it_was(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The state copies, the instants' obstacles and targets and the query's pairs are rows
+    of arrays made many instants at a time: a kept one is never written again, however far
+    the run goes (the rows made 16 instants and 64 contacts at a time here, so that the run
+    crosses many), and each equals what the simulation held at its instant."""
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.sim import simulation
+    from mjswarm.world import geometry
+
+    monkeypatch.setattr(simulation, "_WORLD_BYTES", 1)  # 16 rows at a time
+    monkeypatch.setattr(geometry, "_ROWS", 1)
+    sim = simulation.Simulation(prepare("scenes/hexagon_dynamic.xml"))
+    kept = []
+    for tick in range(120):
+        sim.step()
+        state, world = sim.drone_state(), sim.world_state()
+        pairs = world.proximity.pairs
+        assert len(pairs) > 0
+        np.testing.assert_array_equal(state.pos, sim.data.qpos[: 7 * sim.n].reshape(-1, 7)[:, :3])
+        mocap = sim.data.mocap_pos[sim._obstacle_mocap]
+        np.testing.assert_array_equal(world.obstacle_pos, mocap)
+        arrays = (state.pos, state.quat, state.vel, state.omega, world.obstacle_pos)
+        arrays += (world.obstacle_vel, world.target_pos, pairs.dist, pairs.point_drone)
+        if tick % 7 == 0:
+            kept.append((arrays, tuple(a.copy() for a in arrays)))
+    assert sim._world_used < 16 and len(kept) > 16  # the run crossed several sets of rows
+    for arrays, copies in kept:
+        for a, c in zip(arrays, copies, strict=True):
+            np.testing.assert_array_equal(a, c)

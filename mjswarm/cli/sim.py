@@ -113,7 +113,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    parser.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="no progress bar, summary or notice while the kernels compile",
+    )
 
 
 # ----------------------------------------------------------------- checks

@@ -34,12 +34,7 @@ def contact_pairs(
     n: int,
     stride: int,
     reach: float,
-    drone: np.ndarray,
-    other: np.ndarray,
-    dist: np.ndarray,
-    point_drone: np.ndarray,
-    point_other: np.ndarray,
-    direction: np.ndarray,
+    out: tuple,  # type: ignore[type-arg]
     kept_geom: np.ndarray,
     flip: np.ndarray,
     redo: np.ndarray,
@@ -57,7 +52,8 @@ def contact_pairs(
             midpoints (MuJoCo's contact list).
         code: ``(ngeom,)`` each geom's code; types: ``(ngeom,)`` its type; redo_table:
             ``(T, T)`` by type pair, True where the distance must be recomputed.
-        drone, other, dist, point_drone, point_other, direction: the outputs (rows >= K).
+        out: the outputs ``drone, other, dist, point_drone, point_other, direction`` of
+            :class:`~mjswarm.world.geometry.PairDistances` (rows >= K).
         kept_geom, flip: ``(>= K, 2)`` and ``(>= K,)`` each kept row's geoms and whether
             the drone is the second.
         redo: ``(>= K,)`` the kept rows to recompute, in order.
@@ -67,6 +63,7 @@ def contact_pairs(
         (:func:`pair_rows` done); else ``rows`` kept rows of which the first ``recompute``
         of ``redo`` are to be recomputed, and then :func:`pair_rows` called.
     """
+    drone, other, dist, point_drone, point_other, direction = out
     k = 0
     r = 0
     for c in range(geom.shape[0]):
@@ -93,27 +90,19 @@ def contact_pairs(
             r += 1
         k += 1
     if r == 0:
-        k = pair_rows(drone, other, dist, point_drone, point_other, direction, k, stride, reach)
+        k = pair_rows(out, k, stride, reach)
     return k, r
 
 
 @_jit
-def pair_rows(
-    drone: np.ndarray,
-    other: np.ndarray,
-    dist: np.ndarray,
-    point_drone: np.ndarray,
-    point_other: np.ndarray,
-    direction: np.ndarray,
-    k: int,
-    stride: int,
-    reach: float,
-) -> int:
-    """The first ``k`` rows of the pair arrays, compacted in place: rows at or beyond
+def pair_rows(out: tuple, k: int, stride: int, reach: float) -> int:  # type: ignore[type-arg]
+    """The first ``k`` rows of the pair arrays ``out`` (as :func:`contact_pairs` takes
+    them), compacted in place: rows at or beyond
     ``reach`` dropped (a recomputed distance), and of consecutive rows of one drone-thing
     pair (a multi-point manifold) the first at their smallest distance kept (none where it
     is NaN). Returns the rows left."""
-    out = 0
+    drone, other, dist, point_drone, point_other, direction = out
+    left = 0
     j = 0
     while j < k:
         if not dist[j] < reach:
@@ -128,15 +117,15 @@ def pair_rows(
             end += 1
         for i in range(j, end):
             if dist[i] < reach and dist[i] == best:
-                drone[out], other[out], dist[out] = drone[i], other[i], dist[i]
+                drone[left], other[left], dist[left] = drone[i], other[i], dist[i]
                 for a in range(3):
-                    point_drone[out, a] = point_drone[i, a]
-                    point_other[out, a] = point_other[i, a]
-                    direction[out, a] = direction[i, a]
-                out += 1
+                    point_drone[left, a] = point_drone[i, a]
+                    point_other[left, a] = point_other[i, a]
+                    direction[left, a] = direction[i, a]
+                left += 1
                 break
         j = end
-    return out
+    return left
 
 
 @_jit

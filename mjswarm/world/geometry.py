@@ -275,6 +275,7 @@ class GeometryQuery:
         o = self._used
         drone, other, dist = self._drone[o:], self._other[o:], self._dist[o:]
         point_drone, point_other, normal = self._pd[o:], self._po[o:], self._dir[o:]
+        out = (drone, other, dist, point_drone, point_other, normal)
         con = q.contact
         # the drone-thing pairs in range, their normals leaving the drone, their nearest
         # points; consecutive rows of one pair (a multi-point manifold) give their nearest
@@ -289,12 +290,7 @@ class GeometryQuery:
             self.n,
             self._stride,
             self.range,
-            drone,
-            other,
-            dist,
-            point_drone,
-            point_other,
-            normal,
+            out,
             self._kept,
             self._flip,
             self._redo,
@@ -303,9 +299,7 @@ class GeometryQuery:
             self._exact(
                 self._redo[:r], self._kept, self._flip, dist, point_drone, point_other, normal
             )
-            k = self._compact(
-                drone, other, dist, point_drone, point_other, normal, k, self._stride, self.range
-            )
+            k = self._compact(out, k, self._stride, self.range)
         if k == 0:
             return Proximity(data.time, self.range, self.n, self.m, _NO_PAIRS)
         self._used = o + k  # these rows are this answer's, never written again
