@@ -1,6 +1,6 @@
 """Benchmark: time to the first control tick of ``mjswarm sim``, Numba's cache cold and warm.
 
-Each run is a fresh process of ``python -m mjswarm sim SCENE --duration D -q`` (default
+Each run is a fresh process of ``mjswarm sim SCENE --duration D`` (default
 ``scenes/hexagon_dynamic.xml``, 0.1 s); the time to first tick is the wall time from just
 before the process is started to the first call of
 :meth:`~mjswarm.sim.simulation.Simulation.begin_tick` in it (the child wraps that method and
@@ -20,6 +20,10 @@ for the one-line compilation notice: present in every cold run, absent in every 
 
     python scripts/bench_startup.py                    # 5 cold and 5 warm runs
     python scripts/bench_startup.py --runs 3 --scene scenes/square_static.xml
+    python scripts/bench_startup.py --tree ../main     # that checkout too, runs alternating
+
+``--tree PATH`` runs the same command on another checkout's package too (its own caches),
+the checkouts' runs alternating, so that both see the same load.
 
 This prints numbers; it is not a test.
 """
@@ -64,14 +68,14 @@ sys.exit(main())
 NOTICE = "mjswarm: compiling the kernels"
 
 
-def _once(cmd: list[str], env: dict[str, str]) -> tuple[float, float, float, str]:
+def _once(cmd: list[str], env: dict[str, str], cwd: str) -> tuple[float, float, float, str]:
     """(time to the first tick's start, to its end, to the command's exit [s], its standard
     error) of one fresh process."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "first.json"
         env = dict(env, BENCH_STARTUP_OUT=str(out))
         t0 = time.time()
-        got = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT)
+        got = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=cwd)
         whole = time.time() - t0
         if got.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)} failed ({got.returncode}):\n{got.stderr}")
@@ -85,27 +89,40 @@ def main() -> None:
     p.add_argument("--duration", default="0.1", help="simulated seconds [s]")
     p.add_argument("--runs", type=int, default=5, help="fresh processes of each kind")
     p.add_argument("--quiet", action="store_true", help="pass -q (the notice must not show)")
+    p.add_argument("--tree", action="append", default=[], help="also measure this checkout")
     args = p.parse_args()
     cli = ["sim", args.scene, "--duration", args.duration, *(["-q"] if args.quiet else [])]
     cmd = [sys.executable, "-c", _CHILD, *cli]
-    base = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    base["PYTHONPATH"] = os.pathsep.join([str(ROOT), base.get("PYTHONPATH", "")])
-    rows: dict[str, list[tuple[float, float, float, bool]]] = {"cold": [], "warm": []}
-    with tempfile.TemporaryDirectory() as pyc, tempfile.TemporaryDirectory() as warm:
-        base["PYTHONPYCACHEPREFIX"] = pyc
-        _once(cmd, dict(base, NUMBA_CACHE_DIR=warm))  # byte code and the warm cache filled
-        for _ in range(args.runs):  # alternating, so that both see the same load
-            with tempfile.TemporaryDirectory() as cold:
-                first, done, whole, err = _once(cmd, dict(base, NUMBA_CACHE_DIR=cold))
-            rows["cold"].append((first, done, whole, NOTICE in err))
-            first, done, whole, err = _once(cmd, dict(base, NUMBA_CACHE_DIR=warm))
-            rows["warm"].append((first, done, whole, NOTICE in err))
-    print(f"`mjswarm {' '.join(cli)}`, {args.runs} fresh processes of each kind ({ROOT})")
+    trees = [str(ROOT), *(str(Path(t).resolve()) for t in args.tree)]
+    clean = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    Row = tuple[float, float, float, bool]
+    rows: dict[tuple[str, str], list[Row]] = {
+        (tree, kind): [] for tree in trees for kind in ("cold", "warm")
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        envs = {}
+        for k, tree in enumerate(trees):
+            env = dict(clean, PYTHONPATH=os.pathsep.join([tree, clean.get("PYTHONPATH", "")]))
+            env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / f"pyc{k}")
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / f"warm{k}")
+            _once(cmd, env, tree)  # its byte code and its warm cache filled
+            envs[tree] = env
+        for _ in range(args.runs):  # alternating, so that every kind sees the same load
+            for tree in trees:
+                with tempfile.TemporaryDirectory() as cold:
+                    env = dict(envs[tree], NUMBA_CACHE_DIR=cold)
+                    first, done, whole, err = _once(cmd, env, tree)
+                rows[tree, "cold"].append((first, done, whole, NOTICE in err))
+                first, done, whole, err = _once(cmd, envs[tree], tree)
+                rows[tree, "warm"].append((first, done, whole, NOTICE in err))
+    print(f"`mjswarm {' '.join(cli)}`, {args.runs} fresh processes of each kind")
     print("  seconds from the process's start; medians (range)")
     print(
         f"  {'cache':6s} {'first tick starts':>20s} {'first tick done':>20s} {'exit':>6s}  notice"
     )
-    for kind, got in rows.items():
+    for (tree, kind), got in rows.items():
+        if kind == "cold" and len(trees) > 1:
+            print(f"  {tree}")
         cols = []
         for c in range(3):
             xs = [r[c] for r in got]
