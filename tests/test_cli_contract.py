@@ -482,7 +482,7 @@ def test_a_diverging_run_prints_one_line_and_leaves_no_mujoco_log(tmp_path: Path
             timeout=180,
         )
         assert proc.returncode == 1, (name, proc.stderr)
-        lines = proc.stderr.splitlines()
+        lines = _without_compile_notice(proc.stderr)
         assert len(lines) == 1, (name, proc.stderr)
         assert lines[0].startswith("mjswarm: error: ") and "diverged" in lines[0], lines
         assert proc.stdout == "", (name, proc.stdout)
@@ -812,6 +812,15 @@ def test_every_script_answers_help(script: str, tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
+def _without_compile_notice(stderr: str) -> list[str]:
+    """The lines of a flight's stderr but the compile notice, which comes first wherever
+    the kernels' cache is cold (a fresh checkout's first flight)."""
+    from mjswarm.cli.logs import COMPILING
+
+    lines = stderr.splitlines()
+    return lines[1:] if lines[:1] == [COMPILING] else lines
+
+
 def _env(**extra: str) -> dict[str, str]:
     env = dict(os.environ, **extra)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
@@ -836,7 +845,7 @@ def test_an_unusable_gl_backend_is_one_line_and_exit_2(
            "--out", str(tmp_path / "o.npz")]  # fmt: skip
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.splitlines()
+    lines = _without_compile_notice(proc.stderr)
     assert len(lines) == 1, proc.stderr
     assert lines[0].startswith(message), lines[0]
     assert "Traceback" not in proc.stderr and proc.stdout == ""

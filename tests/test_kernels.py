@@ -220,10 +220,13 @@ import sys
 sys.path.insert(0, sys.argv[1])
 from mjswarm.cli import logs
 logs.tell_compiling()
+logs.tell_compiling()  # asked twice: still one line
 import cached_kernel
 cached_kernel.double(1.5)
 print("loaded", file=sys.stderr, flush=True)
-if sys.argv[2] == "more":
+if sys.argv[2] == "off":
+    logs.tell_compiling(False)  # as -q, or a command's end
+if sys.argv[2] in ("more", "off"):
     from numba import njit
 
     @njit
@@ -241,8 +244,8 @@ if sys.argv[2] == "more":
 @needs_numba
 def test_the_compiling_notice_shows_while_numba_compiles(tmp_path: Path, repo_root: Path):
     """The command line's one line (``logs.tell_compiling``) comes when a kernel is compiled
-    (an empty cache, or a function the cache lacks), once per process, and never when the
-    kernels load from the cache."""
+    (an empty cache, or a function the cache lacks), once however often it was asked for,
+    never when the kernels load from the cache, and not once it is turned off."""
     from mjswarm.cli import logs
 
     (tmp_path / "cached_kernel.py").write_text(
@@ -260,3 +263,4 @@ def test_the_compiling_notice_shows_while_numba_compiles(tmp_path: Path, repo_ro
     assert run("cached") == [logs.COMPILING, "loaded"]  # the cache empty: compiled
     assert run("cached") == ["loaded"]  # loaded from the cache: nothing said
     assert run("more") == ["loaded", logs.COMPILING]  # two new functions: one line
+    assert run("off") == ["loaded"]

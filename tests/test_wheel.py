@@ -239,6 +239,10 @@ def _check_flies_every_scene(venv: Path, work: Path) -> None:
         env=_clean_env(venv),
     )
     failures.append(_check_flown(work, first, result.returncode, result.stderr.strip()))
+    # a fresh install: its kernels compile in this first run, and the command line says so
+    from mjswarm.cli.logs import COMPILING
+
+    assert result.stderr.count(COMPILING) == 1, result.stderr
     (work / f"{first}.json").unlink(missing_ok=True)  # flown again below
     names = [scene.name for scene in scenes]
     # the console script above compiled the kernels into the installed copy's cache; here

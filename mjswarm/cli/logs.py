@@ -103,9 +103,11 @@ def worker_setup() -> None:
 COMPILING = "mjswarm: compiling the kernels (once after an install or an upgrade)..."
 
 
-def tell_compiling() -> None:
-    """Say :data:`COMPILING` on stderr if and when Numba compiles a kernel in this run (a
-    kernel its cache already holds is loaded silently; see :func:`mjswarm.kernels.on_compile`)."""
+def tell_compiling(on: bool = True) -> None:
+    """Say :data:`COMPILING` on stderr if and when Numba compiles a kernel during this
+    command (a kernel its cache already holds is loaded silently; see
+    :func:`mjswarm.kernels.on_compile`); ``on`` False: not (``-q``, and when a command ends,
+    so that a later command in the same process says it only if it asks)."""
     from mjswarm.kernels import on_compile
 
-    on_compile(lambda: print(COMPILING, file=sys.stderr, flush=True))
+    on_compile((lambda: print(COMPILING, file=sys.stderr, flush=True)) if on else None)

@@ -134,6 +134,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
     finally:
         logs.restore_mujoco_warnings()
+        if "mjswarm.kernels" in sys.modules:  # a command that flew: its notice ends with it
+            logs.tell_compiling(False)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -301,8 +301,7 @@ def run(args: argparse.Namespace) -> int:
 
         select_gl_backend()  # before MuJoCo is imported
     logs.route_mujoco_warnings()
-    if not args.quiet:
-        logs.tell_compiling()
+    logs.tell_compiling(not args.quiet)
 
     from mjswarm.sim.simulation import Simulation
 

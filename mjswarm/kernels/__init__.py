@@ -96,29 +96,40 @@ def use_compiled(flag: bool | None) -> None:
     _module = _UNSET
 
 
-def on_compile(callback: Callable[[], None]) -> None:
-    """Call ``callback()`` once, when Numba next compiles a kernel in this process.
+def on_compile(callback: Callable[[], None] | None) -> None:
+    """Call ``callback()`` once, when Numba next compiles a kernel in this process (None:
+    cancel a callback set before).
 
     Numba compiles only what its cache lacks (the first run after an install, an upgrade
     of Numba or Python, or an edit of a kernel's source); a kernel loaded from the cache
-    is no compilation. Nothing happens where Numba cannot be imported.
+    is no compilation. One listener of Numba's ``numba:compile`` event serves every call.
+    Nothing happens where Numba cannot be imported.
     """
-    try:
-        from numba.core import event
-    except ImportError:
-        return
+    global _listener
+    if _listener is None:
+        if callback is None:
+            return  # nothing set, nothing to cancel (and Numba not imported for it)
+        try:
+            from numba.core import event
+        except ImportError:
+            return
 
-    class _First(event.Listener):  # type: ignore[misc]
-        def __init__(self) -> None:
-            self.told = False
+        class _Once(event.Listener):  # type: ignore[misc]
+            def __init__(self) -> None:
+                self.callback: Callable[[], None] | None = None
 
-        def on_start(self, ev: Any) -> None:
-            del ev
-            if not self.told:
-                self.told = True
-                callback()
+            def on_start(self, ev: Any) -> None:
+                del ev
+                call, self.callback = self.callback, None
+                if call is not None:
+                    call()
 
-        def on_end(self, ev: Any) -> None:
-            del ev
+            def on_end(self, ev: Any) -> None:
+                del ev
 
-    event.register("numba:compile", _First())
+        _listener = _Once()
+        event.register("numba:compile", _listener)
+    _listener.callback = callback
+
+
+_listener: Any = None  # the one listener of Numba's compile event, once set
