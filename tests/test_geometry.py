@@ -337,7 +337,8 @@ def test_what_a_hook_keeps_stays_as_it_was(monkeypatch: pytest.MonkeyPatch) -> N
         np.testing.assert_array_equal(state.pos, sim.data.qpos[: 7 * sim.n].reshape(-1, 7)[:, :3])
         mocap = sim.data.mocap_pos[sim._obstacle_mocap]
         np.testing.assert_array_equal(world.obstacle_pos, mocap)
-        arrays = (state.pos, state.quat, state.vel, state.omega, world.obstacle_pos)
+        arrays: tuple[np.ndarray, ...] = (state.pos, state.quat, state.vel, state.omega)
+        arrays += (world.obstacle_pos,)
         arrays += (world.obstacle_vel, world.target_pos, pairs.dist, pairs.point_drone)
         if tick % 7 == 0:
             kept.append((arrays, tuple(a.copy() for a in arrays)))

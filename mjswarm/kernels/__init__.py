@@ -1,9 +1,12 @@
 """Compiled kernels (Numba) of the control tick.
 
-:mod:`mjswarm.kernels.field` is the potential field's one implementation and
-:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor: always compiled,
-imported by :mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc` and
-:mod:`mjswarm.control.base` (Numba is a dependency).
+:mod:`mjswarm.kernels.field` is the potential field's one implementation,
+:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor, and
+:mod:`mjswarm.kernels.tick` the tick's end (the geometry query's read-back, the crash
+checks' common case, the recorder's sample): always compiled, imported by
+:mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`,
+:mod:`mjswarm.sim.simulation`, :mod:`mjswarm.world.geometry` and :mod:`mjswarm.io.record`
+(Numba is a dependency).
 
 The mixer (:class:`mjswarm.vehicle.mixer.Mixer`) and the dense consensus step still have
 a NumPy reference beside their compiled version (:mod:`mjswarm.kernels._numba`), which
