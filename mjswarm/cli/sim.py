@@ -138,7 +138,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="--web: simulated seconds per wall second (default 1, real time); max: as fast "
         "as it can, the page showing the newest state",
     )
-    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
+    parser.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="no progress bar, summary or notice while the kernels compile",
+    )
 
 
 # ----------------------------------------------------------------- checks
@@ -332,6 +337,7 @@ def run(args: argparse.Namespace) -> int:
 
         select_gl_backend()  # before MuJoCo is imported
     logs.route_mujoco_warnings()
+    logs.tell_compiling(not args.quiet)
 
     from mjswarm.sim.simulation import Simulation
 

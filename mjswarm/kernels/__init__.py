@@ -1,9 +1,12 @@
 """Compiled kernels (Numba) of the control tick.
 
-:mod:`mjswarm.kernels.field` is the potential field's one implementation and
-:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor: always compiled,
-imported by :mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc` and
-:mod:`mjswarm.control.base` (Numba is a dependency).
+:mod:`mjswarm.kernels.field` is the potential field's one implementation,
+:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor, and
+:mod:`mjswarm.kernels.tick` the tick's end (the geometry query's read-back, the crash
+checks' common case, the recorder's sample): always compiled, imported by
+:mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`,
+:mod:`mjswarm.sim.simulation`, :mod:`mjswarm.world.geometry` and :mod:`mjswarm.io.record`
+(Numba is a dependency).
 
 The mixer (:class:`mjswarm.vehicle.mixer.Mixer`) and the dense consensus step still have
 a NumPy reference beside their compiled version (:mod:`mjswarm.kernels._numba`), which
@@ -20,18 +23,21 @@ For those two, the switch, read at the first use:
 Compilation is cached by Numba next to this package (or, where that is not writable, in
 Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs a few
 seconds once, a warm one a few tenths of a second at the first tick
-(``scripts/bench_apf.py --startup`` measures both).
+(``scripts/bench_startup.py`` measures both). :func:`on_compile` tells when a cold cache
+makes Numba compile (the command line's one-line notice).
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+from collections.abc import Callable
 from types import ModuleType
+from typing import Any
 
 from mjswarm.errors import ConfigError
 
-__all__ = ["ENV_VAR", "active", "available", "enabled", "use_compiled"]
+__all__ = ["ENV_VAR", "active", "available", "enabled", "on_compile", "use_compiled"]
 
 #: The environment variable of the switch.
 ENV_VAR = "MJSWARM_COMPILED"
@@ -91,3 +97,42 @@ def use_compiled(flag: bool | None) -> None:
     global _override, _module
     _override = flag
     _module = _UNSET
+
+
+def on_compile(callback: Callable[[], None] | None) -> None:
+    """Call ``callback()`` once, when Numba next compiles a kernel in this process (None:
+    cancel a callback set before).
+
+    Numba compiles only what its cache lacks (the first run after an install, an upgrade
+    of Numba or Python, or an edit of a kernel's source); a kernel loaded from the cache
+    is no compilation. One listener of Numba's ``numba:compile`` event serves every call.
+    Nothing happens where Numba cannot be imported.
+    """
+    global _listener
+    if _listener is None:
+        if callback is None:
+            return  # nothing set, nothing to cancel (and Numba not imported for it)
+        try:
+            from numba.core import event
+        except ImportError:
+            return
+
+        class _Once(event.Listener):  # type: ignore[misc]
+            def __init__(self) -> None:
+                self.callback: Callable[[], None] | None = None
+
+            def on_start(self, ev: Any) -> None:
+                del ev
+                call, self.callback = self.callback, None
+                if call is not None:
+                    call()
+
+            def on_end(self, ev: Any) -> None:
+                del ev
+
+        _listener = _Once()
+        event.register("numba:compile", _listener)
+    _listener.callback = callback
+
+
+_listener: Any = None  # the one listener of Numba's compile event, once set

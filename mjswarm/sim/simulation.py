@@ -36,6 +36,7 @@ from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
 from mjswarm.planning.safety import SafetyFilter
@@ -62,6 +63,10 @@ log = logging.getLogger(__name__)
 #: measured exactly whatever the planner needs.
 MIN_QUERY_RANGE = 5.0
 
+#: about how many bytes of the instants' obstacles and targets, or of the drones' state
+#: copies, are made at a time
+_WORLD_BYTES = 2**18
+
 
 class DivergedError(MjswarmError):
     """The simulation produced NaN/inf or MuJoCo reported instability."""
@@ -86,6 +91,14 @@ class Simulation:
         forces: extra :class:`~mjswarm.vehicle.forces.Force` objects evaluated at
             every physics substep, after the mission's own.
     """
+
+    # the instants' obstacles and targets (see _new_world_rows)
+    _world_rw: np.ndarray
+    _world_ro: np.ndarray
+    _world_used: int
+    # the copies of the drones' state (see _new_state_rows)
+    _state_rows: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    _state_used: int
 
     def __init__(
         self,
@@ -207,6 +220,9 @@ class Simulation:
             settings=mission.crash,
         )
         self._drop = mission.crash.on_crash == "drop"
+        # whether drop_crashed can stop a rotor: crashed drones dropped, or a planner that
+        # tells of fallen drones (a network's fail events, planning.networked.LeaderLoss)
+        self._stops_rotors = self._drop or getattr(self.planner, "loss", None) is not None
         physics = mission.physics
         #: rotor dynamics (``physics.motors``), or None: rotor speeds change at once
         self.motors: Motors | FleetMotors | None = None
@@ -267,8 +283,9 @@ class Simulation:
         self._obstacle_step: np.ndarray | None = None
         self._world: WorldState | None = None
         self.rotor_speed = np.zeros((n, 4))
-        #: no target: its position NaN, its velocity zero (rows of ``(1, 3)``)
-        self._no_target = (np.full((1, 3), np.nan), np.zeros((1, 3)))
+        self._target_moving = self.target is not None and self.target.moving
+        self._new_state_rows()
+        self._world_of: MotionSet | None = None  # the obstacles the world's rows were made for
         self._dt_physics = float(model.opt.timestep)
         self._qpos_flat = d.qpos[: 7 * n]
         self._bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC]
@@ -300,13 +317,35 @@ class Simulation:
         return float(self.data.time)
 
     def drone_state(self) -> DroneState:
-        """Copies of the drones' state (world position/velocity, body rates)."""
-        return DroneState(
-            pos=self._qpos[:, 0:3].copy(),
-            quat=self._qpos[:, 3:7].copy(),
-            vel=self._qvel[:, 0:3].copy(),
-            omega=self._qvel[:, 3:6].copy(),
+        """Copies of the drones' state (world position/velocity, body rates).
+
+        Each copy is a row of arrays made a few hundred instants at a time, which no later
+        copy writes (so a copy kept stays as it was).
+        """
+        o = self._state_used
+        if o == self._state_rows[0].shape[0]:
+            self._new_state_rows()
+            o = 0
+        self._state_used = o + 1
+        rows = self._state_rows
+        pos, quat, vel, omega = rows[0][o], rows[1][o], rows[2][o], rows[3][o]
+        pos[:] = self._qpos[:, 0:3]
+        quat[:] = self._qpos[:, 3:7]
+        vel[:] = self._qvel[:, 0:3]
+        omega[:] = self._qvel[:, 3:6]
+        return DroneState(pos=pos, quat=quat, vel=vel, omega=omega)
+
+    def _new_state_rows(self) -> None:
+        """Fresh rows for the next copies of the drones' state (see :meth:`drone_state`)."""
+        n = self.n
+        rows = max(16, _WORLD_BYTES // (8 * 13 * n))
+        self._state_rows = (
+            np.empty((rows, n, 3)),
+            np.empty((rows, n, 4)),
+            np.empty((rows, n, 3)),
+            np.empty((rows, n, 3)),
         )
+        self._state_used = 0
 
     def estimate(self) -> DroneState | None:
         """The estimate the planner and the controller fly on (``physics.sensors``), or None."""
@@ -326,17 +365,39 @@ class Simulation:
         cached = self._world
         if cached is not None and cached.time == t:
             return cached
-        pos, vel = self.obstacles.at(t)
-        if self.target is not None:
-            tp, tv = self.target.at(t)
-        else:
-            tp, tv = self._no_target
-        # one read-only copy of the instant's obstacles and target, viewed by part
-        m = pos.shape[0]
-        both = np.concatenate((pos, vel, tp, tv))
-        both.setflags(write=False)
+        o = self._world_used
+        if o == self._world_rw.shape[0]:
+            self._new_world_rows()
+            o = 0
+        self._world_used = o + 1
+        # the instant's obstacles and target, in a row of their own that no later instant
+        # writes (the static bodies' rows filled when the rows were made), viewed read-only
+        m = self.obstacle_radius.shape[0]
+        if self.obstacles.moving:
+            slot = self._world_rw[o]
+            self.obstacles.at(t, slot[:m], slot[m : 2 * m])
+        if self._target_moving:
+            assert self.target is not None
+            slot = self._world_rw[o]
+            self.target.at(t, slot[2 * m : 2 * m + 1], slot[2 * m + 1 :])
+        both = self._world_ro[o]
         pos, vel, target_pos = both[:m], both[m : 2 * m], both[2 * m]
-        self._move_mocap(pos, vel, target_pos)
+        # the mocap bodies where the scripts say
+        d = self.data
+        rows = self._obstacle_rows
+        if rows is not None:
+            rows[:] = pos
+        elif self._obstacle_mocap.size:
+            d.mocap_pos[self._obstacle_mocap] = pos
+        if self._obstacle_mocap.size and self.obstacles.moving:
+            # within the tick: straight-line steps from the scripted velocity; the next
+            # tick starts again from the script (no drift)
+            self._obstacle_step = vel * self._dt_physics
+        if self._target_mocap >= 0 and self.target is not None:
+            d.mocap_pos[self._target_mocap] = target_pos
+        if self._swarm_mocap >= 0:
+            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
+            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
         self._world = WorldState(
             time=t,
             obstacle_pos=pos,
@@ -367,6 +428,8 @@ class Simulation:
         """
         mujoco.mj_resetData(self.model, self.data)
         self._place(starts, start_yaw, obstacle_starts)
+        if self._world_of is not self.obstacles:  # other obstacle starts: rows of their own
+            self._new_world_rows()
         self.rotor_speed = np.zeros((self.n, 4))
         if self.motors is not None:
             # a run starts in flight: each drone's rotors at its hover speed (from rest, a
@@ -421,23 +484,23 @@ class Simulation:
             )
             self._moved_obstacles = False
 
-    def _move_mocap(self, pos: np.ndarray, vel: np.ndarray, target_pos: np.ndarray) -> None:
-        d = self.data
-        rows = self._obstacle_rows
-        if rows is not None:
-            rows[:] = pos
-        elif self._obstacle_mocap.size:
-            d.mocap_pos[self._obstacle_mocap] = pos
-        if self._obstacle_mocap.size:
-            if self.obstacles.moving:
-                # within the tick: straight-line steps from the scripted velocity; the
-                # next tick starts again from the script (no drift)
-                self._obstacle_step = vel * self._dt_physics
-        if self._target_mocap >= 0 and self.target is not None:
-            d.mocap_pos[self._target_mocap] = target_pos
-        if self._swarm_mocap >= 0:
-            # the drones' mean position (as ``mean(axis=0)`` sums and divides)
-            d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
+    def _new_world_rows(self) -> None:
+        """Fresh rows for the next instants' obstacles and targets (see :meth:`world_state`):
+        ``(K, 2 M + 2, 3)``, each row the obstacles' positions and velocities, the target's
+        position and velocity; the static bodies' values written once, here."""
+        m = self.obstacle_radius.shape[0]
+        rows = max(16, _WORLD_BYTES // (8 * 3 * (2 * m + 2)))
+        rw = np.empty((rows, 2 * m + 2, 3))
+        rw[:, :m] = self.obstacles.starts
+        rw[:, m : 2 * m] = 0.0
+        # no target: its position NaN, its velocity zero
+        rw[:, 2 * m] = self.target.starts[0] if self.target is not None else np.nan
+        rw[:, 2 * m + 1] = 0.0
+        self._world_of = self.obstacles
+        self._world_rw = rw
+        self._world_ro = rw.view()
+        self._world_ro.setflags(write=False)
+        self._world_used = 0
 
     def step(self) -> Tick:
         """One control tick followed by ``substeps`` physics steps (a batch of one world)."""
@@ -466,7 +529,9 @@ class Simulation:
         state = truth if self.onboard is None else self.onboard.estimate()
         if timed:
             lap("state view")
-        world = self.world_state()
+        world = self._world  # measured at the last tick's end (the same instant)
+        if world is None or world.time != self.data.time:
+            world = self.world_state()
         if timed:
             lap("world")
         ref = self.planner.plan(state, world)
@@ -499,7 +564,8 @@ class Simulation:
         """The tick after the mixer: the rotors' ``speed`` and ``applied`` wrench flown."""
         self.rotor_speed = speed
         self._applied = applied
-        self.crash.start_tick()
+        if self.crash.touched:  # the last tick's touches forgotten
+            self.crash.start_tick()
         self._physics()
         if self.onboard is not None:
             self.onboard.flush()  # the tick's IMU samples and fixes, in order
@@ -623,19 +689,29 @@ class Simulation:
         the only touches there are.
         """
         prox = self.world_state().proximity
-        dist = prox.pairs.dist
-        if dist.shape[0] and np.minimum.reduce(dist) < 0.0:  # something overlaps
+        crash = self.crash
+        # the common tick in one compiled call: no overlap, no tilt, no spin near its limit
+        flags = end_flags(
+            prox.pairs.dist,
+            self._z_axis[:, 2],
+            self._qvel[:, 3:6],
+            crash.cos_tilt,
+            crash.near_rate2,
+        )
+        if flags & OVERLAP:  # something overlaps
             surf, pairs = prox.surfaces, prox.drones
             inside = surf.dist < 0.0
             close = pairs.dist < 0.0
             m = self.obstacle_radius.shape[0]
             hit, other = surf.drone[inside], surf.other[inside]
-            self.crash.overlaps(
+            crash.overlaps(
                 obstacle=hit[other < m],
                 floor=hit[other >= m],
                 drone=np.concatenate([pairs.drone[close], pairs.other[close]]),
             )
-        new = self.crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
+        if not (flags or crash.touched):
+            return  # nothing touched, tilted or spun: no new crash
+        new = crash.end_tick(self.data.time, self._z_axis[:, 2], self._qvel[:, 3:6])
         if new.shape[0]:
             for i in new:
                 log.info(
