@@ -12,7 +12,9 @@ model and data:
   disabled on the same model (the broadphase and narrowphase cost is the difference);
 - ``tick``: the full control tick with a :class:`~mjswarm.io.record.Recorder` attached,
   broken down by the simulator's :class:`~mjswarm.sim.simulation.Stopwatch` stages, the planner
-  split further into the consensus law and the potential field;
+  split further into the consensus law and the potential field where it calls them apart
+  (from 71 drones, or 16 followers, on; below, its tick is one compiled call, all in
+  ``plan+``);
 - the real-time factor (control period / tick) and the ratio physics / tick.
 
 Medians over repeats. It also measures the video hook against a bare
@@ -232,15 +234,8 @@ def bench_size(
     sim_seconds: float,
     repeats: int,
     scene: str | None = None,
-    paths: tuple[bool | None, ...] = (None,),
 ) -> list[dict[str, Any]]:
-    """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead.
-
-    One row per entry of ``paths``: the compiled mixer and consensus on (True), their NumPy
-    references (False) or as the environment says (None), their repeats interleaved on one
-    model (the potential field is compiled in every row).
-    """
-    from mjswarm import kernels
+    """All per-N numbers (medians over ``repeats``); ``scene``: a scene file instead."""
     from mjswarm.sim.simulation import Simulation
 
     if scene is None:
@@ -260,20 +255,16 @@ def bench_size(
     t_first = time.perf_counter() - t0
     ticks = max(1, int(round(sim_seconds / sim.dt_control)))
     phys, phys_nocon = [], []
-    runs: dict[bool | None, list[dict[str, float]]] = {path: [] for path in paths}
+    loops: list[dict[str, float]] = []
     for _ in range(repeats):
         phys.append(_physics_only(sim, ticks))
-        for path in paths:
-            kernels.use_compiled(path)
-            sim.reset()
-            sim.step()  # the path's first tick (a compilation or a cache load) untimed
-            runs[path].append(_full_loop(sim, ticks))
+        sim.reset()
+        sim.step()
+        loops.append(_full_loop(sim, ticks))
         phys_nocon.append(_physics_only(sim, ticks, contacts=False))
-    kernels.use_compiled(None)
     return [
         _row(sim, mission, scene, n, t_build, t_sim, t_first, ticks, repeats, phys, phys_nocon,
-             loops, path)
-        for path, loops in runs.items()
+             loops)
     ]  # fmt: skip
 
 
@@ -290,7 +281,6 @@ def _row(
     phys: list[float],
     phys_nocon: list[float],
     loops: list[dict[str, float]],
-    path: bool | None,
 ) -> dict[str, Any]:
     med = {k: statistics.median(d[k] for d in loops) for k in loops[0]}
     row: dict[str, Any] = {
@@ -308,7 +298,6 @@ def _row(
         "stages_us": {k: 1e6 * med.get(k, 0.0) for k in STAGES},
         "consensus_us": 1e6 * med["consensus"],
         "apf_us": 1e6 * med["apf"],
-        "compiled": {True: "on", False: "off", None: "auto"}[path],
     }
     row["planner_other_us"] = 1e6 * med["planner other"]
     row["realtime"] = sim.dt_control / med["tick"]
@@ -321,8 +310,6 @@ def fit_slope(rows: list[dict[str, Any]], lo: int = 100, hi: int = 1000) -> dict
     import numpy as np
 
     rows = [r for r in rows if r.get("scene", "").startswith("bench_")]
-    last = rows[-1].get("compiled") if rows else None  # one path's rows (the last one's)
-    rows = [r for r in rows if r.get("compiled") == last]
     pts = [(r["n"], r["tick_us"]) for r in rows if lo <= r["n"] <= hi]
     if len(pts) < 2:
         return {}
@@ -470,7 +457,6 @@ def print_table(rows: list[dict[str, Any]]) -> None:
     for r in rows:
         s = r["stages_us"]
         mark = "" if r.get("scene", "bench_").startswith("bench_") else "*"
-        mark += {"on": "c", "off": "r"}.get(r.get("compiled", "auto"), "")
         print(
             f"{mark}{r['n']:>{5 - len(mark)}} {r['m']:>4} | "
             f"{s['state view']:6.1f} {s['world']:6.1f} "
@@ -496,14 +482,6 @@ def main() -> int:
         default=[],
         metavar="F",
         help="also measure this scene file (repeatable; its row is marked *)",
-    )
-    parser.add_argument(
-        "--compiled",
-        choices=("auto", "on", "off", "both"),
-        default="auto",
-        help="the compiled mixer and consensus (mjswarm.kernels): as MJSWARM_COMPILED says "
-        "(auto), on, off (their NumPy references), or both side by side (rows marked c and r); "
-        "the potential field is compiled in every row",
     )
     parser.add_argument("--no-video", action="store_true", help="skip the video benchmark")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory runs")
@@ -575,33 +553,25 @@ def main() -> int:
         flush=True,
     )
     rows = []
-    paths: tuple[bool | None, ...] = {
-        "auto": (None,),
-        "on": (True,),
-        "off": (False,),
-        "both": (False, True),
-    }[args.compiled]
     for n in sizes:
         big = n >= 1000
         for r in bench_size(
             n,
             sim_seconds=min(seconds, 0.5) if big else seconds,
             repeats=min(repeats, 3) if big else repeats,
-            paths=paths,
         ):
             rows.append(r)
             print(
-                f"  N={n} (compiled {r['compiled']}): tick {r['tick_us']:.0f} us, physics "
+                f"  N={n}: tick {r['tick_us']:.0f} us, physics "
                 f"{r['physics_us']:.0f} us, {r['realtime']:.2f}x real time, ratio "
                 f"{r['ratio']:.2f}",
                 flush=True,
             )
     for scene in args.scene:
-        for r in bench_size(0, sim_seconds=seconds, repeats=repeats, scene=scene, paths=paths):
+        for r in bench_size(0, sim_seconds=seconds, repeats=repeats, scene=scene):
             rows.append(r)
             print(
-                f"  {scene} (compiled {r['compiled']}): tick {r['tick_us']:.0f} us, "
-                f"{r['realtime']:.2f}x real time",
+                f"  {scene}: tick {r['tick_us']:.0f} us, {r['realtime']:.2f}x real time",
                 flush=True,
             )
     if rows:

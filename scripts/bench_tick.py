@@ -25,7 +25,6 @@ is against its own bare step.
 
     python scripts/bench_tick.py                         # 5 blocks of 200 ticks
     python scripts/bench_tick.py --tree ../main --rounds 5   # against main, alternating
-    MJSWARM_COMPILED=0 python scripts/bench_tick.py      # the NumPy reference kernels
 
 This prints numbers; it is not a test.
 """
@@ -177,8 +176,6 @@ def _stage_calls(prep: Any, sim: Any, ticks: int) -> dict[str, float]:
 
 def measure(args: argparse.Namespace) -> dict[str, Any]:
     """Time the blocks and count the calls; print them; the figures as a dict."""
-    from mjswarm import kernels
-
     prep, sim = _sim(args.scene, args.physics, args.planner)
     dt = sim.dt_control
     _run(prep, sim, 20)  # warm: caches, compiled kernels
@@ -197,7 +194,6 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     print(f"tree      {ROOT}")
     print(
         f"scene     {Path(args.scene).name}  planner {args.planner}  physics {args.physics}  "
-        f"compiled kernels {'on' if kernels.enabled() else 'off'}  "
         f"{args.blocks} blocks x {args.ticks} ticks, {args.clock} time"
     )
     print(

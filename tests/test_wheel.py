@@ -241,17 +241,15 @@ def _check_flies_every_scene(venv: Path, work: Path) -> None:
     failures.append(_check_flown(work, first, result.returncode, result.stderr.strip()))
     (work / f"{first}.json").unlink(missing_ok=True)  # flown again below
     names = [scene.name for scene in scenes]
-    # the console script above compiled the kernels into the installed copy's cache; here
-    # the mixer and the consensus step fly the rest on their NumPy references, which saves
-    # compiling what runs only in other scenes (the two agree: test_kernels.py; the field
-    # is compiled either way)
+    # the console script above compiled the kernels into the installed copy's cache; the
+    # rest fly on it
     result = subprocess.run(
         [str(_bin(venv) / "python"), "-c", FLY_ALL, str(DURATION), *names],
         cwd=work,
         capture_output=True,
         text=True,
         timeout=900,
-        env={**_clean_env(venv), "MJSWARM_COMPILED": "0"},
+        env=_clean_env(venv),
     )
     rows = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
     assert result.returncode == 0 and [r["scene"] for r in rows] == names, (

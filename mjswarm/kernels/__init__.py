@@ -1,24 +1,18 @@
-"""Compiled kernels (Numba) of the control tick.
+"""Compiled kernels (Numba) of the control tick, each the one implementation of its maths.
 
-:mod:`mjswarm.kernels.field` is the potential field's one implementation and
-:mod:`mjswarm.kernels.mpc` the MPC cascade's tick and its speed governor: always compiled,
-imported by :mod:`mjswarm.planning.apf`, :mod:`mjswarm.control.mpc` and
-:mod:`mjswarm.control.base` (Numba is a dependency).
+* :mod:`mjswarm.kernels.field`: the potential field (imported by
+  :mod:`mjswarm.planning.apf` and :mod:`mjswarm.planning.avoidance`);
+* :mod:`mjswarm.kernels.planner`: the paper planner's tick (the dense consensus step, the
+  surface field's inputs, the reference update; :mod:`mjswarm.planning.planner`,
+  :mod:`mjswarm.planning.consensus`);
+* :mod:`mjswarm.kernels.mpc`: the MPC cascade's tick and its speed governor
+  (:mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`);
+* :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`).
 
-The mixer (:class:`mjswarm.vehicle.mixer.Mixer`) and the dense consensus step still have
-a NumPy reference beside their compiled version (:mod:`mjswarm.kernels._numba`), which
-repeats its arithmetic in the same order: the results are equal to floating-point
-tolerance (``tests/test_kernels.py``; on the project's x86-64 machines bit for bit).
-For those two, the switch, read at the first use:
-
-* ``MJSWARM_COMPILED=1``: compiled; a :class:`~mjswarm.errors.ConfigError` if Numba cannot
-  be imported.
-* ``MJSWARM_COMPILED=0``: the NumPy reference.
-* unset or empty: compiled when Numba imports, the reference otherwise.
-
-:func:`use_compiled` overrides the variable within the process (tests, benchmarks).
+Numba is a dependency; where it cannot be imported, the first kernel called raises a
+one-line :class:`~mjswarm.errors.ConfigError` naming it (:mod:`mjswarm.kernels._jit`).
 Compilation is cached by Numba next to this package (or, where that is not writable, in
-Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs a few
+Numba's per-user cache folder; ``NUMBA_CACHE_DIR`` moves it); a cold cache costs some
 seconds once, a warm one a few tenths of a second at the first tick
 (``scripts/bench_apf.py --startup`` measures both).
 """
@@ -26,68 +20,14 @@ seconds once, a warm one a few tenths of a second at the first tick
 from __future__ import annotations
 
 import importlib
-import os
-from types import ModuleType
 
-from mjswarm.errors import ConfigError
-
-__all__ = ["ENV_VAR", "active", "available", "enabled", "use_compiled"]
-
-#: The environment variable of the switch.
-ENV_VAR = "MJSWARM_COMPILED"
-
-_UNSET = object()
-_override: bool | None = None
-_module: object = _UNSET  # the compiled module, None for the reference, _UNSET: not decided
-
-
-def _import() -> ModuleType | None:
-    try:
-        return importlib.import_module("mjswarm.kernels._numba")
-    except Exception:  # numba missing or unusable on this platform: the reference
-        return None
-
-
-def _wanted() -> bool | None:
-    """True / False as asked, None for "when available"."""
-    if _override is not None:
-        return _override
-    raw = os.environ.get(ENV_VAR, "").strip()
-    if raw == "":
-        return None
-    if raw in ("0", "1"):
-        return raw == "1"
-    raise ConfigError(f"{ENV_VAR} must be 0 or 1 (or unset); got {raw!r}")
-
-
-def active() -> ModuleType | None:
-    """The compiled kernels' module, or None where the NumPy reference runs."""
-    global _module
-    if _module is _UNSET:
-        want = _wanted()
-        mod = None if want is False else _import()
-        if want is True and mod is None:
-            raise ConfigError(f"{ENV_VAR}=1 but numba cannot be imported (pip install numba)")
-        _module = mod
-    return _module  # type: ignore[return-value]
-
-
-def enabled() -> bool:
-    """Whether the compiled kernels run (decided at the first call)."""
-    return active() is not None
+__all__ = ["available"]
 
 
 def available() -> bool:
-    """Whether Numba imports here (the compiled kernels could run)."""
-    return _import() is not None
-
-
-def use_compiled(flag: bool | None) -> None:
-    """Force the compiled path (True), the reference (False), or follow the variable (None).
-
-    ``use_compiled(True)`` without Numba raises :class:`~mjswarm.errors.ConfigError` at
-    the next :func:`active`.
-    """
-    global _override, _module
-    _override = flag
-    _module = _UNSET
+    """Whether Numba imports here (the kernels can run)."""
+    try:
+        importlib.import_module("numba")
+    except Exception:  # missing, or unusable on this platform
+        return False
+    return True

@@ -320,6 +320,53 @@ def _plane_pair(
     return u, -du * e0, -du * e1, -du * e2
 
 
+@_inline
+def _surface_term(
+    p: np.ndarray,
+    vel: np.ndarray,
+    at: np.ndarray,
+    i: int,
+    dist: float,
+    e0: float,
+    e1: float,
+    e2: float,
+    pt0: float,
+    pt1: float,
+    pt2: float,
+    sv0: float,
+    sv1: float,
+    sv2: float,
+    ell: float,
+    improved: bool,
+    k: np.ndarray,
+) -> tuple[float, float, float, float]:
+    """One drone-surface pair's potential and gradient at drone ``i`` of ``p``.
+
+    ``ell <= 0``: a plane at ``dist`` along ``e`` moved with the drone from ``at[i]`` to
+    ``p[i]`` (classic field); otherwise the sphere of radius ``ell`` touching the surface at
+    ``pt`` (improved at the relative velocity ``vel[i] - sv`` when ``improved``, else
+    classic); ``k`` the :func:`gains`.
+    """
+    k_rep, x0, inv_x0, eps, k_v, c_max = k[K_REP], k[X0], k[INV_X0], k[EPS], k[K_V], k[C_MAX]
+    margin, drone_radius = k[MARGIN], k[DRONE_RADIUS]
+    if ell <= 0.0:
+        y0 = p[i, 0] - at[i, 0]
+        y1 = p[i, 1] - at[i, 1]
+        y2 = p[i, 2] - at[i, 2]
+        moved = (e0 * y0 + e2 * y2) + e1 * y1
+        return _plane_pair(dist, moved, e0, e1, e2, margin, k_rep, x0, inv_x0, eps)
+    c0 = pt0 + ell * e0
+    c1 = pt1 + ell * e1
+    c2 = pt2 + ell * e2
+    b = (ell + drone_radius) + margin
+    if improved:
+        return _improved_pair(
+            p[i, 0], p[i, 1], p[i, 2], vel[i, 0] - sv0, vel[i, 1] - sv1, vel[i, 2] - sv2,
+            c0, c1, c2, b, k_v, c_max, k_rep, x0, inv_x0, eps,
+        )  # fmt: skip
+    return _sphere_pair(p[i, 0] - c0, p[i, 1] - c1, p[i, 2] - c2, b, 0.0, k_rep, x0, inv_x0, eps)
+
+
 @_jit
 def surface_field(
     p: np.ndarray,
@@ -342,38 +389,17 @@ def surface_field(
     classic); ``k`` the :func:`gains`. A drone index out of range raises ``IndexError``.
     """
     n = p.shape[0]
-    k_rep, x0, inv_x0, eps, k_v, c_max = k[K_REP], k[X0], k[INV_X0], k[EPS], k[K_V], k[C_MAX]
-    margin, drone_radius = k[MARGIN], k[DRONE_RADIUS]
     u = np.zeros(n)
     g = np.zeros((n, 3))
     for q in range(drone.shape[0]):
         i = drone[q]
         if i < 0 or i >= n:
             raise IndexError("surface pair's drone index out of range")
-        e0, e1, e2 = direction[q, 0], direction[q, 1], direction[q, 2]
-        ell = inset[q]
-        if ell <= 0.0:
-            y0 = p[i, 0] - at[i, 0]
-            y1 = p[i, 1] - at[i, 1]
-            y2 = p[i, 2] - at[i, 2]
-            moved = (e0 * y0 + e2 * y2) + e1 * y1
-            t, t0, t1, t2 = _plane_pair(dist[q], moved, e0, e1, e2, margin, k_rep, x0, inv_x0, eps)
-        else:
-            c0 = point[q, 0] + ell * e0
-            c1 = point[q, 1] + ell * e1
-            c2 = point[q, 2] + ell * e2
-            b = (ell + drone_radius) + margin
-            if improved:
-                t, t0, t1, t2 = _improved_pair(
-                    p[i, 0], p[i, 1], p[i, 2],
-                    vel[i, 0] - surface_vel[q, 0], vel[i, 1] - surface_vel[q, 1],
-                    vel[i, 2] - surface_vel[q, 2],
-                    c0, c1, c2, b, k_v, c_max, k_rep, x0, inv_x0, eps,
-                )  # fmt: skip
-            else:
-                t, t0, t1, t2 = _sphere_pair(
-                    p[i, 0] - c0, p[i, 1] - c1, p[i, 2] - c2, b, 0.0, k_rep, x0, inv_x0, eps
-                )
+        t, t0, t1, t2 = _surface_term(
+            p, vel, at, i, dist[q], direction[q, 0], direction[q, 1], direction[q, 2],
+            point[q, 0], point[q, 1], point[q, 2],
+            surface_vel[q, 0], surface_vel[q, 1], surface_vel[q, 2], inset[q], improved, k,
+        )  # fmt: skip
         u[i] += t
         g[i, 0] += t0
         g[i, 1] += t1

@@ -15,7 +15,6 @@ import numpy as np
 import scipy.fft
 import scipy.linalg
 
-from mjswarm import kernels
 from mjswarm.errors import ConfigError
 from mjswarm.network.graphs import chain
 from mjswarm.planning.formation import (
@@ -388,8 +387,9 @@ class ConsensusPlanner:
         h = leader_matrix(adj, leader=formation.leader)
         self._h = h
         self._phi: dict[float, tuple[np.ndarray, np.ndarray]] = {}
-        self._jerk = np.zeros((n, 3))
-        self._err = np.zeros((4, n, 3))
+        # the compiled step's memory has a world axis in front (one world here)
+        self._jerk_w = np.zeros((1, n, 3))
+        self._jerk = self._jerk_w[0]
         self._offset_key: tuple[float, float, float] | None = None
         self._offset: tuple[np.ndarray, ...] = ()
         self._offset_stack: np.ndarray | None = None  # the offsets stacked, (4, N, 3)
@@ -404,6 +404,7 @@ class ConsensusPlanner:
             self._zh = np.zeros((f, 4, 2))  # modal [xi, xi', xi'', xi'''], x-y columns
             self._zv = np.zeros((f, 2, 1))  # modal [xi_z, xi_z']
             self._zbuf = np.empty((f, 12))
+            self._err = np.zeros((4, n, 3))
             return
         b = self.gains.beta
         g = self.gains.gamma
@@ -419,8 +420,9 @@ class ConsensusPlanner:
         a_v[f:, f:] = -g[1] * h
         self._a_h = a_h
         self._a_v = a_v
-        self._xh = np.zeros((4 * f, 2))  # [xi, xi', xi'', xi'''] stacked, x-y columns
-        self._xv = np.zeros(2 * f)  # [xi_z, xi_z']
+        # [xi, xi', xi'', xi'''] stacked, x-y columns, and [xi_z, xi_z']
+        self._xh_w, self._xv_w = np.zeros((1, 4 * f, 2)), np.zeros((1, 2 * f))
+        self._xh, self._xv = self._xh_w[0], self._xv_w[0]
 
     # ---- state ------------------------------------------------------------------------
 
@@ -545,7 +547,7 @@ class ConsensusPlanner:
         )
         fol = self._fol
         f = fol.size
-        self._jerk = np.zeros((n, 3))
+        self._jerk[:] = 0.0
         if self._modes is not None:
             x = np.empty((f, 4, 3))
             x[:, 0] = (pos - sp)[fol]
@@ -590,56 +592,44 @@ class ConsensusPlanner:
             leader's own state.  The reference jerk is in :attr:`jerk`.
         """
         phi_h, phi_v = self._transition(dt)
-        compiled = kernels.active() if self._modes is None else None
-        if compiled is not None:
-            return self._step_compiled(
-                compiled, phi_h, phi_v, leader_pos, leader_vel, leader_acc, leader_jerk,
-                leader_yaw, leader_yaw_rate, leader_yaw_acc,
+        if self._modes is None:
+            lead = np.stack(
+                [
+                    _vec3("leader_pos", leader_pos),
+                    _vec3("leader_vel", leader_vel),
+                    _vec3("leader_acc", leader_acc),
+                    _vec3("leader_jerk", leader_jerk),
+                ]
+            )  # checked before the state moves
+            out = (_planner or _planner_kernels()).consensus_step(
+                self._jerk_w, self._xh_w, self._xv_w, phi_h[None], phi_v[None], self._h[None],
+                self.gains.gamma[None], self._fol[None],
+                self.offset_stack(leader_yaw, leader_yaw_rate, leader_yaw_acc)[None], lead[None],
             )  # fmt: skip
-        sp, sv, sa, sj = self._slots(
-            leader_pos,
-            leader_vel,
-            leader_acc,
-            leader_jerk,
-            leader_yaw,
-            leader_yaw_rate,
-            leader_yaw_acc,
-        )
-        f = self._fol.size
-        g0, g1 = self.gains.gamma
-        err = self._err  # the leader's rows stay zero
-        rows = self._rows
-        if self._modes is not None:
-            self._zh = np.matmul(phi_h, self._zh)
-            self._zv = np.matmul(phi_v, self._zv)
-            lam = self._modes.lam
-            z = self._zbuf
-            z[:, :8] = self._zh.reshape(f, 8)
-            ez, dez = self._zv[:, 0, 0], self._zv[:, 1, 0]
-            z[:, 8] = ez
-            z[:, 9] = dez
-            z[:, 10] = -(lam * (g0 * ez + g1 * dez))
-            z[:, 11] = -(lam * (g0 * dez + g1 * z[:, 10]))
-            x = self._modes.to_nodes(z)
-            err[:, rows, :2] = x[:, :8].reshape(f, 4, 2).transpose(1, 0, 2)
-            err[:, rows, 2] = x[:, 8:].T
-        else:
-            self._xh = phi_h @ self._xh
-            self._xv = phi_v @ self._xv
-            ez, dez = self._xv[:f], self._xv[f:]
-            ddez = -(self._h @ (g0 * ez + g1 * dez))
-            dddez = -(self._h @ (g0 * dez + g1 * ddez))
-            err[:, rows, :2] = self._xh.reshape(4, f, 2)
-            err[0, rows, 2] = ez
-            err[1, rows, 2] = dez
-            err[2, rows, 2] = ddez
-            err[3, rows, 2] = dddez
-        self._jerk = sj + err[3]
-        return sp + err[0], sv + err[1], sa + err[2]
+            return out[0, 0], out[1, 0], out[2, 0]
+        return self._step_modal(
+            phi_h, phi_v, leader_pos, leader_vel, leader_acc, leader_jerk, leader_yaw,
+            leader_yaw_rate, leader_yaw_acc,
+        )  # fmt: skip
 
-    def _step_compiled(
+    def dense_state(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The dense step's memory, advanced in place by :mod:`mjswarm.kernels.planner`:
+        ``(1, 4F, 2)`` the followers' horizontal slot errors and their first three
+        derivatives (x-y columns), ``(1, 2F)`` the vertical error and its rate; None when
+        the step runs mode by mode."""
+        return None if self._modes is not None else (self._xh_w, self._xv_w)
+
+    def offset_stack(self, yaw: float, yaw_rate: float, yaw_acc: float = 0.0) -> np.ndarray:
+        """The slots' offsets from the leader and their first three derivatives, stacked:
+        ``(4, N, 3)`` [m, m/s, m/s^2, m/s^3] (computed again only when the heading changes)."""
+        offset = self._offsets(yaw, yaw_rate, yaw_acc)
+        stack = self._offset_stack
+        if stack is None:
+            stack = self._offset_stack = np.stack(offset)
+        return stack
+
+    def _step_modal(
         self,
-        compiled: Any,
         phi_h: np.ndarray,
         phi_v: np.ndarray,
         leader_pos: np.ndarray,
@@ -650,30 +640,41 @@ class ConsensusPlanner:
         yaw_rate: float,
         yaw_acc: float,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The dense :meth:`step` with its element-wise part compiled (:mod:`mjswarm.kernels`).
-
-        The products stay NumPy's (their order is the BLAS library's), so the result is
-        the reference's bit for bit.
-        """
-        lead = (
-            _vec3("leader_pos", leader_pos),
-            _vec3("leader_vel", leader_vel),
-            _vec3("leader_acc", leader_acc),
-            _vec3("leader_jerk", leader_jerk),
-        )  # checked before the state moves, as in the reference
-        offset = self._offsets(yaw, yaw_rate, yaw_acc)
-        stack = self._offset_stack
-        if stack is None:
-            stack = self._offset_stack = np.stack(offset)
+        """:meth:`step` mode by mode (many followers, symmetric H; see :class:`_Modes`)."""
+        assert self._modes is not None
+        sp, sv, sa, sj = self._slots(
+            leader_pos, leader_vel, leader_acc, leader_jerk, yaw, yaw_rate, yaw_acc
+        )
         f = self._fol.size
         g0, g1 = self.gains.gamma
-        self._xh = phi_h @ self._xh
-        self._xv = phi_v @ self._xv
-        ez, dez = self._xv[:f], self._xv[f:]
-        ddez = -(self._h @ (g0 * ez + g1 * dez))
-        dddez = -(self._h @ (g0 * dez + g1 * ddez))
-        pos, vel, acc, jerk = compiled.consensus_outputs(
-            self._err, self._fol, self._xh, self._xv, ddez, dddez, *lead, stack
-        )
-        self._jerk = jerk
-        return pos, vel, acc
+        err = self._err  # the leader's rows stay zero
+        rows = self._rows
+        self._zh = np.matmul(phi_h, self._zh)
+        self._zv = np.matmul(phi_v, self._zv)
+        lam = self._modes.lam
+        z = self._zbuf
+        z[:, :8] = self._zh.reshape(f, 8)
+        ez, dez = self._zv[:, 0, 0], self._zv[:, 1, 0]
+        z[:, 8] = ez
+        z[:, 9] = dez
+        z[:, 10] = -(lam * (g0 * ez + g1 * dez))
+        z[:, 11] = -(lam * (g0 * dez + g1 * z[:, 10]))
+        x = self._modes.to_nodes(z)
+        err[:, rows, :2] = x[:, :8].reshape(f, 4, 2).transpose(1, 0, 2)
+        err[:, rows, 2] = x[:, 8:].T
+        self._jerk[:] = sj + err[3]
+        return sp + err[0], sv + err[1], sa + err[2]
+
+
+#: :mod:`mjswarm.kernels.planner`, imported at the first step (importing Numba costs a few
+#: tenths of a second, which the commands that only check a formation skip)
+_planner: Any = None
+
+
+def _planner_kernels() -> Any:
+    """:mod:`mjswarm.kernels.planner` (imported now if not yet)."""
+    global _planner
+    from mjswarm.kernels import planner
+
+    _planner = planner
+    return planner

@@ -1,6 +1,6 @@
 """The mission planner: leader path, formation slots, potential field, reference.
 
-Per control tick, for all drones at once (pure NumPy, no MuJoCo):
+Per control tick, for all drones at once (no MuJoCo):
 
 1. the leader's goal: the target (static or moving: its velocity is fed
    forward), or the current point of a scripted path (S, spiral, waypoints);
@@ -23,19 +23,27 @@ References are tied to the drones: a reference never runs more than
 ``apf.max_lead`` ahead of its drone (a drone held back has its reference wait
 for it, moving at the drone's velocity, within the speed limit), and never
 below ``apf.min_altitude``. No commanded speed exceeds ``apf.max_speed``.
+
+With the central consensus of fewer than 16 followers and fewer than 71 drones (the
+field's drone pairs all taken, no k-d tree) the whole tick, steps 2 to 4, is one call of
+:func:`mjswarm.kernels.planner.paper_tick`; otherwise (a networked or modal consensus, a
+planner that chooses its own goals or field) the goals and the field are computed apart
+and step 4 is :func:`mjswarm.kernels.planner.advance`. The same kernels compute both.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.network import Network, NetworkSettings
-from mjswarm.planning.apf import APFSettings, limit_speed, surface_gradient
-from mjswarm.planning.avoidance import apf_velocity
+from mjswarm.planning import apf as _apf
+from mjswarm.planning.apf import APFSettings
+from mjswarm.planning.avoidance import _MODE, _TREE_MIN_AGENT_PAIRS, apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
 from mjswarm.planning.networked import MESSAGE_DIM, NetworkedConsensus
@@ -51,6 +59,21 @@ _NO_POINTS = np.zeros((0, 3))
 _NO_POINTS.setflags(write=False)
 _NO_RADII = np.zeros(0)
 _NO_RADII.setflags(write=False)
+_NO_INDEX = np.zeros(0, dtype=np.intp)
+
+#: :mod:`mjswarm.kernels.planner`, imported at the first tick (importing Numba costs a few
+#: tenths of a second, which the commands that never fly skip)
+_kern: Any = None
+
+
+def _kernels() -> Any:
+    """:mod:`mjswarm.kernels.planner` (imported now if not yet)."""
+    global _kern
+    from mjswarm.kernels import planner
+
+    _kern = planner
+    return planner
+
 
 YAW_MODES = ("fixed", "heading")
 
@@ -166,11 +189,58 @@ class MissionPlanner:
         self.yaw_mode = settings.yaw
         self._speed_cap = np.full(self.n, self.settings.max_speed)
         self._speed_cap[self.leader] = self.leader_speed
-        self.ref_pos = np.zeros((self.n, 3))
-        self.ref_vel = np.zeros((self.n, 3))
-        self.ref_acc = np.zeros((self.n, 3))
         self.yaw0 = float(settings.start_yaw[self.leader])
         self._t0 = 0.0
+        self._schedule = isinstance(self.path, StepSchedule)
+        self._on_path = isinstance(self.path, Path)
+        self._setup_kernels(dt)
+
+    def _setup_kernels(self, dt: float) -> None:
+        """The compiled tick's arrays, each with a world axis in front (one world here).
+
+        ``ref_pos``, ``ref_vel``, ``ref_acc`` ``(N, 3)`` are views of the memory, which the
+        kernels update in place.
+        """
+        n, s = self.n, self.settings
+        kern_consts = _kernels()
+        self._mem = np.zeros((3, 1, n, 3))
+        self.ref_pos, self.ref_vel, self.ref_acc = self._mem[0, 0], self._mem[1, 0], self._mem[2, 0]
+        self._cap_w = self._speed_cap[None]
+        gains = _apf._gains(s, self.drone_radius)
+        floor = (
+            gains
+            if self._floor_settings is None
+            else _apf._gains(self._floor_settings, self.drone_radius)
+        )
+        self._gains_w, self._floor_gains_w = gains[None], floor[None]
+        sc = self._scalars = np.zeros((1, kern_consts.SCALARS))
+        sc[0, kern_consts.YAW] = self.yaw0
+        sc[0, kern_consts.MAX_DV] = s.max_acc * dt
+        sc[0, kern_consts.DT] = dt
+        sc[0, kern_consts.MAX_LEAD] = s.max_lead
+        sc[0, kern_consts.MIN_ALTITUDE] = s.min_altitude
+        flags = self._flags = np.zeros((1, kern_consts.FLAGS), dtype=np.int64)
+        flags[0, kern_consts.LEADER] = self.leader
+        flags[0, kern_consts.MODE] = _MODE[s.field]
+        flags[0, kern_consts.FLOOR_APART] = self._floor_settings is not None
+        c = self.consensus
+        # the whole tick in one call: the central, dense consensus; all drone pairs
+        self._fused = (
+            isinstance(c, ConsensusPlanner)
+            and c.dense_state() is not None
+            and n * (n - 1) // 2 < _TREE_MIN_AGENT_PAIRS
+            and type(self)._goals is MissionPlanner._goals
+            and type(self)._surface_gradient is MissionPlanner._surface_gradient
+        )
+        if self._fused:
+            assert isinstance(c, ConsensusPlanner)
+            phi_h, phi_v = c._transition(dt)
+            self._consensus_w = (
+                c._jerk_w, c._xh_w, c._xv_w, phi_h[None], phi_v[None], c._h[None],
+                c.gains.gamma[None], c._fol[None],
+            )  # fmt: skip
+            self._heading: tuple[float, float] | None = None
+            self._offset_w = np.zeros((1, 4, n, 3))
 
     def _new_network(self) -> Network:
         """The network as it starts (nothing sent yet), seeded by the mission's seed."""
@@ -184,9 +254,9 @@ class MissionPlanner:
         (over the network: a network that starts over, the same messages again)."""
         self.ref_start = state.pos.copy()
         self.yaw_start = np.array(self.config.start_yaw, dtype=np.float64)
-        self.ref_pos = state.pos.copy()
-        self.ref_vel = np.zeros((self.n, 3))
-        self.ref_acc = np.zeros((self.n, 3))
+        self.ref_pos[:] = state.pos
+        self.ref_vel[:] = 0.0
+        self.ref_acc[:] = 0.0
         self._t0 = world.time
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
@@ -216,42 +286,36 @@ class MissionPlanner:
         return reach + (min(s.c_max, 5.0) if s.field == "improved" else 0.0)
 
     def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:
-        """The obstacle and floor field at the drones, from the exact distances."""
+        """The obstacle and floor field ``(N, 3)`` at the reference points, from the exact
+        distances (:func:`mjswarm.kernels.planner.surface_pairs`); None without a field."""
         if self.settings.field == "off":
             return None
         prox = world.proximity
         if prox is None:
-            if world.obstacle_pos.shape[0]:
-                raise ConfigError(
-                    "the planner needs the exact distances of the world (WorldState.proximity)"
-                )
+            self._check_proximity(world)
             return None
-        surf = prox.surfaces
-        m = world.obstacle_pos.shape[0]
-        solid = surf.other < m
-        j = np.where(solid, surf.other, 0)
-        inset = world.obstacle_inset if world.obstacle_inset is not None else np.zeros(m)
-        rows = (
-            surf.drone,
-            surf.dist,
-            surf.direction,
-            surf.point_other,
-            np.where(solid[:, None], world.obstacle_vel[j] if m else 0.0, 0.0),
-            np.where(solid, inset[j] if m else 0.0, 0.0),
-        )
-        if self._floor_settings is None:  # the floor repels like any other surface
-            return self._field(state, rows, self.settings)
-        # the floor with its own influence distance (apf.floor_influence)
-        return self._field(state, tuple(r[solid] for r in rows), self.settings) + self._field(
-            state, tuple(r[~solid] for r in rows), self._floor_settings
-        )
-
-    def _field(self, state: DroneState, rows: tuple, settings: APFSettings) -> np.ndarray:
-        """:func:`surface_gradient` at the reference points of the pairs ``rows``."""
-        return surface_gradient(
-            self.ref_pos, self.ref_vel, *rows, drone_radius=self.drone_radius,
-            settings=settings, measured_at=state.pos,
+        pairs = prox.pairs
+        grad: np.ndarray = (_kern or _kernels()).surface_pairs(
+            self.ref_pos, self.ref_vel, state.pos, pairs.drone, pairs.other, pairs.dist,
+            pairs.direction, pairs.point_other, world.obstacle_vel, self._inset(world),
+            self.settings.field == "improved", self._floor_settings is not None,
+            self._gains_w[0], self._floor_gains_w[0],
         )  # fmt: skip
+        return grad
+
+    @staticmethod
+    def _check_proximity(world: WorldState) -> None:
+        """A world with obstacles must come with its exact distances."""
+        if world.obstacle_pos.shape[0]:
+            raise ConfigError(
+                "the planner needs the exact distances of the world (WorldState.proximity)"
+            )
+
+    @staticmethod
+    def _inset(world: WorldState) -> np.ndarray:
+        """``(M,)`` the obstacles' insets (zeros where the world has none)."""
+        inset = world.obstacle_inset
+        return inset if inset is not None else np.zeros(world.obstacle_pos.shape[0])
 
     def _goals(
         self, state: DroneState, world: WorldState
@@ -284,9 +348,11 @@ class MissionPlanner:
 
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
-        if isinstance(self.path, StepSchedule):
+        if self._schedule:
+            assert isinstance(self.path, StepSchedule)
             return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
-        dt = self.dt
+        if self._fused:
+            return self._plan_fused(state, world)
         goals, goal_vels, yaw, yaw_rate = self._goals(state, world)
         v_des = apf_velocity(
             self.ref_pos,
@@ -300,35 +366,55 @@ class MissionPlanner:
             settings=self.settings,
             surface_gradient=self._surface_gradient(state, world),
         )
-        v_des = limit_speed(v_des, self._speed_cap)  # per-drone caps broadcast
-        dv = limit_speed(v_des - self.ref_vel, self.settings.max_acc * dt)
-        acc = dv / dt
-        ref_vel = self.ref_vel + dv
-        ref_pos = self.ref_pos + ref_vel * dt
-        # tied to the drones: at most max_lead ahead, moving with a drone held back
-        lead = ref_pos - state.pos
-        dist = np.sqrt(np.einsum("ij,ij->i", lead, lead))
-        held = dist > self.settings.max_lead
-        if held.any():
-            scale = self.settings.max_lead / dist[held]
-            ref_pos[held] = state.pos[held] + lead[held] * scale[:, None]
-            ref_vel[held] = limit_speed(state.vel[held], self._speed_cap[held])
-            acc[held] = 0.0
-        low = ref_pos[:, 2] < self.settings.min_altitude
-        if low.any():
-            ref_pos[low, 2] = self.settings.min_altitude
-            ref_vel[low, 2] = np.maximum(ref_vel[low, 2], 0.0)
-            acc[low, 2] = np.maximum(acc[low, 2], 0.0)
-        self.ref_acc = acc
-        self.ref_vel = ref_vel
-        self.ref_pos = ref_pos
-        return Reference(
-            pos=self.ref_pos.copy(),
-            vel=self.ref_vel.copy(),
-            acc=acc,
-            yaw=np.full(self.n, yaw),
-            yaw_rate=np.full(self.n, yaw_rate),
+        kern = _kern or _kernels()
+        sc = self._scalars
+        sc[0, kern.YAW], sc[0, kern.YAW_RATE] = yaw, yaw_rate
+        mem = self._mem
+        out, yaws = kern.advance(
+            mem[0], mem[1], mem[2], state.pos[None], state.vel[None], v_des[None], self._cap_w, sc
         )
+        return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
+                         yaw_rate=yaws[1, 0])  # fmt: skip
+
+    def _plan_fused(self, state: DroneState, world: WorldState) -> Reference:
+        """:meth:`plan` in one call of :func:`mjswarm.kernels.planner.paper_tick`."""
+        kern = _kern or _kernels()
+        sc = self._scalars
+        goal, goal_vel = kern.GOAL_X, kern.GOAL_VX
+        if self._on_path:
+            goal_pos, goal_v, yaw, yaw_rate = self._leader_goal(world)
+            sc[0, goal : goal + 3] = goal_pos
+            sc[0, goal_vel : goal_vel + 3] = goal_v
+            heading = (yaw, yaw_rate)
+        else:  # the target (leader_goal)
+            sc[0, goal : goal + 3] = world.target_pos
+            sc[0, goal_vel : goal_vel + 3] = world.target_vel
+            heading = (self.yaw0, 0.0)
+        if heading != self._heading:  # a leader holding its heading: once
+            assert isinstance(self.consensus, ConsensusPlanner)
+            self._offset_w[0] = self.consensus.offset_stack(*heading)
+            sc[0, kern.YAW], sc[0, kern.YAW_RATE] = heading
+            self._heading = heading
+        prox = world.proximity
+        if prox is None:
+            self._check_proximity(world)
+            drone = other = _NO_INDEX
+            dist, direction, point = _NO_RADII, _NO_POINTS, _NO_POINTS
+        else:
+            pairs = prox.pairs
+            drone, other, dist = pairs.drone, pairs.other, pairs.dist
+            direction, point = pairs.direction, pairs.point_other
+        inset = world.obstacle_inset
+        if inset is None:
+            inset = self._inset(world)
+        mem = self._mem
+        out, yaws = kern.paper_tick(
+            mem[0], mem[1], mem[2], *self._consensus_w, self._offset_w, state.pos[None],
+            state.vel[None], drone, other, dist, direction, point, world.obstacle_vel[None],
+            inset[None], self._cap_w, self._gains_w, self._floor_gains_w, sc, self._flags,
+        )  # fmt: skip
+        return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
+                         yaw_rate=yaws[1, 0])  # fmt: skip
 
 
 def leader_goal(

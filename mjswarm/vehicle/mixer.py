@@ -1,4 +1,4 @@
-"""Mixer: desired wrench -> rotor speeds within [0, w_max] (NumPy; compiled: mjswarm.kernels).
+"""Mixer: desired wrench -> rotor speeds within [0, w_max] (compiled: mjswarm.kernels.mixer).
 
 A wrench the rotors can deliver is delivered exactly. Otherwise, in order of
 priority: roll and pitch (scaled down together, keeping their ratio, only as
@@ -18,11 +18,24 @@ given ``t``. All of it is closed form and batched over drones.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from mjswarm import kernels
 from mjswarm.errors import ConfigError
 from mjswarm.vehicle.airframe import Airframe
+
+#: :mod:`mjswarm.kernels.mixer`, imported at the first call (Numba's import costs a few
+#: tenths of a second, which the commands that never fly skip)
+_kernel: Any = None
+
+
+def _load() -> Any:
+    global _kernel
+    from mjswarm.kernels import mixer
+
+    _kernel = mixer
+    return mixer
 
 
 class Mixer:
@@ -52,7 +65,7 @@ class Mixer:
         (self._p0, self._p1), (self._m0, self._m1) = (
             (int(a), int(b)) for a, b in (np.flatnonzero(self._plus), np.flatnonzero(~self._plus))
         )
-        self._alloc_t = np.ascontiguousarray(self._alloc.T)
+        self._alloc = np.ascontiguousarray(self._alloc, dtype=np.float64)
 
     def __call__(self, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Rotor speeds for a desired wrench.
@@ -64,33 +77,14 @@ class Mixer:
             ``(rotor_speed (N, 4) [rad/s], applied (N, 4))``: speeds within
             ``[0, w_max]`` and the wrench they produce.
         """
-        big = self._w2_max
-        inv_t = self._inv_t
-        compiled = kernels.active()
-        if compiled is not None and wrench.dtype == np.float64 and wrench.shape[1:] == (4,):
-            speed, w2 = compiled.mix(
-                wrench, inv_t, self._sign, self._p0, self._p1, self._m0, self._m1,
-                big, self._share, self._k,
-            )  # fmt: skip
-            return speed, w2 @ self._alloc_t
-        rp = wrench[:, 1:2] * inv_t[1] + wrench[:, 2:3] * inv_t[2]  # (N, 4)
-        # min and max of each spin group's two rotors (np.clip is minimum(maximum()))
-        a, b = rp[:, self._p0], rp[:, self._p1]
-        p_lo, p_hi = np.minimum(a, b), np.maximum(a, b)
-        a, b = rp[:, self._m0], rp[:, self._m1]
-        m_lo, m_hi = np.minimum(a, b), np.maximum(a, b)
-        spread = np.maximum(p_hi - p_lo, m_hi - m_lo)
-        if (spread > big).any():  # roll/pitch beyond the rotors' range: scale them down
-            scale = np.where(spread > big, big / np.where(spread > 0, spread, 1.0), 1.0)
-            rp = rp * scale[:, None]
-            p_lo, p_hi, m_lo, m_hi = p_lo * scale, p_hi * scale, m_lo * scale, m_hi * scale
-        # thrust share: the interval where some yaw part keeps every rotor in range
-        t_lo = -(p_lo + m_lo) / 2.0
-        t_hi = big - (p_hi + m_hi) / 2.0
-        t = np.minimum(np.maximum(wrench[:, 0] * self._share, t_lo), np.maximum(t_lo, t_hi))
-        # yaw part: what is left for the given thrust share
-        v_lo = np.maximum(-t - p_lo, t + m_hi - big)
-        v_hi = np.minimum(big - t - p_hi, t + m_lo)
-        v = np.minimum(np.maximum(wrench[:, 3] * self._k, v_lo), np.maximum(v_lo, v_hi))
-        w2 = np.minimum(np.maximum(t[:, None] + rp + self._sign * v[:, None], 0.0), big)
-        return np.sqrt(w2), w2 @ self._alloc_t
+        if wrench.dtype != np.float64 or wrench.ndim != 2 or wrench.shape[1] != 4:
+            wrench = np.asarray(wrench, dtype=np.float64)
+            if wrench.ndim != 2 or wrench.shape[1] != 4:
+                raise ValueError(f"wrench must have shape (N, 4), got {wrench.shape}")
+        speed: np.ndarray
+        applied: np.ndarray
+        speed, applied = (_kernel or _load()).mix(
+            wrench, self._inv_t, self._sign, self._p0, self._p1, self._m0, self._m1,
+            self._w2_max, self._share, self._k, self._alloc,
+        )  # fmt: skip
+        return speed, applied
