@@ -260,21 +260,28 @@ def _planner_runs(scene: Path, ticks: int, fused: bool) -> list[tuple[np.ndarray
 
 
 @needs_numba
-@pytest.mark.parametrize("name", ["hexagon_dynamic", "square_static"])
+@pytest.mark.parametrize(
+    "name", ["hexagon_dynamic.xml", "square_static.xml", "formation_s_path.yaml"]
+)
 def test_one_call_tick_equals_the_separate_calls(name: str, repo_root: Path) -> None:
     """The paper planner's tick in one kernel call equals the same tick made of the
     consensus step, the surface field, the field and the reference update called apart
-    (the path the planners that choose their own goals take), bit for bit."""
-    scene = repo_root / "scenes" / f"{name}.xml"
+    (the path the planners that choose their own goals take), bit for bit: obstacles near,
+    and a leader on an S path turning its heading."""
+    scene = repo_root / "scenes" / name
     fused = _planner_runs(scene, 400, True)
     apart = _planner_runs(scene, 400, False)
     assert len(fused) == len(apart) == 400
     for a, b in zip(fused, apart):
         for x, y in zip(a, b):
             np.testing.assert_array_equal(x, y)
-    # the references moved, and surfaces were in the field's range (obstacles, the floor)
+    # the references moved; surfaces were in the field's range (obstacles), or the leader
+    # turned (the slots' offsets rotating)
     assert np.abs(fused[-1][0] - fused[0][0]).max() > 1.0
-    assert sum(int(tick[-1]) for tick in fused) > 100
+    if "path" in name:  # a new heading, so new slot offsets, at almost every tick
+        assert len({float(tick[3][0]) for tick in fused}) > 300
+    else:
+        assert sum(int(tick[-1]) for tick in fused) > 100
 
 
 @needs_numba

@@ -32,9 +32,9 @@ def mix(
     share: float,
     k_yaw: float,
     alloc: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> np.ndarray:
     """Rotor speeds within ``[0, sqrt(big)]`` for the desired ``wrench`` (N, 4) and the wrench
-    they apply, each (N, 4).
+    they apply: ``(2, N, 4)`` (one array, so that handing it back is one conversion).
 
     ``inv_t`` (4, 4) maps a wrench to ``w^2`` (``w^2 = wrench @ inv_t``), ``alloc`` (4, 4)
     ``w^2`` to the wrench; ``sign`` (4,) is each rotor's yaw sign, ``p0, p1`` and ``m0, m1``
@@ -42,8 +42,8 @@ def mix(
     column's ``w^2`` per newton, ``k_yaw`` the yaw column's size.
     """
     n = wrench.shape[0]
-    speed = np.empty((n, 4))
-    applied = np.empty((n, 4))
+    out = np.empty((2, n, 4))
+    speed, applied = out[0], out[1]
     w2 = np.empty(4)
     rp = np.empty(4)
     for i in range(n):
@@ -72,4 +72,4 @@ def mix(
             for c in range(4):
                 s = _fma(w2[c], alloc[r, c], s)
             applied[i, r] = s
-    return speed, applied
+    return out

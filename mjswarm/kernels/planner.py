@@ -138,19 +138,12 @@ def _consensus_world(
                     jerk[i, k] = value
 
 
+# fmt: off
 @_jit
-def consensus_step(
-    jerk: np.ndarray,
-    xh: np.ndarray,
-    xv: np.ndarray,
-    phi_h: np.ndarray,
-    phi_v: np.ndarray,
-    h: np.ndarray,
-    gamma: np.ndarray,
-    rows: np.ndarray,
-    offset: np.ndarray,
-    lead: np.ndarray,
-) -> np.ndarray:
+def consensus_step(jerk: np.ndarray, xh: np.ndarray, xv: np.ndarray, phi_h: np.ndarray,
+                   phi_v: np.ndarray, h: np.ndarray, gamma: np.ndarray, rows: np.ndarray,
+                   offset: np.ndarray, lead: np.ndarray) -> np.ndarray:
+    # fmt: on
     """The dense consensus step of W worlds: ``(3, W, N, 3)`` position, velocity, acceleration.
 
     Every argument has the worlds first: ``jerk`` (W, N, 3) written, ``xh`` (W, 4F, 2) and
@@ -225,17 +218,12 @@ def _headings(yaws: np.ndarray, scalars: np.ndarray) -> None:
         yaws[1, i] = scalars[YAW_RATE]
 
 
+# fmt: off
 @_jit
-def advance(
-    ref_pos: np.ndarray,
-    ref_vel: np.ndarray,
-    ref_acc: np.ndarray,
-    pos: np.ndarray,
-    vel: np.ndarray,
-    v_des: np.ndarray,
-    cap: np.ndarray,
-    scalars: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+def advance(ref_pos: np.ndarray, ref_vel: np.ndarray, ref_acc: np.ndarray, pos: np.ndarray,
+            vel: np.ndarray, v_des: np.ndarray, cap: np.ndarray,
+            scalars: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # fmt: on
     """The reference update of W worlds (:func:`_advance_world`) and the headings.
 
     ``ref_pos``, ``ref_vel``, ``ref_acc``, ``pos``, ``vel``, ``v_des`` (W, N, 3), ``cap``
@@ -313,23 +301,13 @@ def _surfaces_world(
                 grad[i, c] = grad[i, c] + floor[i, c]
 
 
+# fmt: off
 @_jit
-def surface_pairs(
-    p: np.ndarray,
-    vel: np.ndarray,
-    at: np.ndarray,
-    drone: np.ndarray,
-    other: np.ndarray,
-    dist: np.ndarray,
-    direction: np.ndarray,
-    point: np.ndarray,
-    obstacle_vel: np.ndarray,
-    inset: np.ndarray,
-    improved: bool,
-    floor_apart: bool,
-    k: np.ndarray,
-    k_floor: np.ndarray,
-) -> np.ndarray:
+def surface_pairs(p: np.ndarray, vel: np.ndarray, at: np.ndarray, drone: np.ndarray,
+                  other: np.ndarray, dist: np.ndarray, direction: np.ndarray, point: np.ndarray,
+                  obstacle_vel: np.ndarray, inset: np.ndarray, improved: bool, floor_apart: bool,
+                  k: np.ndarray, k_floor: np.ndarray) -> np.ndarray:
+    # fmt: on
     """The surface field ``(N, 3)`` of one world's geometry-query pairs (:func:`_surfaces_world`)
     at the points ``p`` (N, 3) moving at ``vel``, the drones at ``at``."""
     grad = np.zeros((p.shape[0], 3))
@@ -340,35 +318,17 @@ def surface_pairs(
     return grad
 
 
+# fmt: off
 @_jit
-def paper_tick(
-    ref_pos: np.ndarray,
-    ref_vel: np.ndarray,
-    ref_acc: np.ndarray,
-    jerk: np.ndarray,
-    xh: np.ndarray,
-    xv: np.ndarray,
-    phi_h: np.ndarray,
-    phi_v: np.ndarray,
-    h: np.ndarray,
-    gamma: np.ndarray,
-    rows: np.ndarray,
-    offset: np.ndarray,
-    pos: np.ndarray,
-    vel: np.ndarray,
-    drone: np.ndarray,
-    other: np.ndarray,
-    dist: np.ndarray,
-    direction: np.ndarray,
-    point: np.ndarray,
-    obstacle_vel: np.ndarray,
-    inset: np.ndarray,
-    cap: np.ndarray,
-    gains: np.ndarray,
-    floor_gains: np.ndarray,
-    scalars: np.ndarray,
-    flags: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+def paper_tick(ref_pos: np.ndarray, ref_vel: np.ndarray, ref_acc: np.ndarray, jerk: np.ndarray,
+               xh: np.ndarray, xv: np.ndarray, phi_h: np.ndarray, phi_v: np.ndarray,
+               h: np.ndarray, gamma: np.ndarray, rows: np.ndarray, offset: np.ndarray,
+               pos: np.ndarray, vel: np.ndarray, drone: np.ndarray, other: np.ndarray,
+               dist: np.ndarray, direction: np.ndarray, point: np.ndarray,
+               obstacle_vel: np.ndarray, inset: np.ndarray, cap: np.ndarray, gains: np.ndarray,
+               floor_gains: np.ndarray, scalars: np.ndarray,
+               flags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # fmt: on
     """The paper planner's whole tick for W worlds of N drones.
 
     Per world ``w`` (every array has the worlds first):

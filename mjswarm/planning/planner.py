@@ -351,8 +351,44 @@ class MissionPlanner:
         if self._schedule:
             assert isinstance(self.path, StepSchedule)
             return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
-        if self._fused:
-            return self._plan_fused(state, world)
+        if self._fused:  # the whole tick in one call of kernels.planner.paper_tick
+            kern = _kern or _kernels()
+            sc = self._scalars
+            goal, goal_vel = kern.GOAL_X, kern.GOAL_VX
+            if self._on_path:
+                goal_pos, goal_v, yaw, yaw_rate = self._leader_goal(world)
+                sc[0, goal : goal + 3] = goal_pos
+                sc[0, goal_vel : goal_vel + 3] = goal_v
+                heading = (yaw, yaw_rate)
+            else:  # the target (leader_goal)
+                sc[0, goal : goal + 3] = world.target_pos
+                sc[0, goal_vel : goal_vel + 3] = world.target_vel
+                heading = (self.yaw0, 0.0)
+            if heading != self._heading:  # a leader holding its heading: once
+                assert isinstance(self.consensus, ConsensusPlanner)
+                self._offset_w[0] = self.consensus.offset_stack(*heading)
+                sc[0, kern.YAW], sc[0, kern.YAW_RATE] = heading
+                self._heading = heading
+            prox = world.proximity
+            if prox is None:
+                self._check_proximity(world)
+                drone = other = _NO_INDEX
+                dist, direction, point = _NO_RADII, _NO_POINTS, _NO_POINTS
+            else:
+                pairs = prox.pairs
+                drone, other, dist = pairs.drone, pairs.other, pairs.dist
+                direction, point = pairs.direction, pairs.point_other
+            inset = world.obstacle_inset
+            if inset is None:
+                inset = self._inset(world)
+            mem = self._mem
+            out, yaws = kern.paper_tick(
+                mem[0], mem[1], mem[2], *self._consensus_w, self._offset_w, state.pos[None],
+                state.vel[None], drone, other, dist, direction, point, world.obstacle_vel[None],
+                inset[None], self._cap_w, self._gains_w, self._floor_gains_w, sc, self._flags,
+            )  # fmt: skip
+            return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
+                             yaw_rate=yaws[1, 0])  # fmt: skip
         goals, goal_vels, yaw, yaw_rate = self._goals(state, world)
         v_des = apf_velocity(
             self.ref_pos,
@@ -373,46 +409,6 @@ class MissionPlanner:
         out, yaws = kern.advance(
             mem[0], mem[1], mem[2], state.pos[None], state.vel[None], v_des[None], self._cap_w, sc
         )
-        return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
-                         yaw_rate=yaws[1, 0])  # fmt: skip
-
-    def _plan_fused(self, state: DroneState, world: WorldState) -> Reference:
-        """:meth:`plan` in one call of :func:`mjswarm.kernels.planner.paper_tick`."""
-        kern = _kern or _kernels()
-        sc = self._scalars
-        goal, goal_vel = kern.GOAL_X, kern.GOAL_VX
-        if self._on_path:
-            goal_pos, goal_v, yaw, yaw_rate = self._leader_goal(world)
-            sc[0, goal : goal + 3] = goal_pos
-            sc[0, goal_vel : goal_vel + 3] = goal_v
-            heading = (yaw, yaw_rate)
-        else:  # the target (leader_goal)
-            sc[0, goal : goal + 3] = world.target_pos
-            sc[0, goal_vel : goal_vel + 3] = world.target_vel
-            heading = (self.yaw0, 0.0)
-        if heading != self._heading:  # a leader holding its heading: once
-            assert isinstance(self.consensus, ConsensusPlanner)
-            self._offset_w[0] = self.consensus.offset_stack(*heading)
-            sc[0, kern.YAW], sc[0, kern.YAW_RATE] = heading
-            self._heading = heading
-        prox = world.proximity
-        if prox is None:
-            self._check_proximity(world)
-            drone = other = _NO_INDEX
-            dist, direction, point = _NO_RADII, _NO_POINTS, _NO_POINTS
-        else:
-            pairs = prox.pairs
-            drone, other, dist = pairs.drone, pairs.other, pairs.dist
-            direction, point = pairs.direction, pairs.point_other
-        inset = world.obstacle_inset
-        if inset is None:
-            inset = self._inset(world)
-        mem = self._mem
-        out, yaws = kern.paper_tick(
-            mem[0], mem[1], mem[2], *self._consensus_w, self._offset_w, state.pos[None],
-            state.vel[None], drone, other, dist, direction, point, world.obstacle_vel[None],
-            inset[None], self._cap_w, self._gains_w, self._floor_gains_w, sc, self._flags,
-        )  # fmt: skip
         return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
                          yaw_rate=yaws[1, 0])  # fmt: skip
 

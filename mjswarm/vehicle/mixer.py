@@ -81,10 +81,8 @@ class Mixer:
             wrench = np.asarray(wrench, dtype=np.float64)
             if wrench.ndim != 2 or wrench.shape[1] != 4:
                 raise ValueError(f"wrench must have shape (N, 4), got {wrench.shape}")
-        speed: np.ndarray
-        applied: np.ndarray
-        speed, applied = (_kernel or _load()).mix(
+        out: np.ndarray = (_kernel or _load()).mix(
             wrench, self._inv_t, self._sign, self._p0, self._p1, self._m0, self._m1,
             self._w2_max, self._share, self._k, self._alloc,
         )  # fmt: skip
-        return speed, applied
+        return out[0], out[1]
