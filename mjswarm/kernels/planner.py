@@ -54,7 +54,7 @@ LEADER, MODE, FLOOR_APART, PAIRS_START = range(4)
 FLAGS = 4
 
 
-@_inline
+@_jit
 def _product_into(out: np.ndarray, a: np.ndarray, x: np.ndarray) -> None:
     """``out = a @ x`` for ``a`` (R, C), ``x`` (C, K): fused multiply-adds in index order."""
     for r in range(a.shape[0]):
@@ -65,7 +65,7 @@ def _product_into(out: np.ndarray, a: np.ndarray, x: np.ndarray) -> None:
             out[r, c] = s
 
 
-@_inline
+@_jit
 def _vector_into(out: np.ndarray, a: np.ndarray, x: np.ndarray, sign: float) -> None:
     """``out = sign * (a @ x)`` for ``a`` (R, C), ``x`` (C,), ``sign`` +-1 (exact)."""
     for r in range(a.shape[0]):
@@ -75,7 +75,7 @@ def _vector_into(out: np.ndarray, a: np.ndarray, x: np.ndarray, sign: float) -> 
         out[r] = s if sign > 0.0 else -s
 
 
-@_inline
+@_jit
 def _consensus_world(
     out: np.ndarray,
     jerk: np.ndarray,
@@ -102,12 +102,14 @@ def _consensus_world(
     """
     f = rows.shape[0]
     n = offset.shape[1]
-    new_h = np.empty_like(xh)
+    new_h = np.empty((xh.shape[0], 2))
     _product_into(new_h, phi_h, xh)
-    xh[:, :] = new_h
-    new_v = np.empty_like(xv)
+    new_v = np.empty(xv.shape[0])
     _vector_into(new_v, phi_v, xv, 1.0)
-    xv[:] = new_v
+    for q in range(xh.shape[0]):
+        xh[q, 0], xh[q, 1] = new_h[q, 0], new_h[q, 1]
+    for q in range(xv.shape[0]):
+        xv[q] = new_v[q]
     g0, g1 = gamma[0], gamma[1]
     tmp = np.empty(f)
     ddez = np.empty(f)
@@ -161,7 +163,7 @@ def consensus_step(jerk: np.ndarray, xh: np.ndarray, xv: np.ndarray, phi_h: np.n
     return out
 
 
-@_inline
+@_jit
 def _advance_world(
     out: np.ndarray,
     ref_pos: np.ndarray,
@@ -242,7 +244,7 @@ def advance(ref_pos: np.ndarray, ref_vel: np.ndarray, ref_acc: np.ndarray, pos: 
     return out, yaws
 
 
-@_inline
+@_jit
 def _surfaces_world(
     grad: np.ndarray,
     p: np.ndarray,
