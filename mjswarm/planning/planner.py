@@ -24,11 +24,12 @@ References are tied to the drones: a reference never runs more than
 for it, moving at the drone's velocity, within the speed limit), and never
 below ``apf.min_altitude``. No commanded speed exceeds ``apf.max_speed``.
 
-With the central consensus of fewer than 16 followers and fewer than 71 drones (the
-field's drone pairs all taken, no k-d tree) the whole tick, steps 2 to 4, is one call of
-:func:`mjswarm.kernels.planner.paper_tick`; otherwise (a networked or modal consensus, a
-planner that chooses its own goals or field) the goals and the field are computed apart
-and step 4 is :func:`mjswarm.kernels.planner.advance`. The same kernels compute both.
+With the central, dense consensus (fewer than 16 followers, or a directed graph) and the
+field's drone pairs all taken (fewer than 72 drones, no k-d tree) the whole tick, steps 1
+to 4, is one call of :func:`mjswarm.kernels.planner.paper_tick` (a path is sampled before
+it); otherwise (the networked or the modal consensus, the k-d tree, a planner that chooses
+its own goals or field) the goals and the field are computed apart and step 4 is
+:func:`mjswarm.kernels.planner.advance`. The same compiled functions compute both.
 """
 
 from __future__ import annotations
