@@ -15,9 +15,17 @@ refused before it starts.
 
 ``--rerun REC`` flies a recording (schema 3) again from the file alone: the mission embedded in
 its ``scene_xml`` (every override of the first run written in), its seed, duration and
-recording interval; the arrays it records are the first run's, bit for bit. SCENE and the
-options that change the flight (:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are
-any run's.
+recording interval; an environment's episode (schema 4) by its recorded actions, reset
+draws and environment options (:class:`~mjswarm.envs.core.EpisodeRerun`); the arrays it
+records are the first run's, bit for bit. SCENE and the options that change the flight
+(:data:`FLIGHT_OPTIONS`) are refused beside it; the outputs are any run's.
+
+``--web`` serves the run to a web browser as it is flown (:class:`~mjswarm.viz.web.LiveView`;
+no display or OpenGL here): the page's address is printed on stdout when the run starts, the
+run is held to ``--speed`` simulated seconds per wall second (default 1; ``max``: not held),
+and when it ends ``--out`` is written, a second line says so and the page shows the finished
+run until Ctrl-C, after which ``--metrics``, the summary and the verdict come as without
+``--web``. ``--video`` is refused beside it.
 
 Interruptions: SIGINT (Ctrl-C) or SIGTERM during the run stops it at the end of the current
 control tick. ``--out`` is then saved with the samples recorded so far and marked
@@ -27,6 +35,7 @@ last rendered frame; ``--metrics`` is not written (metrics and verdict describe 
 line on stderr says what was kept, and the exit code is 130 for SIGINT, 143 for SIGTERM. A
 second signal while stopping aborts at once: nothing more is written and no temporary file is
 left. A signal before the run starts (while loading) writes nothing, with the same exit codes.
+With ``--web``, a signal after the run has ended only stops the page.
 """
 
 from __future__ import annotations
@@ -45,8 +54,10 @@ from mjswarm.cli.argtypes import positive_float, seed
 from mjswarm.cli.options import (
     add_override_options,
     add_video_options,
+    add_web_options,
     override_fields,
     overrides_from_args,
+    web_host,
 )
 from mjswarm.cli.outputs import (
     JSON_SUFFIXES,
@@ -82,9 +93,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--rerun",
         metavar="REC",
-        help="fly the recording REC (.npz, schema 3) again as it was flown, from the file "
-        "alone: its mission, seed, overrides, duration and recording rate (no SCENE, and "
-        "none of the options that change the flight)",
+        help="fly the recording REC (.npz, schema 3; an environment's episode: 4) again as "
+        "it was flown, from the file alone: its mission, seed, overrides, duration and "
+        "recording rate, an episode's actions (no SCENE, and none of the options that "
+        "change the flight)",
     )
     add_video_options(
         parser,
@@ -112,6 +124,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--assert-success", action="store_true", help="exit 1 when the mission's verdict is failure"
+    )
+    add_web_options(
+        parser,
+        web_help="watch the run in a web browser as it is flown (no display needed here): "
+        "prints the page's address; when the run ends the page shows it until Ctrl-C",
+    )
+    parser.add_argument(
+        "--speed",
+        type=_watch_speed,
+        default=None,
+        metavar="X",
+        help="--web: simulated seconds per wall second (default 1, real time); max: as fast "
+        "as it can, the page showing the newest state",
     )
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar or summary")
 
@@ -163,8 +188,10 @@ def _check_fps(fps: int, dt_control: float, given: bool) -> None:
 FLIGHT_OPTIONS = ("scene", "seed", "duration", "record_hz")
 
 
-def _rerun(args: argparse.Namespace) -> Any:
-    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun`; no flight option."""
+def _rerun(args: argparse.Namespace) -> tuple[Any, Any]:
+    """``--rerun``: the recording's :class:`~mjswarm.io.record.Rerun` and what flies it (a
+    Simulation, or an :class:`~mjswarm.envs.core.EpisodeRerun` for an environment's
+    episode); no flight option."""
     flight = [*FLIGHT_OPTIONS, *(name for name, _ in override_fields())]
     given = [k for k in flight if getattr(args, k, None) is not None]
     if given:
@@ -174,8 +201,16 @@ def _rerun(args: argparse.Namespace) -> Any:
             f"--rerun flies the recording as it was flown: {what} cannot be given with it"
         )
     from mjswarm.io.record import load_recording, rerun_scene
+    from mjswarm.sim.simulation import Simulation
 
-    return rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+    again = rerun_scene(load_recording(args.rerun), origin=str(args.rerun))
+    if again.episode is None:
+        return again, Simulation(again.scene, seed=again.seed)
+    try:
+        from mjswarm.envs.core import EpisodeRerun
+    except ImportError as exc:  # the rl extra is not installed
+        raise ConfigError(f"{args.rerun}: an environment's episode: {exc}") from None
+    return again, EpisodeRerun(again, origin=str(args.rerun))
 
 
 def _command_line(args: argparse.Namespace) -> list[str] | None:
@@ -284,6 +319,7 @@ class Progress:
 # --------------------------------------------------------------------- run
 def run(args: argparse.Namespace) -> int:
     """``mjswarm sim``: 0 ok, 1 diverged or failed ``--assert-success``, 130/143 interrupted."""
+    _check_web(args)
     out = output_file(args.out, "--out", "a recording", RECORDING_SUFFIXES) if args.out else None
     metrics_path = (
         output_file(args.metrics, "--metrics", "a metrics file", JSON_SUFFIXES)
@@ -300,9 +336,8 @@ def run(args: argparse.Namespace) -> int:
     from mjswarm.sim.simulation import Simulation
 
     if args.rerun is not None:
-        again = _rerun(args)
+        again, sim = _rerun(args)
         scene, duration, every = again.scene, again.duration, again.every
-        sim = Simulation(scene, seed=again.seed)
     else:
         if args.scene is None:
             raise ConfigError("a SCENE to fly, or --rerun REC")
@@ -335,12 +370,16 @@ def run(args: argparse.Namespace) -> int:
     )
 
     recorder = None
-    if out is not None or metrics_path is not None or args.assert_success:
+    if out is not None or metrics_path is not None or args.assert_success or args.web:
         from mjswarm.io.record import Recorder
 
         # a run too long to record in memory is refused here, before anything runs
         recorder = Recorder.for_scene(
-            scene, every=every, duration=duration, command=_command_line(args)
+            scene,
+            every=every,
+            duration=duration,
+            command=_command_line(args),
+            episode=getattr(sim, "episode", None),  # an environment's, flown again
         )
 
     with contextlib.ExitStack() as stack:
@@ -352,6 +391,9 @@ def run(args: argparse.Namespace) -> int:
             width=width, height=height, fps=fps, quality=quality, inset=inset,
         )  # fmt: skip
         hooks += video_hooks
+        live = _live_view(args, stack, recorder, scene) if args.web else None
+        if live is not None:
+            hooks.append(live[0])
         if not args.quiet and sys.stderr.isatty():
             hooks.append(Progress(duration))
         wall = time.perf_counter()
@@ -362,6 +404,8 @@ def run(args: argparse.Namespace) -> int:
             return _interrupted(stop.signum, sim.time, duration, recorder, out, videos)
         if recorder is not None and out is not None:
             recorder.save(out)
+        if live is not None:
+            _watch_finished(*live, mission.name, sim.time)
 
     verdict_ok = True
     if recorder is not None and (metrics_path is not None or args.assert_success):
@@ -386,6 +430,68 @@ def run(args: argparse.Namespace) -> int:
         print("mjswarm: mission verdict: failure", file=sys.stderr)
         return 1
     return 0
+
+
+# -------------------------------------------------------------------- --web
+def _watch_speed(text: str) -> float:
+    """``--speed``: a positive number, or ``max`` (infinity: not held to the wall clock)."""
+    return math.inf if text == "max" else positive_float(text)
+
+
+def _check_web(args: argparse.Namespace) -> None:
+    """``--host``, ``--port`` and ``--speed`` only with ``--web``, which films nothing (else
+    ConfigError)."""
+    if args.web and args.video:
+        raise ConfigError(
+            "--web and --video are exclusive (watch the run or film it; mjswarm replay "
+            "--video films a recording)"
+        )
+    if not args.web:
+        given = [f"--{k}" for k in ("host", "port", "speed") if getattr(args, k) is not None]
+        if given:
+            verb = "applies" if len(given) == 1 else "apply"
+            raise ConfigError(f"{' and '.join(given)} {verb} only to --web")
+
+
+def _live_view(
+    args: argparse.Namespace, stack: contextlib.ExitStack, recorder: Any, scene: Any
+) -> tuple[Any, GracefulStop]:
+    """``--web``: the hook serving the run, and the Ctrl-C that ends the serving after it.
+
+    Both are held by ``stack``; the server stops first and a signal while it stops, or
+    after the run at any moment, only ends the serving (exit as without ``--web``).
+    """
+    from mjswarm.viz.replay import check_cameras
+    from mjswarm.viz.web import LiveView
+
+    cameras = list(args.camera or [])
+    if len(cameras) > 1:
+        raise ConfigError("--web starts on one --camera (the page switches between them)")
+    check_cameras(scene.model, cameras)
+    host = web_host(args, what="the run")
+    name = scene.mission.name
+    speed = 1.0 if args.speed is None else args.speed
+
+    def announce(url: str) -> None:
+        print(f"run of {name} at {url} (Ctrl-C stops)", flush=True)
+
+    serving = stack.enter_context(GracefulStop())
+    live = LiveView(
+        recorder,
+        host=host,
+        port=args.port,
+        camera=cameras[0] if cameras else None,
+        overlay=dict(trails=args.trails, markers=args.markers, ellipsoids=args.ellipsoids),
+        speed=None if math.isinf(speed) else speed,
+        on_start=announce,
+    )
+    return stack.enter_context(live), serving
+
+
+def _watch_finished(live: Any, serving: GracefulStop, name: str, t: float) -> None:
+    """After the run: the page shows it until Ctrl-C (or the viewer closes)."""
+    print(f"run of {name} ended at t = {t:.2f} s; {live.url} shows it (Ctrl-C stops)", flush=True)
+    live.wait(serving)
 
 
 def _video_hooks(

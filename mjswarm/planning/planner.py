@@ -41,13 +41,13 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Network, NetworkSettings
+from mjswarm.network import Membership, Network, NetworkSettings
 from mjswarm.planning import apf as _apf
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.avoidance import _MODE, _TREE_MIN_AGENT_PAIRS, apf_velocity
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
-from mjswarm.planning.networked import MESSAGE_DIM, NetworkedConsensus
+from mjswarm.planning.networked import MESSAGE_DIM, LeaderLoss, NetworkedConsensus
 from mjswarm.planning.paths import Path, StepSchedule
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -167,6 +167,8 @@ class MissionPlanner:
         #: the network the followers' consensus runs on (None: the central law)
         self.network: Network | None = None
         self.consensus: ConsensusPlanner | NetworkedConsensus
+        #: failed drones and the followers' leader-loss policy (over the network)
+        self.loss: LeaderLoss | None = None
         if settings.networked:
             if settings.network.line_of_sight:
                 raise ConfigError(
@@ -177,6 +179,8 @@ class MissionPlanner:
             self.consensus = NetworkedConsensus(
                 self.formation, settings.gains, network=self.network
             )
+            net = settings.network
+            self.loss = LeaderLoss(net.leader_loss, Membership(self.n, net.events))
         else:
             adjacency = settings.network.graph.build(self.n, leader=self.leader)
             self.consensus = ConsensusPlanner(self.formation, settings.gains, adjacency=adjacency)
@@ -243,6 +247,13 @@ class MissionPlanner:
             self._heading: tuple[float, float] | None = None
             self._offset_w = np.zeros((1, 4, n, 3))
 
+    @property
+    def motors_off(self) -> np.ndarray | None:
+        """(N,) bool: the drones whose rotors must stop (a ``fail`` event that ``falls``),
+        or None where none."""
+        loss = self.loss
+        return None if loss is None or not loss.fallen.any() else loss.fallen
+
     def _new_network(self) -> Network:
         """The network as it starts (nothing sent yet), seeded by the mission's seed."""
         settings = self.config
@@ -259,6 +270,13 @@ class MissionPlanner:
         self.ref_vel[:] = 0.0
         self.ref_acc[:] = 0.0
         self._t0 = world.time
+        if self.loss is not None:
+            self.loss.reset()
+            if self.leader != self.config.leader:  # one was elected: the mission's again
+                self._new_leader(self.config.leader)
+                self.consensus = NetworkedConsensus(
+                    self.formation, self.config.gains, network=self._new_network()
+                )
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
             self.network = self.consensus.network = self._new_network()
@@ -345,7 +363,21 @@ class MissionPlanner:
                 dt=self.dt,
             )
         goals[lead], goal_vels[lead] = goal_pos, goal_vel  # fresh arrays, ours to write
+        if self.loss is not None and isinstance(self.consensus, NetworkedConsensus):
+            new = self.loss.goals(world.time, self.consensus, goals, goal_vels, self.ref_pos)
+            if new is not None:  # the followers' consensus re-forms around the new leader
+                self.consensus.elect(new, time=world.time, positions=goals,
+                                     velocities=goal_vels, yaw=yaw, dt=self.dt)  # fmt: skip
+                self._new_leader(new)
+                goals[new], goal_vels[new] = goal_pos, goal_vel
         return goals, goal_vels, yaw, yaw_rate
+
+    def _new_leader(self, leader: int) -> None:
+        """``leader`` leads (an election, or the mission's leader again at a reset)."""
+        self._speed_cap[self.leader] = self.settings.max_speed
+        self._speed_cap[leader] = self.leader_speed
+        self.leader = leader
+        self._flags[0, (_kern or _kernels()).LEADER] = leader
 
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
@@ -410,6 +442,9 @@ class MissionPlanner:
         out, yaws = kern.advance(
             mem[0], mem[1], mem[2], state.pos[None], state.vel[None], v_des[None], self._cap_w, sc
         )
+        if self.loss is not None:  # the followers that lost the leader land, in place
+            self.loss.land(world.time, self.ref_pos, self.ref_vel, self.ref_acc)
+            out[:, 0] = mem[:, 0]
         return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
                          yaw_rate=yaws[1, 0])  # fmt: skip
 
