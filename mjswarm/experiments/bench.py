@@ -38,6 +38,7 @@ import sys
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from mjswarm.errors import ConfigError
@@ -46,6 +47,7 @@ from mjswarm.experiments.sweep import COLUMNS, RunRow, RunSpec, _cell, row_from_
 
 __all__ = [
     "BENCH_COLUMNS",
+    "CLOSED",
     "BENCH_FAMILIES",
     "DEFAULT_METHODS",
     "BenchFamily",
@@ -81,30 +83,38 @@ class BenchFamily:
     note: str = ""
 
 
+#: The options every benchmark world of a band is flown with: closed at its sides by walls
+#: longer than the arena (:func:`~mjswarm.experiments.worlds.world_mission`), so that a
+#: result measures flight through the clutter, not round it.
+CLOSED: Mapping[str, Any] = MappingProxyType({"closed": True})
+
 #: The named variants (the targets of the guided planner's benchmark); every registered
-#: world family's own name is a benchmark family too, on its defaults.
+#: world family's own name is a benchmark family too, on its defaults, closed. The swaps
+#: cross no band and are not closed.
 BENCH_FAMILIES: dict[str, BenchFamily] = {
-    "forest012": BenchFamily("forest", {"trunks": 180, "drones": 7, "shape": "hexagon",
-                                        "speed": 1.5, "duration": 120.0},
+    "forest012": BenchFamily("forest", {**CLOSED, "trunks": 180, "drones": 7,
+                                        "shape": "hexagon", "speed": 1.5, "duration": 120.0},
                              "0.12 trunks/m^2, 7-drone hexagon at 1.5 m/s"),
-    "forest015": BenchFamily("forest", {"trunks": 225, "drones": 10, "shape": "square",
-                                        "speed": 2.0, "duration": 120.0},
+    "forest015": BenchFamily("forest", {**CLOSED, "trunks": 225, "drones": 10,
+                                        "shape": "square", "speed": 2.0, "duration": 120.0},
                              "0.15 trunks/m^2 (the densest the 1.2 m spacing allows), 10 drones"),
-    "spheres20": BenchFamily("spheres", {"count": 20}, "20 static spheres"),
-    "spheres40": BenchFamily("spheres", {"count": 40}, "40 static spheres"),
-    "spheres60": BenchFamily("spheres", {"count": 60}, "60 static spheres"),
-    "moving20": BenchFamily("spheres", {"count": 20, "moving": True}, "20 moving spheres"),
-    "moving40": BenchFamily("spheres", {"count": 40, "moving": True}, "40 moving spheres"),
-    "city": BenchFamily("city", {}, "box buildings on a grid of streets"),
-    "wall15": BenchFamily("wall", {"gap": 1.5}, "a wall with one 1.5 m gap"),
-    "swarm25": BenchFamily("spheres", {"count": 20, "drones": 25, "shape": "square"},
+    "spheres20": BenchFamily("spheres", {**CLOSED, "count": 20}, "20 static spheres"),
+    "spheres40": BenchFamily("spheres", {**CLOSED, "count": 40}, "40 static spheres"),
+    "spheres60": BenchFamily("spheres", {**CLOSED, "count": 60}, "60 static spheres"),
+    "moving20": BenchFamily("spheres", {**CLOSED, "count": 20, "moving": True},
+                            "20 moving spheres"),
+    "moving40": BenchFamily("spheres", {**CLOSED, "count": 40, "moving": True},
+                            "40 moving spheres"),
+    "city": BenchFamily("city", {**CLOSED}, "box buildings on a grid of streets"),
+    "wall15": BenchFamily("wall", {**CLOSED, "gap": 1.5}, "a wall with one 1.5 m gap"),
+    "swarm25": BenchFamily("spheres", {**CLOSED, "count": 20, "drones": 25, "shape": "square"},
                            "25 drones through 20 spheres"),
-    "swarm49": BenchFamily("spheres", {"count": 20, "drones": 49, "shape": "square"},
+    "swarm49": BenchFamily("spheres", {**CLOSED, "count": 20, "drones": 49, "shape": "square"},
                            "49 drones through 20 spheres"),
-    "swarm100": BenchFamily("spheres", {"count": 20, "drones": 100, "shape": "square",
-                                        "duration": 120.0},
+    "swarm100": BenchFamily("spheres", {**CLOSED, "count": 20, "drones": 100,
+                                        "shape": "square", "duration": 120.0},
                             "100 drones through 20 spheres"),
-    "doorway": BenchFamily("doorway", {}, "a closed wall with one 2 m x 6 m door"),
+    "doorway": BenchFamily("doorway", {**CLOSED}, "a closed wall with one 2 m x 6 m door"),
     "swap8": BenchFamily("swap", {"drones": 8, "static": 0},
                          "antipodal swap of 8 drones on a 10 m circle, bare"),
     "swap10": BenchFamily("swap", {"drones": 10, "static": 0}, "antipodal swap of 10 drones, bare"),
@@ -146,7 +156,7 @@ def bench_family(name: str) -> BenchFamily:
     if name in BENCH_FAMILIES:
         return BENCH_FAMILIES[name]
     if name in WORLD_FAMILIES:
-        return BenchFamily(name, {}, "the world family on its defaults")
+        return BenchFamily(name, dict(CLOSED), "the world family on its defaults, closed")
     raise ConfigError(f"unknown bench family {name!r}; valid: {', '.join(family_names())}")
 
 

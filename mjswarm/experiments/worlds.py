@@ -6,8 +6,9 @@ The families themselves (what each places, its parameters) are
 :data:`~mjswarm.world.families.WORLD_FAMILIES`; this module puts one in a benchmark mission:
 ``family(seed, **options) -> mission mapping`` (the mapping a mission ``.yaml`` holds;
 :func:`mjswarm.mission_from_dict` validates it), the band :data:`BAND_X` by :data:`BAND_Y`
-with 25 m of open arena beside it, the formation 10 m south of it and the target 15 m
-north. The same seed gives the same world. :data:`WORLDS` holds every registered family
+with 25 m of open arena beside it (``closed``: walled off, so that no way leads round the
+band), the formation 10 m south of it and the target 15 m north. The same seed gives the
+same world. :data:`WORLDS` holds every registered family
 as such a maker, a user's own included. A mission names a family itself in its
 ``world:`` section (docs/missions.md), which fills the space between its own starts and
 its target.
@@ -29,13 +30,14 @@ from typing import Any
 import numpy as np
 
 from mjswarm.settings import settings_from_mapping
-from mjswarm.world.families import WORLD_FAMILIES, Band
+from mjswarm.world.families import WORLD_FAMILIES, Band, side_walls
 from mjswarm.world.families import segment_gap as _segment_gap  # noqa: F401 (the old name)
 
 __all__ = [
     "BAND_X",
     "BAND_Y",
     "CLASSIC",
+    "SIDE_WALL",
     "WORLDS",
     "as_spheres",
     "capsules",
@@ -51,6 +53,8 @@ Mission = dict[str, Any]
 
 BAND_Y = (15.0, 65.0)  # the obstacle band [m] along the flight direction (y)
 BAND_X = (-15.0, 15.0)  # and across it
+#: thickness [m] of the walls that close a band at its sides (``closed``): a wall family's
+SIDE_WALL = 0.5
 
 
 def _base(
@@ -115,12 +119,16 @@ CLASSIC: dict[str, dict[str, Any]] = {
 }
 
 
-def world_mission(family: str, seed: int, **options: Any) -> Mission:
+def world_mission(family: str, seed: int, *, closed: bool = False, **options: Any) -> Mission:
     """The benchmark mission of ``family``: a formation south of the band, a target north.
 
     Args:
         family: a name in :data:`~mjswarm.world.families.WORLD_FAMILIES`.
         seed: the world's seed (the same seed, the same world).
+        closed: close the band at its sides with two full-height walls longer than the
+            arena (:func:`~mjswarm.world.families.side_walls`, :data:`SIDE_WALL`
+            thick): no way leads round the band, every flight crosses it. They come
+            after the family's obstacles; the family's own draws are the same.
         options: the family's parameters (its ``params`` dataclass's fields) and the
             formation and flight (``drones``, ``spacing``, ``altitude``, ``speed``,
             ``duration``, ``shape``).
@@ -134,8 +142,10 @@ def world_mission(family: str, seed: int, **options: Any) -> Mission:
     if unknown:
         raise TypeError(
             f"unknown world option(s): {', '.join(unknown)}; valid: "
-            f"{', '.join([*own, *_FORMATION])}"
+            f"{', '.join([*own, *_FORMATION, 'closed'])}"
         )
+    if not isinstance(closed, bool):
+        raise TypeError(f"world option closed: expected true or false, got {closed!r}")
     o = {**_FORMATION, **{k: v for k, v in options.items() if k in _FORMATION}}
     given = {k: v for k, v in options.items() if k in own}
     classic = dict(CLASSIC.get(family, {}))
@@ -145,8 +155,15 @@ def world_mission(family: str, seed: int, **options: Any) -> Mission:
     rng = np.random.default_rng(seed)
     band = Band(across=BAND_X, along=BAND_Y, altitude=float(o["altitude"]), ceiling=40.0)
     filled = kind.fill(rng, band, params)
-    mission = _base(_name(family, seed, params), seed, **o)
+    name = _name(family, seed, params) + ("_closed" if closed else "")
+    mission = _base(name, seed, **o)
     mission["obstacles"] = filled.obstacles
+    if closed:
+        arena = mission["arena"]
+        mission["obstacles"] = [
+            *filled.obstacles,
+            *side_walls(band, (arena["lower"][1], arena["upper"][1]), thickness=SIDE_WALL),
+        ]
     if filled.starts is not None and filled.goals is not None:  # the family places the drones
         _place_drones(mission, filled.starts, filled.goals)
     if filled.description:

@@ -60,6 +60,7 @@ __all__ = [
     "WallParams",
     "WorldFamily",
     "segment_gap",
+    "side_walls",
 ]
 
 Obstacle = dict[str, Any]
@@ -172,6 +173,27 @@ def _family(name: str, params: type) -> Callable[[Callable[..., Filled]], Callab
         return fill
 
     return add
+
+
+def side_walls(band: Band, along: tuple[float, float], *, thickness: float) -> list[Obstacle]:
+    """The two walls that close ``band`` at its sides: boxes from the floor to the ceiling,
+    ``thickness`` [m] thick, their inner faces on the band's sides (``across``), reaching
+    along the flight over ``along`` ``(lo, hi)`` [m] of the band's frame (the arena's
+    length and more, so that no way leads round their ends) plus ``thickness`` at each
+    end. Between them every way along the flight crosses the band.
+    """
+    _positive(thickness, "thickness")
+    lo, hi = along
+    v0, v1 = min(lo, band.along[0]) - thickness, max(hi, band.along[1]) + thickness
+    z0, z1 = band.floor, band.ceiling
+    out = []
+    for u in (band.across[0] - thickness / 2, band.across[1] + thickness / 2):
+        hx, hy = band.extent(thickness / 2, (v1 - v0) / 2)
+        x, y = band.xy(u, (v0 + v1) / 2)
+        out.append(
+            {"shape": "box", "half_size": [hx, hy, (z1 - z0) / 2], "pos": [x, y, (z0 + z1) / 2]}
+        )
+    return out
 
 
 # ------------------------------------------------------------------ checks
