@@ -136,3 +136,61 @@ def test_the_carrot_walks_along_the_path() -> None:
     np.testing.assert_allclose(tangent, [1.0, 0.0], atol=1e-9)
     point, _ = path.carrot(np.array([7.0, 0.0]), 3.0)
     np.testing.assert_allclose(point, [8.0, 0.0])  # the goal at the end
+
+
+def _gap_wall(width: float, centre: float) -> tuple[list[Ob], np.ndarray]:
+    """A wall 0.5 m thick along x at y = 0, from x = -20 to 20, with one gap of ``width``
+    centred at x = ``centre``: its two pieces and their centres."""
+    left = (-20.0, centre - width / 2)
+    right = (centre + width / 2, 20.0)
+    obs, centres = [], []
+    for x0, x1 in (left, right):
+        obs.append(Ob(Box(half_size=((x1 - x0) / 2, 0.25, 5.0)), IDENTITY, 30.0))
+        centres.append([(x0 + x1) / 2, 0.0, 5.0])
+    return obs, np.array(centres)
+
+
+# the passage grid's rule: inflation I = radius + the filter's margin (0.35 + 0.3 m), cell h;
+# in a gap of width w the free cell centres lie in [c - w/2 + I, c + w/2 - I], an interval
+# w - 2 I wide: it holds a cell centre wherever the gap is when w - 2 I >= h, and none when
+# w < 2 I (the drone, kept at the margin, does not fit)
+INFLATION, CELL = 0.65, 0.15
+
+
+@pytest.mark.parametrize("shift", np.linspace(0.0, CELL, 7, endpoint=False))
+def test_a_gap_one_cell_wider_than_the_drone_needs_is_found_wherever_it_lies(shift: float) -> None:
+    width = 2 * INFLATION + CELL + 1e-9  # 1.45 m
+    obs, centres = _gap_wall(width, 0.3 + shift)
+    grid = GuideGrid(
+        obs, np.array([-6.0, -6.0, 0.0]), np.array([6.0, 6.0, 10.0]), inflation=INFLATION,
+        resolution=CELL,
+    )  # fmt: skip
+    grid.update(centres, np.zeros((2, 3)), 3.0)
+    path = grid.path(np.array([0.0, -5.0]), np.array([0.0, 5.0]))
+    assert path.found
+    # through the gap, not round the wall's ends
+    assert np.abs(path.points[:, 0]).max() < 2.0
+
+
+@pytest.mark.parametrize("shift", np.linspace(0.0, CELL, 7, endpoint=False))
+def test_a_gap_the_drone_does_not_fit_through_is_never_free(shift: float) -> None:
+    obs, centres = _gap_wall(2 * INFLATION - 0.01, 0.3 + shift)
+    grid = GuideGrid(
+        obs, np.array([-6.0, -6.0, 0.0]), np.array([6.0, 6.0, 10.0]), inflation=INFLATION,
+        resolution=CELL,
+    )  # fmt: skip
+    grid.update(centres, np.zeros((2, 3)), 3.0)
+    assert not grid.path(np.array([0.0, -5.0]), np.array([0.0, 5.0])).found
+
+
+def test_the_guides_own_grid_misses_a_gap_below_its_bound() -> None:
+    # the default guide (0.5 m cells, 0.35 + 0.5 m inflation) needs 2.2 m to be sure of a
+    # gap: a 1.5 m gap (the benchmark's wall15) is blocked on it wherever it lies
+    for shift in np.linspace(0.0, 0.5, 5, endpoint=False):
+        obs, centres = _gap_wall(1.5, 0.3 + shift)
+        grid = GuideGrid(
+            obs, np.array([-6.0, -6.0, 0.0]), np.array([6.0, 6.0, 10.0]), inflation=0.85,
+            resolution=0.5,
+        )  # fmt: skip
+        grid.update(centres, np.zeros((2, 3)), 3.0)
+        assert not grid.path(np.array([0.0, -5.0]), np.array([0.0, 5.0])).found

@@ -139,8 +139,68 @@ def test_without_the_side_step_the_same_crossing_stays_deadlocked() -> None:
     ("guided", "match"),
     [({"resolution": 0.0}, "resolution"), ({"lookahead": -1.0}, "lookahead"),
      ({"min_scale": 1.5}, "min_scale"), ({"obstacle_field": "yes"}, "obstacle_field"),
+     ({"passage_resolution": -0.1}, "passage_resolution"),
      ({"bogus": 1}, "bogus")],
 )  # fmt: skip
 def test_bad_guided_settings_are_refused_at_load(guided: dict, match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         mjswarm.mission_from_dict(_crossing(guided))
+
+
+def _wall15(seed: int) -> tuple[mjswarm.Simulation, float]:
+    """The benchmark's ``wall15`` world (closed: no way round), its planner reset; and the
+    gap's centre [m] (x)."""
+    from mjswarm.experiments.bench import bench_mission
+
+    mapping = bench_mission("wall15", seed)
+    mapping["planner"] = {"type": "guided"}
+    mission = mjswarm.mission_from_dict(mapping)
+    left, right = sorted(mapping["obstacles"][:2], key=lambda o: o["pos"][0])
+    inner = (left["pos"][0] + left["half_size"][0], right["pos"][0] - right["half_size"][0])
+    assert inner[1] - inner[0] == pytest.approx(1.5)
+    gap = 0.5 * (inner[0] + inner[1])
+    sim = mjswarm.Simulation(mjswarm.build_scene(mission))
+    sim.reset()
+    return sim, gap
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_guide_finds_the_15_gap_on_its_defaults(seed: int) -> None:
+    # a 1.5 m gap: 0.2 m wider than the drone (0.7 m) with the filter's 0.3 m each side;
+    # the guide's own grid (0.5 m cells, 0.5 m clearance) has no way through it, and the
+    # world is closed: without the passage grid the leader is held at the wall
+    from mjswarm.planning.guided import GuidedPlanner
+
+    sim, gap = _wall15(seed)
+    planner = sim.planner
+    assert isinstance(planner, GuidedPlanner) and planner.grid is not None
+    own = planner.grid.path(planner.ref_pos[planner.leader], np.array([0.0, 80.0]))
+    assert not own.found
+    path = planner.path_
+    assert path is not None and path.found
+    # the way crosses the wall (y = 40) within the gap, between the side walls
+    pts = path.points
+    k = int(np.flatnonzero((pts[:-1, 1] < 40.0) & (pts[1:, 1] >= 40.0))[0])
+    t = (40.0 - pts[k, 1]) / (pts[k + 1, 1] - pts[k, 1])
+    x = pts[k, 0] + t * (pts[k + 1, 0] - pts[k, 0])
+    # free cell centres lie within 0.75 - 0.65 m of the gap's centre, and the shortened
+    # path's line of sight looks up the cell each sample falls in: half a cell (0.15 m) more
+    assert abs(x - gap) <= 0.75 - 0.65 + 0.075 + 1e-9
+    assert np.abs(pts[:, 0]).max() < 15.0
+
+
+@pytest.mark.slow
+def test_a_square_flies_through_the_15_gap_on_its_defaults() -> None:
+    from mjswarm.experiments.bench import bench_mission
+
+    mapping = bench_mission("wall15", 0)
+    mapping["planner"] = {"type": "guided"}
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
+    sim = mjswarm.Simulation(scene)
+    rec = mjswarm.Recorder.for_scene(scene)
+    sim.run(scene.mission.timing.duration, [rec])
+    metrics = mjswarm.compute_metrics(rec.recording())
+    assert metrics["success"] and not metrics["stuck"]
+    a = rec.recording().arrays
+    assert not a["contact_obstacle"].any() and not a["crashed"].any()
+    assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall

@@ -33,7 +33,11 @@ from mjswarm.errors import ConfigError
 from mjswarm.rotations import quat_to_mat
 from mjswarm.settings import check_number
 
-__all__ = ["GuideGrid", "GuidePath", "ObstacleShape"]
+__all__ = ["MAX_CELLS", "GuideGrid", "GuidePath", "ObstacleShape"]
+
+#: the most cells a grid may have (a 30 m x 110 m floor plan at 0.03 m; a plan on it
+#: takes seconds)
+MAX_CELLS = 4_000_000
 
 # 8-connected moves: (di, dj) and their lengths in cells
 _MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)])
@@ -143,7 +147,7 @@ class GuideGrid:
             max(2, int(np.ceil((hi[0] - lo[0]) / h))),
             max(2, int(np.ceil((hi[1] - lo[1]) / h))),
         )
-        if self.shape[0] * self.shape[1] > 4_000_000:
+        if self.shape[0] * self.shape[1] > MAX_CELLS:
             raise ConfigError(
                 f"guide grid of {self.shape[0]} x {self.shape[1]} cells is too large: "
                 "raise planner.guided.resolution"

@@ -6,8 +6,12 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
    leader from where its reference is to its goal (the target, or the current
    point of its path), around the obstacles as they are, on a grid at the
    formation's altitude. Planned at the start; re-planned at ``replan_hz`` while
-   obstacles move, the goal moves, or the leader makes no progress. The leader is
-   drawn to the point ``lookahead`` along the path, at the leader's speed.
+   obstacles move, the goal moves, or the leader makes no progress. Where the
+   guide's grid has no way to the goal, the way is planned on the passage grid
+   (:meth:`GuidedPlanner._passage`: inflated by the drone's radius plus the safety
+   filter's margin, on cells of ``passage_resolution``), on which every gap the drone
+   fits through with a cell to spare is free. The leader is drawn to the point
+   ``lookahead`` along the path, at the leader's speed.
 2. **Formation that adapts**: the followers' slots are the formation's offsets in
    the leader's yaw frame about the leader's reference, scaled down (to
    ``min_scale`` at least) until every slot is in free space and in line of sight
@@ -34,12 +38,13 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from mjswarm.planning.guide import GuideGrid, GuidePath
+from mjswarm.planning.guide import MAX_CELLS, GuideGrid, GuidePath
 from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
 from mjswarm.planning.settings import GuidedSettings
@@ -48,13 +53,17 @@ from mjswarm.vehicle.airframe import Airframe
 
 __all__ = ["GuidedPlanner"]
 
+logger = logging.getLogger(__name__)
+
 _SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
 #: how often [s] the planner looks again at which slots fit and which followers see theirs
 CHECK_PERIOD = 0.05
 #: how far [m] a follower looks for the leader's track before it plans its own way back
 SIGHT = 12.0
-#: room [m] beyond the safety filter's margin on the ways out of pockets
-TIGHT_SLACK = 0.05
+#: the passage grid's cell in safety-filter margins (``passage_resolution`` left out):
+#: every gap ``2 radius + 2.5 margin`` wide is free on it (1.45 m for the paper
+#: airframe; a 1.5 m gap leaves the drone's centre 0.2 m with the margin kept)
+PASSAGE_CELL_MARGINS = 0.5
 #: a drone parked at its goal within this distance [m] of a stuck one gives way
 YIELD_REACH = 2.0
 #: a follower on a path of its own aims this far along it, in lookaheads: the farthest seen
@@ -147,7 +156,8 @@ class GuidedPlanner(MissionPlanner):
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
         self._track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-        self._tight_grid: GuideGrid | None = None
+        self._passage_grid: GuideGrid | None = None
+        self._passage_at = -np.inf  # the plan time the passage grid was measured at
         self._replan(world, goal)
 
     def _make_grid(
@@ -172,10 +182,14 @@ class GuidedPlanner(MissionPlanner):
         altitude = float(np.clip(goal[2], self.settings.min_altitude, self.upper[2]))
         self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self._moving)
         self._world_pos, self._world_vel = world.obstacle_pos, world.obstacle_vel
-        if self._tight_grid is not None and self._moving.any():
-            self._tight_grid = None  # measured again when next needed
-        self.path_ = self.grid.path(self.ref_pos[self.leader], goal)
         self._last_plan = world.time
+        self.path_ = self.grid.path(self.ref_pos[self.leader], goal)
+        if not self.path_.found:
+            # no way with the guide's clearance: the passage grid's (every gap the
+            # drone fits through with a cell to spare), when it has one
+            way = self._passage().path(self.ref_pos[self.leader], goal)
+            if way.found:
+                self.path_ = way
         self._plan_goal = np.asarray(goal, dtype=np.float64).copy()
         self.replans += 1
 
@@ -376,29 +390,46 @@ class GuidedPlanner(MissionPlanner):
                     moving[k] = True
         return out, moving
 
-    def _tight(self) -> GuideGrid:
-        """The guide's grid for the ways out of pockets, made when first needed.
+    def _passage(self) -> GuideGrid:
+        """The passage grid (``passage_resolution``), made when first needed and measured
+        again when the world has moved since.
 
-        Without the safety filter: a tenth of the guide's clearance. With it: the
-        filter's margin and a little more (a narrower way is one the filter would
-        not let the drone fly), on cells half the guide's size, so that gaps only a
-        little wider than that are found.
+        With the safety filter its inflation is the drone's collision radius plus the
+        filter's obstacle margin: a way the filter lets the drone fly is free on it, and
+        every gap ``2 (radius + margin) + cell`` wide has a free cell across it. Without
+        the filter, a tenth of the guide's clearance beyond the radius.
         """
         assert self.grid is not None
-        if self._tight_grid is None or self._tight_grid.altitude != self.grid.altitude:
-            grid = self.grid
+        grid = self.grid
+        if self._passage_grid is None:
+            g = self.guided
             lo = grid.origin - 0.5 * grid.resolution
             hi = lo + np.array(grid.shape) * grid.resolution
             if self.filter_margin is None:
-                clearance, res = 0.1 * self.guided.clearance, None
+                clearance = 0.1 * g.clearance
+                res = g.resolution if g.passage_resolution is None else g.passage_resolution
             else:
-                clearance = min(self.guided.clearance, self.filter_margin + TIGHT_SLACK)
-                res = 0.5 * self.guided.resolution
-            self._tight_grid = self._make_grid(lo, hi, clearance, res)
-            self._tight_grid.update(
-                self._world_pos, self._world_vel, grid.altitude, moving=self._moving
-            )
-        return self._tight_grid
+                clearance = self.filter_margin
+                res = (
+                    PASSAGE_CELL_MARGINS * self.filter_margin
+                    if g.passage_resolution is None
+                    else g.passage_resolution
+                )
+            # within the grid's limit (a tiny airframe in a large arena): coarser cells
+            floor = float(np.sqrt(np.prod(hi - lo) / MAX_CELLS))
+            if res < floor:
+                logger.warning(
+                    "guided planner: passage grid at %.3g m, not %.3g m (at most %d cells): "
+                    "gaps narrower than %.3g m are not found",
+                    floor, res, MAX_CELLS, 2 * (self.drone_radius + clearance) + floor,
+                )  # fmt: skip
+                res = 1.01 * floor
+            self._passage_grid = self._make_grid(lo, hi, clearance, res)
+        passage = self._passage_grid
+        if passage.altitude != grid.altitude or self._passage_at != self._last_plan:
+            passage.update(self._world_pos, self._world_vel, grid.altitude, moving=self._moving)
+            self._passage_at = self._last_plan
+        return passage
 
     def _own_way(
         self, i: int, pos: np.ndarray, goal: np.ndarray, now: float, to: str = "track"
@@ -415,8 +446,8 @@ class GuidedPlanner(MissionPlanner):
             path = grid.path(pos, goal)
             if not path.found:
                 # pushed into a pocket whose ways out are narrower than the guide's
-                # clearance: look again with the drone's own size and a little room
-                grid = self._tight()
+                # clearance: look again on the passage grid
+                grid = self._passage()
                 path = grid.path(pos, goal)
             self._own_paths[key] = (path, now, grid)
             self.replans += 1

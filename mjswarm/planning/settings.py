@@ -18,9 +18,18 @@ class GuidedSettings:
     """The guided planner: a global guide, a formation that adapts, deadlock handling.
 
     Attributes:
-        resolution: cell size of the guide's grid [m].
+        resolution: cell size of the guide's grid [m] (the way with room to spare).
         clearance: distance [m] the guide keeps from every surface beyond the drone's
             collision radius (the grid's inflation is their sum).
+        passage_resolution: cell size [m] of the passage grid, on which the guide looks
+            for the way when its own grid has none (a gap narrower than ``2 (radius +
+            clearance) + resolution``, 2.2 m for the paper airframe), and the followers
+            for their ways out of pockets. Its inflation is the drone's collision radius
+            plus the safety filter's obstacle margin (what the filter lets a drone fly),
+            so every gap at least ``2 (radius + margin) + passage_resolution`` wide is
+            free on it. None: half the filter's margin (0.15 m; every gap of 1.45 m for
+            the paper airframe, whose narrowest is 1.3 m), scaled with the airframe as
+            the margin is; without the filter, ``resolution``.
         replan_hz: how often the guide re-plans [Hz] while obstacles move, the goal
             moves, or the leader makes no progress (a static world is planned once).
         lookahead: the leader's reference is drawn to the point this far [m] along the
@@ -49,6 +58,7 @@ class GuidedSettings:
 
     resolution: float = 0.5
     clearance: float = 0.5
+    passage_resolution: float | None = None
     replan_hz: float = 2.0
     lookahead: float = 3.0
     corridor: float = 2.0
@@ -69,10 +79,12 @@ class GuidedSettings:
                 "planner.guided.obstacle_field: expected true or false, "
                 f"got {self.obstacle_field!r}"
             )
-        positive = {"resolution", "replan_hz", "lookahead", "corridor", "file_spacing",
-                    "grow_rate", "stuck_time", "min_scale"}  # fmt: skip
+        positive = {"resolution", "passage_resolution", "replan_hz", "lookahead", "corridor",
+                    "file_spacing", "grow_rate", "stuck_time", "min_scale"}  # fmt: skip
         for f in fields(self):
-            if f.name == "obstacle_field":
+            if f.name == "obstacle_field" or (
+                f.name == "passage_resolution" and self.passage_resolution is None
+            ):
                 continue
             value = check_number(
                 getattr(self, f.name), f"planner.guided.{f.name}", minimum=0.0,
