@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from mjswarm.experiments.bench import BENCH_FAMILIES, bench_mission
-from mjswarm.experiments.worlds import BAND_X, BAND_Y, SIDE_WALL, WORLDS, world_mission
+from mjswarm.experiments.worlds import BAND_X, BAND_Y, WORLDS, world_mission
 from mjswarm.scene.builder import build_scene
 from mjswarm.scene.mission import mission_from_dict
+from mjswarm.world.families import SIDE_WALL
 
 #: geom group 0 only: the obstacles and the floor (the drones are groups 2 and 3)
 OBSTACLES_ONLY = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)

@@ -194,7 +194,8 @@ def test_the_command_line_world_flies_the_square_through_a_forest(tmp_path: Path
         ({"family": "jungle"}, "jungle",
          r"world\.family: unknown value 'jungle'; valid: forest, city"),
         ({"family": "forest", "densty": 1}, "forest:densty=1",
-         r"world\.densty: unknown key .*valid keys here: family, seed, clear, density, trunks"),
+         r"world\.densty: unknown key .*valid keys here: family, seed, clear, closed, density, "
+         r"trunks"),
         ({"family": "forest", "radius": [0.5, 0.1]}, "forest:radius=0.5:0.1",
          r"world\.radius: low must be <= high"),
         ({"family": "wall", "gap": -1}, "wall:gap=-1", r"world\.gap: must be > 0"),
@@ -280,3 +281,23 @@ def test_a_perturbed_forest_keeps_its_starts_clear_of_the_trunks(tmp_path: Path)
             r = ob.size[0]  # a cylinder's [radius, half-height]
             gap = np.hypot(*(m.drones.start[:, :2] - ob.pos[:2]).T) - r
             assert gap.min() >= 1.0
+
+
+def test_a_missions_world_closed_puts_walls_on_the_arenas_sides() -> None:
+    # four drones flying towards -x (the band turned by 90 deg) in an arena x -60..20,
+    # y -20..20, z 0..20: by hand, walls 0.5 m thick whose inner faces are the arena's
+    # sides y = +-20, over x -60.5..20.5 (0.5 m beyond each end), floor to top
+    mission = _westward()
+    world = {"family": "forest", "trunks": 20, "seed": 2}
+    open_ = mission_from_dict({**mission, "world": world}).world
+    closed = mission_from_dict({**mission, "world": {**world, "closed": True}}).world
+    assert open_ is not None and closed is not None and closed.closed and not open_.closed
+    assert closed.obstacles[:-2] == open_.obstacles
+    walls = sorted(closed.obstacles[-2:], key=lambda o: o["pos"][1])
+    for wall, y in zip(walls, (-20.25, 20.25), strict=True):
+        assert wall["shape"] == "box"
+        np.testing.assert_allclose(wall["pos"], [-20.0, y, 10.0])
+        np.testing.assert_allclose(wall["half_size"], [40.5, 0.25, 10.0])
+    assert len(closed.shapes) == len(closed.obstacles)
+    with pytest.raises(ConfigError, match="world.closed"):
+        mission_from_dict({**mission, "world": {**world, "closed": "yes"}})

@@ -37,7 +37,6 @@ __all__ = [
     "BAND_X",
     "BAND_Y",
     "CLASSIC",
-    "SIDE_WALL",
     "WORLDS",
     "as_spheres",
     "capsules",
@@ -53,8 +52,6 @@ Mission = dict[str, Any]
 
 BAND_Y = (15.0, 65.0)  # the obstacle band [m] along the flight direction (y)
 BAND_X = (-15.0, 15.0)  # and across it
-#: thickness [m] of the walls that close a band at its sides (``closed``): a wall family's
-SIDE_WALL = 0.5
 
 
 def _base(
@@ -126,9 +123,9 @@ def world_mission(family: str, seed: int, *, closed: bool = False, **options: An
         family: a name in :data:`~mjswarm.world.families.WORLD_FAMILIES`.
         seed: the world's seed (the same seed, the same world).
         closed: close the band at its sides with two full-height walls longer than the
-            arena (:func:`~mjswarm.world.families.side_walls`, :data:`SIDE_WALL`
-            thick): no way leads round the band, every flight crosses it. They come
-            after the family's obstacles; the family's own draws are the same.
+            arena (:func:`~mjswarm.world.families.side_walls`): no way leads round the
+            band, every flight crosses it. They come after the family's obstacles; the
+            family's own draws are the same.
         options: the family's parameters (its ``params`` dataclass's fields) and the
             formation and flight (``drones``, ``spacing``, ``altitude``, ``speed``,
             ``duration``, ``shape``).
@@ -162,7 +159,7 @@ def world_mission(family: str, seed: int, *, closed: bool = False, **options: An
         arena = mission["arena"]
         mission["obstacles"] = [
             *filled.obstacles,
-            *side_walls(band, (arena["lower"][1], arena["upper"][1]), thickness=SIDE_WALL),
+            *side_walls(band, (arena["lower"][1], arena["upper"][1])),
         ]
     if filled.starts is not None and filled.goals is not None:  # the family places the drones
         _place_drones(mission, filled.starts, filled.goals)

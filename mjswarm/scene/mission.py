@@ -63,7 +63,7 @@ from mjswarm.vehicle.airframe import (
 from mjswarm.vehicle.crash import CrashSettings
 from mjswarm.vehicle.forces import FORCES
 from mjswarm.vehicle.physics import PRESETS, PhysicsSettings, physics_settings
-from mjswarm.world.families import WORLD_FAMILIES, Band
+from mjswarm.world.families import WORLD_FAMILIES, Band, side_walls
 from mjswarm.world.motions import MOTIONS, Motion, MotionContext, StaticMotion
 from mjswarm.world.shapes import SHAPES, Shape
 
@@ -329,6 +329,8 @@ class World:
         band: where the family placed them (without its ``clear`` test).
         obstacles: the mappings it placed, appended to the mission's own ``obstacles``.
         shapes: the same, parsed (named ``obstacle0`` ... here: see :meth:`parsed`).
+        closed: whether two walls on the arena's sides, longer than it, close the band
+            (``world.closed``; the last two of ``obstacles``).
     """
 
     family: str
@@ -338,6 +340,7 @@ class World:
     band: Band
     obstacles: tuple[Mapping[str, Any], ...]
     shapes: tuple[Obstacle, ...] = ()
+    closed: bool = False
 
     def parsed(self, first: int) -> tuple[Obstacle, ...]:
         """The world's obstacles named on from ``obstacle{first}`` (their own names kept)."""
@@ -541,7 +544,7 @@ def _parse(data: Any, base: Path | None = None) -> Mission:
 
 
 #: ``world:`` keys of every family (the rest are the family's parameters)
-WORLD_KEYS = ("family", "seed", "clear")
+WORLD_KEYS = ("family", "seed", "clear", "closed")
 
 
 def _world(
@@ -572,6 +575,7 @@ def _world(
             )
     world_seed = s.integer("seed", seed, minimum=0)
     clear = s.number("clear", 1.0, minimum=0.0)
+    closed = s.boolean("closed", False)
     params: Any = settings_from_mapping(
         kind.params, {k: s.raw(k) for k in own if s.has(k)}, "world"
     )
@@ -640,14 +644,20 @@ def _world(
             f"does not do (it keeps the mission's drones): fly it with mjswarm bench "
             f"--families {family}"
         )
+    placed = list(filled.obstacles)
+    if closed:
+        # the band spans the arena: walls on the arena's sides, longer than it
+        v = local(np.array([[lo[0], lo[1]], [hi[0], hi[1]]]))[:, 1]
+        placed += side_walls(band, (float(v.min()), float(v.max())))
     return World(
         family=family,
         seed=world_seed,
         clear=clear,
         params=params,
         band=dataclasses.replace(band, clear=None),  # a value: the test stays here
-        obstacles=tuple(_plain(ob) for ob in filled.obstacles),
-        shapes=tuple(obstacle(ob) for ob in filled.obstacles),
+        obstacles=tuple(_plain(ob) for ob in placed),
+        shapes=tuple(obstacle(ob) for ob in placed),
+        closed=closed,
     )
 
 

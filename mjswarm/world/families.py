@@ -58,6 +58,7 @@ __all__ = [
     "SpheresParams",
     "SwapParams",
     "WallParams",
+    "SIDE_WALL",
     "WorldFamily",
     "segment_gap",
     "side_walls",
@@ -67,6 +68,9 @@ Obstacle = dict[str, Any]
 
 #: the turns a band may have about z [deg]: its ``along`` axis is world +y, -x, -y or +x
 BAND_YAWS = (0, 90, 180, -90)
+#: thickness [m] of the walls that close a band at its sides (:func:`side_walls`): the
+#: wall family's own
+SIDE_WALL = 0.5
 
 
 @dataclass(frozen=True)
@@ -175,7 +179,9 @@ def _family(name: str, params: type) -> Callable[[Callable[..., Filled]], Callab
     return add
 
 
-def side_walls(band: Band, along: tuple[float, float], *, thickness: float) -> list[Obstacle]:
+def side_walls(
+    band: Band, along: tuple[float, float], *, thickness: float = SIDE_WALL
+) -> list[Obstacle]:
     """The two walls that close ``band`` at its sides: boxes from the floor to the ceiling,
     ``thickness`` [m] thick, their inner faces on the band's sides (``across``), reaching
     along the flight over ``along`` ``(lo, hi)`` [m] of the band's frame (the arena's
