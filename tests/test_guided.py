@@ -190,10 +190,16 @@ def test_the_guide_finds_the_15_gap_on_its_defaults(seed: int) -> None:
 
 
 @pytest.mark.slow
-def test_a_square_flies_through_the_15_gap_on_its_defaults() -> None:
+@pytest.mark.parametrize("seed", [0, 4])
+def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
+    # every seed: without the passage grid the leader is held at the wall. Seed 4 (the gap
+    # 6.7 m right of the start): with a follower's deadlock judged by the carrot of its way
+    # back to the track (always within 1 m of it), two followers wait 8 s at the wall,
+    # never found stuck, never side-stepping (the run is stuck: slower than 0.1 m/s for
+    # 3 s, over 2 m from the goal)
     from mjswarm.experiments.bench import bench_mission
 
-    mapping = bench_mission("wall15", 0)
+    mapping = bench_mission("wall15", seed)
     mapping["planner"] = {"type": "guided"}
     scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
     sim = mjswarm.Simulation(scene)

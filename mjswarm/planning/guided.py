@@ -23,8 +23,9 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
    open. Once the leader is at its goal the file stops moving: a follower that
    cannot fly straight to its slot then takes a guide path of its own to it.
 3. **Deadlock handling**: a drone far from where it flies to (its goal; on a way of
-   its own, its slot) that gets no closer for ``stuck_time`` side-steps: its goal
-   moves ``side_step`` to its right for a while. Every drone turns the same way, so
+   its own, its slot or the track point the way leads back to) that gets no closer
+   for ``stuck_time`` side-steps: its goal moves ``side_step`` to its right for a
+   while. Every drone turns the same way, so
    symmetric crossings unlock. A drone parked at its goal within ``YIELD_REACH`` of
    a side-stepping one gives way: its goal steps ``side_step`` away from it (a
    follower parked in a gap's mouth otherwise holds the next one in the gap).
@@ -155,7 +156,7 @@ class GuidedPlanner(MissionPlanner):
         self._fit: float | None = 1.0
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
-        self._track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._track: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._passage_grid: GuideGrid | None = None
         self._passage_at = -np.inf  # the plan time the passage grid was measured at
         self._replan(world, goal)
@@ -308,6 +309,8 @@ class GuidedPlanner(MissionPlanner):
         # (not the carrot just ahead of it)
         self._dest = goals.copy()
         self._dest[own] = slots[own]
+        if self._track is not None:  # on a way of its own back to the track: that point
+            self._dest[self._track[0]] = self._track[3]
         return goals, vels, yaw, yaw_rate
 
     def _fitting_scale(self, centre: np.ndarray, turned: np.ndarray) -> float | None:
@@ -334,7 +337,7 @@ class GuidedPlanner(MissionPlanner):
 
     def _track_goals(
         self, state: DroneState, leader: np.ndarray, who: np.ndarray, world_time: float
-    ) -> tuple[np.ndarray, np.ndarray]:
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Goals on the leader's track for the followers ``who`` (indices).
 
         Each follower is drawn to the point of the track nearest the leader that it can
@@ -342,9 +345,11 @@ class GuidedPlanner(MissionPlanner):
         order); one that sees none follows a guide path of its own back to the track.
 
         Returns:
-            the goals ``(len(who), 3)``, and which of them keep their distance behind
-            the leader (moving with it, the others stay where they are on the track or
-            are a carrot of the follower's own way).
+            the goals ``(len(who), 3)``; which of them keep their distance behind the
+            leader (moving with it, the others stay where they are on the track or are a
+            carrot of the follower's own way); and where each flies to ``(len(who), 3)``:
+            its goal, or on a way of its own the track point the way leads to (what
+            its deadlock is judged by: the carrot is always near).
         """
         assert self.grid is not None
         trail = np.array([leader, *self._trail[::-1]])  # the leader first, then back
@@ -352,17 +357,19 @@ class GuidedPlanner(MissionPlanner):
         behind = np.concatenate([[0.0], np.cumsum(seg)])  # track length behind the leader
         out = np.empty((who.size, 3))
         moving = np.zeros(who.size, dtype=bool)
+        dest = np.empty((who.size, 3))
         for k, i in enumerate(who):
             want = self._rank[i] * self.guided.file_spacing
             cand = np.flatnonzero(behind >= want)
             if cand.size == 0:
-                out[k] = trail[-1]
+                out[k] = dest[k] = trail[-1]
                 continue
             # only the track within sight's reach is looked at (a few metres of it)
             gap = trail[cand, :2] - state.pos[i, :2]
             near = cand[np.einsum("ij,ij->i", gap, gap) <= SIGHT**2]
             if near.size == 0:
                 out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                dest[k] = trail[cand[0]]
                 continue
             cand = near
             seen = self.grid.segments_free(
@@ -371,6 +378,7 @@ class GuidedPlanner(MissionPlanner):
             if not seen.any():
                 # lost the track (pushed aside, or behind a trunk): a path of its own
                 out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                dest[k] = trail[cand[0]]
                 continue
             j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
             far_back = behind[j] > want + self.guided.file_spacing
@@ -379,6 +387,7 @@ class GuidedPlanner(MissionPlanner):
             ):
                 # the only track point it sees is where it is: it would wait there
                 out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
+                dest[k] = trail[cand[0]]
                 continue
             # on the file's spacing: between the track points about it
             out[k] = trail[j]
@@ -388,7 +397,8 @@ class GuidedPlanner(MissionPlanner):
                 if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
                     out[k] = trail[j] + f * (trail[j - 1] - trail[j])
                     moving[k] = True
-        return out, moving
+            dest[k] = out[k]
+        return out, moving, dest
 
     def _passage(self) -> GuideGrid:
         """The passage grid (``passage_resolution``), made when first needed and measured
