@@ -58,14 +58,19 @@ __all__ = [
     "SpheresParams",
     "SwapParams",
     "WallParams",
+    "SIDE_WALL",
     "WorldFamily",
     "segment_gap",
+    "side_walls",
 ]
 
 Obstacle = dict[str, Any]
 
 #: the turns a band may have about z [deg]: its ``along`` axis is world +y, -x, -y or +x
 BAND_YAWS = (0, 90, 180, -90)
+#: thickness [m] of the walls that close a band at its sides (:func:`side_walls`): the
+#: wall family's own
+SIDE_WALL = 0.5
 
 
 @dataclass(frozen=True)
@@ -172,6 +177,29 @@ def _family(name: str, params: type) -> Callable[[Callable[..., Filled]], Callab
         return fill
 
     return add
+
+
+def side_walls(
+    band: Band, along: tuple[float, float], *, thickness: float = SIDE_WALL
+) -> list[Obstacle]:
+    """The two walls that close ``band`` at its sides: boxes from the floor to the ceiling,
+    ``thickness`` [m] thick, their inner faces on the band's sides (``across``), reaching
+    along the flight over ``along`` ``(lo, hi)`` [m] of the band's frame (the arena's
+    length and more, so that no way leads round their ends) plus ``thickness`` at each
+    end. Between them every way along the flight crosses the band.
+    """
+    _positive(thickness, "thickness")
+    lo, hi = along
+    v0, v1 = min(lo, band.along[0]) - thickness, max(hi, band.along[1]) + thickness
+    z0, z1 = band.floor, band.ceiling
+    out = []
+    for u in (band.across[0] - thickness / 2, band.across[1] + thickness / 2):
+        hx, hy = band.extent(thickness / 2, (v1 - v0) / 2)
+        x, y = band.xy(u, (v0 + v1) / 2)
+        out.append(
+            {"shape": "box", "half_size": [hx, hy, (z1 - z0) / 2], "pos": [x, y, (z0 + z1) / 2]}
+        )
+    return out
 
 
 # ------------------------------------------------------------------ checks
