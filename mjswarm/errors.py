@@ -20,5 +20,14 @@ class SceneError(MjswarmError):
     """A scene file cannot be read, parsed or compiled."""
 
 
+class FlightError(MjswarmError):
+    """The run itself failed (it diverged, or its planner found no way to the goal): the
+    command line's exit code 1, not 2 (the input was valid)."""
+
+
+class NoPassageError(FlightError):
+    """The planner proved there is no way to the goal that the drones fit through."""
+
+
 class RecordingError(MjswarmError):
     """A recorded run (``.npz``) is missing, truncated, foreign or from the future."""

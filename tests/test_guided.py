@@ -210,3 +210,51 @@ def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
     a = rec.recording().arrays
     assert not a["contact_obstacle"].any() and not a["crashed"].any()
     assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
+
+
+def _narrow_wall(gap: float) -> dict:
+    """The benchmark's wall family, closed, with a gap of ``gap`` [m], flown by ``guided``."""
+    from mjswarm.experiments.worlds import world_mission
+
+    mapping = world_mission("wall", 0, gap=gap, closed=True, duration=30.0)
+    mapping["planner"] = {"type": "guided"}
+    return mapping
+
+
+@pytest.mark.parametrize("gap", [1.0, 1.25])
+def test_a_closed_wall_with_no_gap_the_drone_fits_ends_the_run_at_once(gap: float) -> None:
+    # narrower than the drone (0.7 m) with the filter's 0.3 m each side (1.3 m): no way
+    # exists; without the arena's passage grid the leader flies to the wall and hovers there
+    # for the whole run
+    from mjswarm.errors import NoPassageError
+
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(_narrow_wall(gap)))
+    with pytest.raises(NoPassageError, match=r"no way from .* to the goal .* within the arena"):
+        mjswarm.Simulation(scene)  # found at the first plan, before any tick
+
+
+def test_a_way_that_may_open_does_not_end_the_run() -> None:
+    # the same closed wall with an obstacle that moves (far from the flight): a way may open
+    # later, so nothing is proved and the run flies on
+    mapping = _narrow_wall(1.0)
+    lower = mapping["arena"]["lower"]
+    mover = {"radius": 0.5, "pos": [lower[0] + 2.0, lower[1] + 2.0, lower[2] + 2.0]}
+    mover["motion"] = {"type": "linear", "velocity": [1.0, 0.0, 0.0], "speed": 0.5}
+    mapping["obstacles"].append(mover)
+    sim = mjswarm.Simulation(mjswarm.build_scene(mjswarm.mission_from_dict(mapping)))
+    sim.run(0.5)
+    assert sim.time == pytest.approx(0.5)
+
+
+def test_the_command_line_says_so_in_one_line(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import subprocess
+    import sys
+
+    out = tmp_path / "run.npz"
+    argv = [sys.executable, "-m", "mjswarm.cli", "sim", "square_static", "--planner", "guided"]
+    argv += ["--world", "wall:gap=1.0,closed=true", "--duration", "30", "-q", "--out", str(out)]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no way from" in lines[0] and "Traceback" not in proc.stderr
+    assert not out.exists()

@@ -8,8 +8,9 @@ Exit codes (the same for every subcommand):
 
 ===  =====================================================================================
 0    the command ran
-1    the run itself failed: the simulation diverged, ``sim --assert-success`` and the
-     mission's verdict is failure; also an internal error (a bug, see below)
+1    the run itself failed: the simulation diverged, the planner found no passage to the
+     goal that the drones fit through, ``sim --assert-success`` and the mission's verdict
+     is failure; also an internal error (a bug, see below)
 2    bad input or an unusable environment: a malformed mission or scene, a wrong option
      or output name, a missing, unreadable or corrupt file, a run too long to record, no
      working OpenGL for a video. One line on stderr names the problem; no output file is
@@ -38,7 +39,7 @@ from typing import NoReturn
 from mjswarm import __version__
 from mjswarm.cli import logs
 from mjswarm.cli.signals import EXIT_SIGINT, EXIT_SIGTERM, Terminated, signals_raise
-from mjswarm.errors import MjswarmError
+from mjswarm.errors import FlightError, MjswarmError
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -113,7 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Terminated:
         return _fail("terminated (SIGTERM); nothing written", EXIT_SIGTERM)
     except MjswarmError as exc:
-        code = EXIT_FAILED if type(exc).__name__ == "DivergedError" else EXIT_BAD_INPUT
+        code = EXIT_FAILED if isinstance(exc, FlightError) else EXIT_BAD_INPUT
         return _fail(f"error: {_one_line(exc)}", code)
     except MemoryError:
         return _fail("error: out of memory (a shorter --duration or fewer drones?)", EXIT_BAD_INPUT)

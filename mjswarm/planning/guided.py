@@ -10,7 +10,11 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
    guide's grid has no way to the goal, the way is planned on the passage grid
    (:meth:`GuidedPlanner._passage`: inflated by the drone's radius plus the safety
    filter's margin, on cells of ``passage_resolution``), on which every gap the drone
-   fits through with a cell to spare is free. The leader is drawn to the point
+   fits through with a cell to spare is free; where that has none either, on a passage
+   grid over the whole arena. Where nothing moves (obstacles, target, path) and that
+   grid has no way either, there is none the drones fit through at the flight altitude:
+   the planner raises :class:`~mjswarm.errors.NoPassageError`, and the run ends with
+   it instead of hovering at the clutter. The leader is drawn to the point
    ``lookahead`` along the path, at the leader's speed.
 2. **Formation that adapts**: the followers' slots are the formation's offsets in
    the leader's yaw frame about the leader's reference, scaled down (to
@@ -45,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from mjswarm.errors import NoPassageError
 from mjswarm.planning.guide import MAX_CELLS, GuideGrid, GuidePath
 from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
@@ -159,6 +164,7 @@ class GuidedPlanner(MissionPlanner):
         self._track: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
         self._passage_grid: GuideGrid | None = None
         self._passage_at = -np.inf  # the plan time the passage grid was measured at
+        self._arena_grid: GuideGrid | None = None  # the passage grid over the whole arena
         self._replan(world, goal)
 
     def _make_grid(
@@ -189,10 +195,52 @@ class GuidedPlanner(MissionPlanner):
             # no way with the guide's clearance: the passage grid's (every gap the
             # drone fits through with a cell to spare), when it has one
             way = self._passage().path(self.ref_pos[self.leader], goal)
+            if not way.found and not self._anything_moves(world):
+                way = self._no_passage_unless_in_arena(goal, way)
             if way.found:
                 self.path_ = way
         self._plan_goal = np.asarray(goal, dtype=np.float64).copy()
         self.replans += 1
+
+    def _anything_moves(self, world: WorldState) -> bool:
+        """Whether a way may open later: an obstacle, the target or the leader's path moves."""
+        return bool(
+            self._moving.any()
+            or isinstance(self.path, Path)
+            or np.any(np.asarray(world.target_vel) != 0.0)
+        )
+
+    def _no_passage_unless_in_arena(self, goal: np.ndarray, way: GuidePath) -> GuidePath:
+        """The leader's way on a passage grid over the whole arena (the guide's grids are
+        cropped to the flight's surroundings), or :class:`~mjswarm.errors.NoPassageError`
+        where it has none: nothing moves, so none will open.
+
+        Where the arena needs cells coarser than the passage grid's (more than
+        ``MAX_CELLS``), a gap the drone fits through might not be free on it: the way not
+        found proves nothing: ``way`` (the cropped passage grid's) comes back, and the
+        flight goes on as before.
+        """
+        passage = self._passage()
+        lo, hi = self.lower[:2], self.upper[:2]
+        res = passage.resolution
+        if np.prod(np.ceil((hi - lo) / res)) > MAX_CELLS:
+            return way
+        if self._arena_grid is None:
+            self._arena_grid = self._make_grid(lo, hi, passage.inflation - self.drone_radius, res)
+        arena = self._arena_grid
+        arena.update(self._world_pos, self._world_vel, passage.altitude, moving=self._moving)
+        start = self.ref_pos[self.leader]
+        way = arena.path(start, goal)
+        if not way.found:
+            gap = 2.0 * passage.inflation + res
+            raise NoPassageError(
+                f"guided planner: no way from ({start[0]:.1f}, {start[1]:.1f}) to the goal "
+                f"({goal[0]:.1f}, {goal[1]:.1f}) at the flight altitude "
+                f"{passage.altitude:.2f} m within the arena that the drones fit through "
+                f"(none of its gaps is {gap:.2f} m wide, the drone's size and the safety "
+                "margin with a cell to spare); nothing moves, so none will open: the run ends"
+            )
+        return way
 
     def _needs_plan(self, world: WorldState, goal: np.ndarray, stuck: bool) -> bool:
         if world.time - self._last_plan < 1.0 / self.guided.replan_hz:

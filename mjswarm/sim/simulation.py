@@ -35,7 +35,7 @@ import numpy as np
 from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
-from mjswarm.errors import ConfigError, MjswarmError
+from mjswarm.errors import ConfigError, FlightError
 from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
@@ -68,7 +68,7 @@ MIN_QUERY_RANGE = 5.0
 _WORLD_BYTES = 2**18
 
 
-class DivergedError(MjswarmError):
+class DivergedError(FlightError):
     """The simulation produced NaN/inf or MuJoCo reported instability."""
 
 
