@@ -217,6 +217,23 @@ def test_a_vector_world_records_its_episode_the_same_way(tmp_path: Path, cli_rc)
     assert_same(envs.rerun_episode(first), first)
 
 
+def test_a_one_drone_vector_world_flies_again_alone_bit_for_bit(tmp_path: Path) -> None:
+    """A world of one drone among two computes its row as the env alone does (no product
+    of one row that NumPy would sum otherwise than of two): its file flies again exactly."""
+    task = dataclasses.replace(envs.TASKS["hover"], episode_s=0.1)
+    vec = envs.vector_env("mjswarm/Hover-v0", 2, task=task, record=True)
+    vec.reset(seed=5)
+    rng = np.random.default_rng(6)
+    for _ in range(4):
+        vec.step(rng.uniform(-0.3, 0.3, vec.action_space.shape).astype(np.float32))
+    path = tmp_path / "world1.npz"
+    vec.cores[1].save_recording(path)
+    first = load_recording(path)
+    assert first["actions"].shape == (4 * vec.cores[1].ticks_per_action, 1, 4)
+    assert not np.array_equal(first["wrench"][1], first["wrench"][2])  # the actions flew
+    assert_same(envs.rerun_episode(first), first)
+
+
 def test_a_mission_run_writes_no_episode_columns(tmp_path: Path) -> None:
     scene = mjswarm.load_scene(SQUARE)
     rec = mjswarm.Recorder.for_scene(scene, duration=0.05)

@@ -95,7 +95,12 @@ class PolicyController:
         self.project = project
         self._crashed = crashed
         self.max_rate, self.max_speed, self.max_offset = max_rate, max_speed, max_offset
-        self._alloc_t = airframe.allocation.T.copy()
+        self._alloc = np.ascontiguousarray(airframe.allocation, dtype=np.float64)
+        # the applied wrench of rotor actions summed as the mixer sums it, row by row: one
+        # drone's row is the same alone as among a vector env's many (NumPy's ``@`` is not)
+        from mjswarm.kernels.mixer import wrench_of
+
+        self._wrench_of = wrench_of
         w_h2 = airframe.hover_rotor_speed**2
         self._w_h2, self._w_up2 = w_h2, airframe.max_rotor_speed**2 - w_h2
         self.mpc = (
@@ -170,7 +175,7 @@ class PolicyController:
         af = self.airframe
         if self.mode == "rotor":
             w2 = self._w_h2 + np.where(a < 0.0, self._w_h2, self._w_up2) * a
-            return w2 @ self._alloc_t  # type: ignore[no-any-return]
+            return self._wrench_of(w2, self._alloc)  # type: ignore[no-any-return]
         mpc = self.mpc
         assert mpc is not None
         p = a.shape[0]

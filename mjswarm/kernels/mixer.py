@@ -6,7 +6,9 @@ tick over all drones (a batch's K x N rows in one call). The maths is described 
 their first term, the applied wrench ``w^2 @ alloc.T`` is a chain of fused multiply-adds in
 index order (as OpenBLAS's ``dgemm`` sums it on x86-64; a single row went through NumPy's
 ``gemv`` before, which could differ in the last bit), ``_min`` and ``_max`` propagate NaN
-as ``np.minimum`` and ``np.maximum`` do, and no ``fastmath``.
+as ``np.minimum`` and ``np.maximum`` do, and no ``fastmath``. :func:`wrench_of` is that
+product alone (the ``rotor`` action mode's, :mod:`mjswarm.envs.actions`): one row gives
+what it gives among many.
 """
 
 from __future__ import annotations
@@ -15,8 +17,30 @@ import math
 
 import numpy as np
 
-from mjswarm.kernels.field import _jit, _max, _min
+from mjswarm.kernels.field import _inline, _jit, _max, _min
 from mjswarm.kernels.mpc import _fma
+
+
+@_inline
+def _apply(w2: np.ndarray, alloc: np.ndarray, out: np.ndarray) -> None:
+    """``out (4,) = w2 (4,) @ alloc.T``, each sum a chain of fused multiply-adds in index
+    order from zero."""
+    for r in range(4):
+        s = 0.0
+        for c in range(4):
+            s = _fma(w2[c], alloc[r, c], s)
+        out[r] = s
+
+
+@_jit
+def wrench_of(w2: np.ndarray, alloc: np.ndarray) -> np.ndarray:
+    """The wrench ``(N, 4)`` that squared rotor speeds ``w2`` ``(N, 4)`` [rad^2/s^2] apply
+    through ``alloc`` (4, 4), row by row as :func:`mix` sums it."""
+    n = w2.shape[0]
+    out = np.empty((n, 4))
+    for i in range(n):
+        _apply(w2[i], alloc, out[i])
+    return out
 
 
 @_jit
@@ -67,9 +91,5 @@ def mix(
             s = _min(_max(t + rp[c] + sign[c] * v, 0.0), big)
             w2[c] = s
             speed[i, c] = math.sqrt(s)
-        for r in range(4):
-            s = 0.0
-            for c in range(4):
-                s = _fma(w2[c], alloc[r, c], s)
-            applied[i, r] = s
+        _apply(w2, alloc, applied[i])
     return out
