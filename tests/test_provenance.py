@@ -13,6 +13,7 @@ import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -20,7 +21,7 @@ import mjswarm
 from mjswarm.errors import RecordingError
 from mjswarm.experiments.runs import prepare
 from mjswarm.io.record import load_recording, rerun_scene
-from mjswarm.scene.builder import MISSION_TEXT, load_scene
+from mjswarm.scene.builder import MISSION_TEXT, build_model, load_scene
 from mjswarm.scene.mission import mission_from_json
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -211,3 +212,82 @@ def test_an_override_that_the_source_cannot_hold_is_refused() -> None:
     moved = dataclasses.replace(scene.mission, arena=arena, planner="guided")
     with pytest.raises(ConfigError, match=r"override of arena\.upper is not written"):
         flown_scene(scene, moved)
+
+
+def changed_in_python(tmp_path: Path, how: str) -> mjswarm.Scene:
+    """The square changed in Python after loading: its mission replaced, a Scene put
+    together by hand, or a model edited by hand that its mission does not build."""
+    import dataclasses
+
+    scene = load_scene(SQUARE)
+    if how == "replaced":  # the scene file's MJCF still carries the mpc mission
+        return dataclasses.replace(
+            scene, mission=dataclasses.replace(scene.mission, controller="baseline", seed=7)
+        )
+    source = json.loads(scene.mission.to_json())
+    if how == "by hand":  # another start, its model built; the stale MJCF of the file
+        source["drones"]["start"][1][2] += 0.5
+        mission = mjswarm.mission_from_dict(source)
+        return mjswarm.Scene(model=build_model(mission), mission=mission, xml=scene.xml)
+    # "edited": the first drone 0.1 kg heavier in the MJCF, which load_scene would refuse
+    xml = scene.xml.replace('mass="3.23"', 'mass="3.33"', 1)
+    assert xml != scene.xml
+    model = mujoco.MjModel.from_xml_string(xml)
+    return mjswarm.Scene(model=model, mission=scene.mission, xml=xml, from_xml=True)
+
+
+@pytest.mark.parametrize(
+    ("how", "model_from"),
+    [("replaced", "scene_xml"), ("by hand", "mission"), ("edited", "scene_xml")],
+)
+def test_a_scene_changed_in_python_records_what_flew_and_reruns_bit_for_bit(
+    tmp_path: Path, how: str, model_from: str
+) -> None:
+    import subprocess
+    import sys
+
+    scene = changed_in_python(tmp_path, how)
+    first, again = tmp_path / "f.npz", tmp_path / "g.npz"
+    rec = mjswarm.Recorder.for_scene(scene, duration=0.3)
+    mjswarm.Simulation(scene).run(0.3, [rec])
+    rec.save(first)
+    a = load_recording(first)
+    assert a.meta["model_from"] == model_from and a.meta["not_recorded"] == []
+    assert embedded(str(a["scene_xml"])) == json.loads(rerun_scene(a).scene.mission.to_json())
+    if how == "replaced":  # the mission flown, not the file's
+        assert embedded(str(a["scene_xml"]))["controller"]["type"] == "baseline"
+        assert a.meta["seed"] == 7
+    run = subprocess.run(
+        [sys.executable, "-m", "mjswarm.cli", "sim", "--rerun", first, "--out", again, "-q"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    b = load_recording(again)
+    for key in a.arrays:
+        if key != "meta":
+            np.testing.assert_array_equal(b[key], a[key], err_msg=key)
+
+
+def test_a_planner_given_in_python_is_not_flown_again(tmp_path: Path, cli) -> None:
+    """The file cannot say what a planner object does: the rerun refuses, in one line."""
+    import dataclasses
+
+    from mjswarm.sim.simulation import make_planner
+    from mjswarm.vehicle.airframe import Airframe
+
+    scene = load_scene(SQUARE)
+    hold = dataclasses.replace(scene.mission, planner="none")
+    airframe = Airframe.from_model(scene.model, prefix=f"{hold.drones.names[0]}/")
+    sim = mjswarm.Simulation(scene, planner=make_planner(hold, airframe, hold.timing.dt_control))
+    rec = mjswarm.Recorder.for_scene(scene, duration=0.1)
+    sim.run(0.1, [rec])
+    path, out = tmp_path / "f.npz", tmp_path / "g.npz"
+    rec.save(path)
+    assert load_recording(path).meta["not_recorded"] == [
+        "the planner (a MissionPlanner given in Python, not the mission's 'paper')"
+    ]
+    rc, _, err = cli("sim", "--rerun", path, "--out", out, "-q")
+    assert rc == 2 and "cannot be flown again" in err and "the planner" in err, err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()

@@ -14,17 +14,14 @@ the physics it flew, and flies again from ``scene_xml`` alone.
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from mjswarm.errors import ConfigError
 from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.scene.builder import Scene, build_scene, load_scene
-from mjswarm.scene.mission import Mission, mission_from_dict
+from mjswarm.scene.flown import written_mission
+from mjswarm.scene.mission import Mission
 
 
 def prepare(
@@ -88,40 +85,6 @@ def prepare(
     return apply_overrides(load_scene(scene), ov)
 
 
-#: the Mission fields an override may change outside ``source``, each a key of ``source``
-_SECTIONS = {"apf_settings": "apf", "safety": "safety", "crash": "crash"}
-
-
-def _differences(a: Any, b: Any, where: str) -> list[str]:
-    """Where two values differ (dataclasses, mappings and sequences field by field, arrays
-    element by element, exactly)."""
-    if a is b:
-        return []
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        same = np.shape(a) == np.shape(b) and np.array_equal(a, b, equal_nan=True)
-        return [] if same else [where]
-    if dataclasses.is_dataclass(a) and not isinstance(a, type) and type(a) is type(b):
-        return [
-            d
-            for f in dataclasses.fields(a)
-            for d in _differences(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
-        ]
-    if isinstance(a, Mapping) and isinstance(b, Mapping):
-        if a.keys() != b.keys():
-            return [where]
-        return [d for k in a for d in _differences(a[k], b[k], f"{where}.{k}")]
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        if len(a) != len(b):
-            return [where]
-        return [
-            d for i, (x, y) in enumerate(zip(a, b)) for d in _differences(x, y, f"{where}[{i}]")
-        ]
-    try:
-        return [] if bool(a == b) else [where]
-    except (TypeError, ValueError):
-        return [where]
-
-
 def flown_scene(
     scene: Scene, mission: Mission, *, overrides: Mapping[str, Any] | None = None
 ) -> Scene:
@@ -143,51 +106,10 @@ def flown_scene(
     Raises:
         ConfigError: an override that the mission's source cannot hold.
     """
-    source = json.loads(json.dumps(mission.source))
-    parsed = scene.mission
-    if mission.seed != parsed.seed:
-        source["seed"] = int(mission.seed)
-    for field, key in (("controller", "controller"), ("planner", "planner")):
-        if getattr(mission, field) != getattr(parsed, field):
-            section = source.get(key)
-            source[key] = {
-                **(section if isinstance(section, dict) else {}),
-                "type": getattr(mission, field),
-            }
-    if mission.network != parsed.network:
-        from mjswarm.network.settings import changed_models
-
-        section = source.get("network")
-        source["network"] = {
-            **(section if isinstance(section, dict) else {}),
-            **changed_models(mission.network, parsed.network),
-        }
-    for field, key in _SECTIONS.items():
-        now, was = getattr(mission, field), getattr(parsed, field)
-        if now == was:
-            continue
-        changed = {
-            f.name: getattr(now, f.name)
-            for f in dataclasses.fields(now)
-            if getattr(now, f.name) != getattr(was, f.name)
-        }
-        section = source.get(key)
-        source[key] = json.loads(
-            json.dumps({**(section if isinstance(section, dict) else {}), **changed})
-        )
     kept = dict(overrides or {})
-    if source == json.loads(mission.to_json()) and mission.source == parsed.source:
+    again = written_mission(mission, scene.mission)
+    if again is mission:
         return dataclasses.replace(scene, mission=mission, overrides=kept)
-    again = mission_from_dict(source, origin=f"{mission.name} (as flown)")
-    for f in dataclasses.fields(mission):
-        if f.name == "source":
-            continue
-        wrong = _differences(getattr(again, f.name), getattr(mission, f.name), f.name)
-        if wrong:
-            raise ConfigError(
-                f"{mission.name}: the override of {wrong[0]} is not written into the "
-                "mission's source (a recording would not say how the run was flown)"
-            )
     built = build_scene(again, source=scene.source)
     return dataclasses.replace(built, overrides=kept)
 

@@ -45,7 +45,11 @@ Provenance (version 3): ``scene_xml`` embeds the mission as flown, every overrid
 field, safety filter, physics), and ``meta`` says how it was flown (the overrides as given,
 the command line, the planner, safety and physics settings, the duration asked, the
 versions): ``mjswarm sim --rerun`` flies the file again from these alone
-(:func:`rerun_scene`). Versions 1 and 2 still load, but cannot be flown again.
+(:func:`rerun_scene`). The recorder embeds the mission and model the simulation holds
+(:func:`mjswarm.scene.flown.as_flown`: a scene changed in Python records what it flew), and
+``meta["not_recorded"]`` names what flew that the file cannot hold (a controller, planner
+or force given in Python, moved starts, an edited model): such a file is refused a rerun.
+Versions 1 and 2 still load, but cannot be flown again.
 
 An environment's episode (version 4, ``commands_from: actions``, :class:`Episode`) holds
 beside its rows what flew it: the policy's action at every control tick (``actions``, every
@@ -133,6 +137,10 @@ ESTIMATE_KEYS: dict[str, tuple[str, int]] = _checks("estimate")
 #: keys of runs whose followers' consensus ran over the network, all or none, checked like
 #: REQUIRED when present (``W`` samples of the network's record, :mod:`mjswarm.network.log`)
 NETWORK_KEYS: dict[str, tuple[str, int]] = _checks("network")
+
+#: what an environment's episode holds of its run (:meth:`mjswarm.Simulation.unrecorded`'s
+#: parts): its policy's controller and goals, and the starts of its reset
+_EPISODE_PARTS = ("controller", "planner", "starts")
 
 #: keys of an environment's episode (``commands_from: actions``), all or none, checked like
 #: REQUIRED when present.
@@ -234,6 +242,7 @@ class Recorder:
         self.command = None if command is None else [str(a) for a in command]
         self.episode = episode
         self.from_xml = False
+        self._missing: list[str] = []
         self._limit_text = "max_bytes" if max_bytes is not None else "half the physical memory"
         self.max_bytes = default_max_bytes() if max_bytes is None else int(max_bytes)
         if self.max_bytes <= 0:
@@ -329,6 +338,15 @@ class Recorder:
         n, m = sim.n, int(sim.obstacle_radius.shape[0])
         self.check_size(n, m, sim.dt_control)
         self._sim = sim
+        # the mission and model flown written down, and what the file cannot hold
+        self._missing = ["the simulation (not an mjswarm Simulation)"]
+        if hasattr(sim, "as_flown"):
+            flown = sim.as_flown(self.scene_xml, from_xml=self.from_xml)
+            self.scene_xml, self.from_xml = flown.xml, flown.from_xml
+            parts = sim.unrecorded()
+            if self.episode is not None:  # its actions and draws fly it: in the file
+                parts = {k: v for k, v in parts.items() if k not in _EPISODE_PARTS}
+            self._missing = [*flown.missing, *parts.values()]
         groups = ["", "crash"]
         if getattr(sim, "rotor_speed_actual", None) is not None:
             groups.append("motors")
@@ -621,6 +639,7 @@ class Recorder:
             "duration": self.duration,
             "record_every": self.every,
             "model_from": "scene_xml" if self.from_xml else "mission",
+            "not_recorded": list(self._missing),
             "dt_physics": float(getattr(sim, "dt_physics", None) or sim.model.opt.timestep),
             "dt_control": float(sim.dt_control),
             "record_dt": float(sim.dt_control * self.every),
@@ -893,8 +912,9 @@ def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
     Raises:
         RecordingError: the file is older than schema version 3 (it does not hold how it
             was flown), an environment's episode older than version 4 (no actions) or
-            without its actions, actions that an environment cannot have applied, or a
-            ``scene_xml`` that is not a valid scene.
+            without its actions, actions that an environment cannot have applied, a run
+            that ``meta["not_recorded"]`` says the file does not hold, or a ``scene_xml``
+            that is not a valid scene.
     """
     from mjswarm.errors import SceneError
     from mjswarm.scene.builder import Scene, build_scene, model_from_xml
@@ -911,6 +931,11 @@ def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
         raise RecordingError(
             f"{origin}: meta commands_from is {commands_from!r}, expected 'mission' or 'actions'"
         )
+    missing = meta.get("not_recorded") or []
+    if missing:
+        raise RecordingError(
+            f"{origin}: cannot be flown again: the file does not hold {'; '.join(missing)}"
+        )
     episode = None if commands_from == "mission" else _episode(recording, version, origin)
     try:
         duration = float(meta["duration"])
@@ -922,7 +947,9 @@ def rerun_scene(recording: Recording, *, origin: str = "recording") -> Rerun:
     xml = str(recording.arrays["scene_xml"])
     from_xml = meta.get("model_from") == "scene_xml"
     try:
-        model, mission = model_from_xml(xml, origin=f"{origin}: scene_xml")
+        # a model flown from scene_xml need not be the one its mission builds (a model
+        # edited by hand): that one, exactly, flies again
+        model, mission = model_from_xml(xml, origin=f"{origin}: scene_xml", rebuild=not from_xml)
         if not from_xml:  # built from the mission's exact numbers, as the run was
             model = build_scene(mission).model
     except (SceneError, ConfigError) as exc:

@@ -233,7 +233,12 @@ META: tuple[MetaKey, ...] = (
     MetaKey("duration", "the length of run asked for [s]", since=3),
     MetaKey("record_every", "control ticks per recorded row", since=3),
     MetaKey("model_from", "`scene_xml`: the model flown was compiled from it (a scene "
-            "file); `mission`: built from its embedded mission (exact numbers)", since=3),
+            "file, or a model its mission does not build); `mission`: built from its "
+            "embedded mission (exact numbers)", since=3),
+    MetaKey("not_recorded", "what flew the run that the file does not hold (a controller, "
+            "planner or force given in Python, moved starts, a model changed in Python, a "
+            "recording begun mid-run): a rerun is refused while it names any; `[]`: none",
+            since=4, always=False),
     MetaKey("dt_physics", "physics step [s]"),
     MetaKey("dt_control", "control period [s]"),
     MetaKey("record_dt", "time between rows [s]"),

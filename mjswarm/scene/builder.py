@@ -438,8 +438,17 @@ def load_scene(path: str | Path) -> Scene:
     return Scene(model=model, mission=mission, xml=xml, source=str(p), from_xml=True)
 
 
-def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
+def model_from_xml(
+    xml: str, *, origin: str, rebuild: bool = True
+) -> tuple[mujoco.MjModel, Mission]:
     """Compile scene MJCF text and read the mission it carries.
+
+    Args:
+        xml: the MJCF.
+        origin: where it came from, for the errors.
+        rebuild: compare the model with the scene its mission builds (False: only its
+            layout, for a model a recording says was flown as it is, ``model_from:
+            scene_xml``).
 
     Raises:
         SceneError: the text is not MJCF, holds a non-finite number, carries no mission,
@@ -460,8 +469,9 @@ def model_from_xml(xml: str, *, origin: str) -> tuple[mujoco.MjModel, Mission]:
     raw = bytes(model.text_data[adr : adr + size - 1]).decode("utf-8")
     mission = mission_from_json(raw, origin=origin)
     _check_layout(model, mission, origin)
-    _check_agrees(model, mission, origin)
-    _check_rebuild(model, mission, origin)
+    if rebuild:
+        _check_agrees(model, mission, origin)
+        _check_rebuild(model, mission, origin)
     return model, mission
 
 

@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     import mujoco
 
     from mjswarm.network.log import NetworkRecord
+    from mjswarm.scene.flown import Flown
     from mjswarm.scene.mission import Mission
     from mjswarm.sim.simulation import Simulation
     from mjswarm.vehicle.airframe import Airframe
@@ -109,6 +110,15 @@ class SimView:
     def seed(self) -> int:
         """The run's seed."""
         return self._sim.seed
+
+    def unrecorded(self) -> dict[str, str]:
+        """What flies the run that its mission does not say
+        (:meth:`~mjswarm.sim.Simulation.unrecorded`)."""
+        return self._sim.unrecorded()
+
+    def as_flown(self, xml: str, *, from_xml: bool) -> Flown:
+        """The MJCF that flies the run again (:meth:`~mjswarm.sim.Simulation.as_flown`)."""
+        return self._sim.as_flown(xml, from_xml=from_xml)
 
     @property
     def mission(self) -> Mission:

@@ -41,6 +41,7 @@ from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
 from mjswarm.planning.safety import SafetyFilter
 from mjswarm.scene.builder import Scene
+from mjswarm.scene.flown import Flown, as_flown
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
 from mjswarm.state import DroneState, Reference, WorldState
@@ -188,6 +189,13 @@ class Simulation:
         self._swarm_mocap = _mocap_id(model, "swarm")
         self.controller = controller or self._make_controller()
         self.planner = planner or make_planner(mission, self.airframe, self.dt_control)
+        # the mission's own (what a recording can say flew): see unrecorded()
+        self._own = (
+            None if controller else self.controller,
+            None if planner else self.planner,
+            tuple(forces),
+        )
+        self._moved = False  # the last reset moved the starts (reset(starts=...))
         # what the drones can meet: their collision geoms, each obstacle's geoms, the floor
         geoms = scene_geoms(model, mission)
         self.obstacle_inset = np.array([o.geometry.inset for o in obs], dtype=np.float64)
@@ -428,6 +436,7 @@ class Simulation:
         """
         mujoco.mj_resetData(self.model, self.data)
         self._place(starts, start_yaw, obstacle_starts)
+        self._moved = not (starts is None and start_yaw is None and obstacle_starts is None)
         if self._world_of is not self.obstacles:  # other obstacle starts: rows of their own
             self._new_world_rows()
         self.rotor_speed = np.zeros((self.n, 4))
@@ -664,6 +673,36 @@ class Simulation:
             self._held_speed[:] = speed
             self._base_torque[:] = qf[:, 3:6]
         return u[:, 0:1]
+
+    def unrecorded(self) -> dict[str, str]:
+        """What flies this run that its mission does not say, by part (``controller``,
+        ``planner``, ``forces``, ``starts``, ``state``): a recording that names any cannot
+        be flown again from its file (:func:`mjswarm.io.record.rerun_scene`)."""
+        controller, planner, forces = self._own
+        out: dict[str, str] = {}
+        for part, mine, name in (
+            ("controller", controller, self.mission.controller),
+            ("planner", planner, self.mission.planner),
+        ):
+            given = getattr(self, part)
+            if given is not mine:
+                out[part] = (
+                    f"the {part} (a {type(given).__name__} given in Python, not the "
+                    f"mission's {name!r})"
+                )
+        if forces:
+            names = ", ".join(type(f).__name__ for f in forces)
+            out["forces"] = f"the forces given in Python ({names})"
+        if self._moved:
+            out["starts"] = "the starts (moved by reset(starts=...), not the mission's)"
+        if self.tick_count:
+            out["state"] = f"the state after {self.tick_count} ticks (not the mission's start)"
+        return out
+
+    def as_flown(self, xml: str, *, from_xml: bool) -> Flown:
+        """The MJCF that flies this run's mission on its model again
+        (:func:`mjswarm.scene.flown.as_flown`; ``xml``: the scene's as given)."""
+        return as_flown(self.model, self.mission, xml, from_xml=from_xml)
 
     def _make_controller(self) -> Controller:
         """The mission's controller; with several airframes, one per airframe group."""
