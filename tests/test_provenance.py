@@ -291,3 +291,5 @@ def test_a_planner_given_in_python_is_not_flown_again(tmp_path: Path, cli) -> No
     rc, _, err = cli("sim", "--rerun", path, "--out", out, "-q")
     assert rc == 2 and "cannot be flown again" in err and "the planner" in err, err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+    rc, text, _ = cli("report", path)
+    assert rc == 0 and rows(text)["not recorded"].startswith("the planner (a MissionPlanner")

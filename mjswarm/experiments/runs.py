@@ -109,9 +109,10 @@ def flown_scene(
     kept = dict(overrides or {})
     again = written_mission(mission, scene.mission)
     if again is mission:
-        return dataclasses.replace(scene, mission=mission, overrides=kept)
+        done = dataclasses.replace(scene, mission=mission, overrides=kept)
+        return done.made() if scene.checked else done
     built = build_scene(again, source=scene.source)
-    return dataclasses.replace(built, overrides=kept)
+    return dataclasses.replace(built, overrides=kept).made()
 
 
 def run_metrics(

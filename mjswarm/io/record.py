@@ -243,6 +243,8 @@ class Recorder:
         self.episode = episode
         self.from_xml = False
         self._missing: list[str] = []
+        # the model and mission of a scene made by mjswarm, whose scene_xml flies them
+        self._made: tuple[mujoco.MjModel, Any] | None = None
         self._limit_text = "max_bytes" if max_bytes is not None else "half the physical memory"
         self.max_bytes = default_max_bytes() if max_bytes is None else int(max_bytes)
         if self.max_bytes <= 0:
@@ -310,6 +312,7 @@ class Recorder:
             episode=episode,
         )
         rec.from_xml = bool(scene.from_xml)
+        rec._made = (scene.model, scene.mission) if scene.checked else None
         rec.check_size(mission.drones.n, len(mission.obstacles), mission.timing.dt_control)
         return rec
 
@@ -341,12 +344,13 @@ class Recorder:
         # the mission and model flown written down, and what the file cannot hold
         self._missing = ["the simulation (not an mjswarm Simulation)"]
         if hasattr(sim, "as_flown"):
-            flown = sim.as_flown(self.scene_xml, from_xml=self.from_xml)
+            flown = sim.as_flown(self.scene_xml, from_xml=self.from_xml, made=self._made)
             self.scene_xml, self.from_xml = flown.xml, flown.from_xml
+            self._missing = list(flown.missing)
             parts = sim.unrecorded()
             if self.episode is not None:  # its actions and draws fly it: in the file
                 parts = {k: v for k, v in parts.items() if k not in _EPISODE_PARTS}
-            self._missing = [*flown.missing, *parts.values()]
+            self._missing.extend(parts.values())
         groups = ["", "crash"]
         if getattr(sim, "rotor_speed_actual", None) is not None:
             groups.append("motors")

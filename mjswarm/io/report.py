@@ -130,6 +130,9 @@ def flown_rows(meta: Mapping[str, Any]) -> list[tuple[str, str]]:
         rows.append(("overrides", given or "none"))
     else:
         rows.append(("overrides", "- (not recorded before schema 3)"))
+    missing = meta.get("not_recorded")
+    if isinstance(missing, list) and missing:  # what the file does not hold: no rerun
+        rows.append(("not recorded", "; ".join(str(m) for m in missing)))
     command = meta.get("command")
     if isinstance(command, list):
         rows.append(("command", " ".join(shlex.quote(str(a)) for a in command)))

@@ -263,6 +263,10 @@ class Scene:
         from_xml: the model was compiled from ``xml`` (a scene file), not built from the
             mission (MuJoCo writes MJCF numbers to 6 digits: the two agree to that, and a
             run flies again bit for bit only on the same one).
+        checked: ``xml`` and ``model`` are what the mission makes (set by the functions
+            that make scenes; ``dataclasses.replace`` and a Scene made by hand leave it
+            False, and a recorder then writes down the mission and model flown itself,
+            :func:`mjswarm.scene.flown.as_flown`).
     """
 
     model: mujoco.MjModel
@@ -271,6 +275,12 @@ class Scene:
     source: str = ""
     overrides: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     from_xml: bool = False
+    checked: bool = field(default=False, init=False, repr=False, compare=False)
+
+    def made(self) -> Scene:
+        """This scene, marked :attr:`checked` (for the functions that make scenes)."""
+        object.__setattr__(self, "checked", True)
+        return self
 
     @property
     def n(self) -> int:
@@ -315,7 +325,7 @@ def build_scene(mission: Mission, *, source: str = "") -> Scene:
         mission=mission,
         xml=xml,
         source=source or f"<mission {mission.name}>",
-    )
+    ).made()
 
 
 def _drone_text(mission: Mission) -> _DroneText | None:
@@ -435,7 +445,7 @@ def load_scene(path: str | Path) -> Scene:
         _check_starts(mission, _model_collision_radius(model, mission))
     except ConfigError as exc:
         raise ConfigError(f"{p}: {exc}") from None
-    return Scene(model=model, mission=mission, xml=xml, source=str(p), from_xml=True)
+    return Scene(model=model, mission=mission, xml=xml, source=str(p), from_xml=True).made()
 
 
 def model_from_xml(

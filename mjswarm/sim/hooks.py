@@ -116,9 +116,11 @@ class SimView:
         (:meth:`~mjswarm.sim.Simulation.unrecorded`)."""
         return self._sim.unrecorded()
 
-    def as_flown(self, xml: str, *, from_xml: bool) -> Flown:
+    def as_flown(
+        self, xml: str, *, from_xml: bool, made: tuple[mujoco.MjModel, Mission] | None = None
+    ) -> Flown:
         """The MJCF that flies the run again (:meth:`~mjswarm.sim.Simulation.as_flown`)."""
-        return self._sim.as_flown(xml, from_xml=from_xml)
+        return self._sim.as_flown(xml, from_xml=from_xml, made=made)
 
     @property
     def mission(self) -> Mission:

@@ -699,9 +699,17 @@ class Simulation:
             out["state"] = f"the state after {self.tick_count} ticks (not the mission's start)"
         return out
 
-    def as_flown(self, xml: str, *, from_xml: bool) -> Flown:
+    def as_flown(
+        self, xml: str, *, from_xml: bool, made: tuple[mujoco.MjModel, Mission] | None = None
+    ) -> Flown:
         """The MJCF that flies this run's mission on its model again
-        (:func:`mjswarm.scene.flown.as_flown`; ``xml``: the scene's as given)."""
+        (:func:`mjswarm.scene.flown.as_flown`; ``xml``: the scene's as given).
+
+        ``made``: the model and mission of a :attr:`~mjswarm.scene.builder.Scene.checked`
+        scene whose MJCF ``xml`` is: where this simulation flies those very objects, ``xml``
+        as it is."""
+        if made is not None and made[0] is self.model and made[1] is self.mission:
+            return Flown(xml, from_xml)
         return as_flown(self.model, self.mission, xml, from_xml=from_xml)
 
     def _make_controller(self) -> Controller:
