@@ -293,3 +293,18 @@ def test_a_planner_given_in_python_is_not_flown_again(tmp_path: Path, cli) -> No
     assert len(err.strip().splitlines()) == 1 and not out.exists()
     rc, text, _ = cli("report", path)
     assert rc == 0 and rows(text)["not recorded"].startswith("the planner (a MissionPlanner")
+
+
+def test_a_model_that_neither_its_mjcf_nor_its_mission_makes_is_not_flown_again() -> None:
+    """A Scene made by hand of an edited model and the file's own MJCF: no rerun."""
+    scene = load_scene(SQUARE)
+    heavier = mujoco.MjModel.from_xml_string(scene.xml.replace('mass="3.23"', 'mass="3.33"', 1))
+    odd = mjswarm.Scene(model=heavier, mission=scene.mission, xml=scene.xml, from_xml=True)
+    rec = mjswarm.Recorder.for_scene(odd, duration=0.05)
+    mjswarm.Simulation(odd).run(0.05, [rec])
+    run = rec.recording()
+    assert run.meta["not_recorded"] == [
+        "the model (changed in Python: neither scene_xml's nor the one its mission builds)"
+    ]
+    with pytest.raises(RecordingError, match=r"cannot be flown again: .*the model \(changed"):
+        rerun_scene(run)
