@@ -31,7 +31,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mjswarm.errors import ConfigError
 from mjswarm.planning.base import MissionInputs, Planner
 from mjswarm.planning.baseline_settings import FlockingSettings, OrcaSettings
 from mjswarm.planning.settings import GuidedSettings
@@ -99,20 +98,9 @@ def _none(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     return MissionPlanner(off, airframe=airframe, dt=dt)
 
 
-def _ideal_network_only(mission: MissionInputs, planner: str) -> None:
-    """Refuse a network that is not ideal for a planner that does not read it yet."""
-    network = getattr(mission, "network", None)
-    if network is not None and not network.ideal:
-        raise ConfigError(
-            f"network: the {planner} planner does not read the network yet (paper and none "
-            "do); fly it with the ideal network (no network section, or --delay 0 --loss 0)"
-        )
-
-
 def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.guided import GuidedPlanner
 
-    _ideal_network_only(mission, "guided")
     settings = mission.planner_settings.get("guided") or GuidedSettings()
     safety = getattr(mission, "safety", None)
     margin = float(safety.margin) if safety is not None and safety.active("guided") else None
@@ -131,7 +119,6 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
 def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.orca import OrcaPlanner
 
-    _ideal_network_only(mission, "orca")
     settings = mission.planner_settings.get("orca") or OrcaSettings()
     return OrcaPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
 
@@ -139,7 +126,6 @@ def _orca(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
 def _flocking(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
     from mjswarm.planning.flocking import FlockingPlanner
 
-    _ideal_network_only(mission, "flocking")
     settings = mission.planner_settings.get("flocking") or FlockingSettings()
     return FlockingPlanner(paper_settings(mission), settings, airframe=airframe, dt=dt)
 

@@ -8,6 +8,10 @@ references: each reference point moves at the commanded velocity, at most
 ``apf.max_speed`` (the leader at its ``leader.speed``), at most ``apf.max_lead`` ahead of
 its drone (a drone held back has its reference wait for it, moving at the drone's
 velocity) and never below ``apf.min_altitude``.
+
+Over a network that is not ideal (``PaperSettings.networked``) each drone knows the other
+reference points from what it received (:meth:`BaselinePlanner.hear`): its slot from the
+leader's, its neighbour terms from its neighbours'; the surfaces stay sensed onboard.
 """
 
 from __future__ import annotations
@@ -20,10 +24,15 @@ from mjswarm.errors import ConfigError
 from mjswarm.planning.apf import limit_speed
 from mjswarm.planning.paths import StepSchedule
 from mjswarm.planning.planner import PaperSettings, leader_goal
+from mjswarm.planning.received import Received, check_planner_network, predict
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
 __all__ = ["BaselinePlanner", "Surfaces"]
+
+#: where a drone holds nothing of another (it does not listen to it): that drone is taken
+#: this far away [m], at rest (out of every neighbour term's range)
+UNHEARD = 1e9
 
 
 @dataclass(frozen=True)
@@ -88,12 +97,45 @@ class BaselinePlanner:
         self.ref_pos = np.zeros((self.n, 3))
         self.ref_vel = np.zeros((self.n, 3))
         self._t0 = 0.0
+        #: the other reference points as received (None: the ideal network, all known)
+        self.received: Received | None = None
+        if settings.networked:
+            check_planner_network(settings.network, name)
+            self.received = Received(
+                settings.network, self.n, dim=6, leader=self.leader, seed=settings.seed
+            )
+
+    @property
+    def network(self) -> object:
+        """The network the drones' states go through (None: the ideal network)."""
+        return None if self.received is None else self.received.network
 
     def reset(self, state: DroneState, world: WorldState) -> None:
-        """Reference points start at the drones, at rest."""
+        """Reference points start at the drones, at rest (over the network: known to the
+        drones that listen to them until their first message; a network that starts over)."""
         self.ref_pos = np.array(state.pos, dtype=np.float64)
         self.ref_vel = np.zeros((self.n, 3))
         self._t0 = world.time
+        if self.received is not None:
+            initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
+            self.received.reset(initial, world.time)
+
+    def hear(self, state: DroneState, world: WorldState) -> tuple[np.ndarray, np.ndarray] | None:
+        """Every drone sends its reference point; what each holds of the others.
+
+        Returns:
+            ``(N, N, 3)`` positions [m] (predicted by their age,
+            :func:`~mjswarm.planning.received.predict`) and velocities [m/s]: row i what
+            drone i holds (its own on the diagonal; :data:`UNHEARD` away at rest where it
+            holds nothing); None with the ideal network.
+        """
+        if self.received is None:
+            return None
+        msg = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
+        held, age = self.received.exchange(world.time, msg, state.pos)
+        known = ~np.isnan(held[..., :1])
+        pos = np.where(known, predict(held[..., :3], held[..., 3:], age), UNHEARD)
+        return pos, np.where(known, held[..., 3:], 0.0)
 
     def leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """The leader's goal position and velocity ``(3,)``, its heading and heading rate."""
@@ -101,16 +143,24 @@ class BaselinePlanner:
             self.path, world, t0=self._t0, heading=self.config.yaw == "heading", yaw0=self.yaw0
         )
 
-    def slot_goals(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
+    def slot_goals(
+        self, world: WorldState, heard: tuple[np.ndarray, np.ndarray] | None = None
+    ) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Every drone's goal and its velocity ``(N, 3)``: the leader's goal for the leader,
         each follower's slot (its offset in the leader's yaw frame) about the leader's
-        reference point, moving with it; the heading and its rate."""
+        reference point (as each heard it, ``heard`` from :meth:`hear`), moving with it;
+        the heading and its rate."""
         goal, goal_vel, yaw, rate = self.leader_goal(world)
         rot = _yaw_matrix(yaw)
         lead = self.leader
-        goals = self.ref_pos[lead] + self.offsets @ rot.T
+        lead_pos, lead_vel = (
+            (self.ref_pos[lead], self.ref_vel[lead])
+            if heard is None
+            else (heard[0][:, lead], heard[1][:, lead])
+        )
+        goals = lead_pos + self.offsets @ rot.T
         spin = np.cross(np.array([0.0, 0.0, rate]), self.offsets @ rot.T)
-        vels = self.ref_vel[lead] + spin
+        vels = lead_vel + spin
         goals[lead], vels[lead] = goal, goal_vel
         return goals, vels, yaw, rate
 

@@ -82,10 +82,18 @@ def action(s: np.ndarray, settings: FlockingSettings) -> np.ndarray:
     return bump(s / r_a, f.h_alpha) * phi
 
 
-def lattice_term(pos: np.ndarray, vel: np.ndarray, settings: FlockingSettings) -> np.ndarray:
-    """``u_alpha`` ``(N, 3)`` [m/s^2] of drones at ``pos`` ``(N, 3)`` moving at ``vel``."""
+def lattice_term(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    settings: FlockingSettings,
+    heard: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """``u_alpha`` ``(N, 3)`` [m/s^2] of drones at ``pos`` ``(N, 3)`` moving at ``vel``;
+    ``heard``: the others' positions and velocities ``(N, N, 3)`` as each drone knows them
+    (row i drone i's; None: as they are)."""
     f = settings
-    z = pos[None, :, :] - pos[:, None, :]  # z[i, j] = q_j - q_i
+    other_pos, other_vel = (pos[None], vel[None]) if heard is None else heard
+    z = other_pos - pos[:, None, :]  # z[i, j] = q_j - q_i
     s = sigma_norm(z, f.epsilon)
     r_a = float(sigma_norm(np.array([f.range_ratio * f.distance, 0.0, 0.0]), f.epsilon))
     adj = bump(s / r_a, f.h_alpha)
@@ -93,7 +101,7 @@ def lattice_term(pos: np.ndarray, vel: np.ndarray, settings: FlockingSettings) -
     phi = action(s, f)
     np.fill_diagonal(phi, 0.0)
     gradient = np.einsum("ij,ijk->ik", phi, _sigma_gradient(z, f.epsilon))
-    consensus = np.einsum("ij,ijk->ik", adj, vel[None, :, :] - vel[:, None, :])
+    consensus = np.einsum("ij,ijk->ik", adj, other_vel - vel[:, None, :])
     return f.c1_alpha * gradient + 2.0 * np.sqrt(f.c1_alpha) * consensus
 
 
@@ -190,7 +198,7 @@ class FlockingPlanner(BaselinePlanner):
         """References for this tick (see the module docstring)."""
         yaw = self._move_gamma(world)
         f = self.flocking
-        u = lattice_term(self.ref_pos, self.ref_vel, f)
+        u = lattice_term(self.ref_pos, self.ref_vel, f, self.hear(state, world))
         u += surface_term(self.surfaces(state, world), self.ref_vel, f, radius=self.drone_radius)
         u += navigation_term(self.ref_pos, self.ref_vel, self.gamma_pos, self.gamma_vel, f)
         u = limit_speed(u, self.limits.max_acc)

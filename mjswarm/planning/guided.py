@@ -35,13 +35,16 @@ Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from mjswarm.planning.guide import GuideGrid, GuidePath
+from mjswarm.planning.networked import LEADER_HORIZON
 from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
+from mjswarm.planning.received import Received, check_planner_network, predict
 from mjswarm.planning.settings import GuidedSettings
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -59,6 +62,10 @@ TIGHT_SLACK = 0.05
 YIELD_REACH = 2.0
 #: a follower on a path of its own aims this far along it, in lookaheads: the farthest seen
 OWN_WAY_CARROTS = np.array([1.0, 0.5, 0.25])
+#: a guided message over the network: the reference's position and velocity [m, m/s]; the
+#: leader's also its yaw [rad] and yaw rate [rad/s], the formation's scale, filing (0/1)
+#: and arrived (0/1)
+MESSAGE_DIM = 11
 
 
 class GuidedPlanner(MissionPlanner):
@@ -108,6 +115,7 @@ class GuidedPlanner(MissionPlanner):
         self._scales = tuple(s for s in _SCALES if s >= max(guided.min_scale, floor))
         self.grid: GuideGrid | None = None
         self.path_: GuidePath | None = None
+        self._received = self._over_network(settings)
 
     # ------------------------------------------------------------------ reset
     def reset(self, state: DroneState, world: WorldState) -> None:
@@ -132,6 +140,7 @@ class GuidedPlanner(MissionPlanner):
         self.on_track = np.zeros(self.n, dtype=bool)
         self._file_until = -np.inf
         self._trail = [state.pos[self.leader].copy()]
+        self._trail_t = [world.time]  # when each point of the track was flown [s]
         self._last_plan = -np.inf
         self._plan_goal = np.full(3, np.nan)
         self._anchor = state.pos.copy()
@@ -148,6 +157,7 @@ class GuidedPlanner(MissionPlanner):
         self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
         self._track: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._tight_grid: GuideGrid | None = None
+        self._reset_network(state, world)
         self._replan(world, goal)
 
     def _make_grid(
@@ -221,7 +231,7 @@ class GuidedPlanner(MissionPlanner):
                 # path's tangent there would hold a leader that overshot it speed / k_att
                 # beyond it, 4 m in the city's seed 0)
                 vels[lead] = goal_vel
-        self._record_trail(state.pos[lead])  # where the leader flew (the filter let it)
+        self._record_trail(state.pos[lead], world.time)  # where the leader flew (the filter let it)
         # the followers: slots scaled to fit, or a file along the leader's track
         c, s = np.cos(yaw), np.sin(yaw)
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -238,6 +248,13 @@ class GuidedPlanner(MissionPlanner):
         if self._fit is not None:
             self.scale = min(self._fit, self.scale + g.grow_rate * self.dt)
         slots = ref[lead] + self.scale * turned
+        lead_vel = np.broadcast_to(self.ref_vel[lead], (self.n, 3))
+        filing = np.full(self.n, self.filing)
+        own_way = np.full(self.n, arrived and not self.filing)
+        heard = self._hear(state, world, yaw, yaw_rate, arrived)
+        if heard is not None:  # each follower from the leader's last message
+            slots, lead_vel, filing = heard.slots, heard.vel, heard.filing
+            own_way = heard.arrived & ~heard.filing
         followers = np.flatnonzero(np.arange(self.n) != lead)
         # a follower that cannot fly straight to its slot with room to spare (all of
         # them while the formation does not fit) follows the leader's track instead
@@ -245,25 +262,23 @@ class GuidedPlanner(MissionPlanner):
             self._blocked = ~self.grid.segments_free(
                 state.pos[followers], slots[followers], margin=g.clearance
             )
-        blocked = self._blocked.copy()
-        if self.filing:
-            blocked[:] = True
+        blocked = self._blocked | filing[followers]
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
-        vels[followers] = self.ref_vel[lead]
-        own = followers[:0]  # the followers on ways of their own to their slots
-        if blocked.any() and arrived and not self.filing:
-            # the leader is at its goal, so the file behind it no longer moves: each
-            # follower that cannot fly straight to its slot takes a guide path to it
+        vels[followers] = lead_vel[followers]
+        # the leader at its goal: the file behind it no longer moves, and each follower
+        # that cannot fly straight to its slot takes a guide path to it (``own``)
+        own = followers[blocked & own_way[followers]]
+        who = followers[blocked & ~own_way[followers]]
+        if own.size:
             self._track = None
-            own = followers[blocked]
-            for i in own:
-                goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
-        elif blocked.any():
-            who = followers[blocked]
+        for i in own:
+            goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+        if who.size:
             if check or self._track is None or not np.array_equal(self._track[0], who):
-                self._track = (who, *self._track_goals(state, ref[lead], who, world.time))
+                track = self._track_goals(state, ref[lead], who, world.time, heard)
+                self._track = (who, *track)
             goals[who] = self._track[1]
             # a goal that stays put (a track point further back, the carrot of a way of
             # its own) has no velocity: the leader's would draw the reference past it,
@@ -311,21 +326,29 @@ class GuidedPlanner(MissionPlanner):
                 return scale
         return None
 
-    def _record_trail(self, pos: np.ndarray) -> None:
+    def _record_trail(self, pos: np.ndarray, time: float) -> None:
         if np.linalg.norm(pos - self._trail[-1]) >= 0.25 * self.guided.file_spacing:
             self._trail.append(pos.copy())
+            self._trail_t.append(time)
             keep = int(400 / self.guided.file_spacing) + 4 * self.n
             if len(self._trail) > keep:
                 del self._trail[: len(self._trail) - keep]
+                del self._trail_t[: len(self._trail_t) - keep]
 
     def _track_goals(
-        self, state: DroneState, leader: np.ndarray, who: np.ndarray, world_time: float
+        self,
+        state: DroneState,
+        leader: np.ndarray,
+        who: np.ndarray,
+        world_time: float,
+        heard: _Heard | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Goals on the leader's track for the followers ``who`` (indices).
 
         Each follower is drawn to the point of the track nearest the leader that it can
         see, but at least its rank times ``file_spacing`` behind the leader (the file's
         order); one that sees none follows a guide path of its own back to the track.
+        Over the network (``heard``) each follower's track is the leader's as it heard it.
 
         Returns:
             the goals ``(len(who), 3)``, and which of them keep their distance behind
@@ -333,12 +356,15 @@ class GuidedPlanner(MissionPlanner):
             are a carrot of the follower's own way).
         """
         assert self.grid is not None
-        trail = np.array([leader, *self._trail[::-1]])  # the leader first, then back
-        seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
-        behind = np.concatenate([[0.0], np.cumsum(seg)])  # track length behind the leader
+        shared = self._track_of(leader, len(self._trail)) if heard is None else None
         out = np.empty((who.size, 3))
         moving = np.zeros(who.size, dtype=bool)
         for k, i in enumerate(who):
+            if shared is not None:
+                trail, seg, behind = shared
+            else:
+                assert heard is not None
+                trail, seg, behind = self._track_of(heard.pos[i], int(heard.points[i]))
             want = self._rank[i] * self.guided.file_spacing
             cand = np.flatnonzero(behind >= want)
             if cand.size == 0:
@@ -375,6 +401,16 @@ class GuidedPlanner(MissionPlanner):
                     out[k] = trail[j] + f * (trail[j - 1] - trail[j])
                     moving[k] = True
         return out, moving
+
+    def _track_of(
+        self, leader: np.ndarray, points: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The track ``(P, 3)`` [m] from ``leader`` back over the first ``points`` points
+        of the trail, the lengths of its segments ``(P - 1,)`` and the track length behind
+        the leader at each point ``(P,)`` [m]."""
+        trail = np.array([leader, *self._trail[:points][::-1]])  # the leader first, then back
+        seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
+        return trail, seg, np.concatenate([[0.0], np.cumsum(seg)])
 
     def _tight(self) -> GuideGrid:
         """The guide's grid for the ways out of pockets, made when first needed.
@@ -444,6 +480,87 @@ class GuidedPlanner(MissionPlanner):
             self._anchor_t[stuck] = world.time
             self.deadlocks += int(stuck.sum())
         return stuck
+
+    # ---------------------------------------------------------------- network
+    def _over_network(self, settings: PaperSettings) -> Received | None:
+        """What the followers hear of the leader, over a network that is not ideal (None:
+        the ideal network, today's shared information)."""
+        if self.network is None:
+            return None
+        check_planner_network(settings.network, "guided")
+        self.loss = None  # no leader-loss policy (refused above)
+        return Received(
+            settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
+        )
+
+    def _reset_network(self, state: DroneState, world: WorldState) -> None:
+        """The network starts over; every drone knows the others' start (at rest, the
+        formation at full scale)."""
+        if self._received is None:
+            return
+        initial = np.zeros((self.n, MESSAGE_DIM))
+        initial[:, :3] = state.pos
+        initial[:, 6], initial[:, 8] = self.yaw0, 1.0
+        self._received.reset(initial, world.time)
+        self._leader_start = initial[self.leader]
+        self.network = self._received.network
+
+    def _hear(
+        self, state: DroneState, world: WorldState, yaw: float, yaw_rate: float, arrived: bool
+    ) -> _Heard | None:
+        """Every drone sends its message (the leader's decisions of this tick included);
+        what each follower makes of the leader's last one it holds (None: ideal network).
+
+        The leader's reference and yaw are predicted by the message's age at its
+        velocity and yaw rate (:func:`~mjswarm.planning.received.predict`); the track
+        is the leader's up to the message's stamp.
+        """
+        if self._received is None:
+            return None
+        lead = self.leader
+        msg = np.zeros((self.n, MESSAGE_DIM))
+        msg[:, :3], msg[:, 3:6] = self.ref_pos, self.ref_vel
+        msg[lead, 6:] = yaw, yaw_rate, self.scale, float(self.filing), float(arrived)
+        held, age = self._received.exchange(world.time, msg, state.pos)
+        got, age = held[:, lead], age[:, lead]
+        unheard = np.isnan(got[:, 0])  # not listening to the leader: its start, at rest
+        got[unheard], age[unheard] = self._leader_start, 0.0
+        pos = predict(got[:, :3], got[:, 3:6], age)
+        heading = got[:, 6] + got[:, 7] * np.minimum(age, LEADER_HORIZON)
+        c, s = np.cos(heading), np.sin(heading)
+        off = self._offsets
+        turned = np.column_stack(
+            [c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1], off[:, 2]]
+        )
+        stamp = world.time - age
+        return _Heard(
+            pos=pos,
+            vel=got[:, 3:6],
+            slots=pos + got[:, 8:9] * turned,
+            filing=got[:, 9] > 0.5,
+            arrived=got[:, 10] > 0.5,
+            points=np.searchsorted(np.asarray(self._trail_t), stamp + 1e-9, side="right"),
+        )
+
+
+@dataclass(frozen=True)
+class _Heard:
+    """What each drone makes of the leader's last message it holds (rows: receivers).
+
+    Attributes:
+        pos, vel: ``(N, 3)`` the leader's reference predicted to now [m], its velocity [m/s].
+        slots: ``(N, 3)`` each drone's slot about it, at the heard scale and heading [m].
+        filing, arrived: ``(N,)`` bool, the leader's word: the formation files; the
+            leader is at its goal.
+        points: ``(N,)`` how many points of the leader's trail the message carried.
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    slots: np.ndarray
+    filing: np.ndarray
+    arrived: np.ndarray
+    points: np.ndarray
 
 
 def _min_spacing(offsets: np.ndarray) -> float:

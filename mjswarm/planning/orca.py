@@ -306,13 +306,14 @@ class OrcaPlanner(BaselinePlanner):
         """How far from a drone surfaces are seen [m] (what the geometry query must cover)."""
         return self.orca.sensing_range
 
-    def _neighbours(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(N, K)`` the nearest neighbours of each drone and which of them are in range."""
+    def _neighbours(self, others: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(N, K)`` the nearest neighbours of each drone and which of them are in range,
+        the others' reference points ``others`` ``(1 or N, N, 3)`` as each drone knows them."""
         n, s = self.n, self.orca
         k = min(s.max_neighbours, n - 1)
         if k <= 0:
             return np.zeros((n, 0), dtype=np.intp), np.zeros((n, 0), dtype=bool)
-        diff = self.ref_pos[None, :, :] - self.ref_pos[:, None, :]
+        diff = others - self.ref_pos[:, None, :]
         dist = np.sqrt(_dot(diff, diff))
         np.fill_diagonal(dist, np.inf)
         near = np.argsort(dist, axis=1, kind="stable")[:, :k]
@@ -337,13 +338,27 @@ class OrcaPlanner(BaselinePlanner):
             bounds[drone, slot] = bnd[order]
         return normals, bounds
 
-    def velocities(self, state: DroneState, world: WorldState, preferred: np.ndarray) -> np.ndarray:
-        """ORCA's velocity ``(N, 3)`` [m/s] for every reference point, nearest ``preferred``."""
+    def velocities(
+        self,
+        state: DroneState,
+        world: WorldState,
+        preferred: np.ndarray,
+        heard: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """ORCA's velocity ``(N, 3)`` [m/s] for every reference point, nearest ``preferred``;
+        the neighbours' as each drone heard them (``heard``, :meth:`hear`; None: as they are)."""
         s = self.orca
-        near, live = self._neighbours()
-        rel_pos = self.ref_pos[near] - self.ref_pos[:, None, :]
+        if heard is None:
+            near, live = self._neighbours(self.ref_pos[None])
+            rel_pos = self.ref_pos[near] - self.ref_pos[:, None, :]
+            other_vel = self.ref_vel[near]
+        else:
+            near, live = self._neighbours(heard[0])
+            rel_pos = np.take_along_axis(heard[0], near[..., None], axis=1)
+            rel_pos = rel_pos - self.ref_pos[:, None, :]
+            other_vel = np.take_along_axis(heard[1], near[..., None], axis=1)
         own = np.broadcast_to(self.ref_vel[:, None, :], rel_pos.shape)
-        rel_vel = own - self.ref_vel[near]
+        rel_vel = own - other_vel
         dn, db = orca_halfspaces(
             rel_pos, rel_vel, own, radius=2.0 * self.drone_radius + s.drone_margin,
             horizon=s.time_horizon, dt=self.dt,
@@ -361,8 +376,9 @@ class OrcaPlanner(BaselinePlanner):
 
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
-        goals, goal_vels, yaw, yaw_rate = self.slot_goals(world)
+        heard = self.hear(state, world)
+        goals, goal_vels, yaw, yaw_rate = self.slot_goals(world, heard)
         preferred = goal_vels + self.orca.slot_gain * (goals - self.ref_pos)
-        v = self.velocities(state, world, preferred)
+        v = self.velocities(state, world, preferred, heard)
         acc = limit_speed((v - self.ref_vel) / self.dt, self.limits.max_acc)  # fed forward
         return self.advance(state, v, acc, yaw, yaw_rate)

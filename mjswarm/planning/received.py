@@ -1,0 +1,123 @@
+"""What each drone holds of the others' states over the network, predicted by its age.
+
+The guided planner and the baselines (ORCA, flocking) share information over the
+mission's network (:mod:`mjswarm.network`) when it is not ideal: each drone broadcasts
+its state once per control tick; each receiver keeps the newest state of each sender
+(:class:`~mjswarm.network.bus.Inbox`) and predicts its position to now at the velocity it
+carries, for :data:`~mjswarm.planning.networked.LEADER_HORIZON` seconds of age at most
+(beyond, held at that prediction). What is sensed onboard (the obstacles, and the safety
+filter's drones within ``safety.sensing_range``) does not go through the network.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjswarm.errors import ConfigError
+from mjswarm.network import Network, NetworkSettings
+from mjswarm.planning.networked import LEADER_HORIZON
+
+__all__ = ["Received", "check_planner_network", "predict"]
+
+
+def check_planner_network(network: NetworkSettings | None, planner: str) -> None:
+    """Refuse what the ``planner`` (guided, orca, flocking) does not do over a network.
+
+    Raises:
+        ConfigError: ``events`` (joins, leaves, failures), a ``leader_loss`` other than the
+            default, or ``line_of_sight`` (not wired into the tick).
+    """
+    from mjswarm.network.settings import LeaderLossSettings
+
+    if network is None:
+        return
+    if network.events:
+        raise ConfigError(
+            f"network.events: the {planner} planner does not fly joins, leaves or failures "
+            "(paper and none do); remove them"
+        )
+    if network.leader_loss != LeaderLossSettings():
+        raise ConfigError(
+            f"network.leader_loss: the {planner} planner has no leader-loss policy (paper "
+            "and none do); remove it"
+        )
+    if network.line_of_sight:
+        raise ConfigError(
+            "network.line_of_sight: not available in flight yet (the obstacles' rays are "
+            "not wired into the tick); set it to false"
+        )
+
+
+def predict(pos: np.ndarray, vel: np.ndarray, age: np.ndarray) -> np.ndarray:
+    """``pos + vel * min(age, LEADER_HORIZON)``: ``pos``, ``vel`` ``(..., 3)`` [m, m/s],
+    ``age`` ``(...)`` [s]."""
+    return pos + vel * np.minimum(age, LEADER_HORIZON)[..., None]
+
+
+class Received:
+    """Every drone's view of the others' states, through a :class:`~mjswarm.network.Network`.
+
+    Args:
+        settings: the network.
+        n: number of drones.
+        dim: D, the length of a state.
+        leader: the leader's index (the paper's chain).
+        seed: seeds the network's draws.
+
+    Attributes:
+        network: the network (a new one at each :meth:`reset`), or None before the first.
+    """
+
+    def __init__(
+        self, settings: NetworkSettings, n: int, *, dim: int, leader: int, seed: int
+    ) -> None:
+        self.settings = settings
+        self.n = n
+        self.dim = dim
+        self.leader = leader
+        self.seed = seed
+        self.network: Network | None = None
+        self._initial = np.full((n, dim), np.nan)
+        self._t0 = 0.0
+
+    def reset(self, initial: np.ndarray | None, time: float) -> None:
+        """Start the network over (the same seed, the same draws).
+
+        ``initial`` ``(N, D)``: each drone's state at the start, known to all (held
+        until its first message arrives; rows of NaN: nothing known), or None.
+        """
+        self.network = Network(
+            self.settings, self.n, dim=self.dim, leader=self.leader, seed=self.seed
+        )
+        shape = (self.n, self.dim)
+        self._initial = np.full(shape, np.nan) if initial is None else np.array(initial, float)
+        if self._initial.shape != shape:
+            raise ConfigError(f"initial states must have shape {shape}; got {initial!r}")
+        self._t0 = float(time)
+
+    def exchange(
+        self, time: float, states: np.ndarray, positions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Send every drone's ``states`` ``(N, D)`` at ``time`` [s]; what each holds.
+
+        ``positions`` ``(N, 3)`` [m]: where the drones are (range, the range graph).
+
+        Returns:
+            ``held`` ``(N, N, D)``: ``held[i, j]`` the newest state drone i holds of
+            drone j (its own state on the diagonal; the initial state of j where i
+            listens to j and has received nothing yet; NaN where i holds nothing and
+            does not listen to j), and
+            ``age`` ``(N, N)`` [s]: how old it is (0 on the diagonal; since the start
+            for an initial state).
+        """
+        assert self.network is not None, "reset first"
+        inbox = self.network.exchange(time, states, positions)
+        held = inbox.state.copy()
+        age = inbox.age(time)
+        start = ~np.isfinite(age) & (self.network.adjacency > 0)
+        held[start] = np.broadcast_to(self._initial[None], held.shape)[start]
+        age = np.where(start, time - self._t0, age)
+        diag = np.arange(self.n)
+        held[diag, diag] = states
+        age[diag, diag] = 0.0
+        return held, age
