@@ -5,10 +5,13 @@ For each scene and planner (``paper``; ``guided`` with its safety filter, as by 
 for a while and the thread CPU time of whole ticks is taken; the planners alternate in
 blocks so that a load on the machine falls on all of them alike. Prints the median and the
 mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean's ratio to
-``paper`` and how fast the run goes against real time on the mean.
+``paper`` and how fast the run goes against real time on the mean. ``--network
+DELAY_MS,LOSS`` adds each planner over that network (a constant delay, independent loss)
+beside it, with the ratio of its mean to the same planner's over the ideal network.
 
     python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
     python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
+    python scripts/bench_planners.py --scenes scenes/hexagon_dynamic.xml --network 100,0.1
 """
 
 from __future__ import annotations
@@ -38,12 +41,22 @@ def main() -> None:
     parser.add_argument("--scenes", default="scenes/hexagon_dynamic.xml,spheres100")
     parser.add_argument("--seconds", type=float, default=4.0, help="simulated per block")
     parser.add_argument("--blocks", type=int, default=3)
+    parser.add_argument("--network", default=None, help="DELAY_MS,LOSS: each planner over it too")
     args = parser.parse_args()
     import mjswarm
 
+    nets: list[dict | None] = [None]
+    if args.network:
+        delay_ms, loss = (float(x) for x in args.network.split(","))
+        nets.append(
+            {
+                "delay": {"type": "constant", "delay": delay_ms / 1000.0},
+                "loss": {"type": "bernoulli", "probability": loss},
+            }
+        )
     for name in args.scenes.split(","):
         sims = {}
-        for planner, safety in VARIANTS:
+        for (planner, safety), net in ((v, m) for v in VARIANTS for m in nets):
             if name == "spheres100":
                 mission = _hundred()
             else:
@@ -51,26 +64,34 @@ def main() -> None:
             mission["planner"] = {**mission.get("planner", {}), "type": planner}
             if safety is not None:
                 mission["safety"] = {**mission.get("safety", {}), "enabled": safety}
+            if net is not None:
+                mission["network"] = net
             scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
-            sims[(planner, safety)] = mjswarm.Simulation(scene)
+            sims[(planner, safety, net is not None)] = mjswarm.Simulation(scene)
+        first = (*VARIANTS[0], False)
         times: dict[tuple, list[float]] = {k: [] for k in sims}
-        ticks = int(round(args.seconds * sims[VARIANTS[0]].mission.timing.control_hz))
+        ticks = int(round(args.seconds * sims[first].mission.timing.control_hz))
         for _ in range(args.blocks):
             for key, sim in sims.items():
                 for _ in range(ticks):
                     t0 = time.thread_time()
                     sim.step()
                     times[key].append(time.thread_time() - t0)
-        n = sims[VARIANTS[0]].n
-        base = float(np.mean(times[VARIANTS[0]]))
-        dt = 1.0 / sims[VARIANTS[0]].mission.timing.control_hz
+        n = sims[first].n
+        base = float(np.mean(times[first]))
+        dt = 1.0 / sims[first].mission.timing.control_hz
         print(f"{name}: {n} drones, {args.blocks} x {ticks} ticks each")
         for key, ts in times.items():
             med, mean = float(np.median(ts)), float(np.mean(ts))
             label = key[0] if key[1] is None else f"{key[0]}, safety {'on' if key[1] else 'off'}"
+            label += f", net {args.network}" if key[2] else ""
+            over = ""
+            if key[2]:
+                ideal = float(np.mean(times[(key[0], key[1], False)]))
+                over = f", x{mean / ideal:4.2f} of ideal"
             print(
-                f"  {label:>20}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
-                f"tick, x{mean / base:4.2f} of paper, {dt / mean:5.1f}x real time"
+                f"  {label:>32}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
+                f"tick, x{mean / base:4.2f} of paper, {dt / mean:5.1f}x real time{over}"
             )
 
 
