@@ -88,7 +88,7 @@ def test_cli_delay_0_loss_0_is_todays_guided_flight_and_a_delay_is_not(tmp_path:
 def test_the_followers_view_of_the_leader_lags_by_the_delay() -> None:
     """Constant 100 ms delay, no loss, messages every 10 ms tick: from 0.1 s on, each
     follower holds the leader's message sent exactly 0.1 s before, and puts the leader
-    at that message's position plus 0.1 s times its velocity, its yaw likewise."""
+    at that message's position plus 0.1 s times its velocity."""
     from mjswarm.planning.guided import GuidedPlanner
 
     sim = _sim("guided", {"delay": {"type": "constant", "delay": 0.1}})
