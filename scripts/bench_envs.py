@@ -15,7 +15,9 @@ ticks per step, five 2 ms physics steps each):
   stepped one after another, what ``vector_env`` was before);
 - ``Formation-v0``: ``mjswarm/Formation-v0`` on the paper's mission 4 (six drones, the
   leader flown by the mission's MPC and planner, the five followers by rotor actions at
-  hover): one env, and the vector env at ``--worlds`` (1, 16, 64) beside SyncVectorEnv;
+  hover): one env beside its own simulation's ticks alone and bare ``mj_step`` of the same
+  model (medians of ``--rounds``), and the vector env at ``--worlds`` (1, 16, 64) beside
+  SyncVectorEnv;
   then ``reset(seed=...)`` of one env (median and worst of 200), beside rebuilding the
   scene and the simulation; ``--profile K``: cProfile's top entries of a K-world vector env;
 - ``pybullet`` (with ``--gym-pybullet-drones PATH``, a checkout of that project, with
@@ -28,7 +30,8 @@ The 1-drone case is ``mjswarm/Hover-v0``'s scene, 6 drones the paper's mission 4
 ``scripts/bench.py`` (25 obstacles). Each number is the best of ``--repeat`` runs
 (the machine is shared); each run starts from a reset, and 500 steps are 10 s of
 flight (at least 20 vector steps). Usage:
-``python scripts/bench_envs.py [--steps 500] [--cpu] [--worlds 1 16 64] [--profile 64]``.
+``python scripts/bench_envs.py [--steps 500] [--cpu] [--worlds 1 16 64] [--profile 64]
+[--only-formation] [--rounds 5]``.
 """
 
 from __future__ import annotations
@@ -188,6 +191,48 @@ def profile_top(make: Any, copies: int, steps: int, top: int) -> None:
     stats.sort_stats("tottime").print_stats(top)
 
 
+def formation_rounds(make: Any, steps: int, rounds: int) -> tuple[float, float, float]:
+    """Medians over ``rounds`` of ``(env steps/s of one env, the same model's bare mj_step as
+    env steps/s, the simulator's tick as env steps/s)``, the three interleaved in each round.
+
+    ``bare``: ``mujoco.mj_step`` of the env's own model on a copy of its data after a reset,
+    the rotors' hover wrench held (``substeps`` steps per tick, ``ticks_per_action`` ticks per
+    env step); ``tick``: the env's simulation stepped alone (``Simulation.step``, its controller
+    and planner as the env flies them), two ticks per env step.
+    """
+    import mujoco
+
+    env = make()
+    core = env.core
+    sim = core.sim
+    per_step = core.ticks_per_action * sim.substeps
+    action = np.zeros(env.action_space.shape, dtype=np.float32)
+
+    def one(k: int) -> None:
+        env.reset(seed=0)
+        for _ in range(k):
+            env.step(action)
+
+    def bare(k: int) -> None:
+        env.reset(seed=0)
+        data = mujoco.MjData(sim.model)
+        mujoco.mj_copyData(data, sim.model, sim.data)
+        for _ in range(k * per_step):
+            mujoco.mj_step(sim.model, data)
+
+    def tick(k: int) -> None:
+        env.reset(seed=0)
+        for _ in range(k * core.ticks_per_action):
+            sim.step()
+
+    one(20)  # compiled and warm
+    rates: list[list[float]] = [[], [], []]
+    for _ in range(rounds):
+        for out, fn in zip(rates, (one, bare, tick)):
+            out.append(best_rate(fn, steps, 1))
+    return tuple(float(np.median(r)) for r in rates)  # type: ignore[return-value]
+
+
 def reset_times(make: Any, resets: int) -> tuple[float, float]:
     """``(median, max)`` [ms] of ``reset(seed=...)`` of the env ``make()`` after a step."""
     env = make()
@@ -249,6 +294,9 @@ def main() -> None:
         help="worlds of the Formation-v0 vector env",
     )
     parser.add_argument(
+        "--rounds", type=int, default=5, help="rounds of the Formation-v0 one-env row (medians)"
+    )
+    parser.add_argument(
         "--profile", type=int, default=0, metavar="K", help="cProfile a vector env of K worlds"
     )
     parser.add_argument(
@@ -302,8 +350,12 @@ def main() -> None:
         "mjswarm/Formation-v0, hexagon_dynamic (6 drones, the leader flown by the mission), "
         "total env steps/s:"
     )
-    single = single_rate(formation, args.steps, args.repeat)
-    print(f"one env (SwarmEnv): {single:.0f}")
+    single, bare, tick = formation_rounds(formation, args.steps, args.rounds)
+    print(
+        f"one env (SwarmEnv): {single:.0f}; its simulation's ticks alone {tick:.0f}; bare mj_step "
+        f"of the same model {bare:.0f} (medians of {args.rounds} rounds; env/bare "
+        f"{single / bare:.3f}, env/ticks {single / tick:.3f})"
+    )
     print(f"{'worlds':>6} {'vector':>10} {'sync':>10} {'ratio':>6}")
     for k in args.worlds:
         steps = max(args.steps, 20 * k)

@@ -111,8 +111,9 @@ class PolicyController:
         self._zeros = np.zeros((n, 4))
 
     # ------------------------------------------------------------------ policy
-    def set_action(self, action: np.ndarray, state: DroneState) -> None:
-        """Hold ``action`` ``(P, size)`` from now until the next one (``state``: the drones now)."""
+    def set_action(self, action: np.ndarray, state: DroneState | None) -> None:
+        """Hold ``action`` ``(P, size)`` from now until the next one (``state``: the drones
+        now; read by ``position`` actions alone, None will do for the others)."""
         a = np.asarray(action, dtype=np.float64)
         if a.shape != self.action.shape:
             raise ConfigError(f"action must have shape {self.action.shape}, got {a.shape}")
@@ -120,6 +121,7 @@ class PolicyController:
             raise ConfigError("action holds NaN or inf")
         self.action = np.minimum(np.maximum(a, -1.0), 1.0)
         if self.mode == "position":
+            assert state is not None, "position actions read the drones' state"
             self._setpoint = state.pos[self.policy] + self.max_offset * self.action
 
     def _sub(self, state: DroneState) -> DroneState:
@@ -151,7 +153,10 @@ class PolicyController:
             wrench = np.array(self.project.compute(state, ref), dtype=np.float64)
         else:
             wrench = self._zeros.copy()
-        wrench[self.policy] = self._policy_wrench(self._sub(state))
+        # rotor actions do not read the state
+        wrench[self.policy] = self._policy_wrench(
+            state if self.mode == "rotor" else self._sub(state)
+        )
         stopped = self._crashed[self.policy]
         if stopped.any():
             wrench[self.policy[stopped]] = 0.0

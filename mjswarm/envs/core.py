@@ -41,6 +41,7 @@ from mjswarm.envs.tasks import Task, task_from
 from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.io.record import Episode, Recorder, Recording, Rerun, rerun_scene
+from mjswarm.kernels.env import step_reward
 from mjswarm.planning.base import Planner
 from mjswarm.rotations import quat_to_euler
 from mjswarm.scene.builder import Scene, build_scene, load_scene
@@ -227,6 +228,25 @@ class SwarmCore:
         self._bounding = np.array([o.radius for o in mission.obstacles], dtype=np.float64)
         self._goal_offset = np.zeros((n, 3))
         self._dist = np.zeros(n)
+        self._start_pos = np.asarray(mission.drones.start, dtype=np.float64)
+        self._offsets = np.asarray(mission.formation.offsets, dtype=np.float64)
+        t = self.task
+        self._task_meta = dataclasses.asdict(t)  # its fields are numbers and a name
+        #: the reward's numbers, in :func:`~mjswarm.kernels.env.step_reward`'s order
+        self._weights = np.array(
+            [
+                t.w_alive,
+                t.w_pos,
+                t.w_vel,
+                t.w_rate,
+                t.w_clear,
+                t.margin,
+                t.w_progress,
+                t.w_crash,
+                t.max_goal_distance,
+            ],
+            dtype=np.float64,
+        )
         self.steps = 0
         self.done = np.zeros(n, dtype=bool)
         self.record = bool(record)
@@ -276,7 +296,7 @@ class SwarmCore:
             "max_offset": float(ctrl.max_offset),
             "neighbours": self.neighbours,
             "surfaces": self.surfaces,
-            "task": dataclasses.asdict(self.task),
+            "task": dict(self._task_meta),
             "reset_seed": None if reset_seed is None else int(reset_seed),
             "sensor_seed": sensor_seed,
             "obstacles_moved": bool(moved),
@@ -327,8 +347,10 @@ class SwarmCore:
     # all its worlds in one batch between them.
     def begin_step(self, action: np.ndarray) -> None:
         """Hold ``action`` ``(P, A)`` from now on."""
-        # the position action's setpoint is relative to where the drone knows it is
-        self.controller.set_action(action, self.known_state())
+        # the position action's setpoint is relative to where the drone knows it is (the
+        # other modes read no state here)
+        ctrl = self.controller
+        ctrl.set_action(action, self.known_state() if ctrl.mode == "position" else None)
 
     def tick(self) -> None:
         """One control tick of this world alone, then :meth:`after_tick`."""
@@ -473,7 +495,7 @@ class SwarmCore:
         """
         kind, mission = self.task.kind, self.mission
         gp, gv = (self.planner.goal_pos, self.planner.goal_vel) if out is None else out
-        start = np.asarray(mission.drones.start, dtype=np.float64)
+        start = self._start_pos
         if kind == "hover":
             gp[:] = start
             gv[:] = 0.0
@@ -483,12 +505,12 @@ class SwarmCore:
         elif kind == "formation":
             lead = mission.drones.leader
             yaw = quat_to_euler(state.quat[lead])[2]
-            offsets = np.asarray(mission.formation.offsets, dtype=np.float64)
-            gp[:] = state.pos[lead] + offsets @ _rot_z(yaw).T
+            gp[:] = state.pos[lead] + self._offsets @ _rot_z(yaw).T
             gv[:] = state.vel[lead]
             target = world.target_pos
-            gp[lead] = target if np.all(np.isfinite(target)) else start[lead]
-            gv[lead] = world.target_vel if np.all(np.isfinite(target)) else 0.0
+            aimed = bool(np.isfinite(target).all())
+            gp[lead] = target if aimed else start[lead]
+            gv[lead] = world.target_vel if aimed else 0.0
         else:  # clutter
             final = mission.formation.expected_final
             if final is not None:
@@ -506,22 +528,22 @@ class SwarmCore:
                 )
 
     def _reward(self, state: DroneState, world: WorldState) -> tuple[np.ndarray, np.ndarray]:
-        task = self.task
-        gp, gv = self.planner.goal_pos, self.planner.goal_vel
-        dist = np.linalg.norm(gp - state.pos, axis=1)
-        dvel = np.linalg.norm(gv - state.vel, axis=1)
-        rate = np.linalg.norm(state.omega, axis=1)
-        clear = world.proximity.surfaces.nearest(self.n)
-        short = np.maximum(0.0, task.margin - clear)
-        shaped = task.w_alive - task.w_pos * dist - task.w_vel * dvel - task.w_rate * rate
-        shaped = np.maximum(0.0, shaped - task.w_clear * short)
-        reward = shaped + task.w_progress * (self._dist - dist)
-        self._dist = dist
-        failed = self.sim.crash.crashed | (dist > task.max_goal_distance)
-        new = failed & ~self.done
-        reward = reward - task.w_crash * new
-        reward[self.done] = 0.0
-        self.done |= failed
+        """The policy drones' rewards and new failures of the step (one compiled call:
+        :func:`mjswarm.kernels.env.step_reward`); :attr:`done` takes the failures."""
+        pairs = world.proximity.surfaces
+        reward, new = step_reward(
+            self.planner.goal_pos,
+            self.planner.goal_vel,
+            state.pos,
+            state.vel,
+            state.omega,
+            pairs.drone,
+            pairs.dist,
+            self._dist,
+            self.sim.crash.crashed,
+            self.done,
+            self._weights,
+        )
         i = self.policy
         return reward[i], new[i]
 
