@@ -91,6 +91,10 @@ class GoalPlanner:
     def __init__(self, inner: Planner | None, policy: np.ndarray, yaw: np.ndarray) -> None:
         self.inner = inner
         self.policy = policy
+        # the policy's rows as a slice where they run on (the same rows, without a gather)
+        lo = int(policy[0]) if policy.size else 0
+        run = policy.size and bool(np.all(policy == np.arange(lo, lo + policy.size)))
+        self._rows: slice | np.ndarray = slice(lo, lo + policy.size) if run else policy
         self.yaw = yaw
         n = yaw.shape[0]
         self.goal_pos = np.zeros((n, 3))
@@ -109,7 +113,7 @@ class GoalPlanner:
         else:
             pos, vel, acc = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
             yaw, rate = self.yaw.copy(), np.zeros(n)
-        i = self.policy
+        i = self._rows
         pos[i], vel[i], acc[i], yaw[i], rate[i] = self.goal_pos[i], self.goal_vel[i], 0.0, 0.0, 0.0
         yaw[i] = self.yaw[i]
         return Reference(pos=pos, vel=vel, acc=acc, yaw=yaw, yaw_rate=rate)

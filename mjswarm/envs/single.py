@@ -82,17 +82,18 @@ class SwarmEnv(gymnasium.Env):  # type: ignore[misc]
         return obs.astype(np.float32).ravel(), {}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        core = self.core
         a = np.asarray(action, dtype=np.float64).reshape(self._shape)
-        obs, reward, terminated, truncated = self.core.step(a)
-        crash = self.core.sim.crash
+        obs, reward, terminated, truncated = core.step(a)
+        policy = core.policy
         info = {
-            "crashed": crash.crashed[self.core.policy].copy(),
-            "time": self.core.sim.time,
+            "crashed": core.sim.crash.crashed[policy],  # a gather: a copy
+            "time": core.sim.time,
         }
         return (
             obs.astype(np.float32).ravel(),
-            float(reward.mean()),
-            bool(self.core.done[self.core.policy].any()),
+            float(reward.sum()) / reward.size,  # the mean, as np.mean sums and divides
+            bool(core.done[policy].any()),
             bool(truncated),
             info,
         )
