@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mjswarm.envs.observe import _Q2R, observe, rotation
-from mjswarm.kernels.env import step_reward
+from mjswarm.kernels.env import formation_goals, step_reward
 from mjswarm.state import DroneState
 from mjswarm.world.geometry import PairDistances
 
@@ -183,3 +183,35 @@ def test_reward_is_numpys_bits() -> None:
         np.testing.assert_array_equal(new, want_new)
         np.testing.assert_array_equal(done, want_done)  # updated in place
         np.testing.assert_array_equal(last, dist)  # the distances now, in place
+
+
+def test_formation_goals_are_numpys_bits() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        n = int(rng.integers(1, 8))
+        state = random_state(rng, n)
+        lead = int(rng.integers(0, n))
+        offsets = rng.normal(size=(n, 3))
+        yaw = float(rng.uniform(-4.0, 4.0))
+        target, target_vel = rng.normal(size=3), rng.normal(size=3)
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot_z = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        want = state.pos[lead] + offsets @ rot_z.T
+        want_vel = np.repeat(state.vel[lead][None], n, axis=0)
+        want[lead], want_vel[lead] = target, target_vel
+        gp, gv = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+        formation_goals(state.pos, state.vel, lead, yaw, offsets, target, target_vel, gp, gv)
+        np.testing.assert_array_equal(gp.view(np.int64), want.view(np.int64))
+        np.testing.assert_array_equal(gv, want_vel)
+
+
+def test_formation_slot_is_the_offset_turned_by_the_leaders_heading() -> None:
+    """Hand-made: heading 90 deg turns the slot (1, 0, 0) into (0, 1, 0) about the leader."""
+    pos = np.array([[1.0, 2.0, 3.0], [0.0, 0.0, 0.0]])
+    vel = np.array([[0.5, 0.0, 0.0], [9.0, 9.0, 9.0]])
+    offsets = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.5]])
+    gp, gv = np.zeros((2, 3)), np.zeros((2, 3))
+    formation_goals(pos, vel, 0, np.pi / 2, offsets, np.array([4.0, 5.0, 6.0]), np.zeros(3), gp, gv)
+    np.testing.assert_allclose(gp[1], [1.0, 3.0, 3.5], rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(gv[1], [0.5, 0.0, 0.0])
+    np.testing.assert_array_equal(gp[0], [4.0, 5.0, 6.0])  # the leader's own goal

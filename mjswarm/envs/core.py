@@ -41,9 +41,8 @@ from mjswarm.envs.tasks import Task, task_from
 from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.io.record import Episode, Recorder, Recording, Rerun, rerun_scene
-from mjswarm.kernels.env import step_reward
+from mjswarm.kernels.env import formation_goals, step_reward
 from mjswarm.planning.base import Planner
-from mjswarm.rotations import quat_to_euler
 from mjswarm.scene.builder import Scene, build_scene, load_scene
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.simulation import Simulation, make_controller, make_planner
@@ -234,6 +233,7 @@ class SwarmCore:
         self._dist = np.zeros(n)
         self._start_pos = np.asarray(mission.drones.start, dtype=np.float64)
         self._offsets = np.asarray(mission.formation.offsets, dtype=np.float64)
+        self._still = np.zeros(3)
         t = self.task
         self._task_meta = dataclasses.asdict(t)  # its fields are numbers and a name
         #: the reward's numbers, in :func:`~mjswarm.kernels.env.step_reward`'s order
@@ -508,13 +508,22 @@ class SwarmCore:
             gv[:] = 0.0
         elif kind == "formation":
             lead = mission.drones.leader
-            yaw = quat_to_euler(state.quat[lead])[2]
-            gp[:] = state.pos[lead] + self._offsets @ _rot_z(yaw).T
-            gv[:] = state.vel[lead]
+            w, x, y, z = state.quat[lead].tolist()
+            # quat_to_euler's yaw (its products, NumPy's arctan2) of one quaternion
+            yaw = float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
             target = world.target_pos
             aimed = bool(np.isfinite(target).all())
-            gp[lead] = target if aimed else start[lead]
-            gv[lead] = world.target_vel if aimed else 0.0
+            formation_goals(
+                state.pos,
+                state.vel,
+                lead,
+                yaw,
+                self._offsets,
+                target if aimed else start[lead],
+                world.target_vel if aimed else self._still,
+                gp,
+                gv,
+            )
         else:  # clutter
             final = mission.formation.expected_final
             if final is not None:

@@ -1,4 +1,5 @@
-"""The environments' step end, compiled (Numba): the observation rows and the reward.
+"""The environments' step end, compiled (Numba): the observation rows, the reward and the
+formation task's goals.
 
 :mod:`mjswarm.envs.observe` and :class:`mjswarm.envs.core.SwarmCore` call these once per
 environment step; the maths is described there. The order of the arithmetic is the one
@@ -25,7 +26,7 @@ import numpy as np
 from mjswarm.kernels.field import _inline, _jit, _max, _min
 from mjswarm.kernels.mpc import _fma
 
-__all__ = ["observe_rows", "rotations", "step_reward"]
+__all__ = ["formation_goals", "observe_rows", "rotations", "step_reward"]
 
 
 @_inline
@@ -260,3 +261,42 @@ def step_reward(
         new[i] = fresh
         done[i] = done[i] or failed
     return reward, new
+
+
+@_jit
+def formation_goals(
+    pos: np.ndarray,
+    vel: np.ndarray,
+    lead: int,
+    yaw: float,
+    offsets: np.ndarray,
+    lead_goal: np.ndarray,
+    lead_goal_vel: np.ndarray,
+    goal_pos: np.ndarray,
+    goal_vel: np.ndarray,
+) -> None:
+    """The ``formation`` task's goals, written into ``goal_pos``, ``goal_vel`` ``(N, 3)``:
+    each drone's slot ``pos[lead] + R_z(yaw) offsets[i]`` moving at ``vel[lead]``, the
+    leader's own goal ``lead_goal`` at ``lead_goal_vel`` (see :mod:`mjswarm.envs.tasks`).
+
+    ``yaw`` [rad] is the leader's heading (NumPy's ``arctan2``: see
+    :mod:`mjswarm.kernels.mpc` on why angles stay there).
+    """
+    c, s = math.cos(yaw), math.sin(yaw)
+    rot = np.empty((3, 3))  # R_z(yaw)^T, as the product reads it
+    rot[0, 0], rot[0, 1], rot[0, 2] = c, s, 0.0
+    rot[1, 0], rot[1, 1], rot[1, 2] = -s, c, 0.0
+    rot[2, 0], rot[2, 1], rot[2, 2] = 0.0, 0.0, 1.0
+    n = pos.shape[0]
+    turned = np.empty(3)
+    for i in range(n):
+        if n == 1:
+            _turn_row(offsets[i, 0], offsets[i, 1], offsets[i, 2], rot, turned, 0)
+        else:
+            _turn(offsets[i, 0], offsets[i, 1], offsets[i, 2], rot, turned, 0)
+        for j in range(3):
+            goal_pos[i, j] = pos[lead, j] + turned[j]
+            goal_vel[i, j] = vel[lead, j]
+    for j in range(3):
+        goal_pos[lead, j] = lead_goal[j]
+        goal_vel[lead, j] = lead_goal_vel[j]
