@@ -25,15 +25,13 @@ def ref_rotation(quat: np.ndarray) -> np.ndarray:
 def ref_observe(
     state: DroneState,
     drones: np.ndarray,
-    goal_pos: np.ndarray,
-    goal_vel: np.ndarray,
-    surfaces: PairDistances,
-    action: np.ndarray,
-    neighbours: int,
-    s: int,
+    goals: tuple[np.ndarray, np.ndarray],
+    pairs_action: tuple[PairDistances, np.ndarray],
+    counts: tuple[int, int],
     truth: DroneState | None,
 ) -> np.ndarray:
     """The observation rows by NumPy: stacked world vectors turned by one product."""
+    (goal_pos, goal_vel), (surfaces, action), (neighbours, s) = goals, pairs_action, counts
     p, n = drones.size, state.pos.shape[0]
     k = min(neighbours, n - 1)
     world = np.zeros((p, 3 + 2 * k + s, 3))
@@ -127,7 +125,7 @@ def test_observation_rows_are_numpys_bits(sensed: bool) -> None:
         got = observe(
             state, drones, gp, gv, pairs, action, neighbours=k, nearest_surfaces=s, truth=truth
         )
-        want = ref_observe(state, drones, gp, gv, pairs, action, k, s, truth)
+        want = ref_observe(state, drones, (gp, gv), (pairs, action), (k, s), truth)
         assert got.shape == want.shape == (p, 15 + 7 * k + 5 * s + 4)
         np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))
 

@@ -48,6 +48,12 @@ def _turn(v0: float, v1: float, v2: float, r: np.ndarray, out: np.ndarray, at: i
 
 
 @_inline
+def _turn_between(a: np.ndarray, b: np.ndarray, r: np.ndarray, out: np.ndarray, at: int) -> None:
+    """:func:`_turn` of the world vector ``a - b`` (two 3-vectors)."""
+    _turn(a[0] - b[0], a[1] - b[1], a[2] - b[2], r, out, at)
+
+
+@_inline
 def _turn_row(v0: float, v1: float, v2: float, r: np.ndarray, out: np.ndarray, at: int) -> None:
     """:func:`_turn` as NumPy computes a product of one row (``gemv``: no fused terms)."""
     for j in range(3):
@@ -118,15 +124,8 @@ def observe_rows(
         v0, v1, v2 = vel[i, 0], vel[i, 1], vel[i, 2]
         _turn(v0, v1, v2, rot, row, 3)
         row[6], row[7], row[8] = omega[i, 0], omega[i, 1], omega[i, 2]
-        _turn(
-            goal_pos[r, 0] - pos[i, 0],
-            goal_pos[r, 1] - pos[i, 1],
-            goal_pos[r, 2] - pos[i, 2],
-            rot,
-            row,
-            9,
-        )
-        _turn(goal_vel[r, 0] - v0, goal_vel[r, 1] - v1, goal_vel[r, 2] - v2, rot, row, 12)
+        _turn_between(goal_pos[r], pos[i], rot, row, 9)
+        _turn_between(goal_vel[r], vel[i], rot, row, 12)
         if k > 0:
             for j in range(n):
                 e0, e1, e2 = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2]
@@ -144,15 +143,8 @@ def observe_rows(
             for m in range(k):
                 j = near[m]
                 at = 15 + 7 * m
-                _turn(
-                    pos[j, 0] - pos[i, 0],
-                    pos[j, 1] - pos[i, 1],
-                    pos[j, 2] - pos[i, 2],
-                    rot,
-                    row,
-                    at,
-                )
-                _turn(vel[j, 0] - v0, vel[j, 1] - v1, vel[j, 2] - v2, rot, row, at + 3)
+                _turn_between(pos[j], pos[i], rot, row, at)
+                _turn_between(vel[j], vel[i], rot, row, at + 3)
                 row[at + 6] = 1.0
         if s > 0:
             # this drone's pairs, the s nearest, ties to the earlier pair
