@@ -56,11 +56,41 @@ def test_batched_worlds_record_their_single_runs_bit_for_bit() -> None:
     alone = [_single(p, seconds) for p in preps]
     sims = [Simulation(p) for p in preps]
     recs = [Recorder.for_scene(p, duration=seconds) for p in preps]
-    Batch(sims).run(seconds, [[r] for r in recs])
+    batch = Batch(sims)
+    assert batch._joint is not None  # the three paper planners in one compiled call
+    batch.run(seconds, [[r] for r in recs])
     for one, rec in zip(alone, recs, strict=True):
         _assert_same(one, rec.recording().arrays)
     # the worlds really differ (else the comparison would prove little)
     assert not np.array_equal(alone[0]["pos"], alone[1]["pos"])
+
+
+def test_worlds_on_a_path_plan_in_one_call_as_alone() -> None:
+    """The leader on a path (its heading turning: the slots' offsets change), three seeds
+    of other perturbations, stepped then run: each world's arrays are its single run's."""
+    scene = REPO / "scenes" / "formation_s_path.xml"
+    seconds = 1.0
+    preps = [prepare(scene, seed=s, perturb=p) for s, p in ((0, 0.3), (4, 0.8), (9, 1.2))]
+    alone = []
+    for prep in preps:
+        sim = Simulation(prep)
+        for _ in range(3):
+            sim.step()
+        rec = Recorder.for_scene(prep, duration=seconds)
+        sim.run(seconds, [rec])
+        alone.append((rec.recording().arrays, sim.planner.ref_pos.copy()))
+    sims = [Simulation(p) for p in preps]
+    batch = Batch(sims)
+    assert batch._joint is not None
+    for _ in range(3):
+        batch.step()
+    recs = [Recorder.for_scene(p, duration=seconds) for p in preps]
+    batch.run(seconds, [[r] for r in recs])
+    for (one, ref_pos), rec, sim in zip(alone, recs, sims, strict=True):
+        _assert_same(one, rec.recording().arrays)
+        # each planner's own memory is its row of the joint arrays, where the run left it
+        np.testing.assert_array_equal(sim.planner.ref_pos, ref_pos)
+    assert not np.array_equal(alone[0][0]["pos"], alone[2][0]["pos"])
 
 
 def test_guided_worlds_with_the_safety_filter_batch_bit_for_bit(tiny_yaml: Path) -> None:

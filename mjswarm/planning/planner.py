@@ -45,6 +45,7 @@ from mjswarm.network import Membership, Network, NetworkSettings
 from mjswarm.planning import apf as _apf
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.avoidance import _MODE, _TREE_MIN_AGENT_PAIRS, apf_velocity
+from mjswarm.planning.base import Planner
 from mjswarm.planning.consensus import ConsensusGains, ConsensusPlanner
 from mjswarm.planning.formation import Formation
 from mjswarm.planning.networked import MESSAGE_DIM, LeaderLoss, NetworkedConsensus
@@ -52,7 +53,7 @@ from mjswarm.planning.paths import Path, StepSchedule
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
-__all__ = ["CONSENSUS_MODES", "MissionPlanner", "PaperSettings", "StepSchedule"]
+__all__ = ["CONSENSUS_MODES", "JointTick", "MissionPlanner", "PaperSettings", "StepSchedule"]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
@@ -379,6 +380,41 @@ class MissionPlanner:
         self.leader = leader
         self._flags[0, (_kern or _kernels()).LEADER] = leader
 
+    def _tick_inputs(
+        self, world: WorldState
+    ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+        """The one-call tick's inputs from ``world``: the leader's goal and heading written
+        into the scalars (the slots' offsets again where the heading changed); the pairs
+        (drone, other, dist, direction, point) and the obstacles' insets ``(M,)``."""
+        kern = _kern or _kernels()
+        sc = self._scalars
+        goal, goal_vel = kern.GOAL_X, kern.GOAL_VX
+        if self._on_path:
+            goal_pos, goal_v, yaw, yaw_rate = self._leader_goal(world)
+            sc[0, goal : goal + 3] = goal_pos
+            sc[0, goal_vel : goal_vel + 3] = goal_v
+            heading = (yaw, yaw_rate)
+        else:  # the target (leader_goal)
+            sc[0, goal : goal + 3] = world.target_pos
+            sc[0, goal_vel : goal_vel + 3] = world.target_vel
+            heading = (self.yaw0, 0.0)
+        if heading != self._heading:  # a leader holding its heading: once
+            assert isinstance(self.consensus, ConsensusPlanner)
+            self._offset_w[0] = self.consensus.offset_stack(*heading)
+            sc[0, kern.YAW], sc[0, kern.YAW_RATE] = heading
+            self._heading = heading
+        prox = world.proximity
+        if prox is None:
+            self._check_proximity(world)
+            pairs = (_NO_INDEX, _NO_INDEX, _NO_RADII, _NO_POINTS, _NO_POINTS)
+        else:
+            pp = prox.pairs
+            pairs = (pp.drone, pp.other, pp.dist, pp.direction, pp.point_other)
+        inset = world.obstacle_inset
+        if inset is None:
+            inset = self._inset(world)
+        return pairs, inset
+
     def plan(self, state: DroneState, world: WorldState) -> Reference:
         """References for this tick (see the module docstring)."""
         if self._schedule:
@@ -386,39 +422,12 @@ class MissionPlanner:
             return self.path.reference(world.time - self._t0, self.ref_start, self.yaw_start)
         if self._fused:  # the whole tick in one call of kernels.planner.paper_tick
             kern = _kern or _kernels()
-            sc = self._scalars
-            goal, goal_vel = kern.GOAL_X, kern.GOAL_VX
-            if self._on_path:
-                goal_pos, goal_v, yaw, yaw_rate = self._leader_goal(world)
-                sc[0, goal : goal + 3] = goal_pos
-                sc[0, goal_vel : goal_vel + 3] = goal_v
-                heading = (yaw, yaw_rate)
-            else:  # the target (leader_goal)
-                sc[0, goal : goal + 3] = world.target_pos
-                sc[0, goal_vel : goal_vel + 3] = world.target_vel
-                heading = (self.yaw0, 0.0)
-            if heading != self._heading:  # a leader holding its heading: once
-                assert isinstance(self.consensus, ConsensusPlanner)
-                self._offset_w[0] = self.consensus.offset_stack(*heading)
-                sc[0, kern.YAW], sc[0, kern.YAW_RATE] = heading
-                self._heading = heading
-            prox = world.proximity
-            if prox is None:
-                self._check_proximity(world)
-                drone = other = _NO_INDEX
-                dist, direction, point = _NO_RADII, _NO_POINTS, _NO_POINTS
-            else:
-                pairs = prox.pairs
-                drone, other, dist = pairs.drone, pairs.other, pairs.dist
-                direction, point = pairs.direction, pairs.point_other
-            inset = world.obstacle_inset
-            if inset is None:
-                inset = self._inset(world)
+            pairs, inset = self._tick_inputs(world)
             mem = self._mem
             out, yaws = kern.paper_tick(
                 mem[0], mem[1], mem[2], *self._consensus_w, self._offset_w, state.pos[None],
-                state.vel[None], drone, other, dist, direction, point, world.obstacle_vel[None],
-                inset[None], self._cap_w, self._gains_w, self._floor_gains_w, sc, self._flags,
+                state.vel[None], *pairs, world.obstacle_vel[None], inset[None], self._cap_w,
+                self._gains_w, self._floor_gains_w, self._scalars, self._flags,
             )  # fmt: skip
             return Reference(pos=out[0, 0], vel=out[1, 0], acc=out[2, 0], yaw=yaws[0, 0],
                              yaw_rate=yaws[1, 0])  # fmt: skip
@@ -462,3 +471,101 @@ def leader_goal(
     yaw = float(s.yaw) if heading else yaw0
     rate = float(s.yaw_rate) if heading else 0.0
     return np.asarray(s.pos, float), np.asarray(s.vel, float), yaw, rate
+
+
+class JointTick:
+    """The one-call tick (:func:`mjswarm.kernels.planner.paper_tick`) of K worlds' planners
+    in one call.
+
+    Each planner's memory and constants move into arrays with the K worlds first, of which
+    planner ``k``'s own arrays become the views of row ``k`` (so it still plans alone, on
+    the same memory, where the loop asks it to). A world's rows in the joint call are its
+    rows alone, bit for bit (the kernel computes world by world; ``tests/test_batch.py``).
+    Use :meth:`of`, which says whether the planners can share the call.
+
+    Args:
+        planners: K :class:`MissionPlanner` of the one-call tick (``_fused``), of the same
+            shapes.
+    """
+
+    def __init__(self, planners: list[MissionPlanner]) -> None:
+        self.planners = tuple(planners)
+        k = len(planners)
+
+        def stack(arrays: list[np.ndarray]) -> np.ndarray:
+            return np.ascontiguousarray(np.concatenate(arrays))
+
+        mem = np.ascontiguousarray(np.concatenate([p._mem for p in planners], axis=1))
+        cons = [stack([p._consensus_w[i] for p in planners]) for i in range(8)]
+        offset = stack([p._offset_w for p in planners])
+        cap = stack([p._cap_w for p in planners])
+        gains = stack([p._gains_w for p in planners])
+        floor = stack([p._floor_gains_w for p in planners])
+        scalars = stack([p._scalars for p in planners])
+        flags = stack([p._flags for p in planners])
+        for w, p in enumerate(planners):
+            one = slice(w, w + 1)
+            p._mem = mem[:, one]
+            p.ref_pos, p.ref_vel, p.ref_acc = mem[0, w], mem[1, w], mem[2, w]
+            p._speed_cap, p._cap_w = cap[w], cap[one]
+            p._gains_w, p._floor_gains_w = gains[one], floor[one]
+            p._scalars, p._flags, p._offset_w = scalars[one], flags[one], offset[one]
+            p._consensus_w = tuple(c[one] for c in cons)  # type: ignore[assignment]
+            c = p.consensus
+            assert isinstance(c, ConsensusPlanner)
+            c._jerk_w, c._jerk = cons[0][one], cons[0][w]
+            c._xh_w, c._xh = cons[1][one], cons[1][w]
+            c._xv_w, c._xv = cons[2][one], cons[2][w]
+        self._mem, self._cons, self._offset, self._cap = mem, tuple(cons), offset, cap
+        self._gains, self._floor, self._scalars, self._flags = gains, floor, scalars, flags
+        self._start = _kernels().PAIRS_START
+        self.k = k
+
+    @staticmethod
+    def of(planners: list[Planner]) -> JointTick | None:
+        """The joint tick of ``planners``, or None where one of them cannot share it (not a
+        :class:`MissionPlanner` of the one-call tick, a scripted step schedule, other
+        shapes of memory than the first's)."""
+        if len(planners) < 2:
+            return None
+        ready: list[MissionPlanner] = []
+        for p in planners:
+            if not isinstance(p, MissionPlanner) or not p._fused or p._schedule:
+                return None
+            ready.append(p)
+        first = ready[0]
+        shapes = [a.shape for a in (first._mem, *first._consensus_w, first._gains_w)]
+        for p in ready[1:]:
+            if [a.shape for a in (p._mem, *p._consensus_w, p._gains_w)] != shapes:
+                return None
+        return JointTick(ready)
+
+    def plan(
+        self, pos: np.ndarray, vel: np.ndarray, worlds: list[WorldState]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Every world's tick: what each planner's :meth:`MissionPlanner.plan` computes.
+
+        Args:
+            pos, vel: ``(K, N, 3)`` the state each world's planner flies on [m, m/s].
+            worlds: the K worlds now (their obstacles of one count).
+
+        Returns:
+            ``(3, K, N, 3)`` the new reference positions, velocities, accelerations and
+            ``(2, K, N)`` the headings and their rates (fresh arrays).
+        """
+        inputs = [p._tick_inputs(w) for p, w in zip(self.planners, worlds)]
+        flags, start = self._flags, self._start
+        lo = 0
+        for w, (pairs, _) in enumerate(inputs):
+            flags[w, start] = lo
+            lo += pairs[0].shape[0]
+        cols = [np.concatenate([x[0][i] for x in inputs]) for i in range(5)]
+        obstacle_vel = np.stack([w.obstacle_vel for w in worlds])
+        inset = np.stack([x[1] for x in inputs])
+        mem = self._mem
+        out, yaws = (_kern or _kernels()).paper_tick(
+            mem[0], mem[1], mem[2], *self._cons, self._offset, pos, vel, *cols, obstacle_vel,
+            inset, self._cap, self._gains, self._floor, self._scalars, flags,
+        )  # fmt: skip
+        flags[:, start] = 0  # each planner alone reads its pairs from its own start
+        return out, yaws

@@ -47,6 +47,7 @@ import numpy as np
 
 from mjswarm.control.base import Controller
 from mjswarm.errors import ConfigError
+from mjswarm.planning.planner import JointTick
 from mjswarm.sim.hooks import Hook, SimView
 from mjswarm.sim.simulation import (
     DivergedError,
@@ -199,6 +200,14 @@ class Batch:
         #: per world: the error that ended it (a diverged world), else None
         self.errors: list[BaseException | None] = [None] * self.k
         self._last: list[tuple[DroneState, Reference] | None] = [None] * self.k
+        #: the paper planners' tick of every world in one call (None: each world's own)
+        self._joint = (
+            JointTick.of([sim.planner for sim in self.sims])
+            if self.k > 1
+            and all(sim.safety is None for sim in self.sims)
+            and len({sim.obstacle_radius.shape[0] for sim in self.sims}) == 1
+            else None
+        )
         if reset:
             self.reset_controller()
 
@@ -250,10 +259,61 @@ class Batch:
         self._last[k] = (part[0], part[2])
         return part
 
-    def _control(self, parts: Sequence[Part | None]) -> tuple[np.ndarray, np.ndarray]:
-        """The batch's controller and mixer on every world's rows (a left world: its last)."""
+    Seen = tuple[DroneState, DroneState, WorldState]
+
+    def _start(self) -> tuple[list[Part | None], tuple[DroneState, Reference] | None]:
+        """Every live world's tick up to the controller (see :meth:`_plan`)."""
+        if self._joint is None:
+            return [self._begin(k) if self.alive[k] else None for k in range(self.k)], None
+        parts: list[Batch.Part | None] = [None] * self.k
+        seen = [sim.observe_tick() if self.alive[k] else None for k, sim in enumerate(self.sims)]
+        return parts, self._plan(parts, seen)
+
+    def _plan(
+        self, parts: list[Part | None], seen: Sequence[Seen | None]
+    ) -> tuple[DroneState, Reference] | None:
+        """The planners of the worlds ``seen`` (their state flown on, truth and world) into
+        ``parts``. Where every world is seen and the batch has a joint tick, one call plans
+        them all, and the controller's stacked rows ``(K N, ...)`` are returned (else None)."""
+        joint = self._joint
+        if joint is not None and all(o is not None for o in seen):
+            k, n = self.k, self.n
+            states = [o[0] for o in seen if o is not None]
+            worlds = [o[2] for o in seen if o is not None]
+            state = _stack_states(states)
+            if self._timed:
+                self._stopwatch.lap(None)
+            out, yaws = joint.plan(state.pos.reshape(k, n, 3), state.vel.reshape(k, n, 3), worlds)
+            for w in range(k):
+                ref = Reference(pos=out[0, w], vel=out[1, w], acc=out[2, w], yaw=yaws[0, w],
+                                yaw_rate=yaws[1, w])  # fmt: skip
+                parts[w] = (states[w], worlds[w], ref)
+                self._last[w] = (states[w], ref)
+            if self._timed:
+                self._stopwatch.lap("planner")
+            rows = k * n
+            stacked = Reference(
+                pos=out[0].reshape(rows, 3), vel=out[1].reshape(rows, 3),
+                acc=out[2].reshape(rows, 3), yaw=yaws[0].reshape(rows),
+                yaw_rate=yaws[1].reshape(rows),
+            )  # fmt: skip
+            return state, stacked
+        for w, o in enumerate(seen):
+            if o is not None:
+                ref = self.sims[w].plan_tick(*o)
+                parts[w] = (o[0], o[2], ref)
+                self._last[w] = (o[0], ref)
+        return None
+
+    def _control(
+        self, parts: Sequence[Part | None], stacked: tuple[DroneState, Reference] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The batch's controller and mixer on every world's rows (a left world: its last;
+        ``stacked``: every world's rows already stacked, from :meth:`_plan`)."""
         n = self.n
-        if self.k == 1 and parts[0] is not None:  # one world: its own rows, unstacked
+        if stacked is not None:
+            state, ref = stacked
+        elif self.k == 1 and parts[0] is not None:  # one world: its own rows, unstacked
             state, ref = parts[0][0], parts[0][2]
         else:
             states: list[DroneState] = []
@@ -310,8 +370,8 @@ class Batch:
 
     def step(self) -> list[WorldState | None]:
         """One control tick of every live world; the worlds' ticks (None where not flown)."""
-        parts = [self._begin(k) if self.alive[k] else None for k in range(self.k)]
-        speed, applied = self._control(parts)
+        parts, stacked = self._start()
+        speed, applied = self._control(parts, stacked)
         for k, part in enumerate(parts):
             if part is not None:
                 self._finish(k, part, speed, applied)
@@ -357,15 +417,19 @@ class Batch:
                     h.close(self.sims[k].view, ok)
 
         try:
-            parts: list[Batch.Part | None] = [
-                self._begin(k) if self.alive[k] and ticks > 0 else None for k in range(self.k)
-            ]
+            parts: list[Batch.Part | None]
+            if ticks > 0:
+                parts, stacked = self._start()
+            else:
+                parts, stacked = [None] * self.k, None
             flying = sum(p is not None for p in parts)
             solo = self.k == 1
+            joint = self._joint is not None
+            seen: list[Batch.Seen | None] = [None] * self.k
             for tick in range(ticks):
                 if not flying:
                     break
-                speed, applied = self._control(parts)
+                speed, applied = self._control(parts, stacked)
                 for k, sim in enumerate(self.sims):
                     part = parts[k]
                     if part is None:
@@ -395,10 +459,16 @@ class Batch:
                         self.alive[k] = False
                         close(k, True)
                     elif tick + 1 < ticks:
+                        flying += 1
+                        if joint:  # planned below, with the other worlds
+                            seen[k] = sim.observe_tick()
+                            continue
                         part = sim.begin_tick()  # what _begin does, without its call
                         self._last[k] = (part[0], part[2])
                         parts[k] = part
-                        flying += 1
+                if joint and flying:
+                    stacked = self._plan(parts, seen)
+                    seen = [None] * self.k
             for k in range(self.k):
                 close(k, self.errors[k] is None)
         finally:

@@ -520,6 +520,11 @@ class Simulation:
     # and the mixer of all its worlds in one call between the other two.
     def begin_tick(self) -> tuple[DroneState, WorldState, Reference]:
         """The tick up to the controller: the state flown on, the world, the reference."""
+        state, truth, world = self.observe_tick()
+        return state, world, self.plan_tick(state, truth, world)
+
+    def observe_tick(self) -> tuple[DroneState, DroneState, WorldState]:
+        """The tick's start: the state flown on, the true state, the world."""
         timed, lap = self._timed, self._stopwatch.lap
         if timed:
             lap(None)
@@ -534,12 +539,19 @@ class Simulation:
             world = self.world_state()
         if timed:
             lap("world")
+        return state, truth, world
+
+    def plan_tick(self, state: DroneState, truth: DroneState, world: WorldState) -> Reference:
+        """The planner's reference for this tick (and the safety filter's constraints)."""
+        timed = self._timed
+        if timed:
+            self._stopwatch.lap(None)
         ref = self.planner.plan(state, world)
         if self.safety is not None:  # constraints the controller meets after its loop
             ref = self.safety.apply(ref, truth, world)
         if timed:
-            lap("planner")
-        return state, world, ref
+            self._stopwatch.lap("planner")
+        return ref
 
     def drop_crashed(self, speed: np.ndarray, applied: np.ndarray) -> None:
         """With ``crash.on_crash: drop``, stop a crashed drone's rotors (in place); and those
