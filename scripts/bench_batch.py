@@ -11,7 +11,8 @@ its single run's (but the wall time).
 With ``--stages`` it also prints where a batched tick's time goes (thread CPU time,
 microseconds per world and tick): the stages each world still runs alone (state view,
 world scripts and exact distances, planner, actuation + physics and the tick's end,
-hooks: the recorder) and the batch's shared controller + mixer call, beside the same
+hooks: the recorder) and the batch's shared calls (the controller, the mixer, the paper
+planner's joint tick), beside the same
 stages of a single run.
 
     python scripts/bench_batch.py                          # K = 1, 4, 16, 64; 5 s runs
@@ -66,10 +67,10 @@ def _stages(scene: str, k: int, seconds: float, perturb: float) -> None:
     print(f"{'stage':>22} {'single':>9} {'batched':>9}")
     for name in names:
         one = single.stopwatch.totals.get(name, 0.0) / ticks * 1e6
-        if name in ("controller", "mixer"):
-            many = batch.stopwatch.totals.get(name, 0.0) / ticks / k * 1e6
-        else:
-            many = sum(s.stopwatch.totals.get(name, 0.0) for s in sims) / ticks / k * 1e6
+        # the shared stages on the batch's stopwatch (the planner too where it is one call)
+        shared = batch.stopwatch.totals.get(name, 0.0)
+        own = sum(s.stopwatch.totals.get(name, 0.0) for s in sims)
+        many = (shared + own) / ticks / k * 1e6
         print(f"{name:>22} {one:>9.1f} {many:>9.1f}")
     tot1 = sum(single.stopwatch.totals.values()) / ticks * 1e6
     totk = (

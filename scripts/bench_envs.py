@@ -15,7 +15,9 @@ ticks per step, five 2 ms physics steps each):
   stepped one after another, what ``vector_env`` was before);
 - ``Formation-v0``: ``mjswarm/Formation-v0`` on the paper's mission 4 (six drones, the
   leader flown by the mission's MPC and planner, the five followers by rotor actions at
-  hover): one env, and the vector env at ``--worlds`` (1, 16, 64) beside SyncVectorEnv;
+  hover): one env, and the vector env at ``--worlds`` (1, 16, 64) beside SyncVectorEnv
+  and beside ``bare``: bare ``mj_step`` of as many copies of the env's ``MjData`` (the
+  physics steps of an env step, nothing else), the physics' own bound;
   then ``reset(seed=...)`` of one env (median and worst of 200), beside rebuilding the
   scene and the simulation; ``--profile K``: cProfile's top entries of a K-world vector env;
 - ``pybullet`` (with ``--gym-pybullet-drones PATH``, a checkout of that project, with
@@ -154,6 +156,31 @@ def vector_rate(make: Any, copies: int, steps: int, repeat: int, *, sync: bool =
     rate = copies * best_rate(run, max(10, steps // copies), repeat)
     vec.close()
     return rate
+
+
+def bare_rate(make: Any, copies: int, steps: int, repeat: int) -> float:
+    """Env steps/s that bare ``mj_step`` gives ``copies`` worlds of the env ``make()``: each
+    env step the physics steps of its control ticks (``ticks_per_action`` x ``substeps``) of
+    every world's own ``MjData`` (a copy of the env's after a reset), nothing else: the
+    physics' own bound on the vector env of the same run."""
+    import mujoco
+
+    env = make()
+    env.reset(seed=0)
+    sim = env.core.sim
+    per_step = env.core.ticks_per_action * sim.substeps
+    model = sim.model
+    datas = [mujoco.MjData(model) for _ in range(copies)]
+    start = sim.data
+
+    def run(k: int) -> None:
+        for d in datas:
+            mujoco.mj_copyData(d, model, start)
+        for _ in range(k):
+            for d in datas:
+                mujoco.mj_step(model, d, nstep=per_step)
+
+    return copies * best_rate(run, max(10, steps // copies), repeat)
 
 
 def formation_maker(scene: Any) -> Any:
@@ -304,12 +331,16 @@ def main() -> None:
     )
     single = single_rate(formation, args.steps, args.repeat)
     print(f"one env (SwarmEnv): {single:.0f}")
-    print(f"{'worlds':>6} {'vector':>10} {'sync':>10} {'ratio':>6}")
+    print(f"{'worlds':>6} {'vector':>10} {'sync':>10} {'ratio':>6} {'bare':>10} {'v/bare':>6}")
     for k in args.worlds:
         steps = max(args.steps, 20 * k)
         vector = vector_rate(formation, k, steps, args.repeat)
         sync = vector_rate(formation, k, steps, args.repeat, sync=True)
-        print(f"{k:>6} {vector:>10.0f} {sync:>10.0f} {vector / sync:>6.2f}")
+        bare = bare_rate(formation, k, steps, args.repeat)
+        print(
+            f"{k:>6} {vector:>10.0f} {sync:>10.0f} {vector / sync:>6.2f} {bare:>10.0f} "
+            f"{vector / bare:>6.2f}"
+        )
     median, worst = reset_times(formation, 200)
     print(
         f"Formation-v0 reset(seed=...): median {median:.2f} ms, max {worst:.2f} ms "

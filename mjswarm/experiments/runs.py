@@ -28,7 +28,7 @@ from mjswarm.scene.mission import Mission, mission_from_dict
 
 
 def prepare(
-    scene: str | Path,
+    scene: str | Path | Scene,
     *,
     seed: int | None = None,
     perturb: float = 0.0,
@@ -43,7 +43,8 @@ def prepare(
     comm_range: float | None = None,
     overrides: Overrides | None = None,
 ) -> Scene:
-    """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's.
+    """Load ``scene`` (``.xml`` or ``.yaml``) for one run, its mission's seed set to the run's
+    (a :class:`~mjswarm.scene.builder.Scene` already loaded: that scene, left as it is).
 
     ``overrides`` (:class:`~mjswarm.experiments.overrides.Overrides`) holds every override,
     the world and the airframe included; the other keywords are its fields by name
@@ -85,7 +86,7 @@ def prepare(
         loss=loss,
         comm_range=comm_range,
     )
-    return apply_overrides(load_scene(scene), ov)
+    return apply_overrides(scene if isinstance(scene, Scene) else load_scene(scene), ov)
 
 
 #: the Mission fields an override may change outside ``source``, each a key of ``source``

@@ -262,17 +262,31 @@ def run_batch(spec: RunSpec, seeds: Sequence[int]) -> list[RunRow]:
     from mjswarm.experiments.runs import prepare
     from mjswarm.io.metrics import compute_metrics
     from mjswarm.io.record import Recorder
+    from mjswarm.scene.builder import load_scene
     from mjswarm.sim.batch import Batch, batchable
     from mjswarm.sim.simulation import Simulation
 
     t0 = time.perf_counter()
     rows: dict[int, RunRow] = {}
     flying: list[tuple[int, Any, Any, Any, int]] = []  # seed, sim, recorder, dt, ticks
+    # the scene file read and compiled once for all seeds (each seed's overrides build its
+    # own scene from it); the worlds' own controllers are never flown in a batch of
+    # several (the batch's is; worlds of other shapes are flown by run_one), so they share
+    # the first one
+    try:
+        base: Any = load_scene(spec.scene)
+    except Exception:  # every seed's row says why, as in run_one
+        base = spec.scene
+    shared = None
     for seed in seeds:
         try:
-            prep = prepare(spec.scene, overrides=dataclasses.replace(spec.overrides, seed=seed))
+            prep = prepare(base, overrides=dataclasses.replace(spec.overrides, seed=seed))
             length = spec.duration or prep.mission.timing.duration
-            sim = Simulation(prep)
+            try:
+                sim = Simulation(prep, controller=shared)
+            except Exception:  # another shape than the first world's: its own
+                sim = Simulation(prep)
+            shared = shared or sim.controller
             rec = Recorder.for_scene(prep, duration=length)
             flying.append((seed, sim, rec, length, int(round(length / sim.dt_control))))
         except Exception as exc:  # that seed's row, as in run_one
