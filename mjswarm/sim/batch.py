@@ -10,11 +10,14 @@ A :class:`Batch` of several worlds holds K :class:`~mjswarm.sim.simulation.Simul
 objects of one shape (the same number of drones, one airframe, the same controller
 settings and control period): seeds of one scene, perturbations of it, or different
 worlds flown by the same swarm. Each control tick runs, world by world, what belongs to
-a world (its state, its world scripts and exact distances, its planner and safety
-filter, its physics, crash checks and hooks), and once for all K x N drones the stages
-that are the same function of every drone's row: the controller (:mod:`mjswarm.control`)
-and the mixer. The batch controller keeps the memory of all K x N drones; world ``k``
-owns rows ``k N .. (k + 1) N - 1``.
+a world (its state, its world scripts and exact distances, its physics, crash checks and
+hooks), and once for all K x N drones the stages that are the same function of every
+drone's row: the controller (:mod:`mjswarm.control`) and the mixer. Where every world
+flies the paper planner's one-call tick (no safety filter, one obstacle count), the K
+planners are one compiled call too (:class:`~mjswarm.planning.planner.JointTick`, their
+memory rows of joint arrays); otherwise each world's planner and safety filter run on
+their own. The batch controller keeps the memory of all K x N drones; world ``k`` owns
+rows ``k N .. (k + 1) N - 1``.
 
 Each world's run is its single run: the controller's and the mixer's arithmetic acts on
 every row alone (the MPC's gain products are row by row), so a world's rows come out
@@ -33,9 +36,10 @@ Python::
     batch = Batch(sims)
     batch.run(10.0, hooks=[[Recorder.for_scene(...)] for _ in sims])
 
-What it saves is the per-call cost of the controller and the mixer, paid once per tick
-instead of K times (at six drones most of a stage's cost: see docs/performance.md,
-"Batched worlds"); the stages left per world bound the gain.
+What it saves is the per-call cost of the controller, the mixer and the paper planner,
+paid once per tick instead of K times (at six drones most of a stage's cost: see
+docs/performance.md, "Batched worlds"); the stages left per world, and their data leaving
+the caches at many worlds, bound the gain.
 """
 
 from __future__ import annotations
@@ -395,7 +399,8 @@ class Batch:
         batch with the error in :attr:`errors`; its hooks are closed with ``ok`` False
         and the other worlds fly on. Each world's tick ends (physics, checks, hooks) and
         its next one begins (state, world, planner) back to back, while its data is in
-        the cache; then the batch's controller runs for all.
+        the cache (where the planners are one joint call: up to the planner); then the
+        joint planner and the batch's controller run for all.
         """
         if not np.isfinite(duration) or duration <= 0:
             raise ConfigError(f"duration must be a positive number of seconds, got {duration}")
