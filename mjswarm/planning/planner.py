@@ -30,6 +30,8 @@ to 4, is one call of :func:`mjswarm.kernels.planner.paper_tick` (a path is sampl
 it); otherwise (the networked or the modal consensus, the k-d tree, a planner that chooses
 its own goals or field) the goals and the field are computed apart and step 4 is
 :func:`mjswarm.kernels.planner.advance`. The same compiled functions compute both.
+:class:`JointTick` makes the one-call ticks of several worlds' planners one call (a
+:class:`~mjswarm.sim.batch.Batch`), each world's rows its own alone.
 """
 
 from __future__ import annotations
