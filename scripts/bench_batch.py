@@ -17,6 +17,10 @@ stages of a single run.
 
     python scripts/bench_batch.py                          # K = 1, 4, 16, 64; 5 s runs
     python scripts/bench_batch.py --sizes 64 --seconds 10 --repeats 3 --stages
+
+With ``--steady R`` it also flies, R times alternating, one world alone and K worlds as one
+batch with no stopwatch (after a warm-up), and prints their ticks' thread CPU time per
+world and tick.
 """
 
 from __future__ import annotations
@@ -82,14 +86,48 @@ def _stages(scene: str, k: int, seconds: float, perturb: float) -> None:
     print(f"{'tick':>22} {tot1:>9.1f} {totk:>9.1f}")
 
 
+def _steady(scene: str, k: int, seconds: float, perturb: float, rounds: int) -> None:
+    """The ticks alone, no stopwatch: ``seconds`` of K worlds as one batch and of one world
+    alone (each from a fresh simulation, after a warm-up), thread CPU time per world and
+    tick, ``rounds`` times alternating."""
+    from mjswarm.experiments.runs import prepare
+    from mjswarm.io.record import Recorder
+    from mjswarm.scene.builder import load_scene
+    from mjswarm.sim.batch import Batch
+    from mjswarm.sim.simulation import Simulation
+
+    base = load_scene(scene)
+
+    def flight(count: int) -> float:
+        preps = [prepare(base, seed=s, perturb=perturb) for s in range(count)]
+        sims = [Simulation(p) for p in preps]
+        hooks = [[Recorder.for_scene(p, duration=seconds)] for p in preps]
+        t = time.thread_time()
+        if count == 1:
+            sims[0].run(seconds, hooks[0])
+        else:
+            Batch(sims).run(seconds, hooks)
+        return (time.thread_time() - t) / (count * sims[0].tick_count) * 1e6
+
+    flight(2)
+    flight(1)
+    print(f"\nticks alone (no stopwatch), us per world and tick (thread CPU), {seconds:g} s:")
+    for _ in range(rounds):
+        one, many = flight(1), flight(k)
+        print(f"  one world {one:7.1f}   each of {k} batched {many:7.1f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scene", default=str(ROOT / "scenes" / "hexagon_dynamic.xml"))
     parser.add_argument("--sizes", default="1,4,16,64", help="comma list of K")
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run")
     parser.add_argument("--perturb", type=float, default=0.5)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3, help="0: only --stages/--steady")
     parser.add_argument("--stages", action="store_true", help="also the per-stage breakdown")
+    parser.add_argument(
+        "--steady", type=int, default=0, metavar="R", help="also R rounds of the ticks alone"
+    )
     args = parser.parse_args()
 
     from mjswarm.experiments.overrides import Overrides
@@ -101,7 +139,7 @@ def main() -> None:
     print(f"{Path(args.scene).name}, {args.seconds:g} s per run, perturb {args.perturb:g} m, "
           f"medians of {args.repeats} (wall s, CPU s of this thread)")  # fmt: skip
     print(f"{'K':>4} {'one at a time':>18} {'batched':>18} {'throughput x':>12} {'rows':>6}")
-    for k in [int(x) for x in args.sizes.split(",")]:
+    for k in [int(x) for x in args.sizes.split(",")] if args.repeats > 0 else []:
         seeds = list(range(k))
         walls1, walls_b, cpus1, cpus_b = [], [], [], []
         same = True
@@ -122,9 +160,11 @@ def main() -> None:
             f"{k:>4} {m1:>8.2f} {c1m:>8.2f}s {mb:>8.2f} {cbm:>8.2f}s "
             f"{m1 / mb:>6.2f} ({c1m / cbm:.2f}) {'same' if same else 'DIFFER':>6}"
         )
+    top = max(int(x) for x in args.sizes.split(","))
     if args.stages:
-        _stages(spec.scene, max(int(x) for x in args.sizes.split(",")), args.seconds,
-                args.perturb)  # fmt: skip
+        _stages(spec.scene, top, args.seconds, args.perturb)
+    if args.steady:
+        _steady(spec.scene, top, args.seconds, args.perturb, args.steady)
 
 
 if __name__ == "__main__":
