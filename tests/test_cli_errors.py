@@ -57,6 +57,18 @@ def _set(section: str, **values: Any) -> Callable[[dict[str, Any]], None]:
     return edit
 
 
+def _edits(*edits: Callable[[dict[str, Any]], None]) -> Callable[[dict[str, Any]], None]:
+    def edit(m: dict[str, Any]) -> None:
+        for one in edits:
+            one(m)
+
+    return edit
+
+
+#: a failure scripted on the network (the paper and none planners fly it; the others refuse)
+_FAIL = _set("network", events=[{"time": 1.0, "drone": 1, "kind": "fail"}])
+
+
 def _nan_start(m: dict[str, Any]) -> None:
     m["drones"]["start"][1][2] = math.nan  # written as .nan by the YAML dumper
 
@@ -113,8 +125,14 @@ CASES: dict[str, Case] = {
     "network_unknown_loss": Case(SIM, "network.loss.type", _set("network", loss={"type": "x"})),
     "loss_above_one": Case((*TINY, "--loss", "1.5"), "--loss"),
     "negative_delay": Case((*TINY, "--delay", "-5"), "--delay"),
-    "network_on_orca": Case((*TINY, "--planner", "orca", "--delay", "50"), "orca planner"),
-    "network_on_guided": Case((*TINY, "--planner", "guided", "--loss", "0.1"), "guided planner"),
+    "network_events_on_orca": Case(
+        SIM, "network.events: the orca planner", _edits(_set("planner", type="orca"), _FAIL)
+    ),
+    "leader_loss_on_guided": Case(
+        (*SIM, "--delay", "50"),
+        "network.leader_loss: the guided planner",
+        _edits(_set("planner", type="guided"), _set("network", leader_loss={"policy": "hold"})),
+    ),
     "negative_duration": Case((*TINY, "--duration", "-1"), "--duration"),
     "nan_duration": Case((*TINY, "--duration", "nan"), "--duration"),
     "odd_width": Case(
