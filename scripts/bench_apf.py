@@ -138,6 +138,12 @@ def _measure(
         fns["jax"] = lambda: jit_mul(xj, yj).block_until_ready()
     for fn in fns.values():
         fn()  # compile, warm
+    return _medians_us(fns, repeats)
+
+
+def _medians_us(fns: dict[str, Callable[[], Any]], repeats: int) -> dict[str, float]:
+    """Each function's median time per call [us] over ``repeats`` rounds of ``BATCH`` calls,
+    the functions alternating within a round (thread CPU time)."""
     times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(repeats):
         for k, fn in fns.items():
@@ -160,14 +166,7 @@ def _plan(scene_path: str, repeats: int) -> None:
         "plan": lambda: planner.plan(state, world),  # moves the planner's references on
         "mul": lambda: np.multiply(a, a),
     }
-    times: dict[str, list[float]] = {k: [] for k in fns}
-    for _ in range(repeats):
-        for k, fn in fns.items():
-            t0 = time.thread_time_ns()
-            for _ in range(BATCH):
-                fn()
-            times[k].append((time.thread_time_ns() - t0) / BATCH)
-    med = {k: float(np.median(t)) / 1e3 for k, t in times.items()}
+    med = _medians_us(fns, repeats)
     print(
         f"{scene_path}: plan {med['plan']:.1f} us, np.multiply {med['mul']:.2f} us "
         f"(plan / np.multiply {med['plan'] / med['mul']:.0f}), medians of {repeats} batches"
