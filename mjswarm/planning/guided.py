@@ -233,7 +233,7 @@ class GuidedPlanner(MissionPlanner):
         passage = self._passage()
         lo, hi = self.lower[:2], self.upper[:2]
         res = passage.resolution
-        if np.prod(np.ceil((hi - lo) / res)) > MAX_CELLS:
+        if res < _finest_cell(lo, hi):
             return way
         if self._arena_grid is None:
             self._arena_grid = self._make_grid(lo, hi, passage.inflation - self.drone_radius, res)
@@ -510,7 +510,7 @@ class GuidedPlanner(MissionPlanner):
                     else g.passage_resolution
                 )
             # within the grid's limit (a tiny airframe in a large arena): coarser cells
-            floor = float(np.sqrt(np.prod(hi - lo) / MAX_CELLS))
+            floor = _finest_cell(lo, hi)
             if res < floor:
                 logger.warning(
                     "guided planner: passage grid at %.3g m, not %.3g m (at most %d cells): "
@@ -650,6 +650,12 @@ class _Heard:
     filing: np.ndarray
     arrived: np.ndarray
     points: np.ndarray
+
+
+def _finest_cell(lo: np.ndarray, hi: np.ndarray) -> float:
+    """The finest cell [m] a grid over the floor plan ``lo`` .. ``hi`` ``(2,)`` [m] may have
+    within ``MAX_CELLS`` cells."""
+    return float(np.sqrt(np.prod(hi - lo) / MAX_CELLS))
 
 
 def _min_spacing(offsets: np.ndarray) -> float:
