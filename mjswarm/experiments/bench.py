@@ -25,6 +25,7 @@ one line per family and method, :func:`report_markdown` and :func:`report_html` 
 from __future__ import annotations
 
 import base64
+import copy
 import csv
 import dataclasses
 import functools
@@ -44,12 +45,15 @@ from typing import Any
 from mjswarm.errors import ConfigError
 from mjswarm.experiments.overrides import Overrides
 from mjswarm.experiments.sweep import COLUMNS, RunRow, RunSpec, _cell, row_from_metrics
+from mjswarm.experiments.worlds import BAND_X, BAND_Y
 
 __all__ = [
     "BENCH_COLUMNS",
     "CLOSED",
     "BENCH_FAMILIES",
     "DEFAULT_METHODS",
+    "DIFFICULTY_COLUMNS",
+    "FAIL_TIME",
     "BenchFamily",
     "Case",
     "Method",
@@ -63,6 +67,7 @@ __all__ = [
     "report_html",
     "report_markdown",
     "run_case",
+    "world_difficulty",
     "write_csv",
 ]
 
@@ -76,11 +81,14 @@ class BenchFamily:
         options: :func:`~mjswarm.experiments.worlds.world_mission`'s options: the family's
             parameters and the formation's (``drones``, ``shape``, ``speed``, ``duration``).
         note: what the variant is, one line.
+        mission: top-level mission sections set over the benchmark mission (``network``:
+            a drone failing mid-flight).
     """
 
     world: str
     options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     note: str = ""
+    mission: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
 
 #: The options every benchmark world of a band is flown with: closed at its sides by walls
@@ -88,16 +96,36 @@ class BenchFamily:
 #: result measures flight through the clutter, not round it.
 CLOSED: Mapping[str, Any] = MappingProxyType({"closed": True})
 
+#: When the drone of the failure families fails [s]: the formation is in the band then.
+FAIL_TIME = 10.0
+
+
+def _failing(drone: int) -> Mapping[str, Any]:
+    """The ``network`` section in which ``drone`` fails at :data:`FAIL_TIME` and falls."""
+    event = {"time": FAIL_TIME, "drone": drone, "kind": "fail", "falls": True}
+    return MappingProxyType({"network": {"events": [event]}})
+
+
+#: [m^2] the benchmark band's area (30 m x 50 m): a forest's trunks are its density times it
+BAND_AREA = (BAND_X[1] - BAND_X[0]) * (BAND_Y[1] - BAND_Y[0])
+
+
+def _forest(density: float, drones: int, shape: str, speed: float) -> BenchFamily:
+    """A rung of the forest ladder: ``density`` [1/m^2] full-height trunks, closed, 120 s."""
+    options = {**CLOSED, "trunks": round(density * BAND_AREA), "drones": drones,
+               "shape": shape, "speed": speed, "duration": 120.0}  # fmt: skip
+    who = f"{drones}-drone {shape}" if shape == "hexagon" else f"{drones} drones"
+    return BenchFamily("forest", options, f"{density:.2f} trunks/m^2, {who} at {speed:g} m/s")
+
+
 #: The named variants (the targets of the guided planner's benchmark); every registered
 #: world family's own name is a benchmark family too, on its defaults, closed. The swaps
 #: cross no band and are not closed.
 BENCH_FAMILIES: dict[str, BenchFamily] = {
-    "forest012": BenchFamily("forest", {**CLOSED, "trunks": 180, "drones": 7,
-                                        "shape": "hexagon", "speed": 1.5, "duration": 120.0},
-                             "0.12 trunks/m^2, 7-drone hexagon at 1.5 m/s"),
-    "forest015": BenchFamily("forest", {**CLOSED, "trunks": 225, "drones": 10,
-                                        "shape": "square", "speed": 2.0, "duration": 120.0},
-                             "0.15 trunks/m^2 (the densest the 1.2 m spacing allows), 10 drones"),
+    "forest012": _forest(0.12, 7, "hexagon", 1.5),
+    "forest015": _forest(0.15, 10, "square", 2.0),
+    "forest020": _forest(0.20, 7, "hexagon", 1.5),
+    "forest020_10": _forest(0.20, 10, "square", 2.0),
     "spheres20": BenchFamily("spheres", {**CLOSED, "count": 20}, "20 static spheres"),
     "spheres40": BenchFamily("spheres", {**CLOSED, "count": 40}, "40 static spheres"),
     "spheres60": BenchFamily("spheres", {**CLOSED, "count": 60}, "60 static spheres"),
@@ -107,6 +135,14 @@ BENCH_FAMILIES: dict[str, BenchFamily] = {
                             "40 moving spheres"),
     "city": BenchFamily("city", {**CLOSED}, "box buildings on a grid of streets"),
     "wall15": BenchFamily("wall", {**CLOSED, "gap": 1.5}, "a wall with one 1.5 m gap"),
+    "wall15_hex": BenchFamily("wall", {**CLOSED, "gap": 1.5, "drones": 7, "shape": "hexagon"},
+                              "the wall of wall15, a 7-drone hexagon"),
+    "spheres20_fail": BenchFamily("spheres", {**CLOSED, "count": 20},
+                                  "spheres20, follower 1 failing at 10 s (it falls)",
+                                  _failing(1)),
+    "spheres20_leader_fail": BenchFamily("spheres", {**CLOSED, "count": 20},
+                                         "spheres20, the leader failing at 10 s (it falls)",
+                                         _failing(0)),
     "swarm25": BenchFamily("spheres", {**CLOSED, "count": 20, "drones": 25, "shape": "square"},
                            "25 drones through 20 spheres"),
     "swarm49": BenchFamily("spheres", {**CLOSED, "count": 20, "drones": 49, "shape": "square"},
@@ -127,7 +163,17 @@ BENCH_FAMILIES: dict[str, BenchFamily] = {
 #: the counterfactual without avoidance.
 DEFAULT_METHODS: tuple[str, ...] = ("paper:classic", "paper:improved", "guided", "none:off")
 
-#: Columns of a benchmark row, in order: the case, then the sweep's (``seed`` the world's).
+#: The world's difficulty in a row (:func:`world_difficulty`; None where not measured).
+DIFFICULTY_COLUMNS: tuple[str, ...] = (
+    "bottleneck",
+    "need",
+    "passable",
+    "mean_distance",
+    "tortuosity",
+)
+
+#: Columns of a benchmark row, in order: the case, the sweep's (``seed`` the world's), the
+#: world's difficulty.
 BENCH_COLUMNS: tuple[str, ...] = (
     "family",
     "method",
@@ -135,6 +181,7 @@ BENCH_COLUMNS: tuple[str, ...] = (
     "apf",
     "controller",
     *COLUMNS,
+    *DIFFICULTY_COLUMNS,
 )
 
 
@@ -165,7 +212,9 @@ def bench_mission(family: str, seed: int) -> dict[str, Any]:
     from mjswarm.experiments.worlds import world_mission
 
     fam = bench_family(family)
-    return world_mission(fam.world, seed, **dict(fam.options))
+    mission = world_mission(fam.world, seed, **dict(fam.options))
+    mission.update(copy.deepcopy(dict(fam.mission)))
+    return mission
 
 
 @dataclass(frozen=True)
@@ -304,7 +353,51 @@ def run_case(spec: RunSpec, index: int, *, cases: Sequence[Case]) -> RunRow:
     )
     t0 = time.perf_counter()
     metrics = fly_metrics(scene, duration=spec.duration)
+    failed = _failures(scene.mission, spec.duration or scene.mission.timing.duration)
+    if failed:
+        from mjswarm.io.metrics import survivors_verdict
+
+        leader = scene.mission.drones.names[scene.mission.drones.leader]
+        metrics["failure_reasons"] = survivors_verdict(metrics, failed, leader=leader)
+        metrics["success"] = not metrics["failure_reasons"]
     return row_from_metrics(index, metrics, time.perf_counter() - t0)
+
+
+def _failures(mission: Any, duration: float) -> dict[str, float]:
+    """The drones that fail in flight (``network.events``, ``kind: fail``) within
+    ``duration`` [s]: name -> time [s]."""
+    names = mission.drones.names
+    return {
+        names[e.drone]: float(e.time)
+        for e in mission.network.events
+        if e.kind == "fail" and e.time <= duration
+    }
+
+
+@functools.lru_cache(maxsize=256)
+def world_difficulty(family: str, seed: int) -> dict[str, Any]:
+    """The difficulty columns of ``family``'s world of ``seed``
+    (:func:`mjswarm.world.difficulty.mission_difficulty` in the band's strip, for the
+    family's own airframe and safety margin; each None where the world is not measured:
+    a swap, moving obstacles, a shape without an exact section)."""
+    from mjswarm.scene.mission import mission_from_dict
+    from mjswarm.world.difficulty import mission_difficulty
+
+    none = dict.fromkeys(DIFFICULTY_COLUMNS)
+    if bench_family(family).world == "swap":
+        return none
+    mission = mission_from_dict(bench_mission(family, seed), origin=family)
+    try:
+        d = mission_difficulty(mission, BAND_X)
+    except ConfigError:
+        return none
+    return {
+        "bottleneck": d.bottleneck,
+        "need": d.need,
+        "passable": d.passable,
+        "mean_distance": d.mean_clearance,
+        "tortuosity": _finite(d.tortuosity),
+    }
 
 
 def _case_row(case: Case, row: RunRow) -> dict[str, Any]:
@@ -317,6 +410,7 @@ def _case_row(case: Case, row: RunRow) -> dict[str, Any]:
         "apf": case.method.apf,
         "controller": case.method.controller,
         **{k: _finite(values[k]) for k in COLUMNS},
+        **world_difficulty(case.family, case.seed),
     }
 
 
@@ -461,6 +555,11 @@ class Line:
         stuck: runs that made no progress at the end.
         clearance_min, clearance_median: of the ok runs' least clearance [m] (None: none).
         wall_time: mean wall time of a run [s].
+        bottleneck_min, bottleneck_median: of the runs' worlds' bottleneck [m] (None:
+            none measured).
+        measured, passable: runs whose world was measured, and of them those with a way
+            the drone fits through.
+        tortuosity_median: of the measured worlds with a way (None: none).
     """
 
     family: str
@@ -473,6 +572,11 @@ class Line:
     clearance_min: float | None
     clearance_median: float | None
     wall_time: float
+    bottleneck_min: float | None = None
+    bottleneck_median: float | None = None
+    measured: int = 0
+    passable: int = 0
+    tortuosity_median: float | None = None
 
 
 def aggregate(rows: Iterable[Mapping[str, Any]]) -> list[Line]:
@@ -490,6 +594,9 @@ def aggregate(rows: Iterable[Mapping[str, Any]]) -> list[Line]:
             for r in ok
             if r.get("min_clearance") is not None and math.isfinite(r["min_clearance"])
         ]
+        measured = [r for r in sel if r.get("bottleneck") is not None]
+        neck = [float(r["bottleneck"]) for r in measured]
+        tort = [float(r["tortuosity"]) for r in measured if r.get("tortuosity") is not None]
         lines.append(
             Line(
                 family=family,
@@ -502,13 +609,19 @@ def aggregate(rows: Iterable[Mapping[str, Any]]) -> list[Line]:
                 clearance_min=min(clear) if clear else None,
                 clearance_median=float(np.median(clear)) if clear else None,
                 wall_time=float(np.mean([r["wall_time"] for r in sel])),
+                bottleneck_min=min(neck) if neck else None,
+                bottleneck_median=float(np.median(neck)) if neck else None,
+                measured=len(measured),
+                passable=sum(bool(r["passable"]) for r in measured),
+                tortuosity_median=float(np.median(tort)) if tort else None,
             )
         )
     return lines
 
 
 _HEAD = ("method", "runs", "failed", "success", "collided", "stuck", "min clear [m]",
-         "median clear [m]", "wall [s]")  # fmt: skip
+         "median clear [m]", "wall [s]", "bottleneck min / median [m]", "passable",
+         "tortuosity")  # fmt: skip
 
 
 def _cells(line: Line) -> tuple[str, ...]:
@@ -525,6 +638,11 @@ def _cells(line: Line) -> tuple[str, ...]:
         metres(line.clearance_min),
         metres(line.clearance_median),
         f"{line.wall_time:.2f}",
+        "-"
+        if line.bottleneck_min is None
+        else f"{line.bottleneck_min:.2f} / {line.bottleneck_median:.2f}",
+        f"{line.passable}/{line.measured}" if line.measured else "-",
+        "-" if line.tortuosity_median is None else f"{line.tortuosity_median:.3f}",
     )
 
 

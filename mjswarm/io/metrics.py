@@ -629,7 +629,8 @@ def compute_metrics(
         ``collisions`` (events: rising edges, drone-obstacle, drone-drone and
         drone-floor, each by distance and by contact, and ``total``, the larger count
         of each kind summed; drone-drone by distance from :func:`drone_pairs`, the
-        exact shapes); ``crashes`` (``{"drone", "time", "reason"}`` per crashed
+        exact shapes); ``collided`` (each drone in any of those events, by name: the
+        time of its first [s]); ``crashes`` (``{"drone", "time", "reason"}`` per crashed
         drone, see :func:`crashes`); ``leader_to_target_final`` [m];
         ``final_position_error`` and its follower ``_max`` [m]; ``last_obstacle_time``
         (last sample with a clearance under 5 m, :data:`NEAR_CLEARANCE`, or under the
@@ -669,6 +670,7 @@ def compute_metrics(
     out["min_clearance"] = None if clear.obstacle is None else float(clear.obstacle.min())
     out["min_floor_clearance"] = None if clear.floor is None else float(clear.floor.min())
     out["collisions"] = _collisions(arrays, clear, pairs)
+    out["collided"] = _collided(arrays, run, clear, pairs)
     out["crashes"] = crashes(arrays, meta)
 
     target = np.asarray(arrays["target_pos"], dtype=np.float64)
@@ -867,6 +869,29 @@ def _collisions(
     return col
 
 
+def _collided(
+    arrays: Mapping[str, np.ndarray], run: _Run, clear: Clearances, pairs: DronePairs
+) -> dict[str, float]:
+    """Each drone in a collision event of any kind (what :func:`_collisions` counts), by
+    name: the time of its first one [s]."""
+    hit = np.asarray(arrays["contact_obstacle"], dtype=bool) | np.asarray(
+        arrays["contact_drone"], dtype=bool
+    )
+    if "contact_floor" in arrays:
+        hit = hit | np.asarray(arrays["contact_floor"], dtype=bool)
+    for part in (clear.obstacle, clear.floor):
+        if part is not None:
+            hit = hit | (part < 0.0)
+    over = pairs.dist < 0.0
+    hit[pairs.sample[over], pairs.first[over]] = True
+    hit[pairs.sample[over], pairs.second[over]] = True
+    return {
+        run.names[i]: float(run.time[int(np.argmax(hit[:, i]))])
+        for i in range(run.n)
+        if hit[:, i].any()
+    }
+
+
 def _last_encounter(time: np.ndarray, clear: Clearances) -> float | None:
     """Last sample with an obstacle nearer than :data:`NEAR_CLEARANCE` (or the range) [s]."""
     if clear.obstacle is None:
@@ -947,6 +972,50 @@ def verdict(metrics: Mapping[str, Any], *, has_target: bool) -> list[str]:
     if metrics["formation_bound"]["ok"] is False:
         reasons.append("formation bound exceeded")
     if metrics["stuck"]:
+        reasons.append("stuck")
+    return reasons
+
+
+def survivors_verdict(
+    metrics: Mapping[str, Any], failed: Mapping[str, float], *, leader: str
+) -> list[str]:
+    """Why a run in which drones fail (a network ``fail`` event, docs/network.md) failed,
+    judged on the drones that fly on (empty: it succeeded).
+
+    A failed drone's own crash and collisions from its failure on (a ``falls: true`` drone
+    drops to the floor) are expected; before it they count. The others are judged as
+    :func:`verdict` judges every drone: any collision, any crash, two body origins within
+    twice the drone radius; and, while the leader flies, the leader and the surviving
+    followers over :data:`GOAL_TOLERANCE` from where they should end, or stuck. With the
+    leader failed its target is no one's (the followers dead-reckon it and fly on, or do
+    what ``leader_loss`` says): only the safety of the others is judged.
+
+    Args:
+        metrics: :func:`compute_metrics` of the run.
+        failed: the failed drones' names and their failure times [s].
+        leader: the leader's name.
+    """
+
+    def expected(name: str, at: float) -> bool:
+        return name in failed and at >= failed[name]
+
+    reasons = []
+    if any(not expected(name, t) for name, t in metrics["collided"].items()):
+        reasons.append("collision")
+    if any(not expected(c["drone"], c["time"]) for c in metrics["crashes"]):
+        reasons.append("crash")
+    inter = metrics["min_inter_agent_distance"]
+    if inter is not None and inter <= 2.0 * metrics["drone_radius"]:
+        reasons.append("drones too close")
+    if leader in failed:
+        return reasons
+    to_target = metrics["leader_to_target_final"]
+    if to_target is not None and to_target > GOAL_TOLERANCE:
+        reasons.append("leader not at target")
+    errors = metrics["final_position_error"] or {}
+    if any(e > GOAL_TOLERANCE for n, e in errors.items() if n != leader and n not in failed):
+        reasons.append("follower not at expected position")
+    if any(n not in failed for n in metrics["stuck_drones"]):
         reasons.append("stuck")
     return reasons
 
