@@ -99,6 +99,9 @@ def test_no_passage_the_bottleneck_and_the_way_agree() -> None:
     tight = difficulty(t, trunks, drone_radius=0.35, margin=0.3, cell=0.05)
     assert tight.need == pytest.approx(1.3) and not tight.passable
     assert math.isinf(tight.tortuosity)
+    # the grid search alone finds no way either (the gap is 0.3 m, six cells, too narrow)
+    grid = clearance_map(t, trunks, cell=0.05)
+    assert math.isinf(tortuosity(t, trunks, grid, clearance=0.65))
     loose = difficulty(t, trunks, drone_radius=0.25, margin=0.2, cell=0.05)
     assert loose.passable and math.isfinite(loose.tortuosity) and loose.tortuosity >= 1.0
 

@@ -26,7 +26,8 @@ section is the whole story; elsewhere it is the plane's.
   (8 neighbours) over the cells at least ``c`` from everything, then shortened where the
   exact segment distances allow (each step as far ahead as the segment stays ``c`` clear).
   Longer than the true shortest way by a fraction of the cell at each corner; ``inf`` where
-  no way exists.
+  no way exists (where the bottleneck is narrower than the drone needs; a world whose
+  bottleneck is within a cell of that may read ``inf`` too: the grid misses the gap).
 - :func:`difficulty`: all of them for a tunnel and a drone, and whether it passes.
 """
 
@@ -433,12 +434,16 @@ def difficulty(
     grid = clearance_map(tunnel, found, cell=cell)
     width = bottleneck(tunnel, found)
     reach = drone_radius + margin
+    passable = width >= 2.0 * reach
+    # the grid's way agrees with the exact bottleneck but within a cell of it (cells of
+    # two sides of a barrier that narrow may neighbour each other): the bottleneck decides
+    way = tortuosity(tunnel, found, grid, clearance=reach) if passable else math.inf
     return Difficulty(
         bottleneck=width,
         need=2.0 * reach,
-        passable=width >= 2.0 * reach,
+        passable=passable,
         mean_clearance=mean_clearance(grid),
-        tortuosity=tortuosity(tunnel, found, grid, clearance=reach),
+        tortuosity=way,
         sections=len(_in_strip(tunnel, found)),
     )
 
