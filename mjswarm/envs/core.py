@@ -36,19 +36,36 @@ import numpy as np
 
 from mjswarm.control.settings import MPCSettings
 from mjswarm.envs.actions import ACTION_MODES, PolicyController
-from mjswarm.envs.observe import obs_layout, observe
+from mjswarm.envs.observe import Heard, obs_layout, observe
 from mjswarm.envs.tasks import Task, task_from
 from mjswarm.errors import ConfigError, RecordingError
 from mjswarm.experiments.overrides import Overrides, apply_overrides
 from mjswarm.io.record import Episode, Recorder, Recording, Rerun, rerun_scene
 from mjswarm.kernels.env import formation_goals, step_reward
 from mjswarm.planning.base import Planner
+from mjswarm.planning.received import Received, predict
 from mjswarm.scene.builder import Scene, build_scene, load_scene
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.simulation import Simulation, make_controller, make_planner
 from mjswarm.state import DroneState, Reference, WorldState
 
-__all__ = ["EpisodeRerun", "GoalPlanner", "SwarmCore", "as_scene", "rerun_episode"]
+__all__ = [
+    "MESSAGE_MODES",
+    "EpisodeRerun",
+    "GoalPlanner",
+    "SwarmCore",
+    "as_scene",
+    "rerun_episode",
+]
+
+#: where the observations of the other drones come from (``messages``): ``auto`` (the
+#: messages each drone received where the mission's network is not ideal or its graph
+#: switches or follows the range, else every drone's state as it is now), ``on`` (the
+#: messages, whatever the network), ``off`` (the states as they are now)
+MESSAGE_MODES = ("auto", "on", "off")
+
+#: a message of the observations' network: position, velocity, heading [m, m/s, rad]
+MESSAGE_DIM = 7
 
 #: smallest gap kept at a randomised start between a drone's collision geometry and an
 #: obstacle's surface, the floor, or another drone's geometry [m]
@@ -138,6 +155,8 @@ class SwarmCore:
         record_every: control ticks per recorded row (the actions are kept for every tick).
         overrides: the run overrides of ``mjswarm sim`` (planner, physics, world, ...) applied
             to ``scene`` (:class:`~mjswarm.experiments.overrides.Overrides`).
+        messages: where the observations of the other drones come from, one of
+            :data:`MESSAGE_MODES` (see :meth:`_observe`).
     """
 
     def __init__(
@@ -156,6 +175,7 @@ class SwarmCore:
         max_offset: float = 1.0,
         record: bool = False,
         record_every: int = 1,
+        messages: str = "auto",
     ) -> None:
         self.scene = as_scene(scene, overrides)
         self.task: Task = task_from(task)
@@ -261,6 +281,22 @@ class SwarmCore:
         self._log_actions = self.record
         self._recorder: Recorder | None = None
         self._last_recorder: Recorder | None = None
+        if messages not in MESSAGE_MODES:
+            raise ConfigError(
+                f"messages: unknown mode {messages!r}; valid: {', '.join(MESSAGE_MODES)}"
+            )
+        self.messages = messages
+        #: what each drone received of the others (None: the observations read every
+        #: drone's state as it is now)
+        self.received: Received | None = None
+        net = mission.network
+        if messages == "on" or (messages == "auto" and not net.fixed_ideal):
+            # (line of sight is refused by the simulation's planner, whichever it is)
+            self.received = Received(
+                net, n, dim=MESSAGE_DIM, leader=mission.drones.leader, seed=sim.seed
+            )
+        self._held = np.zeros((n, n, MESSAGE_DIM))
+        self._age = np.zeros((n, n))
 
     # --------------------------------------------------------------- episode
     def reset(self, rng: np.random.Generator, *, seed: int | None = None) -> np.ndarray:
@@ -304,6 +340,7 @@ class SwarmCore:
             "reset_seed": None if reset_seed is None else int(reset_seed),
             "sensor_seed": sensor_seed,
             "obstacles_moved": bool(moved),
+            "messages": self.messages,
         }
 
     def _start(self, draws: Episode, sim_seed: int) -> np.ndarray:
@@ -324,6 +361,11 @@ class SwarmCore:
         world = self.sim.world_state()
         self._goals(state, world)
         self._dist = np.linalg.norm(self.planner.goal_pos - state.pos, axis=1)
+        if self.received is not None:
+            # the episode's network: seeded by the simulation's seed, nothing sent yet
+            self.received.seed = self.sim.seed
+            self.received.reset(None, self.sim.time)
+            self._exchange()
         self.episode = draws.fresh() if self._log_actions else None
         if self.record:
             self._recorder = Recorder.for_scene(
@@ -371,6 +413,8 @@ class SwarmCore:
         """After the tick that started at ``t`` [s]: the divergence check, the recording."""
         sim = self.sim
         sim.check_diverged(t)  # the simulator's own check, as its run loop makes it
+        if self.received is not None:
+            self._exchange()
         if self.episode is not None:
             self.episode.log(self.controller.action)
         if self._recorder is not None:
@@ -560,37 +604,109 @@ class SwarmCore:
         i = self.policy
         return reward[i], new[i]
 
+    def _exchange(self) -> None:
+        """Every drone sends what it knows of itself (position, velocity, heading: the
+        estimate, else the truth) at the simulation's time; what each holds of the others
+        is kept."""
+        sim = self.sim
+        known = self.known_state()
+        w, x, y, z = known.quat.T
+        yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        msg = np.concatenate([known.pos, known.vel, yaw[:, None]], axis=1)
+        # the radios are where the drones truly are (range, the range graph)
+        assert self.received is not None
+        self._held, self._age = self.received.exchange(sim.time, msg, sim.drone_state().pos)
+
+    def _heard(self) -> Heard | None:
+        """What the policy drones hold of the others (None: no network in the observations):
+        each position predicted to now by its message's age
+        (:func:`~mjswarm.planning.received.predict`), the velocity as received; a drone
+        never received (or not listened to) is not known."""
+        if self.received is None:
+            return None
+        i = self.policy
+        held, age = self._held[i], self._age[i]
+        known = np.isfinite(held[..., 0])
+        known[np.arange(i.size), i] = False
+        pos = predict(held[..., :3], held[..., 3:6], np.where(known, age, 0.0))
+        vel = held[..., 3:6]
+        return Heard(
+            pos=np.where(known[..., None], pos, 0.0),
+            vel=np.where(known[..., None], vel, 0.0),
+            known=known,
+        )
+
+    def _heard_goals(
+        self, goal_pos: np.ndarray, goal_vel: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The policy drones' goals ``(P, 3)`` [m, m/s] as they know them, from every
+        drone's ``goal_pos``, ``goal_vel`` ``(N, 3)``.
+
+        Over the network, a ``formation`` follower's slot is about the leader as it holds
+        it: the leader's newest message, its position predicted to now by its age, turned
+        by the heading it carries, moving at its velocity; before the first (or where it
+        does not listen to the leader) about the leader's start in the mission, at rest.
+        """
+        i = self.policy
+        lead = self.mission.drones.leader
+        if self.received is None or self.task.kind != "formation":
+            return goal_pos[i], goal_vel[i]
+        out_pos, out_vel = goal_pos[i], goal_vel[i]  # copies (fancy indexing)
+        rows = np.flatnonzero(i != lead)
+        held = self._held[i[rows], lead].copy()
+        age = self._age[i[rows], lead].copy()
+        never = ~np.isfinite(held[:, 0])
+        held[never, :3] = self._start_pos[lead]
+        held[never, 3:6] = 0.0
+        held[never, 6] = self.mission.drones.start_yaw[lead]
+        age[never] = 0.0
+        c, s = np.cos(held[:, 6]), np.sin(held[:, 6])
+        off = self._offsets[i[rows]]
+        turned = np.stack(
+            [c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1], off[:, 2]], axis=1
+        )
+        out_pos[rows] = predict(held[:, :3], held[:, 3:6], age) + turned
+        out_vel[rows] = held[:, 3:6]
+        return out_pos, out_vel
+
     def _observe(self, state: DroneState, world: WorldState) -> np.ndarray:
         """The policy drones' observations; ``state`` is the truth.
 
         With sensors on, what the drones know: the estimates (the goals too, a formation
         slot from the leader's estimate); the surfaces as a range sensor measures them.
+        Over the network (:attr:`received`) the other drones are what each received of
+        them (:meth:`_heard`), and so is a formation slot's leader (:meth:`_heard_goals`).
         """
         i = self.policy
         known = self.sim.estimate()
+        heard = self._heard()
         if known is None:
+            goal_pos, goal_vel = self._heard_goals(self.planner.goal_pos, self.planner.goal_vel)
             return observe(
                 state,
                 i,
-                self.planner.goal_pos[i],
-                self.planner.goal_vel[i],
+                goal_pos,
+                goal_vel,
                 world.proximity.surfaces,
                 self.controller.action,
                 neighbours=self.neighbours,
                 nearest_surfaces=self.surfaces,
+                heard=heard,
             )
-        goal_pos, goal_vel = np.zeros((self.n, 3)), np.zeros((self.n, 3))
-        self._goals(known, world, (goal_pos, goal_vel))
+        all_pos, all_vel = np.zeros((self.n, 3)), np.zeros((self.n, 3))
+        self._goals(known, world, (all_pos, all_vel))
+        goal_pos, goal_vel = self._heard_goals(all_pos, all_vel)
         return observe(
             known,
             i,
-            goal_pos[i],
-            goal_vel[i],
+            goal_pos,
+            goal_vel,
             world.proximity.surfaces,
             self.controller.action,
             neighbours=self.neighbours,
             nearest_surfaces=self.surfaces,
             truth=state,
+            heard=heard,
         )
 
 
@@ -635,6 +751,7 @@ class EpisodeRerun:
                 max_speed=env["max_speed"],
                 max_offset=env["max_offset"],
                 record_every=rerun.every,
+                messages=env.get("messages", "off"),  # before the option: the states now
             )
             if (core.action_size, core.ticks_per_action) != (
                 env["action_size"],

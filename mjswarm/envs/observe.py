@@ -30,13 +30,36 @@ surfaces stay true, as a body-mounted range sensor measures them (``truth``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from mjswarm.kernels import env as _env
 from mjswarm.state import DroneState
 from mjswarm.world.geometry import PairDistances
 
-__all__ = ["obs_layout", "observe"]
+__all__ = ["Heard", "obs_layout", "observe"]
+
+
+@dataclass(frozen=True)
+class Heard:
+    """What each observing drone holds of the others over the network (rows: the observers
+    of :func:`observe`, in its ``drones`` order).
+
+    Attributes:
+        pos: ``(P, N, 3)`` each other drone's position [m] as the observer holds it
+            (predicted to now by the message's age).
+        vel: ``(P, N, 3)`` its velocity [m/s].
+        known: ``(P, N)`` bool, the drones the observer holds anything of (never itself).
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    known: np.ndarray
+
+
+#: nothing heard: the observers see every other drone's state (the kernel reads none of it)
+_NOTHING_HEARD = Heard(np.zeros((0, 0, 3)), np.zeros((0, 0, 3)), np.zeros((0, 0), dtype=bool))
 
 
 def obs_layout(neighbours: int, surfaces: int, action: int) -> dict[str, slice]:
@@ -96,6 +119,7 @@ def observe(
     neighbours: int,
     nearest_surfaces: int,
     truth: DroneState | None = None,
+    heard: Heard | None = None,
 ) -> np.ndarray:
     """Observation rows ``(P, D)`` of the drones ``drones`` ``(P,)``, in one compiled call
     (:func:`mjswarm.kernels.env.observe_rows`).
@@ -113,9 +137,14 @@ def observe(
         truth: the true state where ``state`` is an estimate (None: ``state`` is the
             truth). The surfaces are then what a body-mounted range sensor measures: the
             true vector from the drone to the surface in the true body frame.
+        heard: what each observing drone holds of the others over the network (None:
+            every other drone's ``state``, as it is now): the neighbours are chosen among
+            the drones it holds and made from what it holds of them.
     """
     sensed = truth is not None
     ref = state if truth is None else truth
+    if heard is None:
+        heard = _NOTHING_HEARD
     return _env.observe_rows(  # type: ignore[no-any-return]
         state.pos,
         state.quat,
@@ -134,4 +163,8 @@ def observe(
         ref.quat,
         sensed,
         _Q2R,
+        heard.pos,
+        heard.vel,
+        heard.known,
+        heard is not _NOTHING_HEARD,
     )

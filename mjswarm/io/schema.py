@@ -229,7 +229,7 @@ META: tuple[MetaKey, ...] = (
             "`action_size`, `action_hz`, `ticks_per_action`, `policy_drones`, `max_rate`, "
             "`max_speed`, `max_offset`, `neighbours`, `surfaces`, `task` (every field), "
             "`reset_seed` (null: none given), `sensor_seed` (null: no sensors), "
-            "`obstacles_moved`", since=4, always=False),
+            "`obstacles_moved`, `messages` (absent: `off`)", since=4, always=False),
     MetaKey("duration", "the length of run asked for [s]", since=3),
     MetaKey("record_every", "control ticks per recorded row", since=3),
     MetaKey("model_from", "`scene_xml`: the model flown was compiled from it (a scene "

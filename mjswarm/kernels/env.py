@@ -69,6 +69,44 @@ def rotations(quat: np.ndarray, table: np.ndarray) -> np.ndarray:
     return out
 
 
+@_inline
+def _neighbours(
+    row: np.ndarray,
+    i: int,
+    pos: np.ndarray,
+    vel: np.ndarray,
+    known: np.ndarray,
+    own_pos: np.ndarray,
+    own_vel: np.ndarray,
+    rot: np.ndarray,
+    k: int,
+    d2: np.ndarray,
+    taken: np.ndarray,
+) -> None:
+    """The neighbours' part of drone ``i``'s ``row``: of the other drones ``j`` with
+    ``known[j]`` (positions ``pos``, velocities ``vel`` ``(N, 3)``), the ``k`` nearest to
+    ``own_pos`` (fewer where fewer are known), relative to ``own_pos``, ``own_vel`` in the
+    frame ``rot``, each followed by 1; ``d2``, ``taken`` ``(N,)`` are scratch."""
+    n = pos.shape[0]
+    found = 0
+    for j in range(n):
+        e0, e1, e2 = pos[j, 0] - own_pos[0], pos[j, 1] - own_pos[1], pos[j, 2] - own_pos[2]
+        d2[j] = (e0 * e0 + e2 * e2) + e1 * e1
+        taken[j] = not known[j] or j == i
+        if not taken[j]:
+            found += 1
+    for m in range(min(k, found)):  # a stable sort's first k: the smallest, ties to the lower index
+        best = -1
+        for j in range(n):
+            if not taken[j] and (best < 0 or d2[j] < d2[best]):
+                best = j
+        taken[best] = True
+        at = 15 + 7 * m
+        _turn_between(pos[best], own_pos, rot, row, at)
+        _turn_between(vel[best], own_vel, rot, row, at + 3)
+        row[at + 6] = 1.0
+
+
 @_jit
 def observe_rows(
     pos: np.ndarray,
@@ -88,6 +126,10 @@ def observe_rows(
     truth_quat: np.ndarray,
     sensed: bool,
     table: np.ndarray,
+    heard_pos: np.ndarray,
+    heard_vel: np.ndarray,
+    heard: np.ndarray,
+    networked: bool,
 ) -> np.ndarray:
     """Observation rows ``(P, 15 + 7 k + 5 s + A)`` (layout: :mod:`mjswarm.envs.observe`).
 
@@ -101,6 +143,10 @@ def observe_rows(
         truth_pos, truth_quat: the true positions and attitudes, read where ``sensed``:
             the surfaces are then measured from the true pose.
         table: the (16, 9) table of :func:`mjswarm.envs.observe.rotation`.
+        heard_pos, heard_vel: ``(P, N, 3)`` where ``networked``: what each observer holds
+            of the others [m, m/s] (from the messages it received), ``heard`` ``(P, N)``
+            bool the drones it holds anything of; the neighbours are then chosen among
+            those and made from them (else from ``pos``, ``vel`` of every other drone).
     """
     p = drones.shape[0]
     n = pos.shape[0]
@@ -112,8 +158,8 @@ def observe_rows(
     true_rot = np.empty((3, 3))
     d2 = np.empty(n)
     taken = np.empty(n, dtype=np.bool_)
-    near = np.empty(max(k, 1), dtype=np.intp)
     pick = np.empty(max(s, 1), dtype=np.intp)
+    everyone = np.ones(n, dtype=np.bool_)
     found = 0
     at_s = 15 + 7 * neighbours
     for r in range(p):
@@ -127,25 +173,11 @@ def observe_rows(
         _turn_between(goal_pos[r], pos[i], rot, row, 9)
         _turn_between(goal_vel[r], vel[i], rot, row, 12)
         if k > 0:
-            for j in range(n):
-                e0, e1, e2 = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2]
-                d2[j] = (e0 * e0 + e2 * e2) + e1 * e1
-            d2[i] = np.inf
-            for j in range(n):
-                taken[j] = False
-            for m in range(k):  # a stable sort's first k: the smallest, ties to the lower index
-                best = -1
-                for j in range(n):
-                    if not taken[j] and (best < 0 or d2[j] < d2[best]):
-                        best = j
-                near[m] = best
-                taken[best] = True
-            for m in range(k):
-                j = near[m]
-                at = 15 + 7 * m
-                _turn_between(pos[j], pos[i], rot, row, at)
-                _turn_between(vel[j], vel[i], rot, row, at + 3)
-                row[at + 6] = 1.0
+            if networked:
+                _neighbours(row, i, heard_pos[r], heard_vel[r], heard[r], pos[i], vel[i], rot,
+                            k, d2, taken)  # fmt: skip
+            else:
+                _neighbours(row, i, pos, vel, everyone, pos[i], vel[i], rot, k, d2, taken)
         if s > 0:
             # this drone's pairs, the s nearest, ties to the earlier pair
             found = 0

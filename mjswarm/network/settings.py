@@ -269,6 +269,13 @@ class NetworkSettings:
             and not self.events
         )
 
+    @property
+    def fixed_ideal(self) -> bool:
+        """True when the network is :attr:`ideal` and its graph fixed (it neither switches
+        nor follows the range): every listener holds every state of now, on one graph."""
+        fixed = self.switching.type == "none" and self.graph.type != "range"
+        return self.ideal and fixed
+
     def rates(self, n: int) -> np.ndarray | None:
         """Shape (N,) broadcast rates [Hz], or None (every exchange)."""
         return _per_drone(self.rate_hz, n, "rate_hz")
