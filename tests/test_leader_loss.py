@@ -20,7 +20,8 @@ import yaml
 from mjswarm.cli.main import main
 from mjswarm.errors import ConfigError
 from mjswarm.experiments.runs import prepare
-from mjswarm.io.record import Recorder
+from mjswarm.io.metrics import compute_metrics
+from mjswarm.io.record import Recorder, Recording
 from mjswarm.network import network_settings
 from mjswarm.planning.planner import MissionPlanner
 from mjswarm.sim.simulation import Simulation
@@ -58,14 +59,14 @@ def _planner(sim: Simulation) -> MissionPlanner:
 
 def _fly(
     tmp_path: Path, policy: str, duration: float, *, falls: bool = False
-) -> tuple[Simulation, dict]:
+) -> tuple[Simulation, Recording]:
     path = tmp_path / f"{policy}.yaml"
     path.write_text(yaml.safe_dump(_mission(policy, duration, falls=falls)), encoding="utf-8")
     scene = prepare(path)
     sim = Simulation(scene)
     rec = Recorder.for_scene(scene)
     sim.run(duration, [rec])
-    return sim, rec.arrays
+    return sim, rec.recording()
 
 
 def _detected_in_time(sim: Simulation) -> None:
@@ -76,7 +77,8 @@ def _detected_in_time(sim: Simulation) -> None:
 
 
 def test_hold_keeps_the_followers_at_their_references_of_the_failure(tmp_path: Path) -> None:
-    sim, a = _fly(tmp_path, "hold", 12.0)
+    sim, run = _fly(tmp_path, "hold", 12.0)
+    a = run.arrays
     _detected_in_time(sim)
     k = int(round(FAIL / DT))
     at_fail = a["ref_pos"][k, 1:]
@@ -91,7 +93,8 @@ def test_hold_keeps_the_followers_at_their_references_of_the_failure(tmp_path: P
 
 
 def test_land_puts_the_followers_on_the_floor(tmp_path: Path) -> None:
-    sim, a = _fly(tmp_path, "land", 11.0)
+    sim, run = _fly(tmp_path, "land", 11.0)
+    a = run.arrays
     _detected_in_time(sim)
     fol = slice(1, None)
     assert a["contact_floor"][:, fol].any(axis=0).all()  # each landed
@@ -110,7 +113,8 @@ def test_land_puts_the_followers_on_the_floor(tmp_path: Path) -> None:
 @pytest.mark.parametrize("falls", [False, True])
 def test_elect_reaches_the_goal_with_the_new_leader(tmp_path: Path, falls: bool) -> None:
     """The failed leader hovers where it was, or (``falls``) drops to the floor."""
-    sim, a = _fly(tmp_path, "elect", 20.0, falls=falls)
+    sim, run = _fly(tmp_path, "elect", 20.0, falls=falls)
+    a = run.arrays
     _detected_in_time(sim)
     planner = _planner(sim)
     assert planner.leader == 1 and getattr(planner.consensus, "leader", None) == 1
@@ -134,6 +138,18 @@ def test_elect_reaches_the_goal_with_the_new_leader(tmp_path: Path, falls: bool)
         assert np.linalg.norm(final[0] - a["ref_pos"][k, 0]) < 0.1
         assert not a["contact_floor"].any()
     assert not (a["contact_drone"].any() or a["contact_obstacle"].any())
+    # the verdict judges drone 1 at the target and the others' slots about it; the failed
+    # leader's fall is a crash (and a floor collision), which fails the run
+    m = compute_metrics(run)
+    assert m["leader_to_target_final"] < 0.1
+    assert [p["drone"] for p in m["slot_error"]["per_follower"]] == ["drone2", "drone3"]
+    assert m["slot_error"]["max"] < 0.5 and not m["stuck"]
+    if falls:
+        assert [c["drone"] for c in m["crashes"]] == ["drone0"]
+        assert m["crashes"][0]["reason"] == "floor"
+        assert m["failure_reasons"] == ["collision", "crash"]
+    else:
+        assert m["success"] is True and m["failure_reasons"] == []
     # a reset flies the mission's leader again
     sim.reset()
     planner = _planner(sim)
@@ -200,6 +216,8 @@ def test_elect_over_a_delayed_lossy_network(tmp_path: Path) -> None:
     assert between.sum() == 2
     np.testing.assert_allclose(lam[between], 1.0, rtol=1e-12)
     np.testing.assert_allclose(lam[t > FAIL + 0.99], 1.5, rtol=1e-12)
+    m = compute_metrics(rec.recording())
+    assert m["success"] is True and m["leader_to_target_final"] < 0.1
 
 
 def test_a_leader_heard_too_late_counts_as_lost(tmp_path: Path) -> None:

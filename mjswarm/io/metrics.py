@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -647,10 +647,20 @@ def compute_metrics(
         ``danger_time``, ``min_drone_clearance``, ``formation_shape`` and ``swarm``.
         Where the recording holds the network's record (``net_*``): ``network``, see
         :func:`network_summary`.
+
+        Failures and elections (the recording's mission's ``network.events`` and
+        ``leader_loss``, :class:`Leadership`): a drone that failed leaves the formation's
+        measures from its failure on (slot errors, final errors, re-forming, stuck, time to
+        goal, shape and graph measures), its crashes and collisions still count; under
+        ``elect`` the elected drone leads from the failure of the leader before it: the
+        leader to the target is its distance, the others' slots are about it (the
+        offsets less its own), and every expected end moves by the mission leader's minus
+        its own. A file without its scene is judged about the mission's leader.
     """
     arrays, meta = _split(recording, meta)
-    run = _Run.of(arrays, meta)
     scene = _SceneOf(arrays)
+    leads = Leadership.of(scene.build()[1]) if scene.present else None
+    run = _Run.of(arrays, meta, leads)
     out: dict[str, Any] = {"duration": float(run.time[-1] - run.time[0]) if run.t_count else 0.0}
     out["drones"] = run.n
 
@@ -760,6 +770,13 @@ class _Run:
     slot_err: np.ndarray  # (T, N) [m]
     r_drone: float  # [m]
     dt: float  # [s]
+    leaders: np.ndarray  # (T,) the leader of each row (another after an election)
+    failed: np.ndarray  # (T, N) bool: the drone had failed (a network ``fail`` event)
+
+    @property
+    def judged(self) -> np.ndarray:
+        """``(T, N)`` bool: the drone is a follower of that row (not its leader, not failed)."""
+        return ~self.failed & (np.arange(self.n)[None, :] != self.leaders[:, None])
 
     @property
     def t_count(self) -> int:
@@ -770,33 +787,123 @@ class _Run:
         return int(self.pos.shape[1])
 
     @classmethod
-    def of(cls, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> _Run:
+    def of(
+        cls,
+        arrays: Mapping[str, np.ndarray],
+        meta: Mapping[str, Any],
+        leads: Leadership | None = None,
+    ) -> _Run:
+        """The run of ``arrays`` and ``meta``; ``leads`` who led and who failed when (None:
+        the mission's leader throughout, nothing failed)."""
         time = np.asarray(arrays["time"])
         pos = np.asarray(arrays["pos"])
-        leader = int(meta["leader_index"])
+        n = pos.shape[1]
+        first = int(meta["leader_index"])
         offsets = np.asarray(meta["formation_offsets"], dtype=np.float64)
-        slots = slot_positions(pos, formation_yaw(arrays, leader), offsets, leader)
+        if leads is None:
+            leaders = np.full(time.shape, first, dtype=np.intp)
+            failed = np.zeros((time.size, n), dtype=bool)
+        else:
+            leaders, failed = leads.rows(time, n)
+        slots = np.empty_like(pos)
+        for lead, rows in _segments(leaders):
+            # an elected leader's slots: the formation's offsets less its own
+            off = offsets if lead == first else offsets - offsets[lead]
+            yaw = formation_yaw(arrays, lead)[rows]
+            slots[rows] = slot_positions(pos[rows], yaw, off, lead)
+        slot_err = np.linalg.norm(pos - slots, axis=-1)
+        ever = ~failed & (np.arange(n)[None, :] != leaders[:, None])
+        last = int(leaders[-1]) if leaders.size else first
         return cls(
             time=time,
             pos=pos,
             vel=np.asarray(arrays["vel"]),
             names=list(meta["drone_names"]),
-            leader=leader,
-            followers=[i for i in range(pos.shape[1]) if i != leader],
+            leader=last,
+            followers=[i for i in range(n) if ever[:, i].any() or not time.size and i != first],
             offsets=offsets,
             slots=slots,
-            slot_err=np.linalg.norm(pos - slots, axis=-1),
+            slot_err=slot_err,
             r_drone=float(arrays["drone_radius"]),
             dt=sample_interval(time),
+            leaders=leaders,
+            failed=failed,
         )
+
+
+def _segments(leaders: np.ndarray) -> list[tuple[int, slice]]:
+    """``(leader, rows)`` of each run of rows with one leader, in order."""
+    if not leaders.size:
+        return []
+    cuts = np.flatnonzero(np.diff(leaders)) + 1
+    starts = np.r_[0, cuts]
+    ends = np.r_[cuts, leaders.size]
+    return [(int(leaders[a]), slice(int(a), int(b))) for a, b in zip(starts, ends, strict=True)]
+
+
+@dataclass(frozen=True)
+class Leadership:
+    """Who leads the formation when, and which drones failed when (a mission's network
+    ``fail`` events and its ``leader_loss`` policy; docs/network.md, "Leader loss").
+
+    Attributes:
+        leader: the mission's leader.
+        failures: ``((time [s], drone), ...)`` each ``fail`` event.
+        elections: ``((time [s], new leader), ...)``: from each failure of the leader in
+            force under ``leader_loss.policy: elect``, the drone elected (the lowest-index
+            other drone still in the swarm when the followers notice, ``timeout`` later).
+    """
+
+    leader: int
+    failures: tuple[tuple[float, int], ...] = ()
+    elections: tuple[tuple[float, int], ...] = ()
+
+    @classmethod
+    def of(cls, mission: Mission) -> Leadership:
+        """The leadership of ``mission`` as its network says."""
+        from mjswarm.network.graphs import Membership
+
+        net = mission.network
+        n = mission.drones.n
+        lead = int(mission.drones.leader)
+        fails = sorted((float(e.time), int(e.drone)) for e in net.events if e.kind == "fail")
+        elections: list[tuple[float, int]] = []
+        if net.leader_loss.policy == "elect":
+            members = Membership(n, net.events)
+            for t, drone in fails:
+                if drone != lead:
+                    continue
+                noticed = t + net.leader_loss.timeout
+                live = members.active(noticed)
+                live[lead] = False
+                if not live.any():
+                    break
+                lead = int(np.flatnonzero(live)[0])
+                elections.append((t, lead))
+        return cls(leader=int(mission.drones.leader), failures=tuple(fails),
+                   elections=tuple(elections))  # fmt: skip
+
+    def rows(self, time: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(T,)`` the leader of each row at ``time`` ``(T,)`` [s] (an elected one from the
+        failure it follows on) and ``(T, N)`` bool the drones failed by then."""
+        leaders = np.full(time.shape, self.leader, dtype=np.intp)
+        for t, new in self.elections:
+            leaders[time >= t] = new
+        failed = np.zeros((time.size, n), dtype=bool)
+        for t, drone in self.failures:
+            failed[time >= t, drone] = True
+        return leaders, failed
 
 
 def _slot_error(run: _Run, settle_time: float) -> dict[str, Any]:
     """Each follower's slot-error RMS and max after ``settle_time`` [m], the worst, a series."""
     after = run.time >= run.time[0] + settle_time
+    judged = run.judged
     per: list[dict[str, Any]] = []
     for i in run.followers:
-        e = run.slot_err[after, i] if after.any() else np.array([np.nan])
+        e = run.slot_err[after & judged[:, i], i] if after.any() else np.array([np.nan])
+        if not e.size:  # a follower only before the settle time (elected, or failed, since)
+            continue
         per.append(
             {"drone": run.names[i], "rms": float(np.sqrt(np.mean(e**2))), "max": float(np.max(e))}
         )
@@ -805,7 +912,9 @@ def _slot_error(run: _Run, settle_time: float) -> dict[str, Any]:
         "per_follower": per,
         "rms": max((p["rms"] for p in per), default=0.0),
         "max": max((p["max"] for p in per), default=0.0),
-        "series": _series(run.time, run.slot_err, run.followers, run.names),
+        "series": _series(
+            run.time, np.where(judged, run.slot_err, np.nan), run.followers, run.names
+        ),
     }
 
 
@@ -879,19 +988,40 @@ def _final_errors(
     run: _Run, meta: Mapping[str, Any]
 ) -> tuple[dict[str, float] | None, float | None]:
     """Each drone's final distance to its expected position, and the worst follower's [m]."""
-    expected = meta.get("expected_final_pos")
+    expected = _expected_final(run, meta)
     if expected is None:
         return None, None
-    dev = np.linalg.norm(run.pos[-1] - np.asarray(expected, dtype=np.float64), axis=1)
-    worst = float(max(dev[i] for i in run.followers)) if run.followers else 0.0
+    dev = np.linalg.norm(run.pos[-1] - expected, axis=1)
+    last = run.judged[-1]
+    fol = [i for i in run.followers if last[i]]
+    worst = float(max(dev[i] for i in fol)) if fol else 0.0
     return {run.names[i]: float(dev[i]) for i in range(run.n)}, worst
+
+
+def _expected_final(run: _Run, meta: Mapping[str, Any]) -> np.ndarray | None:
+    """``(N, 3)`` where each drone should end [m] (None: the mission does not say).
+
+    After an election the formation's shape is kept about the elected leader, which ends
+    where the mission's leader was to: every expected end moves by the mission leader's
+    minus the elected one's.
+    """
+    expected = meta.get("expected_final_pos")
+    if expected is None:
+        return None
+    out = np.array(expected, dtype=np.float64)
+    first = int(meta["leader_index"])
+    if run.t_count and run.leader != first:
+        out = out + (out[first] - out[run.leader])
+    return out
 
 
 def _time_to_reform(run: _Run, last_near: float | None) -> float | None:
     """From the last encounter until every follower stays within :data:`REFORM_TOLERANCE` [s]."""
     if last_near is None or not run.followers:
         return None
-    ok = (run.slot_err[:, run.followers] < REFORM_TOLERANCE).all(axis=1) & (run.time >= last_near)
+    f = run.followers
+    near = (run.slot_err[:, f] < REFORM_TOLERANCE) | ~run.judged[:, f]
+    ok = near.all(axis=1) & (run.time >= last_near)
     idx = np.flatnonzero(np.flip(np.logical_and.accumulate(np.flip(ok))))
     return float(run.time[idx[0]] - last_near) if idx.size else None
 
@@ -911,13 +1041,15 @@ def _goals(run: _Run, target: np.ndarray | None) -> np.ndarray:
     """``(T, N, 3)`` where each drone is going: its slot, the leader the target (if any) [m]."""
     goal = run.slots.copy()
     if target is not None:
-        goal[:, run.leader] = target
+        rows = np.arange(run.t_count)
+        goal[rows, run.leaders] = target
     return goal
 
 
 def _stuck(run: _Run, target: np.ndarray | None) -> np.ndarray:
     """``(N,)`` slower than :data:`STUCK_SPEED` for :data:`STUCK_TIME` while far from its goal."""
-    far = np.linalg.norm(run.pos - _goals(run, target), axis=-1) > STUCK_DISTANCE
+    # a failed drone is out of the mission: it hovers or lies where it fell
+    far = (np.linalg.norm(run.pos - _goals(run, target), axis=-1) > STUCK_DISTANCE) & ~run.failed
     slow = np.linalg.norm(run.vel, axis=-1) < STUCK_SPEED
     # samples spanning STUCK_TIME (the tolerance keeps 3 s / 0.01 s at 300 intervals)
     need = int(np.ceil(STUCK_TIME / run.dt - 1e-6)) + 1 if run.dt > 0 else run.t_count + 1
@@ -992,11 +1124,11 @@ def _time_goals(run: _Run, meta: Mapping[str, Any], target: np.ndarray) -> np.nd
     """``(T, N, 3)`` the goals of time to goal [m]: the leader's the target, the others'
     their expected final positions (NaN where there is none)."""
     goal = np.full(run.pos.shape, np.nan)
-    goal[:, run.leader] = target
-    expected = meta.get("expected_final_pos")
-    if expected is not None:
-        exp = np.asarray(expected, dtype=np.float64)
-        goal[:, run.followers] = exp[run.followers]
+    exp = _expected_final(run, meta)
+    if exp is not None:
+        goal[:] = exp
+    goal[np.arange(run.t_count), run.leaders] = target
+    goal[run.failed] = np.nan  # a failed drone has no goal left
     return goal
 
 
@@ -1069,26 +1201,54 @@ def _formation_shape(run: _Run, settle_time: float) -> dict[str, Any] | None:
         return None
     rows = _thinned(run)
     rows = rows[run.time[rows] >= run.time[0] + settle_time]
-    pos, slots = run.pos[rows], run.slots[rows]
+
+    def measure(fn: Callable[[np.ndarray, np.ndarray], np.ndarray], slots: bool) -> np.ndarray:
+        def part(r: np.ndarray, live: np.ndarray) -> np.ndarray:
+            pos = run.pos[r][:, live]
+            # the designed shape (these two measures do not depend on where it is about)
+            return fn(pos, run.slots[r][:, live] if slots else run.offsets[live])
+
+        return _by_members(run, rows, part)
+
     return {
         "settle_time": settle_time,
-        "procrustes": _over_time(procrustes_disparity(pos, run.offsets)),
-        "laplacian": _over_time(laplacian_distance(pos, run.offsets)),
-        "hausdorff": _over_time(hausdorff_formation(pos, slots)),
+        "procrustes": _over_time(measure(procrustes_disparity, False)),
+        "laplacian": _over_time(measure(laplacian_distance, False)),
+        "hausdorff": _over_time(measure(hausdorff_formation, True)),
     }
+
+
+def _by_members(
+    run: _Run, rows: np.ndarray, part: Callable[[np.ndarray, np.ndarray], np.ndarray]
+) -> np.ndarray:
+    """``(R,)`` ``part(rows, live)`` over the ``rows`` ``(R,)``, taken in runs of rows with
+    the same drones not failed (``live`` ``(N,)`` bool): a failed drone leaves the measures
+    of the formation."""
+    if not rows.size:
+        return np.zeros(0)
+    live = ~run.failed[rows]
+    cut = np.flatnonzero((live[1:] != live[:-1]).any(axis=1)) + 1
+    edges = np.r_[0, cut, rows.size]
+    out = [part(rows[a:b], live[a]) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    return np.concatenate(out)
 
 
 def _swarm(run: _Run, link_range: float | None) -> dict[str, Any]:
     """Order, union and connectivity on the :data:`GRAPH_HZ` rows."""
     reach = bottleneck_range(run.offsets) * LINK_SLACK if link_range is None else link_range
     rows = _thinned(run)
-    pos = run.pos[rows]
-    union = components(pos, reach)
+    union = _by_members(run, rows, lambda r, live: components(run.pos[r][:, live], reach))
+    moving = _by_members(
+        run, rows, lambda r, live: order(run.vel[r][:, live], min_speed=MOVE_SPEED)
+    )
+    linked = _by_members(
+        run, rows, lambda r, live: algebraic_connectivity(run.pos[r][:, live], reach)
+    )
     return {
         "link_range": float(reach),
-        "order": _over_time(order(run.vel[rows], min_speed=MOVE_SPEED)),
+        "order": _over_time(moving),
         "union": {"max": int(union.max()), "final": int(union[-1])},
-        "connectivity": _over_time(algebraic_connectivity(pos, reach)) if run.n > 1 else None,
+        "connectivity": _over_time(linked) if run.n > 1 else None,
     }
 
 
