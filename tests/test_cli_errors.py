@@ -65,8 +65,8 @@ def _edits(*edits: Callable[[dict[str, Any]], None]) -> Callable[[dict[str, Any]
     return edit
 
 
-#: a failure scripted on the network (the paper and none planners fly it; the others refuse)
-_FAIL = _set("network", events=[{"time": 1.0, "drone": 1, "kind": "fail"}])
+#: a drone leaving the swarm (the paper and none planners fly it; the others refuse)
+_LEAVE = _set("network", events=[{"time": 1.0, "drone": 1, "kind": "leave"}])
 
 
 def _nan_start(m: dict[str, Any]) -> None:
@@ -126,12 +126,12 @@ CASES: dict[str, Case] = {
     "loss_above_one": Case((*TINY, "--loss", "1.5"), "--loss"),
     "negative_delay": Case((*TINY, "--delay", "-5"), "--delay"),
     "network_events_on_orca": Case(
-        SIM, "network.events: the orca planner", _edits(_set("planner", type="orca"), _FAIL)
+        SIM, "network.events: the orca planner", _edits(_set("planner", type="orca"), _LEAVE)
     ),
     "leader_loss_on_guided": Case(
         (*SIM, "--delay", "50"),
         "network.leader_loss: the guided planner",
-        _edits(_set("planner", type="guided"), _set("network", leader_loss={"policy": "hold"})),
+        _edits(_set("planner", type="guided"), _set("network", leader_loss={"policy": "elect"})),
     ),
     "negative_duration": Case((*TINY, "--duration", "-1"), "--duration"),
     "nan_duration": Case((*TINY, "--duration", "nan"), "--duration"),

@@ -172,9 +172,10 @@ def test_guided_flies_square_static_through_delay_and_loss_without_contact(tmp_p
 @pytest.mark.parametrize(
     ("network", "names"),
     [
-        ({"events": [{"time": 1.0, "drone": 0, "kind": "fail"}]}, "network.events"),
+        ({"events": [{"time": 1.0, "drone": 0, "kind": "leave"}]}, "network.events"),
+        ({"events": [{"time": 1.0, "drone": 2, "kind": "join"}]}, "network.events"),
         (
-            {"delay": {"type": "constant", "delay": 0.05}, "leader_loss": {"policy": "hold"}},
+            {"delay": {"type": "constant", "delay": 0.05}, "leader_loss": {"policy": "elect"}},
             "network.leader_loss",
         ),
     ],

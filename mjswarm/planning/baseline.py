@@ -12,6 +12,9 @@ velocity) and never below ``apf.min_altitude``.
 Over a network that is not ideal (``PaperSettings.networked``) each drone knows the other
 reference points from what it received (:meth:`BaselinePlanner.hear`): its slot from the
 leader's, its neighbour terms from its neighbours'; the surfaces stay sensed onboard.
+A failed drone hovers where its reference was (or falls), and the followers that lose the
+leader do what ``network.leader_loss`` says (:meth:`BaselinePlanner.lose`; ``hold`` and
+``land``, :mod:`mjswarm.planning.received`).
 """
 
 from __future__ import annotations
@@ -22,9 +25,16 @@ import numpy as np
 
 from mjswarm.errors import ConfigError
 from mjswarm.planning.apf import limit_speed
+from mjswarm.planning.networked import LeaderLoss
 from mjswarm.planning.paths import StepSchedule
 from mjswarm.planning.planner import PaperSettings, leader_goal
-from mjswarm.planning.received import Received, check_planner_network, predict
+from mjswarm.planning.received import (
+    LostLeader,
+    Received,
+    check_planner_network,
+    leader_loss,
+    predict,
+)
 from mjswarm.state import DroneState, Reference, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
@@ -99,11 +109,29 @@ class BaselinePlanner:
         self._t0 = 0.0
         #: the other reference points as received (None: the ideal network, all known)
         self.received: Received | None = None
+        #: failed drones and the followers' leader-loss policy (over the network)
+        self.loss: LeaderLoss | None = None
+        self._held = np.full((self.n, self.n, 6), np.nan)
+        self._age = np.zeros((self.n, self.n))
+        self._time = 0.0
+        #: under ``hold``, the followers' references stop where the goals put them (outside
+        #: the planner's own rule) rather than fly there through it
+        self.hold_in_place = False
+        self._pinned = np.zeros(self.n, dtype=bool)
+        self._pins = np.zeros((self.n, 3))
         if settings.networked:
             check_planner_network(settings.network, name)
             self.received = Received(
                 settings.network, self.n, dim=6, leader=self.leader, seed=settings.seed
             )
+            self.loss = leader_loss(settings.network, self.n)
+
+    @property
+    def motors_off(self) -> np.ndarray | None:
+        """(N,) bool: the drones whose rotors must stop (a ``fail`` event that ``falls``),
+        or None where none."""
+        loss = self.loss
+        return None if loss is None or not loss.fallen.any() else loss.fallen
 
     @property
     def network(self) -> object:
@@ -119,6 +147,9 @@ class BaselinePlanner:
         if self.received is not None:
             initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
             self.received.reset(initial, world.time)
+        if self.loss is not None:
+            self.loss.reset()
+            self._pinned[:] = False
 
     def hear(self, state: DroneState, world: WorldState) -> tuple[np.ndarray, np.ndarray] | None:
         """Every drone sends its reference point; what each holds of the others.
@@ -133,6 +164,7 @@ class BaselinePlanner:
             return None
         msg = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
         held, age = self.received.exchange(world.time, msg, state.pos)
+        self._held, self._age, self._time = held, age, world.time
         known = ~np.isnan(held[..., :1])
         pos = np.where(known, predict(held[..., :3], held[..., 3:], age), UNHEARD)
         return pos, np.where(known, held[..., 3:], 0.0)
@@ -162,7 +194,31 @@ class BaselinePlanner:
         spin = np.cross(np.array([0.0, 0.0, rate]), self.offsets @ rot.T)
         vels = lead_vel + spin
         goals[lead], vels[lead] = goal, goal_vel
+        if heard is not None:  # a slot about the leader's newest message, not carried on
+            self.lose(world, goals, vels, self._held[:, lead, :3] + self.offsets @ rot.T)
         return goals, vels, yaw, rate
+
+    def lose(
+        self, world: WorldState, goals: np.ndarray, vels: np.ndarray, slots: np.ndarray
+    ) -> None:
+        """Over the network, the failed drones' and the followers' that lost the leader
+        goals and their velocities ``(N, 3)``, in place (``network.leader_loss``): those
+        holding at ``slots`` ``(N, 3)`` [m] as they were when each noticed.
+
+        A failed drone's reference stays where it was at the failure (its own fail-safe,
+        whatever the others do), and so does a holding follower's where
+        :attr:`hold_in_place`.
+        """
+        loss = self.loss
+        if loss is None:
+            return
+        lost = LostLeader.of(self._held, self._age, self.leader, slots)
+        lost.goals(loss, world.time, goals, vels, self.ref_pos)
+        pinned = loss.failed.copy()
+        if self.hold_in_place and loss.settings.policy == "hold":
+            pinned |= loss.lost
+        self._pins[pinned] = goals[pinned]
+        self._pinned = pinned
 
     def surfaces(
         self, state: DroneState, world: WorldState, *, limit: int | None = None
@@ -223,6 +279,10 @@ class BaselinePlanner:
         pos[low, 2] = self.limits.min_altitude
         vel[low, 2] = np.maximum(vel[low, 2], 0.0)
         acc[low, 2] = np.maximum(acc[low, 2], 0.0)
+        if self.loss is not None:  # the failed drones stay, the followers that lost the
+            self.loss.land(self._time, pos, vel, acc)  # leader land (or hold), in place
+            pin = self._pinned
+            pos[pin], vel[pin], acc[pin] = self._pins[pin], 0.0, 0.0
         self.ref_pos, self.ref_vel = pos, vel
         return Reference(
             pos=pos.copy(),

@@ -168,6 +168,7 @@ class FlockingPlanner(BaselinePlanner):
         dt: float,
     ) -> None:
         super().__init__(settings, airframe=airframe, dt=dt, name="flocking")
+        self.hold_in_place = True  # no slots: hold is where the reference was
         self.flocking = flocking
         self.speed_cap[:] = self.limits.max_speed  # no leader in a flock
         self.gamma_pos = np.zeros(3)
@@ -198,8 +199,12 @@ class FlockingPlanner(BaselinePlanner):
         """References for this tick (see the module docstring)."""
         yaw = self._move_gamma(world)
         f = self.flocking
-        u = lattice_term(self.ref_pos, self.ref_vel, f, self.hear(state, world))
+        heard = self.hear(state, world)
+        u = lattice_term(self.ref_pos, self.ref_vel, f, heard)
         u += surface_term(self.surfaces(state, world), self.ref_vel, f, radius=self.drone_radius)
         u += navigation_term(self.ref_pos, self.ref_vel, self.gamma_pos, self.gamma_vel, f)
+        if heard is not None:  # a follower that lost the leader holds where it was
+            n = self.n
+            self.lose(world, np.tile(self.gamma_pos, (n, 1)), np.zeros((n, 3)), self.ref_pos)
         u = limit_speed(u, self.limits.max_acc)
         return self.advance(state, self.ref_vel + u * self.dt, u, yaw, 0.0)

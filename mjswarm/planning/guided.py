@@ -55,7 +55,7 @@ from mjswarm.planning.guide import MAX_CELLS, GuideGrid, GuidePath
 from mjswarm.planning.networked import LEADER_HORIZON
 from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
-from mjswarm.planning.received import Received, check_planner_network, predict
+from mjswarm.planning.received import LostLeader, Received, check_planner_network, predict
 from mjswarm.planning.settings import GuidedSettings
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -330,6 +330,9 @@ class GuidedPlanner(MissionPlanner):
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
         vels[followers] = lead_vel[followers]
+        if heard is not None and self.loss is not None:  # failures, a leader lost
+            lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots)
+            lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
         # the leader at its goal: the file behind it no longer moves, and each follower
         # that cannot fly straight to its slot takes a guide path to it (``own``)
         own = followers[blocked & own_way[followers]]
@@ -577,7 +580,7 @@ class GuidedPlanner(MissionPlanner):
         if self.network is None:
             return None
         check_planner_network(settings.network, "guided")
-        self.loss = None  # no leader-loss policy (refused above)
+        # self.loss (MissionPlanner's): the failures and hold or land (elect is refused)
         return Received(
             settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
         )
@@ -610,25 +613,31 @@ class GuidedPlanner(MissionPlanner):
         msg = np.zeros((self.n, MESSAGE_DIM))
         msg[:, :3], msg[:, 3:6] = self.ref_pos, self.ref_vel
         msg[lead, 6:] = yaw, yaw_rate, self.scale, float(self.filing), float(arrived)
-        held, age = self._received.exchange(world.time, msg, state.pos)
-        got, age = held[:, lead], age[:, lead]
+        held, ages = self._received.exchange(world.time, msg, state.pos)
+        got, age = held[:, lead].copy(), ages[:, lead].copy()
         unheard = np.isnan(got[:, 0])  # not listening to the leader: its start, at rest
         got[unheard], age[unheard] = self._leader_start, 0.0
         pos = predict(got[:, :3], got[:, 3:6], age)
         heading = got[:, 6] + got[:, 7] * np.minimum(age, LEADER_HORIZON)
-        c, s = np.cos(heading), np.sin(heading)
-        off = self._offsets
-        turned = np.column_stack(
-            [c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1], off[:, 2]]
-        )
         stamp = world.time - age
         return _Heard(
             pos=pos,
             vel=got[:, 3:6],
-            slots=pos + got[:, 8:9] * turned,
+            slots=pos + got[:, 8:9] * self._turned(heading),
             filing=got[:, 9] > 0.5,
             arrived=got[:, 10] > 0.5,
             points=np.searchsorted(np.asarray(self._trail_t), stamp + 1e-9, side="right"),
+            held=held,
+            age=ages,
+            held_slots=got[:, :3] + got[:, 8:9] * self._turned(got[:, 6]),
+        )
+
+    def _turned(self, heading: np.ndarray) -> np.ndarray:
+        """``(N, 3)`` each drone's slot offset turned by ``heading`` ``(N,)`` [rad]."""
+        c, s = np.cos(heading), np.sin(heading)
+        off = self._offsets
+        return np.column_stack(
+            [c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1], off[:, 2]]
         )
 
 
@@ -642,6 +651,10 @@ class _Heard:
         filing, arrived: ``(N,)`` bool, the leader's word: the formation files; the
             leader is at its goal.
         points: ``(N,)`` how many points of the leader's trail the message carried.
+        held, age: what every drone holds of every other, ``(N, N, D)``, and how old it
+            is, ``(N, N)`` [s] (:meth:`~mjswarm.planning.received.Received.exchange`).
+        held_slots: ``(N, 3)`` each drone's slot about the leader's message, not carried
+            forward (where ``hold`` holds it) [m].
     """
 
     pos: np.ndarray
@@ -650,6 +663,9 @@ class _Heard:
     filing: np.ndarray
     arrived: np.ndarray
     points: np.ndarray
+    held: np.ndarray
+    age: np.ndarray
+    held_slots: np.ndarray
 
 
 def _finest_cell(lo: np.ndarray, hi: np.ndarray) -> float:

@@ -7,45 +7,114 @@ its state once per control tick; each receiver keeps the newest state of each se
 carries, for :data:`~mjswarm.planning.networked.LEADER_HORIZON` seconds of age at most
 (beyond, held at that prediction). What is sensed onboard (the obstacles, and the safety
 filter's drones within ``safety.sensing_range``) does not go through the network.
+
+A drone may fail (a ``fail`` event: it falls silent and hovers at its reference, or falls),
+and the followers that lose the leader (the newest state they hold of it older than
+``leader_loss.timeout``) fly on (``dead_reckon``), hold (``hold``: at their slot about the
+leader's newest message, not carried forward) or land (``land``), by
+:class:`~mjswarm.planning.networked.LeaderLoss` (:class:`LostLeader` gives it what they
+received); joins, leaves and ``elect`` are refused (:func:`check_planner_network`).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Network, NetworkSettings
-from mjswarm.planning.networked import LEADER_HORIZON
+from mjswarm.network import Membership, Network, NetworkSettings
+from mjswarm.planning.networked import LEADER_HORIZON, LeaderLoss
 
-__all__ = ["Received", "check_planner_network", "predict"]
+__all__ = ["LostLeader", "Received", "check_planner_network", "leader_loss", "predict"]
 
 
 def check_planner_network(network: NetworkSettings | None, planner: str) -> None:
     """Refuse what the ``planner`` (guided, orca, flocking) does not do over a network.
 
     Raises:
-        ConfigError: ``events`` (joins, leaves, failures), a ``leader_loss`` other than the
-            default, or ``line_of_sight`` (not wired into the tick).
+        ConfigError: ``events`` other than ``fail`` (joins, leaves), the ``leader_loss``
+            policy ``elect``, or ``line_of_sight`` (not wired into the tick).
     """
-    from mjswarm.network.settings import LeaderLossSettings
-
     if network is None:
         return
-    if network.events:
+    other = sorted({e.kind for e in network.events if e.kind != "fail"})
+    if other:
         raise ConfigError(
-            f"network.events: the {planner} planner does not fly joins, leaves or failures "
-            "(paper and none do); remove them"
+            f"network.events: the {planner} planner flies failures only, not "
+            f"{' or '.join(other)} (paper and none do); remove them"
         )
-    if network.leader_loss != LeaderLossSettings():
+    if network.leader_loss.policy == "elect":
         raise ConfigError(
-            f"network.leader_loss: the {planner} planner has no leader-loss policy (paper "
-            "and none do); remove it"
+            f"network.leader_loss: the {planner} planner does not elect a new leader (paper "
+            "and none do); use dead_reckon, hold or land"
         )
     if network.line_of_sight:
         raise ConfigError(
             "network.line_of_sight: not available in flight yet (the obstacles' rays are "
             "not wired into the tick); set it to false"
         )
+
+
+def leader_loss(network: NetworkSettings, n: int) -> LeaderLoss:
+    """The failures and the followers' leader-loss policy of ``network`` for ``n`` drones
+    (:class:`~mjswarm.planning.networked.LeaderLoss`), for a planner that is not the
+    paper's: :meth:`LostLeader.goals` gives it what the followers received."""
+    return LeaderLoss(network.leader_loss, Membership(n, network.events))
+
+
+@dataclass(frozen=True)
+class LostLeader:
+    """What :meth:`LeaderLoss.goals <mjswarm.planning.networked.LeaderLoss.goals>` asks of
+    the followers, from what they received (:meth:`Received.exchange`).
+
+    Attributes:
+        followers: ``(F,)`` the followers' indices.
+        age: ``(F,)`` [s] how old the newest state of the leader each holds is (0 for a
+            follower that does not listen to the leader: it never loses it).
+        slots: ``(N, 3)`` [m] where each follower holds under ``hold``: its slot about the
+            leader's newest message it holds, not carried forward (the planner's choice).
+    """
+
+    followers: np.ndarray
+    age: np.ndarray
+    slots: np.ndarray
+
+    @classmethod
+    def of(cls, held: np.ndarray, age: np.ndarray, leader: int, slots: np.ndarray) -> LostLeader:
+        """From :meth:`Received.exchange`'s ``held`` ``(N, N, D)`` and ``age`` ``(N, N)``."""
+        n = age.shape[0]
+        fol = np.flatnonzero(np.arange(n) != leader)
+        heard = ~np.isnan(held[fol, leader, 0])
+        return cls(fol, np.where(heard, age[fol, leader], 0.0), slots)
+
+    @property
+    def formation(self) -> LostLeader:
+        """Itself (``formation.followers``, as the consensus has them)."""
+        return self
+
+    def leader_age(self, time: float) -> np.ndarray:
+        """``(F,)`` [s] :attr:`age` (``time`` is the exchange's)."""
+        del time
+        return self.age
+
+    def held_slots(self) -> np.ndarray:
+        """``(N, 3)`` [m] :attr:`slots`."""
+        return self.slots
+
+    def goals(
+        self,
+        loss: LeaderLoss,
+        time: float,
+        goals: np.ndarray,
+        goal_vels: np.ndarray,
+        ref_pos: np.ndarray,
+    ) -> None:
+        """``loss``'s goals (the failed drones hovering, the followers that lost the leader
+        holding), in place in ``goals`` and ``goal_vels`` ``(N, 3)`` [m, m/s];
+        ``ref_pos`` ``(N, 3)`` the references of the previous tick."""
+        new = loss.goals(time, self, goals, goal_vels, ref_pos)  # type: ignore[arg-type]
+        assert new is None  # elect is refused (check_planner_network)
 
 
 def predict(pos: np.ndarray, vel: np.ndarray, age: np.ndarray) -> np.ndarray:

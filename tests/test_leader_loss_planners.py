@@ -1,0 +1,107 @@
+"""Leader loss for the guided planner and the baselines (ORCA, flocking).
+
+The mission of tests/test_leader_loss.py (four drones at 2 m/s towards a target 20 m
+ahead, the leader failing at 3 s) flown by ``guided``, ``orca`` and ``flocking``. The
+failed leader falls silent and its reference stays where it was at the failure; every
+follower takes it for lost ``timeout`` (0.5 s) after its last message (of the tick before
+3 s) and within one more tick. Then ``hold``: a guided or ORCA follower flies back to its
+slot about the leader's last message (the leader's reference point it carried, sent at
+2.99 s: the reference of 2.98 s, plus the follower's offset, the heading fixed) and hovers
+there; a flocking follower (a flock has no slots) stops where its reference was when it
+noticed. ``land``: each descends to the floor and lands there.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from mjswarm.experiments.runs import prepare
+from mjswarm.io.record import Recorder
+from mjswarm.sim.simulation import Simulation
+from tests.test_leader_loss import DT, FAIL, OFFSETS, TIMEOUT, _mission
+
+PLANNERS = ["guided", "orca", "flocking"]
+
+
+def _fly(
+    tmp_path: Path, planner: str, policy: str, duration: float, **mission: object
+) -> tuple[Simulation, dict[str, np.ndarray]]:
+    spec = _mission(policy, duration)
+    spec["planner"] = {"type": planner}
+    spec.update(mission)
+    path = tmp_path / f"{planner}_{policy}.yaml"
+    path.write_text(yaml.safe_dump(spec), encoding="utf-8")
+    scene = prepare(path)
+    sim = Simulation(scene)
+    rec = Recorder.for_scene(scene)
+    sim.run(duration, [rec])
+    return sim, rec.recording().arrays
+
+
+def _noticed(sim: Simulation) -> np.ndarray:
+    """The followers' detection times [s], checked against ``timeout`` and one tick."""
+    loss = getattr(sim.planner, "loss", None)
+    assert loss is not None and loss.failed.tolist() == [True, False, False, False]
+    late = loss.detected[1:] - FAIL
+    assert np.all(late > TIMEOUT - DT) and np.all(late <= TIMEOUT + 2 * DT), late
+    return np.asarray(loss.detected[1:])
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_hold(tmp_path: Path, planner: str) -> None:
+    sim, a = _fly(tmp_path, planner, "hold", 12.0)
+    detected = _noticed(sim)
+    k = int(round(FAIL / DT))
+    final = a["pos"][-1]
+    # the failed leader hovers at its reference of the failure
+    assert np.linalg.norm(final[0] - a["ref_pos"][k, 0]) < 0.05
+    if planner == "flocking":  # at its reference of the tick before it noticed
+        rows = np.rint(detected / DT).astype(int) - 1
+        want = a["ref_pos"][rows, [1, 2, 3]]
+    else:  # at its slot about the leader's last message: its reference of 2.98 s
+        want = a["ref_pos"][k - 2, 0] + np.asarray(OFFSETS, dtype=float)[1:]
+    assert np.linalg.norm(final[1:] - want, axis=1).max() < 0.05
+    moved = np.linalg.norm(a["pos"][k + 50, 1:] - a["pos"][k, 1:], axis=1)
+    assert moved.min() > 0.8  # they flew on at 2 m/s until they noticed
+    late = a["time"] >= a["time"][-1] - 1.0
+    assert np.abs(a["vel"][late, 1:]).max() < 0.05  # at rest
+    assert not (a["contact_drone"].any() or a["contact_obstacle"].any())
+    assert not a["contact_floor"].any()
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_land(tmp_path: Path, planner: str) -> None:
+    # the guided planner's safety filter would hold them at its floor margin (below)
+    sim, a = _fly(tmp_path, planner, "land", 11.0, safety={"enabled": False})
+    _noticed(sim)
+    fol = slice(1, None)
+    assert a["contact_floor"][:, fol].any(axis=0).all()  # each landed
+    assert not a["contact_floor"][:, 0].any()  # the failed leader hovers on
+    assert (a["pos"][-1, fol, 2] < 0.1).all() and np.abs(a["vel"][-1, fol]).max() < 0.02
+    assert not (a["contact_drone"].any() or a["contact_obstacle"].any())
+    assert {str(r) for r in sim.crash.crash_reason[fol]} == {"floor"}
+
+
+def test_guided_land_stops_at_the_safety_filters_floor_margin(tmp_path: Path) -> None:
+    sim, a = _fly(tmp_path, "guided", "land", 11.0)
+    _noticed(sim)
+    # they come down to the filter's floor clearance (0.3 m) and stay there
+    margin = float(sim.mission.safety.margin)
+    np.testing.assert_allclose(a["floor_clearance"][-1, 1:], margin, atol=0.01)
+    assert np.abs(a["vel"][-1, 1:]).max() < 0.02
+    assert not a["contact_floor"].any()
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_failed_leader_that_falls_stops_its_rotors(tmp_path: Path, planner: str) -> None:
+    events = [{"time": FAIL, "drone": 0, "kind": "fail", "falls": True}]
+    spec = _mission("hold", 6.0)
+    sim, a = _fly(tmp_path, planner, "hold", 6.0, network={**spec["network"], "events": events})
+    k = int(round(FAIL / DT))
+    assert (a["rotor_speed"][k + 1 : -1, 0] == 0.0).all()
+    assert a["pos"][-1, 0, 2] < 0.1 and a["contact_floor"][:, 0].any()
+    assert not a["contact_floor"][:, 1:].any()
