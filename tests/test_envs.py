@@ -89,11 +89,17 @@ def test_vector_env_steps_copies_that_differ_by_seed() -> None:
 
 
 @pytest.mark.parametrize(
-    ("action", "sensors"), [("rotor", False), ("velocity", False), ("position", True)]
-)
-def test_vector_env_worlds_are_the_env_alone_bit_for_bit(action: str, sensors: bool) -> None:
+    ("action", "sensors", "network"),
+    [("rotor", False, False), ("velocity", False, False), ("position", True, False),
+     ("velocity", False, True)],
+)  # fmt: skip
+def test_vector_env_worlds_are_the_env_alone_bit_for_bit(
+    action: str, sensors: bool, network: bool
+) -> None:
     """Each world of the batch gives what the same env seeded alike gives alone, through
-    crashes, time limits and next-step autoresets (with sensors: each episode's noise)."""
+    crashes, time limits and next-step autoresets (with sensors: each episode's noise; over
+    a lossy, delayed network: each world's own messages)."""
+    from mjswarm.network import network_settings
     from mjswarm.vehicle.physics import physics_settings
 
     k, steps = 3, 240
@@ -106,9 +112,16 @@ def test_vector_env_worlds_are_the_env_alone_bit_for_bit(action: str, sensors: b
         scene = dataclasses.replace(
             scene, mission=dataclasses.replace(scene.mission, physics=physics)
         )
+    if network:
+        net = network_settings(
+            {"delay": {"type": "exponential", "minimum": 0.005, "mean": 0.04},
+             "loss": {"type": "bernoulli", "probability": 0.2}}
+        )  # fmt: skip
+        scene = dataclasses.replace(scene, mission=dataclasses.replace(scene.mission, network=net))
     options = {"scene": scene, "task": task, "action": action}
     vec = envs.vector_env("mjswarm/Formation-v0", k, **options)
     alone = [envs.formation_env(**options) for _ in range(k)]
+    assert all((env.core.received is not None) == network for env in alone)
     rng = np.random.default_rng(7)
     actions = rng.uniform(-0.6, 0.6, (steps, *vec.action_space.shape)).astype(np.float32)
     obs, _ = vec.reset(seed=11)
