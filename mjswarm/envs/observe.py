@@ -26,6 +26,10 @@ slice           size   meaning
 With sensors on (``physics.sensors``) the state is what the drones know: each drone's own
 estimate, and the other drones' estimates as they would communicate them; only the
 surfaces stay true, as a body-mounted range sensor measures them (``truth``).
+
+Over a network (``heard``, :class:`Heard`) the neighbours are chosen among the drones the
+observer holds a message of, and made from what it holds of them (docs/rl.md, "Over the
+network").
 """
 
 from __future__ import annotations
