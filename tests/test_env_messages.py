@@ -11,6 +11,7 @@ keeps today's observations bit for bit.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,7 @@ import mjswarm
 from mjswarm.envs.core import SwarmCore, rerun_episode
 from mjswarm.errors import ConfigError
 from mjswarm.experiments.overrides import Overrides
+from mjswarm.vehicle.physics import physics_settings
 
 DT = 0.01  # control period [s]
 HORIZON = 0.5  # the predictor's longest extrapolation [s]
@@ -70,8 +72,9 @@ def _matrix(q: np.ndarray) -> np.ndarray:
 
 def _expected(rec: Any, row: int, i: int, held: dict[int, tuple[int, float]]) -> np.ndarray:
     """Drone i's neighbours' part at recorded ``row``: each drone j of ``held`` as of the
-    row ``held[j][0]`` (its message), aged ``held[j][1]`` seconds, nearest first."""
-    a = rec.arrays
+    row ``held[j][0]`` (its message), aged ``held[j][1]`` seconds, nearest first (``rec`` a
+    recording, or a mapping of ``pos``, ``vel``, ``quat``)."""
+    a = rec.arrays if hasattr(rec, "arrays") else rec
     pos, vel, quat = a["pos"], a["vel"], a["quat"]
     rot = _matrix(quat[row, i])
     rows = []
@@ -236,3 +239,27 @@ def test_bad_message_settings_are_one_line(
     with pytest.raises(ConfigError, match=message) as err:
         _core(network, **options)
     assert "\n" not in str(err.value)
+
+
+def test_with_sensors_each_drone_sends_its_estimate() -> None:
+    """With the default (noisy) sensors a drone sends what it knows of itself, its estimate:
+    the neighbours are the recorded estimates of the delay before, predicted, seen from the
+    observer's own estimate (its position and attitude)."""
+    delay = 0.03
+    scene = _scene({"delay": {"type": "constant", "delay": delay}, "graph": {"type": "complete"}})
+    mission = dataclasses.replace(scene.mission, physics=physics_settings("ideal", sensors={}))
+    core = SwarmCore(
+        dataclasses.replace(scene, mission=mission), neighbours=2, action="velocity",
+        record=True,
+    )  # fmt: skip
+    obs = _episode(core, 15)
+    a = core.recording().arrays
+    est = {"pos": a["est_pos"], "vel": a["est_vel"], "quat": a["est_quat"]}
+    assert np.abs(est["pos"] - a["pos"]).max() > 1e-4  # the estimate is not the truth
+    lag = int(round(delay / DT))
+    for step in range(2, obs.shape[0]):
+        row = 2 * step
+        for i in range(3):
+            held = {j: (row - lag, delay) for j in range(3) if j != i}
+            want = _expected(est, row, i, held)
+            np.testing.assert_allclose(obs[step, i, NEIGH], want, rtol=0, atol=1e-9)
