@@ -18,6 +18,12 @@ With sensors on (``physics.sensors``) the observations are made from the estimat
 controllers' inputs; the rewards, the terminations and :meth:`SwarmCore.state` keep the
 truth.
 
+Over a network that is not ideal (the mission's ``network:``, or ``--delay``, ``--loss``,
+``--comm-range`` as overrides) each drone observes the others, and a formation slot's
+leader, from the messages it received (``messages``, :data:`MESSAGE_MODES`): the
+environment runs its own :class:`~mjswarm.planning.received.Received`, exchanged at the
+reset and after every control tick (docs/rl.md, "Over the network").
+
 A recorded episode (``record=True``) holds what flew it beside its rows: the action held
 through every control tick, the draws of its reset, the seeds and the options that shape
 the flight (:class:`~mjswarm.io.record.Episode`). :class:`EpisodeRerun` (``mjswarm sim
