@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from test_leader_loss import DT, FAIL, OFFSETS, TIMEOUT, _mission
 
 from mjswarm.experiments.runs import prepare
 from mjswarm.io.record import Recorder
 from mjswarm.sim.simulation import Simulation
-from tests.test_leader_loss import DT, FAIL, OFFSETS, TIMEOUT, _mission
 
 PLANNERS = ["guided", "orca", "flocking"]
 

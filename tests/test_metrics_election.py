@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from test_metrics import _recording
 
 import mjswarm
 from mjswarm.io.metrics import Leadership, compute_metrics
 from mjswarm.io.record import Recording
-from tests.test_metrics import _recording
 
 OFFSETS = np.array([[0, 0, 0], [-2, 1.5, 0], [-2, -1.5, 0], [-4, 0, 0]], dtype=float)
 TARGET = (20.0, 6.0, 3.0)
