@@ -36,6 +36,15 @@ from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
+from mjswarm.kernels.substeps import (
+    MujocoError,
+    begin_substep,
+    error_text,
+    mid_substep,
+    ncon_view,
+    rotor_wrench,
+    substeps,
+)
 from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
@@ -268,6 +277,13 @@ class Simulation:
             rotor_speed=self._held_speed,
         )
         self._base_torque = np.zeros((n, 3))
+        # the compiled substeps' arguments (mjswarm.kernels.substeps)
+        self._ncon = ncon_view(d)
+        self._error_text = np.zeros(1024, dtype=np.uint8)
+        self._thrust = np.zeros(n)
+        self._no_step = np.zeros((0, 3))
+        self._spin = np.ascontiguousarray(self.airframe.rotor_spin, dtype=np.float64)
+        self._torque = self._qfrc[:, 3:6]
         #: the sensors and the estimator (``physics.sensors``), or None: the planner and
         #: the controller read the true state
         self.onboard: Onboard | None = (
@@ -619,42 +635,89 @@ class Simulation:
         m, d = self.model, self.data
         motors = self.motors
         force, z_axis = self._force, self._z_axis
-        moving = self._obstacle_step is not None
-        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
-        rows = self._obstacle_rows
-        forces = bool(self.forces)
+        step = self._obstacle_step
+        moving = step is not None
+        if step is None:
+            step = self._no_step
+        mocap, ids = d.mocap_pos, self._obstacle_mocap
         command = self.rotor_speed
         crash = self.crash
-        onboard, vel_before = self.onboard, self._vel_before
-        sub = self._substep
-        rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
         # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
-        thrust = self._applied[:, 0:1]
+        thrust = self._thrust
         if motors is None:
             thrust = self._rotor_wrench(command, self._applied)
-        for _ in range(self.substeps):
-            if moving:
-                # moving obstacles advance every substep, so a fast one never jumps into
-                # a drone (in place on their rows' view where there is one: the same sums)
-                if rows is not None:
-                    rows += step
-                else:
-                    mocap[ids] += step
-            mujoco.mj_step1(m, d)
-            if motors is not None:
-                thrust = self._rotor_wrench(motors.speed, None)
-            np.multiply(z_axis, thrust, out=force)
-            if forces:
-                self._apply_forces()
-            if onboard is not None:
-                np.copyto(vel_before, vel)
-            mujoco.mj_step2(m, d)
-            if onboard is not None:
-                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            if motors is not None:
-                motors.step(command)
+        if not self.forces and self.onboard is None and self.fleet is None:
+            # the common case: the substeps in compiled calls, back in Python only to
+            # record a substep's contacts
+            self._substeps_compiled(mocap, ids, step, moving, thrust)
+            return
+        onboard, vel_before = self.onboard, self._vel_before
+        forces = bool(self.forces)
+        sub = self._substep
+        rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
+        rotors = self._rotors(command)
+        try:
+            for _ in range(self.substeps):
+                begin_substep(mocap, ids, step, moving)
+                mujoco.mj_step1(m, d)
+                if motors is not None:
+                    thrust = self._rotor_wrench(motors.speed, None)
+                mid_substep(rotors, False, force, z_axis, thrust)
+                if forces:
+                    self._apply_forces()
+                if onboard is not None:
+                    np.copyto(vel_before, vel)
+                mujoco.mj_step2(m, d)
+                if onboard is not None:
+                    onboard.after_step(rot, vel_before, pos, quat, vel, omega)
+                if motors is not None:
+                    motors.step(command)
+                if d.ncon:
+                    crash.contacts(d.contact.geom[: d.ncon])
+        except mujoco.FatalError as exc:
+            raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {exc}") from None
+
+    def _rotors(self, command: np.ndarray) -> tuple:  # type: ignore[type-arg]
+        """The compiled substeps' rotor arguments (:func:`~mjswarm.kernels.substeps.substeps`)."""
+        motors = self.motors
+        if isinstance(motors, Motors):
+            speed, a_up, a_down, w_max = motors.speed, motors.a_up, motors.a_down, motors.max_speed
+        else:
+            speed, a_up, a_down, w_max = self._held_speed, 1.0, 1.0, 0.0
+        return (
+            speed,
+            command,
+            self._spin,
+            float(self.airframe.rotor_inertia),
+            self._alloc_t,
+            self._qvel[:, 3:6],
+            self._torque,
+            a_up,
+            a_down,
+            w_max,
+        )
+
+    def _substeps_compiled(
+        self, mocap: np.ndarray, ids: np.ndarray, step: np.ndarray, moving: bool,
+        thrust: np.ndarray,
+    ) -> None:  # fmt: skip
+        """The tick's substeps in compiled calls (:func:`mjswarm.kernels.substeps.substeps`),
+        each returning after a substep that left contacts for the crash monitor."""
+        m, d = self.model, self.data
+        rotors = self._rotors(self.rotor_speed)
+        on = self.motors is not None
+        left = self.substeps
+        while left:
+            done = substeps(
+                m._address, d._address, left, self._ncon, mocap, ids, step, moving,
+                self._force, self._z_axis, thrust, rotors, on, self._error_text,
+            )  # fmt: skip
+            if done < 0:
+                text = error_text(self._error_text)
+                raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")
+            left -= done
             if d.ncon:
-                crash.contacts(d.contact.geom[: d.ncon])
+                self.crash.contacts(d.contact.geom[: d.ncon])
 
     def _rotor_wrench(self, speed: np.ndarray, wrench: np.ndarray | None) -> np.ndarray:
         """Write the rotors' body torques at ``speed`` into ``qfrc_applied``; their thrust.
@@ -665,26 +728,31 @@ class Simulation:
                 mixer's applied wrench), or None: computed from ``speed``.
 
         Returns:
-            ``(N, 1)`` the collective thrust [N], to multiply the body z axes with.
+            ``(N,)`` the collective thrust [N], to multiply the body z axes with.
         """
         qf, omega = self._qfrc, self._qvel[:, 3:6]
         fleet = self.fleet
-        af = self.airframe
         if fleet is not None:  # several airframes: each group's allocation and inertia
             u, jt = fleet.rotor_wrench(speed)
+            if wrench is not None:
+                u = wrench
+            qf[:, 3] = u[:, 1] + jt * omega[:, 1]
+            qf[:, 4] = u[:, 2] - jt * omega[:, 0]
+            qf[:, 5] = u[:, 3]
+            thrust = u[:, 0]
         else:
-            jt = af.rotor_inertia * (speed @ af.rotor_spin)
-            if wrench is None:
-                u = (speed * speed) @ self._alloc_t
-        if wrench is not None:
-            u = wrench
-        qf[:, 3] = u[:, 1] + jt * omega[:, 1]
-        qf[:, 4] = u[:, 2] - jt * omega[:, 0]
-        qf[:, 5] = u[:, 3]
+            given = wrench is not None
+            af = self.airframe
+            rotor_wrench(
+                speed, self._spin, float(af.rotor_inertia), self._alloc_t,
+                wrench if wrench is not None else speed, given, omega, self._torque,
+                self._thrust,
+            )  # fmt: skip
+            thrust = self._thrust
         if self.forces:
             self._held_speed[:] = speed
             self._base_torque[:] = qf[:, 3:6]
-        return u[:, 0:1]
+        return thrust
 
     def unrecorded(self) -> dict[str, str]:
         """What flies this run that its mission does not say, by part (``controller``,

@@ -12,7 +12,8 @@ and ``motor_tau_down`` while it slows down. The command is held over a physics s
 
 and a step from rest reaches ``1 - 1/e`` (63.2 %) of the command after one time
 constant whatever ``dt`` is. The actual speed is saturated to ``[0, w_max]``.
-Pure NumPy; the simulator calls :meth:`Motors.step` once per physics substep.
+The step is compiled (:func:`mjswarm.kernels.substeps.motor_step`), the one the
+simulator's compiled substeps run (:mod:`mjswarm.kernels.substeps`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import math
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels.substeps import motor_step
 from mjswarm.vehicle.airframe import Airframe
 
 __all__ = ["Motors"]
@@ -56,12 +58,11 @@ class Motors:
             raise ConfigError(f"motors: the physics step must be > 0 s, got {dt:g}")
         self.tau_up, self.tau_down, self.dt = up, down, float(dt)
         #: per-step decay factors exp(-dt / tau)
-        self._a_up = math.exp(-self.dt / up)
-        self._a_down = math.exp(-self.dt / down)
+        self.a_up = math.exp(-self.dt / up)
+        self.a_down = math.exp(-self.dt / down)
         self.max_speed = float(airframe.max_rotor_speed)
         #: ``(n, 4)`` actual rotor speeds [rad/s]
         self.speed = np.zeros((n, 4))
-        self._decay = np.empty((n, 4))
 
     def reset(self, speed: np.ndarray | float = 0.0) -> None:
         """Set the actual speeds (default: rotors at rest)."""
@@ -72,16 +73,6 @@ class Motors:
 
         Returns the internal ``(n, 4)`` array (updated in place; copy to keep it).
         """
-        w = self.speed
-        decay = self._decay
-        if self._a_up == self._a_down:
-            decay.fill(self._a_up)
-        else:
-            np.copyto(decay, self._a_down)
-            np.copyto(decay, self._a_up, where=command > w)
-        # w <- c + (w - c) a, saturated to [0, w_max]
-        w -= command
-        w *= decay
-        w += command
-        np.clip(w, 0.0, self.max_speed, out=w)
-        return w
+        # w <- c + (w - c) a (a_up where the command is above w), saturated to [0, w_max]
+        motor_step(self.speed, command, self.a_up, self.a_down, self.max_speed)
+        return self.speed

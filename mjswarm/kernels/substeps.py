@@ -1,0 +1,427 @@
+"""The physics substeps of a control tick in one compiled call (Numba calling MuJoCo's C API).
+
+:meth:`Simulation._physics <mjswarm.sim.simulation.Simulation._physics>` runs a tick's
+substeps through :func:`substeps`: per substep the moving obstacles' mocap rows advance
+by their step, ``mj_step1``, the rotors' wrench (with rotor dynamics: from the motors'
+actual speeds, :func:`rotor_wrench`), the thrust along the fresh body z axes, ``mj_step2``,
+and the motors' step (:func:`motor_step`). The call returns after a substep that left
+contacts (``ncon > 0``), so that the crash monitor reads them before the next substep, as
+it does between Python's calls. Python's forces and the onboard sensors need Python within
+a substep: there the same parts run one at a time (:func:`begin_substep`,
+:func:`end_substep`), MuJoCo's steps through its Python functions.
+
+The same MuJoCo calls in the same order, and the same arithmetic as NumPy did it:
+``mocap += step`` row by row, ``z * thrust``, the motors' ``w <- (w - c) a + c`` clipped
+as ``np.clip`` clips (``-0.0`` kept, NaN kept). The rotor sums follow OpenBLAS's
+double-precision kernels on x86-64, as NumPy's ``@`` reached them before: ``w^2 @
+alloc.T`` a chain of fused multiply-adds in index order from zero for two rows or more
+(``gemm``), and for one row two chains, of the odd and of the even terms, added
+(``gemv``); ``w @ spin`` ``(w0 s0 + w2 s2) + (w1 s1 + w3 s3)`` for two rows or more and
+``((w0 s0 + w1 s1) + w2 s2) + w3 s3`` for one (no fused products). :mod:`tests.test_substeps`
+holds the results to a loop of MuJoCo's Python functions and NumPy, bit for bit.
+
+MuJoCo is reached through its shared library, which the ``mujoco`` package ships and has
+loaded (the same library, so the same process state): :func:`library` finds it and
+``llvmlite`` makes its symbols visible to Numba's code. ``ncon`` is read from ``mjData``
+through a view of its four bytes (:func:`ncon_view`), at an offset found once per process
+by writing marks to ``d.ncon`` and finding where they land (the bindings' own accessor
+is the oracle, so no header is parsed and no layout assumed).
+
+An error MuJoCo raises (``mju_error``: a stack overflow, an unknown solver) would end the
+process from compiled code (MuJoCo's default handler prints and exits; the bindings catch
+it only within their own calls). Each step therefore goes through a guard (:func:`guard`):
+a few lines of LLVM IR that install a thread-local log handler and ``setjmp`` before the
+step, the handler ``longjmp``-ing back on an error; the kernel then returns at once and
+Python raises :class:`MujocoError` with MuJoCo's message, as the bindings raise
+``mujoco.FatalError``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import os
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from mjswarm.errors import FlightError
+from mjswarm.kernels.field import _inline, _jit, _max, _min
+from mjswarm.kernels.mpc import _fma
+
+__all__ = [
+    "MujocoError",
+    "begin_substep",
+    "end_substep",
+    "library",
+    "motor_step",
+    "ncon_view",
+    "rotor_wrench",
+    "substeps",
+]
+
+
+class MujocoError(FlightError):
+    """MuJoCo raised an error (``mju_error``) inside a physics step."""
+
+
+def library() -> str:
+    """The path of the MuJoCo shared library the ``mujoco`` package ships."""
+    here = os.path.dirname(mujoco.__file__)
+    for pattern in ("libmujoco.so.*", "libmujoco.*.dylib", "libmujoco.dylib", "mujoco.dll"):
+        found = sorted(glob.glob(os.path.join(here, pattern)))
+        if found:
+            return found[0]
+    raise MujocoError(f"no MuJoCo shared library next to {mujoco.__file__}")
+
+
+_NCON_OFFSET: int | None = None
+
+
+def _find_ncon_offset() -> int:
+    """The byte offset of ``ncon`` in ``mjData``: where two marks written to ``d.ncon`` land."""
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+    data = mujoco.MjData(model)
+    marks = (0x5A17C0DE, 0x2B3D4F61)
+    base = data._address
+    chunk = 256  # ints read at a time: well inside mjData past ncon (its pointers follow)
+    try:
+        data.ncon = marks[0]
+        for start in range(0, 1 << 22, chunk):
+            block = np.ctypeslib.as_array((ctypes.c_int32 * chunk).from_address(base + 4 * start))
+            for j in np.flatnonzero(block == marks[0]):
+                at = base + 4 * (start + int(j))
+                data.ncon = marks[1]
+                if ctypes.c_int32.from_address(at).value == marks[1]:
+                    return 4 * (start + int(j))
+                data.ncon = marks[0]
+    finally:
+        data.ncon = 0
+    raise MujocoError("cannot locate mjData.ncon in this MuJoCo build")
+
+
+def ncon_view(data: mujoco.MjData) -> np.ndarray:
+    """``(1,)`` int32 view of ``data``'s ``ncon`` (alive as long as ``data``)."""
+    global _NCON_OFFSET
+    if _NCON_OFFSET is None:
+        _NCON_OFFSET = _find_ncon_offset()
+    view = np.ctypeslib.as_array((ctypes.c_int32 * 1).from_address(data._address + _NCON_OFFSET))
+    if int(view[0]) != data.ncon:
+        raise MujocoError("mjData.ncon's view disagrees with the bindings")
+    return view
+
+
+# ------------------------------------------------------------------ the guard (LLVM IR)
+#: ``int32 mjswarm_step(m, d, which, text)``: ``mj_step1`` (which 1) or ``mj_step2`` (2)
+#: under a log handler that ``longjmp``s back on an error; 0, or 1 after an error, its
+#: message copied to ``text`` (1024 bytes). The handler finds its caller's frame (the
+#: ``jmp_buf``, the text's address, the handler to forward warnings to) through a
+#: pthread key, so that threads stepping other worlds each have their own.
+_IR = r"""
+%msg = type { i32, i32, [1024 x i8], i8*, i8*, i8*, i32, i8 }
+%frame = type { [512 x i8], i8*, void (%msg*)* }
+@key = internal global i32 0
+
+declare i32 @_setjmp(i8*) returns_twice
+declare void @longjmp(i8*, i32) noreturn
+declare i32 @pthread_key_create(i32*, i8*)
+declare i8* @pthread_getspecific(i32)
+declare i32 @pthread_setspecific(i32, i8*)
+declare void (%msg*)* @_mjPRIVATE_setTlsLogHandler(void (%msg*)*)
+declare void (%msg*)* @_mjPRIVATE_getGlobalLogHandler()
+declare void @mj_step1(i8*, i8*)
+declare void @mj_step2(i8*, i8*)
+declare i8* @strncpy(i8*, i8*, i64)
+
+define i32 @mjswarm_guard_init() {
+  %r = call i32 @pthread_key_create(i32* @key, i8* null)
+  ret i32 %r
+}
+
+define internal void @handler(%msg* %m) {
+entry:
+  %k = load i32, i32* @key
+  %raw = call i8* @pthread_getspecific(i32 %k)
+  %f = bitcast i8* %raw to %frame*
+  %lp = getelementptr %msg, %msg* %m, i32 0, i32 0
+  %level = load i32, i32* %lp
+  %err = icmp eq i32 %level, 3
+  br i1 %err, label %error, label %forward
+error:
+  %tp = getelementptr %frame, %frame* %f, i32 0, i32 1
+  %dst = load i8*, i8** %tp
+  %src = getelementptr %msg, %msg* %m, i32 0, i32 2, i32 0
+  call i8* @strncpy(i8* %dst, i8* %src, i64 1023)
+  %buf = getelementptr %frame, %frame* %f, i32 0, i32 0, i32 0
+  call void @longjmp(i8* %buf, i32 1)
+  unreachable
+forward:
+  %pp = getelementptr %frame, %frame* %f, i32 0, i32 2
+  %p = load void (%msg*)*, void (%msg*)** %pp
+  %none = icmp eq void (%msg*)* %p, null
+  br i1 %none, label %done, label %call
+call:
+  call void %p(%msg* %m)
+  br label %done
+done:
+  ret void
+}
+
+define i32 @mjswarm_step(i8* %m, i8* %d, i32 %which, i8* %text) {
+entry:
+  %f = alloca %frame, align 16
+  %k = load i32, i32* @key
+  %outer = call i8* @pthread_getspecific(i32 %k)
+  %tp = getelementptr %frame, %frame* %f, i32 0, i32 1
+  store i8* %text, i8** %tp
+  %tls = call void (%msg*)* @_mjPRIVATE_setTlsLogHandler(void (%msg*)* @handler)
+  %had = icmp ne void (%msg*)* %tls, null
+  br i1 %had, label %keep, label %global
+global:
+  %g = call void (%msg*)* @_mjPRIVATE_getGlobalLogHandler()
+  br label %go
+keep:
+  br label %go
+go:
+  %fwd = phi void (%msg*)* [ %g, %global ], [ %tls, %keep ]
+  %pp = getelementptr %frame, %frame* %f, i32 0, i32 2
+  store void (%msg*)* %fwd, void (%msg*)** %pp
+  %raw = bitcast %frame* %f to i8*
+  call i32 @pthread_setspecific(i32 %k, i8* %raw)
+  %b = getelementptr %frame, %frame* %f, i32 0, i32 0, i32 0
+  %r = call i32 @_setjmp(i8* %b) returns_twice
+  %first = icmp eq i32 %r, 0
+  br i1 %first, label %run, label %out
+run:
+  %one = icmp eq i32 %which, 1
+  br i1 %one, label %s1, label %s2
+s1:
+  call void @mj_step1(i8* %m, i8* %d)
+  br label %out
+s2:
+  call void @mj_step2(i8* %m, i8* %d)
+  br label %out
+out:
+  %code = phi i32 [ 1, %go ], [ 0, %s1 ], [ 0, %s2 ]
+  call void (%msg*)* @_mjPRIVATE_setTlsLogHandler(void (%msg*)* %tls)
+  call i32 @pthread_setspecific(i32 %k, i8* %outer)
+  ret i32 %code
+}
+"""
+
+_ENGINE: Any = None  # the guard's compiled module, kept alive for the process
+
+
+def guard() -> None:
+    """Load MuJoCo's library for Numba's code and compile the guard (once per process)."""
+    global _ENGINE
+    if _ENGINE is not None:
+        return
+    import llvmlite.binding as llvm
+
+    llvm.load_library_permanently(library())
+    llvm.initialize_native_target()
+    llvm.initialize_native_asmprinter()
+    module = llvm.parse_assembly(_IR)
+    module.verify()
+    target = llvm.Target.from_default_triple().create_target_machine()
+    engine = llvm.create_mcjit_compiler(module, target)
+    engine.finalize_object()
+    init = ctypes.CFUNCTYPE(ctypes.c_int)(engine.get_function_address("mjswarm_guard_init"))
+    if init() != 0:
+        raise MujocoError("cannot make the physics guard's thread key")
+    llvm.add_symbol("mjswarm_step", engine.get_function_address("mjswarm_step"))
+    _ENGINE = (engine, module, init)
+
+
+def error_text(text: np.ndarray) -> str:
+    """MuJoCo's message, as a guarded step copied it into ``text`` (uint8 bytes)."""
+    raw = bytes(text).split(b"\0", 1)[0]
+    return raw.decode("utf-8", "replace") or "unknown MuJoCo error"
+
+
+try:
+    from numba import types
+
+    guard()
+
+    _step = types.ExternalFunction(
+        "mjswarm_step", types.int32(types.uintp, types.uintp, types.int32, types.uintp)
+    )
+except ImportError:  # the kernels say numba is missing when called (mjswarm.kernels._jit)
+    _step = None
+
+
+# ------------------------------------------------------------------ the substep's parts
+@_inline
+def _spin_sum(w: np.ndarray, spin: np.ndarray, one: bool) -> float:
+    """``w (4,) @ spin (4,)`` as NumPy's ``gemv`` sums a row among several, or alone."""
+    if one:
+        return ((w[0] * spin[0] + w[1] * spin[1]) + w[2] * spin[2]) + w[3] * spin[3]
+    return (w[0] * spin[0] + w[2] * spin[2]) + (w[1] * spin[1] + w[3] * spin[3])
+
+
+@_inline
+def _alloc_sum(w: np.ndarray, alloc_t: np.ndarray, r: int, one: bool) -> float:
+    """``(w * w) @ alloc_t`` column ``r``, as OpenBLAS's ``gemm`` (rows) or ``gemv`` (one)."""
+    if one:
+        odd = _fma(w[3] * w[3], alloc_t[3, r], _fma(w[1] * w[1], alloc_t[1, r], 0.0))
+        even = _fma(w[2] * w[2], alloc_t[2, r], _fma(w[0] * w[0], alloc_t[0, r], 0.0))
+        return odd + even
+    s = 0.0
+    for c in range(4):
+        s = _fma(w[c] * w[c], alloc_t[c, r], s)
+    return s
+
+
+@_jit
+def rotor_wrench(
+    speed: np.ndarray,
+    spin: np.ndarray,
+    inertia: float,
+    alloc_t: np.ndarray,
+    applied: np.ndarray,
+    given: bool,
+    omega: np.ndarray,
+    torque: np.ndarray,
+    thrust: np.ndarray,
+) -> None:
+    """The rotors' body torques at ``speed`` into ``torque``, their thrust into ``thrust``.
+
+    Args:
+        speed: ``(N, 4)`` rotor speeds [rad/s]; spin: ``(4,)`` their yaw signs;
+            inertia: ``J_tp`` [kg m^2]; alloc_t: ``(4, 4)`` the allocation, transposed.
+        applied: ``(N, 4)`` the wrench the rotors make (the mixer's), used where
+            ``given``; else computed from ``speed`` (``w^2 @ alloc_t``).
+        omega: ``(N, 3)`` body rates [rad/s] (the gyroscopic term ``jt omega``).
+        torque: ``(N, 3)`` written: ``U2 + jt w1``, ``U3 - jt w0``, ``U4``.
+        thrust: ``(N,)`` written: ``U1`` [N].
+    """
+    n = speed.shape[0]
+    one = n == 1
+    u = np.empty(4)
+    for i in range(n):
+        w = speed[i]
+        jt = inertia * _spin_sum(w, spin, one)
+        for r in range(4):
+            u[r] = applied[i, r] if given else _alloc_sum(w, alloc_t, r, one)
+        torque[i, 0] = u[1] + jt * omega[i, 1]
+        torque[i, 1] = u[2] - jt * omega[i, 0]
+        torque[i, 2] = u[3]
+        thrust[i] = u[0]
+
+
+@_jit
+def motor_step(
+    speed: np.ndarray, command: np.ndarray, a_up: float, a_down: float, w_max: float
+) -> None:
+    """One physics step of the rotors' lag (:meth:`mjswarm.vehicle.motors.Motors.step`)."""
+    same = a_up == a_down
+    for i in range(speed.shape[0]):
+        for c in range(4):
+            w, cmd = speed[i, c], command[i, c]
+            a = a_up if same or cmd > w else a_down
+            speed[i, c] = _min(_max(((w - cmd) * a) + cmd, 0.0), w_max)
+
+
+@_inline
+def _advance(mocap: np.ndarray, ids: np.ndarray, step: np.ndarray) -> None:
+    for j in range(ids.shape[0]):
+        row = ids[j]
+        for a in range(3):
+            mocap[row, a] = mocap[row, a] + step[j, a]
+
+
+@_inline
+def _thrust(force: np.ndarray, z_axis: np.ndarray, thrust: np.ndarray) -> None:
+    for i in range(force.shape[0]):
+        t = thrust[i]
+        for a in range(3):
+            force[i, a] = z_axis[i, a] * t
+
+
+@_jit
+def begin_substep(
+    mocap: np.ndarray,
+    ids: np.ndarray,
+    step: np.ndarray,
+    moving: bool,
+) -> None:
+    """The substep's start before ``mj_step1``: the moving obstacles' rows advance."""
+    if moving:
+        _advance(mocap, ids, step)
+
+
+@_jit
+def mid_substep(
+    rotors: tuple,  # type: ignore[type-arg]
+    motors: bool,
+    force: np.ndarray,
+    z_axis: np.ndarray,
+    thrust: np.ndarray,
+) -> None:
+    """Between ``mj_step1`` and ``mj_step2``: with rotor dynamics the rotors' wrench at
+    their actual speeds (``rotors``: :func:`substeps`' tuple), then the thrust along the
+    fresh body z axes into ``force``."""
+    if motors:
+        speed, _, spin, inertia, alloc_t, omega, torque, _, _, _ = rotors
+        rotor_wrench(speed, spin, inertia, alloc_t, speed, False, omega, torque, thrust)
+    _thrust(force, z_axis, thrust)
+
+
+@_jit
+def end_substep(rotors: tuple, motors: bool) -> None:  # type: ignore[type-arg]
+    """After ``mj_step2``: with rotor dynamics the motors' step towards the command."""
+    if motors:
+        speed, command, _, _, _, _, _, a_up, a_down, w_max = rotors
+        motor_step(speed, command, a_up, a_down, w_max)
+
+
+@_jit
+def substeps(
+    m: int,
+    d: int,
+    count: int,
+    ncon: np.ndarray,
+    mocap: np.ndarray,
+    ids: np.ndarray,
+    step: np.ndarray,
+    moving: bool,
+    force: np.ndarray,
+    z_axis: np.ndarray,
+    thrust: np.ndarray,
+    rotors: tuple,  # type: ignore[type-arg]
+    motors: bool,
+    text: np.ndarray,
+) -> int:
+    """Up to ``count`` physics substeps of one world; the substeps done, negated after a
+    MuJoCo error (its message in ``text``: :func:`error_text`).
+
+    Returns after the first substep that leaves contacts (``ncon[0] > 0``).
+
+    Args:
+        m, d: the ``MjModel`` and ``MjData`` addresses (``_address``).
+        ncon: :func:`ncon_view` of ``d``.
+        mocap: ``(nmocap, 3)`` ``d.mocap_pos``; ids: ``(M,)`` the moving obstacles' rows;
+            step: ``(M, 3)`` their step per substep [m]; moving: whether they move.
+        force: ``(N, 3)`` the drones' world force (``qfrc_applied``'s view);
+            z_axis: ``(N, 3)`` their body z axes (``xmat``'s view).
+        thrust: ``(N,)`` the held thrust [N] (with rotor dynamics: written each substep).
+        rotors: ``(speed (N, 4), command (N, 4), spin (4,), J_tp, alloc_t (4, 4),
+            omega (N, 3), torque (N, 3), a_up, a_down, w_max)`` for rotor dynamics.
+        motors: whether rotor dynamics run (``rotors`` read only then).
+        text: ``(1024,)`` uint8, MuJoCo's message after an error.
+    """
+    out = text.ctypes.data
+    for k in range(count):
+        begin_substep(mocap, ids, step, moving)
+        if _step(m, d, 1, out):
+            return -(k + 1)
+        mid_substep(rotors, motors, force, z_axis, thrust)
+        if _step(m, d, 2, out):
+            return -(k + 1)
+        end_substep(rotors, motors)
+        if ncon[0]:
+            return k + 1
+    return count

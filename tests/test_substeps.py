@@ -1,0 +1,266 @@
+"""The compiled substeps (mjswarm.kernels.substeps) against MuJoCo's Python functions and
+NumPy, bit for bit: a small reference loop written here steps the same model with
+``mujoco.mj_step1`` / ``mj_step2`` and NumPy's arithmetic, with moving mocap bodies, rotor
+dynamics and contacts; a simulation's compiled substeps record what its Python substep loop
+records; a MuJoCo error inside a compiled step is an exception, not the end of the process.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+import mjswarm
+from mjswarm.io.record import Recorder
+from mjswarm.kernels import substeps as ks
+
+XML = """
+<mujoco>
+  <option timestep="0.002" integrator="Euler"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="10 10 0.1"/>
+    <body name="d0" pos="0 0 1"><freejoint/><geom type="sphere" size="0.2" mass="1"/></body>
+    <body name="d1" pos="1 0 1.2"><freejoint/><geom type="box" size="0.2 0.2 0.05" mass="1"/></body>
+    <body name="fixed" mocap="true" pos="-3 0 1"><geom type="sphere" size="0.1"/></body>
+    <body name="wall" mocap="true" pos="1.8 0 1"><geom type="box" size="0.3 1 1"/></body>
+  </worldbody>
+</mujoco>
+"""
+N, SUBSTEPS, TICKS = 2, 5, 24
+ALLOC_T = np.ascontiguousarray(
+    np.array(
+        [
+            [2e-5, 2e-5, 2e-5, 2e-5],
+            [0.0, 3e-6, 0.0, -3e-6],
+            [-3e-6, 0.0, 3e-6, 0.0],
+            [4e-7, -4e-7, 4e-7, -4e-7],
+        ]  # fmt: skip
+    ).T
+)
+SPIN = np.array([1.0, -1.0, 1.0, -1.0])
+J_TP, A_UP, A_DOWN, W_MAX = 3e-5, math.exp(-0.002 / 0.03), math.exp(-0.002 / 0.05), 800.0
+
+
+def _world() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    m = mujoco.MjModel.from_xml_string(XML)
+    d = mujoco.MjData(m)
+    d.qvel[3:6] = [0.4, -0.3, 0.2]  # drone 0 turns: the thrust follows its z axis
+    d.qvel[6:9] = [0.0, 0.0, -0.5]
+    mujoco.mj_forward(m, d)
+    return m, d
+
+
+def _commands(tick: int) -> np.ndarray:
+    base = np.array([[430.0, 460.0, 440.0, 450.0], [600.0, 300.0, 610.0, 290.0]])
+    return base + 25.0 * math.sin(0.7 * tick)
+
+
+def _reference(motors: bool) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
+    """Ticks of substeps with MuJoCo's Python functions and NumPy's arithmetic."""
+    m, d = _world()
+    qfrc = d.qfrc_applied[: 6 * N].reshape(N, 6)
+    z_axis, omega = d.xmat[1 : N + 1, 2::3], d.qvel[: 6 * N].reshape(N, 6)[:, 3:6]
+    step = np.array([[-0.004, 0.0, 0.0]])
+    speed = np.full((N, 4), 450.0)
+    contacts: list[tuple[int, ...]] = []
+    for tick in range(TICKS):
+        command = _commands(tick)
+        applied = (command * command) @ ALLOC_T
+
+        def wrench(w: np.ndarray, u: np.ndarray) -> np.ndarray:
+            jt = J_TP * (w @ SPIN)
+            qfrc[:, 3] = u[:, 1] + jt * omega[:, 1]
+            qfrc[:, 4] = u[:, 2] - jt * omega[:, 0]
+            qfrc[:, 5] = u[:, 3]
+            return u[:, 0:1]
+
+        if not motors:  # held for the tick, the gyroscopic term at the tick's rates
+            thrust = wrench(command, applied)
+        for sub in range(SUBSTEPS):
+            d.mocap_pos[[1]] += step
+            mujoco.mj_step1(m, d)
+            if motors:  # each substep's, from the rotors' actual speeds
+                thrust = wrench(speed, (speed * speed) @ ALLOC_T)
+            np.multiply(z_axis, thrust, out=qfrc[:, 0:3])
+            mujoco.mj_step2(m, d)
+            if motors:
+                decay = np.where(command > speed, A_UP, A_DOWN)
+                speed -= command
+                speed *= decay
+                speed += command
+                np.clip(speed, 0.0, W_MAX, out=speed)
+            if d.ncon:
+                contacts.append((tick, sub, *d.contact.geom[: d.ncon].ravel().tolist()))
+    return d.qpos.copy(), d.qvel.copy(), contacts
+
+
+def _compiled(motors: bool) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
+    """The same ticks through the compiled substeps, called as the simulator calls them."""
+    m, d = _world()
+    qfrc = d.qfrc_applied[: 6 * N].reshape(N, 6)
+    z_axis, omega = d.xmat[1 : N + 1, 2::3], d.qvel[: 6 * N].reshape(N, 6)[:, 3:6]
+    step = np.array([[-0.004, 0.0, 0.0]])
+    ids = np.array([1])
+    speed = np.full((N, 4), 450.0)
+    ncon = ks.ncon_view(d)
+    text = np.zeros(1024, dtype=np.uint8)
+    thrust = np.zeros(N)
+    contacts: list[tuple[int, ...]] = []
+    for tick in range(TICKS):
+        command = _commands(tick)
+        applied = (command * command) @ ALLOC_T
+        if not motors:
+            ks.rotor_wrench(
+                command, SPIN, J_TP, ALLOC_T, applied, True, omega, qfrc[:, 3:6], thrust
+            )
+        rotors = (speed, command, SPIN, J_TP, ALLOC_T, omega, qfrc[:, 3:6], A_UP, A_DOWN, W_MAX)
+        done = 0
+        while done < SUBSTEPS:
+            k = ks.substeps(
+                m._address, d._address, SUBSTEPS - done, ncon, d.mocap_pos, ids, step, True,
+                qfrc[:, 0:3], z_axis, thrust, rotors, motors, text,
+            )  # fmt: skip
+            assert k > 0, ks.error_text(text)
+            done += k
+            assert ncon[0] == d.ncon
+            if d.ncon:
+                contacts.append((tick, done - 1, *d.contact.geom[: d.ncon].ravel().tolist()))
+    return d.qpos.copy(), d.qvel.copy(), contacts
+
+
+@pytest.mark.parametrize("motors", [False, True], ids=["held rotors", "rotor dynamics"])
+def test_compiled_substeps_equal_mujocos_python_steps_bit_for_bit(motors: bool) -> None:
+    qpos, qvel, contacts = _reference(motors)
+    got_qpos, got_qvel, got_contacts = _compiled(motors)
+    # the wall reached drone 1 (box geom 2) and drone 0 is off its start: the test saw both
+    assert any(2 in c[2:] and 4 in c[2:] for c in contacts), contacts
+    assert len({c[:2] for c in contacts}) > 3  # several substeps with contacts, over ticks
+    np.testing.assert_array_equal(got_qpos, qpos)
+    np.testing.assert_array_equal(got_qvel, qvel)
+    assert got_contacts == contacts
+
+
+@pytest.mark.parametrize("n", [1, 2, 6])
+def test_the_rotor_wrench_sums_as_numpy_does(n: int) -> None:
+    rng = np.random.default_rng(n)
+    for _ in range(50):
+        w = rng.uniform(100.0, 900.0, (n, 4))
+        omega = rng.normal(size=(n, 3))
+        torque, thrust = np.empty((n, 3)), np.empty(n)
+        ks.rotor_wrench(w, SPIN, J_TP, ALLOC_T, w, False, omega, torque, thrust)
+        u, jt = (w * w) @ ALLOC_T, J_TP * (w @ SPIN)
+        np.testing.assert_array_equal(thrust, u[:, 0])
+        np.testing.assert_array_equal(torque[:, 0], u[:, 1] + jt * omega[:, 1])
+        np.testing.assert_array_equal(torque[:, 1], u[:, 2] - jt * omega[:, 0])
+        np.testing.assert_array_equal(torque[:, 2], u[:, 3])
+
+
+def test_the_motor_step_follows_the_command_within_its_limits() -> None:
+    speed = np.array([[0.0, 300.0, 900.0, np.nan], [10.0, 700.0, 0.5, 400.0]])
+    command = np.array([[0.0, 100.0, 2000.0, 5.0], [-50.0, 760.0, 0.0, np.nan]])
+    ks.motor_step(speed, command, 0.5, 0.25, 800.0)
+    # w <- (w - c) a + c, a = 0.5 rising and 0.25 falling, within [0, 800], NaN kept
+    want = np.array([[0.0, 150.0, 800.0, np.nan], [0.0, 730.0, 0.125, np.nan]])
+    np.testing.assert_array_equal(speed, want)
+
+
+def test_the_ncon_view_reads_mjdata() -> None:
+    m, d = _world()
+    view = ks.ncon_view(d)
+    d.mocap_pos[1] = [1.0, 0.0, 1.2]  # the wall through drone 1
+    mujoco.mj_forward(m, d)
+    assert d.ncon > 0 and view[0] == d.ncon
+    d.mocap_pos[1] = [5.0, 0.0, 1.0]
+    mujoco.mj_forward(m, d)
+    assert d.ncon == 0 and view[0] == 0
+
+
+def _sweep_mission(forces: list[dict]) -> dict:
+    """Two drones hovering while a box sweeps through them (contacts, crashes)."""
+    return {
+        "name": "sweep",
+        "timing": {"duration": 2.0, "dt_physics": 0.002, "control_hz": 100},
+        "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 20]},
+        "drones": {"start": [[0, 0, 3], [0, 3, 3]]},
+        "formation": {"offsets": [[0, 0, 0], [0, 3, 0]]},
+        "leader": {"path": "hover"},
+        "apf": {"field": "off"},
+        "obstacles": [
+            {
+                "shape": "box",
+                "half_size": [0.5, 3, 3],
+                "pos": [2.5, 0, 3],
+                "motion": {
+                    "type": "linear",
+                    "velocity": [-2, 0, 0],
+                    "lower": [-15, -1, 2],
+                    "upper": [15, 1, 4],
+                },
+            }
+        ],  # fmt: skip
+        "physics": {"preset": "realistic", "forces": forces},
+    }
+
+
+def _sweep(forces: list[dict]) -> dict[str, np.ndarray]:
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(_sweep_mission(forces)))
+    rec = Recorder.for_scene(scene)
+    sim = mjswarm.Simulation(scene)
+    sim.run(scene.mission.timing.duration, [rec])
+    out = rec.recording()
+    crashes = {key: np.array(out.meta[key]) for key in ("crash_time", "crash_reason")}
+    return {**out.arrays, **crashes}
+
+
+def test_a_simulations_compiled_substeps_record_what_its_python_loop_records() -> None:
+    compiled = _sweep([])
+    # a constant zero force: the substeps run one at a time with Python between them
+    stepwise = _sweep([{"type": "constant", "force": [0, 0, 0]}])
+    assert compiled["contact_obstacle"].any() and compiled["crashed"].any()
+    assert compiled.keys() == stepwise.keys()
+    del compiled["scene_xml"], compiled["meta"]  # the missions differ by the force they list
+    for key, value in compiled.items():
+        np.testing.assert_array_equal(value, stepwise[key], err_msg=key)
+
+
+def test_a_mujoco_error_in_a_compiled_step_raises_with_mujocos_message() -> None:
+    m, d = _world()
+    m.opt.solver = 17  # no such solver: mj_fwdConstraint calls mju_error
+    d.mocap_pos[1] = [1.0, 0.0, 1.2]  # contacts, so that the constraint solver runs
+    with pytest.raises(mujoco.FatalError, match="unknown solver type 17") as python:
+        mujoco.mj_step(m, d)
+    mujoco.mj_resetData(m, d)
+    ncon, text = ks.ncon_view(d), np.zeros(1024, dtype=np.uint8)
+    qfrc = d.qfrc_applied[:12].reshape(2, 6)
+    torque = qfrc[:, 3:6]
+    held = np.zeros((2, 4))
+    rotors = (held, held, SPIN, J_TP, ALLOC_T, torque, torque, A_UP, A_DOWN, W_MAX)
+    d.mocap_pos[1] = [1.0, 0.0, 1.2]  # contacts, so that the constraint solver runs
+    done = ks.substeps(
+        m._address, d._address, 5, ncon, d.mocap_pos, np.zeros(0, dtype=np.int64),
+        np.zeros((0, 3)), False, qfrc[:, 0:3], d.xmat[1:3, 2::3], np.zeros(2), rotors, False,
+        text,
+    )  # fmt: skip
+    assert done == -1  # the first substep failed, and the process goes on
+    assert ks.error_text(text) == str(python.value)
+    m.opt.solver = mujoco.mjtSolver.mjSOL_NEWTON  # a good model steps on
+    assert ks.substeps(
+        m._address, d._address, 1, ncon, d.mocap_pos, np.zeros(0, dtype=np.int64),
+        np.zeros((0, 3)), False, qfrc[:, 0:3], d.xmat[1:3, 2::3], np.zeros(2), rotors, False,
+        text,
+    ) == 1  # fmt: skip
+
+
+def test_a_simulation_reports_a_mujoco_error_as_a_flight_error() -> None:
+    for forces in ([], [{"type": "constant", "force": [0, 0, 0]}]):  # compiled, stepwise
+        mission = _sweep_mission(forces)
+        scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
+        sim = mjswarm.Simulation(scene)
+        sim.run(1.0)  # until the box touches the drones: the constraint solver runs
+        assert sim.data.ncon
+        sim.model.opt.solver = 17
+        with pytest.raises(ks.MujocoError, match="unknown solver type 17"):
+            sim.run(0.05)
