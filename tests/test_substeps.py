@@ -97,31 +97,56 @@ def _reference(motors: bool) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ..
     return d.qpos.copy(), d.qvel.copy(), contacts
 
 
+def _call(m: mujoco.MjModel, d: mujoco.MjData, count: int, first: bool, **kw: object) -> int:
+    """One call of the compiled substeps on the drones' rows of ``d``."""
+    args = {
+        "ids": np.zeros(0, dtype=np.int64), "step": np.zeros((0, 3)),
+        "command": np.zeros((N, 4)), "applied": np.zeros((N, 4)), "speed": np.zeros((N, 4)),
+        "motors": False, "thrust": np.zeros(N), **kw,
+    }  # fmt: skip
+    params = np.array([J_TP, A_UP, A_DOWN, W_MAX])
+    return int(
+        ks.substeps(
+            m._address,
+            d._address,
+            count,
+            first,
+            kw["ncon"],
+            d.mocap_pos,
+            args["ids"],
+            args["step"],
+            d.qfrc_applied[: 6 * N].reshape(N, 6),
+            d.xmat[1 : N + 1],
+            d.qvel[: 6 * N].reshape(N, 6),
+            args["command"],
+            args["applied"],
+            args["speed"],
+            SPIN,
+            ALLOC_T,
+            params,
+            args["motors"],
+            args["thrust"],
+            kw["text"],
+        )  # fmt: skip
+    )
+
+
 def _compiled(motors: bool) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
     """The same ticks through the compiled substeps, called as the simulator calls them."""
     m, d = _world()
-    qfrc = d.qfrc_applied[: 6 * N].reshape(N, 6)
-    z_axis, omega = d.xmat[1 : N + 1, 2::3], d.qvel[: 6 * N].reshape(N, 6)[:, 3:6]
     step = np.array([[-0.004, 0.0, 0.0]])
-    ids = np.array([1])
     speed = np.full((N, 4), 450.0)
-    ncon = ks.ncon_view(d)
-    text = np.zeros(1024, dtype=np.uint8)
-    thrust = np.zeros(N)
+    ncon, text, thrust = ks.ncon_view(d), np.zeros(1024, dtype=np.uint8), np.zeros(N)
     contacts: list[tuple[int, ...]] = []
     for tick in range(TICKS):
         command = _commands(tick)
         applied = (command * command) @ ALLOC_T
-        if not motors:
-            ks.rotor_wrench(
-                command, SPIN, J_TP, ALLOC_T, applied, True, omega, qfrc[:, 3:6], thrust
-            )
-        rotors = (speed, command, SPIN, J_TP, ALLOC_T, omega, qfrc[:, 3:6], A_UP, A_DOWN, W_MAX)
         done = 0
         while done < SUBSTEPS:
-            k = ks.substeps(
-                m._address, d._address, SUBSTEPS - done, ncon, d.mocap_pos, ids, step, True,
-                qfrc[:, 0:3], z_axis, thrust, rotors, motors, text,
+            k = _call(
+                m, d, SUBSTEPS - done, done == 0, ncon=ncon, text=text, ids=np.array([1]),
+                step=step, command=command, applied=applied, speed=speed, motors=motors,
+                thrust=thrust,
             )  # fmt: skip
             assert k > 0, ks.error_text(text)
             done += k
@@ -148,9 +173,11 @@ def test_the_rotor_wrench_sums_as_numpy_does(n: int) -> None:
     rng = np.random.default_rng(n)
     for _ in range(50):
         w = rng.uniform(100.0, 900.0, (n, 4))
-        omega = rng.normal(size=(n, 3))
-        torque, thrust = np.empty((n, 3)), np.empty(n)
-        ks.rotor_wrench(w, SPIN, J_TP, ALLOC_T, w, False, omega, torque, thrust)
+        qvel = rng.normal(size=(n, 6))
+        omega = qvel[:, 3:6]
+        qfrc, thrust = np.zeros((n, 6)), np.empty(n)
+        ks.rotor_wrench(w, SPIN, J_TP, ALLOC_T, w, False, qvel, qfrc, thrust)
+        torque = qfrc[:, 3:6]
         u, jt = (w * w) @ ALLOC_T, J_TP * (w @ SPIN)
         np.testing.assert_array_equal(thrust, u[:, 0])
         np.testing.assert_array_equal(torque[:, 0], u[:, 1] + jt * omega[:, 1])
@@ -234,24 +261,11 @@ def test_a_mujoco_error_in_a_compiled_step_raises_with_mujocos_message() -> None
         mujoco.mj_step(m, d)
     mujoco.mj_resetData(m, d)
     ncon, text = ks.ncon_view(d), np.zeros(1024, dtype=np.uint8)
-    qfrc = d.qfrc_applied[:12].reshape(2, 6)
-    torque = qfrc[:, 3:6]
-    held = np.zeros((2, 4))
-    rotors = (held, held, SPIN, J_TP, ALLOC_T, torque, torque, A_UP, A_DOWN, W_MAX)
     d.mocap_pos[1] = [1.0, 0.0, 1.2]  # contacts, so that the constraint solver runs
-    done = ks.substeps(
-        m._address, d._address, 5, ncon, d.mocap_pos, np.zeros(0, dtype=np.int64),
-        np.zeros((0, 3)), False, qfrc[:, 0:3], d.xmat[1:3, 2::3], np.zeros(2), rotors, False,
-        text,
-    )  # fmt: skip
-    assert done == -1  # the first substep failed, and the process goes on
-    assert ks.error_text(text) == str(python.value)
+    assert _call(m, d, 5, True, ncon=ncon, text=text) == -1  # the first substep failed
+    assert ks.error_text(text) == str(python.value)  # and the process goes on
     m.opt.solver = mujoco.mjtSolver.mjSOL_NEWTON  # a good model steps on
-    assert ks.substeps(
-        m._address, d._address, 1, ncon, d.mocap_pos, np.zeros(0, dtype=np.int64),
-        np.zeros((0, 3)), False, qfrc[:, 0:3], d.xmat[1:3, 2::3], np.zeros(2), rotors, False,
-        text,
-    ) == 1  # fmt: skip
+    assert _call(m, d, 1, True, ncon=ncon, text=text) == 1
 
 
 def test_a_simulation_reports_a_mujoco_error_as_a_flight_error() -> None:

@@ -10,7 +10,11 @@
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
   checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,
-  :mod:`mjswarm.world.geometry`, :mod:`mjswarm.io.record`).
+  :mod:`mjswarm.world.geometry`, :mod:`mjswarm.io.record`);
+* :mod:`mjswarm.kernels.substeps`: the tick's physics substeps, MuJoCo's ``mj_step1`` and
+  ``mj_step2`` called from compiled code, the rotors' wrench and lag between them
+  (:meth:`Simulation._physics <mjswarm.sim.simulation.Simulation._physics>`,
+  :class:`mjswarm.vehicle.motors.Motors`).
 
 Numba is a dependency; where it cannot be imported, the first kernel called raises a
 one-line :class:`~mjswarm.errors.ConfigError` naming it (:mod:`mjswarm.kernels._jit`).

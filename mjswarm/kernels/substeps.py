@@ -7,8 +7,8 @@ actual speeds, :func:`rotor_wrench`), the thrust along the fresh body z axes, ``
 and the motors' step (:func:`motor_step`). The call returns after a substep that left
 contacts (``ncon > 0``), so that the crash monitor reads them before the next substep, as
 it does between Python's calls. Python's forces and the onboard sensors need Python within
-a substep: there the same parts run one at a time (:func:`begin_substep`,
-:func:`end_substep`), MuJoCo's steps through its Python functions.
+a substep: there the same parts run one at a time (:func:`advance`, :func:`rotor_wrench`,
+:func:`thrust_along_z`, :func:`motor_step`), MuJoCo's steps through its Python functions.
 
 The same MuJoCo calls in the same order, and the same arithmetic as NumPy did it:
 ``mocap += step`` row by row, ``z * thrust``, the motors' ``w <- (w - c) a + c`` clipped
@@ -52,13 +52,14 @@ from mjswarm.kernels.mpc import _fma
 
 __all__ = [
     "MujocoError",
-    "begin_substep",
-    "end_substep",
+    "advance",
+    "error_text",
     "library",
     "motor_step",
     "ncon_view",
     "rotor_wrench",
     "substeps",
+    "thrust_along_z",
 ]
 
 
@@ -283,19 +284,21 @@ def rotor_wrench(
     alloc_t: np.ndarray,
     applied: np.ndarray,
     given: bool,
-    omega: np.ndarray,
-    torque: np.ndarray,
+    qvel: np.ndarray,
+    qfrc: np.ndarray,
     thrust: np.ndarray,
 ) -> None:
-    """The rotors' body torques at ``speed`` into ``torque``, their thrust into ``thrust``.
+    """The rotors' body torques at ``speed`` into ``qfrc``, their thrust into ``thrust``.
 
     Args:
         speed: ``(N, 4)`` rotor speeds [rad/s]; spin: ``(4,)`` their yaw signs;
             inertia: ``J_tp`` [kg m^2]; alloc_t: ``(4, 4)`` the allocation, transposed.
         applied: ``(N, 4)`` the wrench the rotors make (the mixer's), used where
             ``given``; else computed from ``speed`` (``w^2 @ alloc_t``).
-        omega: ``(N, 3)`` body rates [rad/s] (the gyroscopic term ``jt omega``).
-        torque: ``(N, 3)`` written: ``U2 + jt w1``, ``U3 - jt w0``, ``U4``.
+        qvel: ``(N, 6)`` the drones' free-joint velocities (body rates in columns 3-5,
+            the gyroscopic term ``jt omega``).
+        qfrc: ``(N, 6)`` their ``qfrc_applied``; columns 3-5 written: ``U2 + jt w1``,
+            ``U3 - jt w0``, ``U4``.
         thrust: ``(N,)`` written: ``U1`` [N].
     """
     n = speed.shape[0]
@@ -306,9 +309,9 @@ def rotor_wrench(
         jt = inertia * _spin_sum(w, spin, one)
         for r in range(4):
             u[r] = applied[i, r] if given else _alloc_sum(w, alloc_t, r, one)
-        torque[i, 0] = u[1] + jt * omega[i, 1]
-        torque[i, 1] = u[2] - jt * omega[i, 0]
-        torque[i, 2] = u[3]
+        qfrc[i, 3] = u[1] + jt * qvel[i, 4]
+        qfrc[i, 4] = u[2] - jt * qvel[i, 3]
+        qfrc[i, 5] = u[3]
         thrust[i] = u[0]
 
 
@@ -325,57 +328,27 @@ def motor_step(
             speed[i, c] = _min(_max(((w - cmd) * a) + cmd, 0.0), w_max)
 
 
-@_inline
-def _advance(mocap: np.ndarray, ids: np.ndarray, step: np.ndarray) -> None:
+@_jit
+def advance(mocap: np.ndarray, ids: np.ndarray, step: np.ndarray) -> None:
+    """The moving obstacles' mocap rows ``ids`` one ``step`` ``(M, 3)`` on (``+=``)."""
     for j in range(ids.shape[0]):
         row = ids[j]
         for a in range(3):
             mocap[row, a] = mocap[row, a] + step[j, a]
 
 
-@_inline
-def _thrust(force: np.ndarray, z_axis: np.ndarray, thrust: np.ndarray) -> None:
-    for i in range(force.shape[0]):
+@_jit
+def thrust_along_z(qfrc: np.ndarray, xmat: np.ndarray, thrust: np.ndarray) -> None:
+    """The world force of each drone, ``thrust`` along its body z axis (the third column
+    of its rotation, ``xmat`` ``(N, 9)`` row-major), into ``qfrc[:, 0:3]``."""
+    for i in range(qfrc.shape[0]):
         t = thrust[i]
         for a in range(3):
-            force[i, a] = z_axis[i, a] * t
+            qfrc[i, a] = xmat[i, 2 + 3 * a] * t
 
 
-@_jit
-def begin_substep(
-    mocap: np.ndarray,
-    ids: np.ndarray,
-    step: np.ndarray,
-    moving: bool,
-) -> None:
-    """The substep's start before ``mj_step1``: the moving obstacles' rows advance."""
-    if moving:
-        _advance(mocap, ids, step)
-
-
-@_jit
-def mid_substep(
-    rotors: tuple,  # type: ignore[type-arg]
-    motors: bool,
-    force: np.ndarray,
-    z_axis: np.ndarray,
-    thrust: np.ndarray,
-) -> None:
-    """Between ``mj_step1`` and ``mj_step2``: with rotor dynamics the rotors' wrench at
-    their actual speeds (``rotors``: :func:`substeps`' tuple), then the thrust along the
-    fresh body z axes into ``force``."""
-    if motors:
-        speed, _, spin, inertia, alloc_t, omega, torque, _, _, _ = rotors
-        rotor_wrench(speed, spin, inertia, alloc_t, speed, False, omega, torque, thrust)
-    _thrust(force, z_axis, thrust)
-
-
-@_jit
-def end_substep(rotors: tuple, motors: bool) -> None:  # type: ignore[type-arg]
-    """After ``mj_step2``: with rotor dynamics the motors' step towards the command."""
-    if motors:
-        speed, command, _, _, _, _, _, a_up, a_down, w_max = rotors
-        motor_step(speed, command, a_up, a_down, w_max)
+#: :func:`substeps`' ``params``: J_tp, the motors' decay factors, w_max
+INERTIA, A_UP, A_DOWN, W_MAX = range(4)
 
 
 @_jit
@@ -383,45 +356,63 @@ def substeps(
     m: int,
     d: int,
     count: int,
+    first: bool,
     ncon: np.ndarray,
     mocap: np.ndarray,
     ids: np.ndarray,
     step: np.ndarray,
-    moving: bool,
-    force: np.ndarray,
-    z_axis: np.ndarray,
-    thrust: np.ndarray,
-    rotors: tuple,  # type: ignore[type-arg]
+    qfrc: np.ndarray,
+    xmat: np.ndarray,
+    qvel: np.ndarray,
+    command: np.ndarray,
+    applied: np.ndarray,
+    speed: np.ndarray,
+    spin: np.ndarray,
+    alloc_t: np.ndarray,
+    params: np.ndarray,
     motors: bool,
+    thrust: np.ndarray,
     text: np.ndarray,
 ) -> int:
     """Up to ``count`` physics substeps of one world; the substeps done, negated after a
     MuJoCo error (its message in ``text``: :func:`error_text`).
 
-    Returns after the first substep that leaves contacts (``ncon[0] > 0``).
+    Returns after the first substep that leaves contacts (``ncon[0] > 0``); the caller
+    calls again for the tick's rest (``first`` False).
 
     Args:
         m, d: the ``MjModel`` and ``MjData`` addresses (``_address``).
+        first: the tick's first call: without rotor dynamics the rotors' wrench of the
+            tick (``applied``, the gyroscopic term at the tick's rates) is written then.
         ncon: :func:`ncon_view` of ``d``.
-        mocap: ``(nmocap, 3)`` ``d.mocap_pos``; ids: ``(M,)`` the moving obstacles' rows;
-            step: ``(M, 3)`` their step per substep [m]; moving: whether they move.
-        force: ``(N, 3)`` the drones' world force (``qfrc_applied``'s view);
-            z_axis: ``(N, 3)`` their body z axes (``xmat``'s view).
-        thrust: ``(N,)`` the held thrust [N] (with rotor dynamics: written each substep).
-        rotors: ``(speed (N, 4), command (N, 4), spin (4,), J_tp, alloc_t (4, 4),
-            omega (N, 3), torque (N, 3), a_up, a_down, w_max)`` for rotor dynamics.
-        motors: whether rotor dynamics run (``rotors`` read only then).
+        mocap: ``(nmocap, 3)`` ``d.mocap_pos``; ids: ``(M,)`` the moving obstacles' rows
+            (empty: none moves); step: ``(M, 3)`` their step per substep [m].
+        qfrc, xmat, qvel: ``(N, 6)``, ``(N, 9)``, ``(N, 6)`` the drones' rows of
+            ``qfrc_applied``, ``xmat`` and ``qvel``.
+        command: ``(N, 4)`` the rotors' commanded speeds [rad/s]; applied: ``(N, 4)``
+            the wrench they make (the mixer's); speed: ``(N, 4)`` the rotors' actual
+            speeds (with rotor dynamics, stepped in place).
+        spin, alloc_t, params: the airframe's (:func:`rotor_wrench`; ``params`` by
+            :data:`INERTIA`, :data:`A_UP`, :data:`A_DOWN`, :data:`W_MAX`).
+        motors: whether rotor dynamics run.
+        thrust: ``(N,)`` the thrust [N] (written).
         text: ``(1024,)`` uint8, MuJoCo's message after an error.
     """
+    inertia = params[INERTIA]
+    if first and not motors:
+        rotor_wrench(command, spin, inertia, alloc_t, applied, True, qvel, qfrc, thrust)
     out = text.ctypes.data
     for k in range(count):
-        begin_substep(mocap, ids, step, moving)
+        advance(mocap, ids, step)
         if _step(m, d, 1, out):
             return -(k + 1)
-        mid_substep(rotors, motors, force, z_axis, thrust)
+        if motors:
+            rotor_wrench(speed, spin, inertia, alloc_t, speed, False, qvel, qfrc, thrust)
+        thrust_along_z(qfrc, xmat, thrust)
         if _step(m, d, 2, out):
             return -(k + 1)
-        end_substep(rotors, motors)
+        if motors:
+            motor_step(speed, command, params[A_UP], params[A_DOWN], params[W_MAX])
         if ncon[0]:
             return k + 1
     return count

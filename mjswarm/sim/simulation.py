@@ -37,13 +37,17 @@ from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
 from mjswarm.kernels.substeps import (
+    A_DOWN,
+    A_UP,
+    INERTIA,
+    W_MAX,
     MujocoError,
-    begin_substep,
+    advance,
     error_text,
-    mid_substep,
     ncon_view,
     rotor_wrench,
     substeps,
+    thrust_along_z,
 )
 from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
@@ -278,12 +282,20 @@ class Simulation:
         )
         self._base_torque = np.zeros((n, 3))
         # the compiled substeps' arguments (mjswarm.kernels.substeps)
+        self._addresses = (model._address, d._address)
         self._ncon = ncon_view(d)
         self._error_text = np.zeros(1024, dtype=np.uint8)
         self._thrust = np.zeros(n)
         self._no_step = np.zeros((0, 3))
+        self._no_ids = np.zeros(0, dtype=self._obstacle_mocap.dtype)
+        self._xmat = d.xmat[1 : n + 1]
         self._spin = np.ascontiguousarray(self.airframe.rotor_spin, dtype=np.float64)
-        self._torque = self._qfrc[:, 3:6]
+        self._rotor_params = np.zeros(4)
+        self._rotor_params[INERTIA] = self.airframe.rotor_inertia
+        if isinstance(self.motors, Motors):
+            self._rotor_params[A_UP] = self.motors.a_up
+            self._rotor_params[A_DOWN] = self.motors.a_down
+            self._rotor_params[W_MAX] = self.motors.max_speed
         #: the sensors and the estimator (``physics.sensors``), or None: the planner and
         #: the controller read the true state
         self.onboard: Onboard | None = (
@@ -631,38 +643,63 @@ class Simulation:
         them (:class:`~mjswarm.vehicle.motors.Motors`) each substep applies the rotors'
         actual speeds at its start (thrust, torques, the gyroscopic term at the current
         angular velocity), then the motors advance one step towards the held command.
+
+        The substeps run in compiled calls (:mod:`mjswarm.kernels.substeps`), each
+        returning after a substep that left contacts, which the crash monitor records;
+        with Python forces, sensors or several airframes the same parts run one substep
+        at a time with Python between them. A MuJoCo error raises :class:`MujocoError`.
+
+        Raises:
+            MujocoError: MuJoCo failed inside a step (``mju_error``), with its message.
         """
         m, d = self.model, self.data
         motors = self.motors
-        force, z_axis = self._force, self._z_axis
         step = self._obstacle_step
         moving = step is not None
+        ids = self._obstacle_mocap if moving else self._no_ids
         if step is None:
             step = self._no_step
-        mocap, ids = d.mocap_pos, self._obstacle_mocap
+        mocap = d.mocap_pos
         command = self.rotor_speed
         crash = self.crash
-        # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
-        thrust = self._thrust
-        if motors is None:
-            thrust = self._rotor_wrench(command, self._applied)
         if not self.forces and self.onboard is None and self.fleet is None:
             # the common case: the substeps in compiled calls, back in Python only to
-            # record a substep's contacts
-            self._substeps_compiled(mocap, ids, step, moving, thrust)
+            # record a substep's contacts (mjswarm.kernels.substeps)
+            on = motors is not None
+            speed = motors.speed if motors is not None else command
+            left, first = self.substeps, True
+            while left:
+                done = substeps(
+                    *self._addresses, left, first, self._ncon, mocap, ids, step, self._qfrc,
+                    self._xmat, self._qvel, command, self._applied, speed, self._spin,
+                    self._alloc_t, self._rotor_params, on, self._thrust, self._error_text,
+                )  # fmt: skip
+                if done < 0:
+                    text = error_text(self._error_text)
+                    raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")
+                left -= done
+                first = False
+                if d.ncon:
+                    crash.contacts(d.contact.geom[: d.ncon])
             return
+        # Python within a substep (forces, sensors, several airframes): the same parts,
+        # one substep at a time
+        qfrc, xmat = self._qfrc, self._xmat
         onboard, vel_before = self.onboard, self._vel_before
         forces = bool(self.forces)
         sub = self._substep
         rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
-        rotors = self._rotors(command)
+        # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
+        thrust = self._thrust
+        if motors is None:
+            thrust = self._rotor_wrench(command, self._applied)
         try:
             for _ in range(self.substeps):
-                begin_substep(mocap, ids, step, moving)
+                advance(mocap, ids, step)
                 mujoco.mj_step1(m, d)
                 if motors is not None:
                     thrust = self._rotor_wrench(motors.speed, None)
-                mid_substep(rotors, False, force, z_axis, thrust)
+                thrust_along_z(qfrc, xmat, thrust)
                 if forces:
                     self._apply_forces()
                 if onboard is not None:
@@ -676,48 +713,6 @@ class Simulation:
                     crash.contacts(d.contact.geom[: d.ncon])
         except mujoco.FatalError as exc:
             raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {exc}") from None
-
-    def _rotors(self, command: np.ndarray) -> tuple:  # type: ignore[type-arg]
-        """The compiled substeps' rotor arguments (:func:`~mjswarm.kernels.substeps.substeps`)."""
-        motors = self.motors
-        if isinstance(motors, Motors):
-            speed, a_up, a_down, w_max = motors.speed, motors.a_up, motors.a_down, motors.max_speed
-        else:
-            speed, a_up, a_down, w_max = self._held_speed, 1.0, 1.0, 0.0
-        return (
-            speed,
-            command,
-            self._spin,
-            float(self.airframe.rotor_inertia),
-            self._alloc_t,
-            self._qvel[:, 3:6],
-            self._torque,
-            a_up,
-            a_down,
-            w_max,
-        )
-
-    def _substeps_compiled(
-        self, mocap: np.ndarray, ids: np.ndarray, step: np.ndarray, moving: bool,
-        thrust: np.ndarray,
-    ) -> None:  # fmt: skip
-        """The tick's substeps in compiled calls (:func:`mjswarm.kernels.substeps.substeps`),
-        each returning after a substep that left contacts for the crash monitor."""
-        m, d = self.model, self.data
-        rotors = self._rotors(self.rotor_speed)
-        on = self.motors is not None
-        left = self.substeps
-        while left:
-            done = substeps(
-                m._address, d._address, left, self._ncon, mocap, ids, step, moving,
-                self._force, self._z_axis, thrust, rotors, on, self._error_text,
-            )  # fmt: skip
-            if done < 0:
-                text = error_text(self._error_text)
-                raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")
-            left -= done
-            if d.ncon:
-                self.crash.contacts(d.contact.geom[: d.ncon])
 
     def _rotor_wrench(self, speed: np.ndarray, wrench: np.ndarray | None) -> np.ndarray:
         """Write the rotors' body torques at ``speed`` into ``qfrc_applied``; their thrust.
@@ -741,11 +736,9 @@ class Simulation:
             qf[:, 5] = u[:, 3]
             thrust = u[:, 0]
         else:
-            given = wrench is not None
-            af = self.airframe
             rotor_wrench(
-                speed, self._spin, float(af.rotor_inertia), self._alloc_t,
-                wrench if wrench is not None else speed, given, omega, self._torque,
+                speed, self._spin, self._rotor_params[INERTIA], self._alloc_t,
+                speed if wrench is None else wrench, wrench is not None, self._qvel, qf,
                 self._thrust,
             )  # fmt: skip
             thrust = self._thrust
