@@ -228,7 +228,7 @@ def _sweep_mission(forces: list[dict]) -> dict:
                 },
             }
         ],  # fmt: skip
-        "physics": {"preset": "realistic", "forces": forces},
+        "physics": {"motors": {"enabled": True}, "forces": forces},
     }
 
 
@@ -242,15 +242,30 @@ def _sweep(forces: list[dict]) -> dict[str, np.ndarray]:
     return {**out.arrays, **crashes}
 
 
-def test_a_simulations_compiled_substeps_record_what_its_python_loop_records() -> None:
-    compiled = _sweep([])
+def test_a_simulations_compiled_substeps_record_what_its_python_loop_records(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    calls = [0]
+    step1 = mujoco.mj_step1
+
+    def counted(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        calls[0] += 1
+        step1(m, d)
+
+    monkeypatch.setattr(mujoco, "mj_step1", counted)
+    compiled = _sweep([])  # rotor dynamics, no Python force: the compiled substeps
+    assert calls[0] == 0  # no step through MuJoCo's Python functions
     # a constant zero force: the substeps run one at a time with Python between them
     stepwise = _sweep([{"type": "constant", "force": [0, 0, 0]}])
+    monkeypatch.setattr(ks, "COMPILED", False)  # where the guard cannot be built
+    fallback = _sweep([])
+    assert calls[0] == 2 * 5 * 200  # two runs of 200 ticks of 5 substeps
     assert compiled["contact_obstacle"].any() and compiled["crashed"].any()
-    assert compiled.keys() == stepwise.keys()
-    del compiled["scene_xml"], compiled["meta"]  # the missions differ by the force they list
+    assert compiled.keys() == stepwise.keys() == fallback.keys()
     for key, value in compiled.items():
-        np.testing.assert_array_equal(value, stepwise[key], err_msg=key)
+        np.testing.assert_array_equal(value, fallback[key], err_msg=key)
+        if key not in ("scene_xml", "meta"):  # the missions differ by the force they list
+            np.testing.assert_array_equal(value, stepwise[key], err_msg=key)
 
 
 def test_a_mujoco_error_in_a_compiled_step_raises_with_mujocos_message() -> None:

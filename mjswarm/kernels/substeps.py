@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import ctypes
 import glob
+import logging
 import os
 from typing import Any
 
@@ -51,6 +52,7 @@ from mjswarm.kernels.field import _inline, _jit, _max, _min
 from mjswarm.kernels.mpc import _fma
 
 __all__ = [
+    "COMPILED",
     "MujocoError",
     "advance",
     "error_text",
@@ -214,12 +216,39 @@ out:
 _ENGINE: Any = None  # the guard's compiled module, kept alive for the process
 
 
+#: what the guard calls: MuJoCo's symbols, and the C library's
+_SYMBOLS = (
+    ("mj_step1", "mj_step2", "_mjPRIVATE_setTlsLogHandler", "_mjPRIVATE_getGlobalLogHandler"),
+    ("_setjmp", "longjmp", "pthread_key_create", "pthread_getspecific", "pthread_setspecific",
+     "strncpy"),
+)  # fmt: skip
+
+
+def _missing_symbol() -> str | None:
+    """The first symbol the guard needs that this process lacks (None: all there); LLVM
+    would abort the process on one it cannot resolve."""
+    for names, lib in zip(_SYMBOLS, (ctypes.CDLL(library()), ctypes.CDLL(None))):
+        for name in names:
+            if not hasattr(lib, name):
+                return name
+    return None
+
+
 def guard() -> None:
-    """Load MuJoCo's library for Numba's code and compile the guard (once per process)."""
+    """Load MuJoCo's library for Numba's code and compile the guard (once per process).
+
+    Raises:
+        MujocoError: a symbol the guard calls is missing here (another MuJoCo build or C
+            library): the substeps then run one at a time (:data:`COMPILED` False).
+    """
     global _ENGINE
     if _ENGINE is not None:
         return
     import llvmlite.binding as llvm
+
+    missing = _missing_symbol()
+    if missing is not None:
+        raise MujocoError(f"{missing} is not in this process's MuJoCo or C library")
 
     llvm.load_library_permanently(library())
     llvm.initialize_native_target()
@@ -242,16 +271,21 @@ def error_text(text: np.ndarray) -> str:
     return raw.decode("utf-8", "replace") or "unknown MuJoCo error"
 
 
+#: whether :func:`substeps` can run here (else the simulator steps one substep at a time
+#: through MuJoCo's Python functions, the same physics)
+COMPILED = False
 try:
     from numba import types
-
-    guard()
 
     _step = types.ExternalFunction(
         "mjswarm_step", types.int32(types.uintp, types.uintp, types.int32, types.uintp)
     )
+    guard()
+    COMPILED = True
 except ImportError:  # the kernels say numba is missing when called (mjswarm.kernels._jit)
     _step = None
+except MujocoError as _exc:
+    logging.getLogger(__name__).warning("the physics substeps run one at a time: %s", _exc)
 
 
 # ------------------------------------------------------------------ the substep's parts

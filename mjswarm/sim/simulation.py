@@ -36,6 +36,7 @@ from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
+from mjswarm.kernels import substeps as _substeps
 from mjswarm.kernels.substeps import (
     A_DOWN,
     A_UP,
@@ -662,7 +663,7 @@ class Simulation:
         mocap = d.mocap_pos
         command = self.rotor_speed
         crash = self.crash
-        if not self.forces and self.onboard is None and self.fleet is None:
+        if not self.forces and self.onboard is None and self.fleet is None and _substeps.COMPILED:
             # the common case: the substeps in compiled calls, back in Python only to
             # record a substep's contacts (mjswarm.kernels.substeps)
             on = motors is not None
