@@ -293,3 +293,34 @@ def test_a_simulation_reports_a_mujoco_error_as_a_flight_error() -> None:
         sim.model.opt.solver = 17
         with pytest.raises(ks.MujocoError, match="unknown solver type 17"):
             sim.run(0.05)
+
+
+def test_an_error_in_one_thread_leaves_another_threads_steps_alone() -> None:
+    """The guard's frame is per thread (the kernel releases the GIL): a world failing on
+    one thread returns its error there, while a world on another thread steps on."""
+    import threading
+
+    worlds = [_world(), _world()]
+    worlds[0][0].opt.solver = 17
+    for _, d in worlds:
+        d.mocap_pos[1] = [1.0, 0.0, 1.2]  # contacts at every substep
+    results: list[list[int]] = [[], []]
+    texts = [np.zeros(1024, dtype=np.uint8) for _ in worlds]
+
+    def fly(k: int) -> None:
+        m, d = worlds[k]
+        ncon = ks.ncon_view(d)
+        for _ in range(200):
+            results[k].append(_call(m, d, 5, True, ncon=ncon, text=texts[k]))
+
+    threads = [threading.Thread(target=fly, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert results[0] == [-1] * 200
+    assert "unknown solver type 17" in ks.error_text(texts[0])
+    assert all(k >= 1 for k in results[1])  # no error: substeps done (fewer after contacts)
+    assert results[1][0] == 1  # the first call returned after its substep's contacts
+    assert ks.error_text(texts[1]) == "unknown MuJoCo error"  # nothing written there
+    assert worlds[1][1].time == pytest.approx(sum(results[1]) * 0.002)
