@@ -12,6 +12,7 @@ beside it, with the ratio of its mean to the same planner's over the ideal netwo
     python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
     python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
     python scripts/bench_planners.py --scenes scenes/hexagon_dynamic.xml --network 100,0.1
+    python scripts/bench_planners.py --planners paper --network 100,0.1   # the paper's only
 """
 
 from __future__ import annotations
@@ -42,7 +43,16 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=4.0, help="simulated per block")
     parser.add_argument("--blocks", type=int, default=3)
     parser.add_argument("--network", default=None, help="DELAY_MS,LOSS: each planner over it too")
+    parser.add_argument(
+        "--planners", default=None, help="comma-separated: only these (default: every one)"
+    )
     args = parser.parse_args()
+    variants = VARIANTS
+    if args.planners:
+        names = args.planners.split(",")
+        variants = tuple(v for v in VARIANTS if v[0] in names)
+        if not variants:
+            parser.error(f"--planners: none of {names} in {sorted({v[0] for v in VARIANTS})}")
     import mjswarm
 
     nets: list[dict | None] = [None]
@@ -56,7 +66,7 @@ def main() -> None:
         )
     for name in args.scenes.split(","):
         sims = {}
-        for (planner, safety), net in ((v, m) for v in VARIANTS for m in nets):
+        for (planner, safety), net in ((v, m) for v in variants for m in nets):
             if name == "spheres100":
                 mission = _hundred()
             else:
@@ -68,7 +78,7 @@ def main() -> None:
                 mission["network"] = net
             scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
             sims[(planner, safety, net is not None)] = mjswarm.Simulation(scene)
-        first = (*VARIANTS[0], False)
+        first = (*variants[0], False)
         times: dict[tuple, list[float]] = {k: [] for k in sims}
         ticks = int(round(args.seconds * sims[first].mission.timing.control_hz))
         for _ in range(args.blocks):
@@ -91,7 +101,7 @@ def main() -> None:
                 over = f", x{mean / ideal:4.2f} of ideal"
             print(
                 f"  {label:>32}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
-                f"tick, x{mean / base:4.2f} of paper, {dt / mean:5.1f}x real time{over}"
+                f"tick, x{mean / base:4.2f} of {first[0]}, {dt / mean:5.1f}x real time{over}"
             )
 
 

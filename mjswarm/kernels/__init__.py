@@ -7,6 +7,8 @@
   :mod:`mjswarm.planning.consensus`);
 * :mod:`mjswarm.kernels.mpc`: the MPC cascade's tick and its speed governor
   (:mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`);
+* :mod:`mjswarm.kernels.networked`: the followers' consensus over the network (each
+  follower's law from its inbox, the predictor; :mod:`mjswarm.planning.networked`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
   checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,

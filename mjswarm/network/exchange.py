@@ -177,6 +177,10 @@ class Network:
         self._time = -math.inf
         self._adj = np.zeros((n, n))
         self._active = np.ones(n, dtype=bool)
+        #: changes at every exchange where :attr:`adjacency` may have changed (another
+        #: graph in force, a range graph, a drone that joined or left); equal values, the
+        #: same graph
+        self.graph_version = 0
         self.last_delivery: Delivery | None = None
         #: what happened on the network (:mod:`~mjswarm.network.log`)
         self.log = NetworkLog(n, worlds=w, window=settings.window)
@@ -269,11 +273,17 @@ class Network:
             flat = pos.reshape(w * n, 3)
         active = self._everyone
         if self.membership.events:
-            self._active = self.membership.active(time)
+            now = self.membership.active(time)
+            if not np.array_equal(now, self._active):
+                self.graph_version += 1
+            self._active = now
             active = np.tile(self._active, w)
         self._time = time
         # 2. the graph's links
-        self._adj, links = self._graph_links(time, pos)
+        adj, links = self._graph_links(time, pos)
+        if adj is not self._adj:  # a fixed graph is one array as long as it holds
+            self.graph_version += 1
+        self._adj = adj
         recv, sender, local, pair = links.recv, links.sender, links.local, links.pair
         inforce = pair
         if active is not self._everyone:

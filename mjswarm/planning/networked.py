@@ -21,8 +21,10 @@ before its first message of a drone, the state that drone had at
 :meth:`NetworkedConsensus.reset` (the mission's start, known to all), and keeps the
 leader's last message when the leader is gone; what the followers then do is
 :class:`LeaderLoss`'s (hold, land, elect a new leader: :meth:`NetworkedConsensus.elect`).
-Cost: the neighbours' part runs over the graph's links only (a few per follower on the
-chain), O(links) per step.
+Cost: the step is compiled (:mod:`mjswarm.kernels.networked`): three calls beside the
+exchange whatever the number of drones; the neighbours' part runs over the graph's links
+only (a few per follower on the chain), O(links) per step; the pairs, weights and
+transitions are computed again only where the graph in force changed.
 
 With the ideal network every message is of the same tick and 0 s old: the slots are the
 central ones bit for bit, so followers that start on their slots (every mission whose
@@ -34,6 +36,7 @@ at its mid-step value over each tick).  No MuJoCo import here.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -60,43 +63,16 @@ MESSAGE_DIM = 19
 LEADER_HORIZON = 0.5
 
 
-def _predict(m: np.ndarray, age: np.ndarray) -> np.ndarray:
-    """Messages ``m`` (..., 19) carried forward by ``age`` (...,) [s] (Taylor polynomials).
+def _kernel() -> Any:
+    """:mod:`mjswarm.kernels.networked` (imported now if not yet)."""
+    global _kern
+    from mjswarm.kernels import networked
 
-    Position, velocity, acceleration and jerk by their derivatives up to the snap (held);
-    yaw by its rate and acceleration.  At age 0 each value is returned unchanged.
-    """
-    a = age[..., None]
-    a2, a3, a4 = a * a / 2.0, a * a * a / 6.0, a * a * a * a / 24.0
-    p, v, acc, j, s = (m[..., 1 + 3 * k : 4 + 3 * k] for k in range(5))
-    yaw, rate, yacc = m[..., 16:17], m[..., 17:18], m[..., 18:19]
-    out = np.empty_like(m)
-    out[..., 0] = m[..., 0] + age
-    out[..., 1:4] = p + v * a + acc * a2 + j * a3 + s * a4
-    out[..., 4:7] = v + acc * a + j * a2 + s * a3
-    out[..., 7:10] = acc + j * a + s * a2
-    out[..., 10:13] = j + s * a
-    out[..., 13:16] = s
-    out[..., 16:17] = yaw + rate * a + yacc * a2
-    out[..., 17:18] = rate + yacc * a
-    out[..., 18:19] = yacc
-    return out
+    _kern = networked
+    return networked
 
 
-def _dead_reckon(m: np.ndarray, age: np.ndarray) -> np.ndarray:
-    """The leader's messages (F, 19) carried forward by ``age`` (F,) [s]: by
-    :func:`_predict` up to :data:`LEADER_HORIZON`, at the velocity and yaw rate then beyond
-    it (acceleration, jerk, snap and yaw acceleration zero)."""
-    out = _predict(m, np.minimum(age, LEADER_HORIZON))
-    extra = age - LEADER_HORIZON
-    late = extra > 0.0
-    if late.any():
-        out[late, 0] += extra[late]
-        out[late, 1:4] += out[late, 4:7] * extra[late, None]
-        out[late, 7:16] = 0.0
-        out[late, 16] += out[late, 17] * extra[late]
-        out[late, 18] = 0.0
-    return out
+_kern: Any = None
 
 
 class NetworkedConsensus:
@@ -147,6 +123,13 @@ class NetworkedConsensus:
         self._jerk = np.zeros((n, 3))
         self._time = 0.0
         self._epoch = -math.inf  # messages stamped at or before it are of an older formation
+        self._sent = np.zeros((n, MESSAGE_DIM))  # every drone's message of the last step
+        self._lm = np.zeros((f, MESSAGE_DIM))  # the leader's state each predicts now
+        self._leader_state = np.zeros((4, 3))
+        # the pairs, weights and transitions of the graph in force (:meth:`_pairs`), and
+        # the slots' offsets of the last common heading (:meth:`_offsets`)
+        self._graph: tuple[tuple[int, float], Any] | None = None
+        self._heading: tuple[tuple[float, float, float], np.ndarray] | None = None
 
     @property
     def leader(self) -> int:
@@ -250,8 +233,10 @@ class NetworkedConsensus:
         held[lead, 1:4], held[lead, 4:7], held[lead, 16] = lp, lv, yaw
         self._start = held
         self._lead = np.tile(held[lead], (fol.size, 1))
+        self._lm = np.zeros((fol.size, MESSAGE_DIM))
         self._jerk = np.zeros((n, 3))
         self._epoch = -math.inf
+        self._graph = self._heading = None  # the slots (after an election) or the graph anew
 
     def _transition(self, d: np.ndarray, dt: float) -> tuple[np.ndarray, ...]:
         """Per follower, the exact step of its own law over ``dt`` with a held input.
@@ -309,83 +294,68 @@ class NetworkedConsensus:
         """
         if not (np.isfinite(dt) and dt > 0.0):
             raise ConfigError(f"planner time step dt must be a finite value > 0 s; got {dt}")
+        kern = _kern or _kernel()
         n, lead, fol = self.formation.n, self.formation.leader, self._fol
-        time = float(time)
-        sent = np.zeros((n, MESSAGE_DIM))
-        sent[:, 0] = time - dt  # the followers' errors are of their last step
-        sent[fol, 1:16] = self._err.reshape(-1, 15)
-        sent[lead, 0] = time
-        sent[lead, 1:4] = _vec3("leader_pos", leader_pos)
-        sent[lead, 4:7] = _vec3("leader_vel", leader_vel)
-        sent[lead, 7:10] = _vec3("leader_acc", leader_acc)
-        sent[lead, 10:13] = _vec3("leader_jerk", leader_jerk)
-        sent[lead, 16:] = (leader_yaw, leader_yaw_rate, leader_yaw_acc)
+        time, dt = float(time), float(dt)
+        leader_state = self._leader_state
+        leader_state[0] = _vec3("leader_pos", leader_pos)
+        leader_state[1] = _vec3("leader_vel", leader_vel)
+        leader_state[2] = _vec3("leader_acc", leader_acc)
+        leader_state[3] = _vec3("leader_jerk", leader_jerk)
+        sent = self._sent
+        kern.outbox(sent, self._err, fol, lead, time, dt, leader_state, float(leader_yaw),
+                    float(leader_yaw_rate), float(leader_yaw_acc))  # fmt: skip
         inbox = self.network.exchange(time, sent, positions)
-        got = inbox.stamp[fol] > self._epoch  # (F, N) held, and of this formation
-        f, rows = fol.size, np.arange(fol.size)
-        # the leader's newest message each follower holds (kept when the leader is gone)
-        fresh = got[:, lead]
-        if fresh.any():
-            self._lead[fresh] = inbox.state[fol[fresh], lead]
-        # weights: the graph in force; the leader's error is zero by definition, so the
-        # leader enters through the total weight alone
-        adj = self.network.adjacency[fol]  # (F, N), a fresh array
-        adj[rows, fol] = 0.0
-        d = adj.sum(axis=1)
-        adj[:, lead] = 0.0
-        fi, j = np.nonzero(adj)  # the (follower, neighbour) pairs
-        if fi.size:
-            w = adj[fi, j]
-            # what it holds of each neighbour (the start's state before a first message),
-            # predicted by its age mid-step and at the end, at most one period ahead
-            held = np.where(got[fi, j][:, None], inbox.state[fol[fi], j], self._start[j])
-            age = time - held[:, 0]
-            both = _predict(
-                np.concatenate([held, held]),
-                np.minimum(np.concatenate([age - 0.5 * dt, age]), dt),
-            )[:, 1:16].reshape(2, fi.size, 5, 3)
-            mid, end = both[0], both[1]
-            b, g = self.gains.beta, self.gains.gamma
-            q = np.empty((fi.size, 8))  # per pair, weighted: the terms each law sums
-            q[:, 0:2] = np.einsum("k,pkc->pc", b, mid[:, :4, :2])  # held snap input
-            q[:, 2] = mid[:, 0, 2] * g[0] + mid[:, 1, 2] * g[1]  # held vertical input
-            q[:, 3:5] = np.einsum("k,pkc->pc", b, end[:, :4, :2])  # snap input at the end
-            q[:, 5:8] = end[:, 0:3, 2] * g[0] + end[:, 1:4, 2] * g[1]  # u, u', u''
-            q *= w[:, None]
-            sums = np.zeros((f, 8))
-            np.add.at(sums, fi, q)
-        else:
-            sums = np.zeros((f, 8))
-        b, g = self.gains.beta, self.gains.gamma
-        phi_h, gam_h, phi_v, gam_v = self._transition(d, float(dt))
-        err = self._err
-        err[:, :4, :2] = np.matmul(phi_h, err[:, :4, :2]) + gam_h[:, :, None] * sums[:, None, 0:2]
-        err[:, :2, 2] = np.einsum("fij,fj->fi", phi_v, err[:, :2, 2]) + gam_v * sums[:, 2:3]
-        # the law's outputs at the step's end: horizontal snap, vertical acceleration to snap
-        err[:, 4, :2] = -d[:, None] * np.einsum("k,fkc->fc", b, err[:, :4, :2]) + sums[:, 3:5]
-        for k in (2, 3, 4):  # xi_z^(k) = -d (g0 xi_z^(k-2) + g1 xi_z^(k-1)) + u^(k-2)
-            err[:, k, 2] = -d * (g[0] * err[:, k - 2, 2] + g[1] * err[:, k - 1, 2]) + sums[:, 3 + k]
-        # each follower's slot from the leader's state as it predicts it now
-        lm = _dead_reckon(self._lead, time - self._lead[:, 0])  # (F, 19)
-        yaws = lm[:, 16:19]
-        if (yaws == yaws[0]).all():  # one heading for all: the central slots' own call
-            y = yaws[0]
-            one = _rotating_offset(
-                self.formation, np.asarray(y[0]), np.asarray(y[1]), np.asarray(y[2])
-            )
-            offs = tuple(o[fol] for o in one)
-        else:
-            every = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
-            offs = tuple(o[rows, fol] for o in every)
-        out = []
-        for k, o in enumerate(offs):
-            full = np.empty((n, 3))
-            full[lead] = sent[lead, 1 + 3 * k : 4 + 3 * k]
-            full[fol] = lm[:, 1 + 3 * k : 4 + 3 * k] + o + err[:, k]
-            out.append(full)
+        pf, pj, pw, d, (phi_h, gam_h, phi_v, gam_v) = self._pairs(dt)
+        lm = self._lm
+        one = kern.follower_step(
+            self._err, self._lead, lm, self._start, inbox.stamp, inbox.state, fol, lead,
+            self._epoch, pf, pj, pw, d, self.gains.beta, self.gains.gamma, phi_h, gam_h,
+            phi_v, gam_v, time, dt, LEADER_HORIZON,
+        )  # fmt: skip
+        out = np.empty((4, n, 3))
+        kern.references(out, lm, self._offsets(lm, one), self._err, fol, lead, sent)
         self._jerk = out[3]
         self._time = time
         return out[0], out[1], out[2]
+
+    def _pairs(
+        self, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, ...]]:
+        """The graph in force as the followers' laws weigh it: the (follower row,
+        neighbour, weight) pairs (P,) each, the leader and self left out, row-major; each
+        follower's total weight (F,) (the leader's included) and its transition over
+        ``dt``.  Computed again only where the network's graph or ``dt`` changed."""
+        key = (self.network.graph_version, dt)
+        if self._graph is not None and self._graph[0] == key:
+            return self._graph[1]
+        fol, lead = self._fol, self.formation.leader
+        adj = self.network.adjacency[fol]  # (F, N), a fresh array
+        adj[np.arange(fol.size), fol] = 0.0
+        d = adj.sum(axis=1)
+        # the leader's error is zero by definition: it enters through the total weight alone
+        adj[:, lead] = 0.0
+        fi, j = np.nonzero(adj)
+        value = (fi.astype(np.int64), j.astype(np.int64), adj[fi, j], d, self._transition(d, dt))
+        self._graph = (key, value)
+        return value
+
+    def _offsets(self, lm: np.ndarray, one: bool) -> np.ndarray:
+        """(4, F, 3) each follower's slot offset and its first three derivatives, from the
+        heading in the leader's state as it predicts it, ``lm`` (F, 19) (``one``: the same
+        for all, the central slots' own call, kept while the heading holds)."""
+        fol = self._fol
+        if one:
+            y = (float(lm[0, 16]), float(lm[0, 17]), float(lm[0, 18]))
+            if self._heading is not None and self._heading[0] == y:
+                return self._heading[1]
+            every = _rotating_offset(self.formation, *(np.asarray(v) for v in y))
+            offs = np.stack([o[fol] for o in every])
+            self._heading = (y, offs)
+            return offs
+        every = _rotating_offset(self.formation, lm[:, 16], lm[:, 17], lm[:, 18])
+        rows = np.arange(fol.size)
+        return np.stack([o[rows, fol] for o in every])
 
 
 class LeaderLoss:
