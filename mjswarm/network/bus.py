@@ -74,7 +74,6 @@ class Inbox:
         self._stamp = np.full((w, n, n), -np.inf)
         self.state = self._state[0] if worlds is None else self._state
         self.stamp = self._stamp[0] if worlds is None else self._stamp
-        self._mark = np.zeros(w * n * n, dtype=np.intp)  # scratch for update
 
     @property
     def received(self) -> np.ndarray:
@@ -85,31 +84,6 @@ class Inbox:
         """(N, N) (or (W, N, N)) [s]: ``time`` minus the stamp of what i holds of j (+inf
         where nothing)."""
         return time - self.stamp
-
-    def update(self, pair: np.ndarray, stamp: np.ndarray, state: np.ndarray) -> np.ndarray:
-        """Keep each message that is newer than what its receiver holds; (M,) bool kept.
-
-        ``pair`` (M,) is ``(world * N + receiver) * N + sender``.  Several messages of one
-        pair in one call: the newest wins (of copies of one message, the first is kept).
-        """
-        m = stamp.size
-        if m == 0:
-            return np.zeros(0, dtype=bool)
-        held = self._stamp.reshape(-1)
-        before = held[pair]
-        np.maximum.at(held, pair, stamp)  # each pair's newest stamp
-        win = np.flatnonzero((stamp == held[pair]) & (stamp > before))
-        # messages of one pair with one stamp are copies of one message: the first counts
-        mark = self._mark
-        mark[pair[win]] = win
-        first = mark[pair[win]] == win
-        if not first.all():
-            _, at = np.unique(pair[win], return_index=True)
-            win = win[at]
-        self._state.reshape(-1, self.dim)[pair[win]] = state[win]
-        kept = np.zeros(m, dtype=bool)
-        kept[win] = True
-        return kept
 
     def put(self, pair: np.ndarray, time: float, state: np.ndarray) -> None:
         """Write ``state`` (M, D) stamped ``time`` [s] at ``pair`` (M,), each pair once, as
@@ -123,6 +97,19 @@ class Inbox:
         self._state[..., senders, :] = np.nan
 
 
+def _kernel() -> Any:
+    """:mod:`mjswarm.kernels.bus` (imported now if not yet)."""
+    global _kern
+    from mjswarm.kernels import bus
+
+    _kern = bus
+    return bus
+
+
+_kern: Any = None
+_NONE = np.zeros(0, dtype=bool)
+
+
 class MessageBus:
     """Messages on their way, handed over at their arrival time.
 
@@ -131,91 +118,108 @@ class MessageBus:
         dim: D, the length of a state.
         worlds: W for a batch of worlds, or None for one world.
 
-    Each :meth:`post` is kept as one batch sorted by arrival time, so a delivery takes
-    from each batch a prefix (a view, no copy) and skips, by one comparison, every batch
-    whose earliest message is not due yet: its cost grows with the messages delivered
-    and the batches in flight (the longest delay over the exchange period), not with
-    the messages in flight.
+    The messages are kept in a pool with a heap ordered by arrival time (then by posting
+    order), compiled (:mod:`mjswarm.kernels.bus`): a delivery takes the heap's due prefix,
+    so its cost grows with the messages delivered, not with the messages in flight; the
+    pool grows as needed.
     """
 
     def __init__(self, n: int, dim: int, worlds: int | None = None) -> None:
         self.n = n
         self.dim = dim
         self.inbox = Inbox(n, dim, worlds)
-        # per batch: [first not yet delivered, arrival, stamp, pair, state], pair the
-        # index receiver * N + sender
-        self._batches: list[list[Any]] = []
-        self._pending = 0
+        links = self.inbox._stamp.size
+        self._held_stamp = self.inbox._stamp.reshape(-1)  # views of the inbox, flat
+        self._held_state = self.inbox._state.reshape(-1, dim)
+        self._newest = np.zeros(links)  # scratch of a delivery
+        self._taken = np.zeros(links, dtype=bool)
+        self._meta = np.zeros(3, dtype=np.int64)  # free slots, heap size, posted so far
+        self._pool: tuple[np.ndarray, ...] = ()
+        self._grow(64)
+        #: the links ``(world N + receiver) N + sender`` of the last delivery's messages
+        self.last_pairs = np.zeros(0, dtype=np.int64)
 
     @property
     def pending(self) -> int:
         """Messages still on their way."""
-        return self._pending
+        return int(self._meta[1])
+
+    def _grow(self, capacity: int) -> None:
+        """Room for ``capacity`` messages in all (what is on its way kept)."""
+        old = self._pool
+        free = np.arange(capacity, dtype=np.int64)[::-1].copy()
+        new = (
+            free,  # the stack of free slots (the first ``meta[0]`` entries)
+            np.zeros(capacity), np.zeros(capacity, dtype=np.int64),  # heap: key, order
+            np.zeros(capacity, dtype=np.int64),  # heap: slot
+            np.zeros(capacity), np.zeros(capacity), np.zeros(capacity, dtype=np.int64),
+            np.zeros((capacity, self.dim)),  # pool: arrival, stamp, pair, state
+        )  # fmt: skip
+        if old:
+            cap = old[0].size
+            for a, b in zip(old[1:], new[1:]):
+                b[:cap] = a
+            nfree = int(self._meta[0])
+            # the old free slots, then the new ones
+            free[: capacity - cap] = np.arange(capacity - 1, cap - 1, -1)
+            free[capacity - cap : capacity - cap + nfree] = old[0][:nfree]
+            self._meta[0] = capacity - cap + nfree
+        else:
+            self._meta[0] = capacity
+        self._pool = new
 
     def post(
         self,
+        time: float,
         *,
-        stamp: np.ndarray,
+        pair: np.ndarray,
         sender: np.ndarray,
-        receiver: np.ndarray,
+        states: np.ndarray,
+        ok: np.ndarray,
         arrival: np.ndarray,
-        state: np.ndarray,
-        world: np.ndarray | int = 0,
+        lost: np.ndarray,
+        counts: np.ndarray,
+        dup: np.ndarray | None = None,
+        dup_delay: float = 0.0,
+        out_of_range: np.ndarray | None = None,
+        blocked: np.ndarray | None = None,
     ) -> None:
-        """Put M messages on their way: shapes (M,) each and ``state`` (M, D).
+        """Put the delivered of M tried messages on their way, stamped ``time`` [s], and
+        count every outcome per link.
 
-        ``world`` (M,), for a batch of worlds, is each message's world (default 0).
+        Args:
+            pair: (M,) the links, ``(world N + receiver) N + sender``, each once.
+            sender: (M,) each sender's row in ``states`` (W N, D).
+            ok: (M,) bool, not lost: posted, arriving at ``arrival`` (M,) [s].
+            lost: (M,) bool, lost to the loss model.
+            counts: (6, links) int, the links' counters (attempts, delivered, duplicates,
+                out of range, blocked, lost), incremented.
+            dup: (M,) bool, posted again ``dup_delay`` [s] later (None: none).
+            out_of_range, blocked: (M,) bool, or None where not tried.
         """
-        arrival = np.asarray(arrival, dtype=np.float64)
-        m = arrival.size
-        if m == 0:
-            return
-        pair = (np.asarray(world) * self.n + np.asarray(receiver)) * self.n + np.asarray(sender)
-        stamp = np.broadcast_to(np.asarray(stamp, dtype=np.float64), (m,))
-        state = np.reshape(state, (m, self.dim))
-        if m > 1 and np.any(arrival[1:] < arrival[:-1]):
-            srt = np.argsort(arrival)
-            arrival, stamp, pair, state = arrival[srt], stamp[srt], pair[srt], state[srt]
-        self._batches.append([0, arrival, stamp, pair, state, float(arrival[0])])
-        self._pending += m
+        m = int(pair.size)
+        if int(self._meta[0]) < 2 * m:
+            cap = self._pool[0].size
+            self._grow(max(2 * cap, cap + 2 * m))
+        pool = self._pool
+        (_kern or _kernel()).post(
+            self._meta, *pool, counts, float(time), pair, sender, states, ok, arrival, lost,
+            _NONE if dup is None else dup, float(dup_delay),
+            _NONE if out_of_range is None else out_of_range,
+            _NONE if blocked is None else blocked,
+        )  # fmt: skip
 
     def deliver(self, time: float) -> Delivery:
         """Hand over every message arrived by ``time`` [s], update :attr:`inbox`.
 
-        They come in arrival order (messages with the same arrival time in an order fixed
-        by the calls so far, so the same calls give the same order).
+        They come in arrival order (messages with the same arrival time in the order they
+        were posted).
         """
-        limit = time + TIME_TOLERANCE
-        parts = []
-        left = []
-        for batch in self._batches:
-            if batch[5] > limit:  # its earliest message is not due
-                left.append(batch)
-                continue
-            a, arrival = batch[0], batch[1]
-            b = int(np.searchsorted(arrival, limit, side="right"))
-            parts.append((arrival[a:b], batch[2][a:b], batch[3][a:b], batch[4][a:b]))
-            if b < arrival.size:
-                batch[0] = b
-                batch[5] = float(arrival[b])
-                left.append(batch)
-        self._batches = left
-        if not parts:
-            return self._empty()
-        if len(parts) == 1:
-            arrival, stamp, pair, state = parts[0]
-        else:
-            arrival, stamp, pair, state = (np.concatenate(c) for c in zip(*parts))
-            srt = np.argsort(arrival)
-            arrival, stamp, pair, state = arrival[srt], stamp[srt], pair[srt], state[srt]
-        self._pending -= arrival.size
-        fresh = self.inbox.update(pair, stamp, state)
+        stamp, pair, arrival, state, fresh = (_kern or _kernel()).deliver(
+            self._meta, *self._pool, time + TIME_TOLERANCE, self._held_stamp,
+            self._held_state, self._newest, self._taken,
+        )  # fmt: skip
+        self.last_pairs = pair
         rest, sender = np.divmod(pair, self.n)
         world, receiver = np.divmod(rest, self.n)
         return Delivery(stamp, sender, receiver, arrival, state, fresh, world)
-
-    def _empty(self) -> Delivery:
-        none = np.zeros(0)
-        idx = np.zeros(0, dtype=np.intp)
-        empty = np.zeros((0, self.dim))
-        return Delivery(none, idx, idx, none, empty, np.zeros(0, dtype=bool), idx)

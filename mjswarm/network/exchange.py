@@ -48,6 +48,9 @@ if TYPE_CHECKING:
 
 __all__ = ["LinkCounts", "Network"]
 
+#: the links' counters, in the rows of the bus's (:mod:`mjswarm.kernels.bus`)
+_COUNTERS = ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
+
 
 @dataclass(frozen=True)
 class LinkCounts:
@@ -169,10 +172,9 @@ class Network:
         self._tx_time = None if tx is None else np.tile(tx, w)
         self._radio_free = np.zeros(g)  # when each drone's radio is next free [s]
         self.bus = MessageBus(n, dim, worlds)
-        self._count = {
-            k: np.zeros(links, dtype=np.int64)
-            for k in ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
-        }
+        # the links' counters, one row each (:data:`_COUNTERS`), of the bus's kernel
+        self._counts = np.zeros((len(_COUNTERS), links), dtype=np.int64)
+        self._count = dict(zip(_COUNTERS, self._counts))
         self._dropped = np.zeros(g, dtype=np.int64)
         self._time = -math.inf
         self._adj = np.zeros((n, n))
@@ -343,42 +345,23 @@ class Network:
         if wait is not None:
             arrival += wait[sender]
         dup = None
-        post = np.flatnonzero(ok)
-        post_arrival = arrival[post]
         if self.settings.duplicate > 0.0:
             dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
-            copies = np.flatnonzero(dup)
-            post = np.concatenate([post, copies])
-            post_arrival = np.concatenate(
-                [post_arrival, arrival[copies] + self.settings.duplicate_delay]
-            )
+        # posted (copies after the originals) and counted, each link at most once
         self.bus.post(
-            stamp=np.full(post.size, time),
-            sender=local[post],
-            receiver=recv[post],  # the global index: (world N + receiver)
-            arrival=post_arrival,
-            state=states[sender[post]],
-        )
-        # each link carries at most one message per exchange: plain increments count
-        count = self._count
-        count["attempts"][pair] += 1
-        for key, mask in (
-            ("delivered", ok),
-            ("duplicates", dup),
-            ("out_of_range", out_of_range),
-            ("blocked", blocked),
-            ("lost", lost),
-        ):
-            if mask is not None:
-                count[key][pair[mask]] += 1
+            time, pair=pair, sender=sender, states=states, ok=ok, arrival=arrival, lost=lost,
+            counts=self._counts, dup=dup, dup_delay=self.settings.duplicate_delay,
+            out_of_range=out_of_range, blocked=blocked,
+        )  # fmt: skip
         # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
-        got = self.last_delivery = self.bus.deliver(time)
+        self.last_delivery = self.bus.deliver(time)
         if self.membership.events:
             gone = self.membership.departed(time)
             if gone.any():
                 self.inbox.forget(gone)
-        arrived = (got.world * n + got.receiver) * n + got.sender
-        self.log.exchange(time, inforce, arrived, self.inbox.stamp.reshape(-1), self._active)
+        self.log.exchange(
+            time, inforce, self.bus.last_pairs, self.inbox.stamp.reshape(-1), self._active
+        )
         return self.inbox
 
     def record(self, world: int = 0) -> NetworkRecord:

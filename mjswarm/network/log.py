@@ -2,7 +2,8 @@
 
 :class:`NetworkLog` is kept by :class:`~mjswarm.network.exchange.Network`, which tells it,
 at the end of every exchange, the links in force and what was delivered.  Per exchange it
-costs a few array operations over the links in force (O(links)); every ``window`` seconds
+costs one compiled pass over the links in force (O(links), :func:`mjswarm.kernels.bus.
+log_exchange`); every ``window`` seconds
 it takes a sample:
 
 - the **delivering graph** of the window: link ``[i, j]`` (drone i listens to drone j)
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjswarm.network import bus as _bus
 from mjswarm.network.graphs import algebraic_connectivity
 
 __all__ = [
@@ -180,13 +182,10 @@ class NetworkLog:
             stamp: (W N N,) the inbox's stamps [s] (-inf where nothing held), flat.
             active: (N,) bool, the drones in the swarm.
         """
-        self._flag[delivered] = True
-        every = time - stamp[inforce]  # +inf where nothing is held
-        held = every < math.inf
-        links, age = (inforce, every) if held.all() else (inforce[held], every[held])
-        self._age_sum[links] += age
-        self._age_max[links] = np.maximum(self._age_max[links], age)
-        self._age_count[links] += 1
+        (_bus._kern or _bus._kernel()).log_exchange(
+            self._flag, self._age_sum, self._age_max, self._age_count, inforce, delivered,
+            stamp, float(time),
+        )  # fmt: skip
         if math.isnan(self._start):
             self._start = time
             return
@@ -195,7 +194,7 @@ class NetworkLog:
         self._next = int(math.floor((time + _TOLERANCE - self._start) / self.window)) + 1
         shape = (self.worlds, self.n, self.n)
         ages = np.full(self._flag.size, math.nan)
-        ages[inforce] = every
+        ages[inforce] = time - stamp[inforce]  # +inf where nothing is held
         self._times.append(float(time))
         self._active.append(np.array(active, dtype=bool))
         self._delivering.append(self._flag.reshape(shape).copy())
