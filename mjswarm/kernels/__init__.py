@@ -9,6 +9,9 @@
   (:mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`);
 * :mod:`mjswarm.kernels.networked`: the followers' consensus over the network (each
   follower's law from its inbox, the predictor; :mod:`mjswarm.planning.networked`);
+* :mod:`mjswarm.kernels.bus`: the network's message bus, links' counters and log per
+  exchange (:mod:`mjswarm.network.bus`, :mod:`mjswarm.network.exchange`,
+  :mod:`mjswarm.network.log`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
   checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,

@@ -158,15 +158,10 @@ def follower_step(err: np.ndarray, lead_msg: np.ndarray, lm: np.ndarray, start: 
         a = _min(age, horizon)
         out = lm[f]
         out[0] = m[0] + a
-        for c in range(3):
-            p, v, acc, j, s = m[1 + c], m[4 + c], m[7 + c], m[10 + c], m[13 + c]
-            out[1 + c] = p + v * a + acc * (a * a / 2.0) + j * (a * a * a / 6.0) + s * (
-                a * a * a * a / 24.0
-            )
-            out[4 + c] = v + acc * a + j * (a * a / 2.0) + s * (a * a * a / 6.0)
-            out[7 + c] = acc + j * a + s * (a * a / 2.0)
-            out[10 + c] = j + s * a
-            out[13 + c] = s
+        _taylor_into(end, m, a)
+        for k in range(5):
+            for c in range(3):
+                out[1 + 3 * k + c] = end[k, c]
         out[16] = m[16] + m[17] * a + m[18] * (a * a / 2.0)
         out[17] = m[17] + m[18] * a
         out[18] = m[18]
