@@ -5,14 +5,19 @@ For each scene and planner (``paper``; ``guided`` with its safety filter, as by 
 for a while and the thread CPU time of whole ticks is taken; the planners alternate in
 blocks so that a load on the machine falls on all of them alike. Prints the median and the
 mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean's ratio to
-``paper`` and how fast the run goes against real time on the mean. ``--network
-DELAY_MS,LOSS`` adds each planner over that network (a constant delay, independent loss)
-beside it, with the ratio of its mean to the same planner's over the ideal network.
+``paper`` (with ``--planners``, to the first one listed) and how fast the run goes against
+real time on the mean. ``--network DELAY_MS,LOSS`` adds each planner over that network (a
+constant delay, independent loss) beside it, with the ratio of its mean to the same
+planner's over the ideal network.
 
     python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
     python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
     python scripts/bench_planners.py --scenes scenes/hexagon_dynamic.xml --network 100,0.1
     python scripts/bench_planners.py --planners paper --network 100,0.1   # the paper's only
+    python scripts/bench_planners.py --scenes bench100 --planners paper --network 100,0.1
+
+``spheres100`` is 100 drones through 20 spheres (``experiments.worlds``' ``spheres``);
+``benchN`` the mission of ``scripts/bench.py`` for N drones.
 """
 
 from __future__ import annotations
@@ -37,6 +42,13 @@ def _hundred() -> dict:
     return WORLDS.get("spheres")(0, count=20, drones=100, shape="square")
 
 
+def _bench(n: int) -> dict:
+    """The mission of ``scripts/bench.py`` for ``n`` drones (its grid and obstacles)."""
+    from bench import swarm_mission  # this folder's: the script's own path
+
+    return swarm_mission(n)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenes", default="scenes/hexagon_dynamic.xml,spheres100")
@@ -47,7 +59,7 @@ def main() -> None:
         "--planners", default=None, help="comma-separated: only these (default: every one)"
     )
     args = parser.parse_args()
-    variants = VARIANTS
+    variants: tuple[tuple[str, bool | None], ...] = VARIANTS
     if args.planners:
         names = args.planners.split(",")
         variants = tuple(v for v in VARIANTS if v[0] in names)
@@ -69,6 +81,8 @@ def main() -> None:
         for (planner, safety), net in ((v, m) for v in variants for m in nets):
             if name == "spheres100":
                 mission = _hundred()
+            elif name.startswith("bench") and name[5:].isdigit():
+                mission = _bench(int(name[5:]))
             else:
                 mission = dict(mjswarm.load_scene(name).mission.source)
             mission["planner"] = {**mission.get("planner", {}), "type": planner}
