@@ -8,96 +8,72 @@ of :func:`log_exchange` (the log's per-link flags and ages).  The bus and the lo
 described in :mod:`mjswarm.network.bus` and :mod:`mjswarm.network.log`.
 
 The messages on their way are slots of a pool (``arrival``, ``stamp``, ``pair``,
-``state``) with a stack of free slots, and a binary heap of the slots keyed by (arrival
-time, posting order): a delivery pops the heap's due prefix, so its cost grows with the
-messages delivered (times the log of those in flight), and messages of one arrival time
-come in the order they were posted.  ``meta`` holds [free slots, heap size, messages
-posted so far].
+``state``) with a stack of free slots.  Each :func:`post` is one batch: its slots sorted by
+arrival time (stably: in posting order where equal), written in order into a ring of slot
+indices; the batches form a queue.  A delivery takes from each batch its due prefix and
+skips, by one comparison, every batch whose next message is not due (with a constant
+delay, every batch but the oldest), so its cost grows with the messages delivered and the
+batches in flight (the longest delay over the exchange period), not with the messages in
+flight; messages of several batches are merged by arrival time (stably: in posting order
+where equal).  The slots of a delivery stay taken until the next one (what was delivered
+can be read until then).  ``meta`` holds the counts and positions (:data:`FREE` ...);
+positions in the rings count up, the entry of position ``p`` at ``p % size``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from mjswarm.kernels.field import _inline, _jit, _max
+from mjswarm.kernels.field import _jit, _max
 
-#: columns of ``meta``
-FREE, SIZE, SEQ = range(3)
+#: columns of ``meta``: free slots; messages on their way; the ring's first live and next
+#: free position; the batch queue's first and next position; messages of the last
+#: delivery (their slots freed by the next)
+FREE, PENDING, RING_HEAD, RING_TAIL, BATCH_HEAD, BATCH_TAIL, LAST = range(7)
+META = 7
 #: rows of the links' counters (``counts`` (6, links))
 ATTEMPTS, DELIVERED, DUPLICATES, OUT_OF_RANGE, BLOCKED, LOST = range(6)
 
 
-@_inline
-def _earlier(ka: float, sa: int, kb: float, sb: int) -> bool:
-    return ka < kb or (ka == kb and sa < sb)
-
-
-@_inline
-def _push(hkey: np.ndarray, hseq: np.ndarray, hslot: np.ndarray, size: int, key: float,
-          seq: int, slot: int) -> None:  # fmt: skip
-    i = size
-    while i > 0:
-        up = (i - 1) // 2
-        if not _earlier(key, seq, hkey[up], hseq[up]):
-            break
-        hkey[i], hseq[i], hslot[i] = hkey[up], hseq[up], hslot[up]
-        i = up
-    hkey[i], hseq[i], hslot[i] = key, seq, slot
-
-
-@_inline
-def _pop(hkey: np.ndarray, hseq: np.ndarray, hslot: np.ndarray, size: int) -> int:
-    """Remove the heap's first entry (``size`` > 0 entries before); its slot."""
-    top = hslot[0]
-    size -= 1
-    key, seq, slot = hkey[size], hseq[size], hslot[size]
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= size:
-            break
-        if c + 1 < size and _earlier(hkey[c + 1], hseq[c + 1], hkey[c], hseq[c]):
-            c += 1
-        if not _earlier(hkey[c], hseq[c], key, seq):
-            break
-        hkey[i], hseq[i], hslot[i] = hkey[c], hseq[c], hslot[c]
-        i = c
-    if size > 0:
-        hkey[i], hseq[i], hslot[i] = key, seq, slot
-    return top
-
-
 # fmt: off
 @_jit
-def post(meta: np.ndarray, free: np.ndarray, hkey: np.ndarray, hseq: np.ndarray,
-         hslot: np.ndarray, pool_arrival: np.ndarray, pool_stamp: np.ndarray,
+def post(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: np.ndarray,
+         batch_end: np.ndarray, pool_arrival: np.ndarray, pool_stamp: np.ndarray,
          pool_pair: np.ndarray, pool_state: np.ndarray, counts: np.ndarray, time: float,
-         pair: np.ndarray, sender: np.ndarray, states: np.ndarray, ok: np.ndarray,
-         arrival: np.ndarray, lost: np.ndarray, dup: np.ndarray, dup_delay: float,
-         out_of_range: np.ndarray, blocked: np.ndarray) -> None:
+         pair: np.ndarray, sender: np.ndarray, states: np.ndarray, arrival: np.ndarray,
+         lost: np.ndarray, dup: np.ndarray, dup_delay: float, out_of_range: np.ndarray,
+         blocked: np.ndarray) -> None:
     # fmt: on
-    """Put this exchange's messages on their way and count them.
+    """Put this exchange's messages on their way, one batch, and count them.
+
+    A message tried on a link is out of range, else blocked, else lost, else posted (and,
+    where ``dup``, posted again ``dup_delay`` [s] later, after every original).
 
     Args:
-        meta, free, hkey, hseq, hslot, pool_*: the bus (see the module); the pool has room
-            for ``2 M`` more messages.
+        meta, free, ring, batch_start, batch_end, pool_*: the bus (see the module), with
+            room for ``2 M`` more messages and one more batch.
         counts: (6, links) int, the links' counters, incremented.
         time: [s] the messages' stamp.
         pair: (M,) the tried links (``receiver_global * N + sender``), each once;
             sender: (M,) each message's sender (global); states: (W N, D).
-        ok: (M,) bool, delivered (posted); arrival: (M,) [s] when each arrives.
-        lost: (M,) bool, lost to the loss model.
-        dup: (M,) bool, posted twice, the copy ``dup_delay`` [s] later (size 0: none);
+        arrival: (M,) [s] when each would arrive.
+        lost: (M,) bool, the loss model's draws.
+        dup: (M,) bool, the duplication's draws (size 0: none).
         out_of_range, blocked: (M,) bool (size 0: not tried).
     """
     m = pair.size
     dim = states.shape[1]
-    nfree, size, seq = meta[FREE], meta[SIZE], meta[SEQ]
+    nfree = meta[FREE]
+    slots = np.empty(2 * m, dtype=np.int64)
+    times = np.empty(2 * m)
+    count = 0
     for copy in range(2):
         if copy == 1 and dup.size == 0:
             break
         for q in range(m):
-            if not (ok[q] if copy == 0 else dup[q]):
+            if (out_of_range.size and out_of_range[q]) or (blocked.size and blocked[q]):
+                continue
+            if lost[q] or (copy == 1 and not dup[q]):
                 continue
             nfree -= 1
             slot = free[nfree]
@@ -108,83 +84,111 @@ def post(meta: np.ndarray, free: np.ndarray, hkey: np.ndarray, hseq: np.ndarray,
             s = sender[q]
             for k in range(dim):
                 pool_state[slot, k] = states[s, k]
-            _push(hkey, hseq, hslot, size, t, seq, slot)
-            size += 1
-            seq += 1
-    meta[FREE], meta[SIZE], meta[SEQ] = nfree, size, seq
+            slots[count] = slot
+            times[count] = t
+            count += 1
+    meta[FREE] = nfree
+    if count:
+        ordered = True
+        for q in range(1, count):
+            if times[q] < times[q - 1]:
+                ordered = False
+                break
+        if not ordered:  # stably: in posting order where equal
+            slots[:count] = slots[:count][np.argsort(times[:count], kind="mergesort")]
+        rsize, tail = ring.size, meta[RING_TAIL]
+        for q in range(count):
+            ring[(tail + q) % rsize] = slots[q]
+        b = meta[BATCH_TAIL] % batch_start.size
+        batch_start[b], batch_end[b] = tail, tail + count
+        meta[RING_TAIL] = tail + count
+        meta[BATCH_TAIL] += 1
+        meta[PENDING] += count
     for q in range(m):
         p = pair[q]
         counts[ATTEMPTS, p] += 1
-        if ok[q]:
-            counts[DELIVERED, p] += 1
-        if lost[q]:
-            counts[LOST, p] += 1
-        if dup.size and dup[q]:
-            counts[DUPLICATES, p] += 1
         if out_of_range.size and out_of_range[q]:
             counts[OUT_OF_RANGE, p] += 1
-        if blocked.size and blocked[q]:
+        elif blocked.size and blocked[q]:
             counts[BLOCKED, p] += 1
+        elif lost[q]:
+            counts[LOST, p] += 1
+        else:
+            counts[DELIVERED, p] += 1
+            if dup.size and dup[q]:
+                counts[DUPLICATES, p] += 1
 
 
 # fmt: off
 @_jit
-def deliver(meta: np.ndarray, free: np.ndarray, hkey: np.ndarray, hseq: np.ndarray,
-            hslot: np.ndarray, pool_arrival: np.ndarray, pool_stamp: np.ndarray,
+def deliver(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: np.ndarray,
+            batch_end: np.ndarray, pool_arrival: np.ndarray, pool_stamp: np.ndarray,
             pool_pair: np.ndarray, pool_state: np.ndarray, limit: float,
             held_stamp: np.ndarray, held_state: np.ndarray, newest: np.ndarray,
-            taken: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                        np.ndarray]:
+            taken: np.ndarray, out_slot: np.ndarray, out_pair: np.ndarray,
+            out_fresh: np.ndarray) -> int:
     # fmt: on
-    """Hand over every message whose arrival is at most ``limit`` [s], in arrival order.
+    """Hand over every message whose arrival is at most ``limit`` [s], in arrival order;
+    how many (K).
 
     The inbox (``held_stamp`` (L,), ``held_state`` (L, D), flat over the links) keeps per
     link the newest stamp: a message is fresh where its stamp is the newest of its link in
     this delivery and newer than what was held (of copies, the first).  ``newest`` (L,)
     and ``taken`` (L,) bool are scratch (``taken`` all False on entry and on return).
-
-    Returns:
-        (stamp, pair, arrival, state, fresh), (K,) each and (K, D).
+    Written, the first K entries of: ``out_slot`` each message's slot in the pool (kept
+    until the next delivery frees it), ``out_pair`` its link, ``out_fresh``.
     """
-    size = meta[SIZE]
-    count = 0
-    order = np.empty(size, dtype=np.int64)
-    while size > 0 and hkey[0] <= limit:
-        order[count] = _pop(hkey, hseq, hslot, size)
-        size -= 1
-        count += 1
-    dim = pool_state.shape[1]
-    stamp = np.empty(count)
-    pair = np.empty(count, dtype=np.int64)
-    arrival = np.empty(count)
-    state = np.empty((count, dim))
-    fresh = np.zeros(count, dtype=np.bool_)
     nfree = meta[FREE]
-    for q in range(count):
-        slot = order[q]
-        stamp[q], pair[q], arrival[q] = pool_stamp[slot], pool_pair[slot], pool_arrival[slot]
-        for k in range(dim):
-            state[q, k] = pool_state[slot, k]
-        free[nfree] = slot
+    for q in range(meta[LAST]):  # the slots of the delivery before, free now
+        free[nfree] = out_slot[q]
         nfree += 1
-    meta[FREE], meta[SIZE] = nfree, size
+    rsize, bsize = ring.size, batch_start.size
+    count = 0
+    batches = 0
+    for b in range(meta[BATCH_HEAD], meta[BATCH_TAIL]):
+        at, end = batch_start[b % bsize], batch_end[b % bsize]
+        if at == end or pool_arrival[ring[at % rsize]] > limit:
+            continue  # delivered, or its next message not due
+        batches += 1
+        while at < end and pool_arrival[ring[at % rsize]] <= limit:
+            out_slot[count] = ring[at % rsize]
+            count += 1
+            at += 1
+        batch_start[b % bsize] = at
+    head = meta[BATCH_HEAD]
+    while head < meta[BATCH_TAIL] and batch_start[head % bsize] == batch_end[head % bsize]:
+        head += 1
+    meta[BATCH_HEAD] = head
+    meta[RING_HEAD] = batch_start[head % bsize] if head < meta[BATCH_TAIL] else meta[RING_TAIL]
+    meta[PENDING] -= count
+    if batches > 1:  # merged by arrival, stably: in posting order where equal
+        times = np.empty(count)
+        for q in range(count):
+            times[q] = pool_arrival[out_slot[q]]
+        out_slot[:count] = out_slot[:count][np.argsort(times, kind="mergesort")]
+    dim = pool_state.shape[1]
     for q in range(count):
-        newest[pair[q]] = held_stamp[pair[q]]
+        out_pair[q] = pool_pair[out_slot[q]]
+        out_fresh[q] = False
+    meta[FREE], meta[LAST] = nfree, count
     for q in range(count):
-        newest[pair[q]] = _max(newest[pair[q]], stamp[q])
+        newest[out_pair[q]] = held_stamp[out_pair[q]]
     for q in range(count):
-        p = pair[q]
-        if stamp[q] == newest[p] and stamp[q] > held_stamp[p] and not taken[p]:
-            fresh[q] = True
+        p = out_pair[q]
+        newest[p] = _max(newest[p], pool_stamp[out_slot[q]])
+    for q in range(count):
+        p, stamp = out_pair[q], pool_stamp[out_slot[q]]
+        if stamp == newest[p] and stamp > held_stamp[p] and not taken[p]:
+            out_fresh[q] = True
             taken[p] = True
     for q in range(count):
-        p = pair[q]
-        if fresh[q]:
-            held_stamp[p] = stamp[q]
+        p, slot = out_pair[q], out_slot[q]
+        if out_fresh[q]:
+            held_stamp[p] = pool_stamp[slot]
             for k in range(dim):
-                held_state[p, k] = state[q, k]
+                held_state[p, k] = pool_state[slot, k]
         taken[p] = False
-    return stamp, pair, arrival, state, fresh
+    return count
 
 
 @_jit

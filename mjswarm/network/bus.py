@@ -118,10 +118,11 @@ class MessageBus:
         dim: D, the length of a state.
         worlds: W for a batch of worlds, or None for one world.
 
-    The messages are kept in a pool with a heap ordered by arrival time (then by posting
-    order), compiled (:mod:`mjswarm.kernels.bus`): a delivery takes the heap's due prefix,
-    so its cost grows with the messages delivered, not with the messages in flight; the
-    pool grows as needed.
+    Each :meth:`post` is kept as one batch sorted by arrival time, so a delivery takes
+    from each batch a prefix and skips, by one comparison, every batch whose next message
+    is not due: its cost grows with the messages delivered and the batches in flight (the
+    longest delay over the exchange period), not with the messages in flight.  Compiled
+    (:mod:`mjswarm.kernels.bus`); its arrays grow as needed.
     """
 
     def __init__(self, n: int, dim: int, worlds: int | None = None) -> None:
@@ -129,44 +130,65 @@ class MessageBus:
         self.dim = dim
         self.inbox = Inbox(n, dim, worlds)
         links = self.inbox._stamp.size
-        self._held_stamp = self.inbox._stamp.reshape(-1)  # views of the inbox, flat
+        #: the inbox's stamps, flat over the links ``(world N + receiver) N + sender`` (a view)
+        self.held_stamp = self.inbox._stamp.reshape(-1)
         self._held_state = self.inbox._state.reshape(-1, dim)
         self._newest = np.zeros(links)  # scratch of a delivery
         self._taken = np.zeros(links, dtype=bool)
-        self._meta = np.zeros(3, dtype=np.int64)  # free slots, heap size, posted so far
+        self._meta = np.zeros(7, dtype=np.int64)  # kernels.bus.META
         self._pool: tuple[np.ndarray, ...] = ()
+        self._out: tuple[np.ndarray, ...] = ()  # the last delivery: slots, links, fresh
         self._grow(64)
-        #: the links ``(world N + receiver) N + sender`` of the last delivery's messages
-        self.last_pairs = np.zeros(0, dtype=np.int64)
+        self._count = 0  # messages in the last delivery
+        self._delivered = False  # a delivery was made
+        self._delivery: Delivery | None = None  # the last one, once asked for
 
     @property
     def pending(self) -> int:
         """Messages still on their way."""
         return int(self._meta[1])
 
+    @property
+    def last_pairs(self) -> np.ndarray:
+        """(K,) the links ``(world N + receiver) N + sender`` of the last delivery's
+        messages, in arrival order (a view, valid until the next delivery)."""
+        return self._out[1][: self._count]
+
     def _grow(self, capacity: int) -> None:
-        """Room for ``capacity`` messages in all (what is on its way kept)."""
-        old = self._pool
-        free = np.arange(capacity, dtype=np.int64)[::-1].copy()
+        """Room for ``capacity`` messages and as many batches in all (what is on its way
+        kept)."""
+        old, old_out, meta = self._pool, self._out, self._meta
+        dim = self.dim
         new = (
-            free,  # the stack of free slots (the first ``meta[0]`` entries)
-            np.zeros(capacity), np.zeros(capacity, dtype=np.int64),  # heap: key, order
-            np.zeros(capacity, dtype=np.int64),  # heap: slot
+            np.arange(capacity, dtype=np.int64)[::-1].copy(),  # stack of free slots
+            np.zeros(capacity, dtype=np.int64),  # ring of slots, batch by batch
+            np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64),  # batches
             np.zeros(capacity), np.zeros(capacity), np.zeros(capacity, dtype=np.int64),
-            np.zeros((capacity, self.dim)),  # pool: arrival, stamp, pair, state
+            np.zeros((capacity, dim)),  # pool: arrival, stamp, pair, state
+        )  # fmt: skip
+        out = (
+            np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.int64),
+            np.zeros(capacity, dtype=bool),
         )  # fmt: skip
         if old:
             cap = old[0].size
-            for a, b in zip(old[1:], new[1:]):
-                b[:cap] = a
-            nfree = int(self._meta[0])
-            # the old free slots, then the new ones
+            for a, b in zip(old[4:] + old_out, new[4:] + out):
+                b[:cap] = a  # slots keep their index
+            # the rings' live entries at the same positions, modulo the new size
+            live = np.arange(meta[2], meta[3])  # kernels.bus.RING_HEAD, RING_TAIL
+            new[1][live % capacity] = old[1][live % cap]
+            live = np.arange(meta[4], meta[5])  # BATCH_HEAD, BATCH_TAIL
+            new[2][live % capacity] = old[2][live % cap]
+            new[3][live % capacity] = old[3][live % cap]
+            nfree = int(meta[0])
+            free = new[0]
+            # the new slots, then the old free ones (on top of the stack)
             free[: capacity - cap] = np.arange(capacity - 1, cap - 1, -1)
             free[capacity - cap : capacity - cap + nfree] = old[0][:nfree]
-            self._meta[0] = capacity - cap + nfree
+            meta[0] = capacity - cap + nfree
         else:
-            self._meta[0] = capacity
-        self._pool = new
+            meta[0] = capacity
+        self._pool, self._out = new, out
 
     def post(
         self,
@@ -175,7 +197,6 @@ class MessageBus:
         pair: np.ndarray,
         sender: np.ndarray,
         states: np.ndarray,
-        ok: np.ndarray,
         arrival: np.ndarray,
         lost: np.ndarray,
         counts: np.ndarray,
@@ -184,42 +205,57 @@ class MessageBus:
         out_of_range: np.ndarray | None = None,
         blocked: np.ndarray | None = None,
     ) -> None:
-        """Put the delivered of M tried messages on their way, stamped ``time`` [s], and
-        count every outcome per link.
+        """Put M messages tried on their links on their way, stamped ``time`` [s], and
+        count every outcome per link: out of range, else blocked, else lost, else
+        delivered (arriving at ``arrival``), and posted twice where ``dup``.
 
         Args:
             pair: (M,) the links, ``(world N + receiver) N + sender``, each once.
             sender: (M,) each sender's row in ``states`` (W N, D).
-            ok: (M,) bool, not lost: posted, arriving at ``arrival`` (M,) [s].
-            lost: (M,) bool, lost to the loss model.
+            arrival: (M,) [s] when each arrives.
+            lost: (M,) bool, the loss model's draws.
             counts: (6, links) int, the links' counters (attempts, delivered, duplicates,
                 out of range, blocked, lost), incremented.
-            dup: (M,) bool, posted again ``dup_delay`` [s] later (None: none).
+            dup: (M,) bool, a copy posted ``dup_delay`` [s] later (None: none).
             out_of_range, blocked: (M,) bool, or None where not tried.
         """
         m = int(pair.size)
-        if int(self._meta[0]) < 2 * m:
-            cap = self._pool[0].size
+        meta, cap = self._meta, self._pool[0].size
+        # free slots; ring entries; one batch (kernels.bus.FREE, RING_*, BATCH_*)
+        if meta[0] < 2 * m or cap - (meta[3] - meta[2]) < 2 * m or meta[5] - meta[4] >= cap:
             self._grow(max(2 * cap, cap + 2 * m))
-        pool = self._pool
         (_kern or _kernel()).post(
-            self._meta, *pool, counts, float(time), pair, sender, states, ok, arrival, lost,
-            _NONE if dup is None else dup, float(dup_delay),
+            self._meta, *self._pool, counts, float(time), pair, sender, states, arrival,
+            lost, _NONE if dup is None else dup, float(dup_delay),
             _NONE if out_of_range is None else out_of_range,
             _NONE if blocked is None else blocked,
         )  # fmt: skip
 
-    def deliver(self, time: float) -> Delivery:
-        """Hand over every message arrived by ``time`` [s], update :attr:`inbox`.
+    def deliver(self, time: float) -> None:
+        """Hand over every message arrived by ``time`` [s] (:attr:`delivery`), update
+        :attr:`inbox`.
 
         They come in arrival order (messages with the same arrival time in the order they
         were posted).
         """
-        stamp, pair, arrival, state, fresh = (_kern or _kernel()).deliver(
-            self._meta, *self._pool, time + TIME_TOLERANCE, self._held_stamp,
-            self._held_state, self._newest, self._taken,
+        self._count = (_kern or _kernel()).deliver(
+            self._meta, *self._pool, time + TIME_TOLERANCE, self.held_stamp,
+            self._held_state, self._newest, self._taken, *self._out,
         )  # fmt: skip
-        self.last_pairs = pair
-        rest, sender = np.divmod(pair, self.n)
-        world, receiver = np.divmod(rest, self.n)
-        return Delivery(stamp, sender, receiver, arrival, state, fresh, world)
+        self._delivered = True
+        self._delivery = None
+
+    @property
+    def delivery(self) -> Delivery | None:
+        """What the last :meth:`deliver` handed over (None before the first)."""
+        if self._delivery is None and self._delivered:
+            k = self._count
+            slot, pair, fresh = (a[:k] for a in self._out)
+            pool = self._pool
+            rest, sender = np.divmod(pair, self.n)
+            world, receiver = np.divmod(rest, self.n)
+            self._delivery = Delivery(
+                pool[5][slot], sender, receiver, pool[4][slot], pool[7][slot], fresh.copy(),
+                world,
+            )  # fmt: skip
+        return self._delivery

@@ -183,7 +183,7 @@ class Network:
         #: graph in force, a range graph, a drone that joined or left); equal values, the
         #: same graph
         self.graph_version = 0
-        self.last_delivery: Delivery | None = None
+        self._delivered_now: Delivery | None = None  # the ideal network's last delivery
         #: what happened on the network (:mod:`~mjswarm.network.log`)
         self.log = NetworkLog(n, worlds=w, window=settings.window)
 
@@ -320,49 +320,54 @@ class Network:
             self.log.exchange(time, inforce, pair, self.bus.inbox.stamp.reshape(-1), self._active)
             return inbox
         m = pair.size
-        # 4. the links
-        ok = np.ones(m, dtype=bool)
+        # 4. the links: range, line of sight, loss, delay, duplication, each model's draws
+        # for every link tried; a message counts under the first of them that applies
         out_of_range = blocked = None
         if self.settings.range.limited and m:
             assert flat is not None
             d = flat[recv] - flat[sender]
             dist = np.sqrt(np.einsum("ij,ij->i", d, d))
             out_of_range = ~self.settings.range.reached(self._rng_range, dist)
-            ok &= ~out_of_range
-        if self._sights and ok.any():
-            assert pos is not None
-            blocked = np.zeros(m, dtype=bool)
-            world = recv // n
-            for k, sight in enumerate(self._sights):  # rays: one call per sender anyway
-                tried = np.flatnonzero(ok & (world == k))
-                blocked[tried] = sight.blocked(
-                    pos.reshape(w, n, 3)[k], local[tried], recv[tried] - k * n
-                )
-            ok &= ~blocked
-        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, pair) & ok
-        ok &= ~lost
+        if self._sights:
+            ok = np.ones(m, dtype=bool) if out_of_range is None else ~out_of_range
+            if ok.any():
+                assert pos is not None
+                blocked = np.zeros(m, dtype=bool)
+                world = recv // n
+                for k, sight in enumerate(self._sights):  # rays: one call per sender anyway
+                    tried = np.flatnonzero(ok & (world == k))
+                    blocked[tried] = sight.blocked(
+                        pos.reshape(w, n, 3)[k], local[tried], recv[tried] - k * n
+                    )
+        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, pair)
         arrival = time + self.settings.delay.sample(self._rng_delay, self._delay_state, pair)
         if wait is not None:
             arrival += wait[sender]
         dup = None
         if self.settings.duplicate > 0.0:
-            dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
+            dup = self._rng_dup.random(m) < self.settings.duplicate
         # posted (copies after the originals) and counted, each link at most once
         self.bus.post(
-            time, pair=pair, sender=sender, states=states, ok=ok, arrival=arrival, lost=lost,
+            time, pair=pair, sender=sender, states=states, arrival=arrival, lost=lost,
             counts=self._counts, dup=dup, dup_delay=self.settings.duplicate_delay,
             out_of_range=out_of_range, blocked=blocked,
         )  # fmt: skip
         # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
-        self.last_delivery = self.bus.deliver(time)
+        self.bus.deliver(time)
+        self._delivered_now = None
         if self.membership.events:
             gone = self.membership.departed(time)
             if gone.any():
                 self.inbox.forget(gone)
-        self.log.exchange(
-            time, inforce, self.bus.last_pairs, self.inbox.stamp.reshape(-1), self._active
-        )
+        self.log.exchange(time, inforce, self.bus.last_pairs, self.bus.held_stamp, self._active)
         return self.inbox
+
+    @property
+    def last_delivery(self) -> Delivery | None:
+        """What the last exchange handed over (None before the first)."""
+        if self._delivered_now is not None:
+            return self._delivered_now
+        return self.bus.delivery
 
     def record(self, world: int = 0) -> NetworkRecord:
         """What happened on the network so far, of world ``world``
@@ -385,5 +390,5 @@ class Network:
         rest, local = np.divmod(pair, self.n)
         world, recv = np.divmod(rest, self.n)
         fresh = np.ones(pair.size, dtype=bool)
-        self.last_delivery = Delivery(stamp, local, recv, stamp, sent, fresh, world)
+        self._delivered_now = Delivery(stamp, local, recv, stamp, sent, fresh, world)
         return inbox
