@@ -8,23 +8,24 @@ of :func:`log_exchange` (the log's per-link flags and ages).  The bus and the lo
 described in :mod:`mjswarm.network.bus` and :mod:`mjswarm.network.log`.
 
 The messages on their way are slots of a pool (``arrival``, ``stamp``, ``pair``,
-``state``) with a stack of free slots.  Each :func:`post` is one batch: its slots sorted by
-arrival time (stably: in posting order where equal), written in order into a ring of slot
-indices; the batches form a queue.  A delivery takes from each batch its due prefix and
-skips, by one comparison, every batch whose next message is not due (with a constant
-delay, every batch but the oldest), so its cost grows with the messages delivered and the
-batches in flight (the longest delay over the exchange period), not with the messages in
-flight; messages of several batches are merged by arrival time (stably: in posting order
-where equal).  The slots of a delivery stay taken until the next one (what was delivered
-can be read until then).  ``meta`` holds the counts and positions (:data:`FREE` ...);
-positions in the rings count up, the entry of position ``p`` at ``p % size``.
+``state``) with a stack of free slots.  Each :func:`post` is one batch: its slots sorted
+by arrival time (in the order NumPy's ``argsort`` gives, computed by the caller), written
+in order into a ring of slot indices; the batches form a queue.  A delivery takes from
+each batch its due prefix and skips, by one comparison, every batch whose next message is
+not due (with a constant delay, every batch but the oldest), so its cost grows with the
+messages delivered and the batches in flight (the longest delay over the exchange
+period), not with the messages in flight; messages of several batches are merged by
+arrival time (of equal ones, the older batch's first).  The slots of a delivery stay
+taken until the next one (what was delivered can be read until then).  ``meta`` holds the
+counts and positions (:data:`FREE` ...); positions in the rings count up, the entry of
+position ``p`` at ``p % size``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from mjswarm.kernels.field import _jit, _max
+from mjswarm.kernels.field import _inline, _jit, _max
 
 #: columns of ``meta``: free slots; messages on their way; the ring's first live and next
 #: free position; the batch queue's first and next position; messages of the last
@@ -42,12 +43,12 @@ def post(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: np.n
          pool_pair: np.ndarray, pool_state: np.ndarray, counts: np.ndarray, time: float,
          pair: np.ndarray, sender: np.ndarray, states: np.ndarray, arrival: np.ndarray,
          lost: np.ndarray, dup: np.ndarray, dup_delay: float, out_of_range: np.ndarray,
-         blocked: np.ndarray) -> None:
+         blocked: np.ndarray, order: np.ndarray) -> None:
     # fmt: on
     """Put this exchange's messages on their way, one batch, and count them.
 
     A message tried on a link is out of range, else blocked, else lost, else posted (and,
-    where ``dup``, posted again ``dup_delay`` [s] later, after every original).
+    where ``dup``, posted again ``dup_delay`` [s] later); the batch in ``order``.
 
     Args:
         meta, free, ring, batch_start, batch_end, pool_*: the bus (see the module), with
@@ -60,42 +61,35 @@ def post(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: np.n
         lost: (M,) bool, the loss model's draws.
         dup: (M,) bool, the duplication's draws (size 0: none).
         out_of_range, blocked: (M,) bool (size 0: not tried).
+        order: the messages by arrival time, indices into the originals (0 ... M-1) and
+            the copies (M ... 2M-1) (size 0: in that order already).
     """
     m = pair.size
     dim = states.shape[1]
     nfree = meta[FREE]
-    slots = np.empty(2 * m, dtype=np.int64)
-    times = np.empty(2 * m)
+    total = m if dup.size == 0 else 2 * m
+    slots = np.empty(total, dtype=np.int64)
     count = 0
-    for copy in range(2):
-        if copy == 1 and dup.size == 0:
-            break
-        for q in range(m):
-            if (out_of_range.size and out_of_range[q]) or (blocked.size and blocked[q]):
-                continue
-            if lost[q] or (copy == 1 and not dup[q]):
-                continue
-            nfree -= 1
-            slot = free[nfree]
-            t = arrival[q] if copy == 0 else arrival[q] + dup_delay
-            pool_arrival[slot] = t
-            pool_stamp[slot] = time
-            pool_pair[slot] = pair[q]
-            s = sender[q]
-            for k in range(dim):
-                pool_state[slot, k] = states[s, k]
-            slots[count] = slot
-            times[count] = t
-            count += 1
+    for r in range(total):
+        c = order[r] if order.size else r
+        copy = c >= m
+        q = c - m if copy else c
+        if (out_of_range.size and out_of_range[q]) or (blocked.size and blocked[q]):
+            continue
+        if lost[q] or (copy and not dup[q]):
+            continue
+        nfree -= 1
+        slot = free[nfree]
+        pool_arrival[slot] = arrival[q] + dup_delay if copy else arrival[q]
+        pool_stamp[slot] = time
+        pool_pair[slot] = pair[q]
+        s = sender[q]
+        for k in range(dim):
+            pool_state[slot, k] = states[s, k]
+        slots[count] = slot
+        count += 1
     meta[FREE] = nfree
     if count:
-        ordered = True
-        for q in range(1, count):
-            if times[q] < times[q - 1]:
-                ordered = False
-                break
-        if not ordered:  # stably: in posting order where equal
-            slots[:count] = slots[:count][np.argsort(times[:count], kind="mergesort")]
         rsize, tail = ring.size, meta[RING_TAIL]
         for q in range(count):
             ring[(tail + q) % rsize] = slots[q]
@@ -117,6 +111,57 @@ def post(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: np.n
             counts[DELIVERED, p] += 1
             if dup.size and dup[q]:
                 counts[DUPLICATES, p] += 1
+
+
+@_inline
+def _before(arrival: np.ndarray, src: np.ndarray, at: np.ndarray, a: int, b: int) -> bool:
+    """Whether run ``a``'s next entry comes before run ``b``'s."""
+    ka, kb = arrival[src[at[a]]], arrival[src[at[b]]]
+    return ka < kb or (ka == kb and a < b)
+
+
+@_jit
+def _merge(slots: np.ndarray, count: int, run_end: np.ndarray, arrival: np.ndarray) -> None:
+    """Merge the sorted runs ``slots[run_end[r-1]:run_end[r]]`` (by ``arrival[slot]``) of
+    the first ``count`` slots into one sorted sequence, in place; of equal arrivals the
+    earlier run's first (a heap of the runs' heads, keyed by arrival and run)."""
+    runs = run_end.size
+    at = np.empty(runs, dtype=np.int64)  # each run's next entry
+    heap = np.arange(runs)  # runs, the earliest head first
+    for r in range(runs):
+        at[r] = run_end[r - 1] if r else 0
+    src = slots[:count].copy()
+    size = runs
+    for i in range(size // 2 - 1, -1, -1):  # heapify
+        j = i
+        while True:
+            c = 2 * j + 1
+            if c >= size:
+                break
+            if c + 1 < size and _before(arrival, src, at, heap[c + 1], heap[c]):
+                c += 1
+            if not _before(arrival, src, at, heap[c], heap[j]):
+                break
+            heap[c], heap[j] = heap[j], heap[c]
+            j = c
+    for q in range(count):
+        r = heap[0]
+        slots[q] = src[at[r]]
+        at[r] += 1
+        if at[r] == run_end[r]:  # run done: the last run to the top
+            size -= 1
+            heap[0] = heap[size]
+        j = 0
+        while True:  # sift the top down
+            c = 2 * j + 1
+            if c >= size:
+                break
+            if c + 1 < size and _before(arrival, src, at, heap[c + 1], heap[c]):
+                c += 1
+            if not _before(arrival, src, at, heap[c], heap[j]):
+                break
+            heap[c], heap[j] = heap[j], heap[c]
+            j = c
 
 
 # fmt: off
@@ -145,27 +190,26 @@ def deliver(meta: np.ndarray, free: np.ndarray, ring: np.ndarray, batch_start: n
     rsize, bsize = ring.size, batch_start.size
     count = 0
     batches = 0
+    run_end = np.empty(meta[BATCH_TAIL] - meta[BATCH_HEAD], dtype=np.int64)
     for b in range(meta[BATCH_HEAD], meta[BATCH_TAIL]):
         at, end = batch_start[b % bsize], batch_end[b % bsize]
         if at == end or pool_arrival[ring[at % rsize]] > limit:
             continue  # delivered, or its next message not due
-        batches += 1
         while at < end and pool_arrival[ring[at % rsize]] <= limit:
             out_slot[count] = ring[at % rsize]
             count += 1
             at += 1
         batch_start[b % bsize] = at
+        run_end[batches] = count
+        batches += 1
     head = meta[BATCH_HEAD]
     while head < meta[BATCH_TAIL] and batch_start[head % bsize] == batch_end[head % bsize]:
         head += 1
     meta[BATCH_HEAD] = head
     meta[RING_HEAD] = batch_start[head % bsize] if head < meta[BATCH_TAIL] else meta[RING_TAIL]
     meta[PENDING] -= count
-    if batches > 1:  # merged by arrival, stably: in posting order where equal
-        times = np.empty(count)
-        for q in range(count):
-            times[q] = pool_arrival[out_slot[q]]
-        out_slot[:count] = out_slot[:count][np.argsort(times, kind="mergesort")]
+    if batches > 1:
+        _merge(out_slot, count, run_end[:batches], pool_arrival)
     dim = pool_state.shape[1]
     for q in range(count):
         out_pair[q] = pool_pair[out_slot[q]]

@@ -108,6 +108,7 @@ def _kernel() -> Any:
 
 _kern: Any = None
 _NONE = np.zeros(0, dtype=bool)
+_NO_ORDER = np.zeros(0, dtype=np.int64)
 
 
 class MessageBus:
@@ -224,19 +225,24 @@ class MessageBus:
         # free slots; ring entries; one batch (kernels.bus.FREE, RING_*, BATCH_*)
         if meta[0] < 2 * m or cap - (meta[3] - meta[2]) < 2 * m or meta[5] - meta[4] >= cap:
             self._grow(max(2 * cap, cap + 2 * m))
+        # the batch sorted by arrival (of equal ones, in the order NumPy's argsort gives)
+        every = arrival if dup is None else np.concatenate([arrival, arrival + dup_delay])
+        order = _NO_ORDER
+        if every.size > 1 and (every[1:] < every[:-1]).any():
+            order = np.argsort(every)
         (_kern or _kernel()).post(
             self._meta, *self._pool, counts, float(time), pair, sender, states, arrival,
             lost, _NONE if dup is None else dup, float(dup_delay),
             _NONE if out_of_range is None else out_of_range,
-            _NONE if blocked is None else blocked,
+            _NONE if blocked is None else blocked, order,
         )  # fmt: skip
 
     def deliver(self, time: float) -> None:
         """Hand over every message arrived by ``time`` [s] (:attr:`delivery`), update
         :attr:`inbox`.
 
-        They come in arrival order (messages with the same arrival time in the order they
-        were posted).
+        They come in arrival order (messages with the same arrival time in an order fixed
+        by the calls so far, so the same calls give the same order).
         """
         self._count = (_kern or _kernel()).deliver(
             self._meta, *self._pool, time + TIME_TOLERANCE, self.held_stamp,
