@@ -148,3 +148,24 @@ def test_the_followers_weigh_the_graph_in_force_after_a_switch() -> None:
     assert_array_equal(np.column_stack([pf, pj]), want)
     assert_array_equal(pw, 1.0)
     assert_array_equal(d, n - 1)
+
+
+def test_batches_are_merged_by_arrival_the_older_first_where_equal() -> None:
+    # the delivery's merge of sorted batches against a stable sort of them all, with many
+    # equal arrival times (a tick's twentieths)
+    from mjswarm.kernels.bus import _merge
+
+    rng = np.random.default_rng(1)
+    for runs in (2, 3, 47):
+        per = rng.integers(1, 50, runs)
+        arrival = np.round(rng.random(int(per.sum())) * 20) / 20
+        ends = np.cumsum(per)
+        slots = np.concatenate(
+            [
+                np.arange(a, b)[np.argsort(arrival[a:b], kind="stable")]
+                for a, b in zip(ends - per, ends)
+            ]
+        )
+        merged = slots.copy()
+        _merge(merged, merged.size, ends, arrival)
+        assert_array_equal(merged, slots[np.argsort(arrival[slots], kind="stable")])

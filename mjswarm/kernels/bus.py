@@ -120,6 +120,22 @@ def _before(arrival: np.ndarray, src: np.ndarray, at: np.ndarray, a: int, b: int
     return ka < kb or (ka == kb and a < b)
 
 
+@_inline
+def _sift(heap: np.ndarray, size: int, j: int, arrival: np.ndarray, src: np.ndarray,
+          at: np.ndarray) -> None:  # fmt: skip
+    """Move ``heap[j]`` down the heap of ``size`` runs to its place."""
+    while True:
+        c = 2 * j + 1
+        if c >= size:
+            break
+        if c + 1 < size and _before(arrival, src, at, heap[c + 1], heap[c]):
+            c += 1
+        if not _before(arrival, src, at, heap[c], heap[j]):
+            break
+        heap[c], heap[j] = heap[j], heap[c]
+        j = c
+
+
 @_jit
 def _merge(slots: np.ndarray, count: int, run_end: np.ndarray, arrival: np.ndarray) -> None:
     """Merge the sorted runs ``slots[run_end[r-1]:run_end[r]]`` (by ``arrival[slot]``) of
@@ -127,23 +143,13 @@ def _merge(slots: np.ndarray, count: int, run_end: np.ndarray, arrival: np.ndarr
     earlier run's first (a heap of the runs' heads, keyed by arrival and run)."""
     runs = run_end.size
     at = np.empty(runs, dtype=np.int64)  # each run's next entry
-    heap = np.arange(runs)  # runs, the earliest head first
     for r in range(runs):
         at[r] = run_end[r - 1] if r else 0
     src = slots[:count].copy()
+    heap = np.arange(runs)  # runs, the earliest head first
+    for i in range(runs // 2 - 1, -1, -1):
+        _sift(heap, runs, i, arrival, src, at)
     size = runs
-    for i in range(size // 2 - 1, -1, -1):  # heapify
-        j = i
-        while True:
-            c = 2 * j + 1
-            if c >= size:
-                break
-            if c + 1 < size and _before(arrival, src, at, heap[c + 1], heap[c]):
-                c += 1
-            if not _before(arrival, src, at, heap[c], heap[j]):
-                break
-            heap[c], heap[j] = heap[j], heap[c]
-            j = c
     for q in range(count):
         r = heap[0]
         slots[q] = src[at[r]]
@@ -151,17 +157,7 @@ def _merge(slots: np.ndarray, count: int, run_end: np.ndarray, arrival: np.ndarr
         if at[r] == run_end[r]:  # run done: the last run to the top
             size -= 1
             heap[0] = heap[size]
-        j = 0
-        while True:  # sift the top down
-            c = 2 * j + 1
-            if c >= size:
-                break
-            if c + 1 < size and _before(arrival, src, at, heap[c + 1], heap[c]):
-                c += 1
-            if not _before(arrival, src, at, heap[c], heap[j]):
-                break
-            heap[c], heap[j] = heap[j], heap[c]
-            j = c
+        _sift(heap, size, 0, arrival, src, at)
 
 
 # fmt: off
