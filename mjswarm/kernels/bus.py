@@ -18,7 +18,8 @@ period), not with the messages in flight; messages of several batches are merged
 arrival time (of equal ones, the older batch's first).  The slots of a delivery stay
 taken until the next one (what was delivered can be read until then).  ``meta`` holds the
 counts and positions (:data:`FREE` ...); positions in the rings count up, the entry of
-position ``p`` at ``p % size``.
+position ``p`` at ``p % size``.  Compilation is cached on disk, as
+:mod:`mjswarm.kernels.networked`'s.
 """
 
 from __future__ import annotations

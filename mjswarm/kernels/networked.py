@@ -18,7 +18,9 @@ The order of the arithmetic is the one the law had in NumPy:
   x86-64 with FMA);
 - no ``fastmath``: nothing else is fused or reassociated.
 
-Compilation is cached on disk (``cache=True``), as :mod:`mjswarm.kernels.planner`'s.
+Compilation is cached on disk (``cache=True``), as :mod:`mjswarm.kernels.planner`'s (after
+an edit of :mod:`mjswarm.kernels.field` or :mod:`mjswarm.kernels.mpc`, whose functions
+these inline, delete this package's ``__pycache__``).
 """
 
 from __future__ import annotations
