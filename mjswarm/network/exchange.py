@@ -48,6 +48,9 @@ if TYPE_CHECKING:
 
 __all__ = ["LinkCounts", "Network"]
 
+#: the links' counters, in the rows of the bus's (:mod:`mjswarm.kernels.bus`)
+_COUNTERS = ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
+
 
 @dataclass(frozen=True)
 class LinkCounts:
@@ -169,15 +172,18 @@ class Network:
         self._tx_time = None if tx is None else np.tile(tx, w)
         self._radio_free = np.zeros(g)  # when each drone's radio is next free [s]
         self.bus = MessageBus(n, dim, worlds)
-        self._count = {
-            k: np.zeros(links, dtype=np.int64)
-            for k in ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
-        }
+        # the links' counters, one row each (:data:`_COUNTERS`), of the bus's kernel
+        self._counts = np.zeros((len(_COUNTERS), links), dtype=np.int64)
+        self._count = dict(zip(_COUNTERS, self._counts))
         self._dropped = np.zeros(g, dtype=np.int64)
         self._time = -math.inf
         self._adj = np.zeros((n, n))
         self._active = np.ones(n, dtype=bool)
-        self.last_delivery: Delivery | None = None
+        #: changes at every exchange where :attr:`adjacency` may have changed (another
+        #: graph in force, a range graph, a drone that joined or left); equal values, the
+        #: same graph
+        self.graph_version = 0
+        self._delivered_now: Delivery | None = None  # the ideal network's last delivery
         #: what happened on the network (:mod:`~mjswarm.network.log`)
         self.log = NetworkLog(n, worlds=w, window=settings.window)
 
@@ -269,11 +275,17 @@ class Network:
             flat = pos.reshape(w * n, 3)
         active = self._everyone
         if self.membership.events:
-            self._active = self.membership.active(time)
+            now = self.membership.active(time)
+            if not np.array_equal(now, self._active):
+                self.graph_version += 1
+            self._active = now
             active = np.tile(self._active, w)
         self._time = time
         # 2. the graph's links
-        self._adj, links = self._graph_links(time, pos)
+        adj, links = self._graph_links(time, pos)
+        if adj is not self._adj:  # a fixed graph is one array as long as it holds
+            self.graph_version += 1
+        self._adj = adj
         recv, sender, local, pair = links.recv, links.sender, links.local, links.pair
         inforce = pair
         if active is not self._everyone:
@@ -308,68 +320,54 @@ class Network:
             self.log.exchange(time, inforce, pair, self.bus.inbox.stamp.reshape(-1), self._active)
             return inbox
         m = pair.size
-        # 4. the links
-        ok = np.ones(m, dtype=bool)
+        # 4. the links: range, line of sight, loss, delay, duplication, each model's draws
+        # for every link tried; a message counts under the first of them that applies
         out_of_range = blocked = None
         if self.settings.range.limited and m:
             assert flat is not None
             d = flat[recv] - flat[sender]
             dist = np.sqrt(np.einsum("ij,ij->i", d, d))
             out_of_range = ~self.settings.range.reached(self._rng_range, dist)
-            ok &= ~out_of_range
-        if self._sights and ok.any():
-            assert pos is not None
-            blocked = np.zeros(m, dtype=bool)
-            world = recv // n
-            for k, sight in enumerate(self._sights):  # rays: one call per sender anyway
-                tried = np.flatnonzero(ok & (world == k))
-                blocked[tried] = sight.blocked(
-                    pos.reshape(w, n, 3)[k], local[tried], recv[tried] - k * n
-                )
-            ok &= ~blocked
-        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, pair) & ok
-        ok &= ~lost
+        if self._sights:
+            ok = np.ones(m, dtype=bool) if out_of_range is None else ~out_of_range
+            if ok.any():
+                assert pos is not None
+                blocked = np.zeros(m, dtype=bool)
+                world = recv // n
+                for k, sight in enumerate(self._sights):  # rays: one call per sender anyway
+                    tried = np.flatnonzero(ok & (world == k))
+                    blocked[tried] = sight.blocked(
+                        pos.reshape(w, n, 3)[k], local[tried], recv[tried] - k * n
+                    )
+        lost = self.settings.loss.lost(self._rng_loss, self._loss_state, pair)
         arrival = time + self.settings.delay.sample(self._rng_delay, self._delay_state, pair)
         if wait is not None:
             arrival += wait[sender]
         dup = None
-        post = np.flatnonzero(ok)
-        post_arrival = arrival[post]
         if self.settings.duplicate > 0.0:
-            dup = (self._rng_dup.random(m) < self.settings.duplicate) & ok
-            copies = np.flatnonzero(dup)
-            post = np.concatenate([post, copies])
-            post_arrival = np.concatenate(
-                [post_arrival, arrival[copies] + self.settings.duplicate_delay]
-            )
+            dup = self._rng_dup.random(m) < self.settings.duplicate
+        # posted (copies after the originals) and counted, each link at most once
         self.bus.post(
-            stamp=np.full(post.size, time),
-            sender=local[post],
-            receiver=recv[post],  # the global index: (world N + receiver)
-            arrival=post_arrival,
-            state=states[sender[post]],
-        )
-        # each link carries at most one message per exchange: plain increments count
-        count = self._count
-        count["attempts"][pair] += 1
-        for key, mask in (
-            ("delivered", ok),
-            ("duplicates", dup),
-            ("out_of_range", out_of_range),
-            ("blocked", blocked),
-            ("lost", lost),
-        ):
-            if mask is not None:
-                count[key][pair[mask]] += 1
+            time, pair=pair, sender=sender, states=states, arrival=arrival, lost=lost,
+            counts=self._counts, dup=dup, dup_delay=self.settings.duplicate_delay,
+            out_of_range=out_of_range, blocked=blocked,
+        )  # fmt: skip
         # 5. what has arrived (of a drone that left, nothing is kept, even if still in flight)
-        got = self.last_delivery = self.bus.deliver(time)
+        self.bus.deliver(time)
+        self._delivered_now = None
         if self.membership.events:
             gone = self.membership.departed(time)
             if gone.any():
                 self.inbox.forget(gone)
-        arrived = (got.world * n + got.receiver) * n + got.sender
-        self.log.exchange(time, inforce, arrived, self.inbox.stamp.reshape(-1), self._active)
+        self.log.exchange(time, inforce, self.bus.last_pairs, self.bus.held_stamp, self._active)
         return self.inbox
+
+    @property
+    def last_delivery(self) -> Delivery | None:
+        """What the last exchange handed over (None before the first)."""
+        if self._delivered_now is not None:
+            return self._delivered_now
+        return self.bus.delivery
 
     def record(self, world: int = 0) -> NetworkRecord:
         """What happened on the network so far, of world ``world``
@@ -392,5 +390,5 @@ class Network:
         rest, local = np.divmod(pair, self.n)
         world, recv = np.divmod(rest, self.n)
         fresh = np.ones(pair.size, dtype=bool)
-        self.last_delivery = Delivery(stamp, local, recv, stamp, sent, fresh, world)
+        self._delivered_now = Delivery(stamp, local, recv, stamp, sent, fresh, world)
         return inbox
