@@ -132,6 +132,27 @@ def test_slot_error_counts_only_the_samples_after_the_settle_time() -> None:
     assert compute_metrics(rec, settle_time=0.0)["slot_error"]["max"] == pytest.approx(2.0)
 
 
+def test_slot_error_at_the_end_is_the_worst_followers_rms_over_the_last_five_seconds() -> None:
+    # two followers 2 m behind and 2 m beside the leader (offsets (-2, 0, 0), (0, -2, 0)).
+    # Over the last 5 s (t >= 15 s: rows 150-200, 51 rows) follower 1 is 0.4 m off its slot
+    # on 20 rows and on its slot on 31; follower 2 is 0.1 m off on all 51. Before that
+    # both are 3 m off, which the end must not see.
+    leader = _line(T20, (0, 0, 5), (1, 0, 0))
+    f1, f2 = _line(T20, (-2, 0, 5), (1, 0, 0)), _line(T20, (0, -2, 5), (1, 0, 0))
+    f1[:150, 2] += 3.0
+    f2[:150, 2] += 3.0
+    f1[150:170, 1] += 0.4
+    f2[150:, 0] += 0.1
+    rec = _recording(
+        np.stack([leader, f1, f2], axis=1), offsets=[[0, 0, 0], [-2, 0, 0], [0, -2, 0]]
+    )
+    slot = compute_metrics(rec)["slot_error"]
+    # follower 1: sqrt(20 * 0.16 / 51) = 0.2505 m; follower 2: 0.1 m; the worst is the end
+    assert slot["end_window"] == 5.0
+    assert slot["end"] == pytest.approx(math.sqrt(20 * 0.16 / 51), abs=1e-12)
+    assert slot["max"] == pytest.approx(3.0, abs=1e-12)  # the whole run after 10 s sees the 3 m
+
+
 def test_slots_turn_with_the_leaders_yaw_reference_through_the_final_row() -> None:
     # heading 90 deg: the offset (-2, 0, 0) "behind" the leader is (0, -2, 0) in the world.
     # A follower flying 2 m to the leader's -y side is exactly in its slot at every row,

@@ -69,6 +69,7 @@ COLUMNS: tuple[str, ...] = (
     "final_position_error_max",
     "slot_error_rms",
     "slot_error_max",
+    "slot_error_end",
     "time_to_reform",
     "stuck",
     "failure_reasons",
@@ -127,6 +128,7 @@ class RunRow:
     final_position_error_max: float | None = None
     slot_error_rms: float | None = None
     slot_error_max: float | None = None
+    slot_error_end: float | None = None
     time_to_reform: float | None = None
     stuck: bool | None = None
     failure_reasons: str | None = None
@@ -334,6 +336,7 @@ def row_from_metrics(seed: int, m: dict[str, Any], wall: float) -> RunRow:
         final_position_error_max=_opt(float, m.get("final_position_error_max")),
         slot_error_rms=_opt(float, slot.get("rms")),
         slot_error_max=_opt(float, slot.get("max")),
+        slot_error_end=_opt(float, slot.get("end")),
         time_to_reform=_opt(float, m.get("time_to_reform")),
         stuck=_opt(bool, m.get("stuck")),
         failure_reasons=";".join(m.get("failure_reasons") or ()),

@@ -76,6 +76,7 @@ STUCK_SPEED = 0.1  # [m/s]
 STUCK_TIME = 3.0  # [s]
 STUCK_DISTANCE = 2.0  # [m]
 REFORM_TOLERANCE = 0.5  # [m] slot error that counts as re-formed
+END_WINDOW = 5.0  # [s] the run's last seconds, over which the slot error at the end is taken
 ATTITUDE_TOLERANCE_DEG = 2.0  # [deg] attitude error that counts as settled
 NEAR_CLEARANCE = 5.0  # [m] an obstacle closer than this is an encounter (re-forming)
 #: The formation bound of a path mission: slot error RMS and max after the settle time [m].
@@ -614,7 +615,9 @@ def compute_metrics(
         A JSON-ready mapping (non-finite numbers stay floats here; :func:`write_metrics`
         writes them as null); ``success`` is the verdict. Its keys: ``duration`` [s],
         ``drones``; ``slot_error`` (``per_follower`` RMS and max after ``settle_time``,
-        ``rms`` and ``max`` of the worst follower, a thinned ``series``);
+        ``rms`` and ``max`` of the worst follower; ``end``, the worst follower's RMS over
+        the run's last ``end_window`` seconds, :data:`END_WINDOW` = 5 s, the formation as
+        the run leaves it; a thinned ``series``);
         ``formation_bound`` (``applies``: the mission flies a path of
         :data:`FORMATION_PATHS` with followers; ``rms`` and ``max``, the bounds
         :data:`FORMATION_RMS` = 0.5 m and :data:`FORMATION_MAX` = 1.0 m; ``ok``: the
@@ -800,11 +803,16 @@ def _slot_error(run: _Run, settle_time: float) -> dict[str, Any]:
         per.append(
             {"drone": run.names[i], "rms": float(np.sqrt(np.mean(e**2))), "max": float(np.max(e))}
         )
+    # the formation as the run leaves it: each follower's RMS over the last END_WINDOW
+    last = run.time >= run.time[-1] - END_WINDOW if run.t_count else after
+    end = [float(np.sqrt(np.mean(run.slot_err[last, i] ** 2))) for i in run.followers]
     return {
         "settle_time": settle_time,
         "per_follower": per,
         "rms": max((p["rms"] for p in per), default=0.0),
         "max": max((p["max"] for p in per), default=0.0),
+        "end_window": END_WINDOW,
+        "end": max(end, default=0.0),
         "series": _series(run.time, run.slot_err, run.followers, run.names),
     }
 
