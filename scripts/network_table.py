@@ -111,6 +111,11 @@ def _num(value: float | None, fmt: str = ".2f") -> str:
     return "-" if value is None else format(value, fmt)
 
 
+def _mm(value: float | None) -> str:
+    """A length [m] in millimetres, three significant figures."""
+    return "-" if value is None else f"{value * 1000:.3g}"
+
+
 def cell_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """A cell's numbers from its runs' rows."""
     flown = [r for r in rows if r["ok"]]
@@ -165,7 +170,7 @@ def markdown(
                 out.append(
                     f"| {delay} ms | {loss:.0%} | {c['success']}/{c['runs']} | "
                     f"{c['contact_runs']} ({c['contacts']}) | "
-                    f"{_num(c['slot_end'], '.3f')} ({_num(c['slot_end_max'], '.3f')}) m | "
+                    f"{_mm(c['slot_end'])} ({_mm(c['slot_end_max'])}) mm | "
                     f"{_num(ratio, '.1f')} | "
                     f"{_num(c['reform'], '.1f')} s ({c['reformed']}) | {reasons or '-'} |"
                 )
