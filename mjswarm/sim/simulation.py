@@ -36,6 +36,20 @@ from mjswarm.control import CONTROLLERS
 from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
+from mjswarm.kernels import substeps as _substeps
+from mjswarm.kernels.substeps import (
+    A_DOWN,
+    A_UP,
+    INERTIA,
+    W_MAX,
+    MujocoError,
+    advance,
+    error_text,
+    ncon_view,
+    rotor_wrench,
+    substeps,
+    thrust_along_z,
+)
 from mjswarm.kernels.tick import OVERLAP, end_flags
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
@@ -268,6 +282,21 @@ class Simulation:
             rotor_speed=self._held_speed,
         )
         self._base_torque = np.zeros((n, 3))
+        # the compiled substeps' arguments (mjswarm.kernels.substeps)
+        self._addresses = (model._address, d._address)
+        self._ncon = ncon_view(d)
+        self._error_text = np.zeros(1024, dtype=np.uint8)
+        self._thrust = np.zeros(n)
+        self._no_step = np.zeros((0, 3))
+        self._no_ids = np.zeros(0, dtype=self._obstacle_mocap.dtype)
+        self._xmat = d.xmat[1 : n + 1]
+        self._spin = np.ascontiguousarray(self.airframe.rotor_spin, dtype=np.float64)
+        self._rotor_params = np.zeros(4)
+        self._rotor_params[INERTIA] = self.airframe.rotor_inertia
+        if isinstance(self.motors, Motors):
+            self._rotor_params[A_UP] = self.motors.a_up
+            self._rotor_params[A_DOWN] = self.motors.a_down
+            self._rotor_params[W_MAX] = self.motors.max_speed
         #: the sensors and the estimator (``physics.sensors``), or None: the planner and
         #: the controller read the true state
         self.onboard: Onboard | None = (
@@ -615,46 +644,76 @@ class Simulation:
         them (:class:`~mjswarm.vehicle.motors.Motors`) each substep applies the rotors'
         actual speeds at its start (thrust, torques, the gyroscopic term at the current
         angular velocity), then the motors advance one step towards the held command.
+
+        The substeps run in compiled calls (:mod:`mjswarm.kernels.substeps`), each
+        returning after a substep that left contacts, which the crash monitor records;
+        with Python forces, sensors or several airframes the same parts run one substep
+        at a time with Python between them. A MuJoCo error raises :class:`MujocoError`.
+
+        Raises:
+            MujocoError: MuJoCo failed inside a step (``mju_error``), with its message.
         """
         m, d = self.model, self.data
         motors = self.motors
-        force, z_axis = self._force, self._z_axis
-        moving = self._obstacle_step is not None
-        mocap, ids, step = d.mocap_pos, self._obstacle_mocap, self._obstacle_step
-        rows = self._obstacle_rows
-        forces = bool(self.forces)
+        step = self._obstacle_step
+        moving = step is not None
+        ids = self._obstacle_mocap if moving else self._no_ids
+        if step is None:
+            step = self._no_step
+        mocap = d.mocap_pos
         command = self.rotor_speed
         crash = self.crash
+        if not self.forces and self.onboard is None and self.fleet is None and _substeps.COMPILED:
+            # the common case: the substeps in compiled calls, back in Python only to
+            # record a substep's contacts (mjswarm.kernels.substeps)
+            on = motors is not None
+            speed = motors.speed if motors is not None else command
+            left, first = self.substeps, True
+            while left:
+                done = substeps(
+                    *self._addresses, left, first, self._ncon, mocap, ids, step, self._qfrc,
+                    self._xmat, self._qvel, command, self._applied, speed, self._spin,
+                    self._alloc_t, self._rotor_params, on, self._thrust, self._error_text,
+                )  # fmt: skip
+                if done < 0:
+                    text = error_text(self._error_text)
+                    raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")
+                left -= done
+                first = False
+                if d.ncon:
+                    crash.contacts(d.contact.geom[: d.ncon])
+            return
+        # Python within a substep (forces, sensors, several airframes): the same parts,
+        # one substep at a time
+        qfrc, xmat = self._qfrc, self._xmat
         onboard, vel_before = self.onboard, self._vel_before
+        forces = bool(self.forces)
         sub = self._substep
         rot, pos, quat, vel, omega = sub.rot, sub.pos, sub.quat, sub.vel, sub.omega
         # the held rotors' thrust (with rotor dynamics: each substep's, from the motors)
-        thrust = self._applied[:, 0:1]
+        thrust = self._thrust
         if motors is None:
             thrust = self._rotor_wrench(command, self._applied)
-        for _ in range(self.substeps):
-            if moving:
-                # moving obstacles advance every substep, so a fast one never jumps into
-                # a drone (in place on their rows' view where there is one: the same sums)
-                if rows is not None:
-                    rows += step
-                else:
-                    mocap[ids] += step
-            mujoco.mj_step1(m, d)
-            if motors is not None:
-                thrust = self._rotor_wrench(motors.speed, None)
-            np.multiply(z_axis, thrust, out=force)
-            if forces:
-                self._apply_forces()
-            if onboard is not None:
-                np.copyto(vel_before, vel)
-            mujoco.mj_step2(m, d)
-            if onboard is not None:
-                onboard.after_step(rot, vel_before, pos, quat, vel, omega)
-            if motors is not None:
-                motors.step(command)
-            if d.ncon:
-                crash.contacts(d.contact.geom[: d.ncon])
+        try:
+            for _ in range(self.substeps):
+                advance(mocap, ids, step)
+                mujoco.mj_step1(m, d)
+                if motors is not None:
+                    thrust = self._rotor_wrench(motors.speed, None)
+                thrust_along_z(qfrc, xmat, thrust)
+                if forces:
+                    self._apply_forces()
+                if onboard is not None:
+                    np.copyto(vel_before, vel)
+                mujoco.mj_step2(m, d)
+                if onboard is not None:
+                    onboard.after_step(rot, vel_before, pos, quat, vel, omega)
+                if motors is not None:
+                    motors.step(command)
+                if d.ncon:
+                    crash.contacts(d.contact.geom[: d.ncon])
+        except mujoco.FatalError as exc:
+            raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {exc}") from None
 
     def _rotor_wrench(self, speed: np.ndarray, wrench: np.ndarray | None) -> np.ndarray:
         """Write the rotors' body torques at ``speed`` into ``qfrc_applied``; their thrust.
@@ -665,26 +724,29 @@ class Simulation:
                 mixer's applied wrench), or None: computed from ``speed``.
 
         Returns:
-            ``(N, 1)`` the collective thrust [N], to multiply the body z axes with.
+            ``(N,)`` the collective thrust [N], to multiply the body z axes with.
         """
         qf, omega = self._qfrc, self._qvel[:, 3:6]
         fleet = self.fleet
-        af = self.airframe
         if fleet is not None:  # several airframes: each group's allocation and inertia
             u, jt = fleet.rotor_wrench(speed)
+            if wrench is not None:
+                u = wrench
+            qf[:, 3] = u[:, 1] + jt * omega[:, 1]
+            qf[:, 4] = u[:, 2] - jt * omega[:, 0]
+            qf[:, 5] = u[:, 3]
+            thrust = u[:, 0]
         else:
-            jt = af.rotor_inertia * (speed @ af.rotor_spin)
-            if wrench is None:
-                u = (speed * speed) @ self._alloc_t
-        if wrench is not None:
-            u = wrench
-        qf[:, 3] = u[:, 1] + jt * omega[:, 1]
-        qf[:, 4] = u[:, 2] - jt * omega[:, 0]
-        qf[:, 5] = u[:, 3]
+            rotor_wrench(
+                speed, self._spin, self._rotor_params[INERTIA], self._alloc_t,
+                speed if wrench is None else wrench, wrench is not None, self._qvel, qf,
+                self._thrust,
+            )  # fmt: skip
+            thrust = self._thrust
         if self.forces:
             self._held_speed[:] = speed
             self._base_torque[:] = qf[:, 3:6]
-        return u[:, 0:1]
+        return thrust
 
     def unrecorded(self) -> dict[str, str]:
         """What flies this run that its mission does not say, by part (``controller``,
