@@ -164,6 +164,7 @@ def test_the_failure_families_in_a_bench_row(tmp_path) -> None:  # type: ignore[
     # the leader falls at 10 s; the followers fly on untouched: the family's success
     assert paper["ok"] and paper["success"] is True and paper["failure_reasons"] == ""
     assert paper["collisions"] >= 1  # the leader's own landing, counted and forgiven
-    # the guided planner does not fly network events: a failed row saying so
-    assert not guided["ok"] and "network.events" in guided["error"]
+    # the guided planner flies failures too: the same judgement
+    assert guided["ok"] and guided["success"] is True and guided["failure_reasons"] == ""
+    assert guided["collisions"] >= 1
     assert paper["bottleneck"] == guided["bottleneck"] and paper["bottleneck"] > 1.3
