@@ -1,86 +1,80 @@
-"""The guided planner: a global guide, a formation that adapts, deadlock handling.
+"""The guided planner: a global guide, a formation that adapts, deadlock resolution.
 
-Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo):
+Per control tick, for all drones at once (pure NumPy and SciPy, no MuJoCo), the
+planner's parts, each with one job:
 
-1. **Guide** (:class:`~mjswarm.planning.guide.GuideGrid`): a path for the
-   leader from where its reference is to its goal (the target, or the current
-   point of its path), around the obstacles as they are, on a grid at the
-   formation's altitude. Planned at the start; re-planned at ``replan_hz`` while
-   obstacles move, the goal moves, or the leader makes no progress. Where the
-   guide's grid has no way to the goal, the way is planned on the passage grid
-   (:meth:`GuidedPlanner._passage`: inflated by the drone's radius plus the safety
-   filter's margin, on cells of ``passage_resolution``), on which every gap the drone
-   fits through with a cell to spare is free; where that has none either, on a passage
-   grid over the whole arena. Where nothing moves (obstacles, target, path) and that
-   grid has no way either, there is none the drones fit through at the flight altitude:
-   the planner raises :class:`~mjswarm.errors.NoPassageError`, and the run ends with
-   it instead of hovering at the clutter. The leader is drawn to the point
-   ``lookahead`` along the path, at the leader's speed.
-2. **Formation that adapts**: the followers' slots are the formation's offsets in
-   the leader's yaw frame about the leader's reference, scaled down (to
-   ``min_scale`` at least) until every slot is in free space and in line of sight
-   of the leader. Where no scale fits, the followers file in a line along the
-   track the leader flew (its positions, which the safety filter let it reach),
-   ``file_spacing`` apart, the most forward slot first; a follower whose goal is a
-   track point that stays put (further back than its place in the file) is not
-   given the leader's velocity. The formation grows back at ``grow_rate`` in the
-   open. Once the leader is at its goal the file stops moving: a follower that
-   cannot fly straight to its slot then takes a guide path of its own to it.
-3. **Deadlock handling**: a drone far from where it flies to (its goal; on a way of
-   its own, its slot or the track point the way leads back to) that gets no closer
-   for ``stuck_time`` side-steps: its goal moves ``side_step`` to its right for a
-   while. Every drone turns the same way, so
-   symmetric crossings unlock. A drone parked at its goal within ``YIELD_REACH`` of
-   a side-stepping one gives way: its goal steps ``side_step`` away from it (a
-   follower parked in a gap's mouth otherwise holds the next one in the gap).
-4. Then as the paper's planner: the field on every reference (the other drones;
-   the obstacle surfaces only with ``obstacle_field``), speed and acceleration
-   limits, references tied to the drones
-   (:class:`~mjswarm.planning.planner.MissionPlanner`). The distance to the
-   obstacles is kept by the safety filter (:mod:`mjswarm.planning.safety`, on by
-   default under this planner).
+1. **The guide** (:class:`~mjswarm.planning.ways.Ways` on the grids of
+   :class:`~mjswarm.planning.guide.GuideGrid`): a way for the leader from its reference
+   to its goal (the target, or the current point of its path), around the obstacles as
+   they are, at the formation's altitude: planned at the start, again at ``replan_hz``
+   while obstacles move, the goal moves or the leader is stuck; on the passage grid
+   where the guide's grid has none; where nothing moves and no grid has one,
+   :class:`~mjswarm.errors.NoPassageError` ends the run. The leader is drawn to the
+   point ``lookahead`` along its way, at the leader's speed.
+2. **The formation's fitting** (:class:`~mjswarm.planning.fitting.FormationFit`): the
+   largest scale (down to ``min_scale``) whose slots are free and in the leader's line
+   of sight; where none is, the formation files. It grows back at ``grow_rate``.
+3. **Slot assignment** (:mod:`mjswarm.planning.slots`): each follower's slot about the
+   leader's reference at that scale, and its place in the file. A follower that cannot
+   fly straight to its slot with the guide's clearance (all of them while the formation
+   files) flies the leader's track instead (:class:`~mjswarm.planning.filing.LeaderTrack`);
+   once the leader is at its goal and the formation does not file, a guide path of its
+   own to its slot.
+4. **Deadlock resolution** (:class:`~mjswarm.planning.deadlock.Deadlocks`): a drone far
+   from where it flies to that gets no closer for ``stuck_time`` side-steps to its right;
+   a parked drone beside it gives way.
+5. Then as the paper's planner: the field on every reference (the other drones; the
+   obstacle surfaces only with ``obstacle_field``), speed and acceleration limits,
+   references tied to the drones (:class:`~mjswarm.planning.planner.MissionPlanner`).
+   The distance to the obstacles is kept by **the safety filter**
+   (:mod:`mjswarm.planning.safety`, on by default under this planner): its rows bound
+   the acceleration the controller commands. The guide's passage grid keeps the
+   filter's margin, so that the filter lets a drone fly the way.
 """
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from mjswarm.errors import NoPassageError
-from mjswarm.planning.guide import MAX_CELLS, GuideGrid, GuidePath
+from mjswarm.planning.deadlock import Deadlocks
+from mjswarm.planning.filing import LeaderTrack
+from mjswarm.planning.fitting import FormationFit
+from mjswarm.planning.guide import GuideGrid, GuidePath
 from mjswarm.planning.networked import LEADER_HORIZON
 from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
 from mjswarm.planning.received import Received, check_planner_network, predict
 from mjswarm.planning.settings import GuidedSettings
+from mjswarm.planning.slots import filing_ranks, slot_positions, turned_offsets
+from mjswarm.planning.ways import Ways
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
 __all__ = ["GuidedPlanner"]
 
-logger = logging.getLogger(__name__)
-
-_SCALES = (1.0, 0.85, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2)
 #: how often [s] the planner looks again at which slots fit and which followers see theirs
+#: (the free space about the formation changes slowly at flight speeds; the scale and the
+#: slots move every tick)
 CHECK_PERIOD = 0.05
-#: how far [m] a follower looks for the leader's track before it plans its own way back
-SIGHT = 12.0
-#: the passage grid's cell in safety-filter margins (``passage_resolution`` left out):
-#: every gap ``2 radius + 2.5 margin`` wide is free on it (1.45 m for the paper
-#: airframe; a 1.5 m gap leaves the drone's centre 0.2 m with the margin kept)
-PASSAGE_CELL_MARGINS = 0.5
-#: a drone parked at its goal within this distance [m] of a stuck one gives way
-YIELD_REACH = 2.0
-#: a follower on a path of its own aims this far along it, in lookaheads: the farthest seen
-OWN_WAY_CARROTS = np.array([1.0, 0.5, 0.25])
 #: a guided message over the network: the reference's position and velocity [m, m/s]; the
 #: leader's also its yaw [rad] and yaw rate [rad/s], the formation's scale, filing (0/1)
 #: and arrived (0/1)
 MESSAGE_DIM = 11
+#: a flag sent as 0 or 1 reads true above this
+_FLAG = 0.5
+#: a trail point recorded up to this long [s] after a message's stamp was in the message
+#: (the two times are the same tick's, up to rounding)
+_STAMP_TOLERANCE = 1e-9
+#: the guide's grid covers an endless leader path over its first this many seconds
+ENDLESS_PATH = 600.0
+#: ... and a path of no duration over this long [s]
+SHORTEST_PATH = 1.0
+#: the points of the leader's path the grid's crop is made to hold
+PATH_SAMPLES = 200
 
 
 class GuidedPlanner(MissionPlanner):
@@ -88,7 +82,7 @@ class GuidedPlanner(MissionPlanner):
 
     Args:
         settings: the paper planner's settings (formation, gains, field, leader path).
-        guided: the guide's, the formation's and the deadlock handling's settings.
+        guided: the guide's, the formation's and the deadlock resolution's settings.
         obstacles: the world's obstacles (shape, orientation, motion), as the mission has them.
         lower, upper: ``(3,)`` the arena's corners [m].
         airframe: gives the collision radius.
@@ -96,6 +90,13 @@ class GuidedPlanner(MissionPlanner):
         filter_margin: the safety filter's obstacle margin [m] when it runs (None when
             not): the way out of a pocket is looked for with this clearance, so that
             the filter lets the drone fly it.
+
+    Attributes:
+        ways: the guide (the leader's way, the followers' own ways).
+        fit: the formation's fitting (its scale, whether it files).
+        track: the leader's track and the file on it.
+        deadlock: the stuck drones and their side-steps.
+        on_track: ``(N,)`` bool, the followers that fly the leader's track this tick.
     """
 
     def __init__(
@@ -114,216 +115,185 @@ class GuidedPlanner(MissionPlanner):
         self.guided = guided
         self.filter_margin = filter_margin
         self.obstacles = tuple(obstacles)
-        self._moving = np.array([bool(getattr(o, "moving", False)) for o in self.obstacles])
         self.lower = np.asarray(lower, dtype=np.float64)
         self.upper = np.asarray(upper, dtype=np.float64)
         offsets = np.asarray(settings.offsets, dtype=np.float64)
         self._offsets = offsets - offsets[self.leader]
-        # filing order: the most forward slot first, then the nearest to the axis
-        followers = [i for i in range(self.n) if i != self.leader]
-        followers.sort(key=lambda i: (-self._offsets[i, 0], abs(self._offsets[i, 1]), i))
-        self._rank = np.zeros(self.n)
-        for k, i in enumerate(followers):
-            self._rank[i] = k + 1
-        spacing = _min_spacing(self._offsets)
-        floor = (2.0 * self.drone_radius + self.settings.margin) / spacing if spacing else 0.0
-        self._scales = tuple(s for s in _SCALES if s >= max(guided.min_scale, floor))
-        self.grid: GuideGrid | None = None
-        self.path_: GuidePath | None = None
+        self.ways = Ways(
+            self.obstacles, self.lower, self.upper, settings=guided,
+            drone_radius=self.drone_radius, filter_margin=filter_margin,
+            min_altitude=self.settings.min_altitude,
+        )  # fmt: skip
+        self.fit = FormationFit(
+            self._offsets, self.leader, drone_radius=self.drone_radius,
+            margin=self.settings.margin, min_scale=guided.min_scale,
+            grow_rate=guided.grow_rate, dt=dt,
+        )  # fmt: skip
+        self.track = LeaderTrack(
+            filing_ranks(self._offsets, self.leader), file_spacing=guided.file_spacing
+        )
+        self.deadlock = Deadlocks(
+            stuck_time=guided.stuck_time,
+            stuck_progress=guided.stuck_progress,
+            side_step=guided.side_step,
+        )
         self._received = self._over_network(settings)
+
+    # ------------------------------------------------------------------ the parts' state
+    @property
+    def grid(self) -> GuideGrid | None:
+        """The guide's grid (None before the reset)."""
+        return self.ways.grid
+
+    @property
+    def path_(self) -> GuidePath | None:
+        """The leader's way (None before the reset)."""
+        return self.ways.path
+
+    @property
+    def scale(self) -> float:
+        """The formation's scale now."""
+        return self.fit.scale
+
+    @property
+    def filing(self) -> bool:
+        """Whether the formation files."""
+        return self.fit.filing
+
+    @property
+    def deadlocks(self) -> int:
+        """How many times a drone was found stuck since the reset."""
+        return self.deadlock.count
+
+    @property
+    def replans(self) -> int:
+        """How many guide paths were planned since the reset (the leader's and the
+        followers' own)."""
+        return self.ways.replans
 
     # ------------------------------------------------------------------ reset
     def reset(self, state: DroneState, world: WorldState) -> None:
         super().reset(state, world)
-        g = self.guided
         goal, _, _, _ = self._leader_goal(world)
-        pts = [state.pos[:, :2], np.asarray(goal, dtype=np.float64)[None, :2]]
-        if isinstance(self.path, Path):
-            end = self.path.duration if np.isfinite(self.path.duration) else 600.0
-            times = np.linspace(0.0, max(end, 1.0), 200)
-            pts.append(np.array([np.asarray(self.path.sample(t).pos)[:2] for t in times]))
-        pts_all = np.concatenate(pts)
-        # the crop holds the whole formation about any point of the way, too
-        margin = g.crop + float(np.linalg.norm(self._offsets[:, :2], axis=1).max(initial=0.0))
-        lo = np.maximum(self.lower[:2], pts_all.min(axis=0) - margin)
-        hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + margin)
-        if not isinstance(self.path, Path) and np.any(np.asarray(world.target_vel) != 0.0):
-            lo, hi = self.lower[:2], self.upper[:2]  # a moving target: the whole arena
-        self.grid = self._make_grid(lo, hi, g.clearance)
-        self.scale = 1.0
-        self.filing = False
+        self.ways.reset(*self._crop(state, world, goal))
+        self.fit.reset()
+        self.track.reset(state.pos[self.leader], world.time)
+        self.deadlock.reset(state.pos, world.time)
         self.on_track = np.zeros(self.n, dtype=bool)
-        self._file_until = -np.inf
-        self._trail = [state.pos[self.leader].copy()]
-        self._trail_t = [world.time]  # when each point of the track was flown [s]
-        self._last_plan = -np.inf
-        self._plan_goal = np.full(3, np.nan)
-        self._anchor = state.pos.copy()
-        self._anchor_t = np.full(self.n, world.time)
-        self._last_goals = state.pos.copy()
-        self._dest = state.pos.copy()  # what each drone flies to (its slot on a way of its own)
-        self._side_until = np.full(self.n, -np.inf)
-        self.deadlocks = 0
-        self.replans = 0
         self._tick = 0
         self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
-        self._fit: float | None = 1.0
         self._blocked = np.zeros(self.n - 1, dtype=bool)
-        self._own_paths: dict[tuple[int, str], tuple[GuidePath, float, GuideGrid]] = {}
-        self._track: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
-        self._passage_grid: GuideGrid | None = None
-        self._passage_at = -np.inf  # the plan time the passage grid was measured at
-        self._arena_grid: GuideGrid | None = None  # the passage grid over the whole arena
         self._reset_network(state, world)
-        self._replan(world, goal)
+        self._plan(world, goal)
 
-    def _make_grid(
-        self, lo: np.ndarray, hi: np.ndarray, clearance: float, resolution: float | None = None
-    ) -> GuideGrid:
-        """The guide's grid over the floor plan ``lo`` .. ``hi`` ``(2,)`` [m]."""
-        g = self.guided
-        return GuideGrid(
-            self.obstacles,
-            np.array([lo[0], lo[1], self.lower[2]]),
-            np.array([hi[0], hi[1], self.upper[2]]),
-            inflation=self.drone_radius + clearance,
-            resolution=g.resolution if resolution is None else resolution,
-            corridor=g.corridor,
-            corridor_weight=g.corridor_weight,
-            moving_horizon=g.moving_horizon,
+    def _crop(
+        self, state: DroneState, world: WorldState, goal: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The guide's floor plan ``lo``, ``hi`` ``(2,)`` [m]: the starts, the goal and the
+        leader's path with ``crop`` plus the formation's extent about them (the whole
+        formation about any point of the way), within the arena; a moving target: the
+        whole arena."""
+        pts = [state.pos[:, :2], np.asarray(goal, dtype=np.float64)[None, :2]]
+        if isinstance(self.path, Path):
+            end = self.path.duration if np.isfinite(self.path.duration) else ENDLESS_PATH
+            times = np.linspace(0.0, max(end, SHORTEST_PATH), PATH_SAMPLES)
+            pts.append(np.array([np.asarray(self.path.sample(t).pos)[:2] for t in times]))
+        pts_all = np.concatenate(pts)
+        margin = self.guided.crop + float(
+            np.linalg.norm(self._offsets[:, :2], axis=1).max(initial=0.0)
         )
+        lo = np.maximum(self.lower[:2], pts_all.min(axis=0) - margin)
+        hi = np.minimum(self.upper[:2], pts_all.max(axis=0) + margin)
+        if self._target_moves(world):
+            lo, hi = self.lower[:2], self.upper[:2]
+        return lo, hi
 
-    # ------------------------------------------------------------------ guide
-    def _replan(self, world: WorldState, goal: np.ndarray) -> None:
-        assert self.grid is not None
-        altitude = float(np.clip(goal[2], self.settings.min_altitude, self.upper[2]))
-        self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self._moving)
-        self._world_pos, self._world_vel = world.obstacle_pos, world.obstacle_vel
-        self._last_plan = world.time
-        self.path_ = self.grid.path(self.ref_pos[self.leader], goal)
-        if not self.path_.found:
-            # no way with the guide's clearance: the passage grid's (every gap the
-            # drone fits through with a cell to spare), when it has one
-            way = self._passage().path(self.ref_pos[self.leader], goal)
-            if not way.found and not self._anything_moves(world):
-                way = self._no_passage_unless_in_arena(goal, way)
-            if way.found:
-                self.path_ = way
-        self._plan_goal = np.asarray(goal, dtype=np.float64).copy()
-        self.replans += 1
+    def _target_moves(self, world: WorldState) -> bool:
+        """Whether the leader flies to a target that moves (no path)."""
+        return not isinstance(self.path, Path) and bool(np.any(np.asarray(world.target_vel) != 0.0))
 
-    def _anything_moves(self, world: WorldState) -> bool:
-        """Whether a way may open later: an obstacle, the target or the leader's path moves."""
-        return bool(
-            self._moving.any()
-            or isinstance(self.path, Path)
-            or np.any(np.asarray(world.target_vel) != 0.0)
-        )
-
-    def _no_passage_unless_in_arena(self, goal: np.ndarray, way: GuidePath) -> GuidePath:
-        """The leader's way on a passage grid over the whole arena (the guide's grids are
-        cropped to the flight's surroundings), or :class:`~mjswarm.errors.NoPassageError`
-        where it has none: nothing moves, so none will open.
-
-        Where the arena needs cells coarser than the passage grid's (more than
-        ``MAX_CELLS``), a gap the drone fits through might not be free on it: the way not
-        found proves nothing: ``way`` (the cropped passage grid's) comes back, and the
-        flight goes on as before.
-        """
-        passage = self._passage()
-        lo, hi = self.lower[:2], self.upper[:2]
-        res = passage.resolution
-        if res < _finest_cell(lo, hi):
-            return way
-        if self._arena_grid is None:
-            self._arena_grid = self._make_grid(lo, hi, passage.inflation - self.drone_radius, res)
-        arena = self._arena_grid
-        arena.update(self._world_pos, self._world_vel, passage.altitude, moving=self._moving)
-        start = self.ref_pos[self.leader]
-        way = arena.path(start, goal)
-        if not way.found:
-            gap = 2.0 * passage.inflation + res
-            raise NoPassageError(
-                f"guided planner: no way from ({start[0]:.1f}, {start[1]:.1f}) to the goal "
-                f"({goal[0]:.1f}, {goal[1]:.1f}) at the flight altitude "
-                f"{passage.altitude:.2f} m within the arena that the drones fit through "
-                f"(none of its gaps is {gap:.2f} m wide, the drone's size and the safety "
-                "margin with a cell to spare); nothing moves, so none will open: the run ends"
-            )
-        return way
-
-    def _needs_plan(self, world: WorldState, goal: np.ndarray, stuck: bool) -> bool:
-        if world.time - self._last_plan < 1.0 / self.guided.replan_hz:
-            return False
-        moved = np.linalg.norm(goal[:2] - self._plan_goal[:2]) > self.guided.resolution
-        return bool(self._moving.any() or moved or stuck or not self.path_.found)  # type: ignore[union-attr]
+    def _plan(self, world: WorldState, goal: np.ndarray) -> None:
+        """The leader's way from its reference to ``goal`` ``(3,)`` [m]; a way may open
+        later where the leader's path or the target moves."""
+        moves = isinstance(self.path, Path) or self._target_moves(world)
+        self.ways.plan(self.ref_pos[self.leader], goal, world, goal_moves=moves)
 
     def _surface_gradient(self, state: DroneState, world: WorldState) -> np.ndarray | None:
         if not self.guided.obstacle_field:
             return None
         return super()._surface_gradient(state, world)
 
-    # ------------------------------------------------------------------ goals
+    # ------------------------------------------------------------------ the tick
     def _goals(
         self, state: DroneState, world: WorldState
     ) -> tuple[np.ndarray, np.ndarray, float, float]:
-        g = self.guided
-        lead = self.leader
+        lead, ref, ways = self.leader, self.ref_pos, self.ways
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
         goal_pos = np.asarray(goal_pos, dtype=np.float64)
-        stuck = self._stuck(state, world)
-        if self._needs_plan(world, goal_pos, bool(stuck[lead])):
-            self._replan(world, goal_pos)
-        assert self.path_ is not None and self.grid is not None
-        ref = self.ref_pos
-        # the leader: the carrot on the guide's path, at the leader's speed
-        point, tangent = self.path_.carrot(ref[lead], g.lookahead)
-        to_goal = float(np.linalg.norm(goal_pos[:2] - ref[lead, :2]))
+        # who is stuck (by where each flew to last tick); the leader's way
+        stuck = self.deadlock.stuck(state.pos, world.time)
+        if ways.needs_plan(world.time, goal_pos, stuck=bool(stuck[lead])):
+            self._plan(world, goal_pos)
+        assert ways.grid is not None
         goals = np.empty((self.n, 3))
         vels = np.empty((self.n, 3))
-        arrived = bool(self.path_.found and to_goal <= g.lookahead)
-        if arrived:
-            goals[lead], vels[lead] = goal_pos, goal_vel
-        else:
-            goals[lead, :2] = point
-            goals[lead, 2] = goal_pos[2]
-            vels[lead, :2] = tangent * self.leader_speed
-            vels[lead, 2] = 0.0
-            if np.array_equal(point, self.path_.points[-1]):
-                # the carrot is the path's end, the goal: it moves as the goal does (the
-                # path's tangent there would hold a leader that overshot it speed / k_att
-                # beyond it, 4 m in the city's seed 0)
-                vels[lead] = goal_vel
-        self._record_trail(state.pos[lead], world.time)  # where the leader flew (the filter let it)
-        # the followers: slots scaled to fit, or a file along the leader's track
-        c, s = np.cos(yaw), np.sin(yaw)
-        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        turned = self._offsets @ rot.T
-        # what fits is looked at every CHECK_PERIOD seconds (the free space changes
-        # slowly at flight speeds); the scale and the slots move every tick
+        goals[lead], vels[lead], arrived = ways.leader_goal(
+            ref[lead], goal_pos, goal_vel, speed=self.leader_speed
+        )
+        self.track.record(state.pos[lead], world.time)  # where the leader flew (the filter let it)
+        # the formation's fit, looked at every CHECK_PERIOD; the slots at its scale
+        turned = turned_offsets(self._offsets, yaw)
         check = self._tick % self._check_every == 0
         self._tick += 1
-        if check:
-            self._fit = self._fitting_scale(ref[lead], turned)
-        if self._fit is None:
-            self._file_until = world.time + 1.0
-        self.filing = world.time < self._file_until
-        if self._fit is not None:
-            self.scale = min(self._fit, self.scale + g.grow_rate * self.dt)
-        slots = ref[lead] + self.scale * turned
-        lead_vel = np.broadcast_to(self.ref_vel[lead], (self.n, 3))
-        filing = np.full(self.n, self.filing)
-        own_way = np.full(self.n, arrived and not self.filing)
+        self.fit.update(ways.grid, ref[lead], turned, world.time, check=check)
+        slots = slot_positions(ref[lead], turned, self.fit.scale)
         heard = self._hear(state, world, yaw, yaw_rate, arrived)
+        slots, own = self._followers(state, world, goals, vels, slots, arrived, heard, check)
+        self.deadlock.resolve(goals, ref, state.pos, world.time)
+        # stuck or not is judged by where a drone flies to: on a way of its own, its slot
+        # or the track point the way leads back to (not the carrot just ahead of it)
+        dest = goals.copy()
+        dest[own] = slots[own]
+        last = self.track.last
+        if last is not None:
+            dest[last[0]] = last[3]
+        self.deadlock.dest = dest
+        return goals, vels, yaw, yaw_rate
+
+    def _followers(
+        self,
+        state: DroneState,
+        world: WorldState,
+        goals: np.ndarray,
+        vels: np.ndarray,
+        slots: np.ndarray,
+        arrived: bool,
+        heard: _Heard | None,
+        check: bool,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The followers' goals and goal velocities, written into ``goals`` and ``vels``
+        ``(N, 3)`` [m, m/s]: each its slot ``slots`` ``(N, 3)`` [m] at the leader's
+        velocity; one that cannot fly straight to it with the guide's clearance (looked
+        at with ``check``; every one while the formation files) the leader's track, or
+        once the leader ``arrived`` a guide path of its own to its slot. Over the network
+        (``heard``) each follower goes by the leader's last message it holds.
+
+        Returns:
+            the slots ``(N, 3)`` [m] the followers went by, and the followers on a way of
+            their own to their slots (indices).
+        """
+        lead, grid = self.leader, self.ways.grid
+        assert grid is not None
+        lead_vel = np.broadcast_to(self.ref_vel[lead], (self.n, 3))
+        filing = np.full(self.n, self.fit.filing)
+        own_way = np.full(self.n, arrived and not self.fit.filing)
         if heard is not None:  # each follower from the leader's last message
             slots, lead_vel, filing = heard.slots, heard.vel, heard.filing
             own_way = heard.arrived & ~heard.filing
         followers = np.flatnonzero(np.arange(self.n) != lead)
-        # a follower that cannot fly straight to its slot with room to spare (all of
-        # them while the formation does not fit) follows the leader's track instead
         if check:
-            self._blocked = ~self.grid.segments_free(
-                state.pos[followers], slots[followers], margin=g.clearance
+            self._blocked = ~grid.segments_free(
+                state.pos[followers], slots[followers], margin=self.guided.clearance
             )
         blocked = self._blocked | filing[followers]
         self.on_track = np.zeros(self.n, dtype=bool)
@@ -335,240 +305,27 @@ class GuidedPlanner(MissionPlanner):
         own = followers[blocked & own_way[followers]]
         who = followers[blocked & ~own_way[followers]]
         if own.size:
-            self._track = None
+            self.track.forget()
         for i in own:
-            goals[i] = self._own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
-        if who.size:
-            if check or self._track is None or not np.array_equal(self._track[0], who):
-                track = self._track_goals(state, ref[lead], who, world.time, heard)
-                self._track = (who, *track)
-            goals[who] = self._track[1]
-            # a goal that stays put (a track point further back, the carrot of a way of
-            # its own) has no velocity: the leader's would draw the reference past it,
-            # held a lead away beyond a trunk while the drone waits at the trunk
-            vels[who[~self._track[2]]] = 0.0
-        else:
-            self._track = None
-        # deadlocks: a stuck drone's goal steps to its right for a while
-        side = world.time < self._side_until
-        if side.any():
-            away = goals[side] - ref[side]
-            right = np.column_stack([away[:, 1], -away[:, 0], np.zeros(int(side.sum()))])
-            norm = np.linalg.norm(right, axis=1, keepdims=True)
-            goals[side] += g.side_step * right / np.maximum(norm, 1e-9)
-            # and a drone parked at its goal beside a stuck one gives way: its goal steps
-            # away from the stuck drone (one in a gap's mouth holds the next one in the gap)
-            gap = state.pos[:, None, :2] - state.pos[None, side, :2]  # (N, S, 2)
-            dist = np.linalg.norm(gap, axis=2)
-            parked = np.linalg.norm(goals - state.pos, axis=1) < 1.0
-            near = (dist < YIELD_REACH) & (dist > 1e-9) & (parked & ~side)[:, None]
-            if near.any():
-                push = np.where(near[..., None], gap / np.maximum(dist, 1e-9)[..., None], 0.0)
-                step = push.sum(axis=1)
-                size = np.linalg.norm(step, axis=1, keepdims=True)
-                goals[:, :2] += g.side_step * step / np.maximum(size, 1e-9) * (size > 0)
-        self._last_goals = goals
-        # stuck or not is judged by where a drone flies to: on a way of its own, its slot
-        # (not the carrot just ahead of it)
-        self._dest = goals.copy()
-        self._dest[own] = slots[own]
-        if self._track is not None:  # on a way of its own back to the track: that point
-            self._dest[self._track[0]] = self._track[3]
-        return goals, vels, yaw, yaw_rate
-
-    def _fitting_scale(self, centre: np.ndarray, turned: np.ndarray) -> float | None:
-        """The largest formation scale whose slots are free and seen from ``centre``."""
-        assert self.grid is not None
-        followers = np.arange(self.n) != self.leader
-        if not followers.any():
-            return 1.0
-        off = turned[followers]
-        for scale in self._scales:
-            slots = centre + scale * off
-            if (self.grid.clearance_at(slots) >= 0.0).all() and self.grid.segments_free(
-                np.repeat(centre[None, :2], len(slots), axis=0), slots[:, :2]
-            ).all():
-                return scale
-        return None
-
-    def _record_trail(self, pos: np.ndarray, time: float) -> None:
-        if np.linalg.norm(pos - self._trail[-1]) >= 0.25 * self.guided.file_spacing:
-            self._trail.append(pos.copy())
-            self._trail_t.append(time)
-            keep = int(400 / self.guided.file_spacing) + 4 * self.n
-            if len(self._trail) > keep:
-                del self._trail[: len(self._trail) - keep]
-                del self._trail_t[: len(self._trail_t) - keep]
-
-    def _track_goals(
-        self,
-        state: DroneState,
-        leader: np.ndarray,
-        who: np.ndarray,
-        world_time: float,
-        heard: _Heard | None = None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Goals on the leader's track for the followers ``who`` (indices).
-
-        Each follower is drawn to the point of the track nearest the leader that it can
-        see, but at least its rank times ``file_spacing`` behind the leader (the file's
-        order); one that sees none follows a guide path of its own back to the track.
-        Over the network (``heard``) each follower's track is the leader's as it heard it.
-
-        Returns:
-            the goals ``(len(who), 3)``; which of them keep their distance behind the
-            leader (moving with it, the others stay where they are on the track or are a
-            carrot of the follower's own way); and where each flies to ``(len(who), 3)``:
-            its goal, or on a way of its own the track point the way leads to (what
-            its deadlock is judged by: the carrot is always near).
-        """
-        assert self.grid is not None
-        shared = self._track_of(leader, len(self._trail)) if heard is None else None
-        out = np.empty((who.size, 3))
-        moving = np.zeros(who.size, dtype=bool)
-        dest = np.empty((who.size, 3))
-        for k, i in enumerate(who):
-            if shared is not None:
-                trail, seg, behind = shared
-            else:
-                assert heard is not None
-                trail, seg, behind = self._track_of(heard.pos[i], int(heard.points[i]))
-            want = self._rank[i] * self.guided.file_spacing
-            cand = np.flatnonzero(behind >= want)
-            if cand.size == 0:
-                out[k] = dest[k] = trail[-1]
-                continue
-            # only the track within sight's reach is looked at (a few metres of it)
-            gap = trail[cand, :2] - state.pos[i, :2]
-            near = cand[np.einsum("ij,ij->i", gap, gap) <= SIGHT**2]
-            if near.size == 0:
-                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
-                dest[k] = trail[cand[0]]
-                continue
-            cand = near
-            seen = self.grid.segments_free(
-                np.repeat(state.pos[i][None, :2], cand.size, axis=0), trail[cand, :2]
-            )
-            if not seen.any():
-                # lost the track (pushed aside, or behind a trunk): a path of its own
-                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
-                dest[k] = trail[cand[0]]
-                continue
-            j = int(cand[np.argmax(seen)])  # the first seen, i.e. the nearest the leader
-            far_back = behind[j] > want + self.guided.file_spacing
-            if far_back and np.linalg.norm(trail[j, :2] - state.pos[i, :2]) < 0.5 * (
-                self.guided.file_spacing
-            ):
-                # the only track point it sees is where it is: it would wait there
-                out[k] = self._own_way(i, state.pos[i], trail[cand[0]], world_time)
-                dest[k] = trail[cand[0]]
-                continue
-            # on the file's spacing: between the track points about it
-            out[k] = trail[j]
-            moving[k] = behind[j] <= want  # exactly at its place in the file
-            if j > 0 and behind[j] > want:
-                f = (behind[j] - want) / max(seg[j - 1], 1e-9)
-                if f <= 1.0 and self.grid.segment_free(state.pos[i], trail[j - 1]):
-                    out[k] = trail[j] + f * (trail[j - 1] - trail[j])
-                    moving[k] = True
-            dest[k] = out[k]
-        return out, moving, dest
-
-    def _track_of(
-        self, leader: np.ndarray, points: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The track ``(P, 3)`` [m] from ``leader`` back over the first ``points`` points
-        of the trail, the lengths of its segments ``(P - 1,)`` and the track length behind
-        the leader at each point ``(P,)`` [m]."""
-        trail = np.array([leader, *self._trail[:points][::-1]])  # the leader first, then back
-        seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
-        return trail, seg, np.concatenate([[0.0], np.cumsum(seg)])
-
-    def _passage(self) -> GuideGrid:
-        """The passage grid (``passage_resolution``), made when first needed and measured
-        again when the world has moved since.
-
-        With the safety filter its inflation is the drone's collision radius plus the
-        filter's obstacle margin: a way the filter lets the drone fly is free on it, and
-        every gap ``2 (radius + margin) + cell`` wide has a free cell across it. Without
-        the filter, a tenth of the guide's clearance beyond the radius.
-        """
-        assert self.grid is not None
-        grid = self.grid
-        if self._passage_grid is None:
-            g = self.guided
-            lo = grid.origin - 0.5 * grid.resolution
-            hi = lo + np.array(grid.shape) * grid.resolution
-            if self.filter_margin is None:
-                clearance = 0.1 * g.clearance
-                res = g.resolution if g.passage_resolution is None else g.passage_resolution
-            else:
-                clearance = self.filter_margin
-                res = (
-                    PASSAGE_CELL_MARGINS * self.filter_margin
-                    if g.passage_resolution is None
-                    else g.passage_resolution
-                )
-            # within the grid's limit (a tiny airframe in a large arena): coarser cells
-            floor = _finest_cell(lo, hi)
-            if res < floor:
-                logger.warning(
-                    "guided planner: passage grid at %.3g m, not %.3g m (at most %d cells): "
-                    "gaps narrower than %.3g m are not found",
-                    floor, res, MAX_CELLS, 2 * (self.drone_radius + clearance) + floor,
-                )  # fmt: skip
-                res = 1.01 * floor
-            self._passage_grid = self._make_grid(lo, hi, clearance, res)
-        passage = self._passage_grid
-        if passage.altitude != grid.altitude or self._passage_at != self._last_plan:
-            passage.update(self._world_pos, self._world_vel, grid.altitude, moving=self._moving)
-            self._passage_at = self._last_plan
-        return passage
-
-    def _own_way(
-        self, i: int, pos: np.ndarray, goal: np.ndarray, now: float, to: str = "track"
-    ) -> np.ndarray:
-        """The carrot of follower ``i``'s own guide path to ``goal``, re-planned each second.
-
-        ``to`` names what the goal is (``track`` or ``slot``): each has its own path.
-        """
-        assert self.grid is not None
-        key = (i, to)
-        path, when, grid = self._own_paths.get(key, (None, -np.inf, self.grid))
-        if path is None or now - when >= 1.0:
-            grid = self.grid
-            path = grid.path(pos, goal)
-            if not path.found:
-                # pushed into a pocket whose ways out are narrower than the guide's
-                # clearance: look again on the passage grid
-                grid = self._passage()
-                path = grid.path(pos, goal)
-            self._own_paths[key] = (path, now, grid)
-            self.replans += 1
-        # the farthest of a few carrots that the drone sees: one beyond a corner would
-        # pull it straight at the obstacle the path goes round
-        ahead = self.guided.lookahead * OWN_WAY_CARROTS
-        points = np.array([path.carrot(pos, a)[0] for a in ahead])
-        seen = grid.segments_free(np.repeat(pos[None, :2], len(points), axis=0), points)
-        point = points[int(np.argmax(seen))] if seen.any() else points[-1]
-        return np.array([point[0], point[1], goal[2]])
-
-    def _stuck(self, state: DroneState, world: WorldState) -> np.ndarray:
-        """Drones that moved less than ``stuck_progress`` in ``stuck_time``, far from their goals.
-
-        A stuck drone side-steps for ``stuck_time`` (see the module docstring).
-        """
-        g = self.guided
-        moved = np.linalg.norm(state.pos - self._anchor, axis=1) > g.stuck_progress
-        self._anchor[moved] = state.pos[moved]
-        self._anchor_t[moved] = world.time
-        far = np.linalg.norm(self._dest - state.pos, axis=1) > 1.0
-        stuck = far & (world.time - self._anchor_t > g.stuck_time)
-        if stuck.any():
-            self._side_until[stuck] = world.time + g.stuck_time
-            self._anchor_t[stuck] = world.time
-            self.deadlocks += int(stuck.sum())
-        return stuck
+            goals[i] = self.ways.own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+        if not who.size:
+            self.track.forget()
+            return slots, own
+        last = self.track.last
+        if check or last is None or not np.array_equal(last[0], who):
+            self.track.goals(
+                state.pos, self.ref_pos[lead], who, world.time, grid=grid,
+                own_way=self.ways.own_way,
+                heard=None if heard is None else (heard.pos, heard.points),
+            )  # fmt: skip
+        last = self.track.last
+        assert last is not None
+        goals[who] = last[1]
+        # a goal that stays put (a track point further back, the carrot of a way of its
+        # own) has no velocity: the leader's would draw the reference past it, held a
+        # lead away beyond a trunk while the drone waits at the trunk
+        vels[who[~last[2]]] = 0.0
+        return slots, own
 
     # ---------------------------------------------------------------- network
     def _over_network(self, settings: PaperSettings) -> Received | None:
@@ -609,7 +366,7 @@ class GuidedPlanner(MissionPlanner):
         lead = self.leader
         msg = np.zeros((self.n, MESSAGE_DIM))
         msg[:, :3], msg[:, 3:6] = self.ref_pos, self.ref_vel
-        msg[lead, 6:] = yaw, yaw_rate, self.scale, float(self.filing), float(arrived)
+        msg[lead, 6:] = yaw, yaw_rate, self.fit.scale, float(self.fit.filing), float(arrived)
         held, age = self._received.exchange(world.time, msg, state.pos)
         got, age = held[:, lead], age[:, lead]
         unheard = np.isnan(got[:, 0])  # not listening to the leader: its start, at rest
@@ -626,9 +383,9 @@ class GuidedPlanner(MissionPlanner):
             pos=pos,
             vel=got[:, 3:6],
             slots=pos + got[:, 8:9] * turned,
-            filing=got[:, 9] > 0.5,
-            arrived=got[:, 10] > 0.5,
-            points=np.searchsorted(np.asarray(self._trail_t), stamp + 1e-9, side="right"),
+            filing=got[:, 9] > _FLAG,
+            arrived=got[:, 10] > _FLAG,
+            points=self.track.points_before(stamp, _STAMP_TOLERANCE),
         )
 
 
@@ -650,18 +407,3 @@ class _Heard:
     filing: np.ndarray
     arrived: np.ndarray
     points: np.ndarray
-
-
-def _finest_cell(lo: np.ndarray, hi: np.ndarray) -> float:
-    """The finest cell [m] a grid over the floor plan ``lo`` .. ``hi`` ``(2,)`` [m] may have
-    within ``MAX_CELLS`` cells."""
-    return float(np.sqrt(np.prod(hi - lo) / MAX_CELLS))
-
-
-def _min_spacing(offsets: np.ndarray) -> float:
-    """The least distance between two slots [m] (0 with fewer than two)."""
-    if len(offsets) < 2:
-        return 0.0
-    d = np.linalg.norm(offsets[:, None] - offsets[None], axis=-1)
-    d[np.diag_indices(len(offsets))] = np.inf
-    return float(d.min())

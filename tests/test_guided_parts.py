@@ -1,0 +1,353 @@
+"""The guided planner's parts, each on small hand-made inputs with a known answer: slot
+assignment, the formation's fitting (squeeze and file), the file along the leader's
+track, deadlock resolution and the guide's ways."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from mjswarm.errors import NoPassageError
+from mjswarm.planning.deadlock import ARRIVED, YIELD_REACH, Deadlocks
+from mjswarm.planning.filing import TRAIL_STEP, LeaderTrack
+from mjswarm.planning.fitting import FILE_HOLD, FormationFit
+from mjswarm.planning.guide import GuideGrid
+from mjswarm.planning.settings import GuidedSettings
+from mjswarm.planning.slots import filing_ranks, min_spacing, slot_positions, turned_offsets
+from mjswarm.planning.ways import Ways, finest_cell
+from mjswarm.world.shapes import Box
+
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Ob:
+    geometry: object
+    quat: np.ndarray
+    radius: float
+    moving: bool = False
+
+
+@dataclass(frozen=True)
+class World:
+    """The part of a WorldState the ways read."""
+
+    obstacle_pos: np.ndarray
+    obstacle_vel: np.ndarray
+    time: float = 0.0
+
+
+def _corridor(gap: float, *, inflation: float, resolution: float = 0.1) -> GuideGrid:
+    """Two walls along x, their inner faces at y = +- gap / 2, full height; measured at
+    z = 3 m."""
+    wall = Box(half_size=(20.0, 1.0, 5.0))
+    obs = [Ob(wall, IDENTITY, wall.bounding_radius) for _ in range(2)]
+    grid = GuideGrid(
+        obs, np.array([-10.0, -6.0, 0.0]), np.array([10.0, 6.0, 10.0]),
+        inflation=inflation, resolution=resolution,
+    )  # fmt: skip
+    centres = np.array([[0.0, gap / 2 + 1.0, 5.0], [0.0, -(gap / 2 + 1.0), 5.0]])
+    grid.update(centres, np.zeros((2, 3)), 3.0)
+    return grid
+
+
+# ------------------------------------------------------------------------ slot assignment
+SQUARE = np.array([[0.0, 0.0, 0.0], [-3.0, 0.0, 0.0], [0.0, -3.0, 0.0], [-3.0, -3.0, 0.0]])
+
+
+def test_the_file_order_is_front_first_then_nearest_the_axis() -> None:
+    # the slot level with the leader (x = 0) first; of the two 3 m behind, the one on
+    # the axis (y = 0) before the one 3 m aside
+    np.testing.assert_array_equal(filing_ranks(SQUARE, 0), [0.0, 2.0, 1.0, 3.0])
+    # a tie in x and |y| goes by index
+    line = np.array([[0.0, 0.0, 0.0], [-2.0, 1.0, 0.0], [-2.0, -1.0, 0.0]])
+    np.testing.assert_array_equal(filing_ranks(line, 0), [0.0, 1.0, 2.0])
+    # another leader: its own rank is 0, the others follow the same rule
+    np.testing.assert_array_equal(filing_ranks(SQUARE - SQUARE[3], 3), [2.0, 3.0, 1.0, 0.0])
+
+
+def test_slots_turn_with_the_leader_and_scale_about_it() -> None:
+    turned = turned_offsets(SQUARE, np.pi / 2)  # x forward becomes +y
+    np.testing.assert_allclose(turned[1], [0.0, -3.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(turned[2], [3.0, 0.0, 0.0], atol=1e-12)
+    slots = slot_positions(np.array([10.0, 20.0, 5.0]), turned, 0.5)
+    np.testing.assert_allclose(slots[3], [11.5, 18.5, 5.0], atol=1e-12)
+    np.testing.assert_array_equal(slots[0], [10.0, 20.0, 5.0])
+    assert min_spacing(SQUARE) == 3.0
+    assert min_spacing(SQUARE[:1]) == 0.0
+
+
+# ------------------------------------------------------------------------ the fitting
+ABREAST = np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, -2.0, 0.0]])
+
+
+def _fit(min_scale: float = 0.5, *, drone_radius: float = 0.2, margin: float = 0.3) -> FormationFit:
+    return FormationFit(
+        ABREAST, 0, drone_radius=drone_radius, margin=margin, min_scale=min_scale,
+        grow_rate=0.25, dt=0.01,
+    )  # fmt: skip
+
+
+def test_a_line_abreast_squeezes_to_the_largest_scale_the_gap_holds() -> None:
+    # 4 m between the walls, 0.5 m inflation: a slot at |y| = 2 s is free for s <= 0.75;
+    # of the ladder 1, 0.85, 0.7, ... the largest is 0.7 (slots 1.4 m out, 0.1 m to spare)
+    grid = _corridor(4.0, inflation=0.5)
+    fit = _fit()
+    centre = np.array([0.0, 0.0, 3.0])
+    assert fit.fitting_scale(grid, centre, ABREAST) == 0.7
+    # 6 m: the full formation (2.0 + 0.5 <= 3.0)
+    assert fit.fitting_scale(_corridor(6.0, inflation=0.5), centre, ABREAST) == 1.0
+    # 2 m: a slot would need s <= 0.25, below min_scale: no scale fits (the file)
+    assert fit.fitting_scale(_corridor(2.0, inflation=0.5), centre, ABREAST) is None
+    # smaller drones, the ladder down to 0.2: 0.2 (slots 0.4 m out, 0.1 m to spare)
+    small = _fit(0.2, drone_radius=0.1, margin=0.1)
+    assert small.fitting_scale(_corridor(2.0, inflation=0.5), centre, ABREAST) == 0.2
+
+
+def test_no_scale_brings_two_slots_closer_than_the_drones_and_their_margin() -> None:
+    # slots 2 m apart, drones of 0.2 m with a 0.3 m margin: at least 0.7 m apart, s >= 0.35
+    assert min(_fit(0.2).scales) == 0.4
+    assert _fit(0.5).scales == (1.0, 0.85, 0.7, 0.6, 0.5)
+
+
+def test_a_slot_hidden_from_the_leader_does_not_fit() -> None:
+    # a thin post between the leader and its right slot: the slot is free, not seen
+    post = Box(half_size=(0.05, 0.05, 5.0))
+    grid = GuideGrid(
+        [Ob(post, IDENTITY, post.bounding_radius)], np.array([-5.0, -5.0, 0.0]),
+        np.array([5.0, 5.0, 10.0]), inflation=0.2, resolution=0.05,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, -1.0, 5.0]]), np.zeros((1, 3)), 3.0)
+    offsets = np.array([[0.0, 0.0, 0.0], [0.0, -2.0, 0.0]])
+    fit = FormationFit(offsets, 0, drone_radius=0.1, margin=0.1, min_scale=0.6, grow_rate=0.25,
+                       dt=0.01)  # fmt: skip
+    # at every scale of the ladder (slot 1.2 .. 2 m out) the post (0.75 .. 1.25 m blocked
+    # with the inflation) is between: none fits
+    assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), offsets) is None
+    # turned the other way (the slot at +y) the post is not in the way
+    assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), -offsets) == 1.0
+
+
+def test_the_formation_files_for_the_hold_then_grows_back_at_its_rate() -> None:
+    fit = _fit()
+    narrow, wide = _corridor(2.0, inflation=0.5), _corridor(6.0, inflation=0.5)
+    centre = np.array([0.0, 0.0, 3.0])
+    fit.update(narrow, centre, ABREAST, 10.0, check=True)
+    assert fit.fit is None and fit.filing and fit.scale == 1.0
+    # the gap opens: filing goes on until FILE_HOLD after the last check that failed
+    fit.update(wide, centre, ABREAST, 10.0 + FILE_HOLD - 0.01, check=True)
+    assert fit.filing
+    fit.update(wide, centre, ABREAST, 10.0 + FILE_HOLD, check=True)
+    assert not fit.filing
+    # squeezed to 0.7 at once, then back up at 0.25 / s (0.0025 per tick of 0.01 s)
+    fit.update(_corridor(4.0, inflation=0.5), centre, ABREAST, 20.0, check=True)
+    assert fit.scale == 0.7
+    for k in range(40):
+        fit.update(wide, centre, ABREAST, 20.01 + 0.01 * k, check=k == 0)
+    assert fit.scale == pytest.approx(0.7 + 40 * 0.0025, abs=1e-12)
+    # without a check, what fitted last stands (the wide gap: grows to 1 and stays)
+    for k in range(200):
+        fit.update(narrow, centre, ABREAST, 21.0 + 0.01 * k, check=False)
+    assert fit.scale == 1.0 and not fit.filing
+
+
+# ------------------------------------------------------------------------ the file
+class Open:
+    """A grid with everything free and seen."""
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        return True
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        return np.ones(len(a), dtype=bool)
+
+
+class Blind(Open):
+    """A grid on which no follower sees any track point."""
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        return np.zeros(len(a), dtype=bool)
+
+
+def _straight_track() -> LeaderTrack:
+    """The leader flew from (0, 0) to (10, 0) in steps of 0.5 m (a point at each)."""
+    track = LeaderTrack(np.array([0.0, 1.0, 2.0]), file_spacing=1.6)
+    track.reset(np.zeros(3), 0.0)
+    for k in range(1, 21):
+        track.record(np.array([0.5 * k, 0.0, 0.0]), 0.1 * k)
+    return track
+
+
+def test_followers_file_one_spacing_apart_along_the_track() -> None:
+    track = _straight_track()
+    leader = np.array([10.0, 0.0, 0.0])
+    pos = np.array([[10.0, 0.0, 0.0], [8.0, 1.0, 0.0], [6.0, -1.0, 0.0]])
+    calls: list[int] = []
+
+    def own_way(i: int, p: np.ndarray, goal: np.ndarray, t: float) -> np.ndarray:
+        calls.append(i)
+        return goal
+
+    goals, moving, dest = track.goals(pos, leader, np.array([1, 2]), 2.0, grid=Open(),
+                                      own_way=own_way)  # fmt: skip
+    # rank 1 at 1.6 m of track behind the leader, rank 2 at 3.2 m: between the points
+    np.testing.assert_allclose(goals, [[8.4, 0.0, 0.0], [6.8, 0.0, 0.0]], atol=1e-12)
+    assert moving.all() and not calls
+    np.testing.assert_array_equal(dest, goals)
+    assert track.last is not None and np.array_equal(track.last[0], [1, 2])
+
+
+def test_a_follower_that_sees_no_track_point_takes_a_way_of_its_own() -> None:
+    track = _straight_track()
+    pos = np.array([[10.0, 0.0, 0.0], [8.0, 3.0, 0.0], [6.0, -1.0, 0.0]])
+    asked: list[tuple[int, np.ndarray]] = []
+
+    def own_way(i: int, p: np.ndarray, goal: np.ndarray, t: float) -> np.ndarray:
+        asked.append((i, goal.copy()))
+        return np.array([-1.0, -1.0, -1.0])
+
+    goals, moving, dest = track.goals(pos, np.array([10.0, 0.0, 0.0]), np.array([1]), 2.0,
+                                      grid=Blind(), own_way=own_way)  # fmt: skip
+    # its way leads to the track point nearest the leader at its place or behind it
+    # (2 m of track behind, at x = 8); its goal is the way's carrot, and it stays put
+    assert len(asked) == 1 and asked[0][0] == 1
+    np.testing.assert_array_equal(asked[0][1], [8.0, 0.0, 0.0])
+    np.testing.assert_array_equal(goals[0], [-1.0, -1.0, -1.0])
+    np.testing.assert_array_equal(dest[0], [8.0, 0.0, 0.0])
+    assert not moving[0]
+
+
+def test_the_track_gets_a_point_each_quarter_spacing() -> None:
+    track = LeaderTrack(np.array([0.0, 1.0]), file_spacing=2.0)
+    track.reset(np.zeros(3), 0.0)
+    step = TRAIL_STEP * 2.0
+    track.record(np.array([0.99 * step, 0.0, 0.0]), 0.1)
+    assert track.points == 1
+    track.record(np.array([step, 0.0, 0.0]), 0.2)
+    assert track.points == 2
+    # a message stamped at 0.15 s carried the first point only, one at 0.2 s both
+    np.testing.assert_array_equal(track.points_before(np.array([0.15, 0.2]), 1e-9), [1, 2])
+
+
+# ------------------------------------------------------------------------ deadlocks
+def _deadlocks() -> Deadlocks:
+    return Deadlocks(stuck_time=3.0, stuck_progress=0.3, side_step=1.5)
+
+
+def test_a_head_on_pair_that_makes_no_progress_is_stuck_and_passes_on_its_right() -> None:
+    pos = np.array([[0.0, 0.0, 3.0], [2.0, 0.0, 3.0]])
+    dead = _deadlocks()
+    dead.reset(pos, 0.0)
+    dead.dest = np.array([[4.0, 0.0, 3.0], [-2.0, 0.0, 3.0]])  # through each other
+    # they jitter (0.1 m, less than stuck_progress) for 3 s: not yet stuck
+    assert not dead.stuck(pos + 0.1, 3.0).any()
+    stuck = dead.stuck(pos + 0.1, 3.01)
+    np.testing.assert_array_equal(stuck, [True, True])
+    assert dead.count == 2
+    goals = dead.dest.copy()
+    dead.resolve(goals, pos, pos, 3.01)
+    # each goal 1.5 m to the right of its way: the first flies +x (right is -y), the
+    # second -x (right is +y): they pass each other side by side
+    np.testing.assert_allclose(goals, [[4.0, -1.5, 3.0], [-2.0, 1.5, 3.0]], atol=1e-12)
+    # the side-step lasts stuck_time, then the goals are their own again
+    goals = dead.dest.copy()
+    dead.resolve(goals, pos, pos, 3.01 + 3.0)
+    np.testing.assert_array_equal(goals, dead.dest)
+
+
+def test_a_drone_that_moves_or_is_there_is_never_stuck() -> None:
+    pos = np.array([[0.0, 0.0, 3.0], [10.0, 0.0, 3.0]])
+    dead = _deadlocks()
+    dead.reset(pos, 0.0)
+    dead.dest = np.array([[20.0, 0.0, 3.0], [10.0 + 0.9 * ARRIVED, 0.0, 3.0]])
+    for k in range(1, 80):  # 8 s; the first moves 0.05 m per 0.1 s, the second stays
+        moved = pos + np.array([[0.05 * k, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        assert not dead.stuck(moved, 0.1 * k).any()
+    assert dead.count == 0
+
+
+def test_a_parked_drone_beside_a_stuck_one_gives_way() -> None:
+    pos = np.array([[0.0, 0.0, 3.0], [0.0, 1.0, 3.0], [0.0, 1.0 + YIELD_REACH, 3.0]])
+    dead = _deadlocks()
+    dead.reset(pos, 0.0)
+    dead.dest = np.array([[5.0, 0.0, 3.0], pos[1], pos[2]])  # 1 and 2 parked at their goals
+    np.testing.assert_array_equal(dead.stuck(pos, 3.5), [True, False, False])
+    goals = dead.dest.copy()
+    dead.resolve(goals, pos, pos, 3.5)
+    np.testing.assert_allclose(goals[0], [5.0, -1.5, 3.0], atol=1e-12)
+    # drone 1, 1 m beside the stuck one, steps 1.5 m straight away from it; drone 2,
+    # YIELD_REACH away, does not
+    np.testing.assert_allclose(goals[1], [0.0, 2.5, 3.0], atol=1e-12)
+    np.testing.assert_array_equal(goals[2], pos[2])
+
+
+# ------------------------------------------------------------------------ the ways
+def _ways(gap: float, *, filter_margin: float | None = 0.3) -> tuple[Ways, World]:
+    """A full-height wall across y = 0 from x = -20 to 20 (the arena's width) with one
+    gap of ``gap`` m about x = 0; the drones' radius 0.35 m."""
+    half = (20.0 - gap / 2) / 2
+    wall = Box(half_size=(half, 0.25, 10.0))
+    obs = [Ob(wall, IDENTITY, wall.bounding_radius) for _ in range(2)]
+    ways = Ways(
+        obs, np.array([-20.0, -15.0, 0.0]), np.array([20.0, 15.0, 20.0]),
+        settings=GuidedSettings(), drone_radius=0.35, filter_margin=filter_margin,
+        min_altitude=0.5,
+    )  # fmt: skip
+    ways.reset(np.array([-20.0, -15.0]), np.array([20.0, 15.0]))
+    centres = np.array([[-(gap / 2 + half), 0.0, 10.0], [gap / 2 + half, 0.0, 10.0]])
+    return ways, World(centres, np.zeros((2, 3)))
+
+
+START, GOAL = np.array([0.0, -10.0, 3.0]), np.array([0.0, 10.0, 3.0])
+
+
+def test_a_gap_too_narrow_for_the_guide_is_flown_on_the_passage_grid() -> None:
+    # 1.5 m: closed on the guide's grid (2 (0.35 + 0.5) = 1.7 m), open on the passage
+    # grid's (2 (0.35 + 0.3) + 0.15 = 1.45 m)
+    ways, world = _ways(1.5)
+    assert ways.grid is not None
+    ways.plan(START, GOAL, world, goal_moves=False)
+    assert not ways.grid.path(START, GOAL).found
+    assert ways.path is not None and ways.path.found
+    assert np.abs(ways.path.points[:, 0]).max() < 0.75  # through the gap
+    # 1.3 m: no grid has a way, nothing moves: no passage, the run ends
+    ways, world = _ways(1.3)
+    with pytest.raises(NoPassageError, match="no way from"):
+        ways.plan(START, GOAL, world, goal_moves=False)
+    # ... unless the goal moves: a way may open, the leader goes as near as it can
+    ways, world = _ways(1.3)
+    ways.plan(START, GOAL, world, goal_moves=True)
+    assert ways.path is not None and not ways.path.found
+
+
+def test_the_leader_is_drawn_a_lookahead_along_its_way_until_it_is_there() -> None:
+    ways, world = _ways(6.0)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    ref = np.array([0.0, -5.0, 3.0])
+    pos, vel, arrived = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0)
+    assert not arrived  # 3 m ahead on the straight way, at 2 m/s along it
+    np.testing.assert_allclose(pos, [0.0, -2.0, 3.0], atol=1e-12)
+    np.testing.assert_allclose(vel, [0.0, 2.0, 0.0], atol=1e-12)
+    # within the lookahead of the goal: the goal, at its own velocity
+    pos, vel, arrived = ways.leader_goal(GOAL - [0, 2.9, 0], GOAL, np.array([0.1, 0, 0]),
+                                         speed=2.0)  # fmt: skip
+    assert arrived
+    np.testing.assert_array_equal(pos, GOAL)
+    np.testing.assert_array_equal(vel, [0.1, 0.0, 0.0])
+
+
+def test_replanning_waits_for_its_period_and_a_reason() -> None:
+    ways, world = _ways(6.0)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    period = 1.0 / GuidedSettings().replan_hz
+    assert not ways.needs_plan(period / 2, GOAL, stuck=True)  # too soon
+    assert not ways.needs_plan(period, GOAL, stuck=False)  # nothing changed
+    assert ways.needs_plan(period, GOAL, stuck=True)
+    assert ways.needs_plan(period, GOAL + [0.6, 0.0, 0.0], stuck=False)  # moved > a cell
+
+
+def test_the_finest_cell_fills_the_cell_limit() -> None:
+    # 2 km x 2 km in 4,000,000 cells: 1 m cells
+    assert finest_cell(np.array([0.0, 0.0]), np.array([2000.0, 2000.0])) == 1.0
