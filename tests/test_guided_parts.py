@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from test_guide import IDENTITY, Ob  # an obstacle as the guide reads it (static)
 
 from mjswarm.errors import NoPassageError
 from mjswarm.planning.deadlock import ARRIVED, YIELD_REACH, Deadlocks
@@ -18,16 +19,6 @@ from mjswarm.planning.settings import GuidedSettings
 from mjswarm.planning.slots import filing_ranks, min_spacing, slot_positions, turned_offsets
 from mjswarm.planning.ways import Ways, finest_cell
 from mjswarm.world.shapes import Box
-
-IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
-
-
-@dataclass(frozen=True)
-class Ob:
-    geometry: object
-    quat: np.ndarray
-    radius: float
-    moving: bool = False
 
 
 @dataclass(frozen=True)
