@@ -5,7 +5,7 @@ slots do not fit, or when they cannot fly straight to them.
 reach), a point every quarter ``file_spacing``. A follower of rank ``k`` (its place in the
 file, :func:`~mjswarm.planning.slots.filing_ranks`) is drawn to the track point nearest
 the leader that it sees, but at least ``k file_spacing`` of track behind the leader; one
-that sees none (pushed aside, behind a trunk) or only the point where it is takes a guide
+that sees none (pushed aside, behind an obstacle) or only the point where it is takes a guide
 path of its own back to the track. Pure NumPy; positions [m], times [s].
 """
 
@@ -166,7 +166,7 @@ class LeaderTrack:
                 np.repeat(pos[i][None, :2], cand.size, axis=0), trail[cand, :2]
             )
             if not seen.any():
-                # lost the track (pushed aside, or behind a trunk): a path of its own
+                # lost the track (pushed aside, or behind an obstacle): a path of its own
                 out[k] = own_way(i, pos[i], trail[cand[0]], time)
                 dest[k] = trail[cand[0]]
                 continue

@@ -323,7 +323,7 @@ class GuidedPlanner(MissionPlanner):
         goals[who] = last[1]
         # a goal that stays put (a track point further back, the carrot of a way of its
         # own) has no velocity: the leader's would draw the reference past it, held a
-        # lead away beyond a trunk while the drone waits at the trunk
+        # lead away beyond an obstacle while the drone waits at the obstacle
         vels[who[~last[2]]] = 0.0
         return slots, own
 
