@@ -342,3 +342,21 @@ def test_replanning_waits_for_its_period_and_a_reason() -> None:
 def test_the_finest_cell_fills_the_cell_limit() -> None:
     # 2 km x 2 km in 4,000,000 cells: 1 m cells
     assert finest_cell(np.array([0.0, 0.0]), np.array([2000.0, 2000.0])) == 1.0
+
+
+# ------------------------------------------------------------------------ on a world family
+def test_a_follower_that_sees_only_where_it_is_on_the_track_is_not_left_waiting() -> None:
+    """The closed 1.5 m wall of seed 1 on the defaults: a follower whose only visible
+    track point is where it is, far behind its place in the file, takes a way of its own
+    (:mod:`mjswarm.planning.filing`); waiting there, the flight ends stuck before the gap."""
+    from mjswarm.experiments.bench import bench_mission
+    from mjswarm.experiments.overrides import Overrides, apply_overrides
+    from mjswarm.experiments.runs import fly_metrics
+    from mjswarm.scene.builder import build_scene
+    from mjswarm.scene.mission import mission_from_dict
+
+    mission = mission_from_dict(bench_mission("wall15", 1), origin="wall15")
+    scene = apply_overrides(build_scene(mission), Overrides().merged(seed=1, planner="guided"))
+    metrics = fly_metrics(scene)
+    assert metrics["success"] and not metrics["stuck"]
+    assert sum(metrics["collisions"].values()) == 0
