@@ -116,10 +116,13 @@ def _mm(value: float | None) -> str:
     return "-" if value is None else f"{value * 1000:.3g}"
 
 
+def _ratio(value: float | None, ideal: float | None) -> str:
+    return "-" if value is None or not ideal else f"{value / ideal:.2f}"
+
+
 def cell_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """A cell's numbers from its runs' rows."""
     flown = [r for r in rows if r["ok"]]
-    contact = [r for r in flown if (r["collisions"] or 0) > 0]
     reform = [r["time_to_reform"] for r in flown if r["time_to_reform"] is not None]
     reasons: Counter[str] = Counter()
     for r in rows:
@@ -129,13 +132,13 @@ def cell_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         "runs": len(rows),
         "success": sum(bool(r["success"]) for r in flown),
-        "contact_runs": len(contact),
+        "contact_runs": sum((r["collisions"] or 0) > 0 for r in flown),
         "contacts": sum(r["collisions"] or 0 for r in flown),
+        "slot_rms": _median(
+            [r["slot_error_rms"] for r in flown if r["slot_error_rms"] is not None]
+        ),
         "slot_end": _median(
             [r["slot_error_end"] for r in flown if r["slot_error_end"] is not None]
-        ),
-        "slot_end_max": max(
-            (r["slot_error_end"] for r in flown if r["slot_error_end"] is not None), default=None
         ),
         "reform": _median(reform),
         "reformed": len(reform),
@@ -144,9 +147,14 @@ def cell_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def markdown(
-    rows: list[dict[str, Any]], missions: list[str], delays: list[int], losses: list[float]
+    rows: list[dict[str, Any]],
+    missions: list[str],
+    delays: list[int],
+    losses: list[float],
+    seeds: int = SEEDS,
 ) -> str:
-    """One table per mission: a row per cell, the ideal network's first."""
+    """One table per mission: a row per cell, the ideal network's first; a cell with fewer
+    than ``seeds`` runs on record says so instead of its numbers."""
     out: list[str] = []
     for mission in missions:
         mine = [r for r in rows if r["mission"] == mission]
@@ -154,25 +162,24 @@ def markdown(
         out += [
             f"**{mission}**",
             "",
-            "| delay | loss | success | runs with contact (contacts) | slot error at the end, "
-            "median (max) | x ideal | time to re-form, median (re-formed) | failures |",
+            "| delay | loss | success | runs with contact (contacts) | slot error in flight "
+            "[m] (x ideal) | slot error at the end [mm] (x ideal) | time to re-form [s] "
+            "(runs re-formed) | failures |",
             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
         ]
         for delay in delays:
             for loss in losses:
                 c = cell_summary([r for r in mine if r["delay_ms"] == delay and r["loss"] == loss])
-                ratio = (
-                    c["slot_end"] / ideal["slot_end"]
-                    if c["slot_end"] is not None and ideal["slot_end"]
-                    else None
-                )
+                head = f"| {delay} ms | {loss:.0%} |"
+                if c["runs"] < seeds:
+                    out.append(f"{head} {c['runs']} of {seeds} runs flown so far | | | | | |")
+                    continue
                 reasons = ", ".join(f"{k} {v}" for k, v in c["reasons"].most_common())
                 out.append(
-                    f"| {delay} ms | {loss:.0%} | {c['success']}/{c['runs']} | "
-                    f"{c['contact_runs']} ({c['contacts']}) | "
-                    f"{_mm(c['slot_end'])} ({_mm(c['slot_end_max'])}) mm | "
-                    f"{_num(ratio, '.1f')} | "
-                    f"{_num(c['reform'], '.1f')} s ({c['reformed']}) | {reasons or '-'} |"
+                    f"{head} {c['success']}/{c['runs']} | {c['contact_runs']} ({c['contacts']}) | "
+                    f"{_num(c['slot_rms'])} ({_ratio(c['slot_rms'], ideal['slot_rms'])}) | "
+                    f"{_mm(c['slot_end'])} ({_ratio(c['slot_end'], ideal['slot_end'])}) | "
+                    f"{_num(c['reform'], '.1f')} ({c['reformed']}) | {reasons or '-'} |"
                 )
         out.append("")
     return "\n".join(out)
@@ -187,6 +194,9 @@ def main() -> None:
     parser.add_argument("--delays", default=",".join(map(str, DELAYS_MS)), help="ms")
     parser.add_argument("--losses", default=",".join(map(str, LOSSES)))
     parser.add_argument("--markdown", type=Path, help="write the tables here (default stdout)")
+    parser.add_argument(
+        "--tables-only", action="store_true", help="fly nothing: tabulate the rows on record"
+    )
     args = parser.parse_args()
     missions = args.missions.split(",")
     delays = [int(x) for x in args.delays.split(",")]
@@ -194,8 +204,12 @@ def main() -> None:
     jobs = [
         (m, d, p, s) for m in missions for d in delays for p in losses for s in range(args.seeds)
     ]
-    rows = run(jobs, args.out, args.workers)
-    text = markdown(rows, missions, delays, losses)
+    if args.tables_only:
+        wanted = set(jobs)
+        rows = [r for r in read_rows(args.out / "rows.jsonl") if _key(r) in wanted]
+    else:
+        rows = run(jobs, args.out, args.workers)
+    text = markdown(rows, missions, delays, losses, args.seeds)
     if args.markdown is None:
         print(text)
     else:
