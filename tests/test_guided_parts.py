@@ -313,6 +313,48 @@ def test_a_gap_too_narrow_for_the_guide_is_flown_on_the_passage_grid() -> None:
     assert ways.path is not None and not ways.path.found
 
 
+def _ways_and_room(door: float) -> tuple[Ways, World]:
+    """The wall of :func:`_ways` with a 6 m gap, and south of it a closed room (inner
+    faces x = 6 .. 10, y = -10 .. -6, walls 0.2 m thick, full height) with one door of
+    ``door`` m about x = 8 in its north wall."""
+    half = (20.0 - 3.0) / 2
+    boxes = [  # (half size, centre)
+        ((half, 0.25, 10.0), (-(3.0 + half), 0.0, 10.0)),
+        ((half, 0.25, 10.0), (3.0 + half, 0.0, 10.0)),
+        ((2.2, 0.1, 10.0), (8.0, -10.1, 10.0)),  # south
+        ((0.1, 2.2, 10.0), (5.9, -8.0, 10.0)),  # west
+        ((0.1, 2.2, 10.0), (10.1, -8.0, 10.0)),  # east
+    ]
+    side = (4.4 - door) / 4  # the north wall's two halves about the door
+    boxes += [((side, 0.1, 10.0), (8.0 + s * (door / 2 + side), -5.9, 10.0)) for s in (-1, 1)]
+    obs = [Ob(b, IDENTITY, b.bounding_radius) for b in (Box(half_size=h) for h, _ in boxes)]
+    ways = Ways(
+        obs, np.array([-20.0, -15.0, 0.0]), np.array([20.0, 15.0, 20.0]),
+        settings=GuidedSettings(), drone_radius=0.35, filter_margin=0.3, min_altitude=0.5,
+    )  # fmt: skip
+    ways.reset(np.array([-20.0, -15.0]), np.array([20.0, 15.0]))
+    centres = np.array([c for _, c in boxes])
+    return ways, World(centres, np.zeros((len(boxes), 3)))
+
+
+def test_a_leader_in_a_pocket_it_came_into_is_not_a_world_without_passage() -> None:
+    # the room's 1.35 m door is free for the drone with the filter's margins (1.3 m) but
+    # not on the passage grid (1.45 m); the leader's reference in the room, 0.5 m from its
+    # west wall (inside the passage grid's 0.65 m): no grid has a way from there, yet the
+    # leader came in from START, which has one through the wall's 6 m gap
+    room = np.array([6.5, -8.0, 3.0])
+    ways, world = _ways_and_room(1.35)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    assert ways.path is not None and ways.path.found
+    ways.plan(room, GOAL, world, goal_moves=False)  # no NoPassageError
+    assert ways.path is not None and not ways.path.found  # as near as it can
+    assert ways._arena_grid is not None and not ways._arena_grid.path(room, GOAL).found
+    # the same room with a door of 1.0 m, planned from inside first: no way out exists
+    ways, world = _ways_and_room(1.0)
+    with pytest.raises(NoPassageError, match=r"no way from \(6\.5, -8\.0\)"):
+        ways.plan(room, GOAL, world, goal_moves=False)
+
+
 def test_the_leader_is_drawn_a_lookahead_along_its_way_until_it_is_there() -> None:
     ways, world = _ways(6.0)
     ways.plan(START, GOAL, world, goal_moves=False)

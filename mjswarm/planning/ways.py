@@ -9,9 +9,9 @@ altitude:
   cells of ``passage_resolution``), made when the guide's has no way: every gap the drone
   fits through with a cell to spare is free on it, and a way the filter lets the drone fly;
 - the passage grid over the whole arena, made when the other two have no way and nothing
-  moves: where it has none either, no gap at the flight altitude lets the drones through,
-  and :class:`~mjswarm.errors.NoPassageError` ends the run instead of a hover at the
-  clutter.
+  moves: where it has none either, from where the leader is nor from where its first plan
+  began, no gap at the flight altitude lets the drones through, and
+  :class:`~mjswarm.errors.NoPassageError` ends the run instead of a hover at the clutter.
 
 The leader is drawn to the point ``lookahead`` along its way (:meth:`Ways.leader_goal`); a
 follower that cannot reach its place flies a guide path of its own (:meth:`Ways.own_way`).
@@ -115,6 +115,8 @@ class Ways:
         self._passage_grid: GuideGrid | None = None
         self._passage_at = -np.inf  # the plan time the passage grid was measured at
         self._arena_grid: GuideGrid | None = None  # the passage grid over the whole arena
+        self._first_start: np.ndarray | None = None  # where the leader's first plan began
+        self._open_to: np.ndarray | None = None  # a goal the first start was seen to reach
 
     def _make_grid(
         self, lo: np.ndarray, hi: np.ndarray, clearance: float, resolution: float | None = None
@@ -156,6 +158,8 @@ class Ways:
         self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self.moving)
         self._world_pos, self._world_vel = world.obstacle_pos, world.obstacle_vel
         self._last_plan = world.time
+        if self._first_start is None:
+            self._first_start = np.asarray(start, dtype=np.float64).copy()
         self.path = self.grid.path(start, goal)
         if not self.path.found:
             # no way with the guide's clearance: the passage grid's (every gap the
@@ -178,7 +182,11 @@ class Ways:
         Where the arena needs cells coarser than the passage grid's (more than
         ``MAX_CELLS``), a gap the drone fits through might not be free on it: the way not
         found proves nothing: ``way`` (the cropped passage grid's) comes back, and the
-        flight goes on as before.
+        flight goes on as before. Nor does it where the leader's first plan began at a
+        point with a way to the goal on that grid: the leader came from there, so it is
+        in a pocket it can leave the way it came (one whose ways out are free for the
+        drone but narrower than the grid's gaps, or one the search from the free cell
+        nearest a start inside the inflation lands in), not in a world with no passage.
         """
         passage = self._passage()
         lo, hi = self.lower[:2], self.upper[:2]
@@ -189,17 +197,29 @@ class Ways:
             self._arena_grid = self._make_grid(lo, hi, passage.inflation - self.drone_radius, res)
         arena = self._arena_grid
         arena.update(self._world_pos, self._world_vel, passage.altitude, moving=self.moving)
-        way = arena.path(start, goal)
-        if not way.found:
-            gap = 2.0 * passage.inflation + res
-            raise NoPassageError(
-                f"guided planner: no way from ({start[0]:.1f}, {start[1]:.1f}) to the goal "
-                f"({goal[0]:.1f}, {goal[1]:.1f}) at the flight altitude "
-                f"{passage.altitude:.2f} m within the arena that the drones fit through "
-                f"(none of its gaps is {gap:.2f} m wide, the drone's size and the safety "
-                "margin with a cell to spare); nothing moves, so none will open: the run ends"
-            )
-        return way
+        way_here = arena.path(start, goal)
+        if way_here.found:
+            return way_here
+        if self._first_start is not None and not np.array_equal(self._first_start, start):
+            if self._open_to is not None and np.array_equal(self._open_to, goal):
+                return way
+            if arena.path(self._first_start, goal).found:
+                self._open_to = np.asarray(goal, dtype=np.float64).copy()
+                logger.info(
+                    "guided planner: no way from (%.1f, %.1f) on the arena's passage grid, "
+                    "but one from the first plan's start (%.1f, %.1f): a pocket, not a "
+                    "world without a passage",
+                    start[0], start[1], self._first_start[0], self._first_start[1],
+                )  # fmt: skip
+                return way
+        gap = 2.0 * passage.inflation + res
+        raise NoPassageError(
+            f"guided planner: no way from ({start[0]:.1f}, {start[1]:.1f}) to the goal "
+            f"({goal[0]:.1f}, {goal[1]:.1f}) at the flight altitude "
+            f"{passage.altitude:.2f} m within the arena that the drones fit through "
+            f"(none of its gaps is {gap:.2f} m wide, the drone's size and the safety "
+            "margin with a cell to spare); nothing moves, so none will open: the run ends"
+        )
 
     def leader_goal(
         self, ref: np.ndarray, goal: np.ndarray, goal_vel: np.ndarray, *, speed: float
