@@ -54,16 +54,11 @@ def _key(row: dict[str, Any]) -> Job:
 
 
 def read_rows(path: Path) -> list[dict[str, Any]]:
-    """The rows flown so far (a torn last line, from a stop, is dropped)."""
-    if not path.exists():
-        return []
-    rows = []
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
-            break
-    return rows
+    """The rows flown so far (none without the file; a torn last line, from a stop, is
+    dropped)."""
+    from mjswarm.experiments.bench import read_rows as read_jsonl
+
+    return read_jsonl(path, keys=("mission", "delay_ms", "loss", "seed")) if path.exists() else []
 
 
 def _init() -> None:

@@ -419,11 +419,15 @@ def _finite(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
-def read_rows(path: str | Path) -> list[dict[str, Any]]:
+def read_rows(
+    path: str | Path, *, keys: tuple[str, ...] = ("family", "seed", "method")
+) -> list[dict[str, Any]]:
     """The rows of a benchmark's JSON-lines file (a torn last line, from a stop, is dropped).
 
+    ``keys``: what every row must hold (a benchmark row's by default).
+
     Raises:
-        ConfigError: a line that is not a benchmark row.
+        ConfigError: a line that is not such a row.
     """
     rows = []
     lines = Path(path).read_text(encoding="utf-8").splitlines()
@@ -436,8 +440,8 @@ def read_rows(path: str | Path) -> list[dict[str, Any]]:
             if n == len(lines):  # the run was stopped while writing it
                 break
             raise ConfigError(f"{path}:{n}: not a JSON line") from None
-        if not isinstance(row, dict) or not {"family", "seed", "method"} <= row.keys():
-            raise ConfigError(f"{path}:{n}: not a benchmark row (family, seed, method)")
+        if not isinstance(row, dict) or not set(keys) <= row.keys():
+            raise ConfigError(f"{path}:{n}: not a benchmark row ({', '.join(keys)})")
         rows.append(row)
     return rows
 
