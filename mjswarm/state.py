@@ -109,6 +109,10 @@ class WorldState:
         obstacle_inset: ``(M,)`` radius of the sphere that fits each obstacle's surface
             from inside where it is most curved [m] (the improved field's ellipsoid is
             taken about it; a sphere's own radius).
+        sight: the obstacles' line of sight at this instant (a
+            :class:`mjswarm.network.sight.LineOfSight`, its poses this instant's; it is
+            the world's one object, updated in place at each instant), or None where the
+            mission's network does not ask for it (``network.line_of_sight``).
     """
 
     time: float
@@ -119,6 +123,7 @@ class WorldState:
     target_vel: np.ndarray
     proximity: Any = None
     obstacle_inset: np.ndarray | None = None
+    sight: Any = None
 
 
 def readonly_view(arr: np.ndarray) -> np.ndarray:

@@ -8,13 +8,17 @@ mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean
 ``paper`` (with ``--planners``, to the first one listed) and how fast the run goes against
 real time on the mean. ``--network DELAY_MS,LOSS`` adds each planner over that network (a
 constant delay, independent loss) beside it, with the ratio of its mean to the same
-planner's over the ideal network.
+planner's over the ideal network. ``--sight`` adds each network again with
+``line_of_sight`` on (the obstacles' rays between the drones), with the ratio of its mean
+to the same network's without.
 
     python scripts/bench_planners.py                      # hexagon_dynamic and 100 drones
     python scripts/bench_planners.py --scenes scenes/forest_guided.xml --seconds 5
     python scripts/bench_planners.py --scenes scenes/hexagon_dynamic.xml --network 100,0.1
     python scripts/bench_planners.py --planners paper --network 100,0.1   # the paper's only
     python scripts/bench_planners.py --scenes bench100 --planners paper --network 100,0.1
+    python scripts/bench_planners.py --scenes scenes/hexagon_static.xml --planners paper \
+        --network 0,0.1 --sight
 
 ``spheres100`` is 100 drones through 20 spheres (``experiments.worlds``' ``spheres``);
 ``benchN`` the mission of ``scripts/bench.py`` for N drones.
@@ -56,6 +60,9 @@ def main() -> None:
     parser.add_argument("--blocks", type=int, default=3)
     parser.add_argument("--network", default=None, help="DELAY_MS,LOSS: each planner over it too")
     parser.add_argument(
+        "--sight", action="store_true", help="each network again with line_of_sight on"
+    )
+    parser.add_argument(
         "--planners", default=None, help="comma-separated: only these (default: every one)"
     )
     args = parser.parse_args()
@@ -67,18 +74,22 @@ def main() -> None:
             parser.error(f"--planners: none of {names} in {sorted({v[0] for v in VARIANTS})}")
     import mjswarm
 
-    nets: list[dict | None] = [None]
+    nets: list[tuple[str, dict | None]] = [("", None)]
     if args.network:
         delay_ms, loss = (float(x) for x in args.network.split(","))
-        nets.append(
-            {
-                "delay": {"type": "constant", "delay": delay_ms / 1000.0},
-                "loss": {"type": "bernoulli", "probability": loss},
-            }
-        )
+        lossy: dict = {
+            "delay": {"type": "constant", "delay": delay_ms / 1000.0},
+            "loss": {"type": "bernoulli", "probability": loss},
+        }
+        nets.append((f"net {args.network}", lossy))
+    if args.sight:  # each again, its links cut by the obstacles between the drones
+        nets += [
+            ((f"{label}, " if label else "") + "sight", {**(net or {}), "line_of_sight": True})
+            for label, net in list(nets)
+        ]
     for name in args.scenes.split(","):
         sims = {}
-        for (planner, safety), net in ((v, m) for v in variants for m in nets):
+        for (planner, safety), (label, net) in ((v, m) for v in variants for m in nets):
             if name == "spheres100":
                 mission = _hundred()
             elif name.startswith("bench") and name[5:].isdigit():
@@ -91,8 +102,8 @@ def main() -> None:
             if net is not None:
                 mission["network"] = net
             scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
-            sims[(planner, safety, net is not None)] = mjswarm.Simulation(scene)
-        first = (*variants[0], False)
+            sims[(planner, safety, label)] = mjswarm.Simulation(scene)
+        first = (*variants[0], "")
         times: dict[tuple, list[float]] = {k: [] for k in sims}
         ticks = int(round(args.seconds * sims[first].mission.timing.control_hz))
         for _ in range(args.blocks):
@@ -108,13 +119,14 @@ def main() -> None:
         for key, ts in times.items():
             med, mean = float(np.median(ts)), float(np.mean(ts))
             label = key[0] if key[1] is None else f"{key[0]}, safety {'on' if key[1] else 'off'}"
-            label += f", net {args.network}" if key[2] else ""
+            label += f", {key[2]}" if key[2] else ""
             over = ""
             if key[2]:
-                ideal = float(np.mean(times[(key[0], key[1], False)]))
-                over = f", x{mean / ideal:4.2f} of ideal"
+                without = key[2].removesuffix("sight").removesuffix(", ")
+                ideal = float(np.mean(times[(key[0], key[1], without)]))
+                over = f", x{mean / ideal:4.2f} of {'ideal' if not without else 'no sight'}"
             print(
-                f"  {label:>32}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
+                f"  {label:>40}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
                 f"tick, x{mean / base:4.2f} of {first[0]}, {dt / mean:5.1f}x real time{over}"
             )
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from numpy.testing import assert_array_equal
 
 import mjswarm
 from mjswarm.envs.core import SwarmCore, rerun_episode
@@ -28,7 +29,9 @@ HORIZON = 0.5  # the predictor's longest extrapolation [s]
 NEIGH = slice(15, 29)  # two neighbours of 7 numbers
 
 
-def _scene(network: dict[str, Any] | None = None) -> mjswarm.Scene:
+def _scene(
+    network: dict[str, Any] | None = None, obstacles: list[dict[str, Any]] | None = None
+) -> mjswarm.Scene:
     mission: dict[str, Any] = {
         "name": "probe",
         "timing": {"duration": 5.0, "dt_physics": 0.002, "control_hz": 100},
@@ -41,6 +44,8 @@ def _scene(network: dict[str, Any] | None = None) -> mjswarm.Scene:
     }
     if network is not None:
         mission["network"] = network
+    if obstacles is not None:
+        mission["obstacles"] = obstacles
     return mjswarm.build_scene(mjswarm.mission_from_dict(mission))
 
 
@@ -230,7 +235,6 @@ def test_a_recorded_episode_over_the_network_flies_again_bit_for_bit() -> None:
     ("network", "options", "message"),
     [
         (None, {"messages": "sometimes"}, "messages: unknown mode 'sometimes'; valid: auto"),
-        ({"line_of_sight": True}, {}, "network.line_of_sight: not available in flight yet"),
     ],
 )
 def test_bad_message_settings_are_one_line(
@@ -239,6 +243,30 @@ def test_bad_message_settings_are_one_line(
     with pytest.raises(ConfigError, match=message) as err:
         _core(network, **options)
     assert "\n" not in str(err.value)
+
+
+def test_a_wall_hides_a_drone_from_the_one_behind_it() -> None:
+    """With ``line_of_sight`` a wall across the segment between drones 0 (0, 0) and 2 (0, 2)
+    (x in [-0.3, 0.3] m at y = 1 m) cuts their link both ways; the others pass beside it
+    (0 - 1 along y = 0, 1 - 2 across y = 1 at x = 1 m). Drone 0 observes drone 1 alone,
+    drone 1 both."""
+    wall = {"shape": "box", "half_size": [0.3, 0.05, 1.0], "pos": [0.0, 1.0, 2.0]}
+    network = {"line_of_sight": True, "graph": {"type": "complete"}}
+    core = SwarmCore(_scene(network, [wall]), neighbours=2, action="velocity")
+    obs = _episode(core, 20)
+    assert core.received is not None and core.received.network is not None
+    counts = core.received.network.counts()
+    cut = np.zeros((3, 3), dtype=bool)
+    cut[0, 2] = cut[2, 0] = True
+    assert_array_equal(counts.blocked[cut], counts.attempts[cut])
+    exchanges = 1 + 2 * 20  # at the reset and after each control tick (two a step)
+    assert (counts.attempts[~np.eye(3, dtype=bool)] == exchanges).all()
+    assert_array_equal(counts.blocked[cut], np.full(2, exchanges))
+    assert (counts.blocked[~cut] == 0).all()
+    flags = obs[:, :, [NEIGH.start + 6, NEIGH.start + 13]]  # each neighbour slot: observed
+    assert_array_equal(flags[:, 0], np.tile([1.0, 0.0], (obs.shape[0], 1)))
+    assert_array_equal(flags[:, 1], np.ones((obs.shape[0], 2)))
+    assert_array_equal(flags[:, 2], np.tile([1.0, 0.0], (obs.shape[0], 1)))
 
 
 def test_with_sensors_each_drone_sends_its_estimate() -> None:

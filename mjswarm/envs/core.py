@@ -297,7 +297,6 @@ class SwarmCore:
         self.received: Received | None = None
         net = mission.network
         if messages == "on" or (messages == "auto" and not net.fixed_ideal):
-            # (line of sight is refused by the simulation's planner, whichever it is)
             self.received = Received(
                 net, n, dim=MESSAGE_DIM, leader=mission.drones.leader, seed=sim.seed
             )
@@ -370,7 +369,7 @@ class SwarmCore:
         if self.received is not None:
             # the episode's network: seeded by the simulation's seed, nothing sent yet
             self.received.seed = self.sim.seed
-            self.received.reset(None, self.sim.time)
+            self.received.reset(None, self.sim.time, sight=world.sight)
             self._exchange()
         self.episode = draws.fresh() if self._log_actions else None
         if self.record:
@@ -619,7 +618,8 @@ class SwarmCore:
         w, x, y, z = known.quat.T
         yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         msg = np.concatenate([known.pos, known.vel, yaw[:, None]], axis=1)
-        # the radios are where the drones truly are (range, the range graph)
+        # the radios are where the drones truly are (range, line of sight, the range graph;
+        # the world's sight has this instant's poses: the tick's end measured the world)
         assert self.received is not None
         self._held, self._age = self.received.exchange(sim.time, msg, sim.drone_state().pos)
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from mjswarm.network.bus import Delivery, Inbox, MessageBus
-from mjswarm.network.exchange import LinkCounts, Network
+from mjswarm.network.exchange import LinkCounts, Network, Sight
 from mjswarm.network.graphs import (
     GRAPHS,
     MarkovGraphs,
@@ -87,6 +87,7 @@ __all__ = [
     "NetworkRecord",
     "NetworkSettings",
     "ScheduledGraphs",
+    "Sight",
     "SwitchingSettings",
     "algebraic_connectivity",
     "chain",

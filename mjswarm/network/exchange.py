@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -43,10 +43,19 @@ from mjswarm.network.graphs import (
 from mjswarm.network.log import NetworkLog, NetworkRecord
 from mjswarm.network.settings import NetworkSettings
 
-if TYPE_CHECKING:
-    from mjswarm.network.sight import LineOfSight
+__all__ = ["LinkCounts", "Network", "Sight"]
 
-__all__ = ["LinkCounts", "Network"]
+
+class Sight(Protocol):
+    """The links' line-of-sight test (:class:`~mjswarm.network.sight.LineOfSight`)."""
+
+    def blocked(
+        self, positions: np.ndarray, sender: np.ndarray, receiver: np.ndarray
+    ) -> np.ndarray:
+        """(M,) bool: True where an obstacle cuts the segment sender -> receiver
+        (``positions`` (N, 3) [m], ``sender``, ``receiver`` (M,) drone indices)."""
+        ...
+
 
 #: the links' counters, in the rows of the bus's (:mod:`mjswarm.kernels.bus`)
 _COUNTERS = ("attempts", "delivered", "duplicates", "out_of_range", "blocked", "lost")
@@ -106,7 +115,8 @@ class Network:
         seed: seeds every draw of the network.
         sight: the obstacles' line-of-sight test; required when
             ``settings.line_of_sight`` is on (the caller keeps it up to date with
-            :meth:`LineOfSight.update`); for a batch, one per world.
+            :meth:`~mjswarm.network.sight.LineOfSight.update`; a simulation's world does,
+            ``WorldState.sight``); for a batch, one per world.
         worlds: W for a batch of worlds (arrays gain a leading world axis), or None.
     """
 
@@ -118,7 +128,7 @@ class Network:
         dim: int,
         leader: int = 0,
         seed: int = 0,
-        sight: LineOfSight | Sequence[LineOfSight] | None = None,
+        sight: Sight | Sequence[Sight] | None = None,
         worlds: int | None = None,
     ) -> None:
         if worlds is not None and (
@@ -132,7 +142,7 @@ class Network:
         self.leader = leader
         self.worlds = worlds
         self._w = w
-        self._sights: list[LineOfSight] = []
+        self._sights: list[Sight] = []
         if settings.line_of_sight:
             if sight is None:
                 raise ConfigError(

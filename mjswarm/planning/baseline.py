@@ -146,7 +146,7 @@ class BaselinePlanner:
         self._t0 = world.time
         if self.received is not None:
             initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
-            self.received.reset(initial, world.time)
+            self.received.reset(initial, world.time, sight=world.sight)
         if self.loss is not None:
             self.loss.reset()
             self._pinned[:] = False

@@ -350,7 +350,7 @@ class GuidedPlanner(MissionPlanner):
         initial = np.zeros((self.n, MESSAGE_DIM))
         initial[:, :3] = state.pos
         initial[:, 6], initial[:, 8] = self.yaw0, 1.0
-        self._received.reset(initial, world.time)
+        self._received.reset(initial, world.time, sight=world.sight)
         self._leader_start = initial[self.leader]
         self.network = self._received.network
 

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Membership, Network, NetworkSettings
+from mjswarm.network import Membership, Network, NetworkSettings, Sight
 from mjswarm.planning import apf as _apf
 from mjswarm.planning.apf import APFSettings
 from mjswarm.planning.avoidance import _MODE, _TREE_MIN_AGENT_PAIRS, apf_velocity
@@ -141,6 +141,19 @@ class PaperSettings:
         return int(np.asarray(self.offsets).shape[0])
 
 
+class _NotReset:
+    """The line of sight of a planner's network before its first reset, which gives it
+    the world's (``WorldState.sight``): asked, it refuses."""
+
+    def blocked(
+        self, positions: np.ndarray, sender: np.ndarray, receiver: np.ndarray
+    ) -> np.ndarray:
+        raise ConfigError(
+            "network.line_of_sight: the planner flies the world's line of sight, which its "
+            "reset gives it (WorldState.sight); reset it first"
+        )
+
+
 class MissionPlanner:
     """Reference for every drone from the leader path, formation and field.
 
@@ -173,12 +186,10 @@ class MissionPlanner:
         #: failed drones and the followers' leader-loss policy (over the network)
         self.loss: LeaderLoss | None = None
         if settings.networked:
-            if settings.network.line_of_sight:
-                raise ConfigError(
-                    "network.line_of_sight: not available in flight yet (the obstacles' rays "
-                    "are not wired into the tick); set it to false"
-                )
-            self.network = self._new_network()
+            # the obstacles' line of sight is the world's (WorldState.sight): it comes with
+            # the reset, which starts the network over anyway
+            unseen = _NotReset() if settings.network.line_of_sight else None
+            self.network = self._new_network(unseen)
             self.consensus = NetworkedConsensus(
                 self.formation, settings.gains, network=self.network
             )
@@ -257,12 +268,14 @@ class MissionPlanner:
         loss = self.loss
         return None if loss is None or not loss.fallen.any() else loss.fallen
 
-    def _new_network(self) -> Network:
-        """The network as it starts (nothing sent yet), seeded by the mission's seed."""
+    def _new_network(self, sight: Sight | None) -> Network:
+        """The network as it starts (nothing sent yet), seeded by the mission's seed;
+        ``sight`` the world's line of sight (``WorldState.sight``)."""
         settings = self.config
         return Network(
-            settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
-        )
+            settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed,
+            sight=sight,
+        )  # fmt: skip
 
     def reset(self, state: DroneState, world: WorldState) -> None:
         """Reference points start at the drones, at rest; the consensus at their offsets
@@ -278,11 +291,11 @@ class MissionPlanner:
             if self.leader != self.config.leader:  # one was elected: the mission's again
                 self._new_leader(self.config.leader)
                 self.consensus = NetworkedConsensus(
-                    self.formation, self.config.gains, network=self._new_network()
+                    self.formation, self.config.gains, network=self._new_network(world.sight)
                 )
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
-            self.network = self.consensus.network = self._new_network()
+            self.network = self.consensus.network = self._new_network(world.sight)
             self.consensus.reset(
                 state.pos, leader_pos=lp, leader_vel=np.zeros(3), leader_yaw=self.yaw0,
                 time=world.time, dt=self.dt,

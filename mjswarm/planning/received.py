@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjswarm.errors import ConfigError
-from mjswarm.network import Membership, Network, NetworkSettings
+from mjswarm.network import Membership, Network, NetworkSettings, Sight
 from mjswarm.planning.networked import LEADER_HORIZON, LeaderLoss
 
 __all__ = ["LostLeader", "Received", "check_planner_network", "leader_loss", "predict"]
@@ -33,8 +33,8 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
     """Refuse what the ``planner`` (guided, orca, flocking) does not do over a network.
 
     Raises:
-        ConfigError: ``events`` other than ``fail`` (joins, leaves), the ``leader_loss``
-            policy ``elect``, or ``line_of_sight`` (not wired into the tick).
+        ConfigError: ``events`` other than ``fail`` (joins, leaves), or the
+            ``leader_loss`` policy ``elect``.
     """
     if network is None:
         return
@@ -48,11 +48,6 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
         raise ConfigError(
             f"network.leader_loss: the {planner} planner does not elect a new leader (paper "
             "and none do); use dead_reckon, hold or land"
-        )
-    if network.line_of_sight:
-        raise ConfigError(
-            "network.line_of_sight: not available in flight yet (the obstacles' rays are "
-            "not wired into the tick); set it to false"
         )
 
 
@@ -149,14 +144,16 @@ class Received:
         self._initial = np.full((n, dim), np.nan)
         self._t0 = 0.0
 
-    def reset(self, initial: np.ndarray | None, time: float) -> None:
+    def reset(self, initial: np.ndarray | None, time: float, *, sight: Sight | None = None) -> None:
         """Start the network over (the same seed, the same draws).
 
         ``initial`` ``(N, D)``: each drone's state at the start, known to all (held
         until its first message arrives; rows of NaN: nothing known), or None.
+        ``sight``: the obstacles' line of sight (the world's, ``WorldState.sight``),
+        needed where the network's ``line_of_sight`` is on.
         """
         self.network = Network(
-            self.settings, self.n, dim=self.dim, leader=self.leader, seed=self.seed
+            self.settings, self.n, dim=self.dim, leader=self.leader, seed=self.seed, sight=sight
         )
         shape = (self.n, self.dim)
         self._initial = np.full(shape, np.nan) if initial is None else np.array(initial, float)
@@ -169,7 +166,8 @@ class Received:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Send every drone's ``states`` ``(N, D)`` at ``time`` [s]; what each holds.
 
-        ``positions`` ``(N, 3)`` [m]: where the drones are (range, the range graph).
+        ``positions`` ``(N, 3)`` [m]: where the drones are (range, line of sight, the
+        range graph).
 
         Returns:
             ``held`` ``(N, N, D)``: ``held[i, j]`` the newest state drone i holds of

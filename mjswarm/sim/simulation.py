@@ -6,7 +6,9 @@ One control tick (every ``substeps`` physics steps):
    ``physics.sensors`` on, the planner and the controller get the estimate instead
    (:class:`~mjswarm.vehicle.estimator.Onboard`, fed with the truth after every
    physics step), and everything else keeps the truth;
-2. world: obstacle and target positions/velocities from their scripts;
+2. world: obstacle and target positions/velocities from their scripts, the exact
+   distances around the drones and, with ``network.line_of_sight``, the obstacles'
+   poses for the rays between the drones (``WorldState.sight``);
 3. planner: references ``(N, ...)``;
 4. controller: desired wrench ``(N, 4)``;
 5. mixer: rotor speeds within ``[0, w_max]``; the applied wrench goes back to
@@ -51,6 +53,7 @@ from mjswarm.kernels.substeps import (
     thrust_along_z,
 )
 from mjswarm.kernels.tick import OVERLAP, end_flags
+from mjswarm.network.sight import LineOfSight
 from mjswarm.planning import PLANNERS
 from mjswarm.planning.base import Planner
 from mjswarm.planning.safety import SafetyFilter
@@ -233,6 +236,14 @@ class Simulation:
             floor_geom=geoms.floor,
             range=max(sensing, MIN_QUERY_RANGE),
         )
+        #: the obstacles' line of sight between the drones (``network.line_of_sight``),
+        #: or None: the world stage keeps its poses this instant's (:meth:`world_state`)
+        self.sight: LineOfSight | None = (
+            LineOfSight(model, obstacle_geoms=geoms.obstacles)
+            if mission.network.line_of_sight
+            else None
+        )
+        self._sight_stale = True  # the sight's poses are not the world's (a reset moved it)
         #: crashes as events: touches at every substep, tip-overs and spin-outs every tick
         self.crash = CrashMonitor(
             model.ngeom,
@@ -435,6 +446,10 @@ class Simulation:
         if self._swarm_mocap >= 0:
             # the drones' mean position (as ``mean(axis=0)`` sums and divides)
             d.mocap_pos[self._swarm_mocap] = np.add.reduce(self._qpos[:, 0:3], axis=0) / self.n
+        sight = self.sight
+        if sight is not None and (self._sight_stale or self.obstacles.moving):
+            sight.update(d)  # the rays' obstacles where the mocap bodies now are
+            self._sight_stale = False
         self._world = WorldState(
             time=t,
             obstacle_pos=pos,
@@ -444,6 +459,7 @@ class Simulation:
             target_vel=both[2 * m + 1],
             proximity=self.geometry.query(self.data),
             obstacle_inset=self.obstacle_inset,
+            sight=sight,
         )
         return self._world
 
@@ -476,6 +492,7 @@ class Simulation:
         self.tick_count = 0
         self.version += 1
         self._world = None
+        self._sight_stale = True
         self.crash.reset()
         # the world puts the mocap bodies where their scripts say (and measures its
         # distances on its own copy); then the kinematics of the whole start
