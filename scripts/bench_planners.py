@@ -121,10 +121,15 @@ def main() -> None:
             label = key[0] if key[1] is None else f"{key[0]}, safety {'on' if key[1] else 'off'}"
             label += f", {key[2]}" if key[2] else ""
             over = ""
-            if key[2]:
-                without = key[2].removesuffix("sight").removesuffix(", ")
-                ideal = float(np.mean(times[(key[0], key[1], without)]))
-                over = f", x{mean / ideal:4.2f} of {'ideal' if not without else 'no sight'}"
+            if key[2]:  # against the ideal network, or the same network without sight
+                sight = key[2].endswith("sight")
+                without = key[2].removesuffix("sight").removesuffix(", ") if sight else ""
+                ref = times[(key[0], key[1], without)]
+                by_med, by_mean = med / float(np.median(ref)), mean / float(np.mean(ref))
+                over = (
+                    f", x{by_med:4.2f} (median) x{by_mean:4.2f} (mean) of "
+                    f"{'no sight' if sight else 'ideal'}"
+                )
             print(
                 f"  {label:>40}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
                 f"tick, x{mean / base:4.2f} of {first[0]}, {dt / mean:5.1f}x real time{over}"

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+import mujoco
 import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
@@ -26,6 +27,7 @@ from numpy.testing import assert_array_equal
 import mjswarm
 from mjswarm.errors import ConfigError
 from mjswarm.io.record import Recorder
+from mjswarm.network.sight import LineOfSight
 from mjswarm.planning.planner import MissionPlanner
 from mjswarm.sim.batch import Batch
 from mjswarm.sim.simulation import Simulation
@@ -231,3 +233,55 @@ def test_a_planner_flies_the_line_of_sight_its_world_gives_it() -> None:
     fresh.reset(state, world)  # the world's: flies
     fresh.plan(state, world)
     assert fresh.network is not None and fresh.network._sights == [sim.sight]
+
+
+_SHAPES = """
+<mujoco>
+  <worldbody>
+    <geom name="floor" type="plane" size="20 20 0.1"/>
+    <body name="obstacle0" pos="0 0 2" euler="0 0 30">
+      <geom name="box" type="box" size="0.3 1.5 1.0"/>
+    </body>
+    <body name="obstacle1" pos="3 1 2" euler="20 0 0">
+      <geom name="cylinder" type="cylinder" size="0.5 1.0"/>
+      <geom name="capsule" type="capsule" size="0.2 0.8" pos="0.8 0 0" contype="0" conaffinity="0"/>
+    </body>
+    <body name="obstacle2" pos="-3 -1 2">
+      <geom name="sphere" type="sphere" size="0.7"/>
+      <geom name="ellipsoid" type="ellipsoid" size="0.3 0.9 0.4" pos="0 1.5 0"/>
+    </body>
+    <body name="decor" pos="0 4 2"><geom type="box" size="1 0.2 1"/></body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_rays_are_cast_where_a_segment_meets_a_bounding_sphere_and_answer_alike() -> None:
+    """``blocked`` casts only the segments that come within an obstacle geom's bounding
+    sphere; its answers are those of a ray against each obstacle geom alone
+    (``mju_rayGeom``), for 4,000 seeded segments, many grazing the shapes."""
+    model = mujoco.MjModel.from_xml_string(_SHAPES)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    names = ["box", "cylinder", "capsule", "sphere", "ellipsoid"]
+    geoms = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in names]
+    sight = LineOfSight(model, obstacle_geoms=geoms)
+    rng = np.random.default_rng(7)
+    n = 80
+    pos = rng.uniform([-6.0, -4.0, 0.3], [6.0, 5.0, 3.7], (n, 3))
+    sender = rng.integers(0, n, 4000)
+    receiver = rng.integers(0, n, 4000)
+    got = sight.blocked(pos, sender, receiver)
+    want = np.zeros(sender.size, dtype=bool)
+    for m, (i, j) in enumerate(zip(sender, receiver)):
+        vec = pos[j] - pos[i]
+        if not vec.any():
+            continue
+        for g in geoms:
+            x = mujoco.mju_rayGeom(
+                data.geom_xpos[g], data.geom_xmat[g], model.geom_size[g], pos[i], vec,
+                model.geom_type[g],
+            )  # fmt: skip
+            want[m] |= 0.0 <= x < 1.0
+    assert 300 < want.sum() < 3700  # both answers many times
+    assert_array_equal(got, want)
