@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels.sight import segments_meet_boxes
 from mjswarm.world.geometry import copy_poses
 
 __all__ = ["LineOfSight"]
@@ -101,53 +102,36 @@ class LineOfSight:
         out = np.zeros(sender.size, dtype=bool)
         if sender.size == 0 or self.geoms.size == 0:
             return out
-        pos = np.asarray(positions, dtype=np.float64)
-        start = pos[sender]
-        vec = pos[receiver] - start
-        length2 = np.einsum("ij,ij->i", vec, vec)
-        # the geoms whose bounds meet the drones' (every segment lies within those), then
-        # the segments p + x vec, x in [0, 1], that enter one's bounds (M, K): the slab
-        # test, the parameters where each coordinate is within them, intersected
-        lo, hi = self._lo, self._hi
-        near = np.flatnonzero(
-            (hi >= pos.min(axis=0)).all(axis=1) & (lo <= pos.max(axis=0)).all(axis=1)
-        )
-        if near.size == 0:
-            return out
-        lo, hi = lo[near], hi[near]
-        a, v = start[:, None, :], vec[:, None, :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t1, t2 = (lo - a) / v, (hi - a) / v
-        flat = v == 0.0  # parallel to a pair of faces: between them throughout, or never
-        between = (a >= lo) & (a <= hi)
-        enter = np.where(flat, np.where(between, -np.inf, np.inf), np.minimum(t1, t2))
-        leave = np.where(flat, np.where(between, np.inf, -np.inf), np.maximum(t1, t2))
-        meets = np.maximum(enter.max(axis=2), 0.0) <= np.minimum(leave.min(axis=2), 1.0)
-        cand = np.flatnonzero(meets.any(axis=1) & (length2 > 0.0))
+        pos = np.ascontiguousarray(positions, dtype=np.float64)
+        # the segments that enter an obstacle geom's bounds (of non-zero length)
+        meets = np.empty(sender.size, dtype=bool)
+        segments_meet_boxes(pos, sender, receiver, self._lo, self._hi, meets)
+        cand = np.flatnonzero(meets)
         if cand.size == 0:
             return out
-        order = cand[np.argsort(sender[cand], kind="stable")]
-        first = sender[order]
-        cuts = np.flatnonzero(first[1:] != first[:-1]) + 1
-        length = np.sqrt(length2)
-        for rows in np.split(order, cuts):
-            k = rows.size
-            geomid = np.zeros(k, dtype=np.int32)
-            dist = np.zeros(k)
+        # their rays, each sender's in one call (the candidates in sender order)
+        order = cand if cand.size == 1 else cand[np.argsort(sender[cand], kind="stable")]
+        snd = sender[order]
+        vec = pos[receiver[order]] - pos[snd]
+        length = np.sqrt(np.einsum("ij,ij->i", vec, vec))
+        geomid = np.empty(order.size, dtype=np.int32)
+        dist = np.empty(order.size)
+        cuts = (np.flatnonzero(snd[1:] != snd[:-1]) + 1).tolist()
+        for a, b in zip([0, *cuts], [*cuts, order.size]):
             mujoco.mj_multiRay(
                 self.model,
                 self.data,
-                pos[sender[rows[0]]].copy(),
-                np.ascontiguousarray(vec[rows]).reshape(-1),
+                pos[snd[a]],
+                vec[a:b].reshape(-1),
                 self._groups,
                 1,
                 -1,
-                geomid,
-                dist,
+                geomid[a:b],
+                dist[a:b],
                 None,
-                k,
-                float(length[rows].max()) + 1.0,
+                b - a,
+                float(length[a:b].max()) + 1.0,
             )
-            # the ray is p + x vec: a hit with 0 <= x < 1 lies before the receiver
-            out[rows] = (geomid >= 0) & (dist >= 0.0) & (dist < 1.0)
+        # the ray is p + x vec: a hit with 0 <= x < 1 lies before the receiver
+        out[order] = (geomid >= 0) & (dist >= 0.0) & (dist < 1.0)
         return out
