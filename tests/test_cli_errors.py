@@ -128,11 +128,6 @@ CASES: dict[str, Case] = {
     "network_events_on_orca": Case(
         SIM, "network.events: the orca planner", _edits(_set("planner", type="orca"), _LEAVE)
     ),
-    "leader_loss_on_guided": Case(
-        (*SIM, "--delay", "50"),
-        "network.leader_loss: the guided planner",
-        _edits(_set("planner", type="guided"), _set("network", leader_loss={"policy": "elect"})),
-    ),
     "negative_duration": Case((*TINY, "--duration", "-1"), "--duration"),
     "nan_duration": Case((*TINY, "--duration", "nan"), "--duration"),
     "odd_width": Case(

@@ -8,38 +8,55 @@ follower takes it for lost ``timeout`` (0.5 s) after its last message (of the ti
 slot about the leader's last message (the leader's reference point it carried, sent at
 2.99 s: the reference of 2.98 s, plus the follower's offset, the heading fixed) and hovers
 there; a flocking follower (a flock has no slots) stops where its reference was when it
-noticed. ``land``: each descends to the floor and lands there.
+noticed. ``land``: each descends to the floor and lands there. ``elect``: drone 1, the
+lowest-index follower still in the swarm, leads from the tick after it noticed; it flies
+to the target and the others re-form about it, the verdict judging drone 1; without it
+(``dead_reckon``) the followers stop about the leader's last message dead-reckoned, far
+from the target.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 import yaml
-from test_leader_loss import DT, FAIL, OFFSETS, TIMEOUT, _mission
+from test_leader_loss import DT, FAIL, OFFSETS, TARGET, TIMEOUT, _mission
 
 from mjswarm.experiments.runs import prepare
-from mjswarm.io.record import Recorder
+from mjswarm.io.metrics import GOAL_TOLERANCE, Leadership, compute_metrics
+from mjswarm.io.record import Recorder, Recording
 from mjswarm.sim.simulation import Simulation
 
 PLANNERS = ["guided", "orca", "flocking"]
 
 
-def _fly(
-    tmp_path: Path, planner: str, policy: str, duration: float, **mission: object
-) -> tuple[Simulation, dict[str, np.ndarray]]:
+def _scene(tmp_path: Path, planner: str, policy: str, duration: float, **mission: object) -> Any:
     spec = _mission(policy, duration)
     spec["planner"] = {"type": planner}
     spec.update(mission)
     path = tmp_path / f"{planner}_{policy}.yaml"
     path.write_text(yaml.safe_dump(spec), encoding="utf-8")
-    scene = prepare(path)
+    return prepare(path)
+
+
+def _record(
+    tmp_path: Path, planner: str, policy: str, duration: float, **mission: object
+) -> tuple[Simulation, Recording]:
+    scene = _scene(tmp_path, planner, policy, duration, **mission)
     sim = Simulation(scene)
     rec = Recorder.for_scene(scene)
     sim.run(duration, [rec])
-    return sim, rec.recording().arrays
+    return sim, rec.recording()
+
+
+def _fly(
+    tmp_path: Path, planner: str, policy: str, duration: float, **mission: object
+) -> tuple[Simulation, dict[str, np.ndarray]]:
+    sim, run = _record(tmp_path, planner, policy, duration, **mission)
+    return sim, run.arrays
 
 
 def _noticed(sim: Simulation) -> np.ndarray:
@@ -105,3 +122,78 @@ def test_a_failed_leader_that_falls_stops_its_rotors(tmp_path: Path, planner: st
     assert (a["rotor_speed"][k + 1 : -1, 0] == 0.0).all()
     assert a["pos"][-1, 0, 2] < 0.1 and a["contact_floor"][:, 0].any()
     assert not a["contact_floor"][:, 1:].any()
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_elect_makes_drone_1_the_leader_to_the_target(tmp_path: Path, planner: str) -> None:
+    sim, run = _record(tmp_path, planner, "elect", 20.0)
+    a = run.arrays
+    detected = _noticed(sim)
+    loss = sim.planner.loss
+    # drone 1, the lowest-index follower still in the swarm, elected when it noticed
+    # (timeout after the leader's last message, at 2.99 s: within timeout and one tick)
+    assert [drone for _, drone in loss.elections] == [1]
+    when = loss.elections[0][0]
+    assert when == detected[0]
+    assert TIMEOUT - DT < when - FAIL <= TIMEOUT + DT + 1e-9
+    assert Leadership.of(sim.mission).elections == ((FAIL, 1),)  # the verdict's pick
+    assert sim.planner.leader == 1 and sim.planner.network.leader == 1
+    # the chain re-formed about drone 1: drone 3 (before: the leader and drone 2) hears it
+    adjacency = sim.planner.network.adjacency
+    assert adjacency[3, 1] > 0 and adjacency[2, 1] > 0 and not adjacency[:, 0].any()
+    final = a["pos"][-1]
+    k = int(round(FAIL / DT))
+    assert np.linalg.norm(final[0] - a["ref_pos"][k, 0]) < 0.05  # the failed leader hovers
+    assert not (a["contact_drone"].any() or a["contact_obstacle"].any())
+    assert not a["contact_floor"].any()
+    m = compute_metrics(run)  # judged on drone 1: at the target, the others about it
+    assert m["success"] is True and m["failure_reasons"] == []
+    assert m["leader_to_target_final"] == pytest.approx(np.linalg.norm(final[1] - TARGET))
+    assert [p["drone"] for p in m["slot_error"]["per_follower"]] == ["drone2", "drone3"]
+    if planner == "flocking":  # a flock has no slots: drone 2 beside drone 1 at the target
+        assert m["leader_to_target_final"] < GOAL_TOLERANCE
+        spacing = sim.planner.flocking.distance
+        assert abs(np.linalg.norm(final[2] - final[1]) - spacing) < 0.2
+        return
+    assert m["leader_to_target_final"] < 0.1
+    for i in (2, 3):  # in their slots about drone 1: the offsets less its own
+        slot = final[1] + np.asarray(OFFSETS[i], dtype=float) - np.asarray(OFFSETS[1])
+        assert np.linalg.norm(final[i] - slot) < 0.1, i
+    assert np.abs(a["vel"][-1, 1:]).max() < 0.05
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_without_elect_the_followers_do_not_take_over(tmp_path: Path, planner: str) -> None:
+    """``dead_reckon``, the same mission: no one leads; the slots of ``guided`` and ``orca``
+    stay about the leader's last message, dead-reckoned 0.5 s on (held there: the
+    followers stop short, 13 m or more from the target); the flock, pulled along by the
+    failed leader's dead-reckoned state, flies into it."""
+    sim, run = _record(tmp_path, planner, "dead_reckon", 20.0)
+    a = run.arrays
+    assert sim.planner.leader == 0 and sim.planner.loss.elections == []
+    m = compute_metrics(run)
+    assert m["success"] is False and "leader not at target" in m["failure_reasons"]
+    if planner == "flocking":
+        assert a["contact_drone"][:, [0, 3]].any(axis=0).all()  # drone 3 hits drone 0
+        return
+    to_target = np.linalg.norm(a["pos"][-1, 1:] - TARGET, axis=1)
+    assert to_target.min() > 10.0
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_reset_after_an_election_flies_the_mission_again(
+    tmp_path: Path, planner: str
+) -> None:
+    scene = _scene(tmp_path, planner, "elect", 5.0)
+    sim = Simulation(scene)
+    first, again = Recorder.for_scene(scene), Recorder.for_scene(scene)
+    sim.run(5.0, [first])
+    assert sim.planner.leader == 1
+    sim.reset()  # the mission's leader again, nothing failed, nothing lost
+    assert sim.planner.leader == 0 and sim.planner.network.leader == 0
+    assert sim.planner.loss.elections == [] and not sim.planner.loss.failed.any()
+    sim.run(5.0, [again])
+    assert sim.planner.leader == 1
+    a, b = first.recording().arrays, again.recording().arrays
+    for key in ("pos", "vel", "ref_pos"):
+        np.testing.assert_array_equal(b[key], a[key], err_msg=key)

@@ -174,10 +174,6 @@ def test_guided_flies_square_static_through_delay_and_loss_without_contact(tmp_p
     [
         ({"events": [{"time": 1.0, "drone": 0, "kind": "leave"}]}, "network.events"),
         ({"events": [{"time": 1.0, "drone": 2, "kind": "join"}]}, "network.events"),
-        (
-            {"delay": {"type": "constant", "delay": 0.05}, "leader_loss": {"policy": "elect"}},
-            "network.leader_loss",
-        ),
     ],
 )
 def test_what_these_planners_do_not_fly_is_refused_in_one_line(

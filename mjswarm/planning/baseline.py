@@ -13,8 +13,10 @@ Over a network that is not ideal (``PaperSettings.networked``) each drone knows 
 reference points from what it received (:meth:`BaselinePlanner.hear`): its slot from the
 leader's, its neighbour terms from its neighbours'; the surfaces stay sensed onboard.
 A failed drone hovers where its reference was (or falls), and the followers that lose the
-leader do what ``network.leader_loss`` says (:meth:`BaselinePlanner.lose`; ``hold`` and
-``land``, :mod:`mjswarm.planning.received`).
+leader do what ``network.leader_loss`` says (:meth:`BaselinePlanner.lose`; ``hold``,
+``land`` and ``elect``, :mod:`mjswarm.planning.received`): an elected drone leads from the
+next tick on (:meth:`BaselinePlanner.set_leader`), and every drone holds the leader it
+replaced where its last message put it, at rest.
 """
 
 from __future__ import annotations
@@ -98,8 +100,8 @@ class BaselinePlanner:
         self.n = settings.n
         self.leader = settings.leader
         self.drone_radius = float(airframe.collision_radius)
-        offsets = np.asarray(settings.offsets, dtype=np.float64)
-        self.offsets = offsets - offsets[self.leader]
+        self._mission_offsets = np.asarray(settings.offsets, dtype=np.float64)
+        self.offsets = self._mission_offsets - self._mission_offsets[self.leader]
         self.path = settings.path
         self.yaw0 = float(settings.start_yaw[self.leader])
         self.speed_cap = np.full(self.n, limits.max_speed)
@@ -119,6 +121,9 @@ class BaselinePlanner:
         self.hold_in_place = False
         self._pinned = np.zeros(self.n, dtype=bool)
         self._pins = np.zeros((self.n, 3))
+        #: ``elect``: the leaders replaced (held where last heard), and when the last was
+        self._deposed = np.zeros(self.n, dtype=bool)
+        self._elected_at = -np.inf
         if settings.networked:
             check_planner_network(settings.network, name)
             self.received = Received(
@@ -144,6 +149,10 @@ class BaselinePlanner:
         self.ref_pos = np.array(state.pos, dtype=np.float64)
         self.ref_vel = np.zeros((self.n, 3))
         self._t0 = world.time
+        if self.leader != self.config.leader:  # one was elected: the mission's again
+            self.set_leader(self.config.leader)
+        self._deposed[:] = False
+        self._elected_at = -np.inf
         if self.received is not None:
             initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
             self.received.reset(initial, world.time)
@@ -167,7 +176,12 @@ class BaselinePlanner:
         self._held, self._age, self._time = held, age, world.time
         known = ~np.isnan(held[..., :1])
         pos = np.where(known, predict(held[..., :3], held[..., 3:], age), UNHEARD)
-        return pos, np.where(known, held[..., 3:], 0.0)
+        vel = np.where(known, held[..., 3:], 0.0)
+        old = self._deposed
+        if old.any():  # a leader replaced: where its last message put it, at rest
+            pos[:, old] = np.where(known[:, old], held[:, old, :3], UNHEARD)
+            vel[:, old] = 0.0
+        return pos, vel
 
     def leader_goal(self, world: WorldState) -> tuple[np.ndarray, np.ndarray, float, float]:
         """The leader's goal position and velocity ``(3,)``, its heading and heading rate."""
@@ -207,18 +221,35 @@ class BaselinePlanner:
 
         A failed drone's reference stays where it was at the failure (its own fail-safe,
         whatever the others do), and so does a holding follower's where
-        :attr:`hold_in_place`.
+        :attr:`hold_in_place`.  Under ``elect`` the drone elected leads from the next
+        tick on (:meth:`set_leader`); a follower counts its silence from the election.
         """
         loss = self.loss
         if loss is None:
             return
-        lost = LostLeader.of(self._held, self._age, self.leader, slots)
-        lost.goals(loss, world.time, goals, vels, self.ref_pos)
+        since = world.time - self._elected_at
+        lost = LostLeader.of(self._held, self._age, self.leader, slots, since=since)
+        new = lost.goals(loss, world.time, goals, vels, self.ref_pos)
         pinned = loss.failed.copy()
         if self.hold_in_place and loss.settings.policy == "hold":
             pinned |= loss.lost
         self._pins[pinned] = goals[pinned]
         self._pinned = pinned
+        if new is not None:
+            self._deposed[self.leader] = True
+            self.set_leader(new)
+            self._elected_at = world.time
+
+    def set_leader(self, leader: int) -> None:
+        """``leader`` leads (an election, or the mission's leader again at a reset): the
+        slots are the formation's offsets less its own, it flies at the leader's speed
+        limit (where the planner has one) and the graph's chain is rebuilt around it."""
+        cap = self.speed_cap
+        cap[self.leader], cap[leader] = cap[leader], cap[self.leader]
+        self.leader = int(leader)
+        self.offsets = self._mission_offsets - self._mission_offsets[leader]
+        if self.received is not None:
+            self.received.set_leader(leader)
 
     def surfaces(
         self, state: DroneState, world: WorldState, *, limit: int | None = None

@@ -87,10 +87,14 @@ def lattice_term(
     vel: np.ndarray,
     settings: FlockingSettings,
     heard: tuple[np.ndarray, np.ndarray] | None = None,
+    *,
+    repel_only: np.ndarray | None = None,
 ) -> np.ndarray:
     """``u_alpha`` ``(N, 3)`` [m/s^2] of drones at ``pos`` ``(N, 3)`` moving at ``vel``;
     ``heard``: the others' positions and velocities ``(N, N, 3)`` as each drone knows them
-    (row i drone i's; None: as they are)."""
+    (row i drone i's; None: as they are); ``repel_only`` ``(N,)`` bool: drones that are
+    no longer of the flock (a leader replaced under ``elect``): they repel nearer than the
+    spacing and neither attract nor enter the velocity consensus."""
     f = settings
     other_pos, other_vel = (pos[None], vel[None]) if heard is None else heard
     z = other_pos - pos[:, None, :]  # z[i, j] = q_j - q_i
@@ -100,6 +104,9 @@ def lattice_term(
     np.fill_diagonal(adj, 0.0)
     phi = action(s, f)
     np.fill_diagonal(phi, 0.0)
+    if repel_only is not None:
+        adj[:, repel_only] = 0.0
+        phi[:, repel_only] = np.minimum(phi[:, repel_only], 0.0)
     gradient = np.einsum("ij,ijk->ik", phi, _sigma_gradient(z, f.epsilon))
     consensus = np.einsum("ij,ijk->ik", adj, other_vel - vel[:, None, :])
     return f.c1_alpha * gradient + 2.0 * np.sqrt(f.c1_alpha) * consensus
@@ -200,7 +207,8 @@ class FlockingPlanner(BaselinePlanner):
         yaw = self._move_gamma(world)
         f = self.flocking
         heard = self.hear(state, world)
-        u = lattice_term(self.ref_pos, self.ref_vel, f, heard)
+        old = self._deposed if self._deposed.any() else None  # no longer of the flock
+        u = lattice_term(self.ref_pos, self.ref_vel, f, heard, repel_only=old)
         u += surface_term(self.surfaces(state, world), self.ref_vel, f, radius=self.drone_radius)
         u += navigation_term(self.ref_pos, self.ref_vel, self.gamma_pos, self.gamma_vel, f)
         if heard is not None:  # a follower that lost the leader holds where it was

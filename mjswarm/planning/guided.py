@@ -138,6 +138,11 @@ class GuidedPlanner(MissionPlanner):
             side_step=guided.side_step,
         )
         self._received = self._over_network(settings)
+        self._initial = np.zeros((self.n, MESSAGE_DIM))  # every drone's start, known to all
+        #: ``elect``: the drone elected this tick (it leads from the next), and when the
+        #: last one was (a message of the leader sent before is not a leader's)
+        self._elect: int | None = None
+        self._elected_at = -np.inf
 
     # ------------------------------------------------------------------ the parts' state
     @property
@@ -183,6 +188,9 @@ class GuidedPlanner(MissionPlanner):
         self._tick = 0
         self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
         self._blocked = np.zeros(self.n - 1, dtype=bool)
+        self._recheck = False
+        self._elect = None
+        self._elected_at = -np.inf
         self._reset_network(state, world)
         self._plan(world, goal)
 
@@ -227,9 +235,11 @@ class GuidedPlanner(MissionPlanner):
     def _goals(
         self, state: DroneState, world: WorldState
     ) -> tuple[np.ndarray, np.ndarray, float, float]:
-        lead, ref, ways = self.leader, self.ref_pos, self.ways
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
         goal_pos = np.asarray(goal_pos, dtype=np.float64)
+        if self._elect is not None:  # elected last tick: it leads from now on
+            self._take_lead(self._elect, state, world, goal_pos)
+        lead, ref, ways = self.leader, self.ref_pos, self.ways
         # who is stuck (by where each flew to last tick); the leader's way
         stuck = self.deadlock.stuck(state.pos, world.time)
         if ways.needs_plan(world.time, goal_pos, stuck=bool(stuck[lead])):
@@ -243,7 +253,8 @@ class GuidedPlanner(MissionPlanner):
         self.track.record(state.pos[lead], world.time)  # where the leader flew (the filter let it)
         # the formation's fit, looked at every CHECK_PERIOD; the slots at its scale
         turned = turned_offsets(self._offsets, yaw)
-        check = self._tick % self._check_every == 0
+        check = self._tick % self._check_every == 0 or self._recheck
+        self._recheck = False
         self._tick += 1
         self.fit.update(ways.grid, ref[lead], turned, world.time, check=check)
         slots = slot_positions(ref[lead], turned, self.fit.scale)
@@ -301,8 +312,9 @@ class GuidedPlanner(MissionPlanner):
         goals[followers] = slots[followers]
         vels[followers] = lead_vel[followers]
         if heard is not None and self.loss is not None:  # failures, a leader lost
-            lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots)
-            lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
+            since = world.time - self._elected_at
+            lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots, since=since)
+            self._elect = lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
         # the leader at its goal: the file behind it no longer moves, and each follower
         # that cannot fly straight to its slot takes a guide path to it (``own``)
         own = followers[blocked & own_way[followers]]
@@ -330,6 +342,34 @@ class GuidedPlanner(MissionPlanner):
         vels[who[~last[2]]] = 0.0
         return slots, own
 
+    # ---------------------------------------------------------------- election
+    def _take_lead(
+        self, leader: int, state: DroneState, world: WorldState, goal: np.ndarray
+    ) -> None:
+        """``leader``, elected at the last tick (``elect``), leads from now: the leader's
+        track starts at it, its way to ``goal`` ``(3,)`` [m] is planned from its reference,
+        and the followers' slots are looked at again."""
+        self._elect = None
+        self._new_leader(leader)
+        self._elected_at = world.time
+        self.track.reset(state.pos[leader], world.time)
+        self._plan(world, goal)
+        self._recheck = True
+
+    def _new_leader(self, leader: int) -> None:
+        """``leader`` leads (an election, or the mission's leader again at a reset): the
+        formation's offsets less its own, the file's ranks behind it, the graph's chain
+        rebuilt around it."""
+        super()._new_leader(leader)
+        offsets = np.asarray(self.config.offsets, dtype=np.float64)
+        self._offsets = offsets - offsets[leader]
+        self.fit.offsets, self.fit.leader = self._offsets, leader
+        self.track = LeaderTrack(
+            filing_ranks(self._offsets, leader), file_spacing=self.guided.file_spacing
+        )
+        if self._received is not None:
+            self._received.set_leader(leader)
+
     # ---------------------------------------------------------------- network
     def _over_network(self, settings: PaperSettings) -> Received | None:
         """What the followers hear of the leader, over a network that is not ideal (None:
@@ -337,7 +377,7 @@ class GuidedPlanner(MissionPlanner):
         if self.network is None:
             return None
         check_planner_network(settings.network, "guided")
-        # self.loss (MissionPlanner's): the failures and hold or land (elect is refused)
+        # self.loss (MissionPlanner's): the failures, hold, land and elect (_take_lead)
         return Received(
             settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
         )
@@ -347,11 +387,11 @@ class GuidedPlanner(MissionPlanner):
         formation at full scale)."""
         if self._received is None:
             return
-        initial = np.zeros((self.n, MESSAGE_DIM))
+        initial = self._initial
+        initial[:] = 0.0
         initial[:, :3] = state.pos
         initial[:, 6], initial[:, 8] = self.yaw0, 1.0
         self._received.reset(initial, world.time)
-        self._leader_start = initial[self.leader]
         self.network = self._received.network
 
     def _hear(
@@ -373,7 +413,10 @@ class GuidedPlanner(MissionPlanner):
         held, ages = self._received.exchange(world.time, msg, state.pos)
         got, age = held[:, lead].copy(), ages[:, lead].copy()
         unheard = np.isnan(got[:, 0])  # not listening to the leader: its start, at rest
-        got[unheard], age[unheard] = self._leader_start, 0.0
+        got[unheard], age[unheard] = self._initial[lead], 0.0
+        if self._elected_at > -np.inf:  # sent before the election: a follower's message
+            older = world.time - age < self._elected_at - _STAMP_TOLERANCE
+            got[older, 6:] = self._initial[lead, 6:]  # the start's heading, full scale
         pos = predict(got[:, :3], got[:, 3:6], age)
         heading = got[:, 6] + got[:, 7] * np.minimum(age, LEADER_HORIZON)
         stamp = world.time - age

@@ -374,7 +374,9 @@ class LeaderLoss:
     - ``land``: it descends from where its reference was, straight down at
       ``settings.land_speed`` to the floor (z = 0), outside the field;
     - ``elect``: when the lowest-index follower in the swarm takes the leader for lost, it
-      becomes the leader (:meth:`NetworkedConsensus.elect`) and flies to the leader's goal.
+      becomes the leader (:meth:`NetworkedConsensus.elect`; the guided planner's, ORCA's
+      and flocking's own, :mod:`mjswarm.planning.received`) and flies to the leader's goal
+      (:attr:`elections` records it).
 
     The loss is noticed from the silence alone (a leader out of range, or behind a delay
     longer than the timeout, counts as lost too), and it is latched: a leader heard again
@@ -402,6 +404,8 @@ class LeaderLoss:
         self.lost = np.zeros(n, dtype=bool)
         #: (N,) [s] when each did (NaN: not yet)
         self.detected = np.full(n, np.nan)
+        #: ``(time [s], drone)`` of each election under ``elect``, in order
+        self.elections: list[tuple[float, int]] = []
         self._hover = np.zeros((n, 3))
         self._hold = np.zeros((n, 3))
 
@@ -450,6 +454,7 @@ class LeaderLoss:
             live = fol[self.membership.active(time)[fol]]
             if live.size and self.lost[live[0]]:
                 self.lost[:] = False  # a leader again
+                self.elections.append((float(time), int(live[0])))
                 return int(live[0])
         return None
 

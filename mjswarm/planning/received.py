@@ -11,9 +11,11 @@ filter's drones within ``safety.sensing_range``) does not go through the network
 A drone may fail (a ``fail`` event: it falls silent and hovers at its reference, or falls),
 and the followers that lose the leader (the newest state they hold of it older than
 ``leader_loss.timeout``) fly on (``dead_reckon``), hold (``hold``: at their slot about the
-leader's newest message, not carried forward) or land (``land``), by
+leader's newest message, not carried forward), land (``land``) or elect a new leader
+(``elect``: the drone :class:`~mjswarm.planning.networked.LeaderLoss` picks leads from the
+next tick on, :meth:`Received.set_leader`), by
 :class:`~mjswarm.planning.networked.LeaderLoss` (:class:`LostLeader` gives it what they
-received); joins, leaves and ``elect`` are refused (:func:`check_planner_network`).
+received); joins and leaves are refused (:func:`check_planner_network`).
 """
 
 from __future__ import annotations
@@ -33,8 +35,8 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
     """Refuse what the ``planner`` (guided, orca, flocking) does not do over a network.
 
     Raises:
-        ConfigError: ``events`` other than ``fail`` (joins, leaves), the ``leader_loss``
-            policy ``elect``, or ``line_of_sight`` (not wired into the tick).
+        ConfigError: ``events`` other than ``fail`` (joins, leaves), or ``line_of_sight``
+            (not wired into the tick).
     """
     if network is None:
         return
@@ -43,11 +45,6 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
         raise ConfigError(
             f"network.events: the {planner} planner flies failures only, not "
             f"{' or '.join(other)} (paper and none do); remove them"
-        )
-    if network.leader_loss.policy == "elect":
-        raise ConfigError(
-            f"network.leader_loss: the {planner} planner does not elect a new leader (paper "
-            "and none do); use dead_reckon, hold or land"
         )
     if network.line_of_sight:
         raise ConfigError(
@@ -81,12 +78,22 @@ class LostLeader:
     slots: np.ndarray
 
     @classmethod
-    def of(cls, held: np.ndarray, age: np.ndarray, leader: int, slots: np.ndarray) -> LostLeader:
-        """From :meth:`Received.exchange`'s ``held`` ``(N, N, D)`` and ``age`` ``(N, N)``."""
+    def of(
+        cls,
+        held: np.ndarray,
+        age: np.ndarray,
+        leader: int,
+        slots: np.ndarray,
+        *,
+        since: float = np.inf,
+    ) -> LostLeader:
+        """From :meth:`Received.exchange`'s ``held`` ``(N, N, D)`` and ``age`` ``(N, N)``;
+        ``since`` [s]: how long ago ``leader`` was elected (a follower counts its silence
+        from then at most; inf: the mission's leader)."""
         n = age.shape[0]
         fol = np.flatnonzero(np.arange(n) != leader)
         heard = ~np.isnan(held[fol, leader, 0])
-        return cls(fol, np.where(heard, age[fol, leader], 0.0), slots)
+        return cls(fol, np.where(heard, np.minimum(age[fol, leader], since), 0.0), slots)
 
     @property
     def formation(self) -> LostLeader:
@@ -109,12 +116,12 @@ class LostLeader:
         goals: np.ndarray,
         goal_vels: np.ndarray,
         ref_pos: np.ndarray,
-    ) -> None:
+    ) -> int | None:
         """``loss``'s goals (the failed drones hovering, the followers that lost the leader
         holding), in place in ``goals`` and ``goal_vels`` ``(N, 3)`` [m, m/s];
-        ``ref_pos`` ``(N, 3)`` the references of the previous tick."""
-        new = loss.goals(time, self, goals, goal_vels, ref_pos)  # type: ignore[arg-type]
-        assert new is None  # elect is refused (check_planner_network)
+        ``ref_pos`` ``(N, 3)`` the references of the previous tick.  Returns the drone
+        ``elect`` makes the leader now, or None."""
+        return loss.goals(time, self, goals, goal_vels, ref_pos)  # type: ignore[arg-type]
 
 
 def predict(pos: np.ndarray, vel: np.ndarray, age: np.ndarray) -> np.ndarray:
@@ -148,6 +155,14 @@ class Received:
         self.network: Network | None = None
         self._initial = np.full((n, dim), np.nan)
         self._t0 = 0.0
+
+    def set_leader(self, leader: int) -> None:
+        """``leader`` leads: the graphs built around one (the paper's chain) are rebuilt
+        around it, from the next exchange on (an election, or the mission's leader again
+        before a reset)."""
+        self.leader = int(leader)
+        if self.network is not None:
+            self.network.set_leader(leader)
 
     def reset(self, initial: np.ndarray | None, time: float) -> None:
         """Start the network over (the same seed, the same draws).
