@@ -28,6 +28,8 @@ from test_leader_loss import DT, FAIL, OFFSETS, TARGET, TIMEOUT, _mission
 from mjswarm.experiments.runs import prepare
 from mjswarm.io.metrics import GOAL_TOLERANCE, Leadership, compute_metrics
 from mjswarm.io.record import Recorder, Recording
+from mjswarm.network import network_settings
+from mjswarm.planning.received import Received
 from mjswarm.sim.simulation import Simulation
 
 PLANNERS = ["guided", "orca", "flocking"]
@@ -181,9 +183,7 @@ def test_without_elect_the_followers_do_not_take_over(tmp_path: Path, planner: s
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
-def test_a_reset_after_an_election_flies_the_mission_again(
-    tmp_path: Path, planner: str
-) -> None:
+def test_a_reset_after_an_election_flies_the_mission_again(tmp_path: Path, planner: str) -> None:
     scene = _scene(tmp_path, planner, "elect", 5.0)
     sim = Simulation(scene)
     first, again = Recorder.for_scene(scene), Recorder.for_scene(scene)
@@ -197,3 +197,55 @@ def test_a_reset_after_an_election_flies_the_mission_again(
     a, b = first.recording().arrays, again.recording().arrays
     for key in ("pos", "vel", "ref_pos"):
         np.testing.assert_array_equal(b[key], a[key], err_msg=key)
+
+
+def test_an_elected_leaders_state_is_known_to_all_until_its_messages_arrive() -> None:
+    """Four drones on the chain, a constant delay of three exchanges (3/8 s at 1/8 s): drone
+    1 elected at t = 1 with the state [99, 99].  Drone 2, which heard drone 1 before, holds
+    that state (aged from 1 s) while what arrives was sent before the election, and the
+    message of 1 s at 1.375 s; drone 3, which did not listen to drone 1 on the old chain,
+    holds it until the first message sent on the new chain, 1.125 s, arrives at 1.5 s."""
+    settings = network_settings({"delay": {"type": "constant", "delay": 0.375}})
+    rx = Received(settings, 4, dim=2, leader=0, seed=0)
+    rx.reset(np.zeros((4, 2)), 0.0)
+    where = np.zeros((4, 3))
+
+    def exchange(k: int) -> tuple[np.ndarray, np.ndarray]:
+        sent = np.column_stack([np.full(4, k), np.arange(4)]).astype(float)
+        return rx.exchange(k / 8, sent, where)
+
+    for k in range(9):  # up to t = 1
+        held, _ = exchange(k)
+    assert held[2, 1].tolist() == [5.0, 1.0] and np.isnan(held[3, 1]).all()
+    rx.elect(1, time=1.0, state=np.array([99.0, 99.0]))
+    assert rx.leader == 1 and rx.network is not None and rx.network.leader == 1
+    got = {k: exchange(k) for k in range(9, 13)}
+    for k, (held, age) in got.items():
+        t = k / 8
+        want_2 = [99.0, 99.0] if k < 11 else [k - 3.0, 1.0]  # sent at 1 s and after
+        want_3 = [99.0, 99.0] if k < 12 else [k - 3.0, 1.0]  # sent on the new chain
+        assert held[2, 1].tolist() == want_2 and held[3, 1].tolist() == want_3, k
+        assert age[2, 1] == pytest.approx(min(t - 1.0, 0.375)), k
+        assert age[3, 1] == pytest.approx(t - 1.0 if k < 12 else 0.375), k
+    rx.reset(np.zeros((4, 2)), 0.0, leader=0)  # the mission's leader again
+    assert rx.leader == 0 and rx.network is not None and rx.network.leader == 0
+    held, _ = exchange(0)
+    assert np.isnan(held[3, 1]).all()
+
+
+def test_guided_elect_over_a_delayed_lossy_network(tmp_path: Path) -> None:
+    """100 ms delay and 30 % loss: the loss is noticed as soon (the age runs from the last
+    message's stamp), drone 1 takes the formation to the target, no contact."""
+    spec = _mission("elect", 20.0)
+    network = {
+        **spec["network"],
+        "delay": {"type": "constant", "delay": 0.1},
+        "loss": {"type": "bernoulli", "probability": 0.3},
+    }
+    sim, run = _record(tmp_path, "guided", "elect", 20.0, network=network)
+    _noticed(sim)
+    assert [drone for _, drone in sim.planner.loss.elections] == [1]
+    final = run.arrays["pos"][-1]
+    assert np.linalg.norm(final[1] - TARGET) < 0.1
+    m = compute_metrics(run)
+    assert m["success"] is True and m["collisions"]["total"] == 0

@@ -15,8 +15,8 @@ leader's, its neighbour terms from its neighbours'; the surfaces stay sensed onb
 A failed drone hovers where its reference was (or falls), and the followers that lose the
 leader do what ``network.leader_loss`` says (:meth:`BaselinePlanner.lose`; ``hold``,
 ``land`` and ``elect``, :mod:`mjswarm.planning.received`): an elected drone leads from the
-next tick on (:meth:`BaselinePlanner.set_leader`), and every drone holds the leader it
-replaced where its last message put it, at rest.
+next tick on, and every drone holds the leader it replaced where its last message put it,
+at rest.
 """
 
 from __future__ import annotations
@@ -121,9 +121,8 @@ class BaselinePlanner:
         self.hold_in_place = False
         self._pinned = np.zeros(self.n, dtype=bool)
         self._pins = np.zeros((self.n, 3))
-        #: ``elect``: the leaders replaced (held where last heard), and when the last was
+        #: ``elect``: the leaders replaced (held where last heard)
         self._deposed = np.zeros(self.n, dtype=bool)
-        self._elected_at = -np.inf
         if settings.networked:
             check_planner_network(settings.network, name)
             self.received = Received(
@@ -150,12 +149,11 @@ class BaselinePlanner:
         self.ref_vel = np.zeros((self.n, 3))
         self._t0 = world.time
         if self.leader != self.config.leader:  # one was elected: the mission's again
-            self.set_leader(self.config.leader)
+            self._lead(self.config.leader)
         self._deposed[:] = False
-        self._elected_at = -np.inf
         if self.received is not None:
             initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
-            self.received.reset(initial, world.time)
+            self.received.reset(initial, world.time, leader=self.leader)
         if self.loss is not None:
             self.loss.reset()
             self._pinned[:] = False
@@ -222,34 +220,33 @@ class BaselinePlanner:
         A failed drone's reference stays where it was at the failure (its own fail-safe,
         whatever the others do), and so does a holding follower's where
         :attr:`hold_in_place`.  Under ``elect`` the drone elected leads from the next
-        tick on (:meth:`set_leader`); a follower counts its silence from the election.
+        tick on, its reference of now known to all (:meth:`Received.elect
+        <mjswarm.planning.received.Received.elect>`).
         """
         loss = self.loss
         if loss is None:
             return
-        since = world.time - self._elected_at
-        lost = LostLeader.of(self._held, self._age, self.leader, slots, since=since)
+        lost = LostLeader.of(self._held, self._age, self.leader, slots)
         new = lost.goals(loss, world.time, goals, vels, self.ref_pos)
         pinned = loss.failed.copy()
         if self.hold_in_place and loss.settings.policy == "hold":
             pinned |= loss.lost
         self._pins[pinned] = goals[pinned]
         self._pinned = pinned
-        if new is not None:
+        if new is not None and self.received is not None:
             self._deposed[self.leader] = True
-            self.set_leader(new)
-            self._elected_at = world.time
+            self._lead(new)
+            state = np.concatenate([self.ref_pos[new], self.ref_vel[new]])
+            self.received.elect(new, time=world.time, state=state)
 
-    def set_leader(self, leader: int) -> None:
+    def _lead(self, leader: int) -> None:
         """``leader`` leads (an election, or the mission's leader again at a reset): the
-        slots are the formation's offsets less its own, it flies at the leader's speed
-        limit (where the planner has one) and the graph's chain is rebuilt around it."""
+        slots are the formation's offsets less its own, and it flies at the leader's speed
+        limit (where the planner has one)."""
         cap = self.speed_cap
         cap[self.leader], cap[leader] = cap[leader], cap[self.leader]
         self.leader = int(leader)
         self.offsets = self._mission_offsets - self._mission_offsets[leader]
-        if self.received is not None:
-            self.received.set_leader(leader)
 
     def surfaces(
         self, state: DroneState, world: WorldState, *, limit: int | None = None

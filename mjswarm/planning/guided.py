@@ -139,10 +139,8 @@ class GuidedPlanner(MissionPlanner):
         )
         self._received = self._over_network(settings)
         self._initial = np.zeros((self.n, MESSAGE_DIM))  # every drone's start, known to all
-        #: ``elect``: the drone elected this tick (it leads from the next), and when the
-        #: last one was (a message of the leader sent before is not a leader's)
+        #: ``elect``: the drone elected this tick (it leads from the next)
         self._elect: int | None = None
-        self._elected_at = -np.inf
 
     # ------------------------------------------------------------------ the parts' state
     @property
@@ -190,7 +188,6 @@ class GuidedPlanner(MissionPlanner):
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._recheck = False
         self._elect = None
-        self._elected_at = -np.inf
         self._reset_network(state, world)
         self._plan(world, goal)
 
@@ -238,7 +235,7 @@ class GuidedPlanner(MissionPlanner):
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
         goal_pos = np.asarray(goal_pos, dtype=np.float64)
         if self._elect is not None:  # elected last tick: it leads from now on
-            self._take_lead(self._elect, state, world, goal_pos)
+            self._take_lead(self._elect, state, world, goal_pos, yaw, yaw_rate)
         lead, ref, ways = self.leader, self.ref_pos, self.ways
         # who is stuck (by where each flew to last tick); the leader's way
         stuck = self.deadlock.stuck(state.pos, world.time)
@@ -312,8 +309,7 @@ class GuidedPlanner(MissionPlanner):
         goals[followers] = slots[followers]
         vels[followers] = lead_vel[followers]
         if heard is not None and self.loss is not None:  # failures, a leader lost
-            since = world.time - self._elected_at
-            lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots, since=since)
+            lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots)
             self._elect = lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
         # the leader at its goal: the file behind it no longer moves, and each follower
         # that cannot fly straight to its slot takes a guide path to it (``own``)
@@ -344,22 +340,33 @@ class GuidedPlanner(MissionPlanner):
 
     # ---------------------------------------------------------------- election
     def _take_lead(
-        self, leader: int, state: DroneState, world: WorldState, goal: np.ndarray
+        self,
+        leader: int,
+        state: DroneState,
+        world: WorldState,
+        goal: np.ndarray,
+        yaw: float,
+        yaw_rate: float,
     ) -> None:
         """``leader``, elected at the last tick (``elect``), leads from now: the leader's
         track starts at it, its way to ``goal`` ``(3,)`` [m] is planned from its reference,
-        and the followers' slots are looked at again."""
+        the followers' slots are looked at again, and its message of now (its reference,
+        the heading ``yaw`` [rad] and ``yaw_rate`` [rad/s], the formation's scale and file)
+        is known to all until its first as leader reaches them."""
         self._elect = None
         self._new_leader(leader)
-        self._elected_at = world.time
         self.track.reset(state.pos[leader], world.time)
         self._plan(world, goal)
         self._recheck = True
+        if self._received is not None:
+            now = np.zeros(MESSAGE_DIM)
+            now[:3], now[3:6] = self.ref_pos[leader], self.ref_vel[leader]
+            now[6:10] = yaw, yaw_rate, self.fit.scale, float(self.fit.filing)
+            self._received.elect(leader, time=world.time, state=now)
 
     def _new_leader(self, leader: int) -> None:
         """``leader`` leads (an election, or the mission's leader again at a reset): the
-        formation's offsets less its own, the file's ranks behind it, the graph's chain
-        rebuilt around it."""
+        formation's offsets less its own, the file's ranks behind it."""
         super()._new_leader(leader)
         offsets = np.asarray(self.config.offsets, dtype=np.float64)
         self._offsets = offsets - offsets[leader]
@@ -367,8 +374,6 @@ class GuidedPlanner(MissionPlanner):
         self.track = LeaderTrack(
             filing_ranks(self._offsets, leader), file_spacing=self.guided.file_spacing
         )
-        if self._received is not None:
-            self._received.set_leader(leader)
 
     # ---------------------------------------------------------------- network
     def _over_network(self, settings: PaperSettings) -> Received | None:
@@ -391,7 +396,7 @@ class GuidedPlanner(MissionPlanner):
         initial[:] = 0.0
         initial[:, :3] = state.pos
         initial[:, 6], initial[:, 8] = self.yaw0, 1.0
-        self._received.reset(initial, world.time)
+        self._received.reset(initial, world.time, leader=self.leader)
         self.network = self._received.network
 
     def _hear(
@@ -414,9 +419,6 @@ class GuidedPlanner(MissionPlanner):
         got, age = held[:, lead].copy(), ages[:, lead].copy()
         unheard = np.isnan(got[:, 0])  # not listening to the leader: its start, at rest
         got[unheard], age[unheard] = self._initial[lead], 0.0
-        if self._elected_at > -np.inf:  # sent before the election: a follower's message
-            older = world.time - age < self._elected_at - _STAMP_TOLERANCE
-            got[older, 6:] = self._initial[lead, 6:]  # the start's heading, full scale
         pos = predict(got[:, :3], got[:, 3:6], age)
         heading = got[:, 6] + got[:, 7] * np.minimum(age, LEADER_HORIZON)
         stamp = world.time - age

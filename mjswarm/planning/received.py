@@ -13,7 +13,7 @@ and the followers that lose the leader (the newest state they hold of it older t
 ``leader_loss.timeout``) fly on (``dead_reckon``), hold (``hold``: at their slot about the
 leader's newest message, not carried forward), land (``land``) or elect a new leader
 (``elect``: the drone :class:`~mjswarm.planning.networked.LeaderLoss` picks leads from the
-next tick on, :meth:`Received.set_leader`), by
+next tick on, :meth:`Received.elect`), by
 :class:`~mjswarm.planning.networked.LeaderLoss` (:class:`LostLeader` gives it what they
 received); joins and leaves are refused (:func:`check_planner_network`).
 """
@@ -78,22 +78,12 @@ class LostLeader:
     slots: np.ndarray
 
     @classmethod
-    def of(
-        cls,
-        held: np.ndarray,
-        age: np.ndarray,
-        leader: int,
-        slots: np.ndarray,
-        *,
-        since: float = np.inf,
-    ) -> LostLeader:
-        """From :meth:`Received.exchange`'s ``held`` ``(N, N, D)`` and ``age`` ``(N, N)``;
-        ``since`` [s]: how long ago ``leader`` was elected (a follower counts its silence
-        from then at most; inf: the mission's leader)."""
+    def of(cls, held: np.ndarray, age: np.ndarray, leader: int, slots: np.ndarray) -> LostLeader:
+        """From :meth:`Received.exchange`'s ``held`` ``(N, N, D)`` and ``age`` ``(N, N)``."""
         n = age.shape[0]
         fol = np.flatnonzero(np.arange(n) != leader)
         heard = ~np.isnan(held[fol, leader, 0])
-        return cls(fol, np.where(heard, np.minimum(age[fol, leader], since), 0.0), slots)
+        return cls(fol, np.where(heard, age[fol, leader], 0.0), slots)
 
     @property
     def formation(self) -> LostLeader:
@@ -142,6 +132,7 @@ class Received:
 
     Attributes:
         network: the network (a new one at each :meth:`reset`), or None before the first.
+        leader: the leader's index now (another after :meth:`elect`).
     """
 
     def __init__(
@@ -155,21 +146,29 @@ class Received:
         self.network: Network | None = None
         self._initial = np.full((n, dim), np.nan)
         self._t0 = 0.0
+        self._elected: tuple[float, np.ndarray] | None = None
 
-    def set_leader(self, leader: int) -> None:
-        """``leader`` leads: the graphs built around one (the paper's chain) are rebuilt
-        around it, from the next exchange on (an election, or the mission's leader again
-        before a reset)."""
+    def elect(self, leader: int, *, time: float, state: np.ndarray) -> None:
+        """``leader`` leads from ``time`` [s] on, its state then ``state`` ``(D,)`` known
+        to all (as the start is): the graphs built around a leader (the paper's chain) are
+        rebuilt around it from the next exchange on, and each drone that listens to it
+        holds ``state`` (aged from ``time``) until it holds a message of it sent at or
+        after ``time`` (one sent before is not a leader's)."""
         self.leader = int(leader)
-        if self.network is not None:
-            self.network.set_leader(leader)
+        assert self.network is not None, "reset first"
+        self.network.set_leader(leader)
+        self._elected = (float(time), np.array(state, dtype=np.float64))
 
-    def reset(self, initial: np.ndarray | None, time: float) -> None:
-        """Start the network over (the same seed, the same draws).
+    def reset(self, initial: np.ndarray | None, time: float, *, leader: int | None = None) -> None:
+        """Start the network over (the same seed, the same draws), led by ``leader``
+        (default: the leader it has; the mission's again after an election).
 
         ``initial`` ``(N, D)``: each drone's state at the start, known to all (held
         until its first message arrives; rows of NaN: nothing known), or None.
         """
+        if leader is not None:
+            self.leader = int(leader)
+        self._elected = None
         self.network = Network(
             self.settings, self.n, dim=self.dim, leader=self.leader, seed=self.seed
         )
@@ -201,6 +200,12 @@ class Received:
         start = ~np.isfinite(age) & (self.network.adjacency > 0)
         held[start] = np.broadcast_to(self._initial[None], held.shape)[start]
         age = np.where(start, time - self._t0, age)
+        if self._elected is not None:  # the leader's messages of before it was elected
+            since, state = self._elected
+            lead = self.leader
+            older = (age[:, lead] > time - since + 1e-9) & ~np.isnan(held[:, lead, 0])
+            held[older, lead] = state
+            age[older, lead] = time - since
         diag = np.arange(self.n)
         held[diag, diag] = states
         age[diag, diag] = 0.0
