@@ -189,3 +189,22 @@ def test_what_these_planners_do_not_fly_is_refused_in_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert names in err[0] and planner in err[0]
+
+
+@pytest.mark.parametrize("planner", ["guided", "orca", "flocking"])
+def test_elect_is_flown(tmp_path: Path, planner: str) -> None:
+    """``leader_loss: {policy: elect}``, refused before, flies (the elections themselves:
+    tests/test_leader_loss_planners.py)."""
+    import yaml
+
+    mission = yaml.safe_load((ROOT / "tests" / "data" / "tiny.yaml").read_text())
+    mission["network"] = {
+        "delay": {"type": "constant", "delay": 0.05},
+        "leader_loss": {"policy": "elect"},
+    }
+    path = tmp_path / "elect.yaml"
+    path.write_text(yaml.safe_dump(mission))
+    out = tmp_path / "m.json"
+    argv = ["sim", str(path), "--planner", planner, "--duration", "0.5", "-q"]
+    assert main([*argv, "--metrics", str(out)]) == 0
+    assert json.loads(out.read_text())["duration"] == pytest.approx(0.5, abs=0.02)

@@ -188,10 +188,11 @@ class Received:
         Returns:
             ``held`` ``(N, N, D)``: ``held[i, j]`` the newest state drone i holds of
             drone j (its own state on the diagonal; the initial state of j where i
-            listens to j and has received nothing yet; NaN where i holds nothing and
-            does not listen to j), and
+            listens to j and has received nothing yet; after :meth:`elect`, the elected
+            leader's state of the election where what i holds of it is older; NaN where
+            i holds nothing and does not listen to j), and
             ``age`` ``(N, N)`` [s]: how old it is (0 on the diagonal; since the start
-            for an initial state).
+            for an initial state, since the election for the election's).
         """
         assert self.network is not None, "reset first"
         inbox = self.network.exchange(time, states, positions)
