@@ -249,3 +249,20 @@ def test_guided_elect_over_a_delayed_lossy_network(tmp_path: Path) -> None:
     assert np.linalg.norm(final[1] - TARGET) < 0.1
     m = compute_metrics(run)
     assert m["success"] is True and m["collisions"]["total"] == 0
+
+
+def test_guided_the_replaced_leader_stays_out_of_the_file(tmp_path: Path) -> None:
+    """After the election, a guide on which no segment is free (no follower flies straight
+    to its slot, no scale fits: the formation files): drones 2 and 3 file behind drone 1,
+    the failed leader is left out of the file and hovers (its reference moved only by the
+    field of the drones filing past, less than 1 m; in the file it would fly on)."""
+    sim = Simulation(_scene(tmp_path, "guided", "elect", 10.0))
+    sim.run(3.6)
+    planner = sim.planner
+    assert planner.leader == 1
+    hover = planner.ref_pos[0].copy()
+    grid = planner.ways.grid
+    grid.segments_free = lambda a, b, margin=0.0: np.zeros(len(a), dtype=bool)
+    sim.run(6.0)
+    assert planner.filing and planner.on_track.tolist() == [False, False, True, True]
+    assert np.linalg.norm(planner.ref_pos[0] - hover) < 1.0

@@ -139,8 +139,10 @@ class GuidedPlanner(MissionPlanner):
         )
         self._received = self._over_network(settings)
         self._initial = np.zeros((self.n, MESSAGE_DIM))  # every drone's start, known to all
-        #: ``elect``: the drone elected this tick (it leads from the next)
+        #: ``elect``: the drone elected this tick (it leads from the next), the leaders
+        #: it replaced (out of the file and of their own ways: they hover where they failed)
         self._elect: int | None = None
+        self._replaced = np.zeros(self.n, dtype=bool)
 
     # ------------------------------------------------------------------ the parts' state
     @property
@@ -188,6 +190,7 @@ class GuidedPlanner(MissionPlanner):
         self._blocked = np.zeros(self.n - 1, dtype=bool)
         self._recheck = False
         self._elect = None
+        self._replaced[:] = False
         self._reset_network(state, world)
         self._plan(world, goal)
 
@@ -303,7 +306,7 @@ class GuidedPlanner(MissionPlanner):
             self._blocked = ~grid.segments_free(
                 state.pos[followers], slots[followers], margin=self.guided.clearance
             )
-        blocked = self._blocked | filing[followers]
+        blocked = (self._blocked | filing[followers]) & ~self._replaced[followers]
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
@@ -354,6 +357,7 @@ class GuidedPlanner(MissionPlanner):
         the heading ``yaw`` [rad] and ``yaw_rate`` [rad/s], the formation's scale and file)
         is known to all until its first as leader reaches them."""
         self._elect = None
+        self._replaced[self.leader] = True
         self._new_leader(leader)
         self.track.reset(state.pos[leader], world.time)
         self._plan(world, goal)
