@@ -133,3 +133,24 @@ def test_a_drone_flies_round_a_cylinder_it_hits_without_avoidance() -> None:
 def test_bad_flocking_settings_are_refused_at_load(flocking: dict, match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         mjswarm.mission_from_dict(_flock(flocking))
+
+
+def test_a_drone_out_of_the_flock_only_repels() -> None:
+    """``repel_only`` (a leader replaced under ``elect``): beyond the spacing d = 2 m (and
+    within kappa d = 2.4 m) the flock's term draws drone 0 to drone 1 and to its velocity,
+    the repel-only one not at all; nearer than d, at the same velocity, the repulsion is
+    the same; drone 1's own row is the flock's as ever."""
+    f = FlockingSettings()
+    out = np.array([False, True])
+    pos = np.array([[0.0, 0.0, 3.0], [2.2, 0.0, 3.0]])
+    vel = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    plain = lattice_term(pos, vel, f)
+    apart = lattice_term(pos, vel, f, repel_only=out)
+    assert plain[0, 0] > 0.0
+    np.testing.assert_array_equal(apart[0], 0.0)
+    np.testing.assert_array_equal(apart[1], plain[1])
+    near = np.array([[0.0, 0.0, 3.0], [1.0, 0.0, 3.0]])
+    rest = np.zeros((2, 3))
+    pushed = lattice_term(near, rest, f, repel_only=out)
+    np.testing.assert_array_equal(pushed, lattice_term(near, rest, f))
+    assert pushed[0, 0] < 0.0

@@ -20,7 +20,10 @@ acceleration ``u = u_alpha + u_beta + u_gamma`` (pure NumPy, all drones at once)
 Each velocity gain is ``c2 = 2 sqrt(c1)``. ``u`` is limited to ``apf.max_acc``; the
 reference point integrates it (speed-limited, tied to its drone:
 :meth:`~mjswarm.planning.baseline.BaselinePlanner.advance`). The formation's slots are
-not used: the flock's shape is the lattice's.
+not used: the flock's shape is the lattice's. A flock has no leader in its rule; over the
+network the leader is the chain's hub, and under ``leader_loss.policy: elect`` the leader
+replaced leaves the flock: held where its last message put it, it only repels
+(:func:`lattice_term`'s ``repel_only``).
 """
 
 from __future__ import annotations
