@@ -11,9 +11,11 @@ filter's drones within ``safety.sensing_range``) does not go through the network
 A drone may fail (a ``fail`` event: it falls silent and hovers at its reference, or falls),
 and the followers that lose the leader (the newest state they hold of it older than
 ``leader_loss.timeout``) fly on (``dead_reckon``), hold (``hold``: at their slot about the
-leader's newest message, not carried forward) or land (``land``), by
+leader's newest message, not carried forward), land (``land``) or elect a new leader
+(``elect``: the drone :class:`~mjswarm.planning.networked.LeaderLoss` picks leads from the
+next tick on, :meth:`Received.elect`), by
 :class:`~mjswarm.planning.networked.LeaderLoss` (:class:`LostLeader` gives it what they
-received); joins, leaves and ``elect`` are refused (:func:`check_planner_network`).
+received); joins and leaves are refused (:func:`check_planner_network`).
 """
 
 from __future__ import annotations
@@ -33,8 +35,8 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
     """Refuse what the ``planner`` (guided, orca, flocking) does not do over a network.
 
     Raises:
-        ConfigError: ``events`` other than ``fail`` (joins, leaves), the ``leader_loss``
-            policy ``elect``, or ``line_of_sight`` (not wired into the tick).
+        ConfigError: ``events`` other than ``fail`` (joins, leaves), or ``line_of_sight``
+            (not wired into the tick).
     """
     if network is None:
         return
@@ -43,11 +45,6 @@ def check_planner_network(network: NetworkSettings | None, planner: str) -> None
         raise ConfigError(
             f"network.events: the {planner} planner flies failures only, not "
             f"{' or '.join(other)} (paper and none do); remove them"
-        )
-    if network.leader_loss.policy == "elect":
-        raise ConfigError(
-            f"network.leader_loss: the {planner} planner does not elect a new leader (paper "
-            "and none do); use dead_reckon, hold or land"
         )
     if network.line_of_sight:
         raise ConfigError(
@@ -109,12 +106,12 @@ class LostLeader:
         goals: np.ndarray,
         goal_vels: np.ndarray,
         ref_pos: np.ndarray,
-    ) -> None:
+    ) -> int | None:
         """``loss``'s goals (the failed drones hovering, the followers that lost the leader
         holding), in place in ``goals`` and ``goal_vels`` ``(N, 3)`` [m, m/s];
-        ``ref_pos`` ``(N, 3)`` the references of the previous tick."""
-        new = loss.goals(time, self, goals, goal_vels, ref_pos)  # type: ignore[arg-type]
-        assert new is None  # elect is refused (check_planner_network)
+        ``ref_pos`` ``(N, 3)`` the references of the previous tick.  Returns the drone
+        ``elect`` makes the leader now, or None."""
+        return loss.goals(time, self, goals, goal_vels, ref_pos)  # type: ignore[arg-type]
 
 
 def predict(pos: np.ndarray, vel: np.ndarray, age: np.ndarray) -> np.ndarray:
@@ -135,6 +132,7 @@ class Received:
 
     Attributes:
         network: the network (a new one at each :meth:`reset`), or None before the first.
+        leader: the leader's index now (another after :meth:`elect`).
     """
 
     def __init__(
@@ -148,13 +146,29 @@ class Received:
         self.network: Network | None = None
         self._initial = np.full((n, dim), np.nan)
         self._t0 = 0.0
+        self._elected: tuple[float, np.ndarray] | None = None
 
-    def reset(self, initial: np.ndarray | None, time: float) -> None:
-        """Start the network over (the same seed, the same draws).
+    def elect(self, leader: int, *, time: float, state: np.ndarray) -> None:
+        """``leader`` leads from ``time`` [s] on, its state then ``state`` ``(D,)`` known
+        to all (as the start is): the graphs built around a leader (the paper's chain) are
+        rebuilt around it from the next exchange on, and each drone that listens to it
+        holds ``state`` (aged from ``time``) until it holds a message of it sent at or
+        after ``time`` (one sent before is not a leader's)."""
+        self.leader = int(leader)
+        assert self.network is not None, "reset first"
+        self.network.set_leader(leader)
+        self._elected = (float(time), np.array(state, dtype=np.float64))
+
+    def reset(self, initial: np.ndarray | None, time: float, *, leader: int | None = None) -> None:
+        """Start the network over (the same seed, the same draws), led by ``leader``
+        (default: the leader it has; the mission's again after an election).
 
         ``initial`` ``(N, D)``: each drone's state at the start, known to all (held
         until its first message arrives; rows of NaN: nothing known), or None.
         """
+        if leader is not None:
+            self.leader = int(leader)
+        self._elected = None
         self.network = Network(
             self.settings, self.n, dim=self.dim, leader=self.leader, seed=self.seed
         )
@@ -174,10 +188,11 @@ class Received:
         Returns:
             ``held`` ``(N, N, D)``: ``held[i, j]`` the newest state drone i holds of
             drone j (its own state on the diagonal; the initial state of j where i
-            listens to j and has received nothing yet; NaN where i holds nothing and
-            does not listen to j), and
+            listens to j and has received nothing yet; after :meth:`elect`, the elected
+            leader's state of the election where what i holds of it is older; NaN where
+            i holds nothing and does not listen to j), and
             ``age`` ``(N, N)`` [s]: how old it is (0 on the diagonal; since the start
-            for an initial state).
+            for an initial state, since the election for the election's).
         """
         assert self.network is not None, "reset first"
         inbox = self.network.exchange(time, states, positions)
@@ -186,6 +201,12 @@ class Received:
         start = ~np.isfinite(age) & (self.network.adjacency > 0)
         held[start] = np.broadcast_to(self._initial[None], held.shape)[start]
         age = np.where(start, time - self._t0, age)
+        if self._elected is not None:  # the leader's messages of before it was elected
+            since, state = self._elected
+            lead = self.leader
+            older = (age[:, lead] > time - since + 1e-9) & ~np.isnan(held[:, lead, 0])
+            held[older, lead] = state
+            age[older, lead] = time - since
         diag = np.arange(self.n)
         held[diag, diag] = states
         age[diag, diag] = 0.0
