@@ -181,3 +181,28 @@ def test_the_failed_leader_falling_is_still_a_crash() -> None:
     assert m["leader_to_target_final"] == pytest.approx(0.0, abs=1e-12)
     assert m["final_position_error_max"] == pytest.approx(0.0, abs=1e-12)
     assert m["failure_reasons"] == ["crash"]
+
+
+def test_the_benchmark_judges_the_elected_leader() -> None:
+    # a benchmark run with failures is judged on the survivors (survivors_verdict), about
+    # the drone that leads at the end: the one elected, not the failed mission leader
+    from mjswarm.experiments.bench import final_leader
+    from mjswarm.io.metrics import survivors_verdict
+
+    assert final_leader(_mission(), 25.0) == "drone1"
+    assert final_leader(_mission(), FAIL - 0.1) == "drone0"  # the failure not yet flown
+    assert final_leader(_mission("hold"), 25.0) == "drone0"  # no election: the failed one
+    # the hand-made recordings name the drones d0-d3
+    elected = "d" + final_leader(_mission(), 25.0).removeprefix("drone")
+    failed = {"d0": FAIL}
+    m = compute_metrics(_election(_flight()))
+    assert survivors_verdict(m, failed, leader=elected) == []
+    # drone 1 elected but hovering where it was when the leader failed, the others in
+    # their slots about it: the target is never reached, which the verdict must say
+    pos = _flight(elected=False)
+    pos[T >= FAIL, 1:] = pos[np.flatnonzero(T >= FAIL)[0], 1:]
+    stalled = compute_metrics(_election(pos))
+    reasons = survivors_verdict(stalled, failed, leader=elected)
+    assert reasons[0] == "leader not at target"
+    # judged about the failed mission leader instead, the stalled run would pass
+    assert survivors_verdict(stalled, failed, leader="d0") == []

@@ -61,6 +61,7 @@ __all__ = [
     "bench",
     "bench_mission",
     "family_names",
+    "final_leader",
     "import_plugins",
     "parse_method",
     "read_rows",
@@ -357,10 +358,22 @@ def run_case(spec: RunSpec, index: int, *, cases: Sequence[Case]) -> RunRow:
     if failed:
         from mjswarm.io.metrics import survivors_verdict
 
-        leader = scene.mission.drones.names[scene.mission.drones.leader]
+        leader = final_leader(scene.mission, spec.duration or scene.mission.timing.duration)
         metrics["failure_reasons"] = survivors_verdict(metrics, failed, leader=leader)
         metrics["success"] = not metrics["failure_reasons"]
     return row_from_metrics(index, metrics, time.perf_counter() - t0)
+
+
+def final_leader(mission: Any, duration: float) -> str:
+    """The name of the drone that leads at ``duration`` [s]: the mission's leader, or the
+    one elected in its place (``leader_loss.policy: elect``,
+    :class:`~mjswarm.io.metrics.Leadership`), whose target the verdict then judges."""
+    import numpy as np
+
+    from mjswarm.io.metrics import Leadership
+
+    leaders, _ = Leadership.of(mission).rows(np.array([duration]), mission.drones.n)
+    return str(mission.drones.names[int(leaders[0])])
 
 
 def _failures(mission: Any, duration: float) -> dict[str, float]:

@@ -1134,7 +1134,8 @@ def survivors_verdict(
     Args:
         metrics: :func:`compute_metrics` of the run.
         failed: the failed drones' names and their failure times [s].
-        leader: the leader's name.
+        leader: the name of the leader at the end: the mission's, or the drone elected in
+            its place (``leader_loss.policy: elect``), whose target is then judged.
     """
 
     def expected(name: str, at: float) -> bool:
