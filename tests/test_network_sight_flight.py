@@ -33,7 +33,6 @@ from mjswarm.sim.batch import Batch
 from mjswarm.sim.simulation import Simulation
 
 DT = 0.01  # control period [s]
-WINDOW = 0.25  # the record's default sampling period [s]
 MARGIN = 0.05  # [m] a segment this close to the box's faces counts as neither
 PANEL = {"shape": "box", "half_size": [0.2, 2.0, 0.75], "pos": [0.0, 0.0, 4.0]}
 

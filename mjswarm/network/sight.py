@@ -3,7 +3,11 @@
 The only MuJoCo import of :mod:`mjswarm.network`.  A segment from sender to receiver is
 blocked when MuJoCo's ray from the sender along it hits an obstacle geom before the
 receiver.  The rays see the obstacles' exact geometry (boxes, cylinders, meshes), nothing
-else: the drones, the floor and any other geom are left out.
+else: the drones, the floor and any other geom are left out.  Rays are cast only for the
+segments that enter an obstacle geom's world-aligned bounds (its own box, MuJoCo's
+``geom_aabb``, at its pose; one compiled call, :mod:`mjswarm.kernels.sight`): a segment
+that misses every box misses every geom, so the answers are the rays' for every link.
+In flight the simulation keeps one (``Simulation.sight``, ``WorldState.sight``).
 """
 
 from __future__ import annotations
