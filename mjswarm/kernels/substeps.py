@@ -48,6 +48,7 @@ import mujoco
 import numpy as np
 
 from mjswarm.errors import FlightError
+from mjswarm.kernels.aero import AIR_PARAMS, DT, air_wrench
 from mjswarm.kernels.field import _inline, _jit, _max, _min
 from mjswarm.kernels.mpc import _fma
 
@@ -61,6 +62,7 @@ __all__ = [
     "ncon_view",
     "rotor_wrench",
     "substeps",
+    "substeps_in_air",
     "thrust_along_z",
 ]
 
@@ -386,6 +388,60 @@ INERTIA, A_UP, A_DOWN, W_MAX = range(4)
 
 
 @_jit
+def _loop(
+    m: int, d: int, count: int, first: bool, ncon: np.ndarray, mocap: np.ndarray,
+    ids: np.ndarray, step: np.ndarray, qfrc: np.ndarray, xmat: np.ndarray, qvel: np.ndarray,
+    command: np.ndarray, applied: np.ndarray, speed: np.ndarray, spin: np.ndarray,
+    alloc_t: np.ndarray, params: np.ndarray, motors: bool, thrust: np.ndarray,
+    text: np.ndarray, air: bool, time: float, qpos: np.ndarray, base: np.ndarray,
+    air_params: np.ndarray, rotor_pos: np.ndarray, mean: np.ndarray, gusts: np.ndarray,
+    state: np.ndarray, noise: np.ndarray, phi_t: np.ndarray, l_t: np.ndarray,
+    out_t: np.ndarray, wash: np.ndarray, v_air: np.ndarray, force: np.ndarray,
+    torque: np.ndarray,
+) -> int:  # fmt: skip
+    """The substep loop of :func:`substeps` and :func:`substeps_in_air` (one loop)."""
+    inertia = params[INERTIA]
+    n = qfrc.shape[0]
+    if first and not motors:
+        rotor_wrench(command, spin, inertia, alloc_t, applied, True, qvel, qfrc, thrust)
+        if air:  # the rotors' torques of the tick, the forces' added to them per substep
+            for i in range(n):
+                for a in range(3):
+                    base[i, a] = qfrc[i, 3 + a]
+    out = text.ctypes.data
+    dt = air_params[DT] if air else 0.0
+    for k in range(count):
+        advance(mocap, ids, step)
+        if _step(m, d, 1, out):
+            return -(k + 1)
+        if motors:
+            rotor_wrench(speed, spin, inertia, alloc_t, speed, False, qvel, qfrc, thrust)
+            if air:
+                for i in range(n):
+                    for a in range(3):
+                        base[i, a] = qfrc[i, 3 + a]
+        thrust_along_z(qfrc, xmat, thrust)
+        if air:
+            air_wrench(
+                time, qpos[:, 0:3], xmat, qvel[:, 0:3], qvel[:, 3:6],
+                speed if motors else command, air_params, rotor_pos, mean, gusts, state,
+                noise[k], phi_t, l_t, out_t, wash, v_air, force, torque,
+            )  # fmt: skip
+            for i in range(n):
+                for a in range(3):
+                    qfrc[i, a] += force[i, a]
+                    qfrc[i, 3 + a] = base[i, a] + torque[i, a]
+        if _step(m, d, 2, out):
+            return -(k + 1)
+        time += dt  # as mj_step2 advances d.time
+        if motors:
+            motor_step(speed, command, params[A_UP], params[A_DOWN], params[W_MAX])
+        if ncon[0]:
+            return k + 1
+    return count
+
+
+@_jit
 def substeps(
     m: int,
     d: int,
@@ -432,21 +488,44 @@ def substeps(
         thrust: ``(N,)`` the thrust [N] (written).
         text: ``(1024,)`` uint8, MuJoCo's message after an error.
     """
-    inertia = params[INERTIA]
-    if first and not motors:
-        rotor_wrench(command, spin, inertia, alloc_t, applied, True, qvel, qfrc, thrust)
-    out = text.ctypes.data
-    for k in range(count):
-        advance(mocap, ids, step)
-        if _step(m, d, 1, out):
-            return -(k + 1)
-        if motors:
-            rotor_wrench(speed, spin, inertia, alloc_t, speed, False, qvel, qfrc, thrust)
-        thrust_along_z(qfrc, xmat, thrust)
-        if _step(m, d, 2, out):
-            return -(k + 1)
-        if motors:
-            motor_step(speed, command, params[A_UP], params[A_DOWN], params[W_MAX])
-        if ncon[0]:
-            return k + 1
-    return count
+    none = np.empty((0, 3))
+    return _loop(
+        m, d, count, first, ncon, mocap, ids, step, qfrc, xmat, qvel, command, applied,
+        speed, spin, alloc_t, params, motors, thrust, text, False, 0.0, np.empty((0, 7)),
+        none, np.empty(AIR_PARAMS), none, np.empty(3), np.empty((0, 5)), np.empty((0, 5)),
+        np.empty((count, 0, 5)), np.empty((5, 5)), np.empty((5, 5)), np.empty((5, 3)), none,
+        none, none, none,
+    )  # fmt: skip
+
+
+@_jit
+def substeps_in_air(
+    m: int, d: int, count: int, first: bool, ncon: np.ndarray, mocap: np.ndarray,
+    ids: np.ndarray, step: np.ndarray, qfrc: np.ndarray, xmat: np.ndarray, qvel: np.ndarray,
+    command: np.ndarray, applied: np.ndarray, speed: np.ndarray, spin: np.ndarray,
+    alloc_t: np.ndarray, params: np.ndarray, motors: bool, thrust: np.ndarray,
+    text: np.ndarray, time: float, qpos: np.ndarray, base: np.ndarray,
+    air_params: np.ndarray, rotor_pos: np.ndarray, mean: np.ndarray, gusts: np.ndarray,
+    state: np.ndarray, noise: np.ndarray, phi_t: np.ndarray, l_t: np.ndarray,
+    out_t: np.ndarray, wash: np.ndarray, v_air: np.ndarray, force: np.ndarray,
+    torque: np.ndarray,
+) -> int:  # fmt: skip
+    """:func:`substeps` with the aerodynamics (:func:`mjswarm.kernels.aero.air_wrench`)
+    added to the rotors' wrench of every substep, after ``mj_step1`` (as a Python force).
+
+    Args:
+        time: ``d.time`` now [s] (advanced by the physics step per substep, as
+            ``mj_step2`` advances it).
+        qpos: ``(N, 7)`` the drones' rows of ``qpos``.
+        base: ``(N, 3)`` the rotors' body torques of the substep (kept between calls).
+        air_params, rotor_pos, mean, gusts, state, phi_t, l_t, out_t, wash: the
+            aerodynamics' (:func:`~mjswarm.kernels.aero.air_wrench`).
+        noise: ``(count, N, 5)`` the turbulence's white noise of each substep left.
+        v_air, force, torque: ``(N, 3)`` scratch.
+    """
+    return _loop(
+        m, d, count, first, ncon, mocap, ids, step, qfrc, xmat, qvel, command, applied,
+        speed, spin, alloc_t, params, motors, thrust, text, True, time, qpos, base,
+        air_params, rotor_pos, mean, gusts, state, noise, phi_t, l_t, out_t, wash, v_air,
+        force, torque,
+    )  # fmt: skip

@@ -48,6 +48,7 @@ from mjswarm.kernels.substeps import (
     ncon_view,
     rotor_wrench,
     substeps,
+    substeps_in_air,
     thrust_along_z,
 )
 from mjswarm.kernels.tick import OVERLAP, end_flags
@@ -59,6 +60,7 @@ from mjswarm.scene.flown import Flown, as_flown
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
 from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.vehicle.aero import Aerodynamics
 from mjswarm.vehicle.airframe import Airframe
 from mjswarm.vehicle.crash import CrashMonitor
 from mjswarm.vehicle.estimator import Onboard
@@ -271,6 +273,11 @@ class Simulation:
             )
         aero = () if physics.aero is None else (dataclasses.replace(physics.aero),)
         self.forces: tuple[Force, ...] = (*aero, *make_forces(mission), *forces)
+        #: the mission's aerodynamics (``physics.aero``), the first of :attr:`forces`; alone
+        #: there, it runs inside the compiled substeps
+        self._air: Aerodynamics | None = aero[0] if aero else None
+        #: ``(substeps, N, 5)`` the turbulence's noise of a tick's substeps
+        self._air_noise = np.zeros((mission.timing.substeps, n, 5))
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
         self._substep = SubstepState(
@@ -663,18 +670,35 @@ class Simulation:
         mocap = d.mocap_pos
         command = self.rotor_speed
         crash = self.crash
-        if not self.forces and self.onboard is None and self.fleet is None and _substeps.COMPILED:
+        air = self._air
+        only = len(self.forces) == (air is not None)  # no force but the aerodynamics
+        if only and self.onboard is None and self.fleet is None and _substeps.COMPILED:
             # the common case: the substeps in compiled calls, back in Python only to
-            # record a substep's contacts (mjswarm.kernels.substeps)
+            # record a substep's contacts (mjswarm.kernels.substeps), the aerodynamics
+            # in them (the turbulence's noise of the tick drawn here)
             on = motors is not None
             speed = motors.speed if motors is not None else command
             left, first = self.substeps, True
+            if air is not None:
+                air_args = air.kernel_args()
+                noise = self._air_noise
+                air.draw(noise)
             while left:
-                done = substeps(
-                    *self._addresses, left, first, self._ncon, mocap, ids, step, self._qfrc,
-                    self._xmat, self._qvel, command, self._applied, speed, self._spin,
-                    self._alloc_t, self._rotor_params, on, self._thrust, self._error_text,
-                )  # fmt: skip
+                if air is None:
+                    done = substeps(
+                        *self._addresses, left, first, self._ncon, mocap, ids, step,
+                        self._qfrc, self._xmat, self._qvel, command, self._applied, speed,
+                        self._spin, self._alloc_t, self._rotor_params, on, self._thrust,
+                        self._error_text,
+                    )  # fmt: skip
+                else:
+                    done = substeps_in_air(
+                        *self._addresses, left, first, self._ncon, mocap, ids, step,
+                        self._qfrc, self._xmat, self._qvel, command, self._applied, speed,
+                        self._spin, self._alloc_t, self._rotor_params, on, self._thrust,
+                        self._error_text, float(d.time), self._qpos, self._base_torque,
+                        *air_args[:5], noise[self.substeps - left :], *air_args[6:],
+                    )  # fmt: skip
                 if done < 0:
                     text = error_text(self._error_text)
                     raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")

@@ -22,7 +22,11 @@ plus the other drones' downwash, :mod:`mjswarm.vehicle.downwash`), in the body f
 
 The coefficients are the airframe's (:class:`~mjswarm.vehicle.airframe.Airframe`:
 ``body_drag``, ``rotor_drag``, ``translational_lift``, ``prop_radius``); docs/physics.md
-lists them with their sources. Everything is batched over drones.
+lists them with their sources. Everything is batched over drones. The arithmetic, with the
+wind's step and the downwash, is :mod:`mjswarm.kernels.aero` (compiled): the simulator runs
+it inside its compiled physics substeps (:func:`mjswarm.kernels.substeps.substeps_in_air`)
+where this is its only force, and through :meth:`Aerodynamics.__call__` beside a Python
+force of the user's or the onboard sensors.
 """
 
 from __future__ import annotations
@@ -34,12 +38,12 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels import aero as ka
 from mjswarm.settings import check_boolean, check_number, settings_from_mapping
-from mjswarm.vehicle.downwash import downwash_velocity
 from mjswarm.vehicle.forces import FORCES, ForceContext, SubstepState
 from mjswarm.vehicle.wind import Wind, WindSettings
 
-__all__ = ["Aerodynamics", "ground_effect_ratio"]
+__all__ = ["Aerodynamics", "axial_thrust_change", "ground_effect_ratio"]
 
 #: the downwash is re-evaluated this often [s] (the control period of the paper's missions)
 #: and held in between: a wake takes longer than this to travel between drones
@@ -50,10 +54,19 @@ GROUND_EFFECT_MIN_HEIGHT = 0.5
 
 
 def ground_effect_ratio(height: np.ndarray, prop_radius: float) -> np.ndarray:
-    """Cheeseman-Bennett ``T_IGE / T_OGE = 1 / (1 - (R / 4 z)^2)``, z held at ``>= R / 2``."""
-    z = np.maximum(np.asarray(height, dtype=np.float64), GROUND_EFFECT_MIN_HEIGHT * prop_radius)
-    q = prop_radius / (4.0 * z)
-    return 1.0 / (1.0 - q * q)
+    """Cheeseman-Bennett ``T_IGE / T_OGE = 1 / (1 - (R / 4 z)^2)``, z held at ``>= R / 2``
+    (:func:`mjswarm.kernels.aero.ground_gain`, plus one)."""
+    z = np.asarray(height, dtype=np.float64)
+    out = np.empty(z.shape)
+    lowest, q2_const = GROUND_EFFECT_MIN_HEIGHT * prop_radius, (prop_radius / 4.0) ** 2
+    ka.ground_gain_all(np.ravel(z), lowest, q2_const, out.reshape(-1))
+    return out + 1.0
+
+
+def _inflow(c_t: float, k_z: float, two_rho_a: float) -> tuple[float, float]:
+    """``kappa = sqrt(c_T / (2 rho A))`` and ``alpha = c_T + k_z kappa``."""
+    kappa = math.sqrt(c_t / two_rho_a)
+    return kappa, c_t + k_z * kappa
 
 
 def axial_thrust_change(
@@ -73,7 +86,8 @@ def axial_thrust_change(
     smoothly with ``V`` (slope ``-k_z w / (2 (1 + k_z / (4 rho A kappa)))`` at hover) and
     reaches zero at ``V = alpha w / k_z`` (the blades at zero incidence); beyond that and
     below ``V = -kappa w`` (descent into the rotor's own wake, the vortex-ring state, which
-    momentum theory does not describe) ``V`` is held at those ends.
+    momentum theory does not describe) ``V`` is held at those ends. The arithmetic is
+    :func:`mjswarm.kernels.aero.axial_change`.
 
     Args:
         w: ``(N, 4)`` rotor speeds [rad/s].
@@ -84,14 +98,13 @@ def axial_thrust_change(
     Returns:
         ``(N, 4)``: ``T(w, V) - c_T w^2`` [N].
     """
-    kappa = math.sqrt(c_t / two_rho_a)
-    alpha = c_t + k_z * kappa
-    bw = k_z * w
-    v_c = np.clip(climb, -kappa * w, alpha * w / k_z) if k_z > 0 else climb
-    b = two_rho_a * v_c + bw
-    c = bw * v_c - alpha * w * w
-    v = (np.sqrt(np.maximum(b * b - 4.0 * two_rho_a * c, 0.0)) - b) / (2.0 * two_rho_a)
-    return two_rho_a * v * (v + v_c) - c_t * w * w
+    ws, vs = np.broadcast_arrays(np.asarray(w, dtype=np.float64), np.asarray(climb, np.float64))
+    out = np.empty(ws.shape)
+    kappa, alpha = _inflow(c_t, k_z, two_rho_a)
+    ka.axial_change_all(
+        np.ravel(ws), np.ravel(vs), c_t, k_z, two_rho_a, kappa, alpha, out.reshape(-1)
+    )
+    return out
 
 
 @FORCES.register("aero")
@@ -138,116 +151,72 @@ class Aerodynamics:
         n = context.n
         run = self._run
         run.clear()
-        run["af"] = af
-        run["wind"] = (
-            None if self.wind.calm else Wind(self.wind, n, context.dt_physics, context.seed)
-        )
-        r = np.asarray(af.rotor_pos, dtype=np.float64)  # (4, 3)
-        run["rotor_pos"] = r
-        # omega x r_i for the four rotors at once: omega (N, 3) @ cross_t (3, 12)
-        cross_t = np.zeros((3, 12))
-        for i in range(4):
-            for k in range(3):
-                e = np.zeros(3)
-                e[k] = 1.0
-                cross_t[k, 3 * i : 3 * i + 3] = np.cross(e, r[i])
-        run["cross_t"] = cross_t
-        # sum_i r_i x F_i: F (N, 12) @ moment_t (12, 3)
-        moment_t = np.zeros((12, 3))
-        for i in range(4):
-            for k in range(3):
-                e = np.zeros(3)
-                e[k] = 1.0
-                moment_t[3 * i + k] = np.cross(r[i], e)
-        # [sum_i F_i | sum_i r_i x F_i] in one product: F (N, 12) @ (12, 6)
-        run["wrench_t"] = np.hstack([np.tile(np.eye(3), (4, 1)), moment_t])
-        run["rotor_z_t"] = np.ascontiguousarray(r.T)  # (3, 4)
+        wind = None if self.wind.calm else Wind(self.wind, n, context.dt_physics, context.seed)
+        run["wind"] = wind
         k_d, k_z = (float(v) for v in af.rotor_drag)
-        run["k_rotor"] = np.array([k_d, k_d, 0.0])
-        # axial inflow: blade element + momentum theory per rotor (see axial_thrust)
-        run["k_z"] = k_z
-        run["two_rho_a"] = 2.0 * self.air_density * math.pi * af.prop_radius**2
-        run["c_body"] = np.asarray(af.body_drag, dtype=np.float64)
-        run["wash"] = None
-        run["no_torque"] = np.zeros((n, 3))
-        run["ge_const"] = (af.prop_radius / 4.0) ** 2
-        run["no_torque"].setflags(write=False)
-        run["wash_time"] = -math.inf
-        run["wash_every"] = max(context.dt_physics, DOWNWASH_INTERVAL) - 0.5 * context.dt_physics
+        c_t = float(af.thrust_coeff)
+        two_rho_a = 2.0 * self.air_density * math.pi * af.prop_radius**2
+        p = np.zeros(ka.AIR_PARAMS)
+        for index, on in (
+            (ka.BODY, self.body_drag),
+            (ka.ROTOR, self.rotor_drag),
+            (ka.LIFT, self.translational_lift),
+            (ka.GROUND, self.ground_effect),
+            (ka.WASH, self.downwash),
+            (ka.WIND, wind is not None),
+            (ka.TURB, wind is not None and wind.turbulent),
+        ):
+            p[index] = 1.0 if on else 0.0
+        p[ka.CX : ka.CZ + 1] = np.asarray(af.body_drag, dtype=np.float64)
+        p[ka.K_D], p[ka.K_Z], p[ka.C_T], p[ka.TWO_RHO_A] = k_d, k_z, c_t, two_rho_a
+        p[ka.KAPPA], p[ka.ALPHA] = _inflow(c_t, k_z, two_rho_a)
+        p[ka.K_H], p[ka.PROP_R] = af.translational_lift, af.prop_radius
+        p[ka.GE_MIN] = GROUND_EFFECT_MIN_HEIGHT * af.prop_radius
+        p[ka.GE_CONST] = (af.prop_radius / 4.0) ** 2
+        p[ka.RHO], p[ka.U_MIN] = self.air_density, self.downwash_floor
+        p[ka.WASH_EVERY] = max(context.dt_physics, DOWNWASH_INTERVAL) - 0.5 * context.dt_physics
+        p[ka.WASH_TIME] = -math.inf
+        p[ka.DT] = context.dt_physics
+        run["params"] = p
+        still = (np.zeros(3), np.zeros((0, 5)), np.zeros((n, 5)), np.zeros((5, 5)))
+        mean, gusts, state, phi_t, l_t, out_t = (
+            wind.kernel_args() if wind is not None else (*still, still[3], np.zeros((5, 3)))
+        )
+        #: what :func:`mjswarm.kernels.aero.air_wrench` takes after the state and the
+        #: rotors: the parameters, the rotors' positions, the wind, the held downwash
+        run["args"] = (
+            p, np.ascontiguousarray(af.rotor_pos, dtype=np.float64), mean, gusts, state,
+            np.zeros((n, 5)), phi_t, l_t, out_t, np.zeros((n, 3)),
+        )  # fmt: skip
+        run["out"] = (np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)))
 
-    def air_velocity(self, state: SubstepState) -> np.ndarray | None:
-        """World air velocity ``(N, 3)`` at each drone (wind + downwash), None if still.
-
-        The wind advances every call (every substep); the downwash is re-evaluated
-        every :data:`DOWNWASH_INTERVAL` of simulated time and held in between.
-        """
-        run = self._run
-        wind: Wind | None = run["wind"]
-        v_air = None if wind is None else wind.step(state.time)
-        if self.downwash and state.pos.shape[0] > 1:
-            if state.time - run["wash_time"] >= run["wash_every"] or state.time < run["wash_time"]:
-                af = run["af"]
-                w = state.rotor_speed
-                thrust = af.thrust_coeff * np.einsum("ij,ij->i", w, w)
-                run["wash"] = downwash_velocity(
-                    np.ascontiguousarray(state.pos),
-                    -np.ascontiguousarray(state.rot[:, :, 2]),
-                    thrust,
-                    prop_radius=af.prop_radius,
-                    air_density=self.air_density,
-                    u_min=self.downwash_floor,
-                )
-                run["wash_time"] = state.time
-            wash = run["wash"]
-            v_air = wash if v_air is None else v_air + wash
-        return v_air
-
-    def __call__(self, state: SubstepState) -> tuple[np.ndarray, np.ndarray]:
+    def kernel_args(self) -> tuple[np.ndarray, ...]:
+        """The arrays of :func:`mjswarm.kernels.aero.air_wrench` after the rotors' speeds
+        (the noise ``(N, 5)`` among them, replaced per substep by the compiled substeps),
+        and its three scratch arrays: the air velocity, the force, the torque."""
         run = self._run
         if not run:
             raise ConfigError("aero force: reset() must be called before the first substep")
-        af = run["af"]
-        rot = state.rot
-        n = rot.shape[0]
-        v_air = self.air_velocity(state)
-        v_rel = state.vel if v_air is None else state.vel - v_air
-        v_b = np.matmul(v_rel[:, None, :], rot)[:, 0, :]  # body frame: R^T v, (N, 3)
-        f_b = np.zeros((n, 3))
-        torque = run["no_torque"]
-        if self.body_drag:
-            speed = np.sqrt(np.einsum("ni,ni->n", v_b, v_b))
-            f_b -= run["c_body"] * v_b * speed[:, None]
-        w = state.rotor_speed  # (N, 4)
-        if self.rotor_drag or self.translational_lift or self.ground_effect:
-            f_i = np.zeros((n, 4, 3))
-            fz = f_i[:, :, 2]
-            if self.rotor_drag or self.translational_lift:
-                v_i = (state.omega @ run["cross_t"]).reshape(n, 4, 3)
-                v_i += v_b[:, None, :]
-                if self.rotor_drag:
-                    np.multiply(v_i, run["k_rotor"], out=f_i)
-                    f_i *= -w[:, :, None]
-                    fz += axial_thrust_change(
-                        w, v_i[:, :, 2], af.thrust_coeff, run["k_z"], run["two_rho_a"]
-                    )
-                if self.translational_lift:
-                    lift = af.translational_lift * (v_i[:, :, 0] ** 2 + v_i[:, :, 1] ** 2)
-                    lift *= w > 0
-                    fz += lift
-            if self.ground_effect:
-                height = state.pos[:, 2:3] + rot[:, 2, :] @ run["rotor_z_t"]  # (N, 4)
-                # (ratio - 1) c_T w^2 with ratio = 1 / (1 - q^2): c_T w^2 q^2 / (1 - q^2)
-                np.maximum(height, GROUND_EFFECT_MIN_HEIGHT * af.prop_radius, out=height)
-                np.square(height, out=height)
-                q2 = run["ge_const"] / height
-                q2 /= 1.0 - q2
-                q2 *= w
-                q2 *= w
-                fz += af.thrust_coeff * q2
-            wrench = f_i.reshape(n, 12) @ run["wrench_t"]
-            f_b += wrench[:, 0:3]
-            torque = wrench[:, 3:6]
-        force = np.matmul(rot, f_b[:, :, None])[:, :, 0]
+        return (*run["args"], *run["out"])
+
+    def draw(self, out: np.ndarray) -> None:
+        """The turbulence's noise of the next ``out.shape[0]`` substeps into ``out``
+        ``(K, N, 5)`` (nothing without turbulence)."""
+        wind: Wind | None = self._run["wind"]
+        if wind is not None:
+            wind.draw(out)
+
+    def __call__(self, state: SubstepState) -> tuple[np.ndarray, np.ndarray]:
+        args = self.kernel_args()
+        n = state.pos.shape[0]
+        noise = args[5]
+        self.draw(noise[None])
+        force, torque = np.zeros((n, 3)), np.zeros((n, 3))
+        ka.air_wrench(
+            float(state.time), np.array(state.pos), np.array(state.rot).reshape(n, 9),
+            np.array(state.vel), np.array(state.omega), np.array(state.rotor_speed), *args[:-2],
+            force, torque,
+        )  # fmt: skip
         return force, torque
 
 

@@ -29,40 +29,42 @@ so that the wash is exactly zero far away and stays continuous.
 Assumptions: the wake is straight along the source's thrust axis (not bent by wind
 or the source's motion), wakes of several drones add, and a drone does not feel its
 own. The velocity reaches the drones below as part of the air velocity, so it acts
-through their body drag and rotor inflow (:mod:`mjswarm.vehicle.aero`).
+through their body drag and rotor inflow (:mod:`mjswarm.vehicle.aero`). The arithmetic is
+:mod:`mjswarm.kernels.aero`'s (compiled, and run inside the physics substeps).
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-__all__ = ["B_DECAY", "S_SPREAD", "centreline_velocity", "downwash_velocity", "half_width"]
+from mjswarm.kernels import aero as ka
+from mjswarm.kernels.aero import B_DECAY, CUT2, LN2, S_SPREAD
 
-#: Round-jet centreline decay constant (Hussein, Capp & George 1994; Pope 2000, table 5.1).
-B_DECAY = 5.8
-#: Round-jet spreading rate, d r_1/2 / dx (same sources).
-S_SPREAD = 0.094
-LN2 = math.log(2.0)
-#: pairs farther off a wake's axis than 4 half-widths are not evaluated (squared ratio)
-CUT2 = 16.0
+__all__ = [
+    "B_DECAY",
+    "CUT2",
+    "LN2",
+    "S_SPREAD",
+    "centreline_velocity",
+    "downwash_velocity",
+    "half_width",
+]
 
 
 def centreline_velocity(x: np.ndarray, v_h: np.ndarray, r_e: float) -> np.ndarray:
     """``U_c(x) = min(U_n, U_f)`` [m/s] at axial distance ``x`` [m] (downstream > 0)."""
-    x = np.asarray(x, dtype=np.float64)
-    near = v_h * (1.0 + x / np.sqrt(x * x + r_e * r_e))
-    with np.errstate(divide="ignore"):
-        far = np.where(
-            x > 0, B_DECAY * 2.0 * math.sqrt(2.0) * r_e * v_h / np.where(x > 0, x, 1.0), np.inf
-        )
-    return np.minimum(near, far)
+    xs, vs = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(v_h, np.float64))
+    out = np.empty(xs.shape)
+    ka.centreline_all(np.ravel(xs), np.ravel(vs), float(r_e), out.reshape(-1))
+    return out
 
 
 def half_width(x: np.ndarray, r_e: float) -> np.ndarray:
     """``b(x) = max(R_e / sqrt(2), S x)`` [m]."""
-    return np.maximum(r_e / math.sqrt(2.0), S_SPREAD * np.asarray(x, dtype=np.float64))
+    xs = np.asarray(x, dtype=np.float64)
+    out = np.empty(xs.shape)
+    ka.half_width_all(np.ravel(xs), float(r_e), out.reshape(-1))
+    return out
 
 
 def downwash_velocity(
@@ -74,7 +76,8 @@ def downwash_velocity(
     air_density: float,
     u_min: float,
 ) -> np.ndarray:
-    """The wash of every drone's wake at every other drone.
+    """The wash of every drone's wake at every other drone
+    (:func:`mjswarm.kernels.aero.downwash`).
 
     Args:
         pos: ``(N, 3)`` positions [m].
@@ -87,37 +90,15 @@ def downwash_velocity(
     Returns:
         ``(N, 3)`` air velocity [m/s] at each drone, world frame.
     """
-    r_e = 2.0 * prop_radius
-    n = pos.shape[0]
-    out = np.zeros((n, 3))
-    if n < 2:
-        return out
-    v_h = np.sqrt(np.maximum(thrust, 0.0) / (2.0 * air_density * math.pi * r_e * r_e))  # (N,)
-    # all pairs by products (j: source, i: receiver): x[j, i] = axis_j . (pos_i - pos_j)
-    proj = axis @ pos.T  # (N, N)
-    x = proj - np.diagonal(proj)[:, None]
-    sq = np.einsum("ij,ij->i", pos, pos)
-    r2 = sq[None, :] + sq[:, None] - 2.0 * (pos @ pos.T) - x * x
-    b = half_width(x, r_e)
-    # beyond 4 half-widths the profile is exp(-16 ln 2) = 1.5e-5 of the centreline speed
-    # (at most 2 v_h): below any floor the wakes of real rotors reach, so those pairs
-    # are zero before the floor as after it (see u_min)
-    near = r2 < CUT2 * b * b
-    np.fill_diagonal(near, False)
-    near &= (v_h > 0.0)[:, None]
-    if not near.any():
-        return out
-    flat = np.flatnonzero(near)
-    src, dst = np.divmod(flat, n)
-    xs = x[src, dst]
-    bs = b[src, dst]
-    u = centreline_velocity(xs, v_h[src], r_e) * np.exp(
-        -LN2 * np.maximum(r2[src, dst], 0.0) / (bs * bs)
+    pos = np.ascontiguousarray(pos, dtype=np.float64)
+    out = np.zeros((pos.shape[0], 3))
+    ka.downwash(
+        pos,
+        np.ascontiguousarray(axis, dtype=np.float64),
+        np.ascontiguousarray(thrust, dtype=np.float64),
+        2.0 * float(prop_radius),
+        float(air_density),
+        float(u_min),
+        out,
     )
-    u -= u_min
-    keep = u > 0.0
-    if not keep.any():
-        return out
-    contrib = u[keep, None] * axis[src[keep]]
-    np.add.at(out, dst[keep], contrib)
     return out

@@ -23,7 +23,8 @@ The air velocity each drone flies in (world frame, m/s) is
   realisation, drawn from the run's seed. The filters are discretised exactly for a
   piecewise-white input (Van Loan's method: ``x_{k+1} = Phi x_k + q_k`` with ``q_k``
   Gaussian of the exact covariance), so the sampled process has the continuous
-  spectrum (aliased) at any step.
+  spectrum (aliased) at any step. The step itself is :func:`mjswarm.kernels.aero.wind_step`
+  (compiled; the physics substeps run it without Python), on NumPy's normal draws.
 
 Default scales (MIL-F-8785C low altitude, h in feet): ``L_w = h``,
 ``L_u = L_v = h / (0.177 + 0.000823 h)^1.2``, at the ``altitude`` setting (20 m:
@@ -41,6 +42,7 @@ import numpy as np
 import scipy.linalg
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels.aero import gusts_at, wind_step
 from mjswarm.settings import check_array, check_number, settings_from_mapping
 
 __all__ = ["Gust", "Turbulence", "Wind", "WindSettings", "dryden_psd", "mil_length_scales"]
@@ -221,14 +223,35 @@ class Wind:
             blocks_phi.append(phi)
             blocks_l.append(chol)
             out.append(c * self.sigma[j])
-        self._phi_t = scipy.linalg.block_diag(*blocks_phi).T  # (5, 5), x_row @ phi_t
-        self._l_t = scipy.linalg.block_diag(*blocks_l).T
+        self._phi_t = np.ascontiguousarray(scipy.linalg.block_diag(*blocks_phi).T)  # x @ phi_t
+        self._l_t = np.ascontiguousarray(scipy.linalg.block_diag(*blocks_l).T)
         # state (5,) -> world velocity (3,): C (3, 5), then turbulence axes to world
         c_full = scipy.linalg.block_diag(*out)  # (3, 5)
-        self._out_t = (self.axes.T @ c_full).T  # (5, 3)
+        self._out_t = np.ascontiguousarray((self.axes.T @ c_full).T)  # (5, 3)
         self._state = np.zeros((n, 5))
+        #: ``(G, 5)`` the gusts: start, duration, amplitude (x, y, z)
+        self.gust_table = np.array(
+            [(g.start, g.duration, *g.amplitude) for g in settings.gusts], dtype=np.float64
+        ).reshape(-1, 5)
+        self._noise = np.zeros((n, 5))
         self._rng = np.random.default_rng()
         self.reset()
+
+    @property
+    def turbulent(self) -> bool:
+        """Whether the wind has turbulence (a filter state and noise)."""
+        return self._turb
+
+    def kernel_args(self) -> tuple[np.ndarray, ...]:
+        """The arrays :func:`mjswarm.kernels.aero.wind_step` steps this wind with: the mean,
+        the gusts, the filter's state (stepped in place), ``Phi^T``, ``L^T``, ``C^T``."""
+        return (self.mean, self.gust_table, self._state, self._phi_t, self._l_t, self._out_t)
+
+    def draw(self, out: np.ndarray) -> None:
+        """The turbulence's white noise of the next ``out.shape[0]`` steps into ``out``
+        ``(K, n, 5)``: the draws ``K`` calls of :meth:`step` make, in the same order."""
+        if self._turb:
+            self._rng.standard_normal(out=out)
 
     def reset(self) -> None:
         """Back to the start: turbulence drawn from its stationary distribution, reseeded."""
@@ -239,7 +262,7 @@ class Wind:
             q = self._l_t.T @ self._l_t
             p = scipy.linalg.solve_discrete_lyapunov(phi, q)
             chol = np.linalg.cholesky(0.5 * (p + p.T))
-            self._state = self._rng.standard_normal((self.n, 5)) @ chol.T
+            self._state[:] = self._rng.standard_normal((self.n, 5)) @ chol.T
         self.velocity[:] = self.mean
         if self._turb:
             self.velocity += self._state @ self._out_t
@@ -247,20 +270,17 @@ class Wind:
     def gusts(self, time: float) -> np.ndarray:
         """The sum of the gusts at ``time`` [s], ``(3,)`` [m/s]."""
         total = np.zeros(3)
-        for g in self.settings.gusts:
-            s = (time - g.start) / g.duration
-            if 0.0 <= s <= 1.0:
-                total += 0.5 * (1.0 - math.cos(2.0 * math.pi * s)) * np.asarray(g.amplitude)
+        gusts_at(float(time), self.gust_table, total)
         return total
 
     def step(self, time: float) -> np.ndarray:
-        """The air velocity ``(n, 3)`` [m/s] at ``time``, the turbulence advanced one step."""
-        v = self.velocity
-        v[:] = self.mean
-        if self.settings.gusts:
-            v += self.gusts(time)
+        """The air velocity ``(n, 3)`` [m/s] at ``time``, the turbulence advanced one step
+        (:func:`mjswarm.kernels.aero.wind_step`)."""
         if self._turb:
-            noise = self._rng.standard_normal((self.n, 5))
-            self._state = self._state @ self._phi_t + noise @ self._l_t
-            v += self._state @ self._out_t
-        return v
+            self._rng.standard_normal(out=self._noise)
+        mean, gusts, state, phi_t, l_t, out_t = self.kernel_args()
+        wind_step(
+            float(time), mean, gusts, self._turb, state, self._noise, phi_t, l_t, out_t,
+            self.velocity,
+        )  # fmt: skip
+        return self.velocity
