@@ -183,7 +183,7 @@ def _compiled() -> tuple[np.ndarray, np.ndarray]:
             m._address, d._address, SUBSTEPS, True, ncon, d.mocap_pos,
             np.zeros(0, dtype=np.int64), np.zeros((0, 3)), d.qfrc_applied.reshape(N, 6),
             d.xmat[1:], d.qvel.reshape(N, 6), w, (w * w) @ ALLOC_T, w.copy(), SPIN, ALLOC_T,
-            params, False, thrust, text, float(d.time), d.qpos.reshape(N, 7), base,
+            params, False, thrust, text, True, float(d.time), d.qpos.reshape(N, 7), base,
             *args[:5], noise, *args[6:],
         )  # fmt: skip
         assert done == SUBSTEPS, ks.error_text(text)

@@ -388,7 +388,7 @@ INERTIA, A_UP, A_DOWN, W_MAX = range(4)
 
 
 @_jit
-def _loop(
+def substeps_in_air(
     m: int, d: int, count: int, first: bool, ncon: np.ndarray, mocap: np.ndarray,
     ids: np.ndarray, step: np.ndarray, qfrc: np.ndarray, xmat: np.ndarray, qvel: np.ndarray,
     command: np.ndarray, applied: np.ndarray, speed: np.ndarray, spin: np.ndarray,
@@ -399,7 +399,21 @@ def _loop(
     out_t: np.ndarray, wash: np.ndarray, v_air: np.ndarray, force: np.ndarray,
     torque: np.ndarray,
 ) -> int:  # fmt: skip
-    """The substep loop of :func:`substeps` and :func:`substeps_in_air` (one loop)."""
+    """:func:`substeps` with, where ``air``, the aerodynamics
+    (:func:`mjswarm.kernels.aero.air_wrench`) added to the rotors' wrench of every substep
+    after ``mj_step1``, as the simulator adds a Python force (``air`` False: the arrays
+    after it are not read, and this is :func:`substeps`).
+
+    Args:
+        time: ``d.time`` now [s] (advanced by the physics step per substep, as
+            ``mj_step2`` advances it).
+        qpos: ``(N, 7)`` the drones' rows of ``qpos``.
+        base: ``(N, 3)`` the rotors' body torques of the substep (kept between calls).
+        air_params, rotor_pos, mean, gusts, state, phi_t, l_t, out_t, wash: the
+            aerodynamics' (:func:`~mjswarm.kernels.aero.air_wrench`).
+        noise: ``(count, N, 5)`` the turbulence's white noise of each substep left.
+        v_air, force, torque: ``(N, 3)`` scratch.
+    """
     inertia = params[INERTIA]
     n = qfrc.shape[0]
     if first and not motors:
@@ -489,43 +503,10 @@ def substeps(
         text: ``(1024,)`` uint8, MuJoCo's message after an error.
     """
     none = np.empty((0, 3))
-    return _loop(
+    return substeps_in_air(
         m, d, count, first, ncon, mocap, ids, step, qfrc, xmat, qvel, command, applied,
         speed, spin, alloc_t, params, motors, thrust, text, False, 0.0, np.empty((0, 7)),
         none, np.empty(AIR_PARAMS), none, np.empty(3), np.empty((0, 5)), np.empty((0, 5)),
         np.empty((count, 0, 5)), np.empty((5, 5)), np.empty((5, 5)), np.empty((5, 3)), none,
         none, none, none,
-    )  # fmt: skip
-
-
-@_jit
-def substeps_in_air(
-    m: int, d: int, count: int, first: bool, ncon: np.ndarray, mocap: np.ndarray,
-    ids: np.ndarray, step: np.ndarray, qfrc: np.ndarray, xmat: np.ndarray, qvel: np.ndarray,
-    command: np.ndarray, applied: np.ndarray, speed: np.ndarray, spin: np.ndarray,
-    alloc_t: np.ndarray, params: np.ndarray, motors: bool, thrust: np.ndarray,
-    text: np.ndarray, time: float, qpos: np.ndarray, base: np.ndarray,
-    air_params: np.ndarray, rotor_pos: np.ndarray, mean: np.ndarray, gusts: np.ndarray,
-    state: np.ndarray, noise: np.ndarray, phi_t: np.ndarray, l_t: np.ndarray,
-    out_t: np.ndarray, wash: np.ndarray, v_air: np.ndarray, force: np.ndarray,
-    torque: np.ndarray,
-) -> int:  # fmt: skip
-    """:func:`substeps` with the aerodynamics (:func:`mjswarm.kernels.aero.air_wrench`)
-    added to the rotors' wrench of every substep, after ``mj_step1`` (as a Python force).
-
-    Args:
-        time: ``d.time`` now [s] (advanced by the physics step per substep, as
-            ``mj_step2`` advances it).
-        qpos: ``(N, 7)`` the drones' rows of ``qpos``.
-        base: ``(N, 3)`` the rotors' body torques of the substep (kept between calls).
-        air_params, rotor_pos, mean, gusts, state, phi_t, l_t, out_t, wash: the
-            aerodynamics' (:func:`~mjswarm.kernels.aero.air_wrench`).
-        noise: ``(count, N, 5)`` the turbulence's white noise of each substep left.
-        v_air, force, torque: ``(N, 3)`` scratch.
-    """
-    return _loop(
-        m, d, count, first, ncon, mocap, ids, step, qfrc, xmat, qvel, command, applied,
-        speed, spin, alloc_t, params, motors, thrust, text, True, time, qpos, base,
-        air_params, rotor_pos, mean, gusts, state, noise, phi_t, l_t, out_t, wash, v_air,
-        force, torque,
     )  # fmt: skip

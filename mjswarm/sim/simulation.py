@@ -37,6 +37,7 @@ from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
 from mjswarm.kernels import substeps as _substeps
+from mjswarm.kernels.aero import AIR_PARAMS
 from mjswarm.kernels.substeps import (
     A_DOWN,
     A_UP,
@@ -47,7 +48,6 @@ from mjswarm.kernels.substeps import (
     error_text,
     ncon_view,
     rotor_wrench,
-    substeps,
     substeps_in_air,
     thrust_along_z,
 )
@@ -276,8 +276,18 @@ class Simulation:
         #: the mission's aerodynamics (``physics.aero``), the first of :attr:`forces`; alone
         #: there, it runs inside the compiled substeps
         self._air: Aerodynamics | None = aero[0] if aero else None
+        #: no force but the aerodynamics (which the compiled substeps run)
+        self._forces_compiled = len(self.forces) == len(aero)
         #: ``(substeps, N, 5)`` the turbulence's noise of a tick's substeps
         self._air_noise = np.zeros((mission.timing.substeps, n, 5))
+        self._no_noise = np.zeros((mission.timing.substeps, 0, 5))
+        #: the aerodynamics' arrays of the compiled substeps where there is none (unread)
+        none = np.zeros((0, 3))
+        self._still_air = (
+            np.zeros(AIR_PARAMS), none, np.zeros(3), np.zeros((0, 5)), np.zeros((0, 5)),
+            np.zeros((0, 5)), np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3)), none,
+            none, none, none,
+        )  # fmt: skip
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
         self._substep = SubstepState(
@@ -671,34 +681,27 @@ class Simulation:
         command = self.rotor_speed
         crash = self.crash
         air = self._air
-        only = len(self.forces) == (air is not None)  # no force but the aerodynamics
-        if only and self.onboard is None and self.fleet is None and _substeps.COMPILED:
+        python = not self._forces_compiled or self.onboard is not None or self.fleet is not None
+        if not python and _substeps.COMPILED:
             # the common case: the substeps in compiled calls, back in Python only to
             # record a substep's contacts (mjswarm.kernels.substeps), the aerodynamics
             # in them (the turbulence's noise of the tick drawn here)
             on = motors is not None
             speed = motors.speed if motors is not None else command
             left, first = self.substeps, True
-            if air is not None:
-                air_args = air.kernel_args()
-                noise = self._air_noise
+            if air is None:
+                air_args, noise = self._still_air, self._no_noise
+            else:
+                air_args, noise = air.kernel_args(), self._air_noise
                 air.draw(noise)
             while left:
-                if air is None:
-                    done = substeps(
-                        *self._addresses, left, first, self._ncon, mocap, ids, step,
-                        self._qfrc, self._xmat, self._qvel, command, self._applied, speed,
-                        self._spin, self._alloc_t, self._rotor_params, on, self._thrust,
-                        self._error_text,
-                    )  # fmt: skip
-                else:
-                    done = substeps_in_air(
-                        *self._addresses, left, first, self._ncon, mocap, ids, step,
-                        self._qfrc, self._xmat, self._qvel, command, self._applied, speed,
-                        self._spin, self._alloc_t, self._rotor_params, on, self._thrust,
-                        self._error_text, float(d.time), self._qpos, self._base_torque,
-                        *air_args[:5], noise[self.substeps - left :], *air_args[6:],
-                    )  # fmt: skip
+                done = substeps_in_air(
+                    *self._addresses, left, first, self._ncon, mocap, ids, step, self._qfrc,
+                    self._xmat, self._qvel, command, self._applied, speed, self._spin,
+                    self._alloc_t, self._rotor_params, on, self._thrust, self._error_text,
+                    air is not None, d.time, self._qpos, self._base_torque, *air_args[:5],
+                    noise[self.substeps - left :], *air_args[6:],
+                )  # fmt: skip
                 if done < 0:
                     text = error_text(self._error_text)
                     raise MujocoError(f"MuJoCo failed at t = {d.time:.4f} s: {text}")
