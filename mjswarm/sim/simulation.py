@@ -283,7 +283,7 @@ class Simulation:
         self._no_noise = np.zeros((mission.timing.substeps, 0, 5))
         #: the aerodynamics' arrays of the compiled substeps where there is none (unread)
         none = np.zeros((0, 3))
-        self._still_air = (
+        self._still_air: tuple[np.ndarray, ...] = (
             np.zeros(AIR_PARAMS), none, np.zeros(3), np.zeros((0, 5)), np.zeros((0, 5)),
             np.zeros((0, 5)), np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3)), none,
             none, none, none,
