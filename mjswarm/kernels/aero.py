@@ -196,6 +196,18 @@ def gust_sum(time: float, gusts: np.ndarray, a: int) -> float:
     return total
 
 
+@_inline
+def _row5(state: np.ndarray, noise: np.ndarray, phi_t: np.ndarray, l_t: np.ndarray, i: int,
+          c: int) -> float:  # fmt: skip
+    """Entry ``c`` of ``state[i] @ phi_t + noise[i] @ l_t`` (each a ``gemm``'s fused chain)."""
+    s = 0.0
+    q = 0.0
+    for r in range(5):
+        s = _fma(state[i, r], phi_t[r, c], s)
+        q = _fma(noise[i, r], l_t[r, c], q)
+    return s + q
+
+
 @_jit
 def gusts_at(time: float, gusts: np.ndarray, out: np.ndarray) -> None:
     """:func:`gust_sum` of the three axes into ``out`` ``(3,)``."""
@@ -214,28 +226,24 @@ def wind_step(
     ``(N, 5)``: ``x <- x Phi^T + n L^T``, the velocity ``x C^T`` (:class:`mjswarm.vehicle.
     wind.Wind`: ``phi_t``, ``l_t`` ``(5, 5)``, ``out_t`` ``(5, 3)``)."""
     g0, g1, g2 = gust_sum(time, gusts, 0), gust_sum(time, gusts, 1), gust_sum(time, gusts, 2)
-    x = np.empty(5)
     for i in range(out.shape[0]):
         out[i, 0] = mean[0] + g0
         out[i, 1] = mean[1] + g1
         out[i, 2] = mean[2] + g2
         if not turbulent:
             continue
-        for c in range(5):
-            s = 0.0
-            for r in range(5):
-                s = _fma(state[i, r], phi_t[r, c], s)
-            q = 0.0
-            for r in range(5):
-                q = _fma(noise[i, r], l_t[r, c], q)
-            x[c] = s + q
-        for c in range(5):
-            state[i, c] = x[c]
+        x0 = _row5(state, noise, phi_t, l_t, i, 0)
+        x1 = _row5(state, noise, phi_t, l_t, i, 1)
+        x2 = _row5(state, noise, phi_t, l_t, i, 2)
+        x3 = _row5(state, noise, phi_t, l_t, i, 3)
+        x4 = _row5(state, noise, phi_t, l_t, i, 4)
+        state[i, 0], state[i, 1], state[i, 2], state[i, 3], state[i, 4] = x0, x1, x2, x3, x4
         for a in range(3):
-            v = 0.0
-            for r in range(5):
-                v = _fma(x[r], out_t[r, a], v)
-            out[i, a] += v
+            v = _fma(x0, out_t[0, a], 0.0)
+            v = _fma(x1, out_t[1, a], v)
+            v = _fma(x2, out_t[2, a], v)
+            v = _fma(x3, out_t[3, a], v)
+            out[i, a] += _fma(x4, out_t[4, a], v)
 
 
 # ------------------------------------------------------------------ the whole force
