@@ -6,10 +6,8 @@ mjswarm.kernels.substeps.substeps_in_air).
   translational lift, Cheeseman-Bennett, the lumped-disc downwash every 10 ms, the Dryden
   filter on the wind's own matrices and noise stream), flies three drones (one in
   another's wake, one near the floor) as the compiled substeps do, to 1e-9 m.
-- A simulation in ``realistic`` physics records the same arrays, bit for bit, with its
-  substeps compiled, one at a time (where the guard cannot be built) and with a Python
-  force beside the aerodynamics; contacts return from the kernel mid-tick, so the tick's
-  turbulence noise is picked up where the call left it.
+- (tests/test_substeps.py: a simulation in ``realistic`` physics records the same arrays,
+  bit for bit, with its substeps compiled, one at a time and beside a Python force.)
 - Hand values of the compiled formulas: the ground effect's gain, the rotor inflow's
   thrust at a known climb, the wind's gust and the Dryden step on known noise.
 """
@@ -22,8 +20,6 @@ import mujoco
 import numpy as np
 import pytest
 
-import mjswarm
-from mjswarm.io.record import Recorder
 from mjswarm.kernels import aero as ka
 from mjswarm.kernels import substeps as ks
 from mjswarm.vehicle.aero import Aerodynamics
@@ -213,71 +209,6 @@ def test_the_reference_feels_each_term() -> None:
     still = np.zeros((N, 3))
     force, _ = _aero(pos, rot, np.zeros((N, 3)), np.zeros((N, 3)), w, still)
     assert force[2, 2] > 0.2 * 3.23 * 9.81 * 0.05  # the floor's cushion at 0.15 m
-
-
-# ------------------------------------------------------------------ a simulation
-def _sweep_mission(forces: list[dict]) -> dict:
-    """Two drones in turbulence with gusts while a box sweeps through them (contacts
-    mid-tick, crashes)."""
-    return {
-        "name": "sweep",
-        "timing": {"duration": 1.6, "dt_physics": 0.002, "control_hz": 100},
-        "arena": {"lower": [-20, -20, 0], "upper": [20, 20, 20]},
-        "drones": {"start": [[0, 0, 3], [0, 0.5, 1.6]]},
-        "formation": {"offsets": [[0, 0, 0], [0, 0.5, -1.4]]},
-        "leader": {"path": "hover"},
-        "apf": {"field": "off"},
-        "obstacles": [
-            {
-                "shape": "box",
-                "half_size": [0.5, 3, 3],
-                "pos": [2.5, 0, 3],
-                "motion": {
-                    "type": "linear",
-                    "velocity": [-2, 0, 0],
-                    "lower": [-15, -1, 2],
-                    "upper": [15, 1, 4],
-                },
-            }
-        ],  # fmt: skip
-        "physics": {"preset": "realistic", "wind": WIND, "forces": forces},
-    }
-
-
-def _sweep(forces: list[dict]) -> dict[str, np.ndarray]:
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(_sweep_mission(forces)))
-    rec = Recorder.for_scene(scene)
-    sim = mjswarm.Simulation(scene)
-    sim.run(scene.mission.timing.duration, [rec])
-    out = rec.recording()
-    crashes = {key: np.array(out.meta[key]) for key in ("crash_time", "crash_reason")}
-    return {**out.arrays, **crashes}
-
-
-def test_a_realistic_simulation_records_the_same_compiled_or_one_substep_at_a_time(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    calls = [0]
-    step1 = mujoco.mj_step1
-
-    def counted(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        calls[0] += 1
-        step1(m, d)
-
-    monkeypatch.setattr(mujoco, "mj_step1", counted)
-    compiled = _sweep([])  # the aerodynamics alone: inside the compiled substeps
-    assert calls[0] == 0
-    again = _sweep([])
-    stepwise = _sweep([{"type": "constant", "force": [0, 0, 0]}])  # a Python force beside
-    monkeypatch.setattr(ks, "COMPILED", False)  # where the guard cannot be built
-    fallback = _sweep([])
-    assert calls[0] == 2 * 5 * 160
-    assert compiled["contact_obstacle"].any() and compiled["crashed"].any()
-    for key, value in compiled.items():
-        np.testing.assert_array_equal(value, again[key], err_msg=key)
-        np.testing.assert_array_equal(value, fallback[key], err_msg=key)
-        if key not in ("scene_xml", "meta"):  # the missions differ by the force they list
-            np.testing.assert_array_equal(value, stepwise[key], err_msg=key)
 
 
 # ------------------------------------------------------------------ hand values

@@ -2,7 +2,9 @@
 NumPy, bit for bit: a small reference loop written here steps the same model with
 ``mujoco.mj_step1`` / ``mj_step2`` and NumPy's arithmetic, with moving mocap bodies, rotor
 dynamics and contacts; a simulation's compiled substeps record what its Python substep loop
-records; a MuJoCo error inside a compiled step is an exception, not the end of the process.
+records (with rotor dynamics, and in the realistic preset's aerodynamics in wind, the
+tick's turbulence noise picked up where a call that returned after contacts left it); a
+MuJoCo error inside a compiled step is an exception, not the end of the process.
 """
 
 from __future__ import annotations
@@ -205,8 +207,9 @@ def test_the_ncon_view_reads_mjdata() -> None:
     assert d.ncon == 0 and view[0] == 0
 
 
-def _sweep_mission(forces: list[dict]) -> dict:
-    """Two drones hovering while a box sweeps through them (contacts, crashes)."""
+def _sweep_mission(forces: list[dict], physics: dict | None = None) -> dict:
+    """Two drones hovering while a box sweeps through them (contacts, crashes); ``physics``
+    replaces the rotor dynamics the mission flies with (``forces`` added to it)."""
     return {
         "name": "sweep",
         "timing": {"duration": 2.0, "dt_physics": 0.002, "control_hz": 100},
@@ -228,12 +231,12 @@ def _sweep_mission(forces: list[dict]) -> dict:
                 },
             }
         ],  # fmt: skip
-        "physics": {"motors": {"enabled": True}, "forces": forces},
+        "physics": {**(physics or {"motors": {"enabled": True}}), "forces": forces},
     }
 
 
-def _sweep(forces: list[dict]) -> dict[str, np.ndarray]:
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(_sweep_mission(forces)))
+def _sweep(forces: list[dict], physics: dict | None = None) -> dict[str, np.ndarray]:
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(_sweep_mission(forces, physics)))
     rec = Recorder.for_scene(scene)
     sim = mjswarm.Simulation(scene)
     sim.run(scene.mission.timing.duration, [rec])
@@ -242,8 +245,21 @@ def _sweep(forces: list[dict]) -> dict[str, np.ndarray]:
     return {**out.arrays, **crashes}
 
 
+#: the realistic preset (its aerodynamics inside the compiled substeps) in a mean wind,
+#: a gust and Dryden turbulence
+REALISTIC = {
+    "preset": "realistic",
+    "wind": {
+        "mean": [1.5, -0.5, 0.0],
+        "gusts": [{"start": 0.1, "duration": 0.3, "amplitude": [0, 2.0, -1.0]}],
+        "turbulence": {"sigma": 1.0},
+    },
+}
+
+
+@pytest.mark.parametrize("physics", [None, REALISTIC], ids=["rotor dynamics", "realistic"])
 def test_a_simulations_compiled_substeps_record_what_its_python_loop_records(
-    monkeypatch: pytest.MonkeyPatch,
+    monkeypatch: pytest.MonkeyPatch, physics: dict | None
 ) -> None:
     calls = [0]
     step1 = mujoco.mj_step1
@@ -253,12 +269,13 @@ def test_a_simulations_compiled_substeps_record_what_its_python_loop_records(
         step1(m, d)
 
     monkeypatch.setattr(mujoco, "mj_step1", counted)
-    compiled = _sweep([])  # rotor dynamics, no Python force: the compiled substeps
+    # rotor dynamics (and the aerodynamics), no Python force: the compiled substeps
+    compiled = _sweep([], physics)
     assert calls[0] == 0  # no step through MuJoCo's Python functions
     # a constant zero force: the substeps run one at a time with Python between them
-    stepwise = _sweep([{"type": "constant", "force": [0, 0, 0]}])
+    stepwise = _sweep([{"type": "constant", "force": [0, 0, 0]}], physics)
     monkeypatch.setattr(ks, "COMPILED", False)  # where the guard cannot be built
-    fallback = _sweep([])
+    fallback = _sweep([], physics)
     assert calls[0] == 2 * 5 * 200  # two runs of 200 ticks of 5 substeps
     assert compiled["contact_obstacle"].any() and compiled["crashed"].any()
     assert compiled.keys() == stepwise.keys() == fallback.keys()
