@@ -132,6 +132,20 @@ def test_worlds_with_rotor_dynamics_aero_and_sensors_batch_bit_for_bit() -> None
     assert not np.array_equal(alone[0]["est_pos"], alone[1]["est_pos"])
 
 
+def test_worlds_in_realistic_physics_batch_bit_for_bit() -> None:
+    """Without sensors the aerodynamics run inside the compiled substeps: the same there."""
+    seconds = 0.6
+    preps = [prepare(HEXAGON, seed=s, perturb=0.5, physics="realistic") for s in range(2)]
+    sims = [Simulation(p) for p in preps]
+    assert all(s._air is not None and s.onboard is None and s._forces_compiled for s in sims)
+    alone = [_single(p, seconds) for p in preps]
+    recs = [Recorder.for_scene(p, duration=seconds) for p in preps]
+    Batch(sims).run(seconds, [[r] for r in recs])
+    for one, rec in zip(alone, recs, strict=True):
+        _assert_same(one, rec.recording().arrays)
+    assert not np.array_equal(alone[0]["pos"], alone[1]["pos"])
+
+
 def test_padded_constraints_act_as_each_worlds_own() -> None:
     """The stacked constraints of worlds with different widths (and none) change nothing."""
     rng = np.random.default_rng(3)
