@@ -12,14 +12,17 @@ after ``mj_step1``; the vehicle modules' functions (:func:`axial_thrust_change`,
 <mjswarm.vehicle.wind.Wind.step>`) call these functions; nothing else computes them.
 
 Arithmetic: elementwise as NumPy's operators did it before this module; the sums of
-products of the filter's matrices (``x @ A`` in NumPy) a chain of fused multiply-adds in
-index order from zero (OpenBLAS's ``gemm`` on x86-64), a 3-vector's squared norm
-``(x0^2 + x2^2) + x1^2`` and the rotor speeds' ``(w0^2 + w2^2) + (w1^2 + w3^2)`` (NumPy's
-``einsum`` orders); the rotations, the rotor sums and the pair sums of the downwash in
-plain index order (where NumPy's ``matmul`` and ``np.add.at`` may have summed otherwise:
-the last bit of a force can differ from the NumPy forms of before, the trajectories of the
-paper's missions in ``realistic`` physics by less than 1e-9 m). ``exp`` and ``cos`` are the
-C library's (NumPy's SIMD ``exp`` may differ in the last bit). No ``fastmath``.
+products of the filter's, the rotors' and the downwash's matrices (``x @ A`` in NumPy) a
+chain of fused multiply-adds in index order from zero (OpenBLAS's ``gemm`` on x86-64), a
+3-vector's squared norm ``(x0^2 + x2^2) + x1^2`` and the rotor speeds'
+``(w0^2 + w2^2) + (w1^2 + w3^2)`` (NumPy's ``einsum`` orders), the downwash's pairs in
+``np.add.at``'s order, the body-frame rotation ``R^T v`` in index order. The rotation of
+the body-frame force back to the world frame is summed in index order too, where NumPy's
+stacked ``matmul`` summed in an order that varied from drone to drone, and ``exp`` and
+``cos`` are the C library's (NumPy's SIMD ``exp`` may differ in the last bit): the last
+bit of a force can differ from the NumPy forms of before, hexagon_dynamic's and
+square_dynamic's 60 s in ``realistic`` physics by less than 1e-13 m
+(docs/performance.md). No ``fastmath``.
 """
 
 from __future__ import annotations

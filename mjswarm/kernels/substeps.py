@@ -6,9 +6,12 @@ by their step, ``mj_step1``, the rotors' wrench (with rotor dynamics: from the m
 actual speeds, :func:`rotor_wrench`), the thrust along the fresh body z axes, ``mj_step2``,
 and the motors' step (:func:`motor_step`). The call returns after a substep that left
 contacts (``ncon > 0``), so that the crash monitor reads them before the next substep, as
-it does between Python's calls. Python's forces and the onboard sensors need Python within
-a substep: there the same parts run one at a time (:func:`advance`, :func:`rotor_wrench`,
-:func:`thrust_along_z`, :func:`motor_step`), MuJoCo's steps through its Python functions.
+it does between Python's calls. :func:`substeps_in_air` adds the realistic preset's
+aerodynamics (:func:`mjswarm.kernels.aero.air_wrench`) to the rotors' wrench of each
+substep, after ``mj_step1``, as the simulator adds a Python force. Python's forces and the
+onboard sensors need Python within a substep: there the same parts run one at a time
+(:func:`advance`, :func:`rotor_wrench`, :func:`thrust_along_z`, :func:`motor_step`, the
+aerodynamics as a force), MuJoCo's steps through its Python functions.
 
 The same MuJoCo calls in the same order, and the same arithmetic as NumPy did it:
 ``mocap += step`` row by row, ``z * thrust``, the motors' ``w <- (w - c) a + c`` clipped
