@@ -182,8 +182,8 @@ class Aerodynamics:
         mean, gusts, state, phi_t, l_t, out_t = (
             wind.kernel_args() if wind is not None else (*still, still[3], np.zeros((5, 3)))
         )
-        #: what :func:`mjswarm.kernels.aero.air_wrench` takes after the state and the
-        #: rotors: the parameters, the rotors' positions, the wind, the held downwash
+        # what mjswarm.kernels.aero.air_wrench takes after the state and the rotors: the
+        # parameters, the rotors' positions, the wind, the noise, the held downwash
         run["args"] = (
             p, np.ascontiguousarray(af.rotor_pos, dtype=np.float64), mean, gusts, state,
             np.zeros((n, 5)), phi_t, l_t, out_t, np.zeros((n, 3)),

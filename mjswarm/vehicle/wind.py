@@ -188,6 +188,7 @@ class Wind:
         self.settings = settings
         self.n, self.dt, self.seed = n, float(dt), int(seed)
         self.mean = np.asarray(settings.mean, dtype=np.float64)
+        #: ``(n, 3)`` the air velocity of the last :meth:`step` [m/s] (zero before the first)
         self.velocity = np.zeros((n, 3))
         turb = settings.turbulence
         self._turb = turb.on
@@ -263,9 +264,7 @@ class Wind:
             p = scipy.linalg.solve_discrete_lyapunov(phi, q)
             chol = np.linalg.cholesky(0.5 * (p + p.T))
             self._state[:] = self._rng.standard_normal((self.n, 5)) @ chol.T
-        self.velocity[:] = self.mean
-        if self._turb:
-            self.velocity += self._state @ self._out_t
+        self.velocity[:] = 0.0
 
     def gusts(self, time: float) -> np.ndarray:
         """The sum of the gusts at ``time`` [s], ``(3,)`` [m/s]."""
