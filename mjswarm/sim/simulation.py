@@ -663,9 +663,11 @@ class Simulation:
         angular velocity), then the motors advance one step towards the held command.
 
         The substeps run in compiled calls (:mod:`mjswarm.kernels.substeps`), each
-        returning after a substep that left contacts, which the crash monitor records;
-        with Python forces, sensors or several airframes the same parts run one substep
-        at a time with Python between them. A MuJoCo error raises :class:`MujocoError`.
+        returning after a substep that left contacts, which the crash monitor records,
+        the aerodynamics (``physics.aero``) inside them, its turbulence's noise for the
+        tick drawn before the first call; with Python forces, sensors or several
+        airframes the same parts run one substep at a time with Python between them. A
+        MuJoCo error raises :class:`MujocoError`.
 
         Raises:
             MujocoError: MuJoCo failed inside a step (``mju_error``), with its message.
