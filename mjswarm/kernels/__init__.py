@@ -19,7 +19,10 @@
 * :mod:`mjswarm.kernels.substeps`: the tick's physics substeps, MuJoCo's ``mj_step1`` and
   ``mj_step2`` called from compiled code, the rotors' wrench and lag between them
   (:meth:`Simulation._physics <mjswarm.sim.simulation.Simulation._physics>`,
-  :class:`mjswarm.vehicle.motors.Motors`).
+  :class:`mjswarm.vehicle.motors.Motors`), and the aerodynamics;
+* :mod:`mjswarm.kernels.aero`: the aerodynamics of a substep, the wind's step and the
+  downwash (:mod:`mjswarm.vehicle.aero`, :mod:`mjswarm.vehicle.wind`,
+  :mod:`mjswarm.vehicle.downwash`).
 
 Numba is a dependency; where it cannot be imported, the first kernel called raises a
 one-line :class:`~mjswarm.errors.ConfigError` naming it (:mod:`mjswarm.kernels._jit`).
