@@ -39,6 +39,7 @@ from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
 from mjswarm.kernels import substeps as _substeps
+from mjswarm.kernels.aero import AIR_PARAMS
 from mjswarm.kernels.substeps import (
     A_DOWN,
     A_UP,
@@ -49,7 +50,7 @@ from mjswarm.kernels.substeps import (
     error_text,
     ncon_view,
     rotor_wrench,
-    substeps,
+    substeps_in_air,
     thrust_along_z,
 )
 from mjswarm.kernels.tick import OVERLAP, end_flags
@@ -62,6 +63,7 @@ from mjswarm.scene.flown import Flown, as_flown
 from mjswarm.scene.mission import Mission
 from mjswarm.sim.hooks import Hook, SimView, Tick
 from mjswarm.state import DroneState, Reference, WorldState
+from mjswarm.vehicle.aero import Aerodynamics
 from mjswarm.vehicle.airframe import Airframe
 from mjswarm.vehicle.crash import CrashMonitor
 from mjswarm.vehicle.estimator import Onboard
@@ -282,6 +284,21 @@ class Simulation:
             )
         aero = () if physics.aero is None else (dataclasses.replace(physics.aero),)
         self.forces: tuple[Force, ...] = (*aero, *make_forces(mission), *forces)
+        #: the mission's aerodynamics (``physics.aero``), the first of :attr:`forces`; alone
+        #: there, it runs inside the compiled substeps
+        self._air: Aerodynamics | None = aero[0] if aero else None
+        #: no force but the aerodynamics (which the compiled substeps run)
+        self._forces_compiled = len(self.forces) == len(aero)
+        #: ``(substeps, N, 5)`` the turbulence's noise of a tick's substeps
+        self._air_noise = np.zeros((mission.timing.substeps, n, 5))
+        self._no_noise = np.zeros((mission.timing.substeps, 0, 5))
+        #: the aerodynamics' arrays of the compiled substeps where there is none (unread)
+        none = np.zeros((0, 3))
+        self._still_air: tuple[np.ndarray, ...] = (
+            np.zeros(AIR_PARAMS), none, np.zeros(3), np.zeros((0, 5)), np.zeros((0, 5)),
+            np.zeros((0, 5)), np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3)), none,
+            none, none, none,
+        )  # fmt: skip
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
         self._substep = SubstepState(
@@ -663,9 +680,11 @@ class Simulation:
         angular velocity), then the motors advance one step towards the held command.
 
         The substeps run in compiled calls (:mod:`mjswarm.kernels.substeps`), each
-        returning after a substep that left contacts, which the crash monitor records;
-        with Python forces, sensors or several airframes the same parts run one substep
-        at a time with Python between them. A MuJoCo error raises :class:`MujocoError`.
+        returning after a substep that left contacts, which the crash monitor records,
+        the aerodynamics (``physics.aero``) inside them, its turbulence's noise for the
+        tick drawn before the first call; with Python forces, sensors or several
+        airframes the same parts run one substep at a time with Python between them. A
+        MuJoCo error raises :class:`MujocoError`.
 
         Raises:
             MujocoError: MuJoCo failed inside a step (``mju_error``), with its message.
@@ -680,17 +699,27 @@ class Simulation:
         mocap = d.mocap_pos
         command = self.rotor_speed
         crash = self.crash
-        if not self.forces and self.onboard is None and self.fleet is None and _substeps.COMPILED:
+        air = self._air
+        python = not self._forces_compiled or self.onboard is not None or self.fleet is not None
+        if not python and _substeps.COMPILED:
             # the common case: the substeps in compiled calls, back in Python only to
-            # record a substep's contacts (mjswarm.kernels.substeps)
+            # record a substep's contacts (mjswarm.kernels.substeps), the aerodynamics
+            # in them (the turbulence's noise of the tick drawn here)
             on = motors is not None
             speed = motors.speed if motors is not None else command
             left, first = self.substeps, True
+            if air is None:
+                air_args, noise = self._still_air, self._no_noise
+            else:
+                air_args, noise = air.kernel_args(), self._air_noise
+                air.draw(noise)
             while left:
-                done = substeps(
+                done = substeps_in_air(
                     *self._addresses, left, first, self._ncon, mocap, ids, step, self._qfrc,
                     self._xmat, self._qvel, command, self._applied, speed, self._spin,
                     self._alloc_t, self._rotor_params, on, self._thrust, self._error_text,
+                    air is not None, d.time, self._qpos, self._base_torque, *air_args[:5],
+                    noise[self.substeps - left :], *air_args[6:],
                 )  # fmt: skip
                 if done < 0:
                     text = error_text(self._error_text)
