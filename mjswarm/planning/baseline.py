@@ -153,7 +153,7 @@ class BaselinePlanner:
         self._deposed[:] = False
         if self.received is not None:
             initial = np.concatenate([self.ref_pos, self.ref_vel], axis=1)
-            self.received.reset(initial, world.time, leader=self.leader)
+            self.received.reset(initial, world.time, leader=self.leader, sight=world.sight)
         if self.loss is not None:
             self.loss.reset()
             self._pinned[:] = False

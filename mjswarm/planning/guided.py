@@ -400,7 +400,7 @@ class GuidedPlanner(MissionPlanner):
         initial[:] = 0.0
         initial[:, :3] = state.pos
         initial[:, 6], initial[:, 8] = self.yaw0, 1.0
-        self._received.reset(initial, world.time, leader=self.leader)
+        self._received.reset(initial, world.time, leader=self.leader, sight=world.sight)
         self.network = self._received.network
 
     def _hear(
