@@ -14,9 +14,12 @@ of corridors) gives the cost-to-go of every cell: a navigation function with no
 local minimum, from which the path of any start follows by descending it. The
 path is shortened by line-of-sight checks on the same grid (string pulling).
 
-Pure NumPy and SciPy; no MuJoCo. A 30 m x 60 m arena at 0.5 m is 7,200 cells:
-one plan costs a few milliseconds, so the planner can re-plan at a few hertz
-for moving obstacles without stalling the control loop.
+The searches and the line-of-sight checks are compiled (:mod:`mjswarm.kernels.guide`):
+the cost-to-go is the same bits as any Dijkstra search's, and the walk's cells those of
+SciPy's search from the goal (asked where two cells tie for a predecessor on the walk).
+No MuJoCo. A 120 m x 130 m floor plan at 0.5 m is 60,000 cells: one plan costs a few
+milliseconds, so the planner can re-plan at a few hertz for moving obstacles without
+stalling the control loop.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels import guide as kernels
 from mjswarm.rotations import quat_to_mat
 from mjswarm.settings import check_number
 
@@ -40,7 +44,9 @@ __all__ = ["MAX_CELLS", "GuideGrid", "GuidePath", "ObstacleShape"]
 MAX_CELLS = 4_000_000
 
 # 8-connected moves: (di, dj) and their lengths in cells
-_MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)])
+_MOVES = np.array(
+    [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)], dtype=np.int64
+)
 _STEP = np.hypot(_MOVES[:, 0], _MOVES[:, 1])
 
 
@@ -157,19 +163,7 @@ class GuideGrid:
         self.centres = np.stack([self.origin[0] + ii * h, self.origin[1] + jj * h], axis=-1)
         self.obstacles = tuple(obstacles)
         self._rot = [quat_to_mat(np.asarray(o.quat, dtype=np.float64)) for o in self.obstacles]
-        self._graph = self._edges()
-        src, dst, _ = self._graph
-        n = self.shape[0] * self.shape[1]
-        # the graph's structure is built once; a plan only writes its weights (blocked
-        # moves cost inf): ``data[k]`` is the weight of move ``_order[k]``
-        order = np.arange(1, src.size + 1, dtype=np.float64)
-        self._csr = csr_matrix((order, (src, dst)), shape=(n, n))
-        self._order = self._csr.data.astype(np.int64) - 1
-        ny = self.shape[1]
-        si, sj = np.divmod(src, ny)
-        ti, tj = np.divmod(dst, ny)
-        diag = (si != ti) & (sj != tj)
-        self._corner = (np.where(diag, si * ny + tj, src), np.where(diag, ti * ny + sj, dst))
+        self._heap: _HeapGraph | None = None  # SciPy's search's graph, made when first asked
         self.clearance = np.full(self.shape, np.inf)
         self.free = np.ones(self.shape, dtype=bool)
         self._static: np.ndarray | None = None
@@ -262,16 +256,12 @@ class GuideGrid:
         asked in the same call), and each sample is looked up in the cell it falls in;
         with ``margin`` [m], every sample's clearance must be at least that.
         """
-        a = np.asarray(a, dtype=np.float64)[:, :2]
-        b = np.asarray(b, dtype=np.float64)[:, :2]
-        if a.shape[0] == 0:
-            return np.zeros(0, dtype=bool)
-        length = np.linalg.norm(b - a, axis=1)
-        count = np.ceil(length / (0.25 * self.resolution)).astype(int) + 1
-        t = np.minimum(np.arange(count.max())[None, :] / np.maximum(count - 1, 1)[:, None], 1.0)
-        pts = a[:, None, :] + t[:, :, None] * (b - a)[:, None, :]
-        clear = self.clearance_at(pts.reshape(-1, 2)).reshape(a.shape[0], -1)
-        return np.asarray((clear >= margin).all(axis=1))
+        a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])
+        b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])
+        out: np.ndarray = kernels.segments_free(
+            self.clearance, self.origin, self.resolution, a, b, float(margin)
+        )
+        return out
 
     def nearest_free(self, xy: np.ndarray) -> tuple[int, int] | None:
         """The free cell nearest ``xy`` (None if no cell is free)."""
@@ -285,50 +275,25 @@ class GuideGrid:
         return int(fi[k]), int(fj[k])
 
     # ------------------------------------------------------------------ search
-    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every 8-connected move between cells: (from, to, length in cells)."""
-        nx, ny = self.shape
-        idx = np.arange(nx * ny).reshape(nx, ny)
-        src, dst, length = [], [], []
-        for (di, dj), step in zip(_MOVES, _STEP, strict=True):
-            a = idx[max(0, -di) : nx - max(0, di), max(0, -dj) : ny - max(0, dj)]
-            b = idx[max(0, di) : nx + min(0, di), max(0, dj) : ny + min(0, dj)]
-            src.append(a.ravel())
-            dst.append(b.ravel())
-            length.append(np.full(a.size, step))
-        return np.concatenate(src), np.concatenate(dst), np.concatenate(length)
-
-    def cost_to_go(self, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[int, int]]:
-        """Cost-to-go [m] of every cell to the free cell nearest ``goal``, and predecessors.
+    def cost_to_go(self, goal: np.ndarray) -> tuple[np.ndarray, tuple[int, int]]:
+        """Cost-to-go [m] of every cell to the free cell nearest ``goal``
+        (:func:`mjswarm.kernels.guide.cost_to_go`).
 
         Returns:
-            ``(cost (nx, ny), predecessor (nx*ny,), goal cell)``; blocked or unreachable
-            cells cost ``inf``.
+            ``(cost (nx, ny), goal cell)``; blocked or unreachable cells cost ``inf``.
         """
         g = self.nearest_free(goal)
         if g is None:
             raise ConfigError("the guide found no free cell: the world leaves no room to fly")
-        src, dst, steps = self._graph
-        free = self.free.ravel()
-        # a diagonal move may not cut the corner of a blocked cell
-        ok = free[src] & free[dst] & free[self._corner[0]] & free[self._corner[1]]
-        clearance = self.clearance.ravel()
-        clear = np.minimum(clearance[src], clearance[dst])
-        weight = 1.0 + self.corridor_weight * np.clip(1.0 - clear / self.corridor, 0.0, 1.0)
-        w = np.where(ok, steps * self.resolution * weight, np.inf)
-        self._csr.data[:] = w[self._order]
-        ny = self.shape[1]
-        goal_index = g[0] * ny + g[1]
-        # every move has its reverse at the same weight: the distances from the goal
-        # are the costs to go
-        cost, pred = dijkstra(
-            self._csr, directed=True, indices=goal_index, return_predecessors=True
-        )
-        return cost.reshape(self.shape), pred, g
+        cost = kernels.cost_to_go(
+            self.free, self.clearance, _MOVES, _STEP, self.resolution, self.corridor_weight,
+            self.corridor, g[0] * self.shape[1] + g[1],
+        )  # fmt: skip
+        return cost.reshape(self.shape), g
 
     def path(self, start: np.ndarray, goal: np.ndarray) -> GuidePath:
         """The shortened path from ``start`` to ``goal`` (each ``(2+,)`` [m])."""
-        cost, pred, g = self.cost_to_go(goal)
+        cost, g = self.cost_to_go(goal)
         s = self.nearest_free(start)
         assert s is not None  # cost_to_go found a free cell
         found = bool(np.isfinite(cost[s]))
@@ -339,7 +304,7 @@ class GuideGrid:
             k = int(np.argmin((ri - g[0]) ** 2 + (rj - g[1]) ** 2))
             sub = self._sub_goal(s, (int(ri[k]), int(rj[k])))
             return GuidePath(sub, False, float("inf"))
-        pts = self._walk(pred, s, g)
+        pts = self._walk(cost, s, g)
         pts[0] = np.asarray(start, dtype=np.float64)[:2]
         if self.free[self.cell(goal)]:
             pts[-1] = np.asarray(goal, dtype=np.float64)[:2]
@@ -352,21 +317,47 @@ class GuideGrid:
         return labels == labels[s]
 
     def _sub_goal(self, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
-        _, pred, _ = self.cost_to_go(self.centres[g])
-        return self.shorten(self._walk(pred, s, g))
+        cost, _ = self.cost_to_go(self.centres[g])
+        return self.shorten(self._walk(cost, s, g))
 
-    def _walk(self, pred: np.ndarray, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
+    def _walk(self, cost: np.ndarray, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
         """``(K, 2)`` centres of the cells from ``s`` to ``g`` along the predecessors of a
-        search from ``g`` (up to where they end, if ``g`` cannot be reached)."""
+        Dijkstra search from ``g`` of costs ``cost`` (up to where they end, if ``g`` cannot
+        be reached): :func:`mjswarm.kernels.guide.walk`'s, or where a tie or a cell out of
+        reach leaves them to the search's heap, SciPy's search's."""
         ny = self.shape[1]
-        cells = [s]
+        cells, ok = kernels.walk(
+            self.free, self.clearance, cost.ravel(), _MOVES, _STEP, self.resolution,
+            self.corridor_weight, self.corridor, s[0] * ny + s[1], g[0] * ny + g[1],
+        )  # fmt: skip
+        if not ok:
+            cells = self._heap_walk(s, g)
+        return self.centres.reshape(-1, 2)[cells]
+
+    def _heap_walk(self, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
+        """``(K,)`` the cells from ``s`` to ``g`` along the predecessors of SciPy's
+        Dijkstra search from ``g`` (its Fibonacci heap breaks the ties), up to where they
+        end."""
+        if self._heap is None:
+            self._heap = _HeapGraph(self.shape)
+        heap = self._heap
+        w = kernels.move_weights(
+            self.free, self.clearance, heap.src, heap.dst, heap.corner_a, heap.corner_b,
+            heap.length, self.resolution, self.corridor_weight, self.corridor,
+        )  # fmt: skip
+        heap.csr.data[:] = w[heap.order]
+        ny = self.shape[1]
         node, target = s[0] * ny + s[1], g[0] * ny + g[1]
+        # every move has its reverse at the same weight: the distances from the goal
+        # are the costs to go
+        _, pred = dijkstra(heap.csr, directed=True, indices=target, return_predecessors=True)
+        cells = [node]
         while node != target:
             node = int(pred[node])
             if node < 0:
                 break
-            cells.append((node // ny, node % ny))
-        return np.array([self.centres[i, j] for i, j in cells])
+            cells.append(node)
+        return np.array(cells, dtype=np.int64)
 
     def shorten(self, pts: np.ndarray) -> np.ndarray:
         """Drop the corners of a path ``(K, 2)`` that line of sight can skip (string pulling)."""
@@ -382,3 +373,31 @@ class GuideGrid:
             out.append(pts[j])
             i = j
         return np.array(out)
+
+
+class _HeapGraph:
+    """Every move of a grid of ``shape`` cells as a sparse graph for SciPy's Dijkstra
+    search: ``src``, ``dst`` (cell numbers), the corners each cuts, its ``length`` in
+    cells; ``csr.data[k]`` is the weight of move ``order[k]``."""
+
+    def __init__(self, shape: tuple[int, int]) -> None:
+        nx, ny = shape
+        idx = np.arange(nx * ny).reshape(nx, ny)
+        src, dst, length = [], [], []
+        for (di, dj), step in zip(_MOVES, _STEP, strict=True):
+            a = idx[max(0, -di) : nx - max(0, di), max(0, -dj) : ny - max(0, dj)]
+            b = idx[max(0, di) : nx + min(0, di), max(0, dj) : ny + min(0, dj)]
+            src.append(a.ravel())
+            dst.append(b.ravel())
+            length.append(np.full(a.size, step))
+        self.src, self.dst = np.concatenate(src), np.concatenate(dst)
+        self.length = np.concatenate(length)
+        n = nx * ny
+        order = np.arange(1, self.src.size + 1, dtype=np.float64)
+        self.csr = csr_matrix((order, (self.src, self.dst)), shape=(n, n))
+        self.order = self.csr.data.astype(np.int64) - 1
+        si, sj = np.divmod(self.src, ny)
+        ti, tj = np.divmod(self.dst, ny)
+        diag = (si != ti) & (sj != tj)
+        self.corner_a = np.where(diag, si * ny + tj, self.src)
+        self.corner_b = np.where(diag, ti * ny + sj, self.dst)

@@ -1,0 +1,253 @@
+"""The guide's searches on its grid, compiled (Numba): the cost-to-go, the walk down it,
+and the line-of-sight checks (:class:`mjswarm.planning.guide.GuideGrid`).
+
+The grid is ``(nx, ny)`` cells, cell ``(i, j)`` numbered ``i ny + j``; a move is one of
+the 8 of ``moves`` ``(8, 2)`` of length ``steps`` ``(8,)`` [cells]. The move from ``u``
+to ``v`` exists where both cells and the two cells at the corners it cuts are free; it
+weighs ``steps res (1 + corridor_weight clip(1 - c / corridor, 0, 1))`` with ``c`` the
+lesser clearance of ``u`` and ``v`` (``np.minimum`` of ``u``'s and ``v``'s, NaN winning;
+a NaN weight is no move). The arithmetic is the operators' in their order, with no
+``fastmath``.
+
+**The cost-to-go is the same bits whatever the search's order.** A cell's cost is
+``min_u fl(cost[u] + w(u, v))`` over its neighbours ``u`` (``fl``: a float64 sum), and
+every weight is at least ``res``: the system has one solution (take the cell of least
+cost where two solutions differ; the neighbour its cost came from costs less, so both
+solutions agree there, and the other solution's cost of the cell is at most the first's).
+:func:`cost_to_go` finds it with buckets ``res`` wide (Dial's search; a cell whose cost
+falls after it was expanded is expanded again, so any rounding at a bucket's edge costs
+time, not exactness).
+
+**The predecessors are those of a Dijkstra search from the goal** (SciPy's, which the
+guide used): a cell's predecessor is the first cell expanded whose move gives the cell
+its final cost, i.e. of the neighbours ``u`` with ``fl(cost[u] + w(u, v)) == cost[v]``,
+the one of least cost. Where two such neighbours cost the same, the search's heap
+decides; :func:`walk` says so (``ok`` false) when that happens on the walked cells, or
+when it reaches a cell of infinite cost, and the caller asks SciPy's search.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mjswarm.kernels.field import _inline, _jit, _min
+
+
+@_inline
+def _weight(
+    ci: float, cj: float, step: float, res: float, corridor_weight: float, corridor: float
+) -> float:
+    """The weight of a move of ``step`` [cells] between cells of clearance ``ci`` (the
+    move's origin) and ``cj`` [m]."""
+    x = 1.0 - _min(ci, cj) / corridor
+    if x == x:  # np.clip: NaN stays NaN
+        x = 0.0 if x < 0.0 else x
+        x = 1.0 if x > 1.0 else x
+    return step * res * (1.0 + corridor_weight * x)
+
+
+@_inline
+def _move(free: np.ndarray, ui: int, uj: int, di: int, dj: int) -> int:
+    """The cell ``u + (di, dj)``'s number where the move exists (-1: it does not)."""
+    nx, ny = free.shape
+    vi, vj = ui + di, uj + dj
+    if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+        return -1
+    if not (free[ui, uj] and free[vi, vj] and free[ui, vj] and free[vi, uj]):
+        return -1
+    return vi * ny + vj
+
+
+@_jit
+def cost_to_go(
+    free: np.ndarray,
+    clearance: np.ndarray,
+    moves: np.ndarray,
+    steps: np.ndarray,
+    res: float,
+    corridor_weight: float,
+    corridor: float,
+    goal: int,
+) -> np.ndarray:
+    """``(nx ny,)`` every cell's cost-to-go [m] to the cell ``goal`` (free) over free
+    cells (``inf``: none), on the grid ``free`` ``(nx, ny)`` bool of clearances
+    ``clearance`` ``(nx, ny)`` [m]."""
+    nx, ny = free.shape
+    n = nx * ny
+    cost = np.full(n, np.inf)
+    # a ring of buckets ``res`` wide, each a doubly linked list of cells; no move reaches
+    # farther than ``ring - 3`` buckets ahead
+    top = 0.0
+    for m in range(8):
+        top = max(top, steps[m] * (1.0 + corridor_weight))
+    ring = int(top) + 4
+    per_res = 1.0 / res
+    head = np.full(ring, -1, np.int64)
+    after = np.full(n, -1, np.int64)
+    before = np.full(n, -1, np.int64)
+    slot = np.full(n, -1, np.int64)
+    cost[goal] = 0.0
+    head[0], slot[goal] = goal, 0
+    live = 1
+    bucket = 0
+    while live > 0:
+        s = bucket % ring
+        while head[s] >= 0:
+            u = head[s]
+            head[s] = after[u]
+            if after[u] >= 0:
+                before[after[u]] = -1
+            slot[u] = -1
+            live -= 1
+            ui = u // ny
+            uj = u - ui * ny
+            cu = cost[u]
+            clear_u = clearance[ui, uj]
+            for m in range(8):
+                vi, vj = ui + moves[m, 0], uj + moves[m, 1]
+                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+                    continue
+                if not (free[vi, vj] and free[ui, vj] and free[vi, uj]):
+                    continue  # u itself is free: it was reached (or is the goal)
+                v = vi * ny + vj
+                w = _weight(clear_u, clearance[vi, vj], steps[m], res, corridor_weight, corridor)
+                nv = cu + w
+                if not nv < cost[v]:
+                    continue
+                cost[v] = nv
+                if slot[v] >= 0:  # out of its bucket
+                    live -= 1
+                    if before[v] >= 0:
+                        after[before[v]] = after[v]
+                    else:
+                        head[slot[v]] = after[v]
+                    if after[v] >= 0:
+                        before[after[v]] = before[v]
+                b = max(int(nv * per_res), bucket) - bucket + s
+                b = b - ring if b >= ring else b
+                after[v], before[v], slot[v] = head[b], -1, b
+                if head[b] >= 0:
+                    before[head[b]] = v
+                head[b] = v
+                live += 1
+        bucket += 1
+    return cost
+
+
+@_jit
+def move_weights(
+    free: np.ndarray,
+    clearance: np.ndarray,
+    src: np.ndarray,
+    dst: np.ndarray,
+    corner_a: np.ndarray,
+    corner_b: np.ndarray,
+    length: np.ndarray,
+    res: float,
+    corridor_weight: float,
+    corridor: float,
+) -> np.ndarray:
+    """``(E,)`` the weights of the moves ``src[e]`` -> ``dst[e]`` (cell numbers, of
+    ``length`` [cells], cutting the corners ``corner_a[e]`` and ``corner_b[e]``; ``inf``
+    where a cell of the four is blocked), as a graph of every move holds them."""
+    f = free.ravel()
+    c = clearance.ravel()
+    out = np.empty(src.shape[0])
+    for e in range(src.shape[0]):
+        if f[src[e]] and f[dst[e]] and f[corner_a[e]] and f[corner_b[e]]:
+            out[e] = _weight(c[src[e]], c[dst[e]], length[e], res, corridor_weight, corridor)
+        else:
+            out[e] = np.inf
+    return out
+
+
+@_jit
+def walk(
+    free: np.ndarray,
+    clearance: np.ndarray,
+    cost: np.ndarray,
+    moves: np.ndarray,
+    steps: np.ndarray,
+    res: float,
+    corridor_weight: float,
+    corridor: float,
+    start: int,
+    goal: int,
+) -> tuple[np.ndarray, bool]:
+    """The cells ``(K,)`` from ``start`` to ``goal`` along the predecessors of the
+    search of :func:`cost_to_go` (its ``cost``), and whether they are those of every
+    Dijkstra search (false: two neighbours tie for a walked cell's predecessor, or a
+    walked cell costs ``inf``)."""
+    nx, ny = free.shape
+    cells = np.empty(nx * ny, np.int64)
+    cells[0] = start
+    k = 1
+    node = start
+    while node != goal:
+        cv = cost[node]
+        if not cv < np.inf:
+            return cells[:k], False
+        vi = node // ny
+        vj = node - vi * ny
+        best = -1
+        tie = False
+        for m in range(8):
+            # the move from u = node - moves[m] to node (u its origin)
+            ui, uj = vi - moves[m, 0], vj - moves[m, 1]
+            if ui < 0 or ui >= nx or uj < 0 or uj >= ny:
+                continue
+            if _move(free, ui, uj, moves[m, 0], moves[m, 1]) != node:
+                continue
+            u = ui * ny + uj
+            w = _weight(clearance[ui, uj], clearance[vi, vj], steps[m], res,
+                        corridor_weight, corridor)  # fmt: skip
+            if cost[u] + w != cv:
+                continue
+            if best < 0 or cost[u] < cost[best]:
+                best, tie = u, False
+            elif cost[u] == cost[best]:
+                tie = True
+        if best < 0 or tie:
+            return cells[:k], False
+        node = best
+        cells[k] = node
+        k += 1
+    return cells[:k], True
+
+
+@_jit
+def segments_free(
+    clearance: np.ndarray,
+    origin: np.ndarray,
+    res: float,
+    a: np.ndarray,
+    b: np.ndarray,
+    margin: float,
+) -> np.ndarray:
+    """``(S,)`` whether each segment ``a[s]`` -> ``b[s]`` (``(S, 2+)`` [m]) has every
+    sample's clearance (``clearance`` ``(nx, ny)`` [m] of the cell it falls in, ``-inf``
+    outside the grid of cell ``(0, 0)`` centred at ``origin`` ``(2,)`` [m]) at least
+    ``margin`` [m]; samples every quarter cell, ``t = k / (count - 1)``."""
+    nx, ny = clearance.shape
+    out = np.empty(a.shape[0], np.bool_)
+    quarter = 0.25 * res
+    for s in range(a.shape[0]):
+        a0, a1 = a[s, 0], a[s, 1]
+        d0, d1 = b[s, 0] - a0, b[s, 1] - a1
+        count = int(math.ceil(math.sqrt(d0 * d0 + d1 * d1) / quarter)) + 1
+        den = float(max(count - 1, 1))
+        ok = True
+        for k in range(count):
+            t = min(k / den, 1.0)
+            i = np.rint(((a0 + t * d0) - origin[0]) / res)
+            j = np.rint(((a1 + t * d1) - origin[1]) / res)
+            if not (i >= 0 and j >= 0 and i < nx and j < ny):
+                ok = False  # -inf: never at least a margin
+                break
+            if not clearance[int(i), int(j)] >= margin:
+                ok = False
+                break
+        out[s] = ok
+    return out
