@@ -13,7 +13,8 @@
   exchange (:mod:`mjswarm.network.bus`, :mod:`mjswarm.network.exchange`,
   :mod:`mjswarm.network.log`);
 * :mod:`mjswarm.kernels.guide`: the guided planner's guide (the cost-to-go on its grid, the
-  walk down it, the line-of-sight checks; :mod:`mjswarm.planning.guide`);
+  walk down it, the line-of-sight checks, the carrot; :mod:`mjswarm.planning.guide`);
+* :mod:`mjswarm.kernels.safety`: the safety filter's rows (:mod:`mjswarm.planning.safety`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
   checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,

@@ -251,3 +251,62 @@ def segments_free(
                 break
         out[s] = ok
     return out
+
+
+@_jit
+def carrot(
+    points: np.ndarray,
+    seg: np.ndarray,
+    seg_len: np.ndarray,
+    cum: np.ndarray,
+    pos: np.ndarray,
+    lookahead: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The point ``(2,)`` [m] ``lookahead`` [m] along the path of corners ``points``
+    ``(K, 2)`` (``K >= 2``; segments ``seg`` ``(K - 1, 2)``, their lengths ``seg_len`` and
+    the arc length at each corner ``cum`` ``(K,)`` [m]) beyond its point nearest ``pos``
+    ``(2+,)`` [m] (the first nearest), and the unit tangent ``(2,)`` there; past the end,
+    the last corner and the last segment's direction."""
+    p0, p1 = pos[0], pos[1]
+    best, k, u_k = np.inf, 0, 0.0
+    for q in range(seg.shape[0]):
+        safe = max(seg_len[q], 1e-12)
+        u = ((p0 - points[q, 0]) * seg[q, 0] + (p1 - points[q, 1]) * seg[q, 1]) / (safe * safe)
+        if u == u:  # np.clip: NaN stays NaN
+            u = 0.0 if u < 0.0 else u
+            u = 1.0 if u > 1.0 else u
+        g0 = (points[q, 0] + u * seg[q, 0]) - p0
+        g1 = (points[q, 1] + u * seg[q, 1]) - p1
+        d = g0 * g0 + g1 * g1
+        if d != d:  # np.argmin: the first NaN
+            k, u_k = q, u
+            break
+        if d < best:
+            best, k, u_k = d, q, u
+    s = (cum[k] + u_k * seg_len[k]) + lookahead
+    point = np.empty(2)
+    tangent = np.empty(2)
+    last = seg.shape[0] - 1
+    if s >= cum[cum.shape[0] - 1]:
+        safe = max(seg_len[last], 1e-12)
+        point[0], point[1] = points[last + 1, 0], points[last + 1, 1]
+        tangent[0], tangent[1] = seg[last, 0] / safe, seg[last, 1] / safe
+        return point, tangent
+    # np.searchsorted(cum, s, side="right") - 1 (a NaN sorts last)
+    i = cum.shape[0] - 1
+    if s == s:
+        i = 0
+        while i + 1 < cum.shape[0] and cum[i + 1] <= s:
+            i += 1
+        if not cum[0] <= s:  # before the start (-1: the last corner, the last segment)
+            safe = max(seg_len[last], 1e-12)
+            frac = (s - cum[last + 1]) / safe
+            point[0] = points[last + 1, 0] + frac * seg[last, 0]
+            point[1] = points[last + 1, 1] + frac * seg[last, 1]
+            tangent[0], tangent[1] = seg[last, 0] / safe, seg[last, 1] / safe
+            return point, tangent
+    safe = max(seg_len[i], 1e-12)
+    frac = (s - cum[i]) / safe
+    point[0], point[1] = points[i, 0] + frac * seg[i, 0], points[i, 1] + frac * seg[i, 1]
+    tangent[0], tangent[1] = seg[i, 0] / safe, seg[i, 1] / safe
+    return point, tangent

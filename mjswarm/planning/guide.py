@@ -85,6 +85,7 @@ class GuidePath:
         pts = np.asarray(self.points, dtype=np.float64)
         seg = np.diff(pts, axis=0)
         seg_len = np.linalg.norm(seg, axis=1)
+        object.__setattr__(self, "_pts", np.ascontiguousarray(pts))
         object.__setattr__(self, "_seg", seg)
         object.__setattr__(self, "_len", seg_len)
         object.__setattr__(self, "_cum", np.concatenate([[0.0], np.cumsum(seg_len)]))
@@ -99,20 +100,12 @@ class GuidePath:
         pts = self.points
         if len(pts) < 2:
             return pts[-1].copy(), np.zeros(2)
-        seg, seg_len, cum = self._seg, self._len, self._cum  # type: ignore[attr-defined]
-        safe = np.maximum(seg_len, 1e-12)
-        rel = np.asarray(pos[:2], dtype=np.float64) - pts[:-1]
-        u = np.clip(np.einsum("ij,ij->i", rel, seg) / safe**2, 0.0, 1.0)
-        near = pts[:-1] + u[:, None] * seg
-        gap = near - pos[:2]
-        k = int(np.argmin(np.einsum("ij,ij->i", gap, gap)))
-        # arc length of the nearest point, then walk lookahead further
-        s = float(cum[k] + u[k] * seg_len[k]) + lookahead
-        if s >= cum[-1]:
-            return pts[-1].copy(), seg[-1] / safe[-1]
-        i = int(np.searchsorted(cum, s, side="right") - 1)
-        frac = (s - cum[i]) / safe[i]
-        return pts[i] + frac * seg[i], seg[i] / safe[i]
+        path: Any = self  # the arrays of __post_init__
+        out: tuple[np.ndarray, np.ndarray] = kernels.carrot(
+            path._pts, path._seg, path._len, path._cum, np.asarray(pos, dtype=np.float64),
+            float(lookahead),
+        )  # fmt: skip
+        return out
 
 
 class GuideGrid:

@@ -36,7 +36,7 @@ is within ``sensing_range`` of it. The rows are the
 position loop (:func:`mjswarm.control.filter.apply_constraints`). The
 guarantee's assumptions are in ``docs/safety.md``.
 
-Pure NumPy, no MuJoCo import.
+The rows are computed by :mod:`mjswarm.kernels.safety` (compiled); no MuJoCo import.
 """
 
 from __future__ import annotations
@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 
 from mjswarm.errors import ConfigError
+from mjswarm.kernels import safety as kernels
 from mjswarm.settings import check_boolean, check_number
 from mjswarm.state import AccelerationConstraints, DroneState, Reference, WorldState
 
@@ -141,14 +142,17 @@ def barrier_rows(
         asks more is past saving at the assumed braking, and full braking is the best
         it can do).
     """
-    a = np.asarray(braking, dtype=np.float64)
-    gap = dist + lead * rate - margin
-    r = np.sign(gap) * np.sqrt(2.0 * a * np.abs(gap))
-    h = r + rate
-    mag = np.abs(r)
-    den = np.maximum(mag + lead * a, 1e-12)
-    beta = (-gain * h * mag - a * rate) / den
-    return np.asarray(np.minimum(beta, a), dtype=np.float64)
+    dist = np.ascontiguousarray(dist, dtype=np.float64)
+    shape = dist.shape
+    dist = dist.reshape(-1)
+    rate = np.broadcast_to(np.asarray(rate, dtype=np.float64), shape).reshape(-1)
+    margin_ = np.broadcast_to(np.asarray(margin, dtype=np.float64), shape).reshape(-1)
+    braking_ = np.broadcast_to(np.asarray(braking, dtype=np.float64), shape).reshape(-1)
+    out: np.ndarray = kernels.barrier_rows(
+        dist, np.ascontiguousarray(rate), np.ascontiguousarray(margin_),
+        np.ascontiguousarray(braking_), float(gain), float(lead),
+    )  # fmt: skip
+    return out.reshape(shape)
 
 
 class SafetyFilter:
@@ -178,6 +182,14 @@ class SafetyFilter:
         self._radius = (
             None if radius is None else np.broadcast_to(np.asarray(radius, float), (self.n,))
         )
+        self._radius_array = np.ascontiguousarray(
+            np.zeros(self.n) if self._radius is None else self._radius, dtype=np.float64
+        )
+        self._settings = np.array(
+            [settings.margin, settings.drone_margin, settings.max_acc, settings.gain,
+             settings.sensing_range, settings.lead],
+            dtype=np.float64,
+        )  # fmt: skip
 
     def constraints(self, state: DroneState, world: WorldState) -> AccelerationConstraints:
         """The constraints of this instant, ``K`` rows per drone (padded with unused rows).
@@ -188,59 +200,15 @@ class SafetyFilter:
         prox: Any = world.proximity
         if prox is None:
             raise ConfigError("the safety filter needs the world's exact distances (proximity)")
-        s = self.settings
-        n = self.n
-        vel = np.asarray(state.vel, dtype=np.float64)
-        # obstacles and the floor: the obstacle's velocity, the floor's zero
-        surf = prox.surfaces
-        near = surf.dist <= s.sensing_range
-        drone_s = surf.drone[near]
-        other = surf.other[near]
-        dirs = surf.direction[near]
-        ob_vel = np.asarray(world.obstacle_vel, dtype=np.float64).reshape(-1, 3)
-        v_other = np.zeros((other.shape[0], 3))
-        moving = other < ob_vel.shape[0]
-        v_other[moving] = ob_vel[other[moving]]
-        rate = np.einsum("pj,pj->p", dirs, v_other - vel[drone_s])
-        if s.any_heading and moving.any():
-            # the obstacle turned straight at the drone: its part of the rate becomes
-            # -|v_o| (exactly 0 for a still obstacle, whose rows are left as they are)
-            rate = rate - (
-                np.sqrt(np.einsum("pj,pj->p", v_other, v_other))
-                + np.einsum("pj,pj->p", dirs, v_other)
-            )
-        beta_s = barrier_rows(
-            surf.dist[near], rate, margin=s.margin, braking=s.max_acc, gain=s.gain, lead=s.lead
-        )
-        # drones: both sides, each half of the pair's bound (n from ``drone`` to ``other``)
-        pairs = prox.drones
-        dist_d, dir_d = pairs.dist, pairs.direction
-        if self._radius is not None and dist_d.size:
-            # the centres' spheres where they are nearer than the shapes
-            pos = np.asarray(state.pos, dtype=np.float64)
-            g = pos[pairs.other] - pos[pairs.drone]
-            centre = np.sqrt(np.einsum("pj,pj->p", g, g))
-            sphere = centre - self._radius[pairs.drone] - self._radius[pairs.other]
-            use = (sphere < dist_d) & (centre > 1e-9)
-            dist_d = np.where(use, sphere, dist_d)
-            dir_d = np.where(use[:, None], g / np.maximum(centre, 1e-9)[:, None], dir_d)
-        close = dist_d <= s.sensing_range
-        i, j = pairs.drone[close], pairs.other[close]
-        dij = dir_d[close]
-        rate_d = np.einsum("pj,pj->p", dij, vel[j] - vel[i])
-        beta_d = 0.5 * barrier_rows(
-            dist_d[close],
-            rate_d,
-            margin=s.drone_margin,
-            braking=2.0 * s.max_acc,
-            gain=s.gain,
-            lead=s.lead,
-        )
-        # n . (a_o - a_i) >= beta  ->  (-n) . a_i >= beta (a_o = 0);  pairs: both ends
-        owner = np.concatenate([drone_s, i, j])
-        normals = np.concatenate([-dirs, -dij, dij])
-        bounds = np.concatenate([beta_s, beta_d, beta_d])
-        return _padded(owner, normals, bounds, n, self._limit)
+        surf, pairs = prox.surfaces, prox.drones
+        normals, bounds = kernels.rows(
+            self.n, _rows(state.vel), _rows(state.pos), self._radius_array,
+            surf.dist, surf.drone, surf.other, _rows(surf.direction),
+            _rows(world.obstacle_vel), pairs.dist, pairs.drone, pairs.other,
+            _rows(pairs.direction), self._settings, self.settings.any_heading,
+            self._radius is not None,
+        )  # fmt: skip
+        return AccelerationConstraints(normals, bounds, self._limit)
 
     def apply(self, ref: Reference, state: DroneState, world: WorldState) -> Reference:
         """``ref`` with this instant's constraints added (to any it already has)."""
@@ -255,20 +223,6 @@ class SafetyFilter:
         return dataclasses.replace(ref, constraints=cons)
 
 
-def _padded(
-    owner: np.ndarray, normals: np.ndarray, bounds: np.ndarray, n: int, limit: np.ndarray
-) -> AccelerationConstraints:
-    """Flat rows (owner drone, normal, bound) as ``(N, K, 3)`` / ``(N, K)``, ``-inf`` padded."""
-    if owner.size == 0:
-        return AccelerationConstraints(np.zeros((n, 0, 3)), np.zeros((n, 0)), limit)
-    order = np.argsort(owner, kind="stable")
-    owner = owner[order]
-    count = np.bincount(owner, minlength=n)
-    start = np.concatenate([[0], np.cumsum(count)[:-1]])
-    slot = np.arange(owner.shape[0]) - start[owner]
-    k = int(count.max())
-    out_n = np.zeros((n, k, 3))
-    out_b = np.full((n, k), -np.inf)
-    out_n[owner, slot] = normals[order]
-    out_b[owner, slot] = bounds[order]
-    return AccelerationConstraints(out_n, out_b, limit)
+def _rows(x: Any) -> np.ndarray:
+    """``x`` as C-contiguous float64 rows of three ``(K, 3)``."""
+    return np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1, 3))

@@ -1,0 +1,166 @@
+"""The safety filter's rows, compiled (Numba): the barrier's bound and every drone's rows
+of one instant (:mod:`mjswarm.planning.safety`, which describes the maths).
+
+The arithmetic is NumPy's of the filter before these kernels, in its order: a 3-vector's
+dot product ``(x0 y0 + x2 y2) + x1 y1`` (``np.einsum``), ``np.sign`` (``+0`` at zero, NaN
+kept), ``np.minimum`` / ``np.maximum`` with NaN winning, no ``fastmath``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mjswarm.kernels.field import _inline, _jit, _max, _min
+from mjswarm.kernels.mpc import _dot3
+
+
+@_inline
+def _bound(dist: float, rate: float, margin: float, a: float, gain: float, lead: float) -> float:
+    """One pair's ``beta`` (:func:`mjswarm.planning.safety.barrier_rows`)."""
+    gap = dist + lead * rate - margin
+    if gap > 0.0:
+        sign = 1.0
+    elif gap < 0.0:
+        sign = -1.0
+    elif gap == 0.0:
+        sign = 0.0
+    else:
+        sign = gap
+    r = sign * math.sqrt(2.0 * a * abs(gap))
+    h = r + rate
+    mag = abs(r)
+    den = _max(mag + lead * a, 1e-12)
+    return _min((-gain * h * mag - a * rate) / den, a)
+
+
+@_jit
+def barrier_rows(
+    dist: np.ndarray,
+    rate: np.ndarray,
+    margin: np.ndarray,
+    braking: np.ndarray,
+    gain: float,
+    lead: float,
+) -> np.ndarray:
+    """``(P,)`` each pair's bound ``beta`` [m/s^2] from its distance ``dist``, rate
+    ``rate``, margin ``margin`` and braking ``braking`` (each ``(P,)``)."""
+    out = np.empty(dist.shape[0])
+    for p in range(dist.shape[0]):
+        out[p] = _bound(dist[p], rate[p], margin[p], braking[p], gain, lead)
+    return out
+
+
+@_jit
+def rows(
+    n: int,
+    vel: np.ndarray,
+    pos: np.ndarray,
+    radius: np.ndarray,
+    s_dist: np.ndarray,
+    s_drone: np.ndarray,
+    s_other: np.ndarray,
+    s_dir: np.ndarray,
+    ob_vel: np.ndarray,
+    d_dist: np.ndarray,
+    d_drone: np.ndarray,
+    d_other: np.ndarray,
+    d_dir: np.ndarray,
+    settings: np.ndarray,
+    any_heading: bool,
+    spheres: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every drone's rows ``n . a >= beta`` of one instant, ``(N, K, 3)`` normals and
+    ``(N, K)`` bounds (``-inf`` padded), each drone's in this order: its surfaces', then
+    the pairs where it comes first, then those where it comes second.
+
+    Args:
+        n: the drones; vel, pos: ``(N, 3)`` their velocities [m/s] and positions [m];
+            radius: ``(N,)`` their collision radii [m] (with ``spheres``).
+        s_dist, s_drone, s_other, s_dir: the surface pairs (distance [m], drone, thing,
+            unit direction ``(P, 3)`` from the drone), things below ``len(ob_vel)``
+            obstacles of velocities ``ob_vel`` ``(M, 3)`` [m/s], the others still.
+        d_dist, d_drone, d_other, d_dir: the drone pairs, likewise.
+        settings: ``(margin, drone_margin, max_acc, gain, sensing_range, lead)``.
+        any_heading: a moving obstacle's rate is the one it would have heading at the drone.
+        spheres: two drones keep out of each other's collision sphere as well.
+    """
+    margin, drone_margin, max_acc, gain, reach, lead = (
+        settings[0], settings[1], settings[2], settings[3], settings[4], settings[5]
+    )  # fmt: skip
+    m = ob_vel.shape[0]
+    turn = False
+    if any_heading:
+        for p in range(s_dist.shape[0]):
+            if s_dist[p] <= reach and s_other[p] < m:
+                turn = True
+                break
+    count = np.zeros(n, np.int64)
+    # surfaces: (drone, -direction, beta)
+    ps = s_dist.shape[0]
+    s_beta = np.empty(ps)
+    for p in range(ps):
+        if not s_dist[p] <= reach:
+            continue
+        i = s_drone[p]
+        o = s_other[p]
+        v0 = v1 = v2 = 0.0
+        if o < m:
+            v0, v1, v2 = ob_vel[o, 0], ob_vel[o, 1], ob_vel[o, 2]
+        n0, n1, n2 = s_dir[p, 0], s_dir[p, 1], s_dir[p, 2]
+        rate = _dot3(n0, n1, n2, v0 - vel[i, 0], v1 - vel[i, 1], v2 - vel[i, 2])
+        if turn:
+            rate = rate - (math.sqrt(_dot3(v0, v1, v2, v0, v1, v2)) + _dot3(n0, n1, n2, v0, v1, v2))
+        s_beta[p] = _bound(s_dist[p], rate, margin, max_acc, gain, lead)
+        count[i] += 1
+    # drones: the nearer of the shapes and the spheres; both ends, each half the bound
+    pd = d_dist.shape[0]
+    dist = np.empty(pd)
+    unit = np.empty((pd, 3))
+    d_beta = np.empty(pd)
+    for p in range(pd):
+        i, j = d_drone[p], d_other[p]
+        dist[p] = d_dist[p]
+        unit[p, 0], unit[p, 1], unit[p, 2] = d_dir[p, 0], d_dir[p, 1], d_dir[p, 2]
+        if spheres:
+            g0, g1, g2 = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2]
+            centre = math.sqrt(_dot3(g0, g1, g2, g0, g1, g2))
+            sphere = centre - radius[i] - radius[j]
+            if sphere < d_dist[p] and centre > 1e-9:
+                dist[p] = sphere
+                c = _max(centre, 1e-9)
+                unit[p, 0], unit[p, 1], unit[p, 2] = g0 / c, g1 / c, g2 / c
+        if not dist[p] <= reach:
+            continue
+        rate = _dot3(unit[p, 0], unit[p, 1], unit[p, 2], vel[j, 0] - vel[i, 0],
+                     vel[j, 1] - vel[i, 1], vel[j, 2] - vel[i, 2])  # fmt: skip
+        d_beta[p] = 0.5 * _bound(dist[p], rate, drone_margin, 2.0 * max_acc, gain, lead)
+        count[i] += 1
+    for p in range(pd):
+        if dist[p] <= reach:
+            count[d_other[p]] += 1
+    k = 0
+    for i in range(n):
+        k = max(k, count[i])
+    normals = np.zeros((n, k, 3))
+    bounds = np.full((n, k), -np.inf)
+    fill = np.zeros(n, np.int64)
+    for p in range(ps):
+        if s_dist[p] <= reach:
+            i = s_drone[p]
+            q = fill[i]
+            for a in range(3):
+                normals[i, q, a] = -s_dir[p, a]
+            bounds[i, q] = s_beta[p]
+            fill[i] = q + 1
+    for side in range(2):
+        for p in range(pd):
+            if dist[p] <= reach:
+                i = d_drone[p] if side == 0 else d_other[p]
+                q = fill[i]
+                for a in range(3):
+                    normals[i, q, a] = -unit[p, a] if side == 0 else unit[p, a]
+                bounds[i, q] = d_beta[p]
+                fill[i] = q + 1
+    return normals, bounds
