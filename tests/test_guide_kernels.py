@@ -50,7 +50,7 @@ def test_the_cost_to_go_is_scipys_distances_bit_for_bit(seed: int) -> None:
     free, clearance, goal = _world(seed)
     res, cw, corridor = [(0.5, 2.0, 2.0), (0.13, 0.0, 1.0), (0.25, 7.5, 0.7)][seed % 3]
     want, _ = _scipy(free, clearance, res, cw, corridor, goal)
-    got = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal)
+    got = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal, -1)
     assert_array_equal(got, want)
     assert np.isinf(got[~free.ravel()]).all()
 
@@ -58,12 +58,12 @@ def test_the_cost_to_go_is_scipys_distances_bit_for_bit(seed: int) -> None:
 def test_an_open_grid_costs_its_straight_and_diagonal_steps() -> None:
     free = np.ones((6, 5), dtype=bool)
     clearance = np.full((6, 5), np.inf)  # beyond the corridor: a step costs its length
-    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, 0.5, 2.0, 2.0, 0)
+    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, 0.5, 2.0, 2.0, 0, -1)
     # to (3, 1): one diagonal and two straight steps of 0.5 m
     assert cost[3 * 5 + 1] == pytest.approx(0.5 * (2.0 + np.sqrt(2.0)), abs=1e-12)
     # a clearance of 1 m at the corridor of 2 m doubles a step's weight (1 + 2 * 0.5)
     clearance[:] = 1.0
-    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, 0.5, 2.0, 2.0, 0)
+    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, 0.5, 2.0, 2.0, 0, -1)
     assert cost[4 * 5 + 0] == pytest.approx(4 * 0.5 * 2.0, abs=1e-12)
 
 
@@ -72,7 +72,7 @@ def test_the_walk_follows_scipys_predecessors_where_it_says_so(seed: int) -> Non
     free, clearance, goal = _world(seed)
     res, cw, corridor = 0.5, 2.0, 2.0
     dist, pred = _scipy(free, clearance, res, cw, corridor, goal)
-    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal)
+    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal, -1)
     walked = 0
     for start in np.flatnonzero(np.isfinite(dist))[::7]:
         cells, ok = kernels.walk(
@@ -81,6 +81,17 @@ def test_the_walk_follows_scipys_predecessors_where_it_says_so(seed: int) -> Non
         want = [int(start)]
         while want[-1] != goal:
             want.append(int(pred[want[-1]]))
+        # stopped once the start's cost is final: the same walk
+        early = kernels.cost_to_go(
+            free, clearance, _MOVES, _STEP, res, cw, corridor, goal, int(start)
+        )
+        assert early[start] == dist[start]
+        assert (early >= dist).all()
+        again, ok_again = kernels.walk(
+            free, clearance, early, _MOVES, _STEP, res, cw, corridor, int(start), goal
+        )
+        assert ok_again == ok
+        assert_array_equal(again, cells)
         if ok:
             assert_array_equal(cells, want)
             walked += 1

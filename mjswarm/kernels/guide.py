@@ -70,10 +70,18 @@ def cost_to_go(
     corridor_weight: float,
     corridor: float,
     goal: int,
+    start: int,
 ) -> np.ndarray:
     """``(nx ny,)`` every cell's cost-to-go [m] to the cell ``goal`` (free) over free
     cells (``inf``: none), on the grid ``free`` ``(nx, ny)`` bool of clearances
-    ``clearance`` ``(nx, ny)`` [m]."""
+    ``clearance`` ``(nx, ny)`` [m].
+
+    With a ``start`` cell (-1: none) the search stops once the bucket of ``start``'s cost
+    is done: a cell is expanded in the bucket of its final cost (a move never leads to an
+    earlier bucket), so ``start``'s cost and those of the cells that cost less are final
+    (what :func:`walk` from ``start`` reads); the costs of the others are then at least
+    their final ones.
+    """
     nx, ny = free.shape
     n = nx * ny
     cost = np.full(n, np.inf)
@@ -132,6 +140,8 @@ def cost_to_go(
                     before[head[b]] = v
                 head[b] = v
                 live += 1
+        if start >= 0 and cost[start] < np.inf and int(cost[start] * per_res) <= bucket:
+            break
         bucket += 1
     return cost
 

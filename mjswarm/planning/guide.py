@@ -268,9 +268,12 @@ class GuideGrid:
         return int(fi[k]), int(fj[k])
 
     # ------------------------------------------------------------------ search
-    def cost_to_go(self, goal: np.ndarray) -> tuple[np.ndarray, tuple[int, int]]:
+    def cost_to_go(
+        self, goal: np.ndarray, start: tuple[int, int] | None = None
+    ) -> tuple[np.ndarray, tuple[int, int]]:
         """Cost-to-go [m] of every cell to the free cell nearest ``goal``
-        (:func:`mjswarm.kernels.guide.cost_to_go`).
+        (:func:`mjswarm.kernels.guide.cost_to_go`); with a ``start`` cell, final for it
+        and the cells that cost less than it (the others' at least their own).
 
         Returns:
             ``(cost (nx, ny), goal cell)``; blocked or unreachable cells cost ``inf``.
@@ -281,14 +284,15 @@ class GuideGrid:
         cost = kernels.cost_to_go(
             self.free, self.clearance, _MOVES, _STEP, self.resolution, self.corridor_weight,
             self.corridor, g[0] * self.shape[1] + g[1],
+            -1 if start is None else start[0] * self.shape[1] + start[1],
         )  # fmt: skip
         return cost.reshape(self.shape), g
 
     def path(self, start: np.ndarray, goal: np.ndarray) -> GuidePath:
         """The shortened path from ``start`` to ``goal`` (each ``(2+,)`` [m])."""
-        cost, g = self.cost_to_go(goal)
         s = self.nearest_free(start)
-        assert s is not None  # cost_to_go found a free cell
+        cost, g = self.cost_to_go(goal, s)  # no free cell (s None): the error
+        assert s is not None
         found = bool(np.isfinite(cost[s]))
         if not found:
             # the part of the world the start can reach: aim at its cell nearest the goal
@@ -310,7 +314,7 @@ class GuideGrid:
         return labels == labels[s]
 
     def _sub_goal(self, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
-        cost, _ = self.cost_to_go(self.centres[g])
+        cost, _ = self.cost_to_go(self.centres[g], s)
         return self.shorten(self._walk(cost, s, g))
 
     def _walk(self, cost: np.ndarray, s: tuple[int, int], g: tuple[int, int]) -> np.ndarray:
