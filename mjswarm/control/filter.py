@@ -23,8 +23,9 @@ planes alone have no common point either, the command that minimises the sum of
 the squared violations is taken (the least-violating candidate refined by
 Cimmino's averaged projections). Either way the drone is reported as infeasible.
 
-Pure NumPy, batched over drones; see ``docs/safety.md`` for where the
-constraints come from (:mod:`mjswarm.planning.safety`).
+NumPy, batched over drones (the rows' slack at the commands, which settles the common
+case of no violated row, compiled: :func:`mjswarm.kernels.safety.violations`); see
+``docs/safety.md`` for where the constraints come from (:mod:`mjswarm.planning.safety`).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from mjswarm.kernels.safety import violations
 from mjswarm.state import AccelerationConstraints
 
 __all__ = ["apply_constraints", "project_acceleration"]
@@ -224,9 +226,8 @@ def apply_constraints(
     if b.shape[1] == 0:
         return acc
     a0 = np.asarray(acc, dtype=np.float64)
-    slack0 = np.einsum("nkj,nj->nk", nrm, a0) - b
-    tol = 1e-12 * (1.0 + np.abs(b[np.isfinite(b)]).max(initial=0.0))
-    bad = np.flatnonzero((slack0 < -tol).any(axis=1))
+    slack0, violated = violations(nrm, a0, b)
+    bad = np.flatnonzero(violated)
     if bad.size == 0:
         return acc
     a0b = a0[bad]

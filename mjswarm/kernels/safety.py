@@ -164,3 +164,31 @@ def rows(
                 bounds[i, q] = d_beta[p]
                 fill[i] = q + 1
     return normals, bounds
+
+
+@_jit
+def violations(
+    normals: np.ndarray, acc: np.ndarray, bounds: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's slack ``n . a - beta`` ``(N, K)`` at the commands ``acc`` ``(N, 3)``
+    (rows ``normals`` ``(N, K, 3)``, ``bounds`` ``(N, K)``), and ``(N,)`` whether a drone's
+    command violates one by more than ``1e-12 (1 + max |beta|)`` (finite bounds)."""
+    n, k = bounds.shape
+    top = 0.0
+    for i in range(n):
+        for q in range(k):
+            b = bounds[i, q]
+            if abs(b) < np.inf:
+                top = max(top, abs(b))
+    tol = 1e-12 * (1.0 + top)
+    slack = np.empty((n, k))
+    bad = np.zeros(n, np.bool_)
+    for i in range(n):
+        a0, a1, a2 = acc[i, 0], acc[i, 1], acc[i, 2]
+        for q in range(k):
+            s = _dot3(normals[i, q, 0], normals[i, q, 1], normals[i, q, 2], a0, a1, a2)
+            s = s - bounds[i, q]
+            slack[i, q] = s
+            if s < -tol:
+                bad[i] = True
+    return slack, bad
