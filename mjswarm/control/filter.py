@@ -35,7 +35,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from mjswarm.kernels.safety import violations
+from mjswarm.kernels.safety import first_projection, violations
 from mjswarm.state import AccelerationConstraints
 
 __all__ = ["apply_constraints", "project_acceleration"]
@@ -230,29 +230,17 @@ def apply_constraints(
     bad = np.flatnonzero(violated)
     if bad.size == 0:
         return acc
-    a0b = a0[bad]
-    nb, bb = nrm[bad], b[bad]
-    radius = np.maximum(
-        np.broadcast_to(np.asarray(constraints.limit, float), (a0.shape[0],))[bad],
-        np.sqrt(np.einsum("nj,nj->n", a0b, a0b)),
+    a0b, nb = a0[bad], nrm[bad]
+    limit = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(constraints.limit, float), (a0.shape[0],))
     )
-    length = np.sqrt(np.einsum("nkj,nkj->nk", nb, nb))
-    implied = bb <= -radius[:, None] * length  # n . a >= -|n| R holds in the ball
-    bb = np.where(implied, -np.inf, bb)
-    rows_max = int(np.isfinite(bb).sum(axis=1).max())
-    k = max(1, min(max_rows, rows_max))
-    unit_slack = slack0[bad] / np.maximum(length, 1e-300)
-    score = np.where(np.isfinite(bb), unit_slack, np.inf)
-    eps = 1e-9 * (1.0 + np.abs(a0b).max() + np.abs(np.where(np.isfinite(bb), bb, 0.0)).max())
     # the common case first: the command moved onto its most violated plane meets every
     # other row and the ball; the optimum of that relaxation is then the answer
-    first = np.argmin(score, axis=1)
-    pick = np.arange(bad.size)
-    step = (unit_slack[pick, first] / length[pick, first])[:, None] * nb[pick, first]
-    out = a0b - step
-    slack = np.einsum("nkj,nj->nk", nb, out) - bb  # unused and implied rows: +inf
-    inside = np.einsum("nj,nj->n", out, out) <= (radius * (1.0 + 1e-12)) ** 2
-    todo = np.flatnonzero(~((slack >= -eps * length).all(axis=1) & inside))
+    out, radius, length, bb, score, eps, rows_max, missed_first = first_projection(
+        nrm, b, slack0, a0, limit, bad
+    )
+    k = max(1, min(max_rows, rows_max))
+    todo = np.flatnonzero(missed_first)
     for attempt in range(8 if todo.size else 0):
         # the rows active at the last answer first, then the most violated, then the nearest
         width = k if attempt < 7 else max(k, min(rows_max, _MAX_ALL))

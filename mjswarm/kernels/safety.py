@@ -192,3 +192,90 @@ def violations(
             if s < -tol:
                 bad[i] = True
     return slack, bad
+
+
+@_inline
+def _nanmax(a: float, b: float) -> float:
+    """``max`` as ``np.max`` reduces (NaN wins)."""
+    return _max(a, b)
+
+
+@_jit
+def first_projection(
+    normals: np.ndarray,
+    bounds: np.ndarray,
+    slack0: np.ndarray,
+    acc: np.ndarray,
+    limit: np.ndarray,
+    bad: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, int, np.ndarray]:
+    """The common case of :func:`mjswarm.control.filter.apply_constraints` for the drones
+    ``bad`` ``(M,)`` whose commands violate a row: each command moved onto its most
+    violated plane, and what the active-set rounds need.
+
+    Args:
+        normals, bounds: ``(N, K, 3)``, ``(N, K)`` the rows; slack0: ``(N, K)`` their slack
+            at the commands ``acc`` ``(N, 3)`` [m/s^2]; limit: ``(N,)`` [m/s^2].
+
+    Returns:
+        ``(out (M, 3), radius (M,), length (M, K), bb (M, K), score (M, K), eps, rows_max,
+        todo (M,))``: the moved commands, the balls' radii, the rows' normal lengths,
+        their bounds with those the ball implies at ``-inf``, each row's slack per unit
+        normal (``inf`` for unused rows), the tolerance, the most rows in use of a drone,
+        and which drones' moved commands miss a row or the ball.
+    """
+    mb = bad.shape[0]
+    k = bounds.shape[1]
+    out = np.empty((mb, 3))
+    radius = np.empty(mb)
+    length = np.empty((mb, k))
+    bb = np.empty((mb, k))
+    score = np.empty((mb, k))
+    unit = np.empty((mb, k))  # each row's slack per unit normal
+    top_a = -np.inf  # np.abs(a0b).max()
+    top_b = -np.inf  # np.abs(where(finite, bb, 0)).max()
+    rows_max = 0
+    for m in range(mb):
+        i = bad[m]
+        a0, a1, a2 = acc[i, 0], acc[i, 1], acc[i, 2]
+        radius[m] = _max(limit[i], math.sqrt(_dot3(a0, a1, a2, a0, a1, a2)))
+        top_a = _nanmax(_nanmax(_nanmax(top_a, abs(a0)), abs(a1)), abs(a2))
+        rows = 0
+        for q in range(k):
+            n0, n1, n2 = normals[i, q, 0], normals[i, q, 1], normals[i, q, 2]
+            length[m, q] = math.sqrt(_dot3(n0, n1, n2, n0, n1, n2))
+            b = bounds[i, q]
+            if b <= -radius[m] * length[m, q]:
+                b = -np.inf
+            bb[m, q] = b
+            finite = abs(b) < np.inf
+            unit[m, q] = slack0[i, q] / _max(length[m, q], 1e-300)
+            score[m, q] = unit[m, q] if finite else np.inf
+            top_b = _nanmax(top_b, abs(b) if finite else 0.0)
+            rows += finite
+        rows_max = max(rows_max, rows)
+    eps = 1e-9 * (1.0 + top_a + top_b)
+    todo = np.zeros(mb, np.bool_)
+    for m in range(mb):
+        i = bad[m]
+        # np.argmin: the first least (the first NaN)
+        f = 0
+        for q in range(k):
+            if score[m, q] != score[m, q]:
+                f = q
+                break
+            if score[m, q] < score[m, f]:
+                f = q
+        scale = unit[m, f] / length[m, f]
+        for a in range(3):
+            out[m, a] = acc[i, a] - scale * normals[i, f, a]
+        o0, o1, o2 = out[m, 0], out[m, 1], out[m, 2]
+        grown = radius[m] * (1.0 + 1e-12)
+        ok = _dot3(o0, o1, o2, o0, o1, o2) <= grown * grown
+        for q in range(k):
+            n0, n1, n2 = normals[i, q, 0], normals[i, q, 1], normals[i, q, 2]
+            s = _dot3(n0, n1, n2, o0, o1, o2) - bb[m, q]
+            if not s >= -eps * length[m, q]:
+                ok = False
+        todo[m] = not ok
+    return out, radius, length, bb, score, eps, rows_max, todo
