@@ -5,6 +5,10 @@
 * :mod:`mjswarm.kernels.planner`: the paper planner's tick (the dense consensus step, the
   surface field's inputs, the reference update; :mod:`mjswarm.planning.planner`,
   :mod:`mjswarm.planning.consensus`);
+* :mod:`mjswarm.kernels.guide`: the guided planner's guide (the cost-to-go on its grid, the
+  walk down it, the line-of-sight checks, the carrot; :mod:`mjswarm.planning.guide`);
+* :mod:`mjswarm.kernels.safety`: the safety filter's rows and its projection's common case
+  (:mod:`mjswarm.planning.safety`, :mod:`mjswarm.control.filter`);
 * :mod:`mjswarm.kernels.mpc`: the MPC cascade's tick and its speed governor
   (:mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`);
 * :mod:`mjswarm.kernels.networked`: the followers' consensus over the network (each
@@ -12,9 +16,6 @@
 * :mod:`mjswarm.kernels.bus`: the network's message bus, links' counters and log per
   exchange (:mod:`mjswarm.network.bus`, :mod:`mjswarm.network.exchange`,
   :mod:`mjswarm.network.log`);
-* :mod:`mjswarm.kernels.guide`: the guided planner's guide (the cost-to-go on its grid, the
-  walk down it, the line-of-sight checks, the carrot; :mod:`mjswarm.planning.guide`);
-* :mod:`mjswarm.kernels.safety`: the safety filter's rows (:mod:`mjswarm.planning.safety`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
   checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,
