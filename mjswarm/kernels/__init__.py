@@ -6,7 +6,10 @@
   surface field's inputs, the reference update; :mod:`mjswarm.planning.planner`,
   :mod:`mjswarm.planning.consensus`);
 * :mod:`mjswarm.kernels.guide`: the guided planner's guide (the cost-to-go on its grid, the
-  walk down it, the line-of-sight checks, the carrot; :mod:`mjswarm.planning.guide`);
+  walk down it, the clearance lookups and line-of-sight checks, the carrot;
+  :mod:`mjswarm.planning.guide`);
+* :mod:`mjswarm.kernels.deadlock`: the guided planner's deadlock check
+  (:mod:`mjswarm.planning.deadlock`);
 * :mod:`mjswarm.kernels.safety`: the safety filter's rows and its projection's common case
   (:mod:`mjswarm.planning.safety`, :mod:`mjswarm.control.filter`);
 * :mod:`mjswarm.kernels.mpc`: the MPC cascade's tick and its speed governor

@@ -227,6 +227,30 @@ def walk(
     return cells[:k], True
 
 
+@_inline
+def _clearance(clearance: np.ndarray, origin: np.ndarray, res: float, x: float, y: float) -> float:
+    """The clearance [m] of the cell holding ``(x, y)`` [m] (``-inf`` outside the grid)."""
+    nx, ny = clearance.shape
+    i = np.rint((x - origin[0]) / res)
+    j = np.rint((y - origin[1]) / res)
+    if not (i >= 0 and j >= 0 and i < nx and j < ny):
+        return -np.inf
+    return clearance[int(i), int(j)]
+
+
+@_jit
+def clearance_at(
+    clearance: np.ndarray, origin: np.ndarray, res: float, points: np.ndarray
+) -> np.ndarray:
+    """``(P,)`` the clearance [m] of the cells holding ``points`` ``(P, 2+)`` [m] (``-inf``
+    outside the grid ``clearance`` ``(nx, ny)`` [m] of cell ``(0, 0)`` centred at
+    ``origin`` ``(2,)`` [m], cells ``res`` [m])."""
+    out = np.empty(points.shape[0])
+    for p in range(points.shape[0]):
+        out[p] = _clearance(clearance, origin, res, points[p, 0], points[p, 1])
+    return out
+
+
 @_jit
 def segments_free(
     clearance: np.ndarray,
@@ -237,10 +261,8 @@ def segments_free(
     margin: float,
 ) -> np.ndarray:
     """``(S,)`` whether each segment ``a[s]`` -> ``b[s]`` (``(S, 2+)`` [m]) has every
-    sample's clearance (``clearance`` ``(nx, ny)`` [m] of the cell it falls in, ``-inf``
-    outside the grid of cell ``(0, 0)`` centred at ``origin`` ``(2,)`` [m]) at least
+    sample's clearance (that of the cell it falls in, as :func:`clearance_at`) at least
     ``margin`` [m]; samples every quarter cell, ``t = k / (count - 1)``."""
-    nx, ny = clearance.shape
     out = np.empty(a.shape[0], np.bool_)
     quarter = 0.25 * res
     for s in range(a.shape[0]):
@@ -251,12 +273,7 @@ def segments_free(
         ok = True
         for k in range(count):
             t = min(k / den, 1.0)
-            i = np.rint(((a0 + t * d0) - origin[0]) / res)
-            j = np.rint(((a1 + t * d1) - origin[1]) / res)
-            if not (i >= 0 and j >= 0 and i < nx and j < ny):
-                ok = False  # -inf: never at least a margin
-                break
-            if not clearance[int(i), int(j)] >= margin:
+            if not _clearance(clearance, origin, res, a0 + t * d0, a1 + t * d1) >= margin:
                 ok = False
                 break
         out[s] = ok

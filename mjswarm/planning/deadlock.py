@@ -6,12 +6,15 @@ A drone far from where it flies to (its destination) that moves less than
 every drone turns the same way, so symmetric crossings unlock. A drone parked at its goal
 within :data:`YIELD_REACH` of a side-stepping one gives way: its goal moves ``side_step``
 away from it (a drone parked in a gap's mouth otherwise holds the next one in the gap).
-Pure NumPy; positions ``(N, 3)`` [m], times [s].
+NumPy (the check of :meth:`Deadlocks.stuck` compiled: :mod:`mjswarm.kernels.deadlock`);
+positions ``(N, 3)`` [m], times [s].
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from mjswarm.kernels import deadlock as kernels
 
 __all__ = ["ARRIVED", "PARKED", "YIELD_REACH", "Deadlocks"]
 
@@ -58,15 +61,12 @@ class Deadlocks:
         """``(N,)`` bool: the drones at ``pos`` ``(N, 3)`` [m] found stuck at ``time`` [s]:
         farther than :data:`ARRIVED` from :attr:`dest`, and not ``stuck_progress`` from
         where they were ``stuck_time`` ago. Each side-steps from now for ``stuck_time``."""
-        moved = np.linalg.norm(pos - self._anchor, axis=1) > self.stuck_progress
-        self._anchor[moved] = pos[moved]
-        self._anchor_t[moved] = time
-        far = np.linalg.norm(self.dest - pos, axis=1) > ARRIVED
-        stuck = far & (time - self._anchor_t > self.stuck_time)
-        if stuck.any():
-            self._side_until[stuck] = time + self.stuck_time
-            self._anchor_t[stuck] = time
-            self.count += int(stuck.sum())
+        stuck: np.ndarray = kernels.stuck(
+            np.ascontiguousarray(pos, dtype=np.float64), self._anchor, self._anchor_t,
+            np.ascontiguousarray(self.dest, dtype=np.float64), self._side_until, float(time),
+            float(self.stuck_progress), ARRIVED, float(self.stuck_time),
+        )  # fmt: skip
+        self.count += int(stuck.sum())
         return stuck
 
     def resolve(self, goals: np.ndarray, ref: np.ndarray, pos: np.ndarray, time: float) -> None:

@@ -231,11 +231,8 @@ class GuideGrid:
 
     def clearance_at(self, points: np.ndarray) -> np.ndarray:
         """Clearance [m] of the cells holding ``points`` ``(P, 2+)`` (outside the grid: -inf)."""
-        pts = np.asarray(points, dtype=np.float64).reshape(-1, np.shape(points)[-1])[:, :2]
-        ij = np.round((pts - self.origin) / self.resolution).astype(int)
-        inside = (ij >= 0).all(axis=1) & (ij[:, 0] < self.shape[0]) & (ij[:, 1] < self.shape[1])
-        out = np.full(pts.shape[0], -np.inf)
-        out[inside] = self.clearance[ij[inside, 0], ij[inside, 1]]
+        pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, np.shape(points)[-1])
+        out: np.ndarray = kernels.clearance_at(self.clearance, self.origin, self.resolution, pts)
         return out
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
