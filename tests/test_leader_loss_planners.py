@@ -266,3 +266,25 @@ def test_guided_the_replaced_leader_stays_out_of_the_file(tmp_path: Path) -> Non
     sim.run(6.0)
     assert planner.filing and planner.on_track.tolist() == [False, False, True, True]
     assert np.linalg.norm(planner.ref_pos[0] - hover) < 1.0
+
+
+@pytest.mark.parametrize("planner", ["guided", "orca"])
+def test_a_leader_replaced_alive_flies_on_as_a_follower(tmp_path: Path, planner: str) -> None:
+    # no failure: the leader only talks slowly (0.5 Hz), so the followers take it for lost
+    # 0.5 s (the timeout) after its first message and elect drone 1; drone 0 is alive,
+    # so it is neither held where last heard nor kept out of the file: a follower
+    network = {
+        "rate_hz": [0.5, 100, 100, 100],
+        "leader_loss": {"policy": "elect", "timeout": TIMEOUT},
+    }
+    sim, a = _fly(tmp_path, planner, "elect", 14.0, network=network)
+    loss = getattr(sim.planner, "loss", None)
+    assert loss is not None and not loss.failed.any()
+    assert [new for _, new in loss.elections] == [1]
+    replaced = getattr(sim.planner, "_deposed", None)
+    if replaced is None:
+        replaced = sim.planner._replaced  # type: ignore[attr-defined]
+    assert not replaced.any()
+    # drone 0 ends in its slot about the elected leader (the offsets less drone 1's)
+    slot = a["pos"][-1, 1] + np.asarray(OFFSETS[0]) - np.asarray(OFFSETS[1])
+    assert np.linalg.norm(a["pos"][-1, 0] - slot) < 0.1

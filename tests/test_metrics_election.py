@@ -191,6 +191,9 @@ def test_the_benchmark_judges_the_elected_leader() -> None:
 
     assert final_leader(_mission(), 25.0) == "drone1"
     assert final_leader(_mission(), FAIL - 0.1) == "drone0"  # the failure not yet flown
+    # failed, but the followers notice it only 0.5 s (the timeout) later: not yet elected
+    assert final_leader(_mission(), FAIL + 0.49) == "drone0"
+    assert final_leader(_mission(), FAIL + 0.5) == "drone1"
     assert final_leader(_mission("hold"), 25.0) == "drone0"  # no election: the failed one
     # the hand-made recordings name the drones d0-d3
     elected = "d" + final_leader(_mission(), 25.0).removeprefix("drone")

@@ -255,7 +255,7 @@ _SHAPES = """
 """
 
 
-def test_rays_are_cast_where_a_segment_meets_a_bounding_sphere_and_answer_alike() -> None:
+def test_rays_are_cast_where_a_segment_meets_a_bounds_box_and_answer_alike() -> None:
     """``blocked`` casts only the segments that come within an obstacle geom's bounding
     sphere; its answers are those of a ray against each obstacle geom alone
     (``mju_rayGeom``), for 4,000 seeded segments, many grazing the shapes."""

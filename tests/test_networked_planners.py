@@ -193,7 +193,7 @@ def test_what_these_planners_do_not_fly_is_refused_in_one_line(
 
 @pytest.mark.parametrize("planner", ["guided", "orca", "flocking"])
 def test_elect_is_flown(tmp_path: Path, planner: str) -> None:
-    """``leader_loss: {policy: elect}``, refused before, flies (the elections themselves:
+    """``leader_loss: {policy: elect}`` flies (the elections themselves:
     tests/test_leader_loss_planners.py)."""
     import yaml
 

@@ -367,13 +367,16 @@ def run_case(spec: RunSpec, index: int, *, cases: Sequence[Case]) -> RunRow:
 def final_leader(mission: Any, duration: float) -> str:
     """The name of the drone that leads at ``duration`` [s]: the mission's leader, or the
     one elected in its place (``leader_loss.policy: elect``,
-    :class:`~mjswarm.io.metrics.Leadership`), whose target the verdict then judges."""
-    import numpy as np
-
+    :class:`~mjswarm.io.metrics.Leadership`) once the followers noticed the failure
+    (``leader_loss.timeout`` after it), whose target the verdict then judges."""
     from mjswarm.io.metrics import Leadership
 
-    leaders, _ = Leadership.of(mission).rows(np.array([duration]), mission.drones.n)
-    return str(mission.drones.names[int(leaders[0])])
+    lead = Leadership.of(mission)
+    leader = lead.leader
+    for failed_at, new in lead.elections:  # elected once the followers noticed, timeout on
+        if duration >= failed_at + mission.network.leader_loss.timeout:
+            leader = new
+    return str(mission.drones.names[leader])
 
 
 def _failures(mission: Any, duration: float) -> dict[str, float]:

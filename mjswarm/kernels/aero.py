@@ -11,7 +11,7 @@ after ``mj_step1``; the vehicle modules' functions (:func:`axial_thrust_change`,
 :func:`~mjswarm.vehicle.downwash.downwash_velocity`, :meth:`Wind.step
 <mjswarm.vehicle.wind.Wind.step>`) call these functions; nothing else computes them.
 
-Arithmetic: elementwise as NumPy's operators did it before this module; the sums of
+Arithmetic: elementwise as NumPy's operators do it; the sums of
 products of the filter's, the rotors' and the downwash's matrices (``x @ A`` in NumPy) a
 chain of fused multiply-adds in index order from zero (OpenBLAS's ``gemm`` on x86-64), a
 3-vector's squared norm ``(x0^2 + x2^2) + x1^2`` and the rotor speeds'
@@ -20,7 +20,7 @@ chain of fused multiply-adds in index order from zero (OpenBLAS's ``gemm`` on x8
 the body-frame force back to the world frame is summed in index order too, where NumPy's
 stacked ``matmul`` summed in an order that varied from drone to drone, and ``exp`` and
 ``cos`` are the C library's (NumPy's SIMD ``exp`` may differ in the last bit): the last
-bit of a force can differ from the NumPy forms of before, hexagon_dynamic's and
+bit of a force can differ from the same formulas in NumPy, hexagon_dynamic's and
 square_dynamic's 60 s in ``realistic`` physics by less than 1e-13 m
 (docs/performance.md). No ``fastmath``.
 """

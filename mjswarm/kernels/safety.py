@@ -1,7 +1,7 @@
 """The safety filter's rows, compiled (Numba): the barrier's bound and every drone's rows
 of one instant (:mod:`mjswarm.planning.safety`, which describes the maths).
 
-The arithmetic is NumPy's of the filter before these kernels, in its order: a 3-vector's
+The arithmetic is NumPy's, in NumPy's order: a 3-vector's
 dot product ``(x0 y0 + x2 y2) + x1 y1`` (``np.einsum``), ``np.sign`` (``+0`` at zero, NaN
 kept), ``np.minimum`` / ``np.maximum`` with NaN winning, no ``fastmath``.
 """

@@ -234,7 +234,10 @@ class BaselinePlanner:
         self._pins[pinned] = goals[pinned]
         self._pinned = pinned
         if new is not None and self.received is not None:
-            self._deposed[self.leader] = True
+            # a failed leader replaced: held where it was last heard (its fail-safe hovers
+            # it there); one replaced while alive (silent: out of range, out of sight)
+            # flies on as a follower and is heard as one
+            self._deposed[self.leader] = loss.failed[self.leader]
             self._lead(new)
             state = np.concatenate([self.ref_pos[new], self.ref_vel[new]])
             self.received.elect(new, time=world.time, state=state)
@@ -246,6 +249,7 @@ class BaselinePlanner:
         cap = self.speed_cap
         cap[self.leader], cap[leader] = cap[leader], cap[self.leader]
         self.leader = int(leader)
+        self._deposed[leader] = False
         self.offsets = self._mission_offsets - self._mission_offsets[leader]
 
     def surfaces(

@@ -357,7 +357,10 @@ class GuidedPlanner(MissionPlanner):
         the heading ``yaw`` [rad] and ``yaw_rate`` [rad/s], the formation's scale and file)
         is known to all until its first as leader reaches them."""
         self._elect = None
-        self._replaced[self.leader] = True
+        # a failed leader leaves the file and the followers' ways (it hovers where it
+        # failed); one replaced while alive (silent: out of range, out of sight) follows
+        assert self.loss is not None  # an election comes from the leader-loss policy
+        self._replaced[self.leader] = self.loss.failed[self.leader]
         self._new_leader(leader)
         self.track.reset(state.pos[leader], world.time)
         self._plan(world, goal)
@@ -366,12 +369,15 @@ class GuidedPlanner(MissionPlanner):
             now = np.zeros(MESSAGE_DIM)
             now[:3], now[3:6] = self.ref_pos[leader], self.ref_vel[leader]
             now[6:10] = yaw, yaw_rate, self.fit.scale, float(self.fit.filing)
+            # a follower that does not listen to the new leader slots about this state
+            self._initial[leader] = now
             self._received.elect(leader, time=world.time, state=now)
 
     def _new_leader(self, leader: int) -> None:
         """``leader`` leads (an election, or the mission's leader again at a reset): the
         formation's offsets less its own, the file's ranks behind it."""
         super()._new_leader(leader)
+        self._replaced[leader] = False
         offsets = np.asarray(self.config.offsets, dtype=np.float64)
         self._offsets = offsets - offsets[leader]
         self.fit.offsets, self.fit.leader = self._offsets, leader

@@ -148,8 +148,9 @@ class Received:
         rebuilt around it from the next exchange on, and each drone that listens to it
         holds ``state`` (aged from ``time``) until it holds a message of it sent at or
         after ``time`` (one sent before is not a leader's)."""
+        if self.network is None:
+            raise ConfigError("Received.elect: the network starts at reset(); reset it first")
         self.leader = int(leader)
-        assert self.network is not None, "reset first"
         self.network.set_leader(leader)
         self._elected = (float(time), np.array(state, dtype=np.float64))
 
