@@ -107,8 +107,9 @@ def _call(m: mujoco.MjModel, d: mujoco.MjData, count: int, first: bool, **kw: ob
         "motors": False, "thrust": np.zeros(N), **kw,
     }  # fmt: skip
     params = np.array([J_TP, A_UP, A_DOWN, W_MAX])
+    air = ks.still_air()
     return int(
-        ks.substeps(
+        ks.substeps_in_air(
             m._address,
             d._address,
             count,
@@ -129,6 +130,13 @@ def _call(m: mujoco.MjModel, d: mujoco.MjData, count: int, first: bool, **kw: ob
             args["motors"],
             args["thrust"],
             kw["text"],
+            False,  # no aerodynamics: its arrays unread
+            0.0,
+            np.empty((0, 7)),
+            np.empty((0, 3)),
+            *air[:5],
+            np.empty((count, 0, 5)),
+            *air[6:],
         )  # fmt: skip
     )
 

@@ -1,12 +1,12 @@
 """The physics substeps of a control tick in one compiled call (Numba calling MuJoCo's C API).
 
 :meth:`Simulation._physics <mjswarm.sim.simulation.Simulation._physics>` runs a tick's
-substeps through :func:`substeps`: per substep the moving obstacles' mocap rows advance
+substeps through :func:`substeps_in_air`: per substep the moving obstacles' mocap rows advance
 by their step, ``mj_step1``, the rotors' wrench (with rotor dynamics: from the motors'
 actual speeds, :func:`rotor_wrench`), the thrust along the fresh body z axes, ``mj_step2``,
 and the motors' step (:func:`motor_step`). The call returns after a substep that left
 contacts (``ncon > 0``), so that the crash monitor reads them before the next substep, as
-it does between Python's calls. :func:`substeps_in_air` adds the realistic preset's
+it does between Python's calls. The same call adds the realistic preset's
 aerodynamics (:func:`mjswarm.kernels.aero.air_wrench`) to the rotors' wrench of each
 substep, after ``mj_step1``, as the simulator adds a Python force. Python's forces and the
 onboard sensors need Python within a substep: there the same parts run one at a time
@@ -64,7 +64,7 @@ __all__ = [
     "motor_step",
     "ncon_view",
     "rotor_wrench",
-    "substeps",
+    "still_air",
     "substeps_in_air",
     "thrust_along_z",
 ]
@@ -276,7 +276,7 @@ def error_text(text: np.ndarray) -> str:
     return raw.decode("utf-8", "replace") or "unknown MuJoCo error"
 
 
-#: whether :func:`substeps` can run here (else the simulator steps one substep at a time
+#: whether :func:`substeps_in_air` can run here (else the simulator steps one substep at a time
 #: through MuJoCo's Python functions, the same physics)
 COMPILED = False
 try:
@@ -386,7 +386,7 @@ def thrust_along_z(qfrc: np.ndarray, xmat: np.ndarray, thrust: np.ndarray) -> No
             qfrc[i, a] = xmat[i, 2 + 3 * a] * t
 
 
-#: :func:`substeps`' ``params``: J_tp, the motors' decay factors, w_max
+#: :func:`substeps_in_air`' ``params``: J_tp, the motors' decay factors, w_max
 INERTIA, A_UP, A_DOWN, W_MAX = range(4)
 
 
@@ -402,12 +402,32 @@ def substeps_in_air(
     out_t: np.ndarray, wash: np.ndarray, v_air: np.ndarray, force: np.ndarray,
     torque: np.ndarray,
 ) -> int:  # fmt: skip
-    """:func:`substeps` with, where ``air``, the aerodynamics
-    (:func:`mjswarm.kernels.aero.air_wrench`) added to the rotors' wrench of every substep
-    after ``mj_step1``, as the simulator adds a Python force (``air`` False: the arrays
-    after it are not read, and this is :func:`substeps`).
+    """Up to ``count`` physics substeps of one world; the substeps done, negated after a
+    MuJoCo error (its message in ``text``: :func:`error_text`). Where ``air``, the
+    aerodynamics (:func:`mjswarm.kernels.aero.air_wrench`) is added to the rotors' wrench
+    of every substep after ``mj_step1``, as the simulator adds a Python force (``air``
+    False: the arrays after it are not read; :func:`still_air` gives them).
+
+    Returns after the first substep that leaves contacts (``ncon[0] > 0``); the caller
+    calls again for the tick's rest (``first`` False).
 
     Args:
+        m, d: the ``MjModel`` and ``MjData`` addresses (``_address``).
+        first: the tick's first call: without rotor dynamics the rotors' wrench of the
+            tick (``applied``, the gyroscopic term at the tick's rates) is written then.
+        ncon: :func:`ncon_view` of ``d``.
+        mocap: ``(nmocap, 3)`` ``d.mocap_pos``; ids: ``(M,)`` the moving obstacles' rows
+            (empty: none moves); step: ``(M, 3)`` their step per substep [m].
+        qfrc, xmat, qvel: ``(N, 6)``, ``(N, 9)``, ``(N, 6)`` the drones' rows of
+            ``qfrc_applied``, ``xmat`` and ``qvel``.
+        command: ``(N, 4)`` the rotors' commanded speeds [rad/s]; applied: ``(N, 4)``
+            the wrench they make (the mixer's); speed: ``(N, 4)`` the rotors' actual
+            speeds (with rotor dynamics, stepped in place).
+        spin, alloc_t, params: the airframe's (:func:`rotor_wrench`; ``params`` by
+            :data:`INERTIA`, :data:`A_UP`, :data:`A_DOWN`, :data:`W_MAX`).
+        motors: whether rotor dynamics run.
+        thrust: ``(N,)`` the thrust [N] (written).
+        text: ``(1024,)`` uint8, MuJoCo's message after an error.
         time: ``d.time`` now [s] (advanced by the physics step per substep, as
             ``mj_step2`` advances it).
         qpos: ``(N, 7)`` the drones' rows of ``qpos``.
@@ -458,58 +478,14 @@ def substeps_in_air(
     return count
 
 
-@_jit
-def substeps(
-    m: int,
-    d: int,
-    count: int,
-    first: bool,
-    ncon: np.ndarray,
-    mocap: np.ndarray,
-    ids: np.ndarray,
-    step: np.ndarray,
-    qfrc: np.ndarray,
-    xmat: np.ndarray,
-    qvel: np.ndarray,
-    command: np.ndarray,
-    applied: np.ndarray,
-    speed: np.ndarray,
-    spin: np.ndarray,
-    alloc_t: np.ndarray,
-    params: np.ndarray,
-    motors: bool,
-    thrust: np.ndarray,
-    text: np.ndarray,
-) -> int:
-    """Up to ``count`` physics substeps of one world; the substeps done, negated after a
-    MuJoCo error (its message in ``text``: :func:`error_text`).
-
-    Returns after the first substep that leaves contacts (``ncon[0] > 0``); the caller
-    calls again for the tick's rest (``first`` False).
-
-    Args:
-        m, d: the ``MjModel`` and ``MjData`` addresses (``_address``).
-        first: the tick's first call: without rotor dynamics the rotors' wrench of the
-            tick (``applied``, the gyroscopic term at the tick's rates) is written then.
-        ncon: :func:`ncon_view` of ``d``.
-        mocap: ``(nmocap, 3)`` ``d.mocap_pos``; ids: ``(M,)`` the moving obstacles' rows
-            (empty: none moves); step: ``(M, 3)`` their step per substep [m].
-        qfrc, xmat, qvel: ``(N, 6)``, ``(N, 9)``, ``(N, 6)`` the drones' rows of
-            ``qfrc_applied``, ``xmat`` and ``qvel``.
-        command: ``(N, 4)`` the rotors' commanded speeds [rad/s]; applied: ``(N, 4)``
-            the wrench they make (the mixer's); speed: ``(N, 4)`` the rotors' actual
-            speeds (with rotor dynamics, stepped in place).
-        spin, alloc_t, params: the airframe's (:func:`rotor_wrench`; ``params`` by
-            :data:`INERTIA`, :data:`A_UP`, :data:`A_DOWN`, :data:`W_MAX`).
-        motors: whether rotor dynamics run.
-        thrust: ``(N,)`` the thrust [N] (written).
-        text: ``(1024,)`` uint8, MuJoCo's message after an error.
-    """
-    none = np.empty((0, 3))
-    return substeps_in_air(
-        m, d, count, first, ncon, mocap, ids, step, qfrc, xmat, qvel, command, applied,
-        speed, spin, alloc_t, params, motors, thrust, text, False, 0.0, np.empty((0, 7)),
-        none, np.empty(AIR_PARAMS), none, np.empty(3), np.empty((0, 5)), np.empty((0, 5)),
-        np.empty((count, 0, 5)), np.empty((5, 5)), np.empty((5, 5)), np.empty((5, 3)), none,
+def still_air() -> tuple[np.ndarray, ...]:
+    """The aerodynamics' arrays of :func:`substeps_in_air` after the base torque, for a
+    world without aerodynamics (none of them is read): the parameters, the rotors'
+    positions, the wind's mean, gusts and state, a noise row (each call passes the tick's
+    own noise in its place), the Dryden filter's matrices and the held downwash."""
+    none = np.zeros((0, 3))
+    return (
+        np.zeros(AIR_PARAMS), none, np.zeros(3), np.zeros((0, 5)), np.zeros((0, 5)),
+        np.zeros((0, 5)), np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3)), none,
         none, none, none,
     )  # fmt: skip

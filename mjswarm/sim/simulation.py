@@ -39,7 +39,6 @@ from mjswarm.control.base import Controller
 from mjswarm.control.fleet import FleetController
 from mjswarm.errors import ConfigError, FlightError
 from mjswarm.kernels import substeps as _substeps
-from mjswarm.kernels.aero import AIR_PARAMS
 from mjswarm.kernels.substeps import (
     A_DOWN,
     A_UP,
@@ -293,12 +292,7 @@ class Simulation:
         self._air_noise = np.zeros((mission.timing.substeps, n, 5))
         self._no_noise = np.zeros((mission.timing.substeps, 0, 5))
         #: the aerodynamics' arrays of the compiled substeps where there is none (unread)
-        none = np.zeros((0, 3))
-        self._still_air: tuple[np.ndarray, ...] = (
-            np.zeros(AIR_PARAMS), none, np.zeros(3), np.zeros((0, 5)), np.zeros((0, 5)),
-            np.zeros((0, 5)), np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3)), none,
-            none, none, none,
-        )  # fmt: skip
+        self._still_air = _substeps.still_air()
         # the substep state the forces read: read-only views, refreshed by MuJoCo itself
         self._held_speed = np.zeros((n, 4))
         self._substep = SubstepState(
