@@ -202,12 +202,13 @@ class BaselinePlanner:
             if heard is None
             else (heard[0][:, lead], heard[1][:, lead])
         )
-        goals = lead_pos + self.offsets @ rot.T
-        spin = np.cross(np.array([0.0, 0.0, rate]), self.offsets @ rot.T)
+        turned = self.offsets @ rot.T
+        goals = lead_pos + turned
+        spin = np.cross(np.array([0.0, 0.0, rate]), turned)
         vels = lead_vel + spin
         goals[lead], vels[lead] = goal, goal_vel
         if heard is not None:  # a slot about the leader's newest message, not carried on
-            self.lose(world, goals, vels, self._held[:, lead, :3] + self.offsets @ rot.T)
+            self.lose(world, goals, vels, self._held[:, lead, :3] + turned)
         return goals, vels, yaw, rate
 
     def lose(
