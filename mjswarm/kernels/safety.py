@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from mjswarm.kernels.field import _inline, _jit, _max, _min
+from mjswarm.kernels.field import _inline, _jit, _max, _min, _norm3
 from mjswarm.kernels.mpc import _dot3
 
 
@@ -111,7 +111,7 @@ def rows(
         n0, n1, n2 = s_dir[p, 0], s_dir[p, 1], s_dir[p, 2]
         rate = _dot3(n0, n1, n2, v0 - vel[i, 0], v1 - vel[i, 1], v2 - vel[i, 2])
         if turn:
-            rate = rate - (math.sqrt(_dot3(v0, v1, v2, v0, v1, v2)) + _dot3(n0, n1, n2, v0, v1, v2))
+            rate = rate - (_norm3(v0, v1, v2) + _dot3(n0, n1, n2, v0, v1, v2))
         s_beta[p] = _bound(s_dist[p], rate, margin, max_acc, gain, lead)
         count[i] += 1
     # drones: the nearer of the shapes and the spheres; both ends, each half the bound
@@ -125,7 +125,7 @@ def rows(
         unit[p, 0], unit[p, 1], unit[p, 2] = d_dir[p, 0], d_dir[p, 1], d_dir[p, 2]
         if spheres:
             g0, g1, g2 = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], pos[j, 2] - pos[i, 2]
-            centre = math.sqrt(_dot3(g0, g1, g2, g0, g1, g2))
+            centre = _norm3(g0, g1, g2)
             sphere = centre - radius[i] - radius[j]
             if sphere < d_dist[p] and centre > 1e-9:
                 dist[p] = sphere
@@ -194,12 +194,6 @@ def violations(
     return slack, bad
 
 
-@_inline
-def _nanmax(a: float, b: float) -> float:
-    """``max`` as ``np.max`` reduces (NaN wins)."""
-    return _max(a, b)
-
-
 @_jit
 def first_projection(
     normals: np.ndarray,
@@ -238,12 +232,12 @@ def first_projection(
     for m in range(mb):
         i = bad[m]
         a0, a1, a2 = acc[i, 0], acc[i, 1], acc[i, 2]
-        radius[m] = _max(limit[i], math.sqrt(_dot3(a0, a1, a2, a0, a1, a2)))
-        top_a = _nanmax(_nanmax(_nanmax(top_a, abs(a0)), abs(a1)), abs(a2))
+        radius[m] = _max(limit[i], _norm3(a0, a1, a2))
+        top_a = _max(_max(_max(top_a, abs(a0)), abs(a1)), abs(a2))
         rows = 0
         for q in range(k):
             n0, n1, n2 = normals[i, q, 0], normals[i, q, 1], normals[i, q, 2]
-            length[m, q] = math.sqrt(_dot3(n0, n1, n2, n0, n1, n2))
+            length[m, q] = _norm3(n0, n1, n2)
             b = bounds[i, q]
             if b <= -radius[m] * length[m, q]:
                 b = -np.inf
@@ -251,7 +245,7 @@ def first_projection(
             finite = abs(b) < np.inf
             unit[m, q] = slack0[i, q] / _max(length[m, q], 1e-300)
             score[m, q] = unit[m, q] if finite else np.inf
-            top_b = _nanmax(top_b, abs(b) if finite else 0.0)
+            top_b = _max(top_b, abs(b) if finite else 0.0)
             rows += finite
         rows_max = max(rows_max, rows)
     eps = 1e-9 * (1.0 + top_a + top_b)

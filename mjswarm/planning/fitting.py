@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from mjswarm.planning.slots import min_spacing
+from mjswarm.planning.slots import min_spacing, slot_positions
 
 __all__ = ["FILE_HOLD", "SCALES", "FormationFit", "FreeSpace"]
 
@@ -90,7 +90,7 @@ class FormationFit:
             return 1.0
         off = turned[followers]
         for scale in self.scales:
-            slots = centre + scale * off
+            slots = slot_positions(centre, off, scale)
             if (grid.clearance_at(slots) >= 0.0).all() and grid.segments_free(
                 np.repeat(centre[None, :2], len(slots), axis=0), slots[:, :2]
             ).all():
