@@ -137,7 +137,7 @@ def test_worlds_in_realistic_physics_batch_bit_for_bit() -> None:
     seconds = 0.6
     preps = [prepare(HEXAGON, seed=s, perturb=0.5, physics="realistic") for s in range(2)]
     sims = [Simulation(p) for p in preps]
-    assert all(s._air is not None and s.onboard is None and s._forces_compiled for s in sims)
+    assert all(s._air is not None and s.onboard is None and s._compiled for s in sims)
     alone = [_single(p, seconds) for p in preps]
     recs = [Recorder.for_scene(p, duration=seconds) for p in preps]
     Batch(sims).run(seconds, [[r] for r in recs])

@@ -286,8 +286,6 @@ class Simulation:
         #: the mission's aerodynamics (``physics.aero``), the first of :attr:`forces`; alone
         #: there, it runs inside the compiled substeps
         self._air: Aerodynamics | None = aero[0] if aero else None
-        #: no force but the aerodynamics (which the compiled substeps run)
-        self._forces_compiled = len(self.forces) == len(aero)
         #: ``(substeps, N, 5)`` the turbulence's noise of a tick's substeps
         self._air_noise = np.zeros((mission.timing.substeps, n, 5))
         self._no_noise = np.zeros((mission.timing.substeps, 0, 5))
@@ -331,6 +329,14 @@ class Simulation:
             )
             if physics.sensors.enabled
             else None
+        )
+        #: the substeps run in compiled calls: no force but the aerodynamics (which runs in
+        #: them), no sensors, one airframe, and the compiled path available here
+        self._compiled = (
+            len(self.forces) == len(aero)
+            and self.onboard is None
+            and self.fleet is None
+            and _substeps.COMPILED
         )
         #: ``(N, 4)`` each drone's hover rotor speed [rad/s]: the rotors' start with dynamics
         self._hover_speed = np.repeat(
@@ -694,8 +700,7 @@ class Simulation:
         command = self.rotor_speed
         crash = self.crash
         air = self._air
-        python = not self._forces_compiled or self.onboard is not None or self.fleet is not None
-        if not python and _substeps.COMPILED:
+        if self._compiled:
             # the common case: the substeps in compiled calls, back in Python only to
             # record a substep's contacts (mjswarm.kernels.substeps), the aerodynamics
             # in them (the turbulence's noise of the tick drawn here)
