@@ -251,7 +251,7 @@ def apply_constraints(
         out[todo] = got
         if width >= rows_max:
             break
-        slack = np.einsum("nkj,nj->nk", nb[todo], got) - bb[todo]
+        slack, _ = violations(nb[todo], np.ascontiguousarray(got), bb[todo])
         unit_slack = np.where(
             np.isfinite(bb[todo]), slack / np.maximum(length[todo], 1e-300), np.inf
         )
