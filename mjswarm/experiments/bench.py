@@ -354,11 +354,12 @@ def run_case(spec: RunSpec, index: int, *, cases: Sequence[Case]) -> RunRow:
     )
     t0 = time.perf_counter()
     metrics = fly_metrics(scene, duration=spec.duration)
-    failed = _failures(scene.mission, spec.duration or scene.mission.timing.duration)
+    flown = spec.duration or scene.mission.timing.duration
+    failed = _failures(scene.mission, flown)
     if failed:
         from mjswarm.io.metrics import survivors_verdict
 
-        leader = final_leader(scene.mission, spec.duration or scene.mission.timing.duration)
+        leader = final_leader(scene.mission, flown)
         metrics["failure_reasons"] = survivors_verdict(metrics, failed, leader=leader)
         metrics["success"] = not metrics["failure_reasons"]
     return row_from_metrics(index, metrics, time.perf_counter() - t0)
