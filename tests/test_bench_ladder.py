@@ -152,9 +152,11 @@ def test_the_failing_drone_fails_at_its_time() -> None:
     reasons = survivors_verdict(m, {"drone1": FAIL_TIME}, leader="drone0")
     assert "crash" not in reasons and "collision" not in reasons
     # at 12 s the leader is on its way, and follower 3 has been held behind a sphere since
-    # 6 s (on this world with or without the failure): the survivors' own failures
+    # 6 s (on this world with or without the failure), over 1 m from its slot: the
+    # survivors' own failures
     assert m["stuck_drones"] == ["drone3"]
-    assert reasons == ["leader not at target", "stuck"]
+    assert m["final_position_error"]["drone3"] > 1.0
+    assert reasons == ["leader not at target", "follower not at expected position", "stuck"]
 
 
 def test_the_failure_families_in_a_bench_row(tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -383,6 +383,38 @@ def test_verdict_names_each_missed_goal() -> None:
     assert m["failure_reasons"] == ["leader not at target", "follower not at expected position"]
 
 
+def _left_behind(**meta: object):
+    """The leader flies 10 m along x at 1 m/s and hovers at the target (10, 0, 5) from
+    10 s to 20 s; follower 1 keeps its slot 3 m behind; follower 2 (slot 3 m to the
+    leader's right) moves to 1.1 m beside that slot (y = -1.9) and stays there, still."""
+    leader = np.column_stack([np.minimum(T20, 10.0), np.zeros_like(T20), np.full_like(T20, 5.0)])
+    f1 = leader + [-3.0, 0.0, 0.0]
+    f2 = leader + [0.0, -3.0, 0.0]
+    f2[:, 1] = np.where(T20 >= 15.0, -1.9, -3.0)
+    vel = np.zeros((T20.size, 3, 3))
+    vel[:100, :2, 0] = 1.0
+    vel[:100, 2, 0] = 1.0
+    return _recording(np.stack([leader, f1, f2], axis=1), vel=vel, target=(10, 0, 5),
+                      offsets=[[0, 0, 0], [-3, 0, 0], [0, -3, 0]], **meta)  # fmt: skip
+
+
+def test_a_follower_off_its_slot_at_the_end_fails_where_the_planner_flies_slots() -> None:
+    # no expected end positions in the mission: the followers' slots at the end are
+    # (7, 0, 5) and (10, -3, 5); follower 2 ends 1.1 m from its own (> 1 m)
+    m = compute_metrics(_left_behind(followers_to_slots=True))
+    assert m["final_position_error"] == pytest.approx({"d0": 0.0, "d1": 0.0, "d2": 1.1})
+    assert m["final_position_error_max"] == pytest.approx(1.1, abs=1e-12)
+    assert m["failure_reasons"] == ["follower not at expected position"]
+    # time to goal goes by the same ends: follower 1 is within 1 m of (7, 0, 5) from
+    # t = 9 s (x = 6 m) on; follower 2 leaves the 1 m about (10, -3, 5) at 15 s for good
+    goals = m["time_to_goal"]["per_drone"]
+    assert goals["d1"] == pytest.approx(9.0, abs=1e-9) and goals["d2"] == math.inf  # never
+    # a flock (the planner flies no slots) and a file without the key: not judged there
+    for rec in (_left_behind(followers_to_slots=False), _left_behind()):
+        m = compute_metrics(rec)
+        assert m["final_position_error"] is None and m["success"] is True
+
+
 # -------------------------------------------------------------------- paths
 def test_drones_on_a_circle_path_length_ratio_and_spacing() -> None:
     # four drones a quarter turn apart on a circle of radius 3 m, turning half a turn in

@@ -77,6 +77,17 @@ def test_meta_holds_the_declared_keys(full: Path) -> None:
     always = {k.name for k in schema.META if k.always}
     assert always <= set(meta) <= declared
     assert meta["commands_from"] == "mission" and meta["command"] is None  # from Python
+    # the paper planner flies the followers to their slots: the verdict judges them there
+    assert meta["planner"] == "paper" and meta["followers_to_slots"] is True
+
+
+@pytest.mark.parametrize("planner, slots", [("paper", True), ("none", True), ("guided", True),
+                                            ("orca", True), ("flocking", False)])  # fmt: skip
+def test_a_flock_is_not_judged_at_slots(planner: str, slots: bool) -> None:
+    scene = prepare(TINY, planner=planner)
+    rec = Recorder.for_scene(scene, duration=0.05)
+    Simulation(scene).run(0.05, [rec])
+    assert rec.recording().meta.get("followers_to_slots", False) is slots
 
 
 @pytest.mark.parametrize(

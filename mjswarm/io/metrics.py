@@ -635,7 +635,10 @@ def compute_metrics(
         exact shapes); ``collided`` (each drone in any of those events, by name: the
         time of its first [s]); ``crashes`` (``{"drone", "time", "reason"}`` per crashed
         drone, see :func:`crashes`); ``leader_to_target_final`` [m];
-        ``final_position_error`` and its follower ``_max`` [m]; ``last_obstacle_time``
+        ``final_position_error`` and its follower ``_max`` [m] (from the mission's
+        expected end positions; without them, where the planner flies the followers to
+        their slots, ``meta["followers_to_slots"]``, from each drone's slot at the end;
+        else None); ``last_obstacle_time``
         (last sample with a clearance under 5 m, :data:`NEAR_CLEARANCE`, or under the
         clearance range if that is shorter) and ``time_to_reform`` [s] (from then until
         every follower stays within 0.5 m of its slot to the end);
@@ -1033,14 +1036,21 @@ def _final_errors(
 
 
 def _expected_final(run: _Run, meta: Mapping[str, Any]) -> np.ndarray | None:
-    """``(N, 3)`` where each drone should end [m] (None: the mission does not say).
+    """``(N, 3)`` where each drone should end [m] (None: the mission does not say, and its
+    planner flies no slots).
 
-    After an election the formation's shape is kept about the elected leader, which ends
-    where the mission's leader was to: every expected end moves by the mission leader's
-    minus the elected one's.
+    The mission's ``expected_final_pos``; without them, where the planner flies the
+    followers to their slots (``meta["followers_to_slots"]``), each drone's slot about
+    the leader as the run ends (the leader's own is where it is; its target is judged
+    apart). After an election the formation's shape is kept about the elected leader,
+    which ends where the mission's leader was to: every expected end moves by the mission
+    leader's minus the elected one's (the slots already are about the elected leader).
     """
     expected = meta.get("expected_final_pos")
     if expected is None:
+        if meta.get("followers_to_slots") and run.t_count:
+            slots: np.ndarray = run.slots[-1].copy()
+            return slots
         return None
     out = np.array(expected, dtype=np.float64)
     first = int(meta["leader_index"])

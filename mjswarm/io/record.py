@@ -671,6 +671,8 @@ class Recorder:
         out.update(_crash_meta(sim))
         if mission.formation.expected_final is not None:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
+        if self.episode is None and _keeps_slots(mission.planner):
+            out["followers_to_slots"] = True
         network = self._network_record(sim)
         if network is not None:
             out["network_window"] = network.window
@@ -763,6 +765,14 @@ def _plain(value: Any) -> Any:
     return json.loads(
         json.dumps(value, default=lambda v: v.tolist() if hasattr(v, "tolist") else str(v))
     )
+
+
+def _keeps_slots(planner: str) -> bool:
+    """Whether the registered planner ``planner`` flies the followers to their slots
+    (:attr:`~mjswarm.planning.PlannerType.slots`; False for a name no longer registered)."""
+    from mjswarm.planning import PLANNERS
+
+    return planner in PLANNERS and bool(PLANNERS.get(planner).slots)
 
 
 def _wind_meta(physics: Any) -> dict[str, Any]:

@@ -260,6 +260,10 @@ META: tuple[MetaKey, ...] = (
     MetaKey("physics", "the `physics` section flown, `preset` always set, `wind` resolved "
             "where the aerodynamics is on", since=2),
     MetaKey("expected_final_pos", "where the mission has it", always=False),
+    MetaKey("followers_to_slots", "true where the mission's planner flies the followers "
+            "to their formation slots and no policy's actions fly the drones: without "
+            "`expected_final_pos`, each follower is judged at its slot at the end", since=4,
+            always=False),
     MetaKey("network_window", "the period of the `net_*` samples and the window of "
             "`net_delivering` [s]", since=3, always=False),
     MetaKey("converted_from", "1: read from a version-1 file (rows converted)",

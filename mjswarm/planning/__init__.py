@@ -51,10 +51,15 @@ class PlannerType:
         build: ``(mission, airframe, dt_control) -> Planner``; the mission is read through
             :class:`~mjswarm.planning.base.MissionInputs`.
         settings: the dataclass of the planner's own settings (``planner.NAME``), if any.
+        slots: whether the followers fly to their formation slots (a flock's shape is its
+            lattice's, not the slots'): where a mission states no end positions, a run's
+            verdict then judges each follower at its slot at the end
+            (:func:`mjswarm.io.metrics.compute_metrics`).
     """
 
     build: Callable[[MissionInputs, Airframe, float], Planner]
     settings: type | None = None
+    slots: bool = True
 
 
 def paper_settings(mission: MissionInputs) -> PaperSettings:
@@ -135,4 +140,4 @@ PLANNERS.register("paper", PlannerType(_paper))
 PLANNERS.register("none", PlannerType(_none))
 PLANNERS.register("guided", PlannerType(_guided, GuidedSettings))
 PLANNERS.register("orca", PlannerType(_orca, OrcaSettings))
-PLANNERS.register("flocking", PlannerType(_flocking, FlockingSettings))
+PLANNERS.register("flocking", PlannerType(_flocking, FlockingSettings, slots=False))
