@@ -9,6 +9,8 @@ rotation. A mesh is checked against trimesh's closest-point query on the same me
 
 from __future__ import annotations
 
+import sys
+
 import mujoco
 import numpy as np
 import pytest
@@ -346,3 +348,42 @@ def test_what_a_hook_keeps_stays_as_it_was(monkeypatch: pytest.MonkeyPatch) -> N
     for arrays, copies in kept:
         for a, c in zip(arrays, copies, strict=True):
             np.testing.assert_array_equal(a, c)
+
+
+def test_the_compiled_call_of_mj_geom_distance_gives_the_python_calls_bits() -> None:
+    # 24 discs tilted at random in a 6 m cube, some overlapping, with boxes and cylinders
+    # among them: every drone-drone pair and the drone-box and drone-cylinder pairs are
+    # recomputed; the kernel's calls through the function's address
+    # (mjswarm.kernels.mujoco_c) and the binding's one by one give the same rows
+    from mjswarm.kernels.mujoco_c import geom_distance_address
+
+    if sys.platform.startswith("linux"):  # where the project's CI runs: the fast path is used
+        assert geom_distance_address() != 0
+    rng = np.random.default_rng(7)
+    bodies = []
+    for i in range(24):
+        p = " ".join(f"{v:.17g}" for v in rng.uniform(-3.0, 3.0, 3))
+        q = " ".join(f"{v:.17g}" for v in _random_quat(rng))
+        disc = f"<geom name='d{i}' type='cylinder' size='{DISC_R} {DISC_H}'/>"
+        bodies.append(f"<body pos='{p}' quat='{q}'><freejoint/>{disc}</body>")
+    for j in range(6):
+        p = " ".join(f"{v:.17g}" for v in rng.uniform(-3.0, 3.0, 3))
+        shape = "box' size='0.4 0.3 0.8" if j % 2 else "cylinder' size='0.3 1.0"
+        bodies.append(f"<body pos='{p}'><geom name='o{j}' type='{shape}'/></body>")
+    model = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody>" + "".join(bodies) + "</worldbody></mujoco>"
+    )
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    gid = lambda name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)  # noqa: E731
+    q = GeometryQuery(
+        model, drone_geoms=[gid(f"d{i}") for i in range(24)],
+        obstacle_geoms=[[gid(f"o{j}")] for j in range(6)], range=4.0,
+    )  # fmt: skip
+    fast = q.query(data).pairs
+    assert q._geom_distance != 0 or not sys.platform.startswith("linux")
+    q._geom_distance = 0  # the binding, pair by pair
+    slow = q.query(data).pairs
+    assert len(fast) > 100 and (fast.dist < 0).any()  # many pairs, overlaps among them
+    for name in ("drone", "other", "dist", "point_drone", "point_other", "direction"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name), err_msg=name)

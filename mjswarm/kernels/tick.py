@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from mjswarm.kernels.field import _jit, _min
+from mjswarm.kernels.field import _inline, _jit, _min, _norm3
+from mjswarm.kernels.mujoco_c import call_geom_distance
 
 #: :func:`end_flags`' bits
 OVERLAP, TILTED, NEAR_SPIN = 1, 2, 4
@@ -92,6 +93,85 @@ def contact_pairs(
     if r == 0:
         k = pair_rows(out, k, stride, reach)
     return k, r
+
+
+@_inline
+def _recomputed(
+    row: int,
+    got: float,
+    ft: np.ndarray,
+    reach: float,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+) -> None:
+    """Row ``row`` of the pair arrays from a recomputed distance ``got`` [m] and its
+    nearest points ``ft`` ``(6,)`` (``mj_geomDistance``'s ``fromto``, drone first): the
+    distance always; where it is within ``reach``, the points and the direction from the
+    drone's point towards the other's (reversed where they overlap, as the points have
+    crossed; where they touch, no vector, the contact's normal stays)."""
+    dist[row] = got
+    if not got < reach:
+        return
+    for a in range(3):
+        point_drone[row, a] = ft[a]
+        point_other[row, a] = ft[3 + a]
+    v0, v1, v2 = ft[3] - ft[0], ft[4] - ft[1], ft[5] - ft[2]
+    length = _norm3(v0, v1, v2)
+    if length > 1e-12:
+        signed = length if got >= 0 else -length
+        direction[row, 0] = v0 / signed
+        direction[row, 1] = v1 / signed
+        direction[row, 2] = v2 / signed
+
+
+@_jit
+def exact_pairs(
+    fn: int,
+    model: int,
+    data: int,
+    rows: np.ndarray,
+    kept_geom: np.ndarray,
+    flip: np.ndarray,
+    reach: float,
+    fromto: np.ndarray,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+) -> None:
+    """The pair rows ``rows`` recomputed by MuJoCo's ``mj_geomDistance`` (its address
+    ``fn``, on the structs at ``model`` and ``data``: :mod:`mjswarm.kernels.mujoco_c`), the
+    drone's geom first, out to ``reach``; ``fromto`` ``(>= R, 6)`` the calls' scratch."""
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        g_drone = kept_geom[r, 1] if flip[r] else kept_geom[r, 0]
+        g_other = kept_geom[r, 0] if flip[r] else kept_geom[r, 1]
+        ft = fromto[k]
+        ft[:] = 0.0
+        got = call_geom_distance(
+            fn, model, data, np.int32(g_drone), np.int32(g_other), reach, ft.ctypes.data
+        )
+        _recomputed(r, got, ft, reach, dist, point_drone, point_other, direction)
+
+
+@_jit
+def recomputed_pairs(
+    rows: np.ndarray,
+    got: np.ndarray,
+    fromto: np.ndarray,
+    reach: float,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+) -> None:
+    """The pair rows ``rows`` from distances ``got`` ``(R,)`` and ``fromto`` ``(R, 6)``
+    computed by ``mujoco.mj_geomDistance`` from Python (where :func:`exact_pairs` cannot
+    call it)."""
+    for k in range(rows.shape[0]):
+        _recomputed(rows[k], got[k], fromto[k], reach, dist, point_drone, point_other, direction)
 
 
 @_jit

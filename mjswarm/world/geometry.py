@@ -251,10 +251,19 @@ class GeometryQuery:
         self._stride = self.n + self.m + 1
         self._types = np.asarray(m.geom_type, dtype=np.intp)
         self._recompute = _recompute_table()
-        self._fromto = np.zeros(6)
-        from mjswarm.kernels.tick import contact_pairs, pair_rows  # Numba, where it is queried
+        from mjswarm.kernels.mujoco_c import geom_distance_address, struct_address
+        from mjswarm.kernels.tick import (  # Numba, where it is queried
+            contact_pairs,
+            exact_pairs,
+            pair_rows,
+            recomputed_pairs,
+        )
 
         self._pairs, self._compact = contact_pairs, pair_rows
+        self._exact_c, self._recomputed = exact_pairs, recomputed_pairs
+        # mj_geomDistance called from the compiled kernel (0: from Python, pair by pair)
+        self._geom_distance = geom_distance_address()
+        self._address = struct_address
         self._new_rows(0)
 
     def query(self, data: mujoco.MjData) -> Proximity:
@@ -349,26 +358,22 @@ class GeometryQuery:
 
         ``geom`` is ``(K, 2)`` the contacts' geoms, ``flip`` where the drone is the second.
         A distance at or beyond the range comes back as the range (the caller drops it).
+        The calls are made by the compiled kernel where it has the function's address
+        (:mod:`mjswarm.kernels.mujoco_c`), else one by one from Python; the same function
+        either way.
         """
+        fromto = np.zeros((rows.shape[0], 6))
+        if self._geom_distance:  # the structs' addresses now (the model and data it holds)
+            model, data = self._address(self.model), self._address(self.data)
+            self._exact_c(
+                self._geom_distance, model, data, rows, geom, flip, self.range, fromto, dist,
+                point_drone, point_other, normal,
+            )  # fmt: skip
+            return
         m, d, reach, gd = self.model, self.data, self.range, mujoco.mj_geomDistance
         g = geom[rows]
         f = flip[rows]
         drone = np.where(f, g[:, 1], g[:, 0]).tolist()
         other = np.where(f, g[:, 0], g[:, 1]).tolist()
-        fromto = np.zeros((rows.shape[0], 6))
         got = np.array([gd(m, d, a, b, reach, ft) for a, b, ft in zip(drone, other, fromto)])
-        dist[rows] = got
-        inside = (got < reach).nonzero()[0]
-        if inside.size == 0:
-            return
-        r, ft, dr = rows[inside], fromto[inside], got[inside]
-        point_drone[r] = ft[:, 0:3]
-        point_other[r] = ft[:, 3:6]
-        v = ft[:, 3:6] - ft[:, 0:3]
-        length = np.sqrt(np.einsum("ij,ij->i", v, v))
-        # from the drone towards the other surface; where they overlap the nearest points
-        # have crossed, so the vector between them points back; where they touch (no
-        # vector) the contact normal stays
-        ok = (length > 1e-12).nonzero()[0]
-        signed = np.where(dr[ok] >= 0, length[ok], -length[ok])
-        normal[r[ok]] = v[ok] / signed[:, None]
+        self._recomputed(rows, got, fromto, reach, dist, point_drone, point_other, normal)
