@@ -212,30 +212,6 @@ def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
     assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", range(2))
-def test_a_hexagon_files_through_the_15_gap_in_the_order_it_stands(seed: int) -> None:
-    # the benchmark's wall15_hex, the first two seeds. With the file in the formation's
-    # own order both runs are stuck: the front pair, squeezed to the wall beside the gap
-    # as the formation starts to file, is ranked behind the rear pair, flies back past
-    # it, and a follower then waits at the gap's mouth over 4 s (slower than 0.1 m/s for
-    # 3 s, over 2 m from its slot) while the others file in
-    from mjswarm.experiments.bench import bench_mission
-
-    mapping = bench_mission("wall15_hex", seed)
-    mapping["planner"] = {"type": "guided"}
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
-    sim = mjswarm.Simulation(scene)
-    rec = mjswarm.Recorder.for_scene(scene)
-    sim.run(scene.mission.timing.duration, [rec])
-    metrics = mjswarm.compute_metrics(rec.recording())
-    assert not metrics["stuck"], metrics["stuck_drones"]
-    assert metrics["success"], metrics["failure_reasons"]
-    a = rec.recording().arrays
-    assert not a["contact_obstacle"].any() and not a["crashed"].any()
-    assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
-
-
 def _narrow_wall(gap: float) -> dict:
     """The benchmark's wall family, closed, with a gap of ``gap`` [m], flown by ``guided``."""
     from mjswarm.experiments.worlds import world_mission

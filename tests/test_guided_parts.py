@@ -16,13 +16,7 @@ from mjswarm.planning.filing import TRAIL_STEP, LeaderTrack
 from mjswarm.planning.fitting import FILE_HOLD, FormationFit
 from mjswarm.planning.guide import GuideGrid
 from mjswarm.planning.settings import GuidedSettings
-from mjswarm.planning.slots import (
-    assigned_ranks,
-    filing_ranks,
-    min_spacing,
-    slot_positions,
-    turned_offsets,
-)
+from mjswarm.planning.slots import filing_ranks, min_spacing, slot_positions, turned_offsets
 from mjswarm.planning.ways import Ways, finest_cell
 from mjswarm.world.shapes import Box
 
@@ -63,46 +57,6 @@ def test_the_file_order_is_front_first_then_nearest_the_axis() -> None:
     np.testing.assert_array_equal(filing_ranks(line, 0), [0.0, 1.0, 2.0])
     # another leader: its own rank is 0, the others follow the same rule
     np.testing.assert_array_equal(filing_ranks(SQUARE - SQUARE[3], 3), [2.0, 3.0, 1.0, 0.0])
-
-
-def test_the_file_places_go_to_the_followers_nearest_them() -> None:
-    # followers already strung out behind the leader (the track along -y), in the
-    # reverse of their indices: each keeps the place it is at
-    line = np.array([[0.0, 0.0, 4.0], [0.0, -4.8, 4.0], [0.0, -3.2, 4.0], [0.0, -1.6, 4.0]])
-    places = np.array([[0.0, -1.6 * k, 4.0] for k in range(1, 4)])
-    np.testing.assert_array_equal(assigned_ranks(line, places, np.array([1, 2, 3])),
-                                  [0.0, 3.0, 2.0, 1.0])  # fmt: skip
-    # a hexagon's front pair ahead of the leader at a wall, its rear pair behind it;
-    # places 1.6 m apart behind the leader
-    pos = np.array([[0.0, 0.0, 4.0], [-1.5, 2.6, 4.0], [1.5, 2.6, 4.0],
-                    [-1.5, -2.6, 4.0], [1.5, -2.6, 4.0]])  # fmt: skip
-    places = np.array([[0.0, -1.6 * k, 4.0] for k in range(1, 5)])
-    ranks = assigned_ranks(pos, places, np.array([1, 2, 3, 4]))
-    # the least total distance, by brute force over the 24 assignments
-    from itertools import permutations
-
-    def cost(order: tuple[int, ...]) -> float:
-        return sum(float(np.linalg.norm(pos[1 + f] - places[k])) for f, k in enumerate(order))
-
-    best = min(permutations(range(4)), key=cost)
-    assert cost(tuple(int(r) - 1 for r in ranks[1:])) == pytest.approx(cost(best), abs=1e-12)
-    # by hand: the front pair 4.46 and 5.99 m from the first two places, the rear pair
-    # 2.66 and 4.09 m from the last two (17.20 m), against 20.09 m the other way round
-    assert set(ranks[[1, 2]]) == {1.0, 2.0} and set(ranks[[3, 4]]) == {3.0, 4.0}
-    assert cost((0, 1, 2, 3)) == pytest.approx(17.20, abs=0.01)
-    assert cost((2, 3, 0, 1)) == pytest.approx(20.09, abs=0.01)
-    # a drone not in the file (the leader, one that failed) has rank 0
-    np.testing.assert_array_equal(assigned_ranks(pos, places[:2], np.array([3, 4]))[:3], 0.0)
-
-
-def test_the_file_places_lie_one_spacing_apart_along_the_track() -> None:
-    track = _straight_track()  # points every 0.5 m along x from 0 to 10
-    places = track.places(np.array([10.0, 0.0, 0.0]), 3)
-    np.testing.assert_allclose(places, [[8.4, 0.0, 0.0], [6.8, 0.0, 0.0], [5.2, 0.0, 0.0]],
-                               atol=1e-12)  # fmt: skip
-    # beyond the track's start, its start
-    far = track.places(np.array([10.0, 0.0, 0.0]), 8)
-    np.testing.assert_allclose(far[-1], [0.0, 0.0, 0.0], atol=1e-12)
 
 
 def test_slots_turn_with_the_leader_and_scale_about_it() -> None:

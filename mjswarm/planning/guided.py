@@ -49,7 +49,7 @@ from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
 from mjswarm.planning.received import LostLeader, Received, check_planner_network, predict
 from mjswarm.planning.settings import GuidedSettings
-from mjswarm.planning.slots import assigned_ranks, filing_ranks, slot_positions, turned_offsets
+from mjswarm.planning.slots import filing_ranks, slot_positions, turned_offsets
 from mjswarm.planning.ways import Ways
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -256,10 +256,7 @@ class GuidedPlanner(MissionPlanner):
         check = self._tick % self._check_every == 0 or self._recheck
         self._recheck = False
         self._tick += 1
-        was_filing = self.fit.filing
         self.fit.update(ways.grid, ref[lead], turned, world.time, check=check)
-        if self.fit.filing and not was_filing and self._received is None:
-            self._assign_file(state.pos, ref[lead])
         slots = slot_positions(ref[lead], turned, self.fit.scale)
         heard = self._hear(state, world, yaw, yaw_rate, arrived)
         slots, own = self._followers(state, world, goals, vels, slots, arrived, heard, check)
@@ -343,17 +340,6 @@ class GuidedPlanner(MissionPlanner):
         # lead away beyond an obstacle while the drone waits at the obstacle
         vels[who[~last[2]]] = 0.0
         return slots, own
-
-    def _assign_file(self, pos: np.ndarray, leader: np.ndarray) -> None:
-        """The formation starts to file: each follower's place in the file is the one
-        nearest where it is (:func:`~mjswarm.planning.slots.assigned_ranks`), the places
-        ``k file_spacing`` of track behind the leader's reference ``leader`` ``(3,)``
-        [m]. A drone held where it failed keeps out of the file."""
-        followers = np.flatnonzero((np.arange(self.n) != self.leader) & ~self._replaced)
-        places = self.track.places(leader, followers.size)
-        ranks = assigned_ranks(pos, places, followers)
-        ranks[self._replaced] = self.track.ranks[self._replaced]
-        self.track.ranks = ranks
 
     # ---------------------------------------------------------------- election
     def _take_lead(

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["assigned_ranks", "filing_ranks", "min_spacing", "slot_positions", "turned_offsets"]
+__all__ = ["filing_ranks", "min_spacing", "slot_positions", "turned_offsets"]
 
 
 def filing_ranks(offsets: np.ndarray, leader: int) -> np.ndarray:
@@ -33,36 +33,6 @@ def filing_ranks(offsets: np.ndarray, leader: int) -> np.ndarray:
     rank = np.zeros(n)
     for k, i in enumerate(followers):
         rank[i] = k + 1
-    return rank
-
-
-def assigned_ranks(pos: np.ndarray, places: np.ndarray, followers: np.ndarray) -> np.ndarray:
-    """The file's order by where the followers are: each follower takes the place of the
-    file that the assignment of least total distance gives it (an assignment problem,
-    :func:`scipy.optimize.linear_sum_assignment`).
-
-    A formation squeezed in front of a narrow place starts to file with followers beside
-    the leader and ahead of it as well as behind, not where the formation's own order
-    (:func:`filing_ranks`) would have them: a follower at the leader's side may be ranked
-    behind followers far back, flies back past them to its place and waits at the
-    narrow place's mouth while they file in ahead of it. Taking the places by distance,
-    no follower flies further than the file needs.
-
-    Args:
-        pos: ``(N, 3)`` the drones' positions [m].
-        places: ``(F, 3)`` the file's places [m], first the one nearest the leader.
-        followers: ``(F,)`` the followers' indices.
-
-    Returns:
-        ``(N,)`` float: 0 for the leader (and any drone not in ``followers``), 1 .. F for
-        the followers in file order (place ``k`` has rank ``k + 1``).
-    """
-    from scipy.optimize import linear_sum_assignment
-
-    cost = np.linalg.norm(pos[followers][:, None, :] - places[None, :, :], axis=-1)
-    rows, cols = linear_sum_assignment(cost)
-    rank = np.zeros(len(pos))
-    rank[followers[rows]] = cols + 1.0
     return rank
 
 
