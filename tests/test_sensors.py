@@ -261,9 +261,10 @@ def test_same_seed_same_run_other_seed_other_noise() -> None:
 def test_a_mission_flown_on_the_estimate_succeeds(tmp_path: Path) -> None:
     """The test mission (three drones, a moving and a static obstacle, a target 11 m away)
     flown on fixes of 2 cm at 50 Hz, 20 ms late, and biased IMUs: it succeeds, the estimate
-    stays within a few fix spreads of the truth, and the recording holds both."""
+    stays within a few fix spreads of the truth, and the recording holds both. (20 s: at
+    10 s a follower is still 1.6 m from its slot after the obstacle, on the truth too.)"""
     src = yaml.safe_load(TINY.read_text(encoding="utf-8"))
-    src["timing"]["duration"] = 10.0
+    src["timing"]["duration"] = 20.0
     src["controller"] = {"type": "mpc"}
     src["physics"] = {
         "sensors": {
