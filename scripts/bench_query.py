@@ -9,10 +9,13 @@ scene the script flies a second, then times both layouts on that state, alternat
 checks they list the same pairs at the same distances. A third query reads the contact list
 as MuJoCo gives it, without recomputing by ``mj_geomDistance`` the pairs that have no closed
 form (the query before that fix): the script times it too and prints how far its distances
-were off.
+were off. A fourth makes the recomputing calls of ``mj_geomDistance`` one by one from Python
+(where the compiled kernel cannot call the function itself,
+:mod:`mjswarm.kernels.mujoco_c`): the script times it and checks it gives the same bits.
 
     python scripts/bench_query.py                       # six drones and 100 drones
     python scripts/bench_query.py --scenes scenes/forest_guided.xml --repeats 200
+    python scripts/bench_query.py --scenes bench1000 --repeats 20   # scripts/bench.py's scene
 
 This prints numbers; it is not a test.
 """
@@ -30,6 +33,15 @@ def _scene(name: str):  # noqa: ANN202 - a Scene
     import mjswarm
     from mjswarm.experiments.worlds import WORLDS
 
+    if name.startswith("bench") and name[5:].isdigit():  # scripts/bench.py's N-drone scene
+        import sys
+        from pathlib import Path
+
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import bench
+
+        _, mission, _ = bench.build(int(name[5:]), duration=5.0)
+        return mjswarm.build_scene(mission)
     if name == "spheres100":
         raw = WORLDS.get("spheres")(0, count=20, drones=100, shape="square")
         raw.setdefault("planner", {})["type"] = "guided"
@@ -80,6 +92,8 @@ def main() -> None:
         }
         new, old = GeometryQuery(scene.model, **kw), GeometryQuery(scene.model, **kw)
         raw = GeometryQuery(scene.model, **kw)
+        calls = GeometryQuery(scene.model, **kw)
+        calls._geom_distance = 0  # mj_geomDistance called from Python, pair by pair
         _old_layout(old, geoms)
         _contacts_only(raw)
         a, b = _pairs(new.query(sim.data)), _pairs(old.query(sim.data))
@@ -90,9 +104,17 @@ def main() -> None:
         ka, kc = a[:, 0] * 1e6 + a[:, 1], c[:, 0] * 1e6 + c[:, 1]
         both_a, both_c = np.isin(ka, kc), np.isin(kc, ka)
         off = np.abs(a[both_a, 2] - c[both_c, 2])
-        times: dict[str, list[float]] = {"now": [], "before": [], "contacts only": []}
+        fast, slow = new.query(sim.data).pairs, calls.query(sim.data).pairs
+        bits = all(
+            np.array_equal(getattr(fast, k), getattr(slow, k))
+            for k in ("drone", "other", "dist", "point_drone", "point_other", "direction")
+        )
+        times: dict[str, list[float]] = {
+            "now": [], "before": [], "contacts only": [], "python calls": []
+        }  # fmt: skip
+        queries = (("now", new), ("before", old), ("contacts only", raw), ("python calls", calls))
         for _ in range(args.repeats):
-            for key, q in (("now", new), ("before", old), ("contacts only", raw)):
+            for key, q in queries:
                 t0 = time.thread_time()
                 q.query(sim.data)
                 times[key].append(time.thread_time() - t0)
@@ -101,8 +123,11 @@ def main() -> None:
             f"{name}: {sim.n} drones, range {sim.geometry.range:.1f} m, {len(a)} pairs in range"
             f" (same pairs: {same}, largest distance difference {err:.1e} m)"
         )
-        for key, q in (("before", old), ("contacts only", raw), ("now", new)):
+        for key, q in (("before", old), ("contacts only", raw), ("python calls", calls),
+                       ("now", new)):  # fmt: skip
             print(f"  {key:>13}: {med[key]:8.0f} us per query, {q.data.ncon:5d} contacts computed")
+        ratio = med["python calls"] / med["now"]
+        print(f"  ratio python calls / now: {ratio:.2f} (same bits: {bits})")
         print(f"  ratio before / now: {med['before'] / med['now']:.2f}")
         print(
             f"  ratio contacts only / now: {med['contacts only'] / med['now']:.2f};"
