@@ -92,3 +92,29 @@ def test_the_benchmark_flies_closed_worlds() -> None:
 def test_closed_must_be_true_or_false() -> None:
     with pytest.raises(TypeError, match="closed"):
         world_mission("forest", 0, closed="yes")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "family", [f for f, fam in BENCH_FAMILIES.items() if "closed" in fam.options]
+)
+def test_every_closed_family_starts_and_ends_inside_its_walls(family: str) -> None:
+    # each drone's start, and its slot about the target, lies between the side walls'
+    # inner faces (x = -15, 15) by more than its collision radius (0.35 m): the
+    # formations wider than the band with a spacing to spare at each side (49 drones,
+    # 18 m; 100 drones, 27 m, with the leader at one corner) are centred on the band's
+    # axis, and their targets with them. Before, drone 35 of swarm49 started inside the
+    # left wall and every run of swarm49 and swarm100 was refused at load
+    mapping = bench_mission(family, 0)
+    mission = mission_from_dict(mapping)  # loads: no drone starts touching a wall
+    starts = np.asarray(mission.drones.start)
+    offsets = np.asarray(mission.formation.offsets) - np.asarray(mission.formation.offsets)[0]
+    ends = np.asarray(mapping["target"]["pos"]) + offsets
+    for points in (starts, ends):
+        assert np.all(points[:, 0] > BAND_X[0] + 0.35) and np.all(points[:, 0] < BAND_X[1] - 0.35)
+    # a formation that fits with its leader on the axis keeps it there (x = 0), as it
+    # always started
+    spacing = 3.0  # the benchmark formations' spacing
+    if offsets[:, 0].min() >= BAND_X[0] + spacing and offsets[:, 0].max() <= BAND_X[1] - spacing:
+        assert starts[0, 0] == 0.0 and mapping["target"]["pos"][0] == 0.0
+    else:
+        assert family in ("swarm49", "swarm100")

@@ -64,8 +64,10 @@ def _base(
     speed: float,
     duration: float,
     shape: str,
+    closed: bool = False,
 ) -> Mission:
-    """A formation south of the band, its target north of it."""
+    """A formation south of the band, its target north of it (``closed``: the band is
+    walled at its sides)."""
     target = [0.0, BAND_Y[1] + 15.0, altitude]
     from mjswarm.planning.formation import Formation
 
@@ -74,7 +76,15 @@ def _base(
     # leader starts that much further back, so that every drone starts, and ends, clear of
     # the band (the small formations start where they always did)
     ahead = max(0.0, float(np.max(offsets[:, 1])) - 3.0)
-    start_leader = np.array([0.0, BAND_Y[0] - 10.0 - ahead, altitude])
+    # in a closed world, one that does not fit across the band with a spacing to spare at
+    # each side (the band's side walls would cut through it) is centred on the band's
+    # axis, its target with it (the narrower formations start where they always did)
+    across = 0.0
+    lo, hi = float(np.min(offsets[:, 0])), float(np.max(offsets[:, 0]))
+    if closed and (lo < BAND_X[0] + spacing or hi > BAND_X[1] - spacing):
+        across = 0.5 * (BAND_X[0] + BAND_X[1]) - 0.5 * (lo + hi)
+    target[0] += across
+    start_leader = np.array([across, BAND_Y[0] - 10.0 - ahead, altitude])
     start = [(start_leader + np.asarray(o)).tolist() for o in offsets]
     return {
         "name": name,
@@ -153,7 +163,7 @@ def world_mission(family: str, seed: int, *, closed: bool = False, **options: An
     band = Band(across=BAND_X, along=BAND_Y, altitude=float(o["altitude"]), ceiling=40.0)
     filled = kind.fill(rng, band, params)
     name = _name(family, seed, params) + ("_closed" if closed else "")
-    mission = _base(name, seed, **o)
+    mission = _base(name, seed, closed=closed, **o)
     mission["obstacles"] = filled.obstacles
     if closed:
         arena = mission["arena"]
