@@ -286,16 +286,20 @@ class MissionPlanner:
         self.ref_vel[:] = 0.0
         self.ref_acc[:] = 0.0
         self._t0 = world.time
+        network: Network | None = None
         if self.loss is not None:
             self.loss.reset()
             if self.leader != self.config.leader:  # one was elected: the mission's again
                 self._new_leader(self.config.leader)
+                network = self._new_network(world.sight)
                 self.consensus = NetworkedConsensus(
-                    self.formation, self.config.gains, network=self._new_network(world.sight)
+                    self.formation, self.config.gains, network=network
                 )
         lp = state.pos[self.leader]
         if isinstance(self.consensus, NetworkedConsensus):
-            self.network = self.consensus.network = self._new_network(world.sight)
+            if network is None:  # the network starts over
+                network = self._new_network(world.sight)
+            self.network = self.consensus.network = network
             self.consensus.reset(
                 state.pos, leader_pos=lp, leader_vel=np.zeros(3), leader_yaw=self.yaw0,
                 time=world.time, dt=self.dt,
