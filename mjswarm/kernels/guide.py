@@ -114,12 +114,11 @@ def cost_to_go(
             cu = cost[u]
             clear_u = clearance[ui, uj]
             for m in range(8):
-                vi, vj = ui + moves[m, 0], uj + moves[m, 1]
-                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+                v = _move(free, ui, uj, moves[m, 0], moves[m, 1])
+                if v < 0:
                     continue
-                if not (free[vi, vj] and free[ui, vj] and free[vi, uj]):
-                    continue  # u itself is free: it was reached (or is the goal)
-                v = vi * ny + vj
+                vi = v // ny
+                vj = v - vi * ny
                 w = _weight(clear_u, clearance[vi, vj], steps[m], res, corridor_weight, corridor)
                 nv = cu + w
                 if not nv < cost[v]:
