@@ -42,7 +42,6 @@ def stuck(
         d0, d1, d2 = dest[i, 0] - pos[i, 0], dest[i, 1] - pos[i, 1], dest[i, 2] - pos[i, 2]
         far = math.sqrt((d0 * d0 + d1 * d1) + d2 * d2) > arrived
         out[i] = far and time - anchor_t[i] > stuck_time
-    for i in range(pos.shape[0]):
         if out[i]:
             side_until[i] = time + stuck_time
             anchor_t[i] = time
