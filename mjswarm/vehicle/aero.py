@@ -178,10 +178,11 @@ class Aerodynamics:
         p[ka.WASH_TIME] = -math.inf
         p[ka.DT] = context.dt_physics
         run["params"] = p
-        still = (np.zeros(3), np.zeros((0, 5)), np.zeros((n, 5)), np.zeros((5, 5)))
-        mean, gusts, state, phi_t, l_t, out_t = (
-            wind.kernel_args() if wind is not None else (*still, still[3], np.zeros((5, 3)))
-        )
+        if wind is not None:
+            mean, gusts, state, phi_t, l_t, out_t = wind.kernel_args()
+        else:  # calm air: unread by the kernel (params[WIND] is 0)
+            mean, gusts, state = np.zeros(3), np.zeros((0, 5)), np.zeros((n, 5))
+            phi_t, l_t, out_t = np.zeros((5, 5)), np.zeros((5, 5)), np.zeros((5, 3))
         # what mjswarm.kernels.aero.air_wrench takes after the state and the rotors: the
         # parameters, the rotors' positions, the wind, the noise, the held downwash
         run["args"] = (
