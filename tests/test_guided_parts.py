@@ -16,7 +16,14 @@ from mjswarm.planning.filing import TRAIL_STEP, LeaderTrack
 from mjswarm.planning.fitting import FILE_HOLD, FormationFit
 from mjswarm.planning.guide import GuideGrid
 from mjswarm.planning.settings import GuidedSettings
-from mjswarm.planning.slots import filing_ranks, min_spacing, slot_positions, turned_offsets
+from mjswarm.planning.slots import (
+    assigned_ranks,
+    assigned_slots,
+    filing_ranks,
+    min_spacing,
+    slot_positions,
+    turned_offsets,
+)
 from mjswarm.planning.ways import Ways, finest_cell
 from mjswarm.world.shapes import Box
 
@@ -57,6 +64,79 @@ def test_the_file_order_is_front_first_then_nearest_the_axis() -> None:
     np.testing.assert_array_equal(filing_ranks(line, 0), [0.0, 1.0, 2.0])
     # another leader: its own rank is 0, the others follow the same rule
     np.testing.assert_array_equal(filing_ranks(SQUARE - SQUARE[3], 3), [2.0, 3.0, 1.0, 0.0])
+
+
+def test_the_file_places_go_to_the_followers_nearest_them() -> None:
+    # followers already strung out behind the leader (the track along -y), in the
+    # reverse of their indices: each keeps the place it is at
+    line = np.array([[0.0, 0.0, 4.0], [0.0, -4.8, 4.0], [0.0, -3.2, 4.0], [0.0, -1.6, 4.0]])
+    places = np.array([[0.0, -1.6 * k, 4.0] for k in range(1, 4)])
+    np.testing.assert_array_equal(assigned_ranks(line, places, np.array([1, 2, 3])),
+                                  [0.0, 3.0, 2.0, 1.0])  # fmt: skip
+    # a hexagon's front pair ahead of the leader at a wall, its rear pair behind it;
+    # places 1.6 m apart behind the leader
+    pos = np.array([[0.0, 0.0, 4.0], [-1.5, 2.6, 4.0], [1.5, 2.6, 4.0],
+                    [-1.5, -2.6, 4.0], [1.5, -2.6, 4.0]])  # fmt: skip
+    places = np.array([[0.0, -1.6 * k, 4.0] for k in range(1, 5)])
+    ranks = assigned_ranks(pos, places, np.array([1, 2, 3, 4]))
+    # the least total distance, by brute force over the 24 assignments
+    from itertools import permutations
+
+    def cost(order: tuple[int, ...]) -> float:
+        return sum(float(np.linalg.norm(pos[1 + f] - places[k])) for f, k in enumerate(order))
+
+    best = min(permutations(range(4)), key=cost)
+    assert cost(tuple(int(r) - 1 for r in ranks[1:])) == pytest.approx(cost(best), abs=1e-12)
+    # by hand: the front pair 4.46 and 5.99 m from the first two places, the rear pair
+    # 2.66 and 4.09 m from the last two (17.20 m), against 20.09 m the other way round
+    assert set(ranks[[1, 2]]) == {1.0, 2.0} and set(ranks[[3, 4]]) == {3.0, 4.0}
+    assert cost((0, 1, 2, 3)) == pytest.approx(17.20, abs=0.01)
+    assert cost((2, 3, 0, 1)) == pytest.approx(20.09, abs=0.01)
+    # a drone not in the file (the leader, one that failed) has rank 0
+    np.testing.assert_array_equal(assigned_ranks(pos, places[:2], np.array([3, 4]))[:3], 0.0)
+
+
+def test_the_file_places_lie_one_spacing_apart_along_the_track() -> None:
+    track = _straight_track()  # points every 0.5 m along x from 0 to 10
+    places = track.places(np.array([10.0, 0.0, 0.0]), 3)
+    np.testing.assert_allclose(places, [[8.4, 0.0, 0.0], [6.8, 0.0, 0.0], [5.2, 0.0, 0.0]],
+                               atol=1e-12)  # fmt: skip
+    # beyond the track's start, its start
+    far = track.places(np.array([10.0, 0.0, 0.0]), 8)
+    np.testing.assert_allclose(far[-1], [0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_the_last_out_of_a_narrow_place_takes_the_slot_nearest_it() -> None:
+    # three followers come out of one gap: each way is the way to the gap (2.0, 1.9 and
+    # 3.3 m) plus the way on to the slot (5.0, 1.0 and 3.2 m). Every assignment has the
+    # same plain sum (6.2 + 9.2 = 15.4 m); the squared sum pairs the follower furthest
+    # back with the slot nearest the gap, the nearest with the furthest (rearrangement)
+    from itertools import permutations
+
+    to_gap, on = np.array([2.0, 1.9, 3.3]), np.array([5.0, 1.0, 3.2])
+    cost = to_gap[:, None] + on[None, :]
+    sums = {sum(cost[f, k] for f, k in enumerate(order)) for order in permutations(range(3))}
+    assert max(sums) - min(sums) < 1e-12  # the plain sum cannot choose
+    take = assigned_slots(cost)
+    np.testing.assert_array_equal(take, [2, 0, 1])
+    # by hand: 5.2^2 + 6.9^2 + 4.3^2 = 93.14 m^2, the least of the six
+    assert float(np.sum(cost[np.arange(3), take] ** 2)) == pytest.approx(93.14, abs=1e-9)
+    best = min(permutations(range(3)), key=lambda o: sum(cost[f, k] ** 2 for f, k in enumerate(o)))
+    np.testing.assert_array_equal(take, best)
+
+
+def test_slots_are_assigned_so_that_straight_ways_do_not_cross() -> None:
+    # two followers at (0, 0) and (0, 2), slots at (4, 2) and (4, 0): each to the slot
+    # in front of it (4 m each), not across (sqrt 20 m each, the ways crossing)
+    pos = np.array([[0.0, 0.0], [0.0, 2.0]])
+    slots = np.array([[4.0, 2.0], [4.0, 0.0]])
+    cost = np.linalg.norm(pos[:, None] - slots[None], axis=-1)
+    np.testing.assert_array_equal(assigned_slots(cost), [1, 0])
+    # a slot a follower has no way to is taken only where nothing else is left
+    cost = np.array([[np.inf, 9.0], [1.0, 1.0]])
+    np.testing.assert_array_equal(assigned_slots(cost), [1, 0])
+    cost = np.array([[np.inf, np.inf], [1.0, 1.0]])
+    assert sorted(assigned_slots(cost)) == [0, 1]
 
 
 def test_slots_turn_with_the_leader_and_scale_about_it() -> None:
@@ -311,6 +391,31 @@ def test_a_gap_too_narrow_for_the_guide_is_flown_on_the_passage_grid() -> None:
     ways, world = _ways(1.3)
     ways.plan(START, GOAL, world, goal_moves=True)
     assert ways.path is not None and not ways.path.found
+
+
+def test_the_ways_length_to_each_slot_goes_round_the_wall() -> None:
+    # the 1.5 m gap of the test above: closed on the guide's grid, open on the passage
+    # grid. From (-6, -5) and (6, -5), below the wall, to (0, 5) above it and (4, -5)
+    ways, world = _ways(1.5)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    points = np.array([[-6.0, -5.0, 3.0], [6.0, -5.0, 3.0]])
+    goals = np.array([[0.0, 5.0, 3.0], [4.0, -5.0, 3.0]])
+    cost = ways.distances(points, goals)
+    assert np.isfinite(cost).all()
+    # through the gap: the way by its middle, sqrt(6^2 + 5^2) + 5 = 12.81 m, as the
+    # grid's eight moves go (a line at angle t to an axis costs cos t + (sqrt 2 - 1) sin t
+    # of its length, at most 1.0824 at 22.5 deg), to a cell (0.15 m) at each end
+    through = np.hypot(6.0, 5.0) + 5.0
+    for c in cost[:, 0]:
+        assert through - 0.3 <= c <= 1.083 * through + 0.3
+    # on the same side in the open: the straight line, 2 m and 10 m, to the grid's cells
+    assert cost[1, 1] == pytest.approx(2.0, abs=0.5)
+    assert cost[0, 1] == pytest.approx(10.0, abs=0.5)
+    # a wall with no gap a drone fits through: no way across, on either grid
+    ways, world = _ways(1.3)
+    ways.plan(START, GOAL, world, goal_moves=True)
+    cost = ways.distances(points, goals)
+    assert np.isinf(cost[:, 0]).all() and np.isfinite(cost[:, 1]).all()
 
 
 def _ways_and_room(door: float) -> tuple[Ways, World]:

@@ -96,6 +96,15 @@ class LeaderTrack:
         """How many points the trail holds."""
         return len(self._trail)
 
+    def places(self, leader: np.ndarray, count: int) -> np.ndarray:
+        """``(count, 3)`` [m] the file's places behind ``leader`` ``(3,)`` [m]: the points
+        ``k file_spacing`` of track behind it, ``k = 1 .. count`` (the track's end where
+        it is shorter)."""
+        trail, _, behind = self.track_of(leader, len(self._trail))
+        want = self.file_spacing * np.arange(1, count + 1)
+        out: np.ndarray = np.column_stack([np.interp(want, behind, trail[:, k]) for k in range(3)])
+        return out
+
     def track_of(
         self, leader: np.ndarray, points: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

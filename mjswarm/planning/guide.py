@@ -266,11 +266,12 @@ class GuideGrid:
 
     # ------------------------------------------------------------------ search
     def cost_to_go(
-        self, goal: np.ndarray, start: tuple[int, int] | None = None
+        self, goal: np.ndarray, start: tuple[int, int] | None = None, *, weighted: bool = True
     ) -> tuple[np.ndarray, tuple[int, int]]:
         """Cost-to-go [m] of every cell to the free cell nearest ``goal``
         (:func:`mjswarm.kernels.guide.cost_to_go`); with a ``start`` cell, final for it
-        and the cells that cost less than it (the others' at least their own).
+        and the cells that cost less than it (the others' at least their own). Not
+        ``weighted``: the way's length alone (no ``corridor_weight`` near surfaces).
 
         Returns:
             ``(cost (nx, ny), goal cell)``; blocked or unreachable cells cost ``inf``.
@@ -279,8 +280,8 @@ class GuideGrid:
         if g is None:
             raise ConfigError("the guide found no free cell: the world leaves no room to fly")
         cost = kernels.cost_to_go(
-            self.free, self.clearance, _MOVES, _STEP, self.resolution, self.corridor_weight,
-            self.corridor, g[0] * self.shape[1] + g[1],
+            self.free, self.clearance, _MOVES, _STEP, self.resolution,
+            self.corridor_weight if weighted else 0.0, self.corridor, g[0] * self.shape[1] + g[1],
             -1 if start is None else start[0] * self.shape[1] + start[1],
         )  # fmt: skip
         return cost.reshape(self.shape), g

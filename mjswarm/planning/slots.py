@@ -2,15 +2,24 @@
 
 A follower's slot is its formation offset turned into the leader's heading and scaled
 about the leader's reference (:func:`slot_positions`); in a file along the leader's track
-the followers keep the order of :func:`filing_ranks`. Pure NumPy; shapes drone axis first,
-SI units.
+the followers keep the order of :func:`filing_ranks`, or take the places nearest them
+(:func:`assigned_ranks`); as the formation forms again after a file they may take each
+other's slots (:func:`assigned_slots`). Pure NumPy and SciPy; shapes drone axis first, SI
+units.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["filing_ranks", "min_spacing", "slot_positions", "turned_offsets"]
+__all__ = [
+    "assigned_ranks",
+    "assigned_slots",
+    "filing_ranks",
+    "min_spacing",
+    "slot_positions",
+    "turned_offsets",
+]
 
 
 def filing_ranks(offsets: np.ndarray, leader: int) -> np.ndarray:
@@ -34,6 +43,67 @@ def filing_ranks(offsets: np.ndarray, leader: int) -> np.ndarray:
     for k, i in enumerate(followers):
         rank[i] = k + 1
     return rank
+
+
+def assigned_ranks(pos: np.ndarray, places: np.ndarray, followers: np.ndarray) -> np.ndarray:
+    """The file's order by where the followers are: each follower takes the place of the
+    file that the assignment of least total distance gives it (an assignment problem,
+    :func:`scipy.optimize.linear_sum_assignment`).
+
+    A formation squeezed in front of a narrow place starts to file with followers beside
+    the leader and ahead of it as well as behind, not where the formation's own order
+    (:func:`filing_ranks`) would have them: a follower at the leader's side may be ranked
+    behind followers far back, flies back past them to its place and waits at the
+    narrow place's mouth while they file in ahead of it. Taking the places by distance,
+    no follower flies further than the file needs.
+
+    Args:
+        pos: ``(N, 3)`` the drones' positions [m].
+        places: ``(F, 3)`` the file's places [m], first the one nearest the leader.
+        followers: ``(F,)`` the followers' indices.
+
+    Returns:
+        ``(N,)`` float: 0 for the leader (and any drone not in ``followers``), 1 .. F for
+        the followers in file order (place ``k`` has rank ``k + 1``).
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    cost = np.linalg.norm(pos[followers][:, None, :] - places[None, :, :], axis=-1)
+    rows, cols = linear_sum_assignment(cost)
+    rank = np.zeros(len(pos))
+    rank[followers[rows]] = cols + 1.0
+    return rank
+
+
+def assigned_slots(cost: np.ndarray) -> np.ndarray:
+    """Which slot each follower takes as the formation forms again: the assignment of
+    least total squared way length (:func:`scipy.optimize.linear_sum_assignment`).
+
+    Squared lengths, not lengths: where the followers come out of one narrow place,
+    every way is the way to the narrow place plus the way on from it, and the plain
+    sum is the same for every assignment. The squared sum is least where the follower
+    furthest back takes the slot nearest the narrow place and the first through the
+    slot furthest from it (the rearrangement inequality), so that no follower parks on
+    the way of those still to come. In the open, the squared sum is the assignment
+    whose straight ways do not cross (Turpin, Michael and Kumar's CAPT, 2014).
+
+    Args:
+        cost: ``(F, F)`` the way's length [m] from follower ``f`` to slot ``s``; ``inf``
+            where there is none (taken only where no assignment avoids it).
+
+    Returns:
+        ``(F,)`` int: the slot of each follower.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    sq = np.square(np.asarray(cost, dtype=np.float64))
+    finite = np.isfinite(sq)
+    # no way: dearer than every assignment of ways (the problem stays feasible)
+    sq[~finite] = (sq[finite].sum() + 1.0) * max(len(sq), 1)
+    rows, cols = linear_sum_assignment(sq)
+    out = np.empty(len(sq), dtype=np.intp)
+    out[rows] = cols
+    return out
 
 
 def turned_offsets(offsets: np.ndarray, yaw: float) -> np.ndarray:

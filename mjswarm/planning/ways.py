@@ -293,6 +293,32 @@ class Ways:
         return passage
 
     # ---------------------------------------------------------------- the followers' own
+    def forget_own_ways(self) -> None:
+        """The followers' own ways are planned afresh at their next call (their goals
+        changed)."""
+        self._own_paths.clear()
+
+    def distances(self, points: np.ndarray, goals: np.ndarray) -> np.ndarray:
+        """``(P, G)`` the length [m] of the way round the obstacles from each of
+        ``points`` ``(P, 2+)`` to each of ``goals`` ``(G, 2+)`` [m] (the grid's moves,
+        no weight near surfaces): on the guide's grid, and where it has no way on the
+        passage grid; ``inf`` where neither has one.
+
+        One cost-to-go per goal (a point in a blocked cell is costed from the free cell
+        nearest it)."""
+        assert self.grid is not None
+        out = np.full((len(points), len(goals)), np.inf)
+        for grid in (self.grid, None):
+            missing = np.flatnonzero(~np.isfinite(out).all(axis=0))
+            if not missing.size:
+                break
+            grid = self._passage() if grid is None else grid
+            cells = [grid.nearest_free(p) for p in points]
+            for j in missing:
+                cost, _ = grid.cost_to_go(goals[j], weighted=False)
+                out[:, j] = [np.inf if c is None else cost[c] for c in cells]
+        return out
+
     def own_way(
         self, i: int, pos: np.ndarray, goal: np.ndarray, now: float, to: str = "track"
     ) -> np.ndarray:
