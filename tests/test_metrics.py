@@ -415,6 +415,54 @@ def test_a_follower_off_its_slot_at_the_end_fails_where_the_planner_flies_slots(
         assert m["final_position_error"] is None and m["success"] is True
 
 
+def _swapped(**meta: object):
+    """The leader of ``_left_behind`` (10 m along x, at the target (10, 0, 5) from 10 s);
+    followers 1 (slot 3 m behind) and 2 (slot 3 m to the right) on their slots until
+    10 s, then each flies to the other's, there at 12 s: across at a constant speed,
+    ``s = (t - 10) / 2``, follower 1 rising and 2 sinking ``1.5 sin(pi s)`` m to pass."""
+    leader = np.column_stack([np.minimum(T20, 10.0), np.zeros_like(T20), np.full_like(T20, 5.0)])
+    s = np.clip((T20 - 10.0) / 2.0, 0.0, 1.0)[:, None]
+    own1, own2 = leader + [-3.0, 0.0, 0.0], leader + [0.0, -3.0, 0.0]
+    bump = np.hstack([np.zeros((T20.size, 2)), 1.5 * np.sin(np.pi * s)])
+    f1, f2 = own1 + s * (own2 - own1) + bump, own2 + s * (own1 - own2) - bump
+    return _recording(np.stack([leader, f1, f2], axis=1), target=(10, 0, 5),
+                      offsets=[[0, 0, 0], [-3, 0, 0], [0, -3, 0]], followers_to_slots=True,
+                      **meta)  # fmt: skip
+
+
+def test_followers_that_took_each_others_slots_are_judged_at_the_slots_they_took() -> None:
+    # the run says from 11 s on follower 1 flies to follower 2's slot and 2 to 1's
+    m = compute_metrics(_swapped(slot_assignments=[[11.0, [0, 2, 1]]]))
+    assert m["success"] is True, m["failure_reasons"]
+    assert m["final_position_error"] == pytest.approx({"d0": 0.0, "d1": 0.0, "d2": 0.0}, abs=1e-12)
+    # each comes within 1 m of the slot it took where ((1 - s) 3 sqrt 2)^2 +
+    # (1.5 sin(pi s))^2 = 1: s = 0.8386, t = 11.677 s, so from the row at 11.7 s
+    goals = m["time_to_goal"]["per_drone"]
+    assert goals["d1"] == pytest.approx(11.7, abs=1e-9)
+    assert goals["d2"] == pytest.approx(11.7, abs=1e-9)
+    # the slot error goes by the slot in force: before 11 s their own, from 11 s on the
+    # one taken. At 10.5 s (s = 1/4) each is 3 sqrt 2 / 4 across and 1.5 sin(pi / 4) up
+    # or down from its own, 1.5 m; at 11.5 s (s = 3/4) the same from the one it took
+    from mjswarm.io.metrics import _Run
+
+    rec = _swapped(slot_assignments=[[11.0, [0, 2, 1]]])
+    err = _Run.of(rec.arrays, rec.meta).slot_err
+    np.testing.assert_allclose(err[:101, 1:], 0.0, atol=1e-12)
+    np.testing.assert_allclose(err[120:, 1:], 0.0, atol=1e-12)
+    np.testing.assert_allclose(err[105, 1:], 1.5, atol=1e-12)
+    np.testing.assert_allclose(err[115, 1:], 1.5, atol=1e-12)
+    # the same run without the run's word: each follower 3 sqrt 2 m from its own slot
+    # (and, still there for the last 8 s, stuck)
+    m = compute_metrics(_swapped())
+    assert m["success"] is False
+    assert m["failure_reasons"] == ["follower not at expected position", "stuck"]
+    assert m["final_position_error_max"] == pytest.approx(3 * np.sqrt(2), abs=1e-12)
+    # a later change back (an election gives every drone its own slot again) holds from
+    # its time on: on their own slots' word from 11.5 s, the swapped ends fail
+    m = compute_metrics(_swapped(slot_assignments=[[11.0, [0, 2, 1]], [11.5, [0, 1, 2]]]))
+    assert m["final_position_error_max"] == pytest.approx(3 * np.sqrt(2), abs=1e-12)
+
+
 # -------------------------------------------------------------------- paths
 def test_drones_on_a_circle_path_length_ratio_and_spacing() -> None:
     # four drones a quarter turn apart on a circle of radius 3 m, turning half a turn in

@@ -637,7 +637,8 @@ def compute_metrics(
         drone, see :func:`crashes`); ``leader_to_target_final`` [m];
         ``final_position_error`` and its follower ``_max`` [m] (from the mission's
         expected end positions; without them, where the planner flies the followers to
-        their slots, ``meta["followers_to_slots"]``, from each drone's slot at the end;
+        their slots, ``meta["followers_to_slots"]``, from each drone's slot at the end,
+        the one it took where the followers took each other's, ``meta["slot_assignments"]``;
         else None); ``last_obstacle_time``
         (last sample with a clearance under 5 m, :data:`NEAR_CLEARANCE`, or under the
         clearance range if that is shorter) and ``time_to_reform`` [s] (from then until
@@ -819,6 +820,12 @@ class _Run:
             off = offsets if lead == first else offsets - offsets[lead]
             yaw = formation_yaw(arrays, lead)[rows]
             slots[rows] = slot_positions(pos[rows], yaw, off, lead)
+        own = slots.copy() if meta.get("slot_assignments") else slots
+        for since, slot_of in meta.get("slot_assignments") or ():
+            # from ``since`` on, drone i flies to drone slot_of[i]'s slot (each change
+            # overwrites the rows from its time on)
+            rows = time >= since
+            slots[rows] = own[rows][:, np.asarray(slot_of, dtype=np.intp)]
         slot_err = np.linalg.norm(pos - slots, axis=-1)
         ever = ~failed & (np.arange(n)[None, :] != leaders[:, None])
         last = int(leaders[-1]) if leaders.size else first

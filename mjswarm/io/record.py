@@ -274,6 +274,7 @@ class Recorder:
         self._no_command: tuple[np.ndarray, ...] = ()
         self._clearance_range = math.inf
         self._network: NetworkRecord | None = None
+        self._slots: list[tuple[float, list[int]]] | None = None
 
     @classmethod
     def for_scene(
@@ -373,6 +374,7 @@ class Recorder:
         self._m = m
         self._clearance_range = float(sim.proximity.range)
         self._network = None
+        self._slots = None
         from mjswarm.kernels.tick import record_tick  # Numba, imported where a run records
 
         self._record = record_tick
@@ -408,6 +410,8 @@ class Recorder:
         self._drop_spare()
         record = getattr(sim, "network_record", None)  # a view of a simulation has it
         self._network = None if record is None else record()
+        assignments = getattr(sim, "slot_assignments", None)
+        self._slots = None if assignments is None else assignments()
 
     # -------------------------------------------------------------- internals
     def _next_rows(self) -> int:
@@ -673,10 +677,22 @@ class Recorder:
             out["expected_final_pos"] = np.asarray(mission.formation.expected_final).tolist()
         if self.episode is None and _keeps_slots(mission.planner):
             out["followers_to_slots"] = True
+            assignments = self._slot_assignments(sim)
+            if assignments:
+                out["slot_assignments"] = [[t, s] for t, s in assignments]
         network = self._network_record(sim)
         if network is not None:
             out["network_window"] = network.window
         return out
+
+    def _slot_assignments(self, sim: Any) -> list[tuple[float, list[int]]] | None:
+        """When the followers took each other's slots, as the run ended (or, during a run,
+        so far)."""
+        view = self._sim
+        if self._closed or view is None or sim is not view:
+            return self._slots
+        assignments = getattr(view, "slot_assignments", None)
+        return None if assignments is None else assignments()
 
     def _network_record(self, sim: Any) -> NetworkRecord | None:
         """The network's record: as the run ended, or (during a run) as it is now."""

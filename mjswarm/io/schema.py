@@ -264,6 +264,10 @@ META: tuple[MetaKey, ...] = (
             "to their formation slots and no policy's actions fly the drones: without "
             "`expected_final_pos`, each follower is judged at its slot at the end", since=4,
             always=False),
+    MetaKey("slot_assignments", "`[time, slot_of]` at each time [s] the followers took "
+            "each other's formation slots (the guided planner, as the formation forms again "
+            "after a file): from then drone `i` flies to the slot of drone `slot_of[i]`, and "
+            "is judged there", since=4, always=False),
     MetaKey("network_window", "the period of the `net_*` samples and the window of "
             "`net_delivering` [s]", since=3, always=False),
     MetaKey("converted_from", "1: read from a version-1 file (rows converted)",

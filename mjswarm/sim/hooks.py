@@ -230,6 +230,13 @@ class SimView:
         network = getattr(self._sim.planner, "network", None)
         return None if network is None else network.record()
 
+    def slot_assignments(self) -> list[tuple[float, list[int]]] | None:
+        """When the followers took each other's formation slots: ``(time [s], whose slot
+        each drone flies to from then)`` at every change (a copy; an empty list: each
+        flies to its own throughout), or None where the planner does not reassign them."""
+        log = getattr(self._sim.planner, "slot_log", None)
+        return None if log is None else [(float(t), [int(i) for i in s]) for t, s in log]
+
     # -------------------------------------------------------------- crashes
     @property
     def crashed(self) -> np.ndarray:
