@@ -10,16 +10,20 @@ from mjswarm.errors import ConfigError
 
 
 def _fly(
-    mission: dict, done: np.ndarray | None = None
+    mission: dict, done: np.ndarray | None = None, any_slot: bool = False
 ) -> tuple[mjswarm.Simulation, mjswarm.Recording]:
     """Fly the mission; with ``done`` ((N, 3) positions), stop once every drone is within
-    0.3 m of its own (the mission's duration stays the bound the test states)."""
+    0.3 m of its own (``any_slot``: every one of ``done`` has a drone within 0.3 m); the
+    mission's duration stays the bound the test states."""
     scene = mjswarm.build_scene(mjswarm.mission_from_dict(mission))
     sim = mjswarm.Simulation(scene)
     rec = mjswarm.Recorder.for_scene(scene)
 
     def arrived(view: mjswarm.SimView) -> bool:
         assert done is not None
+        if any_slot:
+            gap = np.linalg.norm(view.pos[:, None] - done[None], axis=-1)
+            return bool(gap.min(axis=0).max() < 0.3)
         return bool(np.linalg.norm(view.pos - done, axis=1).max() < 0.3)
 
     sim.run(scene.mission.timing.duration, [rec], stop=None if done is None else arrived)
@@ -49,8 +53,19 @@ def _gap_mission(planner: str, gap: float = 2.0) -> dict:
     }
 
 
+def _offsets_flown(rec: mjswarm.Recording) -> np.ndarray:
+    """``(T, N, 3)`` each drone's formation offset at each row: its own, or from when the
+    followers took each other's slots (``meta["slot_assignments"]``) the one it took."""
+    time = rec.arrays["time"]
+    out = np.broadcast_to(np.array(OFFSETS, dtype=float), (time.size, 4, 3)).copy()
+    for since, slot_of in rec.meta.get("slot_assignments", []):
+        out[time >= since] = np.array(OFFSETS, dtype=float)[slot_of]
+    return out
+
+
 def test_a_formation_wider_than_a_gap_files_through_and_reforms() -> None:
-    sim, rec = _fly(_gap_mission("guided"), done=np.array([0.0, 35.0, 3.0]) + OFFSETS)
+    done = np.array([0.0, 35.0, 3.0]) + OFFSETS
+    sim, rec = _fly(_gap_mission("guided"), done=done, any_slot=True)
     a = rec.arrays
     assert not a["crashed"].any() and not a["contact_obstacle"].any()
     assert np.nanmin(a["clearance"]) > 0.0
@@ -58,7 +73,7 @@ def test_a_formation_wider_than_a_gap_files_through_and_reforms() -> None:
     past = np.all(a["pos"][:, :, 1] > 15.25 + 0.35, axis=1)
     assert past.any(), "not every drone got through the gap"
     first = int(np.argmax(past))
-    slot = a["pos"] - a["pos"][:, :1] - np.array(OFFSETS, dtype=float)[None]
+    slot = a["pos"] - a["pos"][:, :1] - _offsets_flown(rec)
     formed = np.linalg.norm(slot, axis=-1).max(axis=1) < 0.5
     after = np.flatnonzero(formed[first:])
     assert after.size, "the formation never re-formed after the gap"
@@ -75,16 +90,43 @@ def test_followers_still_behind_the_gap_when_the_leader_arrives_reach_their_slot
     mission["target"]["pos"] = [0.0, 19.0, 3.0]
     mission["timing"]["duration"] = 40.0
     slots = np.array([0.0, 19.0, 3.0]) + np.array(OFFSETS, dtype=float)
-    sim, rec = _fly(mission, done=slots)
+    sim, rec = _fly(mission, done=slots, any_slot=True)
     a = rec.arrays
     assert not a["crashed"].any() and not a["contact_obstacle"].any()
     assert np.all(slots[:, 1] > 15.25 + 0.6)  # every slot beyond the wall
-    err = np.linalg.norm(a["pos"][-1] - slots, axis=1)
+    # the followers came out of the gap in another order than the file's and took each
+    # other's slots: the last one out the slot at the gap's exit, so that none parks on
+    # the way of those still to come (the run says whose slot each took)
+    assigned = rec.meta["slot_assignments"]
+    slot_of = np.asarray(assigned[-1][1])
+    assert slot_of[0] == 0 and sorted(slot_of) == [0, 1, 2, 3]
+    assert not np.array_equal(slot_of, np.arange(4))
+    np.testing.assert_array_equal(slot_of, sim.planner.slot_of)
+    err = np.linalg.norm(a["pos"][-1] - slots[slot_of], axis=1)
     assert err.max() < 0.3, err
     # and none of them waits on the near side (slower than 0.1 m/s for 3 s, 2 m away)
     metrics = mjswarm.compute_metrics(rec)
     assert not metrics["stuck"], metrics["stuck_drones"]
     assert metrics["success"]
+
+
+def test_followers_keep_their_own_slots_where_the_mission_says_who_ends_where() -> None:
+    # the mission above with each drone's end stated (a swap's kind of mission): its
+    # followers may not trade slots; without the stated ends they may
+    mission = _gap_mission("guided")
+    mission["target"]["pos"] = [0.0, 19.0, 3.0]
+    free = mjswarm.Simulation(mjswarm.build_scene(mjswarm.mission_from_dict(mission)))
+    assert free.planner.reassign is True
+    free.run(20.0, [])  # the file is over within it, and they trade
+    assert len(free.planner.slot_log) == 1
+    assert not np.array_equal(free.planner.slot_of, np.arange(4))
+    slots = np.array([0.0, 19.0, 3.0]) + np.array(OFFSETS, dtype=float)
+    mission["formation"] = {"expected_final": slots.tolist()}
+    kept = mjswarm.Simulation(mjswarm.build_scene(mjswarm.mission_from_dict(mission)))
+    assert kept.planner.reassign is False
+    kept.run(20.0, [])
+    assert kept.planner.slot_log == []
+    np.testing.assert_array_equal(kept.planner.slot_of, np.arange(4))
 
 
 def test_the_paper_field_does_not_get_the_same_formation_through() -> None:
@@ -207,6 +249,30 @@ def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
     sim.run(scene.mission.timing.duration, [rec])
     metrics = mjswarm.compute_metrics(rec.recording())
     assert metrics["success"] and not metrics["stuck"]
+    a = rec.recording().arrays
+    assert not a["contact_obstacle"].any() and not a["crashed"].any()
+    assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(2))
+def test_a_hexagon_files_through_the_15_gap_in_the_order_it_stands(seed: int) -> None:
+    # the benchmark's wall15_hex, the first two seeds. With the file in the formation's
+    # own order both runs are stuck: the front pair, squeezed to the wall beside the gap
+    # as the formation starts to file, is ranked behind the rear pair, flies back past
+    # it, and a follower then waits at the gap's mouth over 4 s (slower than 0.1 m/s for
+    # 3 s, over 2 m from its slot) while the others file in
+    from mjswarm.experiments.bench import bench_mission
+
+    mapping = bench_mission("wall15_hex", seed)
+    mapping["planner"] = {"type": "guided"}
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
+    sim = mjswarm.Simulation(scene)
+    rec = mjswarm.Recorder.for_scene(scene)
+    sim.run(scene.mission.timing.duration, [rec])
+    metrics = mjswarm.compute_metrics(rec.recording())
+    assert not metrics["stuck"], metrics["stuck_drones"]
+    assert metrics["success"], metrics["failure_reasons"]
     a = rec.recording().arrays
     assert not a["contact_obstacle"].any() and not a["crashed"].any()
     assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall

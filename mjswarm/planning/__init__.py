@@ -118,6 +118,8 @@ def _guided(mission: MissionInputs, airframe: Airframe, dt: float) -> Planner:
         upper=np.asarray(mission.arena.upper, dtype=np.float64),
         airframe=airframe,
         dt=dt,
+        # a mission that says where each drone ends (a swap) keeps each on its own slot
+        reassign=getattr(mission.formation, "expected_final", None) is None,
     )
 
 

@@ -19,7 +19,11 @@ planner's parts, each with one job:
    fly straight to its slot with the guide's clearance (all of them while the formation
    files) flies the leader's track instead (:class:`~mjswarm.planning.filing.LeaderTrack`);
    once the leader is at its goal and the formation does not file, a guide path of its
-   own to its slot.
+   own to its slot. As the formation starts to file, each follower takes the file's
+   place nearest it; as it forms again, the slot of least total squared way length
+   (:func:`~mjswarm.planning.slots.assigned_slots`; not where the mission says which
+   drone ends where, nor over a network on which the leader's word does not reach every
+   follower at once).
 4. **Deadlock resolution** (:class:`~mjswarm.planning.deadlock.Deadlocks`): a drone far
    from where it flies to that gets no closer for ``stuck_time`` side-steps to its right;
    a parked drone beside it gives way.
@@ -49,7 +53,13 @@ from mjswarm.planning.paths import Path
 from mjswarm.planning.planner import MissionPlanner, PaperSettings
 from mjswarm.planning.received import LostLeader, Received, check_planner_network, predict
 from mjswarm.planning.settings import GuidedSettings
-from mjswarm.planning.slots import filing_ranks, slot_positions, turned_offsets
+from mjswarm.planning.slots import (
+    assigned_ranks,
+    assigned_slots,
+    filing_ranks,
+    slot_positions,
+    turned_offsets,
+)
 from mjswarm.planning.ways import Ways
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
@@ -90,6 +100,9 @@ class GuidedPlanner(MissionPlanner):
         filter_margin: the safety filter's obstacle margin [m] when it runs (None when
             not): the way out of a pocket is looked for with this clearance, so that
             the filter lets the drone fly it.
+        reassign: whether the followers may take each other's slots as the formation
+            forms again after a file (False where the mission says which drone ends
+            where, as a swap does).
 
     Attributes:
         ways: the guide (the leader's way, the followers' own ways).
@@ -110,15 +123,24 @@ class GuidedPlanner(MissionPlanner):
         airframe: Airframe,
         dt: float,
         filter_margin: float | None = None,
+        reassign: bool = True,
     ) -> None:
         super().__init__(settings, airframe=airframe, dt=dt)
         self.guided = guided
+        self.reassign = reassign
         self.filter_margin = filter_margin
         self.obstacles = tuple(obstacles)
         self.lower = np.asarray(lower, dtype=np.float64)
         self.upper = np.asarray(upper, dtype=np.float64)
         offsets = np.asarray(settings.offsets, dtype=np.float64)
         self._offsets = offsets - offsets[self.leader]
+        #: ``(N,)`` whose formation slot each drone flies to (its own until the followers
+        #: take each other's as the formation forms again after a file), and since when:
+        #: ``(time [s], slot_of)`` at every change since the reset (an election gives
+        #: every drone its own again)
+        self.slot_of = np.arange(self.n)
+        self.slot_log: list[tuple[float, np.ndarray]] = []
+        self._now = 0.0  # the time [s] of the tick being planned
         self.ways = Ways(
             self.obstacles, self.lower, self.upper, settings=guided,
             drone_radius=self.drone_radius, filter_margin=filter_margin,
@@ -179,6 +201,9 @@ class GuidedPlanner(MissionPlanner):
     # ------------------------------------------------------------------ reset
     def reset(self, state: DroneState, world: WorldState) -> None:
         super().reset(state, world)
+        self.slot_log.clear()
+        self._own_slots()
+        self.track.ranks = filing_ranks(self._offsets, self.leader)
         goal, _, _, _ = self._leader_goal(world)
         self.ways.reset(*self._crop(state, world, goal))
         self.fit.reset()
@@ -235,6 +260,7 @@ class GuidedPlanner(MissionPlanner):
     def _goals(
         self, state: DroneState, world: WorldState
     ) -> tuple[np.ndarray, np.ndarray, float, float]:
+        self._now = world.time
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
         goal_pos = np.asarray(goal_pos, dtype=np.float64)
         if self._elect is not None:  # elected last tick: it leads from now on
@@ -256,7 +282,14 @@ class GuidedPlanner(MissionPlanner):
         check = self._tick % self._check_every == 0 or self._recheck
         self._recheck = False
         self._tick += 1
+        was_filing = self.fit.filing
         self.fit.update(ways.grid, ref[lead], turned, world.time, check=check)
+        if self._decided_for_all():  # (else each follower keeps its place and slot)
+            if self.fit.filing and not was_filing:
+                self._assign_file(state.pos, ref[lead])
+            elif self.reassign and was_filing and not self.fit.filing:
+                self._assign_slots(state.pos, ref[lead], yaw, world.time)
+                turned = turned_offsets(self._offsets, yaw)
         slots = slot_positions(ref[lead], turned, self.fit.scale)
         heard = self._hear(state, world, yaw, yaw_rate, arrived)
         slots, own = self._followers(state, world, goals, vels, slots, arrived, heard, check)
@@ -341,6 +374,41 @@ class GuidedPlanner(MissionPlanner):
         vels[who[~last[2]]] = 0.0
         return slots, own
 
+    def _assign_file(self, pos: np.ndarray, leader: np.ndarray) -> None:
+        """The formation starts to file: each follower's place in the file is the one
+        nearest where it is (:func:`~mjswarm.planning.slots.assigned_ranks`), the places
+        ``k file_spacing`` of track behind the leader's reference ``leader`` ``(3,)``
+        [m]. A drone held where it failed keeps out of the file."""
+        followers = np.flatnonzero((np.arange(self.n) != self.leader) & ~self._replaced)
+        places = self.track.places(leader, followers.size)
+        ranks = assigned_ranks(pos, places, followers)
+        ranks[self._replaced] = self.track.ranks[self._replaced]
+        self.track.ranks = ranks
+
+    def _assign_slots(self, pos: np.ndarray, leader: np.ndarray, yaw: float, time: float) -> None:
+        """The file is over (the formation forms again): each follower takes the slot
+        that the assignment of least total squared way length gives it
+        (:func:`~mjswarm.planning.slots.assigned_slots`), the ways the guide's
+        (:meth:`~mjswarm.planning.ways.Ways.distances`) from the followers' positions
+        ``pos`` ``(N, 3)`` [m] to the slots about the leader's reference ``leader``
+        ``(3,)`` [m] at the heading ``yaw`` [rad], at ``time`` [s]. A drone held where it
+        failed keeps its slot. :attr:`slot_of` says whose slot each drone flies to, and
+        :attr:`slot_log` when it changed."""
+        followers = np.flatnonzero((np.arange(self.n) != self.leader) & ~self._replaced)
+        if followers.size < 2:
+            return
+        slots = slot_positions(leader, turned_offsets(self._offsets, yaw), self.fit.scale)
+        take = assigned_slots(self.ways.distances(pos[followers], slots[followers]))
+        if np.array_equal(take, np.arange(followers.size)):
+            return
+        src = followers[take]
+        self._offsets[followers] = self._offsets[src]
+        self.slot_of[followers] = self.slot_of[src]
+        self.slot_log.append((time, self.slot_of.copy()))
+        self.fit.offsets = self._offsets
+        self.ways.forget_own_ways()
+        self._recheck = True
+
     # ---------------------------------------------------------------- election
     def _take_lead(
         self,
@@ -378,12 +446,21 @@ class GuidedPlanner(MissionPlanner):
         formation's offsets less its own, the file's ranks behind it."""
         super()._new_leader(leader)
         self._replaced[leader] = False
-        offsets = np.asarray(self.config.offsets, dtype=np.float64)
-        self._offsets = offsets - offsets[leader]
-        self.fit.offsets, self.fit.leader = self._offsets, leader
+        self.fit.leader = leader
+        self._own_slots()
         self.track = LeaderTrack(
             filing_ranks(self._offsets, leader), file_spacing=self.guided.file_spacing
         )
+
+    def _own_slots(self) -> None:
+        """Every drone flies to its own slot of the formation (the offsets less the
+        leader's)."""
+        offsets = np.asarray(self.config.offsets, dtype=np.float64)
+        self._offsets = offsets - offsets[self.leader]
+        self.slot_of = np.arange(self.n)
+        self.fit.offsets = self._offsets
+        if self.slot_log and not np.array_equal(self.slot_log[-1][1], self.slot_of):
+            self.slot_log.append((self._now, self.slot_of.copy()))
 
     # ---------------------------------------------------------------- network
     def _over_network(self, settings: PaperSettings) -> Received | None:
@@ -396,6 +473,23 @@ class GuidedPlanner(MissionPlanner):
         return Received(
             settings.network, self.n, dim=MESSAGE_DIM, leader=self.leader, seed=settings.seed
         )
+
+    def _decided_for_all(self) -> bool:
+        """Whether what the leader decides for the followers (their places in the file,
+        their slots) reaches every follower at the tick it decides, from what it knows
+        of them then: on shared information, and on a network that is ideal with a
+        fixed graph on which the leader and every follower hear each other. Elsewhere
+        the followers keep the formation's order."""
+        if self._received is None:
+            return True
+        if not self.config.network.fixed_ideal:
+            return False
+        network = self._received.network
+        assert network is not None  # made at the reset
+        adj = network.adjacency > 0
+        lead = self.leader
+        others = np.arange(self.n) != lead
+        return bool(adj[others, lead].all() and adj[lead, others].all())
 
     def _reset_network(self, state: DroneState, world: WorldState) -> None:
         """The network starts over; every drone knows the others' start (at rest, the
