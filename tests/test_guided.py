@@ -239,19 +239,7 @@ def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
     # back to the track (always within 1 m of it), two followers wait 8 s at the wall,
     # never found stuck, never side-stepping (the run is stuck: slower than 0.1 m/s for
     # 3 s, over 2 m from the goal)
-    from mjswarm.experiments.bench import bench_mission
-
-    mapping = bench_mission("wall15", seed)
-    mapping["planner"] = {"type": "guided"}
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
-    sim = mjswarm.Simulation(scene)
-    rec = mjswarm.Recorder.for_scene(scene)
-    sim.run(scene.mission.timing.duration, [rec])
-    metrics = mjswarm.compute_metrics(rec.recording())
-    assert metrics["success"] and not metrics["stuck"]
-    a = rec.recording().arrays
-    assert not a["contact_obstacle"].any() and not a["crashed"].any()
-    assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
+    _through_the_15_gap("wall15", seed)
 
 
 @pytest.mark.slow
@@ -262,9 +250,15 @@ def test_a_hexagon_files_through_the_15_gap_in_the_order_it_stands(seed: int) ->
     # as the formation starts to file, is ranked behind the rear pair, flies back past
     # it, and a follower then waits at the gap's mouth over 4 s (slower than 0.1 m/s for
     # 3 s, over 2 m from its slot) while the others file in
+    _through_the_15_gap("wall15_hex", seed)
+
+
+def _through_the_15_gap(family: str, seed: int) -> None:
+    """The benchmark's ``family`` (a wall at y = 40 with a 1.5 m gap) flown by the guided
+    planner on its defaults: a success, nobody stuck, no contact, everyone beyond."""
     from mjswarm.experiments.bench import bench_mission
 
-    mapping = bench_mission("wall15_hex", seed)
+    mapping = bench_mission(family, seed)
     mapping["planner"] = {"type": "guided"}
     scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
     sim = mjswarm.Simulation(scene)
