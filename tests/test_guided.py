@@ -253,6 +253,32 @@ def test_a_hexagon_files_through_the_15_gap_in_the_order_it_stands(seed: int) ->
     _through_the_15_gap("wall15_hex", seed)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 2])
+def test_a_swap_among_obstacles_ends_with_every_drone_where_it_was_to(seed: int) -> None:
+    # the benchmark's swap32_cluttered: 32 drones across a 10 m circle among 25 static
+    # and 25 moving spheres, the leader's target 20 m away. Most slots, across the circle,
+    # are out of the leader's sight behind spheres, so the formation files, on a track
+    # 20 m long. Seed 0: with the followers held on that track while it files after the
+    # leader is at its target, a follower ends 17.7 m from where it was to; seed 2: with
+    # the slots fitting only in the leader's sight then, the formation stays shrunk and a
+    # follower ends 6.2 m off
+    from mjswarm.experiments.bench import bench_mission
+
+    mapping = bench_mission("swap32_cluttered", seed)
+    mapping["planner"] = {"type": "guided"}
+    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
+    sim = mjswarm.Simulation(scene)
+    rec = mjswarm.Recorder.for_scene(scene)
+    sim.run(scene.mission.timing.duration, [rec])
+    metrics = mjswarm.compute_metrics(rec.recording())
+    assert metrics["success"], metrics["failure_reasons"]
+    assert metrics["final_position_error_max"] < 1.0
+    assert "slot_assignments" not in rec.recording().meta  # a swap's drones keep their own
+    a = rec.recording().arrays
+    assert not a["contact_obstacle"].any() and not a["contact_drone"].any()
+
+
 def _through_the_15_gap(family: str, seed: int) -> None:
     """The benchmark's ``family`` (a wall at y = 40 with a 1.5 m gap) flown by the guided
     planner on its defaults: a success, nobody stuck, no contact, everyone beyond."""

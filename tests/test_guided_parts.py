@@ -199,6 +199,13 @@ def test_a_slot_hidden_from_the_leader_does_not_fit() -> None:
     assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), offsets) is None
     # turned the other way (the slot at +y) the post is not in the way
     assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), -offsets) == 1.0
+    # not asked to be seen (the leader at its goal): the free slot behind the post fits
+    assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), offsets, seen=False) == 1.0
+    # ... but not on the post: a slot 1 m out is inside its inflation at every scale
+    near = np.array([[0.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    fit = FormationFit(near, 0, drone_radius=0.1, margin=0.1, min_scale=1.0, grow_rate=0.25,
+                       dt=0.01)  # fmt: skip
+    assert fit.fitting_scale(grid, np.array([0.0, 0.0, 3.0]), near, seen=False) is None
 
 
 def test_the_formation_files_for_the_hold_then_grows_back_at_its_rate() -> None:

@@ -80,31 +80,44 @@ class FormationFit:
         self._file_until = -np.inf
 
     def fitting_scale(
-        self, grid: FreeSpace, centre: np.ndarray, turned: np.ndarray
+        self, grid: FreeSpace, centre: np.ndarray, turned: np.ndarray, *, seen: bool = True
     ) -> float | None:
         """The largest scale of :attr:`scales` whose slots about ``centre`` ``(3,)`` [m]
-        (the turned offsets ``(N, 3)`` [m] at that scale) are free on ``grid`` and seen
-        from ``centre``; None where none is (1 without followers)."""
+        (the turned offsets ``(N, 3)`` [m] at that scale) are free on ``grid`` and (with
+        ``seen``) seen from ``centre``; None where none is (1 without followers)."""
         followers = np.arange(len(self.offsets)) != self.leader
         if not followers.any():
             return 1.0
         off = turned[followers]
         for scale in self.scales:
             slots = slot_positions(centre, off, scale)
-            if (grid.clearance_at(slots) >= 0.0).all() and grid.segments_free(
-                np.repeat(centre[None, :2], len(slots), axis=0), slots[:, :2]
-            ).all():
+            if not (grid.clearance_at(slots) >= 0.0).all():
+                continue
+            if (
+                not seen
+                or grid.segments_free(
+                    np.repeat(centre[None, :2], len(slots), axis=0), slots[:, :2]
+                ).all()
+            ):
                 return scale
         return None
 
     def update(
-        self, grid: FreeSpace, centre: np.ndarray, turned: np.ndarray, time: float, *, check: bool
+        self,
+        grid: FreeSpace,
+        centre: np.ndarray,
+        turned: np.ndarray,
+        time: float,
+        *,
+        check: bool,
+        seen: bool = True,
     ) -> None:
         """One tick at ``time`` [s]: with ``check``, what fits about ``centre`` now (else
-        what fitted at the last check); the scale shrinks to it at once and grows back at
-        ``grow_rate``; no fit: the formation files for :data:`FILE_HOLD`."""
+        what fitted at the last check; ``seen``: the slots must be in sight of it); the
+        scale shrinks to it at once and grows back at ``grow_rate``; no fit: the
+        formation files for :data:`FILE_HOLD`."""
         if check:
-            self.fit = self.fitting_scale(grid, centre, turned)
+            self.fit = self.fitting_scale(grid, centre, turned, seen=seen)
         if self.fit is None:
             self._file_until = time + FILE_HOLD
         self.filing = time < self._file_until

@@ -18,8 +18,8 @@ planner's parts, each with one job:
    leader's reference at that scale, and its place in the file. A follower that cannot
    fly straight to its slot with the guide's clearance (all of them while the formation
    files) flies the leader's track instead (:class:`~mjswarm.planning.filing.LeaderTrack`);
-   once the leader is at its goal and the formation does not file, a guide path of its
-   own to its slot. As the formation starts to file, each follower takes the file's
+   once the leader is at its goal, a guide path of its own to its slot (the slots then
+   fit where they are free, in the leader's sight or not). As the formation starts to file, each follower takes the file's
    place nearest it; as it forms again, the slot of least total squared way length
    (:func:`~mjswarm.planning.slots.assigned_slots`; not where the mission says which
    drone ends where, nor over a network on which the leader's word does not reach every
@@ -283,7 +283,9 @@ class GuidedPlanner(MissionPlanner):
         self._recheck = False
         self._tick += 1
         was_filing = self.fit.filing
-        self.fit.update(ways.grid, ref[lead], turned, world.time, check=check)
+        # the leader at its goal: the slots need not be in its sight (each follower that
+        # cannot fly straight to its slot takes a way of its own)
+        self.fit.update(ways.grid, ref[lead], turned, world.time, check=check, seen=not arrived)
         if self._decided_for_all():  # (else each follower keeps its place and slot)
             if self.fit.filing and not was_filing:
                 self._assign_file(state.pos, ref[lead])
@@ -319,8 +321,9 @@ class GuidedPlanner(MissionPlanner):
         ``(N, 3)`` [m, m/s]: each its slot ``slots`` ``(N, 3)`` [m] at the leader's
         velocity; one that cannot fly straight to it with the guide's clearance (looked
         at with ``check``; every one while the formation files) the leader's track, or
-        once the leader ``arrived`` a guide path of its own to its slot. Over the network
-        (``heard``) each follower goes by the leader's last message it holds.
+        once the leader ``arrived`` (whether the formation files or not) a guide path of
+        its own to its slot. Over the network (``heard``) each follower goes by the
+        leader's last message it holds.
 
         Returns:
             the slots ``(N, 3)`` [m] the followers went by, and the followers on a way of
@@ -330,16 +333,19 @@ class GuidedPlanner(MissionPlanner):
         assert grid is not None
         lead_vel = np.broadcast_to(self.ref_vel[lead], (self.n, 3))
         filing = np.full(self.n, self.fit.filing)
-        own_way = np.full(self.n, arrived and not self.fit.filing)
+        own_way = np.full(self.n, arrived)
         if heard is not None:  # each follower from the leader's last message
             slots, lead_vel, filing = heard.slots, heard.vel, heard.filing
-            own_way = heard.arrived & ~heard.filing
+            own_way = heard.arrived
         followers = np.flatnonzero(np.arange(self.n) != lead)
         if check:
             self._blocked = ~grid.segments_free(
                 state.pos[followers], slots[followers], margin=self.guided.clearance
             )
-        blocked = (self._blocked | filing[followers]) & ~self._replaced[followers]
+        # the leader at its goal: the file no longer leads anywhere (a follower held on
+        # the track behind a leader that waits among obstacles would wait there too)
+        filed = filing[followers] & ~own_way[followers]
+        blocked = (self._blocked | filed) & ~self._replaced[followers]
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
