@@ -19,8 +19,9 @@ planner's parts, each with one job:
    fly straight to its slot with the guide's clearance (all of them while the formation
    files) flies the leader's track instead (:class:`~mjswarm.planning.filing.LeaderTrack`);
    once the leader is at its goal, a guide path of its own to its slot (the slots then
-   fit where they are free, in the leader's sight or not). As the formation starts to file, each follower takes the file's
-   place nearest it; as it forms again, the slot of least total squared way length
+   fit where they are free, in the leader's sight or not). As the formation starts to
+   file, each follower takes the file's place nearest it; as it forms again, the slot
+   of least total squared way length
    (:func:`~mjswarm.planning.slots.assigned_slots`; not where the mission says which
    drone ends where, nor over a network on which the leader's word does not reach every
    follower at once).
