@@ -243,14 +243,29 @@ def test_a_square_flies_through_the_15_gap_on_its_defaults(seed: int) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(2))
+@pytest.mark.parametrize("seed", [0, 1, 7])
 def test_a_hexagon_files_through_the_15_gap_in_the_order_it_stands(seed: int) -> None:
-    # the benchmark's wall15_hex, the first two seeds. With the file in the formation's
-    # own order both runs are stuck: the front pair, squeezed to the wall beside the gap
-    # as the formation starts to file, is ranked behind the rear pair, flies back past
-    # it, and a follower then waits at the gap's mouth over 4 s (slower than 0.1 m/s for
-    # 3 s, over 2 m from its slot) while the others file in
+    # the benchmark's wall15_hex. Seeds 0 and 1: with the file in the formation's own
+    # order both runs are stuck: the front pair, squeezed to the wall beside the gap as
+    # the formation starts to file, is ranked behind the rear pair, flies back past it,
+    # and a follower then waits at the gap's mouth over 4 s (slower than 0.1 m/s for 3 s,
+    # over 2 m from its slot) while the others file in. Seed 7: with the planner's
+    # stall found after the verdict's own 3 s, a follower waits 3.1 s at the gap's mouth
+    # before it side-steps, and the run is stuck
     _through_the_15_gap("wall15_hex", seed)
+
+
+def test_a_stall_is_broken_before_the_verdict_calls_it_stuck() -> None:
+    from mjswarm.io.metrics import STUCK_SPEED, STUCK_TIME
+    from mjswarm.planning.settings import GuidedSettings
+
+    # the planner's stall: no closer by stuck_progress in stuck_time; the verdict's: slower
+    # than STUCK_SPEED for STUCK_TIME. A drone on its way to the verdict's stall covers
+    # under STUCK_SPEED stuck_time < stuck_progress in its first stuck_time, so the planner
+    # has found it stuck, and side-stepped it, before the verdict's STUCK_TIME is up
+    g = GuidedSettings()
+    assert g.stuck_time < STUCK_TIME
+    assert g.stuck_progress / g.stuck_time > STUCK_SPEED
 
 
 @pytest.mark.slow

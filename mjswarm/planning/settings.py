@@ -46,7 +46,10 @@ class GuidedSettings:
         file_spacing: distance [m] between drones filing along the leader's track.
         grow_rate: how fast [1/s] a shrunken formation grows back in the open.
         stuck_time: a drone far from its goal that gets no closer by ``stuck_progress``
-            in this time [s] is stuck (a deadlock), and side-steps.
+            in this time [s] is stuck (a deadlock), and side-steps. Shorter than the 3 s
+            after which a run's verdict calls a drone stuck (slower than 0.1 m/s, over
+            2 m from its goal; ``mjswarm.io.metrics.STUCK_TIME``): a stall is broken
+            before the run is judged stuck.
         stuck_progress: see ``stuck_time`` [m].
         side_step: how far [m] a stuck drone's goal is moved to its right, for
             ``stuck_time`` seconds (every drone turns the same way: crossings unlock).
@@ -68,7 +71,7 @@ class GuidedSettings:
     min_scale: float = 0.5
     file_spacing: float = 1.6
     grow_rate: float = 0.25
-    stuck_time: float = 3.0
+    stuck_time: float = 2.0
     stuck_progress: float = 0.3
     side_step: float = 1.5
     obstacle_field: bool = False
