@@ -269,15 +269,15 @@ def test_a_stall_is_broken_before_the_verdict_calls_it_stuck() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("seed", [0, 8])
 def test_a_swap_among_obstacles_ends_with_every_drone_where_it_was_to(seed: int) -> None:
     # the benchmark's swap32_cluttered: 32 drones across a 10 m circle among 25 static
     # and 25 moving spheres, the leader's target 20 m away. Most slots, across the circle,
     # are out of the leader's sight behind spheres, so the formation files, on a track
     # 20 m long. Seed 0: with the followers held on that track while it files after the
-    # leader is at its target, a follower ends 17.7 m from where it was to; seed 2: with
-    # the slots fitting only in the leader's sight then, the formation stays shrunk and a
-    # follower ends 6.2 m off
+    # leader is at its target, a follower ends 17.7 m from where it was to; seed 8: with
+    # the slots fitting only in the leader's sight then, the formation stays shrunk, a
+    # follower ends 3.0 m off and one is stuck
     from mjswarm.experiments.bench import bench_mission
 
     mapping = bench_mission("swap32_cluttered", seed)
