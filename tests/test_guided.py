@@ -278,25 +278,16 @@ def test_a_swap_among_obstacles_ends_with_every_drone_where_it_was_to(seed: int)
     # leader is at its target, a follower ends 17.7 m from where it was to; seed 8: with
     # the slots fitting only in the leader's sight then, the formation stays shrunk, a
     # follower ends 3.0 m off and one is stuck
-    from mjswarm.experiments.bench import bench_mission
-
-    mapping = bench_mission("swap32_cluttered", seed)
-    mapping["planner"] = {"type": "guided"}
-    scene = mjswarm.build_scene(mjswarm.mission_from_dict(mapping))
-    sim = mjswarm.Simulation(scene)
-    rec = mjswarm.Recorder.for_scene(scene)
-    sim.run(scene.mission.timing.duration, [rec])
-    metrics = mjswarm.compute_metrics(rec.recording())
+    metrics, rec = _fly_bench("swap32_cluttered", seed)
     assert metrics["success"], metrics["failure_reasons"]
     assert metrics["final_position_error_max"] < 1.0
-    assert "slot_assignments" not in rec.recording().meta  # a swap's drones keep their own
-    a = rec.recording().arrays
-    assert not a["contact_obstacle"].any() and not a["contact_drone"].any()
+    assert "slot_assignments" not in rec.meta  # a swap's drones keep their own
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
 
 
-def _through_the_15_gap(family: str, seed: int) -> None:
-    """The benchmark's ``family`` (a wall at y = 40 with a 1.5 m gap) flown by the guided
-    planner on its defaults: a success, nobody stuck, no contact, everyone beyond."""
+def _fly_bench(family: str, seed: int) -> tuple[dict, mjswarm.Recording]:
+    """The benchmark's ``family`` at ``seed`` flown by the guided planner on its defaults
+    for the mission's duration: its metrics and recording."""
     from mjswarm.experiments.bench import bench_mission
 
     mapping = bench_mission(family, seed)
@@ -305,10 +296,16 @@ def _through_the_15_gap(family: str, seed: int) -> None:
     sim = mjswarm.Simulation(scene)
     rec = mjswarm.Recorder.for_scene(scene)
     sim.run(scene.mission.timing.duration, [rec])
-    metrics = mjswarm.compute_metrics(rec.recording())
+    return mjswarm.compute_metrics(rec.recording()), rec.recording()
+
+
+def _through_the_15_gap(family: str, seed: int) -> None:
+    """The benchmark's ``family`` (a wall at y = 40 with a 1.5 m gap) flown by the guided
+    planner on its defaults: a success, nobody stuck, no contact, everyone beyond."""
+    metrics, rec = _fly_bench(family, seed)
     assert not metrics["stuck"], metrics["stuck_drones"]
     assert metrics["success"], metrics["failure_reasons"]
-    a = rec.recording().arrays
+    a = rec.arrays
     assert not a["contact_obstacle"].any() and not a["crashed"].any()
     assert np.all(a["pos"][-1, :, 1] > 40.25 + 0.35)  # every drone beyond the wall
 
