@@ -408,10 +408,9 @@ class Recorder:
         del ok
         self._closed = True
         self._drop_spare()
-        record = getattr(sim, "network_record", None)  # a view of a simulation has it
-        self._network = None if record is None else record()
-        assignments = getattr(sim, "slot_assignments", None)
-        self._slots = None if assignments is None else assignments()
+        # what a view of a simulation says of the run as it ended
+        self._network = _ask(sim, "network_record")
+        self._slots = _ask(sim, "slot_assignments")
 
     # -------------------------------------------------------------- internals
     def _next_rows(self) -> int:
@@ -688,19 +687,22 @@ class Recorder:
     def _slot_assignments(self, sim: Any) -> list[tuple[float, list[int]]] | None:
         """When the followers took each other's slots, as the run ended (or, during a run,
         so far)."""
-        view = self._sim
-        if self._closed or view is None or sim is not view:
-            return self._slots
-        assignments = getattr(view, "slot_assignments", None)
-        return None if assignments is None else assignments()
+        kept = self._slots
+        out: list[tuple[float, list[int]]] | None = self._from_view(sim, "slot_assignments", kept)
+        return out
 
     def _network_record(self, sim: Any) -> NetworkRecord | None:
         """The network's record: as the run ended, or (during a run) as it is now."""
+        out: NetworkRecord | None = self._from_view(sim, "network_record", self._network)
+        return out
+
+    def _from_view(self, sim: Any, name: str, kept: Any) -> Any:
+        """During the run this recorder watches (``sim`` its view): what the view's method
+        ``name`` says now; else ``kept``, what it said as the run ended."""
         view = self._sim
         if self._closed or view is None or sim is not view:
-            return self._network
-        record = getattr(view, "network_record", None)
-        return None if record is None else record()
+            return kept
+        return _ask(view, name)
 
     def _constants(self, truncated: bool) -> dict[str, np.ndarray]:
         sim = self._view()
@@ -781,6 +783,13 @@ def _plain(value: Any) -> Any:
     return json.loads(
         json.dumps(value, default=lambda v: v.tolist() if hasattr(v, "tolist") else str(v))
     )
+
+
+def _ask(sim: Any, name: str) -> Any:
+    """What the method ``name`` of ``sim`` (a view of a simulation) returns, None where it
+    has none."""
+    method = getattr(sim, name, None)
+    return None if method is None else method()
 
 
 def _keeps_slots(planner: str) -> bool:

@@ -141,7 +141,6 @@ class GuidedPlanner(MissionPlanner):
         #: every drone its own again)
         self.slot_of = np.arange(self.n)
         self.slot_log: list[tuple[float, np.ndarray]] = []
-        self._now = 0.0  # the time [s] of the tick being planned
         self.ways = Ways(
             self.obstacles, self.lower, self.upper, settings=guided,
             drone_radius=self.drone_radius, filter_margin=filter_margin,
@@ -261,7 +260,6 @@ class GuidedPlanner(MissionPlanner):
     def _goals(
         self, state: DroneState, world: WorldState
     ) -> tuple[np.ndarray, np.ndarray, float, float]:
-        self._now = world.time
         goal_pos, goal_vel, yaw, yaw_rate = self._leader_goal(world)
         goal_pos = np.asarray(goal_pos, dtype=np.float64)
         if self._elect is not None:  # elected last tick: it leads from now on
@@ -287,12 +285,14 @@ class GuidedPlanner(MissionPlanner):
         # the leader at its goal: the slots need not be in its sight (each follower that
         # cannot fly straight to its slot takes a way of its own)
         self.fit.update(ways.grid, ref[lead], turned, world.time, check=check, seen=not arrived)
-        if self._decided_for_all():  # (else each follower keeps its place and slot)
-            if self.fit.filing and not was_filing:
+        # (where the leader's word does not reach every follower at once, each keeps its
+        # place and slot)
+        if self.fit.filing and not was_filing:
+            if self._decided_for_all():
                 self._assign_file(state.pos, ref[lead])
-            elif self.reassign and was_filing and not self.fit.filing:
-                self._assign_slots(state.pos, ref[lead], yaw, world.time)
-                turned = turned_offsets(self._offsets, yaw)
+        elif self.reassign and was_filing and not self.fit.filing and self._decided_for_all():
+            self._assign_slots(state.pos, ref[lead], yaw, world.time)
+            turned = turned_offsets(self._offsets, yaw)
         slots = slot_positions(ref[lead], turned, self.fit.scale)
         heard = self._hear(state, world, yaw, yaw_rate, arrived)
         slots, own = self._followers(state, world, goals, vels, slots, arrived, heard, check)
@@ -436,7 +436,10 @@ class GuidedPlanner(MissionPlanner):
         # failed); one replaced while alive (silent: out of range, out of sight) follows
         assert self.loss is not None  # an election comes from the leader-loss policy
         self._replaced[self.leader] = self.loss.failed[self.leader]
-        self._new_leader(leader)
+        traded = not np.array_equal(self.slot_of, np.arange(self.n))
+        self._new_leader(leader)  # every drone its own slot again
+        if traded:
+            self.slot_log.append((world.time, self.slot_of.copy()))
         self.track.reset(state.pos[leader], world.time)
         self._plan(world, goal)
         self._recheck = True
@@ -466,8 +469,6 @@ class GuidedPlanner(MissionPlanner):
         self._offsets = offsets - offsets[self.leader]
         self.slot_of = np.arange(self.n)
         self.fit.offsets = self._offsets
-        if self.slot_log and not np.array_equal(self.slot_log[-1][1], self.slot_of):
-            self.slot_log.append((self._now, self.slot_of.copy()))
 
     # ---------------------------------------------------------------- network
     def _over_network(self, settings: PaperSettings) -> Received | None:
