@@ -194,3 +194,47 @@ def test_the_guides_own_grid_misses_a_gap_below_its_bound() -> None:
         )  # fmt: skip
         grid.update(centres, np.zeros((2, 3)), 3.0)
         assert not grid.path(np.array([0.0, -5.0]), np.array([0.0, 5.0])).found
+
+
+def test_the_least_distance_along_a_segment_is_the_exact_one_to_within_its_bound() -> None:
+    # a trunk (cylinder, radius 0.4 m, full height) at the origin, a tilted box at (5, 0)
+    trunk = Cylinder(radius=0.4, half_height=10.0)
+    box = Box(half_size=(1.0, 0.5, 10.0))
+    obs = [Ob(trunk, IDENTITY, trunk.bounding_radius), Ob(box, _yaw(30.0), box.bounding_radius)]
+    grid = GuideGrid(
+        obs, np.array([-10, -10, 0]), np.array([10, 10, 20]), inflation=0.5, resolution=0.5,
+    )  # fmt: skip
+    grid.update(np.array([[0.0, 0.0, 10.0], [5.0, 0.0, 10.0]]), np.zeros((2, 3)), 3.0)
+    a = np.array([[-2.0, 1.0], [-2.0, -3.0], [5.0, -4.0], [1.0, 1.0]])
+    b = np.array([[2.0, 1.0], [2.0, -3.0], [5.0, 4.0], [1.0, 1.0]])
+    least = grid.least_distance(a, b, upto=10.0)
+    # past the trunk 1 m from its axis: 0.6 m; 3 m from it: 2.6 m (the box's nearest
+    # corner, 5 + R(30 deg) (-1, -0.5) = (4.38, -0.93), is 3.2 m from the segment's end);
+    # through the box's centre: -0.5 m, its half thickness; a point: its own distance
+    exact = [0.6, 2.6, -0.5, np.sqrt(2.0) - 0.4]
+    half = 0.01  # half the spacing of the samples, taken off
+    for s in range(4):
+        assert exact[s] - half - 1e-9 <= least[s] <= exact[s] + 1e-9
+    # capped: nothing farther than ``upto`` is measured
+    assert grid.least_distance(a[:1], b[:1], upto=0.3)[0] == 0.3
+    # far from both: the cap
+    assert grid.least_distance(np.array([[-9.0, 9.0]]), np.array([[-9.0, -9.0]]), 2.0)[0] == 2.0
+
+
+def test_the_least_distance_sees_a_moving_obstacle_nearer_by_its_horizon() -> None:
+    ball = Sphere(radius=0.5)
+    grid = GuideGrid(
+        [Ob(ball, IDENTITY, 0.5)], np.array([-10, -10, 0]), np.array([10, 10, 10]),
+        inflation=0.5, resolution=0.25, moving_horizon=2.0,
+    )  # fmt: skip
+    a, b = np.array([[-3.0, 2.0]]), np.array([[3.0, 2.0]])
+    grid.update(np.array([[0.0, 0.0, 3.0]]), np.zeros((1, 3)), 3.0)
+    still = grid.least_distance(a, b, upto=5.0)[0]
+    assert 1.5 - 0.01 <= still <= 1.5
+    # 0.5 m/s for 2 s: 1 m nearer
+    grid.update(np.array([[0.0, 0.0, 3.0]]), np.array([[0.0, 0.5, 0.0]]), 3.0)
+    assert grid.least_distance(a, b, upto=5.0)[0] == pytest.approx(still - 1.0)
+    # a ball 2 m below the flight altitude: measured at the altitude and half an
+    # inflation below it, 1.75 m from its centre, 1.25 m from its surface
+    grid.update(np.array([[0.0, 2.0, 1.0]]), np.zeros((1, 3)), 3.0)
+    assert 1.25 - 0.01 <= grid.least_distance(a, b, upto=5.0)[0] <= 1.25

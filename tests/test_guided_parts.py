@@ -483,6 +483,73 @@ def test_the_leader_is_drawn_a_lookahead_along_its_way_until_it_is_there() -> No
     np.testing.assert_array_equal(vel, [0.1, 0.0, 0.0])
 
 
+def test_a_leader_pushed_off_its_way_flies_only_to_a_carrot_it_can_fly_straight_to() -> None:
+    # the way goes straight through the wall's 6 m gap (x = -3 .. 3); the leader is
+    # pushed 5 m east of it, 1 m below the wall, its reference on the way beside it
+    ways, world = _ways(6.0)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    ref, at = np.array([4.0, -0.9, 3.0]), np.array([5.0, -1.0, 3.0])
+    # the carrot 3 m along (0, 2.1) is across the wall's end (the line meets y = 0 at
+    # x = 3.4); 1.5 m along (0, 0.6) passes 0.1 m from its corner (3, -0.25); 0.75 m
+    # along, 0.4 m from its face: the leader goes back to the way's point nearest it,
+    # and waits there (no velocity along the way)
+    pos, vel, arrived = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0, at=at)
+    assert not arrived
+    np.testing.assert_allclose(pos, [0.0, -1.0, 3.0], atol=1e-12)
+    np.testing.assert_array_equal(vel, 0.0)
+    # without its position the carrot across the wall's end
+    pos, _, _ = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0)
+    np.testing.assert_allclose(pos, [0.0, 2.1, 3.0], atol=1e-12)
+    # 2 m off the way, 3 m below the wall: the 3 m carrot (0, 0) is in the clear
+    pos, vel, _ = ways.leader_goal(np.array([0.0, -3.0, 3.0]), GOAL, np.zeros(3), speed=2.0,
+                                   at=np.array([2.0, -3.0, 3.0]))  # fmt: skip
+    np.testing.assert_allclose(pos, [0.0, 0.0, 3.0], atol=1e-12)
+    np.testing.assert_allclose(vel, [0.0, 2.0, 0.0], atol=1e-12)
+    # between looks (``look`` false) the one the last look chose, the 3 m carrot
+    pos, vel, _ = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0, at=at, look=False)
+    np.testing.assert_allclose(pos, [0.0, 2.1, 3.0], atol=1e-12)
+
+
+def test_a_leader_on_its_way_that_sees_no_carrot_takes_the_nearest(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # a way nearer a surface than the exact measure allows (free on the guide's cells):
+    # every carrot out of sight. On the way (within the filter's 0.3 m margin of it) the
+    # leader takes the nearest carrot, 0.75 m along, and flies on; 1 m off it, the way's
+    # point nearest it, at rest
+    ways, world = _ways(6.0)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    assert ways.grid is not None
+    monkeypatch.setattr(ways.grid, "clear_of", lambda a, b, d: np.zeros(len(a), dtype=bool))
+    ref = np.array([0.0, -5.0, 3.0])
+    pos, vel, _ = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0, at=ref + [0.2, 0, 0])
+    np.testing.assert_allclose(pos, [0.0, -4.25, 3.0], atol=1e-12)
+    np.testing.assert_allclose(vel, [0.0, 2.0, 0.0], atol=1e-12)
+    pos, vel, _ = ways.leader_goal(ref, GOAL, np.zeros(3), speed=2.0, at=ref + [1.0, 0, 0])
+    np.testing.assert_allclose(pos, [0.0, -5.0, 3.0], atol=1e-12)
+    np.testing.assert_array_equal(vel, 0.0)
+
+
+def test_a_leader_that_can_fly_to_no_point_of_its_way_is_given_a_way_from_where_it_is() -> None:
+    # the way from START runs along x = 0; the leader is in the room (x = 6 .. 10), whose
+    # west wall stands between it and every carrot and the way's point nearest it: the
+    # next plan (due without any other reason) starts where the leader is, and leaves by
+    # the room's 2.5 m door
+    ways, world = _ways_and_room(2.5)
+    ways.plan(START, GOAL, world, goal_moves=False)
+    assert ways.path is not None and np.abs(ways.path.points[:, 0]).max() < 1e-9
+    at = np.array([8.0, -8.0, 3.0])
+    pos, vel, _ = ways.leader_goal(at, GOAL, np.zeros(3), speed=2.0, at=at)
+    np.testing.assert_allclose(pos, [0.0, -8.0, 3.0], atol=1e-12)  # the nearest point
+    period = 1.0 / GuidedSettings().replan_hz
+    assert ways.needs_plan(period, GOAL, stuck=False)
+    ways.plan(START, GOAL, World(world.obstacle_pos, world.obstacle_vel, period), goal_moves=False)
+    assert ways.path is not None and ways.path.found
+    np.testing.assert_array_equal(ways.path.points[0], at[:2])
+    assert ways.path.points[1, 1] > -8.0 and 6.0 < ways.path.points[1, 0] < 10.0  # the door
+    assert not ways.needs_plan(2 * period, GOAL, stuck=False)  # once
+
+
 def test_replanning_waits_for_its_period_and_a_reason() -> None:
     ways, world = _ways(6.0)
     ways.plan(START, GOAL, world, goal_moves=False)

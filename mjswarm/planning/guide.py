@@ -37,7 +37,12 @@ from mjswarm.kernels import guide as kernels
 from mjswarm.rotations import quat_to_mat
 from mjswarm.settings import check_number
 
-__all__ = ["MAX_CELLS", "GuideGrid", "GuidePath", "ObstacleShape"]
+__all__ = ["MAX_CELLS", "SIGHT_SPACING", "GuideGrid", "GuidePath", "ObstacleShape"]
+
+#: the spacing [m] of the samples along a segment whose exact distance
+#: :meth:`GuideGrid.least_distance` measures: between two samples the distance dips by at
+#: most half of it (distances are 1-Lipschitz), which the bound it returns takes off
+SIGHT_SPACING = 0.02
 
 #: the most cells a grid may have (a 30 m x 110 m floor plan at 0.03 m; a plan on it
 #: takes seconds)
@@ -161,6 +166,15 @@ class GuideGrid:
         self.free = np.ones(self.shape, dtype=bool)
         self._static: np.ndarray | None = None
         self.altitude = float("nan")
+        self._centres = np.zeros((len(self.obstacles), 3))  # as at the last update
+        self._extra = np.zeros(len(self.obstacles))  # each one's moving inflation [m]
+        self._radius = np.array([float(o.radius) for o in self.obstacles])
+        # each one's reach from its centre's plumb line [m]: its silhouette's farthest
+        # point (a round silhouette's corners lie on it: 1 % more), within its radius
+        self._reach = np.array([
+            min(float(o.radius), 1.01 * float(np.max(np.hypot(*o.geometry.outline(r).T))))
+            for o, r in zip(self.obstacles, self._rot, strict=True)
+        ])  # fmt: skip
 
     # ---------------------------------------------------------------- free space
     def update(
@@ -190,6 +204,8 @@ class GuideGrid:
             self.altitude = float(altitude)
         clearance = self._static.copy()
         speed = np.linalg.norm(velocities, axis=1)
+        self._centres = centres.copy()
+        self._extra = np.where(moving, speed * self.moving_horizon, 0.0)
         for j in np.flatnonzero(moving):
             self._lower_clearance(
                 clearance, int(j), centres[j], altitude, float(speed[j]) * self.moving_horizon
@@ -220,6 +236,65 @@ class GuideGrid:
             best = np.minimum(best, np.asarray(ob.geometry.distance(local), dtype=np.float64))
         view = out[lo[0] : hi[0], lo[1] : hi[1]]
         np.minimum(view, (best - self.inflation - extra).reshape(view.shape), out=view)
+
+    def least_distance(self, a: np.ndarray, b: np.ndarray, upto: float) -> np.ndarray:
+        """``(S,)`` a lower bound of the least exact distance [m] from each segment
+        ``a[s]`` -> ``b[s]`` (``(S, 2+)`` [m], at the grid's altitude and half an inflation
+        above and below it, as its cells are measured) to the surfaces of the obstacles as
+        at the last :meth:`update`, each moving one nearer by the distance it covers in
+        ``moving_horizon``; at most ``upto`` [m] (the obstacles whose silhouette from above
+        is farther are not measured).
+
+        Each segment is sampled every :data:`SIGHT_SPACING` (its ends included), and half
+        of that is taken off the least sample.
+        """
+        a = np.asarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])[:, :2]
+        b = np.asarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])[:, :2]
+        out = np.full(a.shape[0], float(upto))
+        if not self.obstacles:
+            return out
+        centres, extra, reach = self._centres, self._extra, self._reach
+        dz = 0.5 * self.inflation * np.array([-1.0, 0.0, 1.0])
+        for s in range(a.shape[0]):
+            d = b[s] - a[s]
+            length = float(np.hypot(d[0], d[1]))
+            # the obstacles whose silhouette comes within ``upto`` of the segment
+            rel = centres[:, :2] - a[s]
+            u = np.clip(rel @ d / max(length * length, 1e-24), 0.0, 1.0)
+            gap = np.hypot(*(rel - u[:, None] * d).T) - reach - extra
+            near = np.flatnonzero(
+                (gap < upto) & (np.abs(centres[:, 2] - self.altitude) < self._radius + upto + dz[2])
+            )
+            if not near.size:
+                continue
+            t = np.linspace(0.0, 1.0, int(np.ceil(length / SIGHT_SPACING)) + 1)
+            xy = np.repeat(a[s] + t[:, None] * d, 3, axis=0)
+            pts = np.column_stack([xy, np.tile(self.altitude + dz, t.size)])
+            best = np.inf
+            for j in near:
+                local = (pts - centres[j]) @ self._rot[j]
+                dist = np.asarray(self.obstacles[j].geometry.distance(local), dtype=np.float64)
+                best = min(best, float(dist.min()) - float(extra[j]))
+            out[s] = min(best - 0.5 * SIGHT_SPACING, upto)
+        return out
+
+    def clear_of(self, a: np.ndarray, b: np.ndarray, distance: float) -> np.ndarray:
+        """``(S,)`` whether each segment ``a[s]`` -> ``b[s]`` (``(S, 2+)`` [m]) keeps at
+        least ``distance`` [m] from every surface, as :meth:`least_distance` measures.
+
+        The cells settle it first: a point of a cell is no nearer a surface than the
+        cell's centre less the farthest the point can be from it (distances are
+        1-Lipschitz), and :meth:`segments_free`'s samples lie an eighth of a cell apart at
+        most. Where they do not, the exact distances do.
+        """
+        a = np.asarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])[:, :2]
+        b = np.asarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])[:, :2]
+        slack = self.resolution * (np.sqrt(0.5) + 0.125)
+        out = self.segments_free(a, b, margin=distance - self.inflation + slack)
+        rest = np.flatnonzero(~out)
+        if rest.size:
+            out[rest] = self.least_distance(a[rest], b[rest], distance) >= distance
+        return out
 
     # -------------------------------------------------------------------- cells
     def cell(self, xy: np.ndarray) -> tuple[int, int]:

@@ -10,7 +10,9 @@ planner's parts, each with one job:
    while obstacles move, the goal moves or the leader is stuck; on the passage grid
    where the guide's grid has none; where nothing moves and no grid has one,
    :class:`~mjswarm.errors.NoPassageError` ends the run. The leader is drawn to the
-   point ``lookahead`` along its way, at the leader's speed.
+   point ``lookahead`` along its way, at the leader's speed, or nearer where it cannot
+   fly straight to that point (exact distances); where it can fly to none, back to its
+   way.
 2. **The formation's fitting** (:class:`~mjswarm.planning.fitting.FormationFit`): the
    largest scale (down to ``min_scale``) whose slots are free and in the leader's line
    of sight; where none is, the formation files. It grows back at ``grow_rate``.
@@ -272,15 +274,18 @@ class GuidedPlanner(MissionPlanner):
         assert ways.grid is not None
         goals = np.empty((self.n, 3))
         vels = np.empty((self.n, 3))
-        goals[lead], vels[lead], arrived = ways.leader_goal(
-            ref[lead], goal_pos, goal_vel, speed=self.leader_speed
-        )
-        self.track.record(state.pos[lead], world.time)  # where the leader flew (the filter let it)
-        # the formation's fit, looked at every CHECK_PERIOD; the slots at its scale
-        turned = turned_offsets(self._offsets, yaw)
+        # the leader's carrot in its sight and the formation's fit, looked at every
+        # CHECK_PERIOD
         check = self._tick % self._check_every == 0 or self._recheck
         self._recheck = False
         self._tick += 1
+        goals[lead], vels[lead], arrived = ways.leader_goal(
+            ref[lead], goal_pos, goal_vel, speed=self.leader_speed, at=state.pos[lead],
+            look=check,
+        )  # fmt: skip
+        self.track.record(state.pos[lead], world.time)  # where the leader flew (the filter let it)
+        # the slots at the fit's scale
+        turned = turned_offsets(self._offsets, yaw)
         was_filing = self.fit.filing
         # the leader at its goal: the slots need not be in its sight (each follower that
         # cannot fly straight to its slot takes a way of its own)

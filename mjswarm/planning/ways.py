@@ -13,9 +13,10 @@ altitude:
   began, no gap at the flight altitude lets the drones through, and
   :class:`~mjswarm.errors.NoPassageError` ends the run instead of a hover at the clutter.
 
-The leader is drawn to the point ``lookahead`` along its way (:meth:`Ways.leader_goal`); a
-follower that cannot reach its place flies a guide path of its own (:meth:`Ways.own_way`).
-Pure NumPy and SciPy; positions [m], times [s].
+The leader is drawn to the point ``lookahead`` along its way, or nearer where it cannot fly
+straight to that point (:meth:`Ways.leader_goal`); a follower that cannot reach its place
+flies a guide path of its own (:meth:`Ways.own_way`). Pure NumPy and SciPy; positions
+[m], times [s].
 """
 
 from __future__ import annotations
@@ -117,6 +118,8 @@ class Ways:
         self._arena_grid: GuideGrid | None = None  # the passage grid over the whole arena
         self._first_start: np.ndarray | None = None  # where the leader's first plan began
         self._open_to: np.ndarray | None = None  # a goal the first start was seen to reach
+        self._sighted = 0  # the leader's carrot in sight (of OWN_WAY_CARROTS; past: nearest)
+        self._lost: np.ndarray | None = None  # where the leader could fly to no point of its way
 
     def _make_grid(
         self, lo: np.ndarray, hi: np.ndarray, clearance: float, resolution: float | None = None
@@ -139,11 +142,13 @@ class Ways:
     def needs_plan(self, time: float, goal: np.ndarray, *, stuck: bool) -> bool:
         """Whether to plan again at ``time`` [s] for ``goal`` ``(3,)`` [m]: at most at
         ``replan_hz``, while obstacles move, the goal moved a cell, the leader is
-        ``stuck`` or the last plan found no way."""
+        ``stuck`` or could fly to no point of its way (then from where it is), or the last
+        plan found no way."""
         if time - self._last_plan < 1.0 / self.settings.replan_hz:
             return False
         moved = np.linalg.norm(goal[:2] - self._plan_goal[:2]) > self.settings.resolution
-        return bool(self.moving.any() or moved or stuck or not self.path.found)  # type: ignore[union-attr]
+        lost = self._lost is not None
+        return bool(self.moving.any() or moved or stuck or lost or not self.path.found)  # type: ignore[union-attr]
 
     def plan(self, start: np.ndarray, goal: np.ndarray, world: Any, *, goal_moves: bool) -> None:
         """The leader's way from ``start`` ``(3,)`` [m] to ``goal`` ``(3,)`` [m] with the
@@ -154,6 +159,8 @@ class Ways:
         arena's passage grid's, or :class:`~mjswarm.errors.NoPassageError`.
         """
         assert self.grid is not None
+        if self._lost is not None:  # the leader could fly to no point of its way
+            start, self._lost = self._lost, None
         altitude = float(np.clip(goal[2], self.min_altitude, self.upper[2]))
         self.grid.update(world.obstacle_pos, world.obstacle_vel, altitude, moving=self.moving)
         self._world_pos, self._world_vel = world.obstacle_pos, world.obstacle_vel
@@ -222,16 +229,34 @@ class Ways:
         )
 
     def leader_goal(
-        self, ref: np.ndarray, goal: np.ndarray, goal_vel: np.ndarray, *, speed: float
+        self,
+        ref: np.ndarray,
+        goal: np.ndarray,
+        goal_vel: np.ndarray,
+        *,
+        speed: float,
+        at: np.ndarray | None = None,
+        look: bool = True,
     ) -> tuple[np.ndarray, np.ndarray, bool]:
         """The leader's goal ``(3,)`` [m] and goal velocity ``(3,)`` [m/s] from its
         reference ``ref`` ``(3,)`` [m]: the point ``lookahead`` along its way at ``speed``
         [m/s], at the goal's altitude; within ``lookahead`` of the goal ``goal`` ``(3,)``
         [m] on a way found, the goal itself at ``goal_vel`` ``(3,)`` [m/s] (arrived: the
-        third value)."""
+        third value).
+
+        With the leader's position ``at`` ``(3,)`` [m]: the farthest of
+        :data:`OWN_WAY_CARROTS` along the way that the leader can fly straight to (no
+        closer to a surface than the safety filter lets it, or than it is), else the way's
+        point nearest it, at rest. A leader pushed off its way (by the others, a
+        side-step) would otherwise be drawn straight at the carrot, across whatever the way
+        goes round.
+        Which one is looked at with ``look`` (else the one chosen last).
+        """
         assert self.path is not None
         lookahead = self.settings.lookahead
         point, tangent = self.path.carrot(ref, lookahead)
+        if at is not None:
+            point, tangent = self._carrot_in_sight(ref, at, point, tangent, look)
         to_goal = float(np.linalg.norm(goal[:2] - ref[:2]))
         pos, vel = np.empty(3), np.empty(3)
         arrived = bool(self.path.found and to_goal <= lookahead)
@@ -248,6 +273,69 @@ class Ways:
             # beyond it)
             vel[:] = goal_vel
         return pos, vel, arrived
+
+    def _carrot_in_sight(
+        self,
+        ref: np.ndarray,
+        at: np.ndarray,
+        point: np.ndarray,
+        tangent: np.ndarray,
+        look: bool,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The farthest carrot (``point``, ``tangent``: the first of
+        :data:`OWN_WAY_CARROTS`) along the way from ``ref`` that the leader at ``at``
+        flies straight to (exact distances), else the way's point nearest ``at``, or
+        where the leader is that near already, the nearest carrot; with ``look``, else
+        the one chosen last."""
+        assert self.grid is not None and self.path is not None
+        ahead = self.settings.lookahead * OWN_WAY_CARROTS
+        if look:
+            cands = [point] + [self.path.carrot(ref, x)[0] for x in ahead[1:]]
+            cands.append(self.path.carrot(at, 0.0)[0])
+            ends = np.array(cands)
+            seen = np.flatnonzero(self.in_sight(at, ends[:-1]))
+            k = int(seen[0]) if seen.size else len(ahead)
+            if k == len(ahead):
+                if np.hypot(*(ends[-1] - at[:2])) <= ahead[-1]:
+                    # on its way (nearer it than the nearest carrot is along it): the
+                    # nearest carrot, the safety filter taking the drone into a gap it is
+                    # not yet in line with (or the way, free on the guide's cells, is
+                    # nearer a surface than the exact measure allows)
+                    k = len(ahead) - 1
+                elif not self.in_sight(at, ends[-1:])[0]:
+                    # nor can it fly back to the way: a way from where it is
+                    self._lost = np.asarray(at, dtype=np.float64).copy()
+            self._sighted = k
+        k = self._sighted
+        if k == 0:
+            return point, tangent
+        if k < len(ahead):
+            return self.path.carrot(ref, float(ahead[k]))
+        # back to the way first: the point waits there (no tangent), so the leader does
+        # not fly on along the way beside it
+        return self.path.carrot(at, 0.0)[0], np.zeros(2)
+
+    def in_sight(self, at: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """``(P,)`` whether a drone at ``at`` ``(2+,)`` [m] flies straight to each of
+        ``points`` ``(P, 2+)`` [m]: the segment keeps the drone's radius and the passage
+        grid's clearance from every surface (what the safety filter lets it fly), or where
+        the drone is nearer already, no nearer than it is (exact distances, the obstacles
+        as the guide last measured them)."""
+        assert self.grid is not None
+        at2 = np.asarray(at, dtype=np.float64)[None, :2]
+        need = self.drone_radius + self._flyable_clearance()
+        here = float(self.grid.least_distance(at2, at2, need)[0])
+        starts = np.repeat(at2, len(points), axis=0)
+        out: np.ndarray = self.grid.clear_of(starts, points, min(need, here))
+        return out
+
+    def _flyable_clearance(self) -> float:
+        """The clearance [m] beyond the drone's radius that the passage grid keeps: the
+        safety filter's obstacle margin, or without the filter
+        :data:`UNFILTERED_PASSAGE_CLEARANCE` of the guide's clearance."""
+        if self.filter_margin is None:
+            return UNFILTERED_PASSAGE_CLEARANCE * self.settings.clearance
+        return self.filter_margin
 
     # ---------------------------------------------------------------- the passage grid
     def _passage(self) -> GuideGrid:
@@ -266,11 +354,10 @@ class Ways:
             g = self.settings
             lo = grid.origin - 0.5 * grid.resolution
             hi = lo + np.array(grid.shape) * grid.resolution
+            clearance = self._flyable_clearance()
             if self.filter_margin is None:
-                clearance = UNFILTERED_PASSAGE_CLEARANCE * g.clearance
                 res = g.resolution if g.passage_resolution is None else g.passage_resolution
             else:
-                clearance = self.filter_margin
                 res = (
                     PASSAGE_CELL_MARGINS * self.filter_margin
                     if g.passage_resolution is None
