@@ -285,6 +285,19 @@ def test_a_swap_among_obstacles_ends_with_every_drone_where_it_was_to(seed: int)
     assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
 
 
+@pytest.mark.slow
+def test_a_leader_pushed_off_its_way_among_trunks_goes_back_to_it() -> None:
+    # the benchmark's forest015 seed 5: 10 drones, 0.15 trunks/m^2 in a closed tunnel.
+    # At 7-9 s the followers ahead of the leader hold it, it side-steps and their
+    # repulsion keeps it 2 m east of its way; drawn straight at the carrot on the way it
+    # flew into a 1.25 m pinch between two trunks (the drone and the filter's margins
+    # need 1.3 m) and hovered there to the end, 57 m short. Flying only to a carrot in
+    # its sight, else back to its way, it goes round, and every drone arrives
+    metrics, rec = _fly_bench("forest015", 5)
+    assert metrics["success"], metrics["failure_reasons"]
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+
+
 def _fly_bench(family: str, seed: int) -> tuple[dict, mjswarm.Recording]:
     """The benchmark's ``family`` at ``seed`` flown by the guided planner on its defaults
     for the mission's duration: its metrics and recording."""
