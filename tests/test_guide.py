@@ -114,12 +114,18 @@ def test_the_guide_finds_a_path_wherever_brute_force_does(seed: int) -> None:
             grid.cell(goal)] else goal[:2])  # fmt: skip
 
 
-def test_a_moving_obstacle_blocks_what_it_can_reach_in_the_horizon() -> None:
+def _ball_grid() -> GuideGrid:
+    """A ball of radius 0.5 m in a 20 m x 20 m arena: 0.25 m cells, inflation 0.5 m, a
+    moving horizon of 2 s (not yet measured)."""
     ball = Sphere(radius=0.5)
-    grid = GuideGrid(
+    return GuideGrid(
         [Ob(ball, IDENTITY, 0.5)], np.array([-10, -10, 0]), np.array([10, 10, 10]),
         inflation=0.5, resolution=0.25, moving_horizon=2.0,
     )  # fmt: skip
+
+
+def test_a_moving_obstacle_blocks_what_it_can_reach_in_the_horizon() -> None:
+    grid = _ball_grid()
     grid.update(np.array([[0.0, 0.0, 3.0]]), np.array([[1.5, 0.0, 0.0]]), 3.0)
     # 1.5 m/s for 2 s: 3 m more than the static inflation, in every direction
     assert grid.clearance_at(np.array([[3.875, 0.125]]))[0] < 0.0
@@ -222,11 +228,7 @@ def test_the_least_distance_along_a_segment_is_the_exact_one_to_within_its_bound
 
 
 def test_the_least_distance_sees_a_moving_obstacle_nearer_by_its_horizon() -> None:
-    ball = Sphere(radius=0.5)
-    grid = GuideGrid(
-        [Ob(ball, IDENTITY, 0.5)], np.array([-10, -10, 0]), np.array([10, 10, 10]),
-        inflation=0.5, resolution=0.25, moving_horizon=2.0,
-    )  # fmt: skip
+    grid = _ball_grid()
     a, b = np.array([[-3.0, 2.0]]), np.array([[3.0, 2.0]])
     grid.update(np.array([[0.0, 0.0, 3.0]]), np.zeros((1, 3)), 3.0)
     still = grid.least_distance(a, b, upto=5.0)[0]
