@@ -245,12 +245,13 @@ class Ways:
         third value).
 
         With the leader's position ``at`` ``(3,)`` [m]: the farthest of
-        :data:`OWN_WAY_CARROTS` along the way that the leader can fly straight to (no
-        closer to a surface than the safety filter lets it, or than it is), else the way's
-        point nearest it, at rest. A leader pushed off its way (by the others, a
-        side-step) would otherwise be drawn straight at the carrot, across whatever the way
-        goes round.
-        Which one is looked at with ``look`` (else the one chosen last).
+        :data:`OWN_WAY_CARROTS` along the way that the leader can fly straight to
+        (:meth:`in_sight`); where it sees none, the nearest of them if it is on its way
+        (nearer it than that carrot is along it), else the way's point nearest it, at
+        rest, and where it cannot fly even there its next plan starts where it is. A
+        leader pushed off its way (by the others, a side-step) would otherwise be drawn
+        straight at the carrot, across whatever the way goes round. Which carrot is
+        looked at with ``look``, else the one chosen last is kept.
         """
         assert self.path is not None
         lookahead = self.settings.lookahead
