@@ -207,9 +207,7 @@ class GuideGrid:
         self._centres = centres.copy()
         self._extra = np.where(moving, speed * self.moving_horizon, 0.0)
         for j in np.flatnonzero(moving):
-            self._lower_clearance(
-                clearance, int(j), centres[j], altitude, float(speed[j]) * self.moving_horizon
-            )
+            self._lower_clearance(clearance, int(j), centres[j], altitude, float(self._extra[j]))
         self.clearance = clearance
         self.free = clearance >= 0.0
 

@@ -294,7 +294,8 @@ class Ways:
             cands = [point] + [self.path.carrot(ref, x)[0] for x in ahead[1:]]
             cands.append(self.path.carrot(at, 0.0)[0])
             ends = np.array(cands)
-            seen = np.flatnonzero(self.in_sight(at, ends[:-1]))
+            sight = self.in_sight(at, ends)
+            seen = np.flatnonzero(sight[:-1])
             k = int(seen[0]) if seen.size else len(ahead)
             if k == len(ahead):
                 if np.hypot(*(ends[-1] - at[:2])) <= ahead[-1]:
@@ -303,7 +304,7 @@ class Ways:
                     # not yet in line with (or the way, free on the guide's cells, is
                     # nearer a surface than the exact measure allows)
                     k = len(ahead) - 1
-                elif not self.in_sight(at, ends[-1:])[0]:
+                elif not sight[-1]:
                     # nor can it fly back to the way: a way from where it is
                     self._lost = np.asarray(at, dtype=np.float64).copy()
             self._sighted = k
