@@ -67,12 +67,14 @@ from mjswarm.planning.ways import Ways
 from mjswarm.state import DroneState, WorldState
 from mjswarm.vehicle.airframe import Airframe
 
-__all__ = ["GuidedPlanner"]
+__all__ = ["GuidedPlanner", "drawn_to"]
 
 #: how often [s] the planner looks again at which slots fit and which followers see theirs
 #: (the free space about the formation changes slowly at flight speeds; the scale and the
 #: slots move every tick)
 CHECK_PERIOD = 0.05
+#: guards a division by a distance of zero [m]
+_TINY = 1e-9
 #: a guided message over the network: the reference's position and velocity [m, m/s]; the
 #: leader's also its yaw [rad] and yaw rate [rad/s], the formation's scale, filing (0/1)
 #: and arrived (0/1)
@@ -360,13 +362,15 @@ class GuidedPlanner(MissionPlanner):
             lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots)
             self._elect = lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
         # the leader at its goal: the file behind it no longer moves, and each follower
-        # that cannot fly straight to its slot takes a guide path to it (``own``)
+        # that cannot fly straight to its slot takes a guide path to it (``own``), drawn
+        # to the path's carrot (:func:`drawn_to`: the carrot stays put)
         own = followers[blocked & own_way[followers]]
         who = followers[blocked & ~own_way[followers]]
         if own.size:
             self.track.forget()
         for i in own:
             goals[i] = self.ways.own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+        vels[own] = self._toward(goals[own], own)
         if not who.size:
             self.track.forget()
             return slots, own
@@ -381,10 +385,16 @@ class GuidedPlanner(MissionPlanner):
         assert last is not None
         goals[who] = last[1]
         # a goal that stays put (a track point further back, the carrot of a way of its
-        # own) has no velocity: the leader's would draw the reference past it, held a
-        # lead away beyond an obstacle while the drone waits at the obstacle
-        vels[who[~last[2]]] = 0.0
+        # own) does not have the leader's velocity, which would draw the reference past
+        # it, held a lead away beyond an obstacle while the drone waits at the obstacle:
+        # it draws the follower to it (:func:`drawn_to`)
+        still = who[~last[2]]
+        vels[still] = self._toward(goals[still], still)
         return slots, own
+
+    def _toward(self, goals: np.ndarray, who: np.ndarray) -> np.ndarray:
+        """:func:`drawn_to` from the references of followers ``who`` to their ``goals``."""
+        return drawn_to(self.ref_pos[who], goals, self.leader_speed, self.guided.lookahead)
 
     def _assign_file(self, pos: np.ndarray, leader: np.ndarray) -> None:
         """The formation starts to file: each follower's place in the file is the one
@@ -585,3 +595,19 @@ class _Heard:
     held: np.ndarray
     age: np.ndarray
     held_slots: np.ndarray
+
+
+def drawn_to(ref: np.ndarray, goals: np.ndarray, speed: float, reach: float) -> np.ndarray:
+    """``(W, 3)`` [m/s] the goal velocities that draw references ``ref`` ``(W, 3)`` [m] to
+    goals that stay put, ``goals`` ``(W, 3)`` [m] (a point in a follower's sight on its
+    way to where it belongs): pointing at the goal, ``speed`` [m/s] at most, and within
+    ``reach`` [m] of it in proportion to the distance left, so that the reference slows
+    to the goal and does not overshoot it.
+
+    With the field's attraction alone (``k_att`` times the metre or so to such a point)
+    a follower made a third of the leader's speed and trailed ever further behind it.
+    """
+    gap = np.asarray(goals, dtype=np.float64) - ref
+    dist = np.maximum(np.linalg.norm(gap, axis=1, keepdims=True), _TINY)
+    out: np.ndarray = gap * np.minimum(speed / reach, speed / dist)
+    return out

@@ -1,0 +1,47 @@
+"""The followers' goals off their slots: drawn to a goal that stays put
+(:func:`mjswarm.planning.guided.drawn_to`); the rule on hand numbers, and the benchmark's
+flights that fail without it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_guided import _fly_bench
+
+from mjswarm.planning.guided import drawn_to
+
+
+def test_a_goal_that_stays_put_draws_the_reference_at_the_speed_easing_within_reach() -> None:
+    ref = np.array([[1.0, 2.0, 3.0], [0.0, 0.0, 4.0], [5.0, 5.0, 5.0], [0.0, 0.0, 0.0]])
+    goals = np.array([[7.0, 2.0, 3.0], [0.0, 1.5, 4.0], [5.0, 5.0, 5.0], [3.0, 0.0, 4.0]])
+    vel = drawn_to(ref, goals, 1.5, 3.0)
+    # 6 m away: the speed along the gap; 1.5 m away (half the reach): half the speed;
+    # there: at rest; 5 m away (a 3-4-5 gap): the speed, 0.3 and 0.4 of it per metre
+    np.testing.assert_allclose(
+        vel, [[1.5, 0.0, 0.0], [0.0, 0.75, 0.0], [0.0, 0.0, 0.0], [0.9, 0.0, 1.2]], atol=1e-12
+    )
+
+
+@pytest.mark.slow
+def test_followers_behind_their_places_in_a_forest_catch_up() -> None:
+    # the benchmark's forest020 seed 6: a 7-drone hexagon at 1.5 m/s through 0.20
+    # trunks/m^2. Drawn to the points of the track in their sight by the field's
+    # attraction alone, the followers made 0.3-0.6 m/s: the leader at its target at 80 s,
+    # the last follower 61 m along at 120 s, 17 m from its slot. Drawn to them at up to
+    # the leader's speed, every drone arrives
+    metrics, rec = _fly_bench("forest020", 6)
+    assert metrics["success"], metrics["failure_reasons"]
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+
+
+@pytest.mark.slow
+def test_followers_on_ways_of_their_own_to_their_slots_are_drawn_along_them() -> None:
+    # the benchmark's swap32_cluttered seed 0: 32 drones swap places among 25 static and
+    # 25 moving spheres. The leader is across at 24 s and each follower then flies a
+    # guide path of its own to its slot. With the track's points drawing the followers
+    # but the paths' carrots left to the field's attraction, a follower was 7.0 m from its
+    # slot at 90 s
+    metrics, rec = _fly_bench("swap32_cluttered", 0)
+    assert metrics["success"], metrics["failure_reasons"]
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+
