@@ -132,6 +132,34 @@ def test_a_moving_obstacle_blocks_what_it_can_reach_in_the_horizon() -> None:
     assert grid.clearance_at(np.array([[4.375, 0.125]]))[0] > 0.0
 
 
+def test_the_static_only_grid_leaves_out_the_moving_obstacles_alone() -> None:
+    wall = Ob(Box(half_size=(0.25, 5.0, 5.0)), IDENTITY, 6.0)
+    ball = Ob(Sphere(radius=0.5), IDENTITY, 0.5)
+
+    def grid_of(moving: list[bool], vel: list[list[float]]) -> GuideGrid:
+        grid = GuideGrid(
+            [wall, ball], np.array([-10, -10, 0]), np.array([10, 10, 10]),
+            inflation=0.5, resolution=0.25, moving_horizon=2.0,
+        )  # fmt: skip
+        centres = np.array([[5.0, 0.0, 3.0], [-5.0, 0.0, 3.0]])
+        grid.update(centres, np.array(vel), 3.0, moving=np.array(moving))
+        return grid
+
+    # nothing moves: the grid itself
+    assert grid_of([False, False], [[0.0, 0.0, 0.0]] * 2).static_only() is None
+    grid = grid_of([False, True], [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    static = grid.static_only()
+    assert static is not None
+    at = np.array([[-5.125, 0.125], [-3.625, 0.125], [5.125, 0.125], [6.125, 0.125]])
+    # the ball (and the 1 m it could cover in the horizon) blocks the grid, not the copy;
+    # the wall blocks both, a cell beside it neither
+    assert list(grid.clearance_at(at) < 0.0) == [True, True, True, False]
+    assert list(static.clearance_at(at) < 0.0) == [False, False, True, False]
+    np.testing.assert_array_equal(static.free, static.clearance >= 0.0)
+    assert grid.path(np.array([-8.0, 0.0]), np.array([-2.0, 0.0])).length > 6.5  # round it
+    assert static.path(np.array([-8.0, 0.0]), np.array([-2.0, 0.0])).length == pytest.approx(6.0)
+
+
 def test_the_carrot_walks_along_the_path() -> None:
     grid = GuideGrid([], np.array([-10, -10, 0]), np.array([10, 10, 10]), inflation=0.5)
     grid.update(np.zeros((0, 3)), np.zeros((0, 3)), 3.0)

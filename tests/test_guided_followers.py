@@ -1,6 +1,6 @@
 """The followers' goals off their slots: drawn to a goal that stays put
-(:func:`mjswarm.planning.guided.drawn_to`); the rule on hand numbers, and the benchmark's
-flights that fail without it."""
+(:func:`mjswarm.planning.guided.drawn_to`), and their own ways among moving obstacles; the
+rules on hand numbers, and the benchmark's flights that fail without them."""
 
 from __future__ import annotations
 
@@ -45,3 +45,16 @@ def test_followers_on_ways_of_their_own_to_their_slots_are_drawn_along_them() ->
     assert metrics["success"], metrics["failure_reasons"]
     assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
 
+
+@pytest.mark.slow
+def test_followers_among_moving_spheres_go_their_ways_among_the_static_obstacles() -> None:
+    # the benchmark's moving40 seed 9: a 4-drone square at 2 m/s through 40 spheres
+    # moving at up to 1.5 m/s. Planned among the moving spheres as they were (each
+    # inflated by the metre or so it covers in the horizon) the followers' ways were
+    # found, if at all, the long way round (50-100 m for a 46 m flight) and swapped
+    # sides from one plan to the next: a follower 37 m from its slot at 90 s. Among the
+    # static obstacles alone, past the spheres by the field and the filter, every drone
+    # arrives
+    metrics, rec = _fly_bench("moving40", 9)
+    assert metrics["success"], metrics["failure_reasons"]
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()

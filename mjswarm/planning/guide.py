@@ -24,6 +24,7 @@ stalling the control loop.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -168,6 +169,7 @@ class GuideGrid:
         self.altitude = float("nan")
         self._centres = np.zeros((len(self.obstacles), 3))  # as at the last update
         self._extra = np.zeros(len(self.obstacles))  # each one's moving inflation [m]
+        self._any_moving = False  # whether an obstacle moved at the last update
         self._radius = np.array([float(o.radius) for o in self.obstacles])
         # each one's reach from its centre's plumb line [m]: its silhouette's farthest
         # point (a round silhouette's corners lie on it: 1 % more), within its radius
@@ -206,10 +208,23 @@ class GuideGrid:
         speed = np.linalg.norm(velocities, axis=1)
         self._centres = centres.copy()
         self._extra = np.where(moving, speed * self.moving_horizon, 0.0)
+        self._any_moving = bool(moving.any())
         for j in np.flatnonzero(moving):
             self._lower_clearance(clearance, int(j), centres[j], altitude, float(self._extra[j]))
         self.clearance = clearance
         self.free = clearance >= 0.0
+
+    def static_only(self) -> GuideGrid | None:
+        """The grid as the static obstacles alone leave it (a copy sharing its arrays),
+        measured at the last :meth:`update`; None where nothing moved then (it is this
+        grid)."""
+        if self._static is None or not self._any_moving:
+            return None
+        out = copy.copy(self)
+        out.clearance = self._static
+        out.free = self._static >= 0.0
+        out._extra = np.zeros_like(self._extra)
+        return out
 
     def _lower_clearance(
         self, out: np.ndarray, j: int, centre: np.ndarray, altitude: float, extra: float

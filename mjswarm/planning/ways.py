@@ -417,16 +417,22 @@ class Ways:
 
         ``to`` names what the goal is (``track`` or ``slot``): each has its own path. A
         follower pushed into a pocket whose ways out are narrower than the guide's
-        clearance looks on the passage grid.
+        clearance looks on the passage grid. Where obstacles move, the path goes among
+        the static ones alone (:meth:`~mjswarm.planning.guide.GuideGrid.static_only`).
         """
         assert self.grid is not None
         key = (i, to)
         path, when, grid = self._own_paths.get(key, (None, -np.inf, self.grid))
         if path is None or now - when >= OWN_WAY_PERIOD:
-            grid = self.grid
+            # among moving obstacles, the way among the static ones: the moving ones are
+            # past by the field and the filter (a way among them as they are now, each
+            # inflated by where it could be within the horizon, went the long way round
+            # and swapped sides from one plan to the next)
+            grid = self.grid.static_only() or self.grid
             path = grid.path(pos, goal)
             if not path.found:
                 grid = self._passage()
+                grid = grid.static_only() or grid
                 path = grid.path(pos, goal)
             self._own_paths[key] = (path, now, grid)
             self.replans += 1
