@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from test_guided import _fly_bench
+from test_guided_parts import _straight_track
 
 from mjswarm.planning.guided import drawn_to
 
@@ -20,6 +21,25 @@ def test_a_goal_that_stays_put_draws_the_reference_at_the_speed_easing_within_re
     np.testing.assert_allclose(
         vel, [[1.5, 0.0, 0.0], [0.0, 0.75, 0.0], [0.0, 0.0, 0.0], [0.9, 0.0, 1.2]], atol=1e-12
     )
+
+
+def test_the_track_length_behind_the_leader_is_read_at_the_nearest_track_point() -> None:
+    track = _straight_track()  # points every 0.5 m from (0, 0) to (10, 0)
+    leader = np.array([10.0, 0.0, 0.0])
+    points = np.array([[10.0, 1.0], [7.1, -0.4], [0.2, 3.0], [-5.0, 0.0]])
+    np.testing.assert_allclose(track.behind_at(leader, points), [0.0, 3.0, 10.0, 10.0])
+
+
+@pytest.mark.slow
+def test_a_follower_ahead_of_its_place_is_not_drawn_back_into_the_leader() -> None:
+    # the benchmark's doorway seed 3: the square starts with two followers ahead of the
+    # leader and files into the door. Drawn back along the track to their places at the
+    # leader's speed, they met it head-on in the door's mouth and all four hovered there
+    # for 6 s (stuck); left to the field there, every drone goes through
+    metrics, rec = _fly_bench("doorway", 3)
+    assert not metrics["stuck"], metrics["stuck_drones"]
+    assert metrics["success"], metrics["failure_reasons"]
+    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
 
 
 @pytest.mark.slow

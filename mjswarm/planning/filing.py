@@ -105,6 +105,14 @@ class LeaderTrack:
         out: np.ndarray = np.column_stack([np.interp(want, behind, trail[:, k]) for k in range(3)])
         return out
 
+    def behind_at(self, leader: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """``(P,)`` the track's length [m] behind ``leader`` ``(3,)`` at the track point
+        nearest each of ``points`` ``(P, 2+)`` [m]."""
+        trail, _, behind = self.track_of(leader, len(self._trail))
+        gap = trail[None, :, :2] - np.asarray(points)[:, None, :2]
+        out: np.ndarray = behind[np.argmin(np.einsum("wpk,wpk->wp", gap, gap), axis=1)]
+        return out
+
     def track_of(
         self, leader: np.ndarray, points: int
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

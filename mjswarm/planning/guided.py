@@ -386,9 +386,19 @@ class GuidedPlanner(MissionPlanner):
         goals[who] = last[1]
         # a goal that stays put (a track point further back, the carrot of a way of its
         # own) does not have the leader's velocity, which would draw the reference past
-        # it, held a lead away beyond an obstacle while the drone waits at the obstacle:
-        # it draws the follower to it (:func:`drawn_to`)
+        # it, held a lead away beyond an obstacle while the drone waits at the obstacle.
+        # Forward along the track it draws the follower to it (:func:`drawn_to`); back
+        # along it (a follower ahead of its place) the follower is left to the field: one
+        # drawn back at the leader's speed met the leader head-on in a door's mouth, and
+        # the formation hovered there
         still = who[~last[2]]
+        if still.size:
+            lead_ref = self.ref_pos[lead]
+            ahead = self.track.behind_at(lead_ref, goals[still]) < self.track.behind_at(
+                lead_ref, state.pos[still]
+            )
+            vels[still[~ahead]] = 0.0
+            still = still[ahead]
         vels[still] = self._toward(goals[still], still)
         return slots, own
 
