@@ -293,7 +293,15 @@ def test_a_leader_pushed_off_its_way_among_trunks_goes_back_to_it() -> None:
     # flew into a 1.25 m pinch between two trunks (the drone and the filter's margins
     # need 1.3 m) and hovered there to the end, 57 m short. Flying only to a carrot in
     # its sight, else back to its way, it goes round, and every drone arrives
-    metrics, rec = _fly_bench("forest015", 5)
+    _arrives_without_contact("forest015", 5)
+
+
+def _arrives_without_contact(family: str, seed: int) -> None:
+    """The benchmark's ``family`` at ``seed`` flown by the guided planner on its defaults:
+    a success (every drone where it belongs, nobody stuck), and no drone touches an
+    obstacle or another drone."""
+    metrics, rec = _fly_bench(family, seed)
+    assert not metrics["stuck"], metrics["stuck_drones"]
     assert metrics["success"], metrics["failure_reasons"]
     assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_guided import _fly_bench
+from test_guided import _arrives_without_contact
 from test_guided_parts import _straight_track
 
 from mjswarm.planning.guided import drawn_to
@@ -36,10 +36,7 @@ def test_a_follower_ahead_of_its_place_is_not_drawn_back_into_the_leader() -> No
     # leader and files into the door. Drawn back along the track to their places at the
     # leader's speed, they met it head-on in the door's mouth and all four hovered there
     # for 6 s (stuck); left to the field there, every drone goes through
-    metrics, rec = _fly_bench("doorway", 3)
-    assert not metrics["stuck"], metrics["stuck_drones"]
-    assert metrics["success"], metrics["failure_reasons"]
-    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+    _arrives_without_contact("doorway", 3)
 
 
 @pytest.mark.slow
@@ -49,9 +46,7 @@ def test_followers_behind_their_places_in_a_forest_catch_up() -> None:
     # attraction alone, the followers made 0.3-0.6 m/s: the leader at its target at 80 s,
     # the last follower 61 m along at 120 s, 17 m from its slot. Drawn to them at up to
     # the leader's speed, every drone arrives
-    metrics, rec = _fly_bench("forest020", 6)
-    assert metrics["success"], metrics["failure_reasons"]
-    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+    _arrives_without_contact("forest020", 6)
 
 
 @pytest.mark.slow
@@ -61,9 +56,7 @@ def test_followers_on_ways_of_their_own_to_their_slots_are_drawn_along_them() ->
     # guide path of its own to its slot. With the track's points drawing the followers
     # but the paths' carrots left to the field's attraction, a follower was 7.0 m from its
     # slot at 90 s
-    metrics, rec = _fly_bench("swap32_cluttered", 0)
-    assert metrics["success"], metrics["failure_reasons"]
-    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+    _arrives_without_contact("swap32_cluttered", 0)
 
 
 @pytest.mark.slow
@@ -75,6 +68,4 @@ def test_followers_among_moving_spheres_go_their_ways_among_the_static_obstacles
     # sides from one plan to the next: a follower 37 m from its slot at 90 s. Among the
     # static obstacles alone, past the spheres by the field and the filter, every drone
     # arrives
-    metrics, rec = _fly_bench("moving40", 9)
-    assert metrics["success"], metrics["failure_reasons"]
-    assert not rec.arrays["contact_obstacle"].any() and not rec.arrays["contact_drone"].any()
+    _arrives_without_contact("moving40", 9)
