@@ -170,6 +170,7 @@ class GuideGrid:
         self._centres = np.zeros((len(self.obstacles), 3))  # as at the last update
         self._extra = np.zeros(len(self.obstacles))  # each one's moving inflation [m]
         self._any_moving = False  # whether an obstacle moved at the last update
+        self._static_view: GuideGrid | None = None  # static_only's, made once per altitude
         self._radius = np.array([float(o.radius) for o in self.obstacles])
         # each one's reach from its centre's plumb line [m]: its silhouette's farthest
         # point (a round silhouette's corners lie on it: 1 % more), within its radius
@@ -203,6 +204,7 @@ class GuideGrid:
             for j in np.flatnonzero(~moving):
                 self._lower_clearance(static, int(j), centres[j], altitude, 0.0)
             self._static = static
+            self._static_view = None
             self.altitude = float(altitude)
         clearance = self._static.copy()
         speed = np.linalg.norm(velocities, axis=1)
@@ -215,16 +217,20 @@ class GuideGrid:
         self.free = clearance >= 0.0
 
     def static_only(self) -> GuideGrid | None:
-        """The grid as the static obstacles alone leave it (a copy sharing its arrays),
-        measured at the last :meth:`update`; None where nothing moved then (it is this
-        grid)."""
+        """The grid's cells as the static obstacles alone leave them (a copy sharing its
+        arrays, made once per altitude), for the searches on cells (:meth:`path`,
+        :meth:`segments_free`); None where nothing moved at the last :meth:`update` (it is
+        this grid). Its :meth:`least_distance` is not static-only: it is not asked."""
         if self._static is None or not self._any_moving:
             return None
-        out = copy.copy(self)
-        out.clearance = self._static
-        out.free = self._static >= 0.0
-        out._extra = np.zeros_like(self._extra)
-        return out
+        if self._static_view is None:
+            view = copy.copy(self)
+            view.clearance = self._static
+            view.free = self._static >= 0.0
+            view._extra = np.zeros_like(self._extra)
+            view._any_moving = False
+            self._static_view = view
+        return self._static_view
 
     def _lower_clearance(
         self, out: np.ndarray, j: int, centre: np.ndarray, altitude: float, extra: float

@@ -392,11 +392,11 @@ class GuidedPlanner(MissionPlanner):
         # drawn back at the leader's speed met the leader head-on in a door's mouth, and
         # the formation hovered there
         still = who[~last[2]]
-        if still.size:
-            lead_ref = self.ref_pos[lead]
-            ahead = self.track.behind_at(lead_ref, goals[still]) < self.track.behind_at(
-                lead_ref, state.pos[still]
+        if still.size:  # the goals' and the followers' track lengths, in one pass
+            behind = self.track.behind_at(
+                self.ref_pos[lead], np.vstack([goals[still], state.pos[still]])
             )
+            ahead = behind[: still.size] < behind[still.size :]
             vels[still[~ahead]] = 0.0
             still = still[ahead]
         vels[still] = self._toward(goals[still], still)
