@@ -3,7 +3,8 @@
 For each scene and planner (``paper``; ``guided`` with its safety filter, as by default;
 ``guided`` without it; the baselines ``orca`` and ``flocking``), the same mission is stepped
 for a while and the thread CPU time of whole ticks is taken; the planners alternate in
-blocks so that a load on the machine falls on all of them alike. Prints the median and the
+blocks so that a load on the machine falls on all of them alike, after a first block of
+each that is not timed (what a process pays once is no tick's cost). Prints the median and the
 mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean's ratio to
 ``paper`` (with ``--planners``, to the first one listed) and how fast the run goes against
 real time on the mean. ``--network DELAY_MS,LOSS`` adds each planner over that network (a
@@ -106,6 +107,12 @@ def main() -> None:
         first = (*variants[0], "")
         times: dict[tuple, list[float]] = {k: [] for k in sims}
         ticks = int(round(args.seconds * sims[first].mission.timing.control_hz))
+        # one block of each untimed first: what a process pays once (the kernels read
+        # from their cache, SciPy's modules imported at first use) falls on whichever
+        # planner flies first, and is no tick's cost
+        for sim in sims.values():
+            for _ in range(ticks):
+                sim.step()
         for _ in range(args.blocks):
             for key, sim in sims.items():
                 for _ in range(ticks):
