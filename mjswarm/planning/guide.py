@@ -249,8 +249,10 @@ class GuideGrid:
         block = self.centres[lo[0] : hi[0], lo[1] : hi[1]].reshape(-1, 2)
         rot = self._rot[j]
         best = np.full(block.shape[0], np.inf)
+        pts = np.empty((block.shape[0], 3))
+        pts[:, :2] = block
         for dz in (-0.5 * self.inflation, 0.0, 0.5 * self.inflation):
-            pts = np.column_stack([block, np.full(block.shape[0], altitude + dz)])
+            pts[:, 2] = altitude + dz
             local = (pts - centre) @ rot  # rot^T (p - c), row-wise
             best = np.minimum(best, np.asarray(ob.geometry.distance(local), dtype=np.float64))
         view = out[lo[0] : hi[0], lo[1] : hi[1]]
