@@ -260,6 +260,13 @@ class GuidedPlanner(MissionPlanner):
             return None
         return super()._surface_gradient(state, world)
 
+    @property
+    def sensing_range(self) -> float:
+        """The field's reach where it acts on the obstacles (``obstacle_field``), else 0:
+        the guide measures the obstacles itself, and the safety filter asks for its own
+        range."""
+        return super().sensing_range if self.guided.obstacle_field else 0.0
+
     # ------------------------------------------------------------------ the tick
     def _goals(
         self, state: DroneState, world: WorldState

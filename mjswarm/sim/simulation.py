@@ -228,7 +228,10 @@ class Simulation:
             else None
         )
         if self.safety is not None:
-            sensing = max(sensing, mission.safety.sensing_range)
+            # a pair of drones is seen within the range when their collision spheres are,
+            # which may be up to both radii nearer than their shapes
+            spheres = 2.0 * max(af.collision_radius for af in self.airframes)
+            sensing = max(sensing, mission.safety.sensing_range + spheres)
         #: the exact distances around every drone, once per tick (see world.geometry)
         self.geometry = GeometryQuery(
             model,
