@@ -66,6 +66,7 @@ class LeaderTrack:
         """The track starts at the leader's position ``pos`` ``(3,)`` [m] at ``time`` [s]."""
         self._trail = [pos.copy()]
         self._times = [time]
+        self._back: tuple[np.ndarray, np.ndarray] | None = None
         self.last = None
 
     def forget(self) -> None:
@@ -78,6 +79,7 @@ class LeaderTrack:
         if np.linalg.norm(pos - self._trail[-1]) >= TRAIL_STEP * self.file_spacing:
             self._trail.append(pos.copy())
             self._times.append(time)
+            self._back = None
             keep = int(TRAIL_SPACINGS / self.file_spacing) + TRAIL_POINTS_PER_DRONE * len(
                 self.ranks
             )
@@ -119,9 +121,22 @@ class LeaderTrack:
         """The track ``(P, 3)`` [m] from ``leader`` ``(3,)`` [m] back over the first
         ``points`` points of the trail, the lengths of its segments ``(P - 1,)`` [m] and
         the track length behind the leader at each point ``(P,)`` [m]."""
-        trail = np.array([leader, *self._trail[:points][::-1]])  # the leader first, then back
-        seg = np.linalg.norm(np.diff(trail, axis=0), axis=1)
-        return trail, seg, np.concatenate([[0.0], np.cumsum(seg)])
+        if self._back is None:  # the trail newest first and its segments, until it grows
+            back = np.array(self._trail[::-1])
+            self._back = back, np.linalg.norm(np.diff(back, axis=0), axis=1)
+        back, back_seg = self._back
+        points = min(points, back.shape[0])
+        first = back.shape[0] - points  # the trail's first ``points``, newest first
+        trail = np.empty((points + 1, 3))
+        trail[0] = leader  # the leader first, then back
+        trail[1:] = back[first:]
+        seg = np.empty(points)
+        seg[:1] = np.linalg.norm(trail[1:2] - trail[:1], axis=1)
+        seg[1:] = back_seg[first:]  # row by row: the same lengths as the whole track's
+        behind = np.empty(points + 1)
+        behind[0] = 0.0
+        np.cumsum(seg, out=behind[1:])
+        return trail, seg, behind
 
     def goals(
         self,
