@@ -23,8 +23,10 @@ planes alone have no common point either, the command that minimises the sum of
 the squared violations is taken (the least-violating candidate refined by
 Cimmino's averaged projections). Either way the drone is reported as infeasible.
 
-NumPy, batched over drones (the rows' slack at the commands, which settles the common
-case of no violated row, compiled: :func:`mjswarm.kernels.safety.violations`); see
+NumPy, batched over drones, with compiled parts: the rows' slack at the commands, which
+settles the common case of no violated row (:func:`mjswarm.kernels.safety.violations`),
+and every candidate with the pick among them, drone by drone in NumPy's arithmetic
+(:func:`mjswarm.kernels.safety.nearest_candidates`, the same bits); see
 ``docs/safety.md`` for where the constraints come from (:mod:`mjswarm.planning.safety`).
 """
 
@@ -35,7 +37,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from mjswarm.kernels.safety import first_projection, violations
+from mjswarm.kernels.safety import first_projection, nearest_candidates, violations
 from mjswarm.state import AccelerationConstraints
 
 __all__ = ["apply_constraints", "project_acceleration"]
@@ -89,88 +91,14 @@ def project_acceleration(
     finite_r = np.isfinite(radius)
     r = np.where(finite_r, radius, 0.0)
 
-    d0 = np.einsum("nkj,nj->nk", unit, a0)  # n_k . a0
     gram = unit @ unit.transpose(0, 2, 1)  # (N, K, K)
-    cross = np.cross(unit[:, :, None, :], unit[:, None, :, :])  # (N, K, K, 3) n_i x n_j
-    pair = _combinations(k, 2)
-    tri = _combinations(k, 3)
-    p0_, p1_ = pair[:, 0], pair[:, 1]
-    pair_ok = valid[:, p0_] & valid[:, p1_]
-    g12 = gram[:, p0_, p1_]  # (N, C2)
-    pdet = 1.0 - g12 * g12
-    pair_ok &= pdet > 1e-10
-    pdet = np.where(pair_ok, pdet, 1.0)
-    pb0, pb1 = bu[:, p0_], bu[:, p1_]
-    pn0, pn1 = unit[:, p0_], unit[:, p1_]  # (N, C2, 3)
-
-    cands: list[np.ndarray] = [a0[:, None, :]]  # (N, C, 3) blocks; halfspace-only first
-    ok: list[np.ndarray] = [np.ones((n, 1), dtype=bool)]
-    # one plane: a0 moved onto it
-    cands.append(a0[:, None, :] + (bu - d0)[..., None] * unit)
-    ok.append(valid)
-    # two planes: a0 + l0 n0 + l1 n1 on both
-    r0, r1 = pb0 - d0[:, p0_], pb1 - d0[:, p1_]
-    lam0 = (r0 - g12 * r1) / pdet
-    lam1 = (r1 - g12 * r0) / pdet
-    cands.append(a0[:, None, :] + lam0[..., None] * pn0 + lam1[..., None] * pn1)
-    ok.append(pair_ok)
-    # three planes: their common point (Cramer's rule with cross products)
-    if tri.shape[0]:
-        i_, j_, l_ = tri[:, 0], tri[:, 1], tri[:, 2]
-        x_jl, x_li, x_ij = cross[:, j_, l_], cross[:, l_, i_], cross[:, i_, j_]
-        tdet = np.einsum("ncj,ncj->nc", unit[:, i_], x_jl)
-        tri_ok = valid[:, i_] & valid[:, j_] & valid[:, l_] & (np.abs(tdet) > 1e-9)
-        tdet = np.where(tri_ok, tdet, 1.0)
-        num = bu[:, i_, None] * x_jl + bu[:, j_, None] * x_li + bu[:, l_, None] * x_ij
-        cands.append(num / tdet[..., None])
-        ok.append(tri_ok)
-    n_free = sum(c.shape[1] for c in cands)
-
-    # the sphere |a| = R active, with 0, 1 or 2 planes
-    a0_len = np.sqrt(np.einsum("nj,nj->n", a0, a0))
-    cands.append((r / np.maximum(a0_len, 1e-300))[:, None, None] * a0[:, None, :])
-    ok.append((finite_r & (a0_len > 1e-300))[:, None])
-    # one plane: the circle where it cuts the sphere, nearest a0's projection onto it
-    centre = bu[..., None] * unit  # the plane's point nearest the origin
-    rho2 = r[:, None] ** 2 - bu * bu
-    u = a0[:, None, :] - d0[..., None] * unit  # a0's projection onto the plane, less centre
-    u_len = np.sqrt(np.einsum("nkj,nkj->nk", u, u))
-    u_dir = u / np.maximum(u_len, 1e-300)[..., None]
-    cands.append(centre + np.sqrt(np.maximum(rho2, 0.0))[..., None] * u_dir)
-    ok.append(valid & finite_r[:, None] & (rho2 >= 0.0) & (u_len > 1e-300))
-    # two planes: where their line pierces the sphere, on a0's side
-    m0 = (pb0 - g12 * pb1) / pdet
-    m1 = (pb1 - g12 * pb0) / pdet
-    foot = m0[..., None] * pn0 + m1[..., None] * pn1  # the line's point nearest the origin
-    w = cross[:, p0_, p1_]
-    w = w / np.sqrt(np.maximum(np.einsum("ncj,ncj->nc", w, w), 1e-300))[..., None]
-    t2 = r[:, None] ** 2 - np.einsum("ncj,ncj->nc", foot, foot)
-    side = np.where(np.einsum("ncj,nj->nc", w, a0) >= 0.0, 1.0, -1.0)  # w . foot = 0
-    cands.append(foot + (side * np.sqrt(np.maximum(t2, 0.0)))[..., None] * w)
-    ok.append(pair_ok & finite_r[:, None] & (t2 >= 0.0))
-
-    cand = np.concatenate(cands, axis=1)  # (N, C, 3)
-    cand_ok = np.concatenate(ok, axis=1)  # (N, C)
-    tol = _TOL * scale
-    ut = unit.transpose(0, 2, 1)[:, :, None, :]  # (N, 3, 1, K)
-    slack = cand[..., 0, None] * ut[:, 0] + cand[..., 1, None] * ut[:, 1]
-    slack += cand[..., 2, None] * ut[:, 2]
-    slack -= np.where(valid, bu, -np.inf)[:, None, :]  # unused rows: +inf slack
-    worst = slack.min(axis=2, initial=np.inf)  # (N, C) the largest violation, negated
-    planes_ok = cand_ok & (worst >= -tol[:, None])
-    size = np.sqrt(np.einsum("ncj,ncj->nc", cand, cand))
-    ball_ok = ~finite_r[:, None] | (size <= r[:, None] * (1.0 + 1e-9) + tol[:, None])
-    dist = np.einsum("ncj,ncj->nc", cand - a0[:, None, :], cand - a0[:, None, :])
-    feasible = (planes_ok & ball_ok).any(axis=1)
-    best = np.argmin(np.where(planes_ok & ball_ok, dist, np.inf), axis=1)
-    # no common point: give up the ball, then take the least-violating candidate
-    planes_only = planes_ok[:, :n_free]
-    relaxed = np.argmin(np.where(planes_only, dist[:, :n_free], np.inf), axis=1)
-    least = np.argmax(np.where(cand_ok[:, :n_free], worst[:, :n_free], -np.inf), axis=1)
-    fallback = np.where(planes_only.any(axis=1), relaxed, least)
-    pick = np.where(feasible, best, fallback)
-    out = np.take_along_axis(cand, pick[:, None, None], axis=1)[:, 0]
-    clash = np.flatnonzero(~planes_only.any(axis=1))
+    # every candidate and the pick among them, drone by drone (compiled, the same
+    # arithmetic as the candidates' NumPy expressions of the module docstring)
+    out, feasible, no_plane_point = nearest_candidates(
+        a0, unit, bu, valid, gram, r, finite_r, scale, _combinations(k, 2),
+        _combinations(k, 3), _TOL,
+    )  # fmt: skip
+    clash = np.flatnonzero(no_plane_point)
     if clash.size:
         out[clash] = _least_squares(out[clash], unit[clash], bu[clash], valid[clash])
     return out, feasible

@@ -273,3 +273,187 @@ def first_projection(
                 ok = False
         todo[m] = not ok
     return out, radius, length, bb, score, eps, rows_max, todo
+
+
+@_inline
+def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> tuple:  # type: ignore[type-arg]
+    """``np.cross`` of two 3-vectors (each component a product less a product)."""
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@_jit
+def nearest_candidates(
+    a0: np.ndarray,
+    unit: np.ndarray,
+    bu: np.ndarray,
+    valid: np.ndarray,
+    gram: np.ndarray,
+    r: np.ndarray,
+    finite_r: np.ndarray,
+    scale: np.ndarray,
+    pair: np.ndarray,
+    tri: np.ndarray,
+    tol_rel: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The candidates of :func:`mjswarm.control.filter.project_acceleration` and the pick
+    among them, drone by drone, in its order and arithmetic (``np.einsum``'s dot products,
+    ``np.cross``, ``np.argmin`` / ``np.argmax``: the first least or greatest, the first
+    NaN), from its unit normals ``unit`` ``(N, K, 3)``, bounds ``bu`` ``(N, K)``, the rows
+    in use ``valid``, their Gram matrices ``gram`` ``(N, K, K)`` (NumPy's product), the
+    balls' radii ``r`` (0 where ``finite_r`` is false) and the problems' scales ``scale``
+    ``(N,)``; ``pair`` and ``tri`` the row combinations of two and three.
+
+    Returns:
+        ``(out (N, 3), feasible (N,), clash (N,))``: the picked candidate, whether it
+        meets every row and the ball, and whether no candidate of the planes alone meets
+        every row (the caller refines those by least squares).
+    """
+    n, k = bu.shape
+    out = np.empty((n, 3))
+    feasible = np.zeros(n, np.bool_)
+    clash = np.zeros(n, np.bool_)
+    c2 = pair.shape[0]
+    c3 = tri.shape[0]
+    n_free = 1 + k + c2 + c3
+    total = n_free + 1 + k + c2
+    d0 = np.empty(k)
+    x = np.empty(3)
+    best_x = np.empty(3)
+    rel_x = np.empty(3)
+    least_x = np.empty(3)
+    for i in range(n):
+        a_0, a_1, a_2 = a0[i, 0], a0[i, 1], a0[i, 2]
+        tol = tol_rel * scale[i]
+        ri = r[i]
+        fr = finite_r[i]
+        for q in range(k):
+            d0[q] = _dot3(unit[i, q, 0], unit[i, q, 1], unit[i, q, 2], a_0, a_1, a_2)
+        best_v = np.inf
+        best_c = -1
+        rel_v = np.inf
+        rel_c = -1
+        least_v = -np.inf
+        least_c = -1
+        any_ok = False
+        any_planes = False
+        for c in range(total):
+            ok = True
+            if c == 0:  # the command itself
+                x[0], x[1], x[2] = a_0, a_1, a_2
+            elif c < 1 + k:  # onto one plane
+                q = c - 1
+                ok = valid[i, q]
+                s = bu[i, q] - d0[q]
+                for j in range(3):
+                    x[j] = a0[i, j] + s * unit[i, q, j]
+            elif c < 1 + k + c2:  # onto two planes
+                p = c - 1 - k
+                u, v = pair[p, 0], pair[p, 1]
+                g12 = gram[i, u, v]
+                pdet = 1.0 - g12 * g12
+                ok = valid[i, u] and valid[i, v] and pdet > 1e-10
+                if not ok:
+                    pdet = 1.0
+                r0, r1 = bu[i, u] - d0[u], bu[i, v] - d0[v]
+                lam0 = (r0 - g12 * r1) / pdet
+                lam1 = (r1 - g12 * r0) / pdet
+                for j in range(3):
+                    x[j] = (a0[i, j] + lam0 * unit[i, u, j]) + lam1 * unit[i, v, j]
+            elif c < n_free:  # the common point of three planes
+                t = c - 1 - k - c2
+                u, v, w = tri[t, 0], tri[t, 1], tri[t, 2]
+                jl = _cross(unit[i, v, 0], unit[i, v, 1], unit[i, v, 2],
+                            unit[i, w, 0], unit[i, w, 1], unit[i, w, 2])  # fmt: skip
+                li = _cross(unit[i, w, 0], unit[i, w, 1], unit[i, w, 2],
+                            unit[i, u, 0], unit[i, u, 1], unit[i, u, 2])  # fmt: skip
+                ij = _cross(unit[i, u, 0], unit[i, u, 1], unit[i, u, 2],
+                            unit[i, v, 0], unit[i, v, 1], unit[i, v, 2])  # fmt: skip
+                tdet = _dot3(unit[i, u, 0], unit[i, u, 1], unit[i, u, 2], jl[0], jl[1], jl[2])
+                ok = valid[i, u] and valid[i, v] and valid[i, w] and abs(tdet) > 1e-9
+                if not ok:
+                    tdet = 1.0
+                bu_u, bu_v, bu_w = bu[i, u], bu[i, v], bu[i, w]
+                x[0] = ((bu_u * jl[0] + bu_v * li[0]) + bu_w * ij[0]) / tdet
+                x[1] = ((bu_u * jl[1] + bu_v * li[1]) + bu_w * ij[1]) / tdet
+                x[2] = ((bu_u * jl[2] + bu_v * li[2]) + bu_w * ij[2]) / tdet
+            elif c == n_free:  # the sphere
+                length = math.sqrt(_dot3(a_0, a_1, a_2, a_0, a_1, a_2))
+                ok = fr and length > 1e-300
+                f = ri / _max(length, 1e-300)
+                x[0], x[1], x[2] = f * a_0, f * a_1, f * a_2
+            elif c < n_free + 1 + k:  # the circle where a plane cuts the sphere
+                q = c - n_free - 1
+                b = bu[i, q]
+                rho2 = ri * ri - b * b
+                u0 = a_0 - d0[q] * unit[i, q, 0]
+                u1 = a_1 - d0[q] * unit[i, q, 1]
+                u2 = a_2 - d0[q] * unit[i, q, 2]
+                u_len = math.sqrt(_dot3(u0, u1, u2, u0, u1, u2))
+                ok = valid[i, q] and fr and rho2 >= 0.0 and u_len > 1e-300
+                den = _max(u_len, 1e-300)
+                h = math.sqrt(_max(rho2, 0.0))
+                x[0] = b * unit[i, q, 0] + h * (u0 / den)
+                x[1] = b * unit[i, q, 1] + h * (u1 / den)
+                x[2] = b * unit[i, q, 2] + h * (u2 / den)
+            else:  # where two planes' line pierces the sphere
+                p = c - n_free - 1 - k
+                u, v = pair[p, 0], pair[p, 1]
+                g12 = gram[i, u, v]
+                pdet = 1.0 - g12 * g12
+                pok = valid[i, u] and valid[i, v] and pdet > 1e-10
+                if not pok:
+                    pdet = 1.0
+                pb0, pb1 = bu[i, u], bu[i, v]
+                m0 = (pb0 - g12 * pb1) / pdet
+                m1 = (pb1 - g12 * pb0) / pdet
+                f0 = m0 * unit[i, u, 0] + m1 * unit[i, v, 0]
+                f1 = m0 * unit[i, u, 1] + m1 * unit[i, v, 1]
+                f2 = m0 * unit[i, u, 2] + m1 * unit[i, v, 2]
+                w0, w1, w2 = _cross(unit[i, u, 0], unit[i, u, 1], unit[i, u, 2],
+                                    unit[i, v, 0], unit[i, v, 1], unit[i, v, 2])  # fmt: skip
+                wl = math.sqrt(_max(_dot3(w0, w1, w2, w0, w1, w2), 1e-300))
+                w0, w1, w2 = w0 / wl, w1 / wl, w2 / wl
+                t2 = ri * ri - _dot3(f0, f1, f2, f0, f1, f2)
+                side = 1.0 if _dot3(w0, w1, w2, a_0, a_1, a_2) >= 0.0 else -1.0
+                ok = pok and fr and t2 >= 0.0
+                h = side * math.sqrt(_max(t2, 0.0))
+                x[0], x[1], x[2] = f0 + h * w0, f1 + h * w1, f2 + h * w2
+            # the candidate's largest violation (negated), size and distance to a0
+            worst = np.inf
+            for q in range(k):
+                s = x[0] * unit[i, q, 0] + x[1] * unit[i, q, 1]
+                s += x[2] * unit[i, q, 2]
+                s -= bu[i, q] if valid[i, q] else -np.inf
+                worst = _min(worst, s)
+            planes_ok = ok and worst >= -tol
+            size = math.sqrt(_dot3(x[0], x[1], x[2], x[0], x[1], x[2]))
+            ball_ok = (not fr) or size <= ri * (1.0 + 1e-9) + tol
+            e0, e1, e2 = x[0] - a_0, x[1] - a_1, x[2] - a_2
+            dist = _dot3(e0, e1, e2, e0, e1, e2)
+            both = planes_ok and ball_ok
+            any_ok = any_ok or both
+            v_best = dist if both else np.inf
+            if best_c < 0 or (best_v == best_v and (v_best != v_best or v_best < best_v)):
+                best_c, best_v = c, v_best
+                best_x[:] = x
+            if c < n_free:
+                any_planes = any_planes or planes_ok
+                v_rel = dist if planes_ok else np.inf
+                if rel_c < 0 or (rel_v == rel_v and (v_rel != v_rel or v_rel < rel_v)):
+                    rel_c, rel_v = c, v_rel
+                    rel_x[:] = x
+                v_least = worst if ok else -np.inf
+                if least_c < 0 or (
+                    least_v == least_v and (v_least != v_least or v_least > least_v)
+                ):
+                    least_c, least_v = c, v_least
+                    least_x[:] = x
+        feasible[i] = any_ok
+        clash[i] = not any_planes
+        if any_ok:
+            out[i] = best_x
+        elif any_planes:
+            out[i] = rel_x
+        else:
+            out[i] = least_x
+    return out, feasible, clash
