@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from mjswarm.kernels.field import _inline, _jit, _min
+from mjswarm.kernels.field import _inline, _jit, _max, _min
 
 
 @_inline
@@ -46,6 +46,18 @@ def _weight(
         x = 0.0 if x < 0.0 else x
         x = 1.0 if x > 1.0 else x
     return step * res * (1.0 + corridor_weight * x)
+
+
+@_inline
+def _factor(c: float, corridor_weight: float, corridor: float) -> float:
+    """``1 + corridor_weight clip(1 - c / corridor, 0, 1)`` of a cell of clearance ``c``
+    [m] (NaN stays NaN): :func:`_weight` is ``step res`` times the larger of its two
+    cells' (the lesser clearance's, each step of it monotonic)."""
+    x = 1.0 - c / corridor
+    if x == x:
+        x = 0.0 if x < 0.0 else x
+        x = 1.0 if x > 1.0 else x
+    return 1.0 + corridor_weight * x
 
 
 @_inline
@@ -96,6 +108,16 @@ def cost_to_go(
     after = np.full(n, -1, np.int64)
     before = np.full(n, -1, np.int64)
     slot = np.full(n, -1, np.int64)
+    # each cell's factor of the weights of the moves it ends (the move's weight is
+    # ``steps res`` times the larger of its two cells' factors: :func:`_weight`'s bits,
+    # as every operation of it is monotonic in the clearance), and each move's
+    # ``steps res``
+    factor = np.empty(n)
+    for c in range(n):
+        factor[c] = _factor(clearance[c // ny, c - (c // ny) * ny], corridor_weight, corridor)
+    length = np.empty(8)
+    for m in range(8):
+        length[m] = steps[m] * res
     cost[goal] = 0.0
     head[0], slot[goal] = goal, 0
     live = 1
@@ -112,15 +134,12 @@ def cost_to_go(
             ui = u // ny
             uj = u - ui * ny
             cu = cost[u]
-            clear_u = clearance[ui, uj]
+            factor_u = factor[u]
             for m in range(8):
                 v = _move(free, ui, uj, moves[m, 0], moves[m, 1])
                 if v < 0:
                     continue
-                vi = v // ny
-                vj = v - vi * ny
-                w = _weight(clear_u, clearance[vi, vj], steps[m], res, corridor_weight, corridor)
-                nv = cu + w
+                nv = cu + length[m] * _max(factor_u, factor[v])
                 if not nv < cost[v]:
                     continue
                 cost[v] = nv
