@@ -281,6 +281,17 @@ def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> 
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
+@_inline
+def _pair(gram: np.ndarray, valid: np.ndarray, i: int, u: int, v: int) -> tuple:  # type: ignore[type-arg]
+    """Drone ``i``'s rows ``u`` and ``v``: their normals' dot product, ``1 -`` its square
+    (1 where the pair is no candidate) and whether it is one (both rows in use, not
+    parallel)."""
+    g12 = gram[i, u, v]
+    pdet = 1.0 - g12 * g12
+    ok = valid[i, u] and valid[i, v] and pdet > 1e-10
+    return g12, (pdet if ok else 1.0), ok
+
+
 @_jit
 def nearest_candidates(
     a0: np.ndarray,
@@ -349,11 +360,7 @@ def nearest_candidates(
             elif c < 1 + k + c2:  # onto two planes
                 p = c - 1 - k
                 u, v = pair[p, 0], pair[p, 1]
-                g12 = gram[i, u, v]
-                pdet = 1.0 - g12 * g12
-                ok = valid[i, u] and valid[i, v] and pdet > 1e-10
-                if not ok:
-                    pdet = 1.0
+                g12, pdet, ok = _pair(gram, valid, i, u, v)
                 r0, r1 = bu[i, u] - d0[u], bu[i, v] - d0[v]
                 lam0 = (r0 - g12 * r1) / pdet
                 lam1 = (r1 - g12 * r0) / pdet
@@ -398,11 +405,7 @@ def nearest_candidates(
             else:  # where two planes' line pierces the sphere
                 p = c - n_free - 1 - k
                 u, v = pair[p, 0], pair[p, 1]
-                g12 = gram[i, u, v]
-                pdet = 1.0 - g12 * g12
-                pok = valid[i, u] and valid[i, v] and pdet > 1e-10
-                if not pok:
-                    pdet = 1.0
+                g12, pdet, pok = _pair(gram, valid, i, u, v)
                 pb0, pb1 = bu[i, u], bu[i, v]
                 m0 = (pb0 - g12 * pb1) / pdet
                 m1 = (pb1 - g12 * pb0) / pdet
