@@ -472,6 +472,30 @@ def test_mission_section_is_checked_and_defaults_to_the_planner() -> None:
             mission_from_dict(_wall_mission(None, safety=bad))
 
 
+def test_the_query_reaches_the_filter_s_range_and_both_drones_spheres() -> None:
+    # the filter bounds a drone pair whose collision spheres are within its sensing range,
+    # and those may be up to both radii nearer than the shapes the query measures; the
+    # guided planner's field leaves the obstacles by default and asks for no range of
+    # its own (the paper field's reach where it acts on them)
+    def flight(planner: dict, safety: dict | None = None) -> mjswarm.Simulation:
+        m = _wall_mission(None, planner=planner, safety=safety or {})
+        m["drones"] = {"start": [[0.0, 0.0, 3.0], [3.0, 0.0, 3.0]]}
+        m["formation"] = {"offsets": [[0, 0, 0], [3.0, 0, 0]]}
+        sim = mjswarm.Simulation(mjswarm.build_scene(mission_from_dict(m)))
+        assert sim.safety is not None
+        return sim
+
+    sim = flight({"type": "guided"})
+    spheres = 2.0 * sim.airframes[0].collision_radius
+    assert spheres > 0.0 and sim.planner.sensing_range == 0.0
+    assert sim.geometry.range == pytest.approx(SafetySettings().sensing_range + spheres)
+    sim = flight({"type": "guided"}, {"sensing_range": 7.0})
+    assert sim.geometry.range == pytest.approx(7.0 + spheres)
+    sim = flight({"type": "guided", "guided": {"obstacle_field": True}})
+    reach = sim.planner.sensing_range
+    assert reach > SafetySettings().sensing_range + spheres and sim.geometry.range == reach
+
+
 # ------------------------------------------------------------- closed loop
 def _closed_loop(mission: dict) -> tuple[float, bool]:
     scene = mjswarm.build_scene(mission_from_dict(mission))
