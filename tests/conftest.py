@@ -95,3 +95,23 @@ def renderer_available() -> None:
         if os.environ.get(REQUIRE_RENDERER_VAR) == "1":
             pytest.fail(f"{why}, and {REQUIRE_RENDERER_VAR}=1 requires it", pytrace=False)
         pytest.skip(why)
+
+
+#: the files that take longest (a worker's minute or more, or many flights), handed out
+#: first, in this order: pytest-xdist hands each worker a whole file at a time, in the
+#: collection's order, so a long file handed out last leaves the other worker idle
+LONGEST_FIRST = (
+    "test_wheel.py",
+    "test_guided.py",
+    "test_web.py",
+    "test_guided_followers.py",
+    "test_sweep.py",
+    "test_cli_contract.py",
+    "test_leader_loss_planners.py",
+    "test_examples.py",
+)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the rest as found
