@@ -5,7 +5,8 @@ For each scene and planner (``paper``; ``guided`` with its safety filter, as by 
 for a while and the thread CPU time of whole ticks is taken; the planners alternate in
 blocks so that a load on the machine falls on all of them alike, after a first block of
 each that is not timed (what a process pays once is no tick's cost). Prints the median and the
-mean tick [us] (the mean holds the guide's re-plans, a few per second), the mean's ratio to
+mean tick [us] (the mean holds the guide's re-plans, a few per second), the worst tick
+[ms] (a stall: a re-plan, or something done once in flight), the mean's ratio to
 ``paper`` (with ``--planners``, to the first one listed) and how fast the run goes against
 real time on the mean. ``--network DELAY_MS,LOSS`` adds each planner over that network (a
 constant delay, independent loss) beside it, with the ratio of its mean to the same
@@ -124,7 +125,7 @@ def main() -> None:
         dt = 1.0 / sims[first].mission.timing.control_hz
         print(f"{name}: {n} drones, {args.blocks} x {ticks} ticks each")
         for key, ts in times.items():
-            med, mean = float(np.median(ts)), float(np.mean(ts))
+            med, mean, worst = float(np.median(ts)), float(np.mean(ts)), float(np.max(ts))
             label = key[0] if key[1] is None else f"{key[0]}, safety {'on' if key[1] else 'off'}"
             label += f", {key[2]}" if key[2] else ""
             over = ""
@@ -139,7 +140,8 @@ def main() -> None:
                 )
             print(
                 f"  {label:>40}: median {med * 1e6:7.0f} us, mean {mean * 1e6:7.0f} us per "
-                f"tick, x{mean / base:4.2f} of {first[0]}, {dt / mean:5.1f}x real time{over}"
+                f"tick, worst {worst * 1e3:6.1f} ms, x{mean / base:4.2f} of {first[0]}, "
+                f"{dt / mean:5.1f}x real time{over}"
             )
 
 

@@ -12,6 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+# at import, not at the first assignment: SciPy's optimize package takes about 0.1 s to
+# import, which at the first file or re-forming would stall one tick of a flight
+from scipy.optimize import linear_sum_assignment
+
 __all__ = [
     "assigned_ranks",
     "assigned_slots",
@@ -66,8 +70,6 @@ def assigned_ranks(pos: np.ndarray, places: np.ndarray, followers: np.ndarray) -
         ``(N,)`` float: 0 for the leader (and any drone not in ``followers``), 1 .. F for
         the followers in file order (place ``k`` has rank ``k + 1``).
     """
-    from scipy.optimize import linear_sum_assignment
-
     cost = np.linalg.norm(pos[followers][:, None, :] - places[None, :, :], axis=-1)
     rows, cols = linear_sum_assignment(cost)
     rank = np.zeros(len(pos))
@@ -94,8 +96,6 @@ def assigned_slots(cost: np.ndarray) -> np.ndarray:
     Returns:
         ``(F,)`` int: the slot of each follower.
     """
-    from scipy.optimize import linear_sum_assignment
-
     sq = np.square(np.asarray(cost, dtype=np.float64))
     finite = np.isfinite(sq)
     # no way: dearer than every assignment of ways (the problem stays feasible)
