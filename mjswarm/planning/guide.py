@@ -30,6 +30,9 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
+
+# at import, not where a goal is first out of reach: SciPy's ndimage takes about 0.07 s
+from scipy.ndimage import label
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -402,8 +405,6 @@ class GuideGrid:
         return GuidePath(self.shorten(pts), True, float(cost[s]))
 
     def _reachable(self, s: tuple[int, int]) -> np.ndarray:
-        from scipy.ndimage import label
-
         labels, _ = label(self.free, structure=np.ones((3, 3), dtype=int))
         return labels == labels[s]
 
