@@ -150,3 +150,49 @@ def test_segments_free_samples_every_quarter_cell(margin: float) -> None:
     got = kernels.segments_free(clearance, origin, res, a, b, margin)
     assert_array_equal(got, _sampled(clearance, origin, res, a, b, margin))
     assert 0 < got.sum() < got.size
+
+
+def _discs(seed, nx=90, ny=70):
+    """A grid with round obstacles of random size: clearances [m] at 0.25 m cells."""
+    rng = np.random.default_rng(seed)
+    x, y = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    clearance = np.full((nx, ny), np.inf)
+    for _ in range(12):
+        cx, cy, r = rng.uniform(0, nx), rng.uniform(0, ny), rng.uniform(1.0, 8.0)
+        clearance = np.minimum(clearance, (np.hypot(x - cx, y - cy) - r) * 0.25)
+    return clearance >= 0.0, clearance, rng
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_search_toward_a_start_walks_the_whole_grid_s_way(seed: int) -> None:
+    free, clearance, rng = _discs(seed)
+    res, cw, corridor = 0.25, 2.0, 1.0
+    cells = np.flatnonzero(free.ravel())
+    goal = int(rng.choice(cells))
+    full = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal, -1)
+    for start in rng.choice(cells, 6):
+        start = int(start)
+        toward = kernels.cost_to_go(free, clearance, _MOVES, _STEP, res, cw, corridor, goal, start)
+        assert toward[start] == full[start]  # inf == inf where none reaches it
+        assert (toward >= full).all()  # the others at least their final costs
+        if np.isfinite(full[start]):
+            want = kernels.walk(
+                free, clearance, full, _MOVES, _STEP, res, cw, corridor, start, goal
+            )
+            got = kernels.walk(
+                free, clearance, toward, _MOVES, _STEP, res, cw, corridor, start, goal
+            )
+            assert got[1] == want[1]
+            assert_array_equal(got[0], want[0])
+
+
+def test_the_search_toward_a_start_keeps_near_the_way() -> None:
+    # an open grid 100 x 100, the start 80 cells from the goal: the cells within the
+    # start's cost of the goal are half the grid; the search toward the start reaches a
+    # band about the straight way
+    free = np.ones((100, 100), dtype=bool)
+    clearance = np.full((100, 100), np.inf)
+    goal, start = 10 * 100 + 50, 90 * 100 + 50
+    cost = kernels.cost_to_go(free, clearance, _MOVES, _STEP, 0.25, 2.0, 1.0, goal, start)
+    assert cost[start] == pytest.approx(80 * 0.25, abs=1e-9)
+    assert np.isfinite(cost).sum() < 0.05 * cost.size

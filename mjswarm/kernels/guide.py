@@ -16,7 +16,10 @@ cost where two solutions differ; the neighbour its cost came from costs less, so
 solutions agree there, and the other solution's cost of the cell is at most the first's).
 :func:`cost_to_go` finds it with buckets ``res`` wide (Dial's search; a cell whose cost
 falls after it was expanded is expanded again, so any rounding at a bucket's edge costs
-time, not exactness).
+time, not exactness), or toward a start with A* (:func:`_search_to`): its heuristic, the
+octile distance to the start times a share just below one, keeps every cell of a
+least-cost way keyed below the start by more than any rounding, so each is expanded, at
+its one solution's cost, before the search stops.
 
 **The predecessors are those of a Dijkstra search from the goal** (SciPy's, which the
 guide used): a cell's predecessor is the first cell expanded whose move gives the cell
@@ -72,6 +75,121 @@ def _move(free: np.ndarray, ui: int, uj: int, di: int, dj: int) -> int:
     return vi * ny + vj
 
 
+#: the heuristic's share of the least way's length: below one by more than any rounding of
+#: a sum of costs, so that every cell of a least-cost way keys below the start
+_HEURISTIC_SHARE = 1.0 - 1e-6
+
+
+@_inline
+def _heuristic(
+    i: int, j: int, si: int, sj: int, straight: float, diagonal: float, least: float
+) -> float:
+    """A lower bound [m] of the cost of any way between cells ``(i, j)`` and ``(si, sj)``:
+    the octile distance in moves of ``straight`` and ``diagonal`` [m], times ``least``
+    (the least factor of a weight), times :data:`_HEURISTIC_SHARE`."""
+    di = abs(i - si)
+    dj = abs(j - sj)
+    lo = min(di, dj)
+    return _HEURISTIC_SHARE * least * (lo * diagonal + (max(di, dj) - lo) * straight)
+
+
+@_jit
+def _search_to(
+    free: np.ndarray,
+    clearance: np.ndarray,
+    moves: np.ndarray,
+    steps: np.ndarray,
+    res: float,
+    corridor_weight: float,
+    corridor: float,
+    goal: int,
+    start: int,
+) -> np.ndarray:
+    """:func:`cost_to_go` with a ``start`` (A* from ``goal`` toward it: a binary heap
+    keyed by a cell's cost plus :func:`_heuristic` to ``start``)."""
+    nx, ny = free.shape
+    n = nx * ny
+    cost = np.full(n, np.inf)
+    done = np.zeros(n, np.bool_)
+    straight = np.inf
+    diagonal = np.inf
+    for m in range(8):
+        if moves[m, 0] == 0 or moves[m, 1] == 0:
+            straight = min(straight, steps[m] * res)
+        else:
+            diagonal = min(diagonal, steps[m] * res)
+    diagonal = min(diagonal, 2.0 * straight)
+    least = min(1.0, 1.0 + corridor_weight)  # _factor's least (corridor_weight >= 0: 1)
+    least = max(least, 0.0)
+    length = np.empty(8)
+    for m in range(8):
+        length[m] = steps[m] * res
+    si = start // ny
+    sj = start - si * ny
+    size = 0
+    keys = np.empty(1024)
+    cells = np.empty(1024, np.int64)
+    cost[goal] = 0.0
+    gi = goal // ny
+    keys[0] = _heuristic(gi, goal - gi * ny, si, sj, straight, diagonal, least)
+    cells[0] = goal
+    size = 1
+    while size > 0:
+        # pop the least key
+        u = cells[0]
+        size -= 1
+        if size > 0:
+            kx, cx = keys[size], cells[size]
+            a = 0
+            while True:
+                c = 2 * a + 1
+                if c >= size:
+                    break
+                if c + 1 < size and keys[c + 1] < keys[c]:
+                    c += 1
+                if not keys[c] < kx:
+                    break
+                keys[a], cells[a] = keys[c], cells[c]
+                a = c
+            keys[a], cells[a] = kx, cx
+        if done[u]:
+            continue  # an older entry of a cell expanded since
+        done[u] = True
+        if u == start:
+            break
+        ui = u // ny
+        uj = u - ui * ny
+        cu = cost[u]
+        factor_u = _factor(clearance[ui, uj], corridor_weight, corridor)
+        for m in range(8):
+            v = _move(free, ui, uj, moves[m, 0], moves[m, 1])
+            if v < 0:
+                continue
+            vi = v // ny
+            vj = v - vi * ny
+            nv = cu + length[m] * _max(
+                factor_u, _factor(clearance[vi, vj], corridor_weight, corridor)
+            )
+            if not nv < cost[v]:
+                continue
+            cost[v] = nv
+            done[v] = False  # expanded again if it had been (a rounding; never, by the margin)
+            if size == keys.shape[0]:
+                keys = np.concatenate((keys, np.empty(size)))
+                cells = np.concatenate((cells, np.empty(size, np.int64)))
+            kv = nv + _heuristic(vi, vj, si, sj, straight, diagonal, least)
+            a = size
+            size += 1
+            while a > 0:
+                p = (a - 1) // 2
+                if not kv < keys[p]:
+                    break
+                keys[a], cells[a] = keys[p], cells[p]
+                a = p
+            keys[a], cells[a] = kv, v
+    return cost
+
+
 @_jit
 def cost_to_go(
     free: np.ndarray,
@@ -88,12 +206,17 @@ def cost_to_go(
     cells (``inf``: none), on the grid ``free`` ``(nx, ny)`` bool of clearances
     ``clearance`` ``(nx, ny)`` [m].
 
-    With a ``start`` cell (-1: none) the search stops once the bucket of ``start``'s cost
-    is done: a cell is expanded in the bucket of its final cost (a move never leads to an
-    earlier bucket), so ``start``'s cost and those of the cells that cost less are final
-    (what :func:`walk` from ``start`` reads); the costs of the others are then at least
-    their final ones.
+    Without a ``start`` cell (-1), buckets ``res`` wide over the whole grid (Dial's
+    search). With one, an A* search toward it (:func:`_search_to`) that stops once
+    ``start`` is expanded: ``start``'s cost and those of every cell on a least-cost way
+    from it to ``goal`` are final (what :func:`walk` from ``start`` reads: a cell of such
+    a way keys below ``start``, the heuristic's share below one by more than any rounding),
+    the others' at least their final ones (``inf`` where the search did not reach).
     """
+    if start >= 0:
+        return _search_to(
+            free, clearance, moves, steps, res, corridor_weight, corridor, goal, start
+        )
     nx, ny = free.shape
     n = nx * ny
     cost = np.full(n, np.inf)
@@ -158,8 +281,6 @@ def cost_to_go(
                     before[head[b]] = v
                 head[b] = v
                 live += 1
-        if start >= 0 and cost[start] < np.inf and int(cost[start] * per_res) <= bucket:
-            break
         bucket += 1
     return cost
 
