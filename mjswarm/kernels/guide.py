@@ -93,20 +93,23 @@ def _heuristic(
     return _HEURISTIC_SHARE * least * (lo * diagonal + (max(di, dj) - lo) * straight)
 
 
+@_inline
+def _lengths(steps: np.ndarray, res: float) -> np.ndarray:
+    """``(8,)`` each move's length [m]: its ``steps`` [cells] times ``res`` [m]."""
+    length = np.empty(8)
+    for m in range(8):
+        length[m] = steps[m] * res
+    return length
+
+
 @_jit
 def _search_to(
-    free: np.ndarray,
-    clearance: np.ndarray,
-    moves: np.ndarray,
-    steps: np.ndarray,
-    res: float,
-    corridor_weight: float,
-    corridor: float,
-    goal: int,
-    start: int,
-) -> np.ndarray:
+    free: np.ndarray, clearance: np.ndarray, moves: np.ndarray, length: np.ndarray,
+    corridor_weight: float, corridor: float, goal: int, start: int,
+) -> np.ndarray:  # fmt: skip
     """:func:`cost_to_go` with a ``start`` (A* from ``goal`` toward it: a binary heap
-    keyed by a cell's cost plus :func:`_heuristic` to ``start``)."""
+    keyed by a cell's cost plus :func:`_heuristic` to ``start``), the moves ``length``
+    ``(8,)`` [m] long."""
     nx, ny = free.shape
     n = nx * ny
     cost = np.full(n, np.inf)
@@ -115,15 +118,12 @@ def _search_to(
     diagonal = np.inf
     for m in range(8):
         if moves[m, 0] == 0 or moves[m, 1] == 0:
-            straight = min(straight, steps[m] * res)
+            straight = min(straight, length[m])
         else:
-            diagonal = min(diagonal, steps[m] * res)
+            diagonal = min(diagonal, length[m])
     diagonal = min(diagonal, 2.0 * straight)
     least = min(1.0, 1.0 + corridor_weight)  # _factor's least (corridor_weight >= 0: 1)
     least = max(least, 0.0)
-    length = np.empty(8)
-    for m in range(8):
-        length[m] = steps[m] * res
     si = start // ny
     sj = start - si * ny
     size = 0
@@ -213,10 +213,9 @@ def cost_to_go(
     a way keys below ``start``, the heuristic's share below one by more than any rounding),
     the others' at least their final ones (``inf`` where the search did not reach).
     """
+    length = _lengths(steps, res)
     if start >= 0:
-        return _search_to(
-            free, clearance, moves, steps, res, corridor_weight, corridor, goal, start
-        )
+        return _search_to(free, clearance, moves, length, corridor_weight, corridor, goal, start)
     nx, ny = free.shape
     n = nx * ny
     cost = np.full(n, np.inf)
@@ -233,14 +232,10 @@ def cost_to_go(
     slot = np.full(n, -1, np.int64)
     # each cell's factor of the weights of the moves it ends (the move's weight is
     # ``steps res`` times the larger of its two cells' factors: :func:`_weight`'s bits,
-    # as every operation of it is monotonic in the clearance), and each move's
-    # ``steps res``
+    # as every operation of it is monotonic in the clearance)
     factor = np.empty(n)
     for c in range(n):
         factor[c] = _factor(clearance[c // ny, c - (c // ny) * ny], corridor_weight, corridor)
-    length = np.empty(8)
-    for m in range(8):
-        length[m] = steps[m] * res
     cost[goal] = 0.0
     head[0], slot[goal] = goal, 0
     live = 1
