@@ -217,6 +217,7 @@ class GuidedPlanner(MissionPlanner):
         self._tick = 0
         self._check_every = max(1, int(round(CHECK_PERIOD / self.dt)))
         self._blocked = np.zeros(self.n - 1, dtype=bool)
+        self._others_of: tuple[int, np.ndarray] | None = None  # _others' last answer
         self._recheck = False
         self._elect = None
         self._replaced[:] = False
@@ -346,13 +347,13 @@ class GuidedPlanner(MissionPlanner):
         """
         lead, grid = self.leader, self.ways.grid
         assert grid is not None
-        lead_vel = np.broadcast_to(self.ref_vel[lead], (self.n, 3))
+        followers = self._others(lead)
+        lead_vel = self.ref_vel[lead]  # (3,) for every follower
         filing = np.full(self.n, self.fit.filing)
         own_way = np.full(self.n, arrived)
         if heard is not None:  # each follower from the leader's last message
-            slots, lead_vel, filing = heard.slots, heard.vel, heard.filing
-            own_way = heard.arrived
-        followers = np.flatnonzero(np.arange(self.n) != lead)
+            slots, filing, own_way = heard.slots, heard.filing, heard.arrived
+            lead_vel = heard.vel[followers]
         if check:
             self._blocked = ~grid.segments_free(
                 state.pos[followers], slots[followers], margin=self.guided.clearance
@@ -364,7 +365,7 @@ class GuidedPlanner(MissionPlanner):
         self.on_track = np.zeros(self.n, dtype=bool)
         self.on_track[followers[blocked]] = True
         goals[followers] = slots[followers]
-        vels[followers] = lead_vel[followers]
+        vels[followers] = lead_vel
         if heard is not None and self.loss is not None:  # failures, a leader lost
             lost = LostLeader.of(heard.held, heard.age, lead, heard.held_slots)
             self._elect = lost.goals(self.loss, world.time, goals, vels, self.ref_pos)
@@ -375,9 +376,9 @@ class GuidedPlanner(MissionPlanner):
         who = followers[blocked & ~own_way[followers]]
         if own.size:
             self.track.forget()
-        for i in own:
-            goals[i] = self.ways.own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
-        vels[own] = self._toward(goals[own], own)
+            for i in own:
+                goals[i] = self.ways.own_way(int(i), state.pos[i], slots[i], world.time, to="slot")
+            vels[own] = self._toward(goals[own], own)
         if not who.size:
             self.track.forget()
             return slots, own
@@ -406,8 +407,14 @@ class GuidedPlanner(MissionPlanner):
             ahead = behind[: still.size] < behind[still.size :]
             vels[still[~ahead]] = 0.0
             still = still[ahead]
-        vels[still] = self._toward(goals[still], still)
+            vels[still] = self._toward(goals[still], still)
         return slots, own
+
+    def _others(self, lead: int) -> np.ndarray:
+        """``(N - 1,)`` the drones but ``lead`` (indices, ascending; kept while it leads)."""
+        if self._others_of is None or self._others_of[0] != lead:
+            self._others_of = (lead, np.flatnonzero(np.arange(self.n) != lead))
+        return self._others_of[1]
 
     def _toward(self, goals: np.ndarray, who: np.ndarray) -> np.ndarray:
         """:func:`drawn_to` from the references of followers ``who`` to their ``goals``."""
