@@ -6,7 +6,8 @@ reach), a point every quarter ``file_spacing``. A follower of rank ``k`` (its pl
 file, :func:`~mjswarm.planning.slots.filing_ranks`) is drawn to the track point nearest
 the leader that it sees, but at least ``k file_spacing`` of track behind the leader; one
 that sees none (pushed aside, behind an obstacle) or only the point where it is takes a guide
-path of its own back to the track. Pure NumPy; positions [m], times [s].
+path of its own back to the track. NumPy, the nearest track points compiled
+(:mod:`mjswarm.kernels.filing`); positions [m], times [s].
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
+
+from mjswarm.kernels import filing as kernels
 
 __all__ = ["HERE", "SIGHT", "TRAIL_POINTS_PER_DRONE", "TRAIL_SPACINGS", "TRAIL_STEP", "LeaderTrack"]
 
@@ -107,13 +110,27 @@ class LeaderTrack:
         out: np.ndarray = np.column_stack([np.interp(want, behind, trail[:, k]) for k in range(3)])
         return out
 
-    def behind_at(self, leader: np.ndarray, points: np.ndarray) -> np.ndarray:
+    def behind_at(
+        self, leader: np.ndarray, points: np.ndarray, more: np.ndarray | None = None
+    ) -> np.ndarray:
         """``(P,)`` the track's length [m] behind ``leader`` ``(3,)`` at the track point
-        nearest each of ``points`` ``(P, 2+)`` [m]."""
-        trail, _, behind = self.track_of(leader, len(self._trail))
-        gap = trail[None, :, :2] - np.asarray(points)[:, None, :2]
-        out: np.ndarray = behind[np.argmin(np.einsum("wpk,wpk->wp", gap, gap), axis=1)]
+        nearest (in the plane) each of ``points`` ``(P, 2+)`` [m], then of ``more`` (the
+        same) where given (:func:`mjswarm.kernels.filing.behind_at`)."""
+        back, back_seg = self._newest_first()
+        pts = np.asarray(points, dtype=np.float64)
+        out: np.ndarray = kernels.behind_at(
+            np.asarray(leader, dtype=np.float64), back, back_seg, pts,
+            pts[:0] if more is None else np.asarray(more, dtype=np.float64),
+        )  # fmt: skip
         return out
+
+    def _newest_first(self) -> tuple[np.ndarray, np.ndarray]:
+        """The trail ``(P, 3)`` [m] newest first and its segments' lengths ``(P - 1,)``
+        [m], kept until it grows."""
+        if self._back is None:
+            back = np.array(self._trail[::-1])
+            self._back = back, np.linalg.norm(np.diff(back, axis=0), axis=1)
+        return self._back
 
     def track_of(
         self, leader: np.ndarray, points: int
@@ -121,10 +138,7 @@ class LeaderTrack:
         """The track ``(P, 3)`` [m] from ``leader`` ``(3,)`` [m] back over the first
         ``points`` points of the trail, the lengths of its segments ``(P - 1,)`` [m] and
         the track length behind the leader at each point ``(P,)`` [m]."""
-        if self._back is None:  # the trail newest first and its segments, until it grows
-            back = np.array(self._trail[::-1])
-            self._back = back, np.linalg.norm(np.diff(back, axis=0), axis=1)
-        back, back_seg = self._back
+        back, back_seg = self._newest_first()
         points = min(points, back.shape[0])
         first = back.shape[0] - points  # the trail's first ``points``, newest first
         trail = np.empty((points + 1, 3))

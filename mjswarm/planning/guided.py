@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from mjswarm.kernels import filing as filing_kernels
 from mjswarm.planning.deadlock import Deadlocks
 from mjswarm.planning.filing import LeaderTrack
 from mjswarm.planning.fitting import FormationFit
@@ -401,9 +402,7 @@ class GuidedPlanner(MissionPlanner):
         # the formation hovered there
         still = who[~last[2]]
         if still.size:  # the goals' and the followers' track lengths, in one pass
-            behind = self.track.behind_at(
-                self.ref_pos[lead], np.vstack([goals[still], state.pos[still]])
-            )
+            behind = self.track.behind_at(self.ref_pos[lead], goals[still], state.pos[still])
             ahead = behind[: still.size] < behind[still.size :]
             vels[still[~ahead]] = 0.0
             still = still[ahead]
@@ -631,7 +630,9 @@ def drawn_to(ref: np.ndarray, goals: np.ndarray, speed: float, reach: float) -> 
     With the field's attraction alone (``k_att`` times the metre or so to such a point)
     a follower made a third of the leader's speed and trailed ever further behind it.
     """
-    gap = np.asarray(goals, dtype=np.float64) - ref
-    dist = np.maximum(np.linalg.norm(gap, axis=1, keepdims=True), _TINY)
-    out: np.ndarray = gap * np.minimum(speed / reach, speed / dist)
+    out: np.ndarray = filing_kernels.drawn_to(
+        np.asarray(ref, dtype=np.float64).reshape(-1, 3),
+        np.asarray(goals, dtype=np.float64).reshape(-1, 3),
+        float(speed), float(reach), _TINY,
+    )  # fmt: skip
     return out
