@@ -331,3 +331,39 @@ def record_tick(
             cl_[r, i] = _min(cl_[r, i], pair_dist[k])
         else:
             fl_[r, i] = _min(fl_[r, i], pair_dist[k])
+
+
+@_jit
+def select_pairs(
+    drone: np.ndarray,
+    other: np.ndarray,
+    dist: np.ndarray,
+    point_drone: np.ndarray,
+    point_other: np.ndarray,
+    direction: np.ndarray,
+    lo: int,
+    hi: int,
+    offset: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pairs whose ``other`` is in ``[lo, hi)``, in their order, ``offset`` taken off
+    their ``other``: copies of the rows of ``drone``, ``other`` ``(K,)``, ``dist`` ``(K,)``
+    and ``point_drone``, ``point_other``, ``direction`` ``(K, 3)`` (a boolean mask's
+    selection of each, in one pass)."""
+    count = 0
+    for k in range(other.shape[0]):
+        if other[k] >= lo and other[k] < hi:
+            count += 1
+    d = np.empty(count, drone.dtype)
+    o = np.empty(count, other.dtype)
+    s = np.empty(count)
+    pd = np.empty((count, 3))
+    po = np.empty((count, 3))
+    u = np.empty((count, 3))
+    j = 0
+    for k in range(other.shape[0]):
+        if other[k] >= lo and other[k] < hi:
+            d[j], o[j], s[j] = drone[k], other[k] - offset, dist[k]
+            for c in range(3):
+                pd[j, c], po[j, c], u[j, c] = point_drone[k, c], point_other[k, c], direction[k, c]
+            j += 1
+    return d, o, s, pd, po, u

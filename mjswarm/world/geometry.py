@@ -111,16 +111,13 @@ class Proximity:
     def _select(self, name: str, lo: int, hi: int, offset: int) -> PairDistances:
         got = self._cache.get(name)
         if got is None:
+            from mjswarm.kernels.tick import select_pairs  # Numba, where it is asked
+
             p = self.pairs
-            sel = (p.other >= lo) & (p.other < hi)
-            got = PairDistances(
-                drone=p.drone[sel],
-                other=p.other[sel] - offset,
-                dist=p.dist[sel],
-                point_drone=p.point_drone[sel],
-                point_other=p.point_other[sel],
-                direction=p.direction[sel],
-            )
+            got = PairDistances(*select_pairs(
+                p.drone, p.other, p.dist, p.point_drone, p.point_other, p.direction,
+                lo, hi, offset,
+            ))  # fmt: skip
             self._cache[name] = got
         return got
 
