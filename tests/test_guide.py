@@ -268,3 +268,36 @@ def test_the_least_distance_sees_a_moving_obstacle_nearer_by_its_horizon() -> No
     # inflation below it, 1.75 m from its centre, 1.25 m from its surface
     grid.update(np.array([[0.0, 2.0, 1.0]]), np.zeros((1, 3)), 3.0)
     assert 1.25 - 0.01 <= grid.least_distance(a, b, upto=5.0)[0] <= 1.25
+
+
+@pytest.mark.parametrize("resolution", [0.05, 0.25, 0.5])
+def test_the_cells_settle_a_least_distance_only_where_the_exact_one_is_the_cap(
+    resolution: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # full-height trunks and tilted walls; short segments about them whose exact distance
+    # lies within a few centimetres either side of the cap
+    rng = np.random.default_rng(int(resolution * 100))
+    shapes = [Cylinder(radius=0.4, half_height=10.0), Box(half_size=(1.0, 0.3, 10.0))]
+    obs = [Ob(s, _yaw(rng.uniform(0, 180)), s.bounding_radius) for s in shapes for _ in range(3)]
+    grid = GuideGrid(
+        obs, np.array([-8.0, -8.0, 0.0]), np.array([8.0, 8.0, 6.0]), inflation=0.45,
+        resolution=resolution,
+    )  # fmt: skip
+    centres = np.array([[-4.0, -4.0], [0.0, -4.0], [4.0, -4.0], [-4.0, 3.0], [0.5, 3.0],
+                        [4.5, 3.0]])  # fmt: skip
+    grid.update(np.column_stack([centres, np.full(6, 3.0)]), np.zeros((6, 3)), 3.0)
+    upto = 0.4
+    # around each trunk, at upto + delta from its surface (delta in -4 cm .. +12 cm)
+    angle = rng.uniform(0.0, 2 * np.pi, 600)
+    k = rng.integers(0, 3, 600)
+    r = 0.4 + upto + rng.uniform(-0.04, 0.12 + resolution, 600)
+    a = centres[k] + r[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
+    b = a + 0.05 * rng.normal(size=(600, 2))
+    got = grid.least_distance(a, b, upto)
+    # the exact distances alone: no segment settled by its cells
+    settled = grid.segments_free(a, b, margin=upto - 0.45)
+    monkeypatch.setattr(grid, "segments_free", lambda a, b, margin=0.0: np.zeros(len(a), bool))
+    exact = grid.least_distance(a, b, upto)
+    np.testing.assert_array_equal(got, exact)
+    assert (exact < upto).sum() > 50 and settled[exact < upto].sum() > 5  # near the cap
+    assert (got == upto).sum() > 50

@@ -270,16 +270,20 @@ class GuideGrid:
         is farther are not measured).
 
         Each segment is sampled every :data:`SIGHT_SPACING` (its ends included), and half
-        of that is taken off the least sample.
+        of that is taken off the least sample. A segment whose cells keep ``upto`` from
+        every surface, the cells' slack and that half spacing added (as
+        :meth:`clear_of`'s cells), is ``upto`` without the exact distances.
         """
         a = np.asarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])[:, :2]
         b = np.asarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])[:, :2]
         out = np.full(a.shape[0], float(upto))
         if not self.obstacles:
             return out
+        slack = self.resolution * (np.sqrt(0.5) + 0.125) + 0.5 * SIGHT_SPACING
+        settled = self.segments_free(a, b, margin=upto - self.inflation + slack)
         centres, extra, reach = self._centres, self._extra, self._reach
         dz = 0.5 * self.inflation * np.array([-1.0, 0.0, 1.0])
-        for s in range(a.shape[0]):
+        for s in np.flatnonzero(~settled):
             d = b[s] - a[s]
             length = float(np.hypot(d[0], d[1]))
             # the obstacles whose silhouette comes within ``upto`` of the segment
