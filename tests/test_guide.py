@@ -301,3 +301,31 @@ def test_the_cells_settle_a_least_distance_only_where_the_exact_one_is_the_cap(
     np.testing.assert_array_equal(got, exact)
     assert (exact < upto).sum() > 50 and settled[exact < upto].sum() > 5  # near the cap
     assert (got == upto).sum() > 50
+
+
+def test_upright_shapes_measured_point_by_point_give_the_turned_path_s_bits() -> None:
+    # upright shapes skip the turn into their frame and measure a cell's three heights in
+    # one call; forced through the general path, every clearance and distance is the same
+    shapes = [Sphere(radius=0.7), Box(half_size=(1.0, 0.4, 2.0)),
+              Cylinder(radius=0.3, half_height=1.5)]  # fmt: skip
+    obs = [Ob(s, IDENTITY, s.bounding_radius) for s in shapes]
+
+    def grid() -> GuideGrid:
+        return GuideGrid(
+            obs, np.array([-6.0, -6.0, 0.0]), np.array([6.0, 6.0, 6.0]), inflation=0.45,
+            resolution=0.2,
+        )  # fmt: skip
+
+    plain, turned = grid(), grid()
+    assert all(plain._plain)
+    turned._plain = [False] * len(obs)
+    centres = np.array([[-3.0, 1.0, 2.4], [1.5, -2.0, 3.9], [3.0, 3.0, 2.0]])
+    vel = np.array([[0.3, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, -0.5, 0.1]])
+    for g in (plain, turned):
+        g.update(centres, vel, 3.0, moving=np.array([True, False, True]))
+    np.testing.assert_array_equal(plain.clearance, turned.clearance)
+    assert np.isfinite(plain.clearance).sum() > 100 and (plain.clearance < 0).sum() > 10
+    rng = np.random.default_rng(4)
+    a = rng.uniform(-5, 5, (50, 2))
+    b = a + rng.normal(size=(50, 2))
+    np.testing.assert_array_equal(plain.least_distance(a, b, 2.0), turned.least_distance(a, b, 2.0))

@@ -165,6 +165,13 @@ class GuideGrid:
         self.centres = np.stack([self.origin[0] + ii * h, self.origin[1] + jj * h], axis=-1)
         self.obstacles = tuple(obstacles)
         self._rot = [quat_to_mat(np.asarray(o.quat, dtype=np.float64)) for o in self.obstacles]
+        # upright (unturned) shapes measured point by point: their frame's points are the
+        # world's less the centre (a product with the identity returns its rows), and the
+        # three heights of a cell go to the shape in one call, the same bits
+        self._plain = [
+            bool(getattr(o.geometry, "pointwise", False)) and bool((r == np.eye(3)).all())
+            for o, r in zip(self.obstacles, self._rot, strict=True)
+        ]
         self._heap: _HeapGraph | None = None  # SciPy's search's graph, made when first asked
         self.clearance = np.full(self.shape, np.inf)
         self.free = np.ones(self.shape, dtype=bool)
@@ -250,14 +257,24 @@ class GuideGrid:
         if abs(altitude - centre[2]) > reach:
             return
         block = self.centres[lo[0] : hi[0], lo[1] : hi[1]].reshape(-1, 2)
-        rot = self._rot[j]
-        best = np.full(block.shape[0], np.inf)
-        pts = np.empty((block.shape[0], 3))
-        pts[:, :2] = block
-        for dz in (-0.5 * self.inflation, 0.0, 0.5 * self.inflation):
-            pts[:, 2] = altitude + dz
-            local = (pts - centre) @ rot  # rot^T (p - c), row-wise
-            best = np.minimum(best, np.asarray(ob.geometry.distance(local), dtype=np.float64))
+        heights = (-0.5 * self.inflation, 0.0, 0.5 * self.inflation)
+        if self._plain[j]:
+            cells = block.shape[0]
+            local = np.empty((3 * cells, 3))
+            local[:, :2] = np.tile(block - centre[:2], (3, 1))
+            for k, dz in enumerate(heights):
+                local[k * cells : (k + 1) * cells, 2] = (altitude + dz) - centre[2]
+            d = np.asarray(ob.geometry.distance(local), dtype=np.float64).reshape(3, cells)
+            best = np.minimum(np.minimum(d[0], d[1]), d[2])
+        else:
+            rot = self._rot[j]
+            best = np.full(block.shape[0], np.inf)
+            pts = np.empty((block.shape[0], 3))
+            pts[:, :2] = block
+            for dz in heights:
+                pts[:, 2] = altitude + dz
+                local = (pts - centre) @ rot  # rot^T (p - c), row-wise
+                best = np.minimum(best, np.asarray(ob.geometry.distance(local), dtype=np.float64))
         view = out[lo[0] : hi[0], lo[1] : hi[1]]
         np.minimum(view, (best - self.inflation - extra).reshape(view.shape), out=view)
 
@@ -300,7 +317,7 @@ class GuideGrid:
             pts = np.column_stack([xy, np.tile(self.altitude + dz, t.size)])
             best = np.inf
             for j in near:
-                local = (pts - centres[j]) @ self._rot[j]
+                local = pts - centres[j] if self._plain[j] else (pts - centres[j]) @ self._rot[j]
                 dist = np.asarray(self.obstacles[j].geometry.distance(local), dtype=np.float64)
                 best = min(best, float(dist.min()) - float(extra[j]))
             out[s] = min(best - 0.5 * SIGHT_SPACING, upto)

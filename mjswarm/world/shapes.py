@@ -70,7 +70,13 @@ MESH_FILE_TYPES = (".obj", ".stl", ".ply", ".glb")
 
 @runtime_checkable
 class Shape(Protocol):
-    """What a registered obstacle shape provides (see the module docstring)."""
+    """What a registered obstacle shape provides (see the module docstring).
+
+    A shape class may also set ``pointwise = True``: its :meth:`distance` computes each
+    point's distance from that point's coordinates alone, element by element, so that the
+    bits do not depend on how many points one call is given and a caller may gather
+    points into fewer calls (the guide does; absent, false).
+    """
 
     #: the MJCF geom type (``"sphere"``, ``"box"``, ``"cylinder"``, ``"capsule"``, ...)
     geom_type: ClassVar[str]
@@ -186,6 +192,7 @@ class Sphere:
 
     radius: float
     geom_type: ClassVar[str] = "sphere"
+    pointwise: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check_number(self.radius, "radius", positive=True))
@@ -216,6 +223,7 @@ class Box:
 
     half_size: tuple[float, float, float]
     geom_type: ClassVar[str] = "box"
+    pointwise: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "half_size", _positive3(self.half_size, "half_size", "sizes"))
@@ -256,6 +264,7 @@ class Cylinder:
     radius: float
     half_height: float
     geom_type: ClassVar[str] = "cylinder"
+    pointwise: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check_number(self.radius, "radius", positive=True))
@@ -301,6 +310,7 @@ class Capsule:
     radius: float
     half_height: float
     geom_type: ClassVar[str] = "capsule"
+    pointwise: ClassVar[bool] = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "radius", check_number(self.radius, "radius", positive=True))
