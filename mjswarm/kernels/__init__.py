@@ -10,8 +10,10 @@
   :mod:`mjswarm.planning.guide`);
 * :mod:`mjswarm.kernels.deadlock`: the guided planner's deadlock check
   (:mod:`mjswarm.planning.deadlock`);
-* :mod:`mjswarm.kernels.safety`: the safety filter's rows and its projection's common case
-  (:mod:`mjswarm.planning.safety`, :mod:`mjswarm.control.filter`);
+* :mod:`mjswarm.kernels.filing`: the file's nearest track points and the followers'
+  drawing-to (:mod:`mjswarm.planning.filing`, :mod:`mjswarm.planning.guided`);
+* :mod:`mjswarm.kernels.safety`: the safety filter's rows, its projection's common case and
+  its candidates (:mod:`mjswarm.planning.safety`, :mod:`mjswarm.control.filter`);
 * :mod:`mjswarm.kernels.mpc`: the MPC cascade's tick and its speed governor
   (:mod:`mjswarm.control.mpc`, :mod:`mjswarm.control.base`);
 * :mod:`mjswarm.kernels.networked`: the followers' consensus over the network (each
@@ -22,8 +24,8 @@
 * :mod:`mjswarm.kernels.sight`: the segments between drones that can meet an obstacle, the
   only ones line of sight casts rays for (:mod:`mjswarm.network.sight`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
-* :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back, the crash
-  checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,
+* :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back and its
+  split into drone and surface pairs, the crash checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,
   :mod:`mjswarm.world.geometry`, :mod:`mjswarm.io.record`);
 * :mod:`mjswarm.kernels.substeps`: the tick's physics substeps, MuJoCo's ``mj_step1`` and
   ``mj_step2`` called from compiled code, the rotors' wrench and lag between them

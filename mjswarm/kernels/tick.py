@@ -1,5 +1,5 @@
-"""Compiled parts of the tick's end: the geometry query's read-back, the crash checks'
-common case and the recorder's sample.
+"""Compiled parts of the tick's end: the geometry query's read-back and its split into
+drone and surface pairs, the crash checks' common case and the recorder's sample.
 
 Each kernel does in one call what the tick did in a handful of NumPy calls, with the same
 arithmetic in the same order (copies, products and sums as the operators did them, ``np.minimum``
