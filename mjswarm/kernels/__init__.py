@@ -25,8 +25,9 @@
   only ones line of sight casts rays for (:mod:`mjswarm.network.sight`);
 * :mod:`mjswarm.kernels.mixer`: the mixer (:class:`mjswarm.vehicle.mixer.Mixer`);
 * :mod:`mjswarm.kernels.tick`: the tick's end (the geometry query's read-back and its
-  split into drone and surface pairs, the crash checks' common case, the recorder's sample; :mod:`mjswarm.sim.simulation`,
-  :mod:`mjswarm.world.geometry`, :mod:`mjswarm.io.record`);
+  split into drone and surface pairs, the crash checks' common case, the recorder's
+  sample; :mod:`mjswarm.sim.simulation`, :mod:`mjswarm.world.geometry`,
+  :mod:`mjswarm.io.record`);
 * :mod:`mjswarm.kernels.substeps`: the tick's physics substeps, MuJoCo's ``mj_step1`` and
   ``mj_step2`` called from compiled code, the rotors' wrench and lag between them
   (:meth:`Simulation._physics <mjswarm.sim.simulation.Simulation._physics>`,
