@@ -288,19 +288,25 @@ class GuideGrid:
 
         Each segment is sampled every :data:`SIGHT_SPACING` (its ends included), and half
         of that is taken off the least sample. A segment whose cells keep ``upto`` from
-        every surface, the cells' slack and that half spacing added (as
-        :meth:`clear_of`'s cells), is ``upto`` without the exact distances.
+        every surface, the cells' slack (:attr:`_cell_slack`) and that half spacing added,
+        is ``upto`` without the exact distances.
         """
         a = np.asarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])[:, :2]
         b = np.asarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])[:, :2]
+        if not self.obstacles:
+            return np.full(a.shape[0], float(upto))
+        margin = upto - self.inflation + (self._cell_slack + 0.5 * SIGHT_SPACING)
+        return self._measured(a, b, upto, np.flatnonzero(~self.segments_free(a, b, margin)))
+
+    def _measured(self, a: np.ndarray, b: np.ndarray, upto: float, rows: np.ndarray) -> np.ndarray:
+        """:meth:`least_distance` of the segments ``rows`` of ``a`` -> ``b`` (each ``(S, 2)``
+        [m]) by the exact distances; ``upto`` [m] for the others."""
         out = np.full(a.shape[0], float(upto))
         if not self.obstacles:
             return out
-        slack = self.resolution * (np.sqrt(0.5) + 0.125) + 0.5 * SIGHT_SPACING
-        settled = self.segments_free(a, b, margin=upto - self.inflation + slack)
         centres, extra, reach = self._centres, self._extra, self._reach
         dz = 0.5 * self.inflation * np.array([-1.0, 0.0, 1.0])
-        for s in np.flatnonzero(~settled):
+        for s in rows:
             d = b[s] - a[s]
             length = float(np.hypot(d[0], d[1]))
             # the obstacles whose silhouette comes within ``upto`` of the segment
@@ -323,22 +329,28 @@ class GuideGrid:
             out[s] = min(best - 0.5 * SIGHT_SPACING, upto)
         return out
 
+    @property
+    def _cell_slack(self) -> float:
+        """[m] how much nearer a surface a point of a segment may be than the centres of
+        the cells :meth:`segments_free` samples it in: half a cell's diagonal, and an
+        eighth of a cell between its samples (distances are 1-Lipschitz)."""
+        return float(self.resolution * (np.sqrt(0.5) + 0.125))
+
     def clear_of(self, a: np.ndarray, b: np.ndarray, distance: float) -> np.ndarray:
         """``(S,)`` whether each segment ``a[s]`` -> ``b[s]`` (``(S, 2+)`` [m]) keeps at
         least ``distance`` [m] from every surface, as :meth:`least_distance` measures.
 
-        The cells settle it first: a point of a cell is no nearer a surface than the
-        cell's centre less the farthest the point can be from it (distances are
-        1-Lipschitz), and :meth:`segments_free`'s samples lie an eighth of a cell apart at
-        most. Where they do not, the exact distances do.
+        The cells settle it first, with their slack (:attr:`_cell_slack`); where they do
+        not, the exact distances do.
         """
         a = np.asarray(a, dtype=np.float64).reshape(-1, np.shape(a)[-1])[:, :2]
         b = np.asarray(b, dtype=np.float64).reshape(-1, np.shape(b)[-1])[:, :2]
-        slack = self.resolution * (np.sqrt(0.5) + 0.125)
-        out = self.segments_free(a, b, margin=distance - self.inflation + slack)
+        out = self.segments_free(a, b, margin=distance - self.inflation + self._cell_slack)
         rest = np.flatnonzero(~out)
         if rest.size:
-            out[rest] = self.least_distance(a[rest], b[rest], distance) >= distance
+            # (the cells, failing here, would fail least_distance's larger margin too)
+            least = self._measured(a[rest], b[rest], distance, np.arange(rest.size))
+            out[rest] = least >= distance
         return out
 
     # -------------------------------------------------------------------- cells
