@@ -167,11 +167,16 @@ def _points(points: np.ndarray) -> np.ndarray:
     return np.asarray(points, dtype=np.float64).reshape(-1, 3)
 
 
+def _length(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``(P,)`` the lengths of the vectors of components ``x``, ``y``, ``z`` ``(P,)``:
+    ``np.linalg.norm(p, axis=1)``'s sum in its order, ``(x^2 + y^2) + z^2``, the same bits
+    in a third of the time (a reduction along rows of three is NumPy's slow case)."""
+    return np.sqrt((x * x + y * y) + z * z)
+
+
 def _norm_rows(p: np.ndarray) -> np.ndarray:
-    """``(P,)`` the length of each row of ``p`` ``(P, 3)``: ``np.linalg.norm(p, axis=1)``'s
-    sum in its order, ``(x^2 + y^2) + z^2``, the same bits in a third of the time (a
-    reduction along rows of three is NumPy's slow case)."""
-    return np.sqrt((p[:, 0] * p[:, 0] + p[:, 1] * p[:, 1]) + p[:, 2] * p[:, 2])
+    """``(P,)`` the length of each row of ``p`` ``(P, 3)`` (:func:`_length`)."""
+    return _length(p[:, 0], p[:, 1], p[:, 2])
 
 
 def _turned(points: np.ndarray, rot: np.ndarray | None) -> np.ndarray:
@@ -332,7 +337,7 @@ class Capsule:
     def distance(self, points: np.ndarray) -> np.ndarray:
         p = _points(points)
         along = p[:, 2] - np.clip(p[:, 2], -self.half_height, self.half_height)
-        return np.sqrt((p[:, 0] * p[:, 0] + p[:, 1] * p[:, 1]) + along * along) - self.radius
+        return _length(p[:, 0], p[:, 1], along) - self.radius
 
     def outline(self, rot: np.ndarray | None = None) -> np.ndarray:
         # the shadow of a capsule is the shadow of its segment swept by a disc of its radius
