@@ -126,7 +126,6 @@ def _search_to(
     least = max(least, 0.0)
     si = start // ny
     sj = start - si * ny
-    size = 0
     keys = np.empty(1024)
     cells = np.empty(1024, np.int64)
     cost[goal] = 0.0

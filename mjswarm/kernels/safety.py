@@ -292,6 +292,14 @@ def _pair(gram: np.ndarray, valid: np.ndarray, i: int, u: int, v: int) -> tuple:
     return g12, (pdet if ok else 1.0), ok
 
 
+@_inline
+def _takes(held: int, held_value: float, value: float) -> bool:
+    """Whether ``value`` takes the place of the candidate ``held`` (-1: none yet) of
+    ``held_value``, as ``np.argmin`` picks: the first least, the first NaN (negate both
+    for ``np.argmax``)."""
+    return held < 0 or (held_value == held_value and (value != value or value < held_value))
+
+
 @_jit
 def nearest_candidates(
     a0: np.ndarray,
@@ -436,19 +444,17 @@ def nearest_candidates(
             both = planes_ok and ball_ok
             any_ok = any_ok or both
             v_best = dist if both else np.inf
-            if best_c < 0 or (best_v == best_v and (v_best != v_best or v_best < best_v)):
+            if _takes(best_c, best_v, v_best):
                 best_c, best_v = c, v_best
                 best_x[:] = x
             if c < n_free:
                 any_planes = any_planes or planes_ok
                 v_rel = dist if planes_ok else np.inf
-                if rel_c < 0 or (rel_v == rel_v and (v_rel != v_rel or v_rel < rel_v)):
+                if _takes(rel_c, rel_v, v_rel):
                     rel_c, rel_v = c, v_rel
                     rel_x[:] = x
                 v_least = worst if ok else -np.inf
-                if least_c < 0 or (
-                    least_v == least_v and (v_least != v_least or v_least > least_v)
-                ):
+                if _takes(least_c, -least_v, -v_least):  # np.argmax: the first greatest
                     least_c, least_v = c, v_least
                     least_x[:] = x
         feasible[i] = any_ok
